@@ -1,0 +1,28 @@
+"""symdyn: symbolic equations of motion for robots, and fast C / numba code from them.
+
+>>> import symdyn
+>>> robot = symdyn.load_robot("planar2r")
+>>> robot.dof
+2
+"""
+from __future__ import annotations
+
+import logging
+
+from .derivation import METHODS, derive
+from .errors import (CheckFailed, CompilationError, ExpressionError, InputShapeError,
+                     RobotFileError, SymdynError)
+from .equations import EquationsOfMotion
+from .numeric_rnea import rnea
+from .robot import Link, Robot
+from .robot_file import bundled_robot_names, load_robot
+
+__version__ = "0.1.0"
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+__all__ = [
+    "CheckFailed", "CompilationError", "EquationsOfMotion", "ExpressionError",
+    "InputShapeError", "Link", "METHODS", "Robot", "RobotFileError", "SymdynError",
+    "bundled_robot_names", "derive", "load_robot", "rnea", "__version__",
+]

@@ -1,0 +1,27 @@
+"""Inertial quantities of a link: inertia about the frame origin and the pseudo-inertia.
+
+Inertia tensors are given about the COM in link-frame axes; everything here is formed from
+them by the parallel-axis theorem.
+"""
+from __future__ import annotations
+
+import sympy
+
+
+def inertia_about_origin(link) -> sympy.Matrix:
+    """I_o = I_c + m (r^T r E - r r^T), the inertia about the link frame's origin (3x3)."""
+    r = sympy.Matrix(link.com)
+    return link.inertia_matrix + link.mass * ((r.T * r)[0, 0] * sympy.eye(3) - r * r.T)
+
+
+def pseudo_inertia(link) -> sympy.Matrix:
+    """The 4x4 pseudo-inertia J = ∫ rbar rbar^T dm about the link frame origin.
+
+    J = [[tr(I_o)/2 E - I_o, m r], [m r^T, m]], so that the kinetic energy of the link is
+    1/2 Tr(dT J dT^T) with dT the time derivative of ^0T_i.
+    """
+    origin = inertia_about_origin(link)
+    first_moment = link.mass * sympy.Matrix(link.com)
+    upper = origin.trace() / 2 * sympy.eye(3) - origin
+    return sympy.Matrix(sympy.BlockMatrix([[upper, first_moment],
+                                           [first_moment.T, sympy.Matrix([[link.mass]])]]))
