@@ -1,7 +1,7 @@
 # Franka Emika Panda, modified DH (Craig) as published by Franka Emika ("Robot and interface
 # specifications", Denavit-Hartenberg parameters; the flange offset d = 0.107 m is a fixed
 # tool transform and is not a joint, so it is left out here).
-# Masses, centres of mass (frame i) and inertia tensors about the COM (frame-i axes):
+# Source: masses, centres of mass (frame i) and inertia tensors about the COM (frame-i axes):
 # C. Gaz, M. Cognetti, A. Oliva, P. Robuffo Giordano, A. De Luca, "Dynamic Identification
 # of the Franka Emika Panda Robot With Retrieval of Feasible Parameters Using Penalty-Based
 # Optimization", IEEE RA-L 4(4), 2019, supplementary material tables VIII and IX.

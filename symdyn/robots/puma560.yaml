@@ -1,5 +1,5 @@
 # Unimation Puma 560, standard DH.
-# Kinematic and inertial parameters: B. Armstrong, O. Khatib, J. Burdick, "The Explicit
+# Source: kinematic and inertial parameters from B. Armstrong, O. Khatib, J. Burdick, "The Explicit
 # Dynamic Model and Inertial Parameters of the PUMA 560 Arm", IEEE ICRA 1986, pp. 510-518,
 # as tabulated in P. Corke's Robotics Toolbox (mdl_puma560: link masses, COM r, inertia I
 # about the COM, motor inertia Jm, gear ratio G, viscous friction B and Coulomb friction Tc+,

@@ -1,6 +1,6 @@
 # SCARA (RRP) arm, standard DH as in Spong, Hutchinson & Vidyasagar, "Robot Modeling and
 # Control" (2006), example 3.3.5 / table 3.3 (theta1, theta2 revolute, d3 prismatic).
-# Geometry: Adept Cobra s600 data sheet (inner link 325 mm, outer link 275 mm, base height
+# Source: geometry from the Adept Cobra s600 data sheet (inner link 325 mm, outer link 275 mm, base height
 # 387 mm).  The inertial values are illustrative (solid aluminium-like links sized to that
 # geometry, chosen for this file), not manufacturer data; the quill's product of inertia is
 # there on purpose, to exercise the off-diagonal terms.

@@ -1,5 +1,5 @@
 # Universal Robots UR5 (CB-series), standard DH.
-# DH table, link masses and centres of mass: Universal Robots, "DH parameters for
+# Source: DH table, link masses and centres of mass from Universal Robots, "DH parameters for
 # calculations of kinematics and dynamics" (support article, UR5 column).
 # UR publishes no inertia tensors.  Each link is modelled here as a solid cylinder of radius
 # 0.06 m (the approximation of ROS-Industrial's ur_description, "cylinder_inertial"), with

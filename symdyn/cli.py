@@ -1,0 +1,241 @@
+"""The ``symdyn`` command line (click).  Thin: every command calls library functions.
+
+Exit status: 0 on success, 1 when a check fails, 2 on bad input.  Errors are one line on
+stderr, never a traceback.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import sys
+
+import click
+import numpy as np
+import sympy
+
+from . import __version__
+from .errors import CheckFailed, SymdynError
+
+
+class _Group(click.Group):
+    """Turns symdyn's own errors into one line on stderr and the documented exit codes."""
+
+    def invoke(self, context):
+        try:
+            return super().invoke(context)
+        except CheckFailed as error:
+            click.echo(f"symdyn: check failed: {error}", err=True)
+            sys.exit(1)
+        except SymdynError as error:
+            click.echo(f"symdyn: error: {error}", err=True)
+            sys.exit(2)
+        except KeyboardInterrupt:
+            click.echo("symdyn: interrupted", err=True)
+            sys.exit(130)
+
+
+@click.group(cls=_Group)
+@click.version_option(__version__, prog_name="symdyn")
+@click.option("-v", "--verbose", count=True, help="More log output (-v info, -vv debug).")
+def main(verbose):
+    """Symbolic equations of motion for robots, and fast C / numba code from them."""
+    level = logging.WARNING - 10 * min(verbose, 2)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+
+
+def _load(name):
+    from .robot_file import load_robot
+    return load_robot(name)
+
+
+def _vector(text, n, option):
+    if text is None:
+        return np.zeros(n)
+    try:
+        values = [float(x) for x in text.replace(",", " ").split()]
+    except ValueError:
+        raise SymdynError(f"{option}: expected {n} comma-separated numbers, got {text!r}") \
+            from None
+    if len(values) != n:
+        raise SymdynError(f"{option}: expected {n} numbers, got {len(values)}")
+    return np.array(values)
+
+
+def _parameters(text, robot):
+    names = robot.parameter_names
+    values = {}
+    for item in (text or "").replace(";", ",").split(","):
+        if not item.strip():
+            continue
+        if "=" not in item:
+            raise SymdynError(f"--params: expected name=value, got {item.strip()!r}")
+        key, value = item.split("=", 1)
+        key = key.strip()
+        if key not in names:
+            raise SymdynError(f"--params: {key!r} is not a parameter of {robot.name} "
+                              f"(parameters: {', '.join(names) or 'none'})")
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise SymdynError(f"--params: {key} needs a number, got {value.strip()!r}") \
+                from None
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise SymdynError(f"{robot.name} has free parameters; give --params for "
+                          f"{', '.join(missing)}")
+    return values
+
+
+@main.command()
+def robots():
+    """List the bundled robots."""
+    from .robot_file import bundled_robot_names, load_robot
+    for name in bundled_robot_names():
+        robot = load_robot(name)
+        kind = getattr(robot, "kind", "manipulator")
+        if kind == "manipulator":
+            joints = "".join("R" if link.is_revolute else "P" for link in robot.links)
+            parameters = (f", {len(robot.parameters)} free parameters" if robot.parameters
+                          else "")
+            click.echo(f"{name:<12s} {robot.dof} DOF {joints:<8s} {robot.convention} DH"
+                       f"{parameters}")
+        else:
+            click.echo(f"{name:<12s} {kind}")
+
+
+_WHAT = ("M", "C", "g", "tau", "christoffel", "friction")
+
+
+def _what(text):
+    items = [w.strip() for w in text.split(",") if w.strip()]
+    for item in items:
+        if item not in _WHAT:
+            raise SymdynError(f"--what: unknown item {item!r} (choose from {', '.join(_WHAT)})")
+    return items
+
+
+@main.command()
+@click.argument("robot")
+@click.option("--method", type=click.Choice(["lagrange", "jacobian", "newton-euler"]),
+              default="lagrange", show_default=True)
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+@click.option("--text", "as_text", is_flag=True, help="Readable output (the default).")
+@click.option("--what", default="M,C,g,tau", show_default=True,
+              help="Comma-separated: M, C, g, tau, christoffel, friction.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to a file.")
+def derive(robot, method, as_json, as_text, what, output):
+    """Derive M, C, g and tau of ROBOT (a bundled name or a YAML file)."""
+    from .atomic import write_atomic
+    from .derivation import derive as derive_equations
+    items = _what(what)
+    machine = _load(robot)
+    eom = derive_equations(machine, method, show_progress=True)
+    entries = {}
+    for item in items:
+        if item == "christoffel":
+            n = eom.dof
+            entries[item] = [[[sympy.sstr(eom.christoffel[i][j][k]) for k in range(n)]
+                              for j in range(n)] for i in range(n)]
+        else:
+            matrix = getattr(eom, item)
+            if matrix.shape[1] == 1:
+                entries[item] = [sympy.sstr(x) for x in matrix]
+            else:
+                entries[item] = [[sympy.sstr(x) for x in row] for row in matrix.tolist()]
+    if as_json:
+        document = {"robot": machine.name, "method": method, "dof": eom.dof,
+                    "q": [s.name for s in eom.q], "dq": [s.name for s in eom.dq],
+                    "ddq": [s.name for s in eom.ddq], "params": [s.name for s in eom.params],
+                    "convention": "tau = M ddq + C dq + g + friction", **entries,
+                    "seconds": round(eom.timings["derive"], 3)}
+        text = json.dumps(document, indent=1) + "\n"
+    else:
+        lines = [f"# {machine.name}: {eom.dof} DOF, method {method}, "
+                 f"derived in {eom.timings['derive']:.2f} s",
+                 "# tau = M(q) ddq + C(q, dq) dq + g(q) + friction(dq)"]
+        for item in items:
+            value = entries[item]
+            if item == "christoffel":
+                for i, plane in enumerate(value):
+                    for j, row in enumerate(plane):
+                        for k, entry in enumerate(row):
+                            if entry != "0" and k >= j:
+                                lines.append(f"c[{i + 1},{j + 1},{k + 1}] = {entry}")
+            elif isinstance(value[0], list):
+                for i, row in enumerate(value):
+                    for j, entry in enumerate(row):
+                        if entry != "0" and not (item == "M" and j < i):
+                            lines.append(f"{item}[{i + 1},{j + 1}] = {entry}")
+            else:
+                for i, entry in enumerate(value):
+                    lines.append(f"{item}[{i + 1}] = {entry}")
+        text = "\n".join(lines) + "\n"
+    if output:
+        write_atomic(output, text)
+        click.echo(f"wrote {output}", err=True)
+    else:
+        click.echo(text, nl=False)
+
+
+def _format_matrix(name, value):
+    value = np.atleast_2d(value)
+    rows = [" ".join(f"{x: .9e}" for x in row) for row in value]
+    return f"{name} =\n  " + "\n  ".join(rows)
+
+
+@main.command("eval")
+@click.argument("robot")
+@click.option("--q", "q_text", required=True, help="Joint positions, comma-separated.")
+@click.option("--dq", "dq_text", help="Joint velocities (default 0).")
+@click.option("--ddq", "ddq_text", help="Joint accelerations (default 0).")
+@click.option("--params", "params_text", help="Free parameters: name=value,...")
+@click.option("--method", type=click.Choice(["lagrange", "jacobian", "newton-euler"]),
+              default="lagrange", show_default=True)
+@click.option("--json", "as_json", is_flag=True)
+def evaluate(robot, q_text, dq_text, ddq_text, params_text, method, as_json):
+    """Evaluate M, C, g and tau of ROBOT at one state (and the numeric RNEA's tau)."""
+    from .derivation import derive as derive_equations
+    from .numeric_model import numeric_equations
+    from .numeric_rnea import rnea
+    machine = _load(robot)
+    n = machine.dof
+    q, dq, ddq = (_vector(q_text, n, "--q"), _vector(dq_text, n, "--dq"),
+                  _vector(ddq_text, n, "--ddq"))
+    parameters = _parameters(params_text, machine)
+    eom = derive_equations(machine, method, show_progress=True)
+    numeric = numeric_equations(eom, parameters)
+    result = {"M": numeric.M(q), "C": numeric.C(q, dq), "g": numeric.g(q),
+              "tau": numeric.tau(q, dq, ddq), "tau_rnea": rnea(machine, q, dq, ddq,
+                                                               parameters or None)}
+    if as_json:
+        click.echo(json.dumps({"robot": machine.name, "q": q.tolist(), "dq": dq.tolist(),
+                               "ddq": ddq.tolist(),
+                               **{k: v.tolist() for k, v in result.items()}}, indent=1))
+        return
+    for key in ("M", "C", "g", "tau", "tau_rnea"):
+        click.echo(_format_matrix(key, result[key]))
+    difference = np.abs(result["tau"] - result["tau_rnea"]).max()
+    click.echo(f"max |tau - tau_rnea| = {difference:.3e}")
+
+
+@main.command()
+@click.argument("robot")
+@click.option("--states", default=5, show_default=True, help="Random states to test.")
+@click.option("--seed", default=0, show_default=True)
+@click.option("--tolerance", default=1e-9, show_default=True)
+def verify(robot, states, seed, tolerance):
+    """Cross-check the three derivations, the numeric RNEA and the identities of dynamics."""
+    from .verification import verify_robot
+    machine = _load(robot)
+    checks = verify_robot(machine, count=states, seed=seed, tolerance=tolerance,
+                          show_progress=True)
+    for check in checks:
+        click.echo(check.line())
+    failed = [c for c in checks if not c.passed]
+    click.echo(f"{len(checks) - len(failed)} passed, {len(failed)} failed")
+    if failed:
+        raise CheckFailed(f"{len(failed)} of {len(checks)} checks failed for {machine.name}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,31 @@
+"""Shared, cached derivations for the test suite (derive each robot once per session)."""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import symdyn
+from symdyn.random_robots import random_robot
+
+# (seed, dof, convention): mixed revolute/prismatic joints, products of inertia, offsets.
+RANDOM_ROBOTS = [(11, 3, "standard"), (12, 3, "modified"), (13, 4, "standard"),
+                 (14, 4, "modified"), (15, 2, "standard"), (16, 2, "modified")]
+
+
+@lru_cache(maxsize=None)
+def robot(name: str):
+    return symdyn.load_robot(name)
+
+
+@lru_cache(maxsize=None)
+def random(seed: int, dof: int, convention: str):
+    return random_robot(seed, dof, convention, prismatic_probability=0.4)
+
+
+@lru_cache(maxsize=None)
+def derived(name: str, method: str = "lagrange"):
+    return symdyn.derive(robot(name), method)
+
+
+@lru_cache(maxsize=None)
+def derived_random(seed: int, dof: int, convention: str, method: str = "lagrange"):
+    return symdyn.derive(random(seed, dof, convention), method)
