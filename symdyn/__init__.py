@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 
+from ._version import __version__
 from .derivation import METHODS, derive
 from .errors import (CheckFailed, CompilationError, ExpressionError, InputShapeError,
                      RobotFileError, SymdynError)
@@ -16,13 +17,14 @@ from .equations import EquationsOfMotion
 from .numeric_rnea import rnea
 from .robot import Link, Robot
 from .robot_file import bundled_robot_names, load_robot
+from .codegen import emit
+from . import runtime
 
-__version__ = "0.1.0"
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
     "CheckFailed", "CompilationError", "EquationsOfMotion", "ExpressionError",
     "InputShapeError", "Link", "METHODS", "Robot", "RobotFileError", "SymdynError",
-    "bundled_robot_names", "derive", "load_robot", "rnea", "__version__",
+    "bundled_robot_names", "derive", "emit", "load_robot", "rnea", "runtime", "__version__",
 ]

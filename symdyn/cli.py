@@ -13,7 +13,7 @@ import click
 import numpy as np
 import sympy
 
-from . import __version__
+from ._version import __version__
 from .errors import CheckFailed, SymdynError
 
 

@@ -1,0 +1,79 @@
+"""Which functions a generated module contains, and the expressions behind each.
+
+A :class:`FunctionSpec` names a function, its input vectors (``q``, ``dq``, ``ddq``,
+``tau``), and the matrix of expressions it returns.  ``fd`` is special: it evaluates the
+lower triangle of M and h, then solves M ddq = tau - h by an in-place Cholesky
+factorisation laid out by the template.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy
+
+from ..kinematics import forward_kinematics
+
+
+@dataclass(frozen=True)
+class FunctionSpec:
+    """One generated function.
+
+    Attributes
+    ----------
+    name : str
+        ``M``, ``C``, ``g``, ``tau``, ``h``, ``fd`` or ``fk``.
+    inputs : tuple of str
+        Names of the input vectors, in argument order (each of length n).
+    shape : tuple of int
+        Shape of the output, e.g. (n, n) or (n,) or (4, 4).
+    expressions : tuple of sympy.Expr
+        The output entries, row-major (for ``fd``: M's lower triangle then h).
+    description : str
+        One line for the header / docstring, with units.
+    """
+
+    name: str
+    inputs: tuple
+    shape: tuple
+    expressions: tuple
+    description: str
+
+    @property
+    def size(self) -> int:
+        total = 1
+        for extent in self.shape:
+            total *= extent
+        return total
+
+
+def _entries(matrix) -> tuple:
+    return tuple(sympy.sympify(x) for x in sympy.Matrix(matrix))
+
+
+def lower_triangle(matrix) -> tuple:
+    """Entries (i, j) with j <= i, row by row."""
+    n = matrix.shape[0]
+    return tuple(matrix[i, j] for i in range(n) for j in range(i + 1))
+
+
+def manipulator_functions(eom) -> list[FunctionSpec]:
+    """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code")."""
+    n = eom.dof
+    h = eom.h
+    pose = forward_kinematics(eom.robot, eom.q)
+    return [
+        FunctionSpec("M", ("q",), (n, n), _entries(eom.M),
+                     "joint-space inertia matrix M(q), (n, n), kg m^2 / kg"),
+        FunctionSpec("C", ("q", "dq"), (n, n), _entries(eom.C),
+                     "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)"),
+        FunctionSpec("g", ("q",), (n,), _entries(eom.g), "gravity torques g(q) = dV/dq, (n,)"),
+        FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(eom.tau),
+                     "inverse dynamics tau = M ddq + C dq + g + friction, (n,), N m / N"),
+        FunctionSpec("h", ("q", "dq"), (n,), _entries(h),
+                     "bias forces h = C dq + g + friction, (n,)"),
+        FunctionSpec("fd", ("q", "dq", "tau"), (n,),
+                     lower_triangle(eom.M) + _entries(h),
+                     "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)"),
+        FunctionSpec("fk", ("q",), (4, 4), _entries(pose),
+                     "pose of the last link frame ^0T_n, (4, 4) row-major, m"),
+    ]

@@ -1,0 +1,40 @@
+"""Load a compiled C module with ctypes and call its single and batched entry points."""
+from __future__ import annotations
+
+import ctypes
+
+from ..errors import SymdynError
+
+
+def c_caller(library_path, name: str, functions: dict, has_params: bool):
+    """A caller ``(function, arrays, params, out, batched)`` over the library's symbols."""
+    library = ctypes.CDLL(str(library_path))
+    entries = {}
+    for function, spec in functions.items():
+        count = len(spec["inputs"]) + (1 if has_params else 0) + 1
+        single = getattr(library, f"{name}_{function}")
+        batch = getattr(library, f"{name}_{function}_batch")
+        single.argtypes = [ctypes.c_void_p] * count
+        batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
+        status = ctypes.c_int if function == "fd" else None
+        single.restype = status
+        batch.restype = status
+        entries[function] = (single, batch)
+
+    def call(function, arrays, params, out, batched):
+        single, batch = entries[function]
+        pointers = [a.ctypes.data for a in arrays]
+        if params is not None:
+            pointers.append(params.ctypes.data)
+        pointers.append(out.ctypes.data)
+        if batched:
+            count = arrays[0].size // arrays[0].shape[-1]
+            result = batch(count, *pointers)
+        else:
+            result = single(*pointers)
+        if function == "fd" and result:
+            raise SymdynError(f"fd: the mass matrix is not positive definite at {result} "
+                              "state(s)")
+
+    call.library = library
+    return call
