@@ -22,3 +22,10 @@ test: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache
+
+ROBOTS := planar2r scara puma560 ur5 panda
+
+.PHONY: generated
+# Regenerate the committed modules in generated/ (accepts an intended change of the code).
+generated: $(STAMP)
+	for robot in $(ROBOTS); do $(BIN)/symdyn emit $$robot --target all -o generated || exit 1; done

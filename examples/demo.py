@@ -1,9 +1,11 @@
 """Derive a bundled robot, evaluate M, C dq, g and tau at a sample state, and compare
-with the numeric recursive Newton–Euler.  Run: ``python examples/demo.py puma560``."""
+with the numeric recursive Newton–Euler; then emit C and numba code, load both and compare
+again.  Run: ``python examples/demo.py puma560``."""
 from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -43,7 +45,26 @@ def main(name: str = "puma560") -> int:
               + " ".join(f"{x: 9.4f}" for x in theirs))
         worst = max(worst, float(np.abs(ours - theirs).max()))
     print(f"largest difference symbolic vs RNEA: {worst:.3e}")
-    return 0 if worst < 1e-9 * max(1.0, float(np.abs(reference).max())) else 1
+
+    out_dir = Path("build") / "demo"
+    start = time.perf_counter()
+    paths = symdyn.emit(eom, "all", out_dir)
+    print(f"emitted {', '.join(p.name for p in paths)} into {paths[0].parent} "
+          f"in {time.perf_counter() - start:.2f} s")
+    generated_worst = 0.0
+    for backend in ("c", "numba"):
+        start = time.perf_counter()
+        dynamics = symdyn.runtime.load(out_dir / robot.name, backend=backend)
+        tau_generated = dynamics.tau(q, dq, ddq)
+        ddq_back = dynamics.fd(q, dq, tau_generated)
+        seconds = time.perf_counter() - start
+        difference = float(np.abs(tau_generated - reference).max())
+        generated_worst = max(generated_worst, difference)
+        print(f"{backend + ' tau':10s}" + " ".join(f"{x: 9.4f}" for x in tau_generated)
+              + f"   |   max diff vs RNEA {difference:.2e}; fd round trip "
+              f"{float(np.abs(ddq_back - ddq).max()):.2e} (load + first call {seconds:.1f} s)")
+    scale = max(1.0, float(np.abs(reference).max()))
+    return 0 if worst < 1e-9 * scale and generated_worst < 1e-12 * scale else 1
 
 
 if __name__ == "__main__":

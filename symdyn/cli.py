@@ -220,15 +220,61 @@ def evaluate(robot, q_text, dq_text, ddq_text, params_text, method, as_json):
 
 @main.command()
 @click.argument("robot")
+@click.option("--target", type=click.Choice(["c", "numba", "all"]), default="all",
+              show_default=True)
+@click.option("-o", "--output", "out_dir", default="generated", show_default=True,
+              type=click.Path(file_okay=False), help="Folder; files go to OUTPUT/<name>/.")
+@click.option("--method", type=click.Choice(["lagrange", "jacobian", "newton-euler"]),
+              default="lagrange", show_default=True)
+@click.option("--stats", is_flag=True, help="Print operation counts per function.")
+def emit(robot, target, out_dir, method, stats):
+    """Emit C and/or numba code for ROBOT into OUTPUT/<name>/."""
+    import json as json_module
+    from .codegen import emit as emit_code
+    from .derivation import derive as derive_equations
+    machine = _load(robot)
+    eom = derive_equations(machine, method, show_progress=True)
+    paths = emit_code(eom, target, out_dir)
+    for path in paths:
+        click.echo(f"wrote {path}")
+    if stats:
+        manifest = json_module.loads((paths[0].parent / "manifest.json").read_text())
+        click.echo(f"{'function':<10s}{'mul':>8s}{'add':>8s}{'div':>6s}{'calls':>7s}"
+                   f"{'total':>8s}")
+        for name, counts in manifest["operation_counts"].items():
+            click.echo(f"{name:<10s}{counts['multiplications']:>8d}{counts['additions']:>8d}"
+                       f"{counts['divisions']:>6d}{counts['functions']:>7d}"
+                       f"{counts['total']:>8d}")
+
+
+@main.command()
+@click.argument("robot")
 @click.option("--states", default=5, show_default=True, help="Random states to test.")
 @click.option("--seed", default=0, show_default=True)
 @click.option("--tolerance", default=1e-9, show_default=True)
-def verify(robot, states, seed, tolerance):
-    """Cross-check the three derivations, the numeric RNEA and the identities of dynamics."""
+@click.option("--backends/--no-backends", default=True, show_default=True,
+              help="Also emit, compile and check the C and numba modules.")
+def verify(robot, states, seed, tolerance, backends):
+    """Cross-check the three derivations, the numeric RNEA, the identities of dynamics and
+    the generated C and numba code."""
+    import tempfile
     from .verification import verify_robot
     machine = _load(robot)
+    derivations = {}
+    from .derivation import derive as derive_equations
+    derivations["lagrange"] = derive_equations(machine, "lagrange", show_progress=True)
     checks = verify_robot(machine, count=states, seed=seed, tolerance=tolerance,
-                          show_progress=True)
+                          derivations=derivations, show_progress=True)
+    if backends:
+        from .backend_checks import backend_checks
+        from .codegen import emit as emit_code
+        from .runtime import load
+        with tempfile.TemporaryDirectory(prefix="symdyn-verify-") as folder:
+            emit_code(derivations["lagrange"], "all", folder)
+            for backend in ("c", "numba"):
+                dynamics = load(f"{folder}/{machine.name}", backend=backend)
+                checks += backend_checks(derivations["lagrange"], dynamics, count=states,
+                                         seed=seed)
     for check in checks:
         click.echo(check.line())
     failed = [c for c in checks if not c.passed]

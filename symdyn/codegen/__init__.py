@@ -15,7 +15,6 @@ from pathlib import Path
 import jinja2
 
 from .._version import __version__
-from ..atomic import write_atomic
 from ..errors import SymdynError
 from .backends import (BACKENDS, c_batch_call, c_signature, numba_arguments,
                        numba_batch_call)
@@ -153,8 +152,10 @@ def render_all(eom, targets=TARGETS) -> dict:
 def emit(eom, target: str = "c", out_dir="generated") -> list:
     """Render and write ``out_dir/<name>/`` for ``target`` ("c", "numba" or "all").
 
-    Every file is written atomically; the manifest lists the hashes of the C and numba
-    files present (both are always rendered, so the manifest stays complete).
+    All files are rendered first; they are then written into a staging folder beside the
+    destination, which replaces the destination in one rename, so a failure leaves either
+    the old folder or the new one, never a mix or a half-written file.  Files of the other
+    backend already in the folder are kept.
 
     Returns
     -------
@@ -166,25 +167,49 @@ def emit(eom, target: str = "c", out_dir="generated") -> list:
         if item not in BACKENDS:
             raise SymdynError(f"unknown target {item!r}; expected c, numba or all")
     files = render_all(eom, TARGETS)
+    wanted = {"manifest.json"}
+    for item in targets:
+        wanted.update(render_names(eom, item))
+    chosen = {name: text for name, text in files.items() if name in wanted}
     folder = Path(out_dir) / eom.robot.name
-    chosen = {name: text for name, text in files.items()
-              if name == "manifest.json" or any(name in render_names(eom, t) for t in targets)}
-    _check_writable(folder)
-    paths = []
-    for name in sorted(chosen):
-        paths.append(write_atomic(folder / name, chosen[name]))
+    replace_folder(folder, chosen)
     log.info("emitted %s into %s", ", ".join(sorted(chosen)), folder)
-    return paths
+    return [folder / name for name in sorted(chosen)]
 
 
 def render_names(eom, target) -> list:
     return [pattern.format(name=eom.robot.name) for _, pattern in BACKENDS[target].templates]
 
 
-def _check_writable(folder: Path) -> None:
+def replace_folder(folder: Path, files: dict) -> None:
+    """Make ``folder`` hold ``files`` (plus its other existing files) in one rename."""
     import os
-    probe = folder
-    while not probe.exists():
-        probe = probe.parent
-    if not os.access(probe, os.W_OK):
-        raise SymdynError(f"cannot write to {folder}: {probe} is not writable")
+    import shutil
+    import tempfile
+    folder = Path(folder)
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.staging-"))
+    except OSError as error:
+        raise SymdynError(f"cannot write to {folder.parent}: {error.strerror or error}") \
+            from None
+    backup = None
+    try:
+        if folder.is_dir():
+            for existing in folder.iterdir():
+                if existing.is_file() and existing.name not in files:
+                    shutil.copy2(existing, staging / existing.name)
+        for name, text in files.items():
+            (staging / name).write_text(text, encoding="utf-8")
+        os.chmod(staging, 0o755)
+        if folder.exists():
+            backup = folder.parent / f".{folder.name}.old-{os.getpid()}"
+            os.replace(folder, backup)
+        os.replace(staging, folder)
+    except OSError as error:
+        shutil.rmtree(staging, ignore_errors=True)
+        if backup is not None and backup.exists() and not folder.exists():
+            os.replace(backup, folder)
+        raise SymdynError(f"cannot write to {folder}: {error.strerror or error}") from None
+    if backup is not None:
+        shutil.rmtree(backup, ignore_errors=True)

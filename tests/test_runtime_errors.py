@@ -1,0 +1,197 @@
+"""Failures of emission and loading: one clear error each, and no half-written files."""
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import symdyn
+from helpers import derived
+from symdyn.errors import CompilationError, InputShapeError, SymdynError
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def copy_module(tmp_path, name="scara"):
+    target = tmp_path / name
+    shutil.copytree(ROOT / "generated" / name, target,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return target
+
+
+def test_compiler_error_is_shown_in_full(tmp_path):
+    folder = copy_module(tmp_path)
+    source = folder / "scara_dynamics.c"
+    source.write_text(source.read_text() + "\nthis is not C;\n")
+    cache = tmp_path / "cache"
+    with pytest.raises(CompilationError) as caught:
+        symdyn.runtime.load(folder, backend="c", cache_dir=cache)
+    message = str(caught.value)
+    assert "C compilation failed" in message and "scara_dynamics.c" in message
+    assert "error" in message.lower() and "this is not C" in message
+    leftovers = [p for p in cache.rglob("*") if p.is_file()]
+    assert leftovers == []
+
+
+def test_missing_compiler(tmp_path):
+    folder = copy_module(tmp_path)
+    with pytest.raises(CompilationError, match="no C compiler found"):
+        symdyn.runtime.load(folder, backend="c", compiler="no-such-compiler-xyz",
+                            cache_dir=tmp_path / "cache")
+
+
+def test_missing_compiler_from_the_cli(tmp_path):
+    folder = copy_module(tmp_path)
+    script = textwrap.dedent(f"""
+        import symdyn, sys
+        try:
+            symdyn.runtime.load({str(folder)!r}, backend="c")
+        except symdyn.CompilationError as error:
+            print(error); sys.exit(3)
+    """)
+    environment = dict(os.environ, CC="no-such-compiler-xyz",
+                       SYMDYN_CACHE_DIR=str(tmp_path / "cache"))
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            env=environment, timeout=120)
+    assert result.returncode == 3 and "no C compiler found" in result.stdout
+
+
+def test_cache_is_reused(tmp_path):
+    folder = copy_module(tmp_path)
+    cache = tmp_path / "cache"
+    symdyn.runtime.load(folder, backend="c", cache_dir=cache)
+    libraries = list(cache.rglob("*.so"))
+    assert len(libraries) == 1
+    stamp = libraries[0].stat().st_mtime_ns
+    symdyn.runtime.load(folder, backend="c", cache_dir=cache)
+    assert list(cache.rglob("*.so")) == libraries
+    assert libraries[0].stat().st_mtime_ns == stamp
+    # different flags -> a different library
+    symdyn.runtime.load(folder, backend="c", cache_dir=cache,
+                        flags=("-O2", "-std=c99", "-fPIC", "-shared"))
+    assert len(list(cache.rglob("*.so"))) == 2
+
+
+def test_two_processes_loading_at_once(tmp_path):
+    folder = copy_module(tmp_path, "puma560")
+    cache = tmp_path / "cache"
+    script = textwrap.dedent(f"""
+        import numpy as np, symdyn
+        dynamics = symdyn.runtime.load({str(folder)!r}, backend="c", cache_dir={str(cache)!r})
+        print(dynamics.g(np.zeros(6))[1])
+    """)
+    processes = [subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    outputs = [p.communicate(timeout=600) for p in processes]
+    assert all(p.returncode == 0 for p in processes), outputs
+    values = {float(out.strip()) for out, _ in outputs}
+    assert len(values) == 1
+    assert len(list(cache.rglob("*.so"))) == 1
+    assert not [p for p in cache.rglob("*.tmp")]
+
+
+@pytest.mark.parametrize("backend", ["c", "numba"])
+def test_wrong_shapes_and_dtypes(backend):
+    dynamics = symdyn.runtime.load(ROOT / "generated" / "scara", backend=backend)
+    with pytest.raises(InputShapeError, match=r"shape \(3,\) or \(N, 3\)"):
+        dynamics.M(np.zeros(4))
+    with pytest.raises(InputShapeError, match="float64"):
+        dynamics.M(np.zeros(3, dtype=np.float32))
+    with pytest.raises(InputShapeError, match="batch"):
+        dynamics.C(np.zeros((4, 3)), np.zeros((5, 3)))
+    with pytest.raises(InputShapeError):
+        dynamics.tau(np.zeros((2, 2, 3)), np.zeros((2, 2, 3)), np.zeros((2, 2, 3)))
+    with pytest.raises(InputShapeError, match="no free parameters"):
+        dynamics.g(np.zeros(3), params=[1.0])
+    assert dynamics.M([0.0, 0.1, 0.2]).shape == (3, 3)      # lists are accepted
+
+
+def test_fd_reports_a_singular_mass_matrix(tmp_path):
+    """A massless, inertia-free robot has M = 0: fd must say so, not return garbage."""
+    from dataclasses import replace
+    import sympy
+    robot = symdyn.load_robot("scara")
+    empty = replace(robot, name="emptyarm", links=tuple(
+        replace(link, mass=sympy.Integer(0), inertia=(sympy.Integer(0),) * 6,
+                motor_inertia=sympy.Integer(0)) for link in robot.links))
+    symdyn.emit(symdyn.derive(empty), "all", tmp_path)
+    for backend in ("c", "numba"):
+        dynamics = symdyn.runtime.load(tmp_path / "emptyarm", backend=backend)
+        with pytest.raises(SymdynError, match="not positive definite"):
+            dynamics.fd(np.zeros(3), np.zeros(3), np.ones(3))
+
+
+def make_unwritable(folder: Path) -> bool:
+    """Make ``folder`` unwritable even for root (immutable attribute), else by mode."""
+    folder.chmod(0o555)
+    if os.geteuid() == 0 and shutil.which("chattr"):
+        subprocess.run(["chattr", "+i", str(folder)], capture_output=True)
+    probe = folder / ".probe"
+    try:
+        probe.write_text("x")
+    except OSError:
+        return True
+    probe.unlink()
+    return False
+
+
+def restore(folder: Path):
+    if shutil.which("chattr"):
+        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+    folder.chmod(0o755)
+
+
+def test_read_only_output_folder(tmp_path):
+    folder = tmp_path / "readonly"
+    folder.mkdir()
+    if not make_unwritable(folder):
+        restore(folder)
+        pytest.skip("this file system cannot make a folder read-only for this user")
+    try:
+        with pytest.raises(SymdynError, match="cannot write"):
+            symdyn.emit(derived("scara", "lagrange"), "all", folder)
+        assert list(folder.iterdir()) == []
+    finally:
+        restore(folder)
+
+
+def test_read_only_output_from_the_cli(tmp_path):
+    from click.testing import CliRunner
+    from symdyn.cli import main
+    folder = tmp_path / "readonly"
+    folder.mkdir()
+    if not make_unwritable(folder):
+        restore(folder)
+        pytest.skip("this file system cannot make a folder read-only for this user")
+    try:
+        result = CliRunner().invoke(main, ["emit", "scara", "-o", str(folder)])
+        assert result.exit_code == 2
+        assert "cannot write" in result.stderr and len(result.stderr.splitlines()) == 1
+        assert list(folder.iterdir()) == []
+    finally:
+        restore(folder)
+
+
+def test_failed_emission_keeps_the_old_folder(tmp_path, monkeypatch):
+    eom = derived("scara", "lagrange")
+    symdyn.emit(eom, "all", tmp_path)
+    before = {p.name: p.read_bytes() for p in (tmp_path / "scara").iterdir()}
+    from pathlib import Path as PathClass
+    original = PathClass.write_text
+
+    def failing(self, *args, **kwargs):
+        if self.name.endswith("_numba.py"):
+            raise OSError(28, "No space left on device")
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(PathClass, "write_text", failing)
+    with pytest.raises(SymdynError, match="No space left"):
+        symdyn.emit(eom, "all", tmp_path)
+    monkeypatch.undo()
+    after = {p.name: p.read_bytes() for p in (tmp_path / "scara").iterdir()}
+    assert after == before
+    assert [p.name for p in tmp_path.iterdir()] == ["scara"]
