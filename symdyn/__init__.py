@@ -19,6 +19,7 @@ from .robot import Link, Robot
 from .robot_file import bundled_robot_names, load_robot
 from .codegen import emit
 from . import runtime
+from .simulation import SimulationError, Trajectory, energy, simulate
 
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
@@ -26,5 +27,6 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 __all__ = [
     "CheckFailed", "CompilationError", "EquationsOfMotion", "ExpressionError",
     "InputShapeError", "Link", "METHODS", "Robot", "RobotFileError", "SymdynError",
-    "bundled_robot_names", "derive", "emit", "load_robot", "rnea", "runtime", "__version__",
+    "SimulationError", "Trajectory", "bundled_robot_names", "derive", "emit", "energy",
+    "load_robot", "rnea", "runtime", "simulate", "__version__",
 ]

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .numeric_energy import tool_pose
+from .numeric_energy import potential_energy, tool_pose
 from .numeric_model import numeric_equations
 from .numeric_rnea import rnea
 from .verification import Check, random_parameter_values, random_states, relative_error
@@ -47,6 +47,13 @@ def backend_checks(eom, dynamics, count: int = 5, seed: int = 0, tolerance=TOLER
         Check(f"{label}: fk vs numeric kinematics",
               relative_error(dynamics.fk(q, params=vector),
                              np.array([tool_pose(robot, x, parameters) for x in q])),
+              tolerance),
+        Check(f"{label}: friction vs symbolic",
+              relative_error(dynamics.friction(dq, params=vector), numeric.friction(dq)),
+              tolerance),
+        Check(f"{label}: V vs numeric potential energy",
+              relative_error(dynamics.V(q, params=vector),
+                             np.array([potential_energy(robot, x, parameters) for x in q])),
               tolerance),
     ]
     single = np.array([dynamics.tau(a, b, c, params=vector) for a, b, c in zip(q, dq, ddq)])

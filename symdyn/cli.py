@@ -283,5 +283,100 @@ def verify(robot, states, seed, tolerance, backends):
         raise CheckFailed(f"{len(failed)} of {len(checks)} checks failed for {machine.name}")
 
 
+def _plot(trajectory, path, title):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise SymdynError("--plot needs matplotlib: pip install 'symdyn[plot]'") from None
+    figure, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    n = trajectory.q.shape[1]
+    for i in range(n):
+        axes[0].plot(trajectory.t, trajectory.q[:, i], label=f"q{i + 1}")
+        axes[1].plot(trajectory.t, trajectory.dq[:, i], label=f"dq{i + 1}")
+        axes[2].plot(trajectory.t, trajectory.tau[:, i], label=f"tau{i + 1}")
+    for axis, label in zip(axes, ("q (rad | m)", "dq (rad/s | m/s)", "tau (N m | N)")):
+        axis.set_ylabel(label)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize="small", ncol=min(n, 6))
+    axes[2].set_xlabel("t (s)")
+    axes[0].set_title(title)
+    figure.tight_layout()
+    import io
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=110)
+    plt.close(figure)
+    from .atomic import write_atomic
+    write_atomic(path, buffer.getvalue())
+
+
+@main.command()
+@click.argument("robot")
+@click.option("--q0", "q0_text", help="Initial joint positions (default 0).")
+@click.option("--dq0", "dq0_text", help="Initial joint velocities (default 0).")
+@click.option("--tau", "tau_text", default="0", show_default=True,
+              help="Constant joint torques: one value for all joints or n values.")
+@click.option("--t", "t_end", default=5.0, show_default=True, help="Duration (s).")
+@click.option("--dt", default=1e-3, show_default=True, help="Step (s).")
+@click.option("--method", type=click.Choice(["rk4", "semi-implicit", "scipy"]),
+              default="rk4", show_default=True)
+@click.option("--backend", type=click.Choice(["c", "numba"]), default="c",
+              show_default=True)
+@click.option("--controller", type=click.Choice(["none", "ctc"]), default="none",
+              show_default=True, help="ctc: computed torque along a quintic to --target.")
+@click.option("--target", "target_text", help="ctc goal positions (reached at t/2).")
+@click.option("--params", "params_text", help="Free parameters: name=value,...")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Trajectory CSV.")
+@click.option("--plot", "plot_path", type=click.Path(dir_okay=False),
+              help="PNG of q, dq, tau against time (needs matplotlib).")
+def simulate(robot, q0_text, dq0_text, tau_text, t_end, dt, method, backend, controller,
+             target_text, params_text, output, plot_path):
+    """Simulate ROBOT with its generated code: zero/constant torque or computed torque."""
+    from .control import computed_torque, quintic_reference
+    from .runtime import load
+    from .simulation import simulate as run_simulation
+    machine = _load(robot)
+    n = machine.dof
+    if plot_path:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise SymdynError("--plot needs matplotlib: pip install 'symdyn[plot]'") from None
+    q0, dq0 = _vector(q0_text, n, "--q0"), _vector(dq0_text, n, "--dq0")
+    values = [float(x) for x in tau_text.replace(",", " ").split()] if tau_text else [0.0]
+    if len(values) not in (1, n):
+        raise SymdynError(f"--tau: expected 1 or {n} numbers, got {len(values)}")
+    parameters = _parameters(params_text, machine)
+    dynamics = load(robot, backend=backend)
+    vector = [parameters[p] for p in dynamics.param_names] or None
+    if controller == "ctc":
+        if target_text is None:
+            raise SymdynError("--controller ctc needs --target")
+        target = _vector(target_text, n, "--target")
+        reference = quintic_reference(q0, target, t_end / 2)
+        torque = computed_torque(dynamics, reference, params=vector)
+    else:
+        torque = np.array(values * (n if len(values) == 1 else 1), dtype=float)
+        reference = None
+    trajectory = run_simulation(dynamics, q0, dq0, torque, t_end, dt, method, params=vector,
+                                show_progress=True)
+    residual = float(np.abs(trajectory.energy_residual).max())
+    click.echo(f"{machine.name}: {len(trajectory.t) - 1} {method} steps of {dt:g} s "
+               f"({backend} backend)")
+    click.echo("final q  = " + " ".join(f"{x: .6f}" for x in trajectory.q[-1]))
+    click.echo("final dq = " + " ".join(f"{x: .6f}" for x in trajectory.dq[-1]))
+    click.echo(f"energy balance |E - E0 - W| <= {residual:.3e} J")
+    if reference is not None:
+        errors = [np.abs(reference(t)[0] - q).max() for t, q in zip(trajectory.t, trajectory.q)]
+        click.echo(f"tracking error at the end {errors[-1]:.3e}, max {max(errors):.3e}")
+    if output:
+        trajectory.to_csv(output)
+        click.echo(f"wrote {output}")
+    if plot_path:
+        _plot(trajectory, plot_path, f"{machine.name}: {method}, dt = {dt:g} s")
+        click.echo(f"wrote {plot_path}")
+
+
 if __name__ == "__main__":
     main()

@@ -7106,3 +7106,59 @@ void panda_fk_batch(long count, const double *q, double *out)
     }
 }
 
+void panda_friction(const double *dq, double *out)
+{
+    out[0] = 0;
+    out[1] = 0;
+    out[2] = 0;
+    out[3] = 0;
+    out[4] = 0;
+    out[5] = 0;
+    out[6] = 0;
+}
+
+void panda_friction_batch(long count, const double *dq, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        panda_friction(dq + k * 7, out + k * 7);
+    }
+}
+
+void panda_V(const double *q, double *out)
+{
+    const double t0 = sin(q[1]);
+    const double t1 = cos(q[1]);
+    const double t2 = t0*sin(q[2]);
+    const double t3 = t0*cos(q[2]);
+    const double t4 = sin(q[3]);
+    const double t5 = cos(q[3]);
+    const double t6 = t1*t5;
+    const double t7 = sin(q[4]);
+    const double t8 = t2*t7;
+    const double t9 = cos(q[4]);
+    const double t10 = t2*t9;
+    const double t11 = t3*t4;
+    const double t12 = t3*t5;
+    const double t13 = sin(q[5]);
+    const double t14 = t11 + t6;
+    const double t15 = t13*t14;
+    const double t16 = cos(q[5]);
+    const double t17 = t1*t4 - t12;
+    const double t18 = t17*t7;
+    const double t19 = t17*t9;
+    const double t20 = t19 + t8;
+    const double t21 = t16*t20;
+    const double t22 = sin(q[6]);
+    const double t23 = -t10 + t18;
+    const double t24 = cos(q[6]);
+    const double t25 = t15 + t21;
+    out[0] = 0.019933866692460004*t0 - 4.8076874943165*t1*t4 + 30.45357582685272*t1 + 0.66581089427925*t10 + 16.87990566084543*t11 + 4.8076874943165*t12 + 0.67524884163189*t13*t20 - 0.67524884163189*t14*t16 + 1.61833169193795*t15 - 0.66581089427925*t18 - 0.14375311619778*t19 + 0.27690780075318*t2 + 1.61833169193795*t21 + 0.07588510661394*t22*t23 + 0.030680181926639998*t22*t25 - 0.030680181926639998*t23*t24 + 0.07588510661394*t24*t25 - 6.711589586344321*t3 + 16.87990566084543*t6 - 0.14375311619778*t8 + 52.470648468360004;
+}
+
+void panda_V_batch(long count, const double *q, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        panda_V(q + k * 7, out + k * 1);
+    }
+}
+

@@ -12,7 +12,7 @@ import numpy as np
 
 DOF = 7
 PARAMETER_NAMES = ()
-SHAPES = { "M": (7, 7), "C": (7, 7), "g": (7,), "tau": (7,), "h": (7,), "fd": (7,), "fk": (4, 4), }
+SHAPES = { "M": (7, 7), "C": (7, 7), "g": (7,), "tau": (7,), "h": (7,), "fd": (7,), "fk": (4, 4), "friction": (7,), "V": (1,), }
 
 
 @numba.njit(cache=True)
@@ -7200,3 +7200,83 @@ def fk_batch(q):
     for k in range(count):
         fk_into(q[k], out[k])
     return out.reshape((count,) + (4, 4))
+
+@numba.njit(cache=True)
+def friction_into(dq, out):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out[0] = 0
+    out[1] = 0
+    out[2] = 0
+    out[3] = 0
+    out[4] = 0
+    out[5] = 0
+    out[6] = 0
+    return 0
+
+
+@numba.njit(cache=True)
+def friction(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out = np.empty(7)
+    friction_into(dq, out)
+    return out.reshape((7,))
+
+
+@numba.njit(cache=True)
+def friction_batch(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 7), output (N, ...)."""
+    count = dq.shape[0]
+    out = np.empty((count, 7))
+    for k in range(count):
+        friction_into(dq[k], out[k])
+    return out.reshape((count,) + (7,))
+
+@numba.njit(cache=True)
+def V_into(q, out):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    t0 = math.sin(q[1])
+    t1 = math.cos(q[1])
+    t2 = t0*math.sin(q[2])
+    t3 = t0*math.cos(q[2])
+    t4 = math.sin(q[3])
+    t5 = math.cos(q[3])
+    t6 = t1*t5
+    t7 = math.sin(q[4])
+    t8 = t2*t7
+    t9 = math.cos(q[4])
+    t10 = t2*t9
+    t11 = t3*t4
+    t12 = t3*t5
+    t13 = math.sin(q[5])
+    t14 = t11 + t6
+    t15 = t13*t14
+    t16 = math.cos(q[5])
+    t17 = t1*t4 - t12
+    t18 = t17*t7
+    t19 = t17*t9
+    t20 = t19 + t8
+    t21 = t16*t20
+    t22 = math.sin(q[6])
+    t23 = -t10 + t18
+    t24 = math.cos(q[6])
+    t25 = t15 + t21
+    out[0] = 0.019933866692460004*t0 - 4.8076874943165*t1*t4 + 30.45357582685272*t1 + 0.66581089427925*t10 + 16.87990566084543*t11 + 4.8076874943165*t12 + 0.67524884163189*t13*t20 - 0.67524884163189*t14*t16 + 1.61833169193795*t15 - 0.66581089427925*t18 - 0.14375311619778*t19 + 0.27690780075318*t2 + 1.61833169193795*t21 + 0.07588510661394*t22*t23 + 0.030680181926639998*t22*t25 - 0.030680181926639998*t23*t24 + 0.07588510661394*t24*t25 - 6.711589586344321*t3 + 16.87990566084543*t6 - 0.14375311619778*t8 + 52.470648468360004
+    return 0
+
+
+@numba.njit(cache=True)
+def V(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    out = np.empty(1)
+    V_into(q, out)
+    return out.reshape((1,))
+
+
+@numba.njit(cache=True)
+def V_batch(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 7), output (N, ...)."""
+    count = q.shape[0]
+    out = np.empty((count, 1))
+    for k in range(count):
+        V_into(q[k], out[k])
+    return out.reshape((count,) + (1,))

@@ -300,3 +300,32 @@ void planar2r_fk_batch(long count, const double *q, const double *params, double
     }
 }
 
+void planar2r_friction(const double *dq, const double *params, double *out)
+{
+    out[0] = 0;
+    out[1] = 0;
+}
+
+void planar2r_friction_batch(long count, const double *dq, const double *params, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        planar2r_friction(dq + k * 2, params, out + k * 2);
+    }
+}
+
+void planar2r_V(const double *q, const double *params, double *out)
+{
+    const double t0 = sin(q[0]);
+    const double t1 = params[3]*t0;
+    const double t2 = t0*cos(q[1]);
+    const double t3 = sin(q[1])*cos(q[0]);
+    out[0] = params[2]*params[7]*(t0*(-params[3] + params[5]) + t1) + params[2]*params[8]*(params[4]*t2 + params[4]*t3 + t1 + (-params[4] + params[6])*(t2 + t3));
+}
+
+void planar2r_V_batch(long count, const double *q, const double *params, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        planar2r_V(q + k * 2, params, out + k * 1);
+    }
+}
+

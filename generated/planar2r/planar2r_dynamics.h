@@ -43,6 +43,14 @@ int planar2r_fd_batch(long count, const double *q, const double *dq, const doubl
 void planar2r_fk(const double *q, const double *params, double *out);
 void planar2r_fk_batch(long count, const double *q, const double *params, double *out);
 
+/* joint friction Fv dq + Fc sign(dq), (n,); out has 2 doubles. */
+void planar2r_friction(const double *dq, const double *params, double *out);
+void planar2r_friction_batch(long count, const double *dq, const double *params, double *out);
+
+/* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
+void planar2r_V(const double *q, const double *params, double *out);
+void planar2r_V_batch(long count, const double *q, const double *params, double *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -13,7 +13,7 @@ import numpy as np
 
 DOF = 2
 PARAMETER_NAMES = ("I1", "I2", "g", "l1", "l2", "lc1", "lc2", "m1", "m2", )
-SHAPES = { "M": (2, 2), "C": (2, 2), "g": (2,), "tau": (2,), "h": (2,), "fd": (2,), "fk": (4, 4), }
+SHAPES = { "M": (2, 2), "C": (2, 2), "g": (2,), "tau": (2,), "h": (2,), "fd": (2,), "fk": (4, 4), "friction": (2,), "V": (1,), }
 
 
 @numba.njit(cache=True)
@@ -395,3 +395,56 @@ def fk_batch(q, params):
     for k in range(count):
         fk_into(q[k], params, out[k])
     return out.reshape((count,) + (4, 4))
+
+@numba.njit(cache=True)
+def friction_into(dq, params, out):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out[0] = 0
+    out[1] = 0
+    return 0
+
+
+@numba.njit(cache=True)
+def friction(dq, params):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out = np.empty(2)
+    friction_into(dq, params, out)
+    return out.reshape((2,))
+
+
+@numba.njit(cache=True)
+def friction_batch(dq, params):
+    """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 2), output (N, ...)."""
+    count = dq.shape[0]
+    out = np.empty((count, 2))
+    for k in range(count):
+        friction_into(dq[k], params, out[k])
+    return out.reshape((count,) + (2,))
+
+@numba.njit(cache=True)
+def V_into(q, params, out):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    t0 = math.sin(q[0])
+    t1 = params[3]*t0
+    t2 = t0*math.cos(q[1])
+    t3 = math.sin(q[1])*math.cos(q[0])
+    out[0] = params[2]*params[7]*(t0*(-params[3] + params[5]) + t1) + params[2]*params[8]*(params[4]*t2 + params[4]*t3 + t1 + (-params[4] + params[6])*(t2 + t3))
+    return 0
+
+
+@numba.njit(cache=True)
+def V(q, params):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    out = np.empty(1)
+    V_into(q, params, out)
+    return out.reshape((1,))
+
+
+@numba.njit(cache=True)
+def V_batch(q, params):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 2), output (N, ...)."""
+    count = q.shape[0]
+    out = np.empty((count, 1))
+    for k in range(count):
+        V_into(q[k], params, out[k])
+    return out.reshape((count,) + (1,))

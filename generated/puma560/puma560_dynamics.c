@@ -2515,3 +2515,39 @@ void puma560_fk_batch(long count, const double *q, double *out)
     }
 }
 
+void puma560_friction(const double *dq, double *out)
+{
+    out[0] = 5.8018217679508*dq[0] + 24.7313845*symdyn_sign(dq[0]);
+    out[1] = 9.496868641825001*dq[1] + 13.58469*symdyn_sign(dq[1]);
+    out[2] = 3.9804259903721997*dq[2] + 7.0892316*symdyn_sign(dq[2]);
+    out[3] = 0.41164522969715195*dq[3] + 0.85160768*symdyn_sign(dq[3]);
+    out[4] = 0.42728302093540005*dq[4] + 0.6660069799999999*symdyn_sign(dq[4]);
+    out[5] = 0.2158232532732*dq[5] + 0.30367656000000004*symdyn_sign(dq[5]);
+}
+
+void puma560_friction_batch(long count, const double *dq, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        puma560_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+void puma560_V(const double *q, double *out)
+{
+    const double t0 = sin(q[1]);
+    const double t1 = cos(q[1]);
+    const double t2 = sin(q[2]);
+    const double t3 = t0*t2;
+    const double t4 = cos(q[2]);
+    const double t5 = t0*t4;
+    const double t6 = t1*t2;
+    out[0] = 37.2347379*t0 + 8.7439473*t1*t4 + 1.0241639999999999*t1 - 8.7439473*t3 + 0.24892874999999998*t5 + 0.24892874999999998*t6 - 0.0282528*(t5 + t6)*sin(q[4])*cos(q[3]) + 0.0282528*(t1*t4 - t3)*cos(q[4]);
+}
+
+void puma560_V_batch(long count, const double *q, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        puma560_V(q + k * 6, out + k * 1);
+    }
+}
+

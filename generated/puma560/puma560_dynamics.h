@@ -42,6 +42,14 @@ int puma560_fd_batch(long count, const double *q, const double *dq, const double
 void puma560_fk(const double *q, double *out);
 void puma560_fk_batch(long count, const double *q, double *out);
 
+/* joint friction Fv dq + Fc sign(dq), (n,); out has 6 doubles. */
+void puma560_friction(const double *dq, double *out);
+void puma560_friction_batch(long count, const double *dq, double *out);
+
+/* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
+void puma560_V(const double *q, double *out);
+void puma560_V_batch(long count, const double *q, double *out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -12,7 +12,7 @@ import numpy as np
 
 DOF = 6
 PARAMETER_NAMES = ()
-SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), }
+SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), }
 
 
 @numba.njit(cache=True)
@@ -2609,3 +2609,63 @@ def fk_batch(q):
     for k in range(count):
         fk_into(q[k], out[k])
     return out.reshape((count,) + (4, 4))
+
+@numba.njit(cache=True)
+def friction_into(dq, out):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out[0] = 5.8018217679508*dq[0] + 24.7313845*_sign(dq[0])
+    out[1] = 9.496868641825001*dq[1] + 13.58469*_sign(dq[1])
+    out[2] = 3.9804259903721997*dq[2] + 7.0892316*_sign(dq[2])
+    out[3] = 0.41164522969715195*dq[3] + 0.85160768*_sign(dq[3])
+    out[4] = 0.42728302093540005*dq[4] + 0.6660069799999999*_sign(dq[4])
+    out[5] = 0.2158232532732*dq[5] + 0.30367656000000004*_sign(dq[5])
+    return 0
+
+
+@numba.njit(cache=True)
+def friction(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out = np.empty(6)
+    friction_into(dq, out)
+    return out.reshape((6,))
+
+
+@numba.njit(cache=True)
+def friction_batch(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 6), output (N, ...)."""
+    count = dq.shape[0]
+    out = np.empty((count, 6))
+    for k in range(count):
+        friction_into(dq[k], out[k])
+    return out.reshape((count,) + (6,))
+
+@numba.njit(cache=True)
+def V_into(q, out):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    t0 = math.sin(q[1])
+    t1 = math.cos(q[1])
+    t2 = math.sin(q[2])
+    t3 = t0*t2
+    t4 = math.cos(q[2])
+    t5 = t0*t4
+    t6 = t1*t2
+    out[0] = 37.2347379*t0 + 8.7439473*t1*t4 + 1.0241639999999999*t1 - 8.7439473*t3 + 0.24892874999999998*t5 + 0.24892874999999998*t6 - 0.0282528*(t5 + t6)*math.sin(q[4])*math.cos(q[3]) + 0.0282528*(t1*t4 - t3)*math.cos(q[4])
+    return 0
+
+
+@numba.njit(cache=True)
+def V(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    out = np.empty(1)
+    V_into(q, out)
+    return out.reshape((1,))
+
+
+@numba.njit(cache=True)
+def V_batch(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 6), output (N, ...)."""
+    count = q.shape[0]
+    out = np.empty((count, 1))
+    for k in range(count):
+        V_into(q[k], out[k])
+    return out.reshape((count,) + (1,))

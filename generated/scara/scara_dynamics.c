@@ -280,3 +280,29 @@ void scara_fk_batch(long count, const double *q, double *out)
     }
 }
 
+void scara_friction(const double *dq, double *out)
+{
+    out[0] = 0.6*dq[0] + 0.9*symdyn_sign(dq[0]);
+    out[1] = 0.3*dq[1] + 0.5*symdyn_sign(dq[1]);
+    out[2] = 8.0*dq[2] + 4.0*symdyn_sign(dq[2]);
+}
+
+void scara_friction_batch(long count, const double *dq, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        scara_friction(dq + k * 3, out + k * 3);
+    }
+}
+
+void scara_V(const double *q, double *out)
+{
+    out[0] = 29.236743000000004 - 10.791000000000002*q[2];
+}
+
+void scara_V_batch(long count, const double *q, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        scara_V(q + k * 3, out + k * 1);
+    }
+}
+

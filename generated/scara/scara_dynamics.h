@@ -42,6 +42,14 @@ int scara_fd_batch(long count, const double *q, const double *dq, const double *
 void scara_fk(const double *q, double *out);
 void scara_fk_batch(long count, const double *q, double *out);
 
+/* joint friction Fv dq + Fc sign(dq), (n,); out has 3 doubles. */
+void scara_friction(const double *dq, double *out);
+void scara_friction_batch(long count, const double *dq, double *out);
+
+/* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
+void scara_V(const double *q, double *out);
+void scara_V_batch(long count, const double *q, double *out);
+
 #ifdef __cplusplus
 }
 #endif

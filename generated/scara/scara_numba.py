@@ -12,7 +12,7 @@ import numpy as np
 
 DOF = 3
 PARAMETER_NAMES = ()
-SHAPES = { "M": (3, 3), "C": (3, 3), "g": (3,), "tau": (3,), "h": (3,), "fd": (3,), "fk": (4, 4), }
+SHAPES = { "M": (3, 3), "C": (3, 3), "g": (3,), "tau": (3,), "h": (3,), "fd": (3,), "fk": (4, 4), "friction": (3,), "V": (1,), }
 
 
 @numba.njit(cache=True)
@@ -374,3 +374,53 @@ def fk_batch(q):
     for k in range(count):
         fk_into(q[k], out[k])
     return out.reshape((count,) + (4, 4))
+
+@numba.njit(cache=True)
+def friction_into(dq, out):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out[0] = 0.6*dq[0] + 0.9*_sign(dq[0])
+    out[1] = 0.3*dq[1] + 0.5*_sign(dq[1])
+    out[2] = 8.0*dq[2] + 4.0*_sign(dq[2])
+    return 0
+
+
+@numba.njit(cache=True)
+def friction(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out = np.empty(3)
+    friction_into(dq, out)
+    return out.reshape((3,))
+
+
+@numba.njit(cache=True)
+def friction_batch(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 3), output (N, ...)."""
+    count = dq.shape[0]
+    out = np.empty((count, 3))
+    for k in range(count):
+        friction_into(dq[k], out[k])
+    return out.reshape((count,) + (3,))
+
+@numba.njit(cache=True)
+def V_into(q, out):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    out[0] = 29.236743000000004 - 10.791000000000002*q[2]
+    return 0
+
+
+@numba.njit(cache=True)
+def V(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    out = np.empty(1)
+    V_into(q, out)
+    return out.reshape((1,))
+
+
+@numba.njit(cache=True)
+def V_batch(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 3), output (N, ...)."""
+    count = q.shape[0]
+    out = np.empty((count, 1))
+    for k in range(count):
+        V_into(q[k], out[k])
+    return out.reshape((count,) + (1,))

@@ -3107,3 +3107,42 @@ void ur5_fk_batch(long count, const double *q, double *out)
     }
 }
 
+void ur5_friction(const double *dq, double *out)
+{
+    out[0] = 0;
+    out[1] = 0;
+    out[2] = 0;
+    out[3] = 0;
+    out[4] = 0;
+    out[5] = 0;
+}
+
+void ur5_friction_batch(long count, const double *dq, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        ur5_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+void ur5_V(const double *q, double *out)
+{
+    const double t0 = sin(q[1]);
+    const double t1 = cos(q[2]);
+    const double t2 = t0*t1;
+    const double t3 = sin(q[2]);
+    const double t4 = cos(q[1]);
+    const double t5 = t3*t4;
+    const double t6 = sin(q[3]);
+    const double t7 = t2 + t5;
+    const double t8 = cos(q[3]);
+    const double t9 = -t0*t3 + t1*t4;
+    out[0] = -37.92933495*t0 - 15.510865925250002*t2 - 15.510865925250002*t5 + 1.4802048544500002*t6*t7 - 1.4802048544500002*t8*t9 - 0.34496721675900005*(t6*t9 + t7*t8)*sin(q[4]) + 13.934144896281001;
+}
+
+void ur5_V_batch(long count, const double *q, double *out)
+{
+    for (long k = 0; k < count; ++k) {
+        ur5_V(q + k * 6, out + k * 1);
+    }
+}
+

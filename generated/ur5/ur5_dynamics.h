@@ -42,6 +42,14 @@ int ur5_fd_batch(long count, const double *q, const double *dq, const double *ta
 void ur5_fk(const double *q, double *out);
 void ur5_fk_batch(long count, const double *q, double *out);
 
+/* joint friction Fv dq + Fc sign(dq), (n,); out has 6 doubles. */
+void ur5_friction(const double *dq, double *out);
+void ur5_friction_batch(long count, const double *dq, double *out);
+
+/* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
+void ur5_V(const double *q, double *out);
+void ur5_V_batch(long count, const double *q, double *out);
+
 #ifdef __cplusplus
 }
 #endif

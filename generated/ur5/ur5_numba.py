@@ -12,7 +12,7 @@ import numpy as np
 
 DOF = 6
 PARAMETER_NAMES = ()
-SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), }
+SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), }
 
 
 @numba.njit(cache=True)
@@ -3201,3 +3201,66 @@ def fk_batch(q):
     for k in range(count):
         fk_into(q[k], out[k])
     return out.reshape((count,) + (4, 4))
+
+@numba.njit(cache=True)
+def friction_into(dq, out):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out[0] = 0
+    out[1] = 0
+    out[2] = 0
+    out[3] = 0
+    out[4] = 0
+    out[5] = 0
+    return 0
+
+
+@numba.njit(cache=True)
+def friction(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,)."""
+    out = np.empty(6)
+    friction_into(dq, out)
+    return out.reshape((6,))
+
+
+@numba.njit(cache=True)
+def friction_batch(dq):
+    """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 6), output (N, ...)."""
+    count = dq.shape[0]
+    out = np.empty((count, 6))
+    for k in range(count):
+        friction_into(dq[k], out[k])
+    return out.reshape((count,) + (6,))
+
+@numba.njit(cache=True)
+def V_into(q, out):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    t0 = math.sin(q[1])
+    t1 = math.cos(q[2])
+    t2 = t0*t1
+    t3 = math.sin(q[2])
+    t4 = math.cos(q[1])
+    t5 = t3*t4
+    t6 = math.sin(q[3])
+    t7 = t2 + t5
+    t8 = math.cos(q[3])
+    t9 = -t0*t3 + t1*t4
+    out[0] = -37.92933495*t0 - 15.510865925250002*t2 - 15.510865925250002*t5 + 1.4802048544500002*t6*t7 - 1.4802048544500002*t8*t9 - 0.34496721675900005*(t6*t9 + t7*t8)*math.sin(q[4]) + 13.934144896281001
+    return 0
+
+
+@numba.njit(cache=True)
+def V(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
+    out = np.empty(1)
+    V_into(q, out)
+    return out.reshape((1,))
+
+
+@numba.njit(cache=True)
+def V_batch(q):
+    """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 6), output (N, ...)."""
+    count = q.shape[0]
+    out = np.empty((count, 1))
+    for k in range(count):
+        V_into(q[k], out[k])
+    return out.reshape((count,) + (1,))

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..kinematics import forward_kinematics
+from ..derivation.jacobian import potential_energy
+from ..kinematics import chain_kinematics, forward_kinematics
 
 
 @dataclass(frozen=True)
@@ -21,7 +22,7 @@ class FunctionSpec:
     Attributes
     ----------
     name : str
-        ``M``, ``C``, ``g``, ``tau``, ``h``, ``fd`` or ``fk``.
+        ``M``, ``C``, ``g``, ``tau``, ``h``, ``fd``, ``fk``, ``friction`` or ``V``.
     inputs : tuple of str
         Names of the input vectors, in argument order (each of length n).
     shape : tuple of int
@@ -76,4 +77,9 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
                      "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)"),
         FunctionSpec("fk", ("q",), (4, 4), _entries(pose),
                      "pose of the last link frame ^0T_n, (4, 4) row-major, m"),
+        FunctionSpec("friction", ("dq",), (n,), _entries(eom.friction),
+                     "joint friction Fv dq + Fc sign(dq), (n,)"),
+        FunctionSpec("V", ("q",), (1,),
+                     (potential_energy(eom.robot, chain_kinematics(eom.robot, eom.q)),),
+                     "potential energy V(q) = -sum m_k g0 . p_ck, (1,), J"),
     ]

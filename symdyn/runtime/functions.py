@@ -30,7 +30,7 @@ def as_state_array(value, n: int, name: str) -> np.ndarray:
 
 
 class Dynamics:
-    """Functions ``M, C, g, tau, h, fd, fk`` of one generated module.
+    """Functions ``M, C, g, tau, h, fd, fk, friction, V`` of one generated module.
 
     Attributes
     ----------
@@ -127,3 +127,12 @@ class Dynamics:
     def fk(self, q, params=None):
         """Pose of the last link frame, (4, 4) or (N, 4, 4)."""
         return self.call("fk", q, params=params)
+
+    def friction(self, dq, params=None):
+        """Joint friction Fv dq + Fc sign(dq): (n,) or (N, n)."""
+        return self.call("friction", dq, params=params)
+
+    def V(self, q, params=None):
+        """Potential energy V(q) in J: a float, or (N,) for a batch."""
+        value = self.call("V", q, params=params)[..., 0]
+        return float(value) if value.ndim == 0 else value

@@ -12,12 +12,21 @@ from ..errors import SymdynError
 
 
 def import_module_file(path: Path):
-    """Import ``path`` as a module with a name derived from its content (no sys.path edits)."""
-    path = Path(path)
+    """Import a generated numba module from ``path`` (no sys.path edits).
+
+    numba's on-disk cache re-imports a module by the name it was compiled under, so the
+    module is registered under its plain file stem (``puma560_numba``, the name a user gets
+    by a normal import) whenever that name is free or already holds this very file, and
+    always also under an alias derived from its content.
+    """
+    path = Path(path).resolve()
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12]
-    module_name = f"symdyn_generated_{path.stem}_{digest}"
-    if module_name in sys.modules:
-        return sys.modules[module_name]
+    alias = f"symdyn_generated_{path.stem}_{digest}"
+    if alias in sys.modules:
+        return sys.modules[alias]
+    existing = sys.modules.get(path.stem)
+    stem_free = existing is None
+    module_name = path.stem if stem_free else alias
     specification = importlib.util.spec_from_file_location(module_name, path)
     module = importlib.util.module_from_spec(specification)
     sys.modules[module_name] = module
@@ -26,6 +35,7 @@ def import_module_file(path: Path):
     except BaseException:
         del sys.modules[module_name]
         raise
+    sys.modules[alias] = module
     return module
 
 
