@@ -323,6 +323,18 @@ def latex(robot, output, pdf, what, simplify, fragment, budget, method):
         click.echo(f"wrote {compile_pdf(path)}")
 
 
+@main.command()
+@click.argument("robot", default="puma560")
+@click.option("--batch", default=1000, show_default=True, help="States per batched call.")
+@click.option("--quick", is_flag=True, help="Few repeats (a smoke run; times are rough).")
+@click.option("--json", "as_json", is_flag=True)
+def bench(robot, batch, quick, as_json):
+    """Benchmark derivation and generated code against the numeric RNEA and Pinocchio."""
+    from .benchmark import format_report, report_json, run_benchmark
+    report = run_benchmark(robot, batch=batch, quick=quick)
+    click.echo(report_json(report) if as_json else format_report(report))
+
+
 def _plot(trajectory, path, title):
     try:
         import matplotlib

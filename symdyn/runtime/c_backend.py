@@ -23,10 +23,10 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
 
     def call(function, arrays, params, out, batched):
         single, batch = entries[function]
-        pointers = [a.ctypes.data for a in arrays]
+        pointers = [a.__array_interface__["data"][0] for a in arrays]
         if params is not None:
-            pointers.append(params.ctypes.data)
-        pointers.append(out.ctypes.data)
+            pointers.append(params.__array_interface__["data"][0])
+        pointers.append(out.__array_interface__["data"][0])
         if batched:
             count = arrays[0].size // arrays[0].shape[-1]
             result = batch(count, *pointers)

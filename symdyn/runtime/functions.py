@@ -14,6 +14,9 @@ INPUT_NAMES = {"q": "q", "dq": "dq", "ddq": "ddq", "tau": "tau"}
 
 def as_state_array(value, n: int, name: str) -> np.ndarray:
     """A C-contiguous float64 array of shape (n,) or (N, n); a clear error otherwise."""
+    if (type(value) is np.ndarray and value.dtype == np.float64 and value.flags.c_contiguous
+            and value.shape[-1:] == (n,) and value.ndim <= 2):
+        return value                                          # the common, fast case
     if isinstance(value, np.ndarray):
         if value.dtype != np.float64:
             raise InputShapeError(f"{name}: expected a float64 array, got dtype {value.dtype}")
@@ -48,7 +51,8 @@ class Dynamics:
         self.n = n
         self.param_names = tuple(param_names)
         self.backend = backend
-        self._functions = functions          # name -> {"inputs": [...], "shape": (...)}
+        self._functions = {name: dict(spec, shape_tuple=tuple(spec["shape"]))
+                           for name, spec in functions.items()}
         self._caller = caller                # (function name, inputs, params, out, batch)
 
     def __repr__(self):
@@ -60,6 +64,8 @@ class Dynamics:
         return tuple(self._functions)
 
     def _parameters(self, params):
+        if not self.param_names and params is None:
+            return None
         if not self.param_names:
             if params is not None and len(np.atleast_1d(params)) != 0:
                 raise InputShapeError(f"{self.name} has no free parameters; params= "
@@ -88,15 +94,15 @@ class Dynamics:
         if len(inputs) != len(names):
             raise InputShapeError(f"{function} takes {', '.join(names)}; got {len(inputs)} "
                                   "arrays")
-        arrays = [as_state_array(x, self.n, name) for x, name in zip(inputs, names)]
+        n = self.n
+        arrays = [as_state_array(x, n, name) for x, name in zip(inputs, names)]
         batch_shape = arrays[0].shape[:-1]
         for array, name in zip(arrays, names):
             if array.shape[:-1] != batch_shape:
                 raise InputShapeError(f"{function}: all inputs must be (n,) or share one "
                                       f"batch size; {name} has shape {array.shape}")
         parameters = self._parameters(params)
-        shape = tuple(spec["shape"])
-        out = np.empty(batch_shape + shape)
+        out = np.empty(batch_shape + spec["shape_tuple"])
         self._caller(function, arrays, parameters, out, bool(batch_shape))
         return out
 
