@@ -23,7 +23,7 @@ test: $(STAMP)
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache
 
-ROBOTS := planar2r scara puma560 ur5 panda
+ROBOTS := planar2r scara puma560 ur5 panda crazyflie_x crazyflie_plus
 
 .PHONY: generated
 # Regenerate the committed modules in generated/ (accepts an intended change of the code).

@@ -127,8 +127,11 @@ def derive(robot, method, as_json, as_text, what, output):
     """Derive M, C, g and tau of ROBOT (a bundled name or a YAML file)."""
     from .atomic import write_atomic
     from .derivation import derive as derive_equations
-    items = _what(what)
     machine = _load(robot)
+    if getattr(machine, "kind", "manipulator") == "quadrotor":
+        _derive_quadrotor(machine, as_json, output)
+        return
+    items = _what(what)
     eom = derive_equations(machine, method, show_progress=True)
     entries = {}
     for item in items:
@@ -177,6 +180,64 @@ def derive(robot, method, as_json, as_text, what, output):
         click.echo(text, nl=False)
 
 
+def _derive_quadrotor(machine, as_json, output):
+    from .atomic import write_atomic
+    from .derivation import derive as derive_equations
+    model = derive_equations(machine)
+
+    def strings(matrix):
+        return [[sympy.sstr(x) for x in row] for row in matrix.tolist()]
+
+    if as_json:
+        document = {"robot": machine.name, "kind": "quadrotor",
+                    "x": [s.name for s in model.x], "u": [s.name for s in model.u],
+                    "params": [s.name for s in model.params],
+                    "f": [sympy.sstr(e) for e in model.f], "mixer": strings(model.mixer),
+                    "hover_speeds": [sympy.sstr(e) for e in model.hover_speeds],
+                    "A": strings(model.A), "B": strings(model.B)}
+        text = json.dumps(document, indent=1) + "\n"
+    else:
+        lines = [f"# {machine.name}: quadrotor ({machine.configuration}), state "
+                 f"{', '.join(s.name for s in model.x)}; input {', '.join(s.name for s in model.u)}"]
+        lines += [f"d{name}/dt = {sympy.sstr(e)}" for name, e in zip(
+            [s.name for s in model.x], model.f)]
+        lines += [f"mixer[{i + 1},{j + 1}] = {sympy.sstr(model.mixer[i, j])}"
+                  for i in range(4) for j in range(4)]
+        lines += [f"hover w{i + 1} = {sympy.sstr(e)}" for i, e in enumerate(model.hover_speeds)]
+        lines += [f"A[{i + 1},{j + 1}] = {sympy.sstr(model.A[i, j])}" for i in range(12)
+                  for j in range(12) if model.A[i, j] != 0]
+        lines += [f"B[{i + 1},{j + 1}] = {sympy.sstr(model.B[i, j])}" for i in range(12)
+                  for j in range(4) if model.B[i, j] != 0]
+        text = "\n".join(lines) + "\n"
+    if output:
+        write_atomic(output, text)
+        click.echo(f"wrote {output}", err=True)
+    else:
+        click.echo(text, nl=False)
+
+
+def _verify_quadrotor(machine, states, seed):
+    import tempfile
+    from .codegen import emit as emit_code
+    from .derivation import derive as derive_equations
+    from .quadrotor.checks import quadrotor_checks
+    from .runtime import load
+    model = derive_equations(machine)
+    checks = []
+    with tempfile.TemporaryDirectory(prefix="symdyn-verify-") as folder:
+        emit_code(model, "all", folder)
+        for backend in ("c", "numba"):
+            checks += quadrotor_checks(model, load(f"{folder}/{machine.name}", backend),
+                                       states, seed)
+    return checks
+
+
+def _manipulator_only(machine, command):
+    if getattr(machine, "kind", "manipulator") != "manipulator":
+        raise SymdynError(f"'{command}' is for manipulators; {machine.name} is a "
+                          f"{machine.kind} (try derive, emit, verify, latex or simulate)")
+
+
 def _format_matrix(name, value):
     value = np.atleast_2d(value)
     rows = [" ".join(f"{x: .9e}" for x in row) for row in value]
@@ -198,6 +259,7 @@ def evaluate(robot, q_text, dq_text, ddq_text, params_text, method, as_json):
     from .numeric_model import numeric_equations
     from .numeric_rnea import rnea
     machine = _load(robot)
+    _manipulator_only(machine, "eval")
     n = machine.dof
     q, dq, ddq = (_vector(q_text, n, "--q"), _vector(dq_text, n, "--dq"),
                   _vector(ddq_text, n, "--ddq"))
@@ -260,6 +322,16 @@ def verify(robot, states, seed, tolerance, backends):
     import tempfile
     from .verification import verify_robot
     machine = _load(robot)
+    if getattr(machine, "kind", "manipulator") == "quadrotor":
+        checks = _verify_quadrotor(machine, states, seed)
+        for check in checks:
+            click.echo(check.line())
+        failed = [c for c in checks if not c.passed]
+        click.echo(f"{len(checks) - len(failed)} passed, {len(failed)} failed")
+        if failed:
+            raise CheckFailed(f"{len(failed)} of {len(checks)} checks failed for "
+                              f"{machine.name}")
+        return
     derivations = {}
     from .derivation import derive as derive_equations
     derivations["lagrange"] = derive_equations(machine, "lagrange", show_progress=True)
@@ -335,6 +407,53 @@ def bench(robot, batch, quick, as_json):
     click.echo(report_json(report) if as_json else format_report(report))
 
 
+def _fly(machine, robot, backend, t_end, dt, climb, yaw, params_text, output, plot_path):
+    from .quadrotor import step_scenario
+    from .runtime import load
+    parameters = _parameters(params_text, machine)
+    dynamics = load(robot, backend=backend)
+    vector = [parameters[p] for p in dynamics.param_names] or None
+    flight = step_scenario(dynamics, t_end, dt, climb, yaw, params=vector)
+    final = flight.x[-1]
+    click.echo(f"{machine.name}: {len(flight.t) - 1} RK4 steps of {dt:g} s under LQR "
+               f"({backend} backend); hover speed {dynamics.hover(params=vector)[0]:.1f} rad/s")
+    click.echo(f"final position {final[0]: .4f} {final[1]: .4f} {final[2]: .4f} m, "
+               f"yaw {final[5]: .4f} rad (targets z = {climb:g}, yaw = {yaw:g})")
+    click.echo(f"rotor speeds {flight.u.min():.0f} .. {flight.u.max():.0f} rad/s")
+    if output:
+        flight.to_csv(output)
+        click.echo(f"wrote {output}")
+    if plot_path:
+        _plot_flight(flight, plot_path, f"{machine.name}: altitude and yaw steps, LQR")
+        click.echo(f"wrote {plot_path}")
+
+
+def _plot_flight(flight, path, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    figure, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for index, label in ((0, "x"), (1, "y"), (2, "z")):
+        axes[0].plot(flight.t, flight.x[:, index], label=label)
+    for index, label in ((3, "phi"), (4, "theta"), (5, "psi")):
+        axes[1].plot(flight.t, flight.x[:, index], label=label)
+    for index in range(4):
+        axes[2].plot(flight.t, flight.u[:, index], label=f"w{index + 1}")
+    for axis, label in zip(axes, ("position (m)", "attitude (rad)", "rotor speed (rad/s)")):
+        axis.set_ylabel(label)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize="small")
+    axes[2].set_xlabel("t (s)")
+    axes[0].set_title(title)
+    figure.tight_layout()
+    import io
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=110)
+    plt.close(figure)
+    from .atomic import write_atomic
+    write_atomic(path, buffer.getvalue())
+
+
 def _plot(trajectory, path, title):
     try:
         import matplotlib
@@ -382,19 +501,27 @@ def _plot(trajectory, path, title):
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Trajectory CSV.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False),
               help="PNG of q, dq, tau against time (needs matplotlib).")
+@click.option("--climb", default=1.0, show_default=True,
+              help="Quadrotors: altitude step (m) at t = 0.5 s.")
+@click.option("--yaw", default=0.5, show_default=True,
+              help="Quadrotors: heading step (rad) at t/2.")
 def simulate(robot, q0_text, dq0_text, tau_text, t_end, dt, method, backend, controller,
-             target_text, params_text, output, plot_path):
-    """Simulate ROBOT with its generated code: zero/constant torque or computed torque."""
+             target_text, params_text, output, plot_path, climb, yaw):
+    """Simulate ROBOT with its generated code: zero/constant torque or computed torque;
+    a quadrotor flies an altitude and yaw step under LQR."""
     from .control import computed_torque, quintic_reference
     from .runtime import load
     from .simulation import simulate as run_simulation
     machine = _load(robot)
-    n = machine.dof
     if plot_path:
         try:
             import matplotlib  # noqa: F401
         except ImportError:
             raise SymdynError("--plot needs matplotlib: pip install 'symdyn[plot]'") from None
+    if getattr(machine, "kind", "manipulator") == "quadrotor":
+        _fly(machine, robot, backend, t_end, dt, climb, yaw, params_text, output, plot_path)
+        return
+    n = machine.dof
     q0, dq0 = _vector(q0_text, n, "--q0"), _vector(dq0_text, n, "--dq0")
     values = [float(x) for x in tau_text.replace(",", " ").split()] if tau_text else [0.0]
     if len(values) not in (1, n):

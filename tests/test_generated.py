@@ -14,7 +14,7 @@ from helpers import derived
 from symdyn.codegen import render_all, replace_folder
 
 ROOT = Path(__file__).resolve().parent.parent
-BUNDLED = ["planar2r", "scara", "puma560", "ur5", "panda"]
+BUNDLED = ["planar2r", "scara", "puma560", "ur5", "panda", "crazyflie_x", "crazyflie_plus"]
 
 
 @pytest.mark.parametrize("name", BUNDLED)

@@ -18,7 +18,7 @@ from .._version import __version__
 from ..errors import SymdynError
 from .backends import (BACKENDS, c_batch_call, c_signature, numba_arguments,
                        numba_batch_call)
-from .functions import manipulator_functions
+from .functions import manipulator_functions, quadrotor_functions
 from .optimisation import Block, cholesky_operation_counts, optimise
 from .printers import print_block, slot_map
 
@@ -46,7 +46,10 @@ class OptimisedModule:
 
     def __init__(self, eom, functions=None):
         self.eom = eom
-        self.functions = functions if functions is not None else manipulator_functions(eom)
+        if functions is None:
+            functions = (quadrotor_functions(eom) if is_quadrotor(eom)
+                         else manipulator_functions(eom))
+        self.functions = functions
         self.blocks = {}
         start = time.perf_counter()
         for spec in self.functions:
@@ -68,11 +71,19 @@ class OptimisedModule:
         return counts
 
 
+def is_quadrotor(eom) -> bool:
+    return getattr(eom.robot, "kind", "manipulator") == "quadrotor"
+
+
 def _inputs(eom):
+    if hasattr(eom, "input_symbols"):
+        return eom.input_symbols
     return {"q": eom.q, "dq": eom.dq, "ddq": eom.ddq, "tau": (), "params": eom.params}
 
 
 def _function_context(spec, block: Block, backend, eom) -> dict:
+    if len(spec.sizes) != len(spec.inputs):
+        raise SymdynError(f"{spec.name}: one size per input expected")
     n = eom.dof
     has_params = bool(eom.params)
     printer = backend.printer(slot_map(_inputs(eom)))
@@ -82,7 +93,8 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
         "shape": tuple(spec.shape), "inputs": spec.inputs, "temporaries": temporaries,
         "outputs": outputs,
         "signature": c_signature(spec.inputs, has_params),
-        "batch_call": (c_batch_call(spec.inputs, has_params, n, spec.size)
+        "batched": bool(spec.inputs), "kind": spec.kind, "sizes": list(spec.sizes),
+        "batch_call": (c_batch_call(spec.inputs, has_params, spec.sizes, spec.size)
                        if backend.name == "c" else numba_batch_call(spec.inputs, has_params)),
         "arguments": numba_arguments(spec.inputs, has_params),
     }
@@ -126,9 +138,11 @@ def manifest(eom, optimised: OptimisedModule, files: dict) -> str:
         "robot": eom.robot.name,
         "robot_hash": eom.robot.hash(),
         "dof": eom.dof,
+        "kind": "quadrotor" if is_quadrotor(eom) else "manipulator",
         "method": eom.method,
         "parameters": [p.name for p in eom.params],
-        "functions": {spec.name: {"inputs": list(spec.inputs), "shape": list(spec.shape),
+        "functions": {spec.name: {"inputs": list(spec.inputs), "sizes": list(spec.sizes),
+                                  "shape": list(spec.shape), "kind": spec.kind,
                                   "description": spec.description}
                       for spec in optimised.functions},
         "operation_counts": optimised.operation_counts(),

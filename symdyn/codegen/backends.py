@@ -32,8 +32,8 @@ def c_signature(inputs, has_params) -> str:
     return ", ".join(arguments)
 
 
-def c_batch_call(inputs, has_params, n, size) -> str:
-    arguments = [f"{name} + k * {n}" for name in inputs]
+def c_batch_call(inputs, has_params, sizes, size) -> str:
+    arguments = [f"{name} + k * {length}" for name, length in zip(inputs, sizes)]
     if has_params:
         arguments.append("params")
     arguments.append(f"out + k * {size}")

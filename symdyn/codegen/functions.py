@@ -31,6 +31,11 @@ class FunctionSpec:
         The output entries, row-major (for ``fd``: M's lower triangle then h).
     description : str
         One line for the header / docstring, with units.
+    sizes : tuple of int
+        Length of each input vector.
+    kind : {"plain", "fd", "rotor_speeds"}
+        ``fd`` and ``rotor_speeds`` get extra code from the templates (Cholesky solve;
+        clamping of negative w^2 and square roots).
     """
 
     name: str
@@ -38,6 +43,8 @@ class FunctionSpec:
     shape: tuple
     expressions: tuple
     description: str
+    sizes: tuple = ()
+    kind: str = "plain"
 
     @property
     def size(self) -> int:
@@ -62,7 +69,7 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
     n = eom.dof
     h = eom.h
     pose = forward_kinematics(eom.robot, eom.q)
-    return [
+    specs = [
         FunctionSpec("M", ("q",), (n, n), _entries(eom.M),
                      "joint-space inertia matrix M(q), (n, n), kg m^2 / kg"),
         FunctionSpec("C", ("q", "dq"), (n, n), _entries(eom.C),
@@ -82,4 +89,31 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
         FunctionSpec("V", ("q",), (1,),
                      (potential_energy(eom.robot, chain_kinematics(eom.robot, eom.q)),),
                      "potential energy V(q) = -sum m_k g0 . p_ck, (1,), J"),
+    ]
+    from dataclasses import replace
+    return [replace(spec, sizes=(n,) * len(spec.inputs),
+                    kind="fd" if spec.name == "fd" else "plain") for spec in specs]
+
+
+def quadrotor_functions(model) -> list[FunctionSpec]:
+    """The functions emitted for a quadrotor: f, A_hover, B_hover, mixer, rotor_speeds,
+    hover."""
+    squared = sympy.Matrix([w ** 2 for w in model.u])
+    inverse = model.mixer.inv()
+    return [
+        FunctionSpec("f", ("x", "u"), (12,), _entries(model.f),
+                     "state derivative dx/dt = f(x, u), (12,)", sizes=(12, 4)),
+        FunctionSpec("A_hover", (), (12, 12), _entries(model.A),
+                     "A = df/dx at hover, (12, 12)"),
+        FunctionSpec("B_hover", (), (12, 4), _entries(model.B),
+                     "B = df/du at hover, (12, 4), per rad/s"),
+        FunctionSpec("mixer", ("u",), (4,), _entries(model.mixer * squared),
+                     "wrench [T, tau_x, tau_y, tau_z] from rotor speeds, (4,), N / N m",
+                     sizes=(4,)),
+        FunctionSpec("rotor_speeds", ("wrench",), (4,),
+                     _entries(inverse * sympy.Matrix(model.wrench)),
+                     "rotor speeds (rad/s) for a wrench [T, tau_x, tau_y, tau_z]; negative "
+                     "squares are clamped to 0 and counted", sizes=(4,), kind="rotor_speeds"),
+        FunctionSpec("hover", (), (4,), _entries(model.hover_speeds),
+                     "rotor speeds at hover, (4,), rad/s"),
     ]

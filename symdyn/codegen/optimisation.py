@@ -75,9 +75,22 @@ def _count(expression, counts) -> None:
         stack.extend(node.args)
 
 
+def constants_to_floats(expression):
+    """Replace every constant subexpression (pi, sqrt(2), 2**-3 ...) by its double value, so
+    the C code needs only ``<math.h>`` functions and no non-standard ``M_PI``."""
+    mapping = {}
+    traversal = sympy.preorder_traversal(expression)
+    for node in traversal:
+        if node.is_number and not node.is_Integer and not node.is_Float:
+            if not node.is_Rational or node.q != 1:
+                mapping[node] = sympy.Float(node.evalf(20), 17)
+            traversal.skip()
+    return expression.xreplace(mapping) if mapping else expression
+
+
 def optimise(expressions, reserved_symbols=()) -> Block:
     """CSE over ``expressions`` and power expansion; temporaries are named t0, t1, ..."""
-    expressions = [sympy.sympify(e) for e in expressions]
+    expressions = [constants_to_floats(sympy.sympify(e)) for e in expressions]
     taken = set(reserved_symbols)
     for expression in expressions:
         taken |= expression.free_symbols

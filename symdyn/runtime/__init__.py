@@ -12,7 +12,7 @@ from pathlib import Path
 from ..errors import SymdynError
 from .c_backend import c_caller
 from .c_compiler import DEFAULT_FLAGS, cache_root, compile_shared_library
-from .functions import Dynamics
+from .functions import Dynamics, QuadrotorDynamics
 from .numba_backend import numba_caller
 
 log = logging.getLogger(__name__)
@@ -37,7 +37,8 @@ def _emit_into_cache(name_or_path) -> Path:
     from ..derivation import derive
     from ..robot_file import load_robot
     robot = load_robot(name_or_path)
-    folder = cache_root() / "generated" / robot.hash()[:24]
+    from .._version import __version__
+    folder = cache_root() / "generated" / f"{__version__}-{robot.hash()[:24]}"
     if not (folder / robot.name / "manifest.json").exists():
         log.info("emitting %s into %s", robot.name, folder)
         emit(derive(robot), "all", folder)
@@ -88,4 +89,5 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
         if not module.exists():
             raise SymdynError(f"{module} is missing; emit with --target numba")
         caller = numba_caller(module)
-    return Dynamics(name, manifest["dof"], parameters, functions, backend, caller)
+    kind = QuadrotorDynamics if manifest.get("kind") == "quadrotor" else Dynamics
+    return kind(name, manifest["dof"], parameters, functions, backend, caller)

@@ -13,12 +13,15 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
     for function, spec in functions.items():
         count = len(spec["inputs"]) + (1 if has_params else 0) + 1
         single = getattr(library, f"{name}_{function}")
-        batch = getattr(library, f"{name}_{function}_batch")
         single.argtypes = [ctypes.c_void_p] * count
-        batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
-        status = ctypes.c_int if function == "fd" else None
+        status = ctypes.c_int if spec.get("kind", "plain") != "plain" or function == "fd" \
+            else None
         single.restype = status
-        batch.restype = status
+        batch = None
+        if spec["inputs"]:
+            batch = getattr(library, f"{name}_{function}_batch")
+            batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
+            batch.restype = status
         entries[function] = (single, batch)
 
     def call(function, arrays, params, out, batched):
@@ -35,6 +38,7 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
         if function == "fd" and result:
             raise SymdynError(f"fd: the mass matrix is not positive definite at {result} "
                               "state(s)")
+        return result
 
     call.library = library
     return call

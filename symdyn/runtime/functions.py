@@ -47,6 +47,7 @@ class Dynamics:
     """
 
     def __init__(self, name, n, param_names, functions: dict, backend: str, caller):
+        # n: joints of a manipulator, or the state size of a quadrotor
         self.name = name
         self.n = n
         self.param_names = tuple(param_names)
@@ -85,8 +86,11 @@ class Dynamics:
                                   f"order {', '.join(self.param_names)}, got {array.shape}")
         return array
 
-    def call(self, function: str, *inputs, params=None):
-        """Call generated ``function`` with input vectors in its declared order."""
+    def call(self, function: str, *inputs, params=None, return_status=False):
+        """Call generated ``function`` with input vectors in its declared order.
+
+        With ``return_status`` the result is ``(out, status)``, status being what the C
+        function returned (clamped rotor count for ``rotor_speeds``)."""
         spec = self._functions.get(function)
         if spec is None:
             raise SymdynError(f"{self.name} has no generated function {function!r}")
@@ -94,17 +98,17 @@ class Dynamics:
         if len(inputs) != len(names):
             raise InputShapeError(f"{function} takes {', '.join(names)}; got {len(inputs)} "
                                   "arrays")
-        n = self.n
-        arrays = [as_state_array(x, n, name) for x, name in zip(inputs, names)]
-        batch_shape = arrays[0].shape[:-1]
+        sizes = spec.get("sizes") or [self.n] * len(names)
+        arrays = [as_state_array(x, size, name) for x, size, name in zip(inputs, sizes, names)]
+        batch_shape = arrays[0].shape[:-1] if arrays else ()
         for array, name in zip(arrays, names):
             if array.shape[:-1] != batch_shape:
                 raise InputShapeError(f"{function}: all inputs must be (n,) or share one "
                                       f"batch size; {name} has shape {array.shape}")
         parameters = self._parameters(params)
         out = np.empty(batch_shape + spec["shape_tuple"])
-        self._caller(function, arrays, parameters, out, bool(batch_shape))
-        return out
+        status = self._caller(function, arrays, parameters, out, bool(batch_shape))
+        return (out, status) if return_status else out
 
     def M(self, q, params=None):
         """Inertia matrix M(q): (n, n) or (N, n, n)."""
@@ -142,3 +146,43 @@ class Dynamics:
         """Potential energy V(q) in J: a float, or (N,) for a batch."""
         value = self.call("V", q, params=params)[..., 0]
         return float(value) if value.ndim == 0 else value
+
+
+class QuadrotorDynamics(Dynamics):
+    """Generated quadrotor model: ``f, A_hover, B_hover, mixer, rotor_speeds, hover``.
+
+    State x (12,): position, ZYX Euler angles, world velocity, body rates; input u (4,):
+    rotor speeds in rad/s.
+    """
+
+    def f(self, x, u, params=None):
+        """dx/dt = f(x, u): (12,) or (N, 12)."""
+        return self.call("f", x, u, params=params)
+
+    def A_hover(self, params=None):
+        """df/dx at hover, (12, 12)."""
+        return self.call("A_hover", params=params)
+
+    def B_hover(self, params=None):
+        """df/du at hover, (12, 4)."""
+        return self.call("B_hover", params=params)
+
+    def hover(self, params=None):
+        """Rotor speeds at hover, (4,) rad/s."""
+        return self.call("hover", params=params)
+
+    def mixer(self, u, params=None):
+        """Wrench [T, tau_x, tau_y, tau_z] of rotor speeds u: (4,) or (N, 4)."""
+        return self.call("mixer", u, params=params)
+
+    def rotor_speeds(self, wrench, params=None):
+        """Rotor speeds for a desired wrench, and how many rotors were clamped.
+
+        Returns
+        -------
+        speeds : ndarray, (4,) or (N, 4), rad/s
+        clamped : int
+            Number of rotors (over the batch) whose squared speed came out negative and was
+            set to zero: 0 means the wrench is feasible.
+        """
+        return self.call("rotor_speeds", wrench, params=params, return_status=True)

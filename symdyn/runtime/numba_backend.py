@@ -44,6 +44,13 @@ def numba_caller(path: Path):
 
     def call(function, arrays, params, out, batched):
         arguments = list(arrays) + ([params] if params is not None else [])
+        if batched and function == "rotor_speeds":
+            into = getattr(module, f"{function}_into")
+            flat = out.reshape(-1, out.shape[-1])
+            extra = [params] if params is not None else []
+            return sum(into(row, *extra, target) for row, target in
+                       zip(arrays[0].reshape(-1, arrays[0].shape[-1]), flat))
+        status = 0
         if batched:
             flat_inputs = [a.reshape(-1, a.shape[-1]) for a in arrays]
             arguments = flat_inputs + ([params] if params is not None else [])
@@ -57,6 +64,7 @@ def numba_caller(path: Path):
         if function == "fd" and batched and np.isnan(out).any():
             raise SymdynError("fd: the mass matrix is not positive definite at "
                               f"{int(np.isnan(out).any(axis=-1).sum())} state(s)")
+        return status
 
     call.module = module
     return call

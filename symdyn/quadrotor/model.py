@@ -1,0 +1,131 @@
+"""The quadrotor description and its robot file (``kind: quadrotor``).
+
+Keys: ``name``, ``mass`` (kg), ``inertia`` {xx, yy, zz, xy, xz, yz} (body frame, about the
+COM, kg m^2), ``arm_length`` l (m), ``thrust_coefficient`` k_f (thrust f_i = k_f w_i^2,
+N s^2), ``drag_coefficient`` k_m (rotor moment k_m w_i^2, N m s^2), ``configuration``
+(``plus`` or ``x``), ``rotor_directions`` (four of +1/-1: the sign of each rotor's
+reaction moment about body z) and ``gravity`` (magnitude, m/s^2, acting along -z of the
+world).  Values are numbers or whitelist expressions, validated as strictly as manipulator
+files; every error names the file and the key.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass, field
+
+import sympy
+
+from ..errors import RobotFileError
+from ..robot_file import _Reader, _numeric, check_inertia
+
+_KEYS = {"kind", "name", "mass", "inertia", "arm_length", "thrust_coefficient",
+         "drag_coefficient", "configuration", "rotor_directions", "gravity", "description",
+         "source"}
+_REQUIRED = ("name", "mass", "inertia", "arm_length", "thrust_coefficient",
+             "drag_coefficient", "configuration", "rotor_directions")
+_INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
+_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+@dataclass(frozen=True)
+class Quadrotor:
+    """A rigid body driven by four rotors (see the module docstring for the keys)."""
+
+    name: str
+    mass: sympy.Expr
+    inertia: tuple
+    arm_length: sympy.Expr
+    thrust_coefficient: sympy.Expr
+    drag_coefficient: sympy.Expr
+    configuration: str
+    rotor_directions: tuple
+    gravity: sympy.Expr
+    source: str = field(default="<memory>", compare=False)
+    kind: str = field(default="quadrotor", init=False)
+
+    @property
+    def inertia_matrix(self) -> sympy.Matrix:
+        xx, yy, zz, xy, xz, yz = self.inertia
+        return sympy.Matrix([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+    def expressions(self) -> tuple:
+        return (self.mass, *self.inertia, self.arm_length, self.thrust_coefficient,
+                self.drag_coefficient, self.gravity)
+
+    @property
+    def parameters(self) -> tuple:
+        symbols = set()
+        for value in self.expressions():
+            symbols |= sympy.sympify(value).free_symbols
+        return tuple(sorted(symbols, key=lambda s: s.name))
+
+    @property
+    def parameter_names(self) -> tuple:
+        return tuple(s.name for s in self.parameters)
+
+    @property
+    def dof(self) -> int:
+        return 6
+
+    def rotor_positions(self) -> list:
+        """Rotor centres in the body frame: plus at (l,0,0), (0,l,0), (-l,0,0), (0,-l,0);
+        x rotated by +45 degrees about body z."""
+        l = self.arm_length
+        if self.configuration == "plus":
+            return [sympy.Matrix(p) for p in ((l, 0, 0), (0, l, 0), (-l, 0, 0), (0, -l, 0))]
+        h = l / sympy.sqrt(2)
+        return [sympy.Matrix(p) for p in ((h, h, 0), (-h, h, 0), (-h, -h, 0), (h, -h, 0))]
+
+    def hash(self) -> str:
+        digest = hashlib.sha256(f"quadrotor|{self.name}|{self.configuration}|".encode())
+        digest.update(repr(self.rotor_directions).encode())
+        for value in self.expressions():
+            digest.update(sympy.srepr(sympy.sympify(value)).encode() + b"|")
+        return digest.hexdigest()
+
+
+def quadrotor_from_document(document: dict, path: str = "<memory>") -> Quadrotor:
+    """Validate a parsed ``kind: quadrotor`` mapping and build the :class:`Quadrotor`."""
+    reader = _Reader(path)
+    reader.unknown_keys(document, _KEYS)
+    for key in _REQUIRED:
+        if key not in document:
+            reader.fail("missing key", key=key)
+    name = document["name"]
+    if not isinstance(name, str) or not _NAME.match(name):
+        reader.fail(f"expected a name matching [a-z][a-z0-9_]*, got {name!r}", key="name")
+    values = {}
+    for key in ("mass", "arm_length", "thrust_coefficient", "drag_coefficient"):
+        values[key] = reader.value(document[key], key=key)
+        number = _numeric(values[key])
+        if number is not None and number <= 0:
+            reader.fail(f"must be positive, got {number}", key=key)
+    gravity = reader.value(document.get("gravity", 9.81), key="gravity")
+    number = _numeric(gravity)
+    if number is not None and number < 0:
+        reader.fail(f"the gravity magnitude must not be negative, got {number}", key="gravity")
+    inertia_raw = reader.mapping(document["inertia"], None, "inertia")
+    reader.unknown_keys(inertia_raw, set(_INERTIA_KEYS), prefix="inertia.")
+    inertia = tuple(reader.value(inertia_raw.get(k, 0), key=f"inertia.{k}")
+                    for k in _INERTIA_KEYS)
+    configuration = document["configuration"]
+    if configuration not in ("plus", "x"):
+        reader.fail(f"expected 'plus' or 'x', got {configuration!r}", key="configuration")
+    directions = document["rotor_directions"]
+    if (not isinstance(directions, list) or len(directions) != 4
+            or any(d not in (1, -1) or isinstance(d, bool) for d in directions)):
+        reader.fail(f"expected a list of four values, each 1 or -1, got {directions!r}",
+                    key="rotor_directions")
+    quadrotor = Quadrotor(name=name, mass=values["mass"], inertia=inertia,
+                          arm_length=values["arm_length"],
+                          thrust_coefficient=values["thrust_coefficient"],
+                          drag_coefficient=values["drag_coefficient"],
+                          configuration=configuration, rotor_directions=tuple(directions),
+                          gravity=gravity, source=path)
+    check_inertia(reader, quadrotor.inertia_matrix, None)
+    xx, yy, zz, xy, xz, yz = inertia
+    if not any(sympy.sympify(v).free_symbols for v in inertia):
+        if float(quadrotor.inertia_matrix.det()) <= 0:
+            reader.fail("the inertia tensor must be positive definite", key="inertia")
+    return quadrotor
