@@ -147,50 +147,28 @@ def g_batch(q, params):
 
 @numba.njit(cache=True)
 def tau_into(q, dq, ddq, params, out):
-    """inverse dynamics tau = M ddq + C dq + g + friction, (n,), N m / N."""
-    t0 = math.cos(q[0])
-    t1 = params[3]*params[7]
-    t2 = -params[3] + params[5]
-    t3 = params[7]*t2
-    t4 = math.sin(q[0])
-    t5 = math.sin(q[1])
-    t6 = t4*t5
-    t7 = math.cos(q[1])
-    t8 = params[4]*t7
-    t9 = params[3] + t8
-    t10 = -params[4] + params[6]
-    t11 = params[8]*t10
-    t12 = params[8]*t9
-    t13 = t11*t7
-    t14 = t12 + t13
-    t15 = params[1] + params[8]*(t10*t10)
-    t16 = t15*t7
-    t17 = t10*t12 + t16
-    t18 = params[4]*params[8]
-    t19 = t18*t5
-    t20 = -t10*t19 - t15*t5
-    t21 = t11*t5 + t19
-    t22 = -t21
-    t23 = params[4]*t5
-    t24 = t17*t7 - t20*t5 - t22*t23
-    t25 = t14*t8 + t24
-    t26 = t14*t23 + t17*t5
-    t27 = t20*t7
-    t28 = t22*t8 + t27
-    t29 = -t26 - t28
-    t30 = dq[1]*t29
-    t31 = t22*t9 + t27
-    t32 = params[8]*t8 + t13
-    t33 = t23*t32 + t5*(t11*t8 + t16)
-    t34 = dq[1]*(-t28 - t33)
-    out[0] = ddq[0]*(params[0] + params[3]*(t1 + t3) + params[7]*(t2*t2) + t1*t2 + t14*t9 + t24) + ddq[1]*t25 + dq[0]*(dq[0]*(-t26 - t31) + t30) + dq[1]*(dq[0]*t29 + t30) + params[2]*(params[8]*(-params[4]*t6 + t0*t9) + t0*t1 + t0*t3 + t11*(t0*t7 - t6))
-    out[1] = ddq[0]*t25 + ddq[1]*(params[4]*(t11 + t18) + t10*t18 + t15) + dq[0]*t34 + dq[0]*(dq[0]*(-t31 - t33) + t34) + params[2]*t0*t32 - params[2]*t21*t4
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N."""
+    t0 = math.sin(q[0])
+    t1 = math.cos(q[0])
+    t2 = params[3]*(t0*t0) + params[3]*(t1*t1)
+    t3 = math.cos(q[1])
+    t4 = ddq[0] + ddq[1]
+    t5 = -params[4] + params[6]
+    t6 = math.sin(q[1])
+    t7 = params[4]*(t3*t3) + params[4]*(t6*t6)
+    t8 = ddq[0]*t2 + params[2]*t1
+    t9 = params[2]*t0 - t2*dq[0]*dq[0]
+    t10 = params[8]*(t3*t8 + t4*t5 + t4*t7 - t6*t9)
+    t11 = (dq[0] + dq[1])**2
+    t12 = params[1]*t4 + t10*(-params[4] + params[6] + t7)
+    out[0] = params[0]*ddq[0] + params[7]*(ddq[0]*(-params[3] + params[5]) + t8)*(-params[3] + params[5] + t2) + t12 + t2*(params[8]*t6*(-t11*t5 - t11*t7 + t3*t9 + t6*t8) + t10*t3)
+    out[1] = t12
     return 0
 
 
 @numba.njit(cache=True)
 def tau(q, dq, ddq, params):
-    """inverse dynamics tau = M ddq + C dq + g + friction, (n,), N m / N."""
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N."""
     out = np.empty(2)
     tau_into(q, dq, ddq, params, out)
     return out.reshape((2,))
@@ -198,7 +176,7 @@ def tau(q, dq, ddq, params):
 
 @numba.njit(cache=True)
 def tau_batch(q, dq, ddq, params):
-    """inverse dynamics tau = M ddq + C dq + g + friction, (n,), N m / N; inputs (N, 2), output (N, ...)."""
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 2))
     for k in range(count):
@@ -208,36 +186,19 @@ def tau_batch(q, dq, ddq, params):
 @numba.njit(cache=True)
 def h_into(q, dq, params, out):
     """bias forces h = C dq + g + friction, (n,)."""
-    t0 = math.cos(q[0])
-    t1 = params[7]*t0
-    t2 = math.sin(q[0])
-    t3 = math.sin(q[1])
-    t4 = t2*t3
+    t0 = math.sin(q[0])
+    t1 = math.cos(q[0])
+    t2 = params[3]*(t0*t0) + params[3]*(t1*t1)
+    t3 = params[2]*t1
+    t4 = math.sin(q[1])
     t5 = math.cos(q[1])
-    t6 = params[4]*t5
-    t7 = params[3] + t6
-    t8 = -params[4] + params[6]
-    t9 = params[8]*t8
-    t10 = params[8]*t7
-    t11 = params[1] + params[8]*(t8*t8)
-    t12 = t11*t5
-    t13 = t5*t9
-    t14 = params[4]*t3
-    t15 = t14*(t10 + t13) + t3*(t10*t8 + t12)
-    t16 = params[8]*t3
-    t17 = params[4]*t16
-    t18 = t5*(-t11*t3 - t17*t8)
-    t19 = t16*t8 + t17
-    t20 = -t19
-    t21 = t18 + t20*t6
-    t22 = -t15 - t21
-    t23 = dq[1]*t22
-    t24 = t18 + t20*t7
-    t25 = params[8]*t6 + t13
-    t26 = t14*t25 + t3*(t12 + t6*t9)
-    t27 = dq[1]*(-t21 - t26)
-    out[0] = dq[0]*(dq[0]*(-t15 - t24) + t23) + dq[1]*(dq[0]*t22 + t23) + params[2]*(params[3]*t1 + params[8]*(-params[4]*t4 + t0*t7) + t1*(-params[3] + params[5]) + t9*(t0*t5 - t4))
-    out[1] = dq[0]*t27 + dq[0]*(dq[0]*(-t24 - t26) + t27) + params[2]*t0*t25 - params[2]*t19*t2
+    t6 = params[4]*(t4*t4) + params[4]*(t5*t5)
+    t7 = params[2]*t0 - t2*dq[0]*dq[0]
+    t8 = params[8]*(t3*t5 - t4*t7)
+    t9 = t8*(-params[4] + params[6] + t6)
+    t10 = (dq[0] + dq[1])**2
+    out[0] = params[7]*t3*(-params[3] + params[5] + t2) + t2*(params[8]*t4*(-t10*t6 - t10*(-params[4] + params[6]) + t3*t4 + t5*t7) + t5*t8) + t9
+    out[1] = t9
     return 0
 
 
@@ -265,44 +226,33 @@ def fd_into(q, dq, tau, params, out):
     h = np.empty(2)
     t0 = params[3]*params[7]
     t1 = -params[3] + params[5]
-    t2 = params[7]*t1
-    t3 = math.cos(q[1])
-    t4 = params[4]*t3
-    t5 = params[3] + t4
-    t6 = params[8]*t5
-    t7 = -params[4] + params[6]
-    t8 = params[8]*t7
-    t9 = t3*t8
-    t10 = t6 + t9
-    t11 = params[1] + params[8]*(t7*t7)
-    t12 = t11*t3
-    t13 = t12 + t6*t7
-    t14 = math.sin(q[1])
-    t15 = params[4]*params[8]
-    t16 = t14*t15
-    t17 = -t11*t14 - t16*t7
-    t18 = t14*t8 + t16
-    t19 = -t18
-    t20 = params[4]*t14
-    t21 = t13*t3 - t14*t17 - t19*t20
-    t22 = math.cos(q[0])
-    t23 = math.sin(q[0])
-    t24 = t14*t23
-    t25 = t10*t20 + t13*t14
-    t26 = t17*t3
-    t27 = t19*t4 + t26
-    t28 = -t25 - t27
-    t29 = dq[1]*t28
-    t30 = t19*t5 + t26
-    t31 = params[8]*t4 + t9
-    t32 = t14*(t12 + t4*t8) + t20*t31
-    t33 = dq[1]*(-t27 - t32)
-    m[0, 0] = params[0] + params[3]*(t0 + t2) + params[7]*(t1*t1) + t0*t1 + t10*t5 + t21
-    m[1, 0] = t10*t4 + t21
-    m[0, 1] = t10*t4 + t21
-    m[1, 1] = params[4]*(t15 + t8) + t11 + t15*t7
-    h[0] = dq[0]*(dq[0]*(-t25 - t30) + t29) + dq[1]*(dq[0]*t28 + t29) + params[2]*(params[8]*(-params[4]*t24 + t22*t5) + t0*t22 + t2*t22 + t8*(t22*t3 - t24))
-    h[1] = dq[0]*t33 + dq[0]*(dq[0]*(-t30 - t32) + t33) - params[2]*t18*t23 + params[2]*t22*t31
+    t2 = math.cos(q[1])
+    t3 = params[4]*t2
+    t4 = params[3] + t3
+    t5 = params[8]*t4
+    t6 = -params[4] + params[6]
+    t7 = params[8]*t6
+    t8 = t2*t7 + t5
+    t9 = params[1] + params[8]*(t6*t6)
+    t10 = math.sin(q[1])
+    t11 = params[4]*params[8]
+    t12 = t10*t11
+    t13 = -params[4]*t10*(-t10*t7 - t12) - t10*(-t10*t9 - t12*t6) + t2*(t2*t9 + t5*t6)
+    t14 = math.sin(q[0])
+    t15 = math.cos(q[0])
+    t16 = params[3]*(t14*t14) + params[3]*(t15*t15)
+    t17 = params[2]*t15
+    t18 = params[4]*(t10*t10) + params[4]*(t2*t2)
+    t19 = params[2]*t14 - t16*dq[0]*dq[0]
+    t20 = params[8]*(-t10*t19 + t17*t2)
+    t21 = t20*(-params[4] + params[6] + t18)
+    t22 = (dq[0] + dq[1])**2
+    m[0, 0] = params[0] + params[3]*(params[7]*t1 + t0) + params[7]*(t1*t1) + t0*t1 + t13 + t4*t8
+    m[1, 0] = t13 + t3*t8
+    m[0, 1] = t13 + t3*t8
+    m[1, 1] = params[4]*(t11 + t7) + t11*t6 + t9
+    h[0] = params[7]*t17*(-params[3] + params[5] + t16) + t16*(params[8]*t10*(t10*t17 - t18*t22 + t19*t2 - t22*t6) + t2*t20) + t21
+    h[1] = t21
     for j in range(2):
         pivot = m[j, j]
         for k in range(j):

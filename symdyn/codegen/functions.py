@@ -65,9 +65,18 @@ def lower_triangle(matrix) -> tuple:
 
 
 def manipulator_functions(eom) -> list[FunctionSpec]:
-    """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code")."""
+    """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code").
+
+    M, C and g come from ``eom`` (the Euler–Lagrange model); tau and h come from the
+    symbolic link-frame Newton–Euler recursion, which gives about a third of the
+    operations.  Both routes are checked against each other and the numeric RNEA by the
+    backend checks.
+    """
+    from ..derivation.newton_euler_local import local_newton_euler_torque
     n = eom.dof
-    h = eom.h
+    zeros = [sympy.Integer(0)] * n
+    h = local_newton_euler_torque(eom.robot, eom.q, eom.dq, zeros)
+    tau = local_newton_euler_torque(eom.robot, eom.q, eom.dq, eom.ddq)
     pose = forward_kinematics(eom.robot, eom.q)
     specs = [
         FunctionSpec("M", ("q",), (n, n), _entries(eom.M),
@@ -75,8 +84,9 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
         FunctionSpec("C", ("q", "dq"), (n, n), _entries(eom.C),
                      "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)"),
         FunctionSpec("g", ("q",), (n,), _entries(eom.g), "gravity torques g(q) = dV/dq, (n,)"),
-        FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(eom.tau),
-                     "inverse dynamics tau = M ddq + C dq + g + friction, (n,), N m / N"),
+        FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),
+                     "inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame "
+                     "Newton-Euler recursion), (n,), N m / N"),
         FunctionSpec("h", ("q", "dq"), (n,), _entries(h),
                      "bias forces h = C dq + g + friction, (n,)"),
         FunctionSpec("fd", ("q", "dq", "tau"), (n,),
