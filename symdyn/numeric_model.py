@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dag_evaluation import DagEvaluator
+from .dag_evaluation import DagEvaluator, evaluate_matrix
 from .errors import InputShapeError, SymdynError
 
 
@@ -66,13 +66,7 @@ class NumericEquations:
         return values, batch
 
     def _matrix(self, matrix, values, batch):
-        evaluator = DagEvaluator(values)
-        rows, columns = matrix.shape
-        out = np.empty(tuple(batch) + (rows, columns))
-        for i in range(rows):
-            for j in range(columns):
-                out[..., i, j] = evaluator(matrix[i, j])
-        return out
+        return evaluate_matrix(matrix, values, batch)
 
     def M(self, q):
         values, batch = self._values(q=q)

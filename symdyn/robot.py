@@ -18,6 +18,14 @@ STANDARD = "standard"
 MODIFIED = "modified"
 
 
+def free_parameters(expressions) -> tuple:
+    """The free symbols of ``expressions``, sorted by name (the ``params=`` order)."""
+    symbols = set()
+    for value in expressions:
+        symbols |= sympy.sympify(value).free_symbols
+    return tuple(sorted(symbols, key=lambda s: s.name))
+
+
 @dataclass(frozen=True)
 class Link:
     """One row of the DH table with the inertial data of the link it moves.
@@ -109,10 +117,7 @@ class Robot:
     @property
     def parameters(self) -> tuple:
         """The free symbols of the robot, sorted by name (the ``params=`` order)."""
-        symbols = set()
-        for value in self.expressions():
-            symbols |= sympy.sympify(value).free_symbols
-        return tuple(sorted(symbols, key=lambda s: s.name))
+        return free_parameters(self.expressions())
 
     @property
     def parameter_names(self) -> tuple:

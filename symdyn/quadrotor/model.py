@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from ..errors import RobotFileError
+from ..robot import free_parameters
 from ..robot_file import _Reader, _numeric, check_inertia
 
 _KEYS = {"kind", "name", "mass", "inertia", "arm_length", "thrust_coefficient",
@@ -55,10 +56,8 @@ class Quadrotor:
 
     @property
     def parameters(self) -> tuple:
-        symbols = set()
-        for value in self.expressions():
-            symbols |= sympy.sympify(value).free_symbols
-        return tuple(sorted(symbols, key=lambda s: s.name))
+        """The free symbols, sorted by name (the ``params=`` order)."""
+        return free_parameters(self.expressions())
 
     @property
     def parameter_names(self) -> tuple:
