@@ -56,8 +56,20 @@ def _float(value, what):
     return float(value)
 
 
+_BY_IDENTITY: dict = {}
+
+
 def numeric_robot(robot, params=None) -> NumericRobot:
     """Evaluate a robot's parameters to arrays; ``params`` maps free symbols/names to values."""
+    if params is None:
+        cached = _BY_IDENTITY.get(id(robot))
+        if cached is not None and cached[0] is robot:
+            return cached[1]
+        model = _numeric_robot(robot)
+        if len(_BY_IDENTITY) > 64:
+            _BY_IDENTITY.clear()
+        _BY_IDENTITY[id(robot)] = (robot, model)
+        return model
     if params is not None:
         if not isinstance(params, dict):
             params = dict(zip(robot.parameter_names, np.asarray(params, dtype=float).tolist()))
@@ -85,21 +97,30 @@ def _numeric_robot(robot) -> NumericRobot:
     )
 
 
-@numba.njit(cache=True)
-def _cross(u, v):
-    return np.array([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                     u[0] * v[1] - u[1] * v[0]])
+@numba.njit(cache=True, inline="always")
+def _cross_into(u, v, out):
+    out[0] = u[1] * v[2] - u[2] * v[1]
+    out[1] = u[2] * v[0] - u[0] * v[2]
+    out[2] = u[0] * v[1] - u[1] * v[0]
+
+
+@numba.njit(cache=True, inline="always")
+def _rotate(rotation, v, out, transpose):
+    """out = R v (or R^T v); out must not alias v."""
+    for r in range(3):
+        if transpose:
+            out[r] = rotation[0, r] * v[0] + rotation[1, r] * v[1] + rotation[2, r] * v[2]
+        else:
+            out[r] = rotation[r, 0] * v[0] + rotation[r, 1] * v[1] + rotation[r, 2] * v[2]
 
 
 @numba.njit(cache=True)
-def _local_transform(modified, prismatic, a, alpha, d, theta, q):
-    """Rotation R (3x3) and origin p (3,) of ^{i-1}A_i."""
+def _local_transform(modified, prismatic, a, alpha, d, theta, q, rotation, origin):
+    """Rotation R (3x3) and origin p (3,) of ^{i-1}A_i, written into the given arrays."""
     angle = theta + (0.0 if prismatic else q)
     offset = d + (q if prismatic else 0.0)
     ct, st = np.cos(angle), np.sin(angle)
     ca, sa = np.cos(alpha), np.sin(alpha)
-    rotation = np.empty((3, 3))
-    origin = np.empty(3)
     if modified:
         rotation[0, 0], rotation[0, 1], rotation[0, 2] = ct, -st, 0.0
         rotation[1, 0], rotation[1, 1], rotation[1, 2] = st * ca, ct * ca, -sa
@@ -110,77 +131,135 @@ def _local_transform(modified, prismatic, a, alpha, d, theta, q):
         rotation[1, 0], rotation[1, 1], rotation[1, 2] = st, ct * ca, -ct * sa
         rotation[2, 0], rotation[2, 1], rotation[2, 2] = 0.0, sa, ca
         origin[0], origin[1], origin[2] = a * ct, a * st, offset
-    return rotation, origin
 
 
 @numba.njit(cache=True)
 def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, viscous,
                  coulomb, motor, gravity, q, dq, ddq, out):
     n = q.shape[0]
-    z = np.array([0.0, 0.0, 1.0])
     rotations = np.empty((n + 1, 3, 3))
     origins = np.zeros((n + 1, 3))
     forces = np.empty((n, 3))
     moments = np.empty((n, 3))
     omega = np.zeros(3)
     domega = np.zeros(3)
-    acceleration = -gravity.copy()
+    acceleration = np.empty(3)
+    for r in range(3):
+        acceleration[r] = -gravity[r]
+    t1 = np.empty(3)
+    t2 = np.empty(3)
+    t3 = np.empty(3)
+    w = np.empty(3)
+    dw = np.empty(3)
+    pstar = np.empty(3)
     for i in range(n):
-        rotation, origin = _local_transform(modified, prismatic[i], a[i], alpha[i], d[i],
-                                            theta[i], q[i])
-        rotations[i] = rotation
-        origins[i] = origin
-        rt = rotation.T.copy()
+        _local_transform(modified, prismatic[i], a[i], alpha[i], d[i], theta[i], q[i],
+                         rotations[i], origins[i])
+        rotation = rotations[i]
+        origin = origins[i]
         if modified:
-            acceleration = rt @ (acceleration + _cross(domega, origin)
-                                 + _cross(omega, _cross(omega, origin)))
-            omega_local = rt @ omega
-            domega_local = rt @ domega
+            # a_i = R^T (a + dw x p + w x (w x p))
+            _cross_into(domega, origin, t1)
+            _cross_into(omega, origin, t2)
+            _cross_into(omega, t2, t3)
+            for r in range(3):
+                t1[r] = acceleration[r] + t1[r] + t3[r]
+            _rotate(rotation, t1, acceleration, True)
+            _rotate(rotation, omega, w, True)
+            _rotate(rotation, domega, dw, True)
             if prismatic[i]:
-                acceleration = (acceleration + 2.0 * _cross(omega_local, z * dq[i])
-                                + z * ddq[i])
+                acceleration[0] += 2.0 * w[1] * dq[i]
+                acceleration[1] -= 2.0 * w[0] * dq[i]
+                acceleration[2] += ddq[i]
             else:
-                domega_local = domega_local + _cross(omega_local, z * dq[i]) + z * ddq[i]
-                omega_local = omega_local + z * dq[i]
-            omega, domega = omega_local, domega_local
+                dw[0] += w[1] * dq[i]
+                dw[1] -= w[0] * dq[i]
+                dw[2] += ddq[i]
+                w[2] += dq[i]
+            for r in range(3):
+                omega[r] = w[r]
+                domega[r] = dw[r]
         else:
-            pstar = rt @ origin
+            _rotate(rotation, origin, pstar, True)
             if prismatic[i]:
-                omega = rt @ omega
-                domega = rt @ domega
-                acceleration = (rt @ (acceleration + z * ddq[i]) + _cross(domega, pstar)
-                                + 2.0 * _cross(omega, rt @ (z * dq[i]))
-                                + _cross(omega, _cross(omega, pstar)))
+                _rotate(rotation, omega, w, True)
+                _rotate(rotation, domega, dw, True)
+                for r in range(3):
+                    omega[r] = w[r]
+                    domega[r] = dw[r]
+                acceleration[2] += ddq[i]
+                _rotate(rotation, acceleration, t1, True)
+                # 2 w x R^T (z dq)
+                for r in range(3):
+                    t3[r] = rotation[2, r] * dq[i]
+                _cross_into(omega, t3, t2)
+                for r in range(3):
+                    t1[r] += 2.0 * t2[r]
             else:
-                domega = rt @ (domega + z * ddq[i] + _cross(omega, z * dq[i]))
-                omega = rt @ (omega + z * dq[i])
-                acceleration = (rt @ acceleration + _cross(domega, pstar)
-                                + _cross(omega, _cross(omega, pstar)))
-        com_acceleration = (acceleration + _cross(domega, com[i])
-                            + _cross(omega, _cross(omega, com[i])))
-        forces[i] = mass[i] * com_acceleration
-        moments[i] = inertia[i] @ domega + _cross(omega, inertia[i] @ omega)
+                # dw = R^T (dw + z ddq + w x z dq);  w = R^T (w + z dq)
+                t1[0] = domega[0] + omega[1] * dq[i]
+                t1[1] = domega[1] - omega[0] * dq[i]
+                t1[2] = domega[2] + ddq[i]
+                _rotate(rotation, t1, domega, True)
+                omega[2] += dq[i]
+                _rotate(rotation, omega, w, True)
+                for r in range(3):
+                    omega[r] = w[r]
+                _rotate(rotation, acceleration, t1, True)
+            _cross_into(domega, pstar, t2)
+            for r in range(3):
+                t1[r] += t2[r]
+            _cross_into(omega, pstar, t2)
+            _cross_into(omega, t2, t3)
+            for r in range(3):
+                acceleration[r] = t1[r] + t3[r]
+        # COM acceleration and the link's inertial force and moment (frame i)
+        _cross_into(domega, com[i], t1)
+        _cross_into(omega, com[i], t2)
+        _cross_into(omega, t2, t3)
+        for r in range(3):
+            forces[i, r] = mass[i] * (acceleration[r] + t1[r] + t3[r])
+        _rotate(inertia[i], domega, t1, False)
+        _rotate(inertia[i], omega, t2, False)
+        _cross_into(omega, t2, t3)
+        for r in range(3):
+            moments[i, r] = t1[r] + t3[r]
     force = np.zeros(3)
     moment = np.zeros(3)
+    transmitted = np.empty(3)
+    rotated = np.empty(3)
     rotations[n] = np.eye(3)
     for i in range(n - 1, -1, -1):
         rotation_next = rotations[i + 1]
-        transmitted = rotation_next @ force
+        _rotate(rotation_next, force, transmitted, False)
+        _rotate(rotation_next, moment, rotated, False)
         if modified:
-            origin_next = origins[i + 1] if i + 1 < n else np.zeros(3)
-            moment = (moments[i] + rotation_next @ moment + _cross(com[i], forces[i])
-                      + _cross(origin_next, transmitted))
-            force = transmitted + forces[i]
-            axis = z
+            _cross_into(com[i], forces[i], t1)
+            if i + 1 < n:
+                _cross_into(origins[i + 1], transmitted, t2)
+            else:
+                t2[0] = 0.0
+                t2[1] = 0.0
+                t2[2] = 0.0
+            for r in range(3):
+                moment[r] = moments[i, r] + rotated[r] + t1[r] + t2[r]
+            axis0, axis1, axis2 = 0.0, 0.0, 1.0
         else:
-            pstar = rotations[i].T @ origins[i]
-            moment = (rotation_next @ moment + _cross(pstar, transmitted)
-                      + _cross(pstar + com[i], forces[i]) + moments[i])
-            force = transmitted + forces[i]
-            axis = rotations[i].T @ z
-        generalised = force if prismatic[i] else moment
-        out[i] = (generalised[0] * axis[0] + generalised[1] * axis[1]
-                  + generalised[2] * axis[2] + motor[i] * ddq[i] + viscous[i] * dq[i]
+            _rotate(rotations[i], origins[i], pstar, True)
+            _cross_into(pstar, transmitted, t1)
+            for r in range(3):
+                t3[r] = pstar[r] + com[i, r]
+            _cross_into(t3, forces[i], t2)
+            for r in range(3):
+                moment[r] = rotated[r] + t1[r] + t2[r] + moments[i, r]
+            axis0, axis1, axis2 = rotations[i, 2, 0], rotations[i, 2, 1], rotations[i, 2, 2]
+        for r in range(3):
+            force[r] = transmitted[r] + forces[i, r]
+        if prismatic[i]:
+            projected = force[0] * axis0 + force[1] * axis1 + force[2] * axis2
+        else:
+            projected = moment[0] * axis0 + moment[1] * axis1 + moment[2] * axis2
+        out[i] = (projected + motor[i] * ddq[i] + viscous[i] * dq[i]
                   + coulomb[i] * np.sign(dq[i]))
 
 
