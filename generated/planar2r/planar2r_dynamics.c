@@ -6,25 +6,13 @@ static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.
 
 void planar2r_M(const double *q, const double *params, double *out)
 {
-    const double t0 = params[3]*params[7];
-    const double t1 = -params[3] + params[5];
-    const double t2 = cos(q[1]);
-    const double t3 = params[4]*t2;
-    const double t4 = params[3] + t3;
-    const double t5 = params[8]*t4;
-    const double t6 = -params[4] + params[6];
-    const double t7 = params[8]*t6;
-    const double t8 = t2*t7 + t5;
-    const double t9 = params[1] + params[8]*(t6*t6);
-    const double t10 = sin(q[1]);
-    const double t11 = params[4]*params[8];
-    const double t12 = t10*t11;
-    const double t13 = -params[4]*t10*(-t10*t7 - t12) - t10*(-t10*t9 - t12*t6) + t2*(t2*t9 + t5*t6);
-    const double t14 = t13 + t3*t8;
-    out[0] = params[0] + params[3]*(params[7]*t1 + t0) + params[7]*(t1*t1) + t0*t1 + t13 + t4*t8;
-    out[1] = t14;
-    out[2] = t14;
-    out[3] = params[4]*(t11 + t7) + t11*t6 + t9;
+    const double t0 = params[3]*params[6]*params[8]*cos(q[1]);
+    const double t1 = params[1] + params[8]*(params[6]*params[6]);
+    const double t2 = t0 + t1;
+    out[0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t0 + t1;
+    out[1] = t2;
+    out[2] = t2;
+    out[3] = t1;
 }
 
 void planar2r_M_batch(long count, const double *q, const double *params, double *out)
@@ -74,15 +62,12 @@ void planar2r_C_batch(long count, const double *q, const double *dq, const doubl
 void planar2r_g(const double *q, const double *params, double *out)
 {
     const double t0 = cos(q[0]);
-    const double t1 = params[7]*t0;
-    const double t2 = sin(q[0]);
-    const double t3 = sin(q[1]);
-    const double t4 = t2*t3;
-    const double t5 = cos(q[1]);
-    const double t6 = params[4]*t5;
-    const double t7 = params[8]*(-params[4] + params[6]);
-    out[0] = params[2]*(params[3]*t1 + params[8]*(-params[4]*t4 + t0*(params[3] + t6)) + t1*(-params[3] + params[5]) + t7*(t0*t5 - t4));
-    out[1] = params[2]*t0*(params[8]*t6 + t5*t7) - params[2]*t2*(params[4]*params[8]*t3 + t3*t7);
+    const double t1 = params[2]*t0;
+    const double t2 = params[8]*t1;
+    const double t3 = cos(q[1]);
+    const double t4 = params[2]*params[6]*params[8]*sin(q[0])*sin(q[1]);
+    out[0] = params[3]*t2 + params[5]*params[7]*t1 + params[6]*t2*t3 - t4;
+    out[1] = params[2]*params[6]*params[8]*t0*t3 - t4;
 }
 
 void planar2r_g_batch(long count, const double *q, const double *params, double *out)
@@ -146,35 +131,25 @@ int planar2r_fd(const double *q, const double *dq, const double *tau, const doub
 {
     double m[4];
     double h[2];
-    const double t0 = params[3]*params[7];
-    const double t1 = -params[3] + params[5];
-    const double t2 = cos(q[1]);
-    const double t3 = params[4]*t2;
-    const double t4 = params[3] + t3;
-    const double t5 = params[8]*t4;
-    const double t6 = -params[4] + params[6];
-    const double t7 = params[8]*t6;
-    const double t8 = t2*t7 + t5;
-    const double t9 = params[1] + params[8]*(t6*t6);
-    const double t10 = sin(q[1]);
-    const double t11 = params[4]*params[8];
-    const double t12 = t10*t11;
-    const double t13 = -params[4]*t10*(-t10*t7 - t12) - t10*(-t10*t9 - t12*t6) + t2*(t2*t9 + t5*t6);
-    const double t14 = sin(q[0]);
-    const double t15 = cos(q[0]);
-    const double t16 = params[3]*(t14*t14) + params[3]*(t15*t15);
-    const double t17 = params[2]*t15;
-    const double t18 = params[4]*(t10*t10) + params[4]*(t2*t2);
-    const double t19 = params[2]*t14 - t16*dq[0]*dq[0];
-    const double t20 = params[8]*(-t10*t19 + t17*t2);
-    const double t21 = t20*(-params[4] + params[6] + t18);
-    const double t22 = pow(dq[0] + dq[1], 2);
-    m[0] = params[0] + params[3]*(params[7]*t1 + t0) + params[7]*(t1*t1) + t0*t1 + t13 + t4*t8;
-    m[2] = t13 + t3*t8;
-    m[1] = t13 + t3*t8;
-    m[3] = params[4]*(t11 + t7) + t11*t6 + t9;
-    h[0] = params[7]*t17*(-params[3] + params[5] + t16) + t16*(params[8]*t10*(t10*t17 - t18*t22 + t19*t2 - t22*t6) + t2*t20) + t21;
-    h[1] = t21;
+    const double t0 = cos(q[1]);
+    const double t1 = params[3]*params[6]*params[8]*t0;
+    const double t2 = params[1] + params[8]*(params[6]*params[6]);
+    const double t3 = sin(q[0]);
+    const double t4 = cos(q[0]);
+    const double t5 = params[3]*(t3*t3) + params[3]*(t4*t4);
+    const double t6 = params[2]*t4;
+    const double t7 = sin(q[1]);
+    const double t8 = params[4]*(t0*t0) + params[4]*(t7*t7);
+    const double t9 = params[2]*t3 - t5*dq[0]*dq[0];
+    const double t10 = params[8]*(t0*t6 - t7*t9);
+    const double t11 = t10*(-params[4] + params[6] + t8);
+    const double t12 = pow(dq[0] + dq[1], 2);
+    m[0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t1 + t2;
+    m[2] = t1 + t2;
+    m[1] = t1 + t2;
+    m[3] = t2;
+    h[0] = params[7]*t6*(-params[3] + params[5] + t5) + t11 + t5*(params[8]*t7*(t0*t9 - t12*t8 - t12*(-params[4] + params[6]) + t6*t7) + t0*t10);
+    h[1] = t11;
     /* in-place Cholesky M = L L^T (lower triangle of m) */
     for (int j = 0; j < 2; ++j) {
         double pivot = m[j * 2 + j];

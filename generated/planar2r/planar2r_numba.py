@@ -24,25 +24,13 @@ def _sign(x):
 @numba.njit(cache=True)
 def M_into(q, params, out):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg."""
-    t0 = params[3]*params[7]
-    t1 = -params[3] + params[5]
-    t2 = math.cos(q[1])
-    t3 = params[4]*t2
-    t4 = params[3] + t3
-    t5 = params[8]*t4
-    t6 = -params[4] + params[6]
-    t7 = params[8]*t6
-    t8 = t2*t7 + t5
-    t9 = params[1] + params[8]*(t6*t6)
-    t10 = math.sin(q[1])
-    t11 = params[4]*params[8]
-    t12 = t10*t11
-    t13 = -params[4]*t10*(-t10*t7 - t12) - t10*(-t10*t9 - t12*t6) + t2*(t2*t9 + t5*t6)
-    t14 = t13 + t3*t8
-    out[0] = params[0] + params[3]*(params[7]*t1 + t0) + params[7]*(t1*t1) + t0*t1 + t13 + t4*t8
-    out[1] = t14
-    out[2] = t14
-    out[3] = params[4]*(t11 + t7) + t11*t6 + t9
+    t0 = params[3]*params[6]*params[8]*math.cos(q[1])
+    t1 = params[1] + params[8]*(params[6]*params[6])
+    t2 = t0 + t1
+    out[0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t0 + t1
+    out[1] = t2
+    out[2] = t2
+    out[3] = t1
     return 0
 
 
@@ -116,15 +104,12 @@ def C_batch(q, dq, params):
 def g_into(q, params, out):
     """gravity torques g(q) = dV/dq, (n,)."""
     t0 = math.cos(q[0])
-    t1 = params[7]*t0
-    t2 = math.sin(q[0])
-    t3 = math.sin(q[1])
-    t4 = t2*t3
-    t5 = math.cos(q[1])
-    t6 = params[4]*t5
-    t7 = params[8]*(-params[4] + params[6])
-    out[0] = params[2]*(params[3]*t1 + params[8]*(-params[4]*t4 + t0*(params[3] + t6)) + t1*(-params[3] + params[5]) + t7*(t0*t5 - t4))
-    out[1] = params[2]*t0*(params[8]*t6 + t5*t7) - params[2]*t2*(params[4]*params[8]*t3 + t3*t7)
+    t1 = params[2]*t0
+    t2 = params[8]*t1
+    t3 = math.cos(q[1])
+    t4 = params[2]*params[6]*params[8]*math.sin(q[0])*math.sin(q[1])
+    out[0] = params[3]*t2 + params[5]*params[7]*t1 + params[6]*t2*t3 - t4
+    out[1] = params[2]*params[6]*params[8]*t0*t3 - t4
     return 0
 
 
@@ -224,35 +209,25 @@ def fd_into(q, dq, tau, params, out):
     """forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,).  Returns 1 (and NaN) if M is not positive definite."""
     m = np.empty((2, 2))
     h = np.empty(2)
-    t0 = params[3]*params[7]
-    t1 = -params[3] + params[5]
-    t2 = math.cos(q[1])
-    t3 = params[4]*t2
-    t4 = params[3] + t3
-    t5 = params[8]*t4
-    t6 = -params[4] + params[6]
-    t7 = params[8]*t6
-    t8 = t2*t7 + t5
-    t9 = params[1] + params[8]*(t6*t6)
-    t10 = math.sin(q[1])
-    t11 = params[4]*params[8]
-    t12 = t10*t11
-    t13 = -params[4]*t10*(-t10*t7 - t12) - t10*(-t10*t9 - t12*t6) + t2*(t2*t9 + t5*t6)
-    t14 = math.sin(q[0])
-    t15 = math.cos(q[0])
-    t16 = params[3]*(t14*t14) + params[3]*(t15*t15)
-    t17 = params[2]*t15
-    t18 = params[4]*(t10*t10) + params[4]*(t2*t2)
-    t19 = params[2]*t14 - t16*dq[0]*dq[0]
-    t20 = params[8]*(-t10*t19 + t17*t2)
-    t21 = t20*(-params[4] + params[6] + t18)
-    t22 = (dq[0] + dq[1])**2
-    m[0, 0] = params[0] + params[3]*(params[7]*t1 + t0) + params[7]*(t1*t1) + t0*t1 + t13 + t4*t8
-    m[1, 0] = t13 + t3*t8
-    m[0, 1] = t13 + t3*t8
-    m[1, 1] = params[4]*(t11 + t7) + t11*t6 + t9
-    h[0] = params[7]*t17*(-params[3] + params[5] + t16) + t16*(params[8]*t10*(t10*t17 - t18*t22 + t19*t2 - t22*t6) + t2*t20) + t21
-    h[1] = t21
+    t0 = math.cos(q[1])
+    t1 = params[3]*params[6]*params[8]*t0
+    t2 = params[1] + params[8]*(params[6]*params[6])
+    t3 = math.sin(q[0])
+    t4 = math.cos(q[0])
+    t5 = params[3]*(t3*t3) + params[3]*(t4*t4)
+    t6 = params[2]*t4
+    t7 = math.sin(q[1])
+    t8 = params[4]*(t0*t0) + params[4]*(t7*t7)
+    t9 = params[2]*t3 - t5*dq[0]*dq[0]
+    t10 = params[8]*(t0*t6 - t7*t9)
+    t11 = t10*(-params[4] + params[6] + t8)
+    t12 = (dq[0] + dq[1])**2
+    m[0, 0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t1 + t2
+    m[1, 0] = t1 + t2
+    m[0, 1] = t1 + t2
+    m[1, 1] = t2
+    h[0] = params[7]*t6*(-params[3] + params[5] + t5) + t11 + t5*(params[8]*t7*(t0*t9 - t12*t8 - t12*(-params[4] + params[6]) + t6*t7) + t0*t10)
+    h[1] = t11
     for j in range(2):
         pivot = m[j, j]
         for k in range(j):

@@ -67,30 +67,34 @@ def lower_triangle(matrix) -> tuple:
 def manipulator_functions(eom) -> list[FunctionSpec]:
     """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code").
 
-    M, C and g come from ``eom`` (the Euler–Lagrange model); tau and h come from the
+    M, C and g come from ``eom`` (the Euler–Lagrange model; M and g entries in their
+    Pythagorean-reduced form where that is smaller); tau and h come from the
     symbolic link-frame Newton–Euler recursion, which gives about a third of the
     operations.  Both routes are checked against each other and the numeric RNEA by the
     backend checks.
     """
     from ..derivation.newton_euler_local import local_newton_euler_torque
+    from ..trigonometry import compact_forms
     n = eom.dof
+    mass_matrix = sympy.Matrix(n, n, compact_forms(list(eom.M)))
+    gravity = sympy.Matrix(compact_forms(list(eom.g)))
     zeros = [sympy.Integer(0)] * n
     h = local_newton_euler_torque(eom.robot, eom.q, eom.dq, zeros)
     tau = local_newton_euler_torque(eom.robot, eom.q, eom.dq, eom.ddq)
     pose = forward_kinematics(eom.robot, eom.q)
     specs = [
-        FunctionSpec("M", ("q",), (n, n), _entries(eom.M),
+        FunctionSpec("M", ("q",), (n, n), _entries(mass_matrix),
                      "joint-space inertia matrix M(q), (n, n), kg m^2 / kg"),
         FunctionSpec("C", ("q", "dq"), (n, n), _entries(eom.C),
                      "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)"),
-        FunctionSpec("g", ("q",), (n,), _entries(eom.g), "gravity torques g(q) = dV/dq, (n,)"),
+        FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)"),
         FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),
                      "inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame "
                      "Newton-Euler recursion), (n,), N m / N"),
         FunctionSpec("h", ("q", "dq"), (n,), _entries(h),
                      "bias forces h = C dq + g + friction, (n,)"),
         FunctionSpec("fd", ("q", "dq", "tau"), (n,),
-                     lower_triangle(eom.M) + _entries(h),
+                     lower_triangle(mass_matrix) + _entries(h),
                      "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)"),
         FunctionSpec("fk", ("q",), (4, 4), _entries(pose),
                      "pose of the last link frame ^0T_n, (4, 4) row-major, m"),

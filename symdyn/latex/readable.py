@@ -11,6 +11,8 @@ import time
 
 import sympy
 
+from ..trigonometry import dag_size, pythagorean_reduce
+
 TRIGSIMP_TERMS = 16
 
 
@@ -23,34 +25,6 @@ class Budget:
     @property
     def left(self) -> bool:
         return time.perf_counter() < self.deadline
-
-
-def dag_size(expression) -> int:
-    """Number of distinct subexpressions (cheap, unlike ``count_ops`` on shared trees)."""
-    seen = set()
-    stack = [expression]
-    while stack:
-        node = stack.pop()
-        if node in seen:
-            continue
-        seen.add(node)
-        stack.extend(node.args)
-    return len(seen)
-
-
-def pythagorean_reduce(expression):
-    """Rewrite sin(x)^k, k >= 2, as sin(x)^(k-2) (1 - cos(x)^2) and expand, until no sine
-    is squared: a canonical polynomial form in which s^2 + c^2 = 1 cancels by itself."""
-    for _ in range(8):
-        powers = {node for node in sympy.preorder_traversal(expression)
-                  if node.is_Pow and isinstance(node.base, sympy.sin) and node.exp.is_Integer
-                  and node.exp >= 2}
-        if not powers:
-            return expression
-        replacements = {node: node.base ** (node.exp - 2) * (1 - sympy.cos(node.base.args[0])**2)
-                        for node in powers}
-        expression = sympy.expand(expression.xreplace(replacements))
-    return expression
 
 
 def readable(expression, budget: Budget, collect_by=(), simplify=True,
