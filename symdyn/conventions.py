@@ -70,6 +70,12 @@ def motor_inertia_matrix(robot) -> sympy.Matrix:
 
 
 def assemble_torque(mass_matrix, coriolis, gravity, friction, dq, ddq) -> sympy.Matrix:
-    """tau = M ddq + C dq + g + friction, shape (n, 1)."""
-    return (mass_matrix * sympy.Matrix(ddq) + coriolis * sympy.Matrix(dq) + gravity
-            + friction)
+    """tau = M ddq + C dq + g + friction, shape (n, 1).
+
+    Each entry is built as one sum of products (a matrix product would add its large
+    entries pairwise, merging like terms at every step)."""
+    n = len(dq)
+    return sympy.Matrix([
+        sympy.Add(*[mass_matrix[i, j] * ddq[j] for j in range(n)],
+                  *[coriolis[i, j] * dq[j] for j in range(n)], gravity[i], friction[i])
+        for i in range(n)])

@@ -37,6 +37,192 @@ def pythagorean_reduce(expression):
     return expression
 
 
+class ReductionTooLarge(Exception):
+    """The reduced forms outgrew their budget (the unreduced ones are smaller)."""
+
+
+def polynomial_reduce(expressions, budget: int | None = None):
+    """:func:`pythagorean_reduce` of many expressions at once, in a sparse polynomial ring.
+
+    Each expression is read into one ring whose generators are the sines and cosines that
+    occur and the other free symbols (products are expanded by dictionary arithmetic, not
+    by ``sympy.expand``), every sin(x)^k (k >= 2) is rewritten as sin(x)^(k-2) (1 - cos(x)^2)
+    there, and the result is turned back into an expression.  Coefficients are rational
+    where every constant is; otherwise constants are rounded to doubles first (the code path
+    prints doubles anyway).
+
+    ``budget`` caps the total number of terms: once the reduced forms have more, the
+    reduction stops (they would not be the smaller form).
+
+    Returns
+    -------
+    list or None
+        The reduced expressions, or None if one of them is not a polynomial in sines,
+        cosines and symbols (the caller then keeps the expressions as they are).
+
+    Raises
+    ------
+    ReductionTooLarge
+        When the budget is exceeded.
+    """
+    from sympy.polys.domains import QQ, RR
+    from sympy.polys.rings import ring
+
+    expressions = [sympy.sympify(e) for e in expressions]
+    trigonometric, symbols, exact = _scan(expressions)
+    if not (trigonometric or symbols):
+        return expressions
+    generators_of = {atom: index for index, atom in enumerate([*trigonometric, *symbols])}
+    pairs = [(index, trigonometric.index(sympy.cos(function.args[0])))
+             for index, function in enumerate(trigonometric)
+             if isinstance(function, sympy.sin)]
+    for domain in ((QQ, RR) if exact else (RR,)):
+        polynomial_ring, *generators = ring(
+            [sympy.Dummy(f"x{k}") for k in range(len(generators_of))], domain)
+        reader = _RingReader(polynomial_ring, generators, generators_of, domain)
+        values = []
+        terms = 0
+        for expression in expressions:
+            value = reader.read(expression)
+            if value is None:
+                if reader.inexact and domain == QQ:
+                    break                            # an irrational constant: use doubles
+                return None
+            for sine, cosine in pairs:
+                value = _lower_sine_powers(polynomial_ring, value, sine, generators[cosine])
+            if domain == RR and not symbols:
+                value = _drop_rounding_residue(polynomial_ring, value)
+            terms += len(value)
+            if budget is not None and terms > budget:
+                raise ReductionTooLarge(f"more than {budget} terms")
+            values.append(value)
+        else:
+            atoms = [*trigonometric, *symbols]
+            return [_polynomial_expression(value, atoms, domain) for value in values]
+    return None
+
+
+def _scan(expressions):
+    """The sines and cosines (each sine with its cosine), the other free symbols, and
+    whether every number is rational, of ``expressions`` (one walk over shared nodes)."""
+    trigonometric, symbols, seen = set(), set(), set()
+    exact = True
+    stack = list(expressions)
+    while stack:
+        node = stack.pop()
+        if node in seen:
+            continue
+        seen.add(node)
+        if isinstance(node, (sympy.sin, sympy.cos)):
+            trigonometric.add(node)
+            if isinstance(node, sympy.sin):
+                trigonometric.add(sympy.cos(node.args[0]))
+            continue
+        if node.is_Symbol:
+            symbols.add(node)
+        elif node.is_Float:
+            exact = False
+        stack.extend(node.args)
+    key = sympy.default_sort_key
+    return sorted(trigonometric, key=key), sorted(symbols, key=key), exact
+
+
+class _RingReader:
+    """Expression -> ring element by one memoised walk of the expression DAG."""
+
+    def __init__(self, polynomial_ring, generators, generators_of, domain):
+        self.ring, self.generators, self.index = polynomial_ring, generators, generators_of
+        self.domain = domain
+        self.cache = {}
+        self.inexact = False
+
+    def read(self, expression):
+        try:
+            return self._read(expression)
+        except _NotPolynomial:
+            return None
+
+    def _read(self, node):
+        cached = self.cache.get(node)
+        if cached is not None:
+            return cached
+        if node in self.index:
+            value = self.generators[self.index[node]]
+        elif node.is_number:
+            value = self.ring(self._constant(node))
+        elif node.is_Add:
+            value = self.ring.zero
+            for argument in node.args:
+                value = value + self._read(argument)
+        elif node.is_Mul:
+            value = self.ring.one
+            for argument in node.args:
+                value = value * self._read(argument)
+        elif node.is_Pow and node.exp.is_Integer and node.exp >= 0:
+            value = self._read(node.base) ** int(node.exp)
+        else:
+            raise _NotPolynomial(node)
+        self.cache[node] = value
+        return value
+
+    def _constant(self, node):
+        from sympy.polys.domains import QQ
+        if node.is_Rational:
+            return self.domain.convert(node)
+        if self.domain == QQ:
+            self.inexact = True
+            raise _NotPolynomial(node)
+        return self.domain.convert(float(node.evalf(20)))
+
+
+class _NotPolynomial(Exception):
+    pass
+
+
+def _polynomial_expression(value, atoms, domain):
+    """A ring element as a SymPy sum of coefficient * monomial."""
+    terms = []
+    for monomial, coefficient in value.terms():
+        factors = [atom ** exponent if exponent > 1 else atom
+                   for atom, exponent in zip(atoms, monomial) if exponent]
+        number = domain.to_sympy(coefficient)
+        terms.append(sympy.Mul(number, *factors))
+    return sympy.Add(*terms)
+
+
+ROUNDING_RESIDUE = 1e-14
+
+
+def _drop_rounding_residue(polynomial_ring, value):
+    """Drop terms below ``ROUNDING_RESIDUE`` times the largest coefficient.
+
+    Only for polynomials in sines and cosines alone (every monomial is at most 1 in
+    magnitude), where such a term is what is left of an exact cancellation done in
+    doubles (5.6e-17 cos(q3)^2 next to 4.43): dropping it changes the value by less than
+    the rounding of the other terms."""
+    if not value:
+        return value
+    largest = max(abs(float(c)) for c in value.values())
+    kept = {m: c for m, c in value.items() if abs(float(c)) >= ROUNDING_RESIDUE * largest}
+    return polynomial_ring(kept)
+
+
+def _lower_sine_powers(polynomial_ring, value, sine: int, cosine):
+    """Rewrite s^k -> s^(k-2) (1 - c^2) until no power of generator ``sine`` exceeds 1."""
+    while any(monomial[sine] >= 2 for monomial in value.keys()):
+        kept, lowered = {}, {}
+        for monomial, coefficient in value.items():
+            if monomial[sine] >= 2:
+                exponents = list(monomial)
+                exponents[sine] -= 2
+                lowered[tuple(exponents)] = coefficient
+            else:
+                kept[monomial] = coefficient
+        base = polynomial_ring(lowered)
+        value = polynomial_ring(kept) + base - base * cosine ** 2
+    return value
+
+
 def compact_form(expression, limit: int = 400):
     """The smaller (by distinct subexpressions) of ``expression`` and its Pythagorean
     reduction; expressions larger than ``limit`` are left alone (their expansion would
@@ -50,11 +236,19 @@ def compact_form(expression, limit: int = 400):
 
 
 def compact_forms(expressions, limit: int = 400) -> list:
-    """``expressions`` or their per-entry :func:`compact_form`, whichever has fewer distinct
+    """``expressions`` or their Pythagorean reductions, whichever has fewer distinct
     subexpressions as a whole (entries share subexpressions, so the choice is made for the
-    set, not entry by entry)."""
+    set, not entry by entry).  The reduction runs in a polynomial ring
+    (:func:`polynomial_reduce`); where that does not apply, entries up to ``limit``
+    distinct subexpressions are reduced one by one by :func:`compact_form`."""
     expressions = [sympy.sympify(e) for e in expressions]
-    candidates = [compact_form(e, limit) for e in expressions]
-    if dag_size(sympy.Tuple(*candidates)) < dag_size(sympy.Tuple(*expressions)):
+    size = dag_size(sympy.Tuple(*expressions))
+    try:
+        candidates = polynomial_reduce(expressions, budget=size)
+    except ReductionTooLarge:
+        return expressions
+    if candidates is None:
+        candidates = [compact_form(e, limit) for e in expressions]
+    if dag_size(sympy.Tuple(*candidates)) < size:
         return candidates
     return expressions

@@ -19,7 +19,7 @@ from ..errors import SymdynError
 from .backends import (BACKENDS, c_batch_call, c_signature, numba_arguments,
                        numba_batch_call)
 from .functions import manipulator_functions, quadrotor_functions
-from .optimisation import Block, cholesky_operation_counts, optimise
+from .optimisation import Block, cholesky_operation_counts, concatenate, optimise
 from .printers import print_block, slot_map
 
 log = logging.getLogger(__name__)
@@ -53,8 +53,24 @@ class OptimisedModule:
         self.blocks = {}
         start = time.perf_counter()
         for spec in self.functions:
-            self.blocks[spec.name] = optimise(spec.expressions)
+            if spec.kind == "fd" and "M" in self.blocks:
+                self.blocks[spec.name] = self._forward_dynamics_block(spec)
+            else:
+                self.blocks[spec.name] = optimise(spec.expressions,
+                                                  assignments=spec.assignments)
         self.seconds = time.perf_counter() - start
+
+    def _forward_dynamics_block(self, spec) -> Block:
+        """fd's block: M's optimised block (lower triangle) followed by h's, joined by
+        :func:`~symdyn.codegen.optimisation.concatenate` (what they share, such as sin and
+        cos of each joint, is computed once; nothing is searched twice)."""
+        n = self.eom.dof
+        mass, bias = self.blocks["M"], self.blocks.get("h")
+        if bias is None:
+            bias = optimise(spec.expressions[n * (n + 1) // 2:], assignments=spec.assignments)
+        lower = Block(mass.assignments,
+                      tuple(mass.outputs[i * n + j] for i in range(n) for j in range(i + 1)))
+        return concatenate(lower, bias)
 
     def operation_counts(self) -> dict:
         counts = {}

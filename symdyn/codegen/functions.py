@@ -33,6 +33,8 @@ class FunctionSpec:
         One line for the header / docstring, with units.
     sizes : tuple of int
         Length of each input vector.
+    assignments : tuple of (sympy.Symbol, sympy.Expr)
+        A straight-line program the expressions refer to (empty for closed forms).
     kind : {"plain", "fd", "rotor_speeds"}
         ``fd`` and ``rotor_speeds`` get extra code from the templates (Cholesky solve;
         clamping of negative w^2 and square roots).
@@ -45,6 +47,7 @@ class FunctionSpec:
     description: str
     sizes: tuple = ()
     kind: str = "plain"
+    assignments: tuple = ()
 
     @property
     def size(self) -> int:
@@ -64,6 +67,27 @@ def lower_triangle(matrix) -> tuple:
     return tuple(matrix[i, j] for i in range(n) for j in range(i + 1))
 
 
+def christoffel_program(eom, program):
+    """C(q, dq) as a program: each distinct non-zero Christoffel symbol c_ikm (k <= m) in
+    its Pythagorean-reduced form is named once, then C_ik = sum_m c_ikm dq_m.
+
+    Returns the program and the (n, n) matrix of expressions in its symbols."""
+    from ..trigonometry import compact_forms
+    n = eom.dof
+    symbols = eom.christoffel
+    keys = [(i, k, m) for i in range(n) for k in range(n) for m in range(k, n)
+            if symbols[i][k][m] != 0]
+    values = compact_forms([symbols[i][k][m] for i, k, m in keys])
+    named = {key: program.name(value) for key, value in zip(keys, values)}
+
+    def entry(i, k, m):
+        return named.get((i, min(k, m), max(k, m)), 0)
+
+    matrix = sympy.Matrix(n, n, lambda i, k: sum(
+        (entry(i, k, m) * eom.dq[m] for m in range(n)), sympy.Integer(0)))
+    return program, matrix
+
+
 def manipulator_functions(eom) -> list[FunctionSpec]:
     """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code").
 
@@ -73,29 +97,38 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
     operations.  Both routes are checked against each other and the numeric RNEA by the
     backend checks.
     """
-    from ..derivation.newton_euler_local import local_newton_euler_torque
+    from ..codegen.program import Program
+    from ..derivation.newton_euler_program import newton_euler_program
     from ..trigonometry import compact_forms
     n = eom.dof
     mass_matrix = sympy.Matrix(n, n, compact_forms(list(eom.M)))
     gravity = sympy.Matrix(compact_forms(list(eom.g)))
     zeros = [sympy.Integer(0)] * n
-    h = local_newton_euler_torque(eom.robot, eom.q, eom.dq, zeros)
-    tau = local_newton_euler_torque(eom.robot, eom.q, eom.dq, eom.ddq)
+    reserved = [*eom.q, *eom.dq, *eom.ddq, *eom.params]
+    bias_program, h = newton_euler_program(eom.robot, eom.q, eom.dq, zeros,
+                                           program=Program("w", reserved))
+    coriolis_program, coriolis = christoffel_program(eom, Program("w", reserved))
+    torque_program, tau = newton_euler_program(eom.robot, eom.q, eom.dq, eom.ddq,
+                                               program=Program("w", reserved))
     pose = forward_kinematics(eom.robot, eom.q)
     specs = [
         FunctionSpec("M", ("q",), (n, n), _entries(mass_matrix),
                      "joint-space inertia matrix M(q), (n, n), kg m^2 / kg"),
-        FunctionSpec("C", ("q", "dq"), (n, n), _entries(eom.C),
-                     "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)"),
+        FunctionSpec("C", ("q", "dq"), (n, n), _entries(coriolis),
+                     "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)",
+                     assignments=tuple(coriolis_program.assignments)),
         FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)"),
         FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),
-                     "inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame "
-                     "Newton-Euler recursion), (n,), N m / N"),
+                     "inverse dynamics tau = M ddq + C dq + g + friction (by the customised "
+                     "Newton-Euler recursion), (n,), N m / N",
+                     assignments=tuple(torque_program.assignments)),
         FunctionSpec("h", ("q", "dq"), (n,), _entries(h),
-                     "bias forces h = C dq + g + friction, (n,)"),
+                     "bias forces h = C dq + g + friction, (n,)",
+                     assignments=tuple(bias_program.assignments)),
         FunctionSpec("fd", ("q", "dq", "tau"), (n,),
                      lower_triangle(mass_matrix) + _entries(h),
-                     "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)"),
+                     "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)",
+                     assignments=tuple(bias_program.assignments)),
         FunctionSpec("fk", ("q",), (4, 4), _entries(pose),
                      "pose of the last link frame ^0T_n, (4, 4) row-major, m"),
         FunctionSpec("friction", ("dq",), (n,), _entries(eom.friction),

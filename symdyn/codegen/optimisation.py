@@ -88,22 +88,93 @@ def constants_to_floats(expression):
     return expression.xreplace(mapping) if mapping else expression
 
 
-def optimise(expressions, reserved_symbols=()) -> Block:
-    """CSE over ``expressions`` and power expansion; temporaries are named t0, t1, ..."""
+def optimise(expressions, reserved_symbols=(), assignments=()) -> Block:
+    """CSE over ``expressions`` and power expansion; temporaries are named t0, t1, ...
+
+    ``assignments`` is an optional straight-line program, ``(symbol, expression)`` pairs
+    (:class:`~symdyn.codegen.program.Program`), that ``expressions`` refer to: its dead
+    assignments are dropped and the CSE runs over its right-hand sides and the outputs
+    together, so a product formed in two places is computed once.
+    """
+    from .program import live_assignments
     expressions = [constants_to_floats(sympy.sympify(e)) for e in expressions]
+    assignments = [(symbol, constants_to_floats(sympy.sympify(value)))
+                   for symbol, value in live_assignments(list(assignments), expressions)]
     taken = set(reserved_symbols)
     for expression in expressions:
         taken |= expression.free_symbols
+    for symbol, value in assignments:
+        taken |= value.free_symbols | {symbol}
     temporaries = sympy.numbered_symbols("t", real=True, exclude=taken)
-    replacements, reduced = sympy.cse(expressions, symbols=temporaries, order="canonical")
-    assignments = tuple((symbol, _EXPAND_POWERS(value)) for symbol, value in replacements)
-    outputs = tuple(_EXPAND_POWERS(value) for value in reduced)
+    values = [value for _, value in assignments]
+    replacements, reduced = sympy.cse(values + expressions, symbols=temporaries,
+                                      order="canonical")
+    program = [(symbol, value) for (symbol, _), value in zip(assignments, reduced)]
+    ordered = _dependency_order(replacements, program)
+    assignments = tuple((symbol, _EXPAND_POWERS(value)) for symbol, value in ordered)
+    outputs = tuple(_EXPAND_POWERS(value) for value in reduced[len(values):])
     return Block(assignments, outputs)
 
 
+def _dependency_order(replacements, program) -> list:
+    """CSE replacements interleaved with a program's assignments so that every symbol is
+    assigned before its first use (each replacement just before the first assignment that
+    needs it)."""
+    if not program:
+        return list(replacements)
+    pending = dict(replacements)
+    ordered = []
+
+    def emit_needs(value):
+        for symbol in sorted(value.free_symbols & pending.keys(), key=str):
+            if symbol in pending:
+                needed = pending.pop(symbol)
+                emit_needs(needed)
+                ordered.append((symbol, needed))
+
+    for symbol, value in program:
+        emit_needs(value)
+        ordered.append((symbol, value))
+    for symbol, value in list(pending.items()):
+        if symbol in pending:
+            pending.pop(symbol)
+            emit_needs(value)
+            ordered.append((symbol, value))
+    return ordered
+
+
+def concatenate(first: Block, second: Block) -> Block:
+    """One block computing the outputs of ``first`` then those of ``second``.
+
+    The temporaries of ``second`` are renamed apart from those of ``first``, and an
+    assignment of ``second`` whose right-hand side (after renaming) equals one already made
+    reuses that symbol instead (value numbering), so shared work is done once."""
+    known = {value: symbol for symbol, value in first.assignments}
+    taken = {symbol for symbol, _ in first.assignments}
+    for _, value in [*first.assignments, *second.assignments]:
+        taken |= value.free_symbols
+    taken |= {symbol for symbol, _ in second.assignments}
+    fresh = sympy.numbered_symbols("t", real=True, exclude=taken)
+    renamed = {}
+    assignments = list(first.assignments)
+    for symbol, value in second.assignments:
+        value = value.xreplace(renamed)
+        if value in known:
+            renamed[symbol] = known[value]
+            continue
+        new = next(fresh)
+        renamed[symbol] = new
+        known[value] = new
+        assignments.append((new, value))
+    outputs = first.outputs + tuple(value.xreplace(renamed) for value in second.outputs)
+    return Block(tuple(assignments), outputs)
+
+
 def cholesky_operation_counts(n: int) -> dict:
-    """Arithmetic of the template's in-place Cholesky and two triangular solves."""
-    multiplications = sum(j + (n - j - 1) * j for j in range(n)) + 2 * (n * (n - 1) // 2)
-    additions = multiplications + n                       # tau - h
+    """Arithmetic of the template's in-place Cholesky (one reciprocal square root per
+    column, the diagonal stored as 1/L_jj) and its two triangular solves."""
+    multiplications = (sum(j + (n - j - 1) * (j + 1) for j in range(n))
+                       + 2 * (n * (n - 1) // 2) + 2 * n)
+    additions = sum(j + (n - j - 1) * j for j in range(n)) + 2 * (n * (n - 1) // 2) + n
     return {"multiplications": multiplications, "additions": additions,
-            "divisions": n * (n - 1) // 2 + 2 * n, "functions": n}
+            "divisions": n, "functions": n}

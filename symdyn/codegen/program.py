@@ -1,0 +1,86 @@
+"""Straight-line programs: derivations that name their intermediate results.
+
+A recursive algorithm run on SymPy expressions swells when every step is substituted into
+the next (a 6-link Newton–Euler recursion nests dozens of levels deep).  A
+:class:`Program` instead gives every non-trivial intermediate value a fresh symbol, so each
+assignment stays a handful of operations, exact zeros and ones still fold away at build
+time (the structure of a DH table), and identical right-hand sides are named once
+(hash-consing).  The code path emits the assignments as they are; dead ones are dropped by
+:func:`live_assignments`.
+"""
+from __future__ import annotations
+
+import sympy
+
+
+def is_trivial(expression) -> bool:
+    """True for values not worth a name: numbers, symbols and a negated symbol."""
+    if expression.is_Atom:
+        return True
+    if expression.is_Mul and len(expression.args) == 2:
+        first, second = expression.args
+        return first == -1 and second.is_Atom
+    return False
+
+
+class Program:
+    """An ordered list of ``(symbol, expression)`` assignments built by :meth:`name`.
+
+    Parameters
+    ----------
+    prefix : str
+        Stem of the generated symbol names (``w0``, ``w1`` ...).
+    reserved : iterable of sympy.Symbol
+        Symbols the names must not collide with.
+    """
+
+    def __init__(self, prefix: str = "w", reserved=()):
+        taken = {str(symbol) for symbol in reserved}
+        self._names = (sympy.Symbol(f"{prefix}{k}", real=True) for k in range(10 ** 9)
+                       if f"{prefix}{k}" not in taken)
+        self._known = {}
+        self.assignments = []
+
+    def name(self, expression):
+        """``expression`` itself if trivial, else the symbol it is assigned to (a repeated
+        right-hand side gets the symbol of its first assignment)."""
+        expression = sympy.sympify(expression)
+        if is_trivial(expression):
+            return expression
+        negated = -expression
+        if negated in self._known:
+            return -self._known[negated]
+        if expression not in self._known:
+            symbol = next(self._names)
+            self._known[expression] = symbol
+            self.assignments.append((symbol, expression))
+        return self._known[expression]
+
+    def vector(self, entries) -> list:
+        """:meth:`name` applied to each entry."""
+        return [self.name(entry) for entry in entries]
+
+
+def live_assignments(assignments, outputs) -> list:
+    """The assignments that the ``outputs`` depend on, in their original order."""
+    defined = {symbol: index for index, (symbol, _) in enumerate(assignments)}
+    needed = set()
+    stack = [symbol for output in outputs for symbol in sympy.sympify(output).free_symbols
+             if symbol in defined]
+    while stack:
+        symbol = stack.pop()
+        if symbol in needed:
+            continue
+        needed.add(symbol)
+        stack.extend(s for s in assignments[defined[symbol]][1].free_symbols
+                     if s in defined and s not in needed)
+    return [pair for pair in assignments if pair[0] in needed]
+
+
+def inline(assignments, outputs) -> list:
+    """``outputs`` with every program symbol substituted back (for tests and small models;
+    the result can be large)."""
+    values = {}
+    for symbol, expression in assignments:
+        values[symbol] = expression.xreplace(values)
+    return [sympy.sympify(output).xreplace(values) for output in outputs]
