@@ -1,6 +1,6 @@
 /* Times generated functions called from C (no Python): nanoseconds per call.
  * Compiled by `symdyn bench` with -DPREFIX=<name> and the generated source; prints one
- * "function ns" line per function.  Usage: ./c_timer ITERATIONS
+ * "function ns" line per function (best of 5 runs).  Usage: ./c_timer ITERATIONS
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -28,15 +28,20 @@ int main(int argc, char **argv)
     double q[DOF], dq[DOF], ddq[DOF], out[DOF * DOF];
     for (int i = 0; i < DOF; ++i) { q[i] = 0.1 * (i + 1); dq[i] = 0.2 - 0.05 * i; ddq[i] = 0.3; }
     double start, seconds;
+    double best;
 #define TIME(label, call)                                                   \
-    start = now();                                                          \
-    for (long k = 0; k < iterations; ++k) {                                 \
-        q[k % DOF] += 1e-9;                                                 \
-        call;                                                               \
-        sink = out[0];                                                      \
+    best = 1e300;                                                           \
+    for (int repeat = 0; repeat < 5; ++repeat) {                            \
+        start = now();                                                      \
+        for (long k = 0; k < iterations; ++k) {                             \
+            q[k % DOF] += 1e-9;                                             \
+            call;                                                           \
+            sink = out[0];                                                  \
+        }                                                                   \
+        seconds = now() - start;                                            \
+        if (seconds < best) best = seconds;                                 \
     }                                                                       \
-    seconds = now() - start;                                                \
-    printf("%s %.2f\n", label, 1e9 * seconds / (double)iterations);
+    printf("%s %.2f\n", label, 1e9 * best / (double)iterations);
     TIME("tau", FUNCTION(_tau)(q, dq, ddq, out))
     TIME("M", FUNCTION(_M)(q, out))
     TIME("C", FUNCTION(_C)(q, dq, out))

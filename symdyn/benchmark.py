@@ -76,6 +76,23 @@ def _c_from_c(folder: Path, name: str, dof: int, has_params: bool, iterations: i
     return {line.split()[0]: float(line.split()[1]) for line in output.splitlines()}
 
 
+def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
+    """Add Pinocchio's C++ timings to ``results`` (``pinocchio_cpp``) where the timer can be
+    built; returns the report's ``pinocchio_cpp`` note."""
+    from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
+    reason = unavailable_reason()
+    if reason is not None:
+        return {"pinocchio_cpp": f"not timed: {reason}"}
+    try:
+        timings = time_pinocchio_cpp(model, iterations)
+    except (RuntimeError, OSError, subprocess.SubprocessError) as error:
+        return {"pinocchio_cpp": f"not timed: {str(error).splitlines()[0]}"}
+    for function, seconds in timings.items():
+        results[function]["pinocchio_cpp"] = seconds
+    return {"pinocchio_cpp": "C++ timer built against the wheel's headers "
+                             "(benchmarks/pinocchio_timer.cpp, -O3)"}
+
+
 def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False) -> dict:
     """Run every benchmark for one robot; returns a JSON-ready report."""
     import symdyn
@@ -159,19 +176,30 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
                  "fd": lambda: pinocchio.aba(model, data, q, dq, ddq)}
         for function, call in calls.items():
             results[function]["pinocchio_python_single"] = _best(call, repeats, number)
-        report["pinocchio"] = ("Python calls of the PyPI wheel (no C++ timer is built: the "
-                               "wheel's headers need Eigen and Boost set up)")
+        report["pinocchio"] = "Python calls of the PyPI wheel"
+        report.update(_pinocchio_cpp(model, results, 2000 if quick else 200000))
     except ImportError:
         report["pinocchio"] = "not installed (pip install 'symdyn[bench]')"
     report["seconds"] = results
     ratios = {}
     tau = results["tau"]
     ratios["tau: numba RNEA batch / C batch"] = tau["rnea_numba_batch"] / tau["c_python_batch"]
+    if "c_from_c" in tau:
+        ratios["tau: C called from C / C batch per state (call overhead)"] = (
+            tau["c_python_batch"] / tau["c_from_c"])
+    for function, algorithm in (("tau", "rnea"), ("M", "crba"),
+                                ("C", "computeCoriolisMatrix"),
+                                ("g", "computeGeneralizedGravity"), ("fd", "aba")):
+        row = results[function]
+        if "pinocchio_cpp" in row and "c_from_c" in row:
+            ratios[f"{function}: Pinocchio C++ {algorithm} / C from C"] = (
+                row["pinocchio_cpp"] / row["c_from_c"])
+    if "pinocchio_cpp" in results["fd"]:
+        ratios["fd: Pinocchio C++ aba / C fd batch per state"] = (
+            results["fd"]["pinocchio_cpp"] / results["fd"]["c_python_batch"])
     if "pinocchio_python_single" in tau:
         ratios["tau: Pinocchio rnea (Python call) / C single (Python call)"] = (
             tau["pinocchio_python_single"] / tau["c_python_single"])
-        ratios["tau: Pinocchio rnea (Python call) / C batch per state"] = (
-            tau["pinocchio_python_single"] / tau["c_python_batch"])
         ratios["fd: Pinocchio aba (Python call) / C fd batch per state"] = (
             results["fd"]["pinocchio_python_single"] / results["fd"]["c_python_batch"])
     report["ratios"] = ratios
@@ -194,7 +222,7 @@ def format_report(report: dict) -> str:
                ("c_python_batch", "C batch"), ("numba_python_single", "numba call"),
                ("numba_batch", "numba batch"), ("rnea_numba_single", "RNEA numba"),
                ("rnea_numba_batch", "RNEA batch"), ("rnea_numpy_single", "RNEA numpy"),
-               ("pinocchio_python_single", "Pinocchio")]
+               ("pinocchio_python_single", "Pin. call"), ("pinocchio_cpp", "Pin. C++")]
     lines.append(f"{'ns/state':<9s}" + "".join(f"{label:>12s}" for _, label in columns)
                  + f"{'ops':>8s}")
     for function in FUNCTIONS:
@@ -205,7 +233,8 @@ def format_report(report: dict) -> str:
     lines.append("")
     for key, value in report["ratios"].items():
         lines.append(f"{key}: {value:.1f}x")
-    lines.append(f"Pinocchio: {report['pinocchio']}")
+    lines.append(f"Pinocchio: {report['pinocchio']}; "
+                 f"C++: {report.get('pinocchio_cpp', 'not timed')}")
     return "\n".join(lines)
 
 

@@ -401,8 +401,18 @@ def latex(robot, output, pdf, what, simplify, fragment, budget, method):
 @click.option("--quick", is_flag=True, help="Few repeats (a smoke run; times are rough).")
 @click.option("--json", "as_json", is_flag=True)
 def bench(robot, batch, quick, as_json):
-    """Benchmark derivation and generated code against the numeric RNEA and Pinocchio."""
+    """Benchmark derivation and generated code against the numeric RNEA and Pinocchio.
+
+    A robot with free parameters (such as benchmarks/puma560_symbolic_inertia.yaml, the
+    SymPyBotics workload) gets derivation times and operation counts only."""
     from .benchmark import format_report, report_json, run_benchmark
+    from .robot_file import load_robot
+    model = load_robot(robot)
+    if model.parameters:
+        from .symbolic_benchmark import format_symbolic_report, run_symbolic_benchmark
+        report = run_symbolic_benchmark(model)
+        click.echo(report_json(report) if as_json else format_symbolic_report(report))
+        return
     report = run_benchmark(robot, batch=batch, quick=quick)
     click.echo(report_json(report) if as_json else format_report(report))
 

@@ -18,10 +18,13 @@ def pseudo_inertia(link) -> sympy.Matrix:
     """The 4x4 pseudo-inertia J = ∫ rbar rbar^T dm about the link frame origin.
 
     J = [[tr(I_o)/2 E - I_o, m r], [m r^T, m]], so that the kinetic energy of the link is
-    1/2 Tr(dT J dT^T) with dT the time derivative of ^0T_i.
+    1/2 Tr(dT J dT^T) with dT the time derivative of ^0T_i.  Entries are expanded, so
+    parameters written in terms of first moments and origin inertias (c = MX/M, ...) come
+    back as those symbols, free of divisions.
     """
     origin = inertia_about_origin(link)
     first_moment = link.mass * sympy.Matrix(link.com)
     upper = origin.trace() / 2 * sympy.eye(3) - origin
-    return sympy.Matrix(sympy.BlockMatrix([[upper, first_moment],
-                                           [first_moment.T, sympy.Matrix([[link.mass]])]]))
+    matrix = sympy.Matrix(sympy.BlockMatrix([[upper, first_moment],
+                                             [first_moment.T, sympy.Matrix([[link.mass]])]]))
+    return matrix.applyfunc(sympy.expand)

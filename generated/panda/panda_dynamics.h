@@ -25,7 +25,7 @@ void panda_C_batch(long count, const double *q, const double *dq, double *out);
 void panda_g(const double *q, double *out);
 void panda_g_batch(long count, const double *q, double *out);
 
-/* inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N; out has 7 doubles. */
+/* inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; out has 7 doubles. */
 void panda_tau(const double *q, const double *dq, const double *ddq, double *out);
 void panda_tau_batch(long count, const double *q, const double *dq, const double *ddq, double *out);
 

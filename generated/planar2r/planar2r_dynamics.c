@@ -6,13 +6,28 @@ static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.
 
 void planar2r_M(const double *q, const double *params, double *out)
 {
-    const double t0 = params[3]*params[6]*params[8]*cos(q[1]);
-    const double t1 = params[1] + params[8]*(params[6]*params[6]);
-    const double t2 = t0 + t1;
-    out[0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t0 + t1;
-    out[1] = t2;
-    out[2] = t2;
-    out[3] = t1;
+    const double t0 = cos(q[1]);
+    const double t1 = params[6]*params[8];
+    const double wm0 = t0*t1;
+    const double t2 = params[1] + params[8]*params[6]*params[6];
+    const double wm2 = t0*t2;
+    const double t3 = sin(q[1]);
+    const double wm3 = t2*t3;
+    const double wm4 = t0*wm2;
+    const double wm6 = t3*wm3;
+    const double wm7 = -t2;
+    const double wm8 = wm4 + 2*params[3]*wm0;
+    const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
+    const double wm13 = wm10 + wm6;
+    const double wm14 = t1;
+    const double wm16 = t0*wm14;
+    const double wm17 = params[3]*wm16;
+    const double t4 = -wm7;
+    const double wm18 = t4 + wm17;
+    out[0] = wm13;
+    out[1] = wm18;
+    out[2] = wm18;
+    out[3] = t4;
 }
 
 void planar2r_M_batch(long count, const double *q, const double *params, double *out)
@@ -24,32 +39,13 @@ void planar2r_M_batch(long count, const double *q, const double *params, double 
 
 void planar2r_C(const double *q, const double *dq, const double *params, double *out)
 {
-    const double t0 = sin(q[1]);
-    const double t1 = -params[4] + params[6];
-    const double t2 = cos(q[1]);
-    const double t3 = params[4]*t2;
-    const double t4 = params[3] + t3;
-    const double t5 = params[8]*t4;
-    const double t6 = params[1] + params[8]*(t1*t1);
-    const double t7 = t2*t6;
-    const double t8 = params[8]*t1;
-    const double t9 = t2*t8;
-    const double t10 = params[4]*t0;
-    const double t11 = t0*(t1*t5 + t7) + t10*(t5 + t9);
-    const double t12 = params[8]*t0;
-    const double t13 = params[4]*t12;
-    const double t14 = t2*(-t0*t6 - t1*t13);
-    const double t15 = -t1*t12 - t13;
-    const double t16 = t14 + t15*t3;
-    const double t17 = -t11 - t16;
-    const double t18 = dq[1]*t17;
-    const double t19 = t14 + t15*t4;
-    const double t20 = t0*(t3*t8 + t7) + t10*(params[8]*t3 + t9);
-    const double t21 = -t16 - t20;
-    out[0] = dq[0]*(-t11 - t19) + t18;
-    out[1] = dq[0]*t17 + t18;
-    out[2] = dq[0]*(-t19 - t20) + dq[1]*t21;
-    out[3] = dq[0]*t21;
+    const double wc0 = -params[3]*params[6]*params[8]*sin(q[1]);
+    const double t0 = dq[1]*wc0;
+    const double t1 = dq[0]*wc0;
+    out[0] = t0;
+    out[1] = t0 + t1;
+    out[2] = -t1;
+    out[3] = 0;
 }
 
 void planar2r_C_batch(long count, const double *q, const double *dq, const double *params, double *out)
@@ -61,13 +57,17 @@ void planar2r_C_batch(long count, const double *q, const double *dq, const doubl
 
 void planar2r_g(const double *q, const double *params, double *out)
 {
-    const double t0 = cos(q[0]);
-    const double t1 = params[2]*t0;
-    const double t2 = params[8]*t1;
-    const double t3 = cos(q[1]);
-    const double t4 = params[2]*params[6]*params[8]*sin(q[0])*sin(q[1]);
-    out[0] = params[3]*t2 + params[5]*params[7]*t1 + params[6]*t2*t3 - t4;
-    out[1] = params[2]*params[6]*params[8]*t0*t3 - t4;
+    const double t0 = cos(q[1]);
+    const double t1 = params[6]*params[8];
+    const double wg0 = t0*t1;
+    const double t2 = sin(q[1]);
+    const double wg1 = t1*t2;
+    const double wg2 = wg0 + params[3]*params[8] + params[5]*params[7];
+    const double wg3 = -params[2]*sin(q[0]);
+    const double wg4 = -params[2]*cos(q[0]);
+    const double wg6 = t0*wg4 - t2*wg3;
+    out[0] = wg1*wg3 - wg2*wg4;
+    out[1] = -t1*wg6;
 }
 
 void planar2r_g_batch(long count, const double *q, const double *params, double *out)
@@ -79,21 +79,33 @@ void planar2r_g_batch(long count, const double *q, const double *params, double 
 
 void planar2r_tau(const double *q, const double *dq, const double *ddq, const double *params, double *out)
 {
-    const double t0 = sin(q[0]);
-    const double t1 = cos(q[0]);
-    const double t2 = params[3]*(t0*t0) + params[3]*(t1*t1);
-    const double t3 = cos(q[1]);
-    const double t4 = ddq[0] + ddq[1];
-    const double t5 = -params[4] + params[6];
-    const double t6 = sin(q[1]);
-    const double t7 = params[4]*(t3*t3) + params[4]*(t6*t6);
-    const double t8 = ddq[0]*t2 + params[2]*t1;
-    const double t9 = params[2]*t0 - t2*dq[0]*dq[0];
-    const double t10 = params[8]*(t3*t8 + t4*t5 + t4*t7 - t6*t9);
-    const double t11 = pow(dq[0] + dq[1], 2);
-    const double t12 = params[1]*t4 + t10*(-params[4] + params[6] + t7);
-    out[0] = params[0]*ddq[0] + params[7]*(ddq[0]*(-params[3] + params[5]) + t8)*(-params[3] + params[5] + t2) + t12 + t2*(params[8]*t6*(-t11*t5 - t11*t7 + t3*t9 + t6*t8) + t10*t3);
-    out[1] = t12;
+    const double wt0 = params[2]*sin(q[0]);
+    const double wt1 = params[2]*cos(q[0]);
+    const double wt2 = dq[0]*dq[0];
+    const double wt6 = ddq[0]*(params[0] + params[7]*params[5]*params[5] + params[8]*params[3]*params[3]);
+    const double wt7 = wt1*(params[3]*params[8] + params[5]*params[7]);
+    const double wt8 = wt6 + wt7;
+    const double wt9 = -params[3]*wt2;
+    const double wt10 = ddq[0]*params[3];
+    const double wt11 = wt0 + wt9;
+    const double wt12 = wt1 + wt10;
+    const double t0 = sin(q[1]);
+    const double t1 = cos(q[1]);
+    const double wt14 = t1*wt12 - t0*wt11;
+    const double wt15 = dq[0] + dq[1];
+    const double wt16 = ddq[0] + ddq[1];
+    const double wt17 = wt15*wt15;
+    const double t2 = params[6]*params[8];
+    const double wt18 = -t2*wt17;
+    const double wt19 = t2*wt16;
+    const double wt21 = wt16*(params[1] + params[8]*params[6]*params[6]);
+    const double wt22 = t2*wt14;
+    const double wt23 = wt21 + wt22;
+    const double wt25 = t0*wt18 + t1*wt19;
+    const double wt26 = params[3]*wt25;
+    const double wt29 = wt23 + wt26 + wt8;
+    out[0] = wt29;
+    out[1] = wt23;
 }
 
 void planar2r_tau_batch(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out)
@@ -105,19 +117,24 @@ void planar2r_tau_batch(long count, const double *q, const double *dq, const dou
 
 void planar2r_h(const double *q, const double *dq, const double *params, double *out)
 {
-    const double t0 = sin(q[0]);
-    const double t1 = cos(q[0]);
-    const double t2 = params[3]*(t0*t0) + params[3]*(t1*t1);
-    const double t3 = params[2]*t1;
-    const double t4 = sin(q[1]);
-    const double t5 = cos(q[1]);
-    const double t6 = params[4]*(t4*t4) + params[4]*(t5*t5);
-    const double t7 = params[2]*t0 - t2*dq[0]*dq[0];
-    const double t8 = params[8]*(t3*t5 - t4*t7);
-    const double t9 = t8*(-params[4] + params[6] + t6);
-    const double t10 = pow(dq[0] + dq[1], 2);
-    out[0] = params[7]*t3*(-params[3] + params[5] + t2) + t2*(params[8]*t4*(-t10*t6 - t10*(-params[4] + params[6]) + t3*t4 + t5*t7) + t5*t8) + t9;
-    out[1] = t9;
+    const double wh0 = params[2]*sin(q[0]);
+    const double wh1 = params[2]*cos(q[0]);
+    const double wh2 = dq[0]*dq[0];
+    const double wh5 = wh1*(params[3]*params[8] + params[5]*params[7]);
+    const double wh6 = -params[3]*wh2;
+    const double wh7 = wh0 + wh6;
+    const double t0 = sin(q[1]);
+    const double wh9 = wh1*cos(q[1]) - t0*wh7;
+    const double wh10 = dq[0] + dq[1];
+    const double wh11 = wh10*wh10;
+    const double t1 = params[6]*params[8];
+    const double wh12 = -t1*wh11;
+    const double wh14 = t1*wh9;
+    const double wh16 = t0*wh12;
+    const double wh17 = params[3]*wh16;
+    const double wh19 = wh14 + wh17 + wh5;
+    out[0] = wh19;
+    out[1] = wh14;
 }
 
 void planar2r_h_batch(long count, const double *q, const double *dq, const double *params, double *out)
@@ -132,25 +149,45 @@ int planar2r_fd(const double *q, const double *dq, const double *tau, const doub
     double m[4];
     double h[2];
     const double t0 = cos(q[1]);
-    const double t1 = params[3]*params[6]*params[8]*t0;
-    const double t2 = params[1] + params[8]*(params[6]*params[6]);
-    const double t3 = sin(q[0]);
-    const double t4 = cos(q[0]);
-    const double t5 = params[3]*(t3*t3) + params[3]*(t4*t4);
-    const double t6 = params[2]*t4;
-    const double t7 = sin(q[1]);
-    const double t8 = params[4]*(t0*t0) + params[4]*(t7*t7);
-    const double t9 = params[2]*t3 - t5*dq[0]*dq[0];
-    const double t10 = params[8]*(t0*t6 - t7*t9);
-    const double t11 = t10*(-params[4] + params[6] + t8);
-    const double t12 = pow(dq[0] + dq[1], 2);
-    m[0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t1 + t2;
-    m[2] = t1 + t2;
-    m[1] = t1 + t2;
-    m[3] = t2;
-    h[0] = params[7]*t6*(-params[3] + params[5] + t5) + t11 + t5*(params[8]*t7*(t0*t9 - t12*t8 - t12*(-params[4] + params[6]) + t6*t7) + t0*t10);
-    h[1] = t11;
-    /* in-place Cholesky M = L L^T (lower triangle of m) */
+    const double t1 = params[6]*params[8];
+    const double wm0 = t0*t1;
+    const double t2 = params[1] + params[8]*params[6]*params[6];
+    const double wm2 = t0*t2;
+    const double t3 = sin(q[1]);
+    const double wm3 = t2*t3;
+    const double wm4 = t0*wm2;
+    const double wm6 = t3*wm3;
+    const double wm7 = -t2;
+    const double wm8 = wm4 + 2*params[3]*wm0;
+    const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
+    const double wm13 = wm10 + wm6;
+    const double wm14 = t1;
+    const double wm16 = t0*wm14;
+    const double wm17 = params[3]*wm16;
+    const double t4 = -wm7;
+    const double wm18 = t4 + wm17;
+    const double t5 = params[2]*sin(q[0]);
+    const double t6 = params[2]*cos(q[0]);
+    const double t7 = dq[0]*dq[0];
+    const double t8 = t6*(params[3]*params[8] + params[5]*params[7]);
+    const double t9 = -params[3]*t7;
+    const double t10 = t5 + t9;
+    const double t11 = t6*cos(q[1]) - t10*t3;
+    const double t12 = dq[0] + dq[1];
+    const double t13 = t12*t12;
+    const double t14 = -t1*t13;
+    const double t15 = t1*t11;
+    const double t16 = t14*t3;
+    const double t17 = params[3]*t16;
+    const double t18 = t15 + t17 + t8;
+    m[0] = wm13;
+    m[2] = wm18;
+    m[1] = wm18;
+    m[3] = t4;
+    h[0] = t18;
+    h[1] = t15;
+    /* in-place Cholesky M = L L^T (strict lower triangle of m; the diagonal holds 1/L_jj,
+       so there is one division per column) */
     for (int j = 0; j < 2; ++j) {
         double pivot = m[j * 2 + j];
         for (int k = 0; k < j; ++k) pivot -= m[j * 2 + k] * m[j * 2 + k];
@@ -158,24 +195,24 @@ int planar2r_fd(const double *q, const double *dq, const double *tau, const doub
             for (int i = 0; i < 2; ++i) out[i] = NAN;
             return 1;
         }
-        const double diagonal = sqrt(pivot);
-        m[j * 2 + j] = diagonal;
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 2 + j] = reciprocal;
         for (int i = j + 1; i < 2; ++i) {
             double value = m[i * 2 + j];
             for (int k = 0; k < j; ++k) value -= m[i * 2 + k] * m[j * 2 + k];
-            m[i * 2 + j] = value / diagonal;
+            m[i * 2 + j] = value * reciprocal;
         }
     }
     /* L y = tau - h, then L^T ddq = y */
     for (int i = 0; i < 2; ++i) {
         double value = tau[i] - h[i];
         for (int k = 0; k < i; ++k) value -= m[i * 2 + k] * out[k];
-        out[i] = value / m[i * 2 + i];
+        out[i] = value * m[i * 2 + i];
     }
     for (int i = 1; i >= 0; --i) {
         double value = out[i];
         for (int k = i + 1; k < 2; ++k) value -= m[k * 2 + i] * out[k];
-        out[i] = value / m[i * 2 + i];
+        out[i] = value * m[i * 2 + i];
     }
     return 0;
 }
@@ -197,8 +234,8 @@ void planar2r_fk(const double *q, const double *params, double *out)
     const double t3 = cos(q[0]);
     const double t4 = cos(q[1]);
     const double t5 = -t2 + t3*t4;
-    const double t6 = t0*t4;
-    const double t7 = t1*t3;
+    const double t6 = t1*t3;
+    const double t7 = t0*t4;
     const double t8 = t6 + t7;
     out[0] = t5;
     out[1] = -t8;
@@ -242,9 +279,9 @@ void planar2r_V(const double *q, const double *params, double *out)
 {
     const double t0 = sin(q[0]);
     const double t1 = params[3]*t0;
-    const double t2 = t0*cos(q[1]);
-    const double t3 = sin(q[1])*cos(q[0]);
-    out[0] = params[2]*params[7]*(t0*(-params[3] + params[5]) + t1) + params[2]*params[8]*(params[4]*t2 + params[4]*t3 + t1 + (-params[4] + params[6])*(t2 + t3));
+    const double t2 = cos(q[0])*sin(q[1]);
+    const double t3 = t0*cos(q[1]);
+    out[0] = params[2]*params[7]*(t1 + t0*(params[5] - params[3])) + params[2]*params[8]*(t1 + params[4]*t2 + params[4]*t3 + (params[6] - params[4])*(t2 + t3));
 }
 
 void planar2r_V_batch(long count, const double *q, const double *params, double *out)

@@ -26,7 +26,7 @@ void planar2r_C_batch(long count, const double *q, const double *dq, const doubl
 void planar2r_g(const double *q, const double *params, double *out);
 void planar2r_g_batch(long count, const double *q, const double *params, double *out);
 
-/* inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N; out has 2 doubles. */
+/* inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; out has 2 doubles. */
 void planar2r_tau(const double *q, const double *dq, const double *ddq, const double *params, double *out);
 void planar2r_tau_batch(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
 

@@ -24,13 +24,28 @@ def _sign(x):
 @numba.njit(cache=True)
 def M_into(q, params, out):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg."""
-    t0 = params[3]*params[6]*params[8]*math.cos(q[1])
-    t1 = params[1] + params[8]*(params[6]*params[6])
-    t2 = t0 + t1
-    out[0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t0 + t1
-    out[1] = t2
-    out[2] = t2
-    out[3] = t1
+    t0 = math.cos(q[1])
+    t1 = params[6]*params[8]
+    wm0 = t0*t1
+    t2 = params[1] + params[8]*params[6]*params[6]
+    wm2 = t0*t2
+    t3 = math.sin(q[1])
+    wm3 = t2*t3
+    wm4 = t0*wm2
+    wm6 = t3*wm3
+    wm7 = -t2
+    wm8 = wm4 + 2*params[3]*wm0
+    wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3]
+    wm13 = wm10 + wm6
+    wm14 = t1
+    wm16 = t0*wm14
+    wm17 = params[3]*wm16
+    t4 = -wm7
+    wm18 = t4 + wm17
+    out[0] = wm13
+    out[1] = wm18
+    out[2] = wm18
+    out[3] = t4
     return 0
 
 
@@ -54,32 +69,13 @@ def M_batch(q, params):
 @numba.njit(cache=True)
 def C_into(q, dq, params, out):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)."""
-    t0 = math.sin(q[1])
-    t1 = -params[4] + params[6]
-    t2 = math.cos(q[1])
-    t3 = params[4]*t2
-    t4 = params[3] + t3
-    t5 = params[8]*t4
-    t6 = params[1] + params[8]*(t1*t1)
-    t7 = t2*t6
-    t8 = params[8]*t1
-    t9 = t2*t8
-    t10 = params[4]*t0
-    t11 = t0*(t1*t5 + t7) + t10*(t5 + t9)
-    t12 = params[8]*t0
-    t13 = params[4]*t12
-    t14 = t2*(-t0*t6 - t1*t13)
-    t15 = -t1*t12 - t13
-    t16 = t14 + t15*t3
-    t17 = -t11 - t16
-    t18 = dq[1]*t17
-    t19 = t14 + t15*t4
-    t20 = t0*(t3*t8 + t7) + t10*(params[8]*t3 + t9)
-    t21 = -t16 - t20
-    out[0] = dq[0]*(-t11 - t19) + t18
-    out[1] = dq[0]*t17 + t18
-    out[2] = dq[0]*(-t19 - t20) + dq[1]*t21
-    out[3] = dq[0]*t21
+    wc0 = -params[3]*params[6]*params[8]*math.sin(q[1])
+    t0 = dq[1]*wc0
+    t1 = dq[0]*wc0
+    out[0] = t0
+    out[1] = t0 + t1
+    out[2] = -t1
+    out[3] = 0
     return 0
 
 
@@ -103,13 +99,17 @@ def C_batch(q, dq, params):
 @numba.njit(cache=True)
 def g_into(q, params, out):
     """gravity torques g(q) = dV/dq, (n,)."""
-    t0 = math.cos(q[0])
-    t1 = params[2]*t0
-    t2 = params[8]*t1
-    t3 = math.cos(q[1])
-    t4 = params[2]*params[6]*params[8]*math.sin(q[0])*math.sin(q[1])
-    out[0] = params[3]*t2 + params[5]*params[7]*t1 + params[6]*t2*t3 - t4
-    out[1] = params[2]*params[6]*params[8]*t0*t3 - t4
+    t0 = math.cos(q[1])
+    t1 = params[6]*params[8]
+    wg0 = t0*t1
+    t2 = math.sin(q[1])
+    wg1 = t1*t2
+    wg2 = wg0 + params[3]*params[8] + params[5]*params[7]
+    wg3 = -params[2]*math.sin(q[0])
+    wg4 = -params[2]*math.cos(q[0])
+    wg6 = t0*wg4 - t2*wg3
+    out[0] = wg1*wg3 - wg2*wg4
+    out[1] = -t1*wg6
     return 0
 
 
@@ -132,28 +132,40 @@ def g_batch(q, params):
 
 @numba.njit(cache=True)
 def tau_into(q, dq, ddq, params, out):
-    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N."""
-    t0 = math.sin(q[0])
-    t1 = math.cos(q[0])
-    t2 = params[3]*(t0*t0) + params[3]*(t1*t1)
-    t3 = math.cos(q[1])
-    t4 = ddq[0] + ddq[1]
-    t5 = -params[4] + params[6]
-    t6 = math.sin(q[1])
-    t7 = params[4]*(t3*t3) + params[4]*(t6*t6)
-    t8 = ddq[0]*t2 + params[2]*t1
-    t9 = params[2]*t0 - t2*dq[0]*dq[0]
-    t10 = params[8]*(t3*t8 + t4*t5 + t4*t7 - t6*t9)
-    t11 = (dq[0] + dq[1])**2
-    t12 = params[1]*t4 + t10*(-params[4] + params[6] + t7)
-    out[0] = params[0]*ddq[0] + params[7]*(ddq[0]*(-params[3] + params[5]) + t8)*(-params[3] + params[5] + t2) + t12 + t2*(params[8]*t6*(-t11*t5 - t11*t7 + t3*t9 + t6*t8) + t10*t3)
-    out[1] = t12
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N."""
+    wt0 = params[2]*math.sin(q[0])
+    wt1 = params[2]*math.cos(q[0])
+    wt2 = dq[0]*dq[0]
+    wt6 = ddq[0]*(params[0] + params[7]*params[5]*params[5] + params[8]*params[3]*params[3])
+    wt7 = wt1*(params[3]*params[8] + params[5]*params[7])
+    wt8 = wt6 + wt7
+    wt9 = -params[3]*wt2
+    wt10 = ddq[0]*params[3]
+    wt11 = wt0 + wt9
+    wt12 = wt1 + wt10
+    t0 = math.sin(q[1])
+    t1 = math.cos(q[1])
+    wt14 = t1*wt12 - t0*wt11
+    wt15 = dq[0] + dq[1]
+    wt16 = ddq[0] + ddq[1]
+    wt17 = wt15*wt15
+    t2 = params[6]*params[8]
+    wt18 = -t2*wt17
+    wt19 = t2*wt16
+    wt21 = wt16*(params[1] + params[8]*params[6]*params[6])
+    wt22 = t2*wt14
+    wt23 = wt21 + wt22
+    wt25 = t0*wt18 + t1*wt19
+    wt26 = params[3]*wt25
+    wt29 = wt23 + wt26 + wt8
+    out[0] = wt29
+    out[1] = wt23
     return 0
 
 
 @numba.njit(cache=True)
 def tau(q, dq, ddq, params):
-    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N."""
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N."""
     out = np.empty(2)
     tau_into(q, dq, ddq, params, out)
     return out.reshape((2,))
@@ -161,7 +173,7 @@ def tau(q, dq, ddq, params):
 
 @numba.njit(cache=True)
 def tau_batch(q, dq, ddq, params):
-    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N; inputs (N, 2), output (N, ...)."""
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 2))
     for k in range(count):
@@ -171,19 +183,24 @@ def tau_batch(q, dq, ddq, params):
 @numba.njit(cache=True)
 def h_into(q, dq, params, out):
     """bias forces h = C dq + g + friction, (n,)."""
-    t0 = math.sin(q[0])
-    t1 = math.cos(q[0])
-    t2 = params[3]*(t0*t0) + params[3]*(t1*t1)
-    t3 = params[2]*t1
-    t4 = math.sin(q[1])
-    t5 = math.cos(q[1])
-    t6 = params[4]*(t4*t4) + params[4]*(t5*t5)
-    t7 = params[2]*t0 - t2*dq[0]*dq[0]
-    t8 = params[8]*(t3*t5 - t4*t7)
-    t9 = t8*(-params[4] + params[6] + t6)
-    t10 = (dq[0] + dq[1])**2
-    out[0] = params[7]*t3*(-params[3] + params[5] + t2) + t2*(params[8]*t4*(-t10*t6 - t10*(-params[4] + params[6]) + t3*t4 + t5*t7) + t5*t8) + t9
-    out[1] = t9
+    wh0 = params[2]*math.sin(q[0])
+    wh1 = params[2]*math.cos(q[0])
+    wh2 = dq[0]*dq[0]
+    wh5 = wh1*(params[3]*params[8] + params[5]*params[7])
+    wh6 = -params[3]*wh2
+    wh7 = wh0 + wh6
+    t0 = math.sin(q[1])
+    wh9 = wh1*math.cos(q[1]) - t0*wh7
+    wh10 = dq[0] + dq[1]
+    wh11 = wh10*wh10
+    t1 = params[6]*params[8]
+    wh12 = -t1*wh11
+    wh14 = t1*wh9
+    wh16 = t0*wh12
+    wh17 = params[3]*wh16
+    wh19 = wh14 + wh17 + wh5
+    out[0] = wh19
+    out[1] = wh14
     return 0
 
 
@@ -210,24 +227,43 @@ def fd_into(q, dq, tau, params, out):
     m = np.empty((2, 2))
     h = np.empty(2)
     t0 = math.cos(q[1])
-    t1 = params[3]*params[6]*params[8]*t0
-    t2 = params[1] + params[8]*(params[6]*params[6])
-    t3 = math.sin(q[0])
-    t4 = math.cos(q[0])
-    t5 = params[3]*(t3*t3) + params[3]*(t4*t4)
-    t6 = params[2]*t4
-    t7 = math.sin(q[1])
-    t8 = params[4]*(t0*t0) + params[4]*(t7*t7)
-    t9 = params[2]*t3 - t5*dq[0]*dq[0]
-    t10 = params[8]*(t0*t6 - t7*t9)
-    t11 = t10*(-params[4] + params[6] + t8)
-    t12 = (dq[0] + dq[1])**2
-    m[0, 0] = params[0] + params[7]*(params[5]*params[5]) + params[8]*(params[3]*params[3]) + 2*t1 + t2
-    m[1, 0] = t1 + t2
-    m[0, 1] = t1 + t2
-    m[1, 1] = t2
-    h[0] = params[7]*t6*(-params[3] + params[5] + t5) + t11 + t5*(params[8]*t7*(t0*t9 - t12*t8 - t12*(-params[4] + params[6]) + t6*t7) + t0*t10)
-    h[1] = t11
+    t1 = params[6]*params[8]
+    wm0 = t0*t1
+    t2 = params[1] + params[8]*params[6]*params[6]
+    wm2 = t0*t2
+    t3 = math.sin(q[1])
+    wm3 = t2*t3
+    wm4 = t0*wm2
+    wm6 = t3*wm3
+    wm7 = -t2
+    wm8 = wm4 + 2*params[3]*wm0
+    wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3]
+    wm13 = wm10 + wm6
+    wm14 = t1
+    wm16 = t0*wm14
+    wm17 = params[3]*wm16
+    t4 = -wm7
+    wm18 = t4 + wm17
+    t5 = params[2]*math.sin(q[0])
+    t6 = params[2]*math.cos(q[0])
+    t7 = dq[0]*dq[0]
+    t8 = t6*(params[3]*params[8] + params[5]*params[7])
+    t9 = -params[3]*t7
+    t10 = t5 + t9
+    t11 = t6*math.cos(q[1]) - t10*t3
+    t12 = dq[0] + dq[1]
+    t13 = t12*t12
+    t14 = -t1*t13
+    t15 = t1*t11
+    t16 = t14*t3
+    t17 = params[3]*t16
+    t18 = t15 + t17 + t8
+    m[0, 0] = wm13
+    m[1, 0] = wm18
+    m[0, 1] = wm18
+    m[1, 1] = t4
+    h[0] = t18
+    h[1] = t15
     for j in range(2):
         pivot = m[j, j]
         for k in range(j):
@@ -236,23 +272,23 @@ def fd_into(q, dq, tau, params, out):
             for i in range(2):
                 out[i] = np.nan
             return 1
-        diagonal = math.sqrt(pivot)
-        m[j, j] = diagonal
+        reciprocal = 1.0 / math.sqrt(pivot)
+        m[j, j] = reciprocal
         for i in range(j + 1, 2):
             value = m[i, j]
             for k in range(j):
                 value -= m[i, k] * m[j, k]
-            m[i, j] = value / diagonal
+            m[i, j] = value * reciprocal
     for i in range(2):
         value = tau[i] - h[i]
         for k in range(i):
             value -= m[i, k] * out[k]
-        out[i] = value / m[i, i]
+        out[i] = value * m[i, i]
     for i in range(1, -1, -1):
         value = out[i]
         for k in range(i + 1, 2):
             value -= m[k, i] * out[k]
-        out[i] = value / m[i, i]
+        out[i] = value * m[i, i]
     return 0
 
 
@@ -282,8 +318,8 @@ def fk_into(q, params, out):
     t3 = math.cos(q[0])
     t4 = math.cos(q[1])
     t5 = -t2 + t3*t4
-    t6 = t0*t4
-    t7 = t1*t3
+    t6 = t1*t3
+    t7 = t0*t4
     t8 = t6 + t7
     out[0] = t5
     out[1] = -t8
@@ -351,9 +387,9 @@ def V_into(q, params, out):
     """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J."""
     t0 = math.sin(q[0])
     t1 = params[3]*t0
-    t2 = t0*math.cos(q[1])
-    t3 = math.sin(q[1])*math.cos(q[0])
-    out[0] = params[2]*params[7]*(t0*(-params[3] + params[5]) + t1) + params[2]*params[8]*(params[4]*t2 + params[4]*t3 + t1 + (-params[4] + params[6])*(t2 + t3))
+    t2 = math.cos(q[0])*math.sin(q[1])
+    t3 = t0*math.cos(q[1])
+    out[0] = params[2]*params[7]*(t1 + t0*(params[5] - params[3])) + params[2]*params[8]*(t1 + params[4]*t2 + params[4]*t3 + (params[6] - params[4])*(t2 + t3))
     return 0
 
 

@@ -7,12 +7,25 @@ static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.
 void scara_M(const double *q, double *out)
 {
     const double t0 = cos(q[1]);
-    const double t1 = 1.3552527156068805e-20*t0*sin(q[1]);
-    const double t2 = 0.22083750000000008*t0 + t1 + 0.16125250000000005;
-    out[0] = 0.44167500000000015*t0 + t1 + 1.4184100000000002;
-    out[1] = t2;
+    const double wm5 = 0.6795000000000001*t0;
+    const double t1 = sin(q[1]);
+    const double t2 = 0.0005*t1;
+    const double wm8 = -t2 + 0.15700250000000004*t0;
+    const double wm9 = 0.0005*t0 - 0.004250000000000007*t1;
+    const double wm11 = 0.0005*t0 + 0.15700250000000004*t1;
+    const double wm12 = t2 + 0.004250000000000007*t0;
+    const double wm14 = t0*wm8 - t1*wm9;
+    const double wm16 = t0*wm12 + t1*wm11;
+    const double wm17 = 0.11618750000000001 + wm14 + 0.65*wm5;
+    const double wm20 = 0.42947000000000013 + wm17;
+    const double wm22 = 0.007500000000000007 + wm16;
+    const double wm25 = wm20 + wm22;
+    const double wm26 = 0.325*wm5;
+    const double wm27 = 0.16125250000000005 + wm26;
+    out[0] = 0.7040000000000001 + wm25;
+    out[1] = wm27;
     out[2] = 0;
-    out[3] = t2;
+    out[3] = wm27;
     out[4] = 0.3237525;
     out[5] = 0;
     out[6] = 0;
@@ -30,26 +43,17 @@ void scara_M_batch(long count, const double *q, double *out)
 void scara_C(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double t2 = 0.18686250000000004*t0*t1;
-    const double t3 = 0.0004*t0;
-    const double t4 = 0.03001000000000001*t1 + t3;
-    const double t5 = 0.275*t0;
-    const double t6 = 0.0001*t0;
-    const double t7 = -0.0004*t1;
-    const double t8 = 0.0001*t1;
-    const double t9 = t0*(0.00015000000000000083*t1 - t6) + t0*(0.00025000000000000196*t1 + t6) + t0*(0.0040000000000000036*t1 + t3) + t1*(-0.00015000000000000083*t0 - t8) - t1*(0.00025000000000000196*t0 - t8) - t1*(0.0040000000000000036*t0 + t7) + t1*(0.03001000000000001*t0 + t7);
-    const double t10 = t0*(-t4 - 0.10985000000000002) + t5*(0.30250000000000005*t1 + 0.35750000000000004) + t5*(0.37700000000000006*t1 + 0.8450000000000001) + t9;
-    const double t11 = -t10 + t2;
-    const double t12 = dq[1]*t11;
-    const double t13 = 0.6795000000000001*t0*(-0.275*t1 - 0.325);
-    const double t14 = -t0*t4 + t9;
-    const double t15 = -t14;
-    out[0] = dq[0]*(-t10 - t13) + t12;
-    out[1] = dq[0]*t11 + t12;
+    const double t1 = cos(q[1])*cos(q[1]);
+    const double wc0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0;
+    const double wc1 = -0.22083750000000008*t0;
+    const double wc2 = 0.22083750000000005*t0;
+    const double wc3 = 1.3552527156068805e-20*t1;
+    const double t2 = dq[1]*wc1;
+    out[0] = t2 + dq[0]*wc0;
+    out[1] = t2 + dq[0]*wc1;
     out[2] = 0;
-    out[3] = dq[0]*(-t13 - t14 - t2) + dq[1]*t15;
-    out[4] = dq[0]*t15;
+    out[3] = dq[0]*wc2 + dq[1]*wc3;
+    out[4] = dq[0]*wc3;
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
@@ -79,23 +83,41 @@ void scara_g_batch(long count, const double *q, double *out)
 
 void scara_tau(const double *q, const double *dq, const double *ddq, double *out)
 {
-    const double t0 = 0.325*pow(sin(q[0]), 2) + 0.325*pow(cos(q[0]), 2);
+    const double wt0 = dq[0]*dq[0];
+    const double wt6 = 0.43697000000000014*ddq[0];
+    const double wt9 = -0.325*wt0;
+    const double wt10 = 0.325*ddq[0];
+    const double t0 = sin(q[1]);
     const double t1 = cos(q[1]);
-    const double t2 = -ddq[0] - ddq[1];
-    const double t3 = sin(q[1]);
-    const double t4 = 0.275*(t1*t1) + 0.275*(t3*t3);
-    const double t5 = 3.7*t4;
-    const double t6 = ddq[0]*t0;
-    const double t7 = t0*(dq[0]*dq[0]);
-    const double t8 = 3.7*t7;
-    const double t9 = 0.338*ddq[0] + 0.338*ddq[1];
-    const double t10 = -dq[0] - dq[1];
-    const double t11 = t1*t6;
-    const double t12 = t3*t7;
-    const double t13 = -t4*(-1.1*t11 - 1.1*t12 + 1.1*t2*t4) - (t4 - 0.13)*(-2.6*t11 - 2.6*t12 + 2.6*t2*t4 + t9);
-    out[0] = 0.7754000000000001*ddq[0] + 0.0234*ddq[1] + 0.6*dq[0] + t0*(-t1*(-3.7*t1*t6 + t2*t5 - t3*t8 + t9) + t3*(3.7*ddq[0]*t0*t3 - t1*t8 - 2.6*t10*(0.13*dq[0] + 0.13*dq[1]) - t5*t10*t10)) + t13 + (-0.672*ddq[0] + 4.2*t6)*(t0 - 0.16) + 0.9*symdyn_sign(dq[0]);
-    out[1] = 0.0234*ddq[0] + 0.18589999999999998*ddq[1] + 0.3*dq[1] + t13 + 0.5*symdyn_sign(dq[1]);
-    out[2] = 1.1*ddq[2] + 8.0*dq[2] + 4.0*symdyn_sign(dq[2]) - 10.791000000000002;
+    const double wt11 = t0*wt10 + t1*wt9;
+    const double wt12 = t1*wt10 - t0*wt9;
+    const double wt13 = dq[0] + dq[1];
+    const double wt14 = ddq[0] + ddq[1];
+    const double wt15 = wt13*wt13;
+    const double wt16 = -0.37700000000000006*wt15;
+    const double wt17 = 0.37700000000000006*wt14;
+    const double wt21 = 0.07766500000000003*wt14;
+    const double wt23 = 0.37700000000000006*wt12;
+    const double wt25 = wt21 + wt23;
+    const double wt26 = -0.275*wt15;
+    const double wt27 = 0.275*wt14;
+    const double wt28 = wt11 + wt26;
+    const double wt29 = wt12 + wt27;
+    const double wt30 = -9.81 + ddq[2];
+    const double wt31 = 1.1*wt28;
+    const double wt32 = -1.1*wt29;
+    const double wt33 = 1.1*wt30;
+    const double wt35 = -0.0004000000000000028*wt14;
+    const double wt40 = -0.275*wt32;
+    const double wt41 = wt16 + wt31;
+    const double wt42 = wt17 - wt32;
+    const double wt45 = wt25 + wt40 - wt35;
+    const double wt47 = t0*wt41 + t1*wt42;
+    const double wt51 = 0.325*wt47;
+    const double wt56 = wt45 + wt51 + wt6;
+    out[0] = wt56 + 0.6*dq[0] + 0.7040000000000001*ddq[0] + 0.9*symdyn_sign(dq[0]);
+    out[1] = wt45 + 0.5*symdyn_sign(dq[1]) + 0.16249999999999998*ddq[1] + 0.3*dq[1];
+    out[2] = wt33 + 4.0*symdyn_sign(dq[2]) + 8.0*dq[2];
 }
 
 void scara_tau_batch(long count, const double *q, const double *dq, const double *ddq, double *out)
@@ -107,18 +129,29 @@ void scara_tau_batch(long count, const double *q, const double *dq, const double
 
 void scara_h(const double *q, const double *dq, double *out)
 {
-    const double t0 = 0.325*pow(sin(q[0]), 2) + 0.325*pow(cos(q[0]), 2);
+    const double wh0 = dq[0]*dq[0];
+    const double wh6 = -0.325*wh0;
+    const double t0 = cos(q[1]);
+    const double wh7 = t0*wh6;
     const double t1 = sin(q[1]);
-    const double t2 = cos(q[1]);
-    const double t3 = t0*(dq[0]*dq[0]);
-    const double t4 = 3.7*t2*t3;
-    const double t5 = -dq[0] - dq[1];
-    const double t6 = 0.275*(t1*t1) + 0.275*(t2*t2);
-    const double t7 = t1*t3;
-    const double t8 = 1.1*t6*t7 + 2.6*t7*(t6 - 0.13);
-    out[0] = 0.6*dq[0] + t0*(t1*t4 + t1*(-t4 - 2.6*t5*(0.13*dq[0] + 0.13*dq[1]) - 3.7*t6*t5*t5)) + t8 + 0.9*symdyn_sign(dq[0]);
-    out[1] = 0.3*dq[1] + t8 + 0.5*symdyn_sign(dq[1]);
-    out[2] = 8.0*dq[2] + 4.0*symdyn_sign(dq[2]) - 10.791000000000002;
+    const double wh8 = -t1*wh6;
+    const double wh9 = dq[0] + dq[1];
+    const double wh10 = wh9*wh9;
+    const double wh11 = -0.37700000000000006*wh10;
+    const double wh15 = 0.37700000000000006*wh8;
+    const double wh17 = -0.275*wh10;
+    const double wh18 = wh17 + wh7;
+    const double wh19 = 1.1*wh18;
+    const double wh20 = -1.1*wh8;
+    const double wh26 = -0.275*wh20;
+    const double wh27 = wh11 + wh19;
+    const double wh30 = wh15 + wh26;
+    const double wh32 = t1*wh27 - t0*wh20;
+    const double wh35 = 0.325*wh32;
+    const double wh38 = wh30 + wh35;
+    out[0] = wh38 + 0.6*dq[0] + 0.9*symdyn_sign(dq[0]);
+    out[1] = wh30 + 0.5*symdyn_sign(dq[1]) + 0.3*dq[1];
+    out[2] = -10.791000000000002 + 4.0*symdyn_sign(dq[2]) + 8.0*dq[2];
 }
 
 void scara_h_batch(long count, const double *q, const double *dq, double *out)
@@ -133,29 +166,53 @@ int scara_fd(const double *q, const double *dq, const double *tau, double *out)
     double m[9];
     double h[3];
     const double t0 = cos(q[1]);
+    const double wm5 = 0.6795000000000001*t0;
     const double t1 = sin(q[1]);
-    const double t2 = t0*t1;
-    const double t3 = 1.3552527156068805e-20*t2;
-    const double t4 = 0.325*pow(sin(q[0]), 2) + 0.325*pow(cos(q[0]), 2);
-    const double t5 = t4*(dq[0]*dq[0]);
-    const double t6 = 3.7*t5;
-    const double t7 = -dq[0] - dq[1];
-    const double t8 = 0.275*(t0*t0) + 0.275*(t1*t1);
-    const double t9 = t1*t5;
-    const double t10 = 1.1*t8*t9 + 2.6*t9*(t8 - 0.13);
-    m[0] = 0.44167500000000015*t0 + t3 + 1.4184100000000002;
-    m[3] = 0.22083750000000008*t0 + t3 + 0.16125250000000005;
-    m[1] = 0.22083750000000008*t0 + t3 + 0.16125250000000005;
+    const double t2 = 0.0005*t1;
+    const double wm8 = -t2 + 0.15700250000000004*t0;
+    const double wm9 = 0.0005*t0 - 0.004250000000000007*t1;
+    const double wm11 = 0.0005*t0 + 0.15700250000000004*t1;
+    const double wm12 = t2 + 0.004250000000000007*t0;
+    const double wm14 = t0*wm8 - t1*wm9;
+    const double wm16 = t0*wm12 + t1*wm11;
+    const double wm17 = 0.11618750000000001 + wm14 + 0.65*wm5;
+    const double wm20 = 0.42947000000000013 + wm17;
+    const double wm22 = 0.007500000000000007 + wm16;
+    const double wm25 = wm20 + wm22;
+    const double wm26 = 0.325*wm5;
+    const double wm27 = 0.16125250000000005 + wm26;
+    const double t3 = dq[0]*dq[0];
+    const double t4 = -0.325*t3;
+    const double t5 = t0*t4;
+    const double t6 = -t1*t4;
+    const double t7 = dq[0] + dq[1];
+    const double t8 = t7*t7;
+    const double t9 = -0.37700000000000006*t8;
+    const double t10 = 0.37700000000000006*t6;
+    const double t11 = -0.275*t8;
+    const double t12 = t11 + t5;
+    const double t13 = 1.1*t12;
+    const double t14 = -1.1*t6;
+    const double t15 = -0.275*t14;
+    const double t16 = t13 + t9;
+    const double t17 = t10 + t15;
+    const double t18 = t1*t16 - t0*t14;
+    const double t19 = 0.325*t18;
+    const double t20 = t17 + t19;
+    m[0] = 0.7040000000000001 + wm25;
+    m[3] = wm27;
+    m[1] = wm27;
     m[4] = 0.3237525;
     m[6] = 0;
     m[2] = 0;
     m[7] = 0;
     m[5] = 0;
     m[8] = 1.1;
-    h[0] = 0.6*dq[0] + t10 + t4*(t1*(-t0*t6 - 2.6*t7*(0.13*dq[0] + 0.13*dq[1]) - 3.7*t8*t7*t7) + t2*t6) + 0.9*symdyn_sign(dq[0]);
-    h[1] = 0.3*dq[1] + t10 + 0.5*symdyn_sign(dq[1]);
-    h[2] = 8.0*dq[2] + 4.0*symdyn_sign(dq[2]) - 10.791000000000002;
-    /* in-place Cholesky M = L L^T (lower triangle of m) */
+    h[0] = t20 + 0.6*dq[0] + 0.9*symdyn_sign(dq[0]);
+    h[1] = t17 + 0.5*symdyn_sign(dq[1]) + 0.3*dq[1];
+    h[2] = -10.791000000000002 + 4.0*symdyn_sign(dq[2]) + 8.0*dq[2];
+    /* in-place Cholesky M = L L^T (strict lower triangle of m; the diagonal holds 1/L_jj,
+       so there is one division per column) */
     for (int j = 0; j < 3; ++j) {
         double pivot = m[j * 3 + j];
         for (int k = 0; k < j; ++k) pivot -= m[j * 3 + k] * m[j * 3 + k];
@@ -163,24 +220,24 @@ int scara_fd(const double *q, const double *dq, const double *tau, double *out)
             for (int i = 0; i < 3; ++i) out[i] = NAN;
             return 1;
         }
-        const double diagonal = sqrt(pivot);
-        m[j * 3 + j] = diagonal;
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 3 + j] = reciprocal;
         for (int i = j + 1; i < 3; ++i) {
             double value = m[i * 3 + j];
             for (int k = 0; k < j; ++k) value -= m[i * 3 + k] * m[j * 3 + k];
-            m[i * 3 + j] = value / diagonal;
+            m[i * 3 + j] = value * reciprocal;
         }
     }
     /* L y = tau - h, then L^T ddq = y */
     for (int i = 0; i < 3; ++i) {
         double value = tau[i] - h[i];
         for (int k = 0; k < i; ++k) value -= m[i * 3 + k] * out[k];
-        out[i] = value / m[i * 3 + i];
+        out[i] = value * m[i * 3 + i];
     }
     for (int i = 2; i >= 0; --i) {
         double value = out[i];
         for (int k = i + 1; k < 3; ++k) value -= m[k * 3 + i] * out[k];
-        out[i] = value / m[i * 3 + i];
+        out[i] = value * m[i * 3 + i];
     }
     return 0;
 }
@@ -202,17 +259,17 @@ void scara_fk(const double *q, double *out)
     const double t3 = cos(q[0]);
     const double t4 = cos(q[1]);
     const double t5 = t2 - t3*t4;
-    const double t6 = t0*t4;
-    const double t7 = t1*t3;
+    const double t6 = t1*t3;
+    const double t7 = t0*t4;
     const double t8 = t6 + t7;
     out[0] = -t5;
     out[1] = t8;
     out[2] = 0;
-    out[3] = -0.275*t2 + 0.275*t3*t4 + 0.325*t3;
+    out[3] = 0.325*t3 - 0.275*t2 + 0.275*t3*t4;
     out[4] = t8;
     out[5] = t5;
     out[6] = 0;
-    out[7] = 0.325*t0 + 0.275*t6 + 0.275*t7;
+    out[7] = 0.275*t6 + 0.275*t7 + 0.325*t0;
     out[8] = 0;
     out[9] = 0;
     out[10] = -1;
@@ -233,8 +290,8 @@ void scara_fk_batch(long count, const double *q, double *out)
 void scara_friction(const double *dq, double *out)
 {
     out[0] = 0.6*dq[0] + 0.9*symdyn_sign(dq[0]);
-    out[1] = 0.3*dq[1] + 0.5*symdyn_sign(dq[1]);
-    out[2] = 8.0*dq[2] + 4.0*symdyn_sign(dq[2]);
+    out[1] = 0.5*symdyn_sign(dq[1]) + 0.3*dq[1];
+    out[2] = 4.0*symdyn_sign(dq[2]) + 8.0*dq[2];
 }
 
 void scara_friction_batch(long count, const double *dq, double *out)

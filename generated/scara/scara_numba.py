@@ -24,12 +24,25 @@ def _sign(x):
 def M_into(q, out):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg."""
     t0 = math.cos(q[1])
-    t1 = 1.3552527156068805e-20*t0*math.sin(q[1])
-    t2 = 0.22083750000000008*t0 + t1 + 0.16125250000000005
-    out[0] = 0.44167500000000015*t0 + t1 + 1.4184100000000002
-    out[1] = t2
+    wm5 = 0.6795000000000001*t0
+    t1 = math.sin(q[1])
+    t2 = 0.0005*t1
+    wm8 = -t2 + 0.15700250000000004*t0
+    wm9 = 0.0005*t0 - 0.004250000000000007*t1
+    wm11 = 0.0005*t0 + 0.15700250000000004*t1
+    wm12 = t2 + 0.004250000000000007*t0
+    wm14 = t0*wm8 - t1*wm9
+    wm16 = t0*wm12 + t1*wm11
+    wm17 = 0.11618750000000001 + wm14 + 0.65*wm5
+    wm20 = 0.42947000000000013 + wm17
+    wm22 = 0.007500000000000007 + wm16
+    wm25 = wm20 + wm22
+    wm26 = 0.325*wm5
+    wm27 = 0.16125250000000005 + wm26
+    out[0] = 0.7040000000000001 + wm25
+    out[1] = wm27
     out[2] = 0
-    out[3] = t2
+    out[3] = wm27
     out[4] = 0.3237525
     out[5] = 0
     out[6] = 0
@@ -59,26 +72,17 @@ def M_batch(q):
 def C_into(q, dq, out):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)."""
     t0 = math.sin(q[1])
-    t1 = math.cos(q[1])
-    t2 = 0.18686250000000004*t0*t1
-    t3 = 0.0004*t0
-    t4 = 0.03001000000000001*t1 + t3
-    t5 = 0.275*t0
-    t6 = 0.0001*t0
-    t7 = -0.0004*t1
-    t8 = 0.0001*t1
-    t9 = t0*(0.00015000000000000083*t1 - t6) + t0*(0.00025000000000000196*t1 + t6) + t0*(0.0040000000000000036*t1 + t3) + t1*(-0.00015000000000000083*t0 - t8) - t1*(0.00025000000000000196*t0 - t8) - t1*(0.0040000000000000036*t0 + t7) + t1*(0.03001000000000001*t0 + t7)
-    t10 = t0*(-t4 - 0.10985000000000002) + t5*(0.30250000000000005*t1 + 0.35750000000000004) + t5*(0.37700000000000006*t1 + 0.8450000000000001) + t9
-    t11 = -t10 + t2
-    t12 = dq[1]*t11
-    t13 = 0.6795000000000001*t0*(-0.275*t1 - 0.325)
-    t14 = -t0*t4 + t9
-    t15 = -t14
-    out[0] = dq[0]*(-t10 - t13) + t12
-    out[1] = dq[0]*t11 + t12
+    t1 = math.cos(q[1])*math.cos(q[1])
+    wc0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0
+    wc1 = -0.22083750000000008*t0
+    wc2 = 0.22083750000000005*t0
+    wc3 = 1.3552527156068805e-20*t1
+    t2 = dq[1]*wc1
+    out[0] = t2 + dq[0]*wc0
+    out[1] = t2 + dq[0]*wc1
     out[2] = 0
-    out[3] = dq[0]*(-t13 - t14 - t2) + dq[1]*t15
-    out[4] = dq[0]*t15
+    out[3] = dq[0]*wc2 + dq[1]*wc3
+    out[4] = dq[0]*wc3
     out[5] = 0
     out[6] = 0
     out[7] = 0
@@ -131,30 +135,48 @@ def g_batch(q):
 
 @numba.njit(cache=True)
 def tau_into(q, dq, ddq, out):
-    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N."""
-    t0 = 0.325*math.sin(q[0])**2 + 0.325*math.cos(q[0])**2
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N."""
+    wt0 = dq[0]*dq[0]
+    wt6 = 0.43697000000000014*ddq[0]
+    wt9 = -0.325*wt0
+    wt10 = 0.325*ddq[0]
+    t0 = math.sin(q[1])
     t1 = math.cos(q[1])
-    t2 = -ddq[0] - ddq[1]
-    t3 = math.sin(q[1])
-    t4 = 0.275*(t1*t1) + 0.275*(t3*t3)
-    t5 = 3.7*t4
-    t6 = ddq[0]*t0
-    t7 = t0*(dq[0]*dq[0])
-    t8 = 3.7*t7
-    t9 = 0.338*ddq[0] + 0.338*ddq[1]
-    t10 = -dq[0] - dq[1]
-    t11 = t1*t6
-    t12 = t3*t7
-    t13 = -t4*(-1.1*t11 - 1.1*t12 + 1.1*t2*t4) - (t4 - 0.13)*(-2.6*t11 - 2.6*t12 + 2.6*t2*t4 + t9)
-    out[0] = 0.7754000000000001*ddq[0] + 0.0234*ddq[1] + 0.6*dq[0] + t0*(-t1*(-3.7*t1*t6 + t2*t5 - t3*t8 + t9) + t3*(3.7*ddq[0]*t0*t3 - t1*t8 - 2.6*t10*(0.13*dq[0] + 0.13*dq[1]) - t5*t10*t10)) + t13 + (-0.672*ddq[0] + 4.2*t6)*(t0 - 0.16) + 0.9*_sign(dq[0])
-    out[1] = 0.0234*ddq[0] + 0.18589999999999998*ddq[1] + 0.3*dq[1] + t13 + 0.5*_sign(dq[1])
-    out[2] = 1.1*ddq[2] + 8.0*dq[2] + 4.0*_sign(dq[2]) - 10.791000000000002
+    wt11 = t0*wt10 + t1*wt9
+    wt12 = t1*wt10 - t0*wt9
+    wt13 = dq[0] + dq[1]
+    wt14 = ddq[0] + ddq[1]
+    wt15 = wt13*wt13
+    wt16 = -0.37700000000000006*wt15
+    wt17 = 0.37700000000000006*wt14
+    wt21 = 0.07766500000000003*wt14
+    wt23 = 0.37700000000000006*wt12
+    wt25 = wt21 + wt23
+    wt26 = -0.275*wt15
+    wt27 = 0.275*wt14
+    wt28 = wt11 + wt26
+    wt29 = wt12 + wt27
+    wt30 = -9.81 + ddq[2]
+    wt31 = 1.1*wt28
+    wt32 = -1.1*wt29
+    wt33 = 1.1*wt30
+    wt35 = -0.0004000000000000028*wt14
+    wt40 = -0.275*wt32
+    wt41 = wt16 + wt31
+    wt42 = wt17 - wt32
+    wt45 = wt25 + wt40 - wt35
+    wt47 = t0*wt41 + t1*wt42
+    wt51 = 0.325*wt47
+    wt56 = wt45 + wt51 + wt6
+    out[0] = wt56 + 0.6*dq[0] + 0.7040000000000001*ddq[0] + 0.9*_sign(dq[0])
+    out[1] = wt45 + 0.5*_sign(dq[1]) + 0.16249999999999998*ddq[1] + 0.3*dq[1]
+    out[2] = wt33 + 4.0*_sign(dq[2]) + 8.0*dq[2]
     return 0
 
 
 @numba.njit(cache=True)
 def tau(q, dq, ddq):
-    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N."""
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N."""
     out = np.empty(3)
     tau_into(q, dq, ddq, out)
     return out.reshape((3,))
@@ -162,7 +184,7 @@ def tau(q, dq, ddq):
 
 @numba.njit(cache=True)
 def tau_batch(q, dq, ddq):
-    """inverse dynamics tau = M ddq + C dq + g + friction (by the link-frame Newton-Euler recursion), (n,), N m / N; inputs (N, 3), output (N, ...)."""
+    """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 3))
     for k in range(count):
@@ -172,18 +194,29 @@ def tau_batch(q, dq, ddq):
 @numba.njit(cache=True)
 def h_into(q, dq, out):
     """bias forces h = C dq + g + friction, (n,)."""
-    t0 = 0.325*math.sin(q[0])**2 + 0.325*math.cos(q[0])**2
+    wh0 = dq[0]*dq[0]
+    wh6 = -0.325*wh0
+    t0 = math.cos(q[1])
+    wh7 = t0*wh6
     t1 = math.sin(q[1])
-    t2 = math.cos(q[1])
-    t3 = t0*(dq[0]*dq[0])
-    t4 = 3.7*t2*t3
-    t5 = -dq[0] - dq[1]
-    t6 = 0.275*(t1*t1) + 0.275*(t2*t2)
-    t7 = t1*t3
-    t8 = 1.1*t6*t7 + 2.6*t7*(t6 - 0.13)
-    out[0] = 0.6*dq[0] + t0*(t1*t4 + t1*(-t4 - 2.6*t5*(0.13*dq[0] + 0.13*dq[1]) - 3.7*t6*t5*t5)) + t8 + 0.9*_sign(dq[0])
-    out[1] = 0.3*dq[1] + t8 + 0.5*_sign(dq[1])
-    out[2] = 8.0*dq[2] + 4.0*_sign(dq[2]) - 10.791000000000002
+    wh8 = -t1*wh6
+    wh9 = dq[0] + dq[1]
+    wh10 = wh9*wh9
+    wh11 = -0.37700000000000006*wh10
+    wh15 = 0.37700000000000006*wh8
+    wh17 = -0.275*wh10
+    wh18 = wh17 + wh7
+    wh19 = 1.1*wh18
+    wh20 = -1.1*wh8
+    wh26 = -0.275*wh20
+    wh27 = wh11 + wh19
+    wh30 = wh15 + wh26
+    wh32 = t1*wh27 - t0*wh20
+    wh35 = 0.325*wh32
+    wh38 = wh30 + wh35
+    out[0] = wh38 + 0.6*dq[0] + 0.9*_sign(dq[0])
+    out[1] = wh30 + 0.5*_sign(dq[1]) + 0.3*dq[1]
+    out[2] = -10.791000000000002 + 4.0*_sign(dq[2]) + 8.0*dq[2]
     return 0
 
 
@@ -210,28 +243,51 @@ def fd_into(q, dq, tau, out):
     m = np.empty((3, 3))
     h = np.empty(3)
     t0 = math.cos(q[1])
+    wm5 = 0.6795000000000001*t0
     t1 = math.sin(q[1])
-    t2 = t0*t1
-    t3 = 1.3552527156068805e-20*t2
-    t4 = 0.325*math.sin(q[0])**2 + 0.325*math.cos(q[0])**2
-    t5 = t4*(dq[0]*dq[0])
-    t6 = 3.7*t5
-    t7 = -dq[0] - dq[1]
-    t8 = 0.275*(t0*t0) + 0.275*(t1*t1)
-    t9 = t1*t5
-    t10 = 1.1*t8*t9 + 2.6*t9*(t8 - 0.13)
-    m[0, 0] = 0.44167500000000015*t0 + t3 + 1.4184100000000002
-    m[1, 0] = 0.22083750000000008*t0 + t3 + 0.16125250000000005
-    m[0, 1] = 0.22083750000000008*t0 + t3 + 0.16125250000000005
+    t2 = 0.0005*t1
+    wm8 = -t2 + 0.15700250000000004*t0
+    wm9 = 0.0005*t0 - 0.004250000000000007*t1
+    wm11 = 0.0005*t0 + 0.15700250000000004*t1
+    wm12 = t2 + 0.004250000000000007*t0
+    wm14 = t0*wm8 - t1*wm9
+    wm16 = t0*wm12 + t1*wm11
+    wm17 = 0.11618750000000001 + wm14 + 0.65*wm5
+    wm20 = 0.42947000000000013 + wm17
+    wm22 = 0.007500000000000007 + wm16
+    wm25 = wm20 + wm22
+    wm26 = 0.325*wm5
+    wm27 = 0.16125250000000005 + wm26
+    t3 = dq[0]*dq[0]
+    t4 = -0.325*t3
+    t5 = t0*t4
+    t6 = -t1*t4
+    t7 = dq[0] + dq[1]
+    t8 = t7*t7
+    t9 = -0.37700000000000006*t8
+    t10 = 0.37700000000000006*t6
+    t11 = -0.275*t8
+    t12 = t11 + t5
+    t13 = 1.1*t12
+    t14 = -1.1*t6
+    t15 = -0.275*t14
+    t16 = t13 + t9
+    t17 = t10 + t15
+    t18 = t1*t16 - t0*t14
+    t19 = 0.325*t18
+    t20 = t17 + t19
+    m[0, 0] = 0.7040000000000001 + wm25
+    m[1, 0] = wm27
+    m[0, 1] = wm27
     m[1, 1] = 0.3237525
     m[2, 0] = 0
     m[0, 2] = 0
     m[2, 1] = 0
     m[1, 2] = 0
     m[2, 2] = 1.1
-    h[0] = 0.6*dq[0] + t10 + t4*(t1*(-t0*t6 - 2.6*t7*(0.13*dq[0] + 0.13*dq[1]) - 3.7*t8*t7*t7) + t2*t6) + 0.9*_sign(dq[0])
-    h[1] = 0.3*dq[1] + t10 + 0.5*_sign(dq[1])
-    h[2] = 8.0*dq[2] + 4.0*_sign(dq[2]) - 10.791000000000002
+    h[0] = t20 + 0.6*dq[0] + 0.9*_sign(dq[0])
+    h[1] = t17 + 0.5*_sign(dq[1]) + 0.3*dq[1]
+    h[2] = -10.791000000000002 + 4.0*_sign(dq[2]) + 8.0*dq[2]
     for j in range(3):
         pivot = m[j, j]
         for k in range(j):
@@ -240,23 +296,23 @@ def fd_into(q, dq, tau, out):
             for i in range(3):
                 out[i] = np.nan
             return 1
-        diagonal = math.sqrt(pivot)
-        m[j, j] = diagonal
+        reciprocal = 1.0 / math.sqrt(pivot)
+        m[j, j] = reciprocal
         for i in range(j + 1, 3):
             value = m[i, j]
             for k in range(j):
                 value -= m[i, k] * m[j, k]
-            m[i, j] = value / diagonal
+            m[i, j] = value * reciprocal
     for i in range(3):
         value = tau[i] - h[i]
         for k in range(i):
             value -= m[i, k] * out[k]
-        out[i] = value / m[i, i]
+        out[i] = value * m[i, i]
     for i in range(2, -1, -1):
         value = out[i]
         for k in range(i + 1, 3):
             value -= m[k, i] * out[k]
-        out[i] = value / m[i, i]
+        out[i] = value * m[i, i]
     return 0
 
 
@@ -286,17 +342,17 @@ def fk_into(q, out):
     t3 = math.cos(q[0])
     t4 = math.cos(q[1])
     t5 = t2 - t3*t4
-    t6 = t0*t4
-    t7 = t1*t3
+    t6 = t1*t3
+    t7 = t0*t4
     t8 = t6 + t7
     out[0] = -t5
     out[1] = t8
     out[2] = 0
-    out[3] = -0.275*t2 + 0.275*t3*t4 + 0.325*t3
+    out[3] = 0.325*t3 - 0.275*t2 + 0.275*t3*t4
     out[4] = t8
     out[5] = t5
     out[6] = 0
-    out[7] = 0.325*t0 + 0.275*t6 + 0.275*t7
+    out[7] = 0.275*t6 + 0.275*t7 + 0.325*t0
     out[8] = 0
     out[9] = 0
     out[10] = -1
@@ -329,8 +385,8 @@ def fk_batch(q):
 def friction_into(dq, out):
     """joint friction Fv dq + Fc sign(dq), (n,)."""
     out[0] = 0.6*dq[0] + 0.9*_sign(dq[0])
-    out[1] = 0.3*dq[1] + 0.5*_sign(dq[1])
-    out[2] = 8.0*dq[2] + 4.0*_sign(dq[2])
+    out[1] = 0.5*_sign(dq[1]) + 0.3*dq[1]
+    out[2] = 4.0*_sign(dq[2]) + 8.0*dq[2]
     return 0
 
 

@@ -98,26 +98,28 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
     backend checks.
     """
     from ..codegen.program import Program
+    from ..derivation.lagrange_program import gravity_program, mass_matrix_program
     from ..derivation.newton_euler_program import newton_euler_program
-    from ..trigonometry import compact_forms
     n = eom.dof
-    mass_matrix = sympy.Matrix(n, n, compact_forms(list(eom.M)))
-    gravity = sympy.Matrix(compact_forms(list(eom.g)))
     zeros = [sympy.Integer(0)] * n
     reserved = [*eom.q, *eom.dq, *eom.ddq, *eom.params]
+    mass_program, mass_matrix = mass_matrix_program(eom.robot, eom.q, Program("wm", reserved))
+    gravity_steps, gravity = gravity_program(eom.robot, eom.q, Program("wg", reserved))
     bias_program, h = newton_euler_program(eom.robot, eom.q, eom.dq, zeros,
-                                           program=Program("w", reserved))
-    coriolis_program, coriolis = christoffel_program(eom, Program("w", reserved))
+                                           program=Program("wh", reserved))
+    coriolis_program, coriolis = christoffel_program(eom, Program("wc", reserved))
     torque_program, tau = newton_euler_program(eom.robot, eom.q, eom.dq, eom.ddq,
-                                               program=Program("w", reserved))
+                                               program=Program("wt", reserved))
     pose = forward_kinematics(eom.robot, eom.q)
     specs = [
         FunctionSpec("M", ("q",), (n, n), _entries(mass_matrix),
-                     "joint-space inertia matrix M(q), (n, n), kg m^2 / kg"),
+                     "joint-space inertia matrix M(q), (n, n), kg m^2 / kg",
+                     assignments=tuple(mass_program.assignments)),
         FunctionSpec("C", ("q", "dq"), (n, n), _entries(coriolis),
                      "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)",
                      assignments=tuple(coriolis_program.assignments)),
-        FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)"),
+        FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)",
+                     assignments=tuple(gravity_steps.assignments)),
         FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),
                      "inverse dynamics tau = M ddq + C dq + g + friction (by the customised "
                      "Newton-Euler recursion), (n,), N m / N",
@@ -128,7 +130,7 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
         FunctionSpec("fd", ("q", "dq", "tau"), (n,),
                      lower_triangle(mass_matrix) + _entries(h),
                      "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)",
-                     assignments=tuple(bias_program.assignments)),
+                     assignments=tuple(mass_program.assignments + bias_program.assignments)),
         FunctionSpec("fk", ("q",), (4, 4), _entries(pose),
                      "pose of the last link frame ^0T_n, (4, 4) row-major, m"),
         FunctionSpec("friction", ("dq",), (n,), _entries(eom.friction),

@@ -77,14 +77,23 @@ def _count(expression, counts) -> None:
 
 def constants_to_floats(expression):
     """Replace every constant subexpression (pi, sqrt(2), 2**-3 ...) by its double value, so
-    the C code needs only ``<math.h>`` functions and no non-standard ``M_PI``."""
+    the C code needs only ``<math.h>`` functions and no non-standard ``M_PI``.
+
+    The walk visits each distinct node once (derived expressions share subtrees)."""
     mapping = {}
-    traversal = sympy.preorder_traversal(expression)
-    for node in traversal:
-        if node.is_number and not node.is_Integer and not node.is_Float:
-            if not node.is_Rational or node.q != 1:
+    seen = set()
+    stack = [expression]
+    while stack:
+        node = stack.pop()
+        if node in seen or node.is_Atom and not node.is_number:
+            continue
+        seen.add(node)
+        if node.is_number:
+            if not node.is_Integer and not node.is_Float and (not node.is_Rational
+                                                              or node.q != 1):
                 mapping[node] = sympy.Float(node.evalf(20), 17)
-            traversal.skip()
+            continue
+        stack.extend(node.args)
     return expression.xreplace(mapping) if mapping else expression
 
 
@@ -108,7 +117,7 @@ def optimise(expressions, reserved_symbols=(), assignments=()) -> Block:
     temporaries = sympy.numbered_symbols("t", real=True, exclude=taken)
     values = [value for _, value in assignments]
     replacements, reduced = sympy.cse(values + expressions, symbols=temporaries,
-                                      order="canonical")
+                                      order="none")
     program = [(symbol, value) for (symbol, _), value in zip(assignments, reduced)]
     ordered = _dependency_order(replacements, program)
     assignments = tuple((symbol, _EXPAND_POWERS(value)) for symbol, value in ordered)

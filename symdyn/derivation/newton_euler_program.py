@@ -29,9 +29,12 @@ It is cross-checked against the Euler–Lagrange model and the numeric RNEA (tau
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import sympy
 
 from ..codegen.program import Program
+from ..inertia import pseudo_inertia
 from ..kinematics import chain_kinematics
 
 
@@ -41,6 +44,17 @@ def _joint_rotation(link, angle):
         return None
     argument = link.theta + angle
     return sympy.cos(argument), sympy.sin(argument)
+
+
+def body_frames(robot, q, group: bool = True) -> "_Frames":
+    """The (cached) :class:`_Frames` of ``robot`` at joint symbols ``q``: every program of
+    one model (tau, h, M, g, regressor) shares one set."""
+    return _cached_frames(robot, tuple(q), group)
+
+
+@lru_cache(maxsize=32)
+def _cached_frames(robot, q, group):
+    return _Frames(robot, q, group)
 
 
 class _Frames:
@@ -66,37 +80,34 @@ class _Frames:
             previous_after = chain.fixed_after[k]
         pseudo = []
         for k, link in enumerate(robot.links):
+            # J_k in its DH frame, moved by P_k: P J P^T is linear in the pseudo-inertia,
+            # so parameters that tau is linear in stay linear (no sin^2 + cos^2 needed)
             after = chain.fixed_after[k]
-            rotation, shift = after[:3, :3], after[:3, 3]
-            com = rotation * sympy.Matrix(link.com) + shift
-            inertia = rotation * link.inertia_matrix * rotation.T
-            parallel = link.mass * ((com.T * com)[0, 0] * sympy.eye(3) - com * com.T)
-            pseudo.append(_pseudo_inertia(inertia + parallel, link.mass * com, link.mass))
+            pseudo.append((after * pseudo_inertia(link) * after.T).applyfunc(sympy.expand))
         if group:
             _group_parameters(robot, self, pseudo)
         self.masses, self.first_moments, self.inertias = [], [], []
         for matrix in pseudo:
             matrix = matrix.applyfunc(_exact_zero)
             second = matrix[:3, :3]
-            self.inertias.append(second.trace() * sympy.eye(3) - second)
+            self.inertias.append(_inertia_of(second))
             self.first_moments.append(list(matrix[:3, 3]))
             self.masses.append(matrix[3, 3])
+
+
+def _inertia_of(second):
+    """J = tr(Sigma) 1 - Sigma, each diagonal entry as the sum of the other two moments
+    (so a moment that cancels in exact arithmetic cancels in doubles too)."""
+    inertia = -second
+    inertia[0, 0] = second[1, 1] + second[2, 2]
+    inertia[1, 1] = second[0, 0] + second[2, 2]
+    inertia[2, 2] = second[0, 0] + second[1, 1]
+    return inertia.applyfunc(_exact_zero)
 
 
 def _exact_zero(value):
     value = sympy.expand(value)
     return sympy.Integer(0) if value == 0 else value
-
-
-def _pseudo_inertia(inertia, first_moment, mass) -> sympy.Matrix:
-    """[[Sigma, MS], [MS^T, m]] with Sigma = tr(J)/2 1 - J the second moments about the
-    origin (J the inertia tensor about the origin)."""
-    matrix = sympy.zeros(4, 4)
-    matrix[:3, :3] = inertia.trace() / 2 * sympy.eye(3) - inertia
-    matrix[:3, 3] = first_moment
-    matrix[3, :3] = sympy.Matrix(first_moment).T
-    matrix[3, 3] = mass
-    return matrix
 
 
 def _group_parameters(robot, frames, pseudo) -> None:
@@ -120,7 +131,9 @@ def _group_parameters(robot, frames, pseudo) -> None:
         moved[2, 2] = yy                                  # Sigma of diag(YY, YY, 0)
         moved[2, 3] = moved[3, 2] = matrix[2, 3]
         moved[3, 3] = matrix[3, 3]
-        pseudo[k] = matrix - moved
+        remaining = matrix - moved
+        remaining[2, 2] = -remaining[0, 0]              # YY = 0 exactly, not to rounding
+        pseudo[k] = remaining
         if k == 0:
             continue
         transform = sympy.eye(4)
@@ -179,7 +192,7 @@ class _Vectors:
 
 
 def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=True,
-                         program: Program | None = None):
+                         program: Program | None = None, group: bool = True):
     """tau(q, dq, ddq) as a straight-line program.
 
     Parameters
@@ -190,6 +203,8 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
     with_gravity, with_friction : bool
     program : Program, optional
         Extended in place (a fresh one by default).
+    group : bool
+        Regroup the inertial parameters first (fewer operations, same torques).
 
     Returns
     -------
@@ -201,7 +216,7 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
     n = robot.dof
     program = program or Program(reserved=[*q, *dq, *ddq])
     vectors = _Vectors(program)
-    frames = _Frames(robot, q)
+    frames = body_frames(robot, q, group)
     zero = [sympy.Integer(0)] * 3
     omega, domega = zero, zero
     acceleration = [-x for x in robot.gravity] if with_gravity else zero
