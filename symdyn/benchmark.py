@@ -71,9 +71,14 @@ def _c_from_c(folder: Path, name: str, dof: int, has_params: bool, iterations: i
                    f'-DROBOT_HEADER="{name}_dynamics.h"', "-I", str(folder), str(timer),
                    str(folder / f"{name}_dynamics.c"), "-lm", "-o", str(program)]
         subprocess.run(command, check=True, capture_output=True, timeout=600)
-        output = subprocess.run([str(program), str(iterations)], check=True,
-                                capture_output=True, text=True, timeout=600).stdout
-    return {line.split()[0]: float(line.split()[1]) for line in output.splitlines()}
+        best = {}
+        for _ in range(3):                  # separate processes: the best of three runs
+            output = subprocess.run([str(program), str(iterations)], check=True,
+                                    capture_output=True, text=True, timeout=600).stdout
+            for line in output.splitlines():
+                name, value = line.split()[0], float(line.split()[1])
+                best[name] = min(best.get(name, value), value)
+    return best
 
 
 def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:

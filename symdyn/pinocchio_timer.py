@@ -110,6 +110,12 @@ def time_pinocchio_cpp(model, iterations: int) -> dict:
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
         path = Path(work) / "model.txt"
         path.write_text(model_text(model))
-        output = subprocess.run([str(executable), str(path), str(iterations)], check=True,
-                                capture_output=True, text=True, timeout=600).stdout
-    return {line.split()[0]: float(line.split()[1]) * 1e-9 for line in output.splitlines()}
+        best = {}
+        for _ in range(3):                  # separate processes: the best of three runs
+            output = subprocess.run([str(executable), str(path), str(iterations)],
+                                    check=True, capture_output=True, text=True,
+                                    timeout=600).stdout
+            for line in output.splitlines():
+                name, value = line.split()[0], float(line.split()[1]) * 1e-9
+                best[name] = min(best.get(name, value), value)
+    return best
