@@ -91,11 +91,13 @@ def christoffel_program(eom, program):
 def manipulator_functions(eom) -> list[FunctionSpec]:
     """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code").
 
-    M, C and g come from ``eom`` (the Euler–Lagrange model; M and g entries in their
-    Pythagorean-reduced form where that is smaller); tau and h come from the
-    symbolic link-frame Newton–Euler recursion, which gives about a third of the
-    operations.  Both routes are checked against each other and the numeric RNEA by the
-    backend checks.
+    Every function is a straight-line program: M and g are the Euler–Lagrange sums
+    evaluated through composite pseudo-inertias
+    (:mod:`symdyn.derivation.lagrange_program`); C is built from ``eom``'s Christoffel
+    symbols, each named once, in Pythagorean-reduced form where that is smaller; tau and h
+    come from the customised Newton–Euler recursion
+    (:mod:`symdyn.derivation.newton_euler_program`); fd solves with M and h.  The backend
+    checks compare each emitted function with the closed-form model and the numeric RNEA.
     """
     from ..codegen.program import Program
     from ..derivation.lagrange_program import gravity_program, mass_matrix_program
