@@ -23,7 +23,7 @@ def run_symbolic_benchmark(robot) -> dict:
     """Derive and optimise tau, M, C, c, g and the regressor of ``robot``; a JSON-ready
     report of seconds per stage and operation counts."""
     import symdyn
-    from .codegen.functions import christoffel_program
+    from .codegen.functions import coriolis_code
     from .codegen.optimisation import optimise
     from .codegen.program import Program
     from .derivation.lagrange_program import gravity_program, mass_matrix_program
@@ -46,8 +46,7 @@ def run_symbolic_benchmark(robot) -> dict:
                                     with_friction=False, program=Program("wv", reserved))
 
     def coriolis_matrix():
-        program, matrix = christoffel_program(eom, Program("wc", reserved))
-        return program, list(matrix)
+        return coriolis_code(eom, reserved), None
 
     def mass():
         program, matrix = mass_matrix_program(robot, eom.q, Program("wm", reserved))
@@ -76,7 +75,8 @@ def run_symbolic_benchmark(robot) -> dict:
         except SymdynError as error:
             notes[name] = str(error)
             continue
-        block = optimise(outputs, assignments=program.assignments)
+        block = program if outputs is None else optimise(outputs,
+                                                         assignments=program.assignments)
         stages[f"{name}: program and common subexpressions"] = time.perf_counter() - start
         counts[name] = block.operation_counts()
     stages["total"] = sum(stages.values())

@@ -120,6 +120,18 @@ def test_symbolic_parameters_stay_exact():
         sympy.zeros(2, 1)
 
 
+@pytest.mark.parametrize("kind,key", CASES)
+def test_composite_coriolis_program_matches_christoffel_closed_form(kind, key):
+    from symdyn.derivation.lagrange_program import coriolis_program
+    model, eom = case(kind, key)
+    program, matrix = coriolis_program(model, eom.q, eom.dq)
+    for q, dq, _ in states(model.dof, 2, 6):
+        values = symbol_values(eom, q, dq)
+        value = run_program(program.assignments, list(matrix), values)
+        closed = np.array(eom.C.xreplace(values), dtype=float).ravel()
+        assert relative_error(value, closed) < TOLERANCE
+
+
 def test_christoffel_program_matches_closed_form_coriolis():
     eom = derived("puma560")
     program, matrix = christoffel_program(eom, Program("wc", [*eom.q, *eom.dq]))

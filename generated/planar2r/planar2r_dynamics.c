@@ -39,9 +39,9 @@ void planar2r_M_batch(long count, const double *q, const double *params, double 
 
 void planar2r_C(const double *q, const double *dq, const double *params, double *out)
 {
-    const double wc0 = -params[3]*params[6]*params[8]*sin(q[1]);
-    const double t0 = dq[1]*wc0;
-    const double t1 = dq[0]*wc0;
+    const double wk0 = -params[3]*params[6]*params[8]*sin(q[1]);
+    const double t0 = dq[1]*wk0;
+    const double t1 = dq[0]*wk0;
     out[0] = t0;
     out[1] = t0 + t1;
     out[2] = -t1;

@@ -69,9 +69,9 @@ def M_batch(q, params):
 @numba.njit(cache=True)
 def C_into(q, dq, params, out):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)."""
-    wc0 = -params[3]*params[6]*params[8]*math.sin(q[1])
-    t0 = dq[1]*wc0
-    t1 = dq[0]*wc0
+    wk0 = -params[3]*params[6]*params[8]*math.sin(q[1])
+    t0 = dq[1]*wk0
+    t1 = dq[0]*wk0
     out[0] = t0
     out[1] = t0 + t1
     out[2] = -t1

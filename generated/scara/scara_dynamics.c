@@ -44,16 +44,16 @@ void scara_C(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
     const double t1 = cos(q[1])*cos(q[1]);
-    const double wc0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0;
-    const double wc1 = -0.22083750000000008*t0;
-    const double wc2 = 0.22083750000000005*t0;
-    const double wc3 = 1.3552527156068805e-20*t1;
-    const double t2 = dq[1]*wc1;
-    out[0] = t2 + dq[0]*wc0;
-    out[1] = t2 + dq[0]*wc1;
+    const double wk0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0;
+    const double wk1 = -0.22083750000000008*t0;
+    const double wk2 = 0.22083750000000005*t0;
+    const double wk3 = 1.3552527156068805e-20*t1;
+    const double t2 = dq[1]*wk1;
+    out[0] = t2 + dq[0]*wk0;
+    out[1] = t2 + dq[0]*wk1;
     out[2] = 0;
-    out[3] = dq[0]*wc2 + dq[1]*wc3;
-    out[4] = dq[0]*wc3;
+    out[3] = dq[0]*wk2 + dq[1]*wk3;
+    out[4] = dq[0]*wk3;
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;

@@ -73,16 +73,16 @@ def C_into(q, dq, out):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)."""
     t0 = math.sin(q[1])
     t1 = math.cos(q[1])*math.cos(q[1])
-    wc0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0
-    wc1 = -0.22083750000000008*t0
-    wc2 = 0.22083750000000005*t0
-    wc3 = 1.3552527156068805e-20*t1
-    t2 = dq[1]*wc1
-    out[0] = t2 + dq[0]*wc0
-    out[1] = t2 + dq[0]*wc1
+    wk0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0
+    wk1 = -0.22083750000000008*t0
+    wk2 = 0.22083750000000005*t0
+    wk3 = 1.3552527156068805e-20*t1
+    t2 = dq[1]*wk1
+    out[0] = t2 + dq[0]*wk0
+    out[1] = t2 + dq[0]*wk1
     out[2] = 0
-    out[3] = dq[0]*wc2 + dq[1]*wc3
-    out[4] = dq[0]*wc3
+    out[3] = dq[0]*wk2 + dq[1]*wk3
+    out[4] = dq[0]*wk3
     out[5] = 0
     out[6] = 0
     out[7] = 0

@@ -53,7 +53,9 @@ class OptimisedModule:
         self.blocks = {}
         start = time.perf_counter()
         for spec in self.functions:
-            if spec.kind == "fd" and "M" in self.blocks:
+            if spec.block is not None:
+                self.blocks[spec.name] = spec.block
+            elif spec.kind == "fd" and "M" in self.blocks:
                 self.blocks[spec.name] = self._forward_dynamics_block(spec)
             else:
                 self.blocks[spec.name] = optimise(spec.expressions,

@@ -7,7 +7,7 @@ factorisation laid out by the template.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import sympy
 
@@ -35,6 +35,8 @@ class FunctionSpec:
         Length of each input vector.
     assignments : tuple of (sympy.Symbol, sympy.Expr)
         A straight-line program the expressions refer to (empty for closed forms).
+    block : symdyn.codegen.optimisation.Block or None
+        The optimised code, where it was already made while choosing between forms.
     kind : {"plain", "fd", "rotor_speeds"}
         ``fd`` and ``rotor_speeds`` get extra code from the templates (Cholesky solve;
         clamping of negative w^2 and square roots).
@@ -48,6 +50,7 @@ class FunctionSpec:
     sizes: tuple = ()
     kind: str = "plain"
     assignments: tuple = ()
+    block: object = field(default=None, compare=False)
 
     @property
     def size(self) -> int:
@@ -88,6 +91,27 @@ def christoffel_program(eom, program):
     return program, matrix
 
 
+def coriolis_code(eom, reserved):
+    """The optimised block of C: the smaller of the composite world-frame program
+    (:func:`symdyn.derivation.lagrange_program.coriolis_program`) and the model's named,
+    reduced Christoffel symbols (:func:`christoffel_program`).  The second is only
+    optimised when its expression graph is smaller than the first one's code (its
+    common-subexpression search is the slow part for large arms)."""
+    from ..codegen.optimisation import optimise
+    from ..codegen.program import Program
+    from ..derivation.lagrange_program import coriolis_program
+    from ..trigonometry import dag_size
+    program, matrix = coriolis_program(eom.robot, eom.q, eom.dq, Program("wc", reserved))
+    composite = optimise(list(matrix), assignments=program.assignments)
+    size = composite.operation_counts()["total"]
+    program, matrix = christoffel_program(eom, Program("wk", reserved))
+    graph = dag_size(sympy.Tuple(*(v for _, v in program.assignments), *matrix))
+    if graph > size:
+        return composite
+    closed = optimise(list(matrix), assignments=program.assignments)
+    return closed if closed.operation_counts()["total"] < size else composite
+
+
 def manipulator_functions(eom) -> list[FunctionSpec]:
     """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code").
 
@@ -109,7 +133,7 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
     gravity_steps, gravity = gravity_program(eom.robot, eom.q, Program("wg", reserved))
     bias_program, h = newton_euler_program(eom.robot, eom.q, eom.dq, zeros,
                                            program=Program("wh", reserved))
-    coriolis_program, coriolis = christoffel_program(eom, Program("wc", reserved))
+    coriolis_block = coriolis_code(eom, reserved)
     torque_program, tau = newton_euler_program(eom.robot, eom.q, eom.dq, eom.ddq,
                                                program=Program("wt", reserved))
     pose = forward_kinematics(eom.robot, eom.q)
@@ -117,9 +141,9 @@ def manipulator_functions(eom) -> list[FunctionSpec]:
         FunctionSpec("M", ("q",), (n, n), _entries(mass_matrix),
                      "joint-space inertia matrix M(q), (n, n), kg m^2 / kg",
                      assignments=tuple(mass_program.assignments)),
-        FunctionSpec("C", ("q", "dq"), (n, n), _entries(coriolis),
+        FunctionSpec("C", ("q", "dq"), (n, n), coriolis_block.outputs,
                      "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)",
-                     assignments=tuple(coriolis_program.assignments)),
+                     block=coriolis_block),
         FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)",
                      assignments=tuple(gravity_steps.assignments)),
         FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),

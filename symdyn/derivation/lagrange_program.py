@@ -163,3 +163,153 @@ def gravity_program(robot, q, program: Program | None = None):
         else:
             torques.append(-gravity[2] * mass)
     return program, torques
+
+
+def _dot(u, v):
+    return sum((a * b for a, b in zip(u, v)), sympy.Integer(0))
+
+
+def _cross(u, v):
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+
+
+def coriolis_program(robot, q, dq, program: Program | None = None):
+    """C(q, dq) from the Christoffel symbols, as a program in world-frame spatial terms.
+
+    With J_i(r) = dp/dq_i the velocity field of joint i at a point p of body j, the
+    Christoffel sums Gamma_ikm = sum_j Tr(U_jkm J_j U_ji^T) give
+
+        C_ik = sum_m Gamma_ikm dq_m = sum_{j >= max(i,k)} int J_i(r) . d/dt J_k(r) dm,
+
+    and d/dt J_k(r) = (dS_k/dt field)(r) + s_k x dp/dt, with S_k = (s_k, o_k x s_k) the
+    joint's unit twist at the world origin and dS_k/dt = V_k x S_k.  Per body j (mass m,
+    first moment h and second moments Sigma about the world origin, twist V_j = (w, v)):
+
+        int J_i . (Sdot field) dm = S_i^T I_j Sdot_k      (I_j the spatial inertia),
+        int J_i . (c x dp/dt) dm  = S_i^T L_j c,
+        L_j c = ( h x (c x v) - w x (Sigma c),  -(l x c) ),   l = m v + w x h,
+
+    so both sums over bodies are *composite* (plain sums in the world frame), and, with
+    F1 = I^C_m Sdot_m + L^C_m s_m, F2 = I^C_m S_m, F3 = L^C_m^T S_m for the composites of
+    bodies m..n (Echeandia & Wensing's arrangement):
+
+        C_im = S_i . F1 (i <= m),    C_mk = F2 . Sdot_k + F3 . s_k (k < m).
+
+    The regrouped inertial parameters of the body frames are used (they leave M, hence
+    C, unchanged).  Checked against the closed-form Christoffel C to 1e-12 by the tests.
+    """
+    n = robot.dof
+    program = program or Program(reserved=[*q, *dq])
+    name = program.name
+
+    def named(entries):
+        return [name(e) for e in entries]
+
+    frames = body_frames(robot, q)
+    zero = [sympy.Integer(0)] * 3
+    rotation = [[sympy.Integer(int(a == b)) for b in range(3)] for a in range(3)]
+    position = zero
+    omega, velocity = zero, zero
+    axes, twists, rates = [], [], []
+    bodies = []
+    for j, link in enumerate(robot.links):
+        constant = frames.rotations[j]
+        offset = frames.offsets[j]
+        position = named([position[a] + _dot(rotation[a], offset) for a in range(3)])
+        turned = [named([_dot(rotation[a], [constant[c, b] for c in range(3)])
+                         for b in range(3)]) for a in range(3)]
+        joint = frames.joint[j]
+        if joint is not None:
+            c, s = joint
+            rotation = [[name(row[0] * c + row[1] * s), name(row[1] * c - row[0] * s), row[2]]
+                        for row in turned]
+        else:
+            rotation = turned
+        axis = [rotation[a][2] for a in range(3)]
+        if link.is_revolute:
+            twist = (axis, named(_cross(position, axis)))
+        else:
+            twist = (zero, axis)
+        rate = (named(_cross(omega, twist[0])),
+                named([x + y for x, y in zip(_cross(omega, twist[1]),
+                                             _cross(velocity, twist[0]))]))
+        omega = named([w + t * dq[j] for w, t in zip(omega, twist[0])])
+        velocity = named([v + t * dq[j] for v, t in zip(velocity, twist[1])])
+        axes.append(twist[0])
+        twists.append(twist)
+        rates.append(rate)
+        bodies.append(_world_body(program, frames, j, rotation, position, omega, velocity))
+    matrix = sympy.zeros(n, n)
+    composite = None
+    for m in reversed(range(n)):
+        composite = bodies[m] if composite is None else _sum_bodies(program, composite,
+                                                                     bodies[m])
+        sigma, moment, mass, transfer, momentum = composite
+        inertia = _inertia_matrix(sigma)
+
+        def spatial_inertia(x, y):
+            return (named([_dot(inertia[a], x) + c for a, c in enumerate(_cross(moment, y))]),
+                    named([mass * y[a] + c for a, c in enumerate(_cross(x, moment))]))
+
+        def transfer_map(c):
+            return (named([_dot(transfer[a], c) for a in range(3)]),
+                    named(_cross(c, momentum)))
+
+        first = spatial_inertia(*rates[m])
+        extra = transfer_map(axes[m])
+        first = (named([x + y for x, y in zip(first[0], extra[0])]),
+                 named([x + y for x, y in zip(first[1], extra[1])]))
+        second = spatial_inertia(*twists[m])
+        angular, linear = twists[m]
+        third = named([sum((transfer[b][a] * angular[b] for b in range(3)),
+                           sympy.Integer(0)) + c
+                       for a, c in enumerate(_cross(momentum, linear))])
+        for i in range(m + 1):
+            matrix[i, m] = _dot(twists[i][0], first[0]) + _dot(twists[i][1], first[1])
+        for k in range(m):
+            matrix[m, k] = (_dot(second[0], rates[k][0]) + _dot(second[1], rates[k][1])
+                            + _dot(third, axes[k]))
+    return program, matrix
+
+
+def _inertia_matrix(sigma):
+    """J = tr(Sigma) 1 - Sigma (nested lists), diagonal entries as sums of two moments."""
+    inertia = [[-sigma[a][b] for b in range(3)] for a in range(3)]
+    inertia[0][0] = sigma[1][1] + sigma[2][2]
+    inertia[1][1] = sigma[0][0] + sigma[2][2]
+    inertia[2][2] = sigma[0][0] + sigma[1][1]
+    return inertia
+
+
+def _world_body(program, frames, j, rotation, position, omega, velocity):
+    """(Sigma, h, m, T, l) of body j in world axes about the world origin: second and
+    first moments, mass, T = (h.v) 1 - v h^T - [w x] Sigma and momentum l = m v + w x h."""
+    name = program.name
+    mass = frames.masses[j]
+    local = _sigma_of(frames.inertias[j])
+    turned = [[name(_dot(rotation[a], [local[c][b] for c in range(3)])) for b in range(3)]
+              for a in range(3)]
+    rotated_moment = [name(_dot(rotation[a], frames.first_moments[j])) for a in range(3)]
+    sigma = [[None] * 3 for _ in range(3)]
+    for a in range(3):
+        for b in range(a, 3):
+            value = (_dot(turned[a], rotation[b]) + rotated_moment[a] * position[b]
+                     + position[a] * rotated_moment[b] + mass * position[a] * position[b])
+            sigma[a][b] = sigma[b][a] = name(value)
+    moment = [name(rotated_moment[a] + mass * position[a]) for a in range(3)]
+    projection = name(_dot(moment, velocity))
+    spin = [_cross(omega, [sigma[0][b], sigma[1][b], sigma[2][b]]) for b in range(3)]
+    transfer = [[name((projection if a == b else 0) - velocity[a] * moment[b] - spin[b][a])
+                 for b in range(3)] for a in range(3)]
+    momentum = [name(mass * velocity[a] + c) for a, c in enumerate(_cross(omega, moment))]
+    return sigma, moment, mass, transfer, momentum
+
+
+def _sum_bodies(program, first, second):
+    name = program.name
+    sigma = [[name(first[0][a][b] + second[0][a][b]) for b in range(3)] for a in range(3)]
+    moment = [name(x + y) for x, y in zip(first[1], second[1])]
+    mass = name(first[2] + second[2])
+    transfer = [[name(first[3][a][b] + second[3][a][b]) for b in range(3)] for a in range(3)]
+    momentum = [name(x + y) for x, y in zip(first[4], second[4])]
+    return sigma, moment, mass, transfer, momentum
