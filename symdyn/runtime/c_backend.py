@@ -6,6 +6,15 @@ import ctypes
 from ..errors import SymdynError
 
 
+def _address(array) -> int:
+    """The data pointer of a C-contiguous array (``from_buffer`` is about three times
+    quicker than ``__array_interface__``; read-only arrays take the slower route)."""
+    try:
+        return ctypes.addressof(ctypes.c_char.from_buffer(array))
+    except (TypeError, ValueError):
+        return array.__array_interface__["data"][0]
+
+
 def c_caller(library_path, name: str, functions: dict, has_params: bool):
     """A caller ``(function, arrays, params, out, batched)`` over the library's symbols."""
     library = ctypes.CDLL(str(library_path))
@@ -26,10 +35,10 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
 
     def call(function, arrays, params, out, batched):
         single, batch = entries[function]
-        pointers = [a.__array_interface__["data"][0] for a in arrays]
+        pointers = [_address(a) for a in arrays]
         if params is not None:
-            pointers.append(params.__array_interface__["data"][0])
-        pointers.append(out.__array_interface__["data"][0])
+            pointers.append(_address(params))
+        pointers.append(_address(out))
         if batched:
             count = arrays[0].size // arrays[0].shape[-1]
             result = batch(count, *pointers)
