@@ -97,10 +97,10 @@ def test_composite_mass_matrix_and_gravity_match_closed_form(kind, key):
 def test_parameter_grouping_drops_what_cannot_move():
     """Khalil's grouping: the mass, the first moment along the axis and YY of each link
     behind a revolute joint move to its predecessor (for link 1, to the fixed base)."""
-    from symdyn.derivation.newton_euler_program import _Frames
+    from symdyn.derivation.newton_euler_program import BodyFrames
     model = robot("puma560")
     q = sympy.symbols("q1:7", real=True)
-    grouped, plain = _Frames(model, q), _Frames(model, q, group=False)
+    grouped, plain = BodyFrames(model, q), BodyFrames(model, q, group=False)
     assert all(mass == 0 for mass in grouped.masses)
     assert all(mass != 0 for mass in plain.masses[1:])
     assert all(moment[2] == 0 for moment in grouped.first_moments)

@@ -30,7 +30,7 @@ from __future__ import annotations
 import sympy
 
 from ..codegen.program import Program
-from .newton_euler_program import _Vectors, body_frames
+from .newton_euler_program import NamedVectors, body_frames
 
 
 class _Composite:
@@ -120,7 +120,7 @@ def mass_matrix_program(robot, q, program: Program | None = None):
     """
     n = robot.dof
     program = program or Program(reserved=list(q))
-    vectors = _Vectors(program)
+    vectors = NamedVectors(program)
     frames = body_frames(robot, q)
     composites = _composites(robot, frames, vectors)
     matrix = sympy.zeros(n, n)
@@ -150,7 +150,7 @@ def gravity_program(robot, q, program: Program | None = None):
     """g(q) = dV/dq as a program; returns the program and the n entries."""
     n = robot.dof
     program = program or Program(reserved=list(q))
-    vectors = _Vectors(program)
+    vectors = NamedVectors(program)
     frames = body_frames(robot, q)
     composites = _composites(robot, frames, vectors, second_moments=False)
     gravity = list(robot.gravity)

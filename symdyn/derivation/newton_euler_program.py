@@ -46,18 +46,18 @@ def _joint_rotation(link, angle):
     return sympy.cos(argument), sympy.sin(argument)
 
 
-def body_frames(robot, q, group: bool = True) -> "_Frames":
-    """The (cached) :class:`_Frames` of ``robot`` at joint symbols ``q``: every program of
+def body_frames(robot, q, group: bool = True) -> "BodyFrames":
+    """The (cached) :class:`BodyFrames` of ``robot`` at joint symbols ``q``: every program of
     one model (tau, h, M, g, regressor) shares one set."""
     return _cached_frames(robot, tuple(q), group)
 
 
 @lru_cache(maxsize=32)
 def _cached_frames(robot, q, group):
-    return _Frames(robot, q, group)
+    return BodyFrames(robot, q, group)
 
 
-class _Frames:
+class BodyFrames:
     """The constant rotation and offset of each ^{k-1}T_k (body frames), plus the inertial
     parameters of each link in its body frame."""
 
@@ -142,7 +142,7 @@ def _group_parameters(robot, frames, pseudo) -> None:
         pseudo[k - 1] = pseudo[k - 1] + transform * moved * transform.T
 
 
-class _Vectors:
+class NamedVectors:
     """3-vector arithmetic whose every result entry is named in ``program``."""
 
     def __init__(self, program: Program):
@@ -215,7 +215,7 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
     """
     n = robot.dof
     program = program or Program(reserved=[*q, *dq, *ddq])
-    vectors = _Vectors(program)
+    vectors = NamedVectors(program)
     frames = body_frames(robot, q, group)
     zero = [sympy.Integer(0)] * 3
     omega, domega = zero, zero
