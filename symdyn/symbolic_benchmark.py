@@ -4,8 +4,9 @@ This is the "SymPyBotics workload" of issue 6 when run on
 ``benchmarks/puma560_symbolic_inertia.yaml`` (numeric geometry, every dynamic parameter a
 symbol): tau, M, C, c = C dq, g and the regressor Y (tau = Y beta), each derived and
 optimised for code, timed per stage.  SymPyBotics' figures for the same workload are
-quoted from the issue (SymPyBotics is not on the package index this project installs from); the
-generated code's run time is not timed here (it needs numbers for the parameters).
+quoted from the issue (SymPyBotics is not on the package index this project installs
+from); the generated code's run time is not timed here (it needs numbers for the
+parameters).
 """
 from __future__ import annotations
 
