@@ -1,7 +1,14 @@
-"""The LaTeX document of a manipulator's equations (or a fragment to ``\\input``)."""
+"""The LaTeX document of a manipulator's equations (or a fragment to ``\\input``).
+
+The document has the model (joint table, link parameters), the grouped constants, and one
+section per requested item.  Sections are listed once, in :data:`SECTIONS` (item, builder):
+a builder adds its entries to the :class:`~symdyn.latex.report.Report` and returns its
+section(s); a new section (say, base parameters) is one function and one row there.
+"""
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import jinja2
@@ -11,13 +18,18 @@ from .._version import __version__
 from ..codegen.templates import templates_folder
 from ..errors import SymdynError
 from ..symbolic.kinematics import forward_kinematics
+from .forms import (Factor, Term, break_lines, common_factor, monomial_key, sum_chunks,
+                    visual_width)
 from .notation import Notation, RobotLatexPrinter
-from .readable import Budget, intermediates, readable
+from .polynomials import NotTrigonometricPolynomial
+from .readable import align_lines, reading_form  # noqa: F401  (public re-exports)
+from .report import LINE, Part, Report
 
 log = logging.getLogger(__name__)
 
 ITEMS = ("M", "C", "g", "tau", "christoffel", "fk")
-DEFAULT_ITEMS = ("M", "C", "g", "tau")
+DEFAULT_ITEMS = ("M", "C", "g")
+DEFAULT_DIGITS = 4
 
 
 @lru_cache(maxsize=1)
@@ -31,225 +43,271 @@ def latex_environment() -> jinja2.Environment:
         trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True, autoescape=False)
 
 
-def _terms(printer, expression) -> list:
-    """Printed terms of a sum in the printer's order, each with its sign: ``[(sign, text)]``."""
-    if isinstance(expression, sympy.Add):
-        ordered = (printer._as_ordered_terms(expression) if expression.is_commutative
-                   and not getattr(expression, "_evaluate_false", False)
-                   else list(expression.args))
-    else:
-        ordered = [expression]
-    out = []
-    for term in ordered:
-        text = printer.doprint(term)
-        if text.startswith("-"):
-            out.append(("-", text[1:].lstrip()))
-        else:
-            out.append(("+", text))
-    return out
+@dataclass
+class Section:
+    """A titled list of entries (``Entry`` objects of the report)."""
+
+    title: str
+    note: str
+    entries: list = field(default_factory=list)
 
 
-def align_lines(left: str, expression, printer, width: int = 100) -> list:
-    """Lines of an ``align*`` body: ``left &= ...``, broken after about ``width``
-    characters of LaTeX; continuation lines start with ``&\\quad``."""
-    terms = _terms(printer, expression)
-    lines, current = [], ""
-    for index, (sign, text) in enumerate(terms):
-        piece = (f"-{text}" if sign == "-" else text) if index == 0 and not current and not lines \
-            else f" {sign} {text}"
-        if current and len(current) + len(piece) > width:
-            lines.append(current)
-            current = piece.strip() if piece.strip().startswith("-") else piece
-        else:
-            current += piece
-    lines.append(current)
-    body = [f"{left} &= {lines[0].strip()}"]
-    body += [rf"&\quad {line.strip()}" for line in lines[1:]]
-    return [line + r" \\" for line in body[:-1]] + [body[-1]]
+def _index(*indices, wide: bool) -> str:
+    return ",".join(str(i + 1) for i in indices) if wide else \
+        "".join(str(i + 1) for i in indices)
 
 
-class _Renderer:
-    def __init__(self, eom, notation, printer, budget, simplify, max_terms):
-        self.eom = eom
-        self.notation = notation
-        self.printer = printer
-        self.budget = budget
-        self.simplify = simplify
-        self.max_terms = max_terms
-        dq = getattr(eom, "dq", ())
-        self.collect = list(getattr(eom, "ddq", ())) + [a * b for i, a in enumerate(dq)
-                                                        for b in dq[i:]] + list(dq)
-        self.intermediate_count = 0
-        self.forms = {}
-
-    def _name(self, symbol):
-        self.intermediate_count += 1
-        self.notation.latex[symbol] = f"x_{{{self.intermediate_count}}}"
-
-    def _split_long_terms(self, named, reduced, width=100):
-        """Name every sum inside a term that would not fit on a line, until all fit."""
-        named = list(named)
-        fresh = sympy.numbered_symbols("split__display", real=True)
-        changed = True
-        while changed:
-            changed = False
-            for index in range(len(named) + 1):
-                value = reduced if index == len(named) else named[index][1]
-                replacements = {}
-                for term in sympy.Add.make_args(value):
-                    if len(self.printer.doprint(self.notation.display(term))) <= width:
-                        continue
-                    for factor in sympy.Mul.make_args(term):
-                        if isinstance(factor, sympy.Pow):
-                            factor = factor.base
-                        if isinstance(factor, sympy.Add) and factor not in replacements:
-                            replacements[factor] = next(fresh)
-                if not replacements:
-                    continue
-                changed = True
-                new = value.xreplace(replacements)
-                if index == len(named):
-                    reduced = new
-                else:
-                    named[index] = (named[index][0], new)
-                insert_at = min(index, len(named))
-                for factor, symbol in replacements.items():
-                    named.insert(insert_at, (symbol, factor))
-                    insert_at += 1
-                break
-        return named, reduced
-
-    def form(self, expression, collect=False):
-        key = (expression, collect)
-        if key not in self.forms:
-            self.forms[key] = readable(expression, self.budget,
-                                       self.collect if collect else (), self.simplify,
-                                       self.max_terms)
-        return self.forms[key]
-
-    def torque_form(self, i):
-        """tau_i from the reading forms of M, C, g (cheaper than expanding tau_i)."""
-        eom = self.eom
-        parts = [self.form(eom.M[i, j]) for j in range(eom.dof)]
-        parts += [self.form(eom.C[i, j]) for j in range(eom.dof)]
-        gravity = self.form(eom.g[i])
-        if any(p is None for p in parts) or gravity is None:
-            return None
-        n = eom.dof
-        total = sympy.Add(*[parts[j] * eom.ddq[j] for j in range(n)],
-                          *[parts[n + j] * eom.dq[j] for j in range(n)], gravity,
-                          eom.friction[i])
-        return readable(total, self.budget, self.collect, False, self.max_terms * 3)
-
-    def is_zero(self, expression) -> bool:
-        """Zero in its reading form (e.g. C_22 of the 2R arm)."""
-        expression = sympy.sympify(expression)
-        return expression == 0 or self.form(expression) == 0
-
-    def entry(self, left: str, expression, collect=False, form=None):
-        if form is None:
-            form = self.form(expression, collect)
-        definitions = []
-        if form is None:
-            named, reduced = intermediates(sympy.sympify(expression))
-            named, reduced = self._split_long_terms(named, reduced)
-            for symbol, value in named:
-                self._name(symbol)
-            for symbol, value in named:
-                definitions += align_lines(self.notation.latex[symbol],
-                                           self.notation.display(value), self.printer)
-                definitions[-1] += r" \\"
-            if definitions:
-                definitions[-1] = definitions[-1][:-3]
-            form = reduced
-        else:
-            named, form = self._split_long_terms([], form)
-            for symbol, value in named:
-                self._name(symbol)
-                definitions += align_lines(self.notation.latex[symbol],
-                                           self.notation.display(value), self.printer)
-                definitions[-1] += r" \\"
-            if definitions:
-                definitions[-1] = definitions[-1][:-3]
-        return {"lines": align_lines(left, self.notation.display(form), self.printer),
-                "definitions": definitions}
+def _velocity(report, j) -> Factor:
+    return Factor(rf"\dot{{q}}_{{{j + 1}}}", report.eom.dq[j], (4, j, 0))
 
 
-def reading_form(eom, expression, collect: bool = False, simplify: bool = True,
-                 budget_seconds: float = 30.0):
-    """``(display, meaning, latex)``: the reading form of ``expression`` over display
-    symbols, the map from each display symbol back to what it stands for, and its LaTeX.
+def _squared_velocity(report, j) -> Factor:
+    return Factor(rf"\dot{{q}}_{{{j + 1}}}^{{2}}", report.eom.dq[j] ** 2, (4, j, 0))
 
-    ``display.xreplace(meaning)`` equals ``expression`` in value; that is how the printed
-    form is checked without parsing LaTeX.  ``display`` is ``None`` for an entry too long to
-    show without intermediates.
-    """
-    notation = Notation(eom.q)
-    printer = RobotLatexPrinter(notation)
-    renderer = _Renderer(eom, notation, printer, Budget(budget_seconds), simplify, 120)
-    form = renderer.form(sympy.sympify(expression), collect)
-    if form is None:
-        return None, {}, None
-    display = notation.display(form)
-    return display, dict(notation.meaning), printer.doprint(display)
+
+def _acceleration(report, j) -> Factor:
+    return Factor(rf"\ddot{{q}}_{{{j + 1}}}", report.eom.ddq[j], (4, j, 1))
+
+
+def inertia_section(report) -> list:
+    n, wide = report.n, report.n >= 10
+    section = Section("Inertia matrix $M(q)$",
+                      r"$M$ is symmetric: $M_{ji} = M_{ij}$; the upper triangle is shown, and "
+                      r"entries not listed are zero.")
+    for i in range(n):
+        for j in range(i, n):
+            entry = report.add(f"M_{{{_index(i, j, wide=wide)}}}",
+                               [Part(report.best(report.M[i, j]), "inertial")])
+            if entry:
+                section.entries.append(entry)
+    return [section]
+
+
+def coriolis_section(report) -> list:
+    """C q̇ = B(q)[q̇q̇] + C'(q)[q̇²] (Craig; Armstrong, Khatib and Burdick 1986)."""
+    n, wide = report.n, report.n >= 10
+    coriolis = Section(r"Coriolis terms $B(q)$",
+                       r"$C(q, \dot{q})\,\dot{q} = B(q)\,[\dot{q}\dot{q}] + "
+                       r"C'(q)\,[\dot{q}^2]$ with $[\dot{q}\dot{q}] = (\dot{q}_1\dot{q}_2, "
+                       r"\dot{q}_1\dot{q}_3, \dots, \dot{q}_{n-1}\dot{q}_n)^T$ and "
+                       r"$[\dot{q}^2] = (\dot{q}_1^2, \dots, \dot{q}_n^2)^T$: "
+                       r"$b_{ijk}$ ($j < k$) multiplies $\dot{q}_j \dot{q}_k$ in $\tau_i$, "
+                       r"$b_{ijk} = 2 c_{ijk}$.  Entries not listed are zero.")
+    centrifugal = Section(r"Centrifugal terms $C'(q)$",
+                          r"$C'_{ij} = c_{ijj}$ multiplies $\dot{q}_j^2$ in $\tau_i$.  "
+                          r"Entries not listed are zero.")
+    for i in range(n):
+        for j in range(n):
+            for k in range(j + 1, n):
+                polynomial = report.best(report.christoffel(i, j, k) * 2)
+                entry = report.add(f"b_{{{_index(i, j, k, wide=wide)}}}",
+                                   [Part(polynomial, "inertial")])
+                if entry:
+                    coriolis.entries.append(entry)
+    for i in range(n):
+        for j in range(n):
+            entry = report.add(f"C'_{{{_index(i, j, wide=wide)}}}",
+                               [Part(report.best(report.christoffel(i, j, j)), "inertial")])
+            if entry:
+                centrifugal.entries.append(entry)
+    return [section for section in (coriolis, centrifugal) if section.entries]
+
+
+def christoffel_section(report) -> list:
+    n, wide = report.n, report.n >= 10
+    section = Section(r"Christoffel matrix $C(q, \dot{q})$",
+                      r"$C_{ij} = \sum_k c_{ijk} \dot{q}_k$; entries not listed are zero.")
+    for i in range(n):
+        for j in range(n):
+            parts = [Part(report.best(report.christoffel(i, j, k)), "inertial",
+                          [_velocity(report, k)]) for k in range(n)]
+            entry = report.add(f"C_{{{_index(i, j, wide=wide)}}}", parts)
+            if entry:
+                section.entries.append(entry)
+    return [section]
+
+
+def gravity_section(report) -> list:
+    n, wide = report.n, report.n >= 10
+    section = Section("Gravity torques $g(q)$", "Entries not listed are zero.")
+    for i in range(n):
+        entry = report.add(f"g_{{{_index(i, wide=wide)}}}",
+                           [Part(report.best(report.g[i]), "gravity")])
+        if entry:
+            section.entries.append(entry)
+    return [section]
+
+
+def torque_section(report) -> list:
+    eom, n = report.eom, report.n
+    section = Section(r"Joint torques $\tau$",
+                      r"Collected by $\ddot{q}_j$, $\dot{q}_j \dot{q}_k$ and "
+                      r"$\dot{q}_j^2$.")
+    for i in range(n):
+        parts = [Part(report.best(report.M[i, j]), "inertial", [_acceleration(report, j)])
+                 for j in range(n)]
+        parts += [Part(report.best(report.christoffel(i, j, k) * 2), "inertial",
+                       [_velocity(report, j), _velocity(report, k)])
+                  for j in range(n) for k in range(j + 1, n)]
+        parts += [Part(report.best(report.christoffel(i, j, j)), "inertial",
+                       [_squared_velocity(report, j)]) for j in range(n)]
+        parts.append(Part(report.best(report.g[i]), "gravity"))
+        friction = sympy.sympify(eom.friction[i])
+        entry = report.add(rf"\tau_{{{i + 1}}}", parts,
+                           report.printer.doprint(friction) if friction != 0 else "",
+                           friction)
+        if entry is None:
+            entry = report.add(rf"\tau_{{{i + 1}}}", [], "0")
+        section.entries.append(entry)
+    return [section]
+
+
+def pose_section(report) -> list:
+    section = Section(r"Pose of the last link ${}^0T_n$",
+                      r"Rows 1--3 of the $4 \times 4$ transform; entries not listed are zero.")
+    for (i, j), polynomial in zip(((i, j) for i in range(3) for j in range(4)),
+                                  report.extra):
+        entry = report.add(f"T_{{{i + 1}{j + 1}}}", [Part(report.best(polynomial), None)])
+        if entry:
+            section.entries.append(entry)
+    return [section]
+
+
+#: the document's sections in order: (item of ``what``, builder)
+SECTIONS = (("M", inertia_section), ("C", coriolis_section),
+            ("christoffel", christoffel_section), ("g", gravity_section),
+            ("tau", torque_section), ("fk", pose_section))
 
 
 def _tex(printer, notation, value) -> str:
     return printer.doprint(notation.display(sympy.sympify(value)))
 
 
-def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
-                             simplify: bool = True, budget_seconds: float = 60.0,
-                             max_terms: int = 120, digits: int = 6) -> str:
-    """The LaTeX text of a manipulator's equations (see :func:`symdyn.latex.render_latex`)."""
+def build_report(eom, what=DEFAULT_ITEMS, digits: int = DEFAULT_DIGITS, grouped: bool = True,
+                 simplify: bool = True):
+    """``(report, sections)`` of a manipulator: every requested entry added, constants
+    named.  The printed equations are ``report.lines(entry)``; their display expressions
+    ``report.display(entry)`` equal the model through ``report.meaning()``."""
     for item in what:
         if item not in ITEMS:
             raise SymdynError(f"unknown item {item!r}; choose from {', '.join(ITEMS)}")
-    robot = eom.robot
     notation = Notation(eom.q)
     printer = RobotLatexPrinter(notation, digits)
-    budget = Budget(budget_seconds)
-    renderer = _Renderer(eom, notation, printer, budget, simplify, max_terms)
-    n = eom.dof
-    sections = []
-    if "M" in what:
-        entries = [renderer.entry(f"M_{{{i + 1}{j + 1}}}" if n < 10 else
-                                  f"M_{{{i + 1},{j + 1}}}", eom.M[i, j])
-                   for i in range(n) for j in range(i, n) if not renderer.is_zero(eom.M[i, j])]
-        sections.append({"title": "Inertia matrix $M(q)$",
-                         "note": r"$M$ is symmetric: $M_{ji} = M_{ij}$; the upper triangle is "
-                                 r"shown, and entries not listed are zero.",
-                         "entries": entries})
-    if "C" in what:
-        entries = [renderer.entry(f"C_{{{i + 1}{j + 1}}}", eom.C[i, j])
-                   for i in range(n) for j in range(n) if not renderer.is_zero(eom.C[i, j])]
-        sections.append({"title": r"Coriolis and centrifugal matrix $C(q, \dot{q})$",
-                         "note": "Entries not listed are zero.", "entries": entries})
-    if "christoffel" in what:
-        entries = [renderer.entry(f"c_{{{i + 1}{j + 1}{k + 1}}}", eom.christoffel[i][j][k])
-                   for i in range(n) for j in range(n) for k in range(j, n)
-                   if not renderer.is_zero(eom.christoffel[i][j][k])]
-        sections.append({"title": "Christoffel symbols $c_{ijk}$",
-                         "note": r"$c_{ikj} = c_{ijk}$; entries not listed are zero.",
-                         "entries": entries})
-    if "g" in what:
-        entries = [renderer.entry(f"g_{{{i + 1}}}", eom.g[i]) for i in range(n)
-                   if not renderer.is_zero(eom.g[i])]
-        sections.append({"title": "Gravity torques $g(q)$",
-                         "note": "Entries not listed are zero.", "entries": entries})
-    if "tau" in what:
-        entries = [renderer.entry(rf"\tau_{{{i + 1}}}", eom.tau[i], collect=True,
-                                  form=renderer.torque_form(i)) for i in range(n)]
-        sections.append({"title": r"Joint torques $\tau$",
-                         "note": r"Collected by $\ddot{q}_i$ and $\dot{q}_i \dot{q}_j$.",
-                         "entries": entries})
+    extra = ()
     if "fk" in what:
-        pose = forward_kinematics(robot, eom.q)
-        entries = [renderer.entry(f"T_{{{i + 1}{j + 1}}}", pose[i, j])
-                   for i in range(3) for j in range(4) if not renderer.is_zero(pose[i, j])]
-        sections.append({"title": r"Pose of the last link ${}^0T_n$",
-                         "note": r"Rows 1--3 of the $4 \times 4$ transform; entries not listed "
-                                 "are zero.", "entries": entries})
+        pose = forward_kinematics(eom.robot, eom.q)
+        extra = [pose[i, j] for i in range(3) for j in range(4)]
+    report = Report(eom, notation, printer, digits, grouped, simplify, extra)
+    sections = []
+    for item, builder in SECTIONS:
+        if item in what:
+            sections += builder(report)
+    report.finish()
+    return report, sections
+
+
+def constant_lines(report, symbolic: bool, per_row: int = 4):
+    """``(environment, lines, note)`` of the grouped-constants block: one constant a line
+    with its expression in the link parameters (symbolic robots), else ``per_row``
+    values a line."""
+    rows = []
+    for constant in report.table.named:
+        primitive = {monomial: value for monomial, value in constant.key}
+        if any(any(m) for m in primitive):
+            terms = _factored(report, primitive, constant.content)
+        else:
+            terms = [Term(constant.content)]
+        rows.append((constant.latex, sum_chunks(terms, report.number_format)))
+    if not rows:
+        return "align*", [], ""
+    families = sorted({c.family for c in report.table.named}, reverse=True)
+    names = {"inertial": r"inertial $\bar{I}_k$", "gravity": r"gravitational $\bar{g}_k$"}
+    note = ("Every coefficient of a trigonometric monomial, named once ("
+            + " and ".join(names[f] for f in families) + "); the entries below are written "
+            "in them.")
+    if symbolic:
+        lines = []
+        for name, chunks in rows:
+            lines += break_lines(name, chunks)
+            lines[-1] += r" \\"
+        lines[-1] = lines[-1][:-3]
+        return "align*", lines, note
+    cells = [f"{name} &= {''.join(chunks)}" for name, chunks in rows]
+    lines = [" &\\qquad ".join(cells[i:i + per_row]) + r" \\"
+             for i in range(0, len(cells), per_row)]
+    lines[-1] = lines[-1][:-3]
+    return "alignat*", lines, note
+
+
+def _factored(report, primitive: dict, content) -> list:
+    """Terms of a parameter polynomial, its common monomial and content outside brackets."""
+    scaled = {m: v * content for m, v in primitive.items()}
+    common, factor, rest = common_factor(scaled)
+    inner = [Term(value, report.parameter_factors(monomial))
+             for monomial, value in sorted(rest.items(), key=lambda mv: monomial_key(mv[0]))]
+    if len(inner) == 1:
+        return [Term(factor, report.parameter_factors(common))]
+    if not any(common) and factor == 1:
+        return inner
+    return [Term(factor, report.parameter_factors(common), inner)]
+
+
+#: one-line entries narrower than this (letters) are set several to a row
+SHORT = 38
+
+
+def blocks(equations) -> list:
+    """Display blocks of a list of equations (each a list of ``align*`` lines): runs of
+    one-line equations narrower than :data:`SHORT` go two or three to a row (``alignat*``),
+    the others one to a row (``align*``).  ``[{"environment", "columns", "lines"}]``."""
+    runs = []
+    for lines in equations:
+        short = len(lines) == 1 and visual_width(lines[0]) <= SHORT
+        if runs and runs[-1][0] == short:
+            runs[-1][1].append(lines)
+        else:
+            runs.append((short, [lines]))
+    out = []
+    for short, run in runs:
+        if short and len(run) > 1:
+            widest = max(visual_width(lines[0]) for lines in run)
+            columns = 3 if widest <= 0.3 * LINE else 2
+            rows = [" &\\qquad ".join(lines[0] for lines in run[i:i + columns])
+                    for i in range(0, len(run), columns)]
+            out.append({"environment": "alignat*", "columns": columns,
+                        "lines": _ended(rows)})
+        else:
+            out.append({"environment": "align*", "columns": 0,
+                        "lines": _ended([line for lines in run for line in
+                                         _ended(lines, last=True)], strip=True)})
+    return out
+
+
+def _ended(lines, last=False, strip=False) -> list:
+    """Lines joined by ``\\\\`` (and the last one too when ``last``)."""
+    lines = [line if line.endswith("\\\\") else line + r" \\" for line in lines]
+    if strip or not last:
+        lines[-1] = lines[-1][:-3] if lines[-1].endswith(r" \\") else lines[-1]
+    return lines
+
+
+def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
+                             simplify: bool = True, budget_seconds: float = 60.0,
+                             max_terms: int = 120, digits: int = DEFAULT_DIGITS,
+                             grouped: bool = True) -> str:
+    """The LaTeX text of a manipulator's equations (see :func:`symdyn.latex.render_latex`)."""
+    try:
+        report, sections = build_report(eom, what, digits, grouped, simplify)
+    except NotTrigonometricPolynomial as error:
+        raise SymdynError(f"{eom.robot.name}: the LaTeX export needs entries that are "
+                          f"polynomials in the sines and cosines of the joint angles "
+                          f"({error})") from error
+    notation, printer = report.notation, report.printer
+    report.settle()
+    rendered = [{"title": s.title, "note": s.note,
+                 "blocks": blocks([report.lines(e) for e in s.entries])} for s in sections]
+    robot = eom.robot
+    n = eom.dof
     modified = robot.convention == "modified"
     dh_rows, link_rows, friction_rows = [], [], []
     for index, link in enumerate(robot.links, start=1):
@@ -275,6 +333,8 @@ def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
     transform = (r"{}^{i-1}T_i = R_x(\alpha_{i-1})\, T_x(a_{i-1})\, R_z(\theta_i)\, T_z(d_i)"
                  if modified else
                  r"{}^{i-1}T_i = R_z(\theta_i)\, T_z(d_i)\, T_x(a_i)\, R_x(\alpha_i)")
+    environment, lines, note = constant_lines(report, bool(eom.params))
+    node_blocks = blocks(report.node_equations())
     template = latex_environment().get_template("latex/document.tex.jinja")
     return template.render(
         preamble=f"generated by symdyn {__version__} from latex/document.tex.jinja, robot "
@@ -290,4 +350,6 @@ def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
         friction_rows=friction_rows if has_friction else [],
         method={"lagrange": "Euler--Lagrange (matrix form)", "jacobian": "Jacobian Lagrangian",
                 "newton-euler": "Newton--Euler"}[eom.method],
-        legend=notation.legend(), digits=digits, sections=sections)
+        legend=notation.legend(printer), digits=digits, sections=rendered,
+        constant_lines=lines, constants_environment=environment, constants_note=note,
+        node_blocks=node_blocks)

@@ -64,20 +64,28 @@ class Notation:
 
     def __init__(self, q):
         self.joints = {symbol: index + 1 for index, symbol in enumerate(q)}
+        self.q = tuple(q)
         self.wide = len(q) >= 10
         self.meaning: dict = {}        # display symbol -> expression it stands for
         self.latex: dict = {}          # display symbol -> LaTeX string
+        self.angles: dict = {}         # shorthand symbol -> (1-based joints, offset)
 
-    def _shorthand(self, function, indices):
+    def _shorthand(self, function, indices, offset=0):
         letter = "s" if function is sympy.sin else "c"
         label = ",".join(map(str, indices)) if self.wide else "".join(map(str, indices))
         name = f"{letter}{'_'.join(map(str, indices))}__display"
         symbol = sympy.Symbol(name, real=True)
         if symbol not in self.meaning:
-            argument = sympy.Add(*[q for q, i in self.joints.items() if i in indices])
+            argument = sympy.Add(*[q for q, i in self.joints.items() if i in indices], offset)
             self.meaning[symbol] = function(argument)
             self.latex[symbol] = f"{letter}_{{{label}}}"
+            self.angles[symbol] = (tuple(indices), offset)
         return symbol
+
+    def angle(self, function, joints, offset=0):
+        """The shorthand s_{23} / c_{23} of sin/cos(θ_2 + θ_3) with θ_j = q_j + o_j:
+        ``joints`` 0-based, ``offset`` = Σ o_j."""
+        return self._shorthand(function, [j + 1 for j in joints], offset)
 
     def display(self, expression):
         """``expression`` with sin/cos of joint-angle sums replaced by display symbols."""
@@ -89,15 +97,17 @@ class Notation:
                     replacements[node] = self._shorthand(node.func, indices)
         return expression.xreplace(replacements)
 
-    def legend(self) -> list:
+    def legend(self, printer=None) -> list:
         """``[(latex, meaning latex)]`` of every shorthand used, in a stable order."""
         rows = []
-        for symbol in sorted(self.meaning, key=lambda s: (self.latex[s][0], len(s.name),
-                                                          s.name)):
+        for symbol in sorted(self.angles, key=lambda s: (self.latex[s][0], len(s.name),
+                                                         s.name)):
             function = "\\sin" if self.latex[symbol].startswith("s") else "\\cos"
-            argument = self.meaning[symbol].args[0]
-            inner = " + ".join(f"q_{{{self.joints[a]}}}" for a in sorted(
-                sympy.Add.make_args(argument), key=lambda a: self.joints[a]))
+            indices, offset = self.angles[symbol]
+            inner = " + ".join(f"q_{{{i}}}" for i in indices)
+            if offset != 0:
+                text = printer.doprint(offset) if printer is not None else sympy.latex(offset)
+                inner += f" - {text[1:].lstrip()}" if text.startswith("-") else f" + {text}"
             rows.append((self.latex[symbol], f"{function}({inner})"))
         return rows
 

@@ -5,9 +5,9 @@ import sympy
 
 from .._version import __version__
 from ..programs.optimisation import constants_to_floats
-from .document import _Renderer, latex_environment
+from .document import latex_environment
 from .notation import Notation, RobotLatexPrinter
-from .readable import Budget
+from .readable import Budget, _Renderer
 
 
 QUADROTOR_SYMBOLS = {"x": "x", "y": "y", "z": "z", "phi": r"\phi", "theta": r"\theta",

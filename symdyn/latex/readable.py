@@ -1,4 +1,5 @@
-"""Simplification for reading (never used on the code path), within a time budget.
+"""SymPy simplification for reading (never used on the code path), within a time budget:
+the quadrotor document's entries and :func:`reading_form`.
 
 Per entry: expand and reduce sin² to 1 - cos² (so s² + c² = 1 cancels); where the result
 is small enough, ``trigsimp`` it (which folds s1 c2 + c1 s2 into s12); collect the terms of τ by q̈ᵢ and q̇ᵢq̇ⱼ.  An
@@ -12,6 +13,7 @@ import time
 import sympy
 
 from ..symbolic.trigonometry import dag_size, pythagorean_reduce
+from .notation import Notation, RobotLatexPrinter
 
 TRIGSIMP_TERMS = 16
 
@@ -62,3 +64,166 @@ def intermediates(expression, prefix: str = "x"):
     symbols = sympy.numbered_symbols(f"{prefix}__display", real=True)
     definitions, reduced = sympy.cse([expression], symbols=symbols, order="canonical")
     return definitions, reduced[0]
+
+
+def _terms(printer, expression) -> list:
+    """Printed terms of a sum in the printer's order, each with its sign: ``[(sign, text)]``."""
+    if isinstance(expression, sympy.Add):
+        ordered = (printer._as_ordered_terms(expression) if expression.is_commutative
+                   and not getattr(expression, "_evaluate_false", False)
+                   else list(expression.args))
+    else:
+        ordered = [expression]
+    out = []
+    for term in ordered:
+        text = printer.doprint(term)
+        if text.startswith("-"):
+            out.append(("-", text[1:].lstrip()))
+        else:
+            out.append(("+", text))
+    return out
+
+
+def align_lines(left: str, expression, printer, width: int = 100) -> list:
+    """Lines of an ``align*`` body: ``left &= ...``, broken after about ``width``
+    characters of LaTeX; continuation lines start with ``&\\quad``."""
+    terms = _terms(printer, expression)
+    lines, current = [], ""
+    for index, (sign, text) in enumerate(terms):
+        piece = (f"-{text}" if sign == "-" else text) if index == 0 and not current and not lines \
+            else f" {sign} {text}"
+        if current and len(current) + len(piece) > width:
+            lines.append(current)
+            current = piece.strip() if piece.strip().startswith("-") else piece
+        else:
+            current += piece
+    lines.append(current)
+    body = [f"{left} &= {lines[0].strip()}"]
+    body += [rf"&\quad {line.strip()}" for line in lines[1:]]
+    return [line + r" \\" for line in body[:-1]] + [body[-1]]
+
+
+class _Renderer:
+    def __init__(self, eom, notation, printer, budget, simplify, max_terms):
+        self.eom = eom
+        self.notation = notation
+        self.printer = printer
+        self.budget = budget
+        self.simplify = simplify
+        self.max_terms = max_terms
+        dq = getattr(eom, "dq", ())
+        self.collect = list(getattr(eom, "ddq", ())) + [a * b for i, a in enumerate(dq)
+                                                        for b in dq[i:]] + list(dq)
+        self.intermediate_count = 0
+        self.forms = {}
+
+    def _name(self, symbol):
+        self.intermediate_count += 1
+        self.notation.latex[symbol] = f"x_{{{self.intermediate_count}}}"
+
+    def _split_long_terms(self, named, reduced, width=100):
+        """Name every sum inside a term that would not fit on a line, until all fit."""
+        named = list(named)
+        fresh = sympy.numbered_symbols("split__display", real=True)
+        changed = True
+        while changed:
+            changed = False
+            for index in range(len(named) + 1):
+                value = reduced if index == len(named) else named[index][1]
+                replacements = {}
+                for term in sympy.Add.make_args(value):
+                    if len(self.printer.doprint(self.notation.display(term))) <= width:
+                        continue
+                    for factor in sympy.Mul.make_args(term):
+                        if isinstance(factor, sympy.Pow):
+                            factor = factor.base
+                        if isinstance(factor, sympy.Add) and factor not in replacements:
+                            replacements[factor] = next(fresh)
+                if not replacements:
+                    continue
+                changed = True
+                new = value.xreplace(replacements)
+                if index == len(named):
+                    reduced = new
+                else:
+                    named[index] = (named[index][0], new)
+                insert_at = min(index, len(named))
+                for factor, symbol in replacements.items():
+                    named.insert(insert_at, (symbol, factor))
+                    insert_at += 1
+                break
+        return named, reduced
+
+    def form(self, expression, collect=False):
+        key = (expression, collect)
+        if key not in self.forms:
+            self.forms[key] = readable(expression, self.budget,
+                                       self.collect if collect else (), self.simplify,
+                                       self.max_terms)
+        return self.forms[key]
+
+    def torque_form(self, i):
+        """tau_i from the reading forms of M, C, g (cheaper than expanding tau_i)."""
+        eom = self.eom
+        parts = [self.form(eom.M[i, j]) for j in range(eom.dof)]
+        parts += [self.form(eom.C[i, j]) for j in range(eom.dof)]
+        gravity = self.form(eom.g[i])
+        if any(p is None for p in parts) or gravity is None:
+            return None
+        n = eom.dof
+        total = sympy.Add(*[parts[j] * eom.ddq[j] for j in range(n)],
+                          *[parts[n + j] * eom.dq[j] for j in range(n)], gravity,
+                          eom.friction[i])
+        return readable(total, self.budget, self.collect, False, self.max_terms * 3)
+
+    def is_zero(self, expression) -> bool:
+        """Zero in its reading form (e.g. C_22 of the 2R arm)."""
+        expression = sympy.sympify(expression)
+        return expression == 0 or self.form(expression) == 0
+
+    def entry(self, left: str, expression, collect=False, form=None):
+        if form is None:
+            form = self.form(expression, collect)
+        definitions = []
+        if form is None:
+            named, reduced = intermediates(sympy.sympify(expression))
+            named, reduced = self._split_long_terms(named, reduced)
+            for symbol, value in named:
+                self._name(symbol)
+            for symbol, value in named:
+                definitions += align_lines(self.notation.latex[symbol],
+                                           self.notation.display(value), self.printer)
+                definitions[-1] += r" \\"
+            if definitions:
+                definitions[-1] = definitions[-1][:-3]
+            form = reduced
+        else:
+            named, form = self._split_long_terms([], form)
+            for symbol, value in named:
+                self._name(symbol)
+                definitions += align_lines(self.notation.latex[symbol],
+                                           self.notation.display(value), self.printer)
+                definitions[-1] += r" \\"
+            if definitions:
+                definitions[-1] = definitions[-1][:-3]
+        return {"lines": align_lines(left, self.notation.display(form), self.printer),
+                "definitions": definitions}
+
+
+def reading_form(eom, expression, collect: bool = False, simplify: bool = True,
+                 budget_seconds: float = 30.0):
+    """``(display, meaning, latex)``: the reading form of ``expression`` over display
+    symbols, the map from each display symbol back to what it stands for, and its LaTeX.
+
+    ``display.xreplace(meaning)`` equals ``expression`` in value; that is how the printed
+    form is checked without parsing LaTeX.  ``display`` is ``None`` for an entry too long to
+    show without intermediates.
+    """
+    notation = Notation(eom.q)
+    printer = RobotLatexPrinter(notation)
+    renderer = _Renderer(eom, notation, printer, Budget(budget_seconds), simplify, 120)
+    form = renderer.form(sympy.sympify(expression), collect)
+    if form is None:
+        return None, {}, None
+    display = notation.display(form)
+    return display, dict(notation.meaning), printer.doprint(display)
