@@ -6,7 +6,7 @@ import shutil
 import click
 
 from ..errors import SymdynError
-from ..latex import ITEMS, compile_pdf, write_latex
+from ..latex import DEFAULT_DIGITS, DEFAULT_ITEMS, ITEMS, compile_pdf, write_latex
 from ..symbolic.derivation import derive as derive_equations
 from .common import load_model, main, method_option
 
@@ -16,15 +16,20 @@ from .common import load_model, main, method_option
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
               help="The .tex file to write.")
 @click.option("--pdf", is_flag=True, help="Also run pdflatex (or latexmk).")
-@click.option("--what", default="M,C,g,tau", show_default=True,
-              help="Comma-separated: M, C, g, tau, christoffel, fk.")
+@click.option("--what", default=",".join(DEFAULT_ITEMS), show_default=True,
+              help="Comma-separated: M, C (Coriolis/centrifugal B, C'), g, tau, "
+                   "christoffel (the matrix C), fk.")
+@click.option("--digits", default=DEFAULT_DIGITS, show_default=True,
+              type=click.IntRange(1, 17), help="Significant digits of printed numbers.")
+@click.option("--grouped/--expanded", default=True, show_default=True,
+              help="Entries in grouped constants, or every coefficient in place.")
 @click.option("--simplify/--no-simplify", default=True, show_default=True,
-              help="Trigonometric simplification for reading (time-budgeted).")
+              help="Angle sums, shorter Pythagorean forms and factors for reading.")
 @click.option("--fragment", is_flag=True, help="Only the equations, to \\input elsewhere.")
 @click.option("--budget", default=60.0, show_default=True,
-              help="Seconds allowed for simplification.")
+              help="Seconds allowed for simplification (quadrotor documents).")
 @method_option
-def latex(robot, output, pdf, what, simplify, fragment, budget, method):
+def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget, method):
     """Write ROBOT's equations as a LaTeX document (or fragment)."""
     items = [w.strip() for w in what.split(",") if w.strip()]
     for item in items:
@@ -40,7 +45,7 @@ def latex(robot, output, pdf, what, simplify, fragment, budget, method):
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
     path = write_latex(eom, output, what=tuple(items), fragment=fragment, simplify=simplify,
-                       budget_seconds=budget)
+                       budget_seconds=budget, digits=digits, grouped=grouped)
     click.echo(f"wrote {path}")
     if pdf:
         click.echo(f"wrote {compile_pdf(path)}")

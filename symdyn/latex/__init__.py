@@ -10,34 +10,46 @@ from pathlib import Path
 
 from .. import registry
 from ..files import write_atomic
-from .document import DEFAULT_ITEMS, ITEMS, align_lines, reading_form, render_manipulator_latex
+from .document import (DEFAULT_DIGITS, DEFAULT_ITEMS, ITEMS, build_report,
+                       render_manipulator_latex, render_report)
 from .pdf import compile_pdf
 from .quadrotor import render_quadrotor_latex
+from .readable import align_lines, reading_form
 
 registry.register("manipulator", latex=render_manipulator_latex)
 registry.register("quadrotor", latex=render_quadrotor_latex)
 
 
 def render_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False, simplify: bool = True,
-                 budget_seconds: float = 60.0, max_terms: int = 120, digits: int = 6) -> str:
+                 budget_seconds: float = 60.0, max_terms: int = 120,
+                 digits: int = DEFAULT_DIGITS, grouped: bool = True) -> str:
     """The LaTeX text of ``eom``'s equations (a document, or a fragment to ``\\input``).
 
     Parameters
     ----------
     what : sequence of {"M", "C", "g", "tau", "christoffel", "fk"}
-        For a manipulator; a quadrotor's document always has f, the mixer, hover, A, B.
+        For a manipulator (default M, C, g): ``"C"`` is the Coriolis and centrifugal
+        terms C q̇ = B(q)[q̇q̇] + C'(q)[q̇²], ``"christoffel"`` the matrix C(q, q̇) itself,
+        ``"tau"`` the torques collected by q̈_j and velocity products, ``"fk"`` the tool
+        pose.  A quadrotor's document always has f, the mixer, hover, A, B.
     fragment : bool
         Only the sections, no preamble or ``\\begin{document}``.
     simplify : bool
-        Trigonometric simplification for reading (bounded by ``budget_seconds``).
-    max_terms : int
-        Entries longer than this after expansion are shown via named intermediates.
+        Angle sums (s₂₃, c₂₃), the shorter Pythagorean forms and common factors for
+        reading (else the plain expanded polynomial in each joint's sine and cosine).
+    budget_seconds, max_terms : float, int
+        Time budget and entry length of the SymPy simplification of quadrotor documents.
     digits : int
         Significant digits of printed numbers.
+    grouped : bool
+        Write a manipulator's entries in grouped constants Ī_k, ḡ_k (listed once with
+        their values, or their expressions in the link parameters); else every coefficient
+        in place.
     """
     render = registry.slot(eom, "latex", "LaTeX export")
     return render(eom, what=what, fragment=fragment, simplify=simplify,
-                  budget_seconds=budget_seconds, max_terms=max_terms, digits=digits)
+                  budget_seconds=budget_seconds, max_terms=max_terms, digits=digits,
+                  grouped=grouped)
 
 
 def write_latex(eom, path, **options) -> Path:
@@ -45,6 +57,6 @@ def write_latex(eom, path, **options) -> Path:
     return write_atomic(path, render_latex(eom, **options))
 
 
-__all__ = ["DEFAULT_ITEMS", "ITEMS", "align_lines", "compile_pdf", "reading_form",
-           "render_latex", "render_manipulator_latex", "render_quadrotor_latex",
+__all__ = ["DEFAULT_DIGITS", "DEFAULT_ITEMS", "ITEMS", "align_lines", "build_report", "compile_pdf", "reading_form",
+           "render_latex", "render_manipulator_latex", "render_quadrotor_latex", "render_report",
            "write_latex"]

@@ -87,31 +87,52 @@ class ConstantTable:
 
     def __init__(self, parameter_expression):
         self.parameter_expression = parameter_expression
-        self.classes: dict = {}          # (family, key) -> [Constant]
+        self.classes: dict = {}          # (family, key) -> {content: Constant}
+        self._memo: dict = {}
+        self._found: dict = {}
         self.created: list = []          # every constant, in the order first observed
         self.named: list = []
 
     def _find(self, family, key, content, create: bool):
-        constants = self.classes.setdefault((family, key), [])
-        for constant in constants:
-            ratio = content / constant.content
-            if abs(ratio) in SMALL_RATIOS:
-                return ratio, constant
+        memo_key = (family, key, content)
+        found = self._found.get(memo_key)
+        if found is not None:
+            return found
+        found = self._search(family, key, content, create)
+        if found is not None:
+            self._found[memo_key] = found
+        return found
+
+    def _search(self, family, key, content, create: bool):
+        by_content = self.classes.setdefault((family, key), {})
+        magnitude = abs(content)
+        for ratio in SMALL_RATIOS:
+            constant = by_content.get(magnitude / ratio)
+            if constant is not None:
+                return content / constant.content, constant
         if not create:
             return None
         symbolic = any(any(monomial) for monomial, _ in key)
-        representative = Fraction(1) if symbolic and abs(content) in SMALL_RATIOS \
-            else abs(content)
+        representative = Fraction(1) if symbolic and magnitude in SMALL_RATIOS else magnitude
         constant = Constant(family, key, representative)
-        constants.append(constant)
+        by_content[representative] = constant
         self.created.append(constant)
         return content / constant.content, constant
+
+    def _classify(self, family, coefficient: dict):
+        """(key, content) of a coefficient, memoised (entries share coefficients)."""
+        items = tuple(sorted(coefficient.items()))
+        found = self._memo.get(items)
+        if found is None:
+            found = _primitive(coefficient)
+            self._memo[items] = found
+        return found
 
     def observe(self, family: str, coefficient: dict, uses: int = 1):
         """Count one more use of ``coefficient`` (creating its constant if new)."""
         if _structural(coefficient):
             return
-        key, content = _primitive(coefficient)
+        key, content = self._classify(family, coefficient)
         _, constant = self._find(family, key, content, create=True)
         constant.uses += uses
 
@@ -138,7 +159,7 @@ class ConstantTable:
         place: ``constant.symbol`` is None then), or ``None`` for a structural number."""
         if _structural(coefficient):
             return None
-        key, content = _primitive(coefficient)
+        key, content = self._classify(family, coefficient)
         return self._find(family, key, content, create=True)
 
     def values(self) -> dict:

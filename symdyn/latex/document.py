@@ -21,8 +21,7 @@ from ..symbolic.kinematics import forward_kinematics
 from .forms import (Factor, Term, break_lines, common_factor, monomial_key, sum_chunks,
                     visual_width)
 from .notation import Notation, RobotLatexPrinter
-from .polynomials import NotTrigonometricPolynomial
-from .readable import align_lines, reading_form  # noqa: F401  (public re-exports)
+from .polynomials import NotTrigonometricPolynomial, TooManyTerms
 from .report import LINE, Part, Report
 
 log = logging.getLogger(__name__)
@@ -77,7 +76,8 @@ def inertia_section(report) -> list:
     for i in range(n):
         for j in range(i, n):
             entry = report.add(f"M_{{{_index(i, j, wide=wide)}}}",
-                               [Part(report.best(report.M[i, j]), "inertial")])
+                               [Part(report.best(report.M[i, j]), "inertial")],
+                               key=("M", i, j), scope="M")
             if entry:
                 section.entries.append(entry)
     return [section]
@@ -101,13 +101,15 @@ def coriolis_section(report) -> list:
             for k in range(j + 1, n):
                 polynomial = report.best(report.christoffel(i, j, k) * 2)
                 entry = report.add(f"b_{{{_index(i, j, k, wide=wide)}}}",
-                                   [Part(polynomial, "inertial")])
+                                   [Part(polynomial, "inertial")], key=("b", i, j, k),
+                                   scope="b")
                 if entry:
                     coriolis.entries.append(entry)
     for i in range(n):
         for j in range(n):
             entry = report.add(f"C'_{{{_index(i, j, wide=wide)}}}",
-                               [Part(report.best(report.christoffel(i, j, j)), "inertial")])
+                               [Part(report.best(report.christoffel(i, j, j)), "inertial")],
+                               key=("C'", i, j), scope="C'")
             if entry:
                 centrifugal.entries.append(entry)
     return [section for section in (coriolis, centrifugal) if section.entries]
@@ -121,7 +123,7 @@ def christoffel_section(report) -> list:
         for j in range(n):
             parts = [Part(report.best(report.christoffel(i, j, k)), "inertial",
                           [_velocity(report, k)]) for k in range(n)]
-            entry = report.add(f"C_{{{_index(i, j, wide=wide)}}}", parts)
+            entry = report.add(f"C_{{{_index(i, j, wide=wide)}}}", parts, key=("C", i, j))
             if entry:
                 section.entries.append(entry)
     return [section]
@@ -132,7 +134,8 @@ def gravity_section(report) -> list:
     section = Section("Gravity torques $g(q)$", "Entries not listed are zero.")
     for i in range(n):
         entry = report.add(f"g_{{{_index(i, wide=wide)}}}",
-                           [Part(report.best(report.g[i]), "gravity")])
+                           [Part(report.best(report.g[i]), "gravity")], key=("g", i),
+                           scope="g")
         if entry:
             section.entries.append(entry)
     return [section]
@@ -155,9 +158,9 @@ def torque_section(report) -> list:
         friction = sympy.sympify(eom.friction[i])
         entry = report.add(rf"\tau_{{{i + 1}}}", parts,
                            report.printer.doprint(friction) if friction != 0 else "",
-                           friction)
+                           friction, key=("tau", i))
         if entry is None:
-            entry = report.add(rf"\tau_{{{i + 1}}}", [], "0")
+            entry = report.add(rf"\tau_{{{i + 1}}}", [], "0", key=("tau", i))
         section.entries.append(entry)
     return [section]
 
@@ -167,7 +170,8 @@ def pose_section(report) -> list:
                       r"Rows 1--3 of the $4 \times 4$ transform; entries not listed are zero.")
     for (i, j), polynomial in zip(((i, j) for i in range(3) for j in range(4)),
                                   report.extra):
-        entry = report.add(f"T_{{{i + 1}{j + 1}}}", [Part(report.best(polynomial), None)])
+        entry = report.add(f"T_{{{i + 1}{j + 1}}}", [Part(report.best(polynomial), None)],
+                           key=("T", i, j), scope="T")
         if entry:
             section.entries.append(entry)
     return [section]
@@ -197,12 +201,14 @@ def build_report(eom, what=DEFAULT_ITEMS, digits: int = DEFAULT_DIGITS, grouped:
     if "fk" in what:
         pose = forward_kinematics(eom.robot, eom.q)
         extra = [pose[i, j] for i in range(3) for j in range(4)]
-    report = Report(eom, notation, printer, digits, grouped, simplify, extra)
+    inertia = any(item in what for item in ("M", "C", "christoffel", "tau"))
+    report = Report(eom, notation, printer, digits, grouped, simplify, extra, inertia=inertia)
     sections = []
     for item, builder in SECTIONS:
         if item in what:
             sections += builder(report)
     report.finish()
+    report.settle()
     return report, sections
 
 
@@ -253,42 +259,39 @@ def _factored(report, primitive: dict, content) -> list:
 
 
 #: one-line entries narrower than this (letters) are set several to a row
-SHORT = 38
+SHORT = 40
 
 
-def blocks(equations) -> list:
-    """Display blocks of a list of equations (each a list of ``align*`` lines): runs of
-    one-line equations narrower than :data:`SHORT` go two or three to a row (``alignat*``),
-    the others one to a row (``align*``).  ``[{"environment", "columns", "lines"}]``."""
-    runs = []
+def packed_lines(equations, width: float = LINE) -> list:
+    """The ``align*`` lines of several equations (each a list of lines, the first with
+    ``&=``) in one environment: consecutive one-line equations narrower than
+    :data:`SHORT` share a row, ``\\qquad`` apart, while the row fits ``width``."""
+    rows = []
+    current, used = None, 0.0
     for lines in equations:
-        short = len(lines) == 1 and visual_width(lines[0]) <= SHORT
-        if runs and runs[-1][0] == short:
-            runs[-1][1].append(lines)
-        else:
-            runs.append((short, [lines]))
+        size = visual_width(lines[0])
+        if len(lines) == 1 and size <= SHORT:
+            if current is not None and used + 4 + size <= width:
+                current += r" \qquad " + lines[0].replace("&=", "=", 1)
+                used += 4 + size
+                continue
+            if current is not None:
+                rows.append([current])
+            current, used = lines[0], size
+            continue
+        if current is not None:
+            rows.append([current])
+            current = None
+        rows.append(lines)
+    if current is not None:
+        rows.append([current])
     out = []
-    for short, run in runs:
-        if short and len(run) > 1:
-            widest = max(visual_width(lines[0]) for lines in run)
-            columns = 3 if widest <= 0.3 * LINE else 2
-            rows = [" &\\qquad ".join(lines[0] for lines in run[i:i + columns])
-                    for i in range(0, len(run), columns)]
-            out.append({"environment": "alignat*", "columns": columns,
-                        "lines": _ended(rows)})
-        else:
-            out.append({"environment": "align*", "columns": 0,
-                        "lines": _ended([line for lines in run for line in
-                                         _ended(lines, last=True)], strip=True)})
+    for lines in rows:
+        out += lines
+        out[-1] += r" \\"
+    if out:
+        out[-1] = out[-1][:-3]
     return out
-
-
-def _ended(lines, last=False, strip=False) -> list:
-    """Lines joined by ``\\\\`` (and the last one too when ``last``)."""
-    lines = [line if line.endswith("\\\\") else line + r" \\" for line in lines]
-    if strip or not last:
-        lines[-1] = lines[-1][:-3] if lines[-1].endswith(r" \\") else lines[-1]
-    return lines
 
 
 def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
@@ -302,10 +305,21 @@ def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
         raise SymdynError(f"{eom.robot.name}: the LaTeX export needs entries that are "
                           f"polynomials in the sines and cosines of the joint angles "
                           f"({error})") from error
+    except TooManyTerms as error:
+        raise SymdynError(f"{eom.robot.name}: its equations have {error}, too many for a "
+                          f"report (thousands of pages); give some free parameters numbers in the "
+                          f"robot file, or ask for less (--what g)") from error
+    return render_report(report, sections, fragment)
+
+
+def render_report(report, sections, fragment: bool = False) -> str:
+    """The document (or fragment) of a built report (:func:`build_report`)."""
+    eom = report.eom
     notation, printer = report.notation, report.printer
-    report.settle()
+    digits = report.number_format.digits
     rendered = [{"title": s.title, "note": s.note,
-                 "blocks": blocks([report.lines(e) for e in s.entries])} for s in sections]
+                 "lines": packed_lines([report.lines(e) for e in s.entries])}
+                for s in sections]
     robot = eom.robot
     n = eom.dof
     modified = robot.convention == "modified"
@@ -334,7 +348,7 @@ def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
                  if modified else
                  r"{}^{i-1}T_i = R_z(\theta_i)\, T_z(d_i)\, T_x(a_i)\, R_x(\alpha_i)")
     environment, lines, note = constant_lines(report, bool(eom.params))
-    node_blocks = blocks(report.node_equations())
+    node_lines = packed_lines(report.node_equations())
     template = latex_environment().get_template("latex/document.tex.jinja")
     return template.render(
         preamble=f"generated by symdyn {__version__} from latex/document.tex.jinja, robot "
@@ -352,4 +366,6 @@ def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
                 "newton-euler": "Newton--Euler"}[eom.method],
         legend=notation.legend(printer), digits=digits, sections=rendered,
         constant_lines=lines, constants_environment=environment, constants_note=note,
-        node_blocks=node_blocks)
+        node_lines=node_lines, velocity_terms=any(
+            s.title.startswith(("Coriolis", "Centrifugal", "Christoffel", "Joint torques"))
+            for s in sections))

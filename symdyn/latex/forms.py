@@ -80,6 +80,9 @@ def sum_expression(terms) -> sympy.Expr:
     return sympy.Add(*[t.expression() for t in terms])
 
 
+#: a bracketed term narrower than this (letters) is never broken across lines
+UNBROKEN = 24
+
 BRACKETS = (("(", ")"), (r"\bigl(", r"\bigr)"), (r"\Bigl(", r"\Bigr)"))
 
 
@@ -106,6 +109,8 @@ def term_chunks(term: Term, number_format: NumberFormat, first: bool) -> list:
     after = " ".join(f.latex for f in sorted(term.after, key=lambda f: f.order))
     inner[-1] = inner[-1] + closing + (f" {after}" if after else "")
     inner[0] = sign + inner[0]
+    if sum(visual_width(chunk) for chunk in inner) <= UNBROKEN:
+        return ["".join(inner)]
     return inner
 
 
@@ -141,7 +146,11 @@ def visual_width(latex: str) -> float:
     return width + len(text) + 2.4 * operators
 
 
-def break_lines(left: str, chunks, width: float = 84.0) -> list:
+#: letters (as :func:`visual_width` counts them) of one line of an A4 page, 2 cm margins
+LINE = 76
+
+
+def break_lines(left: str, chunks, width: float = LINE) -> list:
     """``align*`` lines ``left &= …`` filled with chunks up to about ``width`` letters;
     continuation lines start with ``&\\quad``."""
     lines, current, used = [], "", visual_width(left) + 3
@@ -193,8 +202,9 @@ def shortest_pythagorean(polynomial: dict, pairs) -> dict:
 
 
 def common_factor(polynomial: dict):
-    """``(monomial, content, rest)``: the largest monomial and the positive rational
-    dividing every term (sign of the first term moved into the content)."""
+    """``(monomial, content, rest)``: the largest monomial and the small positive rational
+    (numerator and denominator at most :data:`EXACT_LIMIT`) dividing every term, the sign
+    of the first term moved into the content."""
     monomials = list(polynomial)
     common = tuple(min(m[i] for m in monomials) for i in range(len(monomials[0])))
     numerator, denominator = 0, 1
@@ -202,6 +212,8 @@ def common_factor(polynomial: dict):
         numerator = gcd(numerator, value.numerator)
         denominator = denominator * value.denominator // gcd(denominator, value.denominator)
     content = Fraction(numerator, denominator)
+    if content.numerator > EXACT_LIMIT or content.denominator > EXACT_LIMIT:
+        content = Fraction(1)                     # only small factors are taken out
     ordered = sorted(polynomial, key=monomial_key)
     if polynomial[ordered[0]] < 0:
         content = -content

@@ -20,6 +20,9 @@ _PARAMETER = re.compile(r"^([A-Za-z]+?)(\d+)(?:_([A-Za-z]+))?$")
 def parameter_latex(name: str) -> str:
     """``m2`` → ``m_{2}``, ``lc1`` → ``l_{c1}``, ``I2_xx`` → ``I_{2,xx}``, ``g`` → ``g``."""
     match = _PARAMETER.match(name)
+    if match and match.group(1) in _GREEK:
+        letters, digits, suffix = match.groups()
+        return rf"\{letters}_{{{digits}{',' + suffix if suffix else ''}}}"
     if match:
         letters, digits, suffix = match.groups()
         head, rest = letters[0], letters[1:]

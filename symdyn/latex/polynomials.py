@@ -33,6 +33,10 @@ ROUND_OFF = 1e-12
 LONGEST_RUN = 3
 
 
+class TooManyTerms(ValueError):
+    """The expanded polynomials outgrew the budget given to :class:`TrigPolynomials`."""
+
+
 class NotTrigonometricPolynomial(ValueError):
     """An expression that is not a polynomial in the sines and cosines of the joint angles
     (e.g. a revolute angle outside sin/cos, or a non-integer multiple of an angle)."""
@@ -60,10 +64,15 @@ class TrigPolynomials:
     expressions : iterable of sympy.Expr
         Every expression that will be read (to find the angles, offsets, prismatic joints
         and parameter atoms).
+    budget : int, optional
+        The most terms the polynomials read may have together, intermediate expansions
+        included (:class:`TooManyTerms` beyond it, raised as soon as it is passed).
     """
 
-    def __init__(self, q, expressions):
+    def __init__(self, q, expressions, budget: int | None = None):
         self.q = tuple(q)
+        self.budget = budget
+        self.terms_read = 0
         self.joint_of = {symbol: index for index, symbol in enumerate(self.q)}
         expressions = [sympy.sympify(e) for e in expressions]
         scan = _Scan(self.joint_of)
@@ -123,8 +132,14 @@ class TrigPolynomials:
         ------
         NotTrigonometricPolynomial
         """
-        value = self._read(sympy.sympify(expression))
-        return self.clean(self.reduce(value))
+        value = self.clean(self.reduce(self._read(sympy.sympify(expression))))
+        self.terms_read += len(value)
+        self._check(0)
+        return value
+
+    def _check(self, size: int):
+        if self.budget is not None and self.terms_read + size > self.budget:
+            raise TooManyTerms(f"more than {self.budget} terms once expanded")
 
     def _read(self, node):
         cached = self._cache.get(node)
@@ -147,8 +162,10 @@ class TrigPolynomials:
             value = self.ring.one
             for argument in node.args:
                 value = value * self._read(argument)
+                self._check(len(value))
         elif node.is_Pow and node.exp.is_Integer and node.exp >= 0:
             value = self._read(node.base) ** int(node.exp)
+            self._check(len(value))
         elif isinstance(node, (sympy.sin, sympy.cos)):
             cosine, sine = self._trigonometric(node.args[0])
             value = sine if isinstance(node, sympy.sin) else cosine
@@ -217,12 +234,13 @@ class TrigPolynomials:
             polynomial = self.ring({m: c for m, c in out.items() if c})
         return polynomial
 
-    def clean(self, polynomial):
-        """``polynomial`` without terms below round-off relative to its largest one (only
-        when some constant was inexact)."""
+    def clean(self, polynomial, scale: float = 0.0):
+        """``polynomial`` without terms below round-off relative to its largest one, or to
+        ``scale`` (the largest coefficient of the matrix it belongs to) when that is larger;
+        only when some constant was inexact (in exact arithmetic nothing is dropped)."""
         if not self.inexact or not polynomial:
             return polynomial
-        largest = max(abs(float(c)) for c in polynomial.values())
+        largest = max(scale, max(abs(float(c)) for c in polynomial.values()))
         return self.ring({m: c for m, c in polynomial.items()
                           if abs(float(c)) >= ROUND_OFF * largest})
 

@@ -18,8 +18,10 @@ QUADROTOR_SYMBOLS = {"x": "x", "y": "y", "z": "z", "phi": r"\phi", "theta": r"\t
 
 
 def render_quadrotor_latex(model, what=(), fragment=False, simplify=True,
-                           budget_seconds=60.0, max_terms=120, digits=6) -> str:
-    """The LaTeX of a quadrotor model: f(x, u) by rows, the mixer, hover, A and B."""
+                           budget_seconds=60.0, max_terms=120, digits=4,
+                           grouped=True) -> str:
+    """The LaTeX of a quadrotor model: f(x, u) by rows, the mixer, hover, A and B
+    (``what`` and ``grouped`` apply to manipulators only)."""
     robot = model.robot
     notation = Notation(())
     for symbol in (*model.x, *model.u, *model.wrench):

@@ -19,19 +19,24 @@ from math import gcd
 import sympy
 from sympy.polys.domains import QQ
 
-from .constants import SMALL_RATIOS, ConstantTable
-from .forms import (Factor, NumberFormat, Term, break_lines, common_factor, depth, monomial_key,
+from .constants import ConstantTable
+from .forms import (LINE, Factor, NumberFormat, Term, break_lines, common_factor, depth, monomial_key,
                     shortest_pythagorean, sum_chunks, sum_expression, visual_width)
 from .notation import joint_latex
 from .polynomials import TrigPolynomials
 
 
-#: letters a line holds
-LINE = 84
 #: a document whose entries would take more lines than this is written with intermediates
 FLAT_LINES = 300
 #: then, an entry wider than this (letters) is nested through intermediates
 NEST_WIDTH = 2 * LINE
+#: the most terms (expanded, parameters included) the document's polynomials may have
+#: together: beyond it a report would run to thousands of pages
+TERM_BUDGET = 100_000
+#: an entry this multiple of an earlier one is written as that multiple
+ALIAS_RATIOS = (Fraction(1), Fraction(2), Fraction(1, 2))
+#: inner sums of this many terms (from, to) are tried for a factored form
+FACTOR_TERMS = (3, 10)
 #: parts of at most this many terms are written in place, not named
 NEST_INLINE = 2
 #: an intermediate used once is written in place when it has at most this many terms
@@ -92,6 +97,12 @@ class Entry:
     extra_expression: sympy.Expr = sympy.Integer(0)
     terms: list | None = None
     alias: tuple | None = None          # (ratio, earlier entry) when a multiple of one
+    key: tuple | None = None            # what the entry is, e.g. ("M", i, j)
+
+
+def _largest(polynomials) -> float:
+    """The largest coefficient magnitude of some polynomials (the round-off scale)."""
+    return max((abs(float(c)) for p in polynomials for c in p.values()), default=0.0)
 
 
 def _width(terms, number_format) -> float:
@@ -119,6 +130,8 @@ class Report:
     printer : RobotLatexPrinter
     grouped : bool
         Name grouped constants (else every coefficient is written in the link parameters).
+    inertia : bool
+        Read M (needed for M, the Coriolis terms and τ; not for g or the pose alone).
     simplify : bool
         Try angle sums and both Pythagorean forms (else the plain expanded form).
     extra : sequence of sympy.Expr
@@ -126,7 +139,7 @@ class Report:
     """
 
     def __init__(self, eom, notation, printer, digits: int = 4, grouped: bool = True,
-                 simplify: bool = True, extra=(), nest: bool = True):
+                 simplify: bool = True, extra=(), nest: bool = True, inertia: bool = True):
         self.eom = eom
         self.notation = notation
         self.printer = printer
@@ -135,15 +148,17 @@ class Report:
         self.simplify = simplify
         n = eom.dof
         self.n = n
-        upper = [(i, j) for i in range(n) for j in range(i, n)]
+        upper = [(i, j) for i in range(n) for j in range(i, n)] if inertia else []
         extra = [sympy.sympify(e) for e in extra]
         expressions = [eom.M[i, j] for i, j in upper] + list(eom.g) + extra
-        self.ring = TrigPolynomials(eom.q, expressions)
+        self.ring = TrigPolynomials(eom.q, expressions, budget=TERM_BUDGET)
         polynomials = [self.ring.read(e) for e in expressions]
+        self.scale_M = _largest(polynomials[:len(upper)])
+        self.scale_g = _largest(polynomials[len(upper):len(upper) + n])
         self.M = {}
         for (i, j), polynomial in zip(upper, polynomials):
-            self.M[i, j] = self.M[j, i] = polynomial
-        self.g = polynomials[len(upper):len(upper) + n]
+            self.M[i, j] = self.M[j, i] = self.ring.clean(polynomial, self.scale_M)
+        self.g = [self.ring.clean(p, self.scale_g) for p in polynomials[len(upper):len(upper) + n]]
         self.extra = polynomials[len(upper) + n:]
         self.table = ConstantTable(self.ring.parameter_expression)
         self.entries: list = []
@@ -154,20 +169,28 @@ class Report:
         self.nest = nest
         self.nest_width = None
         self._shapes: dict = {}
+        self._evaluated = None
+        self._dummy_symbols = ()
         self.nodes: dict = {}
         self._levels = None
         self._order: dict = {}
 
     # ------------------------------------------------------------------ polynomials
     def _chains(self):
-        """Chains of joints whose angle sums shorten M and g (parallel axes)."""
-        sample = [self.M[i, j] for i in range(self.n) for j in range(i, self.n)] + self.g
+        """Chains of joints whose angle sums shorten g and the diagonal of M (the joints
+        have parallel axes); a trial stops as soon as it cannot win."""
+        sample = sorted(self.g + [self.M[i, i] for i in range(self.n) if (i, i) in self.M],
+                        key=len)
+        sample = [p for p in sample if p]
         plain = sum(len(self.ring.split(p)) for p in sample)
         candidates = set()
         for pair in self.ring.adjacent_pairs():
             for basis in self.ring.bases(pair)[1:]:
-                size = sum(len(self.ring.split(self.ring.in_basis(p, pair, basis)))
-                           for p in sample)
+                size = 0
+                for polynomial in sample:
+                    size += len(self.ring.split(self.ring.in_basis(polynomial, pair, basis)))
+                    if size >= plain:
+                        break
                 if size < plain:
                     candidates.add(pair)
                     break
@@ -191,39 +214,43 @@ class Report:
     def christoffel(self, i: int, j: int, k: int):
         """c_ijk = ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), in single-joint angles."""
         total = self.derivative(i, j, k) + self.derivative(i, k, j) - self.derivative(j, k, i)
-        return self.ring.clean(total * QQ(1, 2))
+        return self.ring.clean(total * QQ(1, 2), self.scale_M)
 
     # ------------------------------------------------------------------ entries
     def add(self, label: str, parts, extra_latex: str = "",
-            extra_expression=sympy.Integer(0)) -> Entry | None:
-        """Register an entry (its parts already in their best angles); None if zero."""
+            extra_expression=sympy.Integer(0), key=None, scope=None) -> Entry | None:
+        """Register an entry (its parts already in their best angles); None if zero.
+
+        ``key`` identifies what it is (e.g. ``("M", i, j)``); an entry that is a small
+        multiple of an earlier one of the same ``scope`` (section) is written as that
+        multiple (M₃₆ = M₂₆, b₂₁₆ = −b₁₂₆)."""
         parts = [part for part in parts if part.polynomial]
         if not parts and not extra_latex:
             return None
-        alias = None
-        if len(parts) == 1 and not parts[0].multiplier and not extra_latex:
-            alias = self._alias(parts[0])
+        simple = len(parts) == 1 and not parts[0].multiplier and not extra_latex \
+            and len(self.ring.split(parts[0].polynomial)) > 1
+        alias = self._alias(parts[0], scope) if simple else None
         if alias is None:
             for part in parts:
                 if part.family is not None and self.grouped:
                     for coefficient in self.ring.split(part.polynomial).values():
                         self.table.observe(part.family, coefficient)
-        entry = Entry(label, parts, extra_latex, extra_expression, alias=alias)
-        if alias is None and len(parts) == 1 and not parts[0].multiplier and not extra_latex:
-            key, first = _shape(parts[0])
-            self._shapes.setdefault(key, (entry, first))
+        entry = Entry(label, parts, extra_latex, extra_expression, alias=alias, key=key)
+        if alias is None and simple:
+            shape, first = _shape(parts[0])
+            self._shapes.setdefault((scope, shape), (entry, first))
         self.entries.append(entry)
         return entry
 
-    def _alias(self, part):
+    def _alias(self, part, scope):
         """``(ratio, entry)`` when the part is a small multiple of an earlier entry."""
-        key, first = _shape(part)
-        found = self._shapes.get(key)
+        shape, first = _shape(part)
+        found = self._shapes.get((scope, shape))
         if found is None:
             return None
         entry, other = found
         ratio = first / other
-        return (ratio, entry) if abs(ratio) in SMALL_RATIOS else None
+        return (ratio, entry) if abs(ratio) in ALIAS_RATIOS else None
 
     def finish(self):
         """Name the constants (after every entry was added)."""
@@ -247,7 +274,7 @@ class Report:
             entry.terms = terms
         return entry.terms
 
-    def lines(self, entry: Entry, width: float = 84.0) -> list:
+    def lines(self, entry: Entry, width: float = LINE) -> list:
         """The ``align*`` lines of an entry."""
         if entry.alias is not None:
             ratio, other = entry.alias
@@ -279,14 +306,19 @@ class Report:
 
     def evaluate(self, expression, values: dict) -> float:
         """The value of a display expression at ``values`` (joint positions, velocities,
-        parameters): shorthands, constants and intermediate quantities resolved."""
-        known = {s: sympy.Float(v, 30) for s, v in values.items()}
-        for symbol, meaning in self.notation.meaning.items():
-            known[symbol] = meaning.xreplace(known).evalf(30)
-        for symbol, value in self.table.values().items():
-            known[symbol] = value.xreplace(known).evalf(30)
-        for node in self._ordered_nodes():
-            known[node.symbol] = sum_expression(node.terms).xreplace(known).evalf(30)
+        parameters): shorthands, constants and intermediate quantities resolved (30
+        digits; the resolved symbols are kept for further calls with the same values)."""
+        key = tuple(sorted((s.name, float(v)) for s, v in values.items()))
+        if self._evaluated is None or self._evaluated[0] != key:
+            known = {s: sympy.Float(v, 30) for s, v in values.items()}
+            for symbol, meaning in self.notation.meaning.items():
+                known[symbol] = meaning.xreplace(known).evalf(30)
+            for symbol, value in self.table.values().items():
+                known[symbol] = value.xreplace(known).evalf(30)
+            for node in self._ordered_nodes():
+                known[node.symbol] = sum_expression(node.terms).xreplace(known).evalf(30)
+            self._evaluated = (key, known)
+        known = self._evaluated[1]
         return complex(sympy.sympify(expression).xreplace(known).evalf(30)).real
 
     # ------------------------------------------------------------------ printing
@@ -327,7 +359,7 @@ class Report:
 
         def group_order(key):
             constant, part = groups[key]
-            return (min(sum(m) for m in part), order[key])
+            return (len(part) > 1, min(sum(m) for m in part), order[key])
 
         for key in sorted(groups, key=group_order):
             constant, part = groups[key]
@@ -414,12 +446,13 @@ class Report:
         rest.  Call before printing."""
         for entry in self.entries:
             self.terms(entry)
-        lines = sum(_width(self.terms(e), self.number_format) for e in self.entries) / LINE
-        if self.nest and lines > FLAT_LINES:
+        widths = [_width(self.terms(e), self.number_format) for e in self.entries]
+        if self.nest and sum(widths) / LINE > FLAT_LINES:
             self.nest_width = NEST_WIDTH
-            for entry in self.entries:
-                entry.terms = None
-                self.terms(entry)
+            for entry, width in zip(self.entries, widths):
+                if width > NEST_WIDTH:
+                    entry.terms = None
+                    self.terms(entry)
         inline = {id(n): n for n in self.nodes.values()
                   if n.uses <= 1 and len(n.terms) <= INLINE_ONCE
                   and max((depth(t) for t in n.terms), default=0) <= 1
@@ -469,7 +502,8 @@ class Report:
 
     # ------------------------------------------------------------------ factors
     def _group_term(self, constant, polynomial: dict) -> Term:
-        """K · P_K: P_K in its shorter Pythagorean form, its common factor outside."""
+        """K · P_K: P_K in its shorter Pythagorean form, its common factor outside, and
+        factored where that is shorter (explicit documents only)."""
         if self.simplify:
             polynomial = shortest_pythagorean(polynomial, self.angle_pairs)
         common, content, rest = common_factor(polynomial)
@@ -477,9 +511,50 @@ class Report:
         factors = factors + self.monomial_factors(common)
         if len(rest) == 1:
             return Term(number * content, factors)
-        inner = [Term(value, self.monomial_factors(monomial))
-                 for monomial, value in sorted(rest.items(), key=lambda mv: monomial_key(mv[0]))]
+        if self.simplify and self.nest_width is None and FACTOR_TERMS[0] <= len(rest) \
+                <= FACTOR_TERMS[1]:
+            product = self._factored(rest)
+            if product is not None:
+                number_factor, sums = product
+                sums.sort(key=lambda t: _width(t, self.number_format))
+                first, *others = sums
+                extra = [Factor(f"({''.join(sum_chunks(t, self.number_format)).strip()})",
+                                sum_expression(t), (6, index)) for index, t in enumerate(others)]
+                return Term(number * content * number_factor, factors, first, extra)
+        inner = self._terms_of(rest)
         return Term(number * content, factors, inner)
+
+    def _terms_of(self, polynomial: dict) -> list:
+        return [Term(value, self.monomial_factors(monomial))
+                for monomial, value in sorted(polynomial.items(),
+                                              key=lambda mv: monomial_key(mv[0]))]
+
+    def _factored(self, polynomial: dict):
+        """``(number, [terms of each sum factor])`` when P factors into sums with fewer
+        terms in all than P has, else None (SymPy's factor over the rationals)."""
+        size = len(next(iter(polynomial)))
+        dummies = self._dummies(size)
+        expression = sympy.Add(*[sympy.Rational(v.numerator, v.denominator) *
+                                 sympy.Mul(*[d ** e for d, e in zip(dummies, m) if e])
+                                 for m, v in polynomial.items()])
+        number, parts = sympy.factor_list(expression)
+        sums = [(base, power) for base, power in parts]
+        if len(sums) < 2 or any(power != 1 for _, power in sums):
+            return None
+        polynomials = []
+        for base, _ in sums:
+            poly = sympy.Poly(base, *dummies)
+            polynomials.append({m: Fraction(int(c.p), int(c.q)) for m, c in poly.terms()})
+        sums = [self._terms_of(p) for p in polynomials]
+        if sum(_width(t, self.number_format) + 2 for t in sums) >= \
+                _width(self._terms_of(polynomial), self.number_format):
+            return None
+        return Fraction(int(number.p), int(number.q)), sums
+
+    def _dummies(self, size):
+        if len(self._dummy_symbols) != size:
+            self._dummy_symbols = sympy.symbols(f"x0:{size}")
+        return self._dummy_symbols
 
     def _constant_factors(self, constant):
         """(number, factors) printing a constant: its symbol, or its value in place."""
@@ -490,21 +565,24 @@ class Report:
         return constant.content * value, self.parameter_factors(monomial)
 
     def _in_place_terms(self, split) -> list:
-        """Terms with each coefficient written in the link parameters."""
+        """Terms with each coefficient written in the link parameters (its common
+        parameter factor outside brackets)."""
         terms = []
         for monomial in sorted(split, key=monomial_key):
-            coefficient = split[monomial]
-            parameter_terms = [Term(fraction(value), self.parameter_factors(m))
-                               for m, value in sorted(coefficient.items(),
-                                                      key=lambda mv: monomial_key(mv[0]))]
+            coefficient = {m: fraction(v) for m, v in split[monomial].items()}
             factors = self.monomial_factors(monomial)
-            if len(parameter_terms) == 1:
-                parameter_terms[0].factors += factors
-                terms += parameter_terms
-            elif not any(monomial):
-                terms += parameter_terms
+            if len(coefficient) == 1:
+                (m, value), = coefficient.items()
+                terms.append(Term(value, self.parameter_factors(m) + factors))
+                continue
+            common, content, rest = common_factor(coefficient)
+            inner = [Term(value, self.parameter_factors(m))
+                     for m, value in sorted(rest.items(), key=lambda mv: monomial_key(mv[0]))]
+            outer = self.parameter_factors(common) + factors
+            if not outer:
+                terms += [Term(t.number * content, t.factors) for t in inner]
             else:
-                terms += _times(factors, parameter_terms)
+                terms.append(Term(content, outer, inner))
         return terms
 
     def parameter_factors(self, monomial) -> list:
