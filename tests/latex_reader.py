@@ -14,7 +14,7 @@ import sympy
 
 _TOKEN = re.compile(r"""
     (?P<number>\d+(?:\.\d+)?(?:\s*\\cdot\s*10\^\{-?\d+\})?)
-  | (?P<fraction>\\frac\{(?P<num>\d+)\}\{(?P<den>\d+)\})
+  | (?P<fraction>\\t?frac\{(?P<num>\d+)\}\{(?P<den>\d+)\})
   | (?P<open>\\[bB]igl\(|\()
   | (?P<close>\\[bB]igr\)|\))
   | (?P<power>\^\{(?P<exponent>\d+)\})

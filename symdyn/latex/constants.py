@@ -9,7 +9,8 @@ Christoffel sums bring in), so that b₁₁₂ = −2 Ī₃ s₂ c₂ reads with
 
 Which coefficients are named (:meth:`ConstantTable.finish`): a combination of parameters
 that is not a single parameter always; a number when it occurs more than once (a number
-used once is shown in place, it would gain nothing from a name); small rationals such as 2
+used once is shown in place, it would gain nothing from a name) — four times or more when
+that would make a table of hundreds (arms without structure); small rationals such as 2
 or 1/2 never.
 """
 from __future__ import annotations
@@ -26,6 +27,12 @@ SMALL_RATIOS = tuple(sorted({Fraction(a, b) for a in (1, 2, 3, 4) for b in (1, 2
 STRUCTURAL = 12
 
 FAMILIES = {"inertial": r"\bar{I}", "gravity": r"\bar{g}"}
+#: a number is named when it occurs this often ...
+NUMBER_USES = 2
+#: ... or, when that would name more than MANY_NAMES constants (two pages of the table),
+#: this often: a name saves about five letters a use, its row in the table costs twenty
+NUMBER_USES_WHEN_MANY = 4
+MANY_NAMES = 300
 
 
 @dataclass
@@ -140,8 +147,11 @@ class ConstantTable:
         """Name the constants that earn a name (see the module docstring), numbered in the
         order they were first observed, per family."""
         counters = {family: 0 for family in FAMILIES}
+        uses = NUMBER_USES
+        if sum(_deserves_name(c, uses) for c in self.created) > MANY_NAMES:
+            uses = NUMBER_USES_WHEN_MANY
         for constant in self.created:
-            if not _deserves_name(constant):
+            if not _deserves_name(constant, uses):
                 continue
             counters[constant.family] += 1
             index = counters[constant.family]
@@ -179,10 +189,10 @@ def _structural(coefficient: dict) -> bool:
         and STRUCTURAL % value.denominator == 0
 
 
-def _deserves_name(constant: Constant) -> bool:
+def _deserves_name(constant: Constant, uses: int = 2) -> bool:
     monomials = [monomial for monomial, _ in constant.key]
     if not any(any(m) for m in monomials):
-        return constant.uses > 1                     # a number
+        return constant.uses >= uses                 # a number
     if len(monomials) == 1 and sum(monomials[0]) == 1:
         return False                                 # a single parameter: shown in place
     return True

@@ -37,7 +37,7 @@ class NumberFormat:
         if value.denominator == 1 and value.numerator <= 10 ** self.digits:
             return str(value.numerator)
         if value.numerator <= EXACT_LIMIT and EXACT_LIMIT % value.denominator == 0:
-            return rf"\frac{{{value.numerator}}}{{{value.denominator}}}"
+            return rf"\tfrac{{{value.numerator}}}{{{value.denominator}}}"
         text = f"{float(value):.{self.digits}g}"
         if "e" in text:
             mantissa, exponent = text.split("e")
@@ -104,13 +104,13 @@ def term_chunks(term: Term, number_format: NumberFormat, first: bool) -> list:
     if not term.inner:
         return [sign + head]
     inner = sum_chunks(term.inner, number_format)
+    if sum(visual_width(chunk) for chunk in inner) <= UNBROKEN:
+        inner = ["".join(inner)]
     opening, closing = BRACKETS[min(depth(term) - 1, len(BRACKETS) - 1)]
     inner[0] = f"{head} {opening}{inner[0]}" if head else f"{opening}{inner[0]}"
     after = " ".join(f.latex for f in sorted(term.after, key=lambda f: f.order))
     inner[-1] = inner[-1] + closing + (f" {after}" if after else "")
     inner[0] = sign + inner[0]
-    if sum(visual_width(chunk) for chunk in inner) <= UNBROKEN:
-        return ["".join(inner)]
     return inner
 
 
@@ -135,7 +135,7 @@ def visual_width(latex: str) -> float:
     for match in _SCRIPT.finditer(text):
         width += 0.6 * len(re.sub(r"\\[a-z]+|[{}]", "x", match.group(1)))
     text = _SCRIPT.sub("", text)
-    text = re.sub(r"\\frac\{([^{}]*)\}\{([^{}]*)\}",
+    text = re.sub(r"\\t?frac\{([^{}]*)\}\{([^{}]*)\}",
                   lambda m: "x" * max(1, round(0.7 * max(len(m.group(1)), len(m.group(2))))),
                   text)
     operators = len(re.findall(r" [-+=] ", text))

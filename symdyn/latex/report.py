@@ -41,6 +41,8 @@ FACTOR_TERMS = (3, 10)
 NEST_INLINE = 2
 #: an intermediate used once is written in place when it has at most this many terms
 INLINE_ONCE = 4
+INLINE_DEPTH = 1
+INLINE_REFERENCES = False
 
 
 @dataclass
@@ -171,6 +173,9 @@ class Report:
         self._shapes: dict = {}
         self._evaluated = None
         self._dummy_symbols = ()
+        self._settled = False
+        self._node_counts: dict = {}
+        self.factoring = False
         self.nodes: dict = {}
         self._levels = None
         self._order: dict = {}
@@ -419,33 +424,41 @@ class Report:
         return terms
 
     def node(self, mapped: dict, level: int):
-        """``(ratio, node)`` with mapped = ratio · node (a new node if none matches)."""
+        """``(ratio, node)`` with mapped = ratio · node (a new node if none matches); a node
+        is named after the first joint it depends on."""
         items = sorted(mapped.items(), key=lambda mv: mv[0])
         ratio = items[0][1][1]
-        key = (level, tuple((m, id(c) if c is not None else None, r / ratio)
-                            for m, (c, r) in items))
+        key = tuple((m, id(c) if c is not None else None, r / ratio) for m, (c, r) in items)
         node = self.nodes.get(key)
         if node is None:
             normalised = {m: (c, r / ratio) for m, (c, r) in items}
-            joint = self._blocks()[min(level, len(self._blocks()) - 1)][0]
-            count = sum(1 for n in self.nodes.values() if n.joint == joint) + 1
+            blocks = self._blocks()
+            present = {i for m in mapped for i, e in enumerate(m) if e}
+            first = next((index for index in range(level, len(blocks))
+                          if blocks[index][1] & present), len(blocks) - 1)
+            joint = blocks[first][0]
+            self._node_counts[joint] = count = self._node_counts.get(joint, 0) + 1
             symbol = sympy.Symbol(f"node_{joint + 1}_{count}", real=True)
             node = Node(symbol, f"A_{{{joint + 1},{count}}}", joint,
                         Factor(f"A_{{{joint + 1},{count}}}", symbol, (5, joint, count)), [],
                         count=count)
             self.nodes[key] = node
-            node.terms = self.nested_terms(normalised, level)
+            node.terms = self.nested_terms(normalised, first)
         return ratio, node
 
     def _ordered_nodes(self) -> list:
         return sorted(self.nodes.values(), key=lambda n: (-n.joint, n.count))
 
     def settle(self):
-        """Compute every entry's terms, then write in place the intermediate quantities
-        used only once whose definition is short (a name would not pay), renumbering the
-        rest.  Call before printing."""
-        for entry in self.entries:
-            self.terms(entry)
+        """Compute every entry's terms: explicitly (and factored) when the whole fits in
+        :data:`FLAT_LINES` lines, else with the long entries nested through intermediate
+        quantities; then write in place the intermediates used only once whose definition
+        is short (a name would not pay), and number the rest.  Idempotent; call before
+        printing."""
+        if self._settled:
+            return
+        self._settled = True
+        self.factoring = False                 # first a cheap measure of the explicit form
         widths = [_width(self.terms(e), self.number_format) for e in self.entries]
         if self.nest and sum(widths) / LINE > FLAT_LINES:
             self.nest_width = NEST_WIDTH
@@ -453,10 +466,16 @@ class Report:
                 if width > NEST_WIDTH:
                     entry.terms = None
                     self.terms(entry)
+        elif self.simplify:
+            self.factoring = True
+            for entry in self.entries:
+                entry.terms = None
+                self.terms(entry)
         inline = {id(n): n for n in self.nodes.values()
                   if n.uses <= 1 and len(n.terms) <= INLINE_ONCE
-                  and max((depth(t) for t in n.terms), default=0) <= 1
-                  and not any(f.order[0] == 5 for t in n.terms for f in t.factors)}
+                  and max((depth(t) for t in n.terms), default=0) <= INLINE_DEPTH
+                  and (INLINE_REFERENCES or
+                       not any(f.order[0] == 5 for t in n.terms for f in t.factors))}
         if inline:
             for node in self.nodes.values():
                 node.terms = self._inline(node.terms, inline)
@@ -494,10 +513,10 @@ class Report:
                 out.append(Term(term.number, rest, body, term.after))
         return out
 
-    def node_equations(self) -> list:
+    def node_equations(self, width: float = LINE) -> list:
         """The ``align*`` lines defining each intermediate quantity, the last joint's
         first (each is defined before it is used)."""
-        return [break_lines(node.latex, sum_chunks(node.terms, self.number_format))
+        return [break_lines(node.latex, sum_chunks(node.terms, self.number_format), width)
                 for node in self._ordered_nodes()]
 
     # ------------------------------------------------------------------ factors
@@ -511,8 +530,7 @@ class Report:
         factors = factors + self.monomial_factors(common)
         if len(rest) == 1:
             return Term(number * content, factors)
-        if self.simplify and self.nest_width is None and FACTOR_TERMS[0] <= len(rest) \
-                <= FACTOR_TERMS[1]:
+        if self.factoring and FACTOR_TERMS[0] <= len(rest) <= FACTOR_TERMS[1]:
             product = self._factored(rest)
             if product is not None:
                 number_factor, sums = product
