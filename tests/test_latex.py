@@ -300,6 +300,18 @@ def test_cli_latex_fragment_and_errors(tmp_path, monkeypatch):
     assert not (tmp_path / "b.tex").exists()
 
 
+def test_too_large_for_a_report_is_one_clear_error(monkeypatch):
+    """A fully symbolic 6-DOF arm expands to hundreds of thousands of terms: refused at
+    once with what to do (here the budget is lowered to make a small arm stand for it)."""
+    import symdyn.latex.report
+    from symdyn.errors import SymdynError
+    monkeypatch.setattr(symdyn.latex.report, "TERM_BUDGET", 20)
+    with pytest.raises(SymdynError, match=r"planar2r: .*too many for a report.*--what g"):
+        render_latex(derived("planar2r"))
+    monkeypatch.setattr(symdyn.latex.report, "TERM_BUDGET", 10_000)
+    assert r"\bar{I}_{1}" in render_latex(derived("planar2r"))
+
+
 def test_robot_with_offsets_and_symbolic_twist():
     """A joint offset (θ = q + o) becomes the shorthand's angle; a symbolic twist angle
     stays a parameter inside the constants; the equations still evaluate back."""

@@ -18,11 +18,11 @@ from .._version import __version__
 from ..codegen.templates import templates_folder
 from ..errors import SymdynError
 from ..symbolic.kinematics import forward_kinematics
-from .forms import (Factor, Term, break_lines, common_factor, monomial_key, sum_chunks,
-                    visual_width)
+from .forms import LINE, Factor
+from .layout import SMALL_FONT, constant_lines, packed_lines
 from .notation import Notation, RobotLatexPrinter
 from .polynomials import NotTrigonometricPolynomial, TooManyTerms
-from .report import LINE, Part, Report
+from .report import Part, Report
 
 log = logging.getLogger(__name__)
 
@@ -210,89 +210,6 @@ def build_report(eom, what=DEFAULT_ITEMS, digits: int = DEFAULT_DIGITS, grouped:
     report.finish()
     report.settle()
     return report, sections
-
-
-def constant_lines(report, symbolic: bool):
-    """``(environment, columns, lines, note)`` of the grouped-constants block (set
-    ``\\small``): one constant a line with its expression in the link parameters (symbolic
-    robots), else as many values a line as fit."""
-    rows = []
-    for constant in report.table.named:
-        primitive = {monomial: value for monomial, value in constant.key}
-        if any(any(m) for m in primitive):
-            terms = _factored(report, primitive, constant.content)
-        else:
-            terms = [Term(constant.content)]
-        rows.append((constant.latex, sum_chunks(terms, report.number_format)))
-    if not rows:
-        return "align*", 0, [], ""
-    families = sorted({c.family for c in report.table.named}, reverse=True)
-    names = {"inertial": r"inertial $\bar{I}_k$", "gravity": r"gravitational $\bar{g}_k$"}
-    note = ("Every coefficient of a trigonometric monomial, named once ("
-            + " and ".join(names[f] for f in families) + "); the entries below are written "
-            "in them.")
-    if symbolic:
-        lines = []
-        for name, chunks in rows:
-            lines += break_lines(name, chunks)
-            lines[-1] += r" \\"
-        lines[-1] = lines[-1][:-3]
-        return "align*", 0, lines, note
-    lines = packed_lines([[f"{name} &= {''.join(chunks)}"] for name, chunks in rows],
-                         LINE * SMALL_FONT, short=LINE)
-    return "align*", 0, lines, note
-
-
-def _factored(report, primitive: dict, content) -> list:
-    """Terms of a parameter polynomial, its common monomial and content outside brackets."""
-    scaled = {m: v * content for m, v in primitive.items()}
-    common, factor, rest = common_factor(scaled)
-    inner = [Term(value, report.parameter_factors(monomial))
-             for monomial, value in sorted(rest.items(), key=lambda mv: monomial_key(mv[0]))]
-    if len(inner) == 1:
-        return [Term(factor, report.parameter_factors(common))]
-    if not any(common) and factor == 1:
-        return inner
-    return [Term(factor, report.parameter_factors(common), inner)]
-
-
-#: how much more a line of the \small reference blocks (intermediates) holds
-SMALL_FONT = 1.08
-#: one-line entries narrower than this (letters) are set several to a row
-SHORT = 48
-
-
-def packed_lines(equations, width: float = LINE, short: float = None) -> list:
-    """The ``align*`` lines of several equations (each a list of lines, the first with
-    ``&=``) in one environment: consecutive one-line equations narrower than
-    :data:`SHORT` share a row, ``\\qquad`` apart, while the row fits ``width``."""
-    rows = []
-    current, used = None, 0.0
-    short = SHORT if short is None else short
-    for lines in equations:
-        size = visual_width(lines[0])
-        if len(lines) == 1 and size <= short:
-            if current is not None and used + 4 + size <= width:
-                current += r" \qquad " + lines[0].replace("&=", "=", 1)
-                used += 4 + size
-                continue
-            if current is not None:
-                rows.append([current])
-            current, used = lines[0], size
-            continue
-        if current is not None:
-            rows.append([current])
-            current = None
-        rows.append(lines)
-    if current is not None:
-        rows.append([current])
-    out = []
-    for lines in rows:
-        out += lines
-        out[-1] += r" \\"
-    if out:
-        out[-1] = out[-1][:-3]
-    return out
 
 
 def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,

@@ -114,6 +114,31 @@ def term_chunks(term: Term, number_format: NumberFormat, first: bool) -> list:
     return inner
 
 
+def times(factors, terms) -> list:
+    """``factors · Σ terms`` as terms, the sum's small common rational factor outside."""
+    if not factors:
+        return terms
+    if len(terms) == 1:
+        return [Term(terms[0].number, terms[0].factors + factors, terms[0].inner,
+                     terms[0].after)]
+    numerator, denominator = 0, 1
+    for term in terms:
+        numerator = gcd(numerator, term.number.numerator)
+        denominator = denominator * term.number.denominator // gcd(denominator,
+                                                                   term.number.denominator)
+    content = Fraction(numerator, denominator)
+    if content.numerator > EXACT_LIMIT or content.denominator > EXACT_LIMIT:
+        content = Fraction(1)
+    content *= -1 if terms[0].number < 0 else 1
+    inner = [Term(t.number / content, t.factors, t.inner, t.after) for t in terms]
+    return [Term(content, factors, inner)]
+
+
+def width(terms, number_format: NumberFormat) -> float:
+    """The printed width (letters) of a sum of terms on one line."""
+    return sum(visual_width(chunk) for chunk in sum_chunks(terms, number_format))
+
+
 def sum_chunks(terms, number_format: NumberFormat) -> list:
     """Chunks of a sum of terms."""
     chunks = []
@@ -159,8 +184,6 @@ def break_lines(left: str, chunks, width: float = LINE) -> list:
         if current and used + size > width:
             lines.append(current)
             current, used = chunk.lstrip(), 4 + size
-            if current.startswith("+ "):
-                current = current
         else:
             current += chunk
             used += size

@@ -14,16 +14,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from math import gcd
 
 import sympy
 from sympy.polys.domains import QQ
 
 from .constants import ConstantTable
-from .forms import (LINE, Factor, NumberFormat, Term, break_lines, common_factor, depth, monomial_key,
-                    shortest_pythagorean, sum_chunks, sum_expression, visual_width)
-from .notation import joint_latex
+from .forms import LINE, Factor, NumberFormat, Term, break_lines, sum_chunks, sum_expression, width
+from .intermediates import NEST_INLINE, Intermediates
 from .polynomials import TrigPolynomials
+from .terms import TermWriter, fraction
 
 
 #: a document whose entries would take more lines than this is written with intermediates
@@ -35,14 +34,6 @@ NEST_WIDTH = 2 * LINE
 TERM_BUDGET = 100_000
 #: an entry this multiple of an earlier one is written as that multiple
 ALIAS_RATIOS = (Fraction(1), Fraction(2), Fraction(1, 2))
-#: inner sums of this many terms (from, to) are tried for a factored form
-FACTOR_TERMS = (3, 10)
-#: parts of at most this many terms are written in place, not named
-NEST_INLINE = 2
-#: an intermediate used once is written in place when it has at most this many terms
-INLINE_ONCE = 4
-INLINE_DEPTH = 1
-INLINE_REFERENCES = False
 
 
 @dataclass
@@ -53,40 +44,6 @@ class Part:
     polynomial: object
     family: str | None
     multiplier: list = field(default_factory=list)
-
-
-@dataclass
-class Node:
-    """An intermediate quantity A_{j,m}: a part shared by long entries, depending only on
-    the angles of joints j, j+1, …"""
-
-    symbol: sympy.Symbol
-    latex: str
-    joint: int
-    factor: Factor
-    terms: list
-    uses: int = 0
-    count: int = 0
-
-
-def _times(factors, terms) -> list:
-    """``factors · Σ terms`` as terms, the sum's common rational factor outside."""
-    if not factors:
-        return terms
-    if len(terms) == 1:
-        return [Term(terms[0].number, terms[0].factors + factors, terms[0].inner,
-                     terms[0].after)]
-    numerator, denominator = 0, 1
-    for term in terms:
-        numerator = gcd(numerator, term.number.numerator)
-        denominator = denominator * term.number.denominator // gcd(denominator,
-                                                                   term.number.denominator)
-    content = Fraction(numerator, denominator)
-    if content.numerator > 12 or content.denominator > 12:
-        content = Fraction(1)
-    content *= -1 if terms[0].number < 0 else 1
-    inner = [Term(t.number / content, t.factors, t.inner, t.after) for t in terms]
-    return [Term(content, factors, inner)]
 
 
 @dataclass
@@ -107,19 +64,11 @@ def _largest(polynomials) -> float:
     return max((abs(float(c)) for p in polynomials for c in p.values()), default=0.0)
 
 
-def _width(terms, number_format) -> float:
-    return sum(visual_width(c) for c in sum_chunks(terms, number_format))
-
-
 def _shape(part):
     """``(key, first coefficient)``: parts with the same key are rational multiples."""
     items = sorted(part.polynomial.items())
     first = fraction(items[0][1])
     return (part.family, tuple((m, fraction(v) / first) for m, v in items)), first
-
-
-def fraction(value) -> Fraction:
-    return Fraction(int(value.numerator), int(value.denominator))
 
 
 class Report:
@@ -163,22 +112,17 @@ class Report:
         self.g = [self.ring.clean(p, self.scale_g) for p in polynomials[len(upper):len(upper) + n]]
         self.extra = polynomials[len(upper) + n:]
         self.table = ConstantTable(self.ring.parameter_expression)
+        self.writer = TermWriter(self.ring, self.table, notation, printer, self.number_format,
+                                 simplify)
+        self.intermediates = Intermediates(self.ring, self.writer)
         self.entries: list = []
         self._derivatives = {}
-        self._factors = {}
-        self.angle_pairs = [(a.sine, a.cosine) for a in self.ring.angles.values()]
         self.chains = self._chains() if simplify else []
         self.nest = nest
         self.nest_width = None
         self._shapes: dict = {}
         self._evaluated = None
-        self._dummy_symbols = ()
         self._settled = False
-        self._node_counts: dict = {}
-        self.factoring = False
-        self.nodes: dict = {}
-        self._levels = None
-        self._order: dict = {}
 
     # ------------------------------------------------------------------ polynomials
     def _chains(self):
@@ -320,7 +264,7 @@ class Report:
                 known[symbol] = meaning.xreplace(known).evalf(30)
             for symbol, value in self.table.values().items():
                 known[symbol] = value.xreplace(known).evalf(30)
-            for node in self._ordered_nodes():
+            for node in self.intermediates.ordered():
                 known[node.symbol] = sum_expression(node.terms).xreplace(known).evalf(30)
             self._evaluated = (key, known)
         known = self._evaluated[1]
@@ -329,125 +273,27 @@ class Report:
     # ------------------------------------------------------------------ printing
     def polynomial_terms(self, polynomial, family) -> list:
         """Terms of a polynomial, grouped by constant (or with coefficients in place); an
-        entry wider than :data:`NEST_WIDTH` is nested by joint through shared
-        intermediate quantities (:meth:`nested_terms`)."""
+        entry wider than ``nest_width`` is nested by joint through shared intermediate
+        quantities (:mod:`symdyn.latex.intermediates`)."""
         split = self.ring.split(polynomial)
         if family is None or not self.grouped:
-            return self._in_place_terms(split)
-        mapped = {}
-        for monomial, coefficient in split.items():
-            found = self.table.lookup(family, coefficient)
-            if found is None:
-                (_, value), = coefficient.items()
-                mapped[monomial] = (None, fraction(value))
-            else:
-                ratio, constant = found
-                mapped[monomial] = (constant, ratio)
-        terms = self.grouped_terms(mapped)
+            return self.writer.in_place_terms(split)
+        mapped = self.writer.mapped(split, family)
+        terms = self.writer.grouped_terms(mapped)
         if self.nest_width is not None and len(mapped) > NEST_INLINE and \
-                _width(terms, self.number_format) > self.nest_width:
-            terms = self.nested_terms(mapped, 0)
+                width(terms, self.number_format) > self.nest_width:
+            terms = self.intermediates.nested_terms(mapped, 0)
         return terms
 
-    def grouped_terms(self, mapped: dict) -> list:
-        """``{monomial: (constant, ratio)}`` as one term per constant K: K · P_K."""
-        groups = {}
-        structural = []
-        for monomial, (constant, ratio) in mapped.items():
-            if constant is None:
-                structural.append((monomial, ratio))
-            else:
-                groups.setdefault(id(constant), (constant, {}))[1][monomial] = ratio
-        terms = [Term(value, self.monomial_factors(monomial))
-                 for monomial, value in sorted(structural, key=lambda mv: monomial_key(mv[0]))]
-        order = self._constant_order()
+    @property
+    def nodes(self) -> dict:
+        """The intermediate quantities (``Node`` objects by their normalised part)."""
+        return self.intermediates.nodes
 
-        def group_order(key):
-            constant, part = groups[key]
-            return (len(part) > 1, min(sum(m) for m in part), order[key])
-
-        for key in sorted(groups, key=group_order):
-            constant, part = groups[key]
-            terms.append(self._group_term(constant, part))
-        return terms
-
-    def _constant_order(self) -> dict:
-        if len(self._order) != len(self.table.created):
-            self._order = {id(c): index for index, c in enumerate(self.table.created)}
-        return self._order
-
-    # ------------------------------------------------------------------ nesting
-    def _blocks(self):
-        """Generator indices of each joint that has any, base first: the nesting levels."""
-        if self._levels is None:
-            by_joint = {}
-            for angle in self.ring.angles.values():
-                by_joint.setdefault(angle.joints[0], set()).update((angle.sine, angle.cosine))
-            for joint, index in self.ring.position_index.items():
-                by_joint.setdefault(joint, set()).add(index)
-            self._levels = [(joint, frozenset(by_joint[joint])) for joint in sorted(by_joint)]
-        return self._levels
-
-    def nested_terms(self, mapped: dict, level: int) -> list:
-        """Horner form by joint, base first: Σ_μ μ(θ_L) · (part in the later joints), a
-        part of more than :data:`NEST_INLINE` terms named once as an intermediate
-        quantity A_{L+1,m} shared by every entry that has it (up to a rational factor)."""
-        blocks = self._blocks()
-        if len(mapped) <= NEST_INLINE or level >= len(blocks):
-            return self.grouped_terms(mapped)
-        block = blocks[level][1]
-        children = {}
-        for monomial, value in mapped.items():
-            outer = tuple(e if i in block else 0 for i, e in enumerate(monomial))
-            inner = tuple(0 if i in block else e for i, e in enumerate(monomial))
-            children.setdefault(outer, {})[inner] = value
-        if len(children) == 1:
-            (outer, child), = children.items()
-            return _times(self.monomial_factors(outer), self.nested_terms(child, level + 1))
-        terms = []
-        for outer in sorted(children, key=monomial_key):
-            child = children[outer]
-            factors = self.monomial_factors(outer)
-            if len(child) <= NEST_INLINE:
-                terms += _times(factors, self.grouped_terms(child))
-                continue
-            zero = tuple(0 for _ in next(iter(child)))
-            constant = {zero: child[zero]} if zero in child else {}
-            varying = {m: v for m, v in child.items() if m != zero}
-            if len(varying) <= NEST_INLINE:
-                terms += _times(factors, self.grouped_terms(child))
-                continue
-            ratio, node = self.node(varying, level + 1)
-            node.uses += 1
-            reference = Term(ratio, [node.factor])
-            terms += _times(factors, self.grouped_terms(constant) + [reference])
-        return terms
-
-    def node(self, mapped: dict, level: int):
-        """``(ratio, node)`` with mapped = ratio · node (a new node if none matches); a node
-        is named after the first joint it depends on."""
-        items = sorted(mapped.items(), key=lambda mv: mv[0])
-        ratio = items[0][1][1]
-        key = tuple((m, id(c) if c is not None else None, r / ratio) for m, (c, r) in items)
-        node = self.nodes.get(key)
-        if node is None:
-            normalised = {m: (c, r / ratio) for m, (c, r) in items}
-            blocks = self._blocks()
-            present = {i for m in mapped for i, e in enumerate(m) if e}
-            first = next((index for index in range(level, len(blocks))
-                          if blocks[index][1] & present), len(blocks) - 1)
-            joint = blocks[first][0]
-            self._node_counts[joint] = count = self._node_counts.get(joint, 0) + 1
-            symbol = sympy.Symbol(f"node_{joint + 1}_{count}", real=True)
-            node = Node(symbol, f"A_{{{joint + 1},{count}}}", joint,
-                        Factor(f"A_{{{joint + 1},{count}}}", symbol, (5, joint, count)), [],
-                        count=count)
-            self.nodes[key] = node
-            node.terms = self.nested_terms(normalised, first)
-        return ratio, node
-
-    def _ordered_nodes(self) -> list:
-        return sorted(self.nodes.values(), key=lambda n: (-n.joint, n.count))
+    def node_equations(self, width: float = LINE) -> list:
+        """The ``align*`` lines defining each intermediate quantity, the last joint's
+        first (each is defined before it is used)."""
+        return self.intermediates.equations(width)
 
     def settle(self):
         """Compute every entry's terms: explicitly (and factored) when the whole fits in
@@ -458,183 +304,19 @@ class Report:
         if self._settled:
             return
         self._settled = True
-        self.factoring = False                 # first a cheap measure of the explicit form
-        widths = [_width(self.terms(e), self.number_format) for e in self.entries]
+        self.writer.factoring = False          # first a cheap measure of the explicit form
+        widths = [width(self.terms(e), self.number_format) for e in self.entries]
         if self.nest and sum(widths) / LINE > FLAT_LINES:
             self.nest_width = NEST_WIDTH
-            for entry, width in zip(self.entries, widths):
-                if width > NEST_WIDTH:
+            for entry, size in zip(self.entries, widths):
+                if size > NEST_WIDTH:
                     entry.terms = None
                     self.terms(entry)
         elif self.simplify:
-            self.factoring = True
+            self.writer.factoring = True
             for entry in self.entries:
                 entry.terms = None
                 self.terms(entry)
-        inline = {id(n): n for n in self.nodes.values()
-                  if n.uses <= 1 and len(n.terms) <= INLINE_ONCE
-                  and max((depth(t) for t in n.terms), default=0) <= INLINE_DEPTH
-                  and (INLINE_REFERENCES or
-                       not any(f.order[0] == 5 for t in n.terms for f in t.factors))}
-        if inline:
-            for node in self.nodes.values():
-                node.terms = self._inline(node.terms, inline)
-            for entry in self.entries:
-                if entry.terms:
-                    entry.terms = self._inline(entry.terms, inline)
-            self.nodes = {k: n for k, n in self.nodes.items() if id(n) not in inline}
-        counts = {}
-        for node in self._ordered_nodes():
-            counts[node.joint] = counts.get(node.joint, 0) + 1
-            node.count = counts[node.joint]
-            node.latex = f"A_{{{node.joint + 1},{node.count}}}"
-            node.factor.latex = node.latex
-            node.factor.order = (5, node.joint, node.count)
-
-    def _inline(self, terms, inline) -> list:
-        out = []
-        for term in terms:
-            inner = self._inline(term.inner, inline) if term.inner else term.inner
-            nodes = [f for f in term.factors if f.order[0] == 5 and
-                     any(n.factor is f for n in inline.values())]
-            if not nodes:
-                out.append(Term(term.number, term.factors, inner, term.after))
-                continue
-            [factor] = nodes
-            node = next(n for n in inline.values() if n.factor is factor)
-            rest = [f for f in term.factors if f is not factor]
-            body = self._inline(node.terms, inline)
-            if len(body) == 1:
-                out.append(Term(term.number * body[0].number, rest + body[0].factors,
-                                body[0].inner, term.after + body[0].after))
-            elif not rest and not term.after and term.number == 1:
-                out += body
-            else:
-                out.append(Term(term.number, rest, body, term.after))
-        return out
-
-    def node_equations(self, width: float = LINE) -> list:
-        """The ``align*`` lines defining each intermediate quantity, the last joint's
-        first (each is defined before it is used)."""
-        return [break_lines(node.latex, sum_chunks(node.terms, self.number_format), width)
-                for node in self._ordered_nodes()]
-
-    # ------------------------------------------------------------------ factors
-    def _group_term(self, constant, polynomial: dict) -> Term:
-        """K · P_K: P_K in its shorter Pythagorean form, its common factor outside, and
-        factored where that is shorter (explicit documents only)."""
-        if self.simplify:
-            polynomial = shortest_pythagorean(polynomial, self.angle_pairs)
-        common, content, rest = common_factor(polynomial)
-        number, factors = self._constant_factors(constant)
-        factors = factors + self.monomial_factors(common)
-        if len(rest) == 1:
-            return Term(number * content, factors)
-        if self.factoring and FACTOR_TERMS[0] <= len(rest) <= FACTOR_TERMS[1]:
-            product = self._factored(rest)
-            if product is not None:
-                number_factor, sums = product
-                sums.sort(key=lambda t: _width(t, self.number_format))
-                first, *others = sums
-                extra = [Factor(f"({''.join(sum_chunks(t, self.number_format)).strip()})",
-                                sum_expression(t), (6, index)) for index, t in enumerate(others)]
-                return Term(number * content * number_factor, factors, first, extra)
-        inner = self._terms_of(rest)
-        return Term(number * content, factors, inner)
-
-    def _terms_of(self, polynomial: dict) -> list:
-        return [Term(value, self.monomial_factors(monomial))
-                for monomial, value in sorted(polynomial.items(),
-                                              key=lambda mv: monomial_key(mv[0]))]
-
-    def _factored(self, polynomial: dict):
-        """``(number, [terms of each sum factor])`` when P factors into sums with fewer
-        terms in all than P has, else None (SymPy's factor over the rationals)."""
-        size = len(next(iter(polynomial)))
-        dummies = self._dummies(size)
-        expression = sympy.Add(*[sympy.Rational(v.numerator, v.denominator) *
-                                 sympy.Mul(*[d ** e for d, e in zip(dummies, m) if e])
-                                 for m, v in polynomial.items()])
-        number, parts = sympy.factor_list(expression)
-        sums = [(base, power) for base, power in parts]
-        if len(sums) < 2 or any(power != 1 for _, power in sums):
-            return None
-        polynomials = []
-        for base, _ in sums:
-            poly = sympy.Poly(base, *dummies)
-            polynomials.append({m: Fraction(int(c.p), int(c.q)) for m, c in poly.terms()})
-        sums = [self._terms_of(p) for p in polynomials]
-        if sum(_width(t, self.number_format) + 2 for t in sums) >= \
-                _width(self._terms_of(polynomial), self.number_format):
-            return None
-        return Fraction(int(number.p), int(number.q)), sums
-
-    def _dummies(self, size):
-        if len(self._dummy_symbols) != size:
-            self._dummy_symbols = sympy.symbols(f"x0:{size}")
-        return self._dummy_symbols
-
-    def _constant_factors(self, constant):
-        """(number, factors) printing a constant: its symbol, or its value in place."""
-        if constant.symbol is not None:
-            return Fraction(1), [Factor(constant.latex, constant.symbol,
-                                        (0, constant.family, constant.index))]
-        (monomial, value), = constant.key        # unnamed: a number or one parameter
-        return constant.content * value, self.parameter_factors(monomial)
-
-    def _in_place_terms(self, split) -> list:
-        """Terms with each coefficient written in the link parameters (its common
-        parameter factor outside brackets)."""
-        terms = []
-        for monomial in sorted(split, key=monomial_key):
-            coefficient = {m: fraction(v) for m, v in split[monomial].items()}
-            factors = self.monomial_factors(monomial)
-            if len(coefficient) == 1:
-                (m, value), = coefficient.items()
-                terms.append(Term(value, self.parameter_factors(m) + factors))
-                continue
-            common, content, rest = common_factor(coefficient)
-            inner = [Term(value, self.parameter_factors(m))
-                     for m, value in sorted(rest.items(), key=lambda mv: monomial_key(mv[0]))]
-            outer = self.parameter_factors(common) + factors
-            if not outer:
-                terms += [Term(t.number * content, t.factors) for t in inner]
-            else:
-                terms.append(Term(content, outer, inner))
-        return terms
-
-    def parameter_factors(self, monomial) -> list:
-        """Factors of a monomial in the parameter atoms."""
-        atoms = self.ring.generators[self.ring.joint_generators:]
-        return [Factor(self.printer.doprint(atom ** power), atom ** power, (1, index))
-                for index, (atom, power) in enumerate(zip(atoms, monomial)) if power]
-
-    def monomial_factors(self, monomial) -> list:
-        """Factors of a joint monomial: prismatic positions, then shorthands by joint."""
-        return [self._generator_factor(index, power)
-                for index, power in enumerate(monomial) if power]
-
-    def _generator_factor(self, index: int, power: int) -> Factor:
-        key = (index, power)
-        factor = self._factors.get(key)
-        if factor is not None:
-            return factor
-        ring = self.ring
-        for joint, position in ring.position_index.items():
-            if position == index:
-                symbol = ring.q[joint]
-                base, order = joint_latex(symbol), (2, (joint,), 0)
-                break
-        else:
-            for angle in ring.angles.values():
-                if index in (angle.sine, angle.cosine):
-                    function = sympy.sin if index == angle.sine else sympy.cos
-                    offset = sum((ring.offset(j) for j in angle.joints), sympy.Integer(0))
-                    symbol = self.notation.angle(function, angle.joints, offset)
-                    base = self.notation.latex[symbol]
-                    order = (3, angle.joints, 0 if index == angle.sine else 1)
-                    break
-        text = f"{base}^{{{power}}}" if power > 1 else base
-        factor = Factor(text, symbol ** power, order)
-        self._factors[key] = factor
-        return factor
+        rewritten = self.intermediates.inline_single_use([e.terms for e in self.entries])
+        for entry, terms in zip(self.entries, rewritten):
+            entry.terms = terms
