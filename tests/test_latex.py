@@ -305,7 +305,7 @@ def test_too_large_for_a_report_is_one_clear_error(monkeypatch):
     once with what to do (here the budget is lowered to make a small arm stand for it)."""
     import symdyn.latex.report
     from symdyn.errors import SymdynError
-    monkeypatch.setattr(symdyn.latex.report, "TERM_BUDGET", 20)
+    monkeypatch.setattr(symdyn.latex.report, "TERM_BUDGET", 5)
     with pytest.raises(SymdynError, match=r"planar2r: .*too many for a report.*--what g"):
         render_latex(derived("planar2r"))
     monkeypatch.setattr(symdyn.latex.report, "TERM_BUDGET", 10_000)
