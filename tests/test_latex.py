@@ -23,9 +23,12 @@ ROOT = Path(__file__).resolve().parent.parent
 OVERFULL_LIMIT = 2
 #: issue 16's size targets at default settings, pages by pdfinfo
 PAGE_LIMITS = {"puma560": 8, "panda": 15}
-#: the random 6-DOF arm with products of inertia of the size target (two prismatic joints,
-#: two skew twist angles: no structure to exploit)
+#: the random 6-DOF arm with products of inertia checked back against the RNEA (two
+#: prismatic joints, two skew twist angles, inexact cosines)
 RANDOM_ARM = (6, 6)
+#: the one of the size target: the largest document of seeds 1-20 (six revolute joints, two
+#: skew twists; benchmarks/latex.py --seeds 1,...,20 gives 2-19 pages)
+DENSE_ARM = (15, 6)
 
 
 def need_tool(tool: str, package: str):
@@ -48,14 +51,17 @@ def normalise(text: str) -> str:
 
 
 @lru_cache(maxsize=None)
-def random_arm():
-    seed, dof = RANDOM_ARM
+def random_arm(seed, dof):
     import symdyn
     return symdyn.derive(random_robot(seed, dof))
 
 
 def model(name):
-    return random_arm() if name == "random6" else derived(name)
+    if name == "random6":
+        return random_arm(*RANDOM_ARM)
+    if name == "dense6":
+        return random_arm(*DENSE_ARM)
+    return derived(name)
 
 
 @lru_cache(maxsize=None)
@@ -95,7 +101,7 @@ def test_document_compiles_within_its_page_budget(name, tmp_path):
 
 def test_random_arm_document_within_twenty_pages(tmp_path):
     need_pdflatex()
-    assert pages(compiled("random6", tmp_path)) <= 20
+    assert pages(compiled("dense6", tmp_path)) <= 20
 
 
 # The 2R arm in grouped constants: Ī₁ = m₁l_c1² + m₂(l₁² + l_c2²) + I₁ + I₂, Ī₂ = m₂l₁l_c2,

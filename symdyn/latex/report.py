@@ -172,7 +172,7 @@ class Report:
 
         ``key`` identifies what it is (e.g. ``("M", i, j)``); an entry that is a small
         multiple of an earlier one of the same ``scope`` (section) is written as that
-        multiple (M₃₆ = M₂₆, b₂₁₆ = −b₁₂₆)."""
+        multiple (b₁₃₄ = b₁₂₄, b₂₁₆ = −b₁₂₆)."""
         parts = [part for part in parts if part.polynomial]
         if not parts and not extra_latex:
             return None
