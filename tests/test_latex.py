@@ -51,12 +51,20 @@ def normalise(text: str) -> str:
 
 
 @lru_cache(maxsize=None)
+def stanford_arm():
+    import symdyn
+    return symdyn.derive(symdyn.load_robot(ROOT / "tests" / "data" / "stanford_float_angles.yaml"))
+
+
+@lru_cache(maxsize=None)
 def random_arm(seed, dof):
     import symdyn
     return symdyn.derive(random_robot(seed, dof))
 
 
 def model(name):
+    if name == "stanford":
+        return stanford_arm()
     if name == "random6":
         return random_arm(*RANDOM_ARM)
     if name == "dense6":
@@ -358,6 +366,7 @@ def read_back(eom, text):
     symbols.update({printer.doprint(p): p for p in eom.params})
     n = eom.dof
     symbols.update({rf"\dot{{q}}_{{{j + 1}}}": eom.dq[j] for j in range(n)})
+    symbols.update({f"q_{{{j + 1}}}": eom.q[j] for j in range(n)})     # prismatic joints
     for run in [tuple(range(a, b)) for a in range(n) for b in range(a + 1, n + 1)]:
         label = "".join(str(j + 1) for j in run)
         angle = sum(eom.q[j] for j in run)
@@ -374,7 +383,7 @@ def read_back(eom, text):
     return {left: value(left) for left in printed}
 
 
-@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda"])
+@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "stanford"])
 def test_printed_latex_read_back_equals_the_model(name):
     """The LaTeX text itself (numbers to 17 digits), parsed back, equals M, C q̇ and g of
     the numeric RNEA (1e-10 relative): what a reader sees is the model."""
