@@ -366,11 +366,12 @@ def read_back(eom, text):
     symbols.update({printer.doprint(p): p for p in eom.params})
     n = eom.dof
     symbols.update({rf"\dot{{q}}_{{{j + 1}}}": eom.dq[j] for j in range(n)})
-    symbols.update({f"q_{{{j + 1}}}": eom.q[j] for j in range(n)})     # prismatic joints
-    for run in [tuple(range(a, b)) for a in range(n) for b in range(a + 1, n + 1)]:
-        label = "".join(str(j + 1) for j in run)
-        angle = sum(eom.q[j] for j in run)
-        symbols[f"s_{{{label}}}"], symbols[f"c_{{{label}}}"] = sympy.sin(angle), sympy.cos(angle)
+    symbols.update({f"q_{{{j + 1}}}": eom.q[j] for j in range(n)})     # positions
+    legend = re.search(r"Shorthands:\n(.*?)\.\n", text, re.S).group(1)
+    for letter, label, argument in re.findall(r"\$([sc])_\{([\d,]+)\} = \\(?:sin|cos)\((.*?)\)\$",
+                                              legend):
+        function = sympy.sin if letter == "s" else sympy.cos
+        symbols[f"{letter}_{{{label}}}"] = function(parse(argument, symbols))
     parsed = {left: parse(right, symbols) for left, right in printed.items()}
     resolved = {}
 
@@ -383,10 +384,11 @@ def read_back(eom, text):
     return {left: value(left) for left in printed}
 
 
-@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "stanford"])
+@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "stanford", "random6"])
 def test_printed_latex_read_back_equals_the_model(name):
-    """The LaTeX text itself (numbers to 17 digits), parsed back, equals M, C q̇ and g of
-    the numeric RNEA (1e-10 relative): what a reader sees is the model."""
+    """The LaTeX text itself (numbers to 17 digits), parsed back, with the shorthands read
+    from the document's legend (joint offsets included), equals M, C q̇ and g of the numeric
+    RNEA (1e-10 relative): what a reader sees is the model."""
     from symdyn.latex.forms import NumberFormat
     eom = model(name)
     built, sections = report(name, ("M", "C", "g"))

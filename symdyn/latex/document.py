@@ -235,6 +235,7 @@ def render_report(report, sections, fragment: bool = False) -> str:
     eom = report.eom
     notation, printer = report.notation, report.printer
     digits = report.number_format.digits
+    printer.digits = digits               # tables and legend as the equations
     rendered = [{"title": s.title, "note": s.note,
                  "lines": packed_lines([report.lines(e) for e in s.entries])}
                 for s in sections]

@@ -94,7 +94,7 @@ class Report:
         self.eom = eom
         self.notation = notation
         self.printer = printer
-        self.number_format = NumberFormat(digits)
+        number_format = NumberFormat(digits)
         self.grouped = grouped
         self.simplify = simplify
         n = eom.dof
@@ -112,7 +112,7 @@ class Report:
         self.g = [self.ring.clean(p, self.scale_g) for p in polynomials[len(upper):len(upper) + n]]
         self.extra = polynomials[len(upper) + n:]
         self.table = ConstantTable(self.ring.parameter_expression)
-        self.writer = TermWriter(self.ring, self.table, notation, printer, self.number_format,
+        self.writer = TermWriter(self.ring, self.table, notation, printer, number_format,
                                  simplify)
         self.intermediates = Intermediates(self.ring, self.writer)
         self.entries: list = []
@@ -123,6 +123,15 @@ class Report:
         self._shapes: dict = {}
         self._evaluated = None
         self._settled = False
+
+    @property
+    def number_format(self) -> NumberFormat:
+        """How numbers are printed (shared by every part of the document)."""
+        return self.writer.number_format
+
+    @number_format.setter
+    def number_format(self, value: NumberFormat):
+        self.writer.number_format = value
 
     # ------------------------------------------------------------------ polynomials
     def _chains(self):
