@@ -135,10 +135,10 @@ class Report:
 
     # ------------------------------------------------------------------ polynomials
     def _chains(self):
-        """Chains of joints whose angle sums shorten g and the diagonal of M (the joints
-        have parallel axes); a trial stops as soon as it cannot win."""
-        sample = sorted(self.g + [self.M[i, i] for i in range(self.n) if (i, i) in self.M],
-                        key=len)
+        """Chains of joints whose angle sums shorten g, the diagonal of M and the pose (the
+        joints have parallel axes); a trial stops as soon as it cannot win."""
+        sample = sorted(self.g + [self.M[i, i] for i in range(self.n) if (i, i) in self.M]
+                        + self.extra, key=len)
         sample = [p for p in sample if p]
         plain = sum(len(self.ring.split(p)) for p in sample)
         candidates = set()
