@@ -218,7 +218,8 @@ def test_latex_export_shows_the_base_parameters_and_regressor(tmp_path):
             r"l_{1}^{2} + \mathrm{ZZ}_{1}") in text
     base = base_parameters(eom.robot)
     nonzero = sum(1 for value in base.base_regressor if value != 0)
-    assert text.count(r"\begin{align*}" + "\nY_{") == nonzero
+    import re
+    assert len(re.findall(r"Y_\{\d+,\d+\} &?=", text)) == nonzero
     if shutil.which("pdflatex"):
         assert compile_pdf(tex).read_bytes()[:4] == b"%PDF"
     elif os.environ.get("CI"):

@@ -5,9 +5,9 @@ import sympy
 
 from .._version import __version__
 from ..programs.optimisation import constants_to_floats
-from .document import _Renderer, latex_environment
+from .document import latex_environment
 from .notation import Notation, RobotLatexPrinter
-from .readable import Budget
+from .readable import Budget, _Renderer
 
 
 QUADROTOR_SYMBOLS = {"x": "x", "y": "y", "z": "z", "phi": r"\phi", "theta": r"\theta",
@@ -18,8 +18,10 @@ QUADROTOR_SYMBOLS = {"x": "x", "y": "y", "z": "z", "phi": r"\phi", "theta": r"\t
 
 
 def render_quadrotor_latex(model, what=(), fragment=False, simplify=True,
-                           budget_seconds=60.0, max_terms=120, digits=6) -> str:
-    """The LaTeX of a quadrotor model: f(x, u) by rows, the mixer, hover, A and B."""
+                           budget_seconds=60.0, max_terms=120, digits=4,
+                           grouped=True) -> str:
+    """The LaTeX of a quadrotor model: f(x, u) by rows, the mixer, hover, A and B
+    (``what`` and ``grouped`` apply to manipulators only)."""
     robot = model.robot
     notation = Notation(())
     for symbol in (*model.x, *model.u, *model.wrench):
