@@ -64,16 +64,16 @@ def test_cache_is_reused(tmp_path):
     folder = copy_module(tmp_path)
     cache = tmp_path / "cache"
     symdyn.runtime.load(folder, backend="c", cache_dir=cache)
-    libraries = list(cache.rglob("*.so"))
-    assert len(libraries) == 1
-    stamp = libraries[0].stat().st_mtime_ns
+    libraries = list(cache.rglob("*.so"))        # the robot's library and symdyn_native
+    assert len(libraries) in (1, 2) and len(list(cache.rglob("libscara.so"))) == 1
+    stamps = [library.stat().st_mtime_ns for library in libraries]
     symdyn.runtime.load(folder, backend="c", cache_dir=cache)
     assert list(cache.rglob("*.so")) == libraries
-    assert libraries[0].stat().st_mtime_ns == stamp
+    assert [library.stat().st_mtime_ns for library in libraries] == stamps
     # different flags -> a different library
     symdyn.runtime.load(folder, backend="c", cache_dir=cache,
                         flags=("-O2", "-std=c99", "-fPIC", "-shared"))
-    assert len(list(cache.rglob("*.so"))) == 2
+    assert len(list(cache.rglob("libscara.so"))) == 2
 
 
 def test_two_processes_loading_at_once(tmp_path):
@@ -90,7 +90,8 @@ def test_two_processes_loading_at_once(tmp_path):
     assert all(p.returncode == 0 for p in processes), outputs
     values = {float(out.strip()) for out, _ in outputs}
     assert len(values) == 1
-    assert len(list(cache.rglob("*.so"))) == 1
+    assert len(list(cache.rglob("libpuma560.so"))) == 1
+    assert len(list(cache.rglob("*.so"))) <= 2         # and symdyn_native, once
     assert not [p for p in cache.rglob("*.tmp")]
 
 

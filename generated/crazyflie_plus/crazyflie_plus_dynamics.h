@@ -8,7 +8,8 @@ extern "C" {
 
 /* crazyflie_plus: 12 joints.  Arrays are row-major float64; inputs are const, outputs are
  * owned by the caller; nothing allocates.  Batched entry points take `count` states stored
- * one after another (q: count*12 doubles, out: count*size doubles).
+ * one after another (q: count*12 doubles, out: count*size doubles); the `_blocked`
+ * ones compute the same in blocks of SYMDYN_BLOCK states, vectorised across states.
  */
 #define CRAZYFLIE_PLUS_DOF 12
 #define CRAZYFLIE_PLUS_PARAMETER_COUNT 0
@@ -16,6 +17,9 @@ extern "C" {
 /* state derivative dx/dt = f(x, u), (12,); out has 12 doubles. */
 void crazyflie_plus_f(const double *x, const double *u, double *out);
 void crazyflie_plus_f_batch(long count, const double *x, const double *u, double *out);
+
+/* crazyflie_plus_f_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void crazyflie_plus_f_blocked(long count, const double *x, const double *u, double *out);
 
 /* A = df/dx at hover, (12, 12); out has 144 doubles. */
 void crazyflie_plus_A_hover(double *out);
@@ -27,10 +31,16 @@ void crazyflie_plus_B_hover(double *out);
 void crazyflie_plus_mixer(const double *u, double *out);
 void crazyflie_plus_mixer_batch(long count, const double *u, double *out);
 
+/* crazyflie_plus_mixer_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void crazyflie_plus_mixer_blocked(long count, const double *u, double *out);
+
 /* rotor speeds (rad/s) for a wrench [T, tau_x, tau_y, tau_z]; negative squares are clamped to 0 and counted; out has 4 doubles. */
 /* Returns how many squared speeds were negative and clamped to zero (0: feasible). */
 int crazyflie_plus_rotor_speeds(const double *wrench, double *out);
 int crazyflie_plus_rotor_speeds_batch(long count, const double *wrench, double *out);
+
+/* crazyflie_plus_rotor_speeds_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int crazyflie_plus_rotor_speeds_blocked(long count, const double *wrench, double *out);
 
 /* rotor speeds at hover, (4,), rad/s; out has 4 doubles. */
 void crazyflie_plus_hover(double *out);

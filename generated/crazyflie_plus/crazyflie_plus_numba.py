@@ -3,7 +3,8 @@
 
 Each function FUNC has three forms: FUNC_into(inputs..., out) writes into a flat float64
 array, FUNC(inputs...) returns a new array, FUNC_batch(inputs...) takes (N, n) inputs and
-returns (N, ...) outputs.  Nothing here imports symdyn.
+returns (N, ...) outputs (and releases the GIL, so threads can share a batch).  Nothing
+here imports symdyn.
 """
 import math
 
@@ -68,7 +69,7 @@ def f(x, u):
     return out.reshape((12,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def f_batch(x, u):
     """state derivative dx/dt = f(x, u), (12,); inputs (N, 12), output (N, ...)."""
     count = x.shape[0]
@@ -317,7 +318,7 @@ def mixer(u):
     return out.reshape((4,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def mixer_batch(u):
     """wrench [T, tau_x, tau_y, tau_z] from rotor speeds, (4,), N / N m; inputs (N, 12), output (N, ...)."""
     count = u.shape[0]
@@ -355,7 +356,7 @@ def rotor_speeds(wrench):
     return out.reshape((4,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def rotor_speeds_batch(wrench):
     """rotor speeds (rad/s) for a wrench [T, tau_x, tau_y, tau_z]; negative squares are clamped to 0 and counted; inputs (N, 12), output (N, ...)."""
     count = wrench.shape[0]

@@ -3,6 +3,83 @@
 #include "crazyflie_x_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, so j * part is exact for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 1.57079632673412561417e+00) - j * 6.07710050630396597660e-11)
+           - j * 2.02226624871116645580e-21;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void crazyflie_x_f(const double *x, const double *u, double *out)
 {
@@ -46,6 +123,80 @@ void crazyflie_x_f_batch(long count, const double *x, const double *u, double *o
 {
     for (long k = 0; k < count; ++k) {
         crazyflie_x_f(x + k * 12, u + k * 4, out + k * 12);
+    }
+}
+
+
+static void crazyflie_x_f_kernel(const double *restrict x, const double *restrict u, double *restrict out)
+{
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t1[k] = symdyn_block_sin(x[3 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(x[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(x[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(x[5 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(x[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(x[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(x[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(x[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(x[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(x[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(x[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = tan(x[4 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t2 = x[10 * SYMDYN_BLOCK + k]*t1[k];
+        const double t4 = x[11 * SYMDYN_BLOCK + k]*t3[k];
+        const double t6 = 1.0/t5[k];
+        const double t10 = u[0 * SYMDYN_BLOCK + k]*u[0 * SYMDYN_BLOCK + k];
+        const double t11 = u[1 * SYMDYN_BLOCK + k]*u[1 * SYMDYN_BLOCK + k];
+        const double t12 = u[2 * SYMDYN_BLOCK + k]*u[2 * SYMDYN_BLOCK + k];
+        const double t13 = u[3 * SYMDYN_BLOCK + k]*u[3 * SYMDYN_BLOCK + k];
+        const double t14 = 1.0672498010326246e-06*t10 + 1.0672498010326246e-06*t11 + 1.0672498010326246e-06*t12 + 1.0672498010326246e-06*t13;
+        const double t15 = 7.18277e-07*x[11 * SYMDYN_BLOCK + k] + 1.657171e-05*x[9 * SYMDYN_BLOCK + k] + 8.30806e-07*x[10 * SYMDYN_BLOCK + k];
+        const double t16 = x[10 * SYMDYN_BLOCK + k]*t15;
+        const double t17 = 7.18277e-07*x[9 * SYMDYN_BLOCK + k] + 1.800197e-06*x[10 * SYMDYN_BLOCK + k] + 2.9261652e-05*x[11 * SYMDYN_BLOCK + k];
+        const double t18 = 2878.5762951443066*t17;
+        const double t19 = 1.6655602e-05*x[10 * SYMDYN_BLOCK + k] + 8.30806e-07*x[9 * SYMDYN_BLOCK + k] + 1.800197e-06*x[11 * SYMDYN_BLOCK + k];
+        const double t20 = x[9 * SYMDYN_BLOCK + k]*t19;
+        const double t21 = x[9 * SYMDYN_BLOCK + k]*t17;
+        out[0 * SYMDYN_BLOCK + k] = x[6 * SYMDYN_BLOCK + k];
+        out[1 * SYMDYN_BLOCK + k] = x[7 * SYMDYN_BLOCK + k];
+        out[2 * SYMDYN_BLOCK + k] = x[8 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = x[9 * SYMDYN_BLOCK + k] + t0[k]*t2 + t0[k]*t4;
+        out[4 * SYMDYN_BLOCK + k] = x[10 * SYMDYN_BLOCK + k]*t3[k] - x[11 * SYMDYN_BLOCK + k]*t1[k];
+        out[5 * SYMDYN_BLOCK + k] = t2*t6 + t4*t6;
+        out[6 * SYMDYN_BLOCK + k] = t14*(t1[k]*t7[k] + t3[k]*t8[k]*t9[k]);
+        out[7 * SYMDYN_BLOCK + k] = t14*(-t1[k]*t8[k] + t3[k]*t7[k]*t9[k]);
+        out[8 * SYMDYN_BLOCK + k] = -9.81 + t14*t3[k]*t5[k];
+        out[9 * SYMDYN_BLOCK + k] = 5.499769779292159e-05*t11 + 5.849814102295323e-05*t10 - 1309.0844748070604*t16 - 5.3102035661633186e-05*t13 - 6.0393803154241636e-05*t12 - x[9 * SYMDYN_BLOCK + k]*t18 + 1309.0844748070604*x[9 * SYMDYN_BLOCK + k]*t19 + 2878.5762951443066*x[11 * SYMDYN_BLOCK + k]*t15 + 60544.85769584277*x[11 * SYMDYN_BLOCK + k]*t19 - 60544.85769584277*x[10 * SYMDYN_BLOCK + k]*t17;
+        out[10 * SYMDYN_BLOCK + k] = 5.6728735568880555e-05*t11 + 5.683039278130509e-05*t12 + 3656.1788939041808*t20 + 60578.619778122295*t21 - 5.1434287419985045e-05*t13 - 6.21248409302006e-05*t10 - 3656.1788939041808*t16 + x[10 * SYMDYN_BLOCK + k]*t18 - 2878.5762951443066*x[11 * SYMDYN_BLOCK + k]*t19 - 60578.619778122295*x[11 * SYMDYN_BLOCK + k]*t15;
+        out[11 * SYMDYN_BLOCK + k] = 2.2729911334556158e-05*t12 + 2.7129714389899322e-05*t10 - 2.0275935122481123e-05*t13 - 34431.48485073845*t20 - 2.9583690601974358e-05*t11 - 3656.1788939041808*t21 + 34431.48485073845*x[10 * SYMDYN_BLOCK + k]*t15 + 1309.0844748070604*x[10 * SYMDYN_BLOCK + k]*t17 + 3656.1788939041808*x[11 * SYMDYN_BLOCK + k]*t15 - 1309.0844748070604*x[11 * SYMDYN_BLOCK + k]*t19;
+    }
+}
+
+void crazyflie_x_f_blocked(long count, const double *x, const double *u, double *out)
+{
+    double x_block[12 * SYMDYN_BLOCK];
+    double u_block[4 * SYMDYN_BLOCK];
+    double out_block[12 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(x + first * 12, 12, used, x_block);
+        symdyn_block_gather(u + first * 4, 4, used, u_block);
+        crazyflie_x_f_kernel(x_block, u_block, out_block);
+        symdyn_block_scatter(out_block, 12, used, out + first * 12);
     }
 }
 
@@ -270,6 +421,35 @@ void crazyflie_x_mixer_batch(long count, const double *u, double *out)
     }
 }
 
+
+static void crazyflie_x_mixer_kernel(const double *restrict u, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t0 = u[0 * SYMDYN_BLOCK + k]*u[0 * SYMDYN_BLOCK + k];
+        const double t1 = u[1 * SYMDYN_BLOCK + k]*u[1 * SYMDYN_BLOCK + k];
+        const double t2 = u[2 * SYMDYN_BLOCK + k]*u[2 * SYMDYN_BLOCK + k];
+        const double t3 = u[3 * SYMDYN_BLOCK + k]*u[3 * SYMDYN_BLOCK + k];
+        const double t4 = 9.372871878404617e-10*t3;
+        const double t5 = 9.372871878404617e-10*t0 - 9.372871878404617e-10*t2;
+        out[0 * SYMDYN_BLOCK + k] = 2.8815744627880863e-08*t0 + 2.8815744627880863e-08*t1 + 2.8815744627880863e-08*t2 + 2.8815744627880863e-08*t3;
+        out[1 * SYMDYN_BLOCK + k] = t5 - t4 + 9.372871878404617e-10*t1;
+        out[2 * SYMDYN_BLOCK + k] = -t4 - t5 + 9.372871878404617e-10*t1;
+        out[3 * SYMDYN_BLOCK + k] = 7.240411783081457e-10*t0 + 7.240411783081457e-10*t2 - 7.240411783081457e-10*t1 - 7.240411783081457e-10*t3;
+    }
+}
+
+void crazyflie_x_mixer_blocked(long count, const double *u, double *out)
+{
+    double u_block[4 * SYMDYN_BLOCK];
+    double out_block[4 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(u + first * 4, 4, used, u_block);
+        crazyflie_x_mixer_kernel(u_block, out_block);
+        symdyn_block_scatter(out_block, 4, used, out + first * 4);
+    }
+}
+
 int crazyflie_x_rotor_speeds(const double *wrench, double *out)
 {
     double squared[4];
@@ -301,6 +481,49 @@ int crazyflie_x_rotor_speeds_batch(long count, const double *wrench, double *out
         clamped += crazyflie_x_rotor_speeds(wrench + k * 4, out + k * 4);
     }
     return clamped;
+}
+
+
+static void crazyflie_x_rotor_speeds_kernel(const double *restrict wrench, double *restrict out, double *restrict status)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t0 = 345284228.97737753*wrench[3 * SYMDYN_BLOCK + k];
+        const double t1 = 266727213.64730018*wrench[2 * SYMDYN_BLOCK + k];
+        const double t2 = 8675812.588861953*wrench[0 * SYMDYN_BLOCK + k];
+        const double t3 = 266727213.64730018*wrench[1 * SYMDYN_BLOCK + k];
+        const double t4 = t2 + t3;
+        const double t5 = t0 + t1;
+        double clamped = 0.0;
+        const double squared0 = t0 + t4 - t1;
+        clamped += squared0 < 0.0 ? 1.0 : 0.0;
+        out[0 * SYMDYN_BLOCK + k] = sqrt(squared0 < 0.0 ? 0.0 : squared0);
+        const double squared1 = t1 + t4 - t0;
+        clamped += squared1 < 0.0 ? 1.0 : 0.0;
+        out[1 * SYMDYN_BLOCK + k] = sqrt(squared1 < 0.0 ? 0.0 : squared1);
+        const double squared2 = t2 + t5 - t3;
+        clamped += squared2 < 0.0 ? 1.0 : 0.0;
+        out[2 * SYMDYN_BLOCK + k] = sqrt(squared2 < 0.0 ? 0.0 : squared2);
+        const double squared3 = -t3 - t5 + 8675812.588861953*wrench[0 * SYMDYN_BLOCK + k];
+        clamped += squared3 < 0.0 ? 1.0 : 0.0;
+        out[3 * SYMDYN_BLOCK + k] = sqrt(squared3 < 0.0 ? 0.0 : squared3);
+        status[k] = clamped;
+    }
+}
+
+int crazyflie_x_rotor_speeds_blocked(long count, const double *wrench, double *out)
+{
+    double wrench_block[4 * SYMDYN_BLOCK];
+    double out_block[4 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(wrench + first * 4, 4, used, wrench_block);
+        crazyflie_x_rotor_speeds_kernel(wrench_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 4, used, out + first * 4);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
 }
 
 void crazyflie_x_hover(double *out)

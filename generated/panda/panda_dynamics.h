@@ -8,7 +8,8 @@ extern "C" {
 
 /* panda: 7 joints.  Arrays are row-major float64; inputs are const, outputs are
  * owned by the caller; nothing allocates.  Batched entry points take `count` states stored
- * one after another (q: count*7 doubles, out: count*size doubles).
+ * one after another (q: count*7 doubles, out: count*size doubles); the `_blocked`
+ * ones compute the same in blocks of SYMDYN_BLOCK states, vectorised across states.
  */
 #define PANDA_DOF 7
 #define PANDA_PARAMETER_COUNT 0
@@ -17,38 +18,65 @@ extern "C" {
 void panda_M(const double *q, double *out);
 void panda_M_batch(long count, const double *q, double *out);
 
+/* panda_M_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_M_blocked(long count, const double *q, double *out);
+
 /* Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); out has 49 doubles. */
 void panda_C(const double *q, const double *dq, double *out);
 void panda_C_batch(long count, const double *q, const double *dq, double *out);
+
+/* panda_C_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_C_blocked(long count, const double *q, const double *dq, double *out);
 
 /* gravity torques g(q) = dV/dq, (n,); out has 7 doubles. */
 void panda_g(const double *q, double *out);
 void panda_g_batch(long count, const double *q, double *out);
 
+/* panda_g_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_g_blocked(long count, const double *q, double *out);
+
 /* inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; out has 7 doubles. */
 void panda_tau(const double *q, const double *dq, const double *ddq, double *out);
 void panda_tau_batch(long count, const double *q, const double *dq, const double *ddq, double *out);
 
+/* panda_tau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out);
+
 /* bias forces h = C dq + g + friction, (n,); out has 7 doubles. */
 void panda_h(const double *q, const double *dq, double *out);
 void panda_h_batch(long count, const double *q, const double *dq, double *out);
+
+/* panda_h_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_h_blocked(long count, const double *q, const double *dq, double *out);
 
 /* forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); out has 7 doubles. */
 int panda_fd(const double *q, const double *dq, const double *tau, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int panda_fd_batch(long count, const double *q, const double *dq, const double *tau, double *out);
 
+/* panda_fd_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int panda_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out);
+
 /* pose of the last link frame ^0T_n, (4, 4) row-major, m; out has 16 doubles. */
 void panda_fk(const double *q, double *out);
 void panda_fk_batch(long count, const double *q, double *out);
+
+/* panda_fk_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_fk_blocked(long count, const double *q, double *out);
 
 /* joint friction Fv dq + Fc sign(dq), (n,); out has 7 doubles. */
 void panda_friction(const double *dq, double *out);
 void panda_friction_batch(long count, const double *dq, double *out);
 
+/* panda_friction_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_friction_blocked(long count, const double *dq, double *out);
+
 /* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
 void panda_V(const double *q, double *out);
 void panda_V_batch(long count, const double *q, double *out);
+
+/* panda_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void panda_V_blocked(long count, const double *q, double *out);
 
 #ifdef __cplusplus
 }

@@ -3,7 +3,8 @@
 
 Each function FUNC has three forms: FUNC_into(inputs..., out) writes into a flat float64
 array, FUNC(inputs...) returns a new array, FUNC_batch(inputs...) takes (N, n) inputs and
-returns (N, ...) outputs.  Nothing here imports symdyn.
+returns (N, ...) outputs (and releases the GIL, so threads can share a batch).  Nothing
+here imports symdyn.
 """
 import math
 
@@ -329,7 +330,7 @@ def M(q):
     return out.reshape((7, 7))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def M_batch(q):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg; inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -1059,7 +1060,7 @@ def C(q, dq):
     return out.reshape((7, 7))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def C_batch(q, dq):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -1129,7 +1130,7 @@ def g(q):
     return out.reshape((7,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def g_batch(q):
     """gravity torques g(q) = dV/dq, (n,); inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -1478,7 +1479,7 @@ def tau(q, dq, ddq):
     return out.reshape((7,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def tau_batch(q, dq, ddq):
     """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -1815,7 +1816,7 @@ def h(q, dq):
     return out.reshape((7,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def h_batch(q, dq):
     """bias forces h = C dq + g + friction, (n,); inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -2462,7 +2463,7 @@ def fd(q, dq, tau):
     return out.reshape((7,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fd_batch(q, dq, tau):
     """forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -2558,7 +2559,7 @@ def fk(q):
     return out.reshape((4, 4))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fk_batch(q):
     """pose of the last link frame ^0T_n, (4, 4) row-major, m; inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
@@ -2588,7 +2589,7 @@ def friction(dq):
     return out.reshape((7,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def friction_batch(dq):
     """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 7), output (N, ...)."""
     count = dq.shape[0]
@@ -2638,7 +2639,7 @@ def V(q):
     return out.reshape((1,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def V_batch(q):
     """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 7), output (N, ...)."""
     count = q.shape[0]

@@ -3,6 +3,83 @@
 #include "planar2r_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, so j * part is exact for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 1.57079632673412561417e+00) - j * 6.07710050630396597660e-11)
+           - j * 2.02226624871116645580e-21;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void planar2r_M(const double *q, const double *params, double *out)
 {
@@ -37,6 +114,55 @@ void planar2r_M_batch(long count, const double *q, const double *params, double 
     }
 }
 
+
+static void planar2r_M_kernel(const double *restrict q, const double *restrict params, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = params[6]*params[8];
+        const double wm0 = t0[k]*t1;
+        const double t2 = params[1] + params[8]*params[6]*params[6];
+        const double wm2 = t0[k]*t2;
+        const double wm3 = t2*t3[k];
+        const double wm4 = t0[k]*wm2;
+        const double wm6 = t3[k]*wm3;
+        const double wm7 = -t2;
+        const double wm8 = wm4 + 2*params[3]*wm0;
+        const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
+        const double wm13 = wm10 + wm6;
+        const double wm14 = t1;
+        const double wm16 = t0[k]*wm14;
+        const double wm17 = params[3]*wm16;
+        const double t4 = -wm7;
+        const double wm18 = t4 + wm17;
+        out[0 * SYMDYN_BLOCK + k] = wm13;
+        out[1 * SYMDYN_BLOCK + k] = wm18;
+        out[2 * SYMDYN_BLOCK + k] = wm18;
+        out[3 * SYMDYN_BLOCK + k] = t4;
+    }
+}
+
+void planar2r_M_blocked(long count, const double *q, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double out_block[4 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        planar2r_M_kernel(q_block, params, out_block);
+        symdyn_block_scatter(out_block, 4, used, out + first * 4);
+    }
+}
+
 void planar2r_C(const double *q, const double *dq, const double *params, double *out)
 {
     const double wk0 = -params[3]*params[6]*params[8]*sin(q[1]);
@@ -52,6 +178,41 @@ void planar2r_C_batch(long count, const double *q, const double *dq, const doubl
 {
     for (long k = 0; k < count; ++k) {
         planar2r_C(q + k * 2, dq + k * 2, params, out + k * 4);
+    }
+}
+
+
+static void planar2r_C_kernel(const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict out)
+{
+    double z0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        z0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wk0 = -params[3]*params[6]*params[8]*z0[k];
+        const double t0 = dq[1 * SYMDYN_BLOCK + k]*wk0;
+        const double t1 = dq[0 * SYMDYN_BLOCK + k]*wk0;
+        out[0 * SYMDYN_BLOCK + k] = t0;
+        out[1 * SYMDYN_BLOCK + k] = t0 + t1;
+        out[2 * SYMDYN_BLOCK + k] = -t1;
+        out[3 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void planar2r_C_blocked(long count, const double *q, const double *dq, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double dq_block[2 * SYMDYN_BLOCK];
+    double out_block[4 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        symdyn_block_gather(dq + first * 2, 2, used, dq_block);
+        planar2r_C_kernel(q_block, dq_block, params, out_block);
+        symdyn_block_scatter(out_block, 4, used, out + first * 4);
     }
 }
 
@@ -74,6 +235,50 @@ void planar2r_g_batch(long count, const double *q, const double *params, double 
 {
     for (long k = 0; k < count; ++k) {
         planar2r_g(q + k * 2, params, out + k * 2);
+    }
+}
+
+
+static void planar2r_g_kernel(const double *restrict q, const double *restrict params, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = params[6]*params[8];
+        const double wg0 = t0[k]*t1;
+        const double wg1 = t1*t2[k];
+        const double wg2 = wg0 + params[3]*params[8] + params[5]*params[7];
+        const double wg3 = -params[2]*z0[k];
+        const double wg4 = -params[2]*z1[k];
+        const double wg6 = t0[k]*wg4 - t2[k]*wg3;
+        out[0 * SYMDYN_BLOCK + k] = wg1*wg3 - wg2*wg4;
+        out[1 * SYMDYN_BLOCK + k] = -t1*wg6;
+    }
+}
+
+void planar2r_g_blocked(long count, const double *q, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double out_block[2 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        planar2r_g_kernel(q_block, params, out_block);
+        symdyn_block_scatter(out_block, 2, used, out + first * 2);
     }
 }
 
@@ -115,6 +320,70 @@ void planar2r_tau_batch(long count, const double *q, const double *dq, const dou
     }
 }
 
+
+static void planar2r_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict out)
+{
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt0 = params[2]*z0[k];
+        const double wt1 = params[2]*z1[k];
+        const double wt2 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wt6 = ddq[0 * SYMDYN_BLOCK + k]*(params[0] + params[7]*params[5]*params[5] + params[8]*params[3]*params[3]);
+        const double wt7 = wt1*(params[3]*params[8] + params[5]*params[7]);
+        const double wt8 = wt6 + wt7;
+        const double wt9 = -params[3]*wt2;
+        const double wt10 = ddq[0 * SYMDYN_BLOCK + k]*params[3];
+        const double wt11 = wt0 + wt9;
+        const double wt12 = wt1 + wt10;
+        const double wt14 = t1[k]*wt12 - t0[k]*wt11;
+        const double wt15 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double wt16 = ddq[0 * SYMDYN_BLOCK + k] + ddq[1 * SYMDYN_BLOCK + k];
+        const double wt17 = wt15*wt15;
+        const double t2 = params[6]*params[8];
+        const double wt18 = -t2*wt17;
+        const double wt19 = t2*wt16;
+        const double wt21 = wt16*(params[1] + params[8]*params[6]*params[6]);
+        const double wt22 = t2*wt14;
+        const double wt23 = wt21 + wt22;
+        const double wt25 = t0[k]*wt18 + t1[k]*wt19;
+        const double wt26 = params[3]*wt25;
+        const double wt29 = wt23 + wt26 + wt8;
+        out[0 * SYMDYN_BLOCK + k] = wt29;
+        out[1 * SYMDYN_BLOCK + k] = wt23;
+    }
+}
+
+void planar2r_tau_blocked(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double dq_block[2 * SYMDYN_BLOCK];
+    double ddq_block[2 * SYMDYN_BLOCK];
+    double out_block[2 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        symdyn_block_gather(dq + first * 2, 2, used, dq_block);
+        symdyn_block_gather(ddq + first * 2, 2, used, ddq_block);
+        planar2r_tau_kernel(q_block, dq_block, ddq_block, params, out_block);
+        symdyn_block_scatter(out_block, 2, used, out + first * 2);
+    }
+}
+
 void planar2r_h(const double *q, const double *dq, const double *params, double *out)
 {
     const double wh0 = params[2]*sin(q[0]);
@@ -141,6 +410,60 @@ void planar2r_h_batch(long count, const double *q, const double *dq, const doubl
 {
     for (long k = 0; k < count; ++k) {
         planar2r_h(q + k * 2, dq + k * 2, params, out + k * 2);
+    }
+}
+
+
+static void planar2r_h_kernel(const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict out)
+{
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh0 = params[2]*z0[k];
+        const double wh1 = params[2]*z1[k];
+        const double wh2 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wh5 = wh1*(params[3]*params[8] + params[5]*params[7]);
+        const double wh6 = -params[3]*wh2;
+        const double wh7 = wh0 + wh6;
+        const double wh9 = wh1*z2[k] - t0[k]*wh7;
+        const double wh10 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double wh11 = wh10*wh10;
+        const double t1 = params[6]*params[8];
+        const double wh12 = -t1*wh11;
+        const double wh14 = t1*wh9;
+        const double wh16 = t0[k]*wh12;
+        const double wh17 = params[3]*wh16;
+        const double wh19 = wh14 + wh17 + wh5;
+        out[0 * SYMDYN_BLOCK + k] = wh19;
+        out[1 * SYMDYN_BLOCK + k] = wh14;
+    }
+}
+
+void planar2r_h_blocked(long count, const double *q, const double *dq, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double dq_block[2 * SYMDYN_BLOCK];
+    double out_block[2 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        symdyn_block_gather(dq + first * 2, 2, used, dq_block);
+        planar2r_h_kernel(q_block, dq_block, params, out_block);
+        symdyn_block_scatter(out_block, 2, used, out + first * 2);
     }
 }
 
@@ -226,6 +549,107 @@ int planar2r_fd_batch(long count, const double *q, const double *dq, const doubl
     return failures;
 }
 
+
+static void planar2r_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, const double *restrict params, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = params[6]*params[8];
+        const double wm0 = t0[k]*t1;
+        const double t2 = params[1] + params[8]*params[6]*params[6];
+        const double wm2 = t0[k]*t2;
+        const double wm3 = t2*t3[k];
+        const double wm4 = t0[k]*wm2;
+        const double wm6 = t3[k]*wm3;
+        const double wm7 = -t2;
+        const double wm8 = wm4 + 2*params[3]*wm0;
+        const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
+        const double wm13 = wm10 + wm6;
+        const double wm14 = t1;
+        const double wm16 = t0[k]*wm14;
+        const double wm17 = params[3]*wm16;
+        const double t4 = -wm7;
+        const double wm18 = t4 + wm17;
+        const double t5 = params[2]*z0[k];
+        const double t6 = params[2]*z1[k];
+        const double t7 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double t8 = t6*(params[3]*params[8] + params[5]*params[7]);
+        const double t9 = -params[3]*t7;
+        const double t10 = t5 + t9;
+        const double t11 = t0[k]*t6 - t10*t3[k];
+        const double t12 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double t13 = t12*t12;
+        const double t14 = -t1*t13;
+        const double t15 = t1*t11;
+        const double t16 = t14*t3[k];
+        const double t17 = params[3]*t16;
+        const double t18 = t15 + t17 + t8;
+        const double m0_0 = wm13;
+        const double m1_0 = wm18;
+        const double m1_1 = t4;
+        const double h0 = t18;
+        const double h1 = t15;
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double x1 = y1;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int planar2r_fd_blocked(long count, const double *q, const double *dq, const double *tau, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double dq_block[2 * SYMDYN_BLOCK];
+    double tau_block[2 * SYMDYN_BLOCK];
+    double out_block[2 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        symdyn_block_gather(dq + first * 2, 2, used, dq_block);
+        symdyn_block_gather(tau + first * 2, 2, used, tau_block);
+        planar2r_fd_kernel(q_block, dq_block, tau_block, params, out_block, status_block);
+        symdyn_block_scatter(out_block, 2, used, out + first * 2);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void planar2r_fk(const double *q, const double *params, double *out)
 {
     const double t0 = sin(q[0]);
@@ -262,6 +686,62 @@ void planar2r_fk_batch(long count, const double *q, const double *params, double
     }
 }
 
+
+static void planar2r_fk_kernel(const double *restrict q, const double *restrict params, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t2 = t0[k]*t1[k];
+        const double t5 = -t2 + t3[k]*t4[k];
+        const double t6 = t1[k]*t3[k];
+        const double t7 = t0[k]*t4[k];
+        const double t8 = t6 + t7;
+        out[0 * SYMDYN_BLOCK + k] = t5;
+        out[1 * SYMDYN_BLOCK + k] = -t8;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = params[3]*t3[k] - params[4]*t2 + params[4]*t3[k]*t4[k];
+        out[4 * SYMDYN_BLOCK + k] = t8;
+        out[5 * SYMDYN_BLOCK + k] = t5;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = params[3]*t0[k] + params[4]*t6 + params[4]*t7;
+        out[8 * SYMDYN_BLOCK + k] = 0;
+        out[9 * SYMDYN_BLOCK + k] = 0;
+        out[10 * SYMDYN_BLOCK + k] = 1;
+        out[11 * SYMDYN_BLOCK + k] = 0;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void planar2r_fk_blocked(long count, const double *q, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        planar2r_fk_kernel(q_block, params, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void planar2r_friction(const double *dq, const double *params, double *out)
 {
     out[0] = 0;
@@ -272,6 +752,27 @@ void planar2r_friction_batch(long count, const double *dq, const double *params,
 {
     for (long k = 0; k < count; ++k) {
         planar2r_friction(dq + k * 2, params, out + k * 2);
+    }
+}
+
+
+static void planar2r_friction_kernel(const double *restrict dq, const double *restrict params, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void planar2r_friction_blocked(long count, const double *dq, const double *params, double *out)
+{
+    double dq_block[2 * SYMDYN_BLOCK];
+    double out_block[2 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 2, 2, used, dq_block);
+        planar2r_friction_kernel(dq_block, params, out_block);
+        symdyn_block_scatter(out_block, 2, used, out + first * 2);
     }
 }
 
@@ -288,6 +789,45 @@ void planar2r_V_batch(long count, const double *q, const double *params, double 
 {
     for (long k = 0; k < count; ++k) {
         planar2r_V(q + k * 2, params, out + k * 1);
+    }
+}
+
+
+static void planar2r_V_kernel(const double *restrict q, const double *restrict params, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = params[3]*t0[k];
+        const double t2 = z0[k]*z1[k];
+        const double t3 = t0[k]*z2[k];
+        out[0 * SYMDYN_BLOCK + k] = params[2]*params[7]*(t1 + t0[k]*(params[5] - params[3])) + params[2]*params[8]*(t1 + params[4]*t2 + params[4]*t3 + (params[6] - params[4])*(t2 + t3));
+    }
+}
+
+void planar2r_V_blocked(long count, const double *q, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        planar2r_V_kernel(q_block, params, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 

@@ -8,7 +8,8 @@ extern "C" {
 
 /* planar2r: 2 joints.  Arrays are row-major float64; inputs are const, outputs are
  * owned by the caller; nothing allocates.  Batched entry points take `count` states stored
- * one after another (q: count*2 doubles, out: count*size doubles).
+ * one after another (q: count*2 doubles, out: count*size doubles); the `_blocked`
+ * ones compute the same in blocks of SYMDYN_BLOCK states, vectorised across states.
  * Free parameters, in the order of the `params` argument: I1, I2, g, l1, l2, lc1, lc2, m1, m2.
  */
 #define PLANAR2R_DOF 2
@@ -18,38 +19,65 @@ extern "C" {
 void planar2r_M(const double *q, const double *params, double *out);
 void planar2r_M_batch(long count, const double *q, const double *params, double *out);
 
+/* planar2r_M_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_M_blocked(long count, const double *q, const double *params, double *out);
+
 /* Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); out has 4 doubles. */
 void planar2r_C(const double *q, const double *dq, const double *params, double *out);
 void planar2r_C_batch(long count, const double *q, const double *dq, const double *params, double *out);
+
+/* planar2r_C_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_C_blocked(long count, const double *q, const double *dq, const double *params, double *out);
 
 /* gravity torques g(q) = dV/dq, (n,); out has 2 doubles. */
 void planar2r_g(const double *q, const double *params, double *out);
 void planar2r_g_batch(long count, const double *q, const double *params, double *out);
 
+/* planar2r_g_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_g_blocked(long count, const double *q, const double *params, double *out);
+
 /* inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; out has 2 doubles. */
 void planar2r_tau(const double *q, const double *dq, const double *ddq, const double *params, double *out);
 void planar2r_tau_batch(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
 
+/* planar2r_tau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_tau_blocked(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
+
 /* bias forces h = C dq + g + friction, (n,); out has 2 doubles. */
 void planar2r_h(const double *q, const double *dq, const double *params, double *out);
 void planar2r_h_batch(long count, const double *q, const double *dq, const double *params, double *out);
+
+/* planar2r_h_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_h_blocked(long count, const double *q, const double *dq, const double *params, double *out);
 
 /* forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); out has 2 doubles. */
 int planar2r_fd(const double *q, const double *dq, const double *tau, const double *params, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int planar2r_fd_batch(long count, const double *q, const double *dq, const double *tau, const double *params, double *out);
 
+/* planar2r_fd_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int planar2r_fd_blocked(long count, const double *q, const double *dq, const double *tau, const double *params, double *out);
+
 /* pose of the last link frame ^0T_n, (4, 4) row-major, m; out has 16 doubles. */
 void planar2r_fk(const double *q, const double *params, double *out);
 void planar2r_fk_batch(long count, const double *q, const double *params, double *out);
+
+/* planar2r_fk_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_fk_blocked(long count, const double *q, const double *params, double *out);
 
 /* joint friction Fv dq + Fc sign(dq), (n,); out has 2 doubles. */
 void planar2r_friction(const double *dq, const double *params, double *out);
 void planar2r_friction_batch(long count, const double *dq, const double *params, double *out);
 
+/* planar2r_friction_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_friction_blocked(long count, const double *dq, const double *params, double *out);
+
 /* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
 void planar2r_V(const double *q, const double *params, double *out);
 void planar2r_V_batch(long count, const double *q, const double *params, double *out);
+
+/* planar2r_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_V_blocked(long count, const double *q, const double *params, double *out);
 
 #ifdef __cplusplus
 }

@@ -3,7 +3,8 @@
 
 Each function FUNC has three forms: FUNC_into(inputs..., out) writes into a flat float64
 array, FUNC(inputs...) returns a new array, FUNC_batch(inputs...) takes (N, n) inputs and
-returns (N, ...) outputs.  Nothing here imports symdyn.
+returns (N, ...) outputs (and releases the GIL, so threads can share a batch).  Nothing
+here imports symdyn.
 The last argument `params` holds the free parameters in this order: I1, I2, g, l1, l2, lc1, lc2, m1, m2.
 """
 import math
@@ -57,7 +58,7 @@ def M(q, params):
     return out.reshape((2, 2))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def M_batch(q, params):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -87,7 +88,7 @@ def C(q, dq, params):
     return out.reshape((2, 2))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def C_batch(q, dq, params):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -121,7 +122,7 @@ def g(q, params):
     return out.reshape((2,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def g_batch(q, params):
     """gravity torques g(q) = dV/dq, (n,); inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -171,7 +172,7 @@ def tau(q, dq, ddq, params):
     return out.reshape((2,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def tau_batch(q, dq, ddq, params):
     """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -212,7 +213,7 @@ def h(q, dq, params):
     return out.reshape((2,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def h_batch(q, dq, params):
     """bias forces h = C dq + g + friction, (n,); inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -300,7 +301,7 @@ def fd(q, dq, tau, params):
     return out.reshape((2,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fd_batch(q, dq, tau, params):
     """forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -348,7 +349,7 @@ def fk(q, params):
     return out.reshape((4, 4))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fk_batch(q, params):
     """pose of the last link frame ^0T_n, (4, 4) row-major, m; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
@@ -373,7 +374,7 @@ def friction(dq, params):
     return out.reshape((2,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def friction_batch(dq, params):
     """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 2), output (N, ...)."""
     count = dq.shape[0]
@@ -401,7 +402,7 @@ def V(q, params):
     return out.reshape((1,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def V_batch(q, params):
     """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]

@@ -3,6 +3,83 @@
 #include "puma560_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, so j * part is exact for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 1.57079632673412561417e+00) - j * 6.07710050630396597660e-11)
+           - j * 2.02226624871116645580e-21;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void puma560_M(const double *q, double *out)
 {
@@ -198,6 +275,235 @@ void puma560_M_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_M(q + k * 6, out + k * 36);
+    }
+}
+
+
+static void puma560_M_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 1.9999999999999998e-05*t0[k];
+        const double wm1 = -1.9999999999999998e-05*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.00020000000000000004 + wm2;
+        const double wm5 = -0.0002000000000000001 + wm2;
+        const double wm6 = -0.0028799999999999997*t2[k];
+        const double wm7 = 0.0028799999999999997*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.00042216000000000004*t2[k];
+        const double wm10 = -t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.00042216000000000004*t3[k];
+        const double wm13 = -t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double wm17 = 0.0006499999999999999 + wm14;
+        const double wm18 = 0.0009499999999999999 + wm5;
+        const double wm19 = -0.00065 + wm16;
+        const double wm20 = t4[k]*wm6;
+        const double wm21 = t5[k]*wm6;
+        const double t6 = t5[k]*wm10;
+        const double wm22 = t6 + t4[k]*wm17;
+        const double t7 = t4[k]*wm10;
+        const double wm23 = -t7 - t5[k]*wm18;
+        const double wm24 = t4[k]*wm15 + t5[k]*wm13;
+        const double wm25 = -t7 + t5[k]*wm17;
+        const double wm26 = -t6 + t4[k]*wm18;
+        const double wm27 = t5[k]*wm15 - t4[k]*wm13;
+        const double wm28 = t4[k]*wm22 - t5[k]*wm23;
+        const double wm29 = t4[k]*wm23 + t5[k]*wm22;
+        const double wm30 = t4[k]*wm26 + t5[k]*wm25;
+        const double wm31 = wm28 + 0.0406*wm20;
+        const double t8 = 0.4318*wm20;
+        const double wm32 = t8 + wm24 + 0.0203*wm7;
+        const double wm33 = -wm29 - 0.0203*wm21;
+        const double wm34 = wm19 + 0.8636*wm7;
+        const double t9 = 0.4318*wm21;
+        const double wm35 = -t9 - wm27;
+        const double wm36 = 0.020515112499999988 + wm31;
+        const double wm37 = 0.011273199000000001 + wm32;
+        const double wm38 = 0.33813495800000004 + wm34;
+        const double wm39 = 0.0047376 + wm35;
+        const double wm40 = -0.020515112499999988 + wm30;
+        const double wm41 = 0.025374999999999998 + wm20;
+        const double wm42 = 0.8913300000000002 + wm7;
+        const double wm43 = t10[k]*wm41 - t11[k]*wm42;
+        const double wm44 = t10[k]*wm42 + t11[k]*wm41;
+        const double t12 = t11[k]*wm37;
+        const double wm45 = -t12 + t10[k]*wm36;
+        const double t13 = t10[k]*wm37;
+        const double wm46 = t13 - t11[k]*wm38;
+        const double wm47 = t10[k]*wm33 - t11[k]*wm39;
+        const double wm48 = t13 + t11[k]*wm36;
+        const double wm49 = t12 + t10[k]*wm38;
+        const double wm50 = t10[k]*wm39 + t11[k]*wm33;
+        const double wm51 = t10[k]*wm45 - t11[k]*wm46;
+        const double wm52 = t10[k]*wm46 + t11[k]*wm45;
+        const double wm53 = t10[k]*wm49 + t11[k]*wm48;
+        const double wm54 = wm51 + 0.8636*wm43;
+        const double wm55 = wm52 + 0.4318*wm44;
+        const double t14 = 0.15005*wm43;
+        const double wm56 = t14 + wm47 - t9;
+        const double t15 = 0.15005*wm44;
+        const double wm57 = t15 + wm50;
+        const double wm58 = wm40 - 0.3001*wm21;
+        const double wm59 = 1.674987602 + wm54;
+        const double wm60 = 0.0070992 + wm55;
+        const double wm61 = 0.6903913435000002 + wm56;
+        const double wm62 = 0.07312640000000048 + wm53;
+        const double wm63 = 0.023751 + wm57;
+        const double wm64 = -1.674987602 + wm58;
+        const double wm69 = t16[k]*wm59 - t17[k]*wm60;
+        const double wm70 = t16[k]*wm60 - t17[k]*wm62;
+        const double wm74 = t16[k]*wm63 + t17[k]*wm61;
+        const double wm75 = t16[k]*wm69 - t17[k]*wm70;
+        const double wm78 = 0.17499999999999982 + wm75;
+        const double wm79 = 2.9860422856250004 + wm64;
+        const double wm82 = wm78 + wm79;
+        const double wm83 = wm59 + wm62;
+        const double wm84 = wm36 + wm38;
+        const double wm85 = -t14;
+        const double wm86 = -t15;
+        const double wm87 = 0.4318*wm43;
+        const double wm88 = wm85 - wm47;
+        const double wm89 = wm86 - wm50;
+        const double wm90 = wm84 + wm87;
+        const double wm94 = t16[k]*wm89 + t17[k]*wm88;
+        const double wm95 = wm17 + wm18;
+        const double wm96 = -t8;
+        const double wm97 = 0.0203*wm20;
+        const double wm98 = t9;
+        const double wm99 = wm96 - wm24;
+        const double wm100 = wm95 + wm97;
+        const double wm101 = wm27 + wm98;
+        const double wm102 = -t10[k]*wm21;
+        const double wm103 = -t11[k]*wm21;
+        const double wm104 = t10[k]*wm99 - t11[k]*wm100;
+        const double wm105 = t10[k]*wm100 + t11[k]*wm99;
+        const double wm106 = -0.15005*wm103;
+        const double wm107 = t8 + 0.15005*wm102;
+        const double wm108 = 0.4318*wm103;
+        const double wm109 = wm104 + wm106;
+        const double wm110 = wm105 + wm107;
+        const double wm111 = wm101 + wm108;
+        const double wm115 = t16[k]*wm110 + t17[k]*wm109;
+        const double wm116 = 0.00042216000000000004 + wm4;
+        const double wm117 = -t4[k]*wm7;
+        const double wm118 = -t5[k]*wm7;
+        const double wm119 = -t7 + t5[k]*wm116;
+        const double wm120 = -t6 - t4[k]*wm116;
+        const double t18 = 0.4318*wm118;
+        const double wm121 = -t18;
+        const double wm122 = 0.0203*wm118;
+        const double wm123 = 0.0203*wm6 - 0.4318*wm117;
+        const double wm124 = wm119 + wm121;
+        const double t19 = -wm13;
+        const double wm125 = t19 + wm122;
+        const double wm126 = wm123 - wm120;
+        const double wm127 = t10[k]*wm117 - t11[k]*wm6;
+        const double wm128 = t10[k]*wm6 + t11[k]*wm117;
+        const double wm129 = t10[k]*wm124 - t11[k]*wm125;
+        const double wm130 = t10[k]*wm125 + t11[k]*wm124;
+        const double wm131 = -0.15005*wm128;
+        const double wm132 = t18 + 0.15005*wm127;
+        const double wm133 = 0.4318*wm128;
+        const double wm134 = wm129 + wm131;
+        const double wm135 = wm130 + wm132;
+        const double wm136 = wm126 + wm133;
+        const double wm140 = t16[k]*wm135 + t17[k]*wm134;
+        const double wm141 = -3.9999999999999996e-05*t2[k];
+        const double wm142 = 3.9999999999999996e-05*t3[k];
+        const double wm143 = t4[k]*wm141;
+        const double wm144 = t5[k]*wm141;
+        const double wm145 = t10[k]*wm143 - t11[k]*wm142;
+        const double wm146 = t10[k]*wm142 + t11[k]*wm143;
+        const double wm148 = t16[k]*wm146 + t17[k]*wm145;
+        const double t20 = -wm74;
+        const double t21 = -wm144;
+        out[0 * SYMDYN_BLOCK + k] = 0.784029968642 + wm82;
+        out[1 * SYMDYN_BLOCK + k] = t20;
+        out[2 * SYMDYN_BLOCK + k] = wm94;
+        out[3 * SYMDYN_BLOCK + k] = wm115;
+        out[4 * SYMDYN_BLOCK + k] = wm140;
+        out[5 * SYMDYN_BLOCK + k] = wm148;
+        out[6 * SYMDYN_BLOCK + k] = t20;
+        out[7 * SYMDYN_BLOCK + k] = 2.324814845 + wm83;
+        out[8 * SYMDYN_BLOCK + k] = wm90;
+        out[9 * SYMDYN_BLOCK + k] = wm111;
+        out[10 * SYMDYN_BLOCK + k] = wm136;
+        out[11 * SYMDYN_BLOCK + k] = t21;
+        out[12 * SYMDYN_BLOCK + k] = wm94;
+        out[13 * SYMDYN_BLOCK + k] = wm90;
+        out[14 * SYMDYN_BLOCK + k] = 0.576873331938 + wm84;
+        out[15 * SYMDYN_BLOCK + k] = wm101;
+        out[16 * SYMDYN_BLOCK + k] = wm126;
+        out[17 * SYMDYN_BLOCK + k] = t21;
+        out[18 * SYMDYN_BLOCK + k] = wm115;
+        out[19 * SYMDYN_BLOCK + k] = wm111;
+        out[20 * SYMDYN_BLOCK + k] = wm101;
+        out[21 * SYMDYN_BLOCK + k] = 0.19079062612368 + wm95;
+        out[22 * SYMDYN_BLOCK + k] = t19;
+        out[23 * SYMDYN_BLOCK + k] = wm142;
+        out[24 * SYMDYN_BLOCK + k] = wm140;
+        out[25 * SYMDYN_BLOCK + k] = wm136;
+        out[26 * SYMDYN_BLOCK + k] = wm126;
+        out[27 * SYMDYN_BLOCK + k] = t19;
+        out[28 * SYMDYN_BLOCK + k] = 0.17070629165700002 + wm116;
+        out[29 * SYMDYN_BLOCK + k] = 0;
+        out[30 * SYMDYN_BLOCK + k] = wm148;
+        out[31 * SYMDYN_BLOCK + k] = t21;
+        out[32 * SYMDYN_BLOCK + k] = t21;
+        out[33 * SYMDYN_BLOCK + k] = wm142;
+        out[34 * SYMDYN_BLOCK + k] = 0;
+        out[35 * SYMDYN_BLOCK + k] = 0.19410450566800005;
+    }
+}
+
+void puma560_M_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_M_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
     }
 }
 
@@ -485,6 +791,320 @@ void puma560_C_batch(long count, const double *q, const double *dq, double *out)
     }
 }
 
+
+static void puma560_C_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t31[SYMDYN_BLOCK];
+    double t40[SYMDYN_BLOCK];
+    double t93[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t31[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t40[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t93[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t31[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t40[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t93[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t2 = t0[k]*t1[k];
+        const double t5 = t3[k]*t4[k];
+        const double wk0 = 5.898059818321144e-17*t0[k] - 3.469446951953614e-18*t2 - 3.469446951953614e-18*t5;
+        const double t10 = t2*t5;
+        const double t6 = 0.010956925*t1[k];
+        const double t7 = t0[k]*t0[k];
+        const double t8 = t1[k]*t7;
+        const double t12 = 0.0012435839999999998*t11[k];
+        const double t13 = t12*t3[k];
+        const double t14 = 0.384876294*t3[k];
+        const double t15 = t3[k]*t3[k];
+        const double t16 = 0.022546398000000002*t15;
+        const double t17 = 5.846399999999999e-05*t11[k];
+        const double t18 = 0.00011692799999999998*t11[k];
+        const double t19 = t18*t7;
+        const double t20 = t15*t18;
+        const double t21 = t1[k]*t3[k];
+        const double t22 = 0.3164198455*t21;
+        const double t23 = t15*t7;
+        const double t24 = 0.045092796000000004*t23;
+        const double t25 = t3[k]*t7;
+        const double t26 = t0[k]*t4[k];
+        const double t27 = t21*t7;
+        const double t28 = 0.632839691*t27;
+        const double t29 = t15*t26;
+        const double t30 = 0.632839691*t29;
+        const double t32 = t31[k]*t31[k];
+        const double t33 = 0.00030216*t32;
+        const double t34 = t26*t33;
+        const double t35 = t21*t33;
+        const double t36 = t2*t4[k];
+        const double t37 = t11[k]*t23;
+        const double t38 = 0.00023385599999999995*t37;
+        const double t39 = 0.0024871679999999997*t11[k];
+        const double t41 = t31[k]*t40[k];
+        const double t42 = 0.0024871679999999997*t41;
+        const double t43 = t42*t7;
+        const double t44 = t15*t42;
+        const double t45 = t26*t39;
+        const double t46 = t21*t39;
+        const double t47 = t11[k]*t11[k];
+        const double t48 = 0.00020216*t47;
+        const double t49 = t26*t48;
+        const double t50 = t21*t48;
+        const double t51 = 0.004974335999999999*t41;
+        const double t52 = t23*t51;
+        const double t53 = 0.004974335999999999*t11[k];
+        const double t54 = t27*t53;
+        const double t55 = t29*t53;
+        const double t56 = 0.00040432*t47;
+        const double t57 = t27*t56;
+        const double t58 = t29*t56;
+        const double t59 = 0.00011692799999999998*t41;
+        const double t60 = t26*t59;
+        const double t61 = t21*t59;
+        const double t62 = 0.00060432*t32;
+        const double t63 = t27*t62;
+        const double t64 = t29*t62;
+        const double t65 = t32*t49;
+        const double t66 = t32*t50;
+        const double t67 = 0.00040432*t11[k];
+        const double t68 = t41*t67;
+        const double t69 = t68*t7;
+        const double t70 = t15*t68;
+        const double t71 = 0.00023385599999999995*t41;
+        const double t72 = t27*t71;
+        const double t73 = t29*t71;
+        const double t74 = t10*t11[k];
+        const double t75 = 0.00023385599999999995*t74;
+        const double t76 = t32*t57;
+        const double t77 = t32*t58;
+        const double t78 = 0.00080864*t41;
+        const double t79 = t37*t78;
+        const double t80 = t10*t51;
+        const double t81 = t74*t78;
+        const double t82 = 0.0012435839999999998*t40[k];
+        const double t83 = t31[k]*t82;
+        const double t84 = -t1[k]*t83;
+        const double t85 = 0.00020216*t11[k];
+        const double t86 = t41*t85;
+        const double t87 = t83 + t86;
+        const double t88 = t84 + t87;
+        const double t9 = t0[k]*t5;
+        const double t89 = -0.004173999000000001 + t13 + t14 + t16 + t19 + t20 + t28 + t30 + t34 + t35 + t52 + t54 + t55 + t57 + t58 + t72 + t73 + t75 + t76 + t77 + t79 + t88 - t17 - t22 - t24 - t38 - t43 - t44 - t45 - t46 - t49 - t50 - t60 - t61 - t63 - t64 - t65 - t66 - t69 - t70 - t80 - t81 + 0.008347998000000002*t7 + 0.769752588*t36 - 0.769752588*t25 - 1.9182810474999996*t26 + t36*t39 + t42*t8 + t42*t9 - t25*t39;
+        const double wk1 = t6 + t89 + 0.04509279600000001*t10 - 0.02191385*t8 - 0.02191385*t9;
+        const double t90 = t13*t7;
+        const double t91 = 0.045092796000000004*t10;
+        const double t92 = 0.011273199000000001 + t17 + t22 + t24 + t38 + t43 + t44 + t45 + t46 + t49 + t50 + t60 + t61 + t63 + t64 + t65 + t66 + t69 + t70 + t80 + t81 + t90 - t16 - t19 - t20 - t28 - t30 - t34 - t35 - t52 - t54 - t55 - t57 - t58 - t72 - t73 - t75 - t76 - t77 - t79 - t83 - t86 - t91 + 0.3164198455*t26 - 0.022546398000000002*t7 - 0.384876294*t36 + t14*t7 - t12*t36 - t8*t83 - t83*t9;
+        const double wk2 = -t92 - 0.010956925000000001*t8 - 0.010956925000000001*t9;
+        const double t99 = 0.0024871679999999997*t40[k];
+        const double t100 = t93[k]*t99;
+        const double t101 = t10*t40[k];
+        const double t102 = t11[k]*t93[k];
+        const double t103 = 0.00040432*t102*t40[k];
+        const double t94 = 5.846399999999999e-05*t40[k];
+        const double t95 = t93[k]*t94;
+        const double t96 = t31[k]*t93[k];
+        const double t97 = t48*t96;
+        const double t98 = t82*t93[k];
+        const double wk3 = -t100*t27 - t100*t29 - t103*t27 - t103*t29 - t15*t95 - t15*t97 - t36*t98 - t7*t95 - t7*t97 + 5.846399999999999e-05*t40[k]*t93[k] + 0.0004321439999999999*t31[k]*t40[k] - 0.00011692799999999998*t101*t93[k] - 0.0006043200000000001*t23*t96 - t10*t56*t96 + 0.00030216000000000005*t15*t31[k]*t93[k] + 0.00030216000000000005*t31[k]*t7*t93[k] + 0.00011692799999999998*t15*t40[k]*t7*t93[k] + 0.0012435839999999998*t0[k]*t4[k]*t40[k]*t93[k] + 0.0012435839999999998*t1[k]*t3[k]*t40[k]*t93[k] + 0.0012435839999999998*t3[k]*t40[k]*t7*t93[k] + 0.00020216*t0[k]*t11[k]*t4[k]*t40[k]*t93[k] + 0.00020216*t1[k]*t11[k]*t3[k]*t40[k]*t93[k] + 0.00040432*t15*t31[k]*t47*t7*t93[k] + 0.0006043200000000001*t0[k]*t1[k]*t3[k]*t31[k]*t4[k]*t93[k];
+        const double t104 = t17*t31[k];
+        const double t105 = t40[k]*t85;
+        const double t106 = t105*t7;
+        const double t107 = t105*t15;
+        const double t108 = t12*t31[k];
+        const double t109 = t13*t31[k];
+        const double t110 = 0.00040432*t31[k];
+        const double t111 = t31[k]*t56;
+        const double t112 = t101*t67;
+        const double wk4 = t105 - t104 - t106 - t107 - t112 - t1[k]*t109 - t10*t99 - t106*t32 - t107*t32 - t108*t26 - t110*t27 - t110*t29 - t111*t21 - t111*t26 - t112*t32 - t15*t82 - t21*t94 - t26*t94 - t31[k]*t90 - t7*t82 + 0.0004321439999999999*t11[k]*t93[k] - t15*t19*t31[k] + 5.846399999999999e-05*t11[k]*t15*t31[k] + 5.846399999999999e-05*t11[k]*t31[k]*t7 + 0.0012435839999999998*t1[k]*t40[k]*t7 + 0.0024871679999999997*t15*t40[k]*t7 + 0.00020216*t0[k]*t31[k]*t4[k] + 0.00020216*t1[k]*t3[k]*t31[k] + 0.00011692799999999998*t0[k]*t15*t4[k]*t40[k] + 0.00011692799999999998*t1[k]*t3[k]*t40[k]*t7 + 0.0012435839999999998*t0[k]*t3[k]*t4[k]*t40[k] + 0.00040432*t11[k]*t15*t40[k]*t7 + 0.0012435839999999998*t0[k]*t1[k]*t11[k]*t31[k]*t4[k] + 0.0024871679999999997*t0[k]*t11[k]*t15*t31[k]*t4[k] + 0.0024871679999999997*t1[k]*t11[k]*t3[k]*t31[k]*t7 + 0.00040432*t11[k]*t15*t32*t40[k]*t7 + 0.00080864*t0[k]*t15*t31[k]*t4[k]*t47 + 0.00080864*t1[k]*t3[k]*t31[k]*t47*t7 + 0.00011692799999999998*t0[k]*t1[k]*t11[k]*t3[k]*t31[k]*t4[k];
+        const double t113 = t0[k]*t3[k];
+        const double t114 = t0[k]*t98;
+        const double t115 = t1[k]*t4[k];
+        const double t116 = t115*t95;
+        const double t117 = t2*t98;
+        const double t118 = t5*t98;
+        const double t119 = t113*t95;
+        const double t120 = t105*t93[k];
+        const double t121 = t116 + t117 + t118 - t119 + t120*t2 + t120*t5;
+        const double t122 = t121 - t114;
+        const double t123 = 0.00030216000000000005*t96;
+        const double t124 = 0.0004321439999999999*t11[k];
+        const double t125 = t124*t2;
+        const double t126 = t124*t5;
+        const double t127 = 0.0004321439999999999*t41;
+        const double t128 = t115*t127;
+        const double t129 = t125 + t126 - t128 + t113*t127;
+        const double t130 = t129 + 0.1384816665*t2 + 0.1384816665*t5 + 0.0038075187499999994*t115 + t113*t123 + t115*t97 - t113*t97 - t115*t123;
+        const double wk5 = t122 + t130 + 0.023751*t4[k] - 0.003807518749999999*t113 - 0.6903913435000001*t0[k];
+        const double wk6 = t121 + t130 - 0.0038075187499999994*t113;
+        const double t131 = 0.0004321439999999999*t40[k];
+        const double t132 = t131*t93[k];
+        const double t133 = t2*t48;
+        const double t134 = t133*t32;
+        const double t135 = t48*t5;
+        const double t136 = t135*t32;
+        const double t137 = t134 + t136 - 0.00030216*t0[k]*t1[k]*t32 - 0.00030216*t3[k]*t32*t4[k];
+        const double wk7 = -t137 - 0.00107216*t2 - 0.00107216*t5 - t132*t2 - t132*t5 + 0.00020216*t0[k]*t1[k]*t47 + 0.00020216*t3[k]*t4[k]*t47;
+        const double t138 = 0.00042216000000000004*t93[k];
+        const double t139 = t48*t93[k];
+        const double t140 = t113*t139;
+        const double t141 = t86*t93[k];
+        const double t142 = -t140 + t115*t139 + t141*t2 + t141*t5;
+        const double wk8 = t142 + t113*t131 + t113*t138 + t125*t31[k] + t126*t31[k] - t115*t131 - t115*t138;
+        const double t143 = 1.9999999999999998e-05*t11[k];
+        const double t144 = t143*t2;
+        const double t145 = t143*t5;
+        const double t146 = 1.9999999999999998e-05*t40[k];
+        const double t147 = t146*t31[k];
+        const double wk9 = -t144 - t145 - t113*t147 + 1.9999999999999998e-05*t1[k]*t31[k]*t4[k]*t40[k];
+        const double wk10 = -t122 - t128 + 0.0004321439999999999*t0[k]*t3[k]*t31[k]*t40[k];
+        const double t148 = 0.00022000000000000003*t31[k];
+        const double t149 = 0.0004321439999999999*t102;
+        const double t150 = t105*t115;
+        const double wk11 = -t150 + t104*t115 + t105*t113 + t108*t2 + t108*t5 + t113*t149 + t133*t31[k] + t135*t31[k] + t148*t2 + t148*t5 - t0[k]*t108 - t104*t113 - t115*t149;
+        const double t151 = t146*t93[k];
+        const double wk12 = t151*t2 + t151*t5;
+        const double wk13 = t114 + t119 + t129 - t116 - t117 - t118;
+        const double wk14 = -t113*t146 - t144*t31[k] - t145*t31[k] + 1.9999999999999998e-05*t1[k]*t4[k]*t40[k];
+        const double wk15 = -t89 - t91 - 0.010956925000000003*t1[k] + 0.021913850000000002*t1[k]*t7 + 0.021913850000000002*t0[k]*t3[k]*t4[k];
+        const double t152 = t31[k]*t94;
+        const double t153 = t152*t2;
+        const double t154 = t152*t5;
+        const double t155 = t113*t83;
+        const double t156 = t113*t86;
+        const double wk16 = -t137 - t153 - t154 - t155 - t156 - t4[k]*t83 + 0.0007700000000000001*t0[k]*t1[k] + 0.0007700000000000001*t3[k]*t4[k] + 0.0012435839999999998*t1[k]*t31[k]*t4[k]*t40[k] + 0.00020216*t1[k]*t11[k]*t31[k]*t4[k]*t40[k];
+        const double t157 = t12*t93[k];
+        const double t158 = 0.00022000000000000003*t93[k];
+        const double t159 = t113*t158;
+        const double t160 = t17*t93[k];
+        const double t161 = t160*t2;
+        const double t162 = t160*t5;
+        const double t163 = t0[k]*t13*t93[k];
+        const double wk17 = -t140 - t159 - t161 - t162 - t163 - t157*t4[k] + 0.00022000000000000003*t1[k]*t4[k]*t93[k] + 0.0012435839999999998*t1[k]*t11[k]*t4[k]*t93[k] + 0.00020216*t1[k]*t4[k]*t47*t93[k] + 0.00020216*t0[k]*t1[k]*t11[k]*t31[k]*t40[k]*t93[k] + 0.00020216*t11[k]*t3[k]*t31[k]*t4[k]*t40[k]*t93[k];
+        const double wk18 = 8.673617379884035e-19*t15;
+        const double t164 = t13 + t84;
+        const double t165 = t164 + t6;
+        const double wk19 = -t165 - 0.38487629400000006*t3[k];
+        const double t166 = t95 + t97 - t123;
+        const double wk20 = t166 + t3[k]*t98;
+        const double t167 = t104 + t105 + t82 - 0.00020216*t11[k]*t32*t40[k];
+        const double wk21 = -t109 - t167 + 0.0012435839999999998*t1[k]*t40[k];
+        const double wk22 = -t88;
+        const double t168 = t139 + t157 + t158;
+        const double wk23 = -t168 + 0.0012435839999999998*t1[k]*t11[k]*t93[k];
+        const double wk24 = t147;
+        const double t169 = t17 + t83;
+        const double wk25 = -t164 - t169;
+        const double wk26 = 1.9999999999999998e-05*t102;
+        const double wk27 = t92 + 0.010956925*t9 + t6*t7;
+        const double wk28 = -t134 - t136 - t153 - t154 - t155 - t156 + 0.0007700000000000001*t2 + 0.0007700000000000001*t5 + t115*t83 + t115*t86 + t2*t33 + t33*t5;
+        const double wk29 = t142 - t159 - t161 - t162 - t163 + t115*t157 + t115*t158;
+        const double wk30 = t14 + t165;
+        const double wk31 = 8.673617379884035e-19*t15 - 6.938893903907228e-18*t21;
+        const double wk32 = t166;
+        const double wk33 = -t167;
+        const double wk34 = -t87;
+        const double wk35 = -t168;
+        const double wk36 = -t169;
+        const double t170 = 0.00042216000000000004*t31[k];
+        const double wk37 = -t150 - t170*t2 - t170*t5 + 0.00020216*t0[k]*t1[k]*t31[k]*t47 + 0.00020216*t0[k]*t11[k]*t3[k]*t40[k] + 0.00020216*t3[k]*t31[k]*t4[k]*t47;
+        const double wk38 = -t139 + 0.00042216000000000004*t93[k];
+        const double wk39 = t105;
+        const double wk40 = -t146;
+        const double t171 = dq[5 * SYMDYN_BLOCK + k]*wk9;
+        const double t172 = t171 + dq[2 * SYMDYN_BLOCK + k]*wk6 + dq[3 * SYMDYN_BLOCK + k]*wk7 + dq[4 * SYMDYN_BLOCK + k]*wk8;
+        const double t173 = dq[0 * SYMDYN_BLOCK + k]*wk3 + dq[5 * SYMDYN_BLOCK + k]*wk12;
+        const double t174 = dq[0 * SYMDYN_BLOCK + k]*wk4 + dq[5 * SYMDYN_BLOCK + k]*wk14;
+        const double t175 = dq[1 * SYMDYN_BLOCK + k]*wk9 + dq[2 * SYMDYN_BLOCK + k]*wk9 + dq[3 * SYMDYN_BLOCK + k]*wk12 + dq[4 * SYMDYN_BLOCK + k]*wk14;
+        const double t176 = -t171;
+        const double t177 = dq[2 * SYMDYN_BLOCK + k]*wk19 + dq[3 * SYMDYN_BLOCK + k]*wk20 + dq[4 * SYMDYN_BLOCK + k]*wk21;
+        const double t178 = dq[5 * SYMDYN_BLOCK + k]*wk24;
+        const double t179 = dq[0 * SYMDYN_BLOCK + k]*wk16 + dq[1 * SYMDYN_BLOCK + k]*wk20;
+        const double t180 = dq[5 * SYMDYN_BLOCK + k]*wk26;
+        const double t181 = dq[0 * SYMDYN_BLOCK + k]*wk17 + dq[1 * SYMDYN_BLOCK + k]*wk21;
+        const double t182 = dq[0 * SYMDYN_BLOCK + k]*wk9;
+        const double t183 = dq[3 * SYMDYN_BLOCK + k]*wk24 + dq[4 * SYMDYN_BLOCK + k]*wk26;
+        const double t184 = t183 - t182;
+        const double t185 = dq[3 * SYMDYN_BLOCK + k]*wk32 + dq[4 * SYMDYN_BLOCK + k]*wk33;
+        const double t186 = t178 + dq[2 * SYMDYN_BLOCK + k]*wk32;
+        const double t187 = dq[0 * SYMDYN_BLOCK + k]*wk28 + dq[1 * SYMDYN_BLOCK + k]*wk32;
+        const double t188 = t180 + dq[2 * SYMDYN_BLOCK + k]*wk33;
+        const double t189 = dq[0 * SYMDYN_BLOCK + k]*wk29 + dq[1 * SYMDYN_BLOCK + k]*wk33;
+        const double t190 = t186 - dq[4 * SYMDYN_BLOCK + k]*wk38;
+        const double t191 = dq[0 * SYMDYN_BLOCK + k]*wk37 + dq[1 * SYMDYN_BLOCK + k]*wk38 + dq[2 * SYMDYN_BLOCK + k]*wk38 + dq[3 * SYMDYN_BLOCK + k]*wk39 + dq[5 * SYMDYN_BLOCK + k]*wk40;
+        const double t192 = dq[0 * SYMDYN_BLOCK + k]*wk12 + dq[1 * SYMDYN_BLOCK + k]*wk24 + dq[2 * SYMDYN_BLOCK + k]*wk24;
+        const double t193 = t188 + dq[3 * SYMDYN_BLOCK + k]*wk38;
+        const double t194 = dq[0 * SYMDYN_BLOCK + k]*wk14 + dq[1 * SYMDYN_BLOCK + k]*wk26 + dq[2 * SYMDYN_BLOCK + k]*wk26 + dq[3 * SYMDYN_BLOCK + k]*wk40;
+        const double t195 = t182 + t183;
+        out[0 * SYMDYN_BLOCK + k] = dq[0 * SYMDYN_BLOCK + k]*wk0 + dq[1 * SYMDYN_BLOCK + k]*wk1 + dq[2 * SYMDYN_BLOCK + k]*wk2 + dq[3 * SYMDYN_BLOCK + k]*wk3 + dq[4 * SYMDYN_BLOCK + k]*wk4;
+        out[1 * SYMDYN_BLOCK + k] = t172 + dq[0 * SYMDYN_BLOCK + k]*wk1 + dq[1 * SYMDYN_BLOCK + k]*wk5;
+        out[2 * SYMDYN_BLOCK + k] = t172 + dq[0 * SYMDYN_BLOCK + k]*wk2 + dq[1 * SYMDYN_BLOCK + k]*wk6;
+        out[3 * SYMDYN_BLOCK + k] = t173 + dq[1 * SYMDYN_BLOCK + k]*wk7 + dq[2 * SYMDYN_BLOCK + k]*wk7 + dq[3 * SYMDYN_BLOCK + k]*wk10 + dq[4 * SYMDYN_BLOCK + k]*wk11;
+        out[4 * SYMDYN_BLOCK + k] = t174 + dq[1 * SYMDYN_BLOCK + k]*wk8 + dq[2 * SYMDYN_BLOCK + k]*wk8 + dq[3 * SYMDYN_BLOCK + k]*wk11 + dq[4 * SYMDYN_BLOCK + k]*wk13;
+        out[5 * SYMDYN_BLOCK + k] = t175;
+        out[6 * SYMDYN_BLOCK + k] = t176 + dq[0 * SYMDYN_BLOCK + k]*wk15 + dq[3 * SYMDYN_BLOCK + k]*wk16 + dq[4 * SYMDYN_BLOCK + k]*wk17;
+        out[7 * SYMDYN_BLOCK + k] = t177 + dq[1 * SYMDYN_BLOCK + k]*wk18;
+        out[8 * SYMDYN_BLOCK + k] = t177 + dq[1 * SYMDYN_BLOCK + k]*wk19;
+        out[9 * SYMDYN_BLOCK + k] = t178 + t179 + dq[2 * SYMDYN_BLOCK + k]*wk20 + dq[3 * SYMDYN_BLOCK + k]*wk22 + dq[4 * SYMDYN_BLOCK + k]*wk23;
+        out[10 * SYMDYN_BLOCK + k] = t180 + t181 + dq[2 * SYMDYN_BLOCK + k]*wk21 + dq[3 * SYMDYN_BLOCK + k]*wk23 + dq[4 * SYMDYN_BLOCK + k]*wk25;
+        out[11 * SYMDYN_BLOCK + k] = t184;
+        out[12 * SYMDYN_BLOCK + k] = t176 + dq[0 * SYMDYN_BLOCK + k]*wk27 + dq[3 * SYMDYN_BLOCK + k]*wk28 + dq[4 * SYMDYN_BLOCK + k]*wk29;
+        out[13 * SYMDYN_BLOCK + k] = t185 + dq[1 * SYMDYN_BLOCK + k]*wk30 + dq[2 * SYMDYN_BLOCK + k]*wk31;
+        out[14 * SYMDYN_BLOCK + k] = t185 + 4.336808689942018e-19*dq[2 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k]*wk31;
+        out[15 * SYMDYN_BLOCK + k] = t186 + t187 + dq[3 * SYMDYN_BLOCK + k]*wk34 + dq[4 * SYMDYN_BLOCK + k]*wk35;
+        out[16 * SYMDYN_BLOCK + k] = t188 + t189 + dq[3 * SYMDYN_BLOCK + k]*wk35 + dq[4 * SYMDYN_BLOCK + k]*wk36;
+        out[17 * SYMDYN_BLOCK + k] = t184;
+        out[18 * SYMDYN_BLOCK + k] = -t173 + dq[4 * SYMDYN_BLOCK + k]*wk37 - dq[1 * SYMDYN_BLOCK + k]*wk16 - dq[2 * SYMDYN_BLOCK + k]*wk28;
+        out[19 * SYMDYN_BLOCK + k] = -t179 - t190;
+        out[20 * SYMDYN_BLOCK + k] = -t187 - t190;
+        out[21 * SYMDYN_BLOCK + k] = dq[4 * SYMDYN_BLOCK + k]*wk39;
+        out[22 * SYMDYN_BLOCK + k] = t191;
+        out[23 * SYMDYN_BLOCK + k] = -t192 + dq[4 * SYMDYN_BLOCK + k]*wk40;
+        out[24 * SYMDYN_BLOCK + k] = -t174 - dq[1 * SYMDYN_BLOCK + k]*wk17 - dq[2 * SYMDYN_BLOCK + k]*wk29 - dq[3 * SYMDYN_BLOCK + k]*wk37;
+        out[25 * SYMDYN_BLOCK + k] = -t181 - t193;
+        out[26 * SYMDYN_BLOCK + k] = -t189 - t193;
+        out[27 * SYMDYN_BLOCK + k] = -t191;
+        out[28 * SYMDYN_BLOCK + k] = 0;
+        out[29 * SYMDYN_BLOCK + k] = -t194;
+        out[30 * SYMDYN_BLOCK + k] = t175;
+        out[31 * SYMDYN_BLOCK + k] = t195;
+        out[32 * SYMDYN_BLOCK + k] = t195;
+        out[33 * SYMDYN_BLOCK + k] = t192 + dq[4 * SYMDYN_BLOCK + k]*wk40;
+        out[34 * SYMDYN_BLOCK + k] = t194;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void puma560_C_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_C_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
+    }
+}
+
 void puma560_g(const double *q, double *out)
 {
     const double t0 = sin(q[4]);
@@ -520,6 +1140,75 @@ void puma560_g_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_g(q + k * 6, out + k * 6);
+    }
+}
+
+
+static void puma560_g_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wg0 = -0.0028799999999999997*t0[k];
+        const double wg1 = 0.0028799999999999997*t1[k];
+        const double wg2 = t2[k]*wg0;
+        const double wg4 = 0.025374999999999998 + wg2;
+        const double wg5 = 0.8913300000000002 + wg1;
+        const double wg6 = t3[k]*wg4 - t4[k]*wg5;
+        const double wg7 = t3[k]*wg5 + t4[k]*wg4;
+        const double wg8 = 3.7955899999999994 + wg6;
+        const double wg9 = 0.10439999999999999 + wg7;
+        const double wg13 = -9.81*z0[k];
+        const double wg14 = -9.81*z1[k];
+        const double wg15 = t3[k]*wg13 + t4[k]*wg14;
+        const double wg16 = t3[k]*wg14 - t4[k]*wg13;
+        const double wg17 = t2[k]*wg15;
+        const double wg18 = -wg15*z2[k];
+        const double wg19 = t0[k]*wg16 + t1[k]*wg17;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wg13*wg9 - wg14*wg8;
+        out[2 * SYMDYN_BLOCK + k] = wg15*wg5 - wg16*wg4;
+        out[3 * SYMDYN_BLOCK + k] = -wg0*wg18;
+        out[4 * SYMDYN_BLOCK + k] = 0.0028799999999999997*wg19;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void puma560_g_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_g_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -731,6 +1420,250 @@ void puma560_tau_batch(long count, const double *q, const double *dq, const doub
     }
 }
 
+
+static void puma560_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt4 = 3.1610422856250002*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt5 = 9.81*t0[k];
+        const double wt6 = 9.81*t1[k];
+        const double wt7 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt8 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt9 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt10 = ddq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double t2 = dq[1 * SYMDYN_BLOCK + k]*wt8;
+        const double wt11 = t2 + wt9;
+        const double t3 = dq[1 * SYMDYN_BLOCK + k]*wt7;
+        const double wt12 = wt10 - t3;
+        const double wt13 = wt7*wt8;
+        const double wt14 = t3;
+        const double wt15 = t2;
+        const double wt16 = wt7*wt7;
+        const double wt17 = wt8*wt8;
+        const double wt18 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt19 = -wt17 - wt18;
+        const double wt21 = wt12 + wt14;
+        const double wt22 = ddq[1 * SYMDYN_BLOCK + k] + wt13;
+        const double wt24 = wt15 - wt11;
+        const double wt25 = wt14 - wt12;
+        const double wt27 = -wt16 - wt17;
+        const double wt31 = -0.0070992*wt8 - 0.6903913435000002*dq[1 * SYMDYN_BLOCK + k] - 1.6018612019999996*wt7;
+        const double wt32 = -0.0070992*wt7 - 0.023751*dq[1 * SYMDYN_BLOCK + k];
+        const double wt33 = 1.7481140020000006*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435000002*wt7 - 0.023751*wt8;
+        const double wt34 = -0.0070992*wt12 - 0.6903913435000002*ddq[1 * SYMDYN_BLOCK + k] - 1.6018612019999996*wt11;
+        const double wt35 = -0.0070992*wt11 - 0.023751*ddq[1 * SYMDYN_BLOCK + k];
+        const double wt36 = 1.7481140020000006*ddq[1 * SYMDYN_BLOCK + k] - 0.6903913435000002*wt11 - 0.023751*wt12;
+        const double wt37 = wt33*wt8 - dq[1 * SYMDYN_BLOCK + k]*wt32;
+        const double wt38 = dq[1 * SYMDYN_BLOCK + k]*wt31 - wt33*wt7;
+        const double wt39 = wt32*wt7 - wt31*wt8;
+        const double wt40 = 3.7955899999999994*wt6 - 0.10439999999999999*wt5;
+        const double wt41 = wt34 + wt37;
+        const double wt42 = wt35 + wt38;
+        const double wt43 = wt36 + wt39 + wt40;
+        const double wt44 = 0.15005*wt21 + 0.4318*wt19;
+        const double wt45 = 0.15005*wt24 + 0.4318*wt22;
+        const double wt46 = 0.15005*wt27 + 0.4318*wt25;
+        const double wt47 = wt44 + wt5;
+        const double wt48 = wt45 + wt6;
+        const double wt49 = t4[k]*wt47 + t5[k]*wt48;
+        const double wt50 = t4[k]*wt48 - t5[k]*wt47;
+        const double wt51 = t4[k]*wt7 + t5[k]*wt8;
+        const double wt52 = t4[k]*wt8 - t5[k]*wt7;
+        const double wt53 = t4[k]*wt11 + t5[k]*wt12;
+        const double wt54 = t4[k]*wt12 - t5[k]*wt11;
+        const double wt55 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt56 = wt53 + dq[2 * SYMDYN_BLOCK + k]*wt52;
+        const double wt57 = wt54 - dq[2 * SYMDYN_BLOCK + k]*wt51;
+        const double wt58 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt59 = wt51*wt52;
+        const double wt60 = wt51*wt55;
+        const double wt61 = wt52*wt55;
+        const double wt62 = wt51*wt51;
+        const double wt63 = wt52*wt52;
+        const double wt64 = wt55*wt55;
+        const double wt65 = -wt63 - wt64;
+        const double wt66 = wt59 - wt58;
+        const double wt68 = wt58 + wt59;
+        const double wt69 = -wt62 - wt64;
+        const double wt71 = wt60 - wt57;
+        const double wt72 = wt56 + wt61;
+        const double wt74 = 0.8913300000000002*wt66 + 0.025374999999999998*wt65;
+        const double wt75 = 0.8913300000000002*wt69 + 0.025374999999999998*wt68;
+        const double wt76 = 0.8913300000000002*wt72 + 0.025374999999999998*wt71;
+        const double wt77 = 0.31761984550000005*wt51 - 0.011273199000000001*wt52;
+        const double wt78 = -0.0047376*wt55 - 0.011273199000000001*wt51;
+        const double wt79 = 0.35865007050000003*wt55 - 0.0047376*wt52;
+        const double wt80 = 0.31761984550000005*wt56 - 0.011273199000000001*wt57;
+        const double wt81 = -0.0047376*wt58 - 0.011273199000000001*wt56;
+        const double wt82 = 0.35865007050000003*wt58 - 0.0047376*wt57;
+        const double wt83 = wt52*wt79 - wt55*wt78;
+        const double wt84 = wt55*wt77 - wt51*wt79;
+        const double wt85 = wt51*wt78 - wt52*wt77;
+        const double wt86 = 0.8913300000000002*wt46;
+        const double wt87 = -0.025374999999999998*wt46;
+        const double wt88 = 0.025374999999999998*wt50 - 0.8913300000000002*wt49;
+        const double wt89 = wt80 + wt83 + wt86;
+        const double wt90 = wt81 + wt84 + wt87;
+        const double wt91 = wt82 + wt85 + wt88;
+        const double wt92 = 0.0203*wt65 + 0.4318*wt66;
+        const double wt93 = 0.0203*wt68 + 0.4318*wt69;
+        const double wt94 = 0.0203*wt71 + 0.4318*wt72;
+        const double wt95 = wt49 + wt92;
+        const double wt96 = wt50 + wt93;
+        const double wt97 = wt46 + wt94;
+        const double wt98 = t6[k]*wt95 - t7[k]*wt97;
+        const double wt99 = -t6[k]*wt97 - t7[k]*wt95;
+        const double wt100 = t6[k]*wt51 - t7[k]*wt55;
+        const double wt101 = -t6[k]*wt55 - t7[k]*wt51;
+        const double wt102 = t6[k]*wt56 - t7[k]*wt58;
+        const double wt103 = -t6[k]*wt58 - t7[k]*wt56;
+        const double wt104 = dq[3 * SYMDYN_BLOCK + k] + wt52;
+        const double wt105 = wt102 + dq[3 * SYMDYN_BLOCK + k]*wt101;
+        const double wt106 = wt103 - dq[3 * SYMDYN_BLOCK + k]*wt100;
+        const double wt107 = ddq[3 * SYMDYN_BLOCK + k] + wt57;
+        const double wt123 = 0.00030000000000000003*wt100;
+        const double wt124 = 0.0015999999999999999*wt104;
+        const double wt125 = 0.00030000000000000003*wt105;
+        const double wt126 = 0.0015999999999999999*wt107;
+        const double wt127 = wt101*wt124;
+        const double wt128 = wt104*wt123 - wt100*wt124;
+        const double wt129 = -wt101*wt123;
+        const double wt130 = wt125 + wt127;
+        const double wt131 = wt126 + wt129;
+        const double wt132 = t8[k]*wt96 + t9[k]*wt98;
+        const double wt134 = t8[k]*wt104 + t9[k]*wt100;
+        const double wt135 = t9[k]*wt104 - t8[k]*wt100;
+        const double wt136 = t8[k]*wt107 + t9[k]*wt105;
+        const double wt137 = t9[k]*wt107 - t8[k]*wt105;
+        const double wt138 = dq[4 * SYMDYN_BLOCK + k] - wt101;
+        const double wt139 = wt136 + dq[4 * SYMDYN_BLOCK + k]*wt135;
+        const double wt140 = wt137 - dq[4 * SYMDYN_BLOCK + k]*wt134;
+        const double wt141 = ddq[4 * SYMDYN_BLOCK + k] - wt106;
+        const double wt142 = wt134*wt135;
+        const double wt144 = wt135*wt138;
+        const double wt145 = wt134*wt134;
+        const double wt147 = wt138*wt138;
+        const double wt149 = wt142 - wt141;
+        const double wt152 = -wt145 - wt147;
+        const double wt155 = wt139 + wt144;
+        const double wt157 = 0.0028799999999999997*wt149;
+        const double wt158 = 0.0028799999999999997*wt152;
+        const double wt159 = 0.0028799999999999997*wt155;
+        const double wt160 = 0.00024216*wt134;
+        const double wt161 = 0.0006421600000000001*wt138;
+        const double wt162 = 0.00024216*wt139;
+        const double wt163 = 0.0006421600000000001*wt141;
+        const double wt164 = wt135*wt161;
+        const double wt165 = wt138*wt160 - wt134*wt161;
+        const double wt166 = -wt135*wt160;
+        const double wt167 = -0.0028799999999999997*wt99;
+        const double wt168 = -0.0028799999999999997*wt132;
+        const double wt169 = wt162 + wt164 + wt167;
+        const double wt170 = wt163 + wt166 + wt168;
+        const double wt173 = t10[k]*wt134 - t11[k]*wt138;
+        const double wt174 = -t10[k]*wt138 - t11[k]*wt134;
+        const double wt177 = dq[5 * SYMDYN_BLOCK + k] + wt135;
+        const double wt180 = ddq[5 * SYMDYN_BLOCK + k] + wt140;
+        const double wt196 = 3.9999999999999996e-05*wt177;
+        const double wt197 = 3.9999999999999996e-05*wt180;
+        const double wt198 = wt174*wt196;
+        const double wt199 = -wt173*wt196;
+        const double wt200 = t10[k]*wt198 - t11[k]*wt199;
+        const double wt201 = t10[k]*wt199 + t11[k]*wt198;
+        const double wt202 = wt169 + wt200;
+        const double wt203 = wt165 + wt197;
+        const double wt204 = wt170 - wt201;
+        const double wt205 = t9[k]*wt157 - t8[k]*wt158;
+        const double wt206 = t8[k]*wt157 + t9[k]*wt158;
+        const double wt207 = t9[k]*wt202 - t8[k]*wt203;
+        const double wt208 = t8[k]*wt202 + t9[k]*wt203;
+        const double wt209 = wt130 + wt207;
+        const double wt210 = wt128 - wt204;
+        const double wt211 = wt131 + wt208;
+        const double wt212 = t6[k]*wt205 + t7[k]*wt159;
+        const double wt213 = t7[k]*wt205 - t6[k]*wt159;
+        const double wt214 = t6[k]*wt209 - t7[k]*wt210;
+        const double wt215 = t6[k]*wt210 + t7[k]*wt209;
+        const double wt216 = -0.4318*wt213;
+        const double wt217 = 0.0203*wt213;
+        const double wt218 = 0.0203*wt206 - 0.4318*wt212;
+        const double wt219 = wt212 + wt74;
+        const double wt220 = wt206 + wt75;
+        const double wt221 = wt76 - wt213;
+        const double wt222 = wt214 + wt216 + wt89;
+        const double wt223 = wt211 + wt217 + wt90;
+        const double wt224 = wt218 + wt91 - wt215;
+        const double wt225 = t4[k]*wt219 - t5[k]*wt220;
+        const double wt226 = t4[k]*wt220 + t5[k]*wt219;
+        const double wt227 = t4[k]*wt222 - t5[k]*wt223;
+        const double wt228 = t4[k]*wt223 + t5[k]*wt222;
+        const double wt229 = -0.15005*wt226;
+        const double wt230 = 0.15005*wt225 - 0.4318*wt221;
+        const double wt231 = 0.4318*wt226;
+        const double wt235 = wt227 + wt229 + wt41;
+        const double wt236 = wt228 + wt230 + wt42;
+        const double wt237 = wt224 + wt231 + wt43;
+        const double wt241 = t0[k]*wt235 + t1[k]*wt236;
+        const double wt245 = wt241 + wt4;
+        out[0 * SYMDYN_BLOCK + k] = wt245 + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k] + 0.784029968642*ddq[0 * SYMDYN_BLOCK + k] + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[1 * SYMDYN_BLOCK + k] = wt237 + 2.324814845*ddq[1 * SYMDYN_BLOCK + k] + 9.496868641825001*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[2 * SYMDYN_BLOCK + k] = wt224 + 0.576873331938*ddq[2 * SYMDYN_BLOCK + k] + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903721997*dq[2 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = wt211 + 0.19079062612368*ddq[3 * SYMDYN_BLOCK + k] + 0.41164522969715195*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[4 * SYMDYN_BLOCK + k] = wt204 + 0.17070629165700002*ddq[4 * SYMDYN_BLOCK + k] + 0.6660069799999999*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]) + 0.42728302093540005*dq[4 * SYMDYN_BLOCK + k];
+        out[5 * SYMDYN_BLOCK + k] = wt197 + 0.19406450566800004*ddq[5 * SYMDYN_BLOCK + k] + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k] + 0.30367656000000004*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]);
+    }
+}
+
+void puma560_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        puma560_tau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+    }
+}
+
 void puma560_h(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
@@ -919,6 +1852,231 @@ void puma560_h_batch(long count, const double *q, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_h(q + k * 6, dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void puma560_h_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh3 = 9.81*t0[k];
+        const double wh4 = 9.81*t1[k];
+        const double wh5 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wh6 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wh7 = dq[1 * SYMDYN_BLOCK + k]*wh6;
+        const double wh8 = -dq[1 * SYMDYN_BLOCK + k]*wh5;
+        const double wh9 = wh5*wh6;
+        const double wh10 = wh5*wh5;
+        const double wh11 = wh6*wh6;
+        const double wh12 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wh13 = -wh11 - wh12;
+        const double wh15 = -2*wh8;
+        const double wh17 = -wh10 - wh11;
+        const double wh21 = -0.0070992*wh6 - 0.6903913435000002*dq[1 * SYMDYN_BLOCK + k] - 1.6018612019999996*wh5;
+        const double wh22 = -0.0070992*wh5 - 0.023751*dq[1 * SYMDYN_BLOCK + k];
+        const double wh23 = 1.7481140020000006*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435000002*wh5 - 0.023751*wh6;
+        const double wh24 = -0.0070992*wh8 - 1.6018612019999996*wh7;
+        const double wh25 = -0.0070992*wh7;
+        const double wh26 = -0.6903913435000002*wh7 - 0.023751*wh8;
+        const double wh27 = wh23*wh6 - dq[1 * SYMDYN_BLOCK + k]*wh22;
+        const double wh28 = dq[1 * SYMDYN_BLOCK + k]*wh21 - wh23*wh5;
+        const double wh29 = wh22*wh5 - wh21*wh6;
+        const double wh30 = 3.7955899999999994*wh4 - 0.10439999999999999*wh3;
+        const double wh31 = wh24 + wh27;
+        const double wh32 = wh25 + wh28;
+        const double wh33 = wh26 + wh29 + wh30;
+        const double wh34 = 0.4318*wh13;
+        const double wh35 = 0.4318*wh9;
+        const double wh36 = 0.15005*wh17 + 0.4318*wh15;
+        const double wh37 = wh3 + wh34;
+        const double wh38 = wh35 + wh4;
+        const double wh39 = t2[k]*wh37 + t3[k]*wh38;
+        const double wh40 = t2[k]*wh38 - t3[k]*wh37;
+        const double wh41 = t2[k]*wh5 + t3[k]*wh6;
+        const double wh42 = t2[k]*wh6 - t3[k]*wh5;
+        const double wh43 = t2[k]*wh7 + t3[k]*wh8;
+        const double wh44 = t2[k]*wh8 - t3[k]*wh7;
+        const double wh45 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wh46 = wh43 + dq[2 * SYMDYN_BLOCK + k]*wh42;
+        const double wh47 = wh44 - dq[2 * SYMDYN_BLOCK + k]*wh41;
+        const double wh48 = wh41*wh42;
+        const double wh49 = wh41*wh45;
+        const double wh50 = wh42*wh45;
+        const double wh51 = wh41*wh41;
+        const double wh52 = wh42*wh42;
+        const double wh53 = wh45*wh45;
+        const double wh54 = -wh52 - wh53;
+        const double wh56 = -wh51 - wh53;
+        const double wh58 = wh49 - wh47;
+        const double wh59 = wh46 + wh50;
+        const double wh61 = 0.8913300000000002*wh48 + 0.025374999999999998*wh54;
+        const double wh62 = 0.8913300000000002*wh56 + 0.025374999999999998*wh48;
+        const double wh63 = 0.8913300000000002*wh59 + 0.025374999999999998*wh58;
+        const double wh64 = 0.31761984550000005*wh41 - 0.011273199000000001*wh42;
+        const double wh65 = -0.0047376*wh45 - 0.011273199000000001*wh41;
+        const double wh66 = 0.35865007050000003*wh45 - 0.0047376*wh42;
+        const double wh67 = 0.31761984550000005*wh46 - 0.011273199000000001*wh47;
+        const double wh68 = -0.011273199000000001*wh46;
+        const double wh69 = -0.0047376*wh47;
+        const double wh70 = wh42*wh66 - wh45*wh65;
+        const double wh71 = wh45*wh64 - wh41*wh66;
+        const double wh72 = wh41*wh65 - wh42*wh64;
+        const double wh73 = 0.8913300000000002*wh36;
+        const double wh74 = -0.025374999999999998*wh36;
+        const double wh75 = 0.025374999999999998*wh40 - 0.8913300000000002*wh39;
+        const double wh76 = wh67 + wh70 + wh73;
+        const double wh77 = wh68 + wh71 + wh74;
+        const double wh78 = wh69 + wh72 + wh75;
+        const double wh79 = 0.0203*wh54 + 0.4318*wh48;
+        const double wh80 = 0.0203*wh48 + 0.4318*wh56;
+        const double wh81 = 0.0203*wh58 + 0.4318*wh59;
+        const double wh82 = wh39 + wh79;
+        const double wh83 = wh40 + wh80;
+        const double wh84 = wh36 + wh81;
+        const double wh85 = t4[k]*wh82 - t5[k]*wh84;
+        const double wh86 = -t4[k]*wh84 - t5[k]*wh82;
+        const double wh87 = t4[k]*wh41 - t5[k]*wh45;
+        const double wh88 = -t4[k]*wh45 - t5[k]*wh41;
+        const double wh89 = t4[k]*wh46;
+        const double wh90 = -t5[k]*wh46;
+        const double wh91 = dq[3 * SYMDYN_BLOCK + k] + wh42;
+        const double wh92 = wh89 + dq[3 * SYMDYN_BLOCK + k]*wh88;
+        const double wh93 = wh90 - dq[3 * SYMDYN_BLOCK + k]*wh87;
+        const double wh109 = 0.00030000000000000003*wh87;
+        const double wh110 = 0.0015999999999999999*wh91;
+        const double wh111 = 0.00030000000000000003*wh92;
+        const double wh112 = 0.0015999999999999999*wh47;
+        const double wh113 = wh110*wh88;
+        const double wh114 = wh109*wh91 - wh110*wh87;
+        const double wh115 = -wh109*wh88;
+        const double wh116 = wh111 + wh113;
+        const double wh117 = wh112 + wh115;
+        const double wh118 = t6[k]*wh83 + t7[k]*wh85;
+        const double wh120 = t6[k]*wh91 + t7[k]*wh87;
+        const double wh121 = t7[k]*wh91 - t6[k]*wh87;
+        const double wh122 = t6[k]*wh47 + t7[k]*wh92;
+        const double wh123 = t7[k]*wh47 - t6[k]*wh92;
+        const double wh124 = dq[4 * SYMDYN_BLOCK + k] - wh88;
+        const double wh125 = wh122 + dq[4 * SYMDYN_BLOCK + k]*wh121;
+        const double wh126 = wh123 - dq[4 * SYMDYN_BLOCK + k]*wh120;
+        const double wh127 = wh120*wh121;
+        const double wh129 = wh121*wh124;
+        const double wh130 = wh120*wh120;
+        const double wh132 = wh124*wh124;
+        const double wh134 = wh127 + wh93;
+        const double wh137 = -wh130 - wh132;
+        const double wh140 = wh125 + wh129;
+        const double wh142 = 0.0028799999999999997*wh134;
+        const double wh143 = 0.0028799999999999997*wh137;
+        const double wh144 = 0.0028799999999999997*wh140;
+        const double wh145 = 0.00024216*wh120;
+        const double wh146 = 0.0006421600000000001*wh124;
+        const double wh147 = 0.00024216*wh125;
+        const double wh148 = -0.0006421600000000001*wh93;
+        const double wh149 = wh121*wh146;
+        const double wh150 = wh124*wh145 - wh120*wh146;
+        const double wh151 = -wh121*wh145;
+        const double wh152 = -0.0028799999999999997*wh86;
+        const double wh153 = -0.0028799999999999997*wh118;
+        const double wh154 = wh147 + wh149 + wh152;
+        const double wh155 = wh148 + wh151 + wh153;
+        const double wh158 = t8[k]*wh120 - t9[k]*wh124;
+        const double wh159 = -t8[k]*wh124 - t9[k]*wh120;
+        const double wh162 = dq[5 * SYMDYN_BLOCK + k] + wh121;
+        const double wh180 = 3.9999999999999996e-05*wh162;
+        const double wh181 = 3.9999999999999996e-05*wh126;
+        const double wh182 = wh159*wh180;
+        const double wh183 = -wh158*wh180;
+        const double wh184 = t8[k]*wh182 - t9[k]*wh183;
+        const double wh185 = t8[k]*wh183 + t9[k]*wh182;
+        const double wh186 = wh154 + wh184;
+        const double wh187 = wh150 + wh181;
+        const double wh188 = wh155 - wh185;
+        const double wh189 = t7[k]*wh142 - t6[k]*wh143;
+        const double wh190 = t6[k]*wh142 + t7[k]*wh143;
+        const double wh191 = t7[k]*wh186 - t6[k]*wh187;
+        const double wh192 = t6[k]*wh186 + t7[k]*wh187;
+        const double wh193 = wh116 + wh191;
+        const double wh194 = wh114 - wh188;
+        const double wh195 = wh117 + wh192;
+        const double wh196 = t4[k]*wh189 + t5[k]*wh144;
+        const double wh197 = t5[k]*wh189 - t4[k]*wh144;
+        const double wh198 = t4[k]*wh193 - t5[k]*wh194;
+        const double wh199 = t4[k]*wh194 + t5[k]*wh193;
+        const double wh200 = -0.4318*wh197;
+        const double wh201 = 0.0203*wh197;
+        const double wh202 = 0.0203*wh190 - 0.4318*wh196;
+        const double wh203 = wh196 + wh61;
+        const double wh204 = wh190 + wh62;
+        const double wh205 = wh63 - wh197;
+        const double wh206 = wh198 + wh200 + wh76;
+        const double wh207 = wh195 + wh201 + wh77;
+        const double wh208 = wh202 + wh78 - wh199;
+        const double wh209 = t2[k]*wh203 - t3[k]*wh204;
+        const double wh210 = t2[k]*wh204 + t3[k]*wh203;
+        const double wh211 = t2[k]*wh206 - t3[k]*wh207;
+        const double wh212 = t2[k]*wh207 + t3[k]*wh206;
+        const double wh213 = -0.15005*wh210;
+        const double wh214 = 0.15005*wh209 - 0.4318*wh205;
+        const double wh215 = 0.4318*wh210;
+        const double wh219 = wh211 + wh213 + wh31;
+        const double wh220 = wh212 + wh214 + wh32;
+        const double wh221 = wh208 + wh215 + wh33;
+        const double wh225 = t0[k]*wh219 + t1[k]*wh220;
+        out[0 * SYMDYN_BLOCK + k] = wh225 + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k] + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[1 * SYMDYN_BLOCK + k] = wh221 + 9.496868641825001*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[2 * SYMDYN_BLOCK + k] = wh208 + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903721997*dq[2 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = wh195 + 0.41164522969715195*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[4 * SYMDYN_BLOCK + k] = wh188 + 0.6660069799999999*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]) + 0.42728302093540005*dq[4 * SYMDYN_BLOCK + k];
+        out[5 * SYMDYN_BLOCK + k] = wh181 + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k] + 0.30367656000000004*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]);
+    }
+}
+
+void puma560_h_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_h_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1322,6 +2480,543 @@ int puma560_fd_batch(long count, const double *q, const double *dq, const double
     return failures;
 }
 
+
+static void puma560_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 1.9999999999999998e-05*t0[k];
+        const double wm1 = -1.9999999999999998e-05*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.00020000000000000004 + wm2;
+        const double wm5 = -0.0002000000000000001 + wm2;
+        const double wm6 = -0.0028799999999999997*t2[k];
+        const double wm7 = 0.0028799999999999997*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.00042216000000000004*t2[k];
+        const double wm10 = -t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.00042216000000000004*t3[k];
+        const double wm13 = -t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double wm17 = 0.0006499999999999999 + wm14;
+        const double wm18 = 0.0009499999999999999 + wm5;
+        const double wm19 = -0.00065 + wm16;
+        const double wm20 = t4[k]*wm6;
+        const double wm21 = t5[k]*wm6;
+        const double t6 = t5[k]*wm10;
+        const double wm22 = t6 + t4[k]*wm17;
+        const double t7 = t4[k]*wm10;
+        const double wm23 = -t7 - t5[k]*wm18;
+        const double wm24 = t4[k]*wm15 + t5[k]*wm13;
+        const double wm25 = -t7 + t5[k]*wm17;
+        const double wm26 = -t6 + t4[k]*wm18;
+        const double wm27 = t5[k]*wm15 - t4[k]*wm13;
+        const double wm28 = t4[k]*wm22 - t5[k]*wm23;
+        const double wm29 = t4[k]*wm23 + t5[k]*wm22;
+        const double wm30 = t4[k]*wm26 + t5[k]*wm25;
+        const double wm31 = wm28 + 0.0406*wm20;
+        const double t8 = 0.4318*wm20;
+        const double wm32 = t8 + wm24 + 0.0203*wm7;
+        const double wm33 = -wm29 - 0.0203*wm21;
+        const double wm34 = wm19 + 0.8636*wm7;
+        const double t9 = 0.4318*wm21;
+        const double wm35 = -t9 - wm27;
+        const double wm36 = 0.020515112499999988 + wm31;
+        const double wm37 = 0.011273199000000001 + wm32;
+        const double wm38 = 0.33813495800000004 + wm34;
+        const double wm39 = 0.0047376 + wm35;
+        const double wm40 = -0.020515112499999988 + wm30;
+        const double wm41 = 0.025374999999999998 + wm20;
+        const double wm42 = 0.8913300000000002 + wm7;
+        const double wm43 = t10[k]*wm41 - t11[k]*wm42;
+        const double wm44 = t10[k]*wm42 + t11[k]*wm41;
+        const double t12 = t11[k]*wm37;
+        const double wm45 = -t12 + t10[k]*wm36;
+        const double t13 = t10[k]*wm37;
+        const double wm46 = t13 - t11[k]*wm38;
+        const double wm47 = t10[k]*wm33 - t11[k]*wm39;
+        const double wm48 = t13 + t11[k]*wm36;
+        const double wm49 = t12 + t10[k]*wm38;
+        const double wm50 = t10[k]*wm39 + t11[k]*wm33;
+        const double wm51 = t10[k]*wm45 - t11[k]*wm46;
+        const double wm52 = t10[k]*wm46 + t11[k]*wm45;
+        const double wm53 = t10[k]*wm49 + t11[k]*wm48;
+        const double wm54 = wm51 + 0.8636*wm43;
+        const double wm55 = wm52 + 0.4318*wm44;
+        const double t14 = 0.15005*wm43;
+        const double wm56 = t14 + wm47 - t9;
+        const double t15 = 0.15005*wm44;
+        const double wm57 = t15 + wm50;
+        const double wm58 = wm40 - 0.3001*wm21;
+        const double wm59 = 1.674987602 + wm54;
+        const double wm60 = 0.0070992 + wm55;
+        const double wm61 = 0.6903913435000002 + wm56;
+        const double wm62 = 0.07312640000000048 + wm53;
+        const double wm63 = 0.023751 + wm57;
+        const double wm64 = -1.674987602 + wm58;
+        const double wm69 = t16[k]*wm59 - t17[k]*wm60;
+        const double wm70 = t16[k]*wm60 - t17[k]*wm62;
+        const double wm74 = t16[k]*wm63 + t17[k]*wm61;
+        const double wm75 = t16[k]*wm69 - t17[k]*wm70;
+        const double wm78 = 0.17499999999999982 + wm75;
+        const double wm79 = 2.9860422856250004 + wm64;
+        const double wm82 = wm78 + wm79;
+        const double wm83 = wm59 + wm62;
+        const double wm84 = wm36 + wm38;
+        const double wm85 = -t14;
+        const double wm86 = -t15;
+        const double wm87 = 0.4318*wm43;
+        const double wm88 = wm85 - wm47;
+        const double wm89 = wm86 - wm50;
+        const double wm90 = wm84 + wm87;
+        const double wm94 = t16[k]*wm89 + t17[k]*wm88;
+        const double wm95 = wm17 + wm18;
+        const double wm96 = -t8;
+        const double wm97 = 0.0203*wm20;
+        const double wm98 = t9;
+        const double wm99 = wm96 - wm24;
+        const double wm100 = wm95 + wm97;
+        const double wm101 = wm27 + wm98;
+        const double wm102 = -t10[k]*wm21;
+        const double wm103 = -t11[k]*wm21;
+        const double wm104 = t10[k]*wm99 - t11[k]*wm100;
+        const double wm105 = t10[k]*wm100 + t11[k]*wm99;
+        const double wm106 = -0.15005*wm103;
+        const double wm107 = t8 + 0.15005*wm102;
+        const double wm108 = 0.4318*wm103;
+        const double wm109 = wm104 + wm106;
+        const double wm110 = wm105 + wm107;
+        const double wm111 = wm101 + wm108;
+        const double wm115 = t16[k]*wm110 + t17[k]*wm109;
+        const double wm116 = 0.00042216000000000004 + wm4;
+        const double wm117 = -t4[k]*wm7;
+        const double wm118 = -t5[k]*wm7;
+        const double wm119 = -t7 + t5[k]*wm116;
+        const double wm120 = -t6 - t4[k]*wm116;
+        const double t18 = 0.4318*wm118;
+        const double wm121 = -t18;
+        const double wm122 = 0.0203*wm118;
+        const double wm123 = 0.0203*wm6 - 0.4318*wm117;
+        const double wm124 = wm119 + wm121;
+        const double t19 = -wm13;
+        const double wm125 = t19 + wm122;
+        const double wm126 = wm123 - wm120;
+        const double wm127 = t10[k]*wm117 - t11[k]*wm6;
+        const double wm128 = t10[k]*wm6 + t11[k]*wm117;
+        const double wm129 = t10[k]*wm124 - t11[k]*wm125;
+        const double wm130 = t10[k]*wm125 + t11[k]*wm124;
+        const double wm131 = -0.15005*wm128;
+        const double wm132 = t18 + 0.15005*wm127;
+        const double wm133 = 0.4318*wm128;
+        const double wm134 = wm129 + wm131;
+        const double wm135 = wm130 + wm132;
+        const double wm136 = wm126 + wm133;
+        const double wm140 = t16[k]*wm135 + t17[k]*wm134;
+        const double wm141 = -3.9999999999999996e-05*t2[k];
+        const double wm142 = 3.9999999999999996e-05*t3[k];
+        const double wm143 = t4[k]*wm141;
+        const double wm144 = t5[k]*wm141;
+        const double wm145 = t10[k]*wm143 - t11[k]*wm142;
+        const double wm146 = t10[k]*wm142 + t11[k]*wm143;
+        const double wm148 = t16[k]*wm146 + t17[k]*wm145;
+        const double t20 = -wm74;
+        const double t21 = -wm144;
+        const double t22 = 9.81*t17[k];
+        const double t23 = 9.81*t16[k];
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*t17[k];
+        const double t25 = dq[0 * SYMDYN_BLOCK + k]*t16[k];
+        const double t26 = dq[1 * SYMDYN_BLOCK + k]*t25;
+        const double t27 = -dq[1 * SYMDYN_BLOCK + k]*t24;
+        const double t28 = t24*t25;
+        const double t29 = t24*t24;
+        const double t30 = t25*t25;
+        const double t31 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t32 = -t30 - t31;
+        const double t33 = -2*t27;
+        const double t34 = -t29 - t30;
+        const double t35 = -0.0070992*t25 - 0.6903913435000002*dq[1 * SYMDYN_BLOCK + k] - 1.6018612019999996*t24;
+        const double t36 = -0.0070992*t24 - 0.023751*dq[1 * SYMDYN_BLOCK + k];
+        const double t37 = 1.7481140020000006*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435000002*t24 - 0.023751*t25;
+        const double t38 = -0.0070992*t27 - 1.6018612019999996*t26;
+        const double t39 = -0.0070992*t26;
+        const double t40 = -0.6903913435000002*t26 - 0.023751*t27;
+        const double t41 = t25*t37 - dq[1 * SYMDYN_BLOCK + k]*t36;
+        const double t42 = dq[1 * SYMDYN_BLOCK + k]*t35 - t24*t37;
+        const double t43 = t24*t36 - t25*t35;
+        const double t44 = 3.7955899999999994*t23 - 0.10439999999999999*t22;
+        const double t45 = t38 + t41;
+        const double t46 = t39 + t42;
+        const double t47 = t40 + t43 + t44;
+        const double t48 = 0.4318*t32;
+        const double t49 = 0.4318*t28;
+        const double t50 = 0.15005*t34 + 0.4318*t33;
+        const double t51 = t22 + t48;
+        const double t52 = t23 + t49;
+        const double t53 = t10[k]*t51 + t11[k]*t52;
+        const double t54 = t10[k]*t52 - t11[k]*t51;
+        const double t55 = t10[k]*t24 + t11[k]*t25;
+        const double t56 = t10[k]*t25 - t11[k]*t24;
+        const double t57 = t10[k]*t26 + t11[k]*t27;
+        const double t58 = t10[k]*t27 - t11[k]*t26;
+        const double t59 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t60 = t57 + dq[2 * SYMDYN_BLOCK + k]*t56;
+        const double t61 = t58 - dq[2 * SYMDYN_BLOCK + k]*t55;
+        const double t62 = t55*t56;
+        const double t63 = t55*t59;
+        const double t64 = t56*t59;
+        const double t65 = t55*t55;
+        const double t66 = t56*t56;
+        const double t67 = t59*t59;
+        const double t68 = -t66 - t67;
+        const double t69 = -t65 - t67;
+        const double t70 = t63 - t61;
+        const double t71 = t60 + t64;
+        const double t72 = 0.8913300000000002*t62 + 0.025374999999999998*t68;
+        const double t73 = 0.8913300000000002*t69 + 0.025374999999999998*t62;
+        const double t74 = 0.8913300000000002*t71 + 0.025374999999999998*t70;
+        const double t75 = 0.31761984550000005*t55 - 0.011273199000000001*t56;
+        const double t76 = -0.0047376*t59 - 0.011273199000000001*t55;
+        const double t77 = 0.35865007050000003*t59 - 0.0047376*t56;
+        const double t78 = 0.31761984550000005*t60 - 0.011273199000000001*t61;
+        const double t79 = -0.011273199000000001*t60;
+        const double t80 = -0.0047376*t61;
+        const double t81 = t56*t77 - t59*t76;
+        const double t82 = t59*t75 - t55*t77;
+        const double t83 = t55*t76 - t56*t75;
+        const double t84 = 0.8913300000000002*t50;
+        const double t85 = -0.025374999999999998*t50;
+        const double t86 = 0.025374999999999998*t54 - 0.8913300000000002*t53;
+        const double t87 = t78 + t81 + t84;
+        const double t88 = t79 + t82 + t85;
+        const double t89 = t80 + t83 + t86;
+        const double t90 = 0.0203*t68 + 0.4318*t62;
+        const double t91 = 0.0203*t62 + 0.4318*t69;
+        const double t92 = 0.0203*t70 + 0.4318*t71;
+        const double t93 = t53 + t90;
+        const double t94 = t54 + t91;
+        const double t95 = t50 + t92;
+        const double t96 = t4[k]*t93 - t5[k]*t95;
+        const double t97 = -t4[k]*t95 - t5[k]*t93;
+        const double t98 = t4[k]*t55 - t5[k]*t59;
+        const double t99 = -t4[k]*t59 - t5[k]*t55;
+        const double t100 = t4[k]*t60;
+        const double t101 = -t5[k]*t60;
+        const double t102 = dq[3 * SYMDYN_BLOCK + k] + t56;
+        const double t103 = t100 + dq[3 * SYMDYN_BLOCK + k]*t99;
+        const double t104 = t101 - dq[3 * SYMDYN_BLOCK + k]*t98;
+        const double t105 = 0.00030000000000000003*t98;
+        const double t106 = 0.0015999999999999999*t102;
+        const double t107 = 0.00030000000000000003*t103;
+        const double t108 = 0.0015999999999999999*t61;
+        const double t109 = t106*t99;
+        const double t110 = t102*t105 - t106*t98;
+        const double t111 = -t105*t99;
+        const double t112 = t107 + t109;
+        const double t113 = t108 + t111;
+        const double t114 = t2[k]*t94 + t3[k]*t96;
+        const double t115 = t102*t2[k] + t3[k]*t98;
+        const double t116 = t102*t3[k] - t2[k]*t98;
+        const double t117 = t103*t3[k] + t2[k]*t61;
+        const double t118 = t3[k]*t61 - t103*t2[k];
+        const double t119 = dq[4 * SYMDYN_BLOCK + k] - t99;
+        const double t120 = t117 + dq[4 * SYMDYN_BLOCK + k]*t116;
+        const double t121 = t118 - dq[4 * SYMDYN_BLOCK + k]*t115;
+        const double t122 = t115*t116;
+        const double t123 = t116*t119;
+        const double t124 = t115*t115;
+        const double t125 = t119*t119;
+        const double t126 = t104 + t122;
+        const double t127 = -t124 - t125;
+        const double t128 = t120 + t123;
+        const double t129 = 0.0028799999999999997*t126;
+        const double t130 = 0.0028799999999999997*t127;
+        const double t131 = 0.0028799999999999997*t128;
+        const double t132 = 0.00024216*t115;
+        const double t133 = 0.0006421600000000001*t119;
+        const double t134 = 0.00024216*t120;
+        const double t135 = -0.0006421600000000001*t104;
+        const double t136 = t116*t133;
+        const double t137 = t119*t132 - t115*t133;
+        const double t138 = -t116*t132;
+        const double t139 = -0.0028799999999999997*t97;
+        const double t140 = -0.0028799999999999997*t114;
+        const double t141 = t134 + t136 + t139;
+        const double t142 = t135 + t138 + t140;
+        const double t143 = t0[k]*t115 - t1[k]*t119;
+        const double t144 = -t0[k]*t119 - t1[k]*t115;
+        const double t145 = dq[5 * SYMDYN_BLOCK + k] + t116;
+        const double t146 = 3.9999999999999996e-05*t145;
+        const double t147 = 3.9999999999999996e-05*t121;
+        const double t148 = t144*t146;
+        const double t149 = -t143*t146;
+        const double t150 = t0[k]*t148 - t1[k]*t149;
+        const double t151 = t0[k]*t149 + t1[k]*t148;
+        const double t152 = t141 + t150;
+        const double t153 = t137 + t147;
+        const double t154 = t142 - t151;
+        const double t155 = t129*t3[k] - t130*t2[k];
+        const double t156 = t129*t2[k] + t130*t3[k];
+        const double t157 = t152*t3[k] - t153*t2[k];
+        const double t158 = t152*t2[k] + t153*t3[k];
+        const double t159 = t112 + t157;
+        const double t160 = t110 - t154;
+        const double t161 = t113 + t158;
+        const double t162 = t131*t5[k] + t155*t4[k];
+        const double t163 = t155*t5[k] - t131*t4[k];
+        const double t164 = t159*t4[k] - t160*t5[k];
+        const double t165 = t159*t5[k] + t160*t4[k];
+        const double t166 = -0.4318*t163;
+        const double t167 = 0.0203*t163;
+        const double t168 = 0.0203*t156 - 0.4318*t162;
+        const double t169 = t162 + t72;
+        const double t170 = t156 + t73;
+        const double t171 = t74 - t163;
+        const double t172 = t164 + t166 + t87;
+        const double t173 = t161 + t167 + t88;
+        const double t174 = t168 + t89 - t165;
+        const double t175 = t10[k]*t169 - t11[k]*t170;
+        const double t176 = t10[k]*t170 + t11[k]*t169;
+        const double t177 = t10[k]*t172 - t11[k]*t173;
+        const double t178 = t10[k]*t173 + t11[k]*t172;
+        const double t179 = -0.15005*t176;
+        const double t180 = 0.15005*t175 - 0.4318*t171;
+        const double t181 = 0.4318*t176;
+        const double t182 = t177 + t179 + t45;
+        const double t183 = t178 + t180 + t46;
+        const double t184 = t174 + t181 + t47;
+        const double t185 = t16[k]*t183 + t17[k]*t182;
+        const double m0_0 = 0.784029968642 + wm82;
+        const double m1_0 = t20;
+        const double m1_1 = 2.324814845 + wm83;
+        const double m2_0 = wm94;
+        const double m2_1 = wm90;
+        const double m2_2 = 0.576873331938 + wm84;
+        const double m3_0 = wm115;
+        const double m3_1 = wm111;
+        const double m3_2 = wm101;
+        const double m3_3 = 0.19079062612368 + wm95;
+        const double m4_0 = wm140;
+        const double m4_1 = wm136;
+        const double m4_2 = wm126;
+        const double m4_3 = t19;
+        const double m4_4 = 0.17070629165700002 + wm116;
+        const double m5_0 = wm148;
+        const double m5_1 = t21;
+        const double m5_2 = t21;
+        const double m5_3 = wm142;
+        const double m5_4 = 0;
+        const double m5_5 = 0.19410450566800005;
+        const double h0 = t185 + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k] + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        const double h1 = t184 + 9.496868641825001*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        const double h2 = t174 + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903721997*dq[2 * SYMDYN_BLOCK + k];
+        const double h3 = t161 + 0.41164522969715195*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        const double h4 = t154 + 0.6660069799999999*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]) + 0.42728302093540005*dq[4 * SYMDYN_BLOCK + k];
+        const double h5 = t147 + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k] + 0.30367656000000004*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]);
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double l2_0 = m2_0;
+        l2_0 = l2_0 * r0;
+        double l3_0 = m3_0;
+        l3_0 = l3_0 * r0;
+        double l4_0 = m4_0;
+        l4_0 = l4_0 * r0;
+        double l5_0 = m5_0;
+        l5_0 = l5_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double l2_1 = m2_1;
+        l2_1 -= l2_0 * l1_0;
+        l2_1 = l2_1 * r1;
+        double l3_1 = m3_1;
+        l3_1 -= l3_0 * l1_0;
+        l3_1 = l3_1 * r1;
+        double l4_1 = m4_1;
+        l4_1 -= l4_0 * l1_0;
+        l4_1 = l4_1 * r1;
+        double l5_1 = m5_1;
+        l5_1 -= l5_0 * l1_0;
+        l5_1 = l5_1 * r1;
+        double pivot2 = m2_2;
+        pivot2 -= l2_0 * l2_0;
+        pivot2 -= l2_1 * l2_1;
+        failed += pivot2 > 0.0 ? 0.0 : 1.0;
+        const double r2 = 1.0 / sqrt(pivot2);
+        double l3_2 = m3_2;
+        l3_2 -= l3_0 * l2_0;
+        l3_2 -= l3_1 * l2_1;
+        l3_2 = l3_2 * r2;
+        double l4_2 = m4_2;
+        l4_2 -= l4_0 * l2_0;
+        l4_2 -= l4_1 * l2_1;
+        l4_2 = l4_2 * r2;
+        double l5_2 = m5_2;
+        l5_2 -= l5_0 * l2_0;
+        l5_2 -= l5_1 * l2_1;
+        l5_2 = l5_2 * r2;
+        double pivot3 = m3_3;
+        pivot3 -= l3_0 * l3_0;
+        pivot3 -= l3_1 * l3_1;
+        pivot3 -= l3_2 * l3_2;
+        failed += pivot3 > 0.0 ? 0.0 : 1.0;
+        const double r3 = 1.0 / sqrt(pivot3);
+        double l4_3 = m4_3;
+        l4_3 -= l4_0 * l3_0;
+        l4_3 -= l4_1 * l3_1;
+        l4_3 -= l4_2 * l3_2;
+        l4_3 = l4_3 * r3;
+        double l5_3 = m5_3;
+        l5_3 -= l5_0 * l3_0;
+        l5_3 -= l5_1 * l3_1;
+        l5_3 -= l5_2 * l3_2;
+        l5_3 = l5_3 * r3;
+        double pivot4 = m4_4;
+        pivot4 -= l4_0 * l4_0;
+        pivot4 -= l4_1 * l4_1;
+        pivot4 -= l4_2 * l4_2;
+        pivot4 -= l4_3 * l4_3;
+        failed += pivot4 > 0.0 ? 0.0 : 1.0;
+        const double r4 = 1.0 / sqrt(pivot4);
+        double l5_4 = m5_4;
+        l5_4 -= l5_0 * l4_0;
+        l5_4 -= l5_1 * l4_1;
+        l5_4 -= l5_2 * l4_2;
+        l5_4 -= l5_3 * l4_3;
+        l5_4 = l5_4 * r4;
+        double pivot5 = m5_5;
+        pivot5 -= l5_0 * l5_0;
+        pivot5 -= l5_1 * l5_1;
+        pivot5 -= l5_2 * l5_2;
+        pivot5 -= l5_3 * l5_3;
+        pivot5 -= l5_4 * l5_4;
+        failed += pivot5 > 0.0 ? 0.0 : 1.0;
+        const double r5 = 1.0 / sqrt(pivot5);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double y2 = tau[2 * SYMDYN_BLOCK + k] - h2;
+        y2 -= l2_0 * y0;
+        y2 -= l2_1 * y1;
+        y2 = y2 * r2;
+        double y3 = tau[3 * SYMDYN_BLOCK + k] - h3;
+        y3 -= l3_0 * y0;
+        y3 -= l3_1 * y1;
+        y3 -= l3_2 * y2;
+        y3 = y3 * r3;
+        double y4 = tau[4 * SYMDYN_BLOCK + k] - h4;
+        y4 -= l4_0 * y0;
+        y4 -= l4_1 * y1;
+        y4 -= l4_2 * y2;
+        y4 -= l4_3 * y3;
+        y4 = y4 * r4;
+        double y5 = tau[5 * SYMDYN_BLOCK + k] - h5;
+        y5 -= l5_0 * y0;
+        y5 -= l5_1 * y1;
+        y5 -= l5_2 * y2;
+        y5 -= l5_3 * y3;
+        y5 -= l5_4 * y4;
+        y5 = y5 * r5;
+        double x5 = y5;
+        x5 = x5 * r5;
+        double x4 = y4;
+        x4 -= l5_4 * x5;
+        x4 = x4 * r4;
+        double x3 = y3;
+        x3 -= l4_3 * x4;
+        x3 -= l5_3 * x5;
+        x3 = x3 * r3;
+        double x2 = y2;
+        x2 -= l3_2 * x3;
+        x2 -= l4_2 * x4;
+        x2 -= l5_2 * x5;
+        x2 = x2 * r2;
+        double x1 = y1;
+        x1 -= l2_1 * x2;
+        x1 -= l3_1 * x3;
+        x1 -= l4_1 * x4;
+        x1 -= l5_1 * x5;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 -= l2_0 * x2;
+        x0 -= l3_0 * x3;
+        x0 -= l4_0 * x4;
+        x0 -= l5_0 * x5;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        out[2 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x2;
+        out[3 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x3;
+        out[4 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x4;
+        out[5 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x5;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int puma560_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double tau_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(tau + first * 6, 6, used, tau_block);
+        puma560_fd_kernel(q_block, dq_block, tau_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void puma560_fk(const double *q, double *out)
 {
     const double t0 = cos(q[0]);
@@ -1386,6 +3081,106 @@ void puma560_fk_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void puma560_fk_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t20[SYMDYN_BLOCK];
+    double t22[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t20[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t22[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t20[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t22[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t4 = t0[k]*t3;
+        const double t7 = -t4 + t0[k]*t5[k]*t6[k];
+        const double t11 = t7*t8[k] - t10[k]*t9[k];
+        const double t13 = t2[k]*t5[k];
+        const double t14 = t0[k]*t13;
+        const double t15 = t1[k]*t6[k];
+        const double t16 = t0[k]*t15;
+        const double t17 = -t14 - t16;
+        const double t19 = t11*t12[k] + t17*t18[k];
+        const double t21 = -t10[k]*t7 - t8[k]*t9[k];
+        const double t23 = t5[k]*t6[k];
+        const double t24 = t3*t9[k];
+        const double t25 = -t24 + t5[k]*t6[k]*t9[k];
+        const double t26 = t0[k]*t10[k] + t25*t8[k];
+        const double t27 = t13*t9[k];
+        const double t28 = t15*t9[k];
+        const double t29 = -t27 - t28;
+        const double t30 = t12[k]*t26 + t18[k]*t29;
+        const double t31 = t0[k]*t8[k] - t10[k]*t25;
+        const double t32 = -t3 + t5[k]*t6[k];
+        const double t33 = t13 + t15;
+        const double t34 = t33*t8[k];
+        const double t35 = t12[k]*t34 + t18[k]*t32;
+        const double t36 = t10[k]*t33;
+        out[0 * SYMDYN_BLOCK + k] = t19*t20[k] + t21*t22[k];
+        out[1 * SYMDYN_BLOCK + k] = t20[k]*t21 - t19*t22[k];
+        out[2 * SYMDYN_BLOCK + k] = t12[k]*t17 - t11*t18[k];
+        out[3 * SYMDYN_BLOCK + k] = 0.15005*t9[k] - 0.0203*t4 - 0.4318*t14 - 0.4318*t16 + 0.0203*t0[k]*t23 + 0.4318*t0[k]*t5[k];
+        out[4 * SYMDYN_BLOCK + k] = t20[k]*t30 + t22[k]*t31;
+        out[5 * SYMDYN_BLOCK + k] = t20[k]*t31 - t22[k]*t30;
+        out[6 * SYMDYN_BLOCK + k] = t12[k]*t29 - t18[k]*t26;
+        out[7 * SYMDYN_BLOCK + k] = -0.0203*t24 - 0.15005*t0[k] - 0.4318*t27 - 0.4318*t28 + 0.4318*t5[k]*t9[k] + 0.0203*t5[k]*t6[k]*t9[k];
+        out[8 * SYMDYN_BLOCK + k] = t20[k]*t35 - t22[k]*t36;
+        out[9 * SYMDYN_BLOCK + k] = -t20[k]*t36 - t22[k]*t35;
+        out[10 * SYMDYN_BLOCK + k] = t12[k]*t32 - t18[k]*t34;
+        out[11 * SYMDYN_BLOCK + k] = 0.0203*t13 + 0.0203*t15 + 0.4318*t1[k] + 0.4318*t23 - 0.4318*t3;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void puma560_fk_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_fk_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void puma560_friction(const double *dq, double *out)
 {
     out[0] = 5.8018217679508*dq[0] + 24.7313845*symdyn_sign(dq[0]);
@@ -1400,6 +3195,31 @@ void puma560_friction_batch(long count, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void puma560_friction_kernel(const double *restrict dq, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 5.8018217679508*dq[0 * SYMDYN_BLOCK + k] + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[1 * SYMDYN_BLOCK + k] = 9.496868641825001*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[2 * SYMDYN_BLOCK + k] = 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903721997*dq[2 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = 0.41164522969715195*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[4 * SYMDYN_BLOCK + k] = 0.6660069799999999*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]) + 0.42728302093540005*dq[4 * SYMDYN_BLOCK + k];
+        out[5 * SYMDYN_BLOCK + k] = 0.2158232532732*dq[5 * SYMDYN_BLOCK + k] + 0.30367656000000004*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]);
+    }
+}
+
+void puma560_friction_blocked(long count, const double *dq, double *out)
+{
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_friction_kernel(dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1419,6 +3239,54 @@ void puma560_V_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_V(q + k * 6, out + k * 1);
+    }
+}
+
+
+static void puma560_V_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t5 = t0[k]*t2[k];
+        const double t6 = t1[k]*t4[k];
+        out[0 * SYMDYN_BLOCK + k] = 1.0241639999999999*t0[k] + 37.2347379*t1[k] + 0.24892874999999998*t5 + 0.24892874999999998*t6 - 8.7439473*t3 + 0.0282528*z0[k]*(-t3 + t0[k]*t4[k]) + 8.7439473*t0[k]*t4[k] - 0.0282528*z1[k]*z2[k]*(t5 + t6);
+    }
+}
+
+void puma560_V_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_V_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 

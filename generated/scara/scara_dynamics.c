@@ -3,6 +3,83 @@
 #include "scara_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, so j * part is exact for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 1.57079632673412561417e+00) - j * 6.07710050630396597660e-11)
+           - j * 2.02226624871116645580e-21;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void scara_M(const double *q, double *out)
 {
@@ -40,6 +117,58 @@ void scara_M_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void scara_M_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm5 = 0.6795000000000001*t0[k];
+        const double t2 = 0.0005*t1[k];
+        const double wm8 = -t2 + 0.15700250000000004*t0[k];
+        const double wm9 = 0.0005*t0[k] - 0.004250000000000007*t1[k];
+        const double wm11 = 0.0005*t0[k] + 0.15700250000000004*t1[k];
+        const double wm12 = t2 + 0.004250000000000007*t0[k];
+        const double wm14 = t0[k]*wm8 - t1[k]*wm9;
+        const double wm16 = t0[k]*wm12 + t1[k]*wm11;
+        const double wm17 = 0.11618750000000001 + wm14 + 0.65*wm5;
+        const double wm20 = 0.42947000000000013 + wm17;
+        const double wm22 = 0.007500000000000007 + wm16;
+        const double wm25 = wm20 + wm22;
+        const double wm26 = 0.325*wm5;
+        const double wm27 = 0.16125250000000005 + wm26;
+        out[0 * SYMDYN_BLOCK + k] = 0.7040000000000001 + wm25;
+        out[1 * SYMDYN_BLOCK + k] = wm27;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = wm27;
+        out[4 * SYMDYN_BLOCK + k] = 0.3237525;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = 0;
+        out[8 * SYMDYN_BLOCK + k] = 1.1;
+    }
+}
+
+void scara_M_blocked(long count, const double *q, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double out_block[9 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        scara_M_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 9, used, out + first * 9);
+    }
+}
+
 void scara_C(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
@@ -67,6 +196,52 @@ void scara_C_batch(long count, const double *q, const double *dq, double *out)
     }
 }
 
+
+static void scara_C_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = z0[k]*z0[k];
+        const double wk0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0[k];
+        const double wk1 = -0.22083750000000008*t0[k];
+        const double wk2 = 0.22083750000000005*t0[k];
+        const double wk3 = 1.3552527156068805e-20*t1;
+        const double t2 = dq[1 * SYMDYN_BLOCK + k]*wk1;
+        out[0 * SYMDYN_BLOCK + k] = t2 + dq[0 * SYMDYN_BLOCK + k]*wk0;
+        out[1 * SYMDYN_BLOCK + k] = t2 + dq[0 * SYMDYN_BLOCK + k]*wk1;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = dq[0 * SYMDYN_BLOCK + k]*wk2 + dq[1 * SYMDYN_BLOCK + k]*wk3;
+        out[4 * SYMDYN_BLOCK + k] = dq[0 * SYMDYN_BLOCK + k]*wk3;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = 0;
+        out[8 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void scara_C_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double dq_block[3 * SYMDYN_BLOCK];
+    double out_block[9 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        symdyn_block_gather(dq + first * 3, 3, used, dq_block);
+        scara_C_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 9, used, out + first * 9);
+    }
+}
+
 void scara_g(const double *q, double *out)
 {
     out[0] = 0;
@@ -78,6 +253,28 @@ void scara_g_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         scara_g(q + k * 3, out + k * 3);
+    }
+}
+
+
+static void scara_g_kernel(const double *restrict q, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = 0;
+        out[2 * SYMDYN_BLOCK + k] = -10.791000000000002;
+    }
+}
+
+void scara_g_blocked(long count, const double *q, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double out_block[3 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        scara_g_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 3, used, out + first * 3);
     }
 }
 
@@ -127,6 +324,72 @@ void scara_tau_batch(long count, const double *q, const double *dq, const double
     }
 }
 
+
+static void scara_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wt6 = 0.43697000000000014*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt9 = -0.325*wt0;
+        const double wt10 = 0.325*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt11 = t0[k]*wt10 + t1[k]*wt9;
+        const double wt12 = t1[k]*wt10 - t0[k]*wt9;
+        const double wt13 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double wt14 = ddq[0 * SYMDYN_BLOCK + k] + ddq[1 * SYMDYN_BLOCK + k];
+        const double wt15 = wt13*wt13;
+        const double wt16 = -0.37700000000000006*wt15;
+        const double wt17 = 0.37700000000000006*wt14;
+        const double wt21 = 0.07766500000000003*wt14;
+        const double wt23 = 0.37700000000000006*wt12;
+        const double wt25 = wt21 + wt23;
+        const double wt26 = -0.275*wt15;
+        const double wt27 = 0.275*wt14;
+        const double wt28 = wt11 + wt26;
+        const double wt29 = wt12 + wt27;
+        const double wt30 = -9.81 + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt31 = 1.1*wt28;
+        const double wt32 = -1.1*wt29;
+        const double wt33 = 1.1*wt30;
+        const double wt35 = -0.0004000000000000028*wt14;
+        const double wt40 = -0.275*wt32;
+        const double wt41 = wt16 + wt31;
+        const double wt42 = wt17 - wt32;
+        const double wt45 = wt25 + wt40 - wt35;
+        const double wt47 = t0[k]*wt41 + t1[k]*wt42;
+        const double wt51 = 0.325*wt47;
+        const double wt56 = wt45 + wt51 + wt6;
+        out[0 * SYMDYN_BLOCK + k] = wt56 + 0.6*dq[0 * SYMDYN_BLOCK + k] + 0.7040000000000001*ddq[0 * SYMDYN_BLOCK + k] + 0.9*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[1 * SYMDYN_BLOCK + k] = wt45 + 0.5*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]) + 0.16249999999999998*ddq[1 * SYMDYN_BLOCK + k] + 0.3*dq[1 * SYMDYN_BLOCK + k];
+        out[2 * SYMDYN_BLOCK + k] = wt33 + 4.0*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 8.0*dq[2 * SYMDYN_BLOCK + k];
+    }
+}
+
+void scara_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double dq_block[3 * SYMDYN_BLOCK];
+    double ddq_block[3 * SYMDYN_BLOCK];
+    double out_block[3 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        symdyn_block_gather(dq + first * 3, 3, used, dq_block);
+        symdyn_block_gather(ddq + first * 3, 3, used, ddq_block);
+        scara_tau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 3, used, out + first * 3);
+    }
+}
+
 void scara_h(const double *q, const double *dq, double *out)
 {
     const double wh0 = dq[0]*dq[0];
@@ -158,6 +421,58 @@ void scara_h_batch(long count, const double *q, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         scara_h(q + k * 3, dq + k * 3, out + k * 3);
+    }
+}
+
+
+static void scara_h_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wh6 = -0.325*wh0;
+        const double wh7 = t0[k]*wh6;
+        const double wh8 = -t1[k]*wh6;
+        const double wh9 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double wh10 = wh9*wh9;
+        const double wh11 = -0.37700000000000006*wh10;
+        const double wh15 = 0.37700000000000006*wh8;
+        const double wh17 = -0.275*wh10;
+        const double wh18 = wh17 + wh7;
+        const double wh19 = 1.1*wh18;
+        const double wh20 = -1.1*wh8;
+        const double wh26 = -0.275*wh20;
+        const double wh27 = wh11 + wh19;
+        const double wh30 = wh15 + wh26;
+        const double wh32 = t1[k]*wh27 - t0[k]*wh20;
+        const double wh35 = 0.325*wh32;
+        const double wh38 = wh30 + wh35;
+        out[0 * SYMDYN_BLOCK + k] = wh38 + 0.6*dq[0 * SYMDYN_BLOCK + k] + 0.9*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[1 * SYMDYN_BLOCK + k] = wh30 + 0.5*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]) + 0.3*dq[1 * SYMDYN_BLOCK + k];
+        out[2 * SYMDYN_BLOCK + k] = -10.791000000000002 + 4.0*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 8.0*dq[2 * SYMDYN_BLOCK + k];
+    }
+}
+
+void scara_h_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double dq_block[3 * SYMDYN_BLOCK];
+    double out_block[3 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        symdyn_block_gather(dq + first * 3, 3, used, dq_block);
+        scara_h_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 3, used, out + first * 3);
     }
 }
 
@@ -251,6 +566,126 @@ int scara_fd_batch(long count, const double *q, const double *dq, const double *
     return failures;
 }
 
+
+static void scara_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm5 = 0.6795000000000001*t0[k];
+        const double t2 = 0.0005*t1[k];
+        const double wm8 = -t2 + 0.15700250000000004*t0[k];
+        const double wm9 = 0.0005*t0[k] - 0.004250000000000007*t1[k];
+        const double wm11 = 0.0005*t0[k] + 0.15700250000000004*t1[k];
+        const double wm12 = t2 + 0.004250000000000007*t0[k];
+        const double wm14 = t0[k]*wm8 - t1[k]*wm9;
+        const double wm16 = t0[k]*wm12 + t1[k]*wm11;
+        const double wm17 = 0.11618750000000001 + wm14 + 0.65*wm5;
+        const double wm20 = 0.42947000000000013 + wm17;
+        const double wm22 = 0.007500000000000007 + wm16;
+        const double wm25 = wm20 + wm22;
+        const double wm26 = 0.325*wm5;
+        const double wm27 = 0.16125250000000005 + wm26;
+        const double t3 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double t4 = -0.325*t3;
+        const double t5 = t0[k]*t4;
+        const double t6 = -t1[k]*t4;
+        const double t7 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double t8 = t7*t7;
+        const double t9 = -0.37700000000000006*t8;
+        const double t10 = 0.37700000000000006*t6;
+        const double t11 = -0.275*t8;
+        const double t12 = t11 + t5;
+        const double t13 = 1.1*t12;
+        const double t14 = -1.1*t6;
+        const double t15 = -0.275*t14;
+        const double t16 = t13 + t9;
+        const double t17 = t10 + t15;
+        const double t18 = t1[k]*t16 - t0[k]*t14;
+        const double t19 = 0.325*t18;
+        const double t20 = t17 + t19;
+        const double m0_0 = 0.7040000000000001 + wm25;
+        const double m1_0 = wm27;
+        const double m1_1 = 0.3237525;
+        const double m2_0 = 0;
+        const double m2_1 = 0;
+        const double m2_2 = 1.1;
+        const double h0 = t20 + 0.6*dq[0 * SYMDYN_BLOCK + k] + 0.9*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        const double h1 = t17 + 0.5*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]) + 0.3*dq[1 * SYMDYN_BLOCK + k];
+        const double h2 = -10.791000000000002 + 4.0*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 8.0*dq[2 * SYMDYN_BLOCK + k];
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double l2_0 = m2_0;
+        l2_0 = l2_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double l2_1 = m2_1;
+        l2_1 -= l2_0 * l1_0;
+        l2_1 = l2_1 * r1;
+        double pivot2 = m2_2;
+        pivot2 -= l2_0 * l2_0;
+        pivot2 -= l2_1 * l2_1;
+        failed += pivot2 > 0.0 ? 0.0 : 1.0;
+        const double r2 = 1.0 / sqrt(pivot2);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double y2 = tau[2 * SYMDYN_BLOCK + k] - h2;
+        y2 -= l2_0 * y0;
+        y2 -= l2_1 * y1;
+        y2 = y2 * r2;
+        double x2 = y2;
+        x2 = x2 * r2;
+        double x1 = y1;
+        x1 -= l2_1 * x2;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 -= l2_0 * x2;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        out[2 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x2;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int scara_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double dq_block[3 * SYMDYN_BLOCK];
+    double tau_block[3 * SYMDYN_BLOCK];
+    double out_block[3 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        symdyn_block_gather(dq + first * 3, 3, used, dq_block);
+        symdyn_block_gather(tau + first * 3, 3, used, tau_block);
+        scara_fd_kernel(q_block, dq_block, tau_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 3, used, out + first * 3);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void scara_fk(const double *q, double *out)
 {
     const double t0 = sin(q[0]);
@@ -287,6 +722,62 @@ void scara_fk_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void scara_fk_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t2 = t0[k]*t1[k];
+        const double t5 = t2 - t3[k]*t4[k];
+        const double t6 = t1[k]*t3[k];
+        const double t7 = t0[k]*t4[k];
+        const double t8 = t6 + t7;
+        out[0 * SYMDYN_BLOCK + k] = -t5;
+        out[1 * SYMDYN_BLOCK + k] = t8;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = 0.325*t3[k] - 0.275*t2 + 0.275*t3[k]*t4[k];
+        out[4 * SYMDYN_BLOCK + k] = t8;
+        out[5 * SYMDYN_BLOCK + k] = t5;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = 0.275*t6 + 0.275*t7 + 0.325*t0[k];
+        out[8 * SYMDYN_BLOCK + k] = 0;
+        out[9 * SYMDYN_BLOCK + k] = 0;
+        out[10 * SYMDYN_BLOCK + k] = -1;
+        out[11 * SYMDYN_BLOCK + k] = 0.337 - q[2 * SYMDYN_BLOCK + k];
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void scara_fk_blocked(long count, const double *q, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        scara_fk_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void scara_friction(const double *dq, double *out)
 {
     out[0] = 0.6*dq[0] + 0.9*symdyn_sign(dq[0]);
@@ -301,6 +792,28 @@ void scara_friction_batch(long count, const double *dq, double *out)
     }
 }
 
+
+static void scara_friction_kernel(const double *restrict dq, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 0.6*dq[0 * SYMDYN_BLOCK + k] + 0.9*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[1 * SYMDYN_BLOCK + k] = 0.5*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]) + 0.3*dq[1 * SYMDYN_BLOCK + k];
+        out[2 * SYMDYN_BLOCK + k] = 4.0*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 8.0*dq[2 * SYMDYN_BLOCK + k];
+    }
+}
+
+void scara_friction_blocked(long count, const double *dq, double *out)
+{
+    double dq_block[3 * SYMDYN_BLOCK];
+    double out_block[3 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 3, 3, used, dq_block);
+        scara_friction_kernel(dq_block, out_block);
+        symdyn_block_scatter(out_block, 3, used, out + first * 3);
+    }
+}
+
 void scara_V(const double *q, double *out)
 {
     out[0] = 29.236743000000004 - 10.791000000000002*q[2];
@@ -310,6 +823,26 @@ void scara_V_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         scara_V(q + k * 3, out + k * 1);
+    }
+}
+
+
+static void scara_V_kernel(const double *restrict q, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 29.236743000000004 - 10.791000000000002*q[2 * SYMDYN_BLOCK + k];
+    }
+}
+
+void scara_V_blocked(long count, const double *q, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        scara_V_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 

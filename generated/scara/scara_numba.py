@@ -3,7 +3,8 @@
 
 Each function FUNC has three forms: FUNC_into(inputs..., out) writes into a flat float64
 array, FUNC(inputs...) returns a new array, FUNC_batch(inputs...) takes (N, n) inputs and
-returns (N, ...) outputs.  Nothing here imports symdyn.
+returns (N, ...) outputs (and releases the GIL, so threads can share a batch).  Nothing
+here imports symdyn.
 """
 import math
 
@@ -59,7 +60,7 @@ def M(q):
     return out.reshape((3, 3))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def M_batch(q):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -98,7 +99,7 @@ def C(q, dq):
     return out.reshape((3, 3))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def C_batch(q, dq):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -124,7 +125,7 @@ def g(q):
     return out.reshape((3,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def g_batch(q):
     """gravity torques g(q) = dV/dq, (n,); inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -182,7 +183,7 @@ def tau(q, dq, ddq):
     return out.reshape((3,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def tau_batch(q, dq, ddq):
     """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -228,7 +229,7 @@ def h(q, dq):
     return out.reshape((3,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def h_batch(q, dq):
     """bias forces h = C dq + g + friction, (n,); inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -324,7 +325,7 @@ def fd(q, dq, tau):
     return out.reshape((3,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fd_batch(q, dq, tau):
     """forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -372,7 +373,7 @@ def fk(q):
     return out.reshape((4, 4))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fk_batch(q):
     """pose of the last link frame ^0T_n, (4, 4) row-major, m; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
@@ -398,7 +399,7 @@ def friction(dq):
     return out.reshape((3,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def friction_batch(dq):
     """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 3), output (N, ...)."""
     count = dq.shape[0]
@@ -422,7 +423,7 @@ def V(q):
     return out.reshape((1,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def V_batch(q):
     """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]

@@ -3,6 +3,83 @@
 #include "ur5_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, so j * part is exact for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 1.57079632673412561417e+00) - j * 6.07710050630396597660e-11)
+           - j * 2.02226624871116645580e-21;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void ur5_M(const double *q, double *out)
 {
@@ -186,6 +263,223 @@ void ur5_M_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_M(q + k * 6, out + k * 36);
+    }
+}
+
+
+static void ur5_M_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.00016910999999999999*t0[k];
+        const double wm1 = -0.00016910999999999999*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0010971000000000002 + wm2;
+        const double wm5 = -0.0010971000000000002 + wm2;
+        const double wm6 = -0.0351648539*t2[k];
+        const double wm7 = 0.0351648539*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.0031314337164232335*t2[k];
+        const double wm10 = 3.5853228e-05*t2[k] - t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.0031314337164232335*t3[k];
+        const double wm13 = -3.5853228e-05*t3[k] - t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double t4 = 0.09465*wm6;
+        const double wm17 = -t4 - wm10;
+        const double t5 = 0.09465*wm7;
+        const double wm18 = -t5 - wm13;
+        const double wm19 = 0.0010971000000000002 + wm14;
+        const double wm20 = 0.01617494113165 + wm5;
+        const double wm21 = 3.5853228e-05 + wm18;
+        const double wm22 = -0.0010971000000000002 + wm16;
+        const double wm23 = 0.150887345*t6[k] + t7[k]*wm6;
+        const double wm24 = -0.150887345*t7[k] + t6[k]*wm6;
+        const double t8 = t6[k]*wm17;
+        const double wm25 = -t8 + t7[k]*wm19;
+        const double t9 = t7[k]*wm17;
+        const double wm26 = t9 - t6[k]*wm20;
+        const double wm27 = t7[k]*wm15 - t6[k]*wm21;
+        const double wm28 = t9 + t6[k]*wm19;
+        const double wm29 = t8 + t7[k]*wm20;
+        const double wm30 = t6[k]*wm15 + t7[k]*wm21;
+        const double wm31 = t7[k]*wm25 - t6[k]*wm26;
+        const double wm32 = t6[k]*wm25 + t7[k]*wm26;
+        const double wm33 = t6[k]*wm28 + t7[k]*wm29;
+        const double wm34 = wm31 - 0.7845*wm23;
+        const double wm35 = wm32 - 0.39225*wm24;
+        const double t10 = 0.10915*wm23;
+        const double wm36 = t10 + wm27 - 0.39225*wm7;
+        const double t11 = 0.10915*wm24;
+        const double wm37 = t11 + wm30;
+        const double wm38 = wm22 + 0.2183*wm7;
+        const double wm39 = 0.5666989588218749 + wm34;
+        const double wm40 = -0.12616948429125 + wm36;
+        const double wm41 = 0.00204749999999998 + wm33;
+        const double wm42 = -0.5666989588218749 + wm38;
+        const double wm43 = -1.581128025 + wm23;
+        const double t13 = t12[k]*wm24;
+        const double wm44 = -t13 + t14[k]*wm43;
+        const double wm45 = t12[k]*wm43 + t14[k]*wm24;
+        const double t15 = t12[k]*wm35;
+        const double wm46 = -t15 + t14[k]*wm39;
+        const double t16 = t14[k]*wm35;
+        const double wm47 = t16 - t12[k]*wm41;
+        const double wm48 = t14[k]*wm40 - t12[k]*wm37;
+        const double wm49 = t16 + t12[k]*wm39;
+        const double wm50 = t15 + t14[k]*wm41;
+        const double wm51 = t12[k]*wm40 + t14[k]*wm37;
+        const double wm52 = t14[k]*wm46 - t12[k]*wm47;
+        const double wm53 = t12[k]*wm46 + t14[k]*wm47;
+        const double wm54 = t12[k]*wm49 + t14[k]*wm50;
+        const double wm55 = wm52 - 0.85*wm44;
+        const double wm56 = wm53 - 0.425*wm45;
+        const double wm57 = wm48 - 0.425*wm7;
+        const double wm58 = 1.3905536041666666 + wm55;
+        const double wm59 = -0.348680848125 + wm57;
+        const double wm60 = 0.0075536999999998855 + wm54;
+        const double wm61 = -1.3905536041666666 + wm42;
+        const double wm65 = t18[k]*wm58 - t17[k]*wm56;
+        const double wm66 = t18[k]*wm56 - t17[k]*wm60;
+        const double t19 = t18[k]*wm51;
+        const double wm70 = t19 + t17[k]*wm59;
+        const double wm71 = t18[k]*wm65 - t17[k]*wm66;
+        const double wm74 = 0.003330000000000055 + wm71;
+        const double wm75 = 2.1162602226940916 + wm61;
+        const double wm79 = wm74 + wm75;
+        const double wm80 = wm58 + wm60;
+        const double wm81 = wm39 + wm41;
+        const double wm82 = -0.425*wm44;
+        const double wm83 = wm81 + wm82;
+        const double wm87 = -t19 - t17[k]*wm48;
+        const double wm88 = wm19 + wm20;
+        const double wm89 = -t10;
+        const double wm90 = -t11;
+        const double wm91 = -0.39225*wm23;
+        const double wm92 = wm89 - wm27;
+        const double wm93 = wm90 - wm30;
+        const double wm94 = wm88 + wm91;
+        const double wm96 = -t13 + t14[k]*wm23;
+        const double wm97 = t14[k]*wm92 - t12[k]*wm93;
+        const double wm98 = t12[k]*wm92 + t14[k]*wm93;
+        const double wm99 = -0.425*wm96;
+        const double wm100 = wm94 + wm99;
+        const double wm104 = t17[k]*wm97 + t18[k]*wm98;
+        const double wm105 = 0.0031314337164232335 + wm4;
+        const double wm106 = -t4;
+        const double wm107 = -t5;
+        const double wm108 = wm106 - wm10;
+        const double wm109 = wm107 - wm13;
+        const double wm110 = -t7[k]*wm7;
+        const double wm111 = -t6[k]*wm7;
+        const double wm112 = t6[k]*wm105 + t7[k]*wm108;
+        const double wm113 = t6[k]*wm108 - t7[k]*wm105;
+        const double wm114 = -0.10915*wm111;
+        const double wm115 = 0.39225*wm6 + 0.10915*wm110;
+        const double wm116 = -0.39225*wm111;
+        const double wm117 = wm112 + wm114;
+        const double wm118 = wm113 + wm115;
+        const double wm119 = wm109 + wm116;
+        const double wm121 = t12[k]*wm110 + t14[k]*wm111;
+        const double wm122 = t14[k]*wm117 - t12[k]*wm118;
+        const double wm123 = t12[k]*wm117 + t14[k]*wm118;
+        const double wm124 = 0.425*wm6;
+        const double wm125 = -0.425*wm121;
+        const double wm126 = wm123 + wm124;
+        const double wm127 = wm119 + wm125;
+        const double wm131 = t17[k]*wm122 + t18[k]*wm126;
+        const double wm132 = -0.00033821999999999997*t2[k];
+        const double wm133 = 0.00033821999999999997*t3[k];
+        const double wm134 = t7[k]*wm132;
+        const double wm135 = t6[k]*wm132;
+        const double wm136 = t14[k]*wm134 - t12[k]*wm135;
+        const double wm137 = t12[k]*wm134 + t14[k]*wm135;
+        const double wm139 = t17[k]*wm136 + t18[k]*wm137;
+        const double t20 = -wm70;
+        out[0 * SYMDYN_BLOCK + k] = wm79;
+        out[1 * SYMDYN_BLOCK + k] = t20;
+        out[2 * SYMDYN_BLOCK + k] = wm87;
+        out[3 * SYMDYN_BLOCK + k] = wm104;
+        out[4 * SYMDYN_BLOCK + k] = wm131;
+        out[5 * SYMDYN_BLOCK + k] = wm139;
+        out[6 * SYMDYN_BLOCK + k] = t20;
+        out[7 * SYMDYN_BLOCK + k] = wm80;
+        out[8 * SYMDYN_BLOCK + k] = wm83;
+        out[9 * SYMDYN_BLOCK + k] = wm100;
+        out[10 * SYMDYN_BLOCK + k] = wm127;
+        out[11 * SYMDYN_BLOCK + k] = wm133;
+        out[12 * SYMDYN_BLOCK + k] = wm87;
+        out[13 * SYMDYN_BLOCK + k] = wm83;
+        out[14 * SYMDYN_BLOCK + k] = wm81;
+        out[15 * SYMDYN_BLOCK + k] = wm94;
+        out[16 * SYMDYN_BLOCK + k] = wm119;
+        out[17 * SYMDYN_BLOCK + k] = wm133;
+        out[18 * SYMDYN_BLOCK + k] = wm104;
+        out[19 * SYMDYN_BLOCK + k] = wm100;
+        out[20 * SYMDYN_BLOCK + k] = wm94;
+        out[21 * SYMDYN_BLOCK + k] = wm88;
+        out[22 * SYMDYN_BLOCK + k] = wm109;
+        out[23 * SYMDYN_BLOCK + k] = wm133;
+        out[24 * SYMDYN_BLOCK + k] = wm131;
+        out[25 * SYMDYN_BLOCK + k] = wm127;
+        out[26 * SYMDYN_BLOCK + k] = wm119;
+        out[27 * SYMDYN_BLOCK + k] = wm109;
+        out[28 * SYMDYN_BLOCK + k] = wm105;
+        out[29 * SYMDYN_BLOCK + k] = 0;
+        out[30 * SYMDYN_BLOCK + k] = wm139;
+        out[31 * SYMDYN_BLOCK + k] = wm133;
+        out[32 * SYMDYN_BLOCK + k] = wm133;
+        out[33 * SYMDYN_BLOCK + k] = wm133;
+        out[34 * SYMDYN_BLOCK + k] = 0;
+        out[35 * SYMDYN_BLOCK + k] = 0.00033821999999999997;
+    }
+}
+
+void ur5_M_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_M_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
     }
 }
 
@@ -495,6 +789,342 @@ void ur5_C_batch(long count, const double *q, const double *dq, double *out)
     }
 }
 
+
+static void ur5_C_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t9 = t1[k]*t4[k];
+        const double t10 = t8[k]*t9;
+        const double t11 = t10*t7[k];
+        const double t13 = t3[k]*t7[k];
+        const double t14 = t12[k]*t13;
+        const double t15 = t12[k]*t8[k];
+        const double t16 = t0[k]*t15;
+        const double t18 = t1[k]*t17[k];
+        const double t2 = 2.337810934421869e-19*t1[k];
+        const double t5 = t3[k]*t4[k];
+        const double t6 = t0[k]*t5;
+        const double wk0 = -2.0816681711721685e-17*t0[k] - 2.337810934421869e-19*t11 - t14*t2 - t2*t6 - 8.131516293641283e-20*t16*t18 + 2.337810934421869e-19*t0[k]*t1[k]*t12[k]*t8[k] + 8.131516293641283e-20*t0[k]*t1[k]*t17[k]*t3[k]*t4[k] + 8.131516293641283e-20*t1[k]*t12[k]*t17[k]*t3[k]*t7[k] + 8.131516293641283e-20*t1[k]*t17[k]*t4[k]*t7[k]*t8[k];
+        const double t19 = t0[k]*t7[k];
+        const double t45 = t3[k]*t8[k];
+        const double t101 = t19*t45;
+        const double t100 = 0.013170000774540001*t1[k];
+        const double t102 = t100*t101;
+        const double t46 = t12[k]*t4[k];
+        const double t103 = t19*t46;
+        const double t104 = t100*t103;
+        const double t105 = t15*t5;
+        const double t106 = t100*t105;
+        const double t22 = t0[k]*t0[k];
+        const double t23 = t22*t3[k];
+        const double t107 = t15*t23;
+        const double t39 = t8[k]*t8[k];
+        const double t67 = t1[k]*t39;
+        const double t98 = t12[k]*t19;
+        const double t108 = t67*t98;
+        const double t99 = t15*t3[k];
+        const double t109 = t19*t99;
+        const double t61 = t17[k]*t17[k];
+        const double t110 = 0.007460894865692933*t61;
+        const double t80 = t39*t46;
+        const double t92 = t22*t80;
+        const double t111 = t110*t92;
+        const double t41 = t12[k]*t12[k];
+        const double t112 = t110*t41;
+        const double t53 = t22*t45;
+        const double t113 = t112*t53;
+        const double t54 = t19*t39;
+        const double t114 = t112*t54;
+        const double t115 = t105*t19;
+        const double t116 = 0.044073669660907075*t115;
+        const double t117 = t1[k]*t105;
+        const double t86 = 0.026340001549080002*t22;
+        const double t118 = t117*t86;
+        const double t119 = 0.026340001549080002*t103*t67;
+        const double t69 = t1[k]*t41;
+        const double t120 = 0.026340001549080002*t101*t69;
+        const double t121 = t110*t115;
+        const double t122 = 0.059185561076250004*t12[k];
+        const double t123 = 0.013793413942275*t9;
+        const double t124 = t122 + t123;
+        const double t35 = 0.0032925001936350002*t1[k];
+        const double t36 = -t35;
+        const double t37 = 0.0065850003872700005*t1[k];
+        const double t38 = t22*t37;
+        const double t40 = t37*t39;
+        const double t42 = t37*t41;
+        const double t43 = 0.11837112215250001*t12[k];
+        const double t44 = t22*t43;
+        const double t47 = 0.011018417415226769*t46;
+        const double t48 = 0.11837112215250001*t4[k];
+        const double t49 = t19*t48;
+        const double t50 = t45*t48;
+        const double t51 = 0.23674224430500002*t22;
+        const double t52 = t12[k]*t39;
+        const double t55 = 0.022036834830453537*t46;
+        const double t56 = t22*t55;
+        const double t57 = t39*t55;
+        const double t58 = 0.022036834830453537*t41;
+        const double t59 = t19*t58;
+        const double t60 = t45*t58;
+        const double t62 = 0.0018652237164232333*t61;
+        const double t63 = t19*t62;
+        const double t64 = t45*t62;
+        const double t65 = t46*t62;
+        const double t66 = 0.013170000774540001*t22;
+        const double t68 = t66*t67;
+        const double t70 = t66*t69;
+        const double t71 = t39*t69;
+        const double t72 = 0.013170000774540001*t71;
+        const double t73 = 0.02758682788455*t9;
+        const double t74 = t22*t73;
+        const double t75 = 0.0037304474328464666*t61;
+        const double t76 = t53*t75;
+        const double t77 = t22*t46;
+        const double t78 = t75*t77;
+        const double t79 = t54*t75;
+        const double t81 = t75*t80;
+        const double t82 = t19*t41;
+        const double t83 = t75*t82;
+        const double t84 = t41*t45;
+        const double t85 = t75*t84;
+        const double t87 = t71*t86;
+        const double t88 = t22*t39;
+        const double t89 = 0.0551736557691*t9;
+        const double t90 = t4[k]*t45;
+        const double t91 = t4[k]*t54;
+        const double t93 = 0.044073669660907075*t92;
+        const double t94 = 0.044073669660907075*t41;
+        const double t95 = t53*t94;
+        const double t96 = t54*t94;
+        const double t97 = 0.02758682788455*t1[k];
+        const double t125 = t102 + t104 + t106 + t116 + t121 + t124 + t36 + t38 + t40 + t42 + t49 + t50 + t56 + t57 + t59 + t60 + t76 + t78 + t79 + t81 + t83 + t85 + t87 - t111 - t113 - t114 - t118 - t119 - t120 - t44 - t47 - t63 - t64 - t65 - t68 - t70 - t72 - t74 - t93 - t95 - t96 + 1.1513397524742035*t53 + 1.1513397524742035*t54 + 0.0551736557691*t108 - 0.23674224430500002*t109 - 0.23674224430500002*t91 - 0.5756698762371018*t45 + t51*t52 + t88*t89 - t101*t89 - t39*t43 - t39*t73 - t51*t90 - t97*t98 - t97*t99 + 0.0551736557691*t1[k]*t107;
+        const double t21 = 0.064127121625*t5;
+        const double t24 = 0.064127121625*t15;
+        const double t25 = 0.12825424325*t22;
+        const double t26 = 0.0149450629075*t10;
+        const double t27 = 0.0149450629075*t1[k];
+        const double t28 = t12[k]*t3[k];
+        const double t29 = t27*t28;
+        const double t30 = t12[k]*t23;
+        const double t31 = 0.029890125815*t1[k];
+        const double t20 = t19*t8[k];
+        const double t32 = t20*t4[k];
+        const double t33 = t19*t28;
+        const double t34 = t19*t31;
+        const double t126 = t125 + t21 - t24 - t26 - t29 + 1.3439588212499998*t23 + 0.807330027929565*t19 - 0.12825424325*t32 - 0.12825424325*t33 + t15*t25 + t15*t34 + t30*t31 - t25*t5 - t34*t5 + 0.029890125815*t10*t22;
+        const double wk1 = -t126 + 0.6719794106249999*t3[k] - 1.3439588212500002*t20;
+        const double t127 = 0.671979410625*t3[k];
+        const double t128 = t22*t24;
+        const double t129 = t21*t22;
+        const double t130 = t22*t26;
+        const double t131 = t27*t30;
+        const double t132 = 0.064127121625*t32;
+        const double t133 = 0.064127121625*t33;
+        const double t134 = t19*t27;
+        const double t135 = t134*t15;
+        const double t136 = t134*t5;
+        const double t137 = t125 + t128 + t130 + t131 + t135 - t129 - t132 - t133 - t136 - 0.5756698762371018*t19;
+        const double wk2 = -t137 - 0.671979410625*t20 - t127*t22;
+        const double t138 = 0.059185561076250004*t4[k];
+        const double t139 = 0.013793413942275*t1[k];
+        const double t140 = t139*t3[k];
+        const double wk3 = t111 + t113 + t114 + t118 + t119 + t120 + t129 + t132 + t133 + t136 + t35 + t47 + t63 + t64 + t65 + t68 + t70 + t72 + t93 + t95 + t96 - t102 - t104 - t106 - t116 - t121 - t122 - t123 - t128 - t130 - t131 - t135 - t38 - t40 - t42 - t56 - t57 - t59 - t60 - t76 - t78 - t79 - t81 - t83 - t85 - t87 + 0.11837112215250001*t109 + 0.011018417415226769*t19 + 0.011018417415226769*t45 - 0.022036834830453537*t53 - 0.022036834830453537*t54 - 0.02758682788455*t108 + t101*t73 + t122*t22 + t122*t39 + t123*t22 + t123*t39 + t139*t98 + t140*t15 + t22*t50 + t39*t49 - t107*t97 - t138*t19 - t138*t45 - t39*t44 - t39*t74;
+        const double t141 = 0.003838243803185001*t1[k];
+        const double t142 = 0.0018652237164232333*t18;
+        const double t143 = 0.013793413942275*t17[k];
+        const double t144 = t12[k]*t143;
+        const double t145 = 0.0032925001936350002*t17[k];
+        const double t146 = 0.0149450629075*t17[k];
+        const double t147 = t146*t5;
+        const double t148 = 0.0037304474328464666*t18;
+        const double t149 = t148*t41;
+        const double t150 = t146*t15;
+        const double t151 = 0.0065850003872700005*t17[k];
+        const double t152 = 0.02758682788455*t17[k];
+        const double t153 = t17[k]*t66;
+        const double t154 = 0.013170000774540001*t17[k];
+        const double t155 = 0.007460894865692933*t18;
+        const double t156 = t142 - t144 + t109*t152 + t144*t22 + t144*t39 + t145*t19 + t145*t45 + t145*t46 + t146*t32 + t146*t33 + t147*t22 + t148*t88 + t149*t22 + t149*t39 + t152*t91 + t153*t80 + t153*t84 - t101*t148 - t103*t148 - t105*t148 - t115*t154 - t142*t22 - t142*t39 - t142*t41 - t143*t90 - t150*t22 - t151*t53 - t151*t54 - t151*t77 - t151*t80 - t151*t82 - t151*t84 + t105*t155*t22 + t152*t4[k]*t53 + t154*t41*t54 + t155*t19*t84 + t155*t46*t54 - t143*t19*t4[k] - t152*t22*t52 - t155*t41*t88;
+        const double wk4 = -t141 - t156;
+        const double t157 = t0[k]*t146;
+        const double t158 = t13*t143;
+        const double t159 = t0[k]*t8[k];
+        const double t160 = t143*t159;
+        const double t161 = t159*t4[k];
+        const double t162 = t0[k]*t28;
+        const double t163 = t145*t161;
+        const double t164 = t145*t162;
+        const double t165 = t145*t7[k];
+        const double t166 = t15*t165;
+        const double t167 = 0.0038382438031850006*t1[k];
+        const double t168 = t165*t5;
+        const double t169 = t163 + t164 + t166 - t168 + 0.01643350047875*t161 + 0.01643350047875*t162 + 0.0038382438031850006*t11 + t14*t142 + t14*t167 + t142*t6 + t167*t6 + 0.01643350047875*t15*t7[k] + 0.0018652237164232333*t11*t17[k] - 0.01643350047875*t3[k]*t4[k]*t7[k] - 0.0038382438031850006*t0[k]*t1[k]*t12[k]*t8[k] - 0.0018652237164232333*t0[k]*t1[k]*t12[k]*t17[k]*t8[k];
+        const double t170 = t158 + t169 - t160 + 0.12616948429125*t13;
+        const double wk5 = t157 - t170 + 0.348680848125*t0[k] + 0.12616948429125002*t0[k]*t8[k];
+        const double wk6 = -t170 + 0.12616948429125*t0[k]*t8[k];
+        const double wk7 = -t169;
+        const double t171 = 0.0038382438031850006*t17[k];
+        const double t172 = t15*t7[k];
+        const double t173 = t5*t7[k];
+        const double t174 = 0.0012662100000000003*t7[k];
+        const double t175 = t173*t62;
+        const double t176 = -t175 + t161*t62 + t162*t62 + t172*t62;
+        const double t177 = t176 + 0.0012662100000000003*t161 + 0.0012662100000000003*t162 + t15*t174 - t174*t5;
+        const double wk8 = t177 + t161*t171 + t162*t171 + t171*t172 - t171*t173;
+        const double t178 = 0.00016910999999999999*t1[k];
+        const double t179 = t7[k]*t8[k];
+        const double t180 = t179*t4[k];
+        const double wk9 = t14*t178 + t178*t180 + t178*t6 - t16*t178;
+        const double t181 = 0.003838243803185001*t17[k];
+        const double wk10 = t177 + t161*t181 + t162*t181 + t172*t181 - t173*t181;
+        const double wk11 = t158 + t163 + t164 + t166 - t157 - t160 - t168 - t14*t141 - t141*t180 - t141*t6 + 0.003838243803185001*t0[k]*t1[k]*t12[k]*t8[k];
+        const double t182 = 0.00016910999999999999*t17[k];
+        const double wk12 = -t161*t182 - t162*t182 - t172*t182 + 0.00016910999999999999*t17[k]*t3[k]*t4[k]*t7[k];
+        const double wk13 = t126 - t127 + 1.3439588212499998*t20;
+        const double t183 = 0.0031314337164232335*t161;
+        const double t184 = 0.0031314337164232335*t162;
+        const double t185 = 0.0031314337164232335*t7[k];
+        const double t186 = t15*t185;
+        const double t187 = t16*t35;
+        const double t188 = t175 + t183 + t184 + t186 + t187 + t0[k]*t140 + t139*t179 - 0.0031314337164232335*t3[k]*t4[k]*t7[k] - 0.0018652237164232333*t0[k]*t12[k]*t3[k]*t61 - 0.0018652237164232333*t0[k]*t4[k]*t61*t8[k] - 0.0018652237164232333*t12[k]*t61*t7[k]*t8[k] - 0.0032925001936350002*t0[k]*t1[k]*t3[k]*t4[k] - 0.0032925001936350002*t1[k]*t12[k]*t3[k]*t7[k] - 0.0032925001936350002*t1[k]*t4[k]*t7[k]*t8[k];
+        const double wk14 = -t188 - t27*t7[k];
+        const double t189 = 1.6940658945086007e-20*t1[k];
+        const double t190 = t189*t39;
+        const double t191 = t189*t41;
+        const double t192 = 3.3881317890172014e-20*t71;
+        const double t193 = 8.673617379884035e-19*t117;
+        const double wk15 = t190 + t191 - t189 - t192 - t193 - 5.551115123125783e-17*t3[k] + 2.710505431213761e-20*t1[k]*t4[k] + 1.3877787807814457e-17*t3[k]*t8[k] - 2.710505431213761e-20*t39*t9;
+        const double t194 = t26 + t29;
+        const double t195 = t194 + t24 - t21;
+        const double wk16 = -t127 - t195;
+        const double wk17 = -t124 - t195;
+        const double t196 = t142 + t144;
+        const double wk18 = t150 + t196 - t147;
+        const double t197 = t123 + t36;
+        const double wk19 = -t194 - t197;
+        const double wk20 = -t178;
+        const double t198 = 0.6719794106249999*t3[k];
+        const double wk21 = t137 + 0.6719794106249999*t20 + t198*t22;
+        const double wk22 = -t188;
+        const double wk23 = t195 + t198;
+        const double wk24 = t193 - 4.336808689942018e-19*t45 - 4.336808689942018e-19*t46 - 3.469446951953614e-18*t12[k] - 5.204170427930421e-18*t90 + 8.673617379884035e-19*t12[k]*t39*t4[k] + 8.673617379884035e-19*t3[k]*t41*t8[k];
+        const double wk25 = -t124;
+        const double wk26 = t196;
+        const double wk27 = 1.3010426069826053e-18*t46 + 1.9989977555201488e-19*t69 - 2.168404344971009e-19*t1[k];
+        const double wk28 = -t197;
+        const double wk29 = t176 - t183 - t184 - t186 - t187 + t14*t35 + t180*t35 + t185*t5 + t35*t6;
+        const double wk30 = t192 - t190 - t191 - 8.131516293641283e-20*t45 - 8.131516293641283e-20*t46 - 3.3881317890172014e-20*t117 - 1.6263032587282567e-19*t61*t80 - 1.6263032587282567e-19*t61*t84 + 8.131516293641283e-20*t12[k]*t4[k]*t61 + 8.131516293641283e-20*t3[k]*t61*t8[k] + 1.6263032587282567e-19*t12[k]*t39*t4[k] + 1.6263032587282567e-19*t3[k]*t41*t8[k];
+        const double wk31 = t142;
+        const double wk32 = -t189;
+        const double wk33 = t35;
+        const double wk34 = t156 + 0.003838243803185*t1[k];
+        const double t199 = dq[5 * SYMDYN_BLOCK + k]*wk9;
+        const double t200 = dq[3 * SYMDYN_BLOCK + k]*wk7;
+        const double t201 = t199 + t200 + dq[2 * SYMDYN_BLOCK + k]*wk6 + dq[4 * SYMDYN_BLOCK + k]*wk8;
+        const double t202 = t199 + dq[0 * SYMDYN_BLOCK + k]*wk3;
+        const double t203 = dq[5 * SYMDYN_BLOCK + k]*wk12;
+        const double t204 = dq[1 * SYMDYN_BLOCK + k]*wk9 + dq[2 * SYMDYN_BLOCK + k]*wk9 + dq[3 * SYMDYN_BLOCK + k]*wk9 + dq[4 * SYMDYN_BLOCK + k]*wk12;
+        const double t205 = -t199;
+        const double t206 = dq[3 * SYMDYN_BLOCK + k]*wk17 + dq[4 * SYMDYN_BLOCK + k]*wk18;
+        const double t207 = t206 + dq[2 * SYMDYN_BLOCK + k]*wk16;
+        const double t208 = dq[1 * SYMDYN_BLOCK + k]*wk17;
+        const double t209 = dq[5 * SYMDYN_BLOCK + k]*wk20;
+        const double t210 = dq[0 * SYMDYN_BLOCK + k]*wk14 + dq[1 * SYMDYN_BLOCK + k]*wk18;
+        const double t211 = dq[0 * SYMDYN_BLOCK + k]*wk9;
+        const double t212 = -t211 + dq[4 * SYMDYN_BLOCK + k]*wk20;
+        const double t213 = dq[3 * SYMDYN_BLOCK + k]*wk25 + dq[4 * SYMDYN_BLOCK + k]*wk26;
+        const double t214 = dq[2 * SYMDYN_BLOCK + k]*wk25;
+        const double t215 = t214 + dq[1 * SYMDYN_BLOCK + k]*wk25;
+        const double t216 = dq[2 * SYMDYN_BLOCK + k]*wk26;
+        const double t217 = dq[0 * SYMDYN_BLOCK + k]*wk22 + dq[1 * SYMDYN_BLOCK + k]*wk26;
+        const double t218 = -dq[4 * SYMDYN_BLOCK + k]*wk31;
+        const double t219 = t209 + dq[3 * SYMDYN_BLOCK + k]*wk31;
+        const double t220 = t219 + dq[0 * SYMDYN_BLOCK + k]*wk29 + dq[1 * SYMDYN_BLOCK + k]*wk31 + dq[2 * SYMDYN_BLOCK + k]*wk31;
+        const double t221 = t216 + t219;
+        const double t222 = dq[0 * SYMDYN_BLOCK + k]*wk12 + dq[1 * SYMDYN_BLOCK + k]*wk20 + dq[2 * SYMDYN_BLOCK + k]*wk20 + dq[3 * SYMDYN_BLOCK + k]*wk20;
+        const double t223 = t211 + dq[4 * SYMDYN_BLOCK + k]*wk20;
+        out[0 * SYMDYN_BLOCK + k] = dq[0 * SYMDYN_BLOCK + k]*wk0 + dq[1 * SYMDYN_BLOCK + k]*wk1 + dq[2 * SYMDYN_BLOCK + k]*wk2 + dq[3 * SYMDYN_BLOCK + k]*wk3 + dq[4 * SYMDYN_BLOCK + k]*wk4;
+        out[1 * SYMDYN_BLOCK + k] = t201 + dq[0 * SYMDYN_BLOCK + k]*wk1 + dq[1 * SYMDYN_BLOCK + k]*wk5;
+        out[2 * SYMDYN_BLOCK + k] = t201 + dq[0 * SYMDYN_BLOCK + k]*wk2 + dq[1 * SYMDYN_BLOCK + k]*wk6;
+        out[3 * SYMDYN_BLOCK + k] = t200 + t202 + dq[1 * SYMDYN_BLOCK + k]*wk7 + dq[2 * SYMDYN_BLOCK + k]*wk7 + dq[4 * SYMDYN_BLOCK + k]*wk10;
+        out[4 * SYMDYN_BLOCK + k] = t203 + dq[0 * SYMDYN_BLOCK + k]*wk4 + dq[1 * SYMDYN_BLOCK + k]*wk8 + dq[2 * SYMDYN_BLOCK + k]*wk8 + dq[3 * SYMDYN_BLOCK + k]*wk10 + dq[4 * SYMDYN_BLOCK + k]*wk11;
+        out[5 * SYMDYN_BLOCK + k] = t204;
+        out[6 * SYMDYN_BLOCK + k] = t205 + dq[0 * SYMDYN_BLOCK + k]*wk13 + dq[4 * SYMDYN_BLOCK + k]*wk14;
+        out[7 * SYMDYN_BLOCK + k] = t207 + dq[1 * SYMDYN_BLOCK + k]*wk15;
+        out[8 * SYMDYN_BLOCK + k] = t207 + dq[1 * SYMDYN_BLOCK + k]*wk16;
+        out[9 * SYMDYN_BLOCK + k] = t206 + t208 + dq[2 * SYMDYN_BLOCK + k]*wk17;
+        out[10 * SYMDYN_BLOCK + k] = t209 + t210 + dq[2 * SYMDYN_BLOCK + k]*wk18 + dq[3 * SYMDYN_BLOCK + k]*wk18 + dq[4 * SYMDYN_BLOCK + k]*wk19;
+        out[11 * SYMDYN_BLOCK + k] = t212;
+        out[12 * SYMDYN_BLOCK + k] = t205 + dq[0 * SYMDYN_BLOCK + k]*wk21 + dq[4 * SYMDYN_BLOCK + k]*wk22;
+        out[13 * SYMDYN_BLOCK + k] = t213 + dq[1 * SYMDYN_BLOCK + k]*wk23 + dq[2 * SYMDYN_BLOCK + k]*wk24;
+        out[14 * SYMDYN_BLOCK + k] = t213 + dq[1 * SYMDYN_BLOCK + k]*wk24 + dq[2 * SYMDYN_BLOCK + k]*wk27;
+        out[15 * SYMDYN_BLOCK + k] = t213 + t215;
+        out[16 * SYMDYN_BLOCK + k] = t209 + t216 + t217 + dq[3 * SYMDYN_BLOCK + k]*wk26 + dq[4 * SYMDYN_BLOCK + k]*wk28;
+        out[17 * SYMDYN_BLOCK + k] = t212;
+        out[18 * SYMDYN_BLOCK + k] = -t202 + dq[4 * SYMDYN_BLOCK + k]*wk29;
+        out[19 * SYMDYN_BLOCK + k] = -t208 - t214 - t218 + dq[3 * SYMDYN_BLOCK + k]*wk30;
+        out[20 * SYMDYN_BLOCK + k] = -t215 - t218 + dq[3 * SYMDYN_BLOCK + k]*wk32;
+        out[21 * SYMDYN_BLOCK + k] = dq[1 * SYMDYN_BLOCK + k]*wk30 + dq[2 * SYMDYN_BLOCK + k]*wk32 + dq[4 * SYMDYN_BLOCK + k]*wk31;
+        out[22 * SYMDYN_BLOCK + k] = t220 + dq[4 * SYMDYN_BLOCK + k]*wk33;
+        out[23 * SYMDYN_BLOCK + k] = t212;
+        out[24 * SYMDYN_BLOCK + k] = -t203 + dq[0 * SYMDYN_BLOCK + k]*wk34 - dq[1 * SYMDYN_BLOCK + k]*wk14 - dq[2 * SYMDYN_BLOCK + k]*wk22 - dq[3 * SYMDYN_BLOCK + k]*wk29;
+        out[25 * SYMDYN_BLOCK + k] = -t210 - t221;
+        out[26 * SYMDYN_BLOCK + k] = -t217 - t221;
+        out[27 * SYMDYN_BLOCK + k] = -t220;
+        out[28 * SYMDYN_BLOCK + k] = 0;
+        out[29 * SYMDYN_BLOCK + k] = -t222;
+        out[30 * SYMDYN_BLOCK + k] = t204;
+        out[31 * SYMDYN_BLOCK + k] = t223;
+        out[32 * SYMDYN_BLOCK + k] = t223;
+        out[33 * SYMDYN_BLOCK + k] = t223;
+        out[34 * SYMDYN_BLOCK + k] = t222;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_C_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_C_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
+    }
+}
+
 void ur5_g(const double *q, double *out)
 {
     const double wg0 = -0.0351648539*sin(q[4]);
@@ -527,6 +1157,73 @@ void ur5_g_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_g(q + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_g_kernel(const double *restrict q, double *restrict out)
+{
+    double z0[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    double z3[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        z0[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t0[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        z3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wg0 = -0.0351648539*z0[k];
+        const double wg2 = 0.150887345*t0[k] + t1[k]*wg0;
+        const double wg3 = -0.150887345*t1[k] + t0[k]*wg0;
+        const double wg4 = -1.581128025 + wg2;
+        const double wg5 = t3[k]*wg4 - t2[k]*wg3;
+        const double wg6 = t2[k]*wg4 + t3[k]*wg3;
+        const double wg7 = -3.866395 + wg5;
+        const double wg11 = -9.81*z1[k];
+        const double wg12 = -9.81*z2[k];
+        const double wg13 = t2[k]*wg12 + t3[k]*wg11;
+        const double wg14 = t3[k]*wg12 - t2[k]*wg11;
+        const double wg15 = t0[k]*wg14 + t1[k]*wg13;
+        const double wg16 = t1[k]*wg14 - t0[k]*wg13;
+        const double wg17 = wg15*z3[k];
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wg11*wg6 - wg12*wg7;
+        out[2 * SYMDYN_BLOCK + k] = wg13*wg3 - wg14*wg4;
+        out[3 * SYMDYN_BLOCK + k] = -0.150887345*wg15 - wg0*wg16;
+        out[4 * SYMDYN_BLOCK + k] = 0.0351648539*wg17;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_g_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_g_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -753,6 +1450,265 @@ void ur5_tau_batch(long count, const double *q, const double *dq, const double *
     }
 }
 
+
+static void ur5_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt6 = 2.1195902226940917*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt9 = 9.81*t0[k];
+        const double wt10 = 9.81*t1[k];
+        const double wt11 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt12 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt13 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt14 = ddq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt15 = wt13 + dq[1 * SYMDYN_BLOCK + k]*wt12;
+        const double t2 = dq[1 * SYMDYN_BLOCK + k]*wt11;
+        const double wt16 = wt14 - t2;
+        const double wt17 = wt11*wt12;
+        const double wt18 = t2;
+        const double wt21 = wt12*wt12;
+        const double wt22 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt23 = -wt21 - wt22;
+        const double wt26 = ddq[1 * SYMDYN_BLOCK + k] + wt17;
+        const double wt29 = wt18 - wt16;
+        const double wt35 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wt11;
+        const double wt36 = 1.3981073041666665*dq[1 * SYMDYN_BLOCK + k] + 0.348680848125*wt11;
+        const double wt37 = 0.348680848125*ddq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wt15;
+        const double wt38 = 1.3981073041666665*ddq[1 * SYMDYN_BLOCK + k] + 0.348680848125*wt15;
+        const double wt39 = wt12*wt36;
+        const double wt40 = dq[1 * SYMDYN_BLOCK + k]*wt35 - wt11*wt36;
+        const double wt41 = -wt12*wt35;
+        const double wt42 = -3.866395*wt10;
+        const double wt43 = wt37 + wt39;
+        const double wt44 = wt38 + wt41 + wt42;
+        const double wt45 = -0.425*wt23;
+        const double wt46 = -0.425*wt26;
+        const double wt47 = -0.425*wt29;
+        const double wt48 = wt45 + wt9;
+        const double wt49 = wt10 + wt46;
+        const double wt50 = t3[k]*wt48 + t4[k]*wt49;
+        const double wt51 = t3[k]*wt49 - t4[k]*wt48;
+        const double wt52 = t3[k]*wt11 + t4[k]*wt12;
+        const double wt53 = t3[k]*wt12 - t4[k]*wt11;
+        const double wt54 = t3[k]*wt15 + t4[k]*wt16;
+        const double wt55 = t3[k]*wt16 - t4[k]*wt15;
+        const double wt56 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt57 = wt54 + dq[2 * SYMDYN_BLOCK + k]*wt53;
+        const double wt58 = wt55 - dq[2 * SYMDYN_BLOCK + k]*wt52;
+        const double wt59 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt60 = wt52*wt53;
+        const double wt61 = wt52*wt56;
+        const double wt62 = wt53*wt56;
+        const double wt63 = wt52*wt52;
+        const double wt64 = wt53*wt53;
+        const double wt65 = wt56*wt56;
+        const double wt66 = -wt64 - wt65;
+        const double wt68 = wt58 + wt61;
+        const double wt69 = wt59 + wt60;
+        const double wt71 = wt62 - wt57;
+        const double wt72 = wt61 - wt58;
+        const double wt74 = -wt63 - wt64;
+        const double wt75 = -1.581128025*wt66;
+        const double wt76 = -1.581128025*wt69;
+        const double wt77 = -1.581128025*wt72;
+        const double wt78 = 0.12616948429125*wt56 - 0.564651458821875*wt52;
+        const double wt79 = 0.5687464588218749*wt56 + 0.12616948429125*wt52;
+        const double wt80 = 0.12616948429125*wt59 - 0.564651458821875*wt57;
+        const double wt81 = 0.5687464588218749*wt59 + 0.12616948429125*wt57;
+        const double wt82 = wt53*wt79;
+        const double wt83 = wt56*wt78 - wt52*wt79;
+        const double wt84 = -wt53*wt78;
+        const double wt85 = 1.581128025*wt47;
+        const double wt86 = -1.581128025*wt51;
+        const double wt87 = wt80 + wt82;
+        const double wt88 = wt83 + wt85;
+        const double wt89 = wt81 + wt84 + wt86;
+        const double wt90 = 0.10915*wt68 - 0.39225*wt66;
+        const double wt91 = 0.10915*wt71 - 0.39225*wt69;
+        const double wt92 = 0.10915*wt74 - 0.39225*wt72;
+        const double wt93 = wt50 + wt90;
+        const double wt94 = wt51 + wt91;
+        const double wt95 = wt47 + wt92;
+        const double wt96 = t5[k]*wt93 + t6[k]*wt94;
+        const double wt97 = t5[k]*wt94 - t6[k]*wt93;
+        const double wt98 = t5[k]*wt52 + t6[k]*wt53;
+        const double wt99 = t5[k]*wt53 - t6[k]*wt52;
+        const double wt100 = t5[k]*wt57 + t6[k]*wt58;
+        const double wt101 = t5[k]*wt58 - t6[k]*wt57;
+        const double wt102 = dq[3 * SYMDYN_BLOCK + k] + wt56;
+        const double wt103 = wt100 + dq[3 * SYMDYN_BLOCK + k]*wt99;
+        const double wt104 = wt101 - dq[3 * SYMDYN_BLOCK + k]*wt98;
+        const double wt105 = ddq[3 * SYMDYN_BLOCK + k] + wt59;
+        const double wt106 = wt98*wt99;
+        const double wt108 = wt102*wt99;
+        const double wt109 = wt98*wt98;
+        const double wt111 = wt102*wt102;
+        const double wt113 = wt106 - wt105;
+        const double wt116 = -wt109 - wt111;
+        const double wt119 = wt103 + wt108;
+        const double wt121 = -0.150887345*wt113;
+        const double wt122 = -0.150887345*wt116;
+        const double wt123 = -0.150887345*wt119;
+        const double wt124 = 0.015077841131650001*wt98;
+        const double wt125 = -3.5853228e-05*wt102;
+        const double wt126 = 0.017272041131650002*wt102 - 3.5853228e-05*wt99;
+        const double wt127 = 0.015077841131650001*wt103;
+        const double wt128 = -3.5853228e-05*wt105;
+        const double wt129 = 0.017272041131650002*wt105 - 3.5853228e-05*wt104;
+        const double wt130 = wt126*wt99 - wt102*wt125;
+        const double wt131 = wt102*wt124 - wt126*wt98;
+        const double wt132 = wt125*wt98 - wt124*wt99;
+        const double wt133 = -0.150887345*wt95;
+        const double wt134 = 0.150887345*wt96;
+        const double wt135 = wt127 + wt130 + wt133;
+        const double wt136 = wt128 + wt131;
+        const double wt137 = wt129 + wt132 + wt134;
+        const double wt138 = -0.09465*wt113;
+        const double wt139 = -0.09465*wt116;
+        const double wt140 = -0.09465*wt119;
+        const double wt141 = wt138 + wt96;
+        const double wt142 = wt139 + wt97;
+        const double wt143 = wt140 + wt95;
+        const double wt144 = t7[k]*wt141 + t8[k]*wt143;
+        const double wt146 = t7[k]*wt98 + t8[k]*wt102;
+        const double wt147 = t7[k]*wt102 - t8[k]*wt98;
+        const double wt148 = t7[k]*wt103 + t8[k]*wt105;
+        const double wt149 = t7[k]*wt105 - t8[k]*wt103;
+        const double wt150 = dq[4 * SYMDYN_BLOCK + k] - wt99;
+        const double wt151 = wt148 + dq[4 * SYMDYN_BLOCK + k]*wt147;
+        const double wt152 = wt149 - dq[4 * SYMDYN_BLOCK + k]*wt146;
+        const double wt153 = ddq[4 * SYMDYN_BLOCK + k] - wt104;
+        const double wt154 = wt146*wt147;
+        const double wt156 = wt147*wt150;
+        const double wt157 = wt146*wt146;
+        const double wt159 = wt150*wt150;
+        const double wt161 = wt154 - wt153;
+        const double wt164 = -wt157 - wt159;
+        const double wt167 = wt151 + wt156;
+        const double wt169 = 0.0351648539*wt161;
+        const double wt170 = 0.0351648539*wt164;
+        const double wt171 = 0.0351648539*wt167;
+        const double wt172 = 0.0022034437164232335*wt146;
+        const double wt173 = 3.5853228e-05*wt150;
+        const double wt174 = 0.004397643716423234*wt150 + 3.5853228e-05*wt147;
+        const double wt175 = 0.0022034437164232335*wt151;
+        const double wt176 = 3.5853228e-05*wt153;
+        const double wt177 = 0.004397643716423234*wt153 + 3.5853228e-05*wt152;
+        const double wt178 = wt147*wt174 - wt150*wt173;
+        const double wt179 = wt150*wt172 - wt146*wt174;
+        const double wt180 = wt146*wt173 - wt147*wt172;
+        const double wt181 = -0.0351648539*wt142;
+        const double wt182 = -0.0351648539*wt144;
+        const double wt183 = wt175 + wt178 + wt181;
+        const double wt184 = wt176 + wt179;
+        const double wt185 = wt177 + wt180 + wt182;
+        const double wt194 = t9[k]*wt146 - t10[k]*wt150;
+        const double wt195 = -t10[k]*wt146 - t9[k]*wt150;
+        const double wt198 = dq[5 * SYMDYN_BLOCK + k] + wt147;
+        const double wt201 = ddq[5 * SYMDYN_BLOCK + k] + wt152;
+        const double wt217 = 0.00033821999999999997*wt198;
+        const double wt218 = 0.00033821999999999997*wt201;
+        const double wt219 = wt195*wt217;
+        const double wt220 = -wt194*wt217;
+        const double wt221 = t9[k]*wt219 - t10[k]*wt220;
+        const double wt222 = t10[k]*wt219 + t9[k]*wt220;
+        const double wt223 = wt183 + wt221;
+        const double wt224 = wt184 + wt218;
+        const double wt225 = wt185 - wt222;
+        const double wt226 = t7[k]*wt169 - t8[k]*wt170;
+        const double wt227 = t7[k]*wt170 + t8[k]*wt169;
+        const double wt228 = t7[k]*wt223 - t8[k]*wt224;
+        const double wt229 = t7[k]*wt224 + t8[k]*wt223;
+        const double wt230 = -0.09465*wt227;
+        const double wt231 = 0.09465*wt226;
+        const double wt232 = wt121 + wt226;
+        const double wt233 = wt122 - wt171;
+        const double wt234 = wt123 + wt227;
+        const double wt235 = wt135 + wt228 + wt230;
+        const double wt236 = wt136 - wt225;
+        const double wt237 = wt137 + wt229 + wt231;
+        const double wt238 = t5[k]*wt232 - t6[k]*wt233;
+        const double wt239 = t5[k]*wt233 + t6[k]*wt232;
+        const double wt240 = t5[k]*wt235 - t6[k]*wt236;
+        const double wt241 = t5[k]*wt236 + t6[k]*wt235;
+        const double wt242 = -0.10915*wt239;
+        const double wt243 = 0.39225*wt234 + 0.10915*wt238;
+        const double wt244 = -0.39225*wt239;
+        const double wt245 = wt238 + wt75;
+        const double wt246 = wt239 + wt76;
+        const double wt247 = wt234 + wt77;
+        const double wt248 = wt240 + wt242 + wt87;
+        const double wt249 = wt241 + wt243 + wt88;
+        const double wt250 = wt237 + wt244 + wt89;
+        const double wt252 = t3[k]*wt246 + t4[k]*wt245;
+        const double wt253 = t3[k]*wt248 - t4[k]*wt249;
+        const double wt254 = t3[k]*wt249 + t4[k]*wt248;
+        const double wt255 = 0.425*wt247;
+        const double wt256 = -0.425*wt252;
+        const double wt260 = wt253 + wt43;
+        const double wt261 = wt254 + wt255 + wt40;
+        const double wt262 = wt250 + wt256 + wt44;
+        const double wt266 = t0[k]*wt260 + t1[k]*wt261;
+        const double wt271 = wt266 + wt6;
+        out[0 * SYMDYN_BLOCK + k] = wt271;
+        out[1 * SYMDYN_BLOCK + k] = wt262;
+        out[2 * SYMDYN_BLOCK + k] = wt250;
+        out[3 * SYMDYN_BLOCK + k] = wt237;
+        out[4 * SYMDYN_BLOCK + k] = wt225;
+        out[5 * SYMDYN_BLOCK + k] = wt218;
+    }
+}
+
+void ur5_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        ur5_tau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+    }
+}
+
 void ur5_h(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
@@ -957,6 +1913,247 @@ void ur5_h_batch(long count, const double *q, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_h(q + k * 6, dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_h_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh6 = 9.81*t0[k];
+        const double wh7 = 9.81*t1[k];
+        const double wh8 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wh9 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wh10 = dq[1 * SYMDYN_BLOCK + k]*wh9;
+        const double wh11 = -dq[1 * SYMDYN_BLOCK + k]*wh8;
+        const double wh12 = wh8*wh9;
+        const double wh14 = wh9*wh9;
+        const double wh15 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wh16 = -wh14 - wh15;
+        const double wh18 = -2*wh11;
+        const double wh24 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wh8;
+        const double wh25 = 1.3981073041666665*dq[1 * SYMDYN_BLOCK + k] + 0.348680848125*wh8;
+        const double wh26 = -1.3829999041666667*wh10;
+        const double wh27 = 0.348680848125*wh10;
+        const double wh28 = wh25*wh9;
+        const double wh29 = dq[1 * SYMDYN_BLOCK + k]*wh24 - wh25*wh8;
+        const double wh30 = -wh24*wh9;
+        const double wh31 = -3.866395*wh7;
+        const double wh32 = wh26 + wh28;
+        const double wh33 = wh27 + wh30 + wh31;
+        const double wh34 = -0.425*wh16;
+        const double wh35 = -0.425*wh12;
+        const double wh36 = -0.425*wh18;
+        const double wh37 = wh34 + wh6;
+        const double wh38 = wh35 + wh7;
+        const double wh39 = t2[k]*wh37 + t3[k]*wh38;
+        const double wh40 = t2[k]*wh38 - t3[k]*wh37;
+        const double wh41 = t2[k]*wh8 + t3[k]*wh9;
+        const double wh42 = t2[k]*wh9 - t3[k]*wh8;
+        const double wh43 = t2[k]*wh10 + t3[k]*wh11;
+        const double wh44 = t2[k]*wh11 - t3[k]*wh10;
+        const double wh45 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wh46 = wh43 + dq[2 * SYMDYN_BLOCK + k]*wh42;
+        const double wh47 = wh44 - dq[2 * SYMDYN_BLOCK + k]*wh41;
+        const double wh48 = wh41*wh42;
+        const double wh49 = wh41*wh45;
+        const double wh50 = wh42*wh45;
+        const double wh51 = wh41*wh41;
+        const double wh52 = wh42*wh42;
+        const double wh53 = wh45*wh45;
+        const double wh54 = -wh52 - wh53;
+        const double wh55 = wh47 + wh49;
+        const double wh57 = wh50 - wh46;
+        const double wh58 = wh49 - wh47;
+        const double wh60 = -wh51 - wh52;
+        const double wh61 = -1.581128025*wh54;
+        const double wh62 = -1.581128025*wh48;
+        const double wh63 = -1.581128025*wh58;
+        const double wh64 = 0.12616948429125*wh45 - 0.564651458821875*wh41;
+        const double wh65 = 0.5687464588218749*wh45 + 0.12616948429125*wh41;
+        const double wh66 = -0.564651458821875*wh46;
+        const double wh67 = 0.12616948429125*wh46;
+        const double wh68 = wh42*wh65;
+        const double wh69 = wh45*wh64 - wh41*wh65;
+        const double wh70 = -wh42*wh64;
+        const double wh71 = 1.581128025*wh36;
+        const double wh72 = -1.581128025*wh40;
+        const double wh73 = wh66 + wh68;
+        const double wh74 = wh69 + wh71;
+        const double wh75 = wh67 + wh70 + wh72;
+        const double wh76 = 0.10915*wh55 - 0.39225*wh54;
+        const double wh77 = 0.10915*wh57 - 0.39225*wh48;
+        const double wh78 = 0.10915*wh60 - 0.39225*wh58;
+        const double wh79 = wh39 + wh76;
+        const double wh80 = wh40 + wh77;
+        const double wh81 = wh36 + wh78;
+        const double wh82 = t4[k]*wh79 + t5[k]*wh80;
+        const double wh83 = t4[k]*wh80 - t5[k]*wh79;
+        const double wh84 = t4[k]*wh41 + t5[k]*wh42;
+        const double wh85 = t4[k]*wh42 - t5[k]*wh41;
+        const double wh86 = t4[k]*wh46 + t5[k]*wh47;
+        const double wh87 = t4[k]*wh47 - t5[k]*wh46;
+        const double wh88 = dq[3 * SYMDYN_BLOCK + k] + wh45;
+        const double wh89 = wh86 + dq[3 * SYMDYN_BLOCK + k]*wh85;
+        const double wh90 = wh87 - dq[3 * SYMDYN_BLOCK + k]*wh84;
+        const double wh91 = wh84*wh85;
+        const double wh93 = wh85*wh88;
+        const double wh94 = wh84*wh84;
+        const double wh96 = wh88*wh88;
+        const double wh99 = -wh94 - wh96;
+        const double wh102 = wh89 + wh93;
+        const double wh104 = -0.150887345*wh91;
+        const double wh105 = -0.150887345*wh99;
+        const double wh106 = -0.150887345*wh102;
+        const double wh107 = 0.015077841131650001*wh84;
+        const double wh108 = -3.5853228e-05*wh88;
+        const double wh109 = 0.017272041131650002*wh88 - 3.5853228e-05*wh85;
+        const double wh110 = 0.015077841131650001*wh89;
+        const double wh111 = -3.5853228e-05*wh90;
+        const double wh112 = wh109*wh85 - wh108*wh88;
+        const double wh113 = wh107*wh88 - wh109*wh84;
+        const double wh114 = wh108*wh84 - wh107*wh85;
+        const double wh115 = -0.150887345*wh81;
+        const double wh116 = 0.150887345*wh82;
+        const double wh117 = wh110 + wh112 + wh115;
+        const double wh118 = wh111 + wh114 + wh116;
+        const double wh119 = -0.09465*wh91;
+        const double wh120 = -0.09465*wh99;
+        const double wh121 = -0.09465*wh102;
+        const double wh122 = wh119 + wh82;
+        const double wh123 = wh120 + wh83;
+        const double wh124 = wh121 + wh81;
+        const double wh125 = t6[k]*wh122 + t7[k]*wh124;
+        const double wh127 = t6[k]*wh84 + t7[k]*wh88;
+        const double wh128 = t6[k]*wh88 - t7[k]*wh84;
+        const double wh129 = t6[k]*wh89;
+        const double wh130 = -t7[k]*wh89;
+        const double wh131 = dq[4 * SYMDYN_BLOCK + k] - wh85;
+        const double wh132 = wh129 + dq[4 * SYMDYN_BLOCK + k]*wh128;
+        const double wh133 = wh130 - dq[4 * SYMDYN_BLOCK + k]*wh127;
+        const double wh134 = wh127*wh128;
+        const double wh136 = wh128*wh131;
+        const double wh137 = wh127*wh127;
+        const double wh139 = wh131*wh131;
+        const double wh141 = wh134 + wh90;
+        const double wh144 = -wh137 - wh139;
+        const double wh147 = wh132 + wh136;
+        const double wh149 = 0.0351648539*wh141;
+        const double wh150 = 0.0351648539*wh144;
+        const double wh151 = 0.0351648539*wh147;
+        const double wh152 = 0.0022034437164232335*wh127;
+        const double wh153 = 3.5853228e-05*wh131;
+        const double wh154 = 0.004397643716423234*wh131 + 3.5853228e-05*wh128;
+        const double wh155 = 0.0022034437164232335*wh132;
+        const double wh156 = 3.5853228e-05*wh133 - 0.004397643716423234*wh90;
+        const double wh157 = wh128*wh154 - wh131*wh153;
+        const double wh158 = wh131*wh152 - wh127*wh154;
+        const double wh159 = wh127*wh153 - wh128*wh152;
+        const double wh160 = -0.0351648539*wh123;
+        const double wh161 = -0.0351648539*wh125;
+        const double wh162 = wh155 + wh157 + wh160;
+        const double wh163 = wh111 + wh158;
+        const double wh164 = wh156 + wh159 + wh161;
+        const double wh173 = t8[k]*wh127 - t9[k]*wh131;
+        const double wh174 = -t8[k]*wh131 - t9[k]*wh127;
+        const double wh177 = dq[5 * SYMDYN_BLOCK + k] + wh128;
+        const double wh195 = 0.00033821999999999997*wh177;
+        const double wh196 = 0.00033821999999999997*wh133;
+        const double wh197 = wh174*wh195;
+        const double wh198 = -wh173*wh195;
+        const double wh199 = t8[k]*wh197 - t9[k]*wh198;
+        const double wh200 = t8[k]*wh198 + t9[k]*wh197;
+        const double wh201 = wh162 + wh199;
+        const double wh202 = wh163 + wh196;
+        const double wh203 = wh164 - wh200;
+        const double wh204 = t6[k]*wh149 - t7[k]*wh150;
+        const double wh205 = t6[k]*wh150 + t7[k]*wh149;
+        const double wh206 = t6[k]*wh201 - t7[k]*wh202;
+        const double wh207 = t6[k]*wh202 + t7[k]*wh201;
+        const double wh208 = -0.09465*wh205;
+        const double wh209 = 0.09465*wh204;
+        const double wh210 = wh104 + wh204;
+        const double wh211 = wh105 - wh151;
+        const double wh212 = wh106 + wh205;
+        const double wh213 = wh117 + wh206 + wh208;
+        const double wh214 = wh113 - wh203;
+        const double wh215 = wh118 + wh207 + wh209;
+        const double wh216 = t4[k]*wh210 - t5[k]*wh211;
+        const double wh217 = t4[k]*wh211 + t5[k]*wh210;
+        const double wh218 = t4[k]*wh213 - t5[k]*wh214;
+        const double wh219 = t4[k]*wh214 + t5[k]*wh213;
+        const double wh220 = -0.10915*wh217;
+        const double wh221 = 0.39225*wh212 + 0.10915*wh216;
+        const double wh222 = -0.39225*wh217;
+        const double wh223 = wh216 + wh61;
+        const double wh224 = wh217 + wh62;
+        const double wh225 = wh212 + wh63;
+        const double wh226 = wh218 + wh220 + wh73;
+        const double wh227 = wh219 + wh221 + wh74;
+        const double wh228 = wh215 + wh222 + wh75;
+        const double wh230 = t2[k]*wh224 + t3[k]*wh223;
+        const double wh231 = t2[k]*wh226 - t3[k]*wh227;
+        const double wh232 = t2[k]*wh227 + t3[k]*wh226;
+        const double wh233 = 0.425*wh225;
+        const double wh234 = -0.425*wh230;
+        const double wh238 = wh231 + wh32;
+        const double wh239 = wh232 + wh233 + wh29;
+        const double wh240 = wh228 + wh234 + wh33;
+        const double wh244 = t0[k]*wh238 + t1[k]*wh239;
+        out[0 * SYMDYN_BLOCK + k] = wh244;
+        out[1 * SYMDYN_BLOCK + k] = wh240;
+        out[2 * SYMDYN_BLOCK + k] = wh228;
+        out[3 * SYMDYN_BLOCK + k] = wh215;
+        out[4 * SYMDYN_BLOCK + k] = wh203;
+        out[5 * SYMDYN_BLOCK + k] = wh196;
+    }
+}
+
+void ur5_h_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_h_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1364,6 +2561,547 @@ int ur5_fd_batch(long count, const double *q, const double *dq, const double *ta
     return failures;
 }
 
+
+static void ur5_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.00016910999999999999*t0[k];
+        const double wm1 = -0.00016910999999999999*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0010971000000000002 + wm2;
+        const double wm5 = -0.0010971000000000002 + wm2;
+        const double wm6 = -0.0351648539*t2[k];
+        const double wm7 = 0.0351648539*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.0031314337164232335*t2[k];
+        const double wm10 = 3.5853228e-05*t2[k] - t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.0031314337164232335*t3[k];
+        const double wm13 = -3.5853228e-05*t3[k] - t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double t4 = 0.09465*wm6;
+        const double wm17 = -t4 - wm10;
+        const double t5 = 0.09465*wm7;
+        const double wm18 = -t5 - wm13;
+        const double wm19 = 0.0010971000000000002 + wm14;
+        const double wm20 = 0.01617494113165 + wm5;
+        const double wm21 = 3.5853228e-05 + wm18;
+        const double wm22 = -0.0010971000000000002 + wm16;
+        const double wm23 = 0.150887345*t6[k] + t7[k]*wm6;
+        const double wm24 = -0.150887345*t7[k] + t6[k]*wm6;
+        const double t8 = t6[k]*wm17;
+        const double wm25 = -t8 + t7[k]*wm19;
+        const double t9 = t7[k]*wm17;
+        const double wm26 = t9 - t6[k]*wm20;
+        const double wm27 = t7[k]*wm15 - t6[k]*wm21;
+        const double wm28 = t9 + t6[k]*wm19;
+        const double wm29 = t8 + t7[k]*wm20;
+        const double wm30 = t6[k]*wm15 + t7[k]*wm21;
+        const double wm31 = t7[k]*wm25 - t6[k]*wm26;
+        const double wm32 = t6[k]*wm25 + t7[k]*wm26;
+        const double wm33 = t6[k]*wm28 + t7[k]*wm29;
+        const double wm34 = wm31 - 0.7845*wm23;
+        const double wm35 = wm32 - 0.39225*wm24;
+        const double t10 = 0.10915*wm23;
+        const double wm36 = t10 + wm27 - 0.39225*wm7;
+        const double t11 = 0.10915*wm24;
+        const double wm37 = t11 + wm30;
+        const double wm38 = wm22 + 0.2183*wm7;
+        const double wm39 = 0.5666989588218749 + wm34;
+        const double wm40 = -0.12616948429125 + wm36;
+        const double wm41 = 0.00204749999999998 + wm33;
+        const double wm42 = -0.5666989588218749 + wm38;
+        const double wm43 = -1.581128025 + wm23;
+        const double t13 = t12[k]*wm24;
+        const double wm44 = -t13 + t14[k]*wm43;
+        const double wm45 = t12[k]*wm43 + t14[k]*wm24;
+        const double t15 = t12[k]*wm35;
+        const double wm46 = -t15 + t14[k]*wm39;
+        const double t16 = t14[k]*wm35;
+        const double wm47 = t16 - t12[k]*wm41;
+        const double wm48 = t14[k]*wm40 - t12[k]*wm37;
+        const double wm49 = t16 + t12[k]*wm39;
+        const double wm50 = t15 + t14[k]*wm41;
+        const double wm51 = t12[k]*wm40 + t14[k]*wm37;
+        const double wm52 = t14[k]*wm46 - t12[k]*wm47;
+        const double wm53 = t12[k]*wm46 + t14[k]*wm47;
+        const double wm54 = t12[k]*wm49 + t14[k]*wm50;
+        const double wm55 = wm52 - 0.85*wm44;
+        const double wm56 = wm53 - 0.425*wm45;
+        const double wm57 = wm48 - 0.425*wm7;
+        const double wm58 = 1.3905536041666666 + wm55;
+        const double wm59 = -0.348680848125 + wm57;
+        const double wm60 = 0.0075536999999998855 + wm54;
+        const double wm61 = -1.3905536041666666 + wm42;
+        const double wm65 = t18[k]*wm58 - t17[k]*wm56;
+        const double wm66 = t18[k]*wm56 - t17[k]*wm60;
+        const double t19 = t18[k]*wm51;
+        const double wm70 = t19 + t17[k]*wm59;
+        const double wm71 = t18[k]*wm65 - t17[k]*wm66;
+        const double wm74 = 0.003330000000000055 + wm71;
+        const double wm75 = 2.1162602226940916 + wm61;
+        const double wm79 = wm74 + wm75;
+        const double wm80 = wm58 + wm60;
+        const double wm81 = wm39 + wm41;
+        const double wm82 = -0.425*wm44;
+        const double wm83 = wm81 + wm82;
+        const double wm87 = -t19 - t17[k]*wm48;
+        const double wm88 = wm19 + wm20;
+        const double wm89 = -t10;
+        const double wm90 = -t11;
+        const double wm91 = -0.39225*wm23;
+        const double wm92 = wm89 - wm27;
+        const double wm93 = wm90 - wm30;
+        const double wm94 = wm88 + wm91;
+        const double wm96 = -t13 + t14[k]*wm23;
+        const double wm97 = t14[k]*wm92 - t12[k]*wm93;
+        const double wm98 = t12[k]*wm92 + t14[k]*wm93;
+        const double wm99 = -0.425*wm96;
+        const double wm100 = wm94 + wm99;
+        const double wm104 = t17[k]*wm97 + t18[k]*wm98;
+        const double wm105 = 0.0031314337164232335 + wm4;
+        const double wm106 = -t4;
+        const double wm107 = -t5;
+        const double wm108 = wm106 - wm10;
+        const double wm109 = wm107 - wm13;
+        const double wm110 = -t7[k]*wm7;
+        const double wm111 = -t6[k]*wm7;
+        const double wm112 = t6[k]*wm105 + t7[k]*wm108;
+        const double wm113 = t6[k]*wm108 - t7[k]*wm105;
+        const double wm114 = -0.10915*wm111;
+        const double wm115 = 0.39225*wm6 + 0.10915*wm110;
+        const double wm116 = -0.39225*wm111;
+        const double wm117 = wm112 + wm114;
+        const double wm118 = wm113 + wm115;
+        const double wm119 = wm109 + wm116;
+        const double wm121 = t12[k]*wm110 + t14[k]*wm111;
+        const double wm122 = t14[k]*wm117 - t12[k]*wm118;
+        const double wm123 = t12[k]*wm117 + t14[k]*wm118;
+        const double wm124 = 0.425*wm6;
+        const double wm125 = -0.425*wm121;
+        const double wm126 = wm123 + wm124;
+        const double wm127 = wm119 + wm125;
+        const double wm131 = t17[k]*wm122 + t18[k]*wm126;
+        const double wm132 = -0.00033821999999999997*t2[k];
+        const double wm133 = 0.00033821999999999997*t3[k];
+        const double wm134 = t7[k]*wm132;
+        const double wm135 = t6[k]*wm132;
+        const double wm136 = t14[k]*wm134 - t12[k]*wm135;
+        const double wm137 = t12[k]*wm134 + t14[k]*wm135;
+        const double wm139 = t17[k]*wm136 + t18[k]*wm137;
+        const double t20 = -wm70;
+        const double t21 = 9.81*t17[k];
+        const double t22 = 9.81*t18[k];
+        const double t23 = dq[0 * SYMDYN_BLOCK + k]*t17[k];
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*t18[k];
+        const double t25 = dq[1 * SYMDYN_BLOCK + k]*t24;
+        const double t26 = -dq[1 * SYMDYN_BLOCK + k]*t23;
+        const double t27 = t23*t24;
+        const double t28 = t24*t24;
+        const double t29 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t30 = -t28 - t29;
+        const double t31 = -2*t26;
+        const double t32 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*t23;
+        const double t33 = 1.3981073041666665*dq[1 * SYMDYN_BLOCK + k] + 0.348680848125*t23;
+        const double t34 = -1.3829999041666667*t25;
+        const double t35 = 0.348680848125*t25;
+        const double t36 = t24*t33;
+        const double t37 = dq[1 * SYMDYN_BLOCK + k]*t32 - t23*t33;
+        const double t38 = -t24*t32;
+        const double t39 = -3.866395*t22;
+        const double t40 = t34 + t36;
+        const double t41 = t35 + t38 + t39;
+        const double t42 = -0.425*t30;
+        const double t43 = -0.425*t27;
+        const double t44 = -0.425*t31;
+        const double t45 = t21 + t42;
+        const double t46 = t22 + t43;
+        const double t47 = t12[k]*t46 + t14[k]*t45;
+        const double t48 = t14[k]*t46 - t12[k]*t45;
+        const double t49 = t12[k]*t24 + t14[k]*t23;
+        const double t50 = t14[k]*t24 - t12[k]*t23;
+        const double t51 = t12[k]*t26 + t14[k]*t25;
+        const double t52 = t14[k]*t26 - t12[k]*t25;
+        const double t53 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t54 = t51 + dq[2 * SYMDYN_BLOCK + k]*t50;
+        const double t55 = t52 - dq[2 * SYMDYN_BLOCK + k]*t49;
+        const double t56 = t49*t50;
+        const double t57 = t49*t53;
+        const double t58 = t50*t53;
+        const double t59 = t49*t49;
+        const double t60 = t50*t50;
+        const double t61 = t53*t53;
+        const double t62 = -t60 - t61;
+        const double t63 = t55 + t57;
+        const double t64 = t58 - t54;
+        const double t65 = t57 - t55;
+        const double t66 = -t59 - t60;
+        const double t67 = -1.581128025*t62;
+        const double t68 = -1.581128025*t56;
+        const double t69 = -1.581128025*t65;
+        const double t70 = 0.12616948429125*t53 - 0.564651458821875*t49;
+        const double t71 = 0.5687464588218749*t53 + 0.12616948429125*t49;
+        const double t72 = -0.564651458821875*t54;
+        const double t73 = 0.12616948429125*t54;
+        const double t74 = t50*t71;
+        const double t75 = t53*t70 - t49*t71;
+        const double t76 = -t50*t70;
+        const double t77 = 1.581128025*t44;
+        const double t78 = -1.581128025*t48;
+        const double t79 = t72 + t74;
+        const double t80 = t75 + t77;
+        const double t81 = t73 + t76 + t78;
+        const double t82 = 0.10915*t63 - 0.39225*t62;
+        const double t83 = 0.10915*t64 - 0.39225*t56;
+        const double t84 = 0.10915*t66 - 0.39225*t65;
+        const double t85 = t47 + t82;
+        const double t86 = t48 + t83;
+        const double t87 = t44 + t84;
+        const double t88 = t6[k]*t86 + t7[k]*t85;
+        const double t89 = t7[k]*t86 - t6[k]*t85;
+        const double t90 = t49*t7[k] + t50*t6[k];
+        const double t91 = t50*t7[k] - t49*t6[k];
+        const double t92 = t54*t7[k] + t55*t6[k];
+        const double t93 = t55*t7[k] - t54*t6[k];
+        const double t94 = dq[3 * SYMDYN_BLOCK + k] + t53;
+        const double t95 = t92 + dq[3 * SYMDYN_BLOCK + k]*t91;
+        const double t96 = t93 - dq[3 * SYMDYN_BLOCK + k]*t90;
+        const double t97 = t90*t91;
+        const double t98 = t91*t94;
+        const double t99 = t90*t90;
+        const double t100 = t94*t94;
+        const double t101 = -t100 - t99;
+        const double t102 = t95 + t98;
+        const double t103 = -0.150887345*t97;
+        const double t104 = -0.150887345*t101;
+        const double t105 = -0.150887345*t102;
+        const double t106 = 0.015077841131650001*t90;
+        const double t107 = -3.5853228e-05*t94;
+        const double t108 = 0.017272041131650002*t94 - 3.5853228e-05*t91;
+        const double t109 = 0.015077841131650001*t95;
+        const double t110 = -3.5853228e-05*t96;
+        const double t111 = t108*t91 - t107*t94;
+        const double t112 = t106*t94 - t108*t90;
+        const double t113 = t107*t90 - t106*t91;
+        const double t114 = -0.150887345*t87;
+        const double t115 = 0.150887345*t88;
+        const double t116 = t109 + t111 + t114;
+        const double t117 = t110 + t113 + t115;
+        const double t118 = -0.09465*t97;
+        const double t119 = -0.09465*t101;
+        const double t120 = -0.09465*t102;
+        const double t121 = t118 + t88;
+        const double t122 = t119 + t89;
+        const double t123 = t120 + t87;
+        const double t124 = t121*t3[k] + t123*t2[k];
+        const double t125 = t2[k]*t94 + t3[k]*t90;
+        const double t126 = t3[k]*t94 - t2[k]*t90;
+        const double t127 = t3[k]*t95;
+        const double t128 = -t2[k]*t95;
+        const double t129 = dq[4 * SYMDYN_BLOCK + k] - t91;
+        const double t130 = t127 + dq[4 * SYMDYN_BLOCK + k]*t126;
+        const double t131 = t128 - dq[4 * SYMDYN_BLOCK + k]*t125;
+        const double t132 = t125*t126;
+        const double t133 = t126*t129;
+        const double t134 = t125*t125;
+        const double t135 = t129*t129;
+        const double t136 = t132 + t96;
+        const double t137 = -t134 - t135;
+        const double t138 = t130 + t133;
+        const double t139 = 0.0351648539*t136;
+        const double t140 = 0.0351648539*t137;
+        const double t141 = 0.0351648539*t138;
+        const double t142 = 0.0022034437164232335*t125;
+        const double t143 = 3.5853228e-05*t129;
+        const double t144 = 0.004397643716423234*t129 + 3.5853228e-05*t126;
+        const double t145 = 0.0022034437164232335*t130;
+        const double t146 = 3.5853228e-05*t131 - 0.004397643716423234*t96;
+        const double t147 = t126*t144 - t129*t143;
+        const double t148 = t129*t142 - t125*t144;
+        const double t149 = t125*t143 - t126*t142;
+        const double t150 = -0.0351648539*t122;
+        const double t151 = -0.0351648539*t124;
+        const double t152 = t145 + t147 + t150;
+        const double t153 = t110 + t148;
+        const double t154 = t146 + t149 + t151;
+        const double t155 = t0[k]*t125 - t1[k]*t129;
+        const double t156 = -t0[k]*t129 - t1[k]*t125;
+        const double t157 = dq[5 * SYMDYN_BLOCK + k] + t126;
+        const double t158 = 0.00033821999999999997*t157;
+        const double t159 = 0.00033821999999999997*t131;
+        const double t160 = t156*t158;
+        const double t161 = -t155*t158;
+        const double t162 = t0[k]*t160 - t1[k]*t161;
+        const double t163 = t0[k]*t161 + t1[k]*t160;
+        const double t164 = t152 + t162;
+        const double t165 = t153 + t159;
+        const double t166 = t154 - t163;
+        const double t167 = t139*t3[k] - t140*t2[k];
+        const double t168 = t139*t2[k] + t140*t3[k];
+        const double t169 = t164*t3[k] - t165*t2[k];
+        const double t170 = t164*t2[k] + t165*t3[k];
+        const double t171 = -0.09465*t168;
+        const double t172 = 0.09465*t167;
+        const double t173 = t103 + t167;
+        const double t174 = t104 - t141;
+        const double t175 = t105 + t168;
+        const double t176 = t116 + t169 + t171;
+        const double t177 = t112 - t166;
+        const double t178 = t117 + t170 + t172;
+        const double t179 = t173*t7[k] - t174*t6[k];
+        const double t180 = t173*t6[k] + t174*t7[k];
+        const double t181 = t176*t7[k] - t177*t6[k];
+        const double t182 = t176*t6[k] + t177*t7[k];
+        const double t183 = -0.10915*t180;
+        const double t184 = 0.39225*t175 + 0.10915*t179;
+        const double t185 = -0.39225*t180;
+        const double t186 = t179 + t67;
+        const double t187 = t180 + t68;
+        const double t188 = t175 + t69;
+        const double t189 = t181 + t183 + t79;
+        const double t190 = t182 + t184 + t80;
+        const double t191 = t178 + t185 + t81;
+        const double t192 = t12[k]*t186 + t14[k]*t187;
+        const double t193 = t14[k]*t189 - t12[k]*t190;
+        const double t194 = t12[k]*t189 + t14[k]*t190;
+        const double t195 = 0.425*t188;
+        const double t196 = -0.425*t192;
+        const double t197 = t193 + t40;
+        const double t198 = t194 + t195 + t37;
+        const double t199 = t191 + t196 + t41;
+        const double t200 = t17[k]*t197 + t18[k]*t198;
+        const double m0_0 = wm79;
+        const double m1_0 = t20;
+        const double m1_1 = wm80;
+        const double m2_0 = wm87;
+        const double m2_1 = wm83;
+        const double m2_2 = wm81;
+        const double m3_0 = wm104;
+        const double m3_1 = wm100;
+        const double m3_2 = wm94;
+        const double m3_3 = wm88;
+        const double m4_0 = wm131;
+        const double m4_1 = wm127;
+        const double m4_2 = wm119;
+        const double m4_3 = wm109;
+        const double m4_4 = wm105;
+        const double m5_0 = wm139;
+        const double m5_1 = wm133;
+        const double m5_2 = wm133;
+        const double m5_3 = wm133;
+        const double m5_4 = 0;
+        const double m5_5 = 0.00033821999999999997;
+        const double h0 = t200;
+        const double h1 = t199;
+        const double h2 = t191;
+        const double h3 = t178;
+        const double h4 = t166;
+        const double h5 = t159;
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double l2_0 = m2_0;
+        l2_0 = l2_0 * r0;
+        double l3_0 = m3_0;
+        l3_0 = l3_0 * r0;
+        double l4_0 = m4_0;
+        l4_0 = l4_0 * r0;
+        double l5_0 = m5_0;
+        l5_0 = l5_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double l2_1 = m2_1;
+        l2_1 -= l2_0 * l1_0;
+        l2_1 = l2_1 * r1;
+        double l3_1 = m3_1;
+        l3_1 -= l3_0 * l1_0;
+        l3_1 = l3_1 * r1;
+        double l4_1 = m4_1;
+        l4_1 -= l4_0 * l1_0;
+        l4_1 = l4_1 * r1;
+        double l5_1 = m5_1;
+        l5_1 -= l5_0 * l1_0;
+        l5_1 = l5_1 * r1;
+        double pivot2 = m2_2;
+        pivot2 -= l2_0 * l2_0;
+        pivot2 -= l2_1 * l2_1;
+        failed += pivot2 > 0.0 ? 0.0 : 1.0;
+        const double r2 = 1.0 / sqrt(pivot2);
+        double l3_2 = m3_2;
+        l3_2 -= l3_0 * l2_0;
+        l3_2 -= l3_1 * l2_1;
+        l3_2 = l3_2 * r2;
+        double l4_2 = m4_2;
+        l4_2 -= l4_0 * l2_0;
+        l4_2 -= l4_1 * l2_1;
+        l4_2 = l4_2 * r2;
+        double l5_2 = m5_2;
+        l5_2 -= l5_0 * l2_0;
+        l5_2 -= l5_1 * l2_1;
+        l5_2 = l5_2 * r2;
+        double pivot3 = m3_3;
+        pivot3 -= l3_0 * l3_0;
+        pivot3 -= l3_1 * l3_1;
+        pivot3 -= l3_2 * l3_2;
+        failed += pivot3 > 0.0 ? 0.0 : 1.0;
+        const double r3 = 1.0 / sqrt(pivot3);
+        double l4_3 = m4_3;
+        l4_3 -= l4_0 * l3_0;
+        l4_3 -= l4_1 * l3_1;
+        l4_3 -= l4_2 * l3_2;
+        l4_3 = l4_3 * r3;
+        double l5_3 = m5_3;
+        l5_3 -= l5_0 * l3_0;
+        l5_3 -= l5_1 * l3_1;
+        l5_3 -= l5_2 * l3_2;
+        l5_3 = l5_3 * r3;
+        double pivot4 = m4_4;
+        pivot4 -= l4_0 * l4_0;
+        pivot4 -= l4_1 * l4_1;
+        pivot4 -= l4_2 * l4_2;
+        pivot4 -= l4_3 * l4_3;
+        failed += pivot4 > 0.0 ? 0.0 : 1.0;
+        const double r4 = 1.0 / sqrt(pivot4);
+        double l5_4 = m5_4;
+        l5_4 -= l5_0 * l4_0;
+        l5_4 -= l5_1 * l4_1;
+        l5_4 -= l5_2 * l4_2;
+        l5_4 -= l5_3 * l4_3;
+        l5_4 = l5_4 * r4;
+        double pivot5 = m5_5;
+        pivot5 -= l5_0 * l5_0;
+        pivot5 -= l5_1 * l5_1;
+        pivot5 -= l5_2 * l5_2;
+        pivot5 -= l5_3 * l5_3;
+        pivot5 -= l5_4 * l5_4;
+        failed += pivot5 > 0.0 ? 0.0 : 1.0;
+        const double r5 = 1.0 / sqrt(pivot5);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double y2 = tau[2 * SYMDYN_BLOCK + k] - h2;
+        y2 -= l2_0 * y0;
+        y2 -= l2_1 * y1;
+        y2 = y2 * r2;
+        double y3 = tau[3 * SYMDYN_BLOCK + k] - h3;
+        y3 -= l3_0 * y0;
+        y3 -= l3_1 * y1;
+        y3 -= l3_2 * y2;
+        y3 = y3 * r3;
+        double y4 = tau[4 * SYMDYN_BLOCK + k] - h4;
+        y4 -= l4_0 * y0;
+        y4 -= l4_1 * y1;
+        y4 -= l4_2 * y2;
+        y4 -= l4_3 * y3;
+        y4 = y4 * r4;
+        double y5 = tau[5 * SYMDYN_BLOCK + k] - h5;
+        y5 -= l5_0 * y0;
+        y5 -= l5_1 * y1;
+        y5 -= l5_2 * y2;
+        y5 -= l5_3 * y3;
+        y5 -= l5_4 * y4;
+        y5 = y5 * r5;
+        double x5 = y5;
+        x5 = x5 * r5;
+        double x4 = y4;
+        x4 -= l5_4 * x5;
+        x4 = x4 * r4;
+        double x3 = y3;
+        x3 -= l4_3 * x4;
+        x3 -= l5_3 * x5;
+        x3 = x3 * r3;
+        double x2 = y2;
+        x2 -= l3_2 * x3;
+        x2 -= l4_2 * x4;
+        x2 -= l5_2 * x5;
+        x2 = x2 * r2;
+        double x1 = y1;
+        x1 -= l2_1 * x2;
+        x1 -= l3_1 * x3;
+        x1 -= l4_1 * x4;
+        x1 -= l5_1 * x5;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 -= l2_0 * x2;
+        x0 -= l3_0 * x3;
+        x0 -= l4_0 * x4;
+        x0 -= l5_0 * x5;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        out[2 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x2;
+        out[3 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x3;
+        out[4 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x4;
+        out[5 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x5;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int ur5_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double tau_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(tau + first * 6, 6, used, tau_block);
+        ur5_fd_kernel(q_block, dq_block, tau_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void ur5_fk(const double *q, double *out)
 {
     const double t0 = cos(q[0]);
@@ -1428,6 +3166,106 @@ void ur5_fk_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void ur5_fk_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t13[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t15[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t19[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t13[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t15[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t19[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t13[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t15[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t19[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t6 = -t0[k]*t3 + t0[k]*t4[k]*t5[k];
+        const double t8 = t2[k]*t4[k];
+        const double t9 = t1[k]*t5[k];
+        const double t10 = -t0[k]*t8 - t0[k]*t9;
+        const double t12 = t10*t11[k] + t6*t7[k];
+        const double t16 = t12*t13[k] + t14[k]*t15[k];
+        const double t18 = t10*t7[k] - t11[k]*t6;
+        const double t20 = t12*t15[k];
+        const double t21 = 0.425*t4[k];
+        const double t22 = t4[k]*t5[k];
+        const double t23 = -t14[k]*t3 + t14[k]*t4[k]*t5[k];
+        const double t24 = -t14[k]*t8 - t14[k]*t9;
+        const double t25 = t11[k]*t24 + t23*t7[k];
+        const double t26 = t13[k]*t25 - t0[k]*t15[k];
+        const double t27 = t24*t7[k] - t11[k]*t23;
+        const double t28 = t15[k]*t25;
+        const double t29 = t0[k]*t13[k];
+        const double t30 = -t3 + t4[k]*t5[k];
+        const double t31 = t30*t7[k];
+        const double t32 = t8 + t9;
+        const double t33 = t31 - t11[k]*t32;
+        const double t34 = t11[k]*t30 + t32*t7[k];
+        const double t35 = t13[k]*t34;
+        const double t36 = t15[k]*t34;
+        out[0 * SYMDYN_BLOCK + k] = t16*t17[k] + t18*t19[k];
+        out[1 * SYMDYN_BLOCK + k] = t17[k]*t18 - t16*t19[k];
+        out[2 * SYMDYN_BLOCK + k] = -t20 + t13[k]*t14[k];
+        out[3 * SYMDYN_BLOCK + k] = 0.10915*t14[k] - 0.0823*t20 - t0[k]*t21 + 0.0823*t13[k]*t14[k] + 0.09465*t11[k]*t6 - 0.39225*t0[k]*t22 - 0.09465*t10*t7[k] + 0.39225*t0[k]*t1[k]*t2[k];
+        out[4 * SYMDYN_BLOCK + k] = t17[k]*t26 + t19[k]*t27;
+        out[5 * SYMDYN_BLOCK + k] = t17[k]*t27 - t19[k]*t26;
+        out[6 * SYMDYN_BLOCK + k] = -t28 - t29;
+        out[7 * SYMDYN_BLOCK + k] = -0.10915*t0[k] - 0.0823*t28 - 0.0823*t29 - t14[k]*t21 + 0.09465*t11[k]*t23 - 0.39225*t14[k]*t22 - 0.09465*t24*t7[k] + 0.39225*t1[k]*t14[k]*t2[k];
+        out[8 * SYMDYN_BLOCK + k] = t17[k]*t35 + t19[k]*t33;
+        out[9 * SYMDYN_BLOCK + k] = t17[k]*t33 - t19[k]*t35;
+        out[10 * SYMDYN_BLOCK + k] = -t36;
+        out[11 * SYMDYN_BLOCK + k] = 0.089159 - 0.39225*t8 - 0.39225*t9 - 0.0823*t36 - 0.09465*t31 - 0.425*t1[k] + 0.09465*t11[k]*t32;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void ur5_fk_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_fk_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void ur5_friction(const double *dq, double *out)
 {
     out[0] = 0;
@@ -1442,6 +3280,31 @@ void ur5_friction_batch(long count, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_friction_kernel(const double *restrict dq, double *restrict out)
+{
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = 0;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = 0;
+        out[4 * SYMDYN_BLOCK + k] = 0;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_friction_blocked(long count, const double *dq, double *out)
+{
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_friction_kernel(dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1464,6 +3327,55 @@ void ur5_V_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_V(q + k * 6, out + k * 1);
+    }
+}
+
+
+static void ur5_V_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t5 = t0[k]*t4[k];
+        const double t6 = t1[k]*t4[k] - t0[k]*t2[k];
+        const double t9 = t3 + t5;
+        out[0 * SYMDYN_BLOCK + k] = 13.934144896281001 - 37.92933495*t0[k] - 15.510865925250002*t3 - 15.510865925250002*t5 + 1.4802048544500002*t8[k]*t9 - 1.4802048544500002*t6*t7[k] - 0.34496721675900005*z0[k]*(t6*t8[k] + t7[k]*t9);
+    }
+}
+
+void ur5_V_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_V_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 

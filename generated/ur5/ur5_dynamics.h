@@ -8,7 +8,8 @@ extern "C" {
 
 /* ur5: 6 joints.  Arrays are row-major float64; inputs are const, outputs are
  * owned by the caller; nothing allocates.  Batched entry points take `count` states stored
- * one after another (q: count*6 doubles, out: count*size doubles).
+ * one after another (q: count*6 doubles, out: count*size doubles); the `_blocked`
+ * ones compute the same in blocks of SYMDYN_BLOCK states, vectorised across states.
  */
 #define UR5_DOF 6
 #define UR5_PARAMETER_COUNT 0
@@ -17,38 +18,65 @@ extern "C" {
 void ur5_M(const double *q, double *out);
 void ur5_M_batch(long count, const double *q, double *out);
 
+/* ur5_M_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_M_blocked(long count, const double *q, double *out);
+
 /* Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); out has 36 doubles. */
 void ur5_C(const double *q, const double *dq, double *out);
 void ur5_C_batch(long count, const double *q, const double *dq, double *out);
+
+/* ur5_C_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_C_blocked(long count, const double *q, const double *dq, double *out);
 
 /* gravity torques g(q) = dV/dq, (n,); out has 6 doubles. */
 void ur5_g(const double *q, double *out);
 void ur5_g_batch(long count, const double *q, double *out);
 
+/* ur5_g_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_g_blocked(long count, const double *q, double *out);
+
 /* inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; out has 6 doubles. */
 void ur5_tau(const double *q, const double *dq, const double *ddq, double *out);
 void ur5_tau_batch(long count, const double *q, const double *dq, const double *ddq, double *out);
 
+/* ur5_tau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out);
+
 /* bias forces h = C dq + g + friction, (n,); out has 6 doubles. */
 void ur5_h(const double *q, const double *dq, double *out);
 void ur5_h_batch(long count, const double *q, const double *dq, double *out);
+
+/* ur5_h_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_h_blocked(long count, const double *q, const double *dq, double *out);
 
 /* forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); out has 6 doubles. */
 int ur5_fd(const double *q, const double *dq, const double *tau, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int ur5_fd_batch(long count, const double *q, const double *dq, const double *tau, double *out);
 
+/* ur5_fd_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int ur5_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out);
+
 /* pose of the last link frame ^0T_n, (4, 4) row-major, m; out has 16 doubles. */
 void ur5_fk(const double *q, double *out);
 void ur5_fk_batch(long count, const double *q, double *out);
+
+/* ur5_fk_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_fk_blocked(long count, const double *q, double *out);
 
 /* joint friction Fv dq + Fc sign(dq), (n,); out has 6 doubles. */
 void ur5_friction(const double *dq, double *out);
 void ur5_friction_batch(long count, const double *dq, double *out);
 
+/* ur5_friction_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_friction_blocked(long count, const double *dq, double *out);
+
 /* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
 void ur5_V(const double *q, double *out);
 void ur5_V_batch(long count, const double *q, double *out);
+
+/* ur5_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void ur5_V_blocked(long count, const double *q, double *out);
 
 #ifdef __cplusplus
 }

@@ -14,6 +14,8 @@ from .common import Check, random_parameter_values, random_states, relative_erro
 
 TOLERANCE = 1e-12
 FORWARD_DYNAMICS_TOLERANCE = 1e-10
+#: Batched (blocked) against single-state results, relative to each state's largest entry.
+BATCH_TOLERANCE = 1e-13
 
 
 def backend_checks(eom, dynamics, count: int = 5, seed: int = 0, tolerance=TOLERANCE,
@@ -56,11 +58,22 @@ def backend_checks(eom, dynamics, count: int = 5, seed: int = 0, tolerance=TOLER
                              np.array([potential_energy(robot, x, parameters) for x in q])),
               tolerance),
     ]
-    single = np.array([dynamics.tau(a, b, c, params=vector) for a, b, c in zip(q, dq, ddq)])
-    single_fd = np.array([dynamics.fd(a, b, c, params=vector)
-                          for a, b, c in zip(q, dq, reference_tau)])
-    batch_fd = dynamics.fd(q, dq, reference_tau, params=vector)
-    checks.append(Check(f"{label}: batched = single (tau, fd)",
-                        max(float(np.abs(single - tau).max()),
-                            float(np.abs(single_fd - batch_fd).max())), 0.0))
+    checks.append(Check(f"{label}: batched = single (M, C, g, tau, h, fd; blocked code)",
+                        batch_error(dynamics, q, dq, ddq, reference_tau, vector),
+                        BATCH_TOLERANCE))
     return checks
+
+
+def batch_error(dynamics, q, dq, ddq, tau, params) -> float:
+    """The largest difference, relative to each state's largest entry, between batched
+    calls (the C backend's blocked entry points, whose sin and cos are polynomials) and
+    single calls of M, C, g, tau, h and fd."""
+    calls = {"M": (q,), "C": (q, dq), "g": (q,), "tau": (q, dq, ddq), "h": (q, dq),
+             "fd": (q, dq, tau)}
+    worst = 0.0
+    for function, inputs in calls.items():
+        method = getattr(dynamics, function)
+        batch = method(*inputs, params=params)
+        for index, row in enumerate(zip(*inputs)):
+            worst = max(worst, relative_error(batch[index], method(*row, params=params)))
+    return worst

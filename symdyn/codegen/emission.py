@@ -18,6 +18,7 @@ from ..errors import SymdynError
 from ..files import replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from .backends import BACKENDS
+from .blocked import blocked_context
 from .printers import print_block, slot_map
 from .templates import code_environment
 
@@ -92,6 +93,8 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
         "epilogue": spec.epilogue, "status": spec.status,
     }
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
+    context["blocked"] = (blocked_context(block, backend, eom.input_symbols, spec.inputs)
+                          if backend.blocked and spec.inputs else None)
     return context
 
 

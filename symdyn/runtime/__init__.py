@@ -15,9 +15,13 @@ from .. import registry
 from ..errors import SymdynError
 from .c_library import c_caller
 from .compiler import DEFAULT_FLAGS, cache_root, compile_shared_library
+from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
+from .extension import accelerate, c_entry_points
+from .flags import runtime_flags
 from .manifest import read_manifest
-from .numba_module import numba_caller
+from .numba_bridge import NumbaBridges
+from .numba_module import module_alias, numba_caller
 
 log = logging.getLogger(__name__)
 
@@ -43,7 +47,7 @@ def _folder_of(path_or_name) -> Path:
 
 
 def load(path_or_name, backend: str = "c", compiler: str | None = None,
-         flags=DEFAULT_FLAGS, cache_dir=None) -> Dynamics:
+         flags=None, cache_dir=None, extension: bool = True) -> Dynamics:
     """Load generated dynamics.
 
     Parameters
@@ -55,10 +59,15 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     backend : {"c", "numba"}
     compiler : str, optional
         C compiler (default ``$CC`` or ``cc``).
-    flags : tuple of str
-        C compiler flags (default ``-O3 -std=c99 -fPIC -shared``).
+    flags : tuple of str, optional
+        C compiler flags (default :func:`~symdyn.runtime.flags.runtime_flags`:
+        ``-O3 -std=c99 -fPIC -shared``, the value-preserving vectorisation flags and
+        ``-march=native``, the CPU's identity joining the cache key).
     cache_dir : path, optional
         Where compiled libraries are cached (default :func:`cache_root`).
+    extension : bool
+        Call through the compiled extension ``symdyn_native`` (:mod:`.extension`) where it
+        can be built; ``False``: ctypes / numba dispatchers only.
 
     Returns
     -------
@@ -67,25 +76,41 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     """
     if backend not in BACKENDS:
         raise SymdynError(f"unknown backend {backend!r}; expected 'c' or 'numba'")
+    given_flags = flags
     folder = _folder_of(path_or_name)
     manifest = read_manifest(folder)
     name = manifest["robot"]
     functions = manifest["functions"]
     parameters = manifest["parameters"]
+    cache = Path(cache_dir) if cache_dir else None
     if backend == "c":
         source = folder / f"{name}_dynamics.c"
         if not source.exists():
             raise SymdynError(f"{source} is missing; emit with --target c")
-        library = compile_shared_library(source, name, compiler, tuple(flags),
-                                         Path(cache_dir) if cache_dir else None)
+        flags = runtime_flags(compiler) if flags is None else tuple(flags)
+        library = compile_shared_library(source, name, compiler, flags, cache)
         caller = c_caller(library, name, functions, bool(parameters))
+        entry_points = c_entry_points(caller.library, name)
     else:
         module = folder / f"{name}_numba.py"
         if not module.exists():
             raise SymdynError(f"{module} is missing; emit with --target numba")
         caller = numba_caller(module, functions)
+        entry_points = NumbaBridges(caller.module, module_alias(module), functions,
+                                    len(parameters), (cache or cache_root()) / "numba"
+                                    ).entry_points
+    caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,
+                        extension)
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
-    return kind(name, manifest["dof"], parameters, functions, backend, caller)
+    dynamics = kind(name, manifest["dof"], parameters, functions, backend, caller)
+    dynamics._origin = {"restore": restore, "state": origin_of(
+        folder, name, backend, compiler, given_flags, cache, extension)}
+    return dynamics
+
+
+def restore(state: dict) -> Dynamics:
+    """Load a pickled module again (``pickle`` calls this; see :mod:`.distributed`)."""
+    return restore_dynamics(state, load)
 
 
 __all__ = ["BACKENDS", "Dynamics", "QuadrotorDynamics", "cache_root", "load"]

@@ -1,9 +1,15 @@
-"""Load a compiled C module with ctypes and call its single and batched entry points."""
+"""Load a compiled C module with ctypes and call its single and batched entry points.
+
+Batches go through the blocked entry points (``NAME_FUNC_blocked``, vectorised across
+states) where the library has them, else ``NAME_FUNC_batch``; ``threads`` splits them over
+a thread pool (ctypes releases the GIL during the call).
+"""
 from __future__ import annotations
 
 import ctypes
 
 from ..errors import SymdynError
+from .threads import run_chunks
 
 
 def _address(array) -> int:
@@ -34,12 +40,12 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
         single.restype = status
         batch = None
         if spec["inputs"]:
-            batch = getattr(library, f"{name}_{function}_batch")
+            batch = batch_entry(library, name, function)
             batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
             batch.restype = status
         entries[function] = (single, batch, spec)
 
-    def call(function, arrays, params, out, batched):
+    def call(function, arrays, params, out, batched, threads=1):
         single, batch, spec = entries[function]
         pointers = [_address(a) for a in arrays]
         if params is not None:
@@ -47,7 +53,13 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
         pointers.append(_address(out))
         if batched:
             count = arrays[0].size // arrays[0].shape[-1]
-            result = batch(count, *pointers)
+            strides = [a.shape[-1] * 8 for a in arrays] + ([0] if params is not None else [])
+            strides.append(out.size // max(count, 1) * 8)
+
+            def work(first, last):
+                return batch(last - first, *[pointer + first * stride for pointer, stride
+                                             in zip(pointers, strides)]) or 0
+            result = run_chunks(count, threads, work) if count else 0
         else:
             result = single(*pointers)
         check_status(function, spec, result, f" at {result} state(s)")
@@ -55,3 +67,11 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
 
     call.library = library
     return call
+
+
+def batch_entry(library, name: str, function: str):
+    """The blocked entry point of ``function`` if the library has one, else its batch."""
+    try:
+        return getattr(library, f"{name}_{function}_blocked")
+    except AttributeError:
+        return getattr(library, f"{name}_{function}_batch")

@@ -1,18 +1,23 @@
 """The loaded dynamics of one robot: validated calls into a C library or a numba module.
 
 Every function accepts one state, shape (n,), or a batch, shape (N, n), of float64 and
-returns (n, n) / (n,) / (4, 4) — or (N, ...) for a batch — as new float64 arrays.
+returns (n, n) / (n,) / (4, 4) — or (N, ...) for a batch — as new float64 arrays, or
+writes into ``out=``; ``threads=`` splits a batch over threads.  Where the compiled
+extension is available (:mod:`symdyn.runtime.extension`), the plain functions
+(:attr:`Dynamics.DIRECT`) of a loaded module are the compiled functions themselves, which
+do the checks of the fast case in C and hand anything else back to the methods here.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..errors import InputShapeError, SymdynError
+from .threads import thread_count
 
 def as_state_array(value, n: int, name: str) -> np.ndarray:
     """A C-contiguous float64 array of shape (n,) or (N, n); a clear error otherwise."""
     if (type(value) is np.ndarray and value.dtype == np.float64 and value.flags.c_contiguous
-            and value.shape[-1:] == (n,) and value.ndim <= 2):
+            and value.flags.aligned and value.shape[-1:] == (n,) and value.ndim <= 2):
         return value                                          # the common, fast case
     if isinstance(value, np.ndarray):
         if value.dtype != np.float64:
@@ -29,8 +34,34 @@ def as_state_array(value, n: int, name: str) -> np.ndarray:
     return array
 
 
+def is_dask_collection(value) -> bool:
+    """Whether ``value`` is a dask collection (without importing dask)."""
+    return type(value).__module__.split(".")[0] == "dask" and hasattr(value, "__dask_graph__")
+
+
+def output_array(out, shape: tuple, arrays) -> tuple:
+    """``(array to compute into, array to copy it to afterwards or None)`` for ``out=``."""
+    if out is None:
+        return np.empty(shape), None
+    if not (isinstance(out, np.ndarray) and out.dtype == np.float64 and out.shape == shape
+            and out.flags.c_contiguous and out.flags.aligned and out.flags.writeable):
+        described = (f"{type(out).__name__} of shape {getattr(out, 'shape', '?')} and dtype "
+                     f"{getattr(out, 'dtype', '?')}")
+        raise InputShapeError(f"out: expected a writable C-contiguous float64 array of shape "
+                              f"{shape}, got a {described}")
+    if any(a is not None and np.may_share_memory(out, a) for a in arrays):
+        return np.empty(shape), out                           # out overlaps an input
+    return out, None
+
+
 class Dynamics:
     """Functions ``M, C, g, tau, h, fd, fk, friction, V`` of one generated module.
+
+    Each takes ``params=`` (free parameters), ``out=`` (an array of the result's shape to
+    write into, which is returned) and ``threads=`` (threads for a batch; results do not
+    depend on it).  Inputs may also be dask arrays chunked along the states, which gives a
+    dask array (:mod:`symdyn.runtime.distributed`).  A loaded module pickles: it is
+    loaded again from its folder (or from the sources it carries) on the other side.
 
     Attributes
     ----------
@@ -49,9 +80,35 @@ class Dynamics:
         self.n = n
         self.param_names = tuple(param_names)
         self.backend = backend
-        self._functions = {name: dict(spec, shape_tuple=tuple(spec["shape"]))
+        self._functions = {name: dict(spec, shape_tuple=tuple(spec["shape"]),
+                                      sizes_tuple=tuple(spec.get("sizes")
+                                                        or [n] * len(spec["inputs"])))
                            for name, spec in functions.items()}
-        self._caller = caller                # (function name, inputs, params, out, batch)
+        self._caller = caller        # (function name, inputs, params, out, batch, threads)
+        self._install_direct()
+
+    #: Methods that are exactly ``self.call(name, *inputs, params, out, threads)``: with the
+    #: compiled extension they are replaced, on the instance, by the compiled functions.
+    DIRECT = ("M", "C", "g", "tau", "h", "fd", "fk", "friction")
+
+    def _install_direct(self) -> None:
+        direct = getattr(self._caller, "direct", None)
+        if direct is None:
+            return
+        for method in self.DIRECT:
+            if method in self._functions:
+                function = direct(method, getattr(type(self), method).__get__(self))
+                if function is not None:
+                    setattr(self, method, function)
+
+    def __reduce__(self):
+        # load() records how to load the module again (symdyn.runtime.distributed)
+        origin = getattr(self, "_origin", None)
+        if origin is None:
+            import pickle
+            raise pickle.PicklingError(f"{self!r} was not made by symdyn.runtime.load, so it "
+                                       "cannot be loaded again elsewhere")
+        return origin["restore"], (origin["state"],)
 
     def __repr__(self):
         return (f"Dynamics({self.name!r}, n={self.n}, backend={self.backend!r}, "
@@ -83,11 +140,13 @@ class Dynamics:
                                   f"order {', '.join(self.param_names)}, got {array.shape}")
         return array
 
-    def call(self, function: str, *inputs, params=None, return_status=False):
+    def call(self, function: str, *inputs, params=None, return_status=False, out=None,
+             threads=None):
         """Call generated ``function`` with input vectors in its declared order.
 
         With ``return_status`` the result is ``(out, status)``, status being what the C
-        function returned (clamped rotor count for ``rotor_speeds``)."""
+        function returned (clamped rotor count for ``rotor_speeds``).  ``out``: an array
+        of the result's shape to write into (returned); ``threads``: threads for a batch."""
         spec = self._functions.get(function)
         if spec is None:
             raise SymdynError(f"{self.name} has no generated function {function!r}")
@@ -95,53 +154,67 @@ class Dynamics:
         if len(inputs) != len(names):
             raise InputShapeError(f"{function} takes {', '.join(names)}; got {len(inputs)} "
                                   "arrays")
-        sizes = spec.get("sizes") or [self.n] * len(names)
-        arrays = [as_state_array(x, size, name) for x, size, name in zip(inputs, sizes, names)]
+        threads = 1 if threads is None else thread_count(threads)
+        arrays = []
+        for value, size, name in zip(inputs, spec["sizes_tuple"], names):
+            if type(value) is not np.ndarray and is_dask_collection(value):
+                from .distributed import dask_call
+                return dask_call(self, function, inputs, params, threads, return_status, out)
+            arrays.append(as_state_array(value, size, name))
         batch_shape = arrays[0].shape[:-1] if arrays else ()
         for array, name in zip(arrays, names):
             if array.shape[:-1] != batch_shape:
                 raise InputShapeError(f"{function}: all inputs must be (n,) or share one "
                                       f"batch size; {name} has shape {array.shape}")
-        parameters = self._parameters(params)
-        out = np.empty(batch_shape + spec["shape_tuple"])
-        status = self._caller(function, arrays, parameters, out, bool(batch_shape))
-        return (out, status) if return_status else out
+        parameters = self._parameters(params) if self.param_names or params is not None \
+            else None
+        shape = batch_shape + spec["shape_tuple"] if batch_shape else spec["shape_tuple"]
+        if out is None:
+            target, copy_to = np.empty(shape), None
+        else:
+            target, copy_to = output_array(out, shape, [*arrays, parameters])
+        status = self._caller(function, arrays, parameters, target, bool(batch_shape),
+                              threads)
+        if copy_to is not None:
+            copy_to[...] = target
+            target = copy_to
+        return (target, status) if return_status else target
 
-    def M(self, q, params=None):
+    def M(self, q, params=None, *, out=None, threads=None):
         """Inertia matrix M(q): (n, n) or (N, n, n)."""
-        return self.call("M", q, params=params)
+        return self.call("M", q, params=params, out=out, threads=threads)
 
-    def C(self, q, dq, params=None):
+    def C(self, q, dq, params=None, *, out=None, threads=None):
         """Coriolis matrix C(q, dq): (n, n) or (N, n, n)."""
-        return self.call("C", q, dq, params=params)
+        return self.call("C", q, dq, params=params, out=out, threads=threads)
 
-    def g(self, q, params=None):
+    def g(self, q, params=None, *, out=None, threads=None):
         """Gravity torques g(q): (n,) or (N, n)."""
-        return self.call("g", q, params=params)
+        return self.call("g", q, params=params, out=out, threads=threads)
 
-    def tau(self, q, dq, ddq, params=None):
+    def tau(self, q, dq, ddq, params=None, *, out=None, threads=None):
         """Inverse dynamics tau(q, dq, ddq): (n,) or (N, n)."""
-        return self.call("tau", q, dq, ddq, params=params)
+        return self.call("tau", q, dq, ddq, params=params, out=out, threads=threads)
 
-    def h(self, q, dq, params=None):
+    def h(self, q, dq, params=None, *, out=None, threads=None):
         """Bias forces h = C dq + g + friction: (n,) or (N, n)."""
-        return self.call("h", q, dq, params=params)
+        return self.call("h", q, dq, params=params, out=out, threads=threads)
 
-    def fd(self, q, dq, tau, params=None):
+    def fd(self, q, dq, tau, params=None, *, out=None, threads=None):
         """Forward dynamics ddq = M^-1 (tau - h): (n,) or (N, n)."""
-        return self.call("fd", q, dq, tau, params=params)
+        return self.call("fd", q, dq, tau, params=params, out=out, threads=threads)
 
-    def fk(self, q, params=None):
+    def fk(self, q, params=None, *, out=None, threads=None):
         """Pose of the last link frame, (4, 4) or (N, 4, 4)."""
-        return self.call("fk", q, params=params)
+        return self.call("fk", q, params=params, out=out, threads=threads)
 
-    def friction(self, dq, params=None):
+    def friction(self, dq, params=None, *, out=None, threads=None):
         """Joint friction Fv dq + Fc sign(dq): (n,) or (N, n)."""
-        return self.call("friction", dq, params=params)
+        return self.call("friction", dq, params=params, out=out, threads=threads)
 
-    def V(self, q, params=None):
+    def V(self, q, params=None, *, threads=None):
         """Potential energy V(q) in J: a float, or (N,) for a batch."""
-        value = self.call("V", q, params=params)[..., 0]
+        value = self.call("V", q, params=params, threads=threads)[..., 0]
         return float(value) if value.ndim == 0 else value
 
 
@@ -152,9 +225,11 @@ class QuadrotorDynamics(Dynamics):
     rotor speeds in rad/s.
     """
 
-    def f(self, x, u, params=None):
+    DIRECT = Dynamics.DIRECT + ("f", "mixer")
+
+    def f(self, x, u, params=None, *, out=None, threads=None):
         """dx/dt = f(x, u): (12,) or (N, 12)."""
-        return self.call("f", x, u, params=params)
+        return self.call("f", x, u, params=params, out=out, threads=threads)
 
     def A_hover(self, params=None):
         """df/dx at hover, (12, 12)."""
@@ -168,9 +243,9 @@ class QuadrotorDynamics(Dynamics):
         """Rotor speeds at hover, (4,) rad/s."""
         return self.call("hover", params=params)
 
-    def mixer(self, u, params=None):
+    def mixer(self, u, params=None, *, out=None, threads=None):
         """Wrench [T, tau_x, tau_y, tau_z] of rotor speeds u: (4,) or (N, 4)."""
-        return self.call("mixer", u, params=params)
+        return self.call("mixer", u, params=params, out=out, threads=threads)
 
     def rotor_speeds(self, wrench, params=None):
         """Rotor speeds for a desired wrench, and how many rotors were clamped.

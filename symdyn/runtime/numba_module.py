@@ -9,6 +9,14 @@ from pathlib import Path
 import numpy as np
 
 from .c_library import check_status
+from .threads import run_chunks
+
+
+def module_alias(path: Path) -> str:
+    """The ``sys.modules`` name a generated module file is always registered under."""
+    path = Path(path).resolve()
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12]
+    return f"symdyn_generated_{path.stem}_{digest}"
 
 
 def import_module_file(path: Path):
@@ -20,8 +28,7 @@ def import_module_file(path: Path):
     always also under an alias derived from its content.
     """
     path = Path(path).resolve()
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12]
-    alias = f"symdyn_generated_{path.stem}_{digest}"
+    alias = module_alias(path)
     if alias in sys.modules:
         return sys.modules[alias]
     existing = sys.modules.get(path.stem)
@@ -46,8 +53,9 @@ def numba_caller(path: Path, functions: dict):
     run state by state through ``FUNC_into``); one with ``status`` "error" raises when a
     state failed (its outputs are NaN, which is how a batch reports it)."""
     module = import_module_file(path)
+    into_functions = {function: getattr(module, f"{function}_into") for function in functions}
 
-    def call(function, arrays, params, out, batched):
+    def call(function, arrays, params, out, batched, threads=1):
         spec = functions[function]
         extra = [params] if params is not None else []
         if batched:
@@ -57,14 +65,21 @@ def numba_caller(path: Path, functions: dict):
                 flat = out.reshape(-1, out.shape[-1])
                 return sum(into(*rows, *extra, target)
                            for *rows, target in zip(*flat_inputs, flat))
-            result = getattr(module, f"{function}_batch")(*flat_inputs, *extra)
-            out[...] = result.reshape(out.shape)
+            batch = getattr(module, f"{function}_batch")
+
+            def work(first, last):
+                result = batch(*[a[first:last] for a in flat_inputs], *extra)
+                out[first:last] = result.reshape(out[first:last].shape)
+                return 0
+            if len(flat_inputs[0]):
+                run_chunks(len(flat_inputs[0]), threads, work)
             if spec.get("status") == "error":
                 failed = int(np.isnan(out.reshape(len(flat_inputs[0]), -1)).any(axis=-1).sum())
                 check_status(function, spec, failed, f" at {failed} state(s)")
             return failed if spec.get("status") == "error" else 0
-        status = getattr(module, f"{function}_into")(*arrays, *extra, out.reshape(-1))
-        check_status(function, spec, status)
+        status = into_functions[function](*arrays, *extra, out.reshape(-1))
+        if status:
+            check_status(function, spec, status)
         return status
 
     call.module = module

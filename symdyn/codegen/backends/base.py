@@ -15,6 +15,9 @@ class Backend:
 
     name: str = ""
     templates: tuple = ()
+    #: Whether the templates write blocked (structure-of-arrays) batch entry points, for
+    #: which :mod:`symdyn.codegen.blocked` prints each function a second time.
+    blocked: bool = False
 
     def printer(self, slots: dict):
         """The SymPy printer of this language with symbols mapped to ``slots``."""
@@ -28,4 +31,10 @@ class Backend:
         """Language-specific strings of one function: ``signature`` (its declaration's
         arguments), ``arguments`` (its argument names) and ``batch_call`` (the arguments of
         state k inside the batch loop)."""
+        raise NotImplementedError
+
+    def block_slot(self, vector: str, index, per_state: bool) -> str:
+        """How the blocked kernel reads entry ``index`` of input ``vector`` for lane ``k``
+        (``per_state``: the vector differs between the states of a block); ``index`` None:
+        the lane array ``vector`` of a hoisted call."""
         raise NotImplementedError

@@ -35,6 +35,7 @@ class CBackend(Backend):
     name = "c"
     templates = (("c/dynamics.h.jinja", "{name}_dynamics.h"),
                  ("c/dynamics.c.jinja", "{name}_dynamics.c"))
+    blocked = True
 
     def printer(self, slots):
         return CPrinter(slots)
@@ -50,3 +51,10 @@ class CBackend(Backend):
         names = list(inputs) + (["params"] if has_params else [])
         return {"signature": ", ".join(arguments), "arguments": ", ".join(names),
                 "batch_call": ", ".join(batch)}
+
+    def block_slot(self, vector, index, per_state):
+        if index is None:
+            return f"{vector}[k]"
+        if not per_state:
+            return f"{vector}[{index}]"
+        return f"{vector}[{index} * SYMDYN_BLOCK + k]"

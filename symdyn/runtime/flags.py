@@ -1,0 +1,64 @@
+"""The flags the runtime compiles generated C with, and the CPU they target.
+
+``-march=native`` lets the compiler use the widest vectors of this CPU for the blocked
+entry points; the library is then only good for this CPU, so the CPU's identity joins the
+flags (``-DSYMDYN_CPU=<hash>``, a define that changes nothing in the code) and with them
+the cache key: a cache shared by different machines holds one library per CPU.  The other
+flags preserve every value: ``-fno-math-errno`` (sqrt need not set errno),
+``-fno-trapping-math`` (no floating-point traps are relied on) and ``-ffp-contract=off``
+(no fused multiply-adds, so results do not depend on the CPU either).
+"""
+from __future__ import annotations
+
+import hashlib
+import logging
+import platform
+import subprocess
+from functools import lru_cache
+from pathlib import Path
+
+from .compiler import DEFAULT_FLAGS, find_compiler
+
+log = logging.getLogger(__name__)
+
+VECTOR_FLAGS = ("-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off")
+
+
+@lru_cache(maxsize=1)
+def cpu_identity() -> str:
+    """A short hash of this CPU's model and feature flags (``/proc/cpuinfo`` on Linux)."""
+    text = platform.machine() + platform.processor()
+    try:
+        wanted = ("model name", "flags", "Features", "CPU implementer", "CPU part")
+        seen = {}
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key = line.split(":", 1)[0].strip()
+            if key in wanted and key not in seen:
+                seen[key] = line
+        text += "\n".join(seen[key] for key in sorted(seen))
+    except OSError:
+        pass
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+@lru_cache(maxsize=8)
+def native_flags(compiler_path: str) -> tuple:
+    """``("-march=native", "-DSYMDYN_CPU=...")`` if the compiler takes ``-march=native``,
+    else ``()``."""
+    try:
+        result = subprocess.run([compiler_path, "-march=native", "-x", "c", "-E", "-o",
+                                 "/dev/null", "-"], input="", capture_output=True, text=True,
+                                timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return ()
+    if result.returncode != 0:
+        log.info("%s does not take -march=native; building for the generic CPU",
+                 compiler_path)
+        return ()
+    return ("-march=native", f"-DSYMDYN_CPU={cpu_identity()}")
+
+
+def runtime_flags(compiler: str | None = None) -> tuple:
+    """The default flags of :func:`symdyn.runtime.load`: ``DEFAULT_FLAGS``, the
+    vectorisation flags and, where the compiler takes it, ``-march=native``."""
+    return DEFAULT_FLAGS + VECTOR_FLAGS + native_flags(find_compiler(compiler))

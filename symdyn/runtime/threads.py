@@ -1,0 +1,59 @@
+"""Batches over threads for the Python-side callers (ctypes, numba dispatchers).
+
+The compiled extension (:mod:`symdyn.runtime.extension`) splits batches over POSIX threads
+itself; the fallbacks split them here, over a shared thread pool, into contiguous chunks
+of states that each call processes with the GIL released (ctypes releases it for a foreign
+call; the generated numba batch functions are compiled ``nogil``).  Each state is computed
+the same way whichever chunk it falls in, so the results do not depend on ``threads``.
+"""
+from __future__ import annotations
+
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+from ..errors import InputShapeError
+
+#: Fewer states than this per thread are not worth a thread.
+STATES_PER_THREAD = 64
+
+_pool = None
+_pool_lock = threading.Lock()
+
+
+def thread_count(threads) -> int:
+    """``threads`` as a positive int (None: 1); a clear error otherwise."""
+    if threads is None:
+        return 1
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise InputShapeError(f"threads: expected a positive integer, got {threads!r}")
+    return threads
+
+
+def chunks(count: int, threads: int) -> list:
+    """Contiguous ``(first, last)`` ranges of ``count`` states for up to ``threads``
+    threads, each a multiple of 64 states but the last."""
+    threads = max(1, min(threads, count // STATES_PER_THREAD))
+    size = -(-count // threads)
+    size = -(-size // 64) * 64
+    return [(first, min(first + size, count)) for first in range(0, count, size)] or [(0, 0)]
+
+
+def _executor() -> ThreadPoolExecutor:
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            _pool = ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2),
+                                       thread_name_prefix="symdyn")
+        return _pool
+
+
+def run_chunks(count: int, threads: int, work) -> int:
+    """Call ``work(first, last)`` over the chunks of ``count`` states, on ``threads``
+    threads; returns the sum of what the calls return."""
+    ranges = chunks(count, threads)
+    if len(ranges) == 1:
+        return work(*ranges[0])
+    futures = [_executor().submit(work, first, last) for first, last in ranges[1:]]
+    total = work(*ranges[0])
+    return total + sum(future.result() for future in futures)
