@@ -78,6 +78,16 @@ void panda_V_batch(long count, const double *q, double *out);
 /* panda_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void panda_V_blocked(long count, const double *q, double *out);
 
+/* Integrates q'' = fd(q, q', tau) for `count` initial states (q0, dq0: count*7
+ * doubles) under constant joint torques (tau: count*7), from t = 0 over `steps` steps of dt
+ * by classic RK4 (method 0) or semi-implicit Euler (method 1), with the energy balance
+ * E - E0 - W checked after every step as symdyn.sim.simulate does (drift_tolerance may be
+ * INFINITY).  Every `every`-th step is recorded: q_out, dq_out: count*(steps/every+1)*7;
+ * kinetic_out, potential_out, work_out: count*(steps/every+1).  failed_step[i] is -1, or the
+ * step at which trajectory i failed (failure[i]: 1 non-finite state, 2 energy drift,
+ * 3 singular mass matrix; its later samples are NaN).  Returns the number of failures. */
+int panda_simulate(long count, long steps, long every, int method, double dt, double drift_tolerance, double energy_floor, const double *q0, const double *dq0, const double *tau, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out, long *failed_step, int *failure);
+
 #ifdef __cplusplus
 }
 #endif

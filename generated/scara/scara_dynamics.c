@@ -846,3 +846,172 @@ void scara_V_blocked(long count, const double *q, double *out)
     }
 }
 
+
+/* The energies of a block: 1/2 dq^T M dq and V. */
+static void scara_simulation_energy(const double *q, const double *dq, double *kinetic, double *potential)
+{
+    double mass[9 * SYMDYN_BLOCK];
+    scara_M_kernel(q, mass);
+    scara_V_kernel(q, potential);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double sum = 0.0;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                sum += dq[i * SYMDYN_BLOCK + k] * mass[(i * 3 + j) * SYMDYN_BLOCK + k] * dq[j * SYMDYN_BLOCK + k];
+        kinetic[k] = 0.5 * sum;
+    }
+}
+
+/* One stage: the acceleration, the power (tau - friction) . dq and the energy flow
+   |tau . dq| + |friction . dq|; status[k] is 1 where M was not positive definite. */
+static void scara_simulation_rates(const double *q, const double *dq, const double *torque, double *acceleration, double *power, double *flow, double *status)
+{
+    double friction[3 * SYMDYN_BLOCK];
+    double stage_status[SYMDYN_BLOCK];
+    scara_fd_kernel(q, dq, torque, acceleration, stage_status);
+    scara_friction_kernel(dq, friction);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double net = 0.0, applied = 0.0, lost = 0.0;
+        for (int i = 0; i < 3; ++i) {
+            const int at = i * SYMDYN_BLOCK + k;
+            net += (torque[at] - friction[at]) * dq[at];
+            applied += torque[at] * dq[at];
+            lost += friction[at] * dq[at];
+        }
+        power[k] = net;
+        flow[k] = fabs(applied) + fabs(lost);
+        if (stage_status[k] > status[k]) status[k] = stage_status[k];
+    }
+}
+
+static void scara_simulation_record(long first, int used, long sample, long samples, const double *q, const double *dq, const double *kinetic, const double *potential, const double *work, const long *failed, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out)
+{
+    for (int k = 0; k < used; ++k) {
+        const long at = (first + k) * samples + sample;
+        const int dead = failed[k] >= 0;
+        for (int i = 0; i < 3; ++i) {
+            q_out[at * 3 + i] = dead ? NAN : q[i * SYMDYN_BLOCK + k];
+            dq_out[at * 3 + i] = dead ? NAN : dq[i * SYMDYN_BLOCK + k];
+        }
+        kinetic_out[at] = dead ? NAN : kinetic[k];
+        potential_out[at] = dead ? NAN : potential[k];
+        work_out[at] = dead ? NAN : work[k];
+    }
+}
+
+int scara_simulate(long count, long steps, long every, int method, double dt, double drift_tolerance, double energy_floor, const double *q0, const double *dq0, const double *tau, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out, long *failed_step, int *failure)
+{
+    const int n = 3;
+    const long samples = steps / every + 1;
+    const double half = 0.5 * dt, sixth = dt / 6.0;
+    double q[3 * SYMDYN_BLOCK], dq[3 * SYMDYN_BLOCK], torque[3 * SYMDYN_BLOCK];
+    double a1[3 * SYMDYN_BLOCK], a2[3 * SYMDYN_BLOCK], a3[3 * SYMDYN_BLOCK], a4[3 * SYMDYN_BLOCK];
+    double q2[3 * SYMDYN_BLOCK], v2[3 * SYMDYN_BLOCK], q3[3 * SYMDYN_BLOCK], v3[3 * SYMDYN_BLOCK];
+    double q4[3 * SYMDYN_BLOCK], v4[3 * SYMDYN_BLOCK];
+    double p1[SYMDYN_BLOCK], p2[SYMDYN_BLOCK], p3[SYMDYN_BLOCK], p4[SYMDYN_BLOCK];
+    double f1[SYMDYN_BLOCK], f2[SYMDYN_BLOCK], f3[SYMDYN_BLOCK], f4[SYMDYN_BLOCK];
+    double kinetic[SYMDYN_BLOCK], potential[SYMDYN_BLOCK], kinetic0[SYMDYN_BLOCK], potential0[SYMDYN_BLOCK];
+    double work[SYMDYN_BLOCK], flow[SYMDYN_BLOCK], scale[SYMDYN_BLOCK], singular[SYMDYN_BLOCK];
+    long failed[SYMDYN_BLOCK];
+    int reason[SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q0 + first * n, n, used, q);
+        symdyn_block_gather(dq0 + first * n, n, used, dq);
+        symdyn_block_gather(tau + first * n, n, used, torque);
+        scara_simulation_energy(q, dq, kinetic0, potential0);
+        for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+            kinetic[k] = kinetic0[k];
+            potential[k] = potential0[k];
+            work[k] = 0.0;
+            flow[k] = 0.0;
+            scale[k] = fabs(kinetic0[k]);
+            singular[k] = 0.0;
+            failed[k] = -1;
+            reason[k] = 0;
+        }
+        scara_simulation_record(first, used, 0, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+        for (long step = 0; step < steps; ++step) {
+            if (method == 0) {
+                /* the work and the energy flow are integrated by the same stages */
+                scara_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q2[i] = q[i] + half * dq[i];
+                    v2[i] = dq[i] + half * a1[i];
+                }
+                scara_simulation_rates(q2, v2, torque, a2, p2, f2, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q3[i] = q[i] + half * v2[i];
+                    v3[i] = dq[i] + half * a2[i];
+                }
+                scara_simulation_rates(q3, v3, torque, a3, p3, f3, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q4[i] = q[i] + dt * v3[i];
+                    v4[i] = dq[i] + dt * a3[i];
+                }
+                scara_simulation_rates(q4, v4, torque, a4, p4, f4, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    const double velocity = dq[i];
+                    q[i] = q[i] + sixth * (velocity + 2 * v2[i] + 2 * v3[i] + v4[i]);
+                    dq[i] = velocity + sixth * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + sixth * (p1[k] + 2 * p2[k] + 2 * p3[k] + p4[k]);
+                    flow[k] += sixth * (f1[k] + 2 * f2[k] + 2 * f3[k] + f4[k]);
+                }
+            } else {
+                scara_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    dq[i] = dq[i] + dt * a1[i];
+                    q[i] = q[i] + dt * dq[i];
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + dt * p1[k];
+                    flow[k] += dt * f1[k];
+                }
+            }
+            scara_simulation_energy(q, dq, kinetic, potential);
+            int alive = 0;
+            for (int k = 0; k < used; ++k) {
+                if (failed[k] >= 0) continue;
+                int finite = 1;
+                for (int i = 0; i < n; ++i)
+                    finite &= isfinite(q[i * SYMDYN_BLOCK + k]) && isfinite(dq[i * SYMDYN_BLOCK + k]);
+                if (!finite) {
+                    failed[k] = step + 1;
+                    reason[k] = singular[k] > 0.0 ? 3 : 1;
+                    continue;
+                }
+                const double moved = fabs(potential[k] - potential0[k]);
+                if (fabs(kinetic[k]) > scale[k]) scale[k] = fabs(kinetic[k]);
+                if (moved > scale[k]) scale[k] = moved;
+                if (fabs(work[k]) > scale[k]) scale[k] = fabs(work[k]);
+                if (flow[k] > scale[k]) scale[k] = flow[k];
+                if (isfinite(drift_tolerance)) {
+                    const double residual = kinetic[k] + potential[k] - kinetic0[k] - potential0[k] - work[k];
+                    if (fabs(residual) > drift_tolerance * scale[k] + energy_floor) {
+                        failed[k] = step + 1;
+                        reason[k] = 2;
+                        continue;
+                    }
+                }
+                ++alive;
+            }
+            if ((step + 1) % every == 0)
+                scara_simulation_record(first, used, (step + 1) / every, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+            if (alive == 0) {
+                for (long sample = (step + 1) / every + 1; sample < samples; ++sample)
+                    scara_simulation_record(first, used, sample, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+                break;
+            }
+        }
+        for (int k = 0; k < used; ++k) {
+            failed_step[first + k] = failed[k];
+            failure[first + k] = reason[k];
+            failures += failed[k] >= 0;
+        }
+    }
+    return failures;
+}
+

@@ -5,10 +5,12 @@ from .. import registry
 from .backends import BACKENDS
 from .emission import TARGETS, OptimisedModule, emit, manifest, preamble, render, render_all
 from .functions import FunctionSpec, manipulator_functions, quadrotor_functions
+from .simulation import SimulationSpec, manipulator_simulation
 
-registry.register("manipulator", functions=manipulator_functions)
+registry.register("manipulator", functions=manipulator_functions,
+                  simulation=manipulator_simulation)
 registry.register("quadrotor", functions=quadrotor_functions)
 
-__all__ = ["BACKENDS", "FunctionSpec", "OptimisedModule", "TARGETS", "emit", "manifest",
-           "manipulator_functions", "preamble", "quadrotor_functions", "render",
-           "render_all"]
+__all__ = ["BACKENDS", "FunctionSpec", "OptimisedModule", "SimulationSpec", "TARGETS", "emit",
+           "manifest", "manipulator_functions", "manipulator_simulation", "preamble",
+           "quadrotor_functions", "render", "render_all"]

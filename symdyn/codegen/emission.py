@@ -108,13 +108,16 @@ def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> 
     name = eom.robot.name
     functions = [_function_context(spec, optimised.blocks[spec.name], backend, eom)
                  for spec in optimised.functions]
+    simulation = (registry.slot(eom, "simulation")(eom)
+                  if registry.has_slot(eom, "simulation") else None)
     files = {}
     for template_name, pattern in backend.templates:
         template = code_environment().get_template(template_name)
         files[pattern.format(name=name)] = template.render(
             preamble=preamble(template_name, robot_hash), name=name, prefix=name.upper(),
             guard=f"SYMDYN_{name.upper()}_DYNAMICS_H", n=eom.dof,
-            param_names=[p.name for p in eom.params], functions=functions)
+            param_names=[p.name for p in eom.params], functions=functions,
+            simulation=simulation)
     return files
 
 

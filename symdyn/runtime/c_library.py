@@ -9,6 +9,7 @@ from __future__ import annotations
 import ctypes
 
 from ..errors import SymdynError
+from .integration import c_integrator
 from .threads import run_chunks
 
 
@@ -66,6 +67,7 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
         return result
 
     call.library = library
+    call.integrate = c_integrator(library, name, has_params)
     return call
 
 

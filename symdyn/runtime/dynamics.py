@@ -180,6 +180,33 @@ class Dynamics:
             target = copy_to
         return (target, status) if return_status else target
 
+    @property
+    def can_integrate(self) -> bool:
+        """Whether the module has the generated C's batched simulation (``integrate``)."""
+        return getattr(self._caller, "integrate", None) is not None
+
+    def integrate(self, q0, dq0, tau, dt: float, steps: int, method: str = "rk4",
+                  every: int = 1, drift_tolerance: float = float("inf"),
+                  energy_floor: float = 0.0, params=None, threads=None) -> dict:
+        """Integrate a batch of trajectories in the generated C (``NAME_simulate``).
+
+        The raw entry point of :func:`symdyn.sim.simulate` for (N, n) initial states: q0,
+        dq0 and the constant torques tau are (N, n); see
+        :func:`symdyn.runtime.integration.c_integrator` for what it returns.
+        """
+        integrate = getattr(self._caller, "integrate", None)
+        if integrate is None:
+            raise SymdynError(f"{self.name} ({self.backend}) has no batched simulation in "
+                              "generated C")
+        arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (q0, dq0, tau)]
+        for array, label in zip(arrays, ("q0", "dq0", "tau")):
+            if array.ndim != 2 or array.shape != arrays[0].shape or array.shape[1] != self.n:
+                raise InputShapeError(f"{label}: expected shape (N, {self.n}) like q0, got "
+                                      f"{array.shape}")
+        return integrate(*arrays, self._parameters(params), int(steps), int(every), method,
+                         float(dt), float(drift_tolerance), float(energy_floor),
+                         1 if threads is None else thread_count(threads))
+
     def M(self, q, params=None, *, out=None, threads=None):
         """Inertia matrix M(q): (n, n) or (N, n, n)."""
         return self.call("M", q, params=params, out=out, threads=threads)

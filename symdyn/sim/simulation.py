@@ -12,13 +12,13 @@ step is too large instead of returning garbage.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SymdynError
-from ..files import write_atomic
 from ..progress import progress
+from .batch import simulate_batch
+from .trajectory import SimulationError, Trajectory
 
 log = logging.getLogger(__name__)
 
@@ -29,52 +29,6 @@ DRIFT_TOLERANCES = {"rk4": 1e-3, "semi-implicit": 5e-2, "scipy": 1e-6}
 # Absolute slack (J) per method: symplectic Euler's energy error is O(dt) of the energy
 # scale of the motion from its very first step, when the kinetic energy is still tiny.
 ENERGY_FLOORS = {"rk4": 1e-6, "semi-implicit": 1e-3, "scipy": 1e-6}
-
-
-class SimulationError(SymdynError):
-    """The integration became unreliable (energy drift or a non-finite state)."""
-
-
-@dataclass(frozen=True)
-class Trajectory:
-    """A simulated trajectory; arrays over K time samples.
-
-    Attributes
-    ----------
-    t : (K,) s
-    q, dq : (K, n) joint positions and velocities
-    tau : (K, n) applied joint torques
-    kinetic, potential : (K,) J
-    work : (K,) J, work of the applied torques minus friction losses since t = 0
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    dq: np.ndarray
-    tau: np.ndarray
-    kinetic: np.ndarray
-    potential: np.ndarray
-    work: np.ndarray
-
-    @property
-    def energy(self) -> np.ndarray:
-        """Total mechanical energy E = T + V, (K,)."""
-        return self.kinetic + self.potential
-
-    @property
-    def energy_residual(self) -> np.ndarray:
-        """E(t) - E(0) - W(t): zero for an exact integration, (K,)."""
-        return self.energy - self.energy[0] - self.work
-
-    def to_csv(self, path) -> None:
-        """Write t, q_i, dq_i, tau_i, kinetic, potential columns (atomically)."""
-        n = self.q.shape[1]
-        header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"dq{i + 1}" for i in range(n)]
-                  + [f"tau{i + 1}" for i in range(n)] + ["kinetic", "potential"])
-        table = np.column_stack([self.t, self.q, self.dq, self.tau, self.kinetic,
-                                 self.potential])
-        lines = [",".join(header)] + [",".join(f"{x:.17g}" for x in row) for row in table]
-        write_atomic(path, "\n".join(lines) + "\n")
 
 
 def energy(dynamics, q, dq, params=None) -> tuple[float, float]:
@@ -94,16 +48,23 @@ def _torque_function(torque, n):
 
 def simulate(dynamics, q0, dq0, torque=0.0, t_end: float = 5.0, dt: float = 1e-3,
              method: str = "rk4", params=None, drift_tolerance: float | None = None,
-             energy_floor: float | None = None, show_progress: bool = False) -> Trajectory:
+             energy_floor: float | None = None, show_progress: bool = False,
+             record_every: int = 1, threads=None):
     """Integrate q̈ = fd(q, q̇, τ) from (q0, dq0) over [0, t_end] with step ``dt``.
+
+    Given (N, n) initial states, all N trajectories are integrated at once
+    (:mod:`symdyn.sim.batch`): with constant torques and the C backend in one call of the
+    generated C (``NAME_simulate``, vectorised across states), else with one batched call
+    per stage; the result is a :class:`~symdyn.sim.batch.Trajectories`.
 
     Parameters
     ----------
     dynamics : symdyn.runtime.dynamics.Dynamics
         Loaded generated code (C or numba).
-    q0, dq0 : array_like, (n,)
-    torque : float, array_like (n,) or callable ``torque(t, q, dq) -> (n,)``
+    q0, dq0 : array_like, (n,) or (N, n)
+    torque : float, array_like (n,) or (N, n), or callable ``torque(t, q, dq) -> (n,)``
         Applied joint torques (N m / N); held constant over each RK4 stage evaluation.
+        For a batch, a callable gets (N, n) arrays and returns (N, n).
     t_end, dt : float
         Duration and step (s).
     method : {"rk4", "semi-implicit", "scipy"}
@@ -119,15 +80,22 @@ def simulate(dynamics, q0, dq0, torque=0.0, t_end: float = 5.0, dt: float = 1e-3
         when every energy is tiny, are not judged on round-off and friction switching
         (``None``: the method's default in ``ENERGY_FLOORS``).
     show_progress : bool
+        (single state only)
+    record_every : int
+        Batches: keep every ``record_every``-th step (it must divide the steps).
+    threads : int, optional
+        Batches: threads to split the states over.
 
     Returns
     -------
-    Trajectory
+    Trajectory, or Trajectories for (N, n) initial states
 
     Raises
     ------
     SimulationError
-        If the state becomes non-finite or the energy balance drifts past the tolerance.
+        If the state becomes non-finite or the energy balance drifts past the tolerance
+        (for a batch: of any trajectory; the error's ``failed`` lists them and its
+        ``trajectories`` holds the result, NaN after each failure).
     """
     if method not in METHODS:
         raise SymdynError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
@@ -138,12 +106,15 @@ def simulate(dynamics, q0, dq0, torque=0.0, t_end: float = 5.0, dt: float = 1e-3
     if energy_floor is None:
         energy_floor = ENERGY_FLOORS[method]
     n = dynamics.n
-    q = np.array(q0, dtype=float).reshape(n)
-    dq = np.array(dq0, dtype=float).reshape(n)
-    torque_of = _torque_function(torque, n)
     steps = int(round(t_end / dt))
     if steps < 1:
         raise SymdynError("t_end must be at least one step long")
+    if np.ndim(q0) == 2:
+        return simulate_batch(dynamics, q0, dq0, torque, steps, dt, method, params,
+                              drift_tolerance, energy_floor, record_every, threads)
+    q = np.array(q0, dtype=float).reshape(n)
+    dq = np.array(dq0, dtype=float).reshape(n)
+    torque_of = _torque_function(torque, n)
     times = np.arange(steps + 1) * dt
     if method == "scipy":
         return _simulate_scipy(dynamics, q, dq, torque_of, times, params, drift_tolerance,
