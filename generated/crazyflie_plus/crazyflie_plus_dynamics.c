@@ -155,7 +155,7 @@ static void crazyflie_plus_f_kernel(const double *restrict x, const double *rest
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         t0[k] = tan(x[4 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t2 = x[10 * SYMDYN_BLOCK + k]*t1[k];
         const double t4 = x[11 * SYMDYN_BLOCK + k]*t3[k];
         const double t6 = 1.0/t5[k];
@@ -422,7 +422,7 @@ void crazyflie_plus_mixer_batch(long count, const double *u, double *out)
 
 static void crazyflie_plus_mixer_kernel(const double *restrict u, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t0 = u[0 * SYMDYN_BLOCK + k]*u[0 * SYMDYN_BLOCK + k];
         const double t1 = u[1 * SYMDYN_BLOCK + k]*u[1 * SYMDYN_BLOCK + k];
         const double t2 = u[2 * SYMDYN_BLOCK + k]*u[2 * SYMDYN_BLOCK + k];
@@ -481,7 +481,7 @@ int crazyflie_plus_rotor_speeds_batch(long count, const double *wrench, double *
 
 static void crazyflie_plus_rotor_speeds_kernel(const double *restrict wrench, double *restrict out, double *restrict status)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t0 = 377209242.993998*wrench[2 * SYMDYN_BLOCK + k];
         const double t1 = 8675812.588861953*wrench[0 * SYMDYN_BLOCK + k];
         const double t2 = 345284228.97737753*wrench[3 * SYMDYN_BLOCK + k];

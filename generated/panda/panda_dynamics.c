@@ -430,7 +430,7 @@ static void panda_M_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t24[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t25[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm0 = 0.0031274395439999996*t0[k] + 0.007735484874*t1[k];
         const double wm1 = 0.007735484874*t0[k] - 0.0031274395439999996*t1[k];
         const double t2 = 0.000395108718315752*t0[k];
@@ -1496,7 +1496,7 @@ static void panda_C_kernel(const double *restrict q, const double *restrict dq, 
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t46[k] = sin(q[6 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t47[k] = cos(q[6 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wc1 = -z0[k];
         const double wc22 = t0[k]*wc0[k];
         const double wc23 = -t1[k]*wc0[k];
@@ -2309,7 +2309,7 @@ static void panda_g_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wg0 = 0.0031274395439999996*t0[k] + 0.007735484874*t1[k];
         const double wg1 = 0.007735484874*t0[k] - 0.0031274395439999996*t1[k];
         const double wg2 = 0.16496755269500002 + wg0;
@@ -2742,7 +2742,7 @@ static void panda_tau_kernel(const double *restrict q, const double *restrict dq
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = cos(q[6 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[6 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wt8 = 0.03733744848940622*ddq[0 * SYMDYN_BLOCK + k];
         const double wt13 = -9.81*t0[k];
         const double wt14 = -9.81*t1[k];
@@ -3444,7 +3444,7 @@ static void panda_h_kernel(const double *restrict q, const double *restrict dq, 
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[6 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[6 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wh10 = -9.81*t0[k];
         const double wh11 = -9.81*t1[k];
         const double wh12 = -dq[0 * SYMDYN_BLOCK + k]*t0[k];
@@ -4448,7 +4448,7 @@ static void panda_fd_kernel(const double *restrict q, const double *restrict dq,
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t24[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t25[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm0 = 0.0031274395439999996*t0[k] + 0.007735484874*t1[k];
         const double wm1 = 0.007735484874*t0[k] - 0.0031274395439999996*t1[k];
         const double t2 = 0.000395108718315752*t0[k];
@@ -5367,7 +5367,7 @@ static void panda_fk_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t27[k] = cos(q[6 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t29[k] = sin(q[6 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t2 = t0[k]*t1[k];
         const double t6 = -t2 + t3[k]*t4[k]*t5[k];
         const double t8 = t6*t7[k];
@@ -5463,7 +5463,7 @@ void panda_friction_batch(long count, const double *dq, double *out)
 
 static void panda_friction_kernel(const double *restrict dq, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 0;
         out[1 * SYMDYN_BLOCK + k] = 0;
         out[2 * SYMDYN_BLOCK + k] = 0;
@@ -5567,7 +5567,7 @@ static void panda_V_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t21[k] = cos(q[6 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[6 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t25[k] = sin(q[6 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t4 = t1[k]*z0[k];
         const double t5 = t3[k]*t4;
         const double t6 = -t5 + t0[k]*t2[k];

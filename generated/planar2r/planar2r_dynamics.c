@@ -127,7 +127,7 @@ static void planar2r_M_kernel(const double *restrict q, const double *restrict p
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t1 = params[6]*params[8];
         const double wm0 = t0[k]*t1;
         const double t2 = params[1] + params[8]*params[6]*params[6];
@@ -191,7 +191,7 @@ static void planar2r_C_kernel(const double *restrict q, const double *restrict d
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wk0 = -params[3]*params[6]*params[8]*z0[k];
         const double t0 = dq[1 * SYMDYN_BLOCK + k]*wk0;
         const double t1 = dq[0 * SYMDYN_BLOCK + k]*wk0;
@@ -257,7 +257,7 @@ static void planar2r_g_kernel(const double *restrict q, const double *restrict p
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t1 = params[6]*params[8];
         const double wg0 = t0[k]*t1;
         const double wg1 = t1*t2[k];
@@ -339,7 +339,7 @@ static void planar2r_tau_kernel(const double *restrict q, const double *restrict
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wt0 = params[2]*z0[k];
         const double wt1 = params[2]*z1[k];
         const double wt2 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
@@ -432,7 +432,7 @@ static void planar2r_h_kernel(const double *restrict q, const double *restrict d
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wh0 = params[2]*z0[k];
         const double wh1 = params[2]*z1[k];
         const double wh2 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
@@ -568,7 +568,7 @@ static void planar2r_fd_kernel(const double *restrict q, const double *restrict 
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t1 = params[6]*params[8];
         const double wm0 = t0[k]*t1;
         const double t2 = params[1] + params[8]*params[6]*params[6];
@@ -705,7 +705,7 @@ static void planar2r_fk_kernel(const double *restrict q, const double *restrict 
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[0 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t2 = t0[k]*t1[k];
         const double t5 = -t2 + t3[k]*t4[k];
         const double t6 = t1[k]*t3[k];
@@ -758,7 +758,7 @@ void planar2r_friction_batch(long count, const double *dq, const double *params,
 
 static void planar2r_friction_kernel(const double *restrict dq, const double *restrict params, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 0;
         out[1 * SYMDYN_BLOCK + k] = 0;
     }
@@ -811,7 +811,7 @@ static void planar2r_V_kernel(const double *restrict q, const double *restrict p
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t1 = params[3]*t0[k];
         const double t2 = z0[k]*z1[k];
         const double t3 = t0[k]*z2[k];

@@ -315,7 +315,7 @@ static void puma560_M_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm0 = 1.9999999999999998e-05*t0[k];
         const double wm1 = -1.9999999999999998e-05*t1[k];
         const double wm2 = t0[k]*wm0 - t1[k]*wm1;
@@ -822,7 +822,7 @@ static void puma560_C_kernel(const double *restrict q, const double *restrict dq
         if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t40[k] = sin(q[4 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t93[k] = sin(q[3 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t2 = t0[k]*t1[k];
         const double t5 = t3[k]*t4[k];
         const double wk0 = 5.898059818321144e-17*t0[k] - 3.469446951953614e-18*t2 - 3.469446951953614e-18*t5;
@@ -1174,7 +1174,7 @@ static void puma560_g_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = sin(q[3 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wg0 = -0.0028799999999999997*t0[k];
         const double wg1 = 0.0028799999999999997*t1[k];
         const double wg2 = t2[k]*wg0;
@@ -1457,7 +1457,7 @@ static void puma560_tau_kernel(const double *restrict q, const double *restrict 
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[5 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[5 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wt4 = 3.1610422856250002*ddq[0 * SYMDYN_BLOCK + k];
         const double wt5 = 9.81*t0[k];
         const double wt6 = 9.81*t1[k];
@@ -1892,7 +1892,7 @@ static void puma560_h_kernel(const double *restrict q, const double *restrict dq
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wh3 = 9.81*t0[k];
         const double wh4 = 9.81*t1[k];
         const double wh5 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
@@ -2517,7 +2517,7 @@ static void puma560_fd_kernel(const double *restrict q, const double *restrict d
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm0 = 1.9999999999999998e-05*t0[k];
         const double wm1 = -1.9999999999999998e-05*t1[k];
         const double wm2 = t0[k]*wm0 - t1[k]*wm1;
@@ -3124,7 +3124,7 @@ static void puma560_fk_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t20[k] = cos(q[5 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t22[k] = sin(q[5 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t3 = t1[k]*t2[k];
         const double t4 = t0[k]*t3;
         const double t7 = -t4 + t0[k]*t5[k]*t6[k];
@@ -3201,7 +3201,7 @@ void puma560_friction_batch(long count, const double *dq, double *out)
 
 static void puma560_friction_kernel(const double *restrict dq, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 5.8018217679508*dq[0 * SYMDYN_BLOCK + k] + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
         out[1 * SYMDYN_BLOCK + k] = 9.496868641825001*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
         out[2 * SYMDYN_BLOCK + k] = 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903721997*dq[2 * SYMDYN_BLOCK + k];
@@ -3270,7 +3270,7 @@ static void puma560_V_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[3 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t3 = t1[k]*t2[k];
         const double t5 = t0[k]*t2[k];
         const double t6 = t1[k]*t4[k];

@@ -130,7 +130,7 @@ static void scara_M_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm5 = 0.6795000000000001*t0[k];
         const double t2 = 0.0005*t1[k];
         const double wm8 = -t2 + 0.15700250000000004*t0[k];
@@ -209,7 +209,7 @@ static void scara_C_kernel(const double *restrict q, const double *restrict dq, 
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t1 = z0[k]*z0[k];
         const double wk0 = 1.3552527156068805e-20*t1 - 2.7755575615628914e-17*t0[k];
         const double wk1 = -0.22083750000000008*t0[k];
@@ -259,7 +259,7 @@ void scara_g_batch(long count, const double *q, double *out)
 
 static void scara_g_kernel(const double *restrict q, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 0;
         out[1 * SYMDYN_BLOCK + k] = 0;
         out[2 * SYMDYN_BLOCK + k] = -10.791000000000002;
@@ -337,7 +337,7 @@ static void scara_tau_kernel(const double *restrict q, const double *restrict dq
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wt0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
         const double wt6 = 0.43697000000000014*ddq[0 * SYMDYN_BLOCK + k];
         const double wt9 = -0.325*wt0;
@@ -437,7 +437,7 @@ static void scara_h_kernel(const double *restrict q, const double *restrict dq, 
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wh0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
         const double wh6 = -0.325*wh0;
         const double wh7 = t0[k]*wh6;
@@ -579,7 +579,7 @@ static void scara_fd_kernel(const double *restrict q, const double *restrict dq,
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm5 = 0.6795000000000001*t0[k];
         const double t2 = 0.0005*t1[k];
         const double wm8 = -t2 + 0.15700250000000004*t0[k];
@@ -741,7 +741,7 @@ static void scara_fk_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[0 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t2 = t0[k]*t1[k];
         const double t5 = t2 - t3[k]*t4[k];
         const double t6 = t1[k]*t3[k];
@@ -795,7 +795,7 @@ void scara_friction_batch(long count, const double *dq, double *out)
 
 static void scara_friction_kernel(const double *restrict dq, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 0.6*dq[0 * SYMDYN_BLOCK + k] + 0.9*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
         out[1 * SYMDYN_BLOCK + k] = 0.5*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]) + 0.3*dq[1 * SYMDYN_BLOCK + k];
         out[2 * SYMDYN_BLOCK + k] = 4.0*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 8.0*dq[2 * SYMDYN_BLOCK + k];
@@ -829,7 +829,7 @@ void scara_V_batch(long count, const double *q, double *out)
 
 static void scara_V_kernel(const double *restrict q, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 29.236743000000004 - 10.791000000000002*q[2 * SYMDYN_BLOCK + k];
     }
 }

@@ -303,7 +303,7 @@ static void ur5_M_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm0 = 0.00016910999999999999*t0[k];
         const double wm1 = -0.00016910999999999999*t1[k];
         const double wm2 = t0[k]*wm0 - t1[k]*wm1;
@@ -820,7 +820,7 @@ static void ur5_C_kernel(const double *restrict q, const double *restrict dq, do
         if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = cos(q[4 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t9 = t1[k]*t4[k];
         const double t10 = t8[k]*t9;
         const double t11 = t10*t7[k];
@@ -1191,7 +1191,7 @@ static void ur5_g_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wg0 = -0.0351648539*z0[k];
         const double wg2 = 0.150887345*t0[k] + t1[k]*wg0;
         const double wg3 = -0.150887345*t1[k] + t0[k]*wg0;
@@ -1487,7 +1487,7 @@ static void ur5_tau_kernel(const double *restrict q, const double *restrict dq, 
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[5 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[5 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wt6 = 2.1195902226940917*ddq[0 * SYMDYN_BLOCK + k];
         const double wt9 = 9.81*t0[k];
         const double wt10 = 9.81*t1[k];
@@ -1953,7 +1953,7 @@ static void ur5_h_kernel(const double *restrict q, const double *restrict dq, do
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wh6 = 9.81*t0[k];
         const double wh7 = 9.81*t1[k];
         const double wh8 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
@@ -2598,7 +2598,7 @@ static void ur5_fd_kernel(const double *restrict q, const double *restrict dq, c
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm0 = 0.00016910999999999999*t0[k];
         const double wm1 = -0.00016910999999999999*t1[k];
         const double wm2 = t0[k]*wm0 - t1[k]*wm1;
@@ -3209,7 +3209,7 @@ static void ur5_fk_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = cos(q[5 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t19[k] = sin(q[5 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t3 = t1[k]*t2[k];
         const double t6 = -t0[k]*t3 + t0[k]*t4[k]*t5[k];
         const double t8 = t2[k]*t4[k];
@@ -3286,7 +3286,7 @@ void ur5_friction_batch(long count, const double *dq, double *out)
 
 static void ur5_friction_kernel(const double *restrict dq, double *restrict out)
 {
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         out[0 * SYMDYN_BLOCK + k] = 0;
         out[1 * SYMDYN_BLOCK + k] = 0;
         out[2 * SYMDYN_BLOCK + k] = 0;
@@ -3358,7 +3358,7 @@ static void ur5_V_kernel(const double *restrict q, double *restrict out)
         if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[3 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
     }
-for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double t3 = t1[k]*t2[k];
         const double t5 = t0[k]*t4[k];
         const double t6 = t1[k]*t4[k] - t0[k]*t2[k];

@@ -1,6 +1,8 @@
 """Benchmarks, side by side in one run: derivation stages, generated C and numba code (single
-calls from Python, batches, and C called from C), the numeric RNEA (numpy and numba) and
-Pinocchio (if installed).  Reports ratios, the machine, versions and operation counts.
+calls from Python through the compiled extension and through ctypes / numba dispatchers,
+blocked batches, and C called from C), the numeric RNEA (numpy and numba), Pinocchio (if
+installed) from Python and C++, batches over two threads and the batched simulation
+(:mod:`.scaling`).  Reports ratios, the machine, versions and operation counts.
 
 Timings are the best of several repeats (the machine may be shared); no test asserts them.
 """
@@ -25,6 +27,7 @@ from ..numeric.rnea import rnea, rnea_numpy
 from ..runtime import load
 from ..symbolic.derivation import derive
 from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
+from .scaling import simulation_rates, thread_scaling
 
 FUNCTIONS = ("tau", "M", "C", "g", "fd")
 
@@ -106,10 +109,13 @@ def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
                              "(symdyn/bench/timers/pinocchio_timer.cpp, -O3)"}
 
 
-def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False) -> dict:
+def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False,
+                  thread_states: int = 200_000, simulation_states: int = 256) -> dict:
     """Run every benchmark for one robot; returns a JSON-ready report."""
     repeats, number = (2, 20) if quick else (7, 2000)
     batch = min(batch, 50) if quick else batch
+    thread_states = min(thread_states, 2000) if quick else thread_states
+    simulation_states = min(simulation_states, 16) if quick else simulation_states
     robot = load_robot(robot_name)
     if robot.parameters:
         raise SymdynError(f"{robot.name} has free parameters; benchmark a robot with "
@@ -139,7 +145,12 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     c_dynamics = load(folder, backend="c")
     report["derivation_seconds"]["compile C"] = time.perf_counter() - start
     numba_dynamics = load(folder, backend="numba")
+    ctypes_dynamics = load(folder, backend="c", extension=False)
+    dispatcher_dynamics = load(folder, backend="numba", extension=False)
     module = numba_dynamics._caller.module
+    report["extension"] = {backend: type(dynamics.tau).__name__ == "builtin_function_or_method"
+                           for backend, dynamics in (("c", c_dynamics),
+                                                     ("numba", numba_dynamics))}
 
     rng = np.random.default_rng(0)
     q, dq, ddq = rng.uniform(-1, 1, (3, n))
@@ -149,6 +160,7 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     for function in ("tau", "M", "C", "g", "fd"):
         getattr(module, function)(*arguments[function])        # compile before timing
         getattr(module, f"{function}_batch")(*batches[function])
+        getattr(numba_dynamics, function)(*arguments[function])  # and the cfunc bridges
     results = {}
     for function in FUNCTIONS:
         single, many = arguments[function], batches[function]
@@ -157,8 +169,13 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
                                      repeats, number),
             "c_python_batch": _best(lambda: getattr(c_dynamics, function)(*many),
                                     repeats, max(1, number // 50)) / batch,
-            "numba_python_single": _best(lambda: getattr(module, function)(*single),
+            "c_ctypes_single": _best(lambda: getattr(ctypes_dynamics, function)(*single),
+                                     repeats, max(1, number // 4)),
+            "numba_python_single": _best(lambda: getattr(numba_dynamics, function)(*single),
                                          repeats, number),
+            "numba_dispatcher_single": _best(
+                lambda: getattr(dispatcher_dynamics, function)(*single), repeats,
+                max(1, number // 4)),
             "numba_batch": _best(lambda: getattr(module, f"{function}_batch")(*many),
                                  repeats, max(1, number // 50)) / batch,
         }
@@ -203,14 +220,29 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
         if "pinocchio_cpp" in row and "c_from_c" in row:
             ratios[f"{function}: Pinocchio C++ {algorithm} / C from C"] = (
                 row["pinocchio_cpp"] / row["c_from_c"])
-    if "pinocchio_cpp" in results["fd"]:
-        ratios["fd: Pinocchio C++ aba / C fd batch per state"] = (
-            results["fd"]["pinocchio_cpp"] / results["fd"]["c_python_batch"])
+    for function, algorithm in (("tau", "rnea"), ("M", "crba"), ("fd", "aba")):
+        row = results[function]
+        if "pinocchio_cpp" in row:
+            ratios[f"{function}: Pinocchio C++ {algorithm} / C batch per state (1 thread)"] = (
+                row["pinocchio_cpp"] / row["c_python_batch"])
     if "pinocchio_python_single" in tau:
-        ratios["tau: Pinocchio rnea (Python call) / C single (Python call)"] = (
+        ratios["tau: Pinocchio rnea (Python call) / C tau (Python call)"] = (
             tau["pinocchio_python_single"] / tau["c_python_single"])
+        ratios["tau: Pinocchio rnea (Python call) / numba tau (Python call)"] = (
+            tau["pinocchio_python_single"] / tau["numba_python_single"])
         ratios["fd: Pinocchio aba (Python call) / C fd batch per state"] = (
             results["fd"]["pinocchio_python_single"] / results["fd"]["c_python_batch"])
+    ratios["tau: ctypes call / C tau (Python call)"] = (
+        tau["c_ctypes_single"] / tau["c_python_single"])
+    report["threads"] = thread_scaling(c_dynamics, thread_states, 3 if quick else 7)
+    for function, row in report["threads"]["functions"].items():
+        ratios[f"{function}: 1 thread / 2 threads, N = {thread_states}"] = row["speedup"]
+    report["simulation"] = simulation_rates(c_dynamics, simulation_states,
+                                            0.05 if quick else 0.5, 1 if quick else 3)
+    batch_rk4 = report["simulation"].get("rk4, batch in C, 1 thread")
+    if batch_rk4:
+        ratios["rk4 steps/s: batch in C (1 thread) / single state"] = (
+            batch_rk4 / report["simulation"]["rk4, single state (Python loop)"])
     report["ratios"] = ratios
     shutil.rmtree(folder.parent, ignore_errors=True)
     return report
@@ -228,17 +260,35 @@ def format_report(report: dict) -> str:
         f"{k} {v:.2f}" for k, v in report["derivation_seconds"].items()))
     lines.append("")
     columns = [("c_from_c", "C from C"), ("c_python_single", "C call"),
-               ("c_python_batch", "C batch"), ("numba_python_single", "numba call"),
+               ("c_ctypes_single", "ctypes"), ("c_python_batch", "C batch"),
+               ("numba_python_single", "numba call"), ("numba_dispatcher_single", "dispatch"),
                ("numba_batch", "numba batch"), ("rnea_numba_single", "RNEA numba"),
                ("rnea_numba_batch", "RNEA batch"), ("rnea_numpy_single", "RNEA numpy"),
                ("pinocchio_python_single", "Pin. call"), ("pinocchio_cpp", "Pin. C++")]
     lines.append(f"{'ns/state':<9s}" + "".join(f"{label:>12s}" for _, label in columns)
-                 + f"{'ops':>8s}")
+                 + f"{'ops':>6s}")
     for function in FUNCTIONS:
         row = report["seconds"][function]
         cells = "".join(f"{row[key] * 1e9:12.0f}" if key in row else f"{'-':>12s}"
                         for key, _ in columns)
-        lines.append(f"{function:<9s}{cells}{report['operation_counts'][function]['total']:8d}")
+        lines.append(f"{function:<9s}{cells}{report['operation_counts'][function]['total']:6d}")
+    lines.append("")
+    lines.append("C call, numba call: through the compiled extension (symdyn_native); ctypes, "
+                 "dispatch: without it.  C batch: the blocked entry points, one thread.")
+    threads = report.get("threads")
+    if threads:
+        lines.append("")
+        lines.append(f"threads, N = {threads['states']} states (ns/state): "
+                     + "; ".join(f"{function} {row['1 thread'] * 1e9:.1f} (1), "
+                                 f"{row['2 threads'] * 1e9:.1f} (2), x{row['speedup']:.2f}"
+                                 f"{'' if row['identical'] else ' RESULTS DIFFER'}"
+                                 for function, row in threads["functions"].items()))
+    simulation = report.get("simulation")
+    if simulation:
+        lines.append(f"simulation, {simulation['states']} states x {simulation['steps']} "
+                     "steps (steps/s): " + "; ".join(
+                         f"{key} {value:.3g}" for key, value in simulation.items()
+                         if key not in ("states", "steps")))
     lines.append("")
     for key, value in report["ratios"].items():
         lines.append(f"{key}: {value:.1f}x")

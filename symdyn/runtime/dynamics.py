@@ -20,9 +20,11 @@ def as_state_array(value, n: int, name: str) -> np.ndarray:
             and value.flags.aligned and value.shape[-1:] == (n,) and value.ndim <= 2):
         return value                                          # the common, fast case
     if isinstance(value, np.ndarray):
-        if value.dtype != np.float64:
+        if value.dtype.kind != "f" or value.dtype.itemsize != 8:
             raise InputShapeError(f"{name}: expected a float64 array, got dtype {value.dtype}")
-        array = np.ascontiguousarray(value)
+        # C order, aligned and native byte order (arrays received from other processes
+        # may sit at an unaligned offset of their buffer)
+        array = np.require(value, dtype=np.float64, requirements=("C", "A"))
     else:
         try:
             array = np.ascontiguousarray(value, dtype=np.float64)

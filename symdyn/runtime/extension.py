@@ -40,10 +40,28 @@ _lock = threading.Lock()
 
 
 def notice(reason: str) -> None:
-    """Say once per process, in one line, why calls go through the slower route."""
-    if reason not in _noticed:
-        _noticed.add(reason)
+    """Say once per process, in one line on stderr, why calls go through the slower route:
+    a warning of this module's logger, which Python's last-resort handler prints when the
+    application has configured no logging (the package's logger has a NullHandler)."""
+    if reason in _noticed:
+        return
+    _noticed.add(reason)
+    if _configured(log):
         log.warning("symdyn: %s", reason)
+    elif logging.lastResort is not None:
+        logging.lastResort.handle(log.makeRecord(log.name, logging.WARNING, __file__, 0,
+                                                 "symdyn: %s", (reason,), None))
+
+
+def _configured(logger) -> bool:
+    """Whether a handler other than a NullHandler would see the logger's records."""
+    while logger is not None:
+        if any(not isinstance(h, logging.NullHandler) for h in logger.handlers):
+            return True
+        if not logger.propagate:
+            return False
+        logger = logger.parent
+    return False
 
 
 def headers():

@@ -1,0 +1,197 @@
+"""The compiled extension (symdyn_native): the plain functions of a loaded module are the
+compiled functions themselves, give the bits the ctypes / numba-dispatcher path gives, take
+out= and threads=, and hand anything unusual back to the Python path, whose errors they
+keep.  Without Python's headers, loading falls back to ctypes after one line of notice."""
+import inspect
+import os
+import subprocess
+import sys
+import textwrap
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import symdyn
+from symdyn.errors import InputShapeError
+
+ROOT = Path(__file__).resolve().parent.parent
+BACKENDS = ["c", "numba"]
+DIRECT = ("M", "C", "g", "tau", "h", "fd", "fk", "friction")
+
+
+@lru_cache(maxsize=None)
+def loaded(name: str, backend: str, extension: bool = True):
+    return symdyn.runtime.load(ROOT / "generated" / name, backend=backend, extension=extension)
+
+
+def inputs_of(dynamics, function, rng, count=None):
+    shape = (dynamics.n,) if count is None else (count, dynamics.n)
+    names = dynamics._functions[function]["inputs"]
+    arrays = [rng.uniform(-1, 1, shape) for _ in names]
+    if function == "fd":                              # a torque that keeps M q'' sensible
+        arrays[2] = dynamics.tau(*arrays)
+    return arrays
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_plain_functions_are_compiled_and_keep_their_signatures(backend):
+    dynamics = loaded("puma560", backend)
+    for function in DIRECT:
+        method = getattr(dynamics, function)
+        assert type(method).__name__ == "builtin_function_or_method", function
+        parameters = list(inspect.signature(method).parameters)
+        assert parameters == [*dynamics._functions[function]["inputs"], "params", "out",
+                              "threads"]
+    assert type(dynamics.V).__name__ == "method"          # V returns a float: Python
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_same_bits_as_without_the_extension(backend):
+    fast, plain = loaded("puma560", backend), loaded("puma560", backend, extension=False)
+    assert type(plain.tau).__name__ == "method"
+    rng = np.random.default_rng(31)
+    for function in DIRECT:
+        for count in (None, 1, 13):
+            arrays = inputs_of(plain, function, rng, count)
+            np.testing.assert_array_equal(getattr(fast, function)(*arrays),
+                                          getattr(plain, function)(*arrays))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_out_and_threads(backend):
+    dynamics = loaded("puma560", backend)
+    rng = np.random.default_rng(32)
+    q, dq, ddq = rng.uniform(-1, 1, (3, 1000, 6))
+    expected = dynamics.tau(q, dq, ddq)
+    out = np.empty((1000, 6))
+    assert dynamics.tau(q, dq, ddq, out=out) is out
+    np.testing.assert_array_equal(out, expected)
+    np.testing.assert_array_equal(dynamics.tau(q, dq, ddq, threads=2), expected)
+    np.testing.assert_array_equal(dynamics.tau(q, dq, ddq, None, out=None, threads=None),
+                                  expected)
+    single = np.empty(6)
+    assert dynamics.tau(q[0], dq[0], ddq[0], out=single) is single
+    np.testing.assert_array_equal(single, dynamics.tau(q[0], dq[0], ddq[0]))
+    mass = np.empty((1000, 6, 6))
+    assert dynamics.M(q, out=mass, threads=2) is mass
+    # out overlapping an input: the result is still right (computed aside, then copied)
+    overlapping = q.copy()
+    assert dynamics.tau(overlapping, dq, ddq, out=overlapping) is overlapping
+    np.testing.assert_array_equal(overlapping, expected)
+    with pytest.raises(InputShapeError, match=r"out: .*\(1000, 6\)"):
+        dynamics.tau(q, dq, ddq, out=np.empty((1000, 5)))
+    with pytest.raises(InputShapeError, match="out"):
+        dynamics.tau(q, dq, ddq, out=np.empty((1000, 6), dtype=np.float32))
+    with pytest.raises(InputShapeError, match="out"):
+        dynamics.tau(q, dq, ddq, out=np.empty((6, 1000)).T)
+    for bad in (0, -1, 1.5, "2", True):
+        with pytest.raises(InputShapeError, match="threads"):
+            dynamics.tau(q, dq, ddq, threads=bad)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_anything_unusual_takes_the_python_path(backend):
+    dynamics = loaded("scara", backend)
+    reference = symdyn.rnea(symdyn.load_robot("scara"), [0.1, 0.2, 0.3], [0.0, 0.1, 0.0],
+                            [0.2, 0.0, 0.1])
+    np.testing.assert_allclose(dynamics.tau([0.1, 0.2, 0.3], (0.0, 0.1, 0.0),
+                                            np.array([0.2, 0.0, 0.1])), reference,
+                               rtol=1e-12)
+    np.testing.assert_allclose(dynamics.tau(q=[0.1, 0.2, 0.3], dq=[0.0, 0.1, 0.0],
+                                            ddq=[0.2, 0.0, 0.1]), reference, rtol=1e-12)
+    strided = np.zeros((4, 6))[:, ::2]                        # not contiguous
+    assert dynamics.M(strided).shape == (4, 3, 3)
+    frozen = np.zeros(3)
+    frozen.flags.writeable = False
+    assert dynamics.g(frozen).shape == (3,)                  # read-only inputs are fine
+    unaligned = np.ndarray((2, 3), dtype=np.float64, buffer=bytearray(56), offset=1)
+    unaligned[...] = 0.25                     # as arrays received from another process can be
+    assert not unaligned.flags.aligned
+    np.testing.assert_array_equal(dynamics.g(unaligned), dynamics.g(np.full((2, 3), 0.25)))
+    swapped = np.full(3, 0.25, dtype=">f8")
+    np.testing.assert_array_equal(dynamics.g(swapped), dynamics.g(np.full(3, 0.25)))
+    with pytest.raises(InputShapeError, match=r"shape \(3,\) or \(N, 3\)"):
+        dynamics.M(np.zeros(4))
+    with pytest.raises(InputShapeError, match="float64"):
+        dynamics.M(np.zeros(3, dtype=np.float32))
+    with pytest.raises(InputShapeError, match="batch"):
+        dynamics.C(np.zeros((4, 3)), np.zeros((5, 3)))
+    with pytest.raises(InputShapeError, match="no free parameters"):
+        dynamics.g(np.zeros(3), params=[1.0])
+    with pytest.raises(TypeError):
+        dynamics.g(np.zeros(3), unknown=1)
+    with pytest.raises(TypeError):
+        dynamics.tau(np.zeros(3), np.zeros(3))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_free_parameters_positional_keyword_and_dict(backend):
+    dynamics = loaded("planar2r", backend)
+    values = dict(I1=0.1, I2=0.2, g=9.81, l1=1.0, l2=0.8, lc1=0.5, lc2=0.4, m1=1.5, m2=1.2)
+    vector = np.array([values[p] for p in dynamics.param_names])
+    q = np.array([0.3, 0.4])
+    expected = dynamics.g(q, params=values)
+    np.testing.assert_array_equal(dynamics.g(q, vector), expected)
+    np.testing.assert_array_equal(dynamics.g(q, params=vector), expected)
+    np.testing.assert_array_equal(dynamics.g(q, params=list(vector)), expected)
+    with pytest.raises(InputShapeError, match="params"):
+        dynamics.g(q)
+    with pytest.raises(InputShapeError, match="params"):
+        dynamics.g(q, params=vector[:3])
+
+
+def run_python(script, tmp_path, **environment):
+    env = dict(os.environ, SYMDYN_CACHE_DIR=str(tmp_path / "cache"), **environment)
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(script)], capture_output=True,
+                          text=True, env=env, timeout=600, cwd=tmp_path)
+
+
+def test_without_python_headers_it_falls_back_to_ctypes_with_a_notice(tmp_path):
+    """As on a Debian system without python3-dev: sysconfig points at a folder with no
+    Python.h; the module loads through ctypes and says so in one line, once."""
+    script = f"""
+        import sysconfig
+        original = sysconfig.get_paths
+        sysconfig.get_paths = lambda *a, **k: dict(original(*a, **k), include={str(tmp_path)!r})
+        import numpy as np, symdyn
+        for backend in ("c", "numba", "c"):
+            dynamics = symdyn.runtime.load({str(ROOT / 'generated' / 'scara')!r},
+                                           backend=backend)
+            assert type(dynamics.tau).__name__ == "method", dynamics.tau
+            print(dynamics.tau(np.zeros(3), np.zeros(3), np.ones(3))[0])
+    """
+    result = run_python(script, tmp_path)
+    assert result.returncode == 0, result.stderr
+    notices = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(notices) == 1, result.stderr
+    assert "Python headers are missing" in notices[0] and "python3-dev" in notices[0]
+    assert len(set(result.stdout.split())) == 1
+
+
+def test_switched_off_by_the_environment(tmp_path):
+    script = f"""
+        import symdyn
+        dynamics = symdyn.runtime.load({str(ROOT / 'generated' / 'scara')!r})
+        print(type(dynamics.tau).__name__)
+    """
+    result = run_python(script, tmp_path, SYMDYN_NO_EXTENSION="1")
+    assert result.returncode == 0 and result.stdout.strip() == "method", result.stderr
+    assert not result.stderr.strip()
+
+
+def test_a_broken_cached_extension_is_rebuilt(tmp_path):
+    script = f"""
+        import numpy as np, symdyn
+        dynamics = symdyn.runtime.load({str(ROOT / 'generated' / 'scara')!r})
+        print(type(dynamics.tau).__name__, dynamics.g(np.zeros(3))[2])
+    """
+    first = run_python(script, tmp_path)
+    assert first.returncode == 0, first.stderr
+    [library] = (tmp_path / "cache").rglob("libsymdyn_native.so")
+    library.write_bytes(b"not a shared library")
+    second = run_python(script, tmp_path)
+    assert second.returncode == 0, second.stderr
+    assert second.stdout == first.stdout and first.stdout.startswith("builtin")
+    assert not second.stderr.strip(), second.stderr
