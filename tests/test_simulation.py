@@ -224,3 +224,89 @@ def test_cli_plot_without_matplotlib(monkeypatch, tmp_path):
                                        str(tmp_path / "x.png")])
     assert result.exit_code == 2 and "needs matplotlib" in result.stderr
     assert not (tmp_path / "x.png").exists()
+
+
+# ---- many initial states at once (symdyn.sim.batch) --------------------------------------
+
+def batch_states(count, seed=51):
+    rng = np.random.default_rng(seed)
+    return (rng.uniform(-0.8, 0.8, (count, 6)), rng.uniform(-0.5, 0.5, (count, 6)),
+            rng.uniform(-3, 3, (count, 6)))
+
+
+def assert_same_trajectory(batch, single, tolerance):
+    for key in ("q", "dq", "kinetic", "potential", "work"):
+        a, b = getattr(batch, key), getattr(single, key)
+        scale = max(float(np.abs(b).max()), 1e-12)
+        assert float(np.abs(a - b).max()) <= tolerance * scale, key
+    np.testing.assert_array_equal(batch.t, single.t)
+
+
+@pytest.mark.parametrize("method", ["rk4", "semi-implicit"])
+@pytest.mark.parametrize("backend", ["c", "numba"])
+def test_a_batch_follows_the_single_state_simulations(method, backend):
+    """The Puma with its Coulomb and viscous friction: the batch (in generated C for the C
+    backend, one batched call per stage for numba) gives each state's single simulation."""
+    model = symdyn.runtime.load(ROOT / "generated" / "puma560", backend=backend)
+    q0, dq0, tau = batch_states(11)
+    options = dict(t_end=0.3, dt=1e-3, method=method, drift_tolerance=math.inf)
+    batch = symdyn.simulate(model, q0, dq0, tau, **options)
+    assert isinstance(batch, symdyn.sim.Trajectories) and len(batch) == 11
+    assert batch.q.shape == (11, 301, 6) and batch.kinetic.shape == (11, 301)
+    for index in (0, 5, 10):
+        single = symdyn.simulate(model, q0[index], dq0[index], tau[index], **options)
+        assert_same_trajectory(batch[index], single, 1e-12)
+        np.testing.assert_array_equal(batch[index].tau, single.tau)
+    assert model.can_integrate == (backend == "c")
+
+
+def test_batch_threads_subsampling_and_failures():
+    model = dynamics("puma560", "viscous")
+    q0, dq0, tau = batch_states(70)
+    options = dict(t_end=0.2, dt=1e-3, drift_tolerance=1e-6)
+    full = symdyn.simulate(model, q0, dq0, tau, **options)
+    np.testing.assert_array_equal(symdyn.simulate(model, q0, dq0, tau, threads=2,
+                                                  **options).q, full.q)
+    every = symdyn.simulate(model, q0, dq0, tau, record_every=10, **options)
+    assert every.q.shape == (70, 21, 6)
+    np.testing.assert_array_equal(every.q, full.q[:, ::10])
+    np.testing.assert_array_equal(every.work, full.work[:, ::10])
+    np.testing.assert_allclose(every.t, full.t[::10], rtol=0, atol=1e-15)
+    assert np.abs(full.energy_residual).max() < 1e-6 * np.abs(full.energy).max()
+    with pytest.raises(symdyn.SymdynError, match="record_every"):
+        symdyn.simulate(model, q0, dq0, tau, record_every=7, **options)
+    with pytest.raises(symdyn.SymdynError, match="one state at a time"):
+        symdyn.simulate(model, q0, dq0, tau, method="scipy", **options)
+    # symplectic Euler with a tight tolerance: the states that fail alone fail in the batch
+    frictionless = dynamics("puma560")
+    strict = dict(t_end=1.0, dt=5e-3, method="semi-implicit", drift_tolerance=2e-2)
+    with pytest.raises(SimulationError, match="too large") as caught:
+        symdyn.simulate(frictionless, q0[:6], 2 * dq0[:6], 0.0, **strict)
+    failed = set(caught.value.failed.tolist())
+    assert caught.value.trajectories.q.shape == (6, 201, 6)
+    alone = set()
+    for index in range(6):
+        try:
+            symdyn.simulate(frictionless, q0[index], 2 * dq0[index], 0.0, **strict)
+        except SimulationError:
+            alone.add(index)
+    assert failed == alone and 0 < len(failed) < 6
+    survivor = min(set(range(6)) - failed)
+    assert np.isfinite(caught.value.trajectories.q[survivor]).all()
+    assert np.isnan(caught.value.trajectories.q[min(failed), -1]).all()
+
+
+def test_a_batch_under_a_torque_function():
+    """A PD law over the batch (one batched call per stage) gives the single simulations."""
+    model = dynamics("puma560", "viscous")
+    q0, dq0, _ = batch_states(5)
+
+    def law(t, q, dq):
+        return -20.0 * q - 2.0 * dq
+
+    options = dict(t_end=0.2, dt=1e-3, method="rk4")
+    batch = symdyn.simulate(model, q0, dq0, law, **options)
+    for index in range(5):
+        single = symdyn.simulate(model, q0[index], dq0[index], law, **options)
+        assert_same_trajectory(batch[index], single, 1e-12)
+        np.testing.assert_allclose(batch[index].tau, single.tau, rtol=1e-12, atol=1e-12)
