@@ -18,6 +18,9 @@ slot           filled by           value
 ``scenario``   ``symdyn.sim``      the default simulation of ``symdyn simulate``
 =============  ==================  =====================================================
 
+``symdyn.codegen`` also fills the optional slot ``simulation``: ``simulation(equations) ->
+SimulationSpec``, the functions the generated batched simulation integrates with.
+
 Adding a kind (a floating-base tree, say) means one model class and one entry per layer;
 see docs/ARCHITECTURE.md.  Only the standard library is used here, so the runtime (which
 must not import SymPy) can consult it too.

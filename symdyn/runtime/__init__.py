@@ -96,7 +96,7 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
         if not module.exists():
             raise SymdynError(f"{module} is missing; emit with --target numba")
         caller = numba_caller(module, functions)
-        entry_points = NumbaBridges(caller.module, module_alias(module), functions,
+        entry_points = NumbaBridges(module, module_alias(module), functions,
                                     len(parameters), (cache or cache_root()) / "numba"
                                     ).entry_points
     caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,

@@ -83,7 +83,8 @@ def headers():
 def _build_flags(include: str, numpy_include: str) -> tuple:
     import numpy
     abi = sysconfig.get_config_var("EXT_SUFFIX") or sys.implementation.cache_tag
-    return EXTENSION_FLAGS + (
+    platform = ("-undefined", "dynamic_lookup") if sys.platform == "darwin" else ()
+    return EXTENSION_FLAGS + platform + (
         "-I", include, "-I", numpy_include,
         f"-DSYMDYN_PYTHON_ABI={abi.strip('.').replace('.', '_').replace('-', '_')}",
         f"-DSYMDYN_PYTHON_VERSION={sys.hexversion:#x}",

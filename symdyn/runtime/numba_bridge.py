@@ -61,10 +61,10 @@ class NumbaBridges:
 
     Parameters
     ----------
-    module : module
-        The imported generated module (registered in ``sys.modules`` under an alias).
+    path : pathlib.Path
+        The generated module's file.
     alias : str
-        Its ``sys.modules`` name.
+        The ``sys.modules`` name it is imported under (:func:`.numba_module.module_alias`).
     functions : dict
         The manifest's functions.
     parameter_count : int
@@ -72,11 +72,11 @@ class NumbaBridges:
         Where the bridge file is written (in the cache).
     """
 
-    def __init__(self, module, alias: str, functions: dict, parameter_count: int,
+    def __init__(self, path: Path, alias: str, functions: dict, parameter_count: int,
                  folder: Path):
         source = bridge_source(alias, functions, parameter_count)
         digest = hashlib.sha256(source.encode())
-        digest.update(Path(module.__file__).read_bytes())
+        digest.update(Path(path).read_bytes())
         import numba
         digest.update(numba.__version__.encode())
         self.folder = Path(folder) / digest.hexdigest()[:24]
