@@ -195,3 +195,15 @@ def test_a_broken_cached_extension_is_rebuilt(tmp_path):
     assert second.returncode == 0, second.stderr
     assert second.stdout == first.stdout and first.stdout.startswith("builtin")
     assert not second.stderr.strip(), second.stderr
+
+
+def test_native_builds_carry_the_cpu_in_their_flags_and_so_in_the_cache_key():
+    from symdyn.runtime.flags import cpu_identity, runtime_flags, with_cpu_key
+    flags = runtime_flags()
+    assert {"-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off"} <= set(flags)
+    assert "-ffast-math" not in flags
+    if "-march=native" in flags:
+        assert f"-DSYMDYN_CPU={cpu_identity()}" in flags
+    assert with_cpu_key(("-O2", "-mcpu=native")) == ("-O2", "-mcpu=native",
+                                                     f"-DSYMDYN_CPU={cpu_identity()}")
+    assert with_cpu_key(("-O2", "-fPIC")) == ("-O2", "-fPIC")

@@ -18,7 +18,7 @@ from .compiler import DEFAULT_FLAGS, cache_root, compile_shared_library
 from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
 from .extension import accelerate, c_entry_points
-from .flags import runtime_flags
+from .flags import runtime_flags, with_cpu_key
 from .manifest import read_manifest
 from .numba_bridge import NumbaBridges
 from .numba_module import module_alias, numba_caller
@@ -87,7 +87,7 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
         source = folder / f"{name}_dynamics.c"
         if not source.exists():
             raise SymdynError(f"{source} is missing; emit with --target c")
-        flags = runtime_flags(compiler) if flags is None else tuple(flags)
+        flags = runtime_flags(compiler) if flags is None else with_cpu_key(tuple(flags))
         library = compile_shared_library(source, name, compiler, flags, cache)
         caller = c_caller(library, name, functions, bool(parameters))
         entry_points = c_entry_points(caller.library, name)

@@ -62,3 +62,11 @@ def runtime_flags(compiler: str | None = None) -> tuple:
     """The default flags of :func:`symdyn.runtime.load`: ``DEFAULT_FLAGS``, the
     vectorisation flags and, where the compiler takes it, ``-march=native``."""
     return DEFAULT_FLAGS + VECTOR_FLAGS + native_flags(find_compiler(compiler))
+
+
+def with_cpu_key(flags: tuple) -> tuple:
+    """``flags`` plus the CPU's identity if they target the native CPU and lack it."""
+    native = any(flag.endswith("=native") for flag in flags)
+    if native and not any(flag.startswith("-DSYMDYN_CPU=") for flag in flags):
+        return tuple(flags) + (f"-DSYMDYN_CPU={cpu_identity()}",)
+    return tuple(flags)
