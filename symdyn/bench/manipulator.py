@@ -211,8 +211,8 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     tau = results["tau"]
     ratios["tau: numba RNEA batch / C batch"] = tau["rnea_numba_batch"] / tau["c_python_batch"]
     if "c_from_c" in tau:
-        ratios["tau: C called from C / C batch per state (call overhead)"] = (
-            tau["c_python_batch"] / tau["c_from_c"])
+        ratios["tau: C single state called from C / C blocked batch per state"] = (
+            tau["c_from_c"] / tau["c_python_batch"])
     for function, algorithm in (("tau", "rnea"), ("M", "crba"),
                                 ("C", "computeCoriolisMatrix"),
                                 ("g", "computeGeneralizedGravity"), ("fd", "aba")):
@@ -278,7 +278,7 @@ def format_report(report: dict) -> str:
     threads = report.get("threads")
     if threads:
         lines.append("")
-        lines.append(f"threads, N = {threads['states']} states (ns/state): "
+        lines.append(f"threads, N = {threads['states']} states into out= (ns/state): "
                      + "; ".join(f"{function} {row['1 thread'] * 1e9:.1f} (1), "
                                  f"{row['2 threads'] * 1e9:.1f} (2), x{row['speedup']:.2f}"
                                  f"{'' if row['identical'] else ' RESULTS DIFFER'}"

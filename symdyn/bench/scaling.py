@@ -28,8 +28,9 @@ def _best(function, repeats: int) -> float:
 
 
 def thread_scaling(dynamics, states: int, repeats: int, seed: int = 1) -> dict:
-    """Seconds per state of batched calls with one and two threads, and whether the
-    results are identical."""
+    """Seconds per state of batched calls with one and two threads into preallocated
+    outputs (``out=``: a fresh output array of 10⁵ states costs page faults that no thread
+    count changes), and whether the results are identical."""
     n = dynamics.n
     rng = np.random.default_rng(seed)
     q, dq, ddq = rng.uniform(-1, 1, (3, states, n))
@@ -41,8 +42,12 @@ def thread_scaling(dynamics, states: int, repeats: int, seed: int = 1) -> dict:
         arguments = inputs[function]
         single = method(*arguments, threads=1)
         double = method(*arguments, threads=2)
-        one = _best(lambda: method(*arguments, threads=1), repeats) / states
-        two = _best(lambda: method(*arguments, threads=2), repeats) / states
+        out = np.empty_like(single)
+        one = two = float("inf")
+        for _ in range(repeats):                # alternate, so both see the same machine
+            one = min(one, _best(lambda: method(*arguments, out=out, threads=1), 1))
+            two = min(two, _best(lambda: method(*arguments, out=out, threads=2), 1))
+        one, two = one / states, two / states
         rows[function] = {"1 thread": one, "2 threads": two, "speedup": one / two,
                           "identical": bool(np.array_equal(single, double))}
     return {"states": states, "functions": rows}
