@@ -63,9 +63,9 @@ def test_same_bits_as_without_the_extension(backend):
 def test_out_and_threads(backend):
     dynamics = loaded("puma560", backend)
     rng = np.random.default_rng(32)
-    q, dq, ddq = rng.uniform(-1, 1, (3, 1000, 6))
+    q, dq, ddq = rng.uniform(-1, 1, (3, 2500, 6))
     expected = dynamics.tau(q, dq, ddq)
-    out = np.empty((1000, 6))
+    out = np.empty((2500, 6))
     assert dynamics.tau(q, dq, ddq, out=out) is out
     np.testing.assert_array_equal(out, expected)
     np.testing.assert_array_equal(dynamics.tau(q, dq, ddq, threads=2), expected)
@@ -74,18 +74,18 @@ def test_out_and_threads(backend):
     single = np.empty(6)
     assert dynamics.tau(q[0], dq[0], ddq[0], out=single) is single
     np.testing.assert_array_equal(single, dynamics.tau(q[0], dq[0], ddq[0]))
-    mass = np.empty((1000, 6, 6))
+    mass = np.empty((2500, 6, 6))
     assert dynamics.M(q, out=mass, threads=2) is mass
     # out overlapping an input: the result is still right (computed aside, then copied)
     overlapping = q.copy()
     assert dynamics.tau(overlapping, dq, ddq, out=overlapping) is overlapping
     np.testing.assert_array_equal(overlapping, expected)
-    with pytest.raises(InputShapeError, match=r"out: .*\(1000, 6\)"):
-        dynamics.tau(q, dq, ddq, out=np.empty((1000, 5)))
+    with pytest.raises(InputShapeError, match=r"out: .*\(2500, 6\)"):
+        dynamics.tau(q, dq, ddq, out=np.empty((2500, 5)))
     with pytest.raises(InputShapeError, match="out"):
-        dynamics.tau(q, dq, ddq, out=np.empty((1000, 6), dtype=np.float32))
+        dynamics.tau(q, dq, ddq, out=np.empty((2500, 6), dtype=np.float32))
     with pytest.raises(InputShapeError, match="out"):
-        dynamics.tau(q, dq, ddq, out=np.empty((6, 1000)).T)
+        dynamics.tau(q, dq, ddq, out=np.empty((6, 2500)).T)
     for bad in (0, -1, 1.5, "2", True):
         with pytest.raises(InputShapeError, match="threads"):
             dynamics.tau(q, dq, ddq, threads=bad)

@@ -60,7 +60,7 @@ def c_integrator(library, name: str, has_params: bool):
                          energy_floor, *inputs, *outputs)
 
         if count:
-            run_chunks(count, threads, work)
+            run_chunks(count, threads, work, minimum=8)
         return results
 
     return integrate

@@ -14,8 +14,10 @@ from concurrent.futures import ThreadPoolExecutor
 
 from ..errors import InputShapeError
 
-#: Fewer states than this per thread are not worth a thread.
-STATES_PER_THREAD = 64
+#: Fewer states than this per thread are not worth a thread (a thread costs ~30 µs, a
+#: state of a blocked call 20-100 ns); the batched simulation, whose states cost far more,
+#: passes its own minimum.
+STATES_PER_THREAD = 1024
 
 _pool = None
 _pool_lock = threading.Lock()
@@ -30,12 +32,12 @@ def thread_count(threads) -> int:
     return threads
 
 
-def chunks(count: int, threads: int) -> list:
+def chunks(count: int, threads: int, minimum: int = STATES_PER_THREAD) -> list:
     """Contiguous ``(first, last)`` ranges of ``count`` states for up to ``threads``
-    threads, each a multiple of 64 states but the last."""
-    threads = max(1, min(threads, count // STATES_PER_THREAD))
+    threads, at least ``minimum`` states each and a multiple of 8 (a block) but the last."""
+    threads = max(1, min(threads, count // max(minimum, 1)))
     size = -(-count // threads)
-    size = -(-size // 64) * 64
+    size = -(-size // 8) * 8
     return [(first, min(first + size, count)) for first in range(0, count, size)] or [(0, 0)]
 
 
@@ -48,10 +50,10 @@ def _executor() -> ThreadPoolExecutor:
         return _pool
 
 
-def run_chunks(count: int, threads: int, work) -> int:
+def run_chunks(count: int, threads: int, work, minimum: int = STATES_PER_THREAD) -> int:
     """Call ``work(first, last)`` over the chunks of ``count`` states, on ``threads``
     threads; returns the sum of what the calls return."""
-    ranges = chunks(count, threads)
+    ranges = chunks(count, threads, minimum)
     if len(ranges) == 1:
         return work(*ranges[0])
     futures = [_executor().submit(work, first, last) for first, last in ranges[1:]]

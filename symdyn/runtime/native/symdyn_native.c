@@ -35,7 +35,7 @@
 #define MAX_POINTERS (MAX_INPUTS + 2)
 #define MAX_DIMENSIONS 4
 #define MAX_THREADS 256
-#define STATES_PER_THREAD 64     /* a batch smaller than this per thread uses fewer threads */
+#define STATES_PER_THREAD 1024   /* fewer states per thread: fewer threads (~30 us each) */
 
 enum { STATUS_NONE = 0, STATUS_ERROR = 1, STATUS_COUNT = 2 };
 
@@ -153,7 +153,7 @@ static void *run_job(void *argument)
 }
 
 /* The batch of `count` states over `threads` threads (the GIL is released by the caller).
- * States are split into contiguous chunks, a multiple of 64 states each but the last. */
+ * States are split into contiguous chunks, a multiple of 8 states (a block) but the last. */
 static int run_batch(const Spec *spec, long count, double **pointers, int pointer_count,
                      long threads)
 {
@@ -164,7 +164,7 @@ static int run_batch(const Spec *spec, long count, double **pointers, int pointe
     pthread_t handles[MAX_THREADS];
     int started[MAX_THREADS];
     long chunk = (count + threads - 1) / threads;
-    chunk = (chunk + 63) / 64 * 64;
+    chunk = (chunk + 7) / 8 * 8;
     long first = 0;
     int used = 0;
     for (; used < threads && first < count; ++used) {
