@@ -43,6 +43,16 @@ def _best(function, repeats: int, number: int) -> float:
     return best
 
 
+def _interleaved_best(functions: dict, repeats: int, number: int) -> dict:
+    """Best seconds per call of each of ``functions`` (``{key: callable}``), timed in turns
+    so that each sees the same (shared, noisy) machine."""
+    best = {key: float("inf") for key in functions}
+    for _ in range(repeats):
+        for key, function in functions.items():
+            best[key] = min(best[key], _best(function, 1, number))
+    return best
+
+
 def machine_description() -> dict:
     cpu = platform.processor() or platform.machine()
     try:
@@ -91,6 +101,22 @@ def _c_from_c(folder: Path, name: str, dof: int, has_params: bool, iterations: i
                 name, value = line.split()[0], float(line.split()[1])
                 best[name] = min(best.get(name, value), value)
     return best
+
+
+def _pinocchio_calls(robot, q, dq, ddq) -> dict:
+    """Pinocchio's Python calls of the five functions (and ``model``), or ``{}``."""
+    try:
+        import pinocchio
+    except ImportError:
+        return {}
+    model = pinocchio_model(robot)
+    data = model.createData()
+    rnea_call, crba, coriolis = pinocchio.rnea, pinocchio.crba, pinocchio.computeCoriolisMatrix
+    gravity, aba = pinocchio.computeGeneralizedGravity, pinocchio.aba
+    return {"tau": lambda: rnea_call(model, data, q, dq, ddq),
+            "M": lambda: crba(model, data, q), "C": lambda: coriolis(model, data, q, dq),
+            "g": lambda: gravity(model, data, q), "fd": lambda: aba(model, data, q, dq, ddq),
+            "model": model}
 
 
 def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
@@ -161,24 +187,32 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
         getattr(module, function)(*arguments[function])        # compile before timing
         getattr(module, f"{function}_batch")(*batches[function])
         getattr(numba_dynamics, function)(*arguments[function])  # and the cfunc bridges
+    pinocchio_calls = _pinocchio_calls(robot, q, dq, ddq)
     results = {}
     for function in FUNCTIONS:
         single, many = arguments[function], batches[function]
-        row = {
-            "c_python_single": _best(lambda: getattr(c_dynamics, function)(*single),
-                                     repeats, number),
-            "c_python_batch": _best(lambda: getattr(c_dynamics, function)(*many),
-                                    repeats, max(1, number // 50)) / batch,
-            "c_ctypes_single": _best(lambda: getattr(ctypes_dynamics, function)(*single),
-                                     repeats, max(1, number // 4)),
-            "numba_python_single": _best(lambda: getattr(numba_dynamics, function)(*single),
-                                         repeats, number),
-            "numba_dispatcher_single": _best(
-                lambda: getattr(dispatcher_dynamics, function)(*single), repeats,
-                max(1, number // 4)),
-            "numba_batch": _best(lambda: getattr(module, f"{function}_batch")(*many),
-                                 repeats, max(1, number // 50)) / batch,
-        }
+        c_method = getattr(c_dynamics, function)
+        numba_method = getattr(numba_dynamics, function)
+        # the single calls that are compared with each other are timed in turns, each
+        # through one lambda around a bound function
+        calls = {"c_python_single": lambda: c_method(*single),
+                 "numba_python_single": lambda: numba_method(*single)}
+        if function in pinocchio_calls:
+            calls["pinocchio_python_single"] = pinocchio_calls[function]
+        row = _interleaved_best(calls, 2 * repeats, number)
+        ctypes_method = getattr(ctypes_dynamics, function)
+        dispatcher_method = getattr(dispatcher_dynamics, function)
+        numba_batch = getattr(module, f"{function}_batch")
+        row.update({
+            "c_python_batch": _best(lambda: c_method(*many), repeats,
+                                    max(1, number // 50)) / batch,
+            "c_ctypes_single": _best(lambda: ctypes_method(*single), repeats,
+                                     max(1, number // 4)),
+            "numba_dispatcher_single": _best(lambda: dispatcher_method(*single), repeats,
+                                             max(1, number // 4)),
+            "numba_batch": _best(lambda: numba_batch(*many), repeats,
+                                 max(1, number // 50)) / batch,
+        })
         results[function] = row
     rnea(robot, q, dq, ddq)
     rnea(robot, Q, DQ, DDQ)
@@ -191,20 +225,11 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     for function, value in _c_from_c(folder, robot.name, n, False,
                                      2000 if quick else 200000).items():
         results[function]["c_from_c"] = value * 1e-9
-    try:
-        import pinocchio
-        model = pinocchio_model(robot)
-        data = model.createData()
-        calls = {"tau": lambda: pinocchio.rnea(model, data, q, dq, ddq),
-                 "M": lambda: pinocchio.crba(model, data, q),
-                 "C": lambda: pinocchio.computeCoriolisMatrix(model, data, q, dq),
-                 "g": lambda: pinocchio.computeGeneralizedGravity(model, data, q),
-                 "fd": lambda: pinocchio.aba(model, data, q, dq, ddq)}
-        for function, call in calls.items():
-            results[function]["pinocchio_python_single"] = _best(call, repeats, number)
+    if pinocchio_calls:
         report["pinocchio"] = "Python calls of the PyPI wheel"
-        report.update(_pinocchio_cpp(model, results, 2000 if quick else 200000))
-    except ImportError:
+        report.update(_pinocchio_cpp(pinocchio_calls["model"], results,
+                                     2000 if quick else 200000))
+    else:
         report["pinocchio"] = "not installed (pip install 'symdyn[bench]')"
     report["seconds"] = results
     ratios = {}
