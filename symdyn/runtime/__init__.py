@@ -113,4 +113,5 @@ def restore(state: dict) -> Dynamics:
     return restore_dynamics(state, load)
 
 
-__all__ = ["BACKENDS", "Dynamics", "QuadrotorDynamics", "cache_root", "load"]
+__all__ = ["BACKENDS", "DEFAULT_FLAGS", "Dynamics", "QuadrotorDynamics", "cache_root", "load",
+           "restore"]
