@@ -29,7 +29,7 @@ def test_bench_quick_json():
         for function in ("tau", "M", "C", "g", "fd", "dtau", "dfd"):
             assert report["seconds"][function]["pinocchio_cpp"] > 0
         assert "tau: Pinocchio C++ rnea / C from C" in report["ratios"]
-        assert ("dfd: Pinocchio C++ computeABADerivatives / C dfd batch per state"
+        assert ("dfd: Pinocchio C++ computeABADerivatives / C batch per state (1 thread)"
                 in report["ratios"])
     assert report["derivation_seconds"]["derivatives: programs and common subexpressions"] > 0
 

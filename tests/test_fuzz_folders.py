@@ -228,7 +228,8 @@ def test_mutated_manifests(tmp_path, reference):
 # -- the compile cache -------------------------------------------------------------------------
 
 def _library(cache: Path) -> Path:
-    libraries = list(cache.rglob("*.so"))
+    """The robot's cached library (the cache also holds the shared symdyn_native extension)."""
+    libraries = [p for p in cache.rglob("*.so") if p.name != "libsymdyn_native.so"]
     assert len(libraries) == 1, libraries
     return libraries[0]
 

@@ -158,8 +158,9 @@ def test_linearize_anywhere_matches_the_independent_model(name, backend):
     assert A.shape == (4, 12, 12) and B.shape == (4, 12, 4)
     for k, (state, speed) in enumerate(zip(states, speeds)):
         single = dynamics.linearize(state, speed)
-        np.testing.assert_array_equal(single[0], A[k])
-        np.testing.assert_array_equal(single[1], B[k])
+        # batches run the blocked entry points (polynomial sin and cos): equal to 1e-13
+        np.testing.assert_allclose(A[k], single[0], rtol=0, atol=1e-13 * np.abs(single[0]).max())
+        np.testing.assert_allclose(B[k], single[1], rtol=0, atol=1e-13 * np.abs(single[1]).max())
         for j in range(12):
             e = np.zeros(12)
             e[j] = 1e-6

@@ -3,7 +3,8 @@
 
 Each function FUNC has three forms: FUNC_into(inputs..., out) writes into a flat float64
 array, FUNC(inputs...) returns a new array, FUNC_batch(inputs...) takes (N, n) inputs and
-returns (N, ...) outputs.  Nothing here imports symdyn.
+returns (N, ...) outputs (and releases the GIL, so threads can share a batch).  Nothing
+here imports symdyn.
 """
 import math
 
@@ -68,7 +69,7 @@ def f(x, u):
     return out.reshape((12,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def f_batch(x, u):
     """state derivative dx/dt = f(x, u), (12,); inputs (N, 12), output (N, ...)."""
     count = x.shape[0]
@@ -384,7 +385,7 @@ def df(x, u):
     return out.reshape((192,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def df_batch(x, u):
     """Jacobians of f at (x, u): A = df/dx (12, 12), B = df/du (12, 4) per rad/s, row-major; out: A (12, 12) at 0, B (12, 4) at 144; inputs (N, 12), output (N, ...)."""
     count = x.shape[0]
@@ -633,7 +634,7 @@ def mixer(u):
     return out.reshape((4,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def mixer_batch(u):
     """wrench [T, tau_x, tau_y, tau_z] from rotor speeds, (4,), N / N m; inputs (N, 12), output (N, ...)."""
     count = u.shape[0]
@@ -671,7 +672,7 @@ def rotor_speeds(wrench):
     return out.reshape((4,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def rotor_speeds_batch(wrench):
     """rotor speeds (rad/s) for a wrench [T, tau_x, tau_y, tau_z]; negative squares are clamped to 0 and counted; inputs (N, 12), output (N, ...)."""
     count = wrench.shape[0]

@@ -3,6 +3,83 @@
 #include "crazyflie_x_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, written as C99 hexadecimal literals to show their bits, so j * part is exact
+   for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 0x1.921fb544p+0) - j * 0x1.0b4611a6p-34) - j * 0x1.3198a2ep-69;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void crazyflie_x_f(const double *x, const double *u, double *out)
 {
@@ -46,6 +123,80 @@ void crazyflie_x_f_batch(long count, const double *x, const double *u, double *o
 {
     for (long k = 0; k < count; ++k) {
         crazyflie_x_f(x + k * 12, u + k * 4, out + k * 12);
+    }
+}
+
+
+static void crazyflie_x_f_kernel(const double *restrict x, const double *restrict u, double *restrict out)
+{
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t1[k] = symdyn_block_sin(x[3 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(x[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(x[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(x[5 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(x[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(x[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(x[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(x[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(x[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(x[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(x[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = tan(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t2 = x[10 * SYMDYN_BLOCK + k]*t1[k];
+        const double t4 = x[11 * SYMDYN_BLOCK + k]*t3[k];
+        const double t6 = 1.0/t5[k];
+        const double t10 = u[0 * SYMDYN_BLOCK + k]*u[0 * SYMDYN_BLOCK + k];
+        const double t11 = u[1 * SYMDYN_BLOCK + k]*u[1 * SYMDYN_BLOCK + k];
+        const double t12 = u[2 * SYMDYN_BLOCK + k]*u[2 * SYMDYN_BLOCK + k];
+        const double t13 = u[3 * SYMDYN_BLOCK + k]*u[3 * SYMDYN_BLOCK + k];
+        const double t14 = 1.0672498010326246e-06*t10 + 1.0672498010326246e-06*t11 + 1.0672498010326246e-06*t12 + 1.0672498010326246e-06*t13;
+        const double t15 = 7.18277e-07*x[11 * SYMDYN_BLOCK + k] + 1.657171e-05*x[9 * SYMDYN_BLOCK + k] + 8.30806e-07*x[10 * SYMDYN_BLOCK + k];
+        const double t16 = x[10 * SYMDYN_BLOCK + k]*t15;
+        const double t17 = 7.18277e-07*x[9 * SYMDYN_BLOCK + k] + 1.800197e-06*x[10 * SYMDYN_BLOCK + k] + 2.9261652e-05*x[11 * SYMDYN_BLOCK + k];
+        const double t18 = 2878.5762951443066*t17;
+        const double t19 = 1.6655602e-05*x[10 * SYMDYN_BLOCK + k] + 8.30806e-07*x[9 * SYMDYN_BLOCK + k] + 1.800197e-06*x[11 * SYMDYN_BLOCK + k];
+        const double t20 = x[9 * SYMDYN_BLOCK + k]*t19;
+        const double t21 = x[9 * SYMDYN_BLOCK + k]*t17;
+        out[0 * SYMDYN_BLOCK + k] = x[6 * SYMDYN_BLOCK + k];
+        out[1 * SYMDYN_BLOCK + k] = x[7 * SYMDYN_BLOCK + k];
+        out[2 * SYMDYN_BLOCK + k] = x[8 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = x[9 * SYMDYN_BLOCK + k] + t0[k]*t2 + t0[k]*t4;
+        out[4 * SYMDYN_BLOCK + k] = x[10 * SYMDYN_BLOCK + k]*t3[k] - x[11 * SYMDYN_BLOCK + k]*t1[k];
+        out[5 * SYMDYN_BLOCK + k] = t2*t6 + t4*t6;
+        out[6 * SYMDYN_BLOCK + k] = t14*(t1[k]*t7[k] + t3[k]*t8[k]*t9[k]);
+        out[7 * SYMDYN_BLOCK + k] = t14*(-t1[k]*t8[k] + t3[k]*t7[k]*t9[k]);
+        out[8 * SYMDYN_BLOCK + k] = -9.81 + t14*t3[k]*t5[k];
+        out[9 * SYMDYN_BLOCK + k] = 5.499769779292159e-05*t11 + 5.849814102295323e-05*t10 - 1309.0844748070604*t16 - 5.3102035661633186e-05*t13 - 6.0393803154241636e-05*t12 - x[9 * SYMDYN_BLOCK + k]*t18 + 1309.0844748070604*x[9 * SYMDYN_BLOCK + k]*t19 + 2878.5762951443066*x[11 * SYMDYN_BLOCK + k]*t15 + 60544.85769584277*x[11 * SYMDYN_BLOCK + k]*t19 - 60544.85769584277*x[10 * SYMDYN_BLOCK + k]*t17;
+        out[10 * SYMDYN_BLOCK + k] = 5.6728735568880555e-05*t11 + 5.683039278130509e-05*t12 + 3656.1788939041808*t20 + 60578.619778122295*t21 - 5.1434287419985045e-05*t13 - 6.21248409302006e-05*t10 - 3656.1788939041808*t16 + x[10 * SYMDYN_BLOCK + k]*t18 - 2878.5762951443066*x[11 * SYMDYN_BLOCK + k]*t19 - 60578.619778122295*x[11 * SYMDYN_BLOCK + k]*t15;
+        out[11 * SYMDYN_BLOCK + k] = 2.2729911334556158e-05*t12 + 2.7129714389899322e-05*t10 - 2.0275935122481123e-05*t13 - 34431.48485073845*t20 - 2.9583690601974358e-05*t11 - 3656.1788939041808*t21 + 34431.48485073845*x[10 * SYMDYN_BLOCK + k]*t15 + 1309.0844748070604*x[10 * SYMDYN_BLOCK + k]*t17 + 3656.1788939041808*x[11 * SYMDYN_BLOCK + k]*t15 - 1309.0844748070604*x[11 * SYMDYN_BLOCK + k]*t19;
+    }
+}
+
+void crazyflie_x_f_blocked(long count, const double *x, const double *u, double *out)
+{
+    double x_block[12 * SYMDYN_BLOCK];
+    double u_block[4 * SYMDYN_BLOCK];
+    double out_block[12 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(x + first * 12, 12, used, x_block);
+        symdyn_block_gather(u + first * 4, 4, used, u_block);
+        crazyflie_x_f_kernel(x_block, u_block, out_block);
+        symdyn_block_scatter(out_block, 12, used, out + first * 12);
     }
 }
 
@@ -363,6 +514,349 @@ void crazyflie_x_df_batch(long count, const double *x, const double *u, double *
     }
 }
 
+
+static void crazyflie_x_df_kernel(const double *restrict x, const double *restrict u, double *restrict out)
+{
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t1[k] = symdyn_block_sin(x[3 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(x[3 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(x[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(x[5 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(x[5 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(x[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(x[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(x[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(x[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(x[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(x[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(x[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = tan(x[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wq0 = t0[k];
+        const double wq1 = t1[k];
+        const double wq2 = x[10 * SYMDYN_BLOCK + k]*wq1;
+        const double wq3 = t2[k];
+        const double wq4 = x[11 * SYMDYN_BLOCK + k]*wq3;
+        const double wq5 = t3[k];
+        const double wq6 = 1.0/wq5;
+        const double wq7 = t4[k];
+        const double wq8 = t5[k];
+        const double wq9 = t6[k];
+        const double wq10 = u[0 * SYMDYN_BLOCK + k]*u[0 * SYMDYN_BLOCK + k];
+        const double wq11 = 0.10132118364233778;
+        const double wq12 = 2.844e-07*wq11;
+        const double wq13 = u[1 * SYMDYN_BLOCK + k]*u[1 * SYMDYN_BLOCK + k];
+        const double wq14 = u[2 * SYMDYN_BLOCK + k]*u[2 * SYMDYN_BLOCK + k];
+        const double wq15 = u[3 * SYMDYN_BLOCK + k]*u[3 * SYMDYN_BLOCK + k];
+        const double t7 = 37.03703703703704*wq12;
+        const double wq16 = t7*wq10 + t7*wq13 + t7*wq14 + t7*wq15;
+        const double wq17 = 1.6655602e-05*x[10 * SYMDYN_BLOCK + k] + 8.30806e-07*x[9 * SYMDYN_BLOCK + k] + 1.800197e-06*x[11 * SYMDYN_BLOCK + k];
+        const double wq18 = 7.18277e-07*x[11 * SYMDYN_BLOCK + k] + 1.657171e-05*x[9 * SYMDYN_BLOCK + k] + 8.30806e-07*x[10 * SYMDYN_BLOCK + k];
+        const double t8 = 9.354717656971253e-06*wq11;
+        const double wq19 = t8;
+        const double wq21 = 7.18277e-07*x[9 * SYMDYN_BLOCK + k] + 1.800197e-06*x[10 * SYMDYN_BLOCK + k] + 2.9261652e-05*x[11 * SYMDYN_BLOCK + k];
+        const double wq24 = 1.4142135623730951;
+        const double t9 = wq11*wq24;
+        const double wq25 = t9;
+        const double wq27 = 2.6127054375839276e-05*wq11;
+        const double wq29 = 0.0004150862109544515*wq25;
+        const double wq30 = 0.0003774275244308556*wq25;
+        const double t10 = 0.000246047390743377*wq11;
+        const double wq31 = t10;
+        const double wqd0 = wq2 + wq4;
+        const double t11 = wq16*wq7;
+        const double wqd1 = t11;
+        const double wqd2 = wq1*wq7 + wq3*wq8*wq9;
+        const double t12 = wq16*wq8;
+        const double wqd3 = t12*wq9;
+        const double wqd4 = wq1*wq16;
+        const double t13 = wq16*wq3;
+        const double wqd5 = t13*wq9;
+        const double wqd6 = t12*wq3;
+        const double wqd7 = -t12;
+        const double wqd8 = -wq1*wq8 + wq3*wq7*wq9;
+        const double wqd9 = t11*wq9;
+        const double wqd10 = t11*wq3;
+        const double wqd11 = wq3*wq5;
+        const double wqd12 = wq16*wq5;
+        const double wqd13 = t13;
+        const double t14 = 1309.0844748070604*wq17;
+        const double wqd14 = t14;
+        const double wqd15 = 2878.5762951443066*wq18 + 60544.85769584277*wq17;
+        const double wqd16 = -wq19 + 0.0004148653664218447*t9;
+        const double wqd17 = t8 + 0.0003772066798982488*t9;
+        const double wqd18 = -wq19 - 0.0004148653664218447*wq25;
+        const double wqd19 = t8 - 0.0003772066798982488*wq25;
+        const double wqd20 = 1309.0844748070604*x[9 * SYMDYN_BLOCK + k] + 60544.85769584277*x[11 * SYMDYN_BLOCK + k];
+        const double t15 = 2878.5762951443066*x[11 * SYMDYN_BLOCK + k];
+        const double wqd21 = t15;
+        const double wqd22 = -60578.619778122295*wq18;
+        const double wqd23 = -wq27 - wq29;
+        const double wqd24 = wq27 + wq30;
+        const double wqd25 = wq29 - wq27;
+        const double wqd26 = wq27 - wq30;
+        const double wqd27 = -60578.619778122295*x[11 * SYMDYN_BLOCK + k];
+        const double wqd28 = 34431.48485073845*wq18 + 1309.0844748070604*wq21;
+        const double t16 = 3656.1788939041808*wq18;
+        const double wqd29 = t16;
+        const double wqd30 = t10 + 1.5352814014198083e-05*t9;
+        const double wqd31 = -wq31 - 3.247878074741397e-05*wq25;
+        const double wqd32 = t10 - 1.5352814014198083e-05*wq25;
+        const double wqd33 = -wq31 + 3.247878074741397e-05*t9;
+        const double wqd34 = 34431.48485073845*x[10 * SYMDYN_BLOCK + k] + 3656.1788939041808*x[11 * SYMDYN_BLOCK + k];
+        const double t17 = 1309.0844748070604*x[10 * SYMDYN_BLOCK + k];
+        const double wqd35 = t17;
+        const double t18 = 3656.1788939041808*x[9 * SYMDYN_BLOCK + k];
+        const double wqd36 = wqd35 - t18;
+        const double wqd37 = -2878.5762951443066*x[9 * SYMDYN_BLOCK + k] - 60544.85769584277*x[10 * SYMDYN_BLOCK + k];
+        const double wqd38 = 2878.5762951443066*x[10 * SYMDYN_BLOCK + k] + 60578.619778122295*x[9 * SYMDYN_BLOCK + k];
+        const double wqd39 = wqd21 - t17;
+        const double wqd40 = wqd27 - 3656.1788939041808*x[10 * SYMDYN_BLOCK + k];
+        const double wqd41 = t18 - t15;
+        const double wqd42 = -34431.48485073845*x[9 * SYMDYN_BLOCK + k] - 1309.0844748070604*x[11 * SYMDYN_BLOCK + k];
+        const double wqd43 = t7;
+        const double wqd44 = wqd2*wqd43;
+        const double wqd45 = wqd43*wqd8;
+        const double wqd46 = wqd11*wqd43;
+        const double wqd47 = 2*u[3 * SYMDYN_BLOCK + k];
+        const double wqd48 = 2*u[2 * SYMDYN_BLOCK + k];
+        const double wqd49 = 2*u[1 * SYMDYN_BLOCK + k];
+        const double wqd50 = 2*u[0 * SYMDYN_BLOCK + k];
+        const double wqd51 = t3[k];
+        const double wqd52 = -t4[k];
+        const double wqd53 = t5[k];
+        const double wqd54 = -1.0/(wq5*wq5);
+        const double wqd55 = wqd0*wqd54;
+        const double wqd56 = -t6[k];
+        const double wqd57 = x[11 * SYMDYN_BLOCK + k]*wq0;
+        const double wqd58 = x[11 * SYMDYN_BLOCK + k]*wq6;
+        const double wqd59 = -t1[k];
+        const double wqd60 = x[10 * SYMDYN_BLOCK + k]*wq0;
+        const double wqd61 = x[10 * SYMDYN_BLOCK + k]*wq6;
+        const double wqd62 = t2[k];
+        const double wqd63 = 1 + t0[k]*t0[k];
+        const double t19 = 2878.5762951443066*wq21;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = 0;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = 0;
+        out[4 * SYMDYN_BLOCK + k] = 0;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+        out[6 * SYMDYN_BLOCK + k] = 1;
+        out[7 * SYMDYN_BLOCK + k] = 0;
+        out[8 * SYMDYN_BLOCK + k] = 0;
+        out[9 * SYMDYN_BLOCK + k] = 0;
+        out[10 * SYMDYN_BLOCK + k] = 0;
+        out[11 * SYMDYN_BLOCK + k] = 0;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 0;
+        out[16 * SYMDYN_BLOCK + k] = 0;
+        out[17 * SYMDYN_BLOCK + k] = 0;
+        out[18 * SYMDYN_BLOCK + k] = 0;
+        out[19 * SYMDYN_BLOCK + k] = 1;
+        out[20 * SYMDYN_BLOCK + k] = 0;
+        out[21 * SYMDYN_BLOCK + k] = 0;
+        out[22 * SYMDYN_BLOCK + k] = 0;
+        out[23 * SYMDYN_BLOCK + k] = 0;
+        out[24 * SYMDYN_BLOCK + k] = 0;
+        out[25 * SYMDYN_BLOCK + k] = 0;
+        out[26 * SYMDYN_BLOCK + k] = 0;
+        out[27 * SYMDYN_BLOCK + k] = 0;
+        out[28 * SYMDYN_BLOCK + k] = 0;
+        out[29 * SYMDYN_BLOCK + k] = 0;
+        out[30 * SYMDYN_BLOCK + k] = 0;
+        out[31 * SYMDYN_BLOCK + k] = 0;
+        out[32 * SYMDYN_BLOCK + k] = 1;
+        out[33 * SYMDYN_BLOCK + k] = 0;
+        out[34 * SYMDYN_BLOCK + k] = 0;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+        out[36 * SYMDYN_BLOCK + k] = 0;
+        out[37 * SYMDYN_BLOCK + k] = 0;
+        out[38 * SYMDYN_BLOCK + k] = 0;
+        out[39 * SYMDYN_BLOCK + k] = wqd57*wqd59 + wqd60*wqd62;
+        out[40 * SYMDYN_BLOCK + k] = wqd0*wqd63;
+        out[41 * SYMDYN_BLOCK + k] = 0;
+        out[42 * SYMDYN_BLOCK + k] = 0;
+        out[43 * SYMDYN_BLOCK + k] = 0;
+        out[44 * SYMDYN_BLOCK + k] = 0;
+        out[45 * SYMDYN_BLOCK + k] = 1;
+        out[46 * SYMDYN_BLOCK + k] = wq0*wq1;
+        out[47 * SYMDYN_BLOCK + k] = wq0*wq3;
+        out[48 * SYMDYN_BLOCK + k] = 0;
+        out[49 * SYMDYN_BLOCK + k] = 0;
+        out[50 * SYMDYN_BLOCK + k] = 0;
+        out[51 * SYMDYN_BLOCK + k] = x[10 * SYMDYN_BLOCK + k]*wqd59 - x[11 * SYMDYN_BLOCK + k]*wqd62;
+        out[52 * SYMDYN_BLOCK + k] = 0;
+        out[53 * SYMDYN_BLOCK + k] = 0;
+        out[54 * SYMDYN_BLOCK + k] = 0;
+        out[55 * SYMDYN_BLOCK + k] = 0;
+        out[56 * SYMDYN_BLOCK + k] = 0;
+        out[57 * SYMDYN_BLOCK + k] = 0;
+        out[58 * SYMDYN_BLOCK + k] = wq3;
+        out[59 * SYMDYN_BLOCK + k] = -wq1;
+        out[60 * SYMDYN_BLOCK + k] = 0;
+        out[61 * SYMDYN_BLOCK + k] = 0;
+        out[62 * SYMDYN_BLOCK + k] = 0;
+        out[63 * SYMDYN_BLOCK + k] = wqd58*wqd59 + wqd61*wqd62;
+        out[64 * SYMDYN_BLOCK + k] = wqd55*wqd56;
+        out[65 * SYMDYN_BLOCK + k] = 0;
+        out[66 * SYMDYN_BLOCK + k] = 0;
+        out[67 * SYMDYN_BLOCK + k] = 0;
+        out[68 * SYMDYN_BLOCK + k] = 0;
+        out[69 * SYMDYN_BLOCK + k] = 0;
+        out[70 * SYMDYN_BLOCK + k] = wq1*wq6;
+        out[71 * SYMDYN_BLOCK + k] = wq3*wq6;
+        out[72 * SYMDYN_BLOCK + k] = 0;
+        out[73 * SYMDYN_BLOCK + k] = 0;
+        out[74 * SYMDYN_BLOCK + k] = 0;
+        out[75 * SYMDYN_BLOCK + k] = wqd1*wqd62 + wqd3*wqd59;
+        out[76 * SYMDYN_BLOCK + k] = wqd51*wqd6;
+        out[77 * SYMDYN_BLOCK + k] = wqd4*wqd53 + wqd5*wqd52;
+        out[78 * SYMDYN_BLOCK + k] = 0;
+        out[79 * SYMDYN_BLOCK + k] = 0;
+        out[80 * SYMDYN_BLOCK + k] = 0;
+        out[81 * SYMDYN_BLOCK + k] = 0;
+        out[82 * SYMDYN_BLOCK + k] = 0;
+        out[83 * SYMDYN_BLOCK + k] = 0;
+        out[84 * SYMDYN_BLOCK + k] = 0;
+        out[85 * SYMDYN_BLOCK + k] = 0;
+        out[86 * SYMDYN_BLOCK + k] = 0;
+        out[87 * SYMDYN_BLOCK + k] = wqd59*wqd9 + wqd62*wqd7;
+        out[88 * SYMDYN_BLOCK + k] = wqd10*wqd51;
+        out[89 * SYMDYN_BLOCK + k] = wqd5*wqd53 - wqd4*wqd52;
+        out[90 * SYMDYN_BLOCK + k] = 0;
+        out[91 * SYMDYN_BLOCK + k] = 0;
+        out[92 * SYMDYN_BLOCK + k] = 0;
+        out[93 * SYMDYN_BLOCK + k] = 0;
+        out[94 * SYMDYN_BLOCK + k] = 0;
+        out[95 * SYMDYN_BLOCK + k] = 0;
+        out[96 * SYMDYN_BLOCK + k] = 0;
+        out[97 * SYMDYN_BLOCK + k] = 0;
+        out[98 * SYMDYN_BLOCK + k] = 0;
+        out[99 * SYMDYN_BLOCK + k] = wqd12*wqd59;
+        out[100 * SYMDYN_BLOCK + k] = wqd13*wqd56;
+        out[101 * SYMDYN_BLOCK + k] = 0;
+        out[102 * SYMDYN_BLOCK + k] = 0;
+        out[103 * SYMDYN_BLOCK + k] = 0;
+        out[104 * SYMDYN_BLOCK + k] = 0;
+        out[105 * SYMDYN_BLOCK + k] = 0;
+        out[106 * SYMDYN_BLOCK + k] = 0;
+        out[107 * SYMDYN_BLOCK + k] = 0;
+        out[108 * SYMDYN_BLOCK + k] = 0;
+        out[109 * SYMDYN_BLOCK + k] = 0;
+        out[110 * SYMDYN_BLOCK + k] = 0;
+        out[111 * SYMDYN_BLOCK + k] = 0;
+        out[112 * SYMDYN_BLOCK + k] = 0;
+        out[113 * SYMDYN_BLOCK + k] = 0;
+        out[114 * SYMDYN_BLOCK + k] = 0;
+        out[115 * SYMDYN_BLOCK + k] = 0;
+        out[116 * SYMDYN_BLOCK + k] = 0;
+        out[117 * SYMDYN_BLOCK + k] = wqd14 - t19 + 7.18277e-07*wqd37 + 1.657171e-05*wqd39 + 8.30806e-07*wqd20;
+        out[118 * SYMDYN_BLOCK + k] = 1.6655602e-05*wqd20 + 8.30806e-07*wqd39 + 1.800197e-06*wqd37 - 1309.0844748070604*wq18 - 60544.85769584277*wq21;
+        out[119 * SYMDYN_BLOCK + k] = wqd15 + 7.18277e-07*wqd39 + 1.800197e-06*wqd20 + 2.9261652e-05*wqd37;
+        out[120 * SYMDYN_BLOCK + k] = 0;
+        out[121 * SYMDYN_BLOCK + k] = 0;
+        out[122 * SYMDYN_BLOCK + k] = 0;
+        out[123 * SYMDYN_BLOCK + k] = 0;
+        out[124 * SYMDYN_BLOCK + k] = 0;
+        out[125 * SYMDYN_BLOCK + k] = 0;
+        out[126 * SYMDYN_BLOCK + k] = 0;
+        out[127 * SYMDYN_BLOCK + k] = 0;
+        out[128 * SYMDYN_BLOCK + k] = 0;
+        out[129 * SYMDYN_BLOCK + k] = 7.18277e-07*wqd38 + 1.657171e-05*wqd40 + 8.30806e-07*wqd41 + 3656.1788939041808*wq17 + 60578.619778122295*wq21;
+        out[130 * SYMDYN_BLOCK + k] = t19 - t16 + 1.6655602e-05*wqd41 + 8.30806e-07*wqd40 + 1.800197e-06*wqd38;
+        out[131 * SYMDYN_BLOCK + k] = wqd22 + 7.18277e-07*wqd40 + 1.800197e-06*wqd41 + 2.9261652e-05*wqd38 - 2878.5762951443066*wq17;
+        out[132 * SYMDYN_BLOCK + k] = 0;
+        out[133 * SYMDYN_BLOCK + k] = 0;
+        out[134 * SYMDYN_BLOCK + k] = 0;
+        out[135 * SYMDYN_BLOCK + k] = 0;
+        out[136 * SYMDYN_BLOCK + k] = 0;
+        out[137 * SYMDYN_BLOCK + k] = 0;
+        out[138 * SYMDYN_BLOCK + k] = 0;
+        out[139 * SYMDYN_BLOCK + k] = 0;
+        out[140 * SYMDYN_BLOCK + k] = 0;
+        out[141 * SYMDYN_BLOCK + k] = 7.18277e-07*wqd36 + 1.657171e-05*wqd34 + 8.30806e-07*wqd42 - 34431.48485073845*wq17 - 3656.1788939041808*wq21;
+        out[142 * SYMDYN_BLOCK + k] = wqd28 + 1.6655602e-05*wqd42 + 8.30806e-07*wqd34 + 1.800197e-06*wqd36;
+        out[143 * SYMDYN_BLOCK + k] = wqd29 - t14 + 7.18277e-07*wqd34 + 1.800197e-06*wqd42 + 2.9261652e-05*wqd36;
+        out[144 * SYMDYN_BLOCK + k] = 0;
+        out[145 * SYMDYN_BLOCK + k] = 0;
+        out[146 * SYMDYN_BLOCK + k] = 0;
+        out[147 * SYMDYN_BLOCK + k] = 0;
+        out[148 * SYMDYN_BLOCK + k] = 0;
+        out[149 * SYMDYN_BLOCK + k] = 0;
+        out[150 * SYMDYN_BLOCK + k] = 0;
+        out[151 * SYMDYN_BLOCK + k] = 0;
+        out[152 * SYMDYN_BLOCK + k] = 0;
+        out[153 * SYMDYN_BLOCK + k] = 0;
+        out[154 * SYMDYN_BLOCK + k] = 0;
+        out[155 * SYMDYN_BLOCK + k] = 0;
+        out[156 * SYMDYN_BLOCK + k] = 0;
+        out[157 * SYMDYN_BLOCK + k] = 0;
+        out[158 * SYMDYN_BLOCK + k] = 0;
+        out[159 * SYMDYN_BLOCK + k] = 0;
+        out[160 * SYMDYN_BLOCK + k] = 0;
+        out[161 * SYMDYN_BLOCK + k] = 0;
+        out[162 * SYMDYN_BLOCK + k] = 0;
+        out[163 * SYMDYN_BLOCK + k] = 0;
+        out[164 * SYMDYN_BLOCK + k] = 0;
+        out[165 * SYMDYN_BLOCK + k] = 0;
+        out[166 * SYMDYN_BLOCK + k] = 0;
+        out[167 * SYMDYN_BLOCK + k] = 0;
+        out[168 * SYMDYN_BLOCK + k] = wqd44*wqd50;
+        out[169 * SYMDYN_BLOCK + k] = wqd44*wqd49;
+        out[170 * SYMDYN_BLOCK + k] = wqd44*wqd48;
+        out[171 * SYMDYN_BLOCK + k] = wqd44*wqd47;
+        out[172 * SYMDYN_BLOCK + k] = wqd45*wqd50;
+        out[173 * SYMDYN_BLOCK + k] = wqd45*wqd49;
+        out[174 * SYMDYN_BLOCK + k] = wqd45*wqd48;
+        out[175 * SYMDYN_BLOCK + k] = wqd45*wqd47;
+        out[176 * SYMDYN_BLOCK + k] = wqd46*wqd50;
+        out[177 * SYMDYN_BLOCK + k] = wqd46*wqd49;
+        out[178 * SYMDYN_BLOCK + k] = wqd46*wqd48;
+        out[179 * SYMDYN_BLOCK + k] = wqd46*wqd47;
+        out[180 * SYMDYN_BLOCK + k] = wqd16*wqd50;
+        out[181 * SYMDYN_BLOCK + k] = wqd17*wqd49;
+        out[182 * SYMDYN_BLOCK + k] = wqd18*wqd48;
+        out[183 * SYMDYN_BLOCK + k] = wqd19*wqd47;
+        out[184 * SYMDYN_BLOCK + k] = wqd23*wqd50;
+        out[185 * SYMDYN_BLOCK + k] = wqd24*wqd49;
+        out[186 * SYMDYN_BLOCK + k] = wqd25*wqd48;
+        out[187 * SYMDYN_BLOCK + k] = wqd26*wqd47;
+        out[188 * SYMDYN_BLOCK + k] = wqd30*wqd50;
+        out[189 * SYMDYN_BLOCK + k] = wqd31*wqd49;
+        out[190 * SYMDYN_BLOCK + k] = wqd32*wqd48;
+        out[191 * SYMDYN_BLOCK + k] = wqd33*wqd47;
+    }
+}
+
+void crazyflie_x_df_blocked(long count, const double *x, const double *u, double *out)
+{
+    double x_block[12 * SYMDYN_BLOCK];
+    double u_block[4 * SYMDYN_BLOCK];
+    double out_block[192 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(x + first * 12, 12, used, x_block);
+        symdyn_block_gather(u + first * 4, 4, used, u_block);
+        crazyflie_x_df_kernel(x_block, u_block, out_block);
+        symdyn_block_scatter(out_block, 192, used, out + first * 192);
+    }
+}
+
 void crazyflie_x_A_hover(double *out)
 {
     out[0] = 0;
@@ -584,6 +1078,35 @@ void crazyflie_x_mixer_batch(long count, const double *u, double *out)
     }
 }
 
+
+static void crazyflie_x_mixer_kernel(const double *restrict u, double *restrict out)
+{
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t0 = u[0 * SYMDYN_BLOCK + k]*u[0 * SYMDYN_BLOCK + k];
+        const double t1 = u[1 * SYMDYN_BLOCK + k]*u[1 * SYMDYN_BLOCK + k];
+        const double t2 = u[2 * SYMDYN_BLOCK + k]*u[2 * SYMDYN_BLOCK + k];
+        const double t3 = u[3 * SYMDYN_BLOCK + k]*u[3 * SYMDYN_BLOCK + k];
+        const double t4 = 9.372871878404617e-10*t3;
+        const double t5 = 9.372871878404617e-10*t0 - 9.372871878404617e-10*t2;
+        out[0 * SYMDYN_BLOCK + k] = 2.8815744627880863e-08*t0 + 2.8815744627880863e-08*t1 + 2.8815744627880863e-08*t2 + 2.8815744627880863e-08*t3;
+        out[1 * SYMDYN_BLOCK + k] = t5 - t4 + 9.372871878404617e-10*t1;
+        out[2 * SYMDYN_BLOCK + k] = -t4 - t5 + 9.372871878404617e-10*t1;
+        out[3 * SYMDYN_BLOCK + k] = 7.240411783081457e-10*t0 + 7.240411783081457e-10*t2 - 7.240411783081457e-10*t1 - 7.240411783081457e-10*t3;
+    }
+}
+
+void crazyflie_x_mixer_blocked(long count, const double *u, double *out)
+{
+    double u_block[4 * SYMDYN_BLOCK];
+    double out_block[4 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(u + first * 4, 4, used, u_block);
+        crazyflie_x_mixer_kernel(u_block, out_block);
+        symdyn_block_scatter(out_block, 4, used, out + first * 4);
+    }
+}
+
 int crazyflie_x_rotor_speeds(const double *wrench, double *out)
 {
     double squared[4];
@@ -615,6 +1138,49 @@ int crazyflie_x_rotor_speeds_batch(long count, const double *wrench, double *out
         clamped += crazyflie_x_rotor_speeds(wrench + k * 4, out + k * 4);
     }
     return clamped;
+}
+
+
+static void crazyflie_x_rotor_speeds_kernel(const double *restrict wrench, double *restrict out, double *restrict status)
+{
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t0 = 345284228.97737753*wrench[3 * SYMDYN_BLOCK + k];
+        const double t1 = 266727213.64730018*wrench[2 * SYMDYN_BLOCK + k];
+        const double t2 = 8675812.588861953*wrench[0 * SYMDYN_BLOCK + k];
+        const double t3 = 266727213.64730018*wrench[1 * SYMDYN_BLOCK + k];
+        const double t4 = t2 + t3;
+        const double t5 = t0 + t1;
+        double clamped = 0.0;
+        const double squared0 = t0 + t4 - t1;
+        clamped += squared0 < 0.0 ? 1.0 : 0.0;
+        out[0 * SYMDYN_BLOCK + k] = sqrt(squared0 < 0.0 ? 0.0 : squared0);
+        const double squared1 = t1 + t4 - t0;
+        clamped += squared1 < 0.0 ? 1.0 : 0.0;
+        out[1 * SYMDYN_BLOCK + k] = sqrt(squared1 < 0.0 ? 0.0 : squared1);
+        const double squared2 = t2 + t5 - t3;
+        clamped += squared2 < 0.0 ? 1.0 : 0.0;
+        out[2 * SYMDYN_BLOCK + k] = sqrt(squared2 < 0.0 ? 0.0 : squared2);
+        const double squared3 = -t3 - t5 + 8675812.588861953*wrench[0 * SYMDYN_BLOCK + k];
+        clamped += squared3 < 0.0 ? 1.0 : 0.0;
+        out[3 * SYMDYN_BLOCK + k] = sqrt(squared3 < 0.0 ? 0.0 : squared3);
+        status[k] = clamped;
+    }
+}
+
+int crazyflie_x_rotor_speeds_blocked(long count, const double *wrench, double *out)
+{
+    double wrench_block[4 * SYMDYN_BLOCK];
+    double out_block[4 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(wrench + first * 4, 4, used, wrench_block);
+        crazyflie_x_rotor_speeds_kernel(wrench_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 4, used, out + first * 4);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
 }
 
 void crazyflie_x_hover(double *out)

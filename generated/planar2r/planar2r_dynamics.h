@@ -8,7 +8,8 @@ extern "C" {
 
 /* planar2r: 2 joints.  Arrays are row-major float64; inputs are const, outputs are
  * owned by the caller; nothing allocates.  Batched entry points take `count` states stored
- * one after another (q: count*2 doubles, out: count*size doubles).
+ * one after another (q: count*2 doubles, out: count*size doubles); the `_blocked`
+ * ones compute the same in blocks of SYMDYN_BLOCK states, vectorised across states.
  * Free parameters, in the order of the `params` argument: I1, I2, g, l1, l2, lc1, lc2, m1, m2.
  */
 #define PLANAR2R_DOF 2
@@ -18,47 +19,87 @@ extern "C" {
 void planar2r_M(const double *q, const double *params, double *out);
 void planar2r_M_batch(long count, const double *q, const double *params, double *out);
 
+/* planar2r_M_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_M_blocked(long count, const double *q, const double *params, double *out);
+
 /* Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); out has 4 doubles. */
 void planar2r_C(const double *q, const double *dq, const double *params, double *out);
 void planar2r_C_batch(long count, const double *q, const double *dq, const double *params, double *out);
+
+/* planar2r_C_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_C_blocked(long count, const double *q, const double *dq, const double *params, double *out);
 
 /* gravity torques g(q) = dV/dq, (n,); out has 2 doubles. */
 void planar2r_g(const double *q, const double *params, double *out);
 void planar2r_g_batch(long count, const double *q, const double *params, double *out);
 
+/* planar2r_g_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_g_blocked(long count, const double *q, const double *params, double *out);
+
 /* inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; out has 2 doubles. */
 void planar2r_tau(const double *q, const double *dq, const double *ddq, const double *params, double *out);
 void planar2r_tau_batch(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
 
+/* planar2r_tau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_tau_blocked(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
+
 /* bias forces h = C dq + g + friction, (n,); out has 2 doubles. */
 void planar2r_h(const double *q, const double *dq, const double *params, double *out);
 void planar2r_h_batch(long count, const double *q, const double *dq, const double *params, double *out);
+
+/* planar2r_h_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_h_blocked(long count, const double *q, const double *dq, const double *params, double *out);
 
 /* forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); out has 2 doubles. */
 int planar2r_fd(const double *q, const double *dq, const double *tau, const double *params, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int planar2r_fd_batch(long count, const double *q, const double *dq, const double *tau, const double *params, double *out);
 
+/* planar2r_fd_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int planar2r_fd_blocked(long count, const double *q, const double *dq, const double *tau, const double *params, double *out);
+
 /* pose of the last link frame ^0T_n, (4, 4) row-major, m; out has 16 doubles. */
 void planar2r_fk(const double *q, const double *params, double *out);
 void planar2r_fk_batch(long count, const double *q, const double *params, double *out);
+
+/* planar2r_fk_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_fk_blocked(long count, const double *q, const double *params, double *out);
 
 /* joint friction Fv dq + Fc sign(dq), (n,); out has 2 doubles. */
 void planar2r_friction(const double *dq, const double *params, double *out);
 void planar2r_friction_batch(long count, const double *dq, const double *params, double *out);
 
+/* planar2r_friction_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_friction_blocked(long count, const double *dq, const double *params, double *out);
+
 /* potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; out has 1 doubles. */
 void planar2r_V(const double *q, const double *params, double *out);
 void planar2r_V_batch(long count, const double *q, const double *params, double *out);
+
+/* planar2r_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_V_blocked(long count, const double *q, const double *params, double *out);
 
 /* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_ddq (2, 2) at 4; out has 8 doubles. */
 void planar2r_dtau(const double *q, const double *dq, const double *ddq, const double *params, double *out);
 void planar2r_dtau_batch(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
 
+/* planar2r_dtau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+void planar2r_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
+
 /* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, dfd_dq (2, 2) at 2, dfd_ddq (2, 2) at 6, dfd_dtau (2, 2) at 10; out has 14 doubles. */
 int planar2r_dfd(const double *q, const double *dq, const double *tau, const double *params, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int planar2r_dfd_batch(long count, const double *q, const double *dq, const double *tau, const double *params, double *out);
+
+/* Integrates q'' = fd(q, q', tau) for `count` initial states (q0, dq0: count*2
+ * doubles) under constant joint torques (tau: count*2), from t = 0 over `steps` steps of dt
+ * by classic RK4 (method 0) or semi-implicit Euler (method 1), with the energy balance
+ * E - E0 - W checked after every step as symdyn.sim.simulate does (drift_tolerance may be
+ * INFINITY).  Every `every`-th step is recorded: q_out, dq_out: count*(steps/every+1)*2;
+ * kinetic_out, potential_out, work_out: count*(steps/every+1).  failed_step[i] is -1, or the
+ * step at which trajectory i failed (failure[i]: 1 non-finite state, 2 energy drift,
+ * 3 singular mass matrix; its later samples are NaN).  Returns the number of failures. */
+int planar2r_simulate(long count, long steps, long every, int method, double dt, double drift_tolerance, double energy_floor, const double *q0, const double *dq0, const double *tau, const double *params, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out, long *failed_step, int *failure);
 
 #ifdef __cplusplus
 }

@@ -3,6 +3,83 @@
 #include "puma560_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, written as C99 hexadecimal literals to show their bits, so j * part is exact
+   for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 0x1.921fb544p+0) - j * 0x1.0b4611a6p-34) - j * 0x1.3198a2ep-69;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void puma560_M(const double *q, double *out)
 {
@@ -198,6 +275,235 @@ void puma560_M_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_M(q + k * 6, out + k * 36);
+    }
+}
+
+
+static void puma560_M_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 2e-05*t0[k];
+        const double wm1 = -2e-05*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0002 + wm2;
+        const double wm5 = -0.0002 + wm2;
+        const double wm6 = -0.00288*t2[k];
+        const double wm7 = 0.00288*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.00042216*t2[k];
+        const double wm10 = -t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.00042216*t3[k];
+        const double wm13 = -t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double wm17 = 0.00065 + wm14;
+        const double wm18 = 0.00095 + wm5;
+        const double wm19 = -0.00065 + wm16;
+        const double wm20 = t4[k]*wm6;
+        const double wm21 = t5[k]*wm6;
+        const double t6 = t5[k]*wm10;
+        const double wm22 = t6 + t4[k]*wm17;
+        const double t7 = t4[k]*wm10;
+        const double wm23 = -t7 - t5[k]*wm18;
+        const double wm24 = t4[k]*wm15 + t5[k]*wm13;
+        const double wm25 = -t7 + t5[k]*wm17;
+        const double wm26 = -t6 + t4[k]*wm18;
+        const double wm27 = t5[k]*wm15 - t4[k]*wm13;
+        const double wm28 = t4[k]*wm22 - t5[k]*wm23;
+        const double wm29 = t4[k]*wm23 + t5[k]*wm22;
+        const double wm30 = t4[k]*wm26 + t5[k]*wm25;
+        const double wm31 = wm28 + 0.0406*wm20;
+        const double t8 = 0.4318*wm20;
+        const double wm32 = t8 + wm24 + 0.0203*wm7;
+        const double wm33 = -wm29 - 0.0203*wm21;
+        const double wm34 = wm19 + 0.8636*wm7;
+        const double t9 = 0.4318*wm21;
+        const double wm35 = -t9 - wm27;
+        const double wm36 = 0.0205151125 + wm31;
+        const double wm37 = 0.011273199 + wm32;
+        const double wm38 = 0.338134958 + wm34;
+        const double wm39 = 0.0047376 + wm35;
+        const double wm40 = -0.0205151125 + wm30;
+        const double wm41 = 0.025375 + wm20;
+        const double wm42 = 0.89133 + wm7;
+        const double wm43 = t10[k]*wm41 - t11[k]*wm42;
+        const double wm44 = t10[k]*wm42 + t11[k]*wm41;
+        const double t12 = t11[k]*wm37;
+        const double wm45 = -t12 + t10[k]*wm36;
+        const double t13 = t10[k]*wm37;
+        const double wm46 = t13 - t11[k]*wm38;
+        const double wm47 = t10[k]*wm33 - t11[k]*wm39;
+        const double wm48 = t13 + t11[k]*wm36;
+        const double wm49 = t12 + t10[k]*wm38;
+        const double wm50 = t10[k]*wm39 + t11[k]*wm33;
+        const double wm51 = t10[k]*wm45 - t11[k]*wm46;
+        const double wm52 = t10[k]*wm46 + t11[k]*wm45;
+        const double wm53 = t10[k]*wm49 + t11[k]*wm48;
+        const double wm54 = wm51 + 0.8636*wm43;
+        const double wm55 = wm52 + 0.4318*wm44;
+        const double t14 = 0.15005*wm43;
+        const double wm56 = t14 + wm47 - t9;
+        const double t15 = 0.15005*wm44;
+        const double wm57 = t15 + wm50;
+        const double wm58 = wm40 - 0.3001*wm21;
+        const double wm59 = 1.674987602 + wm54;
+        const double wm60 = 0.0070992 + wm55;
+        const double wm61 = 0.6903913435 + wm56;
+        const double wm62 = 0.0731264 + wm53;
+        const double wm63 = 0.023751 + wm57;
+        const double wm64 = -1.674987602 + wm58;
+        const double wm69 = t16[k]*wm59 - t17[k]*wm60;
+        const double wm70 = t16[k]*wm60 - t17[k]*wm62;
+        const double wm74 = t16[k]*wm63 + t17[k]*wm61;
+        const double wm75 = t16[k]*wm69 - t17[k]*wm70;
+        const double wm78 = 0.175 + wm75;
+        const double wm79 = 2.986042285625 + wm64;
+        const double wm82 = wm78 + wm79;
+        const double wm83 = wm59 + wm62;
+        const double wm84 = wm36 + wm38;
+        const double wm85 = -t14;
+        const double wm86 = -t15;
+        const double wm87 = 0.4318*wm43;
+        const double wm88 = wm85 - wm47;
+        const double wm89 = wm86 - wm50;
+        const double wm90 = wm84 + wm87;
+        const double wm94 = t16[k]*wm89 + t17[k]*wm88;
+        const double wm95 = wm17 + wm18;
+        const double wm96 = -t8;
+        const double wm97 = 0.0203*wm20;
+        const double wm98 = t9;
+        const double wm99 = wm96 - wm24;
+        const double wm100 = wm95 + wm97;
+        const double wm101 = wm27 + wm98;
+        const double wm102 = -t10[k]*wm21;
+        const double wm103 = -t11[k]*wm21;
+        const double wm104 = t10[k]*wm99 - t11[k]*wm100;
+        const double wm105 = t10[k]*wm100 + t11[k]*wm99;
+        const double wm106 = -0.15005*wm103;
+        const double wm107 = t8 + 0.15005*wm102;
+        const double wm108 = 0.4318*wm103;
+        const double wm109 = wm104 + wm106;
+        const double wm110 = wm105 + wm107;
+        const double wm111 = wm101 + wm108;
+        const double wm115 = t16[k]*wm110 + t17[k]*wm109;
+        const double wm116 = 0.00042216 + wm4;
+        const double wm117 = -t4[k]*wm7;
+        const double wm118 = -t5[k]*wm7;
+        const double wm119 = -t7 + t5[k]*wm116;
+        const double wm120 = -t6 - t4[k]*wm116;
+        const double t18 = 0.4318*wm118;
+        const double wm121 = -t18;
+        const double wm122 = 0.0203*wm118;
+        const double wm123 = 0.0203*wm6 - 0.4318*wm117;
+        const double wm124 = wm119 + wm121;
+        const double t19 = -wm13;
+        const double wm125 = t19 + wm122;
+        const double wm126 = wm123 - wm120;
+        const double wm127 = t10[k]*wm117 - t11[k]*wm6;
+        const double wm128 = t10[k]*wm6 + t11[k]*wm117;
+        const double wm129 = t10[k]*wm124 - t11[k]*wm125;
+        const double wm130 = t10[k]*wm125 + t11[k]*wm124;
+        const double wm131 = -0.15005*wm128;
+        const double wm132 = t18 + 0.15005*wm127;
+        const double wm133 = 0.4318*wm128;
+        const double wm134 = wm129 + wm131;
+        const double wm135 = wm130 + wm132;
+        const double wm136 = wm126 + wm133;
+        const double wm140 = t16[k]*wm135 + t17[k]*wm134;
+        const double wm141 = -4e-05*t2[k];
+        const double wm142 = 4e-05*t3[k];
+        const double wm143 = t4[k]*wm141;
+        const double wm144 = t5[k]*wm141;
+        const double wm145 = t10[k]*wm143 - t11[k]*wm142;
+        const double wm146 = t10[k]*wm142 + t11[k]*wm143;
+        const double wm148 = t16[k]*wm146 + t17[k]*wm145;
+        const double t20 = -wm74;
+        const double t21 = -wm144;
+        out[0 * SYMDYN_BLOCK + k] = 0.784029968642 + wm82;
+        out[1 * SYMDYN_BLOCK + k] = t20;
+        out[2 * SYMDYN_BLOCK + k] = wm94;
+        out[3 * SYMDYN_BLOCK + k] = wm115;
+        out[4 * SYMDYN_BLOCK + k] = wm140;
+        out[5 * SYMDYN_BLOCK + k] = wm148;
+        out[6 * SYMDYN_BLOCK + k] = t20;
+        out[7 * SYMDYN_BLOCK + k] = 2.324814845 + wm83;
+        out[8 * SYMDYN_BLOCK + k] = wm90;
+        out[9 * SYMDYN_BLOCK + k] = wm111;
+        out[10 * SYMDYN_BLOCK + k] = wm136;
+        out[11 * SYMDYN_BLOCK + k] = t21;
+        out[12 * SYMDYN_BLOCK + k] = wm94;
+        out[13 * SYMDYN_BLOCK + k] = wm90;
+        out[14 * SYMDYN_BLOCK + k] = 0.576873331938 + wm84;
+        out[15 * SYMDYN_BLOCK + k] = wm101;
+        out[16 * SYMDYN_BLOCK + k] = wm126;
+        out[17 * SYMDYN_BLOCK + k] = t21;
+        out[18 * SYMDYN_BLOCK + k] = wm115;
+        out[19 * SYMDYN_BLOCK + k] = wm111;
+        out[20 * SYMDYN_BLOCK + k] = wm101;
+        out[21 * SYMDYN_BLOCK + k] = 0.19079062612368 + wm95;
+        out[22 * SYMDYN_BLOCK + k] = t19;
+        out[23 * SYMDYN_BLOCK + k] = wm142;
+        out[24 * SYMDYN_BLOCK + k] = wm140;
+        out[25 * SYMDYN_BLOCK + k] = wm136;
+        out[26 * SYMDYN_BLOCK + k] = wm126;
+        out[27 * SYMDYN_BLOCK + k] = t19;
+        out[28 * SYMDYN_BLOCK + k] = 0.170706291657 + wm116;
+        out[29 * SYMDYN_BLOCK + k] = 0;
+        out[30 * SYMDYN_BLOCK + k] = wm148;
+        out[31 * SYMDYN_BLOCK + k] = t21;
+        out[32 * SYMDYN_BLOCK + k] = t21;
+        out[33 * SYMDYN_BLOCK + k] = wm142;
+        out[34 * SYMDYN_BLOCK + k] = 0;
+        out[35 * SYMDYN_BLOCK + k] = 0.194104505668;
+    }
+}
+
+void puma560_M_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_M_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
     }
 }
 
@@ -470,6 +776,305 @@ void puma560_C_batch(long count, const double *q, const double *dq, double *out)
     }
 }
 
+
+static void puma560_C_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t15[SYMDYN_BLOCK];
+    double t27[SYMDYN_BLOCK];
+    double t74[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t15[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t27[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t74[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t15[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t27[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t74[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t6 = t0[k]*t0[k];
+        const double t8 = 0.000116928*t1[k];
+        const double t10 = t6*t8;
+        const double t13 = t11[k]*t4[k];
+        const double t14 = t12[k]*t13;
+        const double t16 = t15[k]*t15[k];
+        const double t17 = 0.00030216*t16;
+        const double t18 = t13*t17;
+        const double t19 = t0[k]*t12[k];
+        const double t20 = t17*t19;
+        const double t5 = t4[k]*t4[k];
+        const double t21 = t0[k]*t5;
+        const double t22 = t12[k]*t21;
+        const double t23 = 0.632839691*t22;
+        const double t24 = t13*t6;
+        const double t25 = 0.632839691*t24;
+        const double t26 = t1[k]*t1[k];
+        const double t28 = 0.00040432*t26;
+        const double t29 = t22*t28;
+        const double t2 = 0.001243584*t1[k];
+        const double t3 = t0[k]*t2;
+        const double t30 = t24*t28;
+        const double t31 = t13*t19;
+        const double t32 = 0.045092796*t31;
+        const double t33 = t12[k]*t5;
+        const double t34 = t15[k]*t27[k];
+        const double t35 = 0.002487168*t34;
+        const double t36 = 0.002487168*t1[k];
+        const double t37 = t13*t36;
+        const double t38 = t5*t6;
+        const double t39 = 0.004974336*t34;
+        const double t40 = t38*t39;
+        const double t41 = 0.004974336*t1[k];
+        const double t42 = t22*t41;
+        const double t43 = t24*t41;
+        const double t44 = t16*t29;
+        const double t45 = t16*t30;
+        const double t46 = t1[k]*t38;
+        const double t47 = 0.00080864*t34;
+        const double t48 = t46*t47;
+        const double t49 = t0[k]*t13;
+        const double t50 = 0.000233856*t34;
+        const double t51 = t22*t50;
+        const double t52 = t24*t50;
+        const double t53 = t1[k]*t31;
+        const double t54 = 0.000233856*t53;
+        const double t55 = 0.001243584*t27[k];
+        const double t56 = t15[k]*t55;
+        const double t57 = -t12[k]*t56;
+        const double t58 = 0.00020216*t1[k];
+        const double t59 = t34*t58;
+        const double t60 = t56 + t59;
+        const double t61 = t57 + t60;
+        const double t62 = 0.384876294*t0[k];
+        const double t63 = 0.010956925*t12[k];
+        const double t64 = t62 + t63;
+        const double t7 = 0.022546398*t6;
+        const double t9 = t5*t8;
+        const double wk0 = 0.004173999 - t10 - t18 - t20 - t23 - t25 - t29 - t3 - t30 - t32 - t40 - t42 - t43 - t44 - t45 - t48 - t51 - t52 - t54 - t61 - t64 - t7 - t9 + 5.8464e-05*t1[k] - 0.008347998*t5 - 0.769752588*t14 - t12[k]*t37 - t33*t35 - t35*t49 + 0.045092796*t5*t6 + 0.769752588*t0[k]*t5 + 1.9182810475*t11[k]*t4[k] + 0.3164198455*t0[k]*t12[k] + 0.02191385*t12[k]*t5 + 0.00020216*t0[k]*t12[k]*t26 + 0.00020216*t11[k]*t26*t4[k] + 0.002487168*t0[k]*t1[k]*t12[k] + 0.002487168*t0[k]*t1[k]*t5 + 0.002487168*t1[k]*t11[k]*t4[k] + 0.002487168*t15[k]*t27[k]*t5 + 0.002487168*t15[k]*t27[k]*t6 + 0.02191385*t0[k]*t11[k]*t4[k] + 0.000233856*t1[k]*t5*t6 + 0.00020216*t0[k]*t12[k]*t16*t26 + 0.00020216*t11[k]*t16*t26*t4[k] + 0.00040432*t1[k]*t15[k]*t27[k]*t5 + 0.00040432*t1[k]*t15[k]*t27[k]*t6 + 0.00060432*t0[k]*t12[k]*t16*t5 + 0.00060432*t11[k]*t16*t4[k]*t6 + 0.000116928*t0[k]*t12[k]*t15[k]*t27[k] + 0.000116928*t11[k]*t15[k]*t27[k]*t4[k] + 0.004974336*t0[k]*t11[k]*t12[k]*t15[k]*t27[k]*t4[k] + 0.00080864*t0[k]*t1[k]*t11[k]*t12[k]*t15[k]*t27[k]*t4[k];
+        const double t65 = 5.8464e-05*t1[k];
+        const double t66 = 0.00020216*t26;
+        const double t67 = t13*t66;
+        const double t68 = t19*t66;
+        const double t69 = t2*t21;
+        const double t70 = 0.00040432*t1[k];
+        const double t71 = t34*t70;
+        const double t72 = 0.00060432*t16;
+        const double t73 = 0.000116928*t34;
+        const double wk1 = 0.011273199 + t37 + t65 + t67 + t68 + t69 - t10 - t18 - t20 - t23 - t25 - t29 - t30 - t32 - t40 - t42 - t43 - t44 - t45 - t48 - t51 - t52 - t54 - t56 - t59 - t7 - t9 + 0.045092796*t38 + 0.3164198455*t13 + 0.3164198455*t19 + 0.010956925*t49 + 0.000233856*t46 - 0.022546398*t5 - 0.384876294*t14 + t13*t73 + t16*t67 + t16*t68 + t19*t36 + t19*t73 + t22*t72 + t24*t72 + t31*t39 + t35*t5 + t35*t6 + t47*t53 + t5*t62 + t5*t63 + t5*t71 + t6*t71 - t14*t2 - t33*t56 - t49*t56;
+        const double t75 = 5.8464e-05*t27[k];
+        const double t76 = t74[k]*t75;
+        const double t77 = t15[k]*t74[k];
+        const double t78 = t66*t77;
+        const double t79 = 0.002487168*t27[k];
+        const double t80 = t74[k]*t79;
+        const double t81 = t1[k]*t74[k];
+        const double t82 = 0.00040432*t27[k]*t81;
+        const double t83 = t27[k]*t31;
+        const double wk2 = -t22*t80 - t22*t82 - t24*t80 - t24*t82 - t5*t76 - t5*t78 - t6*t76 - t6*t78 + 0.000432144*t15[k]*t27[k] + 5.8464e-05*t27[k]*t74[k] - 0.00060432*t38*t77 - 0.000116928*t74[k]*t83 - t28*t31*t77 + 0.00030216*t15[k]*t5*t74[k] + 0.00030216*t15[k]*t6*t74[k] - t12[k]*t13*t55*t74[k] + 0.001243584*t0[k]*t12[k]*t27[k]*t74[k] + 0.001243584*t0[k]*t27[k]*t5*t74[k] + 0.001243584*t11[k]*t27[k]*t4[k]*t74[k] + 0.000116928*t27[k]*t5*t6*t74[k] + 0.00020216*t0[k]*t1[k]*t12[k]*t27[k]*t74[k] + 0.00020216*t1[k]*t11[k]*t27[k]*t4[k]*t74[k] + 0.00040432*t15[k]*t26*t5*t6*t74[k] + 0.00060432*t0[k]*t11[k]*t12[k]*t15[k]*t4[k]*t74[k];
+        const double t84 = t15[k]*t65;
+        const double t85 = t27[k]*t58;
+        const double t86 = t5*t85;
+        const double t87 = t6*t85;
+        const double t88 = 0.00040432*t15[k];
+        const double t89 = t15[k]*t28;
+        const double t90 = t15[k]*t2;
+        const double t91 = t70*t83;
+        const double wk3 = t85 - t84 - t86 - t87 - t91 - t13*t75 - t13*t89 - t13*t90 - t15[k]*t69 - t16*t86 - t16*t87 - t16*t91 - t19*t75 - t19*t89 - t19*t90 - t22*t88 - t24*t88 - t31*t79 - t5*t55 - t55*t6 + 0.000432144*t1[k]*t74[k] - t15[k]*t38*t8 + 0.00020216*t0[k]*t12[k]*t15[k] + 0.00020216*t11[k]*t15[k]*t4[k] + 0.001243584*t12[k]*t27[k]*t5 + 0.002487168*t27[k]*t5*t6 + 5.8464e-05*t1[k]*t15[k]*t5 + 5.8464e-05*t1[k]*t15[k]*t6 + 0.00040432*t1[k]*t27[k]*t5*t6 + 0.001243584*t0[k]*t11[k]*t27[k]*t4[k] + 0.000116928*t0[k]*t12[k]*t27[k]*t5 + 0.000116928*t11[k]*t27[k]*t4[k]*t6 + 0.00040432*t1[k]*t16*t27[k]*t5*t6 + 0.00080864*t0[k]*t12[k]*t15[k]*t26*t5 + 0.00080864*t11[k]*t15[k]*t26*t4[k]*t6 + 0.001243584*t1[k]*t11[k]*t12[k]*t15[k]*t4[k] + 0.002487168*t0[k]*t1[k]*t12[k]*t15[k]*t5 + 0.002487168*t1[k]*t11[k]*t15[k]*t4[k]*t6 + 0.000116928*t0[k]*t1[k]*t11[k]*t12[k]*t15[k]*t4[k];
+        const double t100 = t0[k]*t4[k];
+        const double t101 = t100*t76;
+        const double t102 = t74[k]*t85;
+        const double t94 = t12[k]*t4[k];
+        const double t92 = t55*t74[k];
+        const double t95 = t92*t94;
+        const double t96 = t0[k]*t11[k];
+        const double t97 = t92*t96;
+        const double t98 = t11[k]*t12[k];
+        const double t99 = t76*t98;
+        const double t103 = t95 + t97 + t99 - t101 + t102*t94 + t102*t96;
+        const double t93 = t4[k]*t92;
+        const double t104 = t103 - t93;
+        const double t105 = 0.00030216*t77;
+        const double t106 = 0.000432144*t1[k];
+        const double t107 = t106*t94;
+        const double t108 = t106*t96;
+        const double t109 = 0.000432144*t34;
+        const double t110 = t109*t98;
+        const double t111 = t107 + t108 - t110 + t100*t109;
+        const double t112 = t111 + 0.1384816665*t94 + 0.1384816665*t96 + 0.00380751875*t98 - 0.00380751875*t100 + t100*t105 + t78*t98 - t100*t78 - t105*t98;
+        const double wk4 = t104 + t112 + 0.023751*t11[k] - 0.6903913435*t4[k];
+        const double wk5 = t103 + t112;
+        const double t113 = t66*t94;
+        const double t114 = t66*t96;
+        const double t115 = 0.000432144*t27[k];
+        const double t116 = t115*t74[k];
+        const double t117 = t17*t94;
+        const double t118 = t17*t96;
+        const double t119 = t113*t16;
+        const double t120 = t114*t16;
+        const double t121 = t119 + t120 - t117 - t118;
+        const double wk6 = t121 - t113 - t114 + 0.00107216*t94 + 0.00107216*t96 + t116*t94 + t116*t96;
+        const double t122 = 0.00042216*t74[k];
+        const double t123 = t66*t74[k];
+        const double t124 = t123*t98;
+        const double t125 = t100*t123;
+        const double t126 = t59*t74[k];
+        const double t127 = t126*t94;
+        const double t128 = t126*t96;
+        const double t129 = t124 + t127 + t128 - t125;
+        const double wk7 = -t129 - t100*t115 - t100*t122 - t107*t15[k] - t108*t15[k] + 0.00042216*t11[k]*t12[k]*t74[k] + 0.000432144*t11[k]*t12[k]*t27[k];
+        const double t130 = 2e-05*t1[k];
+        const double t131 = t130*t94;
+        const double t132 = t130*t96;
+        const double t133 = 2e-05*t27[k];
+        const double t134 = t133*t15[k];
+        const double wk8 = t131 + t132 + t100*t134 - t134*t98;
+        const double wk9 = -t104 - t110 + 0.000432144*t0[k]*t15[k]*t27[k]*t4[k];
+        const double t135 = 0.00022*t15[k];
+        const double t136 = t113*t15[k];
+        const double t137 = t114*t15[k];
+        const double t138 = t100*t85;
+        const double t139 = t15[k]*t3;
+        const double t140 = 0.000432144*t81;
+        const double t141 = t85*t98;
+        const double wk10 = t136 + t137 + t138 - t141 + t100*t140 + t11[k]*t139 + t135*t94 + t135*t96 + t84*t98 + t90*t94 - t100*t84 - t140*t98 - t4[k]*t90;
+        const double t142 = t133*t74[k];
+        const double wk11 = t142*t94 + t142*t96;
+        const double wk12 = t101 + t111 + t93 - t95 - t97 - t99;
+        const double wk13 = -t100*t133 - t131*t15[k] - t132*t15[k] + 2e-05*t11[k]*t12[k]*t27[k];
+        const double t143 = t100*t56;
+        const double t144 = 5.8464e-05*t34;
+        const double t145 = t144*t94;
+        const double t146 = t144*t96;
+        const double t147 = t100*t59;
+        const double wk14 = -t121 - t143 - t145 - t146 - t147 - t11[k]*t56 + 0.00077*t0[k]*t11[k] + 0.00077*t12[k]*t4[k] + 0.001243584*t11[k]*t12[k]*t15[k]*t27[k] + 0.00020216*t1[k]*t11[k]*t12[k]*t15[k]*t27[k];
+        const double t148 = t2*t74[k];
+        const double t149 = 0.00022*t74[k];
+        const double t150 = t100*t149;
+        const double t151 = t3*t4[k]*t74[k];
+        const double t152 = t65*t74[k];
+        const double t153 = t152*t94;
+        const double t154 = t152*t96;
+        const double wk15 = t124 + t127 + t128 - t125 - t150 - t151 - t153 - t154 - t11[k]*t148 + 0.00022*t11[k]*t12[k]*t74[k] + 0.001243584*t1[k]*t11[k]*t12[k]*t74[k];
+        const double t155 = t3 + t57;
+        const double wk16 = t155 + t64;
+        const double t156 = t76 + t78 - t105;
+        const double wk17 = t156 + t0[k]*t92;
+        const double t157 = t55 + t84 + t85 - t16*t85;
+        const double wk18 = -t139 - t157 + 0.001243584*t12[k]*t27[k];
+        const double wk19 = t61;
+        const double t158 = t123 + t148 + t149;
+        const double wk20 = t158 - t12[k]*t148;
+        const double wk21 = t134;
+        const double t159 = t56 + t65;
+        const double wk22 = t155 + t159;
+        const double wk23 = 2e-05*t81;
+        const double wk24 = t117 + t118 - t119 - t120 - t143 - t145 - t146 - t147 + 0.00077*t94 + 0.00077*t96 + t56*t98 + t59*t98;
+        const double wk25 = t129 - t150 - t151 - t153 - t154 + t148*t98 + t149*t98;
+        const double wk26 = t156;
+        const double wk27 = t157;
+        const double wk28 = t60;
+        const double wk29 = t158;
+        const double wk30 = t159;
+        const double t160 = 0.00042216*t15[k];
+        const double wk31 = t141 - t136 - t137 - t138 + t160*t94 + t160*t96;
+        const double wk32 = t123 - t122;
+        const double wk33 = t85;
+        const double wk34 = -t133;
+        const double t161 = dq[5 * SYMDYN_BLOCK + k]*wk8;
+        const double t162 = t161 + dq[0 * SYMDYN_BLOCK + k]*wk0;
+        const double t163 = dq[3 * SYMDYN_BLOCK + k]*wk6 + dq[4 * SYMDYN_BLOCK + k]*wk7 - dq[2 * SYMDYN_BLOCK + k]*wk5;
+        const double t164 = t161 + dq[0 * SYMDYN_BLOCK + k]*wk1;
+        const double t165 = dq[0 * SYMDYN_BLOCK + k]*wk2 + dq[5 * SYMDYN_BLOCK + k]*wk11;
+        const double t166 = dq[0 * SYMDYN_BLOCK + k]*wk3 + dq[5 * SYMDYN_BLOCK + k]*wk13;
+        const double t167 = dq[3 * SYMDYN_BLOCK + k]*wk11 + dq[4 * SYMDYN_BLOCK + k]*wk13 - dq[1 * SYMDYN_BLOCK + k]*wk8 - dq[2 * SYMDYN_BLOCK + k]*wk8;
+        const double t168 = dq[2 * SYMDYN_BLOCK + k]*wk16;
+        const double t169 = dq[1 * SYMDYN_BLOCK + k]*wk16;
+        const double t170 = dq[5 * SYMDYN_BLOCK + k]*wk21;
+        const double t171 = dq[0 * SYMDYN_BLOCK + k]*wk14 + dq[1 * SYMDYN_BLOCK + k]*wk17;
+        const double t172 = dq[5 * SYMDYN_BLOCK + k]*wk23;
+        const double t173 = t172 + dq[0 * SYMDYN_BLOCK + k]*wk15 + dq[1 * SYMDYN_BLOCK + k]*wk18;
+        const double t174 = dq[0 * SYMDYN_BLOCK + k]*wk8;
+        const double t175 = dq[3 * SYMDYN_BLOCK + k]*wk21 + dq[4 * SYMDYN_BLOCK + k]*wk23;
+        const double t176 = t174 + t175;
+        const double t177 = dq[3 * SYMDYN_BLOCK + k]*wk26 - dq[4 * SYMDYN_BLOCK + k]*wk27;
+        const double t178 = t170 + dq[2 * SYMDYN_BLOCK + k]*wk26;
+        const double t179 = dq[0 * SYMDYN_BLOCK + k]*wk24 + dq[1 * SYMDYN_BLOCK + k]*wk26;
+        const double t180 = dq[2 * SYMDYN_BLOCK + k]*wk27;
+        const double t181 = t180 - t172 + dq[1 * SYMDYN_BLOCK + k]*wk27 - dq[0 * SYMDYN_BLOCK + k]*wk25;
+        const double t182 = t178 + dq[4 * SYMDYN_BLOCK + k]*wk32;
+        const double t183 = dq[0 * SYMDYN_BLOCK + k]*wk31 + dq[1 * SYMDYN_BLOCK + k]*wk32 + dq[2 * SYMDYN_BLOCK + k]*wk32 - dq[3 * SYMDYN_BLOCK + k]*wk33 - dq[5 * SYMDYN_BLOCK + k]*wk34;
+        const double t184 = dq[0 * SYMDYN_BLOCK + k]*wk11 + dq[1 * SYMDYN_BLOCK + k]*wk21 + dq[2 * SYMDYN_BLOCK + k]*wk21;
+        const double t185 = dq[0 * SYMDYN_BLOCK + k]*wk13 + dq[1 * SYMDYN_BLOCK + k]*wk23 + dq[2 * SYMDYN_BLOCK + k]*wk23 + dq[3 * SYMDYN_BLOCK + k]*wk34;
+        const double t186 = t175 - t174;
+        out[0 * SYMDYN_BLOCK + k] = dq[3 * SYMDYN_BLOCK + k]*wk2 + dq[4 * SYMDYN_BLOCK + k]*wk3 - dq[1 * SYMDYN_BLOCK + k]*wk0 - dq[2 * SYMDYN_BLOCK + k]*wk1;
+        out[1 * SYMDYN_BLOCK + k] = -t162 - t163 + dq[1 * SYMDYN_BLOCK + k]*wk4;
+        out[2 * SYMDYN_BLOCK + k] = -t163 - t164 + dq[1 * SYMDYN_BLOCK + k]*wk5;
+        out[3 * SYMDYN_BLOCK + k] = t165 + dq[3 * SYMDYN_BLOCK + k]*wk9 + dq[4 * SYMDYN_BLOCK + k]*wk10 - dq[1 * SYMDYN_BLOCK + k]*wk6 - dq[2 * SYMDYN_BLOCK + k]*wk6;
+        out[4 * SYMDYN_BLOCK + k] = t166 + dq[3 * SYMDYN_BLOCK + k]*wk10 + dq[4 * SYMDYN_BLOCK + k]*wk12 - dq[1 * SYMDYN_BLOCK + k]*wk7 - dq[2 * SYMDYN_BLOCK + k]*wk7;
+        out[5 * SYMDYN_BLOCK + k] = t167;
+        out[6 * SYMDYN_BLOCK + k] = t162 + dq[3 * SYMDYN_BLOCK + k]*wk14 + dq[4 * SYMDYN_BLOCK + k]*wk15;
+        out[7 * SYMDYN_BLOCK + k] = -t168 + dq[3 * SYMDYN_BLOCK + k]*wk17 + dq[4 * SYMDYN_BLOCK + k]*wk18;
+        out[8 * SYMDYN_BLOCK + k] = -t168 - t169 + dq[3 * SYMDYN_BLOCK + k]*wk17 + dq[4 * SYMDYN_BLOCK + k]*wk18;
+        out[9 * SYMDYN_BLOCK + k] = t170 + t171 + dq[2 * SYMDYN_BLOCK + k]*wk17 - dq[3 * SYMDYN_BLOCK + k]*wk19 - dq[4 * SYMDYN_BLOCK + k]*wk20;
+        out[10 * SYMDYN_BLOCK + k] = t173 + dq[2 * SYMDYN_BLOCK + k]*wk18 - dq[3 * SYMDYN_BLOCK + k]*wk20 - dq[4 * SYMDYN_BLOCK + k]*wk22;
+        out[11 * SYMDYN_BLOCK + k] = t176;
+        out[12 * SYMDYN_BLOCK + k] = t164 + dq[3 * SYMDYN_BLOCK + k]*wk24 + dq[4 * SYMDYN_BLOCK + k]*wk25;
+        out[13 * SYMDYN_BLOCK + k] = t169 + t177;
+        out[14 * SYMDYN_BLOCK + k] = t177;
+        out[15 * SYMDYN_BLOCK + k] = t178 + t179 - dq[3 * SYMDYN_BLOCK + k]*wk28 - dq[4 * SYMDYN_BLOCK + k]*wk29;
+        out[16 * SYMDYN_BLOCK + k] = -t181 - dq[3 * SYMDYN_BLOCK + k]*wk29 - dq[4 * SYMDYN_BLOCK + k]*wk30;
+        out[17 * SYMDYN_BLOCK + k] = t176;
+        out[18 * SYMDYN_BLOCK + k] = -t165 - dq[1 * SYMDYN_BLOCK + k]*wk14 - dq[2 * SYMDYN_BLOCK + k]*wk24 - dq[4 * SYMDYN_BLOCK + k]*wk31;
+        out[19 * SYMDYN_BLOCK + k] = -t171 - t182;
+        out[20 * SYMDYN_BLOCK + k] = -t179 - t182;
+        out[21 * SYMDYN_BLOCK + k] = dq[4 * SYMDYN_BLOCK + k]*wk33;
+        out[22 * SYMDYN_BLOCK + k] = -t183;
+        out[23 * SYMDYN_BLOCK + k] = -t184 + dq[4 * SYMDYN_BLOCK + k]*wk34;
+        out[24 * SYMDYN_BLOCK + k] = -t166 + dq[3 * SYMDYN_BLOCK + k]*wk31 - dq[1 * SYMDYN_BLOCK + k]*wk15 - dq[2 * SYMDYN_BLOCK + k]*wk25;
+        out[25 * SYMDYN_BLOCK + k] = t180 - t173 + dq[3 * SYMDYN_BLOCK + k]*wk32;
+        out[26 * SYMDYN_BLOCK + k] = t181 + dq[3 * SYMDYN_BLOCK + k]*wk32;
+        out[27 * SYMDYN_BLOCK + k] = t183;
+        out[28 * SYMDYN_BLOCK + k] = 0;
+        out[29 * SYMDYN_BLOCK + k] = -t185;
+        out[30 * SYMDYN_BLOCK + k] = t167;
+        out[31 * SYMDYN_BLOCK + k] = t186;
+        out[32 * SYMDYN_BLOCK + k] = t186;
+        out[33 * SYMDYN_BLOCK + k] = t184 + dq[4 * SYMDYN_BLOCK + k]*wk34;
+        out[34 * SYMDYN_BLOCK + k] = t185;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void puma560_C_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_C_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
+    }
+}
+
 void puma560_g(const double *q, double *out)
 {
     const double t0 = sin(q[4]);
@@ -505,6 +1110,75 @@ void puma560_g_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_g(q + k * 6, out + k * 6);
+    }
+}
+
+
+static void puma560_g_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wg0 = -0.00288*t0[k];
+        const double wg1 = 0.00288*t1[k];
+        const double wg2 = t2[k]*wg0;
+        const double wg4 = 0.025375 + wg2;
+        const double wg5 = 0.89133 + wg1;
+        const double wg6 = t3[k]*wg4 - t4[k]*wg5;
+        const double wg7 = t3[k]*wg5 + t4[k]*wg4;
+        const double wg8 = 3.79559 + wg6;
+        const double wg9 = 0.1044 + wg7;
+        const double wg13 = -9.81*z0[k];
+        const double wg14 = -9.81*z1[k];
+        const double wg15 = t3[k]*wg13 + t4[k]*wg14;
+        const double wg16 = t3[k]*wg14 - t4[k]*wg13;
+        const double wg17 = t2[k]*wg15;
+        const double wg18 = -wg15*z2[k];
+        const double wg19 = t0[k]*wg16 + t1[k]*wg17;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wg13*wg9 - wg14*wg8;
+        out[2 * SYMDYN_BLOCK + k] = wg15*wg5 - wg16*wg4;
+        out[3 * SYMDYN_BLOCK + k] = -wg0*wg18;
+        out[4 * SYMDYN_BLOCK + k] = 0.00288*wg19;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void puma560_g_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_g_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -716,6 +1390,250 @@ void puma560_tau_batch(long count, const double *q, const double *dq, const doub
     }
 }
 
+
+static void puma560_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt4 = 3.161042285625*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt5 = 9.81*t0[k];
+        const double wt6 = 9.81*t1[k];
+        const double wt7 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt8 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt9 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt10 = ddq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double t2 = dq[1 * SYMDYN_BLOCK + k]*wt8;
+        const double wt11 = t2 + wt9;
+        const double t3 = dq[1 * SYMDYN_BLOCK + k]*wt7;
+        const double wt12 = wt10 - t3;
+        const double wt13 = wt7*wt8;
+        const double wt14 = t3;
+        const double wt15 = t2;
+        const double wt16 = wt7*wt7;
+        const double wt17 = wt8*wt8;
+        const double wt18 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt19 = -wt17 - wt18;
+        const double wt21 = wt12 + wt14;
+        const double wt22 = ddq[1 * SYMDYN_BLOCK + k] + wt13;
+        const double wt24 = wt15 - wt11;
+        const double wt25 = wt14 - wt12;
+        const double wt27 = -wt16 - wt17;
+        const double wt31 = -0.6903913435*dq[1 * SYMDYN_BLOCK + k] - 1.601861202*wt7 - 0.0070992*wt8;
+        const double wt32 = -0.023751*dq[1 * SYMDYN_BLOCK + k] - 0.0070992*wt7;
+        const double wt33 = 1.748114002*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435*wt7 - 0.023751*wt8;
+        const double wt34 = -0.6903913435*ddq[1 * SYMDYN_BLOCK + k] - 1.601861202*wt11 - 0.0070992*wt12;
+        const double wt35 = -0.023751*ddq[1 * SYMDYN_BLOCK + k] - 0.0070992*wt11;
+        const double wt36 = 1.748114002*ddq[1 * SYMDYN_BLOCK + k] - 0.6903913435*wt11 - 0.023751*wt12;
+        const double wt37 = wt33*wt8 - dq[1 * SYMDYN_BLOCK + k]*wt32;
+        const double wt38 = dq[1 * SYMDYN_BLOCK + k]*wt31 - wt33*wt7;
+        const double wt39 = wt32*wt7 - wt31*wt8;
+        const double wt40 = 3.79559*wt6 - 0.1044*wt5;
+        const double wt41 = wt34 + wt37;
+        const double wt42 = wt35 + wt38;
+        const double wt43 = wt36 + wt39 + wt40;
+        const double wt44 = 0.4318*wt19 + 0.15005*wt21;
+        const double wt45 = 0.4318*wt22 + 0.15005*wt24;
+        const double wt46 = 0.4318*wt25 + 0.15005*wt27;
+        const double wt47 = wt44 + wt5;
+        const double wt48 = wt45 + wt6;
+        const double wt49 = t4[k]*wt47 + t5[k]*wt48;
+        const double wt50 = t4[k]*wt48 - t5[k]*wt47;
+        const double wt51 = t4[k]*wt7 + t5[k]*wt8;
+        const double wt52 = t4[k]*wt8 - t5[k]*wt7;
+        const double wt53 = t4[k]*wt11 + t5[k]*wt12;
+        const double wt54 = t4[k]*wt12 - t5[k]*wt11;
+        const double wt55 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt56 = wt53 + dq[2 * SYMDYN_BLOCK + k]*wt52;
+        const double wt57 = wt54 - dq[2 * SYMDYN_BLOCK + k]*wt51;
+        const double wt58 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt59 = wt51*wt52;
+        const double wt60 = wt51*wt55;
+        const double wt61 = wt52*wt55;
+        const double wt62 = wt51*wt51;
+        const double wt63 = wt52*wt52;
+        const double wt64 = wt55*wt55;
+        const double wt65 = -wt63 - wt64;
+        const double wt66 = wt59 - wt58;
+        const double wt68 = wt58 + wt59;
+        const double wt69 = -wt62 - wt64;
+        const double wt71 = wt60 - wt57;
+        const double wt72 = wt56 + wt61;
+        const double wt74 = 0.025375*wt65 + 0.89133*wt66;
+        const double wt75 = 0.025375*wt68 + 0.89133*wt69;
+        const double wt76 = 0.025375*wt71 + 0.89133*wt72;
+        const double wt77 = 0.3176198455*wt51 - 0.011273199*wt52;
+        const double wt78 = -0.0047376*wt55 - 0.011273199*wt51;
+        const double wt79 = 0.3586500705*wt55 - 0.0047376*wt52;
+        const double wt80 = 0.3176198455*wt56 - 0.011273199*wt57;
+        const double wt81 = -0.0047376*wt58 - 0.011273199*wt56;
+        const double wt82 = 0.3586500705*wt58 - 0.0047376*wt57;
+        const double wt83 = wt52*wt79 - wt55*wt78;
+        const double wt84 = wt55*wt77 - wt51*wt79;
+        const double wt85 = wt51*wt78 - wt52*wt77;
+        const double wt86 = 0.89133*wt46;
+        const double wt87 = -0.025375*wt46;
+        const double wt88 = 0.025375*wt50 - 0.89133*wt49;
+        const double wt89 = wt80 + wt83 + wt86;
+        const double wt90 = wt81 + wt84 + wt87;
+        const double wt91 = wt82 + wt85 + wt88;
+        const double wt92 = 0.4318*wt66 + 0.0203*wt65;
+        const double wt93 = 0.4318*wt69 + 0.0203*wt68;
+        const double wt94 = 0.4318*wt72 + 0.0203*wt71;
+        const double wt95 = wt49 + wt92;
+        const double wt96 = wt50 + wt93;
+        const double wt97 = wt46 + wt94;
+        const double wt98 = t6[k]*wt95 - t7[k]*wt97;
+        const double wt99 = -t6[k]*wt97 - t7[k]*wt95;
+        const double wt100 = t6[k]*wt51 - t7[k]*wt55;
+        const double wt101 = -t6[k]*wt55 - t7[k]*wt51;
+        const double wt102 = t6[k]*wt56 - t7[k]*wt58;
+        const double wt103 = -t6[k]*wt58 - t7[k]*wt56;
+        const double wt104 = dq[3 * SYMDYN_BLOCK + k] + wt52;
+        const double wt105 = wt102 + dq[3 * SYMDYN_BLOCK + k]*wt101;
+        const double wt106 = wt103 - dq[3 * SYMDYN_BLOCK + k]*wt100;
+        const double wt107 = ddq[3 * SYMDYN_BLOCK + k] + wt57;
+        const double wt123 = 0.0003*wt100;
+        const double wt124 = 0.0016*wt104;
+        const double wt125 = 0.0003*wt105;
+        const double wt126 = 0.0016*wt107;
+        const double wt127 = wt101*wt124;
+        const double wt128 = wt104*wt123 - wt100*wt124;
+        const double wt129 = -wt101*wt123;
+        const double wt130 = wt125 + wt127;
+        const double wt131 = wt126 + wt129;
+        const double wt132 = t8[k]*wt96 + t9[k]*wt98;
+        const double wt134 = t8[k]*wt104 + t9[k]*wt100;
+        const double wt135 = t9[k]*wt104 - t8[k]*wt100;
+        const double wt136 = t8[k]*wt107 + t9[k]*wt105;
+        const double wt137 = t9[k]*wt107 - t8[k]*wt105;
+        const double wt138 = dq[4 * SYMDYN_BLOCK + k] - wt101;
+        const double wt139 = wt136 + dq[4 * SYMDYN_BLOCK + k]*wt135;
+        const double wt140 = wt137 - dq[4 * SYMDYN_BLOCK + k]*wt134;
+        const double wt141 = ddq[4 * SYMDYN_BLOCK + k] - wt106;
+        const double wt142 = wt134*wt135;
+        const double wt144 = wt135*wt138;
+        const double wt145 = wt134*wt134;
+        const double wt147 = wt138*wt138;
+        const double wt149 = wt142 - wt141;
+        const double wt152 = -wt145 - wt147;
+        const double wt155 = wt139 + wt144;
+        const double wt157 = 0.00288*wt149;
+        const double wt158 = 0.00288*wt152;
+        const double wt159 = 0.00288*wt155;
+        const double wt160 = 0.00024216*wt134;
+        const double wt161 = 0.00064216*wt138;
+        const double wt162 = 0.00024216*wt139;
+        const double wt163 = 0.00064216*wt141;
+        const double wt164 = wt135*wt161;
+        const double wt165 = wt138*wt160 - wt134*wt161;
+        const double wt166 = -wt135*wt160;
+        const double wt167 = -0.00288*wt99;
+        const double wt168 = -0.00288*wt132;
+        const double wt169 = wt162 + wt164 + wt167;
+        const double wt170 = wt163 + wt166 + wt168;
+        const double wt173 = t10[k]*wt134 - t11[k]*wt138;
+        const double wt174 = -t10[k]*wt138 - t11[k]*wt134;
+        const double wt177 = dq[5 * SYMDYN_BLOCK + k] + wt135;
+        const double wt180 = ddq[5 * SYMDYN_BLOCK + k] + wt140;
+        const double wt196 = 4e-05*wt177;
+        const double wt197 = 4e-05*wt180;
+        const double wt198 = wt174*wt196;
+        const double wt199 = -wt173*wt196;
+        const double wt200 = t10[k]*wt198 - t11[k]*wt199;
+        const double wt201 = t10[k]*wt199 + t11[k]*wt198;
+        const double wt202 = wt169 + wt200;
+        const double wt203 = wt165 + wt197;
+        const double wt204 = wt170 - wt201;
+        const double wt205 = t9[k]*wt157 - t8[k]*wt158;
+        const double wt206 = t8[k]*wt157 + t9[k]*wt158;
+        const double wt207 = t9[k]*wt202 - t8[k]*wt203;
+        const double wt208 = t8[k]*wt202 + t9[k]*wt203;
+        const double wt209 = wt130 + wt207;
+        const double wt210 = wt128 - wt204;
+        const double wt211 = wt131 + wt208;
+        const double wt212 = t6[k]*wt205 + t7[k]*wt159;
+        const double wt213 = t7[k]*wt205 - t6[k]*wt159;
+        const double wt214 = t6[k]*wt209 - t7[k]*wt210;
+        const double wt215 = t6[k]*wt210 + t7[k]*wt209;
+        const double wt216 = -0.4318*wt213;
+        const double wt217 = 0.0203*wt213;
+        const double wt218 = 0.0203*wt206 - 0.4318*wt212;
+        const double wt219 = wt212 + wt74;
+        const double wt220 = wt206 + wt75;
+        const double wt221 = wt76 - wt213;
+        const double wt222 = wt214 + wt216 + wt89;
+        const double wt223 = wt211 + wt217 + wt90;
+        const double wt224 = wt218 + wt91 - wt215;
+        const double wt225 = t4[k]*wt219 - t5[k]*wt220;
+        const double wt226 = t4[k]*wt220 + t5[k]*wt219;
+        const double wt227 = t4[k]*wt222 - t5[k]*wt223;
+        const double wt228 = t4[k]*wt223 + t5[k]*wt222;
+        const double wt229 = -0.15005*wt226;
+        const double wt230 = 0.15005*wt225 - 0.4318*wt221;
+        const double wt231 = 0.4318*wt226;
+        const double wt235 = wt227 + wt229 + wt41;
+        const double wt236 = wt228 + wt230 + wt42;
+        const double wt237 = wt224 + wt231 + wt43;
+        const double wt241 = t0[k]*wt235 + t1[k]*wt236;
+        const double wt245 = wt241 + wt4;
+        out[0 * SYMDYN_BLOCK + k] = wt245 + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]) + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k] + 0.784029968642*ddq[0 * SYMDYN_BLOCK + k];
+        out[1 * SYMDYN_BLOCK + k] = wt237 + 2.324814845*ddq[1 * SYMDYN_BLOCK + k] + 9.496868641825*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[2 * SYMDYN_BLOCK + k] = wt224 + 0.576873331938*ddq[2 * SYMDYN_BLOCK + k] + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903722*dq[2 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = wt211 + 0.411645229697152*dq[3 * SYMDYN_BLOCK + k] + 0.19079062612368*ddq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[4 * SYMDYN_BLOCK + k] = wt204 + 0.4272830209354*dq[4 * SYMDYN_BLOCK + k] + 0.170706291657*ddq[4 * SYMDYN_BLOCK + k] + 0.66600698*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]);
+        out[5 * SYMDYN_BLOCK + k] = wt197 + 0.30367656*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]) + 0.194064505668*ddq[5 * SYMDYN_BLOCK + k] + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k];
+    }
+}
+
+void puma560_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        puma560_tau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+    }
+}
+
 void puma560_h(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
@@ -904,6 +1822,231 @@ void puma560_h_batch(long count, const double *q, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_h(q + k * 6, dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void puma560_h_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh3 = 9.81*t0[k];
+        const double wh4 = 9.81*t1[k];
+        const double wh5 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wh6 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wh7 = dq[1 * SYMDYN_BLOCK + k]*wh6;
+        const double wh8 = -dq[1 * SYMDYN_BLOCK + k]*wh5;
+        const double wh9 = wh5*wh6;
+        const double wh10 = wh5*wh5;
+        const double wh11 = wh6*wh6;
+        const double wh12 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wh13 = -wh11 - wh12;
+        const double wh15 = -2*wh8;
+        const double wh17 = -wh10 - wh11;
+        const double wh21 = -0.6903913435*dq[1 * SYMDYN_BLOCK + k] - 1.601861202*wh5 - 0.0070992*wh6;
+        const double wh22 = -0.023751*dq[1 * SYMDYN_BLOCK + k] - 0.0070992*wh5;
+        const double wh23 = 1.748114002*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435*wh5 - 0.023751*wh6;
+        const double wh24 = -1.601861202*wh7 - 0.0070992*wh8;
+        const double wh25 = -0.0070992*wh7;
+        const double wh26 = -0.6903913435*wh7 - 0.023751*wh8;
+        const double wh27 = wh23*wh6 - dq[1 * SYMDYN_BLOCK + k]*wh22;
+        const double wh28 = dq[1 * SYMDYN_BLOCK + k]*wh21 - wh23*wh5;
+        const double wh29 = wh22*wh5 - wh21*wh6;
+        const double wh30 = 3.79559*wh4 - 0.1044*wh3;
+        const double wh31 = wh24 + wh27;
+        const double wh32 = wh25 + wh28;
+        const double wh33 = wh26 + wh29 + wh30;
+        const double wh34 = 0.4318*wh13;
+        const double wh35 = 0.4318*wh9;
+        const double wh36 = 0.4318*wh15 + 0.15005*wh17;
+        const double wh37 = wh3 + wh34;
+        const double wh38 = wh35 + wh4;
+        const double wh39 = t2[k]*wh37 + t3[k]*wh38;
+        const double wh40 = t2[k]*wh38 - t3[k]*wh37;
+        const double wh41 = t2[k]*wh5 + t3[k]*wh6;
+        const double wh42 = t2[k]*wh6 - t3[k]*wh5;
+        const double wh43 = t2[k]*wh7 + t3[k]*wh8;
+        const double wh44 = t2[k]*wh8 - t3[k]*wh7;
+        const double wh45 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wh46 = wh43 + dq[2 * SYMDYN_BLOCK + k]*wh42;
+        const double wh47 = wh44 - dq[2 * SYMDYN_BLOCK + k]*wh41;
+        const double wh48 = wh41*wh42;
+        const double wh49 = wh41*wh45;
+        const double wh50 = wh42*wh45;
+        const double wh51 = wh41*wh41;
+        const double wh52 = wh42*wh42;
+        const double wh53 = wh45*wh45;
+        const double wh54 = -wh52 - wh53;
+        const double wh56 = -wh51 - wh53;
+        const double wh58 = wh49 - wh47;
+        const double wh59 = wh46 + wh50;
+        const double wh61 = 0.025375*wh54 + 0.89133*wh48;
+        const double wh62 = 0.025375*wh48 + 0.89133*wh56;
+        const double wh63 = 0.025375*wh58 + 0.89133*wh59;
+        const double wh64 = 0.3176198455*wh41 - 0.011273199*wh42;
+        const double wh65 = -0.0047376*wh45 - 0.011273199*wh41;
+        const double wh66 = 0.3586500705*wh45 - 0.0047376*wh42;
+        const double wh67 = 0.3176198455*wh46 - 0.011273199*wh47;
+        const double wh68 = -0.011273199*wh46;
+        const double wh69 = -0.0047376*wh47;
+        const double wh70 = wh42*wh66 - wh45*wh65;
+        const double wh71 = wh45*wh64 - wh41*wh66;
+        const double wh72 = wh41*wh65 - wh42*wh64;
+        const double wh73 = 0.89133*wh36;
+        const double wh74 = -0.025375*wh36;
+        const double wh75 = 0.025375*wh40 - 0.89133*wh39;
+        const double wh76 = wh67 + wh70 + wh73;
+        const double wh77 = wh68 + wh71 + wh74;
+        const double wh78 = wh69 + wh72 + wh75;
+        const double wh79 = 0.4318*wh48 + 0.0203*wh54;
+        const double wh80 = 0.4318*wh56 + 0.0203*wh48;
+        const double wh81 = 0.4318*wh59 + 0.0203*wh58;
+        const double wh82 = wh39 + wh79;
+        const double wh83 = wh40 + wh80;
+        const double wh84 = wh36 + wh81;
+        const double wh85 = t4[k]*wh82 - t5[k]*wh84;
+        const double wh86 = -t4[k]*wh84 - t5[k]*wh82;
+        const double wh87 = t4[k]*wh41 - t5[k]*wh45;
+        const double wh88 = -t4[k]*wh45 - t5[k]*wh41;
+        const double wh89 = t4[k]*wh46;
+        const double wh90 = -t5[k]*wh46;
+        const double wh91 = dq[3 * SYMDYN_BLOCK + k] + wh42;
+        const double wh92 = wh89 + dq[3 * SYMDYN_BLOCK + k]*wh88;
+        const double wh93 = wh90 - dq[3 * SYMDYN_BLOCK + k]*wh87;
+        const double wh109 = 0.0003*wh87;
+        const double wh110 = 0.0016*wh91;
+        const double wh111 = 0.0003*wh92;
+        const double wh112 = 0.0016*wh47;
+        const double wh113 = wh110*wh88;
+        const double wh114 = wh109*wh91 - wh110*wh87;
+        const double wh115 = -wh109*wh88;
+        const double wh116 = wh111 + wh113;
+        const double wh117 = wh112 + wh115;
+        const double wh118 = t6[k]*wh83 + t7[k]*wh85;
+        const double wh120 = t6[k]*wh91 + t7[k]*wh87;
+        const double wh121 = t7[k]*wh91 - t6[k]*wh87;
+        const double wh122 = t6[k]*wh47 + t7[k]*wh92;
+        const double wh123 = t7[k]*wh47 - t6[k]*wh92;
+        const double wh124 = dq[4 * SYMDYN_BLOCK + k] - wh88;
+        const double wh125 = wh122 + dq[4 * SYMDYN_BLOCK + k]*wh121;
+        const double wh126 = wh123 - dq[4 * SYMDYN_BLOCK + k]*wh120;
+        const double wh127 = wh120*wh121;
+        const double wh129 = wh121*wh124;
+        const double wh130 = wh120*wh120;
+        const double wh132 = wh124*wh124;
+        const double wh134 = wh127 + wh93;
+        const double wh137 = -wh130 - wh132;
+        const double wh140 = wh125 + wh129;
+        const double wh142 = 0.00288*wh134;
+        const double wh143 = 0.00288*wh137;
+        const double wh144 = 0.00288*wh140;
+        const double wh145 = 0.00024216*wh120;
+        const double wh146 = 0.00064216*wh124;
+        const double wh147 = 0.00024216*wh125;
+        const double wh148 = -0.00064216*wh93;
+        const double wh149 = wh121*wh146;
+        const double wh150 = wh124*wh145 - wh120*wh146;
+        const double wh151 = -wh121*wh145;
+        const double wh152 = -0.00288*wh86;
+        const double wh153 = -0.00288*wh118;
+        const double wh154 = wh147 + wh149 + wh152;
+        const double wh155 = wh148 + wh151 + wh153;
+        const double wh158 = t8[k]*wh120 - t9[k]*wh124;
+        const double wh159 = -t8[k]*wh124 - t9[k]*wh120;
+        const double wh162 = dq[5 * SYMDYN_BLOCK + k] + wh121;
+        const double wh180 = 4e-05*wh162;
+        const double wh181 = 4e-05*wh126;
+        const double wh182 = wh159*wh180;
+        const double wh183 = -wh158*wh180;
+        const double wh184 = t8[k]*wh182 - t9[k]*wh183;
+        const double wh185 = t8[k]*wh183 + t9[k]*wh182;
+        const double wh186 = wh154 + wh184;
+        const double wh187 = wh150 + wh181;
+        const double wh188 = wh155 - wh185;
+        const double wh189 = t7[k]*wh142 - t6[k]*wh143;
+        const double wh190 = t6[k]*wh142 + t7[k]*wh143;
+        const double wh191 = t7[k]*wh186 - t6[k]*wh187;
+        const double wh192 = t6[k]*wh186 + t7[k]*wh187;
+        const double wh193 = wh116 + wh191;
+        const double wh194 = wh114 - wh188;
+        const double wh195 = wh117 + wh192;
+        const double wh196 = t4[k]*wh189 + t5[k]*wh144;
+        const double wh197 = t5[k]*wh189 - t4[k]*wh144;
+        const double wh198 = t4[k]*wh193 - t5[k]*wh194;
+        const double wh199 = t4[k]*wh194 + t5[k]*wh193;
+        const double wh200 = -0.4318*wh197;
+        const double wh201 = 0.0203*wh197;
+        const double wh202 = 0.0203*wh190 - 0.4318*wh196;
+        const double wh203 = wh196 + wh61;
+        const double wh204 = wh190 + wh62;
+        const double wh205 = wh63 - wh197;
+        const double wh206 = wh198 + wh200 + wh76;
+        const double wh207 = wh195 + wh201 + wh77;
+        const double wh208 = wh202 + wh78 - wh199;
+        const double wh209 = t2[k]*wh203 - t3[k]*wh204;
+        const double wh210 = t2[k]*wh204 + t3[k]*wh203;
+        const double wh211 = t2[k]*wh206 - t3[k]*wh207;
+        const double wh212 = t2[k]*wh207 + t3[k]*wh206;
+        const double wh213 = -0.15005*wh210;
+        const double wh214 = 0.15005*wh209 - 0.4318*wh205;
+        const double wh215 = 0.4318*wh210;
+        const double wh219 = wh211 + wh213 + wh31;
+        const double wh220 = wh212 + wh214 + wh32;
+        const double wh221 = wh208 + wh215 + wh33;
+        const double wh225 = t0[k]*wh219 + t1[k]*wh220;
+        out[0 * SYMDYN_BLOCK + k] = wh225 + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]) + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k];
+        out[1 * SYMDYN_BLOCK + k] = wh221 + 9.496868641825*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[2 * SYMDYN_BLOCK + k] = wh208 + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903722*dq[2 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = wh195 + 0.411645229697152*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[4 * SYMDYN_BLOCK + k] = wh188 + 0.4272830209354*dq[4 * SYMDYN_BLOCK + k] + 0.66600698*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]);
+        out[5 * SYMDYN_BLOCK + k] = wh181 + 0.30367656*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]) + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k];
+    }
+}
+
+void puma560_h_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_h_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1307,6 +2450,543 @@ int puma560_fd_batch(long count, const double *q, const double *dq, const double
     return failures;
 }
 
+
+static void puma560_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 2e-05*t0[k];
+        const double wm1 = -2e-05*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0002 + wm2;
+        const double wm5 = -0.0002 + wm2;
+        const double wm6 = -0.00288*t2[k];
+        const double wm7 = 0.00288*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.00042216*t2[k];
+        const double wm10 = -t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.00042216*t3[k];
+        const double wm13 = -t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double wm17 = 0.00065 + wm14;
+        const double wm18 = 0.00095 + wm5;
+        const double wm19 = -0.00065 + wm16;
+        const double wm20 = t4[k]*wm6;
+        const double wm21 = t5[k]*wm6;
+        const double t6 = t5[k]*wm10;
+        const double wm22 = t6 + t4[k]*wm17;
+        const double t7 = t4[k]*wm10;
+        const double wm23 = -t7 - t5[k]*wm18;
+        const double wm24 = t4[k]*wm15 + t5[k]*wm13;
+        const double wm25 = -t7 + t5[k]*wm17;
+        const double wm26 = -t6 + t4[k]*wm18;
+        const double wm27 = t5[k]*wm15 - t4[k]*wm13;
+        const double wm28 = t4[k]*wm22 - t5[k]*wm23;
+        const double wm29 = t4[k]*wm23 + t5[k]*wm22;
+        const double wm30 = t4[k]*wm26 + t5[k]*wm25;
+        const double wm31 = wm28 + 0.0406*wm20;
+        const double t8 = 0.4318*wm20;
+        const double wm32 = t8 + wm24 + 0.0203*wm7;
+        const double wm33 = -wm29 - 0.0203*wm21;
+        const double wm34 = wm19 + 0.8636*wm7;
+        const double t9 = 0.4318*wm21;
+        const double wm35 = -t9 - wm27;
+        const double wm36 = 0.0205151125 + wm31;
+        const double wm37 = 0.011273199 + wm32;
+        const double wm38 = 0.338134958 + wm34;
+        const double wm39 = 0.0047376 + wm35;
+        const double wm40 = -0.0205151125 + wm30;
+        const double wm41 = 0.025375 + wm20;
+        const double wm42 = 0.89133 + wm7;
+        const double wm43 = t10[k]*wm41 - t11[k]*wm42;
+        const double wm44 = t10[k]*wm42 + t11[k]*wm41;
+        const double t12 = t11[k]*wm37;
+        const double wm45 = -t12 + t10[k]*wm36;
+        const double t13 = t10[k]*wm37;
+        const double wm46 = t13 - t11[k]*wm38;
+        const double wm47 = t10[k]*wm33 - t11[k]*wm39;
+        const double wm48 = t13 + t11[k]*wm36;
+        const double wm49 = t12 + t10[k]*wm38;
+        const double wm50 = t10[k]*wm39 + t11[k]*wm33;
+        const double wm51 = t10[k]*wm45 - t11[k]*wm46;
+        const double wm52 = t10[k]*wm46 + t11[k]*wm45;
+        const double wm53 = t10[k]*wm49 + t11[k]*wm48;
+        const double wm54 = wm51 + 0.8636*wm43;
+        const double wm55 = wm52 + 0.4318*wm44;
+        const double t14 = 0.15005*wm43;
+        const double wm56 = t14 + wm47 - t9;
+        const double t15 = 0.15005*wm44;
+        const double wm57 = t15 + wm50;
+        const double wm58 = wm40 - 0.3001*wm21;
+        const double wm59 = 1.674987602 + wm54;
+        const double wm60 = 0.0070992 + wm55;
+        const double wm61 = 0.6903913435 + wm56;
+        const double wm62 = 0.0731264 + wm53;
+        const double wm63 = 0.023751 + wm57;
+        const double wm64 = -1.674987602 + wm58;
+        const double wm69 = t16[k]*wm59 - t17[k]*wm60;
+        const double wm70 = t16[k]*wm60 - t17[k]*wm62;
+        const double wm74 = t16[k]*wm63 + t17[k]*wm61;
+        const double wm75 = t16[k]*wm69 - t17[k]*wm70;
+        const double wm78 = 0.175 + wm75;
+        const double wm79 = 2.986042285625 + wm64;
+        const double wm82 = wm78 + wm79;
+        const double wm83 = wm59 + wm62;
+        const double wm84 = wm36 + wm38;
+        const double wm85 = -t14;
+        const double wm86 = -t15;
+        const double wm87 = 0.4318*wm43;
+        const double wm88 = wm85 - wm47;
+        const double wm89 = wm86 - wm50;
+        const double wm90 = wm84 + wm87;
+        const double wm94 = t16[k]*wm89 + t17[k]*wm88;
+        const double wm95 = wm17 + wm18;
+        const double wm96 = -t8;
+        const double wm97 = 0.0203*wm20;
+        const double wm98 = t9;
+        const double wm99 = wm96 - wm24;
+        const double wm100 = wm95 + wm97;
+        const double wm101 = wm27 + wm98;
+        const double wm102 = -t10[k]*wm21;
+        const double wm103 = -t11[k]*wm21;
+        const double wm104 = t10[k]*wm99 - t11[k]*wm100;
+        const double wm105 = t10[k]*wm100 + t11[k]*wm99;
+        const double wm106 = -0.15005*wm103;
+        const double wm107 = t8 + 0.15005*wm102;
+        const double wm108 = 0.4318*wm103;
+        const double wm109 = wm104 + wm106;
+        const double wm110 = wm105 + wm107;
+        const double wm111 = wm101 + wm108;
+        const double wm115 = t16[k]*wm110 + t17[k]*wm109;
+        const double wm116 = 0.00042216 + wm4;
+        const double wm117 = -t4[k]*wm7;
+        const double wm118 = -t5[k]*wm7;
+        const double wm119 = -t7 + t5[k]*wm116;
+        const double wm120 = -t6 - t4[k]*wm116;
+        const double t18 = 0.4318*wm118;
+        const double wm121 = -t18;
+        const double wm122 = 0.0203*wm118;
+        const double wm123 = 0.0203*wm6 - 0.4318*wm117;
+        const double wm124 = wm119 + wm121;
+        const double t19 = -wm13;
+        const double wm125 = t19 + wm122;
+        const double wm126 = wm123 - wm120;
+        const double wm127 = t10[k]*wm117 - t11[k]*wm6;
+        const double wm128 = t10[k]*wm6 + t11[k]*wm117;
+        const double wm129 = t10[k]*wm124 - t11[k]*wm125;
+        const double wm130 = t10[k]*wm125 + t11[k]*wm124;
+        const double wm131 = -0.15005*wm128;
+        const double wm132 = t18 + 0.15005*wm127;
+        const double wm133 = 0.4318*wm128;
+        const double wm134 = wm129 + wm131;
+        const double wm135 = wm130 + wm132;
+        const double wm136 = wm126 + wm133;
+        const double wm140 = t16[k]*wm135 + t17[k]*wm134;
+        const double wm141 = -4e-05*t2[k];
+        const double wm142 = 4e-05*t3[k];
+        const double wm143 = t4[k]*wm141;
+        const double wm144 = t5[k]*wm141;
+        const double wm145 = t10[k]*wm143 - t11[k]*wm142;
+        const double wm146 = t10[k]*wm142 + t11[k]*wm143;
+        const double wm148 = t16[k]*wm146 + t17[k]*wm145;
+        const double t20 = -wm74;
+        const double t21 = -wm144;
+        const double t22 = 9.81*t17[k];
+        const double t23 = 9.81*t16[k];
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*t17[k];
+        const double t25 = dq[0 * SYMDYN_BLOCK + k]*t16[k];
+        const double t26 = dq[1 * SYMDYN_BLOCK + k]*t25;
+        const double t27 = -dq[1 * SYMDYN_BLOCK + k]*t24;
+        const double t28 = t24*t25;
+        const double t29 = t24*t24;
+        const double t30 = t25*t25;
+        const double t31 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t32 = -t30 - t31;
+        const double t33 = -2*t27;
+        const double t34 = -t29 - t30;
+        const double t35 = -0.6903913435*dq[1 * SYMDYN_BLOCK + k] - 1.601861202*t24 - 0.0070992*t25;
+        const double t36 = -0.023751*dq[1 * SYMDYN_BLOCK + k] - 0.0070992*t24;
+        const double t37 = 1.748114002*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435*t24 - 0.023751*t25;
+        const double t38 = -1.601861202*t26 - 0.0070992*t27;
+        const double t39 = -0.0070992*t26;
+        const double t40 = -0.6903913435*t26 - 0.023751*t27;
+        const double t41 = t25*t37 - dq[1 * SYMDYN_BLOCK + k]*t36;
+        const double t42 = dq[1 * SYMDYN_BLOCK + k]*t35 - t24*t37;
+        const double t43 = t24*t36 - t25*t35;
+        const double t44 = 3.79559*t23 - 0.1044*t22;
+        const double t45 = t38 + t41;
+        const double t46 = t39 + t42;
+        const double t47 = t40 + t43 + t44;
+        const double t48 = 0.4318*t32;
+        const double t49 = 0.4318*t28;
+        const double t50 = 0.4318*t33 + 0.15005*t34;
+        const double t51 = t22 + t48;
+        const double t52 = t23 + t49;
+        const double t53 = t10[k]*t51 + t11[k]*t52;
+        const double t54 = t10[k]*t52 - t11[k]*t51;
+        const double t55 = t10[k]*t24 + t11[k]*t25;
+        const double t56 = t10[k]*t25 - t11[k]*t24;
+        const double t57 = t10[k]*t26 + t11[k]*t27;
+        const double t58 = t10[k]*t27 - t11[k]*t26;
+        const double t59 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t60 = t57 + dq[2 * SYMDYN_BLOCK + k]*t56;
+        const double t61 = t58 - dq[2 * SYMDYN_BLOCK + k]*t55;
+        const double t62 = t55*t56;
+        const double t63 = t55*t59;
+        const double t64 = t56*t59;
+        const double t65 = t55*t55;
+        const double t66 = t56*t56;
+        const double t67 = t59*t59;
+        const double t68 = -t66 - t67;
+        const double t69 = -t65 - t67;
+        const double t70 = t63 - t61;
+        const double t71 = t60 + t64;
+        const double t72 = 0.025375*t68 + 0.89133*t62;
+        const double t73 = 0.025375*t62 + 0.89133*t69;
+        const double t74 = 0.025375*t70 + 0.89133*t71;
+        const double t75 = 0.3176198455*t55 - 0.011273199*t56;
+        const double t76 = -0.0047376*t59 - 0.011273199*t55;
+        const double t77 = 0.3586500705*t59 - 0.0047376*t56;
+        const double t78 = 0.3176198455*t60 - 0.011273199*t61;
+        const double t79 = -0.011273199*t60;
+        const double t80 = -0.0047376*t61;
+        const double t81 = t56*t77 - t59*t76;
+        const double t82 = t59*t75 - t55*t77;
+        const double t83 = t55*t76 - t56*t75;
+        const double t84 = 0.89133*t50;
+        const double t85 = -0.025375*t50;
+        const double t86 = 0.025375*t54 - 0.89133*t53;
+        const double t87 = t78 + t81 + t84;
+        const double t88 = t79 + t82 + t85;
+        const double t89 = t80 + t83 + t86;
+        const double t90 = 0.4318*t62 + 0.0203*t68;
+        const double t91 = 0.4318*t69 + 0.0203*t62;
+        const double t92 = 0.4318*t71 + 0.0203*t70;
+        const double t93 = t53 + t90;
+        const double t94 = t54 + t91;
+        const double t95 = t50 + t92;
+        const double t96 = t4[k]*t93 - t5[k]*t95;
+        const double t97 = -t4[k]*t95 - t5[k]*t93;
+        const double t98 = t4[k]*t55 - t5[k]*t59;
+        const double t99 = -t4[k]*t59 - t5[k]*t55;
+        const double t100 = t4[k]*t60;
+        const double t101 = -t5[k]*t60;
+        const double t102 = dq[3 * SYMDYN_BLOCK + k] + t56;
+        const double t103 = t100 + dq[3 * SYMDYN_BLOCK + k]*t99;
+        const double t104 = t101 - dq[3 * SYMDYN_BLOCK + k]*t98;
+        const double t105 = 0.0003*t98;
+        const double t106 = 0.0016*t102;
+        const double t107 = 0.0003*t103;
+        const double t108 = 0.0016*t61;
+        const double t109 = t106*t99;
+        const double t110 = t102*t105 - t106*t98;
+        const double t111 = -t105*t99;
+        const double t112 = t107 + t109;
+        const double t113 = t108 + t111;
+        const double t114 = t2[k]*t94 + t3[k]*t96;
+        const double t115 = t102*t2[k] + t3[k]*t98;
+        const double t116 = t102*t3[k] - t2[k]*t98;
+        const double t117 = t103*t3[k] + t2[k]*t61;
+        const double t118 = t3[k]*t61 - t103*t2[k];
+        const double t119 = dq[4 * SYMDYN_BLOCK + k] - t99;
+        const double t120 = t117 + dq[4 * SYMDYN_BLOCK + k]*t116;
+        const double t121 = t118 - dq[4 * SYMDYN_BLOCK + k]*t115;
+        const double t122 = t115*t116;
+        const double t123 = t116*t119;
+        const double t124 = t115*t115;
+        const double t125 = t119*t119;
+        const double t126 = t104 + t122;
+        const double t127 = -t124 - t125;
+        const double t128 = t120 + t123;
+        const double t129 = 0.00288*t126;
+        const double t130 = 0.00288*t127;
+        const double t131 = 0.00288*t128;
+        const double t132 = 0.00024216*t115;
+        const double t133 = 0.00064216*t119;
+        const double t134 = 0.00024216*t120;
+        const double t135 = -0.00064216*t104;
+        const double t136 = t116*t133;
+        const double t137 = t119*t132 - t115*t133;
+        const double t138 = -t116*t132;
+        const double t139 = -0.00288*t97;
+        const double t140 = -0.00288*t114;
+        const double t141 = t134 + t136 + t139;
+        const double t142 = t135 + t138 + t140;
+        const double t143 = t0[k]*t115 - t1[k]*t119;
+        const double t144 = -t0[k]*t119 - t1[k]*t115;
+        const double t145 = dq[5 * SYMDYN_BLOCK + k] + t116;
+        const double t146 = 4e-05*t145;
+        const double t147 = 4e-05*t121;
+        const double t148 = t144*t146;
+        const double t149 = -t143*t146;
+        const double t150 = t0[k]*t148 - t1[k]*t149;
+        const double t151 = t0[k]*t149 + t1[k]*t148;
+        const double t152 = t141 + t150;
+        const double t153 = t137 + t147;
+        const double t154 = t142 - t151;
+        const double t155 = t129*t3[k] - t130*t2[k];
+        const double t156 = t129*t2[k] + t130*t3[k];
+        const double t157 = t152*t3[k] - t153*t2[k];
+        const double t158 = t152*t2[k] + t153*t3[k];
+        const double t159 = t112 + t157;
+        const double t160 = t110 - t154;
+        const double t161 = t113 + t158;
+        const double t162 = t131*t5[k] + t155*t4[k];
+        const double t163 = t155*t5[k] - t131*t4[k];
+        const double t164 = t159*t4[k] - t160*t5[k];
+        const double t165 = t159*t5[k] + t160*t4[k];
+        const double t166 = -0.4318*t163;
+        const double t167 = 0.0203*t163;
+        const double t168 = 0.0203*t156 - 0.4318*t162;
+        const double t169 = t162 + t72;
+        const double t170 = t156 + t73;
+        const double t171 = t74 - t163;
+        const double t172 = t164 + t166 + t87;
+        const double t173 = t161 + t167 + t88;
+        const double t174 = t168 + t89 - t165;
+        const double t175 = t10[k]*t169 - t11[k]*t170;
+        const double t176 = t10[k]*t170 + t11[k]*t169;
+        const double t177 = t10[k]*t172 - t11[k]*t173;
+        const double t178 = t10[k]*t173 + t11[k]*t172;
+        const double t179 = -0.15005*t176;
+        const double t180 = 0.15005*t175 - 0.4318*t171;
+        const double t181 = 0.4318*t176;
+        const double t182 = t177 + t179 + t45;
+        const double t183 = t178 + t180 + t46;
+        const double t184 = t174 + t181 + t47;
+        const double t185 = t16[k]*t183 + t17[k]*t182;
+        const double m0_0 = 0.784029968642 + wm82;
+        const double m1_0 = t20;
+        const double m1_1 = 2.324814845 + wm83;
+        const double m2_0 = wm94;
+        const double m2_1 = wm90;
+        const double m2_2 = 0.576873331938 + wm84;
+        const double m3_0 = wm115;
+        const double m3_1 = wm111;
+        const double m3_2 = wm101;
+        const double m3_3 = 0.19079062612368 + wm95;
+        const double m4_0 = wm140;
+        const double m4_1 = wm136;
+        const double m4_2 = wm126;
+        const double m4_3 = t19;
+        const double m4_4 = 0.170706291657 + wm116;
+        const double m5_0 = wm148;
+        const double m5_1 = t21;
+        const double m5_2 = t21;
+        const double m5_3 = wm142;
+        const double m5_4 = 0;
+        const double m5_5 = 0.194104505668;
+        const double h0 = t185 + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]) + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k];
+        const double h1 = t184 + 9.496868641825*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        const double h2 = t174 + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903722*dq[2 * SYMDYN_BLOCK + k];
+        const double h3 = t161 + 0.411645229697152*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        const double h4 = t154 + 0.4272830209354*dq[4 * SYMDYN_BLOCK + k] + 0.66600698*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]);
+        const double h5 = t147 + 0.30367656*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]) + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k];
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double l2_0 = m2_0;
+        l2_0 = l2_0 * r0;
+        double l3_0 = m3_0;
+        l3_0 = l3_0 * r0;
+        double l4_0 = m4_0;
+        l4_0 = l4_0 * r0;
+        double l5_0 = m5_0;
+        l5_0 = l5_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double l2_1 = m2_1;
+        l2_1 -= l2_0 * l1_0;
+        l2_1 = l2_1 * r1;
+        double l3_1 = m3_1;
+        l3_1 -= l3_0 * l1_0;
+        l3_1 = l3_1 * r1;
+        double l4_1 = m4_1;
+        l4_1 -= l4_0 * l1_0;
+        l4_1 = l4_1 * r1;
+        double l5_1 = m5_1;
+        l5_1 -= l5_0 * l1_0;
+        l5_1 = l5_1 * r1;
+        double pivot2 = m2_2;
+        pivot2 -= l2_0 * l2_0;
+        pivot2 -= l2_1 * l2_1;
+        failed += pivot2 > 0.0 ? 0.0 : 1.0;
+        const double r2 = 1.0 / sqrt(pivot2);
+        double l3_2 = m3_2;
+        l3_2 -= l3_0 * l2_0;
+        l3_2 -= l3_1 * l2_1;
+        l3_2 = l3_2 * r2;
+        double l4_2 = m4_2;
+        l4_2 -= l4_0 * l2_0;
+        l4_2 -= l4_1 * l2_1;
+        l4_2 = l4_2 * r2;
+        double l5_2 = m5_2;
+        l5_2 -= l5_0 * l2_0;
+        l5_2 -= l5_1 * l2_1;
+        l5_2 = l5_2 * r2;
+        double pivot3 = m3_3;
+        pivot3 -= l3_0 * l3_0;
+        pivot3 -= l3_1 * l3_1;
+        pivot3 -= l3_2 * l3_2;
+        failed += pivot3 > 0.0 ? 0.0 : 1.0;
+        const double r3 = 1.0 / sqrt(pivot3);
+        double l4_3 = m4_3;
+        l4_3 -= l4_0 * l3_0;
+        l4_3 -= l4_1 * l3_1;
+        l4_3 -= l4_2 * l3_2;
+        l4_3 = l4_3 * r3;
+        double l5_3 = m5_3;
+        l5_3 -= l5_0 * l3_0;
+        l5_3 -= l5_1 * l3_1;
+        l5_3 -= l5_2 * l3_2;
+        l5_3 = l5_3 * r3;
+        double pivot4 = m4_4;
+        pivot4 -= l4_0 * l4_0;
+        pivot4 -= l4_1 * l4_1;
+        pivot4 -= l4_2 * l4_2;
+        pivot4 -= l4_3 * l4_3;
+        failed += pivot4 > 0.0 ? 0.0 : 1.0;
+        const double r4 = 1.0 / sqrt(pivot4);
+        double l5_4 = m5_4;
+        l5_4 -= l5_0 * l4_0;
+        l5_4 -= l5_1 * l4_1;
+        l5_4 -= l5_2 * l4_2;
+        l5_4 -= l5_3 * l4_3;
+        l5_4 = l5_4 * r4;
+        double pivot5 = m5_5;
+        pivot5 -= l5_0 * l5_0;
+        pivot5 -= l5_1 * l5_1;
+        pivot5 -= l5_2 * l5_2;
+        pivot5 -= l5_3 * l5_3;
+        pivot5 -= l5_4 * l5_4;
+        failed += pivot5 > 0.0 ? 0.0 : 1.0;
+        const double r5 = 1.0 / sqrt(pivot5);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double y2 = tau[2 * SYMDYN_BLOCK + k] - h2;
+        y2 -= l2_0 * y0;
+        y2 -= l2_1 * y1;
+        y2 = y2 * r2;
+        double y3 = tau[3 * SYMDYN_BLOCK + k] - h3;
+        y3 -= l3_0 * y0;
+        y3 -= l3_1 * y1;
+        y3 -= l3_2 * y2;
+        y3 = y3 * r3;
+        double y4 = tau[4 * SYMDYN_BLOCK + k] - h4;
+        y4 -= l4_0 * y0;
+        y4 -= l4_1 * y1;
+        y4 -= l4_2 * y2;
+        y4 -= l4_3 * y3;
+        y4 = y4 * r4;
+        double y5 = tau[5 * SYMDYN_BLOCK + k] - h5;
+        y5 -= l5_0 * y0;
+        y5 -= l5_1 * y1;
+        y5 -= l5_2 * y2;
+        y5 -= l5_3 * y3;
+        y5 -= l5_4 * y4;
+        y5 = y5 * r5;
+        double x5 = y5;
+        x5 = x5 * r5;
+        double x4 = y4;
+        x4 -= l5_4 * x5;
+        x4 = x4 * r4;
+        double x3 = y3;
+        x3 -= l4_3 * x4;
+        x3 -= l5_3 * x5;
+        x3 = x3 * r3;
+        double x2 = y2;
+        x2 -= l3_2 * x3;
+        x2 -= l4_2 * x4;
+        x2 -= l5_2 * x5;
+        x2 = x2 * r2;
+        double x1 = y1;
+        x1 -= l2_1 * x2;
+        x1 -= l3_1 * x3;
+        x1 -= l4_1 * x4;
+        x1 -= l5_1 * x5;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 -= l2_0 * x2;
+        x0 -= l3_0 * x3;
+        x0 -= l4_0 * x4;
+        x0 -= l5_0 * x5;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        out[2 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x2;
+        out[3 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x3;
+        out[4 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x4;
+        out[5 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x5;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int puma560_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double tau_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(tau + first * 6, 6, used, tau_block);
+        puma560_fd_kernel(q_block, dq_block, tau_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void puma560_fk(const double *q, double *out)
 {
     const double t0 = cos(q[0]);
@@ -1371,6 +3051,106 @@ void puma560_fk_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void puma560_fk_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t20[SYMDYN_BLOCK];
+    double t22[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t20[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t22[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t20[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t22[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t4 = t0[k]*t3;
+        const double t7 = -t4 + t0[k]*t5[k]*t6[k];
+        const double t11 = t7*t8[k] - t10[k]*t9[k];
+        const double t13 = t2[k]*t5[k];
+        const double t14 = t0[k]*t13;
+        const double t15 = t1[k]*t6[k];
+        const double t16 = t0[k]*t15;
+        const double t17 = -t14 - t16;
+        const double t19 = t11*t12[k] + t17*t18[k];
+        const double t21 = -t10[k]*t7 - t8[k]*t9[k];
+        const double t23 = t5[k]*t6[k];
+        const double t24 = t3*t9[k];
+        const double t25 = -t24 + t5[k]*t6[k]*t9[k];
+        const double t26 = t0[k]*t10[k] + t25*t8[k];
+        const double t27 = t13*t9[k];
+        const double t28 = t15*t9[k];
+        const double t29 = -t27 - t28;
+        const double t30 = t12[k]*t26 + t18[k]*t29;
+        const double t31 = t0[k]*t8[k] - t10[k]*t25;
+        const double t32 = -t3 + t5[k]*t6[k];
+        const double t33 = t13 + t15;
+        const double t34 = t33*t8[k];
+        const double t35 = t12[k]*t34 + t18[k]*t32;
+        const double t36 = t10[k]*t33;
+        out[0 * SYMDYN_BLOCK + k] = t19*t20[k] + t21*t22[k];
+        out[1 * SYMDYN_BLOCK + k] = t20[k]*t21 - t19*t22[k];
+        out[2 * SYMDYN_BLOCK + k] = t12[k]*t17 - t11*t18[k];
+        out[3 * SYMDYN_BLOCK + k] = 0.15005*t9[k] - 0.4318*t14 - 0.4318*t16 - 0.0203*t4 + 0.4318*t0[k]*t5[k] + 0.0203*t0[k]*t23;
+        out[4 * SYMDYN_BLOCK + k] = t20[k]*t30 + t22[k]*t31;
+        out[5 * SYMDYN_BLOCK + k] = t20[k]*t31 - t22[k]*t30;
+        out[6 * SYMDYN_BLOCK + k] = t12[k]*t29 - t18[k]*t26;
+        out[7 * SYMDYN_BLOCK + k] = -0.4318*t27 - 0.4318*t28 - 0.0203*t24 - 0.15005*t0[k] + 0.4318*t5[k]*t9[k] + 0.0203*t5[k]*t6[k]*t9[k];
+        out[8 * SYMDYN_BLOCK + k] = t20[k]*t35 - t22[k]*t36;
+        out[9 * SYMDYN_BLOCK + k] = -t20[k]*t36 - t22[k]*t35;
+        out[10 * SYMDYN_BLOCK + k] = t12[k]*t32 - t18[k]*t34;
+        out[11 * SYMDYN_BLOCK + k] = 0.4318*t1[k] + 0.4318*t23 + 0.0203*t13 + 0.0203*t15 - 0.4318*t3;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void puma560_fk_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_fk_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void puma560_friction(const double *dq, double *out)
 {
     out[0] = 24.7313845*symdyn_sign(dq[0]) + 5.8018217679508*dq[0];
@@ -1385,6 +3165,31 @@ void puma560_friction_batch(long count, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void puma560_friction_kernel(const double *restrict dq, double *restrict out)
+{
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]) + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k];
+        out[1 * SYMDYN_BLOCK + k] = 9.496868641825*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[2 * SYMDYN_BLOCK + k] = 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903722*dq[2 * SYMDYN_BLOCK + k];
+        out[3 * SYMDYN_BLOCK + k] = 0.411645229697152*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[4 * SYMDYN_BLOCK + k] = 0.4272830209354*dq[4 * SYMDYN_BLOCK + k] + 0.66600698*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]);
+        out[5 * SYMDYN_BLOCK + k] = 0.30367656*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]) + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k];
+    }
+}
+
+void puma560_friction_blocked(long count, const double *dq, double *out)
+{
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_friction_kernel(dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1404,6 +3209,54 @@ void puma560_V_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         puma560_V(q + k * 6, out + k * 1);
+    }
+}
+
+
+static void puma560_V_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t5 = t0[k]*t2[k];
+        const double t6 = t1[k]*t4[k];
+        out[0 * SYMDYN_BLOCK + k] = 1.024164*t0[k] + 37.2347379*t1[k] + 0.24892875*t5 + 0.24892875*t6 - 8.7439473*t3 + 0.0282528*z0[k]*(-t3 + t0[k]*t4[k]) + 8.7439473*t0[k]*t4[k] - 0.0282528*z1[k]*z2[k]*(t5 + t6);
+    }
+}
+
+void puma560_V_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        puma560_V_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 
@@ -2067,6 +3920,702 @@ void puma560_dtau_batch(long count, const double *q, const double *dq, const dou
     }
 }
 
+
+static void puma560_dtau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t13[SYMDYN_BLOCK];
+    double t22[SYMDYN_BLOCK];
+    double t23[SYMDYN_BLOCK];
+    double t30[SYMDYN_BLOCK];
+    double t31[SYMDYN_BLOCK];
+    double t36[SYMDYN_BLOCK];
+    double t37[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t13[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t22[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t23[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t30[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t31[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t36[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t37[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t13[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t22[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t23[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t30[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t31[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t36[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t37[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = 9.81*t0[k];
+        const double wt5 = t1;
+        const double t3 = 9.81*t2[k];
+        const double wt6 = t3;
+        const double t4 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt7 = t4;
+        const double t5 = dq[0 * SYMDYN_BLOCK + k]*t2[k];
+        const double wt8 = t5;
+        const double t6 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt9 = t6;
+        const double t7 = ddq[0 * SYMDYN_BLOCK + k]*t2[k];
+        const double wt10 = t7;
+        const double t8 = dq[1 * SYMDYN_BLOCK + k]*wt8;
+        const double wt11 = t8 + wt9;
+        const double t9 = dq[1 * SYMDYN_BLOCK + k]*wt7;
+        const double wt12 = wt10 - t9;
+        const double wt13 = wt7*wt8;
+        const double wt14 = t9;
+        const double wt15 = t8;
+        const double wt16 = wt7*wt7;
+        const double wt17 = wt8*wt8;
+        const double wt18 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt19 = -wt17 - wt18;
+        const double wt21 = wt12 + wt14;
+        const double wt22 = ddq[1 * SYMDYN_BLOCK + k] + wt13;
+        const double wt24 = wt15 - wt11;
+        const double wt25 = wt14 - wt12;
+        const double wt27 = -wt16 - wt17;
+        const double t10 = 0.0070992*wt8;
+        const double wt31 = -t10 - 0.6903913435*dq[1 * SYMDYN_BLOCK + k] - 1.601861202*wt7;
+        const double t11 = 0.0070992*wt7;
+        const double wt32 = -t11 - 0.023751*dq[1 * SYMDYN_BLOCK + k];
+        const double wt33 = 1.748114002*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435*wt7 - 0.023751*wt8;
+        const double wt34 = -0.6903913435*ddq[1 * SYMDYN_BLOCK + k] - 1.601861202*wt11 - 0.0070992*wt12;
+        const double wt35 = -0.023751*ddq[1 * SYMDYN_BLOCK + k] - 0.0070992*wt11;
+        const double wt37 = wt33*wt8 - dq[1 * SYMDYN_BLOCK + k]*wt32;
+        const double wt38 = dq[1 * SYMDYN_BLOCK + k]*wt31 - wt33*wt7;
+        const double wt41 = wt34 + wt37;
+        const double wt42 = wt35 + wt38;
+        const double wt44 = 0.4318*wt19 + 0.15005*wt21;
+        const double wt45 = 0.4318*wt22 + 0.15005*wt24;
+        const double wt46 = 0.4318*wt25 + 0.15005*wt27;
+        const double wt47 = wt44 + wt5;
+        const double wt48 = wt45 + wt6;
+        const double t14 = t12[k]*wt47 + t13[k]*wt48;
+        const double wt49 = t14;
+        const double t15 = t12[k]*wt48 - t13[k]*wt47;
+        const double wt50 = t15;
+        const double t16 = t12[k]*wt7 + t13[k]*wt8;
+        const double wt51 = t16;
+        const double t17 = t12[k]*wt8 - t13[k]*wt7;
+        const double wt52 = t17;
+        const double t18 = t12[k]*wt11 + t13[k]*wt12;
+        const double wt53 = t18;
+        const double t19 = t12[k]*wt12 - t13[k]*wt11;
+        const double wt54 = t19;
+        const double wt55 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt56 = wt53 + dq[2 * SYMDYN_BLOCK + k]*wt52;
+        const double wt57 = wt54 - dq[2 * SYMDYN_BLOCK + k]*wt51;
+        const double wt58 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt59 = wt51*wt52;
+        const double wt60 = wt51*wt55;
+        const double wt61 = wt52*wt55;
+        const double wt62 = wt51*wt51;
+        const double wt63 = wt52*wt52;
+        const double wt64 = wt55*wt55;
+        const double wt65 = -wt63 - wt64;
+        const double wt66 = wt59 - wt58;
+        const double wt68 = wt58 + wt59;
+        const double wt69 = -wt62 - wt64;
+        const double wt71 = wt60 - wt57;
+        const double wt72 = wt56 + wt61;
+        const double wt74 = 0.025375*wt65 + 0.89133*wt66;
+        const double wt75 = 0.025375*wt68 + 0.89133*wt69;
+        const double wt76 = 0.025375*wt71 + 0.89133*wt72;
+        const double t20 = 0.011273199*wt52;
+        const double wt77 = -t20 + 0.3176198455*wt51;
+        const double t21 = 0.011273199*wt51;
+        const double wt78 = -t21 - 0.0047376*wt55;
+        const double wt79 = 0.3586500705*wt55 - 0.0047376*wt52;
+        const double wt80 = 0.3176198455*wt56 - 0.011273199*wt57;
+        const double wt81 = -0.0047376*wt58 - 0.011273199*wt56;
+        const double wt83 = wt52*wt79 - wt55*wt78;
+        const double wt84 = wt55*wt77 - wt51*wt79;
+        const double wt86 = 0.89133*wt46;
+        const double wt87 = -0.025375*wt46;
+        const double wt89 = wt80 + wt83 + wt86;
+        const double wt90 = wt81 + wt84 + wt87;
+        const double wt92 = 0.4318*wt66 + 0.0203*wt65;
+        const double wt93 = 0.4318*wt69 + 0.0203*wt68;
+        const double wt94 = 0.4318*wt72 + 0.0203*wt71;
+        const double wt95 = wt49 + wt92;
+        const double wt96 = wt50 + wt93;
+        const double wt97 = wt46 + wt94;
+        const double t24 = t22[k]*wt95 - t23[k]*wt97;
+        const double wt98 = t24;
+        const double t25 = -t22[k]*wt97 - t23[k]*wt95;
+        const double wt99 = t25;
+        const double t26 = t22[k]*wt51 - t23[k]*wt55;
+        const double wt100 = t26;
+        const double t27 = -t22[k]*wt55 - t23[k]*wt51;
+        const double wt101 = t27;
+        const double t28 = t22[k]*wt56 - t23[k]*wt58;
+        const double wt102 = t28;
+        const double t29 = -t22[k]*wt58 - t23[k]*wt56;
+        const double wt103 = t29;
+        const double wt104 = dq[3 * SYMDYN_BLOCK + k] + wt52;
+        const double wt105 = wt102 + dq[3 * SYMDYN_BLOCK + k]*wt101;
+        const double wt106 = wt103 - dq[3 * SYMDYN_BLOCK + k]*wt100;
+        const double wt107 = ddq[3 * SYMDYN_BLOCK + k] + wt57;
+        const double wt123 = 0.0003*wt100;
+        const double wt124 = 0.0016*wt104;
+        const double wt125 = 0.0003*wt105;
+        const double wt126 = 0.0016*wt107;
+        const double wt127 = wt101*wt124;
+        const double wt128 = wt104*wt123 - wt100*wt124;
+        const double wt129 = -wt101*wt123;
+        const double wt130 = wt125 + wt127;
+        const double wt131 = wt126 + wt129;
+        const double wt132 = t30[k]*wt96 + t31[k]*wt98;
+        const double t32 = t30[k]*wt104 + t31[k]*wt100;
+        const double wt134 = t32;
+        const double t33 = t31[k]*wt104 - t30[k]*wt100;
+        const double wt135 = t33;
+        const double t34 = t30[k]*wt107 + t31[k]*wt105;
+        const double wt136 = t34;
+        const double t35 = t31[k]*wt107 - t30[k]*wt105;
+        const double wt137 = t35;
+        const double wt138 = dq[4 * SYMDYN_BLOCK + k] - wt101;
+        const double wt139 = wt136 + dq[4 * SYMDYN_BLOCK + k]*wt135;
+        const double wt140 = wt137 - dq[4 * SYMDYN_BLOCK + k]*wt134;
+        const double wt141 = ddq[4 * SYMDYN_BLOCK + k] - wt106;
+        const double wt142 = wt134*wt135;
+        const double wt144 = wt135*wt138;
+        const double wt145 = wt134*wt134;
+        const double wt147 = wt138*wt138;
+        const double wt149 = wt142 - wt141;
+        const double wt152 = -wt145 - wt147;
+        const double wt155 = wt139 + wt144;
+        const double wt157 = 0.00288*wt149;
+        const double wt158 = 0.00288*wt152;
+        const double wt159 = 0.00288*wt155;
+        const double wt160 = 0.00024216*wt134;
+        const double wt161 = 0.00064216*wt138;
+        const double wt162 = 0.00024216*wt139;
+        const double wt163 = 0.00064216*wt141;
+        const double wt164 = wt135*wt161;
+        const double wt165 = wt138*wt160 - wt134*wt161;
+        const double wt166 = -wt135*wt160;
+        const double wt167 = -0.00288*wt99;
+        const double wt168 = -0.00288*wt132;
+        const double wt169 = wt162 + wt164 + wt167;
+        const double wt170 = wt163 + wt166 + wt168;
+        const double t38 = t36[k]*wt134 - t37[k]*wt138;
+        const double wt173 = t38;
+        const double t39 = -t36[k]*wt138 - t37[k]*wt134;
+        const double wt174 = t39;
+        const double wt177 = dq[5 * SYMDYN_BLOCK + k] + wt135;
+        const double wt180 = ddq[5 * SYMDYN_BLOCK + k] + wt140;
+        const double wt196 = 4e-05*wt177;
+        const double wt197 = 4e-05*wt180;
+        const double wt198 = wt174*wt196;
+        const double wt199 = -wt173*wt196;
+        const double t40 = t36[k]*wt198 - t37[k]*wt199;
+        const double wt200 = t40;
+        const double t41 = t36[k]*wt199 + t37[k]*wt198;
+        const double wt201 = t41;
+        const double wt202 = wt169 + wt200;
+        const double wt203 = wt165 + wt197;
+        const double wt204 = wt170 - wt201;
+        const double t42 = t31[k]*wt157 - t30[k]*wt158;
+        const double wt205 = t42;
+        const double t43 = t30[k]*wt157 + t31[k]*wt158;
+        const double wt206 = t43;
+        const double t44 = t31[k]*wt202 - t30[k]*wt203;
+        const double wt207 = t44;
+        const double t45 = t30[k]*wt202 + t31[k]*wt203;
+        const double wt208 = t45;
+        const double wt209 = wt130 + wt207;
+        const double wt210 = wt128 - wt204;
+        const double wt211 = wt131 + wt208;
+        const double t46 = t22[k]*wt205 + t23[k]*wt159;
+        const double wt212 = t46;
+        const double t47 = t22[k]*wt159 - t23[k]*wt205;
+        const double wt213 = -t47;
+        const double t48 = t22[k]*wt209 - t23[k]*wt210;
+        const double wt214 = t48;
+        const double wt216 = -0.4318*wt213;
+        const double wt217 = 0.0203*wt213;
+        const double wt219 = wt212 + wt74;
+        const double wt220 = wt206 + wt75;
+        const double wt221 = wt76 - wt213;
+        const double wt222 = wt214 + wt216 + wt89;
+        const double wt223 = wt211 + wt217 + wt90;
+        const double t49 = t12[k]*wt219 - t13[k]*wt220;
+        const double wt225 = t49;
+        const double t50 = t12[k]*wt220 + t13[k]*wt219;
+        const double wt226 = t50;
+        const double t51 = t12[k]*wt222 - t13[k]*wt223;
+        const double wt227 = t51;
+        const double t52 = t12[k]*wt223 + t13[k]*wt222;
+        const double wt228 = t52;
+        const double wt229 = -0.15005*wt226;
+        const double wt230 = 0.15005*wt225 - 0.4318*wt221;
+        const double wt235 = wt227 + wt229 + wt41;
+        const double wt236 = wt228 + wt230 + wt42;
+        const double wd0 = t2[k]*wt235 - t0[k]*wt236;
+        const double wd1 = t0[k];
+        const double wd2 = t2[k];
+        const double wd3 = t51;
+        const double wd4 = t13[k];
+        const double wd5 = t12[k];
+        const double wd6 = -t52;
+        const double wd7 = -0.15005*wd1;
+        const double wd8 = t49;
+        const double wd9 = 0.15005*wd2;
+        const double wd10 = -t50;
+        const double wd11 = wd2*wd5 - wd1*wd4;
+        const double wd12 = wd1*wd5 + wd2*wd4;
+        const double wd13 = -0.4318*wd2;
+        const double wd14 = 0.4318*wd5;
+        const double wd15 = wd5*wd7 - wd4*wd9;
+        const double wd16 = 0.4318*wd4;
+        const double wd17 = wd4*wd7 + wd5*wd9;
+        const double wd18 = t48;
+        const double wd19 = t23[k];
+        const double wd20 = t22[k];
+        const double wd21 = -t22[k]*wt210 - t23[k]*wt209;
+        const double wd22 = -wd13 + 0.0203*wd11 - 0.4318*wd12;
+        const double wd23 = t46;
+        const double wd24 = -0.4318 + wd16;
+        const double wd25 = t47;
+        const double wd26 = -wd12*wd19;
+        const double wd27 = wd12*wd20;
+        const double wd28 = t44;
+        const double wd29 = t30[k];
+        const double wd30 = t31[k];
+        const double wd31 = -t45;
+        const double wd32 = 0.0203 + wd14;
+        const double wd33 = t42;
+        const double wd34 = wd17*wd20 + wd19*wd22;
+        const double wd35 = wd20*wd24;
+        const double wd36 = -0.4318*wd20;
+        const double wd37 = -t43;
+        const double wd38 = wd11*wd30 - wd27*wd29;
+        const double wd39 = wd19*wd29;
+        const double wd40 = wd11*wd29 + wd27*wd30;
+        const double wd41 = -wd19*wd30;
+        const double wd42 = t40;
+        const double wd43 = t37[k];
+        const double wd44 = t36[k];
+        const double wd45 = -t41;
+        const double wd46 = -wd20*wd44 - wd41*wd43;
+        const double wd47 = wd26*wd44 - wd40*wd43;
+        const double wd48 = -wd29*wd43;
+        const double wd49 = wd41*wd44 - wd20*wd43;
+        const double wd50 = wd26*wd43 + wd40*wd44;
+        const double wd51 = wd29*wd44;
+        const double wd52 = wd44*wt173 - wd43*wt174;
+        const double wd53 = wd49*wt174 - wd46*wt173;
+        const double wd54 = wd50*wt174 - wd47*wt173;
+        const double wd55 = wd51*wt174 - wd48*wt173;
+        const double wd56 = 4e-05*wd30;
+        const double wd57 = 4e-05*wd38;
+        const double wd58 = 4e-05*wd39;
+        const double wd59 = 4e-05*wd52;
+        const double wd60 = 4e-05*wd53;
+        const double wd61 = 4e-05*wd54;
+        const double wd62 = 4e-05*wd55;
+        const double wd63 = -wd43*wt196;
+        const double wd64 = wd49*wt196;
+        const double wd65 = wd50*wt196;
+        const double wd66 = wd51*wt196;
+        const double wd67 = -t38;
+        const double wd68 = wd44*wt196;
+        const double wd69 = -wd46*wt196;
+        const double wd70 = -wd47*wt196;
+        const double wd71 = -wd48*wt196;
+        const double wd72 = t39;
+        const double wd73 = wd29*wt135 - wd30*wt134;
+        const double wd74 = wd40*wt135 - wd38*wt134;
+        const double wd75 = wd41*wt135 - wd39*wt134;
+        const double wd76 = wd39*wt138 - wd20*wt135;
+        const double wd77 = wd26*wt135 + wd38*wt138;
+        const double wd78 = wd30*wt138;
+        const double wd79 = wd17*wd19 - wd20*wd22;
+        const double wd80 = wd19*wd24;
+        const double wd81 = -0.4318*wd19;
+        const double wd82 = wd30*wd32 - wd29*wd35;
+        const double wd83 = wd15*wd30 - wd29*wd34;
+        const double wd84 = 0.0203*wd30 - wd29*wd36;
+        const double wd85 = wd29*wd32 + wd30*wd35;
+        const double wd86 = wd15*wd29 + wd30*wd34;
+        const double wd87 = 0.0203*wd29 + wd30*wd36;
+        const double wd88 = 0.00288*wd79;
+        const double wd89 = 0.00288*wd80;
+        const double wd90 = 0.00288*wd81;
+        const double wd91 = 0.00288*wd82;
+        const double wd92 = 0.00288*wd83;
+        const double wd93 = 0.00288*wd84;
+        const double wd94 = 0.00288*wd85;
+        const double wd95 = 0.00288*wd86;
+        const double wd96 = 0.00288*wd87;
+        const double wd97 = 2*wt138;
+        const double wd98 = 2*wt134;
+        const double t53 = 0.00064216*wd20;
+        const double wd99 = t53 - wd96;
+        const double wd100 = t53 - wd94;
+        const double wd101 = -wd95 - 0.00064216*wd26;
+        const double wd102 = 0.00024216*wd29;
+        const double wd103 = wd88 + 0.00024216*wd40;
+        const double t54 = 0.00024216*wd41;
+        const double wd104 = t54 + wd90;
+        const double wd105 = t54 + wd89;
+        const double wd106 = -wd43*wd68 - wd44*wd63;
+        const double t55 = 0.00064216*wd75 + wd39*wt160 - wd43*wd69 - wd44*wd64;
+        const double wd107 = t55 + wd90*wt135 - wd93*wd97;
+        const double wd108 = t55 + wd89*wt135 - wd91*wd97;
+        const double wd109 = 0.00064216*wd74 + wd38*wt160 + wd88*wt135 - wd43*wd70 - wd44*wd65 - wd92*wd97;
+        const double wd110 = 0.00064216*wd73 + wd30*wt160 - wd43*wd71 - wd44*wd66;
+        const double wd111 = -t34;
+        const double wd112 = t35;
+        const double wd113 = wd59 - wt160;
+        const double t56 = wd60 + wd41*wt161 - wd20*wt160;
+        const double wd114 = t56 + dq[4 * SYMDYN_BLOCK + k]*wd104 + wd90*wt138 + wd96*wt134;
+        const double wd115 = t56 + dq[4 * SYMDYN_BLOCK + k]*wd105 + wd89*wt138 + wd94*wt134;
+        const double wd116 = wd61 + dq[4 * SYMDYN_BLOCK + k]*wd103 + wd26*wt160 + wd40*wt161 + wd88*wt138 + wd95*wt134;
+        const double wd117 = wd62 + dq[4 * SYMDYN_BLOCK + k]*wd102 + wd29*wt161;
+        const double wd118 = -t32;
+        const double wd119 = -0.00024216*wt135 + wd44*wd68 - wd43*wd63;
+        const double t57 = -0.00024216*wd76 + dq[4 * SYMDYN_BLOCK + k]*wd58 + wd39*wt161 + wd43*wd64 - wd44*wd69;
+        const double wd120 = -t57 + wd96*wt135 - wd93*wd98;
+        const double wd121 = -t57 + wd94*wt135 - wd91*wd98;
+        const double wd122 = 0.00024216*wd77 + wd44*wd70 + wd95*wt135 - dq[4 * SYMDYN_BLOCK + k]*wd57 - wd38*wt161 - wd43*wd65 - wd92*wd98;
+        const double wd123 = 0.00024216*wd78 + wd44*wd71 - dq[4 * SYMDYN_BLOCK + k]*wd56 - wd30*wt161 - wd43*wd66;
+        const double wd124 = -4e-05*dq[4 * SYMDYN_BLOCK + k];
+        const double wd125 = t33;
+        const double wd126 = -0.00288*wd20;
+        const double wd127 = 0.00288*wd26;
+        const double wd128 = t31[k]*wt96 - t30[k]*wt98;
+        const double wd129 = wd20*wt100 - wd19*wt101;
+        const double wd130 = wd27*wt101 - wd26*wt100;
+        const double wd131 = wd26*wt104 - wd11*wt101;
+        const double wd132 = -wd20*wt104;
+        const double wd133 = 0.0016 + wd102*wd29 + wd30*wd56;
+        const double wd134 = 0.0016*wd11 + wd103*wd29 + wd30*wd57;
+        const double t58 = wd30*wd58;
+        const double wd135 = t58 + wd104*wd29;
+        const double wd136 = t58 + wd105*wd29;
+        const double wd137 = -4e-05*wd29;
+        const double wd138 = wd102*wd30 - wd29*wd56;
+        const double wd139 = 0.0003*wd27 + wd103*wd30 - wd29*wd57;
+        const double t59 = 0.0003*wd19 + wd29*wd58;
+        const double wd140 = -t59 + wd104*wd30;
+        const double wd141 = -t59 + wd105*wd30;
+        const double wd142 = wd113*wd30 + wd119*wd29;
+        const double t60 = 0.0016*wd129 - wd20*wt123;
+        const double wd143 = t60 + wd114*wd30 + wd120*wd29;
+        const double wd144 = t60 + wd115*wd30 + wd121*wd29;
+        const double wd145 = 0.0016*wd130 + wd116*wd30 + wd122*wd29 + wd26*wt123;
+        const double wd146 = wd117*wd30 + wd123*wd29;
+        const double wd147 = wd124*wd29;
+        const double wd148 = -t28;
+        const double wd149 = t29;
+        const double t61 = wd19*wt124;
+        const double wd150 = -t61 - wd107 + dq[3 * SYMDYN_BLOCK + k]*wd140;
+        const double wd151 = -t61 - wd108 + dq[3 * SYMDYN_BLOCK + k]*wd141;
+        const double wd152 = -wd109 + dq[3 * SYMDYN_BLOCK + k]*wd139 + wd27*wt124 - wd11*wt123;
+        const double wd153 = -wd110 - wt123 + dq[3 * SYMDYN_BLOCK + k]*wd138;
+        const double wd154 = dq[3 * SYMDYN_BLOCK + k]*wd137;
+        const double wd155 = -t26;
+        const double wd156 = 0.00064216*dq[3 * SYMDYN_BLOCK + k] + wd119*wd30 - wd113*wd29;
+        const double t62 = 0.0003*wd132 + wd20*wt124;
+        const double wd157 = t62 + dq[3 * SYMDYN_BLOCK + k]*wd99 + wd120*wd30 - wd114*wd29;
+        const double wd158 = t62 + dq[3 * SYMDYN_BLOCK + k]*wd100 + wd121*wd30 - wd115*wd29;
+        const double wd159 = 0.0003*wd131 + dq[3 * SYMDYN_BLOCK + k]*wd101 + wd122*wd30 - wd116*wd29 - wd26*wt124;
+        const double wd160 = -0.0003*wt101 + wd123*wd30 - wd117*wd29;
+        const double wd161 = wd124*wd30;
+        const double wd162 = t27;
+        const double wd163 = -0.00288*wd29;
+        const double wd164 = -0.00288*wd40;
+        const double wd165 = -0.00288*wd41;
+        const double wd166 = -t24;
+        const double wd167 = -0.00288*wd30;
+        const double wd168 = wd126*wd30;
+        const double wd169 = wd127*wd30;
+        const double wd170 = t25;
+        const double wd171 = -wd163*wd20;
+        const double wd172 = -wd164*wd20 - wd169*wd19;
+        const double wd173 = -wd165*wd20 - wd168*wd19;
+        const double wd174 = -wd167*wd19;
+        const double wd175 = wd126*wd29;
+        const double wd176 = wd127*wd29;
+        const double wd177 = -wd163*wd19;
+        const double wd178 = wd169*wd20 - wd164*wd19;
+        const double wd179 = wd168*wd20 - wd165*wd19;
+        const double wd180 = wd167*wd20;
+        const double wd181 = wd12*wt52 - wd11*wt51;
+        const double wd182 = -wd12*wt55;
+        const double wd183 = wd11*wt55;
+        const double wd184 = 0.4318*wd171;
+        const double wd185 = 0.4318*wd172 + 0.89133*wd13;
+        const double wd186 = 0.4318*wd173;
+        const double wd187 = 0.4318*wd174;
+        const double wd188 = 0.0203*wd171;
+        const double wd189 = 0.0203*wd172 + 0.025375*wd13;
+        const double wd190 = 0.0203*wd173;
+        const double wd191 = 0.0203*wd174;
+        const double wd192 = 0.4318*wd163;
+        const double t63 = 0.4318*wd175;
+        const double wd193 = t63;
+        const double wd194 = t63 + 0.89133*wd14;
+        const double wd195 = 0.4318*wd176 + 0.89133*wd15;
+        const double wd196 = 0.0203*wd163;
+        const double t64 = 0.0203*wd175;
+        const double wd197 = t64;
+        const double wd198 = t64 + 0.025375*wd14;
+        const double wd199 = 0.0203*wd176 + 0.025375*wd15;
+        const double wd200 = 0.4318*wd177;
+        const double wd201 = 0.4318*wd178 + 0.89133*wd17;
+        const double t65 = 0.4318*wd179;
+        const double wd202 = t65;
+        const double wd203 = t65 + 0.89133*wd16;
+        const double wd204 = 0.4318*wd180;
+        const double wd205 = 0.0203*wd177;
+        const double wd206 = 0.0203*wd178 + 0.025375*wd17;
+        const double t66 = 0.0203*wd179;
+        const double wd207 = t66;
+        const double wd208 = t66 + 0.025375*wd16;
+        const double wd209 = 0.0203*wd180;
+        const double wd210 = -wd192 - wd209;
+        const double wd211 = -wd193 - wd207;
+        const double wd212 = -wd194 - wd208;
+        const double wd213 = -wd195 - wd206;
+        const double wd214 = 2*wt55;
+        const double wd215 = 2*wt52;
+        const double wd216 = 2*wt51;
+        const double wd217 = wd196 + wd204;
+        const double wd218 = wd197 + wd202;
+        const double wd219 = wd198 + wd203;
+        const double wd220 = wd199 + wd201;
+        const double wd221 = wd133 - wd188;
+        const double wd222 = wd134 - wd189 - 0.011273199*wd12;
+        const double t67 = 0.0047376 + wd190;
+        const double wd223 = wd135 - t67;
+        const double wd224 = wd136 - t67;
+        const double wd225 = wd187 + 0.00064216*wd19;
+        const double wd226 = wd186 + wd140*wd20 + wd19*wd99;
+        const double wd227 = wd186 + wd100*wd19 + wd141*wd20;
+        const double wd228 = wd185 + 0.3176198455*wd12 - 0.011273199*wd11 + wd101*wd19 + wd139*wd20;
+        const double wd229 = wd137*wd20;
+        const double wd230 = wd184 + wd138*wd20;
+        const double t68 = wd191*wt51;
+        const double wd231 = t68 + wd106*wd20 + wd187*wt52 + wd210*wd214 - wd156*wd19;
+        const double t69 = 0.0047376*wt51 - wd186*wt52 - wd190*wt51;
+        const double wd232 = -t69 + wd211*wd214 - wd150*wd20 - wd157*wd19;
+        const double wd233 = -t69 + wd212*wd214 - wd151*wd20 - wd158*wd19;
+        const double wd234 = 0.3586500705*wd181 - 0.0047376*wd182 + wd11*wt77 + wd185*wt52 + wd189*wt51 + wd213*wd214 - wd12*wt78 - wd152*wd20 - wd159*wd19;
+        const double wd235 = wd184*wt52 + wd188*wt51 - wd153*wd20 - wd160*wd19 - wd205*wd214;
+        const double wd236 = -wd154*wd20 - wd161*wd19;
+        const double wd237 = -t18;
+        const double wd238 = t19;
+        const double wd239 = wd142 + dq[2 * SYMDYN_BLOCK + k]*wd225 + wd187*wt55 + wd217*wt51 - wd209*wd215;
+        const double t70 = t20 - wt77 + wd186*wt55;
+        const double wd240 = t70 + wd143 + dq[2 * SYMDYN_BLOCK + k]*wd226 + wd218*wt51 - wd207*wd215;
+        const double wd241 = t70 + wd144 + dq[2 * SYMDYN_BLOCK + k]*wd227 + wd219*wt51 - wd208*wd215;
+        const double wd242 = wd145 - 0.0047376*wd181 - 0.011273199*wd183 + dq[2 * SYMDYN_BLOCK + k]*wd228 + wd12*wt79 + wd185*wt55 + wd220*wt51 - wd206*wd215;
+        const double wd243 = wd146 + dq[2 * SYMDYN_BLOCK + k]*wd230 + wd184*wt55 + wd200*wt51 - wd205*wd215;
+        const double wd244 = wd147 + dq[2 * SYMDYN_BLOCK + k]*wd229;
+        const double wd245 = -t16;
+        const double wd246 = dq[2 * SYMDYN_BLOCK + k]*wd191 + wd106*wd19 + wd156*wd20 + wd191*wt55 + wd217*wt52 - wd192*wd216;
+        const double t71 = t21 - wt78 + 0.3176198455*wt52 - wd190*wt55;
+        const double wd247 = -t71 + wd157*wd20 + wd218*wt52 - dq[2 * SYMDYN_BLOCK + k]*wd223 - wd150*wd19 - wd193*wd216;
+        const double wd248 = -t71 + wd158*wd20 + wd219*wt52 - dq[2 * SYMDYN_BLOCK + k]*wd224 - wd151*wd19 - wd194*wd216;
+        const double wd249 = 0.3176198455*wd183 - 0.011273199*wd182 + wd159*wd20 + wd189*wt55 + wd220*wt52 - dq[2 * SYMDYN_BLOCK + k]*wd222 - wd11*wt79 - wd152*wd19 - wd195*wd216;
+        const double wd250 = wd160*wd20 + wd188*wt55 + wd200*wt52 - dq[2 * SYMDYN_BLOCK + k]*wd221 - wd153*wd19;
+        const double wd251 = wd161*wd20 - dq[2 * SYMDYN_BLOCK + k]*wd56 - wd154*wd19;
+        const double wd252 = t17;
+        const double wd253 = 0.025375 + wd175;
+        const double wd254 = -t14;
+        const double wd255 = -0.89133 + wd179;
+        const double wd256 = t15;
+        const double wd257 = wd163*wd5 + wd180*wd4;
+        const double wd258 = wd253*wd5 + wd255*wd4;
+        const double wd259 = wd176*wd5 + wd178*wd4;
+        const double wd260 = wd177*wd4;
+        const double wd261 = wd180*wd5 - wd163*wd4;
+        const double wd262 = wd255*wd5 - wd253*wd4;
+        const double wd263 = wd178*wd5 - wd176*wd4;
+        const double wd264 = wd177*wd5;
+        const double wd265 = wd172 + 0.89133*wd12 - 0.025375*wd11;
+        const double wd266 = wd1*wt8 - wd2*wt7;
+        const double wd267 = -dq[1 * SYMDYN_BLOCK + k]*wd1;
+        const double wd268 = dq[1 * SYMDYN_BLOCK + k]*wd2;
+        const double wd269 = 0.15005*wd171;
+        const double wd270 = 0.15005*wd265;
+        const double wd271 = 0.15005*wd173;
+        const double wd272 = 0.15005*wd174;
+        const double wd273 = 0.4318*wd265;
+        const double wd274 = 0.15005*wd257;
+        const double wd275 = 0.15005*wd258;
+        const double wd276 = 0.15005*wd259;
+        const double wd277 = 0.15005*wd260;
+        const double wd278 = 0.4318*wd257;
+        const double wd279 = 0.4318*wd258;
+        const double wd280 = 0.4318*wd259;
+        const double wd281 = 0.4318*wd260;
+        const double wd282 = 0.15005*wd261;
+        const double wd283 = 0.15005*wd262;
+        const double wd284 = 0.15005*wd263;
+        const double wd285 = 0.15005*wd264;
+        const double wd286 = 0.4318*wd261;
+        const double wd287 = 0.4318*wd262;
+        const double wd288 = 0.4318*wd263;
+        const double wd289 = 0.4318*wd264;
+        const double wd290 = 2*dq[1 * SYMDYN_BLOCK + k];
+        const double wd291 = -wd269 - wd289;
+        const double wd292 = -wd270 - wd288;
+        const double wd293 = -wd271 - wd287;
+        const double wd294 = -wd272 - wd286;
+        const double wd295 = 2*wt8;
+        const double wd296 = 2*wt7;
+        const double wd297 = wd184 + wd285;
+        const double wd298 = wd273 + wd284;
+        const double wd299 = wd186 + wd283;
+        const double wd300 = wd187 + wd282;
+        const double wd301 = wd229*wd4 + wd5*wd56;
+        const double wd302 = wd285 - wd184 + wd221*wd5 + wd230*wd4;
+        const double wd303 = wd284 - wd273 - 0.0070992*wd1 + wd222*wd5 + wd228*wd4;
+        const double t72 = wd283 - wd186;
+        const double wd304 = t72 + wd223*wd5 + wd226*wd4;
+        const double wd305 = -0.023751 + t72 + wd224*wd5 + wd227*wd4;
+        const double wd306 = wd282 - wd187 + wd225*wd4 - wd191*wd5;
+        const double wd307 = wd229*wd5 - wd4*wd56;
+        const double wd308 = -wd277 + wd230*wd5 - wd221*wd4;
+        const double wd309 = -wd276 - 1.601861202*wd1 - 0.0070992*wd2 + wd228*wd5 - wd222*wd4;
+        const double wd310 = -wd275 + wd226*wd5 - wd223*wd4;
+        const double wd311 = -0.6903913435 - wd275 + wd227*wd5 - wd224*wd4;
+        const double wd312 = -wd274 + wd191*wd4 + wd225*wd5;
+        const double wd313 = -t6;
+        const double wd314 = t7;
+        const double wd315 = dq[1 * SYMDYN_BLOCK + k]*wd274 + dq[1 * SYMDYN_BLOCK + k]*wd312 + wd239*wd5 + wd246*wd4 + wd278*wt7 + wd294*wd295;
+        const double t73 = dq[1 * SYMDYN_BLOCK + k]*wd275 + wd279*wt7 + wd293*wd295;
+        const double wd316 = t73 + dq[1 * SYMDYN_BLOCK + k]*wd310 + wd240*wd5 + wd247*wd4;
+        const double wd317 = t10 + t73 - wt31 + dq[1 * SYMDYN_BLOCK + k]*wd311 + wd241*wd5 + wd248*wd4;
+        const double wd318 = -0.023751*wd266 - 0.0070992*wd268 + dq[1 * SYMDYN_BLOCK + k]*wd276 + dq[1 * SYMDYN_BLOCK + k]*wd309 + wd1*wt33 + wd242*wd5 + wd249*wd4 + wd280*wt7 + wd292*wd295;
+        const double wd319 = dq[1 * SYMDYN_BLOCK + k]*wd277 + dq[1 * SYMDYN_BLOCK + k]*wd308 + wd243*wd5 + wd250*wd4 + wd281*wt7 + wd291*wd295;
+        const double wd320 = dq[1 * SYMDYN_BLOCK + k]*wd307 + wd244*wd5 + wd251*wd4;
+        const double wd321 = -t4;
+        const double wd322 = dq[1 * SYMDYN_BLOCK + k]*wd300 + wd246*wd5 + wd278*wt8 - dq[1 * SYMDYN_BLOCK + k]*wd306 - wd239*wd4 - wd272*wd296;
+        const double t74 = dq[1 * SYMDYN_BLOCK + k]*wd299 + wd279*wt8 - wd271*wd296;
+        const double wd323 = t74 + wd247*wd5 - dq[1 * SYMDYN_BLOCK + k]*wd304 - wd240*wd4;
+        const double wd324 = t74 + wt32 - t11 + 1.601861202*wt8 + wd248*wd5 - dq[1 * SYMDYN_BLOCK + k]*wd305 - wd241*wd4;
+        const double wd325 = -0.6903913435*wd266 - 1.601861202*wd268 - 0.0070992*wd267 + dq[1 * SYMDYN_BLOCK + k]*wd298 + wd249*wd5 + wd280*wt8 - dq[1 * SYMDYN_BLOCK + k]*wd303 - wd2*wt33 - wd242*wd4 - wd270*wd296;
+        const double wd326 = dq[1 * SYMDYN_BLOCK + k]*wd297 + wd250*wd5 + wd281*wt8 - dq[1 * SYMDYN_BLOCK + k]*wd302 - wd243*wd4 - wd269*wd296;
+        const double wd327 = wd251*wd5 - dq[1 * SYMDYN_BLOCK + k]*wd301 - wd244*wd4;
+        const double wd328 = t5;
+        const double wd329 = 3.79559 + wd258;
+        const double wd330 = -t1;
+        const double wd331 = -0.1044 + wd262;
+        const double wd332 = t3;
+        const double t75 = wd253*wd254 + wd255*wd256;
+        const double t76 = -wd18 + wd165*wd166 + wd168*wd170;
+        const double t77 = wd111*wd58 + wd126*wd128 - wd19*wd31;
+        const double t78 = wd41*wd45 + wd64*wd67 + wd69*wd72 - wd20*wd42;
+        const double t79 = wd275*wt8 + wd299*wt7 - wd287*wd290;
+        const double t80 = -wd58*wt134;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wd0 + wd259*wd330 + wd263*wd332 + wd303*wd313 + wd309*wd314 + wd318*wd321 + wd325*wd328;
+        out[2 * SYMDYN_BLOCK + k] = wd1*wd6 + wd10*wd9 + wd176*wd254 + wd178*wd256 + wd2*wd3 + wd222*wd237 + wd228*wd238 + wd242*wd245 + wd249*wd252 + wd7*wd8;
+        out[3 * SYMDYN_BLOCK + k] = wd12*wd21 + wd139*wd149 + wd152*wd155 + wd159*wd162 + wd164*wd166 + wd169*wd170 + wd17*wd25 + wd22*wd23 - wd101*wd148;
+        out[4 * SYMDYN_BLOCK + k] = wd103*wd112 + wd11*wd28 + wd111*wd57 + wd116*wd118 + wd122*wd125 + wd127*wd128 + wd15*wd33 + wd27*wd31 + wd34*wd37;
+        out[5 * SYMDYN_BLOCK + k] = wd26*wd42 + wd40*wd45 + wd65*wd67 + wd70*wd72;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = wd305*wd313 + wd311*wd314 + wd317*wd321 + wd324*wd328 + wd329*wd330 + wd331*wd332;
+        out[8 * SYMDYN_BLOCK + k] = t75 + 0.4318*wd8 + wd224*wd237 + wd227*wd238 + wd241*wd245 + wd248*wd252;
+        out[9 * SYMDYN_BLOCK + k] = t76 + wd141*wd149 + wd151*wd155 + wd158*wd162 + wd24*wd25 - wd100*wd148;
+        out[10 * SYMDYN_BLOCK + k] = t77 + wd105*wd112 + wd115*wd118 + wd121*wd125 + wd32*wd33 + wd35*wd37;
+        out[11 * SYMDYN_BLOCK + k] = t78;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = wd258*wd330 + wd262*wd332 + wd304*wd313 + wd310*wd314 + wd316*wd321 + wd323*wd328;
+        out[14 * SYMDYN_BLOCK + k] = t75 + wd223*wd237 + wd226*wd238 + wd240*wd245 + wd247*wd252;
+        out[15 * SYMDYN_BLOCK + k] = t76 - 0.4318*wd25 + wd140*wd149 + wd150*wd155 + wd157*wd162 - wd148*wd99;
+        out[16 * SYMDYN_BLOCK + k] = t77 + 0.0203*wd33 + wd104*wd112 + wd114*wd118 + wd120*wd125 + wd36*wd37;
+        out[17 * SYMDYN_BLOCK + k] = t78;
+        out[18 * SYMDYN_BLOCK + k] = 0;
+        out[19 * SYMDYN_BLOCK + k] = wd260*wd330 + wd264*wd332 + wd302*wd313 + wd308*wd314 + wd319*wd321 + wd326*wd328;
+        out[20 * SYMDYN_BLOCK + k] = wd177*wd256 + wd221*wd237 + wd230*wd238 + wd243*wd245 + wd250*wd252;
+        out[21 * SYMDYN_BLOCK + k] = wd138*wd149 + wd153*wd155 + wd160*wd162 + wd163*wd166;
+        out[22 * SYMDYN_BLOCK + k] = wd28 + wd102*wd112 + wd111*wd56 + wd117*wd118 + wd123*wd125;
+        out[23 * SYMDYN_BLOCK + k] = wd29*wd45 + wd66*wd67 + wd71*wd72;
+        out[24 * SYMDYN_BLOCK + k] = 0;
+        out[25 * SYMDYN_BLOCK + k] = wd257*wd330 + wd261*wd332 + wd306*wd313 + wd312*wd314 + wd315*wd321 + wd322*wd328;
+        out[26 * SYMDYN_BLOCK + k] = wd163*wd254 + wd180*wd256 + wd225*wd238 + wd239*wd245 + wd246*wd252 - wd191*wd237;
+        out[27 * SYMDYN_BLOCK + k] = -0.00064216*wd148 + wd156*wd162 + wd167*wd170 - wd106*wd155;
+        out[28 * SYMDYN_BLOCK + k] = -0.00288*wd128 + wd113*wd118 + wd119*wd125;
+        out[29 * SYMDYN_BLOCK + k] = -wd42 + wd63*wd67 + wd68*wd72;
+        out[30 * SYMDYN_BLOCK + k] = 0;
+        out[31 * SYMDYN_BLOCK + k] = wd301*wd313 + wd307*wd314 + wd320*wd321 + wd327*wd328;
+        out[32 * SYMDYN_BLOCK + k] = wd229*wd238 + wd237*wd56 + wd244*wd245 + wd251*wd252;
+        out[33 * SYMDYN_BLOCK + k] = wd137*wd149 + wd154*wd155 + wd161*wd162;
+        out[34 * SYMDYN_BLOCK + k] = 4e-05*wd111 + wd124*wd125;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+        out[36 * SYMDYN_BLOCK + k] = 5.8018217679508 + wd1*wd325 + wd2*wd318;
+        out[37 * SYMDYN_BLOCK + k] = wd234 + 1.748114002*wd266 - 0.6903913435*wd268 - 0.023751*wd267 + wd2*wt31 + wd276*wt8 + wd298*wt7 + wd309*wt8 - wd1*wt32 - wd288*wd290 - wd303*wt7;
+        out[38 * SYMDYN_BLOCK + k] = wd234 + wd228*wt52 - wd222*wt51;
+        out[39 * SYMDYN_BLOCK + k] = wd145 + wd101*wt100 + wd139*wt101;
+        out[40 * SYMDYN_BLOCK + k] = wd109 + wd103*wt135 - wd57*wt134;
+        out[41 * SYMDYN_BLOCK + k] = wd61;
+        out[42 * SYMDYN_BLOCK + k] = wd1*wd324 + wd2*wd317;
+        out[43 * SYMDYN_BLOCK + k] = 9.496868641825 + t79 + wd233 + 0.6903913435*wt8 - 0.023751*wt7 + wd311*wt8 - wd305*wt7;
+        out[44 * SYMDYN_BLOCK + k] = wd233 + wd227*wt52 - wd224*wt51;
+        out[45 * SYMDYN_BLOCK + k] = wd144 + wd100*wt100 + wd141*wt101;
+        out[46 * SYMDYN_BLOCK + k] = t80 + wd108 + wd105*wt135;
+        out[47 * SYMDYN_BLOCK + k] = wd60;
+        out[48 * SYMDYN_BLOCK + k] = wd1*wd323 + wd2*wd316;
+        out[49 * SYMDYN_BLOCK + k] = t79 + wd232 + wd310*wt8 - wd304*wt7;
+        out[50 * SYMDYN_BLOCK + k] = 3.9804259903722 + wd232 + wd226*wt52 - wd223*wt51;
+        out[51 * SYMDYN_BLOCK + k] = wd143 + wd140*wt101 + wd99*wt100;
+        out[52 * SYMDYN_BLOCK + k] = t80 + wd107 + wd104*wt135;
+        out[53 * SYMDYN_BLOCK + k] = wd60;
+        out[54 * SYMDYN_BLOCK + k] = wd1*wd326 + wd2*wd319;
+        out[55 * SYMDYN_BLOCK + k] = wd235 + wd277*wt8 + wd297*wt7 + wd308*wt8 - wd289*wd290 - wd302*wt7;
+        out[56 * SYMDYN_BLOCK + k] = wd235 + wd230*wt52 - wd221*wt51;
+        out[57 * SYMDYN_BLOCK + k] = 0.411645229697152 + wd146 + wd138*wt101;
+        out[58 * SYMDYN_BLOCK + k] = wd110 + wd102*wt135 - wd56*wt134;
+        out[59 * SYMDYN_BLOCK + k] = wd62;
+        out[60 * SYMDYN_BLOCK + k] = wd1*wd322 + wd2*wd315;
+        out[61 * SYMDYN_BLOCK + k] = wd231 + wd274*wt8 + wd300*wt7 + wd312*wt8 - wd286*wd290 - wd306*wt7;
+        out[62 * SYMDYN_BLOCK + k] = t68 + wd231 + wd225*wt52;
+        out[63 * SYMDYN_BLOCK + k] = wd142 + 0.00064216*wt100;
+        out[64 * SYMDYN_BLOCK + k] = 0.4272830209354 + wd106;
+        out[65 * SYMDYN_BLOCK + k] = wd59;
+        out[66 * SYMDYN_BLOCK + k] = wd1*wd327 + wd2*wd320;
+        out[67 * SYMDYN_BLOCK + k] = wd236 + wd307*wt8 - wd301*wt7;
+        out[68 * SYMDYN_BLOCK + k] = wd236 + wd229*wt52 - wd56*wt51;
+        out[69 * SYMDYN_BLOCK + k] = wd147 + wd137*wt101;
+        out[70 * SYMDYN_BLOCK + k] = -4e-05*wt134;
+        out[71 * SYMDYN_BLOCK + k] = 0.2158232532732;
+    }
+}
+
+void puma560_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[72 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        puma560_dtau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 72, used, out + first * 72);
+    }
+}
+
 /* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
 static int puma560_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
@@ -2503,3 +5052,172 @@ int puma560_dfd_batch(long count, const double *q, const double *dq, const doubl
     }
     return failures;
 }
+
+/* The energies of a block: 1/2 dq^T M dq and V. */
+static void puma560_simulation_energy(const double *q, const double *dq, double *kinetic, double *potential)
+{
+    double mass[36 * SYMDYN_BLOCK];
+    puma560_M_kernel(q, mass);
+    puma560_V_kernel(q, potential);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double sum = 0.0;
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j)
+                sum += dq[i * SYMDYN_BLOCK + k] * mass[(i * 6 + j) * SYMDYN_BLOCK + k] * dq[j * SYMDYN_BLOCK + k];
+        kinetic[k] = 0.5 * sum;
+    }
+}
+
+/* One stage: the acceleration, the power (tau - friction) . dq and the energy flow
+   |tau . dq| + |friction . dq|; status[k] is 1 where M was not positive definite. */
+static void puma560_simulation_rates(const double *q, const double *dq, const double *torque, double *acceleration, double *power, double *flow, double *status)
+{
+    double friction[6 * SYMDYN_BLOCK];
+    double stage_status[SYMDYN_BLOCK];
+    puma560_fd_kernel(q, dq, torque, acceleration, stage_status);
+    puma560_friction_kernel(dq, friction);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double net = 0.0, applied = 0.0, lost = 0.0;
+        for (int i = 0; i < 6; ++i) {
+            const int at = i * SYMDYN_BLOCK + k;
+            net += (torque[at] - friction[at]) * dq[at];
+            applied += torque[at] * dq[at];
+            lost += friction[at] * dq[at];
+        }
+        power[k] = net;
+        flow[k] = fabs(applied) + fabs(lost);
+        if (stage_status[k] > status[k]) status[k] = stage_status[k];
+    }
+}
+
+static void puma560_simulation_record(long first, int used, long sample, long samples, const double *q, const double *dq, const double *kinetic, const double *potential, const double *work, const long *failed, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out)
+{
+    for (int k = 0; k < used; ++k) {
+        const long at = (first + k) * samples + sample;
+        const int dead = failed[k] >= 0;
+        for (int i = 0; i < 6; ++i) {
+            q_out[at * 6 + i] = dead ? NAN : q[i * SYMDYN_BLOCK + k];
+            dq_out[at * 6 + i] = dead ? NAN : dq[i * SYMDYN_BLOCK + k];
+        }
+        kinetic_out[at] = dead ? NAN : kinetic[k];
+        potential_out[at] = dead ? NAN : potential[k];
+        work_out[at] = dead ? NAN : work[k];
+    }
+}
+
+int puma560_simulate(long count, long steps, long every, int method, double dt, double drift_tolerance, double energy_floor, const double *q0, const double *dq0, const double *tau, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out, long *failed_step, int *failure)
+{
+    const int n = 6;
+    const long samples = steps / every + 1;
+    const double half = 0.5 * dt, sixth = dt / 6.0;
+    double q[6 * SYMDYN_BLOCK], dq[6 * SYMDYN_BLOCK], torque[6 * SYMDYN_BLOCK];
+    double a1[6 * SYMDYN_BLOCK], a2[6 * SYMDYN_BLOCK], a3[6 * SYMDYN_BLOCK], a4[6 * SYMDYN_BLOCK];
+    double q2[6 * SYMDYN_BLOCK], v2[6 * SYMDYN_BLOCK], q3[6 * SYMDYN_BLOCK], v3[6 * SYMDYN_BLOCK];
+    double q4[6 * SYMDYN_BLOCK], v4[6 * SYMDYN_BLOCK];
+    double p1[SYMDYN_BLOCK], p2[SYMDYN_BLOCK], p3[SYMDYN_BLOCK], p4[SYMDYN_BLOCK];
+    double f1[SYMDYN_BLOCK], f2[SYMDYN_BLOCK], f3[SYMDYN_BLOCK], f4[SYMDYN_BLOCK];
+    double kinetic[SYMDYN_BLOCK], potential[SYMDYN_BLOCK], kinetic0[SYMDYN_BLOCK], potential0[SYMDYN_BLOCK];
+    double work[SYMDYN_BLOCK], flow[SYMDYN_BLOCK], scale[SYMDYN_BLOCK], singular[SYMDYN_BLOCK];
+    long failed[SYMDYN_BLOCK];
+    int reason[SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q0 + first * n, n, used, q);
+        symdyn_block_gather(dq0 + first * n, n, used, dq);
+        symdyn_block_gather(tau + first * n, n, used, torque);
+        puma560_simulation_energy(q, dq, kinetic0, potential0);
+        for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+            kinetic[k] = kinetic0[k];
+            potential[k] = potential0[k];
+            work[k] = 0.0;
+            flow[k] = 0.0;
+            scale[k] = fabs(kinetic0[k]);
+            singular[k] = 0.0;
+            failed[k] = -1;
+            reason[k] = 0;
+        }
+        puma560_simulation_record(first, used, 0, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+        for (long step = 0; step < steps; ++step) {
+            if (method == 0) {
+                /* the work and the energy flow are integrated by the same stages */
+                puma560_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q2[i] = q[i] + half * dq[i];
+                    v2[i] = dq[i] + half * a1[i];
+                }
+                puma560_simulation_rates(q2, v2, torque, a2, p2, f2, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q3[i] = q[i] + half * v2[i];
+                    v3[i] = dq[i] + half * a2[i];
+                }
+                puma560_simulation_rates(q3, v3, torque, a3, p3, f3, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q4[i] = q[i] + dt * v3[i];
+                    v4[i] = dq[i] + dt * a3[i];
+                }
+                puma560_simulation_rates(q4, v4, torque, a4, p4, f4, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    const double velocity = dq[i];
+                    q[i] = q[i] + sixth * (velocity + 2 * v2[i] + 2 * v3[i] + v4[i]);
+                    dq[i] = velocity + sixth * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + sixth * (p1[k] + 2 * p2[k] + 2 * p3[k] + p4[k]);
+                    flow[k] += sixth * (f1[k] + 2 * f2[k] + 2 * f3[k] + f4[k]);
+                }
+            } else {
+                puma560_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    dq[i] = dq[i] + dt * a1[i];
+                    q[i] = q[i] + dt * dq[i];
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + dt * p1[k];
+                    flow[k] += dt * f1[k];
+                }
+            }
+            puma560_simulation_energy(q, dq, kinetic, potential);
+            int alive = 0;
+            for (int k = 0; k < used; ++k) {
+                if (failed[k] >= 0) continue;
+                int finite = 1;
+                for (int i = 0; i < n; ++i)
+                    finite &= isfinite(q[i * SYMDYN_BLOCK + k]) && isfinite(dq[i * SYMDYN_BLOCK + k]);
+                if (!finite) {
+                    failed[k] = step + 1;
+                    reason[k] = singular[k] > 0.0 ? 3 : 1;
+                    continue;
+                }
+                const double moved = fabs(potential[k] - potential0[k]);
+                if (fabs(kinetic[k]) > scale[k]) scale[k] = fabs(kinetic[k]);
+                if (moved > scale[k]) scale[k] = moved;
+                if (fabs(work[k]) > scale[k]) scale[k] = fabs(work[k]);
+                if (flow[k] > scale[k]) scale[k] = flow[k];
+                if (isfinite(drift_tolerance)) {
+                    const double residual = kinetic[k] + potential[k] - kinetic0[k] - potential0[k] - work[k];
+                    if (fabs(residual) > drift_tolerance * scale[k] + energy_floor) {
+                        failed[k] = step + 1;
+                        reason[k] = 2;
+                        continue;
+                    }
+                }
+                ++alive;
+            }
+            if ((step + 1) % every == 0)
+                puma560_simulation_record(first, used, (step + 1) / every, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+            if (alive == 0) {
+                for (long sample = (step + 1) / every + 1; sample < samples; ++sample)
+                    puma560_simulation_record(first, used, sample, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+                break;
+            }
+        }
+        for (int k = 0; k < used; ++k) {
+            failed_step[first + k] = failed[k];
+            failure[first + k] = reason[k];
+            failures += failed[k] >= 0;
+        }
+    }
+    return failures;
+}
+

@@ -3,6 +3,83 @@
 #include "ur5_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, written as C99 hexadecimal literals to show their bits, so j * part is exact
+   for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 0x1.921fb544p+0) - j * 0x1.0b4611a6p-34) - j * 0x1.3198a2ep-69;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void ur5_M(const double *q, double *out)
 {
@@ -186,6 +263,223 @@ void ur5_M_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_M(q + k * 6, out + k * 36);
+    }
+}
+
+
+static void ur5_M_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.00016911*t0[k];
+        const double wm1 = -0.00016911*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0010971 + wm2;
+        const double wm5 = -0.0010971 + wm2;
+        const double wm6 = -0.0351648539*t2[k];
+        const double wm7 = 0.0351648539*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.0031314337164232335*t2[k];
+        const double wm10 = 3.5853228e-05*t2[k] - t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.0031314337164232335*t3[k];
+        const double wm13 = -3.5853228e-05*t3[k] - t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double t4 = 0.09465*wm6;
+        const double wm17 = -t4 - wm10;
+        const double t5 = 0.09465*wm7;
+        const double wm18 = -t5 - wm13;
+        const double wm19 = 0.0010971 + wm14;
+        const double wm20 = 0.01617494113165 + wm5;
+        const double wm21 = 3.5853228e-05 + wm18;
+        const double wm22 = -0.0010971 + wm16;
+        const double wm23 = 0.150887345*t6[k] + t7[k]*wm6;
+        const double wm24 = -0.150887345*t7[k] + t6[k]*wm6;
+        const double t8 = t6[k]*wm17;
+        const double wm25 = -t8 + t7[k]*wm19;
+        const double t9 = t7[k]*wm17;
+        const double wm26 = t9 - t6[k]*wm20;
+        const double wm27 = t7[k]*wm15 - t6[k]*wm21;
+        const double wm28 = t9 + t6[k]*wm19;
+        const double wm29 = t8 + t7[k]*wm20;
+        const double wm30 = t6[k]*wm15 + t7[k]*wm21;
+        const double wm31 = t7[k]*wm25 - t6[k]*wm26;
+        const double wm32 = t6[k]*wm25 + t7[k]*wm26;
+        const double wm33 = t6[k]*wm28 + t7[k]*wm29;
+        const double wm34 = wm31 - 0.7845*wm23;
+        const double wm35 = wm32 - 0.39225*wm24;
+        const double t10 = 0.10915*wm23;
+        const double wm36 = t10 + wm27 - 0.39225*wm7;
+        const double t11 = 0.10915*wm24;
+        const double wm37 = t11 + wm30;
+        const double wm38 = wm22 + 0.2183*wm7;
+        const double wm39 = 0.566698958821875 + wm34;
+        const double wm40 = -0.12616948429125 + wm36;
+        const double wm41 = 0.0020475 + wm33;
+        const double wm42 = -0.566698958821875 + wm38;
+        const double wm43 = -1.581128025 + wm23;
+        const double t13 = t12[k]*wm24;
+        const double wm44 = -t13 + t14[k]*wm43;
+        const double wm45 = t12[k]*wm43 + t14[k]*wm24;
+        const double t15 = t12[k]*wm35;
+        const double wm46 = -t15 + t14[k]*wm39;
+        const double t16 = t14[k]*wm35;
+        const double wm47 = t16 - t12[k]*wm41;
+        const double wm48 = t14[k]*wm40 - t12[k]*wm37;
+        const double wm49 = t16 + t12[k]*wm39;
+        const double wm50 = t15 + t14[k]*wm41;
+        const double wm51 = t12[k]*wm40 + t14[k]*wm37;
+        const double wm52 = t14[k]*wm46 - t12[k]*wm47;
+        const double wm53 = t12[k]*wm46 + t14[k]*wm47;
+        const double wm54 = t12[k]*wm49 + t14[k]*wm50;
+        const double wm55 = wm52 - 0.85*wm44;
+        const double wm56 = wm53 - 0.425*wm45;
+        const double wm57 = wm48 - 0.425*wm7;
+        const double wm58 = 1.3905536041666666 + wm55;
+        const double wm59 = -0.348680848125 + wm57;
+        const double wm60 = 0.0075537 + wm54;
+        const double wm61 = -1.3905536041666666 + wm42;
+        const double wm65 = t18[k]*wm58 - t17[k]*wm56;
+        const double wm66 = t18[k]*wm56 - t17[k]*wm60;
+        const double t19 = t18[k]*wm51;
+        const double wm70 = t19 + t17[k]*wm59;
+        const double wm71 = t18[k]*wm65 - t17[k]*wm66;
+        const double wm74 = 0.00333 + wm71;
+        const double wm75 = 2.1162602226940916 + wm61;
+        const double wm79 = wm74 + wm75;
+        const double wm80 = wm58 + wm60;
+        const double wm81 = wm39 + wm41;
+        const double wm82 = -0.425*wm44;
+        const double wm83 = wm81 + wm82;
+        const double wm87 = -t19 - t17[k]*wm48;
+        const double wm88 = wm19 + wm20;
+        const double wm89 = -t10;
+        const double wm90 = -t11;
+        const double wm91 = -0.39225*wm23;
+        const double wm92 = wm89 - wm27;
+        const double wm93 = wm90 - wm30;
+        const double wm94 = wm88 + wm91;
+        const double wm96 = -t13 + t14[k]*wm23;
+        const double wm97 = t14[k]*wm92 - t12[k]*wm93;
+        const double wm98 = t12[k]*wm92 + t14[k]*wm93;
+        const double wm99 = -0.425*wm96;
+        const double wm100 = wm94 + wm99;
+        const double wm104 = t17[k]*wm97 + t18[k]*wm98;
+        const double wm105 = 0.0031314337164232335 + wm4;
+        const double wm106 = -t4;
+        const double wm107 = -t5;
+        const double wm108 = wm106 - wm10;
+        const double wm109 = wm107 - wm13;
+        const double wm110 = -t7[k]*wm7;
+        const double wm111 = -t6[k]*wm7;
+        const double wm112 = t6[k]*wm105 + t7[k]*wm108;
+        const double wm113 = t6[k]*wm108 - t7[k]*wm105;
+        const double wm114 = -0.10915*wm111;
+        const double wm115 = 0.39225*wm6 + 0.10915*wm110;
+        const double wm116 = -0.39225*wm111;
+        const double wm117 = wm112 + wm114;
+        const double wm118 = wm113 + wm115;
+        const double wm119 = wm109 + wm116;
+        const double wm121 = t12[k]*wm110 + t14[k]*wm111;
+        const double wm122 = t14[k]*wm117 - t12[k]*wm118;
+        const double wm123 = t12[k]*wm117 + t14[k]*wm118;
+        const double wm124 = 0.425*wm6;
+        const double wm125 = -0.425*wm121;
+        const double wm126 = wm123 + wm124;
+        const double wm127 = wm119 + wm125;
+        const double wm131 = t17[k]*wm122 + t18[k]*wm126;
+        const double wm132 = -0.00033822*t2[k];
+        const double wm133 = 0.00033822*t3[k];
+        const double wm134 = t7[k]*wm132;
+        const double wm135 = t6[k]*wm132;
+        const double wm136 = t14[k]*wm134 - t12[k]*wm135;
+        const double wm137 = t12[k]*wm134 + t14[k]*wm135;
+        const double wm139 = t17[k]*wm136 + t18[k]*wm137;
+        const double t20 = -wm70;
+        out[0 * SYMDYN_BLOCK + k] = wm79;
+        out[1 * SYMDYN_BLOCK + k] = t20;
+        out[2 * SYMDYN_BLOCK + k] = wm87;
+        out[3 * SYMDYN_BLOCK + k] = wm104;
+        out[4 * SYMDYN_BLOCK + k] = wm131;
+        out[5 * SYMDYN_BLOCK + k] = wm139;
+        out[6 * SYMDYN_BLOCK + k] = t20;
+        out[7 * SYMDYN_BLOCK + k] = wm80;
+        out[8 * SYMDYN_BLOCK + k] = wm83;
+        out[9 * SYMDYN_BLOCK + k] = wm100;
+        out[10 * SYMDYN_BLOCK + k] = wm127;
+        out[11 * SYMDYN_BLOCK + k] = wm133;
+        out[12 * SYMDYN_BLOCK + k] = wm87;
+        out[13 * SYMDYN_BLOCK + k] = wm83;
+        out[14 * SYMDYN_BLOCK + k] = wm81;
+        out[15 * SYMDYN_BLOCK + k] = wm94;
+        out[16 * SYMDYN_BLOCK + k] = wm119;
+        out[17 * SYMDYN_BLOCK + k] = wm133;
+        out[18 * SYMDYN_BLOCK + k] = wm104;
+        out[19 * SYMDYN_BLOCK + k] = wm100;
+        out[20 * SYMDYN_BLOCK + k] = wm94;
+        out[21 * SYMDYN_BLOCK + k] = wm88;
+        out[22 * SYMDYN_BLOCK + k] = wm109;
+        out[23 * SYMDYN_BLOCK + k] = wm133;
+        out[24 * SYMDYN_BLOCK + k] = wm131;
+        out[25 * SYMDYN_BLOCK + k] = wm127;
+        out[26 * SYMDYN_BLOCK + k] = wm119;
+        out[27 * SYMDYN_BLOCK + k] = wm109;
+        out[28 * SYMDYN_BLOCK + k] = wm105;
+        out[29 * SYMDYN_BLOCK + k] = 0;
+        out[30 * SYMDYN_BLOCK + k] = wm139;
+        out[31 * SYMDYN_BLOCK + k] = wm133;
+        out[32 * SYMDYN_BLOCK + k] = wm133;
+        out[33 * SYMDYN_BLOCK + k] = wm133;
+        out[34 * SYMDYN_BLOCK + k] = 0;
+        out[35 * SYMDYN_BLOCK + k] = 0.00033822;
+    }
+}
+
+void ur5_M_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_M_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
     }
 }
 
@@ -480,6 +774,327 @@ void ur5_C_batch(long count, const double *q, const double *dq, double *out)
     }
 }
 
+
+static void ur5_C_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t55[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t55[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t55[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = 0.671979410625*t0[k];
+        const double t33 = t11[k]*t11[k];
+        const double t9 = t5[k]*t8[k];
+        const double t43 = t33*t9;
+        const double t35 = t10[k]*t10[k];
+        const double t56 = t55[k]*t55[k];
+        const double t96 = 0.007460894865692933*t56;
+        const double t98 = t35*t96;
+        const double t100 = t43*t98;
+        const double t12 = t10[k]*t11[k];
+        const double t81 = t0[k]*t12;
+        const double t101 = t81*t9;
+        const double t102 = t12*t9;
+        const double t3 = t0[k]*t2[k];
+        const double t103 = t102*t3;
+        const double t104 = 0.04407366966090707*t103;
+        const double t6 = t5[k]*t5[k];
+        const double t7 = t0[k]*t6;
+        const double t105 = t12*t7;
+        const double t17 = t16[k]*t2[k];
+        const double t106 = 0.02634000154908*t17;
+        const double t107 = t105*t106;
+        const double t108 = t10[k]*t43;
+        const double t109 = t106*t108;
+        const double t37 = t0[k]*t11[k];
+        const double t90 = t37*t9;
+        const double t110 = t35*t90;
+        const double t78 = 0.02634000154908*t16[k];
+        const double t111 = t110*t78;
+        const double t112 = t103*t96;
+        const double t113 = 0.05918556107625*t10[k];
+        const double t114 = 0.013793413942275*t17;
+        const double t115 = t113 + t114;
+        const double t23 = t10[k]*t16[k];
+        const double t26 = t12*t16[k];
+        const double t29 = 0.003292500193635*t16[k];
+        const double t30 = -t29;
+        const double t31 = 0.00658500038727*t16[k];
+        const double t32 = t31*t6;
+        const double t34 = t31*t33;
+        const double t36 = t31*t35;
+        const double t38 = t10[k]*t2[k];
+        const double t39 = 0.011018417415226767*t38;
+        const double t40 = 0.1183711221525*t10[k];
+        const double t41 = t40*t6;
+        const double t42 = t11[k]*t7;
+        const double t44 = 0.022036834830453534*t38;
+        const double t45 = t44*t6;
+        const double t46 = t33*t44;
+        const double t47 = 0.022036834830453534*t35;
+        const double t48 = t47*t9;
+        const double t49 = t37*t47;
+        const double t50 = t2[k]*t9;
+        const double t51 = t11[k]*t3;
+        const double t52 = 0.1183711221525*t51;
+        const double t53 = t33*t6;
+        const double t54 = t10[k]*t53;
+        const double t57 = 0.0018652237164232333*t56;
+        const double t58 = t57*t9;
+        const double t59 = t37*t57;
+        const double t60 = t38*t57;
+        const double t61 = 0.02758682788455*t17;
+        const double t62 = 0.01317000077454*t16[k];
+        const double t63 = t53*t62;
+        const double t64 = t35*t62;
+        const double t65 = t6*t64;
+        const double t66 = t33*t64;
+        const double t67 = 0.0037304474328464666*t56;
+        const double t68 = t42*t67;
+        const double t69 = t38*t67;
+        const double t70 = t6*t69;
+        const double t71 = t43*t67;
+        const double t72 = t33*t69;
+        const double t73 = t35*t67;
+        const double t74 = t73*t9;
+        const double t75 = t37*t73;
+        const double t76 = 0.0551736557691*t17;
+        const double t77 = t35*t53;
+        const double t79 = t77*t78;
+        const double t80 = 0.02758682788455*t23;
+        const double t82 = 0.02758682788455*t16[k];
+        const double t83 = t38*t53;
+        const double t84 = 0.04407366966090707*t83;
+        const double t85 = 0.04407366966090707*t35;
+        const double t86 = t42*t85;
+        const double t87 = t43*t85;
+        const double t88 = t51*t6;
+        const double t89 = t2[k]*t43;
+        const double t91 = t62*t90;
+        const double t92 = t10[k]*t9;
+        const double t93 = 0.01317000077454*t17;
+        const double t94 = t92*t93;
+        const double t95 = t81*t93;
+        const double t97 = t83*t96;
+        const double t99 = t42*t98;
+        const double t116 = t104 + t112 + t115 + t30 + t32 + t34 + t36 + t45 + t46 + t48 + t49 + t52 + t68 + t70 + t71 + t72 + t74 + t75 + t79 + t91 + t94 + t95 - t100 - t107 - t109 - t111 - t39 - t41 - t58 - t59 - t60 - t63 - t65 - t66 - t84 - t86 - t87 - t97 - t99 + 1.1513397524742035*t42 + 1.1513397524742035*t43 + 0.1183711221525*t50 + 0.236742244305*t54 - 0.5756698762371018*t37 - 0.236742244305*t101 - 0.236742244305*t88 - 0.236742244305*t89 + t53*t76 - t33*t40 - t33*t61 - t6*t61 - t76*t90 - t80*t9 - t81*t82 + 0.0551736557691*t23*t43 + 0.0551736557691*t26*t7;
+        const double t13 = 0.064127121625*t12;
+        const double t14 = 0.12825424325*t6;
+        const double t15 = t11[k]*t9;
+        const double t18 = t11[k]*t17;
+        const double t19 = 0.0149450629075*t18;
+        const double t20 = 0.0149450629075*t16[k];
+        const double t21 = t0[k]*t10[k];
+        const double t22 = t20*t21;
+        const double t24 = t15*t2[k];
+        const double t25 = t21*t9;
+        const double t27 = 0.029890125815*t9;
+        const double t28 = t0[k]*t17;
+        const double t4 = 0.064127121625*t3;
+        const double wk0 = t116 + t4 - t1 - t13 - t19 - t22 + 1.34395882125*t15 + 1.34395882125*t7 + 0.8073300279295649*t9 - 0.12825424325*t24 - 0.12825424325*t25 + t12*t14 + t26*t27 - t14*t3 - t27*t28 + 0.029890125815*t18*t6 + 0.029890125815*t23*t7;
+        const double t117 = t13*t6;
+        const double t118 = t19*t6;
+        const double t119 = t10[k]*t20*t7;
+        const double t120 = t102*t20;
+        const double wk1 = -t116 - t117 - t118 - t119 - t120 - 0.671979410625*t15 - t1*t6 + 0.5756698762371018*t5[k]*t8[k] + 0.064127121625*t0[k]*t2[k]*t6 + 0.064127121625*t0[k]*t10[k]*t5[k]*t8[k] + 0.064127121625*t11[k]*t2[k]*t5[k]*t8[k] + 0.0149450629075*t0[k]*t16[k]*t2[k]*t5[k]*t8[k];
+        const double t121 = 0.013793413942275*t16[k];
+        const double wk2 = t100 + t107 + t109 + t111 + t29 + t39 + t58 + t59 + t60 + t63 + t65 + t66 + t84 + t86 + t87 + t97 + t99 - t104 - t112 - t113 - t114 - t117 - t118 - t119 - t120 - t32 - t34 - t36 - t45 - t46 - t48 - t49 - t68 - t70 - t71 - t72 - t74 - t75 - t79 - t91 - t94 - t95 + 0.064127121625*t24 + 0.064127121625*t25 + 0.011018417415226767*t37 + 0.011018417415226767*t9 + 0.1183711221525*t101 + 0.1183711221525*t89 - 0.022036834830453534*t42 - 0.022036834830453534*t43 - 0.05918556107625*t50 - 0.05918556107625*t51 + t113*t33 + t113*t6 + t114*t33 + t114*t6 + t121*t81 + t121*t92 + t4*t6 + t52*t6 + t61*t90 - t105*t82 - t33*t41 - t43*t80 - t53*t61 + 0.0149450629075*t28*t9;
+        const double t122 = 0.003838243803185*t16[k];
+        const double t123 = t16[k]*t55[k];
+        const double t124 = 0.0018652237164232333*t123;
+        const double t125 = 0.013793413942275*t55[k];
+        const double t126 = t10[k]*t125;
+        const double t127 = 0.003292500193635*t55[k];
+        const double t128 = 0.0037304474328464666*t123;
+        const double t129 = t128*t35;
+        const double t130 = 0.0149450629075*t55[k];
+        const double t131 = t130*t3;
+        const double t132 = 0.02758682788455*t55[k];
+        const double t133 = 0.00658500038727*t55[k];
+        const double t134 = t133*t38;
+        const double t135 = t133*t35;
+        const double t136 = t12*t130;
+        const double t137 = 0.01317000077454*t55[k];
+        const double t138 = t137*t35;
+        const double t139 = 0.007460894865692933*t123;
+        const double t140 = t17*t55[k];
+        const double t141 = 0.0037304474328464666*t140;
+        const double t142 = 0.007460894865692933*t140;
+        const double wk3 = t122 + t124 - t126 + t101*t132 + t105*t142 + t108*t142 + t110*t139 + t126*t33 + t126*t6 + t127*t37 + t127*t38 + t127*t9 + t128*t53 + t129*t33 + t129*t6 + t130*t24 + t130*t25 + t131*t6 + t132*t88 + t132*t89 + t137*t83 + t138*t42 + t138*t43 - t103*t137 - t124*t33 - t124*t35 - t124*t6 - t125*t50 - t125*t51 - t128*t90 - t132*t54 - t133*t42 - t133*t43 - t134*t33 - t134*t6 - t135*t37 - t135*t9 - t136*t6 - t139*t77 - t141*t81 - t141*t92;
+        const double t143 = t130*t5[k];
+        const double t144 = t0[k]*t8[k];
+        const double t145 = t11[k]*t5[k];
+        const double t146 = t125*t144;
+        const double t147 = t125*t145;
+        const double t148 = t145*t2[k];
+        const double t149 = t21*t5[k];
+        const double t150 = 0.01643350047875*t8[k];
+        const double t151 = t127*t148;
+        const double t152 = t127*t149;
+        const double t153 = t127*t8[k];
+        const double t154 = t12*t153;
+        const double t155 = t153*t3;
+        const double t156 = t0[k]*t5[k];
+        const double t157 = 0.0018652237164232333*t55[k];
+        const double t158 = t10[k]*t144;
+        const double t159 = t122*t5[k];
+        const double t160 = t11[k]*t8[k];
+        const double t161 = t160*t2[k];
+        const double t162 = t122*t158 + t122*t161 + t159*t3 - t12*t159;
+        const double t163 = t151 + t152 + t154 + t162 - t155 + 0.01643350047875*t148 + 0.01643350047875*t149 + t12*t150 + t124*t158 - t150*t3 + t156*t157*t17 + t157*t18*t8[k] - t12*t124*t5[k];
+        const double t164 = t146 + t163 - t147 + 0.12616948429125*t144 - 0.12616948429125*t145;
+        const double wk4 = t164 - t143 - 0.348680848125*t5[k];
+        const double wk5 = t164;
+        const double wk6 = -t163;
+        const double t165 = 0.003838243803185*t55[k];
+        const double t166 = t12*t8[k];
+        const double t167 = t148*t57;
+        const double t168 = t149*t57;
+        const double t169 = t166*t57;
+        const double t170 = t3*t57*t8[k];
+        const double t171 = t167 + t168 + t169 - t170;
+        const double wk7 = -t171 - 0.00126621*t148 - 0.00126621*t149 - t148*t165 - t149*t165 - t165*t166 - 0.00126621*t12*t8[k] + 0.00126621*t0[k]*t2[k]*t8[k] + 0.003838243803185*t0[k]*t2[k]*t55[k]*t8[k];
+        const double t172 = 0.00016911*t16[k];
+        const double t173 = t172*t5[k];
+        const double wk8 = t158*t172 + t161*t172 + t173*t3 - t12*t173;
+        const double wk9 = t143 + t147 + t155 + t162 - t146 - t151 - t152 - t154;
+        const double t174 = 0.00016911*t55[k];
+        const double wk10 = -t148*t174 - t149*t174 - t166*t174 + 0.00016911*t0[k]*t2[k]*t55[k]*t8[k];
+        const double t175 = 0.0031314337164232335*t148;
+        const double t176 = 0.0031314337164232335*t149;
+        const double t177 = 0.0031314337164232335*t8[k];
+        const double t178 = t12*t177;
+        const double t179 = t177*t3;
+        const double t180 = t29*t5[k];
+        const double t181 = t12*t180;
+        const double t182 = t180*t3;
+        const double t183 = t161*t29;
+        const double t184 = t158*t29;
+        const double t185 = t170 + t175 + t176 + t178 + t181 - t167 - t168 - t169 - t179 - t182 - t183 - t184 + t121*t156 + t121*t160;
+        const double wk11 = t185 + t20*t8[k];
+        const double t186 = t19 + t22;
+        const double t187 = t13 + t186 - 0.064127121625*t0[k]*t2[k];
+        const double wk12 = -t1 - t187;
+        const double wk13 = -t115 - t187;
+        const double t188 = t124 + t126;
+        const double wk14 = t136 + t188 - t131;
+        const double t189 = t114 + t30;
+        const double wk15 = t186 + t189;
+        const double wk16 = -t172;
+        const double wk17 = -t185;
+        const double wk18 = t115;
+        const double wk19 = t188;
+        const double wk20 = t189;
+        const double wk21 = t171 + t179 + t182 + t183 + t184 - t175 - t176 - t178 - t181;
+        const double wk22 = t124;
+        const double wk23 = t29;
+        const double t190 = dq[0 * SYMDYN_BLOCK + k]*wk0;
+        const double t191 = dq[2 * SYMDYN_BLOCK + k]*wk5;
+        const double t192 = dq[4 * SYMDYN_BLOCK + k]*wk7;
+        const double t193 = dq[5 * SYMDYN_BLOCK + k]*wk8;
+        const double t194 = t193 + dq[0 * SYMDYN_BLOCK + k]*wk1;
+        const double t195 = -t192 + dq[3 * SYMDYN_BLOCK + k]*wk6;
+        const double t196 = t193 + dq[0 * SYMDYN_BLOCK + k]*wk2;
+        const double t197 = dq[0 * SYMDYN_BLOCK + k]*wk3;
+        const double t198 = dq[5 * SYMDYN_BLOCK + k]*wk10;
+        const double t199 = dq[1 * SYMDYN_BLOCK + k]*wk8 + dq[2 * SYMDYN_BLOCK + k]*wk8 + dq[3 * SYMDYN_BLOCK + k]*wk8 + dq[4 * SYMDYN_BLOCK + k]*wk10;
+        const double t200 = dq[3 * SYMDYN_BLOCK + k]*wk13 + dq[4 * SYMDYN_BLOCK + k]*wk14;
+        const double t201 = t200 + dq[2 * SYMDYN_BLOCK + k]*wk12;
+        const double t202 = dq[1 * SYMDYN_BLOCK + k]*wk12;
+        const double t203 = dq[1 * SYMDYN_BLOCK + k]*wk13;
+        const double t204 = dq[5 * SYMDYN_BLOCK + k]*wk16;
+        const double t205 = dq[1 * SYMDYN_BLOCK + k]*wk14 - dq[0 * SYMDYN_BLOCK + k]*wk11;
+        const double t206 = dq[0 * SYMDYN_BLOCK + k]*wk8;
+        const double t207 = -t206 + dq[4 * SYMDYN_BLOCK + k]*wk16;
+        const double t208 = dq[3 * SYMDYN_BLOCK + k]*wk18 - dq[4 * SYMDYN_BLOCK + k]*wk19;
+        const double t209 = dq[2 * SYMDYN_BLOCK + k]*wk18;
+        const double t210 = dq[1 * SYMDYN_BLOCK + k]*wk18;
+        const double t211 = dq[2 * SYMDYN_BLOCK + k]*wk19;
+        const double t212 = dq[0 * SYMDYN_BLOCK + k]*wk17 + dq[1 * SYMDYN_BLOCK + k]*wk19;
+        const double t213 = dq[4 * SYMDYN_BLOCK + k]*wk22;
+        const double t214 = t209 + t213;
+        const double t215 = t204 + dq[3 * SYMDYN_BLOCK + k]*wk22;
+        const double t216 = t215 + dq[0 * SYMDYN_BLOCK + k]*wk21 + dq[1 * SYMDYN_BLOCK + k]*wk22 + dq[2 * SYMDYN_BLOCK + k]*wk22;
+        const double t217 = t211 + t215;
+        const double t218 = dq[0 * SYMDYN_BLOCK + k]*wk10 + dq[1 * SYMDYN_BLOCK + k]*wk16 + dq[2 * SYMDYN_BLOCK + k]*wk16 + dq[3 * SYMDYN_BLOCK + k]*wk16;
+        const double t219 = t206 + dq[4 * SYMDYN_BLOCK + k]*wk16;
+        out[0 * SYMDYN_BLOCK + k] = dq[2 * SYMDYN_BLOCK + k]*wk1 + dq[3 * SYMDYN_BLOCK + k]*wk2 - dq[1 * SYMDYN_BLOCK + k]*wk0 - dq[4 * SYMDYN_BLOCK + k]*wk3;
+        out[1 * SYMDYN_BLOCK + k] = t193 - t190 - t191 - t192 + dq[3 * SYMDYN_BLOCK + k]*wk6 - dq[1 * SYMDYN_BLOCK + k]*wk4;
+        out[2 * SYMDYN_BLOCK + k] = t194 + t195 - t191 - dq[1 * SYMDYN_BLOCK + k]*wk5;
+        out[3 * SYMDYN_BLOCK + k] = t195 + t196 + dq[1 * SYMDYN_BLOCK + k]*wk6 + dq[2 * SYMDYN_BLOCK + k]*wk6;
+        out[4 * SYMDYN_BLOCK + k] = t198 - t197 - dq[1 * SYMDYN_BLOCK + k]*wk7 - dq[2 * SYMDYN_BLOCK + k]*wk7 - dq[3 * SYMDYN_BLOCK + k]*wk7 - dq[4 * SYMDYN_BLOCK + k]*wk9;
+        out[5 * SYMDYN_BLOCK + k] = t199;
+        out[6 * SYMDYN_BLOCK + k] = t190 - t193 - dq[4 * SYMDYN_BLOCK + k]*wk11;
+        out[7 * SYMDYN_BLOCK + k] = t201;
+        out[8 * SYMDYN_BLOCK + k] = t201 + t202;
+        out[9 * SYMDYN_BLOCK + k] = t200 + t203 + dq[2 * SYMDYN_BLOCK + k]*wk13;
+        out[10 * SYMDYN_BLOCK + k] = t204 + t205 + dq[2 * SYMDYN_BLOCK + k]*wk14 + dq[3 * SYMDYN_BLOCK + k]*wk14 - dq[4 * SYMDYN_BLOCK + k]*wk15;
+        out[11 * SYMDYN_BLOCK + k] = t207;
+        out[12 * SYMDYN_BLOCK + k] = -t194 + dq[4 * SYMDYN_BLOCK + k]*wk17;
+        out[13 * SYMDYN_BLOCK + k] = -t202 - t208;
+        out[14 * SYMDYN_BLOCK + k] = -t208;
+        out[15 * SYMDYN_BLOCK + k] = -t208 - t209 - t210;
+        out[16 * SYMDYN_BLOCK + k] = t204 + t211 + t212 + dq[3 * SYMDYN_BLOCK + k]*wk19 - dq[4 * SYMDYN_BLOCK + k]*wk20;
+        out[17 * SYMDYN_BLOCK + k] = t207;
+        out[18 * SYMDYN_BLOCK + k] = -t196 + dq[4 * SYMDYN_BLOCK + k]*wk21;
+        out[19 * SYMDYN_BLOCK + k] = t214 - t203;
+        out[20 * SYMDYN_BLOCK + k] = t210 + t214;
+        out[21 * SYMDYN_BLOCK + k] = t213;
+        out[22 * SYMDYN_BLOCK + k] = t216 + dq[4 * SYMDYN_BLOCK + k]*wk23;
+        out[23 * SYMDYN_BLOCK + k] = t207;
+        out[24 * SYMDYN_BLOCK + k] = t197 - t198 + dq[1 * SYMDYN_BLOCK + k]*wk11 - dq[2 * SYMDYN_BLOCK + k]*wk17 - dq[3 * SYMDYN_BLOCK + k]*wk21;
+        out[25 * SYMDYN_BLOCK + k] = -t205 - t217;
+        out[26 * SYMDYN_BLOCK + k] = -t212 - t217;
+        out[27 * SYMDYN_BLOCK + k] = -t216;
+        out[28 * SYMDYN_BLOCK + k] = 0;
+        out[29 * SYMDYN_BLOCK + k] = -t218;
+        out[30 * SYMDYN_BLOCK + k] = t199;
+        out[31 * SYMDYN_BLOCK + k] = t219;
+        out[32 * SYMDYN_BLOCK + k] = t219;
+        out[33 * SYMDYN_BLOCK + k] = t219;
+        out[34 * SYMDYN_BLOCK + k] = t218;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_C_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_C_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
+    }
+}
+
 void ur5_g(const double *q, double *out)
 {
     const double wg0 = -0.0351648539*sin(q[4]);
@@ -512,6 +1127,73 @@ void ur5_g_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_g(q + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_g_kernel(const double *restrict q, double *restrict out)
+{
+    double z0[SYMDYN_BLOCK];
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    double z2[SYMDYN_BLOCK];
+    double z3[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        z0[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t0[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        z3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wg0 = -0.0351648539*z0[k];
+        const double wg2 = 0.150887345*t0[k] + t1[k]*wg0;
+        const double wg3 = -0.150887345*t1[k] + t0[k]*wg0;
+        const double wg4 = -1.581128025 + wg2;
+        const double wg5 = t3[k]*wg4 - t2[k]*wg3;
+        const double wg6 = t2[k]*wg4 + t3[k]*wg3;
+        const double wg7 = -3.866395 + wg5;
+        const double wg11 = -9.81*z1[k];
+        const double wg12 = -9.81*z2[k];
+        const double wg13 = t2[k]*wg12 + t3[k]*wg11;
+        const double wg14 = t3[k]*wg12 - t2[k]*wg11;
+        const double wg15 = t0[k]*wg14 + t1[k]*wg13;
+        const double wg16 = t1[k]*wg14 - t0[k]*wg13;
+        const double wg17 = wg15*z3[k];
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wg11*wg6 - wg12*wg7;
+        out[2 * SYMDYN_BLOCK + k] = wg13*wg3 - wg14*wg4;
+        out[3 * SYMDYN_BLOCK + k] = -0.150887345*wg15 - wg0*wg16;
+        out[4 * SYMDYN_BLOCK + k] = 0.0351648539*wg17;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_g_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_g_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -738,6 +1420,265 @@ void ur5_tau_batch(long count, const double *q, const double *dq, const double *
     }
 }
 
+
+static void ur5_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt6 = 2.1195902226940917*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt9 = 9.81*t0[k];
+        const double wt10 = 9.81*t1[k];
+        const double wt11 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt12 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt13 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt14 = ddq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt15 = wt13 + dq[1 * SYMDYN_BLOCK + k]*wt12;
+        const double t2 = dq[1 * SYMDYN_BLOCK + k]*wt11;
+        const double wt16 = wt14 - t2;
+        const double wt17 = wt11*wt12;
+        const double wt18 = t2;
+        const double wt21 = wt12*wt12;
+        const double wt22 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt23 = -wt21 - wt22;
+        const double wt26 = ddq[1 * SYMDYN_BLOCK + k] + wt17;
+        const double wt29 = wt18 - wt16;
+        const double wt35 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wt11;
+        const double wt36 = 0.348680848125*wt11 + 1.3981073041666667*dq[1 * SYMDYN_BLOCK + k];
+        const double wt37 = 0.348680848125*ddq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wt15;
+        const double wt38 = 0.348680848125*wt15 + 1.3981073041666667*ddq[1 * SYMDYN_BLOCK + k];
+        const double wt39 = wt12*wt36;
+        const double wt40 = dq[1 * SYMDYN_BLOCK + k]*wt35 - wt11*wt36;
+        const double wt41 = -wt12*wt35;
+        const double wt42 = -3.866395*wt10;
+        const double wt43 = wt37 + wt39;
+        const double wt44 = wt38 + wt41 + wt42;
+        const double wt45 = -0.425*wt23;
+        const double wt46 = -0.425*wt26;
+        const double wt47 = -0.425*wt29;
+        const double wt48 = wt45 + wt9;
+        const double wt49 = wt10 + wt46;
+        const double wt50 = t3[k]*wt48 + t4[k]*wt49;
+        const double wt51 = t3[k]*wt49 - t4[k]*wt48;
+        const double wt52 = t3[k]*wt11 + t4[k]*wt12;
+        const double wt53 = t3[k]*wt12 - t4[k]*wt11;
+        const double wt54 = t3[k]*wt15 + t4[k]*wt16;
+        const double wt55 = t3[k]*wt16 - t4[k]*wt15;
+        const double wt56 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt57 = wt54 + dq[2 * SYMDYN_BLOCK + k]*wt53;
+        const double wt58 = wt55 - dq[2 * SYMDYN_BLOCK + k]*wt52;
+        const double wt59 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt60 = wt52*wt53;
+        const double wt61 = wt52*wt56;
+        const double wt62 = wt53*wt56;
+        const double wt63 = wt52*wt52;
+        const double wt64 = wt53*wt53;
+        const double wt65 = wt56*wt56;
+        const double wt66 = -wt64 - wt65;
+        const double wt68 = wt58 + wt61;
+        const double wt69 = wt59 + wt60;
+        const double wt71 = wt62 - wt57;
+        const double wt72 = wt61 - wt58;
+        const double wt74 = -wt63 - wt64;
+        const double wt75 = -1.581128025*wt66;
+        const double wt76 = -1.581128025*wt69;
+        const double wt77 = -1.581128025*wt72;
+        const double wt78 = 0.12616948429125*wt56 - 0.564651458821875*wt52;
+        const double wt79 = 0.12616948429125*wt52 + 0.568746458821875*wt56;
+        const double wt80 = 0.12616948429125*wt59 - 0.564651458821875*wt57;
+        const double wt81 = 0.12616948429125*wt57 + 0.568746458821875*wt59;
+        const double wt82 = wt53*wt79;
+        const double wt83 = wt56*wt78 - wt52*wt79;
+        const double wt84 = -wt53*wt78;
+        const double wt85 = 1.581128025*wt47;
+        const double wt86 = -1.581128025*wt51;
+        const double wt87 = wt80 + wt82;
+        const double wt88 = wt83 + wt85;
+        const double wt89 = wt81 + wt84 + wt86;
+        const double wt90 = 0.10915*wt68 - 0.39225*wt66;
+        const double wt91 = 0.10915*wt71 - 0.39225*wt69;
+        const double wt92 = 0.10915*wt74 - 0.39225*wt72;
+        const double wt93 = wt50 + wt90;
+        const double wt94 = wt51 + wt91;
+        const double wt95 = wt47 + wt92;
+        const double wt96 = t5[k]*wt93 + t6[k]*wt94;
+        const double wt97 = t5[k]*wt94 - t6[k]*wt93;
+        const double wt98 = t5[k]*wt52 + t6[k]*wt53;
+        const double wt99 = t5[k]*wt53 - t6[k]*wt52;
+        const double wt100 = t5[k]*wt57 + t6[k]*wt58;
+        const double wt101 = t5[k]*wt58 - t6[k]*wt57;
+        const double wt102 = dq[3 * SYMDYN_BLOCK + k] + wt56;
+        const double wt103 = wt100 + dq[3 * SYMDYN_BLOCK + k]*wt99;
+        const double wt104 = wt101 - dq[3 * SYMDYN_BLOCK + k]*wt98;
+        const double wt105 = ddq[3 * SYMDYN_BLOCK + k] + wt59;
+        const double wt106 = wt98*wt99;
+        const double wt108 = wt102*wt99;
+        const double wt109 = wt98*wt98;
+        const double wt111 = wt102*wt102;
+        const double wt113 = wt106 - wt105;
+        const double wt116 = -wt109 - wt111;
+        const double wt119 = wt103 + wt108;
+        const double wt121 = -0.150887345*wt113;
+        const double wt122 = -0.150887345*wt116;
+        const double wt123 = -0.150887345*wt119;
+        const double wt124 = 0.01507784113165*wt98;
+        const double wt125 = -3.5853228e-05*wt102;
+        const double wt126 = 0.01727204113165*wt102 - 3.5853228e-05*wt99;
+        const double wt127 = 0.01507784113165*wt103;
+        const double wt128 = -3.5853228e-05*wt105;
+        const double wt129 = 0.01727204113165*wt105 - 3.5853228e-05*wt104;
+        const double wt130 = wt126*wt99 - wt102*wt125;
+        const double wt131 = wt102*wt124 - wt126*wt98;
+        const double wt132 = wt125*wt98 - wt124*wt99;
+        const double wt133 = -0.150887345*wt95;
+        const double wt134 = 0.150887345*wt96;
+        const double wt135 = wt127 + wt130 + wt133;
+        const double wt136 = wt128 + wt131;
+        const double wt137 = wt129 + wt132 + wt134;
+        const double wt138 = -0.09465*wt113;
+        const double wt139 = -0.09465*wt116;
+        const double wt140 = -0.09465*wt119;
+        const double wt141 = wt138 + wt96;
+        const double wt142 = wt139 + wt97;
+        const double wt143 = wt140 + wt95;
+        const double wt144 = t7[k]*wt141 + t8[k]*wt143;
+        const double wt146 = t7[k]*wt98 + t8[k]*wt102;
+        const double wt147 = t7[k]*wt102 - t8[k]*wt98;
+        const double wt148 = t7[k]*wt103 + t8[k]*wt105;
+        const double wt149 = t7[k]*wt105 - t8[k]*wt103;
+        const double wt150 = dq[4 * SYMDYN_BLOCK + k] - wt99;
+        const double wt151 = wt148 + dq[4 * SYMDYN_BLOCK + k]*wt147;
+        const double wt152 = wt149 - dq[4 * SYMDYN_BLOCK + k]*wt146;
+        const double wt153 = ddq[4 * SYMDYN_BLOCK + k] - wt104;
+        const double wt154 = wt146*wt147;
+        const double wt156 = wt147*wt150;
+        const double wt157 = wt146*wt146;
+        const double wt159 = wt150*wt150;
+        const double wt161 = wt154 - wt153;
+        const double wt164 = -wt157 - wt159;
+        const double wt167 = wt151 + wt156;
+        const double wt169 = 0.0351648539*wt161;
+        const double wt170 = 0.0351648539*wt164;
+        const double wt171 = 0.0351648539*wt167;
+        const double wt172 = 0.0022034437164232335*wt146;
+        const double wt173 = 3.5853228e-05*wt150;
+        const double wt174 = 0.004397643716423233*wt150 + 3.5853228e-05*wt147;
+        const double wt175 = 0.0022034437164232335*wt151;
+        const double wt176 = 3.5853228e-05*wt153;
+        const double wt177 = 0.004397643716423233*wt153 + 3.5853228e-05*wt152;
+        const double wt178 = wt147*wt174 - wt150*wt173;
+        const double wt179 = wt150*wt172 - wt146*wt174;
+        const double wt180 = wt146*wt173 - wt147*wt172;
+        const double wt181 = -0.0351648539*wt142;
+        const double wt182 = -0.0351648539*wt144;
+        const double wt183 = wt175 + wt178 + wt181;
+        const double wt184 = wt176 + wt179;
+        const double wt185 = wt177 + wt180 + wt182;
+        const double wt194 = t9[k]*wt146 - t10[k]*wt150;
+        const double wt195 = -t10[k]*wt146 - t9[k]*wt150;
+        const double wt198 = dq[5 * SYMDYN_BLOCK + k] + wt147;
+        const double wt201 = ddq[5 * SYMDYN_BLOCK + k] + wt152;
+        const double wt217 = 0.00033822*wt198;
+        const double wt218 = 0.00033822*wt201;
+        const double wt219 = wt195*wt217;
+        const double wt220 = -wt194*wt217;
+        const double wt221 = t9[k]*wt219 - t10[k]*wt220;
+        const double wt222 = t10[k]*wt219 + t9[k]*wt220;
+        const double wt223 = wt183 + wt221;
+        const double wt224 = wt184 + wt218;
+        const double wt225 = wt185 - wt222;
+        const double wt226 = t7[k]*wt169 - t8[k]*wt170;
+        const double wt227 = t7[k]*wt170 + t8[k]*wt169;
+        const double wt228 = t7[k]*wt223 - t8[k]*wt224;
+        const double wt229 = t7[k]*wt224 + t8[k]*wt223;
+        const double wt230 = -0.09465*wt227;
+        const double wt231 = 0.09465*wt226;
+        const double wt232 = wt121 + wt226;
+        const double wt233 = wt122 - wt171;
+        const double wt234 = wt123 + wt227;
+        const double wt235 = wt135 + wt228 + wt230;
+        const double wt236 = wt136 - wt225;
+        const double wt237 = wt137 + wt229 + wt231;
+        const double wt238 = t5[k]*wt232 - t6[k]*wt233;
+        const double wt239 = t5[k]*wt233 + t6[k]*wt232;
+        const double wt240 = t5[k]*wt235 - t6[k]*wt236;
+        const double wt241 = t5[k]*wt236 + t6[k]*wt235;
+        const double wt242 = -0.10915*wt239;
+        const double wt243 = 0.39225*wt234 + 0.10915*wt238;
+        const double wt244 = -0.39225*wt239;
+        const double wt245 = wt238 + wt75;
+        const double wt246 = wt239 + wt76;
+        const double wt247 = wt234 + wt77;
+        const double wt248 = wt240 + wt242 + wt87;
+        const double wt249 = wt241 + wt243 + wt88;
+        const double wt250 = wt237 + wt244 + wt89;
+        const double wt252 = t3[k]*wt246 + t4[k]*wt245;
+        const double wt253 = t3[k]*wt248 - t4[k]*wt249;
+        const double wt254 = t3[k]*wt249 + t4[k]*wt248;
+        const double wt255 = 0.425*wt247;
+        const double wt256 = -0.425*wt252;
+        const double wt260 = wt253 + wt43;
+        const double wt261 = wt254 + wt255 + wt40;
+        const double wt262 = wt250 + wt256 + wt44;
+        const double wt266 = t0[k]*wt260 + t1[k]*wt261;
+        const double wt271 = wt266 + wt6;
+        out[0 * SYMDYN_BLOCK + k] = wt271;
+        out[1 * SYMDYN_BLOCK + k] = wt262;
+        out[2 * SYMDYN_BLOCK + k] = wt250;
+        out[3 * SYMDYN_BLOCK + k] = wt237;
+        out[4 * SYMDYN_BLOCK + k] = wt225;
+        out[5 * SYMDYN_BLOCK + k] = wt218;
+    }
+}
+
+void ur5_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        ur5_tau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+    }
+}
+
 void ur5_h(const double *q, const double *dq, double *out)
 {
     const double t0 = sin(q[1]);
@@ -942,6 +1883,247 @@ void ur5_h_batch(long count, const double *q, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_h(q + k * 6, dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_h_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh6 = 9.81*t0[k];
+        const double wh7 = 9.81*t1[k];
+        const double wh8 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wh9 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wh10 = dq[1 * SYMDYN_BLOCK + k]*wh9;
+        const double wh11 = -dq[1 * SYMDYN_BLOCK + k]*wh8;
+        const double wh12 = wh8*wh9;
+        const double wh14 = wh9*wh9;
+        const double wh15 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wh16 = -wh14 - wh15;
+        const double wh18 = -2*wh11;
+        const double wh24 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wh8;
+        const double wh25 = 0.348680848125*wh8 + 1.3981073041666667*dq[1 * SYMDYN_BLOCK + k];
+        const double wh26 = -1.3829999041666667*wh10;
+        const double wh27 = 0.348680848125*wh10;
+        const double wh28 = wh25*wh9;
+        const double wh29 = dq[1 * SYMDYN_BLOCK + k]*wh24 - wh25*wh8;
+        const double wh30 = -wh24*wh9;
+        const double wh31 = -3.866395*wh7;
+        const double wh32 = wh26 + wh28;
+        const double wh33 = wh27 + wh30 + wh31;
+        const double wh34 = -0.425*wh16;
+        const double wh35 = -0.425*wh12;
+        const double wh36 = -0.425*wh18;
+        const double wh37 = wh34 + wh6;
+        const double wh38 = wh35 + wh7;
+        const double wh39 = t2[k]*wh37 + t3[k]*wh38;
+        const double wh40 = t2[k]*wh38 - t3[k]*wh37;
+        const double wh41 = t2[k]*wh8 + t3[k]*wh9;
+        const double wh42 = t2[k]*wh9 - t3[k]*wh8;
+        const double wh43 = t2[k]*wh10 + t3[k]*wh11;
+        const double wh44 = t2[k]*wh11 - t3[k]*wh10;
+        const double wh45 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wh46 = wh43 + dq[2 * SYMDYN_BLOCK + k]*wh42;
+        const double wh47 = wh44 - dq[2 * SYMDYN_BLOCK + k]*wh41;
+        const double wh48 = wh41*wh42;
+        const double wh49 = wh41*wh45;
+        const double wh50 = wh42*wh45;
+        const double wh51 = wh41*wh41;
+        const double wh52 = wh42*wh42;
+        const double wh53 = wh45*wh45;
+        const double wh54 = -wh52 - wh53;
+        const double wh55 = wh47 + wh49;
+        const double wh57 = wh50 - wh46;
+        const double wh58 = wh49 - wh47;
+        const double wh60 = -wh51 - wh52;
+        const double wh61 = -1.581128025*wh54;
+        const double wh62 = -1.581128025*wh48;
+        const double wh63 = -1.581128025*wh58;
+        const double wh64 = 0.12616948429125*wh45 - 0.564651458821875*wh41;
+        const double wh65 = 0.12616948429125*wh41 + 0.568746458821875*wh45;
+        const double wh66 = -0.564651458821875*wh46;
+        const double wh67 = 0.12616948429125*wh46;
+        const double wh68 = wh42*wh65;
+        const double wh69 = wh45*wh64 - wh41*wh65;
+        const double wh70 = -wh42*wh64;
+        const double wh71 = 1.581128025*wh36;
+        const double wh72 = -1.581128025*wh40;
+        const double wh73 = wh66 + wh68;
+        const double wh74 = wh69 + wh71;
+        const double wh75 = wh67 + wh70 + wh72;
+        const double wh76 = 0.10915*wh55 - 0.39225*wh54;
+        const double wh77 = 0.10915*wh57 - 0.39225*wh48;
+        const double wh78 = 0.10915*wh60 - 0.39225*wh58;
+        const double wh79 = wh39 + wh76;
+        const double wh80 = wh40 + wh77;
+        const double wh81 = wh36 + wh78;
+        const double wh82 = t4[k]*wh79 + t5[k]*wh80;
+        const double wh83 = t4[k]*wh80 - t5[k]*wh79;
+        const double wh84 = t4[k]*wh41 + t5[k]*wh42;
+        const double wh85 = t4[k]*wh42 - t5[k]*wh41;
+        const double wh86 = t4[k]*wh46 + t5[k]*wh47;
+        const double wh87 = t4[k]*wh47 - t5[k]*wh46;
+        const double wh88 = dq[3 * SYMDYN_BLOCK + k] + wh45;
+        const double wh89 = wh86 + dq[3 * SYMDYN_BLOCK + k]*wh85;
+        const double wh90 = wh87 - dq[3 * SYMDYN_BLOCK + k]*wh84;
+        const double wh91 = wh84*wh85;
+        const double wh93 = wh85*wh88;
+        const double wh94 = wh84*wh84;
+        const double wh96 = wh88*wh88;
+        const double wh99 = -wh94 - wh96;
+        const double wh102 = wh89 + wh93;
+        const double wh104 = -0.150887345*wh91;
+        const double wh105 = -0.150887345*wh99;
+        const double wh106 = -0.150887345*wh102;
+        const double wh107 = 0.01507784113165*wh84;
+        const double wh108 = -3.5853228e-05*wh88;
+        const double wh109 = 0.01727204113165*wh88 - 3.5853228e-05*wh85;
+        const double wh110 = 0.01507784113165*wh89;
+        const double wh111 = -3.5853228e-05*wh90;
+        const double wh112 = wh109*wh85 - wh108*wh88;
+        const double wh113 = wh107*wh88 - wh109*wh84;
+        const double wh114 = wh108*wh84 - wh107*wh85;
+        const double wh115 = -0.150887345*wh81;
+        const double wh116 = 0.150887345*wh82;
+        const double wh117 = wh110 + wh112 + wh115;
+        const double wh118 = wh111 + wh114 + wh116;
+        const double wh119 = -0.09465*wh91;
+        const double wh120 = -0.09465*wh99;
+        const double wh121 = -0.09465*wh102;
+        const double wh122 = wh119 + wh82;
+        const double wh123 = wh120 + wh83;
+        const double wh124 = wh121 + wh81;
+        const double wh125 = t6[k]*wh122 + t7[k]*wh124;
+        const double wh127 = t6[k]*wh84 + t7[k]*wh88;
+        const double wh128 = t6[k]*wh88 - t7[k]*wh84;
+        const double wh129 = t6[k]*wh89;
+        const double wh130 = -t7[k]*wh89;
+        const double wh131 = dq[4 * SYMDYN_BLOCK + k] - wh85;
+        const double wh132 = wh129 + dq[4 * SYMDYN_BLOCK + k]*wh128;
+        const double wh133 = wh130 - dq[4 * SYMDYN_BLOCK + k]*wh127;
+        const double wh134 = wh127*wh128;
+        const double wh136 = wh128*wh131;
+        const double wh137 = wh127*wh127;
+        const double wh139 = wh131*wh131;
+        const double wh141 = wh134 + wh90;
+        const double wh144 = -wh137 - wh139;
+        const double wh147 = wh132 + wh136;
+        const double wh149 = 0.0351648539*wh141;
+        const double wh150 = 0.0351648539*wh144;
+        const double wh151 = 0.0351648539*wh147;
+        const double wh152 = 0.0022034437164232335*wh127;
+        const double wh153 = 3.5853228e-05*wh131;
+        const double wh154 = 0.004397643716423233*wh131 + 3.5853228e-05*wh128;
+        const double wh155 = 0.0022034437164232335*wh132;
+        const double wh156 = 3.5853228e-05*wh133 - 0.004397643716423233*wh90;
+        const double wh157 = wh128*wh154 - wh131*wh153;
+        const double wh158 = wh131*wh152 - wh127*wh154;
+        const double wh159 = wh127*wh153 - wh128*wh152;
+        const double wh160 = -0.0351648539*wh123;
+        const double wh161 = -0.0351648539*wh125;
+        const double wh162 = wh155 + wh157 + wh160;
+        const double wh163 = wh111 + wh158;
+        const double wh164 = wh156 + wh159 + wh161;
+        const double wh173 = t8[k]*wh127 - t9[k]*wh131;
+        const double wh174 = -t8[k]*wh131 - t9[k]*wh127;
+        const double wh177 = dq[5 * SYMDYN_BLOCK + k] + wh128;
+        const double wh195 = 0.00033822*wh177;
+        const double wh196 = 0.00033822*wh133;
+        const double wh197 = wh174*wh195;
+        const double wh198 = -wh173*wh195;
+        const double wh199 = t8[k]*wh197 - t9[k]*wh198;
+        const double wh200 = t8[k]*wh198 + t9[k]*wh197;
+        const double wh201 = wh162 + wh199;
+        const double wh202 = wh163 + wh196;
+        const double wh203 = wh164 - wh200;
+        const double wh204 = t6[k]*wh149 - t7[k]*wh150;
+        const double wh205 = t6[k]*wh150 + t7[k]*wh149;
+        const double wh206 = t6[k]*wh201 - t7[k]*wh202;
+        const double wh207 = t6[k]*wh202 + t7[k]*wh201;
+        const double wh208 = -0.09465*wh205;
+        const double wh209 = 0.09465*wh204;
+        const double wh210 = wh104 + wh204;
+        const double wh211 = wh105 - wh151;
+        const double wh212 = wh106 + wh205;
+        const double wh213 = wh117 + wh206 + wh208;
+        const double wh214 = wh113 - wh203;
+        const double wh215 = wh118 + wh207 + wh209;
+        const double wh216 = t4[k]*wh210 - t5[k]*wh211;
+        const double wh217 = t4[k]*wh211 + t5[k]*wh210;
+        const double wh218 = t4[k]*wh213 - t5[k]*wh214;
+        const double wh219 = t4[k]*wh214 + t5[k]*wh213;
+        const double wh220 = -0.10915*wh217;
+        const double wh221 = 0.39225*wh212 + 0.10915*wh216;
+        const double wh222 = -0.39225*wh217;
+        const double wh223 = wh216 + wh61;
+        const double wh224 = wh217 + wh62;
+        const double wh225 = wh212 + wh63;
+        const double wh226 = wh218 + wh220 + wh73;
+        const double wh227 = wh219 + wh221 + wh74;
+        const double wh228 = wh215 + wh222 + wh75;
+        const double wh230 = t2[k]*wh224 + t3[k]*wh223;
+        const double wh231 = t2[k]*wh226 - t3[k]*wh227;
+        const double wh232 = t2[k]*wh227 + t3[k]*wh226;
+        const double wh233 = 0.425*wh225;
+        const double wh234 = -0.425*wh230;
+        const double wh238 = wh231 + wh32;
+        const double wh239 = wh232 + wh233 + wh29;
+        const double wh240 = wh228 + wh234 + wh33;
+        const double wh244 = t0[k]*wh238 + t1[k]*wh239;
+        out[0 * SYMDYN_BLOCK + k] = wh244;
+        out[1 * SYMDYN_BLOCK + k] = wh240;
+        out[2 * SYMDYN_BLOCK + k] = wh228;
+        out[3 * SYMDYN_BLOCK + k] = wh215;
+        out[4 * SYMDYN_BLOCK + k] = wh203;
+        out[5 * SYMDYN_BLOCK + k] = wh196;
+    }
+}
+
+void ur5_h_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_h_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1349,6 +2531,547 @@ int ur5_fd_batch(long count, const double *q, const double *dq, const double *ta
     return failures;
 }
 
+
+static void ur5_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.00016911*t0[k];
+        const double wm1 = -0.00016911*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0010971 + wm2;
+        const double wm5 = -0.0010971 + wm2;
+        const double wm6 = -0.0351648539*t2[k];
+        const double wm7 = 0.0351648539*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.0031314337164232335*t2[k];
+        const double wm10 = 3.5853228e-05*t2[k] - t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.0031314337164232335*t3[k];
+        const double wm13 = -3.5853228e-05*t3[k] - t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double t4 = 0.09465*wm6;
+        const double wm17 = -t4 - wm10;
+        const double t5 = 0.09465*wm7;
+        const double wm18 = -t5 - wm13;
+        const double wm19 = 0.0010971 + wm14;
+        const double wm20 = 0.01617494113165 + wm5;
+        const double wm21 = 3.5853228e-05 + wm18;
+        const double wm22 = -0.0010971 + wm16;
+        const double wm23 = 0.150887345*t6[k] + t7[k]*wm6;
+        const double wm24 = -0.150887345*t7[k] + t6[k]*wm6;
+        const double t8 = t6[k]*wm17;
+        const double wm25 = -t8 + t7[k]*wm19;
+        const double t9 = t7[k]*wm17;
+        const double wm26 = t9 - t6[k]*wm20;
+        const double wm27 = t7[k]*wm15 - t6[k]*wm21;
+        const double wm28 = t9 + t6[k]*wm19;
+        const double wm29 = t8 + t7[k]*wm20;
+        const double wm30 = t6[k]*wm15 + t7[k]*wm21;
+        const double wm31 = t7[k]*wm25 - t6[k]*wm26;
+        const double wm32 = t6[k]*wm25 + t7[k]*wm26;
+        const double wm33 = t6[k]*wm28 + t7[k]*wm29;
+        const double wm34 = wm31 - 0.7845*wm23;
+        const double wm35 = wm32 - 0.39225*wm24;
+        const double t10 = 0.10915*wm23;
+        const double wm36 = t10 + wm27 - 0.39225*wm7;
+        const double t11 = 0.10915*wm24;
+        const double wm37 = t11 + wm30;
+        const double wm38 = wm22 + 0.2183*wm7;
+        const double wm39 = 0.566698958821875 + wm34;
+        const double wm40 = -0.12616948429125 + wm36;
+        const double wm41 = 0.0020475 + wm33;
+        const double wm42 = -0.566698958821875 + wm38;
+        const double wm43 = -1.581128025 + wm23;
+        const double t13 = t12[k]*wm24;
+        const double wm44 = -t13 + t14[k]*wm43;
+        const double wm45 = t12[k]*wm43 + t14[k]*wm24;
+        const double t15 = t12[k]*wm35;
+        const double wm46 = -t15 + t14[k]*wm39;
+        const double t16 = t14[k]*wm35;
+        const double wm47 = t16 - t12[k]*wm41;
+        const double wm48 = t14[k]*wm40 - t12[k]*wm37;
+        const double wm49 = t16 + t12[k]*wm39;
+        const double wm50 = t15 + t14[k]*wm41;
+        const double wm51 = t12[k]*wm40 + t14[k]*wm37;
+        const double wm52 = t14[k]*wm46 - t12[k]*wm47;
+        const double wm53 = t12[k]*wm46 + t14[k]*wm47;
+        const double wm54 = t12[k]*wm49 + t14[k]*wm50;
+        const double wm55 = wm52 - 0.85*wm44;
+        const double wm56 = wm53 - 0.425*wm45;
+        const double wm57 = wm48 - 0.425*wm7;
+        const double wm58 = 1.3905536041666666 + wm55;
+        const double wm59 = -0.348680848125 + wm57;
+        const double wm60 = 0.0075537 + wm54;
+        const double wm61 = -1.3905536041666666 + wm42;
+        const double wm65 = t18[k]*wm58 - t17[k]*wm56;
+        const double wm66 = t18[k]*wm56 - t17[k]*wm60;
+        const double t19 = t18[k]*wm51;
+        const double wm70 = t19 + t17[k]*wm59;
+        const double wm71 = t18[k]*wm65 - t17[k]*wm66;
+        const double wm74 = 0.00333 + wm71;
+        const double wm75 = 2.1162602226940916 + wm61;
+        const double wm79 = wm74 + wm75;
+        const double wm80 = wm58 + wm60;
+        const double wm81 = wm39 + wm41;
+        const double wm82 = -0.425*wm44;
+        const double wm83 = wm81 + wm82;
+        const double wm87 = -t19 - t17[k]*wm48;
+        const double wm88 = wm19 + wm20;
+        const double wm89 = -t10;
+        const double wm90 = -t11;
+        const double wm91 = -0.39225*wm23;
+        const double wm92 = wm89 - wm27;
+        const double wm93 = wm90 - wm30;
+        const double wm94 = wm88 + wm91;
+        const double wm96 = -t13 + t14[k]*wm23;
+        const double wm97 = t14[k]*wm92 - t12[k]*wm93;
+        const double wm98 = t12[k]*wm92 + t14[k]*wm93;
+        const double wm99 = -0.425*wm96;
+        const double wm100 = wm94 + wm99;
+        const double wm104 = t17[k]*wm97 + t18[k]*wm98;
+        const double wm105 = 0.0031314337164232335 + wm4;
+        const double wm106 = -t4;
+        const double wm107 = -t5;
+        const double wm108 = wm106 - wm10;
+        const double wm109 = wm107 - wm13;
+        const double wm110 = -t7[k]*wm7;
+        const double wm111 = -t6[k]*wm7;
+        const double wm112 = t6[k]*wm105 + t7[k]*wm108;
+        const double wm113 = t6[k]*wm108 - t7[k]*wm105;
+        const double wm114 = -0.10915*wm111;
+        const double wm115 = 0.39225*wm6 + 0.10915*wm110;
+        const double wm116 = -0.39225*wm111;
+        const double wm117 = wm112 + wm114;
+        const double wm118 = wm113 + wm115;
+        const double wm119 = wm109 + wm116;
+        const double wm121 = t12[k]*wm110 + t14[k]*wm111;
+        const double wm122 = t14[k]*wm117 - t12[k]*wm118;
+        const double wm123 = t12[k]*wm117 + t14[k]*wm118;
+        const double wm124 = 0.425*wm6;
+        const double wm125 = -0.425*wm121;
+        const double wm126 = wm123 + wm124;
+        const double wm127 = wm119 + wm125;
+        const double wm131 = t17[k]*wm122 + t18[k]*wm126;
+        const double wm132 = -0.00033822*t2[k];
+        const double wm133 = 0.00033822*t3[k];
+        const double wm134 = t7[k]*wm132;
+        const double wm135 = t6[k]*wm132;
+        const double wm136 = t14[k]*wm134 - t12[k]*wm135;
+        const double wm137 = t12[k]*wm134 + t14[k]*wm135;
+        const double wm139 = t17[k]*wm136 + t18[k]*wm137;
+        const double t20 = -wm70;
+        const double t21 = 9.81*t17[k];
+        const double t22 = 9.81*t18[k];
+        const double t23 = dq[0 * SYMDYN_BLOCK + k]*t17[k];
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*t18[k];
+        const double t25 = dq[1 * SYMDYN_BLOCK + k]*t24;
+        const double t26 = -dq[1 * SYMDYN_BLOCK + k]*t23;
+        const double t27 = t23*t24;
+        const double t28 = t24*t24;
+        const double t29 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t30 = -t28 - t29;
+        const double t31 = -2*t26;
+        const double t32 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*t23;
+        const double t33 = 0.348680848125*t23 + 1.3981073041666667*dq[1 * SYMDYN_BLOCK + k];
+        const double t34 = -1.3829999041666667*t25;
+        const double t35 = 0.348680848125*t25;
+        const double t36 = t24*t33;
+        const double t37 = dq[1 * SYMDYN_BLOCK + k]*t32 - t23*t33;
+        const double t38 = -t24*t32;
+        const double t39 = -3.866395*t22;
+        const double t40 = t34 + t36;
+        const double t41 = t35 + t38 + t39;
+        const double t42 = -0.425*t30;
+        const double t43 = -0.425*t27;
+        const double t44 = -0.425*t31;
+        const double t45 = t21 + t42;
+        const double t46 = t22 + t43;
+        const double t47 = t12[k]*t46 + t14[k]*t45;
+        const double t48 = t14[k]*t46 - t12[k]*t45;
+        const double t49 = t12[k]*t24 + t14[k]*t23;
+        const double t50 = t14[k]*t24 - t12[k]*t23;
+        const double t51 = t12[k]*t26 + t14[k]*t25;
+        const double t52 = t14[k]*t26 - t12[k]*t25;
+        const double t53 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t54 = t51 + dq[2 * SYMDYN_BLOCK + k]*t50;
+        const double t55 = t52 - dq[2 * SYMDYN_BLOCK + k]*t49;
+        const double t56 = t49*t50;
+        const double t57 = t49*t53;
+        const double t58 = t50*t53;
+        const double t59 = t49*t49;
+        const double t60 = t50*t50;
+        const double t61 = t53*t53;
+        const double t62 = -t60 - t61;
+        const double t63 = t55 + t57;
+        const double t64 = t58 - t54;
+        const double t65 = t57 - t55;
+        const double t66 = -t59 - t60;
+        const double t67 = -1.581128025*t62;
+        const double t68 = -1.581128025*t56;
+        const double t69 = -1.581128025*t65;
+        const double t70 = 0.12616948429125*t53 - 0.564651458821875*t49;
+        const double t71 = 0.12616948429125*t49 + 0.568746458821875*t53;
+        const double t72 = -0.564651458821875*t54;
+        const double t73 = 0.12616948429125*t54;
+        const double t74 = t50*t71;
+        const double t75 = t53*t70 - t49*t71;
+        const double t76 = -t50*t70;
+        const double t77 = 1.581128025*t44;
+        const double t78 = -1.581128025*t48;
+        const double t79 = t72 + t74;
+        const double t80 = t75 + t77;
+        const double t81 = t73 + t76 + t78;
+        const double t82 = 0.10915*t63 - 0.39225*t62;
+        const double t83 = 0.10915*t64 - 0.39225*t56;
+        const double t84 = 0.10915*t66 - 0.39225*t65;
+        const double t85 = t47 + t82;
+        const double t86 = t48 + t83;
+        const double t87 = t44 + t84;
+        const double t88 = t6[k]*t86 + t7[k]*t85;
+        const double t89 = t7[k]*t86 - t6[k]*t85;
+        const double t90 = t49*t7[k] + t50*t6[k];
+        const double t91 = t50*t7[k] - t49*t6[k];
+        const double t92 = t54*t7[k] + t55*t6[k];
+        const double t93 = t55*t7[k] - t54*t6[k];
+        const double t94 = dq[3 * SYMDYN_BLOCK + k] + t53;
+        const double t95 = t92 + dq[3 * SYMDYN_BLOCK + k]*t91;
+        const double t96 = t93 - dq[3 * SYMDYN_BLOCK + k]*t90;
+        const double t97 = t90*t91;
+        const double t98 = t91*t94;
+        const double t99 = t90*t90;
+        const double t100 = t94*t94;
+        const double t101 = -t100 - t99;
+        const double t102 = t95 + t98;
+        const double t103 = -0.150887345*t97;
+        const double t104 = -0.150887345*t101;
+        const double t105 = -0.150887345*t102;
+        const double t106 = 0.01507784113165*t90;
+        const double t107 = -3.5853228e-05*t94;
+        const double t108 = 0.01727204113165*t94 - 3.5853228e-05*t91;
+        const double t109 = 0.01507784113165*t95;
+        const double t110 = -3.5853228e-05*t96;
+        const double t111 = t108*t91 - t107*t94;
+        const double t112 = t106*t94 - t108*t90;
+        const double t113 = t107*t90 - t106*t91;
+        const double t114 = -0.150887345*t87;
+        const double t115 = 0.150887345*t88;
+        const double t116 = t109 + t111 + t114;
+        const double t117 = t110 + t113 + t115;
+        const double t118 = -0.09465*t97;
+        const double t119 = -0.09465*t101;
+        const double t120 = -0.09465*t102;
+        const double t121 = t118 + t88;
+        const double t122 = t119 + t89;
+        const double t123 = t120 + t87;
+        const double t124 = t121*t3[k] + t123*t2[k];
+        const double t125 = t2[k]*t94 + t3[k]*t90;
+        const double t126 = t3[k]*t94 - t2[k]*t90;
+        const double t127 = t3[k]*t95;
+        const double t128 = -t2[k]*t95;
+        const double t129 = dq[4 * SYMDYN_BLOCK + k] - t91;
+        const double t130 = t127 + dq[4 * SYMDYN_BLOCK + k]*t126;
+        const double t131 = t128 - dq[4 * SYMDYN_BLOCK + k]*t125;
+        const double t132 = t125*t126;
+        const double t133 = t126*t129;
+        const double t134 = t125*t125;
+        const double t135 = t129*t129;
+        const double t136 = t132 + t96;
+        const double t137 = -t134 - t135;
+        const double t138 = t130 + t133;
+        const double t139 = 0.0351648539*t136;
+        const double t140 = 0.0351648539*t137;
+        const double t141 = 0.0351648539*t138;
+        const double t142 = 0.0022034437164232335*t125;
+        const double t143 = 3.5853228e-05*t129;
+        const double t144 = 0.004397643716423233*t129 + 3.5853228e-05*t126;
+        const double t145 = 0.0022034437164232335*t130;
+        const double t146 = 3.5853228e-05*t131 - 0.004397643716423233*t96;
+        const double t147 = t126*t144 - t129*t143;
+        const double t148 = t129*t142 - t125*t144;
+        const double t149 = t125*t143 - t126*t142;
+        const double t150 = -0.0351648539*t122;
+        const double t151 = -0.0351648539*t124;
+        const double t152 = t145 + t147 + t150;
+        const double t153 = t110 + t148;
+        const double t154 = t146 + t149 + t151;
+        const double t155 = t0[k]*t125 - t1[k]*t129;
+        const double t156 = -t0[k]*t129 - t1[k]*t125;
+        const double t157 = dq[5 * SYMDYN_BLOCK + k] + t126;
+        const double t158 = 0.00033822*t157;
+        const double t159 = 0.00033822*t131;
+        const double t160 = t156*t158;
+        const double t161 = -t155*t158;
+        const double t162 = t0[k]*t160 - t1[k]*t161;
+        const double t163 = t0[k]*t161 + t1[k]*t160;
+        const double t164 = t152 + t162;
+        const double t165 = t153 + t159;
+        const double t166 = t154 - t163;
+        const double t167 = t139*t3[k] - t140*t2[k];
+        const double t168 = t139*t2[k] + t140*t3[k];
+        const double t169 = t164*t3[k] - t165*t2[k];
+        const double t170 = t164*t2[k] + t165*t3[k];
+        const double t171 = -0.09465*t168;
+        const double t172 = 0.09465*t167;
+        const double t173 = t103 + t167;
+        const double t174 = t104 - t141;
+        const double t175 = t105 + t168;
+        const double t176 = t116 + t169 + t171;
+        const double t177 = t112 - t166;
+        const double t178 = t117 + t170 + t172;
+        const double t179 = t173*t7[k] - t174*t6[k];
+        const double t180 = t173*t6[k] + t174*t7[k];
+        const double t181 = t176*t7[k] - t177*t6[k];
+        const double t182 = t176*t6[k] + t177*t7[k];
+        const double t183 = -0.10915*t180;
+        const double t184 = 0.39225*t175 + 0.10915*t179;
+        const double t185 = -0.39225*t180;
+        const double t186 = t179 + t67;
+        const double t187 = t180 + t68;
+        const double t188 = t175 + t69;
+        const double t189 = t181 + t183 + t79;
+        const double t190 = t182 + t184 + t80;
+        const double t191 = t178 + t185 + t81;
+        const double t192 = t12[k]*t186 + t14[k]*t187;
+        const double t193 = t14[k]*t189 - t12[k]*t190;
+        const double t194 = t12[k]*t189 + t14[k]*t190;
+        const double t195 = 0.425*t188;
+        const double t196 = -0.425*t192;
+        const double t197 = t193 + t40;
+        const double t198 = t194 + t195 + t37;
+        const double t199 = t191 + t196 + t41;
+        const double t200 = t17[k]*t197 + t18[k]*t198;
+        const double m0_0 = wm79;
+        const double m1_0 = t20;
+        const double m1_1 = wm80;
+        const double m2_0 = wm87;
+        const double m2_1 = wm83;
+        const double m2_2 = wm81;
+        const double m3_0 = wm104;
+        const double m3_1 = wm100;
+        const double m3_2 = wm94;
+        const double m3_3 = wm88;
+        const double m4_0 = wm131;
+        const double m4_1 = wm127;
+        const double m4_2 = wm119;
+        const double m4_3 = wm109;
+        const double m4_4 = wm105;
+        const double m5_0 = wm139;
+        const double m5_1 = wm133;
+        const double m5_2 = wm133;
+        const double m5_3 = wm133;
+        const double m5_4 = 0;
+        const double m5_5 = 0.00033822;
+        const double h0 = t200;
+        const double h1 = t199;
+        const double h2 = t191;
+        const double h3 = t178;
+        const double h4 = t166;
+        const double h5 = t159;
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double l2_0 = m2_0;
+        l2_0 = l2_0 * r0;
+        double l3_0 = m3_0;
+        l3_0 = l3_0 * r0;
+        double l4_0 = m4_0;
+        l4_0 = l4_0 * r0;
+        double l5_0 = m5_0;
+        l5_0 = l5_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double l2_1 = m2_1;
+        l2_1 -= l2_0 * l1_0;
+        l2_1 = l2_1 * r1;
+        double l3_1 = m3_1;
+        l3_1 -= l3_0 * l1_0;
+        l3_1 = l3_1 * r1;
+        double l4_1 = m4_1;
+        l4_1 -= l4_0 * l1_0;
+        l4_1 = l4_1 * r1;
+        double l5_1 = m5_1;
+        l5_1 -= l5_0 * l1_0;
+        l5_1 = l5_1 * r1;
+        double pivot2 = m2_2;
+        pivot2 -= l2_0 * l2_0;
+        pivot2 -= l2_1 * l2_1;
+        failed += pivot2 > 0.0 ? 0.0 : 1.0;
+        const double r2 = 1.0 / sqrt(pivot2);
+        double l3_2 = m3_2;
+        l3_2 -= l3_0 * l2_0;
+        l3_2 -= l3_1 * l2_1;
+        l3_2 = l3_2 * r2;
+        double l4_2 = m4_2;
+        l4_2 -= l4_0 * l2_0;
+        l4_2 -= l4_1 * l2_1;
+        l4_2 = l4_2 * r2;
+        double l5_2 = m5_2;
+        l5_2 -= l5_0 * l2_0;
+        l5_2 -= l5_1 * l2_1;
+        l5_2 = l5_2 * r2;
+        double pivot3 = m3_3;
+        pivot3 -= l3_0 * l3_0;
+        pivot3 -= l3_1 * l3_1;
+        pivot3 -= l3_2 * l3_2;
+        failed += pivot3 > 0.0 ? 0.0 : 1.0;
+        const double r3 = 1.0 / sqrt(pivot3);
+        double l4_3 = m4_3;
+        l4_3 -= l4_0 * l3_0;
+        l4_3 -= l4_1 * l3_1;
+        l4_3 -= l4_2 * l3_2;
+        l4_3 = l4_3 * r3;
+        double l5_3 = m5_3;
+        l5_3 -= l5_0 * l3_0;
+        l5_3 -= l5_1 * l3_1;
+        l5_3 -= l5_2 * l3_2;
+        l5_3 = l5_3 * r3;
+        double pivot4 = m4_4;
+        pivot4 -= l4_0 * l4_0;
+        pivot4 -= l4_1 * l4_1;
+        pivot4 -= l4_2 * l4_2;
+        pivot4 -= l4_3 * l4_3;
+        failed += pivot4 > 0.0 ? 0.0 : 1.0;
+        const double r4 = 1.0 / sqrt(pivot4);
+        double l5_4 = m5_4;
+        l5_4 -= l5_0 * l4_0;
+        l5_4 -= l5_1 * l4_1;
+        l5_4 -= l5_2 * l4_2;
+        l5_4 -= l5_3 * l4_3;
+        l5_4 = l5_4 * r4;
+        double pivot5 = m5_5;
+        pivot5 -= l5_0 * l5_0;
+        pivot5 -= l5_1 * l5_1;
+        pivot5 -= l5_2 * l5_2;
+        pivot5 -= l5_3 * l5_3;
+        pivot5 -= l5_4 * l5_4;
+        failed += pivot5 > 0.0 ? 0.0 : 1.0;
+        const double r5 = 1.0 / sqrt(pivot5);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double y2 = tau[2 * SYMDYN_BLOCK + k] - h2;
+        y2 -= l2_0 * y0;
+        y2 -= l2_1 * y1;
+        y2 = y2 * r2;
+        double y3 = tau[3 * SYMDYN_BLOCK + k] - h3;
+        y3 -= l3_0 * y0;
+        y3 -= l3_1 * y1;
+        y3 -= l3_2 * y2;
+        y3 = y3 * r3;
+        double y4 = tau[4 * SYMDYN_BLOCK + k] - h4;
+        y4 -= l4_0 * y0;
+        y4 -= l4_1 * y1;
+        y4 -= l4_2 * y2;
+        y4 -= l4_3 * y3;
+        y4 = y4 * r4;
+        double y5 = tau[5 * SYMDYN_BLOCK + k] - h5;
+        y5 -= l5_0 * y0;
+        y5 -= l5_1 * y1;
+        y5 -= l5_2 * y2;
+        y5 -= l5_3 * y3;
+        y5 -= l5_4 * y4;
+        y5 = y5 * r5;
+        double x5 = y5;
+        x5 = x5 * r5;
+        double x4 = y4;
+        x4 -= l5_4 * x5;
+        x4 = x4 * r4;
+        double x3 = y3;
+        x3 -= l4_3 * x4;
+        x3 -= l5_3 * x5;
+        x3 = x3 * r3;
+        double x2 = y2;
+        x2 -= l3_2 * x3;
+        x2 -= l4_2 * x4;
+        x2 -= l5_2 * x5;
+        x2 = x2 * r2;
+        double x1 = y1;
+        x1 -= l2_1 * x2;
+        x1 -= l3_1 * x3;
+        x1 -= l4_1 * x4;
+        x1 -= l5_1 * x5;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 -= l2_0 * x2;
+        x0 -= l3_0 * x3;
+        x0 -= l4_0 * x4;
+        x0 -= l5_0 * x5;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        out[2 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x2;
+        out[3 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x3;
+        out[4 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x4;
+        out[5 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x5;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int ur5_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double tau_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(tau + first * 6, 6, used, tau_block);
+        ur5_fd_kernel(q_block, dq_block, tau_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void ur5_fk(const double *q, double *out)
 {
     const double t0 = cos(q[0]);
@@ -1413,6 +3136,106 @@ void ur5_fk_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void ur5_fk_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t13[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t15[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t19[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t13[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t15[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t19[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t13[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t15[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t19[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t6 = -t0[k]*t3 + t0[k]*t4[k]*t5[k];
+        const double t8 = t2[k]*t4[k];
+        const double t9 = t1[k]*t5[k];
+        const double t10 = -t0[k]*t8 - t0[k]*t9;
+        const double t12 = t10*t11[k] + t6*t7[k];
+        const double t16 = t12*t13[k] + t14[k]*t15[k];
+        const double t18 = t10*t7[k] - t11[k]*t6;
+        const double t20 = t12*t15[k];
+        const double t21 = 0.425*t4[k];
+        const double t22 = t4[k]*t5[k];
+        const double t23 = -t14[k]*t3 + t14[k]*t4[k]*t5[k];
+        const double t24 = -t14[k]*t8 - t14[k]*t9;
+        const double t25 = t11[k]*t24 + t23*t7[k];
+        const double t26 = t13[k]*t25 - t0[k]*t15[k];
+        const double t27 = t24*t7[k] - t11[k]*t23;
+        const double t28 = t15[k]*t25;
+        const double t29 = t0[k]*t13[k];
+        const double t30 = -t3 + t4[k]*t5[k];
+        const double t31 = t30*t7[k];
+        const double t32 = t8 + t9;
+        const double t33 = t31 - t11[k]*t32;
+        const double t34 = t11[k]*t30 + t32*t7[k];
+        const double t35 = t13[k]*t34;
+        const double t36 = t15[k]*t34;
+        out[0 * SYMDYN_BLOCK + k] = t16*t17[k] + t18*t19[k];
+        out[1 * SYMDYN_BLOCK + k] = t17[k]*t18 - t16*t19[k];
+        out[2 * SYMDYN_BLOCK + k] = -t20 + t13[k]*t14[k];
+        out[3 * SYMDYN_BLOCK + k] = 0.10915*t14[k] - 0.0823*t20 - t0[k]*t21 + 0.09465*t11[k]*t6 + 0.0823*t13[k]*t14[k] - 0.09465*t10*t7[k] - 0.39225*t0[k]*t22 + 0.39225*t0[k]*t1[k]*t2[k];
+        out[4 * SYMDYN_BLOCK + k] = t17[k]*t26 + t19[k]*t27;
+        out[5 * SYMDYN_BLOCK + k] = t17[k]*t27 - t19[k]*t26;
+        out[6 * SYMDYN_BLOCK + k] = -t28 - t29;
+        out[7 * SYMDYN_BLOCK + k] = -0.0823*t28 - 0.0823*t29 - 0.10915*t0[k] - t14[k]*t21 + 0.09465*t11[k]*t23 - 0.09465*t24*t7[k] - 0.39225*t14[k]*t22 + 0.39225*t1[k]*t14[k]*t2[k];
+        out[8 * SYMDYN_BLOCK + k] = t17[k]*t35 + t19[k]*t33;
+        out[9 * SYMDYN_BLOCK + k] = t17[k]*t33 - t19[k]*t35;
+        out[10 * SYMDYN_BLOCK + k] = -t36;
+        out[11 * SYMDYN_BLOCK + k] = 0.089159 - 0.09465*t31 - 0.425*t1[k] - 0.0823*t36 - 0.39225*t8 - 0.39225*t9 + 0.09465*t11[k]*t32;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void ur5_fk_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_fk_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void ur5_friction(const double *dq, double *out)
 {
     out[0] = 0;
@@ -1427,6 +3250,31 @@ void ur5_friction_batch(long count, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_friction_kernel(const double *restrict dq, double *restrict out)
+{
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = 0;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = 0;
+        out[4 * SYMDYN_BLOCK + k] = 0;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_friction_blocked(long count, const double *dq, double *out)
+{
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_friction_kernel(dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1449,6 +3297,55 @@ void ur5_V_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_V(q + k * 6, out + k * 1);
+    }
+}
+
+
+static void ur5_V_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t4 = t2[k]*t3[k] - t0[k]*t1[k];
+        const double t6 = t1[k]*t2[k];
+        const double t7 = t0[k]*t3[k];
+        const double t8 = t6 + t7;
+        out[0 * SYMDYN_BLOCK + k] = 13.934144896281 - 37.92933495*t0[k] - 15.51086592525*t6 - 15.51086592525*t7 + 1.48020485445*t5[k]*t8 - 0.344967216759*z0[k]*(t4*t5[k] + t8*t9[k]) - 1.48020485445*t4*t9[k];
+    }
+}
+
+void ur5_V_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_V_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 
@@ -2086,6 +3983,676 @@ void ur5_dtau_batch(long count, const double *q, const double *dq, const double 
     }
 }
 
+
+static void ur5_dtau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t25[SYMDYN_BLOCK];
+    double t26[SYMDYN_BLOCK];
+    double t31[SYMDYN_BLOCK];
+    double t32[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t25[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t26[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t31[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t32[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t25[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t26[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t31[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t32[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = 9.81*t0[k];
+        const double wt9 = t1;
+        const double t3 = 9.81*t2[k];
+        const double wt10 = t3;
+        const double t4 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt11 = t4;
+        const double t5 = dq[0 * SYMDYN_BLOCK + k]*t2[k];
+        const double wt12 = t5;
+        const double t6 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt13 = t6;
+        const double t7 = ddq[0 * SYMDYN_BLOCK + k]*t2[k];
+        const double wt14 = t7;
+        const double wt15 = wt13 + dq[1 * SYMDYN_BLOCK + k]*wt12;
+        const double t8 = dq[1 * SYMDYN_BLOCK + k]*wt11;
+        const double wt16 = wt14 - t8;
+        const double wt17 = wt11*wt12;
+        const double wt18 = t8;
+        const double wt21 = wt12*wt12;
+        const double wt22 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt23 = -wt21 - wt22;
+        const double wt26 = ddq[1 * SYMDYN_BLOCK + k] + wt17;
+        const double wt29 = wt18 - wt16;
+        const double wt35 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wt11;
+        const double wt36 = 0.348680848125*wt11 + 1.3981073041666667*dq[1 * SYMDYN_BLOCK + k];
+        const double wt37 = 0.348680848125*ddq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*wt15;
+        const double wt39 = wt12*wt36;
+        const double wt40 = dq[1 * SYMDYN_BLOCK + k]*wt35 - wt11*wt36;
+        const double wt43 = wt37 + wt39;
+        const double wt45 = -0.425*wt23;
+        const double wt46 = -0.425*wt26;
+        const double wt47 = -0.425*wt29;
+        const double wt48 = wt45 + wt9;
+        const double wt49 = wt10 + wt46;
+        const double t11 = t10[k]*wt49 + t9[k]*wt48;
+        const double wt50 = t11;
+        const double t12 = t9[k]*wt49 - t10[k]*wt48;
+        const double wt51 = t12;
+        const double t13 = t10[k]*wt12 + t9[k]*wt11;
+        const double wt52 = t13;
+        const double t14 = t9[k]*wt12 - t10[k]*wt11;
+        const double wt53 = t14;
+        const double t15 = t10[k]*wt16 + t9[k]*wt15;
+        const double wt54 = t15;
+        const double t16 = t9[k]*wt16 - t10[k]*wt15;
+        const double wt55 = t16;
+        const double wt56 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt57 = wt54 + dq[2 * SYMDYN_BLOCK + k]*wt53;
+        const double wt58 = wt55 - dq[2 * SYMDYN_BLOCK + k]*wt52;
+        const double wt59 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt60 = wt52*wt53;
+        const double wt61 = wt52*wt56;
+        const double wt62 = wt53*wt56;
+        const double wt63 = wt52*wt52;
+        const double wt64 = wt53*wt53;
+        const double wt65 = wt56*wt56;
+        const double wt66 = -wt64 - wt65;
+        const double wt68 = wt58 + wt61;
+        const double wt69 = wt59 + wt60;
+        const double wt71 = wt62 - wt57;
+        const double wt72 = wt61 - wt58;
+        const double wt74 = -wt63 - wt64;
+        const double wt75 = -1.581128025*wt66;
+        const double wt76 = -1.581128025*wt69;
+        const double wt77 = -1.581128025*wt72;
+        const double wt78 = 0.12616948429125*wt56 - 0.564651458821875*wt52;
+        const double wt79 = 0.12616948429125*wt52 + 0.568746458821875*wt56;
+        const double wt80 = 0.12616948429125*wt59 - 0.564651458821875*wt57;
+        const double wt82 = wt53*wt79;
+        const double wt83 = wt56*wt78 - wt52*wt79;
+        const double wt85 = 1.581128025*wt47;
+        const double wt87 = wt80 + wt82;
+        const double wt88 = wt83 + wt85;
+        const double wt90 = 0.10915*wt68 - 0.39225*wt66;
+        const double wt91 = 0.10915*wt71 - 0.39225*wt69;
+        const double wt92 = 0.10915*wt74 - 0.39225*wt72;
+        const double wt93 = wt50 + wt90;
+        const double wt94 = wt51 + wt91;
+        const double wt95 = wt47 + wt92;
+        const double t19 = t17[k]*wt93 + t18[k]*wt94;
+        const double wt96 = t19;
+        const double t20 = t17[k]*wt94 - t18[k]*wt93;
+        const double wt97 = t20;
+        const double t21 = t17[k]*wt52 + t18[k]*wt53;
+        const double wt98 = t21;
+        const double t22 = t17[k]*wt53 - t18[k]*wt52;
+        const double wt99 = t22;
+        const double t23 = t17[k]*wt57 + t18[k]*wt58;
+        const double wt100 = t23;
+        const double t24 = t17[k]*wt58 - t18[k]*wt57;
+        const double wt101 = t24;
+        const double wt102 = dq[3 * SYMDYN_BLOCK + k] + wt56;
+        const double wt103 = wt100 + dq[3 * SYMDYN_BLOCK + k]*wt99;
+        const double wt104 = wt101 - dq[3 * SYMDYN_BLOCK + k]*wt98;
+        const double wt105 = ddq[3 * SYMDYN_BLOCK + k] + wt59;
+        const double wt106 = wt98*wt99;
+        const double wt108 = wt102*wt99;
+        const double wt109 = wt98*wt98;
+        const double wt111 = wt102*wt102;
+        const double wt113 = wt106 - wt105;
+        const double wt116 = -wt109 - wt111;
+        const double wt119 = wt103 + wt108;
+        const double wt121 = -0.150887345*wt113;
+        const double wt122 = -0.150887345*wt116;
+        const double wt123 = -0.150887345*wt119;
+        const double wt124 = 0.01507784113165*wt98;
+        const double wt125 = -3.5853228e-05*wt102;
+        const double wt126 = 0.01727204113165*wt102 - 3.5853228e-05*wt99;
+        const double wt127 = 0.01507784113165*wt103;
+        const double wt128 = -3.5853228e-05*wt105;
+        const double wt130 = wt126*wt99 - wt102*wt125;
+        const double wt131 = wt102*wt124 - wt126*wt98;
+        const double wt133 = -0.150887345*wt95;
+        const double wt135 = wt127 + wt130 + wt133;
+        const double wt136 = wt128 + wt131;
+        const double wt138 = -0.09465*wt113;
+        const double wt139 = -0.09465*wt116;
+        const double wt140 = -0.09465*wt119;
+        const double wt141 = wt138 + wt96;
+        const double wt142 = wt139 + wt97;
+        const double wt143 = wt140 + wt95;
+        const double wt144 = t25[k]*wt141 + t26[k]*wt143;
+        const double t27 = t25[k]*wt98 + t26[k]*wt102;
+        const double wt146 = t27;
+        const double t28 = t25[k]*wt102 - t26[k]*wt98;
+        const double wt147 = t28;
+        const double t29 = t25[k]*wt103 + t26[k]*wt105;
+        const double wt148 = t29;
+        const double t30 = t25[k]*wt105 - t26[k]*wt103;
+        const double wt149 = t30;
+        const double wt150 = dq[4 * SYMDYN_BLOCK + k] - wt99;
+        const double wt151 = wt148 + dq[4 * SYMDYN_BLOCK + k]*wt147;
+        const double wt152 = wt149 - dq[4 * SYMDYN_BLOCK + k]*wt146;
+        const double wt153 = ddq[4 * SYMDYN_BLOCK + k] - wt104;
+        const double wt154 = wt146*wt147;
+        const double wt156 = wt147*wt150;
+        const double wt157 = wt146*wt146;
+        const double wt159 = wt150*wt150;
+        const double wt161 = wt154 - wt153;
+        const double wt164 = -wt157 - wt159;
+        const double wt167 = wt151 + wt156;
+        const double wt169 = 0.0351648539*wt161;
+        const double wt170 = 0.0351648539*wt164;
+        const double wt171 = 0.0351648539*wt167;
+        const double wt172 = 0.0022034437164232335*wt146;
+        const double wt173 = 3.5853228e-05*wt150;
+        const double wt174 = 0.004397643716423233*wt150 + 3.5853228e-05*wt147;
+        const double wt175 = 0.0022034437164232335*wt151;
+        const double wt176 = 3.5853228e-05*wt153;
+        const double wt177 = 0.004397643716423233*wt153 + 3.5853228e-05*wt152;
+        const double wt178 = wt147*wt174 - wt150*wt173;
+        const double wt179 = wt150*wt172 - wt146*wt174;
+        const double wt180 = wt146*wt173 - wt147*wt172;
+        const double wt181 = -0.0351648539*wt142;
+        const double wt182 = -0.0351648539*wt144;
+        const double wt183 = wt175 + wt178 + wt181;
+        const double wt184 = wt176 + wt179;
+        const double wt185 = wt177 + wt180 + wt182;
+        const double t33 = t31[k]*wt146 - t32[k]*wt150;
+        const double wt194 = t33;
+        const double t34 = -t31[k]*wt150 - t32[k]*wt146;
+        const double wt195 = t34;
+        const double wt198 = dq[5 * SYMDYN_BLOCK + k] + wt147;
+        const double wt201 = ddq[5 * SYMDYN_BLOCK + k] + wt152;
+        const double wt217 = 0.00033822*wt198;
+        const double wt218 = 0.00033822*wt201;
+        const double wt219 = wt195*wt217;
+        const double wt220 = -wt194*wt217;
+        const double t35 = t31[k]*wt219 - t32[k]*wt220;
+        const double wt221 = t35;
+        const double t36 = t31[k]*wt220 + t32[k]*wt219;
+        const double wt222 = t36;
+        const double wt223 = wt183 + wt221;
+        const double wt224 = wt184 + wt218;
+        const double wt225 = wt185 - wt222;
+        const double t37 = t25[k]*wt169 - t26[k]*wt170;
+        const double wt226 = t37;
+        const double t38 = t25[k]*wt170 + t26[k]*wt169;
+        const double wt227 = t38;
+        const double t39 = t25[k]*wt223 - t26[k]*wt224;
+        const double wt228 = t39;
+        const double wt230 = -0.09465*wt227;
+        const double wt232 = wt121 + wt226;
+        const double wt233 = wt122 - wt171;
+        const double wt234 = wt123 + wt227;
+        const double wt235 = wt135 + wt228 + wt230;
+        const double wt236 = wt136 - wt225;
+        const double t40 = t17[k]*wt232 - t18[k]*wt233;
+        const double wt238 = t40;
+        const double t41 = t17[k]*wt233 + t18[k]*wt232;
+        const double wt239 = t41;
+        const double t42 = t17[k]*wt235 - t18[k]*wt236;
+        const double wt240 = t42;
+        const double t43 = t17[k]*wt236 + t18[k]*wt235;
+        const double wt241 = t43;
+        const double wt242 = -0.10915*wt239;
+        const double wt243 = 0.39225*wt234 + 0.10915*wt238;
+        const double wt245 = wt238 + wt75;
+        const double wt246 = wt239 + wt76;
+        const double wt247 = wt234 + wt77;
+        const double wt248 = wt240 + wt242 + wt87;
+        const double wt249 = wt241 + wt243 + wt88;
+        const double t44 = t9[k]*wt248 - t10[k]*wt249;
+        const double wt253 = t44;
+        const double t45 = t10[k]*wt248 + t9[k]*wt249;
+        const double wt254 = t45;
+        const double wt255 = 0.425*wt247;
+        const double wt260 = wt253 + wt43;
+        const double wt261 = wt254 + wt255 + wt40;
+        const double wd0 = t2[k]*wt260 - t0[k]*wt261;
+        const double wd1 = t0[k];
+        const double wd2 = t2[k];
+        const double wd3 = t44;
+        const double wd4 = t10[k];
+        const double wd5 = t9[k];
+        const double wd6 = -t45;
+        const double wd7 = t9[k]*wt245 - t10[k]*wt246;
+        const double wd8 = wd2*wd5 - wd1*wd4;
+        const double wd9 = wd1*wd5 + wd2*wd4;
+        const double wd10 = 0.425*wd2;
+        const double wd11 = -0.425*wd5;
+        const double wd12 = -0.425*wd4;
+        const double wd13 = t42;
+        const double wd14 = t18[k];
+        const double wd15 = t17[k];
+        const double wd16 = -t43;
+        const double wd17 = -0.39225 + wd11;
+        const double wd18 = -0.10915*wd9;
+        const double wd19 = t40;
+        const double wd20 = 0.10915*wd8;
+        const double wd21 = -t41;
+        const double wd22 = wd15*wd8 - wd14*wd9;
+        const double wd23 = wd14*wd8 + wd15*wd9;
+        const double wd24 = wd10 + 0.39225*wd8;
+        const double wd25 = wd15*wd17 - wd12*wd14;
+        const double wd26 = -0.39225*wd15;
+        const double wd27 = wd15*wd18 - wd14*wd20;
+        const double wd28 = wd12*wd15 + wd14*wd17;
+        const double wd29 = -0.39225*wd14;
+        const double wd30 = wd14*wd18 + wd15*wd20;
+        const double wd31 = t39;
+        const double wd32 = t26[k];
+        const double wd33 = t25[k];
+        const double wd34 = -t25[k]*wt224 - t26[k]*wt223;
+        const double wd35 = wd24 - 0.09465*wd23;
+        const double wd36 = t37;
+        const double wd37 = 0.09465 + wd28;
+        const double wd38 = 0.09465 + wd29;
+        const double wd39 = -t38;
+        const double wd40 = -wd23*wd32;
+        const double wd41 = wd23*wd33;
+        const double wd42 = t35;
+        const double wd43 = t32[k];
+        const double wd44 = t31[k];
+        const double wd45 = -t36;
+        const double wd46 = wd22*wd44 - wd41*wd43;
+        const double wd47 = -wd32*wd43;
+        const double wd48 = wd22*wd43 + wd41*wd44;
+        const double wd49 = wd32*wd44;
+        const double wd50 = wd44*wt194 - wd43*wt195;
+        const double wd51 = wd48*wt195 - wd46*wt194;
+        const double wd52 = wd49*wt195 - wd47*wt194;
+        const double wd53 = 0.00033822*wd33;
+        const double wd54 = 0.00033822*wd40;
+        const double wd55 = 0.00033822*wd50;
+        const double wd56 = 0.00033822*wd51;
+        const double wd57 = 0.00033822*wd52;
+        const double wd58 = -wd43*wt217;
+        const double wd59 = wd48*wt217;
+        const double wd60 = wd49*wt217;
+        const double wd61 = -t33;
+        const double wd62 = wd44*wt217;
+        const double wd63 = -wd46*wt217;
+        const double wd64 = -wd47*wt217;
+        const double wd65 = t34;
+        const double wd66 = wd32*wt147 - wd33*wt146;
+        const double wd67 = wd41*wt147 - wd40*wt146;
+        const double wd68 = -wd22*wt146 - wd41*wt150;
+        const double wd69 = -wd32*wt150;
+        const double wd70 = wd22*wt147 + wd40*wt150;
+        const double wd71 = wd33*wt150;
+        const double wd72 = wd33*wd35 - wd30*wd32;
+        const double wd73 = -wd32*wd37;
+        const double wd74 = -wd32*wd38;
+        const double wd75 = -0.09465*wd32;
+        const double wd76 = wd30*wd33 + wd32*wd35;
+        const double wd77 = wd33*wd37;
+        const double wd78 = wd33*wd38;
+        const double wd79 = 0.09465*wd33;
+        const double wd80 = -0.0351648539*wd25;
+        const double wd81 = -0.0351648539*wd26;
+        const double wd82 = -0.0351648539*wd27;
+        const double wd83 = 0.0351648539*wd72;
+        const double wd84 = 0.0351648539*wd73;
+        const double wd85 = 0.0351648539*wd74;
+        const double wd86 = 0.0351648539*wd75;
+        const double wd87 = 0.0351648539*wd76;
+        const double wd88 = 0.0351648539*wd77;
+        const double wd89 = 0.0351648539*wd78;
+        const double wd90 = 0.0351648539*wd79;
+        const double wd91 = 2*wt150;
+        const double wd92 = 2*wt146;
+        const double wd93 = -wd87 + 3.5853228e-05*wd40 - 0.004397643716423233*wd22;
+        const double t46 = 3.5853228e-05*wd33;
+        const double wd94 = t46 - wd90;
+        const double wd95 = t46 - wd89;
+        const double wd96 = t46 - wd88;
+        const double wd97 = wd54 - 3.5853228e-05*wd22;
+        const double t47 = 0.0022034437164232335*wd32;
+        const double wd98 = t47;
+        const double wd99 = t47 + wd81;
+        const double wd100 = t47 + wd80;
+        const double wd101 = wd82 + 0.0022034437164232335*wd41;
+        const double t48 = -3.5853228e-05*wt146;
+        const double wd102 = -t48 - wd43*wd62 - wd44*wd58;
+        const double wd103 = 0.004397643716423233*wd67 + 3.5853228e-05*wd68 + wd40*wt172 + wd82*wt147 - wd41*wt173 - wd43*wd63 - wd44*wd59 - wd83*wd91;
+        const double t49 = -0.004397643716423233*wd66 - 3.5853228e-05*wd69 + wd32*wt173 + wd43*wd64 + wd44*wd60 - wd33*wt172;
+        const double wd104 = -t49 - wd86*wd91;
+        const double wd105 = -t49 + wd81*wt147 - wd85*wd91;
+        const double wd106 = -t49 + wd80*wt147 - wd84*wd91;
+        const double wd107 = -t29;
+        const double wd108 = t30;
+        const double wd109 = wd55 - wt172;
+        const double wd110 = wd56 + 3.5853228e-05*wd67 + dq[4 * SYMDYN_BLOCK + k]*wd101 + wd22*wt172 + wd41*wt174 + wd82*wt150 + wd87*wt146;
+        const double t50 = wd57 + 3.5853228e-05*wd66 + wd32*wt174;
+        const double wd111 = t50 + dq[4 * SYMDYN_BLOCK + k]*wd98 + wd90*wt146;
+        const double wd112 = t50 + dq[4 * SYMDYN_BLOCK + k]*wd99 + wd81*wt150 + wd89*wt146;
+        const double wd113 = t50 + dq[4 * SYMDYN_BLOCK + k]*wd100 + wd80*wt150 + wd88*wt146;
+        const double wd114 = -t27;
+        const double wd115 = wt173 - 0.0022034437164232335*wt147 - 3.5853228e-05*dq[4 * SYMDYN_BLOCK + k] + wd44*wd62 - wd43*wd58;
+        const double wd116 = 0.0022034437164232335*wd70 + wd44*wd63 + wd87*wt147 - dq[4 * SYMDYN_BLOCK + k]*wd97 - wd22*wt173 - wd40*wt174 - wd43*wd59 - wd83*wd92;
+        const double t51 = -0.0022034437164232335*wd71 + dq[4 * SYMDYN_BLOCK + k]*wd53 + wd33*wt174 + wd43*wd60 - wd44*wd64;
+        const double wd117 = -t51 + wd90*wt147 - wd86*wd92;
+        const double wd118 = -t51 + wd89*wt147 - wd85*wd92;
+        const double wd119 = -t51 + wd88*wt147 - wd84*wd92;
+        const double wd120 = -0.00033822*dq[4 * SYMDYN_BLOCK + k];
+        const double wd121 = t28;
+        const double wd122 = 0.0351648539*wd22;
+        const double wd123 = t25[k]*wt143 - t26[k]*wt141;
+        const double wd124 = -0.0351648539*wd32;
+        const double wd125 = wd122*wd32;
+        const double wd126 = -0.0351648539*wd41;
+        const double wd127 = -0.0351648539*wd33;
+        const double wd128 = wd122*wd33;
+        const double wd129 = wd23*wt99 - wd22*wt98;
+        const double wd130 = -wd23*wt102;
+        const double wd131 = wd22*wt102;
+        const double t52 = 0.09465*wd124;
+        const double wd132 = -t52;
+        const double wd133 = -0.150887345*wd24 - 0.09465*wd125;
+        const double wd134 = -t52 - 0.150887345*wd26;
+        const double wd135 = -t52 - 0.150887345*wd25;
+        const double wd136 = -0.150887345*wd27 - 0.09465*wd126;
+        const double wd137 = -0.09465*wd127;
+        const double wd138 = -0.150887345*wd30 - 0.09465*wd128;
+        const double wd139 = -0.150887345*wd28;
+        const double wd140 = -0.150887345*wd29;
+        const double wd141 = 2*wt102;
+        const double wd142 = 2*wt98;
+        const double wd143 = -3.5853228e-05 - wd94;
+        const double wd144 = -3.5853228e-05 - wd95;
+        const double wd145 = -3.5853228e-05 - wd96;
+        const double wd146 = -0.00033822*wd32;
+        const double t53 = wd32*wd53;
+        const double wd147 = -t53 + wd33*wd98;
+        const double wd148 = -t53 + wd33*wd99;
+        const double wd149 = -t53 + wd100*wd33;
+        const double wd150 = wd133 + 0.01507784113165*wd23 + wd101*wd33 - wd32*wd97;
+        const double wd151 = wd132 - 3.5853228e-05*wd32;
+        const double wd152 = wd109*wd33 + wd115*wd32 + wd132*wt99;
+        const double wd153 = 0.01727204113165*wd129 - 3.5853228e-05*wd130 + wd110*wd33 + wd116*wd32 + wd133*wt99 + wd22*wt124 - wd136*wd141 - wd23*wt125;
+        const double t54 = -3.5853228e-05*wt98;
+        const double wd154 = t54 + wd111*wd33 + wd117*wd32 - wd132*wd141;
+        const double wd155 = t54 + wd112*wd33 + wd118*wd32 - wd134*wd141;
+        const double wd156 = t54 + wd113*wd33 + wd119*wd32 - wd135*wd141;
+        const double wd157 = wd120*wd32;
+        const double wd158 = -t23;
+        const double wd159 = t24;
+        const double wd160 = -wd102 + dq[3 * SYMDYN_BLOCK + k]*wd151 + wd132*wt102 + wd137*wt98;
+        const double wd161 = -wd103 - 3.5853228e-05*wd129 + dq[3 * SYMDYN_BLOCK + k]*wd150 + wd133*wt102 + wd138*wt98 + wd23*wt126;
+        const double wd162 = -wd104 - wt124 + dq[3 * SYMDYN_BLOCK + k]*wd147;
+        const double t55 = -wt124;
+        const double wd163 = t55 - wd105 + dq[3 * SYMDYN_BLOCK + k]*wd148 + wd140*wt98;
+        const double wd164 = t55 - wd106 + dq[3 * SYMDYN_BLOCK + k]*wd149 + wd139*wt98;
+        const double wd165 = dq[3 * SYMDYN_BLOCK + k]*wd146;
+        const double wd166 = -t21;
+        const double wd167 = 0.004397643716423233*dq[3 * SYMDYN_BLOCK + k] + wd115*wd33 + wd137*wt99 - wd109*wd32;
+        const double wd168 = 0.01507784113165*wd131 + dq[3 * SYMDYN_BLOCK + k]*wd93 + wd116*wd33 + wd138*wt99 - wd110*wd32 - wd136*wd142 - wd22*wt126;
+        const double t56 = -wt125 + 0.01507784113165*wt99;
+        const double wd169 = -t56 + wd117*wd33 - dq[3 * SYMDYN_BLOCK + k]*wd143 - wd111*wd32 - wd132*wd142;
+        const double wd170 = -t56 + wd118*wd33 + wd140*wt99 - dq[3 * SYMDYN_BLOCK + k]*wd144 - wd112*wd32 - wd134*wd142;
+        const double wd171 = -t56 + wd119*wd33 + wd139*wt99 - dq[3 * SYMDYN_BLOCK + k]*wd145 - wd113*wd32 - wd135*wd142;
+        const double wd172 = wd120*wd33;
+        const double wd173 = t22;
+        const double wd174 = -t19;
+        const double wd175 = t20;
+        const double wd176 = wd125 - 0.150887345*wd23;
+        const double wd177 = 0.150887345*wd14 + wd124*wd15;
+        const double wd178 = wd126*wd15 + wd128*wd14;
+        const double wd179 = wd127*wd14;
+        const double wd180 = 0.150887345*wd15 - wd124*wd14;
+        const double wd181 = wd128*wd15 - wd126*wd14;
+        const double wd182 = wd127*wd15;
+        const double wd183 = wd9*wt53 - wd8*wt52;
+        const double wd184 = wd8*wt56;
+        const double wd185 = 0.10915*wd124;
+        const double wd186 = 0.10915*wd176;
+        const double wd187 = -0.39225*wd124;
+        const double wd188 = -1.581128025*wd10 - 0.39225*wd176;
+        const double wd189 = 0.10915*wd177;
+        const double wd190 = 0.10915*wd178;
+        const double wd191 = 0.10915*wd179;
+        const double t57 = 0.39225*wd177;
+        const double wd192 = -t57;
+        const double wd193 = -t57 - 1.581128025*wd11;
+        const double wd194 = -0.39225*wd178;
+        const double wd195 = -0.39225*wd179;
+        const double wd196 = 0.10915*wd180;
+        const double wd197 = 0.10915*wd181;
+        const double wd198 = 0.10915*wd182;
+        const double t58 = 0.39225*wd180;
+        const double wd199 = -t58;
+        const double wd200 = -t58 - 1.581128025*wd12;
+        const double wd201 = -0.39225*wd181;
+        const double wd202 = -0.39225*wd182;
+        const double wd203 = 2*wt56;
+        const double wd204 = -wd185 - wd202;
+        const double wd205 = -wd186 - wd201;
+        const double wd206 = 2*wt53;
+        const double wd207 = 2*wt52;
+        const double wd208 = wd187 + wd198;
+        const double wd209 = wd188 + wd197;
+        const double wd210 = wd198 - wd187 - 0.004397643716423233*wd15 + wd14*wd151;
+        const double wd211 = wd197 - wd188 + wd14*wd150 - wd15*wd93;
+        const double wd212 = wd196 + wd14*wd147 + wd143*wd15;
+        const double wd213 = wd196 + wd14*wd148 + wd144*wd15;
+        const double wd214 = wd196 + wd14*wd149 + wd145*wd15;
+        const double wd215 = wd14*wd146;
+        const double wd216 = -wd191 + 0.004397643716423233*wd14 + wd15*wd151;
+        const double wd217 = -wd190 - 0.564651458821875*wd9 + wd14*wd93 + wd15*wd150;
+        const double wd218 = -wd189 + wd147*wd15 - wd14*wd143;
+        const double t59 = -0.12616948429125 + wd189;
+        const double wd219 = -t59 + wd148*wd15 - wd14*wd144;
+        const double wd220 = -t59 + wd149*wd15 - wd14*wd145;
+        const double wd221 = wd146*wd15;
+        const double wd222 = wd152 + wd191*wt53 + wd208*wt52 - wd202*wd203;
+        const double wd223 = wd153 + 0.12616948429125*wd184 + 0.568746458821875*wd183 + wd190*wt53 + wd209*wt52 + wd8*wt78 - wd201*wd203;
+        const double t60 = wd189*wt53 + wd196*wt52;
+        const double t61 = t60 - wd199*wd203;
+        const double wd224 = t61 + wd154;
+        const double t62 = -0.12616948429125*wt53;
+        const double wd225 = t61 + t62 + wd155;
+        const double wd226 = t60 + t62 + wd156 - wd200*wd203;
+        const double wd227 = -t15;
+        const double wd228 = t16;
+        const double wd229 = dq[2 * SYMDYN_BLOCK + k]*wd216 + wd14*wd167 + wd15*wd160 + wd191*wt56 + wd195*wt52 + wd204*wd206;
+        const double wd230 = dq[2 * SYMDYN_BLOCK + k]*wd217 + wd14*wd168 + wd15*wd161 + wd190*wt56 + wd194*wt52 + wd205*wd206 + wd9*wt79;
+        const double t63 = wd189*wt56;
+        const double t64 = t63 + wd192*wt52 - wd199*wd206;
+        const double wd231 = t64 + dq[2 * SYMDYN_BLOCK + k]*wd218 + wd14*wd169 + wd15*wd162;
+        const double t65 = -wt78;
+        const double wd232 = t64 + t65 + dq[2 * SYMDYN_BLOCK + k]*wd219 + wd14*wd170 + wd15*wd163;
+        const double wd233 = t63 + t65 + dq[2 * SYMDYN_BLOCK + k]*wd220 + wd14*wd171 + wd15*wd164 + wd193*wt52 - wd200*wd206;
+        const double wd234 = dq[2 * SYMDYN_BLOCK + k]*wd221 + wd14*wd172 + wd15*wd165;
+        const double wd235 = -t13;
+        const double wd236 = wd15*wd167 + wd195*wt53 + wd208*wt56 - dq[2 * SYMDYN_BLOCK + k]*wd210 - wd14*wd160 - wd185*wd207;
+        const double wd237 = 0.12616948429125*wd183 - 0.564651458821875*wd184 + wd15*wd168 + wd194*wt53 + wd209*wt56 - dq[2 * SYMDYN_BLOCK + k]*wd211 - wd14*wd161 - wd186*wd207 - wd8*wt79;
+        const double t66 = wd196*wt56;
+        const double t67 = t66 + wd192*wt53;
+        const double wd238 = t67 + wd15*wd169 - dq[2 * SYMDYN_BLOCK + k]*wd212 - wd14*wd162;
+        const double t68 = 0.564651458821875*wt53;
+        const double wd239 = t67 + t68 + wd15*wd170 - dq[2 * SYMDYN_BLOCK + k]*wd213 - wd14*wd163;
+        const double wd240 = t66 + t68 + wd15*wd171 + wd193*wt53 - dq[2 * SYMDYN_BLOCK + k]*wd214 - wd14*wd164;
+        const double wd241 = wd15*wd172 - dq[2 * SYMDYN_BLOCK + k]*wd215 - wd14*wd165;
+        const double wd242 = t14;
+        const double wd243 = -1.581128025 + wd177;
+        const double wd244 = -t11;
+        const double wd245 = t12;
+        const double t69 = wd180*wd4;
+        const double wd246 = t69 + wd177*wd5;
+        const double wd247 = t69 + wd243*wd5;
+        const double wd248 = wd178*wd5 + wd181*wd4;
+        const double wd249 = wd179*wd5 + wd182*wd4;
+        const double wd250 = wd180*wd5 - wd177*wd4;
+        const double wd251 = wd180*wd5 - wd243*wd4;
+        const double wd252 = wd181*wd5 - wd178*wd4;
+        const double wd253 = wd182*wd5 - wd179*wd4;
+        const double wd254 = wd176 + 1.581128025*wd8;
+        const double wd255 = wd1*wt12 - wd2*wt11;
+        const double wd256 = dq[1 * SYMDYN_BLOCK + k]*wd2;
+        const double wd257 = -0.425*wd124;
+        const double wd258 = -0.425*wd254;
+        const double wd259 = -0.425*wd246;
+        const double wd260 = -0.425*wd247;
+        const double wd261 = -0.425*wd248;
+        const double wd262 = -0.425*wd249;
+        const double wd263 = -0.425*wd250;
+        const double wd264 = -0.425*wd251;
+        const double wd265 = -0.425*wd252;
+        const double wd266 = -0.425*wd253;
+        const double wd267 = 2*dq[1 * SYMDYN_BLOCK + k];
+        const double wd268 = 2*wt12;
+        const double wd269 = -wd257 + wd210*wd5 + wd216*wd4;
+        const double wd270 = -wd258 + wd211*wd5 + wd217*wd4;
+        const double wd271 = wd212*wd5 + wd218*wd4;
+        const double wd272 = wd213*wd5 + wd219*wd4;
+        const double wd273 = wd214*wd5 + wd220*wd4;
+        const double wd274 = wd215*wd5 + wd221*wd4;
+        const double wd275 = wd216*wd5 - wd210*wd4;
+        const double wd276 = -1.3829999041666667*wd1 + wd217*wd5 - wd211*wd4;
+        const double wd277 = wd218*wd5 - wd212*wd4;
+        const double wd278 = wd219*wd5 - wd213*wd4;
+        const double wd279 = 0.348680848125 + wd220*wd5 - wd214*wd4;
+        const double wd280 = wd221*wd5 - wd215*wd4;
+        const double wd281 = -t6;
+        const double wd282 = t7;
+        const double wd283 = dq[1 * SYMDYN_BLOCK + k]*wd275 + wd229*wd5 + wd236*wd4 + wd262*wt11 - wd266*wd268;
+        const double wd284 = dq[1 * SYMDYN_BLOCK + k]*wd276 + wd1*wt36 + wd230*wd5 + wd237*wd4 + wd261*wt11 - wd265*wd268;
+        const double wd285 = dq[1 * SYMDYN_BLOCK + k]*wd277 + wd231*wd5 + wd238*wd4 + wd259*wt11 - wd263*wd268;
+        const double t70 = wd260*wt11 - wd264*wd268;
+        const double wd286 = t70 + dq[1 * SYMDYN_BLOCK + k]*wd278 + wd232*wd5 + wd239*wd4;
+        const double wd287 = t70 - wt35 + dq[1 * SYMDYN_BLOCK + k]*wd279 + wd233*wd5 + wd240*wd4;
+        const double wd288 = dq[1 * SYMDYN_BLOCK + k]*wd280 + wd234*wd5 + wd241*wd4;
+        const double wd289 = -t4;
+        const double wd290 = dq[1 * SYMDYN_BLOCK + k]*wd257 + wd236*wd5 + wd262*wt12 - dq[1 * SYMDYN_BLOCK + k]*wd269 - wd229*wd4;
+        const double wd291 = 0.348680848125*wd255 - 1.3829999041666667*wd256 + dq[1 * SYMDYN_BLOCK + k]*wd258 + wd237*wd5 + wd261*wt12 - dq[1 * SYMDYN_BLOCK + k]*wd270 - wd2*wt36 - wd230*wd4;
+        const double wd292 = wd238*wd5 + wd259*wt12 - dq[1 * SYMDYN_BLOCK + k]*wd271 - wd231*wd4;
+        const double wd293 = wd239*wd5 + wd260*wt12 - dq[1 * SYMDYN_BLOCK + k]*wd272 - wd232*wd4;
+        const double wd294 = 1.3829999041666667*wt12 + wd240*wd5 + wd260*wt12 - dq[1 * SYMDYN_BLOCK + k]*wd273 - wd233*wd4;
+        const double wd295 = wd241*wd5 - dq[1 * SYMDYN_BLOCK + k]*wd274 - wd234*wd4;
+        const double wd296 = t5;
+        const double wd297 = -3.866395 + wd247;
+        const double wd298 = -t1;
+        const double wd299 = t3;
+        const double t71 = wd251*wd299;
+        const double t72 = wd180*wd245;
+        const double t73 = t72 + wd243*wd244;
+        const double t74 = 0.150887345*wd175 + wd124*wd174;
+        const double t75 = wd31 + wd107*wd53;
+        const double t76 = wd32*wd45 + wd60*wd61 + wd64*wd65;
+        const double t77 = wd264*wd267;
+        const double t78 = -wd53*wt146;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wd0 + wd248*wd298 + wd252*wd299 + wd270*wd281 + wd276*wd282 + wd284*wd289 + wd291*wd296;
+        out[2 * SYMDYN_BLOCK + k] = wd1*wd6 + wd178*wd244 + wd181*wd245 + wd2*wd3 + wd211*wd227 + wd217*wd228 + wd230*wd235 + wd237*wd242;
+        out[3 * SYMDYN_BLOCK + k] = wd126*wd174 + wd128*wd175 + wd13*wd8 + wd150*wd159 + wd16*wd9 + wd161*wd166 + wd168*wd173 + wd18*wd19 + wd20*wd21 - wd158*wd93;
+        out[4 * SYMDYN_BLOCK + k] = wd101*wd108 + wd107*wd97 + wd110*wd114 + wd116*wd121 + wd122*wd123 + wd23*wd34 + wd30*wd39 + wd35*wd36;
+        out[5 * SYMDYN_BLOCK + k] = wd22*wd42 + wd41*wd45 + wd59*wd61 + wd63*wd65;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = t71 + wd273*wd281 + wd279*wd282 + wd287*wd289 + wd294*wd296 + wd297*wd298;
+        out[8 * SYMDYN_BLOCK + k] = t73 - 0.425*wd7 + wd214*wd227 + wd220*wd228 + wd233*wd235 + wd240*wd242;
+        out[9 * SYMDYN_BLOCK + k] = t74 + wd12*wd21 + wd145*wd158 + wd149*wd159 + wd164*wd166 + wd17*wd19 + wd171*wd173;
+        out[10 * SYMDYN_BLOCK + k] = t75 + wd100*wd108 + wd113*wd114 + wd119*wd121 + wd37*wd39;
+        out[11 * SYMDYN_BLOCK + k] = t76;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = t71 + wd247*wd298 + wd272*wd281 + wd278*wd282 + wd286*wd289 + wd293*wd296;
+        out[14 * SYMDYN_BLOCK + k] = t73 + wd213*wd227 + wd219*wd228 + wd232*wd235 + wd239*wd242;
+        out[15 * SYMDYN_BLOCK + k] = t74 - 0.39225*wd19 + wd144*wd158 + wd148*wd159 + wd163*wd166 + wd170*wd173;
+        out[16 * SYMDYN_BLOCK + k] = t75 + wd108*wd99 + wd112*wd114 + wd118*wd121 + wd38*wd39;
+        out[17 * SYMDYN_BLOCK + k] = t76;
+        out[18 * SYMDYN_BLOCK + k] = 0;
+        out[19 * SYMDYN_BLOCK + k] = wd246*wd298 + wd250*wd299 + wd271*wd281 + wd277*wd282 + wd285*wd289 + wd292*wd296;
+        out[20 * SYMDYN_BLOCK + k] = t72 + wd177*wd244 + wd212*wd227 + wd218*wd228 + wd231*wd235 + wd238*wd242;
+        out[21 * SYMDYN_BLOCK + k] = t74 + wd143*wd158 + wd147*wd159 + wd162*wd166 + wd169*wd173;
+        out[22 * SYMDYN_BLOCK + k] = t75 + 0.09465*wd39 + wd108*wd98 + wd111*wd114 + wd117*wd121;
+        out[23 * SYMDYN_BLOCK + k] = t76;
+        out[24 * SYMDYN_BLOCK + k] = 0;
+        out[25 * SYMDYN_BLOCK + k] = wd249*wd298 + wd253*wd299 + wd269*wd281 + wd275*wd282 + wd283*wd289 + wd290*wd296;
+        out[26 * SYMDYN_BLOCK + k] = wd179*wd244 + wd182*wd245 + wd210*wd227 + wd216*wd228 + wd229*wd235 + wd236*wd242;
+        out[27 * SYMDYN_BLOCK + k] = -0.004397643716423233*wd158 + wd127*wd175 + wd151*wd159 + wd160*wd166 + wd167*wd173;
+        out[28 * SYMDYN_BLOCK + k] = 3.5853228e-05*wd107 - 0.0351648539*wd123 + wd109*wd114 + wd115*wd121;
+        out[29 * SYMDYN_BLOCK + k] = -wd42 + wd58*wd61 + wd62*wd65;
+        out[30 * SYMDYN_BLOCK + k] = 0;
+        out[31 * SYMDYN_BLOCK + k] = wd274*wd281 + wd280*wd282 + wd288*wd289 + wd295*wd296;
+        out[32 * SYMDYN_BLOCK + k] = wd215*wd227 + wd221*wd228 + wd234*wd235 + wd241*wd242;
+        out[33 * SYMDYN_BLOCK + k] = wd146*wd159 + wd165*wd166 + wd172*wd173;
+        out[34 * SYMDYN_BLOCK + k] = 0.00033822*wd107 + wd120*wd121;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+        out[36 * SYMDYN_BLOCK + k] = wd1*wd291 + wd2*wd284;
+        out[37 * SYMDYN_BLOCK + k] = wd223 + 0.348680848125*wd256 + 1.3981073041666667*wd255 + wd2*wt35 + wd258*wt11 + wd276*wt12 - wd265*wd267 - wd270*wt11;
+        out[38 * SYMDYN_BLOCK + k] = wd223 + wd217*wt53 - wd211*wt52;
+        out[39 * SYMDYN_BLOCK + k] = wd153 + wd150*wt99 + wd93*wt98;
+        out[40 * SYMDYN_BLOCK + k] = wd103 + wd101*wt147 - wd97*wt146;
+        out[41 * SYMDYN_BLOCK + k] = wd56;
+        out[42 * SYMDYN_BLOCK + k] = wd1*wd294 + wd2*wd287;
+        out[43 * SYMDYN_BLOCK + k] = wd226 - t77 - 0.348680848125*wt12 + wd279*wt12 - wd273*wt11;
+        out[44 * SYMDYN_BLOCK + k] = wd226 + wd220*wt53 - wd214*wt52;
+        out[45 * SYMDYN_BLOCK + k] = wd156 + wd149*wt99 - wd145*wt98;
+        out[46 * SYMDYN_BLOCK + k] = t78 + wd106 + wd100*wt147;
+        out[47 * SYMDYN_BLOCK + k] = wd57;
+        out[48 * SYMDYN_BLOCK + k] = wd1*wd293 + wd2*wd286;
+        out[49 * SYMDYN_BLOCK + k] = wd225 - t77 + wd278*wt12 - wd272*wt11;
+        out[50 * SYMDYN_BLOCK + k] = wd225 + wd219*wt53 - wd213*wt52;
+        out[51 * SYMDYN_BLOCK + k] = wd155 + wd148*wt99 - wd144*wt98;
+        out[52 * SYMDYN_BLOCK + k] = t78 + wd105 + wd99*wt147;
+        out[53 * SYMDYN_BLOCK + k] = wd57;
+        out[54 * SYMDYN_BLOCK + k] = wd1*wd292 + wd2*wd285;
+        out[55 * SYMDYN_BLOCK + k] = wd224 + wd277*wt12 - wd263*wd267 - wd271*wt11;
+        out[56 * SYMDYN_BLOCK + k] = wd224 + wd218*wt53 - wd212*wt52;
+        out[57 * SYMDYN_BLOCK + k] = wd154 + wd147*wt99 - wd143*wt98;
+        out[58 * SYMDYN_BLOCK + k] = t78 + wd104 + wd98*wt147;
+        out[59 * SYMDYN_BLOCK + k] = wd57;
+        out[60 * SYMDYN_BLOCK + k] = wd1*wd290 + wd2*wd283;
+        out[61 * SYMDYN_BLOCK + k] = wd222 + wd257*wt11 + wd275*wt12 - wd266*wd267 - wd269*wt11;
+        out[62 * SYMDYN_BLOCK + k] = wd222 + wd216*wt53 - wd210*wt52;
+        out[63 * SYMDYN_BLOCK + k] = wd152 + 0.004397643716423233*wt98 + wd151*wt99;
+        out[64 * SYMDYN_BLOCK + k] = t48 + wd102;
+        out[65 * SYMDYN_BLOCK + k] = wd55;
+        out[66 * SYMDYN_BLOCK + k] = wd1*wd295 + wd2*wd288;
+        out[67 * SYMDYN_BLOCK + k] = wd157 + wd280*wt12 - wd274*wt11;
+        out[68 * SYMDYN_BLOCK + k] = wd157 + wd221*wt53 - wd215*wt52;
+        out[69 * SYMDYN_BLOCK + k] = wd157 + wd146*wt99;
+        out[70 * SYMDYN_BLOCK + k] = -0.00033822*wt146;
+        out[71 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[72 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        ur5_dtau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 72, used, out + first * 72);
+    }
+}
+
 /* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
 static int ur5_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
@@ -2526,3 +5093,172 @@ int ur5_dfd_batch(long count, const double *q, const double *dq, const double *t
     }
     return failures;
 }
+
+/* The energies of a block: 1/2 dq^T M dq and V. */
+static void ur5_simulation_energy(const double *q, const double *dq, double *kinetic, double *potential)
+{
+    double mass[36 * SYMDYN_BLOCK];
+    ur5_M_kernel(q, mass);
+    ur5_V_kernel(q, potential);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double sum = 0.0;
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j)
+                sum += dq[i * SYMDYN_BLOCK + k] * mass[(i * 6 + j) * SYMDYN_BLOCK + k] * dq[j * SYMDYN_BLOCK + k];
+        kinetic[k] = 0.5 * sum;
+    }
+}
+
+/* One stage: the acceleration, the power (tau - friction) . dq and the energy flow
+   |tau . dq| + |friction . dq|; status[k] is 1 where M was not positive definite. */
+static void ur5_simulation_rates(const double *q, const double *dq, const double *torque, double *acceleration, double *power, double *flow, double *status)
+{
+    double friction[6 * SYMDYN_BLOCK];
+    double stage_status[SYMDYN_BLOCK];
+    ur5_fd_kernel(q, dq, torque, acceleration, stage_status);
+    ur5_friction_kernel(dq, friction);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double net = 0.0, applied = 0.0, lost = 0.0;
+        for (int i = 0; i < 6; ++i) {
+            const int at = i * SYMDYN_BLOCK + k;
+            net += (torque[at] - friction[at]) * dq[at];
+            applied += torque[at] * dq[at];
+            lost += friction[at] * dq[at];
+        }
+        power[k] = net;
+        flow[k] = fabs(applied) + fabs(lost);
+        if (stage_status[k] > status[k]) status[k] = stage_status[k];
+    }
+}
+
+static void ur5_simulation_record(long first, int used, long sample, long samples, const double *q, const double *dq, const double *kinetic, const double *potential, const double *work, const long *failed, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out)
+{
+    for (int k = 0; k < used; ++k) {
+        const long at = (first + k) * samples + sample;
+        const int dead = failed[k] >= 0;
+        for (int i = 0; i < 6; ++i) {
+            q_out[at * 6 + i] = dead ? NAN : q[i * SYMDYN_BLOCK + k];
+            dq_out[at * 6 + i] = dead ? NAN : dq[i * SYMDYN_BLOCK + k];
+        }
+        kinetic_out[at] = dead ? NAN : kinetic[k];
+        potential_out[at] = dead ? NAN : potential[k];
+        work_out[at] = dead ? NAN : work[k];
+    }
+}
+
+int ur5_simulate(long count, long steps, long every, int method, double dt, double drift_tolerance, double energy_floor, const double *q0, const double *dq0, const double *tau, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out, long *failed_step, int *failure)
+{
+    const int n = 6;
+    const long samples = steps / every + 1;
+    const double half = 0.5 * dt, sixth = dt / 6.0;
+    double q[6 * SYMDYN_BLOCK], dq[6 * SYMDYN_BLOCK], torque[6 * SYMDYN_BLOCK];
+    double a1[6 * SYMDYN_BLOCK], a2[6 * SYMDYN_BLOCK], a3[6 * SYMDYN_BLOCK], a4[6 * SYMDYN_BLOCK];
+    double q2[6 * SYMDYN_BLOCK], v2[6 * SYMDYN_BLOCK], q3[6 * SYMDYN_BLOCK], v3[6 * SYMDYN_BLOCK];
+    double q4[6 * SYMDYN_BLOCK], v4[6 * SYMDYN_BLOCK];
+    double p1[SYMDYN_BLOCK], p2[SYMDYN_BLOCK], p3[SYMDYN_BLOCK], p4[SYMDYN_BLOCK];
+    double f1[SYMDYN_BLOCK], f2[SYMDYN_BLOCK], f3[SYMDYN_BLOCK], f4[SYMDYN_BLOCK];
+    double kinetic[SYMDYN_BLOCK], potential[SYMDYN_BLOCK], kinetic0[SYMDYN_BLOCK], potential0[SYMDYN_BLOCK];
+    double work[SYMDYN_BLOCK], flow[SYMDYN_BLOCK], scale[SYMDYN_BLOCK], singular[SYMDYN_BLOCK];
+    long failed[SYMDYN_BLOCK];
+    int reason[SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q0 + first * n, n, used, q);
+        symdyn_block_gather(dq0 + first * n, n, used, dq);
+        symdyn_block_gather(tau + first * n, n, used, torque);
+        ur5_simulation_energy(q, dq, kinetic0, potential0);
+        for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+            kinetic[k] = kinetic0[k];
+            potential[k] = potential0[k];
+            work[k] = 0.0;
+            flow[k] = 0.0;
+            scale[k] = fabs(kinetic0[k]);
+            singular[k] = 0.0;
+            failed[k] = -1;
+            reason[k] = 0;
+        }
+        ur5_simulation_record(first, used, 0, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+        for (long step = 0; step < steps; ++step) {
+            if (method == 0) {
+                /* the work and the energy flow are integrated by the same stages */
+                ur5_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q2[i] = q[i] + half * dq[i];
+                    v2[i] = dq[i] + half * a1[i];
+                }
+                ur5_simulation_rates(q2, v2, torque, a2, p2, f2, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q3[i] = q[i] + half * v2[i];
+                    v3[i] = dq[i] + half * a2[i];
+                }
+                ur5_simulation_rates(q3, v3, torque, a3, p3, f3, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q4[i] = q[i] + dt * v3[i];
+                    v4[i] = dq[i] + dt * a3[i];
+                }
+                ur5_simulation_rates(q4, v4, torque, a4, p4, f4, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    const double velocity = dq[i];
+                    q[i] = q[i] + sixth * (velocity + 2 * v2[i] + 2 * v3[i] + v4[i]);
+                    dq[i] = velocity + sixth * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + sixth * (p1[k] + 2 * p2[k] + 2 * p3[k] + p4[k]);
+                    flow[k] += sixth * (f1[k] + 2 * f2[k] + 2 * f3[k] + f4[k]);
+                }
+            } else {
+                ur5_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    dq[i] = dq[i] + dt * a1[i];
+                    q[i] = q[i] + dt * dq[i];
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + dt * p1[k];
+                    flow[k] += dt * f1[k];
+                }
+            }
+            ur5_simulation_energy(q, dq, kinetic, potential);
+            int alive = 0;
+            for (int k = 0; k < used; ++k) {
+                if (failed[k] >= 0) continue;
+                int finite = 1;
+                for (int i = 0; i < n; ++i)
+                    finite &= isfinite(q[i * SYMDYN_BLOCK + k]) && isfinite(dq[i * SYMDYN_BLOCK + k]);
+                if (!finite) {
+                    failed[k] = step + 1;
+                    reason[k] = singular[k] > 0.0 ? 3 : 1;
+                    continue;
+                }
+                const double moved = fabs(potential[k] - potential0[k]);
+                if (fabs(kinetic[k]) > scale[k]) scale[k] = fabs(kinetic[k]);
+                if (moved > scale[k]) scale[k] = moved;
+                if (fabs(work[k]) > scale[k]) scale[k] = fabs(work[k]);
+                if (flow[k] > scale[k]) scale[k] = flow[k];
+                if (isfinite(drift_tolerance)) {
+                    const double residual = kinetic[k] + potential[k] - kinetic0[k] - potential0[k] - work[k];
+                    if (fabs(residual) > drift_tolerance * scale[k] + energy_floor) {
+                        failed[k] = step + 1;
+                        reason[k] = 2;
+                        continue;
+                    }
+                }
+                ++alive;
+            }
+            if ((step + 1) % every == 0)
+                ur5_simulation_record(first, used, (step + 1) / every, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+            if (alive == 0) {
+                for (long sample = (step + 1) / every + 1; sample < samples; ++sample)
+                    ur5_simulation_record(first, used, sample, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+                break;
+            }
+        }
+        for (int k = 0; k < used; ++k) {
+            failed_step[first + k] = failed[k];
+            failure[first + k] = reason[k];
+            failures += failed[k] >= 0;
+        }
+    }
+    return failures;
+}
+

@@ -3,6 +3,83 @@
 #include "ur5_urdf_dynamics.h"
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
+/* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
+ * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with
+ * -march=native for wider vectors and -fno-math-errno for sqrt).  Their sin and cos are the
+ * polynomials below (fdlibm's kernels after a three-part Cody-Waite reduction, within a few
+ * ulp of <math.h>, which takes over beyond |x| = SYMDYN_TRIG_LIMIT), so their results agree
+ * with the single-state functions to about 1e-15 relative; every state is computed the same
+ * way wherever it falls in a batch (a partial last block is padded). */
+#ifndef SYMDYN_BLOCK
+#define SYMDYN_BLOCK 8
+#endif
+#define SYMDYN_TRIG_LIMIT 1.0e5
+
+/* x = j pi/2 + r with |r| <= pi/4 (round-to-nearest by the 1.5 * 2^52 shift; pi/2 in three
+   33-bit parts, written as C99 hexadecimal literals to show their bits, so j * part is exact
+   for |j| < 2^20), and the quadrant j mod 4. */
+static inline double symdyn_block_reduce(double x, double *quadrant)
+{
+    const double shift = 6755399441055744.0;
+    const double j = (x * 6.36619772367581382433e-01 + shift) - shift;
+    *quadrant = j - 4.0 * (((j * 0.25 - 0.375) + shift) - shift);
+    return ((x - j * 0x1.921fb544p+0) - j * 0x1.0b4611a6p-34) - j * 0x1.3198a2ep-69;
+}
+
+/* fdlibm's __kernel_sin and __kernel_cos on [-pi/4, pi/4] (tail y = 0). */
+static inline double symdyn_block_kernel_sin(double r)
+{
+    const double z = r * r;
+    return r + z * r * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
+        + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
+        + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+
+static inline double symdyn_block_kernel_cos(double r)
+{
+    const double z = r * r;
+    const double tail = z * (4.16666666666666019037e-02 + z * (-1.38888888888741095749e-03
+        + z * (2.48015872894767294178e-05 + z * (-2.75573143513906633035e-07
+        + z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    const double half = 0.5 * z;
+    const double w = 1.0 - half;
+    return w + (((1.0 - w) - half) + z * tail);
+}
+
+static inline double symdyn_block_sin(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double odd = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_cos(r)
+                                                              : symdyn_block_kernel_sin(r);
+    return quadrant >= 2.0 ? -odd : odd;
+}
+
+static inline double symdyn_block_cos(double x)
+{
+    double quadrant;
+    const double r = symdyn_block_reduce(x, &quadrant);
+    const double even = (quadrant == 1.0 || quadrant == 3.0) ? symdyn_block_kernel_sin(r)
+                                                               : symdyn_block_kernel_cos(r);
+    return (quadrant == 1.0 || quadrant == 2.0) ? -even : even;
+}
+
+/* Rows [0, used) of a (count, size) array into block[size][SYMDYN_BLOCK]; the lanes past
+   `used` repeat the last row. */
+static void symdyn_block_gather(const double *rows, int size, int used, double *block)
+{
+    for (int lane = 0; lane < SYMDYN_BLOCK; ++lane) {
+        const double *row = rows + (long)(lane < used ? lane : used - 1) * size;
+        for (int i = 0; i < size; ++i) block[i * SYMDYN_BLOCK + lane] = row[i];
+    }
+}
+
+static void symdyn_block_scatter(const double *block, int size, int used, double *rows)
+{
+    for (int lane = 0; lane < used; ++lane) {
+        for (int i = 0; i < size; ++i) rows[(long)lane * size + i] = block[i * SYMDYN_BLOCK + lane];
+    }
+}
 
 void ur5_urdf_M(const double *q, double *out)
 {
@@ -184,6 +261,221 @@ void ur5_urdf_M_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_urdf_M(q + k * 6, out + k * 36);
+    }
+}
+
+
+static void ur5_urdf_M_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t20[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t20[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t20[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.016911*t0[k];
+        const double wm1 = -0.0002254731454*t1[k];
+        const double wm2 = 0.016911*t1[k];
+        const double wm3 = 0.0002254731454*t0[k];
+        const double wm4 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm5 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm6 = t0[k]*wm3 + t1[k]*wm2;
+        const double wm7 = 0.10971 + wm4;
+        const double wm8 = -0.10971 + wm6;
+        const double wm9 = t2[k]*wm7;
+        const double wm10 = -0.126621*t3[k];
+        const double wm11 = -t2[k]*wm5;
+        const double wm12 = t3[k]*wm7;
+        const double wm13 = 0.126621*t2[k];
+        const double wm14 = -t3[k]*wm5;
+        const double wm15 = t2[k]*wm9 - t3[k]*wm10;
+        const double wm16 = t2[k]*wm10 + t3[k]*wm9;
+        const double wm17 = t2[k]*wm13 + t3[k]*wm12;
+        const double wm18 = 0.10971 + wm15;
+        const double wm19 = 0.11431883622975 + wm8;
+        const double wm20 = -0.001653980355 - wm14;
+        const double wm21 = -0.10971 + wm17;
+        const double wm22 = 0.017784735*t4[k];
+        const double wm23 = -0.017784735*t5[k];
+        const double t6 = t4[k]*wm11;
+        const double wm24 = t6 + t5[k]*wm18;
+        const double t7 = t5[k]*wm11;
+        const double wm25 = -t7 - t4[k]*wm19;
+        const double wm26 = t5[k]*wm16 - t4[k]*wm20;
+        const double wm27 = -t7 + t4[k]*wm18;
+        const double wm28 = -t6 + t5[k]*wm19;
+        const double wm29 = t4[k]*wm16 + t5[k]*wm20;
+        const double wm30 = t5[k]*wm24 - t4[k]*wm25;
+        const double wm31 = t4[k]*wm24 + t5[k]*wm25;
+        const double wm32 = t4[k]*wm27 + t5[k]*wm28;
+        const double wm33 = -wm31 + 0.39225*wm23;
+        const double wm34 = wm30 - 0.7845*wm22;
+        const double wm35 = 0.0020475 + wm32;
+        const double wm36 = 0.59360445167475 + wm34;
+        const double wm37 = -0.051322656825 + wm26;
+        const double wm38 = -0.0020475 + wm21;
+        const double wm39 = -1.598759275 + wm22;
+        const double t9 = t8[k]*wm23;
+        const double wm40 = -t9 - t10[k]*wm39;
+        const double t11 = t10[k]*wm23;
+        const double wm41 = -t11 + t8[k]*wm39;
+        const double t12 = t10[k]*wm33;
+        const double wm42 = -t12 + t8[k]*wm35;
+        const double t13 = t8[k]*wm33;
+        const double wm43 = t13 - t10[k]*wm36;
+        const double t14 = t8[k]*wm29;
+        const double wm44 = -t14 - t10[k]*wm37;
+        const double wm45 = t13 + t10[k]*wm35;
+        const double wm46 = t12 + t8[k]*wm36;
+        const double t15 = t10[k]*wm29;
+        const double wm47 = -t15 + t8[k]*wm37;
+        const double wm48 = t8[k]*wm42 - t10[k]*wm43;
+        const double wm49 = t10[k]*wm42 + t8[k]*wm43;
+        const double wm50 = t10[k]*wm45 + t8[k]*wm46;
+        const double wm51 = wm49 - 0.425*wm40;
+        const double t16 = 0.1197*wm40;
+        const double wm52 = wm44 - t16;
+        const double wm53 = wm50 - 0.85*wm41;
+        const double t17 = 0.1197*wm41;
+        const double wm54 = wm47 - t17;
+        const double wm55 = 0.0075537 + wm48;
+        const double wm56 = 1.76257323841 + wm53;
+        const double wm57 = 0.19371331275 + wm54;
+        const double wm58 = -0.0075537 + wm38;
+        const double wm59 = -4.4329225 + wm41;
+        const double t19 = t18[k]*wm40;
+        const double wm60 = t19 - t20[k]*wm59;
+        const double wm64 = t18[k]*wm52 - t20[k]*wm57;
+        const double wm65 = t18[k]*wm51 + t20[k]*wm55;
+        const double wm66 = t18[k]*wm56 + t20[k]*wm51;
+        const double wm70 = t18[k]*wm66 + t20[k]*wm65;
+        const double wm73 = 0.00333 + wm70;
+        const double wm74 = 0.41451981244275 + wm58;
+        const double wm76 = wm73 + wm74;
+        const double wm77 = wm55 + wm56;
+        const double wm79 = 0.13585*wm60;
+        const double wm81 = wm64 + wm79;
+        const double wm82 = wm35 + wm36;
+        const double wm83 = t16;
+        const double wm84 = t17;
+        const double wm85 = -0.425*wm41;
+        const double wm86 = wm83 - wm44;
+        const double wm87 = wm84 - wm47;
+        const double wm88 = wm82 + wm85;
+        const double wm90 = t19 - t20[k]*wm41;
+        const double wm91 = t18[k]*wm86 - t20[k]*wm87;
+        const double wm94 = 0.13585*wm90;
+        const double wm96 = wm94 - wm91;
+        const double wm97 = wm18 + wm19;
+        const double wm98 = -0.39225*wm22;
+        const double wm99 = wm97 + wm98;
+        const double wm100 = t11 - t8[k]*wm22;
+        const double wm101 = -t9 - t10[k]*wm22;
+        const double wm102 = t14 + t10[k]*wm26;
+        const double wm103 = t15 - t8[k]*wm26;
+        const double wm104 = 0.1197*wm101;
+        const double wm105 = -0.1197*wm100;
+        const double wm106 = 0.425*wm100;
+        const double wm107 = wm102 + wm104;
+        const double wm108 = wm103 + wm105;
+        const double wm109 = wm106 + wm99;
+        const double wm111 = t18[k]*wm101 + t20[k]*wm100;
+        const double wm112 = t18[k]*wm107 - t20[k]*wm108;
+        const double wm115 = 0.13585*wm111;
+        const double wm117 = wm115 - wm112;
+        const double wm118 = 0.126621 + wm7;
+        const double wm119 = -t7 + t4[k]*wm118;
+        const double wm120 = -t6 - t5[k]*wm118;
+        const double wm121 = -t10[k]*wm119 - t8[k]*wm120;
+        const double wm122 = t8[k]*wm119 - t10[k]*wm120;
+        const double wm123 = t18[k]*wm121 - t20[k]*wm122;
+        const double wm125 = -0.0171364731454*t3[k];
+        const double wm126 = 0.0171364731454*t2[k];
+        const double wm127 = t5[k]*wm125;
+        const double wm128 = t4[k]*wm125;
+        const double wm129 = -t10[k]*wm127 - t8[k]*wm128;
+        const double wm130 = t8[k]*wm127 - t10[k]*wm128;
+        const double wm131 = t18[k]*wm129 - t20[k]*wm130;
+        const double t21 = -wm123;
+        const double t22 = -wm131;
+        const double t23 = -wm14;
+        out[0 * SYMDYN_BLOCK + k] = wm76;
+        out[1 * SYMDYN_BLOCK + k] = wm81;
+        out[2 * SYMDYN_BLOCK + k] = wm96;
+        out[3 * SYMDYN_BLOCK + k] = wm117;
+        out[4 * SYMDYN_BLOCK + k] = t21;
+        out[5 * SYMDYN_BLOCK + k] = t22;
+        out[6 * SYMDYN_BLOCK + k] = wm81;
+        out[7 * SYMDYN_BLOCK + k] = wm77;
+        out[8 * SYMDYN_BLOCK + k] = wm88;
+        out[9 * SYMDYN_BLOCK + k] = wm109;
+        out[10 * SYMDYN_BLOCK + k] = t23;
+        out[11 * SYMDYN_BLOCK + k] = wm126;
+        out[12 * SYMDYN_BLOCK + k] = wm96;
+        out[13 * SYMDYN_BLOCK + k] = wm88;
+        out[14 * SYMDYN_BLOCK + k] = wm82;
+        out[15 * SYMDYN_BLOCK + k] = wm99;
+        out[16 * SYMDYN_BLOCK + k] = t23;
+        out[17 * SYMDYN_BLOCK + k] = wm126;
+        out[18 * SYMDYN_BLOCK + k] = wm117;
+        out[19 * SYMDYN_BLOCK + k] = wm109;
+        out[20 * SYMDYN_BLOCK + k] = wm99;
+        out[21 * SYMDYN_BLOCK + k] = wm97;
+        out[22 * SYMDYN_BLOCK + k] = t23;
+        out[23 * SYMDYN_BLOCK + k] = wm126;
+        out[24 * SYMDYN_BLOCK + k] = t21;
+        out[25 * SYMDYN_BLOCK + k] = t23;
+        out[26 * SYMDYN_BLOCK + k] = t23;
+        out[27 * SYMDYN_BLOCK + k] = t23;
+        out[28 * SYMDYN_BLOCK + k] = wm118;
+        out[29 * SYMDYN_BLOCK + k] = 0;
+        out[30 * SYMDYN_BLOCK + k] = t22;
+        out[31 * SYMDYN_BLOCK + k] = wm126;
+        out[32 * SYMDYN_BLOCK + k] = wm126;
+        out[33 * SYMDYN_BLOCK + k] = wm126;
+        out[34 * SYMDYN_BLOCK + k] = 0;
+        out[35 * SYMDYN_BLOCK + k] = 0.0171364731454;
+    }
+}
+
+void ur5_urdf_M_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_urdf_M_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
     }
 }
 
@@ -463,6 +755,316 @@ void ur5_urdf_C_batch(long count, const double *q, const double *dq, double *out
     }
 }
 
+
+static void ur5_urdf_C_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t26[SYMDYN_BLOCK];
+    double t29[SYMDYN_BLOCK];
+    double t30[SYMDYN_BLOCK];
+    double t89[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t26[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t29[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t30[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t89[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t26[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t29[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t30[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t89[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = t0[k]*t0[k];
+        const double t8 = t0[k]*t3[k];
+        const double t9 = t6[k]*t8;
+        const double t10 = t4[k]*t9;
+        const double t11 = t2[k]*t7[k];
+        const double t12 = t11*t8;
+        const double t13 = 0.679472691875*t2[k];
+        const double t14 = t6[k]*t7[k];
+        const double t15 = 0.007558512375*t14;
+        const double t16 = t15 - 0.007558512375*t2[k]*t4[k];
+        const double t17 = t13 + t16;
+        const double t5 = t2[k]*t4[k];
+        const double t18 = 0.00697606230375*t7[k];
+        const double t19 = -t18;
+        const double t20 = t4[k]*t7[k];
+        const double t21 = 0.4296223275405*t20;
+        const double t22 = t6[k]*t6[k];
+        const double t23 = t7[k]*t7[k];
+        const double t24 = 0.4296223275405*t23;
+        const double t25 = t2[k]*t6[k];
+        const double t27 = t26[k]*t26[k];
+        const double t28 = 0.0166855268546*t27;
+        const double t31 = t29[k]*t30[k];
+        const double t32 = 0.0166855268546*t31;
+        const double t33 = t26[k]*t32;
+        const double t34 = t29[k]*t29[k];
+        const double t35 = 0.0166855268546*t34;
+        const double t36 = t35*t8;
+        const double t37 = t25*t35;
+        const double t38 = t20*t35;
+        const double t39 = t1*t2[k]*t6[k];
+        const double t40 = 0.0333710537092*t34;
+        const double t41 = 0.0333710537092*t1;
+        const double t42 = t20*t41;
+        const double t43 = t22*t8;
+        const double t44 = t20*t22;
+        const double t45 = t23*t40;
+        const double t46 = t1*t22;
+        const double t47 = t20*t46;
+        const double t48 = 0.859244655081*t23;
+        const double t49 = 0.0333710537092*t27;
+        const double t50 = t39*t49;
+        const double t51 = t20*t49;
+        const double t52 = t1*t51;
+        const double t53 = t26[k]*t31;
+        const double t54 = t43*t49;
+        const double t55 = t22*t51;
+        const double t56 = 0.0333710537092*t53;
+        const double t57 = t23*t49;
+        const double t58 = t57*t8;
+        const double t59 = t25*t57;
+        const double t60 = 0.0667421074184*t27;
+        const double t61 = 0.0667421074184*t53;
+        const double t62 = t23*t60;
+        const double t63 = t23*t61;
+        const double t64 = 0.0667421074184*t34;
+        const double t65 = t47*t64;
+        const double t66 = t23*t64;
+        const double t67 = t39*t66;
+        const double t68 = t43*t66;
+        const double t69 = t14*t8;
+        const double t70 = t5*t69;
+        const double t71 = 0.1334842148368*t23;
+        const double t72 = t53*t71;
+        const double t73 = t64*t70;
+        const double t74 = t61*t8;
+        const double t75 = t14*t5;
+        const double t76 = t1*t75;
+        const double t77 = 0.1334842148368*t53;
+        const double t78 = t20*t43;
+        const double t79 = t25*t8;
+        const double t80 = t19 + t33 + t73 - t36 - t37 - t38 - t50 - t52 - t54 - t55 - t58 - t59 - t65 - t67 - t68 + 0.859244655081*t70 - 0.21481116377025*t20 - 0.859244655081*t47 + t1*t21 + t1*t63 + t20*t28 + t21*t22 + t22*t63 + t24*t25 + t24*t8 + t25*t28 + t25*t45 + t27*t73 + t28*t8 + t34*t42 + t34*t50 + t34*t52 + t34*t54 + t34*t55 + t34*t58 + t34*t59 + t39*t40 + t39*t62 + t40*t43 + t40*t44 + t43*t62 + t45*t8 + t46*t61 + t47*t60 + t72*t79 + t76*t77 + t77*t78 - t20*t74 - t22*t56 - t23*t56 - t25*t74 - t27*t36 - t27*t37 - t27*t38 - t27*t65 - t27*t67 - t27*t68 - t39*t48 - t41*t53 - t43*t48 - t46*t72 - t60*t70 - t61*t75;
+        const double t81 = 0.0139521246075*t7[k];
+        const double t82 = t4[k]*t8;
+        const double t83 = 0.0139521246075*t82;
+        const double t84 = t5*t6[k];
+        const double t85 = 0.0139521246075*t84;
+        const double t86 = t2[k]*t69;
+        const double t87 = -t83 - t85 + 0.027904249215*t86 + 0.3767457879045*t25 - 0.753491575809*t39 - 0.753491575809*t43 + t1*t81 + t22*t81 + 0.027904249215*t1*t84 + 0.027904249215*t22*t82 - 0.027904249215*t46*t7[k];
+        const double wk0 = -t17 - t80 - t87 - 0.01511702475*t10 - 0.01511702475*t12 + 1.35894538375*t1*t2[k] + 1.3782737505055*t0[k]*t3[k] - 0.01511702475*t1*t5 + 0.01511702475*t1*t6[k]*t7[k] + 1.35894538375*t0[k]*t3[k]*t6[k];
+        const double t88 = t80 + 0.007558512375*t10 + 0.007558512375*t12 - t1*t15 + 0.007558512375*t1*t5;
+        const double wk1 = t87 + t88 + 0.3767457879045*t8 - 0.679472691875*t9 - t1*t13;
+        const double wk2 = -t88 - 0.0139521246075*t86 - 0.4296223275405*t39 - 0.4296223275405*t43 - t1*t18 - t1*t85 - t18*t22 - t22*t83 + 0.21481116377025*t0[k]*t3[k] + 0.21481116377025*t2[k]*t6[k] + 0.00697606230375*t0[k]*t3[k]*t4[k] + 0.00697606230375*t2[k]*t4[k]*t6[k] + 0.0139521246075*t1*t22*t7[k];
+        const double t96 = t26[k]*t89[k];
+        const double t100 = t40*t96;
+        const double t101 = 0.0667421074184*t46;
+        const double t102 = t31*t89[k];
+        const double t103 = 0.0333710537092*t102;
+        const double t104 = 0.0333710537092*t8;
+        const double t105 = t23*t31;
+        const double t106 = t105*t89[k];
+        const double t97 = t23*t96;
+        const double t107 = t64*t97;
+        const double t108 = t104*t96;
+        const double t109 = 0.0333710537092*t75;
+        const double t110 = t100*t8;
+        const double t111 = 0.0667421074184*t96;
+        const double t112 = 0.0667421074184*t102;
+        const double t113 = 0.0667421074184*t106;
+        const double t114 = t64*t96;
+        const double t90 = 0.0166855268546*t89[k];
+        const double t91 = t26[k]*t90;
+        const double t92 = t1*t91;
+        const double t93 = t22*t91;
+        const double t94 = t23*t91;
+        const double t95 = t34*t91;
+        const double t98 = t41*t97;
+        const double t99 = t31*t90;
+        const double wk3 = t91 + t98 - t92 - t93 - t94 - t95 + t100*t75 + t102*t42 + t103*t39 + t103*t43 + t103*t44 + t104*t106 + t107*t46 + t110*t20 + t110*t25 + t111*t76 + t111*t78 + t112*t70 + t34*t92 + t34*t93 + t34*t94 - t100*t46 - t101*t97 - t107*t79 - t108*t20 - t108*t25 - t109*t96 - t112*t47 - t113*t39 - t113*t43 - t114*t76 - t114*t78 - t20*t99 - t25*t99 - t34*t98 - t8*t99 + 0.0333710537092*t106*t25 + 0.0333710537092*t22*t97 + 0.0333710537092*t46*t96 + 0.0667421074184*t79*t97 - t22*t45*t96;
+        const double t115 = t27*t32;
+        const double t116 = 0.0333710537092*t26[k];
+        const double t117 = t116*t23;
+        const double t118 = t26[k]*t40;
+        const double t119 = t104*t31;
+        const double t120 = t26[k]*t34;
+        const double t121 = t120*t71;
+        const double t122 = t31*t49;
+        const double wk4 = t115 - t1*t115 - t1*t32 - t101*t105 - t109*t31 - t115*t22 - t115*t23 - t116*t39 - t116*t43 - t116*t44 - t117*t25 - t117*t8 - t118*t20 - t118*t25 - t118*t8 - t119*t20 - t119*t25 - t121*t39 - t121*t43 - t122*t75 - t122*t79 - t22*t32 - t23*t32 - t26[k]*t42 - 0.0667421074184*t26[k]*t70 - 0.1334842148368*t120*t47 - t105*t46*t60 - t31*t51*t8 + 0.0166855268546*t0[k]*t26[k]*t3[k] + 0.0166855268546*t2[k]*t26[k]*t6[k] + 0.0166855268546*t26[k]*t4[k]*t7[k] + 0.0333710537092*t1*t22*t29[k]*t30[k] + 0.0333710537092*t1*t23*t29[k]*t30[k] + 0.0333710537092*t22*t23*t29[k]*t30[k] + 0.0333710537092*t1*t22*t27*t29[k]*t30[k] + 0.0333710537092*t1*t23*t27*t29[k]*t30[k] + 0.0333710537092*t22*t23*t27*t29[k]*t30[k] + 0.0667421074184*t0[k]*t22*t23*t26[k]*t3[k] + 0.0667421074184*t0[k]*t22*t26[k]*t3[k]*t34 + 0.0667421074184*t0[k]*t23*t26[k]*t3[k]*t34 + 0.0667421074184*t1*t2[k]*t23*t26[k]*t6[k] + 0.0667421074184*t1*t2[k]*t26[k]*t34*t6[k] + 0.0667421074184*t1*t22*t26[k]*t4[k]*t7[k] + 0.0667421074184*t1*t26[k]*t34*t4[k]*t7[k] + 0.0667421074184*t2[k]*t23*t26[k]*t34*t6[k] + 0.0667421074184*t22*t26[k]*t34*t4[k]*t7[k] + 0.0667421074184*t0[k]*t2[k]*t23*t29[k]*t3[k]*t30[k]*t6[k] + 0.0667421074184*t0[k]*t22*t29[k]*t3[k]*t30[k]*t4[k]*t7[k] + 0.0667421074184*t1*t2[k]*t29[k]*t30[k]*t4[k]*t6[k]*t7[k] + 0.0667421074184*t0[k]*t2[k]*t23*t27*t29[k]*t3[k]*t30[k]*t6[k] + 0.0667421074184*t0[k]*t22*t27*t29[k]*t3[k]*t30[k]*t4[k]*t7[k] + 0.0667421074184*t1*t2[k]*t27*t29[k]*t30[k]*t4[k]*t6[k]*t7[k] + 0.1334842148368*t0[k]*t2[k]*t26[k]*t3[k]*t34*t4[k]*t6[k]*t7[k];
+        const double t123 = t0[k]*t6[k];
+        const double t124 = 0.07714261911625*t123;
+        const double t125 = 0.00194120382525*t3[k];
+        const double t126 = t125*t5;
+        const double t127 = t123*t4[k];
+        const double t128 = 0.00194120382525*t127;
+        const double t129 = t0[k]*t11;
+        const double t130 = 0.00194120382525*t129;
+        const double t131 = t125*t14;
+        const double t132 = t0[k]*t91;
+        const double t133 = t132*t14;
+        const double t134 = t132*t5;
+        const double t135 = t3[k]*t4[k]*t6[k];
+        const double t136 = t135*t91;
+        const double t137 = t2[k]*t3[k];
+        const double t138 = t137*t7[k];
+        const double t139 = t138*t91;
+        const double t140 = t0[k]*t95;
+        const double t141 = t140*t5;
+        const double t142 = t135*t95;
+        const double t143 = t138*t95;
+        const double t144 = t14*t140;
+        const double t145 = t127*t99;
+        const double t146 = t129*t99;
+        const double t147 = t14*t3[k];
+        const double t148 = t147*t99;
+        const double t149 = t3[k]*t5;
+        const double t150 = t149*t99;
+        const double t151 = t145 + t146 + t148 - t150;
+        const double wk5 = t128 + t130 + t131 + t134 + t136 + t139 + t144 - t124 - t126 - t133 - t141 - t142 - t143 - t151 - 0.408499208875*t0[k] + 0.07714261911625*t2[k]*t3[k];
+        const double t152 = t128 + t130 + t131 + t134 + t136 + t139 + t144 + t150 - t126 - t133 - t141 - t142 - t143 - t145 - t146 - t148;
+        const double wk6 = t152 - t124 + 0.07714261911625*t137;
+        const double wk7 = -t152;
+        const double t153 = t127*t35;
+        const double t154 = t129*t35;
+        const double t155 = t147*t35;
+        const double t156 = t149*t35;
+        const double t157 = t127*t28 + t129*t28 + t147*t28 + t156*t27 - t149*t28 - t153*t27 - t154*t27 - t155*t27;
+        const double wk8 = -t153 - t154 - t155 - t157 - 0.1099354731454*t127 - 0.1099354731454*t129 - 0.1099354731454*t14*t3[k] + 0.1099354731454*t2[k]*t3[k]*t4[k] + 0.0166855268546*t2[k]*t3[k]*t34*t4[k];
+        const double t158 = 0.0002254731454*t89[k];
+        const double t159 = t0[k]*t158;
+        const double t160 = t34*t90;
+        const double t161 = t0[k]*t160;
+        const double t162 = t31*t91;
+        const double t163 = t127*t162 + t129*t162 + t135*t160 + t138*t160 + t147*t162 + t161*t5 - t14*t161 - t149*t162;
+        const double wk9 = t163 + t135*t158 + t138*t158 + t159*t5 - t14*t159;
+        const double wk10 = -t151;
+        const double t164 = 0.016911*t26[k];
+        const double t165 = t156*t26[k];
+        const double t166 = t0[k]*t32;
+        const double t167 = t166*t5;
+        const double t168 = t135*t32;
+        const double t169 = t138*t32;
+        const double t170 = t153*t26[k];
+        const double t171 = t154*t26[k];
+        const double t172 = t155*t26[k];
+        const double t173 = t14*t166;
+        const double wk11 = t170 + t171 + t172 + t173 - t165 - t167 - t168 - t169 - t127*t164 - t129*t164 - t147*t164 + 0.016911*t2[k]*t26[k]*t3[k]*t4[k];
+        const double t174 = 0.126621*t3[k];
+        const double t175 = t0[k]*t33;
+        const double wk12 = t157 - 0.126621*t127 - 0.126621*t129 + t135*t33 + t138*t33 + t174*t5 + t175*t5 - t14*t174 - t14*t175;
+        const double t176 = 0.016911*t89[k];
+        const double wk13 = -t163 - t0[k]*t14*t176 + 0.016911*t0[k]*t2[k]*t4[k]*t89[k] + 0.016911*t2[k]*t3[k]*t7[k]*t89[k] + 0.016911*t3[k]*t4[k]*t6[k]*t89[k];
+        const double wk14 = -t17;
+        const double wk15 = -t16 - t18;
+        const double wk16 = -t95 + 0.0166855268546*t26[k]*t89[k];
+        const double t177 = -t32;
+        const double wk17 = -t115 - t177;
+        const double wk18 = t33;
+        const double wk19 = t160 - t176;
+        const double wk20 = t19;
+        const double t178 = 0.0002254731454*t26[k];
+        const double wk21 = t165 + t167 + t168 + t169 - t170 - t171 - t172 - t173 - t127*t178 - t129*t178 - t147*t178 + 0.0002254731454*t2[k]*t26[k]*t3[k]*t4[k];
+        const double wk22 = t158 + t160;
+        const double wk23 = t177;
+        const double t179 = dq[0 * SYMDYN_BLOCK + k]*wk0;
+        const double t180 = dq[2 * SYMDYN_BLOCK + k]*wk6;
+        const double t181 = dq[4 * SYMDYN_BLOCK + k]*wk8;
+        const double t182 = dq[0 * SYMDYN_BLOCK + k]*wk1;
+        const double t183 = -t181 + dq[3 * SYMDYN_BLOCK + k]*wk7 + dq[5 * SYMDYN_BLOCK + k]*wk9;
+        const double t184 = dq[0 * SYMDYN_BLOCK + k]*wk2;
+        const double t185 = dq[0 * SYMDYN_BLOCK + k]*wk3;
+        const double t186 = dq[0 * SYMDYN_BLOCK + k]*wk4;
+        const double t187 = dq[5 * SYMDYN_BLOCK + k]*wk13;
+        const double t188 = -t187 + dq[4 * SYMDYN_BLOCK + k]*wk12;
+        const double t189 = dq[4 * SYMDYN_BLOCK + k]*wk16 + dq[5 * SYMDYN_BLOCK + k]*wk17;
+        const double t190 = t189 + dq[3 * SYMDYN_BLOCK + k]*wk15;
+        const double t191 = t190 + dq[2 * SYMDYN_BLOCK + k]*wk14;
+        const double t192 = dq[1 * SYMDYN_BLOCK + k]*wk14;
+        const double t193 = dq[1 * SYMDYN_BLOCK + k]*wk15;
+        const double t194 = dq[0 * SYMDYN_BLOCK + k]*wk12 + dq[1 * SYMDYN_BLOCK + k]*wk16 + dq[2 * SYMDYN_BLOCK + k]*wk16 + dq[3 * SYMDYN_BLOCK + k]*wk16;
+        const double t195 = t194 + dq[4 * SYMDYN_BLOCK + k]*wk18 + dq[5 * SYMDYN_BLOCK + k]*wk19;
+        const double t196 = dq[1 * SYMDYN_BLOCK + k]*wk17 + dq[2 * SYMDYN_BLOCK + k]*wk17 + dq[3 * SYMDYN_BLOCK + k]*wk17 - dq[0 * SYMDYN_BLOCK + k]*wk13;
+        const double t197 = t196 + dq[4 * SYMDYN_BLOCK + k]*wk19;
+        const double t198 = t189 + dq[3 * SYMDYN_BLOCK + k]*wk20;
+        const double t199 = dq[2 * SYMDYN_BLOCK + k]*wk20;
+        const double t200 = dq[1 * SYMDYN_BLOCK + k]*wk20;
+        const double t201 = t199 - dq[4 * SYMDYN_BLOCK + k]*wk16 - dq[5 * SYMDYN_BLOCK + k]*wk17;
+        const double t202 = -t194 + dq[5 * SYMDYN_BLOCK + k]*wk22;
+        const double t203 = dq[1 * SYMDYN_BLOCK + k]*wk22 + dq[2 * SYMDYN_BLOCK + k]*wk22 + dq[3 * SYMDYN_BLOCK + k]*wk22 + dq[4 * SYMDYN_BLOCK + k]*wk23 - dq[0 * SYMDYN_BLOCK + k]*wk21;
+        const double t204 = -t196 - dq[4 * SYMDYN_BLOCK + k]*wk22;
+        out[0 * SYMDYN_BLOCK + k] = dq[2 * SYMDYN_BLOCK + k]*wk1 + dq[5 * SYMDYN_BLOCK + k]*wk4 - dq[1 * SYMDYN_BLOCK + k]*wk0 - dq[3 * SYMDYN_BLOCK + k]*wk2 - dq[4 * SYMDYN_BLOCK + k]*wk3;
+        out[1 * SYMDYN_BLOCK + k] = -t179 - t180 - t181 + dq[3 * SYMDYN_BLOCK + k]*wk7 + dq[5 * SYMDYN_BLOCK + k]*wk9 - dq[1 * SYMDYN_BLOCK + k]*wk5;
+        out[2 * SYMDYN_BLOCK + k] = t182 + t183 - t180 - dq[1 * SYMDYN_BLOCK + k]*wk6;
+        out[3 * SYMDYN_BLOCK + k] = t183 - t184 + dq[1 * SYMDYN_BLOCK + k]*wk7 + dq[2 * SYMDYN_BLOCK + k]*wk7;
+        out[4 * SYMDYN_BLOCK + k] = -t185 + dq[4 * SYMDYN_BLOCK + k]*wk10 + dq[5 * SYMDYN_BLOCK + k]*wk11 - dq[1 * SYMDYN_BLOCK + k]*wk8 - dq[2 * SYMDYN_BLOCK + k]*wk8 - dq[3 * SYMDYN_BLOCK + k]*wk8;
+        out[5 * SYMDYN_BLOCK + k] = t186 + dq[1 * SYMDYN_BLOCK + k]*wk9 + dq[2 * SYMDYN_BLOCK + k]*wk9 + dq[3 * SYMDYN_BLOCK + k]*wk9 + dq[4 * SYMDYN_BLOCK + k]*wk11;
+        out[6 * SYMDYN_BLOCK + k] = t179 + t188;
+        out[7 * SYMDYN_BLOCK + k] = t191;
+        out[8 * SYMDYN_BLOCK + k] = t191 + t192;
+        out[9 * SYMDYN_BLOCK + k] = t190 + t193 + dq[2 * SYMDYN_BLOCK + k]*wk15;
+        out[10 * SYMDYN_BLOCK + k] = t195;
+        out[11 * SYMDYN_BLOCK + k] = t197;
+        out[12 * SYMDYN_BLOCK + k] = -t182 - t187 + dq[4 * SYMDYN_BLOCK + k]*wk12;
+        out[13 * SYMDYN_BLOCK + k] = t198 - t192;
+        out[14 * SYMDYN_BLOCK + k] = t198;
+        out[15 * SYMDYN_BLOCK + k] = t198 + t199 + t200;
+        out[16 * SYMDYN_BLOCK + k] = t195;
+        out[17 * SYMDYN_BLOCK + k] = t197;
+        out[18 * SYMDYN_BLOCK + k] = t184 + t188;
+        out[19 * SYMDYN_BLOCK + k] = -t193 - t201;
+        out[20 * SYMDYN_BLOCK + k] = -t200 - t201;
+        out[21 * SYMDYN_BLOCK + k] = t189;
+        out[22 * SYMDYN_BLOCK + k] = t195;
+        out[23 * SYMDYN_BLOCK + k] = t197;
+        out[24 * SYMDYN_BLOCK + k] = t185 - dq[1 * SYMDYN_BLOCK + k]*wk12 - dq[2 * SYMDYN_BLOCK + k]*wk12 - dq[3 * SYMDYN_BLOCK + k]*wk12 - dq[5 * SYMDYN_BLOCK + k]*wk21;
+        out[25 * SYMDYN_BLOCK + k] = t202;
+        out[26 * SYMDYN_BLOCK + k] = t202;
+        out[27 * SYMDYN_BLOCK + k] = t202;
+        out[28 * SYMDYN_BLOCK + k] = dq[5 * SYMDYN_BLOCK + k]*wk23;
+        out[29 * SYMDYN_BLOCK + k] = t203;
+        out[30 * SYMDYN_BLOCK + k] = -t186 + dq[1 * SYMDYN_BLOCK + k]*wk13 + dq[2 * SYMDYN_BLOCK + k]*wk13 + dq[3 * SYMDYN_BLOCK + k]*wk13 + dq[4 * SYMDYN_BLOCK + k]*wk21;
+        out[31 * SYMDYN_BLOCK + k] = t204;
+        out[32 * SYMDYN_BLOCK + k] = t204;
+        out[33 * SYMDYN_BLOCK + k] = t204;
+        out[34 * SYMDYN_BLOCK + k] = -t203;
+        out[35 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_urdf_C_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[36 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_urdf_C_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 36, used, out + first * 36);
+    }
+}
+
 void ur5_urdf_g(const double *q, double *out)
 {
     const double t0 = sin(q[3]);
@@ -492,6 +1094,64 @@ void ur5_urdf_g_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_urdf_g(q + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_urdf_g_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wg0 = 0.017784735*t0[k];
+        const double wg1 = -0.017784735*t1[k];
+        const double wg2 = -1.598759275 + wg0;
+        const double wg3 = -t2[k]*wg1 - t3[k]*wg2;
+        const double wg4 = t2[k]*wg2 - t3[k]*wg1;
+        const double wg5 = -4.4329225 + wg4;
+        const double wg8 = 9.81*z0[k];
+        const double wg9 = -9.81*z1[k];
+        const double wg10 = t2[k]*wg8 + t3[k]*wg9;
+        const double wg11 = t2[k]*wg9 - t3[k]*wg8;
+        const double wg12 = t1[k]*wg11 - t0[k]*wg10;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = wg5*wg8 - wg3*wg9;
+        out[2 * SYMDYN_BLOCK + k] = wg1*wg11 + wg10*wg2;
+        out[3 * SYMDYN_BLOCK + k] = -0.017784735*wg12;
+        out[4 * SYMDYN_BLOCK + k] = 0;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_urdf_g_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_urdf_g_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -713,6 +1373,260 @@ void ur5_urdf_tau_batch(long count, const double *q, const double *dq, const dou
     }
 }
 
+
+static void ur5_urdf_tau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wt4 = 0.41784981244275*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt5 = -0.13585*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt6 = -0.13585*wt0;
+        const double wt7 = -9.81*t0[k] - t1[k]*wt5;
+        const double wt8 = 9.81*t1[k] - t0[k]*wt5;
+        const double wt9 = -dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt10 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt11 = -ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt12 = ddq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double t2 = dq[1 * SYMDYN_BLOCK + k]*wt10;
+        const double wt13 = t2 + wt11;
+        const double t3 = dq[1 * SYMDYN_BLOCK + k]*wt9;
+        const double wt14 = wt12 - t3;
+        const double wt15 = wt10*wt9;
+        const double wt16 = t3;
+        const double wt17 = t2;
+        const double wt18 = wt9*wt9;
+        const double wt19 = wt10*wt10;
+        const double wt20 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt22 = wt15 - ddq[1 * SYMDYN_BLOCK + k];
+        const double wt23 = wt14 + wt16;
+        const double wt25 = -wt18 - wt20;
+        const double wt26 = wt17 - wt13;
+        const double wt28 = wt13 + wt17;
+        const double wt29 = -wt18 - wt19;
+        const double wt30 = -4.4329225*wt22;
+        const double wt31 = -4.4329225*wt25;
+        const double wt33 = 1.75501953841*wt9;
+        const double wt34 = -0.19371331275*dq[1 * SYMDYN_BLOCK + k];
+        const double wt35 = 1.77012693841*dq[1 * SYMDYN_BLOCK + k] - 0.19371331275*wt10;
+        const double wt36 = 1.75501953841*wt13;
+        const double wt37 = -0.19371331275*ddq[1 * SYMDYN_BLOCK + k];
+        const double wt38 = 1.77012693841*ddq[1 * SYMDYN_BLOCK + k] - 0.19371331275*wt14;
+        const double wt39 = wt10*wt35 - dq[1 * SYMDYN_BLOCK + k]*wt34;
+        const double wt40 = dq[1 * SYMDYN_BLOCK + k]*wt33 - wt35*wt9;
+        const double wt41 = wt34*wt9 - wt10*wt33;
+        const double wt42 = -4.4329225*wt6;
+        const double wt43 = 4.4329225*wt7;
+        const double wt44 = wt36 + wt39 + wt42;
+        const double wt45 = wt37 + wt40;
+        const double wt46 = wt38 + wt41 + wt43;
+        const double wt47 = -0.1197*wt23 - 0.425*wt22;
+        const double wt48 = -0.1197*wt26 - 0.425*wt25;
+        const double wt49 = -0.1197*wt29 - 0.425*wt28;
+        const double wt50 = wt47 + wt7;
+        const double wt51 = wt48 + wt8;
+        const double wt52 = wt49 + wt6;
+        const double wt53 = t4[k]*wt50 + t5[k]*wt51;
+        const double wt54 = t4[k]*wt51 - t5[k]*wt50;
+        const double wt55 = t4[k]*wt9 + t5[k]*wt10;
+        const double wt56 = t4[k]*wt10 - t5[k]*wt9;
+        const double wt57 = t4[k]*wt13 + t5[k]*wt14;
+        const double wt58 = t4[k]*wt14 - t5[k]*wt13;
+        const double wt59 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt60 = wt57 + dq[2 * SYMDYN_BLOCK + k]*wt56;
+        const double wt61 = wt58 - dq[2 * SYMDYN_BLOCK + k]*wt55;
+        const double wt62 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt63 = wt55*wt56;
+        const double wt65 = wt56*wt59;
+        const double wt66 = wt55*wt55;
+        const double wt68 = wt59*wt59;
+        const double wt70 = wt63 - wt62;
+        const double wt73 = -wt66 - wt68;
+        const double wt76 = wt60 + wt65;
+        const double wt78 = -1.598759275*wt70;
+        const double wt79 = -1.598759275*wt73;
+        const double wt80 = -1.598759275*wt76;
+        const double wt81 = 0.59155695167475*wt55;
+        const double wt82 = 0.051322656825*wt59;
+        const double wt83 = 0.59565195167475*wt59 + 0.051322656825*wt56;
+        const double wt84 = 0.59155695167475*wt60;
+        const double wt85 = 0.051322656825*wt62;
+        const double wt86 = 0.59565195167475*wt62 + 0.051322656825*wt61;
+        const double wt87 = wt56*wt83 - wt59*wt82;
+        const double wt88 = wt59*wt81 - wt55*wt83;
+        const double wt89 = wt55*wt82 - wt56*wt81;
+        const double wt90 = -1.598759275*wt52;
+        const double wt91 = 1.598759275*wt53;
+        const double wt92 = wt84 + wt87 + wt90;
+        const double wt93 = wt85 + wt88;
+        const double wt94 = wt86 + wt89 + wt91;
+        const double wt95 = -0.39225*wt70;
+        const double wt96 = -0.39225*wt73;
+        const double wt97 = -0.39225*wt76;
+        const double wt98 = wt53 + wt95;
+        const double wt99 = wt54 + wt96;
+        const double wt100 = wt52 + wt97;
+        const double wt101 = t7[k]*wt99 - t6[k]*wt98;
+        const double wt103 = t7[k]*wt56 - t6[k]*wt55;
+        const double wt104 = -t6[k]*wt56 - t7[k]*wt55;
+        const double wt105 = t7[k]*wt61 - t6[k]*wt60;
+        const double wt106 = -t6[k]*wt61 - t7[k]*wt60;
+        const double wt107 = dq[3 * SYMDYN_BLOCK + k] + wt59;
+        const double wt108 = wt105 + dq[3 * SYMDYN_BLOCK + k]*wt104;
+        const double wt109 = wt106 - dq[3 * SYMDYN_BLOCK + k]*wt103;
+        const double wt110 = ddq[3 * SYMDYN_BLOCK + k] + wt62;
+        const double wt111 = wt103*wt104;
+        const double wt113 = wt104*wt107;
+        const double wt114 = wt103*wt103;
+        const double wt116 = wt107*wt107;
+        const double wt118 = wt111 - wt110;
+        const double wt121 = -wt114 - wt116;
+        const double wt124 = wt108 + wt113;
+        const double wt126 = -0.017784735*wt118;
+        const double wt127 = -0.017784735*wt121;
+        const double wt128 = -0.017784735*wt124;
+        const double wt129 = 0.00460883622975*wt103;
+        const double wt130 = 0.001653980355*wt107;
+        const double wt131 = 0.001653980355*wt104 + 0.22402883622975*wt107;
+        const double wt132 = 0.00460883622975*wt108;
+        const double wt133 = 0.001653980355*wt110;
+        const double wt134 = 0.001653980355*wt109 + 0.22402883622975*wt110;
+        const double wt135 = wt104*wt131 - wt107*wt130;
+        const double wt136 = wt107*wt129 - wt103*wt131;
+        const double wt137 = wt103*wt130 - wt104*wt129;
+        const double wt138 = -0.017784735*wt100;
+        const double wt139 = 0.017784735*wt101;
+        const double wt140 = wt132 + wt135 + wt138;
+        const double wt141 = wt133 + wt136;
+        const double wt142 = wt134 + wt137 + wt139;
+        const double wt151 = t8[k]*wt103 + t9[k]*wt107;
+        const double wt152 = t8[k]*wt107 - t9[k]*wt103;
+        const double wt153 = t8[k]*wt108 + t9[k]*wt110;
+        const double wt154 = t8[k]*wt110 - t9[k]*wt108;
+        const double wt155 = dq[4 * SYMDYN_BLOCK + k] - wt104;
+        const double wt156 = wt153 + dq[4 * SYMDYN_BLOCK + k]*wt152;
+        const double wt157 = wt154 - dq[4 * SYMDYN_BLOCK + k]*wt151;
+        const double wt158 = ddq[4 * SYMDYN_BLOCK + k] - wt109;
+        const double wt174 = 0.033822*wt151;
+        const double wt175 = 0.253242*wt155;
+        const double wt176 = 0.033822*wt156;
+        const double wt177 = 0.253242*wt158;
+        const double wt178 = wt152*wt175;
+        const double wt179 = wt155*wt174 - wt151*wt175;
+        const double wt180 = -wt152*wt174;
+        const double wt181 = wt176 + wt178;
+        const double wt182 = wt177 + wt180;
+        const double wt191 = t10[k]*wt151 - t11[k]*wt155;
+        const double wt192 = -t10[k]*wt155 - t11[k]*wt151;
+        const double wt193 = t10[k]*wt156 - t11[k]*wt158;
+        const double wt195 = dq[5 * SYMDYN_BLOCK + k] + wt152;
+        const double wt196 = wt193 + dq[5 * SYMDYN_BLOCK + k]*wt192;
+        const double wt198 = ddq[5 * SYMDYN_BLOCK + k] + wt157;
+        const double wt214 = -0.0166855268546*wt191;
+        const double wt215 = 0.0171364731454*wt195;
+        const double wt216 = -0.0166855268546*wt196;
+        const double wt217 = 0.0171364731454*wt198;
+        const double wt218 = wt192*wt215;
+        const double wt219 = wt195*wt214 - wt191*wt215;
+        const double wt220 = -wt192*wt214;
+        const double wt221 = wt216 + wt218;
+        const double wt222 = wt217 + wt220;
+        const double wt223 = t10[k]*wt221 - t11[k]*wt219;
+        const double wt224 = t10[k]*wt219 + t11[k]*wt221;
+        const double wt225 = wt181 + wt223;
+        const double wt226 = wt179 + wt222;
+        const double wt227 = wt182 - wt224;
+        const double wt228 = t8[k]*wt225 - t9[k]*wt226;
+        const double wt229 = t8[k]*wt226 + t9[k]*wt225;
+        const double wt230 = wt140 + wt228;
+        const double wt231 = wt141 - wt227;
+        const double wt232 = wt142 + wt229;
+        const double wt233 = t7[k]*wt126 - t6[k]*wt127;
+        const double wt234 = t6[k]*wt126 + t7[k]*wt127;
+        const double wt235 = t7[k]*wt230 - t6[k]*wt231;
+        const double wt236 = t6[k]*wt230 + t7[k]*wt231;
+        const double wt237 = -0.39225*wt128;
+        const double wt238 = -0.39225*wt234;
+        const double wt239 = wt78 - wt234;
+        const double wt240 = wt233 + wt79;
+        const double wt241 = wt128 + wt80;
+        const double wt242 = wt237 + wt92 - wt236;
+        const double wt243 = wt235 + wt93;
+        const double wt244 = wt232 + wt238 + wt94;
+        const double wt245 = t4[k]*wt239 - t5[k]*wt240;
+        const double wt246 = t4[k]*wt240 + t5[k]*wt239;
+        const double wt247 = t4[k]*wt242 - t5[k]*wt243;
+        const double wt248 = t4[k]*wt243 + t5[k]*wt242;
+        const double wt249 = 0.1197*wt246 - 0.425*wt241;
+        const double wt250 = -0.1197*wt245;
+        const double wt251 = 0.425*wt245;
+        const double wt252 = wt245 + wt30;
+        const double wt253 = wt246 + wt31;
+        const double wt255 = wt247 + wt249 + wt44;
+        const double wt256 = wt248 + wt250 + wt45;
+        const double wt257 = wt244 + wt251 + wt46;
+        const double wt259 = t0[k]*wt253 + t1[k]*wt252;
+        const double wt260 = t0[k]*wt255 - t1[k]*wt256;
+        const double wt263 = 0.13585*wt259;
+        const double wt267 = wt263 + wt4 - wt260;
+        out[0 * SYMDYN_BLOCK + k] = wt267;
+        out[1 * SYMDYN_BLOCK + k] = wt257;
+        out[2 * SYMDYN_BLOCK + k] = wt244;
+        out[3 * SYMDYN_BLOCK + k] = wt232;
+        out[4 * SYMDYN_BLOCK + k] = wt227;
+        out[5 * SYMDYN_BLOCK + k] = wt222;
+    }
+}
+
+void ur5_urdf_tau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        ur5_urdf_tau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+    }
+}
+
 void ur5_urdf_h(const double *q, const double *dq, double *out)
 {
     const double wh0 = dq[0]*dq[0];
@@ -905,6 +1819,235 @@ void ur5_urdf_h_batch(long count, const double *q, const double *dq, double *out
 {
     for (long k = 0; k < count; ++k) {
         ur5_urdf_h(q + k * 6, dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_urdf_h_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t9[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t9[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t9[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wh0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wh3 = -0.13585*wh0;
+        const double wh4 = -9.81*t0[k];
+        const double wh5 = 9.81*t1[k];
+        const double wh6 = -dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wh7 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wh8 = dq[1 * SYMDYN_BLOCK + k]*wh7;
+        const double wh9 = -dq[1 * SYMDYN_BLOCK + k]*wh6;
+        const double wh10 = wh6*wh7;
+        const double wh11 = wh6*wh6;
+        const double wh12 = wh7*wh7;
+        const double wh13 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wh15 = -wh11 - wh13;
+        const double wh17 = 2*wh8;
+        const double wh18 = -wh11 - wh12;
+        const double wh19 = -4.4329225*wh10;
+        const double wh20 = -4.4329225*wh15;
+        const double wh22 = 1.75501953841*wh6;
+        const double wh23 = -0.19371331275*dq[1 * SYMDYN_BLOCK + k];
+        const double wh24 = 1.77012693841*dq[1 * SYMDYN_BLOCK + k] - 0.19371331275*wh7;
+        const double wh25 = 1.75501953841*wh8;
+        const double wh26 = -0.19371331275*wh9;
+        const double wh27 = wh24*wh7 - dq[1 * SYMDYN_BLOCK + k]*wh23;
+        const double wh28 = dq[1 * SYMDYN_BLOCK + k]*wh22 - wh24*wh6;
+        const double wh29 = wh23*wh6 - wh22*wh7;
+        const double wh30 = -4.4329225*wh3;
+        const double wh31 = 4.4329225*wh4;
+        const double wh32 = wh25 + wh27 + wh30;
+        const double wh33 = wh26 + wh29 + wh31;
+        const double wh34 = -0.425*wh10;
+        const double wh35 = -0.425*wh15;
+        const double wh36 = -0.1197*wh18 - 0.425*wh17;
+        const double wh37 = wh34 + wh4;
+        const double wh38 = wh35 + wh5;
+        const double wh39 = wh3 + wh36;
+        const double wh40 = t2[k]*wh37 + t3[k]*wh38;
+        const double wh41 = t2[k]*wh38 - t3[k]*wh37;
+        const double wh42 = t2[k]*wh6 + t3[k]*wh7;
+        const double wh43 = t2[k]*wh7 - t3[k]*wh6;
+        const double wh44 = t2[k]*wh8 + t3[k]*wh9;
+        const double wh45 = t2[k]*wh9 - t3[k]*wh8;
+        const double wh46 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wh47 = wh44 + dq[2 * SYMDYN_BLOCK + k]*wh43;
+        const double wh48 = wh45 - dq[2 * SYMDYN_BLOCK + k]*wh42;
+        const double wh49 = wh42*wh43;
+        const double wh51 = wh43*wh46;
+        const double wh52 = wh42*wh42;
+        const double wh54 = wh46*wh46;
+        const double wh57 = -wh52 - wh54;
+        const double wh60 = wh47 + wh51;
+        const double wh62 = -1.598759275*wh49;
+        const double wh63 = -1.598759275*wh57;
+        const double wh64 = -1.598759275*wh60;
+        const double wh65 = 0.59155695167475*wh42;
+        const double wh66 = 0.051322656825*wh46;
+        const double wh67 = 0.59565195167475*wh46 + 0.051322656825*wh43;
+        const double wh68 = 0.59155695167475*wh47;
+        const double wh69 = 0.051322656825*wh48;
+        const double wh70 = wh43*wh67 - wh46*wh66;
+        const double wh71 = wh46*wh65 - wh42*wh67;
+        const double wh72 = wh42*wh66 - wh43*wh65;
+        const double wh73 = -1.598759275*wh39;
+        const double wh74 = 1.598759275*wh40;
+        const double wh75 = wh68 + wh70 + wh73;
+        const double wh76 = wh69 + wh72 + wh74;
+        const double wh77 = -0.39225*wh49;
+        const double wh78 = -0.39225*wh57;
+        const double wh79 = -0.39225*wh60;
+        const double wh80 = wh40 + wh77;
+        const double wh81 = wh41 + wh78;
+        const double wh82 = wh39 + wh79;
+        const double wh83 = t5[k]*wh81 - t4[k]*wh80;
+        const double wh85 = t5[k]*wh43 - t4[k]*wh42;
+        const double wh86 = -t4[k]*wh43 - t5[k]*wh42;
+        const double wh87 = t5[k]*wh48 - t4[k]*wh47;
+        const double wh88 = -t4[k]*wh48 - t5[k]*wh47;
+        const double wh89 = dq[3 * SYMDYN_BLOCK + k] + wh46;
+        const double wh90 = wh87 + dq[3 * SYMDYN_BLOCK + k]*wh86;
+        const double wh91 = wh88 - dq[3 * SYMDYN_BLOCK + k]*wh85;
+        const double wh92 = wh85*wh86;
+        const double wh94 = wh86*wh89;
+        const double wh95 = wh85*wh85;
+        const double wh97 = wh89*wh89;
+        const double wh100 = -wh95 - wh97;
+        const double wh103 = wh90 + wh94;
+        const double wh105 = -0.017784735*wh92;
+        const double wh106 = -0.017784735*wh100;
+        const double wh107 = -0.017784735*wh103;
+        const double wh108 = 0.00460883622975*wh85;
+        const double wh109 = 0.001653980355*wh89;
+        const double wh110 = 0.001653980355*wh86 + 0.22402883622975*wh89;
+        const double wh111 = 0.00460883622975*wh90;
+        const double wh112 = 0.001653980355*wh91;
+        const double wh113 = wh110*wh86 - wh109*wh89;
+        const double wh114 = wh108*wh89 - wh110*wh85;
+        const double wh115 = wh109*wh85 - wh108*wh86;
+        const double wh116 = -0.017784735*wh82;
+        const double wh117 = 0.017784735*wh83;
+        const double wh118 = wh111 + wh113 + wh116;
+        const double wh119 = wh112 + wh115 + wh117;
+        const double wh128 = t6[k]*wh85 + t7[k]*wh89;
+        const double wh129 = t6[k]*wh89 - t7[k]*wh85;
+        const double wh130 = t6[k]*wh90;
+        const double wh131 = -t7[k]*wh90;
+        const double wh132 = dq[4 * SYMDYN_BLOCK + k] - wh86;
+        const double wh133 = wh130 + dq[4 * SYMDYN_BLOCK + k]*wh129;
+        const double wh134 = wh131 - dq[4 * SYMDYN_BLOCK + k]*wh128;
+        const double wh150 = 0.033822*wh128;
+        const double wh151 = 0.253242*wh132;
+        const double wh152 = 0.033822*wh133;
+        const double wh153 = -0.253242*wh91;
+        const double wh154 = wh129*wh151;
+        const double wh155 = wh132*wh150 - wh128*wh151;
+        const double wh156 = -wh129*wh150;
+        const double wh157 = wh152 + wh154;
+        const double wh158 = wh153 + wh156;
+        const double wh167 = t8[k]*wh128 - t9[k]*wh132;
+        const double wh168 = -t8[k]*wh132 - t9[k]*wh128;
+        const double wh169 = t8[k]*wh133 + t9[k]*wh91;
+        const double wh171 = dq[5 * SYMDYN_BLOCK + k] + wh129;
+        const double wh172 = wh169 + dq[5 * SYMDYN_BLOCK + k]*wh168;
+        const double wh189 = -0.0166855268546*wh167;
+        const double wh190 = 0.0171364731454*wh171;
+        const double wh191 = -0.0166855268546*wh172;
+        const double wh192 = 0.0171364731454*wh134;
+        const double wh193 = wh168*wh190;
+        const double wh194 = wh171*wh189 - wh167*wh190;
+        const double wh195 = -wh168*wh189;
+        const double wh196 = wh191 + wh193;
+        const double wh197 = wh192 + wh195;
+        const double wh198 = t8[k]*wh196 - t9[k]*wh194;
+        const double wh199 = t8[k]*wh194 + t9[k]*wh196;
+        const double wh200 = wh157 + wh198;
+        const double wh201 = wh155 + wh197;
+        const double wh202 = wh158 - wh199;
+        const double wh203 = t6[k]*wh200 - t7[k]*wh201;
+        const double wh204 = t6[k]*wh201 + t7[k]*wh200;
+        const double wh205 = wh118 + wh203;
+        const double wh206 = wh114 - wh202;
+        const double wh207 = wh119 + wh204;
+        const double wh208 = t5[k]*wh105 - t4[k]*wh106;
+        const double wh209 = t4[k]*wh105 + t5[k]*wh106;
+        const double wh210 = t5[k]*wh205 - t4[k]*wh206;
+        const double wh211 = t4[k]*wh205 + t5[k]*wh206;
+        const double wh212 = -0.39225*wh107;
+        const double wh213 = -0.39225*wh209;
+        const double wh214 = wh62 - wh209;
+        const double wh215 = wh208 + wh63;
+        const double wh216 = wh107 + wh64;
+        const double wh217 = wh212 + wh75 - wh211;
+        const double wh218 = wh210 + wh71;
+        const double wh219 = wh207 + wh213 + wh76;
+        const double wh220 = t2[k]*wh214 - t3[k]*wh215;
+        const double wh221 = t2[k]*wh215 + t3[k]*wh214;
+        const double wh222 = t2[k]*wh217 - t3[k]*wh218;
+        const double wh223 = t2[k]*wh218 + t3[k]*wh217;
+        const double wh224 = 0.1197*wh221 - 0.425*wh216;
+        const double wh225 = -0.1197*wh220;
+        const double wh226 = 0.425*wh220;
+        const double wh227 = wh19 + wh220;
+        const double wh228 = wh20 + wh221;
+        const double wh230 = wh222 + wh224 + wh32;
+        const double wh231 = wh223 + wh225 + wh28;
+        const double wh232 = wh219 + wh226 + wh33;
+        const double wh234 = t0[k]*wh228 + t1[k]*wh227;
+        const double wh235 = t0[k]*wh230 - t1[k]*wh231;
+        const double wh238 = 0.13585*wh234;
+        const double wh241 = wh238 - wh235;
+        out[0 * SYMDYN_BLOCK + k] = wh241;
+        out[1 * SYMDYN_BLOCK + k] = wh232;
+        out[2 * SYMDYN_BLOCK + k] = wh219;
+        out[3 * SYMDYN_BLOCK + k] = wh207;
+        out[4 * SYMDYN_BLOCK + k] = wh202;
+        out[5 * SYMDYN_BLOCK + k] = wh197;
+    }
+}
+
+void ur5_urdf_h_blocked(long count, const double *q, const double *dq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_urdf_h_kernel(q_block, dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1298,6 +2441,533 @@ int ur5_urdf_fd_batch(long count, const double *q, const double *dq, const doubl
     return failures;
 }
 
+
+static void ur5_urdf_fd_kernel(const double *restrict q, const double *restrict dq, const double *restrict tau, double *restrict out, double *restrict status)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t20[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t20[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t20[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.016911*t0[k];
+        const double wm1 = -0.0002254731454*t1[k];
+        const double wm2 = 0.016911*t1[k];
+        const double wm3 = 0.0002254731454*t0[k];
+        const double wm4 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm5 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm6 = t0[k]*wm3 + t1[k]*wm2;
+        const double wm7 = 0.10971 + wm4;
+        const double wm8 = -0.10971 + wm6;
+        const double wm9 = t2[k]*wm7;
+        const double wm10 = -0.126621*t3[k];
+        const double wm11 = -t2[k]*wm5;
+        const double wm12 = t3[k]*wm7;
+        const double wm13 = 0.126621*t2[k];
+        const double wm14 = -t3[k]*wm5;
+        const double wm15 = t2[k]*wm9 - t3[k]*wm10;
+        const double wm16 = t2[k]*wm10 + t3[k]*wm9;
+        const double wm17 = t2[k]*wm13 + t3[k]*wm12;
+        const double wm18 = 0.10971 + wm15;
+        const double wm19 = 0.11431883622975 + wm8;
+        const double wm20 = -0.001653980355 - wm14;
+        const double wm21 = -0.10971 + wm17;
+        const double wm22 = 0.017784735*t4[k];
+        const double wm23 = -0.017784735*t5[k];
+        const double t6 = t4[k]*wm11;
+        const double wm24 = t6 + t5[k]*wm18;
+        const double t7 = t5[k]*wm11;
+        const double wm25 = -t7 - t4[k]*wm19;
+        const double wm26 = t5[k]*wm16 - t4[k]*wm20;
+        const double wm27 = -t7 + t4[k]*wm18;
+        const double wm28 = -t6 + t5[k]*wm19;
+        const double wm29 = t4[k]*wm16 + t5[k]*wm20;
+        const double wm30 = t5[k]*wm24 - t4[k]*wm25;
+        const double wm31 = t4[k]*wm24 + t5[k]*wm25;
+        const double wm32 = t4[k]*wm27 + t5[k]*wm28;
+        const double wm33 = -wm31 + 0.39225*wm23;
+        const double wm34 = wm30 - 0.7845*wm22;
+        const double wm35 = 0.0020475 + wm32;
+        const double wm36 = 0.59360445167475 + wm34;
+        const double wm37 = -0.051322656825 + wm26;
+        const double wm38 = -0.0020475 + wm21;
+        const double wm39 = -1.598759275 + wm22;
+        const double t9 = t8[k]*wm23;
+        const double wm40 = -t9 - t10[k]*wm39;
+        const double t11 = t10[k]*wm23;
+        const double wm41 = -t11 + t8[k]*wm39;
+        const double t12 = t10[k]*wm33;
+        const double wm42 = -t12 + t8[k]*wm35;
+        const double t13 = t8[k]*wm33;
+        const double wm43 = t13 - t10[k]*wm36;
+        const double t14 = t8[k]*wm29;
+        const double wm44 = -t14 - t10[k]*wm37;
+        const double wm45 = t13 + t10[k]*wm35;
+        const double wm46 = t12 + t8[k]*wm36;
+        const double t15 = t10[k]*wm29;
+        const double wm47 = -t15 + t8[k]*wm37;
+        const double wm48 = t8[k]*wm42 - t10[k]*wm43;
+        const double wm49 = t10[k]*wm42 + t8[k]*wm43;
+        const double wm50 = t10[k]*wm45 + t8[k]*wm46;
+        const double wm51 = wm49 - 0.425*wm40;
+        const double t16 = 0.1197*wm40;
+        const double wm52 = wm44 - t16;
+        const double wm53 = wm50 - 0.85*wm41;
+        const double t17 = 0.1197*wm41;
+        const double wm54 = wm47 - t17;
+        const double wm55 = 0.0075537 + wm48;
+        const double wm56 = 1.76257323841 + wm53;
+        const double wm57 = 0.19371331275 + wm54;
+        const double wm58 = -0.0075537 + wm38;
+        const double wm59 = -4.4329225 + wm41;
+        const double t19 = t18[k]*wm40;
+        const double wm60 = t19 - t20[k]*wm59;
+        const double wm64 = t18[k]*wm52 - t20[k]*wm57;
+        const double wm65 = t18[k]*wm51 + t20[k]*wm55;
+        const double wm66 = t18[k]*wm56 + t20[k]*wm51;
+        const double wm70 = t18[k]*wm66 + t20[k]*wm65;
+        const double wm73 = 0.00333 + wm70;
+        const double wm74 = 0.41451981244275 + wm58;
+        const double wm76 = wm73 + wm74;
+        const double wm77 = wm55 + wm56;
+        const double wm79 = 0.13585*wm60;
+        const double wm81 = wm64 + wm79;
+        const double wm82 = wm35 + wm36;
+        const double wm83 = t16;
+        const double wm84 = t17;
+        const double wm85 = -0.425*wm41;
+        const double wm86 = wm83 - wm44;
+        const double wm87 = wm84 - wm47;
+        const double wm88 = wm82 + wm85;
+        const double wm90 = t19 - t20[k]*wm41;
+        const double wm91 = t18[k]*wm86 - t20[k]*wm87;
+        const double wm94 = 0.13585*wm90;
+        const double wm96 = wm94 - wm91;
+        const double wm97 = wm18 + wm19;
+        const double wm98 = -0.39225*wm22;
+        const double wm99 = wm97 + wm98;
+        const double wm100 = t11 - t8[k]*wm22;
+        const double wm101 = -t9 - t10[k]*wm22;
+        const double wm102 = t14 + t10[k]*wm26;
+        const double wm103 = t15 - t8[k]*wm26;
+        const double wm104 = 0.1197*wm101;
+        const double wm105 = -0.1197*wm100;
+        const double wm106 = 0.425*wm100;
+        const double wm107 = wm102 + wm104;
+        const double wm108 = wm103 + wm105;
+        const double wm109 = wm106 + wm99;
+        const double wm111 = t18[k]*wm101 + t20[k]*wm100;
+        const double wm112 = t18[k]*wm107 - t20[k]*wm108;
+        const double wm115 = 0.13585*wm111;
+        const double wm117 = wm115 - wm112;
+        const double wm118 = 0.126621 + wm7;
+        const double wm119 = -t7 + t4[k]*wm118;
+        const double wm120 = -t6 - t5[k]*wm118;
+        const double wm121 = -t10[k]*wm119 - t8[k]*wm120;
+        const double wm122 = t8[k]*wm119 - t10[k]*wm120;
+        const double wm123 = t18[k]*wm121 - t20[k]*wm122;
+        const double wm125 = -0.0171364731454*t3[k];
+        const double wm126 = 0.0171364731454*t2[k];
+        const double wm127 = t5[k]*wm125;
+        const double wm128 = t4[k]*wm125;
+        const double wm129 = -t10[k]*wm127 - t8[k]*wm128;
+        const double wm130 = t8[k]*wm127 - t10[k]*wm128;
+        const double wm131 = t18[k]*wm129 - t20[k]*wm130;
+        const double t21 = -wm123;
+        const double t22 = -wm131;
+        const double t23 = -wm14;
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double t25 = -0.13585*t24;
+        const double t26 = -9.81*t18[k];
+        const double t27 = 9.81*t20[k];
+        const double t28 = -dq[0 * SYMDYN_BLOCK + k]*t18[k];
+        const double t29 = dq[0 * SYMDYN_BLOCK + k]*t20[k];
+        const double t30 = dq[1 * SYMDYN_BLOCK + k]*t29;
+        const double t31 = -dq[1 * SYMDYN_BLOCK + k]*t28;
+        const double t32 = t28*t29;
+        const double t33 = t28*t28;
+        const double t34 = t29*t29;
+        const double t35 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t36 = -t33 - t35;
+        const double t37 = 2*t30;
+        const double t38 = -t33 - t34;
+        const double t39 = -4.4329225*t32;
+        const double t40 = -4.4329225*t36;
+        const double t41 = 1.75501953841*t28;
+        const double t42 = -0.19371331275*dq[1 * SYMDYN_BLOCK + k];
+        const double t43 = 1.77012693841*dq[1 * SYMDYN_BLOCK + k] - 0.19371331275*t29;
+        const double t44 = 1.75501953841*t30;
+        const double t45 = -0.19371331275*t31;
+        const double t46 = t29*t43 - dq[1 * SYMDYN_BLOCK + k]*t42;
+        const double t47 = dq[1 * SYMDYN_BLOCK + k]*t41 - t28*t43;
+        const double t48 = t28*t42 - t29*t41;
+        const double t49 = -4.4329225*t25;
+        const double t50 = 4.4329225*t26;
+        const double t51 = t44 + t46 + t49;
+        const double t52 = t45 + t48 + t50;
+        const double t53 = -0.425*t32;
+        const double t54 = -0.425*t36;
+        const double t55 = -0.1197*t38 - 0.425*t37;
+        const double t56 = t26 + t53;
+        const double t57 = t27 + t54;
+        const double t58 = t25 + t55;
+        const double t59 = t10[k]*t57 + t56*t8[k];
+        const double t60 = t57*t8[k] - t10[k]*t56;
+        const double t61 = t10[k]*t29 + t28*t8[k];
+        const double t62 = t29*t8[k] - t10[k]*t28;
+        const double t63 = t10[k]*t31 + t30*t8[k];
+        const double t64 = t31*t8[k] - t10[k]*t30;
+        const double t65 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t66 = t63 + dq[2 * SYMDYN_BLOCK + k]*t62;
+        const double t67 = t64 - dq[2 * SYMDYN_BLOCK + k]*t61;
+        const double t68 = t61*t62;
+        const double t69 = t62*t65;
+        const double t70 = t61*t61;
+        const double t71 = t65*t65;
+        const double t72 = -t70 - t71;
+        const double t73 = t66 + t69;
+        const double t74 = -1.598759275*t68;
+        const double t75 = -1.598759275*t72;
+        const double t76 = -1.598759275*t73;
+        const double t77 = 0.59155695167475*t61;
+        const double t78 = 0.051322656825*t65;
+        const double t79 = 0.59565195167475*t65 + 0.051322656825*t62;
+        const double t80 = 0.59155695167475*t66;
+        const double t81 = 0.051322656825*t67;
+        const double t82 = t62*t79 - t65*t78;
+        const double t83 = t65*t77 - t61*t79;
+        const double t84 = t61*t78 - t62*t77;
+        const double t85 = -1.598759275*t58;
+        const double t86 = 1.598759275*t59;
+        const double t87 = t80 + t82 + t85;
+        const double t88 = t81 + t84 + t86;
+        const double t89 = -0.39225*t68;
+        const double t90 = -0.39225*t72;
+        const double t91 = -0.39225*t73;
+        const double t92 = t59 + t89;
+        const double t93 = t60 + t90;
+        const double t94 = t58 + t91;
+        const double t95 = t5[k]*t93 - t4[k]*t92;
+        const double t96 = t5[k]*t62 - t4[k]*t61;
+        const double t97 = -t4[k]*t62 - t5[k]*t61;
+        const double t98 = t5[k]*t67 - t4[k]*t66;
+        const double t99 = -t4[k]*t67 - t5[k]*t66;
+        const double t100 = dq[3 * SYMDYN_BLOCK + k] + t65;
+        const double t101 = t98 + dq[3 * SYMDYN_BLOCK + k]*t97;
+        const double t102 = t99 - dq[3 * SYMDYN_BLOCK + k]*t96;
+        const double t103 = t96*t97;
+        const double t104 = t100*t97;
+        const double t105 = t96*t96;
+        const double t106 = t100*t100;
+        const double t107 = -t105 - t106;
+        const double t108 = t101 + t104;
+        const double t109 = -0.017784735*t103;
+        const double t110 = -0.017784735*t107;
+        const double t111 = -0.017784735*t108;
+        const double t112 = 0.00460883622975*t96;
+        const double t113 = 0.001653980355*t100;
+        const double t114 = 0.001653980355*t97 + 0.22402883622975*t100;
+        const double t115 = 0.00460883622975*t101;
+        const double t116 = 0.001653980355*t102;
+        const double t117 = t114*t97 - t100*t113;
+        const double t118 = t100*t112 - t114*t96;
+        const double t119 = t113*t96 - t112*t97;
+        const double t120 = -0.017784735*t94;
+        const double t121 = 0.017784735*t95;
+        const double t122 = t115 + t117 + t120;
+        const double t123 = t116 + t119 + t121;
+        const double t124 = t100*t3[k] + t2[k]*t96;
+        const double t125 = t100*t2[k] - t3[k]*t96;
+        const double t126 = t101*t2[k];
+        const double t127 = -t101*t3[k];
+        const double t128 = dq[4 * SYMDYN_BLOCK + k] - t97;
+        const double t129 = t126 + dq[4 * SYMDYN_BLOCK + k]*t125;
+        const double t130 = t127 - dq[4 * SYMDYN_BLOCK + k]*t124;
+        const double t131 = 0.033822*t124;
+        const double t132 = 0.253242*t128;
+        const double t133 = 0.033822*t129;
+        const double t134 = -0.253242*t102;
+        const double t135 = t125*t132;
+        const double t136 = t128*t131 - t124*t132;
+        const double t137 = -t125*t131;
+        const double t138 = t133 + t135;
+        const double t139 = t134 + t137;
+        const double t140 = t0[k]*t124 - t1[k]*t128;
+        const double t141 = -t0[k]*t128 - t1[k]*t124;
+        const double t142 = t0[k]*t129 + t1[k]*t102;
+        const double t143 = dq[5 * SYMDYN_BLOCK + k] + t125;
+        const double t144 = t142 + dq[5 * SYMDYN_BLOCK + k]*t141;
+        const double t145 = -0.0166855268546*t140;
+        const double t146 = 0.0171364731454*t143;
+        const double t147 = -0.0166855268546*t144;
+        const double t148 = 0.0171364731454*t130;
+        const double t149 = t141*t146;
+        const double t150 = t143*t145 - t140*t146;
+        const double t151 = -t141*t145;
+        const double t152 = t147 + t149;
+        const double t153 = t148 + t151;
+        const double t154 = t0[k]*t152 - t1[k]*t150;
+        const double t155 = t0[k]*t150 + t1[k]*t152;
+        const double t156 = t138 + t154;
+        const double t157 = t136 + t153;
+        const double t158 = t139 - t155;
+        const double t159 = t156*t2[k] - t157*t3[k];
+        const double t160 = t156*t3[k] + t157*t2[k];
+        const double t161 = t122 + t159;
+        const double t162 = t118 - t158;
+        const double t163 = t123 + t160;
+        const double t164 = t109*t5[k] - t110*t4[k];
+        const double t165 = t109*t4[k] + t110*t5[k];
+        const double t166 = t161*t5[k] - t162*t4[k];
+        const double t167 = t161*t4[k] + t162*t5[k];
+        const double t168 = -0.39225*t111;
+        const double t169 = -0.39225*t165;
+        const double t170 = t74 - t165;
+        const double t171 = t164 + t75;
+        const double t172 = t111 + t76;
+        const double t173 = t168 + t87 - t167;
+        const double t174 = t166 + t83;
+        const double t175 = t163 + t169 + t88;
+        const double t176 = t170*t8[k] - t10[k]*t171;
+        const double t177 = t10[k]*t170 + t171*t8[k];
+        const double t178 = t173*t8[k] - t10[k]*t174;
+        const double t179 = t10[k]*t173 + t174*t8[k];
+        const double t180 = 0.1197*t177 - 0.425*t172;
+        const double t181 = -0.1197*t176;
+        const double t182 = 0.425*t176;
+        const double t183 = t176 + t39;
+        const double t184 = t177 + t40;
+        const double t185 = t178 + t180 + t51;
+        const double t186 = t179 + t181 + t47;
+        const double t187 = t175 + t182 + t52;
+        const double t188 = t18[k]*t184 + t183*t20[k];
+        const double t189 = t18[k]*t185 - t186*t20[k];
+        const double t190 = 0.13585*t188;
+        const double t191 = t190 - t189;
+        const double m0_0 = wm76;
+        const double m1_0 = wm81;
+        const double m1_1 = wm77;
+        const double m2_0 = wm96;
+        const double m2_1 = wm88;
+        const double m2_2 = wm82;
+        const double m3_0 = wm117;
+        const double m3_1 = wm109;
+        const double m3_2 = wm99;
+        const double m3_3 = wm97;
+        const double m4_0 = t21;
+        const double m4_1 = t23;
+        const double m4_2 = t23;
+        const double m4_3 = t23;
+        const double m4_4 = wm118;
+        const double m5_0 = t22;
+        const double m5_1 = wm126;
+        const double m5_2 = wm126;
+        const double m5_3 = wm126;
+        const double m5_4 = 0;
+        const double m5_5 = 0.0171364731454;
+        const double h0 = t191;
+        const double h1 = t187;
+        const double h2 = t175;
+        const double h3 = t163;
+        const double h4 = t158;
+        const double h5 = t153;
+        double failed = 0.0;
+        double pivot0 = m0_0;
+        failed += pivot0 > 0.0 ? 0.0 : 1.0;
+        const double r0 = 1.0 / sqrt(pivot0);
+        double l1_0 = m1_0;
+        l1_0 = l1_0 * r0;
+        double l2_0 = m2_0;
+        l2_0 = l2_0 * r0;
+        double l3_0 = m3_0;
+        l3_0 = l3_0 * r0;
+        double l4_0 = m4_0;
+        l4_0 = l4_0 * r0;
+        double l5_0 = m5_0;
+        l5_0 = l5_0 * r0;
+        double pivot1 = m1_1;
+        pivot1 -= l1_0 * l1_0;
+        failed += pivot1 > 0.0 ? 0.0 : 1.0;
+        const double r1 = 1.0 / sqrt(pivot1);
+        double l2_1 = m2_1;
+        l2_1 -= l2_0 * l1_0;
+        l2_1 = l2_1 * r1;
+        double l3_1 = m3_1;
+        l3_1 -= l3_0 * l1_0;
+        l3_1 = l3_1 * r1;
+        double l4_1 = m4_1;
+        l4_1 -= l4_0 * l1_0;
+        l4_1 = l4_1 * r1;
+        double l5_1 = m5_1;
+        l5_1 -= l5_0 * l1_0;
+        l5_1 = l5_1 * r1;
+        double pivot2 = m2_2;
+        pivot2 -= l2_0 * l2_0;
+        pivot2 -= l2_1 * l2_1;
+        failed += pivot2 > 0.0 ? 0.0 : 1.0;
+        const double r2 = 1.0 / sqrt(pivot2);
+        double l3_2 = m3_2;
+        l3_2 -= l3_0 * l2_0;
+        l3_2 -= l3_1 * l2_1;
+        l3_2 = l3_2 * r2;
+        double l4_2 = m4_2;
+        l4_2 -= l4_0 * l2_0;
+        l4_2 -= l4_1 * l2_1;
+        l4_2 = l4_2 * r2;
+        double l5_2 = m5_2;
+        l5_2 -= l5_0 * l2_0;
+        l5_2 -= l5_1 * l2_1;
+        l5_2 = l5_2 * r2;
+        double pivot3 = m3_3;
+        pivot3 -= l3_0 * l3_0;
+        pivot3 -= l3_1 * l3_1;
+        pivot3 -= l3_2 * l3_2;
+        failed += pivot3 > 0.0 ? 0.0 : 1.0;
+        const double r3 = 1.0 / sqrt(pivot3);
+        double l4_3 = m4_3;
+        l4_3 -= l4_0 * l3_0;
+        l4_3 -= l4_1 * l3_1;
+        l4_3 -= l4_2 * l3_2;
+        l4_3 = l4_3 * r3;
+        double l5_3 = m5_3;
+        l5_3 -= l5_0 * l3_0;
+        l5_3 -= l5_1 * l3_1;
+        l5_3 -= l5_2 * l3_2;
+        l5_3 = l5_3 * r3;
+        double pivot4 = m4_4;
+        pivot4 -= l4_0 * l4_0;
+        pivot4 -= l4_1 * l4_1;
+        pivot4 -= l4_2 * l4_2;
+        pivot4 -= l4_3 * l4_3;
+        failed += pivot4 > 0.0 ? 0.0 : 1.0;
+        const double r4 = 1.0 / sqrt(pivot4);
+        double l5_4 = m5_4;
+        l5_4 -= l5_0 * l4_0;
+        l5_4 -= l5_1 * l4_1;
+        l5_4 -= l5_2 * l4_2;
+        l5_4 -= l5_3 * l4_3;
+        l5_4 = l5_4 * r4;
+        double pivot5 = m5_5;
+        pivot5 -= l5_0 * l5_0;
+        pivot5 -= l5_1 * l5_1;
+        pivot5 -= l5_2 * l5_2;
+        pivot5 -= l5_3 * l5_3;
+        pivot5 -= l5_4 * l5_4;
+        failed += pivot5 > 0.0 ? 0.0 : 1.0;
+        const double r5 = 1.0 / sqrt(pivot5);
+        double y0 = tau[0 * SYMDYN_BLOCK + k] - h0;
+        y0 = y0 * r0;
+        double y1 = tau[1 * SYMDYN_BLOCK + k] - h1;
+        y1 -= l1_0 * y0;
+        y1 = y1 * r1;
+        double y2 = tau[2 * SYMDYN_BLOCK + k] - h2;
+        y2 -= l2_0 * y0;
+        y2 -= l2_1 * y1;
+        y2 = y2 * r2;
+        double y3 = tau[3 * SYMDYN_BLOCK + k] - h3;
+        y3 -= l3_0 * y0;
+        y3 -= l3_1 * y1;
+        y3 -= l3_2 * y2;
+        y3 = y3 * r3;
+        double y4 = tau[4 * SYMDYN_BLOCK + k] - h4;
+        y4 -= l4_0 * y0;
+        y4 -= l4_1 * y1;
+        y4 -= l4_2 * y2;
+        y4 -= l4_3 * y3;
+        y4 = y4 * r4;
+        double y5 = tau[5 * SYMDYN_BLOCK + k] - h5;
+        y5 -= l5_0 * y0;
+        y5 -= l5_1 * y1;
+        y5 -= l5_2 * y2;
+        y5 -= l5_3 * y3;
+        y5 -= l5_4 * y4;
+        y5 = y5 * r5;
+        double x5 = y5;
+        x5 = x5 * r5;
+        double x4 = y4;
+        x4 -= l5_4 * x5;
+        x4 = x4 * r4;
+        double x3 = y3;
+        x3 -= l4_3 * x4;
+        x3 -= l5_3 * x5;
+        x3 = x3 * r3;
+        double x2 = y2;
+        x2 -= l3_2 * x3;
+        x2 -= l4_2 * x4;
+        x2 -= l5_2 * x5;
+        x2 = x2 * r2;
+        double x1 = y1;
+        x1 -= l2_1 * x2;
+        x1 -= l3_1 * x3;
+        x1 -= l4_1 * x4;
+        x1 -= l5_1 * x5;
+        x1 = x1 * r1;
+        double x0 = y0;
+        x0 -= l1_0 * x1;
+        x0 -= l2_0 * x2;
+        x0 -= l3_0 * x3;
+        x0 -= l4_0 * x4;
+        x0 -= l5_0 * x5;
+        x0 = x0 * r0;
+        out[0 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x0;
+        out[1 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x1;
+        out[2 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x2;
+        out[3 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x3;
+        out[4 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x4;
+        out[5 * SYMDYN_BLOCK + k] = failed > 0.0 ? NAN : x5;
+        status[k] = failed > 0.0 ? 1.0 : 0.0;
+    }
+}
+
+int ur5_urdf_fd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double tau_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    double status_block[SYMDYN_BLOCK];
+    int total = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(tau + first * 6, 6, used, tau_block);
+        ur5_urdf_fd_kernel(q_block, dq_block, tau_block, out_block, status_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
+        for (int lane = 0; lane < used; ++lane) total += (int)status_block[lane];
+    }
+    return total;
+}
+
 void ur5_urdf_fk(const double *q, double *out)
 {
     const double t0 = cos(q[0]);
@@ -1365,6 +3035,109 @@ void ur5_urdf_fk_batch(long count, const double *q, double *out)
     }
 }
 
+
+static void ur5_urdf_fk_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t15[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t21[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t15[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t21[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t15[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t21[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t4 = t0[k]*t3;
+        const double t7 = -t4 + t0[k]*t5[k]*t6[k];
+        const double t9 = t2[k]*t5[k];
+        const double t10 = t1[k]*t6[k];
+        const double t11 = -t0[k]*t10 - t0[k]*t9;
+        const double t13 = -t11*t12[k] - t7*t8[k];
+        const double t17 = t13*t14[k] - t15[k]*t16[k];
+        const double t19 = t12[k]*t7;
+        const double t20 = -t19 + t11*t8[k];
+        const double t22 = t13*t16[k];
+        const double t23 = t14[k]*t15[k];
+        const double t24 = t15[k]*t3;
+        const double t25 = -t24 + t15[k]*t5[k]*t6[k];
+        const double t26 = -t10*t15[k] - t15[k]*t9;
+        const double t27 = -t12[k]*t26 - t25*t8[k];
+        const double t28 = t0[k]*t16[k] + t14[k]*t27;
+        const double t29 = t12[k]*t25;
+        const double t30 = -t29 + t26*t8[k];
+        const double t31 = t16[k]*t27;
+        const double t32 = t5[k]*t6[k];
+        const double t33 = t3 - t32;
+        const double t34 = -t10 - t9;
+        const double t35 = t12[k]*t34;
+        const double t36 = -t35 + t33*t8[k];
+        const double t37 = -t12[k]*t33 - t34*t8[k];
+        const double t38 = t14[k]*t37;
+        const double t39 = t16[k]*t37;
+        out[0 * SYMDYN_BLOCK + k] = t17*t18[k] - t20*t21[k];
+        out[1 * SYMDYN_BLOCK + k] = -t17*t21[k] - t18[k]*t20;
+        out[2 * SYMDYN_BLOCK + k] = -t22 - t23;
+        out[3 * SYMDYN_BLOCK + k] = -0.09465*t19 - 0.0823*t22 - 0.0823*t23 - 0.39225*t4 - 0.10915*t15[k] + 0.09465*t11*t8[k] + 0.425*t0[k]*t5[k] + 0.39225*t0[k]*t5[k]*t6[k];
+        out[4 * SYMDYN_BLOCK + k] = t18[k]*t28 - t21[k]*t30;
+        out[5 * SYMDYN_BLOCK + k] = -t18[k]*t30 - t21[k]*t28;
+        out[6 * SYMDYN_BLOCK + k] = -t31 + t0[k]*t14[k];
+        out[7 * SYMDYN_BLOCK + k] = 0.10915*t0[k] - 0.09465*t29 - 0.0823*t31 - 0.39225*t24 + 0.09465*t26*t8[k] + 0.425*t15[k]*t5[k] + 0.0823*t0[k]*t14[k] + 0.39225*t15[k]*t32;
+        out[8 * SYMDYN_BLOCK + k] = t18[k]*t38 - t21[k]*t36;
+        out[9 * SYMDYN_BLOCK + k] = -t18[k]*t36 - t21[k]*t38;
+        out[10 * SYMDYN_BLOCK + k] = -t39;
+        out[11 * SYMDYN_BLOCK + k] = 0.089159 - 0.09465*t35 - 0.425*t1[k] - 0.0823*t39 - 0.39225*t10 - 0.39225*t9 + 0.09465*t33*t8[k];
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = 0;
+        out[14 * SYMDYN_BLOCK + k] = 0;
+        out[15 * SYMDYN_BLOCK + k] = 1;
+    }
+}
+
+void ur5_urdf_fk_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[16 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_urdf_fk_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 16, used, out + first * 16);
+    }
+}
+
 void ur5_urdf_friction(const double *dq, double *out)
 {
     out[0] = 0;
@@ -1379,6 +3152,31 @@ void ur5_urdf_friction_batch(long count, const double *dq, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_urdf_friction(dq + k * 6, out + k * 6);
+    }
+}
+
+
+static void ur5_urdf_friction_kernel(const double *restrict dq, double *restrict out)
+{
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = 0;
+        out[2 * SYMDYN_BLOCK + k] = 0;
+        out[3 * SYMDYN_BLOCK + k] = 0;
+        out[4 * SYMDYN_BLOCK + k] = 0;
+        out[5 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_urdf_friction_blocked(long count, const double *dq, double *out)
+{
+    double dq_block[6 * SYMDYN_BLOCK];
+    double out_block[6 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_urdf_friction_kernel(dq_block, out_block);
+        symdyn_block_scatter(out_block, 6, used, out + first * 6);
     }
 }
 
@@ -1397,6 +3195,50 @@ void ur5_urdf_V_batch(long count, const double *q, double *out)
 {
     for (long k = 0; k < count; ++k) {
         ur5_urdf_V(q + k * 6, out + k * 1);
+    }
+}
+
+
+static void ur5_urdf_V_kernel(const double *restrict q, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t3 = t1[k]*t2[k];
+        const double t5 = t0[k]*t4[k];
+        out[0 * SYMDYN_BLOCK + k] = 14.863711066281 - 43.486969725*t0[k] - 15.68382848775*t3 - 15.68382848775*t5 + 0.17446825035*z0[k]*(t0[k]*t2[k] - t1[k]*t4[k]) - 0.17446825035*z1[k]*(-t3 - t5);
+    }
+}
+
+void ur5_urdf_V_blocked(long count, const double *q, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double out_block[1 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        ur5_urdf_V_kernel(q_block, out_block);
+        symdyn_block_scatter(out_block, 1, used, out + first * 1);
     }
 }
 
@@ -1970,6 +3812,612 @@ void ur5_urdf_dtau_batch(long count, const double *q, const double *dq, const do
     }
 }
 
+
+static void ur5_urdf_dtau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t19[SYMDYN_BLOCK];
+    double t24[SYMDYN_BLOCK];
+    double t25[SYMDYN_BLOCK];
+    double t30[SYMDYN_BLOCK];
+    double t31[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t19[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t24[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t25[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t30[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t31[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t19[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t24[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t25[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t30[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t31[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wt0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double wt5 = -0.13585*ddq[0 * SYMDYN_BLOCK + k];
+        const double wt6 = -0.13585*wt0;
+        const double t2 = 9.81*t0[k] + t1[k]*wt5;
+        const double wt7 = -t2;
+        const double t3 = 9.81*t1[k] - t0[k]*wt5;
+        const double wt8 = t3;
+        const double t4 = dq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt9 = -t4;
+        const double t5 = dq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt10 = t5;
+        const double t6 = ddq[0 * SYMDYN_BLOCK + k]*t0[k];
+        const double wt11 = -t6;
+        const double t7 = ddq[0 * SYMDYN_BLOCK + k]*t1[k];
+        const double wt12 = t7;
+        const double t8 = dq[1 * SYMDYN_BLOCK + k]*wt10;
+        const double wt13 = t8 + wt11;
+        const double t9 = dq[1 * SYMDYN_BLOCK + k]*wt9;
+        const double wt14 = wt12 - t9;
+        const double wt15 = wt10*wt9;
+        const double wt16 = t9;
+        const double wt17 = t8;
+        const double wt18 = wt9*wt9;
+        const double wt19 = wt10*wt10;
+        const double wt20 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double wt22 = wt15 - ddq[1 * SYMDYN_BLOCK + k];
+        const double wt23 = wt14 + wt16;
+        const double wt25 = -wt18 - wt20;
+        const double wt26 = wt17 - wt13;
+        const double wt28 = wt13 + wt17;
+        const double wt29 = -wt18 - wt19;
+        const double wt30 = -4.4329225*wt22;
+        const double wt31 = -4.4329225*wt25;
+        const double wt33 = 1.75501953841*wt9;
+        const double wt34 = -0.19371331275*dq[1 * SYMDYN_BLOCK + k];
+        const double wt35 = 1.77012693841*dq[1 * SYMDYN_BLOCK + k] - 0.19371331275*wt10;
+        const double wt36 = 1.75501953841*wt13;
+        const double wt37 = -0.19371331275*ddq[1 * SYMDYN_BLOCK + k];
+        const double wt39 = wt10*wt35 - dq[1 * SYMDYN_BLOCK + k]*wt34;
+        const double wt40 = dq[1 * SYMDYN_BLOCK + k]*wt33 - wt35*wt9;
+        const double wt42 = -4.4329225*wt6;
+        const double wt44 = wt36 + wt39 + wt42;
+        const double wt45 = wt37 + wt40;
+        const double wt47 = -0.1197*wt23 - 0.425*wt22;
+        const double wt48 = -0.1197*wt26 - 0.425*wt25;
+        const double wt49 = -0.1197*wt29 - 0.425*wt28;
+        const double wt50 = wt47 + wt7;
+        const double wt51 = wt48 + wt8;
+        const double wt52 = wt49 + wt6;
+        const double t12 = t10[k]*wt50 + t11[k]*wt51;
+        const double wt53 = t12;
+        const double t13 = t10[k]*wt51 - t11[k]*wt50;
+        const double wt54 = t13;
+        const double t14 = t10[k]*wt9 + t11[k]*wt10;
+        const double wt55 = t14;
+        const double t15 = t10[k]*wt10 - t11[k]*wt9;
+        const double wt56 = t15;
+        const double t16 = t10[k]*wt13 + t11[k]*wt14;
+        const double wt57 = t16;
+        const double t17 = t10[k]*wt14 - t11[k]*wt13;
+        const double wt58 = t17;
+        const double wt59 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double wt60 = wt57 + dq[2 * SYMDYN_BLOCK + k]*wt56;
+        const double wt61 = wt58 - dq[2 * SYMDYN_BLOCK + k]*wt55;
+        const double wt62 = ddq[1 * SYMDYN_BLOCK + k] + ddq[2 * SYMDYN_BLOCK + k];
+        const double wt63 = wt55*wt56;
+        const double wt65 = wt56*wt59;
+        const double wt66 = wt55*wt55;
+        const double wt68 = wt59*wt59;
+        const double wt70 = wt63 - wt62;
+        const double wt73 = -wt66 - wt68;
+        const double wt76 = wt60 + wt65;
+        const double wt78 = -1.598759275*wt70;
+        const double wt79 = -1.598759275*wt73;
+        const double wt80 = -1.598759275*wt76;
+        const double wt81 = 0.59155695167475*wt55;
+        const double wt82 = 0.051322656825*wt59;
+        const double wt83 = 0.59565195167475*wt59 + 0.051322656825*wt56;
+        const double wt84 = 0.59155695167475*wt60;
+        const double wt85 = 0.051322656825*wt62;
+        const double wt87 = wt56*wt83 - wt59*wt82;
+        const double wt88 = wt59*wt81 - wt55*wt83;
+        const double wt90 = -1.598759275*wt52;
+        const double wt92 = wt84 + wt87 + wt90;
+        const double wt93 = wt85 + wt88;
+        const double wt95 = -0.39225*wt70;
+        const double wt96 = -0.39225*wt73;
+        const double wt97 = -0.39225*wt76;
+        const double wt98 = wt53 + wt95;
+        const double wt99 = wt54 + wt96;
+        const double wt100 = wt52 + wt97;
+        const double t20 = t18[k]*wt55 - t19[k]*wt56;
+        const double wt103 = -t20;
+        const double t21 = -t18[k]*wt56 - t19[k]*wt55;
+        const double wt104 = t21;
+        const double t22 = t18[k]*wt60 - t19[k]*wt61;
+        const double wt105 = -t22;
+        const double t23 = -t18[k]*wt61 - t19[k]*wt60;
+        const double wt106 = t23;
+        const double wt107 = dq[3 * SYMDYN_BLOCK + k] + wt59;
+        const double wt108 = wt105 + dq[3 * SYMDYN_BLOCK + k]*wt104;
+        const double wt109 = wt106 - dq[3 * SYMDYN_BLOCK + k]*wt103;
+        const double wt110 = ddq[3 * SYMDYN_BLOCK + k] + wt62;
+        const double wt111 = wt103*wt104;
+        const double wt113 = wt104*wt107;
+        const double wt114 = wt103*wt103;
+        const double wt116 = wt107*wt107;
+        const double wt118 = wt111 - wt110;
+        const double wt121 = -wt114 - wt116;
+        const double wt124 = wt108 + wt113;
+        const double wt126 = -0.017784735*wt118;
+        const double wt127 = -0.017784735*wt121;
+        const double wt128 = -0.017784735*wt124;
+        const double wt129 = 0.00460883622975*wt103;
+        const double wt130 = 0.001653980355*wt107;
+        const double wt131 = 0.001653980355*wt104 + 0.22402883622975*wt107;
+        const double wt132 = 0.00460883622975*wt108;
+        const double wt133 = 0.001653980355*wt110;
+        const double wt135 = wt104*wt131 - wt107*wt130;
+        const double wt136 = wt107*wt129 - wt103*wt131;
+        const double wt138 = -0.017784735*wt100;
+        const double wt140 = wt132 + wt135 + wt138;
+        const double wt141 = wt133 + wt136;
+        const double t26 = t24[k]*wt103 + t25[k]*wt107;
+        const double wt151 = t26;
+        const double t27 = t24[k]*wt107 - t25[k]*wt103;
+        const double wt152 = t27;
+        const double t28 = t24[k]*wt108 + t25[k]*wt110;
+        const double wt153 = t28;
+        const double t29 = t24[k]*wt110 - t25[k]*wt108;
+        const double wt154 = t29;
+        const double wt155 = dq[4 * SYMDYN_BLOCK + k] - wt104;
+        const double wt156 = wt153 + dq[4 * SYMDYN_BLOCK + k]*wt152;
+        const double wt157 = wt154 - dq[4 * SYMDYN_BLOCK + k]*wt151;
+        const double wt158 = ddq[4 * SYMDYN_BLOCK + k] - wt109;
+        const double wt174 = 0.033822*wt151;
+        const double wt175 = 0.253242*wt155;
+        const double wt176 = 0.033822*wt156;
+        const double wt177 = 0.253242*wt158;
+        const double wt178 = wt152*wt175;
+        const double wt179 = wt155*wt174 - wt151*wt175;
+        const double wt180 = -wt152*wt174;
+        const double wt181 = wt176 + wt178;
+        const double wt182 = wt177 + wt180;
+        const double t32 = t30[k]*wt151 - t31[k]*wt155;
+        const double wt191 = t32;
+        const double t33 = -t30[k]*wt155 - t31[k]*wt151;
+        const double wt192 = t33;
+        const double wt193 = t30[k]*wt156 - t31[k]*wt158;
+        const double wt195 = dq[5 * SYMDYN_BLOCK + k] + wt152;
+        const double wt196 = wt193 + dq[5 * SYMDYN_BLOCK + k]*wt192;
+        const double wt198 = ddq[5 * SYMDYN_BLOCK + k] + wt157;
+        const double wt214 = -0.0166855268546*wt191;
+        const double wt215 = 0.0171364731454*wt195;
+        const double wt216 = -0.0166855268546*wt196;
+        const double wt217 = 0.0171364731454*wt198;
+        const double wt218 = wt192*wt215;
+        const double wt219 = wt195*wt214 - wt191*wt215;
+        const double wt220 = -wt192*wt214;
+        const double wt221 = wt216 + wt218;
+        const double wt222 = wt217 + wt220;
+        const double t34 = t30[k]*wt221 - t31[k]*wt219;
+        const double wt223 = t34;
+        const double t35 = t30[k]*wt219 + t31[k]*wt221;
+        const double wt224 = t35;
+        const double wt225 = wt181 + wt223;
+        const double wt226 = wt179 + wt222;
+        const double wt227 = wt182 - wt224;
+        const double t36 = t24[k]*wt225 - t25[k]*wt226;
+        const double wt228 = t36;
+        const double wt230 = wt140 + wt228;
+        const double wt231 = wt141 - wt227;
+        const double t37 = t19[k]*wt126 - t18[k]*wt127;
+        const double wt233 = t37;
+        const double t38 = t18[k]*wt126 + t19[k]*wt127;
+        const double wt234 = t38;
+        const double t39 = t19[k]*wt230 - t18[k]*wt231;
+        const double wt235 = t39;
+        const double t40 = t18[k]*wt230 + t19[k]*wt231;
+        const double wt236 = t40;
+        const double wt237 = -0.39225*wt128;
+        const double wt239 = wt78 - wt234;
+        const double wt240 = wt233 + wt79;
+        const double wt241 = wt128 + wt80;
+        const double wt242 = wt237 + wt92 - wt236;
+        const double wt243 = wt235 + wt93;
+        const double t41 = t10[k]*wt239 - t11[k]*wt240;
+        const double wt245 = t41;
+        const double t42 = t10[k]*wt240 + t11[k]*wt239;
+        const double wt246 = t42;
+        const double t43 = t10[k]*wt242 - t11[k]*wt243;
+        const double wt247 = t43;
+        const double t44 = t10[k]*wt243 + t11[k]*wt242;
+        const double wt248 = t44;
+        const double wt249 = 0.1197*wt246 - 0.425*wt241;
+        const double wt250 = -0.1197*wt245;
+        const double wt252 = wt245 + wt30;
+        const double wt253 = wt246 + wt31;
+        const double wt255 = wt247 + wt249 + wt44;
+        const double wt256 = wt248 + wt250 + wt45;
+        const double wd0 = -t0[k]*wt256 - t1[k]*wt255;
+        const double wd1 = t0[k];
+        const double wd2 = -t1[k];
+        const double wd3 = t0[k]*wt252 - t1[k]*wt253;
+        const double wd4 = 0.13585*wd1;
+        const double wd5 = -0.13585*wd2;
+        const double wd6 = t43;
+        const double wd7 = t11[k];
+        const double wd8 = t10[k];
+        const double wd9 = -t44;
+        const double wd10 = wd4 - 0.1197*wd1;
+        const double wd11 = t41;
+        const double wd12 = wd5 + 0.1197*wd2;
+        const double wd13 = -t42;
+        const double wd14 = wd1*wd7 - wd2*wd8;
+        const double wd15 = -wd1*wd8 - wd2*wd7;
+        const double wd16 = 0.425*wd1;
+        const double wd17 = wd10*wd8 - wd12*wd7;
+        const double wd18 = -0.425*wd7;
+        const double wd19 = wd10*wd7 + wd12*wd8;
+        const double wd20 = 0.425*wd8;
+        const double wd21 = t39;
+        const double wd22 = t18[k];
+        const double wd23 = t19[k];
+        const double wd24 = -t40;
+        const double wd25 = -0.39225 - wd20;
+        const double wd26 = t37;
+        const double wd27 = -t38;
+        const double wd28 = -wd14*wd22 - wd15*wd23;
+        const double wd29 = wd14*wd23 - wd15*wd22;
+        const double wd30 = t36;
+        const double wd31 = t25[k];
+        const double wd32 = t24[k];
+        const double wd33 = -t24[k]*wt226 - t25[k]*wt225;
+        const double wd34 = -wd29*wd31;
+        const double wd35 = wd29*wd32;
+        const double wd36 = t34;
+        const double wd37 = t30[k];
+        const double wd38 = t31[k];
+        const double wd39 = -t35;
+        const double wd40 = wd28*wd38 + wd35*wd37;
+        const double wd41 = wd31*wd37;
+        const double wd42 = wd28*wd37 - wd35*wd38;
+        const double wd43 = -wd31*wd38;
+        const double wd44 = wd37*wt191 - wd38*wt192;
+        const double wd45 = wd40*wt192 - wd42*wt191;
+        const double wd46 = wd41*wt192 - wd43*wt191;
+        const double wd47 = wd43*wt195 - wd32*wt192;
+        const double wd48 = wd42*wt195 - wd34*wt192;
+        const double wd49 = -wd37*wt195;
+        const double wd50 = 0.0171364731454*wd32;
+        const double wd51 = 0.0171364731454*wd34;
+        const double wd52 = 0.0166855268546*wd38;
+        const double wd53 = -0.0166855268546*wd40;
+        const double wd54 = -0.0166855268546*wd41;
+        const double t45 = wd37*wt214;
+        const double wd55 = -t45 + 0.0171364731454*wd44;
+        const double wd56 = 0.0171364731454*wd45 + wd42*wt214;
+        const double wd57 = 0.0171364731454*wd46 + wd43*wt214;
+        const double wd58 = -t30[k]*wt158 - t31[k]*wt156;
+        const double wd59 = dq[5 * SYMDYN_BLOCK + k]*wd54 + wd41*wt215 - wd32*wt214;
+        const double wd60 = dq[5 * SYMDYN_BLOCK + k]*wd53 + wd40*wt215 - wd34*wt214;
+        const double wd61 = dq[5 * SYMDYN_BLOCK + k]*wd52 - wd38*wt215;
+        const double wd62 = -t32;
+        const double wd63 = -0.0166855268546*wd49 + wd37*wt215;
+        const double wd64 = -0.0166855268546*wd48 - wd42*wt215;
+        const double wd65 = -0.0166855268546*wd47 - wd43*wt215;
+        const double wd66 = 0.0166855268546*wt192;
+        const double wd67 = t33;
+        const double wd68 = wd31*wt152 - wd32*wt151;
+        const double wd69 = wd35*wt152 - wd34*wt151;
+        const double wd70 = wd28*wt152 + wd34*wt155;
+        const double wd71 = wd32*wt155;
+        const double wd72 = 0.253242 - wd38*wd52;
+        const double wd73 = -0.253242*wd28 - wd38*wd53;
+        const double wd74 = -wd38*wd54;
+        const double wd75 = wd37*wd52;
+        const double wd76 = 0.033822*wd35 + wd37*wd53;
+        const double wd77 = 0.033822*wd31 + wd37*wd54;
+        const double wd78 = t45 - wd38*wd66;
+        const double wd79 = 0.253242*wd68 + wd32*wt174 - wd37*wd59 - wd38*wd65;
+        const double wd80 = 0.253242*wd69 + wd34*wt174 - wd37*wd60 - wd38*wd64;
+        const double wd81 = -wd37*wd61 - wd38*wd63;
+        const double wd82 = -t28;
+        const double wd83 = t29;
+        const double wd84 = wd55 - wt174 + dq[4 * SYMDYN_BLOCK + k]*wd75;
+        const double wd85 = wd56 + dq[4 * SYMDYN_BLOCK + k]*wd76 + wd28*wt174 + wd35*wt175;
+        const double wd86 = wd57 + dq[4 * SYMDYN_BLOCK + k]*wd77 + wd31*wt175;
+        const double wd87 = -t26;
+        const double wd88 = -0.0171364731454*dq[4 * SYMDYN_BLOCK + k] + wd37*wd66 + wd38*wt214;
+        const double wd89 = 0.033822*wd71 + wd37*wd65 - dq[4 * SYMDYN_BLOCK + k]*wd50 - wd32*wt175 - wd38*wd59;
+        const double wd90 = 0.033822*wd70 + wd37*wd64 - dq[4 * SYMDYN_BLOCK + k]*wd51 - wd34*wt175 - wd38*wd60;
+        const double wd91 = -0.033822*wt152 + wd37*wd63 - wd38*wd61;
+        const double wd92 = t27;
+        const double wd93 = wd29*wt104 - wd28*wt103;
+        const double wd94 = -wd29*wt107;
+        const double wd95 = wd28*wt107;
+        const double wd96 = wd16 - 0.39225*wd15;
+        const double wd97 = -wd17*wd22 - wd19*wd23;
+        const double wd98 = wd23*wd25 - wd18*wd22;
+        const double wd99 = -0.39225*wd23;
+        const double wd100 = wd17*wd23 - wd19*wd22;
+        const double wd101 = wd18*wd23 + wd22*wd25;
+        const double wd102 = -0.39225*wd22;
+        const double wd103 = -0.017784735*wd96;
+        const double wd104 = -0.017784735*wd97;
+        const double wd105 = -0.017784735*wd98;
+        const double wd106 = -0.017784735*wd99;
+        const double wd107 = -0.017784735*wd100;
+        const double wd108 = -0.017784735*wd101;
+        const double wd109 = -0.017784735*wd102;
+        const double wd110 = 2*wt107;
+        const double wd111 = 2*wt103;
+        const double wd112 = 0.001653980355 - wd74;
+        const double wd113 = -0.0171364731454*wd31;
+        const double wd114 = wd32*wd77 - wd31*wd50;
+        const double wd115 = wd103 + 0.00460883622975*wd29 + wd32*wd76 - wd31*wd51;
+        const double wd116 = wd32*wd75;
+        const double wd117 = wd31*wd91 + wd32*wd84;
+        const double wd118 = 0.001653980355*wd94 + 0.22402883622975*wd93 + wd103*wt104 + wd28*wt129 + wd31*wd90 + wd32*wd85 - wd104*wd110 - wd29*wt130;
+        const double t46 = 0.001653980355*wt103 + wd31*wd89 + wd32*wd86;
+        const double wd119 = t46;
+        const double wd120 = t46 - wd106*wd110;
+        const double wd121 = t46 - wd105*wd110;
+        const double wd122 = wd31*wd88;
+        const double wd123 = t22;
+        const double wd124 = t23;
+        const double wd125 = -wd78 + dq[3 * SYMDYN_BLOCK + k]*wd113;
+        const double wd126 = -wd79 - wt129 + dq[3 * SYMDYN_BLOCK + k]*wd114;
+        const double t47 = -wd79 - wt129 + dq[3 * SYMDYN_BLOCK + k]*wd114;
+        const double wd127 = t47 + wd109*wt103;
+        const double wd128 = t47 + wd108*wt103;
+        const double wd129 = -wd80 + 0.001653980355*wd93 + dq[3 * SYMDYN_BLOCK + k]*wd115 + wd103*wt107 + wd107*wt103 + wd29*wt131;
+        const double wd130 = -wd81 + dq[3 * SYMDYN_BLOCK + k]*wd116;
+        const double wd131 = t20;
+        const double wd132 = dq[3 * SYMDYN_BLOCK + k]*wd72 + wd32*wd91 - wd31*wd84;
+        const double wd133 = 0.00460883622975*wd95 + dq[3 * SYMDYN_BLOCK + k]*wd73 + wd107*wt104 + wd32*wd90 - wd104*wd111 - wd28*wt131 - wd31*wd85;
+        const double t48 = -wt130 + 0.00460883622975*wt104 + dq[3 * SYMDYN_BLOCK + k]*wd112 + wd31*wd86 - wd32*wd89;
+        const double wd134 = -t48;
+        const double wd135 = -t48 + wd109*wt104 - wd106*wd111;
+        const double wd136 = -t48 + wd108*wt104 - wd105*wd111;
+        const double wd137 = wd32*wd88;
+        const double wd138 = t21;
+        const double wd139 = -t18[k]*wt99 - t19[k]*wt98;
+        const double wd140 = -0.017784735*wd29;
+        const double wd141 = 0.017784735*wd23;
+        const double wd142 = -0.017784735*wd22;
+        const double wd143 = wd15*wt56 - wd14*wt55;
+        const double wd144 = -wd15*wt59;
+        const double wd145 = wd14*wt59;
+        const double wd146 = -1.598759275*wd16 - 0.39225*wd140;
+        const double t49 = 0.39225*wd141;
+        const double wd147 = -t49;
+        const double wd148 = -t49 - 1.598759275*wd18;
+        const double wd149 = -1.598759275*wd17;
+        const double t50 = 0.39225*wd142;
+        const double wd150 = -t50;
+        const double wd151 = -t50 - 1.598759275*wd20;
+        const double wd152 = -1.598759275*wd19;
+        const double wd153 = 2*wt59;
+        const double wd154 = 2*wt55;
+        const double wd155 = wd116*wd23 + wd22*wd72;
+        const double wd156 = wd115*wd23 + wd22*wd73;
+        const double t51 = wd112*wd22;
+        const double wd157 = -t51 + wd114*wd23;
+        const double wd158 = 0.051322656825 - t51 + wd114*wd23;
+        const double wd159 = wd113*wd23;
+        const double wd160 = wd23*wd72 - wd116*wd22;
+        const double wd161 = wd146 + 0.59155695167475*wd15 + wd23*wd73 - wd115*wd22;
+        const double wd162 = -wd112*wd23 - wd114*wd22;
+        const double wd163 = -wd113*wd22;
+        const double wd164 = wd118 + 0.59565195167475*wd143 + 0.051322656825*wd144 + wd14*wt81 + wd146*wt56 - wd149*wd153 - wd15*wt82;
+        const double t52 = -wd147*wd153;
+        const double wd165 = t52 + wd119;
+        const double t53 = 0.051322656825*wt55;
+        const double wd166 = t52 + t53 + wd120;
+        const double wd167 = t53 + wd121 - wd148*wd153;
+        const double wd168 = -t16;
+        const double wd169 = t17;
+        const double wd170 = dq[2 * SYMDYN_BLOCK + k]*wd163 + wd137*wd23 - wd125*wd22;
+        const double t54 = dq[2 * SYMDYN_BLOCK + k]*wd162;
+        const double t55 = t54 + wd150*wt55;
+        const double wd171 = t55 + wd134*wd23 - wd126*wd22;
+        const double t56 = -wt81;
+        const double wd172 = t55 + t56 + wd135*wd23 - wd127*wd22;
+        const double wd173 = t54 + t56 + wd136*wd23 + wd151*wt55 - wd128*wd22;
+        const double wd174 = 0.051322656825*wd143 + dq[2 * SYMDYN_BLOCK + k]*wd161 + wd133*wd23 + wd146*wt59 + wd15*wt83 + wd152*wt55 - wd129*wd22;
+        const double wd175 = dq[2 * SYMDYN_BLOCK + k]*wd160 + wd132*wd23 - wd130*wd22;
+        const double wd176 = -t14;
+        const double wd177 = -dq[2 * SYMDYN_BLOCK + k]*wd159 - wd125*wd23 - wd137*wd22;
+        const double t57 = wd147*wd154 - wd150*wt56;
+        const double wd178 = -t57 - dq[2 * SYMDYN_BLOCK + k]*wd157 - wd126*wd23 - wd134*wd22;
+        const double t58 = -wt82 + 0.59155695167475*wt56 + dq[2 * SYMDYN_BLOCK + k]*wd158;
+        const double wd179 = -t57 - t58 - wd127*wd23 - wd135*wd22;
+        const double wd180 = -t58 + wd151*wt56 - wd128*wd23 - wd136*wd22 - wd148*wd154;
+        const double wd181 = 0.59155695167475*wd145 + wd152*wt56 - dq[2 * SYMDYN_BLOCK + k]*wd156 - wd129*wd23 - wd133*wd22 - wd14*wt83 - wd149*wd154;
+        const double wd182 = -dq[2 * SYMDYN_BLOCK + k]*wd155 - wd130*wd23 - wd132*wd22;
+        const double wd183 = t15;
+        const double wd184 = -t12;
+        const double wd185 = 1.598759275 + wd142;
+        const double wd186 = t13;
+        const double wd187 = wd140 - 1.598759275*wd15;
+        const double t59 = wd141*wd8;
+        const double wd188 = t59 + wd142*wd7;
+        const double wd189 = t59 + wd185*wd7;
+        const double t60 = wd141*wd7;
+        const double wd190 = -t60 + wd142*wd8;
+        const double wd191 = -t60 + wd185*wd8;
+        const double wd192 = wd2*wt9 - wd1*wt10;
+        const double wd193 = dq[1 * SYMDYN_BLOCK + k]*wd1;
+        const double wd194 = -dq[1 * SYMDYN_BLOCK + k]*wd2;
+        const double wd195 = -0.1197*wd187;
+        const double wd196 = -0.425*wd187;
+        const double wd197 = -0.1197*wd188;
+        const double wd198 = -0.1197*wd189;
+        const double wd199 = -0.425*wd188;
+        const double wd200 = -0.425*wd189;
+        const double wd201 = -4.4329225*wd4;
+        const double wd202 = -0.1197*wd190;
+        const double wd203 = -0.1197*wd191;
+        const double wd204 = -0.425*wd190;
+        const double wd205 = -0.425*wd191;
+        const double wd206 = -4.4329225*wd5;
+        const double wd207 = 2*dq[1 * SYMDYN_BLOCK + k];
+        const double wd208 = 2*wt10;
+        const double wd209 = -wd195 - wd201;
+        const double wd210 = 2*wt9;
+        const double wd211 = wd155*wd8 + wd160*wd7;
+        const double wd212 = wd156*wd8 + wd161*wd7;
+        const double t61 = wd162*wd7;
+        const double wd213 = t61 + wd202 + wd157*wd8;
+        const double t62 = t61 + wd203 + wd158*wd8;
+        const double wd214 = t62;
+        const double wd215 = -0.19371331275 + t62;
+        const double wd216 = wd159*wd8 + wd163*wd7;
+        const double wd217 = wd160*wd8 - wd155*wd7;
+        const double wd218 = wd196 - 1.75501953841*wd1 + wd161*wd8 - wd156*wd7;
+        const double t63 = -wd162*wd8;
+        const double wd219 = -t63 - wd197 - wd157*wd7;
+        const double wd220 = -t63 - wd198 - wd158*wd7;
+        const double wd221 = wd163*wd8 - wd159*wd7;
+        const double wd222 = t6;
+        const double wd223 = t7;
+        const double wd224 = dq[1 * SYMDYN_BLOCK + k]*wd221 + wd170*wd8 + wd177*wd7;
+        const double wd225 = dq[1 * SYMDYN_BLOCK + k]*wd197 + dq[1 * SYMDYN_BLOCK + k]*wd219 + wd171*wd8 + wd178*wd7 + wd204*wt9;
+        const double t64 = dq[1 * SYMDYN_BLOCK + k]*wd198 + dq[1 * SYMDYN_BLOCK + k]*wd220 + wd205*wt9;
+        const double wd226 = t64 + wd172*wd8 + wd179*wd7;
+        const double wd227 = t64 - wt33 + wd173*wd8 + wd180*wd7;
+        const double wd228 = -0.19371331275*wd192 + dq[1 * SYMDYN_BLOCK + k]*wd196 + dq[1 * SYMDYN_BLOCK + k]*wd218 + wd174*wd8 + wd181*wd7 + wd206*wt9 - wd1*wt35 - wd195*wd208;
+        const double wd229 = dq[1 * SYMDYN_BLOCK + k]*wd217 + wd175*wd8 + wd182*wd7;
+        const double wd230 = t4;
+        const double wd231 = wd177*wd8 - dq[1 * SYMDYN_BLOCK + k]*wd216 - wd170*wd7;
+        const double wd232 = dq[1 * SYMDYN_BLOCK + k]*wd202 + wd178*wd8 + wd204*wt10 - dq[1 * SYMDYN_BLOCK + k]*wd213 - wd171*wd7 - wd199*wd210;
+        const double t65 = dq[1 * SYMDYN_BLOCK + k]*wd203 + wd205*wt10 - wd200*wd210;
+        const double wd233 = t65 + wd179*wd8 - dq[1 * SYMDYN_BLOCK + k]*wd214 - wd172*wd7;
+        const double wd234 = t65 + wt34 - 1.75501953841*wt10 + wd180*wd8 - dq[1 * SYMDYN_BLOCK + k]*wd215 - wd173*wd7;
+        const double wd235 = 1.75501953841*wd194 + wd181*wd8 + wd2*wt35 + wd206*wt10 + wd209*wd210 - dq[1 * SYMDYN_BLOCK + k]*wd212 - wd174*wd7;
+        const double wd236 = wd182*wd8 - dq[1 * SYMDYN_BLOCK + k]*wd211 - wd175*wd7;
+        const double wd237 = t5;
+        const double wd238 = t2;
+        const double wd239 = 4.4329225 + wd191;
+        const double wd240 = t3;
+        const double wd241 = wd187 + 4.4329225*wd1;
+        const double wd242 = -0.13585*wd241;
+        const double wd243 = 2*dq[0 * SYMDYN_BLOCK + k];
+        const double t66 = wd189*wd238 + wd220*wd223;
+        const double t67 = wd141*wd184 + wd162*wd169;
+        const double t68 = t67 + wd158*wd168 + wd185*wd186;
+        const double t69 = 0.017784735*wd139 + wd112*wd123 + wd114*wd124;
+        const double t70 = wd30 + wd50*wd82 + wd77*wd83 + wd86*wd87 + wd89*wd92;
+        const double t71 = wd31*wd39 + wd54*wd58 + wd59*wd62 + wd65*wd67;
+        const double t72 = wd198*wt10 + wd203*wt9 + wd220*wt10 - wd200*wd207;
+        const double t73 = wd162*wt56;
+        const double t74 = t73 - wd158*wt55;
+        const double t75 = wd114*wt104 - wd112*wt103;
+        const double t76 = wd79 + wd77*wt152 - wd50*wt151;
+        const double t77 = wd57 + wd54*wt192;
+        out[0 * SYMDYN_BLOCK + k] = 0;
+        out[1 * SYMDYN_BLOCK + k] = -wd0 + 0.13585*wd3 + wd212*wd222 + wd218*wd223 + wd228*wd230 + wd235*wd237;
+        out[2 * SYMDYN_BLOCK + k] = wd10*wd11 + wd12*wd13 + wd156*wd168 + wd161*wd169 + wd174*wd176 + wd181*wd183 - wd1*wd9 - wd2*wd6;
+        out[3 * SYMDYN_BLOCK + k] = wd115*wd124 + wd129*wd131 + wd133*wd138 + wd14*wd24 + wd17*wd27 - wd123*wd73 - wd15*wd21 - wd19*wd26;
+        out[4 * SYMDYN_BLOCK + k] = wd29*wd33 + wd51*wd82 + wd76*wd83 + wd85*wd87 + wd90*wd92;
+        out[5 * SYMDYN_BLOCK + k] = wd28*wd36 + wd35*wd39 + wd53*wd58 + wd60*wd62 + wd64*wd67;
+        out[6 * SYMDYN_BLOCK + k] = 0;
+        out[7 * SYMDYN_BLOCK + k] = t66 + wd215*wd222 + wd227*wd230 + wd234*wd237 + wd239*wd240;
+        out[8 * SYMDYN_BLOCK + k] = t68 + 0.425*wd13 + wd173*wd176 + wd180*wd183;
+        out[9 * SYMDYN_BLOCK + k] = t69 + wd128*wd131 + wd136*wd138 + wd18*wd27 + wd25*wd26;
+        out[10 * SYMDYN_BLOCK + k] = t70;
+        out[11 * SYMDYN_BLOCK + k] = t71;
+        out[12 * SYMDYN_BLOCK + k] = 0;
+        out[13 * SYMDYN_BLOCK + k] = t66 + wd191*wd240 + wd214*wd222 + wd226*wd230 + wd233*wd237;
+        out[14 * SYMDYN_BLOCK + k] = t68 + wd172*wd176 + wd179*wd183;
+        out[15 * SYMDYN_BLOCK + k] = t69 - 0.39225*wd26 + wd127*wd131 + wd135*wd138;
+        out[16 * SYMDYN_BLOCK + k] = t70;
+        out[17 * SYMDYN_BLOCK + k] = t71;
+        out[18 * SYMDYN_BLOCK + k] = 0;
+        out[19 * SYMDYN_BLOCK + k] = wd188*wd238 + wd190*wd240 + wd213*wd222 + wd219*wd223 + wd225*wd230 + wd232*wd237;
+        out[20 * SYMDYN_BLOCK + k] = t67 + wd142*wd186 + wd157*wd168 + wd171*wd176 + wd178*wd183;
+        out[21 * SYMDYN_BLOCK + k] = t69 + wd126*wd131 + wd134*wd138;
+        out[22 * SYMDYN_BLOCK + k] = t70;
+        out[23 * SYMDYN_BLOCK + k] = t71;
+        out[24 * SYMDYN_BLOCK + k] = 0;
+        out[25 * SYMDYN_BLOCK + k] = wd211*wd222 + wd217*wd223 + wd229*wd230 + wd236*wd237;
+        out[26 * SYMDYN_BLOCK + k] = wd155*wd168 + wd160*wd169 + wd175*wd176 + wd182*wd183;
+        out[27 * SYMDYN_BLOCK + k] = wd116*wd124 + wd130*wd131 + wd132*wd138 - wd123*wd72;
+        out[28 * SYMDYN_BLOCK + k] = wd75*wd83 + wd84*wd87 + wd91*wd92;
+        out[29 * SYMDYN_BLOCK + k] = -wd36 + wd52*wd58 + wd61*wd62 + wd63*wd67;
+        out[30 * SYMDYN_BLOCK + k] = 0;
+        out[31 * SYMDYN_BLOCK + k] = wd216*wd222 + wd221*wd223 + wd224*wd230 + wd231*wd237;
+        out[32 * SYMDYN_BLOCK + k] = wd159*wd168 + wd163*wd169 + wd170*wd176 + wd177*wd183;
+        out[33 * SYMDYN_BLOCK + k] = wd113*wd124 + wd125*wd131 + wd137*wd138;
+        out[34 * SYMDYN_BLOCK + k] = 0.0171364731454*wd82 + wd88*wd92;
+        out[35 * SYMDYN_BLOCK + k] = wd66*wd67 - wd62*wt214;
+        out[36 * SYMDYN_BLOCK + k] = wd242*wd243 - wd1*wd235 - wd2*wd228;
+        out[37 * SYMDYN_BLOCK + k] = wd164 + 1.77012693841*wd192 - 0.19371331275*wd193 + wd1*wt34 + wd196*wt10 + wd218*wt10 - wd2*wt33 - wd201*wd207 - wd212*wt9;
+        out[38 * SYMDYN_BLOCK + k] = wd164 + wd161*wt56 - wd156*wt55;
+        out[39 * SYMDYN_BLOCK + k] = wd118 + wd115*wt104 + wd73*wt103;
+        out[40 * SYMDYN_BLOCK + k] = wd80 + wd76*wt152 - wd51*wt151;
+        out[41 * SYMDYN_BLOCK + k] = wd56 + wd53*wt192;
+        out[42 * SYMDYN_BLOCK + k] = -wd1*wd234 - wd2*wd227;
+        out[43 * SYMDYN_BLOCK + k] = t72 + wd167 - 0.19371331275*wt9 - wd215*wt9;
+        out[44 * SYMDYN_BLOCK + k] = t74 + wd167;
+        out[45 * SYMDYN_BLOCK + k] = t75 + wd121;
+        out[46 * SYMDYN_BLOCK + k] = t76;
+        out[47 * SYMDYN_BLOCK + k] = t77;
+        out[48 * SYMDYN_BLOCK + k] = -wd1*wd233 - wd2*wd226;
+        out[49 * SYMDYN_BLOCK + k] = t72 + wd166 - wd214*wt9;
+        out[50 * SYMDYN_BLOCK + k] = t74 + wd166;
+        out[51 * SYMDYN_BLOCK + k] = t75 + wd120;
+        out[52 * SYMDYN_BLOCK + k] = t76;
+        out[53 * SYMDYN_BLOCK + k] = t77;
+        out[54 * SYMDYN_BLOCK + k] = -wd1*wd232 - wd2*wd225;
+        out[55 * SYMDYN_BLOCK + k] = wd165 + wd197*wt10 + wd202*wt9 + wd219*wt10 - wd199*wd207 - wd213*wt9;
+        out[56 * SYMDYN_BLOCK + k] = t73 + wd165 - wd157*wt55;
+        out[57 * SYMDYN_BLOCK + k] = t75 + wd119;
+        out[58 * SYMDYN_BLOCK + k] = t76;
+        out[59 * SYMDYN_BLOCK + k] = t77;
+        out[60 * SYMDYN_BLOCK + k] = -wd1*wd236 - wd2*wd229;
+        out[61 * SYMDYN_BLOCK + k] = wd117 + wd217*wt10 - wd211*wt9;
+        out[62 * SYMDYN_BLOCK + k] = wd117 + wd160*wt56 - wd155*wt55;
+        out[63 * SYMDYN_BLOCK + k] = wd117 + wd116*wt104 + wd72*wt103;
+        out[64 * SYMDYN_BLOCK + k] = wd81 + wd75*wt152;
+        out[65 * SYMDYN_BLOCK + k] = wd55 + wd52*wt192;
+        out[66 * SYMDYN_BLOCK + k] = -wd1*wd231 - wd2*wd224;
+        out[67 * SYMDYN_BLOCK + k] = wd122 + wd221*wt10 - wd216*wt9;
+        out[68 * SYMDYN_BLOCK + k] = wd122 + wd163*wt56 - wd159*wt55;
+        out[69 * SYMDYN_BLOCK + k] = wd122 + wd113*wt104;
+        out[70 * SYMDYN_BLOCK + k] = wd78 - 0.0171364731454*wt151;
+        out[71 * SYMDYN_BLOCK + k] = 0;
+    }
+}
+
+void ur5_urdf_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double ddq_block[6 * SYMDYN_BLOCK];
+    double out_block[72 * SYMDYN_BLOCK];
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        symdyn_block_gather(ddq + first * 6, 6, used, ddq_block);
+        ur5_urdf_dtau_kernel(q_block, dq_block, ddq_block, out_block);
+        symdyn_block_scatter(out_block, 72, used, out + first * 72);
+    }
+}
+
 /* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
 static int ur5_urdf_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
@@ -2396,3 +4844,172 @@ int ur5_urdf_dfd_batch(long count, const double *q, const double *dq, const doub
     }
     return failures;
 }
+
+/* The energies of a block: 1/2 dq^T M dq and V. */
+static void ur5_urdf_simulation_energy(const double *q, const double *dq, double *kinetic, double *potential)
+{
+    double mass[36 * SYMDYN_BLOCK];
+    ur5_urdf_M_kernel(q, mass);
+    ur5_urdf_V_kernel(q, potential);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double sum = 0.0;
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 6; ++j)
+                sum += dq[i * SYMDYN_BLOCK + k] * mass[(i * 6 + j) * SYMDYN_BLOCK + k] * dq[j * SYMDYN_BLOCK + k];
+        kinetic[k] = 0.5 * sum;
+    }
+}
+
+/* One stage: the acceleration, the power (tau - friction) . dq and the energy flow
+   |tau . dq| + |friction . dq|; status[k] is 1 where M was not positive definite. */
+static void ur5_urdf_simulation_rates(const double *q, const double *dq, const double *torque, double *acceleration, double *power, double *flow, double *status)
+{
+    double friction[6 * SYMDYN_BLOCK];
+    double stage_status[SYMDYN_BLOCK];
+    ur5_urdf_fd_kernel(q, dq, torque, acceleration, stage_status);
+    ur5_urdf_friction_kernel(dq, friction);
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        double net = 0.0, applied = 0.0, lost = 0.0;
+        for (int i = 0; i < 6; ++i) {
+            const int at = i * SYMDYN_BLOCK + k;
+            net += (torque[at] - friction[at]) * dq[at];
+            applied += torque[at] * dq[at];
+            lost += friction[at] * dq[at];
+        }
+        power[k] = net;
+        flow[k] = fabs(applied) + fabs(lost);
+        if (stage_status[k] > status[k]) status[k] = stage_status[k];
+    }
+}
+
+static void ur5_urdf_simulation_record(long first, int used, long sample, long samples, const double *q, const double *dq, const double *kinetic, const double *potential, const double *work, const long *failed, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out)
+{
+    for (int k = 0; k < used; ++k) {
+        const long at = (first + k) * samples + sample;
+        const int dead = failed[k] >= 0;
+        for (int i = 0; i < 6; ++i) {
+            q_out[at * 6 + i] = dead ? NAN : q[i * SYMDYN_BLOCK + k];
+            dq_out[at * 6 + i] = dead ? NAN : dq[i * SYMDYN_BLOCK + k];
+        }
+        kinetic_out[at] = dead ? NAN : kinetic[k];
+        potential_out[at] = dead ? NAN : potential[k];
+        work_out[at] = dead ? NAN : work[k];
+    }
+}
+
+int ur5_urdf_simulate(long count, long steps, long every, int method, double dt, double drift_tolerance, double energy_floor, const double *q0, const double *dq0, const double *tau, double *q_out, double *dq_out, double *kinetic_out, double *potential_out, double *work_out, long *failed_step, int *failure)
+{
+    const int n = 6;
+    const long samples = steps / every + 1;
+    const double half = 0.5 * dt, sixth = dt / 6.0;
+    double q[6 * SYMDYN_BLOCK], dq[6 * SYMDYN_BLOCK], torque[6 * SYMDYN_BLOCK];
+    double a1[6 * SYMDYN_BLOCK], a2[6 * SYMDYN_BLOCK], a3[6 * SYMDYN_BLOCK], a4[6 * SYMDYN_BLOCK];
+    double q2[6 * SYMDYN_BLOCK], v2[6 * SYMDYN_BLOCK], q3[6 * SYMDYN_BLOCK], v3[6 * SYMDYN_BLOCK];
+    double q4[6 * SYMDYN_BLOCK], v4[6 * SYMDYN_BLOCK];
+    double p1[SYMDYN_BLOCK], p2[SYMDYN_BLOCK], p3[SYMDYN_BLOCK], p4[SYMDYN_BLOCK];
+    double f1[SYMDYN_BLOCK], f2[SYMDYN_BLOCK], f3[SYMDYN_BLOCK], f4[SYMDYN_BLOCK];
+    double kinetic[SYMDYN_BLOCK], potential[SYMDYN_BLOCK], kinetic0[SYMDYN_BLOCK], potential0[SYMDYN_BLOCK];
+    double work[SYMDYN_BLOCK], flow[SYMDYN_BLOCK], scale[SYMDYN_BLOCK], singular[SYMDYN_BLOCK];
+    long failed[SYMDYN_BLOCK];
+    int reason[SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q0 + first * n, n, used, q);
+        symdyn_block_gather(dq0 + first * n, n, used, dq);
+        symdyn_block_gather(tau + first * n, n, used, torque);
+        ur5_urdf_simulation_energy(q, dq, kinetic0, potential0);
+        for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+            kinetic[k] = kinetic0[k];
+            potential[k] = potential0[k];
+            work[k] = 0.0;
+            flow[k] = 0.0;
+            scale[k] = fabs(kinetic0[k]);
+            singular[k] = 0.0;
+            failed[k] = -1;
+            reason[k] = 0;
+        }
+        ur5_urdf_simulation_record(first, used, 0, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+        for (long step = 0; step < steps; ++step) {
+            if (method == 0) {
+                /* the work and the energy flow are integrated by the same stages */
+                ur5_urdf_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q2[i] = q[i] + half * dq[i];
+                    v2[i] = dq[i] + half * a1[i];
+                }
+                ur5_urdf_simulation_rates(q2, v2, torque, a2, p2, f2, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q3[i] = q[i] + half * v2[i];
+                    v3[i] = dq[i] + half * a2[i];
+                }
+                ur5_urdf_simulation_rates(q3, v3, torque, a3, p3, f3, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    q4[i] = q[i] + dt * v3[i];
+                    v4[i] = dq[i] + dt * a3[i];
+                }
+                ur5_urdf_simulation_rates(q4, v4, torque, a4, p4, f4, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    const double velocity = dq[i];
+                    q[i] = q[i] + sixth * (velocity + 2 * v2[i] + 2 * v3[i] + v4[i]);
+                    dq[i] = velocity + sixth * (a1[i] + 2 * a2[i] + 2 * a3[i] + a4[i]);
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + sixth * (p1[k] + 2 * p2[k] + 2 * p3[k] + p4[k]);
+                    flow[k] += sixth * (f1[k] + 2 * f2[k] + 2 * f3[k] + f4[k]);
+                }
+            } else {
+                ur5_urdf_simulation_rates(q, dq, torque, a1, p1, f1, singular);
+                for (int i = 0; i < n * SYMDYN_BLOCK; ++i) {
+                    dq[i] = dq[i] + dt * a1[i];
+                    q[i] = q[i] + dt * dq[i];
+                }
+                for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+                    work[k] = work[k] + dt * p1[k];
+                    flow[k] += dt * f1[k];
+                }
+            }
+            ur5_urdf_simulation_energy(q, dq, kinetic, potential);
+            int alive = 0;
+            for (int k = 0; k < used; ++k) {
+                if (failed[k] >= 0) continue;
+                int finite = 1;
+                for (int i = 0; i < n; ++i)
+                    finite &= isfinite(q[i * SYMDYN_BLOCK + k]) && isfinite(dq[i * SYMDYN_BLOCK + k]);
+                if (!finite) {
+                    failed[k] = step + 1;
+                    reason[k] = singular[k] > 0.0 ? 3 : 1;
+                    continue;
+                }
+                const double moved = fabs(potential[k] - potential0[k]);
+                if (fabs(kinetic[k]) > scale[k]) scale[k] = fabs(kinetic[k]);
+                if (moved > scale[k]) scale[k] = moved;
+                if (fabs(work[k]) > scale[k]) scale[k] = fabs(work[k]);
+                if (flow[k] > scale[k]) scale[k] = flow[k];
+                if (isfinite(drift_tolerance)) {
+                    const double residual = kinetic[k] + potential[k] - kinetic0[k] - potential0[k] - work[k];
+                    if (fabs(residual) > drift_tolerance * scale[k] + energy_floor) {
+                        failed[k] = step + 1;
+                        reason[k] = 2;
+                        continue;
+                    }
+                }
+                ++alive;
+            }
+            if ((step + 1) % every == 0)
+                ur5_urdf_simulation_record(first, used, (step + 1) / every, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+            if (alive == 0) {
+                for (long sample = (step + 1) / every + 1; sample < samples; ++sample)
+                    ur5_urdf_simulation_record(first, used, sample, samples, q, dq, kinetic, potential, work, failed, q_out, dq_out, kinetic_out, potential_out, work_out);
+                break;
+            }
+        }
+        for (int k = 0; k < used; ++k) {
+            failed_step[first + k] = failed[k];
+            failure[first + k] = reason[k];
+            failures += failed[k] >= 0;
+        }
+    }
+    return failures;
+}
+

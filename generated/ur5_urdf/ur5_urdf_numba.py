@@ -3,7 +3,8 @@
 
 Each function FUNC has three forms: FUNC_into(inputs..., out) writes into a flat float64
 array, FUNC(inputs...) returns a new array, FUNC_batch(inputs...) takes (N, n) inputs and
-returns (N, ...) outputs.  Nothing here imports symdyn.
+returns (N, ...) outputs (and releases the GIL, so threads can share a batch).  Nothing
+here imports symdyn.
 """
 import math
 
@@ -206,7 +207,7 @@ def M(q):
     return out.reshape((6, 6))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def M_batch(q):
     """joint-space inertia matrix M(q), (n, n), kg m^2 / kg; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -494,7 +495,7 @@ def C(q, dq):
     return out.reshape((6, 6))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def C_batch(q, dq):
     """Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n); inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -538,7 +539,7 @@ def g(q):
     return out.reshape((6,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def g_batch(q):
     """gravity torques g(q) = dV/dq, (n,); inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -768,7 +769,7 @@ def tau(q, dq, ddq):
     return out.reshape((6,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def tau_batch(q, dq, ddq):
     """inverse dynamics tau = M ddq + C dq + g + friction (by the customised Newton-Euler recursion), (n,), N m / N; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -975,7 +976,7 @@ def h(q, dq):
     return out.reshape((6,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def h_batch(q, dq):
     """bias forces h = C dq + g + friction, (n,); inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -1371,7 +1372,7 @@ def fd(q, dq, tau):
     return out.reshape((6,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fd_batch(q, dq, tau):
     """forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,); inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -1450,7 +1451,7 @@ def fk(q):
     return out.reshape((4, 4))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def fk_batch(q):
     """pose of the tool frame (the last link frame ^0T_n unless the robot has a tool transform), (4, 4) row-major, m; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -1479,7 +1480,7 @@ def friction(dq):
     return out.reshape((6,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def friction_batch(dq):
     """joint friction Fv dq + Fc sign(dq), (n,); inputs (N, 6), output (N, ...)."""
     count = dq.shape[0]
@@ -1509,7 +1510,7 @@ def V(q):
     return out.reshape((1,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def V_batch(q):
     """potential energy V(q) = -sum m_k g0 . p_ck, (1,), J; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -2091,7 +2092,7 @@ def dtau(q, dq, ddq):
     return out.reshape((72,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def dtau_batch(q, dq, ddq):
     """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
@@ -2515,7 +2516,7 @@ def dfd(q, dq, tau):
     return out.reshape((114,))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def dfd_batch(q, dq, tau):
     """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]

@@ -1,7 +1,9 @@
 """Benchmarks, side by side in one run: derivation stages, generated C and numba code (single
-calls from Python, batches, and C called from C), the numeric RNEA (numpy and numba) and
-Pinocchio (if installed), for the dynamics and their derivatives (dtau against Pinocchio's
-computeRNEADerivatives, dfd against computeABADerivatives).  Reports ratios, the machine,
+calls from Python through the compiled extension and through ctypes / numba dispatchers,
+blocked batches, and C called from C), the numeric RNEA (numpy and numba), Pinocchio (if
+installed) from Python and C++, for the dynamics and their derivatives (dtau against
+Pinocchio's computeRNEADerivatives, dfd against computeABADerivatives), batches over two
+threads and the batched simulation (:mod:`.scaling`).  Reports ratios, the machine,
 versions and operation counts.
 
 Timings are the best of several repeats (the machine may be shared); no test asserts them.
@@ -29,6 +31,7 @@ from ..numeric.rnea import rnea, rnea_numpy
 from ..runtime import load
 from ..symbolic.derivation import derive
 from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
+from .scaling import simulation_rates, thread_scaling
 
 FUNCTIONS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 #: The generated function of each row, its Pinocchio algorithm (for the ratios).
@@ -45,6 +48,16 @@ def _best(function, repeats: int, number: int) -> float:
         for _ in range(number):
             function()
         best = min(best, (time.perf_counter() - start) / number)
+    return best
+
+
+def _interleaved_best(functions: dict, repeats: int, number: int) -> dict:
+    """Best seconds per call of each of ``functions`` (``{key: callable}``), timed in turns
+    so that each sees the same (shared, noisy) machine."""
+    best = {key: float("inf") for key in functions}
+    for _ in range(repeats):
+        for key, function in functions.items():
+            best[key] = min(best[key], _best(function, 1, number))
     return best
 
 
@@ -98,6 +111,27 @@ def _c_from_c(folder: Path, name: str, dof: int, has_params: bool, iterations: i
     return best
 
 
+def _pinocchio_calls(robot, q, dq, ddq) -> dict:
+    """Pinocchio's Python calls of the functions of :data:`FUNCTIONS` (and ``model``), or
+    ``{}``."""
+    try:
+        import pinocchio
+    except ImportError:
+        return {}
+    model = pinocchio_model(robot, z_axes=True)
+    data = model.createData()
+    rnea_call, crba, coriolis = pinocchio.rnea, pinocchio.crba, pinocchio.computeCoriolisMatrix
+    gravity, aba = pinocchio.computeGeneralizedGravity, pinocchio.aba
+    rnea_derivatives = pinocchio.computeRNEADerivatives
+    aba_derivatives = pinocchio.computeABADerivatives
+    return {"tau": lambda: rnea_call(model, data, q, dq, ddq),
+            "M": lambda: crba(model, data, q), "C": lambda: coriolis(model, data, q, dq),
+            "g": lambda: gravity(model, data, q), "fd": lambda: aba(model, data, q, dq, ddq),
+            "dtau": lambda: rnea_derivatives(model, data, q, dq, ddq),
+            "dfd": lambda: aba_derivatives(model, data, q, dq, ddq),
+            "model": model}
+
+
 def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
     """Add Pinocchio's C++ timings to ``results`` (``pinocchio_cpp``) where the timer can be
     built; returns the report's ``pinocchio_cpp`` note."""
@@ -148,11 +182,14 @@ def _derivation_stages(eom) -> tuple:
     return stages, optimised
 
 
-def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False) -> dict:
+def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False,
+                  thread_states: int = 200_000, simulation_states: int = 256) -> dict:
     """Run every benchmark for one robot (a name, a path or a loaded Robot); returns a
     JSON-ready report."""
     repeats, number = (2, 20) if quick else (7, 2000)
     batch = min(batch, 50) if quick else batch
+    thread_states = min(thread_states, 2000) if quick else thread_states
+    simulation_states = min(simulation_states, 16) if quick else simulation_states
     robot = load_robot(robot_name) if isinstance(robot_name, (str, os.PathLike)) else robot_name
     if robot.parameters:
         raise SymdynError(f"{robot.name} has free parameters; benchmark a robot with "
@@ -176,7 +213,12 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     c_dynamics = load(folder, backend="c")
     report["derivation_seconds"]["compile C"] = time.perf_counter() - start
     numba_dynamics = load(folder, backend="numba")
+    ctypes_dynamics = load(folder, backend="c", extension=False)
+    dispatcher_dynamics = load(folder, backend="numba", extension=False)
     module = numba_dynamics._caller.module
+    report["extension"] = {backend: type(dynamics.tau).__name__ == "builtin_function_or_method"
+                           for backend, dynamics in (("c", c_dynamics),
+                                                     ("numba", numba_dynamics))}
 
     rng = np.random.default_rng(0)
     q, dq, ddq = rng.uniform(-1, 1, (3, n))
@@ -188,19 +230,33 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     for function in FUNCTIONS:
         getattr(module, function)(*arguments[function])        # compile before timing
         getattr(module, f"{function}_batch")(*batches[function])
+        getattr(numba_dynamics, function)(*arguments[function])  # and the cfunc bridges
+    pinocchio_calls = _pinocchio_calls(robot, q, dq, ddq)
     results = {}
     for function in FUNCTIONS:
         single, many = arguments[function], batches[function]
-        row = {
-            "c_python_single": _best(lambda: getattr(c_dynamics, function)(*single),
-                                     repeats, number),
-            "c_python_batch": _best(lambda: getattr(c_dynamics, function)(*many),
-                                    repeats, max(1, number // 50)) / batch,
-            "numba_python_single": _best(lambda: getattr(module, function)(*single),
-                                         repeats, number),
-            "numba_batch": _best(lambda: getattr(module, f"{function}_batch")(*many),
-                                 repeats, max(1, number // 50)) / batch,
-        }
+        c_method = getattr(c_dynamics, function)
+        numba_method = getattr(numba_dynamics, function)
+        # the single calls that are compared with each other are timed in turns, each
+        # through one lambda around a bound function
+        calls = {"c_python_single": lambda: c_method(*single),
+                 "numba_python_single": lambda: numba_method(*single)}
+        if function in pinocchio_calls:
+            calls["pinocchio_python_single"] = pinocchio_calls[function]
+        row = _interleaved_best(calls, 2 * repeats, number)
+        ctypes_method = getattr(ctypes_dynamics, function)
+        dispatcher_method = getattr(dispatcher_dynamics, function)
+        numba_batch = getattr(module, f"{function}_batch")
+        row.update({
+            "c_python_batch": _best(lambda: c_method(*many), repeats,
+                                    max(1, number // 50)) / batch,
+            "c_ctypes_single": _best(lambda: ctypes_method(*single), repeats,
+                                     max(1, number // 4)),
+            "numba_dispatcher_single": _best(lambda: dispatcher_method(*single), repeats,
+                                             max(1, number // 4)),
+            "numba_batch": _best(lambda: numba_batch(*many), repeats,
+                                 max(1, number // 50)) / batch,
+        })
         results[function] = row
     rnea(robot, q, dq, ddq)
     rnea(robot, Q, DQ, DDQ)
@@ -213,40 +269,30 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     for function, value in _c_from_c(folder, robot.name, n, False,
                                      2000 if quick else 200000).items():
         results[function]["c_from_c"] = value * 1e-9
-    try:
-        import pinocchio
-        model = pinocchio_model(robot, z_axes=True)
-        data = model.createData()
-        calls = {"tau": lambda: pinocchio.rnea(model, data, q, dq, ddq),
-                 "M": lambda: pinocchio.crba(model, data, q),
-                 "C": lambda: pinocchio.computeCoriolisMatrix(model, data, q, dq),
-                 "g": lambda: pinocchio.computeGeneralizedGravity(model, data, q),
-                 "fd": lambda: pinocchio.aba(model, data, q, dq, ddq),
-                 "dtau": lambda: pinocchio.computeRNEADerivatives(model, data, q, dq, ddq),
-                 "dfd": lambda: pinocchio.computeABADerivatives(model, data, q, dq, ddq)}
-        for function, call in calls.items():
-            results[function]["pinocchio_python_single"] = _best(call, repeats, number)
+    if pinocchio_calls:
         report["pinocchio"] = "Python calls of the PyPI wheel"
-        report.update(_pinocchio_cpp(model, results, 2000 if quick else 200000))
-    except ImportError:
+        report.update(_pinocchio_cpp(pinocchio_calls["model"], results,
+                                     2000 if quick else 200000))
+    else:
         report["pinocchio"] = "not installed (pip install 'symdyn[bench]')"
     report["seconds"] = results
     ratios = {}
     tau = results["tau"]
     ratios["tau: numba RNEA batch / C batch"] = tau["rnea_numba_batch"] / tau["c_python_batch"]
     if "c_from_c" in tau:
-        ratios["tau: C called from C / C batch per state (call overhead)"] = (
-            tau["c_python_batch"] / tau["c_from_c"])
+        ratios["tau: C single state called from C / C blocked batch per state"] = (
+            tau["c_from_c"] / tau["c_python_batch"])
     for function, algorithm in ALGORITHMS:
         row = results[function]
         if "pinocchio_cpp" in row and "c_from_c" in row:
             ratios[f"{function}: Pinocchio C++ {algorithm} / C from C"] = (
                 row["pinocchio_cpp"] / row["c_from_c"])
-    for function, algorithm in (("fd", "aba"), ("dtau", "computeRNEADerivatives"),
+    for function, algorithm in (("tau", "rnea"), ("M", "crba"), ("fd", "aba"),
+                                ("dtau", "computeRNEADerivatives"),
                                 ("dfd", "computeABADerivatives")):
         row = results[function]
         if "pinocchio_cpp" in row:
-            ratios[f"{function}: Pinocchio C++ {algorithm} / C {function} batch per state"] = (
+            ratios[f"{function}: Pinocchio C++ {algorithm} / C batch per state (1 thread)"] = (
                 row["pinocchio_cpp"] / row["c_python_batch"])
     base = sum(stages[key] for key in ("derive (lagrange: M, C, g, tau)",
                                        "common subexpressions", "render C and numba"))
@@ -254,10 +300,23 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
         (stages["derivatives: programs and common subexpressions"]
          + stages["derivatives: render C and numba"]) / base)
     if "pinocchio_python_single" in tau:
-        ratios["tau: Pinocchio rnea (Python call) / C single (Python call)"] = (
+        ratios["tau: Pinocchio rnea (Python call) / C tau (Python call)"] = (
             tau["pinocchio_python_single"] / tau["c_python_single"])
+        ratios["tau: Pinocchio rnea (Python call) / numba tau (Python call)"] = (
+            tau["pinocchio_python_single"] / tau["numba_python_single"])
         ratios["fd: Pinocchio aba (Python call) / C fd batch per state"] = (
             results["fd"]["pinocchio_python_single"] / results["fd"]["c_python_batch"])
+    ratios["tau: ctypes call / C tau (Python call)"] = (
+        tau["c_ctypes_single"] / tau["c_python_single"])
+    report["threads"] = thread_scaling(c_dynamics, thread_states, 3 if quick else 7)
+    for function, row in report["threads"]["functions"].items():
+        ratios[f"{function}: 1 thread / 2 threads, N = {thread_states}"] = row["speedup"]
+    report["simulation"] = simulation_rates(c_dynamics, simulation_states,
+                                            0.05 if quick else 0.5, 1 if quick else 3)
+    batch_rk4 = report["simulation"].get("rk4, batch in C, 1 thread")
+    if batch_rk4:
+        ratios["rk4 steps/s: batch in C (1 thread) / single state"] = (
+            batch_rk4 / report["simulation"]["rk4, single state (Python loop)"])
     report["ratios"] = ratios
     shutil.rmtree(folder.parent, ignore_errors=True)
     return report
@@ -275,17 +334,35 @@ def format_report(report: dict) -> str:
         f"{k} {v:.2f}" for k, v in report["derivation_seconds"].items()))
     lines.append("")
     columns = [("c_from_c", "C from C"), ("c_python_single", "C call"),
-               ("c_python_batch", "C batch"), ("numba_python_single", "numba call"),
+               ("c_ctypes_single", "ctypes"), ("c_python_batch", "C batch"),
+               ("numba_python_single", "numba call"), ("numba_dispatcher_single", "dispatch"),
                ("numba_batch", "numba batch"), ("rnea_numba_single", "RNEA numba"),
                ("rnea_numba_batch", "RNEA batch"), ("rnea_numpy_single", "RNEA numpy"),
                ("pinocchio_python_single", "Pin. call"), ("pinocchio_cpp", "Pin. C++")]
     lines.append(f"{'ns/state':<9s}" + "".join(f"{label:>12s}" for _, label in columns)
-                 + f"{'ops':>8s}")
+                 + f"{'ops':>6s}")
     for function in FUNCTIONS:
         row = report["seconds"][function]
         cells = "".join(f"{row[key] * 1e9:12.0f}" if key in row else f"{'-':>12s}"
                         for key, _ in columns)
-        lines.append(f"{function:<9s}{cells}{report['operation_counts'][function]['total']:8d}")
+        lines.append(f"{function:<9s}{cells}{report['operation_counts'][function]['total']:6d}")
+    lines.append("")
+    lines.append("C call, numba call: through the compiled extension (symdyn_native); ctypes, "
+                 "dispatch: without it.  C batch: the blocked entry points, one thread.")
+    threads = report.get("threads")
+    if threads:
+        lines.append("")
+        lines.append(f"threads, N = {threads['states']} states into out= (ns/state): "
+                     + "; ".join(f"{function} {row['1 thread'] * 1e9:.1f} (1), "
+                                 f"{row['2 threads'] * 1e9:.1f} (2), x{row['speedup']:.2f}"
+                                 f"{'' if row['identical'] else ' RESULTS DIFFER'}"
+                                 for function, row in threads["functions"].items()))
+    simulation = report.get("simulation")
+    if simulation:
+        lines.append(f"simulation, {simulation['states']} states x {simulation['steps']} "
+                     "steps (steps/s): " + "; ".join(
+                         f"{key} {value:.3g}" for key, value in simulation.items()
+                         if key not in ("states", "steps")))
     lines.append("")
     for key, value in report["ratios"].items():
         lines.append(f"{key}: {value:.1f}x")

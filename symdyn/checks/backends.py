@@ -11,7 +11,8 @@ import numpy as np
 from ..numeric.energy import potential_energy, tool_pose
 from ..numeric.equations import numeric_equations
 from ..numeric.rnea import rnea
-from .common import Check, random_parameter_values, random_states, relative_error
+from .common import (BATCH_TOLERANCE, Check, random_parameter_values, random_states,
+                     relative_error)
 from .derivatives import derivative_checks
 
 TOLERANCE = 1e-12
@@ -58,11 +59,22 @@ def backend_checks(eom, dynamics, count: int = 5, seed: int = 0, tolerance=TOLER
                              np.array([potential_energy(robot, x, parameters) for x in q])),
               tolerance),
     ]
-    single = np.array([dynamics.tau(a, b, c, params=vector) for a, b, c in zip(q, dq, ddq)])
-    single_fd = np.array([dynamics.fd(a, b, c, params=vector)
-                          for a, b, c in zip(q, dq, reference_tau)])
-    batch_fd = dynamics.fd(q, dq, reference_tau, params=vector)
-    checks.append(Check(f"{label}: batched = single (tau, fd)",
-                        max(float(np.abs(single - tau).max()),
-                            float(np.abs(single_fd - batch_fd).max())), 0.0))
+    checks.append(Check(f"{label}: batched = single (M, C, g, tau, h, fd; blocked code)",
+                        batch_error(dynamics, q, dq, ddq, reference_tau, vector),
+                        BATCH_TOLERANCE))
     return checks + derivative_checks(eom, dynamics, count=min(count, 3), seed=seed)
+
+
+def batch_error(dynamics, q, dq, ddq, tau, params) -> float:
+    """The largest difference, relative to each state's largest entry, between batched
+    calls (the C backend's blocked entry points, whose sin and cos are polynomials) and
+    single calls of M, C, g, tau, h and fd."""
+    calls = {"M": (q,), "C": (q, dq), "g": (q,), "tau": (q, dq, ddq), "h": (q, dq),
+             "fd": (q, dq, tau)}
+    worst = 0.0
+    for function, inputs in calls.items():
+        method = getattr(dynamics, function)
+        batch = method(*inputs, params=params)
+        for index, row in enumerate(zip(*inputs)):
+            worst = max(worst, relative_error(batch[index], method(*row, params=params)))
+    return worst

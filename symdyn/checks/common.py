@@ -7,6 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 
 DEFAULT_TOLERANCE = 1e-9
+#: Batched (blocked) against single-state results, relative to each state's largest entry:
+#: the C backend's blocked entry points evaluate sin and cos by polynomials.
+BATCH_TOLERANCE = 1e-13
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,8 @@
   Christoffel symbols, symmetric in their last two indices, so d(C dq)/d(dq) = 2C);
 - dfd: its ddq against fd, M dfd_dtau = 1, M dfd_dq = -dtau/dq at ddq = fd(q, dq, tau),
   and every block against central differences of the generated fd;
-- batched calls equal single calls.
+- batched calls equal single calls (within 1e-13 relative: the C backend's blocked
+  entry points evaluate sin and cos by polynomials).
 
 Central differences use the step h = 1e-6 (max(1, |x|)); their error, about
 h^2 |f'''| + eps |f| / h, is far below the tolerance of 1e-7 relative.
@@ -16,7 +17,8 @@ import numpy as np
 import sympy
 
 from ..numeric.equations import numeric_equations
-from .common import Check, random_parameter_values, random_states, relative_error
+from .common import (BATCH_TOLERANCE, Check, random_parameter_values, random_states,
+                     relative_error)
 
 STEP = 1e-6
 DIFFERENCE_TOLERANCE = 1e-7
@@ -101,8 +103,7 @@ def derivative_checks(eom, dynamics, count: int = 3, seed: int = 0) -> list[Chec
     single_fd = [np.array([dynamics.dfd(a, b, c, params=vector)[k] for a, b, c in
                            zip(q, dq, torque)]) for k in range(3)]
     batch_fd = dynamics.dfd(q, dq, torque, params=vector)
-    difference = max(float(np.abs(single[0] - dtau_dq).max()),
-                     float(np.abs(single[1] - dtau_ddq).max()),
-                     *(float(np.abs(a - b).max()) for a, b in zip(single_fd, batch_fd)))
-    checks.append(Check(f"{label}: batched = single (dtau, dfd)", difference, 0.0))
+    difference = max(relative_error(dtau_dq, single[0]), relative_error(dtau_ddq, single[1]),
+                     *(relative_error(b, a) for a, b in zip(single_fd, batch_fd)))
+    checks.append(Check(f"{label}: batched = single (dtau, dfd)", difference, BATCH_TOLERANCE))
     return checks

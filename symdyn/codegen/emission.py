@@ -21,6 +21,7 @@ from ..errors import SymdynError
 from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from .backends import BACKENDS
+from .blocked import blocked_context
 from .printers import print_block, slot_map
 from .templates import code_environment
 
@@ -126,6 +127,8 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
         "has_params": has_params,
     }
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
+    context["blocked"] = (blocked_context(block, backend, eom.input_symbols, spec.inputs)
+                          if backend.blocked and spec.inputs else None)
     return context
 
 
@@ -139,13 +142,16 @@ def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> 
     robot_hash = eom.robot.hash()
     functions = [_function_context(spec, optimised.blocks[spec.name], backend, eom)
                  for spec in optimised.functions]
+    simulation = (registry.slot(eom, "simulation")(eom)
+                  if registry.has_slot(eom, "simulation") else None)
     files = {}
     for template_name, pattern in backend.templates:
         template = code_environment().get_template(template_name)
         files[pattern.format(name=name)] = template.render(
             preamble=preamble(template_name, robot_hash), name=name, prefix=name.upper(),
             guard=f"SYMDYN_{name.upper()}_DYNAMICS_H", n=eom.dof,
-            param_names=[p.name for p in eom.params], functions=functions)
+            param_names=[p.name for p in eom.params], functions=functions,
+            simulation=simulation)
     return files
 
 

@@ -15,9 +15,13 @@ from .. import registry
 from ..errors import SymdynError, bounded_repr
 from .c_library import c_caller, load_library, symbols
 from .compiler import DEFAULT_FLAGS, build_shared_library, cache_root
+from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
+from .extension import accelerate, c_entry_points
+from .flags import runtime_flags, with_cpu_key
 from .manifest import ManifestError, read_manifest, verify_sources
-from .numba_module import numba_caller
+from .numba_bridge import NumbaBridges
+from .numba_module import module_alias, numba_caller
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +51,7 @@ def _folder_of(path_or_name) -> Path:
 
 
 def load(path_or_name, backend: str = "c", compiler: str | None = None,
-         flags=DEFAULT_FLAGS, cache_dir=None) -> Dynamics:
+         flags=None, cache_dir=None, extension: bool = True) -> Dynamics:
     """Load generated dynamics.
 
     Parameters
@@ -59,10 +63,15 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     backend : {"c", "numba"}
     compiler : str, optional
         C compiler (default ``$CC`` or ``cc``).
-    flags : tuple of str
-        C compiler flags (default ``-O3 -std=c99 -fPIC -shared``).
+    flags : tuple of str, optional
+        C compiler flags (default :func:`~symdyn.runtime.flags.runtime_flags`:
+        ``-O3 -std=c99 -fPIC -shared``, the value-preserving vectorisation flags and
+        ``-march=native``, the CPU's identity joining the cache key).
     cache_dir : path, optional
         Where compiled libraries are cached (default :func:`cache_root`).
+    extension : bool
+        Call through the compiled extension ``symdyn_native`` (:mod:`.extension`) where it
+        can be built; ``False``: ctypes / numba dispatchers only.
 
     Returns
     -------
@@ -80,24 +89,41 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     """
     if backend not in BACKENDS:
         raise SymdynError(f"unknown backend {bounded_repr(backend)}; expected 'c' or 'numba'")
+    given_flags = flags
     folder = _folder_of(path_or_name)
     manifest = read_manifest(folder)
     name = manifest["robot"]
     functions = manifest["functions"]
     parameters = manifest["parameters"]
+    cache = Path(cache_dir) if cache_dir else None
     if backend == "c":
         source, _ = verify_sources(folder, manifest, [f"{name}_dynamics.c",
                                                       f"{name}_dynamics.h"], "c")
+        flags = runtime_flags(compiler) if flags is None else with_cpu_key(tuple(flags))
         required = symbols(name, functions)
-        _, library = build_shared_library(source, name, compiler, tuple(flags),
-                                          Path(cache_dir) if cache_dir else None,
+        _, library = build_shared_library(source, name, compiler, flags, cache,
                                           check=lambda path: load_library(path, required))
         caller = c_caller(library, name, functions, bool(parameters))
+        entry_points = c_entry_points(caller.library, name)
     else:
         module, = verify_sources(folder, manifest, [f"{name}_numba.py"], "numba")
         caller = numba_caller(module, functions)
+        entry_points = NumbaBridges(module, module_alias(module), functions,
+                                    len(parameters), (cache or cache_root()) / "numba"
+                                    ).entry_points
+    caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,
+                        extension)
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
-    return kind(name, manifest["dof"], parameters, functions, backend, caller)
+    dynamics = kind(name, manifest["dof"], parameters, functions, backend, caller)
+    dynamics._origin = {"restore": restore, "state": origin_of(
+        folder, name, backend, compiler, given_flags, cache, extension)}
+    return dynamics
 
 
-__all__ = ["BACKENDS", "Dynamics", "ManifestError", "QuadrotorDynamics", "cache_root", "load"]
+def restore(state: dict) -> Dynamics:
+    """Load a pickled module again (``pickle`` calls this; see :mod:`.distributed`)."""
+    return restore_dynamics(state, load)
+
+
+__all__ = ["BACKENDS", "DEFAULT_FLAGS", "Dynamics", "ManifestError", "QuadrotorDynamics",
+           "cache_root", "load", "restore"]

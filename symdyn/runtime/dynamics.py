@@ -1,7 +1,11 @@
 """The loaded dynamics of one robot: validated calls into a C library or a numba module.
 
 Every function accepts one state, shape (n,), or a batch, shape (N, n), of float64 and
-returns (n, n) / (n,) / (4, 4) — or (N, ...) for a batch — as new float64 arrays.
+returns (n, n) / (n,) / (4, 4) — or (N, ...) for a batch — as new float64 arrays, or
+writes into ``out=``; ``threads=`` splits a batch over threads.  Where the compiled
+extension is available (:mod:`symdyn.runtime.extension`), the plain functions
+(:attr:`Dynamics.DIRECT`) of a loaded module are the compiled functions themselves, which
+do the checks of the fast case in C and hand anything else back to the methods here.
 """
 from __future__ import annotations
 
@@ -10,16 +14,19 @@ import numpy as np
 from ..errors import InputShapeError, SymdynError
 from .linearization import (SECOND_ORDER_METHODS, semi_implicit_jacobians, state_space,
                             step_jacobians)
+from .threads import thread_count
 
 def as_state_array(value, n: int, name: str) -> np.ndarray:
     """A C-contiguous float64 array of shape (n,) or (N, n); a clear error otherwise."""
     if (type(value) is np.ndarray and value.dtype == np.float64 and value.flags.c_contiguous
-            and value.shape[-1:] == (n,) and value.ndim <= 2):
+            and value.flags.aligned and value.shape[-1:] == (n,) and value.ndim <= 2):
         return value                                          # the common, fast case
     if isinstance(value, np.ndarray):
-        if value.dtype != np.float64:
+        if value.dtype.kind != "f" or value.dtype.itemsize != 8:
             raise InputShapeError(f"{name}: expected a float64 array, got dtype {value.dtype}")
-        array = np.ascontiguousarray(value)
+        # C order, aligned and native byte order (arrays received from other processes
+        # may sit at an unaligned offset of their buffer)
+        array = np.require(value, dtype=np.float64, requirements=("C", "A"))
     else:
         try:
             array = np.ascontiguousarray(value, dtype=np.float64)
@@ -47,9 +54,35 @@ def _layouts(functions: dict) -> dict:
     return layouts
 
 
+def is_dask_collection(value) -> bool:
+    """Whether ``value`` is a dask collection (without importing dask)."""
+    return type(value).__module__.split(".")[0] == "dask" and hasattr(value, "__dask_graph__")
+
+
+def output_array(out, shape: tuple, arrays) -> tuple:
+    """``(array to compute into, array to copy it to afterwards or None)`` for ``out=``."""
+    if out is None:
+        return np.empty(shape), None
+    if not (isinstance(out, np.ndarray) and out.dtype == np.float64 and out.shape == shape
+            and out.flags.c_contiguous and out.flags.aligned and out.flags.writeable):
+        described = (f"{type(out).__name__} of shape {getattr(out, 'shape', '?')} and dtype "
+                     f"{getattr(out, 'dtype', '?')}")
+        raise InputShapeError(f"out: expected a writable C-contiguous float64 array of shape "
+                              f"{shape}, got a {described}")
+    if any(a is not None and np.may_share_memory(out, a) for a in arrays):
+        return np.empty(shape), out                           # out overlaps an input
+    return out, None
+
+
 class Dynamics:
     """Functions ``M, C, g, tau, h, fd, fk, friction, V`` of one generated module, and the
     derivatives ``dtau, dfd`` with ``linearize`` and ``discretize`` built on them.
+
+    Each takes ``params=`` (free parameters), ``out=`` (an array of the result's shape to
+    write into, which is returned) and ``threads=`` (threads for a batch; results do not
+    depend on it).  Inputs may also be dask arrays chunked along the states, which gives a
+    dask array (:mod:`symdyn.runtime.distributed`).  A loaded module pickles: it is
+    loaded again from its folder (or from the sources it carries) on the other side.
 
     Attributes
     ----------
@@ -68,10 +101,36 @@ class Dynamics:
         self.n = n
         self.param_names = tuple(param_names)
         self.backend = backend
-        self._functions = {name: dict(spec, shape_tuple=tuple(spec["shape"]))
+        self._functions = {name: dict(spec, shape_tuple=tuple(spec["shape"]),
+                                      sizes_tuple=tuple(spec.get("sizes")
+                                                        or [n] * len(spec["inputs"])))
                            for name, spec in functions.items()}
-        self._caller = caller                # (function name, inputs, params, out, batch)
+        self._caller = caller        # (function name, inputs, params, out, batch, threads)
         self._layouts = _layouts(functions)
+        self._install_direct()
+
+    #: Methods that are exactly ``self.call(name, *inputs, params, out, threads)``: with the
+    #: compiled extension they are replaced, on the instance, by the compiled functions.
+    DIRECT = ("M", "C", "g", "tau", "h", "fd", "fk", "friction")
+
+    def _install_direct(self) -> None:
+        direct = getattr(self._caller, "direct", None)
+        if direct is None:
+            return
+        for method in self.DIRECT:
+            if method in self._functions:
+                function = direct(method, getattr(type(self), method).__get__(self))
+                if function is not None:
+                    setattr(self, method, function)
+
+    def __reduce__(self):
+        # load() records how to load the module again (symdyn.runtime.distributed)
+        origin = getattr(self, "_origin", None)
+        if origin is None:
+            import pickle
+            raise pickle.PicklingError(f"{self!r} was not made by symdyn.runtime.load, so it "
+                                       "cannot be loaded again elsewhere")
+        return origin["restore"], (origin["state"],)
 
     def __repr__(self):
         return (f"Dynamics({self.name!r}, n={self.n}, backend={self.backend!r}, "
@@ -114,11 +173,13 @@ class Dynamics:
                                   f"order {', '.join(self.param_names)}, got {array.shape}")
         return array
 
-    def call(self, function: str, *inputs, params=None, return_status=False):
+    def call(self, function: str, *inputs, params=None, return_status=False, out=None,
+             threads=None):
         """Call generated ``function`` with input vectors in its declared order.
 
         With ``return_status`` the result is ``(out, status)``, status being what the C
-        function returned (clamped rotor count for ``rotor_speeds``)."""
+        function returned (clamped rotor count for ``rotor_speeds``).  ``out``: an array
+        of the result's shape to write into (returned); ``threads``: threads for a batch."""
         spec = self._functions.get(function)
         if spec is None:
             raise SymdynError(f"{self.name} has no generated function {function!r}")
@@ -126,67 +187,108 @@ class Dynamics:
         if len(inputs) != len(names):
             raise InputShapeError(f"{function} takes {', '.join(names)}; got {len(inputs)} "
                                   "arrays")
-        sizes = spec.get("sizes") or [self.n] * len(names)
-        arrays = [as_state_array(x, size, name) for x, size, name in zip(inputs, sizes, names)]
+        threads = 1 if threads is None else thread_count(threads)
+        arrays = []
+        for value, size, name in zip(inputs, spec["sizes_tuple"], names):
+            if type(value) is not np.ndarray and is_dask_collection(value):
+                from .distributed import dask_call
+                return dask_call(self, function, inputs, params, threads, return_status, out)
+            arrays.append(as_state_array(value, size, name))
         batch_shape = arrays[0].shape[:-1] if arrays else ()
         for array, name in zip(arrays, names):
             if array.shape[:-1] != batch_shape:
                 raise InputShapeError(f"{function}: all inputs must be (n,) or share one "
                                       f"batch size; {name} has shape {array.shape}")
-        parameters = self._parameters(params)
-        out = np.empty(batch_shape + spec["shape_tuple"])
-        status = self._caller(function, arrays, parameters, out, bool(batch_shape))
-        return (out, status) if return_status else out
+        parameters = self._parameters(params) if self.param_names or params is not None \
+            else None
+        shape = batch_shape + spec["shape_tuple"] if batch_shape else spec["shape_tuple"]
+        if out is None:
+            target, copy_to = np.empty(shape), None
+        else:
+            target, copy_to = output_array(out, shape, [*arrays, parameters])
+        status = self._caller(function, arrays, parameters, target, bool(batch_shape),
+                              threads)
+        if copy_to is not None:
+            copy_to[...] = target
+            target = copy_to
+        return (target, status) if return_status else target
 
-    def parts(self, function: str, *inputs, params=None) -> dict:
+    def parts(self, function: str, *inputs, params=None, threads=None) -> dict:
         """The arrays of a function whose output has several parts (the manifest's
         ``outputs``, e.g. ``dfd``: ``ddq, dfd_dq, dfd_ddq, dfd_dtau``), by name, each of
         shape (batch..., part shape), in the manifest's order."""
         if function in self._functions and function not in self._layouts:
             raise SymdynError(f"{function} of {self.name} returns one array; use call()")
-        out = self.call(function, *inputs, params=params)
+        out = self.call(function, *inputs, params=params, threads=threads)
         batch = out.shape[:-1]
         return {name: out[..., offset:offset + size].reshape(batch + shape)
                 for name, offset, size, shape in self._layouts[function]}
 
-    def M(self, q, params=None):
+    @property
+    def can_integrate(self) -> bool:
+        """Whether the module has the generated C's batched simulation (``integrate``)."""
+        return getattr(self._caller, "integrate", None) is not None
+
+    def integrate(self, q0, dq0, tau, dt: float, steps: int, method: str = "rk4",
+                  every: int = 1, drift_tolerance: float = float("inf"),
+                  energy_floor: float = 0.0, params=None, threads=None) -> dict:
+        """Integrate a batch of trajectories in the generated C (``NAME_simulate``).
+
+        The raw entry point of :func:`symdyn.sim.simulate` for (N, n) initial states: q0,
+        dq0 and the constant torques tau are (N, n); see
+        :func:`symdyn.runtime.integration.c_integrator` for what it returns.
+        """
+        integrate = getattr(self._caller, "integrate", None)
+        if integrate is None:
+            raise SymdynError(f"{self.name} ({self.backend}) has no batched simulation in "
+                              "generated C")
+        arrays = [np.ascontiguousarray(a, dtype=np.float64) for a in (q0, dq0, tau)]
+        for array, label in zip(arrays, ("q0", "dq0", "tau")):
+            if array.ndim != 2 or array.shape != arrays[0].shape or array.shape[1] != self.n:
+                raise InputShapeError(f"{label}: expected shape (N, {self.n}) like q0, got "
+                                      f"{array.shape}")
+        return integrate(*arrays, self._parameters(params), int(steps), int(every), method,
+                         float(dt), float(drift_tolerance), float(energy_floor),
+                         1 if threads is None else thread_count(threads))
+
+    def M(self, q, params=None, *, out=None, threads=None):
         """Inertia matrix M(q): (n, n) or (N, n, n)."""
-        return self.call("M", q, params=params)
+        return self.call("M", q, params=params, out=out, threads=threads)
 
-    def C(self, q, dq, params=None):
+    def C(self, q, dq, params=None, *, out=None, threads=None):
         """Coriolis matrix C(q, dq): (n, n) or (N, n, n)."""
-        return self.call("C", q, dq, params=params)
+        return self.call("C", q, dq, params=params, out=out, threads=threads)
 
-    def g(self, q, params=None):
+    def g(self, q, params=None, *, out=None, threads=None):
         """Gravity torques g(q): (n,) or (N, n)."""
-        return self.call("g", q, params=params)
+        return self.call("g", q, params=params, out=out, threads=threads)
 
-    def tau(self, q, dq, ddq, params=None):
+    def tau(self, q, dq, ddq, params=None, *, out=None, threads=None):
         """Inverse dynamics tau(q, dq, ddq): (n,) or (N, n)."""
-        return self.call("tau", q, dq, ddq, params=params)
+        return self.call("tau", q, dq, ddq, params=params, out=out, threads=threads)
 
-    def h(self, q, dq, params=None):
+    def h(self, q, dq, params=None, *, out=None, threads=None):
         """Bias forces h = C dq + g + friction: (n,) or (N, n)."""
-        return self.call("h", q, dq, params=params)
+        return self.call("h", q, dq, params=params, out=out, threads=threads)
 
-    def fd(self, q, dq, tau, params=None):
+    def fd(self, q, dq, tau, params=None, *, out=None, threads=None):
         """Forward dynamics ddq = M^-1 (tau - h): (n,) or (N, n)."""
-        return self.call("fd", q, dq, tau, params=params)
+        return self.call("fd", q, dq, tau, params=params, out=out, threads=threads)
 
-    def fk(self, q, params=None):
+    def fk(self, q, params=None, *, out=None, threads=None):
         """Pose of the last link frame, (4, 4) or (N, 4, 4)."""
-        return self.call("fk", q, params=params)
+        return self.call("fk", q, params=params, out=out, threads=threads)
 
-    def friction(self, dq, params=None):
+    def friction(self, dq, params=None, *, out=None, threads=None):
         """Joint friction Fv dq + Fc sign(dq): (n,) or (N, n)."""
-        return self.call("friction", dq, params=params)
+        return self.call("friction", dq, params=params, out=out, threads=threads)
 
-    def V(self, q, params=None):
+    def V(self, q, params=None, *, threads=None):
         """Potential energy V(q) in J: a float, or (N,) for a batch."""
-        value = self.call("V", q, params=params)[..., 0]
+        value = self.call("V", q, params=params, threads=threads)[..., 0]
         return float(value) if value.ndim == 0 else value
 
-    def dtau(self, q, dq, ddq, params=None):
+    def dtau(self, q, dq, ddq, params=None, *, threads=None):
         """Derivatives of the inverse dynamics tau(q, dq, ddq), analytic.
 
         Returns
@@ -199,9 +301,9 @@ class Dynamics:
             Viscous friction adds Fv on the diagonal; Coulomb friction's sign(dq) has zero
             derivative (away from dq = 0).
         """
-        return tuple(self.parts("dtau", q, dq, ddq, params=params).values())
+        return tuple(self.parts("dtau", q, dq, ddq, params=params, threads=threads).values())
 
-    def dfd(self, q, dq, tau, params=None):
+    def dfd(self, q, dq, tau, params=None, *, threads=None):
         """Derivatives of the forward dynamics ddq = fd(q, dq, tau), analytic:
         dfd/dx = -M^-1 dtau/dx at ddq = fd(q, dq, tau), dfd/dtau = M^-1 (one Cholesky
         factor of M).
@@ -212,10 +314,10 @@ class Dynamics:
             d(ddq)/dq, d(ddq)/d(dq) (with respect to the *velocity* dq) and d(ddq)/dtau =
             M^-1.  ``parts("dfd", ...)`` also gives ``ddq`` itself.
         """
-        parts = self.parts("dfd", q, dq, tau, params=params)
+        parts = self.parts("dfd", q, dq, tau, params=params, threads=threads)
         return parts["dfd_dq"], parts["dfd_ddq"], parts["dfd_dtau"]
 
-    def linearize(self, q, dq, tau, params=None):
+    def linearize(self, q, dq, tau, params=None, *, threads=None):
         """Continuous-time linearisation of dx/dt = (dq, fd(q, dq, tau)) for the state
         x = (q, dq) and input tau.
 
@@ -226,7 +328,7 @@ class Dynamics:
         B : ndarray (2n, n) or (N, 2n, n)
             [[0], [M^-1]].
         """
-        return state_space(*self.dfd(q, dq, tau, params=params))
+        return state_space(*self.dfd(q, dq, tau, params=params, threads=threads))
 
     def discretize(self, q, dq, tau, dt, method: str = "rk4", params=None):
         """Jacobians of one integrator step x+ = step(x, tau) from x = (q, dq), with tau
@@ -279,9 +381,11 @@ class QuadrotorDynamics(Dynamics):
                 "A_hover": ((), (12, 12)), "B_hover": ((), (12, 4)), "hover": ((), (4,)),
                 "mixer": ((4,), (4,)), "rotor_speeds": ((4,), (4,))}
 
-    def f(self, x, u, params=None):
+    DIRECT = Dynamics.DIRECT + ("f", "mixer")
+
+    def f(self, x, u, params=None, *, out=None, threads=None):
         """dx/dt = f(x, u): (12,) or (N, 12)."""
-        return self.call("f", x, u, params=params)
+        return self.call("f", x, u, params=params, out=out, threads=threads)
 
     def A_hover(self, params=None):
         """df/dx at hover, (12, 12)."""
@@ -319,9 +423,9 @@ class QuadrotorDynamics(Dynamics):
         return step_jacobians(evaluate, as_state_array(x, 12, "x"), as_state_array(u, 4, "u"),
                               dt, method)
 
-    def mixer(self, u, params=None):
+    def mixer(self, u, params=None, *, out=None, threads=None):
         """Wrench [T, tau_x, tau_y, tau_z] of rotor speeds u: (4,) or (N, 4)."""
-        return self.call("mixer", u, params=params)
+        return self.call("mixer", u, params=params, out=out, threads=threads)
 
     def rotor_speeds(self, wrench, params=None):
         """Rotor speeds for a desired wrench, and how many rotors were clamped.
