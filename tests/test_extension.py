@@ -60,6 +60,35 @@ def test_same_bits_as_without_the_extension(backend):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
+def test_derivatives_are_compiled_and_return_views_of_one_output(backend):
+    """dtau and dfd return their parts (the manifest's ``outputs``) as views made in C: the
+    same bits as the Python path, single and batched, on one and two threads."""
+    fast, plain = loaded("puma560", backend), loaded("puma560", backend, extension=False)
+    rng = np.random.default_rng(32)
+    n = fast.n
+    for function, count_of_parts in (("dtau", 2), ("dfd", 3)):
+        method = getattr(fast, function)
+        assert type(method).__name__ == "builtin_function_or_method", function
+        assert list(inspect.signature(method).parameters) == [
+            *fast._functions[function]["inputs"], "params", "threads"]
+        for count in (None, 1, 13):
+            arrays = inputs_of(plain, "fd" if function == "dfd" else function, rng, count)
+            expected = getattr(plain, function)(*arrays)
+            for threads in (None, 2):
+                got = method(*arrays, threads=threads)
+                assert isinstance(got, tuple) and len(got) == count_of_parts
+                batch = () if count is None else (count,)
+                for part, reference in zip(got, expected):
+                    assert part.shape == batch + (n, n)
+                    np.testing.assert_array_equal(part, reference)
+                assert all(part.base is got[0].base for part in got)
+        with pytest.raises(TypeError):
+            method(*arrays, out=np.empty(3))             # no out=: the Python method's error
+        with pytest.raises(InputShapeError):
+            method(np.zeros(n + 1), np.zeros(n), np.zeros(n))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_out_and_threads(backend):
     dynamics = loaded("puma560", backend)
     rng = np.random.default_rng(32)

@@ -68,7 +68,7 @@ def simulation_rates(dynamics, states: int, seconds: float, repeats: int,
     rates = {"states": states, "steps": steps}
     single_steps = max(10, steps // 10)
     single = _best(lambda: simulate(dynamics, q0[0], dq0[0], 0.0, t_end=single_steps * dt,
-                                    dt=dt, drift_tolerance=math.inf), 1)
+                                    dt=dt, drift_tolerance=math.inf), max(repeats, 3))
     rates["rk4, single state (Python loop)"] = single_steps / single
     if not dynamics.can_integrate:
         return rates

@@ -113,6 +113,11 @@ class Dynamics:
     #: compiled extension they are replaced, on the instance, by the compiled functions.
     DIRECT = ("M", "C", "g", "tau", "h", "fd", "fk", "friction")
 
+    #: Methods that return parts of a function's flat output (the manifest's ``outputs``),
+    #: by name: with the compiled extension they are replaced by compiled functions that
+    #: return those parts as views.
+    SPLIT = {"dtau": ("dtau_dq", "dtau_ddq"), "dfd": ("dfd_dq", "dfd_ddq", "dfd_dtau")}
+
     def _install_direct(self) -> None:
         direct = getattr(self._caller, "direct", None)
         if direct is None:
@@ -120,6 +125,13 @@ class Dynamics:
         for method in self.DIRECT:
             if method in self._functions:
                 function = direct(method, getattr(type(self), method).__get__(self))
+                if function is not None:
+                    setattr(self, method, function)
+        for method, names in self.SPLIT.items():
+            layout = {part[0]: part for part in self._layouts.get(method, ())}
+            if method in self._functions and all(name in layout for name in names):
+                parts = [(layout[name][1], layout[name][3]) for name in names]
+                function = direct(method, getattr(type(self), method).__get__(self), parts)
                 if function is not None:
                     setattr(self, method, function)
 
@@ -301,7 +313,8 @@ class Dynamics:
             Viscous friction adds Fv on the diagonal; Coulomb friction's sign(dq) has zero
             derivative (away from dq = 0).
         """
-        return tuple(self.parts("dtau", q, dq, ddq, params=params, threads=threads).values())
+        parts = self.parts("dtau", q, dq, ddq, params=params, threads=threads)
+        return tuple(parts[name] for name in self.SPLIT["dtau"])
 
     def dfd(self, q, dq, tau, params=None, *, threads=None):
         """Derivatives of the forward dynamics ddq = fd(q, dq, tau), analytic:
@@ -315,7 +328,7 @@ class Dynamics:
             M^-1.  ``parts("dfd", ...)`` also gives ``ddq`` itself.
         """
         parts = self.parts("dfd", q, dq, tau, params=params, threads=threads)
-        return parts["dfd_dq"], parts["dfd_ddq"], parts["dfd_dtau"]
+        return tuple(parts[name] for name in self.SPLIT["dfd"])
 
     def linearize(self, q, dq, tau, params=None, *, threads=None):
         """Continuous-time linearisation of dx/dt = (dq, fd(q, dq, tau)) for the state

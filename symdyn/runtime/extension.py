@@ -165,10 +165,14 @@ def c_entry_points(library, name: str):
     return entry_points
 
 
-def signature_text(function: str, spec: dict) -> str:
+def signature_text(function: str, spec: dict, parts: bool = False) -> str:
     """The docstring of a direct function, with the text signature ``inspect`` reads."""
     inputs = ", ".join(spec["inputs"])
     separator = ", " if inputs else ""
+    if parts:
+        return (f"{function}($self, {inputs}{separator}params=None, *, threads=None)\n"
+                f"--\n\n{spec.get('description', '')}.\n\nInputs of shape (n,) or (N, n); "
+                "returns a tuple of arrays (views of one output); threads= for batches.")
     return (f"{function}($self, {inputs}{separator}params=None, *, out=None, threads=None)\n"
             f"--\n\n{spec.get('description', '')}.\n\nInputs of shape (n,) or (N, n); "
             "out= an array to write into; threads= for batches.")
@@ -206,8 +210,10 @@ class NativeCaller:
             raise AttributeError(name)
         return getattr(self.base, name)
 
-    def _spec(self, function: str, fallback):
+    def _spec(self, function: str, fallback, parts=None):
         spec = self.functions[function]
+        extra = {} if parts is None else {"parts": tuple(
+            (int(offset), tuple(int(extent) for extent in shape)) for offset, shape in parts)}
 
         def binder(native_spec):
             native_spec.bind(*self.entry_points(function))
@@ -220,7 +226,7 @@ class NativeCaller:
             status=STATUS_KINDS.get(spec.get("status"), 0), name=function,
             message=spec.get("status_message") or "failed", error=SymdynError,
             fallback=fallback, binder=binder, owner=None,
-            doc=signature_text(function, spec))
+            doc=signature_text(function, spec, parts is not None), **extra)
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
         spec = self._specs.get(function)
@@ -233,12 +239,14 @@ class NativeCaller:
                      f" at {status} state(s)" if batched else "")
         return status
 
-    def direct(self, function: str, fallback):
+    def direct(self, function: str, fallback, parts=None):
         """The compiled function itself (a builtin) for ``function``, handing whatever it
-        does not take on the fast path to ``fallback`` (the Python method)."""
+        does not take on the fast path to ``fallback`` (the Python method).  ``parts``:
+        ``[(offset, shape), ...]`` within one state's flat output, to return a tuple of
+        views of it instead (each (shape) or (N, shape))."""
         if len(self.functions[function]["inputs"]) > self.native.MAX_INPUTS:
             return None
-        return self.native.function(self._spec(function, fallback))
+        return self.native.function(self._spec(function, fallback, parts))
 
 
 def _no_fallback(*arguments, **keywords):

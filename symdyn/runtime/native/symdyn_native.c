@@ -35,6 +35,7 @@
 #define MAX_POINTERS (MAX_INPUTS + 2)
 #define MAX_DIMENSIONS 4
 #define MAX_THREADS 256
+#define MAX_PARTS 8
 #define STATES_PER_THREAD 1024   /* fewer states per thread: fewer threads (~30 us each) */
 
 enum { STATUS_NONE = 0, STATUS_ERROR = 1, STATUS_COUNT = 2 };
@@ -58,6 +59,10 @@ typedef struct {
     PyObject *binder;                   /* callable(spec) binding the addresses, or None */
     PyObject *owner;                    /* keeps the library / cfuncs alive */
     PyObject *doc;                      /* str, for the builtin's docstring */
+    int part_count;                     /* > 0: return a tuple of views of the output */
+    Py_ssize_t part_offset[MAX_PARTS];  /* in doubles from the start of a state's output */
+    int part_ndim[MAX_PARTS];
+    npy_intp part_shape[MAX_PARTS][MAX_DIMENSIONS];
     PyMethodDef method;
 } Spec;
 
@@ -284,6 +289,41 @@ static PyObject *new_output(const Spec *spec, long count, int batched)
     return PyArray_SimpleNew(nd, dims, NPY_DOUBLE);
 }
 
+/* The parts of a flat output (one state: (size,), a batch: (N, size)) as a tuple of
+   views, each (shape) or (N, shape); steals the reference to `result`. */
+static PyObject *split_output(const Spec *spec, PyObject *result, long count, int batched)
+{
+    PyObject *parts = PyTuple_New(spec->part_count);
+    if (parts == NULL) { Py_DECREF(result); return NULL; }
+    char *data = PyArray_DATA((PyArrayObject *)result);
+    for (int k = 0; k < spec->part_count; ++k) {
+        npy_intp dims[MAX_DIMENSIONS + 1], strides[MAX_DIMENSIONS + 1];
+        int nd = 0, ndim = spec->part_ndim[k];
+        if (batched) {
+            dims[nd] = count;
+            strides[nd++] = (npy_intp)(spec->output_size * sizeof(double));
+        }
+        npy_intp stride = sizeof(double);
+        for (int d = ndim - 1; d >= 0; --d) {
+            dims[nd + d] = spec->part_shape[k][d];
+            strides[nd + d] = stride;
+            stride *= spec->part_shape[k][d];
+        }
+        nd += ndim;
+        PyObject *view = PyArray_New(&PyArray_Type, nd, dims, NPY_DOUBLE, strides,
+                                     data + spec->part_offset[k] * sizeof(double), 0,
+                                     NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE, NULL);
+        if (view == NULL) { Py_DECREF(parts); Py_DECREF(result); return NULL; }
+        Py_INCREF(result);
+        if (PyArray_SetBaseObject((PyArrayObject *)view, result) < 0) {
+            Py_DECREF(view); Py_DECREF(parts); Py_DECREF(result); return NULL;
+        }
+        PyTuple_SET_ITEM(parts, k, view);
+    }
+    Py_DECREF(result);
+    return parts;
+}
+
 /* Runs the entry point; returns its status (>= 0). */
 static int execute(const Spec *spec, double **pointers, long count, int batched,
                    long threads)
@@ -351,6 +391,7 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs,
     int fine = gather(spec, args, params, out, pointers, &count, &batched);
     if (fine < 0) return NULL;
     if (fine == 0 || (batched && spec->batch == NULL)) goto fallback;
+    if (out != NULL && spec->part_count > 0) goto fallback;
     PyObject *result = out;
     if (result == NULL) {
         result = new_output(spec, count, batched);
@@ -369,6 +410,7 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs,
         PyObject *pair = Py_BuildValue("(Ni)", result, status);
         return pair;
     }
+    if (spec->part_count > 0) return split_output(spec, result, count, batched);
     return result;
 
 fallback:
@@ -390,15 +432,16 @@ static int Spec_init(Spec *self, PyObject *args, PyObject *kwargs)
 {
     static char *names[] = {"single", "batch", "returns_int", "sizes", "parameter_count",
                             "shape", "status", "name", "message", "error", "fallback",
-                            "binder", "owner", "doc", NULL};
+                            "binder", "owner", "doc", "parts", NULL};
     PyObject *single, *batch, *sizes, *shape, *name, *message, *error, *fallback, *binder,
-             *owner, *doc;
+             *owner, *doc, *parts = NULL;
     int returns_int, status;
     Py_ssize_t parameter_count;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOpO!nO!iUUOOOOU", names, &single, &batch,
-                                     &returns_int, &PyTuple_Type, &sizes, &parameter_count,
-                                     &PyTuple_Type, &shape, &status, &name, &message, &error,
-                                     &fallback, &binder, &owner, &doc))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOpO!nO!iUUOOOOU|O!", names, &single,
+                                     &batch, &returns_int, &PyTuple_Type, &sizes,
+                                     &parameter_count, &PyTuple_Type, &shape, &status, &name,
+                                     &message, &error, &fallback, &binder, &owner, &doc,
+                                     &PyTuple_Type, &parts))
         return -1;
     if (address_of(single, &self->single) == NULL || address_of(batch, &self->batch) == NULL)
         return -1;
@@ -430,6 +473,41 @@ static int Spec_init(Spec *self, PyObject *args, PyObject *kwargs)
             return -1;
         }
         self->output_size *= self->output_shape[d];
+    }
+    /* parts: ((offset, (extent, ...)), ...) within one state's flat output */
+    self->part_count = 0;
+    if (parts != NULL) {
+        Py_ssize_t count = PyTuple_GET_SIZE(parts);
+        if (count < 1 || count > MAX_PARTS || status == STATUS_COUNT || dimensions != 1) {
+            PyErr_SetString(PyExc_ValueError, "symdyn_native: bad parts");
+            return -1;
+        }
+        for (Py_ssize_t k = 0; k < count; ++k) {
+            PyObject *part = PyTuple_GET_ITEM(parts, k), *extents;
+            Py_ssize_t offset;
+            if (!PyArg_ParseTuple(part, "nO!", &offset, &PyTuple_Type, &extents)) return -1;
+            Py_ssize_t ndim = PyTuple_GET_SIZE(extents), size = 1;
+            if (ndim < 1 || ndim > MAX_DIMENSIONS || offset < 0) {
+                PyErr_SetString(PyExc_ValueError, "symdyn_native: bad part");
+                return -1;
+            }
+            for (Py_ssize_t d = 0; d < ndim; ++d) {
+                npy_intp extent = PyLong_AsSsize_t(PyTuple_GET_ITEM(extents, d));
+                if (extent < 1) {
+                    if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "bad part shape");
+                    return -1;
+                }
+                self->part_shape[k][d] = extent;
+                size *= extent;
+            }
+            if (offset + size > self->output_size) {
+                PyErr_SetString(PyExc_ValueError, "symdyn_native: a part lies outside the output");
+                return -1;
+            }
+            self->part_offset[k] = offset;
+            self->part_ndim[k] = (int)ndim;
+        }
+        self->part_count = (int)count;
     }
     self->returns_int = returns_int;
     self->parameter_count = parameter_count;
