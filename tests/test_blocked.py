@@ -42,6 +42,33 @@ def test_batch_agrees_with_single_states(puma):
     assert relative_rows(puma.fd(q, dq, tau), single) < 1e-13
 
 
+def test_derivatives_batch_agrees_with_single_states(puma):
+    """dtau (blocked like any plain function) and dfd (blocked entries, then per state the
+    single-state factor, the blocked dtau and the single-state solve)."""
+    rng = np.random.default_rng(24)
+    q, dq, ddq = rng.uniform(-3, 3, (3, 29, 6))
+    tau = puma.tau(q, dq, ddq)
+    for function, inputs in (("dtau", (q, dq, ddq)), ("dfd", (q, dq, tau))):
+        method = getattr(puma, function)
+        singles = [method(*row) for row in zip(*inputs)]
+        for index, part in enumerate(method(*inputs)):
+            single = np.array([parts[index] for parts in singles])
+            assert relative_rows(part, single) < 1e-13, (function, index)
+        whole = puma.parts(function, *inputs)
+        for first, last in ((0, 1), (3, 20), (9, 29)):
+            piece = puma.parts(function, *(array[first:last] for array in inputs))
+            for name in whole:
+                np.testing.assert_array_equal(piece[name], whole[name][first:last])
+
+
+def test_dfd_reports_failed_states_in_a_batch():
+    dynamics = symdyn.runtime.load(PUMA, backend="c")
+    q = np.zeros((10, 6))
+    q[4, 2] = np.nan
+    with pytest.raises(symdyn.SymdynError, match=r"dfd: .* at 1 state"):
+        dynamics.dfd(q, q, q)
+
+
 def test_a_state_gives_the_same_bits_anywhere_in_a_batch(puma):
     """Partial blocks are padded, so a state's result does not depend on its position, the
     batch size or the split over threads (what makes dask chunks equal the local batch)."""
@@ -145,7 +172,7 @@ def test_the_kernels_are_vectorised():
         elif (kernel and "for (int k = 0; k < SYMDYN_BLOCK; ++k)" in line
               and "beyond the polynomials" not in line):
             loops.setdefault(kernel, []).append(number)
-    assert set(loops) >= {"M", "C", "g", "tau", "h", "fd", "fk", "friction", "V"}
+    assert set(loops) >= {"M", "C", "g", "tau", "h", "fd", "fk", "friction", "V", "dtau", "dfd"}
     missing = {kernel: [n for n in numbers if n not in vectorised]
                for kernel, numbers in loops.items()}
     assert not any(missing.values()), missing

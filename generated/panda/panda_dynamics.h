@@ -90,6 +90,9 @@ int panda_dfd(const double *q, const double *dq, const double *tau, double *out)
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int panda_dfd_batch(long count, const double *q, const double *dq, const double *tau, double *out);
 
+/* panda_dfd_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int panda_dfd_blocked(long count, const double *q, const double *dq, const double *tau, double *out);
+
 /* Integrates q'' = fd(q, q', tau) for `count` initial states (q0, dq0: count*7
  * doubles) under constant joint torques (tau: count*7), from t = 0 over `steps` steps of dt
  * by classic RK4 (method 0) or semi-implicit Euler (method 1), with the energy balance

@@ -969,10 +969,44 @@ void planar2r_dtau_blocked(long count, const double *q, const double *dq, const 
     }
 }
 
-/* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 10 */
+/* dfd, step 1 from the entries (m: M's lower triangle, row-major in an n x n
+   array; h): M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 10 */
+static int planar2r_dfd_cholesky(double *m, const double *h, const double *tau, double *out)
+{
+    for (int j = 0; j < 2; ++j) {
+        double pivot = m[j * 2 + j];
+        for (int k = 0; k < j; ++k) pivot -= m[j * 2 + k] * m[j * 2 + k];
+        if (!(pivot > 0.0)) {
+            for (int i = 0; i < 14; ++i) out[i] = NAN;
+            return 1;
+        }
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 2 + j] = reciprocal;
+        for (int i = j + 1; i < 2; ++i) {
+            double value = m[i * 2 + j];
+            for (int k = 0; k < j; ++k) value -= m[i * 2 + k] * m[j * 2 + k];
+            m[i * 2 + j] = value * reciprocal;
+        }
+    }
+    /* L y = tau - h, then L^T ddq = y */
+    for (int i = 0; i < 2; ++i) {
+        double value = tau[i] - h[i];
+        for (int k = 0; k < i; ++k) value -= m[i * 2 + k] * out[k];
+        out[i] = value * m[i * 2 + i];
+    }
+    for (int i = 1; i >= 0; --i) {
+        double value = out[i];
+        for (int k = i + 1; k < 2; ++k) value -= m[k * 2 + i] * out[k];
+        out[i] = value * m[i * 2 + i];
+    }
+    for (int i = 0; i < 4; ++i) out[10 + i] = m[i];
+    return 0;
+}
+
+/* dfd, step 1: the entries at (q, dq), then the factor and ddq */
 static int planar2r_dfd_factor(const double *q, const double *dq, const double *tau, const double *params, double *out)
 {
-    double m[4];
+    double m[4] = {0.0};
     double h[2];
     const double t0 = cos(q[1]);
     const double t1 = params[6]*params[8];
@@ -1011,34 +1045,7 @@ static int planar2r_dfd_factor(const double *q, const double *dq, const double *
     m[3] = t4;
     h[0] = t18;
     h[1] = t15;
-    for (int j = 0; j < 2; ++j) {
-        double pivot = m[j * 2 + j];
-        for (int k = 0; k < j; ++k) pivot -= m[j * 2 + k] * m[j * 2 + k];
-        if (!(pivot > 0.0)) {
-            for (int i = 0; i < 14; ++i) out[i] = NAN;
-            return 1;
-        }
-        const double reciprocal = 1.0 / sqrt(pivot);
-        m[j * 2 + j] = reciprocal;
-        for (int i = j + 1; i < 2; ++i) {
-            double value = m[i * 2 + j];
-            for (int k = 0; k < j; ++k) value -= m[i * 2 + k] * m[j * 2 + k];
-            m[i * 2 + j] = value * reciprocal;
-        }
-    }
-    /* L y = tau - h, then L^T ddq = y */
-    for (int i = 0; i < 2; ++i) {
-        double value = tau[i] - h[i];
-        for (int k = 0; k < i; ++k) value -= m[i * 2 + k] * out[k];
-        out[i] = value * m[i * 2 + i];
-    }
-    for (int i = 1; i >= 0; --i) {
-        double value = out[i];
-        for (int k = i + 1; k < 2; ++k) value -= m[k * 2 + i] * out[k];
-        out[i] = value * m[i * 2 + i];
-    }
-    for (int i = 0; i < 4; ++i) out[10 + i] = m[i];
-    return 0;
+    return planar2r_dfd_cholesky(m, h, tau, out);
 }
 
 /* dfd, step 3: M^-1 = L^-T L^-1 from L, then both derivatives times -M^-1 (on
@@ -1098,6 +1105,98 @@ int planar2r_dfd_batch(long count, const double *q, const double *dq, const doub
     }
     for (long k = 0; k < count; ++k) {
         planar2r_dfd_solve(out + k * 14);
+    }
+    return failures;
+}
+
+static void planar2r_dfd_kernel(const double *restrict q, const double *restrict dq, const double *restrict params, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double z0[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double t1 = params[6]*params[8];
+        const double wm0 = t0[k]*t1;
+        const double t2 = params[1] + params[8]*params[6]*params[6];
+        const double wm2 = t0[k]*t2;
+        const double wm3 = t2*t3[k];
+        const double wm4 = t0[k]*wm2;
+        const double wm6 = t3[k]*wm3;
+        const double wm7 = -t2;
+        const double wm8 = wm4 + 2*params[3]*wm0;
+        const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
+        const double wm13 = wm10 + wm6;
+        const double wm14 = t1;
+        const double wm16 = t0[k]*wm14;
+        const double wm17 = params[3]*wm16;
+        const double t4 = -wm7;
+        const double wm18 = t4 + wm17;
+        const double t5 = params[2]*z0[k];
+        const double t6 = params[2]*z1[k];
+        const double t7 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double t8 = t6*(params[3]*params[8] + params[5]*params[7]);
+        const double t9 = -params[3]*t7;
+        const double t10 = t5 + t9;
+        const double t11 = t0[k]*t6 - t10*t3[k];
+        const double t12 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double t13 = t12*t12;
+        const double t14 = -t1*t13;
+        const double t15 = t1*t11;
+        const double t16 = t14*t3[k];
+        const double t17 = params[3]*t16;
+        const double t18 = t15 + t17 + t8;
+        out[0 * SYMDYN_BLOCK + k] = wm13;
+        out[1 * SYMDYN_BLOCK + k] = wm18;
+        out[2 * SYMDYN_BLOCK + k] = t4;
+        out[3 * SYMDYN_BLOCK + k] = t18;
+        out[4 * SYMDYN_BLOCK + k] = t15;
+    }
+}
+
+int planar2r_dfd_blocked(long count, const double *q, const double *dq, const double *tau, const double *params, double *out)
+{
+    double q_block[2 * SYMDYN_BLOCK];
+    double dq_block[2 * SYMDYN_BLOCK];
+    double entries[5 * SYMDYN_BLOCK];
+    double accelerations[2 * SYMDYN_BLOCK];
+    double derivatives[8 * SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 2, 2, used, q_block);
+        symdyn_block_gather(dq + first * 2, 2, used, dq_block);
+        planar2r_dfd_kernel(q_block, dq_block, params, entries);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 14;
+            double m[4] = {0.0};
+            double h[2];
+            int entry = 0;
+            for (int row = 0; row < 2; ++row) {
+                for (int column = 0; column <= row; ++column) m[row * 2 + column] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            }
+            for (int row = 0; row < 2; ++row) h[row] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            failures += planar2r_dfd_cholesky(m, h, tau + (first + lane) * 2, state);
+            for (int i = 0; i < 2; ++i) accelerations[lane * 2 + i] = state[i];
+        }
+        planar2r_dtau_blocked(used, q + first * 2, dq + first * 2, accelerations, params, derivatives);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 14;
+            for (int i = 0; i < 8; ++i) state[2 + i] = derivatives[lane * 8 + i];
+            planar2r_dfd_solve(state);
+        }
     }
     return failures;
 }

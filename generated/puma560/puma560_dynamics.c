@@ -4616,10 +4616,44 @@ void puma560_dtau_blocked(long count, const double *q, const double *dq, const d
     }
 }
 
-/* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
+/* dfd, step 1 from the entries (m: M's lower triangle, row-major in an n x n
+   array; h): M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
+static int puma560_dfd_cholesky(double *m, const double *h, const double *tau, double *out)
+{
+    for (int j = 0; j < 6; ++j) {
+        double pivot = m[j * 6 + j];
+        for (int k = 0; k < j; ++k) pivot -= m[j * 6 + k] * m[j * 6 + k];
+        if (!(pivot > 0.0)) {
+            for (int i = 0; i < 114; ++i) out[i] = NAN;
+            return 1;
+        }
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 6 + j] = reciprocal;
+        for (int i = j + 1; i < 6; ++i) {
+            double value = m[i * 6 + j];
+            for (int k = 0; k < j; ++k) value -= m[i * 6 + k] * m[j * 6 + k];
+            m[i * 6 + j] = value * reciprocal;
+        }
+    }
+    /* L y = tau - h, then L^T ddq = y */
+    for (int i = 0; i < 6; ++i) {
+        double value = tau[i] - h[i];
+        for (int k = 0; k < i; ++k) value -= m[i * 6 + k] * out[k];
+        out[i] = value * m[i * 6 + i];
+    }
+    for (int i = 5; i >= 0; --i) {
+        double value = out[i];
+        for (int k = i + 1; k < 6; ++k) value -= m[k * 6 + i] * out[k];
+        out[i] = value * m[i * 6 + i];
+    }
+    for (int i = 0; i < 36; ++i) out[78 + i] = m[i];
+    return 0;
+}
+
+/* dfd, step 1: the entries at (q, dq), then the factor and ddq */
 static int puma560_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
-    double m[36];
+    double m[36] = {0.0};
     double h[6];
     const double t0 = cos(q[5]);
     const double wm0 = 2e-05*t0;
@@ -4962,34 +4996,7 @@ static int puma560_dfd_factor(const double *q, const double *dq, const double *t
     h[3] = t161 + 0.411645229697152*dq[3] + 0.85160768*symdyn_sign(dq[3]);
     h[4] = t154 + 0.4272830209354*dq[4] + 0.66600698*symdyn_sign(dq[4]);
     h[5] = t147 + 0.30367656*symdyn_sign(dq[5]) + 0.2158232532732*dq[5];
-    for (int j = 0; j < 6; ++j) {
-        double pivot = m[j * 6 + j];
-        for (int k = 0; k < j; ++k) pivot -= m[j * 6 + k] * m[j * 6 + k];
-        if (!(pivot > 0.0)) {
-            for (int i = 0; i < 114; ++i) out[i] = NAN;
-            return 1;
-        }
-        const double reciprocal = 1.0 / sqrt(pivot);
-        m[j * 6 + j] = reciprocal;
-        for (int i = j + 1; i < 6; ++i) {
-            double value = m[i * 6 + j];
-            for (int k = 0; k < j; ++k) value -= m[i * 6 + k] * m[j * 6 + k];
-            m[i * 6 + j] = value * reciprocal;
-        }
-    }
-    /* L y = tau - h, then L^T ddq = y */
-    for (int i = 0; i < 6; ++i) {
-        double value = tau[i] - h[i];
-        for (int k = 0; k < i; ++k) value -= m[i * 6 + k] * out[k];
-        out[i] = value * m[i * 6 + i];
-    }
-    for (int i = 5; i >= 0; --i) {
-        double value = out[i];
-        for (int k = i + 1; k < 6; ++k) value -= m[k * 6 + i] * out[k];
-        out[i] = value * m[i * 6 + i];
-    }
-    for (int i = 0; i < 36; ++i) out[78 + i] = m[i];
-    return 0;
+    return puma560_dfd_cholesky(m, h, tau, out);
 }
 
 /* dfd, step 3: M^-1 = L^-T L^-1 from L, then both derivatives times -M^-1 (on
@@ -5049,6 +5056,412 @@ int puma560_dfd_batch(long count, const double *q, const double *dq, const doubl
     }
     for (long k = 0; k < count; ++k) {
         puma560_dfd_solve(out + k * 114);
+    }
+    return failures;
+}
+
+static void puma560_dfd_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t11[SYMDYN_BLOCK];
+    double t16[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t11[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t16[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t11[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t16[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 2e-05*t0[k];
+        const double wm1 = -2e-05*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0002 + wm2;
+        const double wm5 = -0.0002 + wm2;
+        const double wm6 = -0.00288*t2[k];
+        const double wm7 = 0.00288*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.00042216*t2[k];
+        const double wm10 = -t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.00042216*t3[k];
+        const double wm13 = -t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double wm17 = 0.00065 + wm14;
+        const double wm18 = 0.00095 + wm5;
+        const double wm19 = -0.00065 + wm16;
+        const double wm20 = t4[k]*wm6;
+        const double wm21 = t5[k]*wm6;
+        const double t6 = t5[k]*wm10;
+        const double wm22 = t6 + t4[k]*wm17;
+        const double t7 = t4[k]*wm10;
+        const double wm23 = -t7 - t5[k]*wm18;
+        const double wm24 = t4[k]*wm15 + t5[k]*wm13;
+        const double wm25 = -t7 + t5[k]*wm17;
+        const double wm26 = -t6 + t4[k]*wm18;
+        const double wm27 = t5[k]*wm15 - t4[k]*wm13;
+        const double wm28 = t4[k]*wm22 - t5[k]*wm23;
+        const double wm29 = t4[k]*wm23 + t5[k]*wm22;
+        const double wm30 = t4[k]*wm26 + t5[k]*wm25;
+        const double wm31 = wm28 + 0.0406*wm20;
+        const double t8 = 0.4318*wm20;
+        const double wm32 = t8 + wm24 + 0.0203*wm7;
+        const double wm33 = -wm29 - 0.0203*wm21;
+        const double wm34 = wm19 + 0.8636*wm7;
+        const double t9 = 0.4318*wm21;
+        const double wm35 = -t9 - wm27;
+        const double wm36 = 0.0205151125 + wm31;
+        const double wm37 = 0.011273199 + wm32;
+        const double wm38 = 0.338134958 + wm34;
+        const double wm39 = 0.0047376 + wm35;
+        const double wm40 = -0.0205151125 + wm30;
+        const double wm41 = 0.025375 + wm20;
+        const double wm42 = 0.89133 + wm7;
+        const double wm43 = t10[k]*wm41 - t11[k]*wm42;
+        const double wm44 = t10[k]*wm42 + t11[k]*wm41;
+        const double t12 = t11[k]*wm37;
+        const double wm45 = -t12 + t10[k]*wm36;
+        const double t13 = t10[k]*wm37;
+        const double wm46 = t13 - t11[k]*wm38;
+        const double wm47 = t10[k]*wm33 - t11[k]*wm39;
+        const double wm48 = t13 + t11[k]*wm36;
+        const double wm49 = t12 + t10[k]*wm38;
+        const double wm50 = t10[k]*wm39 + t11[k]*wm33;
+        const double wm51 = t10[k]*wm45 - t11[k]*wm46;
+        const double wm52 = t10[k]*wm46 + t11[k]*wm45;
+        const double wm53 = t10[k]*wm49 + t11[k]*wm48;
+        const double wm54 = wm51 + 0.8636*wm43;
+        const double wm55 = wm52 + 0.4318*wm44;
+        const double t14 = 0.15005*wm43;
+        const double wm56 = t14 + wm47 - t9;
+        const double t15 = 0.15005*wm44;
+        const double wm57 = t15 + wm50;
+        const double wm58 = wm40 - 0.3001*wm21;
+        const double wm59 = 1.674987602 + wm54;
+        const double wm60 = 0.0070992 + wm55;
+        const double wm61 = 0.6903913435 + wm56;
+        const double wm62 = 0.0731264 + wm53;
+        const double wm63 = 0.023751 + wm57;
+        const double wm64 = -1.674987602 + wm58;
+        const double wm69 = t16[k]*wm59 - t17[k]*wm60;
+        const double wm70 = t16[k]*wm60 - t17[k]*wm62;
+        const double wm74 = t16[k]*wm63 + t17[k]*wm61;
+        const double wm75 = t16[k]*wm69 - t17[k]*wm70;
+        const double wm78 = 0.175 + wm75;
+        const double wm79 = 2.986042285625 + wm64;
+        const double wm82 = wm78 + wm79;
+        const double wm83 = wm59 + wm62;
+        const double wm84 = wm36 + wm38;
+        const double wm85 = -t14;
+        const double wm86 = -t15;
+        const double wm87 = 0.4318*wm43;
+        const double wm88 = wm85 - wm47;
+        const double wm89 = wm86 - wm50;
+        const double wm90 = wm84 + wm87;
+        const double wm94 = t16[k]*wm89 + t17[k]*wm88;
+        const double wm95 = wm17 + wm18;
+        const double wm96 = -t8;
+        const double wm97 = 0.0203*wm20;
+        const double wm98 = t9;
+        const double wm99 = wm96 - wm24;
+        const double wm100 = wm95 + wm97;
+        const double wm101 = wm27 + wm98;
+        const double wm102 = -t10[k]*wm21;
+        const double wm103 = -t11[k]*wm21;
+        const double wm104 = t10[k]*wm99 - t11[k]*wm100;
+        const double wm105 = t10[k]*wm100 + t11[k]*wm99;
+        const double wm106 = -0.15005*wm103;
+        const double wm107 = t8 + 0.15005*wm102;
+        const double wm108 = 0.4318*wm103;
+        const double wm109 = wm104 + wm106;
+        const double wm110 = wm105 + wm107;
+        const double wm111 = wm101 + wm108;
+        const double wm115 = t16[k]*wm110 + t17[k]*wm109;
+        const double wm116 = 0.00042216 + wm4;
+        const double wm117 = -t4[k]*wm7;
+        const double wm118 = -t5[k]*wm7;
+        const double wm119 = -t7 + t5[k]*wm116;
+        const double wm120 = -t6 - t4[k]*wm116;
+        const double t18 = 0.4318*wm118;
+        const double wm121 = -t18;
+        const double wm122 = 0.0203*wm118;
+        const double wm123 = 0.0203*wm6 - 0.4318*wm117;
+        const double wm124 = wm119 + wm121;
+        const double t19 = -wm13;
+        const double wm125 = t19 + wm122;
+        const double wm126 = wm123 - wm120;
+        const double wm127 = t10[k]*wm117 - t11[k]*wm6;
+        const double wm128 = t10[k]*wm6 + t11[k]*wm117;
+        const double wm129 = t10[k]*wm124 - t11[k]*wm125;
+        const double wm130 = t10[k]*wm125 + t11[k]*wm124;
+        const double wm131 = -0.15005*wm128;
+        const double wm132 = t18 + 0.15005*wm127;
+        const double wm133 = 0.4318*wm128;
+        const double wm134 = wm129 + wm131;
+        const double wm135 = wm130 + wm132;
+        const double wm136 = wm126 + wm133;
+        const double wm140 = t16[k]*wm135 + t17[k]*wm134;
+        const double wm141 = -4e-05*t2[k];
+        const double wm142 = 4e-05*t3[k];
+        const double wm143 = t4[k]*wm141;
+        const double wm144 = t5[k]*wm141;
+        const double wm145 = t10[k]*wm143 - t11[k]*wm142;
+        const double wm146 = t10[k]*wm142 + t11[k]*wm143;
+        const double wm148 = t16[k]*wm146 + t17[k]*wm145;
+        const double t20 = -wm74;
+        const double t21 = -wm144;
+        const double t22 = 9.81*t17[k];
+        const double t23 = 9.81*t16[k];
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*t17[k];
+        const double t25 = dq[0 * SYMDYN_BLOCK + k]*t16[k];
+        const double t26 = dq[1 * SYMDYN_BLOCK + k]*t25;
+        const double t27 = -dq[1 * SYMDYN_BLOCK + k]*t24;
+        const double t28 = t24*t25;
+        const double t29 = t24*t24;
+        const double t30 = t25*t25;
+        const double t31 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t32 = -t30 - t31;
+        const double t33 = -2*t27;
+        const double t34 = -t29 - t30;
+        const double t35 = -0.6903913435*dq[1 * SYMDYN_BLOCK + k] - 1.601861202*t24 - 0.0070992*t25;
+        const double t36 = -0.023751*dq[1 * SYMDYN_BLOCK + k] - 0.0070992*t24;
+        const double t37 = 1.748114002*dq[1 * SYMDYN_BLOCK + k] - 0.6903913435*t24 - 0.023751*t25;
+        const double t38 = -1.601861202*t26 - 0.0070992*t27;
+        const double t39 = -0.0070992*t26;
+        const double t40 = -0.6903913435*t26 - 0.023751*t27;
+        const double t41 = t25*t37 - dq[1 * SYMDYN_BLOCK + k]*t36;
+        const double t42 = dq[1 * SYMDYN_BLOCK + k]*t35 - t24*t37;
+        const double t43 = t24*t36 - t25*t35;
+        const double t44 = 3.79559*t23 - 0.1044*t22;
+        const double t45 = t38 + t41;
+        const double t46 = t39 + t42;
+        const double t47 = t40 + t43 + t44;
+        const double t48 = 0.4318*t32;
+        const double t49 = 0.4318*t28;
+        const double t50 = 0.4318*t33 + 0.15005*t34;
+        const double t51 = t22 + t48;
+        const double t52 = t23 + t49;
+        const double t53 = t10[k]*t51 + t11[k]*t52;
+        const double t54 = t10[k]*t52 - t11[k]*t51;
+        const double t55 = t10[k]*t24 + t11[k]*t25;
+        const double t56 = t10[k]*t25 - t11[k]*t24;
+        const double t57 = t10[k]*t26 + t11[k]*t27;
+        const double t58 = t10[k]*t27 - t11[k]*t26;
+        const double t59 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t60 = t57 + dq[2 * SYMDYN_BLOCK + k]*t56;
+        const double t61 = t58 - dq[2 * SYMDYN_BLOCK + k]*t55;
+        const double t62 = t55*t56;
+        const double t63 = t55*t59;
+        const double t64 = t56*t59;
+        const double t65 = t55*t55;
+        const double t66 = t56*t56;
+        const double t67 = t59*t59;
+        const double t68 = -t66 - t67;
+        const double t69 = -t65 - t67;
+        const double t70 = t63 - t61;
+        const double t71 = t60 + t64;
+        const double t72 = 0.025375*t68 + 0.89133*t62;
+        const double t73 = 0.025375*t62 + 0.89133*t69;
+        const double t74 = 0.025375*t70 + 0.89133*t71;
+        const double t75 = 0.3176198455*t55 - 0.011273199*t56;
+        const double t76 = -0.0047376*t59 - 0.011273199*t55;
+        const double t77 = 0.3586500705*t59 - 0.0047376*t56;
+        const double t78 = 0.3176198455*t60 - 0.011273199*t61;
+        const double t79 = -0.011273199*t60;
+        const double t80 = -0.0047376*t61;
+        const double t81 = t56*t77 - t59*t76;
+        const double t82 = t59*t75 - t55*t77;
+        const double t83 = t55*t76 - t56*t75;
+        const double t84 = 0.89133*t50;
+        const double t85 = -0.025375*t50;
+        const double t86 = 0.025375*t54 - 0.89133*t53;
+        const double t87 = t78 + t81 + t84;
+        const double t88 = t79 + t82 + t85;
+        const double t89 = t80 + t83 + t86;
+        const double t90 = 0.4318*t62 + 0.0203*t68;
+        const double t91 = 0.4318*t69 + 0.0203*t62;
+        const double t92 = 0.4318*t71 + 0.0203*t70;
+        const double t93 = t53 + t90;
+        const double t94 = t54 + t91;
+        const double t95 = t50 + t92;
+        const double t96 = t4[k]*t93 - t5[k]*t95;
+        const double t97 = -t4[k]*t95 - t5[k]*t93;
+        const double t98 = t4[k]*t55 - t5[k]*t59;
+        const double t99 = -t4[k]*t59 - t5[k]*t55;
+        const double t100 = t4[k]*t60;
+        const double t101 = -t5[k]*t60;
+        const double t102 = dq[3 * SYMDYN_BLOCK + k] + t56;
+        const double t103 = t100 + dq[3 * SYMDYN_BLOCK + k]*t99;
+        const double t104 = t101 - dq[3 * SYMDYN_BLOCK + k]*t98;
+        const double t105 = 0.0003*t98;
+        const double t106 = 0.0016*t102;
+        const double t107 = 0.0003*t103;
+        const double t108 = 0.0016*t61;
+        const double t109 = t106*t99;
+        const double t110 = t102*t105 - t106*t98;
+        const double t111 = -t105*t99;
+        const double t112 = t107 + t109;
+        const double t113 = t108 + t111;
+        const double t114 = t2[k]*t94 + t3[k]*t96;
+        const double t115 = t102*t2[k] + t3[k]*t98;
+        const double t116 = t102*t3[k] - t2[k]*t98;
+        const double t117 = t103*t3[k] + t2[k]*t61;
+        const double t118 = t3[k]*t61 - t103*t2[k];
+        const double t119 = dq[4 * SYMDYN_BLOCK + k] - t99;
+        const double t120 = t117 + dq[4 * SYMDYN_BLOCK + k]*t116;
+        const double t121 = t118 - dq[4 * SYMDYN_BLOCK + k]*t115;
+        const double t122 = t115*t116;
+        const double t123 = t116*t119;
+        const double t124 = t115*t115;
+        const double t125 = t119*t119;
+        const double t126 = t104 + t122;
+        const double t127 = -t124 - t125;
+        const double t128 = t120 + t123;
+        const double t129 = 0.00288*t126;
+        const double t130 = 0.00288*t127;
+        const double t131 = 0.00288*t128;
+        const double t132 = 0.00024216*t115;
+        const double t133 = 0.00064216*t119;
+        const double t134 = 0.00024216*t120;
+        const double t135 = -0.00064216*t104;
+        const double t136 = t116*t133;
+        const double t137 = t119*t132 - t115*t133;
+        const double t138 = -t116*t132;
+        const double t139 = -0.00288*t97;
+        const double t140 = -0.00288*t114;
+        const double t141 = t134 + t136 + t139;
+        const double t142 = t135 + t138 + t140;
+        const double t143 = t0[k]*t115 - t1[k]*t119;
+        const double t144 = -t0[k]*t119 - t1[k]*t115;
+        const double t145 = dq[5 * SYMDYN_BLOCK + k] + t116;
+        const double t146 = 4e-05*t145;
+        const double t147 = 4e-05*t121;
+        const double t148 = t144*t146;
+        const double t149 = -t143*t146;
+        const double t150 = t0[k]*t148 - t1[k]*t149;
+        const double t151 = t0[k]*t149 + t1[k]*t148;
+        const double t152 = t141 + t150;
+        const double t153 = t137 + t147;
+        const double t154 = t142 - t151;
+        const double t155 = t129*t3[k] - t130*t2[k];
+        const double t156 = t129*t2[k] + t130*t3[k];
+        const double t157 = t152*t3[k] - t153*t2[k];
+        const double t158 = t152*t2[k] + t153*t3[k];
+        const double t159 = t112 + t157;
+        const double t160 = t110 - t154;
+        const double t161 = t113 + t158;
+        const double t162 = t131*t5[k] + t155*t4[k];
+        const double t163 = t155*t5[k] - t131*t4[k];
+        const double t164 = t159*t4[k] - t160*t5[k];
+        const double t165 = t159*t5[k] + t160*t4[k];
+        const double t166 = -0.4318*t163;
+        const double t167 = 0.0203*t163;
+        const double t168 = 0.0203*t156 - 0.4318*t162;
+        const double t169 = t162 + t72;
+        const double t170 = t156 + t73;
+        const double t171 = t74 - t163;
+        const double t172 = t164 + t166 + t87;
+        const double t173 = t161 + t167 + t88;
+        const double t174 = t168 + t89 - t165;
+        const double t175 = t10[k]*t169 - t11[k]*t170;
+        const double t176 = t10[k]*t170 + t11[k]*t169;
+        const double t177 = t10[k]*t172 - t11[k]*t173;
+        const double t178 = t10[k]*t173 + t11[k]*t172;
+        const double t179 = -0.15005*t176;
+        const double t180 = 0.15005*t175 - 0.4318*t171;
+        const double t181 = 0.4318*t176;
+        const double t182 = t177 + t179 + t45;
+        const double t183 = t178 + t180 + t46;
+        const double t184 = t174 + t181 + t47;
+        const double t185 = t16[k]*t183 + t17[k]*t182;
+        out[0 * SYMDYN_BLOCK + k] = 0.784029968642 + wm82;
+        out[1 * SYMDYN_BLOCK + k] = t20;
+        out[2 * SYMDYN_BLOCK + k] = 2.324814845 + wm83;
+        out[3 * SYMDYN_BLOCK + k] = wm94;
+        out[4 * SYMDYN_BLOCK + k] = wm90;
+        out[5 * SYMDYN_BLOCK + k] = 0.576873331938 + wm84;
+        out[6 * SYMDYN_BLOCK + k] = wm115;
+        out[7 * SYMDYN_BLOCK + k] = wm111;
+        out[8 * SYMDYN_BLOCK + k] = wm101;
+        out[9 * SYMDYN_BLOCK + k] = 0.19079062612368 + wm95;
+        out[10 * SYMDYN_BLOCK + k] = wm140;
+        out[11 * SYMDYN_BLOCK + k] = wm136;
+        out[12 * SYMDYN_BLOCK + k] = wm126;
+        out[13 * SYMDYN_BLOCK + k] = t19;
+        out[14 * SYMDYN_BLOCK + k] = 0.170706291657 + wm116;
+        out[15 * SYMDYN_BLOCK + k] = wm148;
+        out[16 * SYMDYN_BLOCK + k] = t21;
+        out[17 * SYMDYN_BLOCK + k] = t21;
+        out[18 * SYMDYN_BLOCK + k] = wm142;
+        out[19 * SYMDYN_BLOCK + k] = 0;
+        out[20 * SYMDYN_BLOCK + k] = 0.194104505668;
+        out[21 * SYMDYN_BLOCK + k] = t185 + 24.7313845*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]) + 5.8018217679508*dq[0 * SYMDYN_BLOCK + k];
+        out[22 * SYMDYN_BLOCK + k] = t184 + 9.496868641825*dq[1 * SYMDYN_BLOCK + k] + 13.58469*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]);
+        out[23 * SYMDYN_BLOCK + k] = t174 + 7.0892316*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 3.9804259903722*dq[2 * SYMDYN_BLOCK + k];
+        out[24 * SYMDYN_BLOCK + k] = t161 + 0.411645229697152*dq[3 * SYMDYN_BLOCK + k] + 0.85160768*symdyn_sign(dq[3 * SYMDYN_BLOCK + k]);
+        out[25 * SYMDYN_BLOCK + k] = t154 + 0.4272830209354*dq[4 * SYMDYN_BLOCK + k] + 0.66600698*symdyn_sign(dq[4 * SYMDYN_BLOCK + k]);
+        out[26 * SYMDYN_BLOCK + k] = t147 + 0.30367656*symdyn_sign(dq[5 * SYMDYN_BLOCK + k]) + 0.2158232532732*dq[5 * SYMDYN_BLOCK + k];
+    }
+}
+
+int puma560_dfd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double entries[27 * SYMDYN_BLOCK];
+    double accelerations[6 * SYMDYN_BLOCK];
+    double derivatives[72 * SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        puma560_dfd_kernel(q_block, dq_block, entries);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 114;
+            double m[36] = {0.0};
+            double h[6];
+            int entry = 0;
+            for (int row = 0; row < 6; ++row) {
+                for (int column = 0; column <= row; ++column) m[row * 6 + column] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            }
+            for (int row = 0; row < 6; ++row) h[row] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            failures += puma560_dfd_cholesky(m, h, tau + (first + lane) * 6, state);
+            for (int i = 0; i < 6; ++i) accelerations[lane * 6 + i] = state[i];
+        }
+        puma560_dtau_blocked(used, q + first * 6, dq + first * 6, accelerations, derivatives);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 114;
+            for (int i = 0; i < 72; ++i) state[6 + i] = derivatives[lane * 72 + i];
+            puma560_dfd_solve(state);
+        }
     }
     return failures;
 }

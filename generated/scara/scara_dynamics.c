@@ -996,10 +996,44 @@ void scara_dtau_blocked(long count, const double *q, const double *dq, const dou
     }
 }
 
-/* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 21 */
+/* dfd, step 1 from the entries (m: M's lower triangle, row-major in an n x n
+   array; h): M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 21 */
+static int scara_dfd_cholesky(double *m, const double *h, const double *tau, double *out)
+{
+    for (int j = 0; j < 3; ++j) {
+        double pivot = m[j * 3 + j];
+        for (int k = 0; k < j; ++k) pivot -= m[j * 3 + k] * m[j * 3 + k];
+        if (!(pivot > 0.0)) {
+            for (int i = 0; i < 30; ++i) out[i] = NAN;
+            return 1;
+        }
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 3 + j] = reciprocal;
+        for (int i = j + 1; i < 3; ++i) {
+            double value = m[i * 3 + j];
+            for (int k = 0; k < j; ++k) value -= m[i * 3 + k] * m[j * 3 + k];
+            m[i * 3 + j] = value * reciprocal;
+        }
+    }
+    /* L y = tau - h, then L^T ddq = y */
+    for (int i = 0; i < 3; ++i) {
+        double value = tau[i] - h[i];
+        for (int k = 0; k < i; ++k) value -= m[i * 3 + k] * out[k];
+        out[i] = value * m[i * 3 + i];
+    }
+    for (int i = 2; i >= 0; --i) {
+        double value = out[i];
+        for (int k = i + 1; k < 3; ++k) value -= m[k * 3 + i] * out[k];
+        out[i] = value * m[i * 3 + i];
+    }
+    for (int i = 0; i < 9; ++i) out[21 + i] = m[i];
+    return 0;
+}
+
+/* dfd, step 1: the entries at (q, dq), then the factor and ddq */
 static int scara_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
-    double m[9];
+    double m[9] = {0.0};
     double h[3];
     const double t0 = cos(q[1]);
     const double wm5 = 0.6795*t0;
@@ -1044,34 +1078,7 @@ static int scara_dfd_factor(const double *q, const double *dq, const double *tau
     h[0] = t20 + 0.6*dq[0] + 0.9*symdyn_sign(dq[0]);
     h[1] = t17 + 0.5*symdyn_sign(dq[1]) + 0.3*dq[1];
     h[2] = -10.791 + 4*symdyn_sign(dq[2]) + 8*dq[2];
-    for (int j = 0; j < 3; ++j) {
-        double pivot = m[j * 3 + j];
-        for (int k = 0; k < j; ++k) pivot -= m[j * 3 + k] * m[j * 3 + k];
-        if (!(pivot > 0.0)) {
-            for (int i = 0; i < 30; ++i) out[i] = NAN;
-            return 1;
-        }
-        const double reciprocal = 1.0 / sqrt(pivot);
-        m[j * 3 + j] = reciprocal;
-        for (int i = j + 1; i < 3; ++i) {
-            double value = m[i * 3 + j];
-            for (int k = 0; k < j; ++k) value -= m[i * 3 + k] * m[j * 3 + k];
-            m[i * 3 + j] = value * reciprocal;
-        }
-    }
-    /* L y = tau - h, then L^T ddq = y */
-    for (int i = 0; i < 3; ++i) {
-        double value = tau[i] - h[i];
-        for (int k = 0; k < i; ++k) value -= m[i * 3 + k] * out[k];
-        out[i] = value * m[i * 3 + i];
-    }
-    for (int i = 2; i >= 0; --i) {
-        double value = out[i];
-        for (int k = i + 1; k < 3; ++k) value -= m[k * 3 + i] * out[k];
-        out[i] = value * m[i * 3 + i];
-    }
-    for (int i = 0; i < 9; ++i) out[21 + i] = m[i];
-    return 0;
+    return scara_dfd_cholesky(m, h, tau, out);
 }
 
 /* dfd, step 3: M^-1 = L^-T L^-1 from L, then both derivatives times -M^-1 (on
@@ -1131,6 +1138,98 @@ int scara_dfd_batch(long count, const double *q, const double *dq, const double 
     }
     for (long k = 0; k < count; ++k) {
         scara_dfd_solve(out + k * 30);
+    }
+    return failures;
+}
+
+static void scara_dfd_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm5 = 0.6795*t0[k];
+        const double t2 = 0.0005*t1[k];
+        const double wm8 = -t2 + 0.1570025*t0[k];
+        const double wm9 = 0.0005*t0[k] - 0.00425*t1[k];
+        const double wm11 = 0.0005*t0[k] + 0.1570025*t1[k];
+        const double wm12 = t2 + 0.00425*t0[k];
+        const double wm14 = t0[k]*wm8 - t1[k]*wm9;
+        const double wm16 = t0[k]*wm12 + t1[k]*wm11;
+        const double wm17 = 0.1161875 + wm14 + 0.65*wm5;
+        const double wm20 = 0.42947 + wm17;
+        const double wm22 = 0.0075 + wm16;
+        const double wm25 = wm20 + wm22;
+        const double wm26 = 0.325*wm5;
+        const double wm27 = 0.1612525 + wm26;
+        const double t3 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double t4 = -0.325*t3;
+        const double t5 = t0[k]*t4;
+        const double t6 = -t1[k]*t4;
+        const double t7 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
+        const double t8 = t7*t7;
+        const double t9 = -0.377*t8;
+        const double t10 = 0.377*t6;
+        const double t11 = -0.275*t8;
+        const double t12 = t11 + t5;
+        const double t13 = 1.1*t12;
+        const double t14 = -1.1*t6;
+        const double t15 = -0.275*t14;
+        const double t16 = t13 + t9;
+        const double t17 = t10 + t15;
+        const double t18 = t1[k]*t16 - t0[k]*t14;
+        const double t19 = 0.325*t18;
+        const double t20 = t17 + t19;
+        out[0 * SYMDYN_BLOCK + k] = 0.704 + wm25;
+        out[1 * SYMDYN_BLOCK + k] = wm27;
+        out[2 * SYMDYN_BLOCK + k] = 0.3237525;
+        out[3 * SYMDYN_BLOCK + k] = 0;
+        out[4 * SYMDYN_BLOCK + k] = 0;
+        out[5 * SYMDYN_BLOCK + k] = 1.1;
+        out[6 * SYMDYN_BLOCK + k] = t20 + 0.6*dq[0 * SYMDYN_BLOCK + k] + 0.9*symdyn_sign(dq[0 * SYMDYN_BLOCK + k]);
+        out[7 * SYMDYN_BLOCK + k] = t17 + 0.5*symdyn_sign(dq[1 * SYMDYN_BLOCK + k]) + 0.3*dq[1 * SYMDYN_BLOCK + k];
+        out[8 * SYMDYN_BLOCK + k] = -10.791 + 4*symdyn_sign(dq[2 * SYMDYN_BLOCK + k]) + 8*dq[2 * SYMDYN_BLOCK + k];
+    }
+}
+
+int scara_dfd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[3 * SYMDYN_BLOCK];
+    double dq_block[3 * SYMDYN_BLOCK];
+    double entries[9 * SYMDYN_BLOCK];
+    double accelerations[3 * SYMDYN_BLOCK];
+    double derivatives[18 * SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 3, 3, used, q_block);
+        symdyn_block_gather(dq + first * 3, 3, used, dq_block);
+        scara_dfd_kernel(q_block, dq_block, entries);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 30;
+            double m[9] = {0.0};
+            double h[3];
+            int entry = 0;
+            for (int row = 0; row < 3; ++row) {
+                for (int column = 0; column <= row; ++column) m[row * 3 + column] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            }
+            for (int row = 0; row < 3; ++row) h[row] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            failures += scara_dfd_cholesky(m, h, tau + (first + lane) * 3, state);
+            for (int i = 0; i < 3; ++i) accelerations[lane * 3 + i] = state[i];
+        }
+        scara_dtau_blocked(used, q + first * 3, dq + first * 3, accelerations, derivatives);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 30;
+            for (int i = 0; i < 18; ++i) state[3 + i] = derivatives[lane * 18 + i];
+            scara_dfd_solve(state);
+        }
     }
     return failures;
 }

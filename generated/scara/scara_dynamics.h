@@ -90,6 +90,9 @@ int scara_dfd(const double *q, const double *dq, const double *tau, double *out)
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int scara_dfd_batch(long count, const double *q, const double *dq, const double *tau, double *out);
 
+/* scara_dfd_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
+int scara_dfd_blocked(long count, const double *q, const double *dq, const double *tau, double *out);
+
 /* Integrates q'' = fd(q, q', tau) for `count` initial states (q0, dq0: count*3
  * doubles) under constant joint torques (tau: count*3), from t = 0 over `steps` steps of dt
  * by classic RK4 (method 0) or semi-implicit Euler (method 1), with the energy balance

@@ -4653,10 +4653,44 @@ void ur5_dtau_blocked(long count, const double *q, const double *dq, const doubl
     }
 }
 
-/* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
+/* dfd, step 1 from the entries (m: M's lower triangle, row-major in an n x n
+   array; h): M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
+static int ur5_dfd_cholesky(double *m, const double *h, const double *tau, double *out)
+{
+    for (int j = 0; j < 6; ++j) {
+        double pivot = m[j * 6 + j];
+        for (int k = 0; k < j; ++k) pivot -= m[j * 6 + k] * m[j * 6 + k];
+        if (!(pivot > 0.0)) {
+            for (int i = 0; i < 114; ++i) out[i] = NAN;
+            return 1;
+        }
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 6 + j] = reciprocal;
+        for (int i = j + 1; i < 6; ++i) {
+            double value = m[i * 6 + j];
+            for (int k = 0; k < j; ++k) value -= m[i * 6 + k] * m[j * 6 + k];
+            m[i * 6 + j] = value * reciprocal;
+        }
+    }
+    /* L y = tau - h, then L^T ddq = y */
+    for (int i = 0; i < 6; ++i) {
+        double value = tau[i] - h[i];
+        for (int k = 0; k < i; ++k) value -= m[i * 6 + k] * out[k];
+        out[i] = value * m[i * 6 + i];
+    }
+    for (int i = 5; i >= 0; --i) {
+        double value = out[i];
+        for (int k = i + 1; k < 6; ++k) value -= m[k * 6 + i] * out[k];
+        out[i] = value * m[i * 6 + i];
+    }
+    for (int i = 0; i < 36; ++i) out[78 + i] = m[i];
+    return 0;
+}
+
+/* dfd, step 1: the entries at (q, dq), then the factor and ddq */
 static int ur5_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
-    double m[36];
+    double m[36] = {0.0};
     double h[6];
     const double t0 = cos(q[5]);
     const double wm0 = 0.00016911*t0;
@@ -5003,34 +5037,7 @@ static int ur5_dfd_factor(const double *q, const double *dq, const double *tau, 
     h[3] = t178;
     h[4] = t166;
     h[5] = t159;
-    for (int j = 0; j < 6; ++j) {
-        double pivot = m[j * 6 + j];
-        for (int k = 0; k < j; ++k) pivot -= m[j * 6 + k] * m[j * 6 + k];
-        if (!(pivot > 0.0)) {
-            for (int i = 0; i < 114; ++i) out[i] = NAN;
-            return 1;
-        }
-        const double reciprocal = 1.0 / sqrt(pivot);
-        m[j * 6 + j] = reciprocal;
-        for (int i = j + 1; i < 6; ++i) {
-            double value = m[i * 6 + j];
-            for (int k = 0; k < j; ++k) value -= m[i * 6 + k] * m[j * 6 + k];
-            m[i * 6 + j] = value * reciprocal;
-        }
-    }
-    /* L y = tau - h, then L^T ddq = y */
-    for (int i = 0; i < 6; ++i) {
-        double value = tau[i] - h[i];
-        for (int k = 0; k < i; ++k) value -= m[i * 6 + k] * out[k];
-        out[i] = value * m[i * 6 + i];
-    }
-    for (int i = 5; i >= 0; --i) {
-        double value = out[i];
-        for (int k = i + 1; k < 6; ++k) value -= m[k * 6 + i] * out[k];
-        out[i] = value * m[i * 6 + i];
-    }
-    for (int i = 0; i < 36; ++i) out[78 + i] = m[i];
-    return 0;
+    return ur5_dfd_cholesky(m, h, tau, out);
 }
 
 /* dfd, step 3: M^-1 = L^-T L^-1 from L, then both derivatives times -M^-1 (on
@@ -5090,6 +5097,416 @@ int ur5_dfd_batch(long count, const double *q, const double *dq, const double *t
     }
     for (long k = 0; k < count; ++k) {
         ur5_dfd_solve(out + k * 114);
+    }
+    return failures;
+}
+
+static void ur5_dfd_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t6[SYMDYN_BLOCK];
+    double t7[SYMDYN_BLOCK];
+    double t12[SYMDYN_BLOCK];
+    double t14[SYMDYN_BLOCK];
+    double t17[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t6[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t7[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t12[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t14[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t17[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t6[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t7[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t12[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t14[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t17[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.00016911*t0[k];
+        const double wm1 = -0.00016911*t1[k];
+        const double wm2 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm3 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm4 = 0.0010971 + wm2;
+        const double wm5 = -0.0010971 + wm2;
+        const double wm6 = -0.0351648539*t2[k];
+        const double wm7 = 0.0351648539*t3[k];
+        const double wm8 = t3[k]*wm4;
+        const double wm9 = -0.0031314337164232335*t2[k];
+        const double wm10 = 3.5853228e-05*t2[k] - t3[k]*wm3;
+        const double wm11 = t2[k]*wm4;
+        const double wm12 = 0.0031314337164232335*t3[k];
+        const double wm13 = -3.5853228e-05*t3[k] - t2[k]*wm3;
+        const double wm14 = t3[k]*wm8 - t2[k]*wm9;
+        const double wm15 = t2[k]*wm8 + t3[k]*wm9;
+        const double wm16 = t2[k]*wm11 + t3[k]*wm12;
+        const double t4 = 0.09465*wm6;
+        const double wm17 = -t4 - wm10;
+        const double t5 = 0.09465*wm7;
+        const double wm18 = -t5 - wm13;
+        const double wm19 = 0.0010971 + wm14;
+        const double wm20 = 0.01617494113165 + wm5;
+        const double wm21 = 3.5853228e-05 + wm18;
+        const double wm22 = -0.0010971 + wm16;
+        const double wm23 = 0.150887345*t6[k] + t7[k]*wm6;
+        const double wm24 = -0.150887345*t7[k] + t6[k]*wm6;
+        const double t8 = t6[k]*wm17;
+        const double wm25 = -t8 + t7[k]*wm19;
+        const double t9 = t7[k]*wm17;
+        const double wm26 = t9 - t6[k]*wm20;
+        const double wm27 = t7[k]*wm15 - t6[k]*wm21;
+        const double wm28 = t9 + t6[k]*wm19;
+        const double wm29 = t8 + t7[k]*wm20;
+        const double wm30 = t6[k]*wm15 + t7[k]*wm21;
+        const double wm31 = t7[k]*wm25 - t6[k]*wm26;
+        const double wm32 = t6[k]*wm25 + t7[k]*wm26;
+        const double wm33 = t6[k]*wm28 + t7[k]*wm29;
+        const double wm34 = wm31 - 0.7845*wm23;
+        const double wm35 = wm32 - 0.39225*wm24;
+        const double t10 = 0.10915*wm23;
+        const double wm36 = t10 + wm27 - 0.39225*wm7;
+        const double t11 = 0.10915*wm24;
+        const double wm37 = t11 + wm30;
+        const double wm38 = wm22 + 0.2183*wm7;
+        const double wm39 = 0.566698958821875 + wm34;
+        const double wm40 = -0.12616948429125 + wm36;
+        const double wm41 = 0.0020475 + wm33;
+        const double wm42 = -0.566698958821875 + wm38;
+        const double wm43 = -1.581128025 + wm23;
+        const double t13 = t12[k]*wm24;
+        const double wm44 = -t13 + t14[k]*wm43;
+        const double wm45 = t12[k]*wm43 + t14[k]*wm24;
+        const double t15 = t12[k]*wm35;
+        const double wm46 = -t15 + t14[k]*wm39;
+        const double t16 = t14[k]*wm35;
+        const double wm47 = t16 - t12[k]*wm41;
+        const double wm48 = t14[k]*wm40 - t12[k]*wm37;
+        const double wm49 = t16 + t12[k]*wm39;
+        const double wm50 = t15 + t14[k]*wm41;
+        const double wm51 = t12[k]*wm40 + t14[k]*wm37;
+        const double wm52 = t14[k]*wm46 - t12[k]*wm47;
+        const double wm53 = t12[k]*wm46 + t14[k]*wm47;
+        const double wm54 = t12[k]*wm49 + t14[k]*wm50;
+        const double wm55 = wm52 - 0.85*wm44;
+        const double wm56 = wm53 - 0.425*wm45;
+        const double wm57 = wm48 - 0.425*wm7;
+        const double wm58 = 1.3905536041666666 + wm55;
+        const double wm59 = -0.348680848125 + wm57;
+        const double wm60 = 0.0075537 + wm54;
+        const double wm61 = -1.3905536041666666 + wm42;
+        const double wm65 = t18[k]*wm58 - t17[k]*wm56;
+        const double wm66 = t18[k]*wm56 - t17[k]*wm60;
+        const double t19 = t18[k]*wm51;
+        const double wm70 = t19 + t17[k]*wm59;
+        const double wm71 = t18[k]*wm65 - t17[k]*wm66;
+        const double wm74 = 0.00333 + wm71;
+        const double wm75 = 2.1162602226940916 + wm61;
+        const double wm79 = wm74 + wm75;
+        const double wm80 = wm58 + wm60;
+        const double wm81 = wm39 + wm41;
+        const double wm82 = -0.425*wm44;
+        const double wm83 = wm81 + wm82;
+        const double wm87 = -t19 - t17[k]*wm48;
+        const double wm88 = wm19 + wm20;
+        const double wm89 = -t10;
+        const double wm90 = -t11;
+        const double wm91 = -0.39225*wm23;
+        const double wm92 = wm89 - wm27;
+        const double wm93 = wm90 - wm30;
+        const double wm94 = wm88 + wm91;
+        const double wm96 = -t13 + t14[k]*wm23;
+        const double wm97 = t14[k]*wm92 - t12[k]*wm93;
+        const double wm98 = t12[k]*wm92 + t14[k]*wm93;
+        const double wm99 = -0.425*wm96;
+        const double wm100 = wm94 + wm99;
+        const double wm104 = t17[k]*wm97 + t18[k]*wm98;
+        const double wm105 = 0.0031314337164232335 + wm4;
+        const double wm106 = -t4;
+        const double wm107 = -t5;
+        const double wm108 = wm106 - wm10;
+        const double wm109 = wm107 - wm13;
+        const double wm110 = -t7[k]*wm7;
+        const double wm111 = -t6[k]*wm7;
+        const double wm112 = t6[k]*wm105 + t7[k]*wm108;
+        const double wm113 = t6[k]*wm108 - t7[k]*wm105;
+        const double wm114 = -0.10915*wm111;
+        const double wm115 = 0.39225*wm6 + 0.10915*wm110;
+        const double wm116 = -0.39225*wm111;
+        const double wm117 = wm112 + wm114;
+        const double wm118 = wm113 + wm115;
+        const double wm119 = wm109 + wm116;
+        const double wm121 = t12[k]*wm110 + t14[k]*wm111;
+        const double wm122 = t14[k]*wm117 - t12[k]*wm118;
+        const double wm123 = t12[k]*wm117 + t14[k]*wm118;
+        const double wm124 = 0.425*wm6;
+        const double wm125 = -0.425*wm121;
+        const double wm126 = wm123 + wm124;
+        const double wm127 = wm119 + wm125;
+        const double wm131 = t17[k]*wm122 + t18[k]*wm126;
+        const double wm132 = -0.00033822*t2[k];
+        const double wm133 = 0.00033822*t3[k];
+        const double wm134 = t7[k]*wm132;
+        const double wm135 = t6[k]*wm132;
+        const double wm136 = t14[k]*wm134 - t12[k]*wm135;
+        const double wm137 = t12[k]*wm134 + t14[k]*wm135;
+        const double wm139 = t17[k]*wm136 + t18[k]*wm137;
+        const double t20 = -wm70;
+        const double t21 = 9.81*t17[k];
+        const double t22 = 9.81*t18[k];
+        const double t23 = dq[0 * SYMDYN_BLOCK + k]*t17[k];
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*t18[k];
+        const double t25 = dq[1 * SYMDYN_BLOCK + k]*t24;
+        const double t26 = -dq[1 * SYMDYN_BLOCK + k]*t23;
+        const double t27 = t23*t24;
+        const double t28 = t24*t24;
+        const double t29 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t30 = -t28 - t29;
+        const double t31 = -2*t26;
+        const double t32 = 0.348680848125*dq[1 * SYMDYN_BLOCK + k] - 1.3829999041666667*t23;
+        const double t33 = 0.348680848125*t23 + 1.3981073041666667*dq[1 * SYMDYN_BLOCK + k];
+        const double t34 = -1.3829999041666667*t25;
+        const double t35 = 0.348680848125*t25;
+        const double t36 = t24*t33;
+        const double t37 = dq[1 * SYMDYN_BLOCK + k]*t32 - t23*t33;
+        const double t38 = -t24*t32;
+        const double t39 = -3.866395*t22;
+        const double t40 = t34 + t36;
+        const double t41 = t35 + t38 + t39;
+        const double t42 = -0.425*t30;
+        const double t43 = -0.425*t27;
+        const double t44 = -0.425*t31;
+        const double t45 = t21 + t42;
+        const double t46 = t22 + t43;
+        const double t47 = t12[k]*t46 + t14[k]*t45;
+        const double t48 = t14[k]*t46 - t12[k]*t45;
+        const double t49 = t12[k]*t24 + t14[k]*t23;
+        const double t50 = t14[k]*t24 - t12[k]*t23;
+        const double t51 = t12[k]*t26 + t14[k]*t25;
+        const double t52 = t14[k]*t26 - t12[k]*t25;
+        const double t53 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t54 = t51 + dq[2 * SYMDYN_BLOCK + k]*t50;
+        const double t55 = t52 - dq[2 * SYMDYN_BLOCK + k]*t49;
+        const double t56 = t49*t50;
+        const double t57 = t49*t53;
+        const double t58 = t50*t53;
+        const double t59 = t49*t49;
+        const double t60 = t50*t50;
+        const double t61 = t53*t53;
+        const double t62 = -t60 - t61;
+        const double t63 = t55 + t57;
+        const double t64 = t58 - t54;
+        const double t65 = t57 - t55;
+        const double t66 = -t59 - t60;
+        const double t67 = -1.581128025*t62;
+        const double t68 = -1.581128025*t56;
+        const double t69 = -1.581128025*t65;
+        const double t70 = 0.12616948429125*t53 - 0.564651458821875*t49;
+        const double t71 = 0.12616948429125*t49 + 0.568746458821875*t53;
+        const double t72 = -0.564651458821875*t54;
+        const double t73 = 0.12616948429125*t54;
+        const double t74 = t50*t71;
+        const double t75 = t53*t70 - t49*t71;
+        const double t76 = -t50*t70;
+        const double t77 = 1.581128025*t44;
+        const double t78 = -1.581128025*t48;
+        const double t79 = t72 + t74;
+        const double t80 = t75 + t77;
+        const double t81 = t73 + t76 + t78;
+        const double t82 = 0.10915*t63 - 0.39225*t62;
+        const double t83 = 0.10915*t64 - 0.39225*t56;
+        const double t84 = 0.10915*t66 - 0.39225*t65;
+        const double t85 = t47 + t82;
+        const double t86 = t48 + t83;
+        const double t87 = t44 + t84;
+        const double t88 = t6[k]*t86 + t7[k]*t85;
+        const double t89 = t7[k]*t86 - t6[k]*t85;
+        const double t90 = t49*t7[k] + t50*t6[k];
+        const double t91 = t50*t7[k] - t49*t6[k];
+        const double t92 = t54*t7[k] + t55*t6[k];
+        const double t93 = t55*t7[k] - t54*t6[k];
+        const double t94 = dq[3 * SYMDYN_BLOCK + k] + t53;
+        const double t95 = t92 + dq[3 * SYMDYN_BLOCK + k]*t91;
+        const double t96 = t93 - dq[3 * SYMDYN_BLOCK + k]*t90;
+        const double t97 = t90*t91;
+        const double t98 = t91*t94;
+        const double t99 = t90*t90;
+        const double t100 = t94*t94;
+        const double t101 = -t100 - t99;
+        const double t102 = t95 + t98;
+        const double t103 = -0.150887345*t97;
+        const double t104 = -0.150887345*t101;
+        const double t105 = -0.150887345*t102;
+        const double t106 = 0.01507784113165*t90;
+        const double t107 = -3.5853228e-05*t94;
+        const double t108 = 0.01727204113165*t94 - 3.5853228e-05*t91;
+        const double t109 = 0.01507784113165*t95;
+        const double t110 = -3.5853228e-05*t96;
+        const double t111 = t108*t91 - t107*t94;
+        const double t112 = t106*t94 - t108*t90;
+        const double t113 = t107*t90 - t106*t91;
+        const double t114 = -0.150887345*t87;
+        const double t115 = 0.150887345*t88;
+        const double t116 = t109 + t111 + t114;
+        const double t117 = t110 + t113 + t115;
+        const double t118 = -0.09465*t97;
+        const double t119 = -0.09465*t101;
+        const double t120 = -0.09465*t102;
+        const double t121 = t118 + t88;
+        const double t122 = t119 + t89;
+        const double t123 = t120 + t87;
+        const double t124 = t121*t3[k] + t123*t2[k];
+        const double t125 = t2[k]*t94 + t3[k]*t90;
+        const double t126 = t3[k]*t94 - t2[k]*t90;
+        const double t127 = t3[k]*t95;
+        const double t128 = -t2[k]*t95;
+        const double t129 = dq[4 * SYMDYN_BLOCK + k] - t91;
+        const double t130 = t127 + dq[4 * SYMDYN_BLOCK + k]*t126;
+        const double t131 = t128 - dq[4 * SYMDYN_BLOCK + k]*t125;
+        const double t132 = t125*t126;
+        const double t133 = t126*t129;
+        const double t134 = t125*t125;
+        const double t135 = t129*t129;
+        const double t136 = t132 + t96;
+        const double t137 = -t134 - t135;
+        const double t138 = t130 + t133;
+        const double t139 = 0.0351648539*t136;
+        const double t140 = 0.0351648539*t137;
+        const double t141 = 0.0351648539*t138;
+        const double t142 = 0.0022034437164232335*t125;
+        const double t143 = 3.5853228e-05*t129;
+        const double t144 = 0.004397643716423233*t129 + 3.5853228e-05*t126;
+        const double t145 = 0.0022034437164232335*t130;
+        const double t146 = 3.5853228e-05*t131 - 0.004397643716423233*t96;
+        const double t147 = t126*t144 - t129*t143;
+        const double t148 = t129*t142 - t125*t144;
+        const double t149 = t125*t143 - t126*t142;
+        const double t150 = -0.0351648539*t122;
+        const double t151 = -0.0351648539*t124;
+        const double t152 = t145 + t147 + t150;
+        const double t153 = t110 + t148;
+        const double t154 = t146 + t149 + t151;
+        const double t155 = t0[k]*t125 - t1[k]*t129;
+        const double t156 = -t0[k]*t129 - t1[k]*t125;
+        const double t157 = dq[5 * SYMDYN_BLOCK + k] + t126;
+        const double t158 = 0.00033822*t157;
+        const double t159 = 0.00033822*t131;
+        const double t160 = t156*t158;
+        const double t161 = -t155*t158;
+        const double t162 = t0[k]*t160 - t1[k]*t161;
+        const double t163 = t0[k]*t161 + t1[k]*t160;
+        const double t164 = t152 + t162;
+        const double t165 = t153 + t159;
+        const double t166 = t154 - t163;
+        const double t167 = t139*t3[k] - t140*t2[k];
+        const double t168 = t139*t2[k] + t140*t3[k];
+        const double t169 = t164*t3[k] - t165*t2[k];
+        const double t170 = t164*t2[k] + t165*t3[k];
+        const double t171 = -0.09465*t168;
+        const double t172 = 0.09465*t167;
+        const double t173 = t103 + t167;
+        const double t174 = t104 - t141;
+        const double t175 = t105 + t168;
+        const double t176 = t116 + t169 + t171;
+        const double t177 = t112 - t166;
+        const double t178 = t117 + t170 + t172;
+        const double t179 = t173*t7[k] - t174*t6[k];
+        const double t180 = t173*t6[k] + t174*t7[k];
+        const double t181 = t176*t7[k] - t177*t6[k];
+        const double t182 = t176*t6[k] + t177*t7[k];
+        const double t183 = -0.10915*t180;
+        const double t184 = 0.39225*t175 + 0.10915*t179;
+        const double t185 = -0.39225*t180;
+        const double t186 = t179 + t67;
+        const double t187 = t180 + t68;
+        const double t188 = t175 + t69;
+        const double t189 = t181 + t183 + t79;
+        const double t190 = t182 + t184 + t80;
+        const double t191 = t178 + t185 + t81;
+        const double t192 = t12[k]*t186 + t14[k]*t187;
+        const double t193 = t14[k]*t189 - t12[k]*t190;
+        const double t194 = t12[k]*t189 + t14[k]*t190;
+        const double t195 = 0.425*t188;
+        const double t196 = -0.425*t192;
+        const double t197 = t193 + t40;
+        const double t198 = t194 + t195 + t37;
+        const double t199 = t191 + t196 + t41;
+        const double t200 = t17[k]*t197 + t18[k]*t198;
+        out[0 * SYMDYN_BLOCK + k] = wm79;
+        out[1 * SYMDYN_BLOCK + k] = t20;
+        out[2 * SYMDYN_BLOCK + k] = wm80;
+        out[3 * SYMDYN_BLOCK + k] = wm87;
+        out[4 * SYMDYN_BLOCK + k] = wm83;
+        out[5 * SYMDYN_BLOCK + k] = wm81;
+        out[6 * SYMDYN_BLOCK + k] = wm104;
+        out[7 * SYMDYN_BLOCK + k] = wm100;
+        out[8 * SYMDYN_BLOCK + k] = wm94;
+        out[9 * SYMDYN_BLOCK + k] = wm88;
+        out[10 * SYMDYN_BLOCK + k] = wm131;
+        out[11 * SYMDYN_BLOCK + k] = wm127;
+        out[12 * SYMDYN_BLOCK + k] = wm119;
+        out[13 * SYMDYN_BLOCK + k] = wm109;
+        out[14 * SYMDYN_BLOCK + k] = wm105;
+        out[15 * SYMDYN_BLOCK + k] = wm139;
+        out[16 * SYMDYN_BLOCK + k] = wm133;
+        out[17 * SYMDYN_BLOCK + k] = wm133;
+        out[18 * SYMDYN_BLOCK + k] = wm133;
+        out[19 * SYMDYN_BLOCK + k] = 0;
+        out[20 * SYMDYN_BLOCK + k] = 0.00033822;
+        out[21 * SYMDYN_BLOCK + k] = t200;
+        out[22 * SYMDYN_BLOCK + k] = t199;
+        out[23 * SYMDYN_BLOCK + k] = t191;
+        out[24 * SYMDYN_BLOCK + k] = t178;
+        out[25 * SYMDYN_BLOCK + k] = t166;
+        out[26 * SYMDYN_BLOCK + k] = t159;
+    }
+}
+
+int ur5_dfd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double entries[27 * SYMDYN_BLOCK];
+    double accelerations[6 * SYMDYN_BLOCK];
+    double derivatives[72 * SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_dfd_kernel(q_block, dq_block, entries);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 114;
+            double m[36] = {0.0};
+            double h[6];
+            int entry = 0;
+            for (int row = 0; row < 6; ++row) {
+                for (int column = 0; column <= row; ++column) m[row * 6 + column] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            }
+            for (int row = 0; row < 6; ++row) h[row] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            failures += ur5_dfd_cholesky(m, h, tau + (first + lane) * 6, state);
+            for (int i = 0; i < 6; ++i) accelerations[lane * 6 + i] = state[i];
+        }
+        ur5_dtau_blocked(used, q + first * 6, dq + first * 6, accelerations, derivatives);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 114;
+            for (int i = 0; i < 72; ++i) state[6 + i] = derivatives[lane * 72 + i];
+            ur5_dfd_solve(state);
+        }
     }
     return failures;
 }

@@ -4418,10 +4418,44 @@ void ur5_urdf_dtau_blocked(long count, const double *q, const double *dq, const 
     }
 }
 
-/* dfd, step 1: M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
+/* dfd, step 1 from the entries (m: M's lower triangle, row-major in an n x n
+   array; h): M = L L^T and ddq; L (1/L_jj on the diagonal) into out + 78 */
+static int ur5_urdf_dfd_cholesky(double *m, const double *h, const double *tau, double *out)
+{
+    for (int j = 0; j < 6; ++j) {
+        double pivot = m[j * 6 + j];
+        for (int k = 0; k < j; ++k) pivot -= m[j * 6 + k] * m[j * 6 + k];
+        if (!(pivot > 0.0)) {
+            for (int i = 0; i < 114; ++i) out[i] = NAN;
+            return 1;
+        }
+        const double reciprocal = 1.0 / sqrt(pivot);
+        m[j * 6 + j] = reciprocal;
+        for (int i = j + 1; i < 6; ++i) {
+            double value = m[i * 6 + j];
+            for (int k = 0; k < j; ++k) value -= m[i * 6 + k] * m[j * 6 + k];
+            m[i * 6 + j] = value * reciprocal;
+        }
+    }
+    /* L y = tau - h, then L^T ddq = y */
+    for (int i = 0; i < 6; ++i) {
+        double value = tau[i] - h[i];
+        for (int k = 0; k < i; ++k) value -= m[i * 6 + k] * out[k];
+        out[i] = value * m[i * 6 + i];
+    }
+    for (int i = 5; i >= 0; --i) {
+        double value = out[i];
+        for (int k = i + 1; k < 6; ++k) value -= m[k * 6 + i] * out[k];
+        out[i] = value * m[i * 6 + i];
+    }
+    for (int i = 0; i < 36; ++i) out[78 + i] = m[i];
+    return 0;
+}
+
+/* dfd, step 1: the entries at (q, dq), then the factor and ddq */
 static int ur5_urdf_dfd_factor(const double *q, const double *dq, const double *tau, double *out)
 {
-    double m[36];
+    double m[36] = {0.0};
     double h[6];
     const double t0 = cos(q[5]);
     const double wm0 = 0.016911*t0;
@@ -4754,34 +4788,7 @@ static int ur5_urdf_dfd_factor(const double *q, const double *dq, const double *
     h[3] = t163;
     h[4] = t158;
     h[5] = t153;
-    for (int j = 0; j < 6; ++j) {
-        double pivot = m[j * 6 + j];
-        for (int k = 0; k < j; ++k) pivot -= m[j * 6 + k] * m[j * 6 + k];
-        if (!(pivot > 0.0)) {
-            for (int i = 0; i < 114; ++i) out[i] = NAN;
-            return 1;
-        }
-        const double reciprocal = 1.0 / sqrt(pivot);
-        m[j * 6 + j] = reciprocal;
-        for (int i = j + 1; i < 6; ++i) {
-            double value = m[i * 6 + j];
-            for (int k = 0; k < j; ++k) value -= m[i * 6 + k] * m[j * 6 + k];
-            m[i * 6 + j] = value * reciprocal;
-        }
-    }
-    /* L y = tau - h, then L^T ddq = y */
-    for (int i = 0; i < 6; ++i) {
-        double value = tau[i] - h[i];
-        for (int k = 0; k < i; ++k) value -= m[i * 6 + k] * out[k];
-        out[i] = value * m[i * 6 + i];
-    }
-    for (int i = 5; i >= 0; --i) {
-        double value = out[i];
-        for (int k = i + 1; k < 6; ++k) value -= m[k * 6 + i] * out[k];
-        out[i] = value * m[i * 6 + i];
-    }
-    for (int i = 0; i < 36; ++i) out[78 + i] = m[i];
-    return 0;
+    return ur5_urdf_dfd_cholesky(m, h, tau, out);
 }
 
 /* dfd, step 3: M^-1 = L^-T L^-1 from L, then both derivatives times -M^-1 (on
@@ -4841,6 +4848,402 @@ int ur5_urdf_dfd_batch(long count, const double *q, const double *dq, const doub
     }
     for (long k = 0; k < count; ++k) {
         ur5_urdf_dfd_solve(out + k * 114);
+    }
+    return failures;
+}
+
+static void ur5_urdf_dfd_kernel(const double *restrict q, const double *restrict dq, double *restrict out)
+{
+    double t0[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
+    double t2[SYMDYN_BLOCK];
+    double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
+    double t5[SYMDYN_BLOCK];
+    double t10[SYMDYN_BLOCK];
+    double t8[SYMDYN_BLOCK];
+    double t18[SYMDYN_BLOCK];
+    double t20[SYMDYN_BLOCK];
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        t0[k] = symdyn_block_cos(q[5 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[5 * SYMDYN_BLOCK + k]);
+        t2[k] = symdyn_block_cos(q[4 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_sin(q[4 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[3 * SYMDYN_BLOCK + k]);
+        t5[k] = symdyn_block_cos(q[3 * SYMDYN_BLOCK + k]);
+        t10[k] = symdyn_block_sin(q[2 * SYMDYN_BLOCK + k]);
+        t8[k] = symdyn_block_cos(q[2 * SYMDYN_BLOCK + k]);
+        t18[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t20[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[5 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[5 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[4 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[4 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[3 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t5[k] = cos(q[3 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t10[k] = sin(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[2 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t8[k] = cos(q[2 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t18[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t20[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+    }
+    for (int k = 0; k < SYMDYN_BLOCK; ++k) {
+        const double wm0 = 0.016911*t0[k];
+        const double wm1 = -0.0002254731454*t1[k];
+        const double wm2 = 0.016911*t1[k];
+        const double wm3 = 0.0002254731454*t0[k];
+        const double wm4 = t0[k]*wm0 - t1[k]*wm1;
+        const double wm5 = t0[k]*wm1 + t1[k]*wm0;
+        const double wm6 = t0[k]*wm3 + t1[k]*wm2;
+        const double wm7 = 0.10971 + wm4;
+        const double wm8 = -0.10971 + wm6;
+        const double wm9 = t2[k]*wm7;
+        const double wm10 = -0.126621*t3[k];
+        const double wm11 = -t2[k]*wm5;
+        const double wm12 = t3[k]*wm7;
+        const double wm13 = 0.126621*t2[k];
+        const double wm14 = -t3[k]*wm5;
+        const double wm15 = t2[k]*wm9 - t3[k]*wm10;
+        const double wm16 = t2[k]*wm10 + t3[k]*wm9;
+        const double wm17 = t2[k]*wm13 + t3[k]*wm12;
+        const double wm18 = 0.10971 + wm15;
+        const double wm19 = 0.11431883622975 + wm8;
+        const double wm20 = -0.001653980355 - wm14;
+        const double wm21 = -0.10971 + wm17;
+        const double wm22 = 0.017784735*t4[k];
+        const double wm23 = -0.017784735*t5[k];
+        const double t6 = t4[k]*wm11;
+        const double wm24 = t6 + t5[k]*wm18;
+        const double t7 = t5[k]*wm11;
+        const double wm25 = -t7 - t4[k]*wm19;
+        const double wm26 = t5[k]*wm16 - t4[k]*wm20;
+        const double wm27 = -t7 + t4[k]*wm18;
+        const double wm28 = -t6 + t5[k]*wm19;
+        const double wm29 = t4[k]*wm16 + t5[k]*wm20;
+        const double wm30 = t5[k]*wm24 - t4[k]*wm25;
+        const double wm31 = t4[k]*wm24 + t5[k]*wm25;
+        const double wm32 = t4[k]*wm27 + t5[k]*wm28;
+        const double wm33 = -wm31 + 0.39225*wm23;
+        const double wm34 = wm30 - 0.7845*wm22;
+        const double wm35 = 0.0020475 + wm32;
+        const double wm36 = 0.59360445167475 + wm34;
+        const double wm37 = -0.051322656825 + wm26;
+        const double wm38 = -0.0020475 + wm21;
+        const double wm39 = -1.598759275 + wm22;
+        const double t9 = t8[k]*wm23;
+        const double wm40 = -t9 - t10[k]*wm39;
+        const double t11 = t10[k]*wm23;
+        const double wm41 = -t11 + t8[k]*wm39;
+        const double t12 = t10[k]*wm33;
+        const double wm42 = -t12 + t8[k]*wm35;
+        const double t13 = t8[k]*wm33;
+        const double wm43 = t13 - t10[k]*wm36;
+        const double t14 = t8[k]*wm29;
+        const double wm44 = -t14 - t10[k]*wm37;
+        const double wm45 = t13 + t10[k]*wm35;
+        const double wm46 = t12 + t8[k]*wm36;
+        const double t15 = t10[k]*wm29;
+        const double wm47 = -t15 + t8[k]*wm37;
+        const double wm48 = t8[k]*wm42 - t10[k]*wm43;
+        const double wm49 = t10[k]*wm42 + t8[k]*wm43;
+        const double wm50 = t10[k]*wm45 + t8[k]*wm46;
+        const double wm51 = wm49 - 0.425*wm40;
+        const double t16 = 0.1197*wm40;
+        const double wm52 = wm44 - t16;
+        const double wm53 = wm50 - 0.85*wm41;
+        const double t17 = 0.1197*wm41;
+        const double wm54 = wm47 - t17;
+        const double wm55 = 0.0075537 + wm48;
+        const double wm56 = 1.76257323841 + wm53;
+        const double wm57 = 0.19371331275 + wm54;
+        const double wm58 = -0.0075537 + wm38;
+        const double wm59 = -4.4329225 + wm41;
+        const double t19 = t18[k]*wm40;
+        const double wm60 = t19 - t20[k]*wm59;
+        const double wm64 = t18[k]*wm52 - t20[k]*wm57;
+        const double wm65 = t18[k]*wm51 + t20[k]*wm55;
+        const double wm66 = t18[k]*wm56 + t20[k]*wm51;
+        const double wm70 = t18[k]*wm66 + t20[k]*wm65;
+        const double wm73 = 0.00333 + wm70;
+        const double wm74 = 0.41451981244275 + wm58;
+        const double wm76 = wm73 + wm74;
+        const double wm77 = wm55 + wm56;
+        const double wm79 = 0.13585*wm60;
+        const double wm81 = wm64 + wm79;
+        const double wm82 = wm35 + wm36;
+        const double wm83 = t16;
+        const double wm84 = t17;
+        const double wm85 = -0.425*wm41;
+        const double wm86 = wm83 - wm44;
+        const double wm87 = wm84 - wm47;
+        const double wm88 = wm82 + wm85;
+        const double wm90 = t19 - t20[k]*wm41;
+        const double wm91 = t18[k]*wm86 - t20[k]*wm87;
+        const double wm94 = 0.13585*wm90;
+        const double wm96 = wm94 - wm91;
+        const double wm97 = wm18 + wm19;
+        const double wm98 = -0.39225*wm22;
+        const double wm99 = wm97 + wm98;
+        const double wm100 = t11 - t8[k]*wm22;
+        const double wm101 = -t9 - t10[k]*wm22;
+        const double wm102 = t14 + t10[k]*wm26;
+        const double wm103 = t15 - t8[k]*wm26;
+        const double wm104 = 0.1197*wm101;
+        const double wm105 = -0.1197*wm100;
+        const double wm106 = 0.425*wm100;
+        const double wm107 = wm102 + wm104;
+        const double wm108 = wm103 + wm105;
+        const double wm109 = wm106 + wm99;
+        const double wm111 = t18[k]*wm101 + t20[k]*wm100;
+        const double wm112 = t18[k]*wm107 - t20[k]*wm108;
+        const double wm115 = 0.13585*wm111;
+        const double wm117 = wm115 - wm112;
+        const double wm118 = 0.126621 + wm7;
+        const double wm119 = -t7 + t4[k]*wm118;
+        const double wm120 = -t6 - t5[k]*wm118;
+        const double wm121 = -t10[k]*wm119 - t8[k]*wm120;
+        const double wm122 = t8[k]*wm119 - t10[k]*wm120;
+        const double wm123 = t18[k]*wm121 - t20[k]*wm122;
+        const double wm125 = -0.0171364731454*t3[k];
+        const double wm126 = 0.0171364731454*t2[k];
+        const double wm127 = t5[k]*wm125;
+        const double wm128 = t4[k]*wm125;
+        const double wm129 = -t10[k]*wm127 - t8[k]*wm128;
+        const double wm130 = t8[k]*wm127 - t10[k]*wm128;
+        const double wm131 = t18[k]*wm129 - t20[k]*wm130;
+        const double t21 = -wm123;
+        const double t22 = -wm131;
+        const double t23 = -wm14;
+        const double t24 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
+        const double t25 = -0.13585*t24;
+        const double t26 = -9.81*t18[k];
+        const double t27 = 9.81*t20[k];
+        const double t28 = -dq[0 * SYMDYN_BLOCK + k]*t18[k];
+        const double t29 = dq[0 * SYMDYN_BLOCK + k]*t20[k];
+        const double t30 = dq[1 * SYMDYN_BLOCK + k]*t29;
+        const double t31 = -dq[1 * SYMDYN_BLOCK + k]*t28;
+        const double t32 = t28*t29;
+        const double t33 = t28*t28;
+        const double t34 = t29*t29;
+        const double t35 = dq[1 * SYMDYN_BLOCK + k]*dq[1 * SYMDYN_BLOCK + k];
+        const double t36 = -t33 - t35;
+        const double t37 = 2*t30;
+        const double t38 = -t33 - t34;
+        const double t39 = -4.4329225*t32;
+        const double t40 = -4.4329225*t36;
+        const double t41 = 1.75501953841*t28;
+        const double t42 = -0.19371331275*dq[1 * SYMDYN_BLOCK + k];
+        const double t43 = 1.77012693841*dq[1 * SYMDYN_BLOCK + k] - 0.19371331275*t29;
+        const double t44 = 1.75501953841*t30;
+        const double t45 = -0.19371331275*t31;
+        const double t46 = t29*t43 - dq[1 * SYMDYN_BLOCK + k]*t42;
+        const double t47 = dq[1 * SYMDYN_BLOCK + k]*t41 - t28*t43;
+        const double t48 = t28*t42 - t29*t41;
+        const double t49 = -4.4329225*t25;
+        const double t50 = 4.4329225*t26;
+        const double t51 = t44 + t46 + t49;
+        const double t52 = t45 + t48 + t50;
+        const double t53 = -0.425*t32;
+        const double t54 = -0.425*t36;
+        const double t55 = -0.1197*t38 - 0.425*t37;
+        const double t56 = t26 + t53;
+        const double t57 = t27 + t54;
+        const double t58 = t25 + t55;
+        const double t59 = t10[k]*t57 + t56*t8[k];
+        const double t60 = t57*t8[k] - t10[k]*t56;
+        const double t61 = t10[k]*t29 + t28*t8[k];
+        const double t62 = t29*t8[k] - t10[k]*t28;
+        const double t63 = t10[k]*t31 + t30*t8[k];
+        const double t64 = t31*t8[k] - t10[k]*t30;
+        const double t65 = dq[1 * SYMDYN_BLOCK + k] + dq[2 * SYMDYN_BLOCK + k];
+        const double t66 = t63 + dq[2 * SYMDYN_BLOCK + k]*t62;
+        const double t67 = t64 - dq[2 * SYMDYN_BLOCK + k]*t61;
+        const double t68 = t61*t62;
+        const double t69 = t62*t65;
+        const double t70 = t61*t61;
+        const double t71 = t65*t65;
+        const double t72 = -t70 - t71;
+        const double t73 = t66 + t69;
+        const double t74 = -1.598759275*t68;
+        const double t75 = -1.598759275*t72;
+        const double t76 = -1.598759275*t73;
+        const double t77 = 0.59155695167475*t61;
+        const double t78 = 0.051322656825*t65;
+        const double t79 = 0.59565195167475*t65 + 0.051322656825*t62;
+        const double t80 = 0.59155695167475*t66;
+        const double t81 = 0.051322656825*t67;
+        const double t82 = t62*t79 - t65*t78;
+        const double t83 = t65*t77 - t61*t79;
+        const double t84 = t61*t78 - t62*t77;
+        const double t85 = -1.598759275*t58;
+        const double t86 = 1.598759275*t59;
+        const double t87 = t80 + t82 + t85;
+        const double t88 = t81 + t84 + t86;
+        const double t89 = -0.39225*t68;
+        const double t90 = -0.39225*t72;
+        const double t91 = -0.39225*t73;
+        const double t92 = t59 + t89;
+        const double t93 = t60 + t90;
+        const double t94 = t58 + t91;
+        const double t95 = t5[k]*t93 - t4[k]*t92;
+        const double t96 = t5[k]*t62 - t4[k]*t61;
+        const double t97 = -t4[k]*t62 - t5[k]*t61;
+        const double t98 = t5[k]*t67 - t4[k]*t66;
+        const double t99 = -t4[k]*t67 - t5[k]*t66;
+        const double t100 = dq[3 * SYMDYN_BLOCK + k] + t65;
+        const double t101 = t98 + dq[3 * SYMDYN_BLOCK + k]*t97;
+        const double t102 = t99 - dq[3 * SYMDYN_BLOCK + k]*t96;
+        const double t103 = t96*t97;
+        const double t104 = t100*t97;
+        const double t105 = t96*t96;
+        const double t106 = t100*t100;
+        const double t107 = -t105 - t106;
+        const double t108 = t101 + t104;
+        const double t109 = -0.017784735*t103;
+        const double t110 = -0.017784735*t107;
+        const double t111 = -0.017784735*t108;
+        const double t112 = 0.00460883622975*t96;
+        const double t113 = 0.001653980355*t100;
+        const double t114 = 0.001653980355*t97 + 0.22402883622975*t100;
+        const double t115 = 0.00460883622975*t101;
+        const double t116 = 0.001653980355*t102;
+        const double t117 = t114*t97 - t100*t113;
+        const double t118 = t100*t112 - t114*t96;
+        const double t119 = t113*t96 - t112*t97;
+        const double t120 = -0.017784735*t94;
+        const double t121 = 0.017784735*t95;
+        const double t122 = t115 + t117 + t120;
+        const double t123 = t116 + t119 + t121;
+        const double t124 = t100*t3[k] + t2[k]*t96;
+        const double t125 = t100*t2[k] - t3[k]*t96;
+        const double t126 = t101*t2[k];
+        const double t127 = -t101*t3[k];
+        const double t128 = dq[4 * SYMDYN_BLOCK + k] - t97;
+        const double t129 = t126 + dq[4 * SYMDYN_BLOCK + k]*t125;
+        const double t130 = t127 - dq[4 * SYMDYN_BLOCK + k]*t124;
+        const double t131 = 0.033822*t124;
+        const double t132 = 0.253242*t128;
+        const double t133 = 0.033822*t129;
+        const double t134 = -0.253242*t102;
+        const double t135 = t125*t132;
+        const double t136 = t128*t131 - t124*t132;
+        const double t137 = -t125*t131;
+        const double t138 = t133 + t135;
+        const double t139 = t134 + t137;
+        const double t140 = t0[k]*t124 - t1[k]*t128;
+        const double t141 = -t0[k]*t128 - t1[k]*t124;
+        const double t142 = t0[k]*t129 + t1[k]*t102;
+        const double t143 = dq[5 * SYMDYN_BLOCK + k] + t125;
+        const double t144 = t142 + dq[5 * SYMDYN_BLOCK + k]*t141;
+        const double t145 = -0.0166855268546*t140;
+        const double t146 = 0.0171364731454*t143;
+        const double t147 = -0.0166855268546*t144;
+        const double t148 = 0.0171364731454*t130;
+        const double t149 = t141*t146;
+        const double t150 = t143*t145 - t140*t146;
+        const double t151 = -t141*t145;
+        const double t152 = t147 + t149;
+        const double t153 = t148 + t151;
+        const double t154 = t0[k]*t152 - t1[k]*t150;
+        const double t155 = t0[k]*t150 + t1[k]*t152;
+        const double t156 = t138 + t154;
+        const double t157 = t136 + t153;
+        const double t158 = t139 - t155;
+        const double t159 = t156*t2[k] - t157*t3[k];
+        const double t160 = t156*t3[k] + t157*t2[k];
+        const double t161 = t122 + t159;
+        const double t162 = t118 - t158;
+        const double t163 = t123 + t160;
+        const double t164 = t109*t5[k] - t110*t4[k];
+        const double t165 = t109*t4[k] + t110*t5[k];
+        const double t166 = t161*t5[k] - t162*t4[k];
+        const double t167 = t161*t4[k] + t162*t5[k];
+        const double t168 = -0.39225*t111;
+        const double t169 = -0.39225*t165;
+        const double t170 = t74 - t165;
+        const double t171 = t164 + t75;
+        const double t172 = t111 + t76;
+        const double t173 = t168 + t87 - t167;
+        const double t174 = t166 + t83;
+        const double t175 = t163 + t169 + t88;
+        const double t176 = t170*t8[k] - t10[k]*t171;
+        const double t177 = t10[k]*t170 + t171*t8[k];
+        const double t178 = t173*t8[k] - t10[k]*t174;
+        const double t179 = t10[k]*t173 + t174*t8[k];
+        const double t180 = 0.1197*t177 - 0.425*t172;
+        const double t181 = -0.1197*t176;
+        const double t182 = 0.425*t176;
+        const double t183 = t176 + t39;
+        const double t184 = t177 + t40;
+        const double t185 = t178 + t180 + t51;
+        const double t186 = t179 + t181 + t47;
+        const double t187 = t175 + t182 + t52;
+        const double t188 = t18[k]*t184 + t183*t20[k];
+        const double t189 = t18[k]*t185 - t186*t20[k];
+        const double t190 = 0.13585*t188;
+        const double t191 = t190 - t189;
+        out[0 * SYMDYN_BLOCK + k] = wm76;
+        out[1 * SYMDYN_BLOCK + k] = wm81;
+        out[2 * SYMDYN_BLOCK + k] = wm77;
+        out[3 * SYMDYN_BLOCK + k] = wm96;
+        out[4 * SYMDYN_BLOCK + k] = wm88;
+        out[5 * SYMDYN_BLOCK + k] = wm82;
+        out[6 * SYMDYN_BLOCK + k] = wm117;
+        out[7 * SYMDYN_BLOCK + k] = wm109;
+        out[8 * SYMDYN_BLOCK + k] = wm99;
+        out[9 * SYMDYN_BLOCK + k] = wm97;
+        out[10 * SYMDYN_BLOCK + k] = t21;
+        out[11 * SYMDYN_BLOCK + k] = t23;
+        out[12 * SYMDYN_BLOCK + k] = t23;
+        out[13 * SYMDYN_BLOCK + k] = t23;
+        out[14 * SYMDYN_BLOCK + k] = wm118;
+        out[15 * SYMDYN_BLOCK + k] = t22;
+        out[16 * SYMDYN_BLOCK + k] = wm126;
+        out[17 * SYMDYN_BLOCK + k] = wm126;
+        out[18 * SYMDYN_BLOCK + k] = wm126;
+        out[19 * SYMDYN_BLOCK + k] = 0;
+        out[20 * SYMDYN_BLOCK + k] = 0.0171364731454;
+        out[21 * SYMDYN_BLOCK + k] = t191;
+        out[22 * SYMDYN_BLOCK + k] = t187;
+        out[23 * SYMDYN_BLOCK + k] = t175;
+        out[24 * SYMDYN_BLOCK + k] = t163;
+        out[25 * SYMDYN_BLOCK + k] = t158;
+        out[26 * SYMDYN_BLOCK + k] = t153;
+    }
+}
+
+int ur5_urdf_dfd_blocked(long count, const double *q, const double *dq, const double *tau, double *out)
+{
+    double q_block[6 * SYMDYN_BLOCK];
+    double dq_block[6 * SYMDYN_BLOCK];
+    double entries[27 * SYMDYN_BLOCK];
+    double accelerations[6 * SYMDYN_BLOCK];
+    double derivatives[72 * SYMDYN_BLOCK];
+    int failures = 0;
+    for (long first = 0; first < count; first += SYMDYN_BLOCK) {
+        const int used = count - first < SYMDYN_BLOCK ? (int)(count - first) : SYMDYN_BLOCK;
+        symdyn_block_gather(q + first * 6, 6, used, q_block);
+        symdyn_block_gather(dq + first * 6, 6, used, dq_block);
+        ur5_urdf_dfd_kernel(q_block, dq_block, entries);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 114;
+            double m[36] = {0.0};
+            double h[6];
+            int entry = 0;
+            for (int row = 0; row < 6; ++row) {
+                for (int column = 0; column <= row; ++column) m[row * 6 + column] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            }
+            for (int row = 0; row < 6; ++row) h[row] = entries[(entry++) * SYMDYN_BLOCK + lane];
+            failures += ur5_urdf_dfd_cholesky(m, h, tau + (first + lane) * 6, state);
+            for (int i = 0; i < 6; ++i) accelerations[lane * 6 + i] = state[i];
+        }
+        ur5_urdf_dtau_blocked(used, q + first * 6, dq + first * 6, accelerations, derivatives);
+        for (int lane = 0; lane < used; ++lane) {
+            double *state = out + (first + lane) * 114;
+            for (int i = 0; i < 72; ++i) state[6 + i] = derivatives[lane * 72 + i];
+            ur5_urdf_dfd_solve(state);
+        }
     }
     return failures;
 }
