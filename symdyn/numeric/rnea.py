@@ -30,7 +30,7 @@ import sympy
 
 from ..errors import InputShapeError, SymdynError
 from .joint_frames import JointFrames, joint_frames
-from .rnea_general import rnea_general_batch, rnea_general_single
+from .rnea_general import cross_into, rnea_general_batch, rnea_general_single, rotate
 
 
 @dataclass(frozen=True)
@@ -105,23 +105,6 @@ def _numeric_robot(robot) -> NumericRobot:
     )
 
 
-@numba.njit(cache=True, inline="always")
-def _cross_into(u, v, out):
-    out[0] = u[1] * v[2] - u[2] * v[1]
-    out[1] = u[2] * v[0] - u[0] * v[2]
-    out[2] = u[0] * v[1] - u[1] * v[0]
-
-
-@numba.njit(cache=True, inline="always")
-def _rotate(rotation, v, out, transpose):
-    """out = R v (or R^T v); out must not alias v."""
-    for r in range(3):
-        if transpose:
-            out[r] = rotation[0, r] * v[0] + rotation[1, r] * v[1] + rotation[2, r] * v[2]
-        else:
-            out[r] = rotation[r, 0] * v[0] + rotation[r, 1] * v[1] + rotation[r, 2] * v[2]
-
-
 @numba.njit(cache=True)
 def _local_transform(modified, prismatic, a, alpha, d, theta, q, rotation, origin):
     """Rotation R (3x3) and origin p (3,) of ^{i-1}A_i, written into the given arrays."""
@@ -167,14 +150,14 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
         origin = origins[i]
         if modified:
             # a_i = R^T (a + dw x p + w x (w x p))
-            _cross_into(domega, origin, t1)
-            _cross_into(omega, origin, t2)
-            _cross_into(omega, t2, t3)
+            cross_into(domega, origin, t1)
+            cross_into(omega, origin, t2)
+            cross_into(omega, t2, t3)
             for r in range(3):
                 t1[r] = acceleration[r] + t1[r] + t3[r]
-            _rotate(rotation, t1, acceleration, True)
-            _rotate(rotation, omega, w, True)
-            _rotate(rotation, domega, dw, True)
+            rotate(rotation, t1, acceleration, True)
+            rotate(rotation, omega, w, True)
+            rotate(rotation, domega, dw, True)
             if prismatic[i]:
                 acceleration[0] += 2.0 * w[1] * dq[i]
                 acceleration[1] -= 2.0 * w[0] * dq[i]
@@ -188,19 +171,19 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
                 omega[r] = w[r]
                 domega[r] = dw[r]
         else:
-            _rotate(rotation, origin, pstar, True)
+            rotate(rotation, origin, pstar, True)
             if prismatic[i]:
-                _rotate(rotation, omega, w, True)
-                _rotate(rotation, domega, dw, True)
+                rotate(rotation, omega, w, True)
+                rotate(rotation, domega, dw, True)
                 for r in range(3):
                     omega[r] = w[r]
                     domega[r] = dw[r]
                 acceleration[2] += ddq[i]
-                _rotate(rotation, acceleration, t1, True)
+                rotate(rotation, acceleration, t1, True)
                 # 2 w x R^T (z dq)
                 for r in range(3):
                     t3[r] = rotation[2, r] * dq[i]
-                _cross_into(omega, t3, t2)
+                cross_into(omega, t3, t2)
                 for r in range(3):
                     t1[r] += 2.0 * t2[r]
             else:
@@ -208,28 +191,28 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
                 t1[0] = domega[0] + omega[1] * dq[i]
                 t1[1] = domega[1] - omega[0] * dq[i]
                 t1[2] = domega[2] + ddq[i]
-                _rotate(rotation, t1, domega, True)
+                rotate(rotation, t1, domega, True)
                 omega[2] += dq[i]
-                _rotate(rotation, omega, w, True)
+                rotate(rotation, omega, w, True)
                 for r in range(3):
                     omega[r] = w[r]
-                _rotate(rotation, acceleration, t1, True)
-            _cross_into(domega, pstar, t2)
+                rotate(rotation, acceleration, t1, True)
+            cross_into(domega, pstar, t2)
             for r in range(3):
                 t1[r] += t2[r]
-            _cross_into(omega, pstar, t2)
-            _cross_into(omega, t2, t3)
+            cross_into(omega, pstar, t2)
+            cross_into(omega, t2, t3)
             for r in range(3):
                 acceleration[r] = t1[r] + t3[r]
         # COM acceleration and the link's inertial force and moment (frame i)
-        _cross_into(domega, com[i], t1)
-        _cross_into(omega, com[i], t2)
-        _cross_into(omega, t2, t3)
+        cross_into(domega, com[i], t1)
+        cross_into(omega, com[i], t2)
+        cross_into(omega, t2, t3)
         for r in range(3):
             forces[i, r] = mass[i] * (acceleration[r] + t1[r] + t3[r])
-        _rotate(inertia[i], domega, t1, False)
-        _rotate(inertia[i], omega, t2, False)
-        _cross_into(omega, t2, t3)
+        rotate(inertia[i], domega, t1, False)
+        rotate(inertia[i], omega, t2, False)
+        cross_into(omega, t2, t3)
         for r in range(3):
             moments[i, r] = t1[r] + t3[r]
     force = np.zeros(3)
@@ -239,12 +222,12 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
     rotations[n] = np.eye(3)
     for i in range(n - 1, -1, -1):
         rotation_next = rotations[i + 1]
-        _rotate(rotation_next, force, transmitted, False)
-        _rotate(rotation_next, moment, rotated, False)
+        rotate(rotation_next, force, transmitted, False)
+        rotate(rotation_next, moment, rotated, False)
         if modified:
-            _cross_into(com[i], forces[i], t1)
+            cross_into(com[i], forces[i], t1)
             if i + 1 < n:
-                _cross_into(origins[i + 1], transmitted, t2)
+                cross_into(origins[i + 1], transmitted, t2)
             else:
                 t2[0] = 0.0
                 t2[1] = 0.0
@@ -253,11 +236,11 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
                 moment[r] = moments[i, r] + rotated[r] + t1[r] + t2[r]
             axis0, axis1, axis2 = 0.0, 0.0, 1.0
         else:
-            _rotate(rotations[i], origins[i], pstar, True)
-            _cross_into(pstar, transmitted, t1)
+            rotate(rotations[i], origins[i], pstar, True)
+            cross_into(pstar, transmitted, t1)
             for r in range(3):
                 t3[r] = pstar[r] + com[i, r]
-            _cross_into(t3, forces[i], t2)
+            cross_into(t3, forces[i], t2)
             for r in range(3):
                 moment[r] = rotated[r] + t1[r] + t2[r] + moments[i, r]
             axis0, axis1, axis2 = rotations[i, 2, 0], rotations[i, 2, 1], rotations[i, 2, 2]

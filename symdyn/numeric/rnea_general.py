@@ -24,14 +24,15 @@ import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
-def _cross(u, v, out):
+def cross_into(u, v, out):
     out[0] = u[1] * v[2] - u[2] * v[1]
     out[1] = u[2] * v[0] - u[0] * v[2]
     out[2] = u[0] * v[1] - u[1] * v[0]
 
 
 @numba.njit(cache=True, inline="always")
-def _apply(rotation, v, out, transpose):
+def rotate(rotation, v, out, transpose):
+    """out = R v (or R^T v); out must not alias v."""
     for r in range(3):
         if transpose:
             out[r] = rotation[0, r] * v[0] + rotation[1, r] * v[1] + rotation[2, r] * v[2]
@@ -87,34 +88,34 @@ def rnea_general_single(constant, axis, prismatic, mass, com, inertia, viscous, 
     for i in range(n):
         _joint_transform(constant[i], axis[i], prismatic[i], q[i], rotations[i], origins[i])
         rotation, origin, a = rotations[i], origins[i], axis[i]
-        _cross(domega, origin, t1)
-        _cross(omega, origin, t2)
-        _cross(omega, t2, t3)
+        cross_into(domega, origin, t1)
+        cross_into(omega, origin, t2)
+        cross_into(omega, t2, t3)
         for r in range(3):
             t1[r] = acceleration[r] + t1[r] + t3[r]
-        _apply(rotation, t1, acceleration, True)
-        _apply(rotation, omega, w, True)
-        _apply(rotation, domega, dw, True)
+        rotate(rotation, t1, acceleration, True)
+        rotate(rotation, omega, w, True)
+        rotate(rotation, domega, dw, True)
         if prismatic[i]:
-            _cross(w, a, t2)
+            cross_into(w, a, t2)
             for r in range(3):
                 acceleration[r] += 2.0 * t2[r] * dq[i] + a[r] * ddq[i]
         else:
-            _cross(w, a, t2)
+            cross_into(w, a, t2)
             for r in range(3):
                 dw[r] += t2[r] * dq[i] + a[r] * ddq[i]
                 w[r] += a[r] * dq[i]
         for r in range(3):
             omega[r] = w[r]
             domega[r] = dw[r]
-        _cross(domega, com[i], t1)
-        _cross(omega, com[i], t2)
-        _cross(omega, t2, t3)
+        cross_into(domega, com[i], t1)
+        cross_into(omega, com[i], t2)
+        cross_into(omega, t2, t3)
         for r in range(3):
             forces[i, r] = mass[i] * (acceleration[r] + t1[r] + t3[r])
-        _apply(inertia[i], domega, t1, False)
-        _apply(inertia[i], omega, t2, False)
-        _cross(omega, t2, t3)
+        rotate(inertia[i], domega, t1, False)
+        rotate(inertia[i], omega, t2, False)
+        cross_into(omega, t2, t3)
         for r in range(3):
             moments[i, r] = t1[r] + t3[r]
     force = np.zeros(3)
@@ -123,15 +124,15 @@ def rnea_general_single(constant, axis, prismatic, mass, com, inertia, viscous, 
     rotated = np.empty(3)
     for i in range(n - 1, -1, -1):
         if i + 1 < n:
-            _apply(rotations[i + 1], force, transmitted, False)
-            _apply(rotations[i + 1], moment, rotated, False)
-            _cross(origins[i + 1], transmitted, t2)
+            rotate(rotations[i + 1], force, transmitted, False)
+            rotate(rotations[i + 1], moment, rotated, False)
+            cross_into(origins[i + 1], transmitted, t2)
         else:
             for r in range(3):
                 transmitted[r] = 0.0
                 rotated[r] = 0.0
                 t2[r] = 0.0
-        _cross(com[i], forces[i], t1)
+        cross_into(com[i], forces[i], t1)
         for r in range(3):
             moment[r] = moments[i, r] + rotated[r] + t1[r] + t2[r]
             force[r] = transmitted[r] + forces[i, r]
