@@ -27,6 +27,11 @@ def test_wheel_install_can_emit_and_load(tmp_path):
         for backend in ("c", "numba"):
             dynamics = symdyn.runtime.load("out/scara", backend=backend)
             assert np.allclose(dynamics.tau(q, q, q), reference, rtol=1e-12, atol=1e-12)
+            # the compiled extension, built from the wheel's own source
+            assert type(dynamics.tau).__name__ == "builtin_function_or_method", backend
+            assert type(dynamics.dtau).__name__ == "builtin_function_or_method", backend
+        from symdyn.runtime.extension import NATIVE_SOURCE
+        assert str(NATIVE_SOURCE).startswith(sys.argv[1]), NATIVE_SOURCE
         dynamics = symdyn.runtime.load("scara", backend="c")   # by name, via the cache
         assert np.allclose(dynamics.tau(q, q, q), reference, rtol=1e-12, atol=1e-12)
         from symdyn.codegen.templates import templates_folder
