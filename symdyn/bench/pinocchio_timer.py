@@ -2,10 +2,12 @@
 
 The ``pin`` wheel ships Pinocchio's and Boost's headers and ``libpinocchio_default`` under
 its ``cmeel.prefix``; Eigen's headers come from the ``cmeel-eigen`` wheel (both are in
-the ``symdyn[bench]`` extra).  ``symdyn/bench/timers/pinocchio_timer.cpp`` (package data) reads the model from a
-text file written here from the Pinocchio model that :func:`symdyn.numeric.pinocchio_model
-.pinocchio_model` builds from the same DH table as the generated code.  The executable is
-cached by a hash of its source, compiler and flags (about 10 s to build).
+the ``symdyn[bench]`` extra).  ``symdyn/bench/timers/pinocchio_timer.cpp`` (package data)
+reads the model from a text file written here from the Pinocchio model that
+:func:`symdyn.numeric.pinocchio_model.pinocchio_model` builds from the same joint frames as
+the generated code.  The executable is cached by a hash of its source, compiler and flags
+(about a minute to build on a 2-core machine, most of it the derivative algorithms'
+templates; the first ``symdyn bench`` pays it once).
 """
 from __future__ import annotations
 
