@@ -23,11 +23,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 import sympy
 
 from .exact import exact_angle, exact_numbers, exact_unit
-from .spatial import rotation_x, rotation_y, rotation_z, transform
+from .spatial import rotation_onto, rotation_x, rotation_y, rotation_z, transform
 
 
 def _exact_tuple(values, what: str, angles: bool = False) -> tuple:
@@ -163,18 +162,14 @@ def alignment(axis) -> sympy.Matrix:
     A signed permutation for the six basis directions; otherwise the rotation about
     e_z x axis (Rodrigues), taken from -e_z when the axis points downwards so that it stays
     well conditioned: with u = +-e_z, v = u x a, c = u . a >= 0,
-    A = (I + [v]x + [v]x^2 / (1 + c)) S, S = I or Rx(pi).
+    A = (I + [v]x + [v]x^2 / (1 + c)) S, S = I or Rx(pi)
+    (:func:`symdyn.model.spatial.rotation_onto`).
     """
     key = tuple(int(v) if v in (0, 1, -1) else None for v in axis)
     if key in _BASIS_ALIGNMENTS:
         return sympy.Matrix(_BASIS_ALIGNMENTS[key])
-    a = sympy.Matrix(axis)
-    downward = float(a[2]) < 0
-    u = sympy.Matrix([0, 0, -1 if downward else 1])
-    v = u.cross(a)
-    c = u.dot(a)
-    skew = sympy.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
-    rotation = sympy.eye(3) + skew + skew * skew / (1 + c)
+    downward = float(axis[2]) < 0
+    rotation = rotation_onto([0, 0, -1 if downward else 1], axis)
     if downward:
         rotation = rotation * sympy.diag(1, -1, -1)
     return rotation.applyfunc(lambda e: exact_unit(sympy.expand(e)))
@@ -232,7 +227,3 @@ class Frame:
     link: int
     origin: Origin = Origin()
 
-
-def numeric_rotation(rotation) -> np.ndarray:
-    """A SymPy 3x3 rotation as float64."""
-    return np.array(sympy.Matrix(rotation).evalf(20).tolist(), dtype=float)

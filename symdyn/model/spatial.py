@@ -49,16 +49,63 @@ def translation(x=0, y=0, z=0) -> sympy.Matrix:
     return transform(None, (x, y, z))
 
 
+def skew(vector) -> sympy.Matrix:
+    """[v]x, the 3x3 matrix with [v]x w = v x w."""
+    x, y, z = vector
+    return sympy.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+
+
+def rotation_onto(start, end) -> sympy.Matrix:
+    """The rotation (3x3) about start x end that turns the unit vector ``start`` onto the
+    unit vector ``end``, for start . end > -1 (Rodrigues with sin(angle) = |v|):
+
+        v = start x end,  c = start . end,  R = I + [v]x + [v]x^2 / (1 + c).
+    """
+    start, end = sympy.Matrix(start), sympy.Matrix(end)
+    turn = skew(start.cross(end))
+    return sympy.eye(3) + turn + turn * turn / (1 + start.dot(end))
+
+
 def numeric_rotation_x(angle: float) -> np.ndarray:
     """Rx(angle), 3x3 float64."""
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
 
 
+def numeric_rotation_y(angle: float) -> np.ndarray:
+    """Ry(angle), 3x3 float64."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
+
+
 def numeric_rotation_z(angle: float) -> np.ndarray:
     """Rz(angle), 3x3 float64."""
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+
+def numeric_rotation_about(axis, angle: float) -> np.ndarray:
+    """The rotation by ``angle`` (rad) about the unit ``axis`` (3,), 3x3 float64
+    (Rodrigues: R = I + sin(angle) [a]x + (1 - cos(angle)) [a]x^2)."""
+    x, y, z = axis
+    turn = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + np.sin(angle) * turn + (1.0 - np.cos(angle)) * (turn @ turn)
+
+
+def numeric_rpy_rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Rz(yaw) Ry(pitch) Rx(roll) (URDF's fixed-axis roll, pitch, yaw), 3x3 float64."""
+    return numeric_rotation_z(yaw) @ numeric_rotation_y(pitch) @ numeric_rotation_x(roll)
+
+
+def numeric_z_alignment(axis) -> np.ndarray:
+    """A rotation B (3x3 float64) whose third column is the unit ``axis`` (B e_z = axis):
+    the first column is a basis vector (e_x, or e_y for an axis near x) made orthogonal to
+    it, the second their cross product."""
+    axis = np.asarray(axis, dtype=float)
+    helper = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
+    first = helper - helper @ axis * axis
+    first /= np.linalg.norm(first)
+    return np.column_stack([first, np.cross(axis, first), axis])
 
 
 def numeric_transform(rotation=None, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -68,3 +115,8 @@ def numeric_transform(rotation=None, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
         matrix[:3, :3] = rotation
     matrix[:3, 3] = translation
     return matrix
+
+
+def numeric_translation(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> np.ndarray:
+    """The 4x4 float64 transform of a pure translation by (x, y, z)."""
+    return numeric_transform(None, (x, y, z))

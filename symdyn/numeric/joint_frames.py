@@ -23,9 +23,13 @@ import numpy as np
 import sympy
 
 from ..errors import SymdynError
+from ..model.spatial import (numeric_rotation_about, numeric_rotation_x, numeric_rotation_z,
+                             numeric_rpy_rotation, numeric_transform, numeric_translation)
 
 
-def _float(value, what) -> float:
+def numeric_value(value, what: str) -> float:
+    """``value`` (a number or a constant SymPy expression) as a float; ``what`` names it in
+    the error for one with free parameters."""
     value = sympy.sympify(value)
     if value.free_symbols:
         raise SymdynError(f"{what} has free parameters {sorted(map(str, value.free_symbols))}; "
@@ -33,45 +37,21 @@ def _float(value, what) -> float:
     return float(value)
 
 
-def rotation_about(axis, angle: float) -> np.ndarray:
-    """Rodrigues: the rotation by ``angle`` about the unit ``axis``, 3x3 float64."""
-    x, y, z = axis
-    skew = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + np.sin(angle) * skew + (1.0 - np.cos(angle)) * (skew @ skew)
-
-
-def homogeneous(rotation=None, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
-    matrix = np.eye(4)
-    if rotation is not None:
-        matrix[:3, :3] = rotation
-    matrix[:3, 3] = translation
-    return matrix
-
-
 def _rx(angle):
-    c, s = np.cos(angle), np.sin(angle)
-    return homogeneous(np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]]))
+    return numeric_transform(numeric_rotation_x(angle))
 
 
 def _rz(angle):
-    c, s = np.cos(angle), np.sin(angle)
-    return homogeneous(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]))
-
-
-def _translation(x=0.0, y=0.0, z=0.0):
-    return homogeneous(None, (x, y, z))
+    return numeric_transform(numeric_rotation_z(angle))
 
 
 def origin_matrix(origin) -> np.ndarray:
     """Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll) of a :class:`symdyn.model.joints.Origin`, 4x4."""
     if origin is None:
         return np.eye(4)
-    x, y, z = (_float(v, "origin xyz") for v in origin.xyz)
-    roll, pitch, yaw = (_float(v, "origin rpy") for v in origin.rpy)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    ry = np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]])
-    rotation = _rz(yaw)[:3, :3] @ ry @ _rx(roll)[:3, :3]
-    return homogeneous(rotation, (x, y, z))
+    x, y, z = (numeric_value(v, "origin xyz") for v in origin.xyz)
+    roll, pitch, yaw = (numeric_value(v, "origin rpy") for v in origin.rpy)
+    return numeric_transform(numeric_rpy_rotation(roll, pitch, yaw), (x, y, z))
 
 
 @dataclass(frozen=True)
@@ -110,8 +90,8 @@ class JointFrames:
     def motion(self, i: int, q: float) -> np.ndarray:
         """X_i(q), 4x4."""
         if self.prismatic[i]:
-            return homogeneous(None, self.axis[i] * q)
-        return homogeneous(rotation_about(self.axis[i], q))
+            return numeric_transform(None, self.axis[i] * q)
+        return numeric_transform(numeric_rotation_about(self.axis[i], q))
 
     def joint_poses(self, q) -> list:
         """World poses of the joint frames J_1 .. J_n (each 4x4)."""
@@ -126,26 +106,27 @@ def joint_frames(robot) -> JointFrames:
     """The :class:`JointFrames` of a robot with numeric parameters."""
     before, after, axes = [], [], []
     for link in robot.links:
-        theta, d = _float(link.theta, "theta"), _float(link.d, "d")
-        a, alpha = _float(link.a, "a"), _float(link.alpha, "alpha")
+        theta, d = numeric_value(link.theta, "theta"), numeric_value(link.d, "d")
+        a, alpha = numeric_value(link.a, "a"), numeric_value(link.alpha, "alpha")
         if link.is_general:
             before.append(origin_matrix(link.origin))
             after.append(np.eye(4))
         elif robot.convention == "modified":
-            before.append(_rx(alpha) @ _translation(x=a) @ _rz(theta) @ _translation(z=d))
+            before.append(_rx(alpha) @ numeric_translation(x=a) @ _rz(theta)
+                          @ numeric_translation(z=d))
             after.append(np.eye(4))
         else:
-            before.append(_rz(theta) @ _translation(z=d))
-            after.append(_translation(x=a) @ _rx(alpha))
-        axes.append([_float(v, "axis") for v in link.axis])
+            before.append(_rz(theta) @ numeric_translation(z=d))
+            after.append(numeric_translation(x=a) @ _rx(alpha))
+        axes.append([numeric_value(v, "axis") for v in link.axis])
     previous = [origin_matrix(robot.base)] + after[:-1]
     constant = [p @ c for p, c in zip(previous, before)]
     masses, coms, inertias = [], [], []
     for link, moved in zip(robot.links, after):
         rotation, offset = moved[:3, :3], moved[:3, 3]
-        com = np.array([_float(c, "com") for c in link.com])
+        com = np.array([numeric_value(c, "com") for c in link.com])
         tensor = np.array(link.inertia_matrix.tolist(), dtype=float)
-        masses.append(_float(link.mass, "mass"))
+        masses.append(numeric_value(link.mass, "mass"))
         coms.append(rotation @ com + offset)
         inertias.append(rotation @ tensor @ rotation.T)
     axis = np.array(axes, dtype=float)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.spatial import numeric_z_alignment
 from .rnea import numeric_robot
 
 _BASIS = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
@@ -30,15 +31,6 @@ def _joint_model(pinocchio, axis, prismatic: bool):
     if prismatic:
         return pinocchio.JointModelPrismaticUnaligned(np.array(axis, dtype=float))
     return pinocchio.JointModelRevoluteUnaligned(np.array(axis, dtype=float))
-
-
-def z_alignment(axis) -> np.ndarray:
-    """A rotation B (3x3) whose third column is the unit ``axis`` (B e_z = axis)."""
-    axis = np.asarray(axis, dtype=float)
-    helper = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
-    first = helper - helper @ axis * axis
-    first /= np.linalg.norm(first)
-    return np.column_stack([first, np.cross(axis, first), axis])
 
 
 def pinocchio_model(robot, params=None, z_axes: bool = False):
@@ -55,7 +47,7 @@ def pinocchio_model(robot, params=None, z_axes: bool = False):
         rotation, offset = frames.constant[i][:3, :3], frames.constant[i][:3, 3]
         axis, com, inertia = frames.axis[i], frames.com[i], frames.inertia[i]
         if z_axes:
-            align = z_alignment(axis)
+            align = numeric_z_alignment(axis)
             rotation, offset = turn @ rotation @ align, turn @ offset
             com, inertia = align.T @ com, align.T @ inertia @ align
             axis, turn = np.array([0.0, 0.0, 1.0]), align.T
