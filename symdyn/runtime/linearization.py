@@ -7,6 +7,9 @@ With A = df/dx and B = df/du at each stage, the exact Jacobians of
   k4 = f(x + dt k3, u),  x+ = x + dt/6 (k1 + 2 k2 + 2 k3 + k4):  by the chain rule through
   the stages, dk2/dx = A2 (I + dt/2 dk1/dx), dk2/du = A2 dt/2 dk1/du + B2, and so on.
 
+Both are the steps of :mod:`symdyn.runtime.time_stepping` run on the tangent system
+(x, X, U) -> (f, A X, A U + B) from (x, I, 0).
+
 Everything broadcasts over leading batch axes.
 """
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SymdynError
+from .time_stepping import euler_step, rk4_step
 
 METHODS = ("rk4", "euler")
 #: The methods of a manipulator's ``discretize`` (semi-implicit Euler needs x = (q, dq)).
@@ -44,19 +48,17 @@ def step_jacobians(evaluate, x, u, dt: float, method: str = "rk4"):
     if not (dt > 0 and np.isfinite(dt)):
         raise SymdynError(f"dt must be a positive number of seconds, got {dt}")
     x = np.asarray(x, dtype=float)
-    identity = np.eye(x.shape[-1])
-    f1, A1, B1 = evaluate(x, u)
-    if method == "euler":
-        return identity + dt * A1, dt * B1
-    f2, A2, B2 = evaluate(x + 0.5 * dt * f1, u)
-    f3, A3, B3 = evaluate(x + 0.5 * dt * f2, u)
-    _, A4, B4 = evaluate(x + dt * f3, u)
-    k1x, k1u = A1, B1
-    k2x, k2u = A2 @ (identity + 0.5 * dt * k1x), 0.5 * dt * (A2 @ k1u) + B2
-    k3x, k3u = A3 @ (identity + 0.5 * dt * k2x), 0.5 * dt * (A3 @ k2u) + B3
-    k4x, k4u = A4 @ (identity + dt * k3x), dt * (A4 @ k3u) + B4
-    return (identity + dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
-            dt / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u))
+
+    def tangent_rate(t, state):
+        """(f, A X, A U + B): the rate of x and of its Jacobians X = dx/dx0, U = dx/du."""
+        position, along_x, along_u = state
+        f, A, B = evaluate(position, u)
+        return f, A @ along_x, A @ along_u + B
+
+    start_u = np.zeros(np.shape(x)[:-1] + (x.shape[-1], np.shape(u)[-1]))
+    step = rk4_step if method == "rk4" else euler_step
+    _, A_d, B_d = step(tangent_rate, 0.0, (x, np.eye(x.shape[-1]), start_u), dt)
+    return A_d, B_d
 
 
 def semi_implicit_jacobians(evaluate, q, dq, u, dt: float):

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SymdynError
+from ..runtime.time_stepping import SECOND_ORDER_STEPS, EnergyWatch
 from .trajectory import SimulationError, Trajectory
 
 FAILURES = {1: "the state is no longer finite", 2: "the energy balance drifted past the "
@@ -125,9 +126,10 @@ def _raise_for_failures(failed_step, failure, dt: float, trajectories) -> None:
 def _integrate_in_python(dynamics, q0, dq0, torque, torques, dt, steps, method, every,
                          drift_tolerance, energy_floor, params, threads) -> dict:
     """The batched scheme with one batched call per stage (numba, or torque functions); a
-    singular mass matrix raises from ``fd`` as in the single-state simulation."""
+    singular mass matrix raises from ``fd`` as in the single-state simulation.  The steps
+    and the energy watch are :mod:`symdyn.runtime.time_stepping`'s, as for one state."""
     count, n = q0.shape
-    samples = steps // every + 1
+    step = SECOND_ORDER_STEPS[method]
 
     def torque_at(t, q, dq):
         if torques is not None:
@@ -135,76 +137,69 @@ def _integrate_in_python(dynamics, q0, dq0, torque, torques, dt, steps, method, 
         value = np.asarray(torque(t, q, dq), dtype=float)
         return np.ascontiguousarray(np.broadcast_to(value, (count, n)))
 
-    def rates(t, q, dq):
+    def rate(t, state):
+        """(q̇, q̈, (τ - friction)ᵀ q̇, |τᵀq̇| + |frictionᵀq̇|) of every state at one stage."""
+        q, dq = state[0], state[1]
         tau = torque_at(t, q, dq)
         friction = dynamics.friction(dq, params=params, threads=threads)
         power = np.einsum("ij,ij->i", tau - friction, dq)
         flow = np.abs(np.einsum("ij,ij->i", tau, dq)) + np.abs(np.einsum("ij,ij->i",
                                                                           friction, dq))
-        acceleration = dynamics.fd(q, dq, tau, params=params, threads=threads)
-        return acceleration, power, flow, tau
+        return dq, dynamics.fd(q, dq, tau, params=params, threads=threads), power, flow
 
     def energies(q, dq):
         mass = dynamics.M(q, params=params, threads=threads)
         return (0.5 * np.einsum("ki,kij,kj->k", dq, mass, dq),
                 dynamics.V(q, params=params, threads=threads))
 
-    shape = (count, samples)
-    results = {"q": np.full(shape + (n,), np.nan), "dq": np.full(shape + (n,), np.nan),
-               "tau": np.full(shape + (n,), np.nan), "kinetic": np.full(shape, np.nan),
-               "potential": np.full(shape, np.nan), "work": np.full(shape, np.nan)}
-    q, dq = q0.copy(), dq0.copy()
-    kinetic0, potential0 = energies(q, dq)
-    work, flow = np.zeros(count), np.zeros(count)
-    scale = np.abs(kinetic0)
-    failed_step = np.full(count, -1)
-    failure = np.zeros(count, dtype=int)
+    record = _Recorder(count, n, steps // every + 1)
+    state = (q0.copy(), dq0.copy(), np.zeros(count), np.zeros(count))
+    kinetic, potential = energies(state[0], state[1])
+    watch = EnergyWatch(kinetic, potential, drift_tolerance, energy_floor)
+    record(0, state, kinetic, potential, torque_at(0.0, state[0], state[1]))
+    for index in range(steps):
+        state = step(rate, index * dt, state, dt)
+        q, dq, work, flow = state
+        finite = np.isfinite(q).all(axis=1) & np.isfinite(dq).all(axis=1)
+        record.fail(~finite, index + 1, 1)
+        kinetic, potential = energies(q, dq)
+        record.fail(watch.drifted(kinetic, potential, work, flow), index + 1, 2)
+        if (index + 1) % every == 0:
+            record((index + 1) // every, state, kinetic, potential,
+                   torque_at((index + 1) * dt, q, dq))
+        if not record.any_alive:
+            break
+    return record.results()
 
-    def record(sample, kinetic, potential, tau):
-        alive = failed_step < 0
+
+class _Recorder:
+    """The samples of a batch of ``count`` trajectories and the first failure of each: a
+    trajectory is recorded until it fails (NaN after)."""
+
+    def __init__(self, count: int, n: int, samples: int):
+        shape = (count, samples)
+        self.arrays = {"q": np.full(shape + (n,), np.nan), "dq": np.full(shape + (n,), np.nan),
+                       "tau": np.full(shape + (n,), np.nan), "kinetic": np.full(shape, np.nan),
+                       "potential": np.full(shape, np.nan), "work": np.full(shape, np.nan)}
+        self.failed_step = np.full(count, -1)
+        self.failure = np.zeros(count, dtype=int)
+
+    @property
+    def any_alive(self) -> bool:
+        return bool((self.failed_step < 0).any())
+
+    def fail(self, failed, step: int, code: int) -> None:
+        """Mark the trajectories ``failed`` (a mask) that were still alive at ``step``."""
+        newly = (self.failed_step < 0) & failed
+        self.failed_step[newly] = step
+        self.failure[newly] = code
+
+    def __call__(self, sample: int, state, kinetic, potential, tau) -> None:
+        alive = self.failed_step < 0
+        q, dq, work, _ = state
         for key, value in (("q", q), ("dq", dq), ("tau", tau), ("kinetic", kinetic),
                            ("potential", potential), ("work", work)):
-            results[key][alive, sample] = value[alive]
+            self.arrays[key][alive, sample] = value[alive]
 
-    record(0, kinetic0, potential0, torque_at(0.0, q, dq))
-    for step in range(steps):
-        t = step * dt
-        if method == "rk4":
-            a1, p1, f1, _ = rates(t, q, dq)
-            q2, v2 = q + 0.5 * dt * dq, dq + 0.5 * dt * a1
-            a2, p2, f2, _ = rates(t + 0.5 * dt, q2, v2)
-            q3, v3 = q + 0.5 * dt * v2, dq + 0.5 * dt * a2
-            a3, p3, f3, _ = rates(t + 0.5 * dt, q3, v3)
-            q4, v4 = q + dt * v3, dq + dt * a3
-            a4, p4, f4, _ = rates(t + dt, q4, v4)
-            q = q + dt / 6.0 * (dq + 2 * v2 + 2 * v3 + v4)
-            dq = dq + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-            work = work + dt / 6.0 * (p1 + 2 * p2 + 2 * p3 + p4)
-            flow = flow + dt / 6.0 * (f1 + 2 * f2 + 2 * f3 + f4)
-        else:
-            acceleration, power, rate, _ = rates(t, q, dq)
-            dq = dq + dt * acceleration
-            q = q + dt * dq
-            work = work + dt * power
-            flow = flow + dt * rate
-        alive = failed_step < 0
-        finite = np.isfinite(q).all(axis=1) & np.isfinite(dq).all(axis=1)
-        newly = alive & ~finite
-        failed_step[newly] = step + 1
-        failure[newly] = 1
-        kinetic, potential = energies(q, dq)
-        alive = failed_step < 0
-        scale = np.maximum.reduce([scale, np.abs(kinetic), np.abs(potential - potential0),
-                                   np.abs(work), flow])
-        if np.isfinite(drift_tolerance):
-            residual = kinetic + potential - kinetic0 - potential0 - work
-            drifted = alive & (np.abs(residual) > drift_tolerance * scale + energy_floor)
-            failed_step[drifted] = step + 1
-            failure[drifted] = 2
-        if (step + 1) % every == 0:
-            record((step + 1) // every, kinetic, potential, torque_at((step + 1) * dt, q, dq))
-        if not (failed_step < 0).any():
-            break
-    results["failed_step"] = failed_step
-    results["failure"] = failure
-    return results
+    def results(self) -> dict:
+        return {**self.arrays, "failed_step": self.failed_step, "failure": self.failure}

@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import SymdynError
 from ..files import write_atomic
 from ..model.quadrotor import STATE_NAMES
+from ..runtime.time_stepping import rk4_step
 from .simulation import step_count
 
 
@@ -60,11 +61,8 @@ def fly(dynamics, x0, control, t_end: float, dt: float, params=None) -> Flight:
     for k in range(steps):
         u, reference = control(times[k], x)
         inputs[k], references[k] = u, reference
-        k1 = dynamics.f(x, u, params=params)
-        k2 = dynamics.f(x + 0.5 * dt * k1, u, params=params)
-        k3 = dynamics.f(x + 0.5 * dt * k2, u, params=params)
-        k4 = dynamics.f(x + dt * k3, u, params=params)
-        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        (x,) = rk4_step(lambda t, state: (dynamics.f(state[0], u, params=params),),
+                        times[k], (x,), dt)
         if not np.all(np.isfinite(x)):
             raise SymdynError(f"the flight diverged at t = {times[k + 1]:.4g} s")
         states[k + 1] = x

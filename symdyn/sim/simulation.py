@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..progress import progress
+from ..runtime.time_stepping import SECOND_ORDER_STEPS, EnergyWatch
 from .batch import simulate_batch
 from .trajectory import SimulationError, Trajectory
 
@@ -126,15 +127,11 @@ def simulate(dynamics, q0, dq0, torque=0.0, t_end: float = 5.0, dt: float = 1e-3
         drift_tolerance = DRIFT_TOLERANCES[method]
     if energy_floor is None:
         energy_floor = ENERGY_FLOORS[method]
-    n = dynamics.n
     if np.ndim(q0) == 2:
-        records = np.shape(q0)[0] * (steps // max(int(record_every), 1) + 1)
-        if records > 10 * MAX_STEPS:
-            raise SymdynError(f"{np.shape(q0)[0]} trajectories of {steps} steps keep {records:.3g} "
-                              f"states; at most {10 * MAX_STEPS} are kept (record fewer with "
-                              "record_every, or simulate fewer or shorter trajectories)")
+        _check_records(np.shape(q0)[0], steps, record_every)
         return simulate_batch(dynamics, q0, dq0, torque, steps, dt, method, params,
                               drift_tolerance, energy_floor, record_every, threads)
+    n = dynamics.n
     q = np.array(q0, dtype=float).reshape(n)
     dq = np.array(dq0, dtype=float).reshape(n)
     torque_of = _torque_function(torque, n)
@@ -142,63 +139,57 @@ def simulate(dynamics, q0, dq0, torque=0.0, t_end: float = 5.0, dt: float = 1e-3
     if method == "scipy":
         return _simulate_scipy(dynamics, q, dq, torque_of, times, params, drift_tolerance,
                                energy_floor)
+    return _integrate(dynamics, q, dq, torque_of, times, dt, SECOND_ORDER_STEPS[method],
+                      params, drift_tolerance, energy_floor, show_progress)
 
-    def rates(t, q, dq):
-        """q̈ and the power (τ - friction)ᵀ q̇ and |τᵀq̇| + |frictionᵀq̇| at one stage."""
-        tau = torque_of(t, q, dq)
-        friction = dynamics.friction(dq, params=params)
-        power = float((tau - friction) @ dq)
-        flow = abs(float(tau @ dq)) + abs(float(friction @ dq))
-        return dynamics.fd(q, dq, tau, params=params), power, flow
 
-    qs = np.empty((steps + 1, n))
-    dqs = np.empty((steps + 1, n))
-    taus = np.empty((steps + 1, n))
-    kinetic = np.empty(steps + 1)
-    potential = np.empty(steps + 1)
-    work = np.zeros(steps + 1)
+def _check_records(count: int, steps: int, record_every) -> None:
+    """At most 10 * MAX_STEPS states kept by a batch of ``count`` trajectories."""
+    records = count * (steps // max(int(record_every), 1) + 1)
+    if records > 10 * MAX_STEPS:
+        raise SymdynError(f"{count} trajectories of {steps} steps keep {records:.3g} "
+                          f"states; at most {10 * MAX_STEPS} are kept (record fewer with "
+                          "record_every, or simulate fewer or shorter trajectories)")
+
+
+def _integrate(dynamics, q, dq, torque_of, times, dt: float, step, params,
+               drift_tolerance: float, energy_floor: float, show_progress: bool) -> Trajectory:
+    """One state through the steps of ``step`` (:mod:`symdyn.runtime.time_stepping`), its
+    energy balance watched after each; the work W and the energy flow are integrated as two
+    more states, with the same stages, so that E - E0 - W measures the integration error
+    alone."""
+    steps = len(times) - 1
+
+    def rate(t, state):
+        """(q̇, q̈, (τ - friction)ᵀ q̇, |τᵀq̇| + |frictionᵀq̇|) at one stage."""
+        position, velocity = state[0], state[1]
+        tau = torque_of(t, position, velocity)
+        power, flow = _power(dynamics, position, velocity, tau, params)
+        return velocity, dynamics.fd(position, velocity, tau, params=params), power, flow
+
+    n = len(q)
+    qs, dqs, taus = np.empty((steps + 1, n)), np.empty((steps + 1, n)), np.empty((steps + 1, n))
+    kinetic, potential, work = np.empty(steps + 1), np.empty(steps + 1), np.zeros(steps + 1)
     qs[0], dqs[0] = q, dq
     taus[0] = torque_of(0.0, q, dq)
     kinetic[0], potential[0] = energy(dynamics, q, dq, params)
-    scale = abs(kinetic[0])
-    flow = 0.0
+    watch = EnergyWatch(kinetic[0], potential[0], drift_tolerance, energy_floor)
+    state = (q, dq, work[0], 0.0)
     for k in progress(range(steps), "simulate", show_progress, total=steps):
-        t = times[k]
-        if method == "rk4":
-            # the work W and the energy flow are integrated as two more states, with the
-            # same stages, so E - E0 - W measures the integration error alone
-            a1, p1, f1 = rates(t, q, dq)
-            q2, v2 = q + 0.5 * dt * dq, dq + 0.5 * dt * a1
-            a2, p2, f2 = rates(t + 0.5 * dt, q2, v2)
-            q3, v3 = q + 0.5 * dt * v2, dq + 0.5 * dt * a2
-            a3, p3, f3 = rates(t + 0.5 * dt, q3, v3)
-            q4, v4 = q + dt * v3, dq + dt * a3
-            a4, p4, f4 = rates(t + dt, q4, v4)
-            q = q + dt / 6.0 * (dq + 2 * v2 + 2 * v3 + v4)
-            dq = dq + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-            work[k + 1] = work[k] + dt / 6.0 * (p1 + 2 * p2 + 2 * p3 + p4)
-            flow += dt / 6.0 * (f1 + 2 * f2 + 2 * f3 + f4)
-        else:
-            acceleration, power, rate = rates(t, q, dq)
-            dq = dq + dt * acceleration
-            q = q + dt * dq
-            work[k + 1] = work[k] + dt * power
-            flow += dt * rate
+        state = step(rate, times[k], state, dt)
+        q, dq, work[k + 1], _ = state
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
             raise SimulationError(f"the state is no longer finite at t = {times[k + 1]:.6g} s;"
                                   f" the step dt = {dt:g} s is too large for this motion")
         qs[k + 1], dqs[k + 1] = q, dq
         taus[k + 1] = torque_of(times[k + 1], q, dq)
         kinetic[k + 1], potential[k + 1] = energy(dynamics, q, dq, params)
-        scale = max(scale, abs(kinetic[k + 1]), abs(potential[k + 1] - potential[0]),
-                    abs(work[k + 1]), flow)
-        if np.isfinite(drift_tolerance):
-            residual = kinetic[k + 1] + potential[k + 1] - kinetic[0] - potential[0] - work[k + 1]
-            if abs(residual) > drift_tolerance * scale + energy_floor:
-                raise SimulationError(
-                    f"energy drift {abs(residual):.3g} J at t = {times[k + 1]:.6g} s exceeds "
-                    f"{drift_tolerance:g} of the energy scale {scale:.3g} J; the step "
-                    f"dt = {dt:g} s is too large (try dt = {dt / 4:g})")
+        if watch.drifted(kinetic[k + 1], potential[k + 1], work[k + 1], state[3]):
+            residual = watch.residual(kinetic[k + 1], potential[k + 1], work[k + 1])
+            raise SimulationError(
+                f"energy drift {abs(residual):.3g} J at t = {times[k + 1]:.6g} s exceeds "
+                f"{drift_tolerance:g} of the energy scale {watch.scale:.3g} J; the step "
+                f"dt = {dt:g} s is too large (try dt = {dt / 4:g})")
     return Trajectory(times, qs, dqs, taus, kinetic, potential, work)
 
 

@@ -1,0 +1,103 @@
+"""Time stepping in Python: the one home of the classic RK4 step, the explicit and the
+semi-implicit Euler steps, and the energy-balance watch that the simulations run after
+each step (numpy only).
+
+A state is a tuple of arrays (or floats) and ``rate(t, state)`` returns its time
+derivative as a tuple of the same length; the steps are, with h = dt,
+
+- ``rk4_step``: k1 = r(t, x), k2 = r(t + h/2, x + h/2 k1), k3 = r(t + h/2, x + h/2 k2),
+  k4 = r(t + h, x + h k3),  x+ = x + h/6 (k1 + 2 k2 + 2 k3 + k4);
+- ``euler_step``: x+ = x + h r(t, x);
+- ``semi_implicit_step`` of a second-order system q̈ = a(q, q̇) with extra states w
+  (integrated alongside, e.g. work): q̇+ = q̇ + h a,  q+ = q + h q̇+,  w+ = w + h ẇ.
+
+Every arithmetic operation broadcasts, so one step serves one state (n,), a batch (N, n)
+and tangent states (the Jacobians of a step, :mod:`symdyn.runtime.linearization`).  The
+generated C's batched simulation (templates/c/simulation.jinja) runs the same schemes.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _shifted(state, step, rates):
+    return tuple(value + step * rate for value, rate in zip(state, rates))
+
+
+def rk4_step(rate, t: float, state: tuple, dt: float) -> tuple:
+    """One classic Runge–Kutta step of d(state)/dt = rate(t, state) (see the module
+    docstring); returns the new state."""
+    half = 0.5 * dt
+    k1 = rate(t, state)
+    k2 = rate(t + half, _shifted(state, half, k1))
+    k3 = rate(t + half, _shifted(state, half, k2))
+    k4 = rate(t + dt, _shifted(state, dt, k3))
+    sixth = dt / 6.0
+    return tuple(value + sixth * (a + 2 * b + 2 * c + d)
+                 for value, a, b, c, d in zip(state, k1, k2, k3, k4))
+
+
+def euler_step(rate, t: float, state: tuple, dt: float) -> tuple:
+    """One explicit Euler step, x+ = x + dt rate(t, x)."""
+    return _shifted(state, dt, rate(t, state))
+
+
+def semi_implicit_step(rate, t: float, state: tuple, dt: float) -> tuple:
+    """One semi-implicit (symplectic) Euler step of a second-order system.
+
+    ``state`` is (q, q̇, w...) and ``rate(t, state)`` returns (q̇, q̈, ẇ...); the velocity
+    is updated first and the position moves with the new velocity, the other states by
+    explicit Euler: q̇+ = q̇ + dt q̈, q+ = q + dt q̇+, w+ = w + dt ẇ.
+    """
+    q, dq, *rest = state
+    _, acceleration, *rest_rates = rate(t, state)
+    dq = dq + dt * acceleration
+    return (q + dt * dq, dq, *_shifted(rest, dt, rest_rates))
+
+
+#: the steps of a second-order simulation, by method name
+SECOND_ORDER_STEPS = {"rk4": rk4_step, "semi-implicit": semi_implicit_step}
+
+
+class EnergyWatch:
+    """The energy balance E(t) - E(0) - W(t) of a simulation, checked after every step.
+
+    E = T + V is the mechanical energy, W the work of the applied torques net of friction
+    (integrated as a state by the same scheme, so that the balance measures the
+    integration error alone).  A step drifts when
+
+        |T + V - T0 - V0 - W| > tolerance * scale + floor,
+
+    with scale the largest so far of |T|, |V - V0|, |W| and the energy that has flowed in
+    or out (∫ |τᵀq̇| + |frictionᵀq̇| dt).  Works on floats (one state) and on (N,) arrays
+    (a batch) alike.
+
+    Parameters
+    ----------
+    kinetic, potential : float or ndarray (N,)
+        T0 and V0, J.
+    tolerance : float
+        Relative tolerance (``math.inf``: never drifts).
+    floor : float
+        Absolute slack, J.
+    """
+
+    def __init__(self, kinetic, potential, tolerance: float, floor: float):
+        self.kinetic0, self.potential0 = kinetic, potential
+        self.tolerance, self.floor = tolerance, floor
+        self.scale = np.abs(kinetic)
+
+    def drifted(self, kinetic, potential, work, flow):
+        """Update the scale with one step's energies (J) and return whether (for a batch:
+        which) the balance drifted past the tolerance (never, for an infinite one)."""
+        self.scale = np.maximum.reduce([self.scale, np.abs(kinetic),
+                                        np.abs(potential - self.potential0), np.abs(work),
+                                        flow])
+        if not np.isfinite(self.tolerance):
+            return np.zeros(np.shape(kinetic), dtype=bool)
+        return np.abs(self.residual(kinetic, potential, work)) > (
+            self.tolerance * self.scale + self.floor)
+
+    def residual(self, kinetic, potential, work):
+        """T + V - T0 - V0 - W, J."""
+        return kinetic + potential - self.kinetic0 - self.potential0 - work
