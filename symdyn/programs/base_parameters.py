@@ -37,7 +37,7 @@ from __future__ import annotations
 import logging
 import math
 import random
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from fractions import Fraction
 from functools import lru_cache
 
@@ -46,10 +46,11 @@ import sympy
 from sympy.polys.matrices import DomainMatrix
 
 from ..errors import SymdynError
+from ..model.exact import exact_numbers
 from ..model.standard_parameters import (OFFSET_KIND, StandardParameters, parameter_kind,
                                          parameter_link)
+from ..numeric.evaluation import NotExact, ProgramEvaluator, exact_number
 from ..symbolic.conventions import joint_symbols
-from .evaluation import NotExact, ProgramEvaluator, exact_number
 from .regressor import regressor_program
 
 log = logging.getLogger(__name__)
@@ -335,16 +336,8 @@ def _greedy_independent(matrix: np.ndarray, order, norms) -> list:
 
 def _exact_robot(robot):
     """The robot with every float taken as the exact decimal it prints as (0.4318 ->
-    2159/5000)."""
-    from dataclasses import replace
-
-    def exact(value):
-        value = sympy.sympify(value)
-        floats = value.atoms(sympy.Float)
-        if not floats:
-            return value
-        return value.xreplace({f: sympy.Rational(repr(float(f))) for f in floats})
-
+    2159/5000, :func:`symdyn.model.exact.exact_numbers`)."""
+    exact = exact_numbers
     links = tuple(replace(link, a=exact(link.a), alpha=exact(link.alpha), d=exact(link.d),
                           theta=exact(link.theta), mass=exact(link.mass),
                           com=tuple(exact(c) for c in link.com),
