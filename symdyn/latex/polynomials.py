@@ -12,7 +12,9 @@ entries of arms with parallel joint axes are short.
 
 Numbers that are not rational (sqrt(2)/2, a cosine SymPy left as a double) are taken as the
 exact rationals of their doubles; the polynomials are then *inexact* and a term whose
-coefficient is below round-off relative to its entry is dropped (:meth:`clean`).
+coefficient is below round-off relative to its entry is dropped (:meth:`clean`, with the
+code path's rule: :data:`symdyn.symbolic.ring_reader.ROUND_OFF`).  Expressions are read by
+the reader the code path uses too (:class:`symdyn.symbolic.ring_reader.RingReader`).
 """
 from __future__ import annotations
 
@@ -26,9 +28,8 @@ from sympy.polys.domains import QQ
 from sympy.polys.rings import ring
 
 from ..model.exact import cos_sin
+from ..symbolic.ring_reader import NotPolynomial, RingReader, drop_round_off
 
-#: terms below this fraction of their entry's largest coefficient are round-off (inexact only)
-ROUND_OFF = 1e-12
 #: angle sums of at most this many joints are tried
 LONGEST_RUN = 3
 
@@ -37,7 +38,7 @@ class TooManyTerms(ValueError):
     """The expanded polynomials outgrew the budget given to :class:`TrigPolynomials`."""
 
 
-class NotTrigonometricPolynomial(ValueError):
+class NotTrigonometricPolynomial(NotPolynomial):
     """An expression that is not a polynomial in the sines and cosines of the joint angles
     (e.g. a revolute angle outside sin/cos, or a non-integer multiple of an angle)."""
 
@@ -116,6 +117,7 @@ class TrigPolynomials:
         self.pairs = tuple(pairs)
         self.inexact = False
         self._cache = {}
+        self._reader = _Reader(self)
 
     # ------------------------------------------------------------------ reading
     def _theta(self, joint):
@@ -132,7 +134,7 @@ class TrigPolynomials:
         ------
         NotTrigonometricPolynomial
         """
-        value = self.clean(self.reduce(self._read(sympy.sympify(expression))))
+        value = self.clean(self.reduce(self._reader.read(sympy.sympify(expression))))
         self.terms_read += len(value)
         self._check(0)
         return value
@@ -140,39 +142,6 @@ class TrigPolynomials:
     def _check(self, size: int):
         if self.budget is not None and self.terms_read + size > self.budget:
             raise TooManyTerms(f"more than {self.budget} terms once expanded")
-
-    def _read(self, node):
-        cached = self._cache.get(node)
-        if cached is not None:
-            return cached
-        if node in self.atom_index:
-            value = self._gens[self.atom_index[node]]
-        elif node.is_Symbol:
-            joint = self.joint_of.get(node)
-            if joint is None or joint not in self.position_index:
-                raise NotTrigonometricPolynomial(f"unexpected symbol {node}")
-            value = self._gens[self.position_index[joint]]
-        elif node.is_number:
-            value = self.ring(self._number(node))
-        elif node.is_Add:
-            value = self.ring.zero
-            for argument in node.args:
-                value = value + self._read(argument)
-        elif node.is_Mul:
-            value = self.ring.one
-            for argument in node.args:
-                value = value * self._read(argument)
-                self._check(len(value))
-        elif node.is_Pow and node.exp.is_Integer and node.exp >= 0:
-            value = self._read(node.base) ** int(node.exp)
-            self._check(len(value))
-        elif isinstance(node, (sympy.sin, sympy.cos)):
-            cosine, sine = self._trigonometric(node.args[0])
-            value = sine if isinstance(node, sympy.sin) else cosine
-        else:
-            raise NotTrigonometricPolynomial(f"cannot read {node}")
-        self._cache[node] = value
-        return value
 
     def _number(self, node):
         if node.is_Rational:
@@ -238,11 +207,9 @@ class TrigPolynomials:
         """``polynomial`` without terms below round-off relative to its largest one, or to
         ``scale`` (the largest coefficient of the matrix it belongs to) when that is larger;
         only when some constant was inexact (in exact arithmetic nothing is dropped)."""
-        if not self.inexact or not polynomial:
+        if not self.inexact:
             return polynomial
-        largest = max(scale, max(abs(float(c)) for c in polynomial.values()))
-        return self.ring({m: c for m, c in polynomial.items()
-                          if abs(float(c)) >= ROUND_OFF * largest})
+        return drop_round_off(self.ring, polynomial, scale)
 
     def derivative(self, polynomial, joint: int):
         """∂/∂q_joint of a polynomial in the single-joint angles (canonical form)."""
@@ -459,3 +426,39 @@ class _Scan:
                 self.atoms.add(node)
                 if isinstance(node, sympy.sin):
                     self.atoms.add(sympy.cos(node.args[0]))
+
+
+class _Reader(RingReader):
+    """The reader of :class:`TrigPolynomials`: its angle, position and parameter-atom
+    generators as leaves, sin and cos of joint angles expanded by angle addition, numbers
+    as exact rationals (of their doubles where they are not rational), the term budget
+    watched as products grow."""
+
+    error = NotTrigonometricPolynomial
+
+    def __init__(self, polynomials: TrigPolynomials):
+        super().__init__(polynomials.ring)
+        self.polynomials = polynomials
+
+    def leaf(self, node):
+        polynomials = self.polynomials
+        if node in polynomials.atom_index:
+            return polynomials._gens[polynomials.atom_index[node]]
+        if node.is_Symbol:
+            joint = polynomials.joint_of.get(node)
+            if joint is None or joint not in polynomials.position_index:
+                raise NotTrigonometricPolynomial(f"unexpected symbol {node}")
+            return polynomials._gens[polynomials.position_index[joint]]
+        return None
+
+    def constant(self, node):
+        return self.polynomials._number(node)
+
+    def function(self, node):
+        if isinstance(node, (sympy.sin, sympy.cos)):
+            cosine, sine = self.polynomials._trigonometric(node.args[0])
+            return sine if isinstance(node, sympy.sin) else cosine
+        raise NotTrigonometricPolynomial(f"cannot read {node}")
+
+    def grown(self, value) -> None:
+        self.polynomials._check(len(value))

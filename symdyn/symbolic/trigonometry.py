@@ -10,6 +10,8 @@ import sympy
 from sympy.polys.domains import QQ, RR
 from sympy.polys.rings import ring
 
+from .ring_reader import NotPolynomial, RingReader, drop_round_off
+
 
 def dag_size(expression) -> int:
     """Number of distinct subexpressions (cheap, unlike ``count_ops`` on shared trees)."""
@@ -82,7 +84,7 @@ def polynomial_reduce(expressions, budget: int | None = None):
         values = []
         terms = 0
         for expression in expressions:
-            value = reader.read(expression)
+            value = reader.read_or_none(expression)
             if value is None:
                 if reader.inexact and domain == QQ:
                     break                            # an irrational constant: use doubles
@@ -90,7 +92,7 @@ def polynomial_reduce(expressions, budget: int | None = None):
             for sine, cosine in pairs:
                 value = _lower_sine_powers(polynomial_ring, value, sine, generators[cosine])
             if domain == RR and not symbols:
-                value = _drop_rounding_residue(polynomial_ring, value)
+                value = drop_round_off(polynomial_ring, value)
             terms += len(value)
             if budget is not None and terms > budget:
                 raise ReductionTooLarge(f"more than {budget} terms")
@@ -126,55 +128,34 @@ def _scan(expressions):
     return sorted(trigonometric, key=key), sorted(symbols, key=key), exact
 
 
-class _RingReader:
-    """Expression -> ring element by one memoised walk of the expression DAG."""
+class _RingReader(RingReader):
+    """Sines, cosines and symbols as generators; constants exact (QQ, where a float or an
+    irrational constant makes the reading ``inexact`` and fail) or doubles (RR)."""
 
     def __init__(self, polynomial_ring, generators, generators_of, domain):
-        self.ring, self.generators, self.index = polynomial_ring, generators, generators_of
+        super().__init__(polynomial_ring)
+        self.generators, self.index = generators, generators_of
         self.domain = domain
-        self.cache = {}
         self.inexact = False
 
-    def read(self, expression):
+    def read_or_none(self, expression):
+        """The ring element of ``expression``, or None where it is not a polynomial."""
         try:
-            return self._read(expression)
-        except _NotPolynomial:
+            return self.read(expression)
+        except NotPolynomial:
             return None
 
-    def _read(self, node):
-        cached = self.cache.get(node)
-        if cached is not None:
-            return cached
-        if node in self.index:
-            value = self.generators[self.index[node]]
-        elif node.is_number:
-            value = self.ring(self._constant(node))
-        elif node.is_Add:
-            value = self.ring.zero
-            for argument in node.args:
-                value = value + self._read(argument)
-        elif node.is_Mul:
-            value = self.ring.one
-            for argument in node.args:
-                value = value * self._read(argument)
-        elif node.is_Pow and node.exp.is_Integer and node.exp >= 0:
-            value = self._read(node.base) ** int(node.exp)
-        else:
-            raise _NotPolynomial(node)
-        self.cache[node] = value
-        return value
+    def leaf(self, node):
+        index = self.index.get(node)
+        return None if index is None else self.generators[index]
 
-    def _constant(self, node):
+    def constant(self, node):
         if node.is_Rational:
             return self.domain.convert(node)
         if self.domain == QQ:
             self.inexact = True
-            raise _NotPolynomial(node)
+            raise NotPolynomial(f"the constant {node}")
         return self.domain.convert(float(node.evalf(20)))
-
-
-class _NotPolynomial(Exception):
-    pass
 
 
 def _polynomial_expression(value, atoms, domain):
@@ -186,23 +167,6 @@ def _polynomial_expression(value, atoms, domain):
         number = domain.to_sympy(coefficient)
         terms.append(sympy.Mul(number, *factors))
     return sympy.Add(*terms)
-
-
-ROUNDING_RESIDUE = 1e-14
-
-
-def _drop_rounding_residue(polynomial_ring, value):
-    """Drop terms below ``ROUNDING_RESIDUE`` times the largest coefficient.
-
-    Only for polynomials in sines and cosines alone (every monomial is at most 1 in
-    magnitude), where such a term is what is left of an exact cancellation done in
-    doubles (5.6e-17 cos(q3)^2 next to 4.43): dropping it changes the value by less than
-    the rounding of the other terms."""
-    if not value:
-        return value
-    largest = max(abs(float(c)) for c in value.values())
-    kept = {m: c for m, c in value.items() if abs(float(c)) >= ROUNDING_RESIDUE * largest}
-    return polynomial_ring(kept)
 
 
 def _lower_sine_powers(polynomial_ring, value, sine: int, cosine):
