@@ -26,11 +26,11 @@ from functools import lru_cache
 
 import numba
 import numpy as np
-import sympy
 
-from ..errors import InputShapeError, SymdynError
-from .joint_frames import JointFrames, joint_frames
-from .rnea_general import cross_into, rnea_general_batch, rnea_general_single, rotate
+from ..errors import InputShapeError
+from .joint_frames import JointFrames, joint_frames, numeric_value
+from .rnea_general import (carried_motion, cross_into, inertial_wrench, rnea_general_batch,
+                           rnea_general_single, rotate, workspace)
 
 
 @dataclass(frozen=True)
@@ -52,14 +52,6 @@ class NumericRobot:
     gravity: np.ndarray        # (3,)
     frames: JointFrames        # every joint in the general form (symdyn.numeric.joint_frames)
     general: bool              # general joint frames or a base transform: the general recursion
-
-
-def _float(value, what):
-    value = sympy.sympify(value)
-    if value.free_symbols:
-        raise SymdynError(f"{what} has free parameters {sorted(map(str, value.free_symbols))}; "
-                          "pass params= to give them values")
-    return float(value)
 
 
 _BY_IDENTITY: dict = {}
@@ -89,17 +81,17 @@ def _numeric_robot(robot) -> NumericRobot:
     return NumericRobot(
         modified=robot.convention == "modified",
         prismatic=np.array([not link.is_revolute for link in links]),
-        a=np.array([_float(link.a, "a") for link in links]),
-        alpha=np.array([_float(link.alpha, "alpha") for link in links]),
-        d=np.array([_float(link.d, "d") for link in links]),
-        theta=np.array([_float(link.theta, "theta") for link in links]),
-        mass=np.array([_float(link.mass, "mass") for link in links]),
-        com=np.array([[_float(c, "com") for c in link.com] for link in links]),
+        a=np.array([numeric_value(link.a, "a") for link in links]),
+        alpha=np.array([numeric_value(link.alpha, "alpha") for link in links]),
+        d=np.array([numeric_value(link.d, "d") for link in links]),
+        theta=np.array([numeric_value(link.theta, "theta") for link in links]),
+        mass=np.array([numeric_value(link.mass, "mass") for link in links]),
+        com=np.array([[numeric_value(c, "com") for c in link.com] for link in links]),
         inertia=np.array([np.array(link.inertia_matrix.tolist(), dtype=float) for link in links]),
-        viscous=np.array([_float(link.viscous, "viscous") for link in links]),
-        coulomb=np.array([_float(link.coulomb, "coulomb") for link in links]),
-        motor=np.array([_float(link.reflected_motor_inertia, "motor") for link in links]),
-        gravity=np.array([_float(g, "gravity") for g in robot.gravity]),
+        viscous=np.array([numeric_value(link.viscous, "viscous") for link in links]),
+        coulomb=np.array([numeric_value(link.coulomb, "coulomb") for link in links]),
+        motor=np.array([numeric_value(link.reflected_motor_inertia, "motor") for link in links]),
+        gravity=np.array([numeric_value(g, "gravity") for g in robot.gravity]),
         frames=joint_frames(robot),
         general=robot.base is not None or any(link.is_general for link in links),
     )
@@ -124,19 +116,71 @@ def _local_transform(modified, prismatic, a, alpha, d, theta, q, rotation, origi
         origin[0], origin[1], origin[2] = a * ct, a * st, offset
 
 
+@numba.njit(cache=True, inline="always")
+def _modified_motion(rotation, origin, prismatic, dq, ddq, omega, domega, acceleration, w, dw,
+                     t1, t2, t3):
+    """Modified DH (Craig 6.45-6.53): w, dw, a of frame i from frame i-1's, in place."""
+    # a_i = R^T (a + dw x p + w x (w x p))
+    carried_motion(rotation, origin, omega, domega, acceleration, w, dw, t1, t2, t3)
+    if prismatic:
+        acceleration[0] += 2.0 * w[1] * dq
+        acceleration[1] -= 2.0 * w[0] * dq
+        acceleration[2] += ddq
+    else:
+        dw[0] += w[1] * dq
+        dw[1] -= w[0] * dq
+        dw[2] += ddq
+        w[2] += dq
+    for r in range(3):
+        omega[r] = w[r]
+        domega[r] = dw[r]
+
+
+@numba.njit(cache=True, inline="always")
+def _standard_motion(rotation, origin, prismatic, dq, ddq, omega, domega, acceleration, w, dw,
+                     pstar, t1, t2, t3):
+    """Standard DH (Luh, Walker & Paul): w, dw, a of frame i from frame i-1's, in place;
+    p* = R^T p into ``pstar``."""
+    rotate(rotation, origin, pstar, True)
+    if prismatic:
+        rotate(rotation, omega, w, True)
+        rotate(rotation, domega, dw, True)
+        for r in range(3):
+            omega[r] = w[r]
+            domega[r] = dw[r]
+        acceleration[2] += ddq
+        rotate(rotation, acceleration, t1, True)
+        # 2 w x R^T (z dq)
+        for r in range(3):
+            t3[r] = rotation[2, r] * dq
+        cross_into(omega, t3, t2)
+        for r in range(3):
+            t1[r] += 2.0 * t2[r]
+    else:
+        # dw = R^T (dw + z ddq + w x z dq);  w = R^T (w + z dq)
+        t1[0] = domega[0] + omega[1] * dq
+        t1[1] = domega[1] - omega[0] * dq
+        t1[2] = domega[2] + ddq
+        rotate(rotation, t1, domega, True)
+        omega[2] += dq
+        rotate(rotation, omega, w, True)
+        for r in range(3):
+            omega[r] = w[r]
+        rotate(rotation, acceleration, t1, True)
+    cross_into(domega, pstar, t2)
+    for r in range(3):
+        t1[r] += t2[r]
+    cross_into(omega, pstar, t2)
+    cross_into(omega, t2, t3)
+    for r in range(3):
+        acceleration[r] = t1[r] + t3[r]
+
+
 @numba.njit(cache=True)
 def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, viscous,
                  coulomb, motor, gravity, q, dq, ddq, out):
     n = q.shape[0]
-    rotations = np.empty((n + 1, 3, 3))
-    origins = np.zeros((n + 1, 3))
-    forces = np.empty((n, 3))
-    moments = np.empty((n, 3))
-    omega = np.zeros(3)
-    domega = np.zeros(3)
-    acceleration = np.empty(3)
-    for r in range(3):
-        acceleration[r] = -gravity[r]
+    rotations, origins, forces, moments, omega, domega, acceleration = workspace(n, gravity)
     t1 = np.empty(3)
     t2 = np.empty(3)
     t3 = np.empty(3)
@@ -149,72 +193,14 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
         rotation = rotations[i]
         origin = origins[i]
         if modified:
-            # a_i = R^T (a + dw x p + w x (w x p))
-            cross_into(domega, origin, t1)
-            cross_into(omega, origin, t2)
-            cross_into(omega, t2, t3)
-            for r in range(3):
-                t1[r] = acceleration[r] + t1[r] + t3[r]
-            rotate(rotation, t1, acceleration, True)
-            rotate(rotation, omega, w, True)
-            rotate(rotation, domega, dw, True)
-            if prismatic[i]:
-                acceleration[0] += 2.0 * w[1] * dq[i]
-                acceleration[1] -= 2.0 * w[0] * dq[i]
-                acceleration[2] += ddq[i]
-            else:
-                dw[0] += w[1] * dq[i]
-                dw[1] -= w[0] * dq[i]
-                dw[2] += ddq[i]
-                w[2] += dq[i]
-            for r in range(3):
-                omega[r] = w[r]
-                domega[r] = dw[r]
+            _modified_motion(rotation, origin, prismatic[i], dq[i], ddq[i], omega, domega,
+                             acceleration, w, dw, t1, t2, t3)
         else:
-            rotate(rotation, origin, pstar, True)
-            if prismatic[i]:
-                rotate(rotation, omega, w, True)
-                rotate(rotation, domega, dw, True)
-                for r in range(3):
-                    omega[r] = w[r]
-                    domega[r] = dw[r]
-                acceleration[2] += ddq[i]
-                rotate(rotation, acceleration, t1, True)
-                # 2 w x R^T (z dq)
-                for r in range(3):
-                    t3[r] = rotation[2, r] * dq[i]
-                cross_into(omega, t3, t2)
-                for r in range(3):
-                    t1[r] += 2.0 * t2[r]
-            else:
-                # dw = R^T (dw + z ddq + w x z dq);  w = R^T (w + z dq)
-                t1[0] = domega[0] + omega[1] * dq[i]
-                t1[1] = domega[1] - omega[0] * dq[i]
-                t1[2] = domega[2] + ddq[i]
-                rotate(rotation, t1, domega, True)
-                omega[2] += dq[i]
-                rotate(rotation, omega, w, True)
-                for r in range(3):
-                    omega[r] = w[r]
-                rotate(rotation, acceleration, t1, True)
-            cross_into(domega, pstar, t2)
-            for r in range(3):
-                t1[r] += t2[r]
-            cross_into(omega, pstar, t2)
-            cross_into(omega, t2, t3)
-            for r in range(3):
-                acceleration[r] = t1[r] + t3[r]
-        # COM acceleration and the link's inertial force and moment (frame i)
-        cross_into(domega, com[i], t1)
-        cross_into(omega, com[i], t2)
-        cross_into(omega, t2, t3)
-        for r in range(3):
-            forces[i, r] = mass[i] * (acceleration[r] + t1[r] + t3[r])
-        rotate(inertia[i], domega, t1, False)
-        rotate(inertia[i], omega, t2, False)
-        cross_into(omega, t2, t3)
-        for r in range(3):
-            moments[i, r] = t1[r] + t3[r]
+            _standard_motion(rotation, origin, prismatic[i], dq[i], ddq[i], omega, domega,
+                             acceleration, w, dw, pstar, t1, t2, t3)
+        # the link's inertial force and moment (frame i)
+        inertial_wrench(mass[i], com[i], inertia[i], omega, domega, acceleration, forces[i],
+                        moments[i], t1, t2, t3)
     force = np.zeros(3)
     moment = np.zeros(3)
     transmitted = np.empty(3)

@@ -40,6 +40,51 @@ def rotate(rotation, v, out, transpose):
             out[r] = rotation[r, 0] * v[0] + rotation[r, 1] * v[1] + rotation[r, 2] * v[2]
 
 
+@numba.njit(cache=True, inline="always")
+def workspace(n, gravity):
+    """The arrays of one recursion over n links: rotations (n + 1, 3, 3) and origins
+    (n + 1, 3) of the link transforms, inertial forces and moments (n, 3), and w, dw (zero)
+    and the acceleration of the base (-g0), each (3,)."""
+    acceleration = np.empty(3)
+    for r in range(3):
+        acceleration[r] = -gravity[r]
+    return (np.empty((n + 1, 3, 3)), np.zeros((n + 1, 3)), np.empty((n, 3)),
+            np.empty((n, 3)), np.zeros(3), np.zeros(3), acceleration)
+
+
+@numba.njit(cache=True, inline="always")
+def carried_motion(rotation, origin, omega, domega, acceleration, w, dw, t1, t2, t3):
+    """The previous frame's motion carried into the next one, (R, p) the next frame in the
+    previous: w = R^T w_prev, dw = R^T dw_prev (into ``w``, ``dw``) and, in place,
+    a = R^T (a_prev + dw_prev x p + w_prev x (w_prev x p)); t1, t2, t3 are scratch (3,)."""
+    cross_into(domega, origin, t1)
+    cross_into(omega, origin, t2)
+    cross_into(omega, t2, t3)
+    for r in range(3):
+        t1[r] = acceleration[r] + t1[r] + t3[r]
+    rotate(rotation, t1, acceleration, True)
+    rotate(rotation, omega, w, True)
+    rotate(rotation, domega, dw, True)
+
+
+@numba.njit(cache=True, inline="always")
+def inertial_wrench(mass, com, inertia, omega, domega, acceleration, force, moment, t1, t2, t3):
+    """A link's inertial force F = m (a + dw x c + w x (w x c)) and moment
+    N = I dw + w x I w about its centre of mass (c, I in the link's frame, like w, dw and
+    the frame origin's acceleration a), written into ``force`` and ``moment`` (3,); t1, t2,
+    t3 are scratch (3,)."""
+    cross_into(domega, com, t1)
+    cross_into(omega, com, t2)
+    cross_into(omega, t2, t3)
+    for r in range(3):
+        force[r] = mass * (acceleration[r] + t1[r] + t3[r])
+    rotate(inertia, domega, t1, False)
+    rotate(inertia, omega, t2, False)
+    cross_into(omega, t2, t3)
+    for r in range(3):
+        moment[r] = t1[r] + t3[r]
+
+
 @numba.njit(cache=True)
 def _joint_transform(constant, axis, prismatic, q, rotation, origin):
     """R, p of ^{J_{i-1}}T_{J_i} = K X(q) into the given arrays."""
@@ -74,28 +119,13 @@ def rnea_general_single(constant, axis, prismatic, mass, com, inertia, viscous, 
                         gravity, q, dq, ddq, out):
     """tau of one state (see the module docstring); ``out`` (n,) is written."""
     n = q.shape[0]
-    rotations = np.empty((n + 1, 3, 3))
-    origins = np.zeros((n + 1, 3))
-    forces = np.empty((n, 3))
-    moments = np.empty((n, 3))
-    omega = np.zeros(3)
-    domega = np.zeros(3)
-    acceleration = np.empty(3)
-    for r in range(3):
-        acceleration[r] = -gravity[r]
+    rotations, origins, forces, moments, omega, domega, acceleration = workspace(n, gravity)
     t1, t2, t3 = np.empty(3), np.empty(3), np.empty(3)
     w, dw = np.empty(3), np.empty(3)
     for i in range(n):
         _joint_transform(constant[i], axis[i], prismatic[i], q[i], rotations[i], origins[i])
         rotation, origin, a = rotations[i], origins[i], axis[i]
-        cross_into(domega, origin, t1)
-        cross_into(omega, origin, t2)
-        cross_into(omega, t2, t3)
-        for r in range(3):
-            t1[r] = acceleration[r] + t1[r] + t3[r]
-        rotate(rotation, t1, acceleration, True)
-        rotate(rotation, omega, w, True)
-        rotate(rotation, domega, dw, True)
+        carried_motion(rotation, origin, omega, domega, acceleration, w, dw, t1, t2, t3)
         if prismatic[i]:
             cross_into(w, a, t2)
             for r in range(3):
@@ -108,16 +138,8 @@ def rnea_general_single(constant, axis, prismatic, mass, com, inertia, viscous, 
         for r in range(3):
             omega[r] = w[r]
             domega[r] = dw[r]
-        cross_into(domega, com[i], t1)
-        cross_into(omega, com[i], t2)
-        cross_into(omega, t2, t3)
-        for r in range(3):
-            forces[i, r] = mass[i] * (acceleration[r] + t1[r] + t3[r])
-        rotate(inertia[i], domega, t1, False)
-        rotate(inertia[i], omega, t2, False)
-        cross_into(omega, t2, t3)
-        for r in range(3):
-            moments[i, r] = t1[r] + t3[r]
+        inertial_wrench(mass[i], com[i], inertia[i], omega, domega, acceleration, forces[i],
+                        moments[i], t1, t2, t3)
     force = np.zeros(3)
     moment = np.zeros(3)
     transmitted = np.empty(3)
