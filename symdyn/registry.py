@@ -15,11 +15,14 @@ slot           filled by           value
 ``dynamics``   ``symdyn.runtime``  the class wrapping a loaded generated module
 ``verify``     ``symdyn.checks``   ``verify(model, count, seed, tolerance, ...) -> checks``
 ``latex``      ``symdyn.latex``    ``render(equations, **options) -> str``
-``scenario``   ``symdyn.sim``      the default simulation of ``symdyn simulate``
+``manifest``   ``symdyn.codegen``  what the kind adds to ``manifest.json``
+``simulate``   ``symdyn.cli``      what ``symdyn simulate`` runs for the kind
 =============  ==================  =====================================================
 
 ``symdyn.codegen`` also fills the optional slot ``simulation``: ``simulation(equations) ->
-SimulationSpec``, the functions the generated batched simulation integrates with.
+SimulationSpec``, the functions the generated batched simulation integrates with; the
+command line fills ``describe``, ``report``, ``evaluate``, ``bench`` and ``convert`` (what
+its commands print or run for the kind) where a kind has them.
 
 Adding a kind (a floating-base tree, say) means one model class and one entry per layer;
 see docs/ARCHITECTURE.md.  Only the standard library is used here, so the runtime (which

@@ -52,10 +52,6 @@ def _usage_error(error: click.UsageError):
     _fail(f"symdyn: error: {one_line(error.format_message())}{where}", error.exit_code)
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None):
-    logging.getLogger("symdyn").warning("%s: %s", category.__name__, one_line(message))
-
-
 class SymdynGroup(click.Group):
     """Turns every error into one line on stderr and the documented exit codes: symdyn's
     own errors, click's usage errors and, as a last resort, anything unexpected (its

@@ -16,7 +16,7 @@ from typing import ClassVar, Mapping
 import sympy
 
 from .exact import exact_angle, exact_numbers
-from .joints import Frame, Limits, Origin, unit_axis
+from .joints import Limits, Origin, unit_axis
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
