@@ -205,6 +205,40 @@ def _fit_fine_grid(problem, x):
                       "the limits or use fewer harmonics")
 
 
+def _check_settings(criterion, harmonics, period, starts, iterations) -> None:
+    if criterion not in CRITERIA:
+        raise SymdynError(f"unknown criterion {criterion!r}; expected {' or '.join(CRITERIA)}")
+    if int(harmonics) != harmonics or harmonics < 2:
+        raise SymdynError(f"--harmonics must be an integer of at least 2 (one harmonic goes "
+                          f"to starting and ending at rest), got {harmonics}")
+    if not (period > 0 and np.isfinite(period)):
+        raise SymdynError(f"--period must be a positive number of seconds, got {period}")
+    if starts < 1 or iterations < 1:
+        raise SymdynError("starts and iterations must be at least 1")
+
+
+def _best_start(problem, minimize, seed: int, starts: int, iterations: int,
+                criterion: str) -> np.ndarray:
+    """The free coefficients of the best of ``starts`` SLSQP runs from random starts (a run
+    that ends outside the limits counts as its start)."""
+    generator = np.random.default_rng(seed)
+    constraint = {"type": "ineq", "fun": lambda x: problem.bound - problem.inequality @ x,
+                  "jac": lambda x: -problem.inequality}
+    best = None
+    for start in range(starts):
+        x0 = problem.start(generator)
+        result = minimize(problem.value_and_gradient, x0, jac=True, method="SLSQP",
+                          constraints=[constraint],
+                          options={"maxiter": iterations, "ftol": 1e-6})
+        x = result.x if np.all(problem.bound - problem.inequality @ result.x >= -1e-9) else x0
+        value = problem.values(x[None])[0]
+        log.info("excitation start %d: %s %.4g after %d iterations (%s)", start + 1,
+                 criterion, value, result.nit, result.message)
+        if best is None or value < best[0]:
+            best = (value, x)
+    return best[1]
+
+
 def excite(robot, harmonics: int = 5, period: float = 10.0, seed: int = 0,
            limits: JointLimits | None = None, criterion: str = "cond",
            samples: int | None = None, starts: int = 3, iterations: int = 150,
@@ -243,15 +277,7 @@ def excite(robot, harmonics: int = 5, period: float = 10.0, seed: int = 0,
         from scipy.optimize import minimize
     except ImportError:
         raise SymdynError("excitation needs scipy: pip install 'symdyn[identify]'") from None
-    if criterion not in CRITERIA:
-        raise SymdynError(f"unknown criterion {criterion!r}; expected {' or '.join(CRITERIA)}")
-    if int(harmonics) != harmonics or harmonics < 2:
-        raise SymdynError(f"--harmonics must be an integer of at least 2 (one harmonic goes "
-                          f"to starting and ending at rest), got {harmonics}")
-    if not (period > 0 and np.isfinite(period)):
-        raise SymdynError(f"--period must be a positive number of seconds, got {period}")
-    if starts < 1 or iterations < 1:
-        raise SymdynError("starts and iterations must be at least 1")
+    _check_settings(criterion, harmonics, period, starts, iterations)
     if isinstance(robot, (str, Path)):
         robot = load_robot(robot)
     require_manipulator(robot)
@@ -268,22 +294,8 @@ def excite(robot, harmonics: int = 5, period: float = 10.0, seed: int = 0,
                           "base parameters; use more samples")
     began = time.perf_counter()
     problem = _Problem(base, limits, float(period), harmonics, samples, criterion)
-    generator = np.random.default_rng(seed)
-    constraint = {"type": "ineq", "fun": lambda x: problem.bound - problem.inequality @ x,
-                  "jac": lambda x: -problem.inequality}
-    best = None
-    for start in range(starts):
-        x0 = problem.start(generator)
-        result = minimize(problem.value_and_gradient, x0, jac=True, method="SLSQP",
-                          constraints=[constraint],
-                          options={"maxiter": iterations, "ftol": 1e-6})
-        x = result.x if np.all(problem.bound - problem.inequality @ result.x >= -1e-9) else x0
-        value = problem.values(x[None])[0]
-        log.info("excitation start %d: %s %.4g after %d iterations (%s)", start + 1,
-                 criterion, value, result.nit, result.message)
-        if best is None or value < best[0]:
-            best = (value, x)
-    x = _fit_fine_grid(problem, best[1])
+    x = _fit_fine_grid(problem, _best_start(problem, minimize, seed, starts, iterations,
+                                            criterion))
     trajectory = from_free_coefficients(period, harmonics, x.reshape(n, problem.width))
     stacked = _stacked(base, trajectory, problem.times)
     singular = np.linalg.svd(stacked, compute_uv=False)

@@ -170,23 +170,8 @@ def identify(robot, data, out_dir=None, physical: bool = False, weighted: bool =
     result = estimate(base, measurements, weighted=weighted, known=known, min_speed=min_speed)
     rank = numeric_rank(stacked_regressor(base, measurements).reshape(-1, base.count))[0]
     combination = base.combination_matrix()
-    prior = standard.values()
-    scales = typical_scales(standard, prior)
-    fit = None
-    if physical:
-        fit = physical_parameters(standard, combination, result, prior, scales,
-                                  method=physical_method)
-        values, problems = fit.values, fit.problems
-        solver = ("pseudo-inertia LMIs (cvxpy)" if fit.method == "lmi"
-                  else "log-Cholesky least squares (scipy)")
-        how = (f"physically consistent standard set by {solver}; its base parameters add "
-               f"{fit.residual_increase:.3g} to the RMS torque residual")
-    else:
-        values = consistent_parameters(combination, result.values, prior, scales)
-        problems = physical_problems(standard, values)
-        how = ("standard set nearest the robot file's values that gives the estimated base "
-               "parameters exactly" + ("" if not problems else
-                                       "; it is not physically consistent (use --physical)"))
+    values, problems, fit, how = _standard_set(standard, combination, result, physical,
+                                               physical_method)
     name = model.name if model.name.endswith("_identified") else f"{model.name}_identified"
     identified = standard.robot_with(values, name=name)
     identification = Identification(model, base, measurements, result, rank, RANK_TOLERANCE,
@@ -195,3 +180,26 @@ def identify(robot, data, out_dir=None, physical: bool = False, weighted: bool =
     if out_dir is not None:
         identification.write(out_dir)
     return identification
+
+
+def _standard_set(standard, combination, result, physical: bool, physical_method):
+    """``(values, problems, fit, how)``: the standard parameter set that reproduces the
+    estimated base parameters, physically consistent (``fit`` from
+    :func:`symdyn.identification.physical.physical_parameters`) or the consistent set nearest
+    the robot file's values (``fit`` None); ``how`` says which, for the report."""
+    prior = standard.values()
+    scales = typical_scales(standard, prior)
+    if physical:
+        fit = physical_parameters(standard, combination, result, prior, scales,
+                                  method=physical_method)
+        solver = ("pseudo-inertia LMIs (cvxpy)" if fit.method == "lmi"
+                  else "log-Cholesky least squares (scipy)")
+        how = (f"physically consistent standard set by {solver}; its base parameters add "
+               f"{fit.residual_increase:.3g} to the RMS torque residual")
+        return fit.values, fit.problems, fit, how
+    values = consistent_parameters(combination, result.values, prior, scales)
+    problems = physical_problems(standard, values)
+    how = ("standard set nearest the robot file's values that gives the estimated base "
+           "parameters exactly" + ("" if not problems else
+                                   "; it is not physically consistent (use --physical)"))
+    return values, problems, None, how

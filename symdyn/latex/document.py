@@ -198,6 +198,10 @@ def _tex(printer, notation, value) -> str:
     return printer.doprint(notation.display(sympy.sympify(value)))
 
 
+def _triple(printer, notation, values) -> str:
+    return ", ".join(_tex(printer, notation, v) for v in values)
+
+
 def build_report(eom, what=DEFAULT_ITEMS, digits: int = DEFAULT_DIGITS, grouped: bool = True,
                  simplify: bool = True):
     """``(report, sections)`` of a manipulator: every requested entry added, constants
@@ -253,52 +257,10 @@ def render_report(report, sections, fragment: bool = False) -> str:
     robot = eom.robot
     n = eom.dof
     modified = robot.convention == "modified"
-    dh_rows, frame_rows, link_rows, friction_rows = [], [], [], []
-
-    def triple(values):
-        return ", ".join(_tex(printer, notation, v) for v in values)
-
-    for index, link in enumerate(robot.links, start=1):
-        if link.is_general:
-            frame_rows.append({"index": index, "joint": link.joint,
-                               "xyz": triple(link.origin.xyz), "rpy": triple(link.origin.rpy),
-                               "axis": triple(link.axis)})
-        else:
-            dh_rows.append({"index": index, "joint": link.joint,
-                            "a": _tex(printer, notation, link.a),
-                            "alpha": _tex(printer, notation, link.alpha),
-                            "d": _tex(printer, notation, link.d + (0 if link.is_revolute
-                                                                   else eom.q[index - 1])),
-                            "theta": _tex(printer, notation, link.theta + (eom.q[index - 1]
-                                                                           if link.is_revolute
-                                                                           else 0))})
-        link_rows.append({"index": index, "mass": _tex(printer, notation, link.mass),
-                          "com": [_tex(printer, notation, c) for c in link.com],
-                          "inertia": [_tex(printer, notation, c) for c in link.inertia]})
-        friction_rows.append({"index": index, "viscous": _tex(printer, notation, link.viscous),
-                              "coulomb": _tex(printer, notation, link.coulomb),
-                              "motor": _tex(printer, notation,
-                                            link.reflected_motor_inertia)})
-    has_friction = any(link.viscous != 0 or link.coulomb != 0 or link.motor_inertia != 0
-                       for link in robot.links)
-    convention_text = ("modified (Craig) Denavit--Hartenberg parameters:" if modified else
-                       "standard Denavit--Hartenberg parameters:")
-    transform = (r"{}^{i-1}T_i = R_x(\alpha_{i-1})\, T_x(a_{i-1})\, R_z(\theta_i)\, T_z(d_i)"
-                 if modified else
-                 r"{}^{i-1}T_i = R_z(\theta_i)\, T_z(d_i)\, T_x(a_i)\, R_x(\alpha_i)")
-    if frame_rows:
-        general_text = (r"joint frames: ${}^{i-1}T_i = T(x, y, z)\, R_z(\psi)\, R_y(\vartheta)"
-                        r"\, R_x(\varphi)\, X_i(q_i)$, $X_i$ the rotation about (translation "
-                        r"along) the unit axis $a_i$ of frame $i$")
-        convention_text = (general_text + "." if not dh_rows else
-                           convention_text[:-1] + "; and " + general_text + ":")
-        transform = transform if dh_rows else ""
-    mounting = []
-    for label, origin in (("Base frame in the world frame", robot.base),
-                          ("Tool frame in the last link frame", robot.tool)):
-        if origin is not None:
-            mounting.append(f"{label}: $T({triple(origin.xyz)})$, "
-                            rf"$(\varphi, \vartheta, \psi) = ({triple(origin.rpy)})$.")
+    tables = _parameter_tables(eom, printer, notation)
+    convention_text, transform = _convention(modified, bool(tables["dh_rows"]),
+                                             bool(tables["frame_rows"]))
+    mounting = _mounting(robot, printer, notation)
     environment, columns, lines, note = constant_lines(report, bool(eom.params))
     small = LINE * SMALL_FONT                # the reference blocks are set \small
     node_lines = packed_lines(report.node_equations(small), small)
@@ -313,8 +275,7 @@ def render_report(report, sections, fragment: bool = False) -> str:
         parameters=", ".join(printer.doprint(p) for p in eom.params),
         a_header="a_{i-1}" if modified else "a_i",
         alpha_header=r"\alpha_{i-1}" if modified else r"\alpha_i",
-        dh_rows=dh_rows, frame_rows=frame_rows, mounting=mounting, link_rows=link_rows,
-        friction_rows=friction_rows if has_friction else [],
+        mounting=mounting, **tables,
         method={"lagrange": "Euler--Lagrange (matrix form)", "jacobian": "Jacobian Lagrangian",
                 "newton-euler": "Newton--Euler"}[eom.method],
         legend=notation.legend(printer), digits=digits, sections=rendered,
@@ -323,3 +284,68 @@ def render_report(report, sections, fragment: bool = False) -> str:
         node_lines=node_lines, velocity_terms=any(
             s.title.startswith(("Coriolis", "Centrifugal", "Christoffel", "Joint torques"))
             for s in sections))
+
+
+def _parameter_tables(eom, printer, notation) -> dict:
+    """The rows of the document's tables: DH rows, general joint frames, link inertial data
+    and friction (empty when no link has any), each entry printed."""
+    robot = eom.robot
+    dh_rows, frame_rows, link_rows, friction_rows = [], [], [], []
+
+    def tex(value):
+        return _tex(printer, notation, value)
+
+    def triple(values):
+        return _triple(printer, notation, values)
+
+    for index, link in enumerate(robot.links, start=1):
+        if link.is_general:
+            frame_rows.append({"index": index, "joint": link.joint,
+                               "xyz": triple(link.origin.xyz), "rpy": triple(link.origin.rpy),
+                               "axis": triple(link.axis)})
+        else:
+            q = eom.q[index - 1]
+            dh_rows.append({"index": index, "joint": link.joint, "a": tex(link.a),
+                            "alpha": tex(link.alpha),
+                            "d": tex(link.d + (0 if link.is_revolute else q)),
+                            "theta": tex(link.theta + (q if link.is_revolute else 0))})
+        link_rows.append({"index": index, "mass": tex(link.mass),
+                          "com": [tex(c) for c in link.com],
+                          "inertia": [tex(c) for c in link.inertia]})
+        friction_rows.append({"index": index, "viscous": tex(link.viscous),
+                              "coulomb": tex(link.coulomb),
+                              "motor": tex(link.reflected_motor_inertia)})
+    has_friction = any(link.viscous != 0 or link.coulomb != 0 or link.motor_inertia != 0
+                       for link in robot.links)
+    return {"dh_rows": dh_rows, "frame_rows": frame_rows, "link_rows": link_rows,
+            "friction_rows": friction_rows if has_friction else []}
+
+
+def _convention(modified: bool, dh_rows: bool, frame_rows: bool) -> tuple:
+    """The sentence naming the robot's joint conventions and the DH transform ("" when
+    every joint is in general frames)."""
+    convention_text = ("modified (Craig) Denavit--Hartenberg parameters:" if modified else
+                       "standard Denavit--Hartenberg parameters:")
+    transform = (r"{}^{i-1}T_i = R_x(\alpha_{i-1})\, T_x(a_{i-1})\, R_z(\theta_i)\, T_z(d_i)"
+                 if modified else
+                 r"{}^{i-1}T_i = R_z(\theta_i)\, T_z(d_i)\, T_x(a_i)\, R_x(\alpha_i)")
+    if frame_rows:
+        general_text = (r"joint frames: ${}^{i-1}T_i = T(x, y, z)\, R_z(\psi)\, R_y(\vartheta)"
+                        r"\, R_x(\varphi)\, X_i(q_i)$, $X_i$ the rotation about (translation "
+                        r"along) the unit axis $a_i$ of frame $i$")
+        convention_text = (general_text + "." if not dh_rows else
+                           convention_text[:-1] + "; and " + general_text + ":")
+        transform = transform if dh_rows else ""
+    return convention_text, transform
+
+
+def _mounting(robot, printer, notation) -> list:
+    """Sentences giving the base and tool transforms, where the robot has them."""
+    mounting = []
+    for label, origin in (("Base frame in the world frame", robot.base),
+                          ("Tool frame in the last link frame", robot.tool)):
+        if origin is not None:
+            xyz, rpy = (_triple(printer, notation, v) for v in (origin.xyz, origin.rpy))
+            mounting.append(f"{label}: $T({xyz})$, "
+                            rf"$(\varphi, \vartheta, \psi) = ({rpy})$.")
+    return mounting

@@ -198,14 +198,22 @@ def coriolis_program(robot, q, dq, program: Program | None = None):
     The regrouped inertial parameters of the body frames are used (they leave M, hence
     C, unchanged).  Checked against the closed-form Christoffel C to 1e-12 by the tests.
     """
-    n = robot.dof
     program = program or Program(reserved=[*q, *dq])
-    name = program.name
+    motion = _world_motion(program, robot, body_frames(robot, q), dq)
+    return program, _coriolis_matrix(program, robot.dof, *motion)
 
+
+def _named(program: Program):
     def named(entries):
-        return [name(e) for e in entries]
+        return [program.name(e) for e in entries]
+    return named
 
-    frames = body_frames(robot, q)
+
+def _world_motion(program: Program, robot, frames, dq):
+    """Forward pass in the world frame: per joint its axis s_k, unit twist S_k = (s_k,
+    o_k x s_k) (revolute) or (0, s_k) (prismatic) and its rate dS_k/dt = V_k x S_k, and
+    per body its world-frame body data (:func:`_world_body`); returns the four lists."""
+    name, named = program.name, _named(program)
     zero = [sympy.Integer(0)] * 3
     rotation = [[sympy.Integer(int(a == b)) for b in range(3)] for a in range(3)]
     position = zero
@@ -239,6 +247,13 @@ def coriolis_program(robot, q, dq, program: Program | None = None):
         twists.append(twist)
         rates.append(rate)
         bodies.append(_world_body(program, frames, j, rotation, position, omega, velocity))
+    return axes, twists, rates, bodies
+
+
+def _coriolis_matrix(program: Program, n: int, axes, twists, rates, bodies) -> sympy.Matrix:
+    """Backward pass over the composites of bodies m..n: C_im = S_i . F1 (i <= m) and
+    C_mk = F2 . Sdot_k + F3 . s_k (k < m), as in :func:`coriolis_program`."""
+    named = _named(program)
     matrix = sympy.zeros(n, n)
     composite = None
     for m in reversed(range(n)):
@@ -269,7 +284,7 @@ def coriolis_program(robot, q, dq, program: Program | None = None):
         for k in range(m):
             matrix[m, k] = (_dot(second[0], rates[k][0]) + _dot(second[1], rates[k][1])
                             + _dot(third, axes[k]))
-    return program, matrix
+    return matrix
 
 
 def _inertia_matrix(sigma):

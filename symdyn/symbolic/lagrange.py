@@ -55,86 +55,113 @@ def derive_lagrange(robot, q, dq, show_progress=False) -> dict:
     dict
         ``M`` (n x n), ``christoffel`` (n x n x n lists), ``C`` (n x n), ``g`` (n x 1).
     """
-    n = robot.dof
-    chain = chain_kinematics(robot, q)
-    generators = [joint_generator(link) for link in robot.links]
-    # after[j][i] = (^0B_j)^-1 ^0T_i and beyond[j][i] = (^0B_j Z_j)^-1 ^0T_i
-    # for joint j (0-based) and link number i > j
-    after = [[None] * (n + 1) for _ in range(n)]
-    beyond = [[None] * (n + 1) for _ in range(n)]
-    for j in range(n):
-        product = chain.fixed_after[j]
-        beyond[j][j + 1] = product
-        for i in range(j + 2, n + 1):
-            product = product * chain.local[i - 1]
-            beyond[j][i] = product
-        for i in range(j + 1, n + 1):
-            after[j][i] = chain.motion[j] * beyond[j][i]
+    factors = _Factors(robot, q)
+    mass_matrix = _mass_matrix(factors, robot, show_progress)
+    christoffel = _christoffel(factors, show_progress)
+    coriolis = coriolis_from_christoffel(christoffel, dq)
+    gravity = _gravity(factors, robot)
+    return {"M": mass_matrix, "christoffel": christoffel, "C": coriolis, "g": gravity}
 
-    def lead(a, j):
+
+class _Factors:
+    """The factors of the traces, each formed once: for joint j (0-based) and link number
+    i > j, ``after[j][i]`` = (^0B_j)^-1 ^0T_i and ``beyond[j][i]`` = (^0B_j Z_j)^-1 ^0T_i;
+    the pseudo-inertias J_i; and the first and second derivatives of the link frames in the
+    frame just after joint a."""
+
+    def __init__(self, robot, q):
+        n = self.n = robot.dof
+        self.chain = chain = chain_kinematics(robot, q)
+        self.generators = [joint_generator(link) for link in robot.links]
+        self.pseudo = [pseudo_inertia(link) for link in robot.links]
+        self.after = [[None] * (n + 1) for _ in range(n)]
+        self.beyond = [[None] * (n + 1) for _ in range(n)]
+        for j in range(n):
+            product = chain.fixed_after[j]
+            self.beyond[j][j + 1] = product
+            for i in range(j + 2, n + 1):
+                product = product * chain.local[i - 1]
+                self.beyond[j][i] = product
+            for i in range(j + 1, n + 1):
+                self.after[j][i] = chain.motion[j] * self.beyond[j][i]
+        self._first, self._weighted, self._second = {}, {}, {}
+
+    def lead(self, a, j):
         """(^0B_a Z_a)^-1 ^0B_j Q_j Z_j for joint j >= a (just Q_a when j == a)."""
         if a == j:
-            return generators[a]
-        return beyond[a][j] * chain.fixed_before[j] * generators[j] * chain.motion[j]
+            return self.generators[a]
+        chain = self.chain
+        return (self.beyond[a][j] * chain.fixed_before[j] * self.generators[j]
+                * chain.motion[j])
 
-    def tail(j, link):
+    def tail(self, j, link):
         """(^0B_j Z_j)^-1 ^0T_link."""
-        return beyond[j][link]
+        return self.beyond[j][link]
 
-    first_cache = {}
-
-    def first(a, link, j):
+    def first(self, a, link, j):
         """(^0B_a Z_a)^-1 U_{link, j}, for a <= j < link (Q_j Z_j = Z_j Q_j)."""
         key = (a, link, j)
-        if key not in first_cache:
-            first_cache[key] = lead(a, j) * tail(j, link)
-        return first_cache[key]
+        if key not in self._first:
+            self._first[key] = self.lead(a, j) * self.tail(j, link)
+        return self._first[key]
 
-    pseudo = [pseudo_inertia(link) for link in robot.links]
-    weighted_cache = {}
-
-    def weighted(a, link, i):
+    def weighted(self, a, link, i):
         """J_link ((^0B_a)^-1 U_{link, i})^T."""
         key = (a, link, i)
-        if key not in weighted_cache:
-            weighted_cache[key] = pseudo[link - 1] * first(a, link, i).T
-        return weighted_cache[key]
+        if key not in self._weighted:
+            self._weighted[key] = self.pseudo[link - 1] * self.first(a, link, i).T
+        return self._weighted[key]
 
+    def second(self, a, k, m, link):
+        """(^0B_a Z_a)^-1 U_{link, k, m}, for a <= k <= m < link."""
+        key = (a, k, m, link)
+        if key not in self._second:
+            if k == m:
+                value = self.lead(a, k) * self.generators[k] * self.tail(k, link)
+            else:
+                value = self.lead(a, k) * self.lead(k, m) * self.tail(m, link)
+            self._second[key] = value
+        return self._second[key]
+
+
+def _mass_matrix(factors: _Factors, robot, show_progress) -> sympy.Matrix:
+    """M_ij = sum_{k > max(i, j)} Tr(U_kj J_k U_ki^T) (+ the motor inertia on the diagonal)."""
+    n = factors.n
     mass_matrix = sympy.zeros(n, n)
     for i in progress(range(n), "M", show_progress):
         for j in range(i, n):
-            terms = [trace_of_product(first(i, k, j), weighted(i, k, i))
+            terms = [trace_of_product(factors.first(i, k, j), factors.weighted(i, k, i))
                      for k in range(j + 1, n + 1)]
             mass_matrix[i, j] = mass_matrix[j, i] = sympy.Add(*terms)
     for i, link in enumerate(robot.links):
         mass_matrix[i, i] += link.reflected_motor_inertia
+    return mass_matrix
 
+
+def _christoffel(factors: _Factors, show_progress) -> list:
+    """c_ikm = sum_{j > max(i, k, m)} Tr(U_jkm J_j U_ji^T), n x n x n nested lists."""
+    n = factors.n
     christoffel = [[[sympy.Integer(0)] * n for _ in range(n)] for _ in range(n)]
-    second_cache = {}
     for i in progress(range(n), "Christoffel", show_progress):
         for k in range(n):
             for m in range(k, n):
                 a = min(i, k)
-                terms = []
-                for link_number in range(max(i, m) + 1, n + 1):
-                    key = (a, k, m, link_number)
-                    if key not in second_cache:
-                        if k == m:
-                            second = lead(a, k) * generators[k] * tail(k, link_number)
-                        else:
-                            second = lead(a, k) * lead(k, m) * tail(m, link_number)
-                        second_cache[key] = second
-                    terms.append(trace_of_product(second_cache[key],
-                                                  weighted(a, link_number, i)))
+                terms = [trace_of_product(factors.second(a, k, m, link_number),
+                                          factors.weighted(a, link_number, i))
+                         for link_number in range(max(i, m) + 1, n + 1)]
                 christoffel[i][k][m] = christoffel[i][m][k] = sympy.Add(*terms)
-    coriolis = coriolis_from_christoffel(christoffel, dq)
+    return christoffel
 
+
+def _gravity(factors: _Factors, robot) -> sympy.Matrix:
+    """g_i = - sum_{j > i} m_j g0^T U_ji rbar_j, n x 1."""
+    n = factors.n
     gravity_vector = sympy.Matrix([[*robot.gravity, 0]])
     gravity = sympy.zeros(n, 1)
     for i in range(n):
-        lead = gravity_vector * chain.joint_frames[i] * generators[i]
+        row = gravity_vector * factors.chain.joint_frames[i] * factors.generators[i]
         moment = sympy.zeros(4, 1)
         for link_number in range(i + 1, n + 1):
-            moment += after[i][link_number] * pseudo[link_number - 1][:, 3]   # m_j rbar_j
-        gravity[i, 0] = -(lead * moment)[0, 0]
-    return {"M": mass_matrix, "christoffel": christoffel, "C": coriolis, "g": gravity}
+            moment += factors.after[i][link_number] * factors.pseudo[link_number - 1][:, 3]
+        gravity[i, 0] = -(row * moment)[0, 0]
+    return gravity
