@@ -10,12 +10,72 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "symdyn"
 
+ARCHITECTURE = ROOT / "docs" / "ARCHITECTURE.md"
+IMPORT_COLUMN = "may import"
+
+
+def _cells(line: str) -> list:
+    return [cell.strip() for cell in line.strip().strip("|").split("|")]
+
+
+def read_layer_table(text: str):
+    """The layer table of docs/ARCHITECTURE.md as data.
+
+    Returns
+    -------
+    ranks : dict
+        layer -> rank (``base`` for the plain modules of rank 0, ``root`` for
+        ``symdyn/__init__.py``, else the subpackage's name).
+    base_modules : set
+        The plain modules of the base layer.
+    allowed : dict
+        layer -> (layers it may import, whether the column lists them exactly); ``X and
+        below``, ``everything below`` and ``everything`` are ranges (not exact).
+    """
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines)
+                 if line.startswith("|") and IMPORT_COLUMN in _cells(line))
+    header = _cells(lines[start])
+    column = header.index(IMPORT_COLUMN)
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        cells = _cells(line)
+        rows.append((int(cells[0]), cells[1], cells[column]))
+    ranks, base_modules, columns = {}, set(), {}
+    for rank, package, imports in rows:
+        if package.startswith("base"):
+            name = "base"
+            base_modules = set(re.findall(r"`(\w+)`", package))
+        elif package == "`symdyn/__init__.py`":
+            name = "root"
+        else:
+            name = re.fullmatch(r"`(\w+)/`", package).group(1)
+        ranks[name], columns[name] = rank, imports
+    allowed = {}
+    for name, imports in columns.items():
+        below = {layer for layer, rank in ranks.items() if rank < ranks[name]}
+        notes_removed = re.sub(r"\([^)]*\)", "", imports)
+        if re.match(r"everything( below)?\b", notes_removed.strip()):
+            allowed[name] = (below, False)
+            continue
+        named, exact = set(), True
+        for word in re.findall(r"[a-z]+(?: and below)?", notes_removed):
+            layer = word.split()[0]
+            if layer not in ranks:
+                continue
+            if word.endswith("and below"):
+                named |= {other for other in below if ranks[other] <= ranks[layer]}
+                exact = False
+            else:
+                named.add(layer)
+        allowed[name] = (named, exact)
+    return ranks, base_modules, allowed
+
+
 # docs/ARCHITECTURE.md: a module may import its own package and packages of lower rank
-RANKS = {"base": 0, "model": 1, "runtime": 1, "io": 2, "symbolic": 3, "programs": 4,
-         "codegen": 5, "numeric": 6, "checks": 7, "sim": 7, "latex": 7, "identification": 7,
-         "bench": 8,
-         "cli": 9, "root": 10}
-BASE_MODULES = {"_version", "errors", "files", "registry", "progress"}
+RANKS, BASE_MODULES, ALLOWED = read_layer_table(ARCHITECTURE.read_text())
 
 
 def module_name(path: Path) -> str:
@@ -118,6 +178,54 @@ def test_no_import_cycles():
         if node not in index:
             visit(node)
     assert not cycles, f"import cycles: {cycles}"
+
+
+def imported_layers() -> dict:
+    """layer -> the other layers its modules import."""
+    found = {name: set() for name in RANKS}
+    for name, targets in graph().items():
+        mine = layer(name)
+        found[mine] |= {layer(target) for target in targets} - {mine}
+    return found
+
+
+def test_the_table_names_only_lower_layers():
+    wrong = [f"{name} may import {other}" for name, (named, _) in ALLOWED.items()
+             for other in named if RANKS[other] >= RANKS[name]]
+    assert not wrong, wrong
+
+
+def test_imports_match_the_may_import_column():
+    """Every layer imports only what its row of docs/ARCHITECTURE.md names (base is open to
+    all), and a row that lists layers by name lists none that the layer does not import."""
+    problems = []
+    for name, imported in imported_layers().items():
+        named, exact = ALLOWED[name]
+        extra = imported - named - {"base"}
+        if extra:
+            problems.append(f"{name} imports {sorted(extra)}, not in its 'may import' column")
+        if exact and named - imported - {"base"}:
+            problems.append(f"{name}'s 'may import' column names {sorted(named - imported)}, "
+                            "which it does not import")
+    assert not problems, "\n".join(problems)
+
+
+def test_the_table_reader_reads_each_form():
+    text = """| rank | package | the idea | may import |
+|---|---|---|---|
+| 0 | base: `errors` | errors | the standard library (and tqdm) |
+| 1 | `model/` | models | base |
+| 2 | `io/` | formats | model (and numpy) |
+| 3 | `codegen/` | code | io and below |
+| 4 | `cli/` | commands | everything below |
+"""
+    ranks, base_modules, allowed = read_layer_table(text)
+    assert ranks == {"base": 0, "model": 1, "io": 2, "codegen": 3, "cli": 4}
+    assert base_modules == {"errors"}
+    assert allowed["model"] == ({"base"}, True)
+    assert allowed["io"] == ({"model"}, True)
+    assert allowed["codegen"] == ({"base", "model", "io"}, False)
+    assert allowed["cli"] == ({"base", "model", "io", "codegen"}, False)
 
 
 def test_the_architecture_test_sees_an_upward_import(tmp_path):
