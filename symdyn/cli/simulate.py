@@ -46,13 +46,8 @@ def simulate_manipulator(robot, name, options) -> None:
     if reference is not None:
         errors = [np.abs(reference(t)[0] - q).max() for t, q in zip(trajectory.t, trajectory.q)]
         click.echo(f"tracking error at the end {errors[-1]:.3e}, max {max(errors):.3e}")
-    if options["output"]:
-        trajectory.to_csv(options["output"])
-        click.echo(f"wrote {options['output']}")
-    if options["plot_path"]:
-        plot_trajectory(trajectory, options["plot_path"],
-                        f"{robot.name}: {method}, dt = {dt:g} s")
-        click.echo(f"wrote {options['plot_path']}")
+    _write_outputs(trajectory, options, plot_trajectory,
+                   f"{robot.name}: {method}, dt = {dt:g} s")
 
 
 def simulate_quadrotor(quadrotor, name, options) -> None:
@@ -68,12 +63,17 @@ def simulate_quadrotor(quadrotor, name, options) -> None:
     click.echo(f"final position {final[0]: .4f} {final[1]: .4f} {final[2]: .4f} m, "
                f"yaw {final[5]: .4f} rad (targets z = {climb:g}, yaw = {yaw:g})")
     click.echo(f"rotor speeds {flight.u.min():.0f} .. {flight.u.max():.0f} rad/s")
+    _write_outputs(flight, options, plot_flight,
+                   f"{quadrotor.name}: altitude and yaw steps, LQR")
+
+
+def _write_outputs(result, options, plot, title: str) -> None:
+    """The CSV (``--output``) and the plot (``--plot``) of a simulation, where asked for."""
     if options["output"]:
-        flight.to_csv(options["output"])
+        result.to_csv(options["output"])
         click.echo(f"wrote {options['output']}")
     if options["plot_path"]:
-        plot_flight(flight, options["plot_path"],
-                    f"{quadrotor.name}: altitude and yaw steps, LQR")
+        plot(result, options["plot_path"], title)
         click.echo(f"wrote {options['plot_path']}")
 
 
