@@ -90,12 +90,16 @@ class EnergyWatch:
     def drifted(self, kinetic, potential, work, flow):
         """Update the scale with one step's energies (J) and return whether (for a batch:
         which) the balance drifted past the tolerance (never, for an infinite one)."""
-        self.scale = np.maximum.reduce([self.scale, np.abs(kinetic),
-                                        np.abs(potential - self.potential0), np.abs(work),
-                                        flow])
+        if np.ndim(kinetic) == 0:            # one state: plain floats, no array overhead
+            self.scale = max(self.scale, abs(kinetic), abs(potential - self.potential0),
+                             abs(work), flow)
+        else:
+            self.scale = np.maximum.reduce([self.scale, np.abs(kinetic),
+                                            np.abs(potential - self.potential0), np.abs(work),
+                                            flow])
         if not np.isfinite(self.tolerance):
             return np.zeros(np.shape(kinetic), dtype=bool)
-        return np.abs(self.residual(kinetic, potential, work)) > (
+        return abs(self.residual(kinetic, potential, work)) > (
             self.tolerance * self.scale + self.floor)
 
     def residual(self, kinetic, potential, work):
