@@ -41,9 +41,10 @@ _LAZY = {
     "Trajectory": "symdyn.sim.simulation",
     "energy": "symdyn.sim.simulation",
     "simulate": "symdyn.sim.simulation",
+    "show": "symdyn.view",
 }
 _SUBPACKAGES = ("model", "io", "symbolic", "programs", "codegen", "runtime", "numeric",
-                "checks", "sim", "latex", "identification", "bench", "cli")
+                "checks", "sim", "latex", "identification", "view", "bench", "cli")
 
 
 def _generated_folder(name_or_path):
@@ -74,5 +75,5 @@ __all__ = [
     "InputShapeError", "Link", "METHODS", "OutputError", "Quadrotor", "Robot",
     "RobotFileError", "SymdynError", "SimulationError", "Trajectory", "base_parameters",
     "bundled_robot_names", "derive", "emit", "emit_base_regressor", "energy", "excite",
-    "identify", "load_robot", "rnea", "runtime", "simulate", "__version__",
+    "identify", "load_robot", "rnea", "runtime", "show", "simulate", "__version__",
 ]

@@ -13,6 +13,7 @@ PACKAGE = ROOT / "symdyn"
 # docs/ARCHITECTURE.md: a module may import its own package and packages of lower rank
 RANKS = {"base": 0, "model": 1, "runtime": 1, "io": 2, "symbolic": 3, "programs": 4,
          "codegen": 5, "numeric": 6, "checks": 7, "sim": 7, "latex": 7, "identification": 7,
+         "view": 7,
          "bench": 8,
          "cli": 9, "root": 10}
 BASE_MODULES = {"_version", "errors", "files", "registry", "progress"}

@@ -6,7 +6,7 @@ Exit status: 0 on success, 1 when a check fails, 2 on bad input.  Errors are one
 stderr, never a traceback.
 """
 from . import (bench, convert, derive, emit, evaluate, excite, identify, latex,  # noqa: F401
-               regressor, robots, simulate, verify)
+               regressor, robots, show, simulate, verify)
 from .common import main
 
 __all__ = ["main"]

@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import shutil
+from pathlib import Path
 
 import click
 
 from ..errors import SymdynError, bounded_repr
 from ..latex import DEFAULT_DIGITS, DEFAULT_ITEMS, ITEMS, compile_pdf, write_latex
 from ..symbolic.derivation import derive as derive_equations
+from ..view import model_of, scene_of, write_picture
 from .common import NON_NEGATIVE, load_model, main, method_option, robot_options
 
 
@@ -29,8 +31,12 @@ from .common import NON_NEGATIVE, load_model, main, method_option, robot_options
 @click.option("--fragment", is_flag=True, help="Only the equations, to \\input elsewhere.")
 @click.option("--budget", type=NON_NEGATIVE, default=60.0, show_default=True,
               help="Seconds allowed for simplification (quadrotor documents).")
+@click.option("--figure", is_flag=True,
+              help="Add a picture of the robot at rest with its frames (OUTPUT_figure.png, "
+                   "drawn with matplotlib).")
 @method_option
-def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget, method):
+def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget, method,
+          figure):
     """Write ROBOT's equations as a LaTeX document (or fragment)."""
     items = [w.strip() for w in what.split(",") if w.strip()]
     for item in items:
@@ -45,9 +51,14 @@ def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget,
         raise SymdynError("--pdf needs pdflatex or latexmk (Debian: apt-get install "
                           "texlive-latex-base texlive-latex-recommended)")
     model = load_model(robot)
+    picture = None
+    if figure:
+        picture = Path(output).with_name(Path(output).stem + "_figure.png")
+        click.echo(f"wrote {write_picture(scene_of(model_of(model)), picture)}")
     eom = derive_equations(model, method, show_progress=True)
     path = write_latex(eom, output, what=tuple(items), fragment=fragment, simplify=simplify,
-                       budget_seconds=budget, digits=digits, grouped=grouped)
+                       budget_seconds=budget, digits=digits, grouped=grouped,
+                       figure=None if picture is None else picture.name)
     click.echo(f"wrote {path}")
     if pdf:
         click.echo(f"wrote {compile_pdf(path)}")

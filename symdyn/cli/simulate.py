@@ -2,17 +2,27 @@
 quadrotor flying an altitude and yaw step under LQR (each kind's scenario)."""
 from __future__ import annotations
 
+import shutil
+from pathlib import Path
+
 import click
 import numpy as np
 
 from .. import registry
-from ..errors import SymdynError
+from ..errors import SymdynError, bounded_repr
 from ..runtime import BACKENDS, load
 from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_simulation
 from ..sim import step_scenario
 from .common import (FINITE, POSITIVE, load_model, main, parse_numbers, parse_parameters,
                      parse_vector, robot_options)
+from ..view import Motion, model_of, scene_of, write_animation
 from .plots import plot_flight, plot_trajectory, require_matplotlib
+
+
+def write_motion(model, t, coordinates, path, parameters=None) -> None:
+    """``--animate``: the motion as a page with a timeline or an MP4/GIF (symdyn.view)."""
+    scene = scene_of(model_of(model, parameters or None))
+    click.echo(f"wrote {write_animation(scene, Motion(t, coordinates), path)}")
 
 
 def simulate_manipulator(robot, name, options) -> None:
@@ -53,6 +63,8 @@ def simulate_manipulator(robot, name, options) -> None:
         plot_trajectory(trajectory, options["plot_path"],
                         f"{robot.name}: {method}, dt = {dt:g} s")
         click.echo(f"wrote {options['plot_path']}")
+    if options["animate"]:
+        write_motion(robot, trajectory.t, trajectory.q, options["animate"], parameters)
 
 
 def simulate_quadrotor(quadrotor, name, options) -> None:
@@ -75,6 +87,8 @@ def simulate_quadrotor(quadrotor, name, options) -> None:
         plot_flight(flight, options["plot_path"],
                     f"{quadrotor.name}: altitude and yaw steps, LQR")
         click.echo(f"wrote {options['plot_path']}")
+    if options["animate"]:             # the base moves: position and ZYX angles
+        write_motion(quadrotor, flight.t, flight.x[:, :6], options["animate"], parameters)
 
 
 registry.register("manipulator", simulate=simulate_manipulator)
@@ -100,6 +114,9 @@ registry.register("quadrotor", simulate=simulate_quadrotor)
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Trajectory CSV.")
 @click.option("--plot", "plot_path", type=click.Path(dir_okay=False),
               help="PNG of q, dq, tau against time (needs matplotlib).")
+@click.option("--animate", type=click.Path(dir_okay=False),
+              help="The motion in 3-D: .html (the viewer with a timeline), .mp4 (needs "
+                   "ffmpeg) or .gif (matplotlib).")
 @click.option("--climb", type=FINITE, default=1.0, show_default=True,
               help="Quadrotors: altitude step (m) at t = 0.5 s.")
 @click.option("--yaw", type=FINITE, default=0.5, show_default=True,
@@ -107,6 +124,13 @@ registry.register("quadrotor", simulate=simulate_quadrotor)
 def simulate(robot, plot_path, **options):
     """Simulate ROBOT with its generated code: zero/constant torque or computed torque;
     a quadrotor flies an altitude and yaw step under LQR."""
+    animate = options["animate"]
+    if animate and Path(animate).suffix.lower() not in (".html", ".htm", ".mp4", ".gif"):
+        raise SymdynError(f"--animate: expected a .html, .mp4 or .gif file, got "
+                          f"{bounded_repr(animate)}")
+    if animate and Path(animate).suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
+        raise SymdynError("--animate .mp4 needs ffmpeg (Debian: apt-get install ffmpeg); "
+                          ".gif and .html need nothing more")
     model = load_model(robot)
     if plot_path:
         require_matplotlib()

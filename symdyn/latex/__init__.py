@@ -22,7 +22,8 @@ registry.register("quadrotor", latex=render_quadrotor_latex)
 
 def render_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False, simplify: bool = True,
                  budget_seconds: float = 60.0, max_terms: int = 120,
-                 digits: int = DEFAULT_DIGITS, grouped: bool = True) -> str:
+                 digits: int = DEFAULT_DIGITS, grouped: bool = True,
+                 figure: str | None = None) -> str:
     """The LaTeX text of ``eom``'s equations (a document, or a fragment to ``\\input``).
 
     Parameters
@@ -46,11 +47,14 @@ def render_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False, simplify: bool
         Write a manipulator's entries in grouped constants Ī_k, ḡ_k (listed once with
         their values, or their expressions in the link parameters); else every coefficient
         in place.
+    figure : str, optional
+        A picture of the robot at rest (a file name relative to the document, e.g. from
+        :func:`symdyn.view.write_picture`), included as a figure (with ``graphicx``).
     """
     render = registry.slot(eom, "latex", "LaTeX export")
     return render(eom, what=what, fragment=fragment, simplify=simplify,
                   budget_seconds=budget_seconds, max_terms=max_terms, digits=digits,
-                  grouped=grouped)
+                  grouped=grouped, figure=figure)
 
 
 def write_latex(eom, path, **options) -> Path:

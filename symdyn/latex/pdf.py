@@ -29,7 +29,9 @@ def compile_pdf(tex_path, engine: str | None = None, timeout: float = 300) -> Pa
                     f"-output-directory={folder}", str(tex_path)] if engine.endswith("latexmk")
                    else [engine, "-interaction=nonstopmode", "-halt-on-error",
                          f"-output-directory={folder}", str(tex_path)])
-        result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+        # in the document's folder, so that its \includegraphics names resolve
+        result = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
+                                cwd=tex_path.parent)
         log_path = Path(folder) / (tex_path.stem + ".log")
         log_text = log_path.read_text(errors="replace") if log_path.exists() else result.stdout
         pdf = Path(folder) / (tex_path.stem + ".pdf")

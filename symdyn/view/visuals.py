@@ -1,0 +1,241 @@
+"""The ``<visual>`` elements of a URDF file: their geometry, origin, colour and mesh files.
+
+The dynamics reader (:mod:`symdyn.io.urdf`) never reads geometry; the viewer reads it here,
+from the same file, with the same care: the standard library's ``xml.etree`` (expat), no
+DOCTYPE or entity declarations, a bounded file size.  A mesh ``filename`` is found
+
+- ``package://PKG/REST``: under each ``--mesh-path`` folder M as ``M/PKG/REST`` or
+  ``M/REST``, under each folder of ``ROS_PACKAGE_PATH`` likewise, then in the folders above
+  the URDF (``A/PKG/REST``, or ``A/REST`` where A itself is called PKG);
+- ``file:///ABS`` or an absolute path: as given;
+- a relative path: next to the URDF, then under each mesh-path folder.
+
+Only STL, COLLADA (``.dae``) and Wavefront OBJ files are embedded, each at most
+``MAX_MESH_BYTES``; a mesh that is not found (or too large, or of another format) is
+reported and its link drawn as a simple solid instead.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from urllib.parse import unquote
+from xml.etree import ElementTree
+
+import numpy as np
+
+from ..errors import RobotFileError
+
+log = logging.getLogger(__name__)
+
+#: the URDF file itself (as symdyn.io's loader)
+MAX_URDF_BYTES = 1_000_000
+#: one mesh file
+MAX_MESH_BYTES = 64_000_000
+MESH_FORMATS = {".stl": "stl", ".dae": "dae", ".obj": "obj"}
+_DECLARATION = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+
+
+@dataclass(frozen=True)
+class Visual:
+    """One ``<visual>`` of a URDF link.
+
+    Attributes
+    ----------
+    link : str
+        The URDF link it belongs to.
+    origin : ndarray, (4, 4)
+        Its pose in the link frame.
+    shape : {"box", "cylinder", "sphere", "mesh"}
+    size : tuple of float
+        box: (x, y, z) edge lengths; cylinder: (radius, length) along z; sphere: (radius,);
+        mesh: the (x, y, z) scale.  Metres.
+    mesh : Path or None
+        The mesh file found (None for primitives, or when not found).
+    filename : str
+        The mesh's ``filename`` as written in the URDF ("" for primitives).
+    colour : tuple of 4 float or None
+        RGBA in [0, 1] from the visual's ``<material>`` (or the robot's material of that
+        name).
+    """
+
+    link: str
+    origin: np.ndarray
+    shape: str
+    size: tuple
+    mesh: Path | None = None
+    filename: str = ""
+    colour: tuple | None = None
+
+    @property
+    def mesh_format(self) -> str | None:
+        return None if self.mesh is None else MESH_FORMATS[self.mesh.suffix.lower()]
+
+
+def _fail(label, message):
+    raise RobotFileError(message, path=label)
+
+
+def _numbers(text, count, label, where, default):
+    if text is None:
+        return default
+    parts = text.split()
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        _fail(label, f"{where}: expected {count} numbers, got {text[:80]!r}")
+    if len(values) != count or not all(np.isfinite(values)):
+        _fail(label, f"{where}: expected {count} finite numbers, got {text[:80]!r}")
+    return values
+
+
+def origin_matrix(xyz, rpy) -> np.ndarray:
+    """Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll) (URDF's ``<origin>``), 4x4."""
+    roll, pitch, yaw = rpy
+    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
+                              np.cos(yaw), np.sin(yaw))
+    matrix = np.eye(4)
+    matrix[:3, :3] = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]]) @ \
+        np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]]) @ \
+        np.array([[1.0, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    matrix[:3, 3] = xyz
+    return matrix
+
+
+def parse_urdf_xml(path) -> ElementTree.Element:
+    """The ``<robot>`` element of a URDF file, read with the dynamics reader's limits
+    (no DOCTYPE or entities, at most ``MAX_URDF_BYTES``)."""
+    path = Path(path)
+    label = str(path)
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_URDF_BYTES + 1)
+    except OSError as error:
+        _fail(label, f"cannot read the file: {error.strerror or error}")
+    if len(raw) > MAX_URDF_BYTES:
+        _fail(label, "file is larger than 1 MB")
+    text = raw.decode("utf-8", errors="replace")
+    if _DECLARATION.search(text):
+        _fail(label, "DOCTYPE and entity declarations are not allowed in a URDF file")
+    try:
+        root = ElementTree.fromstring(text)
+    except ElementTree.ParseError as error:
+        _fail(label, f"not valid XML: {error}")
+    if root.tag != "robot":
+        _fail(label, f"expected a <robot> element at the top, got <{root.tag}>")
+    return root
+
+
+def _colour(element, materials, label, where):
+    if element is None:
+        return None
+    colour = element.find("color")
+    if colour is not None:
+        return _numbers(colour.get("rgba"), 4, label, f"{where}.material.color.rgba", None)
+    return materials.get(element.get("name"))
+
+
+def search_folders(mesh_paths=()) -> list:
+    """The ``--mesh-path`` folders, then those of ``ROS_PACKAGE_PATH``."""
+    folders = [Path(p) for p in mesh_paths]
+    folders += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    return folders
+
+
+def resolve_mesh(filename: str, urdf_folder: Path, folders) -> Path | None:
+    """The mesh file a URDF ``filename`` names (see the module docstring), or None."""
+    candidates = []
+    if filename.startswith("package://"):
+        package, _, rest = unquote(filename[len("package://"):]).partition("/")
+        for folder in folders:
+            candidates += [folder / package / rest, folder / rest]
+        for above in (urdf_folder, *urdf_folder.parents):
+            candidates.append(above / package / rest)
+            if above.name == package:
+                candidates.append(above / rest)
+    elif filename.startswith("file://"):
+        candidates.append(Path(unquote(filename[len("file://"):])))
+    elif Path(filename).is_absolute():
+        candidates.append(Path(filename))
+    else:
+        candidates.append(urdf_folder / filename)
+        candidates += [folder / filename for folder in folders]
+    for candidate in candidates:
+        try:
+            if candidate.is_file():
+                return candidate.resolve()
+        except OSError:
+            continue
+    return None
+
+
+def read_visuals(path, mesh_paths=()) -> tuple[list, list]:
+    """The visuals of every link of the URDF file ``path``.
+
+    Returns
+    -------
+    visuals : list of Visual
+    missing : list of str
+        One line per mesh that could not be used (not found, too large, unknown format).
+    """
+    path = Path(path)
+    label = str(path)
+    root = parse_urdf_xml(path)
+    folders = search_folders(mesh_paths)
+    materials = {}
+    for element in root.findall("material"):
+        colour = element.find("color")
+        if element.get("name") and colour is not None:
+            materials[element.get("name")] = _numbers(colour.get("rgba"), 4, label,
+                                                      f"material {element.get('name')!r}", None)
+    visuals, missing = [], []
+    for link in root.findall("link"):
+        name = link.get("name") or ""
+        for index, visual in enumerate(link.findall("visual")):
+            where = f"link {name!r}: visual {index + 1}"
+            origin_element = visual.find("origin")
+            xyz = _numbers(None if origin_element is None else origin_element.get("xyz"), 3,
+                           label, f"{where}.origin.xyz", (0.0, 0.0, 0.0))
+            rpy = _numbers(None if origin_element is None else origin_element.get("rpy"), 3,
+                           label, f"{where}.origin.rpy", (0.0, 0.0, 0.0))
+            colour = _colour(visual.find("material"), materials, label, where)
+            geometry = visual.find("geometry")
+            if geometry is None or not len(geometry):
+                continue
+            shape = geometry[0]
+            origin = origin_matrix(xyz, rpy)
+            if shape.tag == "box":
+                size = _numbers(shape.get("size"), 3, label, f"{where}.box.size", None)
+                if size is not None:
+                    visuals.append(Visual(name, origin, "box", size, colour=colour))
+            elif shape.tag == "cylinder":
+                radius = _numbers(shape.get("radius"), 1, label, f"{where}.cylinder.radius",
+                                  (0.0,))
+                length = _numbers(shape.get("length"), 1, label, f"{where}.cylinder.length",
+                                  (0.0,))
+                visuals.append(Visual(name, origin, "cylinder", radius + length, colour=colour))
+            elif shape.tag == "sphere":
+                radius = _numbers(shape.get("radius"), 1, label, f"{where}.sphere.radius",
+                                  (0.0,))
+                visuals.append(Visual(name, origin, "sphere", radius, colour=colour))
+            elif shape.tag == "mesh":
+                filename = shape.get("filename") or ""
+                scale = _numbers(shape.get("scale"), 3, label, f"{where}.mesh.scale",
+                                 (1.0, 1.0, 1.0))
+                found = resolve_mesh(filename, path.parent, folders) if filename else None
+                problem = None
+                if found is None:
+                    problem = "not found"
+                elif found.suffix.lower() not in MESH_FORMATS:
+                    problem = f"format {found.suffix} not shown (STL, DAE, OBJ are)"
+                elif found.stat().st_size > MAX_MESH_BYTES:
+                    problem = f"larger than {MAX_MESH_BYTES // 1_000_000} MB"
+                if problem is not None:
+                    missing.append(f"{where}: mesh {filename!r} {problem}")
+                    found = None
+                visuals.append(Visual(name, origin, "mesh", scale, found, filename, colour))
+    for line in missing:
+        log.warning("%s: %s", label, line)
+    return visuals, missing
