@@ -15,36 +15,15 @@ from click.testing import CliRunner
 import symdyn
 from symdyn.cli import main
 from symdyn.errors import RobotFileError, SymdynError
-from symdyn.symbolic.kinematics import forward_kinematics
 from symdyn.symbolic.kinematics import frame_pose as symbolic_frame_pose
-from symdyn.view import Motion, model_of, scene_of, write_animation, write_picture, write_view
+from symdyn.view import Motion, scene_of, write_animation, write_picture, write_view
 from symdyn.view.page import scene_data
 from symdyn.view.visuals import read_visuals, resolve_mesh
 
+from view_helpers import example_robot_data, symbolic_fk
+
 DATA = Path(__file__).parent / "data"
 MANIPULATORS = ("puma560", "panda", "scara", "ur5", "ur5_urdf")
-
-
-def example_robot_data():
-    """The folder of example-robot-data's robots (the test extra), or skip."""
-    try:
-        import example_robot_data  # noqa: F401
-    except ImportError:
-        pass
-    import importlib.util
-    spec = importlib.util.find_spec("cmeel")
-    roots = [Path(p) for p in __import__("sys").path if p]
-    for root in roots:
-        folder = root / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-        if folder.is_dir():
-            return folder
-    pytest.skip(f"example-robot-data is not installed (pip install example-robot-data; "
-                f"cmeel found: {spec is not None})")
-
-
-def symbolic_fk(robot, q) -> np.ndarray:
-    pose = forward_kinematics(robot, [sympy.Float(v, 30) for v in q])
-    return np.array(pose.evalf(30).tolist(), dtype=float)
 
 
 @pytest.mark.parametrize("name", MANIPULATORS)

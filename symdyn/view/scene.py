@@ -272,7 +272,8 @@ def manipulator_scene(robot, q=None, mesh_paths=(), meshes: bool = True) -> Scen
             points = [base_pose[:3, 3], frames.constant[0][:3, 3]]
         else:
             joint = joints[k - 1]
-            label = f"{bodies[k]}, moved by {joint.name} ({'prismatic' if joint.prismatic else 'revolute'})"
+            kind_text = "prismatic" if joint.prismatic else "revolute"
+            label = f"{bodies[k]}, moved by {joint.name} ({kind_text})"
             kind, size = ("box", (1.6 * radius, 1.6 * radius, 3.2 * radius)) if joint.prismatic \
                 else ("cylinder", (1.3 * radius, 3.2 * radius))
             pose = _along(joint.axis)
