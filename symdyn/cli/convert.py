@@ -12,7 +12,8 @@ from ..errors import SymdynError
 from ..io.reader import NAME_PATTERN
 from ..io.robot_writer import robot_to_yaml
 from ..model.general_form import general_form
-from .common import load_model, main, robot_options, write_or_print
+from ..view import scene_of, write_view
+from .common import load_model, main, robot_options, robot_options_given, write_or_print
 
 
 def convert_manipulator(robot, general: bool) -> str:
@@ -36,7 +37,9 @@ registry.register("manipulator", convert=convert_manipulator)
 @click.option("--general", is_flag=True,
               help="Write DH rows as general joint frames (origin, axis) too.")
 @click.option("--name", help="The robot's name in the file ([a-z][a-z0-9_]*).")
-def convert(robot, output, general, name):
+@click.option("--view", "view_path", type=click.Path(dir_okay=False),
+              help="Also write the robot's 3-D view (an .html page, as symdyn show).")
+def convert(robot, output, general, name, view_path):
     """Write ROBOT (e.g. arm.urdf --tip tool0) as a YAML robot file."""
     model = load_model(robot)
     if name is not None:
@@ -44,4 +47,11 @@ def convert(robot, output, general, name):
             raise SymdynError(f"--name: expected [a-z][a-z0-9_]*, got {name!r}")
         model = replace(model, name=name)
     text = registry.slot(model, "convert", "'convert'")(model, general)
+    scene = scene_of(model) if view_path else None          # its errors before any writing
     write_or_print(text, output)
+    if view_path:
+        click.echo(f"wrote {write_view(scene, view_path)} (the robot as read; open it in a "
+                   "browser)", err=True)
+    elif output:
+        same = " (with the same --base, --tip, --lock)" if robot_options_given() else ""
+        click.echo(f"see it in 3-D: symdyn show {robot} --open{same}", err=True)

@@ -38,8 +38,6 @@ def show(robot, q_text, output, mesh_paths, no_meshes, params_text, open_page):
     model = model_of(model, parameters)
     scene = scene_of(model, mesh_paths, meshes=not no_meshes)
     q = parse_vector(q_text, len(scene.coordinates), "--q")
-    for line in scene.missing:
-        click.echo(f"symdyn: warning: {line}; drawn as a simple solid", err=True)
     output = output or f"{model.name}_view.html"
     suffix = Path(output).suffix.lower()
     if suffix in PICTURE_SUFFIXES:

@@ -36,7 +36,7 @@ html, body { margin: 0; height: 100%; font: 13px system-ui, sans-serif; color: #
 #panel { position: absolute; top: 8px; left: 8px; background: rgba(255,255,255,0.88);
          padding: 8px 10px; border-radius: 6px; max-height: 92vh; overflow: auto;
          box-shadow: 0 1px 4px rgba(0,0,0,0.2); }
-#panel h1 { font-size: 14px; margin: 0 0 6px 0; }
+#panel summary { font-size: 14px; margin: 0 0 6px 0; cursor: pointer; }
 #toggles label { display: block; }
 .slider { display: grid; grid-template-columns: 9em 12em 6em; align-items: center; gap: 4px; }
 .slider span:first-child { overflow: hidden; text-overflow: ellipsis; white-space: nowrap; }
@@ -50,14 +50,14 @@ html, body { margin: 0; height: 100%; font: 13px system-ui, sans-serif; color: #
 """
 
 _BODY = """<div id="viewport"></div>
-<div id="panel"><h1>{title}</h1>
+<div id="panel"><details open><summary><b>{title}</b></summary>
 <div id="toggles"></div>
 <div id="sliders"></div>
 <div id="motion"><button id="play">play</button>
 <select id="speed"><option value="0.25">0.25x</option><option value="0.5">0.5x</option>
 <option value="1" selected>1x</option><option value="2">2x</option><option value="4">4x</option>
 </select> <span id="time"></span><br><input id="timeline" type="range" min="0" max="0"
-step="1" value="0"></div>
+step="1" value="0"></div></details>
 <div id="status"></div></div>
 <div id="tip"></div>
 <div id="credit">symdyn {version} &middot; three.js r{three} (MIT)</div>

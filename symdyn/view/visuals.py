@@ -236,6 +236,10 @@ def read_visuals(path, mesh_paths=()) -> tuple[list, list]:
                     missing.append(f"{where}: mesh {filename!r} {problem}")
                     found = None
                 visuals.append(Visual(name, origin, "mesh", scale, found, filename, colour))
-    for line in missing:
-        log.warning("%s: %s", label, line)
+    if missing:
+        meshes = sum(1 for v in visuals if v.shape == "mesh")
+        more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
+        log.warning("%s: %d of %d meshes not used (%s%s); those links are drawn as simple "
+                    "solids (--mesh-path FOLDER finds package:// meshes)", label, len(missing),
+                    meshes, missing[0], more)
     return visuals, missing

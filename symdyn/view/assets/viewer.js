@@ -199,7 +199,7 @@ data.joints.forEach((joint, i) => {
 for (const marker of data.markers) {
   let object;
   if (marker.group === 'com') {
-    object = new THREE.Mesh(new THREE.SphereGeometry(size * 0.022, 16, 12),
+    object = new THREE.Mesh(new THREE.SphereGeometry(size * 0.014, 16, 12),
                             new THREE.MeshStandardMaterial({ color: 0x111111 }));
     object.userData.label = marker.label;
     pickable.push(object);
@@ -326,9 +326,17 @@ function visibleInScene(object) {
 
 // --- camera fit, render loop ----------------------------------------------------------------
 function resize() {
-  const width = container.clientWidth, height = container.clientHeight;
+  const width = container.clientWidth, height = Math.max(1, container.clientHeight);
   renderer.setSize(width, height, false);
-  camera.aspect = width / Math.max(1, height);
+  // the robot in the middle of what the panel leaves free: a view of a wider frame
+  const side = panel.offsetWidth + 16;
+  if (width > 2 * side) {
+    camera.aspect = (width + side) / height;
+    camera.setViewOffset(width + side, height, 0, 0, width, height);
+  } else {
+    camera.aspect = width / height;
+    camera.clearViewOffset();
+  }
   camera.updateProjectionMatrix();
   render();
 }
@@ -341,7 +349,10 @@ if (scene.getObjectByName('path')) bounds.expandByObject(scene.getObjectByName('
 if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-size, -size, 0), new THREE.Vector3(size, size, size));
 const centre = bounds.getCenter(new THREE.Vector3());
 const extent = Math.max(bounds.getSize(new THREE.Vector3()).length(), size * 0.2);
-camera.position.copy(centre).add(new THREE.Vector3(1.1, -1.5, 0.8).normalize().multiplyScalar(extent * 1.6));
+// farther back when the panel takes part of the width (see resize)
+const free = Math.max(0.4, 1 - (panel.offsetWidth + 16) / Math.max(1, container.clientWidth));
+camera.position.copy(centre).add(new THREE.Vector3(1.1, -1.5, 0.8).normalize()
+  .multiplyScalar(extent * 1.5 / Math.min(1, free + 0.25)));
 camera.near = extent * 0.005; camera.far = extent * 50;
 controls.target.copy(centre);
 controls.update();
