@@ -179,6 +179,21 @@ def test_page_is_self_contained(tmp_path):
     assert [c["value"] for c in data["coordinates"]] == [0.1] * 6
 
 
+def test_names_cannot_break_out_of_the_page(tmp_path):
+    """Link and joint names are data: a name with markup stays inside the scene's JSON."""
+    hostile = "j</script><script>alert(1)</script><!--"
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(f"""<robot name="arm"><link name="a"/><link name="b"/>
+  <joint name="{hostile.replace('<', '&lt;').replace('>', '&gt;')}" type="revolute">
+  <parent link="a"/><child link="b"/><origin xyz="0 0 1"/><axis xyz="0 1 0"/></joint>
+</robot>""")
+    text = Path(write_view(scene_of(symdyn.load_robot(str(urdf))),
+                           tmp_path / "arm.html")).read_text()
+    assert "alert(1)</script>" not in text and "<!--" not in text.split("<body>")[1]
+    data = json.loads(re.search(r'id="symdyn-scene">(.*?)</script>', text, re.S).group(1))
+    assert data["coordinates"][0]["name"] == hostile
+
+
 def test_show_returns_the_path_and_an_inline_view(tmp_path):
     path = symdyn.show("scara", [0.2, -0.3, 0.05], path=tmp_path / "scara.html")
     assert Path(path).is_file() and str(path).endswith("scara.html")
@@ -245,3 +260,8 @@ def test_simulate_animate_and_latex_figure(tmp_path):
     text = tex.read_text()
     assert r"\usepackage{graphicx}" in text and r"\includegraphics" in text
     assert "scara_figure.png" in text
+    if shutil.which("pdflatex"):                   # the picture is found when compiling
+        result = runner.invoke(main, ["latex", "scara", "-o", str(tex), "--what", "g",
+                                      "--figure", "--pdf"])
+        assert result.exit_code == 0, result.output
+        assert tex.with_suffix(".pdf").stat().st_size > 20_000

@@ -25,6 +25,7 @@ _MODULES = {
     "three/addons/ColladaLoader.js": "ColladaLoader.js",
     "three/addons/OBJLoader.js": "OBJLoader.js",
     "three/addons/TGALoader.js": "TGALoader.js",
+    "symdyn/viewer.js": "viewer.js",
 }
 #: ColladaLoader's one relative import, which a data: URL module cannot resolve
 _RELATIVE_IMPORTS = {"'../loaders/TGALoader.js'": "'three/addons/TGALoader.js'"}
@@ -118,9 +119,8 @@ def render_page(scene, q=None, motion=None) -> str:
     """The HTML text of ``scene`` (see the module docstring)."""
     data = scene_data(scene, q, motion)
     imports = {"imports": {specifier: _module_url(name) for specifier, name in _MODULES.items()}}
-    # "</" never appears inside the script elements (JSON may carry it in a label)
-    scene_json = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
-    viewer = _asset("viewer.js").replace("</", "<\\/")
+    # no "<" inside the script element ("</script>" or "<!--" in a label): JSON's escape
+    scene_json = json.dumps(data, separators=(",", ":")).replace("<", "\\u003c")
     title = html.escape(data["title"])
     return "\n".join([
         "<!DOCTYPE html>",
@@ -133,6 +133,6 @@ def render_page(scene, q=None, motion=None) -> str:
         "</head><body>",
         _BODY.format(title=title, version=__version__, three=THREE_VERSION.split(".")[1]),
         f'<script type="application/json" id="symdyn-scene">{scene_json}</script>',
-        f'<script type="module">{viewer}</script>',
+        '<script type="module">import "symdyn/viewer.js";</script>',
         "</body></html>",
         ""])

@@ -32,8 +32,9 @@ log = logging.getLogger(__name__)
 
 #: the URDF file itself (as symdyn.io's loader)
 MAX_URDF_BYTES = 1_000_000
-#: one mesh file
+#: one mesh file, and all of a robot's (they are embedded in one page)
 MAX_MESH_BYTES = 64_000_000
+MAX_TOTAL_MESH_BYTES = 256_000_000
 MESH_FORMATS = {".stl": "stl", ".dae": "dae", ".obj": "obj"}
 _DECLARATION = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 
@@ -191,6 +192,7 @@ def read_visuals(path, mesh_paths=()) -> tuple[list, list]:
             materials[element.get("name")] = _numbers(colour.get("rgba"), 4, label,
                                                       f"material {element.get('name')!r}", None)
     visuals, missing = [], []
+    used, total = set(), 0
     for link in root.findall("link"):
         name = link.get("name") or ""
         for index, visual in enumerate(link.findall("visual")):
@@ -232,9 +234,18 @@ def read_visuals(path, mesh_paths=()) -> tuple[list, list]:
                     problem = f"format {found.suffix} not shown (STL, DAE, OBJ are)"
                 elif found.stat().st_size > MAX_MESH_BYTES:
                     problem = f"larger than {MAX_MESH_BYTES // 1_000_000} MB"
+                elif total + found.stat().st_size > MAX_TOTAL_MESH_BYTES and \
+                        found not in used:
+                    problem = (f"left out: the meshes would pass "
+                               f"{MAX_TOTAL_MESH_BYTES // 1_000_000} MB together")
+                elif not os.access(found, os.R_OK):
+                    problem = "not readable"
                 if problem is not None:
                     missing.append(f"{where}: mesh {filename!r} {problem}")
                     found = None
+                elif found not in used:
+                    used.add(found)
+                    total += found.stat().st_size
                 visuals.append(Visual(name, origin, "mesh", scale, found, filename, colour))
     if missing:
         meshes = sum(1 for v in visuals if v.shape == "mesh")

@@ -346,6 +346,7 @@ place();
 const bounds = new THREE.Box3();
 bodies.forEach(b => b.children.forEach(c => { if (c.userData.kind === 'shape') bounds.expandByObject(c); }));
 if (scene.getObjectByName('path')) bounds.expandByObject(scene.getObjectByName('path'));
+grid.scale.setScalar(Math.max(1, bounds.getSize(new THREE.Vector3()).length() * 1.5 / (size * 4)));
 if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-size, -size, 0), new THREE.Vector3(size, size, size));
 const centre = bounds.getCenter(new THREE.Vector3());
 const extent = Math.max(bounds.getSize(new THREE.Vector3()).length(), size * 0.2);
