@@ -201,6 +201,10 @@ def test_show_returns_the_path_and_an_inline_view(tmp_path):
     with pytest.raises(SymdynError, match="3 finite numbers"):
         symdyn.show("scara", [0.2], path=tmp_path / "bad.html")
     assert not (tmp_path / "bad.html").exists()
+    # a loaded generated module stands for its (bundled) robot
+    from types import SimpleNamespace
+    module = SimpleNamespace(name="scara", param_names=(), n=3)
+    assert Path(symdyn.show(module, path=tmp_path / "module.html")).is_file()
     # free parameters: given, or taken as 1 with a warning
     symdyn.show("planar2r", path=tmp_path / "planar.html", params={"l1": 0.5, "l2": 0.4})
 

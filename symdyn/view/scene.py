@@ -200,7 +200,7 @@ def _urdf_source(robot) -> Path | None:
     return source if source.suffix.lower() == ".urdf" and source.is_file() else None
 
 
-def manipulator_scene(robot, q=None, mesh_paths=(), meshes: bool = True) -> Scene:
+def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
     """The :class:`Scene` of a :class:`~symdyn.model.Robot` (numeric parameters): its joint
     frames, the URDF's visual meshes where its file and meshes are found (``mesh_paths``:
     folders for ``package://`` names), else a cylinder along each link and one per joint."""
@@ -304,7 +304,7 @@ def _dh_z_part(link) -> np.ndarray:
     return matrix
 
 
-def quadrotor_scene(quadrotor, q=None, mesh_paths=(), meshes: bool = True) -> Scene:
+def quadrotor_scene(quadrotor, mesh_paths=(), meshes: bool = True) -> Scene:
     """The :class:`Scene` of a :class:`~symdyn.model.Quadrotor`: a body, four arms and
     rotors (coloured by spin direction), moved by the six coordinates x, y, z (m) and the
     ZYX angles phi, theta, psi (rad) through virtual joints T_x T_y T_z R_z R_y R_x."""
