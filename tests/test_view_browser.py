@@ -105,6 +105,12 @@ def assert_not_blank(image):
     assert np.mean(np.abs(pixels - background).sum(axis=1) > 30) > 0.03
 
 
+def fk_point(robot, q, k) -> np.ndarray:
+    """The origin of joint frame J_k (body k) at q (numeric kinematics)."""
+    from symdyn.numeric import joint_frames
+    return joint_frames(robot).joint_poses(q)[k - 1][:3, 3]
+
+
 def test_puma560_in_the_browser(browser, tmp_path):
     robot = symdyn.load_robot("puma560")
     path = write_view(scene_of(robot), tmp_path / "puma560.html")
@@ -125,6 +131,13 @@ def test_puma560_in_the_browser(browser, tmp_path):
         np.testing.assert_allclose(page.tool_pose(), fk(robot, q), atol=1e-6)
         after = page.screenshot()
         assert np.abs(after - before).mean() > 0.5            # the robot moved on screen
+        # names on hover: the pointer on the middle of link 2 shows what is under it
+        middle = (fk_point(robot, q, 1) + fk_point(robot, q, 2)) / 2
+        x, y = page.evaluate("p => symdynView.onScreen(p)", list(middle))
+        page.page.mouse.move(x, y)
+        page.page.wait_for_function("document.getElementById('tip').style.display === 'block'",
+                                    timeout=10_000)
+        assert "link" in page.evaluate("document.getElementById('tip').textContent")
         # toggles hide overlays: the DH frames are visible, then not
         visible = "symdynView.scene.getObjectByName('dh:dh3').visible"
         assert page.evaluate(visible)

@@ -382,6 +382,13 @@ view.toolPose = () => {
   return [0, 1, 2, 3].map(r => [0, 1, 2, 3].map(c => e[c * 4 + r]));
 };
 view.render = render;
+view.camera = camera;
+// where a world point is on the page, in CSS pixels
+view.onScreen = point => {
+  const p = new THREE.Vector3(...point).project(camera);
+  const box = renderer.domElement.getBoundingClientRect();
+  return [box.left + (p.x + 1) / 2 * box.width, box.top + (1 - p.y) / 2 * box.height];
+};
 view.ready = true;
 status.textContent = view.errors.length ? view.errors.join('; ') : '';
 document.title = data.title;
