@@ -37,6 +37,31 @@ def test_scene_tool_pose_is_fk(name):
         np.testing.assert_allclose(scene.tool_pose(q), symbolic_fk(robot, q), atol=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_scene_of_random_robots_with_base_and_tool(seed):
+    """Random arms (both conventions, prismatic joints) on a tilted base with a tool
+    offset: the chain gives the symbolic fk, and DH frame k the symbolic frame k."""
+    from dataclasses import replace
+
+    from symdyn.model.joints import Origin
+    from symdyn.model.random_robots import random_robot
+    from symdyn.symbolic.kinematics import chain_kinematics
+    robot = replace(random_robot(seed, dof=4, convention=("standard", "modified")[seed % 2]),
+                    base=Origin((0.1, -0.2, 0.3), (0.2, -0.1, 0.4)),
+                    tool=Origin((0.0, 0.05, 0.12), (0.0, 0.3, 0.0)))
+    scene = scene_of(robot)
+    q = np.random.default_rng(seed).uniform(-1.5, 1.5, 4)
+    np.testing.assert_allclose(scene.tool_pose(q), symbolic_fk(robot, q), atol=1e-12)
+    frames = chain_kinematics(robot, [sympy.Float(v, 30) for v in q]).link_frames
+    for marker in (m for m in scene.markers if m.group == "dh"):
+        k = int(marker.name[2:])
+        expected = np.array(frames[k].evalf(30).tolist(), dtype=float)
+        if k == 0 and robot.base is not None:
+            expected = np.array(robot.base.matrix.evalf(30).tolist(), dtype=float)
+        np.testing.assert_allclose(scene.world_pose(marker.body, marker.pose, q), expected,
+                                   atol=1e-12)
+
+
 def test_named_frames_and_dh_frames_are_placed_by_the_kinematics():
     robot = symdyn.load_robot("ur5_urdf")
     scene = scene_of(robot)
