@@ -1,8 +1,9 @@
 """The views in a real browser: Debian's headless Chromium driven by Playwright (the test
 extra; ``.ci/run`` installs ``chromium``).  From the page itself: the number of links in the
 scene graph, a slider moving the end effector to the pose fk gives (read back from the
-scene graph, to 1e-6), a screenshot that is not blank, and no request leaving the machine.
-One browser for the module; skipped, with the reason, where it cannot be had."""
+scene graph, to 1e-12: the issue asks for 1e-6, it agrees to round-off), a screenshot that
+is not blank, and no request leaving the machine.  One browser for the module; skipped,
+with the reason, where it cannot be had."""
 import io
 import os
 import shutil
@@ -121,14 +122,14 @@ def test_puma560_in_the_browser(browser, tmp_path):
             symdynView.scene.traverse(o => { if (o.userData.kind === 'link') found.push(o.name); });
             return found; })()""")
         assert names == [f"body:{k}" for k in range(robot.dof + 1)]
-        np.testing.assert_allclose(page.tool_pose(), fk(robot, np.zeros(6)), atol=1e-6)
+        np.testing.assert_allclose(page.tool_pose(), fk(robot, np.zeros(6)), atol=1e-12)
         before = page.screenshot()
         assert_not_blank(before)
         q = np.array([0.4, -0.7, 0.9, -1.1, 0.6, 2.0])
         page.move_sliders(q)
         np.testing.assert_allclose(page.evaluate("symdynView.coordinates()"), q, rtol=0,
                                    atol=0)
-        np.testing.assert_allclose(page.tool_pose(), fk(robot, q), atol=1e-6)
+        np.testing.assert_allclose(page.tool_pose(), fk(robot, q), atol=1e-12)
         after = page.screenshot()
         assert np.abs(after - before).mean() > 0.5            # the robot moved on screen
         # names on hover: the pointer on the middle of link 2 shows what is under it
@@ -170,7 +171,7 @@ def test_ur5_with_meshes_in_the_browser(browser, tmp_path):
         data = model.createData()
         pinocchio.framesForwardKinematics(model, data, q)
         np.testing.assert_allclose(page.tool_pose(),
-                                   data.oMf[model.getFrameId("tool0")].homogeneous, atol=1e-6)
+                                   data.oMf[model.getFrameId("tool0")].homogeneous, atol=1e-12)
         assert_not_blank(page.screenshot())
     finally:
         page.close()
@@ -202,8 +203,8 @@ def test_animation_in_the_browser(browser, tmp_path):
                     @ np.array([[c(theta), 0, s(theta)], [0, 1, 0], [-s(theta), 0, c(theta)]])
                     @ np.array([[1, 0, 0], [0, c(phi), -s(phi)], [0, s(phi), c(phi)]]))
         pose = page.tool_pose()
-        np.testing.assert_allclose(pose[:3, :3], rotation, atol=1e-6)
-        np.testing.assert_allclose(pose[:3, 3], [x, y, z], atol=1e-6)
+        np.testing.assert_allclose(pose[:3, :3], rotation, atol=1e-12)
+        np.testing.assert_allclose(pose[:3, 3], [x, y, z], atol=1e-12)
         assert z > 0.3                                          # it climbed
         page.evaluate("document.getElementById('timeline').value = '0'; "
                       "document.getElementById('timeline').dispatchEvent(new Event('input'))")
