@@ -16,6 +16,7 @@ slot           filled by           value
 ``verify``     ``symdyn.checks``   ``verify(model, count, seed, tolerance, ...) -> checks``
 ``latex``      ``symdyn.latex``    ``render(equations, **options) -> str``
 ``scenario``   ``symdyn.sim``      the default simulation of ``symdyn simulate``
+``scene``      ``symdyn.view``     ``scene(model, mesh_paths, meshes) -> Scene`` (``show``)
 =============  ==================  =====================================================
 
 ``symdyn.codegen`` also fills the optional slot ``simulation``: ``simulation(equations) ->

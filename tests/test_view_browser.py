@@ -214,3 +214,49 @@ def test_animation_in_the_browser(browser, tmp_path):
         assert_not_blank(page.screenshot())
     finally:
         page.close()
+
+
+def test_stl_and_obj_meshes_in_the_browser(browser, tmp_path):
+    """A URDF with an STL (ASCII) and an OBJ mesh beside it: both parsed in the page, at the
+    poses of their links."""
+    (tmp_path / "meshes").mkdir()
+    facets = [((0, 0, 0), (1, 0, 0), (0, 1, 0)), ((0, 0, 0), (0, 1, 0), (0, 0, 1)),
+              ((0, 0, 0), (0, 0, 1), (1, 0, 0)), ((1, 0, 0), (0, 1, 0), (0, 0, 1))]
+    stl = ["solid tetrahedron"]
+    for facet in facets:
+        stl += ["facet normal 0 0 0", "outer loop"]
+        stl += [f"vertex {x} {y} {z}" for x, y, z in facet]
+        stl += ["endloop", "endfacet"]
+    (tmp_path / "meshes" / "tetrahedron.stl").write_text("\n".join(stl + ["endsolid"]) + "\n")
+    (tmp_path / "meshes" / "plate.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n")
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text("""<robot name="meshes">
+  <link name="base"><visual><geometry><mesh filename="meshes/tetrahedron.stl"
+      scale="0.2 0.2 0.2"/></geometry></visual></link>
+  <link name="arm"><visual><origin xyz="0 0 0.3"/><geometry>
+      <mesh filename="package://arm/meshes/plate.obj" scale="0.3 0.1 1"/></geometry>
+      <material name="red"><color rgba="0.8 0.1 0.1 1"/></material></visual></link>
+  <joint name="lift" type="prismatic"><parent link="base"/><child link="arm"/>
+      <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
+      <limit lower="0" upper="0.4" effort="10" velocity="1"/></joint>
+</robot>""")
+    robot = symdyn.load_robot(str(urdf))
+    scene = scene_of(robot)                   # package 'arm' is nowhere above the URDF
+    assert len(scene.missing) == 1 and "plate.obj" in scene.missing[0]
+    scene = scene_of(robot, mesh_paths=[tmp_path])            # package://arm/X -> tmp_path/X
+    assert not scene.missing
+    page = Page(browser, write_view(scene, tmp_path / "meshes.html", [0.25]))
+    try:
+        assert page.evaluate("symdynView.errors") == []
+        assert page.evaluate("symdynView.meshCount") == 2
+        counts = page.evaluate("""(() => { const found = [];
+            symdynView.scene.traverse(shape => { if (shape.name !== 'shape:mesh') return;
+                let count = 0;
+                shape.traverse(o => { if (o.isMesh) count += o.geometry.attributes.position.count; });
+                found.push(count); });
+            return found.sort((a, b) => a - b); })()""")
+        assert counts == [6, 12]                 # the OBJ's two triangles, the STL's four
+        np.testing.assert_allclose(page.tool_pose()[:3, 3], [0, 0, 0.75], atol=1e-12)
+    finally:
+        page.close()
