@@ -59,8 +59,9 @@ class Page:
         self.page.on("request", lambda request: self.requests.append(request.url))
         self.page.on("pageerror", lambda error: self.errors.append(str(error)))
         self.page.goto(Path(path).resolve().as_uri())
-        self.page.wait_for_function("window.symdynView && window.symdynView.ready === true",
+        self.page.wait_for_function("window.symdynView && window.symdynView.ready !== undefined",
                                     timeout=60_000)
+        assert self.evaluate("symdynView.ready") is True, self.evaluate("symdynView.errors")
 
     def _route(self, route):
         if urlparse(route.request.url).scheme in LOCAL_SCHEMES:

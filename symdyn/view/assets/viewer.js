@@ -33,6 +33,7 @@ try {
 } catch (error) {
   status.textContent = 'WebGL is not available in this browser: ' + error.message;
   view.errors.push(String(error));
+  view.ready = 'failed';
   throw error;
 }
 renderer.setPixelRatio(window.devicePixelRatio);
