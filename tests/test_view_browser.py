@@ -254,7 +254,8 @@ def test_stl_and_obj_meshes_in_the_browser(browser, tmp_path):
         counts = page.evaluate("""(() => { const found = [];
             symdynView.scene.traverse(shape => { if (shape.name !== 'shape:mesh') return;
                 let count = 0;
-                shape.traverse(o => { if (o.isMesh) count += o.geometry.attributes.position.count; });
+                shape.traverse(o => {
+                    if (o.isMesh) count += o.geometry.attributes.position.count; });
                 found.push(count); });
             return found.sort((a, b) => a - b); })()""")
         assert counts == [6, 12]                 # the OBJ's two triangles, the STL's four
