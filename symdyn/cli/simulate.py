@@ -13,9 +13,9 @@ from ..errors import SymdynError, bounded_repr
 from ..runtime import BACKENDS, load
 from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_simulation
 from ..sim import step_scenario
+from ..view import Motion, model_of, scene_of, write_animation
 from .common import (FINITE, POSITIVE, load_model, main, parse_numbers, parse_parameters,
                      parse_vector, robot_options)
-from ..view import Motion, model_of, scene_of, write_animation
 from .plots import plot_flight, plot_trajectory, require_matplotlib
 
 
