@@ -251,6 +251,32 @@ def test_picture_and_gif(tmp_path):
         assert Path(mp4).stat().st_size > 1000
 
 
+def test_stl_meshes_in_pictures(tmp_path):
+    """Binary and ASCII STL read alike; a picture of a URDF with STL meshes draws them."""
+    pytest.importorskip("matplotlib")
+    from symdyn.view.picture import stl_triangles
+    triangles = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 0], [0, 0, 1], [1, 0, 0]]],
+                         dtype=np.float32)
+    binary = tmp_path / "binary.stl"
+    binary.write_bytes(b"x" * 80 + np.uint32(2).tobytes() + b"".join(
+        np.zeros(3, np.float32).tobytes() + t.tobytes() + b"\0\0" for t in triangles))
+    ascii_stl = tmp_path / "ascii.stl"
+    ascii_stl.write_text("solid s\n" + "".join(
+        "facet normal 0 0 0\nouter loop\n" + "".join(f"vertex {x} {y} {z}\n" for x, y, z in t)
+        + "endloop\nendfacet\n" for t in triangles) + "endsolid s\n")
+    np.testing.assert_array_equal(stl_triangles(binary), triangles)
+    np.testing.assert_array_equal(stl_triangles(ascii_stl), triangles)
+    assert len(stl_triangles(binary, limit=1)) == 1
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text("""<robot name="arm"><link name="a"><visual><geometry>
+      <mesh filename="binary.stl"/></geometry></visual></link><link name="b"/>
+      <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+      <origin xyz="0 0 1"/><axis xyz="0 1 0"/></joint></robot>""")
+    scene = scene_of(symdyn.load_robot(str(urdf)))
+    assert [s.kind for s in scene.shapes if s.body == 0] == ["mesh"]
+    assert write_picture(scene, tmp_path / "arm.png", [0.3]).stat().st_size > 10_000
+
+
 def test_show_command(tmp_path):
     runner = CliRunner()
     result = runner.invoke(main, ["show", "puma560", "--q", "0,0.5,-0.5,0,0.5,0", "-o",

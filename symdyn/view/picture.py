@@ -2,8 +2,9 @@
 through ffmpeg, GIF through Pillow), drawn with matplotlib's 3-D axes.
 
 The chain is evaluated by :meth:`symdyn.view.scene.Scene.body_poses` (the viewer's own
-product); simple solids are drawn as thick lines (cylinders) and box edges, a meshed body
-as the thin line through its joints, with joint axes, the tool frame, DH frames, named
+product); simple solids are drawn as thick lines (cylinders) and box edges, STL meshes as
+surfaces in stills (other mesh formats, and meshes in animations, as the line through the
+joints), with joint axes, the tool frame, DH frames, named
 frames (at most eight) and centres of mass.  matplotlib is the ``plot`` extra.
 """
 from __future__ import annotations
@@ -25,6 +26,8 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 ANIMATION_SUFFIXES = (".mp4", ".gif")
 #: at most this many frames in an animation (evenly spaced in time)
 MAX_ANIMATION_FRAMES = 90
+#: at most this many triangles of each STL mesh in a still picture
+MAX_PICTURE_TRIANGLES = 4000
 _AXIS_COLOURS = ("#d03030", "#30a030", "#3050d0")
 
 
@@ -157,6 +160,54 @@ def _figure(pyplot, size=(6.0, 6.0)):
     return figure, axes
 
 
+def stl_triangles(path, limit: int = MAX_PICTURE_TRIANGLES) -> np.ndarray:
+    """The triangles of an STL file (binary or ASCII), (m, 3, 3) in the file's units, at
+    most ``limit`` of them (every k-th); an unreadable file gives none."""
+    raw = Path(path).read_bytes()
+    triangles = None
+    if len(raw) >= 84:
+        count = int(np.frombuffer(raw, dtype="<u4", count=1, offset=80)[0])
+        if 84 + 50 * count == len(raw):
+            records = np.frombuffer(raw, dtype=np.dtype([("normal", "<f4", 3),
+                                                         ("vertices", "<f4", (3, 3)),
+                                                         ("attribute", "<u2")]),
+                                    count=count, offset=84)
+            triangles = records["vertices"].astype(float)
+    if triangles is None:
+        words = raw.decode("ascii", errors="replace").split()
+        vertices = []
+        for i, word in enumerate(words):
+            if word == "vertex" and i + 3 < len(words):
+                try:
+                    vertices.append([float(v) for v in words[i + 1:i + 4]])
+                except ValueError:
+                    return np.zeros((0, 3, 3))
+        vertices = np.array(vertices, dtype=float)
+        triangles = vertices[:len(vertices) // 3 * 3].reshape(-1, 3, 3)
+    stride = max(1, int(np.ceil(len(triangles) / limit)))
+    return triangles[::stride]
+
+
+def _draw_meshes(axes, scene, q) -> list:
+    """The scene's STL meshes as grey surfaces (other formats stay lines); their points."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    poses = scene.body_poses(q)
+    points = []
+    for shape in scene.shapes:
+        if shape.kind != "mesh" or scene.meshes[shape.mesh][0] != "stl":
+            continue
+        triangles = stl_triangles(scene.meshes[shape.mesh][1]) * np.asarray(shape.size)
+        if not len(triangles):
+            continue
+        pose = poses[shape.body] @ shape.pose
+        world = triangles @ pose[:3, :3].T + pose[:3, 3]
+        colour = shape.colour[:3] if shape.colour is not None else (0.7, 0.7, 0.72)
+        axes.add_collection3d(Poly3DCollection(world, facecolors=colour, edgecolor="none",
+                                               shade=True))
+        points.extend(world.reshape(-1, 3)[::max(1, len(world) // 200)])
+    return points
+
+
 def write_picture(scene, path, q=None, title: str | None = None, dpi: int = 150) -> Path:
     """A still of ``scene`` at ``q`` (default 0) with its frames, written to ``path``
     (PNG, PDF or SVG by the suffix)."""
@@ -168,7 +219,8 @@ def write_picture(scene, path, q=None, title: str | None = None, dpi: int = 150)
     figure, axes = _figure(pyplot)
     try:
         draw(axes, scene, q)
-        _limits(axes, _points(strokes(scene, q)), scene.scale)
+        _limits(axes, _points(strokes(scene, q)) + _draw_meshes(axes, scene, q),
+                scene.scale)
         axes.set_title(title or (f"{scene.name} at rest" if not np.any(q) else scene.name),
                        fontsize=10)
         figure.tight_layout()
