@@ -17,6 +17,7 @@ slot           filled by           value
 ``latex``      ``symdyn.latex``    ``render(equations, **options) -> str``
 ``manifest``   ``symdyn.codegen``  what the kind adds to ``manifest.json``
 ``simulate``   ``symdyn.cli``      what ``symdyn simulate`` runs for the kind
+``scene``      ``symdyn.view``     ``scene(model, mesh_paths, meshes) -> Scene`` (``show``)
 =============  ==================  =====================================================
 
 ``symdyn.codegen`` also fills the optional slot ``simulation``: ``simulation(equations) ->
