@@ -1,7 +1,8 @@
 """Base-parameter counts of the Puma 560, symdyn beside SymPyBotics (the peer), side by side.
 
 SymPyBotics (C. D. Sousa, BSD) is not on the package index; it is looked for in
-``$SYMPYBOTICS_PATH`` or ``/work/shared/peers``.  Its ``calc_base_parms`` fails on numpy 2
+``$SYMPYBOTICS_PATH`` or ``shared/peers`` beside the checkout
+(:func:`symdyn.bench.peers.sympybotics_folder`).  Its ``calc_base_parms`` fails on numpy 2
 (``numpy.mat`` is gone); this script only lends it ``numpy.mat = numpy.asmatrix`` (a
 comparison shim, nothing of it is used by symdyn).  SymPyBotics finds the rank from the QR
 of its regressor at 10000 random states, rounding R's diagonal to 10 decimals.
@@ -11,16 +12,15 @@ Usage:  python benchmarks/sympybotics_base_parameters.py [--json]
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
-from pathlib import Path
 
 
 def sympybotics_counts():
     """{case: (count, seconds)} from SymPyBotics, or None where it is not found."""
-    folder = Path(os.environ.get("SYMPYBOTICS_PATH", "/work/shared/peers"))
-    if not (folder / "sympybotics").is_dir():
+    from symdyn.bench.peers import sympybotics_folder
+    folder = sympybotics_folder()
+    if folder is None:
         return None
     sys.path.insert(0, str(folder))
     import numpy

@@ -62,7 +62,9 @@ def test_pinocchio_model_file_round_trip():
 
 def test_bench_of_the_sympybotics_workload_reports_fewer_operations():
     """A robot with free parameters gets derivation times and op counts; on the SymPyBotics
-    workload each count is below SymPyBotics' (issue 6), a deterministic property."""
+    workload each count is below SymPyBotics' — measured in the same run where the peer is
+    found (shared/peers beside the checkout, as in CI), else as quoted in issue 6 — a
+    deterministic property, both counted by symdyn's counter."""
     from pathlib import Path
     path = Path(__file__).resolve().parent.parent / "benchmarks" / \
         "puma560_symbolic_inertia.yaml"
@@ -70,8 +72,35 @@ def test_bench_of_the_sympybotics_workload_reports_fewer_operations():
     assert result.exit_code == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["parameters"] == 78 and not report["notes"]
-    reference = report["sympybotics_reference"]["operations"]
+    if "sympybotics" in report:
+        peer = report["sympybotics"]
+        assert peer["parameters"] == 78 and peer["seconds"] > 0
+        reference = {name: counts["total"] for name, counts
+                     in peer["operation_counts"].items()}
+        assert set(reference) == set(report["operation_counts"])
+        from symdyn.bench import format_symbolic_report
+        assert "run beside it now" in format_symbolic_report(report)
+    else:
+        reference = report["sympybotics_quoted"]["operations"]
     for name, limit in reference.items():
         assert report["operation_counts"][name]["total"] < limit, name
     assert report["operation_counts"]["regressor"]["total"] > 0
     assert report["derivation_seconds"]["total"] > 0
+
+
+def test_latency_bench_reports_every_stage_and_growth_exponents():
+    """``symdyn bench --latency``: each stage timed from the robot file to the first call of
+    the C and numba modules, into a private cache; the scaling table's fitted exponents."""
+    result = CliRunner().invoke(main, ["bench", "planar2r_numeric_for_latency", "--latency"])
+    assert result.exit_code == 2                      # an unknown robot: one line, exit 2
+    from symdyn.bench.latency import STAGES, growth_exponent, robot_latency, scaling_table
+    from symdyn.model.random_robots import random_robot
+    report = robot_latency(random_robot(2, 2, name="chain"))
+    assert list(report["seconds"]) == list(STAGES)
+    assert all(seconds >= 0 for seconds in report["seconds"].values())
+    assert report["lines_of_c"] > 100 and report["operations"] > 100
+    assert report["to_first_call_c"] < sum(report["seconds"].values())
+    table = scaling_table((2, 3))
+    assert [row["dof"] for row in table["rows"]] == [2, 3]
+    assert table["exponents"]["operations"] > 0
+    assert abs(growth_exponent([2, 4, 8], [3.0, 12.0, 48.0]) - 2.0) < 1e-12

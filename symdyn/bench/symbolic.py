@@ -1,12 +1,12 @@
 """Benchmark of a robot with free parameters: derivation time and operation counts only.
 
-This is the "SymPyBotics workload" of issue 6 when run on
-``benchmarks/puma560_symbolic_inertia.yaml`` (numeric geometry, every dynamic parameter a
-symbol): tau, M, C, c = C dq, g and the regressor Y (tau = Y beta), each derived and
-optimised for code, timed per stage.  SymPyBotics' figures for the same workload are
-quoted from the issue (SymPyBotics is not on the package index this project installs
-from); the generated code's run time is not timed here (it needs numbers for the
-parameters).
+This is the "SymPyBotics workload" when run on ``benchmarks/puma560_symbolic_inertia.yaml``
+(numeric geometry, every dynamic parameter a symbol): tau, M, C, c = C dq, g and the
+regressor Y (tau = Y beta), each derived and optimised for code, timed per stage.
+SymPyBotics is run on the same workload in the same benchmark where it is found
+(:mod:`.peers`); elsewhere its figures as quoted in the project's issue 6 are shown,
+labelled as quoted.  The generated code's run time is not timed here (it needs numbers for
+the parameters).
 """
 from __future__ import annotations
 
@@ -22,16 +22,19 @@ from ..programs.optimisation import optimise
 from ..programs.program import Program
 from ..programs.regressor import regressor_program
 from ..symbolic.derivation import derive
+from .peers import run_sympybotics
 
-# Issue 6: SymPyBotics on this machine, Puma 560 geometry with symbolic inertial parameters.
 WORKLOAD = "puma560_symbolic_inertia"
-SYMPYBOTICS = {"seconds": (5.0, 8.0),
-               "operations": {"tau": 962, "M": 780, "g": 206, "c": 895, "C": 6422}}
+# Quoted, not measured: SymPyBotics in issue 6, Puma 560 geometry with symbolic inertial
+# parameters; shown only where SymPyBotics is not found to run side by side.
+SYMPYBOTICS_QUOTED = {"seconds": (5.0, 8.0),
+                      "operations": {"tau": 962, "M": 780, "g": 206, "c": 895, "C": 6422}}
 
 
-def run_symbolic_benchmark(robot) -> dict:
+def run_symbolic_benchmark(robot, peers: bool = True) -> dict:
     """Derive and optimise tau, M, C, c, g and the regressor of ``robot``; a JSON-ready
-    report of seconds per stage and operation counts."""
+    report of seconds per stage and operation counts (with SymPyBotics' beside them for
+    the workload robot, run now where ``peers`` and it is found)."""
     stages, counts = {}, {}
     start = time.perf_counter()
     eom = derive(robot, "lagrange")
@@ -88,11 +91,25 @@ def run_symbolic_benchmark(robot) -> dict:
               "derivation_seconds": stages, "operation_counts": counts, "notes": notes,
               "ratios": {}}
     if robot.name == WORKLOAD:
-        low, high = SYMPYBOTICS["seconds"]
-        report["sympybotics_reference"] = SYMPYBOTICS
-        report["ratios"]["SymPyBotics seconds (5-8 s) / symdyn seconds"] = [
-            low / stages["total"], high / stages["total"]]
+        _add_sympybotics(report, stages["total"], peers)
     return report
+
+
+def _add_sympybotics(report: dict, seconds: float, peers: bool) -> None:
+    """SymPyBotics measured now (``sympybotics``), or its quoted figures where it does not
+    run here (``sympybotics_quoted``), and the ratio of the times."""
+    measured = run_sympybotics() if peers else None
+    if measured and "error" not in measured:
+        report["sympybotics"] = measured
+        report["ratios"]["SymPyBotics seconds / symdyn seconds (measured in this run)"] = (
+            measured["seconds"] / seconds)
+        return
+    if measured:
+        report["notes"]["SymPyBotics"] = measured["error"]
+    low, high = SYMPYBOTICS_QUOTED["seconds"]
+    report["sympybotics_quoted"] = SYMPYBOTICS_QUOTED
+    report["ratios"]["SymPyBotics seconds as quoted (5-8 s) / symdyn seconds"] = [
+        low / seconds, high / seconds]
 
 
 def format_symbolic_report(report: dict) -> str:
@@ -101,19 +118,31 @@ def format_symbolic_report(report: dict) -> str:
     for stage, seconds in report["derivation_seconds"].items():
         lines.append(f"  {stage:<45s} {seconds:7.2f} s")
     lines.append("")
-    reference = report.get("sympybotics_reference", {}).get("operations", {})
+    if "sympybotics" in report:
+        reference = {name: counts["total"] for name, counts
+                     in report["sympybotics"]["operation_counts"].items()}
+        heading = "SymPyBotics"
+    else:
+        reference = report.get("sympybotics_quoted", {}).get("operations", {})
+        heading = "SymPyBotics (quoted)"
     lines.append(f"{'function':<11s}{'mul':>7s}{'add':>7s}{'div':>5s}{'calls':>7s}"
-                 f"{'total':>8s}" + (f"{'SymPyBotics':>13s}" if reference else ""))
+                 f"{'total':>8s}" + (f"{heading:>22s}" if reference else ""))
     for name, count in report["operation_counts"].items():
         lines.append(f"{name:<11s}{count['multiplications']:7d}{count['additions']:7d}"
                      f"{count['divisions']:5d}{count['functions']:7d}{count['total']:8d}"
-                     + (f"{reference.get(name, '-'):>13}" if reference else ""))
+                     + (f"{reference.get(name, '-'):>22}" if reference else ""))
     for name, note in report["notes"].items():
         lines.append(f"{name}: {note}")
     lines.append(f"regressor parameters: {len(report['regressor_parameters'])} (the dynamic "
                  "ones; geometry and gravity excluded)")
-    if report["ratios"]:
-        low, high = report["ratios"]["SymPyBotics seconds (5-8 s) / symdyn seconds"]
-        lines.append(f"SymPyBotics (issue 6: 5-8 s for tau, M, C, c, g and the regressor on "
-                     f"this machine) / symdyn: {low:.1f}x - {high:.1f}x")
+    if "sympybotics" in report:
+        peer = report["sympybotics"]
+        ratio = report["ratios"]["SymPyBotics seconds / symdyn seconds (measured in this run)"]
+        lines.append(f"SymPyBotics, run beside it now ({peer['folder']}): RobotDynCode "
+                     f"{peer['seconds']:.2f} s for tau, g, c, C, M and the regressor "
+                     f"({peer['parameters']} parameters); SymPyBotics / symdyn: {ratio:.2f}x")
+    elif report["ratios"]:
+        low, high = report["ratios"]["SymPyBotics seconds as quoted (5-8 s) / symdyn seconds"]
+        lines.append("SymPyBotics not found (set SYMPYBOTICS_PATH); as quoted in issue 6 "
+                     f"(5-8 s, not measured here) / symdyn: {low:.1f}x - {high:.1f}x")
     return "\n".join(lines)

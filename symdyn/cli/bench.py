@@ -4,9 +4,11 @@ from __future__ import annotations
 import click
 
 from .. import registry
+from ..errors import SymdynError
 from ..bench import (format_report, format_symbolic_report, report_json, run_benchmark,
                      run_symbolic_benchmark)
-from .common import Count, load_model, main, robot_options
+from ..bench.latency import SCALING_DOFS, format_latency_report, run_latency_benchmark
+from .common import Count, load_model, main, parse_numbers, robot_options
 
 
 def bench_manipulator(robot, name, batch, quick) -> tuple:
@@ -28,12 +30,26 @@ registry.register("manipulator", bench=bench_manipulator)
 @click.option("--batch", type=Count(1, 100_000), default=1000, show_default=True,
               help="States per batched call (1 to 100000).")
 @click.option("--quick", is_flag=True, help="Few repeats (a smoke run; times are rough).")
+@click.option("--latency", is_flag=True,
+              help="Time robot file -> first call stage by stage (cold and warm cache), and "
+                   "the growth of each stage over random chains (--scaling).")
+@click.option("--scaling", default=",".join(map(str, SCALING_DOFS)), show_default=True,
+              help="With --latency: joint counts of the random chains ('' for none).")
 @click.option("--json", "as_json", is_flag=True)
-def bench(robot, batch, quick, as_json):
+def bench(robot, batch, quick, latency, scaling, as_json):
     """Benchmark derivation and generated code against the numeric RNEA and Pinocchio.
 
     A robot with free parameters (such as benchmarks/puma560_symbolic_inertia.yaml, the
-    SymPyBotics workload) gets derivation times and operation counts only."""
+    SymPyBotics workload) gets derivation times and operation counts only, with
+    SymPyBotics run side by side where it is found."""
+    if latency:
+        dofs = [] if not scaling.strip() else parse_numbers(scaling, "--scaling",
+                                                             range(1, 9))
+        if any(not float(n).is_integer() or not 2 <= n <= 16 for n in dofs):
+            raise SymdynError(f"--scaling: joint counts from 2 to 16, got {scaling}")
+        report = run_latency_benchmark(robot, [int(n) for n in dofs], load=load_model)
+        click.echo(report_json(report) if as_json else format_latency_report(report))
+        return
     model = load_model(robot)
     report, text = registry.slot(model, "bench", "'bench'")(model, robot, batch, quick)
     click.echo(report_json(report) if as_json else text)
