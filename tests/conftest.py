@@ -7,8 +7,25 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-# Compiled libraries of this test session go to a private cache, not the user's.
-os.environ.setdefault("SYMDYN_CACHE_DIR", tempfile.mkdtemp(prefix="symdyn-test-cache-"))
+# Compiled libraries of the tests go to a cache of their own, not the user's: by default a
+# persistent one (``$XDG_CACHE_HOME/symdyn-tests``), so that a second run on the same
+# machine compiles nothing again.  The cache is keyed by source, compiler, flags and CPU and
+# heals damaged entries, so what an earlier run left there is reused only where it is the
+# same build; tests of the cache itself use folders of their own.  SYMDYN_TEST_FRESH_CACHE=1
+# gives each run an empty one (a cold run, as on a new machine).
+def _test_cache() -> str:
+    if os.environ.get("SYMDYN_TEST_FRESH_CACHE", "").strip() not in ("", "0"):
+        return tempfile.mkdtemp(prefix="symdyn-test-cache-")
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    folder = base / "symdyn-tests"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return tempfile.mkdtemp(prefix="symdyn-test-cache-")
+    return str(folder)
+
+
+os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 
 
 def pytest_addoption(parser):
