@@ -74,7 +74,6 @@ def test_random_robots_cover_prismatic_and_both_conventions():
 
 def test_checks_catch_a_wrong_model():
     """A deliberately wrong M (one inertia changed) must fail the RNEA comparison."""
-    machine = robot("scara")
     eom = derived("scara", "lagrange")
     wrong = eom.M + sympy.diag(0, sympy.Float(0.01), 0)
     from dataclasses import replace

@@ -87,7 +87,6 @@ def rnea_checks(eom, parameters, states, tolerance=DEFAULT_TOLERANCE) -> list[Ch
     robot = eom.robot
     q, dq, ddq = states
     numeric = numeric_equations(eom, parameters)
-    n = eom.dof
     zeros = np.zeros_like(q)
     reference_tau = rnea(robot, q, dq, ddq, parameters)
     reference_M = np.array([mass_matrix_from_rnea(robot, x, parameters) for x in q])
