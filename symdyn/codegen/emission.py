@@ -22,12 +22,16 @@ from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from .backends import BACKENDS
 from .blocked import blocked_context
+from .counting import count_operations
 from .printers import print_block, slot_map
 from .templates import code_environment
 
 log = logging.getLogger(__name__)
 
 TARGETS = tuple(BACKENDS)
+#: The backend whose emitted module is run to count operations (its macro library does the
+#: arithmetic of every other backend's, in the same order).
+COUNTED_TARGET = "numba"
 
 
 def preamble(template: str, robot_hash: str) -> str:
@@ -80,25 +84,28 @@ class OptimisedModule:
             return joined
         return optimise(spec.expressions, assignments=spec.assignments)
 
-    def operation_counts(self) -> dict:
-        """Arithmetic per call of each function: its block, its epilogue and the functions
-        it calls."""
-        own = {}
-        for spec in self.functions:
-            count = self.blocks[spec.name].operation_counts()
-            for key, value in spec.extra_operations.items():
-                count[key] += value
-            own[spec.name] = count
-        counts = {}
-        for spec in self.functions:
-            count = dict(own[spec.name])
-            for name in spec.calls:
-                for key in ("multiplications", "additions", "divisions", "functions"):
-                    count[key] += own[name][key]
-            count["total"] = sum(count[k] for k in ("multiplications", "additions",
-                                                     "divisions", "functions"))
-            counts[spec.name] = count
-        return counts
+    def operation_counts(self, files: dict | None = None) -> dict:
+        """Arithmetic per call of each function, counted from what is emitted: the module
+        of :data:`COUNTED_TARGET` run once over counting numbers (:mod:`.counting`), so
+        that an epilogue's loops and the functions it calls count as they run.
+
+        Parameters
+        ----------
+        files : dict, optional
+            Rendered files ``{file name: text}``; the counted module is taken from them
+            when it is there, and rendered otherwise.
+
+        Returns
+        -------
+        dict
+            ``{function: {"multiplications", "additions", "divisions", "functions",
+            "total"}}``.
+        """
+        file = BACKENDS[COUNTED_TARGET].file_names(check_name(self.eom.robot.name))[0]
+        source = (files or {}).get(file)
+        if source is None:
+            source = render(self.eom, COUNTED_TARGET, self)[file]
+        return count_operations(source, self.functions, len(self.eom.params))
 
 
 def _check_constants(function: str, block: Block) -> None:
@@ -170,7 +177,8 @@ def _manifest_entry(spec) -> dict:
 
 def manifest(eom, optimised: OptimisedModule, files: dict) -> str:
     """``manifest.json``: generator version, robot hash, functions (inputs, shapes, what
-    their status means, the parts of a flat output), op counts, parameters and each file's
+    their status means, the parts of a flat output), op counts (counted from the emitted
+    code, see :meth:`OptimisedModule.operation_counts`), parameters and each file's
     sha256."""
     document = {
         "generator": f"symdyn {__version__}",
@@ -181,7 +189,7 @@ def manifest(eom, optimised: OptimisedModule, files: dict) -> str:
         "method": eom.method,
         "parameters": [p.name for p in eom.params],
         "functions": {spec.name: _manifest_entry(spec) for spec in optimised.functions},
-        "operation_counts": optimised.operation_counts(),
+        "operation_counts": optimised.operation_counts(files),
         "files": {name: hashlib.sha256(text.encode()).hexdigest()
                   for name, text in sorted(files.items())},
     }

@@ -65,11 +65,10 @@ class FunctionSpec:
         What the returned int means: nothing is returned (None); the number of states that
         failed, each failure an error (``status_message`` says what failed); a count the
         caller gets back (clamped rotors).
-    extra_operations : dict
-        Arithmetic of the epilogue, added to the operation counts.
     calls : tuple of str
         Generated functions of the same module that the epilogue calls (``dfd`` calls
-        ``dtau``); their operations are counted in this function's.
+        ``dtau``); the operation counts, counted from the emitted code
+        (:mod:`symdyn.codegen.counting`), include their arithmetic.
     outputs : tuple of (str, tuple of int)
         The parts of a flat output, in order: name and shape of each (empty: one output of
         ``shape``).
@@ -87,7 +86,6 @@ class FunctionSpec:
     epilogue: str | None = None
     status: str | None = None
     status_message: str = ""
-    extra_operations: dict = field(default_factory=dict)
     calls: tuple = ()
     outputs: tuple = ()
 
@@ -132,31 +130,6 @@ def lower_triangle(matrix) -> tuple:
 def lower_triangle_indices(n: int) -> tuple:
     """Row-major flat indices of the entries (i, j), j <= i, of an (n, n) matrix."""
     return tuple(i * n + j for i in range(n) for j in range(i + 1))
-
-
-def cholesky_operation_counts(n: int) -> dict:
-    """Arithmetic of the template's in-place Cholesky (one reciprocal square root per
-    column, the diagonal stored as 1/L_jj) and its two triangular solves."""
-    multiplications = (sum(j + (n - j - 1) * (j + 1) for j in range(n))
-                       + 2 * (n * (n - 1) // 2) + 2 * n)
-    additions = sum(j + (n - j - 1) * j for j in range(n)) + 2 * (n * (n - 1) // 2) + n
-    return {"multiplications": multiplications, "additions": additions,
-            "divisions": n, "functions": n}
-
-
-def cholesky_derivative_operation_counts(n: int) -> dict:
-    """Arithmetic of the ``cholesky_derivatives`` epilogue: the Cholesky solve of ``fd``,
-    then L^-1 (column by column), M^-1 = L^-T L^-1 (one triangle) and the products
-    -M^-1 dtau/dq, -M^-1 dtau/d(dq) (each entry n products, n - 1 sums)."""
-    counts = cholesky_operation_counts(n)
-    pairs = [(i, j) for j in range(n) for i in range(j + 1, n)]
-    counts["multiplications"] += sum(i - j + 1 for i, j in pairs)         # L^-1
-    counts["additions"] += sum(i - j - 1 for i, j in pairs)
-    counts["multiplications"] += sum(n - i for i in range(n) for _ in range(i + 1))  # M^-1
-    counts["additions"] += sum(n - i - 1 for i in range(n) for _ in range(i + 1))
-    counts["multiplications"] += 2 * n * n * n                              # -M^-1 dtau
-    counts["additions"] += 2 * n * n * (n - 1)
-    return counts
 
 
 def manipulator_functions(eom, derivatives: bool = True) -> list[FunctionSpec]:
@@ -204,8 +177,7 @@ def manipulator_functions(eom, derivatives: bool = True) -> list[FunctionSpec]:
                      assignments=tuple(mass_program.assignments + bias_program.assignments),
                      parts=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
                      epilogue="cholesky_solve", status="error",
-                     status_message="the mass matrix is not positive definite",
-                     extra_operations=cholesky_operation_counts(n)),
+                     status_message="the mass matrix is not positive definite"),
         FunctionSpec("fk", ("q",), (4, 4), _entries(pose),
                      "pose of the tool frame (the last link frame ^0T_n unless the robot has "
                      "a tool transform), (4, 4) row-major, m"
@@ -263,7 +235,6 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
                      parts=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
                      calls=("dtau",), epilogue="cholesky_derivatives", status="error",
                      status_message="the mass matrix is not positive definite",
-                     extra_operations=cholesky_derivative_operation_counts(n),
                      outputs=dfd_parts),
     ]
     return [replace(spec, sizes=(n,) * len(spec.inputs)) for spec in specs]
