@@ -1,8 +1,11 @@
 """generated/ holds the emitted modules of the bundled robots; they must be fresh.
 
-To accept an intended change of the generated code run ``make generated`` (or
+The golden test renders every bundled robot and compares with generated/: first the file
+lists (files missing or extra are named), then a unified diff of each stale file.  To accept
+an intended change of the generated code run ``make generated`` (or
 ``pytest tests/test_generated.py --update-generated``) and commit the result.
 """
+import difflib
 import os
 import subprocess
 import sys
@@ -19,16 +22,66 @@ ROOT = Path(__file__).resolve().parent.parent
 BUNDLED = bundled_robot_names()
 
 
+#: Lines of unified diff shown per stale file (the rest is counted, not shown).
+DIFF_LINES = 60
+
+
+def differences(name: str, files: dict, folder: Path) -> list:
+    """What differs between the rendered ``files`` and ``folder``: first the file lists
+    (missing and extra files named), then a unified diff of each stale file, cut after
+    :data:`DIFF_LINES` lines."""
+    present = sorted(path.name for path in folder.iterdir()) if folder.is_dir() else []
+    missing = sorted(set(files) - set(present))
+    extra = sorted(set(present) - set(files))
+    report = []
+    if missing:
+        report.append(f"missing from generated/{name}: {', '.join(missing)}")
+    if extra:
+        report.append(f"not emitted but in generated/{name}: {', '.join(extra)}")
+    for file in sorted(set(files) & set(present)):
+        committed = (folder / file).read_text()
+        if committed == files[file]:
+            continue
+        diff = list(difflib.unified_diff(
+            committed.splitlines(keepends=True), files[file].splitlines(keepends=True),
+            fromfile=f"generated/{name}/{file} (committed)",
+            tofile=f"generated/{name}/{file} (emitted now)", n=2))
+        shown = "".join(diff[:DIFF_LINES])
+        if len(diff) > DIFF_LINES:
+            shown += f"... {len(diff) - DIFF_LINES} more lines of diff\n"
+        report.append(f"stale: generated/{name}/{file}\n{shown}")
+    return report
+
+
 @pytest.mark.parametrize("name", BUNDLED)
 def test_generated_is_fresh(name, update_generated):
     files = render_all(derived(name, "lagrange"))
     folder = ROOT / "generated" / name
     if update_generated:
         replace_folder(folder, files)
-    stale = [file for file, text in files.items()
-             if not (folder / file).exists() or (folder / file).read_text() != text]
-    assert not stale, (f"generated/{name} is out of date ({', '.join(stale)}): run "
-                       "`make generated` and commit")
+        for path in folder.iterdir():
+            if path.name not in files and path.is_file():
+                path.unlink()
+    report = differences(name, files, folder)
+    assert not report, (f"generated/{name} is out of date: run `make generated` (or pytest "
+                        "--update-generated) and commit\n" + "\n".join(report))
+
+
+def test_differences_name_files_and_show_diffs(tmp_path):
+    """The golden test's report: missing and extra files by name, then a cut diff."""
+    (tmp_path / "a.c").write_text("".join(f"line {i}\n" for i in range(200)))
+    (tmp_path / "old.h").write_text("x\n")
+    files = {"a.c": "".join(f"line {i}\n" if i % 2 else f"changed {i}\n"
+                            for i in range(200)), "b.py": "y\n"}
+    missing, extra, stale = differences("robot", files, tmp_path)
+    assert missing == "missing from generated/robot: b.py"
+    assert extra == "not emitted but in generated/robot: old.h"
+    assert stale.startswith("stale: generated/robot/a.c\n--- generated/robot/a.c (committed)")
+    assert "-line 0\n" in stale and "+changed 0\n" in stale
+    assert stale.endswith(" more lines of diff\n")
+    assert len(stale.splitlines()) == DIFF_LINES + 2
+    assert differences("robot", {"a.c": (tmp_path / "a.c").read_text(),
+                                 "old.h": "x\n"}, tmp_path) == []
 
 
 def test_generated_holds_exactly_the_bundled_robots():

@@ -1,6 +1,11 @@
-"""Code generation: function tables of each model kind (:mod:`.functions`), backends (a
-config, a printer and a template folder each; :mod:`.backends`), rendering and emission
-(:mod:`.emit`).  Imports ``symdyn.programs`` and below."""
+"""Code generation: function tables of each model kind (:mod:`.functions`, and the batched
+simulation's :mod:`.simulation`), backends (a config, a printer and a template folder each,
+the folder with one macro library of the special forms; :mod:`.backends`), the shared fast
+printer (:mod:`.printers`), blocked kernels (:mod:`.blocked`), the template environment
+(:mod:`.templates`), rendering, the manifest and emission (:mod:`.emission`), the operation
+counts of the emitted code (:mod:`.counting`), a named robot's folder in the cache
+(:mod:`.named`) and the base regressor's module of its own (:mod:`.base_regressor`).
+Imports ``symdyn.programs`` and below."""
 from .. import registry
 from .backends import BACKENDS
 from .emission import TARGETS, OptimisedModule, emit, manifest, preamble, render, render_all
