@@ -1,11 +1,17 @@
 """Operation counts (symdyn.codegen.counting): counted from the emitted numba module, and
 checked against independent routes — the SymPy tree count of each optimised block
 (Block.operation_counts), the closed-form arithmetic of the Cholesky solve and of its
-derivative, and small sources counted by hand."""
+derivative, small sources counted by hand, and the C module compiled as C++ over counting
+numbers."""
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
+from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 import sympy
 
@@ -15,6 +21,7 @@ from symdyn.codegen.counting import count_operations
 from symdyn.errors import SymdynError
 from symdyn.programs.optimisation import Block
 
+ROOT = Path(__file__).resolve().parent.parent
 KINDS = ("multiplications", "additions", "divisions", "functions")
 
 
@@ -151,3 +158,46 @@ def test_uncountable_code_is_refused(body, message):
     source = "import math\n\n\ndef f_into(q, out):\n" + body
     with pytest.raises(SymdynError, match=message):
         count_operations(source, [spec("f", (1,), 1)], 0)
+
+
+SIGN = "static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }"
+
+
+@pytest.mark.skipif(shutil.which("g++") is None, reason="needs a C++ compiler (g++)")
+@pytest.mark.parametrize("name", ["planar2r", "scara", "puma560", "crazyflie_x"])
+def test_the_c_module_does_the_counted_arithmetic(name, tmp_path):
+    """An independent count of the C module: its source compiled as C++ with every double a
+    counting number (tests/data/counting_numbers.hpp) and each single-state function called
+    once gives the manifest's counts (those of the numba module), so the two macro
+    libraries do the same arithmetic."""
+    folder = ROOT / "generated" / name
+    manifest = json.loads((folder / "manifest.json").read_text())
+    source = (folder / f"{name}_dynamics.c").read_text()
+    assert SIGN in source, "the C sign helper changed: update this test"
+    (tmp_path / f"{name}_dynamics.c").write_text(
+        source.replace(SIGN, "static inline double symdyn_sign(double x) { return function(x); }"))
+    shutil.copy(folder / f"{name}_dynamics.h", tmp_path)
+    parameters = len(manifest["parameters"])
+    lines = [f'#include "{ROOT / "tests" / "data" / "counting_numbers.hpp"}"',
+             f'#include "{name}_dynamics.c"', "#undef double", "int main() {"]
+    for function, entry in manifest["functions"].items():
+        arrays = list(zip(entry["inputs"], entry["sizes"]))
+        arrays += [("params", parameters)] if parameters else []
+        arrays += [("out", int(np.prod(entry["shape"])))]
+        lines += ["    {", *(f"        Counted {array}[{size}];" for array, size in arrays),
+                  "        tally = Tally();",
+                  f"        {name}_{function}({', '.join(array for array, _ in arrays)});",
+                  f'        std::printf("{function} %ld %ld %ld %ld\\n", tally.multiplications, '
+                  "tally.additions, tally.divisions, tally.functions);", "    }"]
+    (tmp_path / "count.cpp").write_text("\n".join(lines + ["    return 0;", "}"]) + "\n")
+    subprocess.run(["g++", "-std=c++17", "-O0", "-w", "-o", str(tmp_path / "count"),
+                    str(tmp_path / "count.cpp")], check=True, capture_output=True, timeout=600)
+    printed = subprocess.run([str(tmp_path / "count")], check=True, capture_output=True,
+                             text=True, timeout=60).stdout
+    counted = {}
+    for line in printed.splitlines():
+        function, *values = line.split()
+        counted[function] = dict(zip(KINDS, map(int, values)))
+    expected = {function: {kind: count[kind] for kind in KINDS}
+                for function, count in manifest["operation_counts"].items()}
+    assert counted == expected
