@@ -14,8 +14,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 import sympy
-
 from helpers import derived
+
 from symdyn.codegen import OptimisedModule
 from symdyn.codegen.counting import count_operations
 from symdyn.errors import SymdynError
@@ -187,8 +187,9 @@ def test_the_c_module_does_the_counted_arithmetic(name, tmp_path):
         lines += ["    {", *(f"        Counted {array}[{size}];" for array, size in arrays),
                   "        tally = Tally();",
                   f"        {name}_{function}({', '.join(array for array, _ in arrays)});",
-                  f'        std::printf("{function} %ld %ld %ld %ld\\n", tally.multiplications, '
-                  "tally.additions, tally.divisions, tally.functions);", "    }"]
+                  (f'        std::printf("{function} %ld %ld %ld %ld\\n", '
+                   "tally.multiplications, tally.additions, tally.divisions, "
+                   "tally.functions);"), "    }"]
     (tmp_path / "count.cpp").write_text("\n".join(lines + ["    return 0;", "}"]) + "\n")
     subprocess.run(["g++", "-std=c++17", "-O0", "-w", "-o", str(tmp_path / "count"),
                     str(tmp_path / "count.cpp")], check=True, capture_output=True, timeout=600)

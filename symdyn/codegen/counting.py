@@ -61,7 +61,7 @@ class Counted:
     def __init__(self, tally: Tally):
         self.tally = tally
 
-    def _operation(self, kind: str, count: int = 1) -> "Counted":
+    def _operation(self, kind: str, count: int = 1) -> Counted:
         self.tally.add(kind, count)
         return self
 
@@ -179,7 +179,8 @@ def count_operations(source: str, functions, parameter_count: int) -> dict:
     for spec in functions:
         tally = Tally()
         namespace = _counting_namespace(tally)
-        exec(code, namespace)                     # defines the module's functions only
+        # our own emitted source, under counting stand-ins: defines its functions only
+        exec(code, namespace)  # noqa: S102
         namespace["_sign"] = namespace["_counting_sign"]
         cells = namespace["_counting_cells"]
         arguments = [cells(size) for size in spec.sizes]
