@@ -8,6 +8,7 @@ file names, are checked here too (:func:`check_name`).
 """
 from __future__ import annotations
 
+import errno
 import logging
 import os
 import re
@@ -238,3 +239,39 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
         raise
     if backup is not None:
         shutil.rmtree(backup, ignore_errors=True)
+
+
+def open_regular_file(path):
+    """``path`` opened for reading in binary mode if it is a regular file.
+
+    It is opened without blocking and checked on the open descriptor, so a FIFO, a device
+    (``/dev/zero``) or a folder put where a file is expected is refused at once instead of
+    hanging or reading without end, and a file swapped for one of those between a check
+    and the open is refused too.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is nothing at ``path``.
+    OSError
+        ``EINVAL`` "not a regular file" for anything else but a regular file, or the
+        error of the open.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    descriptor = os.open(path, flags)
+    try:
+        if not stat.S_ISREG(os.fstat(descriptor).st_mode):
+            raise OSError(errno.EINVAL, "not a regular file", str(path))
+        os.set_blocking(descriptor, True)
+        return os.fdopen(descriptor, "rb")
+    except BaseException:
+        os.close(descriptor)
+        raise
+
+
+def read_regular_file(path, limit: int | None = None) -> bytes:
+    """The bytes of the regular file ``path`` (:func:`open_regular_file`), at most
+    ``limit + 1`` of them when ``limit`` is given (so a caller can tell a file that is too
+    large without reading all of it)."""
+    with open_regular_file(path) as handle:
+        return handle.read() if limit is None else handle.read(limit + 1)

@@ -178,7 +178,7 @@ def test_the_kernels_are_vectorised():
     assert not any(missing.values()), missing
     if shutil.which("objdump"):
         # the kernel is inlined into its entry point: count packed double arithmetic there
-        library = symdyn.runtime.load(PUMA, backend="c")._caller.library._name
+        library = symdyn.runtime.load(PUMA, backend="c", extension=False)._caller.library._name
         disassembly = subprocess.run(["objdump", "-d", "--no-show-raw-insn", library],
                                      capture_output=True, text=True, timeout=300).stdout
         body = disassembly.split("<puma560_tau_blocked>:")[1].split("\n\n")[0]

@@ -178,14 +178,14 @@ def test_linearize_is_the_state_space_of_dfd():
     rng = np.random.default_rng(6)
     q, dq, tau = rng.uniform(-1, 1, (3, 6))
     A, B = dynamics.linearize(q, dq, tau)
-    dfd_dq, dfd_ddq, dfd_dtau = dynamics.dfd(q, dq, tau)
+    ddq_dq, ddq_dv, ddq_dtau = dynamics.dfd(q, dq, tau)
     np.testing.assert_array_equal(A[:6, :6], 0)
     np.testing.assert_array_equal(A[:6, 6:], np.eye(6))
-    np.testing.assert_array_equal(A[6:, :6], dfd_dq)
-    np.testing.assert_array_equal(A[6:, 6:], dfd_ddq)
+    np.testing.assert_array_equal(A[6:, :6], ddq_dq)
+    np.testing.assert_array_equal(A[6:, 6:], ddq_dv)
     np.testing.assert_array_equal(B[:6], 0)
-    np.testing.assert_array_equal(B[6:], dfd_dtau)
-    np.testing.assert_allclose(dfd_dtau, np.linalg.inv(dynamics.M(q)), rtol=1e-12,
+    np.testing.assert_array_equal(B[6:], ddq_dtau)
+    np.testing.assert_allclose(ddq_dtau, np.linalg.inv(dynamics.M(q)), rtol=1e-12,
                                atol=1e-14)
 
 
@@ -203,7 +203,7 @@ def test_free_parameters_reach_the_derivatives():
 
 
 class Tampered:
-    """A loaded module whose dtau/d(dq) is off by 1e-6 relative."""
+    """A loaded module whose dtau_dv is off by 1e-6 relative."""
 
     def __init__(self, dynamics):
         self.dynamics = dynamics
@@ -220,8 +220,8 @@ def test_derivative_checks_can_fail():
     dynamics = symdyn.runtime.load(ROOT / "generated" / "scara", backend="c")
     checks = derivative_checks(derived("scara"), Tampered(dynamics), seed=2)
     failed = {c.name for c in checks if not c.passed}
-    assert "c: dtau/d(dq) = 2 C + Fv" in failed
-    assert "c: dtau/dq vs central differences" not in failed
+    assert "c: dtau_dv = 2 C + Fv" in failed
+    assert "c: dtau_dq vs central differences" not in failed
 
 
 def test_coulomb_friction_has_zero_derivative_and_viscous_its_coefficient():
@@ -273,9 +273,11 @@ def test_manifest_layout_and_emit_stats(tmp_path):
     import json
     manifest = json.loads((ROOT / "generated" / "puma560" / "manifest.json").read_text())
     functions = manifest["functions"]
-    assert [p["name"] for p in functions["dtau"]["outputs"]] == ["dtau_dq", "dtau_ddq"]
-    assert [p["name"] for p in functions["dfd"]["outputs"]] == ["ddq", "dfd_dq", "dfd_ddq",
-                                                                "dfd_dtau"]
+    assert [p["name"] for p in functions["dtau"]["outputs"]] == ["dtau_dq", "dtau_dv"]
+    assert [p["name"] for p in functions["dfd"]["outputs"]] == ["ddq", "ddq_dq", "ddq_dv",
+                                                                "ddq_dtau"]
+    assert "returns" not in functions["dtau"]
+    assert functions["dfd"]["returns"] == ["ddq_dq", "ddq_dv", "ddq_dtau"]
     assert functions["dfd"]["calls"] == ["dtau"]
     counts = manifest["operation_counts"]
     assert counts["dfd"]["total"] > counts["dtau"]["total"] + counts["fd"]["total"]
@@ -286,6 +288,33 @@ def test_manifest_layout_and_emit_stats(tmp_path):
     scara = json.loads((tmp_path / "scara" / "manifest.json").read_text())
     assert int(lines["dtau"][-1]) == scara["operation_counts"]["dtau"]["total"]
     assert int(lines["dfd"][-1]) == scara["operation_counts"]["dfd"]["total"]
+
+
+@pytest.mark.parametrize("backend", ["c", "numba"])
+def test_the_old_part_names_still_work_with_a_deprecation_warning(backend):
+    """dtau_ddq, dfd_dq, dfd_ddq, dfd_dtau are Pinocchio's dtau_dv, ddq_dq, ddq_dv,
+    ddq_dtau now; the old keys of parts() give the same arrays for one release, with a
+    DeprecationWarning naming the new one; the methods return the manifest's parts in its
+    order."""
+    dynamics = symdyn.runtime.load(ROOT / "generated" / "scara", backend=backend)
+    q, dq, x = np.random.default_rng(8).uniform(-1, 1, (3, 3))
+    torque = dynamics.parts("dtau", q, dq, x)
+    forward = dynamics.parts("dfd", q, dq, x)
+    assert list(torque) == ["dtau_dq", "dtau_dv"]
+    assert list(forward) == ["ddq", "ddq_dq", "ddq_dv", "ddq_dtau"]
+    for function, parts, old, new in [("dtau", torque, "dtau_ddq", "dtau_dv"),
+                                      ("dfd", forward, "dfd_dq", "ddq_dq"),
+                                      ("dfd", forward, "dfd_ddq", "ddq_dv"),
+                                      ("dfd", forward, "dfd_dtau", "ddq_dtau")]:
+        with pytest.warns(DeprecationWarning, match=f"'{old}' is now called '{new}'"):
+            np.testing.assert_array_equal(parts[old], parts[new])
+    with pytest.raises(KeyError):
+        forward["dtau_ddq"]                          # an old name of another function
+    for got, name in zip(dynamics.dtau(q, dq, x), ("dtau_dq", "dtau_dv")):
+        np.testing.assert_array_equal(got, torque[name])
+    for got, name in zip(dynamics.dfd(q, dq, x), ("ddq_dq", "ddq_dv", "ddq_dtau")):
+        np.testing.assert_array_equal(got, forward[name])
+    np.testing.assert_allclose(forward["ddq_dtau"] @ dynamics.M(q), np.eye(3), atol=1e-12)
 
 
 def test_lqr_example_stabilises_the_raised_pose(tmp_path):

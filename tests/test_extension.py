@@ -115,9 +115,47 @@ def test_out_and_threads(backend):
         dynamics.tau(q, dq, ddq, out=np.empty((2500, 6), dtype=np.float32))
     with pytest.raises(InputShapeError, match="out"):
         dynamics.tau(q, dq, ddq, out=np.empty((6, 2500)).T)
-    for bad in (0, -1, 1.5, "2", True):
+    for bad in (0, -1, 1.5, "2", True, 4097, 2**70):
         with pytest.raises(InputShapeError, match="threads"):
             dynamics.tau(q, dq, ddq, threads=bad)
+        with pytest.raises(InputShapeError, match="threads"):
+            dynamics.call("tau", q, dq, ddq, threads=bad)
+        with pytest.raises(ValueError, match="threads"):     # InputShapeError is one
+            dynamics.dtau(q, dq, ddq, threads=bad)
+
+
+def test_the_extension_and_python_accept_the_same_thread_counts():
+    from symdyn.runtime.extension import native_module
+    from symdyn.runtime.threads import MAX_THREADS
+    native = native_module()
+    if native is None:
+        pytest.skip("the extension cannot be built here")
+    assert native.MAX_THREAD_REQUEST == MAX_THREADS
+
+
+@pytest.mark.parametrize("backend, extension", [("c", True), ("c", False), ("numba", True),
+                                                ("numba", False)])
+def test_ndarray_subclasses_are_taken_as_their_data(tmp_path, backend, extension):
+    """np.memmap and np.matrix used to be refused by the extension ("symdyn_native: M got
+    arrays it cannot take") though the Python path took them: both take them now, as
+    plain arrays of their data, and out= may be a memmap (written through)."""
+    dynamics = loaded("scara", backend, extension)
+    rng = np.random.default_rng(12)
+    q, dq, ddq = rng.uniform(-1, 1, (3, 5, 3))
+    mapped = np.memmap(tmp_path / "q.bin", dtype=np.float64, mode="w+", shape=(5, 3))
+    mapped[...] = q
+    expected = dynamics.tau(q, dq, ddq)
+    np.testing.assert_array_equal(dynamics.tau(mapped, dq, ddq), expected)
+    np.testing.assert_array_equal(dynamics.call("tau", mapped, dq, ddq), expected)
+    np.testing.assert_array_equal(dynamics.M(mapped[0]), dynamics.M(q[0]))
+    np.testing.assert_array_equal(dynamics.dtau(mapped, dq, ddq)[1],
+                                  dynamics.dtau(q, dq, ddq)[1])
+    matrix = np.matrix(q[0])                                   # (1, 3): a batch of one
+    np.testing.assert_array_equal(dynamics.M(matrix), dynamics.M(q[:1]))
+    assert type(dynamics.M(matrix)) is np.ndarray
+    target = np.memmap(tmp_path / "out.bin", dtype=np.float64, mode="w+", shape=(5, 3))
+    assert dynamics.tau(q, dq, ddq, out=target) is target
+    np.testing.assert_array_equal(np.asarray(target), expected)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

@@ -134,8 +134,13 @@ TAMPERED = {
     "files digest wrong": lambda d: d["files"].update({"scara_dynamics.c": "0" * 64}),
     "C file not listed": lambda d: d["files"].pop("scara_dynamics.c"),
     "no functions": lambda d: d.update(functions={}),
+    "targets naming an unlisted file": lambda d: d["targets"].update(c=["evil.c"]),
+    "targets not a list": lambda d: d["targets"].update(numba="scara_numba.py"),
+    "returns naming no part": lambda d: d["functions"]["dfd"].update(returns=["ddq_dx"]),
+    "parts with one name": lambda d: d["functions"]["dtau"]["outputs"][1].update(
+        name="dtau_dq"),
     **{f"without {key}": (lambda key: lambda d: d.pop(key))(key)
-       for key in ("robot", "dof", "functions", "parameters", "files")},
+       for key in ("robot", "dof", "functions", "parameters", "files", "targets")},
 }
 
 
@@ -155,6 +160,73 @@ def test_a_tampered_manifest_is_refused(tmp_path, case):
             with pytest.raises(ManifestError) as caught:
                 symdyn.runtime.load(folder, backend=backend)
         assert "manifest.json" in str(caught.value) and "\n" not in str(caught.value)
+
+
+#: issue 26: edits of the manifest alone, valid in form, with every source untouched (so
+#: their sha256 still match): the first two loaded and then read past arrays (4.66e-310,
+#: then a segfault, through the extension and through ctypes), the third swapped
+#: dtau/dq and dtau/dv without a word.
+MANIFEST_ONLY = {
+    "scara: a parameter added": ("scara", lambda d: d.update(parameters=["p"])),
+    "planar2r: its parameters removed": ("planar2r", lambda d: d.update(parameters=[])),
+    "scara: dtau's outputs reversed": (
+        "scara", lambda d: d["functions"]["dtau"]["outputs"].reverse()),
+    "scara: dfd's returns reordered": (
+        "scara", lambda d: d["functions"]["dfd"]["returns"].reverse()),
+    "scara: M's size doubled": (
+        "scara", lambda d: d["functions"]["M"].update(sizes=[6], shape=[6, 6])),
+    "scara: a function removed": ("scara", lambda d: d["functions"].pop("h")),
+    "scara: a description edited": (
+        "scara", lambda d: d["functions"]["M"].update(description="M")),
+}
+
+
+@pytest.mark.parametrize("case", list(MANIFEST_ONLY))
+@pytest.mark.parametrize("backend, extension", [("c", True), ("c", False),
+                                                ("numba", True), ("numba", False)])
+def test_a_manifest_edited_alone_is_refused(tmp_path, case, backend, extension):
+    """The generated code carries the digest of its manifest, so a manifest that is not the
+    one it was generated with is refused at load, before any call."""
+    name, change = MANIFEST_ONLY[case]
+    folder = copy_module(tmp_path, name)
+    edit_manifest(folder, change)
+    with pytest.raises(ManifestError) as caught:
+        symdyn.runtime.load(folder, backend=backend, extension=extension)
+    message = str(caught.value)
+    assert f"{folder}/manifest.json" in message and "\n" not in message
+    assert "not the manifest" in message and "symdyn emit" in message
+
+
+def test_the_digest_is_the_one_the_code_carries():
+    """The digest in the C source and the numba module is the manifest's, computed over
+    everything but its files (the digests of that code)."""
+    from symdyn.runtime.manifest import manifest_digest
+    for name in ("scara", "crazyflie_x"):
+        folder = ROOT / "generated" / name
+        document = json.loads((folder / "manifest.json").read_text())
+        digest = manifest_digest(document)
+        assert digest == manifest_digest({**document, "files": {}})
+        assert f'{name}_manifest_digest[65] = "{digest}";' in (
+            folder / f"{name}_dynamics.c").read_text()
+        assert f'MANIFEST_DIGEST = "{digest}"' in (folder / f"{name}_numba.py").read_text()
+        assert manifest_digest({**document, "dof": document["dof"] + 1}) != digest
+
+
+def test_a_manifest_that_is_a_fifo_is_refused_at_once(tmp_path):
+    """A FIFO in place of manifest.json used to hang runtime.load (the sources were checked
+    with is_file, the manifest was not); a FIFO in place of a source is refused too."""
+    folder = copy_module(tmp_path)
+    (folder / "manifest.json").unlink()
+    os.mkfifo(folder / "manifest.json")
+    with time_bound(20):
+        with pytest.raises(SymdynError, match="manifest.json: not a regular file"):
+            symdyn.runtime.load(folder, backend="c")
+    folder = copy_module(tmp_path, where="fifo-source")
+    (folder / "scara_dynamics.h").unlink()
+    os.mkfifo(folder / "scara_dynamics.h")
+    with time_bound(20):
+        with pytest.raises(ManifestError, match="scara_dynamics.h is not a file"):
+            symdyn.runtime.load(folder, backend="c")
 
 
 def test_the_numba_loader_imports_nothing_outside_the_folder(tmp_path):
@@ -190,8 +262,9 @@ def test_a_folder_linked_as_a_whole_loads(tmp_path, reference):
 
 def test_mutated_manifests(tmp_path, reference):
     """80 byte flips and truncations of a manifest: each load is refused with a
-    SymdynError, or (a flip in a description or an operation count) gives exactly the
-    numbers of the intact module."""
+    SymdynError (any change of its content, a description or an operation count
+    included, no longer matches the digest the code carries), or (a flip that changes only
+    white space) gives exactly the numbers of the intact module."""
     folder = copy_module(tmp_path)
     original = (folder / "manifest.json").read_bytes()
     generator = random.Random(1201)
@@ -222,7 +295,7 @@ def test_mutated_manifests(tmp_path, reference):
                 np.testing.assert_array_equal(dynamics.tau(STATE, STATE, STATE), reference[1])
             else:
                 dynamics.call(function, *arrays)
-    assert outcomes["refused"] > 40, outcomes
+    assert outcomes["refused"] > 70, outcomes
 
 
 # -- the compile cache -------------------------------------------------------------------------
@@ -304,6 +377,58 @@ def test_a_damaged_cached_library_is_rebuilt(tmp_path, reference, damage):
     assert _library(cache).stat().st_size > 1000
     assert not [p for p in cache.rglob("*") if ".build-" in p.name or ".discard-" in p.name
                 or p.name.endswith(".tmp")]
+
+
+_TRUNCATING_COMPILER = textwrap.dedent("""\
+    #!/bin/sh
+    # the system compiler, then the library it wrote cut to 4000 bytes, and success
+    cc "$@" || exit $?
+    out=""
+    while [ $# -gt 0 ]; do [ "$1" = "-o" ] && out="$2"; shift; done
+    if [ -n "$out" ]; then head -c 4000 "$out" > "$out.cut" && mv "$out.cut" "$out"; fi
+    exit 0
+""")
+
+
+def test_a_compiler_that_writes_a_truncated_library_is_caught_before_it_is_mapped(tmp_path):
+    """A $CC that wrote a truncated .so and exited 0 used to kill runtime.load with SIGBUS
+    (a fresh build was mapped before any check; cached entries were stamped, fresh ones
+    were not).  In a process of its own, so a regression cannot take the session."""
+    folder, cache = copy_module(tmp_path), tmp_path / "cache"
+    compiler = tmp_path / "truncating-cc"
+    compiler.write_text(_TRUNCATING_COMPILER)
+    compiler.chmod(0o755)
+    script = textwrap.dedent("""
+        import sys, symdyn
+        from symdyn.errors import CompilationError
+        try:
+            symdyn.runtime.load(sys.argv[1], backend="c", compiler=sys.argv[2],
+                                cache_dir=sys.argv[3])
+        except CompilationError as error:
+            print(error)
+            sys.exit(3)
+    """)
+    result = subprocess.run([sys.executable, "-c", script, str(folder), str(compiler),
+                             str(cache)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 3, (result.returncode, result.stderr)
+    assert "did not write a whole library" in result.stdout
+    assert "truncated" in result.stdout
+    assert not [p for p in cache.rglob("*.so")]            # nothing was placed in the cache
+
+
+def test_the_library_check_knows_a_whole_library_from_cut_ones(tmp_path, reference):
+    """Every library the cache holds passes; each cut of one that leaves a loadable segment,
+    a header table or the headers short is named."""
+    from symdyn.runtime.library_file import incomplete_library
+    cache = tmp_path / "cache"
+    symdyn.runtime.load(copy_module(tmp_path), backend="c", cache_dir=cache)
+    library = _library(cache)
+    assert incomplete_library(library) is None
+    data = library.read_bytes()
+    for length in (0, 10, 63, 64, 200, len(data) // 2, len(data) - 1):
+        cut = tmp_path / f"cut-{length}.so"
+        cut.write_bytes(data[:length])
+        assert incomplete_library(cut) is not None, length
 
 
 def test_an_interrupted_compile_leaves_no_temporaries(tmp_path, monkeypatch):

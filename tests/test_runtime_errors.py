@@ -137,6 +137,29 @@ def test_fd_reports_a_singular_mass_matrix(tmp_path):
             dynamics.fd(np.zeros(3), np.zeros(3), np.ones(3))
 
 
+@pytest.mark.parametrize("backend, extension", [("c", True), ("c", False), ("numba", True),
+                                                ("numba", False)])
+def test_fd_at_a_state_that_is_not_finite_says_so(backend, extension):
+    """fd at a NaN q used to say "the mass matrix is not positive definite": it names the
+    input that is not finite now (single state and batch, fd and dfd, every path); a
+    singular M at finite inputs keeps its own message (test above)."""
+    dynamics = symdyn.runtime.load(ROOT / "generated" / "puma560", backend=backend,
+                                   extension=extension)
+    good = np.full(6, 0.2)
+    for bad in (np.nan, np.inf):
+        state = good.copy()
+        state[2] = bad
+        with pytest.raises(SymdynError, match=r"^fd: q is not finite \(NaN or infinite\)$"):
+            dynamics.fd(state, good, good)
+        with pytest.raises(SymdynError, match=r"^dfd: q is not finite"):
+            dynamics.dfd(state, good, good)
+        batch = np.tile(good, (20, 1))
+        batch[[3, 11]] = state
+        with pytest.raises(SymdynError, match=r"^fd: q is not finite \(NaN or infinite\) at "
+                                              r"2 state\(s\)$"):
+            dynamics.fd(batch, np.tile(good, (20, 1)), np.tile(good, (20, 1)))
+
+
 def make_unwritable(folder: Path) -> bool:
     """Make ``folder`` unwritable even for root (immutable attribute), else by mode."""
     folder.chmod(0o555)

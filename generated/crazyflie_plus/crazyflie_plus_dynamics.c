@@ -2,6 +2,10 @@
 #include <math.h>
 #include "crazyflie_plus_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char crazyflie_plus_manifest_digest[65] = "f4beff15879f942ffd0c45d77282d428ec76cb7e49a2feb736c37a27b7da5d38";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

@@ -13,6 +13,7 @@ extern "C" {
  */
 #define CRAZYFLIE_PLUS_DOF 12
 #define CRAZYFLIE_PLUS_PARAMETER_COUNT 0
+extern const char crazyflie_plus_manifest_digest[65];   /* of the manifest, for the runtime */
 
 /* state derivative dx/dt = f(x, u), (12,); out has 12 doubles. */
 void crazyflie_plus_f(const double *x, const double *u, double *out);

@@ -2,6 +2,10 @@
 #include <math.h>
 #include "crazyflie_x_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char crazyflie_x_manifest_digest[65] = "2482d44b6902f15ea5137fdf3d5be92198124178d5589794183ad655542a51dc";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

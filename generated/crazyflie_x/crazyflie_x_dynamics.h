@@ -13,6 +13,7 @@ extern "C" {
  */
 #define CRAZYFLIE_X_DOF 12
 #define CRAZYFLIE_X_PARAMETER_COUNT 0
+extern const char crazyflie_x_manifest_digest[65];   /* of the manifest, for the runtime */
 
 /* state derivative dx/dt = f(x, u), (12,); out has 12 doubles. */
 void crazyflie_x_f(const double *x, const double *u, double *out);

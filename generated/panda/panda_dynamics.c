@@ -2,6 +2,10 @@
 #include <math.h>
 #include "panda_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char panda_manifest_digest[65] = "3182713997dd53c5f9123aad167b344c05f203e346880fff4e1eb7eaf865a566";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

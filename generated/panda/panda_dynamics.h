@@ -13,6 +13,7 @@ extern "C" {
  */
 #define PANDA_DOF 7
 #define PANDA_PARAMETER_COUNT 0
+extern const char panda_manifest_digest[65];   /* of the manifest, for the runtime */
 
 /* joint-space inertia matrix M(q), (n, n), kg m^2 / kg; out has 49 doubles. */
 void panda_M(const double *q, double *out);
@@ -78,14 +79,14 @@ void panda_V_batch(long count, const double *q, double *out);
 /* panda_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void panda_V_blocked(long count, const double *q, double *out);
 
-/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_ddq (7, 7) at 49; out has 98 doubles. */
+/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_dv (7, 7) at 49; out has 98 doubles. */
 void panda_dtau(const double *q, const double *dq, const double *ddq, double *out);
 void panda_dtau_batch(long count, const double *q, const double *dq, const double *ddq, double *out);
 
 /* panda_dtau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void panda_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out);
 
-/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, dfd_dq (7, 7) at 7, dfd_ddq (7, 7) at 56, dfd_dtau (7, 7) at 105; out has 154 doubles. */
+/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, ddq_dq (7, 7) at 7, ddq_dv (7, 7) at 56, ddq_dtau (7, 7) at 105; out has 154 doubles. */
 int panda_dfd(const double *q, const double *dq, const double *tau, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int panda_dfd_batch(long count, const double *q, const double *dq, const double *tau, double *out);

@@ -14,6 +14,9 @@ import numpy as np
 DOF = 7
 PARAMETER_NAMES = ()
 SHAPES = { "M": (7, 7), "C": (7, 7), "g": (7,), "tau": (7,), "h": (7,), "fd": (7,), "fk": (4, 4), "friction": (7,), "V": (1,), "dtau": (98,), "dfd": (154,), }
+#: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
+#: the manifest it was generated with.
+MANIFEST_DIGEST = "3182713997dd53c5f9123aad167b344c05f203e346880fff4e1eb7eaf865a566"
 
 
 @numba.njit(cache=True)
@@ -2650,7 +2653,7 @@ def V_batch(q):
 
 @numba.njit(cache=True)
 def dtau_into(q, dq, ddq, out):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_ddq (7, 7) at 49."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_dv (7, 7) at 49."""
     t0 = math.sin(q[1])
     t1 = 9.81*t0
     wt13 = -t1
@@ -3910,7 +3913,7 @@ def dtau_into(q, dq, ddq, out):
 
 @numba.njit(cache=True)
 def dtau(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_ddq (7, 7) at 49."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_dv (7, 7) at 49."""
     out = np.empty(98)
     dtau_into(q, dq, ddq, out)
     return out.reshape((98,))
@@ -3918,7 +3921,7 @@ def dtau(q, dq, ddq):
 
 @numba.njit(cache=True, nogil=True)
 def dtau_batch(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_ddq (7, 7) at 49; inputs (N, 7), output (N, ...)."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (7, 7) at 0, dtau_dv (7, 7) at 49; inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 98))
     for k in range(count):
@@ -4569,7 +4572,7 @@ def _dfd_solve(out):
 
 @numba.njit(cache=True)
 def dfd_into(q, dq, tau, out):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, dfd_dq (7, 7) at 7, dfd_ddq (7, 7) at 56, dfd_dtau (7, 7) at 105.  Returns 1 (and NaN) if M is not positive definite."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, ddq_dq (7, 7) at 7, ddq_dv (7, 7) at 56, ddq_dtau (7, 7) at 105.  Returns 1 (and NaN) if M is not positive definite."""
     if _dfd_factor(q, dq, tau, out):
         return 1
     dtau_into(q, dq, out[:7], out[7:105])
@@ -4579,7 +4582,7 @@ def dfd_into(q, dq, tau, out):
 
 @numba.njit(cache=True)
 def dfd(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, dfd_dq (7, 7) at 7, dfd_ddq (7, 7) at 56, dfd_dtau (7, 7) at 105."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, ddq_dq (7, 7) at 7, ddq_dv (7, 7) at 56, ddq_dtau (7, 7) at 105."""
     out = np.empty(154)
     dfd_into(q, dq, tau, out)
     return out.reshape((154,))
@@ -4587,7 +4590,7 @@ def dfd(q, dq, tau):
 
 @numba.njit(cache=True, nogil=True)
 def dfd_batch(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, dfd_dq (7, 7) at 7, dfd_ddq (7, 7) at 56, dfd_dtau (7, 7) at 105; inputs (N, 7), output (N, ...)."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (7,) at 0, ddq_dq (7, 7) at 7, ddq_dv (7, 7) at 56, ddq_dtau (7, 7) at 105; inputs (N, 7), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 154))
     for k in range(count):

@@ -2,6 +2,10 @@
 #include <math.h>
 #include "planar2r_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char planar2r_manifest_digest[65] = "4f0b60cdfbf5f11f52805035609679cf86b06444766b295afbdaa3d7154d9b21";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

@@ -14,6 +14,7 @@ extern "C" {
  */
 #define PLANAR2R_DOF 2
 #define PLANAR2R_PARAMETER_COUNT 9
+extern const char planar2r_manifest_digest[65];   /* of the manifest, for the runtime */
 
 /* joint-space inertia matrix M(q), (n, n), kg m^2 / kg; out has 4 doubles. */
 void planar2r_M(const double *q, const double *params, double *out);
@@ -79,14 +80,14 @@ void planar2r_V_batch(long count, const double *q, const double *params, double 
 /* planar2r_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void planar2r_V_blocked(long count, const double *q, const double *params, double *out);
 
-/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_ddq (2, 2) at 4; out has 8 doubles. */
+/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_dv (2, 2) at 4; out has 8 doubles. */
 void planar2r_dtau(const double *q, const double *dq, const double *ddq, const double *params, double *out);
 void planar2r_dtau_batch(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
 
 /* planar2r_dtau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void planar2r_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, const double *params, double *out);
 
-/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, dfd_dq (2, 2) at 2, dfd_ddq (2, 2) at 6, dfd_dtau (2, 2) at 10; out has 14 doubles. */
+/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, ddq_dq (2, 2) at 2, ddq_dv (2, 2) at 6, ddq_dtau (2, 2) at 10; out has 14 doubles. */
 int planar2r_dfd(const double *q, const double *dq, const double *tau, const double *params, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int planar2r_dfd_batch(long count, const double *q, const double *dq, const double *tau, const double *params, double *out);

@@ -15,6 +15,9 @@ import numpy as np
 DOF = 2
 PARAMETER_NAMES = ("I1", "I2", "g", "l1", "l2", "lc1", "lc2", "m1", "m2", )
 SHAPES = { "M": (2, 2), "C": (2, 2), "g": (2,), "tau": (2,), "h": (2,), "fd": (2,), "fk": (4, 4), "friction": (2,), "V": (1,), "dtau": (8,), "dfd": (14,), }
+#: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
+#: the manifest it was generated with.
+MANIFEST_DIGEST = "4f0b60cdfbf5f11f52805035609679cf86b06444766b295afbdaa3d7154d9b21"
 
 
 @numba.njit(cache=True)
@@ -413,7 +416,7 @@ def V_batch(q, params):
 
 @numba.njit(cache=True)
 def dtau_into(q, dq, ddq, params, out):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_ddq (2, 2) at 4."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_dv (2, 2) at 4."""
     t0 = params[2]*math.sin(q[0])
     wt0 = t0
     t1 = params[2]*math.cos(q[0])
@@ -464,7 +467,7 @@ def dtau_into(q, dq, ddq, params, out):
 
 @numba.njit(cache=True)
 def dtau(q, dq, ddq, params):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_ddq (2, 2) at 4."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_dv (2, 2) at 4."""
     out = np.empty(8)
     dtau_into(q, dq, ddq, params, out)
     return out.reshape((8,))
@@ -472,7 +475,7 @@ def dtau(q, dq, ddq, params):
 
 @numba.njit(cache=True, nogil=True)
 def dtau_batch(q, dq, ddq, params):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_ddq (2, 2) at 4; inputs (N, 2), output (N, ...)."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (2, 2) at 0, dtau_dv (2, 2) at 4; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 8))
     for k in range(count):
@@ -584,7 +587,7 @@ def _dfd_solve(out):
 
 @numba.njit(cache=True)
 def dfd_into(q, dq, tau, params, out):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, dfd_dq (2, 2) at 2, dfd_ddq (2, 2) at 6, dfd_dtau (2, 2) at 10.  Returns 1 (and NaN) if M is not positive definite."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, ddq_dq (2, 2) at 2, ddq_dv (2, 2) at 6, ddq_dtau (2, 2) at 10.  Returns 1 (and NaN) if M is not positive definite."""
     if _dfd_factor(q, dq, tau, params, out):
         return 1
     dtau_into(q, dq, out[:2], params, out[2:10])
@@ -594,7 +597,7 @@ def dfd_into(q, dq, tau, params, out):
 
 @numba.njit(cache=True)
 def dfd(q, dq, tau, params):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, dfd_dq (2, 2) at 2, dfd_ddq (2, 2) at 6, dfd_dtau (2, 2) at 10."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, ddq_dq (2, 2) at 2, ddq_dv (2, 2) at 6, ddq_dtau (2, 2) at 10."""
     out = np.empty(14)
     dfd_into(q, dq, tau, params, out)
     return out.reshape((14,))
@@ -602,7 +605,7 @@ def dfd(q, dq, tau, params):
 
 @numba.njit(cache=True, nogil=True)
 def dfd_batch(q, dq, tau, params):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, dfd_dq (2, 2) at 2, dfd_ddq (2, 2) at 6, dfd_dtau (2, 2) at 10; inputs (N, 2), output (N, ...)."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (2,) at 0, ddq_dq (2, 2) at 2, ddq_dv (2, 2) at 6, ddq_dtau (2, 2) at 10; inputs (N, 2), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 14))
     for k in range(count):

@@ -2,6 +2,10 @@
 #include <math.h>
 #include "puma560_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char puma560_manifest_digest[65] = "ed7dc411d701599be9e8af6f4c8e401ab6c1bc94212bf16492457c22c666dc1d";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

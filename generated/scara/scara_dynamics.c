@@ -2,6 +2,10 @@
 #include <math.h>
 #include "scara_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char scara_manifest_digest[65] = "a3a3b2a1bdacda563cf7961db47354201aced1331ce770f3eaa710489cb4d27b";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

@@ -13,6 +13,7 @@ extern "C" {
  */
 #define SCARA_DOF 3
 #define SCARA_PARAMETER_COUNT 0
+extern const char scara_manifest_digest[65];   /* of the manifest, for the runtime */
 
 /* joint-space inertia matrix M(q), (n, n), kg m^2 / kg; out has 9 doubles. */
 void scara_M(const double *q, double *out);
@@ -78,14 +79,14 @@ void scara_V_batch(long count, const double *q, double *out);
 /* scara_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void scara_V_blocked(long count, const double *q, double *out);
 
-/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_ddq (3, 3) at 9; out has 18 doubles. */
+/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_dv (3, 3) at 9; out has 18 doubles. */
 void scara_dtau(const double *q, const double *dq, const double *ddq, double *out);
 void scara_dtau_batch(long count, const double *q, const double *dq, const double *ddq, double *out);
 
 /* scara_dtau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void scara_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out);
 
-/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, dfd_dq (3, 3) at 3, dfd_ddq (3, 3) at 12, dfd_dtau (3, 3) at 21; out has 30 doubles. */
+/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, ddq_dq (3, 3) at 3, ddq_dv (3, 3) at 12, ddq_dtau (3, 3) at 21; out has 30 doubles. */
 int scara_dfd(const double *q, const double *dq, const double *tau, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int scara_dfd_batch(long count, const double *q, const double *dq, const double *tau, double *out);

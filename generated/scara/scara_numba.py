@@ -14,6 +14,9 @@ import numpy as np
 DOF = 3
 PARAMETER_NAMES = ()
 SHAPES = { "M": (3, 3), "C": (3, 3), "g": (3,), "tau": (3,), "h": (3,), "fd": (3,), "fk": (4, 4), "friction": (3,), "V": (1,), "dtau": (18,), "dfd": (30,), }
+#: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
+#: the manifest it was generated with.
+MANIFEST_DIGEST = "a3a3b2a1bdacda563cf7961db47354201aced1331ce770f3eaa710489cb4d27b"
 
 
 @numba.njit(cache=True)
@@ -430,7 +433,7 @@ def V_batch(q):
 
 @numba.njit(cache=True)
 def dtau_into(q, dq, ddq, out):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_ddq (3, 3) at 9."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_dv (3, 3) at 9."""
     wt0 = dq[0]*dq[0]
     wt9 = -0.325*wt0
     wt10 = 0.325*ddq[0]
@@ -495,7 +498,7 @@ def dtau_into(q, dq, ddq, out):
 
 @numba.njit(cache=True)
 def dtau(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_ddq (3, 3) at 9."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_dv (3, 3) at 9."""
     out = np.empty(18)
     dtau_into(q, dq, ddq, out)
     return out.reshape((18,))
@@ -503,7 +506,7 @@ def dtau(q, dq, ddq):
 
 @numba.njit(cache=True, nogil=True)
 def dtau_batch(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_ddq (3, 3) at 9; inputs (N, 3), output (N, ...)."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (3, 3) at 0, dtau_dv (3, 3) at 9; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 18))
     for k in range(count):
@@ -621,7 +624,7 @@ def _dfd_solve(out):
 
 @numba.njit(cache=True)
 def dfd_into(q, dq, tau, out):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, dfd_dq (3, 3) at 3, dfd_ddq (3, 3) at 12, dfd_dtau (3, 3) at 21.  Returns 1 (and NaN) if M is not positive definite."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, ddq_dq (3, 3) at 3, ddq_dv (3, 3) at 12, ddq_dtau (3, 3) at 21.  Returns 1 (and NaN) if M is not positive definite."""
     if _dfd_factor(q, dq, tau, out):
         return 1
     dtau_into(q, dq, out[:3], out[3:21])
@@ -631,7 +634,7 @@ def dfd_into(q, dq, tau, out):
 
 @numba.njit(cache=True)
 def dfd(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, dfd_dq (3, 3) at 3, dfd_ddq (3, 3) at 12, dfd_dtau (3, 3) at 21."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, ddq_dq (3, 3) at 3, ddq_dv (3, 3) at 12, ddq_dtau (3, 3) at 21."""
     out = np.empty(30)
     dfd_into(q, dq, tau, out)
     return out.reshape((30,))
@@ -639,7 +642,7 @@ def dfd(q, dq, tau):
 
 @numba.njit(cache=True, nogil=True)
 def dfd_batch(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, dfd_dq (3, 3) at 3, dfd_ddq (3, 3) at 12, dfd_dtau (3, 3) at 21; inputs (N, 3), output (N, ...)."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (3,) at 0, ddq_dq (3, 3) at 3, ddq_dv (3, 3) at 12, ddq_dtau (3, 3) at 21; inputs (N, 3), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 30))
     for k in range(count):

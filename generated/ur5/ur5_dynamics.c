@@ -2,6 +2,10 @@
 #include <math.h>
 #include "ur5_dynamics.h"
 
+/* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
+ * the manifest it was generated with. */
+const char ur5_manifest_digest[65] = "01636c491dfcbe32753d5b1887ed3ebe8a4e4cf940baeb58a97f6048ef328140";
+
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
  * structure-of-arrays form so that compilers vectorise across states (gcc/clang -O3; with

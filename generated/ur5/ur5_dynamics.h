@@ -13,6 +13,7 @@ extern "C" {
  */
 #define UR5_DOF 6
 #define UR5_PARAMETER_COUNT 0
+extern const char ur5_manifest_digest[65];   /* of the manifest, for the runtime */
 
 /* joint-space inertia matrix M(q), (n, n), kg m^2 / kg; out has 36 doubles. */
 void ur5_M(const double *q, double *out);
@@ -78,14 +79,14 @@ void ur5_V_batch(long count, const double *q, double *out);
 /* ur5_V_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void ur5_V_blocked(long count, const double *q, double *out);
 
-/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36; out has 72 doubles. */
+/* derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36; out has 72 doubles. */
 void ur5_dtau(const double *q, const double *dq, const double *ddq, double *out);
 void ur5_dtau_batch(long count, const double *q, const double *dq, const double *ddq, double *out);
 
 /* ur5_dtau_batch computed SYMDYN_BLOCK states at a time (vectorised across states). */
 void ur5_dtau_blocked(long count, const double *q, const double *dq, const double *ddq, double *out);
 
-/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78; out has 114 doubles. */
+/* forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78; out has 114 doubles. */
 int ur5_dfd(const double *q, const double *dq, const double *tau, double *out);
 /* Returns the number of states whose M was not positive definite (their out is NaN). */
 int ur5_dfd_batch(long count, const double *q, const double *dq, const double *tau, double *out);

@@ -14,6 +14,9 @@ import numpy as np
 DOF = 6
 PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
+#: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
+#: the manifest it was generated with.
+MANIFEST_DIGEST = "01636c491dfcbe32753d5b1887ed3ebe8a4e4cf940baeb58a97f6048ef328140"
 
 
 @numba.njit(cache=True)
@@ -1573,7 +1576,7 @@ def V_batch(q):
 
 @numba.njit(cache=True)
 def dtau_into(q, dq, ddq, out):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36."""
     t0 = math.sin(q[1])
     t1 = 9.81*t0
     wt9 = t1
@@ -2202,7 +2205,7 @@ def dtau_into(q, dq, ddq, out):
 
 @numba.njit(cache=True)
 def dtau(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36."""
     out = np.empty(72)
     dtau_into(q, dq, ddq, out)
     return out.reshape((72,))
@@ -2210,7 +2213,7 @@ def dtau(q, dq, ddq):
 
 @numba.njit(cache=True, nogil=True)
 def dtau_batch(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36; inputs (N, 6), output (N, ...)."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 72))
     for k in range(count):
@@ -2630,7 +2633,7 @@ def _dfd_solve(out):
 
 @numba.njit(cache=True)
 def dfd_into(q, dq, tau, out):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78.  Returns 1 (and NaN) if M is not positive definite."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78.  Returns 1 (and NaN) if M is not positive definite."""
     if _dfd_factor(q, dq, tau, out):
         return 1
     dtau_into(q, dq, out[:6], out[6:78])
@@ -2640,7 +2643,7 @@ def dfd_into(q, dq, tau, out):
 
 @numba.njit(cache=True)
 def dfd(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78."""
     out = np.empty(114)
     dfd_into(q, dq, tau, out)
     return out.reshape((114,))
@@ -2648,7 +2651,7 @@ def dfd(q, dq, tau):
 
 @numba.njit(cache=True, nogil=True)
 def dfd_batch(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78; inputs (N, 6), output (N, ...)."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 114))
     for k in range(count):

@@ -14,6 +14,9 @@ import numpy as np
 DOF = 6
 PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
+#: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
+#: the manifest it was generated with.
+MANIFEST_DIGEST = "d297197bd89baae9daee75d2152494ad1b328f56657ea4c059dc4d66e65dbb01"
 
 
 @numba.njit(cache=True)
@@ -1521,7 +1524,7 @@ def V_batch(q):
 
 @numba.njit(cache=True)
 def dtau_into(q, dq, ddq, out):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36."""
     wt0 = dq[0]*dq[0]
     wt5 = -0.13585*ddq[0]
     wt6 = -0.13585*wt0
@@ -2086,7 +2089,7 @@ def dtau_into(q, dq, ddq, out):
 
 @numba.njit(cache=True)
 def dtau(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36."""
     out = np.empty(72)
     dtau_into(q, dq, ddq, out)
     return out.reshape((72,))
@@ -2094,7 +2097,7 @@ def dtau(q, dq, ddq):
 
 @numba.njit(cache=True, nogil=True)
 def dtau_batch(q, dq, ddq):
-    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_ddq (6, 6) at 36; inputs (N, 6), output (N, ...)."""
+    """derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: dtau_dq (6, 6) at 0, dtau_dv (6, 6) at 36; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 72))
     for k in range(count):
@@ -2500,7 +2503,7 @@ def _dfd_solve(out):
 
 @numba.njit(cache=True)
 def dfd_into(q, dq, tau, out):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78.  Returns 1 (and NaN) if M is not positive definite."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78.  Returns 1 (and NaN) if M is not positive definite."""
     if _dfd_factor(q, dq, tau, out):
         return 1
     dtau_into(q, dq, out[:6], out[6:78])
@@ -2510,7 +2513,7 @@ def dfd_into(q, dq, tau, out):
 
 @numba.njit(cache=True)
 def dfd(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78."""
     out = np.empty(114)
     dfd_into(q, dq, tau, out)
     return out.reshape((114,))
@@ -2518,7 +2521,7 @@ def dfd(q, dq, tau):
 
 @numba.njit(cache=True, nogil=True)
 def dfd_batch(q, dq, tau):
-    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity derivative), dfd_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, dfd_dq (6, 6) at 6, dfd_ddq (6, 6) at 42, dfd_dtau (6, 6) at 78; inputs (N, 6), output (N, ...)."""
+    """forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, ddq_dtau = M^-1, by one Cholesky factor; out: ddq (6,) at 0, ddq_dq (6, 6) at 6, ddq_dv (6, 6) at 42, ddq_dtau (6, 6) at 78; inputs (N, 6), output (N, ...)."""
     count = q.shape[0]
     out = np.empty((count, 114))
     for k in range(count):

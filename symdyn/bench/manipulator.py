@@ -28,7 +28,7 @@ from ..errors import SymdynError
 from ..io.load import load_robot
 from ..numeric.pinocchio_model import pinocchio_model
 from ..numeric.rnea import rnea, rnea_numpy
-from ..runtime import load
+from ..runtime import import_numba_module, load
 from ..symbolic.derivation import derive
 from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
 from .scaling import simulation_rates, thread_scaling
@@ -182,21 +182,38 @@ def _derivation_stages(eom) -> tuple:
     return stages, optimised
 
 
-def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False,
-                  thread_states: int = 200_000, simulation_states: int = 256) -> dict:
-    """Run every benchmark for one robot (a name, a path or a loaded Robot); returns a
-    JSON-ready report."""
-    repeats, number = (2, 20) if quick else (7, 2000)
-    batch = min(batch, 50) if quick else batch
-    thread_states = min(thread_states, 2000) if quick else thread_states
-    simulation_states = min(simulation_states, 16) if quick else simulation_states
-    robot = load_robot(robot_name) if isinstance(robot_name, (str, os.PathLike)) else robot_name
-    if robot.parameters:
-        raise SymdynError(f"{robot.name} has free parameters; benchmark a robot with "
-                          "numeric parameters")
-    n = robot.dof
-    report = {"robot": robot.name, "dof": n, "batch": batch, "quick": quick,
-              "machine": machine_description()}
+class _Settings:
+    """How long each part of a run takes: full, or ``quick`` (a smoke run)."""
+
+    def __init__(self, batch: int, quick: bool, thread_states: int, simulation_states: int):
+        self.quick = quick
+        self.repeats, self.number = (2, 20) if quick else (7, 2000)
+        self.batch = min(batch, 50) if quick else batch
+        self.thread_states = min(thread_states, 2000) if quick else thread_states
+        self.simulation_states = min(simulation_states, 16) if quick else simulation_states
+        self.c_iterations = 2000 if quick else 200000
+
+
+class _Modules:
+    """One robot's module loaded four ways: C and numba through the compiled extension,
+    ctypes and numba dispatchers without it, and the numba module itself (as a user's njit
+    code imports it: :func:`symdyn.runtime.import_numba_module`)."""
+
+    def __init__(self, folder: Path):
+        self.c = load(folder, backend="c")
+        self.numba = load(folder, backend="numba")
+        self.ctypes = load(folder, backend="c", extension=False)
+        self.dispatcher = load(folder, backend="numba", extension=False)
+        self.numba_module = import_numba_module(folder)
+
+    def extension_used(self) -> dict:
+        return {backend: type(dynamics.tau).__name__ == "builtin_function_or_method"
+                for backend, dynamics in (("c", self.c), ("numba", self.numba))}
+
+
+def _derive_and_emit(robot, folder: Path, report: dict) -> tuple:
+    """Derive and emit into ``folder``, timing each stage into ``report``; returns (stages,
+    the loaded modules)."""
     stages = {}
     start = time.perf_counter()
     eom = derive(robot, "lagrange")
@@ -206,76 +223,81 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
     stages["total"] = sum(stages.values())
     report["derivation_seconds"] = stages
     report["operation_counts"] = optimised.operation_counts()
-
-    folder = Path(tempfile.mkdtemp(prefix="symdyn-bench-")) / robot.name
     start = time.perf_counter()
     emit(eom, "all", folder.parent)
-    c_dynamics = load(folder, backend="c")
+    modules = _Modules(folder)
     report["derivation_seconds"]["compile C"] = time.perf_counter() - start
-    numba_dynamics = load(folder, backend="numba")
-    ctypes_dynamics = load(folder, backend="c", extension=False)
-    dispatcher_dynamics = load(folder, backend="numba", extension=False)
-    module = numba_dynamics._caller.module
-    report["extension"] = {backend: type(dynamics.tau).__name__ == "builtin_function_or_method"
-                           for backend, dynamics in (("c", c_dynamics),
-                                                     ("numba", numba_dynamics))}
+    report["extension"] = modules.extension_used()
+    return stages, modules
 
+
+def _arguments(n: int, batch: int) -> tuple:
+    """One state and a batch of ``batch`` states of each function's inputs."""
     rng = np.random.default_rng(0)
     q, dq, ddq = rng.uniform(-1, 1, (3, n))
     Q, DQ, DDQ = rng.uniform(-1, 1, (3, batch, n))
-    arguments = {"tau": (q, dq, ddq), "M": (q,), "C": (q, dq), "g": (q,), "fd": (q, dq, ddq),
-                 "dtau": (q, dq, ddq), "dfd": (q, dq, ddq)}
-    batches = {"tau": (Q, DQ, DDQ), "M": (Q,), "C": (Q, DQ), "g": (Q,), "fd": (Q, DQ, DDQ),
-               "dtau": (Q, DQ, DDQ), "dfd": (Q, DQ, DDQ)}
+    single = {"tau": (q, dq, ddq), "M": (q,), "C": (q, dq), "g": (q,), "fd": (q, dq, ddq),
+              "dtau": (q, dq, ddq), "dfd": (q, dq, ddq)}
+    many = {"tau": (Q, DQ, DDQ), "M": (Q,), "C": (Q, DQ), "g": (Q,), "fd": (Q, DQ, DDQ),
+            "dtau": (Q, DQ, DDQ), "dfd": (Q, DQ, DDQ)}
+    return single, many
+
+
+def _time_functions(modules: _Modules, single: dict, many: dict, pinocchio_calls: dict,
+                    settings: _Settings) -> dict:
+    """Seconds per state of every function of :data:`FUNCTIONS`, each way it can be
+    called from Python."""
+    repeats, number, batch = settings.repeats, settings.number, settings.batch
+    module = modules.numba_module
     for function in FUNCTIONS:
-        getattr(module, function)(*arguments[function])        # compile before timing
-        getattr(module, f"{function}_batch")(*batches[function])
-        getattr(numba_dynamics, function)(*arguments[function])  # and the cfunc bridges
-    pinocchio_calls = _pinocchio_calls(robot, q, dq, ddq)
+        getattr(module, function)(*single[function])              # compile before timing
+        getattr(module, f"{function}_batch")(*many[function])
+        getattr(modules.numba, function)(*single[function])      # and the cfunc bridges
     results = {}
     for function in FUNCTIONS:
-        single, many = arguments[function], batches[function]
-        c_method = getattr(c_dynamics, function)
-        numba_method = getattr(numba_dynamics, function)
+        one, all_states = single[function], many[function]
+        c_method = getattr(modules.c, function)
+        numba_method = getattr(modules.numba, function)
         # the single calls that are compared with each other are timed in turns, each
         # through one lambda around a bound function
-        calls = {"c_python_single": lambda: c_method(*single),
-                 "numba_python_single": lambda: numba_method(*single)}
+        calls = {"c_python_single": lambda: c_method(*one),
+                 "numba_python_single": lambda: numba_method(*one)}
         if function in pinocchio_calls:
             calls["pinocchio_python_single"] = pinocchio_calls[function]
         row = _interleaved_best(calls, 2 * repeats, number)
-        ctypes_method = getattr(ctypes_dynamics, function)
-        dispatcher_method = getattr(dispatcher_dynamics, function)
+        ctypes_method = getattr(modules.ctypes, function)
+        dispatcher_method = getattr(modules.dispatcher, function)
         numba_batch = getattr(module, f"{function}_batch")
         row.update({
-            "c_python_batch": _best(lambda: c_method(*many), repeats,
+            "c_python_batch": _best(lambda: c_method(*all_states), repeats,
                                     max(1, number // 50)) / batch,
-            "c_ctypes_single": _best(lambda: ctypes_method(*single), repeats,
+            "c_ctypes_single": _best(lambda: ctypes_method(*one), repeats,
                                      max(1, number // 4)),
-            "numba_dispatcher_single": _best(lambda: dispatcher_method(*single), repeats,
+            "numba_dispatcher_single": _best(lambda: dispatcher_method(*one), repeats,
                                              max(1, number // 4)),
-            "numba_batch": _best(lambda: numba_batch(*many), repeats,
+            "numba_batch": _best(lambda: numba_batch(*all_states), repeats,
                                  max(1, number // 50)) / batch,
         })
         results[function] = row
-    rnea(robot, q, dq, ddq)
+    return results
+
+
+def _time_rnea(robot, single: dict, many: dict, results: dict, settings: _Settings) -> None:
+    """The numeric RNEA (numba, single and batch; numpy) into ``results["tau"]``."""
+    repeats, number, batch = settings.repeats, settings.number, settings.batch
+    (q, dq, ddq), (Q, DQ, DDQ) = single["tau"], many["tau"]
+    rnea(robot, q, dq, ddq)                                     # compile before timing
     rnea(robot, Q, DQ, DDQ)
-    results["tau"]["rnea_numba_single"] = _best(lambda: rnea(robot, q, dq, ddq), repeats,
-                                                number)
-    results["tau"]["rnea_numba_batch"] = _best(lambda: rnea(robot, Q, DQ, DDQ), repeats,
-                                               max(1, number // 50)) / batch
-    results["tau"]["rnea_numpy_single"] = _best(lambda: rnea_numpy(robot, q, dq, ddq),
-                                                repeats, max(1, number // 20))
-    for function, value in _c_from_c(folder, robot.name, n, False,
-                                     2000 if quick else 200000).items():
-        results[function]["c_from_c"] = value * 1e-9
-    if pinocchio_calls:
-        report["pinocchio"] = "Python calls of the PyPI wheel"
-        report.update(_pinocchio_cpp(pinocchio_calls["model"], results,
-                                     2000 if quick else 200000))
-    else:
-        report["pinocchio"] = "not installed (pip install 'symdyn[bench]')"
-    report["seconds"] = results
+    tau = results["tau"]
+    tau["rnea_numba_single"] = _best(lambda: rnea(robot, q, dq, ddq), repeats, number)
+    tau["rnea_numba_batch"] = _best(lambda: rnea(robot, Q, DQ, DDQ), repeats,
+                                    max(1, number // 50)) / batch
+    tau["rnea_numpy_single"] = _best(lambda: rnea_numpy(robot, q, dq, ddq), repeats,
+                                     max(1, number // 20))
+
+
+def _ratios(results: dict, stages: dict) -> dict:
+    """The ratios of the report: C against the RNEA, Pinocchio, ctypes and itself."""
     ratios = {}
     tau = results["tau"]
     ratios["tau: numba RNEA batch / C batch"] = tau["rnea_numba_batch"] / tau["c_python_batch"]
@@ -308,17 +330,59 @@ def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = 
             results["fd"]["pinocchio_python_single"] / results["fd"]["c_python_batch"])
     ratios["tau: ctypes call / C tau (Python call)"] = (
         tau["c_ctypes_single"] / tau["c_python_single"])
-    report["threads"] = thread_scaling(c_dynamics, thread_states, 3 if quick else 7)
+    return ratios
+
+
+def _scaling(dynamics, report: dict, ratios: dict, settings: _Settings) -> None:
+    """Batches over two threads and the batched simulation, into ``report`` and
+    ``ratios``."""
+    report["threads"] = thread_scaling(dynamics, settings.thread_states,
+                                       3 if settings.quick else 7)
     for function, row in report["threads"]["functions"].items():
-        ratios[f"{function}: 1 thread / 2 threads, N = {thread_states}"] = row["speedup"]
-    report["simulation"] = simulation_rates(c_dynamics, simulation_states,
-                                            0.05 if quick else 0.5, 1 if quick else 3)
+        ratios[f"{function}: 1 thread / 2 threads, N = {settings.thread_states}"] = (
+            row["speedup"])
+    report["simulation"] = simulation_rates(dynamics, settings.simulation_states,
+                                            0.05 if settings.quick else 0.5,
+                                            1 if settings.quick else 3)
     batch_rk4 = report["simulation"].get("rk4, batch in C, 1 thread")
     if batch_rk4:
         ratios["rk4 steps/s: batch in C (1 thread) / single state"] = (
             batch_rk4 / report["simulation"]["rk4, single state (Python loop)"])
-    report["ratios"] = ratios
-    shutil.rmtree(folder.parent, ignore_errors=True)
+
+
+def run_benchmark(robot_name: str = "puma560", batch: int = 1000, quick: bool = False,
+                  thread_states: int = 200_000, simulation_states: int = 256) -> dict:
+    """Run every benchmark for one robot (a name, a path or a loaded Robot); returns a
+    JSON-ready report."""
+    settings = _Settings(batch, quick, thread_states, simulation_states)
+    robot = load_robot(robot_name) if isinstance(robot_name, (str, os.PathLike)) else robot_name
+    if robot.parameters:
+        raise SymdynError(f"{robot.name} has free parameters; benchmark a robot with "
+                          "numeric parameters")
+    report = {"robot": robot.name, "dof": robot.dof, "batch": settings.batch, "quick": quick,
+              "machine": machine_description()}
+    folder = Path(tempfile.mkdtemp(prefix="symdyn-bench-")) / robot.name
+    try:
+        stages, modules = _derive_and_emit(robot, folder, report)
+        single, many = _arguments(robot.dof, settings.batch)
+        pinocchio_calls = _pinocchio_calls(robot, *single["tau"])
+        results = _time_functions(modules, single, many, pinocchio_calls, settings)
+        _time_rnea(robot, single, many, results, settings)
+        for function, value in _c_from_c(folder, robot.name, robot.dof, False,
+                                         settings.c_iterations).items():
+            results[function]["c_from_c"] = value * 1e-9
+        if pinocchio_calls:
+            report["pinocchio"] = "Python calls of the PyPI wheel"
+            report.update(_pinocchio_cpp(pinocchio_calls["model"], results,
+                                         settings.c_iterations))
+        else:
+            report["pinocchio"] = "not installed (pip install 'symdyn[bench]')"
+        report["seconds"] = results
+        ratios = _ratios(results, stages)
+        _scaling(modules.c, report, ratios, settings)
+        report["ratios"] = ratios
+    finally:
+        shutil.rmtree(folder.parent, ignore_errors=True)
     return report
 
 

@@ -1,9 +1,11 @@
 """Checks of the generated derivatives (dtau, dfd) against independent routes.
 
-- dtau/dq and dtau/d(dq) against central differences of the generated tau, and dtau/d(dq)
-  against the identity dtau/d(dq) = 2 C(q, dq) + diag(Fv) (C from the closed-form
+Names are Pinocchio's, with v = dq:
+
+- dtau_dq and dtau_dv against central differences of the generated tau, and dtau_dv
+  against the identity dtau_dv = 2 C(q, dq) + diag(Fv) (C from the closed-form
   Christoffel symbols, symmetric in their last two indices, so d(C dq)/d(dq) = 2C);
-- dfd: its ddq against fd, M dfd_dtau = 1, M dfd_dq = -dtau/dq at ddq = fd(q, dq, tau),
+- dfd: its ddq against fd, M ddq_dtau = 1, M ddq_dq = -dtau_dq at ddq = fd(q, dq, tau),
   and every block against central differences of the generated fd;
 - batched calls equal single calls (within 1e-13 relative: the C backend's blocked
   entry points evaluate sin and cos by polynomials).
@@ -65,7 +67,7 @@ def derivative_checks(eom, dynamics, count: int = 3, seed: int = 0) -> list[Chec
     def fd(a, b, c):
         return dynamics.fd(a, b, c, params=vector)
 
-    dtau_dq, dtau_ddq = dynamics.dtau(q, dq, ddq, params=vector)
+    dtau_dq, dtau_dv = dynamics.dtau(q, dq, ddq, params=vector)
     torque = dynamics.tau(q, dq, ddq, params=vector)
     parts = dynamics.parts("dfd", q, dq, torque, params=vector)
     mass = dynamics.M(q, params=vector)
@@ -74,28 +76,28 @@ def derivative_checks(eom, dynamics, count: int = 3, seed: int = 0) -> list[Chec
     identity = np.broadcast_to(np.eye(n), mass.shape)
     coriolis = 2.0 * numeric.C(q, dq) + np.diag(viscous_coefficients(eom, parameters))
     checks = [
-        Check(f"{label}: dtau/dq vs central differences",
+        Check(f"{label}: dtau_dq vs central differences",
               relative_error(dtau_dq, central_differences(tau, (q, dq, ddq), 0)),
               DIFFERENCE_TOLERANCE),
-        Check(f"{label}: dtau/d(dq) vs central differences",
-              relative_error(dtau_ddq, central_differences(tau, (q, dq, ddq), 1)),
+        Check(f"{label}: dtau_dv vs central differences",
+              relative_error(dtau_dv, central_differences(tau, (q, dq, ddq), 1)),
               DIFFERENCE_TOLERANCE),
-        Check(f"{label}: dtau/d(dq) = 2 C + Fv", relative_error(dtau_ddq, coriolis),
+        Check(f"{label}: dtau_dv = 2 C + Fv", relative_error(dtau_dv, coriolis),
               IDENTITY_TOLERANCE),
         Check(f"{label}: dfd's ddq = fd", relative_error(parts["ddq"], acceleration),
               IDENTITY_TOLERANCE),
-        Check(f"{label}: M dfd/dtau = 1", relative_error(mass @ parts["dfd_dtau"], identity),
+        Check(f"{label}: M ddq_dtau = 1", relative_error(mass @ parts["ddq_dtau"], identity),
               IDENTITY_TOLERANCE),
-        Check(f"{label}: M dfd/dq = -dtau/dq at fd",
-              relative_error(mass @ parts["dfd_dq"], -at_solution), IDENTITY_TOLERANCE),
-        Check(f"{label}: dfd/dq vs central differences",
-              relative_error(parts["dfd_dq"], central_differences(fd, (q, dq, torque), 0)),
+        Check(f"{label}: M ddq_dq = -dtau_dq at fd",
+              relative_error(mass @ parts["ddq_dq"], -at_solution), IDENTITY_TOLERANCE),
+        Check(f"{label}: ddq_dq vs central differences",
+              relative_error(parts["ddq_dq"], central_differences(fd, (q, dq, torque), 0)),
               DIFFERENCE_TOLERANCE),
-        Check(f"{label}: dfd/d(dq) vs central differences",
-              relative_error(parts["dfd_ddq"], central_differences(fd, (q, dq, torque), 1)),
+        Check(f"{label}: ddq_dv vs central differences",
+              relative_error(parts["ddq_dv"], central_differences(fd, (q, dq, torque), 1)),
               DIFFERENCE_TOLERANCE),
-        Check(f"{label}: dfd/dtau vs central differences",
-              relative_error(parts["dfd_dtau"], central_differences(fd, (q, dq, torque), 2)),
+        Check(f"{label}: ddq_dtau vs central differences",
+              relative_error(parts["ddq_dtau"], central_differences(fd, (q, dq, torque), 2)),
               DIFFERENCE_TOLERANCE),
     ]
     single = [np.array([dynamics.dtau(a, b, c, params=vector)[k] for a, b, c in
@@ -103,7 +105,7 @@ def derivative_checks(eom, dynamics, count: int = 3, seed: int = 0) -> list[Chec
     single_fd = [np.array([dynamics.dfd(a, b, c, params=vector)[k] for a, b, c in
                            zip(q, dq, torque)]) for k in range(3)]
     batch_fd = dynamics.dfd(q, dq, torque, params=vector)
-    difference = max(relative_error(dtau_dq, single[0]), relative_error(dtau_ddq, single[1]),
+    difference = max(relative_error(dtau_dq, single[0]), relative_error(dtau_dv, single[1]),
                      *(relative_error(b, a) for a, b in zip(single_fd, batch_fd)))
     checks.append(Check(f"{label}: batched = single (dtau, dfd)", difference, BATCH_TOLERANCE))
     return checks

@@ -20,6 +20,7 @@ from .._version import __version__
 from ..errors import SymdynError
 from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
+from ..runtime.manifest import manifest_digest
 from .backends import BACKENDS
 from .blocked import blocked_context
 from .printers import print_block, slot_map
@@ -66,14 +67,14 @@ class OptimisedModule:
                                   "does not have")
 
     def _block(self, spec) -> Block:
-        """The given block; or the concatenation of ``spec.parts`` of blocks made before
-        (what they share, such as sin and cos of each joint, is computed once and nothing
-        is searched twice); or a new optimisation of the expressions."""
+        """The given block; or the concatenation of ``spec.reused_entries`` of blocks made
+        before (what they share, such as sin and cos of each joint, is computed once and
+        nothing is searched twice); or a new optimisation of the expressions."""
         if spec.block is not None:
             return spec.block
-        if spec.parts and all(name in self.blocks for name, _ in spec.parts):
+        if spec.reused_entries and all(name in self.blocks for name, _ in spec.reused_entries):
             joined = None
-            for name, indices in spec.parts:
+            for name, indices in spec.reused_entries:
                 block = self.blocks[name]
                 part = Block(block.assignments, tuple(block.outputs[i] for i in indices))
                 joined = part if joined is None else concatenate(joined, part)
@@ -133,12 +134,17 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
 
 
 def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> dict:
-    """Render the files of one backend: ``{file name: text}`` (nothing is written)."""
+    """Render the files of one backend: ``{file name: text}`` (nothing is written).
+
+    The code carries the digest of the module's manifest
+    (:func:`symdyn.runtime.manifest.manifest_digest`), by which the loader refuses a
+    manifest that does not describe it."""
     if target not in BACKENDS:
         raise SymdynError(f"unknown target {target!r}; expected one of {', '.join(TARGETS)}")
     backend = BACKENDS[target]
     name = check_name(eom.robot.name)
     optimised = optimised or OptimisedModule(eom)
+    digest = manifest_digest(manifest_document(eom, optimised))
     robot_hash = eom.robot.hash()
     functions = [_function_context(spec, optimised.blocks[spec.name], backend, eom)
                  for spec in optimised.functions]
@@ -151,27 +157,32 @@ def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> 
             preamble=preamble(template_name, robot_hash), name=name, prefix=name.upper(),
             guard=f"SYMDYN_{name.upper()}_DYNAMICS_H", n=eom.dof,
             param_names=[p.name for p in eom.params], functions=functions,
-            simulation=simulation)
+            simulation=simulation, manifest_digest=digest)
     return files
 
 
 def _manifest_entry(spec) -> dict:
-    """One function of the manifest; ``outputs`` (the parts of a flat output, in order) and
-    ``calls`` (generated functions it calls) only where it has them."""
+    """One function of the manifest; ``outputs`` (the parts of a flat output, in order),
+    ``returns`` (the parts its method returns) and ``calls`` (generated functions it
+    calls) only where it has them."""
     entry = {"inputs": list(spec.inputs), "sizes": list(spec.sizes), "shape": list(spec.shape),
              "epilogue": spec.epilogue, "status": spec.status,
              "status_message": spec.status_message, "description": spec.description}
     if spec.outputs:
         entry["outputs"] = [{"name": name, "shape": list(shape)} for name, shape in spec.outputs]
+    if spec.returns:
+        entry["returns"] = list(spec.returns)
     if spec.calls:
         entry["calls"] = list(spec.calls)
     return entry
 
 
-def manifest(eom, optimised: OptimisedModule, files: dict) -> str:
-    """``manifest.json``: generator version, robot hash, functions (inputs, shapes, what
-    their status means, the parts of a flat output), op counts, parameters and each file's
-    sha256."""
+def manifest_document(eom, optimised: OptimisedModule) -> dict:
+    """The manifest without ``files``: generator version, robot hash, functions (inputs,
+    shapes, what their status means, the parts of a flat output), op counts, parameters,
+    and each backend's files (``targets``: the first is the file its loader compiles or
+    imports), whichever backends are rendered."""
+    name = check_name(eom.robot.name)
     document = {
         "generator": f"symdyn {__version__}",
         "robot": eom.robot.name,
@@ -182,11 +193,18 @@ def manifest(eom, optimised: OptimisedModule, files: dict) -> str:
         "parameters": [p.name for p in eom.params],
         "functions": {spec.name: _manifest_entry(spec) for spec in optimised.functions},
         "operation_counts": optimised.operation_counts(),
-        "files": {name: hashlib.sha256(text.encode()).hexdigest()
-                  for name, text in sorted(files.items())},
+        "targets": {target: backend.file_names(name) for target, backend in BACKENDS.items()},
     }
     if registry.has_slot(eom, "manifest"):
         document.update(registry.slot(eom, "manifest")(eom))
+    return document
+
+
+def manifest(eom, optimised: OptimisedModule, files: dict) -> str:
+    """``manifest.json``: :func:`manifest_document` and each rendered file's sha256."""
+    document = manifest_document(eom, optimised)
+    document["files"] = {name: hashlib.sha256(text.encode()).hexdigest()
+                         for name, text in sorted(files.items())}
     return json.dumps(document, indent=1, sort_keys=True) + "\n"
 
 

@@ -9,7 +9,7 @@ are M's lower triangle and h, and the macro solves M ddq = tau - h in place;
 for ddq, calls the function named in ``calls`` (dtau) at it and multiplies by M^-1), and
 says what the integer it returns means (``status``); the manifest carries both, so neither
 the templates' callers nor the runtime test function names.  A function returning several
-arrays (``dtau``: dtau/dq and dtau/d(dq)) has a flat output whose layout, the names and
+arrays (``dtau``: dtau_dq and dtau_dv, v = dq) has a flat output whose layout, the names and
 shapes of its parts in order, is ``outputs``; the manifest carries it and the runtime
 splits the output by it.  One table per model kind
 (:func:`manipulator_functions`, :func:`quadrotor_functions`) is registered in
@@ -56,7 +56,7 @@ class FunctionSpec:
         A straight-line program the expressions refer to (empty for closed forms).
     block : symdyn.programs.optimisation.Block or None
         The optimised code, where it was already made while choosing between forms.
-    parts : tuple of (str, tuple of int)
+    reused_entries : tuple of (str, tuple of int)
         When given, the block is the concatenation of these entries of earlier functions'
         blocks (what they share is computed once), instead of a new optimisation.
     epilogue : {None, "cholesky_solve", "clamped_square_roots"}
@@ -73,6 +73,9 @@ class FunctionSpec:
     outputs : tuple of (str, tuple of int)
         The parts of a flat output, in order: name and shape of each (empty: one output of
         ``shape``).
+    returns : tuple of str
+        The parts, by name and in order, that the runtime's method of the same name returns
+        (empty: all of ``outputs``); ``dfd`` returns its derivatives, not ``ddq``.
     """
 
     name: str
@@ -83,13 +86,14 @@ class FunctionSpec:
     sizes: tuple = ()
     assignments: tuple = ()
     block: object = field(default=None, compare=False)
-    parts: tuple = ()
+    reused_entries: tuple = ()
     epilogue: str | None = None
     status: str | None = None
     status_message: str = ""
     extra_operations: dict = field(default_factory=dict)
     calls: tuple = ()
     outputs: tuple = ()
+    returns: tuple = ()
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:
@@ -97,6 +101,8 @@ class FunctionSpec:
                              f"{self.status!r}")
         if self.outputs and sum(_product(shape) for _, shape in self.outputs) != self.size:
             raise ValueError(f"{self.name}: the parts of its output do not add up to {self.size}")
+        if not set(self.returns) <= {name for name, _ in self.outputs}:
+            raise ValueError(f"{self.name}: it returns parts its output does not have")
 
     @property
     def size(self) -> int:
@@ -202,7 +208,7 @@ def manipulator_functions(eom, derivatives: bool = True) -> list[FunctionSpec]:
                      lower_triangle(mass_matrix) + _entries(h),
                      "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)",
                      assignments=tuple(mass_program.assignments + bias_program.assignments),
-                     parts=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
+                     reused_entries=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
                      epilogue="cholesky_solve", status="error",
                      status_message="the mass matrix is not positive definite",
                      extra_operations=cholesky_operation_counts(n)),
@@ -227,44 +233,45 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
     """``dtau`` and ``dfd`` of a manipulator, from the entries ``tau``, ``M`` and ``h`` of
     ``functions`` (its table without derivatives).
 
-    dtau(q, dq, ddq): dtau/dq and dtau/d(dq) by reverse-mode differentiation of the tau
-    program (:mod:`symdyn.programs.derivatives`); dtau/d(ddq) = M.  dfd(q, dq, tau):
+    Names are Pinocchio's, with v = dq: dtau(q, dq, ddq) gives dtau_dq = dtau/dq and
+    dtau_dv = dtau/dv by reverse-mode differentiation of the tau program
+    (:mod:`symdyn.programs.derivatives`); dtau/d(ddq) = M.  dfd(q, dq, tau):
     ddq = fd(q, dq, tau) by Cholesky, then dtau at that ddq (a call of ``dtau``, so its
     code is in the module once and a batch runs each step over all states with the code
-    of one step in the instruction cache), then dfd/dq = -M^-1 dtau/dq,
-    dfd/d(dq) = -M^-1 dtau/d(dq) and dfd/dtau = M^-1 from the same factor (the
+    of one step in the instruction cache), then ddq_dq = -M^-1 dtau/dq,
+    ddq_dv = -M^-1 dtau/dv and ddq_dtau = M^-1 from the same factor (the
     ``cholesky_derivatives`` epilogue).  The Coulomb term's sign(dq) has zero derivative;
-    viscous friction gives Fv on the diagonal of dtau/d(dq).
+    viscous friction gives Fv on the diagonal of dtau/dv.
     """
     n = eom.dof
     named = {spec.name: spec for spec in functions}
     torque, mass, bias = named["tau"], named["M"], named["h"]
-    steps, dtau_dq, dtau_ddq = torque_derivatives_program(
+    steps, dtau_dq, dtau_dv = torque_derivatives_program(
         eom.robot, eom.q, eom.dq, eom.ddq, torque=(torque.assignments, torque.expressions))
     square = (n, n)
-    dtau_parts = (("dtau_dq", square), ("dtau_ddq", square))
-    dfd_parts = (("ddq", (n,)), ("dfd_dq", square), ("dfd_ddq", square),
-                 ("dfd_dtau", square))
+    dtau_parts = (("dtau_dq", square), ("dtau_dv", square))
+    dfd_parts = (("ddq", (n,)), ("ddq_dq", square), ("ddq_dv", square),
+                 ("ddq_dtau", square))
     mass_lower = lower_triangle(sympy.Matrix(n, n, mass.expressions))
     specs = [
         FunctionSpec("dtau", ("q", "dq", "ddq"), (2 * n * n,),
-                     _entries(dtau_dq) + _entries(dtau_ddq),
-                     "derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_ddq = "
-                     "dtau/d(dq) (the velocity derivative; dtau/d(ddq) is M), row-major; out: "
+                     _entries(dtau_dq) + _entries(dtau_dv),
+                     "derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = "
+                     "dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: "
                      + layout_text(dtau_parts),
                      assignments=tuple(steps.assignments), outputs=dtau_parts),
         FunctionSpec("dfd", ("q", "dq", "tau"), (n + 3 * n * n,),
                      mass_lower + tuple(bias.expressions),
                      "forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): "
-                     "dfd_dq = -M^-1 dtau/dq, dfd_ddq = -M^-1 dtau/d(dq) (the velocity "
-                     "derivative), dfd_dtau = M^-1, by one Cholesky factor; out: "
+                     "ddq_dq = -M^-1 dtau/dq, ddq_dv = -M^-1 dtau/dv with v = dq, "
+                     "ddq_dtau = M^-1, by one Cholesky factor; out: "
                      + layout_text(dfd_parts),
                      assignments=mass.assignments + bias.assignments,
-                     parts=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
+                     reused_entries=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
                      calls=("dtau",), epilogue="cholesky_derivatives", status="error",
                      status_message="the mass matrix is not positive definite",
                      extra_operations=cholesky_derivative_operation_counts(n),
-                     outputs=dfd_parts),
+                     outputs=dfd_parts, returns=("ddq_dq", "ddq_dv", "ddq_dtau")),
     ]
     return [replace(spec, sizes=(n,) * len(spec.inputs)) for spec in specs]
 

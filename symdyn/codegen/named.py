@@ -11,7 +11,7 @@ from .._version import __version__
 from ..errors import SymdynError
 from ..io.load import load_robot
 from ..runtime.compiler import cache_root
-from ..runtime.manifest import ManifestError, read_manifest, verify_sources
+from ..runtime.manifest import ManifestError, manifest_digest, read_manifest, verify_sources
 from ..symbolic.derivation import derive
 from .emission import emit
 
@@ -31,12 +31,18 @@ def generated_folder(name_or_path) -> Path:
 
 
 def _intact(folder: Path) -> bool:
-    """Whether ``folder`` holds a valid manifest and every file it lists, unchanged."""
+    """Whether ``folder`` holds a valid manifest and every file it lists, unchanged, the
+    file each backend loads carrying the manifest's digest."""
     if not (folder / "manifest.json").is_file():
         return False
     try:
         manifest = read_manifest(folder)
         verify_sources(folder, manifest, list(manifest["files"]), "all")
+        digest = manifest_digest(manifest)
+        for target, names in manifest["targets"].items():
+            if digest not in (folder / names[0]).read_text(errors="replace"):
+                raise ManifestError(f"{names[0]} does not carry the digest of the manifest",
+                                    folder)
     except SymdynError as error:
         reason = error.reason if isinstance(error, ManifestError) else str(error)
         log.warning("emitting the cached %s again: %s", folder.name, reason)

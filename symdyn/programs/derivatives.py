@@ -176,9 +176,9 @@ def torque_derivatives_program(robot, q, dq, ddq, program: Program | None = None
     Returns
     -------
     program : Program
-    dtau_dq, dtau_ddq : sympy.Matrix
-        (n, n) each: entry (i, j) is dtau_i/dq_j, resp. dtau_i/d(dq_j) (N m/rad, N m s/rad
-        for revolute joints).
+    dtau_dq, dtau_dv : sympy.Matrix
+        (n, n) each: entry (i, j) is dtau_i/dq_j, resp. dtau_i/dv_j with v = dq
+        (Pinocchio's names; N m/rad, N m s/rad for revolute joints).
     """
     n = robot.dof
     if torque is None:

@@ -13,15 +13,17 @@ from pathlib import Path
 
 from .. import registry
 from ..errors import SymdynError, bounded_repr
-from .c_library import c_caller, load_library, symbols
+from .c_library import (LibraryCaller, carried_digest, missing_symbols, open_library,
+                        symbols)
+from .caller import Caller
 from .compiler import DEFAULT_FLAGS, build_shared_library, cache_root
 from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
 from .extension import accelerate, c_entry_points
 from .flags import runtime_flags, with_cpu_key
-from .manifest import ManifestError, read_manifest, verify_sources
+from .manifest import ManifestError, check_manifest_digest, read_manifest, target_files
 from .numba_bridge import NumbaBridges
-from .numba_module import module_alias, numba_caller
+from .numba_module import NumbaCaller, import_module_file, module_alias
 
 log = logging.getLogger(__name__)
 
@@ -43,7 +45,7 @@ def _folder_of(path_or_name) -> Path:
     if is_folder:
         if not (folder / "manifest.json").exists():
             raise SymdynError(f"{folder} has no manifest.json; emit the robot first")
-        return folder
+        return folder                              # read_manifest checks it is a file
     make = registry.HOOKS.get("generated_folder")
     if make is None:
         raise SymdynError(f"{folder} is not a folder of generated code")
@@ -89,35 +91,77 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     """
     if backend not in BACKENDS:
         raise SymdynError(f"unknown backend {bounded_repr(backend)}; expected 'c' or 'numba'")
-    given_flags = flags
     folder = _folder_of(path_or_name)
     manifest = read_manifest(folder)
-    name = manifest["robot"]
-    functions = manifest["functions"]
-    parameters = manifest["parameters"]
     cache = Path(cache_dir) if cache_dir else None
     if backend == "c":
-        source, _ = verify_sources(folder, manifest, [f"{name}_dynamics.c",
-                                                      f"{name}_dynamics.h"], "c")
-        flags = runtime_flags(compiler) if flags is None else with_cpu_key(tuple(flags))
-        required = symbols(name, functions)
-        _, library = build_shared_library(source, name, compiler, flags, cache,
-                                          check=lambda path: load_library(path, required))
-        caller = c_caller(library, name, functions, bool(parameters))
-        entry_points = c_entry_points(caller.library, name)
+        caller, entry_points = _load_library(folder, manifest, compiler, flags, cache)
     else:
-        module, = verify_sources(folder, manifest, [f"{name}_numba.py"], "numba")
-        caller = numba_caller(module, functions)
-        entry_points = NumbaBridges(module, module_alias(module), functions,
-                                    len(parameters), (cache or cache_root()) / "numba"
-                                    ).entry_points
+        caller, entry_points = _import_numba_module(folder, manifest, cache)
+    functions, parameters = manifest["functions"], manifest["parameters"]
     caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,
                         extension)
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
-    dynamics = kind(name, manifest["dof"], parameters, functions, backend, caller)
+    dynamics = kind(manifest["robot"], manifest["dof"], parameters, functions, backend, caller)
     dynamics._origin = {"restore": restore, "state": origin_of(
-        folder, name, backend, compiler, given_flags, cache, extension)}
+        folder, manifest, backend, compiler, flags, cache, extension)}
     return dynamics
+
+
+def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
+    """The caller and entry points of the folder's C code, compiled into the cache (or
+    found there) and loaded with ctypes, once its manifest is known to describe it."""
+    name = manifest["robot"]
+    source = target_files(folder, manifest, "c")[0]      # the header is included by it
+    flags = runtime_flags(compiler) if flags is None else with_cpu_key(tuple(flags))
+    path, library = build_shared_library(source, name, compiler, flags, cache,
+                                         check=lambda built: open_library(built, name))
+    check_manifest_digest(folder, manifest, carried_digest(library, name),
+                          f"the library {path.name} compiled from {source.name}")
+    missing = missing_symbols(library, symbols(name, manifest["functions"]))
+    if missing:
+        raise ManifestError(f"{path} lacks {', '.join(missing[:3])}, which "
+                            f"{folder}/manifest.json lists", folder)
+    caller = LibraryCaller(library, name, manifest["functions"], bool(manifest["parameters"]))
+    return caller, c_entry_points(library, name)
+
+
+def _import_numba_module(folder: Path, manifest: dict, cache):
+    """The caller and entry points of the folder's numba module, imported once its
+    manifest is known to describe it."""
+    module = import_numba_module(folder, manifest)
+    functions = manifest["functions"]
+    bridges = NumbaBridges(Path(module.__file__), module_alias(Path(module.__file__)),
+                           functions, len(manifest["parameters"]),
+                           (cache or cache_root()) / "numba")
+    return NumbaCaller(module, functions), bridges.entry_points
+
+
+def import_numba_module(folder, manifest: dict | None = None):
+    """The generated numba module of ``folder`` (a plain module of ``numba.njit``
+    functions that a user's own njit code can call), imported from its file once the
+    folder is verified: the file has the sha256 its manifest lists and carries the
+    manifest's digest.
+
+    Parameters
+    ----------
+    folder : path
+        A generated folder (``generated/puma560``).
+    manifest : dict, optional
+        Its manifest, if already read (:func:`~symdyn.runtime.manifest.read_manifest`).
+
+    Raises
+    ------
+    ManifestError
+        If the folder does not verify.
+    """
+    folder = Path(folder)
+    manifest = read_manifest(folder) if manifest is None else manifest
+    path = target_files(folder, manifest, "numba")[0]
+    module = import_module_file(path)
+    check_manifest_digest(folder, manifest, getattr(module, "MANIFEST_DIGEST", None),
+                          f"the module {path.name}")
+    return module
 
 
 def restore(state: dict) -> Dynamics:
@@ -125,5 +169,5 @@ def restore(state: dict) -> Dynamics:
     return restore_dynamics(state, load)
 
 
-__all__ = ["BACKENDS", "DEFAULT_FLAGS", "Dynamics", "ManifestError", "QuadrotorDynamics",
-           "cache_root", "load", "restore"]
+__all__ = ["BACKENDS", "Caller", "DEFAULT_FLAGS", "Dynamics", "ManifestError",
+           "QuadrotorDynamics", "cache_root", "import_numba_module", "load", "restore"]

@@ -8,9 +8,15 @@ from __future__ import annotations
 
 import ctypes
 
+import numpy as np
+
 from ..errors import SymdynError
+from .caller import Caller
 from .integration import c_integrator
 from .threads import run_chunks
+
+#: The digest of its manifest that a generated library carries (``NAME_manifest_digest``).
+DIGEST_SYMBOL = "{name}_manifest_digest"
 
 
 def _address(array) -> int:
@@ -22,11 +28,24 @@ def _address(array) -> int:
         return array.__array_interface__["data"][0]
 
 
-def check_status(function: str, spec: dict, status, states: str = "") -> None:
-    """Raise for a nonzero status of a function whose status counts failed states."""
+def check_status(function: str, spec: dict, status, states: str = "", arrays=()) -> None:
+    """Raise for a nonzero status of a function whose status counts failed states: with
+    the manifest's ``status_message``, or, when an input of the call is not finite (NaN
+    or infinite, which fails the same way), saying which input."""
     if spec.get("status") == "error" and status:
-        message = spec.get("status_message") or "failed"
-        raise SymdynError(f"{function}: {message}{states}")
+        raise SymdynError(status_message(function, spec, arrays, states))
+
+
+def status_message(function: str, spec: dict, arrays, states: str = "") -> str:
+    """``"fd: the mass matrix is not positive definite at 2 state(s)"``, or ``"fd: q is
+    not finite (NaN or infinite) at 1 state(s)"`` when an input holds NaN or inf."""
+    for name, array in zip(spec.get("inputs", ()), arrays):
+        if array is not None and not np.isfinite(array).all():
+            bad = int((~np.isfinite(array)).reshape(-1, array.shape[-1]).any(axis=-1).sum())
+            where = f" at {bad} state(s)" if states else ""
+            return f"{function}: {name} is not finite (NaN or infinite){where}"
+    message = spec.get("status_message") or "failed"
+    return f"{function}: {message}{states}"
 
 
 def symbols(name: str, functions: dict) -> list:
@@ -40,43 +59,74 @@ def symbols(name: str, functions: dict) -> list:
     return found
 
 
-def load_library(path, required) -> ctypes.CDLL:
-    """``ctypes.CDLL(path)``, with every symbol in ``required``.
+def open_library(path, name: str) -> ctypes.CDLL:
+    """``ctypes.CDLL(path)`` of a library generated for ``name``: what the compile cache
+    checks a library with.
 
     Raises
     ------
     OSError
         If the library does not load.
     AttributeError
-        If a symbol is missing.
+        If it lacks ``NAME_manifest_digest`` (not a library symdyn generated for ``name``).
     """
     library = ctypes.CDLL(str(path))
-    for symbol in required:
-        getattr(library, symbol)
+    getattr(library, DIGEST_SYMBOL.format(name=name))
     return library
 
 
-def c_caller(library_path, name: str, functions: dict, has_params: bool):
-    """A caller ``(function, arrays, params, out, batched)`` over the library's symbols
-    (``library_path``: a library file, or a library already loaded with ctypes)."""
-    library = (library_path if isinstance(library_path, ctypes.CDLL)
-               else ctypes.CDLL(str(library_path)))
-    entries = {}
-    for function, spec in functions.items():
-        count = len(spec["inputs"]) + (1 if has_params else 0) + 1
-        single = getattr(library, f"{name}_{function}")
-        single.argtypes = [ctypes.c_void_p] * count
-        status = ctypes.c_int if spec.get("status") else None
-        single.restype = status
-        batch = None
-        if spec["inputs"]:
-            batch = batch_entry(library, name, function)
-            batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
-            batch.restype = status
-        entries[function] = (single, batch, spec)
+def carried_digest(library: ctypes.CDLL, name: str):
+    """The manifest digest a generated library carries (``NAME_manifest_digest``), or None
+    if it has none."""
+    try:
+        text = (ctypes.c_char * 65).in_dll(library, DIGEST_SYMBOL.format(name=name))
+    except ValueError:                                  # ctypes: the symbol is missing
+        return None
+    return text.value.decode("ascii", "replace")
 
-    def call(function, arrays, params, out, batched, threads=1):
-        single, batch, spec = entries[function]
+
+def missing_symbols(library: ctypes.CDLL, required) -> list:
+    """The symbols of ``required`` that ``library`` lacks."""
+    return [symbol for symbol in required if not hasattr(library, symbol)]
+
+
+class LibraryCaller(Caller):
+    """The :class:`~symdyn.runtime.caller.Caller` of a C library loaded with ctypes.
+
+    Parameters
+    ----------
+    library : ctypes.CDLL
+    name : str
+        The robot's name, the prefix of the library's symbols.
+    functions : dict
+        The manifest's functions.
+    has_params : bool
+        Whether the functions take a ``params`` pointer.
+
+    Attributes
+    ----------
+    library : ctypes.CDLL
+    """
+
+    def __init__(self, library: ctypes.CDLL, name: str, functions: dict, has_params: bool):
+        self.library = library
+        self.integrate = c_integrator(library, name, has_params)
+        self._entries = {}
+        for function, spec in functions.items():
+            count = len(spec["inputs"]) + (1 if has_params else 0) + 1
+            single = getattr(library, f"{name}_{function}")
+            single.argtypes = [ctypes.c_void_p] * count
+            status = ctypes.c_int if spec.get("status") else None
+            single.restype = status
+            batch = None
+            if spec["inputs"]:
+                batch = batch_entry(library, name, function)
+                batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
+                batch.restype = status
+            self._entries[function] = (single, batch, spec)
+
+    def __call__(self, function, arrays, params, out, batched, threads=1):
+        single, batch, spec = self._entries[function]
         pointers = [_address(a) for a in arrays]
         if params is not None:
             pointers.append(_address(params))
@@ -92,12 +142,9 @@ def c_caller(library_path, name: str, functions: dict, has_params: bool):
             result = run_chunks(count, threads, work) if count else 0
         else:
             result = single(*pointers)
-        check_status(function, spec, result, f" at {result} state(s)")
+        check_status(function, spec, result, f" at {result} state(s)" if batched else "",
+                     arrays)
         return result
-
-    call.library = library
-    call.integrate = c_integrator(library, name, has_params)
-    return call
 
 
 def batch_entry(library, name: str, function: str):

@@ -6,9 +6,12 @@ the digest of the library as it was built.  :func:`cached_library`:
 - uses an entry only if the library's sha256 matches its stamp (a truncated library
   would otherwise crash the process with SIGBUS when it is mapped, which no ``try`` can
   catch) and it loads with every symbol it must have;
-- otherwise deletes the entry and builds it again, once: the library is built and loaded
-  in a temporary folder beside the entry, stamped, and the folder is renamed into place
-  in one step, so other processes see the old entry, no entry or the whole new one;
+- otherwise deletes the entry and builds it again, once: the library is built in a
+  temporary folder beside the entry, checked to be a whole library before it is mapped
+  (:mod:`.library_file`: a compiler that wrote a truncated file and exited 0 would
+  otherwise crash the process with SIGBUS), loaded, stamped, and the folder is renamed
+  into place in one step, so other processes see the old entry, no entry or the whole
+  new one;
 - removes its temporary folder on any exception (an interrupt included), and the
   temporary folders of processes that were killed the next time it builds.
 """
@@ -24,7 +27,8 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import CompilationError
-from ..files import abandoned
+from ..files import abandoned, read_regular_file
+from .library_file import incomplete_library
 from .manifest import sha256_of
 
 log = logging.getLogger(__name__)
@@ -37,8 +41,8 @@ def intact(entry: Path, file_name: str) -> bool:
     """Whether ``entry/file_name`` exists and has the sha256 of its stamp."""
     library = entry / file_name
     try:
-        expected = (entry / (file_name + STAMP_SUFFIX)).read_text().strip()
-        return library.is_file() and sha256_of(library) == expected
+        expected = read_regular_file(entry / (file_name + STAMP_SUFFIX), 64).decode().strip()
+        return sha256_of(library) == expected
     except (OSError, UnicodeDecodeError):
         return False
 
@@ -117,6 +121,13 @@ def _build(entry: Path, file_name: str, build, check) -> tuple[Path, object]:
     try:
         built = temporary / file_name
         build(built)
+        try:
+            problem = incomplete_library(built)
+        except OSError as error:
+            problem = f"it cannot be read ({error.strerror or error})"
+        if problem is not None:
+            raise CompilationError(f"the compiler reported success but did not write a whole "
+                                   f"library at {built}: {problem}")
         try:
             loaded = check(built)                     # loaded from its temporary name
         except (OSError, AttributeError) as error:

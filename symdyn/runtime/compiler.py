@@ -18,6 +18,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..errors import CompilationError
+from ..files import read_regular_file
 from .cache import cached_library
 
 log = logging.getLogger(__name__)
@@ -88,10 +89,10 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
     source = Path(source)
     digest = hashlib.sha256()
     try:
-        digest.update(source.read_bytes())
+        digest.update(read_regular_file(source))
         header = source.with_suffix(".h")
         if header.exists():
-            digest.update(header.read_bytes())
+            digest.update(read_regular_file(header))
     except OSError as error:
         raise CompilationError(f"cannot read {source}: {error.strerror or error}") from None
     digest.update(compiler_identity(compiler_path).encode())

@@ -28,19 +28,21 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputShapeError, SymdynError
-from ..files import write_atomic
-
-#: Files a backend needs from a generated folder, by pattern.
-BACKEND_FILES = {"c": ("{name}_dynamics.c", "{name}_dynamics.h"), "numba": ("{name}_numba.py",)}
+from ..files import read_regular_file, write_atomic
 
 _loaded: dict = {}
 _lock = threading.Lock()
 
 
-def folder_files(folder: Path, name: str, backend: str) -> dict:
-    """``{file name: bytes}`` of what ``backend`` loads from ``folder``."""
-    names = ["manifest.json"] + [pattern.format(name=name) for pattern in BACKEND_FILES[backend]]
-    return {file: (Path(folder) / file).read_bytes() for file in names}
+def folder_files(folder: Path, names) -> dict:
+    """``{file name: bytes}`` of the files ``names`` of ``folder`` (``OSError`` if one is
+    missing or not a regular file)."""
+    return {file: read_regular_file(Path(folder) / file) for file in names}
+
+
+def backend_file_names(manifest: dict, backend: str) -> list:
+    """``manifest.json`` and the files ``backend`` loads (the manifest's ``targets``)."""
+    return ["manifest.json", *manifest["targets"][backend]]
 
 
 def files_digest(files: dict) -> str:
@@ -50,12 +52,14 @@ def files_digest(files: dict) -> str:
     return digest.hexdigest()
 
 
-def origin_of(folder: Path, name: str, backend: str, compiler, flags, cache_dir,
+def origin_of(folder: Path, manifest: dict, backend: str, compiler, flags, cache_dir,
               extension: bool, carry_files: bool = True) -> dict:
     """What :func:`restore_dynamics` needs to load a module again (kept on the loaded
     module)."""
-    files = folder_files(folder, name, backend)
-    return {"folder": str(Path(folder).resolve()), "name": name, "backend": backend,
+    names = backend_file_names(manifest, backend)
+    files = folder_files(folder, names)
+    return {"folder": str(Path(folder).resolve()), "name": manifest["robot"],
+            "file_names": names, "backend": backend,
             "compiler": compiler, "flags": None if flags is None else list(flags),
             "cache_dir": None if cache_dir is None else str(cache_dir),
             "extension": extension, "digest": files_digest(files),
@@ -78,8 +82,7 @@ def _load_again(state: dict, load):
     from .compiler import cache_root
     folder = Path(state["folder"])
     try:
-        same = files_digest(folder_files(folder, state["name"], state["backend"])) \
-            == state["digest"]
+        same = files_digest(folder_files(folder, state["file_names"])) == state["digest"]
     except OSError:
         same = False
     cache_dir = state["cache_dir"]
@@ -92,8 +95,11 @@ def _load_again(state: dict, load):
                               f"{state['digest'][:16]}), and the pickle does not carry them")
         copy = (Path(cache_dir) if cache_dir else cache_root()) / "pickled" \
             / state["digest"][:24] / state["name"]
-        if files_digest({f: (copy / f).read_bytes() for f in state["files"]
-                         if (copy / f).is_file()}) != state["digest"]:
+        try:
+            intact = files_digest(folder_files(copy, state["files"])) == state["digest"]
+        except OSError:
+            intact = False
+        if not intact:
             for file, data in state["files"].items():
                 write_atomic(copy / Path(file).name, data)
         folder = copy

@@ -9,15 +9,41 @@ do the checks of the fast case in C and hand anything else back to the methods h
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..errors import InputShapeError, SymdynError
+from .caller import Caller
 from .linearization import (SECOND_ORDER_METHODS, semi_implicit_jacobians, state_space,
                             step_jacobians)
 from .threads import thread_count
 
+#: Names of the parts of ``dtau`` and ``dfd`` before Pinocchio's (v = dq), kept as
+#: deprecated keys of :meth:`Dynamics.parts` for one release.
+DEPRECATED_PART_NAMES = {"dtau_ddq": "dtau_dv", "dfd_dq": "ddq_dq", "dfd_ddq": "ddq_dv",
+                         "dfd_dtau": "ddq_dtau"}
+
+
+class Parts(dict):
+    """The parts of a flat output by name (:meth:`Dynamics.parts`); a name of
+    :data:`DEPRECATED_PART_NAMES` still gives its part, with a ``DeprecationWarning``."""
+
+    def __missing__(self, name):
+        new = DEPRECATED_PART_NAMES.get(name)
+        if new is None or new not in self:
+            raise KeyError(name)
+        warnings.warn(f"the part {name!r} is now called {new!r} (Pinocchio's names, v = dq); "
+                      "the old name goes in the next release", DeprecationWarning,
+                      stacklevel=2)
+        return self[new]
+
+
 def as_state_array(value, n: int, name: str) -> np.ndarray:
-    """A C-contiguous float64 array of shape (n,) or (N, n); a clear error otherwise."""
+    """A C-contiguous float64 ndarray of shape (n,) or (N, n); a clear error otherwise.
+
+    Subclasses of ndarray (``np.memmap``, ``np.matrix``) are taken as plain arrays of
+    their data (a (1, n) matrix is a batch of one state)."""
     if (type(value) is np.ndarray and value.dtype == np.float64 and value.flags.c_contiguous
             and value.flags.aligned and value.shape[-1:] == (n,) and value.ndim <= 2):
         return value                                          # the common, fast case
@@ -25,8 +51,10 @@ def as_state_array(value, n: int, name: str) -> np.ndarray:
         if value.dtype.kind != "f" or value.dtype.itemsize != 8:
             raise InputShapeError(f"{name}: expected a float64 array, got dtype {value.dtype}")
         # C order, aligned and native byte order (arrays received from other processes
-        # may sit at an unaligned offset of their buffer)
+        # may sit at an unaligned offset of their buffer), and a plain ndarray
         array = np.require(value, dtype=np.float64, requirements=("C", "A"))
+        if type(array) is not np.ndarray:
+            array = array.view(np.ndarray)
     else:
         try:
             array = np.ascontiguousarray(value, dtype=np.float64)
@@ -71,6 +99,8 @@ def output_array(out, shape: tuple, arrays) -> tuple:
                               f"{shape}, got a {described}")
     if any(a is not None and np.may_share_memory(out, a) for a in arrays):
         return np.empty(shape), out                           # out overlaps an input
+    if type(out) is not np.ndarray:                           # np.memmap: its data, plain
+        return out.view(np.ndarray), None
     return out, None
 
 
@@ -95,7 +125,7 @@ class Dynamics:
         ``"c"`` or ``"numba"``.
     """
 
-    def __init__(self, name, n, param_names, functions: dict, backend: str, caller):
+    def __init__(self, name, n, param_names, functions: dict, backend: str, caller: Caller):
         # n: joints of a manipulator, or the state size of a quadrotor
         self.name = name
         self.n = n
@@ -105,7 +135,7 @@ class Dynamics:
                                       sizes_tuple=tuple(spec.get("sizes")
                                                         or [n] * len(spec["inputs"])))
                            for name, spec in functions.items()}
-        self._caller = caller        # (function name, inputs, params, out, batch, threads)
+        self._caller = caller
         self._layouts = _layouts(functions)
         self._install_direct()
 
@@ -113,25 +143,31 @@ class Dynamics:
     #: compiled extension they are replaced, on the instance, by the compiled functions.
     DIRECT = ("M", "C", "g", "tau", "h", "fd", "fk", "friction")
 
-    #: Methods that return parts of a function's flat output (the manifest's ``outputs``),
-    #: by name: with the compiled extension they are replaced by compiled functions that
-    #: return those parts as views.
-    SPLIT = {"dtau": ("dtau_dq", "dtau_ddq"), "dfd": ("dfd_dq", "dfd_ddq", "dfd_dtau")}
+    #: Methods that return the parts of their function's flat output that the manifest's
+    #: ``returns`` names (all of ``outputs`` if it names none), as a tuple: with the
+    #: compiled extension they are replaced by compiled functions that return those parts
+    #: as views.
+    RETURNING_PARTS = ("dtau", "dfd")
+
+    def returned_parts(self, function: str) -> tuple:
+        """The names of the parts the method ``function`` returns, in order (the
+        manifest's ``returns``, else every part of its ``outputs``)."""
+        spec = self._functions[function]
+        return tuple(spec.get("returns") or (part[0] for part in self._layouts[function]))
 
     def _install_direct(self) -> None:
-        direct = getattr(self._caller, "direct", None)
-        if direct is None:
-            return
         for method in self.DIRECT:
             if method in self._functions:
-                function = direct(method, getattr(type(self), method).__get__(self))
+                function = self._caller.direct(method, getattr(type(self), method).__get__(self))
                 if function is not None:
                     setattr(self, method, function)
-        for method, names in self.SPLIT.items():
-            layout = {part[0]: part for part in self._layouts.get(method, ())}
-            if method in self._functions and all(name in layout for name in names):
-                parts = [(layout[name][1], layout[name][3]) for name in names]
-                function = direct(method, getattr(type(self), method).__get__(self), parts)
+        for method in self.RETURNING_PARTS:
+            if method in self._functions and method in self._layouts:
+                layout = {part[0]: part for part in self._layouts[method]}
+                parts = [(layout[name][1], layout[name][3])
+                         for name in self.returned_parts(method)]
+                function = self._caller.direct(method,
+                                               getattr(type(self), method).__get__(self), parts)
                 if function is not None:
                     setattr(self, method, function)
 
@@ -147,17 +183,6 @@ class Dynamics:
     def __repr__(self):
         return (f"Dynamics({self.name!r}, n={self.n}, backend={self.backend!r}, "
                 f"functions={sorted(self._functions)})")
-
-    @staticmethod
-    def interface(n: int) -> dict:
-        """``{function: (input sizes, output shape)}`` of the functions this class calls,
-        for ``n`` joints; a manifest that says otherwise is refused when it is loaded
-        (:mod:`symdyn.runtime.manifest`), since the generated code would write past the
-        arrays it is given."""
-        return {"M": ((n,), (n, n)), "C": ((n, n), (n, n)), "g": ((n,), (n,)),
-                "tau": ((n, n, n), (n,)), "h": ((n, n), (n,)), "fd": ((n, n, n), (n,)),
-                "fk": ((n,), (4, 4)), "friction": ((n,), (n,)), "V": ((n,), (1,)),
-                "dtau": ((n, n, n), (2 * n * n,)), "dfd": ((n, n, n), (n + 3 * n * n,))}
 
     @property
     def function_names(self) -> tuple:
@@ -222,24 +247,26 @@ class Dynamics:
                               threads)
         if copy_to is not None:
             copy_to[...] = target
-            target = copy_to
-        return (target, status) if return_status else target
+        result = target if out is None else out             # out itself, a subclass too
+        return (result, status) if return_status else result
 
     def parts(self, function: str, *inputs, params=None, threads=None) -> dict:
         """The arrays of a function whose output has several parts (the manifest's
-        ``outputs``, e.g. ``dfd``: ``ddq, dfd_dq, dfd_ddq, dfd_dtau``), by name, each of
-        shape (batch..., part shape), in the manifest's order."""
+        ``outputs``, e.g. ``dfd``: ``ddq, ddq_dq, ddq_dv, ddq_dtau``), by name, each of
+        shape (batch..., part shape), in the manifest's order.  The names before
+        Pinocchio's (``dtau_ddq``, ``dfd_dq``, ``dfd_ddq``, ``dfd_dtau``) still work, with
+        a ``DeprecationWarning``."""
         if function in self._functions and function not in self._layouts:
             raise SymdynError(f"{function} of {self.name} returns one array; use call()")
         out = self.call(function, *inputs, params=params, threads=threads)
         batch = out.shape[:-1]
-        return {name: out[..., offset:offset + size].reshape(batch + shape)
-                for name, offset, size, shape in self._layouts[function]}
+        return Parts((name, out[..., offset:offset + size].reshape(batch + shape))
+                     for name, offset, size, shape in self._layouts[function])
 
     @property
     def can_integrate(self) -> bool:
         """Whether the module has the generated C's batched simulation (``integrate``)."""
-        return getattr(self._caller, "integrate", None) is not None
+        return self._caller.integrate is not None
 
     def integrate(self, q0, dq0, tau, dt: float, steps: int, method: str = "rk4",
                   every: int = 1, drift_tolerance: float = float("inf"),
@@ -250,7 +277,7 @@ class Dynamics:
         dq0 and the constant torques tau are (N, n); see
         :func:`symdyn.runtime.integration.c_integrator` for what it returns.
         """
-        integrate = getattr(self._caller, "integrate", None)
+        integrate = self._caller.integrate
         if integrate is None:
             raise SymdynError(f"{self.name} ({self.backend}) has no batched simulation in "
                               "generated C")
@@ -301,34 +328,35 @@ class Dynamics:
         return float(value) if value.ndim == 0 else value
 
     def dtau(self, q, dq, ddq, params=None, *, threads=None):
-        """Derivatives of the inverse dynamics tau(q, dq, ddq), analytic.
+        """Derivatives of the inverse dynamics tau(q, v, a) with v = dq, a = ddq, analytic
+        (Pinocchio's ``computeRNEADerivatives`` and names).
 
         Returns
         -------
         dtau_dq : ndarray (n, n) or (N, n, n)
             dtau_i/dq_j.
-        dtau_ddq : ndarray (n, n) or (N, n, n)
-            dtau_i/d(dq_j), the derivative with respect to the *velocity* dq (the name reads
-            "d tau / d dq"); the derivative with respect to the acceleration ddq is M(q).
-            Viscous friction adds Fv on the diagonal; Coulomb friction's sign(dq) has zero
+        dtau_dv : ndarray (n, n) or (N, n, n)
+            dtau_i/dv_j, the derivative with respect to the velocity v = dq; the derivative
+            with respect to the acceleration (Pinocchio's dtau_da) is M(q).  Viscous
+            friction adds Fv on the diagonal; Coulomb friction's sign(dq) has zero
             derivative (away from dq = 0).
         """
         parts = self.parts("dtau", q, dq, ddq, params=params, threads=threads)
-        return tuple(parts[name] for name in self.SPLIT["dtau"])
+        return tuple(parts[name] for name in self.returned_parts("dtau"))
 
     def dfd(self, q, dq, tau, params=None, *, threads=None):
-        """Derivatives of the forward dynamics ddq = fd(q, dq, tau), analytic:
-        dfd/dx = -M^-1 dtau/dx at ddq = fd(q, dq, tau), dfd/dtau = M^-1 (one Cholesky
-        factor of M).
+        """Derivatives of the forward dynamics ddq = fd(q, v, tau) with v = dq, analytic
+        (Pinocchio's ``computeABADerivatives`` and names): ddq_dx = -M^-1 dtau_dx at
+        ddq = fd(q, dq, tau), ddq_dtau = M^-1 (one Cholesky factor of M).
 
         Returns
         -------
-        dfd_dq, dfd_ddq, dfd_dtau : ndarray (n, n) or (N, n, n)
-            d(ddq)/dq, d(ddq)/d(dq) (with respect to the *velocity* dq) and d(ddq)/dtau =
-            M^-1.  ``parts("dfd", ...)`` also gives ``ddq`` itself.
+        ddq_dq, ddq_dv, ddq_dtau : ndarray (n, n) or (N, n, n)
+            d(ddq)/dq, d(ddq)/dv (v = dq) and d(ddq)/dtau = M^-1.  ``parts("dfd", ...)``
+            also gives ``ddq`` itself.
         """
         parts = self.parts("dfd", q, dq, tau, params=params, threads=threads)
-        return tuple(parts[name] for name in self.SPLIT["dfd"])
+        return tuple(parts[name] for name in self.returned_parts("dfd"))
 
     def linearize(self, q, dq, tau, params=None, *, threads=None):
         """Continuous-time linearisation of dx/dt = (dq, fd(q, dq, tau)) for the state
@@ -337,7 +365,7 @@ class Dynamics:
         Returns
         -------
         A : ndarray (2n, 2n) or (N, 2n, 2n)
-            [[0, I], [dfd_dq, dfd_ddq]].
+            [[0, I], [ddq_dq, ddq_dv]].
         B : ndarray (2n, n) or (N, 2n, n)
             [[0], [M^-1]].
         """
@@ -371,7 +399,7 @@ class Dynamics:
 
         def evaluate(x, u):
             parts = self.parts("dfd", x[..., :n], x[..., n:], u, params=params)
-            A, B = state_space(parts["dfd_dq"], parts["dfd_ddq"], parts["dfd_dtau"])
+            A, B = state_space(parts["ddq_dq"], parts["ddq_dv"], parts["ddq_dtau"])
             return np.concatenate([x[..., n:], parts["ddq"]], -1), A, B
 
         x = np.concatenate([as_state_array(q, n, "q"), as_state_array(dq, n, "dq")], -1)
@@ -385,14 +413,6 @@ class QuadrotorDynamics(Dynamics):
     State x (12,): position, ZYX Euler angles, world velocity, body rates; input u (4,):
     rotor speeds in rad/s.
     """
-
-    @staticmethod
-    def interface(n: int) -> dict:
-        """``{function: (input sizes, output shape)}`` (the state has 12 entries, the
-        input 4, whatever ``n``)."""
-        return {"f": ((12, 4), (12,)), "df": ((12, 4), (12 * 12 + 12 * 4,)),
-                "A_hover": ((), (12, 12)), "B_hover": ((), (12, 4)), "hover": ((), (4,)),
-                "mixer": ((4,), (4,)), "rotor_speeds": ((4,), (4,))}
 
     DIRECT = Dynamics.DIRECT + ("f", "mixer")
 

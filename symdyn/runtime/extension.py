@@ -26,7 +26,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..errors import CompilationError, SymdynError
-from .c_library import check_status
+from .c_library import check_status, status_message
+from .caller import Caller
 from .compiler import compile_shared_library, find_compiler
 
 log = logging.getLogger(__name__)
@@ -178,14 +179,13 @@ def signature_text(function: str, spec: dict, parts: bool = False) -> str:
             "out= an array to write into; threads= for batches.")
 
 
-class NativeCaller:
-    """A caller ``(function, arrays, params, out, batched, threads)`` through
-    ``symdyn_native``, over the caller it speeds up (ctypes or numba), whose attributes
-    (``library``, ``module``) it keeps.
+class NativeCaller(Caller):
+    """The :class:`~symdyn.runtime.caller.Caller` through ``symdyn_native``, in front of
+    the caller it speeds up (ctypes or numba), whose batched simulation it keeps.
 
     Parameters
     ----------
-    base : callable
+    base : Caller
         The caller it stands in front of.
     native : module
         ``symdyn_native``.
@@ -199,16 +199,12 @@ class NativeCaller:
 
     def __init__(self, base, native, functions: dict, parameter_count: int, entry_points):
         self.base = base
+        self.integrate = base.integrate
         self.native = native
         self.functions = functions
         self.parameter_count = parameter_count
         self.entry_points = entry_points
         self._specs = {}
-
-    def __getattr__(self, name):
-        if name == "base":
-            raise AttributeError(name)
-        return getattr(self.base, name)
 
     def _spec(self, function: str, fallback, parts=None):
         spec = self.functions[function]
@@ -218,14 +214,17 @@ class NativeCaller:
         def binder(native_spec):
             native_spec.bind(*self.entry_points(function))
 
+        def failure(inputs, status, batched):
+            return status_message(function, spec, inputs,
+                                  f" at {status} state(s)" if batched else "")
+
         return self.native.Spec(
             single=None, batch=None, returns_int=bool(spec.get("status")),
             sizes=tuple(int(size) for size in (spec.get("sizes") or [])),
             parameter_count=self.parameter_count if self.parameter_count else -1,
             shape=tuple(int(extent) for extent in spec["shape"]),
             status=STATUS_KINDS.get(spec.get("status"), 0), name=function,
-            message=spec.get("status_message") or "failed", error=SymdynError,
-            fallback=fallback, binder=binder, owner=None,
+            failure=failure, error=SymdynError, fallback=fallback, binder=binder, owner=None,
             doc=signature_text(function, spec, parts is not None), **extra)
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
@@ -236,7 +235,7 @@ class NativeCaller:
                 self._specs[function] = spec
         status = spec.run(tuple(arrays), params, out, threads)
         check_status(function, self.functions[function], status,
-                     f" at {status} state(s)" if batched else "")
+                     f" at {status} state(s)" if batched else "", arrays)
         return status
 
     def direct(self, function: str, fallback, parts=None):
@@ -253,8 +252,9 @@ def _no_fallback(*arguments, **keywords):
     raise SymdynError("internal error: the checked call was given arrays it cannot take")
 
 
-def accelerate(base, functions: dict, parameter_count: int, entry_points,
-               compiler: str | None = None, cache_dir: Path | None = None, enabled=True):
+def accelerate(base: Caller, functions: dict, parameter_count: int, entry_points,
+               compiler: str | None = None, cache_dir: Path | None = None,
+               enabled=True) -> Caller:
     """``base`` behind :class:`NativeCaller` if the extension can be used here, else
     ``base`` itself."""
     if not enabled:

@@ -1,12 +1,21 @@
-"""Reading and verifying the ``manifest.json`` of a generated folder.
+"""Reading and verifying the ``manifest.json`` of a generated folder: the one contract
+between the code generator and the runtime.
 
-A generated folder is used only if its manifest is valid and every source file the
-loader needs has the sha256 the manifest lists; nothing a manifest names may lie outside
-its folder.  :func:`read_manifest` checks the manifest's types and fields (robot name,
-kind, functions, input sizes and output shapes against ``dof``, file names) and
-:func:`verify_sources` the files; both raise :class:`ManifestError`, whose message says
-which file is wrong and how to regenerate the folder.  This runs once when a folder is
-loaded, never per call.
+The manifest says everything the runtime needs: the files of each backend (``targets``:
+the first is the file that is compiled or imported), the functions with their inputs,
+input sizes, output shape, the parts of a flat output (``outputs``) and the parts their
+method returns (``returns``), and the parameters.  The runtime keeps no second copy.
+
+A generated folder is used only if its manifest is valid, every source file the loader
+needs has the sha256 the manifest lists, and the manifest is the one the code was
+generated with: the generated code carries :func:`manifest_digest` of its manifest
+(everything but ``files``, which holds the digests of that code), compiled into the
+library (``NAME_manifest_digest``) and kept in the numba module (``MANIFEST_DIGEST``), and
+the loader compares it with the manifest it read (:func:`check_manifest_digest`), so a
+manifest edited alone (parameters added, parts swapped) is refused before any call.
+Nothing a manifest names may lie outside its folder.  Every error is a
+:class:`ManifestError`, whose message says which file is wrong and how to regenerate the
+folder.  This runs once when a folder is loaded, never per call.
 """
 from __future__ import annotations
 
@@ -19,7 +28,7 @@ from pathlib import Path
 
 from .. import registry
 from ..errors import SymdynError, bounded_repr
-from ..files import MAX_NAME_LENGTH, NAME_PATTERN
+from ..files import MAX_NAME_LENGTH, NAME_PATTERN, open_regular_file, read_regular_file
 
 MAX_MANIFEST_BYTES = 16_000_000
 MAX_DOF = 256
@@ -30,7 +39,11 @@ STATUSES = (None, "error", "count")
 _IDENTIFIER = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,63}\Z")
 _FILE_NAME = re.compile(r"\A[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}\Z")
 _SHA256 = re.compile(r"\A[0-9a-f]{64}\Z")
-_REQUIRED = {"robot": str, "dof": int, "functions": dict, "parameters": list, "files": dict}
+_REQUIRED = {"robot": str, "dof": int, "functions": dict, "parameters": list, "files": dict,
+             "targets": dict}
+#: The key of the manifest that its digest leaves out (it holds the digests of the code
+#: that carries the manifest's digest).
+UNDIGESTED = "files"
 
 
 class ManifestError(SymdynError):
@@ -56,13 +69,39 @@ def _positive_int(value, limit: int) -> bool:
     return type(value) is int and 1 <= value <= limit
 
 
-def _expected_sizes(kind: str, dof: int) -> dict:
-    """``{function: (input sizes, output shape)}`` that the kind's ``Dynamics`` class
-    declares for a model of ``dof``; functions it does not know are checked by bounds
-    only."""
-    dynamics = registry.slot(kind, "dynamics") if registry.has_slot(kind, "dynamics") else None
-    table = getattr(dynamics, "interface", None)
-    return table(dof) if callable(table) else {}
+def manifest_digest(document: dict) -> str:
+    """The sha256 (hex) of a manifest without its ``files``: of its canonical JSON text
+    (keys sorted, no spaces, ASCII).  The generated code carries it; the code generator
+    (:mod:`symdyn.codegen.emission`) and the loader both compute it here."""
+    contract = {key: value for key, value in document.items() if key != UNDIGESTED}
+    text = json.dumps(contract, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
+
+
+def check_manifest_digest(folder, manifest: dict, carried, where: str) -> None:
+    """Refuse a manifest that is not the one the loaded code was generated with.
+
+    Parameters
+    ----------
+    folder : path
+    manifest : dict
+        As returned by :func:`read_manifest`.
+    carried : str or None
+        The digest the code carries (None: it carries none, emitted by an older symdyn).
+    where : str
+        Which code, for the message (``the library libscara.so``).
+
+    Raises
+    ------
+    ManifestError
+    """
+    folder = Path(folder)
+    if carried is None:
+        raise _problem(folder, f"{where} carries no digest of its manifest (it was emitted "
+                               "by an older symdyn)")
+    if carried != manifest_digest(manifest):
+        raise _problem(folder, f"it is not the manifest {where} was generated with (it was "
+                               "edited by hand, or left by another emission)")
 
 
 def validate_manifest(document, folder) -> dict:
@@ -71,9 +110,11 @@ def validate_manifest(document, folder) -> dict:
     Checked: a JSON object with ``robot`` (a model name), ``dof`` (1..``MAX_DOF``),
     ``kind`` (a kind with a runtime class), ``parameters`` (distinct identifiers),
     ``functions`` (identifier -> inputs that are identifiers, one positive size each,
-    an output shape of positive dimensions, ``status`` one of ``STATUSES``; the sizes and
-    shapes of the functions the kind declares must be the ones it declares for ``dof``)
-    and ``files`` (plain file names -> sha256 hex digests).
+    an output shape of positive dimensions, ``status`` one of ``STATUSES``,
+    ``outputs`` parts that fill the shape, ``returns`` names of parts), ``files`` (plain
+    file names -> sha256 hex digests) and ``targets`` (backend -> the files it loads, each
+    listed in ``files``).  That the manifest describes the code is checked when the code
+    is loaded (:func:`check_manifest_digest`).
     """
     folder = Path(folder)
     if not isinstance(document, dict):
@@ -100,9 +141,8 @@ def validate_manifest(document, folder) -> dict:
     if (not all(isinstance(p, str) and _IDENTIFIER.fullmatch(p) for p in parameters)
             or len(set(parameters)) != len(parameters) or len(parameters) > 10_000):
         raise _problem(folder, "'parameters' must be a list of distinct identifiers")
-    expected = _expected_sizes(kind, dof)
     for function, spec in document["functions"].items():
-        _check_function(folder, function, spec, expected.get(function))
+        _check_function(folder, function, spec)
     if not document["functions"]:
         raise _problem(folder, "'functions' is empty")
     for function, spec in document["functions"].items():
@@ -117,10 +157,17 @@ def validate_manifest(document, folder) -> dict:
         if not isinstance(digest, str) or not _SHA256.fullmatch(digest):
             raise _problem(folder, f"'files' lists {bounded_repr(digest)} for {name}, which "
                                    "is not a sha256 hex digest")
+    for target, names in document["targets"].items():
+        if (not isinstance(target, str) or not _IDENTIFIER.fullmatch(target)
+                or type(names) is not list or not names
+                or not all(isinstance(n, str) and n in document["files"] for n in names)):
+            raise _problem(folder, f"'targets' must map each backend to the files it loads, "
+                                   f"each listed under 'files'; got {bounded_repr(target)}: "
+                                   f"{bounded_repr(names)}")
     return document
 
 
-def _check_function(folder: Path, function, spec, expected) -> None:
+def _check_function(folder: Path, function, spec) -> None:
     where = f"function {bounded_repr(function)}"
     if not isinstance(function, str) or not _IDENTIFIER.fullmatch(function):
         raise _problem(folder, f"{where}: not an identifier")
@@ -143,9 +190,6 @@ def _check_function(folder: Path, function, spec, expected) -> None:
             or math.prod(shape) > MAX_OUTPUT_SIZE:
         raise _problem(folder, f"{where}: 'shape' must be 1 to 4 positive dimensions, got "
                                f"{bounded_repr(shape)}")
-    if expected is not None and (tuple(sizes), tuple(shape)) != expected:
-        raise _problem(folder, f"{where}: sizes {sizes} and shape {shape} do not fit the model "
-                               f"(expected {list(expected[0])} and {list(expected[1])})")
     if spec.get("status") not in STATUSES:
         raise _problem(folder, f"{where}: 'status' must be one of {STATUSES}")
     for key in ("epilogue", "status_message", "description"):
@@ -165,6 +209,13 @@ def _check_function(folder: Path, function, spec, expected) -> None:
         if sum(math.prod(part["shape"]) for part in outputs) != math.prod(shape):
             raise _problem(folder, f"{where}: the parts of 'outputs' do not fill its shape "
                                    f"{shape}")
+        if len({part["name"] for part in outputs}) != len(outputs):
+            raise _problem(folder, f"{where}: the parts of 'outputs' must have distinct names")
+    returns = spec.get("returns")
+    if returns is not None and (type(returns) is not list or not returns
+                                or not all(isinstance(r, str) for r in returns)
+                                or not set(returns) <= {p["name"] for p in outputs or ()}):
+        raise _problem(folder, f"{where}: 'returns' must name parts of its 'outputs'")
     calls = spec.get("calls")
     if calls is not None and (type(calls) is not list
                               or not all(isinstance(c, str) and _IDENTIFIER.fullmatch(c)
@@ -184,8 +235,7 @@ def read_manifest(folder) -> dict:
     folder = Path(folder)
     path = folder / "manifest.json"
     try:
-        with open(path, "rb") as handle:
-            raw = handle.read(MAX_MANIFEST_BYTES + 1)
+        raw = read_regular_file(path, MAX_MANIFEST_BYTES)
     except FileNotFoundError:
         raise SymdynError(f"{folder} has no manifest.json; emit the robot first "
                           "(symdyn emit ROBOT -o DIR)") from None
@@ -202,11 +252,27 @@ def read_manifest(folder) -> dict:
 
 
 def sha256_of(path: Path) -> str:
+    """The sha256 (hex) of the regular file ``path`` (``OSError`` for anything else)."""
     digest = hashlib.sha256()
-    with open(path, "rb") as handle:
+    with open_regular_file(path) as handle:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def target_files(folder, manifest: dict, target: str) -> list:
+    """The verified paths of the files ``target`` loads (the manifest's ``targets``; the
+    first is the one compiled or imported), :func:`verify_sources`.
+
+    Raises
+    ------
+    ManifestError
+        If the manifest lists no files for ``target``.
+    """
+    names = manifest["targets"].get(target)
+    if not names:
+        raise _problem(Path(folder), f"it lists no files for the backend {target!r}")
+    return verify_sources(folder, manifest, names, target)
 
 
 def verify_sources(folder, manifest: dict, names, target: str) -> list:

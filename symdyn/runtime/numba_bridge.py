@@ -16,7 +16,7 @@ import threading
 from pathlib import Path
 
 from .._version import __version__
-from ..files import write_atomic
+from ..files import read_regular_file, write_atomic
 
 _lock = threading.Lock()
 
@@ -76,7 +76,7 @@ class NumbaBridges:
                  folder: Path):
         source = bridge_source(alias, functions, parameter_count)
         digest = hashlib.sha256(source.encode())
-        digest.update(Path(path).read_bytes())
+        digest.update(read_regular_file(path))
         import numba
         digest.update(numba.__version__.encode())
         self.folder = Path(folder) / digest.hexdigest()[:24]

@@ -8,14 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import read_regular_file
 from .c_library import check_status
+from .caller import Caller
 from .threads import run_chunks
 
 
 def module_alias(path: Path) -> str:
     """The ``sys.modules`` name a generated module file is always registered under."""
     path = Path(path).resolve()
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:12]
+    digest = hashlib.sha256(read_regular_file(path)).hexdigest()[:12]
     return f"symdyn_generated_{path.stem}_{digest}"
 
 
@@ -46,41 +48,53 @@ def import_module_file(path: Path):
     return module
 
 
-def numba_caller(path: Path, functions: dict):
-    """A caller ``(function, arrays, params, out, batched)`` over the module's functions.
+class NumbaCaller(Caller):
+    """The :class:`~symdyn.runtime.caller.Caller` of a generated numba module.
 
     A function with ``status`` "count" returns the sum of its per-state statuses (batches
     run state by state through ``FUNC_into``); one with ``status`` "error" raises when a
-    state failed (its outputs are NaN, which is how a batch reports it)."""
-    module = import_module_file(path)
-    into_functions = {function: getattr(module, f"{function}_into") for function in functions}
+    state failed (its outputs are NaN, which is how a batch reports it).
 
-    def call(function, arrays, params, out, batched, threads=1):
-        spec = functions[function]
+    Parameters
+    ----------
+    module : module
+        The imported module (:func:`import_module_file`).
+    functions : dict
+        The manifest's functions.
+
+    Attributes
+    ----------
+    module : module
+    """
+
+    def __init__(self, module, functions: dict):
+        self.module = module
+        self.functions = functions
+        self._into = {function: getattr(module, f"{function}_into") for function in functions}
+
+    def __call__(self, function, arrays, params, out, batched, threads=1):
+        spec = self.functions[function]
         extra = [params] if params is not None else []
-        if batched:
-            flat_inputs = [a.reshape(-1, a.shape[-1]) for a in arrays]
-            if spec.get("status") == "count":
-                into = getattr(module, f"{function}_into")
-                flat = out.reshape(-1, out.shape[-1])
-                return sum(into(*rows, *extra, target)
-                           for *rows, target in zip(*flat_inputs, flat))
-            batch = getattr(module, f"{function}_batch")
+        if not batched:
+            status = self._into[function](*arrays, *extra, out.reshape(-1))
+            if status:
+                check_status(function, spec, status, "", arrays)
+            return status
+        flat_inputs = [a.reshape(-1, a.shape[-1]) for a in arrays]
+        if spec.get("status") == "count":
+            flat = out.reshape(-1, out.shape[-1])
+            return sum(self._into[function](*rows, *extra, target)
+                       for *rows, target in zip(*flat_inputs, flat))
+        batch = getattr(self.module, f"{function}_batch")
 
-            def work(first, last):
-                result = batch(*[a[first:last] for a in flat_inputs], *extra)
-                out[first:last] = result.reshape(out[first:last].shape)
-                return 0
-            if len(flat_inputs[0]):
-                run_chunks(len(flat_inputs[0]), threads, work)
-            if spec.get("status") == "error":
-                failed = int(np.isnan(out.reshape(len(flat_inputs[0]), -1)).any(axis=-1).sum())
-                check_status(function, spec, failed, f" at {failed} state(s)")
-            return failed if spec.get("status") == "error" else 0
-        status = into_functions[function](*arrays, *extra, out.reshape(-1))
-        if status:
-            check_status(function, spec, status)
-        return status
-
-    call.module = module
-    return call
+        def work(first, last):
+            result = batch(*[a[first:last] for a in flat_inputs], *extra)
+            out[first:last] = result.reshape(out[first:last].shape)
+            return 0
+        if len(flat_inputs[0]):
+            run_chunks(len(flat_inputs[0]), threads, work)
+        if spec.get("status") != "error":
+            return 0
+        failed = int(np.isnan(out.reshape(len(flat_inputs[0]), -1)).any(axis=-1).sum())
+        check_status(function, spec, failed, f" at {failed} state(s)", arrays)
+        return failed

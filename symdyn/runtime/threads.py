@@ -12,24 +12,30 @@ import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
-from ..errors import InputShapeError
+from ..errors import InputShapeError, bounded_repr
 
 #: Fewer states than this per thread are not worth a thread (a thread costs ~30 µs, a
 #: state of a blocked call 20-100 ns); the batched simulation, whose states cost far more,
 #: passes its own minimum.
 STATES_PER_THREAD = 1024
 
+#: The most threads a call accepts (the compiled extension's ``MAX_THREAD_REQUEST``).
+MAX_THREADS = 4096
+
 _pool = None
 _pool_lock = threading.Lock()
 
 
 def thread_count(threads) -> int:
-    """``threads`` as a positive int (None: 1); a clear error otherwise."""
+    """``threads`` as an int from 1 to :data:`MAX_THREADS` (None: 1); an
+    :class:`~symdyn.errors.InputShapeError` (a ``ValueError``) otherwise."""
     if threads is None:
         return 1
-    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
-        raise InputShapeError(f"threads: expected a positive integer, got {threads!r}")
-    return threads
+    if (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+            or threads > MAX_THREADS):
+        raise InputShapeError(f"threads: expected an integer from 1 to {MAX_THREADS}, got "
+                              f"{bounded_repr(threads)}")
+    return int(threads)
 
 
 def chunks(count: int, threads: int, minimum: int = STATES_PER_THREAD) -> list:

@@ -10,7 +10,10 @@ class Backend:
     name : str
         ``--target`` name, e.g. ``"c"``.
     templates : tuple of (str, str)
-        ``(template path under templates/, output file pattern with {name})``.
+        ``(template path under templates/, output file pattern with {name})``; the first
+        file is the one the runtime's loader of the backend compiles or imports (the others
+        are included by it).  The manifest lists the files per backend (``targets``), and
+        the runtime reads them there.
     """
 
     name: str = ""

@@ -33,8 +33,8 @@ class CBackend(Backend):
     ``NAME_batch(long count, ...)`` over states stored one after another."""
 
     name = "c"
-    templates = (("c/dynamics.h.jinja", "{name}_dynamics.h"),
-                 ("c/dynamics.c.jinja", "{name}_dynamics.c"))
+    templates = (("c/dynamics.c.jinja", "{name}_dynamics.c"),
+                 ("c/dynamics.h.jinja", "{name}_dynamics.h"))
     blocked = True
 
     def printer(self, slots):

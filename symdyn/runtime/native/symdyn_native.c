@@ -34,7 +34,8 @@
 #define MAX_INPUTS 6
 #define MAX_POINTERS (MAX_INPUTS + 2)
 #define MAX_DIMENSIONS 4
-#define MAX_THREADS 256
+#define MAX_THREADS 256            /* threads started at most */
+#define MAX_THREAD_REQUEST 4096    /* threads= accepted at most (symdyn.runtime.threads) */
 #define MAX_PARTS 8
 #define STATES_PER_THREAD 1024   /* fewer states per thread: fewer threads (~30 us each) */
 
@@ -53,7 +54,7 @@ typedef struct {
     Py_ssize_t output_size;
     int status_kind;
     PyObject *name;                     /* str */
-    PyObject *message;                  /* str: what a nonzero status means */
+    PyObject *failure;                  /* callable(inputs, status, batched) -> message */
     PyObject *error;                    /* exception class raised for STATUS_ERROR */
     PyObject *fallback;                 /* callable: the Python path */
     PyObject *binder;                   /* callable(spec) binding the addresses, or None */
@@ -73,71 +74,58 @@ static PyObject *keyword_params, *keyword_out, *keyword_threads;
 typedef const double *In;
 typedef double *Out;
 
+/* An entry point takes 1 to MAX_POINTERS pointers (inputs, params, out), the batched one
+ * after a leading `long count`, and returns int or nothing: C can only call it through a
+ * pointer of its exact type, so each case is spelled out once here, by macros. */
+#define TYPES_1 Out
+#define TYPES_2 In, TYPES_1
+#define TYPES_3 In, TYPES_2
+#define TYPES_4 In, TYPES_3
+#define TYPES_5 In, TYPES_4
+#define TYPES_6 In, TYPES_5
+#define TYPES_7 In, TYPES_6
+#define TYPES_8 In, TYPES_7
+#define POINTERS_1 p[0]
+#define POINTERS_2 POINTERS_1, p[1]
+#define POINTERS_3 POINTERS_2, p[2]
+#define POINTERS_4 POINTERS_3, p[3]
+#define POINTERS_5 POINTERS_4, p[4]
+#define POINTERS_6 POINTERS_5, p[5]
+#define POINTERS_7 POINTERS_6, p[6]
+#define POINTERS_8 POINTERS_7, p[7]
+#define SINGLE_TYPES
+#define SINGLE_LEAD
+#define BATCH_TYPES long,
+#define BATCH_LEAD n,
+#define RETURN_int(call) return call;
+#define RETURN_void(call) call; return 0;
+#define CALL_CASE(k, RESULT, FORM) \
+    case k: RETURN_##RESULT(((RESULT (*)(FORM##_TYPES TYPES_##k))f)(FORM##_LEAD POINTERS_##k))
+#define CALL_CASES(RESULT, FORM) \
+    CALL_CASE(1, RESULT, FORM) CALL_CASE(2, RESULT, FORM) CALL_CASE(3, RESULT, FORM) \
+    CALL_CASE(4, RESULT, FORM) CALL_CASE(5, RESULT, FORM) CALL_CASE(6, RESULT, FORM) \
+    CALL_CASE(7, RESULT, FORM) CALL_CASE(8, RESULT, FORM)
+
+/* Calls `f` (the single-state entry point, or with `batched` the batched one for `n`
+ * states) with the `count` pointers `p`; returns its status (0 for a void function). */
+static int call_entry(const Spec *spec, void *f, int batched, long n, double **p, int count)
+{
+    if (batched && spec->returns_int) { switch (count) { CALL_CASES(int, BATCH) } }
+    else if (batched) { switch (count) { CALL_CASES(void, BATCH) } }
+    else if (spec->returns_int) { switch (count) { CALL_CASES(int, SINGLE) } }
+    else { switch (count) { CALL_CASES(void, SINGLE) } }
+    (void)n;
+    return 0;                             /* not reached: 1 <= count <= MAX_POINTERS */
+}
+
 static int call_single(const Spec *spec, double **p, int count)
 {
-    void *f = spec->single;
-    if (spec->returns_int) {
-        switch (count) {
-        case 1: return ((int (*)(Out))f)(p[0]);
-        case 2: return ((int (*)(In, Out))f)(p[0], p[1]);
-        case 3: return ((int (*)(In, In, Out))f)(p[0], p[1], p[2]);
-        case 4: return ((int (*)(In, In, In, Out))f)(p[0], p[1], p[2], p[3]);
-        case 5: return ((int (*)(In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4]);
-        case 6: return ((int (*)(In, In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4], p[5]);
-        case 7: return ((int (*)(In, In, In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4],
-                                                                 p[5], p[6]);
-        default: return ((int (*)(In, In, In, In, In, In, In, Out))f)(p[0], p[1], p[2], p[3],
-                                                                      p[4], p[5], p[6], p[7]);
-        }
-    }
-    switch (count) {
-    case 1: ((void (*)(Out))f)(p[0]); break;
-    case 2: ((void (*)(In, Out))f)(p[0], p[1]); break;
-    case 3: ((void (*)(In, In, Out))f)(p[0], p[1], p[2]); break;
-    case 4: ((void (*)(In, In, In, Out))f)(p[0], p[1], p[2], p[3]); break;
-    case 5: ((void (*)(In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4]); break;
-    case 6: ((void (*)(In, In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4], p[5]); break;
-    case 7: ((void (*)(In, In, In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4], p[5],
-                                                       p[6]); break;
-    default: ((void (*)(In, In, In, In, In, In, In, Out))f)(p[0], p[1], p[2], p[3], p[4], p[5],
-                                                            p[6], p[7]); break;
-    }
-    return 0;
+    return call_entry(spec, spec->single, 0, 1, p, count);
 }
 
 static int call_batch(const Spec *spec, long n, double **p, int count)
 {
-    void *f = spec->batch;
-    if (spec->returns_int) {
-        switch (count) {
-        case 1: return ((int (*)(long, Out))f)(n, p[0]);
-        case 2: return ((int (*)(long, In, Out))f)(n, p[0], p[1]);
-        case 3: return ((int (*)(long, In, In, Out))f)(n, p[0], p[1], p[2]);
-        case 4: return ((int (*)(long, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3]);
-        case 5: return ((int (*)(long, In, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3], p[4]);
-        case 6: return ((int (*)(long, In, In, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3],
-                                                                   p[4], p[5]);
-        case 7: return ((int (*)(long, In, In, In, In, In, In, Out))f)(n, p[0], p[1], p[2],
-                                                                       p[3], p[4], p[5], p[6]);
-        default: return ((int (*)(long, In, In, In, In, In, In, In, Out))f)(
-                     n, p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]);
-        }
-    }
-    switch (count) {
-    case 1: ((void (*)(long, Out))f)(n, p[0]); break;
-    case 2: ((void (*)(long, In, Out))f)(n, p[0], p[1]); break;
-    case 3: ((void (*)(long, In, In, Out))f)(n, p[0], p[1], p[2]); break;
-    case 4: ((void (*)(long, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3]); break;
-    case 5: ((void (*)(long, In, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3], p[4]); break;
-    case 6: ((void (*)(long, In, In, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3], p[4],
-                                                         p[5]); break;
-    case 7: ((void (*)(long, In, In, In, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3], p[4],
-                                                             p[5], p[6]); break;
-    default: ((void (*)(long, In, In, In, In, In, In, In, Out))f)(n, p[0], p[1], p[2], p[3],
-                                                                  p[4], p[5], p[6], p[7]);
-        break;
-    }
-    return 0;
+    return call_entry(spec, spec->batch, 1, n, p, count);
 }
 
 /* ---- batches over threads ---------------------------------------------------------- */
@@ -338,22 +326,34 @@ static int execute(const Spec *spec, double **pointers, long count, int batched,
     return status;
 }
 
-static PyObject *status_error(const Spec *spec, int status, int batched)
+/* Raises spec->error with the message spec->failure(inputs, status, batched) gives (it
+ * says which input is not finite, if one is, else what the status means). */
+static PyObject *status_error(const Spec *spec, PyObject *const *inputs, int status,
+                              int batched)
 {
-    if (batched)
-        PyErr_Format(spec->error, "%U: %U at %d state(s)", spec->name, spec->message, status);
-    else
-        PyErr_Format(spec->error, "%U: %U", spec->name, spec->message);
+    PyObject *arrays = PyTuple_New(spec->input_count);
+    if (arrays == NULL) return NULL;
+    for (int i = 0; i < spec->input_count; ++i) {
+        Py_INCREF(inputs[i]);
+        PyTuple_SET_ITEM(arrays, i, inputs[i]);
+    }
+    PyObject *message = PyObject_CallFunction(spec->failure, "Oii", arrays, status, batched);
+    Py_DECREF(arrays);
+    if (message == NULL) return NULL;
+    PyErr_SetObject(spec->error, message);
+    Py_DECREF(message);
     return NULL;
 }
 
+/* threads= as a count of 1..MAX_THREAD_REQUEST, or 0: not the fast case (the Python path
+ * raises its clear error). */
 static long thread_count(PyObject *threads)
 {
     if (threads == NULL || threads == Py_None) return 1;
     if (!PyLong_CheckExact(threads)) return 0;
     long value = PyLong_AsLong(threads);
     if (value == -1 && PyErr_Occurred()) { PyErr_Clear(); return 0; }
-    return value >= 1 ? value : 0;
+    return value >= 1 && value <= MAX_THREAD_REQUEST ? value : 0;
 }
 
 /* The builtin: f(inputs..., params=None, *, out=None, threads=None). */
@@ -404,7 +404,7 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs,
     int status = execute(spec, pointers, count, batched, thread_number);
     if (spec->status_kind == STATUS_ERROR && status != 0) {
         Py_DECREF(result);
-        return status_error(spec, status, batched);
+        return status_error(spec, args, status, batched);
     }
     if (spec->status_kind == STATUS_COUNT) {
         PyObject *pair = Py_BuildValue("(Ni)", result, status);
@@ -428,97 +428,107 @@ static PyObject *address_of(PyObject *value, void **address)
     return value;
 }
 
+/* Reads a tuple of positive extents (input sizes, a shape) into `extents`; 0 or -1 with
+ * an exception set.  `product`, if not NULL, gets their product. */
+static int read_extents(PyObject *tuple, int most, npy_intp *extents, Py_ssize_t *product,
+                        const char *what)
+{
+    Py_ssize_t count = PyTuple_GET_SIZE(tuple), size = 1;
+    if (count > most) {
+        PyErr_Format(PyExc_ValueError, "symdyn_native: too many %s", what);
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < count; ++i) {
+        extents[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(tuple, i));
+        if (extents[i] < 1) {
+            if (!PyErr_Occurred()) PyErr_Format(PyExc_ValueError, "symdyn_native: bad %s", what);
+            return -1;
+        }
+        size *= extents[i];
+    }
+    if (product != NULL) *product = size;
+    return 0;
+}
+
+/* parts: ((offset, (extent, ...)), ...) within one state's flat output. */
+static int read_parts(Spec *self, PyObject *parts)
+{
+    self->part_count = 0;
+    if (parts == NULL) return 0;
+    Py_ssize_t count = PyTuple_GET_SIZE(parts);
+    if (count < 1 || count > MAX_PARTS || self->status_kind == STATUS_COUNT
+            || self->output_ndim != 1) {
+        PyErr_SetString(PyExc_ValueError, "symdyn_native: bad parts");
+        return -1;
+    }
+    for (Py_ssize_t k = 0; k < count; ++k) {
+        PyObject *extents;
+        Py_ssize_t offset, size;
+        if (!PyArg_ParseTuple(PyTuple_GET_ITEM(parts, k), "nO!", &offset, &PyTuple_Type,
+                              &extents))
+            return -1;
+        if (read_extents(extents, MAX_DIMENSIONS, self->part_shape[k], &size, "part extents")
+                < 0)
+            return -1;
+        self->part_ndim[k] = (int)PyTuple_GET_SIZE(extents);
+        if (self->part_ndim[k] < 1 || offset < 0 || offset + size > self->output_size) {
+            PyErr_SetString(PyExc_ValueError, "symdyn_native: a part lies outside the output");
+            return -1;
+        }
+        self->part_offset[k] = offset;
+    }
+    self->part_count = (int)count;
+    return 0;
+}
+
+/* Spec(single, batch, returns_int, sizes, parameter_count, shape, status, name, failure,
+ *      error, fallback, binder, owner, doc, parts=None) */
 static int Spec_init(Spec *self, PyObject *args, PyObject *kwargs)
 {
     static char *names[] = {"single", "batch", "returns_int", "sizes", "parameter_count",
-                            "shape", "status", "name", "message", "error", "fallback",
+                            "shape", "status", "name", "failure", "error", "fallback",
                             "binder", "owner", "doc", "parts", NULL};
-    PyObject *single, *batch, *sizes, *shape, *name, *message, *error, *fallback, *binder,
+    PyObject *single, *batch, *sizes, *shape, *name, *failure, *error, *fallback, *binder,
              *owner, *doc, *parts = NULL;
     int returns_int, status;
     Py_ssize_t parameter_count;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOpO!nO!iUUOOOOU|O!", names, &single,
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOpO!nO!iUOOOOOU|O!", names, &single,
                                      &batch, &returns_int, &PyTuple_Type, &sizes,
                                      &parameter_count, &PyTuple_Type, &shape, &status, &name,
-                                     &message, &error, &fallback, &binder, &owner, &doc,
+                                     &failure, &error, &fallback, &binder, &owner, &doc,
                                      &PyTuple_Type, &parts))
         return -1;
     if (address_of(single, &self->single) == NULL || address_of(batch, &self->batch) == NULL)
         return -1;
-    Py_ssize_t inputs = PyTuple_GET_SIZE(sizes);
-    Py_ssize_t dimensions = PyTuple_GET_SIZE(shape);
-    if (inputs > MAX_INPUTS || dimensions > MAX_DIMENSIONS || dimensions < 1) {
-        PyErr_SetString(PyExc_ValueError, "symdyn_native: too many inputs or dimensions");
+    if (!PyCallable_Check(fallback) || !PyCallable_Check(failure)
+            || !PyExceptionClass_Check(error)) {
+        PyErr_SetString(PyExc_TypeError, "symdyn_native: fallback and failure must be "
+                                         "callable and error an exception class");
         return -1;
     }
-    if (!PyCallable_Check(fallback) || !PyExceptionClass_Check(error)) {
-        PyErr_SetString(PyExc_TypeError, "symdyn_native: fallback must be callable and "
-                                         "error an exception class");
+    npy_intp input_sizes[MAX_INPUTS];
+    if (read_extents(sizes, MAX_INPUTS, input_sizes, NULL, "inputs") < 0
+            || read_extents(shape, MAX_DIMENSIONS, self->output_shape, &self->output_size,
+                            "output dimensions") < 0)
         return -1;
-    }
-    self->input_count = (int)inputs;
-    for (Py_ssize_t i = 0; i < inputs; ++i) {
-        self->sizes[i] = PyLong_AsSsize_t(PyTuple_GET_ITEM(sizes, i));
-        if (self->sizes[i] < 1) {
-            if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "bad input size");
-            return -1;
-        }
-    }
-    self->output_ndim = (int)dimensions;
-    self->output_size = 1;
-    for (Py_ssize_t d = 0; d < dimensions; ++d) {
-        self->output_shape[d] = PyLong_AsSsize_t(PyTuple_GET_ITEM(shape, d));
-        if (self->output_shape[d] < 1) {
-            if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "bad output shape");
-            return -1;
-        }
-        self->output_size *= self->output_shape[d];
-    }
-    /* parts: ((offset, (extent, ...)), ...) within one state's flat output */
-    self->part_count = 0;
-    if (parts != NULL) {
-        Py_ssize_t count = PyTuple_GET_SIZE(parts);
-        if (count < 1 || count > MAX_PARTS || status == STATUS_COUNT || dimensions != 1) {
-            PyErr_SetString(PyExc_ValueError, "symdyn_native: bad parts");
-            return -1;
-        }
-        for (Py_ssize_t k = 0; k < count; ++k) {
-            PyObject *part = PyTuple_GET_ITEM(parts, k), *extents;
-            Py_ssize_t offset;
-            if (!PyArg_ParseTuple(part, "nO!", &offset, &PyTuple_Type, &extents)) return -1;
-            Py_ssize_t ndim = PyTuple_GET_SIZE(extents), size = 1;
-            if (ndim < 1 || ndim > MAX_DIMENSIONS || offset < 0) {
-                PyErr_SetString(PyExc_ValueError, "symdyn_native: bad part");
-                return -1;
-            }
-            for (Py_ssize_t d = 0; d < ndim; ++d) {
-                npy_intp extent = PyLong_AsSsize_t(PyTuple_GET_ITEM(extents, d));
-                if (extent < 1) {
-                    if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "bad part shape");
-                    return -1;
-                }
-                self->part_shape[k][d] = extent;
-                size *= extent;
-            }
-            if (offset + size > self->output_size) {
-                PyErr_SetString(PyExc_ValueError, "symdyn_native: a part lies outside the output");
-                return -1;
-            }
-            self->part_offset[k] = offset;
-            self->part_ndim[k] = (int)ndim;
-        }
-        self->part_count = (int)count;
+    self->input_count = (int)PyTuple_GET_SIZE(sizes);
+    for (int i = 0; i < self->input_count; ++i) self->sizes[i] = input_sizes[i];
+    self->output_ndim = (int)PyTuple_GET_SIZE(shape);
+    if (self->output_ndim < 1) {
+        PyErr_SetString(PyExc_ValueError, "symdyn_native: an output has a dimension or more");
+        return -1;
     }
     self->returns_int = returns_int;
     self->parameter_count = parameter_count;
     self->status_kind = status;
-    Py_INCREF(name); Py_XSETREF(self->name, name);
-    Py_INCREF(message); Py_XSETREF(self->message, message);
-    Py_INCREF(error); Py_XSETREF(self->error, error);
-    Py_INCREF(fallback); Py_XSETREF(self->fallback, fallback);
-    Py_INCREF(binder); Py_XSETREF(self->binder, binder);
-    Py_INCREF(owner); Py_XSETREF(self->owner, owner);
-    Py_INCREF(doc); Py_XSETREF(self->doc, doc);
+    if (read_parts(self, parts) < 0) return -1;
+    PyObject **fields[] = {&self->name, &self->failure, &self->error, &self->fallback,
+                           &self->binder, &self->owner, &self->doc};
+    PyObject *values[] = {name, failure, error, fallback, binder, owner, doc};
+    for (size_t k = 0; k < sizeof(values) / sizeof(values[0]); ++k) {
+        Py_INCREF(values[k]);
+        Py_XSETREF(*fields[k], values[k]);
+    }
     self->method.ml_name = PyUnicode_AsUTF8(self->name);
     self->method.ml_meth = (PyCFunction)(void (*)(void))call;
     self->method.ml_flags = METH_FASTCALL | METH_KEYWORDS;
@@ -529,7 +539,7 @@ static int Spec_init(Spec *self, PyObject *args, PyObject *kwargs)
 
 static int Spec_traverse(Spec *self, visitproc visit, void *arg)
 {
-    Py_VISIT(self->name); Py_VISIT(self->message); Py_VISIT(self->error);
+    Py_VISIT(self->name); Py_VISIT(self->failure); Py_VISIT(self->error);
     Py_VISIT(self->fallback); Py_VISIT(self->binder); Py_VISIT(self->owner);
     Py_VISIT(self->doc);
     return 0;
@@ -538,7 +548,7 @@ static int Spec_traverse(Spec *self, visitproc visit, void *arg)
 static int Spec_clear(Spec *self)
 {
     Py_CLEAR(self->fallback); Py_CLEAR(self->binder); Py_CLEAR(self->owner);
-    Py_CLEAR(self->error);
+    Py_CLEAR(self->error); Py_CLEAR(self->failure);
     return 0;
 }
 
@@ -546,7 +556,7 @@ static void Spec_dealloc(Spec *self)
 {
     PyObject_GC_UnTrack(self);
     Spec_clear(self);
-    Py_CLEAR(self->name); Py_CLEAR(self->message); Py_CLEAR(self->doc);
+    Py_CLEAR(self->name); Py_CLEAR(self->doc);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -666,7 +676,8 @@ PyMODINIT_FUNC PyInit_symdyn_native(void)
         Py_DECREF(module);
         return NULL;
     }
-    if (PyModule_AddIntConstant(module, "MAX_INPUTS", MAX_INPUTS) < 0) {
+    if (PyModule_AddIntConstant(module, "MAX_INPUTS", MAX_INPUTS) < 0
+            || PyModule_AddIntConstant(module, "MAX_THREAD_REQUEST", MAX_THREAD_REQUEST) < 0) {
         Py_DECREF(module);
         return NULL;
     }

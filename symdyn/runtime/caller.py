@@ -1,0 +1,59 @@
+"""What a loaded module calls its generated functions through: :class:`Caller`.
+
+:class:`~symdyn.runtime.dynamics.Dynamics` validates the arrays of a call and hands them
+to its caller, one of: the ctypes caller of a C library
+(:class:`~symdyn.runtime.c_library.LibraryCaller`), the caller of a numba module's
+dispatchers (:class:`~symdyn.runtime.numba_module.NumbaCaller`), or the compiled
+extension in front of either (:class:`~symdyn.runtime.extension.NativeCaller`).  Each
+declares the same three things, so nothing is probed with ``getattr``.
+"""
+from __future__ import annotations
+
+from typing import Callable, Optional
+
+
+class Caller:
+    """The calls into one generated module.
+
+    Attributes
+    ----------
+    integrate : callable or None
+        The generated C's batched simulation (:func:`symdyn.runtime.integration.c_integrator`),
+        or None where the module has none (numba, or a model without one).
+    """
+
+    integrate: Optional[Callable] = None
+
+    def __call__(self, function: str, arrays: list, params, out, batched: bool,
+                 threads: int = 1) -> int:
+        """Run ``function`` on validated arrays.
+
+        Parameters
+        ----------
+        function : str
+            A function of the manifest.
+        arrays : list of ndarray
+            The inputs: C-contiguous aligned float64, (size,) or (N, size) each.
+        params : ndarray (p,) or None
+        out : ndarray
+            C-contiguous float64 of the output's shape (with the batch's leading axis).
+        batched : bool
+            Whether the inputs are (N, size) batches.
+        threads : int
+            Threads to split a batch over.
+
+        Returns
+        -------
+        int
+            What the function returned (its manifest's ``status``); a failed state of a
+            function whose status is ``error`` raises instead.
+        """
+        raise NotImplementedError
+
+    def direct(self, function: str, fallback: Callable, parts=None) -> Optional[Callable]:
+        """A compiled function that takes the place of the method ``fallback`` (handing it
+        whatever it does not take itself), or None where there is none (the default).
+
+        ``parts``: ``[(offset, shape), ...]`` within one state's flat output, to return a
+        tuple of those parts instead of the output."""
+        return None
