@@ -1,4 +1,5 @@
-"""Writing files so that readers never see a partial one: the one place symdyn writes.
+"""Writing files so that readers never see a partial one: the one place symdyn writes; and
+reading a file that must be a regular one without ever blocking (:func:`read_regular_file`).
 
 :func:`write_atomic` writes a file through a temporary file in the same folder and a
 rename; :func:`replace_folder` replaces a whole output folder in one rename.  Both turn an

@@ -133,6 +133,7 @@ def test_the_extension_and_python_accept_the_same_thread_counts():
     assert native.MAX_THREAD_REQUEST == MAX_THREADS
 
 
+@pytest.mark.filterwarnings("ignore:the matrix subclass:PendingDeprecationWarning")
 @pytest.mark.parametrize("backend, extension", [("c", True), ("c", False), ("numba", True),
                                                 ("numba", False)])
 def test_ndarray_subclasses_are_taken_as_their_data(tmp_path, backend, extension):

@@ -17,6 +17,14 @@ from .threads import run_chunks
 
 #: The digest of its manifest that a generated library carries (``NAME_manifest_digest``).
 DIGEST_SYMBOL = "{name}_manifest_digest"
+#: The entry points of a generated function: one state, a batch, a blocked batch.
+ENTRY_FORMS = ("", "_batch", "_blocked")
+
+
+def symbol(name: str, function: str, form: str = "") -> str:
+    """The C symbol of ``function``'s entry point ``form`` (:data:`ENTRY_FORMS`) in the
+    library generated for the robot ``name``: ``puma560_tau_blocked``."""
+    return f"{name}_{function}{form}"
 
 
 def _address(array) -> int:
@@ -53,9 +61,9 @@ def symbols(name: str, functions: dict) -> list:
     for a function with inputs, ``<name>_<function>_batch``."""
     found = []
     for function, spec in functions.items():
-        found.append(f"{name}_{function}")
+        found.append(symbol(name, function))
         if spec["inputs"]:
-            found.append(f"{name}_{function}_batch")
+            found.append(symbol(name, function, "_batch"))
     return found
 
 
@@ -114,7 +122,7 @@ class LibraryCaller(Caller):
         self._entries = {}
         for function, spec in functions.items():
             count = len(spec["inputs"]) + (1 if has_params else 0) + 1
-            single = getattr(library, f"{name}_{function}")
+            single = getattr(library, symbol(name, function))
             single.argtypes = [ctypes.c_void_p] * count
             status = ctypes.c_int if spec.get("status") else None
             single.restype = status
@@ -150,6 +158,6 @@ class LibraryCaller(Caller):
 def batch_entry(library, name: str, function: str):
     """The blocked entry point of ``function`` if the library has one, else its batch."""
     try:
-        return getattr(library, f"{name}_{function}_blocked")
+        return getattr(library, symbol(name, function, "_blocked"))
     except AttributeError:
-        return getattr(library, f"{name}_{function}_batch")
+        return getattr(library, symbol(name, function, "_batch"))

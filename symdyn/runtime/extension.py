@@ -26,7 +26,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..errors import CompilationError, SymdynError
-from .c_library import check_status, status_message
+from .c_library import check_status, status_message, symbol
 from .caller import Caller
 from .compiler import compile_shared_library, find_compiler
 
@@ -157,10 +157,11 @@ def c_entry_points(library, name: str):
             return None
 
     def entry_points(function):
-        single = address(f"{name}_{function}")
+        single = address(symbol(name, function))
         if single is None:
-            raise SymdynError(f"the compiled library has no function {name}_{function}")
-        batch = address(f"{name}_{function}_blocked") or address(f"{name}_{function}_batch")
+            raise SymdynError(f"the compiled library has no function {symbol(name, function)}")
+        batch = (address(symbol(name, function, "_blocked"))
+                 or address(symbol(name, function, "_batch")))
         return single, batch, library
 
     return entry_points
