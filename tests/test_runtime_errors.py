@@ -230,3 +230,19 @@ def test_failed_emission_keeps_the_old_folder(tmp_path, monkeypatch):
     after = {p.name: p.read_bytes() for p in (tmp_path / "scara").iterdir()}
     assert after == before
     assert [p.name for p in tmp_path.iterdir()] == ["scara"]
+
+
+def test_the_same_numba_module_from_a_second_folder_after_the_first_is_gone(tmp_path):
+    """A module of the same content imported before from another folder is that module, its
+    file gone (symdyn bench emits into a temporary folder each run): loading and
+    import_numba_module use the file that was verified, not the module's __file__."""
+    first = copy_module(tmp_path / "first")
+    symdyn.runtime.load(first, backend="numba").g(np.zeros(3))
+    shutil.rmtree(first)
+    second = copy_module(tmp_path / "second")
+    dynamics = symdyn.runtime.load(second, backend="numba")
+    np.testing.assert_array_equal(dynamics.g(np.full(3, 0.2)),
+                                  symdyn.runtime.load(ROOT / "generated" / "scara",
+                                                      backend="c").g(np.full(3, 0.2)))
+    module = symdyn.runtime.import_numba_module(second)
+    assert module.DOF == 3 and module.MANIFEST_DIGEST in (second / "scara_numba.py").read_text()

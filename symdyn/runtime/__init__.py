@@ -129,10 +129,9 @@ def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
 def _import_numba_module(folder: Path, manifest: dict, cache):
     """The caller and entry points of the folder's numba module, imported once its
     manifest is known to describe it."""
-    module = import_numba_module(folder, manifest)
+    path, module = _verified_numba_module(folder, manifest)
     functions = manifest["functions"]
-    bridges = NumbaBridges(Path(module.__file__), module_alias(Path(module.__file__)),
-                           functions, len(manifest["parameters"]),
+    bridges = NumbaBridges(path, module_alias(path), functions, len(manifest["parameters"]),
                            (cache or cache_root()) / "numba")
     return NumbaCaller(module, functions), bridges.entry_points
 
@@ -156,12 +155,18 @@ def import_numba_module(folder, manifest: dict | None = None):
         If the folder does not verify.
     """
     folder = Path(folder)
-    manifest = read_manifest(folder) if manifest is None else manifest
+    return _verified_numba_module(folder, read_manifest(folder) if manifest is None
+                                  else manifest)[1]
+
+
+def _verified_numba_module(folder: Path, manifest: dict) -> tuple:
+    """``(path, module)`` of the folder's numba module (a module of the same content
+    imported before from another folder is that module: its ``__file__`` may be gone)."""
     path = target_files(folder, manifest, "numba")[0]
     module = import_module_file(path)
     check_manifest_digest(folder, manifest, getattr(module, "MANIFEST_DIGEST", None),
                           f"the module {path.name}")
-    return module
+    return path, module
 
 
 def restore(state: dict) -> Dynamics:
