@@ -134,7 +134,7 @@ TAMPERED = {
     "files digest wrong": lambda d: d["files"].update({"scara_dynamics.c": "0" * 64}),
     "C file not listed": lambda d: d["files"].pop("scara_dynamics.c"),
     "no functions": lambda d: d.update(functions={}),
-    "targets naming an unlisted file": lambda d: d["targets"].update(c=["evil.c"]),
+    "targets naming a path": lambda d: d["targets"].update(c=["../evil.c"]),
     "targets not a list": lambda d: d["targets"].update(numba="scara_numba.py"),
     "returns naming no part": lambda d: d["functions"]["dfd"].update(returns=["ddq_dx"]),
     "parts with one name": lambda d: d["functions"]["dtau"]["outputs"][1].update(

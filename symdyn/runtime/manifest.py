@@ -112,8 +112,9 @@ def validate_manifest(document, folder) -> dict:
     ``functions`` (identifier -> inputs that are identifiers, one positive size each,
     an output shape of positive dimensions, ``status`` one of ``STATUSES``,
     ``outputs`` parts that fill the shape, ``returns`` names of parts), ``files`` (plain
-    file names -> sha256 hex digests) and ``targets`` (backend -> the files it loads, each
-    listed in ``files``).  That the manifest describes the code is checked when the code
+    file names -> sha256 hex digests) and ``targets`` (every backend -> the plain file
+    names it loads; a backend that was not emitted has them missing from ``files`` and the
+    folder).  That the manifest describes the code is checked when the code
     is loaded (:func:`check_manifest_digest`).
     """
     folder = Path(folder)
@@ -160,9 +161,10 @@ def validate_manifest(document, folder) -> dict:
     for target, names in document["targets"].items():
         if (not isinstance(target, str) or not _IDENTIFIER.fullmatch(target)
                 or type(names) is not list or not names
-                or not all(isinstance(n, str) and n in document["files"] for n in names)):
-            raise _problem(folder, f"'targets' must map each backend to the files it loads, "
-                                   f"each listed under 'files'; got {bounded_repr(target)}: "
+                or not all(isinstance(n, str) and _FILE_NAME.fullmatch(n)
+                           and n not in (".", "..") for n in names)):
+            raise _problem(folder, f"'targets' must map each backend to the plain file names "
+                                   f"it loads; got {bounded_repr(target)}: "
                                    f"{bounded_repr(names)}")
     return document
 
