@@ -137,6 +137,29 @@ def test_fd_reports_a_singular_mass_matrix(tmp_path):
             dynamics.fd(np.zeros(3), np.zeros(3), np.ones(3))
 
 
+@pytest.mark.parametrize("backend, extension", [("c", True), ("c", False), ("numba", True),
+                                                ("numba", False)])
+def test_fd_at_a_state_that_is_not_finite_says_so(backend, extension):
+    """fd at a NaN q used to say "the mass matrix is not positive definite": it names the
+    input that is not finite now (single state and batch, fd and dfd, every path); a
+    singular M at finite inputs keeps its own message (test above)."""
+    dynamics = symdyn.runtime.load(ROOT / "generated" / "puma560", backend=backend,
+                                   extension=extension)
+    good = np.full(6, 0.2)
+    for bad in (np.nan, np.inf):
+        state = good.copy()
+        state[2] = bad
+        with pytest.raises(SymdynError, match=r"^fd: q is not finite \(NaN or infinite\)$"):
+            dynamics.fd(state, good, good)
+        with pytest.raises(SymdynError, match=r"^dfd: q is not finite"):
+            dynamics.dfd(state, good, good)
+        batch = np.tile(good, (20, 1))
+        batch[[3, 11]] = state
+        with pytest.raises(SymdynError, match=r"^fd: q is not finite \(NaN or infinite\) at "
+                                              r"2 state\(s\)$"):
+            dynamics.fd(batch, np.tile(good, (20, 1)), np.tile(good, (20, 1)))
+
+
 def make_unwritable(folder: Path) -> bool:
     """Make ``folder`` unwritable even for root (immutable attribute), else by mode."""
     folder.chmod(0o555)
@@ -207,3 +230,19 @@ def test_failed_emission_keeps_the_old_folder(tmp_path, monkeypatch):
     after = {p.name: p.read_bytes() for p in (tmp_path / "scara").iterdir()}
     assert after == before
     assert [p.name for p in tmp_path.iterdir()] == ["scara"]
+
+
+def test_the_same_numba_module_from_a_second_folder_after_the_first_is_gone(tmp_path):
+    """A module of the same content imported before from another folder is that module, its
+    file gone (symdyn bench emits into a temporary folder each run): loading and
+    import_numba_module use the file that was verified, not the module's __file__."""
+    first = copy_module(tmp_path / "first")
+    symdyn.runtime.load(first, backend="numba").g(np.zeros(3))
+    shutil.rmtree(first)
+    second = copy_module(tmp_path / "second")
+    dynamics = symdyn.runtime.load(second, backend="numba")
+    np.testing.assert_array_equal(dynamics.g(np.full(3, 0.2)),
+                                  symdyn.runtime.load(ROOT / "generated" / "scara",
+                                                      backend="c").g(np.full(3, 0.2)))
+    module = symdyn.runtime.import_numba_module(second)
+    assert module.DOF == 3 and module.MANIFEST_DIGEST in (second / "scara_numba.py").read_text()
