@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SymdynError
-from ..numeric.joint_frames import joint_frames, origin_matrix, rotation_about
+from ..model.spatial import numeric_rotation_about, numeric_translation
+from ..numeric.joint_frames import joint_frames, origin_matrix
 from .visuals import read_visuals
 
 #: colours of the bodies' simple solids, in turn (RGB in [0, 1])
@@ -141,7 +142,7 @@ class Scene:
             if joint.prismatic:
                 motion[:3, 3] = joint.axis * value
             else:
-                motion[:3, :3] = rotation_about(joint.axis, value)
+                motion[:3, :3] = numeric_rotation_about(joint.axis, value)
             poses.append(poses[-1] @ joint.constant @ motion)
         return poses
 
@@ -156,9 +157,7 @@ class Scene:
 
 
 def _translation(vector) -> np.ndarray:
-    matrix = np.eye(4)
-    matrix[:3, 3] = vector
-    return matrix
+    return numeric_translation(*(float(x) for x in vector))
 
 
 def segment(body, start, end, radius, label, colour) -> Shape | None:
@@ -299,7 +298,7 @@ def _dh_z_part(link) -> np.ndarray:
     """Rz(theta) Tz(d) of a DH row (numeric), 4x4."""
     theta, d = float(link.theta), float(link.d)
     matrix = np.eye(4)
-    matrix[:3, :3] = rotation_about((0.0, 0.0, 1.0), theta)
+    matrix[:3, :3] = numeric_rotation_about((0.0, 0.0, 1.0), theta)
     matrix[2, 3] = d
     return matrix
 
