@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char crazyflie_plus_manifest_digest[65] = "f4beff15879f942ffd0c45d77282d428ec76cb7e49a2feb736c37a27b7da5d38";
+const char crazyflie_plus_manifest_digest[65] = "7428b2626c7e44628d9933966595c09b651a75f6454b14b7fabc09b799a75f7f";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

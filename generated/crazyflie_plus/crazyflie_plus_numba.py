@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "f": (12,), "df": (192,), "A_hover": (12, 12), "B_hover": (12, 4), "mixer": (4,), "rotor_speeds": (4,), "hover": (4,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "f4beff15879f942ffd0c45d77282d428ec76cb7e49a2feb736c37a27b7da5d38"
+MANIFEST_DIGEST = "7428b2626c7e44628d9933966595c09b651a75f6454b14b7fabc09b799a75f7f"
 
 
 @numba.njit(cache=True)

@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char crazyflie_x_manifest_digest[65] = "2482d44b6902f15ea5137fdf3d5be92198124178d5589794183ad655542a51dc";
+const char crazyflie_x_manifest_digest[65] = "95cfe0358c9082bf1d5fcb6acefefd3294c7d1708ab488cdde678153b5024086";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

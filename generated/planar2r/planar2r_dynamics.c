@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char planar2r_manifest_digest[65] = "4f0b60cdfbf5f11f52805035609679cf86b06444766b295afbdaa3d7154d9b21";
+const char planar2r_manifest_digest[65] = "3186af7022b9a00fa4be7f5599c7b95ae6180bd84cd750ab1d5408bb4b6a5f7b";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

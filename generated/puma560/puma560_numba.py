@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "ed7dc411d701599be9e8af6f4c8e401ab6c1bc94212bf16492457c22c666dc1d"
+MANIFEST_DIGEST = "a5a98859b2034c1bfe11ee7841005627091ef3377646ab295fccf3f39694abc6"
 
 
 @numba.njit(cache=True)

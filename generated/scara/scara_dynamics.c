@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char scara_manifest_digest[65] = "a3a3b2a1bdacda563cf7961db47354201aced1331ce770f3eaa710489cb4d27b";
+const char scara_manifest_digest[65] = "e08e8bf73472f8eb846c874c3e254e01eb8e711538ebc07ba62654191232f008";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char ur5_urdf_manifest_digest[65] = "d297197bd89baae9daee75d2152494ad1b328f56657ea4c059dc4d66e65dbb01";
+const char ur5_urdf_manifest_digest[65] = "33f75c5d413b86aa621be166fd05699fb3889b82de9f21d75ac54430387afef2";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
