@@ -30,7 +30,9 @@ def differences(name: str, files: dict, folder: Path) -> list:
     """What differs between the rendered ``files`` and ``folder``: first the file lists
     (missing and extra files named), then a unified diff of each stale file, cut after
     :data:`DIFF_LINES` lines."""
-    present = sorted(path.name for path in folder.iterdir()) if folder.is_dir() else []
+    # files only: numba's cache (__pycache__/, ignored by git) may sit beside them
+    present = (sorted(path.name for path in folder.iterdir() if path.is_file())
+               if folder.is_dir() else [])
     missing = sorted(set(files) - set(present))
     extra = sorted(set(present) - set(files))
     report = []
