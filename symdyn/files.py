@@ -1,4 +1,6 @@
-"""Writing files so that readers never see a partial one: the one place symdyn writes.
+"""Writing files so that readers never see a partial one: the one place symdyn writes; and
+opening a user's file so that a folder, a FIFO or a device is refused, never waited on or
+read without end (:func:`open_regular_file`).
 
 :func:`write_atomic` writes a file through a temporary file in the same folder and a
 rename; :func:`replace_folder` replaces a whole output folder in one rename.  Both turn an
@@ -43,8 +45,88 @@ def check_name(name, what: str = "robot name") -> str:
     return name
 
 
+class NotRegularFile(OSError):
+    """The path is there but is not a regular file (a folder, FIFO, device or socket)."""
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISREG(mode):
+        return "a file"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def open_regular_file(path, limit: int):
+    """Open a user's file for reading, binary, refusing anything but a regular file of at
+    most ``limit`` bytes -- checked on the open descriptor, so a FIFO is never waited on
+    (it is opened without blocking) and ``/dev/zero`` never read.
+
+    Returns
+    -------
+    file object
+        Opened ``"rb"``; the caller closes it (``with``).
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    NotRegularFile
+        If it is a folder, FIFO, device or socket (the message says which).
+    OSError
+        If it cannot be opened, or is larger than ``limit`` (``errno.EFBIG``).
+    """
+    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)
+                         | getattr(os, "O_CLOEXEC", 0))
+    try:
+        status = os.fstat(descriptor)
+        if not stat.S_ISREG(status.st_mode):
+            raise NotRegularFile(f"{path} is {_kind(status.st_mode)}, not a file")
+        if status.st_size > limit:
+            raise OSError(27, f"{path} is larger than {limit:,} bytes")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(descriptor, True)
+        handle = os.fdopen(descriptor, "rb")
+    except BaseException:
+        os.close(descriptor)
+        raise
+    return handle
+
+
 def _cannot_write(path, error: OSError) -> OutputError:
     return OutputError(f"cannot write {path}: {error.strerror or error}")
+
+
+def _make_folder(folder: Path, target) -> None:
+    """``folder`` and its parents as folders; when something that is not a folder is in the
+    way (``-o /dev/full``, a link that loops), an OutputError that names it, not "File
+    exists"."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        return
+    except FileExistsError:
+        pass
+    except OSError as error:
+        raise _cannot_write(target, error) from None
+    for candidate in (folder, *folder.parents):
+        try:
+            status = os.stat(candidate)
+        except FileNotFoundError:
+            continue
+        except OSError as error:
+            raise OutputError(f"cannot write {target}: {candidate}: "
+                              f"{error.strerror or error}") from None
+        if not stat.S_ISDIR(status.st_mode):
+            raise OutputError(f"cannot write {target}: {candidate} is {_kind(status.st_mode)}, "
+                              "not a folder")
+        break
+    raise OutputError(f"cannot write {target}: {folder} cannot be made a folder")
 
 
 def write_atomic(path, data, mode: int = 0o644) -> Path:
@@ -77,8 +159,8 @@ def write_atomic(path, data, mode: int = 0o644) -> Path:
             raise _cannot_write(path, error) from None
         return path
     target = Path(os.path.realpath(path))
+    _make_folder(target.parent, path)
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
         descriptor, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
                                                  suffix=".tmp")
     except OSError as error:
@@ -180,7 +262,7 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
     ----------
     folder : path
     files : dict
-        File name -> text; names are plain file names.
+        File name -> text (str, written as UTF-8, or bytes); names are plain file names.
     marker : str, optional
         A file that folders written by this function hold (``"manifest.json"``): an
         existing folder that is not empty and lacks it is refused, since it is not ours.
@@ -195,8 +277,8 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
     if folder.is_symlink():
         folder = Path(os.path.realpath(folder))
     parent = folder.parent
+    _make_folder(parent, folder)
     try:
-        parent.mkdir(parents=True, exist_ok=True)
         recover_interrupted(folder)
     except OSError as error:
         raise _cannot_write(parent, error) from None
@@ -222,7 +304,10 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
                 if existing.name not in files:
                     _copy_entry(existing, staging / existing.name)
         for name, text in files.items():
-            (staging / name).write_text(text, encoding="utf-8")
+            if isinstance(text, bytes):
+                (staging / name).write_bytes(text)
+            else:
+                (staging / name).write_text(text, encoding="utf-8")
         os.chmod(staging, mode)
         if folder.exists():
             backup = parent / f".{folder.name}.old-{os.getpid()}-{secrets.token_hex(4)}"

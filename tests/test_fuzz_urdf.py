@@ -52,7 +52,68 @@ CASES = {
     "missing child": robot().replace('<child link="arm"/>', ''),
     "child that is no link": robot().replace('<child link="arm"/>', '<child link="nowhere"/>'),
     "mimic on the chain": robot().replace('</joint>', '<mimic joint="j0"/></joint>', 1),
+    "external DTD": ('<?xml version="1.0"?><!DOCTYPE robot SYSTEM "e.dtd">'
+                     + robot(mass="1&x;")),
+    "undefined entity in a name": robot().replace('<child link="arm"/>',
+                                                  '<child link="arm&y;"/>'),
+    "undefined entity in a number": robot(mass="1&x;"),
 }
+
+
+def _cycle_off_the_root():
+    """base -> arm (the chain), and a -> b -> a hung nowhere: every link is some joint's
+    child but base, so there is one root, and the cycle is not reached from it."""
+    return robot(extra=LINK.format(name="a", mass="1") + LINK.format(name="b", mass="1")
+                 + '<joint name="ab" type="revolute"><parent link="a"/><child link="b"/>'
+                 '<axis xyz="0 0 1"/></joint><joint name="ba" type="revolute"><parent '
+                 'link="b"/><child link="a"/><axis xyz="0 0 1"/></joint>')
+
+
+def _long_chain(count, kind):
+    """``count`` joints of ``kind`` in a row; the links of a long one bare (10,000 joints
+    stay under the 1 MB file bound, as the 851 KB file of the probe did), of a short one
+    with a mass of 1 kg."""
+    body = "<inertial><mass value=\"1\"/></inertial>" if count < 1000 else ""
+    links = "".join(f'<link name="l{i}">{body}</link>' for i in range(count + 1))
+    joints = "".join(f'<joint name="j{i}" type="{kind}"><parent link="l{i}"/><child '
+                     f'link="l{i + 1}"/></joint>' for i in range(count))
+    return f'<robot name="long">{links}{joints}</robot>'
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"tip": "a"}, ["cycle", "a -> b"]), ({"base": "a"}, ["cycle"]), ({}, ["cycle"])])
+def test_a_joint_cycle_off_the_root_is_refused_not_followed(tmp_path, options, words):
+    path = tmp_path / "cycle.urdf"
+    path.write_text(_cycle_off_the_root())
+    with time_bound(10):
+        with pytest.raises(RobotFileError) as caught:
+            symdyn.load_robot(path, **options)
+    assert all(word in str(caught.value) for word in words), str(caught.value)
+    flags = [f"--{key}={value}" for key, value in options.items()]
+    assert_refused(run_cli(["derive", path, "--what", "g", *flags], tmp_path), codes=(2,),
+                   words=["cycle"])
+
+
+@pytest.mark.parametrize("count, kind", [(8000, "revolute"), (9000, "fixed")])
+def test_huge_urdfs_are_refused_before_the_work(tmp_path, count, kind):
+    """The link bound is checked before any link is read or any joint merged: an
+    8,000-joint chain (it ran over a minute) and 9,000 fixed joints (a RecursionError)
+    are one line, at once."""
+    path = tmp_path / "long.urdf"
+    path.write_text(_long_chain(count, kind))
+    with time_bound(10):
+        with pytest.raises(RobotFileError, match="at most 1000 links"):
+            symdyn.load_robot(path, tip=f"l{count}")
+
+
+def test_a_deep_urdf_within_the_bound_is_read_without_recursion(tmp_path):
+    """900 fixed joints below the chain's last link: placed with a stack, not recursion."""
+    text = _long_chain(900, "fixed").replace('type="fixed"', 'type="revolute"', 1)
+    path = tmp_path / "deep.urdf"
+    path.write_text(text)
+    with time_bound(60):
+        model = symdyn.load_robot(path, tip="l1")
+    assert model.dof == 1 and float(model.links[0].mass) == 900
 
 
 @pytest.mark.parametrize("case", list(CASES))

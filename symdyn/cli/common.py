@@ -247,9 +247,12 @@ def load_model(name):
 
 def parse_numbers(text, option: str, counts) -> list:
     """Finite numbers from comma- or space-separated ``text``, as many as one of
-    ``counts``."""
-    words = str(text).replace(",", " ").split()
+    ``counts``; an empty item between commas (``0.1,,0.2``) is an error, not skipped."""
     expected = " or ".join(str(c) for c in counts)
+    if "," in str(text) and any(not item.strip() for item in str(text).split(",")):
+        raise SymdynError(f"{option}: an empty value between commas in "
+                          f"{bounded_repr(str(text))} (expected {expected} numbers)")
+    words = str(text).replace(",", " ").split()
     if len(words) not in counts:
         raise SymdynError(f"{option}: expected {expected} numbers, got {len(words)}")
     for word in words:

@@ -19,12 +19,14 @@ from __future__ import annotations
 import csv
 import io
 import math
+import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import SymdynError
+from ..files import NotRegularFile, open_regular_file
 
 MAX_BYTES = 500_000_000
 
@@ -77,23 +79,27 @@ def read_measurements(path, dof: int) -> Measurements:
     """
     path = Path(path)
     label = str(path)
-    try:
-        if path.stat().st_size > MAX_BYTES:
-            raise SymdynError(f"{label}: the file is larger than 500 MB")
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise SymdynError(f"{label}: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise SymdynError(f"{label}: cannot read the file ({error})") from None
-    rows = list(csv.reader(io.StringIO(text)))
-    rows = [row for row in rows if row and not (len(row) == 1 and not row[0].strip())]
-    if not rows:
-        raise SymdynError(f"{label}: the file is empty; expected a header "
-                          f"{', '.join(_expected(dof))}")
-    header = [name.strip().lower() for name in rows[0]]
-    if len(set(header)) != len(header):
-        duplicated = sorted({h for h in header if header.count(h) > 1})
-        raise SymdynError(f"{label}: column {', '.join(duplicated)} appears twice")
+    header, values = _read_table(path, label, dof, _check_header)
+    velocity_columns = sum(1 for i in range(dof) if f"dq{i + 1}" in header)
+    acceleration_columns = sum(1 for i in range(dof) if f"ddq{i + 1}" in header)
+    has_dq, has_ddq = velocity_columns == dof, acceleration_columns == dof
+    not_finite = [index + 2 for index in np.flatnonzero(~np.all(np.isfinite(values), axis=1))]
+    if not_finite:
+        raise SymdynError(f"{label}: rows {_lines(not_finite)} have NaN or infinite values; "
+                          "remove those rows (or fill them from their neighbours)")
+    column = {name: values[:, j] for j, name in enumerate(header)}
+
+    def block(prefix):
+        return np.column_stack([column[f"{prefix}{i + 1}"] for i in range(dof)])
+
+    measurements = Measurements(column["t"], block("q"), block("dq") if has_dq else None,
+                                block("ddq") if has_ddq else None, block("tau"), label)
+    check_time(measurements)
+    return measurements
+
+
+def _check_header(header, label, dof) -> None:
+    """The header's columns: t, q1..qn, tau1..taun, and all or none of dq, ddq."""
     required = set(_expected(dof))
     optional = {f"dq{i + 1}" for i in range(dof)} | {f"ddq{i + 1}" for i in range(dof)}
     missing = [c for c in _expected(dof) if c not in header]
@@ -116,36 +122,82 @@ def read_measurements(path, dof: int) -> Measurements:
             or (acceleration_columns and not velocity_columns)):
         raise SymdynError(f"{label}: give all of dq1..dq{dof} (and then, if you have them, all "
                           f"of ddq1..ddq{dof}), or none of them")
-    has_dq, has_ddq = velocity_columns == dof, acceleration_columns == dof
-    width = len(header)
-    body = rows[1:]
-    bad_width = [index + 2 for index, row in enumerate(body) if len(row) != width]
+
+
+def _open(path: Path, label: str):
+    """The CSV file as text (a regular file of at most ``MAX_BYTES``: a FIFO or /dev/zero
+    is refused, never waited on or read without end)."""
+    try:
+        raw = open_regular_file(path, MAX_BYTES)
+    except FileNotFoundError:
+        raise SymdynError(f"{label}: no such file") from None
+    except NotRegularFile as error:
+        raise SymdynError(f"{label}: {str(error).rsplit(' is ', 1)[-1]}: the data must be a "
+                          "CSV file") from None
+    except OSError as error:
+        if error.errno == 27:
+            raise SymdynError(f"{label}: the file is larger than 500 MB") from None
+        raise SymdynError(f"{label}: cannot read the file ({error.strerror or error})") from None
+    return io.TextIOWrapper(raw, encoding="utf-8-sig", newline="")
+
+
+def _is_blank(row) -> bool:
+    return not row or (len(row) == 1 and not row[0].strip())
+
+
+def _read_table(path: Path, label: str, dof: int, check_header) -> tuple:
+    """``(header, values)``: the header's names (lower case) and the rows as an (N, width)
+    array, read in one streaming pass by numpy's parser (a 200 MB file in seconds, in the
+    memory of its numbers); only a file that does not parse is read again, row by row, to
+    say which rows are wrong."""
+    try:
+        with _open(path, label) as text:
+            rows = csv.reader(text)
+            first = next((row for row in rows if not _is_blank(row)), None)
+            if first is None:
+                raise SymdynError(f"{label}: the file is empty; expected a header "
+                                  f"{', '.join(_expected(dof))}")
+            header = [name.strip().lower() for name in first]
+            if len(set(header)) != len(header):
+                duplicated = sorted({h for h in header if header.count(h) > 1})
+                raise SymdynError(f"{label}: column {', '.join(duplicated)} appears twice")
+            check_header(header, label, dof)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")           # "input contained no data"
+                    values = np.loadtxt(text, delimiter=",", comments=None, ndmin=2,
+                                        dtype=float, quotechar='"')
+            except ValueError:
+                values = None
+    except UnicodeDecodeError as error:
+        raise SymdynError(f"{label}: cannot read the file ({error})") from None
+    if values is None or (values.size and values.shape[1] != len(header)):
+        return header, _rows_one_by_one(path, label, len(header))
+    return header, values.reshape(-1, len(header))
+
+
+def _rows_one_by_one(path: Path, label: str, width: int) -> np.ndarray:
+    """The rows of a file numpy's parser refused (blank lines of spaces, say), read row by
+    row; or the error that names the rows that are not ``width`` numbers."""
+    bad_width, bad_value, values = [], [], []
+    with _open(path, label) as text:
+        rows = (row for row in csv.reader(text) if not _is_blank(row))
+        next(rows, None)
+        for index, row in enumerate(rows):
+            if len(row) != width:
+                bad_width.append(index + 2)
+                continue
+            try:
+                values.append([float(x) for x in row])
+            except ValueError:
+                bad_value.append(index + 2)
     if bad_width:
         raise SymdynError(f"{label}: rows {_lines(bad_width)} do not have {width} values like "
                           "the header; fix or remove them")
-    values = np.empty((len(body), width))
-    bad = []
-    for index, row in enumerate(body):
-        try:
-            values[index] = [float(x) for x in row]
-        except ValueError:
-            bad.append(index + 2)
-    if bad:
-        raise SymdynError(f"{label}: rows {_lines(bad)} have values that are not numbers; fix "
-                          "or remove them")
-    not_finite = [index + 2 for index in np.flatnonzero(~np.all(np.isfinite(values), axis=1))]
-    if not_finite:
-        raise SymdynError(f"{label}: rows {_lines(not_finite)} have NaN or infinite values; "
-                          "remove those rows (or fill them from their neighbours)")
-    column = {name: values[:, j] for j, name in enumerate(header)}
-
-    def block(prefix):
-        return np.column_stack([column[f"{prefix}{i + 1}"] for i in range(dof)])
-
-    measurements = Measurements(column["t"], block("q"), block("dq") if has_dq else None,
-                                block("ddq") if has_ddq else None, block("tau"), label)
-    check_time(measurements)
-    return measurements
+    if bad_value:
+        raise SymdynError(f"{label}: rows {_lines(bad_value)} have values that are not "
+                          "numbers; fix or remove them")
+    return np.array(values, dtype=float).reshape(-1, width)
 
 
 def _lines(numbers, shown=8) -> str:

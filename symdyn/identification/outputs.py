@@ -5,14 +5,16 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import sympy
 import yaml
 
 from .._version import __version__
-from ..errors import SymdynError
-from ..files import write_atomic
+from ..errors import OutputError, SymdynError
+from ..files import replace_folder
 from ..io.robot_writer import robot_to_yaml
 
 
@@ -26,15 +28,19 @@ def _number(value):
     return 0.0 if number == 0 else number
 
 
-def robot_document(robot, template: dict) -> dict:
+def robot_document(robot, template: dict, identified: dict | None = None) -> dict:
     """The robot file mapping of ``robot``: ``template`` (the YAML mapping the robot was
     read from) with each link's ``mass``, ``com``, ``inertia``, ``friction`` and ``motor``
-    replaced, so that every other key stays as written."""
+    replaced, so that every other key stays as written; ``identified`` (the mapping of the
+    robot file's ``identified`` key) follows the name."""
     document = json.loads(json.dumps(template, default=str))
     links = document.get("links")
     if not isinstance(links, list) or len(links) != robot.dof:
         raise SymdynError("the robot file's links do not match the robot")
     document["name"] = robot.name
+    document.pop("identified", None)
+    if identified is not None:
+        document = {"name": document.pop("name"), "identified": identified, **document}
     for raw, link in zip(document["links"], robot.links):
         raw["mass"] = _number(link.mass)
         raw["com"] = [_number(c) for c in link.com]
@@ -46,13 +52,15 @@ def robot_document(robot, template: dict) -> dict:
     return document
 
 
-def robot_yaml(robot, template=None, header: str = "") -> str:
+def robot_yaml(robot, template=None, header: str = "", identified: dict | None = None) -> str:
     """The text of ``robot.yaml``: a comment header, then the mapping (the robot file it was
     read from with the new values, or, for a robot from elsewhere — a URDF, Python — the
-    robot-file form of :func:`symdyn.io.robot_writer.robot_to_yaml`)."""
+    robot-file form of :func:`symdyn.io.robot_writer.robot_to_yaml`), with the
+    ``identified`` key (``{"physically_consistent": bool}``, docs/DESIGN.md) after the
+    name: a set that is not physically consistent then loads with one warning."""
     if template is None:
-        return robot_to_yaml(robot, header)
-    document = robot_document(robot, template)
+        return robot_to_yaml(robot, header, identified=identified)
+    document = robot_document(robot, template, identified)
     body = yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=100)
     comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
     return comment + body
@@ -159,18 +167,37 @@ def report_png(result) -> bytes:
     return buffer.getvalue()
 
 
+#: the file every folder ``identify`` writes holds; a non-empty folder without it is not ours
+MARKER = "base_parameters.json"
+
+
 def write_outputs(result, folder, template=None) -> list:
-    """Write ``robot.yaml``, ``base_parameters.json`` and ``report.png`` into ``folder``
-    (each atomically); returns their paths."""
-    from pathlib import Path
+    """Write ``robot.yaml``, ``base_parameters.json`` and ``report.png`` into ``folder``,
+    all three in one rename (:func:`symdyn.files.replace_folder`, emit's folder rules: a
+    folder that is not empty and holds no ``base_parameters.json`` is not one symdyn wrote
+    and is refused, and so is a folder whose ``robot.yaml`` is the robot file read);
+    returns their paths.
+
+    Raises
+    ------
+    OutputError
+        If the folder is not one to replace, or cannot be written.
+    """
     folder = Path(folder)
+    source = Path(str(result.robot.source or ""))
+    target = folder / "robot.yaml"
+    if source.is_file() and target.exists() and source.resolve() == target.resolve():
+        raise OutputError(f"{target} is the robot file read; identify will not replace it "
+                          "(choose another output folder)")
     header = (f"{result.robot.name}: identified by symdyn {__version__} from "
               f"{result.measurements.source}\n({result.how}).\n"
               "Geometry as in the input robot; mass, com, inertia, friction and motor "
               "replaced.")
-    paths = [write_atomic(folder / "robot.yaml",
-                          robot_yaml(result.identified_robot, template, header)),
-             write_atomic(folder / "base_parameters.json",
-                          json.dumps(report_document(result), indent=1) + "\n")]
-    paths.append(write_atomic(folder / "report.png", report_png(result)))
-    return paths
+    identified = {"physically_consistent": not result.problems}
+    files = {"robot.yaml": robot_yaml(result.identified_robot, template, header, identified),
+             MARKER: json.dumps(report_document(result), indent=1) + "\n",
+             "report.png": report_png(result)}
+    replace_folder(folder, files, marker=MARKER)
+    if folder.is_symlink():
+        folder = Path(os.path.realpath(folder))
+    return [folder / name for name in files]

@@ -22,9 +22,9 @@ Bounds, checked while parsing so that SymPy never starts on a hostile expression
   its result would have more than ``MAX_POWER_DIGITS`` decimal digits (or fewer than
   ``-MAX_POWER_DIGITS``: ``9**9**9**9`` or ``2**1000000000`` would run for hours); the
   exponent of a base with free symbols is at most ``MAX_SYMBOLIC_EXPONENT`` in magnitude;
-- an expression with free symbols may expand to at most ``MAX_TERMS`` terms (a sum of
-  products of symbols: ``(x + 1)**100000`` would expand to 100001 terms during
-  derivation and code generation).
+- an expression may expand to at most ``MAX_TERMS`` terms (a sum of products of symbols
+  or radicals: ``(x + 1)**100000`` would expand to 100001 terms during derivation and code
+  generation, ``(sqrt(2)+sqrt(3)+sqrt(5)-sqrt(7)-2)**60`` to 635376 in the pseudo-inertia).
 """
 from __future__ import annotations
 
@@ -303,7 +303,7 @@ def parse_expression(text: str) -> sympy.Expr:
     except (ArithmeticError, TypeError, ValueError, MemoryError) as error:
         raise ExpressionError(f"cannot evaluate {_shown(text)}: "
                               f"{type(error).__name__}") from None
-    if value.free_symbols and _expanded_terms(value, MAX_TERMS) > MAX_TERMS:
+    if _expanded_terms(value, MAX_TERMS) > MAX_TERMS:
         raise ExpressionError(f"expression {_shown(text)} expands to more than {MAX_TERMS} "
                               "terms")
     return value

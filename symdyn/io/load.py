@@ -10,6 +10,7 @@ import yaml
 
 from .. import registry
 from ..errors import RobotFileError, bounded_repr
+from ..files import NotRegularFile, open_regular_file
 from .bundled import bundled_robot_names, bundled_robot_path
 from .urdf import robot_from_urdf
 from .yaml_loader import YamlLimitError, describe_yaml_error, load_yaml
@@ -42,32 +43,43 @@ def resolve_robot_source(name_or_path) -> tuple[str, str]:
 def _resolve_robot_source(name_or_path) -> tuple[str, str]:
     text_path = str(name_or_path)
     candidate = Path(text_path)
-    if (candidate.suffix in (".yaml", ".yml", *URDF_SUFFIXES, *XACRO_SUFFIXES)
-            or candidate.exists() or "/" in text_path):
-        if not candidate.is_file():
-            raise RobotFileError(f"no such robot file (bundled robots: "
-                                 f"{', '.join(bundled_robot_names())})", path=text_path)
-        if candidate.stat().st_size > MAX_FILE_BYTES:
-            raise RobotFileError("file is larger than 1 MB", path=text_path)
-        try:
-            with open(candidate, "rb") as handle:        # bounded: the size may change
-                raw = handle.read(MAX_FILE_BYTES + 1)
-        except OSError as error:
-            raise RobotFileError(f"cannot read the file: {error.strerror or error}",
-                                 path=text_path) from None
-        if len(raw) > MAX_FILE_BYTES:
-            raise RobotFileError("file is larger than 1 MB", path=text_path)
-        try:
-            return text_path, raw.decode("utf-8")
-        except UnicodeDecodeError as error:
-            raise RobotFileError(f"not UTF-8 text (byte {error.start})",
-                                 path=text_path) from None
-    if text_path in bundled_robot_names():
+    bare_name = ("/" not in text_path and not candidate.suffix
+                 and text_path in bundled_robot_names())
+    if bare_name and (not candidate.exists() or candidate.is_dir()):
+        # a folder named like a bundled robot (``symdyn emit scara -o .`` writes ./scara/)
+        # does not hide the bundled robot
         resource = bundled_robot_path(text_path)
         return f"{text_path} ({resource})", resource.read_text(encoding="utf-8")
+    if (candidate.suffix in (".yaml", ".yml", *URDF_SUFFIXES, *XACRO_SUFFIXES)
+            or candidate.exists() or candidate.is_symlink() or "/" in text_path):
+        return text_path, _read_file(candidate, text_path)
     raise RobotFileError(
         f"unknown robot {bounded_repr(text_path)}: not a file and not a bundled robot "
         f"({', '.join(bundled_robot_names())})")
+
+
+def _read_file(candidate: Path, text_path: str) -> str:
+    """The UTF-8 text of a robot file (a regular file of at most ``MAX_FILE_BYTES``)."""
+    try:
+        with open_regular_file(candidate, MAX_FILE_BYTES) as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)       # bounded: the size may change
+    except FileNotFoundError:
+        raise RobotFileError(f"no such robot file (bundled robots: "
+                             f"{', '.join(bundled_robot_names())})", path=text_path) from None
+    except NotRegularFile as error:
+        raise RobotFileError(f"{str(error).rsplit(' is ', 1)[-1]}: a robot file is a YAML or "
+                             "URDF file", path=text_path) from None
+    except OSError as error:
+        if error.errno == 27:
+            raise RobotFileError("file is larger than 1 MB", path=text_path) from None
+        raise RobotFileError(f"cannot read the file: {error.strerror or error}",
+                             path=text_path) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise RobotFileError("file is larger than 1 MB", path=text_path)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise RobotFileError(f"not UTF-8 text (byte {error.start})", path=text_path) from None
 
 
 def load_document(name_or_path) -> tuple[str, dict]:

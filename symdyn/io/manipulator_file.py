@@ -19,7 +19,8 @@ from .reader import Reader, numeric_value
 log = logging.getLogger(__name__)
 
 _TOP_KEYS = {"name", "convention", "gravity", "links", "kind", "description", "source",
-             "base", "tool", "frames"}
+             "base", "tool", "frames", "identified"}
+_IDENTIFIED_KEYS = {"physically_consistent"}
 _DH_KEYS = ("a", "alpha", "d", "theta")
 _GENERAL_KEYS = ("origin", "axis")
 _LINK_KEYS = {*_DH_KEYS, *_GENERAL_KEYS, "joint", "mass", "com", "inertia", "friction",
@@ -56,7 +57,7 @@ def _read_link(reader: Reader, raw, index: int) -> Link:
         values[key] = reader.value(raw.get(key, 0), number, key)
     mass = numeric_value(values["mass"])
     if mass is not None and mass < 0:
-        reader.fail(f"mass must not be negative, got {mass}", link=number, key="mass")
+        reader.physical(f"mass must not be negative, got {mass}", link=number, key="mass")
     com = reader.vector(raw.get("com", [0, 0, 0]), 3, number, "com")
     inertia_raw = reader.mapping(raw.get("inertia", {}), number, "inertia")
     reader.unknown_keys(inertia_raw, set(_INERTIA_KEYS), link=number, prefix="inertia.")
@@ -69,16 +70,16 @@ def _read_link(reader: Reader, raw, index: int) -> Link:
     for key, value in (("friction.viscous", viscous), ("friction.coulomb", coulomb)):
         number_value = numeric_value(value)
         if number_value is not None and number_value < 0:
-            reader.fail(f"friction coefficients must not be negative, got {number_value}",
-                        link=number, key=key)
+            reader.physical(f"friction coefficients must not be negative, got "
+                            f"{number_value}", link=number, key=key)
     motor = reader.mapping(raw.get("motor", {}), number, "motor")
     reader.unknown_keys(motor, set(_MOTOR_KEYS), link=number, prefix="motor.")
     motor_inertia = reader.value(motor.get("inertia", 0), number, "motor.inertia")
     gear_ratio = reader.value(motor.get("gear_ratio", 1), number, "motor.gear_ratio")
     inertia_value = numeric_value(motor_inertia)
     if inertia_value is not None and inertia_value < 0:
-        reader.fail(f"motor inertia must not be negative, got {inertia_value}", link=number,
-                    key="motor.inertia")
+        reader.physical(f"motor inertia must not be negative, got {inertia_value}",
+                        link=number, key="motor.inertia")
     name = raw.get("name")
     if name is not None and not isinstance(name, str):
         reader.fail(f"expected a joint name, got {name!r}", link=number, key="name")
@@ -98,6 +99,18 @@ def _read_link(reader: Reader, raw, index: int) -> Link:
     return link
 
 
+def _physically_consistent(reader: Reader, raw) -> bool:
+    """The ``identified`` key (written by ``symdyn identify``): ``{physically_consistent:
+    true|false}``; false lets the set's physical problems load with one warning."""
+    reader.mapping(raw, None, "identified")
+    reader.unknown_keys(raw, _IDENTIFIED_KEYS, prefix="identified.")
+    value = raw.get("physically_consistent")
+    if not isinstance(value, bool):
+        reader.fail(f"expected true or false, got {bounded_repr(value)}",
+                    key="identified.physically_consistent")
+    return value
+
+
 def robot_from_document(document: dict, path: str = "<memory>", strict: bool = False) -> Robot:
     """Validate a parsed robot mapping and build the :class:`Robot`.
 
@@ -105,6 +118,8 @@ def robot_from_document(document: dict, path: str = "<memory>", strict: bool = F
     load with an :class:`~symdyn.errors.InertiaWarning` per link)."""
     reader = Reader(path, strict)
     reader.unknown_keys(document, _TOP_KEYS)
+    if "identified" in document:
+        reader.unphysical_allowed = not _physically_consistent(reader, document["identified"])
     for key in ("name", "links"):
         if key not in document:
             reader.fail("missing key", key=key)
@@ -130,5 +145,6 @@ def robot_from_document(document: dict, path: str = "<memory>", strict: bool = F
     frames = read_frames(reader, document["frames"], len(links)) if "frames" in document else ()
     robot = Robot(name=name, convention=convention, gravity=gravity, links=links, source=path,
                   base=base, tool=tool, frames=frames)
+    reader.warn_unphysical()
     log.debug("loaded %s: %d links, parameters %s", name, robot.dof, robot.parameter_names)
     return robot

@@ -16,7 +16,7 @@ import sympy
 
 from ..errors import ExpressionError, InertiaWarning, RobotFileError, bounded_repr
 from ..files import MAX_NAME_LENGTH, NAME_PATTERN
-from ..model.inertia import inertia_problem, triangle_excess, triangle_message
+from ..model.inertia import judge_inertia
 from .expressions import to_expression
 
 #: Largest magnitude of a number in a robot file (and of any constant inside an expression).
@@ -75,6 +75,30 @@ class Reader:
     def __init__(self, path: str, strict: bool = False):
         self.path = path
         self.strict = strict
+        #: an identified parameter set marked as not physically consistent
+        #: (``identified: {physically_consistent: false}``): its physical problems are
+        #: collected into one warning instead of refused (:meth:`physical`)
+        self.unphysical_allowed = False
+        self.unphysical: list = []
+
+    def physical(self, problem: str, link=None, key=None) -> None:
+        """A value no body can have (a negative mass, an indefinite inertia, negative
+        friction): refused, unless the file is an identified set marked as not physically
+        consistent (and not ``strict``), where it is collected for :meth:`warn_unphysical`."""
+        if not self.unphysical_allowed or self.strict:
+            self.fail(problem, link=link, key=key)
+        self.unphysical.append(str(RobotFileError(problem, link=link, key=key)))
+
+    def warn_unphysical(self) -> None:
+        """One warning for all the collected physical problems of an identified set."""
+        if not self.unphysical:
+            return
+        more = f" and {len(self.unphysical) - 1} more" if len(self.unphysical) > 1 else ""
+        warnings.warn(f"{self.path}: an identified parameter set that is not physically "
+                      f"consistent ({self.unphysical[0]}{more}): loaded anyway, its torques "
+                      "are the identified ones but M(q) may not be positive definite "
+                      "(identify --physical writes a consistent set; --strict refuses it)",
+                      InertiaWarning, stacklevel=4)
 
     def fail(self, message, link=None, key=None):
         raise RobotFileError(message, path=self.path, link=link, key=key)
@@ -121,20 +145,20 @@ class Reader:
         return raw
 
     def inertia(self, inertia: sympy.Matrix, link=None, key="inertia") -> None:
-        """Refuse a numeric inertia tensor that is not symmetric positive semidefinite
-        (:func:`symdyn.model.inertia.inertia_problem`); one that breaks the triangle
-        inequality gets an :class:`~symdyn.errors.InertiaWarning` saying how far off it is
-        (an error when ``strict``)."""
+        """Refuse a numeric inertia tensor that cannot be a body's, and warn of one that is
+        indefinite by rounding or breaks the triangle inequality
+        (:func:`symdyn.model.inertia.judge_inertia`; :class:`~symdyn.errors.InertiaWarning`,
+        an error when ``strict``)."""
         try:
-            problem = inertia_problem(inertia)
-            excess = triangle_excess(inertia) if problem is None else None
+            problem, message = judge_inertia(inertia)
         except (np.linalg.LinAlgError, ArithmeticError, TypeError, ValueError):
             problem = "the inertia tensor cannot be checked numerically (entries too large?)"
-        if problem is not None:
             self.fail(problem, link=link, key=key)
-        if excess is None:
+        if problem is not None:
+            self.physical(problem, link=link, key=key)
             return
-        message = triangle_message(*excess)
+        if message is None or self.unphysical_allowed:
+            return
         if self.strict:
             self.fail(f"{message} (refused: strict)", link=link, key=key)
         warning = RobotFileError(f"{message}; loaded anyway (strict=True or --strict "

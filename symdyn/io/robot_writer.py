@@ -61,10 +61,13 @@ def _origin(origin) -> dict:
     return {"xyz": [scalar(v) for v in origin.xyz], "rpy": [scalar(v) for v in origin.rpy]}
 
 
-def robot_to_yaml(robot: Robot, comment: str = "") -> str:
-    """The robot-file text of ``robot`` (a manipulator), with ``comment`` lines on top."""
+def robot_to_yaml(robot: Robot, comment: str = "", identified: dict | None = None) -> str:
+    """The robot-file text of ``robot`` (a manipulator), with ``comment`` lines on top and
+    the ``identified`` key (``{"physically_consistent": bool}``) when given."""
     lines = [f"# {line}".rstrip() for line in comment.splitlines()]
     lines.append(f"name: {robot.name}")
+    if identified is not None:
+        lines.append(f"identified: {_flow(identified)}")
     if robot.convention != GENERAL:
         lines.append(f"convention: {robot.convention}")
     lines.append(f"gravity: {_flow([scalar(g) for g in robot.gravity])}")

@@ -17,11 +17,13 @@ never read, so no ROS package path is needed.  Clear errors, naming the element:
 files (expand them first), mimic, floating or planar joints on the chain, a tip that is not
 a link, a link reached twice, entity declarations.  Numbers are exact decimals, angles and
 axes near the special values exact (:mod:`symdyn.model.exact`).  Standard library only
-(``xml.etree``; expat refuses entity expansion bombs, and entity declarations are refused
-outright).
+(``xml.etree``; expat refuses entity expansion bombs, and entity declarations, external
+DTDs and references to any entity but XML's five are refused outright, so no value is read
+silently as something else).
 """
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import re
@@ -29,15 +31,17 @@ import warnings
 from dataclasses import dataclass, field
 from xml.etree import ElementTree
 
+import numpy as np
 import sympy
 
 from ..errors import InertiaWarning, RobotFileError
 from ..files import MAX_NAME_LENGTH
-from ..model.exact import exact_angle, exact_decimal, rational_from_decimal
-from ..model.inertia import inertia_problem, triangle_excess, triangle_message
+from ..model.exact import exact_decimal, rational_from_decimal
+from ..model.inertia import combined_body, inertia_scale, judge_inertia
 from ..model.joints import Frame, Limits, Origin, unit_axis
 from ..model.robot import GENERAL, PRISMATIC, REVOLUTE, Link, Robot
-from ..model.spatial import transform
+from ..model.spatial import (axis_rotation, origin_transform, rotation_rpy,
+                             rpy_from_rotation, transform)
 
 log = logging.getLogger(__name__)
 
@@ -47,6 +51,9 @@ _XACRO_NAMESPACES = ("http://www.ros.org/wiki/xacro", "http://wiki.ros.org/xacro
                      "http://ros.org/wiki/xacro")
 #: at most this many degrees of freedom (as for robot files)
 MAX_JOINTS = 12
+#: at most this many links (and joints) in a file; checked before any is read (PR2 has 90,
+#: TIAGo++ 100)
+MAX_LINKS = 1000
 
 
 @dataclass
@@ -56,6 +63,7 @@ class _UrdfLink:
     com: tuple = (0, 0, 0)
     inertia: sympy.Matrix = field(default_factory=lambda: sympy.zeros(3, 3))
     has_inertial: bool = False
+    tensor: sympy.Matrix | None = None      # as written, in the inertial frame
 
 
 @dataclass
@@ -129,9 +137,25 @@ def _check_xacro(root, reader, text):
                             "arm.urdf`)")
 
 
+_DOCTYPE = re.compile(r"<!DOCTYPE\b([^>\[]*)(\[)?", re.IGNORECASE)
+#: an entity reference other than XML's five and character references
+_OTHER_ENTITY = re.compile(r"&(?!(?:amp|lt|gt|quot|apos);|#[0-9]+;|#x[0-9a-fA-F]+;)"
+                           r"([^\s;&<]{0,40});?")
+
+
 def _parse(text: str, reader: _Reader):
     if re.search(r"<!ENTITY", text):
         reader.fail("entity declarations are not allowed in a URDF file")
+    doctype = _DOCTYPE.search(text)
+    if doctype is not None and (doctype.group(2) or re.search(r"\b(SYSTEM|PUBLIC)\b",
+                                                              doctype.group(1))):
+        reader.fail("a <!DOCTYPE> with an external DTD or declarations is not allowed in a "
+                    "URDF file (its entities would be read silently as nothing)")
+    entity = _OTHER_ENTITY.search(text)
+    if entity is not None:
+        line = text.count("\n", 0, entity.start()) + 1
+        reader.fail(f"entity reference &{entity.group(1)}; on line {line}: only &amp; &lt; "
+                    "&gt; &quot; &apos; and character references are allowed in a URDF file")
     try:
         root = ElementTree.fromstring(text)
     except ElementTree.ParseError as error:
@@ -169,18 +193,8 @@ def _read_link(element, reader) -> _UrdfLink:
     tensor = sympy.Matrix([[values["ixx"], values["ixy"], values["ixz"]],
                            [values["ixy"], values["iyy"], values["iyz"]],
                            [values["ixz"], values["iyz"], values["izz"]]])
-    problem = inertia_problem(tensor)
-    if problem is not None:
-        reader.fail(problem, f"{where}.inertia")
-    excess = triangle_excess(tensor)
-    if excess is not None:
-        message = f"link {name!r}: {triangle_message(*excess)}"
-        if reader.strict:
-            reader.fail(f"{message} (refused: strict)", f"{where}.inertia")
-        warnings.warn(f"{reader.label}: {message}; loaded anyway (strict=True or --strict "
-                      "refuses it)", InertiaWarning, stacklevel=4)
-    rotation = origin.rotation
-    link.mass, link.com, link.has_inertial = mass, origin.xyz, True
+    rotation = rotation_rpy(origin.rpy)
+    link.mass, link.com, link.has_inertial, link.tensor = mass, origin.xyz, True, tensor
     link.inertia = (rotation * tensor * rotation.T).applyfunc(sympy.expand)
     return link
 
@@ -236,17 +250,11 @@ def _read_joint(element, reader, links) -> _UrdfJoint:
 
 def _motion(joint, value) -> sympy.Matrix:
     """X(value) of a movable joint, 4x4: a translation by ``value`` (m, an exact decimal) or
-    a rotation by it (rad, exact at multiples of pi/2)."""
+    a rotation by it about the joint's axis (rad, exact at multiples of pi/2)."""
     if joint.type == "prismatic":
         value = exact_decimal(value)
         return transform(None, [a * value for a in joint.axis])
-    value = exact_angle(value)
-    x, y, z = joint.axis
-    skew = sympy.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    cosine, sine = sympy.cos(value), sympy.sin(value)
-    if value.is_Float or not (cosine.is_Rational and sine.is_Rational):
-        cosine, sine = sympy.Float(float(cosine)), sympy.Float(float(sine))
-    return transform(sympy.eye(3) + sine * skew + (1 - cosine) * skew * skew)
+    return transform(axis_rotation(joint.axis, value))
 
 
 def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
@@ -267,7 +275,8 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
         ``{joint name: value}`` (rad or m): joints held at these values and merged.  Joints
         off the chain are locked anyway (at 0, or their mimic relation).
     strict : bool
-        Refuse inertia tensors that break the triangle inequality (else one warning each).
+        Refuse inertia tensors that break the triangle inequality or are indefinite by
+        rounding (else one warning each).
     name : str, optional
         The robot's name (default: the URDF ``<robot name>`` made a valid identifier).
 
@@ -278,14 +287,56 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
     """
     reader = _Reader(label, strict)
     root = _parse(text, reader)
+    tree = _read_tree(root, reader)
+    locked = _checked_locks(dict(locked or {}), tree.joints, reader)
+    base = base or tree.root
+    for role, link_name in (("base", base), ("tip", tip)):
+        _check_link_name(role, link_name, tree, reader)
+    subtree = _subtree(base, tree.children)
+    if tip is None:
+        tip = _default_tip(base, subtree, tree.joints, locked, reader)
+    path = _path(base, tip, tree.parent_joint, reader)
+    _check_chain_size(base, tip, path, locked, reader)
+    values = _locked_values(tree.joints, subtree, {joint.name for joint in path}, locked,
+                            reader)
+    chain, bodies, frames, tool = _assemble(base, path, values, tree.children, tree.links,
+                                            reader)
+    robot = _robot(name or _identifier(root.get("name") or "robot"), chain, bodies, frames,
+                   tool, label)
+    log.debug("read %s from %s: %d joints %s, tip %s", robot.name, label, robot.dof,
+              robot.joint_names, tip)
+    return robot
+
+
+@dataclass
+class _Tree:
+    """The links and joints of a URDF file and how they hang together."""
+
+    links: dict
+    joints: dict
+    parent_joint: dict            # child link name -> the joint above it
+    children: dict                # link name -> the joints below it
+    root: str
+
+
+def _read_tree(root, reader) -> _Tree:
+    """Every <link> and <joint> of the file, checked to form one tree (one root, each link
+    the child of at most one joint, every link reached from the root: no cycles), within
+    ``MAX_LINKS`` -- checked before any element is read, so a huge file costs nothing."""
+    link_elements, joint_elements = root.findall("link"), root.findall("joint")
+    if len(link_elements) > MAX_LINKS or len(joint_elements) > MAX_LINKS:
+        reader.fail(f"at most {MAX_LINKS} links and {MAX_LINKS} joints are supported, the "
+                    f"file has {len(link_elements)} links and {len(joint_elements)} joints")
     links = {}
-    for element in root.findall("link"):
+    for element in link_elements:
         link = _read_link(element, reader)
         if link.name in links:
             reader.fail(f"link {link.name!r} is defined twice")
         links[link.name] = link
-    joints, parent_joint = {}, {}
-    for element in root.findall("joint"):
+    if not links:
+        reader.fail("the file has no <link>")
+    joints, parent_joint, children = {}, {}, {}
+    for element in joint_elements:
         joint = _read_joint(element, reader, links)
         if joint.name in joints:
             reader.fail(f"joint {joint.name!r} is defined twice")
@@ -294,20 +345,34 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
                         f"({parent_joint[joint.child].name!r}, {joint.name!r}): a URDF is a tree")
         joints[joint.name] = joint
         parent_joint[joint.child] = joint
-    if not links:
-        reader.fail("the file has no <link>")
+        children.setdefault(joint.parent, []).append(joint)
     roots = [n for n in links if n not in parent_joint]
     if len(roots) != 1:
         reader.fail(f"expected one root link (a link that is no joint's child), found "
                     f"{', '.join(roots) or 'none (a cycle)'}")
-    children = {}
-    for joint in joints.values():
-        children.setdefault(joint.parent, []).append(joint)
-    locked = dict(locked or {})
+    unreached = [n for n in links if n not in _subtree(roots[0], children)]
+    if unreached:
+        cycle = _cycle_through(unreached[0], parent_joint)
+        reader.fail(f"the joints form a cycle ({' -> '.join(cycle)}), not reached from the "
+                    f"root link {roots[0]!r}: a URDF is a tree")
+    return _Tree(links, joints, parent_joint, children, roots[0])
+
+
+def _cycle_through(link, parent_joint) -> list:
+    """The links of the cycle above ``link`` (a link not reached from the root), in order."""
+    seen = []
+    while link not in seen:
+        seen.append(link)
+        link = parent_joint[link].parent
+    cycle = seen[seen.index(link):][::-1]
+    return [*cycle, cycle[0]]
+
+
+def _checked_locks(locked, joints, reader) -> dict:
     for joint_name, value in locked.items():
         if joint_name not in joints:
             reader.fail(f"cannot lock joint {joint_name!r}: no such joint (joints: "
-                        f"{', '.join(joints)})")
+                        f"{_listing(joints)})")
         if joints[joint_name].type not in MOVABLE:
             reader.fail(f"cannot lock joint {joint_name!r}: it is a {joints[joint_name].type} "
                         "joint")
@@ -315,39 +380,46 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
                 or not math.isfinite(value):
             reader.fail(f"the locked value of joint {joint_name!r} must be a finite number, "
                         f"got {value!r}")
-    base = base or roots[0]
-    for role, link_name in (("base", base), ("tip", tip)):
-        if link_name is not None and link_name not in links:
-            hint = (f"; {link_name!r} is a joint, its child link is "
-                    f"{joints[link_name].child!r}" if link_name in joints else "")
-            reader.fail(f"{role} {link_name!r} is not a link of the file{hint} (links: "
-                        f"{', '.join(links)})")
-    subtree = _subtree(base, children)
-    if tip is None:
-        tip = _default_tip(base, subtree, joints, locked, reader)
-    path = _path(base, tip, parent_joint, reader)
-    on_path = {joint.name for joint in path}
-    values = _locked_values(joints, subtree, on_path, locked, reader)
-    chain, bodies, frames, tool = _assemble(base, path, values, children, links, reader)
-    if not chain:
+    return locked
+
+
+def _listing(names, most: int = 20) -> str:
+    """Names for a message, at most ``most`` of them."""
+    names = list(names)
+    shown = ", ".join(names[:most])
+    return shown if len(names) <= most else f"{shown}, ... ({len(names)} in all)"
+
+
+def _check_link_name(role, link_name, tree, reader):
+    if link_name is None or link_name in tree.links:
+        return
+    hint = (f"; {link_name!r} is a joint, its child link is {tree.joints[link_name].child!r}"
+            if link_name in tree.joints else "")
+    reader.fail(f"{role} {link_name!r} is not a link of the file{hint} (links: "
+                f"{_listing(tree.links)})")
+
+
+def _check_chain_size(base, tip, path, locked, reader):
+    """The chain's coordinates are bounded before the chain is assembled."""
+    count = sum(1 for joint in path if joint.type in MOVABLE and joint.name not in locked)
+    if count == 0:
         reader.fail(f"no movable joint between {base!r} and {tip!r}")
-    if len(chain) > MAX_JOINTS:
+    if count > MAX_JOINTS:
         reader.fail(f"at most {MAX_JOINTS} movable joints are supported, the chain "
-                    f"{base!r} -> {tip!r} has {len(chain)}")
-    robot_links = []
+                    f"{base!r} -> {tip!r} has {count}")
+
+
+def _robot(name, chain, bodies, frames, tool, label) -> Robot:
+    links = []
     for (joint, origin), body in zip(chain, bodies[1:]):
         mass, com, inertia = body
-        robot_links.append(Link.general(
+        links.append(Link.general(
             PRISMATIC if joint.type == "prismatic" else REVOLUTE, origin, joint.axis, mass, com,
             (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
              inertia[1, 2]), viscous=joint.damping, coulomb=joint.friction, name=joint.name,
             limits=joint.limits))
-    robot_name = name or _identifier(root.get("name") or "robot")
-    robot = Robot(name=robot_name, convention=GENERAL, gravity=(0, 0, sympy.Rational(-981, 100)),
-                  links=tuple(robot_links), source=label, tool=tool, frames=tuple(frames))
-    log.debug("read %s from %s: %d joints %s, tip %s", robot.name, label, robot.dof,
-              robot.joint_names, tip)
-    return robot
+    return Robot(name=name, convention=GENERAL, gravity=(0, 0, sympy.Rational(-981, 100)),
+                 links=tuple(links), source=label, tool=tool, frames=tuple(frames))
 
 
 def _identifier(text: str) -> str:
@@ -363,6 +435,8 @@ def _subtree(base, children) -> set:
     found, stack = set(), [base]
     while stack:
         link = stack.pop()
+        if link in found:
+            continue
         found.add(link)
         stack.extend(joint.child for joint in children.get(link, ()))
     return found
@@ -442,71 +516,130 @@ def _locked_values(joints, subtree, on_path, locked, reader) -> dict:
     return values
 
 
+@dataclass(frozen=True)
+class _Placement:
+    """Where a link sits: on chain body ``body``, at ``matrix`` (4x4) in that body's frame;
+    ``given`` is the URDF origin that is this placement on its own (no composition), else
+    None."""
+
+    body: int
+    matrix: sympy.Matrix
+    given: Origin | None = None
+
+    def then(self, step: sympy.Matrix, origin: Origin | None) -> "_Placement":
+        """This placement followed by ``step`` (the joint ``origin``'s matrix, or that and a
+        locked motion when ``origin`` is None)."""
+        given = origin if self.matrix == sympy.eye(4) else None
+        return _Placement(self.body, self.matrix * step, given)
+
+    @property
+    def origin(self) -> Origin:
+        """The placement as an :class:`Origin`: the URDF's own origin when it is one, so a
+        given rpy is never re-read; else the composed transform, read back in 50-digit
+        arithmetic (:func:`symdyn.model.spatial.rpy_from_rotation`)."""
+        if self.given is not None:
+            return self.given
+        if self.matrix == sympy.eye(4):
+            return Origin()
+        return Origin(tuple(_translation(self.matrix[i, 3]) for i in range(3)),
+                      rpy_from_rotation(self.matrix[:3, :3]))
+
+
+@functools.lru_cache(maxsize=4096)
+def _matrix(origin: Origin) -> sympy.ImmutableMatrix:
+    """The 4x4 transform of a URDF origin, no rotation entry snapped on its own
+    (:func:`symdyn.model.spatial.origin_transform`)."""
+    return sympy.ImmutableMatrix(origin_transform(origin.xyz, origin.rpy))
+
+
+def _translation(value):
+    value = sympy.sympify(value)
+    return value if value.is_Rational else value.evalf(30)
+
+
 def _assemble(base, path, values, children, links, reader):
     """The chain's coordinates ``[(joint, origin)]``, the bodies ``[(mass, com, inertia)]``
     (body 0 the base, its data unused), the named frames and the tool origin."""
-    chain, placements = [], {}
-    body, offset = 0, sympy.eye(4)
-    placements[base] = (0, sympy.eye(4))
+    chain, placements = [], {base: _Placement(0, sympy.eye(4))}
+    current = placements[base]
     for joint in path:
-        step = joint.origin.matrix
         if joint.name in values:
-            offset = offset * step * _motion(joint, values[joint.name])
+            current = current.then(_matrix(joint.origin) * _motion(joint, values[joint.name]),
+                                   None)
         elif joint.type in MOVABLE:
-            chain.append((joint, Origin.from_matrix(offset * step)))
-            body, offset = body + 1, sympy.eye(4)
+            chain.append((joint, current.then(_matrix(joint.origin), joint.origin).origin))
+            current = _Placement(len(chain), sympy.eye(4))
         else:
-            offset = offset * step
-        placements[joint.child] = (body, offset)
-    on_chain = set(placements)
-    for link_name in list(on_chain):
-        _place_subtree(link_name, placements, children, values, on_chain)
-    tip_body, tip_offset = placements[path[-1].child] if path else (0, sympy.eye(4))
+            current = current.then(_matrix(joint.origin), joint.origin)
+        placements[joint.child] = current
+    _place_off_chain(placements, children, values)
     bodies = [[] for _ in range(len(chain) + 1)]
-    for link_name, (index, placement) in placements.items():
+    for link_name, placement in placements.items():
         link = links[link_name]
         if link.has_inertial and link.mass != 0 or link.inertia != sympy.zeros(3, 3):
-            bodies[index].append((link, placement))
+            bodies[placement.body].append((link, placement.matrix))
         elif not link.has_inertial:
             log.info("%s: link %r has no <inertial>: massless", reader.label, link_name)
-    frames = [Frame(name, index, Origin.from_matrix(placement))
-              for name, (index, placement) in sorted(placements.items(),
-                                                     key=lambda item: (item[1][0], item[0]))]
-    tool = Origin.from_matrix(tip_offset) if tip_body == len(chain) else None
-    return chain, [_merged(parts) for parts in bodies], frames, tool
+    frames = [Frame(name, placement.body, placement.origin)
+              for name, placement in sorted(placements.items(),
+                                            key=lambda item: (item[1].body, item[0]))]
+    tip = placements[path[-1].child] if path else placements[base]
+    tool = tip.origin if tip.body == len(chain) else None
+    return chain, [_merged(parts, reader) for parts in bodies], frames, tool
 
 
-def _place_subtree(link_name, placements, children, values, on_chain):
-    """Place the links hanging off ``link_name`` that are not on the chain (locked joints)."""
-    index, placement = placements[link_name]
-    for joint in children.get(link_name, ()):
-        if joint.child in on_chain or joint.child in placements:
-            continue
-        step = joint.origin.matrix
-        if joint.type in MOVABLE:
-            step = step * _motion(joint, values[joint.name])
-        placements[joint.child] = (index, placement * step)
-        _place_subtree(joint.child, placements, children, values, on_chain)
+def _place_off_chain(placements, children, values):
+    """Place the links hanging off the chain's links (joints locked at ``values``), walking
+    the tree with a stack (a URDF may be deep)."""
+    stack = list(placements)
+    while stack:
+        link_name = stack.pop()
+        for joint in children.get(link_name, ()):
+            if joint.child in placements:
+                continue
+            if joint.type in MOVABLE:
+                step = _matrix(joint.origin) * _motion(joint, values[joint.name])
+                placements[joint.child] = placements[link_name].then(step, None)
+            else:
+                placements[joint.child] = placements[link_name].then(_matrix(joint.origin),
+                                                                     joint.origin)
+            stack.append(joint.child)
 
 
-def _merged(parts):
-    """(mass, com, inertia about the com) of rigidly joined links, in the body's frame."""
-    if not parts:
-        return sympy.Integer(0), (0, 0, 0), sympy.zeros(3, 3)
-    masses, centres, tensors = [], [], []
+def _merged(parts, reader):
+    """(mass, com, inertia about the com) of rigidly joined links, in the body's frame
+    (:func:`symdyn.model.inertia.combined_body`), each link's tensor judged against the
+    body it is folded into (:func:`symdyn.model.inertia.judge_inertia`)."""
+    placed = []
     for link, placement in parts:
         rotation = placement[:3, :3]
-        masses.append(link.mass)
-        centres.append(rotation * sympy.Matrix(link.com) + placement[:3, 3])
-        tensors.append(rotation * link.inertia * rotation.T)
-    mass = sum(masses, sympy.Integer(0))
-    if mass == 0:
-        return mass, (0, 0, 0), sum(tensors, sympy.zeros(3, 3)).applyfunc(sympy.expand)
-    centre = sum((m * c for m, c in zip(masses, centres)), sympy.zeros(3, 1)) / mass
-    total = sympy.zeros(3, 3)
-    for m, c, tensor in zip(masses, centres, tensors):
-        r = c - centre
-        total += tensor + m * ((r.T * r)[0, 0] * sympy.eye(3) - r * r.T)
-    com = tuple(sympy.expand(v) for v in centre)
-    return mass, com, total.applyfunc(sympy.expand)
+        placed.append((link.mass, rotation * sympy.Matrix(link.com) + placement[:3, 3],
+                       rotation * link.inertia * rotation.T))
+    body = combined_body(placed)
+    try:
+        scale = inertia_scale(body[2])
+    except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError):
+        scale = 0.0
+    for link, _ in parts:
+        _judge(link, scale, reader)
+    return body
 
+
+def _judge(link, body_scale, reader):
+    """One error or warning about a link's inertia tensor, naming the link."""
+    if link.tensor is None:
+        return
+    where = f"link {link.name!r}: inertial.inertia"
+    try:
+        problem, message = judge_inertia(link.tensor, body_scale)
+    except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError):
+        problem, message = "the inertia tensor cannot be checked numerically", None
+    if problem is not None:
+        reader.fail(problem, where)
+    if message is None:
+        return
+    message = f"link {link.name!r}: {message}"
+    if reader.strict:
+        reader.fail(f"{message} (refused: strict)", where)
+    warnings.warn(f"{reader.label}: {message}; loaded anyway (strict=True or --strict "
+                  "refuses it)", InertiaWarning, stacklevel=6)

@@ -9,6 +9,9 @@ other ways; this loader refuses them before anything else looks at the values:
 - **deep nesting**: at most :data:`MAX_DEPTH` levels of lists and mappings (PyYAML's composer
   is recursive and would otherwise end in a ``RecursionError``);
 - **duplicate keys**: YAML says keys are unique, PyYAML silently keeps the last one;
+- **numbers that are not what they look like**: YAML 1.1's octal ``010`` (8), base-60
+  ``1:30`` (90), binary ``0b11`` and ``1_000`` are refused, so that every number is read as
+  written (:func:`_check_as_written`);
 - **huge integers**: at most :data:`MAX_INTEGER_DIGITS` characters (Python refuses to convert
   decimal strings of more than 4300 digits, and no robot value needs more than 17).
 
@@ -102,10 +105,38 @@ class BoundedSafeLoader(yaml.SafeLoader):
         if isinstance(node.value, str) and len(node.value) > MAX_INTEGER_DIGITS:
             raise YamlLimitError(f"an integer of more than {MAX_INTEGER_DIGITS} digits",
                                  mark=node.start_mark)
+        _check_as_written(node)
         return super().construct_yaml_int(node)
+
+    def construct_yaml_float(self, node):
+        _check_as_written(node)
+        return super().construct_yaml_float(node)
+
+
+def _check_as_written(node) -> None:
+    """Refuse the YAML 1.1 number forms that do not mean what they seem to: a leading zero
+    (``010`` is octal 8), base 60 (``1:30`` is 90), binary (``0b11``) and ``_`` separators
+    (``1_0`` is 10); a robot file's numbers are read as written or refused."""
+    text = node.value if isinstance(node.value, str) else ""
+    digits = text.lstrip("+-")
+    reason = None
+    if ":" in digits:
+        reason = "YAML 1.1 reads it in base 60"
+    elif "_" in digits:
+        reason = "YAML 1.1 drops the '_'"
+    elif digits.startswith(("0b", "0B")):
+        reason = "YAML 1.1 reads it in binary"
+    elif len(digits) > 1 and digits[0] == "0" and digits[1].isdigit() and node.tag.endswith(
+            ":int"):
+        reason = "YAML 1.1 reads a leading zero as octal: 010 is 8"
+    if reason is not None:
+        raise YamlLimitError(f"the number {text[:40]!r} is ambiguous ({reason}): write it as a "
+                             "plain decimal, or quote an expression", mark=node.start_mark)
 
 
 BoundedSafeLoader.add_constructor("tag:yaml.org,2002:int", BoundedSafeLoader.construct_yaml_int)
+BoundedSafeLoader.add_constructor("tag:yaml.org,2002:float",
+                                  BoundedSafeLoader.construct_yaml_float)
 
 
 def _check_expanded_size(root) -> None:

@@ -9,8 +9,10 @@ constants such as 8.67e-19 that cost operations and clutter the LaTeX.  Numbers 
 doubles only when code is printed (:func:`symdyn.programs.optimisation.constants_to_floats`).
 
 The rule (docs/DESIGN.md, "Robot file"): a numeric angle within ``TOLERANCE`` of k pi/2
-becomes k pi/2; a numeric axis component, rotation entry, sine or cosine within
-``TOLERANCE`` of 0, 1 or -1 becomes that integer.  Every other number is taken as given.
+becomes k pi/2 (as a whole: its sine and cosine are never snapped apart from it); a numeric
+axis component within ``TOLERANCE`` of 0, 1 or -1 becomes that integer.  A rotation is never
+moved by more than ``TOLERANCE`` and never re-read through Euler angles where it was given
+as such.  Every other number is taken as given.
 """
 from __future__ import annotations
 
@@ -75,6 +77,10 @@ def _from_double(value: float) -> sympy.Expr:
 def exact_numbers(expression) -> sympy.Expr:
     """``expression`` with every Float replaced by :func:`exact_decimal` of it."""
     expression = sympy.sympify(expression)
+    if expression.is_Rational:
+        return expression
+    if expression.is_Float:
+        return exact_decimal(expression)
     floats = expression.atoms(sympy.Float)
     if not floats:
         return expression
@@ -83,6 +89,9 @@ def exact_numbers(expression) -> sympy.Expr:
 
 def _numeric(expression) -> float | None:
     """The float value of a constant real expression, or None (free symbols, not real)."""
+    if expression.is_Rational or expression.is_Float:
+        value = float(expression)
+        return value if math.isfinite(value) else None
     if expression.free_symbols:
         return None
     try:
@@ -121,13 +130,20 @@ def exact_unit(value) -> sympy.Expr:
 
 
 def cos_sin(angle) -> tuple:
-    """(cos, sin) of an angle made exact by :func:`exact_angle`.  A numeric angle whose
-    cosine SymPy leaves unevaluated (cos(3/10)) gets double-precision values, each made
-    exact by :func:`exact_unit`; a symbolic angle gets ``cos(angle), sin(angle)``."""
+    """(cos, sin) of an angle made exact by :func:`exact_angle` (rad).
+
+    The angle is made exact only as a whole: within 1e-9 of k pi/2 it becomes k pi/2 and
+    its cosine and sine are then exactly 0 or +-1.  A cosine or sine is never snapped on its
+    own -- cos(1.5708) = -3.67e-6 stays what it is although sin(1.5708) is within 1e-9 of 1
+    -- because that would turn the rotation into one that is not orthogonal and, at a
+    gimbal lock, move it by far more than 1e-9 once it is composed and read back.  A
+    numeric angle whose cosine SymPy leaves unevaluated (cos(3/10)) gets double-precision
+    values; a symbolic angle gets ``cos(angle), sin(angle)``.
+    """
     angle = exact_angle(angle)
     cosine, sine = sympy.cos(angle), sympy.sin(angle)
     if angle.free_symbols:
         return cosine, sine
     if cosine.has(sympy.cos, sympy.sin) or sine.has(sympy.cos, sympy.sin):
         cosine, sine = sympy.Float(float(cosine)), sympy.Float(float(sine))
-    return exact_unit(cosine), exact_unit(sine)
+    return cosine, sine

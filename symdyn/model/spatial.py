@@ -68,3 +68,55 @@ def numeric_transform(rotation=None, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
         matrix[:3, :3] = rotation
     matrix[:3, 3] = translation
     return matrix
+
+
+def rotation_rpy(rpy) -> sympy.Matrix:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) of ``rpy = (roll, pitch, yaw)`` (URDF's fixed-axis
+    angles, rad), 3x3, each angle made exact as a whole and no entry snapped on its own
+    (an entry of 4e-10, e.g. of rpy = (0.27931, 5.4949e-5, -1.9159e-4), stays 4e-10)."""
+    roll, pitch, yaw = rpy
+    return (rotation_z(yaw) * rotation_y(pitch) * rotation_x(roll)).applyfunc(sympy.expand)
+
+
+def origin_transform(xyz, rpy) -> sympy.Matrix:
+    """The 4x4 transform Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll) of a URDF ``<origin>``."""
+    return transform(rotation_rpy(rpy), xyz)
+
+
+def axis_rotation(axis, angle) -> sympy.Matrix:
+    """The rotation by ``angle`` (rad) about the unit ``axis`` (Rodrigues), 3x3:
+
+        R = E + sin(angle) [a]x + (1 - cos(angle)) [a]x^2,
+
+    with the angle made exact as a whole (:func:`symdyn.model.exact.cos_sin`)."""
+    x, y, z = axis
+    skew = sympy.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    cosine, sine = cos_sin(angle)
+    return sympy.eye(3) + sine * skew + (1 - cosine) * skew * skew
+
+
+#: digits of the arithmetic in which a composed rotation is read back as angles
+_DIGITS = 50
+
+
+def rpy_from_rotation(rotation) -> tuple:
+    """(roll, pitch, yaw) with Rz(yaw) Ry(pitch) Rx(roll) = ``rotation`` (3x3, exact or
+    numeric entries), as SymPy Floats of 50 digits; pitch in [-pi/2, pi/2].
+
+    For a rotation composed of several given ones (fixed joints merged into the next
+    joint's origin).  The entries are read as they are, never snapped to 0 or +-1 first:
+    near a gimbal lock (pitch = +-pi/2) roll and yaw are recovered from entries of the size
+    of cos(pitch) and their error grows like (error of the entries) / cos(pitch); in 50-digit
+    arithmetic that stays far below double precision, so the rotation the angles give back
+    differs from ``rotation`` by round-off only.  At an exact lock (cos(pitch) below 1e-40)
+    yaw is 0 and the roll carries the whole turn about the locked axis.
+    """
+    r = sympy.Matrix(rotation).evalf(_DIGITS)
+    cosine_pitch = sympy.sqrt(r[0, 0] ** 2 + r[1, 0] ** 2).evalf(_DIGITS)
+    pitch = sympy.atan2(-r[2, 0], cosine_pitch).evalf(_DIGITS)
+    if abs(cosine_pitch) < 1e-40:
+        sign = 1 if pitch > 0 else -1
+        roll = sympy.atan2(sign * r[0, 1], r[1, 1]).evalf(_DIGITS)
+        return (roll, (sign * sympy.pi / 2).evalf(_DIGITS), sympy.Float(0))
+    return (sympy.atan2(r[2, 1], r[2, 2]).evalf(_DIGITS), pitch,
+            sympy.atan2(r[1, 0], r[0, 0]).evalf(_DIGITS))

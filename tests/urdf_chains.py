@@ -1,0 +1,242 @@
+"""The URDF regression suite: every serial chain of example-robot-data's URDFs, read by
+symdyn and by Pinocchio, compared by the numeric RNEA and mass matrix (no derivation).
+
+For each URDF file and each leaf link (a link no joint leaves) whose path from the root has
+1 to 10 movable joints, the chain root -> leaf is one case (leaves whose chains have the
+same movable joints are one case).  symdyn reads it (``symdyn.load_robot(path, tip=leaf)``,
+joints off the chain locked at 0); Pinocchio reads the whole file
+(``buildModelFromUrdf``) and locks the same joints at its neutral configuration
+(``buildReducedModel``).  At random states the mass matrix (``mass_matrix_from_rnea`` vs
+``crba``) and the torque (``rnea`` vs ``rnea``, friction off) must agree to
+``TOLERANCE`` relative to max(1, largest entry).  A case symdyn refuses passes only when
+Pinocchio refuses it too, or when symdyn's one-line reason is one the suite expects
+(``EXPECTED_REFUSALS``: what symdyn does not model, e.g. a floating joint on the chain).
+
+Run as a script for the report: ``python tests/urdf_chains.py`` (one line per case that
+does not pass, then the counts).
+"""
+from __future__ import annotations
+
+import importlib.metadata
+import math
+import sys
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+
+TOLERANCE = 1e-10
+MOST_JOINTS = 10
+STATES = 5
+MOVABLE = ("revolute", "continuous", "prismatic")
+#: symdyn's refusals that are limits of what it models, not reading errors
+EXPECTED_REFUSALS = ("floating", "planar", "mimics")
+
+
+def robots_folder() -> Path | None:
+    """example-robot-data's ``robots/`` folder, or None when it is not installed."""
+    try:
+        distribution = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    folder = Path(distribution.locate_file(
+        "cmeel.prefix/share/example-robot-data/robots"))
+    return folder if folder.is_dir() else None
+
+
+@dataclass(frozen=True)
+class Case:
+    path: Path
+    tip: str
+    joints: tuple                 # the movable joints of the chain, root to tip
+
+    @property
+    def label(self) -> str:
+        return f"{self.path.parent.parent.name}/{self.path.name} -> {self.tip}"
+
+
+def cases(folder: Path) -> list:
+    """One case per distinct serial chain of 1..MOST_JOINTS movable joints to a leaf."""
+    found = []
+    for path in sorted(folder.rglob("*.urdf")):
+        root = ElementTree.parse(path).getroot()
+        parent_joint = {j.find("child").get("link"): j for j in root.findall("joint")}
+        parents = {j.find("parent").get("link") for j in root.findall("joint")}
+        seen = set()
+        for link in root.findall("link"):
+            name = link.get("name")
+            if name in parents:
+                continue
+            chain, walk = [], name
+            while walk in parent_joint:
+                joint = parent_joint[walk]
+                if joint.get("type") in MOVABLE:
+                    chain.append(joint.get("name"))
+                walk = joint.find("parent").get("link")
+            chain = tuple(chain[::-1])
+            if 1 <= len(chain) <= MOST_JOINTS and chain not in seen:
+                seen.add(chain)
+                found.append(Case(path, name, chain))
+    return found
+
+
+def _configuration(model, q):
+    parts = []
+    for index, value in enumerate(q):
+        parts += ([math.cos(value), math.sin(value)] if model.joints[index + 1].nq == 2
+                  else [value])
+    return np.array(parts)
+
+
+def _locked_configuration(pinocchio, model, path: Path):
+    """Pinocchio's neutral configuration with each mimic joint at ``offset`` (its source
+    at 0): where symdyn locks a mimic joint off the chain (Pinocchio reads mimic joints as
+    joints of their own)."""
+    configuration = pinocchio.neutral(model)
+    for joint in ElementTree.parse(path).getroot().findall("joint"):
+        mimic = joint.find("mimic")
+        if mimic is None or not model.existJointName(joint.get("name")):
+            continue
+        value = float(mimic.get("offset", 0))
+        index = model.joints[model.getJointId(joint.get("name"))]
+        configuration[index.idx_q:index.idx_q + index.nq] = (
+            [math.cos(value), math.sin(value)] if index.nq == 2 else [value])
+    return configuration
+
+
+def _pinocchio_model(pinocchio, case: Case):
+    model = pinocchio.buildModelFromUrdf(str(case.path))
+    locked = [model.getJointId(name) for name in model.names[1:] if name not in case.joints]
+    reduced = pinocchio.buildReducedModel(model, locked,
+                                          _locked_configuration(pinocchio, model, case.path))
+    if tuple(reduced.names[1:]) != case.joints:
+        raise ValueError(f"Pinocchio's chain {tuple(reduced.names[1:])} is not {case.joints}")
+    return reduced
+
+
+class _SubModel:
+    """The chain's rows and columns of Pinocchio's full model, the other joints at their
+    neutral values at rest: what ``buildReducedModel`` gives, for the files whose frame
+    names it cannot tell apart ("Several frames match the filter")."""
+
+    def __init__(self, pinocchio, case: Case):
+        self.pinocchio = pinocchio
+        self.model = pinocchio.buildModelFromUrdf(str(case.path))
+        ids = [self.model.getJointId(name) for name in case.joints]
+        self.joints = [self.model.joints[i] for i in ids]
+        self.data = self.model.createData()
+        self.locked = _locked_configuration(pinocchio, self.model, case.path)
+
+    def _states(self, q, dq, ddq):
+        model = self.model
+        configuration = self.locked.copy()
+        velocity, acceleration = np.zeros(model.nv), np.zeros(model.nv)
+        for joint, value, rate, second in zip(self.joints, q, dq, ddq):
+            configuration[joint.idx_q:joint.idx_q + joint.nq] = (
+                [math.cos(value), math.sin(value)] if joint.nq == 2 else [value])
+            velocity[joint.idx_v], acceleration[joint.idx_v] = rate, second
+        return configuration, velocity, acceleration
+
+    def mass_and_torque(self, q, dq, ddq):
+        configuration, velocity, acceleration = self._states(q, dq, ddq)
+        rows = [joint.idx_v for joint in self.joints]
+        mass = self.pinocchio.crba(self.model, self.data, configuration)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        torque = self.pinocchio.rnea(self.model, self.data, configuration, velocity,
+                                     acceleration)
+        return mass[np.ix_(rows, rows)], torque[rows]
+
+
+class _Reduced:
+    def __init__(self, pinocchio, model):
+        self.pinocchio, self.model, self.data = pinocchio, model, model.createData()
+
+    def mass_and_torque(self, q, dq, ddq):
+        configuration = _configuration(self.model, q)
+        mass = self.pinocchio.crba(self.model, self.data, configuration)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        return mass, self.pinocchio.rnea(self.model, self.data, configuration, dq, ddq)
+
+
+def _reference(pinocchio, case: Case):
+    """Pinocchio's reduced model of the chain, or (where it cannot build one) the chain's
+    block of the full model."""
+    try:
+        return _Reduced(pinocchio, _pinocchio_model(pinocchio, case))
+    except ValueError as error:
+        if "Several frames match" not in str(error):
+            raise
+        return _SubModel(pinocchio, case)
+
+
+def check(case: Case) -> tuple:
+    """``(outcome, detail)``: outcome "pass", "refused" (both refuse, or an expected
+    refusal) or "fail"."""
+    import pinocchio
+
+    import symdyn
+    from symdyn.errors import SymdynError
+    from symdyn.numeric import rnea
+    from symdyn.numeric.rnea import mass_matrix_from_rnea
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            robot = symdyn.load_robot(case.path, tip=case.tip)
+    except SymdynError as error:
+        reason = str(error).splitlines()[0]
+        try:
+            _reference(pinocchio, case)
+        except Exception:                                    # noqa: BLE001 - it refused
+            return "refused", f"both refuse: {reason}"
+        if any(word in reason for word in EXPECTED_REFUSALS):
+            return "refused", reason
+        return "fail", f"symdyn refuses, Pinocchio reads it: {reason}"
+    if tuple(robot.joint_names) != case.joints:
+        return "fail", f"symdyn's chain {robot.joint_names} is not {case.joints}"
+    reference = _reference(pinocchio, case)
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for _ in range(STATES):
+        q, dq, ddq = rng.uniform(-1, 1, (3, robot.dof))
+        mass, torque = reference.mass_and_torque(q, dq, ddq)
+        for ours, theirs in ((mass_matrix_from_rnea(robot, q), mass),
+                             (rnea(robot, q, dq, ddq, friction=False), torque)):
+            worst = max(worst, float(np.abs(ours - theirs).max()
+                                     / max(1.0, np.abs(theirs).max())))
+    if worst > TOLERANCE:
+        return "fail", f"relative error {worst:.3g}"
+    return "pass", f"relative error {worst:.3g}"
+
+
+def run(folder: Path, progress=None) -> dict:
+    """Every case's ``(outcome, detail)`` by label."""
+    results = {}
+    for case in cases(folder):
+        results[case.label] = check(case)
+        if progress is not None:
+            progress(case, results[case.label])
+    return results
+
+
+def main() -> int:
+    folder = robots_folder()
+    if folder is None:
+        print("example-robot-data is not installed (pip install example-robot-data)")
+        return 2
+    def progress(case, result):
+        if result[0] != "pass":
+            print(f"{result[0]:8s} {case.label}: {result[1]}", flush=True)
+
+    results = run(folder, progress)
+    counts = {o: sum(1 for v in results.values() if v[0] == o)
+              for o in ("pass", "refused", "fail")}
+    print(f"{len(results)} chains: {counts['pass']} pass, {counts['refused']} refused "
+          f"(with the reason), {counts['fail']} fail")
+    return 1 if counts["fail"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
