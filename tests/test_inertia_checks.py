@@ -16,7 +16,7 @@ import symdyn
 from helpers import robot as bundled
 from symdyn.cli import main
 from symdyn.errors import InertiaWarning, RobotFileError
-from symdyn.model.inertia import inertia_problem, triangle_excess
+from symdyn.model.inertia import inertia_problem, judge_inertia, triangle_excess
 from symdyn.numeric import numeric_equations, rnea
 
 DATA = Path(__file__).parent / "data"
@@ -127,3 +127,99 @@ def test_quadrotor_follows_the_same_rule(tmp_path):
     with pytest.raises(RobotFileError, match="triangle") as error:
         symdyn.load_robot(path, strict=True)
     assert error.value.key == "inertia"
+
+
+# --- nearly semidefinite tensors: rounding in a file (issue 26, TIAGo's antennas) -------
+
+TIAGO_ANTENNA = [[2.371e-08, 6.119e-08, 1.179e-08], [6.119e-08, 2.833e-08, 7.74e-09],
+                 [1.179e-08, 7.74e-09, 3.849e-08]]          # tiago.urdf, base_antenna_left_link
+
+
+def test_an_antenna_is_indefinite_by_rounding_only_against_the_body_it_joins():
+    """Indefinite by 3.5e-8 kg m^2: 39 % of its own largest moment (an error on its own),
+    3.5e-8 of a 1 kg m^2 body it is folded into (a warning)."""
+    moments = np.linalg.eigvalsh(np.array(TIAGO_ANTENNA))
+    assert moments.min() < -0.3 * moments.max()
+    error, warning = judge_inertia(sympy.Matrix(TIAGO_ANTENNA))
+    assert "positive semidefinite" in error and warning is None
+    error, warning = judge_inertia(sympy.Matrix(TIAGO_ANTENNA), body_scale=1.0)
+    assert error is None and "indefinite by 3.53e-08 kg m^2" in warning
+
+
+def _urdf(tmp_path, antenna_tensor):
+    values = dict(zip(("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
+                      (antenna_tensor[0][0], antenna_tensor[0][1], antenna_tensor[0][2],
+                       antenna_tensor[1][1], antenna_tensor[1][2], antenna_tensor[2][2])))
+    inertia = " ".join(f'{key}="{value!r}"' for key, value in values.items())
+    text = f"""<robot name="rover">
+  <link name="base"><inertial><mass value="20"/>
+    <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="antenna"><inertial><mass value="0.000001"/><inertia {inertia}/></inertial></link>
+  <link name="arm"><inertial><mass value="2"/>
+    <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="antenna_joint" type="fixed"><parent link="base"/><child link="antenna"/></joint>
+  <joint name="arm_joint" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/></joint>
+</robot>"""
+    path = tmp_path / "rover.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_a_urdf_link_indefinite_by_rounding_loads_with_one_warning_naming_it(tmp_path):
+    path = _urdf(tmp_path, TIAGO_ANTENNA)
+    robot, caught = _load_with_warnings(path)
+    assert robot.dof == 1 and len(caught) == 1
+    message = str(caught[0].message)
+    assert "'antenna'" in message and "3.53e-08 kg m^2" in message and "strict" in message
+    with pytest.raises(RobotFileError, match="antenna.*refused: strict"):
+        symdyn.load_robot(path, strict=True)
+    result = CliRunner().invoke(main, ["derive", str(path), "--what", "g", "--strict"])
+    assert result.exit_code == 2 and "antenna" in result.stderr
+
+
+def test_a_clearly_negative_urdf_tensor_stays_an_error(tmp_path):
+    path = _urdf(tmp_path, [[-0.5, 0, 0], [0, 1, 0], [0, 0, 1]])
+    with pytest.raises(RobotFileError, match="'antenna'.*not positive semidefinite"):
+        symdyn.load_robot(path)
+
+
+def test_a_robot_file_tensor_indefinite_by_rounding_of_its_own_scale_warns(tmp_path):
+    document = yaml.safe_load(symdyn.io.bundled_robot_path("scara").read_text())
+    document["links"][1]["inertia"] = {"xx": -1e-9, "yy": 0.5, "zz": 0.6}
+    path = tmp_path / "rounded.yaml"
+    path.write_text(yaml.safe_dump(document))
+    _, caught = _load_with_warnings(path)
+    assert len(caught) == 1 and "indefinite by 1e-09" in str(caught[0].message)
+    document["links"][1]["inertia"] = {"xx": -1e-3, "yy": 0.5, "zz": 0.6}
+    path.write_text(yaml.safe_dump(document))
+    with pytest.raises(RobotFileError, match="not positive semidefinite"):
+        symdyn.load_robot(path)
+
+
+# --- identified sets marked as not physically consistent (issue 26, item 3) -------------
+
+def test_an_identified_set_marked_inconsistent_loads_with_one_warning(tmp_path):
+    document = yaml.safe_load(symdyn.io.bundled_robot_path("scara").read_text())
+    document = {"name": "scara_identified",
+                "identified": {"physically_consistent": False}, **{
+                    k: v for k, v in document.items() if k != "name"}}
+    document["links"][1]["inertia"] = {"xx": -0.01, "yy": 0.5, "zz": 0.6}
+    document["links"][2]["mass"] = -0.2
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    robot, caught = _load_with_warnings(path)
+    assert len(caught) == 1, [str(w.message) for w in caught]
+    message = str(caught[0].message)
+    assert "not physically consistent" in message and "link 2" in message
+    assert "1 more" in message and float(robot.links[2].mass) == -0.2
+    with pytest.raises(RobotFileError, match="link 2"):
+        symdyn.load_robot(path, strict=True)
+    document["identified"]["physically_consistent"] = True            # then the rules hold
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    with pytest.raises(RobotFileError, match="not positive semidefinite"):
+        symdyn.load_robot(path)
+    document["identified"]["physically_consistent"] = "no"
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    with pytest.raises(RobotFileError, match="identified.physically_consistent"):
+        symdyn.load_robot(path)

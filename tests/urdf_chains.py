@@ -8,9 +8,13 @@ joints off the chain locked at 0); Pinocchio reads the whole file
 (``buildModelFromUrdf``) and locks the same joints at its neutral configuration
 (``buildReducedModel``).  At random states the mass matrix (``mass_matrix_from_rnea`` vs
 ``crba``) and the torque (``rnea`` vs ``rnea``, friction off) must agree to
-``TOLERANCE`` relative to max(1, largest entry).  A case symdyn refuses passes only when
-Pinocchio refuses it too, or when symdyn's one-line reason is one the suite expects
-(``EXPECTED_REFUSALS``: what symdyn does not model, e.g. a floating joint on the chain).
+``TOLERANCE`` relative to max(1, largest entry).  A case symdyn refuses counts as refused (not
+failed) only when Pinocchio refuses it too, or when symdyn's one-line reason is one the
+suite expects and checks on its own: a mimic joint that would have to follow a chain
+coordinate (symdyn models no coupled joints; Pinocchio reads each mimic joint as a joint of
+its own), or a link inertia that is clearly not a body's -- checked here from the file with
+numpy (a principal moment below -1e-6 of the largest); Pinocchio reads such tensors without
+a check.
 
 Run as a script for the report: ``python tests/urdf_chains.py`` (one line per case that
 does not pass, then the counts).
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import math
+import re
 import sys
 import warnings
 from dataclasses import dataclass
@@ -33,6 +38,32 @@ STATES = 5
 MOVABLE = ("revolute", "continuous", "prismatic")
 #: symdyn's refusals that are limits of what it models, not reading errors
 EXPECTED_REFUSALS = ("floating", "planar", "mimics")
+INDEFINITE = "is not positive semidefinite"
+
+
+def clearly_indefinite(path: Path, link: str) -> bool:
+    """Whether ``link``'s inertia tensor in the file has a principal moment below -1e-6
+    of its largest (numpy, from the XML: no symdyn code)."""
+    for element in ElementTree.parse(path).getroot().findall("link"):
+        tensor = element.find("inertial/inertia") if element.get("name") == link else None
+        if tensor is None:
+            continue
+        value = {key: float(tensor.get(key, 0)) for key in
+                 ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
+        matrix = np.array([[value["ixx"], value["ixy"], value["ixz"]],
+                           [value["ixy"], value["iyy"], value["iyz"]],
+                           [value["ixz"], value["iyz"], value["izz"]]])
+        moments = np.linalg.eigvalsh(matrix)
+        return bool(moments.min() < -1e-6 * moments.max())
+    return False
+
+
+def _expected_refusal(case: Case, reason: str) -> bool:
+    if any(word in reason for word in EXPECTED_REFUSALS):
+        return True
+    named = re.search(r"link '([^']+)'", reason)
+    return INDEFINITE in reason and named is not None and clearly_indefinite(
+        case.path, named.group(1))
 
 
 def robots_folder() -> Path | None:
@@ -57,29 +88,41 @@ class Case:
         return f"{self.path.parent.parent.name}/{self.path.name} -> {self.tip}"
 
 
+def _chains(path: Path, leaves_only: bool):
+    """``(link, movable joints root -> link)`` for the links of one file."""
+    root = ElementTree.parse(path).getroot()
+    parent_joint = {j.find("child").get("link"): j for j in root.findall("joint")}
+    parents = {j.find("parent").get("link") for j in root.findall("joint")}
+    for link in root.findall("link"):
+        name = link.get("name")
+        if leaves_only and name in parents:
+            continue
+        chain, walk = [], name
+        while walk in parent_joint:
+            joint = parent_joint[walk]
+            if joint.get("type") in MOVABLE:
+                chain.append(joint.get("name"))
+            walk = joint.find("parent").get("link")
+        yield name, tuple(chain[::-1])
+
+
 def cases(folder: Path) -> list:
     """One case per distinct serial chain of 1..MOST_JOINTS movable joints to a leaf."""
     found = []
     for path in sorted(folder.rglob("*.urdf")):
-        root = ElementTree.parse(path).getroot()
-        parent_joint = {j.find("child").get("link"): j for j in root.findall("joint")}
-        parents = {j.find("parent").get("link") for j in root.findall("joint")}
         seen = set()
-        for link in root.findall("link"):
-            name = link.get("name")
-            if name in parents:
-                continue
-            chain, walk = [], name
-            while walk in parent_joint:
-                joint = parent_joint[walk]
-                if joint.get("type") in MOVABLE:
-                    chain.append(joint.get("name"))
-                walk = joint.find("parent").get("link")
-            chain = tuple(chain[::-1])
+        for tip, chain in _chains(path, leaves_only=True):
             if 1 <= len(chain) <= MOST_JOINTS and chain not in seen:
                 seen.add(chain)
-                found.append(Case(path, name, chain))
+                found.append(Case(path, tip, chain))
     return found
+
+
+def chain_to(folder: Path, file_name: str, tip: str) -> Case:
+    """The case of the chain to any link ``tip`` (a leaf or not) of the file named so."""
+    path = next(path for path in sorted(folder.rglob(file_name)))
+    chain = dict(_chains(path, leaves_only=False))[tip]
+    return Case(path, tip, chain)
 
 
 def _configuration(model, q):
@@ -191,7 +234,7 @@ def check(case: Case) -> tuple:
             _reference(pinocchio, case)
         except Exception:                                    # noqa: BLE001 - it refused
             return "refused", f"both refuse: {reason}"
-        if any(word in reason for word in EXPECTED_REFUSALS):
+        if _expected_refusal(case, reason):
             return "refused", reason
         return "fail", f"symdyn refuses, Pinocchio reads it: {reason}"
     if tuple(robot.joint_names) != case.joints:

@@ -193,9 +193,11 @@ def _read_link(element, reader) -> _UrdfLink:
     tensor = sympy.Matrix([[values["ixx"], values["ixy"], values["ixz"]],
                            [values["ixy"], values["iyy"], values["iyz"]],
                            [values["ixz"], values["iyz"], values["izz"]]])
-    rotation = rotation_rpy(origin.rpy)
     link.mass, link.com, link.has_inertial, link.tensor = mass, origin.xyz, True, tensor
-    link.inertia = (rotation * tensor * rotation.T).applyfunc(sympy.expand)
+    link.inertia = tensor
+    if any(angle != 0 for angle in origin.rpy):
+        rotation = rotation_rpy(origin.rpy)
+        link.inertia = (rotation * tensor * rotation.T).applyfunc(sympy.expand)
     return link
 
 
@@ -286,8 +288,7 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
         Naming the file and the element of the first problem found.
     """
     reader = _Reader(label, strict)
-    root = _parse(text, reader)
-    tree = _read_tree(root, reader)
+    urdf_name, tree = _read_document(text, label)
     locked = _checked_locks(dict(locked or {}), tree.joints, reader)
     base = base or tree.root
     for role, link_name in (("base", base), ("tip", tip)):
@@ -301,11 +302,21 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
                             reader)
     chain, bodies, frames, tool = _assemble(base, path, values, tree.children, tree.links,
                                             reader)
-    robot = _robot(name or _identifier(root.get("name") or "robot"), chain, bodies, frames,
-                   tool, label)
+    robot = _robot(name or _identifier(urdf_name or "robot"), chain, bodies, frames, tool,
+                   label)
     log.debug("read %s from %s: %d joints %s, tip %s", robot.name, label, robot.dof,
               robot.joint_names, tip)
     return robot
+
+
+@functools.lru_cache(maxsize=8)
+def _read_document(text: str, label: str) -> tuple:
+    """``(the <robot name>, the tree)`` of a URDF document, remembered for the last few
+    documents: reading one file for several tips (a regression suite, a user trying tips)
+    parses it once.  Nothing read here is changed afterwards."""
+    reader = _Reader(label, strict=False)
+    root = _parse(text, reader)
+    return root.get("name"), _read_tree(root, reader)
 
 
 @dataclass
@@ -613,6 +624,9 @@ def _merged(parts, reader):
     placed = []
     for link, placement in parts:
         rotation = placement[:3, :3]
+        if rotation == sympy.eye(3):
+            placed.append((link.mass, sympy.Matrix(link.com) + placement[:3, 3], link.inertia))
+            continue
         placed.append((link.mass, rotation * sympy.Matrix(link.com) + placement[:3, 3],
                        rotation * link.inertia * rotation.T))
     body = combined_body(placed)

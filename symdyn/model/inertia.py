@@ -13,6 +13,8 @@ def parallel_axis(inertia, mass, offset) -> sympy.Matrix:
     """I_p = I_c + m (r^T r E - r r^T): a body's inertia about the point p from its inertia
     I_c about its centre of mass (3x3, kg m^2), its mass m (kg) and r = c - p (m, 3)."""
     r = sympy.Matrix(list(offset))
+    if mass == 0 or not any(r):
+        return sympy.Matrix(inertia)
     return sympy.Matrix(inertia) + mass * ((r.T * r)[0, 0] * sympy.eye(3) - r * r.T)
 
 
@@ -58,10 +60,14 @@ def pseudo_inertia(link) -> sympy.Matrix:
 
 def _numeric_tensor(inertia) -> np.ndarray | None:
     """The float 3x3 array of a tensor without free symbols, or None."""
-    entries = [sympy.sympify(e) for e in sympy.Matrix(inertia)]
-    if any(e.free_symbols for e in entries):
-        return None
-    return np.array([float(e) for e in entries], dtype=float).reshape(3, 3)
+    entries = list(inertia) if not isinstance(inertia, (list, tuple)) else \
+        [e for row in inertia for e in row]
+    try:
+        return np.array([float(e) for e in entries], dtype=float).reshape(3, 3)
+    except TypeError:                      # free symbols: it cannot be judged
+        if any(sympy.sympify(e).free_symbols for e in entries):
+            return None
+        raise
 
 
 def inertia_problem(inertia: sympy.Matrix) -> str | None:

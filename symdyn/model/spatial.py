@@ -75,6 +75,8 @@ def rotation_rpy(rpy) -> sympy.Matrix:
     angles, rad), 3x3, each angle made exact as a whole and no entry snapped on its own
     (an entry of 4e-10, e.g. of rpy = (0.27931, 5.4949e-5, -1.9159e-4), stays 4e-10)."""
     roll, pitch, yaw = rpy
+    if all(angle == 0 for angle in rpy):
+        return sympy.eye(3)
     return (rotation_z(yaw) * rotation_y(pitch) * rotation_x(roll)).applyfunc(sympy.expand)
 
 
