@@ -121,6 +121,14 @@ ROBOT_FILES = {
                              ["'xx'", "duplicate"]),
     "deep YAML nesting": ("links: " + "[" * 200 + "]" * 200 + "\n", ["nested"]),
     "a date as a mass": (with_value("mass: 2.0", "mass: 2001-01-01"), ["'mass'"]),
+    "YAML 1.1 octal mass": (with_value("mass: 2.0", "mass: 010"), ["'010'", "octal"]),
+    "YAML 1.1 base-60 mass": (with_value("mass: 2.0", "mass: 1:30"), ["'1:30'", "base 60"]),
+    "YAML 1.1 base-60 float": (with_value("mass: 2.0", "mass: 1:30.5"), ["base 60"]),
+    "YAML 1.1 underscores": (with_value("mass: 2.0", "mass: 1_000"), ["'1_000'"]),
+    "YAML 1.1 binary": (with_value("mass: 2.0", "mass: 0b11"), ["binary"]),
+    "constant expression of 635376 terms": (
+        with_value("mass: 2.0", 'mass: "(sqrt(2)+sqrt(3)+sqrt(5)-sqrt(7)-2)**60"'),
+        ["'mass'", "terms"]),
     "a list as a mass": (with_value("mass: 2.0", "mass: [1, 2]"), ["'mass'"]),
     "a boolean as a length": (with_value("a: 0.5", "a: yes"), ["'a'"]),
     "code in an expression": (with_value("a: 0.5", 'a: "__import__(\'os\').system(\'true\')"'),
@@ -304,6 +312,14 @@ CLI_CASES = {
                             ["cannot write"]),
     "emit below a file": (["emit", "scara", "-o", "robot.txt/out"], 1, ["cannot write"]),
     "output to a folder": (["derive", "scara", "-o", "folder"], 2, ["folder"]),
+    "eval with an empty value": (["eval", "scara", "--q", "0.1,,0.2,0.3"], 2,
+                                 ["--q", "empty value"]),
+    "emit past a device": (["emit", "scara", "--target", "c", "-o", "/dev/full"], 1,
+                           ["/dev/full is a device"]),
+    "emit into a link that loops": (["emit", "scara", "--target", "c", "-o", "loop"], 1,
+                                    ["loop", "symbolic links"]),
+    "robot file that is a folder": (["eval", "folder/", "--q", "0"], 2, ["a folder"]),
+    "robot file that is a device": (["eval", "/dev/zero", "--q", "0"], 2, ["a device"]),
 }
 
 
@@ -313,6 +329,7 @@ def test_bad_command_line(case, tmp_path):
     (tmp_path / "full").symlink_to("/dev/full")     # a link: a regression replaces the link
     (tmp_path / "robot.txt").write_text("not a folder\n")
     (tmp_path / "folder").mkdir()
+    (tmp_path / "loop").symlink_to("loop")
     outcome = run_cli(arguments, tmp_path)
     assert_refused(outcome, codes=(code,), words=words)
     assert Path("/dev/full").is_char_device()
@@ -347,3 +364,18 @@ def test_time_bound_catches_a_hang():
         with time_bound(0.2):
             while True:
                 pass
+
+
+def test_a_robot_file_that_is_a_fifo_is_refused_not_waited_on(tmp_path):
+    fifo = tmp_path / "robot.yaml"
+    os.mkfifo(fifo)
+    assert_refused(run_cli(["eval", fifo, "--q", "0"], tmp_path), codes=(2,),
+                   words=["FIFO"])
+
+
+def test_a_folder_named_like_a_bundled_robot_does_not_hide_it(tmp_path):
+    """``symdyn emit scara -o .`` writes ./scara/: a later ``symdyn ... scara`` there still
+    means the bundled robot (it said "no such robot file")."""
+    (tmp_path / "scara").mkdir()
+    outcome = run_cli(["eval", "scara", "--q", "0,0,0"], tmp_path)
+    assert outcome.exit_code == 0, outcome.stderr

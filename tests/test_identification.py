@@ -246,3 +246,85 @@ def test_excitation_limits_come_from_the_robot_file():
     assert limits.velocity[0] == pytest.approx(3.15)
     limits = joint_limits(model, velocity=1.0)
     assert np.all(limits.velocity == 1.0) and "options" in limits.source
+
+
+# --- what identify writes loads, and it writes only where emit would (issue 26) --------
+
+@lru_cache(maxsize=None)
+def _noisy_scara_data(folder):
+    """A CSV of scara along a barely optimised trajectory with 5 % noise: the consistent
+    set nearest the file's values is then not physically consistent (a negative rotor
+    inertia), deterministically (seeded)."""
+    from pathlib import Path
+    trajectory = excite(robot("scara"), harmonics=4, period=6.0, seed=3, starts=1,
+                        iterations=1).trajectory
+    data = simulate_measurements(robot("scara"), trajectory, rate=100, noise=0.05, seed=2)
+    path = Path(folder) / "data.csv"
+    write_measurements(data, path)
+    return path
+
+
+def test_identify_without_physical_writes_a_file_that_loads_and_emits(tmp_path):
+    import warnings
+
+    from symdyn.errors import InertiaWarning
+    data = _noisy_scara_data(str(tmp_path))
+    result = identify("scara", data, out_dir=tmp_path / "out")
+    assert result.problems, "the data were meant to give an inconsistent set"
+    text = (tmp_path / "out" / "robot.yaml").read_text()
+    assert "identified: {physically_consistent: false}" in text
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        identified = symdyn.load_robot(tmp_path / "out" / "robot.yaml")
+    messages = [str(w.message) for w in caught if issubclass(w.category, InertiaWarning)]
+    assert len(messages) == 1 and "not physically consistent" in messages[0]
+    # its torques are the identified ones: the estimate's base parameters exactly
+    q, dq, ddq = np.random.default_rng(4).uniform(-1, 1, (3, 5, 3))
+    np.testing.assert_allclose(rnea(identified, q, dq, ddq), result.predict(q, dq, ddq),
+                               rtol=1e-9, atol=1e-9)
+    paths = symdyn.emit(symdyn.derive(identified), target="numba", out_dir=tmp_path / "gen")
+    assert any(path.name == "manifest.json" for path in paths)
+
+
+def _run(arguments, folder):
+    return subprocess.run([sys.executable, "-m", "symdyn.cli", *arguments], capture_output=True,
+                          text=True, cwd=folder, timeout=900)
+
+
+def test_identify_keeps_the_users_files(tmp_path):
+    """-o . where the input robot.yaml lies, and an out/ the user wrote, are refused
+    (exit 1, one line) as emit refuses a folder it did not write; a folder identify wrote
+    is replaced."""
+    data = _noisy_scara_data(str(tmp_path))
+    source = symdyn.io.bundled_robot_path("scara").read_text()
+    (tmp_path / "robot.yaml").write_text(source)
+    done = _run(["identify", "robot.yaml", "data.csv", "-o", "."], tmp_path)
+    assert done.returncode == 1 and done.stderr.count("\n") == 1, done.stderr
+    assert (tmp_path / "robot.yaml").read_text() == source
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "robot.yaml").write_text("my notes\n")
+    done = _run(["identify", "scara", "data.csv", "-o", "mine"], tmp_path)
+    assert done.returncode == 1 and "not a folder symdyn wrote" in done.stderr, done.stderr
+    assert (tmp_path / "mine" / "robot.yaml").read_text() == "my notes\n"
+    for _ in range(2):                                     # its own folder: replaced
+        done = _run(["identify", "scara", "data.csv", "-o", "out"], tmp_path)
+        assert done.returncode == 0, done.stderr
+    assert {p.name for p in (tmp_path / "out").iterdir()} == {
+        "robot.yaml", "base_parameters.json", "report.png"}
+    done = _run(["identify", "out/robot.yaml", "data.csv", "-o", "out"], tmp_path)
+    assert done.returncode == 1 and "is the robot file read" in done.stderr, done.stderr
+
+
+def test_identify_refuses_data_that_is_no_file(tmp_path):
+    import os
+    os.mkfifo(tmp_path / "fifo.csv")
+    for data, words in (("fifo.csv", "FIFO"), ("/dev/zero", "device")):
+        done = _run(["identify", "scara", data, "-o", "out"], tmp_path)
+        assert done.returncode == 2 and words in done.stderr, done.stderr
+        assert done.stderr.count("\n") == 1 and not (tmp_path / "out").exists()
+
+
+def test_huge_torques_are_refused_not_written_as_null(tmp_path):
+    data = read_measurements(_noisy_scara_data(str(tmp_path)), 3)
+    with pytest.raises(symdyn.errors.SymdynError, match="beyond"):
+        identify("scara", {"t": data.t, "q": data.q, "tau": data.tau * 1e300})

@@ -22,6 +22,10 @@ def _numbers(text, option, n):
     return parse_numbers(text, option, (1, n))
 
 
+#: a trajectory whose stacked regressor is worse conditioned than this identifies nothing
+POOR_CONDITION = 1e8
+
+
 @main.command()
 @click.argument("robot")
 @robot_options
@@ -60,6 +64,10 @@ def excite(robot, output, harmonics, period, seed, starts, criterion, rate, peri
         raise SymdynError("--lower and --upper go together")
     if position_limit is not None and lower is not None:
         raise SymdynError("give --position-limit or --lower/--upper, not both")
+    if rate * period < 2 * harmonics + 1:
+        raise SymdynError(f"--rate {rate:g} Hz gives {rate * period:.3g} samples per period of "
+                          f"{period:g} s: at least {2 * harmonics + 1} are needed to resolve "
+                          f"{harmonics} harmonics (rate > 2 x harmonics / period)")
     if rate * period * periods > MAX_SAMPLES:
         raise SymdynError(f"--rate x --period x --periods gives {rate * period * periods:.3g} "
                           f"samples; at most {MAX_SAMPLES} are written")
@@ -85,3 +93,8 @@ def excite(robot, output, harmonics, period, seed, starts, criterion, rate, peri
         click.echo(f"wrote {coefficients}")
     sample = trajectory.sample(np.linspace(0, period, 2001))
     click.echo("peak |dq| = " + " ".join(f"{x:.4g}" for x in np.abs(sample[1]).max(axis=0)))
+    if result.condition_number > POOR_CONDITION:
+        click.echo(f"note: the condition number {result.condition_number:.3g} is very large: "
+                   "the limits leave the trajectory too little motion to identify the base "
+                   "parameters from it (widen --position-limit, --velocity-limit or "
+                   "--acceleration-limit)", err=True)

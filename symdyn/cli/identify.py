@@ -19,7 +19,8 @@ from .regressor import column_options
 @click.argument("data", type=click.Path(dir_okay=False))
 @robot_options
 @click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False),
-              help="Folder for robot.yaml, base_parameters.json and report.png.")
+              help="Folder for robot.yaml, base_parameters.json and report.png (a new "
+                   "folder, or one identify wrote: as emit, it replaces no other).")
 @click.option("--physical", is_flag=True,
               help="A physically consistent standard parameter set in robot.yaml.")
 @click.option("--physical-method", type=click.Choice(METHODS), default=None,
@@ -73,5 +74,6 @@ def identify(robot, data, out_dir, physical, physical_method, weighted, cutoff, 
     for path in result.write(out_dir):
         click.echo(f"wrote {path}")
     if result.problems:
-        click.echo(f"note: {Path(out_dir) / 'robot.yaml'} is not physically consistent, so "
-                   "loading it may be refused; run with --physical", err=True)
+        click.echo(f"note: {Path(out_dir) / 'robot.yaml'} is not physically consistent (it "
+                   "says so: it loads with one warning, and --strict refuses it); --physical "
+                   "writes a consistent set", err=True)

@@ -12,7 +12,23 @@ from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_s
 from ..sim import step_scenario
 from .common import (FINITE, POSITIVE, load_model, main, parse_numbers, parse_parameters,
                      parse_vector, robot_options)
+from ..sim.simulation import step_count
 from .plots import plot_flight, plot_trajectory, require_matplotlib
+
+#: Most steps of one ``symdyn simulate`` run (t / dt): a step of the Python loop with the
+#: generated functions costs about 0.15 ms, so this is some 15 s; the Python API's bound
+#: is :data:`symdyn.sim.simulation.MAX_STEPS` (10x more), the batched C simulation faster.
+CLI_MAX_STEPS = 100_000
+
+
+def _checked_steps(t_end: float, dt: float) -> int:
+    """t / dt, checked before anything is compiled or loaded."""
+    steps = step_count(t_end, dt)
+    if steps > CLI_MAX_STEPS:
+        raise SymdynError(f"--t / --dt = {t_end:g} / {dt:g} is {steps:.3g} steps; the simulate "
+                          f"command takes at most {CLI_MAX_STEPS:,} (some 15 s): use a larger "
+                          "--dt or a shorter --t, or symdyn.sim.simulate from Python")
+    return steps
 
 
 def simulate_manipulator(robot, name, options) -> None:
@@ -24,6 +40,7 @@ def simulate_manipulator(robot, name, options) -> None:
     parameters = parse_parameters(options["params_text"], robot)
     backend, t_end, dt, method = (options["backend"], options["t_end"], options["dt"],
                                   options["method"])
+    _checked_steps(t_end, dt)
     dynamics = load(name, backend=backend)
     vector = [parameters[p] for p in dynamics.param_names] or None
     if options["controller"] == "ctc":
@@ -59,6 +76,7 @@ def simulate_quadrotor(quadrotor, name, options) -> None:
     parameters = parse_parameters(options["params_text"], quadrotor)
     backend, t_end, dt = options["backend"], options["t_end"], options["dt"]
     climb, yaw = options["climb"], options["yaw"]
+    _checked_steps(t_end, dt)
     dynamics = load(name, backend=backend)
     vector = [parameters[p] for p in dynamics.param_names] or None
     flight = step_scenario(dynamics, t_end, dt, climb, yaw, params=vector)
@@ -89,7 +107,7 @@ registry.register("quadrotor", simulate=simulate_quadrotor)
 @click.option("--tau", "tau_text", default="0", show_default=True,
               help="Constant joint torques: one value for all joints or n values.")
 @click.option("--t", "t_end", type=POSITIVE, default=5.0, show_default=True,
-              help="Duration (s); at most a million steps of --dt.")
+              help="Duration (s); at most 100,000 steps of --dt.")
 @click.option("--dt", type=POSITIVE, default=1e-3, show_default=True, help="Step (s).")
 @click.option("--method", type=click.Choice(METHODS), default="rk4", show_default=True)
 @click.option("--backend", type=click.Choice(BACKENDS), default="c", show_default=True)

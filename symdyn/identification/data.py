@@ -29,6 +29,9 @@ from ..errors import SymdynError
 from ..files import NotRegularFile, open_regular_file
 
 MAX_BYTES = 500_000_000
+#: largest magnitude of a measured value (as of a robot file's numbers): the least squares
+#: square them, and 1e300 N m would overflow to a residual of inf
+MAX_MAGNITUDE = 1e15
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,12 @@ def read_measurements(path, dof: int) -> Measurements:
     if not_finite:
         raise SymdynError(f"{label}: rows {_lines(not_finite)} have NaN or infinite values; "
                           "remove those rows (or fill them from their neighbours)")
+    huge = [index + 2 for index in np.flatnonzero(np.any(np.abs(values) > MAX_MAGNITUDE,
+                                                         axis=1))]
+    if huge:
+        raise SymdynError(f"{label}: rows {_lines(huge)} have values beyond "
+                          f"±{MAX_MAGNITUDE:g} (their squares overflow the least squares): "
+                          "check the units")
     column = {name: values[:, j] for j, name in enumerate(header)}
 
     def block(prefix):
@@ -232,6 +241,10 @@ def from_arrays(t, q, tau, dq=None, ddq=None, source="<memory>") -> Measurements
             rows = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
             raise SymdynError(f"{source}: samples {_lines([int(r) for r in rows])} of {name} "
                               "are NaN or infinite; remove them")
+        if np.abs(array).max(initial=0.0) > MAX_MAGNITUDE:
+            rows = np.flatnonzero(np.any(np.abs(array) > MAX_MAGNITUDE, axis=1))
+            raise SymdynError(f"{source}: samples {_lines([int(r) for r in rows])} of {name} "
+                              f"are beyond ±{MAX_MAGNITUDE:g}: check the units")
     if not np.all(np.isfinite(t)):
         raise SymdynError(f"{source}: t has NaN or infinite values")
     measurements = Measurements(t, arrays[0], arrays[1], arrays[2], arrays[3], source)

@@ -297,9 +297,9 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
     if tip is None:
         tip = _default_tip(base, subtree, tree.joints, locked, reader)
     path = _path(base, tip, tree.parent_joint, reader)
-    _check_chain_size(base, tip, path, locked, reader)
     values = _locked_values(tree.joints, subtree, {joint.name for joint in path}, locked,
                             reader)
+    _check_chain_size(base, tip, path, locked, reader)
     chain, bodies, frames, tool = _assemble(base, path, values, tree.children, tree.links,
                                             reader)
     robot = _robot(name or _identifier(urdf_name or "robot"), chain, bodies, frames, tool,

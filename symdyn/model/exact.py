@@ -104,15 +104,17 @@ def _numeric(expression) -> float | None:
 
 
 def exact_angle(angle) -> sympy.Expr:
-    """A numeric angle within 1e-9 of a multiple k pi/2 as exactly k pi/2 (rad); anything
-    else (symbols, other angles) as :func:`exact_numbers` of it."""
+    """A numeric angle within 1e-9 of a multiple k pi/2 as exactly k pi/2 (rad; -pi as pi);
+    anything else (symbols, other angles) as :func:`exact_numbers` of it."""
     angle = exact_numbers(angle)
     value = _numeric(angle)
     if value is None:
         return angle
     quarter = round(value / (math.pi / 2))
     if abs(value - quarter * math.pi / 2) <= TOLERANCE:
-        return sympy.Rational(quarter, 2) * sympy.pi
+        # -pi and pi are one rotation: written pi, so that an angle read as written and the
+        # same rotation read back from a matrix agree (URDF's "-3.14159265359")
+        return sympy.pi if quarter == -2 else sympy.Rational(quarter, 2) * sympy.pi
     return angle
 
 

@@ -13,7 +13,7 @@ name: ur5_urdf
 gravity: [0, 0, -9.81]
 tool: {xyz: [0, 0.0823, 0], rpy: [-pi/2, 0, 0]}
 frames:
-  - {name: base, link: 0, xyz: [0, 0, 0], rpy: [0, 0, -pi]}
+  - {name: base, link: 0, xyz: [0, 0, 0], rpy: [0, 0, pi]}
   - {name: base_link, link: 0, xyz: [0, 0, 0], rpy: [0, 0, 0]}
   - {name: world, link: 0, xyz: [0, 0, 0], rpy: [0, 0, 0]}
   - {name: shoulder_link, link: 1, xyz: [0, 0, 0], rpy: [0, 0, 0]}
