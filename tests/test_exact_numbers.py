@@ -5,6 +5,7 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 import sympy
 import yaml
@@ -50,7 +51,7 @@ def test_a_huge_exponent_is_refused_not_expanded():
 
 @pytest.mark.parametrize("value, expected", [
     (1.5707963267948966, sympy.pi / 2), (-1.5707963267948966, -sympy.pi / 2),
-    (3.141592653589793, sympy.pi), (-3.14159265359, -sympy.pi),
+    (3.141592653589793, sympy.pi), (-3.14159265359, sympy.pi),     # -pi: the same turn
     (1.57079632679, sympy.pi / 2), (4.71238898038469, 3 * sympy.pi / 2),
     (1e-12, sympy.Integer(0)), (6.283185307179586, 2 * sympy.pi),
 ])
@@ -104,3 +105,44 @@ def test_latex_shows_exact_decimals_as_decimals():
     printer = RobotLatexPrinter(Notation([]))
     text = printer.doprint(sympy.Rational(2159, 5000) * x + x ** 2 / 2)
     assert "0.4318" in text and "5000" not in text
+
+
+# --- rotations are never moved by more than the rule allows (issue 26: so101, g1) ------
+
+def test_an_angle_is_made_exact_only_as_a_whole():
+    """cos(1.5708) = -3.67e-6 stays, although sin(1.5708) is within 1e-9 of 1: snapping it
+    alone made the rotation non-orthogonal (so101's shoulder was 3.7e-6 off)."""
+    from symdyn.model.exact import cos_sin
+    cosine, sine = cos_sin(sympy.Rational(15708, 10000))
+    assert float(cosine) == pytest.approx(math.cos(1.5708), rel=1e-15)
+    assert float(sine) == pytest.approx(math.sin(1.5708), rel=1e-15) and sine != 1
+    assert cos_sin(1.5707963267948966) == (0, 1)            # within 1e-9 of pi/2: exact
+    assert exact_angle(-3.14159265359) == sympy.pi           # -pi and pi: one angle
+
+
+def test_rpy_rotation_snaps_no_entry_on_its_own():
+    """g1's shoulder origin rpy (0.27931, 5.4949e-5, -1.9159e-4) has an entry of 4.2e-10,
+    which the entry-wise snapping made 0 (3.3e-10 off against Pinocchio)."""
+    from symdyn.model.spatial import rotation_rpy
+    rpy = (0.27931, 5.4949e-05, -0.00019159)
+    ours = np.array(rotation_rpy(tuple(sympy.Float(v) for v in rpy)).evalf(30).tolist(),
+                    dtype=float)
+    roll, pitch, yaw = rpy
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
+                              math.sin(pitch), math.cos(yaw), math.sin(yaw))
+    reference = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                          [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                          [-sp, cp * sr, cp * cr]])
+    assert np.abs(ours - reference).max() < 1e-15
+
+
+@pytest.mark.parametrize("rpy", [(-1.5708, -1.5708, 0.0), (0.3, 1.5707963, -2.0),
+                                 (2.0, -1.5707963267948966, 1.0), (0.1, 0.2, 0.3)])
+def test_a_composed_rotation_is_read_back_to_round_off_even_at_gimbal_lock(rpy):
+    """R -> rpy in 50 digits -> R again moves R by round-off only (the entry-snapping
+    extraction moved so101's gimbal-locked frame by 3.67e-6)."""
+    from symdyn.model.spatial import rotation_rpy, rpy_from_rotation
+    rotation = rotation_rpy(tuple(sympy.Float(v, 30) for v in rpy))
+    again = rotation_rpy(tuple(float(a) for a in rpy_from_rotation(rotation)))
+    difference = np.array((rotation - again).evalf(30).tolist(), dtype=float)
+    assert np.abs(difference).max() < 1e-15
