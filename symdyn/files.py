@@ -49,6 +49,15 @@ class NotRegularFile(OSError):
     """The path is there but is not a regular file (a folder, FIFO, device or socket)."""
 
 
+def kind_of(path) -> str | None:
+    """What ``path`` is ("a folder", "a file", "a FIFO (named pipe)", "a device", "a
+    socket"), following links; None when there is nothing there (or a link that loops)."""
+    try:
+        return _kind(os.stat(path).st_mode)
+    except OSError:
+        return None
+
+
 def _kind(mode: int) -> str:
     if stat.S_ISDIR(mode):
         return "a folder"

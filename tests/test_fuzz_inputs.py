@@ -311,7 +311,8 @@ CLI_CASES = {
     "output below a file": (["derive", "scara", "-o", "robot.txt/eom.txt"], 1,
                             ["cannot write"]),
     "emit below a file": (["emit", "scara", "-o", "robot.txt/out"], 1, ["cannot write"]),
-    "output to a folder": (["derive", "scara", "-o", "folder"], 2, ["folder"]),
+    "output to a folder": (["derive", "scara", "-o", "folder"], 1, ["folder"]),   # DESIGN: 1
+    "emit into a file": (["emit", "scara", "-o", "robot.txt"], 1, ["is a file"]),
     "simulate a million steps": (["simulate", "scara", "--t", "1000", "--dt", "0.001"], 2,
                                  ["100,000"]),
     "excite at a rate below the harmonics": (["excite", "scara", "-o", "t.csv", "--rate",

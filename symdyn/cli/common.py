@@ -23,7 +23,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import (CheckFailed, CompilationError, InertiaWarning, OutputError,
                       SymdynError, bounded_repr)
-from ..files import write_atomic
+from ..files import kind_of, write_atomic
 from ..io.load import load_robot
 from ..symbolic.derivation import METHODS
 
@@ -68,6 +68,8 @@ class SymdynGroup(click.Group):
             if type(error).__name__ == "NoArgsIsHelpError":
                 raise
             _usage_error(error)
+        except OutputError as error:                      # from output_file, output_folder
+            _fail(f"symdyn: error: {one_line(error)}", 1)
 
     def invoke(self, context):
         try:
@@ -183,6 +185,23 @@ class Count(click.IntRange):
                                                        re.ASCII):
             self.fail(f"expected an integer, got {bounded_repr(value)}", parameter, context)
         return super().convert(value, parameter, context)
+
+
+def output_file(context, parameter, value):
+    """Callback of a file-output option: a folder in the way is an output that cannot be
+    written (exit 1, docs/DESIGN.md), said before any work is done."""
+    if value is not None and kind_of(value) == "a folder":
+        raise OutputError(f"cannot write {value}: it is a folder (give a file name)")
+    return value
+
+
+def output_folder(context, parameter, value):
+    """Callback of a folder-output option: a file, device or FIFO in the way is an output
+    that cannot be written (exit 1), said before any work is done."""
+    kind = kind_of(value) if value is not None else None
+    if kind is not None and kind != "a folder":
+        raise OutputError(f"cannot write into {value}: {value} is {kind}, not a folder")
+    return value
 
 
 def method_option(function):

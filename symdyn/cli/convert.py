@@ -12,7 +12,7 @@ from ..errors import SymdynError
 from ..io.reader import NAME_PATTERN
 from ..io.robot_writer import robot_to_yaml
 from ..model.general_form import general_form
-from .common import load_model, main, robot_options, write_or_print
+from .common import load_model, main, output_file, robot_options, write_or_print
 
 
 def convert_manipulator(robot, general: bool) -> str:
@@ -31,7 +31,7 @@ registry.register("manipulator", convert=convert_manipulator)
 @main.command()
 @click.argument("robot")
 @robot_options
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=click.Path(), callback=output_file,
               help="The robot file to write (default: print it).")
 @click.option("--general", is_flag=True,
               help="Write DH rows as general joint frames (origin, axis) too.")

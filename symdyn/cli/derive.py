@@ -9,7 +9,8 @@ import sympy
 from .. import registry
 from ..errors import SymdynError, bounded_repr
 from ..symbolic.derivation import derive as derive_equations
-from .common import load_model, main, method_option, robot_options, write_or_print
+from .common import (load_model, main, method_option, output_file, robot_options,
+                     write_or_print)
 
 ITEMS = ("M", "C", "g", "tau", "christoffel", "friction")
 
@@ -110,7 +111,8 @@ registry.register("quadrotor", report=report_quadrotor)
 @click.option("--text", "as_text", is_flag=True, help="Readable output (the default).")
 @click.option("--what", default="M,C,g,tau", show_default=True,
               help="Comma-separated: M, C, g, tau, christoffel, friction.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to a file.")
+@click.option("-o", "--output", type=click.Path(), callback=output_file,
+              help="Write to a file.")
 def derive(robot, method, as_json, as_text, what, output):
     """Derive M, C, g and tau of ROBOT (a bundled name or a YAML file)."""
     model = load_model(robot)

@@ -8,7 +8,7 @@ import click
 from ..codegen.backends import BACKENDS
 from ..codegen.emission import emit as emit_code
 from ..symbolic.derivation import derive as derive_equations
-from .common import load_model, main, method_option, robot_options
+from .common import load_model, main, method_option, output_folder, robot_options
 
 
 @main.command()
@@ -17,7 +17,8 @@ from .common import load_model, main, method_option, robot_options
 @click.option("--target", type=click.Choice([*BACKENDS, "all"]), default="all",
               show_default=True)
 @click.option("-o", "--output", "out_dir", default="generated", show_default=True,
-              type=click.Path(file_okay=False), help="Folder; files go to OUTPUT/<name>/.")
+              type=click.Path(), callback=output_folder,
+              help="Folder; files go to OUTPUT/<name>/.")
 @method_option
 @click.option("--stats", is_flag=True, help="Print operation counts per function.")
 def emit(robot, target, out_dir, method, stats):

@@ -8,7 +8,7 @@ import numpy as np
 from ..errors import SymdynError
 from ..identification import CRITERIA, excite as excite_trajectory, joint_limits
 from .common import POSITIVE, Count, load_model, main, parse_numbers, parse_parameters
-from .common import robot_options
+from .common import output_file, robot_options
 from .regressor import column_options
 
 #: Most samples the CSV may hold (rate x period x periods).
@@ -29,7 +29,7 @@ POOR_CONDITION = 1e8
 @main.command()
 @click.argument("robot")
 @robot_options
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+@click.option("-o", "--output", required=True, type=click.Path(), callback=output_file,
               help="The CSV file to write: t, q1..qn, dq1..dqn, ddq1..ddqn.")
 @click.option("--harmonics", type=Count(2, 50), default=5, show_default=True,
               help="Harmonics L (2 to 50).")
@@ -49,7 +49,7 @@ POOR_CONDITION = 1e8
 @click.option("--upper", help="Upper position limits (n numbers), with --lower.")
 @click.option("--velocity-limit", help="|dq| limit: one number or n.")
 @click.option("--acceleration-limit", help="|ddq| limit: one number or n.")
-@click.option("--coefficients", type=click.Path(dir_okay=False),
+@click.option("--coefficients", type=click.Path(), callback=output_file,
               help="Also write the Fourier coefficients as JSON.")
 @click.option("--params", "params_text", help="Free parameters: name=value,...")
 @column_options

@@ -9,8 +9,8 @@ import numpy as np
 
 from ..identification import identify as identify_robot
 from ..identification.physical import METHODS
-from .common import (POSITIVE, Number, load_model, main, parse_parameters, robot_options,
-                     robot_options_given)
+from .common import (POSITIVE, Number, load_model, main, output_folder, parse_parameters,
+                     robot_options, robot_options_given)
 from .regressor import column_options
 
 
@@ -18,7 +18,8 @@ from .regressor import column_options
 @click.argument("robot")
 @click.argument("data", type=click.Path(dir_okay=False))
 @robot_options
-@click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False),
+@click.option("-o", "--output", "out_dir", required=True, type=click.Path(),
+              callback=output_folder,
               help="Folder for robot.yaml, base_parameters.json and report.png (a new "
                    "folder, or one identify wrote: as emit, it replaces no other).")
 @click.option("--physical", is_flag=True,

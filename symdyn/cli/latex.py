@@ -8,13 +8,13 @@ import click
 from ..errors import SymdynError, bounded_repr
 from ..latex import DEFAULT_DIGITS, DEFAULT_ITEMS, ITEMS, compile_pdf, write_latex
 from ..symbolic.derivation import derive as derive_equations
-from .common import NON_NEGATIVE, load_model, main, method_option, robot_options
+from .common import NON_NEGATIVE, load_model, main, method_option, output_file, robot_options
 
 
 @main.command()
 @click.argument("robot")
 @robot_options
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+@click.option("-o", "--output", required=True, type=click.Path(), callback=output_file,
               help="The .tex file to write.")
 @click.option("--pdf", is_flag=True, help="Also run pdflatex (or latexmk).")
 @click.option("--what", default=",".join(DEFAULT_ITEMS), show_default=True,

@@ -10,7 +10,7 @@ import click
 from ..codegen.backends import BACKENDS
 from ..codegen.base_regressor import base_parameters_document, emit_base_regressor
 from ..programs.base_parameters import RANK_TOLERANCE, base_parameters
-from .common import load_model, main, robot_options
+from .common import load_model, main, output_folder, robot_options
 
 
 def column_options(function):
@@ -29,7 +29,7 @@ def column_options(function):
 @click.argument("robot")
 @robot_options
 @column_options
-@click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False),
+@click.option("-o", "--output", "out_dir", type=click.Path(), callback=output_folder,
               help="Emit Y_b (and Y) into OUTPUT/<name>_regressor/.")
 @click.option("--target", type=click.Choice([*BACKENDS, "all"]), default="all",
               show_default=True)

@@ -10,9 +10,9 @@ from ..errors import SymdynError
 from ..runtime import BACKENDS, load
 from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_simulation
 from ..sim import step_scenario
-from .common import (FINITE, POSITIVE, load_model, main, parse_numbers, parse_parameters,
-                     parse_vector, robot_options)
 from ..sim.simulation import step_count
+from .common import (FINITE, POSITIVE, load_model, main, output_file, parse_numbers,
+                     parse_parameters, parse_vector, robot_options)
 from .plots import plot_flight, plot_trajectory, require_matplotlib
 
 #: Most steps of one ``symdyn simulate`` run (t / dt): a step of the Python loop with the
@@ -115,8 +115,9 @@ registry.register("quadrotor", simulate=simulate_quadrotor)
               show_default=True, help="ctc: computed torque along a quintic to --target.")
 @click.option("--target", "target_text", help="ctc goal positions (reached at t/2).")
 @click.option("--params", "params_text", help="Free parameters: name=value,...")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Trajectory CSV.")
-@click.option("--plot", "plot_path", type=click.Path(dir_okay=False),
+@click.option("-o", "--output", type=click.Path(), callback=output_file,
+              help="Trajectory CSV.")
+@click.option("--plot", "plot_path", type=click.Path(), callback=output_file,
               help="PNG of q, dq, tau against time (needs matplotlib).")
 @click.option("--climb", type=FINITE, default=1.0, show_default=True,
               help="Quadrotors: altitude step (m) at t = 0.5 s.")
