@@ -315,6 +315,10 @@ CLI_CASES = {
     "emit into a file": (["emit", "scara", "-o", "robot.txt"], 1, ["is a file"]),
     "simulate a million steps": (["simulate", "scara", "--t", "1000", "--dt", "0.001"], 2,
                                  ["100,000"]),
+    "excite with 50 harmonics": (["excite", "scara", "-o", "t.csv", "--harmonics", "50"], 2,
+                                 ["--harmonics"]),
+    "excite with 100 starts": (["excite", "scara", "-o", "t.csv", "--starts", "100"], 2,
+                               ["--starts"]),
     "excite at a rate below the harmonics": (["excite", "scara", "-o", "t.csv", "--rate",
                                               "0.001"], 2, ["--rate", "harmonics"]),
     "eval with an empty value": (["eval", "scara", "--q", "0.1,,0.2,0.3"], 2,
@@ -384,3 +388,16 @@ def test_a_folder_named_like_a_bundled_robot_does_not_hide_it(tmp_path):
     (tmp_path / "scara").mkdir()
     outcome = run_cli(["eval", "scara", "--q", "0,0,0"], tmp_path)
     assert outcome.exit_code == 0, outcome.stderr
+
+
+def test_excite_says_when_the_limits_leave_no_motion(tmp_path):
+    """``--position-limit 1e-9`` wrote a useless trajectory without a word: now a note.
+    (A subprocess without the 30 s bound: an optimisation, slow on a loaded machine.)"""
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-m", "symdyn.cli", "excite", "scara", "-o",
+                           "t.csv", "--harmonics", "2", "--starts", "1", "--period", "2",
+                           "--position-limit", "1e-9"], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=900)
+    assert done.returncode == 0, done.stderr
+    assert "note: the condition number" in done.stderr and "too little motion" in done.stderr

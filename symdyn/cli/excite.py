@@ -24,6 +24,11 @@ def _numbers(text, option, n):
 
 #: a trajectory whose stacked regressor is worse conditioned than this identifies nothing
 POOR_CONDITION = 1e8
+#: bounds of the optimisation: each start is an SLSQP run over 2 L n coefficients against
+#: limits on a time grid, its cost growing about as L^3 (scara with 20 harmonics and 2
+#: starts took over 90 s of CPU; 50 and 100 were estimated at hours)
+MAX_HARMONICS = 10
+MAX_STARTS = 10
 
 
 @main.command()
@@ -31,13 +36,13 @@ POOR_CONDITION = 1e8
 @robot_options
 @click.option("-o", "--output", required=True, type=click.Path(), callback=output_file,
               help="The CSV file to write: t, q1..qn, dq1..dqn, ddq1..ddqn.")
-@click.option("--harmonics", type=Count(2, 50), default=5, show_default=True,
-              help="Harmonics L (2 to 50).")
+@click.option("--harmonics", type=Count(2, MAX_HARMONICS), default=5, show_default=True,
+              help=f"Harmonics L (2 to {MAX_HARMONICS}).")
 @click.option("--period", type=POSITIVE, default=10.0, show_default=True, help="Period T in s.")
 @click.option("--seed", type=Count(0, 2**32 - 1), default=0, show_default=True,
               help="Seed of the random starts.")
-@click.option("--starts", type=Count(1, 100), default=3, show_default=True,
-              help="Random starts; the best is kept.")
+@click.option("--starts", type=Count(1, MAX_STARTS), default=3, show_default=True,
+              help=f"Random starts (1 to {MAX_STARTS}); the best is kept.")
 @click.option("--criterion", type=click.Choice(CRITERIA), default="cond", show_default=True,
               help="cond(W) or -log det(W^T W) of the stacked base regressor.")
 @click.option("--rate", type=POSITIVE, default=100.0, show_default=True,
