@@ -65,7 +65,7 @@ def test_rpy_round_trip(rpy):
 
 def test_quarter_turn_origins_are_signed_permutations():
     origin = Origin((0, 0.1, 0), (1.5707963267948966, 0, -3.141592653589793))
-    assert origin.rpy == (sympy.pi / 2, 0, -sympy.pi)
+    assert origin.rpy == (sympy.pi / 2, 0, sympy.pi)          # -pi is written pi (one turn)
     assert all(e in (0, 1, -1) for e in origin.rotation)
 
 
