@@ -26,7 +26,7 @@ def _numbers(text, option, n):
 POOR_CONDITION = 1e8
 #: bounds of the optimisation: each start is an SLSQP run over 2 L n coefficients against
 #: limits on a time grid, its cost growing about as L^3 (scara with 20 harmonics and 2
-#: starts took over 90 s of CPU; 50 and 100 were estimated at hours)
+#: starts had not finished after 3 minutes of CPU; 50 and 100 would take hours)
 MAX_HARMONICS = 10
 MAX_STARTS = 10
 
