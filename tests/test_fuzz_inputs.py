@@ -7,6 +7,7 @@ before); the generated ones (byte flips and truncations of a robot file, random 
 values) use fixed seeds.
 """
 import math
+import os
 import random
 import textwrap
 from pathlib import Path
