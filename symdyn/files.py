@@ -1,5 +1,6 @@
 """Writing files so that readers never see a partial one: the one place symdyn writes; and
-reading a file that must be a regular one without ever blocking (:func:`read_regular_file`).
+reading a user's or a cached file so that a folder, a FIFO or a device is refused, never
+waited on or read without end (:func:`open_regular_file`, :func:`read_regular_file`).
 
 :func:`write_atomic` writes a file through a temporary file in the same folder and a
 rename; :func:`replace_folder` replaces a whole output folder in one rename.  Both turn an
@@ -45,8 +46,107 @@ def check_name(name, what: str = "robot name") -> str:
     return name
 
 
+class NotRegularFile(OSError):
+    """The path is there but is not a regular file (a folder, FIFO, device or socket):
+    ``EINVAL``, ``strerror`` "not a regular file"; ``str()`` says what it is."""
+
+    def __init__(self, path, kind: str):
+        super().__init__(errno.EINVAL, "not a regular file")
+        self.filename = str(path)
+        self.kind = kind
+
+    def __str__(self):
+        return f"{self.filename} is {self.kind}, not a file"
+
+
+def kind_of(path) -> str | None:
+    """What ``path`` is ("a folder", "a file", "a FIFO (named pipe)", "a device", "a
+    socket"), following links; None when there is nothing there (or a link that loops)."""
+    try:
+        return _kind(os.stat(path).st_mode)
+    except OSError:
+        return None
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISREG(mode):
+        return "a file"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def open_regular_file(path, limit: int | None = None):
+    """Open a file for reading, binary, refusing anything but a regular file (of at most
+    ``limit`` bytes, where given) -- checked on the open descriptor, so a FIFO is never
+    waited on (it is opened without blocking), ``/dev/zero`` never read, and a file swapped
+    for one of those between a check and the open is refused too.
+
+    Returns
+    -------
+    file object
+        Opened ``"rb"``; the caller closes it (``with``).
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no such file.
+    NotRegularFile
+        If it is a folder, FIFO, device or socket (the message says which).
+    OSError
+        If it cannot be opened, or is larger than ``limit`` (``errno.EFBIG``).
+    """
+    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0)
+                         | getattr(os, "O_CLOEXEC", 0))
+    try:
+        status = os.fstat(descriptor)
+        if not stat.S_ISREG(status.st_mode):
+            raise NotRegularFile(path, _kind(status.st_mode))
+        if limit is not None and status.st_size > limit:
+            raise OSError(27, f"{path} is larger than {limit:,} bytes")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(descriptor, True)
+        handle = os.fdopen(descriptor, "rb")
+    except BaseException:
+        os.close(descriptor)
+        raise
+    return handle
+
+
 def _cannot_write(path, error: OSError) -> OutputError:
     return OutputError(f"cannot write {path}: {error.strerror or error}")
+
+
+def _make_folder(folder: Path, target) -> None:
+    """``folder`` and its parents as folders; when something that is not a folder is in the
+    way (``-o /dev/full``, a link that loops), an OutputError that names it, not "File
+    exists"."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        return
+    except FileExistsError:
+        pass
+    except OSError as error:
+        raise _cannot_write(target, error) from None
+    for candidate in (folder, *folder.parents):
+        try:
+            status = os.stat(candidate)
+        except FileNotFoundError:
+            continue
+        except OSError as error:
+            raise OutputError(f"cannot write {target}: {candidate}: "
+                              f"{error.strerror or error}") from None
+        if not stat.S_ISDIR(status.st_mode):
+            raise OutputError(f"cannot write {target}: {candidate} is {_kind(status.st_mode)}, "
+                              "not a folder")
+        break
+    raise OutputError(f"cannot write {target}: {folder} cannot be made a folder")
 
 
 def write_atomic(path, data, mode: int = 0o644) -> Path:
@@ -79,8 +179,8 @@ def write_atomic(path, data, mode: int = 0o644) -> Path:
             raise _cannot_write(path, error) from None
         return path
     target = Path(os.path.realpath(path))
+    _make_folder(target.parent, path)
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
         descriptor, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.",
                                                  suffix=".tmp")
     except OSError as error:
@@ -182,7 +282,7 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
     ----------
     folder : path
     files : dict
-        File name -> text; names are plain file names.
+        File name -> text (str, written as UTF-8, or bytes); names are plain file names.
     marker : str, optional
         A file that folders written by this function hold (``"manifest.json"``): an
         existing folder that is not empty and lacks it is refused, since it is not ours.
@@ -197,8 +297,8 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
     if folder.is_symlink():
         folder = Path(os.path.realpath(folder))
     parent = folder.parent
+    _make_folder(parent, folder)
     try:
-        parent.mkdir(parents=True, exist_ok=True)
         recover_interrupted(folder)
     except OSError as error:
         raise _cannot_write(parent, error) from None
@@ -224,7 +324,10 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
                 if existing.name not in files:
                     _copy_entry(existing, staging / existing.name)
         for name, text in files.items():
-            (staging / name).write_text(text, encoding="utf-8")
+            if isinstance(text, bytes):
+                (staging / name).write_bytes(text)
+            else:
+                (staging / name).write_text(text, encoding="utf-8")
         os.chmod(staging, mode)
         if folder.exists():
             backup = parent / f".{folder.name}.old-{os.getpid()}-{secrets.token_hex(4)}"
@@ -240,34 +343,6 @@ def replace_folder(folder, files: dict, marker: str | None = None) -> None:
         raise
     if backup is not None:
         shutil.rmtree(backup, ignore_errors=True)
-
-
-def open_regular_file(path):
-    """``path`` opened for reading in binary mode if it is a regular file.
-
-    It is opened without blocking and checked on the open descriptor, so a FIFO, a device
-    (``/dev/zero``) or a folder put where a file is expected is refused at once instead of
-    hanging or reading without end, and a file swapped for one of those between a check
-    and the open is refused too.
-
-    Raises
-    ------
-    FileNotFoundError
-        If there is nothing at ``path``.
-    OSError
-        ``EINVAL`` "not a regular file" for anything else but a regular file, or the
-        error of the open.
-    """
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
-    descriptor = os.open(path, flags)
-    try:
-        if not stat.S_ISREG(os.fstat(descriptor).st_mode):
-            raise OSError(errno.EINVAL, "not a regular file", str(path))
-        os.set_blocking(descriptor, True)
-        return os.fdopen(descriptor, "rb")
-    except BaseException:
-        os.close(descriptor)
-        raise
 
 
 def read_regular_file(path, limit: int | None = None) -> bytes:

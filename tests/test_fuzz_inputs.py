@@ -7,6 +7,7 @@ before); the generated ones (byte flips and truncations of a robot file, random 
 values) use fixed seeds.
 """
 import math
+import os
 import random
 import textwrap
 from pathlib import Path
@@ -121,6 +122,14 @@ ROBOT_FILES = {
                              ["'xx'", "duplicate"]),
     "deep YAML nesting": ("links: " + "[" * 200 + "]" * 200 + "\n", ["nested"]),
     "a date as a mass": (with_value("mass: 2.0", "mass: 2001-01-01"), ["'mass'"]),
+    "YAML 1.1 octal mass": (with_value("mass: 2.0", "mass: 010"), ["'010'", "octal"]),
+    "YAML 1.1 base-60 mass": (with_value("mass: 2.0", "mass: 1:30"), ["'1:30'", "base 60"]),
+    "YAML 1.1 base-60 float": (with_value("mass: 2.0", "mass: 1:30.5"), ["base 60"]),
+    "YAML 1.1 underscores": (with_value("mass: 2.0", "mass: 1_000"), ["'1_000'"]),
+    "YAML 1.1 binary": (with_value("mass: 2.0", "mass: 0b11"), ["binary"]),
+    "constant expression of 635376 terms": (
+        with_value("mass: 2.0", 'mass: "(sqrt(2)+sqrt(3)+sqrt(5)-sqrt(7)-2)**60"'),
+        ["'mass'", "terms"]),
     "a list as a mass": (with_value("mass: 2.0", "mass: [1, 2]"), ["'mass'"]),
     "a boolean as a length": (with_value("a: 0.5", "a: yes"), ["'a'"]),
     "code in an expression": (with_value("a: 0.5", 'a: "__import__(\'os\').system(\'true\')"'),
@@ -303,7 +312,24 @@ CLI_CASES = {
     "output below a file": (["derive", "scara", "-o", "robot.txt/eom.txt"], 1,
                             ["cannot write"]),
     "emit below a file": (["emit", "scara", "-o", "robot.txt/out"], 1, ["cannot write"]),
-    "output to a folder": (["derive", "scara", "-o", "folder"], 2, ["folder"]),
+    "output to a folder": (["derive", "scara", "-o", "folder"], 1, ["folder"]),   # DESIGN: 1
+    "emit into a file": (["emit", "scara", "-o", "robot.txt"], 1, ["is a file"]),
+    "simulate a million steps": (["simulate", "scara", "--t", "1000", "--dt", "0.001"], 2,
+                                 ["100,000"]),
+    "excite with 50 harmonics": (["excite", "scara", "-o", "t.csv", "--harmonics", "50"], 2,
+                                 ["--harmonics"]),
+    "excite with 100 starts": (["excite", "scara", "-o", "t.csv", "--starts", "100"], 2,
+                               ["--starts"]),
+    "excite at a rate below the harmonics": (["excite", "scara", "-o", "t.csv", "--rate",
+                                              "0.001"], 2, ["--rate", "harmonics"]),
+    "eval with an empty value": (["eval", "scara", "--q", "0.1,,0.2,0.3"], 2,
+                                 ["--q", "empty value"]),
+    "emit past a device": (["emit", "scara", "--target", "c", "-o", "/dev/full"], 1,
+                           ["/dev/full is a device"]),
+    "emit into a link that loops": (["emit", "scara", "--target", "c", "-o", "loop"], 1,
+                                    ["loop", "symbolic links"]),
+    "robot file that is a folder": (["eval", "folder/", "--q", "0"], 2, ["a folder"]),
+    "robot file that is a device": (["eval", "/dev/zero", "--q", "0"], 2, ["a device"]),
 }
 
 
@@ -313,6 +339,7 @@ def test_bad_command_line(case, tmp_path):
     (tmp_path / "full").symlink_to("/dev/full")     # a link: a regression replaces the link
     (tmp_path / "robot.txt").write_text("not a folder\n")
     (tmp_path / "folder").mkdir()
+    (tmp_path / "loop").symlink_to("loop")
     outcome = run_cli(arguments, tmp_path)
     assert_refused(outcome, codes=(code,), words=words)
     assert Path("/dev/full").is_char_device()
@@ -347,3 +374,31 @@ def test_time_bound_catches_a_hang():
         with time_bound(0.2):
             while True:
                 pass
+
+
+def test_a_robot_file_that_is_a_fifo_is_refused_not_waited_on(tmp_path):
+    fifo = tmp_path / "robot.yaml"
+    os.mkfifo(fifo)
+    assert_refused(run_cli(["eval", fifo, "--q", "0"], tmp_path), codes=(2,),
+                   words=["FIFO"])
+
+
+def test_a_folder_named_like_a_bundled_robot_does_not_hide_it(tmp_path):
+    """``symdyn emit scara -o .`` writes ./scara/: a later ``symdyn ... scara`` there still
+    means the bundled robot (it said "no such robot file")."""
+    (tmp_path / "scara").mkdir()
+    outcome = run_cli(["eval", "scara", "--q", "0,0,0"], tmp_path)
+    assert outcome.exit_code == 0, outcome.stderr
+
+
+def test_excite_says_when_the_limits_leave_no_motion(tmp_path):
+    """``--position-limit 1e-9`` wrote a useless trajectory without a word: now a note.
+    (A subprocess without the 30 s bound: an optimisation, slow on a loaded machine.)"""
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-m", "symdyn.cli", "excite", "scara", "-o",
+                           "t.csv", "--harmonics", "2", "--starts", "1", "--period", "2",
+                           "--position-limit", "1e-9"], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=900)
+    assert done.returncode == 0, done.stderr
+    assert "note: the condition number" in done.stderr and "too little motion" in done.stderr

@@ -23,7 +23,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import (CheckFailed, CompilationError, InertiaWarning, OutputError,
                       SymdynError, bounded_repr)
-from ..files import write_atomic
+from ..files import kind_of, write_atomic
 from ..io.load import load_robot
 from ..symbolic.derivation import METHODS
 
@@ -64,6 +64,8 @@ class SymdynGroup(click.Group):
             if type(error).__name__ == "NoArgsIsHelpError":
                 raise
             _usage_error(error)
+        except OutputError as error:                      # from output_file, output_folder
+            _fail(f"symdyn: error: {one_line(error)}", 1)
 
     def invoke(self, context):
         try:
@@ -181,6 +183,23 @@ class Count(click.IntRange):
         return super().convert(value, parameter, context)
 
 
+def output_file(context, parameter, value):
+    """Callback of a file-output option: a folder in the way is an output that cannot be
+    written (exit 1, docs/DESIGN.md), said before any work is done."""
+    if value is not None and kind_of(value) == "a folder":
+        raise OutputError(f"cannot write {value}: it is a folder (give a file name)")
+    return value
+
+
+def output_folder(context, parameter, value):
+    """Callback of a folder-output option: a file, device or FIFO in the way is an output
+    that cannot be written (exit 1), said before any work is done."""
+    kind = kind_of(value) if value is not None else None
+    if kind is not None and kind != "a folder":
+        raise OutputError(f"cannot write into {value}: {value} is {kind}, not a folder")
+    return value
+
+
 def method_option(function):
     """``--method``: one of the derivations (``symdyn.symbolic.METHODS``)."""
     return click.option("--method", type=click.Choice(METHODS), default=METHODS[0],
@@ -243,9 +262,12 @@ def load_model(name):
 
 def parse_numbers(text, option: str, counts) -> list:
     """Finite numbers from comma- or space-separated ``text``, as many as one of
-    ``counts``."""
-    words = str(text).replace(",", " ").split()
+    ``counts``; an empty item between commas (``0.1,,0.2``) is an error, not skipped."""
     expected = " or ".join(str(c) for c in counts)
+    if "," in str(text) and any(not item.strip() for item in str(text).split(",")):
+        raise SymdynError(f"{option}: an empty value between commas in "
+                          f"{bounded_repr(str(text))} (expected {expected} numbers)")
+    words = str(text).replace(",", " ").split()
     if len(words) not in counts:
         raise SymdynError(f"{option}: expected {expected} numbers, got {len(words)}")
     for word in words:

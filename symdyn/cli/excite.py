@@ -8,7 +8,7 @@ import numpy as np
 from ..errors import SymdynError
 from ..identification import CRITERIA, excite as excite_trajectory, joint_limits
 from .common import POSITIVE, Count, load_model, main, parse_numbers, parse_parameters
-from .common import robot_options
+from .common import output_file, robot_options
 from .regressor import column_options
 
 #: Most samples the CSV may hold (rate x period x periods).
@@ -22,18 +22,27 @@ def _numbers(text, option, n):
     return parse_numbers(text, option, (1, n))
 
 
+#: a trajectory whose stacked regressor is worse conditioned than this identifies nothing
+POOR_CONDITION = 1e8
+#: bounds of the optimisation: each start is an SLSQP run over 2 L n coefficients against
+#: limits on a time grid, its cost growing about as L^3 (scara with 20 harmonics and 2
+#: starts had not finished after 3 minutes of CPU; 50 and 100 would take hours)
+MAX_HARMONICS = 10
+MAX_STARTS = 10
+
+
 @main.command()
 @click.argument("robot")
 @robot_options
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+@click.option("-o", "--output", required=True, type=click.Path(), callback=output_file,
               help="The CSV file to write: t, q1..qn, dq1..dqn, ddq1..ddqn.")
-@click.option("--harmonics", type=Count(2, 50), default=5, show_default=True,
-              help="Harmonics L (2 to 50).")
+@click.option("--harmonics", type=Count(2, MAX_HARMONICS), default=5, show_default=True,
+              help=f"Harmonics L (2 to {MAX_HARMONICS}).")
 @click.option("--period", type=POSITIVE, default=10.0, show_default=True, help="Period T in s.")
 @click.option("--seed", type=Count(0, 2**32 - 1), default=0, show_default=True,
               help="Seed of the random starts.")
-@click.option("--starts", type=Count(1, 100), default=3, show_default=True,
-              help="Random starts; the best is kept.")
+@click.option("--starts", type=Count(1, MAX_STARTS), default=3, show_default=True,
+              help=f"Random starts (1 to {MAX_STARTS}); the best is kept.")
 @click.option("--criterion", type=click.Choice(CRITERIA), default="cond", show_default=True,
               help="cond(W) or -log det(W^T W) of the stacked base regressor.")
 @click.option("--rate", type=POSITIVE, default=100.0, show_default=True,
@@ -45,7 +54,7 @@ def _numbers(text, option, n):
 @click.option("--upper", help="Upper position limits (n numbers), with --lower.")
 @click.option("--velocity-limit", help="|dq| limit: one number or n.")
 @click.option("--acceleration-limit", help="|ddq| limit: one number or n.")
-@click.option("--coefficients", type=click.Path(dir_okay=False),
+@click.option("--coefficients", type=click.Path(), callback=output_file,
               help="Also write the Fourier coefficients as JSON.")
 @click.option("--params", "params_text", help="Free parameters: name=value,...")
 @column_options
@@ -60,6 +69,10 @@ def excite(robot, output, harmonics, period, seed, starts, criterion, rate, peri
         raise SymdynError("--lower and --upper go together")
     if position_limit is not None and lower is not None:
         raise SymdynError("give --position-limit or --lower/--upper, not both")
+    if rate * period < 2 * harmonics + 1:
+        raise SymdynError(f"--rate {rate:g} Hz gives {rate * period:.3g} samples per period of "
+                          f"{period:g} s: at least {2 * harmonics + 1} are needed to resolve "
+                          f"{harmonics} harmonics (rate > 2 x harmonics / period)")
     if rate * period * periods > MAX_SAMPLES:
         raise SymdynError(f"--rate x --period x --periods gives {rate * period * periods:.3g} "
                           f"samples; at most {MAX_SAMPLES} are written")
@@ -85,3 +98,8 @@ def excite(robot, output, harmonics, period, seed, starts, criterion, rate, peri
         click.echo(f"wrote {coefficients}")
     sample = trajectory.sample(np.linspace(0, period, 2001))
     click.echo("peak |dq| = " + " ".join(f"{x:.4g}" for x in np.abs(sample[1]).max(axis=0)))
+    if result.condition_number > POOR_CONDITION:
+        click.echo(f"note: the condition number {result.condition_number:.3g} is very large: "
+                   "the limits leave the trajectory too little motion to identify the base "
+                   "parameters from it (widen --position-limit, --velocity-limit or "
+                   "--acceleration-limit)", err=True)
