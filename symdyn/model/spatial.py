@@ -68,3 +68,26 @@ def numeric_transform(rotation=None, translation=(0.0, 0.0, 0.0)) -> np.ndarray:
         matrix[:3, :3] = rotation
     matrix[:3, 3] = translation
     return matrix
+
+
+def numeric_skew(vector) -> np.ndarray:
+    """The 3x3 cross-product matrix ``[w]x`` with ``[w]x u = w x u``."""
+    x, y, z = vector
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def numeric_axis_rotation(axis, angle: float) -> np.ndarray:
+    """The 3x3 rotation by ``angle`` (rad) about the unit ``axis`` (Rodrigues):
+    ``R = I + sin(angle) [a]x + (1 - cos(angle)) [a]x^2``."""
+    skew = numeric_skew(axis)
+    return np.eye(3) + np.sin(angle) * skew + (1.0 - np.cos(angle)) * (skew @ skew)
+
+
+def numeric_quaternion_rotation(quaternion) -> np.ndarray:
+    """The 3x3 rotation of the unit quaternion ``(x, y, z, w)`` (Pinocchio's and Eigen's
+    coefficient order, scalar last)."""
+    x, y, z, w = quaternion
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
