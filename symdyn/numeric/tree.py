@@ -231,34 +231,42 @@ class TreeModel:
 
 
 # -- spatial algebra on 6-vectors (linear, angular) -------------------------------------
+def _cross(left, right):
+    """``left x right`` of two 3-vectors (numpy's ``cross`` costs ten times more on
+    single vectors)."""
+    return np.array([left[1] * right[2] - left[2] * right[1],
+                     left[2] * right[0] - left[0] * right[2],
+                     left[0] * right[1] - left[1] * right[0]])
+
+
 def _act(rotation, translation, motion):
     """A motion given in a child frame, in the parent's coordinates."""
     angular = rotation @ motion[3:]
-    return np.concatenate([rotation @ motion[:3] + np.cross(translation, angular), angular])
+    return np.concatenate([rotation @ motion[:3] + _cross(translation, angular), angular])
 
 
 def _act_inverse(rotation, translation, motion):
     """A motion given in the parent frame, in the child's coordinates."""
-    return np.concatenate([rotation.T @ (motion[:3] - np.cross(translation, motion[3:])),
+    return np.concatenate([rotation.T @ (motion[:3] - _cross(translation, motion[3:])),
                            rotation.T @ motion[3:]])
 
 
 def _act_force(rotation, translation, force):
     """A force given in a child frame, in the parent's coordinates."""
     linear = rotation @ force[:3]
-    return np.concatenate([linear, np.cross(translation, linear) + rotation @ force[3:]])
+    return np.concatenate([linear, _cross(translation, linear) + rotation @ force[3:]])
 
 
 def _cross_motion(velocity, motion):
     """``v x m`` for motions."""
-    return np.concatenate([np.cross(velocity[3:], motion[:3]) + np.cross(velocity[:3], motion[3:]),
-                           np.cross(velocity[3:], motion[3:])])
+    return np.concatenate([_cross(velocity[3:], motion[:3]) + _cross(velocity[:3], motion[3:]),
+                           _cross(velocity[3:], motion[3:])])
 
 
 def _cross_force(velocity, force):
     """``v x* f`` for a force."""
-    return np.concatenate([np.cross(velocity[3:], force[:3]),
-                           np.cross(velocity[3:], force[3:]) + np.cross(velocity[:3], force[:3])])
+    return np.concatenate([_cross(velocity[3:], force[:3]),
+                           _cross(velocity[3:], force[3:]) + _cross(velocity[:3], force[:3])])
 
 
 def _motion_transform_inverse(rotation, translation):
@@ -442,7 +450,7 @@ def _support_mask(model, body):
 
 def _point_jacobian(model, columns, body, point):
     """Linear velocity (world axes) of a world point fixed on ``body``: 3 x nv."""
-    jacobian = columns[:3] + np.cross(columns[3:].T, point).T
+    jacobian = columns[:3] - numeric_skew(point) @ columns[3:]
     jacobian[:, ~_support_mask(model, body)] = 0.0
     return jacobian
 
@@ -479,7 +487,7 @@ def frame_drift(model: TreeModel, q, v, frame, reference: str = LOCAL) -> np.nda
     _, velocities, accelerations = _velocities(model, q, v, np.zeros(model.nv), gravity=False)
     velocity = _act_inverse(spec.rotation, spec.translation, velocities[spec.body])
     acceleration = _act_inverse(spec.rotation, spec.translation, accelerations[spec.body])
-    drift = np.concatenate([acceleration[:3] + np.cross(velocity[3:], velocity[:3]),
+    drift = np.concatenate([acceleration[:3] + _cross(velocity[3:], velocity[:3]),
                             acceleration[3:]])
     if reference == LOCAL_WORLD_ALIGNED:
         rotation = frame_placements(model, q)[index][0]
@@ -519,7 +527,7 @@ def _quaternion_product(left, right):
     """Hamilton product of quaternions (x, y, z, w)."""
     lv, lw = left[:3], left[3]
     rv, rw = right[:3], right[3]
-    return np.concatenate([lw * rv + rw * lv + np.cross(lv, rv), [lw * rw - lv @ rv]])
+    return np.concatenate([lw * rv + rw * lv + _cross(lv, rv), [lw * rw - lv @ rv]])
 
 
 def _se3_exp(motion):
