@@ -17,6 +17,7 @@ from symdyn.numeric.tree import (FREE_FLYER, LOCAL, LOCAL_WORLD_ALIGNED, PRISMAT
 pin = pytest.importorskip("pinocchio")
 
 TOLERANCE = 1e-12
+WORST = {}          # the largest relative error of each quantity (printed when run as a script)
 
 
 def assert_close(actual, expected, what, tolerance=TOLERANCE):
@@ -25,6 +26,7 @@ def assert_close(actual, expected, what, tolerance=TOLERANCE):
     assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
     scale = max(float(np.max(np.abs(expected), initial=0.0)), 1e-300)
     error = float(np.max(np.abs(actual - expected), initial=0.0))
+    WORST[what] = max(WORST.get(what, 0.0), error / scale if scale > 1e-12 else 0.0)
     assert error <= tolerance * scale or error <= 1e-15, \
         f"{what}: max error {error:.3e}, relative {error / scale:.3e}"
 
@@ -88,7 +90,8 @@ def random_quaternion(rng):
 def random_tree(rng, count, floating):
     """A random branching tree, numbered depth-first as Pinocchio requires of its joints
     (its CRBA fills contiguous subtree blocks)."""
-    drawn = [-1] + [int(rng.integers(0, index)) for index in range(1, count)]
+    lowest = 0 if floating else -1                 # a fixed tree may have several roots
+    drawn = [-1] + [int(rng.integers(lowest, index)) for index in range(1, count)]
     order = Topology(tuple(drawn)).topological_order()
     renumber = {old: new for new, old in enumerate(order)}
     parents = [-1 if drawn[old] == -1 else renumber[drawn[old]] for old in order]
@@ -258,6 +261,7 @@ def test_random_trees_against_pinocchio(seed, count, floating):
     model = random_tree(rng, count, floating)
     pin_model, frame_ids = to_pinocchio(model)
     assert (model.nq, model.nv) == (pin_model.nq, pin_model.nv)
+    assert list(pin_model.parents)[1:] == [p + 1 for p in model.topology.parents]
     assert model.nq == model.nv + (1 if floating else 0)
     for _ in range(10):                              # 12 trees x 10 states
         q, v, a, tau = random_state(rng, model)
@@ -300,10 +304,14 @@ def test_integrate_of_a_pure_rotation_and_small_steps():
     pin_model, _ = to_pinocchio(model)
     q = model.neutral()
     for v in (np.array([0, 0, 0, 0, 0, np.pi / 2]), np.array([1e-9, 0, 0, 2e-9, 0, 1e-9]),
+              np.array([0.5, -1.0, 0.2, 0.0, 0.0, 3.0]), np.array([0.0, 0.0, 0.0, 4.0, 0, 0]),
               np.array([1.0, 2.0, 3.0, 0, 0, 0]), np.zeros(6)):
         q1 = tree.integrate(model, q, v)
         assert_close(q1, pin.integrate(pin_model, q, v), "integrate")
-        assert_close(tree.difference(model, q, q1), v, "difference", 1e-9)
+        assert_close(tree.difference(model, q, q1), pin.difference(pin_model, q, q1),
+                     "difference")
+        if np.linalg.norm(v[3:]) < np.pi:             # log6 returns angles in [0, pi]
+            assert_close(tree.difference(model, q, q1), v, "difference", 1e-9)
     quarter = tree.integrate(model, q, np.array([0, 0, 0, 0, 0, np.pi / 2]))
     assert_close(quarter, [0, 0, 0, 0, 0, np.sin(np.pi / 4), np.cos(np.pi / 4)], "quarter turn")
 
@@ -341,3 +349,12 @@ def test_bad_state_and_frame_are_refused():
         tree.frame_jacobian(model, np.zeros(1), "foot")
     with pytest.raises(SymdynError, match="reference frame 'world'"):
         tree.frame_jacobian(model, np.zeros(1), "tip", "world")
+
+
+if __name__ == "__main__":
+    # the largest relative error of each quantity against Pinocchio over every state above
+    for case in TREES:
+        test_random_trees_against_pinocchio(*case)
+    test_solo12_against_pinocchio()
+    for what, worst in sorted(WORST.items()):
+        print(f"{what:40s} {worst:.2e}")
