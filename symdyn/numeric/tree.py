@@ -102,7 +102,10 @@ class TreeBody:
             raise SymdynError(f"tree model: {where}: rotation is not a rotation matrix")
         if self.joint != FREE_FLYER and abs(np.linalg.norm(self.axis) - 1.0) > 1e-9:
             raise SymdynError(f"tree model: {where}: axis must be a unit vector")
-        mass = float(self.mass)
+        try:
+            mass = float(self.mass)
+        except (TypeError, ValueError):
+            mass = float("nan")
         if not np.isfinite(mass) or mass < 0:
             raise SymdynError(f"tree model: {where}: mass must be finite and >= 0")
         set_(self, "mass", mass)
@@ -170,6 +173,14 @@ class TreeModel:
         Named frames fixed on bodies.
     gravity : array (3,)
         The world's gravity (m/s^2).
+
+    Notes
+    -----
+    Any topological numbering works here; Pinocchio's algorithms (its CRBA's column
+    blocks) further assume a depth-first numbering (``topology.is_depth_first``), so a
+    model meant to be compared with or handed to Pinocchio should be numbered so.
+    Attributes computed on construction: ``topology``, ``nq``, ``nv`` and the first
+    configuration and velocity index of each body, ``q_index`` and ``v_index``.
     """
 
     bodies: tuple
@@ -178,6 +189,14 @@ class TreeModel:
 
     def __post_init__(self):
         bodies = tuple(self.bodies)
+        for item in bodies:
+            if not isinstance(item, TreeBody):
+                raise SymdynError(f"tree model: bodies must be TreeBody values, not "
+                                  f"{type(item).__name__}")
+        for item in self.frames:
+            if not isinstance(item, TreeFrame):
+                raise SymdynError(f"tree model: frames must be TreeFrame values, not "
+                                  f"{type(item).__name__}")
         object.__setattr__(self, "bodies", bodies)
         object.__setattr__(self, "frames", tuple(self.frames))
         object.__setattr__(self, "gravity", _frozen(self.gravity, (3,), "gravity"))
@@ -190,7 +209,8 @@ class TreeModel:
                 raise SymdynError(f"tree model: body {body.name!r}: a free flyer may only "
                                   f"be the joint of body 0, on the world")
         for frame in self.frames:
-            if not 0 <= frame.body < len(bodies):
+            if isinstance(frame.body, bool) or not isinstance(frame.body, (int, np.integer)) \
+                    or not 0 <= frame.body < len(bodies):
                 raise SymdynError(f"tree model: frame {frame.name!r}: no body {frame.body}")
         object.__setattr__(self, "topology", topology)
         q_index, v_index = [], []
@@ -217,7 +237,8 @@ class TreeModel:
                 if candidate.name == frame:
                     return index
             raise SymdynError(f"tree model: no frame named {frame!r}")
-        if not 0 <= frame < len(self.frames):
+        if isinstance(frame, bool) or not isinstance(frame, (int, np.integer)) \
+                or not 0 <= frame < len(self.frames):
             raise SymdynError(f"tree model: no frame {frame}")
         return int(frame)
 
