@@ -202,6 +202,7 @@ def compare_with_pinocchio(model, pin_model, frame_ids, q, v, a, tau):
     assert_close(tree.gravity(model, q), pin.computeGeneralizedGravity(pin_model, data, q), "g")
     assert_close(tree.forward_dynamics(model, q, v, tau),
                  pin.aba(pin_model, data, q, v, tau), "fd")
+    assert_close(tree.aba(model, q, v, tau), pin.aba(pin_model, data, q, v, tau), "aba")
     pin.framesForwardKinematics(pin_model, data, q)
     for (rotation, translation), frame_id in zip(tree.frame_placements(model, q), frame_ids):
         assert_close(rotation, data.oMf[frame_id].rotation, "frame rotation")
@@ -238,6 +239,9 @@ def check_properties(model, q, v, a):
     # tau = M a + h, and M's columns from the RNEA at unit accelerations without gravity
     assert_close(tree.rnea(model, q, v, a), mass_matrix @ a + tree.nonlinear_effects(model, q, v),
                  "tau = M a + h")
+    tau = tree.rnea(model, q, v, a)                  # both forward dynamics invert the RNEA
+    assert_close(tree.aba(model, q, v, tau), a, "aba(rnea(a)) = a", 1e-10)
+    assert_close(tree.forward_dynamics(model, q, v, tau), a, "fd(rnea(a)) = a", 1e-10)
     zero_gravity = TreeModel(model.bodies, model.frames, gravity=np.zeros(3))
     columns = np.column_stack([tree.rnea(zero_gravity, q, np.zeros(model.nv), unit)
                                for unit in np.eye(model.nv)])

@@ -441,6 +441,60 @@ def forward_dynamics(model: TreeModel, q, v, tau) -> np.ndarray:
     return np.linalg.solve(factor.T, np.linalg.solve(factor, rhs))
 
 
+def aba(model: TreeModel, q, v, tau) -> np.ndarray:
+    """Forward dynamics ``a`` (nv,) by Featherstone's articulated-body algorithm, an
+    independent route to :func:`forward_dynamics` (Pinocchio's ``aba``).
+
+    With ``X_i`` the motion transform from the parent to body ``i``: articulated inertias
+    ``I^A_i = I_i + sum_children X^T (I^A - U D^-1 U^T) X``, bias forces
+    ``p^A_i = v_i x* I_i v_i + sum_children X^T (p^A + I^a c + U D^-1 u)`` with
+    ``U = I^A S``, ``D = S^T U``, ``u = tau_i - S^T p^A`` and ``c = v_i x S qd_i``; then
+    outward ``a'_i = X_i a_parent + c_i``, ``qdd_i = D^-1 (u - U^T a'_i)``,
+    ``a_i = a'_i + S qdd_i`` from ``a_world = (-gravity, 0)``."""
+    tau = _check_vector(tau, model.nv, "tau")
+    zero = np.zeros(model.nv)
+    placements, velocities, _ = _velocities(model, q, v, zero, gravity=False)
+    v = np.asarray(v, dtype=float)
+    transforms = [_motion_transform_inverse(*placement) for placement in placements]
+    count = len(model.bodies)
+    articulated, bias, biases = [], [], []
+    for index, body in enumerate(model.bodies):
+        start = model.v_index[index]
+        inertia = body.spatial_inertia
+        velocity = velocities[index]
+        articulated.append(inertia.copy())
+        bias.append(_cross_force(velocity, inertia @ velocity))
+        biases.append(_cross_motion(velocity, body.motion_subspace @ v[start:start + body.nv]))
+    gains, pivots, residuals = [None] * count, [None] * count, [None] * count
+    for index in range(count - 1, -1, -1):
+        body = model.bodies[index]
+        start = model.v_index[index]
+        subspace = body.motion_subspace
+        gain = articulated[index] @ subspace
+        pivot = subspace.T @ gain
+        residual = tau[start:start + body.nv] - subspace.T @ bias[index]
+        gains[index], pivots[index], residuals[index] = gain, pivot, residual
+        if body.parent != WORLD:
+            solved_gain = np.linalg.solve(pivot, gain.T)             # D^-1 U^T
+            reduced = articulated[index] - gain @ solved_gain
+            reduced_bias = (bias[index] + reduced @ biases[index]
+                            + gain @ np.linalg.solve(pivot, residual))
+            transform = transforms[index]
+            articulated[body.parent] = articulated[body.parent] + transform.T @ reduced @ transform
+            bias[body.parent] = bias[body.parent] + transform.T @ reduced_bias
+    acceleration = np.zeros(model.nv)
+    base = np.concatenate([-model.gravity, np.zeros(3)])
+    body_accelerations = []
+    for index, body in enumerate(model.bodies):
+        start = model.v_index[index]
+        parent = base if body.parent == WORLD else body_accelerations[body.parent]
+        prime = transforms[index] @ parent + biases[index]
+        joint = np.linalg.solve(pivots[index], residuals[index] - gains[index].T @ prime)
+        acceleration[start:start + body.nv] = joint
+        body_accelerations.append(prime + body.motion_subspace @ joint)
+    return acceleration
+
+
 def kinetic_energy(model: TreeModel, q, v) -> float:
     """``T = 1/2 sum_i v_i^T I_i v_i`` (J) from the body velocities."""
     _, velocities, _ = _velocities(model, q, v, np.zeros(model.nv), gravity=False)
