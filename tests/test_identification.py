@@ -295,7 +295,7 @@ def test_identify_keeps_the_users_files(tmp_path):
     """-o . where the input robot.yaml lies, and an out/ the user wrote, are refused
     (exit 1, one line) as emit refuses a folder it did not write; a folder identify wrote
     is replaced."""
-    data = _noisy_scara_data(str(tmp_path))
+    _noisy_scara_data(str(tmp_path))
     source = symdyn.io.bundled_robot_path("scara").read_text()
     (tmp_path / "robot.yaml").write_text(source)
     done = _run(["identify", "robot.yaml", "data.csv", "-o", "."], tmp_path)

@@ -5,7 +5,6 @@ derivation, the emitted C and numba code and the numeric RNEA; the reader's erro
 CLI options, ``symdyn convert``, LaTeX and bench of a URDF robot."""
 import math
 import re
-import warnings
 from functools import lru_cache
 from pathlib import Path
 

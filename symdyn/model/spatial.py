@@ -87,8 +87,7 @@ def numeric_rotation_z(angle: float) -> np.ndarray:
 def numeric_rotation_about(axis, angle: float) -> np.ndarray:
     """The rotation by ``angle`` (rad) about the unit ``axis`` (3,), 3x3 float64
     (Rodrigues: R = I + sin(angle) [a]x + (1 - cos(angle)) [a]x^2)."""
-    x, y, z = axis
-    turn = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    turn = numeric_skew(axis)
     return np.eye(3) + np.sin(angle) * turn + (1.0 - np.cos(angle)) * (turn @ turn)
 
 
@@ -174,3 +173,19 @@ def rpy_from_rotation(rotation) -> tuple:
         return (roll, (sign * sympy.pi / 2).evalf(_DIGITS), sympy.Float(0))
     return (sympy.atan2(r[2, 1], r[2, 2]).evalf(_DIGITS), pitch,
             sympy.atan2(r[1, 0], r[0, 0]).evalf(_DIGITS))
+
+
+def numeric_skew(vector) -> np.ndarray:
+    """The 3x3 cross-product matrix ``[w]x`` with ``[w]x u = w x u``."""
+    x, y, z = vector
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def numeric_quaternion_rotation(quaternion) -> np.ndarray:
+    """The 3x3 rotation of the unit quaternion ``(x, y, z, w)`` (Pinocchio's and Eigen's
+    coefficient order, scalar last)."""
+    x, y, z, w = quaternion
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
