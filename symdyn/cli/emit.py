@@ -1,4 +1,5 @@
-"""``symdyn emit``: C and numba modules into OUTPUT/<name>/, with operation counts."""
+"""``symdyn emit``: C and numba modules (``--target all``), or a CasADi or JAX module, into
+OUTPUT/<name>/, with operation counts."""
 from __future__ import annotations
 
 import json
@@ -15,13 +16,14 @@ from .common import load_model, main, method_option, robot_options
 @click.argument("robot")
 @robot_options
 @click.option("--target", type=click.Choice([*BACKENDS, "all"]), default="all",
-              show_default=True)
+              show_default=True,
+              help="all: C and numba; casadi and jax are emitted when named.")
 @click.option("-o", "--output", "out_dir", default="generated", show_default=True,
               type=click.Path(file_okay=False), help="Folder; files go to OUTPUT/<name>/.")
 @method_option
 @click.option("--stats", is_flag=True, help="Print operation counts per function.")
 def emit(robot, target, out_dir, method, stats):
-    """Emit C and/or numba code for ROBOT into OUTPUT/<name>/."""
+    """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
     paths = emit_code(eom, target, out_dir)

@@ -18,7 +18,7 @@ from pathlib import Path
 from ..errors import SymdynError
 from ..files import replace_folder
 from ..programs.base_parameters import BaseParameters
-from .backends import BACKENDS
+from .backends import ALL_TARGETS, BACKENDS
 from .emission import OptimisedModule, manifest, render
 from .functions import FunctionSpec
 
@@ -99,7 +99,7 @@ def emit_base_regressor(base: BaseParameters, target: str = "c", out_dir="genera
     list of pathlib.Path
         The files written.
     """
-    targets = tuple(BACKENDS) if target == "all" else (target,)
+    targets = ALL_TARGETS if target == "all" else (target,)
     for item in targets:
         if item not in BACKENDS:
             raise SymdynError(f"unknown target {item!r}; expected {', '.join(BACKENDS)} "

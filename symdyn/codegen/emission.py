@@ -20,14 +20,15 @@ from .._version import __version__
 from ..errors import SymdynError
 from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
-from .backends import BACKENDS
+from .backends import ALL_TARGETS, BACKENDS
 from .blocked import blocked_context
 from .printers import print_block, slot_map
 from .templates import code_environment
 
 log = logging.getLogger(__name__)
 
-TARGETS = tuple(BACKENDS)
+#: What ``target="all"`` emits (C and numba); ``casadi`` and ``jax`` are emitted by name.
+TARGETS = ALL_TARGETS
 
 
 def preamble(template: str, robot_hash: str) -> str:
@@ -113,6 +114,16 @@ def _check_constants(function: str, block: Block) -> None:
                                   "double precision; check the robot's values")
 
 
+def _parts(outputs) -> list:
+    """The parts of a flat output as ``{name, shape, offset, size}``, in order."""
+    parts, offset = [], 0
+    for name, shape in outputs:
+        size = math.prod(shape)
+        parts.append({"name": name, "shape": tuple(shape), "offset": offset, "size": size})
+        offset += size
+    return parts
+
+
 def _function_context(spec, block: Block, backend, eom) -> dict:
     if len(spec.sizes) != len(spec.inputs):
         raise SymdynError(f"{spec.name}: one size per input expected")
@@ -125,6 +136,7 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
         "outputs": outputs, "batched": bool(spec.inputs), "sizes": list(spec.sizes),
         "epilogue": spec.epilogue, "status": spec.status, "calls": list(spec.calls),
         "has_params": has_params,
+        "parts": _parts(spec.outputs),
     }
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
     context["blocked"] = (blocked_context(block, backend, eom.input_symbols, spec.inputs)
@@ -135,7 +147,7 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
 def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> dict:
     """Render the files of one backend: ``{file name: text}`` (nothing is written)."""
     if target not in BACKENDS:
-        raise SymdynError(f"unknown target {target!r}; expected one of {', '.join(TARGETS)}")
+        raise SymdynError(f"unknown target {target!r}; expected one of {', '.join(BACKENDS)}")
     backend = BACKENDS[target]
     name = check_name(eom.robot.name)
     optimised = optimised or OptimisedModule(eom)
@@ -202,14 +214,17 @@ def render_all(eom, targets=TARGETS) -> dict:
 
 
 def emit(eom, target: str = "c", out_dir="generated") -> list:
-    """Render and write ``out_dir/<name>/`` for ``target`` ("c", "numba" or "all").
+    """Render and write ``out_dir/<name>/`` for ``target``: "c", "numba", "casadi", "jax",
+    a sequence of them, or "all" (C and numba, :data:`TARGETS`).
 
     All files are rendered first; they are then written into a staging folder beside the
     destination, which replaces the destination in one rename, so a failure leaves either
     the old folder or the new one, never a mix or a half-written file.  Files of the other
     backend already in the folder are rewritten from the same model, so that the folder
     never holds two robots (the manifest's sha256 of each file would refuse them anyway);
-    other files and subfolders are kept.  An existing ``out_dir/<name>`` that is not a
+    other files and subfolders are kept.  The manifest lists the files of C and numba
+    (written or not, as before the framework backends existed) and of every backend
+    written.  An existing ``out_dir/<name>`` that is not a
     folder symdyn wrote (no ``manifest.json``) is refused, not replaced.
 
     Returns
@@ -225,21 +240,21 @@ def emit(eom, target: str = "c", out_dir="generated") -> list:
     OutputError
         If the folder cannot be written or is not ours.
     """
-    targets = TARGETS if target == "all" else (target,)
+    targets = TARGETS if target == "all" else (
+        (target,) if isinstance(target, str) else tuple(target))
     for item in targets:
         if item not in BACKENDS:
             raise SymdynError(f"unknown target {item!r}; expected "
-                              f"{', '.join(TARGETS)} or all")
+                              f"{', '.join(BACKENDS)} or all")
     name = check_name(eom.robot.name)
     folder = Path(out_dir) / name
-    files = render_all(eom, TARGETS)
+    present = [item for item in BACKENDS
+               if any((folder / file).exists() for file in BACKENDS[item].file_names(name))]
+    rendered = [item for item in BACKENDS if item in (*TARGETS, *targets, *present)]
+    files = render_all(eom, rendered)
     wanted = {"manifest.json"}
-    for item in targets:
+    for item in (*targets, *present):
         wanted.update(BACKENDS[item].file_names(name))
-    for item in TARGETS:
-        other = BACKENDS[item].file_names(name)
-        if any((folder / file).exists() for file in other):
-            wanted.update(other)
     chosen = {file: text for file, text in files.items() if file in wanted}
     replace_folder(folder, chosen, marker="manifest.json")
     log.info("emitted %s into %s", ", ".join(sorted(chosen)), folder)

@@ -1,7 +1,9 @@
-"""``symdyn.runtime.load``: compile (C) or import (numba) a generated module and wrap it.
+"""``symdyn.runtime.load``: compile (C) or import (numba, casadi, jax) a generated module
+and wrap it.
 
 A leaf of the package: it imports numpy, ctypes and numba but neither SymPy nor jinja2 nor
-the symbolic side, so a controller that loads generated code stays light.
+the symbolic side, so a controller that loads generated code stays light; casadi and jax
+are imported only when their backend is loaded (:mod:`.frameworks`).
 
 >>> dyn = load("generated/puma560", backend="c")        # doctest: +SKIP
 >>> dyn.tau(q, dq, ddq)                                  # doctest: +SKIP
@@ -19,13 +21,17 @@ from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
 from .extension import accelerate, c_entry_points
 from .flags import runtime_flags, with_cpu_key
+from .frameworks import casadi_caller, jax_caller
 from .manifest import ManifestError, read_manifest, verify_sources
 from .numba_bridge import NumbaBridges
 from .numba_module import module_alias, numba_caller
 
 log = logging.getLogger(__name__)
 
+#: The compiled backends (what ``verify`` and ``simulate`` run on).
 BACKENDS = ("c", "numba")
+#: The framework backends: modules for CasADi and JAX (optional extras).
+FRAMEWORK_BACKENDS = {"casadi": casadi_caller, "jax": jax_caller}
 
 registry.register("manipulator", dynamics=Dynamics)
 registry.register("quadrotor", dynamics=QuadrotorDynamics)
@@ -60,7 +66,11 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
         A folder written by :func:`symdyn.emit` (``generated/puma560``), or a bundled robot
         name / robot file, which is derived and emitted into the cache on first use (that
         step imports the symbolic side).
-    backend : {"c", "numba"}
+    backend : {"c", "numba", "casadi", "jax"}
+        ``"casadi"`` and ``"jax"`` need those packages (``symdyn[casadi]``, ``symdyn[jax]``)
+        and a folder emitted with ``--target casadi`` / ``jax``; the module's own objects
+        are ``dyn.casadi_function(name)`` / ``dyn.jax_function(name)``, and the methods
+        (``dyn.fd(q, dq, tau)``, ...) evaluate them numerically.
     compiler : str, optional
         C compiler (default ``$CC`` or ``cc``).
     flags : tuple of str, optional
@@ -87,8 +97,9 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     CompilationError
         If the C code does not compile.
     """
-    if backend not in BACKENDS:
-        raise SymdynError(f"unknown backend {bounded_repr(backend)}; expected 'c' or 'numba'")
+    if backend not in BACKENDS and backend not in FRAMEWORK_BACKENDS:
+        raise SymdynError(f"unknown backend {bounded_repr(backend)}; expected one of "
+                          f"{', '.join((*BACKENDS, *FRAMEWORK_BACKENDS))}")
     given_flags = flags
     folder = _folder_of(path_or_name)
     manifest = read_manifest(folder)
@@ -105,14 +116,19 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
                                           check=lambda path: load_library(path, required))
         caller = c_caller(library, name, functions, bool(parameters))
         entry_points = c_entry_points(caller.library, name)
+    elif backend in FRAMEWORK_BACKENDS:
+        module, = verify_sources(folder, manifest, [f"{name}_{backend}.py"], backend)
+        caller = FRAMEWORK_BACKENDS[backend](module, functions)
+        entry_points = None
     else:
         module, = verify_sources(folder, manifest, [f"{name}_numba.py"], "numba")
         caller = numba_caller(module, functions)
         entry_points = NumbaBridges(module, module_alias(module), functions,
                                     len(parameters), (cache or cache_root()) / "numba"
                                     ).entry_points
-    caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,
-                        extension)
+    if entry_points is not None:
+        caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,
+                            extension)
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
     dynamics = kind(name, manifest["dof"], parameters, functions, backend, caller)
     dynamics._origin = {"restore": restore, "state": origin_of(
@@ -125,5 +141,5 @@ def restore(state: dict) -> Dynamics:
     return restore_dynamics(state, load)
 
 
-__all__ = ["BACKENDS", "DEFAULT_FLAGS", "Dynamics", "ManifestError", "QuadrotorDynamics",
+__all__ = ["BACKENDS", "DEFAULT_FLAGS", "FRAMEWORK_BACKENDS", "Dynamics", "ManifestError", "QuadrotorDynamics",
            "cache_root", "load", "restore"]

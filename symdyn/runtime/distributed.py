@@ -31,7 +31,8 @@ from ..errors import InputShapeError, SymdynError
 from ..files import write_atomic
 
 #: Files a backend needs from a generated folder, by pattern.
-BACKEND_FILES = {"c": ("{name}_dynamics.c", "{name}_dynamics.h"), "numba": ("{name}_numba.py",)}
+BACKEND_FILES = {"c": ("{name}_dynamics.c", "{name}_dynamics.h"), "numba": ("{name}_numba.py",),
+                 "casadi": ("{name}_casadi.py",), "jax": ("{name}_jax.py",)}
 
 _loaded: dict = {}
 _lock = threading.Lock()

@@ -92,7 +92,7 @@ class Dynamics:
     param_names : tuple of str
         Order of the ``params=`` vector (empty if the robot has no free parameters).
     backend : str
-        ``"c"`` or ``"numba"``.
+        ``"c"``, ``"numba"``, ``"casadi"`` or ``"jax"``.
     """
 
     def __init__(self, name, n, param_names, functions: dict, backend: str, caller):
@@ -162,6 +162,29 @@ class Dynamics:
     @property
     def function_names(self) -> tuple:
         return tuple(self._functions)
+
+    def casadi_function(self, function: str):
+        """The ``casadi.Function`` of generated ``function`` (a module loaded with
+        ``backend="casadi"``), built from SX: named inputs (``q``, ``dq``, ``ddq`` or
+        ``tau``, and ``params`` where the robot has free parameters) and outputs (one
+        named after the function, or the parts of a flat output, e.g. ``dfd``'s); it
+        accepts SX, MX and DM, so it goes inside an NLP, and ``.generate()`` writes C."""
+        return self._native("casadi", function)
+
+    def jax_function(self, function: str):
+        """The pure ``jax.numpy`` function of generated ``function`` (a module loaded
+        with ``backend="jax"``), not jitted: 1-D inputs in, an array of the function's
+        shape (a tuple of its parts) out; ``jax.jit``, ``jax.vmap``, ``jax.grad`` and
+        ``jax.jacfwd`` compose with it."""
+        return self._native("jax", function)
+
+    def _native(self, backend: str, function: str):
+        if self.backend != backend:
+            raise SymdynError(f"{self.name} was loaded with backend {self.backend!r}; load "
+                              f"it with backend={backend!r} for its {backend} functions")
+        if function not in self._functions:
+            raise SymdynError(f"{self.name} has no generated function {function!r}")
+        return self._caller.native(function)
 
     def _parameters(self, params):
         if not self.param_names and params is None:

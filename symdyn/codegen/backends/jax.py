@@ -1,0 +1,36 @@
+"""The JAX backend: a module of pure ``jax.numpy`` functions in float64, templates in
+``templates/jax``.
+
+Each function's straight-line program is printed as Python over JAX scalars
+(``jnp.sin(q[0])``), so ``jax.jit``, ``jax.vmap``, ``jax.grad`` and ``jax.jacfwd``
+compose with it and XLA sees the same operations as the C function.  The module sets
+``jax_enable_x64`` when imported.  Rendering needs no jax; only loading it does.
+"""
+from __future__ import annotations
+
+from .casadi import CasadiPrinter
+from .base import Backend
+
+
+class JaxPrinter(CasadiPrinter):
+    """Python over ``jax.numpy`` scalars, symbols mapped to slots (``q[0]``)."""
+
+    functions = {"sin": "jnp.sin", "cos": "jnp.cos", "tan": "jnp.tan", "exp": "jnp.exp",
+                 "log": "jnp.log", "sqrt": "jnp.sqrt", "atan2": "jnp.arctan2",
+                 "Abs": "jnp.abs", "sign": "jnp.sign"}
+
+
+class JaxBackend(Backend):
+    """Functions ``NAME(q, ..., params)`` returning a ``jax.Array`` of the function's shape
+    (a tuple of arrays for a flat output of several parts)."""
+
+    name = "jax"
+    templates = (("jax/module.py.jinja", "{name}_jax.py"),)
+
+    def printer(self, slots):
+        return JaxPrinter(slots)
+
+    def call_strings(self, inputs, sizes, size, has_params):
+        names = list(inputs) + (["params"] if has_params else [])
+        return {"signature": ", ".join(names), "arguments": ", ".join(names),
+                "batch_call": ", ".join(names)}
