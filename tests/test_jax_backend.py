@@ -1,0 +1,108 @@
+"""The jax backend: pure jax.numpy functions from the same programs as the C code; jit,
+vmap, grad and jacfwd compose with them, and JAX's derivatives agree with the emitted
+dtau and dfd."""
+import sys
+
+import numpy as np
+import pytest
+
+import symdyn
+from helpers import derived
+from symdyn.checks.backends import backend_checks
+
+jax = pytest.importorskip("jax")
+
+
+@pytest.fixture(scope="module")
+def emitted(tmp_path_factory):
+    """scara (friction), planar2r (free parameters) and crazyflie_x, C and jax."""
+    folder = tmp_path_factory.mktemp("jax")
+    for name in ("scara", "planar2r", "crazyflie_x"):
+        symdyn.emit(derived(name), ("c", "jax"), folder)
+    return folder
+
+
+def load(emitted, name, backend="jax"):
+    return symdyn.runtime.load(emitted / name, backend=backend)
+
+
+def states(n, count, seed):
+    generator = np.random.default_rng(seed)
+    return [generator.uniform(-1.5, 1.5, (count, n)) for _ in range(3)]
+
+
+PLANAR_PARAMETERS = np.array([0.1, 0.2, 9.81, 1.0, 0.8, 0.5, 0.4, 1.5, 1.2])
+
+
+def test_functions_agree_with_the_model(emitted):
+    dynamics = load(emitted, "scara")
+    assert dynamics.backend == "jax"
+    failed = [str(c) for c in backend_checks(derived("scara"), dynamics, count=4, seed=3)
+              if not c.passed]
+    assert not failed, failed
+
+
+def test_float64_and_jit_vmap_compose(emitted):
+    dynamics, reference = load(emitted, "scara"), load(emitted, "scara", "c")
+    tau = dynamics.jax_function("tau")
+    q, dq, ddq = states(3, 6, 1)
+    single = jax.jit(tau)(q[0], dq[0], ddq[0])
+    assert single.dtype == np.float64 and single.shape == (3,)
+    batch = jax.jit(jax.vmap(tau))(q, dq, ddq)
+    np.testing.assert_allclose(np.asarray(batch), reference.tau(q, dq, ddq), rtol=1e-13,
+                               atol=1e-12)
+    np.testing.assert_allclose(np.asarray(single), reference.tau(q[0], dq[0], ddq[0]),
+                               rtol=1e-13, atol=1e-12)
+
+
+def test_jax_derivatives_agree_with_the_emitted_dtau_and_dfd(emitted):
+    dynamics, reference = load(emitted, "scara"), load(emitted, "scara", "c")
+    tau, fd = dynamics.jax_function("tau"), dynamics.jax_function("fd")
+    by_jax_tau = jax.jit(jax.jacfwd(tau, argnums=(0, 1, 2)))
+    by_jax_fd = jax.jit(jax.jacrev(fd, argnums=(0, 1, 2)))
+    for q, dq, ddq in zip(*states(3, 3, 2)):
+        dtau_dq, dtau_dv = reference.dtau(q, dq, ddq)
+        jq, jv, ja = (np.asarray(x) for x in by_jax_tau(q, dq, ddq))
+        np.testing.assert_allclose(jq, dtau_dq, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(jv, dtau_dv, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(ja, reference.M(q), rtol=1e-12, atol=1e-12)
+        torque = reference.tau(q, dq, ddq)
+        analytic = reference.dfd(q, dq, torque)
+        for ours, theirs in zip(by_jax_fd(q, dq, torque), analytic):
+            np.testing.assert_allclose(np.asarray(ours), theirs, rtol=1e-10, atol=1e-10)
+        for ours, theirs in zip(dynamics.dfd(q, dq, torque), analytic):
+            np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-12)
+
+
+def test_grad_of_a_scalar_and_free_parameters(emitted):
+    planar, reference = load(emitted, "planar2r"), load(emitted, "planar2r", "c")
+    V = planar.jax_function("V")
+    q = np.array([0.3, -0.7])
+    gradient = jax.grad(lambda x, p: V(x, p)[0])(q, PLANAR_PARAMETERS)
+    np.testing.assert_allclose(np.asarray(gradient), reference.g(q, params=PLANAR_PARAMETERS),
+                               rtol=1e-12, atol=1e-12)
+    q, dq, ddq = states(2, 5, 3)
+    np.testing.assert_allclose(planar.fd(q, dq, ddq, params=PLANAR_PARAMETERS),
+                               reference.fd(q, dq, ddq, params=PLANAR_PARAMETERS),
+                               rtol=1e-12, atol=1e-12)
+
+
+def test_quadrotor_jacobians_and_clamped_rotors(emitted):
+    dynamics, reference = load(emitted, "crazyflie_x"), load(emitted, "crazyflie_x", "c")
+    generator = np.random.default_rng(4)
+    x, u = generator.uniform(-0.5, 0.5, 12), generator.uniform(1500, 2500, 4)
+    A, B = reference.linearize(x, u)
+    by_jax = jax.jacfwd(dynamics.jax_function("f"), argnums=(0, 1))(x, u)
+    np.testing.assert_allclose(np.asarray(by_jax[0]), A, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(np.asarray(by_jax[1]), B, rtol=1e-10, atol=1e-10)
+    for wrench in ([0.3, 0.05, 0.0, 0.0], [-0.1, 0.0, 0.0, 0.0]):
+        ours, clamped = dynamics.rotor_speeds(np.array(wrench))
+        theirs, expected = reference.rotor_speeds(np.array(wrench))
+        np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=1e-9)
+        assert clamped == expected
+
+
+def test_a_missing_jax_is_one_clear_error(emitted, monkeypatch):
+    monkeypatch.setitem(sys.modules, "jax", None)
+    with pytest.raises(symdyn.SymdynError, match=r"pip install 'symdyn\[jax\]'"):
+        symdyn.runtime.load(emitted / "scara", backend="jax")
