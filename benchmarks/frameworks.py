@@ -1,0 +1,266 @@
+"""symdyn inside CasADi and JAX, side by side with adam-robotics (and casadi-kin-dyn where
+it installs), on the UR5 and the Panda from the same URDF.
+
+    python benchmarks/frameworks.py [--robots ur5 panda] [--states 10000] [--repeat 3]
+                                    [--trajopt-intervals 20] [--json FILE]
+
+Needs ``pip install 'symdyn[bench,casadi,jax]' adam-robotics==0.5.0 liecasadi`` and gcc.
+Measured, for each robot:
+
+* CasADi, per evaluation of M, tau (inverse dynamics), fd (forward dynamics) and the
+  Jacobian of fd with respect to (q, dq, tau): in CasADi's virtual machine (a
+  ``Function.map`` over 1000 states, serial, divided by 1000: the VM's own time, no Python),
+  one call from Python with numpy arrays, and after ``generate()`` + ``gcc -O3`` (the
+  library loaded with ``casadi.external`` and timed the same way); ``n_nodes()`` of each.
+  symdyn's Jacobian row is CasADi's AD of symdyn's fd; ``dfd`` (symdyn's analytic
+  derivatives) is listed as a row of its own.
+* JAX, symdyn's functions jitted: one state (a call from Python, dispatch included) and
+  ``jax.vmap`` over ``--states`` states, per state; beside them symdyn's C blocked batch
+  (``dyn.fd(Q, DQ, TAU)`` of the C module) per state.  adam's JAX backend is tried.
+* The IPOPT solve of ``examples/trajopt_arm.py`` (UR5) with symdyn's fd and with adam's.
+
+adam's functions are floating-base ones (base pose H, base velocity); they are wrapped as
+fixed-base functions of the joints by calling them with H = I and zero base velocity
+inside an SX Function (CasADi folds the constants), M and h taken at the joint block;
+adam's ``aba_fun`` is the floating-base ABA (its base accelerates), so its fixed-base fd
+is ``casadi.solve(M, tau - h)`` on those (SX, symbolic QR) and its tau is ``M ddq + h``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import symdyn
+
+ROOT = Path(__file__).resolve().parent.parent
+URDFS = {"ur5": (ROOT / "tests/data/urdf/ur5_robot.urdf", "tool0"),
+         "panda": (ROOT / "tests/data/urdf/panda.urdf", "panda_hand")}
+GRAVITY = 9.81
+
+
+def symdyn_folder(robot: str, work: Path) -> Path:
+    """The robot's URDF emitted for C, casadi and jax (kept in ``work`` between runs)."""
+    path, tip = URDFS[robot]
+    model = symdyn.load_robot(path, tip=tip)
+    folder = work / model.name
+    if not (folder / f"{model.name}_casadi.py").is_file():
+        symdyn.emit(symdyn.derive(model), ("c", "casadi", "jax"), work)
+    return folder
+
+
+def joint_names(folder: Path) -> list:
+    return [joint["name"] for joint in json.loads((folder / "manifest.json").read_text())["joints"]]
+
+
+def adam_functions(robot: str, joints: list):
+    """adam's M(q), tau(q, dq, ddq), fd(q, dq, tau) as fixed-base SX Functions."""
+    import casadi
+    from adam.casadi import KinDynComputations
+
+    path, _ = URDFS[robot]
+    computations = KinDynComputations(str(path), joints,
+                                      gravity=np.array([0, 0, -GRAVITY, 0, 0, 0]))
+    n = len(joints)
+    mass, bias = computations.mass_matrix_fun(), computations.bias_force_fun()
+    q, dq, a = (casadi.SX.sym(name, n) for name in ("q", "dq", "ddq"))
+    identity, still = casadi.SX.eye(4), casadi.SX.zeros(6)
+    M = mass(identity, q)[6:, 6:]
+    h = bias(identity, q, still, dq)[6:]
+    return {"M": casadi.Function("M", [q], [M]),
+            "tau": casadi.Function("tau", [q, dq, a], [casadi.mtimes(M, a) + h]),
+            "fd": casadi.Function("fd", [q, dq, a], [casadi.solve(M, a - h)])}
+
+
+def jacobian_of(fd):
+    """CasADi's AD of fd(q, dq, tau) with respect to all three, one (n, 3n) output."""
+    import casadi
+    n = fd.size1_in(0)
+    q, dq, tau = (casadi.SX.sym(name, n) for name in ("q", "dq", "tau"))
+    return casadi.Function("J", [q, dq, tau], [casadi.jacobian(fd(q, dq, tau),
+                                                               casadi.vertcat(q, dq, tau))])
+
+
+def best_of(repeat: int, run) -> float:
+    """Least seconds of ``repeat`` runs of ``run()``."""
+    times = []
+    for _ in range(repeat):
+        begin = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - begin)
+    return min(times)
+
+
+def casadi_timings(function, arguments, repeat: int, work: Path) -> dict:
+    """Per evaluation, in microseconds: in the VM (map over 1000 states), from Python,
+    and compiled by gcc -O3."""
+    import casadi
+    count = 1000
+    columns = [np.tile(np.asarray(a, dtype=float).reshape(-1, 1), (1, count)) for a in arguments]
+    mapped = function.map(count)
+    vm = best_of(repeat, lambda: mapped.call(columns)) / count
+    calls = 200
+    python = best_of(repeat, lambda: [function.call(arguments) for _ in range(calls)]) / calls
+    source = work / f"{function.name()}_{abs(hash(function.serialize())) % 10**8}.c"
+    generated = function.generate(source.name)
+    Path(generated).replace(source)
+    library = source.with_suffix(".so")
+    subprocess.run(["gcc", "-O3", "-march=native", "-fPIC", "-shared", str(source), "-o",
+                    str(library), "-lm"], check=True, capture_output=True, timeout=1200)
+    compiled = casadi.external(function.name(), str(library)).map(count)
+    native = best_of(repeat, lambda: compiled.call(columns)) / count
+    return {"vm_us": vm * 1e6, "python_us": python * 1e6, "compiled_us": native * 1e6,
+            "n_nodes": function.n_nodes()}
+
+
+def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
+    ours = symdyn.runtime.load(folder, backend="casadi")
+    n = ours.n
+    generator = np.random.default_rng(1)
+    q, dq, ddq = generator.uniform(-1, 1, (3, n))
+    reference = symdyn.runtime.load(folder, backend="c")
+    tau = reference.tau(q, dq, ddq)
+    symdyn_functions = {name: ours.casadi_function(name) for name in ("M", "tau", "fd")}
+    symdyn_functions["J_fd"] = jacobian_of(symdyn_functions["fd"])
+    symdyn_functions["dfd"] = ours.casadi_function("dfd")
+    libraries = {"symdyn": symdyn_functions}
+    try:
+        peer = adam_functions(robot, joint_names(folder))
+        peer["J_fd"] = jacobian_of(peer["fd"])
+        libraries["adam"] = peer
+        agreement = {name: float(np.abs(np.array(peer[name].call(args)[0]).reshape(-1)
+                                        - reference.call(name, *args).reshape(-1)).max())
+                     for name, args in (("M", [q]), ("tau", [q, dq, ddq]), ("fd", [q, dq, tau]))}
+    except Exception as error:                     # a peer that does not run: say why
+        agreement = {"error": f"{type(error).__name__}: {error}"}
+    inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau],
+              "dfd": [q, dq, tau]}
+    rows = {}
+    for library, functions in libraries.items():
+        for name, function in functions.items():
+            rows[f"{library} {name}"] = casadi_timings(function, inputs[name], repeat, work)
+    return {"rows": rows, "adam_agreement": agreement}
+
+
+def jax_table(folder: Path, states: int, repeat: int) -> dict:
+    import jax
+    ours = symdyn.runtime.load(folder, backend="jax")
+    c_module = symdyn.runtime.load(folder, backend="c")
+    n = ours.n
+    generator = np.random.default_rng(2)
+    Q, DQ, DDQ = generator.uniform(-1, 1, (3, states, n))
+    TAU = c_module.tau(Q, DQ, DDQ)
+    rows = {}
+    for name, inputs in (("M", (Q,)), ("tau", (Q, DQ, DDQ)), ("fd", (Q, DQ, TAU)),
+                         ("dfd", (Q, DQ, TAU))):
+        pure = ours.jax_function(name)
+        single = jax.jit(pure)
+        batch = jax.jit(jax.vmap(pure))
+        one = [x[0] for x in inputs]
+        jax.block_until_ready(single(*one))
+        jax.block_until_ready(batch(*inputs))
+        calls = 200
+        single_us = best_of(repeat, lambda: [jax.block_until_ready(single(*one))
+                                             for _ in range(calls)]) / calls * 1e6
+        batch_ns = best_of(repeat, lambda: jax.block_until_ready(batch(*inputs))) / states * 1e9
+        c_ns = best_of(repeat, lambda: c_module.call(name, *inputs)) / states * 1e9
+        rows[name] = {"jax_single_us": single_us, "jax_vmap_ns_per_state": batch_ns,
+                      "c_blocked_ns_per_state": c_ns}
+    return rows
+
+
+def adam_jax_status(robot: str, joints: list) -> str:
+    """Whether adam's JAX backend runs here (it did not on jax 0.10)."""
+    try:
+        from adam.jax import KinDynComputations
+        path, _ = URDFS[robot]
+        computations = KinDynComputations(str(path), joints)
+        computations.mass_matrix(np.eye(4), np.zeros(len(joints)))
+        return "runs"
+    except Exception as error:
+        return f"fails: {type(error).__name__}: {str(error).splitlines()[0][:160]}"
+
+
+def trajopt_times(intervals: int, work: Path) -> dict:
+    """IPOPT on examples/trajopt_arm.py (UR5, the bundled ur5_urdf: the same URDF) with
+    symdyn's fd and with adam's."""
+    sys.path.insert(0, str(ROOT / "examples"))
+    import trajopt_arm
+    results = {"symdyn": trajopt_arm.solve("ur5_urdf", intervals=intervals)}
+    try:
+        peer = adam_functions("ur5", joint_names(symdyn_folder("ur5", work)))["fd"]
+        results["adam"] = trajopt_arm.solve("ur5_urdf", intervals=intervals, backend_fd=peer)
+    except Exception as error:
+        results["adam"] = {"error": f"{type(error).__name__}: {error}"}
+    return {library: ({key: result[key] for key in ("seconds", "ipopt_seconds", "iterations",
+                                                    "status", "cost", "end_position_error")}
+                      if "error" not in result else result)
+            for library, result in results.items()}
+
+
+def casadi_kin_dyn_status() -> str:
+    try:
+        import casadi_kin_dyn  # noqa: F401
+        return "installed (not timed here)"
+    except ImportError:
+        return "not installed: `pip install casadi-kin-dyn` finds no distribution"
+
+
+def report(results: dict) -> str:
+    lines = []
+    for robot, tables in results["robots"].items():
+        lines.append(f"## {robot}: CasADi, per evaluation (us); n_nodes")
+        lines.append(f"{'function':<16s}{'VM':>9s}{'Python':>9s}{'gcc -O3':>9s}{'n_nodes':>9s}")
+        for row, values in tables["casadi"]["rows"].items():
+            lines.append(f"{row:<16s}{values['vm_us']:>9.2f}{values['python_us']:>9.2f}"
+                         f"{values['compiled_us']:>9.3f}{values['n_nodes']:>9d}")
+        lines.append(f"adam vs symdyn's C (max abs difference): {tables['casadi']['adam_agreement']}")
+        lines.append(f"## {robot}: JAX (jit) vs C blocked batch; adam JAX: {tables['adam_jax']}")
+        lines.append(f"{'function':<10s}{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}")
+        for name, values in tables["jax"].items():
+            lines.append(f"{name:<10s}{values['jax_single_us']:>11.2f}"
+                         f"{values['jax_vmap_ns_per_state']:>15.1f}"
+                         f"{values['c_blocked_ns_per_state']:>12.1f}")
+    if "trajopt" in results:
+        lines.append("## IPOPT, examples/trajopt_arm.py (ur5_urdf)")
+        for library, values in results["trajopt"].items():
+            lines.append(f"{library:<8s}{values}")
+    lines.append(f"casadi-kin-dyn: {results['casadi_kin_dyn']}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robots", nargs="+", default=["ur5", "panda"], choices=list(URDFS))
+    parser.add_argument("--states", type=int, default=10_000)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--trajopt-intervals", type=int, default=20,
+                        help="0: skip the IPOPT comparison")
+    parser.add_argument("--work", default=str(Path(tempfile.gettempdir()) / "symdyn-frameworks"))
+    parser.add_argument("--json", default=None)
+    arguments = parser.parse_args(argv)
+    work = Path(arguments.work)
+    work.mkdir(parents=True, exist_ok=True)
+    results = {"robots": {}, "casadi_kin_dyn": casadi_kin_dyn_status()}
+    for robot in arguments.robots:
+        folder = symdyn_folder(robot, work)
+        results["robots"][robot] = {
+            "casadi": casadi_table(robot, folder, arguments.repeat, work),
+            "jax": jax_table(folder, arguments.states, arguments.repeat),
+            "adam_jax": adam_jax_status(robot, joint_names(folder))}
+    if arguments.trajopt_intervals:
+        results["trajopt"] = trajopt_times(arguments.trajopt_intervals, work)
+    print(report(results))
+    if arguments.json:
+        Path(arguments.json).write_text(json.dumps(results, indent=1, default=str))
+    return results
+
+
+if __name__ == "__main__":
+    main()
