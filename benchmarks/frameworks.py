@@ -176,15 +176,19 @@ def jax_table(folder: Path, states: int, repeat: int) -> dict:
 
 
 def adam_jax_status(robot: str, joints: list) -> str:
-    """Whether adam's JAX backend runs here (it did not on jax 0.10)."""
+    """Whether adam's JAX backend runs here jitted (on jax 0.10 it fails inside jit: the
+    sharding API it calls changed)."""
     try:
+        import jax
         from adam.jax import KinDynComputations
         path, _ = URDFS[robot]
         computations = KinDynComputations(str(path), joints)
-        computations.mass_matrix(np.eye(4), np.zeros(len(joints)))
-        return "runs"
+        identity = np.eye(4)
+        mass = jax.jit(lambda q: computations.mass_matrix(identity, q))
+        jax.block_until_ready(mass(np.zeros(len(joints))))
+        return "runs jitted (not timed here)"
     except Exception as error:
-        return f"fails: {type(error).__name__}: {str(error).splitlines()[0][:160]}"
+        return f"fails under jax.jit: {type(error).__name__}: {str(error).splitlines()[0][:120]}"
 
 
 def trajopt_times(intervals: int, work: Path) -> dict:

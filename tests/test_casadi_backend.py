@@ -208,3 +208,17 @@ def test_native_functions_belong_to_their_backend(emitted):
         load(emitted, "scara", "c").casadi_function("fd")
     with pytest.raises(symdyn.SymdynError, match="no generated function"):
         load(emitted, "scara").casadi_function("nothing")
+
+
+def test_the_command_line_emits_casadi_and_refuses_unknown_targets(tmp_path):
+    from click.testing import CliRunner
+    from symdyn.cli import main
+    result = CliRunner().invoke(main, ["emit", "planar2r", "--target", "casadi", "-o",
+                                       str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "planar2r" / "planar2r_casadi.py").is_file()
+    assert not (tmp_path / "planar2r" / "planar2r_dynamics.c").exists()
+    assert load(tmp_path, "planar2r").casadi_function("M").name_in() == ["q", "params"]
+    result = CliRunner().invoke(main, ["emit", "planar2r", "--target", "fortran", "-o",
+                                       str(tmp_path)])
+    assert result.exit_code == 2

@@ -7,7 +7,7 @@ import json
 
 import click
 
-from ..codegen.backends import BACKENDS
+from ..codegen.backends import ALL_TARGETS
 from ..codegen.base_regressor import base_parameters_document, emit_base_regressor
 from ..programs.base_parameters import RANK_TOLERANCE, base_parameters
 from .common import load_model, main, robot_options
@@ -31,7 +31,7 @@ def column_options(function):
 @column_options
 @click.option("-o", "--output", "out_dir", type=click.Path(file_okay=False),
               help="Emit Y_b (and Y) into OUTPUT/<name>_regressor/.")
-@click.option("--target", type=click.Choice([*BACKENDS, "all"]), default="all",
+@click.option("--target", type=click.Choice([*ALL_TARGETS, "all"]), default="all",
               show_default=True)
 @click.option("--json", "as_json", is_flag=True, help="Print the base parameters as JSON.")
 def regressor(robot, rotor, friction, offset, out_dir, target, as_json):
