@@ -16,7 +16,8 @@ Measured, for each robot:
   derivatives) is listed as a row of its own.
 * JAX, symdyn's functions jitted: one state (a call from Python, dispatch included) and
   ``jax.vmap`` over ``--states`` states, per state; beside them symdyn's C blocked batch
-  (``dyn.fd(Q, DQ, TAU)`` of the C module) per state.  adam's JAX backend is tried.
+  (``dyn.fd(Q, DQ, TAU)`` of the C module) per state; adam's JAX functions the same way
+  (fixed-base as below, fd by ``jnp.linalg.solve``) where they run.
 * The IPOPT solve of ``examples/trajopt_arm.py`` (UR5) with symdyn's fd and with adam's.
 
 adam's functions are floating-base ones (base pose H, base velocity); they are wrapped as
@@ -175,20 +176,62 @@ def jax_table(folder: Path, states: int, repeat: int) -> dict:
     return rows
 
 
-def adam_jax_status(robot: str, joints: list) -> str:
-    """Whether adam's JAX backend runs here jitted (on jax 0.10 it fails inside jit: the
-    sharding API it calls changed)."""
+def adam_jax_functions(robot: str, joints: list) -> dict:
+    """adam's JAX M(q), tau(q, dq, ddq), fd(q, dq, tau), fixed-base as for CasADi.
+
+    On jax 0.10 adam 0.5.0 fails inside jit wherever it converts a jax array
+    (``asarray(..., device=)``: 'SingleDeviceSharding' object has no attribute 'spec'), so
+    H = I is a numpy constant and gravity is adam's default (9.80665 m/s^2: tau and fd then
+    differ from symdyn's 9.81 by that, M does not)."""
+    import jax.numpy as jnp
+    from adam.jax import KinDynComputations
+
+    path, _ = URDFS[robot]
+    computations = KinDynComputations(str(path), joints)
+    identity, still = np.eye(4), np.zeros(6)
+
+    def mass(q):
+        return computations.mass_matrix(identity, q)[6:, 6:]
+
+    def bias(q, dq):
+        return computations.bias_force(identity, q, still, dq)[6:]
+
+    return {"M": mass,
+            "tau": lambda q, dq, a: mass(q) @ a + bias(q, dq),
+            "fd": lambda q, dq, tau: jnp.linalg.solve(mass(q), tau - bias(q, dq))}
+
+
+def adam_jax_table(robot: str, folder: Path, states: int, repeat: int) -> dict:
+    """adam's JAX functions jitted, single and vmapped, as :func:`jax_table`; or why they
+    do not run."""
+    import jax
+    jax.config.update("jax_enable_x64", True)          # as symdyn's modules do
+    c_module = symdyn.runtime.load(folder, backend="c")
+    n = c_module.n
+    generator = np.random.default_rng(2)
+    Q, DQ, DDQ = generator.uniform(-1, 1, (3, states, n))
+    TAU = c_module.tau(Q, DQ, DDQ)
     try:
-        import jax
-        from adam.jax import KinDynComputations
-        path, _ = URDFS[robot]
-        computations = KinDynComputations(str(path), joints)
-        identity = np.eye(4)
-        mass = jax.jit(lambda q: computations.mass_matrix(identity, q))
-        jax.block_until_ready(mass(np.zeros(len(joints))))
-        return "runs jitted (not timed here)"
+        functions = adam_jax_functions(robot, joint_names(folder))
+        rows = {}
+        for name, inputs in (("M", (Q,)), ("tau", (Q, DQ, DDQ)), ("fd", (Q, DQ, TAU))):
+            single, batch = jax.jit(functions[name]), jax.jit(jax.vmap(functions[name]))
+            one = [x[0] for x in inputs]
+            error = np.abs(np.asarray(single(*one)) - c_module.call(name, *one)).max()
+            calls = 200
+            single_us = best_of(repeat, lambda: [jax.block_until_ready(single(*one))
+                                                 for _ in range(calls)]) / calls * 1e6
+            try:
+                jax.block_until_ready(batch(*inputs))
+                batch_ns = best_of(repeat, lambda: jax.block_until_ready(batch(*inputs))) \
+                    / states * 1e9
+            except Exception as failure:              # adam 0.5.0 on jax 0.10 under vmap
+                batch_ns = f"fails: {type(failure).__name__}: {str(failure)[:80]}"
+            rows[name] = {"jax_single_us": single_us, "jax_vmap_ns_per_state": batch_ns,
+                          "max_difference_from_symdyn": float(error)}
+        return rows
     except Exception as error:
-        return f"fails under jax.jit: {type(error).__name__}: {str(error).splitlines()[0][:120]}"
+        return {"error": f"{type(error).__name__}: {str(error).splitlines()[0][:160]}"}
 
 
 def trajopt_times(intervals: int, work: Path) -> dict:
@@ -225,12 +268,21 @@ def report(results: dict) -> str:
             lines.append(f"{row:<16s}{values['vm_us']:>9.2f}{values['python_us']:>9.2f}"
                          f"{values['compiled_us']:>9.3f}{values['n_nodes']:>9d}")
         lines.append(f"adam vs symdyn's C (max abs difference): {tables['casadi']['adam_agreement']}")
-        lines.append(f"## {robot}: JAX (jit) vs C blocked batch; adam JAX: {tables['adam_jax']}")
-        lines.append(f"{'function':<10s}{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}")
+        lines.append(f"## {robot}: JAX (jit) vs C blocked batch")
+        lines.append(f"{'function':<16s}{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}")
         for name, values in tables["jax"].items():
-            lines.append(f"{name:<10s}{values['jax_single_us']:>11.2f}"
+            lines.append(f"{'symdyn ' + name:<16s}{values['jax_single_us']:>11.2f}"
                          f"{values['jax_vmap_ns_per_state']:>15.1f}"
                          f"{values['c_blocked_ns_per_state']:>12.1f}")
+        if "error" in tables["adam_jax"]:
+            lines.append(f"adam JAX: {tables['adam_jax']['error']}")
+        else:
+            for name, values in tables["adam_jax"].items():
+                batch = values["jax_vmap_ns_per_state"]
+                batch = f"{batch:>15.1f}" if isinstance(batch, float) else f"  vmap {batch}"
+                lines.append(f"{'adam ' + name:<16s}{values['jax_single_us']:>11.2f}{batch}"
+                             f"  (max |adam - symdyn| "
+                             f"{values['max_difference_from_symdyn']:.1e})")
     if "trajopt" in results:
         lines.append("## IPOPT, examples/trajopt_arm.py (ur5_urdf)")
         for library, values in results["trajopt"].items():
@@ -257,7 +309,7 @@ def main(argv=None) -> dict:
         results["robots"][robot] = {
             "casadi": casadi_table(robot, folder, arguments.repeat, work),
             "jax": jax_table(folder, arguments.states, arguments.repeat),
-            "adam_jax": adam_jax_status(robot, joint_names(folder))}
+            "adam_jax": adam_jax_table(robot, folder, arguments.states, arguments.repeat)}
     if arguments.trajopt_intervals:
         results["trajopt"] = trajopt_times(arguments.trajopt_intervals, work)
     print(report(results))
