@@ -17,8 +17,9 @@ The bundled Panda's file (DH and Gaz et al.'s identified inertias) has no limits
 ``--robot panda`` the Franka Emika datasheet's are used ("Robot and interface
 specifications": effort 87 N m for joints 1-4 and 12 N m for 5-7; velocity 2.175 rad/s for
 1-4 and 2.61 rad/s for 5-7); its wrist inertias are small (the smallest eigenvalue of M is
-about 0.004 kg m^2), so it needs more intervals and substeps for the discrete solution to
-hold under a fine simulation (try ``--intervals 40 --substeps 8``).
+about 0.004 kg m^2), so the discrete solution holds under a fine simulation only with
+short steps: with 20 intervals and 4 substeps over 1.5 s the C module's simulation ends
+0.03 rad from the goal, with 40 intervals and 1 substep 3 rad.
 
 The check integrates the optimal torques with the C module's ``fd`` (RK4 with eight times
 the substeps of the problem) and reports how far the end state lies from the goal.
