@@ -4,7 +4,7 @@ it installs), on the UR5 and the Panda from the same URDF.
     python benchmarks/frameworks.py [--robots ur5 panda] [--states 10000] [--repeat 3]
                                     [--trajopt-intervals 20] [--json FILE]
 
-Needs ``pip install 'symdyn[bench,casadi,jax]' adam-robotics==0.5.0 liecasadi`` and gcc.
+Needs ``pip install 'symdyn[bench]'`` (casadi, jax, adam-robotics 0.5.0, liecasadi) and gcc.
 Measured, for each robot:
 
 * CasADi, per evaluation of M, tau (inverse dynamics), fd (forward dynamics) and the
