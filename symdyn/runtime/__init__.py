@@ -1,7 +1,9 @@
-"""``symdyn.runtime.load``: compile (C) or import (numba) a generated module and wrap it.
+"""``symdyn.runtime.load``: compile (C) or import (numba, casadi, jax) a generated module
+and wrap it.
 
 A leaf of the package: it imports numpy, ctypes and numba but neither SymPy nor jinja2 nor
-the symbolic side, so a controller that loads generated code stays light.
+the symbolic side, so a controller that loads generated code stays light; casadi and jax
+are imported only when their backend is loaded (:mod:`.frameworks`).
 
 >>> dyn = load("generated/puma560", backend="c")        # doctest: +SKIP
 >>> dyn.tau(q, dq, ddq)                                  # doctest: +SKIP
@@ -21,13 +23,17 @@ from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
 from .extension import accelerate, c_entry_points
 from .flags import runtime_flags, with_cpu_key
+from .frameworks import FRAMEWORK_CALLERS
 from .manifest import ManifestError, check_manifest_digest, read_manifest, target_files
 from .numba_bridge import NumbaBridges
 from .numba_module import NumbaCaller, import_module_file, module_alias
 
 log = logging.getLogger(__name__)
 
+#: The compiled backends (what ``verify`` and ``simulate`` run on).
 BACKENDS = ("c", "numba")
+#: The framework backends: modules for CasADi and JAX (optional extras).
+FRAMEWORK_BACKENDS = tuple(FRAMEWORK_CALLERS)
 
 registry.register("manipulator", dynamics=Dynamics)
 registry.register("quadrotor", dynamics=QuadrotorDynamics)
@@ -62,7 +68,11 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
         A folder written by :func:`symdyn.emit` (``generated/puma560``), or a bundled robot
         name / robot file, which is derived and emitted into the cache on first use (that
         step imports the symbolic side).
-    backend : {"c", "numba"}
+    backend : {"c", "numba", "casadi", "jax"}
+        ``"casadi"`` and ``"jax"`` need those packages (``symdyn[casadi]``, ``symdyn[jax]``)
+        and a folder emitted with ``--target casadi`` / ``jax``; the module's own objects
+        are ``dyn.casadi_function(name)`` / ``dyn.jax_function(name)``, and the methods
+        (``dyn.fd(q, dq, tau)``, ...) evaluate them numerically.
     compiler : str, optional
         C compiler (default ``$CC`` or ``cc``).
     flags : tuple of str, optional
@@ -89,18 +99,22 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     CompilationError
         If the C code does not compile.
     """
-    if backend not in BACKENDS:
-        raise SymdynError(f"unknown backend {bounded_repr(backend)}; expected 'c' or 'numba'")
+    if backend not in BACKENDS and backend not in FRAMEWORK_BACKENDS:
+        raise SymdynError(f"unknown backend {bounded_repr(backend)}; expected one of "
+                          f"{', '.join((*BACKENDS, *FRAMEWORK_BACKENDS))}")
     folder = _folder_of(path_or_name)
     manifest = read_manifest(folder)
     cache = Path(cache_dir) if cache_dir else None
     if backend == "c":
         caller, entry_points = _load_library(folder, manifest, compiler, flags, cache)
+    elif backend in FRAMEWORK_CALLERS:
+        caller, entry_points = _import_framework_module(folder, manifest, backend), None
     else:
         caller, entry_points = _import_numba_module(folder, manifest, cache)
     functions, parameters = manifest["functions"], manifest["parameters"]
-    caller = accelerate(caller, functions, len(parameters), entry_points, compiler, cache,
-                        extension)
+    if entry_points is not None:
+        caller = accelerate(caller, functions, len(parameters), entry_points, compiler,
+                            cache, extension)
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
     dynamics = kind(manifest["robot"], manifest["dof"], parameters, functions, backend, caller)
     dynamics._origin = {"restore": restore, "state": origin_of(
@@ -134,6 +148,16 @@ def _import_numba_module(folder: Path, manifest: dict, cache):
     bridges = NumbaBridges(path, module_alias(path), functions, len(manifest["parameters"]),
                            (cache or cache_root()) / "numba")
     return NumbaCaller(module, functions), bridges.entry_points
+
+
+def _import_framework_module(folder: Path, manifest: dict, backend: str):
+    """The caller of the folder's CasADi or JAX module (:mod:`.frameworks`), imported once
+    its manifest is known to describe it."""
+    path = target_files(folder, manifest, backend)[0]
+    caller = FRAMEWORK_CALLERS[backend](path, manifest["functions"])
+    check_manifest_digest(folder, manifest, getattr(caller.module, "MANIFEST_DIGEST", None),
+                          f"the module {path.name}")
+    return caller
 
 
 def import_numba_module(folder, manifest: dict | None = None):
@@ -174,5 +198,5 @@ def restore(state: dict) -> Dynamics:
     return restore_dynamics(state, load)
 
 
-__all__ = ["BACKENDS", "Caller", "DEFAULT_FLAGS", "Dynamics", "ManifestError",
+__all__ = ["BACKENDS", "Caller", "DEFAULT_FLAGS", "Dynamics", "FRAMEWORK_BACKENDS", "ManifestError",
            "QuadrotorDynamics", "cache_root", "import_numba_module", "load", "restore"]
