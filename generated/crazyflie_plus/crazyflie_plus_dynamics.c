@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char crazyflie_plus_manifest_digest[65] = "7428b2626c7e44628d9933966595c09b651a75f6454b14b7fabc09b799a75f7f";
+const char crazyflie_plus_manifest_digest[65] = "4ecba17f25f75910e1ead9d483d3f7c014d7b77270dc46ade6d870757408c283";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "f": (12,), "df": (192,), "A_hover": (12, 12), "B_hover": (12, 4), "mixer": (4,), "rotor_speeds": (4,), "hover": (4,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "7428b2626c7e44628d9933966595c09b651a75f6454b14b7fabc09b799a75f7f"
+MANIFEST_DIGEST = "4ecba17f25f75910e1ead9d483d3f7c014d7b77270dc46ade6d870757408c283"
 
 
 @numba.njit(cache=True)

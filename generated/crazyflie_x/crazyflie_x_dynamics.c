@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char crazyflie_x_manifest_digest[65] = "95cfe0358c9082bf1d5fcb6acefefd3294c7d1708ab488cdde678153b5024086";
+const char crazyflie_x_manifest_digest[65] = "3856ee2f9bea8397d6cc12bca77771a8765d07c49e7ae4e5dcdd17f92f8d9682";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "f": (12,), "df": (192,), "A_hover": (12, 12), "B_hover": (12, 4), "mixer": (4,), "rotor_speeds": (4,), "hover": (4,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "95cfe0358c9082bf1d5fcb6acefefd3294c7d1708ab488cdde678153b5024086"
+MANIFEST_DIGEST = "3856ee2f9bea8397d6cc12bca77771a8765d07c49e7ae4e5dcdd17f92f8d9682"
 
 
 @numba.njit(cache=True)

@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char panda_manifest_digest[65] = "251d5e93e3fd46ecce975765c259b5962ecba87c659ec6db4fc998d24d3d5dce";
+const char panda_manifest_digest[65] = "fe6b739b31ab23a48e08e7428da1e7801c7df125545138f6074b6d30306d0581";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char planar2r_manifest_digest[65] = "3186af7022b9a00fa4be7f5599c7b95ae6180bd84cd750ab1d5408bb4b6a5f7b";
+const char planar2r_manifest_digest[65] = "b714fb8c17a284705a330296a35b3fc7d19ae0c099ac350dc9af28b1fe1967e0";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

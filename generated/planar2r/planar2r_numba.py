@@ -17,7 +17,7 @@ PARAMETER_NAMES = ("I1", "I2", "g", "l1", "l2", "lc1", "lc2", "m1", "m2", )
 SHAPES = { "M": (2, 2), "C": (2, 2), "g": (2,), "tau": (2,), "h": (2,), "fd": (2,), "fk": (4, 4), "friction": (2,), "V": (1,), "dtau": (8,), "dfd": (14,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "3186af7022b9a00fa4be7f5599c7b95ae6180bd84cd750ab1d5408bb4b6a5f7b"
+MANIFEST_DIGEST = "b714fb8c17a284705a330296a35b3fc7d19ae0c099ac350dc9af28b1fe1967e0"
 
 
 @numba.njit(cache=True)

@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char puma560_manifest_digest[65] = "a5a98859b2034c1bfe11ee7841005627091ef3377646ab295fccf3f39694abc6";
+const char puma560_manifest_digest[65] = "e339c266fbfb33a9e68d8d6a4f8fababa6124a78d0e0703744c60fb03fa66e91";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

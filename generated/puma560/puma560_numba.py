@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "a5a98859b2034c1bfe11ee7841005627091ef3377646ab295fccf3f39694abc6"
+MANIFEST_DIGEST = "e339c266fbfb33a9e68d8d6a4f8fababa6124a78d0e0703744c60fb03fa66e91"
 
 
 @numba.njit(cache=True)

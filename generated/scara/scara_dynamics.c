@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char scara_manifest_digest[65] = "e08e8bf73472f8eb846c874c3e254e01eb8e711538ebc07ba62654191232f008";
+const char scara_manifest_digest[65] = "ac5c2ca9234aa5dc7223711432a22240d517571b1754000f2b2cb379872b0493";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

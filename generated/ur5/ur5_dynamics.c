@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char ur5_manifest_digest[65] = "5ed9d48c492cbf5d43e07c621d00190d4c43c221d890199f8c09f413dbf423d3";
+const char ur5_manifest_digest[65] = "8923a39265800e4531d768056fcb55614c43ae01182a175ecffab4b774d4b19b";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in

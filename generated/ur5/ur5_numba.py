@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "5ed9d48c492cbf5d43e07c621d00190d4c43c221d890199f8c09f413dbf423d3"
+MANIFEST_DIGEST = "8923a39265800e4531d768056fcb55614c43ae01182a175ecffab4b774d4b19b"
 
 
 @numba.njit(cache=True)

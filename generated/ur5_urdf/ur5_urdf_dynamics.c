@@ -4,7 +4,7 @@
 
 /* sha256 of manifest.json without its "files": symdyn's runtime loads this code only with
  * the manifest it was generated with. */
-const char ur5_urdf_manifest_digest[65] = "33f75c5d413b86aa621be166fd05699fb3889b82de9f21d75ac54430387afef2";
+const char ur5_urdf_manifest_digest[65] = "1d9101171d9916f37ec548a1f85be495ea0de459c6718f7827725abf60b34c1a";
 
 static inline double symdyn_sign(double x) { return (double)((x > 0.0) - (x < 0.0)); }
 /* Blocked entry points (NAME_FUNC_blocked) process SYMDYN_BLOCK states at a time in
