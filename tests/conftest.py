@@ -19,3 +19,16 @@ def pytest_addoption(parser):
 @pytest.fixture
 def update_generated(request):
     return request.config.getoption("--update-generated")
+
+
+@pytest.fixture(scope="session")
+def random_modules(tmp_path_factory):
+    """A folder with the modules (C and numba) of helpers.EMITTED_RANDOM_ROBOTS, emitted
+    once per session."""
+    from helpers import EMITTED_RANDOM_ROBOTS, derived_random
+
+    import symdyn
+    folder = tmp_path_factory.mktemp("random-modules")
+    for spec in EMITTED_RANDOM_ROBOTS:
+        symdyn.emit(derived_random(*spec), "all", folder)
+    return folder

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 
 import symdyn
 from symdyn.io import bundled_robot_names
@@ -10,6 +11,10 @@ from symdyn.model.random_robots import random_robot
 # (seed, dof, convention): mixed revolute/prismatic joints, products of inertia, offsets.
 RANDOM_ROBOTS = [(11, 3, "standard"), (12, 3, "modified"), (13, 4, "standard"),
                  (14, 4, "modified"), (15, 2, "standard"), (16, 2, "modified")]
+#: The random robots whose modules are emitted (both backends) once per session, in the
+#: folder of conftest's ``random_modules`` fixture (test_backends, test_derivatives).
+EMITTED_RANDOM_ROBOTS = [(38, 3, "standard"), (32, 3, "modified"), (33, 4, "modified")]
+GENERATED = Path(__file__).resolve().parent.parent / "generated"
 
 
 @lru_cache(maxsize=None)
@@ -36,3 +41,16 @@ def derived_random(seed: int, dof: int, convention: str, method: str = "lagrange
 BUNDLED = bundled_robot_names()
 BUNDLED_MANIPULATORS = [name for name in BUNDLED if robot(name).kind == "manipulator"]
 BUNDLED_QUADROTORS = [name for name in BUNDLED if robot(name).kind == "quadrotor"]
+
+
+@lru_cache(maxsize=None)
+def loaded(folder: Path, backend: str):
+    """The module in ``folder`` loaded once per session (a loaded module is not changed by
+    its calls): each numba module is compiled, and each C library built, once for all the
+    tests that call it."""
+    return symdyn.runtime.load(folder, backend=backend)
+
+
+def generated(name: str, backend: str):
+    """The committed module generated/<name>, loaded once per session (:func:`loaded`)."""
+    return loaded(GENERATED / name, backend)

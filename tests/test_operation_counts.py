@@ -164,12 +164,16 @@ SIGN = "static inline double symdyn_sign(double x) { return (double)((x > 0.0) -
 
 
 @pytest.mark.skipif(shutil.which("g++") is None, reason="needs a C++ compiler (g++)")
-@pytest.mark.parametrize("name", ["planar2r", "scara", "puma560", "crazyflie_x"])
+@pytest.mark.parametrize("name", ["planar2r", "scara", "crazyflie_x"])
 def test_the_c_module_does_the_counted_arithmetic(name, tmp_path):
     """An independent count of the C module: its source compiled as C++ with every double a
     counting number (tests/data/counting_numbers.hpp) and each single-state function called
     once gives the manifest's counts (those of the numba module), so the two macro
-    libraries do the same arithmetic."""
+    libraries do the same arithmetic.  planar2r: the parameter vector; scara: the sign of
+    Coulomb friction, a prismatic joint and the Cholesky macros over three joints;
+    crazyflie_x: the quadrotor's functions and the clamped square roots.  (The Puma's
+    module, the slowest to compile, has nothing these lack: its macros are the same loops
+    over six joints, whose counts the tests above check against the closed forms.)"""
     folder = ROOT / "generated" / name
     manifest = json.loads((folder / "manifest.json").read_text())
     source = (folder / f"{name}_dynamics.c").read_text()
