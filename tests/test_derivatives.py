@@ -11,7 +11,8 @@ import sympy
 from click.testing import CliRunner
 
 import symdyn
-from helpers import derived, derived_random, random
+from helpers import (EMITTED_RANDOM_ROBOTS, derived, derived_random, generated, loaded,
+                     random)
 from symdyn.checks import derivative_checks, relative_error
 from symdyn.checks.derivatives import central_differences, viscous_coefficients
 from symdyn.cli import main
@@ -21,17 +22,11 @@ from symdyn.programs.derivatives import torque_derivatives_program
 
 ROOT = Path(__file__).resolve().parent.parent
 ARMS = ["puma560", "ur5", "panda", "scara"]
-RANDOM = [(38, 3, "standard"), (32, 3, "modified"), (33, 4, "modified")]
+#: The numba modules on the arms whose size or joints differ (test_backends says why the
+#: Panda's and the UR5's add nothing there); the random robots run on both backends.
+NUMBA_ARMS = ["puma560", "scara"]
+RANDOM = EMITTED_RANDOM_ROBOTS
 TOLERANCE = 1e-10
-
-
-@pytest.fixture(scope="module")
-def random_folder(tmp_path_factory):
-    """The random robots emitted once for this module."""
-    folder = tmp_path_factory.mktemp("random-derivatives")
-    for spec in RANDOM:
-        symdyn.emit(derived_random(*spec), "all", folder)
-    return folder
 
 
 def against_pinocchio(robot, dynamics, seed):
@@ -71,19 +66,19 @@ def against_pinocchio(robot, dynamics, seed):
     return worst
 
 
-@pytest.mark.parametrize("backend", ["c", "numba"])
-@pytest.mark.parametrize("name", ARMS)
+@pytest.mark.parametrize("name, backend", [(name, "c") for name in ARMS]
+                         + [(name, "numba") for name in NUMBA_ARMS])
 def test_bundled_arms_against_pinocchio(name, backend):
-    dynamics = symdyn.runtime.load(ROOT / "generated" / name, backend=backend)
+    dynamics = generated(name, backend)
     worst = against_pinocchio(symdyn.load_robot(name), dynamics, seed=21)
     assert max(worst.values()) < TOLERANCE, worst
 
 
 @pytest.mark.parametrize("backend", ["c", "numba"])
 @pytest.mark.parametrize("spec", RANDOM)
-def test_random_robots_against_pinocchio(spec, backend, random_folder):
+def test_random_robots_against_pinocchio(spec, backend, random_modules):
     robot = random(*spec)
-    dynamics = symdyn.runtime.load(random_folder / robot.name, backend=backend)
+    dynamics = loaded(random_modules / robot.name, backend)
     worst = against_pinocchio(robot, dynamics, seed=22)
     assert max(worst.values()) < TOLERANCE, worst
 
@@ -97,7 +92,7 @@ def test_random_set_covers_prismatic_joints_and_both_conventions():
 
 def test_the_pinocchio_comparison_can_fail():
     """Swapping the robot behind the module gives errors far above the tolerance."""
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "ur5", backend="c")
+    dynamics = generated("ur5", "c")
     worst = against_pinocchio(symdyn.load_robot("puma560"), dynamics, seed=21)
     assert min(worst.values()) > 1e-3
 
@@ -154,7 +149,7 @@ def step(dynamics, q, dq, tau, dt, method):
 @pytest.mark.parametrize("method", ["rk4", "euler", "semi-implicit"])
 @pytest.mark.parametrize("backend", ["c", "numba"])
 def test_discretize_is_the_jacobian_of_one_step(backend, method):
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "puma560", backend=backend)
+    dynamics = generated("puma560", backend)
     n, dt = 6, 0.01
     rng = np.random.default_rng(4)
     q, dq = rng.uniform(-1, 1, (2, 3, n))
@@ -174,7 +169,7 @@ def test_discretize_is_the_jacobian_of_one_step(backend, method):
 
 
 def test_linearize_is_the_state_space_of_dfd():
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "ur5", backend="c")
+    dynamics = generated("ur5", "c")
     rng = np.random.default_rng(6)
     q, dq, tau = rng.uniform(-1, 1, (3, 6))
     A, B = dynamics.linearize(q, dq, tau)
@@ -192,7 +187,7 @@ def test_linearize_is_the_state_space_of_dfd():
 def test_free_parameters_reach_the_derivatives():
     """planar2r (every parameter symbolic): params= as for the other functions, checked
     against central differences and the identities."""
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "planar2r", backend="c")
+    dynamics = generated("planar2r", "c")
     failed = [c.line() for c in derivative_checks(derived("planar2r"), dynamics, seed=9)
               if not c.passed]
     assert not failed, "\n".join(failed)
@@ -217,7 +212,7 @@ class Tampered:
 
 
 def test_derivative_checks_can_fail():
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "scara", backend="c")
+    dynamics = generated("scara", "c")
     checks = derivative_checks(derived("scara"), Tampered(dynamics), seed=2)
     failed = {c.name for c in checks if not c.passed}
     assert "c: dtau/d(dq) = 2 C + Fv" in failed
@@ -228,7 +223,7 @@ def test_coulomb_friction_has_zero_derivative_and_viscous_its_coefficient():
     """The Puma's joints have viscous and Coulomb friction: on either side of dq = 0 the
     velocity derivative of tau matches a difference quotient that does not cross the jump
     of sign(dq), and its diagonal tends to Fv as dq -> 0 (2C vanishes with dq)."""
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "puma560", backend="numba")
+    dynamics = generated("puma560", "numba")
     robot = symdyn.load_robot("puma560")
     viscous = viscous_coefficients(derived("puma560"), {})
     assert np.all(viscous > 0) and all(link.coulomb != 0 for link in robot.links)
@@ -258,7 +253,7 @@ def test_dfd_reports_a_singular_mass_matrix(tmp_path):
 
 
 def test_bad_discretize_arguments_are_refused():
-    dynamics = symdyn.runtime.load(ROOT / "generated" / "scara", backend="c")
+    dynamics = generated("scara", "c")
     with pytest.raises(SymdynError, match="rk4, euler, semi-implicit"):
         dynamics.discretize(np.zeros(3), np.zeros(3), np.zeros(3), 0.01, method="rk45")
     with pytest.raises(SymdynError, match="positive"):
