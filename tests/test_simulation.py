@@ -14,7 +14,7 @@ import pytest
 import sympy
 
 import symdyn
-from helpers import robot
+from helpers import generated, robot
 from symdyn.sim.simulation import SimulationError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -63,7 +63,7 @@ def test_puma_energy_is_conserved_and_drift_has_order_four():
 
 
 def test_two_link_energy_is_conserved():
-    model = symdyn.runtime.load(ROOT / "generated" / "planar2r", backend="c")
+    model = generated("planar2r", "c")
     params = pendulum_parameters(model)
     trajectory = symdyn.simulate(model, [1.0, -0.5], [0.0, 2.0], 0.0, 5.0, 1e-3,
                                  params=params)
@@ -110,7 +110,7 @@ def test_double_pendulum_matches_independent_textbook_integration():
     times = np.linspace(0.0, 2.0, 201)
     reference = solve_ivp(textbook, (0.0, 2.0), [0.5, -0.3, 0.0, 0.0], method="DOP853",
                           t_eval=times, rtol=1e-13, atol=1e-13)
-    model = symdyn.runtime.load(ROOT / "generated" / "planar2r", backend="c")
+    model = generated("planar2r", "c")
     ours = symdyn.simulate(model, [0.5, -0.3], [0.0, 0.0], 0.0, 2.0, 2.5e-4,
                            params=pendulum_parameters(model))
     sampled = ours.q[::40]
@@ -119,7 +119,7 @@ def test_double_pendulum_matches_independent_textbook_integration():
 
 
 def test_semi_implicit_and_scipy_methods():
-    model = symdyn.runtime.load(ROOT / "generated" / "planar2r", backend="numba")
+    model = generated("planar2r", "numba")
     params = pendulum_parameters(model)
     rk4 = symdyn.simulate(model, [0.5, -0.3], [0, 0], 0.0, 1.0, 1e-3, params=params)
     scipy_run = symdyn.simulate(model, [0.5, -0.3], [0, 0], 0.0, 1.0, 1e-3, method="scipy",
@@ -151,7 +151,7 @@ def test_constant_torque_and_callable_torque_agree():
 
 def test_energy_function_matches_numeric_kinematics():
     from symdyn.numeric.energy import kinetic_energy, potential_energy
-    model = symdyn.runtime.load(ROOT / "generated" / "ur5", backend="c")
+    model = generated("ur5", "c")
     q, dq = np.linspace(-1, 1, 6), np.linspace(0.5, -0.5, 6)
     kinetic, potential = symdyn.energy(model, q, dq)
     machine = robot("ur5")
@@ -182,7 +182,7 @@ def test_computed_torque_in_c_example(tmp_path):
 
 def test_library_computed_torque_tracks():
     from symdyn.sim.control import computed_torque, quintic_reference
-    model = symdyn.runtime.load(ROOT / "generated" / "puma560", backend="c")
+    model = generated("puma560", "c")
     q0 = np.zeros(6)
     target = np.array([0.8, -0.4, 0.6, 0.3, -0.2, 0.5])
     reference = quintic_reference(q0 + 0.02, target, 1.0)
@@ -247,7 +247,7 @@ def assert_same_trajectory(batch, single, tolerance):
 def test_a_batch_follows_the_single_state_simulations(method, backend):
     """The Puma with its Coulomb and viscous friction: the batch (in generated C for the C
     backend, one batched call per stage for numba) gives each state's single simulation."""
-    model = symdyn.runtime.load(ROOT / "generated" / "puma560", backend=backend)
+    model = generated("puma560", backend)
     q0, dq0, tau = batch_states(11)
     options = dict(t_end=0.3, dt=1e-3, method=method, drift_tolerance=math.inf)
     batch = symdyn.simulate(model, q0, dq0, tau, **options)
