@@ -41,3 +41,13 @@ class Backend:
         (``per_state``: the vector differs between the states of a block); ``index`` None:
         the lane array ``vector`` of a hoisted call."""
         raise NotImplementedError
+
+
+class PythonFunctionBackend(Backend):
+    """A backend whose functions are Python functions of their inputs (``q, dq, ...,
+    params``) returning their outputs, with no batch loop of their own (CasADi, JAX)."""
+
+    def call_strings(self, inputs, sizes, size, has_params):
+        names = list(inputs) + (["params"] if has_params else [])
+        return {"signature": ", ".join(names), "arguments": ", ".join(names),
+                "batch_call": ", ".join(names)}

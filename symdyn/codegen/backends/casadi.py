@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from sympy.printing.pycode import PythonCodePrinter
 
-from .base import Backend
+from .base import PythonFunctionBackend
 
 
 class CasadiPrinter(PythonCodePrinter):
@@ -43,7 +43,7 @@ class CasadiPrinter(PythonCodePrinter):
         return repr(float(expression))
 
 
-class CasadiBackend(Backend):
+class CasadiBackend(PythonFunctionBackend):
     """``NAME_function()`` returns ``casadi.Function("NAME", [q, ..., params], [...])``
     with named inputs and outputs; ``FUNCTIONS`` maps each name to its builder."""
 
@@ -52,8 +52,3 @@ class CasadiBackend(Backend):
 
     def printer(self, slots):
         return CasadiPrinter(slots)
-
-    def call_strings(self, inputs, sizes, size, has_params):
-        names = list(inputs) + (["params"] if has_params else [])
-        return {"signature": ", ".join(names), "arguments": ", ".join(names),
-                "batch_call": ", ".join(names)}

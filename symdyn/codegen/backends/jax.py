@@ -9,7 +9,7 @@ compose with it and XLA sees the same operations as the C function.  The module 
 from __future__ import annotations
 
 from .casadi import CasadiPrinter
-from .base import Backend
+from .base import PythonFunctionBackend
 
 
 class JaxPrinter(CasadiPrinter):
@@ -20,7 +20,7 @@ class JaxPrinter(CasadiPrinter):
                  "Abs": "jnp.abs", "sign": "jnp.sign"}
 
 
-class JaxBackend(Backend):
+class JaxBackend(PythonFunctionBackend):
     """Functions ``NAME(q, ..., params)`` returning a ``jax.Array`` of the function's shape
     (a tuple of arrays for a flat output of several parts)."""
 
@@ -29,8 +29,3 @@ class JaxBackend(Backend):
 
     def printer(self, slots):
         return JaxPrinter(slots)
-
-    def call_strings(self, inputs, sizes, size, has_params):
-        names = list(inputs) + (["params"] if has_params else [])
-        return {"signature": ", ".join(names), "arguments": ", ".join(names),
-                "batch_call": ", ".join(names)}
