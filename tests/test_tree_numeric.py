@@ -2,8 +2,6 @@
 optional free-flyer root (symdyn.numeric.tree), against Pinocchio on random trees built
 here from the same numbers and on example-robot-data's Solo12 (free flyer), at random
 states with random unit quaternions; plus the identities that hold for any tree."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -13,22 +11,10 @@ from symdyn.model.topology import WORLD, Topology
 from symdyn.numeric import tree
 from symdyn.numeric.tree import (FREE_FLYER, LOCAL, LOCAL_WORLD_ALIGNED, PRISMATIC, REVOLUTE,
                                  TreeBody, TreeFrame, TreeModel)
+from tree_helpers import (WORST, assert_close, from_pinocchio, random_quaternion, random_state,
+                          solo12_path)
 
 pin = pytest.importorskip("pinocchio")
-
-TOLERANCE = 1e-12
-WORST = {}          # the largest relative error of each quantity (printed when run as a script)
-
-
-def assert_close(actual, expected, what, tolerance=TOLERANCE):
-    """max |actual - expected| <= tolerance * max |expected| (absolute where all zero)."""
-    actual, expected = np.asarray(actual, dtype=float), np.asarray(expected, dtype=float)
-    assert actual.shape == expected.shape, (what, actual.shape, expected.shape)
-    scale = max(float(np.max(np.abs(expected), initial=0.0)), 1e-300)
-    error = float(np.max(np.abs(actual - expected), initial=0.0))
-    WORST[what] = max(WORST.get(what, 0.0), error / scale if scale > 1e-12 else 0.0)
-    assert error <= tolerance * scale or error <= 1e-15, \
-        f"{what}: max error {error:.3e}, relative {error / scale:.3e}"
 
 
 # -- topology --------------------------------------------------------------------------
@@ -82,11 +68,6 @@ def test_topology_rejects_unknown_bodies():
 
 
 # -- models and conversion to Pinocchio ------------------------------------------------
-def random_quaternion(rng):
-    quaternion = rng.normal(size=4)
-    return quaternion / np.linalg.norm(quaternion)
-
-
 def random_tree(rng, count, floating):
     """A random branching tree, numbered depth-first as Pinocchio requires of its joints
     (its CRBA fills contiguous subtree blocks)."""
@@ -141,53 +122,6 @@ def to_pinocchio(model):
             frame.name, joints[frame.body],
             pin.SE3(frame.rotation.copy(), frame.translation.copy()), pin.FrameType.OP_FRAME)))
     return result, frame_ids
-
-
-AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
-
-
-def from_pinocchio(model):
-    """A Pinocchio model (free flyer, revolute and prismatic joints) as a TreeModel, with
-    every frame on a moving joint; returns the model and the Pinocchio frame ids."""
-    bodies = []
-    for index in range(1, model.njoints):
-        joint = model.joints[index]
-        name = joint.shortname()
-        if name == "JointModelFreeFlyer":
-            kind, axis = FREE_FLYER, (0.0, 0.0, 1.0)
-        elif name in ("JointModelRX", "JointModelRY", "JointModelRZ"):
-            kind, axis = REVOLUTE, AXES[name[-1]]
-        elif name in ("JointModelPX", "JointModelPY", "JointModelPZ"):
-            kind, axis = PRISMATIC, AXES[name[-1]]
-        elif name == "JointModelRevoluteUnaligned":
-            kind, axis = REVOLUTE, joint.axis
-        elif name == "JointModelPrismaticUnaligned":
-            kind, axis = PRISMATIC, joint.axis
-        else:
-            raise AssertionError(f"joint type {name} not converted")
-        placement, inertia = model.jointPlacements[index], model.inertias[index]
-        bodies.append(TreeBody(model.names[index], model.parents[index] - 1, kind,
-                               placement.rotation, placement.translation, axis,
-                               inertia.mass, inertia.lever, inertia.inertia))
-    frames, frame_ids = [], []
-    for frame_id, frame in enumerate(model.frames):
-        if frame.parentJoint == 0:
-            continue
-        frames.append(TreeFrame(frame.name, frame.parentJoint - 1,
-                                frame.placement.rotation, frame.placement.translation))
-        frame_ids.append(frame_id)
-    return TreeModel(tuple(bodies), tuple(frames), gravity=model.gravity.linear), frame_ids
-
-
-def random_state(rng, model):
-    q = np.empty(model.nq)
-    for body, start in zip(model.bodies, model.q_index):
-        if body.joint == FREE_FLYER:
-            q[start:start + 3] = rng.normal(size=3)
-            q[start + 3:start + 7] = random_quaternion(rng)
-        else:
-            q[start] = rng.uniform(-np.pi, np.pi)
-    return q, rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=model.nv)
 
 
 def compare_with_pinocchio(model, pin_model, frame_ids, q, v, a, tau):
@@ -271,22 +205,6 @@ def test_random_trees_against_pinocchio(seed, count, floating):
         q, v, a, tau = random_state(rng, model)
         compare_with_pinocchio(model, pin_model, frame_ids, q, v, a, tau)
         check_properties(model, q, v, a)
-
-
-def solo12_path():
-    import site
-    roots = site.getsitepackages() + [site.getusersitepackages()]
-    for root in roots:
-        path = Path(root) / "cmeel.prefix/share/example-robot-data/robots/solo_description" \
-                            "/robots/solo12.urdf"
-        if path.is_file():
-            return path
-    try:
-        import example_robot_data
-        return Path(example_robot_data.getModelPath("solo_description/robots/solo12.urdf")) \
-            / "solo_description/robots/solo12.urdf"
-    except Exception:
-        pytest.skip("example-robot-data (Solo12) is not installed")
 
 
 def test_solo12_against_pinocchio():

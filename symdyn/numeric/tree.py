@@ -374,6 +374,16 @@ def _velocities(model, q, v, a, gravity):
     return placements, velocities, accelerations
 
 
+def body_motions(model: TreeModel, q, v, a=None, with_gravity: bool = False) -> tuple:
+    """The spatial velocity and acceleration (6,) of each body in its own frame (LOCAL,
+    (linear, angular)), ``(velocities, accelerations)``: the RNEA's forward pass at ``a``
+    (zero by default), from the base acceleration ``(-gravity, 0)`` if ``with_gravity``
+    else from rest."""
+    a = np.zeros(model.nv) if a is None else a
+    _, velocities, accelerations = _velocities(model, q, v, a, gravity=with_gravity)
+    return velocities, accelerations
+
+
 # -- dynamics --------------------------------------------------------------------------
 def rnea(model: TreeModel, q, v, a) -> np.ndarray:
     """Inverse dynamics ``tau = M(q) a + C(q, v) v + g(q)`` by the recursive

@@ -1,0 +1,148 @@
+"""Analytic derivatives of the inverse and forward dynamics of kinematic trees, the numeric
+reference in Pinocchio's conventions (``computeRNEADerivatives``,
+``computeABADerivatives``), on top of :mod:`symdyn.numeric.tree`.
+
+Tangent space
+-------------
+The derivative with respect to ``q`` is taken along the tangent space (nv columns) as
+Pinocchio does: column ``k`` is ``d/de f(integrate(q, e e_k))`` at ``e = 0``.  For every
+joint (revolute, prismatic, free flyer) that is a right perturbation of the joint's
+placement in its parent, ``M(q + e e_k) = M(q) exp(e s_k)`` with ``s_k`` the k-th column
+of the joint's motion subspace ``S`` (the free flyer's: the base twist in the base frame).
+
+Route (exact, no differences)
+-----------------------------
+The tangent-linear recursive Newton-Euler algorithm: the RNEA's forward and backward
+passes differentiated by the chain rule, all nv directions at once as 6 x nv matrices.
+With ``X_i`` the motion transform from the parent to body ``i`` (it varies as
+``dX_i = -(s x) X_i`` along its own joint's ``s``), ``m x`` and ``m x*`` the motion and
+force cross products, and ``B(h)`` the matrix with ``B(h) m = m x* h``::
+
+    dv_i = X_i dv_parent + [joint i] (X_i v_parent) x S_i            (q; + S_i for v)
+    da_i = X_i da_parent + [joint i] (X_i a_parent) x S_i - (S_i qd_i) x dv_i
+           (v: + [joint i] v_i x S_i)
+    df_i = I_i da_i + (v_i x*) I_i dv_i + B(I_i v_i) dv_i
+    dF_parent += X_i^T dF_i + [joint i] X_i^T B(F_i) S_i              (q only)
+    dtau_i = S_i^T dF_i
+
+``[joint i]`` marks the columns of joint ``i``'s own velocity entries; ``a_parent`` of a
+root is ``(-gravity, 0)`` and ``F`` the forces accumulated towards the root.  The forward
+dynamics' derivatives follow from ``tau(q, v, a(q, v, tau)) = tau``:
+``da/dq = -M^-1 dtau/dq``, ``da/dv = -M^-1 dtau/dv`` at ``a = aba(q, v, tau)`` and
+``da/dtau = M^-1``.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..model.spatial import numeric_skew
+from ..model.topology import WORLD
+from . import tree
+from .tree import TreeModel
+
+
+class RneaDerivatives(NamedTuple):
+    """``dtau_dq``, ``dtau_dv``, ``dtau_da`` (each nv x nv; ``dtau_da = M``)."""
+
+    dtau_dq: np.ndarray
+    dtau_dv: np.ndarray
+    dtau_da: np.ndarray
+
+
+class AbaDerivatives(NamedTuple):
+    """``da_dq``, ``da_dv``, ``da_dtau`` (each nv x nv; ``da_dtau = M^-1``)."""
+
+    da_dq: np.ndarray
+    da_dv: np.ndarray
+    da_dtau: np.ndarray
+
+
+def _motion_cross(motion):
+    """``m x`` as a 6x6 matrix: ``(w x n_lin + v x n_ang, w x n_ang)``."""
+    linear, angular = numeric_skew(motion[:3]), numeric_skew(motion[3:])
+    return np.block([[angular, linear], [np.zeros((3, 3)), angular]])
+
+
+def _force_cross(motion):
+    """``m x*`` as a 6x6 matrix: ``-(m x)^T``."""
+    return -_motion_cross(motion).T
+
+
+def _force_bilinear(force):
+    """``B(h)`` with ``B(h) m = m x* h``: ``[[0, -[h_lin]x], [-[h_lin]x, -[h_ang]x]]``."""
+    linear, angular = numeric_skew(force[:3]), numeric_skew(force[3:])
+    return np.block([[np.zeros((3, 3)), -linear], [-linear, -angular]])
+
+
+def _transform(rotation, translation):
+    transposed = rotation.T
+    return np.block([[transposed, -transposed @ numeric_skew(translation)],
+                     [np.zeros((3, 3)), transposed]])
+
+
+def rnea_derivatives(model: TreeModel, q, v, a) -> RneaDerivatives:
+    """The partial derivatives of ``tau = rnea(q, v, a)`` (module docstring), as
+    ``pinocchio.computeRNEADerivatives(model, data, q, v, a)`` returns them."""
+    v = np.asarray(v, dtype=float)
+    transforms = [_transform(*placement) for placement in tree.joint_placements(model, q)]
+    velocities, accelerations = tree.body_motions(model, q, v, a, with_gravity=True)
+    nv, count = model.nv, len(model.bodies)
+    root_acceleration = np.concatenate([-model.gravity, np.zeros(3)])
+    inertias = [body.spatial_inertia for body in model.bodies]
+    forces, dforce_q, dforce_v = [], [], []
+    dvel_q, dacc_q, dvel_v, dacc_v = [], [], [], []
+    for index, body in enumerate(model.bodies):
+        parent, transform = body.parent, transforms[index]
+        columns = slice(model.v_index[index], model.v_index[index] + body.nv)
+        subspace = body.motion_subspace
+        joint_velocity = subspace @ v[columns]
+        if parent == WORLD:
+            parent_velocity, parent_acceleration = np.zeros(6), root_acceleration
+            dv_q, da_q, dv_v, da_v = (np.zeros((6, nv)) for _ in range(4))
+        else:
+            parent_velocity, parent_acceleration = velocities[parent], accelerations[parent]
+            dv_q, da_q = transform @ dvel_q[parent], transform @ dacc_q[parent]
+            dv_v, da_v = transform @ dvel_v[parent], transform @ dacc_v[parent]
+        dv_q[:, columns] += _motion_cross(transform @ parent_velocity) @ subspace
+        da_q[:, columns] += _motion_cross(transform @ parent_acceleration) @ subspace
+        dv_v[:, columns] += subspace
+        joint_cross = _motion_cross(joint_velocity)
+        da_q -= joint_cross @ dv_q
+        da_v -= joint_cross @ dv_v
+        da_v[:, columns] += _motion_cross(velocities[index]) @ subspace
+        inertia, velocity = inertias[index], velocities[index]
+        momentum_part = _force_cross(velocity) @ inertia + _force_bilinear(inertia @ velocity)
+        dforce_q.append(inertia @ da_q + momentum_part @ dv_q)
+        dforce_v.append(inertia @ da_v + momentum_part @ dv_v)
+        forces.append(inertia @ accelerations[index] + _force_cross(velocity) @ (inertia @ velocity))
+        dvel_q.append(dv_q)
+        dacc_q.append(da_q)
+        dvel_v.append(dv_v)
+        dacc_v.append(da_v)
+    dtau_dq, dtau_dv = np.zeros((nv, nv)), np.zeros((nv, nv))
+    for index in range(count - 1, -1, -1):
+        body = model.bodies[index]
+        rows = slice(model.v_index[index], model.v_index[index] + body.nv)
+        subspace = body.motion_subspace
+        dtau_dq[rows] = subspace.T @ dforce_q[index]
+        dtau_dv[rows] = subspace.T @ dforce_v[index]
+        if body.parent != WORLD:
+            transposed = transforms[index].T
+            dforce_q[body.parent] = dforce_q[body.parent] + transposed @ dforce_q[index]
+            dforce_q[body.parent][:, rows] += transposed @ _force_bilinear(forces[index]) @ subspace
+            dforce_v[body.parent] = dforce_v[body.parent] + transposed @ dforce_v[index]
+            forces[body.parent] = forces[body.parent] + transposed @ forces[index]
+    return RneaDerivatives(dtau_dq, dtau_dv, tree.crba(model, q))
+
+
+def aba_derivatives(model: TreeModel, q, v, tau) -> AbaDerivatives:
+    """The partial derivatives of ``a = aba(q, v, tau)`` (module docstring), as
+    ``pinocchio.computeABADerivatives(model, data, q, v, tau)`` returns them."""
+    acceleration = tree.aba(model, q, v, tau)
+    derivatives = rnea_derivatives(model, q, v, acceleration)
+    factor = np.linalg.cholesky(derivatives.dtau_da)
+    inverse = np.linalg.solve(factor.T, np.linalg.solve(factor, np.eye(model.nv)))
+    inverse = 0.5 * (inverse + inverse.T)
+    return AbaDerivatives(-inverse @ derivatives.dtau_dq, -inverse @ derivatives.dtau_dv, inverse)
