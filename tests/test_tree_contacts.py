@@ -1,5 +1,5 @@
 """What whole-body controllers call, numerically (symdyn.numeric.contacts, centroidal,
-tree_derivatives), against Pinocchio 4.1 at random states of Solo12 (four feet as point
+tree_derivatives, contact_derivatives), against Pinocchio 4.1 at random states of Solo12 (four feet as point
 contacts) and TALOS (both soles as 6-D contacts), and against central differences and the
 identities each quantity must satisfy."""
 import numpy as np
@@ -7,7 +7,7 @@ import pytest
 
 from symdyn.errors import SymdynError
 from symdyn.model.spatial import numeric_quaternion_rotation
-from symdyn.numeric import centroidal, contacts, tree, tree_derivatives
+from symdyn.numeric import centroidal, contact_derivatives, contacts, tree, tree_derivatives
 from symdyn.numeric.contacts import Contact, ProximalSettings
 from symdyn.numeric.tree import LOCAL, LOCAL_WORLD_ALIGNED
 from tree_helpers import WORST, assert_close, floating_robot, random_quaternion, random_state
@@ -221,20 +221,14 @@ def test_task_space_inertia_against_pinocchio(robot, frames, rows):
         assert_close(mass_matrix @ inverse, jacobian.T @ inertia, "M J_bar = J^T Lambda", 1e-10)
 
 
-def _tangent_differences(model, function, q, step=1e-6):
-    """Central differences of ``function(q)`` along each tangent direction, through
-    ``integrate``: (nv columns)."""
-    columns = []
-    for unit in np.eye(model.nv):
-        forward = function(tree.integrate(model, q, unit * step))
-        backward = function(tree.integrate(model, q, -unit * step))
-        columns.append((forward - backward) / (2 * step))
-    return np.column_stack(columns)
-
-
-def _differences(function, x, step=1e-6):
-    return np.column_stack([(function(x + unit * step) - function(x - unit * step)) / (2 * step)
-                            for unit in np.eye(len(x))])
+def _along(function, point, direction, model=None, step=1e-6):
+    """The central difference of ``function`` at ``point`` along ``direction`` (through
+    ``integrate`` when ``model`` is given: a tangent direction of q)."""
+    if model is None:
+        return (function(point + direction * step) - function(point - direction * step)) \
+            / (2 * step)
+    return (function(tree.integrate(model, point, direction * step))
+            - function(tree.integrate(model, point, -direction * step))) / (2 * step)
 
 
 @pytest.mark.parametrize("robot", [SOLO, TALOS])
@@ -260,25 +254,109 @@ def test_derivatives_against_pinocchio(robot):
 
 @pytest.mark.parametrize("robot", [SOLO, TALOS])
 def test_derivatives_against_central_differences(robot):
+    """Along random directions (tangent for q), derivative @ d against central differences
+    (a random direction sees an error in any column)."""
     _, model, _ = floating_robot(robot)
     rng = np.random.default_rng(29)
-    for _ in range(2 if robot == SOLO else 1):          # TALOS: 38 columns, slow differences
+    for _ in range(2):
         q, v, a, tau = random_state(rng, model)
-        derivatives = tree_derivatives.rnea_derivatives(model, q, v, a)
-        assert_close(derivatives.dtau_dq,
-                     _tangent_differences(model, lambda x: tree.rnea(model, x, v, a), q),
-                     "dtau/dq by differences", 1e-7)
-        assert_close(derivatives.dtau_dv,
-                     _differences(lambda x: tree.rnea(model, q, x, a), v),
-                     "dtau/dv by differences", 1e-7)
+        inverse = tree_derivatives.rnea_derivatives(model, q, v, a)
         forward = tree_derivatives.aba_derivatives(model, q, v, tau)
-        assert_close(forward.da_dq,
-                     _tangent_differences(model, lambda x: tree.aba(model, x, v, tau), q),
-                     "da/dq by differences", 1e-6)
-        assert_close(forward.da_dv, _differences(lambda x: tree.aba(model, q, x, tau), v),
-                     "da/dv by differences", 1e-6)
-        assert_close(forward.da_dtau, _differences(lambda x: tree.aba(model, q, v, x), tau),
-                     "da/dtau by differences", 1e-6)
+        for _ in range(2):
+            direction = rng.normal(size=model.nv)
+            assert_close(inverse.dtau_dq @ direction,
+                         _along(lambda x: tree.rnea(model, x, v, a), q, direction, model),
+                         "dtau/dq by differences", 1e-7)
+            assert_close(inverse.dtau_dv @ direction,
+                         _along(lambda x: tree.rnea(model, q, x, a), v, direction),
+                         "dtau/dv by differences", 1e-7)
+            assert_close(forward.da_dq @ direction,
+                         _along(lambda x: tree.aba(model, x, v, tau), q, direction, model),
+                         "da/dq by differences", 1e-6)
+            assert_close(forward.da_dv @ direction,
+                         _along(lambda x: tree.aba(model, q, x, tau), v, direction),
+                         "da/dv by differences", 1e-6)
+            assert_close(forward.da_dtau @ direction,
+                         _along(lambda x: tree.aba(model, q, v, x), tau, direction),
+                         "da/dtau by differences", 1e-6)
+
+
+def test_rnea_derivatives_with_external_wrenches_against_pinocchio():
+    pin_model, model, _ = floating_robot(SOLO)
+    rng = np.random.default_rng(30)
+    for _ in range(5):
+        q, v, a, _ = random_state(rng, model)
+        wrenches = rng.normal(size=(len(model.bodies), 6))
+        derivatives = tree_derivatives.rnea_derivatives(model, q, v, a, wrenches)
+        fext = [pin.Force.Zero()] + [pin.Force(wrench) for wrench in wrenches]
+        data = pin_model.createData()    # kept alive: the results are views into it
+        dtau_dq, dtau_dv, _ = pin.computeRNEADerivatives(pin_model, data, q, v, a, fext)
+        assert_close(derivatives.dtau_dq, dtau_dq, "dtau/dq with fext", 1e-12)
+        assert_close(derivatives.dtau_dv, dtau_dv, "dtau/dv with fext", 1e-12)
+
+
+def derivative_cases(robot):
+    frames, kind = (SOLO_FEET, contacts.POINT) if robot == SOLO else (TALOS_SOLES, contacts.SIX_D)
+    gains = [(0.0, 0.0), (0.0, 3.0)] + ([(5.0, 3.0)] if kind == contacts.POINT else [])
+    rng = np.random.default_rng(8)
+    return [tuple(Contact(name, kind, reference, *gain, anchor=(np.eye(3), rng.normal(size=3)))
+                  for name in frames)
+            for reference in (LOCAL, LOCAL_WORLD_ALIGNED) for gain in gains]
+
+
+@pytest.mark.parametrize("robot", [SOLO, TALOS])
+def test_contact_dynamics_derivatives_against_pinocchio(robot):
+    pin_model, model, _ = floating_robot(robot)
+    rng = np.random.default_rng(31)
+    cases = derivative_cases(robot)
+    names = ("da/dq", "da/dv", "da/dtau", "dlambda/dq", "dlambda/dv", "dlambda/dtau")
+    for state in range(STATES):
+        q, v, _, tau = random_state(rng, model)
+        specs = cases[state % len(cases)]
+        ours = contact_derivatives.contact_dynamics_derivatives(model, q, v, tau, specs)
+        models = pin_contacts(pin_model, specs)
+        datas = [m.createData() for m in models]
+        data = pin_model.createData()
+        pin.initConstraintDynamics(pin_model, data, models, datas)
+        settings = pin.ProximalSettings(1e-12, 1e-12, 0.0, 1)
+        pin.constraintDynamics(pin_model, data, q, v, tau, models, datas, settings)
+        theirs = pin.computeConstraintDynamicsDerivatives(pin_model, data, models, datas,
+                                                          settings)
+        for name, mine, expected in zip(names, ours, theirs):
+            assert_close(mine, expected, f"contact {name}", TOLERANCE)
+
+
+@pytest.mark.parametrize("robot", [SOLO, TALOS])
+def test_contact_dynamics_derivatives_against_central_differences(robot):
+    """Along random directions (tangent for q): derivative @ d against the central
+    difference of (a, lambda) (all columns would cost 4 nv contact solves)."""
+    _, model, _ = floating_robot(robot)
+    rng = np.random.default_rng(32)
+    for specs in derivative_cases(robot)[-1:]:          # world-aligned, with the gains
+        q, v, _, tau = random_state(rng, model)
+        ours = contact_derivatives.contact_dynamics_derivatives(model, q, v, tau, specs)
+
+        def solved(q_, v_):
+            solution = contacts.contact_dynamics(model, q_, v_, tau, specs)
+            return np.concatenate([solution.acceleration, solution.forces])
+
+        for _ in range(3):
+            direction = rng.normal(size=model.nv)
+            assert_close(np.concatenate([ours.da_dq, ours.dlambda_dq]) @ direction,
+                         _along(lambda x: solved(x, v), q, direction, model),
+                         "contact d/dq by differences", 1e-6)
+            assert_close(np.concatenate([ours.da_dv, ours.dlambda_dv]) @ direction,
+                         _along(lambda x: solved(q, x), v, direction),
+                         "contact d/dv by differences", 1e-6)
+
+
+def test_contact_derivatives_refuse_a_six_d_position_gain():
+    _, model, _ = floating_robot(TALOS)
+    q, v, _, tau = random_state(np.random.default_rng(33), model)
+    with pytest.raises(SymdynError, match="position gain of the 6-D contact on "
+                                          "'left_sole_link' is not yet supported"):
+        contact_derivatives.contact_dynamics_derivatives(
+            model, q, v, tau, [Contact("left_sole_link", contacts.SIX_D, position_gain=1.0)])
 
 
 def test_contact_sets_from_strings_and_bad_input():
@@ -316,6 +394,7 @@ if __name__ == "__main__":
         test_impulse_dynamics_against_pinocchio(name)
         test_centroidal_quantities_against_pinocchio(name)
         test_derivatives_against_pinocchio(name)
+        test_contact_dynamics_derivatives_against_pinocchio(name)
     test_task_space_inertia_against_pinocchio(SOLO, SOLO_FEET, centroidal.LINEAR)
     test_task_space_inertia_against_pinocchio(TALOS, TALOS_SOLES, centroidal.SPATIAL)
     for what, worst in sorted(WORST.items()):

@@ -37,6 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import SymdynError
 from ..model.spatial import numeric_skew
 from ..model.topology import WORLD
 from . import tree
@@ -82,22 +83,35 @@ def _transform(rotation, translation):
                      [np.zeros((3, 3)), transposed]])
 
 
-def rnea_derivatives(model: TreeModel, q, v, a) -> RneaDerivatives:
-    """The partial derivatives of ``tau = rnea(q, v, a)`` (module docstring), as
-    ``pinocchio.computeRNEADerivatives(model, data, q, v, a)`` returns them."""
+class MotionDerivatives(NamedTuple):
+    """Per body (lists, LOCAL frames): the parent-to-body motion ``transforms`` (6, 6),
+    ``velocities`` and ``accelerations`` (6,), and their derivatives along the tangent of
+    ``q`` and along ``v`` (each 6 x nv), ``a`` held fixed."""
+
+    transforms: list
+    velocities: list
+    accelerations: list
+    velocity_dq: list
+    acceleration_dq: list
+    velocity_dv: list
+    acceleration_dv: list
+
+
+def motion_derivatives(model: TreeModel, q, v, a, with_gravity: bool = True) -> MotionDerivatives:
+    """The bodies' velocities and accelerations (the RNEA's forward pass, from the base
+    acceleration ``(-gravity, 0)`` if ``with_gravity``) and their tangent-linear
+    derivatives (module docstring)."""
     v = np.asarray(v, dtype=float)
     transforms = [_transform(*placement) for placement in tree.joint_placements(model, q)]
-    velocities, accelerations = tree.body_motions(model, q, v, a, with_gravity=True)
-    nv, count = model.nv, len(model.bodies)
-    root_acceleration = np.concatenate([-model.gravity, np.zeros(3)])
-    inertias = [body.spatial_inertia for body in model.bodies]
-    forces, dforce_q, dforce_v = [], [], []
+    velocities, accelerations = tree.body_motions(model, q, v, a, with_gravity=with_gravity)
+    nv = model.nv
+    root_acceleration = np.concatenate([-model.gravity, np.zeros(3)]) if with_gravity \
+        else np.zeros(6)
     dvel_q, dacc_q, dvel_v, dacc_v = [], [], [], []
     for index, body in enumerate(model.bodies):
         parent, transform = body.parent, transforms[index]
         columns = slice(model.v_index[index], model.v_index[index] + body.nv)
         subspace = body.motion_subspace
-        joint_velocity = subspace @ v[columns]
         if parent == WORLD:
             parent_velocity, parent_acceleration = np.zeros(6), root_acceleration
             dv_q, da_q, dv_v, da_v = (np.zeros((6, nv)) for _ in range(4))
@@ -108,19 +122,44 @@ def rnea_derivatives(model: TreeModel, q, v, a) -> RneaDerivatives:
         dv_q[:, columns] += _motion_cross(transform @ parent_velocity) @ subspace
         da_q[:, columns] += _motion_cross(transform @ parent_acceleration) @ subspace
         dv_v[:, columns] += subspace
-        joint_cross = _motion_cross(joint_velocity)
+        joint_cross = _motion_cross(subspace @ v[columns])
         da_q -= joint_cross @ dv_q
         da_v -= joint_cross @ dv_v
         da_v[:, columns] += _motion_cross(velocities[index]) @ subspace
-        inertia, velocity = inertias[index], velocities[index]
-        momentum_part = _force_cross(velocity) @ inertia + _force_bilinear(inertia @ velocity)
-        dforce_q.append(inertia @ da_q + momentum_part @ dv_q)
-        dforce_v.append(inertia @ da_v + momentum_part @ dv_v)
-        forces.append(inertia @ accelerations[index] + _force_cross(velocity) @ (inertia @ velocity))
         dvel_q.append(dv_q)
         dacc_q.append(da_q)
         dvel_v.append(dv_v)
         dacc_v.append(da_v)
+    return MotionDerivatives(transforms, velocities, accelerations, dvel_q, dacc_q, dvel_v,
+                             dacc_v)
+
+
+def rnea_derivatives(model: TreeModel, q, v, a, external=None) -> RneaDerivatives:
+    """The partial derivatives of ``tau = rnea(q, v, a)`` (module docstring), as
+    ``pinocchio.computeRNEADerivatives(model, data, q, v, a)`` returns them.
+
+    ``external``, optional: one wrench (6,) per body (force, moment about the body
+    origin, in the body frame: Pinocchio's ``fext``), acting on the body and fixed in its
+    frame: ``tau = rnea(q, v, a) - sum_i J_i^T f_i``, as
+    ``computeRNEADerivatives(model, data, q, v, a, fext)``."""
+    motions = motion_derivatives(model, q, v, a, with_gravity=True)
+    nv, count = model.nv, len(model.bodies)
+    if external is None:
+        external = np.zeros((count, 6))
+    external = np.asarray(external, dtype=float)
+    if external.shape != (count, 6):
+        raise SymdynError(f"tree model: external wrenches must have shape ({count}, 6), "
+                          f"got {external.shape}")
+    forces, dforce_q, dforce_v = [], [], []
+    for index, body in enumerate(model.bodies):
+        inertia, velocity = body.spatial_inertia, motions.velocities[index]
+        momentum_part = _force_cross(velocity) @ inertia + _force_bilinear(inertia @ velocity)
+        dforce_q.append(inertia @ motions.acceleration_dq[index]
+                        + momentum_part @ motions.velocity_dq[index])
+        dforce_v.append(inertia @ motions.acceleration_dv[index]
+                        + momentum_part @ motions.velocity_dv[index])
+        forces.append(inertia @ motions.accelerations[index]
+                      + _force_cross(velocity) @ (inertia @ velocity) - external[index])
     dtau_dq, dtau_dv = np.zeros((nv, nv)), np.zeros((nv, nv))
     for index in range(count - 1, -1, -1):
         body = model.bodies[index]
@@ -129,7 +168,7 @@ def rnea_derivatives(model: TreeModel, q, v, a) -> RneaDerivatives:
         dtau_dq[rows] = subspace.T @ dforce_q[index]
         dtau_dv[rows] = subspace.T @ dforce_v[index]
         if body.parent != WORLD:
-            transposed = transforms[index].T
+            transposed = motions.transforms[index].T
             dforce_q[body.parent] = dforce_q[body.parent] + transposed @ dforce_q[index]
             dforce_q[body.parent][:, rows] += transposed @ _force_bilinear(forces[index]) @ subspace
             dforce_v[body.parent] = dforce_v[body.parent] + transposed @ dforce_v[index]
