@@ -262,23 +262,18 @@ def test_derivatives_against_central_differences(robot):
         q, v, a, tau = random_state(rng, model)
         inverse = tree_derivatives.rnea_derivatives(model, q, v, a)
         forward = tree_derivatives.aba_derivatives(model, q, v, tau)
-        for _ in range(2):
-            direction = rng.normal(size=model.nv)
-            assert_close(inverse.dtau_dq @ direction,
-                         _along(lambda x: tree.rnea(model, x, v, a), q, direction, model),
-                         "dtau/dq by differences", 1e-7)
-            assert_close(inverse.dtau_dv @ direction,
-                         _along(lambda x: tree.rnea(model, q, x, a), v, direction),
-                         "dtau/dv by differences", 1e-7)
-            assert_close(forward.da_dq @ direction,
-                         _along(lambda x: tree.aba(model, x, v, tau), q, direction, model),
-                         "da/dq by differences", 1e-6)
-            assert_close(forward.da_dv @ direction,
-                         _along(lambda x: tree.aba(model, q, x, tau), v, direction),
-                         "da/dv by differences", 1e-6)
-            assert_close(forward.da_dtau @ direction,
-                         _along(lambda x: tree.aba(model, q, v, x), tau, direction),
-                         "da/dtau by differences", 1e-6)
+        cases = (  # (derivative, function of one argument, point, tangent?, name, tolerance)
+            (inverse.dtau_dq, lambda x: tree.rnea(model, x, v, a), q, True, "dtau/dq", 1e-7),
+            (inverse.dtau_dv, lambda x: tree.rnea(model, q, x, a), v, False, "dtau/dv", 1e-7),
+            (forward.da_dq, lambda x: tree.aba(model, x, v, tau), q, True, "da/dq", 1e-6),
+            (forward.da_dv, lambda x: tree.aba(model, q, x, tau), v, False, "da/dv", 1e-6),
+            (forward.da_dtau, lambda x: tree.aba(model, q, v, x), tau, False, "da/dtau", 1e-6))
+        for derivative, function, point, tangent, name, tolerance in cases:
+            for _ in range(2):
+                direction = rng.normal(size=model.nv)
+                assert_close(derivative @ direction,
+                             _along(function, point, direction, model if tangent else None),
+                             f"{name} by differences", tolerance)
 
 
 def test_rnea_derivatives_with_external_wrenches_against_pinocchio():
@@ -385,6 +380,25 @@ def test_contact_sets_from_strings_and_bad_input():
         contacts.contact_dynamics(model, q, v, np.zeros(3), "FL_FOOT")
     with pytest.raises(SymdynError, match=r"the restitution must be in \[0, 1\]"):
         contacts.impulse_dynamics(model, q, v, "FL_FOOT", restitution=2.0)
+    with pytest.raises(SymdynError, match="the contacts FL_FOOT:3d, FL_FOOT:3d are not "
+                                          "independent"):
+        contacts.contact_dynamics(model, q, v, np.zeros(model.nv), "FL_FOOT,FL_FOOT")
+    with pytest.raises(SymdynError, match="relative_accuracy must be a finite number >= 0"):
+        ProximalSettings(relative_accuracy="tight")
+    damped = contacts.contact_dynamics(model, q, v, np.zeros(model.nv), "FL_FOOT,FL_FOOT",
+                                       ProximalSettings(mu=1e-3))
+    assert np.all(np.isfinite(damped.acceleration))
+
+
+def test_se3_log_against_pinocchio():
+    rng = np.random.default_rng(34)
+    rotations = [numeric_quaternion_rotation(random_quaternion(rng)) for _ in range(20)]
+    rotations += [np.eye(3), pin.exp3(np.array([1e-8, -2e-8, 3e-9])),
+                  pin.exp3(np.array([0.0, np.pi - 1e-9, 0.0])), pin.exp3(np.array([np.pi, 0, 0]))]
+    for rotation in rotations:
+        translation = rng.normal(size=3)
+        assert_close(contacts.se3_log(rotation, translation),
+                     pin.log6(pin.SE3(rotation, translation)).vector, "log6", 1e-9)
 
 
 if __name__ == "__main__":

@@ -69,6 +69,16 @@ SIX_D = "6d"
 CONTACT_KINDS = (POINT, SIX_D)
 
 
+def _non_negative(value, what) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = float("nan")
+    if not np.isfinite(number) or number < 0:
+        raise SymdynError(f"{what} must be a finite number >= 0")
+    return number
+
+
 def _placement(value, what):
     if value is None:
         return np.eye(3), np.zeros(3)
@@ -125,13 +135,7 @@ class Contact:
             raise SymdynError(f"{where}: reference frame {self.reference!r} is not one of "
                               + ", ".join(REFERENCE_FRAMES))
         for name in ("position_gain", "velocity_gain"):
-            try:
-                value = float(getattr(self, name))
-            except (TypeError, ValueError):
-                value = float("nan")
-            if not np.isfinite(value) or value < 0:
-                raise SymdynError(f"{where}: {name} must be a finite number >= 0")
-            object.__setattr__(self, name, value)
+            object.__setattr__(self, name, _non_negative(getattr(self, name), f"{where}: {name}"))
         object.__setattr__(self, "anchor", _placement(self.anchor, f"{where}: anchor"))
 
     @property
@@ -151,8 +155,9 @@ class ProximalSettings:
     max_iterations: int = 1
 
     def __post_init__(self):
-        if not (np.isfinite(self.mu) and self.mu >= 0):
-            raise SymdynError("proximal settings: mu must be a finite number >= 0")
+        for name in ("absolute_accuracy", "relative_accuracy", "mu"):
+            object.__setattr__(self, name, _non_negative(getattr(self, name),
+                                                         f"proximal settings: {name}"))
         if isinstance(self.max_iterations, bool) or not isinstance(self.max_iterations, int) \
                 or self.max_iterations < 1:
             raise SymdynError("proximal settings: max_iterations must be an integer >= 1")
@@ -296,6 +301,18 @@ def baumgarte_terms(model: TreeModel, q, v, contacts) -> np.ndarray:
     return np.concatenate(parts)
 
 
+def _damped_factor(delassus, mu, contacts):
+    """The Cholesky factor of ``G + mu I``, or one clear error where the contacts hold
+    the robot in dependent ways (``G`` singular: the same frame twice, a 6-D contact on a
+    leg with fewer joints) and ``mu = 0``."""
+    try:
+        return np.linalg.cholesky(delassus + mu * np.eye(len(delassus)))
+    except np.linalg.LinAlgError:
+        names = ", ".join(f"{c.frame}:{c.kind}" for c in contacts)
+        raise SymdynError(f"contact dynamics: the contacts {names} are not independent "
+                          f"(J M^-1 J^T is singular); give a proximal mu > 0") from None
+
+
 def _solve(factor, rhs):
     return np.linalg.solve(factor.T, np.linalg.solve(factor, rhs))
 
@@ -317,7 +334,7 @@ def contact_dynamics(model: TreeModel, q, v, tau, contacts,
     solved = _solve(factor, jacobian.T)                            # M^-1 J^T
     delassus = jacobian @ solved
     delassus = 0.5 * (delassus + delassus.T)
-    damped = np.linalg.cholesky(delassus + settings.mu * np.eye(len(bias)))
+    damped = _damped_factor(delassus, settings.mu, contacts)
     target = -bias - jacobian @ free
     previous = np.zeros(len(bias))
     iterations = 0
@@ -346,6 +363,6 @@ def impulse_dynamics(model: TreeModel, q, v, contacts, restitution: float = 0.0,
     jacobian = contact_jacobian(model, q, contacts)
     solved = _solve(factor, jacobian.T)
     delassus = jacobian @ solved
-    damped = 0.5 * (delassus + delassus.T) + mu * np.eye(len(jacobian))
-    impulses = np.linalg.solve(damped, -(1.0 + restitution) * (jacobian @ v))
+    damped = _damped_factor(0.5 * (delassus + delassus.T), mu, contacts)
+    impulses = _solve(damped, -(1.0 + restitution) * (jacobian @ v))
     return ImpulseSolution(v + solved @ impulses, impulses)
