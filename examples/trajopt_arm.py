@@ -29,13 +29,12 @@ Run:  python examples/trajopt_arm.py [--robot ur5_urdf] [--intervals 30] [--dura
 """
 from __future__ import annotations
 
-import argparse
 import json
-import time
 
 import numpy as np
 
 import symdyn
+from trajopt_common import plot_three, run, shooting_step, simulate, solve_with_ipopt
 
 #: Franka Emika Panda datasheet limits (effort N m, velocity rad/s), for robots named panda
 #: whose file has no limits.
@@ -56,15 +55,6 @@ def robot_limits(name: str) -> dict:
     if not (np.isfinite(limits["effort"]).all() and np.isfinite(limits["velocity"]).all()):
         raise SystemExit(f"{name} has no effort and velocity limits for every joint")
     return limits
-
-
-def rk4(derivative, x, u, h):
-    """One classic Runge-Kutta step of dx/dt = derivative(x, u), u held."""
-    k1 = derivative(x, u)
-    k2 = derivative(x + h / 2 * k1, u)
-    k3 = derivative(x + h / 2 * k2, u)
-    k4 = derivative(x + h * k3, u)
-    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 def solve(robot: str = "ur5_urdf", intervals: int = 30, duration: float = 1.5,
@@ -108,10 +98,7 @@ def solve(robot: str = "ur5_urdf", intervals: int = 30, duration: float = 1.5,
 
     x, u = casadi.SX.sym("x", 2 * n), casadi.SX.sym("u", n)
     derivative = casadi.Function("f", [x, u], [casadi.vertcat(x[n:], fd(x[:n], x[n:], u))])
-    state = x
-    for _ in range(substeps):
-        state = rk4(derivative, state, u, h / substeps)
-    step = casadi.Function("step", [x, u], [state])
+    step = shooting_step(derivative, x, u, h, substeps)
     opti = casadi.Opti()
     X = opti.variable(2 * n, intervals + 1)
     U = opti.variable(n, intervals)
@@ -128,19 +115,12 @@ def solve(robot: str = "ur5_urdf", intervals: int = 30, duration: float = 1.5,
     path = start[:, None] + (goal - start)[:, None] * blend
     opti.set_initial(X[:n, :], path)
     opti.set_initial(U, np.asarray(dynamics.g(path[:, :-1].T)).T)
-    opti.solver("ipopt", {"print_time": False, "expand": expand, "record_time": True},
-                {"print_level": 5 if verbose else 0, "sb": "yes", "tol": 1e-9,
-                 "constr_viol_tol": 1e-9, "hessian_approximation": hessian})
-    begin = time.perf_counter()
-    solution = opti.solve()
-    seconds = time.perf_counter() - begin
+    solution, statistics = solve_with_ipopt(opti, verbose=verbose, options={"expand": expand},
+                                            ipopt={"hessian_approximation": hessian})
     states, torques = np.array(solution.value(X)), np.array(solution.value(U)).reshape(n, -1)
-    stats = solution.stats()
     return {"robot": robot, "n": n, "h": h, "times": np.linspace(0, duration, intervals + 1),
             "q": states[:n].T, "dq": states[n:].T, "tau": torques.T, "start": start,
-            "goal": goal, "limits": limits, "seconds": seconds,
-            "iterations": stats["iter_count"], "status": stats["return_status"],
-            "ipopt_seconds": float(stats.get("t_wall_total", seconds)),
+            "goal": goal, "limits": limits, **statistics,
             "cost": float(solution.value(opti.f)),
             **check(robot, start, goal, torques.T, h, 8 * substeps)}
 
@@ -154,57 +134,35 @@ def check(robot, start, goal, torques, h, substeps: int = 8) -> dict:
     def derivative(x, u):
         return np.concatenate([x[n:], c_module.fd(x[:n], x[n:], u)])
 
-    x = np.concatenate([start, np.zeros(n)])
-    for u in torques:
-        for _ in range(substeps):
-            x = rk4(derivative, x, u, h / substeps)
+    x = simulate(derivative, np.concatenate([start, np.zeros(n)]), torques, h, substeps)
     return {"end_position_error": float(np.abs(x[:n] - goal).max()),
             "end_velocity_error": float(np.abs(x[n:]).max())}
 
 
 def plot(result: dict, path: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Joint positions, velocities (limits dotted) and torques over their limits."""
+    def draw(axes, times):
+        for j in range(result["n"]):
+            line, = axes[0].plot(times, result["q"][:, j], label=f"q{j + 1}")
+            axes[1].plot(times, result["dq"][:, j], color=line.get_color())
+            axes[1].axhline(result["limits"]["velocity"][j], color=line.get_color(), ls=":",
+                            lw=0.8)
+            axes[2].step(times[:-1], result["tau"][:, j] / result["limits"]["effort"][j],
+                         where="post", color=line.get_color())
+        axes[0].legend(ncol=4, fontsize=8)
 
-    figure, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    times = result["times"]
-    for j in range(result["n"]):
-        line, = axes[0].plot(times, result["q"][:, j], label=f"q{j + 1}")
-        axes[1].plot(times, result["dq"][:, j], color=line.get_color())
-        axes[1].axhline(result["limits"]["velocity"][j], color=line.get_color(), ls=":", lw=0.8)
-        axes[2].step(times[:-1], result["tau"][:, j] / result["limits"]["effort"][j],
-                     where="post", color=line.get_color())
-    axes[0].set_ylabel("q (rad)")
-    axes[0].legend(ncol=4, fontsize=8)
-    axes[1].set_ylabel("dq (rad/s), limits dotted")
-    axes[2].set_ylabel("tau / effort limit")
-    axes[2].set_xlabel("t (s)")
-    axes[0].set_title(f"{result['robot']}: minimum torque², {len(times) - 1} intervals, "
-                      f"IPOPT {result['seconds']:.2f} s")
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    plot_three(result, path, draw, ("q (rad)", "dq (rad/s), limits dotted", "tau / effort limit"),
+               f"{result['robot']}: minimum torque², {len(result['times']) - 1} intervals")
+
+
+def summary(result: dict, arguments) -> str:
+    return (f"cost {result['cost']:.4g} N^2 m^2 s\nC module, RK4 with {8 * arguments.substeps} "
+            f"substeps per interval: end position error {result['end_position_error']:.2e} "
+            f"rad, end velocity {result['end_velocity_error']:.2e} rad/s")
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robot", default="ur5_urdf")
-    parser.add_argument("--intervals", type=int, default=30)
-    parser.add_argument("--duration", type=float, default=1.5)
-    parser.add_argument("--substeps", type=int, default=2)
-    parser.add_argument("--plot", default=None, help="PNG file of the trajectory")
-    parser.add_argument("--verbose", action="store_true", help="IPOPT's iteration log")
-    arguments = parser.parse_args(argv)
-    result = solve(arguments.robot, arguments.intervals, arguments.duration,
-                   arguments.substeps, verbose=arguments.verbose)
-    print(f"{result['robot']}: {result['status']} in {result['iterations']} iterations, "
-          f"{result['seconds']:.3f} s; cost {result['cost']:.4g} N^2 m^2 s")
-    print(f"C module, RK4 with {8 * arguments.substeps} substeps per interval: end position error "
-          f"{result['end_position_error']:.2e} rad, end velocity {result['end_velocity_error']:.2e} rad/s")
-    if arguments.plot:
-        plot(result, arguments.plot)
-        print(f"wrote {arguments.plot}")
-    return result
+    return run(solve, plot, summary, __doc__.splitlines()[0], "ur5_urdf", 30, 1.5, argv)
 
 
 if __name__ == "__main__":

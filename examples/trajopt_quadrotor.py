@@ -19,24 +19,13 @@ Run:  python examples/trajopt_quadrotor.py [--robot crazyflie_x] [--intervals 40
 """
 from __future__ import annotations
 
-import argparse
-import time
-
 import numpy as np
 
 import symdyn
+from trajopt_common import plot_three, run, shooting_step, simulate, solve_with_ipopt
 
 THRUST_TO_WEIGHT = 2.25
 WAYPOINT = np.array([1.0, 0.5, 0.5])          # m
-
-
-def rk4(derivative, x, u, h):
-    """One classic Runge-Kutta step of dx/dt = derivative(x, u), u held."""
-    k1 = derivative(x, u)
-    k2 = derivative(x + h / 2 * k1, u)
-    k3 = derivative(x + h / 2 * k2, u)
-    k4 = derivative(x + h * k3, u)
-    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 def solve(robot: str = "crazyflie_x", intervals: int = 40, duration: float = 0.7,
@@ -51,10 +40,7 @@ def solve(robot: str = "crazyflie_x", intervals: int = 40, duration: float = 0.7
     maximum = np.sqrt(THRUST_TO_WEIGHT) * hover
     h = duration / intervals
     x, w = casadi.SX.sym("x", 12), casadi.SX.sym("w", 4)
-    state = x
-    for _ in range(substeps):
-        state = rk4(lambda y, v: f(y, v * hover), state, w, h / substeps)
-    step = casadi.Function("step", [x, w], [state])
+    step = shooting_step(lambda y, v: f(y, v * hover), x, w, h, substeps)
     opti = casadi.Opti()
     X = opti.variable(12, intervals + 1)
     W = opti.variable(4, intervals)
@@ -66,19 +52,12 @@ def solve(robot: str = "crazyflie_x", intervals: int = 40, duration: float = 0.7
     opti.subject_to(opti.bounded(0, W, maximum / hover))
     opti.set_initial(X[:3, :], np.outer(waypoint, np.linspace(0, 1, intervals + 1)))
     opti.set_initial(W, 1.0)
-    opti.solver("ipopt", {"print_time": False, "record_time": True},
-                {"print_level": 5 if verbose else 0, "sb": "yes", "tol": 1e-9,
-                 "constr_viol_tol": 1e-9})
-    begin = time.perf_counter()
-    solution = opti.solve()
-    seconds = time.perf_counter() - begin
+    solution, statistics = solve_with_ipopt(opti, verbose=verbose)
     states = np.array(solution.value(X))
     speeds = np.array(solution.value(W)).reshape(4, -1).T * hover
-    stats = solution.stats()
     return {"robot": robot, "h": h, "times": np.linspace(0, duration, intervals + 1),
             "x": states.T, "u": speeds, "hover": hover, "maximum": maximum,
-            "waypoint": np.asarray(waypoint), "seconds": seconds,
-            "iterations": stats["iter_count"], "status": stats["return_status"],
+            "waypoint": np.asarray(waypoint), **statistics,
             **check(robot, start, goal, speeds, h, 8 * substeps)}
 
 
@@ -86,61 +65,39 @@ def check(robot, start, goal, speeds, h, substeps: int) -> dict:
     """Integrate the rotor speeds (held over each interval) with the C module's f by RK4
     with ``substeps`` steps per interval; the end state's distance from the goal."""
     c_module = symdyn.runtime.load(robot, backend="c")
-    x = start.copy()
-    for u in speeds:
-        for _ in range(substeps):
-            x = rk4(lambda y, v: c_module.f(y, v), x, u, h / substeps)
+    x = simulate(lambda y, v: c_module.f(y, v), start.copy(), speeds, h, substeps)
     return {"end_position_error": float(np.abs(x[:3] - goal[:3]).max()),
             "end_state_error": float(np.abs(x - goal).max())}
 
 
 def plot(result: dict, path: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Position, Euler angles and rotor speeds (bound dotted, hover dashed)."""
+    def draw(axes, times):
+        for index, label in enumerate(("x", "y", "z")):
+            axes[0].plot(times, result["x"][:, index], label=label)
+        for index, label in enumerate(("roll phi", "pitch theta", "yaw psi")):
+            axes[1].plot(times, result["x"][:, 3 + index], label=label)
+        for rotor in range(4):
+            axes[2].step(times[:-1], result["u"][:, rotor], where="post",
+                         label=f"rotor {rotor + 1}")
+        axes[2].axhline(result["maximum"][0], color="k", ls=":", lw=0.8)
+        axes[2].axhline(result["hover"][0], color="k", ls="--", lw=0.8)
+        for axis in axes:
+            axis.legend(fontsize=8, ncol=4)
 
-    figure, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    times = result["times"]
-    for index, label in enumerate(("x", "y", "z")):
-        axes[0].plot(times, result["x"][:, index], label=label)
-    for index, label in enumerate(("roll phi", "pitch theta", "yaw psi")):
-        axes[1].plot(times, result["x"][:, 3 + index], label=label)
-    for rotor in range(4):
-        axes[2].step(times[:-1], result["u"][:, rotor], where="post", label=f"rotor {rotor + 1}")
-    axes[2].axhline(result["maximum"][0], color="k", ls=":", lw=0.8)
-    axes[2].axhline(result["hover"][0], color="k", ls="--", lw=0.8)
-    axes[0].set_ylabel("position (m)")
-    axes[1].set_ylabel("angle (rad)")
-    axes[2].set_ylabel("rotor speed (rad/s)")
-    axes[2].set_xlabel("t (s)")
-    for axis in axes:
-        axis.legend(fontsize=8, ncol=4)
     waypoint = ", ".join(f"{v:g}" for v in result["waypoint"])
-    axes[0].set_title(f"{result['robot']} to ({waypoint}) m; rotor bound dotted, hover "
-                      f"dashed; IPOPT {result['seconds']:.2f} s")
-    figure.tight_layout()
-    figure.savefig(path, dpi=120)
+    plot_three(result, path, draw, ("position (m)", "angle (rad)", "rotor speed (rad/s)"),
+               f"{result['robot']} to ({waypoint}) m; rotor bound dotted, hover dashed")
+
+
+def summary(result: dict, arguments) -> str:
+    return (f"C module, RK4 with {8 * arguments.substeps} substeps per interval: end "
+            f"position error {result['end_position_error']:.2e} m, end state "
+            f"{result['end_state_error']:.2e}")
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robot", default="crazyflie_x")
-    parser.add_argument("--intervals", type=int, default=40)
-    parser.add_argument("--duration", type=float, default=0.7)
-    parser.add_argument("--substeps", type=int, default=2)
-    parser.add_argument("--plot", default=None, help="PNG file of the flight")
-    parser.add_argument("--verbose", action="store_true", help="IPOPT's iteration log")
-    arguments = parser.parse_args(argv)
-    result = solve(arguments.robot, arguments.intervals, arguments.duration,
-                   arguments.substeps, verbose=arguments.verbose)
-    print(f"{result['robot']}: {result['status']} in {result['iterations']} iterations, "
-          f"{result['seconds']:.3f} s")
-    print(f"C module, RK4 with {8 * arguments.substeps} substeps per interval: end position "
-          f"error {result['end_position_error']:.2e} m, end state {result['end_state_error']:.2e}")
-    if arguments.plot:
-        plot(result, arguments.plot)
-        print(f"wrote {arguments.plot}")
-    return result
+    return run(solve, plot, summary, __doc__.splitlines()[0], "crazyflie_x", 40, 0.7, argv)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,9 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 import symdyn
 from symdyn.io import bundled_robot_names
 from symdyn.model.random_robots import random_robot
@@ -54,3 +57,27 @@ def loaded(folder: Path, backend: str):
 def generated(name: str, backend: str):
     """The committed module generated/<name>, loaded once per session (:func:`loaded`)."""
     return loaded(GENERATED / name, backend)
+
+
+#: What the framework backends' tests (test_casadi_backend, test_jax_backend) emit:
+#: scara (friction), planar2r (free parameters) and crazyflie_x (a quadrotor).
+FRAMEWORK_ROBOTS = ("scara", "planar2r", "crazyflie_x")
+
+
+def framework_modules(backend: str):
+    """A module-scoped fixture: the folder of :data:`FRAMEWORK_ROBOTS` emitted for C and
+    ``backend`` (the reference and the module under test side by side)."""
+    @pytest.fixture(scope="module")
+    def emitted(tmp_path_factory):
+        folder = tmp_path_factory.mktemp(backend)
+        for name in FRAMEWORK_ROBOTS:
+            symdyn.emit(derived(name), ("c", backend), folder)
+        return folder
+    return emitted
+
+
+def uniform_states(n: int, count: int, seed: int, bound: float = 1.5) -> list:
+    """Three (count, n) arrays of uniform values in [-bound, bound] (q, dq, and ddq or
+    tau), from ``seed``."""
+    generator = np.random.default_rng(seed)
+    return [generator.uniform(-bound, bound, (count, n)) for _ in range(3)]

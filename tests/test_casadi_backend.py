@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import symdyn
-from helpers import derived
+from helpers import derived, framework_modules, uniform_states
 from symdyn.checks.backends import backend_checks
 
 casadi = pytest.importorskip("casadi")
@@ -19,22 +19,12 @@ def assert_passed(checks):
     assert not failed, failed
 
 
-@pytest.fixture(scope="module")
-def emitted(tmp_path_factory):
-    """scara (friction), planar2r (free parameters) and crazyflie_x, C and casadi."""
-    folder = tmp_path_factory.mktemp("casadi")
-    for name in ("scara", "planar2r", "crazyflie_x"):
-        symdyn.emit(derived(name), ("c", "casadi"), folder)
-    return folder
+emitted = framework_modules("casadi")
+states = uniform_states
 
 
 def load(emitted, name, backend="casadi"):
     return symdyn.runtime.load(emitted / name, backend=backend)
-
-
-def states(n, count, seed):
-    generator = np.random.default_rng(seed)
-    return [generator.uniform(-1.5, 1.5, (count, n)) for _ in range(3)]
 
 
 @pytest.mark.parametrize("name", ["scara", "planar2r"])

@@ -2,6 +2,7 @@
 the optimal inputs respect the bounds, and the generated C module, simulating them on a
 finer step, reaches the goal."""
 import importlib.util
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,8 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def example(name):
+    if str(EXAMPLES) not in sys.path:        # the examples import trajopt_common beside them
+        sys.path.insert(0, str(EXAMPLES))
     specification = importlib.util.spec_from_file_location(f"example_{name}",
                                                            EXAMPLES / f"{name}.py")
     module = importlib.util.module_from_spec(specification)
