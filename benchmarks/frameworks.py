@@ -9,12 +9,16 @@ Measured, for each robot:
 
 * CasADi, per evaluation of M, tau (inverse dynamics), fd (forward dynamics) and the
   Jacobian of fd with respect to (q, dq, tau): in CasADi's virtual machine (a
-  ``Function.map`` over 1000 states, serial, divided by 1000: the VM's own time, no Python),
+  ``Function.map`` over 1000 states, serial, divided by 1000, called with ``casadi.DM``
+  inputs: the VM's own time, no Python; the same call with numpy arrays is listed too,
+  which adds SWIG's conversion of every input and output entry),
   one call from Python with numpy arrays, and after ``generate()`` + ``gcc -O3`` (the
   library loaded with ``casadi.external`` and timed the same way); ``n_nodes()`` of each.
   symdyn's Jacobian row is CasADi's AD of symdyn's fd; ``dfd`` (symdyn's analytic
   derivatives) is listed as a row of its own.
-* JAX, symdyn's functions jitted: one state (a call from Python, dispatch included) and
+* JAX, symdyn's functions jitted by ``jax.jit`` (XLA's default options) and by the
+  generated module's ``jit`` (``jax.jit`` with its ``COMPILER_OPTIONS``: XLA:CPU's classic
+  fusion emitters), side by side: one state (a call from Python, dispatch included) and
   ``jax.vmap`` over ``--states`` states, per state; beside them symdyn's C blocked batch
   (``dyn.fd(Q, DQ, TAU)`` of the C module) per state; adam's JAX functions the same way
   (fixed-base as below, fd by ``jnp.linalg.solve``) where they run.
@@ -39,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 import symdyn
+from symdyn.runtime.numba_module import import_module_file
 
 ROOT = Path(__file__).resolve().parent.parent
 URDFS = {"ur5": (ROOT / "tests/data/urdf/ur5_robot.urdf", "tool0"),
@@ -100,12 +105,14 @@ def best_of(repeat: int, run) -> float:
 
 def casadi_timings(function, arguments, repeat: int, work: Path) -> dict:
     """Per evaluation, in microseconds: in the VM (map over 1000 states), from Python,
-    and compiled by gcc -O3."""
+    and compiled by gcc -O3; the mapped calls with ``casadi.DM`` inputs (``*_us``) and
+    with numpy arrays in and out (``*_numpy_us``, which adds SWIG's conversion of every
+    entry: for a fast function, most of the time)."""
     import casadi
     count = 1000
     columns = [np.tile(np.asarray(a, dtype=float).reshape(-1, 1), (1, count)) for a in arguments]
+    matrices = [casadi.DM(column) for column in columns]
     mapped = function.map(count)
-    vm = best_of(repeat, lambda: mapped.call(columns)) / count
     calls = 200
     python = best_of(repeat, lambda: [function.call(arguments) for _ in range(calls)]) / calls
     source = work / f"{function.name()}_{abs(hash(function.serialize())) % 10**8}.c"
@@ -115,9 +122,12 @@ def casadi_timings(function, arguments, repeat: int, work: Path) -> dict:
     subprocess.run(["gcc", "-O3", "-march=native", "-fPIC", "-shared", str(source), "-o",
                     str(library), "-lm"], check=True, capture_output=True, timeout=1200)
     compiled = casadi.external(function.name(), str(library)).map(count)
-    native = best_of(repeat, lambda: compiled.call(columns)) / count
-    return {"vm_us": vm * 1e6, "python_us": python * 1e6, "compiled_us": native * 1e6,
-            "n_nodes": function.n_nodes()}
+    times = {"python_us": python * 1e6, "n_nodes": function.n_nodes()}
+    for label, evaluated in (("vm", mapped), ("compiled", compiled)):
+        times[f"{label}_us"] = best_of(repeat, lambda: evaluated.call(matrices)) / count * 1e6
+        times[f"{label}_numpy_us"] = best_of(repeat, lambda: evaluated.call(columns)) \
+            / count * 1e6
+    return times
 
 
 def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
@@ -150,8 +160,12 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
 
 
 def jax_table(folder: Path, states: int, repeat: int) -> dict:
+    """symdyn's JAX functions, jitted by ``jax.jit`` (XLA's default options) and by the
+    module's ``jit`` (its ``COMPILER_OPTIONS``), single and vmapped, in the same run, beside
+    the C module's blocked batch."""
     import jax
     ours = symdyn.runtime.load(folder, backend="jax")
+    module_jit = import_module_file(next(folder.glob("*_jax.py"))).jit
     c_module = symdyn.runtime.load(folder, backend="c")
     n = ours.n
     generator = np.random.default_rng(2)
@@ -161,18 +175,19 @@ def jax_table(folder: Path, states: int, repeat: int) -> dict:
     for name, inputs in (("M", (Q,)), ("tau", (Q, DQ, DDQ)), ("fd", (Q, DQ, TAU)),
                          ("dfd", (Q, DQ, TAU))):
         pure = ours.jax_function(name)
-        single = jax.jit(pure)
-        batch = jax.jit(jax.vmap(pure))
         one = [x[0] for x in inputs]
-        jax.block_until_ready(single(*one))
-        jax.block_until_ready(batch(*inputs))
-        calls = 200
-        single_us = best_of(repeat, lambda: [jax.block_until_ready(single(*one))
-                                             for _ in range(calls)]) / calls * 1e6
-        batch_ns = best_of(repeat, lambda: jax.block_until_ready(batch(*inputs))) / states * 1e9
-        c_ns = best_of(repeat, lambda: c_module.call(name, *inputs)) / states * 1e9
-        rows[name] = {"jax_single_us": single_us, "jax_vmap_ns_per_state": batch_ns,
-                      "c_blocked_ns_per_state": c_ns}
+        row = {"c_blocked_ns_per_state": best_of(repeat, lambda: c_module.call(name, *inputs))
+               / states * 1e9}
+        for label, jit in (("jax", jax.jit), ("module", module_jit)):
+            single, batch = jit(pure), jit(jax.vmap(pure))
+            jax.block_until_ready(single(*one))
+            jax.block_until_ready(batch(*inputs))
+            calls = 200
+            row[f"{label}_single_us"] = best_of(repeat, lambda: [
+                jax.block_until_ready(single(*one)) for _ in range(calls)]) / calls * 1e6
+            row[f"{label}_vmap_ns_per_state"] = best_of(
+                repeat, lambda: jax.block_until_ready(batch(*inputs))) / states * 1e9
+        rows[name] = row
     return rows
 
 
@@ -262,17 +277,24 @@ def casadi_kin_dyn_status() -> str:
 def report(results: dict) -> str:
     lines = []
     for robot, tables in results["robots"].items():
-        lines.append(f"## {robot}: CasADi, per evaluation (us); n_nodes")
-        lines.append(f"{'function':<16s}{'VM':>9s}{'Python':>9s}{'gcc -O3':>9s}{'n_nodes':>9s}")
+        lines.append(f"## {robot}: CasADi, per evaluation (us); n_nodes; (numpy): the same "
+                     "map called with numpy arrays")
+        lines.append(f"{'function':<16s}{'VM':>9s}{'Python':>9s}{'gcc -O3':>9s}{'n_nodes':>9s}"
+                     f"{'VM (numpy)':>12s}{'gcc (numpy)':>12s}")
         for row, values in tables["casadi"]["rows"].items():
             lines.append(f"{row:<16s}{values['vm_us']:>9.2f}{values['python_us']:>9.2f}"
-                         f"{values['compiled_us']:>9.3f}{values['n_nodes']:>9d}")
+                         f"{values['compiled_us']:>9.3f}{values['n_nodes']:>9d}"
+                         f"{values['vm_numpy_us']:>12.2f}{values['compiled_numpy_us']:>12.3f}")
         lines.append(f"adam vs symdyn's C (max abs difference): {tables['casadi']['adam_agreement']}")
-        lines.append(f"## {robot}: JAX (jit) vs C blocked batch")
-        lines.append(f"{'function':<16s}{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}")
+        lines.append(f"## {robot}: JAX vs C blocked batch; jax.jit (XLA's defaults) | the "
+                     "module's jit (COMPILER_OPTIONS)")
+        lines.append(f"{'function':<16s}{'single us':>11s}{'vmap ns/state':>15s}"
+                     f"{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}")
         for name, values in tables["jax"].items():
             lines.append(f"{'symdyn ' + name:<16s}{values['jax_single_us']:>11.2f}"
                          f"{values['jax_vmap_ns_per_state']:>15.1f}"
+                         f"{values['module_single_us']:>11.2f}"
+                         f"{values['module_vmap_ns_per_state']:>15.1f}"
                          f"{values['c_blocked_ns_per_state']:>12.1f}")
         if "error" in tables["adam_jax"]:
             lines.append(f"adam JAX: {tables['adam_jax']['error']}")

@@ -7,28 +7,18 @@ import numpy as np
 import pytest
 
 import symdyn
-from helpers import derived
+from helpers import derived, framework_modules, uniform_states
 from symdyn.checks.backends import backend_checks
 
 jax = pytest.importorskip("jax")
 
 
-@pytest.fixture(scope="module")
-def emitted(tmp_path_factory):
-    """scara (friction), planar2r (free parameters) and crazyflie_x, C and jax."""
-    folder = tmp_path_factory.mktemp("jax")
-    for name in ("scara", "planar2r", "crazyflie_x"):
-        symdyn.emit(derived(name), ("c", "jax"), folder)
-    return folder
+emitted = framework_modules("jax")
+states = uniform_states
 
 
 def load(emitted, name, backend="jax"):
     return symdyn.runtime.load(emitted / name, backend=backend)
-
-
-def states(n, count, seed):
-    generator = np.random.default_rng(seed)
-    return [generator.uniform(-1.5, 1.5, (count, n)) for _ in range(3)]
 
 
 PLANAR_PARAMETERS = np.array([0.1, 0.2, 9.81, 1.0, 0.8, 0.5, 0.4, 1.5, 1.2])
@@ -106,3 +96,20 @@ def test_a_missing_jax_is_one_clear_error(emitted, monkeypatch):
     monkeypatch.setitem(sys.modules, "jax", None)
     with pytest.raises(symdyn.SymdynError, match=r"pip install 'symdyn\[jax\]'"):
         symdyn.runtime.load(emitted / "scara", backend="jax")
+
+
+def test_the_module_jit_agrees_with_jax_jit_and_keeps_other_options(emitted):
+    """The module's jit (jax.jit with its COMPILER_OPTIONS, XLA:CPU's classic fusion
+    emitters) computes what jax.jit does; options of the caller's own pass through."""
+    from symdyn.runtime.numba_module import import_module_file
+    module = import_module_file(emitted / "scara" / "scara_jax.py")
+    reference = load(emitted, "scara", "c")
+    q, dq, ddq = states(3, 5, 8)
+    torque = reference.tau(q, dq, ddq)
+    batch = module.jit(jax.vmap(module.FUNCTIONS["fd"]))(q, dq, torque)
+    np.testing.assert_allclose(np.asarray(batch), reference.fd(q, dq, torque), rtol=1e-12,
+                               atol=1e-12)
+    np.testing.assert_allclose(np.asarray(batch), np.asarray(jax.jit(jax.vmap(
+        module.FUNCTIONS["fd"]))(q, dq, torque)), rtol=1e-12, atol=1e-12)
+    static = module.jit(lambda x, power: x ** power, static_argnums=1)
+    assert float(static(3.0, 2)) == 9.0

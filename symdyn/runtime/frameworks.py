@@ -93,7 +93,9 @@ class CasadiCaller(Caller):
 
 class JaxCaller(Caller):
     """A caller over the JAX functions of the module at ``path``: each is jitted (and, for
-    batches, ``jax.vmap``-ed over the states, the parameters shared) on first use."""
+    batches, ``jax.vmap``-ed over the states, the parameters shared) on first use, by the
+    module's own ``jit`` (``jax.jit`` with the module's ``COMPILER_OPTIONS``: XLA:CPU's
+    classic fusion emitters) where it has one."""
 
     def __init__(self, path, functions: dict):
         _require("jax")
@@ -114,7 +116,7 @@ class JaxCaller(Caller):
                 axes = (0,) * len(self.functions[function]["inputs"]) + (
                     (None,) if has_params else ())
                 pure = jax.vmap(pure, in_axes=axes)
-            self._compiled[key] = jax.jit(pure)
+            self._compiled[key] = getattr(self.module, "jit", jax.jit)(pure)
         return self._compiled[key]
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
