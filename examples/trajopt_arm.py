@@ -155,10 +155,9 @@ def plot(result: dict, path: str) -> None:
                f"{result['robot']}: minimum torque², {len(result['times']) - 1} intervals")
 
 
-def summary(result: dict, arguments) -> str:
-    return (f"cost {result['cost']:.4g} N^2 m^2 s\nC module, RK4 with {8 * arguments.substeps} "
-            f"substeps per interval: end position error {result['end_position_error']:.2e} "
-            f"rad, end velocity {result['end_velocity_error']:.2e} rad/s")
+def summary(result: dict) -> str:
+    return (f"end position error {result['end_position_error']:.2e} rad, end velocity "
+            f"{result['end_velocity_error']:.2e} rad/s; cost {result['cost']:.4g} N^2 m^2 s")
 
 
 def main(argv=None) -> dict:

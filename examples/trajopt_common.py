@@ -92,14 +92,16 @@ def command_line(description: str, robot: str, intervals: int, duration: float,
 def run(solve, plot, summary, description: str, robot: str, intervals: int,
         duration: float, argv=None) -> dict:
     """Parse the command line, ``solve(robot, intervals, duration, substeps,
-    verbose=...)``, print IPOPT's outcome and ``summary(result, arguments)``, and plot
-    where --plot names a file."""
+    verbose=...)``, print IPOPT's outcome and ``summary(result)``, the check's end errors
+    (the C module's RK4 on 8 substeps per problem substep), and plot where --plot names
+    a file."""
     arguments = command_line(description, robot, intervals, duration, argv)
     result = solve(arguments.robot, arguments.intervals, arguments.duration,
                    arguments.substeps, verbose=arguments.verbose)
     print(f"{result['robot']}: {result['status']} in {result['iterations']} iterations, "
           f"{result['seconds']:.3f} s")
-    print(summary(result, arguments))
+    print(f"C module, RK4 with {8 * arguments.substeps} substeps per interval: "
+          f"{summary(result)}")
     if arguments.plot:
         plot(result, arguments.plot)
         print(f"wrote {arguments.plot}")

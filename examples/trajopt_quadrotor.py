@@ -90,9 +90,8 @@ def plot(result: dict, path: str) -> None:
                f"{result['robot']} to ({waypoint}) m; rotor bound dotted, hover dashed")
 
 
-def summary(result: dict, arguments) -> str:
-    return (f"C module, RK4 with {8 * arguments.substeps} substeps per interval: end "
-            f"position error {result['end_position_error']:.2e} m, end state "
+def summary(result: dict) -> str:
+    return (f"end position error {result['end_position_error']:.2e} m, end state "
             f"{result['end_state_error']:.2e}")
 
 
