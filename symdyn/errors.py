@@ -96,6 +96,11 @@ class InputShapeError(SymdynError, ValueError):
     """An array passed to a generated function has the wrong shape or dtype."""
 
 
+class MimicWarning(UserWarning):
+    """A URDF joint off the chain mimics a coordinate of the chain: it is held (like every
+    joint off the chain) although it moves with the chain."""
+
+
 class InertiaWarning(UserWarning):
     """A robot file's inertia breaks the triangle inequality (published data sets do); it
     is loaded anyway.  ``strict=True`` (``--strict``) makes it a :class:`RobotFileError`."""

@@ -248,17 +248,26 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
 
 
 def manipulator_manifest(eom) -> dict:
-    """What a manipulator's manifest adds: each joint's name, type, axis and limits (those
-    known), and the named frames (``fk`` is the pose of the tool frame)."""
+    """What a manipulator's manifest adds: each coordinate's joint name, type, axis and
+    limits (those known), the named frames (``fk`` is the pose of the tool frame) and, for
+    a robot with mimic joints, each one's relation q_k = multiplier q_joint + offset
+    (``mimics``; :mod:`symdyn.model.mimic`)."""
     robot = eom.robot
     joints = []
-    for name, link in zip(robot.joint_names, robot.links):
-        entry = {"name": name, "type": link.joint,
+    names = robot.link_joint_names
+    for index in robot.coordinates:
+        link = robot.links[index]
+        entry = {"name": names[index], "type": link.joint,
                  "axis": [float(v) for v in link.axis] if link.is_general else [0.0, 0.0, 1.0]}
         entry.update(link.limits.as_dict())
         joints.append(entry)
+    extra = {"mimics": [
+        {"name": names[index], "type": link.joint, "joint": names[link.mimic.joint],
+         "multiplier": float(link.mimic.multiplier), "offset": float(link.mimic.offset)}
+        for index, link in enumerate(robot.links) if link.mimic is not None]}
     return {"joints": joints, "frames": [frame.name for frame in robot.frames],
-            "fk_frame": "tool" if robot.tool is not None else "last link"}
+            "fk_frame": "tool" if robot.tool is not None else "last link",
+            **(extra if extra["mimics"] else {})}
 
 
 def quadrotor_functions(model) -> list[FunctionSpec]:

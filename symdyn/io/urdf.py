@@ -34,11 +34,12 @@ from xml.etree import ElementTree
 import numpy as np
 import sympy
 
-from ..errors import InertiaWarning, RobotFileError
+from ..errors import InertiaWarning, MimicWarning, RobotFileError
 from ..files import MAX_NAME_LENGTH
 from ..model.exact import exact_decimal, rational_from_decimal
 from ..model.inertia import combined_body, inertia_scale, judge_inertia
 from ..model.joints import Frame, Limits, Origin, unit_axis
+from ..model.mimic import Mimic
 from ..model.robot import GENERAL, PRISMATIC, REVOLUTE, Link, Robot
 from ..model.spatial import (axis_rotation, origin_transform, rotation_rpy,
                              rpy_from_rotation, transform)
@@ -428,7 +429,7 @@ def _robot(name, chain, bodies, frames, tool, label) -> Robot:
             PRISMATIC if joint.type == "prismatic" else REVOLUTE, origin, joint.axis, mass, com,
             (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
              inertia[1, 2]), viscous=joint.damping, coulomb=joint.friction, name=joint.name,
-            limits=joint.limits))
+            limits=joint.limits, mimic=_link_mimic(joint, chain)))
     return Robot(name=name, convention=GENERAL, gravity=(0, 0, sympy.Rational(-981, 100)),
                  links=tuple(links), source=label, tool=tool, frames=tuple(frames))
 
@@ -507,9 +508,9 @@ def _locked_values(joints, subtree, on_path, locked, reader) -> dict:
             values[joint.name] = locked[joint.name]
         elif joint.name in on_path:
             if joint.mimic is not None:
-                reader.fail(f"joint {joint.name!r} mimics {joint.mimic[0]!r}: mimic joints on "
-                            f"the chain are not supported; lock it (--lock {joint.name}=VALUE) "
-                            "or choose a tip that avoids it")
+                value = _chain_mimic_value(joint, joints, on_path, locked, reader)
+                if value is not None:
+                    values[joint.name] = value
         else:
             values[joint.name] = None                 # locked at 0 or by its mimic relation
     for joint_name, value in list(values.items()):
@@ -520,11 +521,58 @@ def _locked_values(joints, subtree, on_path, locked, reader) -> dict:
             values[joint_name] = 0
             continue
         if mimic[0] in on_path and mimic[0] not in locked:
-            reader.fail(f"joint {joint_name!r} mimics {mimic[0]!r}, a coordinate of the chain: "
-                        f"not supported; lock it (--lock {joint_name}=VALUE)")
+            values[joint_name] = _off_chain_mimic_value(joint_name, mimic, reader)
+            continue
         source = locked.get(mimic[0], 0)
         values[joint_name] = float(mimic[1]) * source + float(mimic[2])
     return values
+
+
+def _chain_mimic_value(joint, joints, on_path, locked, reader):
+    """A mimic joint on the chain: None when it follows a coordinate of the chain (a
+    :class:`~symdyn.model.mimic.Mimic` link), its locked value when the joint it mimics is
+    locked; refused when that joint is off the chain, unknown or a mimic joint itself."""
+    source, multiplier, offset = joint.mimic
+    driver = joints.get(source)
+    if driver is None or driver.type not in MOVABLE:
+        reader.fail(f"joint {joint.name!r} mimics {source!r}, which is not a movable joint "
+                    "of the file", f"joint {joint.name!r}.mimic")
+    if source in locked:
+        return float(multiplier) * locked[source] + float(offset)
+    if source not in on_path:
+        reader.fail(f"joint {joint.name!r} on the chain mimics {source!r}, which is off the "
+                    f"chain: its branch would move with the chain (a tree, not a chain); "
+                    f"lock {source!r} (--lock {source}=VALUE, the mimic follows) or "
+                    f"{joint.name!r} (--lock {joint.name}=VALUE)")
+    if driver.mimic is not None:
+        reader.fail(f"joint {joint.name!r} mimics {source!r}, itself a mimic joint (of "
+                    f"{driver.mimic[0]!r}): a mimic joint must follow a coordinate")
+    return None
+
+
+def _off_chain_mimic_value(joint_name, mimic, reader) -> float:
+    """A joint off the chain that mimics a coordinate of the chain is held where the
+    relation puts it at that coordinate's zero (its offset), as every joint off the chain
+    is held (and as Pinocchio's reduced model holds it); one warning, since its branch
+    really moves with the chain (a tree; ``--lock`` chooses another value)."""
+    source, _, offset = mimic
+    message = (f"{reader.label}: joint {joint_name!r}, off the chain, mimics {source!r}, a "
+               f"coordinate of the chain: held at {float(offset):g} (its value at {source} = "
+               "0) like every joint off the chain, though it moves with the chain; "
+               f"--lock {joint_name}=VALUE holds it elsewhere")
+    log.warning(message)
+    warnings.warn(message, MimicWarning, stacklevel=5)
+    return float(offset)
+
+
+def _link_mimic(joint, chain):
+    """The :class:`~symdyn.model.mimic.Mimic` of a chain joint that follows another
+    coordinate of the chain, or None."""
+    if joint.mimic is None:
+        return None
+    names = [coordinate.name for coordinate, _ in chain]
+    source, multiplier, offset = joint.mimic
+    return Mimic(names.index(source), multiplier, offset, source)
 
 
 @dataclass(frozen=True)

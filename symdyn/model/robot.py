@@ -17,6 +17,7 @@ import sympy
 
 from .exact import exact_angle, exact_numbers
 from .joints import Limits, Origin, unit_axis
+from .mimic import Mimic, check_mimics, coordinate_indices
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -70,6 +71,9 @@ class Link:
         The joint's name (a URDF joint name), for reports and the manifest.
     limits : Limits
         Position, velocity and effort limits (empty when unknown).
+    mimic : Mimic or None
+        A mimic joint: its position is ``multiplier q_j + offset`` of the coordinate of
+        link ``mimic.joint`` (:mod:`symdyn.model.mimic`), so it is no coordinate itself.
     """
 
     joint: str
@@ -88,6 +92,7 @@ class Link:
     axis: tuple = Z_AXIS
     name: str | None = None
     limits: Limits = Limits()
+    mimic: Mimic | None = None
 
     def __post_init__(self):
         # exact numbers before any derivation (symdyn.model.exact): decimals as rationals,
@@ -138,6 +143,8 @@ class Link:
                   self.viscous, self.coulomb, self.motor_inertia, self.gear_ratio)
         if self.origin is not None:
             values += (*self.origin.expressions(), *self.axis)
+        if self.mimic is not None:
+            values += self.mimic.expressions()
         return values
 
     def substitute(self, function) -> "Link":
@@ -149,7 +156,8 @@ class Link:
             inertia=tuple(function(c) for c in self.inertia), viscous=function(self.viscous),
             coulomb=function(self.coulomb), motor_inertia=function(self.motor_inertia),
             gear_ratio=function(self.gear_ratio),
-            origin=None if self.origin is None else self.origin.substitute(function))
+            origin=None if self.origin is None else self.origin.substitute(function),
+            mimic=None if self.mimic is None else self.mimic.substitute(function))
 
 
 @dataclass(frozen=True)
@@ -193,14 +201,26 @@ class Robot:
         object.__setattr__(self, "gravity", tuple(exact_numbers(g) for g in self.gravity))
         object.__setattr__(self, "links", tuple(self.links))
         object.__setattr__(self, "frames", tuple(self.frames))
+        check_mimics(self.links)
         for origin in ("base", "tool"):
             if getattr(self, origin) is not None and getattr(self, origin).is_identity:
                 object.__setattr__(self, origin, None)
 
     @property
     def dof(self) -> int:
-        """Number of joints n."""
-        return len(self.links)
+        """Number of generalised coordinates n: the joints that are no mimic joints (all
+        of them for most robots; :mod:`symdyn.model.mimic`)."""
+        return len(self.coordinates)
+
+    @property
+    def coordinates(self) -> tuple:
+        """Indices in ``links`` of the joints that are coordinates (no ``mimic``)."""
+        return coordinate_indices(self.links)
+
+    @property
+    def has_mimic(self) -> bool:
+        """True when some joint follows another (:mod:`symdyn.model.mimic`)."""
+        return len(self.coordinates) != len(self.links)
 
     @property
     def parameters(self) -> tuple:
@@ -217,7 +237,14 @@ class Robot:
 
     @property
     def joint_names(self) -> tuple:
-        """The joints' names (``joint1`` ... where a link has none)."""
+        """The coordinates' joint names (``joint1`` ... where a link has none), in q's
+        order; mimic joints are not coordinates (:attr:`link_joint_names` has every one)."""
+        names = self.link_joint_names
+        return tuple(names[i] for i in self.coordinates)
+
+    @property
+    def link_joint_names(self) -> tuple:
+        """The name of every link's joint, mimic joints included."""
         return tuple(link.name or f"joint{i + 1}" for i, link in enumerate(self.links))
 
     @property
@@ -241,6 +268,8 @@ class Robot:
             digest.update(link.joint.encode())
             if link.is_general:
                 digest.update(b"general|")
+            if link.mimic is not None:
+                digest.update(f"mimic|{link.mimic.joint}|".encode())
         for marker, origin in (("base", self.base), ("tool", self.tool)):
             if origin is not None:
                 digest.update(marker.encode())

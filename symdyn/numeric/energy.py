@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SymdynError
+from ..model.mimic import coupling
 from .joint_frames import origin_matrix
 from .rnea import numeric_robot
 
@@ -26,7 +27,11 @@ def _joint_poses(model, q):
 
 
 def kinetic_energy(robot, q, dq, params=None) -> float:
-    """T(q, dq) in J for one state (n,), motor rotors included."""
+    """T(q, dq) in J for one state (n,), motor rotors included (mimic joints: T of the
+    full chain at q_full = G q + b, v_full = G dq)."""
+    coupled = coupling(robot)
+    if coupled is not None:
+        return kinetic_energy(coupled.full, *coupled.numeric_states(q, dq), params=params)
     model = numeric_robot(robot, params)
     frames = model.frames
     q, dq = np.asarray(q, float), np.asarray(dq, float)
@@ -51,6 +56,9 @@ def kinetic_energy(robot, q, dq, params=None) -> float:
 
 def potential_energy(robot, q, params=None) -> float:
     """V(q) = - sum m_k g0 . p_ck in J for one state (n,)."""
+    coupled = coupling(robot)
+    if coupled is not None:
+        return potential_energy(coupled.full, *coupled.numeric_states(q), params=params)
     model = numeric_robot(robot, params)
     frames = model.frames
     energy = 0.0
@@ -63,6 +71,9 @@ def potential_energy(robot, q, params=None) -> float:
 def tool_pose(robot, q, params=None) -> np.ndarray:
     """The world pose of the tool frame (the last link frame times the tool transform) at
     q, (4, 4)."""
+    coupled = coupling(robot)
+    if coupled is not None:
+        return tool_pose(coupled.full, *coupled.numeric_states(q), params=params)
     model = numeric_robot(robot, params)
     frames = model.frames
     return _joint_poses(model, q)[-1] @ frames.after[-1] @ frames.tool
@@ -71,6 +82,9 @@ def tool_pose(robot, q, params=None) -> np.ndarray:
 def frame_pose(robot, q, name: str, params=None) -> np.ndarray:
     """The world pose of the named frame ``name`` (of ``robot.frames``, or ``"tool"``, the
     fk frame, unless a named frame is called so) at q, (4, 4)."""
+    coupled = coupling(robot)
+    if coupled is not None:
+        return frame_pose(coupled.full, *coupled.numeric_states(q), name, params=params)
     model = numeric_robot(robot, params)
     for frame in robot.frames:
         if frame.name == name:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.spatial import numeric_z_alignment
+from ..model.mimic import refuse_mimic
 from .rnea import numeric_robot
 
 _BASIS = {(1.0, 0.0, 0.0): "X", (0.0, 1.0, 0.0): "Y", (0.0, 0.0, 1.0): "Z"}
@@ -38,6 +39,7 @@ def pinocchio_model(robot, params=None, z_axes: bool = False):
     about its frame's z axis (see the module docstring)."""
     import pinocchio
 
+    refuse_mimic(robot, "the Pinocchio model")
     numeric = numeric_robot(robot, params)
     frames = numeric.frames
     model = pinocchio.Model()

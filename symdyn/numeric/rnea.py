@@ -28,6 +28,7 @@ import numba
 import numpy as np
 
 from ..errors import InputShapeError
+from ..model.mimic import coupling
 from .joint_frames import JointFrames, joint_frames, numeric_value
 from .rnea_general import (carried_motion, cross_into, inertial_wrench, rnea_general_batch,
                            rnea_general_single, rotate, workspace)
@@ -289,8 +290,16 @@ def rnea(robot, q, dq, ddq, params=None, gravity=True, friction=True, general=Fa
     Returns
     -------
     numpy.ndarray
-        tau, shape (n,) or (N, n) (N m or N).
+        tau, shape (n,) or (N, n) (N m or N).  For a robot with mimic joints
+        (:mod:`symdyn.model.mimic`) n counts the coordinates and tau = G^T tau_full at
+        q_full = G q + b, v_full = G dq, a_full = G ddq.
     """
+    coupled = coupling(robot)
+    if coupled is not None:
+        q, dq, ddq = _states(robot.dof, q, dq, ddq)
+        full = rnea(coupled.full, *coupled.numeric_states(q, dq, ddq), params=params,
+                    gravity=gravity, friction=friction, general=general)
+        return np.ascontiguousarray(full @ coupled.numeric_matrix)
     model = numeric_robot(robot, params)
     if not gravity:
         model = _replace_gravity(model)
@@ -321,6 +330,11 @@ def _without_friction(model):
 
 def rnea_numpy(robot, q, dq, ddq, params=None):
     """The same algorithm run as plain Python/numpy (no numba), for one state (n,)."""
+    coupled = coupling(robot)
+    if coupled is not None:
+        q, dq, ddq = _states(robot.dof, q, dq, ddq)
+        full = rnea_numpy(coupled.full, *coupled.numeric_states(q, dq, ddq), params=params)
+        return full @ coupled.numeric_matrix
     model = numeric_robot(robot, params)
     q, dq, ddq = _states(robot.dof, q, dq, ddq)
     out = np.empty_like(q)

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..model.mimic import coupling
 from .body_frames import NamedVectors, body_frames
 from .program import Program
 
@@ -116,10 +117,15 @@ def mass_matrix_program(robot, q, program: Program | None = None):
     -------
     program : Program
     entries : sympy.Matrix
-        (n, n) symmetric, in terms of the program's symbols, motor inertia included.
+        (n, n) symmetric, in terms of the program's symbols, motor inertia included
+        (mimic joints: G^T M G of the chain at q_full, :mod:`symdyn.model.mimic`).
     """
-    n = robot.dof
     program = program or Program(reserved=list(q))
+    coupled = coupling(robot)
+    if coupled is not None:
+        program, matrix = mass_matrix_program(coupled.full, coupled.positions(q), program)
+        return program, coupled.reduce_matrix(matrix)
+    n = robot.dof
     vectors = NamedVectors(program)
     frames = body_frames(robot, q)
     composites = _composites(robot, frames, vectors)
@@ -147,9 +153,14 @@ def mass_matrix_program(robot, q, program: Program | None = None):
 
 
 def gravity_program(robot, q, program: Program | None = None):
-    """g(q) = dV/dq as a program; returns the program and the n entries."""
-    n = robot.dof
+    """g(q) = dV/dq as a program; returns the program and the n entries (mimic joints:
+    G^T g of the chain at q_full)."""
     program = program or Program(reserved=list(q))
+    coupled = coupling(robot)
+    if coupled is not None:
+        program, torques = gravity_program(coupled.full, coupled.positions(q), program)
+        return program, list(coupled.reduce_vector(torques))
+    n = robot.dof
     vectors = NamedVectors(program)
     frames = body_frames(robot, q)
     composites = _composites(robot, frames, vectors, second_moments=False)
@@ -197,8 +208,14 @@ def coriolis_program(robot, q, dq, program: Program | None = None):
 
     The regrouped inertial parameters of the body frames are used (they leave M, hence
     C, unchanged).  Checked against the closed-form Christoffel C to 1e-12 by the tests.
+    Mimic joints: G^T C(q_full, G dq) G (:mod:`symdyn.model.mimic`).
     """
     program = program or Program(reserved=[*q, *dq])
+    coupled = coupling(robot)
+    if coupled is not None:
+        program, matrix = coriolis_program(coupled.full, coupled.positions(q),
+                                           coupled.rates(dq), program)
+        return program, coupled.reduce_matrix(matrix)
     motion = _world_motion(program, robot, body_frames(robot, q), dq)
     return program, _coriolis_matrix(program, robot.dof, *motion)
 

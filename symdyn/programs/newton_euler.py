@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..model.mimic import coupling
 from .body_frames import NamedVectors, body_frames
 from .program import Program
 
@@ -56,9 +57,17 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
         Its assignments name the intermediate values.
     torques : list of sympy.Expr
         tau_k, N m (revolute) or N (prismatic), in terms of the program's symbols.
+        Mimic joints: G^T tau of the chain at q_full = G q + b, v_full = G dq,
+        a_full = G ddq (:mod:`symdyn.model.mimic`).
     """
-    n = robot.dof
     program = program or Program(reserved=[*q, *dq, *ddq])
+    coupled = coupling(robot)
+    if coupled is not None:
+        program, torques = newton_euler_program(
+            coupled.full, coupled.positions(q), coupled.rates(dq), coupled.rates(ddq),
+            with_gravity, with_friction, program, group)
+        return program, list(coupled.reduce_vector(torques))
+    n = robot.dof
     vectors = NamedVectors(program)
     frames = body_frames(robot, q, group)
     zero = [sympy.Integer(0)] * 3

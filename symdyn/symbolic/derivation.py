@@ -6,10 +6,12 @@ import time
 
 import sympy
 
-from .conventions import assemble_torque, friction_vector, joint_symbols
+from .conventions import (assemble_torque, coriolis_from_christoffel, friction_vector,
+                          joint_symbols)
 from .equations import EquationsOfMotion
 from .. import registry
 from ..errors import SymdynError
+from ..model.mimic import coupling
 from .jacobian import derive_jacobian
 from .lagrange import derive_lagrange
 from .newton_euler import derive_newton_euler
@@ -46,6 +48,10 @@ def derive_manipulator(robot, method: str = "lagrange",
     """The equations of motion of a manipulator by ``method`` (see :func:`derive`)."""
     if method not in METHODS:
         raise SymdynError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    coupled = coupling(robot)
+    if coupled is not None:
+        return _reduced(robot, coupled, derive_manipulator(coupled.full, method,
+                                                           show_progress))
     start = time.perf_counter()
     q, dq, ddq = joint_symbols(robot.dof)
     if method == "lagrange":
@@ -67,3 +73,33 @@ def derive_manipulator(robot, method: str = "lagrange",
         christoffel=parts["christoffel"], g=sympy.ImmutableMatrix(parts["g"]),
         friction=sympy.ImmutableMatrix(friction), tau=sympy.ImmutableMatrix(tau),
         timings={"derive": elapsed})
+
+
+def _reduced(robot, coupled, full) -> EquationsOfMotion:
+    """The equations of motion of a robot with mimic joints from those of its chain with
+    every joint independent (``full``, in q1..qN): at q_full = G q + b, v_full = G dq,
+    a_full = G ddq, M = G^T M G, c^r_ijk = G_ai G_bj G_lk c_abl, C from those,
+    g = G^T g, friction = G^T friction, tau = G^T tau (:mod:`symdyn.model.mimic`)."""
+    start = time.perf_counter()
+    q, dq, ddq = joint_symbols(robot.dof)
+    # one simultaneous substitution: full symbols that share a name with reduced ones are
+    # replaced at once, never twice
+    values = dict(zip(full.q, coupled.positions(q)))
+    values.update(zip(full.dq, coupled.rates(dq)))
+    values.update(zip(full.ddq, coupled.rates(ddq)))
+
+    def at(matrix):
+        return sympy.Matrix(matrix).xreplace(values)
+
+    christoffel = coupled.reduce_christoffel(
+        [[[entry.xreplace(values) for entry in row] for row in plane]
+         for plane in full.christoffel])
+    mass = coupled.reduce_matrix(at(full.M))
+    timings = dict(full.timings, reduce=time.perf_counter() - start)
+    return EquationsOfMotion(
+        robot=robot, method=full.method, q=q, dq=dq, ddq=ddq, params=robot.parameters,
+        M=sympy.ImmutableMatrix(mass),
+        C=sympy.ImmutableMatrix(coriolis_from_christoffel(christoffel, dq)),
+        christoffel=christoffel, g=sympy.ImmutableMatrix(coupled.reduce_vector(at(full.g))),
+        friction=sympy.ImmutableMatrix(coupled.reduce_vector(at(full.friction))),
+        tau=sympy.ImmutableMatrix(coupled.reduce_vector(at(full.tau))), timings=timings)

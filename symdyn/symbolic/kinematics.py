@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import sympy
 
 from ..model.joints import alignment
+from ..model.mimic import coupling
 from ..model.robot import MODIFIED, Robot
 from ..model.spatial import rotation_x, rotation_z, transform, translation
 from ..errors import SymdynError
@@ -70,8 +71,22 @@ class ChainKinematics:
     joint_frames: list
 
 
+def independent_chain(robot: Robot, q) -> tuple:
+    """``(robot, q)`` with mimic joints resolved: a robot with mimic joints and its n
+    coordinates become the chain with every joint independent at q_full = G q + b
+    (:mod:`symdyn.model.mimic`); any other robot (or full-length q) comes back as given."""
+    coupled = coupling(robot)
+    q = list(q)
+    if coupled is None or len(q) != robot.dof:
+        return robot, q
+    return coupled.full, coupled.positions(q)
+
+
 def chain_kinematics(robot: Robot, q) -> ChainKinematics:
-    """Build all transforms of ``robot`` at joint positions ``q`` (symbols or numbers)."""
+    """Build all transforms of ``robot`` at joint positions ``q`` (symbols or numbers); a
+    robot with mimic joints at its coordinates gives the transforms of every link
+    (:func:`independent_chain`)."""
+    robot, q = independent_chain(robot, q)
     fixed_before, motion, fixed_after, local = [], [], [], []
     for link, angle in zip(robot.links, q):
         if link.is_revolute:
@@ -105,6 +120,7 @@ def chain_kinematics(robot: Robot, q) -> ChainKinematics:
 def forward_kinematics(robot: Robot, q) -> sympy.Matrix:
     """The pose of the tool frame in the world frame (4x4): ^0T_n times the robot's tool
     transform (the last link frame when it has none), base transform included."""
+    robot, q = independent_chain(robot, q)
     pose = chain_kinematics(robot, q).link_frames[-1]
     return pose if robot.tool is None else pose * robot.tool.matrix
 
@@ -112,6 +128,7 @@ def forward_kinematics(robot: Robot, q) -> sympy.Matrix:
 def frame_pose(robot: Robot, q, name: str) -> sympy.Matrix:
     """The world pose (4x4) of the named frame ``name`` of ``robot.frames`` (or ``"tool"``,
     the fk frame, unless a named frame is called so) at joint positions ``q``."""
+    robot, q = independent_chain(robot, q)
     for frame in robot.frames:
         if frame.name == name:
             chain = chain_kinematics(robot, list(q)[:frame.link] + [0] * (robot.dof
