@@ -17,7 +17,8 @@ from symdyn.io.manipulator_file import robot_from_document
 from symdyn.io.robot_writer import robot_to_yaml
 from symdyn.model import Link, Origin
 from symdyn.model.general_form import general_form
-from symdyn.model.joints import alignment, rpy_of, rpy_rotation, unit_axis
+from symdyn.model.joints import alignment, unit_axis
+from symdyn.model.spatial import rotation_rpy, rpy_from_rotation
 from symdyn.numeric import (kinetic_energy, numeric_equations, potential_energy, rnea,
                             tool_pose)
 from symdyn.numeric.rnea import mass_matrix_from_rnea
@@ -57,8 +58,8 @@ def test_exact_unit_axes():
 @pytest.mark.parametrize("rpy", [(0.3, -0.2, 0.7), (0, math.pi / 2, 0), (0.4, -math.pi / 2, 1.1),
                                  (math.pi, 0, math.pi / 2), (-1.2, 0.9, 2.8)])
 def test_rpy_round_trip(rpy):
-    rotation = rpy_rotation(Origin((0, 0, 0), rpy).rpy)
-    back = rpy_rotation(rpy_of(rotation))
+    rotation = rotation_rpy(Origin((0, 0, 0), rpy).rpy)
+    back = rotation_rpy(rpy_from_rotation(rotation))
     np.testing.assert_allclose(np.array(back.evalf(), dtype=float),
                                np.array(rotation.evalf(), dtype=float), atol=1e-15)
 

@@ -10,17 +10,22 @@ joints off the chain locked at 0); Pinocchio reads the whole file
 ``crba``) and the torque (``rnea`` vs ``rnea``, friction off) must agree to
 ``TOLERANCE`` relative to max(1, largest entry).  A case symdyn refuses counts as refused (not
 failed) only when Pinocchio refuses it too, or when symdyn's one-line reason is one the
-suite expects and checks on its own: a mimic joint that would have to follow a chain
-coordinate (symdyn models no coupled joints; Pinocchio reads each mimic joint as a joint of
-its own), or a link inertia that is clearly not a body's -- checked here from the file with
-numpy (a principal moment below -1e-6 of the largest); Pinocchio reads such tensors without
-a check.
+suite expects and checks on its own: a link inertia that is clearly not a body's --
+checked here from the file with numpy (a principal moment below -1e-6 of the largest);
+Pinocchio reads such tensors without a check.
+
+Mimic joints: a chain with a mimic joint on it is compared with Pinocchio's mimic model
+(``buildModelFromUrdf(path, mimic=True)``, reduced the same way), whose q and v are the
+chain's coordinates only, as symdyn's are (:mod:`symdyn.model.mimic`).  A mimic joint off
+the chain is held by both (symdyn warns).  A mimic joint on the chain whose driving joint is
+off it is refused by both.
 
 Run as a script for the report: ``python tests/urdf_chains.py`` (one line per case that
 does not pass, then the counts).
 """
 from __future__ import annotations
 
+import functools
 import importlib.metadata
 import math
 import re
@@ -37,14 +42,26 @@ MOST_JOINTS = 10
 STATES = 5
 MOVABLE = ("revolute", "continuous", "prismatic")
 #: symdyn's refusals that are limits of what it models, not reading errors
-EXPECTED_REFUSALS = ("floating", "planar", "mimics")
+EXPECTED_REFUSALS = ("floating", "planar")
 INDEFINITE = "is not positive semidefinite"
+
+
+@functools.lru_cache(maxsize=4)
+def _document(path: Path):
+    """The parsed file (each file is parsed once for all its chains)."""
+    return ElementTree.parse(path).getroot()
+
+
+def _mimic_joints(path: Path) -> set:
+    """The names of the file's joints that have a ``<mimic>``."""
+    return {joint.get("name") for joint in _document(path).findall("joint")
+            if joint.find("mimic") is not None}
 
 
 def clearly_indefinite(path: Path, link: str) -> bool:
     """Whether ``link``'s inertia tensor in the file has a principal moment below -1e-6
     of its largest (numpy, from the XML: no symdyn code)."""
-    for element in ElementTree.parse(path).getroot().findall("link"):
+    for element in _document(path).findall("link"):
         tensor = element.find("inertial/inertia") if element.get("name") == link else None
         if tensor is None:
             continue
@@ -90,7 +107,7 @@ class Case:
 
 def _chains(path: Path, leaves_only: bool):
     """``(link, movable joints root -> link)`` for the links of one file."""
-    root = ElementTree.parse(path).getroot()
+    root = _document(path)
     parent_joint = {j.find("child").get("link"): j for j in root.findall("joint")}
     parents = {j.find("parent").get("link") for j in root.findall("joint")}
     for link in root.findall("link"):
@@ -126,10 +143,12 @@ def chain_to(folder: Path, file_name: str, tip: str) -> Case:
 
 
 def _configuration(model, q):
+    """Pinocchio's configuration of the chain's coordinates ``q`` (in joint order; mimic
+    joints, which have no coordinates of their own, skipped)."""
     parts = []
-    for index, value in enumerate(q):
-        parts += ([math.cos(value), math.sin(value)] if model.joints[index + 1].nq == 2
-                  else [value])
+    joints = [joint for joint in model.joints[1:] if joint.nv > 0]
+    for joint, value in zip(joints, q):
+        parts += [math.cos(value), math.sin(value)] if joint.nq == 2 else [value]
     return np.array(parts)
 
 
@@ -138,19 +157,32 @@ def _locked_configuration(pinocchio, model, path: Path):
     at 0): where symdyn locks a mimic joint off the chain (Pinocchio reads mimic joints as
     joints of their own)."""
     configuration = pinocchio.neutral(model)
-    for joint in ElementTree.parse(path).getroot().findall("joint"):
+    for joint in _document(path).findall("joint"):
         mimic = joint.find("mimic")
         if mimic is None or not model.existJointName(joint.get("name")):
             continue
         value = float(mimic.get("offset", 0))
         index = model.joints[model.getJointId(joint.get("name"))]
+        if index.nq == 0:                    # a mimic joint of a mimic model: no q of its own
+            continue
         configuration[index.idx_q:index.idx_q + index.nq] = (
             [math.cos(value), math.sin(value)] if index.nq == 2 else [value])
     return configuration
 
 
+@functools.lru_cache(maxsize=4)
+def _full_model(path: Path, mimic: bool):
+    """Pinocchio's model of the whole file (built once for all its chains; not changed)."""
+    import pinocchio
+    return pinocchio.buildModelFromUrdf(str(path), mimic=mimic)
+
+
+def _has_mimic(case: Case) -> bool:
+    return bool(_mimic_joints(case.path) & set(case.joints))
+
+
 def _pinocchio_model(pinocchio, case: Case):
-    model = pinocchio.buildModelFromUrdf(str(case.path))
+    model = _full_model(case.path, _has_mimic(case))
     locked = [model.getJointId(name) for name in model.names[1:] if name not in case.joints]
     reduced = pinocchio.buildReducedModel(model, locked,
                                           _locked_configuration(pinocchio, model, case.path))
@@ -166,7 +198,7 @@ class _SubModel:
 
     def __init__(self, pinocchio, case: Case):
         self.pinocchio = pinocchio
-        self.model = pinocchio.buildModelFromUrdf(str(case.path))
+        self.model = _full_model(case.path, False)
         ids = [self.model.getJointId(name) for name in case.joints]
         self.joints = [self.model.joints[i] for i in ids]
         self.data = self.model.createData()
@@ -237,8 +269,8 @@ def check(case: Case) -> tuple:
         if _expected_refusal(case, reason):
             return "refused", reason
         return "fail", f"symdyn refuses, Pinocchio reads it: {reason}"
-    if tuple(robot.joint_names) != case.joints:
-        return "fail", f"symdyn's chain {robot.joint_names} is not {case.joints}"
+    if tuple(robot.link_joint_names) != case.joints:
+        return "fail", f"symdyn's chain {robot.link_joint_names} is not {case.joints}"
     reference = _reference(pinocchio, case)
     rng = np.random.default_rng(0)
     worst = 0.0

@@ -12,6 +12,7 @@ import sympy
 import yaml
 
 from ..model.robot import GENERAL, Robot
+from ..model.mimic import refuse_mimic
 
 _DECIMAL_DIGITS = 15
 
@@ -64,6 +65,7 @@ def _origin(origin) -> dict:
 def robot_to_yaml(robot: Robot, comment: str = "", identified: dict | None = None) -> str:
     """The robot-file text of ``robot`` (a manipulator), with ``comment`` lines on top and
     the ``identified`` key (``{"physically_consistent": bool}``) when given."""
+    refuse_mimic(robot, "writing a robot file")
     lines = [f"# {line}".rstrip() for line in comment.splitlines()]
     lines.append(f"name: {robot.name}")
     if identified is not None:

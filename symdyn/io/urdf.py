@@ -691,17 +691,17 @@ def _judge(link, body_scale, reader):
     """One error or warning about a link's inertia tensor, naming the link."""
     if link.tensor is None:
         return
-    where = f"link {link.name!r}: inertial.inertia"
+    where = f"link {link.name!r}, <inertial><inertia>"
     try:
         problem, message = judge_inertia(link.tensor, body_scale)
     except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError):
         problem, message = "the inertia tensor cannot be checked numerically", None
     if problem is not None:
-        reader.fail(problem, where)
+        reader.fail(f"{where}: {problem}")
     if message is None:
         return
     message = f"link {link.name!r}: {message}"
     if reader.strict:
-        reader.fail(f"{message} (refused: strict)", where)
+        reader.fail(f"{message} (refused: strict)")
     warnings.warn(f"{reader.label}: {message}; loaded anyway (strict=True or --strict "
                   "refuses it)", InertiaWarning, stacklevel=6)

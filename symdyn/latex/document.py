@@ -18,6 +18,7 @@ from .._version import __version__
 from ..codegen.templates import templates_folder
 from ..errors import SymdynError
 from ..symbolic.kinematics import forward_kinematics
+from ..model.mimic import refuse_mimic
 from .base_parameters import base_sections as base_parameter_sections
 from .forms import LINE, Factor
 from .layout import SMALL_FONT, constant_lines, packed_lines
@@ -232,6 +233,7 @@ def render_manipulator_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False,
                              max_terms: int = 120, digits: int = DEFAULT_DIGITS,
                              grouped: bool = True, figure: str | None = None) -> str:
     """The LaTeX text of a manipulator's equations (see :func:`symdyn.latex.render_latex`)."""
+    refuse_mimic(eom.robot, "the LaTeX export")
     try:
         report, sections = build_report(eom, what, digits, grouped, simplify)
     except NotTrigonometricPolynomial as error:

@@ -127,10 +127,13 @@ def judge_inertia(inertia, body_scale: float | None = None) -> tuple:
         excess = triangle_excess(inertia)
         return None, None if excess is None else triangle_message(*excess)
     scale = max(float(principal.max()), body_scale or 0.0)
-    if principal.min() < -NEARLY_SEMIDEFINITE * scale:
-        return (f"inertia tensor is not positive semidefinite (principal moments "
-                f"{principal.tolist()})"), None
     moments = ", ".join(f"{p:.6g}" for p in principal)
+    if principal.min() < -NEARLY_SEMIDEFINITE * scale:
+        ratio = (f", the smallest {principal.min() / scale:.3g} times {scale:.3g} kg m^2, "
+                 f"the largest moment of it or of its body (rounding allows "
+                 f"-{NEARLY_SEMIDEFINITE:g} times)" if scale > 0 else "")
+        return (f"inertia tensor is not positive semidefinite: principal moments {moments} "
+                f"kg m^2{ratio}: not a body's"), None
     return None, (f"inertia tensor is indefinite by {-principal.min():.3g} kg m^2 (principal "
                   f"moments {moments}), within {NEARLY_SEMIDEFINITE:g} of the body's largest "
                   f"moment {scale:.3g} kg m^2: rounding in the file")

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import sympy
 
 from .exact import exact_angle, exact_numbers, exact_unit
-from .spatial import rotation_onto, rotation_x, rotation_y, rotation_z, transform
+from .spatial import rotation_onto, rotation_rpy, rpy_from_rotation, transform
 
 
 def _exact_tuple(values, what: str, angles: bool = False) -> tuple:
@@ -35,45 +35,6 @@ def _exact_tuple(values, what: str, angles: bool = False) -> tuple:
         raise ValueError(f"{what}: expected 3 values, got {len(values)}")
     convert = exact_angle if angles else exact_numbers
     return tuple(convert(v) for v in values)
-
-
-def rpy_rotation(rpy) -> sympy.Matrix:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) (URDF's fixed-axis roll, pitch, yaw), 3x3, with
-    entries within 1e-9 of 0 or +-1 made exact."""
-    roll, pitch, yaw = rpy
-    rotation = rotation_z(yaw) * rotation_y(pitch) * rotation_x(roll)
-    return rotation.applyfunc(lambda e: exact_unit(sympy.expand(e)))
-
-
-def rpy_of(rotation) -> tuple:
-    """(roll, pitch, yaw) with Rz(yaw) Ry(pitch) Rx(roll) = ``rotation`` (3x3, SymPy or
-    numbers); pitch in [-pi/2, pi/2], and yaw = 0 at pitch = +-pi/2 (gimbal lock)."""
-    r = sympy.Matrix(rotation).applyfunc(exact_unit)
-    cosine_pitch = sympy.sqrt(r[0, 0] ** 2 + r[1, 0] ** 2)
-    if _is_zero(cosine_pitch):
-        pitch = sympy.pi / 2 if _sign(-r[2, 0]) > 0 else -sympy.pi / 2
-        return (_angle(sympy.atan2(-r[1, 2], r[1, 1])), pitch, sympy.Integer(0))
-    return (_angle(sympy.atan2(r[2, 1], r[2, 2])),
-            _angle(sympy.atan2(-r[2, 0], cosine_pitch)),
-            _angle(sympy.atan2(r[1, 0], r[0, 0])))
-
-
-def _is_zero(value) -> bool:
-    value = sympy.sympify(value)
-    return value == 0 or (value.is_number and abs(float(value)) < 1e-12)
-
-
-def _sign(value) -> int:
-    return 1 if float(value) > 0 else -1
-
-
-def _angle(value):
-    """An angle from atan2: exact where SymPy found it exactly, else a double snapped to
-    k pi/2 within 1e-9 (symdyn.model.exact)."""
-    value = sympy.sympify(value)
-    if value.is_number and value.has(sympy.atan2, sympy.atan):
-        value = sympy.Float(float(value))
-    return exact_angle(value)
 
 
 @dataclass(frozen=True)
@@ -97,13 +58,18 @@ class Origin:
 
     @classmethod
     def from_matrix(cls, matrix) -> "Origin":
-        """The origin of a 4x4 homogeneous transform."""
+        """The origin of a 4x4 homogeneous transform (a composed one: DH rows in general
+        form); its rotation read back as angles by
+        :func:`symdyn.model.spatial.rpy_from_rotation`, no entry made exact on its own."""
         matrix = sympy.Matrix(matrix)
-        return cls(tuple(exact_unit(matrix[i, 3]) for i in range(3)), rpy_of(matrix[:3, :3]))
+        return cls(tuple(exact_unit(matrix[i, 3]) for i in range(3)),
+                   rpy_from_rotation(matrix[:3, :3]))
 
     @property
     def rotation(self) -> sympy.Matrix:
-        return rpy_rotation(self.rpy)
+        """Rz(yaw) Ry(pitch) Rx(roll), 3x3 (:func:`symdyn.model.spatial.rotation_rpy`:
+        each angle exact as a whole, no entry snapped on its own)."""
+        return rotation_rpy(self.rpy)
 
     @property
     def matrix(self) -> sympy.Matrix:

@@ -162,9 +162,15 @@ def rpy_from_rotation(rotation) -> tuple:
     of cos(pitch) and their error grows like (error of the entries) / cos(pitch); in 50-digit
     arithmetic that stays far below double precision, so the rotation the angles give back
     differs from ``rotation`` by round-off only.  At an exact lock (cos(pitch) below 1e-40)
-    yaw is 0 and the roll carries the whole turn about the locked axis.
+    yaw is 0 and the roll carries the whole turn about the locked axis.  A rotation with
+    free symbols (a DH row with a symbolic twist) gets the exact atan2 forms instead.
     """
-    r = sympy.Matrix(rotation).evalf(_DIGITS)
+    r = sympy.Matrix(rotation)
+    if any(sympy.sympify(entry).free_symbols for entry in r):
+        return (sympy.atan2(r[2, 1], r[2, 2]),
+                sympy.atan2(-r[2, 0], sympy.sqrt(r[0, 0] ** 2 + r[1, 0] ** 2)),
+                sympy.atan2(r[1, 0], r[0, 0]))
+    r = r.evalf(_DIGITS)
     cosine_pitch = sympy.sqrt(r[0, 0] ** 2 + r[1, 0] ** 2).evalf(_DIGITS)
     pitch = sympy.atan2(-r[2, 0], cosine_pitch).evalf(_DIGITS)
     if abs(cosine_pitch) < 1e-40:

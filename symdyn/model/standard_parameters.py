@@ -26,6 +26,7 @@ import sympy
 from ..errors import SymdynError
 from .inertia import inertia_about_origin
 from .robot import Robot
+from .mimic import refuse_mimic
 
 INERTIAL_KINDS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
 ROTOR_KIND = "IA"
@@ -43,6 +44,7 @@ def require_manipulator(model) -> None:
     if not isinstance(model, Robot):
         raise SymdynError(f"{getattr(model, 'name', 'the model')} is not a serial manipulator; "
                           "base parameters, excitation and identification need one")
+    refuse_mimic(model, "base parameters, excitation and identification")
 
 
 def parameter_kind(name: str) -> str:

@@ -17,6 +17,7 @@ import sympy
 from ..errors import SymdynError
 from .newton_euler import newton_euler_program
 from .program import Program
+from ..model.mimic import refuse_mimic
 
 
 def regressor_program(robot, q, dq, ddq, parameters, program: Program | None = None):
@@ -40,6 +41,7 @@ def regressor_program(robot, q, dq, ddq, parameters, program: Program | None = N
     SymdynError
         If tau is not linear in ``parameters``.
     """
+    refuse_mimic(robot, "the regressor")
     parameters = list(parameters)
     wanted = set(parameters)
     torque_program, torques = newton_euler_program(robot, q, dq, ddq, group=False)

@@ -28,6 +28,7 @@ import numpy as np
 from ..errors import SymdynError
 from ..model.spatial import numeric_rotation_about, numeric_translation
 from ..numeric.joint_frames import joint_frames, origin_matrix
+from ..model.mimic import refuse_mimic
 from .visuals import read_visuals
 
 #: colours of the bodies' simple solids, in turn (RGB in [0, 1])
@@ -203,6 +204,7 @@ def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
     """The :class:`Scene` of a :class:`~symdyn.model.Robot` (numeric parameters): its joint
     frames, the URDF's visual meshes where its file and meshes are found (``mesh_paths``:
     folders for ``package://`` names), else a cylinder along each link and one per joint."""
+    refuse_mimic(robot, "the viewer")
     frames = joint_frames(robot)
     n = robot.dof
     tool_offset = frames.after[-1] @ frames.tool
