@@ -16,7 +16,7 @@ from click.testing import CliRunner
 import symdyn
 from helpers import derived
 from symdyn.cli import main
-from symdyn.errors import InertiaWarning, RobotFileError
+from symdyn.errors import InertiaWarning, MimicWarning, RobotFileError
 from symdyn.numeric import frame_pose, numeric_equations, rnea, tool_pose
 from symdyn.numeric.rnea import mass_matrix_from_rnea
 from symdyn.symbolic.kinematics import forward_kinematics
@@ -316,7 +316,7 @@ def _joint(kind="revolute", extra=""):
     (_LINKS + _joint(), {"locked": {"k": 0.1}}, "cannot lock joint 'k'"),
     ('<link name="a"/><link name="b"/><link name="c"/>' + _joint() +
      '<joint name="m" type="revolute"><parent link="b"/><child link="c"/><axis xyz="1 0 0"/>'
-     '<mimic joint="j"/></joint>', {}, "mimic"),
+     '<mimic joint="x"/></joint>', {}, "mimics 'x', which is not a movable joint"),
     (_LINKS + _joint("fixed"), {}, "no movable joint"),
     ('<!DOCTYPE r [<!ENTITY e "x">]>' + _LINKS + _joint(), {}, "entity"),
     (_LINKS + _joint(extra='<origin xyz="${x} 0 0"/>'), {}, "xacro"),
@@ -369,12 +369,18 @@ def test_massless_links_and_mimic_joints_off_the_chain(tmp_path):
                                   sympy.Rational(1, 3))
 
 
-def test_mimic_of_a_chain_joint_off_the_chain_is_refused(tmp_path):
+def test_mimic_of_a_chain_joint_off_the_chain_is_held_with_a_warning(tmp_path):
+    """Held at its offset (its value at j = 0), as Pinocchio's reduced model holds it; on
+    the chain it would follow j (tests/test_mimic.py)."""
     body = ('<link name="a"/><link name="b"/><link name="c"/>' + _joint() +
             '<joint name="m" type="prismatic"><parent link="a"/><child link="c"/>'
-            '<axis xyz="1 0 0"/><mimic joint="j"/></joint>')
-    with pytest.raises(RobotFileError, match="mimics 'j', a coordinate of the chain"):
-        symdyn.load_robot(_urdf(tmp_path, body), tip="b")
+            '<axis xyz="1 0 0"/><mimic joint="j" offset="0.25"/></joint>')
+    with pytest.warns(MimicWarning, match="'m', off the chain, mimics 'j', a coordinate of "
+                                          "the chain: held at 0.25"):
+        robot = symdyn.load_robot(_urdf(tmp_path, body), tip="b")
+    assert robot.dof == 1 and not robot.has_mimic
+    held = next(frame for frame in robot.frames if frame.name == "c")
+    assert held.link == 0 and held.origin.xyz == (sympy.Rational(1, 4), 0, 0)
 
 
 def test_triangle_inequality_in_a_urdf_warns_naming_the_link(tmp_path):

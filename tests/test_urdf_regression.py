@@ -24,7 +24,7 @@ def test_every_chain_of_example_robot_data_agrees_with_pinocchio_or_is_refused()
     failures = {label: detail for label, (outcome, detail) in results.items()
                 if outcome == "fail"}
     assert not failures, f"{report}: {failures}"
-    assert len(results) > 300 and counts["pass"] > 300, report
+    assert len(results) > 300 and counts["pass"] > 310, report
     for label, (outcome, detail) in results.items():
         if outcome == "refused":
             assert "\n" not in detail, label
@@ -51,3 +51,16 @@ def test_the_cases_of_the_issue_agree_with_pinocchio(path_name, tip):
     of 4e-10 snapped to 0)."""
     outcome, detail = urdf_chains.check(urdf_chains.chain_to(FOLDER, path_name, tip))
     assert outcome == "pass", detail
+
+
+@pytest.mark.parametrize("path_name, tip, outcome, words", [
+    # the finger tip joint mimics the finger joint, both on the chain: 9 coordinates, 10 joints
+    ("pr2.urdf", "r_gripper_l_finger_tip_link", "pass", "relative error"),
+    # the other finger (off the chain) mimics the chain's finger joint: held, as by Pinocchio
+    ("panda.urdf", "panda_leftfinger", "pass", "relative error"),
+    # a mimic joint on the chain following one off it: a tree; Pinocchio refuses it too
+    ("panda.urdf", "panda_rightfinger", "refused", "both refuse"),
+])
+def test_chains_with_mimic_joints(path_name, tip, outcome, words):
+    result = urdf_chains.check(urdf_chains.chain_to(FOLDER, path_name, tip))
+    assert result[0] == outcome and words in result[1], result

@@ -83,6 +83,17 @@ def _expected_refusal(case: Case, reason: str) -> bool:
         case.path, named.group(1))
 
 
+#: what a refusal is about, by the words of its one line
+REASONS = (("which is off the chain", "a mimic joint on the chain follows a joint off it"),
+           (INDEFINITE, "an inertia tensor clearly not a body's"),
+           ("floating", "a floating joint"), ("planar", "a planar joint"))
+
+
+def refusal_reason(detail: str) -> str:
+    """The class of a refusal (for the report)."""
+    return next((reason for words, reason in REASONS if words in detail), detail[:80])
+
+
 def robots_folder() -> Path | None:
     """example-robot-data's ``robots/`` folder, or None when it is not installed."""
     try:
@@ -310,6 +321,12 @@ def main() -> int:
               for o in ("pass", "refused", "fail")}
     print(f"{len(results)} chains: {counts['pass']} pass, {counts['refused']} refused "
           f"(with the reason), {counts['fail']} fail")
+    reasons = {}
+    for outcome, detail in results.values():
+        if outcome == "refused":
+            reasons[refusal_reason(detail)] = reasons.get(refusal_reason(detail), 0) + 1
+    for reason, count in sorted(reasons.items(), key=lambda item: -item[1]):
+        print(f"  refused {count:3d}: {reason}")
     return 1 if counts["fail"] else 0
 
 

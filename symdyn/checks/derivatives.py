@@ -19,6 +19,7 @@ import numpy as np
 import sympy
 
 from ..numeric.equations import numeric_equations
+from ..model.mimic import coupling
 from .common import (BATCH_TOLERANCE, Check, random_parameter_values, random_states,
                      relative_error)
 
@@ -45,10 +46,16 @@ def central_differences(function, arrays, index: int, step: float = STEP) -> np.
 
 
 def viscous_coefficients(eom, parameters: dict) -> np.ndarray:
-    """Fv of each joint as numbers (free parameters at ``parameters``, by name)."""
+    """Fv of each coordinate as numbers (free parameters at ``parameters``, by name): the
+    diagonal of G^T diag(Fv) G, i.e. a mimic joint's Fv times its multiplier squared added
+    to its coordinate's (:mod:`symdyn.model.mimic`)."""
     values = {s: parameters[s.name] for s in eom.params}
-    return np.array([float(sympy.sympify(link.viscous).xreplace(values))
-                     for link in eom.robot.links])
+    viscous = np.array([float(sympy.sympify(link.viscous).xreplace(values))
+                        for link in eom.robot.links])
+    coupled = coupling(eom.robot)
+    if coupled is None:
+        return viscous
+    return (coupled.numeric_matrix ** 2).T @ viscous
 
 
 def derivative_checks(eom, dynamics, count: int = 3, seed: int = 0) -> list[Check]:

@@ -16,7 +16,9 @@ def describe_manipulator(robot) -> str:
             f"{robot.convention} DH and joint frames"
     else:
         frames = f"{robot.convention} DH"
-    return f"{robot.dof} DOF {joints:<8s} {frames}{parameters}"
+    mimics = len(robot.links) - robot.dof
+    mimic = f", {mimics} mimic joint{'s' if mimics > 1 else ''}" if mimics else ""
+    return f"{robot.dof} DOF {joints:<8s} {frames}{parameters}{mimic}"
 
 
 def describe_quadrotor(quadrotor) -> str:

@@ -13,9 +13,12 @@ and Coulomb friction; ``<limit>`` is kept; every link on or folded into the chai
 as a named frame (``frame_pose``), and the tip's pose is the tool frame (``fk``).
 
 Visual and collision geometry (meshes, ``package://`` paths) is irrelevant to dynamics and
-never read, so no ROS package path is needed.  Clear errors, naming the element: xacro
-files (expand them first), mimic, floating or planar joints on the chain, a tip that is not
-a link, a link reached twice, entity declarations.  Numbers are exact decimals, angles and
+never read, so no ROS package path is needed.  A mimic joint on the chain that follows a
+coordinate of the chain is a :class:`~symdyn.model.mimic.Mimic` link (no coordinate of its
+own); one off the chain that follows a chain coordinate is held at its offset, with a
+warning.  Clear errors, naming the element: xacro files (expand them first), a mimic joint
+on the chain following a joint off it, floating or planar joints on the chain, a tip that
+is not a link, a link reached twice, entity declarations.  Numbers are exact decimals, angles and
 axes near the special values exact (:mod:`symdyn.model.exact`).  Standard library only
 (``xml.etree``; expat refuses entity expansion bombs, and entity declarations, external
 DTDs and references to any entity but XML's five are refused outright, so no value is read
