@@ -29,6 +29,7 @@ _LAZY = {
     "Link": "symdyn.model.robot",
     "Robot": "symdyn.model.robot",
     "Quadrotor": "symdyn.model.quadrotor",
+    "TreeRobot": "symdyn.model.tree",
     "bundled_robot_names": "symdyn.io.bundled",
     "load_robot": "symdyn.io.load",
     "emit": "symdyn.codegen.emission",
@@ -72,7 +73,7 @@ def __dir__():
 
 __all__ = [
     "CheckFailed", "CompilationError", "EquationsOfMotion", "ExpressionError",
-    "InputShapeError", "Link", "METHODS", "OutputError", "Quadrotor", "Robot",
+    "InputShapeError", "Link", "METHODS", "OutputError", "Quadrotor", "Robot", "TreeRobot",
     "RobotFileError", "SymdynError", "SimulationError", "Trajectory", "base_parameters",
     "bundled_robot_names", "derive", "emit", "emit_base_regressor", "energy", "excite",
     "identify", "load_robot", "rnea", "runtime", "show", "simulate", "__version__",

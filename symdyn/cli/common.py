@@ -215,8 +215,8 @@ def _remember(context, parameter, value):
 
 
 def robot_options(function):
-    """``--tip``, ``--base``, ``--lock NAME=VALUE`` (URDF files) and ``--strict``: how
-    :func:`load_model` reads the command's robot."""
+    """``--tip``, ``--base``, ``--lock NAME=VALUE``, ``--floating``, ``--planar`` (URDF
+    files) and ``--strict``: how :func:`load_model` reads the command's robot."""
     options = [
         click.option("--strict", is_flag=True, expose_value=False, callback=_remember,
                      help="Refuse inertias that break the triangle inequality."),
@@ -227,6 +227,10 @@ def robot_options(function):
                      help="URDF: the link where the chain starts (default: the root)."),
         click.option("--tip", "tip", metavar="LINK", expose_value=False, callback=_remember,
                      help="URDF: the link where the chain ends (the fk frame)."),
+        click.option("--floating", is_flag=True, expose_value=False, callback=_remember,
+                     help="URDF: a free-flying base (the root link): a tree."),
+        click.option("--planar", is_flag=True, expose_value=False, callback=_remember,
+                     help="URDF: a planar base (x, y, yaw; wheeled robots): a tree."),
     ]
     for option in options:
         function = option(function)
@@ -253,11 +257,14 @@ def robot_options_given() -> bool:
 
 def load_model(name):
     """The model of a bundled name or robot file, read with the command's
-    :func:`robot_options` (``--tip``, ``--base``, ``--lock``, ``--strict``)."""
+    :func:`robot_options` (``--tip``, ``--base``, ``--lock``, ``--floating``, ``--planar``,
+    ``--strict``)."""
     context = click.get_current_context(silent=True)
     options = context.meta.get(_ROBOT_OPTIONS, {}) if context is not None else {}
     return load_robot(name, strict=bool(options.get("strict")), base=options.get("base"),
-                      tip=options.get("tip"), locked=parse_locks(options.get("lock")))
+                      tip=options.get("tip"), locked=parse_locks(options.get("lock")),
+                      floating=bool(options.get("floating")),
+                      planar=bool(options.get("planar")))
 
 
 def parse_numbers(text, option: str, counts) -> list:

@@ -12,7 +12,7 @@ from .. import registry
 from ..errors import RobotFileError, bounded_repr
 from ..files import NotRegularFile, open_regular_file
 from .bundled import bundled_robot_names, bundled_robot_path
-from .urdf import robot_from_urdf
+from .urdf_tree import read_urdf
 from .yaml_loader import YamlLimitError, describe_yaml_error, load_yaml
 
 URDF_SUFFIXES = (".urdf",)
@@ -104,7 +104,8 @@ def load_document(name_or_path) -> tuple[str, dict]:
 
 
 def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
-               tip: str | None = None, locked: dict | None = None):
+               tip: str | None = None, locked: dict | None = None, floating: bool = False,
+               planar: bool = False):
     """Load a robot from a bundled name (``"puma560"``), a YAML robot file or a URDF file.
 
     Parameters
@@ -119,11 +120,19 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
     locked : dict, optional
         URDF only: ``{joint: value}`` (rad or m), joints held fixed at these values; joints
         off the chain are locked at 0 unless given here.
+    floating : bool
+        URDF only: the root link is a free-flying base (Pinocchio's free flyer): a
+        :class:`~symdyn.model.tree.TreeRobot` (a YAML file says ``base: floating``).
+    planar : bool
+        URDF only: the root link moves on a planar base (x, y, yaw; wheeled robots): a
+        :class:`~symdyn.model.tree.TreeRobot`.
 
     Returns
     -------
-    symdyn.model.Robot or symdyn.model.Quadrotor
+    symdyn.model.Robot, symdyn.model.Quadrotor or symdyn.model.tree.TreeRobot
         The model of the file's ``kind`` (``manipulator`` unless the file says otherwise).
+        A URDF file gives a manipulator when its movable joints form one chain (or
+        ``tip`` cuts one) on a fixed base, else a tree (:mod:`symdyn.io.urdf_tree`).
 
     Raises
     ------
@@ -136,10 +145,12 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
                              "arm.urdf`) and load the URDF", path=str(name_or_path))
     if suffix in URDF_SUFFIXES:
         label, text = resolve_robot_source(name_or_path)
-        return robot_from_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict)
-    if base is not None or tip is not None or locked:
-        raise RobotFileError("base, tip and locked (--base, --tip, --lock) apply to URDF "
-                             "files only", path=str(name_or_path))
+        return read_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
+                         floating=floating, planar=planar)
+    if base is not None or tip is not None or locked or floating or planar:
+        raise RobotFileError("base, tip, locked, floating and planar (--base, --tip, --lock, "
+                             "--floating, --planar) apply to URDF files only (a YAML file "
+                             "says base: floating)", path=str(name_or_path))
     label, document = load_document(name_or_path)
     kind = document.get("kind", "manipulator")
     if not isinstance(kind, str) or not registry.has_slot(kind, "read"):

@@ -420,15 +420,20 @@ def _check_chain_size(base, tip, path, locked, reader):
                     f"{base!r} -> {tip!r} has {count}")
 
 
+def _general_link(joint, origin, body) -> Link:
+    """The :class:`Link` of a movable URDF joint at ``origin`` (in its parent body's frame)
+    carrying ``body`` = (mass, com, inertia 3x3 about the com) in the joint's child frame."""
+    mass, com, inertia = body
+    return Link.general(
+        PRISMATIC if joint.type == "prismatic" else REVOLUTE, origin, joint.axis, mass, com,
+        (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
+         inertia[1, 2]), viscous=joint.damping, coulomb=joint.friction, name=joint.name,
+        limits=joint.limits)
+
+
 def _robot(name, chain, bodies, frames, tool, label) -> Robot:
-    links = []
-    for (joint, origin), body in zip(chain, bodies[1:]):
-        mass, com, inertia = body
-        links.append(Link.general(
-            PRISMATIC if joint.type == "prismatic" else REVOLUTE, origin, joint.axis, mass, com,
-            (inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2],
-             inertia[1, 2]), viscous=joint.damping, coulomb=joint.friction, name=joint.name,
-            limits=joint.limits))
+    links = [_general_link(joint, origin, body)
+             for (joint, origin), body in zip(chain, bodies[1:])]
     return Robot(name=name, convention=GENERAL, gravity=(0, 0, sympy.Rational(-981, 100)),
                  links=tuple(links), source=label, tool=tool, frames=tuple(frames))
 
@@ -454,10 +459,28 @@ def _subtree(base, children) -> set:
 
 
 def _default_tip(base, subtree, joints, locked, reader) -> str:
+    tip = chain_tip(base, subtree, joints, locked)
+    if tip is not None:
+        return tip
     movable = [j for j in joints.values() if j.type in MOVABLE and j.parent in subtree
                and j.name not in locked]
     if not movable:
         reader.fail(f"no movable joint below {base!r}")
+    parents = {}
+    for joint in movable:
+        parents.setdefault(joint.parent, []).append(joint.name)
+    branches = [f"{link}: {', '.join(names)}" for link, names in parents.items() if len(names) > 1]
+    where = f" (they branch at {'; '.join(branches)})" if branches else ""
+    reader.fail(f"the movable joints below {base!r} do not form one chain{where}: name the tip "
+                "link (tip=..., --tip); joints off the chain are then locked (at 0 or the "
+                "values of locked=..., --lock JOINT=VALUE)")
+
+
+def chain_tip(base, subtree, joints, locked) -> str | None:
+    """The child link of the last movable joint below ``base`` when the movable joints not
+    in ``locked`` form one path (a chain), else None (none, or they branch: a tree)."""
+    movable = [j for j in joints.values() if j.type in MOVABLE and j.parent in subtree
+               and j.name not in locked]
     children_of = {j.child: j for j in joints.values()}
 
     def ancestors(joint):
@@ -471,14 +494,7 @@ def _default_tip(base, subtree, joints, locked, reader) -> str:
         above = ancestors(last)
         if all(j.name == last.name or j.name in above for j in movable):
             return last.child
-    parents = {}
-    for joint in movable:
-        parents.setdefault(joint.parent, []).append(joint.name)
-    branches = [f"{link}: {', '.join(names)}" for link, names in parents.items() if len(names) > 1]
-    where = f" (they branch at {'; '.join(branches)})" if branches else ""
-    reader.fail(f"the movable joints below {base!r} do not form one chain{where}: name the tip "
-                "link (tip=..., --tip); joints off the chain are then locked (at 0 or the "
-                "values of locked=..., --lock JOINT=VALUE)")
+    return None
 
 
 def _path(base, tip, parent_joint, reader) -> list:
@@ -584,19 +600,25 @@ def _assemble(base, path, values, children, links, reader):
             current = current.then(_matrix(joint.origin), joint.origin)
         placements[joint.child] = current
     _place_off_chain(placements, children, values)
-    bodies = [[] for _ in range(len(chain) + 1)]
+    frames = [Frame(name, placement.body, placement.origin)
+              for name, placement in sorted(placements.items(),
+                                            key=lambda item: (item[1].body, item[0]))]
+    tip = placements[path[-1].child] if path else placements[base]
+    tool = tip.origin if tip.body == len(chain) else None
+    return chain, merged_bodies(placements, len(chain) + 1, links, reader), frames, tool
+
+
+def merged_bodies(placements, count, links, reader) -> list:
+    """``(mass, com, inertia)`` of each of ``count`` bodies, every URDF link with inertial
+    data folded into the body it is placed on (``placements``: link name -> _Placement)."""
+    bodies = [[] for _ in range(count)]
     for link_name, placement in placements.items():
         link = links[link_name]
         if link.has_inertial and link.mass != 0 or link.inertia != sympy.zeros(3, 3):
             bodies[placement.body].append((link, placement.matrix))
         elif not link.has_inertial:
             log.info("%s: link %r has no <inertial>: massless", reader.label, link_name)
-    frames = [Frame(name, placement.body, placement.origin)
-              for name, placement in sorted(placements.items(),
-                                            key=lambda item: (item[1].body, item[0]))]
-    tip = placements[path[-1].child] if path else placements[base]
-    tool = tip.origin if tip.body == len(chain) else None
-    return chain, [_merged(parts, reader) for parts in bodies], frames, tool
+    return [_merged(parts, reader) for parts in bodies]
 
 
 def _place_off_chain(placements, children, values):

@@ -32,6 +32,8 @@ import numpy as np
 from ..errors import SymdynError
 from ..model.spatial import numeric_quaternion_rotation, numeric_rotation_about, numeric_skew
 from ..model.topology import WORLD, Topology
+from ..model.tree import FLOATING
+from .joint_frames import numeric_value, origin_matrix
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -686,3 +688,67 @@ def difference(model: TreeModel, q0, q1) -> np.ndarray:
         else:
             result[vs] = q1[qs] - q0[qs]
     return result
+
+
+# -- from the symbolic tree ------------------------------------------------------------
+def tree_model_of(robot) -> TreeModel:
+    """The numeric :class:`TreeModel` of a symbolic :class:`symdyn.model.tree.TreeRobot`.
+
+    Every exact value becomes a double (``float`` of the SymPy number; a free parameter is
+    an error naming it: substitute values first, ``robot.substitute``).  Bodies: for a
+    floating base the free-flyer body 0 (named ``root_joint`` as Pinocchio's, carrying
+    ``robot.base_body``), then link k as body k; for a fixed base link k as body k-1.  A
+    link's placement is its origin ``Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll)``, its axis and
+    inertial data as given (com and inertia about it in the link's frame).  Frames are
+    carried over by name on their bodies; on a fixed base the frames on the base body (the
+    world: constant placements) are left out.
+
+    Joint friction (``viscous``, ``coulomb``) is not carried: it is no part of the
+    rigid-body algorithms, as in Pinocchio, whose ``rnea``, ``crba`` and ``aba`` ignore the
+    URDF's ``<dynamics damping friction>`` (read into ``model.damping`` and
+    ``model.friction`` only).  Reflected motor inertia (Pinocchio's ``model.armature``,
+    added by its ``crba`` and ``aba`` to the diagonal of M; a URDF gives none) is not
+    modelled here: a robot with any is refused.
+
+    Raises
+    ------
+    SymdynError
+        For a free parameter, or a link with motor inertia.
+    """
+    def floats(values, what):
+        return np.array([numeric_value(value, what) for value in values], dtype=float)
+
+    def inertia_matrix(six, what):
+        xx, yy, zz, xy, xz, yz = floats(six, what)
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+    floating = robot.base == FLOATING
+    bodies = []
+    if floating:
+        base = robot.base_body
+        bodies.append(TreeBody("root_joint", WORLD, FREE_FLYER, np.eye(3), np.zeros(3),
+                               (0.0, 0.0, 1.0), numeric_value(base.mass, "base mass"),
+                               floats(base.com, "base com"),
+                               inertia_matrix(base.inertia, "base inertia")))
+    shift = 1 if floating else 0
+    for index, (link, parent) in enumerate(zip(robot.links, robot.parents)):
+        name = robot.joint_names[index]
+        where = f"link {index + 1} ({name})"
+        if numeric_value(link.reflected_motor_inertia, f"{where} motor inertia") != 0:
+            raise SymdynError(f"tree model: {where}: motor inertia (armature) is not "
+                              "modelled by the numeric tree")
+        matrix = origin_matrix(link.origin)
+        bodies.append(TreeBody(
+            name, WORLD if parent == WORLD and not floating else parent + shift,
+            REVOLUTE if link.is_revolute else PRISMATIC, matrix[:3, :3], matrix[:3, 3],
+            floats(link.axis, f"{where} axis"), numeric_value(link.mass, f"{where} mass"),
+            floats(link.com, f"{where} com"), inertia_matrix(link.inertia, f"{where} inertia")))
+    frames = []
+    for frame in robot.frames:
+        body = frame.link - 1 + shift
+        if body < 0:
+            continue
+        matrix = origin_matrix(frame.origin)
+        frames.append(TreeFrame(frame.name, body, matrix[:3, :3], matrix[:3, 3]))
+    return TreeModel(tuple(bodies), tuple(frames),
+                     gravity=floats(robot.gravity, "gravity"))
