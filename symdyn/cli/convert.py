@@ -10,7 +10,7 @@ from .. import registry
 from .._version import __version__
 from ..errors import SymdynError
 from ..io.reader import NAME_PATTERN
-from ..io.robot_writer import robot_to_yaml
+from ..io.robot_writer import robot_to_yaml, tree_to_yaml
 from ..model.general_form import general_form
 from ..view import scene_of, write_view
 from .common import (load_model, main, output_file, robot_options, robot_options_given,
@@ -27,7 +27,17 @@ def convert_manipulator(robot, general: bool) -> str:
     return robot_to_yaml(robot, comment)
 
 
+def convert_tree(robot, general: bool) -> str:
+    """The tree-file text of a kinematic tree (always general joint frames)."""
+    comment = (f"{robot.name}: converted by symdyn {__version__} from {robot.source}.\n"
+               "A kinematic tree: each link's origin {xyz, rpy} is in its parent's frame "
+               "(parent: base\nis the base body), then the motion about 'axis'; mass, com "
+               "and inertia (about the com)\nin the link's own frame.")
+    return tree_to_yaml(robot, comment)
+
+
 registry.register("manipulator", convert=convert_manipulator)
+registry.register("tree", convert=convert_tree)
 
 
 @main.command()
@@ -53,6 +63,6 @@ def convert(robot, output, general, name, view_path):
     if view_path:
         click.echo(f"wrote {write_view(scene, view_path)} (the robot as read; open it in a "
                    "browser)", err=True)
-    elif output:
+    elif output and registry.has_slot(model, "scene"):
         same = " (with the same --base, --tip, --lock)" if robot_options_given() else ""
         click.echo(f"see it in 3-D: symdyn show {robot} --open{same}", err=True)

@@ -33,7 +33,8 @@ _FRICTION_KEYS = ("viscous", "coulomb")
 _MOTOR_KEYS = ("inertia", "gear_ratio")
 
 
-def _read_link(reader: Reader, raw, index: int) -> Link:
+def read_link(reader: Reader, raw, index: int) -> Link:
+    """Link ``index`` (0-based) of a robot file: a DH row or a general joint frame."""
     number = index + 1
     reader.mapping(raw, number, "links")
     reader.unknown_keys(raw, _LINK_KEYS, link=number)
@@ -139,7 +140,7 @@ def robot_from_document(document: dict, path: str = "<memory>", strict: bool = F
         reader.fail("expected a non-empty list of links", key="links")
     if len(links_raw) > 12:
         reader.fail(f"at most 12 links are supported, got {len(links_raw)}", key="links")
-    links = tuple(_read_link(reader, raw, i) for i, raw in enumerate(links_raw))
+    links = tuple(read_link(reader, raw, i) for i, raw in enumerate(links_raw))
     base = read_origin(reader, document["base"], key="base") if "base" in document else None
     tool = read_origin(reader, document["tool"], key="tool") if "tool" in document else None
     frames = read_frames(reader, document["frames"], len(links)) if "frames" in document else ()

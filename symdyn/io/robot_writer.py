@@ -82,28 +82,72 @@ def robot_to_yaml(robot: Robot, comment: str = "", identified: dict | None = Non
             lines.append(f"  - {_flow(entry)}")
     lines.append("links:")
     for link in robot.links:
-        entries = []
-        if link.name is not None:
-            entries.append(("name", link.name))
-        entries.append(("joint", link.joint))
-        if link.is_general:
-            entries.append(("origin", _origin(link.origin)))
-            entries.append(("axis", [scalar(v) for v in link.axis]))
-        else:
-            entries += [(key, scalar(getattr(link, key))) for key in ("a", "alpha", "d", "theta")]
-        entries.append(("mass", scalar(link.mass)))
-        entries.append(("com", [scalar(c) for c in link.com]))
-        entries.append(("inertia", dict(zip(("xx", "yy", "zz", "xy", "xz", "yz"),
-                                            (scalar(v) for v in link.inertia)))))
-        if link.viscous != 0 or link.coulomb != 0:
-            entries.append(("friction", {"viscous": scalar(link.viscous),
-                                         "coulomb": scalar(link.coulomb)}))
-        if link.motor_inertia != 0 or link.gear_ratio != 1:
-            entries.append(("motor", {"inertia": scalar(link.motor_inertia),
-                                      "gear_ratio": scalar(link.gear_ratio)}))
-        if not link.limits.is_empty:
-            entries.append(("limits", link.limits.as_dict()))
-        for index, (key, value) in enumerate(entries):
-            prefix = "  - " if index == 0 else "    "
-            lines.append(f"{prefix}{key}: {_flow(value)}")
+        _append_link(lines, _link_entries(link))
+    return "\n".join(lines) + "\n"
+
+
+def _link_entries(link) -> list:
+    """``[(key, value)]`` of one link of a robot file."""
+    entries = []
+    if link.name is not None:
+        entries.append(("name", link.name))
+    entries.append(("joint", link.joint))
+    if link.is_general:
+        entries.append(("origin", _origin(link.origin)))
+        entries.append(("axis", [scalar(v) for v in link.axis]))
+    else:
+        entries += [(key, scalar(getattr(link, key))) for key in ("a", "alpha", "d", "theta")]
+    entries.append(("mass", scalar(link.mass)))
+    entries.append(("com", [scalar(c) for c in link.com]))
+    entries.append(("inertia", _inertia(link.inertia)))
+    if link.viscous != 0 or link.coulomb != 0:
+        entries.append(("friction", {"viscous": scalar(link.viscous),
+                                     "coulomb": scalar(link.coulomb)}))
+    if link.motor_inertia != 0 or link.gear_ratio != 1:
+        entries.append(("motor", {"inertia": scalar(link.motor_inertia),
+                                  "gear_ratio": scalar(link.gear_ratio)}))
+    if not link.limits.is_empty:
+        entries.append(("limits", link.limits.as_dict()))
+    return entries
+
+
+def _inertia(six) -> dict:
+    return dict(zip(("xx", "yy", "zz", "xy", "xz", "yz"), (scalar(v) for v in six)))
+
+
+def _append_link(lines, entries):
+    for index, (key, value) in enumerate(entries):
+        prefix = "  - " if index == 0 else "    "
+        lines.append(f"{prefix}{key}: {_flow(value)}")
+
+
+def tree_to_yaml(robot, comment: str = "") -> str:
+    """The tree-file text (:mod:`symdyn.io.tree_file`) of a
+    :class:`~symdyn.model.tree.TreeRobot`, which reads back as the same robot: every link
+    with its ``name`` (``joint<k>`` where it has none), ``body`` and ``parent``, frames on
+    links by number, ``kind: tree`` so that a chain stays a tree."""
+    names = robot.joint_names
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()]
+    lines += [f"name: {robot.name}", "kind: tree",
+              f"gravity: {_flow([scalar(g) for g in robot.gravity])}", f"base: {robot.base}"]
+    if robot.floating:
+        body = robot.base_body
+        entry = {"name": robot.base_name, "mass": scalar(body.mass),
+                 "com": [scalar(c) for c in body.com], "inertia": _inertia(body.inertia)}
+        lines.append(f"base_body: {_flow(entry)}")
+    else:
+        lines.append(f"base_body: {_flow({'name': robot.base_name})}")
+    if robot.frames:
+        lines.append("frames:")
+        for frame in robot.frames:
+            entry = {"name": frame.name, "link": frame.link, **_origin(frame.origin)}
+            lines.append(f"  - {_flow(entry)}")
+    lines.append("links:")
+    for index, (link, parent) in enumerate(zip(robot.links, robot.parents)):
+        entries = _link_entries(link)
+        if link.name is None:
+            entries.insert(0, ("name", names[index]))
+        entries[1:1] = [("body", robot.link_names[index]),
+                        ("parent", "base" if parent == -1 else names[parent])]
+        _append_link(lines, entries)
     return "\n".join(lines) + "\n"
