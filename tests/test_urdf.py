@@ -342,9 +342,13 @@ def test_xacro_files_are_refused_with_what_to_do(tmp_path):
         symdyn.load_robot(path)
 
 
-def test_branching_chain_needs_a_tip():
-    with pytest.raises(RobotFileError, match="branch at panda_hand"):
+def test_branching_joints_are_a_tree_or_need_a_tip():
+    """Without a tip, Panda's branching fingers make a tree (symdyn.io.urdf_tree), whose
+    mimic finger is refused with what to do; the chain reader still names the branch."""
+    with pytest.raises(RobotFileError, match="mimics 'panda_finger_joint1'.*--tip"):
         symdyn.load_robot(PANDA)
+    with pytest.raises(RobotFileError, match="branch at panda_hand"):
+        symdyn.io.urdf.robot_from_urdf(PANDA.read_text(), str(PANDA))
 
 
 def test_massless_links_and_mimic_joints_off_the_chain(tmp_path):

@@ -34,6 +34,7 @@ import logging
 
 from ..errors import bounded_repr
 from ..model.joints import Frame
+from ..model.robot import GENERAL, Robot
 from ..model.tree import BASES, FIXED, FLOATING, RigidBody, TreeRobot
 from .frames_file import ORIGIN_KEYS, read_origin
 from .manipulator_file import read_link, robot_from_document
@@ -74,10 +75,8 @@ def robot_or_tree_from_document(document: dict, path: str = "<memory>",
     robot = tree_from_document(document, path, strict)
     if robot.floating or not robot.is_chain or document.get("kind") == "tree":
         return robot
-    chain = {key: value for key, value in document.items() if key not in ("base", "kind")}
-    chain["links"] = [{k: v for k, v in raw.items() if k not in TREE_KEYS}
-                      for raw in document["links"]]
-    return robot_from_document(chain, path, strict)
+    return Robot(name=robot.name, convention=GENERAL, gravity=robot.gravity,
+                 links=robot.links, source=path, frames=robot.frames)
 
 
 def tree_from_document(document: dict, path: str = "<memory>",

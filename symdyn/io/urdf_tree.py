@@ -91,12 +91,26 @@ def read_urdf(text: str, label: str = "<memory>", base: str | None = None,
     if floating and planar:
         raise RobotFileError("a base is floating or planar, not both (--floating, --planar)",
                              path=label)
+    locked = _with_mimics(text, label, locked)
     if not (floating or planar):
         if tip is not None or _is_chain(text, label, base, locked):
             return robot_from_urdf(text, label, base=base, tip=tip, locked=locked,
                                    strict=strict, name=name)
     return tree_from_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
                           name=name, floating=floating, planar=planar)
+
+
+def _with_mimics(text, label, locked) -> dict:
+    """``locked`` and every mimic joint whose joint is locked, at ``multiplier * value +
+    offset`` (so a gripper's mimic finger follows a locked finger on a chain too)."""
+    reader = _Reader(label, strict=False)
+    _, tree = _read_document(text, label)
+    locked = _checked_locks(dict(locked or {}), tree.joints, reader)
+    for joint in tree.joints.values():
+        if joint.mimic is not None and joint.mimic[0] in locked and joint.name not in locked:
+            locked[joint.name] = (float(joint.mimic[1]) * locked[joint.mimic[0]]
+                                  + float(joint.mimic[2]))
+    return locked
 
 
 def _is_chain(text, label, base, locked) -> bool:
@@ -108,9 +122,6 @@ def _is_chain(text, label, base, locked) -> bool:
     base = base or tree.root
     _check_link_name("base", base, tree, reader)
     subtree = _subtree(base, tree.children)
-    # a mimic joint follows a locked joint: it is locked too
-    locked = {**locked, **{j.name: 0 for j in tree.joints.values()
-                           if j.mimic is not None and j.mimic[0] in locked}}
     movable = [j for j in tree.joints.values() if j.type in MOVABLE and j.parent in subtree
                and j.name not in locked]
     return not movable or chain_tip(base, subtree, tree.joints, locked) is not None
