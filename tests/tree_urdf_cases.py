@@ -14,7 +14,7 @@ entry of Pinocchio's value.  Pinocchio reads a continuous joint with q = (cos, s
 states are converted.  No SymPy derivation: this checks the reading.
 
 Run as a script for the report (bodies, frames, nq, nv and the worst relative error per
-robot): ``python tests/tree_urdf_cases.py [--states 100]``.
+robot): ``python tests/tree_urdf_cases.py [--states 100] [--as-written]``.
 """
 from __future__ import annotations
 
@@ -219,6 +219,9 @@ def main(argv=None) -> int:
     from urdf_chains import robots_folder
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--states", type=int, default=100)
+    parser.add_argument("--as-written", action="store_true",
+                        help="against Pinocchio's model of the files as written (not of "
+                             "their snapped copies): differences up to the 1e-9 rule")
     options = parser.parse_args(argv)
     folder = robots_folder()
     if folder is None:
@@ -226,7 +229,7 @@ def main(argv=None) -> int:
         return 1
     failed = 0
     for case in CASES:
-        result = compare(case, folder, options.states)
+        result = compare(case, folder, options.states, exact=not options.as_written)
         name, error = max(result["worst"].items(), key=lambda item: item[1])
         status = "ok" if error <= TOLERANCE else "FAIL"
         failed += status != "ok"

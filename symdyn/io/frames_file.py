@@ -17,6 +17,7 @@ components near the special values are made exact (:mod:`symdyn.model.exact`).
 """
 from __future__ import annotations
 
+from ..errors import bounded_repr
 from ..model.joints import Frame, Limits, Origin, unit_axis
 from .reader import Reader, numeric_value
 
@@ -62,10 +63,11 @@ def read_limits(reader: Reader, raw, link, continuous: bool) -> Limits:
     return Limits(**values)
 
 
-def read_frames(reader: Reader, raw, links: int) -> tuple:
-    """``frames``: a list of ``{name, link, xyz, rpy}`` (link 0 is the base frame)."""
+def read_frames(reader: Reader, raw, links: int, numbers: dict | None = None) -> tuple:
+    """``frames``: a list of ``{name, link, xyz, rpy}`` (link 0 is the base frame);
+    ``numbers`` maps the link names a file may give as ``link`` to their numbers (trees)."""
     if not isinstance(raw, list):
-        reader.fail(f"expected a list of frames, got {raw!r}", key="frames")
+        reader.fail(f"expected a list of frames, got {bounded_repr(raw)}", key="frames")
     frames, names = [], set()
     for index, item in enumerate(raw):
         key = f"frames[{index}]"
@@ -78,8 +80,12 @@ def read_frames(reader: Reader, raw, links: int) -> tuple:
             reader.fail(f"frame name {name!r} is taken", key=f"{key}.name")
         names.add(name)
         link = item.get("link")
+        if numbers is not None and isinstance(link, str) and link in numbers:
+            link = numbers[link]
         if not isinstance(link, int) or isinstance(link, bool) or not 0 <= link <= links:
-            reader.fail(f"expected a link number 0..{links}, got {link!r}", key=f"{key}.link")
+            named = "a link name, base or " if numbers is not None else ""
+            reader.fail(f"expected {named}a link number 0..{links}, got {bounded_repr(link)}",
+                        key=f"{key}.link")
         origin = read_origin(reader, {k: item[k] for k in ORIGIN_KEYS if k in item}, None, key)
         frames.append(Frame(name, link, origin))
     return tuple(frames)

@@ -75,11 +75,7 @@ def robot_to_yaml(robot: Robot, comment: str = "", identified: dict | None = Non
         lines.append(f"base: {_flow(_origin(robot.base))}")
     if robot.tool is not None:
         lines.append(f"tool: {_flow(_origin(robot.tool))}")
-    if robot.frames:
-        lines.append("frames:")
-        for frame in robot.frames:
-            entry = {"name": frame.name, "link": frame.link, **_origin(frame.origin)}
-            lines.append(f"  - {_flow(entry)}")
+    _append_frames(lines, robot.frames)
     lines.append("links:")
     for link in robot.links:
         _append_link(lines, _link_entries(link))
@@ -115,6 +111,14 @@ def _inertia(six) -> dict:
     return dict(zip(("xx", "yy", "zz", "xy", "xz", "yz"), (scalar(v) for v in six)))
 
 
+def _append_frames(lines, frames):
+    if frames:
+        lines.append("frames:")
+        for frame in frames:
+            entry = {"name": frame.name, "link": frame.link, **_origin(frame.origin)}
+            lines.append(f"  - {_flow(entry)}")
+
+
 def _append_link(lines, entries):
     for index, (key, value) in enumerate(entries):
         prefix = "  - " if index == 0 else "    "
@@ -137,11 +141,7 @@ def tree_to_yaml(robot, comment: str = "") -> str:
         lines.append(f"base_body: {_flow(entry)}")
     else:
         lines.append(f"base_body: {_flow({'name': robot.base_name})}")
-    if robot.frames:
-        lines.append("frames:")
-        for frame in robot.frames:
-            entry = {"name": frame.name, "link": frame.link, **_origin(frame.origin)}
-            lines.append(f"  - {_flow(entry)}")
+    _append_frames(lines, robot.frames)
     lines.append("links:")
     for index, (link, parent) in enumerate(zip(robot.links, robot.parents)):
         entries = _link_entries(link)

@@ -33,10 +33,9 @@ from __future__ import annotations
 import logging
 
 from ..errors import bounded_repr
-from ..model.joints import Frame
 from ..model.robot import GENERAL, Robot
 from ..model.tree import BASES, FIXED, FLOATING, RigidBody, TreeRobot
-from .frames_file import ORIGIN_KEYS, read_origin
+from .frames_file import read_frames
 from .manipulator_file import read_link, robot_from_document
 from .reader import Reader, numeric_value
 
@@ -228,30 +227,9 @@ def _read_parents(reader, links_raw, links) -> tuple:
 def _read_tree_frames(reader, raw, links) -> tuple:
     """``frames``: ``{name, link, xyz, rpy}``, ``link`` a link's name, ``base`` or a
     number (0 the base body, k link k)."""
-    if not isinstance(raw, list):
-        reader.fail(f"expected a list of frames, got {bounded_repr(raw)}", key="frames")
     numbers = {link.name: index + 1 for index, link in enumerate(links) if link.name}
     numbers[BASE] = 0
-    frames, names = [], set()
-    for index, item in enumerate(raw):
-        key = f"frames[{index}]"
-        reader.mapping(item, None, key)
-        reader.unknown_keys(item, {"name", "link", *ORIGIN_KEYS}, prefix=f"{key}.")
-        name = item.get("name")
-        if not isinstance(name, str) or not name:
-            reader.fail(f"expected a frame name, got {bounded_repr(name)}", key=f"{key}.name")
-        if name in names:
-            reader.fail(f"frame name {name!r} is taken", key=f"{key}.name")
-        names.add(name)
-        link = item.get("link", BASE)
-        if isinstance(link, str) and link in numbers:
-            link = numbers[link]
-        if not isinstance(link, int) or isinstance(link, bool) or not 0 <= link <= len(links):
-            reader.fail(f"expected a link name, base or a number 0..{len(links)}, got "
-                        f"{bounded_repr(link)}", key=f"{key}.link")
-        origin = read_origin(reader, {k: item[k] for k in ORIGIN_KEYS if k in item}, None, key)
-        frames.append(Frame(name, link, origin))
-    return tuple(frames)
+    return read_frames(reader, raw, len(links), numbers)
 
 
 __all__ = ["MAX_TREE_LINKS", "is_tree_document", "robot_or_tree_from_document",

@@ -287,12 +287,8 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
     RobotFileError
         Naming the file and the element of the first problem found.
     """
-    reader = _Reader(label, strict)
-    urdf_name, tree = _read_document(text, label)
-    locked = _checked_locks(dict(locked or {}), tree.joints, reader)
-    base = base or tree.root
-    for role, link_name in (("base", base), ("tip", tip)):
-        _check_link_name(role, link_name, tree, reader)
+    reader, urdf_name, tree, locked, base = start_reading(text, label, strict, locked, base,
+                                                          tip)
     subtree = _subtree(base, tree.children)
     if tip is None:
         tip = _default_tip(base, subtree, tree.joints, locked, reader)
@@ -307,6 +303,18 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
     log.debug("read %s from %s: %d joints %s, tip %s", robot.name, label, robot.dof,
               robot.joint_names, tip)
     return robot
+
+
+def start_reading(text, label, strict, locked, base, tip) -> tuple:
+    """``(reader, <robot name>, tree, locked, base)`` of a URDF document, the locks and
+    the base and tip links checked; ``base`` defaults to the root link."""
+    reader = _Reader(label, strict)
+    urdf_name, tree = _read_document(text, label)
+    locked = _checked_locks(dict(locked or {}), tree.joints, reader)
+    base = base or tree.root
+    for role, link_name in (("base", base), ("tip", tip)):
+        _check_link_name(role, link_name, tree, reader)
+    return reader, urdf_name, tree, locked, base
 
 
 @functools.lru_cache(maxsize=8)

@@ -59,7 +59,7 @@ from ..model.topology import WORLD, Topology
 from ..model.tree import FIXED, FLOATING, RigidBody, TreeRobot
 from .urdf import (MOVABLE, _check_link_name, _checked_locks, _general_link, _identifier,
                    _matrix, _motion, _path, _Placement, _read_document, _Reader,
-                   _subtree, chain_tip, merged_bodies, robot_from_urdf)
+                   _subtree, chain_tip, merged_bodies, robot_from_urdf, start_reading)
 
 log = logging.getLogger(__name__)
 
@@ -88,9 +88,7 @@ def read_urdf(text: str, label: str = "<memory>", base: str | None = None,
     RobotFileError
         Naming the file and the element of the first problem found.
     """
-    if floating and planar:
-        raise RobotFileError("a base is floating or planar, not both (--floating, --planar)",
-                             path=label)
+    _check_base(floating, planar, label)
     locked = _with_mimics(text, label, locked)
     if not (floating or planar):
         if tip is not None or _is_chain(text, label, base, locked):
@@ -98,6 +96,12 @@ def read_urdf(text: str, label: str = "<memory>", base: str | None = None,
                                    strict=strict, name=name)
     return tree_from_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
                           name=name, floating=floating, planar=planar)
+
+
+def _check_base(floating, planar, label):
+    if floating and planar:
+        raise RobotFileError("a base is floating or planar, not both (--floating, --planar)",
+                             path=label)
 
 
 def _with_mimics(text, label, locked) -> dict:
@@ -149,15 +153,9 @@ def tree_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
     RobotFileError
         Naming the file and the element of the first problem found.
     """
-    if floating and planar:
-        raise RobotFileError("a base is floating or planar, not both (--floating, --planar)",
-                             path=label)
-    reader = _Reader(label, strict)
-    urdf_name, tree = _read_document(text, label)
-    locked = _checked_locks(dict(locked or {}), tree.joints, reader)
-    base = base or tree.root
-    for role, link_name in (("base", base), ("tip", tip)):
-        _check_link_name(role, link_name, tree, reader)
+    _check_base(floating, planar, label)
+    reader, urdf_name, tree, locked, base = start_reading(text, label, strict, locked, base,
+                                                          tip)
     order, topology = link_topology(base, tree.children)
     joints = [None] + [tree.parent_joint[link_name] for link_name in order[1:]]
     on_path = None if tip is None else {j.name for j in _path(base, tip, tree.parent_joint,
