@@ -57,7 +57,7 @@ from ..model.joints import Frame, Origin
 from ..model.robot import PRISMATIC, REVOLUTE, Link
 from ..model.topology import WORLD, Topology
 from ..model.tree import FIXED, FLOATING, RigidBody, TreeRobot
-from .urdf import (MOVABLE, _check_link_name, _checked_locks, _general_link, _identifier,
+from .urdf import (MOVABLE, _checked_locks, _general_link, _identifier,
                    _matrix, _motion, _path, _Placement, _read_document, _Reader,
                    _subtree, chain_tip, merged_bodies, robot_from_urdf, start_reading)
 
@@ -120,11 +120,7 @@ def _with_mimics(text, label, locked) -> dict:
 def _is_chain(text, label, base, locked) -> bool:
     """Whether the movable joints below ``base`` that are not locked form one chain (or
     there are none: the chain reader then says so)."""
-    reader = _Reader(label, strict=False)
-    _, tree = _read_document(text, label)
-    locked = _checked_locks(dict(locked or {}), tree.joints, reader)
-    base = base or tree.root
-    _check_link_name("base", base, tree, reader)
+    _, _, tree, locked, base = start_reading(text, label, False, locked, base, None)
     subtree = _subtree(base, tree.children)
     movable = [j for j in tree.joints.values() if j.type in MOVABLE and j.parent in subtree
                and j.name not in locked]
