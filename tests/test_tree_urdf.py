@@ -3,7 +3,7 @@ into TreeRobot, and their numeric models (symdyn.numeric.tree.tree_model_of) aga
 Pinocchio; numeric only, no derivation.
 
 The robots of tests/tree_urdf_cases.py (Solo12, Go2, ANYmal, TALOS, G1, the Allegro hand,
-TIAGo fixed and planar, an aerial manipulator) at 10 random states each (all frames'
+TIAGo fixed and planar, two aerial manipulators) at 10 random states each (all frames'
 Jacobians and drifts at 2 of them, the leaf bodies' frames at all); ``python
 tests/tree_urdf_cases.py`` runs 100 states per robot.  Then what a URDF gives (chain or
 tree), locked joints on trees against Pinocchio's reduced model, YAML tree files (a 2-leg
@@ -40,7 +40,8 @@ pytestmark = pytest.mark.filterwarnings("ignore::symdyn.errors.InertiaWarning")
 #: movable joints of each case (the issue's counts: TALOS reduced 32, G1 29, Allegro 16,
 #: TIAGo 48), and whether it floats
 JOINTS = {"solo12": 12, "go2": 12, "anymal": 12, "talos_reduced": 32, "g1": 29,
-          "allegro": 16, "tiago": 48, "tiago_planar": 51, "hextilt_flying_arm_5": 5}
+          "allegro": 16, "tiago": 48, "tiago_planar": 51, "hextilt_flying_arm_5": 5,
+          "borinot_flying_arm_2": 2}
 
 
 @needs_robots

@@ -1,5 +1,5 @@
 """Whole URDF trees read by symdyn against Pinocchio: example-robot-data's legged robots,
-humanoids, a hand, a mobile manipulator and an aerial manipulator.
+humanoids, a hand, a mobile manipulator and two aerial manipulators.
 
 For each robot symdyn reads the file (``symdyn.load_robot(path, floating=...)``, a
 :class:`~symdyn.model.tree.TreeRobot`), turns it into the numeric tree
@@ -50,6 +50,8 @@ CASES = (
     TreeCase("tiago", "tiago_description/robots/tiago.urdf", "fixed"),
     TreeCase("tiago_planar", "tiago_description/robots/tiago.urdf", "planar"),
     TreeCase("hextilt_flying_arm_5", "hextilt_description/urdf/hextilt_flying_arm_5.urdf",
+             "floating"),
+    TreeCase("borinot_flying_arm_2", "borinot_description/urdf/borinot_flying_arm_2.urdf",
              "floating"),
 )
 
