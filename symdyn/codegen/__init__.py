@@ -12,11 +12,13 @@ from .emission import TARGETS, OptimisedModule, emit, manifest, preamble, render
 from .functions import (FunctionSpec, manipulator_functions, manipulator_manifest,
                         quadrotor_functions)
 from .simulation import SimulationSpec, manipulator_simulation
+from .tree_functions import tree_functions, tree_manifest
 
 registry.register("manipulator", functions=manipulator_functions, manifest=manipulator_manifest,
                   simulation=manipulator_simulation)
 registry.register("quadrotor", functions=quadrotor_functions)
+registry.register("tree", functions=tree_functions, manifest=tree_manifest)
 
 __all__ = ["BACKENDS", "FunctionSpec", "OptimisedModule", "SimulationSpec", "TARGETS", "emit",
            "manifest", "manipulator_functions", "manipulator_simulation", "preamble",
-           "quadrotor_functions", "render", "render_all"]
+           "quadrotor_functions", "render", "render_all", "tree_functions"]

@@ -27,6 +27,7 @@ from .frameworks import FRAMEWORK_CALLERS
 from .manifest import ManifestError, check_manifest_digest, read_manifest, target_files
 from .numba_bridge import NumbaBridges
 from .numba_module import NumbaCaller, import_module_file, module_alias
+from .tree_dynamics import TreeDynamics
 
 log = logging.getLogger(__name__)
 
@@ -37,6 +38,7 @@ FRAMEWORK_BACKENDS = tuple(FRAMEWORK_CALLERS)
 
 registry.register("manipulator", dynamics=Dynamics)
 registry.register("quadrotor", dynamics=QuadrotorDynamics)
+registry.register("tree", dynamics=TreeDynamics)
 
 
 def _folder_of(path_or_name) -> Path:
@@ -199,4 +201,4 @@ def restore(state: dict) -> Dynamics:
 
 
 __all__ = ["BACKENDS", "Caller", "DEFAULT_FLAGS", "Dynamics", "FRAMEWORK_BACKENDS", "ManifestError",
-           "QuadrotorDynamics", "cache_root", "import_numba_module", "load", "restore"]
+           "QuadrotorDynamics", "TreeDynamics", "cache_root", "import_numba_module", "load", "restore"]

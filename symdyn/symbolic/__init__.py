@@ -6,6 +6,7 @@ from .. import registry
 from .derivation import METHODS, derive, derive_manipulator
 from .equations import EquationsOfMotion
 from .quadrotor import QuadrotorModel, derive_quadrotor
+from .tree import TreeEquations, derive_tree
 
 
 def _derive_quadrotor(model, method="lagrange", show_progress=False):
@@ -15,6 +16,7 @@ def _derive_quadrotor(model, method="lagrange", show_progress=False):
 
 registry.register("manipulator", derive=derive_manipulator)
 registry.register("quadrotor", derive=_derive_quadrotor)
+registry.register("tree", derive=derive_tree)
 
-__all__ = ["EquationsOfMotion", "METHODS", "QuadrotorModel", "derive", "derive_manipulator",
-           "derive_quadrotor"]
+__all__ = ["EquationsOfMotion", "METHODS", "QuadrotorModel", "TreeEquations", "derive", "derive_manipulator",
+           "derive_quadrotor", "derive_tree"]

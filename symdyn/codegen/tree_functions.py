@@ -1,0 +1,202 @@
+"""The functions emitted for a kinematic tree (model kind ``tree``), and what its manifest
+adds.
+
+Inputs in Pinocchio's conventions: ``q`` (nq), ``v``, ``a``, ``tau`` (nv); see
+:mod:`symdyn.symbolic.tree`.  Every function is a straight-line program over the tree
+(:mod:`symdyn.programs.tree_dynamics`, :mod:`symdyn.programs.tree_kinematics`):
+
+=================  ===========  ==========================================================
+function           inputs       output
+=================  ===========  ==========================================================
+``M``              q            (nv, nv) joint-space inertia (CRBA; branch zeros exact)
+``h``              q, v         (nv,) C(q, v) v + g(q) + friction
+``g``              q            (nv,) gravity
+``tau``            q, v, a      (nv,) RNEA (floating: first six the base wrench)
+``fd``             q, v, tau    (nv,) M^-1 (tau - h), by a dense Cholesky factor of M
+``fk``             q            4x4 world placement per frame (one part per frame)
+``jacobian_local`` q            6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
+``jacobian_world`` q            6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
+``drift_local``    q, v         6 per Jacobian frame: classical acceleration at a = 0
+``drift_world``    q, v         the same in world-aligned axes
+``com``            q            (3,) centre of mass, world
+``com_jacobian``   q            (3, nv)
+=================  ===========  ==========================================================
+
+The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is derived),
+by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
+``fd`` factors M densely (the ``cholesky_solve`` epilogue); a factorisation that keeps
+the tree's sparsity (Featherstone's LTDL) is a later step.
+"""
+from __future__ import annotations
+
+import keyword
+import re
+from dataclasses import replace
+
+import sympy
+
+from ..errors import SymdynError
+from ..programs.program import Program
+from ..programs.tree_dynamics import crba_program, rnea_program
+from ..programs.tree_kinematics import (com_jacobian_program, com_program, drift_program,
+                                        jacobians_program, leaf_frames, placements_program)
+from .functions import FunctionSpec, layout_text, lower_triangle, lower_triangle_indices
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def jacobian_frames(equations) -> tuple:
+    """The frames whose Jacobians and drifts are emitted: ``equations.jacobian_frames``,
+    or the frames on leaf bodies."""
+    return tuple(equations.jacobian_frames) or leaf_frames(equations.robot)
+
+
+def _part_names(robot, names) -> tuple:
+    for name in names:
+        if not _IDENTIFIER.fullmatch(name) or keyword.iskeyword(name):
+            raise SymdynError(f"{robot.name}: frame {name!r} is not an identifier, so it "
+                              "cannot name a part of a generated output; rename it")
+    return tuple(names)
+
+
+def _flat(parts) -> tuple:
+    return tuple(sympy.sympify(entry) for part in parts for entry in part)
+
+
+def _parts_spec(name, inputs, parts, shape, description, program, names):
+    parts_layout = tuple((frame, shape) for frame in names)
+    size = len(names) * _size(shape)
+    return FunctionSpec(name, inputs, (size,), _flat(parts),
+                        f"{description}; out: " + layout_text(parts_layout),
+                        assignments=tuple(program.assignments), outputs=parts_layout)
+
+
+def _size(shape) -> int:
+    total = 1
+    for extent in shape:
+        total *= extent
+    return total
+
+
+def tree_functions(equations) -> list[FunctionSpec]:
+    """The functions emitted for a tree (the module docstring's table), each with the
+    input sizes nq / nv."""
+    robot = equations.robot
+    q, v, a = equations.q, equations.v, equations.a
+    nv = robot.nv
+    zeros = [sympy.Integer(0)] * nv
+    reserved = [*q, *v, *a, *equations.tau, *equations.params]
+    mass_program, mass_matrix = crba_program(robot, q, Program("wm", reserved))
+    bias_program, bias = rnea_program(robot, q, v, zeros, program=Program("wh", reserved))
+    gravity_steps, gravity = rnea_program(robot, q, zeros, zeros, with_friction=False,
+                                          program=Program("wg", reserved))
+    torque_program, torque = rnea_program(robot, q, v, a, program=Program("wt", reserved))
+    specs = [
+        FunctionSpec("M", ("q",), (nv, nv), tuple(mass_matrix),
+                     "joint-space inertia matrix M(q) (CRBA; entries of different branches "
+                     "are exact zeros), (nv, nv)",
+                     assignments=tuple(mass_program.assignments)),
+        FunctionSpec("h", ("q", "v"), (nv,), tuple(bias),
+                     "bias forces h = C(q, v) v + g(q) + friction, (nv,)",
+                     assignments=tuple(bias_program.assignments)),
+        FunctionSpec("g", ("q",), (nv,), tuple(gravity), "gravity forces g(q), (nv,)",
+                     assignments=tuple(gravity_steps.assignments)),
+        FunctionSpec("tau", ("q", "v", "a"), (nv,), tuple(torque),
+                     "inverse dynamics tau = M a + h (RNEA; a floating base's first six "
+                     "entries are its wrench in the base frame), (nv,), N / N m",
+                     assignments=tuple(torque_program.assignments)),
+        FunctionSpec("fd", ("q", "v", "tau"), (nv,),
+                     lower_triangle(mass_matrix) + tuple(bias),
+                     "forward dynamics a = M^-1 (tau - h) by a dense Cholesky factor of M, "
+                     "(nv,)",
+                     assignments=tuple(mass_program.assignments + bias_program.assignments),
+                     reused_entries=(("M", lower_triangle_indices(nv)),
+                                     ("h", tuple(range(nv)))),
+                     epilogue="cholesky_solve", status="error",
+                     status_message="the mass matrix is not positive definite"),
+    ]
+    specs += _kinematic_functions(equations, reserved)
+    sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv}
+    return [_sized(spec, sizes) for spec in specs]
+
+
+def _sized(spec, sizes):
+    return replace(spec, sizes=tuple(sizes[name] for name in spec.inputs))
+
+
+def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
+    robot = equations.robot
+    q, v = equations.q, equations.v
+    nv = robot.nv
+    specs = []
+    if robot.frames:
+        names = _part_names(robot, robot.frame_names)
+        steps, poses = placements_program(robot, q, program=Program("wk", reserved))
+        specs.append(_parts_spec("fk", ("q",), poses, (4, 4),
+                                 "world placement of each named frame, 4x4 row-major, m",
+                                 steps, names))
+    chosen = jacobian_frames(equations)
+    if chosen:
+        names = _part_names(robot, chosen)
+        for local, suffix, axes in ((True, "local", "in the frame's axes (LOCAL)"),
+                                    (False, "world", "in world axes at the frame's origin "
+                                                     "(LOCAL_WORLD_ALIGNED)")):
+            steps, jacobians = jacobians_program(robot, q, names, local,
+                                                 Program(f"wj{suffix[0]}", reserved))
+            specs.append(_parts_spec(
+                f"jacobian_{suffix}", ("q",), jacobians, (6, nv),
+                f"frame Jacobians (v, w) = J v {axes}, (6, nv) row-major", steps, names))
+        for local, suffix, axes in ((True, "local", "in the frame's axes"),
+                                    (False, "world", "in world-aligned axes")):
+            steps, drifts = drift_program(robot, q, v, names, local,
+                                          Program(f"wd{suffix[0]}", reserved))
+            specs.append(_parts_spec(
+                f"drift_{suffix}", ("q", "v"), drifts, (6,),
+                f"frame drift: classical acceleration (linear, angular) at a = 0, {axes}, "
+                "(6,)", steps, names))
+    steps, center = com_program(robot, q, Program("wc", reserved))
+    specs.append(FunctionSpec("com", ("q",), (3,), _flat([center]),
+                              "centre of mass in the world, (3,), m",
+                              assignments=tuple(steps.assignments)))
+    steps, jacobian = com_jacobian_program(robot, q, Program("wcj", reserved))
+    specs.append(FunctionSpec("com_jacobian", ("q",), (3, nv), _flat([jacobian]),
+                              "Jacobian of the centre of mass, world axes, (3, nv)",
+                              assignments=tuple(steps.assignments)))
+    return specs
+
+
+def tree_manifest(equations) -> dict:
+    """What a tree's manifest adds: ``nq``, ``nv``, ``base``, the joints (name, type,
+    axis, limits), the frames, the Jacobian frames and how ``fd`` factors M."""
+    robot = equations.robot
+    joints = []
+    for name, link in zip(robot.joint_names, robot.links):
+        entry = {"name": name, "type": link.joint, "axis": [float(x) for x in link.axis]}
+        entry.update(link.limits.as_dict())
+        joints.append(entry)
+    return {"nq": robot.nq, "nv": robot.nv, "base": robot.base, "joints": joints,
+            "frames": list(robot.frame_names),
+            "jacobian_frames": list(jacobian_frames(equations)),
+            "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
+            "fd_factorisation": "dense Cholesky of M"}
+
+
+def mass_matrix_nonzeros(robot) -> list:
+    """The structurally non-zero entries [i, j], j <= i, of M's lower triangle: j and i
+    on one path from the root (a floating base's six rows and columns are on every
+    path); every other entry is an exact zero."""
+    base = 6 if robot.floating else 0
+    rows = [set(range(base)) if base else set() for _ in range(robot.nv)]
+    for i in range(base):
+        rows[i] = set(range(i + 1))
+    for k in range(robot.dof):
+        row = base + k
+        rows[row] |= set(range(base)) | {row}
+        current = robot.parents[k]
+        while current >= 0:
+            rows[row].add(base + current)
+            current = robot.parents[current]
+    return [[i, j] for i in range(robot.nv) for j in sorted(rows[i])]
+
+
+__all__ = ["jacobian_frames", "mass_matrix_nonzeros", "tree_functions", "tree_manifest"]

@@ -1,0 +1,97 @@
+"""The loaded module of a kinematic tree (model kind ``tree``): :class:`TreeDynamics`.
+
+Inputs in Pinocchio's conventions: ``q`` (nq: base position and unit quaternion x y z w
+for a floating base, then the joints), ``v``, ``a``, ``tau`` (nv: base linear and angular
+velocity in the base frame, then the joints).  One state is ``(nq,)`` / ``(nv,)``, a batch
+``(N, nq)`` / ``(N, nv)``.  The per-frame functions (``fk``, the Jacobians, the drifts)
+return ``{frame name: array}`` in the manifest's order.
+"""
+from __future__ import annotations
+
+from .dynamics import Dynamics
+
+
+class TreeDynamics(Dynamics):
+    """Functions ``M, h, g, tau, fd, fk, jacobian_local, jacobian_world, drift_local,
+    drift_world, com, com_jacobian`` of a generated tree module.
+
+    Attributes
+    ----------
+    n, nv : int
+        Velocity size (joints, plus 6 for a floating base).
+    nq : int
+        Configuration size (joints, plus 7 for a floating base).
+    """
+
+    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian")
+    RETURNING_PARTS = ()
+
+    @property
+    def nv(self) -> int:
+        return self.n
+
+    @property
+    def nq(self) -> int:
+        return self._functions["M"]["sizes_tuple"][0]
+
+    def __repr__(self):
+        return (f"TreeDynamics({self.name!r}, nq={self.nq}, nv={self.nv}, "
+                f"backend={self.backend!r}, functions={sorted(self._functions)})")
+
+    def _frames(self, function: str, *inputs, params=None, threads=None) -> dict:
+        return dict(self.parts(function, *inputs, params=params, threads=threads))
+
+    def M(self, q, params=None, *, out=None, threads=None):
+        """Joint-space inertia matrix M(q): (nv, nv) or (N, nv, nv)."""
+        return self.call("M", q, params=params, out=out, threads=threads)
+
+    def h(self, q, v, params=None, *, out=None, threads=None):
+        """Bias forces h = C(q, v) v + g(q) + friction: (nv,) or (N, nv)."""
+        return self.call("h", q, v, params=params, out=out, threads=threads)
+
+    def g(self, q, params=None, *, out=None, threads=None):
+        """Gravity forces g(q): (nv,) or (N, nv)."""
+        return self.call("g", q, params=params, out=out, threads=threads)
+
+    def tau(self, q, v, a, params=None, *, out=None, threads=None):
+        """Inverse dynamics (RNEA): (nv,) or (N, nv); a floating base's first six entries
+        are its wrench (force, moment) in the base frame."""
+        return self.call("tau", q, v, a, params=params, out=out, threads=threads)
+
+    def fd(self, q, v, tau, params=None, *, out=None, threads=None):
+        """Forward dynamics a = M^-1 (tau - h): (nv,) or (N, nv)."""
+        return self.call("fd", q, v, tau, params=params, out=out, threads=threads)
+
+    def fk(self, q, params=None, *, threads=None) -> dict:
+        """World placement of each named frame: {frame: (4, 4) or (N, 4, 4)}."""
+        return self._frames("fk", q, params=params, threads=threads)
+
+    def jacobian_local(self, q, params=None, *, threads=None) -> dict:
+        """Frame Jacobians in the frame's axes (Pinocchio's LOCAL), rows (linear,
+        angular): {frame: (6, nv) or (N, 6, nv)}."""
+        return self._frames("jacobian_local", q, params=params, threads=threads)
+
+    def jacobian_world(self, q, params=None, *, threads=None) -> dict:
+        """Frame Jacobians in world axes at the frame's origin (LOCAL_WORLD_ALIGNED):
+        {frame: (6, nv) or (N, 6, nv)}."""
+        return self._frames("jacobian_world", q, params=params, threads=threads)
+
+    def drift_local(self, q, v, params=None, *, threads=None) -> dict:
+        """Classical acceleration (linear, angular) of each Jacobian frame at a = 0, in
+        the frame's axes: {frame: (6,) or (N, 6)}."""
+        return self._frames("drift_local", q, v, params=params, threads=threads)
+
+    def drift_world(self, q, v, params=None, *, threads=None) -> dict:
+        """The drift in world-aligned axes: {frame: (6,) or (N, 6)}."""
+        return self._frames("drift_world", q, v, params=params, threads=threads)
+
+    def com(self, q, params=None, *, out=None, threads=None):
+        """Centre of mass in the world (m): (3,) or (N, 3)."""
+        return self.call("com", q, params=params, out=out, threads=threads)
+
+    def com_jacobian(self, q, params=None, *, out=None, threads=None):
+        """Jacobian of the centre of mass, world axes: (3, nv) or (N, 3, nv)."""
+        return self.call("com_jacobian", q, params=params, out=out, threads=threads)
+
+
+__all__ = ["TreeDynamics"]

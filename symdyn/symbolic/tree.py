@@ -1,0 +1,90 @@
+"""The symbols of a kinematic tree (model kind ``tree``): what emission needs of a
+"derivation" when every function is a straight-line program over the tree.
+
+A tree is not derived in closed form: its functions are built as programs
+(:mod:`symdyn.programs.tree_dynamics`, :mod:`symdyn.programs.tree_kinematics`) when code
+is emitted.  :func:`derive_tree` only fixes the input symbols, in Pinocchio's conventions:
+``q`` (nq: base position and unit quaternion x y z w for a floating base, then the
+joints), ``v``, ``a`` and ``tau`` (nv: base linear and angular velocity in the base frame,
+then the joints) and the robot's free parameters.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import sympy
+
+
+@dataclass(frozen=True)
+class TreeEquations:
+    """The input symbols of a tree's generated functions.
+
+    Attributes
+    ----------
+    robot : symdyn.model.tree.TreeRobot
+    q : tuple of sympy.Symbol
+        nq configuration symbols (m, unitless quaternion, rad or m).
+    v, a, tau : tuple of sympy.Symbol
+        nv velocity (m/s, rad/s), acceleration and generalised force (N, N m) symbols.
+    params : tuple of sympy.Symbol
+        Free parameters of the robot, sorted by name (the ``params=`` order).
+    method : str
+        ``"programs"``: the functions are straight-line programs over the tree.
+    jacobian_frames : tuple of str
+        The frames whose Jacobians and drifts are emitted (empty: the frames on leaf
+        bodies).
+    """
+
+    robot: object
+    q: tuple
+    v: tuple
+    a: tuple
+    tau: tuple
+    params: tuple
+    method: str = "programs"
+    jacobian_frames: tuple = ()
+    timings: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def kind(self) -> str:
+        return self.robot.kind
+
+    @property
+    def name(self) -> str:
+        return self.robot.name
+
+    @property
+    def dof(self) -> int:
+        """The velocity size nv (what M, h, tau and fd are sized by)."""
+        return len(self.v)
+
+    @property
+    def nq(self) -> int:
+        return len(self.q)
+
+    @property
+    def input_symbols(self) -> dict:
+        """The symbol vectors generated functions take, by argument name."""
+        return {"q": self.q, "v": self.v, "a": self.a, "tau": self.tau,
+                "params": self.params}
+
+
+def _symbols(stem: str, count: int) -> tuple:
+    return tuple(sympy.Symbol(f"{stem}{k}", real=True) for k in range(count))
+
+
+def derive_tree(robot, method: str = "programs", show_progress: bool = False,
+                jacobian_frames=()) -> TreeEquations:
+    """The :class:`TreeEquations` of ``robot`` (a ``TreeRobot``); ``method`` and
+    ``show_progress`` are accepted for the kind registry's signature and ignored;
+    ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted."""
+    start = time.perf_counter()
+    equations = TreeEquations(robot, _symbols("q", robot.nq), _symbols("v", robot.nv),
+                              _symbols("a", robot.nv), _symbols("tau", robot.nv),
+                              tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames))
+    equations.timings["derive"] = time.perf_counter() - start
+    return equations
+
+
+__all__ = ["TreeEquations", "derive_tree"]
