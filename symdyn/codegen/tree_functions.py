@@ -38,8 +38,10 @@ import sympy
 from ..errors import SymdynError
 from ..programs.program import Program
 from ..programs.tree_dynamics import crba_program, rnea_program
-from ..programs.tree_kinematics import (com_jacobian_program, com_program, drift_program,
-                                        jacobians_program, leaf_frames, placements_program)
+from ..programs.tree_bodies import tree_bodies
+from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
+                                        drift_program, jacobians_program, leaf_frames,
+                                        placements_program)
 from .functions import FunctionSpec, layout_text, lower_triangle, lower_triangle_indices
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -125,43 +127,45 @@ def _sized(spec, sizes):
 
 
 def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
+    """fk, the Jacobians, the drifts and the centre of mass: one program (each function
+    keeps only the assignments it needs), with the world placements built once."""
     robot = equations.robot
     q, v = equations.q, equations.v
     nv = robot.nv
+    program = Program("wk", reserved)
+    world = WorldPlacements(program, robot, tree_bodies(robot, q))
     specs = []
     if robot.frames:
         names = _part_names(robot, robot.frame_names)
-        steps, poses = placements_program(robot, q, program=Program("wk", reserved))
+        _, poses = placements_program(robot, q, program=program, world=world)
         specs.append(_parts_spec("fk", ("q",), poses, (4, 4),
                                  "world placement of each named frame, 4x4 row-major, m",
-                                 steps, names))
+                                 program, names))
     chosen = jacobian_frames(equations)
     if chosen:
         names = _part_names(robot, chosen)
         for local, suffix, axes in ((True, "local", "in the frame's axes (LOCAL)"),
                                     (False, "world", "in world axes at the frame's origin "
                                                      "(LOCAL_WORLD_ALIGNED)")):
-            steps, jacobians = jacobians_program(robot, q, names, local,
-                                                 Program(f"wj{suffix[0]}", reserved))
+            _, jacobians = jacobians_program(robot, q, names, local, program, world)
             specs.append(_parts_spec(
                 f"jacobian_{suffix}", ("q",), jacobians, (6, nv),
-                f"frame Jacobians (v, w) = J v {axes}, (6, nv) row-major", steps, names))
+                f"frame Jacobians (v, w) = J v {axes}, (6, nv) row-major", program, names))
         for local, suffix, axes in ((True, "local", "in the frame's axes"),
                                     (False, "world", "in world-aligned axes")):
-            steps, drifts = drift_program(robot, q, v, names, local,
-                                          Program(f"wd{suffix[0]}", reserved))
+            _, drifts = drift_program(robot, q, v, names, local, program, world)
             specs.append(_parts_spec(
                 f"drift_{suffix}", ("q", "v"), drifts, (6,),
                 f"frame drift: classical acceleration (linear, angular) at a = 0, {axes}, "
-                "(6,)", steps, names))
-    steps, center = com_program(robot, q, Program("wc", reserved))
+                "(6,)", program, names))
+    _, center = com_program(robot, q, program, world)
     specs.append(FunctionSpec("com", ("q",), (3,), _flat([center]),
                               "centre of mass in the world, (3,), m",
-                              assignments=tuple(steps.assignments)))
-    steps, jacobian = com_jacobian_program(robot, q, Program("wcj", reserved))
+                              assignments=tuple(program.assignments)))
+    _, jacobian = com_jacobian_program(robot, q, program, world)
     specs.append(FunctionSpec("com_jacobian", ("q",), (3, nv), _flat([jacobian]),
                               "Jacobian of the centre of mass, world axes, (3, nv)",
-                              assignments=tuple(steps.assignments)))
+                              assignments=tuple(program.assignments)))
     return specs
 
 

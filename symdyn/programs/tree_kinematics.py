@@ -116,7 +116,13 @@ def leaf_frames(robot) -> tuple:
     return names or robot.frame_names
 
 
-def placements_program(robot, q, frames=None, program: Program | None = None):
+def _world(program, robot, q, world):
+    return world if world is not None else WorldPlacements(program, robot,
+                                                           tree_bodies(robot, q))
+
+
+def placements_program(robot, q, frames=None, program: Program | None = None,
+                       world: WorldPlacements | None = None):
     """fk: the world placement (4x4 row-major entries) of each frame of ``frames``.
 
     Returns
@@ -126,7 +132,7 @@ def placements_program(robot, q, frames=None, program: Program | None = None):
         16 entries per frame, in the order of ``frames``.
     """
     program = _program(program, q)
-    world = WorldPlacements(program, robot, tree_bodies(robot, q))
+    world = _world(program, robot, q, world)
     poses = []
     for index in frame_indices(robot, frames):
         rotation, position = world.frames[index]
@@ -168,7 +174,7 @@ def world_jacobian_columns(vectors, robot, bodies, world, body: int, origin) -> 
 
 
 def jacobians_program(robot, q, frames=None, local: bool = False,
-                      program: Program | None = None):
+                      program: Program | None = None, world: WorldPlacements | None = None):
     """Frame Jacobians (6 x nv each, row-major, rows (linear, angular)) in world-aligned
     axes at each frame's origin, or (``local``) in the frame's own axes.
 
@@ -181,7 +187,7 @@ def jacobians_program(robot, q, frames=None, local: bool = False,
     program = _program(program, q)
     vectors = NamedVectors(program)
     bodies = tree_bodies(robot, q)
-    world = WorldPlacements(program, robot, bodies)
+    world = _world(program, robot, q, world)
     result = []
     for index in frame_indices(robot, frames):
         rotation, origin = world.frames[index]
@@ -200,7 +206,7 @@ def jacobians_program(robot, q, frames=None, local: bool = False,
 
 
 def drift_program(robot, q, v, frames=None, local: bool = False,
-                  program: Program | None = None):
+                  program: Program | None = None, world: WorldPlacements | None = None):
     """The classical acceleration (6 entries: linear, angular) of each frame at a = 0
     without gravity, in the frame's axes (``local``) or world-aligned axes.
 
@@ -215,7 +221,7 @@ def drift_program(robot, q, v, frames=None, local: bool = False,
     bodies = tree_bodies(robot, q)
     zeros = [ZERO] * robot.nv
     base, links = forward_motion(vectors, robot, bodies, v, zeros, with_gravity=False)
-    world = None if local else WorldPlacements(program, robot, bodies)
+    world = None if local else _world(program, robot, q, world)
     result = []
     for index in frame_indices(robot, frames):
         body = robot.frames[index].link
@@ -258,24 +264,26 @@ def _world_moments(vectors, robot, bodies, world):
                   for k in range(robot.dof)]
 
 
-def com_program(robot, q, program: Program | None = None):
+def com_program(robot, q, program: Program | None = None,
+                world: WorldPlacements | None = None):
     """The centre of mass (3 entries, world, m) as a program."""
     program = _program(program, q)
     vectors = NamedVectors(program)
     bodies = tree_bodies(robot, q)
-    world = WorldPlacements(program, robot, bodies)
+    world = _world(program, robot, q, world)
     base, links = _world_moments(vectors, robot, bodies, world)
     total = _total_mass(robot, bodies)
     moment = vectors.add(base, *links)
     return program, [x / total for x in moment]
 
 
-def com_jacobian_program(robot, q, program: Program | None = None):
+def com_jacobian_program(robot, q, program: Program | None = None,
+                         world: WorldPlacements | None = None):
     """The Jacobian of the centre of mass (3 x nv, row-major, world axes) as a program."""
     program = _program(program, q)
     vectors = NamedVectors(program)
     bodies = tree_bodies(robot, q)
-    world = WorldPlacements(program, robot, bodies)
+    world = _world(program, robot, q, world)
     base, links = _world_moments(vectors, robot, bodies, world)
     total = _total_mass(robot, bodies)
     moments = [list(x) for x in links]

@@ -34,6 +34,8 @@ MAX_MANIFEST_BYTES = 16_000_000
 MAX_DOF = 256
 MAX_DIMENSION = 4096
 MAX_OUTPUT_SIZE = 1_000_000
+#: The most parts of a flat output (a tree's fk has one per named frame).
+MAX_PARTS = 4096
 STATUSES = (None, "error", "count")
 
 _IDENTIFIER = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,63}\Z")
