@@ -319,8 +319,8 @@ def test_mass_matrix_zeros_are_structural_and_listed(name, tree_folder):
         i, j = divmod(index, robot.nv)
         if (max(i, j), min(i, j)) not in listed:
             assert entry == 0, (i, j)
-        else:
-            assert entry != 0, (i, j)
+        elif name == "branching":           # generic numbers: every listed entry moves
+            assert entry != 0, (i, j)            # (symmetric legs zero some more)
     manifest = json.loads((tree_folder(name) / "manifest.json").read_text())
     assert manifest["kind"] == "tree" and manifest["base"] == robot.base
     assert (manifest["nq"], manifest["nv"], manifest["dof"]) == (robot.nq, robot.nv, robot.nv)

@@ -186,13 +186,17 @@ def tree_manifest(equations) -> dict:
 
 
 def mass_matrix_nonzeros(robot) -> list:
-    """The structurally non-zero entries [i, j], j <= i, of M's lower triangle: j and i
-    on one path from the root (a floating base's six rows and columns are on every
-    path); every other entry is an exact zero."""
+    """The structurally non-zero entries [i, j], j <= i, of M's lower triangle, row by row:
+    j and i on one path from the root (a floating base's six rows and columns are on
+    every path; its own block [[m 1, -[h]x], [[h]x, J]] has the zeros of m 1 and [h]x);
+    every other entry is an exact zero in the generated code."""
     base = 6 if robot.floating else 0
-    rows = [set(range(base)) if base else set() for _ in range(robot.nv)]
+    rows = [set() for _ in range(robot.nv)]
     for i in range(base):
-        rows[i] = set(range(i + 1))
+        if i < 3:
+            rows[i] = {i}
+        else:
+            rows[i] = {j for j in range(3) if j != i - 3} | set(range(3, i + 1))
     for k in range(robot.dof):
         row = base + k
         rows[row] |= set(range(base)) | {row}

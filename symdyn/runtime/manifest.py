@@ -203,7 +203,7 @@ def _check_function(folder: Path, function, spec) -> None:
             raise _problem(folder, f"{where}: {key!r} must be a string")
     outputs = spec.get("outputs")
     if outputs is not None:
-        if (type(outputs) is not list or not outputs or len(outputs) > 16
+        if (type(outputs) is not list or not outputs or len(outputs) > MAX_PARTS
                 or not all(isinstance(part, dict) and isinstance(part.get("name"), str)
                            and _IDENTIFIER.fullmatch(part["name"])
                            and type(part.get("shape")) is list and 1 <= len(part["shape"]) <= 4
