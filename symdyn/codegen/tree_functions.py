@@ -12,7 +12,7 @@ function           inputs       output
 ``h``              q, v         (nv,) C(q, v) v + g(q) + friction
 ``g``              q            (nv,) gravity
 ``tau``            q, v, a      (nv,) RNEA (floating: first six the base wrench)
-``fd``             q, v, tau    (nv,) M^-1 (tau - h), by a dense Cholesky factor of M
+``fd``             q, v, tau    (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
 ``fk``             q            4x4 world placement per frame (one part per frame)
 ``jacobian_local`` q            6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
 ``jacobian_world`` q            6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
@@ -24,8 +24,9 @@ function           inputs       output
 
 The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is derived),
 by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
-``fd`` factors M densely (the ``cholesky_solve`` epilogue); a factorisation that keeps
-the tree's sparsity (Featherstone's LTDL) is a later step.
+``fd`` is one straight-line program: M and h, then the tree-sparse L^T D L factorisation
+and solve (:mod:`symdyn.programs.tree_factorisation`), so its cost grows with the sum of
+the squared depths, not nv^3; it does not check that M is positive definite.
 """
 from __future__ import annotations
 
@@ -38,11 +39,12 @@ import sympy
 from ..errors import SymdynError
 from ..programs.program import Program
 from ..programs.tree_dynamics import crba_program, rnea_program
+from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
-from .functions import FunctionSpec, layout_text, lower_triangle, lower_triangle_indices
+from .functions import FunctionSpec, layout_text
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -93,6 +95,10 @@ def tree_functions(equations) -> list[FunctionSpec]:
     gravity_steps, gravity = rnea_program(robot, q, zeros, zeros, with_friction=False,
                                           program=Program("wg", reserved))
     torque_program, torque = rnea_program(robot, q, v, a, program=Program("wt", reserved))
+    solve_program = Program("wf", reserved)
+    acceleration = ltdl_solve_program(robot, mass_matrix,
+                                      [t - b for t, b in zip(equations.tau, bias)],
+                                      solve_program)
     specs = [
         FunctionSpec("M", ("q",), (nv, nv), tuple(mass_matrix),
                      "joint-space inertia matrix M(q) (CRBA; entries of different branches "
@@ -107,15 +113,11 @@ def tree_functions(equations) -> list[FunctionSpec]:
                      "inverse dynamics tau = M a + h (RNEA; a floating base's first six "
                      "entries are its wrench in the base frame), (nv,), N / N m",
                      assignments=tuple(torque_program.assignments)),
-        FunctionSpec("fd", ("q", "v", "tau"), (nv,),
-                     lower_triangle(mass_matrix) + tuple(bias),
-                     "forward dynamics a = M^-1 (tau - h) by a dense Cholesky factor of M, "
-                     "(nv,)",
-                     assignments=tuple(mass_program.assignments + bias_program.assignments),
-                     reused_entries=(("M", lower_triangle_indices(nv)),
-                                     ("h", tuple(range(nv)))),
-                     epilogue="cholesky_solve", status="error",
-                     status_message="the mass matrix is not positive definite"),
+        FunctionSpec("fd", ("q", "v", "tau"), (nv,), tuple(acceleration),
+                     "forward dynamics a = M^-1 (tau - h) by the tree-sparse L^T D L factor "
+                     "of M, (nv,)",
+                     assignments=tuple(mass_program.assignments + bias_program.assignments
+                                       + solve_program.assignments)),
     ]
     specs += _kinematic_functions(equations, reserved)
     sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv}
@@ -182,7 +184,7 @@ def tree_manifest(equations) -> dict:
             "frames": list(robot.frame_names),
             "jacobian_frames": list(jacobian_frames(equations)),
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
-            "fd_factorisation": "dense Cholesky of M"}
+            "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)"}
 
 
 def mass_matrix_nonzeros(robot) -> list:

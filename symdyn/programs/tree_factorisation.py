@@ -1,0 +1,91 @@
+"""Forward dynamics of a tree through the sparse L^T D L factorisation of M, as a
+straight-line program (Featherstone, *Rigid Body Dynamics Algorithms*, section 6.5).
+
+The velocity coordinates are numbered so that each one's parent in the tree, lambda(i)
+(the previous base coordinate for a floating base's six, the joint of the parent link
+or the base's last coordinate for a link), comes before it.  Then M = L^T D L with L unit
+lower triangular and non-zero only at (i, j), j an ancestor of i: factoring touches only
+the entries on the paths to the root, so there is no fill-in, and
+
+    for k = n-1 .. 0:  for each ancestor i of k:  a = M_ki / M_kk,
+                       M_ij -= a M_kj for each j on i's path to the root,  M_ki = a,
+
+then L^T z = b (leaves to root), D w = z, L x = w (root to leaves).  Every value is named
+in the program; entries that are exact zeros (the base block's, or two branches') fold
+away.  Operations grow with the sum of the squared depths instead of nv^3 / 6.  There is
+no positive-definiteness check (a valid tree's M is positive definite; a zero pivot gives
+inf or NaN, as Pinocchio's ``aba`` would).
+"""
+from __future__ import annotations
+
+import sympy
+
+from .program import Program
+
+
+def velocity_parents(robot) -> list:
+    """lambda(i) for each of the nv velocity coordinates (-1 at the root)."""
+    base = 6 if robot.floating else 0
+    parents = list(range(-1, base - 1))
+    for parent in robot.parents:
+        parents.append(base + parent if parent >= 0 else base - 1)
+    return parents
+
+
+def ltdl_solve_program(robot, matrix, rhs, program: Program):
+    """x = M^-1 rhs by the tree's sparse L^T D L factorisation.
+
+    Parameters
+    ----------
+    robot : symdyn.model.tree.TreeRobot
+    matrix : sympy.Matrix
+        M (nv, nv), symmetric, zero off the paths to the root; its lower triangle is read.
+    rhs : sequence of nv sympy.Expr
+    program : Program
+        Extended in place.
+
+    Returns
+    -------
+    list of nv sympy.Expr
+    """
+    parents = velocity_parents(robot)
+    n = len(parents)
+    entries = {(i, j): matrix[i, j] for i in range(n) for j in range(i + 1)
+               if matrix[i, j] != 0}
+
+    def get(i, j):
+        return entries.get((i, j), sympy.Integer(0))
+
+    inverses = [None] * n
+    for k in reversed(range(n)):
+        inverse = program.name(1 / get(k, k))
+        inverses[k] = inverse
+        i = parents[k]
+        while i >= 0:
+            factor = program.name(get(k, i) * inverse)
+            j = i
+            while j >= 0:
+                value = get(k, j)
+                if value != 0:
+                    entries[(i, j)] = program.name(get(i, j) - factor * value)
+                j = parents[j]
+            entries[(k, i)] = factor
+            i = parents[i]
+    values = [program.name(x) for x in rhs]
+    for i in reversed(range(n)):                     # L^T z = b
+        j = parents[i]
+        while j >= 0:
+            if get(i, j) != 0:
+                values[j] = program.name(values[j] - get(i, j) * values[i])
+            j = parents[j]
+    values = [program.name(value * inverses[i]) for i, value in enumerate(values)]
+    for i in range(n):                               # L x = w
+        j = parents[i]
+        while j >= 0:
+            if get(i, j) != 0:
+                values[i] = program.name(values[i] - get(i, j) * values[j])
+            j = parents[j]
+    return values
+
+
+__all__ = ["ltdl_solve_program", "velocity_parents"]
