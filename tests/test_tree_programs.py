@@ -244,15 +244,16 @@ def test_programs_evaluated_numerically(name):
     """Each function's program (before any optimisation), run by the numeric evaluator."""
     robot, pin_model, frame_ids = case(name)
     eom = equations(name)
-    specs = {spec.name: spec for spec in tree_functions(eom) if spec.epilogue is None}
-    inputs = {"q": eom.q, "v": eom.v, "a": eom.a}
+    specs = {spec.name: spec for spec in tree_functions(eom)}
+    assert all(spec.epilogue is None for spec in specs.values())     # fd is a program too
+    inputs = {"q": eom.q, "v": eom.v, "a": eom.a, "tau": eom.tau}
     evaluators = {spec.name: ProgramEvaluator(
         live_assignments(list(spec.assignments), spec.expressions), spec.expressions,
         [s for i in spec.inputs for s in inputs[i]]) for spec in specs.values()}
     rng = np.random.default_rng(7)
     for _ in range(5):
         q, v, a, tau = random_state(rng, robot)
-        given = {"q": q, "v": v, "a": a}
+        given = {"q": q, "v": v, "a": a, "tau": tau}
         values = {}
         for function, evaluator in evaluators.items():
             spec = specs[function]

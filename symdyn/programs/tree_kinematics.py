@@ -264,15 +264,21 @@ def _world_moments(vectors, robot, bodies, world):
                   for k in range(robot.dof)]
 
 
-def com_program(robot, q, program: Program | None = None,
-                world: WorldPlacements | None = None):
-    """The centre of mass (3 entries, world, m) as a program."""
+def _mass_distribution(robot, q, program, world):
+    """(program, vectors, world, base and link world first moments, total mass, bodies)
+    for the centre of mass and its Jacobian."""
     program = _program(program, q)
     vectors = NamedVectors(program)
     bodies = tree_bodies(robot, q)
     world = _world(program, robot, q, world)
     base, links = _world_moments(vectors, robot, bodies, world)
-    total = _total_mass(robot, bodies)
+    return program, vectors, world, base, links, _total_mass(robot, bodies), bodies
+
+
+def com_program(robot, q, program: Program | None = None,
+                world: WorldPlacements | None = None):
+    """The centre of mass (3 entries, world, m) as a program."""
+    program, vectors, _, base, links, total, _ = _mass_distribution(robot, q, program, world)
     moment = vectors.add(base, *links)
     return program, [x / total for x in moment]
 
@@ -280,12 +286,8 @@ def com_program(robot, q, program: Program | None = None,
 def com_jacobian_program(robot, q, program: Program | None = None,
                          world: WorldPlacements | None = None):
     """The Jacobian of the centre of mass (3 x nv, row-major, world axes) as a program."""
-    program = _program(program, q)
-    vectors = NamedVectors(program)
-    bodies = tree_bodies(robot, q)
-    world = _world(program, robot, q, world)
-    base, links = _world_moments(vectors, robot, bodies, world)
-    total = _total_mass(robot, bodies)
+    program, vectors, world, base, links, total, bodies = _mass_distribution(
+        robot, q, program, world)
     moments = [list(x) for x in links]
     masses = list(bodies.masses)
     for k in reversed(range(robot.dof)):                  # subtree sums
