@@ -353,5 +353,9 @@ if __name__ == "__main__":                        # every case on both backends
                 test_emitted_functions_against_the_reference_and_pinocchio(
                     name, backend, lambda name: Path(scratch) / case(name)[0].name)
                 print(name, backend, "passed")
-    for what, error in sorted(WORST.items()):
+    worst = {}
+    for what, error in WORST.items():               # per backend, reference and function
+        key = " ".join(what.split()[:4])
+        worst[key] = max(worst.get(key, 0.0), error)
+    for what, error in sorted(worst.items()):
         print(f"{what}: worst relative error {error:.1e}")

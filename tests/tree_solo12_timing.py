@@ -1,7 +1,9 @@
 """Solo12 (free flyer) as a symdyn tree: the time of each stage from Pinocchio's model to
 the first call, the operation counts of each emitted function, and per-call times of the
 emitted C (through the compiled extension, from Python) beside Pinocchio's ``rnea``,
-``crba`` and ``aba`` in the same run.  Not a test: ``python tests/tree_solo12_timing.py``
+``crba``, ``aba`` and ``computeJointJacobians`` + ``getFrameJacobian`` of the eight leg
+frames (J: LOCAL_WORLD_ALIGNED, all frames in one flat output; J{}: the same split into
+a dict by frame) in the same run.  Not a test: ``python tests/tree_solo12_timing.py``
 (timings are noisy on a shared machine; compare the ratios)."""
 from __future__ import annotations
 
@@ -68,7 +70,18 @@ def main():
                   lambda: pin.rnea(model, data, q, v, a)),
                  ("M", lambda: dynamics.M(q, out=out_matrix), lambda: pin.crba(model, data, q)),
                  ("fd", lambda: dynamics.fd(q, v, tau, out=out_vector),
-                  lambda: pin.aba(model, data, q, v, tau))]
+                  lambda: pin.aba(model, data, q, v, tau)),
+                 ("J", lambda: dynamics.call("jacobian_world", q, out=out_jacobians),
+                  lambda: feet_jacobians(q)),
+                 ("J{}", lambda: dynamics.jacobian_world(q), lambda: feet_jacobians(q))]
+        out_jacobians = np.empty(dynamics._functions["jacobian_world"]["shape_tuple"])
+        frames = [model.getFrameId(name) for name in dynamics.jacobian_world(q)]
+
+        def feet_jacobians(q):
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            return [pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+                    for frame in frames]
         print("per call from Python (best of 5 x 20000), emitted C vs Pinocchio:")
         for name, ours, theirs in pairs:
             mine = min(timeit.repeat(ours, number=20000, repeat=5)) / 20000
