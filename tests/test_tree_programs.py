@@ -39,7 +39,8 @@ def _link(joint, xyz, rpy, axis, mass, com, inertia, name, **options):
 
 def branching_fixed_tree() -> TreeRobot:
     """Two branches on the world and one on link 1: tilted unit axes, a prismatic joint,
-    rotated joint origins, armature on two joints and viscous friction on one."""
+    rotated joint origins, armature on two joints, viscous friction on one and Coulomb
+    friction on another."""
     links = (
         _link("revolute", (R(1, 10), 0, R(1, 5)), (0, 0, R(1, 2)), (R(3, 5), 0, R(4, 5)), 2,
               (R(1, 10), R(1, 20), 0), (R(1, 10), R(1, 5), R(3, 20), R(1, 100), 0, R(-1, 100)),
@@ -50,7 +51,7 @@ def branching_fixed_tree() -> TreeRobot:
               R(3, 2), (R(1, 50), 0, R(1, 10)), (R(1, 30), R(1, 25), R(1, 20), 0, 0, R(1, 300)),
               "slider", motor_inertia=R(1, 10), gear_ratio=2),
         _link("revolute", (0, -R(3, 10), 0), (0, R(1, 3), 0), (1, 0, 0), R(1, 2), (0, 0, R(1, 10)),
-              (R(1, 60), R(1, 50), R(1, 40), 0, 0, 0), "wrist"),
+              (R(1, 60), R(1, 50), R(1, 40), 0, 0, 0), "wrist", coulomb=R(1, 5)),
         _link("revolute", (R(-1, 5), 0, R(1, 10)), (0, 0, 0), (0, 0, -1), 1, (R(1, 10), 0, 0),
               (R(1, 50), R(1, 40), R(1, 30), 0, 0, 0), "tail"),
     )
@@ -105,9 +106,12 @@ def _armature(robot):
                                                  for link in robot.links]
 
 
-def _viscous(robot):
-    return np.array([0.0] * (6 if robot.floating else 0)
-                    + [float(link.viscous) for link in robot.links])
+def _friction(robot, v):
+    """Fv v + Fc sign(v) of each joint (zero for a floating base's six)."""
+    base = [0.0] * (6 if robot.floating else 0)
+    viscous = np.array(base + [float(link.viscous) for link in robot.links])
+    coulomb = np.array(base + [float(link.coulomb) for link in robot.links])
+    return viscous * v + coulomb * np.sign(v)
 
 
 CASES = ("branching", "two_legs", "solo12")
@@ -146,7 +150,7 @@ def reference(robot, pin_model, frame_ids, q, v, a, tau):
     the robot has them), and Pinocchio's where it has the quantity."""
     model = tree_model(robot)
     armature = np.array([float(x) for x in _armature(robot)])
-    friction = _viscous(robot) * v
+    friction = _friction(robot, v)
     mass_matrix = tree.crba(model, q) + np.diag(armature)
     bias = tree.nonlinear_effects(model, q, v) + friction
     jacobian_frames = [robot.frame_names[i] for i in _jacobian_indices(robot)]
