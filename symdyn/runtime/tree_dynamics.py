@@ -13,7 +13,8 @@ from .dynamics import Dynamics
 
 class TreeDynamics(Dynamics):
     """Functions ``M, h, g, tau, fd, fk, jacobian_local, jacobian_world, drift_local,
-    drift_world, com, com_jacobian`` of a generated tree module.
+    drift_world, com, com_jacobian`` of a generated tree module (``M(q)`` and ``g(q)``
+    as :class:`Dynamics`', with n = nv).
 
     Attributes
     ----------
@@ -41,17 +42,9 @@ class TreeDynamics(Dynamics):
     def _frames(self, function: str, *inputs, params=None, threads=None) -> dict:
         return dict(self.parts(function, *inputs, params=params, threads=threads))
 
-    def M(self, q, params=None, *, out=None, threads=None):
-        """Joint-space inertia matrix M(q): (nv, nv) or (N, nv, nv)."""
-        return self.call("M", q, params=params, out=out, threads=threads)
-
     def h(self, q, v, params=None, *, out=None, threads=None):
         """Bias forces h = C(q, v) v + g(q) + friction: (nv,) or (N, nv)."""
         return self.call("h", q, v, params=params, out=out, threads=threads)
-
-    def g(self, q, params=None, *, out=None, threads=None):
-        """Gravity forces g(q): (nv,) or (N, nv)."""
-        return self.call("g", q, params=params, out=out, threads=threads)
 
     def tau(self, q, v, a, params=None, *, out=None, threads=None):
         """Inverse dynamics (RNEA): (nv,) or (N, nv); a floating base's first six entries
