@@ -79,17 +79,11 @@ def random_state(rng, model):
 
 def robot_urdf(relative: str) -> Path:
     """An example-robot-data URDF by its path under ``robots/`` (skips without it)."""
-    import site
-    roots = site.getsitepackages() + [site.getusersitepackages()]
-    for root in roots:
-        path = Path(root) / "cmeel.prefix/share/example-robot-data/robots" / relative
-        if path.is_file():
-            return path
-    try:
-        import example_robot_data
-        return Path(example_robot_data.getModelPath(relative)) / relative
-    except Exception:
+    from pinocchio_trees import example_robot
+    path = example_robot(relative)
+    if path is None:
         pytest.skip(f"example-robot-data ({relative}) is not installed")
+    return path
 
 
 def solo12_path():

@@ -701,7 +701,7 @@ def difference(model: TreeModel, q0, q1) -> np.ndarray:
 
 
 # -- from the symbolic tree ------------------------------------------------------------
-def tree_model_of(robot) -> TreeModel:
+def tree_model_of(robot, motor_inertia: str = "refuse") -> TreeModel:
     """The numeric :class:`TreeModel` of a symbolic :class:`symdyn.model.tree.TreeRobot`.
 
     Every exact value becomes a double (``float`` of the SymPy number; a free parameter is
@@ -718,7 +718,8 @@ def tree_model_of(robot) -> TreeModel:
     URDF's ``<dynamics damping friction>`` (read into ``model.damping`` and
     ``model.friction`` only).  Reflected motor inertia (Pinocchio's ``model.armature``,
     added by its ``crba`` and ``aba`` to the diagonal of M; a URDF gives none) is not
-    modelled here: a robot with any is refused.
+    modelled here: a robot with any is refused, unless ``motor_inertia="leave out"`` (the
+    caller then adds ``diag(armature)`` to M and ``armature * a`` to tau itself).
 
     Raises
     ------
@@ -744,7 +745,8 @@ def tree_model_of(robot) -> TreeModel:
     for index, (link, parent) in enumerate(zip(robot.links, robot.parents)):
         name = robot.joint_names[index]
         where = f"link {index + 1} ({name})"
-        if numeric_value(link.reflected_motor_inertia, f"{where} motor inertia") != 0:
+        if motor_inertia != "leave out" and \
+                numeric_value(link.reflected_motor_inertia, f"{where} motor inertia") != 0:
             raise SymdynError(f"tree model: {where}: motor inertia (armature) is not "
                               "modelled by the numeric tree")
         matrix = origin_matrix(link.origin)
