@@ -2,6 +2,7 @@
 of the single-state functions, the same bits for a state wherever it falls in a batch, and
 correct beyond the range of their sin/cos polynomials.  The per-robot agreement of every
 function is in the backend checks (tests/test_backends.py)."""
+import json
 import re
 import shutil
 import subprocess
@@ -149,36 +150,41 @@ def test_block_sin_and_cos_are_within_three_ulp_of_libm(tmp_path):
 
 def test_the_kernels_are_vectorised():
     """With the runtime's flags gcc vectorises the main loop and the sin/cos pass of every
-    blocked kernel (read from -fopt-info-vec); a template change that breaks this fails."""
+    blocked kernel (read from -fopt-info-vec, unit by unit as the runtime compiles them);
+    a template change that breaks this fails."""
     compiler = find_compiler()
     version = subprocess.run([compiler, "--version"], capture_output=True, text=True).stdout
     if "gcc" not in version.lower() and "free software foundation" not in version.lower():
         pytest.skip("the vectorisation report is read from gcc's -fopt-info-vec")
-    source = PUMA / "puma560_dynamics.c"
+    manifest = json.loads((PUMA / "manifest.json").read_text())
+    units = [unit["file"] for unit in manifest["units"]["c"] if unit["vectorised"]]
     flags = [f for f in runtime_flags() if f != "-shared"]
-    result = subprocess.run([compiler, *flags, "-c", "-fopt-info-vec-optimized", "-o",
-                             "/dev/null", str(source)], capture_output=True, text=True,
-                            timeout=600, check=True)
-    vectorised = {int(m.group(1)) for m in re.finditer(
-        r"puma560_dynamics\.c:(\d+):\d+: optimized: loop vectorized", result.stderr)}
-    lines = source.read_text().splitlines()
-    loops, kernel = {}, None
-    for number, line in enumerate(lines, 1):
-        found = re.match(r"static void puma560_(\w+)_kernel\(", line)
-        if found:
-            kernel = found.group(1)
-        elif line.startswith("}"):
-            kernel = None
-        elif (kernel and "for (int k = 0; k < SYMDYN_BLOCK; ++k)" in line
-              and "beyond the polynomials" not in line):
-            loops.setdefault(kernel, []).append(number)
+    loops, vectorised = {}, {}
+    for unit in units:
+        source = PUMA / unit
+        result = subprocess.run([compiler, *flags, "-c", "-fopt-info-vec-optimized", "-o",
+                                 "/dev/null", str(source)], capture_output=True, text=True,
+                                timeout=600, check=True)
+        vectorised[unit] = {int(m.group(1)) for m in re.finditer(
+            re.escape(unit) + r":(\d+):\d+: optimized: loop vectorized", result.stderr)}
+        kernel = None
+        for number, line in enumerate(source.read_text().splitlines(), 1):
+            found = re.match(r"static void puma560_(\w+)_kernel\(", line)
+            if found:
+                kernel = found.group(1)
+            elif line.startswith("}"):
+                kernel = None
+            elif (kernel and "for (int k = 0; k < SYMDYN_BLOCK; ++k)" in line
+                  and "beyond the polynomials" not in line):
+                loops.setdefault(kernel, []).append((unit, number))
     assert set(loops) >= {"M", "C", "g", "tau", "h", "fd", "fk", "friction", "V", "dtau", "dfd"}
-    missing = {kernel: [n for n in numbers if n not in vectorised]
-               for kernel, numbers in loops.items()}
+    missing = {kernel: [place for place in places if place[1] not in vectorised[place[0]]]
+               for kernel, places in loops.items()}
     assert not any(missing.values()), missing
     if shutil.which("objdump"):
         # the kernel is inlined into its entry point: count packed double arithmetic there
-        library = symdyn.runtime.load(PUMA, backend="c", extension=False)._caller.library._name
+        caller = symdyn.runtime.load(PUMA, backend="c", extension=False)._caller
+        library = caller.library_of("tau", "_blocked")._name
         disassembly = subprocess.run(["objdump", "-d", "--no-show-raw-insn", library],
                                      capture_output=True, text=True, timeout=300).stdout
         body = disassembly.split("<puma560_tau_blocked>:")[1].split("\n\n")[0]

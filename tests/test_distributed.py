@@ -75,7 +75,8 @@ def test_a_changed_folder_is_not_trusted(tmp_path):
     dynamics = symdyn.runtime.load(folder, backend="c")
     expected = dynamics.tau(*states(20)).ravel()
     blob = pickle.dumps(dynamics)
-    source = folder / "puma560_dynamics.c"
+    source = folder / "puma560_core.c"
+    assert "9.81" in source.read_text()
     source.write_text(source.read_text().replace("9.81", "1.62"))     # the Moon
     np.testing.assert_array_equal(unpickle_elsewhere(blob, tmp_path / "other"), expected)
 

@@ -176,11 +176,13 @@ def test_the_c_module_does_the_counted_arithmetic(name, tmp_path):
     over six joints, whose counts the tests above check against the closed forms.)"""
     folder = ROOT / "generated" / name
     manifest = json.loads((folder / "manifest.json").read_text())
-    source = (folder / f"{name}_dynamics.c").read_text()
+    for file in manifest["targets"]["c"]:
+        shutil.copy(folder / file, tmp_path)
+    support = tmp_path / f"{name}_support.h"
+    source = support.read_text()
     assert SIGN in source, "the C sign helper changed: update this test"
-    (tmp_path / f"{name}_dynamics.c").write_text(
+    support.write_text(
         source.replace(SIGN, "static inline double symdyn_sign(double x) { return function(x); }"))
-    shutil.copy(folder / f"{name}_dynamics.h", tmp_path)
     parameters = len(manifest["parameters"])
     lines = [f'#include "{ROOT / "tests" / "data" / "counting_numbers.hpp"}"',
              f'#include "{name}_dynamics.c"', "#undef double", "int main() {"]

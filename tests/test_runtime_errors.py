@@ -34,18 +34,36 @@ def rehash(folder):
 
 
 def test_compiler_error_is_shown_in_full(tmp_path):
+    """A core unit that does not compile: the compiler's output in full, nothing left in
+    the cache (no other unit is started)."""
     folder = copy_module(tmp_path)
-    source = folder / "scara_dynamics.c"
+    source = folder / "scara_core.c"
     source.write_text(source.read_text() + "\nthis is not C;\n")
     rehash(folder)
     cache = tmp_path / "cache"
     with pytest.raises(CompilationError) as caught:
         symdyn.runtime.load(folder, backend="c", cache_dir=cache)
     message = str(caught.value)
-    assert "C compilation failed" in message and "scara_dynamics.c" in message
+    assert "C compilation failed" in message and "scara_core.c" in message
     assert "error" in message.lower() and "this is not C" in message
     leftovers = [p for p in cache.rglob("*") if p.is_file()]
     assert leftovers == []
+
+
+def test_a_unit_that_does_not_compile_fails_where_it_is_first_used(tmp_path):
+    """The derivatives' unit broken: loading and the core's functions work; dtau raises
+    the compiler's error, and so does waiting for the whole module."""
+    folder = copy_module(tmp_path)
+    source = folder / "scara_derivatives.c"
+    source.write_text(source.read_text() + "\nthis is not C;\n")
+    rehash(folder)
+    dynamics = symdyn.runtime.load(folder, backend="c", cache_dir=tmp_path / "cache")
+    q = np.zeros(dynamics.n)
+    assert np.isfinite(dynamics.tau(q, q, q)).all()
+    with pytest.raises(CompilationError, match="scara_derivatives.c"):
+        dynamics.dtau(q, q, q)
+    with pytest.raises(CompilationError, match="this is not C"):
+        dynamics.wait_compiled()
 
 
 def test_missing_compiler(tmp_path):
@@ -71,20 +89,38 @@ def test_missing_compiler_from_the_cli(tmp_path):
     assert result.returncode == 3 and "no C compiler found" in result.stdout
 
 
+UNITS = ("core", "core_blocked", "derivatives", "derivatives_blocked")
+
+
 def test_cache_is_reused(tmp_path):
+    """One library per translation unit; loading again compiles nothing; other flags
+    compile each unit again; a unit edited alone is the only one compiled again."""
     folder = copy_module(tmp_path)
     cache = tmp_path / "cache"
-    symdyn.runtime.load(folder, backend="c", cache_dir=cache)
-    libraries = list(cache.rglob("*.so"))        # the robot's library and symdyn_native
-    assert len(libraries) in (1, 2) and len(list(cache.rglob("libscara.so"))) == 1
+    symdyn.runtime.load(folder, backend="c", cache_dir=cache).wait_compiled()
+    libraries = sorted(cache.rglob("*.so"))      # the robot's units and symdyn_native
+    assert len(libraries) in (4, 5)
+    assert all(len(list(cache.rglob(f"libscara_{unit}.so"))) == 1 for unit in UNITS)
     stamps = [library.stat().st_mtime_ns for library in libraries]
-    symdyn.runtime.load(folder, backend="c", cache_dir=cache)
-    assert list(cache.rglob("*.so")) == libraries
+    symdyn.runtime.load(folder, backend="c", cache_dir=cache).wait_compiled()
+    assert sorted(cache.rglob("*.so")) == libraries
     assert [library.stat().st_mtime_ns for library in libraries] == stamps
-    # different flags -> a different library
+    # one unit changed (a deliberate edit): that unit alone is compiled again
+    source = folder / "scara_derivatives.c"
+    source.write_text(source.read_text() + "\n/* edited */\n")
+    rehash(folder)
+    dynamics = symdyn.runtime.load(folder, backend="c", cache_dir=cache)
+    dynamics.wait_compiled()
+    added = sorted(set(cache.rglob("*.so")) - set(libraries))
+    assert [library.name for library in added] == ["libscara_derivatives.so"]
+    assert [library.stat().st_mtime_ns for library in libraries] == stamps
+    q = np.full(3, 0.3)
+    assert np.isfinite(dynamics.dtau(q, q, q)[0]).all()
+    # different flags -> a different library of each unit
     symdyn.runtime.load(folder, backend="c", cache_dir=cache,
-                        flags=("-O2", "-std=c99", "-fPIC", "-shared"))
-    assert len(list(cache.rglob("libscara.so"))) == 2
+                        flags=("-O2", "-std=c99", "-fPIC", "-shared")).wait_compiled()
+    assert len(list(cache.rglob("libscara_core.so"))) == 2
+    assert len(list(cache.rglob("libscara_core_blocked.so"))) == 2
 
 
 def test_two_processes_loading_at_once(tmp_path):
@@ -101,8 +137,10 @@ def test_two_processes_loading_at_once(tmp_path):
     assert all(p.returncode == 0 for p in processes), outputs
     values = {float(out.strip()) for out, _ in outputs}
     assert len(values) == 1
-    assert len(list(cache.rglob("libpuma560.so"))) == 1
-    assert len(list(cache.rglob("*.so"))) <= 2         # and symdyn_native, once
+    assert len(list(cache.rglob("libpuma560_core.so"))) == 1
+    for unit in UNITS:          # the others, compiled in the background, at most once each
+        assert len(list(cache.rglob(f"libpuma560_{unit}.so"))) <= 1
+    assert len(list(cache.rglob("*.so"))) <= 5         # and symdyn_native, once
     assert not [p for p in cache.rglob("*.tmp")]
 
 

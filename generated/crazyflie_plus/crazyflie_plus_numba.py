@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "f": (12,), "df": (192,), "A_hover": (12, 12), "B_hover": (12, 4), "mixer": (4,), "rotor_speeds": (4,), "hover": (4,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "4ecba17f25f75910e1ead9d483d3f7c014d7b77270dc46ade6d870757408c283"
+MANIFEST_DIGEST = "6a277aeafb5fe5baebd429471444b02d275ad974cb9ce22177d84a7fa6c943ee"
 
 
 @numba.njit(cache=True)

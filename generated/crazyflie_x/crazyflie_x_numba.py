@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "f": (12,), "df": (192,), "A_hover": (12, 12), "B_hover": (12, 4), "mixer": (4,), "rotor_speeds": (4,), "hover": (4,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "3856ee2f9bea8397d6cc12bca77771a8765d07c49e7ae4e5dcdd17f92f8d9682"
+MANIFEST_DIGEST = "011ce637040ec13ce02fad2138baa2adc9f81dd49f41c72191b2133b64036831"
 
 
 @numba.njit(cache=True)

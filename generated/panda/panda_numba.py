@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (7, 7), "C": (7, 7), "g": (7,), "tau": (7,), "h": (7,), "fd": (7,), "fk": (4, 4), "friction": (7,), "V": (1,), "dtau": (98,), "dfd": (154,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "fe6b739b31ab23a48e08e7428da1e7801c7df125545138f6074b6d30306d0581"
+MANIFEST_DIGEST = "863535e4a9e2364c6343c2adc18d5b7788eb302a12a6d6e011b8db64fd458916"
 
 
 @numba.njit(cache=True)

@@ -17,7 +17,7 @@ PARAMETER_NAMES = ("I1", "I2", "g", "l1", "l2", "lc1", "lc2", "m1", "m2", )
 SHAPES = { "M": (2, 2), "C": (2, 2), "g": (2,), "tau": (2,), "h": (2,), "fd": (2,), "fk": (4, 4), "friction": (2,), "V": (1,), "dtau": (8,), "dfd": (14,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "b714fb8c17a284705a330296a35b3fc7d19ae0c099ac350dc9af28b1fe1967e0"
+MANIFEST_DIGEST = "ef8e2fa8d05258bed2e0e97deb2c3a467919d940e40982ec1d4a208536ae2e6e"
 
 
 @numba.njit(cache=True)

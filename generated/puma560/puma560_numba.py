@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "e339c266fbfb33a9e68d8d6a4f8fababa6124a78d0e0703744c60fb03fa66e91"
+MANIFEST_DIGEST = "725f88180d237e94a0d1f672f12a9e11c9af71869c4a10a53b340cae2f1c736e"
 
 
 @numba.njit(cache=True)

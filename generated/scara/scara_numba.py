@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (3, 3), "C": (3, 3), "g": (3,), "tau": (3,), "h": (3,), "fd": (3,), "fk": (4, 4), "friction": (3,), "V": (1,), "dtau": (18,), "dfd": (30,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "ac5c2ca9234aa5dc7223711432a22240d517571b1754000f2b2cb379872b0493"
+MANIFEST_DIGEST = "bda266028bcc0a6c89ed9b3dfe51d1f45546f1ad484b997bcd20914fec18eb35"
 
 
 @numba.njit(cache=True)

@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "8923a39265800e4531d768056fcb55614c43ae01182a175ecffab4b774d4b19b"
+MANIFEST_DIGEST = "a1d1a957712e7b1af023a64d4690127af0e7267d216aaecf796298b6aad4e9cf"
 
 
 @numba.njit(cache=True)

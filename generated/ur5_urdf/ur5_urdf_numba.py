@@ -16,7 +16,7 @@ PARAMETER_NAMES = ()
 SHAPES = { "M": (6, 6), "C": (6, 6), "g": (6,), "tau": (6,), "h": (6,), "fd": (6,), "fk": (4, 4), "friction": (6,), "V": (1,), "dtau": (72,), "dfd": (114,), }
 #: sha256 of manifest.json without its "files": symdyn's runtime loads this module only with
 #: the manifest it was generated with.
-MANIFEST_DIGEST = "1d9101171d9916f37ec548a1f85be495ea0de459c6718f7827725abf60b34c1a"
+MANIFEST_DIGEST = "0f6f2dd7872558f6c6723429a68b8111baaa7369e8213afc3c3f2f0fc0e70523"
 
 
 @numba.njit(cache=True)

@@ -3,7 +3,8 @@
 What a user waits for after editing a robot file: reading it, deriving the equations,
 optimising the straight-line programs, printing C and numba, writing the folder, compiling
 and loading the C module (with a cold cache, where the ``symdyn_native`` extension is built
-too, and warm), importing the numba module and its first call (numba compiles there).  Every
+too, and warm: the first translation unit, then, apart, the time until the others, which
+compile in the background meanwhile, are loaded too), importing the numba module and its first call (numba compiles there).  Every
 stage runs in this process, one after the other, into a temporary folder and a temporary
 cache, so nothing of the user's cache is used or changed.
 
@@ -34,7 +35,8 @@ log = logging.getLogger(__name__)
 #: Stages in the order they run (the names of the report's keys).
 STAGES = ("load", "derive", "optimise", "print C", "print numba", "write",
           "build extension (cold cache)", "compile + load C", "first call C",
-          "load C (warm cache)", "load numba", "first call numba")
+          "other C units (background)", "load C (warm cache)", "load numba",
+          "first call numba")
 
 #: Chain lengths of the default scaling table.
 SCALING_DOFS = (3, 6, 9, 12)
@@ -108,6 +110,7 @@ def robot_latency(robot_or_source, numba: bool = True, load=load_robot) -> dict:
         module = watch.run("compile + load C",
                            lambda: runtime.load(folder, backend="c", cache_dir=cache))
         watch.run("first call C", lambda: module.tau(q, dq, ddq))
+        watch.run("other C units (background)", module.wait_compiled)
         watch.run("load C (warm cache)",
                   lambda: runtime.load(folder, backend="c", cache_dir=cache))
         if numba:
@@ -117,11 +120,11 @@ def robot_latency(robot_or_source, numba: bool = True, load=load_robot) -> dict:
             watch.run("first call numba", lambda: numba_module.tau(q, dq, ddq))
     waited = ("load", "derive", "optimise", "print C", "write", "compile + load C",
               "first call C")
-    source = next(text for name, text in files.items() if name.endswith("_dynamics.c"))
+    lines = sum(text.count("\n") for name, text in files.items() if name.endswith(".c"))
     counts = optimised.operation_counts()
     return {"robot": robot.name, "dof": robot.dof, "seconds": watch.seconds,
             "to_first_call_c": sum(watch.seconds[stage] for stage in waited),
-            "lines_of_c": source.count("\n"),
+            "lines_of_c": lines,
             "operations": int(sum(entry["total"] for entry in counts.values()))}
 
 

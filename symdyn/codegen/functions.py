@@ -31,6 +31,10 @@ from ..symbolic.kinematics import chain_kinematics, forward_kinematics
 
 EPILOGUES = (None, "cholesky_solve", "clamped_square_roots", "cholesky_derivatives")
 STATUSES = (None, "error", "count")
+#: The groups of functions a compiled backend puts into translation units of their own
+#: (:mod:`symdyn.codegen.units`): ``core``, what a first call needs, compiled first;
+#: ``derivatives``, compiled after it (in the background, or when first used).
+UNITS = ("core", "derivatives")
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,9 @@ class FunctionSpec:
     returns : tuple of str
         The parts, by name and in order, that the runtime's method of the same name returns
         (empty: all of ``outputs``); ``dfd`` returns its derivatives, not ``ddq``.
+    unit : {"core", "derivatives"}
+        The group of translation units it is compiled in (:data:`UNITS`): a function calls
+        only functions of its own group.
     """
 
     name: str
@@ -92,11 +99,15 @@ class FunctionSpec:
     calls: tuple = ()
     outputs: tuple = ()
     returns: tuple = ()
+    unit: str = "core"
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:
             raise ValueError(f"{self.name}: unknown epilogue {self.epilogue!r} or status "
                              f"{self.status!r}")
+        if self.unit not in UNITS:
+            raise ValueError(f"{self.name}: unknown unit {self.unit!r}; expected one of "
+                             f"{', '.join(UNITS)}")
         if self.outputs and sum(_product(shape) for _, shape in self.outputs) != self.size:
             raise ValueError(f"{self.name}: the parts of its output do not add up to {self.size}")
         if not set(self.returns) <= {name for name, _ in self.outputs}:
@@ -231,7 +242,8 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
                      "derivatives of the inverse dynamics: dtau_dq = dtau/dq and dtau_dv = "
                      "dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: "
                      + layout_text(dtau_parts),
-                     assignments=tuple(steps.assignments), outputs=dtau_parts),
+                     assignments=tuple(steps.assignments), outputs=dtau_parts,
+                     unit="derivatives"),
         FunctionSpec("dfd", ("q", "dq", "tau"), (n + 3 * n * n,),
                      mass_lower + tuple(bias.expressions),
                      "forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): "
@@ -242,7 +254,8 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
                      reused_entries=(("M", lower_triangle_indices(n)), ("h", tuple(range(n)))),
                      calls=("dtau",), epilogue="cholesky_derivatives", status="error",
                      status_message="the mass matrix is not positive definite",
-                     outputs=dfd_parts, returns=("ddq_dq", "ddq_dv", "ddq_dtau")),
+                     outputs=dfd_parts, returns=("ddq_dq", "ddq_dv", "ddq_dtau"),
+                     unit="derivatives"),
     ]
     return [replace(spec, sizes=(n,) * len(spec.inputs)) for spec in specs]
 
@@ -277,7 +290,8 @@ def quadrotor_functions(model) -> list[FunctionSpec]:
                      _entries(jacobian[:, :12]) + _entries(jacobian[:, 12:]),
                      "Jacobians of f at (x, u): A = df/dx (12, 12), B = df/du (12, 4) per "
                      "rad/s, row-major; out: " + layout_text(df_parts), sizes=(12, 4),
-                     assignments=tuple(steps.assignments), outputs=df_parts),
+                     assignments=tuple(steps.assignments), outputs=df_parts,
+                     unit="derivatives"),
         FunctionSpec("A_hover", (), (12, 12), _entries(model.A),
                      "A = df/dx at hover, (12, 12)"),
         FunctionSpec("B_hover", (), (12, 4), _entries(model.B),

@@ -15,18 +15,18 @@ from pathlib import Path
 
 from .. import registry
 from ..errors import SymdynError, bounded_repr
-from .c_library import (LibraryCaller, carried_digest, missing_symbols, open_library,
-                        symbols)
+from .c_library import LibraryCaller, carried_digest, carried_digest_text, symbols
 from .caller import Caller
-from .compiler import DEFAULT_FLAGS, build_shared_library, cache_root
+from .compiler import DEFAULT_FLAGS, cache_root
 from .distributed import origin_of, restore_dynamics
 from .dynamics import Dynamics, QuadrotorDynamics
-from .extension import accelerate, c_entry_points
-from .flags import runtime_flags, with_cpu_key
+from .extension import CEntryPoints, accelerate
+from .flags import runtime_flags, unit_flags, with_cpu_key
 from .frameworks import FRAMEWORK_CALLERS
 from .manifest import ManifestError, check_manifest_digest, read_manifest, target_files
 from .numba_bridge import NumbaBridges
 from .numba_module import NumbaCaller, import_module_file, module_alias
+from .units import CompiledUnits
 
 log = logging.getLogger(__name__)
 
@@ -123,21 +123,38 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
 
 
 def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
-    """The caller and entry points of the folder's C code, compiled into the cache (or
-    found there) and loaded with ctypes, once its manifest is known to describe it."""
+    """The caller and entry points of the folder's C code, once its manifest is known to
+    describe it: each translation unit compiled into the cache (or found there) and loaded
+    with ctypes, the first before this returns and the others in the background
+    (:mod:`.units`)."""
     name = manifest["robot"]
-    source = target_files(folder, manifest, "c")[0]      # the header is included by it
-    flags = runtime_flags(compiler) if flags is None else with_cpu_key(tuple(flags))
-    path, library = build_shared_library(source, name, compiler, flags, cache,
-                                         check=lambda built: open_library(built, name))
-    check_manifest_digest(folder, manifest, carried_digest(library, name),
-                          f"the library {path.name} compiled from {source.name}")
-    missing = missing_symbols(library, symbols(name, manifest["functions"]))
+    files = target_files(folder, manifest, "c")          # each checked against its sha256
+    default = flags is None
+    flags = runtime_flags(compiler) if default else with_cpu_key(tuple(flags))
+    listed = (manifest.get("units") or {}).get("c")
+    if listed:
+        by_name = {path.name: path for path in files}
+        units = [(by_name[unit["file"]], unit["symbols"], unit["vectorised"])
+                 for unit in listed]
+        headers = [path for path in files if path.suffix == ".h"]
+        carried = carried_digest_text(files[0], name)
+        where = f"{files[0].name}"
+    else:                          # emitted by an older symdyn: one file, its header beside
+        units, headers = [(files[0], None, True)], None
+    compiled = CompiledUnits(name, units, headers or [],
+                             lambda vectorised: unit_flags(flags, vectorised, default),
+                             compiler, cache)
+    if not listed:
+        carried = carried_digest(compiled.first, name)
+        where = f"the library compiled from {files[0].name}"
+    check_manifest_digest(folder, manifest, carried, where)
+    missing = [symbol for symbol in symbols(name, manifest["functions"])
+               if not compiled.has(symbol)]
     if missing:
-        raise ManifestError(f"{path} lacks {', '.join(missing[:3])}, which "
-                            f"{folder}/manifest.json lists", folder)
-    caller = LibraryCaller(library, name, manifest["functions"], bool(manifest["parameters"]))
-    return caller, c_entry_points(library, name)
+        raise ManifestError(f"the compiled code of {folder} lacks {', '.join(missing[:3])}, "
+                            f"which {folder}/manifest.json lists", folder)
+    caller = LibraryCaller(compiled, name, manifest["functions"], bool(manifest["parameters"]))
+    return caller, CEntryPoints(compiled, name)
 
 
 def _import_numba_module(folder: Path, manifest: dict, cache):

@@ -1,16 +1,19 @@
 """Load a compiled C module with ctypes and call its single and batched entry points.
 
 Batches go through the blocked entry points (``NAME_FUNC_blocked``, vectorised across
-states) where the library has them, else ``NAME_FUNC_batch``; ``threads`` splits them over
-a thread pool (ctypes releases the GIL during the call).
+states) where the module has them, else ``NAME_FUNC_batch``; ``threads`` splits them over
+a thread pool (ctypes releases the GIL during the call).  The module's translation units
+are libraries of their own (:mod:`.units`), each looked up when first needed.
 """
 from __future__ import annotations
 
 import ctypes
+import re
 
 import numpy as np
 
 from ..errors import SymdynError
+from ..files import read_regular_file
 from .caller import Caller
 from .integration import c_integrator
 from .threads import run_chunks
@@ -67,22 +70,6 @@ def symbols(name: str, functions: dict) -> list:
     return found
 
 
-def open_library(path, name: str) -> ctypes.CDLL:
-    """``ctypes.CDLL(path)`` of a library generated for ``name``: what the compile cache
-    checks a library with.
-
-    Raises
-    ------
-    OSError
-        If the library does not load.
-    AttributeError
-        If it lacks ``NAME_manifest_digest`` (not a library symdyn generated for ``name``).
-    """
-    library = ctypes.CDLL(str(path))
-    getattr(library, DIGEST_SYMBOL.format(name=name))
-    return library
-
-
 def carried_digest(library: ctypes.CDLL, name: str):
     """The manifest digest a generated library carries (``NAME_manifest_digest``), or None
     if it has none."""
@@ -93,17 +80,24 @@ def carried_digest(library: ctypes.CDLL, name: str):
     return text.value.decode("ascii", "replace")
 
 
-def missing_symbols(library: ctypes.CDLL, required) -> list:
-    """The symbols of ``required`` that ``library`` lacks."""
-    return [symbol for symbol in required if not hasattr(library, symbol)]
+def carried_digest_text(source, name: str):
+    """The manifest digest the verified C file ``source`` defines (``NAME_manifest_digest``,
+    what a module compiled unit by unit carries in the file that includes its units), or
+    None if it defines none."""
+    found = re.search(rf'{re.escape(DIGEST_SYMBOL.format(name=name))}\[65\] = "([0-9a-f]{{64}})"',
+                      read_regular_file(source).decode("ascii", "replace"))
+    return found.group(1) if found else None
 
 
 class LibraryCaller(Caller):
-    """The :class:`~symdyn.runtime.caller.Caller` of a C library loaded with ctypes.
+    """The :class:`~symdyn.runtime.caller.Caller` of a C module loaded with ctypes, unit
+    by unit (:class:`~symdyn.runtime.units.CompiledUnits`): each function's entry points
+    are looked up when it is first called, its batch entry point at its first batch (so a
+    single call never waits for the blocked kernels).
 
     Parameters
     ----------
-    library : ctypes.CDLL
+    units : CompiledUnits
     name : str
         The robot's name, the prefix of the library's symbols.
     functions : dict
@@ -114,32 +108,54 @@ class LibraryCaller(Caller):
     Attributes
     ----------
     library : ctypes.CDLL
+        The library of the first unit (the single-state core).
+    units : CompiledUnits
     """
 
-    def __init__(self, library: ctypes.CDLL, name: str, functions: dict, has_params: bool):
-        self.library = library
-        self.integrate = c_integrator(library, name, has_params)
-        self._entries = {}
-        for function, spec in functions.items():
-            count = len(spec["inputs"]) + (1 if has_params else 0) + 1
-            single = getattr(library, symbol(name, function))
-            single.argtypes = [ctypes.c_void_p] * count
-            status = ctypes.c_int if spec.get("status") else None
-            single.restype = status
-            batch = None
-            if spec["inputs"]:
-                batch = batch_entry(library, name, function)
-                batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
-                batch.restype = status
-            self._entries[function] = (single, batch, spec)
+    def __init__(self, units, name: str, functions: dict, has_params: bool):
+        self.units = units
+        self.library = units.first
+        self.name = name
+        self.integrate = c_integrator(units, name, has_params)
+        self._functions = functions
+        self._has_params = has_params
+        self._single = {}
+        self._batch = {}
+
+    def _argument_count(self, spec: dict) -> int:
+        return len(spec["inputs"]) + (1 if self._has_params else 0) + 1
+
+    def _entry(self, function: str, batched: bool):
+        entries = self._batch if batched else self._single
+        entry = entries.get(function)
+        if entry is None:
+            spec = self._functions[function]
+            count = self._argument_count(spec)
+            if batched:
+                entry = batch_entry(self.units, self.name, function)
+                entry.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
+            else:
+                entry = self.units.function(symbol(self.name, function))
+                entry.argtypes = [ctypes.c_void_p] * count
+            entry.restype = ctypes.c_int if spec.get("status") else None
+            entries[function] = entry
+        return entry
+
+    def wait_compiled(self) -> None:
+        self.units.wait_all()
+
+    def library_of(self, function: str, form: str = "") -> ctypes.CDLL:
+        """The library that defines ``function``'s entry point ``form``."""
+        return self.units.library_of(symbol(self.name, function, form))
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
-        single, batch, spec = self._entries[function]
+        spec = self._functions[function]
         pointers = [_address(a) for a in arrays]
         if params is not None:
             pointers.append(_address(params))
         pointers.append(_address(out))
         if batched:
+            batch = self._entry(function, True)
             count = arrays[0].size // arrays[0].shape[-1]
             strides = [a.shape[-1] * 8 for a in arrays] + ([0] if params is not None else [])
             strides.append(out.size // max(count, 1) * 8)
@@ -149,15 +165,16 @@ class LibraryCaller(Caller):
                                              in zip(pointers, strides)]) or 0
             result = run_chunks(count, threads, work) if count else 0
         else:
-            result = single(*pointers)
+            result = self._entry(function, False)(*pointers)
         check_status(function, spec, result, f" at {result} state(s)" if batched else "",
                      arrays)
         return result
 
 
-def batch_entry(library, name: str, function: str):
-    """The blocked entry point of ``function`` if the library has one, else its batch."""
-    try:
-        return getattr(library, symbol(name, function, "_blocked"))
-    except AttributeError:
-        return getattr(library, symbol(name, function, "_batch"))
+def batch_entry(units, name: str, function: str):
+    """The blocked entry point of ``function`` if a unit has one (waiting for its unit),
+    else its batch."""
+    blocked = symbol(name, function, "_blocked")
+    if units.has(blocked):
+        return units.function(blocked)
+    return units.function(symbol(name, function, "_batch"))

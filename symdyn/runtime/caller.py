@@ -57,3 +57,8 @@ class Caller:
         ``parts``: ``[(offset, shape), ...]`` within one state's flat output, to return a
         tuple of those parts instead of the output."""
         return None
+
+    def wait_compiled(self) -> None:
+        """Wait until every part of the module is compiled and loaded (a C module's
+        translation units after the first compile in the background); nothing to wait for
+        by default."""

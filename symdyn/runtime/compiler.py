@@ -8,12 +8,14 @@ failures are raised with the compiler's full output.
 """
 from __future__ import annotations
 
+import atexit
 import ctypes
 import hashlib
 import logging
 import os
 import shutil
 import subprocess
+import threading
 from functools import lru_cache
 from pathlib import Path
 
@@ -22,6 +24,11 @@ from ..files import read_regular_file
 from .cache import cached_library
 
 log = logging.getLogger(__name__)
+
+#: The compiler processes running now (those of background builds are ended when the
+#: interpreter exits, see :func:`end_compilers`).
+_running: set = set()
+_running_lock = threading.Lock()
 
 DEFAULT_FLAGS = ("-O3", "-std=c99", "-fPIC", "-shared")
 LINK_FLAGS = ("-lm",)
@@ -68,9 +75,34 @@ def compile_shared_library(source: Path, name: str, compiler: str | None = None,
     return build_shared_library(source, name, compiler, flags, cache_dir)[0]
 
 
+def cache_entry(source: Path, compiler_path: str, flags, cache_dir: Path | None = None,
+                headers=None) -> Path:
+    """The cache folder of the library of ``source``: ``<cache>/c/<key>``, the key a hash
+    of the source, the files it includes (``headers``; default its ``.h`` beside it, if
+    there is one), the compiler's identity and the flags."""
+    source = Path(source)
+    digest = hashlib.sha256()
+    try:
+        digest.update(read_regular_file(source))
+        if headers is None:
+            headers = [header for header in [source.with_suffix(".h")] if header.exists()]
+        for header in headers:
+            digest.update(read_regular_file(header))
+    except OSError as error:
+        raise CompilationError(f"cannot read {source}: {error.strerror or error}") from None
+    digest.update(compiler_identity(compiler_path).encode())
+    digest.update(" ".join(tuple(flags) + LINK_FLAGS).encode())
+    return (cache_dir or cache_root()) / "c" / digest.hexdigest()[:24]
+
+
+def library_name(name: str) -> str:
+    """The file name of the library ``name`` in its cache entry: ``lib<name>.so``."""
+    return f"lib{name}.so"
+
+
 def build_shared_library(source: Path, name: str, compiler: str | None = None,
                          flags=DEFAULT_FLAGS, cache_dir: Path | None = None,
-                         check=None) -> tuple[Path, object]:
+                         check=None, headers=None) -> tuple[Path, object]:
     """:func:`compile_shared_library`, also returning the loaded library.
 
     Parameters
@@ -79,6 +111,9 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
         ``check(path) -> library``: loads the library and raises ``OSError`` or
         ``AttributeError`` if it does not load or lacks a symbol (default: ``ctypes.CDLL``).
         A cached library that fails it is deleted and rebuilt once.
+    headers : list of path, optional
+        The files ``source`` includes, which join the cache key (default: its ``.h``
+        beside it, if there is one).
 
     Returns
     -------
@@ -87,31 +122,51 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
     """
     compiler_path = find_compiler(compiler)
     source = Path(source)
-    digest = hashlib.sha256()
-    try:
-        digest.update(read_regular_file(source))
-        header = source.with_suffix(".h")
-        if header.exists():
-            digest.update(read_regular_file(header))
-    except OSError as error:
-        raise CompilationError(f"cannot read {source}: {error.strerror or error}") from None
-    digest.update(compiler_identity(compiler_path).encode())
-    digest.update(" ".join(flags + LINK_FLAGS).encode())
-    key = digest.hexdigest()[:24]
-    entry = (cache_dir or cache_root()) / "c" / key
+    entry = cache_entry(source, compiler_path, flags, cache_dir, headers)
 
     def build(target: Path) -> None:
         command = [compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
                    str(source), *LINK_FLAGS]
         log.info("compiling %s", " ".join(command))
-        try:
-            result = subprocess.run(command, capture_output=True, text=True, timeout=600)
-        except (OSError, subprocess.SubprocessError) as error:
-            raise CompilationError(f"could not run {' '.join(command)}: {error}") from None
-        if result.returncode != 0:
+        returncode, output = run_compiler(command)
+        if returncode != 0:
             raise CompilationError(
-                f"C compilation failed (exit {result.returncode}): {' '.join(command)}\n"
-                f"{result.stdout}{result.stderr}")
+                f"C compilation failed (exit {returncode}): {' '.join(command)}\n{output}")
 
-    return cached_library(entry, f"lib{name}.so", build,
+    return cached_library(entry, library_name(name), build,
                           check or (lambda path: ctypes.CDLL(str(path))))
+
+
+def run_compiler(command: list, timeout: float = 600) -> tuple[int, str]:
+    """Run a compiler command: ``(exit status, stdout and stderr)``."""
+    try:
+        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                   text=True)
+    except OSError as error:
+        raise CompilationError(f"could not run {' '.join(command)}: {error}") from None
+    with _running_lock:
+        _running.add(process)
+    try:
+        output, _ = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()
+        raise CompilationError(f"{' '.join(command)} ran longer than {timeout:.0f} s") from None
+    finally:
+        with _running_lock:
+            _running.discard(process)
+    return process.returncode, output
+
+
+@atexit.register
+def end_compilers() -> None:
+    """End the compilers still running when the interpreter exits (background builds of
+    units nobody waited for): a killed build leaves no cache entry, only a temporary
+    folder that the next build removes."""
+    with _running_lock:
+        running = list(_running)
+    for process in running:
+        try:
+            process.kill()
+        except OSError:
+            pass

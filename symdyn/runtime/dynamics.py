@@ -286,6 +286,12 @@ class Dynamics:
         return Parts((name, out[..., offset:offset + size].reshape(batch + shape))
                      for name, offset, size, shape in self._layouts[function])
 
+    def wait_compiled(self) -> None:
+        """Wait until the whole module is compiled and loaded: loading a C module returns
+        once its single-state core is, and compiles the rest (batch kernels, derivatives,
+        the batched simulation) in the background, each waited for when first used."""
+        self._caller.wait_compiled()
+
     @property
     def can_integrate(self) -> bool:
         """Whether the module has the generated C's batched simulation (``integrate``)."""

@@ -146,25 +146,45 @@ def native_module(compiler: str | None = None, cache_dir: Path | None = None):
     return None
 
 
-def c_entry_points(library, name: str):
-    """``entry_points(function)`` of a ctypes-loaded generated C library: the addresses of
-    ``NAME_FUNC`` and of ``NAME_FUNC_blocked`` (else ``NAME_FUNC_batch``)."""
+class CEntryPoints:
+    """``entry_points(function)`` of a generated C module loaded unit by unit
+    (:class:`~symdyn.runtime.units.CompiledUnits`): the addresses of ``NAME_FUNC`` and of
+    ``NAME_FUNC_blocked`` (else ``NAME_FUNC_batch``).  A blocked entry point whose unit is
+    still compiling is given as None (batches then take the slower route, which waits for
+    it, :meth:`wait_batch`), and :meth:`when_batch_ready` binds it once it is there."""
 
-    def address(symbol):
-        try:
-            return ctypes.cast(getattr(library, symbol), ctypes.c_void_p).value
-        except AttributeError:
-            return None
+    def __init__(self, units, name: str):
+        self.units = units
+        self.name = name
 
-    def entry_points(function):
-        single = address(symbol(name, function))
+    def _blocked(self, function: str):
+        blocked = symbol(self.name, function, "_blocked")
+        return blocked if self.units.has(blocked) else None
+
+    def __call__(self, function: str):
+        single = self.units.address(symbol(self.name, function))
         if single is None:
-            raise SymdynError(f"the compiled library has no function {symbol(name, function)}")
-        batch = (address(symbol(name, function, "_blocked"))
-                 or address(symbol(name, function, "_batch")))
-        return single, batch, library
+            raise SymdynError(f"the compiled library has no function "
+                              f"{symbol(self.name, function)}")
+        blocked = self._blocked(function)
+        if blocked is None:
+            batch = self.units.address(symbol(self.name, function, "_batch"))
+        else:
+            batch = self.units.address(blocked) if self.units.ready(blocked) else None
+        return single, batch, self.units
 
-    return entry_points
+    def when_batch_ready(self, function: str, callback) -> None:
+        """``callback(address)`` once the blocked entry point of ``function`` is loaded
+        (nothing for a function whose batch is in the single-state unit)."""
+        blocked = self._blocked(function)
+        if blocked is not None:
+            self.units.when_ready(blocked, callback)
+
+    def wait_batch(self, function: str) -> None:
+        """Wait for (and build, if not started) the unit of ``function``'s batch."""
+        blocked = self._blocked(function)
+        if blocked is not None:
+            self.units.function(blocked)
 
 
 def signature_text(function: str, spec: dict, parts: bool = False) -> str:
@@ -195,10 +215,14 @@ class NativeCaller(Caller):
     parameter_count : int
     entry_points : callable
         ``entry_points(function) -> (single address, batch address or None, keep-alive)``;
-        called when a function is first used (numba compiles its bridges then).
+        called when a function is first used (numba compiles its bridges then).  Where it
+        has ``when_batch_ready`` and ``wait_batch`` (:class:`CEntryPoints`), a batch entry
+        point given as None is bound when it is ready, and a batch waits for it.
     """
 
     def __init__(self, base, native, functions: dict, parameter_count: int, entry_points):
+        self.when_batch_ready = getattr(entry_points, "when_batch_ready", None)
+        self.wait_batch = getattr(entry_points, "wait_batch", None)
         self.base = base
         self.integrate = base.integrate
         self.native = native
@@ -213,7 +237,11 @@ class NativeCaller(Caller):
             (int(offset), tuple(int(extent) for extent in shape)) for offset, shape in parts)}
 
         def binder(native_spec):
-            native_spec.bind(*self.entry_points(function))
+            single, batch, owner = self.entry_points(function)
+            native_spec.bind(single, batch, owner)
+            if batch is None and self.when_batch_ready is not None:
+                self.when_batch_ready(function, lambda address: native_spec.bind(
+                    single, address, owner))
 
         def failure(inputs, status, batched):
             return status_message(function, spec, inputs,
@@ -234,10 +262,15 @@ class NativeCaller(Caller):
             with _lock:
                 spec = self._specs.get(function) or self._spec(function, _no_fallback)
                 self._specs[function] = spec
+        if batched and self.wait_batch is not None:
+            self.wait_batch(function)
         status = spec.run(tuple(arrays), params, out, threads)
         check_status(function, self.functions[function], status,
                      f" at {status} state(s)" if batched else "", arrays)
         return status
+
+    def wait_compiled(self) -> None:
+        self.base.wait_compiled()
 
     def direct(self, function: str, fallback, parts=None):
         """The compiled function itself (a builtin) for ``function``, handing whatever it

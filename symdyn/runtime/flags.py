@@ -22,6 +22,10 @@ from .compiler import DEFAULT_FLAGS, find_compiler
 log = logging.getLogger(__name__)
 
 VECTOR_FLAGS = ("-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off")
+#: The optimisation level of the translation units of straight-line single-state code
+#: (those the manifest does not mark ``vectorised``) under the default flags: -O3 adds
+#: compile time there and no speed (measured, see docs/PERFORMANCE.md).
+STRAIGHT_LINE_LEVEL = "-O2"
 
 
 @lru_cache(maxsize=1)
@@ -70,3 +74,12 @@ def with_cpu_key(flags: tuple) -> tuple:
     if native and not any(flag.startswith("-DSYMDYN_CPU=") for flag in flags):
         return tuple(flags) + (f"-DSYMDYN_CPU={cpu_identity()}",)
     return tuple(flags)
+
+
+def unit_flags(flags: tuple, vectorised: bool, default: bool) -> tuple:
+    """The flags of one translation unit: ``flags`` for a vectorised unit or flags the
+    caller chose (``default`` False); the default flags of a straight-line unit have their
+    optimisation level replaced by :data:`STRAIGHT_LINE_LEVEL`."""
+    if vectorised or not default:
+        return tuple(flags)
+    return tuple(STRAIGHT_LINE_LEVEL if flag.startswith("-O") else flag for flag in flags)

@@ -18,17 +18,25 @@ METHODS = {"rk4": 0, "semi-implicit": 1}
 FAILURES = {1: "non-finite state", 2: "energy drift", 3: "singular mass matrix"}
 
 
-def c_integrator(library, name: str, has_params: bool):
-    """``integrate(...)`` over the library's ``NAME_simulate``, or None if it has none."""
-    try:
-        entry = getattr(library, f"{name}_simulate")
-    except AttributeError:
+def c_integrator(units, name: str, has_params: bool):
+    """``integrate(...)`` over ``NAME_simulate`` of the module's units
+    (:class:`~symdyn.runtime.units.CompiledUnits`; its unit is waited for at the first
+    call), or None if it has none."""
+    symbol = f"{name}_simulate"
+    if not units.has(symbol):
         return None
-    pointer = ctypes.c_void_p
-    entry.argtypes = ([ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_int,
-                       ctypes.c_double, ctypes.c_double, ctypes.c_double]
-                      + [pointer] * (3 + (1 if has_params else 0) + 7))
-    entry.restype = ctypes.c_int
+    found = []
+
+    def entry_point():
+        if not found:
+            entry = units.function(symbol)
+            pointer = ctypes.c_void_p
+            entry.argtypes = ([ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_int,
+                               ctypes.c_double, ctypes.c_double, ctypes.c_double]
+                              + [pointer] * (3 + (1 if has_params else 0) + 7))
+            entry.restype = ctypes.c_int
+            found.append(entry)
+        return found[0]
 
     def integrate(q0, dq0, tau, params, steps: int, every: int, method: str, dt: float,
                   drift_tolerance: float, energy_floor: float, threads: int = 1) -> dict:
@@ -59,6 +67,7 @@ def c_integrator(library, name: str, has_params: bool):
             return entry(last - first, steps, every, METHODS[method], dt, drift_tolerance,
                          energy_floor, *inputs, *outputs)
 
+        entry = entry_point()
         if count:
             run_chunks(count, threads, work, minimum=8)
         return results

@@ -2,15 +2,19 @@
 between the code generator and the runtime.
 
 The manifest says everything the runtime needs: the files of each backend (``targets``:
-the first is the file that is compiled or imported), the functions with their inputs,
+the first is the file that is imported, or for C the one that includes all the others),
+the translation units a backend compiles one by one (``units``: each file, the symbols it
+defines, whether it is vectorised), the functions with their inputs,
 input sizes, output shape, the parts of a flat output (``outputs``) and the parts their
 method returns (``returns``), and the parameters.  The runtime keeps no second copy.
 
 A generated folder is used only if its manifest is valid, every source file the loader
 needs has the sha256 the manifest lists, and the manifest is the one the code was
 generated with: the generated code carries :func:`manifest_digest` of its manifest
-(everything but ``files``, which holds the digests of that code), compiled into the
-library (``NAME_manifest_digest``) and kept in the numba module (``MANIFEST_DIGEST``), and
+(everything but ``files``, which holds the digests of that code), defined in the C file
+that includes the units (``NAME_manifest_digest``, read from that verified file, since the
+units, compiled and cached by their own text, carry none) and kept in the numba module
+(``MANIFEST_DIGEST``), and
 the loader compares it with the manifest it read (:func:`check_manifest_digest`), so a
 manifest edited alone (parameters added, parts swapped) is refused before any call.
 Nothing a manifest names may lie outside its folder.  Every error is a
@@ -39,6 +43,7 @@ STATUSES = (None, "error", "count")
 _IDENTIFIER = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,63}\Z")
 _FILE_NAME = re.compile(r"\A[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}\Z")
 _SHA256 = re.compile(r"\A[0-9a-f]{64}\Z")
+_SYMBOL = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,199}\Z")
 _REQUIRED = {"robot": str, "dof": int, "functions": dict, "parameters": list, "files": dict,
              "targets": dict}
 #: The keys of the manifest that its digest leaves out: ``files`` holds the digests of the
@@ -167,7 +172,31 @@ def validate_manifest(document, folder) -> dict:
             raise _problem(folder, f"'targets' must map each backend to the plain file names "
                                    f"it loads; got {bounded_repr(target)}: "
                                    f"{bounded_repr(names)}")
+    _check_units(folder, document)
     return document
+
+
+def _check_units(folder: Path, document: dict) -> None:
+    """``units`` (optional): each backend compiled unit by unit -> a non-empty list of
+    ``{"file": one of the backend's target files, "symbols": identifiers, "vectorised":
+    bool}``."""
+    units = document.get("units")
+    if units is None:
+        return
+    if type(units) is not dict:
+        raise _problem(folder, f"'units' must be an object, got {bounded_repr(units)}")
+    for target, listed in units.items():
+        files = document["targets"].get(target) or []
+        valid = type(listed) is list and listed and all(
+            type(unit) is dict and unit.get("file") in files
+            and type(unit.get("symbols")) is list
+            and all(isinstance(symbol, str) and _SYMBOL.fullmatch(symbol)
+                    for symbol in unit["symbols"])
+            and type(unit.get("vectorised")) is bool for unit in listed)
+        if not valid:
+            raise _problem(folder, f"'units' of {bounded_repr(target)} must list units, each "
+                                   "a file of its 'targets', its symbols and whether it is "
+                                   "vectorised")
 
 
 def _check_function(folder: Path, function, spec) -> None:

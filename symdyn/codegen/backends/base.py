@@ -1,6 +1,8 @@
 """What a backend supplies to the code generator (:class:`Backend`)."""
 from __future__ import annotations
 
+from ..units import unit_files
+
 
 class Backend:
     """A code-generation backend.
@@ -11,9 +13,10 @@ class Backend:
         ``--target`` name, e.g. ``"c"``.
     templates : tuple of (str, str)
         ``(template path under templates/, output file pattern with {name})``; the first
-        file is the one the runtime's loader of the backend compiles or imports (the others
-        are included by it).  The manifest lists the files per backend (``targets``), and
-        the runtime reads them there.
+        file is the one the runtime's loader of the backend imports, or, for C, the one that
+        includes everything (the runtime compiles the translation units it includes, each
+        on its own, :mod:`symdyn.codegen.units`).  The manifest lists the files per backend
+        (``targets``) and the units (``units``), and the runtime reads them there.
     """
 
     name: str = ""
@@ -21,14 +24,22 @@ class Backend:
     #: Whether the templates write blocked (structure-of-arrays) batch entry points, for
     #: which :mod:`symdyn.codegen.blocked` prints each function a second time.
     blocked: bool = False
+    #: The template of each translation unit (:mod:`symdyn.codegen.units`), for a backend
+    #: whose module is compiled unit by unit; empty: one file per template only.
+    unit_template: str = ""
+    #: Templates whose files are the same for every version of a robot, so their preamble
+    #: names no robot hash (what the units include: a robot's change recompiles no more).
+    unhashed_templates: tuple = ()
 
     def printer(self, slots: dict):
         """The SymPy printer of this language with symbols mapped to ``slots``."""
         raise NotImplementedError
 
     def file_names(self, robot_name: str) -> list:
-        """The files this backend writes for ``robot_name``."""
-        return [pattern.format(name=robot_name) for _, pattern in self.templates]
+        """The files this backend writes for ``robot_name``: one per template, then its
+        translation units."""
+        return ([pattern.format(name=robot_name) for _, pattern in self.templates]
+                + unit_files(self, robot_name))
 
     def call_strings(self, inputs, sizes, size: int, has_params: bool) -> dict:
         """Language-specific strings of one function: ``signature`` (its declaration's

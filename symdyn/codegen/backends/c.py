@@ -1,4 +1,7 @@
-"""The C backend: self-contained C99 (only <math.h>), templates in ``templates/c``."""
+"""The C backend: self-contained C99 (only <math.h>), templates in ``templates/c``.
+
+``NAME_dynamics.c`` includes the translation units (:mod:`symdyn.codegen.units`), which
+include ``NAME_support.h``; the runtime compiles each unit on its own."""
 from __future__ import annotations
 
 from sympy.printing.c import C99CodePrinter
@@ -34,8 +37,11 @@ class CBackend(Backend):
 
     name = "c"
     templates = (("c/dynamics.c.jinja", "{name}_dynamics.c"),
-                 ("c/dynamics.h.jinja", "{name}_dynamics.h"))
+                 ("c/dynamics.h.jinja", "{name}_dynamics.h"),
+                 ("c/support.h.jinja", "{name}_support.h"))
     blocked = True
+    unit_template = "c/unit.c.jinja"
+    unhashed_templates = ("c/support.h.jinja",)
 
     def printer(self, slots):
         return CPrinter(slots)

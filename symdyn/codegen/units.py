@@ -1,0 +1,110 @@
+"""The translation units of a compiled backend's module: which functions each one holds.
+
+A backend with a ``unit_template`` (C) writes, besides the file that includes everything
+(``NAME_dynamics.c``, what a user compiles with one ``cc`` line), one file per group of
+:data:`~symdyn.codegen.functions.UNITS` and form: the single-state and batch entry points
+of the group's functions (``NAME_core.c``), and, for a backend with blocked kernels, their
+blocked entry points (``NAME_core_blocked.c``).  The group of a function is its
+``FunctionSpec.unit``; nothing here tests a function's name.  The batched simulation goes
+into the blocked unit that holds the kernels it calls.  The manifest lists the units
+(``units``: file, symbols, whether vectorised) and the runtime compiles each into a
+library of its own, keyed by its own text, the ``core`` unit first
+(:mod:`symdyn.runtime.units`).
+
+Units carry no robot hash and no manifest digest (those are in ``NAME_dynamics.c``), so a
+change of one function recompiles only the units that hold it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .functions import UNITS
+
+
+@dataclass(frozen=True)
+class TranslationUnit:
+    """One separately compiled file.
+
+    Attributes
+    ----------
+    file : str
+        Its file name (``puma560_core_blocked.c``).
+    group : str
+        The ``FunctionSpec.unit`` of its functions.
+    vectorised : bool
+        It holds blocked kernels (compiled with the vectorising flags).
+    functions : tuple of str
+        Its functions, in table order.
+    simulation : bool
+        It holds the batched simulation ``NAME_simulate``.
+    symbols : tuple of str
+        The entry points it defines (``puma560_M``, ``puma560_M_batch``, ...).
+    """
+
+    file: str
+    group: str
+    vectorised: bool
+    functions: tuple
+    simulation: bool
+    symbols: tuple
+
+    def manifest_entry(self) -> dict:
+        return {"file": self.file, "symbols": list(self.symbols),
+                "vectorised": self.vectorised}
+
+
+def unit_file(name: str, group: str, vectorised: bool) -> str:
+    """``puma560_core.c`` / ``puma560_core_blocked.c``."""
+    return f"{name}_{group}{'_blocked' if vectorised else ''}.c"
+
+
+def unit_files(backend, name: str) -> list:
+    """The unit files of ``backend`` for the robot ``name`` (none without a unit template)."""
+    if not backend.unit_template:
+        return []
+    forms = (False, True) if backend.blocked else (False,)
+    return [unit_file(name, group, vectorised) for group in UNITS for vectorised in forms]
+
+
+def translation_units(backend, name: str, functions, simulation=None) -> list:
+    """The :class:`TranslationUnit` list of ``backend`` for ``functions`` (FunctionSpec
+    list, in table order) and the kind's ``SimulationSpec`` (or None), in the order the
+    runtime compiles them (``core`` first)."""
+    if not backend.unit_template:
+        return []
+    units = []
+    for file in unit_files(backend, name):
+        group, vectorised = _group_of(file, name)
+        members = [spec for spec in functions if spec.unit == group
+                   and (spec.inputs or not vectorised)]
+        symbols = []
+        for spec in members:
+            if vectorised:
+                symbols.append(f"{name}_{spec.name}_blocked")
+            else:
+                symbols.append(f"{name}_{spec.name}")
+                if spec.inputs:
+                    symbols.append(f"{name}_{spec.name}_batch")
+        simulated = vectorised and _holds_simulation(members, simulation)
+        if simulated:
+            symbols.append(f"{name}_simulate")
+        units.append(TranslationUnit(file, group, vectorised,
+                                     tuple(spec.name for spec in members), simulated,
+                                     tuple(symbols)))
+    return units
+
+
+def _group_of(file: str, name: str) -> tuple:
+    stem = file[len(name) + 1:-len(".c")]
+    vectorised = stem.endswith("_blocked")
+    return (stem[:-len("_blocked")] if vectorised else stem), vectorised
+
+
+def _holds_simulation(members, simulation) -> bool:
+    """Whether the blocked kernels of ``members`` include every function the simulation
+    calls."""
+    if simulation is None:
+        return False
+    names = {spec.name for spec in members}
+    return {simulation.acceleration, simulation.friction, simulation.mass,
+            simulation.potential} <= names
