@@ -14,7 +14,6 @@ works as before through ctypes / the numba dispatchers, after a one-line notice.
 """
 from __future__ import annotations
 
-import ctypes
 import importlib.machinery
 import importlib.util
 import logging
