@@ -53,6 +53,12 @@ class OptimisedModule:
     eom : EquationsOfMotion or QuadrotorModel
     functions : list of FunctionSpec, optional
         Default: the ``functions`` slot of the model's kind in :mod:`symdyn.registry`.
+
+    Raises
+    ------
+    SymdynError
+        If a block has a constant that is not a finite double (checked here once for
+        every backend).
     """
 
     def __init__(self, eom, functions=None):
@@ -66,6 +72,7 @@ class OptimisedModule:
         for spec in self.functions:
             begin = time.perf_counter()
             self.blocks[spec.name] = self._block(spec)
+            _check_constants(spec.name, self.blocks[spec.name])    # once, not per backend
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
         names = {spec.name for spec in self.functions}
@@ -139,7 +146,6 @@ def _parts(outputs) -> list:
 def _function_context(spec, block: Block, backend, eom) -> dict:
     if len(spec.sizes) != len(spec.inputs):
         raise SymdynError(f"{spec.name}: one size per input expected")
-    _check_constants(spec.name, block)
     has_params = bool(eom.params)
     temporaries, outputs = print_block(backend.printer(slot_map(eom.input_symbols)), block)
     context = {

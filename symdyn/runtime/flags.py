@@ -24,7 +24,8 @@ log = logging.getLogger(__name__)
 VECTOR_FLAGS = ("-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off")
 #: The optimisation level of the translation units of straight-line single-state code
 #: (those the manifest does not mark ``vectorised``) under the default flags: -O3 adds
-#: compile time there and no speed (measured, see docs/PERFORMANCE.md).
+#: compile time there and no speed (measured for issue 27: the same ns per call within noise,
+#: 7 to 13 % less compile time than -O3).
 STRAIGHT_LINE_LEVEL = "-O2"
 
 
