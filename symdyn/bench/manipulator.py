@@ -201,6 +201,7 @@ class _Modules:
 
     def __init__(self, folder: Path):
         self.c = load(folder, backend="c")
+        self.c.wait_compiled()           # every unit, so that no timing includes a compile
         self.numba = load(folder, backend="numba")
         self.ctypes = load(folder, backend="c", extension=False)
         self.dispatcher = load(folder, backend="numba", extension=False)

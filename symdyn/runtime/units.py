@@ -70,6 +70,15 @@ class _Pool:
 
 
 _POOL = _Pool()
+_entry_locks: dict = {}
+_entry_locks_lock = threading.Lock()
+
+
+def _entry_lock(entry: Path) -> threading.Lock:
+    """The lock of one cache entry in this process, so that two loads of the same module
+    compile each unit once (other processes are the cache's concern, :mod:`.cache`)."""
+    with _entry_locks_lock:
+        return _entry_locks.setdefault(str(entry), threading.Lock())
 
 
 class Unit:
@@ -159,7 +168,7 @@ class CompiledUnits:
         for unit in self.units:
             for symbol in unit.symbols or ():
                 self._unit_of.setdefault(symbol, unit)
-        self._started = set()
+        self._queued, self._claimed = set(), set()
         self._lock = threading.Lock()
         first, *others = self.units
         self._start(first, background=False)
@@ -170,14 +179,29 @@ class CompiledUnits:
                     self._start(unit, background=True)
 
     def _start(self, unit: Unit, background: bool) -> None:
+        """Queue the unit's build (``background``), or build it now in this thread unless
+        a build of it is running already (a queued one is taken over, so what is needed
+        now never waits behind the queue)."""
         with self._lock:
-            if id(unit) in self._started:
+            if id(unit) in self._claimed:
                 return
-            self._started.add(id(unit))
+            if background:
+                if id(unit) in self._queued:
+                    return
+                self._queued.add(id(unit))
+            else:
+                self._claimed.add(id(unit))
         if background:
-            _POOL.submit(1, lambda: self._build(unit))
+            _POOL.submit(1, lambda: self._claim_and_build(unit))
         else:
             self._build(unit)
+
+    def _claim_and_build(self, unit: Unit) -> None:
+        with self._lock:
+            if id(unit) in self._claimed:
+                return
+            self._claimed.add(id(unit))
+        self._build(unit)
 
     def _cached(self, unit: Unit) -> bool:
         """Whether the unit's library is in the cache (it is then loaded when first
@@ -196,10 +220,14 @@ class CompiledUnits:
                 getattr(library, symbol)
             return library
 
+        flags = self._flags(unit.vectorised)
         try:
-            path, library = build_shared_library(
-                unit.file, unit.file.stem, self._compiler, self._flags(unit.vectorised),
-                self._cache_dir, check=check, headers=self._headers)
+            entry = cache_entry(unit.file, self._compiler, flags, self._cache_dir,
+                                self._headers)
+            with _entry_lock(entry):     # another module of this process builds it: wait
+                path, library = build_shared_library(
+                    unit.file, unit.file.stem, self._compiler, flags, self._cache_dir,
+                    check=check, headers=self._headers)
         except (SymdynError, OSError) as error:
             unit.finish(error=error)
             return
