@@ -190,7 +190,9 @@ def test_all_keeps_meaning_c_and_numba_and_keeps_casadi_files(tmp_path):
     eom = derived("scara")
     symdyn.emit(eom, "all", tmp_path)
     assert sorted(p.name for p in (tmp_path / "scara").iterdir()) == [
-        "manifest.json", "scara_dynamics.c", "scara_dynamics.h", "scara_numba.py"]
+        "manifest.json", "scara_core.c", "scara_core_blocked.c", "scara_derivatives.c",
+        "scara_derivatives_blocked.c", "scara_dynamics.c", "scara_dynamics.h",
+        "scara_numba.py", "scara_support.h"]
     symdyn.emit(eom, "casadi", tmp_path)
     symdyn.emit(eom, "all", tmp_path)
     assert (tmp_path / "scara" / "scara_casadi.py").is_file()

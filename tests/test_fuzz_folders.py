@@ -87,7 +87,7 @@ def test_a_stale_file_is_refused(tmp_path):
 
 
 @pytest.mark.parametrize("backend, file", [("c", "scara_dynamics.c"), ("c", "scara_dynamics.h"),
-                                           ("numba", "scara_numba.py")])
+                                           ("c", "scara_core.c"), ("numba", "scara_numba.py")])
 def test_an_edited_file_is_refused(tmp_path, backend, file):
     folder = copy_module(tmp_path)
     path = folder / file
@@ -615,7 +615,7 @@ def test_the_cached_folder_of_a_named_robot_heals(tmp_path, caplog):
     first = run_cli(arguments, tmp_path)
     assert first.exit_code == 0, first.stderr
     folder = generated_folder("scara")
-    source = folder / "scara_dynamics.c"
+    source = folder / "scara_core.c"
     source.write_text(source.read_text().replace("0.325", "0.9"))
     (folder / "scara_numba.py").write_bytes((folder / "scara_numba.py").read_bytes()[:100])
     caplog.clear()
@@ -624,6 +624,6 @@ def test_the_cached_folder_of_a_named_robot_heals(tmp_path, caplog):
     assert healed.stdout == first.stdout
     warnings = [r.getMessage() for r in caplog.records if r.levelname == "WARNING"]
     assert len(warnings) == 1 and "emitting the cached scara again" in warnings[0], warnings
-    assert "scara_dynamics.c does not match" in warnings[0]
+    assert "scara_core.c does not match" in warnings[0]
     caplog.clear()
     assert run_cli(arguments, tmp_path).exit_code == 0 and not caplog.records

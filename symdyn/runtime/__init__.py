@@ -143,7 +143,8 @@ def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
         units, headers = [(files[0], None, True)], None
     compiled = CompiledUnits(name, units, headers or [],
                              lambda vectorised: unit_flags(flags, vectorised, default),
-                             compiler, cache)
+                             compiler, cache,
+                             known={path: manifest["files"][path.name] for path in files})
     if not listed:
         carried = carried_digest(compiled.first, name)
         where = f"the library compiled from {files[0].name}"

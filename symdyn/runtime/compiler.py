@@ -76,18 +76,22 @@ def compile_shared_library(source: Path, name: str, compiler: str | None = None,
 
 
 def cache_entry(source: Path, compiler_path: str, flags, cache_dir: Path | None = None,
-                headers=None) -> Path:
+                headers=None, known=None) -> Path:
     """The cache folder of the library of ``source``: ``<cache>/c/<key>``, the key a hash
-    of the source, the files it includes (``headers``; default its ``.h`` beside it, if
-    there is one), the compiler's identity and the flags."""
+    of the sha256 of the source and of the files it includes (``headers``; default its
+    ``.h`` beside it, if there is one), the compiler's identity and the flags.
+
+    ``known``: ``{path: sha256 hex}`` of files already verified (a generated folder's,
+    against its manifest), which are then not read again."""
     source = Path(source)
+    known = {str(path): digest for path, digest in (known or {}).items()}
     digest = hashlib.sha256()
     try:
-        digest.update(read_regular_file(source))
         if headers is None:
             headers = [header for header in [source.with_suffix(".h")] if header.exists()]
-        for header in headers:
-            digest.update(read_regular_file(header))
+        for file in (source, *headers):
+            text = known.get(str(file)) or hashlib.sha256(read_regular_file(file)).hexdigest()
+            digest.update(text.encode() + b"\n")
     except OSError as error:
         raise CompilationError(f"cannot read {source}: {error.strerror or error}") from None
     digest.update(compiler_identity(compiler_path).encode())
@@ -102,7 +106,7 @@ def library_name(name: str) -> str:
 
 def build_shared_library(source: Path, name: str, compiler: str | None = None,
                          flags=DEFAULT_FLAGS, cache_dir: Path | None = None,
-                         check=None, headers=None) -> tuple[Path, object]:
+                         check=None, headers=None, known=None) -> tuple[Path, object]:
     """:func:`compile_shared_library`, also returning the loaded library.
 
     Parameters
@@ -114,6 +118,8 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
     headers : list of path, optional
         The files ``source`` includes, which join the cache key (default: its ``.h``
         beside it, if there is one).
+    known : dict, optional
+        The sha256 of files already verified (:func:`cache_entry`).
 
     Returns
     -------
@@ -122,7 +128,7 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
     """
     compiler_path = find_compiler(compiler)
     source = Path(source)
-    entry = cache_entry(source, compiler_path, flags, cache_dir, headers)
+    entry = cache_entry(source, compiler_path, flags, cache_dir, headers, known)
 
     def build(target: Path) -> None:
         command = [compiler_path, *flags, "-I", str(source.parent), "-o", str(target),

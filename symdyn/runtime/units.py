@@ -154,11 +154,15 @@ class CompiledUnits:
         As :func:`~symdyn.runtime.compiler.build_shared_library` takes them.
     background : bool
         Compile the other units in the background now (else each when first needed).
+    known : dict, optional
+        ``{path: sha256 hex}`` of the files, verified against the manifest (not read again
+        for the cache keys).
     """
 
     def __init__(self, name: str, units, headers, flags, compiler=None, cache_dir=None,
-                 background: bool = True):
+                 background: bool = True, known=None):
         self.name = name
+        self._known = dict(known or {})
         self.units = [Unit(file, symbols, vectorised) for file, symbols, vectorised in units]
         self._headers = list(headers)
         self._flags = flags
@@ -208,7 +212,7 @@ class CompiledUnits:
         needed, which takes a millisecond, not compiled in the background)."""
         try:
             entry = cache_entry(unit.file, self._compiler, self._flags(unit.vectorised),
-                                self._cache_dir, self._headers)
+                                self._cache_dir, self._headers, self._known)
         except SymdynError:
             return False
         return (entry / library_name(unit.file.stem)).is_file()
@@ -223,11 +227,11 @@ class CompiledUnits:
         flags = self._flags(unit.vectorised)
         try:
             entry = cache_entry(unit.file, self._compiler, flags, self._cache_dir,
-                                self._headers)
+                                self._headers, self._known)
             with _entry_lock(entry):     # another module of this process builds it: wait
                 path, library = build_shared_library(
                     unit.file, unit.file.stem, self._compiler, flags, self._cache_dir,
-                    check=check, headers=self._headers)
+                    check=check, headers=self._headers, known=self._known)
         except (SymdynError, OSError) as error:
             unit.finish(error=error)
             return
