@@ -75,12 +75,16 @@ class OptimisedModule:
             _check_constants(spec.name, self.blocks[spec.name])    # once, not per backend
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
-        names = {spec.name for spec in self.functions}
+        units = {spec.name: spec.unit for spec in self.functions}
         for spec in self.functions:
-            missing = [name for name in spec.calls if name not in names]
+            missing = [name for name in spec.calls if name not in units]
             if missing:
                 raise SymdynError(f"{spec.name} calls {', '.join(missing)}, which the module "
                                   "does not have")
+            elsewhere = [name for name in spec.calls if units[name] != spec.unit]
+            if elsewhere:                 # each translation unit is compiled on its own
+                raise SymdynError(f"{spec.name} (unit {spec.unit}) calls "
+                                  f"{', '.join(elsewhere)} of another unit")
 
     def _block(self, spec) -> Block:
         """The given block; or the concatenation of ``spec.reused_entries`` of blocks made
