@@ -32,6 +32,7 @@ import numpy as np
 from ..errors import SymdynError
 from ..model.spatial import numeric_quaternion_rotation, numeric_rotation_about, numeric_skew
 from ..model.topology import WORLD, Topology
+from ..runtime import configuration
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -245,10 +246,8 @@ class TreeModel:
     def neutral(self) -> np.ndarray:
         """The neutral configuration: zero joints, the base at the origin, identity
         quaternion (0, 0, 0, 1)."""
-        q = np.zeros(self.nq)
-        if self.floating:
-            q[6] = 1.0
-        return q
+        joints = self.nq - (configuration.BASE_NQ if self.floating else 0)
+        return configuration.neutral(joints, self.floating)
 
 
 # -- spatial algebra on 6-vectors (linear, angular) -------------------------------------
@@ -598,91 +597,20 @@ def center_of_mass_jacobian(model: TreeModel, q) -> np.ndarray:
 
 
 # -- configuration space ---------------------------------------------------------------
-def _quaternion_product(left, right):
-    """Hamilton product of quaternions (x, y, z, w)."""
-    lv, lw = left[:3], left[3]
-    rv, rw = right[:3], right[3]
-    return np.concatenate([lw * rv + rw * lv + _cross(lv, rv), [lw * rw - lv @ rv]])
-
-
-def _se3_exp(motion):
-    """``exp`` of a twist (linear, angular) over unit time: (unit quaternion, translation)
-    with ``p = V(w) v``, ``V = I + (1 - cos t)/t^2 [w]x + (t - sin t)/t^3 [w]x^2``."""
-    linear, angular = motion[:3], motion[3:]
-    angle = float(np.linalg.norm(angular))
-    skew = numeric_skew(angular)
-    if angle < 1e-6:                                   # Taylor series to O(t^6)
-        half_sine = 0.5 - angle ** 2 / 48.0
-        first = 0.5 - angle ** 2 / 24.0
-        second = 1.0 / 6.0 - angle ** 2 / 120.0
-    else:
-        half_sine = np.sin(0.5 * angle) / angle
-        first = (1.0 - np.cos(angle)) / angle ** 2
-        second = (angle - np.sin(angle)) / angle ** 3
-    quaternion = np.concatenate([half_sine * angular, [np.cos(0.5 * angle)]])
-    translation = linear + first * (skew @ linear) + second * (skew @ skew @ linear)
-    return quaternion, translation
-
-
-def _se3_log(quaternion, translation):
-    """``log`` of (unit quaternion, translation): the twist (linear, angular) with
-    ``w`` of angle in [0, pi] and ``v = V(w)^-1 p``."""
-    if quaternion[3] < 0:
-        quaternion = -quaternion
-    sine_half = float(np.linalg.norm(quaternion[:3]))
-    angle = 2.0 * np.arctan2(sine_half, quaternion[3])
-    if sine_half < 1e-12:
-        angular = 2.0 * quaternion[:3] / quaternion[3]
-    else:
-        angular = angle * quaternion[:3] / sine_half
-    angle = float(np.linalg.norm(angular))
-    skew = numeric_skew(angular)
-    if angle < 1e-6:
-        coefficient = 1.0 / 12.0 + angle ** 2 / 720.0
-    else:
-        coefficient = (1.0 - angle * np.sin(angle) / (2.0 * (1.0 - np.cos(angle)))) / angle ** 2
-    linear = translation - 0.5 * (skew @ translation) + coefficient * (skew @ skew @ translation)
-    return np.concatenate([linear, angular])
-
-
 def integrate(model: TreeModel, q, v, dt: float = 1.0) -> np.ndarray:
     """The configuration reached from ``q`` moving at ``v`` for ``dt`` (nq,), as
     Pinocchio's ``integrate(model, q, v * dt)``: joints ``q + v dt``; a free flyer
-    ``M(q) exp6(v dt)`` on SE(3) (the base twist in the base frame), its quaternion
-    signed to stay in ``q``'s hemisphere and renormalised."""
+    ``M(q) exp6(v dt)`` on SE(3) (the base twist in the base frame).  The one
+    implementation is the runtime's (:func:`symdyn.runtime.configuration.integrate`)."""
     q = _check_vector(q, model.nq, "q")
-    v = _check_vector(v, model.nv, "v") * dt
-    result = np.empty(model.nq)
-    for body, qs, vs in zip(model.bodies, model.q_index, model.v_index):
-        if body.joint == FREE_FLYER:
-            quaternion = q[qs + 3:qs + 7]
-            step_quaternion, step_translation = _se3_exp(v[vs:vs + 6])
-            rotation = numeric_quaternion_rotation(quaternion)
-            new = _quaternion_product(quaternion, step_quaternion)
-            if new @ quaternion < 0:
-                new = -new
-            result[qs:qs + 3] = q[qs:qs + 3] + rotation @ step_translation
-            result[qs + 3:qs + 7] = new / np.linalg.norm(new)
-        else:
-            result[qs] = q[qs] + v[vs]
-    return result
+    v = _check_vector(v, model.nv, "v")
+    return configuration.integrate(q, v, dt, model.floating)
 
 
 def difference(model: TreeModel, q0, q1) -> np.ndarray:
     """The velocity (nv,) that :func:`integrate` turns ``q0`` into ``q1`` over unit
     time, as Pinocchio's ``difference``: joints ``q1 - q0``; a free flyer
-    ``log6(M(q0)^-1 M(q1))``."""
+    ``log6(M(q0)^-1 M(q1))`` (:func:`symdyn.runtime.configuration.difference`)."""
     q0 = _check_vector(q0, model.nq, "q0")
     q1 = _check_vector(q1, model.nq, "q1")
-    result = np.empty(model.nv)
-    for body, qs, vs in zip(model.bodies, model.q_index, model.v_index):
-        if body.joint == FREE_FLYER:
-            start, end = q0[qs + 3:qs + 7], q1[qs + 3:qs + 7]
-            inverse = np.concatenate([-start[:3], [start[3]]]) / (start @ start)
-            relative = _quaternion_product(inverse, end)
-            rotation = numeric_quaternion_rotation(start / np.linalg.norm(start))
-            translation = rotation.T @ (q1[qs:qs + 3] - q0[qs:qs + 3])
-            result[vs:vs + 6] = _se3_log(relative, translation)
-        else:
-            result[vs] = q1[qs] - q0[qs]
-    return result
+    return configuration.difference(q0, q1, model.floating)
