@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 
 from symdyn.errors import SymdynError
+from symdyn.numeric import tree
+from symdyn.numeric.tree import FREE_FLYER, PRISMATIC, REVOLUTE, TreeBody, TreeModel
 from symdyn.runtime import configuration
+from symdyn.sim.tree import TreeSystem, momentum, simulate_tree
+from symdyn.sim.trajectory import SimulationError
 
 pin = pytest.importorskip("pinocchio")
 
@@ -150,3 +154,188 @@ def test_random_configurations_neutral_and_normalize():
 def test_bad_input_is_one_clear_error(call, message):
     with pytest.raises(SymdynError, match=message):
         call()
+
+
+# -- simulation on the quaternion ------------------------------------------------------
+class NumericTree:
+    """The numeric reference (symdyn.numeric.tree) dressed as a loaded tree module."""
+
+    def __init__(self, model):
+        self.model, self.nq, self.nv = model, model.nq, model.nv
+
+    def fd(self, q, v, tau, params=None):
+        return tree.aba(self.model, q, v, tau)
+
+    def M(self, q, params=None):
+        return tree.crba(self.model, q)
+
+    def h(self, q, v, params=None):
+        return tree.nonlinear_effects(self.model, q, v)
+
+    def g(self, q, params=None):
+        return tree.gravity(self.model, q)
+
+    def com(self, q, params=None):
+        return tree.center_of_mass(self.model, q)
+
+    def com_jacobian(self, q, params=None):
+        return tree.center_of_mass_jacobian(self.model, q)
+
+
+def skew(x):
+    return np.array([[0, -x[2], x[1]], [x[2], 0, -x[0]], [-x[1], x[0], 0]])
+
+
+class RigidBody:
+    """One free-flying rigid body written out by hand: with I the spatial inertia at the
+    body origin, a = I^-1 (tau - v x* I v) + (R^T g, 0)."""
+
+    nq, nv = 7, 6
+
+    def __init__(self, mass, com, inertia, gravity):
+        cross = skew(com)
+        self.mass, self.center, self.gravity = mass, np.asarray(com), np.asarray(gravity)
+        self.inertia = np.block([[mass * np.eye(3), -mass * cross],
+                                 [mass * cross, inertia - mass * cross @ cross]])
+
+    def rotation(self, q):
+        return np.column_stack([configuration.rotate(q[3:7], e) for e in np.eye(3)])
+
+    def _bias(self, v):
+        momentum = self.inertia @ v
+        linear, angular = v[:3], v[3:]
+        return np.concatenate([np.cross(angular, momentum[:3]),
+                               np.cross(angular, momentum[3:]) + np.cross(linear, momentum[:3])])
+
+    def _gravity(self, q):
+        return np.concatenate([self.rotation(q).T @ self.gravity, np.zeros(3)])
+
+    def fd(self, q, v, tau, params=None):
+        return np.linalg.solve(self.inertia, tau - self._bias(v)) + self._gravity(q)
+
+    def M(self, q, params=None):
+        return self.inertia
+
+    def g(self, q, params=None):
+        return -self.inertia @ self._gravity(q)
+
+    def h(self, q, v, params=None):
+        return self._bias(v) + self.g(q)
+
+    def com(self, q, params=None):
+        return q[:3] + configuration.rotate(q[3:7], self.center)
+
+    def com_jacobian(self, q, params=None):
+        rotation = self.rotation(q)
+        return np.hstack([rotation, -rotation @ skew(self.center)])
+
+
+def body_data(name, parent, joint, translation, axis, mass, com, inertia):
+    return TreeBody(name, parent, joint, np.eye(3), np.asarray(translation, dtype=float),
+                    np.asarray(axis, dtype=float) / np.linalg.norm(axis), mass,
+                    np.asarray(com, dtype=float), np.asarray(inertia, dtype=float))
+
+
+def floating_tree(gravity=(0.0, 0.0, -9.81)):
+    """A base with two branches: a two-link arm and a prismatic one."""
+    inertia = np.diag([0.02, 0.03, 0.04]) + 0.004
+    bodies = (body_data("base", -1, FREE_FLYER, (0, 0, 0), (0, 0, 1), 2.0, (0.01, 0.02, 0),
+                        np.diag([0.2, 0.3, 0.25])),
+              body_data("upper", 0, REVOLUTE, (0.2, 0, 0), (0, 1, 0.3), 0.5, (0.1, 0, 0),
+                        inertia),
+              body_data("lower", 1, REVOLUTE, (0.2, 0, 0), (1, 0, 0), 0.3, (0.05, 0.02, 0),
+                        inertia / 2),
+              body_data("slider", 0, PRISMATIC, (-0.1, 0.1, 0), (0, 0, 1), 0.4, (0, 0, 0.05),
+                        inertia))
+    return TreeModel(bodies, gravity=np.asarray(gravity, dtype=float))
+
+
+def tumbling_state(nq, nv):
+    q = configuration.neutral(nq - 7, True)
+    q[3:7] = [0.3, -0.2, 0.4, 0.8]
+    q = configuration.normalize(q, True)
+    v = np.linspace(-1.0, 1.2, nv)
+    v[3:6] = [2.0, -3.0, 4.0]                      # tumbling fast about every axis
+    return q, v
+
+
+def test_hand_written_rigid_body_is_the_numeric_reference():
+    body = body_data("base", -1, FREE_FLYER, (0, 0, 0), (0, 0, 1), 1.5, (0.1, -0.05, 0.02),
+                     np.diag([0.1, 0.2, 0.15]))
+    reference = NumericTree(TreeModel((body,)))
+    hand = RigidBody(1.5, (0.1, -0.05, 0.02), np.diag([0.1, 0.2, 0.15]), (0, 0, -9.81))
+    q, v = tumbling_state(7, 6)
+    tau = np.linspace(-1, 1, 6)
+    for name, arguments in (("fd", (q, v, tau)), ("M", (q,)), ("g", (q,)), ("h", (q, v)),
+                            ("com", (q,)), ("com_jacobian", (q,))):
+        assert worst(getattr(hand, name)(*arguments),
+                     getattr(reference, name)(*arguments)) < 1e-13, name
+
+
+def test_free_floating_tree_conserves_energy_and_momentum_on_the_unit_sphere():
+    dynamics = NumericTree(floating_tree())
+    q, v = tumbling_state(dynamics.nq, dynamics.nv)
+    trajectory = simulate_tree(dynamics, q, v, t_end=0.1, dt=2e-3)
+    energy_scale = max(abs(trajectory.kinetic[0]), 1.0)
+    assert np.max(np.abs(trajectory.energy_residual)) < 1e-7 * energy_scale
+    assert np.max(np.abs(np.linalg.norm(trajectory.q[:, 3:7], axis=1) - 1.0)) < 4e-16
+    system = TreeSystem(dynamics, q)
+    total_mass = sum(b.mass for b in dynamics.model.bodies)
+    assert worst(system.weight, total_mass * np.array([0, 0, -9.81])) < 1e-12
+    linear0, angular0 = momentum(dynamics, trajectory.q[0], trajectory.dq[0])
+    for t, position, velocity in zip(trajectory.t[::5], trajectory.q[::5],
+                                     trajectory.dq[::5]):
+        linear, angular = momentum(dynamics, position, velocity)
+        assert worst(linear, linear0 + system.weight * t) < 1e-9
+        assert worst(angular, angular0) < 1e-9 * np.linalg.norm(angular0)
+
+
+def test_without_gravity_the_whole_momentum_is_conserved_and_the_centre_moves_straight():
+    dynamics = NumericTree(floating_tree(gravity=(0.0, 0.0, 0.0)))
+    q, v = tumbling_state(dynamics.nq, dynamics.nv)
+    trajectory = simulate_tree(dynamics, q, v, t_end=0.1, dt=2e-3)
+    first = momentum(dynamics, trajectory.q[0], trajectory.dq[0])
+    last = momentum(dynamics, trajectory.q[-1], trajectory.dq[-1])
+    assert worst(last[0], first[0]) < 1e-9 * np.linalg.norm(first[0])   # RK4 error, O(dt^4)
+    assert worst(last[1], first[1]) < 1e-9 * np.linalg.norm(first[1])
+    centres = np.array([dynamics.com(x) for x in trajectory.q])
+    expected = centres[0] + np.outer(trajectory.t, first[0]) / 3.2        # total mass 3.2 kg
+    assert worst(centres, expected) < 1e-10
+
+
+def test_semi_implicit_steps_keep_the_quaternion_and_a_bounded_energy_error():
+    body = RigidBody(1.5, (0.1, -0.05, 0.02), np.diag([0.1, 0.2, 0.15]), (0, 0, -9.81))
+    q, v = tumbling_state(7, 6)
+    drifts = []
+    for dt in (2e-3, 1e-3):
+        trajectory = simulate_tree(body, q, v, t_end=0.2, dt=dt, method="semi-implicit")
+        assert np.max(np.abs(np.linalg.norm(trajectory.q[:, 3:7], axis=1) - 1.0)) < 4e-16
+        drifts.append(np.max(np.abs(trajectory.energy_residual)))
+    assert 1.7 < drifts[0] / drifts[1] < 2.3, drifts            # first order in dt
+
+
+def test_rk4_on_the_manifold_is_of_order_four():
+    """Errors of the final state against a fine step shrink 16 times per halved step (a
+    step that added body velocities of different stages without dexp^-1 is of order 2)."""
+    body = RigidBody(1.5, (0.1, -0.05, 0.02), np.diag([0.1, 0.2, 0.15]), (0, 0, -9.81))
+    q, v = tumbling_state(7, 6)
+    finals = {dt: simulate_tree(body, q, v, t_end=0.4, dt=dt) for dt in (0.02, 0.01, 0.00125)}
+    reference = finals[0.00125]
+
+    def error(dt):
+        return np.linalg.norm(np.concatenate([
+            configuration.difference(reference.q[-1], finals[dt].q[-1], True),
+            finals[dt].dq[-1] - reference.dq[-1]]))
+
+    assert error(0.02) / error(0.01) > 12.0, (error(0.02), error(0.01))
+
+
+def test_tree_simulation_errors():
+    dynamics = NumericTree(floating_tree())
+    q, v = tumbling_state(dynamics.nq, dynamics.nv)
+    with pytest.raises(SymdynError, match="expected shapes"):
+        simulate_tree(dynamics, q[:-1], v)
+    with pytest.raises(SymdynError, match="unknown method 'scipy'"):
+        simulate_tree(dynamics, q, v, method="scipy")
+    with pytest.raises(SimulationError, match="energy drift"):
+        simulate_tree(dynamics, q, 40 * v, t_end=0.5, dt=0.05)

@@ -25,6 +25,8 @@ from ..runtime.compiler import cache_root, compiler_identity
 log = logging.getLogger(__name__)
 
 TIMER = Path(__file__).resolve().parent / "timers" / "pinocchio_timer.cpp"
+#: The trees' timer: the model from Pinocchio's own URDF parser, as its text archive.
+TREE_TIMER = TIMER.with_name("pinocchio_tree_timer.cpp")
 DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
            "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
            "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
@@ -79,25 +81,29 @@ def model_text(model) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build_timer() -> Path:
-    """Compile (or find in the cache) the timer executable."""
+def build_timer(source: Path = TIMER, libraries=("pinocchio_default",)) -> Path:
+    """Compile (or find in the cache) a timer executable from ``source`` (default the
+    manipulator timer; :data:`TREE_TIMER` for trees), linked with ``libraries`` of the
+    wheel."""
     prefix = wheel_prefix()
     compiler = shutil.which(os.environ.get("CXX", "c++"))
     include = [f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}"]
-    link = [f"-L{prefix / 'lib'}", "-lpinocchio_default", f"-Wl,-rpath,{prefix / 'lib'}"]
-    digest = hashlib.sha256(TIMER.read_bytes())
+    link = [f"-L{prefix / 'lib'}", *(f"-l{library}" for library in libraries),
+            f"-Wl,-rpath,{prefix / 'lib'}"]
+    digest = hashlib.sha256(source.read_bytes())
     digest.update(compiler_identity(compiler).encode())
     digest.update(" ".join([*FLAGS, *DEFINES, *include, *link]).encode())
     folder = cache_root() / "pinocchio" / digest.hexdigest()[:24]
-    executable = folder / "pinocchio_timer"
+    executable = folder / source.stem
     if executable.exists():
         return executable
     folder.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=".pinocchio_timer-")
+    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{source.stem}-")
     os.close(handle)
-    command = [compiler, *FLAGS, *DEFINES, *include, str(TIMER), *link, "-o", temporary]
+    command = [compiler, *FLAGS, *DEFINES, "-Wno-deprecated-declarations", *include,
+               str(source), *link, "-o", temporary]
     log.info("building the Pinocchio C++ timer: %s", " ".join(command))
-    result = subprocess.run(command, capture_output=True, text=True, timeout=900)
+    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
     if result.returncode != 0:
         os.unlink(temporary)
         raise RuntimeError("building the Pinocchio C++ timer failed:\n" + result.stderr)

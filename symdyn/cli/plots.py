@@ -39,11 +39,11 @@ def plot_panels(t, panels, path, title: str) -> None:
 
 def plot_trajectory(trajectory, path, title: str) -> None:
     """q, dq and tau of a manipulator's :class:`~symdyn.sim.Trajectory`."""
-    n = trajectory.q.shape[1]
+    nq, nv = trajectory.q.shape[1], trajectory.dq.shape[1]      # a tree's nq = nv + 1
     plot_panels(trajectory.t, [
-        ("q (rad | m)", [(trajectory.q[:, i], f"q{i + 1}") for i in range(n)]),
-        ("dq (rad/s | m/s)", [(trajectory.dq[:, i], f"dq{i + 1}") for i in range(n)]),
-        ("tau (N m | N)", [(trajectory.tau[:, i], f"tau{i + 1}") for i in range(n)]),
+        ("q (rad | m)", [(trajectory.q[:, i], f"q{i + 1}") for i in range(nq)]),
+        ("dq (rad/s | m/s)", [(trajectory.dq[:, i], f"dq{i + 1}") for i in range(nv)]),
+        ("tau (N m | N)", [(trajectory.tau[:, i], f"tau{i + 1}") for i in range(nv)]),
     ], path, title)
 
 

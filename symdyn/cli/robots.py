@@ -23,7 +23,18 @@ def describe_quadrotor(quadrotor) -> str:
     return "quadrotor"
 
 
+def describe_tree(tree) -> str:
+    """One line: joints, base, nq / nv, branches, parents and frames of a tree."""
+    joints = "".join("R" if link.is_revolute else "P" for link in tree.links)
+    parents = ",".join(str(parent) for parent in tree.parents)
+    frames = ", ".join(tree.frame_names) or "none"
+    return (f"tree of {tree.dof} joints {joints} on a {tree.base} base "
+            f"({tree.dof + 1} bodies, {len(tree.topology.leaves)} leaves), "
+            f"nq = {tree.nq}, nv = {tree.nv}; parents {parents}; frames {frames}")
+
+
 registry.register("manipulator", describe=describe_manipulator)
+registry.register("tree", describe=describe_tree)
 registry.register("quadrotor", describe=describe_quadrotor)
 
 

@@ -11,9 +11,11 @@ import numpy as np
 from .. import registry
 from ..errors import SymdynError, bounded_repr
 from ..runtime import BACKENDS, load
+from ..runtime.configuration import neutral
 from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_simulation
 from ..sim import step_scenario
 from ..sim.simulation import step_count
+from ..sim.tree import TREE_METHODS, momentum, simulate_tree
 from ..view import Motion, model_of, scene_of, write_animation
 from .common import (FINITE, POSITIVE, load_model, main, output_file, parse_numbers,
                      parse_parameters, parse_vector, robot_options)
@@ -98,6 +100,62 @@ def simulate_quadrotor(quadrotor, name, options) -> None:
                    motion=(quadrotor, flight.t, flight.x[:, :6], parameters))
 
 
+def _tree_torque(text, nq_joints: int, nv: int) -> np.ndarray:
+    """``--tau`` of a tree: one value for every joint, the joints' values, or nv values
+    (a floating base's wrench in the base frame first); a free base gets no wrench."""
+    base = nv - nq_joints
+    counts = sorted({1, nq_joints, nv})
+    values = parse_numbers(text, "--tau", counts) if text else [0.0]
+    torque = np.zeros(nv)
+    if len(values) == nv:
+        torque[:] = values
+    else:
+        torque[base:] = values
+    return torque
+
+
+def simulate_tree_model(robot, name, options) -> None:
+    """A tree from ``--q0`` (nq: a floating base's position and quaternion x y z w first;
+    default the neutral configuration) and ``--dq0`` (nv) under constant ``--tau``,
+    integrated on the quaternion; prints the energy balance, the quaternion's norm and, for
+    a free-floating tree, the drift of the momentum about the centre of mass."""
+    if options["animate"]:
+        raise SymdynError("--animate is not supported for trees yet")
+    floating = robot.nq == robot.nv + 1
+    q0 = (neutral(robot.dof, floating) if options["q0_text"] is None
+          else parse_vector(options["q0_text"], robot.nq, "--q0"))
+    dq0 = parse_vector(options["dq0_text"], robot.nv, "--dq0")
+    torque = _tree_torque(options["tau_text"], robot.dof, robot.nv)
+    backend, t_end, dt, method = (options["backend"], options["t_end"], options["dt"],
+                                  options["method"])
+    if method not in TREE_METHODS:
+        raise SymdynError(f"--method {method}: a tree is simulated with "
+                          + " or ".join(TREE_METHODS))
+    if options["controller"] != "none":
+        raise SymdynError("--controller ctc is not supported for trees yet")
+    _checked_steps(t_end, dt)
+    dynamics = load(name, backend=backend)
+    trajectory = simulate_tree(dynamics, q0, dq0, torque, t_end, dt, method,
+                               show_progress=True)
+    residual = float(np.abs(trajectory.energy_residual).max())
+    click.echo(f"{robot.name}: {len(trajectory.t) - 1} {method} steps of {dt:g} s "
+               f"({backend} backend, nq = {robot.nq}, nv = {robot.nv}"
+               f"{', floating base' if floating else ''})")
+    click.echo("final q = " + " ".join(f"{x: .6f}" for x in trajectory.q[-1]))
+    click.echo("final v = " + " ".join(f"{x: .6f}" for x in trajectory.dq[-1]))
+    click.echo(f"energy balance |E - E0 - W| <= {residual:.3e} J")
+    if floating:
+        norms = np.linalg.norm(trajectory.q[:, 3:7], axis=1)
+        click.echo(f"quaternion norm: max |1 - |quat|| = {np.abs(norms - 1).max():.1e}")
+        if not np.any(torque):
+            first = momentum(dynamics, trajectory.q[0], trajectory.dq[0])[1]
+            last = momentum(dynamics, trajectory.q[-1], trajectory.dq[-1])[1]
+            click.echo(f"angular momentum about the centre of mass: {np.linalg.norm(first):.6g}"
+                       f" N m s, drift {np.linalg.norm(last - first):.3e}")
+    _write_outputs(trajectory, options, plot_trajectory,
+                   f"{robot.name}: {method}, dt = {dt:g} s", motion=())
+
+
 def _write_outputs(result, options, plot, title: str, motion: tuple) -> None:
     """The CSV (``--output``), the plot (``--plot``) and the animation (``--animate``) of a
     simulation, where asked for; ``motion`` is ``(model, times, positions, parameters)``."""
@@ -114,6 +172,7 @@ def _write_outputs(result, options, plot, title: str, motion: tuple) -> None:
 
 registry.register("manipulator", simulate=simulate_manipulator)
 registry.register("quadrotor", simulate=simulate_quadrotor)
+registry.register("tree", simulate=simulate_tree_model)
 
 
 @main.command()

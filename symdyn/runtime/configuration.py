@@ -273,6 +273,32 @@ def dexp_inverse(u, xi, floating: bool = False) -> np.ndarray:
     return _joined(base, xi[..., BASE_NV:] + 0.0 * u[..., BASE_NV:])
 
 
-__all__ = ["BASE_NQ", "BASE_NV", "dexp_inverse", "difference", "integrate", "motion_cross",
+
+class ConfigurationSpace:
+    """The configuration space of a tree as the time steps move on it
+    (:mod:`symdyn.runtime.time_stepping`): ``integrate(q, u)`` and ``dexp_inverse(u, xi)``.
+
+    Parameters
+    ----------
+    floating : bool
+        Whether configurations start with a free flyer.
+    """
+
+    def __init__(self, floating: bool):
+        self.floating = bool(floating)
+
+    def integrate(self, q, u) -> np.ndarray:
+        """:func:`integrate` over unit time."""
+        return integrate(q, u, 1.0, self.floating)
+
+    def dexp_inverse(self, u, xi) -> np.ndarray:
+        """:func:`dexp_inverse`."""
+        return dexp_inverse(u, xi, self.floating)
+
+    def __repr__(self):
+        return f"ConfigurationSpace(floating={self.floating})"
+
+
+__all__ = ["BASE_NQ", "BASE_NV", "ConfigurationSpace", "dexp_inverse", "difference", "integrate", "motion_cross",
            "neutral", "normalize", "quaternion_product", "random_configuration",
            "random_quaternions", "rotate", "se3_exp", "se3_log", "sizes"]

@@ -14,45 +14,92 @@ derivative as a tuple of the same length; the steps are, with h = dt,
 Every arithmetic operation broadcasts, so one step serves one state (n,), a batch (N, n)
 and tangent states (the Jacobians of a step, :mod:`symdyn.runtime.linearization`).  The
 generated C's batched simulation (templates/c/simulation.jinja) runs the same schemes.
+
+On a configuration manifold (a floating base: the position and unit quaternion of
+:mod:`symdyn.runtime.configuration`) the first state is a configuration ``q`` whose rate is
+a velocity ``xi`` (nv) and ``space`` says how to move on it (``space.integrate(q, u)``, the
+configuration reached along ``u``, and ``space.dexp_inverse(u, xi)``).  The steps then go
+through ``integrate``: Euler ``q+ = integrate(q, h xi)``, the semi-implicit step ``q+ =
+integrate(q, h v+)``, and RK4 as the Runge–Kutta–Munthe-Kaas method of order 4 (Munthe-Kaas
+1999): with ``u_1 = 0``, ``u_2 = u_3 = h/2 K_(i-1)``, ``u_4 = h K_3`` the stages are at
+``q_i = integrate(q, u_i)``, ``K_i = dexp_inverse(u_i, xi(q_i))`` and
+``q+ = integrate(q, h/6 (K_1 + 2 K_2 + 2 K_3 + K_4))``; the quaternion is of unit norm after
+every stage and step, so its norm does not drift.  The default ``space`` is the vector
+space (``integrate(q, u) = q + u``, ``dexp_inverse(u, xi) = xi``), where this is the
+classic RK4 above, operation for operation.
 """
 from __future__ import annotations
 
 import numpy as np
 
 
+class VectorSpace:
+    """The configuration space R^n: ``integrate(q, u) = q + u``, ``dexp_inverse(u, xi) =
+    xi`` (the default of the steps)."""
+
+    @staticmethod
+    def integrate(q, u):
+        return q + u
+
+    @staticmethod
+    def dexp_inverse(u, xi):
+        return xi
+
+
+VECTOR_SPACE = VectorSpace()
+
+
 def _shifted(state, step, rates):
     return tuple(value + step * rate for value, rate in zip(state, rates))
 
 
-def rk4_step(rate, t: float, state: tuple, dt: float) -> tuple:
-    """One classic Runge–Kutta step of d(state)/dt = rate(t, state) (see the module
-    docstring); returns the new state."""
+def _moved(space, origin, u, state, step, rates):
+    """The stage state: the configuration ``integrate(origin, u)``, the others shifted."""
+    return (space.integrate(origin, u), *_shifted(state[1:], step, rates[1:]))
+
+
+def rk4_step(rate, t: float, state: tuple, dt: float, space=VECTOR_SPACE) -> tuple:
+    """One classic Runge–Kutta step of d(state)/dt = rate(t, state), or on ``space`` the
+    Runge–Kutta–Munthe-Kaas step of order 4 (see the module docstring); returns the new
+    state."""
     half = 0.5 * dt
+    origin = state[0]
     k1 = rate(t, state)
-    k2 = rate(t + half, _shifted(state, half, k1))
-    k3 = rate(t + half, _shifted(state, half, k2))
-    k4 = rate(t + dt, _shifted(state, dt, k3))
+    u2 = half * k1[0]
+    k2 = rate(t + half, _moved(space, origin, u2, state, half, k1))
+    d2 = space.dexp_inverse(u2, k2[0])
+    u3 = half * d2
+    k3 = rate(t + half, _moved(space, origin, u3, state, half, k2))
+    d3 = space.dexp_inverse(u3, k3[0])
+    u4 = dt * d3
+    k4 = rate(t + dt, _moved(space, origin, u4, state, dt, k3))
+    d4 = space.dexp_inverse(u4, k4[0])
     sixth = dt / 6.0
-    return tuple(value + sixth * (a + 2 * b + 2 * c + d)
-                 for value, a, b, c, d in zip(state, k1, k2, k3, k4))
+    rates = ((k1[0], d2, d3, d4), *zip(k1[1:], k2[1:], k3[1:], k4[1:]))
+    combined = tuple(sixth * (a + 2 * b + 2 * c + d) for a, b, c, d in rates)
+    return (space.integrate(origin, combined[0]),
+            *(value + step for value, step in zip(state[1:], combined[1:])))
 
 
-def euler_step(rate, t: float, state: tuple, dt: float) -> tuple:
-    """One explicit Euler step, x+ = x + dt rate(t, x)."""
-    return _shifted(state, dt, rate(t, state))
+def euler_step(rate, t: float, state: tuple, dt: float, space=VECTOR_SPACE) -> tuple:
+    """One explicit Euler step, x+ = x + dt rate(t, x) (the configuration through
+    ``space.integrate``)."""
+    rates = rate(t, state)
+    return _moved(space, state[0], dt * rates[0], state, dt, rates)
 
 
-def semi_implicit_step(rate, t: float, state: tuple, dt: float) -> tuple:
+def semi_implicit_step(rate, t: float, state: tuple, dt: float,
+                       space=VECTOR_SPACE) -> tuple:
     """One semi-implicit (symplectic) Euler step of a second-order system.
 
     ``state`` is (q, q̇, w...) and ``rate(t, state)`` returns (q̇, q̈, ẇ...); the velocity
     is updated first and the position moves with the new velocity, the other states by
-    explicit Euler: q̇+ = q̇ + dt q̈, q+ = q + dt q̇+, w+ = w + dt ẇ.
+    explicit Euler: q̇+ = q̇ + dt q̈, q+ = integrate(q, dt q̇+), w+ = w + dt ẇ.
     """
     q, dq, *rest = state
     _, acceleration, *rest_rates = rate(t, state)
     dq = dq + dt * acceleration
-    return (q + dt * dq, dq, *_shifted(rest, dt, rest_rates))
+    return (space.integrate(q, dt * dq), dq, *_shifted(rest, dt, rest_rates))
 
 
 #: the steps of a second-order simulation, by method name

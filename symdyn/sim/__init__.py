@@ -5,6 +5,8 @@ from .batch import Trajectories
 from .control import computed_torque, quintic_reference
 from .quadrotor_flight import Flight, fly, lqr_gain, step_scenario
 from .simulation import METHODS, SimulationError, Trajectory, energy, simulate
+from .tree import momentum, simulate_tree
 
 __all__ = ["Flight", "METHODS", "SimulationError", "Trajectories", "Trajectory", "computed_torque",
-           "energy", "fly", "lqr_gain", "quintic_reference", "simulate", "step_scenario"]
+           "energy", "fly", "lqr_gain", "momentum", "quintic_reference", "simulate",
+           "simulate_tree", "step_scenario"]

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..progress import progress
-from ..runtime.time_stepping import SECOND_ORDER_STEPS, EnergyWatch
+from ..runtime.time_stepping import SECOND_ORDER_STEPS, VECTOR_SPACE, EnergyWatch
 from .batch import simulate_batch
 from .trajectory import SimulationError, Trajectory
 
@@ -153,11 +153,13 @@ def _check_records(count: int, steps: int, record_every) -> None:
 
 
 def _integrate(dynamics, q, dq, torque_of, times, dt: float, step, params,
-               drift_tolerance: float, energy_floor: float, show_progress: bool) -> Trajectory:
+               drift_tolerance: float, energy_floor: float, show_progress: bool,
+               space=VECTOR_SPACE) -> Trajectory:
     """One state through the steps of ``step`` (:mod:`symdyn.runtime.time_stepping`), its
     energy balance watched after each; the work W and the energy flow are integrated as two
     more states, with the same stages, so that E - E0 - W measures the integration error
-    alone."""
+    alone.  ``space``: the configuration space the steps move ``q`` on (a floating base's
+    :class:`symdyn.runtime.configuration.ConfigurationSpace`; ``q`` (nq,), ``dq`` (nv,))."""
     steps = len(times) - 1
 
     def rate(t, state):
@@ -167,8 +169,8 @@ def _integrate(dynamics, q, dq, torque_of, times, dt: float, step, params,
         power, flow = _power(dynamics, position, velocity, tau, params)
         return velocity, dynamics.fd(position, velocity, tau, params=params), power, flow
 
-    n = len(q)
-    qs, dqs, taus = np.empty((steps + 1, n)), np.empty((steps + 1, n)), np.empty((steps + 1, n))
+    qs = np.empty((steps + 1, len(q)))
+    dqs, taus = np.empty((steps + 1, len(dq))), np.empty((steps + 1, len(dq)))
     kinetic, potential, work = np.empty(steps + 1), np.empty(steps + 1), np.zeros(steps + 1)
     qs[0], dqs[0] = q, dq
     taus[0] = torque_of(0.0, q, dq)
@@ -176,7 +178,7 @@ def _integrate(dynamics, q, dq, torque_of, times, dt: float, step, params,
     watch = EnergyWatch(kinetic[0], potential[0], drift_tolerance, energy_floor)
     state = (q, dq, work[0], 0.0)
     for k in progress(range(steps), "simulate", show_progress, total=steps):
-        state = step(rate, times[k], state, dt)
+        state = step(rate, times[k], state, dt, space)
         q, dq, work[k + 1], _ = state
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq))):
             raise SimulationError(f"the state is no longer finite at t = {times[k + 1]:.6g} s;"

@@ -21,8 +21,9 @@ class Trajectory:
     Attributes
     ----------
     t : (K,) s
-    q, dq : (K, n) joint positions and velocities
-    tau : (K, n) applied joint torques
+    q, dq : (K, nq), (K, nv) positions and velocities (nq = nv = n but on a floating
+        base: :mod:`symdyn.runtime.configuration`)
+    tau : (K, nv) applied joint torques (and base wrench)
     kinetic, potential : (K,) J
     work : (K,) J, work of the applied torques minus friction losses since t = 0
     """
@@ -47,9 +48,9 @@ class Trajectory:
 
     def to_csv(self, path) -> None:
         """Write t, q_i, dq_i, tau_i, kinetic, potential columns (atomically)."""
-        n = self.q.shape[1]
-        header = (["t"] + [f"q{i + 1}" for i in range(n)] + [f"dq{i + 1}" for i in range(n)]
-                  + [f"tau{i + 1}" for i in range(n)] + ["kinetic", "potential"])
+        nq, nv = self.q.shape[1], self.dq.shape[1]     # nq = nv + 1 on a floating base
+        header = (["t"] + [f"q{i + 1}" for i in range(nq)] + [f"dq{i + 1}" for i in range(nv)]
+                  + [f"tau{i + 1}" for i in range(nv)] + ["kinetic", "potential"])
         table = np.column_stack([self.t, self.q, self.dq, self.tau, self.kinetic,
                                  self.potential])
         lines = [",".join(header)] + [",".join(f"{x:.17g}" for x in row) for row in table]
