@@ -339,3 +339,80 @@ def test_tree_simulation_errors():
         simulate_tree(dynamics, q, v, method="scipy")
     with pytest.raises(SimulationError, match="energy drift"):
         simulate_tree(dynamics, q, 40 * v, t_end=0.5, dt=0.05)
+
+
+# -- the benchmark's generated side, the CLI slots -------------------------------------
+def tiny_tree():
+    """A floating base with a two-link leg and a one-link arm, a frame on each tip."""
+    from symdyn.model.joints import Frame, Origin
+    from symdyn.model.robot import Link
+    from symdyn.model.tree import FLOATING, RigidBody, TreeRobot
+    inertia = (0.01, 0.02, 0.015, 0, 0, 0)
+    links = (Link.general("revolute", Origin((0.1, 0, 0)), (0, 1, 0), 0.5, (0.05, 0, 0),
+                          inertia, name="hip"),
+             Link.general("revolute", Origin((0.2, 0, 0)), (1, 0, 0), 0.3, (0.1, 0, 0),
+                          inertia, name="knee"),
+             Link.general("prismatic", Origin((0, 0.1, 0)), (0, 0, 1), 0.2, (0, 0, 0.05),
+                          inertia, name="arm"))
+    frames = (Frame("foot", 2, Origin((0.2, 0, 0))), Frame("hand", 3, Origin((0, 0, 0.1))))
+    return TreeRobot("tiny", links, (-1, 0, -1), base=FLOATING,
+                     base_body=RigidBody(2, (0, 0, 0.01), (0.1, 0.2, 0.15, 0, 0, 0)),
+                     frames=frames, link_names=("thigh", "shin", "forearm"))
+
+
+def test_describe_slot_of_a_tree():
+    from symdyn import registry
+    import symdyn.cli  # noqa: F401  (fills the command line's slots)
+    line = registry.slot(tiny_tree(), "describe")(tiny_tree())
+    assert line == ("tree of 3 joints RRP on a floating base (4 bodies, 2 leaves), nq = 10, "
+                    "nv = 9; parents -1,0,-1; frames foot, hand")
+
+
+@pytest.fixture(scope="module")
+def tiny_folder(tmp_path_factory):
+    """The tiny tree's generated C module."""
+    from symdyn.codegen.emission import emit
+    from symdyn.symbolic.derivation import derive
+    folder = tmp_path_factory.mktemp("tiny")
+    emit(derive(tiny_tree()), "c", folder)
+    return folder / "tiny"
+
+
+def test_simulating_the_generated_tree_keeps_energy_momentum_and_the_quaternion(
+        tiny_folder, capsys):
+    from symdyn.cli.simulate import simulate_tree_model
+    from symdyn.runtime import load
+    dynamics = load(tiny_folder, backend="c")
+    q, v = tumbling_state(dynamics.nq, dynamics.nv)
+    trajectory = simulate_tree(dynamics, q, v, t_end=0.2, dt=1e-3)
+    assert np.max(np.abs(trajectory.energy_residual)) < 1e-9 * trajectory.kinetic[0]
+    assert np.max(np.abs(np.linalg.norm(trajectory.q[:, 3:7], axis=1) - 1.0)) < 4e-16
+    first = momentum(dynamics, trajectory.q[0], trajectory.dq[0])[1]
+    last = momentum(dynamics, trajectory.q[-1], trajectory.dq[-1])[1]
+    assert worst(last, first) < 1e-9 * np.linalg.norm(first)
+    options = dict(q0_text=None, dq0_text=",".join(map(str, v)), tau_text="0", backend="c",
+                   t_end=0.05, dt=1e-3, method="rk4", controller="none", animate=None,
+                   output=None, plot_path=None)
+    simulate_tree_model(tiny_tree(), tiny_folder, options)
+    printed = capsys.readouterr().out
+    assert "tiny: 50 rk4 steps" in printed and "floating base" in printed
+    assert "quaternion norm" in printed and "angular momentum about the centre of mass" in printed
+
+
+def test_timed_calls_and_the_c_timer_of_a_generated_tree(tiny_folder):
+    from symdyn.bench.tree import PAIRS, time_generated_tree, timed_calls
+    from symdyn.runtime import read_manifest
+    robot = tiny_tree()
+    folder = tiny_folder
+    manifest = read_manifest(folder)
+    functions = tuple(dict.fromkeys(pair[0] for pair in PAIRS))
+    q, v = tumbling_state(robot.nq, robot.nv)
+    state = (q, v, np.zeros(robot.nv), np.ones(robot.nv))
+    text = timed_calls(manifest, state, 7, functions)
+    assert 'TIME("fd", tiny_fd(q, v, tau, out))' in text
+    assert 'TIME_BLOCKED("tau_blocked", tiny_tau_blocked(BATCH, Q, V, A, OUT))' in text
+    assert "#define NQ 10" in text and "#define FIRST 7" in text
+    timings = time_generated_tree(folder, state, 7, functions, 50, 8)
+    assert set(timings) == {name for function in functions
+                            for name in (function, f"{function}_blocked")}
+    assert all(seconds > 0 for seconds in timings.values())

@@ -34,6 +34,8 @@ MAX_MANIFEST_BYTES = 16_000_000
 MAX_DOF = 256
 MAX_DIMENSION = 4096
 MAX_OUTPUT_SIZE = 1_000_000
+#: Most parts of one flat output (a tree's fk has one per named frame: TALOS has 100 or so).
+MAX_PARTS = 1024
 STATUSES = (None, "error", "count")
 
 _IDENTIFIER = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,63}\Z")
@@ -201,7 +203,7 @@ def _check_function(folder: Path, function, spec) -> None:
             raise _problem(folder, f"{where}: {key!r} must be a string")
     outputs = spec.get("outputs")
     if outputs is not None:
-        if (type(outputs) is not list or not outputs or len(outputs) > 16
+        if (type(outputs) is not list or not outputs or len(outputs) > MAX_PARTS
                 or not all(isinstance(part, dict) and isinstance(part.get("name"), str)
                            and _IDENTIFIER.fullmatch(part["name"])
                            and type(part.get("shape")) is list and 1 <= len(part["shape"]) <= 4
