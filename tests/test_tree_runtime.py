@@ -416,3 +416,26 @@ def test_timed_calls_and_the_c_timer_of_a_generated_tree(tiny_folder):
     assert set(timings) == {name for function in functions
                             for name in (function, f"{function}_blocked")}
     assert all(seconds > 0 for seconds in timings.values())
+
+
+def test_pinocchio_tree_timer_on_solo12():
+    """Pinocchio's C++ algorithms on its own model of Solo12's URDF (the timer is built
+    against the wheel once, then cached); no times asserted, only that each is timed."""
+    from symdyn.bench.pinocchio_timer import unavailable_reason
+    from symdyn.bench.tree import PAIRS, format_tree_report, run_tree_benchmark
+    if unavailable_reason() is not None:
+        pytest.skip(unavailable_reason())
+    import site
+    from pathlib import Path
+    urdf = next((Path(root) / "cmeel.prefix/share/example-robot-data/robots/solo_description"
+                 "/robots/solo12.urdf" for root in site.getsitepackages()
+                 if (Path(root) / "cmeel.prefix/share/example-robot-data").is_dir()), None)
+    if urdf is None:
+        pytest.skip("example-robot-data is not installed")
+    report = run_tree_benchmark(urdf, True, frames=("FL_FOOT", "HR_FOOT"), quick=True)
+    assert (report["nq"], report["nv"]) == (19, 18)
+    assert {key for _, key, _ in PAIRS} <= set(report["pinocchio_cpp"])
+    assert all(seconds > 0 for seconds in report["pinocchio_cpp"].values())
+    assert "crba" in format_tree_report(report)
+    with pytest.raises(SymdynError, match="no frame NOSE"):
+        run_tree_benchmark(urdf, True, frames=("NOSE",), quick=True)

@@ -58,32 +58,22 @@ int main(int argc, char **argv)
     }
     double start, seconds, best;
 #define NUDGE(array, k) do { if (NQ > FIRST) array[FIRST + (k) % (NQ - FIRST)] += 1e-9; } while (0)
-#define TIME(label, call)                                                   \
+/* best of 5 runs of `count` calls, each nudging `state` first; ns per call / `per` */
+#define TIMED_LOOP(label, count, per, state, result, call)                  \
     best = 1e300;                                                           \
     for (int repeat = 0; repeat < 5; ++repeat) {                            \
         start = now();                                                      \
-        for (long k = 0; k < iterations; ++k) {                             \
-            NUDGE(q, k);                                                    \
+        for (long k = 0; k < (count); ++k) {                                \
+            NUDGE(state, k);                                                \
             call;                                                           \
-            sink = out[0];                                                  \
+            sink = result[0];                                               \
         }                                                                   \
         seconds = now() - start;                                            \
         if (seconds < best) best = seconds;                                 \
     }                                                                       \
-    printf("%s %.2f\n", label, 1e9 * best / (double)iterations);
-#define TIME_BLOCKED(label, call)                                           \
-    best = 1e300;                                                           \
-    for (int repeat = 0; repeat < 5; ++repeat) {                            \
-        start = now();                                                      \
-        for (long k = 0; k < blocked_iterations; ++k) {                     \
-            NUDGE(Q, k);                                                    \
-            call;                                                           \
-            sink = OUT[0];                                                  \
-        }                                                                   \
-        seconds = now() - start;                                            \
-        if (seconds < best) best = seconds;                                 \
-    }                                                                       \
-    printf("%s %.2f\n", label, 1e9 * best / ((double)blocked_iterations * BATCH));
+    printf("%s %.2f\n", label, 1e9 * best / ((double)(count) * (per)));
+#define TIME(label, call) TIMED_LOOP(label, iterations, 1, q, out, call)
+#define TIME_BLOCKED(label, call) TIMED_LOOP(label, blocked_iterations, BATCH, Q, OUT, call)
 #include TIMED_CALLS
     free(Q); free(V); free(A); free(TAU); free(OUT);
     return 0;
