@@ -353,11 +353,11 @@ def tiny_tree():
              Link.general("revolute", Origin((0.2, 0, 0)), (1, 0, 0), 0.3, (0.1, 0, 0),
                           inertia, name="knee"),
              Link.general("prismatic", Origin((0, 0.1, 0)), (0, 0, 1), 0.2, (0, 0, 0.05),
-                          inertia, name="arm"))
+                          inertia, name="wrist"))
     frames = (Frame("foot", 2, Origin((0.2, 0, 0))), Frame("hand", 3, Origin((0, 0, 0.1))))
     return TreeRobot("tiny", links, (-1, 0, -1), base=FLOATING,
                      base_body=RigidBody(2, (0, 0, 0.01), (0.1, 0.2, 0.15, 0, 0, 0)),
-                     frames=frames, link_names=("thigh", "shin", "forearm"))
+                     frames=frames, link_names=("thigh", "shin", "upperarm"))
 
 
 def test_describe_slot_of_a_tree():
@@ -439,3 +439,66 @@ def test_pinocchio_tree_timer_on_solo12():
     assert "crba" in format_tree_report(report)
     with pytest.raises(SymdynError, match="no frame NOSE"):
         run_tree_benchmark(urdf, True, frames=("NOSE",), quick=True)
+
+
+TINY_URDF = """<?xml version="1.0"?>
+<robot name="tiny">
+  <link name="base"><inertial><origin xyz="0 0 0.01"/><mass value="2"/>
+    <inertia ixx="0.1" iyy="0.2" izz="0.15" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="hip" type="revolute"><parent link="base"/><child link="thigh"/>
+    <origin xyz="0.1 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="5"/></joint>
+  <link name="thigh"><inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="knee" type="revolute"><parent link="thigh"/><child link="shin"/>
+    <origin xyz="0.2 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="10" velocity="5"/></joint>
+  <link name="shin"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="foot_joint" type="fixed"><parent link="shin"/><child link="foot"/>
+    <origin xyz="0.2 0 0"/></joint>
+  <link name="foot"/>
+  <joint name="wrist" type="prismatic"><parent link="base"/><child link="upperarm"/>
+    <origin xyz="0 0.1 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="5"/></joint>
+  <link name="upperarm"><inertial><origin xyz="0 0 0.05"/><mass value="0.2"/>
+    <inertia ixx="0.01" iyy="0.02" izz="0.015" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="hand_joint" type="fixed"><parent link="upperarm"/><child link="hand"/>
+    <origin xyz="0 0 0.1"/></joint>
+  <link name="hand"/>
+</robot>
+"""
+
+
+def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder):
+    """The bench slot on the tiny tree and the URDF of the same tree: both sides timed,
+    every row with its ratios (no times asserted); the generated module agrees with
+    Pinocchio's model of the URDF (whose joints Pinocchio orders by name: the leg's
+    before the wrist's), so the two time the same tree."""
+    from dataclasses import replace
+    from symdyn.bench.pinocchio_timer import unavailable_reason
+    from symdyn.cli.bench import bench_tree
+    if unavailable_reason() is not None:
+        pytest.skip(unavailable_reason())
+    urdf = tmp_path / "tiny.urdf"
+    urdf.write_text(TINY_URDF)
+    robot = replace(tiny_tree(), source=str(urdf))
+    report, text = bench_tree(robot, str(urdf), 16, True)
+    assert report["frames"] == ["foot", "hand"] and (report["nq"], report["nv"]) == (10, 9)
+    for row in report["rows"]:
+        assert row["ratio"] > 0 and row["blocked_ratio"] > 0, row
+    assert set(report["stages_seconds"]) == {"derive", "emit C", "compile and load",
+                                             "total (robot file to first call)"}
+    assert "computeJointJacobians + getFrameJacobian (LOCAL)" in text
+    with pytest.raises(SymdynError, match="compares with Pinocchio's model of its URDF"):
+        bench_tree(tiny_tree(), "tiny", 16, True)
+    from symdyn.runtime import load
+    dynamics = load(tiny_folder, backend="c")
+    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    data = model.createData()
+    rng = np.random.default_rng(9)
+    for _ in range(5):
+        q = configuration.random_configuration(-np.ones(3), np.ones(3), True, rng)
+        v, a = rng.standard_normal((2, 9))
+        assert worst(dynamics.tau(q, v, a), pin.rnea(model, data, q, v, a)) < 1e-12
+        assert worst(dynamics.com(q), pin.centerOfMass(model, data, q)) < 1e-14

@@ -14,6 +14,7 @@ from ..bench import (format_report, format_symbolic_report, report_json, run_ben
 from ..bench.latency import SCALING_DOFS, format_latency_report, run_latency_benchmark
 from ..bench.tree import format_tree_report, run_tree_benchmark
 from ..codegen.emission import emit
+from ..programs.tree_kinematics import leaf_frames
 from ..runtime import load
 from ..runtime.configuration import neutral
 from ..symbolic.derivation import derive
@@ -28,13 +29,6 @@ def bench_manipulator(robot, name, batch, quick) -> tuple:
         return report, format_symbolic_report(report)
     report = run_benchmark(robot, batch=batch, quick=quick)
     return report, format_report(report)
-
-
-def leaf_frames(tree) -> tuple:
-    """The names of the frames on a tree's leaf bodies (feet, hands): the default
-    Jacobian frames (``Frame.link`` k is link k, 1-based; 0 the base body)."""
-    leaves = {link + 1 for link in tree.topology.leaves}
-    return tuple(frame.name for frame in tree.frames if frame.link in leaves)
 
 
 def emit_tree(tree, folder: Path) -> tuple:
