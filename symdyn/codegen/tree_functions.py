@@ -12,7 +12,7 @@ function           inputs       output
 ``h``              q, v         (nv,) C(q, v) v + g(q) + friction
 ``g``              q            (nv,) gravity
 ``tau``            q, v, a      (nv,) RNEA (floating: first six the base wrench)
-``fd``             q, v, tau    (nv,) M^-1 (tau - h), by a dense Cholesky factor of M
+``fd``             q, v, tau    (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
 ``fk``             q            4x4 world placement per frame (one part per frame)
 ``jacobian_local`` q            6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
 ``jacobian_world`` q            6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
@@ -24,8 +24,9 @@ function           inputs       output
 
 The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is derived),
 by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
-``fd`` factors M densely (the ``cholesky_solve`` epilogue); a factorisation that keeps
-the tree's sparsity (Featherstone's LTDL) is a later step.
+``fd`` is one straight-line program: M and h, then the tree-sparse L^T D L factorisation
+and solve (:mod:`symdyn.programs.tree_factorisation`), so its cost grows with the sum of
+the squared depths, not nv^3; it does not check that M is positive definite.
 """
 from __future__ import annotations
 
@@ -38,9 +39,12 @@ import sympy
 from ..errors import SymdynError
 from ..programs.program import Program
 from ..programs.tree_dynamics import crba_program, rnea_program
-from ..programs.tree_kinematics import (com_jacobian_program, com_program, drift_program,
-                                        jacobians_program, leaf_frames, placements_program)
-from .functions import FunctionSpec, layout_text, lower_triangle, lower_triangle_indices
+from ..programs.tree_factorisation import ltdl_solve_program
+from ..programs.tree_bodies import tree_bodies
+from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
+                                        drift_program, jacobians_program, leaf_frames,
+                                        placements_program)
+from .functions import FunctionSpec, layout_text
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
@@ -91,6 +95,10 @@ def tree_functions(equations) -> list[FunctionSpec]:
     gravity_steps, gravity = rnea_program(robot, q, zeros, zeros, with_friction=False,
                                           program=Program("wg", reserved))
     torque_program, torque = rnea_program(robot, q, v, a, program=Program("wt", reserved))
+    solve_program = Program("wf", reserved)
+    acceleration = ltdl_solve_program(robot, mass_matrix,
+                                      [t - b for t, b in zip(equations.tau, bias)],
+                                      solve_program)
     specs = [
         FunctionSpec("M", ("q",), (nv, nv), tuple(mass_matrix),
                      "joint-space inertia matrix M(q) (CRBA; entries of different branches "
@@ -105,15 +113,11 @@ def tree_functions(equations) -> list[FunctionSpec]:
                      "inverse dynamics tau = M a + h (RNEA; a floating base's first six "
                      "entries are its wrench in the base frame), (nv,), N / N m",
                      assignments=tuple(torque_program.assignments)),
-        FunctionSpec("fd", ("q", "v", "tau"), (nv,),
-                     lower_triangle(mass_matrix) + tuple(bias),
-                     "forward dynamics a = M^-1 (tau - h) by a dense Cholesky factor of M, "
-                     "(nv,)",
-                     assignments=tuple(mass_program.assignments + bias_program.assignments),
-                     reused_entries=(("M", lower_triangle_indices(nv)),
-                                     ("h", tuple(range(nv)))),
-                     epilogue="cholesky_solve", status="error",
-                     status_message="the mass matrix is not positive definite"),
+        FunctionSpec("fd", ("q", "v", "tau"), (nv,), tuple(acceleration),
+                     "forward dynamics a = M^-1 (tau - h) by the tree-sparse L^T D L factor "
+                     "of M, (nv,)",
+                     assignments=tuple(mass_program.assignments + bias_program.assignments
+                                       + solve_program.assignments)),
     ]
     specs += _kinematic_functions(equations, reserved)
     sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv}
@@ -125,43 +129,45 @@ def _sized(spec, sizes):
 
 
 def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
+    """fk, the Jacobians, the drifts and the centre of mass: one program (each function
+    keeps only the assignments it needs), with the world placements built once."""
     robot = equations.robot
     q, v = equations.q, equations.v
     nv = robot.nv
+    program = Program("wk", reserved)
+    world = WorldPlacements(program, robot, tree_bodies(robot, q))
     specs = []
     if robot.frames:
         names = _part_names(robot, robot.frame_names)
-        steps, poses = placements_program(robot, q, program=Program("wk", reserved))
+        _, poses = placements_program(robot, q, program=program, world=world)
         specs.append(_parts_spec("fk", ("q",), poses, (4, 4),
                                  "world placement of each named frame, 4x4 row-major, m",
-                                 steps, names))
+                                 program, names))
     chosen = jacobian_frames(equations)
     if chosen:
         names = _part_names(robot, chosen)
         for local, suffix, axes in ((True, "local", "in the frame's axes (LOCAL)"),
                                     (False, "world", "in world axes at the frame's origin "
                                                      "(LOCAL_WORLD_ALIGNED)")):
-            steps, jacobians = jacobians_program(robot, q, names, local,
-                                                 Program(f"wj{suffix[0]}", reserved))
+            _, jacobians = jacobians_program(robot, q, names, local, program, world)
             specs.append(_parts_spec(
                 f"jacobian_{suffix}", ("q",), jacobians, (6, nv),
-                f"frame Jacobians (v, w) = J v {axes}, (6, nv) row-major", steps, names))
+                f"frame Jacobians (v, w) = J v {axes}, (6, nv) row-major", program, names))
         for local, suffix, axes in ((True, "local", "in the frame's axes"),
                                     (False, "world", "in world-aligned axes")):
-            steps, drifts = drift_program(robot, q, v, names, local,
-                                          Program(f"wd{suffix[0]}", reserved))
+            _, drifts = drift_program(robot, q, v, names, local, program, world)
             specs.append(_parts_spec(
                 f"drift_{suffix}", ("q", "v"), drifts, (6,),
                 f"frame drift: classical acceleration (linear, angular) at a = 0, {axes}, "
-                "(6,)", steps, names))
-    steps, center = com_program(robot, q, Program("wc", reserved))
+                "(6,)", program, names))
+    _, center = com_program(robot, q, program, world)
     specs.append(FunctionSpec("com", ("q",), (3,), _flat([center]),
                               "centre of mass in the world, (3,), m",
-                              assignments=tuple(steps.assignments)))
-    steps, jacobian = com_jacobian_program(robot, q, Program("wcj", reserved))
+                              assignments=tuple(program.assignments)))
+    _, jacobian = com_jacobian_program(robot, q, program, world)
     specs.append(FunctionSpec("com_jacobian", ("q",), (3, nv), _flat([jacobian]),
                               "Jacobian of the centre of mass, world axes, (3, nv)",
-                              assignments=tuple(steps.assignments)))
+                              assignments=tuple(program.assignments)))
     return specs
 
 
@@ -178,17 +184,21 @@ def tree_manifest(equations) -> dict:
             "frames": list(robot.frame_names),
             "jacobian_frames": list(jacobian_frames(equations)),
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
-            "fd_factorisation": "dense Cholesky of M"}
+            "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)"}
 
 
 def mass_matrix_nonzeros(robot) -> list:
-    """The structurally non-zero entries [i, j], j <= i, of M's lower triangle: j and i
-    on one path from the root (a floating base's six rows and columns are on every
-    path); every other entry is an exact zero."""
+    """The structurally non-zero entries [i, j], j <= i, of M's lower triangle, row by row:
+    j and i on one path from the root (a floating base's six rows and columns are on
+    every path; its own block [[m 1, -[h]x], [[h]x, J]] has the zeros of m 1 and [h]x);
+    every other entry is an exact zero in the generated code."""
     base = 6 if robot.floating else 0
-    rows = [set(range(base)) if base else set() for _ in range(robot.nv)]
+    rows = [set() for _ in range(robot.nv)]
     for i in range(base):
-        rows[i] = set(range(i + 1))
+        if i < 3:
+            rows[i] = {i}
+        else:
+            rows[i] = {j for j in range(3) if j != i - 3} | set(range(3, i + 1))
     for k in range(robot.dof):
         row = base + k
         rows[row] |= set(range(base)) | {row}
