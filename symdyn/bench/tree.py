@@ -6,7 +6,8 @@ the same state (q = integrate(neutral, step), one pattern on both sides).
 
 Each generated function is set beside the Pinocchio call that computes the same thing
 (:data:`PAIRS`); a ratio above 1 means the generated code is faster.  Times are the best
-of several runs in separate processes (the machine may be shared); no test asserts them.
+of three runs of each timer in separate processes, the two timers run in turns (the
+machine may be shared); no test asserts them.
 """
 from __future__ import annotations
 
@@ -66,28 +67,38 @@ def state_pattern(model) -> tuple:
     return np.asarray(q), v, np.full(model.nv, 0.3), np.full(model.nv, 0.3)
 
 
-def time_pinocchio_tree(model, frames, iterations: int, first: int) -> dict:
-    """Seconds per call of the C++ timer's keys (:data:`PAIRS`) on ``model`` with the
-    named ``frames``; best of three processes."""
+def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Path) -> list:
+    """The C++ timer's command line on ``model`` (written into ``work`` as Pinocchio's
+    text archive) with the named ``frames``; the timer is built once and cached."""
     executable = build_timer(TREE_TIMER, TREE_TIMER_LIBRARIES)
     missing = [frame for frame in frames if not model.existFrame(frame)]
     if missing:
         raise SymdynError(f"Pinocchio's model has no frame {', '.join(missing)}")
+    path = Path(work) / "model.txt"
+    model.saveToText(str(path))
+    return [str(executable), str(path), str(iterations), str(first), *frames]
+
+
+def time_pinocchio_tree(model, frames, iterations: int, first: int) -> dict:
+    """Seconds per call of the C++ timer's keys (:data:`PAIRS`) on ``model`` with the
+    named ``frames``; best of three processes."""
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
-        path = Path(work) / "model.txt"
-        model.saveToText(str(path))
-        return _best_of_runs([str(executable), str(path), str(iterations), str(first),
-                              *frames], 1e-9)
+        command = pinocchio_tree_command(model, frames, iterations, first, Path(work))
+        return _best_of_runs({"pinocchio": command})["pinocchio"]
 
 
-def _best_of_runs(command, scale: float, runs: int = 3) -> dict:
-    best = {}
-    for _ in range(runs):                       # separate processes: the best of three
-        output = subprocess.run(command, check=True, capture_output=True, text=True,
-                                timeout=1200).stdout
-        for line in output.splitlines():
-            name, value = line.split()[0], float(line.split()[1]) * scale
-            best[name] = min(best.get(name, value), value)
+def _best_of_runs(commands: dict, runs: int = 3) -> dict:
+    """``{name: {key: seconds}}``: the best of ``runs`` processes of each command (which
+    prints "key ns" lines), the commands run in turns so that each sees the same (shared,
+    noisy) machine."""
+    best = {name: {} for name in commands}
+    for _ in range(runs):
+        for name, command in commands.items():
+            output = subprocess.run(command, check=True, capture_output=True, text=True,
+                                    timeout=1200).stdout
+            for line in output.splitlines():
+                key, value = line.split()[0], float(line.split()[1]) * 1e-9
+                best[name][key] = min(best[name].get(key, value), value)
     return best
 
 
@@ -123,34 +134,41 @@ def timed_calls(manifest: dict, state: tuple, first: int, functions) -> str:
     return "\n".join(lines) + "\n"
 
 
-def time_generated_tree(folder: Path, state: tuple, first: int, functions, iterations: int,
-                        batch: int) -> dict:
-    """Seconds per call (``f``) and per state of a blocked call (``f_blocked``) of the
-    generated C functions, called from C."""
+def generated_tree_command(folder: Path, state: tuple, first: int, functions,
+                           iterations: int, batch: int, work: Path) -> list:
+    """Compile the C timer (into ``work``) of the generated functions of ``folder`` and
+    return its command line."""
     manifest = read_manifest(folder)
     name = manifest["robot"]
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
         raise SymdynError("no C compiler (set CC)")
     header = folder / f"{name}_dynamics.h"
-    has_blocked = f"{name}_tau_blocked" in header.read_text() or any(
-        f"{name}_{f}_blocked" in header.read_text() for f in functions)
+    declared = header.read_text()
+    text = timed_calls(manifest, state, first, functions)
+    text = "\n".join(line for line in text.splitlines()       # calls without blocked entries
+                     if not line.startswith("TIME_BLOCKED")
+                     or line.split(", ", 1)[1].split("(")[0] in declared) + "\n"
+    calls = Path(work) / "calls.h"
+    calls.write_text(text)
+    program = Path(work) / "tree_c_timer"
+    command = [compiler, "-O3", "-std=c99", f'-DROBOT_HEADER="{header.name}"',
+               f'-DTIMED_CALLS="{calls}"', f"-DBATCH={batch}", "-I", str(folder), str(C_TIMER),
+               str(folder / f"{name}_dynamics.c"), "-lm", "-o", str(program)]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
+    if result.returncode != 0:
+        raise SymdynError("compiling the C timer failed:\n" + result.stderr[-2000:])
+    return [str(program), str(iterations)]
+
+
+def time_generated_tree(folder: Path, state: tuple, first: int, functions, iterations: int,
+                        batch: int) -> dict:
+    """Seconds per call (``f``) and per state of a blocked call (``f_blocked``) of the
+    generated C functions, called from C; best of three processes."""
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
-        calls = Path(work) / "calls.h"
-        text = timed_calls(manifest, state, first, functions)
-        if not has_blocked:
-            text = "\n".join(line for line in text.splitlines()
-                             if not line.startswith("TIME_BLOCKED")) + "\n"
-        calls.write_text(text)
-        program = Path(work) / "tree_c_timer"
-        command = [compiler, "-O3", "-std=c99", f'-DROBOT_HEADER="{header.name}"',
-                   f'-DTIMED_CALLS="{calls}"', f"-DBATCH={batch}", "-I", str(folder),
-                   str(C_TIMER), str(folder / f"{name}_dynamics.c"), "-lm", "-o",
-                   str(program)]
-        result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
-        if result.returncode != 0:
-            raise SymdynError("compiling the C timer failed:\n" + result.stderr[-2000:])
-        return _best_of_runs([str(program), str(iterations)], 1e-9)
+        command = generated_tree_command(Path(folder), state, first, functions, iterations,
+                                         batch, Path(work))
+        return _best_of_runs({"symdyn": command})["symdyn"]
 
 
 def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bool = False,
@@ -184,18 +202,22 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
     report = {"urdf": str(urdf), "floating": floating, "nq": model.nq, "nv": model.nv,
               "bodies": model.nbodies - 1, "frames": list(frames), "batch": batch,
               "quick": quick, "machine": machine_description()}
+    if manifest is not None and (manifest.get("nq"), manifest.get("nv")) != (model.nq,
+                                                                             model.nv):
+        raise SymdynError(f"the module's nq, nv = {manifest.get('nq')}, {manifest.get('nv')}"
+                          f" differ from Pinocchio's {model.nq}, {model.nv}")
     start = time.perf_counter()
-    report["pinocchio_cpp"] = time_pinocchio_tree(model, frames, iterations, first)
-    report["pinocchio_seconds"] = time.perf_counter() - start
-    if manifest is not None:
-        if (manifest.get("nq"), manifest.get("nv")) != (model.nq, model.nv):
-            raise SymdynError(f"the module's nq, nv = {manifest.get('nq')}, "
-                              f"{manifest.get('nv')} differ from Pinocchio's {model.nq}, "
-                              f"{model.nv}")
-        report["robot"] = manifest["robot"]
-        functions = tuple(dict.fromkeys(pair[0] for pair in PAIRS))
-        report["symdyn_c"] = time_generated_tree(Path(folder), state_pattern(model), first,
-                                                 functions, iterations, batch)
+    with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
+        commands = {"pinocchio_cpp": pinocchio_tree_command(model, frames, iterations, first,
+                                                            Path(work))}
+        if manifest is not None:
+            report["robot"] = manifest["robot"]
+            functions = tuple(dict.fromkeys(pair[0] for pair in PAIRS))
+            commands["symdyn_c"] = generated_tree_command(
+                Path(folder), state_pattern(model), first, functions, iterations, batch,
+                Path(work))
+        report.update(_best_of_runs(commands))
+    report["timing_seconds"] = time.perf_counter() - start
     report["rows"] = _rows(report)
     return report
 
@@ -255,6 +277,6 @@ def tree_report_json(report: dict) -> str:
     return json.dumps(report, indent=1, sort_keys=True)
 
 
-__all__ = ["PAIRS", "format_tree_report", "pinocchio_tree_model", "run_tree_benchmark",
-           "state_pattern", "timed_calls", "time_generated_tree", "time_pinocchio_tree",
-           "tree_report_json"]
+__all__ = ["PAIRS", "format_tree_report", "generated_tree_command", "pinocchio_tree_command",
+           "pinocchio_tree_model", "run_tree_benchmark", "state_pattern", "timed_calls",
+           "time_generated_tree", "time_pinocchio_tree", "tree_report_json"]
