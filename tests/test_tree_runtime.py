@@ -502,3 +502,21 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder)
         v, a = rng.standard_normal((2, 9))
         assert worst(dynamics.tau(q, v, a), pin.rnea(model, data, q, v, a)) < 1e-12
         assert worst(dynamics.com(q), pin.centerOfMass(model, data, q)) < 1e-14
+
+
+def test_evaluate_slot_of_a_tree_is_the_emitted_module(tiny_folder):
+    """eval's tree slot (the numeric reference) against the generated C (the programs)."""
+    from symdyn.cli.evaluate import evaluate_tree
+    from symdyn.runtime import load
+    dynamics = load(tiny_folder, backend="c")
+    q, v = tumbling_state(10, 9)
+    a = np.linspace(-1, 1, 9)
+    scaled = q.copy()
+    scaled[3:7] *= 2.0                                   # normalised by the slot
+    result = evaluate_tree(tiny_tree(), "lagrange", scaled, v, a, {})
+    assert worst(result["M"], dynamics.M(q)) < 1e-13
+    assert worst(result["h"], dynamics.h(q, v)) < 1e-12
+    assert worst(result["g"], dynamics.g(q)) < 1e-12
+    assert worst(result["tau"], dynamics.tau(q, v, a)) < 1e-12
+    assert worst(result["fd"], a) < 1e-12
+    assert worst(result["com"], dynamics.com(q)) < 1e-14

@@ -9,7 +9,10 @@ import numpy as np
 from .. import registry
 from ..errors import SymdynError
 from ..numeric.equations import numeric_equations
+from ..numeric import tree as tree_reference
 from ..numeric.rnea import rnea
+from ..numeric.tree_robot import tree_model
+from ..runtime.configuration import normalize
 from ..symbolic.derivation import derive as derive_equations
 from .common import (load_model, main, method_option, parse_parameters, parse_vector,
                      robot_options)
@@ -30,7 +33,22 @@ def evaluate_manipulator(robot, method, q, dq, ddq, parameters) -> dict:
             "tau_rnea": rnea(robot, q, dq, ddq, parameters or None)}
 
 
+def evaluate_tree(tree, method, q, v, a, parameters) -> dict:
+    """M, h, g, tau (RNEA), the forward dynamics of that tau (the articulated-body
+    algorithm: it gives ``a`` back) and the centre of mass of a tree at one state, from the
+    numeric reference (:mod:`symdyn.numeric.tree`; a floating base's quaternion
+    normalised first).  ``method`` is not used: a tree's functions are programs."""
+    model = tree_model(tree.substitute(parameters) if parameters else tree)
+    q = normalize(q, model.floating)
+    tau = tree_reference.rnea(model, q, v, a)
+    return {"M": tree_reference.crba(model, q), "h": tree_reference.nonlinear_effects(model, q, v),
+            "g": tree_reference.gravity(model, q), "tau": tau,
+            "fd": tree_reference.aba(model, q, v, tau),
+            "com": tree_reference.center_of_mass(model, q)}
+
+
 registry.register("manipulator", evaluate=evaluate_manipulator)
+registry.register("tree", evaluate=evaluate_tree)
 
 
 @main.command("eval")
@@ -43,12 +61,14 @@ registry.register("manipulator", evaluate=evaluate_manipulator)
 @method_option
 @click.option("--json", "as_json", is_flag=True)
 def evaluate(robot, q_text, dq_text, ddq_text, params_text, method, as_json):
-    """Evaluate M, C, g and tau of ROBOT at one state (and the numeric RNEA's tau)."""
+    """Evaluate M, C, g and tau of ROBOT at one state (and the numeric RNEA's tau); a
+    tree's M, h, g, tau, fd and centre of mass (q: nq entries, a floating base's position
+    and quaternion x y z w first; dq, ddq: nv)."""
     model = load_model(robot)
     evaluate_model = registry.slot(model, "evaluate", "'eval'")
-    n = model.dof
-    q, dq, ddq = (parse_vector(q_text, n, "--q"), parse_vector(dq_text, n, "--dq"),
-                  parse_vector(ddq_text, n, "--ddq"))
+    nq, nv = getattr(model, "nq", model.dof), getattr(model, "nv", model.dof)   # a tree's
+    q, dq, ddq = (parse_vector(q_text, nq, "--q"), parse_vector(dq_text, nv, "--dq"),
+                  parse_vector(ddq_text, nv, "--ddq"))
     parameters = parse_parameters(params_text, model)
     result = evaluate_model(model, method, q, dq, ddq, parameters)
     broken = [key for key, value in result.items() if not np.all(np.isfinite(value))]
@@ -60,7 +80,8 @@ def evaluate(robot, q_text, dq_text, ddq_text, params_text, method, as_json):
                                "ddq": ddq.tolist(),
                                **{k: v.tolist() for k, v in result.items()}}, indent=1))
         return
-    for key in ("M", "C", "g", "tau", "tau_rnea"):
-        click.echo(_format_matrix(key, result[key]))
-    difference = np.abs(result["tau"] - result["tau_rnea"]).max()
-    click.echo(f"max |tau - tau_rnea| = {difference:.3e}")
+    for key, value in result.items():
+        click.echo(_format_matrix(key, value))
+    if "tau_rnea" in result:
+        difference = np.abs(result["tau"] - result["tau_rnea"]).max()
+        click.echo(f"max |tau - tau_rnea| = {difference:.3e}")
