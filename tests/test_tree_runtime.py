@@ -393,7 +393,7 @@ def test_simulating_the_generated_tree_keeps_energy_momentum_and_the_quaternion(
     options = dict(q0_text=None, dq0_text=",".join(map(str, v)), tau_text="0", backend="c",
                    t_end=0.05, dt=1e-3, method="rk4", controller="none", animate=None,
                    output=None, plot_path=None)
-    simulate_tree_model(tiny_tree(), tiny_folder, options)
+    simulate_tree_model(tiny_tree(), "tiny", options)     # emitted from the tree itself
     printed = capsys.readouterr().out
     assert "tiny: 50 rk4 steps" in printed and "floating base" in printed
     assert "quaternion norm" in printed and "angular momentum about the centre of mass" in printed
@@ -487,8 +487,8 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder)
     assert report["frames"] == ["foot", "hand"] and (report["nq"], report["nv"]) == (10, 9)
     for row in report["rows"]:
         assert row["ratio"] > 0 and row["blocked_ratio"] > 0, row
-    assert set(report["stages_seconds"]) == {"derive", "emit C", "compile and load",
-                                             "total (robot file to first call)"}
+    assert set(report["stages_seconds"]) == {"derive", "emit c", "compile and load",
+                                             "first call", "total (robot file to first call)"}
     assert "computeJointJacobians + getFrameJacobian (LOCAL)" in text
     with pytest.raises(SymdynError, match="compares with Pinocchio's model of its URDF"):
         bench_tree(tiny_tree(), "tiny", 16, True)

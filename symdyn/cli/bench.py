@@ -13,12 +13,9 @@ from ..bench import (format_report, format_symbolic_report, report_json, run_ben
                      run_symbolic_benchmark)
 from ..bench.latency import SCALING_DOFS, format_latency_report, run_latency_benchmark
 from ..bench.tree import format_tree_report, run_tree_benchmark
-from ..codegen.emission import emit
 from ..programs.tree_kinematics import leaf_frames
-from ..runtime import load
 from ..runtime.configuration import neutral
-from ..symbolic.derivation import derive
-from .common import Count, load_model, main, parse_numbers, robot_options
+from .common import Count, emit_and_load, load_model, main, parse_numbers, robot_options
 
 
 def bench_manipulator(robot, name, batch, quick) -> tuple:
@@ -31,27 +28,6 @@ def bench_manipulator(robot, name, batch, quick) -> tuple:
     return report, format_report(report)
 
 
-def emit_tree(tree, folder: Path) -> tuple:
-    """Derive, emit (C) and load a tree into ``folder``, each stage timed: ``(generated
-    folder or None, stages {stage: seconds}, why the generated side is missing or None)``."""
-    stages = {}
-    start = time.perf_counter()
-    try:
-        equations = derive(tree)
-    except SymdynError as error:
-        return None, stages, str(error)
-    stages["derive"] = time.perf_counter() - start
-    start = time.perf_counter()
-    emit(equations, "c", folder)
-    stages["emit C"] = time.perf_counter() - start
-    start = time.perf_counter()
-    dynamics = load(folder / tree.name, backend="c")
-    stages["compile and load"] = time.perf_counter() - start
-    dynamics.M(neutral(tree.dof, tree.floating))
-    stages["total (robot file to first call)"] = sum(stages.values())
-    return folder / tree.name, stages, None
-
-
 def bench_tree(tree, name, batch, quick) -> tuple:
     """``(report, text)``: the tree's generated C called from C beside Pinocchio's C++ on
     the same URDF (:mod:`symdyn.bench.tree`), after the stages from robot file to first
@@ -60,17 +36,16 @@ def bench_tree(tree, name, batch, quick) -> tuple:
         raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
                           f"{tree.name} comes from {tree.source}")
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
-        folder, stages, missing = emit_tree(tree, Path(work))
-        frames = None if folder is not None else leaf_frames(tree)
-        report = run_tree_benchmark(tree.source, tree.floating, folder, frames, quick,
-                                    min(batch, 1024))
+        dynamics, stages = emit_and_load(tree, Path(work))
+        start = time.perf_counter()
+        dynamics.M(neutral(tree.dof, tree.floating))
+        stages["first call"] = time.perf_counter() - start
+        stages["total (robot file to first call)"] = sum(stages.values())
+        report = run_tree_benchmark(tree.source, tree.floating, Path(work) / tree.name,
+                                    leaf_frames(tree), quick, min(batch, 1024))
     report["stages_seconds"] = stages
-    text = format_tree_report(report)
-    if stages:
-        text += "\nrobot file to first call (s): " + ", ".join(
-            f"{stage} {seconds:.2f}" for stage, seconds in stages.items())
-    if missing:
-        text += f"\nthe generated side is missing: {missing}"
+    text = format_tree_report(report) + "\nrobot file to first call (s): " + ", ".join(
+        f"{stage} {seconds:.2f}" for stage, seconds in stages.items())
     return report, text
 
 

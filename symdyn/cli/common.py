@@ -14,8 +14,10 @@ import math
 import os
 import re
 import sys
+import time
 import traceback
 import warnings
+from pathlib import Path
 
 import click
 import numpy as np
@@ -258,6 +260,26 @@ def load_model(name):
     options = context.meta.get(_ROBOT_OPTIONS, {}) if context is not None else {}
     return load_robot(name, strict=bool(options.get("strict")), base=options.get("base"),
                       tip=options.get("tip"), locked=parse_locks(options.get("lock")))
+
+
+def emit_and_load(model, folder, backend: str = "c") -> tuple:
+    """Derive and emit ``model`` (as the command read it, options included) into
+    ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
+    compile-and-load timed."""
+    from ..codegen.emission import emit
+    from ..runtime import load
+    from ..symbolic.derivation import derive
+    stages = {}
+    start = time.perf_counter()
+    equations = derive(model)
+    stages["derive"] = time.perf_counter() - start
+    start = time.perf_counter()
+    emit(equations, backend, folder)
+    stages[f"emit {backend}"] = time.perf_counter() - start
+    start = time.perf_counter()
+    dynamics = load(Path(folder) / model.name, backend=backend)
+    stages["compile and load"] = time.perf_counter() - start
+    return dynamics, stages
 
 
 def parse_numbers(text, option: str, counts) -> list:

@@ -3,6 +3,7 @@ quadrotor flying an altitude and yaw step under LQR (each kind's scenario)."""
 from __future__ import annotations
 
 import shutil
+import tempfile
 from pathlib import Path
 
 import click
@@ -17,8 +18,8 @@ from ..sim import step_scenario
 from ..sim.simulation import step_count
 from ..sim.tree import TREE_METHODS, momentum, simulate_tree
 from ..view import Motion, model_of, scene_of, write_animation
-from .common import (FINITE, POSITIVE, load_model, main, output_file, parse_numbers,
-                     parse_parameters, parse_vector, robot_options)
+from .common import (FINITE, POSITIVE, emit_and_load, load_model, main, output_file,
+                     parse_numbers, parse_parameters, parse_vector, robot_options)
 from .plots import plot_flight, plot_trajectory, require_matplotlib
 
 #: Most steps of one ``symdyn simulate`` run (t / dt): a step of the Python loop with the
@@ -134,9 +135,14 @@ def simulate_tree_model(robot, name, options) -> None:
     if options["controller"] != "none":
         raise SymdynError("--controller ctc is not supported for trees yet")
     _checked_steps(t_end, dt)
-    dynamics = load(name, backend=backend)
-    trajectory = simulate_tree(dynamics, q0, dq0, torque, t_end, dt, method,
-                               show_progress=True)
+    with tempfile.TemporaryDirectory(prefix="symdyn-simulate-") as work:
+        # emitted from the tree as read (--floating and the other options), not by name
+        dynamics, _ = emit_and_load(robot, work, backend)
+        trajectory = simulate_tree(dynamics, q0, dq0, torque, t_end, dt, method,
+                                   show_progress=True)
+        if floating and not np.any(torque):
+            momenta = [momentum(dynamics, trajectory.q[k], trajectory.dq[k])[1]
+                       for k in (0, -1)]
     residual = float(np.abs(trajectory.energy_residual).max())
     click.echo(f"{robot.name}: {len(trajectory.t) - 1} {method} steps of {dt:g} s "
                f"({backend} backend, nq = {robot.nq}, nv = {robot.nv}"
@@ -148,8 +154,7 @@ def simulate_tree_model(robot, name, options) -> None:
         norms = np.linalg.norm(trajectory.q[:, 3:7], axis=1)
         click.echo(f"quaternion norm: max |1 - |quat|| = {np.abs(norms - 1).max():.1e}")
         if not np.any(torque):
-            first = momentum(dynamics, trajectory.q[0], trajectory.dq[0])[1]
-            last = momentum(dynamics, trajectory.q[-1], trajectory.dq[-1])[1]
+            first, last = momenta
             click.echo(f"angular momentum about the centre of mass: {np.linalg.norm(first):.6g}"
                        f" N m s, drift {np.linalg.norm(last - first):.3e}")
     _write_outputs(trajectory, options, plot_trajectory,
