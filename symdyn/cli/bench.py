@@ -1,6 +1,10 @@
 """``symdyn bench``: derivation and generated code against the numeric RNEA and Pinocchio."""
 from __future__ import annotations
 
+import tempfile
+import time
+from pathlib import Path
+
 import click
 
 from .. import registry
@@ -8,7 +12,10 @@ from ..errors import SymdynError
 from ..bench import (format_report, format_symbolic_report, report_json, run_benchmark,
                      run_symbolic_benchmark)
 from ..bench.latency import SCALING_DOFS, format_latency_report, run_latency_benchmark
-from .common import Count, load_model, main, parse_numbers, robot_options
+from ..bench.tree import format_tree_report, run_tree_benchmark
+from ..programs.tree_kinematics import leaf_frames
+from ..runtime.configuration import neutral
+from .common import Count, emit_and_load, load_model, main, parse_numbers, robot_options
 
 
 def bench_manipulator(robot, name, batch, quick) -> tuple:
@@ -21,7 +28,29 @@ def bench_manipulator(robot, name, batch, quick) -> tuple:
     return report, format_report(report)
 
 
+def bench_tree(tree, name, batch, quick) -> tuple:
+    """``(report, text)``: the tree's generated C called from C beside Pinocchio's C++ on
+    the same URDF (:mod:`symdyn.bench.tree`), after the stages from robot file to first
+    call."""
+    if not str(tree.source).lower().endswith(".urdf"):
+        raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
+                          f"{tree.name} comes from {tree.source}")
+    with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
+        dynamics, stages = emit_and_load(tree, Path(work))
+        start = time.perf_counter()
+        dynamics.M(neutral(tree.dof, tree.floating))
+        stages["first call"] = time.perf_counter() - start
+        stages["total (robot file to first call)"] = sum(stages.values())
+        report = run_tree_benchmark(tree.source, tree.floating, Path(work) / tree.name,
+                                    leaf_frames(tree), quick, min(batch, 1024))
+    report["stages_seconds"] = stages
+    text = format_tree_report(report) + "\nrobot file to first call (s): " + ", ".join(
+        f"{stage} {seconds:.2f}" for stage, seconds in stages.items())
+    return report, text
+
+
 registry.register("manipulator", bench=bench_manipulator)
+registry.register("tree", bench=bench_tree)
 
 
 @main.command()
