@@ -11,7 +11,7 @@ from ..errors import SymdynError
 from ..numeric.equations import numeric_equations
 from ..numeric import tree as tree_reference
 from ..numeric.rnea import rnea
-from ..numeric.tree_robot import tree_model
+from ..numeric.tree import tree_model_of
 from ..runtime.configuration import normalize
 from ..symbolic.derivation import derive as derive_equations
 from .common import (load_model, main, method_option, parse_parameters, parse_vector,
@@ -38,7 +38,7 @@ def evaluate_tree(tree, method, q, v, a, parameters) -> dict:
     algorithm: it gives ``a`` back) and the centre of mass of a tree at one state, from the
     numeric reference (:mod:`symdyn.numeric.tree`; a floating base's quaternion
     normalised first).  ``method`` is not used: a tree's functions are programs."""
-    model = tree_model(tree.substitute(parameters) if parameters else tree)
+    model = tree_model_of(tree.substitute(parameters) if parameters else tree)
     q = normalize(q, model.floating)
     tau = tree_reference.rnea(model, q, v, a)
     return {"M": tree_reference.crba(model, q), "h": tree_reference.nonlinear_effects(model, q, v),
