@@ -17,8 +17,11 @@ install: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/python examples/demo.py puma560
 
+# on every core (pytest-xdist, in the test extra): each test file runs whole on one worker
+# (its derivations and loaded modules are made once), the heaviest files first
+# (tests/conftest.py); the workers share the compile cache on disk
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 # ruff with the small rule set of pyproject.toml ([tool.ruff.lint]: real defects, no style)
 lint: $(STAMP)

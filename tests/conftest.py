@@ -28,6 +28,22 @@ def _test_cache() -> str:
 os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 
 
+#: The files that take longest on a cold cache (a C++ or LaTeX compile, a browser, the URDF
+#: regression suite, the framework backends), run first: ``make test`` runs the suite on
+#: every core with each file whole on one worker (``-n auto --dist loadfile``), and a long
+#: file started last would leave the other workers idle at the end.
+HEAVY_FIRST = ("test_benchmark.py", "test_urdf_regression.py", "test_view_browser.py",
+               "test_trajopt_examples.py", "test_casadi_backend.py", "test_jax_backend.py",
+               "test_latex.py", "test_derivations.py", "test_backends.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The files of :data:`HEAVY_FIRST` first, in that order; the others after them as
+    collected (a stable sort: the tests of a file keep their order)."""
+    rank = {name: index for index, name in enumerate(HEAVY_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+
+
 def pytest_addoption(parser):
     parser.addoption("--update-generated", action="store_true", default=False,
                      help="rewrite generated/ instead of failing when it is out of date")

@@ -1,13 +1,34 @@
 """The benchmark runs end to end (quick mode) so that it cannot rot; no times asserted."""
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from symdyn.cli import main
 
 
-def test_bench_quick_json():
-    result = CliRunner().invoke(main, ["bench", "scara", "--quick", "--json", "--batch", "20"])
+@pytest.fixture(scope="module")
+def quick_scara():
+    """``symdyn bench scara --quick --json --batch 20`` run once: the CLI's result and the
+    report :func:`run_benchmark` returned (each run derives, emits, compiles and times scara
+    again, so the table test formats this run's report instead of making another)."""
+    import symdyn.cli.bench as command
+    real, reports = command.run_benchmark, []
+
+    def recorded(*arguments, **options):
+        reports.append(real(*arguments, **options))
+        return reports[-1]
+    command.run_benchmark = recorded
+    try:
+        result = CliRunner().invoke(main, ["bench", "scara", "--quick", "--json", "--batch",
+                                           "20"])
+    finally:
+        command.run_benchmark = real
+    return result, reports
+
+
+def test_bench_quick_json(quick_scara):
+    result, _ = quick_scara
     assert result.exit_code == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["robot"] == "scara"
@@ -34,16 +55,27 @@ def test_bench_quick_json():
     assert report["derivation_seconds"]["derivatives: programs and common subexpressions"] > 0
 
 
-def test_bench_quick_table():
+def test_bench_quick_table(quick_scara, monkeypatch):
+    """The table of ``symdyn bench scara --quick``: the CLI as it is, with the benchmark
+    itself answered by the JSON test's run (the same robot and quick mode)."""
+    import symdyn.cli.bench as command
+    _, reports = quick_scara
+    assert len(reports) == 1 and reports[0]["quick"]
+    asked = []
+
+    def answered(robot, batch, quick):
+        asked.append((robot.name, quick))
+        return reports[0]
+    monkeypatch.setattr(command, "run_benchmark", answered)
     result = CliRunner().invoke(main, ["bench", "scara", "--quick"])
     assert result.exit_code == 0, result.stderr
+    assert asked == [("scara", True)]
     assert "ns/state" in result.output and "tau" in result.output
 
 
 def test_pinocchio_model_file_round_trip():
     """The model file the C++ timer reads holds the same joints, inertias and armature."""
     import numpy as np
-    import pytest
     pinocchio = pytest.importorskip("pinocchio")
     import symdyn
     from symdyn.numeric.pinocchio_model import pinocchio_model

@@ -18,6 +18,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..runtime.compiler import cache_root, compiler_identity
@@ -93,6 +94,32 @@ def build_timer() -> Path:
     if executable.exists():
         return executable
     folder.mkdir(parents=True, exist_ok=True)
+    with _locked(folder / ".lock"):            # one build: another process waits, then finds it
+        if not executable.exists():
+            _compile(compiler, include, link, folder, executable)
+    return executable
+
+
+@contextmanager
+def _locked(path: Path):
+    """An exclusive lock on ``path`` (``flock``; none where ``fcntl`` is missing): two
+    processes that need the timer at once (``symdyn bench`` twice, the test suite's
+    workers) build it once."""
+    try:
+        import fcntl
+    except ImportError:                             # not POSIX: two builds, one wins
+        yield
+        return
+    with open(path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _compile(compiler: str, include: list, link: list, folder: Path, executable: Path):
+    """Compile the timer into a temporary file of ``folder``, renamed to ``executable``."""
     handle, temporary = tempfile.mkstemp(dir=folder, prefix=".pinocchio_timer-")
     os.close(handle)
     command = [compiler, *FLAGS, *DEFINES, *include, str(TIMER), *link, "-o", temporary]
@@ -102,7 +129,6 @@ def build_timer() -> Path:
         os.unlink(temporary)
         raise RuntimeError("building the Pinocchio C++ timer failed:\n" + result.stderr)
     os.replace(temporary, executable)
-    return executable
 
 
 def time_pinocchio_cpp(model, iterations: int) -> dict:
