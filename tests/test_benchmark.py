@@ -136,3 +136,32 @@ def test_latency_bench_reports_every_stage_and_growth_exponents():
     assert [row["dof"] for row in table["rows"]] == [2, 3]
     assert table["exponents"]["operations"] > 0
     assert abs(growth_exponent([2, 4, 8], [3.0, 12.0, 48.0]) - 2.0) < 1e-12
+
+
+def test_the_timer_needed_twice_at_once_is_compiled_once(tmp_path, monkeypatch):
+    """Two processes that need the C++ timer together (the suite's workers, two ``symdyn
+    bench``) used to compile it twice (minutes each): one compiles, the other waits on the
+    lock and finds it built."""
+    import threading
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    from symdyn.bench import pinocchio_timer
+    reason = pinocchio_timer.unavailable_reason()
+    if reason is not None:
+        pytest.skip(reason)
+    monkeypatch.setenv("SYMDYN_CACHE_DIR", str(tmp_path))
+    calls, both_asked = [], threading.Barrier(2)
+
+    def compile_slowly(compiler, include, link, folder, executable):
+        calls.append(executable)
+        time.sleep(0.5)                          # the other caller arrives meanwhile
+        executable.write_text("#!/bin/sh\n")
+    monkeypatch.setattr(pinocchio_timer, "_compile", compile_slowly)
+
+    def build(_):
+        both_asked.wait()
+        return pinocchio_timer.build_timer()
+    with ThreadPoolExecutor(2) as pool:
+        paths = list(pool.map(build, range(2)))
+    assert len(calls) == 1 and paths == [calls[0], calls[0]]
