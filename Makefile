@@ -21,7 +21,7 @@ demo: $(STAMP)
 # (its derivations and loaded modules are made once), the heaviest files first
 # (tests/conftest.py); the workers share the compile cache on disk
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n auto --dist loadfile
+	$(BIN)/python -m pytest -q -n auto --dist loadfile --no-loadscope-reorder
 
 # ruff with the small rule set of pyproject.toml ([tool.ruff.lint]: real defects, no style)
 lint: $(STAMP)
