@@ -28,13 +28,17 @@ def _test_cache() -> str:
 os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 
 
-#: The files that take longest on a cold cache (a C++ or LaTeX compile, a browser, the URDF
-#: regression suite, the framework backends), run first: ``make test`` runs the suite on
-#: every core with each file whole on one worker (``-n auto --dist loadfile``), and a long
-#: file started last would leave the other workers idle at the end.
-HEAVY_FIRST = ("test_benchmark.py", "test_urdf_regression.py", "test_view_browser.py",
-               "test_trajopt_examples.py", "test_casadi_backend.py", "test_jax_backend.py",
-               "test_latex.py", "test_derivations.py", "test_backends.py")
+#: The files that take longest on a cold cache, longest first (CPU seconds of a cold run,
+#: 2026-12: the Pinocchio C++ timer's build 147, URDF readers with their derivations and
+#: compiles 115, every bundled module compiled 95, identification 91, the URDF regression
+#: suite 61, derivations 55, LaTeX 48, simulation 39, the compile cache's fuzzing 37,
+#: programs 33; the rest below 25 each).  ``make test`` runs the suite on every core with
+#: each file whole on one worker (``-n auto --dist loadfile --no-loadscope-reorder``), and a
+#: long file started last would leave the other workers idle at the end.
+HEAVY_FIRST = ("test_benchmark.py", "test_urdf.py", "test_backends.py",
+               "test_identification.py", "test_urdf_regression.py", "test_derivations.py",
+               "test_latex.py", "test_simulation.py", "test_fuzz_folders.py",
+               "test_programs.py")
 
 
 def pytest_collection_modifyitems(session, config, items):

@@ -211,11 +211,12 @@ def test_panda_fingers_locked_against_pinocchio(tmp_path):
     assert robot.dof == 7 and "panda_leftfinger" in robot.frame_names
     assert robot.links[-1].mass == sympy.Rational(747761, 500000)     # link7 + hand + fingers
     model = pinocchio_model(PANDA, FINGERS)
-    symdyn.emit(eom, "all", tmp_path)
-    sources = {"derivation": derivation_functions(eom), "rnea": rnea_functions(robot)}
-    for backend in ("c", "numba"):
-        sources[backend] = emitted_functions(symdyn.runtime.load(tmp_path / robot.name,
-                                                                 backend=backend))
+    symdyn.emit(eom, "c", tmp_path)
+    # the C module only: a numba compile of this 7-joint module (about 25 CPU seconds)
+    # adds no case, the numba printer of URDF robots being checked against Pinocchio on
+    # ur5_urdf and the hostile URDF below, and this emission's expressions through its C
+    sources = {"derivation": derivation_functions(eom), "rnea": rnea_functions(robot),
+               "c": emitted_functions(symdyn.runtime.load(tmp_path / robot.name))}
     assert_within(worst_errors(robot, model, "panda_hand", sources), 1e-12)
     np.testing.assert_allclose([float(link.viscous) for link in robot.links], model.damping)
 
