@@ -18,6 +18,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..runtime.compiler import cache_root, compiler_identity
@@ -98,6 +99,33 @@ def build_timer(source: Path = TIMER, libraries=("pinocchio_default",)) -> Path:
     if executable.exists():
         return executable
     folder.mkdir(parents=True, exist_ok=True)
+    with _locked(folder / ".lock"):            # one build: another process waits, then finds it
+        if not executable.exists():
+            _compile(compiler, include, link, folder, executable, source)
+    return executable
+
+
+@contextmanager
+def _locked(path: Path):
+    """An exclusive lock on ``path`` (``flock``; none where ``fcntl`` is missing): two
+    processes that need the timer at once (``symdyn bench`` twice, the test suite's
+    workers) build it once."""
+    try:
+        import fcntl
+    except ImportError:                             # not POSIX: two builds, one wins
+        yield
+        return
+    with open(path, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _compile(compiler: str, include: list, link: list, folder: Path, executable: Path,
+             source: Path):
+    """Compile the timer into a temporary file of ``folder``, renamed to ``executable``."""
     handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{source.stem}-")
     os.close(handle)
     command = [compiler, *FLAGS, *DEFINES, "-Wno-deprecated-declarations", *include,
@@ -108,7 +136,6 @@ def build_timer(source: Path = TIMER, libraries=("pinocchio_default",)) -> Path:
         os.unlink(temporary)
         raise RuntimeError("building the Pinocchio C++ timer failed:\n" + result.stderr)
     os.replace(temporary, executable)
-    return executable
 
 
 def time_pinocchio_cpp(model, iterations: int) -> dict:
