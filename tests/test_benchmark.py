@@ -153,7 +153,7 @@ def test_the_timer_needed_twice_at_once_is_compiled_once(tmp_path, monkeypatch):
     monkeypatch.setenv("SYMDYN_CACHE_DIR", str(tmp_path))
     calls, both_asked = [], threading.Barrier(2)
 
-    def compile_slowly(compiler, include, link, folder, executable):
+    def compile_slowly(compiler, include, link, folder, executable, source):
         calls.append(executable)
         time.sleep(0.5)                          # the other caller arrives meanwhile
         executable.write_text("#!/bin/sh\n")
