@@ -217,8 +217,8 @@ def _remember(context, parameter, value):
 
 
 def robot_options(function):
-    """``--tip``, ``--base``, ``--lock NAME=VALUE``, ``--floating``, ``--planar`` (URDF
-    files) and ``--strict``: how :func:`load_model` reads the command's robot."""
+    """``--tip``, ``--base``, ``--lock NAME=VALUE``, ``--floating``, ``--planar``,
+    ``--rotors FILE`` (URDF files) and ``--strict``: how :func:`load_model` reads the command's robot."""
     options = [
         click.option("--strict", is_flag=True, expose_value=False, callback=_remember,
                      help="Refuse inertias that break the triangle inequality."),
@@ -233,6 +233,9 @@ def robot_options(function):
                      help="URDF: a free-flying base (the root link): a tree."),
         click.option("--planar", is_flag=True, expose_value=False, callback=_remember,
                      help="URDF: a planar base (x, y, yaw; wheeled robots): a tree."),
+        click.option("--rotors", "rotors", metavar="FILE", expose_value=False,
+                     callback=_remember,
+                     help="URDF: a rotor file (aerial manipulators; with --floating)."),
     ]
     for option in options:
         function = option(function)
@@ -266,7 +269,7 @@ def load_model(name):
     return load_robot(name, strict=bool(options.get("strict")), base=options.get("base"),
                       tip=options.get("tip"), locked=parse_locks(options.get("lock")),
                       floating=bool(options.get("floating")),
-                      planar=bool(options.get("planar")))
+                      planar=bool(options.get("planar")), rotors=options.get("rotors"))
 
 
 def emit_and_load(model, folder, backend: str = "c") -> tuple:

@@ -20,7 +20,12 @@ function           inputs       output
 ``drift_world``    q, v         the same in world-aligned axes
 ``com``            q            (3,) centre of mass, world
 ``com_jacobian``   q            (3, nv)
+``rotor_forces``   q, u         (nv,) sum_i J_i^T w_i of the rotors (only with rotors)
+``fd_rotors``      q, v, tau, u (nv,) M^-1 (tau + rotor_forces - h) (only with rotors)
 =================  ===========  ==========================================================
+
+``u`` are the rotor speeds omega_i (rad/s), one per rotor (:mod:`symdyn.model.rotor`,
+:mod:`symdyn.programs.tree_rotors`); a tree without rotors emits neither function.
 
 The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is derived),
 by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
@@ -41,6 +46,7 @@ from ..programs.program import Program
 from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
+from ..programs.tree_rotors import rotor_forces_program
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
@@ -120,7 +126,10 @@ def tree_functions(equations) -> list[FunctionSpec]:
                                        + solve_program.assignments)),
     ]
     specs += _kinematic_functions(equations, reserved)
-    sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv}
+    if robot.rotors:
+        specs += _rotor_functions(equations, reserved, (mass_program, mass_matrix),
+                                  (bias_program, bias))
+    sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv, "u": len(robot.rotors)}
     return [_sized(spec, sizes) for spec in specs]
 
 
@@ -171,6 +180,33 @@ def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
     return specs
 
 
+def _rotor_functions(equations, reserved, mass, bias) -> list[FunctionSpec]:
+    """``rotor_forces(q, u)`` and ``fd_rotors(q, v, tau, u)`` of a tree with rotors: the
+    rotors' generalised force, and fd with it added to tau (M and h as ``fd``'s)."""
+    robot, nv = equations.robot, equations.robot.nv
+    (mass_program, mass_matrix), (bias_program, bias_forces) = mass, bias
+    reserved = [*reserved, *equations.u]
+    rotor_program, rotor_forces = rotor_forces_program(robot, equations.q, equations.u,
+                                                       Program("wr", reserved))
+    solve_program = Program("wu", reserved)
+    acceleration = ltdl_solve_program(
+        robot, mass_matrix,
+        [t + r - b for t, r, b in zip(equations.tau, rotor_forces, bias_forces)],
+        solve_program)
+    return [
+        FunctionSpec("rotor_forces", ("q", "u"), (nv,), tuple(rotor_forces),
+                     "generalised force of the rotors sum_i J_i^T w_i at rotor speeds u "
+                     "(rad/s; thrust k_f u^2, drag moment -spin k_m u^2 about each axis), "
+                     "(nv,), N / N m", assignments=tuple(rotor_program.assignments)),
+        FunctionSpec("fd_rotors", ("q", "v", "tau", "u"), (nv,), tuple(acceleration),
+                     "forward dynamics a = M^-1 (tau + rotor_forces(q, u) - h), u the rotor "
+                     "speeds (rad/s), (nv,)",
+                     assignments=tuple(mass_program.assignments + bias_program.assignments
+                                       + rotor_program.assignments
+                                       + solve_program.assignments)),
+    ]
+
+
 def tree_manifest(equations) -> dict:
     """What a tree's manifest adds: ``nq``, ``nv``, ``base``, the joints (name, type,
     axis, limits), the frames, the Jacobian frames and how ``fd`` factors M."""
@@ -184,7 +220,16 @@ def tree_manifest(equations) -> dict:
             "frames": list(robot.frame_names),
             "jacobian_frames": list(jacobian_frames(equations)),
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
-            "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)"}
+            "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)",
+            **_rotor_manifest(robot)}
+
+
+def _rotor_manifest(robot) -> dict:
+    """``rotors`` (name, body, spin) where the tree has rotors; nothing otherwise."""
+    if not robot.rotors:
+        return {}
+    return {"rotors": [{"name": rotor.name, "body": robot.body_names[rotor.body],
+                        "spin": rotor.spin} for rotor in robot.rotors]}
 
 
 def mass_matrix_nonzeros(robot) -> list:

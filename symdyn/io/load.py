@@ -12,6 +12,7 @@ from .. import registry
 from ..errors import RobotFileError, bounded_repr
 from ..files import NotRegularFile, open_regular_file
 from .bundled import bundled_robot_names, bundled_robot_path
+from .rotor_file import with_rotor_file
 from .urdf_tree import read_urdf
 from .yaml_loader import YamlLimitError, describe_yaml_error, load_yaml
 
@@ -105,7 +106,7 @@ def load_document(name_or_path) -> tuple[str, dict]:
 
 def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
                tip: str | None = None, locked: dict | None = None, floating: bool = False,
-               planar: bool = False):
+               planar: bool = False, rotors=None):
     """Load a robot from a bundled name (``"puma560"``), a YAML robot file or a URDF file.
 
     Parameters
@@ -126,6 +127,10 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
     planar : bool
         URDF only: the root link moves on a planar base (x, y, yaw; wheeled robots): a
         :class:`~symdyn.model.tree.TreeRobot`.
+    rotors : str or os.PathLike, optional
+        URDF only: a rotor file written beside the URDF (:mod:`symdyn.io.rotor_file`),
+        whose rotors the tree gets (aerial manipulators; needs ``floating``).  A YAML
+        tree file lists its ``rotors`` itself.
 
     Returns
     -------
@@ -145,12 +150,14 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
                              "arm.urdf`) and load the URDF", path=str(name_or_path))
     if suffix in URDF_SUFFIXES:
         label, text = resolve_robot_source(name_or_path)
-        return read_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
-                         floating=floating, planar=planar)
-    if base is not None or tip is not None or locked or floating or planar:
-        raise RobotFileError("base, tip, locked, floating and planar (--base, --tip, --lock, "
-                             "--floating, --planar) apply to URDF files only (a YAML file "
-                             "says base: floating)", path=str(name_or_path))
+        robot = read_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
+                          floating=floating, planar=planar)
+        return robot if rotors is None else with_rotor_file(robot, rotors)
+    if base is not None or tip is not None or locked or floating or planar or rotors:
+        raise RobotFileError("base, tip, locked, floating, planar and rotors (--base, --tip, "
+                             "--lock, --floating, --planar, --rotors) apply to URDF files "
+                             "only (a YAML file says base: floating and lists its rotors)",
+                             path=str(name_or_path))
     label, document = load_document(name_or_path)
     kind = document.get("kind", "manipulator")
     if not isinstance(kind, str) or not registry.has_slot(kind, "read"):

@@ -9,6 +9,9 @@ file with a ``parent`` per link or a floating base::
                                     # (a fixed base, the world, takes only a name)
     frames:                         # optional: link by name (or number; 0/base: the base body)
       - {name: left_foot, link: left_knee, xyz: [0, 0, -0.4]}
+    rotors:                         # optional (aerial manipulators): symdyn.io.rotor_file
+      - {name: front, link: base, xyz: [0.1, 0, 0], axis: [0, 0, 1], spin: 1,
+         thrust_coefficient: 3e-8, drag_coefficient: 7e-10}
     links:
       - name: left_hip              # the joint's name, which ``parent`` refers to
         body: left_thigh            # optional: the body's name (default link<k>)
@@ -31,6 +34,7 @@ parent listed after its child, a floating base without ``base_body``.
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 
 from ..errors import bounded_repr
 from ..model.robot import GENERAL, Robot
@@ -38,6 +42,7 @@ from ..model.tree import BASES, FIXED, FLOATING, RigidBody, TreeRobot
 from .frames_file import read_frames
 from .manipulator_file import read_link, robot_from_document
 from .reader import Reader, numeric_value
+from .rotor_file import read_rotors, rotor_places
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +52,7 @@ MAX_TREE_LINKS = 128
 BASE = "base"
 TREE_KEYS = {"parent", "body"}
 _TOP_KEYS = {"name", "gravity", "links", "kind", "description", "source", "base",
-             "base_body", "frames", "convention"}
+             "base_body", "frames", "convention", "rotors"}
 _BODY_KEYS = {"name", "mass", "com", "inertia"}
 _INERTIA_KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 
@@ -127,6 +132,9 @@ def tree_from_document(document: dict, path: str = "<memory>",
     robot = TreeRobot(name=name, links=tuple(links), parents=parents, base=base,
                       base_body=base_body, gravity=gravity, frames=frames,
                       base_name=base_name, link_names=tuple(body_names), source=path)
+    if "rotors" in document:
+        robot = replace(robot, rotors=read_rotors(reader, document["rotors"], rotor_places(
+            robot, _link_numbers(links))))
     reader.warn_unphysical()
     log.debug("loaded the tree %s: %d links, base %s", name, robot.dof, robot.base)
     return robot
@@ -224,12 +232,18 @@ def _read_parents(reader, links_raw, links) -> tuple:
     return tuple(parents)
 
 
+def _link_numbers(links) -> dict:
+    """{name: number} of the names a file gives bodies by: the links' (joint) names, k
+    for link k, and ``base``, 0."""
+    numbers = {link.name: index + 1 for index, link in enumerate(links) if link.name}
+    numbers[BASE] = 0
+    return numbers
+
+
 def _read_tree_frames(reader, raw, links) -> tuple:
     """``frames``: ``{name, link, xyz, rpy}``, ``link`` a link's name, ``base`` or a
     number (0 the base body, k link k)."""
-    numbers = {link.name: index + 1 for index, link in enumerate(links) if link.name}
-    numbers[BASE] = 0
-    return read_frames(reader, raw, len(links), numbers)
+    return read_frames(reader, raw, len(links), _link_numbers(links))
 
 
 __all__ = ["MAX_TREE_LINKS", "is_tree_document", "robot_or_tree_from_document",

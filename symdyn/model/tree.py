@@ -30,6 +30,13 @@ Named frames
 ------------
 ``frames`` are :class:`~symdyn.model.joints.Frame` values fixed to a body: ``Frame.link``
 is 0 for the base body and k for link k (1-based, as for a manipulator).
+
+Rotors
+------
+``rotors`` (aerial manipulators) are :class:`~symdyn.model.rotor.Rotor` values fixed to a
+body (the same numbering as frames); their speeds are inputs ``u`` of the functions
+``rotor_forces`` and ``fd_rotors`` besides the joint torques.  A tree without rotors is
+exactly what it was before they existed (same expressions, same hash).
 """
 from __future__ import annotations
 
@@ -41,6 +48,7 @@ import sympy
 
 from .exact import exact_numbers
 from .robot import Link, free_parameters
+from .rotor import Rotor
 from .topology import WORLD, Topology
 
 FIXED = "fixed"
@@ -111,6 +119,8 @@ class TreeRobot:
     link_names : tuple of str
         The body name of each link (URDF child link names); the joint names are the
         links' ``name``.
+    rotors : tuple of Rotor
+        Rotors fixed to its bodies (:mod:`symdyn.model.rotor`); empty for most robots.
     source : str
         Where the robot came from; not part of its identity.
     """
@@ -126,6 +136,7 @@ class TreeRobot:
     frames: tuple = ()
     base_name: str = "base"
     link_names: tuple = ()
+    rotors: tuple = ()
     source: str = field(default="<memory>", compare=False)
 
     def __post_init__(self):
@@ -133,6 +144,7 @@ class TreeRobot:
         set_(self, "links", tuple(self.links))
         set_(self, "parents", tuple(int(p) for p in self.parents))
         set_(self, "frames", tuple(self.frames))
+        set_(self, "rotors", tuple(self.rotors))
         set_(self, "gravity", tuple(exact_numbers(g) for g in self.gravity))
         if not self.link_names:
             set_(self, "link_names", tuple(f"link{k + 1}" for k in range(len(self.links))))
@@ -149,6 +161,10 @@ class TreeRobot:
         for frame in self.frames:
             if not 0 <= frame.link <= len(self.links):
                 raise ValueError(f"frame {frame.name!r}: no body {frame.link}")
+        for rotor in self.rotors:
+            if not isinstance(rotor, Rotor) or not 0 <= rotor.body <= len(self.links):
+                raise ValueError(f"rotor {getattr(rotor, 'name', rotor)!r}: not a Rotor on "
+                                 "one of the tree's bodies")
 
     # -- sizes and structure --------------------------------------------------------
     @property
@@ -201,6 +217,8 @@ class TreeRobot:
             values.extend(link.expressions())
         for frame in self.frames:
             values.extend(frame.origin.expressions())
+        for rotor in self.rotors:
+            values.extend(rotor.expressions())
         return tuple(values)
 
     @property
@@ -227,6 +245,8 @@ class TreeRobot:
             digest.update(b"|")
         for frame in self.frames:
             digest.update(f"frame|{frame.name}|{frame.link}|".encode())
+        for rotor in self.rotors:
+            digest.update(f"rotor|{rotor.name}|{rotor.body}|{rotor.spin}|".encode())
         return digest.hexdigest()
 
     def substitute(self, values: Mapping) -> "TreeRobot":
@@ -242,7 +262,8 @@ class TreeRobot:
                        base_body=self.base_body.substitute(sub),
                        links=tuple(link.substitute(sub) for link in self.links),
                        frames=tuple(replace(f, origin=f.origin.substitute(sub))
-                                    for f in self.frames))
+                                    for f in self.frames),
+                       rotors=tuple(rotor.substitute(sub) for rotor in self.rotors))
 
 
-__all__ = ["BASES", "FIXED", "FLOATING", "RigidBody", "TreeRobot", "WORLD"]
+__all__ = ["BASES", "FIXED", "FLOATING", "RigidBody", "Rotor", "TreeRobot", "WORLD"]

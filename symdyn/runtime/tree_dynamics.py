@@ -4,7 +4,8 @@ Inputs in Pinocchio's conventions: ``q`` (nq: base position and unit quaternion 
 for a floating base, then the joints), ``v``, ``a``, ``tau`` (nv: base linear and angular
 velocity in the base frame, then the joints).  One state is ``(nq,)`` / ``(nv,)``, a batch
 ``(N, nq)`` / ``(N, nv)``.  The per-frame functions (``fk``, the Jacobians, the drifts)
-return ``{frame name: array}`` in the manifest's order.
+return ``{frame name: array}`` in the manifest's order.  A tree with rotors also has
+``rotor_forces(q, u)`` and ``fd_rotors(q, v, tau, u)``, ``u`` the rotor speeds (rad/s).
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ class TreeDynamics(Dynamics):
         Configuration size (joints, plus 7 for a floating base).
     """
 
-    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian")
+    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian", "rotor_forces", "fd_rotors")
     RETURNING_PARTS = ()
 
     @property
@@ -77,6 +78,17 @@ class TreeDynamics(Dynamics):
     def drift_world(self, q, v, params=None, *, threads=None) -> dict:
         """The drift in world-aligned axes: {frame: (6,) or (N, 6)}."""
         return self._frames("drift_world", q, v, params=params, threads=threads)
+
+    def rotor_forces(self, q, u, params=None, *, out=None, threads=None):
+        """Generalised force of the rotors at speeds u (rad/s), sum_i J_i^T w_i: (nv,) or
+        (N, nv) (only a tree with rotors has it)."""
+        return self.call("rotor_forces", q, u, params=params, out=out, threads=threads)
+
+    def fd_rotors(self, q, v, tau, u, params=None, *, out=None, threads=None):
+        """Forward dynamics with the rotors at speeds u (rad/s):
+        M^-1 (tau + rotor_forces(q, u) - h), (nv,) or (N, nv)."""
+        return self.call("fd_rotors", q, v, tau, u, params=params, out=out,
+                         threads=threads)
 
     def com(self, q, params=None, *, out=None, threads=None):
         """Centre of mass in the world (m): (3,) or (N, 3)."""

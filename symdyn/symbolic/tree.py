@@ -6,7 +6,8 @@ A tree is not derived in closed form: its functions are built as programs
 is emitted.  :func:`derive_tree` only fixes the input symbols, in Pinocchio's conventions:
 ``q`` (nq: base position and unit quaternion x y z w for a floating base, then the
 joints), ``v``, ``a`` and ``tau`` (nv: base linear and angular velocity in the base frame,
-then the joints) and the robot's free parameters.
+then the joints), the rotor speeds ``u`` of a tree with rotors and the robot's free
+parameters.
 """
 from __future__ import annotations
 
@@ -34,6 +35,9 @@ class TreeEquations:
     jacobian_frames : tuple of str
         The frames whose Jacobians and drifts are emitted (empty: the frames on leaf
         bodies).
+    u : tuple of sympy.Symbol
+        One rotor speed (rad/s) per rotor of the robot (empty without rotors): the input
+        of ``rotor_forces`` and ``fd_rotors``.
     """
 
     robot: object
@@ -44,6 +48,7 @@ class TreeEquations:
     params: tuple
     method: str = "programs"
     jacobian_frames: tuple = ()
+    u: tuple = ()
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -66,8 +71,11 @@ class TreeEquations:
     @property
     def input_symbols(self) -> dict:
         """The symbol vectors generated functions take, by argument name."""
-        return {"q": self.q, "v": self.v, "a": self.a, "tau": self.tau,
-                "params": self.params}
+        symbols = {"q": self.q, "v": self.v, "a": self.a, "tau": self.tau,
+                   "params": self.params}
+        if self.u:
+            symbols["u"] = self.u
+        return symbols
 
 
 def _symbols(stem: str, count: int) -> tuple:
@@ -82,7 +90,8 @@ def derive_tree(robot, method: str = "programs", show_progress: bool = False,
     start = time.perf_counter()
     equations = TreeEquations(robot, _symbols("q", robot.nq), _symbols("v", robot.nv),
                               _symbols("a", robot.nv), _symbols("tau", robot.nv),
-                              tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames))
+                              tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames),
+                              u=_symbols("u", len(robot.rotors)))
     equations.timings["derive"] = time.perf_counter() - start
     return equations
 
