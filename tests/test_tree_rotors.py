@@ -300,3 +300,21 @@ def test_bad_rotor_files_are_one_clear_error(tmp_path, text, key):
 def test_rotors_need_a_urdf_tree(tmp_path):
     with pytest.raises(RobotFileError, match="URDF files only"):
         symdyn.load_robot("crazyflie_x", rotors=tmp_path / "rotors.yaml")
+
+
+def test_rotors_on_a_fixed_chain_say_floating(tmp_path):
+    path = example_robot(AERIAL["borinot_flying_arm_2"])
+    if path is None:
+        pytest.skip("example-robot-data is not installed")
+    with pytest.raises(RobotFileError, match="--floating"):
+        symdyn.load_robot(path, rotors=EXAMPLES / "borinot_flying_arm_2_rotors.yaml")
+
+
+if __name__ == "__main__":          # the worst relative error of each check
+    import sys
+
+    from tree_helpers import WORST
+    status = pytest.main([__file__, "-q"])
+    for what, error in sorted(WORST.items()):
+        print(f"{what:45s} {error:.1e}")
+    sys.exit(status)

@@ -11,7 +11,7 @@
 thrust_coefficient: 1.1e-5
 drag_coefficient: 1.9e-7
 rotors:
-  - {name: rotor1, link: borinot__base_link, xyz: [0.176776695, 0.176776695, 0.05], axis: [0, 0, 1], spin: 1}
-  - {name: rotor2, link: borinot__base_link, xyz: [-0.176776695, 0.176776695, 0.05], axis: [0, 0, 1], spin: -1}
-  - {name: rotor3, link: borinot__base_link, xyz: [-0.176776695, -0.176776695, 0.05], axis: [0, 0, 1], spin: 1}
-  - {name: rotor4, link: borinot__base_link, xyz: [0.176776695, -0.176776695, 0.05], axis: [0, 0, 1], spin: -1}
+  - {name: rotor1, link: borinot__base_link, xyz: ["0.125*sqrt(2)", "0.125*sqrt(2)", 0.05], axis: [0, 0, 1], spin: 1}
+  - {name: rotor2, link: borinot__base_link, xyz: ["-0.125*sqrt(2)", "0.125*sqrt(2)", 0.05], axis: [0, 0, 1], spin: -1}
+  - {name: rotor3, link: borinot__base_link, xyz: ["-0.125*sqrt(2)", "-0.125*sqrt(2)", 0.05], axis: [0, 0, 1], spin: 1}
+  - {name: rotor4, link: borinot__base_link, xyz: ["0.125*sqrt(2)", "-0.125*sqrt(2)", 0.05], axis: [0, 0, 1], spin: -1}

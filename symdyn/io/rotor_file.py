@@ -28,6 +28,7 @@ import yaml
 
 from ..errors import RobotFileError, bounded_repr
 from ..model.rotor import Rotor
+from ..model.tree import TreeRobot
 from .reader import Reader, numeric_value
 from .yaml_loader import YamlLimitError, describe_yaml_error, load_yaml
 
@@ -126,7 +127,7 @@ def with_rotor_file(robot, path):
     """
     label = str(path)
     reader = Reader(label)
-    if getattr(robot, "kind", None) != "tree":
+    if not isinstance(robot, TreeRobot):
         reader.fail("rotors need a tree robot: read the URDF with a floating base "
                     "(--floating, floating=True)", key="rotors")
     if robot.rotors:

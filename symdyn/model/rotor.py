@@ -62,7 +62,10 @@ class Rotor:
         set_(self, "position", tuple(exact_numbers(x) for x in self.position))
         if len(self.axis) != 3:
             raise ValueError(f"rotor {self.name!r}: the axis is a 3-vector")
-        set_(self, "axis", unit_axis(self.axis))
+        axis = tuple(exact_numbers(x) for x in self.axis)
+        if sympy.simplify(sum(x * x for x in axis) - 1) != 0:    # exact unit axes stay
+            axis = unit_axis(axis)                               # (sin(pi/9), ...)
+        set_(self, "axis", axis)
         set_(self, "thrust_coefficient", exact_numbers(self.thrust_coefficient))
         set_(self, "drag_coefficient", exact_numbers(self.drag_coefficient))
         if len(self.position) != 3 or len(self.axis) != 3:
