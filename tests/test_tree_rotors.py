@@ -276,6 +276,15 @@ def test_tree_file_rotors(tmp_path):
                      transpose_jacobian_forces(robot, q, u), "tree file rotor_forces")
 
 
+def test_written_tree_reads_back_with_its_rotors(tmp_path):
+    from symdyn.io.robot_writer import tree_to_yaml
+    _, robot = aerial("hextilt_flying_arm_5")
+    path = tmp_path / "hextilt.yaml"
+    path.write_text(tree_to_yaml(robot))
+    again = symdyn.load_robot(path)
+    assert again.rotors == robot.rotors and again.hash() == robot.hash()
+
+
 @pytest.mark.parametrize("text, key", [
     ("rotors: [{link: nowhere, thrust_coefficient: 1, drag_coefficient: 1}]", "rotors[0].link"),
     ("rotors: [{link: borinot__base_link, spin: 2, thrust_coefficient: 1, "

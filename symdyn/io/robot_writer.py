@@ -131,7 +131,8 @@ def tree_to_yaml(robot, comment: str = "") -> str:
     """The tree-file text (:mod:`symdyn.io.tree_file`) of a
     :class:`~symdyn.model.tree.TreeRobot`, which reads back as the same robot: every link
     with its ``name`` (``joint<k>`` where it has none), ``body`` and ``parent``, frames on
-    links by number, ``kind: tree`` so that a chain stays a tree."""
+    links by number, rotors on bodies by number, ``kind: tree`` so that a chain stays a
+    tree."""
     names = robot.joint_names
     lines = [f"# {line}".rstrip() for line in comment.splitlines()]
     lines += [f"name: {robot.name}", "kind: tree",
@@ -152,4 +153,17 @@ def tree_to_yaml(robot, comment: str = "") -> str:
         entries[1:1] = [("body", robot.link_names[index]),
                         ("parent", "base" if parent == -1 else names[parent])]
         _append_link(lines, entries)
+    _append_rotors(lines, robot.rotors)
     return "\n".join(lines) + "\n"
+
+
+def _append_rotors(lines, rotors):
+    if rotors:
+        lines.append("rotors:")
+        for rotor in rotors:
+            entry = {"name": rotor.name, "link": rotor.body,
+                     "xyz": [scalar(v) for v in rotor.position],
+                     "axis": [scalar(v) for v in rotor.axis], "spin": rotor.spin,
+                     "thrust_coefficient": scalar(rotor.thrust_coefficient),
+                     "drag_coefficient": scalar(rotor.drag_coefficient)}
+            lines.append(f"  - {_flow(entry)}")

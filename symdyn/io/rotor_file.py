@@ -41,10 +41,11 @@ MAX_ROTORS = 64
 
 def rotor_places(robot, numbers: dict | None = None) -> dict:
     """{name: (body, rotation, translation)}: where a rotor's ``link`` may be — the
-    robot's frames (each fixed to a body), its body names and ``numbers`` (names a tree
-    file gives its links by, ``base``), the last two with the identity placement."""
-    places = {}
+    robot's frames (each fixed to a body), its body names, its body numbers (0 the base
+    body, k link k) and ``numbers`` (names a tree file gives its links by, ``base``), all
+    but the frames with the identity placement."""
     identity, zero = sympy.eye(3), sympy.zeros(3, 1)
+    places = {body: (body, identity, zero) for body in range(robot.dof + 1)}
     for name, body in {**{n: k for k, n in enumerate(robot.body_names)},
                        **(numbers or {})}.items():
         places[name] = (body, identity, zero)
@@ -74,7 +75,7 @@ def read_rotors(reader: Reader, raw, places: dict, defaults: dict | None = None)
                         key=f"{key}.name")
         names.add(name)
         link = item.get("link")
-        if not isinstance(link, (str, int)) or link not in places:
+        if not isinstance(link, (str, int)) or isinstance(link, bool) or link not in places:
             known = ", ".join(str(n) for n in list(places)[:20])
             reader.fail(f"no body or frame named {bounded_repr(link)} (known: {known})",
                         key=f"{key}.link")
