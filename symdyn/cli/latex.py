@@ -20,9 +20,10 @@ from .common import (NON_NEGATIVE, load_model, main, method_option, output_file,
 @click.option("-o", "--output", required=True, type=click.Path(), callback=output_file,
               help="The .tex file to write.")
 @click.option("--pdf", is_flag=True, help="Also run pdflatex (or latexmk).")
-@click.option("--what", default=",".join(DEFAULT_ITEMS), show_default=True,
+@click.option("--what", default=None,
               help="Comma-separated: M, C (Coriolis/centrifugal B, C'), g, tau, "
-                   "christoffel (the matrix C), fk.")
+                   f"christoffel (the matrix C), fk (default {','.join(DEFAULT_ITEMS)}; "
+                   "a tree: M,g).")
 @click.option("--digits", default=DEFAULT_DIGITS, show_default=True,
               type=click.IntRange(1, 17), help="Significant digits of printed numbers.")
 @click.option("--grouped/--expanded", default=True, show_default=True,
@@ -39,8 +40,8 @@ from .common import (NON_NEGATIVE, load_model, main, method_option, output_file,
 def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget, method,
           figure):
     """Write ROBOT's equations as a LaTeX document (or fragment)."""
-    items = [w.strip() for w in what.split(",") if w.strip()]
-    for item in items:
+    items = None if what is None else [w.strip() for w in what.split(",") if w.strip()]
+    for item in items or ():
         if item not in ITEMS:
             raise SymdynError(f"--what: unknown item {bounded_repr(item)} "
                               f"(choose from {', '.join(ITEMS)})")
@@ -57,7 +58,8 @@ def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget,
         picture = Path(output).with_name(Path(output).stem + "_figure.png")
         click.echo(f"wrote {write_picture(scene_of(model_of(model)), picture)}")
     eom = derive_equations(model, method, show_progress=True)
-    path = write_latex(eom, output, what=tuple(items), fragment=fragment, simplify=simplify,
+    path = write_latex(eom, output, what=None if items is None else tuple(items),
+                       fragment=fragment, simplify=simplify,
                        budget_seconds=budget, digits=digits, grouped=grouped,
                        figure=None if picture is None else picture.name)
     click.echo(f"wrote {path}")

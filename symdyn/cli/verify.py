@@ -11,15 +11,16 @@ from .common import POSITIVE, Count, load_model, main, robot_options
 @main.command()
 @click.argument("robot")
 @robot_options
-@click.option("--states", type=Count(1, 10_000), default=5, show_default=True,
-              help="Random states to test (1 to 10000).")
+@click.option("--states", "--count", "states", type=Count(1, 10_000), default=5,
+              show_default=True, help="Random states to test (1 to 10000).")
 @click.option("--seed", type=Count(0, 2**32 - 1), default=0, show_default=True)
 @click.option("--tolerance", type=POSITIVE, default=1e-9, show_default=True)
 @click.option("--backends/--no-backends", default=True, show_default=True,
               help="Also emit, compile and check the C and numba modules.")
 def verify(robot, states, seed, tolerance, backends):
     """Cross-check the three derivations, the numeric RNEA, the identities of dynamics and
-    the generated C and numba code."""
+    the generated C and numba code (a tree: its programs and modules against the numeric
+    reference, Pinocchio when installed, and the identities)."""
     model = load_model(robot)
     checks = verify_model(model, count=states, seed=seed, tolerance=tolerance,
                           backends=backends, show_progress=True)

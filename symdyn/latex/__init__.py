@@ -15,12 +15,14 @@ from .document import (DEFAULT_DIGITS, DEFAULT_ITEMS, ITEMS, build_report,
 from .pdf import compile_pdf
 from .quadrotor import render_quadrotor_latex
 from .readable import align_lines, reading_form
+from .tree import render_tree_latex
 
 registry.register("manipulator", latex=render_manipulator_latex)
 registry.register("quadrotor", latex=render_quadrotor_latex)
+registry.register("tree", latex=render_tree_latex)
 
 
-def render_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False, simplify: bool = True,
+def render_latex(eom, what=None, fragment: bool = False, simplify: bool = True,
                  budget_seconds: float = 60.0, max_terms: int = 120,
                  digits: int = DEFAULT_DIGITS, grouped: bool = True,
                  figure: str | None = None) -> str:
@@ -28,12 +30,13 @@ def render_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False, simplify: bool
 
     Parameters
     ----------
-    what : sequence of {"M", "C", "g", "tau", "christoffel", "fk", "base"}
-        For a manipulator (default M, C, g): ``"C"`` is the Coriolis and centrifugal
+    what : sequence of {"M", "C", "g", "tau", "christoffel", "fk", "base"}, optional
+        The kind's default when not given.  For a manipulator (default M, C, g): ``"C"`` is the Coriolis and centrifugal
         terms C q̇ = B(q)[q̇q̇] + C'(q)[q̇²], ``"christoffel"`` the matrix C(q, q̇) itself,
         ``"tau"`` the torques collected by q̈_j and velocity products, ``"fk"`` the tool
         pose, ``"base"`` the base parameters and the base regressor.  A quadrotor's
-        document always has f, the mixer, hover, A, B.
+        document always has f, the mixer, hover, A, B; a tree's has M and g (the default)
+        or one of them.
     fragment : bool
         Only the sections, no preamble or ``\\begin{document}``.
     simplify : bool
@@ -52,7 +55,8 @@ def render_latex(eom, what=DEFAULT_ITEMS, fragment: bool = False, simplify: bool
         :func:`symdyn.view.write_picture`), included as a figure (with ``graphicx``).
     """
     render = registry.slot(eom, "latex", "LaTeX export")
-    return render(eom, what=what, fragment=fragment, simplify=simplify,
+    chosen = {} if what is None else {"what": tuple(what)}
+    return render(eom, **chosen, fragment=fragment, simplify=simplify,
                   budget_seconds=budget_seconds, max_terms=max_terms, digits=digits,
                   grouped=grouped, figure=figure)
 
@@ -64,4 +68,5 @@ def write_latex(eom, path, **options) -> Path:
 
 __all__ = ["DEFAULT_DIGITS", "DEFAULT_ITEMS", "ITEMS", "align_lines", "build_report", "compile_pdf", "reading_form",
            "render_latex", "render_manipulator_latex", "render_quadrotor_latex", "render_report",
+           "render_tree_latex",
            "write_latex"]
