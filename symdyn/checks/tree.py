@@ -42,6 +42,8 @@ log = logging.getLogger(__name__)
 COMPARISON_TOLERANCE = 1e-12
 #: fd against the acceleration it should give back (M's condition number enters)
 FORWARD_DYNAMICS_TOLERANCE = 1e-10
+#: the comparisons whose tolerance is not COMPARISON_TOLERANCE
+TOLERANCES = {"fd": FORWARD_DYNAMICS_TOLERANCE}
 #: central differences (step 1e-6: truncation 1e-12, rounding 1e-10 relative)
 STEP = 1e-6
 DIFFERENCE_TOLERANCE = 1e-6
@@ -89,7 +91,7 @@ def comparison_checks(route, other, functions, states) -> list[Check]:
         for state in states:
             inputs = _inputs(function, state)
             worst = max(worst, _error(route(function, *inputs), other(function, *inputs)))
-        tolerance = FORWARD_DYNAMICS_TOLERANCE if function == "fd" else COMPARISON_TOLERANCE
+        tolerance = TOLERANCES.get(function, COMPARISON_TOLERANCE)
         checks.append(Check(f"{route.name}: {function} vs {other.name}", worst, tolerance))
     return checks
 
