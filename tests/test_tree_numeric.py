@@ -5,6 +5,7 @@ states with random unit quaternions; plus the identities that hold for any tree.
 import numpy as np
 import pytest
 
+from symdyn.checks.tree_references import pinocchio_tree_model
 from symdyn.errors import SymdynError
 from symdyn.model.spatial import numeric_quaternion_rotation
 from symdyn.model.topology import WORLD, Topology
@@ -100,28 +101,8 @@ def random_tree(rng, count, floating):
 
 def to_pinocchio(model):
     """The same tree built in Pinocchio joint by joint (addJoint, appendBodyToJoint,
-    addFrame) from the same numbers."""
-    result = pin.Model()
-    result.gravity = pin.Motion(np.concatenate([model.gravity, np.zeros(3)]))
-    joints, frame_ids = [], []
-    for body in model.bodies:
-        parent = 0 if body.parent == WORLD else joints[body.parent]
-        if body.joint == FREE_FLYER:
-            joint = pin.JointModelFreeFlyer()
-        elif body.joint == REVOLUTE:
-            joint = pin.JointModelRevoluteUnaligned(body.axis.copy())
-        else:
-            joint = pin.JointModelPrismaticUnaligned(body.axis.copy())
-        joint_id = result.addJoint(parent, joint, pin.SE3(body.rotation.copy(),
-                                                          body.translation.copy()), body.name)
-        result.appendBodyToJoint(joint_id, pin.Inertia(body.mass, body.com.copy(),
-                                                       body.inertia.copy()), pin.SE3.Identity())
-        joints.append(joint_id)
-    for frame in model.frames:
-        frame_ids.append(result.addFrame(pin.Frame(
-            frame.name, joints[frame.body],
-            pin.SE3(frame.rotation.copy(), frame.translation.copy()), pin.FrameType.OP_FRAME)))
-    return result, frame_ids
+    addFrame) from the same numbers (the route ``symdyn verify`` uses too)."""
+    return pinocchio_tree_model(pin, model)
 
 
 def compare_with_pinocchio(model, pin_model, frame_ids, q, v, a, tau):
