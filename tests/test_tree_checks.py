@@ -139,10 +139,13 @@ def test_a_wrong_function_fails_its_checks(function, change, expected):
     assert expected <= failing, (expected - failing, failing)
 
 
-def test_the_emitted_c_module_passes(tmp_path):
-    """The C module of the floating two-leg tree with a free parameter (numba's module is
-    the same blocks printed again; ``symdyn verify`` checks both)."""
-    robot = with_free_mass(floating_two_legs())
+@pytest.mark.parametrize("make", [lambda: with_free_mass(floating_two_legs()),
+                                  branching_fixed_tree], ids=["floating", "friction"])
+def test_the_emitted_c_module_passes(tmp_path, make):
+    """The C modules of the floating two-leg tree with a free parameter and of the fixed
+    branching tree with armature, viscous and Coulomb friction (numba's module is the same
+    blocks printed again; ``symdyn verify`` checks both)."""
+    robot = make()
     equations = symdyn.derive(robot)
     symdyn.emit(equations, "c", tmp_path)
     dynamics = symdyn.runtime.load(tmp_path / robot.name, backend="c")
