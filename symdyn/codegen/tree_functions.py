@@ -5,22 +5,25 @@ Inputs in Pinocchio's conventions: ``q`` (nq), ``v``, ``a``, ``tau`` (nv); see
 :mod:`symdyn.symbolic.tree`.  Every function is a straight-line program over the tree
 (:mod:`symdyn.programs.tree_dynamics`, :mod:`symdyn.programs.tree_kinematics`):
 
-=================  ===========  ==========================================================
-function           inputs       output
-=================  ===========  ==========================================================
-``M``              q            (nv, nv) joint-space inertia (CRBA; branch zeros exact)
-``h``              q, v         (nv,) C(q, v) v + g(q) + friction
-``g``              q            (nv,) gravity
-``tau``            q, v, a      (nv,) RNEA (floating: first six the base wrench)
-``fd``             q, v, tau    (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
-``fk``             q            4x4 world placement per frame (one part per frame)
-``jacobian_local`` q            6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
-``jacobian_world`` q            6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
-``drift_local``    q, v         6 per Jacobian frame: classical acceleration at a = 0
-``drift_world``    q, v         the same in world-aligned axes
-``com``            q            (3,) centre of mass, world
-``com_jacobian``   q            (3, nv)
-=================  ===========  ==========================================================
+======================  =========  ========================================================
+function                inputs     output
+======================  =========  ========================================================
+``M``                   q          (nv, nv) joint-space inertia (CRBA; branch zeros exact)
+``h``                   q, v       (nv,) C(q, v) v + g(q) + friction
+``g``                   q          (nv,) gravity
+``tau``                 q, v, a    (nv,) RNEA (floating: first six the base wrench)
+``fd``                  q, v, tau  (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
+``fk``                  q          4x4 world placement per frame (one part per frame)
+``jacobian_local``      q          6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
+``jacobian_world``      q          6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
+``drift_local``         q, v       6 per Jacobian frame: classical acceleration at a = 0
+``drift_world``         q, v       the same in world-aligned axes
+``com``                 q          (3,) centre of mass, world
+``com_jacobian``        q          (3, nv)
+``centroidal_map``      q          (6, nv) A_G: momentum about the CoM, world axes (floating)
+``centroidal_drift``    q, v       (6,) A'_G v, the momentum rate at a = 0, no gravity
+``centroidal_inertia``  q          (6, 6) I_G, world axes about the CoM (floating)
+======================  =========  ========================================================
 
 The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is derived),
 by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
@@ -41,6 +44,8 @@ from ..programs.program import Program
 from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
+from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
+                                        centroidal_map_program)
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
@@ -120,6 +125,7 @@ def tree_functions(equations) -> list[FunctionSpec]:
                                        + solve_program.assignments)),
     ]
     specs += _kinematic_functions(equations, reserved)
+    specs += _centroidal_functions(equations, reserved, mass_program, mass_matrix)
     sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv}
     return [_sized(spec, sizes) for spec in specs]
 
@@ -169,6 +175,36 @@ def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
                               "Jacobian of the centre of mass, world axes, (3, nv)",
                               assignments=tuple(program.assignments)))
     return specs
+
+
+def _centroidal_functions(equations, reserved, mass_program, mass_matrix) -> list:
+    """centroidal_map, centroidal_drift, centroidal_inertia of a floating base (none for a
+    fixed one), from the base rows of M (:mod:`symdyn.programs.tree_centroidal`)."""
+    robot = equations.robot
+    if not robot.floating:
+        return []
+    q, v = equations.q, equations.v
+    mass_steps = tuple(mass_program.assignments)
+    map_program = Program("wcm", reserved)
+    momentum_map = centroidal_map_program(robot, q, mass_matrix, map_program)
+    drift_program_ = Program("wcd", reserved)
+    drift = centroidal_drift_program(robot, q, v, mass_matrix, drift_program_)
+    inertia_program = Program("wci", reserved)
+    inertia = centroidal_inertia_program(robot, q, mass_matrix, inertia_program)
+    return [
+        FunctionSpec("centroidal_map", ("q",), (6, robot.nv), tuple(momentum_map),
+                     "centroidal momentum matrix A_G(q): h_G = A_G v, rows (linear, angular "
+                     "momentum about the centre of mass) in world axes, (6, nv)",
+                     assignments=mass_steps + tuple(map_program.assignments)),
+        FunctionSpec("centroidal_drift", ("q", "v"), (6,), tuple(drift),
+                     "centroidal momentum drift A'_G(q, v) v: the rate of h_G at a = 0 "
+                     "without gravity, (6,)",
+                     assignments=mass_steps + tuple(drift_program_.assignments)),
+        FunctionSpec("centroidal_inertia", ("q",), (6, 6), tuple(inertia),
+                     "centroidal inertia I_G(q) = [[m 1, 0], [0, I about the centre of "
+                     "mass]], world axes, (6, 6)",
+                     assignments=mass_steps + tuple(inertia_program.assignments)),
+    ]
 
 
 def tree_manifest(equations) -> dict:

@@ -13,7 +13,8 @@ from .dynamics import Dynamics
 
 class TreeDynamics(Dynamics):
     """Functions ``M, h, g, tau, fd, fk, jacobian_local, jacobian_world, drift_local,
-    drift_world, com, com_jacobian`` of a generated tree module (``M(q)`` and ``g(q)``
+    drift_world, com, com_jacobian`` and, on a floating base, ``centroidal_map,
+    centroidal_drift, centroidal_inertia`` of a generated tree module (``M(q)`` and ``g(q)``
     as :class:`Dynamics`', with n = nv).
 
     Attributes
@@ -24,7 +25,8 @@ class TreeDynamics(Dynamics):
         Configuration size (joints, plus 7 for a floating base).
     """
 
-    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian")
+    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian", "centroidal_map",
+              "centroidal_drift", "centroidal_inertia")
     RETURNING_PARTS = ()
 
     @property
@@ -85,6 +87,22 @@ class TreeDynamics(Dynamics):
     def com_jacobian(self, q, params=None, *, out=None, threads=None):
         """Jacobian of the centre of mass, world axes: (3, nv) or (N, 3, nv)."""
         return self.call("com_jacobian", q, params=params, out=out, threads=threads)
+
+    def centroidal_map(self, q, params=None, *, out=None, threads=None):
+        """The centroidal momentum matrix A_G (Pinocchio's ``computeCentroidalMap``):
+        h_G = A_G v, rows (linear momentum, angular momentum about the centre of mass),
+        world axes: (6, nv) or (N, 6, nv)."""
+        return self.call("centroidal_map", q, params=params, out=out, threads=threads)
+
+    def centroidal_drift(self, q, v, params=None, *, out=None, threads=None):
+        """A'_G v, the rate of the centroidal momentum at a = 0 without gravity
+        (``computeCentroidalMapTimeVariation``'s dAg times v): (6,) or (N, 6)."""
+        return self.call("centroidal_drift", q, v, params=params, out=out, threads=threads)
+
+    def centroidal_inertia(self, q, params=None, *, out=None, threads=None):
+        """The centroidal inertia I_G = [[m 1, 0], [0, I_G]] in world axes about the
+        centre of mass (Pinocchio's ``data.Ig`` after ``ccrba``): (6, 6) or (N, 6, 6)."""
+        return self.call("centroidal_inertia", q, params=params, out=out, threads=threads)
 
 
 __all__ = ["TreeDynamics"]

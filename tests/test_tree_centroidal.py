@@ -1,0 +1,101 @@
+"""The emitted centroidal functions of a floating tree (``centroidal_map``,
+``centroidal_drift``, ``centroidal_inertia``; symdyn.programs.tree_centroidal) against the
+numeric reference (symdyn.numeric.centroidal) and Pinocchio 4.1 (``computeCentroidalMap``,
+``computeCentroidalMapTimeVariation``, ``ccrba``) at 100 random states of Solo12, through
+one emitted module (C and numba)."""
+import numpy as np
+import pytest
+
+import symdyn
+from helpers import loaded
+from pinocchio_trees import example_robot, tree_from_pinocchio
+from symdyn.errors import SymdynError
+from symdyn.numeric import centroidal
+from symdyn.numeric.tree import tree_model_of
+from symdyn.programs.program import Program
+from symdyn.programs.tree_centroidal import centroidal_map_program
+from tree_helpers import assert_close, random_quaternion
+
+pin = pytest.importorskip("pinocchio")
+
+STATES = 100
+TOLERANCE = 1e-12                     # relative to the largest entry of Pinocchio's value
+
+
+@pytest.fixture(scope="module")
+def solo12(tmp_path_factory):
+    """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer, emitted once."""
+    path = example_robot("solo_description/robots/solo12.urdf")
+    if path is None:
+        pytest.skip("example-robot-data (Solo12) is not installed")
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    robot, _ = tree_from_pinocchio(model, "solo12")
+    folder = tmp_path_factory.mktemp("centroidal")
+    symdyn.emit(symdyn.derive(robot), "all", folder)
+    return robot, model, folder / robot.name
+
+
+def states(robot, count=STATES, seed=23):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = rng.uniform(-np.pi, np.pi, robot.nq)
+        q[:3] = rng.normal(size=3)
+        q[3:7] = random_quaternion(rng)
+        yield q, rng.normal(size=robot.nv)
+
+
+def pinocchio_values(model, q, v):
+    data = model.createData()
+    momentum_map = pin.computeCentroidalMap(model, data, q).copy()
+    rate = pin.computeCentroidalMapTimeVariation(model, data, q, v).copy() @ v
+    pin.ccrba(model, data, q, v)
+    return momentum_map, rate, data.Ig.matrix().copy()
+
+
+@pytest.mark.parametrize("backend", ["c", "numba"])
+def test_emitted_centroidal_functions_against_pinocchio(solo12, backend):
+    robot, model, folder = solo12
+    dynamics = loaded(folder, backend)
+    numeric = tree_model_of(robot, motor_inertia="leave out")
+    for q, v in states(robot):
+        ours = (dynamics.centroidal_map(q), dynamics.centroidal_drift(q, v),
+                dynamics.centroidal_inertia(q))
+        reference = (centroidal.centroidal_map(numeric, q),
+                     centroidal.centroidal_drift(numeric, q, v),
+                     centroidal.centroidal_inertia(numeric, q))
+        for name, value, expected, theirs in zip(
+                ("A_G", "A_G' v", "I_G"), ours, reference, pinocchio_values(model, q, v)):
+            assert_close(value, theirs, f"{backend} {name} vs Pinocchio", TOLERANCE)
+            assert_close(value, expected, f"{backend} {name} vs reference", TOLERANCE)
+        # h_G = A_G v is the momentum, and its linear part is m times the CoM velocity
+        assert_close(ours[0] @ v, centroidal.centroidal_momentum(numeric, q, v),
+                     f"{backend} A_G v vs momentum", TOLERANCE)
+        mass = ours[2][0, 0]
+        assert_close(ours[0][:3] @ v / mass, dynamics.com_jacobian(q) @ v,
+                     f"{backend} CoM velocity", TOLERANCE)
+
+
+def test_batches_give_each_state_s_value(solo12):
+    robot, _, folder = solo12
+    dynamics = loaded(folder, "c")
+    batch = list(states(robot, count=5, seed=5))
+    q = np.array([state[0] for state in batch])
+    v = np.array([state[1] for state in batch])
+    maps, drifts = dynamics.centroidal_map(q), dynamics.centroidal_drift(q, v)
+    inertias = dynamics.centroidal_inertia(q)
+    assert maps.shape == (5, 6, robot.nv) and drifts.shape == (5, 6)
+    for k in range(5):        # the batch loop may contract differently (FMA): not bitwise
+        assert_close(maps[k], dynamics.centroidal_map(q[k]), "batch A_G", 1e-14)
+        assert_close(drifts[k], dynamics.centroidal_drift(q[k], v[k]), "batch drift", 1e-14)
+        assert_close(inertias[k], dynamics.centroidal_inertia(q[k]), "batch I_G", 1e-14)
+
+
+def test_a_fixed_base_has_no_centroidal_functions():
+    from test_tree_programs import branching_fixed_tree
+    from symdyn.codegen.tree_functions import tree_functions
+    robot = branching_fixed_tree()
+    names = {spec.name for spec in tree_functions(symdyn.derive(robot))}
+    assert "com" in names and not names & {"centroidal_map", "centroidal_drift",
+                                           "centroidal_inertia"}
+    with pytest.raises(SymdynError, match="floating base only"):
+        centroidal_map_program(robot, symdyn.derive(robot).q, None, Program())
