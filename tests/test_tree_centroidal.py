@@ -1,16 +1,19 @@
 """The emitted centroidal functions of a floating tree (``centroidal_map``,
-``centroidal_drift``, ``centroidal_inertia``; symdyn.programs.tree_centroidal) against the
-numeric reference (symdyn.numeric.centroidal) and Pinocchio 4.1 (``computeCentroidalMap``,
-``computeCentroidalMapTimeVariation``, ``ccrba``) at 100 random states of Solo12, through
-one emitted module (C and numba)."""
+``centroidal_drift``, ``centroidal_inertia``; symdyn.programs.tree_centroidal) and its
+contact dynamics (``contact_dynamics_<set>``; symdyn.programs.tree_contacts) against the
+numeric references (symdyn.numeric.centroidal, symdyn.numeric.contacts) and Pinocchio 4.1
+(``computeCentroidalMap``, ``computeCentroidalMapTimeVariation``, ``ccrba``,
+``constraintDynamics``) at 100 random states of Solo12, through one emitted module (C and
+numba)."""
 import numpy as np
 import pytest
 
 import symdyn
+from symdyn.symbolic.tree import derive_tree
 from helpers import loaded
 from pinocchio_trees import example_robot, tree_from_pinocchio
 from symdyn.errors import SymdynError
-from symdyn.numeric import centroidal
+from symdyn.numeric import centroidal, contacts
 from symdyn.numeric.tree import tree_model_of
 from symdyn.programs.program import Program
 from symdyn.programs.tree_centroidal import centroidal_map_program
@@ -20,6 +23,10 @@ pin = pytest.importorskip("pinocchio")
 
 STATES = 100
 TOLERANCE = 1e-12                     # relative to the largest entry of Pinocchio's value
+CONTACT_TOLERANCE = 1e-10             # the issue's, for the KKT solve
+FEET = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"
+#: a 6-D contact on a foot beside a point contact: the spatial drift's branch
+MIXED = "FL_FOOT:6d,HR_FOOT"
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +38,7 @@ def solo12(tmp_path_factory):
     model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
     robot, _ = tree_from_pinocchio(model, "solo12")
     folder = tmp_path_factory.mktemp("centroidal")
-    symdyn.emit(symdyn.derive(robot), "all", folder)
+    symdyn.emit(derive_tree(robot, contacts=(FEET, MIXED)), "all", folder)
     return robot, model, folder / robot.name
 
 
@@ -99,3 +106,55 @@ def test_a_fixed_base_has_no_centroidal_functions():
                                            "centroidal_inertia"}
     with pytest.raises(SymdynError, match="floating base only"):
         centroidal_map_program(robot, symdyn.derive(robot).q, None, Program())
+
+
+def pinocchio_contact_dynamics(model, contact_set, q, v, tau):
+    """Pinocchio's ``constraintDynamics`` with LOCAL contacts on the frames (anchored at
+    the world's identity, no Baumgarte terms) and its default ProximalSettings."""
+    models = []
+    for item in contact_set.split(","):
+        name, _, kind = item.partition(":")
+        frame = model.frames[model.getFrameId(name)]
+        kind = pin.ContactType.CONTACT_6D if kind == "6d" else pin.ContactType.CONTACT_3D
+        models.append(pin.RigidConstraintModel(kind, model, frame.parentJoint,
+                                               frame.placement, pin.LOCAL))
+    datas = [constraint.createData() for constraint in models]
+    data = model.createData()
+    pin.initConstraintDynamics(model, data, models, datas)
+    acceleration = pin.constraintDynamics(model, data, q, v, tau, models, datas,
+                                          pin.ProximalSettings())
+    return acceleration.copy(), data.lambda_c.copy()
+
+
+@pytest.mark.parametrize("backend", ["c", "numba"])
+@pytest.mark.parametrize("contact_set", [FEET, MIXED])
+def test_emitted_contact_dynamics_against_pinocchio(solo12, backend, contact_set):
+    robot, model, folder = solo12
+    dynamics = loaded(folder, backend)
+    numeric = tree_model_of(robot, motor_inertia="leave out")
+    rng = np.random.default_rng(29)
+    for q, v in states(robot, seed=31):
+        tau = rng.normal(size=robot.nv)
+        acceleration, forces = dynamics.contact_dynamics(contact_set, q, v, tau)
+        reference = contacts.contact_dynamics(numeric, q, v, tau, contact_set)
+        theirs = pinocchio_contact_dynamics(model, contact_set, q, v, tau)
+        for what, value, expected, pinocchio in (
+                ("a", acceleration, reference.acceleration, theirs[0]),
+                ("lambda", forces, reference.forces, theirs[1])):
+            assert_close(value, pinocchio, f"{backend} {contact_set} {what} vs Pinocchio",
+                         CONTACT_TOLERANCE)
+            assert_close(value, expected, f"{backend} {contact_set} {what} vs reference",
+                         CONTACT_TOLERANCE)
+
+
+def test_contact_sets_are_named_and_checked(solo12):
+    robot, _, folder = solo12
+    dynamics = loaded(folder, "c")
+    q, v = next(states(robot, count=1))
+    with pytest.raises(SymdynError, match="no contact dynamics emitted for 'FL_FOOT'"):
+        dynamics.contact_dynamics("FL_FOOT", q, v, np.zeros(robot.nv))
+    with pytest.raises(SymdynError, match="NAME:3d / NAME:6d"):
+        dynamics.contact_dynamics("FL_FOOT:7d", q, v, np.zeros(robot.nv))
+    from symdyn.codegen.tree_functions import _contact_functions
+    with pytest.raises(SymdynError, match="no frame named 'NOSE'"):
+        _contact_functions(derive_tree(robot, contacts="FL_FOOT,NOSE"), ())

@@ -44,6 +44,8 @@ from ..programs.program import Program
 from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
+from ..programs.tree_contacts import contact_dynamics_program
+from ..runtime.tree_dynamics import contact_function_name, contact_set
 from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
                                         centroidal_map_program)
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
@@ -126,6 +128,7 @@ def tree_functions(equations) -> list[FunctionSpec]:
     ]
     specs += _kinematic_functions(equations, reserved)
     specs += _centroidal_functions(equations, reserved, mass_program, mass_matrix)
+    specs += _contact_functions(equations, reserved)
     sizes = {"q": robot.nq, "v": nv, "a": nv, "tau": nv}
     return [_sized(spec, sizes) for spec in specs]
 
@@ -207,6 +210,34 @@ def _centroidal_functions(equations, reserved, mass_program, mass_matrix) -> lis
     ]
 
 
+def _contact_functions(equations, reserved) -> list:
+    """One ``contact_dynamics_<set>`` per contact set of ``equations.contact_sets``
+    (:mod:`symdyn.programs.tree_contacts`): parts ``acceleration`` (nv) and ``forces``."""
+    robot = equations.robot
+    specs = []
+    for text in equations.contact_sets:
+        contacts = contact_set(text)
+        names = [name for name, _ in contacts]
+        for name in names:
+            if name not in robot.frame_names:
+                raise SymdynError(f"{robot.name}: contact set {text!r}: no frame named "
+                                  f"{name!r}; its frames: " + ", ".join(robot.frame_names))
+        _part_names(robot, names)
+        if len(set(names)) != len(names):
+            raise SymdynError(f"{robot.name}: contact set {text!r} names a frame twice")
+        program = Program("wq", reserved)
+        acceleration, forces = contact_dynamics_program(robot, equations.q, equations.v,
+                                                        equations.tau, contacts, program)
+        layout = (("acceleration", (robot.nv,)), ("forces", (len(forces),)))
+        specs.append(FunctionSpec(
+            contact_function_name(text), ("q", "v", "tau"), (robot.nv + len(forces),),
+            _flat([acceleration, forces]),
+            f"contact-constrained forward dynamics, contacts {text} held (LOCAL rows, "
+            "exact KKT solve: Pinocchio's constraintDynamics, mu = 0); out: "
+            + layout_text(layout), assignments=tuple(program.assignments), outputs=layout))
+    return specs
+
+
 def tree_manifest(equations) -> dict:
     """What a tree's manifest adds: ``nq``, ``nv``, ``base``, the joints (name, type,
     axis, limits), the frames, the Jacobian frames and how ``fd`` factors M."""
@@ -219,6 +250,8 @@ def tree_manifest(equations) -> dict:
     return {"nq": robot.nq, "nv": robot.nv, "base": robot.base, "joints": joints,
             "frames": list(robot.frame_names),
             "jacobian_frames": list(jacobian_frames(equations)),
+            "contact_sets": {text: contact_function_name(text)
+                             for text in equations.contact_sets},
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
             "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)"}
 

@@ -8,7 +8,31 @@ return ``{frame name: array}`` in the manifest's order.
 """
 from __future__ import annotations
 
+from ..errors import SymdynError
 from .dynamics import Dynamics
+
+CONTACT_KINDS = ("3d", "6d")
+
+
+def contact_set(text: str) -> tuple:
+    """The contacts of a set written ``"FL_FOOT,FR_FOOT,HL_FOOT:6d"``: ((frame, kind), ...),
+    kind ``'3d'`` (a point contact, the default) or ``'6d'``."""
+    contacts = []
+    for item in str(text).split(","):
+        name, _, kind = item.strip().partition(":")
+        kind = kind.strip().lower() or "3d"
+        if not name or kind not in CONTACT_KINDS:
+            raise SymdynError(f"contact set {text!r}: {item.strip()!r} is not a frame name "
+                              "or NAME:3d / NAME:6d")
+        contacts.append((name.strip(), kind))
+    return tuple(contacts)
+
+
+def contact_function_name(text: str) -> str:
+    """The generated function of a contact set: ``contact_dynamics_`` and its frames
+    (``_6d`` after a 6-D contact's), joined by ``_``."""
+    return "contact_dynamics_" + "_".join(name + ("_6d" if kind == "6d" else "")
+                                          for name, kind in contact_set(text))
 
 
 class TreeDynamics(Dynamics):
@@ -104,5 +128,21 @@ class TreeDynamics(Dynamics):
         centre of mass (Pinocchio's ``data.Ig`` after ``ccrba``): (6, 6) or (N, 6, 6)."""
         return self.call("centroidal_inertia", q, params=params, out=out, threads=threads)
 
+    def contact_dynamics(self, contacts: str, q, v, tau, params=None, *, threads=None):
+        """Contact-constrained forward dynamics for a contact set emitted with the module
+        (``derive_tree(robot, contacts=...)``): (a (nv,), forces (m,)), or batches
+        (N, nv), (N, m).  ``forces`` are the ground's on the robot, 3 per point contact
+        and 6 (force, moment) per 6-D one, in the contact frame's axes (Pinocchio's
+        ``constraintDynamics`` with LOCAL contacts and its default proximal settings,
+        ``data.lambda_c``)."""
+        function = contact_function_name(contacts)
+        if function not in self._functions:
+            emitted = sorted(name for name in self._functions
+                             if name.startswith("contact_dynamics_"))
+            raise SymdynError(f"{self.name}: no contact dynamics emitted for {contacts!r}; "
+                              "emitted: " + (", ".join(emitted) or "none"))
+        parts = self.parts(function, q, v, tau, params=params, threads=threads)
+        return parts["acceleration"], parts["forces"]
 
-__all__ = ["TreeDynamics"]
+
+__all__ = ["TreeDynamics", "contact_function_name", "contact_set"]

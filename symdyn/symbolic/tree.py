@@ -34,6 +34,10 @@ class TreeEquations:
     jacobian_frames : tuple of str
         The frames whose Jacobians and drifts are emitted (empty: the frames on leaf
         bodies).
+    contact_sets : tuple of str
+        The contact sets whose constrained dynamics are emitted, one comma-separated
+        string of frame names each (``NAME:6d`` for a 6-D contact; see
+        :func:`symdyn.runtime.tree_dynamics.contact_set`).
     """
 
     robot: object
@@ -44,6 +48,7 @@ class TreeEquations:
     params: tuple
     method: str = "programs"
     jacobian_frames: tuple = ()
+    contact_sets: tuple = ()
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -75,14 +80,19 @@ def _symbols(stem: str, count: int) -> tuple:
 
 
 def derive_tree(robot, method: str = "programs", show_progress: bool = False,
-                jacobian_frames=()) -> TreeEquations:
+                jacobian_frames=(), contacts=()) -> TreeEquations:
     """The :class:`TreeEquations` of ``robot`` (a ``TreeRobot``); ``method`` and
     ``show_progress`` are accepted for the kind registry's signature and ignored;
-    ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted."""
+    ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted;
+    ``contacts`` is one contact set (``"FL_FOOT,FR_FOOT"``, ``NAME:6d`` for a 6-D
+    contact) or a sequence of them, each emitted as its ``contact_dynamics`` function
+    (the frames are checked when emitting)."""
     start = time.perf_counter()
     equations = TreeEquations(robot, _symbols("q", robot.nq), _symbols("v", robot.nv),
                               _symbols("a", robot.nv), _symbols("tau", robot.nv),
-                              tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames))
+                              tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames),
+                              contact_sets=(contacts,) if isinstance(contacts, str)
+                              else tuple(contacts))
     equations.timings["derive"] = time.perf_counter() - start
     return equations
 
