@@ -158,3 +158,12 @@ def test_contact_sets_are_named_and_checked(solo12):
     from symdyn.codegen.tree_functions import _contact_functions
     with pytest.raises(SymdynError, match="no frame named 'NOSE'"):
         _contact_functions(derive_tree(robot, contacts="FL_FOOT,NOSE"), ())
+
+
+def test_emit_refuses_contacts_for_a_manipulator(tmp_path):
+    from click.testing import CliRunner
+    from symdyn.cli import main
+    result = CliRunner().invoke(main, ["emit", "planar2r", "--contacts", "tool",
+                                       "-o", str(tmp_path)])
+    assert result.exit_code != 0 and "--contacts is for kinematic trees" in result.output
+    assert not (tmp_path / "planar2r").exists()

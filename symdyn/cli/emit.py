@@ -3,11 +3,13 @@ OUTPUT/<name>/, with operation counts."""
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import click
 
 from ..codegen.backends import BACKENDS
 from ..codegen.emission import emit as emit_code
+from ..errors import SymdynError
 from ..symbolic.derivation import derive as derive_equations
 from .common import load_model, main, method_option, output_folder, robot_options
 
@@ -23,10 +25,19 @@ from .common import load_model, main, method_option, output_folder, robot_option
               help="Folder; files go to OUTPUT/<name>/.")
 @method_option
 @click.option("--stats", is_flag=True, help="Print operation counts per function.")
-def emit(robot, target, out_dir, method, stats):
+@click.option("--contacts", multiple=True, metavar="FRAME,FRAME,...",
+              help="A tree's contact set (point contacts; NAME:6d for a 6-D one) whose "
+                   "constrained dynamics contact_dynamics_<frames> is emitted; repeat the "
+                   "option for several sets.")
+def emit(robot, target, out_dir, method, stats, contacts):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
+    if contacts:
+        if model.kind != "tree":
+            raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
+                              f"{model.kind})")
+        eom = replace(eom, contact_sets=tuple(contacts))
     paths = emit_code(eom, target, out_dir)
     for path in paths:
         click.echo(f"wrote {path}")

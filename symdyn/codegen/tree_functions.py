@@ -23,7 +23,13 @@ function                inputs     output
 ``centroidal_map``      q          (6, nv) A_G: momentum about the CoM, world axes (floating)
 ``centroidal_drift``    q, v       (6,) A'_G v, the momentum rate at a = 0, no gravity
 ``centroidal_inertia``  q          (6, 6) I_G, world axes about the CoM (floating)
+``contact_dynamics_*``  q, v, tau  parts ``acceleration`` (nv), ``forces`` (m) per set
 ======================  =========  ========================================================
+
+One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
+(``derive_tree(robot, contacts=...)``; :mod:`symdyn.programs.tree_contacts`): the exact
+KKT solve of Pinocchio's ``constraintDynamics`` (LOCAL contacts, mu = 0).  The manifest's
+``contact_sets`` maps each set's text to its function.
 
 The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is derived),
 by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
