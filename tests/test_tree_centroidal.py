@@ -5,6 +5,8 @@ numeric references (symdyn.numeric.centroidal, symdyn.numeric.contacts) and Pino
 (``computeCentroidalMap``, ``computeCentroidalMapTimeVariation``, ``ccrba``,
 ``constraintDynamics``) at 100 random states of Solo12, through one emitted module (C and
 numba)."""
+import json
+
 import numpy as np
 import pytest
 
@@ -151,6 +153,13 @@ def test_contact_sets_are_named_and_checked(solo12):
     robot, _, folder = solo12
     dynamics = loaded(folder, "c")
     q, v = next(states(robot, count=1))
+    tau = np.linspace(-1, 1, robot.nv)
+    direct = dynamics.contact_dynamics(FEET, q, v, tau)        # the extension's, as views
+    general = dynamics.contact_dynamics(FEET, q, v, tau, threads=1)    # through parts()
+    assert all(np.array_equal(x, y) for x, y in zip(direct, general))
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["contact_sets"] == {FEET: "contact_dynamics_FL_FOOT_FR_FOOT_HL_FOOT_HR_FOOT",
+                                        MIXED: "contact_dynamics_FL_FOOT_6d_HR_FOOT"}
     with pytest.raises(SymdynError, match="no contact dynamics emitted for 'FL_FOOT'"):
         dynamics.contact_dynamics("FL_FOOT", q, v, np.zeros(robot.nv))
     with pytest.raises(SymdynError, match="NAME:3d / NAME:6d"):

@@ -135,14 +135,41 @@ class TreeDynamics(Dynamics):
         and 6 (force, moment) per 6-D one, in the contact frame's axes (Pinocchio's
         ``constraintDynamics`` with LOCAL contacts and its default proximal settings,
         ``data.lambda_c``)."""
+        solver = self._contact_solvers().get(contacts)
+        if solver is None:
+            solver = self._contact_solver(contacts)
+        if params is None and threads is None:
+            return solver(q, v, tau)
+        parts = self.parts(contact_function_name(contacts), q, v, tau, params=params,
+                           threads=threads)
+        return parts["acceleration"], parts["forces"]
+
+    def _contact_solvers(self) -> dict:
+        solvers = self.__dict__.get("_solvers_by_set")
+        if solvers is None:
+            solvers = self.__dict__["_solvers_by_set"] = {}
+        return solvers
+
+    def _contact_solver(self, contacts: str):
+        """The callable (q, v, tau) -> (a, forces) of a set: the compiled extension's
+        function returning both parts as views where there is one (as ``dfd``'s)."""
         function = contact_function_name(contacts)
         if function not in self._functions:
             emitted = sorted(name for name in self._functions
                              if name.startswith("contact_dynamics_"))
             raise SymdynError(f"{self.name}: no contact dynamics emitted for {contacts!r}; "
                               "emitted: " + (", ".join(emitted) or "none"))
-        parts = self.parts(function, q, v, tau, params=params, threads=threads)
-        return parts["acceleration"], parts["forces"]
 
+        def fallback(q, v, tau, params=None, *, threads=None):
+            parts = self.parts(function, q, v, tau, params=params, threads=threads)
+            return parts["acceleration"], parts["forces"]
+
+        layout = {part[0]: part for part in self._layouts[function]}
+        compiled = self._caller.direct(function, fallback,
+                                       [(layout[name][1], layout[name][3])
+                                        for name in ("acceleration", "forces")])
+        solver = compiled if compiled is not None else fallback
+        self._contact_solvers()[contacts] = solver
+        return solver
 
 __all__ = ["TreeDynamics", "contact_function_name", "contact_set"]
