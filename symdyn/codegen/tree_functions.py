@@ -5,24 +5,34 @@ Inputs in Pinocchio's conventions: ``q`` (nq), ``v``, ``a``, ``tau`` (nv); see
 :mod:`symdyn.symbolic.tree`.  Every function is a straight-line program over the tree
 (:mod:`symdyn.programs.tree_dynamics`, :mod:`symdyn.programs.tree_kinematics`):
 
-=================  ===========  ==========================================================
-function           inputs       output
-=================  ===========  ==========================================================
-``M``              q            (nv, nv) joint-space inertia (CRBA; branch zeros exact)
-``h``              q, v         (nv,) C(q, v) v + g(q) + friction
-``g``              q            (nv,) gravity
-``tau``            q, v, a      (nv,) RNEA (floating: first six the base wrench)
-``fd``             q, v, tau    (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
-``fk``             q            4x4 world placement per frame (one part per frame)
-``jacobian_local`` q            6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
-``jacobian_world`` q            6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
-``drift_local``    q, v         6 per Jacobian frame: classical acceleration at a = 0
-``drift_world``    q, v         the same in world-aligned axes
-``com``            q            (3,) centre of mass, world
-``com_jacobian``   q            (3, nv)
-``rotor_forces``   q, u         (nv,) sum_i J_i^T w_i of the rotors (only with rotors)
-``fd_rotors``      q, v, tau, u (nv,) M^-1 (tau + rotor_forces - h) (only with rotors)
-=================  ===========  ==========================================================
+======================  =========  ========================================================
+function                inputs     output
+======================  =========  ========================================================
+``M``                   q          (nv, nv) joint-space inertia (CRBA; branch zeros exact)
+``h``                   q, v       (nv,) C(q, v) v + g(q) + friction
+``g``                   q          (nv,) gravity
+``tau``                 q, v, a    (nv,) RNEA (floating: first six the base wrench)
+``fd``                  q, v, tau  (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
+``fk``                  q          4x4 world placement per frame (one part per frame)
+``jacobian_local``      q          6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
+``jacobian_world``      q          6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
+``drift_local``         q, v       6 per Jacobian frame: classical acceleration at a = 0
+``drift_world``         q, v       the same in world-aligned axes
+``com``                 q          (3,) centre of mass, world
+``com_jacobian``        q          (3, nv)
+``centroidal_map``      q          (6, nv) A_G: momentum about the CoM, world axes (floating)
+``centroidal_drift``    q, v       (6,) A'_G v, the momentum rate at a = 0, no gravity
+``centroidal_inertia``  q          (6, 6) I_G, world axes about the CoM (floating)
+``contact_dynamics_*``  q, v, tau  parts ``acceleration`` (nv), ``forces`` (m) per set
+``rotor_forces``        q, u       (nv,) sum_i J_i^T w_i of the rotors (only with rotors)
+``fd_rotors``           q, v,      (nv,) M^-1 (tau + rotor_forces - h) (only with rotors;
+                        tau, u     inputs q, v, tau, u)
+======================  =========  ========================================================
+
+One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
+(``derive_tree(robot, contacts=...)``; :mod:`symdyn.programs.tree_contacts`): the exact
+KKT solve of Pinocchio's ``constraintDynamics`` (LOCAL contacts, mu = 0).  The manifest's
+``contact_sets`` maps each set's text to its function.
 
 ``u`` are the rotor speeds omega_i (rad/s), one per rotor (:mod:`symdyn.model.rotor`,
 :mod:`symdyn.programs.tree_rotors`); a tree without rotors emits neither function.
@@ -47,6 +57,10 @@ from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
 from ..programs.tree_rotors import rotor_forces_program
+from ..programs.tree_contacts import contact_dynamics_program
+from ..runtime.tree_dynamics import contact_function_name, contact_set
+from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
+                                        centroidal_map_program)
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
@@ -126,6 +140,8 @@ def tree_functions(equations) -> list[FunctionSpec]:
                                        + solve_program.assignments)),
     ]
     specs += _kinematic_functions(equations, reserved)
+    specs += _centroidal_functions(equations, reserved, mass_program, mass_matrix)
+    specs += _contact_functions(equations, reserved)
     if robot.rotors:
         specs += _rotor_functions(equations, reserved, (mass_program, mass_matrix),
                                   (bias_program, bias))
@@ -207,6 +223,64 @@ def _rotor_functions(equations, reserved, mass, bias) -> list[FunctionSpec]:
     ]
 
 
+def _centroidal_functions(equations, reserved, mass_program, mass_matrix) -> list:
+    """centroidal_map, centroidal_drift, centroidal_inertia of a floating base (none for a
+    fixed one), from the base rows of M (:mod:`symdyn.programs.tree_centroidal`)."""
+    robot = equations.robot
+    if not robot.floating:
+        return []
+    q, v = equations.q, equations.v
+    mass_steps = tuple(mass_program.assignments)
+    map_program = Program("wcm", reserved)
+    momentum_map = centroidal_map_program(robot, q, mass_matrix, map_program)
+    drift_program_ = Program("wcd", reserved)
+    drift = centroidal_drift_program(robot, q, v, mass_matrix, drift_program_)
+    inertia_program = Program("wci", reserved)
+    inertia = centroidal_inertia_program(robot, q, mass_matrix, inertia_program)
+    return [
+        FunctionSpec("centroidal_map", ("q",), (6, robot.nv), tuple(momentum_map),
+                     "centroidal momentum matrix A_G(q): h_G = A_G v, rows (linear, angular "
+                     "momentum about the centre of mass) in world axes, (6, nv)",
+                     assignments=mass_steps + tuple(map_program.assignments)),
+        FunctionSpec("centroidal_drift", ("q", "v"), (6,), tuple(drift),
+                     "centroidal momentum drift A'_G(q, v) v: the rate of h_G at a = 0 "
+                     "without gravity, (6,)",
+                     assignments=mass_steps + tuple(drift_program_.assignments)),
+        FunctionSpec("centroidal_inertia", ("q",), (6, 6), tuple(inertia),
+                     "centroidal inertia I_G(q) = [[m 1, 0], [0, I about the centre of "
+                     "mass]], world axes, (6, 6)",
+                     assignments=mass_steps + tuple(inertia_program.assignments)),
+    ]
+
+
+def _contact_functions(equations, reserved) -> list:
+    """One ``contact_dynamics_<set>`` per contact set of ``equations.contact_sets``
+    (:mod:`symdyn.programs.tree_contacts`): parts ``acceleration`` (nv) and ``forces``."""
+    robot = equations.robot
+    specs = []
+    for text in equations.contact_sets:
+        contacts = contact_set(text)
+        names = [name for name, _ in contacts]
+        for name in names:
+            if name not in robot.frame_names:
+                raise SymdynError(f"{robot.name}: contact set {text!r}: no frame named "
+                                  f"{name!r}; its frames: " + ", ".join(robot.frame_names))
+        _part_names(robot, names)
+        if len(set(names)) != len(names):
+            raise SymdynError(f"{robot.name}: contact set {text!r} names a frame twice")
+        program = Program("wq", reserved)
+        acceleration, forces = contact_dynamics_program(robot, equations.q, equations.v,
+                                                        equations.tau, contacts, program)
+        layout = (("acceleration", (robot.nv,)), ("forces", (len(forces),)))
+        specs.append(FunctionSpec(
+            contact_function_name(text), ("q", "v", "tau"), (robot.nv + len(forces),),
+            _flat([acceleration, forces]),
+            f"contact-constrained forward dynamics, contacts {text} held (LOCAL rows, "
+            "exact KKT solve: Pinocchio's constraintDynamics, mu = 0); out: "
+            + layout_text(layout), assignments=tuple(program.assignments), outputs=layout))
+    return specs
+
+
 def tree_manifest(equations) -> dict:
     """What a tree's manifest adds: ``nq``, ``nv``, ``base``, the joints (name, type,
     axis, limits), the frames, the Jacobian frames and how ``fd`` factors M."""
@@ -219,6 +293,8 @@ def tree_manifest(equations) -> dict:
     return {"nq": robot.nq, "nv": robot.nv, "base": robot.base, "joints": joints,
             "frames": list(robot.frame_names),
             "jacobian_frames": list(jacobian_frames(equations)),
+            "contact_sets": {text: contact_function_name(text)
+                             for text in equations.contact_sets},
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
             "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)",
             **_rotor_manifest(robot)}

@@ -9,12 +9,37 @@ return ``{frame name: array}`` in the manifest's order.  A tree with rotors also
 """
 from __future__ import annotations
 
+from ..errors import SymdynError
 from .dynamics import Dynamics
+
+CONTACT_KINDS = ("3d", "6d")
+
+
+def contact_set(text: str) -> tuple:
+    """The contacts of a set written ``"FL_FOOT,FR_FOOT,HL_FOOT:6d"``: ((frame, kind), ...),
+    kind ``'3d'`` (a point contact, the default) or ``'6d'``."""
+    contacts = []
+    for item in str(text).split(","):
+        name, _, kind = item.strip().partition(":")
+        kind = kind.strip().lower() or "3d"
+        if not name or kind not in CONTACT_KINDS:
+            raise SymdynError(f"contact set {text!r}: {item.strip()!r} is not a frame name "
+                              "or NAME:3d / NAME:6d")
+        contacts.append((name.strip(), kind))
+    return tuple(contacts)
+
+
+def contact_function_name(text: str) -> str:
+    """The generated function of a contact set: ``contact_dynamics_`` and its frames
+    (``_6d`` after a 6-D contact's), joined by ``_``."""
+    return "contact_dynamics_" + "_".join(name + ("_6d" if kind == "6d" else "")
+                                          for name, kind in contact_set(text))
 
 
 class TreeDynamics(Dynamics):
     """Functions ``M, h, g, tau, fd, fk, jacobian_local, jacobian_world, drift_local,
-    drift_world, com, com_jacobian`` of a generated tree module (``M(q)`` and ``g(q)``
+    drift_world, com, com_jacobian`` and, on a floating base, ``centroidal_map,
+    centroidal_drift, centroidal_inertia`` of a generated tree module (``M(q)`` and ``g(q)``
     as :class:`Dynamics`', with n = nv).
 
     Attributes
@@ -25,7 +50,8 @@ class TreeDynamics(Dynamics):
         Configuration size (joints, plus 7 for a floating base).
     """
 
-    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian", "rotor_forces", "fd_rotors")
+    DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian", "centroidal_map",
+              "centroidal_drift", "centroidal_inertia", "rotor_forces", "fd_rotors")
     RETURNING_PARTS = ()
 
     @property
@@ -98,5 +124,64 @@ class TreeDynamics(Dynamics):
         """Jacobian of the centre of mass, world axes: (3, nv) or (N, 3, nv)."""
         return self.call("com_jacobian", q, params=params, out=out, threads=threads)
 
+    def centroidal_map(self, q, params=None, *, out=None, threads=None):
+        """The centroidal momentum matrix A_G (Pinocchio's ``computeCentroidalMap``):
+        h_G = A_G v, rows (linear momentum, angular momentum about the centre of mass),
+        world axes: (6, nv) or (N, 6, nv)."""
+        return self.call("centroidal_map", q, params=params, out=out, threads=threads)
 
-__all__ = ["TreeDynamics"]
+    def centroidal_drift(self, q, v, params=None, *, out=None, threads=None):
+        """A'_G v, the rate of the centroidal momentum at a = 0 without gravity
+        (``computeCentroidalMapTimeVariation``'s dAg times v): (6,) or (N, 6)."""
+        return self.call("centroidal_drift", q, v, params=params, out=out, threads=threads)
+
+    def centroidal_inertia(self, q, params=None, *, out=None, threads=None):
+        """The centroidal inertia I_G = [[m 1, 0], [0, I_G]] in world axes about the
+        centre of mass (Pinocchio's ``data.Ig`` after ``ccrba``): (6, 6) or (N, 6, 6)."""
+        return self.call("centroidal_inertia", q, params=params, out=out, threads=threads)
+
+    def contact_dynamics(self, contacts: str, q, v, tau, params=None, *, threads=None):
+        """Contact-constrained forward dynamics for a contact set emitted with the module
+        (``derive_tree(robot, contacts=...)``): (a (nv,), forces (m,)), or batches
+        (N, nv), (N, m).  ``forces`` are the ground's on the robot, 3 per point contact
+        and 6 (force, moment) per 6-D one, in the contact frame's axes (Pinocchio's
+        ``constraintDynamics`` with LOCAL contacts and its default proximal settings,
+        ``data.lambda_c``)."""
+        solver = self._contact_solvers().get(contacts)
+        if solver is None:
+            solver = self._contact_solver(contacts)
+        if params is None and threads is None:
+            return solver(q, v, tau)
+        parts = self.parts(contact_function_name(contacts), q, v, tau, params=params,
+                           threads=threads)
+        return parts["acceleration"], parts["forces"]
+
+    def _contact_solvers(self) -> dict:
+        solvers = self.__dict__.get("_solvers_by_set")
+        if solvers is None:
+            solvers = self.__dict__["_solvers_by_set"] = {}
+        return solvers
+
+    def _contact_solver(self, contacts: str):
+        """The callable (q, v, tau) -> (a, forces) of a set: the compiled extension's
+        function returning both parts as views where there is one (as ``dfd``'s)."""
+        function = contact_function_name(contacts)
+        if function not in self._functions:
+            emitted = sorted(name for name in self._functions
+                             if name.startswith("contact_dynamics_"))
+            raise SymdynError(f"{self.name}: no contact dynamics emitted for {contacts!r}; "
+                              "emitted: " + (", ".join(emitted) or "none"))
+
+        def fallback(q, v, tau, params=None, *, threads=None):
+            parts = self.parts(function, q, v, tau, params=params, threads=threads)
+            return parts["acceleration"], parts["forces"]
+
+        layout = {part[0]: part for part in self._layouts[function]}
+        compiled = self._caller.direct(function, fallback,
+                                       [(layout[name][1], layout[name][3])
+                                        for name in ("acceleration", "forces")])
+        solver = compiled if compiled is not None else fallback
+        self._contact_solvers()[contacts] = solver
+        return solver
+
+__all__ = ["TreeDynamics", "contact_function_name", "contact_set"]
