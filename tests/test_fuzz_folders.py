@@ -302,7 +302,9 @@ def test_mutated_manifests(tmp_path, reference):
 
 def _library(cache: Path) -> Path:
     """The robot's cached library (the cache also holds the shared symdyn_native extension)."""
-    libraries = [p for p in cache.rglob("*.so") if p.name != "libsymdyn_native.so"]
+    # the core unit's library (the one a first call needs; the other units are built
+    # beside it, in the background)
+    libraries = [p for p in cache.rglob("*_core.so")]
     assert len(libraries) == 1, libraries
     return libraries[0]
 
@@ -319,6 +321,7 @@ _LOAD_SCRIPT = textwrap.dedent("""
     import sys, numpy as np, symdyn
     dynamics = symdyn.runtime.load(sys.argv[1], backend="c", cache_dir=sys.argv[2])
     print(repr(float(dynamics.M(np.array([0.3, -0.7, 0.05]))[0, 0])))
+    dynamics.wait_compiled()       # no background unit cut off at exit
 """)
 
 
@@ -350,7 +353,7 @@ def test_a_damaged_cached_library_is_rebuilt(tmp_path, reference, damage):
     process of its own: within one process the dynamic loader would hand back the library
     it already mapped under that name, whatever the file holds now."""
     folder, cache = copy_module(tmp_path), tmp_path / "cache"
-    symdyn.runtime.load(folder, backend="c", cache_dir=cache)
+    symdyn.runtime.load(folder, backend="c", cache_dir=cache).wait_compiled()
     library = _library(cache)
     stamp = library.with_name(library.name + ".sha256")
     if damage == "garbage":
@@ -439,7 +442,7 @@ def test_an_interrupted_compile_leaves_no_temporaries(tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     compiler.compiler_identity(compiler.find_compiler())      # cached: only the compile runs
-    monkeypatch.setattr(compiler.subprocess, "run", interrupted)
+    monkeypatch.setattr(compiler.subprocess, "Popen", interrupted)
     with pytest.raises(KeyboardInterrupt):
         symdyn.runtime.load(folder, backend="c", cache_dir=cache)
     monkeypatch.undo()
