@@ -82,7 +82,44 @@ def hoist_calls(block: Block, inputs: set, prefix: str = "z"):
     return ordered, Block(tuple(assignments), outputs)
 
 
-def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple) -> dict:
+def paired_calls(calls, printer):
+    """The hoisted ``calls`` as ``(sincos, others)``: ``sincos`` one ``(sine name, cosine
+    name, argument code)`` per angle whose sin or cos is taken (a name that no code uses
+    is made up for the missing one), ``others`` the remaining ``(name, call code)``."""
+    angles, others = {}, []
+    for symbol, call in calls:
+        if type(call) in VECTORISED:
+            angles.setdefault(call.args[0], {})[VECTORISED[type(call)]] = str(symbol)
+        else:
+            others.append((str(symbol), printer.doprint(call)))
+    sincos = []
+    for argument, names in angles.items():
+        stem = names.get("sin") or names.get("cos")
+        sincos.append((names.get("sin", stem + "_sin"), names.get("cos", stem + "_cos"),
+                       printer.doprint(argument)))
+    return sincos, others
+
+
+def compact_outputs(outputs: list) -> dict:
+    """The outputs of a ``compact`` kernel: ``stored``, each distinct non-constant code
+    once; ``scatter``, ``(output index, stored index)`` of every non-constant output;
+    ``constants``, the code of every output (``0.0`` where it is computed)."""
+    stored, where, scatter, constants = [], {}, [], []
+    for index, code in enumerate(outputs):
+        try:
+            constants.append(repr(float(code)))
+            continue
+        except ValueError:
+            constants.append("0.0")
+        if code not in where:
+            where[code] = len(stored)
+            stored.append(code)
+        scatter.append((index, where[code]))
+    return {"stored": stored, "scatter": scatter, "constants": constants}
+
+
+def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple,
+                    compact: bool = False) -> dict:
     """Printed pieces of the blocked kernel of one function.
 
     Parameters
@@ -101,7 +138,9 @@ def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple
     -------
     dict
         ``vector_calls``: ``[(name, "sin" | "cos", argument code)]``; ``scalar_calls``:
-        ``[(name, call code)]``; ``temporaries``: ``[(name, code)]``; ``outputs``: codes.
+        ``[(name, call code)]``; ``temporaries``: ``[(name, code)]``; ``outputs``: codes;
+        with ``compact``, the calls of sin and cos paired (``sincos``, see
+        :func:`paired_calls`) and :func:`compact_outputs`'s keys.
     """
     inputs = set()
     slots = {}
@@ -113,6 +152,13 @@ def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple
     for symbol, _ in calls:
         slots[symbol] = backend.block_slot(str(symbol), None, True)
     printer = FastPrinter(backend.printer(slots))
+    if compact:
+        sincos, scalar_calls = paired_calls(calls, printer)
+        temporaries = [(str(symbol), printer.doprint(value))
+                       for symbol, value in body.assignments]
+        outputs = [printer.doprint(value) for value in body.outputs]
+        return {"vector_calls": [], "sincos": sincos, "scalar_calls": scalar_calls,
+                "temporaries": temporaries, "outputs": outputs, **compact_outputs(outputs)}
     vector_calls, scalar_calls = [], []
     for symbol, call in calls:
         if type(call) in VECTORISED:

@@ -22,9 +22,9 @@ from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from ..runtime.manifest import manifest_digest
 from .backends import ALL_TARGETS, BACKENDS
-from .blocked import blocked_context
+from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
-from .printers import print_block, slot_map
+from .printers import FastPrinter, print_block, slot_map
 from .templates import code_environment
 from .units import translation_units
 
@@ -148,20 +148,30 @@ def _parts(outputs) -> list:
 
 
 def _function_context(spec, block: Block, backend, eom) -> dict:
+    optimised_block = block
     if len(spec.sizes) != len(spec.inputs):
         raise SymdynError(f"{spec.name}: one size per input expected")
     has_params = bool(eom.params)
-    temporaries, outputs = print_block(backend.printer(slot_map(eom.input_symbols)), block)
+    slots = slot_map(eom.input_symbols)
+    sincos = []
+    if spec.compact and backend.blocked:      # sin and cos of the inputs by the polynomials, paired
+        calls, block = hoist_calls(block, set(slots))
+        trigonometric = [pair for pair in calls if type(pair[1]) in VECTORISED]
+        sincos, _ = paired_calls(trigonometric, FastPrinter(backend.printer(slots)))
+        others = tuple(pair for pair in calls if type(pair[1]) not in VECTORISED)
+        block = Block(others + block.assignments, block.outputs)
+    temporaries, outputs = print_block(backend.printer(slots), block)
     context = {
         "name": spec.name, "description": spec.description, "size": spec.size,
         "shape": tuple(spec.shape), "inputs": spec.inputs, "temporaries": temporaries,
         "outputs": outputs, "batched": bool(spec.inputs), "sizes": list(spec.sizes),
         "epilogue": spec.epilogue, "status": spec.status, "calls": list(spec.calls),
-        "has_params": has_params,
+        "has_params": has_params, "compact": spec.compact, "sincos": sincos,
         "parts": _parts(spec.outputs),
     }
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
-    context["blocked"] = (blocked_context(block, backend, eom.input_symbols, spec.inputs)
+    context["blocked"] = (blocked_context(optimised_block, backend, eom.input_symbols,
+                                          spec.inputs, spec.compact)
                           if backend.blocked and spec.inputs else None)
     return context
 

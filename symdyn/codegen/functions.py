@@ -82,6 +82,12 @@ class FunctionSpec:
     unit : {"core", "derivatives"}
         The group of translation units it is compiled in (:data:`UNITS`): a function calls
         only functions of its own group.
+    compact : bool
+        Compiled backends: the single-state function takes sin and cos of its inputs by
+        the blocked kernels' polynomials (one reduction per angle, no libm call), and the
+        blocked kernel stores each distinct computed output once per lane, its entry point
+        writing the constant and repeated outputs of each state (wide outputs with many
+        zeros or a symmetric matrix); what is computed is unchanged.
     """
 
     name: str
@@ -100,6 +106,7 @@ class FunctionSpec:
     outputs: tuple = ()
     returns: tuple = ()
     unit: str = "core"
+    compact: bool = False
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:

@@ -125,7 +125,7 @@ def tree_functions(equations) -> list[FunctionSpec]:
 
 
 def _sized(spec, sizes):
-    return replace(spec, sizes=tuple(sizes[name] for name in spec.inputs))
+    return replace(spec, sizes=tuple(sizes[name] for name in spec.inputs), compact=True)
 
 
 def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:

@@ -48,8 +48,29 @@ def _sigma_of(inertia):
     return [[(half if a == b else 0) - inertia[a, b] for b in range(3)] for a in range(3)]
 
 
-def _to_parent(vectors, frames, k, composite, second_moments=True):
-    """T P T^T for T = ^{k-1}T_k: the composite of links k..n moved into frame k-1."""
+def _double_angle_rotation(program, joint, sigma):
+    """Rz(q) Sigma Rz(q)^T by the double angle (cos 2q, sin 2q): with a = (S_xx + S_yy)/2,
+    d = (S_xx - S_yy)/2 and e = d cos 2q - S_xy sin 2q, S'_xx = a + e, S'_yy = a - e,
+    S'_xy = d sin 2q + S_xy cos 2q, (S'_xz, S'_yz) = Rz(q) (S_xz, S_yz): 10
+    multiplications and 8 additions instead of 18 and 9 (the sums and halves of a constant
+    Sigma fold)."""
+    c, s = joint
+    double_cos = program.name(c * c - s * s)
+    double_sin = program.name(2 * c * s)
+    half_sum = program.name((sigma[0][0] + sigma[1][1]) / 2)
+    half_difference = program.name((sigma[0][0] - sigma[1][1]) / 2)
+    excess = program.name(half_difference * double_cos - sigma[0][1] * double_sin)
+    xy = program.name(half_difference * double_sin + sigma[0][1] * double_cos)
+    xz = program.name(c * sigma[0][2] - s * sigma[1][2])
+    yz = program.name(s * sigma[0][2] + c * sigma[1][2])
+    return [[program.name(half_sum + excess), xy, xz],
+            [xy, program.name(half_sum - excess), yz],
+            [xz, yz, sigma[2][2]]]
+
+
+def _to_parent(vectors, frames, k, composite, second_moments=True, double_angle=False):
+    """T P T^T for T = ^{k-1}T_k: the composite of links k..n moved into frame k-1 (the
+    joint's rotation of Sigma by :func:`_double_angle_rotation` with ``double_angle``)."""
     program = vectors.program
     mass = composite.mass
     moment = vectors.to_parent(frames, k, composite.moment)
@@ -59,7 +80,9 @@ def _to_parent(vectors, frames, k, composite, second_moments=True):
         return _Composite(None, moved, mass)
     sigma = composite.sigma
     joint = frames.joint[k]
-    if joint is not None:                        # Rz(q) Sigma Rz(q)^T, upper triangle
+    if joint is not None and double_angle:
+        sigma = _double_angle_rotation(program, joint, sigma)
+    elif joint is not None:                      # Rz(q) Sigma Rz(q)^T, upper triangle
         c, s = joint
         first = [[program.name(c * sigma[0][b] - s * sigma[1][b]) for b in range(3)],
                  [program.name(s * sigma[0][b] + c * sigma[1][b]) for b in range(3)],

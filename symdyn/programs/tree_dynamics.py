@@ -190,7 +190,7 @@ def _composites(robot, bodies, vectors):
         parent = robot.parents[k]
         if parent < 0 and base is None:
             continue
-        moved = _to_parent(vectors, bodies, k, composites[k])
+        moved = _to_parent(vectors, bodies, k, composites[k], double_angle=True)
         if parent < 0:
             base = _add(vectors, base, moved)
         else:

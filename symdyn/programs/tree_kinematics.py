@@ -56,13 +56,16 @@ def _apply_transposed(vectors, rotation, vector):
 
 class WorldPlacements:
     """The world placement (R nested 3x3, p 3) of the base body and of each link's
-    aligned frame, and of each named frame, named in ``program``."""
+    aligned frame, and of each named frame, named in ``program``; with
+    ``base_at_origin``, the placements relative to a floating base (as if it stood at the
+    world's origin: what a quantity that does not depend on the base's pose, such as a
+    LOCAL Jacobian, needs, without the quaternion's products)."""
 
-    def __init__(self, program: Program, robot, bodies):
+    def __init__(self, program: Program, robot, bodies, base_at_origin: bool = False):
         vectors = NamedVectors(program)
         one, identity = sympy.Integer(1), None
         identity = [[one if a == b else ZERO for b in range(3)] for a in range(3)]
-        if robot.floating:
+        if robot.floating and not base_at_origin:
             self.base = ([program.vector(list(bodies.base_rotation[a, :])) for a in range(3)],
                          list(bodies.base_position))
         else:
@@ -187,7 +190,10 @@ def jacobians_program(robot, q, frames=None, local: bool = False,
     program = _program(program, q)
     vectors = NamedVectors(program)
     bodies = tree_bodies(robot, q)
-    world = _world(program, robot, q, world)
+    if local and robot.floating:      # J in the frame's axes does not depend on the base pose
+        world = WorldPlacements(program, robot, bodies, base_at_origin=True)
+    else:
+        world = _world(program, robot, q, world)
     result = []
     for index in frame_indices(robot, frames):
         rotation, origin = world.frames[index]
