@@ -311,6 +311,18 @@ def test_emitted_functions_against_the_reference_and_pinocchio(name, backend, tr
     for frame, array in dynamics.jacobian_world(q).items():
         assert array.shape == (9, 6, robot.nv)
         assert_close(array[3], dynamics.jacobian_world(q[3])[frame], "batch Jacobian")
+    # compact kernels: M's two triangles and constant zeros written by the entry point, a
+    # LOCAL Jacobian in the last (partial) block, and angles beyond the polynomials' range
+    # (<math.h> in both forms)
+    assert_close(dynamics.M(q), np.array([dynamics.M(s[0]) for s in states[:9]]), "batch M")
+    for frame, array in dynamics.jacobian_local(q).items():
+        assert_close(array[8], dynamics.jacobian_local(q[8])[frame], "batch LOCAL Jacobian")
+    far = q.copy()
+    for k, link in enumerate(robot.links):
+        if link.is_revolute:           # 1e7 rad: the polynomials' reduction is inexact there
+            far[:, robot.nq - robot.dof + k] += 1e7
+    assert_close(dynamics.M(far), np.array([dynamics.M(x) for x in far]), "far M",
+                 tolerance=1e-13)
 
 
 @pytest.mark.parametrize("name", CASES)
