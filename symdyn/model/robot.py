@@ -160,8 +160,26 @@ class Link:
             mimic=None if self.mimic is None else self.mimic.substitute(function))
 
 
+class LinkedModel:
+    """What every model made of :class:`Link` rows has (a chain, a tree): its free
+    parameters from ``expressions()`` and whether any joint has friction."""
+
+    @property
+    def parameters(self) -> tuple:
+        """The free symbols of the robot, sorted by name (the ``params=`` order)."""
+        return free_parameters(self.expressions())
+
+    @property
+    def parameter_names(self) -> tuple:
+        return tuple(s.name for s in self.parameters)
+
+    @property
+    def has_friction(self) -> bool:
+        return any(link.viscous != 0 or link.coulomb != 0 for link in self.links)
+
+
 @dataclass(frozen=True)
-class Robot:
+class Robot(LinkedModel):
     """A serial manipulator.
 
     Attributes
@@ -222,18 +240,6 @@ class Robot:
         """True when some joint follows another (:mod:`symdyn.model.mimic`)."""
         return len(self.coordinates) != len(self.links)
 
-    @property
-    def parameters(self) -> tuple:
-        """The free symbols of the robot, sorted by name (the ``params=`` order)."""
-        return free_parameters(self.expressions())
-
-    @property
-    def parameter_names(self) -> tuple:
-        return tuple(s.name for s in self.parameters)
-
-    @property
-    def has_friction(self) -> bool:
-        return any(link.viscous != 0 or link.coulomb != 0 for link in self.links)
 
     @property
     def joint_names(self) -> tuple:

@@ -47,7 +47,7 @@ from typing import ClassVar, Mapping
 import sympy
 
 from .exact import exact_numbers
-from .robot import Link, free_parameters
+from .robot import Link, LinkedModel
 from .rotor import Rotor
 from .topology import WORLD, Topology
 
@@ -95,7 +95,7 @@ class RigidBody:
 
 
 @dataclass(frozen=True)
-class TreeRobot:
+class TreeRobot(LinkedModel):
     """A tree of links on a base body (model kind ``tree``).
 
     Attributes
@@ -220,18 +220,6 @@ class TreeRobot:
         for rotor in self.rotors:
             values.extend(rotor.expressions())
         return tuple(values)
-
-    @property
-    def parameters(self) -> tuple:
-        return free_parameters(self.expressions())
-
-    @property
-    def parameter_names(self) -> tuple:
-        return tuple(s.name for s in self.parameters)
-
-    @property
-    def has_friction(self) -> bool:
-        return any(link.viscous != 0 or link.coulomb != 0 for link in self.links)
 
     def hash(self) -> str:
         """A SHA-256 of the robot's content (stable across runs and SymPy versions)."""
