@@ -97,3 +97,28 @@ def floating_robot(relative: str):
     pin_model = pin.buildModelFromUrdf(str(robot_urdf(relative)), pin.JointModelFreeFlyer())
     model, frame_ids = from_pinocchio(pin_model)
     return pin_model, model, tuple(frame_ids)
+
+
+#: Solo12's four feet as point contacts, and a 6-D foot beside a point contact (the
+#: spatial drift's branch): the contact sets of :func:`solo12_contact_module`.
+FEET = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"
+MIXED = "FL_FOOT:6d,HR_FOOT"
+_SOLO12_MODULE = {}
+
+
+def solo12_contact_module(tmp_path_factory):
+    """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer (the ``TreeRobot``
+    of Pinocchio's model, ``solo12``) with the contact sets :data:`FEET` and :data:`MIXED`,
+    emitted (C and numba) once per session for every test that simulates or checks it
+    (test_tree_centroidal, test_quadruped_example)."""
+    if "module" not in _SOLO12_MODULE:
+        pin = pytest.importorskip("pinocchio")
+        import symdyn
+        from pinocchio_trees import tree_from_pinocchio
+        from symdyn.symbolic.tree import derive_tree
+        model = pin.buildModelFromUrdf(str(solo12_path()), pin.JointModelFreeFlyer())
+        robot, _ = tree_from_pinocchio(model, "solo12")
+        folder = tmp_path_factory.mktemp("solo12-contacts")
+        symdyn.emit(derive_tree(robot, contacts=(FEET, MIXED)), "all", folder)
+        _SOLO12_MODULE["module"] = (robot, model, folder / robot.name)
+    return _SOLO12_MODULE["module"]

@@ -47,6 +47,24 @@ def plot_trajectory(trajectory, path, title: str) -> None:
     ], path, title)
 
 
+def plot_contact_trajectory(trajectory, path, title: str) -> None:
+    """A tree held at a contact set (:class:`~symdyn.sim.contacts.ContactTrajectory`):
+    q, dq, the contact forces in world axes and the drift of the contact frames."""
+    nq, nv = trajectory.q.shape[1], trajectory.dq.shape[1]
+    world, forces, start = trajectory.world_forces, [], 0
+    for frame, kind in trajectory.contacts:
+        forces += [(world[:, start + axis], f"{frame} {'xyz'[axis]}") for axis in range(3)]
+        start += 6 if kind == "6d" else 3
+    drift = trajectory.position_drift
+    plot_panels(trajectory.t, [
+        ("q (rad | m)", [(trajectory.q[:, i], f"q{i + 1}") for i in range(nq)]),
+        ("dq (rad/s | m/s)", [(trajectory.dq[:, i], f"dq{i + 1}") for i in range(nv)]),
+        ("contact force (N)", forces),
+        ("contact drift (m)", [(drift[:, index], frame)
+                               for index, (frame, _) in enumerate(trajectory.contacts)]),
+    ], path, title)
+
+
 def plot_flight(flight, path, title: str) -> None:
     """Position, attitude and rotor speeds of a quadrotor's :class:`~symdyn.sim.Flight`."""
     plot_panels(flight.t, [

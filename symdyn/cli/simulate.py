@@ -12,15 +12,19 @@ import numpy as np
 from .. import registry
 from ..errors import SymdynError, bounded_repr
 from ..runtime import BACKENDS, load
+from ..runtime.manifest import read_manifest
+from ..runtime.tree_dynamics import contact_function_name
 from ..runtime.configuration import neutral
 from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_simulation
 from ..sim import step_scenario
 from ..sim.simulation import step_count
+from ..sim.contacts import simulate_contacts
 from ..sim.tree import TREE_METHODS, momentum, simulate_tree
 from ..view import Motion, model_of, scene_of, write_animation
 from .common import (FINITE, POSITIVE, emit_and_load, load_model, main, output_file,
-                     parse_numbers, parse_parameters, parse_vector, robot_options)
-from .plots import plot_flight, plot_trajectory, require_matplotlib
+                     parse_numbers, parse_parameters, parse_vector, robot_options,
+                     robot_options_given)
+from .plots import plot_contact_trajectory, plot_flight, plot_trajectory, require_matplotlib
 
 #: Most steps of one ``symdyn simulate`` run (t / dt): a step of the Python loop with the
 #: generated functions costs about 0.15 ms, so this is some 15 s; the Python API's bound
@@ -116,49 +120,115 @@ def _tree_torque(text, nq_joints: int, nv: int) -> np.ndarray:
 
 
 def simulate_tree_model(robot, name, options) -> None:
-    """A tree from ``--q0`` (nq: a floating base's position and quaternion x y z w first;
-    default the neutral configuration) and ``--dq0`` (nv) under constant ``--tau``,
-    integrated on the quaternion; prints the energy balance, the quaternion's norm and, for
-    a free-floating tree, the drift of the momentum about the centre of mass."""
+    """A tree read from a robot file (``--floating`` and the other options), emitted into a
+    temporary folder (with ``--contacts``' set) and simulated by :func:`_simulate_tree`."""
+    _checked_tree_options(options)
+    contacts = (options["contacts"],) if options["contacts"] else ()
+    with tempfile.TemporaryDirectory(prefix="symdyn-simulate-") as work:
+        # emitted from the tree as read (--floating and the other options), not by name
+        dynamics, _ = emit_and_load(robot, work, options["backend"], contacts)
+        _simulate_tree(dynamics, robot.name, options)
+
+
+def simulate_folder(folder: Path, options) -> None:
+    """A tree module emitted before (``symdyn emit``: the folder holding its
+    ``manifest.json``), loaded as it is and simulated by :func:`_simulate_tree`."""
+    if robot_options_given():
+        raise SymdynError(f"{folder}: --floating, --tip and the other robot-file options "
+                          "apply to robot files, not to a generated folder")
+    manifest = read_manifest(folder)
+    kind = manifest.get("kind", "manipulator")
+    if kind != "tree":
+        raise SymdynError(f"{folder}: a generated folder is simulated for trees only (this "
+                          f"is a {kind}'s); give the robot's name or file instead")
+    contacts, emitted = options["contacts"], manifest.get("contact_sets", {})
+    if contacts and contact_function_name(contacts) not in emitted.values():
+        raise SymdynError(f"{folder}: emitted without the contact set {contacts!r}; its sets: "
+                          + ("; ".join(emitted) or "none")
+                          + f" (symdyn emit ROBOT --contacts {contacts} adds it)")
+    _checked_tree_options(options)
+    _simulate_tree(load(folder, backend=options["backend"]), folder.name, options)
+
+
+def _checked_tree_options(options) -> None:
+    """What a tree's simulation refuses, said before anything is emitted or compiled."""
     if options["animate"]:
         raise SymdynError("--animate is not supported for trees yet")
-    floating = robot.nq == robot.nv + 1
-    q0 = (neutral(robot.dof, floating) if options["q0_text"] is None
-          else parse_vector(options["q0_text"], robot.nq, "--q0"))
-    dq0 = parse_vector(options["dq0_text"], robot.nv, "--dq0")
-    torque = _tree_torque(options["tau_text"], robot.dof, robot.nv)
-    backend, t_end, dt, method = (options["backend"], options["t_end"], options["dt"],
-                                  options["method"])
-    if method not in TREE_METHODS:
-        raise SymdynError(f"--method {method}: a tree is simulated with "
+    if options["method"] not in TREE_METHODS:
+        raise SymdynError(f"--method {options['method']}: a tree is simulated with "
                           + " or ".join(TREE_METHODS))
     if options["controller"] != "none":
         raise SymdynError("--controller ctc is not supported for trees yet")
-    _checked_steps(t_end, dt)
-    with tempfile.TemporaryDirectory(prefix="symdyn-simulate-") as work:
-        # emitted from the tree as read (--floating and the other options), not by name
-        dynamics, _ = emit_and_load(robot, work, backend)
+    _checked_steps(options["t_end"], options["dt"])
+
+
+def _simulate_tree(dynamics, name: str, options) -> None:
+    """A loaded tree module from ``--q0`` (nq: a floating base's position and quaternion x
+    y z w first; default the neutral configuration) and ``--dq0`` (nv) under constant
+    ``--tau``, integrated on the quaternion, with ``--contacts`` held where given; prints
+    the energy balance, the quaternion's norm, for a free-floating tree the drift of the
+    momentum about the centre of mass, and with contacts their forces and drift."""
+    nq, nv = dynamics.nq, dynamics.nv
+    floating = nq == nv + 1
+    dof = nv - 6 if floating else nv
+    q0 = (neutral(dof, floating) if options["q0_text"] is None
+          else parse_vector(options["q0_text"], nq, "--q0"))
+    dq0 = parse_vector(options["dq0_text"], nv, "--dq0")
+    torque = _tree_torque(options["tau_text"], dof, nv)
+    backend, t_end, dt, method = (options["backend"], options["t_end"], options["dt"],
+                                  options["method"])
+    contacts = options["contacts"]
+    if contacts:
+        trajectory = simulate_contacts(dynamics, contacts, q0, dq0, torque, t_end, dt, method,
+                                       show_progress=True)
+    else:
         trajectory = simulate_tree(dynamics, q0, dq0, torque, t_end, dt, method,
                                    show_progress=True)
-        if floating and not np.any(torque):
-            momenta = [momentum(dynamics, trajectory.q[k], trajectory.dq[k])[1]
-                       for k in (0, -1)]
+    free = floating and not contacts and not np.any(torque)
+    if free:
+        momenta = [momentum(dynamics, trajectory.q[k], trajectory.dq[k])[1] for k in (0, -1)]
     residual = float(np.abs(trajectory.energy_residual).max())
-    click.echo(f"{robot.name}: {len(trajectory.t) - 1} {method} steps of {dt:g} s "
-               f"({backend} backend, nq = {robot.nq}, nv = {robot.nv}"
-               f"{', floating base' if floating else ''})")
+    click.echo(f"{name}: {len(trajectory.t) - 1} {method} steps of {dt:g} s "
+               f"({backend} backend, nq = {nq}, nv = {nv}"
+               f"{', floating base' if floating else ''}"
+               f"{', contacts ' + contacts if contacts else ''})")
     click.echo("final q = " + " ".join(f"{x: .6f}" for x in trajectory.q[-1]))
     click.echo("final v = " + " ".join(f"{x: .6f}" for x in trajectory.dq[-1]))
     click.echo(f"energy balance |E - E0 - W| <= {residual:.3e} J")
     if floating:
         norms = np.linalg.norm(trajectory.q[:, 3:7], axis=1)
         click.echo(f"quaternion norm: max |1 - |quat|| = {np.abs(norms - 1).max():.1e}")
-        if not np.any(torque):
-            first, last = momenta
-            click.echo(f"angular momentum about the centre of mass: {np.linalg.norm(first):.6g}"
-                       f" N m s, drift {np.linalg.norm(last - first):.3e}")
-    _write_outputs(trajectory, options, plot_trajectory,
-                   f"{robot.name}: {method}, dt = {dt:g} s", motion=())
+    if free:
+        first, last = momenta
+        click.echo(f"angular momentum about the centre of mass: {np.linalg.norm(first):.6g}"
+                   f" N m s, drift {np.linalg.norm(last - first):.3e}")
+    if contacts:
+        _echo_contacts(trajectory)
+    plot = plot_contact_trajectory if contacts else plot_trajectory
+    _write_outputs(trajectory, options, plot, f"{name}: {method}, dt = {dt:g} s", motion=())
+
+
+def _echo_contacts(trajectory) -> None:
+    """Each contact's force in world axes (its range over the run) and the drift of the
+    contact frames, which the acceleration-level constraint does not correct."""
+    normal = trajectory.normal_forces
+    world = trajectory.world_forces
+    start = 0
+    for index, (frame, kind) in enumerate(trajectory.contacts):
+        force = world[:, start:start + 3]
+        start += 6 if kind == "6d" else 3
+        tangential = np.linalg.norm(force[:, :2], axis=1)
+        click.echo(f"contact {frame} ({kind}): world z force {normal[:, index].min():.4g} .. "
+                   f"{normal[:, index].max():.4g} N, tangential up to {tangential.max():.4g} N")
+    drift = trajectory.position_drift
+    worst = int(np.argmax(drift[-1]))
+    click.echo(f"contact drift (held by acceleration only, uncorrected): max |p - p0| = "
+               f"{drift.max():.3e} m (at the end {drift[-1].max():.3e} m, "
+               f"{trajectory.contacts[worst][0]})")
+    six = [index for index, (_, kind) in enumerate(trajectory.contacts) if kind == "6d"]
+    if six:
+        click.echo(f"6-D contacts' orientation drift: max "
+                   f"{trajectory.orientation_drift[:, six].max():.3e} rad")
 
 
 def _write_outputs(result, options, plot, title: str, motion: tuple) -> None:
@@ -207,9 +277,13 @@ registry.register("tree", simulate=simulate_tree_model)
               help="Quadrotors: altitude step (m) at t = 0.5 s.")
 @click.option("--yaw", type=FINITE, default=0.5, show_default=True,
               help="Quadrotors: heading step (rad) at t/2.")
+@click.option("--contacts", metavar="FRAME,FRAME,...",
+              help="Trees: hold this contact set (point contacts; NAME:6d for a 6-D one), "
+                   "integrating its contact_dynamics; a generated folder must have it.")
 def simulate(robot, plot_path, **options):
-    """Simulate ROBOT with its generated code: zero/constant torque or computed torque;
-    a quadrotor flies an altitude and yaw step under LQR."""
+    """Simulate ROBOT (a robot name or file, or a tree's generated folder) with its
+    generated code: zero/constant torque or computed torque; a quadrotor flies an altitude
+    and yaw step under LQR; a tree may be held at a contact set."""
     animate = options["animate"]
     if animate and Path(animate).suffix.lower() not in (".html", ".htm", ".mp4", ".gif"):
         raise SymdynError(f"--animate: expected a .html, .mp4 or .gif file, got "
@@ -217,8 +291,15 @@ def simulate(robot, plot_path, **options):
     if animate and Path(animate).suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
         raise SymdynError("--animate .mp4 needs ffmpeg (Debian: apt-get install ffmpeg); "
                           ".gif and .html need nothing more")
-    model = load_model(robot)
     if plot_path:
         require_matplotlib()
+    folder = Path(robot)
+    if folder.is_dir() and (folder / "manifest.json").is_file():
+        simulate_folder(folder, dict(options, plot_path=plot_path))
+        return
+    model = load_model(robot)
+    if options["contacts"] and model.kind != "tree":
+        raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
+                          f"{model.kind})")
     registry.slot(model, "simulate", "'simulate'")(model, robot, dict(options,
                                                                      plot_path=plot_path))

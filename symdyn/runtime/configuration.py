@@ -58,6 +58,14 @@ def _array(value, what: str, size: int | None = None) -> np.ndarray:
 
 
 # -- quaternions and twists on (..., k) arrays -------------------------------------------
+def _cross(left, right):
+    """``left x right`` over the last axis (..., 3): np.cross's products and differences,
+    without its axis handling, which costs more than the arithmetic on one state."""
+    a0, a1, a2 = left[..., 0], left[..., 1], left[..., 2]
+    b0, b1, b2 = right[..., 0], right[..., 1], right[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def _dot(left, right):
     return np.sum(left * right, axis=-1, keepdims=True)
 
@@ -67,7 +75,7 @@ def quaternion_product(left, right) -> np.ndarray:
     left_vector, left_scalar = left[..., :3], left[..., 3:]
     right_vector, right_scalar = right[..., :3], right[..., 3:]
     return np.concatenate([left_scalar * right_vector + right_scalar * left_vector
-                           + np.cross(left_vector, right_vector),
+                           + _cross(left_vector, right_vector),
                            left_scalar * right_scalar - _dot(left_vector, right_vector)],
                           axis=-1)
 
@@ -76,8 +84,8 @@ def rotate(quaternion, vector) -> np.ndarray:
     """``R(quat) x`` for unit quaternions (..., 4) and vectors (..., 3):
     ``x + 2 w (u x x) + 2 u x (u x x)`` with ``quat = (u, w)``."""
     axis, scalar = quaternion[..., :3], quaternion[..., 3:]
-    turned = np.cross(axis, vector)
-    return vector + 2.0 * scalar * turned + 2.0 * np.cross(axis, turned)
+    turned = _cross(axis, vector)
+    return vector + 2.0 * scalar * turned + 2.0 * _cross(axis, turned)
 
 
 def _conjugate(quaternion):
@@ -101,8 +109,8 @@ def se3_exp(twist) -> tuple:
     first = 2.0 * half_sine * half_sine                                  # (1 - cos t)/t^2
     second = np.where(small, 1.0 / 6.0 - square / 120.0 + square * square / 5040.0,
                       (safe - np.sin(safe)) / safe ** 3)                 # (t - sin t)/t^3
-    turned = np.cross(angular, linear)
-    translation = linear + first * turned + second * np.cross(angular, turned)
+    turned = _cross(angular, linear)
+    translation = linear + first * turned + second * _cross(angular, turned)
     quaternion = np.concatenate([half_sine * angular, np.cos(0.5 * angle)], axis=-1)
     return quaternion, translation
 
@@ -125,17 +133,17 @@ def se3_log(quaternion, translation) -> np.ndarray:
     half = 0.5 * safe
     coefficient = np.where(small, 1.0 / 12.0 + angle * angle / 720.0,
                            (1.0 - half * np.cos(half) / np.sin(half)) / (safe * safe))
-    turned = np.cross(angular, translation)
-    linear = translation - 0.5 * turned + coefficient * np.cross(angular, turned)
+    turned = _cross(angular, translation)
+    linear = translation - 0.5 * turned + coefficient * _cross(angular, turned)
     return np.concatenate([linear, angular], axis=-1)
 
 
 def motion_cross(left, right) -> np.ndarray:
     """The Lie bracket of se(3), ``[left, right] = left x right`` for twists (..., 6)
     ``(nu, omega)``: ``(omega_l x nu_r + nu_l x omega_r, omega_l x omega_r)``."""
-    linear = (np.cross(left[..., 3:], right[..., :3])
-              + np.cross(left[..., :3], right[..., 3:]))
-    return np.concatenate([linear, np.cross(left[..., 3:], right[..., 3:])], axis=-1)
+    linear = (_cross(left[..., 3:], right[..., :3])
+              + _cross(left[..., :3], right[..., 3:]))
+    return np.concatenate([linear, _cross(left[..., 3:], right[..., 3:])], axis=-1)
 
 
 # -- the configuration space -----------------------------------------------------------
