@@ -78,14 +78,14 @@ def module_folder(folder=None) -> Path:
 
 
 def robot_file() -> Path:
+    """example-robot-data's Solo12 URDF (a cmeel package: its files under cmeel.prefix)."""
+    import importlib.metadata
     try:
-        import example_robot_data  # noqa: F401  (a cmeel package: its files under cmeel.prefix)
-    except ImportError:
+        distribution = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
         raise SystemExit("this example needs example-robot-data: pip install "
-                         "example-robot-data") from None
-    import sysconfig
-    path = (Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share"
-            / "example-robot-data" / "robots" / URDF)
+                         "example-robot-data (or give --folder)") from None
+    path = Path(distribution.locate_file("cmeel.prefix/share/example-robot-data/robots")) / URDF
     if not path.is_file():
         raise SystemExit(f"example-robot-data has no {URDF} at {path}")
     return path
@@ -227,14 +227,15 @@ def plot(result: dict, path) -> None:
     trajectory = result["trajectory"]
     t = trajectory.t
     figure, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
-    axes[0].plot(t, trajectory.q[:, 2] * 1e3, label="base height")
-    axes[0].axhline(STANDING[2] * 1e3, color="gray", linestyle="--", label="reference")
-    axes[0].set_ylabel("height (mm)")
+    axes[0].plot(t, (trajectory.q[:, 2] - STANDING[2]) * 1e3, label="base height")
+    axes[0].axhline(0.0, color="gray", linestyle="--", label=f"reference {STANDING[2]:g} m")
+    axes[0].set_ylabel("height error (mm)")
     axes[1].plot(t, trajectory.q[:, 1] * 1e3, label="base y")
     axes[1].plot(t, [push(time)[1] for time in t], label="push (N)")
     axes[1].set_ylabel("y (mm) | push (N)")
     for index, frame in enumerate(contact_frames()):
-        axes[2].plot(t, trajectory.normal_forces[:, index], label=frame)
+        axes[2].plot(t, trajectory.normal_forces[:, index], label=frame,
+                     linestyle="--" if frame.startswith("H") else "-")
     axes[2].set_ylabel("normal force (N)")
     axes[2].set_xlabel("t (s)")
     for axis in axes:

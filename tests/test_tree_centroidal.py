@@ -30,7 +30,7 @@ CONTACT_TOLERANCE = 1e-10             # the issue's, for the KKT solve
 @pytest.fixture(scope="module")
 def solo12(tmp_path_factory):
     """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer, emitted once per
-    session (tree_helpers.solo12_contact_module, shared with test_quadruped_example)."""
+    session (tree_helpers.solo12_contact_module, shared with test_quadruped_contacts)."""
     return solo12_contact_module(tmp_path_factory)
 
 

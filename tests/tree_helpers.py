@@ -110,7 +110,7 @@ def solo12_contact_module(tmp_path_factory):
     """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer (the ``TreeRobot``
     of Pinocchio's model, ``solo12``) with the contact sets :data:`FEET` and :data:`MIXED`,
     emitted (C and numba) once per session for every test that simulates or checks it
-    (test_tree_centroidal, test_quadruped_example)."""
+    (test_tree_centroidal, test_quadruped_contacts)."""
     if "module" not in _SOLO12_MODULE:
         pin = pytest.importorskip("pinocchio")
         import symdyn

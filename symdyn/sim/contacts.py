@@ -89,7 +89,10 @@ class ContactTrajectory(Trajectory):
         rotations = self.placements[:, :, :3, :3]
         relative = np.einsum("kji,tkjl->tkil", rotations[0], rotations)
         cosine = (np.trace(relative, axis1=2, axis2=3) - 1.0) / 2.0
-        return np.arccos(np.clip(cosine, -1.0, 1.0))
+        sine = 0.5 * np.linalg.norm(np.stack([
+            relative[..., 2, 1] - relative[..., 1, 2], relative[..., 0, 2] - relative[..., 2, 0],
+            relative[..., 1, 0] - relative[..., 0, 1]], axis=-1), axis=-1)
+        return np.arctan2(sine, cosine)          # accurate near 0, where arccos is not
 
     def to_csv(self, path) -> None:
         """The columns of :meth:`Trajectory.to_csv`, then each contact's force in world
