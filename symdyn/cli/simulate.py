@@ -123,7 +123,7 @@ def simulate_tree_model(robot, name, options) -> None:
     """A tree read from a robot file (``--floating`` and the other options), emitted into a
     temporary folder (with ``--contacts``' set) and simulated by :func:`_simulate_tree`."""
     _checked_tree_options(options)
-    contacts = (options["contacts"],) if options["contacts"] else ()
+    contacts = (options.get("contacts"),) if options.get("contacts") else ()
     with tempfile.TemporaryDirectory(prefix="symdyn-simulate-") as work:
         # emitted from the tree as read (--floating and the other options), not by name
         dynamics, _ = emit_and_load(robot, work, options["backend"], contacts)
@@ -141,7 +141,7 @@ def simulate_folder(folder: Path, options) -> None:
     if kind != "tree":
         raise SymdynError(f"{folder}: a generated folder is simulated for trees only (this "
                           f"is a {kind}'s); give the robot's name or file instead")
-    contacts, emitted = options["contacts"], manifest.get("contact_sets", {})
+    contacts, emitted = options.get("contacts"), manifest.get("contact_sets", {})
     if contacts and contact_function_name(contacts) not in emitted.values():
         raise SymdynError(f"{folder}: emitted without the contact set {contacts!r}; its sets: "
                           + ("; ".join(emitted) or "none")
@@ -177,7 +177,7 @@ def _simulate_tree(dynamics, name: str, options) -> None:
     torque = _tree_torque(options["tau_text"], dof, nv)
     backend, t_end, dt, method = (options["backend"], options["t_end"], options["dt"],
                                   options["method"])
-    contacts = options["contacts"]
+    contacts = options.get("contacts")
     if contacts:
         trajectory = simulate_contacts(dynamics, contacts, q0, dq0, torque, t_end, dt, method,
                                        show_progress=True)
@@ -298,7 +298,7 @@ def simulate(robot, plot_path, **options):
         simulate_folder(folder, dict(options, plot_path=plot_path))
         return
     model = load_model(robot)
-    if options["contacts"] and model.kind != "tree":
+    if options.get("contacts") and model.kind != "tree":
         raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
                           f"{model.kind})")
     registry.slot(model, "simulate", "'simulate'")(model, robot, dict(options,

@@ -23,12 +23,9 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..files import write_atomic
-from ..runtime.configuration import normalize
-from ..runtime.time_stepping import SECOND_ORDER_STEPS
 from ..runtime.tree_dynamics import contact_set
-from .simulation import DRIFT_TOLERANCES, ENERGY_FLOORS, _integrate, step_count
 from .trajectory import Trajectory
-from .tree import TREE_METHODS, TreeSystem, is_floating
+from .tree import TreeSystem, checked_start, integrate_system
 
 #: Largest contact velocity |J v0| (m/s, rad/s) of the initial state, relative to max(1, |v0|).
 VELOCITY_TOLERANCE = 1e-9
@@ -177,16 +174,7 @@ def simulate_contacts(dynamics, contacts: str, q0, v0, torque=0.0, t_end: float 
     SimulationError
         If the state becomes non-finite or the energy balance drifts.
     """
-    if method not in TREE_METHODS:
-        raise SymdynError(f"unknown method {method!r} for a tree; expected one of "
-                          + ", ".join(TREE_METHODS))
-    steps = step_count(t_end, dt)
-    q = np.asarray(q0, dtype=float)
-    v = np.array(v0, dtype=float)
-    if q.shape != (dynamics.nq,) or v.shape != (dynamics.nv,):
-        raise SymdynError(f"q0 and v0: expected shapes ({dynamics.nq},) and "
-                          f"({dynamics.nv},), got {q.shape} and {v.shape}")
-    q = normalize(q, is_floating(dynamics))
+    q, v = checked_start(dynamics, q0, v0, t_end, dt, method)
     held = contact_set(contacts)
     dynamics.contact_dynamics(contacts, q, v, np.zeros(dynamics.nv), params=params)
     velocity = contact_velocity(dynamics, contacts, q, v, params)
@@ -195,18 +183,9 @@ def simulate_contacts(dynamics, contacts: str, q0, v0, torque=0.0, t_end: float 
         raise SymdynError(f"v0 moves the contacts {contacts} (|J v0| = "
                           f"{np.max(np.abs(velocity)):.3g}): a contact held by its "
                           "acceleration keeps that velocity; give a v0 with J v0 = 0")
-    system = ContactSystem(dynamics, contacts, q, params)
-    if callable(torque):
-        torque_of = torque
-    else:
-        constant = np.broadcast_to(np.asarray(torque, dtype=float), (system.n,)).copy()
-        torque_of = lambda t, position, velocity: constant   # noqa: E731
-    times = np.arange(steps + 1) * dt
-    trajectory = _integrate(
-        system, q, v, torque_of, times, dt, SECOND_ORDER_STEPS[method], params,
-        DRIFT_TOLERANCES[method] if drift_tolerance is None else drift_tolerance,
-        ENERGY_FLOORS[method] if energy_floor is None else energy_floor, show_progress,
-        system.space)
+    trajectory = integrate_system(ContactSystem(dynamics, contacts, q, params), q, v, torque,
+                                  t_end, dt, method, params, drift_tolerance, energy_floor,
+                                  show_progress)
     _, forces = dynamics.contact_dynamics(contacts, trajectory.q, trajectory.dq,
                                           trajectory.tau, params=params)
     frames = dynamics.fk(trajectory.q, params=params)

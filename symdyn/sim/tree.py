@@ -142,27 +142,42 @@ def simulate_tree(dynamics, q0, v0, torque=0.0, t_end: float = 1.0, dt: float = 
     SimulationError
         If the state becomes non-finite or the energy balance drifts.
     """
+    q, v = checked_start(dynamics, q0, v0, t_end, dt, method)
+    return integrate_system(TreeSystem(dynamics, q, params), q, v, torque, t_end, dt, method,
+                            params, drift_tolerance, energy_floor, show_progress)
+
+
+def checked_start(dynamics, q0, v0, t_end: float, dt: float, method: str) -> tuple:
+    """``(q0, v0)`` of a tree's simulation as float arrays, a floating base's quaternion
+    normalised, after checking the method, the step count and the shapes."""
     if method not in TREE_METHODS:
         raise SymdynError(f"unknown method {method!r} for a tree; expected one of "
                           + ", ".join(TREE_METHODS))
-    steps = step_count(t_end, dt)
+    step_count(t_end, dt)
     q = np.asarray(q0, dtype=float)
     v = np.array(v0, dtype=float)
     if q.shape != (dynamics.nq,) or v.shape != (dynamics.nv,):
         raise SymdynError(f"q0 and v0: expected shapes ({dynamics.nq},) and "
                           f"({dynamics.nv},), got {q.shape} and {v.shape}")
-    q = normalize(q, is_floating(dynamics))
-    system = TreeSystem(dynamics, q, params)
+    return normalize(q, is_floating(dynamics)), v
+
+
+def integrate_system(system, q, v, torque, t_end: float, dt: float, method: str, params,
+                     drift_tolerance, energy_floor, show_progress: bool) -> Trajectory:
+    """``system`` (a :class:`TreeSystem`) integrated from the checked ``(q, v)``
+    (:func:`checked_start`) under ``torque`` (constant or ``torque(t, q, v)``), with the
+    method's default tolerances where None."""
     if callable(torque):
         torque_of = torque
     else:
         constant = np.broadcast_to(np.asarray(torque, dtype=float), (system.n,)).copy()
         torque_of = lambda t, position, velocity: constant   # noqa: E731
-    times = np.arange(steps + 1) * dt
+    times = np.arange(step_count(t_end, dt) + 1) * dt
     return _integrate(system, q, v, torque_of, times, dt, SECOND_ORDER_STEPS[method], params,
                       DRIFT_TOLERANCES[method] if drift_tolerance is None else drift_tolerance,
                       ENERGY_FLOORS[method] if energy_floor is None else energy_floor,
                       show_progress, system.space)
 
 
-__all__ = ["TREE_METHODS", "TreeSystem", "is_floating", "momentum", "simulate_tree", "weight"]
+__all__ = ["TREE_METHODS", "TreeSystem", "checked_start", "integrate_system", "is_floating",
+           "momentum", "simulate_tree", "weight"]
