@@ -208,11 +208,8 @@ def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
     frames = joint_frames(robot)
     n = robot.dof
     tool_offset = frames.after[-1] @ frames.tool
-    # where joint k+1 sits in body k (the end of body k's solid): K_{k+1}, the tool for the last
-    ends = [frames.constant[k + 1][:3, 3] for k in range(n - 1)] + [tool_offset[:3, 3]]
     scale = _scale([np.linalg.norm(c[:3, 3]) for c in frames.constant]
                    + [np.linalg.norm(tool_offset[:3, 3])])
-    radius = 0.03 * scale
     names = robot.joint_names
     joints = tuple(Joint(names[k], frames.constant[k], frames.axis[k],
                          bool(frames.prismatic[k]), k) for k in range(n))
@@ -223,6 +220,17 @@ def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
     for frame in robot.frames:                  # a URDF link whose frame is the body's own
         if frame.link and frame.origin.is_identity and bodies[frame.link].startswith("link "):
             bodies[frame.link] = frame.name
+    markers = _markers(robot, frames, bodies, tool_offset)
+    urdf = _urdf_source(robot) if meshes else None
+    shapes, mesh_files, missing, meshed = _visual_shapes(urdf, markers, bodies, mesh_paths)
+    shapes += _simple_solids(robot, frames, joints, bodies, 0.03 * scale, meshed)
+    return Scene(robot.name, robot.kind, coordinates, joints, tuple(bodies), tuple(shapes),
+                 tuple(markers), mesh_files, scale, tuple(missing))
+
+
+def _markers(robot, frames, bodies, tool_offset) -> list:
+    """The tool, the named frames, the DH frames (of a DH robot) and the centres of mass."""
+    n = robot.dof
     markers = [Marker("tool", n, tool_offset, "tool", "tool frame (fk)")]
     for frame in robot.frames:
         if frame.link == 0:
@@ -240,28 +248,42 @@ def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
             markers.append(Marker(f"com{k + 1}", k + 1, _translation(frames.com[k]), "com",
                                   f"centre of mass of {bodies[k + 1]}, "
                                   f"{frames.mass[k]:.4g} kg"))
+    return markers
 
-    shapes, mesh_files, missing = [], {}, []
-    meshed = set()
-    urdf = _urdf_source(robot) if meshes else None
-    if urdf is not None:
-        placements = {m.name: (m.body, m.pose) for m in markers if m.group == "named"}
-        visuals, missing = read_visuals(urdf, mesh_paths)
-        for visual in visuals:
-            if visual.link not in placements or (visual.shape == "mesh" and visual.mesh is None):
-                continue
-            body, pose = placements[visual.link]
-            key = None
-            if visual.mesh is not None:
-                key = f"mesh{len(mesh_files)}"
-                for existing, (_, path) in mesh_files.items():
-                    if path == visual.mesh:
-                        key = existing
-                mesh_files[key] = (visual.mesh_format, visual.mesh)
-            shapes.append(Shape(body, visual.shape, pose @ visual.origin, tuple(visual.size),
-                                f"{visual.link} ({bodies[body]})", visual.colour, key))
-            meshed.add(body)
-    # simple solids where a body has no visual: a segment to the next joint, a joint cylinder
+
+def _visual_shapes(urdf, markers, bodies, mesh_paths) -> tuple:
+    """(shapes, mesh files, missing meshes, the bodies drawn) from the URDF's visuals, placed
+    on the named frames' markers; nothing without a URDF."""
+    shapes, mesh_files, missing, meshed = [], {}, [], set()
+    if urdf is None:
+        return shapes, mesh_files, missing, meshed
+    placements = {m.name: (m.body, m.pose) for m in markers if m.group == "named"}
+    visuals, missing = read_visuals(urdf, mesh_paths)
+    for visual in visuals:
+        if visual.link not in placements or (visual.shape == "mesh" and visual.mesh is None):
+            continue
+        body, pose = placements[visual.link]
+        key = None
+        if visual.mesh is not None:
+            key = f"mesh{len(mesh_files)}"
+            for existing, (_, path) in mesh_files.items():
+                if path == visual.mesh:
+                    key = existing
+            mesh_files[key] = (visual.mesh_format, visual.mesh)
+        shapes.append(Shape(body, visual.shape, pose @ visual.origin, tuple(visual.size),
+                            f"{visual.link} ({bodies[body]})", visual.colour, key))
+        meshed.add(body)
+    return shapes, mesh_files, missing, meshed
+
+
+def _simple_solids(robot, frames, joints, bodies, radius, meshed) -> list:
+    """Simple solids where a body has no visual: a segment to the next joint, a joint
+    cylinder (a box for a prismatic joint), a base cylinder."""
+    n = robot.dof
+    tool_offset = frames.after[-1] @ frames.tool
+    # where joint k+1 sits in body k (the end of body k's solid): K_{k+1}, the tool for the last
+    ends = [frames.constant[k + 1][:3, 3] for k in range(n - 1)] + [tool_offset[:3, 3]]
+    shapes = []
     for k in range(n + 1):
         if k in meshed:
             continue
@@ -277,8 +299,7 @@ def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
             label = f"{bodies[k]}, moved by {joint.name} ({kind_text})"
             kind, size = ("box", (1.6 * radius, 1.6 * radius, 3.2 * radius)) if joint.prismatic \
                 else ("cylinder", (1.3 * radius, 3.2 * radius))
-            pose = _along(joint.axis)
-            shapes.append(Shape(k, kind, pose, size, label, colour))
+            shapes.append(Shape(k, kind, _along(joint.axis), size, label, colour))
             # a DH row: along x by a first, then along z by d (K Z^-1 is the corner)
             points = [np.zeros(3)]
             if k < n and not robot.links[k].is_general:
@@ -292,8 +313,7 @@ def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
             piece = segment(k, start, end, radius, label, colour)
             if piece is not None:
                 shapes.append(piece)
-    return Scene(robot.name, robot.kind, coordinates, joints, tuple(bodies), tuple(shapes),
-                 tuple(markers), mesh_files, scale, tuple(missing))
+    return shapes
 
 
 def _dh_z_part(link) -> np.ndarray:

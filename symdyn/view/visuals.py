@@ -172,6 +172,93 @@ def resolve_mesh(filename: str, urdf_folder: Path, folders) -> Path | None:
     return None
 
 
+def _materials(root, label) -> dict:
+    """The named colours (RGBA) of the URDF's top-level ``<material>`` elements."""
+    materials = {}
+    for element in root.findall("material"):
+        colour = element.find("color")
+        if element.get("name") and colour is not None:
+            materials[element.get("name")] = _numbers(colour.get("rgba"), 4, label,
+                                                      f"material {element.get('name')!r}", None)
+    return materials
+
+
+def _primitive(shape, label, where):
+    """(kind, size) of a ``box``, ``cylinder`` or ``sphere`` element, or None."""
+    if shape.tag == "box":
+        size = _numbers(shape.get("size"), 3, label, f"{where}.box.size", None)
+        return None if size is None else ("box", size)
+    if shape.tag == "cylinder":
+        radius = _numbers(shape.get("radius"), 1, label, f"{where}.cylinder.radius", (0.0,))
+        length = _numbers(shape.get("length"), 1, label, f"{where}.cylinder.length", (0.0,))
+        return "cylinder", radius + length
+    if shape.tag == "sphere":
+        return "sphere", _numbers(shape.get("radius"), 1, label, f"{where}.sphere.radius",
+                                  (0.0,))
+    return None
+
+
+class _MeshBudget:
+    """The meshes used so far and their total size (``MAX_TOTAL_MESH_BYTES``)."""
+
+    def __init__(self):
+        self.used, self.total = set(), 0
+
+    def problem(self, found) -> str | None:
+        """Why the mesh file ``found`` (a Path or None) cannot be shown, or None."""
+        if found is None:
+            return "not found"
+        if found.suffix.lower() not in MESH_FORMATS:
+            return f"format {found.suffix} not shown (STL, DAE, OBJ are)"
+        if found.stat().st_size > MAX_MESH_BYTES:
+            return f"larger than {MAX_MESH_BYTES // 1_000_000} MB"
+        if self.total + found.stat().st_size > MAX_TOTAL_MESH_BYTES and found not in self.used:
+            return (f"left out: the meshes would pass "
+                    f"{MAX_TOTAL_MESH_BYTES // 1_000_000} MB together")
+        if not os.access(found, os.R_OK):
+            return "not readable"
+        return None
+
+    def take(self, found) -> None:
+        if found not in self.used:
+            self.used.add(found)
+            self.total += found.stat().st_size
+
+
+def _link_visuals(link, context, visuals, missing) -> None:
+    """Append the visuals of one ``<link>`` (and one line per unusable mesh)."""
+    path, label, folders, materials, budget = context
+    name = link.get("name") or ""
+    for index, visual in enumerate(link.findall("visual")):
+        where = f"link {name!r}: visual {index + 1}"
+        origin_element = visual.find("origin")
+        xyz = _numbers(None if origin_element is None else origin_element.get("xyz"), 3,
+                       label, f"{where}.origin.xyz", (0.0, 0.0, 0.0))
+        rpy = _numbers(None if origin_element is None else origin_element.get("rpy"), 3,
+                       label, f"{where}.origin.rpy", (0.0, 0.0, 0.0))
+        colour = _colour(visual.find("material"), materials, label, where)
+        geometry = visual.find("geometry")
+        if geometry is None or not len(geometry):
+            continue
+        shape = geometry[0]
+        origin = origin_matrix(xyz, rpy)
+        if shape.tag != "mesh":
+            primitive = _primitive(shape, label, where)
+            if primitive is not None:
+                visuals.append(Visual(name, origin, primitive[0], primitive[1], colour=colour))
+            continue
+        filename = shape.get("filename") or ""
+        scale = _numbers(shape.get("scale"), 3, label, f"{where}.mesh.scale", (1.0, 1.0, 1.0))
+        found = resolve_mesh(filename, path.parent, folders) if filename else None
+        problem = budget.problem(found)
+        if problem is not None:
+            missing.append(f"{where}: mesh {filename!r} {problem}")
+            found = None
+        else:
+            budget.take(found)
+        visuals.append(Visual(name, origin, "mesh", scale, found, filename, colour))
+
+
 def read_visuals(path, mesh_paths=()) -> tuple[list, list]:
     """The visuals of every link of the URDF file ``path``.
 
@@ -184,69 +271,10 @@ def read_visuals(path, mesh_paths=()) -> tuple[list, list]:
     path = Path(path)
     label = str(path)
     root = parse_urdf_xml(path)
-    folders = search_folders(mesh_paths)
-    materials = {}
-    for element in root.findall("material"):
-        colour = element.find("color")
-        if element.get("name") and colour is not None:
-            materials[element.get("name")] = _numbers(colour.get("rgba"), 4, label,
-                                                      f"material {element.get('name')!r}", None)
+    context = (path, label, search_folders(mesh_paths), _materials(root, label), _MeshBudget())
     visuals, missing = [], []
-    used, total = set(), 0
     for link in root.findall("link"):
-        name = link.get("name") or ""
-        for index, visual in enumerate(link.findall("visual")):
-            where = f"link {name!r}: visual {index + 1}"
-            origin_element = visual.find("origin")
-            xyz = _numbers(None if origin_element is None else origin_element.get("xyz"), 3,
-                           label, f"{where}.origin.xyz", (0.0, 0.0, 0.0))
-            rpy = _numbers(None if origin_element is None else origin_element.get("rpy"), 3,
-                           label, f"{where}.origin.rpy", (0.0, 0.0, 0.0))
-            colour = _colour(visual.find("material"), materials, label, where)
-            geometry = visual.find("geometry")
-            if geometry is None or not len(geometry):
-                continue
-            shape = geometry[0]
-            origin = origin_matrix(xyz, rpy)
-            if shape.tag == "box":
-                size = _numbers(shape.get("size"), 3, label, f"{where}.box.size", None)
-                if size is not None:
-                    visuals.append(Visual(name, origin, "box", size, colour=colour))
-            elif shape.tag == "cylinder":
-                radius = _numbers(shape.get("radius"), 1, label, f"{where}.cylinder.radius",
-                                  (0.0,))
-                length = _numbers(shape.get("length"), 1, label, f"{where}.cylinder.length",
-                                  (0.0,))
-                visuals.append(Visual(name, origin, "cylinder", radius + length, colour=colour))
-            elif shape.tag == "sphere":
-                radius = _numbers(shape.get("radius"), 1, label, f"{where}.sphere.radius",
-                                  (0.0,))
-                visuals.append(Visual(name, origin, "sphere", radius, colour=colour))
-            elif shape.tag == "mesh":
-                filename = shape.get("filename") or ""
-                scale = _numbers(shape.get("scale"), 3, label, f"{where}.mesh.scale",
-                                 (1.0, 1.0, 1.0))
-                found = resolve_mesh(filename, path.parent, folders) if filename else None
-                problem = None
-                if found is None:
-                    problem = "not found"
-                elif found.suffix.lower() not in MESH_FORMATS:
-                    problem = f"format {found.suffix} not shown (STL, DAE, OBJ are)"
-                elif found.stat().st_size > MAX_MESH_BYTES:
-                    problem = f"larger than {MAX_MESH_BYTES // 1_000_000} MB"
-                elif total + found.stat().st_size > MAX_TOTAL_MESH_BYTES and \
-                        found not in used:
-                    problem = (f"left out: the meshes would pass "
-                               f"{MAX_TOTAL_MESH_BYTES // 1_000_000} MB together")
-                elif not os.access(found, os.R_OK):
-                    problem = "not readable"
-                if problem is not None:
-                    missing.append(f"{where}: mesh {filename!r} {problem}")
-                    found = None
-                elif found not in used:
-                    used.add(found)
-                    total += found.stat().st_size
-                visuals.append(Visual(name, origin, "mesh", scale, found, filename, colour))
+        _link_visuals(link, context, visuals, missing)
     if missing:
         meshes = sum(1 for v in visuals if v.shape == "mesh")
         more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
