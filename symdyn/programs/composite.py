@@ -31,92 +31,9 @@ import sympy
 
 from ..model.mimic import coupling
 from .body_frames import NamedVectors, body_frames
+from .composite_inertia import (Composite, add_composites, composite_to_parent,
+                                inertia_of_second_moments, second_moments_of)
 from .program import Program
-
-
-class _Composite:
-    """Composite pseudo-inertia of links k..n in body frame k: second moments ``sigma``
-    (3x3 symmetric, nested lists), first moment ``moment`` (3) and ``mass``."""
-
-    def __init__(self, sigma, moment, mass):
-        self.sigma, self.moment, self.mass = sigma, moment, mass
-
-
-def _sigma_of(inertia):
-    """Second moments Sigma = tr(J)/2 1 - J of an inertia J about the origin."""
-    half = inertia.trace() / 2
-    return [[(half if a == b else 0) - inertia[a, b] for b in range(3)] for a in range(3)]
-
-
-def _double_angle_rotation(program, joint, sigma):
-    """Rz(q) Sigma Rz(q)^T by the double angle (cos 2q, sin 2q): with a = (S_xx + S_yy)/2,
-    d = (S_xx - S_yy)/2 and e = d cos 2q - S_xy sin 2q, S'_xx = a + e, S'_yy = a - e,
-    S'_xy = d sin 2q + S_xy cos 2q, (S'_xz, S'_yz) = Rz(q) (S_xz, S_yz): 10
-    multiplications and 8 additions instead of 18 and 9 (the sums and halves of a constant
-    Sigma fold)."""
-    c, s = joint
-    double_cos = program.name(c * c - s * s)
-    double_sin = program.name(2 * c * s)
-    half_sum = program.name((sigma[0][0] + sigma[1][1]) / 2)
-    half_difference = program.name((sigma[0][0] - sigma[1][1]) / 2)
-    excess = program.name(half_difference * double_cos - sigma[0][1] * double_sin)
-    xy = program.name(half_difference * double_sin + sigma[0][1] * double_cos)
-    xz = program.name(c * sigma[0][2] - s * sigma[1][2])
-    yz = program.name(s * sigma[0][2] + c * sigma[1][2])
-    return [[program.name(half_sum + excess), xy, xz],
-            [xy, program.name(half_sum - excess), yz],
-            [xz, yz, sigma[2][2]]]
-
-
-def _to_parent(vectors, frames, k, composite, second_moments=True, double_angle=False):
-    """T P T^T for T = ^{k-1}T_k: the composite of links k..n moved into frame k-1 (the
-    joint's rotation of Sigma by :func:`_double_angle_rotation` with ``double_angle``)."""
-    program = vectors.program
-    mass = composite.mass
-    moment = vectors.to_parent(frames, k, composite.moment)
-    offset = frames.offsets[k]
-    moved = vectors.add(moment, [mass * x for x in offset])
-    if not second_moments:
-        return _Composite(None, moved, mass)
-    sigma = composite.sigma
-    joint = frames.joint[k]
-    if joint is not None and double_angle:
-        sigma = _double_angle_rotation(program, joint, sigma)
-    elif joint is not None:                      # Rz(q) Sigma Rz(q)^T, upper triangle
-        c, s = joint
-        first = [[program.name(c * sigma[0][b] - s * sigma[1][b]) for b in range(3)],
-                 [program.name(s * sigma[0][b] + c * sigma[1][b]) for b in range(3)],
-                 list(sigma[2])]
-        rotated = [[None] * 3 for _ in range(3)]
-        for a in range(3):
-            rotated[a][0] = first[a][0] * c - first[a][1] * s
-            rotated[a][1] = first[a][0] * s + first[a][1] * c
-            rotated[a][2] = first[a][2]
-        sigma = [[program.name(rotated[min(a, b)][max(a, b)]) for b in range(3)]
-                 for a in range(3)]
-    rotation = frames.rotations[k]
-    constant = [[program.name(sum((rotation[a, c] * sigma[c][d] for c in range(3)),
-                                  sympy.Integer(0))) for d in range(3)] for a in range(3)]
-    result = [[None] * 3 for _ in range(3)]
-    for a in range(3):
-        for b in range(a, 3):
-            value = sum((constant[a][d] * rotation[b, d] for d in range(3)), sympy.Integer(0))
-            value += moment[a] * offset[b] + offset[a] * moment[b] + mass * offset[a] * offset[b]
-            result[a][b] = result[b][a] = program.name(value)
-    return _Composite(result, moved, mass)
-
-
-def _add(vectors, first, second):
-    program = vectors.program
-    sigma = None
-    if first.sigma is not None:
-        sigma = [[None] * 3 for _ in range(3)]
-        for a in range(3):
-            for b in range(a, 3):
-                sigma[a][b] = sigma[b][a] = program.name(first.sigma[a][b]
-                                                         + second.sigma[a][b])
-    return _Composite(sigma, vectors.add(first.moment, second.moment),
-                      program.name(first.mass + second.mass))
 
 
 def _composites(robot, frames, vectors, second_moments=True):
@@ -124,11 +41,12 @@ def _composites(robot, frames, vectors, second_moments=True):
     n = robot.dof
     composites = [None] * n
     for k in reversed(range(n)):
-        own = _Composite(_sigma_of(frames.inertias[k]) if second_moments else None,
-                         list(frames.first_moments[k]), frames.masses[k])
+        own = Composite(second_moments_of(frames.inertias[k]) if second_moments else None,
+                        list(frames.first_moments[k]), frames.masses[k])
         if k + 1 < n:
-            own = _add(vectors, own, _to_parent(vectors, frames, k + 1, composites[k + 1],
-                                                second_moments))
+            moved = composite_to_parent(vectors, frames, k + 1, composites[k + 1],
+                                        second_moments)
+            own = add_composites(vectors, own, moved)
         composites[k] = own
     return composites
 
@@ -300,7 +218,7 @@ def _coriolis_matrix(program: Program, n: int, axes, twists, rates, bodies) -> s
         composite = bodies[m] if composite is None else _sum_bodies(program, composite,
                                                                      bodies[m])
         sigma, moment, mass, transfer, momentum = composite
-        inertia = _inertia_matrix(sigma)
+        inertia = inertia_of_second_moments(sigma)
 
         def spatial_inertia(x, y):
             return (named([_dot(inertia[a], x) + c for a, c in enumerate(_cross(moment, y))]),
@@ -327,21 +245,12 @@ def _coriolis_matrix(program: Program, n: int, axes, twists, rates, bodies) -> s
     return matrix
 
 
-def _inertia_matrix(sigma):
-    """J = tr(Sigma) 1 - Sigma (nested lists), diagonal entries as sums of two moments."""
-    inertia = [[-sigma[a][b] for b in range(3)] for a in range(3)]
-    inertia[0][0] = sigma[1][1] + sigma[2][2]
-    inertia[1][1] = sigma[0][0] + sigma[2][2]
-    inertia[2][2] = sigma[0][0] + sigma[1][1]
-    return inertia
-
-
 def _world_body(program, frames, j, rotation, position, omega, velocity):
     """(Sigma, h, m, T, l) of body j in world axes about the world origin: second and
     first moments, mass, T = (h.v) 1 - v h^T - [w x] Sigma and momentum l = m v + w x h."""
     name = program.name
     mass = frames.masses[j]
-    local = _sigma_of(frames.inertias[j])
+    local = second_moments_of(frames.inertias[j])
     turned = [[name(_dot(rotation[a], [local[c][b] for c in range(3)])) for b in range(3)]
               for a in range(3)]
     rotated_moment = [name(_dot(rotation[a], frames.first_moments[j])) for a in range(3)]

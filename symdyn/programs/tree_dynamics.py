@@ -30,7 +30,8 @@ from __future__ import annotations
 import sympy
 
 from .body_frames import NamedVectors
-from .composite import _Composite, _add, _inertia_matrix, _sigma_of, _to_parent
+from .composite_inertia import (Composite, add_composites, composite_to_parent,
+                                inertia_of_second_moments, second_moments_of)
 from .program import Program
 from .tree_bodies import tree_bodies
 
@@ -182,19 +183,20 @@ def rnea_program(robot, q, v, a, with_gravity=True, with_friction=True,
 def _composites(robot, bodies, vectors):
     """Composite pseudo-inertias of every link's subtree (its aligned frame), and of the
     whole tree in the base frame (a floating base; None for a fixed one)."""
-    composites = [_Composite(_sigma_of(bodies.inertias[k]), list(bodies.first_moments[k]),
-                             bodies.masses[k]) for k in range(robot.dof)]
-    base = (_Composite(_sigma_of(bodies.base_inertia), list(bodies.base_first_moment),
-                       bodies.base_mass) if robot.floating else None)
+    composites = [Composite(second_moments_of(bodies.inertias[k]),
+                            list(bodies.first_moments[k]), bodies.masses[k])
+                  for k in range(robot.dof)]
+    base = (Composite(second_moments_of(bodies.base_inertia), list(bodies.base_first_moment),
+                      bodies.base_mass) if robot.floating else None)
     for k in reversed(range(robot.dof)):
         parent = robot.parents[k]
         if parent < 0 and base is None:
             continue
-        moved = _to_parent(vectors, bodies, k, composites[k], double_angle=True)
+        moved = composite_to_parent(vectors, bodies, k, composites[k], double_angle=True)
         if parent < 0:
-            base = _add(vectors, base, moved)
+            base = add_composites(vectors, base, moved)
         else:
-            composites[parent] = _add(vectors, composites[parent], moved)
+            composites[parent] = add_composites(vectors, composites[parent], moved)
     return composites, base
 
 
@@ -248,7 +250,7 @@ def crba_program(robot, q, program: Program | None = None):
 def _base_block(matrix, base, program) -> None:
     """M[0:6, 0:6] = [[m 1, -[h]x], [[h]x, J]] of the whole tree about the base origin."""
     mass, h = base.mass, base.moment
-    inertia = _inertia_matrix(base.sigma)
+    inertia = inertia_of_second_moments(base.sigma)
     skew = [[ZERO, -h[2], h[1]], [h[2], ZERO, -h[0]], [-h[1], h[0], ZERO]]
     for i in range(3):
         matrix[i, i] = mass
