@@ -97,3 +97,39 @@ def floating_robot(relative: str):
     pin_model = pin.buildModelFromUrdf(str(robot_urdf(relative)), pin.JointModelFreeFlyer())
     model, frame_ids = from_pinocchio(pin_model)
     return pin_model, model, tuple(frame_ids)
+
+
+#: the contact sets and task frames of the one emitted Solo12 module of the tree tests
+#: (test_tree_centroidal, test_tree_impulse_task_space): the four feet as points, a 6-D
+#: foot beside a point; a foot's task-space inertia, 6-D and of its linear rows
+SOLO12_FEET = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"
+SOLO12_MIXED = "FL_FOOT:6d,HR_FOOT"
+SOLO12_TASK_FRAMES = ("FL_FOOT", "HR_FOOT:3d")
+
+
+_EMITTED = {}
+
+
+def emitted_solo12(tmp_path_factory):
+    """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer with the contact
+    sets and task frames above, emitted once per session (skips without
+    example-robot-data)."""
+    if "solo12" not in _EMITTED:
+        _EMITTED["solo12"] = _emit_solo12(tmp_path_factory)
+    return _EMITTED["solo12"]
+
+
+def _emit_solo12(tmp_path_factory):
+    import symdyn
+    from pinocchio_trees import example_robot, tree_from_pinocchio
+    from symdyn.symbolic.tree import derive_tree
+    pin = pytest.importorskip("pinocchio")
+    path = example_robot("solo_description/robots/solo12.urdf")
+    if path is None:
+        pytest.skip("example-robot-data (Solo12) is not installed")
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    robot, _ = tree_from_pinocchio(model, "solo12")
+    folder = tmp_path_factory.mktemp("solo12")
+    symdyn.emit(derive_tree(robot, contacts=(SOLO12_FEET, SOLO12_MIXED),
+                            task_frames=SOLO12_TASK_FRAMES), "all", folder)
+    return robot, model, folder / robot.name

@@ -28,8 +28,13 @@ from .common import load_model, main, method_option, output_folder, robot_option
 @click.option("--contacts", multiple=True, metavar="FRAME,FRAME,...",
               help="A tree's contact set (point contacts; NAME:6d for a 6-D one) whose "
                    "constrained dynamics contact_dynamics_<frames> is emitted; repeat the "
-                   "option for several sets.")
-def emit(robot, target, out_dir, method, stats, contacts):
+                   "option for several sets.  Each set's impulse_dynamics_<frames> is "
+                   "emitted with it.")
+@click.option("--task-frames", "task_frames", multiple=True, metavar="FRAME,FRAME,...",
+              help="A tree's frames whose task-space inertia task_space_inertia_<frame> "
+                   "(Lambda 6x6 of the LOCAL Jacobian and J_bar nv x 6; NAME:3d for the "
+                   "linear rows, 3x3) is emitted; none by default.")
+def emit(robot, target, out_dir, method, stats, contacts, task_frames):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
@@ -38,6 +43,12 @@ def emit(robot, target, out_dir, method, stats, contacts):
             raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
                               f"{model.kind})")
         eom = replace(eom, contact_sets=tuple(contacts))
+    if task_frames:
+        if model.kind != "tree":
+            raise SymdynError(f"{model.name}: --task-frames is for kinematic trees (this is "
+                              f"a {model.kind})")
+        eom = replace(eom, task_frames=tuple(name.strip() for text in task_frames
+                                             for name in text.split(",") if name.strip()))
     paths = emit_code(eom, target, out_dir)
     for path in paths:
         click.echo(f"wrote {path}")

@@ -24,6 +24,11 @@ function                inputs     output
 ``centroidal_drift``    q, v       (6,) A'_G v, the momentum rate at a = 0, no gravity
 ``centroidal_inertia``  q          (6, 6) I_G, world axes about the CoM (floating)
 ``contact_dynamics_*``  q, v, tau  parts ``acceleration`` (nv), ``forces`` (m) per set
+``impulse_dynamics_*``  q, v       parts ``velocity`` (nv) after the impact, ``impulses``
+                                   (m) per set (restitution 0; v: the velocity before)
+``task_space_*``        q          ``task_space_inertia_<frame>``: parts ``inertia`` Lambda
+                                   (m, m), ``inverse`` J_bar (nv, m) per task frame (m = 6,
+                                   or 3 for ``NAME:3d``)
 ``rotor_forces``        q, u       (nv,) sum_i J_i^T w_i of the rotors (only with rotors)
 ``fd_rotors``           q, v,      (nv,) M^-1 (tau + rotor_forces - h) (only with rotors;
                         tau, u     inputs q, v, tau, u)
@@ -32,7 +37,13 @@ function                inputs     output
 One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
 (``derive_tree(robot, contacts=...)``; :mod:`symdyn.programs.tree_contacts`): the exact
 KKT solve of Pinocchio's ``constraintDynamics`` (LOCAL contacts, mu = 0).  The manifest's
-``contact_sets`` maps each set's text to its function.
+``contact_sets`` maps each set's text to its function.  Each set also has its
+``impulse_dynamics_<frames>`` (Pinocchio's ``impulseDynamics``, LOCAL, r_coeff = 0,
+mu = 0; manifest ``impulse_sets``).  One ``task_space_inertia_<frame>`` (``_3d`` after a
+point's) per frame of ``equations.task_frames`` (none by default; manifest
+``task_frames``): Lambda = (J M^-1 J^T)^-1 and J_bar = M^-1 J^T Lambda of the frame's
+LOCAL Jacobian J (all six rows, or the three linear ones), M^-1 J^T by solves of the
+tree-sparse L^T D L (no explicit inverse).
 
 ``u`` are the rotor speeds omega_i (rad/s), one per rotor (:mod:`symdyn.model.rotor`,
 :mod:`symdyn.programs.tree_rotors`); a tree without rotors emits neither function.
@@ -57,8 +68,10 @@ from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
 from ..programs.tree_rotors import rotor_forces_program
-from ..programs.tree_contacts import contact_dynamics_program
-from ..runtime.tree_dynamics import contact_function_name, contact_set
+from ..programs.tree_contacts import (contact_dynamics_program, impulse_dynamics_program,
+                                      task_space_inertia_program)
+from ..runtime.tree_dynamics import (contact_function_name, contact_set, impulse_function_name,
+                                     task_frame, task_space_function_name)
 from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
                                         centroidal_map_program)
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
@@ -142,6 +155,8 @@ def tree_functions(equations) -> list[FunctionSpec]:
     specs += _kinematic_functions(equations, reserved)
     specs += _centroidal_functions(equations, reserved, mass_program, mass_matrix)
     specs += _contact_functions(equations, reserved)
+    specs += _impulse_functions(equations, reserved)
+    specs += _task_space_functions(equations, reserved)
     if robot.rotors:
         specs += _rotor_functions(equations, reserved, (mass_program, mass_matrix),
                                   (bias_program, bias))
@@ -259,25 +274,78 @@ def _contact_functions(equations, reserved) -> list:
     robot = equations.robot
     specs = []
     for text in equations.contact_sets:
-        contacts = contact_set(text)
-        names = [name for name, _ in contacts]
-        for name in names:
-            if name not in robot.frame_names:
-                raise SymdynError(f"{robot.name}: contact set {text!r}: no frame named "
-                                  f"{name!r}; its frames: " + ", ".join(robot.frame_names))
-        _part_names(robot, names)
-        if len(set(names)) != len(names):
-            raise SymdynError(f"{robot.name}: contact set {text!r} names a frame twice")
+        contacts = _checked_contacts(robot, text, contact_set(text), "contact set")
         program = Program("wq", reserved)
         acceleration, forces = contact_dynamics_program(robot, equations.q, equations.v,
                                                         equations.tau, contacts, program)
-        layout = (("acceleration", (robot.nv,)), ("forces", (len(forces),)))
-        specs.append(FunctionSpec(
-            contact_function_name(text), ("q", "v", "tau"), (robot.nv + len(forces),),
-            _flat([acceleration, forces]),
+        specs.append(_named_parts_spec(
+            contact_function_name(text), ("q", "v", "tau"),
+            (("acceleration", (robot.nv,)), ("forces", (len(forces),))),
+            (acceleration, forces),
             f"contact-constrained forward dynamics, contacts {text} held (LOCAL rows, "
-            "exact KKT solve: Pinocchio's constraintDynamics, mu = 0); out: "
-            + layout_text(layout), assignments=tuple(program.assignments), outputs=layout))
+            "exact KKT solve: Pinocchio's constraintDynamics, mu = 0)", program))
+    return specs
+
+
+def _checked_contacts(robot, text, contacts, what) -> tuple:
+    """``contacts`` ((frame, kind), ...) read from ``text``, each frame one of the robot's
+    and an identifier, none twice; else one SymdynError naming the set and frame."""
+    names = [name for name, _ in contacts]
+    for name in names:
+        if name not in robot.frame_names:
+            raise SymdynError(f"{robot.name}: {what} {text!r}: no frame named "
+                              f"{name!r}; its frames: " + ", ".join(robot.frame_names))
+    _part_names(robot, names)
+    if len(set(names)) != len(names):
+        raise SymdynError(f"{robot.name}: {what} {text!r} names a frame twice")
+    return contacts
+
+
+def _impulse_functions(equations, reserved) -> list:
+    """One ``impulse_dynamics_<set>(q, v)`` per contact set of ``equations.contact_sets``
+    (:func:`symdyn.programs.tree_contacts.impulse_dynamics_program`): parts ``velocity``
+    (nv) and ``impulses`` (m)."""
+    robot = equations.robot
+    specs = []
+    for text in equations.contact_sets:
+        contacts = _checked_contacts(robot, text, contact_set(text), "contact set")
+        program = Program("wi", reserved)
+        velocity, impulses = impulse_dynamics_program(robot, equations.q, equations.v,
+                                                      contacts, program)
+        specs.append(_named_parts_spec(
+            impulse_function_name(text), ("q", "v"),
+            (("velocity", (robot.nv,)), ("impulses", (len(impulses),))), (velocity, impulses),
+            f"impulse dynamics, contacts {text} brought to rest (restitution 0, LOCAL "
+            "rows, mu = 0: Pinocchio's impulseDynamics), v the velocity before", program))
+    return specs
+
+
+def _named_parts_spec(name, inputs, layout, parts, description, program) -> FunctionSpec:
+    """A function whose flat output is ``parts`` laid out as ``layout`` ((name, shape),
+    ...)."""
+    return FunctionSpec(name, inputs, (sum(_size(shape) for _, shape in layout),),
+                        _flat(parts), f"{description}; out: " + layout_text(layout),
+                        assignments=tuple(program.assignments), outputs=layout)
+
+
+def _task_space_functions(equations, reserved) -> list:
+    """One ``task_space_inertia_<frame>(q)`` per task frame of ``equations.task_frames``
+    (:func:`symdyn.programs.tree_contacts.task_space_inertia_program`): parts ``inertia``
+    (m, m) and ``inverse`` (nv, m), m = 6 (or 3 for ``NAME:3d``)."""
+    robot = equations.robot
+    specs = []
+    for text in equations.task_frames:
+        ((frame, kind),) = _checked_contacts(robot, text, (task_frame(text),), "task frame")
+        program = Program("wo", reserved)
+        inertia, inverse = task_space_inertia_program(robot, equations.q, frame, kind,
+                                                      program)
+        size = 3 if kind == "3d" else 6
+        specs.append(_named_parts_spec(
+            task_space_function_name(text), ("q",),
+            (("inertia", (size, size)), ("inverse", (robot.nv, size))), (inertia, inverse),
+            f"task-space inertia of {frame} (its LOCAL Jacobian J, "
+            + ("linear rows" if kind == "3d" else "rows (linear, angular)")
+            + "): Lambda = (J M^-1 J^T)^-1 and J_bar = M^-1 J^T Lambda", program))
     return specs
 
 
@@ -295,6 +363,10 @@ def tree_manifest(equations) -> dict:
             "jacobian_frames": list(jacobian_frames(equations)),
             "contact_sets": {text: contact_function_name(text)
                              for text in equations.contact_sets},
+            "impulse_sets": {text: impulse_function_name(text)
+                             for text in equations.contact_sets},
+            "task_frames": {text: task_space_function_name(text)
+                            for text in equations.task_frames},
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
             "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)",
             **_rotor_manifest(robot)}

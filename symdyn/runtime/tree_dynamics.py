@@ -15,13 +15,13 @@ from .dynamics import Dynamics
 CONTACT_KINDS = ("3d", "6d")
 
 
-def contact_set(text: str) -> tuple:
+def contact_set(text: str, default_kind: str = "3d") -> tuple:
     """The contacts of a set written ``"FL_FOOT,FR_FOOT,HL_FOOT:6d"``: ((frame, kind), ...),
-    kind ``'3d'`` (a point contact, the default) or ``'6d'``."""
+    kind ``'3d'`` (a point contact, ``default_kind``) or ``'6d'``."""
     contacts = []
     for item in str(text).split(","):
         name, _, kind = item.strip().partition(":")
-        kind = kind.strip().lower() or "3d"
+        kind = kind.strip().lower() or default_kind
         if not name or kind not in CONTACT_KINDS:
             raise SymdynError(f"contact set {text!r}: {item.strip()!r} is not a frame name "
                               "or NAME:3d / NAME:6d")
@@ -32,8 +32,33 @@ def contact_set(text: str) -> tuple:
 def contact_function_name(text: str) -> str:
     """The generated function of a contact set: ``contact_dynamics_`` and its frames
     (``_6d`` after a 6-D contact's), joined by ``_``."""
-    return "contact_dynamics_" + "_".join(name + ("_6d" if kind == "6d" else "")
-                                          for name, kind in contact_set(text))
+    return "contact_dynamics_" + _set_suffix(text)
+
+
+def _set_suffix(text: str) -> str:
+    return "_".join(name + ("_6d" if kind == "6d" else "") for name, kind in contact_set(text))
+
+
+def impulse_function_name(text: str) -> str:
+    """The generated impulse dynamics of a contact set: ``impulse_dynamics_`` and the
+    suffix of :func:`contact_function_name`."""
+    return "impulse_dynamics_" + _set_suffix(text)
+
+
+def task_frame(text: str) -> tuple:
+    """(frame, kind) of a task frame written ``"FL_FOOT"`` (all six rows, ``'6d'``, the
+    default) or ``"FL_FOOT:3d"`` (the linear rows: a point)."""
+    frames = contact_set(text, default_kind="6d")
+    if len(frames) != 1:
+        raise SymdynError(f"task frame {text!r}: one frame name (NAME or NAME:3d) expected")
+    return frames[0]
+
+
+def task_space_function_name(text: str) -> str:
+    """The generated task-space inertia of a frame: ``task_space_inertia_<frame>``, with
+    ``_3d`` after it for the linear rows only."""
+    name, kind = task_frame(text)
+    return "task_space_inertia_" + name + ("_3d" if kind == "3d" else "")
 
 
 class TreeDynamics(Dynamics):
@@ -147,14 +172,21 @@ class TreeDynamics(Dynamics):
         and 6 (force, moment) per 6-D one, in the contact frame's axes (Pinocchio's
         ``constraintDynamics`` with LOCAL contacts and its default proximal settings,
         ``data.lambda_c``)."""
-        solver = self._contact_solvers().get(contacts)
+        return self._two_parts(contact_function_name(contacts), ("acceleration", "forces"),
+                               (q, v, tau), params, threads,
+                               f"no contact dynamics emitted for {contacts!r}",
+                               "contact_dynamics_")
+
+    def _two_parts(self, function, names, inputs, params, threads, missing, prefix):
+        """The parts ``names`` of ``function`` at ``inputs``: the compiled extension's
+        views where there is one and neither params nor threads are given."""
+        solver = self._contact_solvers().get(function)
         if solver is None:
-            solver = self._contact_solver(contacts)
+            solver = self._contact_solver(function, names, missing, prefix)
         if params is None and threads is None:
-            return solver(q, v, tau)
-        parts = self.parts(contact_function_name(contacts), q, v, tau, params=params,
-                           threads=threads)
-        return parts["acceleration"], parts["forces"]
+            return solver(*inputs)
+        parts = self.parts(function, *inputs, params=params, threads=threads)
+        return tuple(parts[name] for name in names)
 
     def _contact_solvers(self) -> dict:
         solvers = self.__dict__.get("_solvers_by_set")
@@ -162,26 +194,50 @@ class TreeDynamics(Dynamics):
             solvers = self.__dict__["_solvers_by_set"] = {}
         return solvers
 
-    def _contact_solver(self, contacts: str):
-        """The callable (q, v, tau) -> (a, forces) of a set: the compiled extension's
-        function returning both parts as views where there is one (as ``dfd``'s)."""
-        function = contact_function_name(contacts)
+    def _contact_solver(self, function: str, names, missing: str, prefix: str):
+        """The callable inputs -> parts ``names`` of ``function`` (a contact set's, a task
+        frame's): the compiled extension's function returning the parts as views where
+        there is one (as ``dfd``'s); ``missing`` and the emitted names starting with
+        ``prefix`` make the error where the module has no such function."""
         if function not in self._functions:
-            emitted = sorted(name for name in self._functions
-                             if name.startswith("contact_dynamics_"))
-            raise SymdynError(f"{self.name}: no contact dynamics emitted for {contacts!r}; "
-                              "emitted: " + (", ".join(emitted) or "none"))
+            emitted = sorted(name for name in self._functions if name.startswith(prefix))
+            raise SymdynError(f"{self.name}: {missing}; emitted: "
+                              + (", ".join(emitted) or "none"))
 
-        def fallback(q, v, tau, params=None, *, threads=None):
-            parts = self.parts(function, q, v, tau, params=params, threads=threads)
-            return parts["acceleration"], parts["forces"]
+        def fallback(*inputs, params=None, threads=None):
+            parts = self.parts(function, *inputs, params=params, threads=threads)
+            return tuple(parts[name] for name in names)
 
         layout = {part[0]: part for part in self._layouts[function]}
         compiled = self._caller.direct(function, fallback,
-                                       [(layout[name][1], layout[name][3])
-                                        for name in ("acceleration", "forces")])
+                                       [(layout[name][1], layout[name][3]) for name in names])
         solver = compiled if compiled is not None else fallback
-        self._contact_solvers()[contacts] = solver
+        self._contact_solvers()[function] = solver
         return solver
 
-__all__ = ["TreeDynamics", "contact_function_name", "contact_set"]
+    def impulse_dynamics(self, contacts: str, q, v, params=None, *, threads=None):
+        """The velocity just after an impact that brings a contact set emitted with the
+        module to rest (restitution 0) and the impulses: (v+ (nv,), impulses (m,)), or
+        batches (N, nv), (N, m).  ``v`` is the velocity just before; the impulses are the
+        ground's on the robot (N s; a 6-D contact's moment in N m s), in the contact
+        frame's axes (Pinocchio's ``impulseDynamics`` with LOCAL contacts, r_coeff = 0,
+        mu = 0, ``data.impulse_c``)."""
+        return self._two_parts(impulse_function_name(contacts), ("velocity", "impulses"),
+                               (q, v), params, threads,
+                               f"no impulse dynamics emitted for {contacts!r}",
+                               "impulse_dynamics_")
+
+    def task_space_inertia(self, frame: str, q, params=None, *, threads=None):
+        """The task-space inertia of a frame emitted with the module (``task_frames``)
+        and its dynamically consistent inverse: (Lambda (m, m), J_bar (nv, m)), or
+        batches, with m = 6 for ``"NAME"`` (the frame's LOCAL Jacobian, rows (linear,
+        angular) in the frame's axes) and 3 for ``"NAME:3d"`` (its linear rows):
+        Lambda = (J M^-1 J^T)^-1, J_bar = M^-1 J^T Lambda (Khatib; the inverse of
+        Pinocchio's ``computeDelassusMatrix`` for one LOCAL contact on the frame)."""
+        return self._two_parts(task_space_function_name(frame), ("inertia", "inverse"),
+                               (q,), params, threads,
+                               f"no task-space inertia emitted for {frame!r}",
+                               "task_space_inertia_")
+
+__all__ = ["TreeDynamics", "contact_function_name", "contact_set", "impulse_function_name",
+           "task_frame", "task_space_function_name"]

@@ -41,7 +41,11 @@ class TreeEquations:
     contact_sets : tuple of str
         The contact sets whose constrained dynamics are emitted, one comma-separated
         string of frame names each (``NAME:6d`` for a 6-D contact; see
-        :func:`symdyn.runtime.tree_dynamics.contact_set`).
+        :func:`symdyn.runtime.tree_dynamics.contact_set`); each also gets its impulse
+        dynamics.
+    task_frames : tuple of str
+        The frames whose task-space inertia is emitted (``NAME``: 6 x 6 of the LOCAL
+        Jacobian; ``NAME:3d``: 3 x 3 of its linear rows; none by default).
     """
 
     robot: object
@@ -54,6 +58,7 @@ class TreeEquations:
     jacobian_frames: tuple = ()
     u: tuple = ()
     contact_sets: tuple = ()
+    task_frames: tuple = ()
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -88,20 +93,24 @@ def _symbols(stem: str, count: int) -> tuple:
 
 
 def derive_tree(robot, method: str = "programs", show_progress: bool = False,
-                jacobian_frames=(), contacts=()) -> TreeEquations:
+                jacobian_frames=(), contacts=(), task_frames=()) -> TreeEquations:
     """The :class:`TreeEquations` of ``robot`` (a ``TreeRobot``); ``method`` and
     ``show_progress`` are accepted for the kind registry's signature and ignored;
     ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted;
     ``contacts`` is one contact set (``"FL_FOOT,FR_FOOT"``, ``NAME:6d`` for a 6-D
     contact) or a sequence of them, each emitted as its ``contact_dynamics`` function
-    (the frames are checked when emitting)."""
+    (the frames are checked when emitting), with its ``impulse_dynamics``;
+    ``task_frames`` names the frames (``NAME`` or ``NAME:3d``) whose
+    ``task_space_inertia`` is emitted."""
     start = time.perf_counter()
     equations = TreeEquations(robot, _symbols("q", robot.nq), _symbols("v", robot.nv),
                               _symbols("a", robot.nv), _symbols("tau", robot.nv),
                               tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames),
                               u=_symbols("u", len(robot.rotors)),
                               contact_sets=(contacts,) if isinstance(contacts, str)
-                              else tuple(contacts))
+                              else tuple(contacts),
+                              task_frames=(task_frames,) if isinstance(task_frames, str)
+                              else tuple(task_frames))
     equations.timings["derive"] = time.perf_counter() - start
     return equations
 
