@@ -195,6 +195,23 @@ def test_emit_refuses_task_frames_for_a_manipulator(tmp_path):
     assert not (tmp_path / "planar2r").exists()
 
 
+def test_emit_hands_the_task_frames_to_the_emission(tmp_path, monkeypatch):
+    """``symdyn emit --contacts ... --task-frames A,B:3d``: the equations emitted carry the
+    sets and the frames, split at the commas (the emission itself is the fixture's)."""
+    from pathlib import Path
+    from click.testing import CliRunner
+    from symdyn.cli import emit, main
+    given = []
+    monkeypatch.setattr(emit, "emit_code", lambda eom, target, out: given.append(eom) or [])
+    walker = Path(__file__).parent / "data" / "walker2.yaml"
+    result = CliRunner().invoke(main, ["emit", str(walker), "--contacts", "left_foot",
+                                       "--task-frames", "torso, right_foot:3d",
+                                       "--task-frames", "left_foot", "-o", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert given[0].contact_sets == ("left_foot",)
+    assert given[0].task_frames == ("torso", "right_foot:3d", "left_foot")
+
+
 def talos(states_count=STATES):
     """TALOS (example-robot-data's talos_reduced) with both soles as 6-D contacts and one
     sole's task-space inertia: emission and compile times, then the checks above."""
