@@ -212,30 +212,62 @@ def test_emit_hands_the_task_frames_to_the_emission(tmp_path, monkeypatch):
     assert given[0].task_frames == ("torso", "right_foot:3d", "left_foot")
 
 
+class ProgramModule:
+    """The straight-line programs of the emitted impulse dynamics and task-space inertia
+    evaluated over numpy (symdyn.numeric.evaluation), with the methods the checks call: the
+    same programs the emitted C and numba print, without their compile (TALOS's core C
+    unit alone ran past the compiler's 600 s on the shared machine)."""
+
+    def __init__(self, robot, contact_set, task_frame_text):
+        from symdyn.numeric.evaluation import ProgramEvaluator
+        from symdyn.numeric.tree import tree_model_of
+        from symdyn.programs.program import Program
+        from symdyn.programs.tree_contacts import (impulse_dynamics_program,
+                                                   task_space_inertia_program)
+        from symdyn.runtime.tree_dynamics import contact_set as read_set
+        from symdyn.symbolic.tree import derive_tree
+        equations = derive_tree(robot)
+        self.nv = robot.nv
+        self.numeric = tree_model_of(robot, motor_inertia="leave out")
+        inputs = [*equations.q, *equations.v]
+        program = Program("wi", inputs)
+        velocity, impulses = impulse_dynamics_program(robot, equations.q, equations.v,
+                                                      read_set(contact_set), program)
+        self._impulse = ProgramEvaluator(program.assignments, [*velocity, *impulses], inputs)
+        program = Program("wo", inputs)
+        frame, kind = task_frame(task_frame_text)
+        inertia, inverse = task_space_inertia_program(robot, equations.q, frame, kind, program)
+        self._task = ProgramEvaluator(program.assignments, [*inertia, *inverse], inputs)
+        self.size = int(round(np.sqrt(len(inertia))))
+
+    def impulse_dynamics(self, contact_set, q, v):
+        out = np.array(self._impulse([*q, *v]), dtype=float)
+        return out[:self.nv], out[self.nv:]
+
+    def task_space_inertia(self, text, q):
+        out = np.array(self._task([*q, *np.zeros(self.nv)]), dtype=float)
+        size = self.size
+        return out[:size * size].reshape(size, size), out[size * size:].reshape(self.nv, size)
+
+    def M(self, q):
+        from symdyn.numeric.tree import crba
+        return crba(self.numeric, q)
+
+
 def talos(states_count=STATES):
     """TALOS (example-robot-data's talos_reduced) with both soles as 6-D contacts and one
-    sole's task-space inertia: emission and compile times, then the checks above."""
-    import tempfile
-    from pathlib import Path
-
-    import symdyn
+    sole's task-space inertia: the emitted programs (:class:`ProgramModule`) against
+    Pinocchio and the references, with the time to build them."""
     from pinocchio_trees import example_robot, tree_from_pinocchio
-    from symdyn.runtime import load
-    from symdyn.symbolic.tree import derive_tree
     soles = "left_sole_link:6d,right_sole_link:6d"
     model = pin.buildModelFromUrdf(str(example_robot("talos_data/robots/talos_reduced.urdf")),
                                    pin.JointModelFreeFlyer())
     robot, _ = tree_from_pinocchio(model, "talos")
-    folder = Path(tempfile.mkdtemp())
     start = time.perf_counter()
-    symdyn.emit(derive_tree(robot, contacts=soles, task_frames="left_sole_link"), "c", folder)
-    emitted = time.perf_counter()
-    dynamics = load(folder / robot.name, backend="c")
-    dynamics.wait_compiled()
-    print(f"TALOS (nv {robot.nv}): emit {emitted - start:.0f} s, compile and load "
-          f"{time.perf_counter() - emitted:.0f} s")
-    check_impulse(dynamics, robot, model, soles, states_count, "TALOS ")
-    check_task_space(dynamics, robot, model, "left_sole_link", states_count, "TALOS ")
+    programs = ProgramModule(robot, soles, "left_sole_link")
+    print(f"TALOS (nv {robot.nv}): programs built in {time.perf_counter() - start:.0f} s")
+    check_impulse(programs, robot, model, soles, states_count, "TALOS ")
+    check_task_space(programs, robot, model, "left_sole_link", states_count, "TALOS ")
     for what, error in sorted(WORST.items()):
         print(f"{what:60s} {error:.2e}")
 

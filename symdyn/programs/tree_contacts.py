@@ -19,6 +19,13 @@ by the Schur complement, every step straight-line:
     lambda = G^-1 (-gamma - J a0),         a = a0 + Y lambda.
 
 Like ``fd`` there is no check: redundant contacts (a singular G) give inf or NaN.
+
+The same pieces (M's factorisation, Y, G and its Cholesky factor) give the impulse
+dynamics of the set (:func:`impulse_dynamics_program`: Pinocchio's ``impulseDynamics``,
+restitution 0, mu = 0) and the task-space inertia of one frame
+(:func:`task_space_inertia_program`: Lambda = G^-1 and J_bar = Y Lambda).  Pinocchio's
+proximal loop is not emitted: its stopping test is data-dependent; with mu = 0 the exact
+solve here is its answer, and its limit for mu > 0 (docs/PINOCCHIO_CONTACTS.md).
 """
 from __future__ import annotations
 
