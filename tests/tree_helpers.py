@@ -99,26 +99,37 @@ def floating_robot(relative: str):
     return pin_model, model, tuple(frame_ids)
 
 
-#: Solo12's four feet as point contacts, and a 6-D foot beside a point contact (the
-#: spatial drift's branch): the contact sets of :func:`solo12_contact_module`.
+#: the contact sets and task frames of the one emitted Solo12 module of the tree tests
+#: (test_tree_centroidal, test_tree_impulse_task_space, test_quadruped_contacts): the four
+#: feet as points, a 6-D foot beside a point (the spatial drift's branch); a foot's
+#: task-space inertia, 6-D and of its linear rows
 FEET = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"
 MIXED = "FL_FOOT:6d,HR_FOOT"
-_SOLO12_MODULE = {}
+TASK_FRAMES = ("FL_FOOT", "HR_FOOT:3d")
+_EMITTED = {}
 
 
 def solo12_contact_module(tmp_path_factory):
     """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer (the ``TreeRobot``
-    of Pinocchio's model, ``solo12``) with the contact sets :data:`FEET` and :data:`MIXED`,
-    emitted (C and numba) once per session for every test that simulates or checks it
-    (test_tree_centroidal, test_quadruped_contacts)."""
-    if "module" not in _SOLO12_MODULE:
-        pin = pytest.importorskip("pinocchio")
-        import symdyn
-        from pinocchio_trees import tree_from_pinocchio
-        from symdyn.symbolic.tree import derive_tree
-        model = pin.buildModelFromUrdf(str(solo12_path()), pin.JointModelFreeFlyer())
-        robot, _ = tree_from_pinocchio(model, "solo12")
-        folder = tmp_path_factory.mktemp("solo12-contacts")
-        symdyn.emit(derive_tree(robot, contacts=(FEET, MIXED)), "all", folder)
-        _SOLO12_MODULE["module"] = (robot, model, folder / robot.name)
-    return _SOLO12_MODULE["module"]
+    of Pinocchio's model, ``solo12``) with the contact sets :data:`FEET`, :data:`MIXED` and
+    the task frames :data:`TASK_FRAMES`, emitted (C and numba) once per session for every
+    test that simulates or checks it (skips without example-robot-data)."""
+    if "solo12" not in _EMITTED:
+        _EMITTED["solo12"] = _emit_solo12(tmp_path_factory)
+    return _EMITTED["solo12"]
+
+
+def _emit_solo12(tmp_path_factory):
+    import symdyn
+    from pinocchio_trees import example_robot, tree_from_pinocchio
+    from symdyn.symbolic.tree import derive_tree
+    pin = pytest.importorskip("pinocchio")
+    path = example_robot("solo_description/robots/solo12.urdf")
+    if path is None:
+        pytest.skip("example-robot-data (Solo12) is not installed")
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    robot, _ = tree_from_pinocchio(model, "solo12")
+    folder = tmp_path_factory.mktemp("solo12")
+    symdyn.emit(derive_tree(robot, contacts=(FEET, MIXED), task_frames=TASK_FRAMES), "all",
+                folder)
+    return robot, model, folder / robot.name
