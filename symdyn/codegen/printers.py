@@ -71,16 +71,27 @@ class FastPrinter:
     def _add(self, node) -> str:
         pieces = []
         for index, term in enumerate(node.args):
-            negative = term.could_extract_minus_sign() and (term.is_Number or term.is_Mul)
-            body = self._wrapped(-term if negative else term, _ADD + (1 if negative else 0))
-            if index == 0:
-                pieces.append(f"-{body}" if negative else body)
+            negated = _negated(term)
+            if negated is None:
+                body = self._wrapped(term, _ADD)
             else:
-                pieces.append(f" - {body}" if negative else f" + {body}")
+                body = self._negated_code(negated, _MUL)
+            if index == 0:
+                pieces.append(body if negated is None else f"-{body}")
+            else:
+                pieces.append(f" + {body}" if negated is None else f" - {body}")
         return "".join(pieces)
 
+    def _negated_code(self, negated, level: int) -> str:
+        """The code of ``-term`` from :func:`_negated`'s parts, wrapped below ``level``."""
+        if isinstance(negated, tuple):
+            text, precedence = self._mul_positive(*negated)
+        else:
+            text, precedence = self._code(negated)
+        return text if precedence >= level else f"({text})"
+
     def _mul(self, node):
-        coefficient, factors = node.as_coeff_mul()
+        coefficient, factors = _coefficient_and_factors(node)
         if coefficient.is_negative:
             text, _ = self._mul_positive(-coefficient, factors)
             return f"-{text}", _ADD
@@ -115,6 +126,38 @@ class FastPrinter:
             product = "*".join([self._wrapped(base, _MUL)] * int(-exponent))
             return f"1.0/({product})", _MUL
         return f"({self.printer.doprint(node)})", _ATOM
+
+
+def _coefficient_and_factors(node):
+    """``node.as_coeff_mul()`` of a product, read from its arguments (no SymPy arithmetic,
+    no cache): a rational leading factor is the coefficient; a negative float one is -1
+    times its absolute value; anything else has the coefficient 1."""
+    first = node.args[0]
+    if first.is_Number:
+        if first.is_Rational:
+            return first, node.args[1:]
+        if first.is_extended_negative:
+            return sympy.S.NegativeOne, (-first, *node.args[1:])
+    return sympy.S.One, node.args
+
+
+def _negated(term):
+    """What ``-term`` prints as, for a term that SymPy would print with a minus sign (a
+    negative number, or a product with a negative leading number), else None: the
+    negated number, the one remaining factor, or ``(coefficient, factors)`` of the
+    negated product — what ``Mul.__neg__`` builds, without building it."""
+    if term.is_Number:
+        return -term if term.is_extended_negative else None
+    if not term.is_Mul:
+        return None
+    first, rest = term.args[0], term.args[1:]
+    if not (first.is_Number and first.is_extended_negative):
+        return None
+    if first.is_Rational:
+        if first == -1:
+            return rest[0] if len(rest) == 1 else (sympy.S.One, rest)
+        return (-first, rest)
+    return (sympy.S.One, (-first, *rest))        # a float leads: it stays a factor
 
 
 def print_block(printer, block) -> tuple[list, list]:
