@@ -39,21 +39,43 @@ def christoffel_program(eom, program):
     return program, matrix
 
 
+#: The reduced Christoffel program is not built when the distinct subexpressions of the
+#: unreduced symbols exceed this multiple of the composite program's operations: the
+#: Pythagorean reduction would have to shrink them more than that for the program to be
+#: the smaller (measured: the bundled robots whose program is kept have 0.9 - 1.6, the Panda
+#: 2.4, random 6- and 9-joint chains 2.2 and 4.6, all of which the full comparison rejects).
+UNREDUCED_LIMIT = 2
+
+
 def coriolis_code(eom, reserved):
     """The optimised block of C: the smaller of the composite world-frame program
     (:func:`symdyn.programs.composite.coriolis_program`) and the model's named,
-    reduced Christoffel symbols (:func:`christoffel_program`).  The second is only
-    optimised when its expression graph is smaller than the first one's code (its
-    common-subexpression search is the slow part for large arms)."""
+    reduced Christoffel symbols (:func:`christoffel_program`).  The second is not built
+    when the unreduced symbols have more than :data:`UNREDUCED_LIMIT` times as many
+    distinct subexpressions as the first has operations (one cheap walk; the reduction is
+    the slow part of building it), and only optimised when its expression graph is smaller
+    than the first one's code (its common-subexpression search is the slow part for large
+    arms)."""
     program, matrix = coriolis_program(eom.robot, eom.q, eom.dq, Program("wc", reserved))
     composite = optimise(list(matrix), assignments=program.assignments)
     size = composite.operation_counts()["total"]
+    if unreduced_size(eom) > UNREDUCED_LIMIT * size:
+        return composite
     program, matrix = christoffel_program(eom, Program("wk", reserved))
     graph = dag_size(sympy.Tuple(*(v for _, v in program.assignments), *matrix))
     if graph > size:
         return composite
     closed = optimise(list(matrix), assignments=program.assignments)
     return closed if closed.operation_counts()["total"] < size else composite
+
+
+def unreduced_size(eom) -> int:
+    """Distinct subexpressions of the model's Christoffel symbols c_ikm (k <= m), as
+    derived."""
+    n = eom.dof
+    symbols = eom.christoffel
+    return dag_size(sympy.Tuple(*(symbols[i][k][m] for i in range(n) for k in range(n)
+                                  for m in range(k, n))))
 
 
 def _canonical_sign(value) -> int:

@@ -41,6 +41,26 @@ def trace_of_product(left: sympy.Matrix, right: sympy.Matrix):
     return sympy.Add(*total)
 
 
+def matrix_product(*factors) -> sympy.Matrix:
+    """The product of matrices, left to right, entry by entry: entry (i, j) is
+    ``Add(a_i0 b_0j, a_i1 b_1j, ...)`` over the pairs where neither factor is zero, what
+    SymPy's sparse product gives, without its conversions and without its test of every
+    entry for finiteness (an assumption query through each large expression)."""
+    left = factors[0]
+    for right in factors[1:]:
+        a, b = left.tolist(), right.tolist()
+        inner, columns = right.shape
+        if left.shape[1] != inner:
+            raise ValueError(f"matrix shapes {left.shape} and {right.shape} do not match")
+        entries = []
+        for row in a:
+            for j in range(columns):
+                terms = [x * b[k][j] for k, x in enumerate(row) if x and b[k][j]]
+                entries.append(sympy.Add(*terms) if terms else sympy.S.Zero)
+        left = sympy.Matrix(len(a), columns, entries)
+    return left
+
+
 def derive_lagrange(robot, q, dq, show_progress=False) -> dict:
     """M, Christoffel symbols, C and g by the matrix Euler–Lagrange form.
 
@@ -80,10 +100,10 @@ class _Factors:
             product = chain.fixed_after[j]
             self.beyond[j][j + 1] = product
             for i in range(j + 2, n + 1):
-                product = product * chain.local[i - 1]
+                product = matrix_product(product, chain.local[i - 1])
                 self.beyond[j][i] = product
             for i in range(j + 1, n + 1):
-                self.after[j][i] = chain.motion[j] * self.beyond[j][i]
+                self.after[j][i] = matrix_product(chain.motion[j], self.beyond[j][i])
         self._first, self._weighted, self._second = {}, {}, {}
 
     def lead(self, a, j):
@@ -91,8 +111,8 @@ class _Factors:
         if a == j:
             return self.generators[a]
         chain = self.chain
-        return (self.beyond[a][j] * chain.fixed_before[j] * self.generators[j]
-                * chain.motion[j])
+        return matrix_product(self.beyond[a][j], chain.fixed_before[j], self.generators[j],
+                              chain.motion[j])
 
     def tail(self, j, link):
         """(^0B_j Z_j)^-1 ^0T_link."""
@@ -102,14 +122,15 @@ class _Factors:
         """(^0B_a Z_a)^-1 U_{link, j}, for a <= j < link (Q_j Z_j = Z_j Q_j)."""
         key = (a, link, j)
         if key not in self._first:
-            self._first[key] = self.lead(a, j) * self.tail(j, link)
+            self._first[key] = matrix_product(self.lead(a, j), self.tail(j, link))
         return self._first[key]
 
     def weighted(self, a, link, i):
         """J_link ((^0B_a)^-1 U_{link, i})^T."""
         key = (a, link, i)
         if key not in self._weighted:
-            self._weighted[key] = self.pseudo[link - 1] * self.first(a, link, i).T
+            self._weighted[key] = matrix_product(self.pseudo[link - 1],
+                                                 self.first(a, link, i).T)
         return self._weighted[key]
 
     def second(self, a, k, m, link):
@@ -117,9 +138,10 @@ class _Factors:
         key = (a, k, m, link)
         if key not in self._second:
             if k == m:
-                value = self.lead(a, k) * self.generators[k] * self.tail(k, link)
+                value = matrix_product(self.lead(a, k), self.generators[k],
+                                       self.tail(k, link))
             else:
-                value = self.lead(a, k) * self.lead(k, m) * self.tail(m, link)
+                value = matrix_product(self.lead(a, k), self.lead(k, m), self.tail(m, link))
             self._second[key] = value
         return self._second[key]
 
@@ -159,9 +181,11 @@ def _gravity(factors: _Factors, robot) -> sympy.Matrix:
     gravity_vector = sympy.Matrix([[*robot.gravity, 0]])
     gravity = sympy.zeros(n, 1)
     for i in range(n):
-        row = gravity_vector * factors.chain.joint_frames[i] * factors.generators[i]
+        row = matrix_product(gravity_vector, factors.chain.joint_frames[i],
+                             factors.generators[i])
         moment = sympy.zeros(4, 1)
         for link_number in range(i + 1, n + 1):
-            moment += factors.after[i][link_number] * factors.pseudo[link_number - 1][:, 3]
-        gravity[i, 0] = -(row * moment)[0, 0]
+            moment += matrix_product(factors.after[i][link_number],
+                                     factors.pseudo[link_number - 1][:, 3])
+        gravity[i, 0] = -matrix_product(row, moment)[0, 0]
     return gravity
