@@ -125,16 +125,27 @@ class OptimisedModule:
         return count_operations(source, self.functions, len(self.eom.params))
 
 
+#: Constants that would print as ``inf``, ``nan`` or a complex number.
+_NON_FINITE = frozenset({sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I})
+
+
 def _check_constants(function: str, block: Block) -> None:
     """Refuse a block with a constant that is not a finite double (it would print as
-    ``inf`` or ``nan``: C that does not compile, or numbers that are wrong)."""
-    for expression in (*(e for _, e in block.assignments), *block.outputs):
-        if expression.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I):
+    ``inf`` or ``nan``: C that does not compile, or numbers that are wrong); one walk over
+    the distinct nodes of the block."""
+    seen = set()
+    stack = [*(e for _, e in block.assignments), *block.outputs]
+    while stack:
+        node = stack.pop()
+        if node in seen:
+            continue
+        seen.add(node)
+        if node in _NON_FINITE:
             raise SymdynError(f"{function}: the model has a non-finite or complex constant")
-        for number in expression.atoms(sympy.Float, sympy.Rational):
-            if not math.isfinite(float(number)):
-                raise SymdynError(f"{function}: the constant {str(number)[:40]} is beyond "
-                                  "double precision; check the robot's values")
+        if isinstance(node, (sympy.Float, sympy.Rational)) and not math.isfinite(float(node)):
+            raise SymdynError(f"{function}: the constant {str(node)[:40]} is beyond "
+                              "double precision; check the robot's values")
+        stack.extend(node.args)
 
 
 def _parts(outputs) -> list:

@@ -82,21 +82,65 @@ def constants_to_floats(expression):
     the C code needs only ``<math.h>`` functions and no non-standard ``M_PI``.
 
     The walk visits each distinct node once (derived expressions share subtrees)."""
+    return constants_to_floats_all([expression])[0]
+
+
+#: SymPy's generic ``Expr.is_number`` (all arguments are numbers), computed here once per
+#: distinct node instead of again below every node that asks.
+_GENERIC_IS_NUMBER = sympy.Expr.is_number
+
+
+def constants_to_floats_all(expressions) -> list:
+    """:func:`constants_to_floats` of each of ``expressions``, with one walk over the
+    distinct nodes of them all (the entries of a program share subtrees): each node's
+    ``is_number`` is worked out once, from its arguments', where SymPy's own would walk
+    the whole subtree below every node it is asked of."""
+    numbers = {}                                 # node -> is_number, each distinct node once
+
+    def is_number(node) -> bool:
+        known = numbers.get(node)
+        if known is not None:
+            return known
+        if getattr(type(node), "is_number") is not _GENERIC_IS_NUMBER:
+            value = bool(node.is_number)
+        else:                                    # all(args), children first, no recursion
+            pending = [node]
+            while pending:
+                top = pending[-1]
+                if top in numbers:
+                    pending.pop()
+                    continue
+                if getattr(type(top), "is_number") is not _GENERIC_IS_NUMBER:
+                    numbers[top] = bool(top.is_number)
+                    pending.pop()
+                    continue
+                unknown = [a for a in top.args if a not in numbers]
+                if unknown:
+                    pending.extend(unknown)
+                    continue
+                numbers[top] = all(numbers[a] for a in top.args)
+                pending.pop()
+            value = numbers[node]
+        numbers[node] = value
+        return value
+
     mapping = {}
     seen = set()
-    stack = [expression]
+    stack = list(expressions)
     while stack:
         node = stack.pop()
         if node in seen or node.is_Atom and not node.is_number:
             continue
         seen.add(node)
-        if node.is_number:
+        if is_number(node):
             if not node.is_Integer and not node.is_Float and (not node.is_Rational
                                                               or node.q != 1):
                 mapping[node] = sympy.Float(node.evalf(20), 17)
             continue
         stack.extend(node.args)
-    return expression.xreplace(mapping) if mapping else expression
+    if not mapping:
+        return list(expressions)
+    return [expression.xreplace(mapping) for expression in expressions]
 
 
 def optimise(expressions, reserved_symbols=(), assignments=()) -> Block:
@@ -107,9 +151,13 @@ def optimise(expressions, reserved_symbols=(), assignments=()) -> Block:
     assignments are dropped and the CSE runs over its right-hand sides and the outputs
     together, so a product formed in two places is computed once.
     """
-    expressions = [constants_to_floats(sympy.sympify(e)) for e in expressions]
-    assignments = [(symbol, constants_to_floats(sympy.sympify(value)))
-                   for symbol, value in live_assignments(list(assignments), expressions)]
+    expressions = [sympy.sympify(e) for e in expressions]
+    live = live_assignments(list(assignments), expressions)
+    converted = constants_to_floats_all([*expressions,
+                                         *(sympy.sympify(value) for _, value in live)])
+    expressions = converted[:len(expressions)]
+    assignments = [(symbol, value)
+                   for (symbol, _), value in zip(live, converted[len(expressions):])]
     taken = set(reserved_symbols)
     for expression in expressions:
         taken |= expression.free_symbols
