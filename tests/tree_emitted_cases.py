@@ -45,6 +45,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import resource
 import sys
 import tempfile
@@ -131,7 +132,7 @@ def emit_robot(case: TreeCase, folder: Path, out_dir: Path, backends=("c", "numb
     path = folder / case.path
     robot = stage("read", lambda: symdyn.load_robot(path, floating=case.base == "floating",
                                                     planar=case.base == "planar"))
-    target = Path(out_dir) / robot.name
+    target = Path(out_dir) / case.name / robot.name      # tiago and tiago_planar: one name
     if not (reuse and (target / "manifest.json").is_file()):
         equations = stage("derive", lambda: symdyn.derive(robot))
         functions = stage("programs", lambda: tree_functions(equations))
@@ -393,61 +394,71 @@ SHORT = {"jacobian_local": "J loc", "jacobian_world": "J lwa", "drift_local": "d
          "drift_world": "dr lwa", "com_jacobian": "J com"}
 
 
-def error_table(results: list) -> str:
+def error_table(rows: list) -> str:
     header = f"{'robot':22s}{'be':6s}" + "".join(f"{SHORT.get(f, f):>9s}" for f in FUNCTIONS)
     header += f"{'fd bwd':>9s}{'cond M':>9s}{'SPD':>5s}"
     lines = [header]
-    for result in results:
-        name = result["emitted"].case.name
-        for backend, worst in result["errors"].items():
+    for row in rows:
+        for backend, worst in row["errors"].items():
             spd = "no" if worst["M not positive definite"] or \
                 worst["M symmetric"] > TOLERANCE else "yes"
-            lines.append(f"{name:22s}{backend:6s}"
+            lines.append(f"{row['name']:22s}{backend:6s}"
                          + "".join(f"{worst[f]:9.1e}" for f in FUNCTIONS)
                          + f"{worst['fd backward error']:9.1e}{worst['cond(M)']:9.1e}{spd:>5s}")
     return "\n".join(lines)
 
 
-def identity_table(results: list) -> str:
-    names = list(next(iter(results[0]["identities"].values())))
+def identity_table(rows: list) -> str:
     lines = ["identities (symdyn.checks.tree.identity_checks; value / tolerance):"]
-    for result in results:
-        for backend, checks in result["identities"].items():
-            worst = max(names, key=lambda name: checks[name][0] / checks[name][1])
-            lines.append(f"  {result['emitted'].case.name:22s}{backend:6s} worst ratio "
+    for row in rows:
+        for backend, checks in row["identities"].items():
+            worst = max(checks, key=lambda name: checks[name][0] / checks[name][1])
+            lines.append(f"  {row['name']:22s}{backend:6s} worst ratio "
                          f"{checks[worst][0] / checks[worst][1]:.1e} ({worst}: "
                          f"{checks[worst][0]:.1e})")
     return "\n".join(lines)
 
 
-def conditioning_table(results: list) -> str:
-    keys = list(results[0]["conditioning"])
-    lines = ["fd against aba, and each against the exact solution of its own M, h "
-             "(relative to max |aba|):", f"{'robot':22s}" + "".join(f"{k[:12]:>13s}"
-                                                                   for k in keys)]
-    for result in results:
-        lines.append(f"{result['emitted'].case.name:22s}" + "".join(
-            f"{result['conditioning'][k]:13.1e}" for k in keys))
+def conditioning_table(rows: list) -> str:
+    keys = list(rows[0]["conditioning"])
+    lines = ["fd (x) against aba (y); each against the exact solution of its own M, b = tau - h; "
+             "x - y minus p = M^-1 (db - dM y); all relative to max |y|:",
+             f"{'robot':22s}" + "".join(f"{k[:14]:>15s}" for k in keys)]
+    for row in rows:
+        lines.append(f"{row['name']:22s}" + "".join(f"{row['conditioning'][k]:15.1e}"
+                                                  for k in keys))
     return "\n".join(lines)
 
 
-def stage_table(results: list) -> str:
-    emitted = [result["emitted"] for result in results]
-    stages = [s for s in STAGES if any(s in e.seconds for e in emitted)]
+def stage_table(rows: list, clock: str = "seconds") -> str:
+    stages = [s for s in STAGES if any(s in row[clock] for row in rows)]
     lines = [f"{'robot':22s}{'bodies':>7s}{'nv':>4s}" + "".join(f"{s[:10]:>11s}" for s in stages)
              + f"{'lines C':>9s}{'ops':>8s}"]
-    for e in emitted:
-        lines.append(f"{e.case.name:22s}{e.bodies:7d}{e.robot.nv:4d}"
-                     + "".join(f"{e.seconds.get(s, math.nan):11.2f}" for s in stages)
-                     + f"{e.lines_of_c:9d}{sum(e.operations.values()):8d}")
+    for row in rows:
+        lines.append(f"{row['name']:22s}{row['bodies']:7d}{row['nv']:4d}"
+                     + "".join(f"{row[clock].get(s, math.nan):11.2f}" for s in stages)
+                     + f"{row['lines_of_c']:9d}{sum(row['operations'].values()):8d}")
     lines.append("operation counts per function (mul + add + div + calls, counted from the "
                  "emitted code):")
-    functions = list(emitted[0].operations)
+    functions = list(rows[0]["operations"])
     lines.append(f"{'robot':22s}" + "".join(f"{SHORT.get(f, f)[:9]:>10s}" for f in functions))
-    for e in emitted:
-        lines.append(f"{e.case.name:22s}" + "".join(f"{e.operations.get(f, 0):10d}"
-                                                   for f in functions))
+    for row in rows:
+        lines.append(f"{row['name']:22s}" + "".join(f"{row['operations'].get(f, 0):10d}"
+                                                  for f in functions))
     return "\n".join(lines)
+
+
+def report(rows: list, states: int) -> str:
+    """Every table of the rows (:func:`summary` of each robot)."""
+    parts = [f"emitted code against Pinocchio's model of the URDF, {states} random states: "
+             "worst over the states of max|ours - Pinocchio| / max|Pinocchio|",
+             error_table(rows), identity_table(rows), conditioning_table(rows),
+             "stages (wall seconds), lines of C, operations\n" + stage_table(rows),
+             "stages (CPU seconds of this process and its compilers)\n"
+             + stage_table(rows, "cpu").split("\noperation counts")[0]]
+    if len({row["bodies"] for row in rows}) > 1:
+        parts += [growth_table(rows, "cpu"), growth_table(rows, "seconds")]
+    return "\n\n".join(parts)
 
 
 def summary(result: dict) -> dict:
@@ -487,6 +498,16 @@ def growth_table(rows: list, clock: str = "cpu") -> str:
     return "\n".join(lines)
 
 
+def _stages_from_log(row: dict, log: Path) -> None:
+    """Fill the stages ``row`` lacks from the lines ``  robot: stage W s (CPU C s)`` that
+    :func:`emit_robot` wrote to stderr in an earlier run."""
+    pattern = re.compile(r"^  (\S+): (.+?) ([0-9.]+) s \(CPU ([0-9.]+) s\)$")
+    for line in log.read_text().splitlines():
+        match = pattern.match(line)
+        if match and match[1] == row["name"] and match[2] not in row["seconds"]:
+            row["seconds"][match[2]], row["cpu"][match[2]] = float(match[3]), float(match[4])
+
+
 def main(argv=None) -> int:
     from urdf_chains import robots_folder
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -498,18 +519,19 @@ def main(argv=None) -> int:
                         help="states of the identities (differences: 6 nv calls each)")
     parser.add_argument("--reuse", action="store_true", help="load the modules already "
                         "emitted in --output (no emission stages timed)")
+    parser.add_argument("--stages-from", default=None, metavar="LOG",
+                        help="with --reuse: the emission stages' times from the log (stderr) "
+                             "of the run that emitted the modules")
     parser.add_argument("--json", default=None, help="also write the results to this file")
-    parser.add_argument("--growth-from", default=None, metavar="FILE,FILE",
-                        help="only print the growth table of earlier --json files")
+    parser.add_argument("--report-from", default=None, metavar="FILE,FILE",
+                        help="only print the tables of earlier --json files")
     parser.add_argument("--output", default=None, help="folder for the emitted modules "
                         "(default: a temporary one)")
     options = parser.parse_args(argv)
-    if options.growth_from:
-        rows = [row for file in options.growth_from.split(",")
+    if options.report_from:
+        rows = [row for file in options.report_from.split(",")
                 for row in json.loads(Path(file).read_text())]
-        print(growth_table(rows, "cpu"))
-        print()
-        print(growth_table(rows, "seconds"))
+        print(report(rows, options.states))
         return 0
     folder = robots_folder()
     if folder is None:
@@ -521,34 +543,22 @@ def main(argv=None) -> int:
     if unknown:
         parser.error(f"unknown robot {', '.join(unknown)}; expected some of {', '.join(cases)}")
     backends = tuple(b.strip() for b in options.backends.split(",") if b.strip())
-    results, failed = [], []
+    rows, failed = [], []
     with tempfile.TemporaryDirectory(prefix="symdyn-tree-emitted-") as scratch:
         out_dir = Path(options.output or scratch)
         for name in names:
             result = check_robot(cases[name], folder, out_dir, options.states, backends,
                                  identity_states=options.identity_states,
                                  reuse=options.reuse)
-            results.append(result)
+            rows.append(summary(result))
+            if options.stages_from:
+                _stages_from_log(rows[-1], Path(options.stages_from))
             failed += [f"{name}: {line}" for line in failures(result)]
-            e = result["emitted"]
-            print(f"# {name}: bodies {e.bodies} nq {e.robot.nq} nv {e.robot.nv}, "
-                  + ", ".join(f"{s} {t:.2f} s" for s, t in e.seconds.items()), flush=True)
-    print(f"\nemitted code against Pinocchio's model of the URDF, {options.states} random "
-          "states: worst over the states of max|ours - Pinocchio| / max|Pinocchio|")
-    print(error_table(results))
+            print(error_table(rows[-1:]), flush=True)
+            if options.json:                 # after each robot: a long run may be cut
+                Path(options.json).write_text(json.dumps(rows, indent=1))
     print()
-    print(identity_table(results))
-    print()
-    print(conditioning_table(results))
-    print()
-    print("stages (wall seconds), lines of C, operations")
-    print(stage_table(results))
-    rows = [summary(result) for result in results]
-    if options.json:
-        Path(options.json).write_text(json.dumps(rows, indent=1))
-    if len(results) > 1:
-        print()
-        print(growth_table(rows, "cpu"))
+    print(report(rows, options.states))
     print()
     print("\n".join(failed) if failed else "all within tolerance")
     return 1 if failed else 0

@@ -220,7 +220,8 @@ def _check_function(folder: Path, function, spec) -> None:
     if not all(isinstance(i, str) and _IDENTIFIER.fullmatch(i) for i in inputs) \
             or len(set(inputs)) != len(inputs) or len(inputs) > 16:
         raise _problem(folder, f"{where}: 'inputs' must be distinct identifiers")
-    if not shape or len(shape) > 4 or not all(_positive_int(s, MAX_DIMENSION) for s in shape) \
+    # a flat output of parts (a tree's Jacobians: frames x 6 x nv) is one long dimension
+    if not shape or len(shape) > 4 or not all(_positive_int(s, MAX_OUTPUT_SIZE) for s in shape) \
             or math.prod(shape) > MAX_OUTPUT_SIZE:
         raise _problem(folder, f"{where}: 'shape' must be 1 to 4 positive dimensions, got "
                                f"{bounded_repr(shape)}")
