@@ -151,7 +151,8 @@ def emit_robot(case: TreeCase, folder: Path, out_dir: Path, backends=("c", "numb
         modules["c"] = stage("compile + load C",
                              lambda: runtime.load(target, backend="c", cache_dir=cache))
         stage("first call C", lambda: modules["c"].tau(q, v, a))
-        stage("other C units", modules["c"].wait_compiled)
+        if not reuse:         # the background units (batches): not what the checks call
+            stage("other C units", modules["c"].wait_compiled)
     if "numba" in backends:
         modules["numba"] = stage("load numba", lambda: runtime.load(target, backend="numba",
                                                                     cache_dir=cache))
@@ -499,13 +500,37 @@ def growth_table(rows: list, clock: str = "cpu") -> str:
 
 
 def _stages_from_log(row: dict, log: Path) -> None:
-    """Fill the stages ``row`` lacks from the lines ``  robot: stage W s (CPU C s)`` that
-    :func:`emit_robot` wrote to stderr in an earlier run."""
+    """The stages of ``row`` from the lines ``  robot: stage W s (CPU C s)`` that
+    :func:`emit_robot` wrote to stderr in the run that emitted (and first compiled) the
+    module: they replace those of a ``--reuse`` run (a warm cache's)."""
     pattern = re.compile(r"^  (\S+): (.+?) ([0-9.]+) s \(CPU ([0-9.]+) s\)$")
     for line in log.read_text().splitlines():
         match = pattern.match(line)
-        if match and match[1] == row["name"] and match[2] not in row["seconds"]:
+        if match and match[1] == row["name"]:
             row["seconds"][match[2]], row["cpu"][match[2]] = float(match[3]), float(match[4])
+
+
+def with_identifier_names(case: TreeCase, folder: Path, out_dir: Path) -> tuple:
+    """``(case, folder)`` of the URDF, or of a copy in ``out_dir`` whose link and joint
+    names that are not identifiers (the Allegro hand's ``link_0.0``) have each other
+    character written ``_``: a frame names a part of a generated output, and symdyn
+    refuses such a name ("rename it"), as a user would rename it here."""
+    from xml.etree import ElementTree
+    text = (folder / case.path).read_text(encoding="utf-8")
+    root = ElementTree.fromstring(text)
+    names = {element.get("name") for tag in ("link", "joint") for element in root.iter(tag)}
+    renamed = {name: re.sub(r"\W", "_", name) for name in names
+               if name and not name.isidentifier()}
+    if not renamed:
+        return case, folder
+    for old, new in renamed.items():
+        text = text.replace(f'"{old}"', f'"{new}"')
+    copy = Path(out_dir) / case.name / "renamed.urdf"
+    copy.parent.mkdir(parents=True, exist_ok=True)
+    copy.write_text(text, encoding="utf-8")
+    print(f"{case.name}: {len(renamed)} names that are not identifiers renamed "
+          f"(e.g. {next(iter(renamed))!r})", file=sys.stderr)
+    return TreeCase(case.name, str(copy.relative_to(out_dir)), case.base), Path(out_dir)
 
 
 def main(argv=None) -> int:
@@ -522,12 +547,18 @@ def main(argv=None) -> int:
     parser.add_argument("--stages-from", default=None, metavar="LOG",
                         help="with --reuse: the emission stages' times from the log (stderr) "
                              "of the run that emitted the modules")
+    parser.add_argument("--compile-timeout", type=float, default=None, metavar="SECONDS",
+                        help="the C compiler's wall-clock limit (symdyn's 600 s; TIAGo's core "
+                             "unit passes it on a loaded shared machine)")
     parser.add_argument("--json", default=None, help="also write the results to this file")
     parser.add_argument("--report-from", default=None, metavar="FILE,FILE",
                         help="only print the tables of earlier --json files")
     parser.add_argument("--output", default=None, help="folder for the emitted modules "
                         "(default: a temporary one)")
     options = parser.parse_args(argv)
+    if options.compile_timeout:
+        from symdyn.runtime import compiler
+        compiler.run_compiler.__defaults__ = (options.compile_timeout,)
     if options.report_from:
         rows = [row for file in options.report_from.split(",")
                 for row in json.loads(Path(file).read_text())]
@@ -547,7 +578,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="symdyn-tree-emitted-") as scratch:
         out_dir = Path(options.output or scratch)
         for name in names:
-            result = check_robot(cases[name], folder, out_dir, options.states, backends,
+            case, case_folder = with_identifier_names(cases[name], folder, out_dir)
+            result = check_robot(case, case_folder, out_dir, options.states, backends,
                                  identity_states=options.identity_states,
                                  reuse=options.reuse)
             rows.append(summary(result))
