@@ -2,7 +2,7 @@
 model of the same file) run on one small tree, so that the script cannot rot: a floating
 torso with two legs written as a URDF (a tilted hip, a continuous knee that Pinocchio reads
 as (cos, sin), a prismatic ankle, joint damping and Coulomb friction, fixed foot links
-folded in), emitted as a user would, loaded in C and compared at 20 random states; and
+folded in, named as Allegro's links are, `left_foot.0`), emitted as a user would, loaded in C and compared at 20 random states; and
 the comparison must see a wrong model (one mass changed in Pinocchio's)."""
 import numpy as np
 import pytest
@@ -44,9 +44,9 @@ LEG = """
     <origin xyz="0 0 -0.4" rpy="0 0 0"/><axis xyz="0 0 1"/>
     <limit lower="-0.05" upper="0.05" effort="100" velocity="1"/>
   </joint>
-  <link name="{side}_foot"/>
+  <link name="{side}_foot.0"/>
   <joint name="{side}_foot_fixed" type="fixed">
-    <parent link="{side}_ankle"/><child link="{side}_foot"/>
+    <parent link="{side}_ankle"/><child link="{side}_foot.0"/>
     <origin xyz="0 0 -0.05" rpy="0 0 0"/>
   </joint>
 """
@@ -83,6 +83,11 @@ def test_the_emitted_walker_matches_pinocchio_s_model_of_its_urdf(walker):
     assert errors["fd"] <= 1e-12 and errors["M not positive definite"] == 0
     assert emitted.lines_of_c > 0 and emitted.operations["tau"] > 0
     assert {"read", "optimise", "compile + load C", "first call C"} <= set(emitted.seconds)
+    module = emitted.modules["c"]
+    q = np.zeros(emitted.robot.nq)
+    q[6] = 1.0
+    assert {"left_foot.0", "right_foot.0"} <= set(module.fk(q))
+    assert set(module.jacobian_local(q)) == set(module.drift_world(q, np.zeros(12)))
 
 
 def test_the_comparison_sees_a_wrong_mass(walker):

@@ -244,6 +244,8 @@ def _manifest_entry(spec) -> dict:
              "status_message": spec.status_message, "description": spec.description}
     if spec.outputs:
         entry["outputs"] = [{"name": name, "shape": list(shape)} for name, shape in spec.outputs]
+    if spec.labels:
+        entry["labels"] = list(spec.labels)
     if spec.returns:
         entry["returns"] = list(spec.returns)
     if spec.calls:

@@ -76,6 +76,10 @@ class FunctionSpec:
     outputs : tuple of (str, tuple of int)
         The parts of a flat output, in order: name and shape of each (empty: one output of
         ``shape``).
+    labels : tuple of str
+        What each part stands for where its name is not it (a tree's frames whose names are
+        not identifiers: ``link_0.0`` for the part ``link_0_0``); the runtime keys the
+        parts by these (empty: by the part names).
     returns : tuple of str
         The parts, by name and in order, that the runtime's method of the same name returns
         (empty: all of ``outputs``); ``dfd`` returns its derivatives, not ``ddq``.
@@ -104,6 +108,7 @@ class FunctionSpec:
     status_message: str = ""
     calls: tuple = ()
     outputs: tuple = ()
+    labels: tuple = ()
     returns: tuple = ()
     unit: str = "core"
     compact: bool = False

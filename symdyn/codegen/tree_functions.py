@@ -56,8 +56,6 @@ the squared depths, not nv^3; it does not check that M is positive definite.
 """
 from __future__ import annotations
 
-import keyword
-import re
 from dataclasses import replace
 
 import sympy
@@ -70,8 +68,9 @@ from ..programs.tree_bodies import tree_bodies
 from ..programs.tree_rotors import rotor_forces_program
 from ..programs.tree_contacts import (contact_dynamics_program, impulse_dynamics_program,
                                       task_space_inertia_program)
-from ..runtime.tree_dynamics import (contact_function_name, contact_set, impulse_function_name,
-                                     task_frame, task_space_function_name)
+from ..runtime.tree_dynamics import (contact_function_name, contact_set, frame_identifier,
+                                     impulse_function_name, task_frame,
+                                     task_space_function_name)
 from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
                                         centroidal_map_program)
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
@@ -79,7 +78,6 @@ from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, c
                                         placements_program)
 from .functions import FunctionSpec, layout_text
 
-_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def jacobian_frames(equations) -> tuple:
@@ -89,23 +87,32 @@ def jacobian_frames(equations) -> tuple:
 
 
 def _part_names(robot, names) -> tuple:
-    for name in names:
-        if not _IDENTIFIER.fullmatch(name) or keyword.iskeyword(name):
-            raise SymdynError(f"{robot.name}: frame {name!r} is not an identifier, so it "
-                              "cannot name a part of a generated output; rename it")
-    return tuple(names)
+    """The part names of frames (:func:`~symdyn.runtime.tree_dynamics.frame_identifier`);
+    one SymdynError where two frames would share one."""
+    parts = tuple(frame_identifier(name) for name in names)
+    for index, part in enumerate(parts):
+        first = parts.index(part)
+        if first != index:
+            raise SymdynError(f"{robot.name}: frames {names[first]!r} and {names[index]!r} "
+                              f"would both be named {part!r} in the generated code; rename "
+                              "one")
+    return parts
 
 
 def _flat(parts) -> tuple:
     return tuple(sympy.sympify(entry) for part in parts for entry in part)
 
 
-def _parts_spec(name, inputs, parts, shape, description, program, names):
-    parts_layout = tuple((frame, shape) for frame in names)
+def _parts_spec(robot, name, inputs, parts, shape, description, program, frames):
+    """A flat output of one part per frame, named by :func:`_part_names` (labelled by the
+    frames' own names where those differ)."""
+    names = _part_names(robot, frames)
+    parts_layout = tuple((part, shape) for part in names)
     size = len(names) * _size(shape)
     return FunctionSpec(name, inputs, (size,), _flat(parts),
                         f"{description}; out: " + layout_text(parts_layout),
-                        assignments=tuple(program.assignments), outputs=parts_layout)
+                        assignments=tuple(program.assignments), outputs=parts_layout,
+                        labels=tuple(frames) if names != tuple(frames) else ())
 
 
 def _size(shape) -> int:
@@ -178,26 +185,26 @@ def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
     world = WorldPlacements(program, robot, tree_bodies(robot, q))
     specs = []
     if robot.frames:
-        names = _part_names(robot, robot.frame_names)
+        names = tuple(robot.frame_names)
         _, poses = placements_program(robot, q, program=program, world=world)
-        specs.append(_parts_spec("fk", ("q",), poses, (4, 4),
+        specs.append(_parts_spec(robot, "fk", ("q",), poses, (4, 4),
                                  "world placement of each named frame, 4x4 row-major, m",
                                  program, names))
     chosen = jacobian_frames(equations)
     if chosen:
-        names = _part_names(robot, chosen)
+        names = tuple(chosen)
         for local, suffix, axes in ((True, "local", "in the frame's axes (LOCAL)"),
                                     (False, "world", "in world axes at the frame's origin "
                                                      "(LOCAL_WORLD_ALIGNED)")):
             _, jacobians = jacobians_program(robot, q, names, local, program, world)
             specs.append(_parts_spec(
-                f"jacobian_{suffix}", ("q",), jacobians, (6, nv),
+                robot, f"jacobian_{suffix}", ("q",), jacobians, (6, nv),
                 f"frame Jacobians (v, w) = J v {axes}, (6, nv) row-major", program, names))
         for local, suffix, axes in ((True, "local", "in the frame's axes"),
                                     (False, "world", "in world-aligned axes")):
             _, drifts = drift_program(robot, q, v, names, local, program, world)
             specs.append(_parts_spec(
-                f"drift_{suffix}", ("q", "v"), drifts, (6,),
+                robot, f"drift_{suffix}", ("q", "v"), drifts, (6,),
                 f"frame drift: classical acceleration (linear, angular) at a = 0, {axes}, "
                 "(6,)", program, names))
     _, center = com_program(robot, q, program, world)

@@ -251,6 +251,14 @@ def _check_function(folder: Path, function, spec) -> None:
                                 or not all(isinstance(r, str) for r in returns)
                                 or not set(returns) <= {p["name"] for p in outputs or ()}):
         raise _problem(folder, f"{where}: 'returns' must name parts of its 'outputs'")
+    labels = spec.get("labels")
+    if labels is not None and (type(labels) is not list or not outputs
+                               or len(labels) != len(outputs)
+                               or not all(isinstance(t, str) and 0 < len(t) <= 256
+                                          for t in labels)
+                               or len(set(labels)) != len(labels)):
+        raise _problem(folder, f"{where}: 'labels' must be one distinct name per part of its "
+                               "'outputs'")
     calls = spec.get("calls")
     if calls is not None and (type(calls) is not list
                               or not all(isinstance(c, str) and _IDENTIFIER.fullmatch(c)

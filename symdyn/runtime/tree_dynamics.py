@@ -9,10 +9,27 @@ return ``{frame name: array}`` in the manifest's order.  A tree with rotors also
 """
 from __future__ import annotations
 
+import keyword
+import re
+
 from ..errors import SymdynError
 from .dynamics import Dynamics
 
 CONTACT_KINDS = ("3d", "6d")
+_NOT_IN_IDENTIFIER = re.compile(r"[^A-Za-z0-9_]")
+
+
+def frame_identifier(name: str) -> str:
+    """The identifier that stands for a frame in generated names (the parts of ``fk``, the
+    Jacobians and drifts; contact and task-space function names): the frame's name with
+    every character other than a letter, digit or ``_`` replaced by ``_``, and ``frame_``
+    before a name that would start with a digit or be a Python keyword (Allegro's
+    ``link_0.0`` -> ``link_0_0``).  The loaded module's per-frame functions are keyed by
+    the frames' own names again."""
+    text = _NOT_IN_IDENTIFIER.sub("_", str(name))
+    if not text or text[0].isdigit() or keyword.iskeyword(text):
+        text = "frame_" + text
+    return text
 
 
 def contact_set(text: str, default_kind: str = "3d") -> tuple:
@@ -36,7 +53,8 @@ def contact_function_name(text: str) -> str:
 
 
 def _set_suffix(text: str) -> str:
-    return "_".join(name + ("_6d" if kind == "6d" else "") for name, kind in contact_set(text))
+    return "_".join(frame_identifier(name) + ("_6d" if kind == "6d" else "")
+                    for name, kind in contact_set(text))
 
 
 def impulse_function_name(text: str) -> str:
@@ -58,7 +76,7 @@ def task_space_function_name(text: str) -> str:
     """The generated task-space inertia of a frame: ``task_space_inertia_<frame>``, with
     ``_3d`` after it for the linear rows only."""
     name, kind = task_frame(text)
-    return "task_space_inertia_" + name + ("_3d" if kind == "3d" else "")
+    return "task_space_inertia_" + frame_identifier(name) + ("_3d" if kind == "3d" else "")
 
 
 class TreeDynamics(Dynamics):
@@ -92,7 +110,11 @@ class TreeDynamics(Dynamics):
                 f"backend={self.backend!r}, functions={sorted(self._functions)})")
 
     def _frames(self, function: str, *inputs, params=None, threads=None) -> dict:
-        return dict(self.parts(function, *inputs, params=params, threads=threads))
+        """``{frame name: array}``: the parts of ``function``, keyed by the frames' own
+        names (the manifest's ``labels`` where a name is not an identifier)."""
+        parts = self.parts(function, *inputs, params=params, threads=threads)
+        labels = self._functions[function].get("labels")
+        return dict(zip(labels, parts.values())) if labels else dict(parts)
 
     def h(self, q, v, params=None, *, out=None, threads=None):
         """Bias forces h = C(q, v) v + g(q) + friction: (nv,) or (N, nv)."""
