@@ -2,7 +2,7 @@
 it installs), on the UR5 and the Panda from the same URDF.
 
     python benchmarks/frameworks.py [--robots ur5 panda] [--states 10000] [--repeat 3]
-                                    [--trajopt-intervals 20] [--json FILE]
+                                    [--trajopt-intervals 20] [--json FILE] [--clock cpu|wall]
 
 Needs ``pip install 'symdyn[bench]'`` (casadi, jax, adam-robotics 0.5.0, liecasadi) and gcc.
 Measured, for each robot:
@@ -13,7 +13,11 @@ Measured, for each robot:
   inputs: the VM's own time, no Python; the same call with numpy arrays is listed too,
   which adds SWIG's conversion of every input and output entry),
   one call from Python with numpy arrays, and after ``generate()`` + ``gcc -O3`` (the
-  library loaded with ``casadi.external`` and timed the same way); ``n_nodes()`` of each.
+  library loaded with ``casadi.external`` and timed the same way, and called from a C
+  timing loop, :data:`TIMING_LOOP`: the generated code alone, no map or Python dispatch);
+  ``n_nodes()`` of each.  Two reference rows: ``product`` (one multiplication: the cost
+  of a call) and ``trigonometry`` (sin and cos of every joint angle, which every library's
+  M, tau and fd must compute: the floor under them in C, libm's sin and cos).
   symdyn's Jacobian row is CasADi's AD of symdyn's fd; ``dfd`` (symdyn's analytic
   derivatives) is listed as a row of its own.
 * JAX, symdyn's functions jitted by ``jax.jit`` (XLA's default options) and by the
@@ -21,8 +25,14 @@ Measured, for each robot:
   fusion emitters), side by side: one state (a call from Python, dispatch included) and
   ``jax.vmap`` over ``--states`` states, per state; beside them symdyn's C blocked batch
   (``dyn.fd(Q, DQ, TAU)`` of the C module) per state; adam's JAX functions the same way
-  (fixed-base as below, fd by ``jnp.linalg.solve``) where they run.
+  (fixed-base as below, fd by ``jnp.linalg.solve``) where they run; and the opt-in
+  C-backed functions (``symdyn.runtime.frameworks.c_jax_function``: ``jax.pure_callback``
+  into the C blocked batch, ``jax.custom_jvp`` from dtau/dfd), single, vmapped, and
+  ``jax.vmap(jax.jacfwd(...))`` of tau and fd beside the same of the pure functions.
 * The IPOPT solve of ``examples/trajopt_arm.py`` (UR5) with symdyn's fd and with adam's.
+
+Times are the process's CPU time (``--clock cpu``, all threads; ``--clock wall`` for
+wall time), the least of ``--repeat`` runs; the load average at the start is printed.
 
 adam's functions are floating-base ones (base pose H, base velocity); they are wrapped as
 fixed-base functions of the joints by calling them with H = I and zero base velocity
@@ -34,6 +44,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -43,12 +54,61 @@ from pathlib import Path
 import numpy as np
 
 import symdyn
+from symdyn.runtime.frameworks import c_jax_function
 from symdyn.runtime.numba_module import import_module_file
 
 ROOT = Path(__file__).resolve().parent.parent
 URDFS = {"ur5": (ROOT / "tests/data/urdf/ur5_robot.urdf", "tool0"),
          "panda": (ROOT / "tests/data/urdf/panda.urdf", "panda_hand")}
 GRAVITY = 9.81
+
+#: A C timing loop over a ``generate()``d CasADi function (found by name in its shared
+#: library): the least CPU time per evaluation over 1000 states, no Python, no
+#: ``casadi.external``/``map`` dispatch.
+TIMING_LOOP = r"""// time a casadi generate()d function over many states: CPU time per evaluation
+#include <dlfcn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+typedef long long int casadi_int;
+typedef int (*eval_t)(const double**, double**, casadi_int*, double*, int);
+typedef int (*work_t)(casadi_int*, casadi_int*, casadi_int*, casadi_int*);
+typedef casadi_int (*count_t)(void);
+typedef const casadi_int* (*sp_t)(casadi_int);
+static double now(void) { struct timespec t; clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
+static casadi_int nnz(const casadi_int* sp) { casadi_int nc = sp[1]; return sp[2] == 1 ? sp[0] * sp[1] : sp[2 + nc]; }
+int main(int argc, char** argv) {
+  void* h = dlopen(argv[1], RTLD_NOW); char b[256]; const char* name = argv[2];
+  int states = 1000, reps = atoi(argv[3]);
+  snprintf(b, 256, "%s", name); eval_t f = (eval_t)dlsym(h, b);
+  snprintf(b, 256, "%s_work", name); work_t w = (work_t)dlsym(h, b);
+  snprintf(b, 256, "%s_n_in", name); casadi_int n_in = ((count_t)dlsym(h, b))();
+  snprintf(b, 256, "%s_n_out", name); casadi_int n_out = ((count_t)dlsym(h, b))();
+  snprintf(b, 256, "%s_sparsity_in", name); sp_t spi = (sp_t)dlsym(h, b);
+  snprintf(b, 256, "%s_sparsity_out", name); sp_t spo = (sp_t)dlsym(h, b);
+  casadi_int sa, sr, si, sw; w(&sa, &sr, &si, &sw);
+  const double** arg = calloc(sa + 1, sizeof(double*)); double** res = calloc(sr + 1, sizeof(double*));
+  casadi_int* iw = calloc(si + 1, sizeof(casadi_int)); double* wk = calloc(sw + 1, sizeof(double));
+  double* in[8]; double* out[8]; casadi_int ni[8], no[8];
+  srand(1);
+  for (int i = 0; i < n_in; i++) { ni[i] = nnz(spi(i)); in[i] = malloc(sizeof(double) * ni[i] * states);
+    for (int k = 0; k < ni[i] * states; k++) in[i][k] = 2.0 * rand() / RAND_MAX - 1.0; }
+  for (int i = 0; i < n_out; i++) { no[i] = nnz(spo(i)); out[i] = malloc(sizeof(double) * no[i] * states); }
+  double best = 1e30, sum = 0;
+  for (int r = 0; r < reps; r++) {
+    double t0 = now();
+    for (int s = 0; s < states; s++) {
+      for (int i = 0; i < n_in; i++) arg[i] = in[i] + ni[i] * s;
+      for (int i = 0; i < n_out; i++) res[i] = out[i] + no[i] * s;
+      f(arg, res, iw, wk, 0);
+    }
+    double t = now() - t0; if (t < best) best = t;
+  }
+  for (int i = 0; i < n_out; i++) for (int k = 0; k < no[i] * states; k++) sum += out[i][k];
+  printf("%s %.1f ns per evaluation (checksum %g)\\n", name, best / states * 1e9, sum);
+  return 0;
+}
+"""
 
 
 def symdyn_folder(robot: str, work: Path) -> Path:
@@ -93,13 +153,20 @@ def jacobian_of(fd):
                                                                casadi.vertcat(q, dq, tau))])
 
 
+#: The clock of :func:`best_of`: the process's CPU time (all its threads; ``--clock cpu``,
+#: steadier than wall time on a loaded machine) or wall time (``--clock wall``).
+CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
+CLOCK = {"now": time.process_time}
+
+
 def best_of(repeat: int, run) -> float:
-    """Least seconds of ``repeat`` runs of ``run()``."""
+    """Least seconds of ``repeat`` runs of ``run()`` by ``CLOCK``."""
+    now = CLOCK["now"]
     times = []
     for _ in range(repeat):
-        begin = time.perf_counter()
+        begin = now()
         run()
-        times.append(time.perf_counter() - begin)
+        times.append(now() - begin)
     return min(times)
 
 
@@ -122,12 +189,37 @@ def casadi_timings(function, arguments, repeat: int, work: Path) -> dict:
     subprocess.run(["gcc", "-O3", "-march=native", "-fPIC", "-shared", str(source), "-o",
                     str(library), "-lm"], check=True, capture_output=True, timeout=1200)
     compiled = casadi.external(function.name(), str(library)).map(count)
-    times = {"python_us": python * 1e6, "n_nodes": function.n_nodes()}
+    times = {"python_us": python * 1e6, "n_nodes": function.n_nodes(),
+             "c_loop_ns": c_loop_ns(library, function.name(), work)}
     for label, evaluated in (("vm", mapped), ("compiled", compiled)):
         times[f"{label}_us"] = best_of(repeat, lambda: evaluated.call(matrices)) / count * 1e6
         times[f"{label}_numpy_us"] = best_of(repeat, lambda: evaluated.call(columns)) \
             / count * 1e6
     return times
+
+
+def c_loop_ns(library: Path, name: str, work: Path) -> float:
+    """CPU ns per evaluation of ``name`` in ``library`` by :data:`TIMING_LOOP`."""
+    driver = work / "casadi_timing_loop"
+    if not driver.is_file():
+        source = work / "casadi_timing_loop.c"
+        source.write_text(TIMING_LOOP)
+        subprocess.run(["gcc", "-O2", str(source), "-o", str(driver), "-ldl"], check=True,
+                       capture_output=True, timeout=600)
+    output = subprocess.run([str(driver), str(library), name, "30"], check=True,
+                            capture_output=True, text=True, timeout=600).stdout
+    return float(output.split()[1])
+
+
+def reference_functions(n: int) -> dict:
+    """What every library's M, tau and fd must compute at least: sin and cos of each joint
+    angle (``trigonometry``), beside a one-multiplication Function (``product``: the
+    cost of a call)."""
+    import casadi
+    q = casadi.SX.sym("q", n)
+    return {"product": casadi.Function("product", [q], [q[0] * q[1]]),
+            "trigonometry": casadi.Function(
+                "trigonometry", [q], [casadi.sum1(casadi.sin(q)) + casadi.sum1(casadi.cos(q))])}
 
 
 def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
@@ -140,7 +232,7 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     symdyn_functions = {name: ours.casadi_function(name) for name in ("M", "tau", "fd")}
     symdyn_functions["J_fd"] = jacobian_of(symdyn_functions["fd"])
     symdyn_functions["dfd"] = ours.casadi_function("dfd")
-    libraries = {"symdyn": symdyn_functions}
+    libraries = {"reference": reference_functions(n), "symdyn": symdyn_functions}
     try:
         peer = adam_functions(robot, joint_names(folder))
         peer["J_fd"] = jacobian_of(peer["fd"])
@@ -151,7 +243,7 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     except Exception as error:                     # a peer that does not run: say why
         agreement = {"error": f"{type(error).__name__}: {error}"}
     inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau],
-              "dfd": [q, dq, tau]}
+              "dfd": [q, dq, tau], "product": [q], "trigonometry": [q]}
     rows = {}
     for library, functions in libraries.items():
         for name, function in functions.items():
@@ -187,6 +279,22 @@ def jax_table(folder: Path, states: int, repeat: int) -> dict:
                 jax.block_until_ready(single(*one)) for _ in range(calls)]) / calls * 1e6
             row[f"{label}_vmap_ns_per_state"] = best_of(
                 repeat, lambda: jax.block_until_ready(batch(*inputs))) / states * 1e9
+        if name != "dfd":                   # the opt-in C-backed path (pure_callback)
+            single, batch = (jax.jit(c_jax_function(c_module, name)),
+                             jax.jit(jax.vmap(c_jax_function(c_module, name))))
+            jax.block_until_ready(batch(*inputs))
+            row["c_callback_single_us"] = best_of(repeat, lambda: [
+                jax.block_until_ready(single(*one)) for _ in range(calls)]) / calls * 1e6
+            row["c_callback_vmap_ns_per_state"] = best_of(
+                repeat, lambda: jax.block_until_ready(batch(*inputs))) / states * 1e9
+            if name in ("tau", "fd"):       # jax.vmap(jax.jacfwd) through custom_jvp
+                jacobian = jax.jit(jax.vmap(jax.jacfwd(c_jax_function(c_module, name),
+                                                       argnums=(0, 1, 2))))
+                pure_jacobian = module_jit(jax.vmap(jax.jacfwd(pure, argnums=(0, 1, 2))))
+                for label, jitted in (("c_callback", jacobian), ("module", pure_jacobian)):
+                    jax.block_until_ready(jitted(*inputs))
+                    row[f"{label}_vmap_jacfwd_ns_per_state"] = best_of(
+                        repeat, lambda: jax.block_until_ready(jitted(*inputs))) / states * 1e9
         rows[name] = row
     return rows
 
@@ -279,11 +387,12 @@ def report(results: dict) -> str:
     for robot, tables in results["robots"].items():
         lines.append(f"## {robot}: CasADi, per evaluation (us); n_nodes; (numpy): the same "
                      "map called with numpy arrays")
-        lines.append(f"{'function':<16s}{'VM':>9s}{'Python':>9s}{'gcc -O3':>9s}{'n_nodes':>9s}"
-                     f"{'VM (numpy)':>12s}{'gcc (numpy)':>12s}")
+        lines.append(f"{'function':<24s}{'VM':>9s}{'Python':>9s}{'gcc -O3':>9s}"
+                     f"{'C loop ns':>11s}{'n_nodes':>9s}{'VM (numpy)':>12s}{'gcc (numpy)':>12s}")
         for row, values in tables["casadi"]["rows"].items():
-            lines.append(f"{row:<16s}{values['vm_us']:>9.2f}{values['python_us']:>9.2f}"
-                         f"{values['compiled_us']:>9.3f}{values['n_nodes']:>9d}"
+            lines.append(f"{row:<24s}{values['vm_us']:>9.2f}{values['python_us']:>9.2f}"
+                         f"{values['compiled_us']:>9.3f}{values['c_loop_ns']:>11.1f}"
+                         f"{values['n_nodes']:>9d}"
                          f"{values['vm_numpy_us']:>12.2f}{values['compiled_numpy_us']:>12.3f}")
         lines.append(f"adam vs symdyn's C (max abs difference): {tables['casadi']['adam_agreement']}")
         lines.append(f"## {robot}: JAX vs C blocked batch; jax.jit (XLA's defaults) | the "
@@ -296,6 +405,18 @@ def report(results: dict) -> str:
                          f"{values['module_single_us']:>11.2f}"
                          f"{values['module_vmap_ns_per_state']:>15.1f}"
                          f"{values['c_blocked_ns_per_state']:>12.1f}")
+        lines.append(f"## {robot}: the opt-in C-backed JAX functions (c_jax_function: "
+                     "pure_callback into the C blocked batch, custom_jvp from dtau/dfd)")
+        lines.append(f"{'function':<16s}{'single us':>11s}{'vmap ns/state':>15s}"
+                     f"{'vmap(jacfwd) ns/state: C-backed':>34s}{'pure (module jit)':>19s}")
+        for name, values in tables["jax"].items():
+            if "c_callback_single_us" not in values:
+                continue
+            jacobians = (f"{values['c_callback_vmap_jacfwd_ns_per_state']:>34.1f}"
+                         f"{values['module_vmap_jacfwd_ns_per_state']:>19.1f}"
+                         if "c_callback_vmap_jacfwd_ns_per_state" in values else "")
+            lines.append(f"{'symdyn ' + name:<16s}{values['c_callback_single_us']:>11.2f}"
+                         f"{values['c_callback_vmap_ns_per_state']:>15.1f}{jacobians}")
         if "error" in tables["adam_jax"]:
             lines.append(f"adam JAX: {tables['adam_jax']['error']}")
         else:
@@ -310,6 +431,8 @@ def report(results: dict) -> str:
         for library, values in results["trajopt"].items():
             lines.append(f"{library:<8s}{values}")
     lines.append(f"casadi-kin-dyn: {results['casadi_kin_dyn']}")
+    lines.append(f"clock: {results['clock']}; load average at the start "
+                 f"{', '.join(f'{x:.1f}' for x in results['load_average'])}")
     return "\n".join(lines)
 
 
@@ -322,10 +445,15 @@ def main(argv=None) -> dict:
                         help="0: skip the IPOPT comparison")
     parser.add_argument("--work", default=str(Path(tempfile.gettempdir()) / "symdyn-frameworks"))
     parser.add_argument("--json", default=None)
+    parser.add_argument("--clock", choices=list(CLOCKS), default="cpu",
+                        help="cpu: the process's CPU time (default, steadier under load); "
+                             "wall: wall-clock time")
     arguments = parser.parse_args(argv)
+    CLOCK["now"] = CLOCKS[arguments.clock]
     work = Path(arguments.work)
     work.mkdir(parents=True, exist_ok=True)
-    results = {"robots": {}, "casadi_kin_dyn": casadi_kin_dyn_status()}
+    results = {"robots": {}, "casadi_kin_dyn": casadi_kin_dyn_status(),
+               "clock": arguments.clock, "load_average": list(os.getloadavg())}
     for robot in arguments.robots:
         folder = symdyn_folder(robot, work)
         results["robots"][robot] = {

@@ -113,3 +113,39 @@ def test_the_module_jit_agrees_with_jax_jit_and_keeps_other_options(emitted):
         module.FUNCTIONS["fd"]))(q, dq, torque)), rtol=1e-12, atol=1e-12)
     static = module.jit(lambda x, power: x ** power, static_argnums=1)
     assert float(static(3.0, 2)) == 9.0
+
+
+def test_the_c_backed_jax_functions_agree_and_differentiate(emitted):
+    """c_jax_function (opt-in: pure_callback into the C module, custom_jvp from the emitted
+    dtau/dfd): jit and vmap give the C module's values; jacfwd, jacrev and a vmapped grad
+    give what JAX's AD of the pure jax.numpy functions gives; a module loaded for another
+    backend, and a robot with free parameters, are one clear error."""
+    from symdyn.runtime.frameworks import c_jax_function
+    dynamics, reference = load(emitted, "scara"), load(emitted, "scara", "c")
+    q, dq, ddq = states(3, 4, 9)
+    torque = reference.tau(q, dq, ddq)
+    for name, inputs in (("tau", (q, dq, ddq)), ("fd", (q, dq, torque)), ("M", (q,))):
+        ours, pure = c_jax_function(reference, name), dynamics.jax_function(name)
+        np.testing.assert_allclose(np.asarray(jax.jit(jax.vmap(ours))(*inputs)),
+                                   reference.call(name, *inputs), rtol=1e-14, atol=1e-14)
+        one = [x[0] for x in inputs]
+        np.testing.assert_allclose(np.asarray(jax.jit(ours)(*one)), reference.call(name, *one),
+                                   rtol=1e-14, atol=1e-14)
+        if name == "M":
+            continue
+        for jacobian in (jax.jacfwd, jax.jacrev):
+            for by_c, by_jax in zip(jax.jit(jacobian(ours, argnums=(0, 1, 2)))(*one),
+                                    jacobian(pure, argnums=(0, 1, 2))(*one)):
+                np.testing.assert_allclose(np.asarray(by_c), np.asarray(by_jax), rtol=1e-10,
+                                           atol=1e-10)
+        def square(f):
+            return jax.vmap(jax.grad(lambda *x: jax.numpy.sum(f(*x) ** 2), argnums=(0, 1, 2)))
+        for by_c, by_jax in zip(square(ours)(*inputs), square(pure)(*inputs)):
+            np.testing.assert_allclose(np.asarray(by_c), np.asarray(by_jax), rtol=1e-10,
+                                       atol=1e-10)
+    with pytest.raises(symdyn.SymdynError, match="backend='c'"):
+        c_jax_function(dynamics, "tau")
+    with pytest.raises(symdyn.SymdynError, match="free parameters"):
+        c_jax_function(load(emitted, "planar2r", "c"), "tau")
+    with pytest.raises(symdyn.SymdynError, match="no generated function 'nothing'"):
+        c_jax_function(reference, "nothing")

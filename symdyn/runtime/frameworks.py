@@ -138,3 +138,109 @@ class JaxCaller(Caller):
 
 #: The framework backends' callers, by backend name.
 FRAMEWORK_CALLERS = {"casadi": CasadiCaller, "jax": JaxCaller}
+
+
+def c_jax_function(dynamics, function: str):
+    """Generated ``function`` of a C module as a JAX function (opt-in, CPU only).
+
+    The result calls ``dynamics`` (a module loaded with ``backend="c"``) through
+    ``jax.pure_callback``: ``jax.jit`` and ``jax.vmap`` compose with it (a vmapped call
+    hands the whole batch, shape (..., size), to the C blocked batch in one call), and
+    for ``tau`` and ``fd`` first derivatives are defined by ``jax.custom_jvp`` from the
+    emitted analytic ones, so ``jax.jacfwd``, ``jax.jacrev`` and ``jax.grad`` work:
+
+    * ``tau(q, dq, ddq)``: d tau = (dtau/dq) dq' + (dtau/ddq) dq'' + M ddq' (``dtau``, ``M``);
+    * ``fd(q, dq, tau)``: d ddq = (ddq/dq) q' + (ddq/ddq) dq' + M^-1 tau' (``dfd``).
+
+    It differs from the pure ``jax.numpy`` functions of ``backend="jax"``, so it is never
+    a default: it runs on the host CPU only (on a GPU each call copies its inputs to the
+    host), XLA cannot fuse through it, it cannot be exported or serialised with
+    ``jax.export``, derivatives of other functions and second derivatives raise, and a
+    state where ``fd``'s M is not positive definite raises (the C status) instead of
+    giving NaN.  Robots with free parameters are not supported here.
+
+    Parameters
+    ----------
+    dynamics : Dynamics
+        A module loaded with ``symdyn.runtime.load(folder, backend="c")``.
+    function : str
+        A generated function's name, e.g. ``"fd"``.
+
+    Returns
+    -------
+    callable
+        ``f(*inputs)`` with 1-D inputs (or batches under ``jax.vmap``) returning a float64
+        ``jax.Array`` of ``dynamics.call(function, ...)``'s shape.
+    """
+    _require("jax")
+    import jax
+    import jax.numpy as jnp
+
+    if dynamics.backend != "c":
+        raise SymdynError(f"{dynamics.name}: c_jax_function needs a module loaded with "
+                          f"backend='c', not {dynamics.backend!r}")
+    if function not in dynamics.function_names:
+        raise SymdynError(f"{dynamics.name} has no generated function {function!r}")
+    if dynamics.param_names:
+        raise SymdynError(f"{dynamics.name} has free parameters: c_jax_function does not "
+                          "support them yet (use backend='jax')")
+
+    def host(name):
+        """``name`` of the C module through pure_callback, flat (..., size) output."""
+        spec = dynamics._functions[name]
+        size = int(np.prod(spec["shape"], dtype=int))
+
+        def evaluate(*arrays):
+            arrays = [np.asarray(a, dtype=np.float64) for a in arrays]
+            return np.asarray(dynamics.call(name, *arrays), dtype=np.float64).reshape(
+                arrays[0].shape[:-1] + (size,))
+
+        def call(*inputs):
+            batch = jnp.broadcast_shapes(*(jnp.shape(x)[:-1] for x in inputs))
+            result = jax.ShapeDtypeStruct(batch + (size,), jnp.float64)
+            return jax.pure_callback(evaluate, result, *inputs, vmap_method="broadcast_all")
+        return call
+
+    spec = dynamics._functions[function]
+    shape = tuple(spec["shape"])
+    evaluate = host(function)
+
+    def plain(*inputs):
+        inputs = [jnp.asarray(x, dtype=jnp.float64) for x in inputs]
+        flat = evaluate(*inputs)
+        return flat.reshape(flat.shape[:-1] + shape)
+
+    if function not in ("tau", "fd"):
+        return plain
+    n = int(spec["sizes"][-1])
+    matrix_vector = "...ij,...j->...i"
+    derivatives = host("dtau" if function == "tau" else "dfd") if (
+        ("dtau" if function == "tau" else "dfd") in dynamics.function_names) else None
+    if derivatives is None:
+        return plain
+    mass = host("M")
+
+    @jax.custom_jvp
+    def differentiable(q, dq, last):
+        return plain(q, dq, last)
+
+    @differentiable.defjvp
+    def _(primals, tangents):
+        q, dq, last = (jnp.asarray(x, dtype=jnp.float64) for x in primals)
+        tq, tdq, tlast = tangents
+        flat = derivatives(q, dq, last)
+        batch = flat.shape[:-1]
+        if function == "tau":
+            value = plain(q, dq, last)
+            by_q, by_dq = (flat[..., k * n * n:(k + 1) * n * n].reshape(batch + (n, n))
+                           for k in range(2))
+            by_last = mass(q).reshape(batch + (n, n))
+        else:
+            value = flat[..., :n]
+            by_q, by_dq, by_last = (flat[..., n + k * n * n:n + (k + 1) * n * n].reshape(
+                batch + (n, n)) for k in range(3))
+        tangent = (jnp.einsum(matrix_vector, by_q, tq) + jnp.einsum(matrix_vector, by_dq, tdq)
+                   + jnp.einsum(matrix_vector, by_last, tlast))
+        return value, tangent
+
+    return differentiable
