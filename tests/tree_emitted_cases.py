@@ -510,29 +510,6 @@ def _stages_from_log(row: dict, log: Path) -> None:
             row["seconds"][match[2]], row["cpu"][match[2]] = float(match[3]), float(match[4])
 
 
-def with_identifier_names(case: TreeCase, folder: Path, out_dir: Path) -> tuple:
-    """``(case, folder)`` of the URDF, or of a copy in ``out_dir`` whose link and joint
-    names that are not identifiers (the Allegro hand's ``link_0.0``) have each other
-    character written ``_``: a frame names a part of a generated output, and symdyn
-    refuses such a name ("rename it"), as a user would rename it here."""
-    from xml.etree import ElementTree
-    text = (folder / case.path).read_text(encoding="utf-8")
-    root = ElementTree.fromstring(text)
-    names = {element.get("name") for tag in ("link", "joint") for element in root.iter(tag)}
-    renamed = {name: re.sub(r"\W", "_", name) for name in names
-               if name and not name.isidentifier()}
-    if not renamed:
-        return case, folder
-    for old, new in renamed.items():
-        text = text.replace(f'"{old}"', f'"{new}"')
-    copy = Path(out_dir) / case.name / "renamed.urdf"
-    copy.parent.mkdir(parents=True, exist_ok=True)
-    copy.write_text(text, encoding="utf-8")
-    print(f"{case.name}: {len(renamed)} names that are not identifiers renamed "
-          f"(e.g. {next(iter(renamed))!r})", file=sys.stderr)
-    return TreeCase(case.name, str(copy.relative_to(out_dir)), case.base), Path(out_dir)
-
-
 def main(argv=None) -> int:
     from urdf_chains import robots_folder
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -578,8 +555,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="symdyn-tree-emitted-") as scratch:
         out_dir = Path(options.output or scratch)
         for name in names:
-            case, case_folder = with_identifier_names(cases[name], folder, out_dir)
-            result = check_robot(case, case_folder, out_dir, options.states, backends,
+            result = check_robot(cases[name], folder, out_dir, options.states, backends,
                                  identity_states=options.identity_states,
                                  reuse=options.reuse)
             rows.append(summary(result))
