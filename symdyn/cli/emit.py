@@ -29,7 +29,10 @@ from .common import load_model, main, method_option, output_folder, robot_option
               help="A tree's contact set (point contacts; NAME:6d for a 6-D one) whose "
                    "constrained dynamics contact_dynamics_<frames> is emitted; repeat the "
                    "option for several sets.")
-def emit(robot, target, out_dir, method, stats, contacts):
+@click.option("--derivatives", is_flag=True,
+              help="A tree's dtau and dfd (Pinocchio's derivatives, the free flyer in its "
+                   "tangent space); a manipulator always has them.")
+def emit(robot, target, out_dir, method, stats, contacts, derivatives):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
@@ -38,6 +41,11 @@ def emit(robot, target, out_dir, method, stats, contacts):
             raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
                               f"{model.kind})")
         eom = replace(eom, contact_sets=tuple(contacts))
+    if derivatives and model.kind == "tree":
+        eom = replace(eom, derivatives=True)
+    elif derivatives and model.kind != "manipulator":
+        raise SymdynError(f"{model.name}: --derivatives is for kinematic trees and "
+                          f"manipulators (this is a {model.kind})")
     paths = emit_code(eom, target, out_dir)
     for path in paths:
         click.echo(f"wrote {path}")

@@ -27,7 +27,20 @@ function                inputs     output
 ``rotor_forces``        q, u       (nv,) sum_i J_i^T w_i of the rotors (only with rotors)
 ``fd_rotors``           q, v,      (nv,) M^-1 (tau + rotor_forces - h) (only with rotors;
                         tau, u     inputs q, v, tau, u)
+``dtau``                q, v, a    parts ``dtau_dq``, ``dtau_dv`` (nv, nv) (when asked)
+``dfd``                 q, v, tau  parts ``ddq`` (nv,), ``ddq_dq``, ``ddq_dv``, ``ddq_dtau``
+                                   (nv, nv) (when asked)
 ======================  =========  ========================================================
+
+``dtau`` and ``dfd`` (``derive_tree(robot, derivatives=True)``, ``symdyn emit
+--derivatives``; :mod:`symdyn.programs.tree_derivatives`) are Pinocchio's
+``computeRNEADerivatives`` and ``computeABADerivatives`` with a manipulator's part names:
+the derivative with respect to q in the tangent space of ``integrate`` (nv columns; a free
+flyer's are its twist in the base frame), dtau/da = M and ddq_dtau = M^-1; friction as in
+``tau`` and ``h`` (viscous on dtau_dv's diagonal, Coulomb's sign with derivative zero).
+They go into the ``derivatives`` translation unit, compiled after the core; they are not
+emitted by default because on Solo12 they take several times the emission of every other
+function together (dtau about 8 times tau's operations, dfd about 9 times fd's).
 
 One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
 (``derive_tree(robot, contacts=...)``; :mod:`symdyn.programs.tree_contacts`): the exact
@@ -58,6 +71,8 @@ from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
 from ..programs.tree_rotors import rotor_forces_program
 from ..programs.tree_contacts import contact_dynamics_program
+from ..programs.tree_derivatives import (tree_forward_dynamics_derivatives_program,
+                                         tree_torque_derivatives_program)
 from ..runtime.tree_dynamics import contact_function_name, contact_set
 from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
                                         centroidal_map_program)
@@ -142,6 +157,9 @@ def tree_functions(equations) -> list[FunctionSpec]:
     specs += _kinematic_functions(equations, reserved)
     specs += _centroidal_functions(equations, reserved, mass_program, mass_matrix)
     specs += _contact_functions(equations, reserved)
+    if equations.derivatives:
+        specs += _derivative_functions(equations, reserved, (mass_program, mass_matrix),
+                                       (bias_program, bias))
     if robot.rotors:
         specs += _rotor_functions(equations, reserved, (mass_program, mass_matrix),
                                   (bias_program, bias))
@@ -279,6 +297,45 @@ def _contact_functions(equations, reserved) -> list:
             "exact KKT solve: Pinocchio's constraintDynamics, mu = 0); out: "
             + layout_text(layout), assignments=tuple(program.assignments), outputs=layout))
     return specs
+
+
+def _derivative_functions(equations, reserved, mass, bias) -> list:
+    """``dtau(q, v, a)`` and ``dfd(q, v, tau)`` (:mod:`symdyn.programs.tree_derivatives`),
+    with the part names of a manipulator's (Pinocchio's): the derivative with respect to q
+    in the tangent space of ``integrate``; in the ``derivatives`` translation unit."""
+    robot, nv = equations.robot, equations.robot.nv
+    q, v = equations.q, equations.v
+    (mass_program, mass_matrix), (bias_program, bias_forces) = mass, bias
+    steps, dtau_dq, dtau_dv = tree_torque_derivatives_program(robot, q, v, equations.a,
+                                                              reserved)
+    taken = [*reserved, *(s for s, _ in mass_program.assignments + bias_program.assignments
+                            + steps.assignments)]
+    program, acceleration, ddq_dq, ddq_dv, ddq_dtau = \
+        tree_forward_dynamics_derivatives_program(
+            robot, equations.a, equations.tau, mass_matrix, bias_forces,
+            (steps.assignments, dtau_dq, dtau_dv), taken)
+    square = (nv, nv)
+    dtau_parts = (("dtau_dq", square), ("dtau_dv", square))
+    dfd_parts = (("ddq", (nv,)), ("ddq_dq", square), ("ddq_dv", square),
+                 ("ddq_dtau", square))
+    return [
+        FunctionSpec("dtau", ("q", "v", "a"), (2 * nv * nv,), _flat([dtau_dq, dtau_dv]),
+                     "derivatives of the inverse dynamics: dtau_dq = dtau/dq along "
+                     "integrate(q, e) (Pinocchio's tangent space) and dtau_dv = dtau/dv "
+                     "(dtau/da is M), row-major; out: " + layout_text(dtau_parts),
+                     assignments=tuple(steps.assignments), outputs=dtau_parts,
+                     unit="derivatives"),
+        FunctionSpec("dfd", ("q", "v", "tau"), (nv + 3 * nv * nv,),
+                     _flat([acceleration, ddq_dq, ddq_dv, ddq_dtau]),
+                     "forward dynamics ddq = fd(q, v, tau) and its derivatives: ddq_dq = "
+                     "-M^-1 dtau_dq (tangent space), ddq_dv = -M^-1 dtau_dv, ddq_dtau = "
+                     "M^-1, by the tree-sparse L^T D L factor of M; out: "
+                     + layout_text(dfd_parts),
+                     assignments=tuple(mass_program.assignments + bias_program.assignments
+                                       + program.assignments),
+                     outputs=dfd_parts, returns=("ddq_dq", "ddq_dv", "ddq_dtau"),
+                     unit="derivatives"),
+    ]
 
 
 def tree_manifest(equations) -> dict:

@@ -48,6 +48,23 @@ def ltdl_solve_program(robot, matrix, rhs, program: Program):
     -------
     list of nv sympy.Expr
     """
+    return ltdl_solve_factored(ltdl_factor_program(robot, matrix, program), rhs, program)
+
+
+class LtdlFactor:
+    """The factor M = L^T D L of :func:`ltdl_factor_program`: ``parents`` (lambda(i)),
+    ``entries`` {(i, j): L_ij} (named, j an ancestor of i) and ``inverses`` (1 / D_ii)."""
+
+    def __init__(self, parents, entries, inverses):
+        self.parents, self.entries, self.inverses = parents, entries, inverses
+
+    def get(self, i, j):
+        return self.entries.get((i, j), sympy.Integer(0))
+
+
+def ltdl_factor_program(robot, matrix, program: Program) -> LtdlFactor:
+    """The tree-sparse factor of M (module docstring), named in ``program``, to solve
+    with several right-hand sides (:func:`ltdl_solve_factored`)."""
     parents = velocity_parents(robot)
     n = len(parents)
     entries = {(i, j): matrix[i, j] for i in range(n) for j in range(i + 1)
@@ -71,6 +88,14 @@ def ltdl_solve_program(robot, matrix, rhs, program: Program):
                 j = parents[j]
             entries[(k, i)] = factor
             i = parents[i]
+    return LtdlFactor(parents, entries, inverses)
+
+
+def ltdl_solve_factored(factor: LtdlFactor, rhs, program: Program) -> list:
+    """x = M^-1 rhs with the factor of M: L^T z = rhs, D w = z, L x = w, named in
+    ``program`` (exact zeros of ``rhs`` fold away)."""
+    parents, get, inverses = factor.parents, factor.get, factor.inverses
+    n = len(parents)
     values = [program.name(x) for x in rhs]
     for i in reversed(range(n)):                     # L^T z = b
         j = parents[i]
@@ -87,5 +112,5 @@ def ltdl_solve_program(robot, matrix, rhs, program: Program):
             j = parents[j]
     return values
 
-
-__all__ = ["ltdl_solve_program", "velocity_parents"]
+__all__ = ["LtdlFactor", "ltdl_factor_program", "ltdl_solve_factored", "ltdl_solve_program",
+           "velocity_parents"]

@@ -6,6 +6,11 @@ velocity in the base frame, then the joints).  One state is ``(nq,)`` / ``(nv,)`
 ``(N, nq)`` / ``(N, nv)``.  The per-frame functions (``fk``, the Jacobians, the drifts)
 return ``{frame name: array}`` in the manifest's order.  A tree with rotors also has
 ``rotor_forces(q, u)`` and ``fd_rotors(q, v, tau, u)``, ``u`` the rotor speeds (rad/s).
+The derivatives ``dtau(q, v, a)`` and ``dfd(q, v, tau)`` return Pinocchio's parts, the
+derivative with respect to q in the tangent space of
+:func:`symdyn.runtime.configuration.integrate` (nv columns).  What a manipulator's module
+has and a tree's does not (``C``, ``friction``, ``V``, ``linearize``, ``discretize``)
+raises one :class:`~symdyn.errors.SymdynError` naming what to use instead.
 """
 from __future__ import annotations
 
@@ -36,6 +41,16 @@ def contact_function_name(text: str) -> str:
                                           for name, kind in contact_set(text))
 
 
+def _not_emitted(name: str, instead: str):
+    """A method of :class:`Dynamics` that a tree's module has no function for: it raises
+    one SymdynError saying what to use instead."""
+    def method(self, *inputs, **options):
+        raise SymdynError(f"{self.name}: {name} is not emitted for a tree: {instead}")
+    method.__name__ = method.__qualname__ = name
+    method.__doc__ = f"Not emitted for a tree ({instead}): raises SymdynError."
+    return method
+
+
 class TreeDynamics(Dynamics):
     """Functions ``M, h, g, tau, fd, fk, jacobian_local, jacobian_world, drift_local,
     drift_world, com, com_jacobian`` and, on a floating base, ``centroidal_map,
@@ -52,7 +67,7 @@ class TreeDynamics(Dynamics):
 
     DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian", "centroidal_map",
               "centroidal_drift", "centroidal_inertia", "rotor_forces", "fd_rotors")
-    RETURNING_PARTS = ()
+    RETURNING_PARTS = ("dtau", "dfd")
 
     @property
     def nv(self) -> int:
@@ -139,6 +154,50 @@ class TreeDynamics(Dynamics):
         """The centroidal inertia I_G = [[m 1, 0], [0, I_G]] in world axes about the
         centre of mass (Pinocchio's ``data.Ig`` after ``ccrba``): (6, 6) or (N, 6, 6)."""
         return self.call("centroidal_inertia", q, params=params, out=out, threads=threads)
+
+    def dtau(self, q, v, a, params=None, *, threads=None):
+        """Derivatives of the inverse dynamics tau(q, v, a) (Pinocchio's
+        ``computeRNEADerivatives`` and names).
+
+        Returns
+        -------
+        dtau_dq : ndarray (nv, nv) or (N, nv, nv)
+            Column j: d/de tau(integrate(q, e e_j), v, a) at e = 0, the tangent space of
+            the configuration (a free flyer's columns are its twist in the base frame).
+        dtau_dv : ndarray (nv, nv) or (N, nv, nv)
+            dtau_i/dv_j; viscous friction adds its coefficient on the diagonal and Coulomb
+            friction's sign(v) has zero derivative (as in ``tau``).  dtau/da is M(q).
+        """
+        self._require_derivatives("dtau")
+        return super().dtau(q, v, a, params=params, threads=threads)
+
+    def dfd(self, q, v, tau, params=None, *, threads=None):
+        """Derivatives of the forward dynamics a = fd(q, v, tau) (Pinocchio's
+        ``computeABADerivatives`` and names): ddq_dx = -M^-1 dtau_dx at a = fd(q, v, tau),
+        ddq_dtau = M^-1 (the tree-sparse L^T D L factor of M).
+
+        Returns
+        -------
+        ddq_dq, ddq_dv, ddq_dtau : ndarray (nv, nv) or (N, nv, nv)
+            With respect to q in the tangent space (as :meth:`dtau`), v and tau.
+            ``parts("dfd", ...)`` also gives ``ddq`` itself.
+        """
+        self._require_derivatives("dfd")
+        return super().dfd(q, v, tau, params=params, threads=threads)
+
+    def _require_derivatives(self, function: str) -> None:
+        if function not in self._functions:
+            raise SymdynError(f"{self.name}: {function} was not emitted in this module; emit "
+                              "it with derive_tree(robot, derivatives=True) or symdyn emit "
+                              "--derivatives")
+
+    C = _not_emitted("C", "use h(q, v) = C(q, v) v + g(q) + friction")
+    friction = _not_emitted("friction", "joint friction is part of h and tau")
+    V = _not_emitted("V", "the potential energy is -m g . com(q)")
+    linearize = _not_emitted("linearize", "use dfd(q, v, tau), in the tangent space of "
+                             "symdyn.runtime.configuration.integrate")
+    discretize = _not_emitted("discretize", "use dfd(q, v, tau) and symdyn.sim for a step "
+                              "on the configuration space")
 
     def contact_dynamics(self, contacts: str, q, v, tau, params=None, *, threads=None):
         """Contact-constrained forward dynamics for a contact set emitted with the module

@@ -42,6 +42,10 @@ class TreeEquations:
         The contact sets whose constrained dynamics are emitted, one comma-separated
         string of frame names each (``NAME:6d`` for a 6-D contact; see
         :func:`symdyn.runtime.tree_dynamics.contact_set`).
+    derivatives : bool
+        Whether ``dtau`` and ``dfd`` are emitted (:mod:`symdyn.programs.tree_derivatives`;
+        asked for, since on Solo12 they take several times the emission of every other
+        function together).
     """
 
     robot: object
@@ -54,6 +58,7 @@ class TreeEquations:
     jacobian_frames: tuple = ()
     u: tuple = ()
     contact_sets: tuple = ()
+    derivatives: bool = False
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -88,7 +93,7 @@ def _symbols(stem: str, count: int) -> tuple:
 
 
 def derive_tree(robot, method: str = "programs", show_progress: bool = False,
-                jacobian_frames=(), contacts=()) -> TreeEquations:
+                jacobian_frames=(), contacts=(), derivatives: bool = False) -> TreeEquations:
     """The :class:`TreeEquations` of ``robot`` (a ``TreeRobot``); ``method`` and
     ``show_progress`` are accepted for the kind registry's signature and ignored;
     ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted;
@@ -101,7 +106,7 @@ def derive_tree(robot, method: str = "programs", show_progress: bool = False,
                               tuple(robot.parameters), jacobian_frames=tuple(jacobian_frames),
                               u=_symbols("u", len(robot.rotors)),
                               contact_sets=(contacts,) if isinstance(contacts, str)
-                              else tuple(contacts))
+                              else tuple(contacts), derivatives=bool(derivatives))
     equations.timings["derive"] = time.perf_counter() - start
     return equations
 

@@ -1,0 +1,181 @@
+"""The emitted derivatives of a tree (``dtau``, ``dfd``; symdyn.programs.tree_derivatives)
+in C and numba, against Pinocchio 4.1's ``computeRNEADerivatives`` and
+``computeABADerivatives`` (the free flyer's columns in the tangent space, entry by entry),
+against central differences of the emitted ``tau`` and ``fd`` along random tangent
+directions (through ``runtime.configuration.integrate``), on a branching fixed tree
+(armature, viscous and Coulomb friction), a floating two-leg tree and Solo12; and the
+manipulator methods a tree module refuses in one line.
+
+Run as a script (``python tests/test_tree_derivatives_emitted.py``) it checks Solo12 at
+``SCRIPT_STATES`` random states and prints the largest relative error of each quantity."""
+import json
+import sys
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+import symdyn  # noqa: E402
+from helpers import loaded  # noqa: E402
+from symdyn.errors import SymdynError  # noqa: E402
+from symdyn.runtime.configuration import integrate  # noqa: E402
+from symdyn.symbolic.tree import derive_tree  # noqa: E402
+from test_tree_programs import _friction, case  # noqa: E402
+from tree_helpers import WORST, assert_close, random_quaternion  # noqa: E402
+
+pin = pytest.importorskip("pinocchio")
+
+TOLERANCE = 1e-12                      # relative to the largest entry of Pinocchio's value
+STATES = {"branching": 20, "two_legs": 20, "solo12": 10}
+SCRIPT_STATES = 100
+STEP = 1e-6                            # central differences: error ~ STEP^2 and round-off
+
+
+@lru_cache(maxsize=None)
+def emitted(name: str, folder: Path) -> Path:
+    symdyn.emit(derive_tree(case(name)[0], derivatives=True), ("c", "numba"), folder)
+    return folder / case(name)[0].name
+
+
+@pytest.fixture(scope="module")
+def modules(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tree-derivatives")
+    return lambda name: emitted(name, folder)
+
+
+def states(robot, count, seed=21):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = rng.uniform(-np.pi, np.pi, robot.nq)
+        if robot.floating:
+            q[:3] = rng.normal(size=3)
+            q[3:7] = random_quaternion(rng)
+        yield q, rng.normal(size=robot.nv), rng.normal(size=robot.nv), rng.normal(size=robot.nv)
+
+
+def viscous(robot) -> np.ndarray:
+    """d(friction)/dv: the viscous coefficients on the diagonal (Pinocchio's RNEA has no
+    friction; ours is in tau and h)."""
+    return np.diag([0.0] * (6 if robot.floating else 0)
+                   + [float(link.viscous) for link in robot.links])
+
+
+def check_against_pinocchio(dynamics, name, count, label):
+    robot, model, _ = case(name)
+    data = model.createData()
+    damping = viscous(robot)
+    for q, v, a, tau in states(robot, count):
+        dtau_dq, dtau_dv = dynamics.dtau(q, v, a)
+        theirs = pin.computeRNEADerivatives(model, data, q, v, a)
+        assert_close(dtau_dq, theirs[0], f"{label} dtau_dq", TOLERANCE)
+        assert_close(dtau_dv, theirs[1] + damping, f"{label} dtau_dv", TOLERANCE)
+        # Pinocchio's fd without friction at tau - friction(v) is ours at tau
+        ddq_dq, ddq_dv, ddq_dtau = dynamics.dfd(q, v, tau)
+        da_dq, da_dv, da_dtau = pin.computeABADerivatives(model, data, q, v,
+                                                          tau - _friction(robot, v))
+        assert_close(ddq_dq, da_dq, f"{label} ddq_dq", TOLERANCE)
+        assert_close(ddq_dv, da_dv - da_dtau @ damping, f"{label} ddq_dv", TOLERANCE)
+        assert_close(ddq_dtau, da_dtau, f"{label} ddq_dtau", TOLERANCE)
+        parts = dynamics.parts("dfd", q, v, tau)
+        assert_close(parts["ddq"], dynamics.fd(q, v, tau), f"{label} dfd's ddq", TOLERANCE)
+
+
+@pytest.mark.parametrize("name", ["branching", "two_legs", "solo12"])
+@pytest.mark.parametrize("backend", ["c", "numba"])
+def test_emitted_derivatives_against_pinocchio(modules, name, backend):
+    check_against_pinocchio(loaded(modules(name), backend), name, STATES[name],
+                            f"{name} {backend}")
+
+
+@pytest.mark.parametrize("name", ["branching", "two_legs"])
+def test_emitted_derivatives_against_central_differences(modules, name):
+    """Along random tangent directions d: dtau_dq d = d/de tau(integrate(q, e d)), the same
+    for fd, and dtau_dv d, ddq_dv d, ddq_dtau d by differences in v and tau."""
+    robot = case(name)[0]
+    dynamics = loaded(modules(name), "c")
+    rng = np.random.default_rng(5)
+    for q, v, a, tau in states(robot, 5, seed=8):
+        v = v + 0.5 * np.sign(v)              # away from v = 0, where Coulomb jumps
+        direction = rng.normal(size=robot.nv)
+
+        def along(function, shift):
+            return (function(shift(STEP)) - function(shift(-STEP))) / (2 * STEP)
+
+        moved = (lambda e: integrate(q, e * direction, floating=robot.floating))
+        dtau_dq, dtau_dv = dynamics.dtau(q, v, a)
+        ddq_dq, ddq_dv, ddq_dtau = dynamics.dfd(q, v, tau)
+        for value, difference, what in (
+                (dtau_dq @ direction, along(lambda x: dynamics.tau(x, v, a), moved), "dtau_dq"),
+                (dtau_dv @ direction,
+                 along(lambda x: dynamics.tau(q, x, a), lambda e: v + e * direction), "dtau_dv"),
+                (ddq_dq @ direction, along(lambda x: dynamics.fd(x, v, tau), moved), "ddq_dq"),
+                (ddq_dv @ direction,
+                 along(lambda x: dynamics.fd(q, x, tau), lambda e: v + e * direction), "ddq_dv"),
+                (ddq_dtau @ direction,
+                 along(lambda x: dynamics.fd(q, v, x), lambda e: tau + e * direction),
+                 "ddq_dtau")):
+            assert_close(value, difference, f"{name} {what} vs differences", 1e-7)
+
+
+def test_derivatives_have_the_manipulators_parts_in_their_own_unit(modules):
+    """One contract for both kinds: the part names of a manipulator's dtau and dfd, what the
+    methods return, and the derivatives translation unit (not waited for by a first call)."""
+    folder = modules("two_legs")
+    dynamics = loaded(folder, "c")
+    units = {symbol: entry["file"] for entry in
+             json.loads((folder / "manifest.json").read_text())["units"]["c"]
+             for symbol in entry["symbols"]}
+    manipulator = symdyn.runtime.load(Path(__file__).parents[1] / "generated" / "planar2r",
+                                      backend="numba")
+    for function in ("dtau", "dfd"):
+        assert [part[0] for part in dynamics._layouts[function]] == \
+            [part[0] for part in manipulator._layouts[function]]
+        assert dynamics.returned_parts(function) == manipulator.returned_parts(function)
+        assert units[f"two_legs_{function}"] == "two_legs_derivatives.c"
+    nv = case("two_legs")[0].nv
+    assert dynamics._functions["dtau"]["inputs"] == ["q", "v", "a"]
+    assert dynamics._functions["dfd"]["inputs"] == ["q", "v", "tau"]
+    q, v, a, tau = next(states(case("two_legs")[0], 1))
+    batch = dynamics.dtau(np.stack([q, q]), np.stack([v, v]), np.stack([a, a]))
+    assert batch[0].shape == (2, nv, nv)
+    assert_close(batch[1][1], dynamics.dtau(q, v, a)[1], "batch dtau_dv", 0.0)
+
+
+@pytest.mark.parametrize("method, arguments", [
+    ("C", 2), ("friction", 1), ("V", 1), ("linearize", 3), ("discretize", 4)])
+def test_a_tree_refuses_what_it_does_not_emit_in_one_line(modules, method, arguments):
+    dynamics = loaded(modules("two_legs"), "numba")
+    robot = case("two_legs")[0]
+    values = [np.zeros(robot.nq)] + [np.zeros(robot.nv)] * 2 + [0.01]
+    with pytest.raises(SymdynError, match=f"{method} is not emitted for a tree: "):
+        getattr(dynamics, method)(*values[:arguments])
+
+
+def test_a_module_without_derivatives_says_how_to_emit_them(tmp_path):
+    robot = case("branching")[0]
+    # a small tree of the same kind, emitted without derivatives (the default)
+    symdyn.emit(derive_tree(robot), "numba", tmp_path)
+    dynamics = symdyn.runtime.load(tmp_path / robot.name, backend="numba")
+    q, v, a, tau = next(states(robot, 1))
+    for method, inputs in (("dtau", (q, v, a)), ("dfd", (q, v, tau))):
+        with pytest.raises(SymdynError, match="derivatives=True"):
+            getattr(dynamics, method)(*inputs)
+
+
+def main():
+    """Solo12 at SCRIPT_STATES random states, C and numba."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = emitted("solo12", Path(scratch))
+        for backend in ("c", "numba"):
+            check_against_pinocchio(symdyn.runtime.load(folder, backend=backend), "solo12",
+                                    SCRIPT_STATES, f"solo12 {backend}")
+    for what, error in sorted(WORST.items()):
+        print(f"{what:32s} {error:.2e}")
+
+
+if __name__ == "__main__":
+    main()
