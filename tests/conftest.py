@@ -38,7 +38,7 @@ os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 HEAVY_FIRST = ("test_benchmark.py", "test_urdf.py", "test_backends.py",
                "test_identification.py", "test_urdf_regression.py", "test_derivations.py",
                "test_latex.py", "test_simulation.py", "test_fuzz_folders.py",
-               "test_programs.py")
+               "test_programs.py", "test_tree_derivatives_emitted.py")
 
 
 def pytest_collection_modifyitems(session, config, items):

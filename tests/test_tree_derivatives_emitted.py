@@ -21,6 +21,11 @@ sys.path.insert(0, str(Path(__file__).parent))
 import symdyn  # noqa: E402
 from helpers import loaded  # noqa: E402
 from symdyn.errors import SymdynError  # noqa: E402
+from symdyn.model.joints import Origin  # noqa: E402
+from symdyn.model.robot import Link  # noqa: E402
+from symdyn.model.tree import TreeRobot  # noqa: E402
+from symdyn.numeric.evaluation import ProgramEvaluator  # noqa: E402
+from symdyn.programs.tree_derivatives import tree_torque_derivatives_program  # noqa: E402
 from symdyn.runtime.configuration import integrate  # noqa: E402
 from symdyn.symbolic.tree import derive_tree  # noqa: E402
 from test_tree_programs import _friction, case  # noqa: E402
@@ -29,7 +34,7 @@ from tree_helpers import WORST, assert_close, random_quaternion  # noqa: E402
 pin = pytest.importorskip("pinocchio")
 
 TOLERANCE = 1e-12                      # relative to the largest entry of Pinocchio's value
-STATES = {"branching": 20, "two_legs": 20, "solo12": 10}
+STATES = {"branching": 20, "two_legs": 20, "solo12": 5}
 SCRIPT_STATES = 100
 STEP = 1e-6                            # central differences: error ~ STEP^2 and round-off
 
@@ -83,11 +88,29 @@ def check_against_pinocchio(dynamics, name, count, label):
         assert_close(parts["ddq"], dynamics.fd(q, v, tau), f"{label} dfd's ddq", TOLERANCE)
 
 
-@pytest.mark.parametrize("name", ["branching", "two_legs", "solo12"])
+@pytest.mark.parametrize("name", ["branching", "two_legs"])
 @pytest.mark.parametrize("backend", ["c", "numba"])
 def test_emitted_derivatives_against_pinocchio(modules, name, backend):
     check_against_pinocchio(loaded(modules(name), backend), name, STATES[name],
                             f"{name} {backend}")
+
+
+def test_solo12_torque_derivatives_program_against_pinocchio():
+    """Solo12's dtau program evaluated as it is emitted (its emitted C and numba take
+    minutes to emit and compile: ``python tests/test_tree_derivatives_emitted.py`` checks
+    them at SCRIPT_STATES states)."""
+    robot, model, _ = case("solo12")
+    equations = derive_tree(robot)
+    reserved = [*equations.q, *equations.v, *equations.a]
+    program, dtau_dq, dtau_dv = tree_torque_derivatives_program(
+        robot, equations.q, equations.v, equations.a, reserved)
+    evaluate = ProgramEvaluator(program.assignments, [*dtau_dq, *dtau_dv], reserved)
+    data = model.createData()
+    for q, v, a, _ in states(robot, STATES["solo12"]):
+        values = np.array(evaluate([*q, *v, *a]), dtype=float).reshape(2, robot.nv, robot.nv)
+        theirs = pin.computeRNEADerivatives(model, data, q, v, a)
+        assert_close(values[0], theirs[0], "solo12 program dtau_dq", TOLERANCE)
+        assert_close(values[1], theirs[1], "solo12 program dtau_dv", TOLERANCE)
 
 
 @pytest.mark.parametrize("name", ["branching", "two_legs"])
@@ -155,14 +178,16 @@ def test_a_tree_refuses_what_it_does_not_emit_in_one_line(modules, method, argum
 
 
 def test_a_module_without_derivatives_says_how_to_emit_them(tmp_path):
-    robot = case("branching")[0]
-    # a small tree of the same kind, emitted without derivatives (the default)
+    """The default emission has no dtau and dfd; asking for them says how to emit them."""
+    link = Link.general("revolute", Origin((0, 0, 0)), (0, 0, 1), 1, (0.1, 0, 0),
+                        (0.01, 0.01, 0.01, 0, 0, 0), name="joint")
+    robot = TreeRobot("one_link", (link,), (-1,))
     symdyn.emit(derive_tree(robot), "numba", tmp_path)
     dynamics = symdyn.runtime.load(tmp_path / robot.name, backend="numba")
-    q, v, a, tau = next(states(robot, 1))
-    for method, inputs in (("dtau", (q, v, a)), ("dfd", (q, v, tau))):
+    assert "dtau" not in dynamics.function_names and "dfd" not in dynamics.function_names
+    for method in ("dtau", "dfd"):
         with pytest.raises(SymdynError, match="derivatives=True"):
-            getattr(dynamics, method)(*inputs)
+            getattr(dynamics, method)([0.1], [0.2], [0.3])
 
 
 def main():

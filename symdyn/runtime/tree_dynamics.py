@@ -55,7 +55,8 @@ class TreeDynamics(Dynamics):
     """Functions ``M, h, g, tau, fd, fk, jacobian_local, jacobian_world, drift_local,
     drift_world, com, com_jacobian`` and, on a floating base, ``centroidal_map,
     centroidal_drift, centroidal_inertia`` of a generated tree module (``M(q)`` and ``g(q)``
-    as :class:`Dynamics`', with n = nv).
+    as :class:`Dynamics`', with n = nv); ``dtau`` and ``dfd`` where the module was emitted
+    with its derivatives.
 
     Attributes
     ----------
