@@ -190,6 +190,30 @@ def test_a_module_without_derivatives_says_how_to_emit_them(tmp_path):
             getattr(dynamics, method)([0.1], [0.2], [0.3])
 
 
+ONE_LINK_TREE = """name: pendulum_tree
+gravity: [0, 0, -9.81]
+links:
+  - {name: swing, body: bob, joint: revolute, axis: [0, 1, 0], mass: 1, com: [0, 0, -0.5],
+     inertia: {xx: 0.01, yy: 0.01, zz: 0.01}, parent: base}
+"""
+
+
+def test_emit_command_asks_for_the_derivatives(tmp_path):
+    from click.testing import CliRunner
+    from symdyn.cli import main
+    robot_file = tmp_path / "pendulum_tree.yaml"
+    robot_file.write_text(ONE_LINK_TREE)
+    result = CliRunner().invoke(main, ["emit", str(robot_file), "--derivatives", "--target",
+                                       "numba", "-o", str(tmp_path / "out")])
+    assert result.exit_code == 0, result.output
+    manifest = json.loads((tmp_path / "out" / "pendulum_tree" / "manifest.json").read_text())
+    assert {"dtau", "dfd"} <= set(manifest["functions"])
+    result = CliRunner().invoke(main, ["emit", "crazyflie_x", "--derivatives",
+                                       "-o", str(tmp_path / "quadrotor")])
+    assert result.exit_code != 0 and "--derivatives is for kinematic trees" in result.output
+    assert not (tmp_path / "quadrotor" / "crazyflie_x").exists()
+
+
 def main():
     """Solo12 at SCRIPT_STATES random states, C and numba."""
     import tempfile
