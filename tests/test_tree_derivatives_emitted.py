@@ -34,6 +34,9 @@ from tree_helpers import WORST, assert_close, random_quaternion  # noqa: E402
 pin = pytest.importorskip("pinocchio")
 
 TOLERANCE = 1e-12                      # relative to the largest entry of Pinocchio's value
+#: fd's derivatives: the issue's; M^-1 (condition number about 1e4 on Solo12's light legs)
+#: costs both routes digits (Solo12 at 100 states: 1.2e-12 at worst)
+DFD_TOLERANCE = 1e-10
 STATES = {"branching": 20, "two_legs": 20, "solo12": 5}
 SCRIPT_STATES = 100
 STEP = 1e-6                            # central differences: error ~ STEP^2 and round-off
@@ -81,11 +84,11 @@ def check_against_pinocchio(dynamics, name, count, label):
         ddq_dq, ddq_dv, ddq_dtau = dynamics.dfd(q, v, tau)
         da_dq, da_dv, da_dtau = pin.computeABADerivatives(model, data, q, v,
                                                           tau - _friction(robot, v))
-        assert_close(ddq_dq, da_dq, f"{label} ddq_dq", TOLERANCE)
-        assert_close(ddq_dv, da_dv - da_dtau @ damping, f"{label} ddq_dv", TOLERANCE)
-        assert_close(ddq_dtau, da_dtau, f"{label} ddq_dtau", TOLERANCE)
+        assert_close(ddq_dq, da_dq, f"{label} ddq_dq", DFD_TOLERANCE)
+        assert_close(ddq_dv, da_dv - da_dtau @ damping, f"{label} ddq_dv", DFD_TOLERANCE)
+        assert_close(ddq_dtau, da_dtau, f"{label} ddq_dtau", DFD_TOLERANCE)
         parts = dynamics.parts("dfd", q, v, tau)
-        assert_close(parts["ddq"], dynamics.fd(q, v, tau), f"{label} dfd's ddq", TOLERANCE)
+        assert_close(parts["ddq"], dynamics.fd(q, v, tau), f"{label} dfd's ddq", DFD_TOLERANCE)
 
 
 @pytest.mark.parametrize("name", ["branching", "two_legs"])
