@@ -40,7 +40,8 @@ flyer's are its twist in the base frame), dtau/da = M and ddq_dtau = M^-1; frict
 ``tau`` and ``h`` (viscous on dtau_dv's diagonal, Coulomb's sign with derivative zero).
 They go into the ``derivatives`` translation unit, compiled after the core; they are not
 emitted by default because on Solo12 they take several times the emission of every other
-function together (dtau about 8 times tau's operations, dfd about 9 times fd's).
+function together (dtau about 8 times tau's operations, dfd about 9 times fd's; the C
+units about 130 s of compiler CPU, numba's first call about 200 s).
 
 One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
 (``derive_tree(robot, contacts=...)``; :mod:`symdyn.programs.tree_contacts`): the exact
