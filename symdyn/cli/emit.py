@@ -34,7 +34,10 @@ from .common import load_model, main, method_option, output_folder, robot_option
               help="A tree's frames whose task-space inertia task_space_inertia_<frame> "
                    "(Lambda 6x6 of the LOCAL Jacobian and J_bar nv x 6; NAME:3d for the "
                    "linear rows, 3x3) is emitted; none by default.")
-def emit(robot, target, out_dir, method, stats, contacts, task_frames):
+@click.option("--derivatives", is_flag=True,
+              help="A tree's dtau and dfd (Pinocchio's derivatives, the free flyer in its "
+                   "tangent space); a manipulator always has them.")
+def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
@@ -49,6 +52,11 @@ def emit(robot, target, out_dir, method, stats, contacts, task_frames):
                               f"a {model.kind})")
         eom = replace(eom, task_frames=tuple(name.strip() for text in task_frames
                                              for name in text.split(",") if name.strip()))
+    if derivatives and model.kind == "tree":
+        eom = replace(eom, derivatives=True)
+    elif derivatives and model.kind != "manipulator":
+        raise SymdynError(f"{model.name}: --derivatives is for kinematic trees and "
+                          f"manipulators (this is a {model.kind})")
     paths = emit_code(eom, target, out_dir)
     for path in paths:
         click.echo(f"wrote {path}")

@@ -46,6 +46,10 @@ class TreeEquations:
     task_frames : tuple of str
         The frames whose task-space inertia is emitted (``NAME``: 6 x 6 of the LOCAL
         Jacobian; ``NAME:3d``: 3 x 3 of its linear rows; none by default).
+    derivatives : bool
+        Whether ``dtau`` and ``dfd`` are emitted (:mod:`symdyn.programs.tree_derivatives`;
+        asked for, since on Solo12 they take several times the emission of every other
+        function together).
     """
 
     robot: object
@@ -59,6 +63,7 @@ class TreeEquations:
     u: tuple = ()
     contact_sets: tuple = ()
     task_frames: tuple = ()
+    derivatives: bool = False
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -93,7 +98,8 @@ def _symbols(stem: str, count: int) -> tuple:
 
 
 def derive_tree(robot, method: str = "programs", show_progress: bool = False,
-                jacobian_frames=(), contacts=(), task_frames=()) -> TreeEquations:
+                jacobian_frames=(), contacts=(), task_frames=(),
+                derivatives: bool = False) -> TreeEquations:
     """The :class:`TreeEquations` of ``robot`` (a ``TreeRobot``); ``method`` and
     ``show_progress`` are accepted for the kind registry's signature and ignored;
     ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted;
@@ -110,7 +116,8 @@ def derive_tree(robot, method: str = "programs", show_progress: bool = False,
                               contact_sets=(contacts,) if isinstance(contacts, str)
                               else tuple(contacts),
                               task_frames=(task_frames,) if isinstance(task_frames, str)
-                              else tuple(task_frames))
+                              else tuple(task_frames),
+                              derivatives=bool(derivatives))
     equations.timings["derive"] = time.perf_counter() - start
     return equations
 
