@@ -256,7 +256,13 @@ def _read_joint(element, reader, links) -> _UrdfJoint:
 
 def _motion(joint, value) -> sympy.Matrix:
     """X(value) of a movable joint, 4x4: a translation by ``value`` (m, an exact decimal) or
-    a rotation by it about the joint's axis (rad, exact at multiples of pi/2)."""
+    a rotation by it about the joint's axis (rad, exact at multiples of pi/2); remembered
+    (:func:`_remembered`: a URDF read for several tips locks the same joints again)."""
+    return _remembered(_MOTIONS, (joint.type, _exact_key(joint.axis), _exact_key(value)),
+                       lambda: sympy.ImmutableMatrix(_new_motion(joint, value)))
+
+
+def _new_motion(joint, value) -> sympy.Matrix:
     if joint.type == "prismatic":
         value = exact_decimal(value)
         return transform(None, [a * value for a in joint.axis])
@@ -614,21 +620,69 @@ class _Placement:
 
     def then(self, step: sympy.Matrix, origin: Origin | None) -> "_Placement":
         """This placement followed by ``step`` (the joint ``origin``'s matrix, or that and a
-        locked motion when ``origin`` is None)."""
+        locked motion when ``origin`` is None); the product remembered
+        (:func:`_remembered`)."""
         given = origin if self.matrix == sympy.eye(4) else None
-        return _Placement(self.body, self.matrix * step, given)
+        product = _remembered(_PRODUCTS, (_exact_key(self.matrix), _exact_key(step)),
+                              lambda: sympy.ImmutableMatrix(self.matrix * step))
+        return _Placement(self.body, product, given)
 
     @property
     def origin(self) -> Origin:
         """The placement as an :class:`Origin`: the URDF's own origin when it is one, so a
         given rpy is never re-read; else the composed transform, read back in 50-digit
-        arithmetic (:func:`symdyn.model.spatial.rpy_from_rotation`)."""
+        arithmetic (:func:`symdyn.model.spatial.rpy_from_rotation`; remembered)."""
         if self.given is not None:
             return self.given
         if self.matrix == sympy.eye(4):
             return Origin()
-        return Origin(tuple(_translation(self.matrix[i, 3]) for i in range(3)),
-                      rpy_from_rotation(self.matrix[:3, :3]))
+        return _remembered(_ORIGINS, _exact_key(self.matrix), lambda: Origin(
+            tuple(_translation(self.matrix[i, 3]) for i in range(3)),
+            rpy_from_rotation(self.matrix[:3, :3])))
+
+
+#: what :func:`_remembered` keeps: products of placements, locked motions, origins read
+#: back from composed transforms, the bodies merged from placed links and the verdicts on
+#: link inertias
+_PRODUCTS, _MOTIONS, _ORIGINS, _BODIES, _VERDICTS = {}, {}, {}, {}, {}
+#: at most this many values in each of them (then it starts again)
+_REMEMBERED = 20000
+
+
+def _exact_key(value):
+    """A key that is equal for two values only when they are the same expressions with
+    the same numbers: rationals by numerator and denominator, Floats by their binary form
+    and precision (which ``==`` and ``hash`` of SymPy numbers leave out), Python floats by
+    their hex form (-0.0 apart from 0.0), matrices and sequences entry by entry, any other
+    expression by ``sympy.srepr``."""
+    if isinstance(value, sympy.Rational):
+        return value.p, value.q
+    if isinstance(value, sympy.Float):
+        return "F", value._mpf_, value._prec
+    if isinstance(value, sympy.MatrixBase):
+        return "M", value.shape, tuple(_exact_key(entry) for entry in value.flat())
+    if isinstance(value, (list, tuple)):
+        return "S", tuple(_exact_key(entry) for entry in value)
+    if isinstance(value, float):
+        return "f", value.hex()
+    if isinstance(value, (int, str)) or value is None:
+        return type(value).__name__, value
+    return "E", sympy.srepr(value)
+
+
+def _remembered(memory: dict, key, compute):
+    """``memory[key]``, computed by ``compute()`` the first time: the placements, motions,
+    origins and merged bodies of a URDF read for several tips (a regression suite, a user
+    trying tips) are the same computations again, on the same exact numbers, so they give
+    the same expressions; nothing remembered is changed afterwards."""
+    try:
+        return memory[key]
+    except KeyError:
+        pass
+    if len(memory) >= _REMEMBERED:
+        memory.clear()
+    memory[key] = value = compute()
+    return value
 
 
 @functools.lru_cache(maxsize=4096)
@@ -664,12 +718,16 @@ def _assemble(base, path, values, children, links, reader):
                                             key=lambda item: (item[1].body, item[0]))]
     tip = placements[path[-1].child] if path else placements[base]
     tool = tip.origin if tip.body == len(chain) else None
-    return chain, merged_bodies(placements, len(chain) + 1, links, reader), frames, tool
+    bodies = merged_bodies(placements, len(chain) + 1, links, reader, judged_only=(0,))
+    return chain, bodies, frames, tool
 
 
-def merged_bodies(placements, count, links, reader) -> list:
+def merged_bodies(placements, count, links, reader, judged_only=()) -> list:
     """``(mass, com, inertia)`` of each of ``count`` bodies, every URDF link with inertial
-    data folded into the body it is placed on (``placements``: link name -> _Placement)."""
+    data folded into the body it is placed on (``placements``: link name -> _Placement).
+    The bodies in ``judged_only`` (whose data the caller does not use: a chain's base)
+    are None: their links are judged, the body merged only where a verdict needs its
+    scale."""
     bodies = [[] for _ in range(count)]
     for link_name, placement in placements.items():
         link = links[link_name]
@@ -677,7 +735,8 @@ def merged_bodies(placements, count, links, reader) -> list:
             bodies[placement.body].append((link, placement.matrix))
         elif not link.has_inertial:
             log.info("%s: link %r has no <inertial>: massless", reader.label, link_name)
-    return [_merged(parts, reader) for parts in bodies]
+    return [_merged(parts, reader, index not in judged_only)
+            for index, parts in enumerate(bodies)]
 
 
 def _place_off_chain(placements, children, values):
@@ -698,10 +757,24 @@ def _place_off_chain(placements, children, values):
             stack.append(joint.child)
 
 
-def _merged(parts, reader):
+def _merged(parts, reader, used: bool = True):
     """(mass, com, inertia about the com) of rigidly joined links, in the body's frame
     (:func:`symdyn.model.inertia.combined_body`), each link's tensor judged against the
-    body it is folded into (:func:`symdyn.model.inertia.judge_inertia`)."""
+    body it is folded into (:func:`symdyn.model.inertia.judge_inertia`); the body and its
+    scale remembered (:func:`_remembered`).  Not ``used``: None, the body merged only if a
+    verdict depends on its scale."""
+    key = _exact_key([(link.mass, link.com, link.inertia, placement)
+                      for link, placement in parts])
+
+    def body_and_scale():
+        return _remembered(_BODIES, key, lambda: _combined_and_scale(parts))
+    for link, _ in parts:
+        _judge(link, lambda: body_and_scale()[1], reader)
+    return body_and_scale()[0] if used else None
+
+
+def _combined_and_scale(parts) -> tuple:
+    """(the body of the placed ``parts``, its largest principal moment or 0)."""
     placed = []
     for link, placement in parts:
         rotation = placement[:3, :3]
@@ -715,18 +788,33 @@ def _merged(parts, reader):
         scale = inertia_scale(body[2])
     except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError):
         scale = 0.0
-    for link, _ in parts:
-        _judge(link, scale, reader)
-    return body
+    return body, scale
+
+
+def _verdict(tensor, body_scale):
+    """``judge_inertia(tensor, body_scale())``, with ``body_scale`` called only when the
+    verdict depends on it: the scale enters only the verdict on an indefinite tensor,
+    whose message states it, so the verdicts at scale 0 and at an infinite scale are the
+    same exactly when no scale changes it.  The verdicts are remembered by the tensor's
+    exact numbers (:func:`_remembered`); a tensor that cannot be checked raises as
+    ``judge_inertia`` does."""
+    key = _exact_key(tensor)
+    verdict = _remembered(_VERDICTS, (key, 0.0), lambda: judge_inertia(tensor, 0.0))
+    if verdict == _remembered(_VERDICTS, (key, math.inf),
+                              lambda: judge_inertia(tensor, math.inf)):
+        return verdict
+    scale = body_scale()
+    return _remembered(_VERDICTS, (key, scale), lambda: judge_inertia(tensor, scale))
 
 
 def _judge(link, body_scale, reader):
-    """One error or warning about a link's inertia tensor, naming the link."""
+    """One error or warning about a link's inertia tensor, naming the link
+    (``body_scale()``: the largest principal moment of the body it is folded into)."""
     if link.tensor is None:
         return
     where = f"link {link.name!r}, <inertial><inertia>"
     try:
-        problem, message = judge_inertia(link.tensor, body_scale)
+        problem, message = _verdict(link.tensor, body_scale)
     except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError):
         problem, message = "the inertia tensor cannot be checked numerically", None
     if problem is not None:
