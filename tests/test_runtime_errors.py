@@ -4,6 +4,7 @@ import shutil
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import numpy as np
@@ -124,22 +125,37 @@ def test_cache_is_reused(tmp_path):
 
 
 def test_two_processes_loading_at_once(tmp_path):
-    folder = copy_module(tmp_path, "puma560")
+    """Three processes load one module into one empty cache at the same moment (each
+    imports symdyn, says it is ready, and starts loading when all are): one library of
+    each unit ends in the cache, and all compute the same value."""
+    folder = copy_module(tmp_path, "scara")
     cache = tmp_path / "cache"
+    start = tmp_path / "start"
     script = textwrap.dedent(f"""
+        import pathlib, sys, time
         import numpy as np, symdyn
+        pathlib.Path({str(tmp_path)!r}, "ready-" + sys.argv[1]).touch()
+        while not pathlib.Path({str(start)!r}).exists():
+            time.sleep(0.01)
         dynamics = symdyn.runtime.load({str(folder)!r}, backend="c", cache_dir={str(cache)!r})
-        print(dynamics.g(np.zeros(6))[1])
+        print(dynamics.g(np.zeros(3))[2])
     """)
-    processes = [subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
-                                  stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    processes = [subprocess.Popen([sys.executable, "-c", script, str(index)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                 for index in range(3)]
+    for _ in range(60000):
+        if len(list(tmp_path.glob("ready-*"))) == 3 or any(p.poll() is not None
+                                                           for p in processes):
+            break
+        time.sleep(0.01)
+    start.touch()
     outputs = [p.communicate(timeout=600) for p in processes]
     assert all(p.returncode == 0 for p in processes), outputs
     values = {float(out.strip()) for out, _ in outputs}
-    assert len(values) == 1
-    assert len(list(cache.rglob("libpuma560_core.so"))) == 1
+    assert len(values) == 1 and values != {0.0}
+    assert len(list(cache.rglob("libscara_core.so"))) == 1
     for unit in UNITS:          # the others, compiled in the background, at most once each
-        assert len(list(cache.rglob(f"libpuma560_{unit}.so"))) <= 1
+        assert len(list(cache.rglob(f"libscara_{unit}.so"))) <= 1
     assert len(list(cache.rglob("*.so"))) <= 5         # and symdyn_native, once
     assert not [p for p in cache.rglob("*.tmp")]
 
