@@ -13,35 +13,30 @@ import pytest
 import symdyn
 from symdyn.symbolic.tree import derive_tree
 from helpers import loaded
-from pinocchio_trees import example_robot, tree_from_pinocchio
+import tree_helpers
 from symdyn.errors import SymdynError
 from symdyn.numeric import centroidal, contacts
 from symdyn.numeric.tree import tree_model_of
 from symdyn.programs.program import Program
 from symdyn.programs.tree_centroidal import centroidal_map_program
-from tree_helpers import assert_close, random_quaternion
+from tree_helpers import SOLO12_CONTACTS, assert_close, random_quaternion, solo12_module
 
 pin = pytest.importorskip("pinocchio")
 
 STATES = 100
 TOLERANCE = 1e-12                     # relative to the largest entry of Pinocchio's value
 CONTACT_TOLERANCE = 1e-10             # the issue's, for the KKT solve
-FEET = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"
-#: a 6-D contact on a foot beside a point contact: the spatial drift's branch
-MIXED = "FL_FOOT:6d,HR_FOOT"
+#: the four feet as point contacts, and a 6-D contact on a foot beside a point contact (the
+#: spatial drift's branch): the contact sets of the shared module
+FEET, MIXED = SOLO12_CONTACTS
 
 
 @pytest.fixture(scope="module")
-def solo12(tmp_path_factory):
-    """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer, emitted once."""
-    path = example_robot("solo_description/robots/solo12.urdf")
-    if path is None:
-        pytest.skip("example-robot-data (Solo12) is not installed")
-    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
-    robot, _ = tree_from_pinocchio(model, "solo12")
-    folder = tmp_path_factory.mktemp("centroidal")
-    symdyn.emit(derive_tree(robot, contacts=(FEET, MIXED)), "all", folder)
-    return robot, model, folder / robot.name
+def solo12():
+    """(robot, Pinocchio model, emitted folder): Solo12 on a free flyer, emitted once for
+    every test file with the contact sets FEET and MIXED (tree_helpers.solo12_module)."""
+    robot, model, _ = tree_helpers.solo12()
+    return robot, model, solo12_module((FEET, MIXED))
 
 
 def states(robot, count=STATES, seed=23):

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import sympy
 from helpers import loaded
-from pinocchio_trees import example_robot, tree_from_pinocchio
 from test_tree_numeric import WORST, assert_close, to_pinocchio
+from tree_helpers import solo12, solo12_module
 
 import symdyn
 from symdyn.codegen.tree_functions import mass_matrix_nonzeros, tree_functions
@@ -81,15 +81,6 @@ def floating_two_legs() -> TreeRobot:
                      frames=frames)
 
 
-def solo12():
-    path = example_robot("solo_description/robots/solo12.urdf")
-    if path is None:
-        pytest.skip("example-robot-data (Solo12) is not installed")
-    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
-    robot, frame_ids = tree_from_pinocchio(model, "solo12")
-    return robot, model, frame_ids
-
-
 @lru_cache(maxsize=None)
 def case(name: str):
     """(robot, Pinocchio model, Pinocchio frame id of each of the robot's frames)."""
@@ -119,11 +110,15 @@ CASES = ("branching", "two_legs", "solo12")
 
 @pytest.fixture(scope="session")
 def tree_folder(tmp_path_factory):
-    """The emitted modules (C and numba) of the cases, emitted once per session."""
+    """The emitted modules (C and numba) of the cases, emitted once per session; Solo12's
+    is the one shared by the tree test files (tree_helpers.solo12_module: the same
+    functions, and contact dynamics besides)."""
     folder = tmp_path_factory.mktemp("tree-modules")
     emitted = set()
 
     def module(name):
+        if name == "solo12":
+            return solo12_module()
         if name not in emitted:
             symdyn.emit(equations(name), "all", folder)
             emitted.add(name)

@@ -3,6 +3,7 @@ model as a :class:`symdyn.numeric.tree.TreeModel`, random states, example-robot-
 URDFs."""
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 from pathlib import Path
 
@@ -97,3 +98,98 @@ def floating_robot(relative: str):
     pin_model = pin.buildModelFromUrdf(str(robot_urdf(relative)), pin.JointModelFreeFlyer())
     model, frame_ids = from_pinocchio(pin_model)
     return pin_model, model, tuple(frame_ids)
+
+
+# -- emitted modules shared by the test files ---------------------------------------------
+#: The contact sets of the shared Solo12 module: the four feet as point contacts, and a
+#: 6-D contact on a foot beside a point contact (the spatial drift's branch).
+SOLO12_CONTACTS = ("FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT", "FL_FOOT:6d,HR_FOOT")
+_TESTS = Path(__file__).resolve().parent
+
+
+@lru_cache(maxsize=None)
+def solo12():
+    """(TreeRobot, Pinocchio model, Pinocchio frame id of each of the robot's frames) of
+    example-robot-data's Solo12 on a free flyer (:func:`pinocchio_trees.tree_from_pinocchio`);
+    skips without Pinocchio or example-robot-data."""
+    pin = pytest.importorskip("pinocchio")
+    from pinocchio_trees import tree_from_pinocchio
+    model = pin.buildModelFromUrdf(str(solo12_path()), pin.JointModelFreeFlyer())
+    robot, frame_ids = tree_from_pinocchio(model, "solo12")
+    return robot, model, tuple(frame_ids)
+
+
+@lru_cache(maxsize=None)
+def solo12_module(contacts: tuple = SOLO12_CONTACTS) -> Path:
+    """The folder of Solo12's emitted module (C and numba: every tree function and the
+    ``contact_dynamics`` of each set of ``contacts``), emitted once for the whole run
+    (:func:`shared_module`).  The functions without contacts are the same text as in a
+    module emitted without them, so one module serves every test file."""
+    from symdyn.symbolic.tree import derive_tree
+    robot = solo12()[0]
+    return shared_module(robot.name, lambda: derive_tree(robot, contacts=contacts),
+                         (repr(robot), repr(contacts)))
+
+
+def code_digest() -> str:
+    """sha256 of what an emitted module depends on: every file of the ``symdyn`` package
+    (code and templates), the test helpers that build robots, and the versions of SymPy,
+    NumPy and Pinocchio."""
+    import importlib.metadata
+    import hashlib
+    import symdyn
+    digest = hashlib.sha256()
+    package = Path(symdyn.__file__).resolve().parent
+    files = sorted(path for path in package.rglob("*")
+                   if path.is_file() and "__pycache__" not in path.parts)
+    for path in [*files, _TESTS / "pinocchio_trees.py", _TESTS / "tree_helpers.py"]:
+        label = path.relative_to(package.parent if package in path.parents else _TESTS)
+        digest.update(str(label).encode() + b"\0" + path.read_bytes() + b"\0")
+    for distribution in ("sympy", "numpy", "pin"):
+        try:
+            digest.update(importlib.metadata.version(distribution).encode() + b"\0")
+        except importlib.metadata.PackageNotFoundError:
+            digest.update(b"-\0")
+    return digest.hexdigest()
+
+
+_CODE_DIGEST = []
+
+
+def shared_module(name: str, equations, inputs: tuple) -> Path:
+    """The folder ``<cache>/test-modules/<key>/<name>`` of a module emitted (C and numba)
+    from ``equations()``, made once for every worker of a run and, with the persistent
+    test cache, for later runs of the same code.
+
+    The key is the sha256 of :func:`code_digest` and ``inputs`` (strings that fix the
+    robot: its ``repr``, the emission's options).  The first process to need a module
+    emits it into a temporary folder beside its entry and renames it into place whole,
+    under a lock, so that another worker waits for it instead of emitting it again and
+    never sees half a module.  The compile cache (``$SYMDYN_CACHE_DIR``) is keyed by each
+    unit's text, so the workers also compile the module once.
+    """
+    import fcntl
+    import hashlib
+    import shutil
+    import tempfile
+
+    import symdyn
+    from symdyn.runtime.compiler import cache_root
+    if not _CODE_DIGEST:
+        _CODE_DIGEST.append(code_digest())
+    key = hashlib.sha256("\0".join((_CODE_DIGEST[0], name, *inputs)).encode()).hexdigest()
+    root = cache_root() / "test-modules"
+    entry = root / key[:32]
+    if (entry / name / "manifest.json").is_file():
+        return entry / name
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / f".{key[:32]}.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)            # released when the file is closed
+        if not (entry / name / "manifest.json").is_file():
+            temporary = Path(tempfile.mkdtemp(dir=root, prefix=f".{key[:32]}-build-"))
+            try:
+                symdyn.emit(equations(), "all", temporary)
+                os.rename(temporary, entry)
+            finally:
+                shutil.rmtree(temporary, ignore_errors=True)
+    return entry / name
