@@ -119,8 +119,9 @@ def pinocchio_contact_dynamics(model, contact_set, q, v, tau):
     return acceleration.copy(), data.lambda_c.copy()
 
 
-@pytest.mark.parametrize("backend", ["c", "numba"])
-@pytest.mark.parametrize("contact_set", [FEET, MIXED])
+# numba on the mixed set alone: it has both kinds of contact, and each numba function of
+# Solo12's module takes a minute to compile (the C checks both sets)
+@pytest.mark.parametrize("backend, contact_set", [("c", FEET), ("c", MIXED), ("numba", MIXED)])
 def test_emitted_contact_dynamics_against_pinocchio(solo12, backend, contact_set):
     robot, model, folder = solo12
     dynamics = loaded(folder, backend)

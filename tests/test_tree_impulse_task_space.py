@@ -127,15 +127,16 @@ def check_task_space(dynamics, robot, model, text, count=STATES, what=""):
                      1e-10)
 
 
-@pytest.mark.parametrize("backend", ["c", "numba"])
-@pytest.mark.parametrize("contact_set", [FEET, MIXED])
+# numba on one set and one frame (both kinds each): a numba function of Solo12's module takes
+# a minute to compile; the C checks all of them
+@pytest.mark.parametrize("backend, contact_set", [("c", FEET), ("c", MIXED), ("numba", MIXED)])
 def test_emitted_impulse_dynamics_against_pinocchio(solo12, backend, contact_set):
     robot, model, folder = solo12
     check_impulse(loaded(folder, backend), robot, model, contact_set, what=f"{backend} ")
 
 
-@pytest.mark.parametrize("backend", ["c", "numba"])
-@pytest.mark.parametrize("text", TASK_FRAMES)
+@pytest.mark.parametrize("backend, text", [("c", TASK_FRAMES[0]), ("c", TASK_FRAMES[1]),
+                                           ("numba", TASK_FRAMES[1])])
 def test_emitted_task_space_inertia_against_pinocchio(solo12, backend, text):
     robot, model, folder = solo12
     check_task_space(loaded(folder, backend), robot, model, text, what=f"{backend} ")
