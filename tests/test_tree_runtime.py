@@ -418,6 +418,34 @@ def test_timed_calls_and_the_c_timer_of_a_generated_tree(tiny_folder):
     assert all(seconds > 0 for seconds in timings.values())
 
 
+def test_bench_rows_follow_the_functions_of_the_module():
+    """The table of counterparts: a family row expands into the module's contact sets (the
+    timer's options name each and its frames), rows of absent functions are skipped by
+    name, and a function with inputs the C timer lacks is left out of its calls."""
+    from symdyn.bench.tree import PAIRS, module_rows, timed_calls
+    functions = {name: {"inputs": ["q"], "shape": [3]} for name, _, _ in PAIRS}
+    functions["contact_dynamics_LF_RF_6d"] = {"inputs": ["q", "v", "tau"], "shape": [21]}
+    functions["dtau"] = {"inputs": ["q", "v", "a"], "shape": [2, 9, 9]}
+    functions["impulse_dynamics_LF"] = {"inputs": ["q", "v"], "shape": [12]}
+    functions["odd"] = {"inputs": ["q", "w"], "shape": [1]}
+    manifest = {"robot": "r", "functions": functions,
+                "contact_sets": {"LF,RF:6d": "contact_dynamics_LF_RF_6d"}}
+    rows, skipped = module_rows(manifest)
+    assert [row[:3] for row in rows[:len(PAIRS)]] == list(PAIRS)
+    contact = [row for row in rows if row[0] == "contact_dynamics_LF_RF_6d"]
+    assert [(row[1], row[3]) for row in contact] == [
+        ("contact_dynamics_LF_RF_6d", ("--contact", "contact_dynamics_LF_RF_6d", "LF,RF:6d"))]
+    assert ("dtau", "dtau", "computeRNEADerivatives (dtau_dq, dtau_dv)",
+            ("--time", "dtau")) in rows
+    assert skipped == ["centroidal_map", "dfd",
+                       "impulse_dynamics_LF (its contact set is not in the manifest)"]
+    assert module_rows(None) == ([(*pair, ()) for pair in PAIRS], [])
+    state = (np.zeros(3), np.zeros(2), np.zeros(2), np.zeros(2))
+    text = timed_calls(manifest, state, 0, ["dtau", "odd", "contact_dynamics_LF_RF_6d"])
+    assert 'TIME("dtau", r_dtau(q, v, a, out))' in text and "odd" not in text
+    assert "#define OUT_SIZE 162" in text
+
+
 def test_pinocchio_tree_timer_on_solo12():
     """Pinocchio's C++ algorithms on its own model of Solo12's URDF (the timer is built
     against the wheel once, then cached); no times asserted, only that each is timed."""
@@ -490,6 +518,16 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder)
     assert set(report["stages_seconds"]) == {"derive", "emit c", "compile and load",
                                              "first call", "total (robot file to first call)"}
     assert "computeJointJacobians + getFrameJacobian (LOCAL)" in text
+    from symdyn.bench.pinocchio_timer import cpp_flags
+    from symdyn.bench.timer_build import timer_flags
+    from symdyn.runtime.flags import code_flags, runtime_flags
+    flags = timer_flags()          # one flag set: the runtime's, on both sides, printed
+    assert report["flags"] == list(flags) == list(code_flags())
+    assert set(flags) <= set(runtime_flags()) and "-O3" in flags
+    assert report["cpp_flags"] == list(cpp_flags()) and cpp_flags()[:len(flags)] == flags
+    assert f"flags (both sides): {' '.join(flags)}" in text
+    assert "not timed (not in the module): dtau, dfd, contact_dynamics_*" in text.replace(
+        "centroidal_map, ", "")
     with pytest.raises(SymdynError, match="compares with Pinocchio's model of its URDF"):
         bench_tree(tiny_tree(), "tiny", 16, True)
     from symdyn.runtime import load

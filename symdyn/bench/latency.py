@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -42,23 +43,39 @@ STAGES = ("load", "derive", "optimise", "print C", "print numba", "write",
 SCALING_DOFS = (3, 6, 9, 12)
 
 
+def _cpu_seconds() -> float:
+    """CPU seconds of this process and of its waited-for children (the compilers)."""
+    times = os.times()
+    return times.user + times.system + times.children_user + times.children_system
+
+
 class _Stopwatch:
-    """Seconds of named stages, in order."""
+    """Seconds of named stages, in order: wall clock (``seconds``) and CPU (``cpu``: what
+    the stage costs a machine that runs nothing else, read on a shared one)."""
 
     def __init__(self):
         self.seconds = {}
+        self.cpu = {}
 
     def run(self, stage: str, job):
-        began = time.perf_counter()
+        began, cpu = time.perf_counter(), _cpu_seconds()
         value = job()
         self.seconds[stage] = time.perf_counter() - began
-        log.info("%s: %.3f s", stage, self.seconds[stage])
+        self.cpu[stage] = _cpu_seconds() - cpu
+        log.info("%s: %.3f s (CPU %.3f s)", stage, self.seconds[stage], self.cpu[stage])
         return value
 
 
-def _first_state(dof: int):
+def _first_state(module):
+    """The state of the first call of ``tau``: random joint values, on a tree (whose
+    module has ``nq``) q at the identity orientation of its base (unit quaternion)."""
     rng = np.random.default_rng(0)
-    return tuple(rng.uniform(-1.0, 1.0, dof) for _ in range(3))
+    nv = getattr(module, "nv", module.n)
+    nq = getattr(module, "nq", nv)
+    q = rng.uniform(-1.0, 1.0, nq)
+    if nq == nv + 1:                              # a free flyer: (x y z, quaternion, joints)
+        q[3:7] = (0.0, 0.0, 0.0, 1.0)
+    return q, rng.uniform(-1.0, 1.0, nv), rng.uniform(-1.0, 1.0, nv)
 
 
 def robot_latency(robot_or_source, numba: bool = True, load=load_robot) -> dict:
@@ -94,7 +111,6 @@ def robot_latency(robot_or_source, numba: bool = True, load=load_robot) -> dict:
     files = watch.run("print C", lambda: render(eom, "c", optimised))
     numba_files = watch.run("print numba", lambda: render(eom, "numba", optimised))
     files.update(numba_files)
-    q, dq, ddq = _first_state(robot.dof)
     with tempfile.TemporaryDirectory(prefix="symdyn-latency-") as scratch:
         scratch = Path(scratch)
         cache = scratch / "cache"
@@ -109,6 +125,7 @@ def robot_latency(robot_or_source, numba: bool = True, load=load_robot) -> dict:
         watch.run("build extension (cold cache)", lambda: native_module(None, cache))
         module = watch.run("compile + load C",
                            lambda: runtime.load(folder, backend="c", cache_dir=cache))
+        q, dq, ddq = _first_state(module)
         watch.run("first call C", lambda: module.tau(q, dq, ddq))
         watch.run("other C units (background)", module.wait_compiled)
         watch.run("load C (warm cache)",
@@ -122,7 +139,9 @@ def robot_latency(robot_or_source, numba: bool = True, load=load_robot) -> dict:
               "first call C")
     lines = sum(text.count("\n") for name, text in files.items() if name.endswith(".c"))
     counts = optimised.operation_counts()
-    return {"robot": robot.name, "dof": robot.dof, "seconds": watch.seconds,
+    return {"robot": robot.name, "dof": getattr(robot, "nv", robot.dof),
+            "seconds": watch.seconds, "cpu_seconds": watch.cpu,
+            "to_first_call_c_cpu": sum(watch.cpu.get(stage, 0.0) for stage in waited),
             "to_first_call_c": sum(watch.seconds[stage] for stage in waited),
             "lines_of_c": lines,
             "operations": int(sum(entry["total"] for entry in counts.values()))}
@@ -168,10 +187,13 @@ def format_latency_report(report: dict) -> str:
     latency = report["latency"]
     lines = [f"symdyn bench {latency['robot']} --latency ({latency['dof']} DOF): robot file "
              "to first call, stage by stage", ""]
+    cpu = latency.get("cpu_seconds", {})
+    lines.append(f"  {'stage':<36s}{'wall s':>9s}{'CPU s':>9s}")
     for stage, seconds in latency["seconds"].items():
-        lines.append(f"  {stage:<32s}{seconds:9.3f} s")
-    lines.append(f"  {'to first call (C, extension built)':<32s}"
-                 f"{latency['to_first_call_c']:9.3f} s")
+        lines.append(f"  {stage:<36s}{seconds:9.3f}{cpu.get(stage, math.nan):9.3f}")
+    lines.append(f"  {'to first call (C, extension built)':<36s}"
+                 f"{latency['to_first_call_c']:9.3f}"
+                 f"{latency.get('to_first_call_c_cpu', math.nan):9.3f}")
     lines.append(f"  lines of C {latency['lines_of_c']}, operations {latency['operations']}")
     scaling = report.get("scaling")
     if scaling:

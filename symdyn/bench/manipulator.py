@@ -32,6 +32,7 @@ from ..runtime import import_numba_module, load
 from ..symbolic.derivation import derive
 from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
 from .scaling import simulation_rates, thread_scaling
+from .timer_build import build_c_timer, timer_flags
 
 FUNCTIONS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 #: The generated function of each row, its Pinocchio algorithm (for the ratios).
@@ -91,16 +92,12 @@ def machine_description() -> dict:
 
 def _c_from_c(folder: Path, name: str, dof: int, has_params: bool, iterations: int) -> dict:
     """ns per call of the generated C functions called from C (timers/c_timer.c)."""
-    timer = Path(__file__).resolve().parent / "timers" / "c_timer.c"
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if has_params or compiler is None or not timer.exists():
+    if has_params or shutil.which(os.environ.get("CC", "cc")) is None:
         return {}
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
-        program = Path(work) / "c_timer"
-        command = [compiler, "-O3", "-std=c99", f"-DPREFIX={name}", f"-DDOF={dof}",
-                   f'-DROBOT_HEADER="{name}_dynamics.h"', "-I", str(folder), str(timer),
-                   str(folder / f"{name}_dynamics.c"), "-lm", "-o", str(program)]
-        subprocess.run(command, check=True, capture_output=True, timeout=600)
+        program = build_c_timer("c_timer.c", folder, [f"-DPREFIX={name}", f"-DDOF={dof}",
+                                                      f'-DROBOT_HEADER="{name}_dynamics.h"'],
+                                Path(work))
         best = {}
         for _ in range(3):                  # separate processes: the best of three runs
             output = subprocess.run([str(program), str(iterations)], check=True,
@@ -145,7 +142,9 @@ def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
     for function, seconds in timings.items():
         results[function]["pinocchio_cpp"] = seconds
     return {"pinocchio_cpp": "C++ timer built against the wheel's headers "
-                             "(symdyn/bench/timers/pinocchio_timer.cpp, -O3)"}
+                             "(symdyn/bench/timers/pinocchio_timer.cpp; the algorithms are "
+                             "the wheel's prebuilt library), flags "
+                             + " ".join(timer_flags()) + " as the C timer"}
 
 
 def _restricted(optimised, names):

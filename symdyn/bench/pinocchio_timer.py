@@ -22,16 +22,29 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..runtime.compiler import cache_root, compiler_identity
+from .timer_build import TIMERS, timer_flags
 
 log = logging.getLogger(__name__)
 
-TIMER = Path(__file__).resolve().parent / "timers" / "pinocchio_timer.cpp"
+TIMER = TIMERS / "pinocchio_timer.cpp"
 #: The trees' timer: the model from Pinocchio's own URDF parser, as its text archive.
 TREE_TIMER = TIMER.with_name("pinocchio_tree_timer.cpp")
 DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
            "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
-           "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
-FLAGS = ("-O3", "-DNDEBUG", "-std=c++17")
+           "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION",
+           # the wheel's library is built for the generic CPU (16-byte Eigen alignment):
+           # -march=native must not change the layout of what the timer hands it
+           "-DEIGEN_MAX_ALIGN_BYTES=16", "-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
+#: The C++ timer's own flags; the flags that decide the machine code are added to them:
+#: :func:`symdyn.bench.timer_build.timer_flags`, the same as the generated code's C timer.
+FLAGS = ("-DNDEBUG", "-std=c++17")
+
+
+def cpp_flags() -> tuple:
+    """Every flag the C++ timers are compiled with: :data:`FLAGS` and the shared
+    :func:`~symdyn.bench.timer_build.timer_flags` (the algorithms themselves are the
+    wheel's prebuilt ``libpinocchio_default``, whatever flags it was built with)."""
+    return timer_flags() + FLAGS
 
 
 def wheel_prefix() -> Path | None:
@@ -88,12 +101,13 @@ def build_timer(source: Path = TIMER, libraries=("pinocchio_default",)) -> Path:
     wheel."""
     prefix = wheel_prefix()
     compiler = shutil.which(os.environ.get("CXX", "c++"))
-    include = [f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}"]
+    include = [f"-I{TIMERS}", f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}"]
     link = [f"-L{prefix / 'lib'}", *(f"-l{library}" for library in libraries),
             f"-Wl,-rpath,{prefix / 'lib'}"]
     digest = hashlib.sha256(source.read_bytes())
+    digest.update((TIMERS / "timing.h").read_bytes())
     digest.update(compiler_identity(compiler).encode())
-    digest.update(" ".join([*FLAGS, *DEFINES, *include, *link]).encode())
+    digest.update(" ".join([*cpp_flags(), *DEFINES, *include, *link]).encode())
     folder = cache_root() / "pinocchio" / digest.hexdigest()[:24]
     executable = folder / source.stem
     if executable.exists():
@@ -128,7 +142,7 @@ def _compile(compiler: str, include: list, link: list, folder: Path, executable:
     """Compile the timer into a temporary file of ``folder``, renamed to ``executable``."""
     handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{source.stem}-")
     os.close(handle)
-    command = [compiler, *FLAGS, *DEFINES, "-Wno-deprecated-declarations", *include,
+    command = [compiler, *cpp_flags(), *DEFINES, "-Wno-deprecated-declarations", *include,
                str(source), *link, "-o", temporary]
     log.info("building the Pinocchio C++ timer: %s", " ".join(command))
     result = subprocess.run(command, capture_output=True, text=True, timeout=1800)

@@ -12,8 +12,6 @@ machine may be shared); no test asserts them.
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import subprocess
 import tempfile
 import time
@@ -24,24 +22,41 @@ import numpy as np
 from ..errors import SymdynError
 from ..runtime.manifest import read_manifest
 from .manipulator import machine_description
-from .pinocchio_timer import TREE_TIMER, build_timer, unavailable_reason
+from ..runtime.flags import STRAIGHT_LINE_LEVEL
+from .pinocchio_timer import TREE_TIMER, build_timer, cpp_flags, unavailable_reason
+from .timer_build import build_c_timer, timer_flags
 
-C_TIMER = Path(__file__).resolve().parent / "timers" / "tree_c_timer.c"
-#: (generated function, what Pinocchio computes it with: the timer's key, its description)
-PAIRS = (("tau", "tau", "rnea"), ("M", "M", "crba"), ("fd", "fd", "aba"),
-         ("h", "h", "nonLinearEffects"), ("g", "g", "computeGeneralizedGravity"),
-         ("fk", "fk", "framesForwardKinematics (all frames)"),
-         ("jacobian_local", "jacobian_local",
-          "computeJointJacobians + getFrameJacobian (LOCAL)"),
-         ("jacobian_local", "computeFrameJacobian", "computeFrameJacobian per frame (LOCAL)"),
-         ("jacobian_world", "jacobian_world",
-          "computeJointJacobians + getFrameJacobian (LOCAL_WORLD_ALIGNED)"),
-         ("drift_local", "drift_local",
-          "forwardKinematics(q, v, 0) + getFrameClassicalAcceleration (LOCAL)"),
-         ("drift_world", "drift_world",
-          "forwardKinematics(q, v, 0) + getFrameClassicalAcceleration (LOCAL_WORLD_ALIGNED)"),
-         ("com", "com", "centerOfMass"), ("com_jacobian", "com_jacobian",
-                                           "jacobianCenterOfMass"))
+#: One row per generated function and the Pinocchio call that computes the same thing:
+#: (generated function, the C++ timer's key, Pinocchio's call, the timer options it needs).
+#: A function ending in ``*`` is a family (one row per function of the module whose name
+#: starts so, keyed by that name: the contact sets); a row whose function the module lacks
+#: is skipped and named in the report (``skipped``), so that functions added to the tree
+#: table later (the derivatives) are timed as soon as a module has them.
+COUNTERPARTS = (
+    ("tau", "tau", "rnea", ()), ("M", "M", "crba", ()), ("fd", "fd", "aba", ()),
+    ("h", "h", "nonLinearEffects", ()), ("g", "g", "computeGeneralizedGravity", ()),
+    ("fk", "fk", "framesForwardKinematics (all frames)", ()),
+    ("jacobian_local", "jacobian_local", "computeJointJacobians + getFrameJacobian (LOCAL)",
+     ()),
+    ("jacobian_local", "computeFrameJacobian", "computeFrameJacobian per frame (LOCAL)", ()),
+    ("jacobian_world", "jacobian_world",
+     "computeJointJacobians + getFrameJacobian (LOCAL_WORLD_ALIGNED)", ()),
+    ("drift_local", "drift_local",
+     "forwardKinematics(q, v, 0) + getFrameClassicalAcceleration (LOCAL)", ()),
+    ("drift_world", "drift_world",
+     "forwardKinematics(q, v, 0) + getFrameClassicalAcceleration (LOCAL_WORLD_ALIGNED)", ()),
+    ("com", "com", "centerOfMass", ()),
+    ("com_jacobian", "com_jacobian", "jacobianCenterOfMass", ()),
+    ("centroidal_map", "centroidal_map", "computeCentroidalMap", ("--time", "centroidal_map")),
+    ("dtau", "dtau", "computeRNEADerivatives (dtau_dq, dtau_dv)", ("--time", "dtau")),
+    ("dfd", "dfd", "computeABADerivatives (ddq_dq, ddq_dv, Minv)", ("--time", "dfd")),
+    ("contact_dynamics_*", "*",
+     "constraintDynamics (LOCAL, mu = 0; initConstraintDynamics once)", ("--contact",)),
+    ("impulse_dynamics_*", "*", "impulseDynamics (LOCAL, restitution 0, mu = 0)",
+     ("--impulse",)))
+#: The rows of a module without contact sets or derivatives: the first pairs of
+#: :data:`COUNTERPARTS` as (generated function, key, Pinocchio's call).
+PAIRS = tuple(row[:3] for row in COUNTERPARTS if not row[3])
 #: The timer libraries of the wheel the tree timer links with.
 TREE_TIMER_LIBRARIES = ("pinocchio_default", "boost_serialization")
 
@@ -67,23 +82,66 @@ def state_pattern(model) -> tuple:
     return np.asarray(q), v, np.full(model.nv, 0.3), np.full(model.nv, 0.3)
 
 
-def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Path) -> list:
+def module_rows(manifest) -> tuple:
+    """``(rows, skipped)``: the rows of :data:`COUNTERPARTS` a generated module has, each
+    ``(function, key, call, options)`` (a family expanded into its functions, the options
+    completed with the function's name and its contact set's text), and the functions of
+    :data:`COUNTERPARTS` it lacks.  Without a module: the rows of :data:`PAIRS`."""
+    if manifest is None:
+        return [(*pair, ()) for pair in PAIRS], []
+    functions = manifest["functions"]
+    rows, skipped = [], []
+    for function, key, call, options in COUNTERPARTS:
+        if not function.endswith("*"):
+            if function in functions:
+                rows.append((function, key, call, options))
+            else:
+                skipped.append(function)
+            continue
+        members = sorted(name for name in functions if name.startswith(function[:-1]))
+        if not members:
+            skipped.append(function)
+        for name in members:
+            text = _contact_set_text(manifest, name)
+            if text is None:
+                skipped.append(f"{name} (its contact set is not in the manifest)")
+            else:
+                rows.append((name, name, call, (*options, name, text)))
+    return rows, skipped
+
+
+def _contact_set_text(manifest: dict, name: str):
+    """The text of the contact set of ``contact_dynamics_<set>`` or
+    ``impulse_dynamics_<set>`` (the manifest's ``contact_sets`` or ``impulse_sets``: text
+    -> function), or None."""
+    suffix = name.split("_dynamics_", 1)[-1]
+    for key in ("contact_sets", "impulse_sets"):
+        for text, function in (manifest.get(key) or {}).items():
+            if function.split("_dynamics_", 1)[-1] == suffix:
+                return text
+    return None
+
+
+def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Path,
+                           options=()) -> list:
     """The C++ timer's command line on ``model`` (written into ``work`` as Pinocchio's
-    text archive) with the named ``frames``; the timer is built once and cached."""
+    text archive) with the named ``frames`` and the timer's ``options`` (``--time KEY``,
+    ``--contact NAME SET``, ``--impulse NAME SET``); the timer is built once and cached."""
     executable = build_timer(TREE_TIMER, TREE_TIMER_LIBRARIES)
     missing = [frame for frame in frames if not model.existFrame(frame)]
     if missing:
         raise SymdynError(f"Pinocchio's model has no frame {', '.join(missing)}")
     path = Path(work) / "model.txt"
     model.saveToText(str(path))
-    return [str(executable), str(path), str(iterations), str(first), *frames]
+    return [str(executable), str(path), str(iterations), str(first), *options, *frames]
 
 
-def time_pinocchio_tree(model, frames, iterations: int, first: int) -> dict:
-    """Seconds per call of the C++ timer's keys (:data:`PAIRS`) on ``model`` with the
+def time_pinocchio_tree(model, frames, iterations: int, first: int, options=()) -> dict:
+    """Seconds per call of the C++ timer's keys (:data:`COUNTERPARTS`) on ``model`` with the
     named ``frames``; best of three processes."""
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
-        command = pinocchio_tree_command(model, frames, iterations, first, Path(work))
+        command = pinocchio_tree_command(model, frames, iterations, first, Path(work),
+                                         options)
         return _best_of_runs({"pinocchio": command})["pinocchio"]
 
 
@@ -95,7 +153,7 @@ def _best_of_runs(commands: dict, runs: int = 3) -> dict:
     for _ in range(runs):
         for name, command in commands.items():
             output = subprocess.run(command, check=True, capture_output=True, text=True,
-                                    timeout=1200).stdout
+                                    timeout=1800).stdout
             for line in output.splitlines():
                 key, value = line.split()[0], float(line.split()[1]) * 1e-9
                 best[name][key] = min(best[name].get(key, value), value)
@@ -107,13 +165,25 @@ def _c_array(name: str, values) -> str:
             + "};")
 
 
+#: The C timer's variables of each input name: (single state, blocked batch).
+TIMER_ARGUMENTS = {"q": ("q", "Q"), "v": ("v", "V"), "a": ("a", "A"), "tau": ("tau", "TAU")}
+
+
+def timable(manifest: dict, functions) -> list:
+    """The ``functions`` the manifest has whose inputs the C timer has
+    (:data:`TIMER_ARGUMENTS`)."""
+    table = manifest["functions"]
+    return [f for f in functions if f in table
+            and all(i in TIMER_ARGUMENTS for i in table[f]["inputs"])]
+
+
 def timed_calls(manifest: dict, state: tuple, first: int, functions) -> str:
     """The timer's ``calls.h``: the state and one single and one blocked call of each of
-    ``functions`` the manifest has."""
+    ``functions`` the manifest has (those with inputs the timer lacks left out)."""
     name = manifest["robot"]
     table = manifest["functions"]
-    arguments = {"q": ("q", "Q"), "v": ("v", "V"), "a": ("a", "A"), "tau": ("tau", "TAU")}
-    sizes = [int(np.prod(table[f]["shape"])) for f in functions if f in table]
+    functions = timable(manifest, functions)
+    sizes = [int(np.prod(table[f]["shape"])) for f in functions]
     q, v, a, tau = state
     lines = ["/* Written by symdyn bench (symdyn/bench/tree.py): do not edit. */",
              "#ifdef TIMED_STATE", f"#define NQ {len(q)}", f"#define NV {len(v)}",
@@ -121,13 +191,9 @@ def timed_calls(manifest: dict, state: tuple, first: int, functions) -> str:
              _c_array("Q0", q), _c_array("V0", v), _c_array("A0", a), _c_array("TAU0", tau),
              "#else"]
     for function in functions:
-        spec = table.get(function)
-        if spec is None:
-            continue
-        if any(i not in arguments for i in spec["inputs"]):
-            raise SymdynError(f"{function}: unknown inputs {spec['inputs']} in the manifest")
-        single = ", ".join([arguments[i][0] for i in spec["inputs"]] + ["out"])
-        blocked = ", ".join(["BATCH"] + [arguments[i][1] for i in spec["inputs"]] + ["OUT"])
+        inputs = table[function]["inputs"]
+        single = ", ".join([TIMER_ARGUMENTS[i][0] for i in inputs] + ["out"])
+        blocked = ", ".join(["BATCH"] + [TIMER_ARGUMENTS[i][1] for i in inputs] + ["OUT"])
         lines.append(f'TIME("{function}", {name}_{function}({single}))')
         lines.append(f'TIME_BLOCKED("{function}_blocked", {name}_{function}_blocked({blocked}))')
     lines.append("#endif")
@@ -136,13 +202,11 @@ def timed_calls(manifest: dict, state: tuple, first: int, functions) -> str:
 
 def generated_tree_command(folder: Path, state: tuple, first: int, functions,
                            iterations: int, batch: int, work: Path) -> list:
-    """Compile the C timer (into ``work``) of the generated functions of ``folder`` and
+    """Compile the C timer (into ``work``) of the generated functions of ``folder``, the
+    module's units with the runtime's flags (:func:`.timer_build.build_c_timer`), and
     return its command line."""
     manifest = read_manifest(folder)
     name = manifest["robot"]
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if compiler is None:
-        raise SymdynError("no C compiler (set CC)")
     header = folder / f"{name}_dynamics.h"
     declared = header.read_text()
     text = timed_calls(manifest, state, first, functions)
@@ -151,13 +215,9 @@ def generated_tree_command(folder: Path, state: tuple, first: int, functions,
                      or line.split(", ", 1)[1].split("(")[0] in declared) + "\n"
     calls = Path(work) / "calls.h"
     calls.write_text(text)
-    program = Path(work) / "tree_c_timer"
-    command = [compiler, "-O3", "-std=c99", f'-DROBOT_HEADER="{header.name}"',
-               f'-DTIMED_CALLS="{calls}"', f"-DBATCH={batch}", "-I", str(folder), str(C_TIMER),
-               str(folder / f"{name}_dynamics.c"), "-lm", "-o", str(program)]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
-    if result.returncode != 0:
-        raise SymdynError("compiling the C timer failed:\n" + result.stderr[-2000:])
+    program = build_c_timer("tree_c_timer.c", folder, [f'-DROBOT_HEADER="{header.name}"',
+                                                       f'-DTIMED_CALLS="{calls}"',
+                                                       f"-DBATCH={batch}"], Path(work))
     return [str(program), str(iterations)]
 
 
@@ -174,7 +234,8 @@ def time_generated_tree(folder: Path, state: tuple, first: int, functions, itera
 def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bool = False,
                        batch: int = 256) -> dict:
     """Pinocchio's C++ algorithms on the URDF's model and, given ``folder`` (a tree's
-    generated module), its functions called from C, side by side.
+    generated module), its functions called from C, side by side, both compiled with the
+    same flags (:func:`.timer_build.timer_flags`, the runtime's).
 
     Parameters
     ----------
@@ -182,7 +243,7 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
     floating : bool
         A free flyer at the root.
     folder : path, optional
-        The generated module (its manifest names the Jacobian frames).
+        The generated module (its manifest names the Jacobian frames and contact sets).
     frames : sequence of str, optional
         The Jacobian and drift frames (default: the manifest's ``jacobian_frames``).
     quick : bool
@@ -197,37 +258,42 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
     manifest = read_manifest(Path(folder)) if folder is not None else None
     if frames is None:
         frames = tuple(manifest.get("jacobian_frames", ())) if manifest else ()
-    iterations = 2000 if quick else 100_000
+    iterations = 2000 if quick else max(2000, 2_000_000 // model.nv)
     first = 7 if floating else 0
+    rows, skipped = module_rows(manifest)
     report = {"urdf": str(urdf), "floating": floating, "nq": model.nq, "nv": model.nv,
               "bodies": model.nbodies - 1, "frames": list(frames), "batch": batch,
-              "quick": quick, "machine": machine_description()}
+              "quick": quick, "machine": machine_description(), "flags": list(timer_flags()),
+              "cpp_flags": list(cpp_flags()), "skipped": skipped}
     if manifest is not None and (manifest.get("nq"), manifest.get("nv")) != (model.nq,
                                                                              model.nv):
         raise SymdynError(f"the module's nq, nv = {manifest.get('nq')}, {manifest.get('nv')}"
                           f" differ from Pinocchio's {model.nq}, {model.nv}")
+    options = [word for row in rows for word in row[3]]
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
         commands = {"pinocchio_cpp": pinocchio_tree_command(model, frames, iterations, first,
-                                                            Path(work))}
+                                                            Path(work), options)}
         if manifest is not None:
             report["robot"] = manifest["robot"]
-            functions = tuple(dict.fromkeys(pair[0] for pair in PAIRS))
+            functions = tuple(dict.fromkeys(row[0] for row in rows))
+            untimable = sorted(set(functions) - set(timable(manifest, functions)))
+            report["skipped"] += [f"{f} (inputs the C timer lacks)" for f in untimable]
             commands["symdyn_c"] = generated_tree_command(
                 Path(folder), state_pattern(model), first, functions, iterations, batch,
                 Path(work))
         report.update(_best_of_runs(commands))
     report["timing_seconds"] = time.perf_counter() - start
-    report["rows"] = _rows(report)
+    report["rows"] = _rows(report, rows)
     return report
 
 
-def _rows(report: dict) -> list:
-    """One row per pair of :data:`PAIRS`: µs of Pinocchio, of the generated single call
-    and per state of its blocked call, and the ratios."""
+def _rows(report: dict, rows) -> list:
+    """One row per pair of ``rows``: µs of Pinocchio, of the generated single call and per
+    state of its blocked call, and the ratios."""
     ours = report.get("symdyn_c", {})
-    rows = []
-    for function, key, algorithm in PAIRS:
+    table = []
+    for function, key, algorithm, _ in rows:
         theirs = report["pinocchio_cpp"].get(key)
         row = {"function": function, "pinocchio": algorithm, "pinocchio_us": _us(theirs),
                "c_us": _us(ours.get(function)), "blocked_us": _us(ours.get(f"{function}_blocked"))}
@@ -235,12 +301,17 @@ def _rows(report: dict) -> list:
             row["ratio"] = theirs / ours[function]
         if theirs is not None and f"{function}_blocked" in ours:
             row["blocked_ratio"] = theirs / ours[f"{function}_blocked"]
-        rows.append(row)
-    return rows
+        table.append(row)
+    return table
 
 
 def _us(seconds):
     return None if seconds is None else seconds * 1e6
+
+
+def _short(function: str, width: int = 15) -> str:
+    """A function's name cut to ``width`` characters (a contact set's names are long)."""
+    return function if len(function) <= width else function[:width - 3] + "..."
 
 
 def format_tree_report(report: dict) -> str:
@@ -252,6 +323,7 @@ def format_tree_report(report: dict) -> str:
              f"base{' (quick)' if report['quick'] else ''}",
              f"machine: {machine['cpu']}, {machine['cores']} cores; "
              + ", ".join(f"{k} {v}" for k, v in machine["versions"].items()),
+             f"flags (both sides): {' '.join(report['flags'])}",
              f"frames (Jacobians, drifts): {', '.join(report['frames']) or 'none'}", "",
              f"{'us/call':<16s}{'symdyn C':>10s}{'blocked':>10s}{'Pinocchio':>11s}"
              f"{'ratio':>8s}{'blocked':>9s}  Pinocchio's call"]
@@ -262,12 +334,25 @@ def format_tree_report(report: dict) -> str:
     for row in report["rows"]:
         ratio = f"{row['ratio']:7.1f}x" if "ratio" in row else f"{'-':>8s}"
         blocked = f"{row['blocked_ratio']:8.1f}x" if "blocked_ratio" in row else f"{'-':>9s}"
-        lines.append(f"{row['function']:<16s}{cell(row['c_us'], 10)}{cell(row['blocked_us'], 10)}"
-                     f"{cell(row['pinocchio_us'], 11)}{ratio}{blocked}  {row['pinocchio']}")
+        lines.append(f"{_short(row['function']):<16s}{cell(row['c_us'], 10)}"
+                     f"{cell(row['blocked_us'], 10)}{cell(row['pinocchio_us'], 11)}{ratio}"
+                     f"{blocked}  {row['pinocchio']}")
     lines.append("")
     lines.append("symdyn C: one state, the generated C called from C; blocked: per state of "
                  f"a blocked call of {report['batch']} states; ratio = Pinocchio / symdyn "
-                 "(above 1: symdyn faster).  Pinocchio: C++ against the pin wheel, -O3.")
+                 "(above 1: symdyn faster).")
+    lines.append("Both timers compiled with the flags above (the runtime's, "
+                 "symdyn.runtime.flags.code_flags; the generated straight-line units at "
+                 f"{STRAIGHT_LINE_LEVEL} as symdyn.runtime.load compiles them); Pinocchio's "
+                 "algorithms are the pin wheel's prebuilt library, whatever it was built "
+                 "with.")
+    contact_rows = [row["function"] for row in report["rows"]
+                    if "_dynamics_" in row["function"] and len(row["function"]) > 15]
+    if contact_rows:
+        lines.append("contact sets: " + ", ".join(contact_rows))
+    if report.get("skipped"):
+        lines.append("not timed (not in the module): "
+                     + ", ".join(report["skipped"]))
     if "symdyn_c" not in report:
         lines.append("symdyn side not timed: no generated module of this tree.")
     return "\n".join(lines)
@@ -277,6 +362,7 @@ def tree_report_json(report: dict) -> str:
     return json.dumps(report, indent=1, sort_keys=True)
 
 
-__all__ = ["PAIRS", "format_tree_report", "generated_tree_command", "pinocchio_tree_command",
-           "pinocchio_tree_model", "run_tree_benchmark", "state_pattern", "timed_calls",
+__all__ = ["COUNTERPARTS", "PAIRS", "format_tree_report", "generated_tree_command",
+           "module_rows", "pinocchio_tree_command", "pinocchio_tree_model",
+           "run_tree_benchmark", "state_pattern", "timable", "timed_calls",
            "time_generated_tree", "time_pinocchio_tree", "tree_report_json"]

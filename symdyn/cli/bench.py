@@ -18,9 +18,11 @@ from ..runtime.configuration import neutral
 from .common import Count, emit_and_load, load_model, main, parse_numbers, robot_options
 
 
-def bench_manipulator(robot, name, batch, quick) -> tuple:
+def bench_manipulator(robot, name, batch, quick, contacts=()) -> tuple:
     """``(report, text)``: the full benchmark, or derivation and operation counts only for a
     robot with free parameters."""
+    if contacts:
+        raise SymdynError(f"{robot.name}: --contacts is for kinematic trees")
     if robot.parameters:
         report = run_symbolic_benchmark(robot)
         return report, format_symbolic_report(report)
@@ -28,15 +30,16 @@ def bench_manipulator(robot, name, batch, quick) -> tuple:
     return report, format_report(report)
 
 
-def bench_tree(tree, name, batch, quick) -> tuple:
+def bench_tree(tree, name, batch, quick, contacts=()) -> tuple:
     """``(report, text)``: the tree's generated C called from C beside Pinocchio's C++ on
     the same URDF (:mod:`symdyn.bench.tree`), after the stages from robot file to first
-    call."""
+    call; each contact set of ``contacts`` emitted and timed against
+    ``constraintDynamics``."""
     if not str(tree.source).lower().endswith(".urdf"):
         raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
                           f"{tree.name} comes from {tree.source}")
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
-        dynamics, stages = emit_and_load(tree, Path(work))
+        dynamics, stages = emit_and_load(tree, Path(work), contacts=contacts)
         start = time.perf_counter()
         dynamics.M(neutral(tree.dof, tree.floating))
         stages["first call"] = time.perf_counter() - start
@@ -64,8 +67,11 @@ registry.register("tree", bench=bench_tree)
                    "the growth of each stage over random chains (--scaling).")
 @click.option("--scaling", default=",".join(map(str, SCALING_DOFS)), show_default=True,
               help="With --latency: joint counts of the random chains ('' for none).")
+@click.option("--contacts", multiple=True, metavar="FRAME,FRAME,...",
+              help="A tree: emit this contact set (NAME:6d for a 6-D contact; repeatable) "
+                   "and time it against Pinocchio's constraintDynamics.")
 @click.option("--json", "as_json", is_flag=True)
-def bench(robot, batch, quick, latency, scaling, as_json):
+def bench(robot, batch, quick, latency, scaling, contacts, as_json):
     """Benchmark derivation and generated code against the numeric RNEA and Pinocchio.
 
     A robot with free parameters (such as benchmarks/puma560_symbolic_inertia.yaml, the
@@ -80,5 +86,6 @@ def bench(robot, batch, quick, latency, scaling, as_json):
         click.echo(report_json(report) if as_json else format_latency_report(report))
         return
     model = load_model(robot)
-    report, text = registry.slot(model, "bench", "'bench'")(model, robot, batch, quick)
+    report, text = registry.slot(model, "bench", "'bench'")(model, robot, batch, quick,
+                                                           contacts=contacts)
     click.echo(report_json(report) if as_json else text)

@@ -272,16 +272,20 @@ def load_model(name):
                       planar=bool(options.get("planar")), rotors=options.get("rotors"))
 
 
-def emit_and_load(model, folder, backend: str = "c") -> tuple:
+def emit_and_load(model, folder, backend: str = "c", contacts=()) -> tuple:
     """Derive and emit ``model`` (as the command read it, options included) into
     ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
-    compile-and-load timed."""
+    compile-and-load timed; ``contacts``: a tree's contact sets (``--contacts``), each
+    emitted as its ``contact_dynamics`` function."""
+    from dataclasses import replace
     from ..codegen.emission import emit
     from ..runtime import load
     from ..symbolic.derivation import derive
     stages = {}
     start = time.perf_counter()
     equations = derive(model)
+    if contacts:
+        equations = replace(equations, contact_sets=tuple(contacts))
     stages["derive"] = time.perf_counter() - start
     start = time.perf_counter()
     emit(equations, backend, folder)

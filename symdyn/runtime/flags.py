@@ -69,6 +69,21 @@ def runtime_flags(compiler: str | None = None) -> tuple:
     return DEFAULT_FLAGS + VECTOR_FLAGS + native_flags(find_compiler(compiler))
 
 
+#: The flags of the language and of the shared-library form, which :func:`code_flags` drops.
+FORM_FLAGS = ("-std=c99", "-fPIC", "-shared")
+
+
+def code_flags(compiler: str | None = None) -> tuple:
+    """The flags that decide the machine code, the one source of them: the runtime's
+    (:func:`runtime_flags`) without those of the language and the library form
+    (:data:`FORM_FLAGS`), e.g. ``("-O3", "-fno-math-errno", "-fno-trapping-math",
+    "-ffp-contract=off", "-march=native", "-DSYMDYN_CPU=...")``.  ``symdyn bench``
+    compiles both sides with them: the C timer of the generated code (whose units get
+    :func:`unit_flags` of them, as the runtime compiles them) and the C++ timer of Pinocchio's
+    algorithms."""
+    return tuple(flag for flag in runtime_flags(compiler) if flag not in FORM_FLAGS)
+
+
 def with_cpu_key(flags: tuple) -> tuple:
     """``flags`` plus the CPU's identity if they target the native CPU and lack it."""
     native = any(flag.endswith("=native") for flag in flags)

@@ -12,8 +12,8 @@
 // Usage: ./pinocchio_timer MODEL_FILE ITERATIONS
 // Prints one "function ns" line per function (tau = rnea, M = crba, C =
 // computeCoriolisMatrix, g = computeGeneralizedGravity, fd = aba, dtau =
-// computeRNEADerivatives, dfd = computeABADerivatives), best of 5 runs, with
-// the same state pattern as benchmarks/c_timer.c.
+// computeRNEADerivatives, dfd = computeABADerivatives), best of 5 runs (the loop of
+// timing.h, shared with c_timer.c), with the same state pattern as c_timer.c.
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/aba-derivatives.hpp>
@@ -21,14 +21,13 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
 
-static volatile double sink;
+#include "timing.h"
 
 static pinocchio::Model read_model(const char *path)
 {
@@ -79,18 +78,8 @@ static pinocchio::Model read_model(const char *path)
 template <typename Call>
 static double best_ns(long iterations, Eigen::VectorXd &q, Call call)
 {
-    double best = 1e300;
-    for (int repeat = 0; repeat < 5; ++repeat) {
-        auto start = std::chrono::steady_clock::now();
-        for (long k = 0; k < iterations; ++k) {
-            q[k % q.size()] += 1e-9;
-            sink = call();
-        }
-        auto stop = std::chrono::steady_clock::now();
-        double ns = std::chrono::duration<double, std::nano>(stop - start).count()
-                    / (double)iterations;
-        if (ns < best) best = ns;
-    }
+    double best;
+    SYMDYN_BEST_NS(best, iterations, 1, q[symdyn_k % q.size()] += 1e-9, call());
     return best;
 }
 

@@ -1,37 +1,30 @@
 /* Times a tree's generated functions called from C (no Python): nanoseconds per call of
  * the single-state entry points and per state of the blocked ones.
  *
- * Compiled by `symdyn bench` (symdyn/bench/tree.py) with the generated source and
+ * Compiled by `symdyn bench` (symdyn/bench/tree.py, symdyn/bench/timer_build.py) with the
+ * generated units and
  *   -DROBOT_HEADER="<name>_dynamics.h"   the generated header
  *   -DTIMED_CALLS="calls.h"              written from the manifest: the state (Q0, V0,
  *                                        A0, TAU0), NQ, NV, FIRST (the first joint entry
  *                                        of q), OUT_SIZE, and one TIME(label, call) or
  *                                        TIME_BLOCKED(label, call) line per function
  *   -DBATCH=<states of a blocked call>
- * Prints one "label ns" line per call (best of 5 runs).  The loop nudges one joint entry
- * of q per call (never the quaternion) so that nothing is hoisted out of it.
+ * Prints one "label ns" line per call (best of 5 runs, the loop of timing.h).  The loop
+ * nudges one joint entry of q per call (never the quaternion) so that nothing is hoisted
+ * out of it.
  * Usage: ./tree_c_timer ITERATIONS
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "timing.h"
 #include ROBOT_HEADER
 
 #define TIMED_STATE
 #include TIMED_CALLS
 #undef TIMED_STATE
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static volatile double sink;
 
 int main(int argc, char **argv)
 {
@@ -56,24 +49,14 @@ int main(int argc, char **argv)
         memcpy(TAU + s * NV, TAU0, sizeof tau);
         if (NQ > FIRST) Q[s * NQ + FIRST + s % (NQ - FIRST)] += 1e-3 * (double)s / BATCH;
     }
-    double start, seconds, best;
-#define NUDGE(array, k) do { if (NQ > FIRST) array[FIRST + (k) % (NQ - FIRST)] += 1e-9; } while (0)
-/* best of 5 runs of `count` calls, each nudging `state` first; ns per call / `per` */
-#define TIMED_LOOP(label, count, per, state, result, call)                  \
-    best = 1e300;                                                           \
-    for (int repeat = 0; repeat < 5; ++repeat) {                            \
-        start = now();                                                      \
-        for (long k = 0; k < (count); ++k) {                                \
-            NUDGE(state, k);                                                \
-            call;                                                           \
-            sink = result[0];                                               \
-        }                                                                   \
-        seconds = now() - start;                                            \
-        if (seconds < best) best = seconds;                                 \
-    }                                                                       \
-    printf("%s %.2f\n", label, 1e9 * best / ((double)(count) * (per)));
-#define TIME(label, call) TIMED_LOOP(label, iterations, 1, q, out, call)
-#define TIME_BLOCKED(label, call) TIMED_LOOP(label, blocked_iterations, BATCH, Q, OUT, call)
+    double ns;
+#define NUDGE(array) do { if (NQ > FIRST) array[FIRST + symdyn_k % (NQ - FIRST)] += 1e-9; } while (0)
+#define TIME(label, call)                                                   \
+    SYMDYN_BEST_NS(ns, iterations, 1, NUDGE(q), (call, out[0]));            \
+    printf("%s %.2f\n", label, ns);
+#define TIME_BLOCKED(label, call)                                           \
+    SYMDYN_BEST_NS(ns, blocked_iterations, BATCH, NUDGE(Q), (call, OUT[0])); \
+    printf("%s %.2f\n", label, ns);
 #include TIMED_CALLS
     free(Q); free(V); free(A); free(TAU); free(OUT);
     return 0;

@@ -1,0 +1,85 @@
+"""Building the C timers of generated code with the flags the runtime compiles it with.
+
+One flag set decides the machine code on both sides of a benchmark:
+:func:`symdyn.runtime.flags.code_flags` (``-O3``, the value-preserving vectorisation flags,
+``-march=native`` where the compiler takes it).  The generated module is compiled unit by
+unit as :func:`symdyn.runtime.load` compiles it (each unit of the manifest's ``units`` with
+:func:`~symdyn.runtime.flags.unit_flags` of those flags: the straight-line single-state
+units at ``-O2``, the vectorised blocked kernels at ``-O3``), the timer's own file with the
+flags themselves, and Pinocchio's C++ timer (:mod:`.pinocchio_timer`) with the same flags.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+from ..errors import SymdynError
+from ..runtime.flags import code_flags, unit_flags
+from ..runtime.manifest import read_manifest
+
+TIMERS = Path(__file__).resolve().parent / "timers"
+
+
+def c_compiler() -> str:
+    """The C compiler of the timers: ``$CC``, else ``cc``."""
+    compiler = shutil.which(os.environ.get("CC", "cc"))
+    if compiler is None:
+        raise SymdynError("no C compiler (set CC)")
+    return compiler
+
+
+def timer_flags() -> tuple:
+    """The flags both timers are compiled with (:func:`~symdyn.runtime.flags.code_flags`
+    of the C compiler)."""
+    return code_flags(c_compiler())
+
+
+def _units(folder: Path, manifest: dict) -> list:
+    """``(source, vectorised)`` of each translation unit of the generated C module (one
+    unit, the whole file, for a manifest without ``units``)."""
+    listed = (manifest.get("units") or {}).get("c")
+    if not listed:
+        return [(folder / f"{manifest['robot']}_dynamics.c", True)]
+    return [(folder / unit["file"], bool(unit["vectorised"])) for unit in listed]
+
+
+def build_c_timer(timer: str, folder: Path, defines, work: Path) -> Path:
+    """Compile ``timers/<timer>`` with the generated module of ``folder`` into ``work``:
+    each unit into an object of its own (in parallel, flags as the runtime's), then the
+    timer with :func:`timer_flags`, linked.  Returns the executable."""
+    folder, work = Path(folder), Path(work)
+    manifest = read_manifest(folder)
+    compiler = c_compiler()
+    flags = timer_flags()
+    include = ["-I", str(folder), "-I", str(TIMERS)]
+    jobs = []
+    for index, (source, vectorised) in enumerate(_units(folder, manifest)):
+        target = work / f"unit{index}.o"
+        command = [compiler, *unit_flags(flags, vectorised, True), "-std=c99", *include,
+                   "-c", str(source), "-o", str(target)]
+        jobs.append((target, command))
+    program = work / Path(timer).stem
+    main = work / "timer.o"
+    jobs.append((main, [compiler, *flags, "-std=c99", *defines, *include, "-c",
+                        str(TIMERS / timer), "-o", str(main)]))
+    running = [(command, subprocess.Popen(command, stdout=subprocess.PIPE,
+                                          stderr=subprocess.PIPE, text=True))
+               for _, command in jobs]
+    failures = []
+    for command, process in running:
+        _, error = process.communicate(timeout=1800)
+        if process.returncode != 0:
+            failures.append(f"{' '.join(command[:8])} ...:\n{error[-2000:]}")
+    if failures:
+        raise SymdynError("compiling the C timer failed:\n" + "\n".join(failures))
+    result = subprocess.run([compiler, *flags, *(str(target) for target, _ in jobs), "-lm",
+                             "-o", str(program)], capture_output=True, text=True,
+                            timeout=600)
+    if result.returncode != 0:
+        raise SymdynError("linking the C timer failed:\n" + result.stderr[-2000:])
+    return program
+
+
+__all__ = ["build_c_timer", "c_compiler", "timer_flags"]
