@@ -1,13 +1,17 @@
 """A tree's generated functions against Pinocchio, side by side in one run, both from
 compiled code: the generated C called from C (``timers/tree_c_timer.c``, single states and
 blocked batches per state) and Pinocchio's C++ algorithms built against the ``pin`` wheel
-(``timers/pinocchio_tree_timer.cpp``) on the model Pinocchio's own URDF parser builds, at
-the same state (q = integrate(neutral, step), one pattern on both sides).
+(``timers/pinocchio_tree_timer.cpp``) on the model Pinocchio's own URDF parser builds
+(handed over as a text file of its joints and frames, checked by rnea at the timed state),
+at the same state (q = integrate(neutral, step), one pattern on both sides).  Both timers
+are compiled with the same flags, the runtime's (:mod:`.timer_build`), and time with the
+same loop (``timers/timing.h``).
 
-Each generated function is set beside the Pinocchio call that computes the same thing
-(:data:`PAIRS`); a ratio above 1 means the generated code is faster.  Times are the best
-of three runs of each timer in separate processes, the two timers run in turns (the
-machine may be shared); no test asserts them.
+Each generated function the module has is set beside the Pinocchio call that computes the
+same thing (:data:`COUNTERPARTS`: contact sets, the centroidal map and the derivatives
+included where a module has them); a ratio above 1 means the generated code is faster.
+Times are the best of three runs of each timer in separate processes, the two timers run in
+turns (the machine may be shared); no test asserts them.
 """
 from __future__ import annotations
 
@@ -122,18 +126,74 @@ def _contact_set_text(manifest: dict, name: str):
     return None
 
 
+#: The frame types of the C++ timer's model file, by their number there.
+FRAME_TYPES = ("OP_FRAME", "JOINT", "FIXED_JOINT", "BODY", "SENSOR")
+
+
+def tree_model_text(model) -> str:
+    """The C++ timer's model file of a ``pinocchio.Model`` (its format in the header of
+    ``timers/pinocchio_tree_timer.cpp``): each joint's type, parent, placement and
+    inertia, each frame, gravity."""
+    def numbers(values):
+        return " ".join(repr(float(x)) for x in values)
+
+    def placement(se3):
+        return numbers([*se3.rotation.ravel(), *se3.translation])
+
+    lines = [str(model.njoints - 1)]
+    for joint in range(1, model.njoints):
+        kind = model.joints[joint].shortname()
+        inertia = model.inertias[joint]
+        line = (f"{kind} {model.parents[joint]} {placement(model.jointPlacements[joint])} "
+                f"{numbers([inertia.mass, *inertia.lever, *inertia.inertia.ravel()])}")
+        if "Unaligned" in kind:
+            line += " " + numbers(model.joints[joint].extract().axis)
+        lines.append(line)
+    frames = list(model.frames)[1:]                       # the universe is the timer's own
+    lines.append(str(len(frames)))
+    for frame in frames:
+        if not frame.name or any(c.isspace() for c in frame.name):
+            raise SymdynError(f"Pinocchio's frame {frame.name!r} has no name the timer reads")
+        lines.append(f"{frame.name} {FRAME_TYPES.index(str(frame.type))} "
+                     f"{frame.parentJoint} {frame.parentFrame} {placement(frame.placement)}")
+    lines.append(numbers(model.gravity.linear))
+    return "\n".join(lines) + "\n"
+
+
+def rnea_check(model) -> float:
+    """Pinocchio's ``rnea`` at the timed state, summed: what the C++ timer prints as
+    ``check`` on the model it read."""
+    import pinocchio
+    q, v, a, _ = state_pattern(model)
+    return float(np.sum(pinocchio.rnea(model, model.createData(), q, v, a)))
+
+
 def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Path,
                            options=()) -> list:
-    """The C++ timer's command line on ``model`` (written into ``work`` as Pinocchio's
-    text archive) with the named ``frames`` and the timer's ``options`` (``--time KEY``,
-    ``--contact NAME SET``, ``--impulse NAME SET``); the timer is built once and cached."""
+    """The C++ timer's command line on ``model`` (written into ``work``,
+    :func:`tree_model_text`) with the named ``frames`` and the timer's ``options``
+    (``--time KEY``, ``--contact NAME SET``, ``--impulse NAME SET``); the timer is built
+    once and cached."""
     executable = build_timer(TREE_TIMER, TREE_TIMER_LIBRARIES)
     missing = [frame for frame in frames if not model.existFrame(frame)]
     if missing:
         raise SymdynError(f"Pinocchio's model has no frame {', '.join(missing)}")
     path = Path(work) / "model.txt"
-    model.saveToText(str(path))
+    path.write_text(tree_model_text(model))
     return [str(executable), str(path), str(iterations), str(first), *options, *frames]
+
+
+def _checked(report: dict, model) -> None:
+    """Raise if the C++ timer's ``check`` (rnea on the model it read) is not Pinocchio's
+    own from Python to 1e-12 relative: the model crossed over whole."""
+    theirs = report.pop("check", None)
+    if theirs is None:
+        return
+    theirs *= 1e9                          # _best_of_runs reads every value as ns
+    ours = rnea_check(model)
+    if abs(theirs - ours) > 1e-12 * max(1.0, abs(ours)):
+        raise SymdynError(f"the C++ timer's model differs from Pinocchio's: rnea sums "
+                          f"{theirs!r} and {ours!r}")
 
 
 def time_pinocchio_tree(model, frames, iterations: int, first: int, options=()) -> dict:
@@ -142,7 +202,9 @@ def time_pinocchio_tree(model, frames, iterations: int, first: int, options=()) 
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
         command = pinocchio_tree_command(model, frames, iterations, first, Path(work),
                                          options)
-        return _best_of_runs({"pinocchio": command})["pinocchio"]
+        timings = _best_of_runs({"pinocchio": command})["pinocchio"]
+    _checked(timings, model)
+    return timings
 
 
 def _best_of_runs(commands: dict, runs: int = 3) -> dict:
@@ -272,8 +334,7 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
     options = [word for row in rows for word in row[3]]
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
-        commands = {"pinocchio_cpp": pinocchio_tree_command(model, frames, iterations, first,
-                                                            Path(work), options)}
+        commands = {}
         if manifest is not None:
             report["robot"] = manifest["robot"]
             functions = tuple(dict.fromkeys(row[0] for row in rows))
@@ -282,7 +343,10 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
             commands["symdyn_c"] = generated_tree_command(
                 Path(folder), state_pattern(model), first, functions, iterations, batch,
                 Path(work))
+        commands["pinocchio_cpp"] = pinocchio_tree_command(model, frames, iterations, first,
+                                                           Path(work), options)
         report.update(_best_of_runs(commands))
+    _checked(report["pinocchio_cpp"], model)
     report["timing_seconds"] = time.perf_counter() - start
     report["rows"] = _rows(report, rows)
     return report
@@ -363,6 +427,7 @@ def tree_report_json(report: dict) -> str:
 
 
 __all__ = ["COUNTERPARTS", "PAIRS", "format_tree_report", "generated_tree_command",
+           "tree_model_text",
            "module_rows", "pinocchio_tree_command", "pinocchio_tree_model",
            "run_tree_benchmark", "state_pattern", "timable", "timed_calls",
            "time_generated_tree", "time_pinocchio_tree", "tree_report_json"]

@@ -4,10 +4,21 @@
 // `cmeel-eigen` for Eigen's headers), with the same code flags as the C timer of the
 // generated code (symdyn/bench/timer_build.py).  The model is the one Pinocchio's own URDF
 // parser builds (`pinocchio.buildModelFromUrdf(path, JointModelFreeFlyer())` in Python),
-// handed over as Pinocchio's text archive (`model.saveToText`), so that the joint types and
-// frames are Pinocchio's own (symdyn/bench/pinocchio_timer.py).
+// handed over as a text file of its joints (Pinocchio's joint type, parent, placement,
+// inertia) and frames (symdyn/bench/tree.py, `tree_model_text`), so that the joint types and
+// frames are Pinocchio's own; the timer prints rnea's sum at the timed state ("check"),
+// which symdyn bench compares with Pinocchio's from Python.  (Not Pinocchio's own text
+// archive: Boost.Serialization of a Model takes longer to compile than everything else.)
 //
-// Usage: ./pinocchio_tree_timer MODEL_ARCHIVE ITERATIONS FIRST_JOINT_INDEX [OPTION...] FRAME...
+//   joints                                  (the universe excluded)
+//   per joint: type parent R00 ... R22 p0 p1 p2 mass c0 c1 c2 I00 ... I22 [axis0 axis1 axis2]
+//   frames                                  (the universe excluded)
+//   per frame: name type parent_joint parent_frame R00 ... R22 p0 p1 p2
+//   g0 g1 g2
+// type: Pinocchio's short name (JointModelFreeFlyer, JointModelRX, ..., the unaligned ones
+// with their axis); frame type: 0 OP_FRAME, 1 JOINT, 2 FIXED_JOINT, 3 BODY, 4 SENSOR.
+//
+// Usage: ./pinocchio_tree_timer MODEL_FILE ITERATIONS FIRST_JOINT_INDEX [OPTION...] FRAME...
 // FIRST_JOINT_INDEX is the first q entry that is a joint position (7 on a free flyer):
 // the loop nudges those entries only, so the quaternion stays a unit one.  Options:
 //   --time KEY            also time KEY: centroidal_map (computeCentroidalMap), dtau
@@ -40,10 +51,10 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
-#include <pinocchio/serialization.hpp>
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -64,6 +75,89 @@ static double best_ns(long iterations, Eigen::VectorXd &q, int first, Call call)
     SYMDYN_BEST_NS(best, iterations, 1, if (joints > 0) q[first + symdyn_k % joints] += 1e-9,
                    call());
     return best;
+}
+
+static pinocchio::SE3 read_placement(std::istream &file)
+{
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d offset;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) file >> rotation(r, c);
+    for (int r = 0; r < 3; ++r) file >> offset(r);
+    return pinocchio::SE3(rotation, offset);
+}
+
+static bool add_joint(pinocchio::Model &model, const std::string &type, int parent,
+                      const pinocchio::SE3 &placement, const Eigen::Vector3d &axis,
+                      const std::string &name)
+{
+    using namespace pinocchio;
+    if (type == "JointModelFreeFlyer") model.addJoint(parent, JointModelFreeFlyer(), placement, name);
+    else if (type == "JointModelPlanar") model.addJoint(parent, JointModelPlanar(), placement, name);
+    else if (type == "JointModelRX") model.addJoint(parent, JointModelRX(), placement, name);
+    else if (type == "JointModelRY") model.addJoint(parent, JointModelRY(), placement, name);
+    else if (type == "JointModelRZ") model.addJoint(parent, JointModelRZ(), placement, name);
+    else if (type == "JointModelRevoluteUnaligned")
+        model.addJoint(parent, JointModelRevoluteUnaligned(axis), placement, name);
+    else if (type == "JointModelRUBX") model.addJoint(parent, JointModelRUBX(), placement, name);
+    else if (type == "JointModelRUBY") model.addJoint(parent, JointModelRUBY(), placement, name);
+    else if (type == "JointModelRUBZ") model.addJoint(parent, JointModelRUBZ(), placement, name);
+    else if (type == "JointModelRevoluteUnboundedUnaligned")
+        model.addJoint(parent, JointModelRevoluteUnboundedUnaligned(axis), placement, name);
+    else if (type == "JointModelPX") model.addJoint(parent, JointModelPX(), placement, name);
+    else if (type == "JointModelPY") model.addJoint(parent, JointModelPY(), placement, name);
+    else if (type == "JointModelPZ") model.addJoint(parent, JointModelPZ(), placement, name);
+    else if (type == "JointModelPrismaticUnaligned")
+        model.addJoint(parent, JointModelPrismaticUnaligned(axis), placement, name);
+    else {
+        std::cerr << "joint type " << type << " is not supported by the timer\n";
+        return false;
+    }
+    return true;
+}
+
+// The model file of symdyn/bench/tree.py (the header above); false if malformed.
+static bool read_model(const char *path, pinocchio::Model &model)
+{
+    std::ifstream file(path);
+    int joints = 0, frames = 0;
+    file >> joints;
+    for (int j = 1; j <= joints && file; ++j) {
+        std::string type;
+        int parent = 0;
+        file >> type >> parent;
+        const pinocchio::SE3 placement = read_placement(file);
+        double mass;
+        Eigen::Vector3d com, axis = Eigen::Vector3d::UnitZ();
+        Eigen::Matrix3d inertia;
+        file >> mass;
+        for (int r = 0; r < 3; ++r) file >> com(r);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) file >> inertia(r, c);
+        if (type.find("Unaligned") != std::string::npos)
+            for (int r = 0; r < 3; ++r) file >> axis(r);
+        if (!add_joint(model, type, parent, placement, axis, "joint" + std::to_string(j)))
+            return false;
+        model.inertias[j] = pinocchio::Inertia(mass, com, inertia);
+    }
+    file >> frames;
+    for (int f = 0; f < frames && file; ++f) {
+        std::string name;
+        int type = 0, joint = 0, parent = 0;
+        file >> name >> type >> joint >> parent;
+        const pinocchio::SE3 placement = read_placement(file);
+        const pinocchio::FrameType types[] = {pinocchio::OP_FRAME, pinocchio::JOINT,
+                                              pinocchio::FIXED_JOINT, pinocchio::BODY,
+                                              pinocchio::SENSOR};
+        if (type < 0 || type > 4) return false;
+        model.addFrame(pinocchio::Frame(name, (pinocchio::JointIndex)joint,
+                                        (pinocchio::FrameIndex)parent, placement, types[type]),
+                       false);
+    }
+    Eigen::Vector3d gravity;
+    for (int r = 0; r < 3; ++r) file >> gravity(r);
+    model.gravity.linear(gravity);
+    return (bool)file;
 }
 
 static bool frame_of(const pinocchio::Model &model, const std::string &name,
@@ -107,15 +201,13 @@ static bool contacts_of(const pinocchio::Model &model, const std::string &text,
 int main(int argc, char **argv)
 {
     if (argc < 4) {
-        std::cerr << "usage: pinocchio_tree_timer MODEL_ARCHIVE ITERATIONS FIRST [OPTION...] "
+        std::cerr << "usage: pinocchio_tree_timer MODEL_FILE ITERATIONS FIRST [OPTION...] "
                      "FRAME...\n";
         return 2;
     }
     pinocchio::Model model;
-    try {
-        model.loadFromText(argv[1]);
-    } catch (const std::exception &error) {
-        std::cerr << "cannot read the model archive " << argv[1] << ": " << error.what() << "\n";
+    if (!read_model(argv[1], model)) {
+        std::cerr << "cannot read the model file " << argv[1] << "\n";
         return 2;
     }
     const long iterations = std::atol(argv[2]);
@@ -168,6 +260,7 @@ int main(int argc, char **argv)
                                                               reference).linear()[0];
         return total;
     };
+    std::printf("check %.17g\n", pinocchio::rnea(model, data, q, v, a).sum());
     std::printf("tau %.2f\n", best_ns(iterations, q, first, [&] {
         return pinocchio::rnea(model, data, q, v, a)[0]; }));
     std::printf("M %.2f\n", best_ns(iterations, q, first, [&] {
@@ -212,25 +305,25 @@ int main(int argc, char **argv)
         std::printf("dfd %.2f\n", best_ns(iterations, q, first, [&] {
             pinocchio::computeABADerivatives(model, data, q, v, tau);
             return data.ddq_dq(0, 0) + data.ddq_dv(0, 0) + data.Minv(0, 0); }));
-    const pinocchio::ProximalSettings exact(1e-12, 1e-12, 0.0, 1);   // mu = 0: one solve
-    for (auto &named : contact_sets) {
-        ConstraintDatas datas;
-        for (const auto &contact : named.second) datas.push_back(contact.createData());
-        pinocchio::initConstraintDynamics(model, data, named.second, datas);
-        pinocchio::ProximalSettings settings = exact;
-        std::printf("%s %.2f\n", named.first.c_str(), best_ns(iterations, q, first, [&] {
-            pinocchio::constraintDynamics(model, data, q, v, tau, named.second, datas,
-                                          settings);
-            return data.ddq[0] + data.lambda_c[0]; }));
-    }
-    for (auto &named : impulse_sets) {
-        ConstraintDatas datas;
-        for (const auto &contact : named.second) datas.push_back(contact.createData());
-        pinocchio::initConstraintDynamics(model, data, named.second, datas);
-        pinocchio::ProximalSettings settings = exact;
-        std::printf("%s %.2f\n", named.first.c_str(), best_ns(iterations, q, first, [&] {
-            pinocchio::impulseDynamics(model, data, q, v, named.second, datas, 0.0, settings);
-            return data.dq_after[0] + data.impulse_c[0]; }));
-    }
+    // each contact set: initConstraintDynamics once, then the timed call per state
+    pinocchio::ProximalSettings settings(1e-12, 1e-12, 0.0, 1);   // mu = 0: one solve
+    auto time_sets = [&](std::vector<std::pair<std::string, Constraints>> &sets, bool impulse) {
+        for (auto &named : sets) {
+            ConstraintDatas datas;
+            for (const auto &contact : named.second) datas.push_back(contact.createData());
+            pinocchio::initConstraintDynamics(model, data, named.second, datas);
+            std::printf("%s %.2f\n", named.first.c_str(), best_ns(iterations, q, first, [&] {
+                if (impulse) {
+                    pinocchio::impulseDynamics(model, data, q, v, named.second, datas, 0.0,
+                                               settings);
+                    return data.dq_after[0] + data.impulse_c[0];
+                }
+                pinocchio::constraintDynamics(model, data, q, v, tau, named.second, datas,
+                                              settings);
+                return data.ddq[0] + data.lambda_c[0]; }));
+        }
+    };
+    time_sets(contact_sets, false);
+    time_sets(impulse_sets, true);
     return 0;
 }
