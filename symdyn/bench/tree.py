@@ -61,6 +61,11 @@ COUNTERPARTS = (
 #: The rows of a module without contact sets or derivatives: the first pairs of
 #: :data:`COUNTERPARTS` as (generated function, key, Pinocchio's call).
 PAIRS = tuple(row[:3] for row in COUNTERPARTS if not row[3])
+#: Processes of each timer, in turns (best of them all).  Each timed run of a process is
+#: short (about a millisecond): on a shared machine a run the scheduler interrupts counts
+#: the other processes' time too, and only the best of many short runs is free of that
+#: (measured under load 20 on 2 cores: runs of 100 000 calls read tau 5x slower).
+RUNS = 9
 #: The timer libraries of the wheel the tree timer links with.
 TREE_TIMER_LIBRARIES = ("pinocchio_default", "boost_serialization")
 
@@ -294,7 +299,7 @@ def time_generated_tree(folder: Path, state: tuple, first: int, functions, itera
 
 
 def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bool = False,
-                       batch: int = 256) -> dict:
+                       batch: int = 256, iterations: int | None = None) -> dict:
     """Pinocchio's C++ algorithms on the URDF's model and, given ``folder`` (a tree's
     generated module), its functions called from C, side by side, both compiled with the
     same flags (:func:`.timer_build.timer_flags`, the runtime's).
@@ -312,6 +317,8 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
         Few iterations (a smoke run).
     batch : int
         States per blocked call.
+    iterations : int, optional
+        Calls per timed run (default 2000 when ``quick``, else 2e6 / nv).
     """
     reason = unavailable_reason()
     if reason is not None:
@@ -320,13 +327,14 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
     manifest = read_manifest(Path(folder)) if folder is not None else None
     if frames is None:
         frames = tuple(manifest.get("jacobian_frames", ())) if manifest else ()
-    iterations = 2000 if quick else max(2000, 2_000_000 // model.nv)
+    if iterations is None:        # short runs, many processes: see :data:`RUNS`
+        iterations = 2000 if quick else max(512, 20_000 // model.nv)
     first = 7 if floating else 0
     rows, skipped = module_rows(manifest)
     report = {"urdf": str(urdf), "floating": floating, "nq": model.nq, "nv": model.nv,
               "bodies": model.nbodies - 1, "frames": list(frames), "batch": batch,
               "quick": quick, "machine": machine_description(), "flags": list(timer_flags()),
-              "cpp_flags": list(cpp_flags()), "skipped": skipped}
+              "cpp_flags": list(cpp_flags()), "skipped": skipped, "iterations": iterations}
     if manifest is not None and (manifest.get("nq"), manifest.get("nv")) != (model.nq,
                                                                              model.nv):
         raise SymdynError(f"the module's nq, nv = {manifest.get('nq')}, {manifest.get('nv')}"
@@ -345,7 +353,7 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
                 Path(work))
         commands["pinocchio_cpp"] = pinocchio_tree_command(model, frames, iterations, first,
                                                            Path(work), options)
-        report.update(_best_of_runs(commands))
+        report.update(_best_of_runs(commands, 3 if quick else RUNS))
     _checked(report["pinocchio_cpp"], model)
     report["timing_seconds"] = time.perf_counter() - start
     report["rows"] = _rows(report, rows)
