@@ -524,8 +524,10 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder)
     flags = timer_flags()          # one flag set: the runtime's, on both sides, printed
     assert report["flags"] == list(flags) == list(code_flags())
     assert set(flags) <= set(runtime_flags()) and "-O3" in flags
-    assert report["cpp_flags"] == list(cpp_flags()) and cpp_flags()[:len(flags)] == flags
-    assert f"flags (both sides): {' '.join(flags)}" in text
+    native = {flag for flag in flags if flag.startswith(("-march=", "-DSYMDYN_CPU="))}
+    assert report["cpp_flags"] == list(cpp_flags())
+    assert [f for f in flags if f not in native] == list(cpp_flags())[:len(flags) - len(native)]
+    assert f"flags: symdyn C {' '.join(flags)}; Pinocchio's C++ timer " in text
     assert "not timed (not in the module): dtau, dfd, contact_dynamics_*" in text.replace(
         "centroidal_map, ", "")
     with pytest.raises(SymdynError, match="compares with Pinocchio's model of its URDF"):

@@ -31,20 +31,22 @@ TIMER = TIMERS / "pinocchio_timer.cpp"
 TREE_TIMER = TIMER.with_name("pinocchio_tree_timer.cpp")
 DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
            "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
-           "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION",
-           # the wheel's library is built for the generic CPU (16-byte Eigen alignment):
-           # -march=native must not change the layout of what the timer hands it
-           "-DEIGEN_MAX_ALIGN_BYTES=16", "-DEIGEN_MAX_STATIC_ALIGN_BYTES=16")
+           "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
 #: The C++ timer's own flags; the flags that decide the machine code are added to them:
 #: :func:`symdyn.bench.timer_build.timer_flags`, the same as the generated code's C timer.
 FLAGS = ("-DNDEBUG", "-std=c++17")
 
 
 def cpp_flags() -> tuple:
-    """Every flag the C++ timers are compiled with: :data:`FLAGS` and the shared
-    :func:`~symdyn.bench.timer_build.timer_flags` (the algorithms themselves are the
-    wheel's prebuilt ``libpinocchio_default``, whatever flags it was built with)."""
-    return timer_flags() + FLAGS
+    """Every flag the C++ timers are compiled with: the shared
+    :func:`~symdyn.bench.timer_build.timer_flags` without those that target this CPU
+    (``-march=native`` and its CPU key), then :data:`FLAGS`.  The algorithms themselves are
+    the wheel's prebuilt ``libpinocchio_default``, built for the generic CPU, and Eigen's
+    ABI (its alignment and aligned allocator) follows the vector instructions: a timer built
+    with ``-march=native`` crashed freeing a vector the library had allocated
+    (``pinocchio::neutral``), so the timer is built for the CPU the library is built for."""
+    return tuple(flag for flag in timer_flags()
+                 if not flag.startswith(("-march=", "-DSYMDYN_CPU="))) + FLAGS
 
 
 def wheel_prefix() -> Path | None:

@@ -395,7 +395,8 @@ def format_tree_report(report: dict) -> str:
              f"base{' (quick)' if report['quick'] else ''}",
              f"machine: {machine['cpu']}, {machine['cores']} cores; "
              + ", ".join(f"{k} {v}" for k, v in machine["versions"].items()),
-             f"flags (both sides): {' '.join(report['flags'])}",
+             f"flags: symdyn C {' '.join(report['flags'])}; Pinocchio's C++ timer "
+             f"{' '.join(report['cpp_flags'])}",
              f"frames (Jacobians, drifts): {', '.join(report['frames']) or 'none'}", "",
              f"{'us/call':<16s}{'symdyn C':>10s}{'blocked':>10s}{'Pinocchio':>11s}"
              f"{'ratio':>8s}{'blocked':>9s}  Pinocchio's call"]
@@ -413,11 +414,11 @@ def format_tree_report(report: dict) -> str:
     lines.append("symdyn C: one state, the generated C called from C; blocked: per state of "
                  f"a blocked call of {report['batch']} states; ratio = Pinocchio / symdyn "
                  "(above 1: symdyn faster).")
-    lines.append("Both timers compiled with the flags above (the runtime's, "
-                 "symdyn.runtime.flags.code_flags; the generated straight-line units at "
-                 f"{STRAIGHT_LINE_LEVEL} as symdyn.runtime.load compiles them); Pinocchio's "
-                 "algorithms are the pin wheel's prebuilt library, whatever it was built "
-                 "with.")
+    lines.append("Both timers compiled with the runtime's flags "
+                 "(symdyn.runtime.flags.code_flags; the generated straight-line units at "
+                 f"{STRAIGHT_LINE_LEVEL} as symdyn.runtime.load compiles them); the C++ "
+                 "timer without -march=native: Pinocchio's algorithms are the pin wheel's "
+                 "prebuilt library for the generic CPU, whose Eigen ABI it must share.")
     contact_rows = [row["function"] for row in report["rows"]
                     if "_dynamics_" in row["function"] and len(row["function"]) > 15]
     if contact_rows:
