@@ -275,9 +275,9 @@ def load_model(name):
 def emit_and_load(model, folder, backend: str = "c", contacts=()) -> tuple:
     """Derive and emit ``model`` (as the command read it, options included) into
     ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
-    compile-and-load timed; ``contacts``: a tree's contact sets to emit the dynamics of."""
+    compile-and-load timed; ``contacts``: a tree's contact sets (``--contacts``), each
+    emitted as its ``contact_dynamics`` function."""
     from dataclasses import replace
-
     from ..codegen.emission import emit
     from ..runtime import load
     from ..symbolic.derivation import derive
