@@ -161,10 +161,11 @@ def test_contact_sets_are_named_and_checked(solo12):
         _contact_functions(derive_tree(robot, contacts="FL_FOOT,NOSE"), ())
 
 
-def test_emit_refuses_contacts_for_a_manipulator(tmp_path):
+@pytest.mark.parametrize("option", ["--contacts", "--task-frames"])
+def test_emit_refuses_tree_options_for_a_manipulator(tmp_path, option):
     from click.testing import CliRunner
     from symdyn.cli import main
-    result = CliRunner().invoke(main, ["emit", "planar2r", "--contacts", "tool",
+    result = CliRunner().invoke(main, ["emit", "planar2r", option, "tool",
                                        "-o", str(tmp_path)])
-    assert result.exit_code != 0 and "--contacts is for kinematic trees" in result.output
+    assert result.exit_code != 0 and f"{option} is for kinematic trees" in result.output
     assert not (tmp_path / "planar2r").exists()

@@ -187,15 +187,6 @@ def test_manifest_names_and_errors(solo12):
         _task_space_functions(derive_tree(robot, task_frames="NOSE:3d"), ())
 
 
-def test_emit_refuses_task_frames_for_a_manipulator(tmp_path):
-    from click.testing import CliRunner
-    from symdyn.cli import main
-    result = CliRunner().invoke(main, ["emit", "planar2r", "--task-frames", "tool",
-                                       "-o", str(tmp_path)])
-    assert result.exit_code != 0 and "--task-frames is for kinematic trees" in result.output
-    assert not (tmp_path / "planar2r").exists()
-
-
 def test_emit_hands_the_task_frames_to_the_emission(tmp_path, monkeypatch):
     """``symdyn emit --contacts ... --task-frames A,B:3d``: the equations emitted carry the
     sets and the frames, split at the commas (the emission itself is the fixture's)."""
