@@ -91,10 +91,10 @@ def check_against_pinocchio(dynamics, name, count, label):
         assert_close(parts["ddq"], dynamics.fd(q, v, tau), f"{label} dfd's ddq", DFD_TOLERANCE)
 
 
-# numba on the floating tree (the fixed one's numba is the same printer; its first calls
-# compile for a minute each)
+# numba on the smaller tree (the floating one's numba is the same printer of the same
+# programs; its first calls compile for a minute)
 @pytest.mark.parametrize("name, backend", [("branching", "c"), ("two_legs", "c"),
-                                           ("two_legs", "numba")])
+                                           ("branching", "numba")])
 def test_emitted_derivatives_against_pinocchio(modules, name, backend):
     check_against_pinocchio(loaded(modules(name), backend), name, STATES[name],
                             f"{name} {backend}")
