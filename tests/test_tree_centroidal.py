@@ -18,7 +18,7 @@ from symdyn.numeric import centroidal, contacts
 from symdyn.numeric.tree import tree_model_of
 from symdyn.programs.program import Program
 from symdyn.programs.tree_centroidal import centroidal_map_program
-from tree_helpers import FEET, MIXED, assert_close, random_quaternion, solo12_contact_module
+from tree_helpers import FEET, MIXED, assert_close, floating_states, solo12_contact_module
 
 pin = pytest.importorskip("pinocchio")
 
@@ -36,12 +36,7 @@ def solo12(tmp_path_factory):
 
 
 def states(robot, count=STATES, seed=23):
-    rng = np.random.default_rng(seed)
-    for _ in range(count):
-        q = rng.uniform(-np.pi, np.pi, robot.nq)
-        q[:3] = rng.normal(size=3)
-        q[3:7] = random_quaternion(rng)
-        yield q, rng.normal(size=robot.nv)
+    return floating_states(robot, count, seed)
 
 
 def pinocchio_values(model, q, v):

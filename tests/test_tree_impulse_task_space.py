@@ -20,8 +20,8 @@ from symdyn.errors import SymdynError
 from symdyn.numeric import centroidal, contacts
 from symdyn.numeric.tree import LOCAL, tree_model_of
 from symdyn.runtime.tree_dynamics import task_frame
-from tree_helpers import (FEET, MIXED, TASK_FRAMES, WORST, assert_close,
-                          solo12_contact_module, random_quaternion)
+from tree_helpers import (FEET, MIXED, TASK_FRAMES, WORST, assert_close, floating_states,
+                          solo12_contact_module)
 
 pin = pytest.importorskip("pinocchio")
 
@@ -35,12 +35,7 @@ def solo12(tmp_path_factory):
 
 
 def states(robot, count=STATES, seed=41):
-    rng = np.random.default_rng(seed)
-    for _ in range(count):
-        q = rng.uniform(-np.pi, np.pi, robot.nq)
-        q[:3] = rng.normal(size=3)
-        q[3:7] = random_quaternion(rng)
-        yield q, rng.normal(size=robot.nv)
+    return floating_states(robot, count, seed)
 
 
 def pinocchio_constraints(model, items):

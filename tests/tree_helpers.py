@@ -78,6 +78,17 @@ def random_state(rng, model):
     return q, rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=model.nv)
 
 
+def floating_states(robot, count: int, seed: int):
+    """``count`` random (q, v) of a floating tree: q's joints uniform in [-pi, pi], the base
+    position normal, its quaternion uniform on the sphere; v normal."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = rng.uniform(-np.pi, np.pi, robot.nq)
+        q[:3] = rng.normal(size=3)
+        q[3:7] = random_quaternion(rng)
+        yield q, rng.normal(size=robot.nv)
+
+
 def robot_urdf(relative: str) -> Path:
     """An example-robot-data URDF by its path under ``robots/`` (skips without it)."""
     from pinocchio_trees import example_robot
