@@ -67,9 +67,19 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
             coupled.full, coupled.positions(q), coupled.rates(dq), coupled.rates(ddq),
             with_gravity, with_friction, program, group)
         return program, list(coupled.reduce_vector(torques))
-    n = robot.dof
     vectors = NamedVectors(program)
     frames = body_frames(robot, q, group)
+    forces, moments = _forward_pass(robot, vectors, frames, dq, ddq, with_gravity)
+    torques = _backward_pass(robot, vectors, frames, forces, moments, dq, ddq,
+                             with_friction)
+    return program, torques
+
+
+def _forward_pass(robot, vectors: NamedVectors, frames, dq, ddq, with_gravity: bool) -> tuple:
+    """The forward recursion (base to tip): each body's velocity, acceleration and the
+    resultant force F_k and moment N_k about its frame's origin (the equations of the
+    module's docstring), named in ``vectors``' program in that order; returns
+    ``(forces, moments)``, one 3-vector of each per link."""
     zero = [sympy.Integer(0)] * 3
     omega, domega = zero, zero
     acceleration = [-x for x in robot.gravity] if with_gravity else zero
@@ -101,6 +111,16 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
         moments.append(vectors.add(vectors.matrix_vector(inertia, domega),
                                    vectors.cross(omega, spin),
                                    vectors.cross(first_moment, acceleration)))
+    return forces, moments
+
+
+def _backward_pass(robot, vectors: NamedVectors, frames, forces, moments, dq, ddq,
+                   with_friction: bool) -> list:
+    """The backward recursion (tip to base): the force f_k and moment n_k each joint
+    transmits, and tau_k = n_k . z (revolute) or f_k . z (prismatic) plus the motor's
+    reflected inertia and the friction; returns the n torques."""
+    n = robot.dof
+    zero = [sympy.Integer(0)] * 3
     torques = [None] * n
     force, moment = zero, zero
     for k in reversed(range(n)):
@@ -118,4 +138,4 @@ def newton_euler_program(robot, q, dq, ddq, with_gravity=True, with_friction=Tru
         if with_friction:
             value = value + link.viscous * dq[k] + link.coulomb * sympy.sign(dq[k])
         torques[k] = value
-    return program, torques
+    return torques
