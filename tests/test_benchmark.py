@@ -74,21 +74,33 @@ def test_bench_quick_table(quick_scara, monkeypatch):
 
 
 def test_pinocchio_model_file_round_trip():
-    """The model file the C++ timer reads holds the same joints, inertias and armature."""
+    """The model file the C++ timer reads (one format for chains and trees) holds the same
+    joints, placements, inertias, frames and armature."""
     import numpy as np
     pinocchio = pytest.importorskip("pinocchio")
     import symdyn
     from symdyn.numeric.pinocchio_model import pinocchio_model
     from symdyn.bench.pinocchio_timer import model_text
     model = pinocchio_model(symdyn.load_robot("puma560"))
+    model.armature = np.linspace(0.1, 0.6, 6)
     lines = model_text(model).splitlines()
-    assert int(lines[0]) == 6 and len(lines) == 1 + 6 + 2
-    fields = lines[2].split()
-    assert fields[0] == "R" and int(fields[1]) == 1
-    numbers = np.array([float(v) for v in fields[2:]])
-    np.testing.assert_array_equal(numbers[:9], model.jointPlacements[2].rotation.ravel())
-    assert numbers[12] == model.inertias[2].mass
+    frames = len(model.frames) - 1
+    assert int(lines[0]) == 6 and int(lines[7]) == frames and len(lines) == 1 + 6 + 1 + frames + 2
+    for joint in range(1, 7):
+        fields = lines[joint].split()
+        assert fields[0] == model.joints[joint].shortname()
+        assert int(fields[1]) == model.parents[joint]
+        numbers = np.array([float(v) for v in fields[2:]])
+        placement, inertia = model.jointPlacements[joint], model.inertias[joint]
+        np.testing.assert_array_equal(numbers[:9], placement.rotation.ravel())
+        np.testing.assert_array_equal(numbers[9:12], placement.translation)
+        assert numbers[12] == inertia.mass
+        np.testing.assert_array_equal(numbers[13:16], inertia.lever)
+        np.testing.assert_array_equal(numbers[16:25], inertia.inertia.ravel())
+    tool = lines[8].split()
+    assert tool[0] == model.frames[1].name and int(tool[2]) == model.frames[1].parentJoint
     np.testing.assert_array_equal([float(v) for v in lines[-2].split()], model.armature)
+    np.testing.assert_array_equal([float(v) for v in lines[-1].split()], model.gravity.linear)
     assert isinstance(pinocchio.__version__, str)
 
 

@@ -142,8 +142,8 @@ def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
     for function, seconds in timings.items():
         results[function]["pinocchio_cpp"] = seconds
     return {"pinocchio_cpp": "C++ timer built against the wheel's headers "
-                             "(symdyn/bench/timers/pinocchio_timer.cpp; the algorithms are "
-                             "the wheel's prebuilt library), flags "
+                             "(symdyn/bench/timers/pinocchio_tree_timer.cpp; the "
+                             "algorithms are the wheel's prebuilt library), flags "
                              + " ".join(timer_flags()) + " as the C timer"}
 
 

@@ -2,12 +2,15 @@
 
 The ``pin`` wheel ships Pinocchio's and Boost's headers and ``libpinocchio_default`` under
 its ``cmeel.prefix``; Eigen's headers come from the ``cmeel-eigen`` wheel (both are in
-the ``symdyn[bench]`` extra).  ``symdyn/bench/timers/pinocchio_timer.cpp`` (package data)
-reads the model from a text file written here from the Pinocchio model that
+the ``symdyn[bench]`` extra).  One timer serves manipulators and trees (a chain is a tree):
+``symdyn/bench/timers/pinocchio_tree_timer.cpp`` (package data) reads the model from a text
+file written here (:func:`model_text`) from a Pinocchio model: the one
 :func:`symdyn.numeric.pinocchio_model.pinocchio_model` builds from the same joint frames as
-the generated code.  The executable is cached by a hash of its source, compiler and flags
-(about a minute to build on a 2-core machine, most of it the derivative algorithms'
-templates; the first ``symdyn bench`` pays it once).
+the generated code, or the one Pinocchio's URDF parser builds (:mod:`.tree`).  The
+executable is cached by a hash of its source, compiler and flags (one to two minutes of CPU
+to build, nearly all of it the compiler reading Pinocchio's, Boost's and Eigen's headers,
+whatever the optimisation level; the first ``symdyn bench`` pays it once, and one build
+serves both benches).
 """
 from __future__ import annotations
 
@@ -21,14 +24,24 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+import numpy as np
+
+from ..errors import SymdynError
 from ..runtime.compiler import cache_root, compiler_identity
 from .timer_build import TIMERS, timer_flags
 
 log = logging.getLogger(__name__)
 
-TIMER = TIMERS / "pinocchio_timer.cpp"
-#: The trees' timer: the model from Pinocchio's own URDF parser, as its text archive.
-TREE_TIMER = TIMER.with_name("pinocchio_tree_timer.cpp")
+#: The one C++ timer, of trees and manipulators.
+TIMER = TIMERS / "pinocchio_tree_timer.cpp"
+#: The wheel's libraries the timer links with.
+LIBRARIES = ("pinocchio_default", "boost_serialization")
+#: The frame types of the timer's model file, by their number there.
+FRAME_TYPES = ("OP_FRAME", "JOINT", "FIXED_JOINT", "BODY", "SENSOR")
+#: What a manipulator's bench times, keyed as the timer prints them: rnea, crba,
+#: computeCoriolisMatrix, computeGeneralizedGravity, aba, computeRNEADerivatives,
+#: computeABADerivatives.
+MANIPULATOR_KEYS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
            "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
            "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
@@ -79,28 +92,73 @@ def unavailable_reason() -> str | None:
 
 
 def model_text(model) -> str:
-    """The timer's model file for a ``pinocchio.Model`` of revolute/prismatic z joints."""
-    lines = [str(model.nv)]
+    """The timer's model file of a ``pinocchio.Model`` (its format in the header of
+    ``timers/pinocchio_tree_timer.cpp``): each joint's type, parent, placement and
+    inertia, each frame, the armature, gravity."""
+    def numbers(values):
+        return " ".join(repr(float(x)) for x in values)
+
+    def placement(se3):
+        return numbers([*se3.rotation.ravel(), *se3.translation])
+
+    lines = [str(model.njoints - 1)]
     for joint in range(1, model.njoints):
-        name = model.joints[joint].shortname()
-        kind = "P" if name.endswith("PZ") else "R"
-        if not name.endswith(("RZ", "PZ")):
-            raise ValueError(f"joint {joint}: {name} is not a z revolute/prismatic joint")
-        placement = model.jointPlacements[joint]
+        kind = model.joints[joint].shortname()
         inertia = model.inertias[joint]
-        numbers = [*placement.rotation.ravel(), *placement.translation, inertia.mass,
-                   *inertia.lever, *inertia.inertia.ravel()]
-        lines.append(f"{kind} {model.parents[joint]} "
-                     + " ".join(repr(float(x)) for x in numbers))
-    lines.append(" ".join(repr(float(x)) for x in model.armature))
-    lines.append(" ".join(repr(float(x)) for x in model.gravity.linear))
+        line = (f"{kind} {model.parents[joint]} {placement(model.jointPlacements[joint])} "
+                f"{numbers([inertia.mass, *inertia.lever, *inertia.inertia.ravel()])}")
+        if "Unaligned" in kind:
+            line += " " + numbers(model.joints[joint].extract().axis)
+        lines.append(line)
+    frames = list(model.frames)[1:]                       # the universe is the timer's own
+    lines.append(str(len(frames)))
+    for frame in frames:
+        if not frame.name or any(c.isspace() for c in frame.name):
+            raise SymdynError(f"Pinocchio's frame {frame.name!r} has no name the timer reads")
+        lines.append(f"{frame.name} {FRAME_TYPES.index(str(frame.type))} "
+                     f"{frame.parentJoint} {frame.parentFrame} {placement(frame.placement)}")
+    lines.append(numbers(model.armature))
+    lines.append(numbers(model.gravity.linear))
     return "\n".join(lines) + "\n"
 
 
-def build_timer(source: Path = TIMER, libraries=("pinocchio_default",)) -> Path:
-    """Compile (or find in the cache) a timer executable from ``source`` (default the
-    manipulator timer; :data:`TREE_TIMER` for trees), linked with ``libraries`` of the
-    wheel."""
+def state_pattern(model) -> tuple:
+    """The timed state (the C++ timer computes the same one): ``q = integrate(neutral,
+    0.1 (i mod 7 + 1))``, ``v_i = 0.2 - 0.05 (i mod 9)``, ``a_i = 0.3``, ``tau_i = 0.3``."""
+    import pinocchio
+    index = np.arange(model.nv)
+    step = 0.1 * (index % 7 + 1)
+    q = pinocchio.integrate(model, pinocchio.neutral(model), step)
+    v = 0.2 - 0.05 * (index % 9)
+    return np.asarray(q), v, np.full(model.nv, 0.3), np.full(model.nv, 0.3)
+
+
+def rnea_check(model) -> float:
+    """Pinocchio's ``rnea`` at the timed state, summed: what the C++ timer prints as
+    ``check`` on the model it read."""
+    import pinocchio
+    q, v, a, _ = state_pattern(model)
+    return float(np.sum(pinocchio.rnea(model, model.createData(), q, v, a)))
+
+
+def checked(timings: dict, model) -> None:
+    """Raise if the C++ timer's ``check`` (rnea on the model it read; popped from
+    ``timings``, where it was read as ns) is not Pinocchio's own from Python to 1e-12
+    relative: the model crossed over whole."""
+    theirs = timings.pop("check", None)
+    if theirs is None:
+        return
+    theirs *= 1e9                          # the timings are read as ns
+    ours = rnea_check(model)
+    if abs(theirs - ours) > 1e-12 * max(1.0, abs(ours)):
+        raise SymdynError(f"the C++ timer's model differs from Pinocchio's: rnea sums "
+                          f"{theirs!r} and {ours!r}")
+
+
+def build_timer() -> Path:
+    """Compile (or find in the cache) the timer executable of :data:`TIMER`, linked with
+    the wheel's :data:`LIBRARIES`."""
+    source, libraries = TIMER, LIBRARIES
     prefix = wheel_prefix()
     compiler = shutil.which(os.environ.get("CXX", "c++"))
     include = [f"-I{TIMERS}", f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}"]
@@ -156,18 +214,21 @@ def _compile(compiler: str, include: list, link: list, folder: Path, executable:
 
 def time_pinocchio_cpp(model, iterations: int) -> dict:
     """Seconds per call of rnea, crba, computeCoriolisMatrix, computeGeneralizedGravity,
-    aba, computeRNEADerivatives and computeABADerivatives from C++, keyed ``tau``, ``M``,
-    ``C``, ``g``, ``fd``, ``dtau``, ``dfd``."""
+    aba, computeRNEADerivatives and computeABADerivatives from C++ on a fixed-base
+    ``model``, keyed ``tau``, ``M``, ``C``, ``g``, ``fd``, ``dtau``, ``dfd``
+    (:data:`MANIPULATOR_KEYS`); best of three processes."""
     executable = build_timer()
+    only = [word for key in MANIPULATOR_KEYS for word in ("--only", key)]
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
         path = Path(work) / "model.txt"
         path.write_text(model_text(model))
         best = {}
         for _ in range(3):                  # separate processes: the best of three runs
-            output = subprocess.run([str(executable), str(path), str(iterations)],
-                                    check=True, capture_output=True, text=True,
+            output = subprocess.run([str(executable), str(path), str(iterations), "0",
+                                     *only], check=True, capture_output=True, text=True,
                                     timeout=600).stdout
             for line in output.splitlines():
                 name, value = line.split()[0], float(line.split()[1]) * 1e-9
                 best[name] = min(best.get(name, value), value)
+    checked(best, model)
     return best

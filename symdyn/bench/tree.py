@@ -27,7 +27,8 @@ from ..errors import SymdynError
 from ..runtime.manifest import read_manifest
 from .manipulator import machine_description
 from ..runtime.flags import STRAIGHT_LINE_LEVEL
-from .pinocchio_timer import TREE_TIMER, build_timer, cpp_flags, unavailable_reason
+from .pinocchio_timer import (build_timer, checked, cpp_flags, model_text, state_pattern,
+                              unavailable_reason)
 from .timer_build import build_c_timer, timer_flags
 
 #: One row per generated function and the Pinocchio call that computes the same thing:
@@ -66,8 +67,6 @@ PAIRS = tuple(row[:3] for row in COUNTERPARTS if not row[3])
 #: the other processes' time too, and only the best of many short runs is free of that
 #: (measured under load 20 on 2 cores: runs of 100 000 calls read tau 5x slower).
 RUNS = 9
-#: The timer libraries of the wheel the tree timer links with.
-TREE_TIMER_LIBRARIES = ("pinocchio_default", "boost_serialization")
 
 
 def pinocchio_tree_model(urdf, floating: bool):
@@ -78,17 +77,6 @@ def pinocchio_tree_model(urdf, floating: bool):
     if floating:
         return pinocchio.buildModelFromUrdf(path, pinocchio.JointModelFreeFlyer())
     return pinocchio.buildModelFromUrdf(path)
-
-
-def state_pattern(model) -> tuple:
-    """The timed state (the C++ timer computes the same one): ``q = integrate(neutral,
-    0.1 (i mod 7 + 1))``, ``v_i = 0.2 - 0.05 (i mod 9)``, ``a_i = 0.3``, ``tau_i = 0.3``."""
-    import pinocchio
-    index = np.arange(model.nv)
-    step = 0.1 * (index % 7 + 1)
-    q = pinocchio.integrate(model, pinocchio.neutral(model), step)
-    v = 0.2 - 0.05 * (index % 9)
-    return np.asarray(q), v, np.full(model.nv, 0.3), np.full(model.nv, 0.3)
 
 
 def module_rows(manifest) -> tuple:
@@ -131,74 +119,19 @@ def _contact_set_text(manifest: dict, name: str):
     return None
 
 
-#: The frame types of the C++ timer's model file, by their number there.
-FRAME_TYPES = ("OP_FRAME", "JOINT", "FIXED_JOINT", "BODY", "SENSOR")
-
-
-def tree_model_text(model) -> str:
-    """The C++ timer's model file of a ``pinocchio.Model`` (its format in the header of
-    ``timers/pinocchio_tree_timer.cpp``): each joint's type, parent, placement and
-    inertia, each frame, gravity."""
-    def numbers(values):
-        return " ".join(repr(float(x)) for x in values)
-
-    def placement(se3):
-        return numbers([*se3.rotation.ravel(), *se3.translation])
-
-    lines = [str(model.njoints - 1)]
-    for joint in range(1, model.njoints):
-        kind = model.joints[joint].shortname()
-        inertia = model.inertias[joint]
-        line = (f"{kind} {model.parents[joint]} {placement(model.jointPlacements[joint])} "
-                f"{numbers([inertia.mass, *inertia.lever, *inertia.inertia.ravel()])}")
-        if "Unaligned" in kind:
-            line += " " + numbers(model.joints[joint].extract().axis)
-        lines.append(line)
-    frames = list(model.frames)[1:]                       # the universe is the timer's own
-    lines.append(str(len(frames)))
-    for frame in frames:
-        if not frame.name or any(c.isspace() for c in frame.name):
-            raise SymdynError(f"Pinocchio's frame {frame.name!r} has no name the timer reads")
-        lines.append(f"{frame.name} {FRAME_TYPES.index(str(frame.type))} "
-                     f"{frame.parentJoint} {frame.parentFrame} {placement(frame.placement)}")
-    lines.append(numbers(model.gravity.linear))
-    return "\n".join(lines) + "\n"
-
-
-def rnea_check(model) -> float:
-    """Pinocchio's ``rnea`` at the timed state, summed: what the C++ timer prints as
-    ``check`` on the model it read."""
-    import pinocchio
-    q, v, a, _ = state_pattern(model)
-    return float(np.sum(pinocchio.rnea(model, model.createData(), q, v, a)))
-
-
 def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Path,
                            options=()) -> list:
     """The C++ timer's command line on ``model`` (written into ``work``,
-    :func:`tree_model_text`) with the named ``frames`` and the timer's ``options``
+    :func:`.pinocchio_timer.model_text`) with the named ``frames`` and the timer's ``options``
     (``--time KEY``, ``--contact NAME SET``, ``--impulse NAME SET``); the timer is built
     once and cached."""
-    executable = build_timer(TREE_TIMER, TREE_TIMER_LIBRARIES)
+    executable = build_timer()
     missing = [frame for frame in frames if not model.existFrame(frame)]
     if missing:
         raise SymdynError(f"Pinocchio's model has no frame {', '.join(missing)}")
     path = Path(work) / "model.txt"
-    path.write_text(tree_model_text(model))
+    path.write_text(model_text(model))
     return [str(executable), str(path), str(iterations), str(first), *options, *frames]
-
-
-def _checked(report: dict, model) -> None:
-    """Raise if the C++ timer's ``check`` (rnea on the model it read) is not Pinocchio's
-    own from Python to 1e-12 relative: the model crossed over whole."""
-    theirs = report.pop("check", None)
-    if theirs is None:
-        return
-    theirs *= 1e9                          # _best_of_runs reads every value as ns
-    ours = rnea_check(model)
-    if abs(theirs - ours) > 1e-12 * max(1.0, abs(ours)):
-        raise SymdynError(f"the C++ timer's model differs from Pinocchio's: rnea sums "
-                          f"{theirs!r} and {ours!r}")
 
 
 def time_pinocchio_tree(model, frames, iterations: int, first: int, options=()) -> dict:
@@ -208,7 +141,7 @@ def time_pinocchio_tree(model, frames, iterations: int, first: int, options=()) 
         command = pinocchio_tree_command(model, frames, iterations, first, Path(work),
                                          options)
         timings = _best_of_runs({"pinocchio": command})["pinocchio"]
-    _checked(timings, model)
+    checked(timings, model)
     return timings
 
 
@@ -354,7 +287,7 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
         commands["pinocchio_cpp"] = pinocchio_tree_command(model, frames, iterations, first,
                                                            Path(work), options)
         report.update(_best_of_runs(commands, 3 if quick else RUNS))
-    _checked(report["pinocchio_cpp"], model)
+    checked(report["pinocchio_cpp"], model)
     report["timing_seconds"] = time.perf_counter() - start
     report["rows"] = _rows(report, rows)
     return report
@@ -436,7 +369,6 @@ def tree_report_json(report: dict) -> str:
 
 
 __all__ = ["COUNTERPARTS", "PAIRS", "format_tree_report", "generated_tree_command",
-           "tree_model_text",
            "module_rows", "pinocchio_tree_command", "pinocchio_tree_model",
            "run_tree_benchmark", "state_pattern", "timable", "timed_calls",
            "time_generated_tree", "time_pinocchio_tree", "tree_report_json"]

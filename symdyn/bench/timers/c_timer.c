@@ -18,7 +18,12 @@ int main(int argc, char **argv)
 {
     long iterations = argc > 1 ? atol(argv[1]) : 100000;
     double q[DOF], dq[DOF], ddq[DOF], out[DOF + 3 * DOF * DOF];
-    for (int i = 0; i < DOF; ++i) { q[i] = 0.1 * (i + 1); dq[i] = 0.2 - 0.05 * i; ddq[i] = 0.3; }
+    /* the state of pinocchio_tree_timer.cpp on a chain (q = its step from neutral) */
+    for (int i = 0; i < DOF; ++i) {
+        q[i] = 0.1 * (i % 7 + 1);
+        dq[i] = 0.2 - 0.05 * (i % 9);
+        ddq[i] = 0.3;
+    }
     double ns;
 #define TIME(label, call)                                                   \
     SYMDYN_BEST_NS(ns, iterations, 1, q[symdyn_k % DOF] += 1e-9, (call, out[0])); \

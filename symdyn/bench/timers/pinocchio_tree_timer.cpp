@@ -1,19 +1,24 @@
 // Times Pinocchio's C++ algorithms on a kinematic tree (no Python): nanoseconds per call.
+// The one C++ timer of symdyn bench: a chain is a tree (the manipulators' bench runs it
+// with --only on their seven functions), so the heavy headers are compiled once for both.
 //
 // Built by `symdyn bench` against the headers and library of the PyPI wheel (`pin`, with
 // `cmeel-eigen` for Eigen's headers), with the same code flags as the C timer of the
 // generated code (symdyn/bench/timer_build.py).  The model is the one Pinocchio's own URDF
-// parser builds (`pinocchio.buildModelFromUrdf(path, JointModelFreeFlyer())` in Python),
-// handed over as a text file of its joints (Pinocchio's joint type, parent, placement,
-// inertia) and frames (symdyn/bench/tree.py, `tree_model_text`), so that the joint types and
-// frames are Pinocchio's own; the timer prints rnea's sum at the timed state ("check"),
-// which symdyn bench compares with Pinocchio's from Python.  (Not Pinocchio's own text
+// parser builds (`pinocchio.buildModelFromUrdf(path, JointModelFreeFlyer())` in Python) or,
+// for a manipulator, the one symdyn builds from its joint frames
+// (symdyn/numeric/pinocchio_model.py), handed over as a text file of its joints
+// (Pinocchio's joint type, parent, placement, inertia), frames and armature
+// (symdyn/bench/pinocchio_timer.py, `model_text`), so that the joint types and frames are
+// Pinocchio's own; the timer prints rnea's sum at the timed state ("check"), which
+// symdyn bench compares with Pinocchio's from Python.  (Not Pinocchio's own text
 // archive: Boost.Serialization of a Model takes longer to compile than everything else.)
 //
 //   joints                                  (the universe excluded)
 //   per joint: type parent R00 ... R22 p0 p1 p2 mass c0 c1 c2 I00 ... I22 [axis0 axis1 axis2]
 //   frames                                  (the universe excluded)
 //   per frame: name type parent_joint parent_frame R00 ... R22 p0 p1 p2
+//   armature_1 ... armature_nv
 //   g0 g1 g2
 // type: Pinocchio's short name (JointModelFreeFlyer, JointModelRX, ..., the unaligned ones
 // with their axis); frame type: 0 OP_FRAME, 1 JOINT, 2 FIXED_JOINT, 3 BODY, 4 SENSOR.
@@ -21,8 +26,11 @@
 // Usage: ./pinocchio_tree_timer MODEL_FILE ITERATIONS FIRST_JOINT_INDEX [OPTION...] FRAME...
 // FIRST_JOINT_INDEX is the first q entry that is a joint position (7 on a free flyer):
 // the loop nudges those entries only, so the quaternion stays a unit one.  Options:
-//   --time KEY            also time KEY: centroidal_map (computeCentroidalMap), dtau
-//                         (computeRNEADerivatives), dfd (computeABADerivatives)
+//   --time KEY            also time KEY: C (computeCoriolisMatrix), centroidal_map
+//                         (computeCentroidalMap), dtau (computeRNEADerivatives), dfd
+//                         (computeABADerivatives)
+//   --only KEY            given once or more: time only the keys of --only (any key
+//                         below or of --time; the contact sets as asked)
 //   --contact NAME SET    time constraintDynamics (initConstraintDynamics once) on the
 //                         contact set SET ("FRAME,FRAME:6d,...", LOCAL, mu = 0), as NAME
 //   --impulse NAME SET    the same for impulseDynamics (restitution 0)
@@ -36,7 +44,9 @@
 //   drift_local / drift_world           forwardKinematics(q, v, 0) + the classical
 //                                       acceleration of each frame
 //   com  centerOfMass                   com_jacobian  jacobianCenterOfMass
-//   and the keys the options ask for.
+//   and the keys the options ask for.  The state: q = integrate(neutral, step) with
+// step_i = 0.1 (i mod 7 + 1), v_i = 0.2 - 0.05 (i mod 9), a_i = tau_i = 0.3 (c_timer.c and
+// symdyn/bench/pinocchio_timer.py `state_pattern` make the same one).
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/aba-derivatives.hpp>
@@ -154,6 +164,7 @@ static bool read_model(const char *path, pinocchio::Model &model)
                                         (pinocchio::FrameIndex)parent, placement, types[type]),
                        false);
     }
+    for (int i = 0; i < model.nv && file; ++i) file >> model.armature[i];
     Eigen::Vector3d gravity;
     for (int r = 0; r < 3; ++r) file >> gravity(r);
     model.gravity.linear(gravity);
@@ -213,12 +224,12 @@ int main(int argc, char **argv)
     const long iterations = std::atol(argv[2]);
     const int first = std::atoi(argv[3]);
     std::vector<pinocchio::FrameIndex> frames;
-    std::set<std::string> extra;
+    std::set<std::string> extra, only;
     std::vector<std::pair<std::string, Constraints>> contact_sets, impulse_sets;
     for (int k = 4; k < argc; ++k) {
         const std::string word = argv[k];
-        if (word == "--time" && k + 1 < argc) {
-            extra.insert(argv[++k]);
+        if ((word == "--time" || word == "--only") && k + 1 < argc) {
+            (word == "--time" ? extra : only).insert(argv[++k]);
         } else if ((word == "--contact" || word == "--impulse") && k + 2 < argc) {
             Constraints contacts;
             if (!contacts_of(model, argv[k + 2], contacts)) return 2;
@@ -261,50 +272,54 @@ int main(int argc, char **argv)
         return total;
     };
     std::printf("check %.17g\n", pinocchio::rnea(model, data, q, v, a).sum());
-    std::printf("tau %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::rnea(model, data, q, v, a)[0]; }));
-    std::printf("M %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::crba(model, data, q)(0, 0); }));
-    std::printf("fd %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::aba(model, data, q, v, tau)[0]; }));
-    std::printf("h %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::nonLinearEffects(model, data, q, v)[0]; }));
-    std::printf("g %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::computeGeneralizedGravity(model, data, q)[0]; }));
-    std::printf("fk %.2f\n", best_ns(iterations, q, first, [&] {
+    // a key of the base set (optional false) or of --time (true); with --only, its keys
+    auto timed = [&](const char *key, bool optional, auto call) {
+        const bool wanted = only.empty() ? !optional || extra.count(key) : only.count(key);
+        if (wanted) std::printf("%s %.2f\n", key, best_ns(iterations, q, first, call));
+    };
+    timed("tau", false, [&] {
+        return pinocchio::rnea(model, data, q, v, a)[0]; });
+    timed("M", false, [&] {
+        return pinocchio::crba(model, data, q)(0, 0); });
+    timed("fd", false, [&] {
+        return pinocchio::aba(model, data, q, v, tau)[0]; });
+    timed("h", false, [&] {
+        return pinocchio::nonLinearEffects(model, data, q, v)[0]; });
+    timed("g", false, [&] {
+        return pinocchio::computeGeneralizedGravity(model, data, q)[0]; });
+    timed("fk", false, [&] {
         pinocchio::framesForwardKinematics(model, data, q);
-        return data.oMf.back().translation()[0]; }));
-    std::printf("jacobian_local %.2f\n", best_ns(iterations, q, first, [&] {
-        return frame_jacobians(pinocchio::LOCAL); }));
-    std::printf("jacobian_world %.2f\n", best_ns(iterations, q, first, [&] {
-        return frame_jacobians(pinocchio::LOCAL_WORLD_ALIGNED); }));
-    std::printf("computeFrameJacobian %.2f\n", best_ns(iterations, q, first, [&] {
+        return data.oMf.back().translation()[0]; });
+    timed("jacobian_local", false, [&] {
+        return frame_jacobians(pinocchio::LOCAL); });
+    timed("jacobian_world", false, [&] {
+        return frame_jacobians(pinocchio::LOCAL_WORLD_ALIGNED); });
+    timed("computeFrameJacobian", false, [&] {
         double total = 0;
         for (auto frame : frames) {
             jacobian.setZero();
             pinocchio::computeFrameJacobian(model, data, q, frame, pinocchio::LOCAL, jacobian);
             total += jacobian(0, nv - 1);
         }
-        return total; }));
-    std::printf("drift_local %.2f\n", best_ns(iterations, q, first, [&] {
-        return drifts(pinocchio::LOCAL); }));
-    std::printf("drift_world %.2f\n", best_ns(iterations, q, first, [&] {
-        return drifts(pinocchio::LOCAL_WORLD_ALIGNED); }));
-    std::printf("com %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::centerOfMass(model, data, q)[0]; }));
-    std::printf("com_jacobian %.2f\n", best_ns(iterations, q, first, [&] {
-        return pinocchio::jacobianCenterOfMass(model, data, q)(0, 0); }));
-    if (extra.count("centroidal_map"))
-        std::printf("centroidal_map %.2f\n", best_ns(iterations, q, first, [&] {
-            return pinocchio::computeCentroidalMap(model, data, q)(0, nv - 1); }));
-    if (extra.count("dtau"))
-        std::printf("dtau %.2f\n", best_ns(iterations, q, first, [&] {
-            pinocchio::computeRNEADerivatives(model, data, q, v, a);
-            return data.dtau_dq(0, 0) + data.dtau_dv(0, 0); }));
-    if (extra.count("dfd"))
-        std::printf("dfd %.2f\n", best_ns(iterations, q, first, [&] {
-            pinocchio::computeABADerivatives(model, data, q, v, tau);
-            return data.ddq_dq(0, 0) + data.ddq_dv(0, 0) + data.Minv(0, 0); }));
+        return total; });
+    timed("drift_local", false, [&] {
+        return drifts(pinocchio::LOCAL); });
+    timed("drift_world", false, [&] {
+        return drifts(pinocchio::LOCAL_WORLD_ALIGNED); });
+    timed("com", false, [&] {
+        return pinocchio::centerOfMass(model, data, q)[0]; });
+    timed("com_jacobian", false, [&] {
+        return pinocchio::jacobianCenterOfMass(model, data, q)(0, 0); });
+    timed("C", true, [&] {
+        return pinocchio::computeCoriolisMatrix(model, data, q, v)(0, 0); });
+    timed("centroidal_map", true, [&] {
+        return pinocchio::computeCentroidalMap(model, data, q)(0, nv - 1); });
+    timed("dtau", true, [&] {
+        pinocchio::computeRNEADerivatives(model, data, q, v, a);
+        return data.dtau_dq(0, 0) + data.dtau_dv(0, 0); });
+    timed("dfd", true, [&] {
+        pinocchio::computeABADerivatives(model, data, q, v, tau);
+        return data.ddq_dq(0, 0) + data.ddq_dv(0, 0) + data.Minv(0, 0); });
     // each contact set: initConstraintDynamics once, then the timed call per state
     pinocchio::ProximalSettings settings(1e-12, 1e-12, 0.0, 1);   // mu = 0: one solve
     auto time_sets = [&](std::vector<std::pair<std::string, Constraints>> &sets, bool impulse) {

@@ -1,6 +1,6 @@
-/* The one timing loop of symdyn's timers (C and C++): c_timer.c, tree_c_timer.c,
- * pinocchio_timer.cpp and pinocchio_tree_timer.cpp include it, so that both sides of a
- * benchmark are timed by the same loop.
+/* The one timing loop of symdyn's timers (C and C++): c_timer.c, tree_c_timer.c and
+ * pinocchio_tree_timer.cpp include it, so that both sides of a benchmark are timed by the
+ * same loop.
  *
  *   SYMDYN_BEST_NS(best, count, per, nudge, result...)
  *
