@@ -32,9 +32,14 @@ os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 #: 2026-12: the Pinocchio C++ timer's build 147, URDF readers with their derivations and
 #: compiles 115, every bundled module compiled 95, identification 91, the URDF regression
 #: suite 61, derivations 55, LaTeX 48, simulation 39, the compile cache's fuzzing 37,
-#: programs 33; the rest below 25 each).  ``make test`` runs the suite on every core with
-#: each file whole on one worker (``-n auto --dist loadfile --no-loadscope-reorder``), and a
-#: long file started last would leave the other workers idle at the end.
+#: programs 33; the rest below 25 each).  test_benchmark.py builds the one C++ timer of
+#: chains and trees (``symdyn/bench/timers/pinocchio_tree_timer.cpp``: 192 CPU s measured
+#: alone under load, nearly all of it reading the headers; the chain's own timer, 133 CPU s
+#: more, is gone), which test_tree_runtime.py and test_urdf.py then find in the shared
+#: cache; the rest of its quick bench is 40 CPU s.  ``make test`` runs the suite on every
+#: core with each file whole on one worker (``-n auto --dist loadfile
+#: --no-loadscope-reorder``), and a long file started last would leave the other workers
+#: idle at the end.
 HEAVY_FIRST = ("test_benchmark.py", "test_urdf.py", "test_backends.py",
                "test_identification.py", "test_urdf_regression.py", "test_derivations.py",
                "test_latex.py", "test_simulation.py", "test_fuzz_folders.py",
