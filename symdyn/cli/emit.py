@@ -11,6 +11,7 @@ from ..codegen.backends import BACKENDS
 from ..codegen.emission import emit as emit_code
 from ..errors import SymdynError
 from ..symbolic.derivation import derive as derive_equations
+from ..symbolic.tree import baumgarte_gains
 from .common import load_model, main, method_option, output_folder, robot_options
 
 
@@ -37,7 +38,13 @@ from .common import load_model, main, method_option, output_folder, robot_option
 @click.option("--derivatives", is_flag=True,
               help="A tree's dtau and dfd (Pinocchio's derivatives, the free flyer in its "
                    "tangent space); a manipulator always has them.")
-def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives):
+@click.option("--baumgarte", metavar="KP,KD", default=None,
+              help="With --contacts: Baumgarte gains of every contact (Kp 1/s^2, Kd 1/s; "
+                   "Pinocchio's m_baumgarte_parameters, LOCAL), added to the drift; Kp > 0 "
+                   "makes the contact functions take an anchor (3 world coordinates per "
+                   "point contact) and is refused on a 6-D contact.")
+def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives,
+         baumgarte):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
@@ -46,6 +53,11 @@ def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivativ
             raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
                               f"{model.kind})")
         eom = replace(eom, contact_sets=tuple(contacts))
+    if baumgarte is not None:
+        if not contacts:
+            raise SymdynError("--baumgarte applies to the contact sets of --contacts; give "
+                              "--contacts FRAME,FRAME,...")
+        eom = replace(eom, baumgarte=baumgarte_gains(baumgarte))
     if task_frames:
         if model.kind != "tree":
             raise SymdynError(f"{model.name}: --task-frames is for kinematic trees (this is "

@@ -20,6 +20,7 @@ from ..sim import step_scenario
 from ..sim.simulation import step_count
 from ..sim.contacts import simulate_contacts
 from ..sim.tree import TREE_METHODS, momentum, simulate_tree
+from ..symbolic.tree import baumgarte_gains
 from ..view import Motion, model_of, scene_of, write_animation
 from .common import (FINITE, POSITIVE, emit_and_load, load_model, main, output_file,
                      parse_numbers, parse_parameters, parse_vector, robot_options,
@@ -126,7 +127,8 @@ def simulate_tree_model(robot, name, options) -> None:
     contacts = (options.get("contacts"),) if options.get("contacts") else ()
     with tempfile.TemporaryDirectory(prefix="symdyn-simulate-") as work:
         # emitted from the tree as read (--floating and the other options), not by name
-        dynamics, _ = emit_and_load(robot, work, options["backend"], contacts)
+        dynamics, _ = emit_and_load(robot, work, options["backend"], contacts,
+                                    options.get("baumgarte"))
         _simulate_tree(dynamics, robot.name, options)
 
 
@@ -146,6 +148,13 @@ def simulate_folder(folder: Path, options) -> None:
         raise SymdynError(f"{folder}: emitted without the contact set {contacts!r}; its sets: "
                           + ("; ".join(emitted) or "none")
                           + f" (symdyn emit ROBOT --contacts {contacts} adds it)")
+    gains = options.get("baumgarte")
+    emitted_gains = manifest.get("baumgarte", {"Kp": 0.0, "Kd": 0.0})
+    if gains is not None and gains != (emitted_gains["Kp"], emitted_gains["Kd"]):
+        raise SymdynError(f"{folder}: --baumgarte {gains[0]:g},{gains[1]:g}: its contact "
+                          f"dynamics were emitted with Kp = {emitted_gains['Kp']:g}, Kd = "
+                          f"{emitted_gains['Kd']:g} (symdyn emit ROBOT --contacts SET "
+                          "--baumgarte KP,KD sets them)")
     _checked_tree_options(options)
     _simulate_tree(load(folder, backend=options["backend"]), folder.name, options)
 
@@ -159,6 +168,9 @@ def _checked_tree_options(options) -> None:
                           + " or ".join(TREE_METHODS))
     if options["controller"] != "none":
         raise SymdynError("--controller ctc is not supported for trees yet")
+    if options.get("baumgarte") is not None and not options.get("contacts"):
+        raise SymdynError("--baumgarte applies to --contacts' set; give --contacts "
+                          "FRAME,FRAME,...")
     _checked_steps(options["t_end"], options["dt"])
 
 
@@ -203,14 +215,15 @@ def _simulate_tree(dynamics, name: str, options) -> None:
         click.echo(f"angular momentum about the centre of mass: {np.linalg.norm(first):.6g}"
                    f" N m s, drift {np.linalg.norm(last - first):.3e}")
     if contacts:
-        _echo_contacts(trajectory)
+        _echo_contacts(trajectory, dynamics)
     plot = plot_contact_trajectory if contacts else plot_trajectory
     _write_outputs(trajectory, options, plot, f"{name}: {method}, dt = {dt:g} s", motion=())
 
 
-def _echo_contacts(trajectory) -> None:
+def _echo_contacts(trajectory, dynamics) -> None:
     """Each contact's force in world axes (its range over the run) and the drift of the
-    contact frames, which the acceleration-level constraint does not correct."""
+    contact frames, which the acceleration-level constraint does not correct without the
+    module's Baumgarte gains."""
     normal = trajectory.normal_forces
     world = trajectory.world_forces
     start = 0
@@ -222,7 +235,10 @@ def _echo_contacts(trajectory) -> None:
                    f"{normal[:, index].max():.4g} N, tangential up to {tangential.max():.4g} N")
     drift = trajectory.position_drift
     worst = int(np.argmax(drift[-1]))
-    click.echo(f"contact drift (held by acceleration only, uncorrected): max |p - p0| = "
+    gains = dynamics.baumgarte
+    held = (f"Baumgarte Kp = {gains[0]:g}, Kd = {gains[1]:g}" if any(gains)
+            else "held by acceleration only, uncorrected")
+    click.echo(f"contact drift ({held}): max |p - p0| = "
                f"{drift.max():.3e} m (at the end {drift[-1].max():.3e} m, "
                f"{trajectory.contacts[worst][0]})")
     six = [index for index, (_, kind) in enumerate(trajectory.contacts) if kind == "6d"]
@@ -280,6 +296,11 @@ registry.register("tree", simulate=simulate_tree_model)
 @click.option("--contacts", metavar="FRAME,FRAME,...",
               help="Trees: hold this contact set (point contacts; NAME:6d for a 6-D one), "
                    "integrating its contact_dynamics; a generated folder must have it.")
+@click.option("--baumgarte", metavar="KP,KD", callback=lambda context, parameter, value:
+              None if value is None else baumgarte_gains(value),
+              help="Trees, with --contacts: Baumgarte gains (Kp 1/s^2, Kd 1/s) that correct "
+                   "the contacts' drift, the anchors their positions at t = 0 (a generated "
+                   "folder: its emitted gains).")
 def simulate(robot, plot_path, **options):
     """Simulate ROBOT (a robot name or file, or a tree's generated folder) with its
     generated code: zero/constant torque or computed torque; a quadrotor flies an altitude

@@ -24,6 +24,7 @@ function                inputs     output
 ``centroidal_drift``    q, v       (6,) A'_G v, the momentum rate at a = 0, no gravity
 ``centroidal_inertia``  q          (6, 6) I_G, world axes about the CoM (floating)
 ``contact_dynamics_*``  q, v, tau  parts ``acceleration`` (nv), ``forces`` (m) per set
+                        (anchor)   (``anchor``: 3 k world coordinates, with Baumgarte Kp > 0)
 ``impulse_dynamics_*``  q, v       parts ``velocity`` (nv) after the impact, ``impulses``
                                    (m) per set (restitution 0; v: the velocity before)
 ``task_space_*``        q          ``task_space_inertia_<frame>``: parts ``inertia`` Lambda
@@ -50,8 +51,11 @@ units about 130 s of compiler CPU, numba's first call about 200 s).
 
 One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
 (``derive_tree(robot, contacts=...)``; :mod:`symdyn.programs.tree_contacts`): the exact
-KKT solve of Pinocchio's ``constraintDynamics`` (LOCAL contacts, mu = 0).  The manifest's
-``contact_sets`` maps each set's text to its function.  Each set also has its
+KKT solve of Pinocchio's ``constraintDynamics`` (LOCAL contacts, mu = 0), with the
+Baumgarte gains ``equations.baumgarte`` (Kp, Kd) of every contact (manifest ``baumgarte``;
+Kp > 0 adds the input ``anchor``, 3 world coordinates per point contact; a 6-D contact
+with Kp > 0 is refused).  The manifest's ``contact_sets`` maps each set's text to its
+function.  Each set also has its
 ``impulse_dynamics_<frames>`` (Pinocchio's ``impulseDynamics``, LOCAL, r_coeff = 0,
 mu = 0; manifest ``impulse_sets``).  One ``task_space_inertia_<frame>`` (``_3d`` after a
 point's) per frame of ``equations.task_frames`` (none by default; manifest
@@ -80,8 +84,8 @@ from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
 from ..programs.tree_rotors import rotor_forces_program
-from ..programs.tree_contacts import (contact_dynamics_program, impulse_dynamics_program,
-                                      task_space_inertia_program)
+from ..programs.tree_contacts import (check_baumgarte, contact_dynamics_program,
+                                      impulse_dynamics_program, task_space_inertia_program)
 from ..programs.tree_derivatives import (tree_forward_dynamics_derivatives_program,
                                          tree_torque_derivatives_program)
 from ..runtime.tree_dynamics import (contact_function_name, contact_set, frame_identifier,
@@ -142,6 +146,7 @@ def tree_functions(equations) -> list[FunctionSpec]:
     """The functions emitted for a tree (the module docstring's table), each with the
     input sizes nq / nv."""
     robot = equations.robot
+    _checked_baumgarte(equations)
     q, v, a = equations.q, equations.v, equations.a
     nv = robot.nv
     zeros = [sympy.Integer(0)] * nv
@@ -191,7 +196,10 @@ def tree_functions(equations) -> list[FunctionSpec]:
 
 
 def _sized(spec, sizes):
-    return replace(spec, sizes=tuple(sizes[name] for name in spec.inputs), compact=True)
+    """The spec with one size per input (its own where it has them: a contact set's
+    ``anchor``), compact."""
+    return replace(spec, sizes=spec.sizes or tuple(sizes[name] for name in spec.inputs),
+                   compact=True)
 
 
 def _kinematic_functions(equations, reserved) -> list[FunctionSpec]:
@@ -298,19 +306,35 @@ def _contact_functions(equations, reserved) -> list:
     """One ``contact_dynamics_<set>`` per contact set of ``equations.contact_sets``
     (:mod:`symdyn.programs.tree_contacts`): parts ``acceleration`` (nv) and ``forces``."""
     robot = equations.robot
+    gains = equations.baumgarte
     specs = []
     for text in equations.contact_sets:
         contacts = _checked_contacts(robot, text, contact_set(text), "contact set")
-        program = Program("wq", reserved)
+        program = Program("wq", [*reserved, *equations.anchor])
+        anchor = equations.anchor[:3 * len(contacts)] if gains[0] else ()
         acceleration, forces = contact_dynamics_program(robot, equations.q, equations.v,
-                                                        equations.tau, contacts, program)
-        specs.append(_named_parts_spec(
-            contact_function_name(text), ("q", "v", "tau"),
+                                                        equations.tau, contacts, program,
+                                                        gains, anchor)
+        spec = _named_parts_spec(
+            contact_function_name(text), ("q", "v", "tau", "anchor")[:4 if anchor else 3],
             (("acceleration", (robot.nv,)), ("forces", (len(forces),))),
             (acceleration, forces),
             f"contact-constrained forward dynamics, contacts {text} held (LOCAL rows, "
-            "exact KKT solve: Pinocchio's constraintDynamics, mu = 0)", program))
+            "exact KKT solve: Pinocchio's constraintDynamics, mu = 0"
+            + (f"; Baumgarte Kp = {gains[0]!r}, Kd = {gains[1]!r}" if any(gains) else "")
+            + (", anchor: 3 world coordinates per contact" if anchor else "") + ")",
+            program)
+        specs.append(replace(spec, sizes=(robot.nq, robot.nv, robot.nv, len(anchor)))
+                     if anchor else spec)
     return specs
+
+
+def _checked_baumgarte(equations) -> None:
+    """The refusal of Kp > 0 on a 6-D contact (:func:`~symdyn.programs.tree_contacts.
+    check_baumgarte`), said before any program is built."""
+    for text in equations.contact_sets:
+        check_baumgarte(contact_set(text), equations.baumgarte,
+                        f"{equations.robot.name}: contact set {text!r}")
 
 
 def _checked_contacts(robot, text, contacts, what) -> tuple:
@@ -432,6 +456,8 @@ def tree_manifest(equations) -> dict:
                              for text in equations.contact_sets},
             "task_frames": {text: task_space_function_name(text)
                             for text in equations.task_frames},
+            **({"baumgarte": dict(zip(("Kp", "Kd"), equations.baumgarte))}
+               if equations.contact_sets else {}),
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
             "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)",
             **_rotor_manifest(robot)}

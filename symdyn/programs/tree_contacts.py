@@ -1,7 +1,7 @@
 """Contact-constrained forward dynamics of a tree for a contact set fixed when emitting, as
 one straight-line program: the exact KKT solve of Pinocchio's ``constraintDynamics`` with
 its default ``ProximalSettings`` (mu = 0, one iteration), contacts in the LOCAL frame
-(Pinocchio's default ``reference_frame``), no Baumgarte terms.
+(Pinocchio's default ``reference_frame``), with optional Baumgarte gains.
 
 With J (m x nv) the stacked contact rows (the linear rows of the frame's LOCAL Jacobian
 for a point contact ``'3d'``, all six for ``'6d'``) and gamma (m) their drifts (a point:
@@ -20,6 +20,13 @@ by the Schur complement, every step straight-line:
 
 Like ``fd`` there is no check: redundant contacts (a singular G) give inf or NaN.
 
+Baumgarte gains (Kp, Kd) (:func:`baumgarte_program`, Pinocchio's
+``m_baumgarte_parameters`` for LOCAL contacts) add ``e = Kp e_p + Kd e_v`` to gamma:
+``e_p = R^T (p - p_anchor)`` of a point contact (its frame at p with axes R, the anchor
+p_anchor an input, world coordinates), ``e_v = J v`` the contact rows' velocity (a point's
+LOCAL linear velocity, a 6-D frame's LOCAL twist).  A 6-D contact's position error
+``log6(M_anchor^-1 M)`` is refused (:func:`check_baumgarte`).
+
 The same pieces (M's factorisation, Y, G and its Cholesky factor) give the impulse
 dynamics of the set (:func:`impulse_dynamics_program`: Pinocchio's ``impulseDynamics``,
 restitution 0, mu = 0) and the task-space inertia of one frame
@@ -31,6 +38,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..errors import SymdynError
 from .body_frames import NamedVectors
 from .program import Program
 from .tree_bodies import tree_bodies
@@ -110,7 +118,70 @@ def _delassus(robot, mass_matrix, rows, program):
     return solved, delassus
 
 
-def contact_dynamics_program(robot, q, v, tau, contacts, program: Program):
+def check_baumgarte(contacts, gains, where: str) -> None:
+    """One SymdynError (``where``: the robot and set) where Kp > 0 meets a 6-D contact.
+
+    Its position error ``log6(M_anchor^-1 M)`` (Pinocchio's) has the rotation's
+    ``theta / sin(theta)`` (and ``1 / theta^2`` terms) with a removable singularity at
+    theta = 0, the very state the gain drives the contact to: a straight-line program
+    cannot branch to the series there, and the closed form is 0/0 (NaN) at theta = 0 and
+    loses all digits near it."""
+    if gains[0] <= 0:
+        return
+    six = [frame for frame, kind in contacts if kind == SIX_D]
+    if six:
+        raise SymdynError(
+            f"{where}: Baumgarte Kp > 0 on the 6-D contact {six[0]!r} is not emitted: its "
+            "position error log6(M_anchor^-1 M) is singular (0/0) at zero angle, where "
+            "straight-line code cannot switch to the series; give Kp = 0 (Kd alone needs "
+            "no anchor), or hold the frame as a point contact, or use "
+            "symdyn.numeric.contacts with Contact(position_gain=...)")
+
+
+def baumgarte_program(robot, v, contacts, rows, gains, anchor, program, world):
+    """The stacked Baumgarte terms e = Kp e_p + Kd e_v (m) of the contacts.
+
+    Parameters
+    ----------
+    robot : symdyn.model.tree.TreeRobot
+    v : sequence of nv symbols
+    contacts : sequence of (frame name, kind)
+    rows : list of m rows of nv entries
+        The stacked LOCAL contact rows J (:func:`_contact_rows`).
+    gains : (float, float)
+        Kp (1/s^2) and Kd (1/s), >= 0; Kp > 0 for point contacts only
+        (:func:`check_baumgarte`).
+    anchor : sequence of symbols
+        3 world coordinates (m) per contact, in the order of ``contacts`` (read where
+        Kp > 0).
+    program : Program
+    world : WorldPlacements
+
+    Returns
+    -------
+    list of m sympy.Expr
+        A point's ``Kp R^T (p - p_anchor) + Kd v_linear`` (its frame's axes), a 6-D
+        contact's ``Kd (v, w)`` (LOCAL twist), Pinocchio's LOCAL ``m_baumgarte_parameters``.
+    """
+    position_gain, velocity_gain = (sympy.Float(float(gain)) for gain in gains)
+    terms, start = [], 0
+    for index, (frame, kind) in enumerate(contacts):
+        size = 3 if kind == POINT else 6
+        velocity = [_dot(row, v) for row in rows[start:start + size]]
+        part = [velocity_gain * value for value in velocity] if gains[1] else [ZERO] * size
+        if gains[0]:
+            rotation, origin = world.frames[robot.frame_names.index(frame)]
+            offset = [origin[a] - anchor[3 * index + a] for a in range(3)]
+            for a in range(3):
+                part[a] += position_gain * sum((rotation[c][a] * offset[c]
+                                                for c in range(3)), ZERO)
+        terms += [program.name(term) for term in part]
+        start += size
+    return terms
+
+
+def contact_dynamics_program(robot, q, v, tau, contacts, program: Program,
+                             gains=(0.0, 0.0), anchor=()):
     """(a, lambda) of the contact set as a straight-line program.
 
     Parameters
@@ -120,6 +191,10 @@ def contact_dynamics_program(robot, q, v, tau, contacts, program: Program):
     contacts : sequence of (frame name, ``'3d'`` or ``'6d'``)
     program : Program
         Extended in place.
+    gains : (float, float)
+        Baumgarte Kp, Kd (:func:`baumgarte_program`); (0, 0): none.
+    anchor : sequence of symbols
+        3 per contact where Kp > 0 (world coordinates the points are driven to).
 
     Returns
     -------
@@ -132,6 +207,10 @@ def contact_dynamics_program(robot, q, v, tau, contacts, program: Program):
     _, bias = rnea_program(robot, q, v, [ZERO] * robot.nv, program=program)
     world = WorldPlacements(program, robot, tree_bodies(robot, q))
     rows, gamma = _contact_rows(robot, q, v, contacts, program, world)
+    if any(gains):
+        check_baumgarte(contacts, gains, robot.name)
+        gamma = [program.name(g + e) for g, e in zip(gamma, baumgarte_program(
+            robot, v, contacts, rows, gains, anchor, program, world))]
     free = ltdl_solve_program(robot, mass_matrix, [t - b for t, b in zip(tau, bias)],
                               program)
     solved, delassus = _delassus(robot, mass_matrix, rows, program)
@@ -201,5 +280,5 @@ def task_space_inertia_program(robot, q, frame, kind, program: Program):
     return inertia, inverse
 
 
-__all__ = ["POINT", "SIX_D", "contact_dynamics_program", "impulse_dynamics_program",
-           "task_space_inertia_program"]
+__all__ = ["POINT", "SIX_D", "baumgarte_program", "check_baumgarte", "contact_dynamics_program",
+           "impulse_dynamics_program", "task_space_inertia_program"]

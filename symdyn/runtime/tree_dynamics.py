@@ -17,6 +17,8 @@ from __future__ import annotations
 import keyword
 import re
 
+import numpy as np
+
 from ..errors import SymdynError
 from .dynamics import Dynamics
 
@@ -82,6 +84,19 @@ def task_space_function_name(text: str) -> str:
     ``_3d`` after it for the linear rows only."""
     name, kind = task_frame(text)
     return "task_space_inertia_" + frame_identifier(name) + ("_3d" if kind == "3d" else "")
+
+
+def _anchor_input(anchor, q, size: int):
+    """``anchor`` ((k, 3) or (3 k,) per state, ``size`` = 3 k) shaped as q's batch plus
+    (3 k,); one anchor for a batch of states is repeated for each (the call checks the
+    shapes and names what does not fit)."""
+    anchor = np.asarray(anchor, dtype=float)
+    batch = np.shape(q)[:-1]
+    if anchor.size == size and batch:
+        return np.broadcast_to(anchor.reshape(size), batch + (size,))
+    if anchor.size == size * int(np.prod(batch)) and anchor.shape[-1:] in ((size,), (3,)):
+        return anchor.reshape(batch + (size,))
+    return anchor
 
 
 def _not_emitted(name: str, instead: str):
@@ -247,16 +262,37 @@ class TreeDynamics(Dynamics):
     discretize = _not_emitted("discretize", "use dfd(q, v, tau) and symdyn.sim for a step "
                               "on the configuration space")
 
-    def contact_dynamics(self, contacts: str, q, v, tau, params=None, *, threads=None):
+    #: (Kp, Kd), the Baumgarte gains of every contact of the module's contact sets (the
+    #: manifest's ``baumgarte``, set by :func:`symdyn.runtime.load`; (0, 0) without)
+    baumgarte = (0.0, 0.0)
+
+    def contact_dynamics(self, contacts: str, q, v, tau, params=None, *, anchor=None,
+                         threads=None):
         """Contact-constrained forward dynamics for a contact set emitted with the module
         (``derive_tree(robot, contacts=...)``): (a (nv,), forces (m,)), or batches
         (N, nv), (N, m).  ``forces`` are the ground's on the robot, 3 per point contact
         and 6 (force, moment) per 6-D one, in the contact frame's axes (Pinocchio's
         ``constraintDynamics`` with LOCAL contacts and its default proximal settings,
-        ``data.lambda_c``)."""
-        return self._two_parts(contact_function_name(contacts), ("acceleration", "forces"),
-                               (q, v, tau), params, threads,
-                               f"no contact dynamics emitted for {contacts!r}",
+        ``data.lambda_c``), with the module's Baumgarte gains (:attr:`baumgarte`).
+
+        ``anchor``: where the module was emitted with Baumgarte Kp > 0 (and only there),
+        the world positions (m) the k contact points are driven to, (k, 3) or (3 k,), or
+        batches (N, k, 3) / (N, 3 k): Pinocchio's ``joint2_placement`` translations."""
+        function = contact_function_name(contacts)
+        inputs = (q, v, tau)
+        takes_anchor = "anchor" in self._functions.get(function, {}).get("inputs", ())
+        if function in self._functions and takes_anchor != (anchor is not None):
+            gains = self.baumgarte
+            raise SymdynError(
+                f"{self.name}: contact dynamics {contacts!r} "
+                + ("takes anchor=, the world positions (k, 3) of the contact points, as "
+                   f"emitted with Baumgarte Kp = {gains[0]:g} > 0" if takes_anchor else
+                   f"takes no anchor: emitted with Baumgarte Kp = {gains[0]:g}"))
+        if takes_anchor:
+            size = self._functions[function]["sizes_tuple"][3]
+            inputs += (_anchor_input(anchor, q, size),)
+        return self._two_parts(function, ("acceleration", "forces"), inputs, params,
+                               threads, f"no contact dynamics emitted for {contacts!r}",
                                "contact_dynamics_")
 
     def _two_parts(self, function, names, inputs, params, threads, missing, prefix):

@@ -4,16 +4,19 @@ contact_dynamics`) integrated on the configuration space as :mod:`symdyn.sim.tre
 integrates ``fd``, with the contact forces and the contact frames' placements recorded at
 every sample.
 
-The contacts are held by their acceleration only: the KKT system of the module,
+The contacts are held by their acceleration: the KKT system of the module,
 
-    M a = tau - h + J^T lambda,        J a + gamma = 0,
+    M a = tau - h + J^T lambda,        J a + gamma + e = 0,
 
 keeps the contact velocity J v where it starts (zero: a v0 that moves a contact is
-refused) but not the position, so the integration error makes the contact points drift
-(no Baumgarte term corrects it in the emitted functions yet): the trajectory measures the
-drift, ``position_drift`` (m) and ``orientation_drift`` (rad) of every contact frame
-against its placement at t = 0.  Ideal contacts do no work (lambda^T J v = 0), so the
-energy balance of :mod:`symdyn.sim.simulation` still watches the step.
+refused) but, without Baumgarte terms (e = 0), not the position, so the integration error
+makes the contact points drift.  A module emitted with Baumgarte gains (``symdyn emit
+--contacts SET --baumgarte KP,KD``) corrects it: e = Kp R^T (p - p_anchor) + Kd J v, the
+anchors (a module with Kp > 0 takes them) the contact points' positions at t = 0 unless
+given.  The trajectory measures the drift, ``position_drift`` (m) and
+``orientation_drift`` (rad) of every contact frame against its placement at t = 0.  Ideal
+contacts do no work (lambda^T J v = 0; with gains, J v stays at the integration error's
+size), so the energy balance of :mod:`symdyn.sim.simulation` still watches the step.
 """
 from __future__ import annotations
 
@@ -110,12 +113,14 @@ class ContactSystem(TreeSystem):
     """A :class:`~symdyn.sim.tree.TreeSystem` whose ``fd`` is the acceleration of the
     contact-constrained dynamics of one contact set."""
 
-    def __init__(self, dynamics, contacts: str, q_reference, params=None):
+    def __init__(self, dynamics, contacts: str, q_reference, params=None, anchor=None):
         super().__init__(dynamics, q_reference, params)
         self.contacts = contacts
+        self.anchor = anchor
 
     def fd(self, q, v, tau, params=None):
-        return self.dynamics.contact_dynamics(self.contacts, q, v, tau, params=params)[0]
+        return self.dynamics.contact_dynamics(self.contacts, q, v, tau, params=params,
+                                              anchor=self.anchor)[0]
 
 
 def contact_velocity(dynamics, contacts: str, q, v, params=None):
@@ -135,7 +140,7 @@ def simulate_contacts(dynamics, contacts: str, q0, v0, torque=0.0, t_end: float 
                       dt: float = 1e-3, method: str = "rk4", params=None,
                       drift_tolerance: float | None = None,
                       energy_floor: float | None = None,
-                      show_progress: bool = False) -> ContactTrajectory:
+                      show_progress: bool = False, anchor=None) -> ContactTrajectory:
     """Integrate a tree's dynamics with the contacts of ``contacts`` held, from ``(q0, v0)``
     over [0, t_end].
 
@@ -159,6 +164,9 @@ def simulate_contacts(dynamics, contacts: str, q0, v0, torque=0.0, t_end: float 
         evaluated at every Runge–Kutta stage.
     t_end, dt, method, params, drift_tolerance, energy_floor, show_progress
         As :func:`symdyn.sim.tree.simulate_tree`.
+    anchor : array (k, 3), optional
+        Where a module emitted with Baumgarte Kp > 0 drives the k contact points (world,
+        m); by default their positions at q0.  Refused for a module without Kp.
 
     Returns
     -------
@@ -176,18 +184,22 @@ def simulate_contacts(dynamics, contacts: str, q0, v0, torque=0.0, t_end: float 
     """
     q, v = checked_start(dynamics, q0, v0, t_end, dt, method)
     held = contact_set(contacts)
-    dynamics.contact_dynamics(contacts, q, v, np.zeros(dynamics.nv), params=params)
+    if anchor is None and dynamics.baumgarte[0] > 0:      # its functions take anchors
+        frames = dynamics.fk(q, params=params)
+        anchor = np.array([frames[frame][:3, 3] for frame, _ in held])
+    dynamics.contact_dynamics(contacts, q, v, np.zeros(dynamics.nv), params=params,
+                              anchor=anchor)
     velocity = contact_velocity(dynamics, contacts, q, v, params)
     if velocity is not None and np.max(np.abs(velocity)) > VELOCITY_TOLERANCE * max(
             1.0, float(np.max(np.abs(v)))):
         raise SymdynError(f"v0 moves the contacts {contacts} (|J v0| = "
                           f"{np.max(np.abs(velocity)):.3g}): a contact held by its "
                           "acceleration keeps that velocity; give a v0 with J v0 = 0")
-    trajectory = integrate_system(ContactSystem(dynamics, contacts, q, params), q, v, torque,
-                                  t_end, dt, method, params, drift_tolerance, energy_floor,
-                                  show_progress)
+    trajectory = integrate_system(ContactSystem(dynamics, contacts, q, params, anchor), q, v,
+                                  torque, t_end, dt, method, params, drift_tolerance,
+                                  energy_floor, show_progress)
     _, forces = dynamics.contact_dynamics(contacts, trajectory.q, trajectory.dq,
-                                          trajectory.tau, params=params)
+                                          trajectory.tau, params=params, anchor=anchor)
     frames = dynamics.fk(trajectory.q, params=params)
     placements = np.stack([frames[frame] for frame, _ in held], axis=1)
     fields = {name: getattr(trajectory, name) for name in

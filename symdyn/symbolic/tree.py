@@ -11,6 +11,7 @@ parameters.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -50,6 +51,12 @@ class TreeEquations:
         Whether ``dtau`` and ``dfd`` are emitted (:mod:`symdyn.programs.tree_derivatives`;
         asked for, since on Solo12 they take several times the emission of every other
         function together).
+    baumgarte : tuple of float
+        The Baumgarte gains (Kp 1/s^2, Kd 1/s) of every contact of the contact sets
+        (Pinocchio's ``m_baumgarte_parameters``; (0, 0) by default): ``e = Kp e_p + Kd
+        e_v`` is added to the contacts' drift (:func:`symdyn.programs.tree_contacts.
+        baumgarte_program`).  With Kp > 0 the contact functions take a fourth input,
+        :attr:`anchor`.
     """
 
     robot: object
@@ -64,6 +71,7 @@ class TreeEquations:
     contact_sets: tuple = ()
     task_frames: tuple = ()
     derivatives: bool = False
+    baumgarte: tuple = (0.0, 0.0)
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
@@ -90,7 +98,20 @@ class TreeEquations:
                    "params": self.params}
         if self.u:
             symbols["u"] = self.u
+        if self.anchor:
+            symbols["anchor"] = self.anchor
         return symbols
+
+    @property
+    def anchor(self) -> tuple:
+        """The anchor symbols (m) of the contact functions where Kp > 0: 3 world
+        coordinates per contact (with Kp > 0 every contact is a point: a 6-D one is
+        refused when emitting), as many as the largest set needs (a set of k contacts
+        takes the first 3 k); empty where Kp = 0."""
+        if not self.contact_sets or not self.baumgarte[0]:
+            return ()
+        return _symbols("anchor", 3 * max(len(str(text).split(","))
+                                          for text in self.contact_sets))
 
 
 def _symbols(stem: str, count: int) -> tuple:
@@ -99,7 +120,7 @@ def _symbols(stem: str, count: int) -> tuple:
 
 def derive_tree(robot, method: str = "programs", show_progress: bool = False,
                 jacobian_frames=(), contacts=(), task_frames=(),
-                derivatives: bool = False) -> TreeEquations:
+                derivatives: bool = False, baumgarte=(0.0, 0.0)) -> TreeEquations:
     """The :class:`TreeEquations` of ``robot`` (a ``TreeRobot``); ``method`` and
     ``show_progress`` are accepted for the kind registry's signature and ignored;
     ``jacobian_frames`` names the frames whose Jacobians and drifts are emitted;
@@ -107,7 +128,8 @@ def derive_tree(robot, method: str = "programs", show_progress: bool = False,
     contact) or a sequence of them, each emitted as its ``contact_dynamics`` function
     (the frames are checked when emitting), with its ``impulse_dynamics``;
     ``task_frames`` names the frames (``NAME`` or ``NAME:3d``) whose
-    ``task_space_inertia`` is emitted."""
+    ``task_space_inertia`` is emitted; ``baumgarte`` = (Kp, Kd) are the Baumgarte gains
+    of every contact (:func:`baumgarte_gains`)."""
     start = time.perf_counter()
     equations = TreeEquations(robot, _symbols("q", robot.nq), _symbols("v", robot.nv),
                               _symbols("a", robot.nv), _symbols("tau", robot.nv),
@@ -117,9 +139,25 @@ def derive_tree(robot, method: str = "programs", show_progress: bool = False,
                               else tuple(contacts),
                               task_frames=(task_frames,) if isinstance(task_frames, str)
                               else tuple(task_frames),
-                              derivatives=bool(derivatives))
+                              derivatives=bool(derivatives),
+                              baumgarte=baumgarte_gains(baumgarte))
     equations.timings["derive"] = time.perf_counter() - start
     return equations
 
 
-__all__ = ["TreeEquations", "derive_tree"]
+def baumgarte_gains(value) -> tuple:
+    """(Kp, Kd) as two finite floats >= 0 from a pair or a text ``"KP,KD"``; else one
+    SymdynError."""
+    from ..errors import SymdynError
+    items = value.split(",") if isinstance(value, str) else value
+    try:
+        gains = tuple(float(item) for item in items)
+    except (TypeError, ValueError):
+        gains = ()
+    if len(gains) != 2 or not all(math.isfinite(gain) and gain >= 0 for gain in gains):
+        raise SymdynError(f"Baumgarte gains: expected KP,KD, two finite numbers >= 0 "
+                          f"(1/s^2, 1/s), got {str(value)[:60]!r}")
+    return gains
+
+
+__all__ = ["TreeEquations", "baumgarte_gains", "derive_tree"]
