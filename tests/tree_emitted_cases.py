@@ -50,7 +50,7 @@ import resource
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -109,10 +109,13 @@ def _state_input(function: str, q, v, a, tau):
 
 
 def emit_robot(case: TreeCase, folder: Path, out_dir: Path, backends=("c", "numba"),
-               cache_dir: Path | None = None, reuse: bool = False) -> Emitted:
+               cache_dir: Path | None = None, reuse: bool = False,
+               options: dict | None = None) -> Emitted:
     """Read ``case``'s URDF, emit it into ``out_dir`` and load it in ``backends``, each
     stage timed (:data:`STAGES`); ``reuse``: load a module already emitted there (its
-    emission stages are not timed)."""
+    emission stages are not timed); ``options``: fields of the derived equations to
+    replace (``contact_sets``, ``task_frames``, ``baumgarte``: what ``symdyn emit
+    --contacts ...`` sets)."""
     import symdyn
     from symdyn import runtime
     from symdyn.codegen.emission import OptimisedModule, manifest, render
@@ -134,7 +137,7 @@ def emit_robot(case: TreeCase, folder: Path, out_dir: Path, backends=("c", "numb
                                                     planar=case.base == "planar"))
     target = Path(out_dir) / case.name / robot.name      # tiago and tiago_planar: one name
     if not (reuse and (target / "manifest.json").is_file()):
-        equations = stage("derive", lambda: symdyn.derive(robot))
+        equations = stage("derive", lambda: replace(symdyn.derive(robot), **(options or {})))
         functions = stage("programs", lambda: tree_functions(equations))
         optimised = stage("optimise", lambda: OptimisedModule(equations, functions))
         files = stage("print C", lambda: render(equations, "c", optimised))

@@ -148,6 +148,7 @@ def simulate_folder(folder: Path, options) -> None:
         raise SymdynError(f"{folder}: emitted without the contact set {contacts!r}; its sets: "
                           + ("; ".join(emitted) or "none")
                           + f" (symdyn emit ROBOT --contacts {contacts} adds it)")
+    _checked_tree_options(options)
     gains = options.get("baumgarte")
     emitted_gains = manifest.get("baumgarte", {"Kp": 0.0, "Kd": 0.0})
     if gains is not None and gains != (emitted_gains["Kp"], emitted_gains["Kd"]):
@@ -155,7 +156,6 @@ def simulate_folder(folder: Path, options) -> None:
                           f"dynamics were emitted with Kp = {emitted_gains['Kp']:g}, Kd = "
                           f"{emitted_gains['Kd']:g} (symdyn emit ROBOT --contacts SET "
                           "--baumgarte KP,KD sets them)")
-    _checked_tree_options(options)
     _simulate_tree(load(folder, backend=options["backend"]), folder.name, options)
 
 
