@@ -8,19 +8,19 @@
 void planar2r_M(const double *q, const double *params, double *out)
 {
     const double t0 = cos(q[1]);
-    const double t1 = params[6]*params[8];
-    const double wm0 = t0*t1;
-    const double t2 = params[1] + params[8]*params[6]*params[6];
+    const double wm0 = params[6]*params[8]*t0;
+    const double t1 = params[6]*params[6];
+    const double t2 = params[1] + params[8]*t1;
     const double wm2 = t0*t2;
     const double t3 = sin(q[1]);
     const double wm3 = t2*t3;
     const double wm4 = t0*wm2;
     const double wm6 = t3*wm3;
-    const double wm7 = -t2;
+    const double wm7 = -params[1] - params[8]*t1;
     const double wm8 = wm4 + 2*params[3]*wm0;
     const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
     const double wm13 = wm10 + wm6;
-    const double wm14 = t1;
+    const double wm14 = params[6]*params[8];
     const double wm16 = t0*wm14;
     const double wm17 = params[3]*wm16;
     const double t4 = -wm7;
@@ -61,16 +61,15 @@ void planar2r_C_batch(long count, const double *q, const double *dq, const doubl
 void planar2r_g(const double *q, const double *params, double *out)
 {
     const double t0 = cos(q[1]);
-    const double t1 = params[6]*params[8];
-    const double wg0 = t0*t1;
-    const double t2 = sin(q[1]);
-    const double wg1 = t1*t2;
+    const double wg0 = params[6]*params[8]*t0;
+    const double t1 = sin(q[1]);
+    const double wg1 = params[6]*params[8]*t1;
     const double wg2 = wg0 + params[3]*params[8] + params[5]*params[7];
     const double wg3 = -params[2]*sin(q[0]);
     const double wg4 = -params[2]*cos(q[0]);
-    const double wg6 = t0*wg4 - t2*wg3;
+    const double wg6 = t0*wg4 - t1*wg3;
     out[0] = wg1*wg3 - wg2*wg4;
-    out[1] = -t1*wg6;
+    out[1] = -params[6]*params[8]*wg6;
 }
 
 void planar2r_g_batch(long count, const double *q, const double *params, double *out)
@@ -93,19 +92,18 @@ void planar2r_tau(const double *q, const double *dq, const double *ddq, const do
     const double wt10 = ddq[0]*params[3];
     const double wt11 = wt0 + wt9;
     const double wt12 = wt1 + wt10;
-    const double t0 = sin(q[1]);
-    const double t1 = cos(q[1]);
-    const double wt14 = t1*wt12 - t0*wt11;
+    const double t0 = cos(q[1]);
+    const double t1 = sin(q[1]);
+    const double wt14 = t0*wt12 - t1*wt11;
     const double wt15 = dq[0] + dq[1];
     const double wt16 = ddq[0] + ddq[1];
     const double wt17 = wt15*wt15;
-    const double t2 = params[6]*params[8];
-    const double wt18 = -t2*wt17;
-    const double wt19 = t2*wt16;
+    const double wt18 = -params[6]*params[8]*wt17;
+    const double wt19 = params[6]*params[8]*wt16;
     const double wt21 = wt16*(params[1] + params[8]*params[6]*params[6]);
-    const double wt22 = t2*wt14;
+    const double wt22 = params[6]*params[8]*wt14;
     const double wt23 = wt21 + wt22;
-    const double wt25 = t0*wt18 + t1*wt19;
+    const double wt25 = t0*wt19 + t1*wt18;
     const double wt26 = params[3]*wt25;
     const double wt29 = wt23 + wt26 + wt8;
     out[0] = wt29;
@@ -132,9 +130,8 @@ void planar2r_h(const double *q, const double *dq, const double *params, double 
     const double wh9 = wh1*cos(q[1]) - t0*wh7;
     const double wh10 = dq[0] + dq[1];
     const double wh11 = wh10*wh10;
-    const double t1 = params[6]*params[8];
-    const double wh12 = -t1*wh11;
-    const double wh14 = t1*wh9;
+    const double wh12 = -params[6]*params[8]*wh11;
+    const double wh14 = params[6]*params[8]*wh9;
     const double wh16 = t0*wh12;
     const double wh17 = params[3]*wh16;
     const double wh19 = wh14 + wh17 + wh5;
@@ -155,19 +152,19 @@ int planar2r_fd(const double *q, const double *dq, const double *tau, const doub
     double m[4];
     double h[2];
     const double t0 = cos(q[1]);
-    const double t1 = params[6]*params[8];
-    const double wm0 = t0*t1;
-    const double t2 = params[1] + params[8]*params[6]*params[6];
+    const double wm0 = params[6]*params[8]*t0;
+    const double t1 = params[6]*params[6];
+    const double t2 = params[1] + params[8]*t1;
     const double wm2 = t0*t2;
     const double t3 = sin(q[1]);
     const double wm3 = t2*t3;
     const double wm4 = t0*wm2;
     const double wm6 = t3*wm3;
-    const double wm7 = -t2;
+    const double wm7 = -params[1] - params[8]*t1;
     const double wm8 = wm4 + 2*params[3]*wm0;
     const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
     const double wm13 = wm10 + wm6;
-    const double wm14 = t1;
+    const double wm14 = params[6]*params[8];
     const double wm16 = t0*wm14;
     const double wm17 = params[3]*wm16;
     const double t4 = -wm7;
@@ -181,8 +178,8 @@ int planar2r_fd(const double *q, const double *dq, const double *tau, const doub
     const double t11 = t6*cos(q[1]) - t10*t3;
     const double t12 = dq[0] + dq[1];
     const double t13 = t12*t12;
-    const double t14 = -t1*t13;
-    const double t15 = t1*t11;
+    const double t14 = -params[6]*params[8]*t13;
+    const double t15 = params[6]*params[8]*t11;
     const double t16 = t14*t3;
     const double t17 = params[3]*t16;
     const double t18 = t15 + t17 + t8;

@@ -18,18 +18,18 @@ static void planar2r_M_kernel(const double *restrict q, const double *restrict p
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
-        const double t1 = params[6]*params[8];
-        const double wm0 = t0[k]*t1;
-        const double t2 = params[1] + params[8]*params[6]*params[6];
+        const double wm0 = params[6]*params[8]*t0[k];
+        const double t1 = params[6]*params[6];
+        const double t2 = params[1] + params[8]*t1;
         const double wm2 = t0[k]*t2;
         const double wm3 = t2*t3[k];
         const double wm4 = t0[k]*wm2;
         const double wm6 = t3[k]*wm3;
-        const double wm7 = -t2;
+        const double wm7 = -params[1] - params[8]*t1;
         const double wm8 = wm4 + 2*params[3]*wm0;
         const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
         const double wm13 = wm10 + wm6;
-        const double wm14 = t1;
+        const double wm14 = params[6]*params[8];
         const double wm16 = t0[k]*wm14;
         const double wm17 = params[3]*wm16;
         const double t4 = -wm7;
@@ -92,31 +92,30 @@ void planar2r_C_blocked(long count, const double *q, const double *dq, const dou
 static void planar2r_g_kernel(const double *restrict q, const double *restrict params, double *restrict out)
 {
     double t0[SYMDYN_BLOCK];
-    double t2[SYMDYN_BLOCK];
+    double t1[SYMDYN_BLOCK];
     double z0[SYMDYN_BLOCK];
     double z1[SYMDYN_BLOCK];
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
-        t2[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
         z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
         z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
         if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
-        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
-        const double t1 = params[6]*params[8];
-        const double wg0 = t0[k]*t1;
-        const double wg1 = t1*t2[k];
+        const double wg0 = params[6]*params[8]*t0[k];
+        const double wg1 = params[6]*params[8]*t1[k];
         const double wg2 = wg0 + params[3]*params[8] + params[5]*params[7];
         const double wg3 = -params[2]*z0[k];
         const double wg4 = -params[2]*z1[k];
-        const double wg6 = t0[k]*wg4 - t2[k]*wg3;
+        const double wg6 = t0[k]*wg4 - t1[k]*wg3;
         out[0 * SYMDYN_BLOCK + k] = wg1*wg3 - wg2*wg4;
-        out[1 * SYMDYN_BLOCK + k] = -t1*wg6;
+        out[1 * SYMDYN_BLOCK + k] = -params[6]*params[8]*wg6;
     }
 }
 
@@ -142,14 +141,14 @@ static void planar2r_tau_kernel(const double *restrict q, const double *restrict
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
         z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
-        t0[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
-        t1[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t0[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t1[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
-        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[1 * SYMDYN_BLOCK + k]);
-        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t1[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wt0 = params[2]*z0[k];
@@ -162,17 +161,16 @@ static void planar2r_tau_kernel(const double *restrict q, const double *restrict
         const double wt10 = ddq[0 * SYMDYN_BLOCK + k]*params[3];
         const double wt11 = wt0 + wt9;
         const double wt12 = wt1 + wt10;
-        const double wt14 = t1[k]*wt12 - t0[k]*wt11;
+        const double wt14 = t0[k]*wt12 - t1[k]*wt11;
         const double wt15 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double wt16 = ddq[0 * SYMDYN_BLOCK + k] + ddq[1 * SYMDYN_BLOCK + k];
         const double wt17 = wt15*wt15;
-        const double t2 = params[6]*params[8];
-        const double wt18 = -t2*wt17;
-        const double wt19 = t2*wt16;
+        const double wt18 = -params[6]*params[8]*wt17;
+        const double wt19 = params[6]*params[8]*wt16;
         const double wt21 = wt16*(params[1] + params[8]*params[6]*params[6]);
-        const double wt22 = t2*wt14;
+        const double wt22 = params[6]*params[8]*wt14;
         const double wt23 = wt21 + wt22;
-        const double wt25 = t0[k]*wt18 + t1[k]*wt19;
+        const double wt25 = t0[k]*wt19 + t1[k]*wt18;
         const double wt26 = params[3]*wt25;
         const double wt29 = wt23 + wt26 + wt8;
         out[0 * SYMDYN_BLOCK + k] = wt29;
@@ -225,9 +223,8 @@ static void planar2r_h_kernel(const double *restrict q, const double *restrict d
         const double wh9 = wh1*z2[k] - t0[k]*wh7;
         const double wh10 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double wh11 = wh10*wh10;
-        const double t1 = params[6]*params[8];
-        const double wh12 = -t1*wh11;
-        const double wh14 = t1*wh9;
+        const double wh12 = -params[6]*params[8]*wh11;
+        const double wh14 = params[6]*params[8]*wh9;
         const double wh16 = t0[k]*wh12;
         const double wh17 = params[3]*wh16;
         const double wh19 = wh14 + wh17 + wh5;
@@ -270,18 +267,18 @@ static void planar2r_fd_kernel(const double *restrict q, const double *restrict 
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
-        const double t1 = params[6]*params[8];
-        const double wm0 = t0[k]*t1;
-        const double t2 = params[1] + params[8]*params[6]*params[6];
+        const double wm0 = params[6]*params[8]*t0[k];
+        const double t1 = params[6]*params[6];
+        const double t2 = params[1] + params[8]*t1;
         const double wm2 = t0[k]*t2;
         const double wm3 = t2*t3[k];
         const double wm4 = t0[k]*wm2;
         const double wm6 = t3[k]*wm3;
-        const double wm7 = -t2;
+        const double wm7 = -params[1] - params[8]*t1;
         const double wm8 = wm4 + 2*params[3]*wm0;
         const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
         const double wm13 = wm10 + wm6;
-        const double wm14 = t1;
+        const double wm14 = params[6]*params[8];
         const double wm16 = t0[k]*wm14;
         const double wm17 = params[3]*wm16;
         const double t4 = -wm7;
@@ -295,8 +292,8 @@ static void planar2r_fd_kernel(const double *restrict q, const double *restrict 
         const double t11 = t0[k]*t6 - t10*t3[k];
         const double t12 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double t13 = t12*t12;
-        const double t14 = -t1*t13;
-        const double t15 = t1*t11;
+        const double t14 = -params[6]*params[8]*t13;
+        const double t15 = params[6]*params[8]*t11;
         const double t16 = t14*t3[k];
         const double t17 = params[3]*t16;
         const double t18 = t15 + t17 + t8;

@@ -19,11 +19,11 @@ static void scara_M_kernel(const double *restrict q, double *restrict out)
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm5 = 0.6795*t0[k];
-        const double t2 = 0.0005*t1[k];
-        const double wm8 = -t2 + 0.1570025*t0[k];
-        const double wm9 = 0.0005*t0[k] - 0.00425*t1[k];
-        const double wm11 = 0.0005*t0[k] + 0.1570025*t1[k];
-        const double wm12 = t2 + 0.00425*t0[k];
+        const double wm8 = 0.1570025*t0[k] - 0.0005*t1[k];
+        const double t2 = 0.0005*t0[k];
+        const double wm9 = t2 - 0.00425*t1[k];
+        const double wm11 = t2 + 0.1570025*t1[k];
+        const double wm12 = 0.0005*t1[k] + 0.00425*t0[k];
         const double wm14 = t0[k]*wm8 - t1[k]*wm9;
         const double wm16 = t0[k]*wm12 + t1[k]*wm11;
         const double wm17 = 0.1161875 + wm14 + 0.65*wm5;
@@ -251,11 +251,11 @@ static void scara_fd_kernel(const double *restrict q, const double *restrict dq,
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm5 = 0.6795*t0[k];
-        const double t2 = 0.0005*t1[k];
-        const double wm8 = -t2 + 0.1570025*t0[k];
-        const double wm9 = 0.0005*t0[k] - 0.00425*t1[k];
-        const double wm11 = 0.0005*t0[k] + 0.1570025*t1[k];
-        const double wm12 = t2 + 0.00425*t0[k];
+        const double wm8 = 0.1570025*t0[k] - 0.0005*t1[k];
+        const double t2 = 0.0005*t0[k];
+        const double wm9 = t2 - 0.00425*t1[k];
+        const double wm11 = t2 + 0.1570025*t1[k];
+        const double wm12 = 0.0005*t1[k] + 0.00425*t0[k];
         const double wm14 = t0[k]*wm8 - t1[k]*wm9;
         const double wm16 = t0[k]*wm12 + t1[k]*wm11;
         const double wm17 = 0.1161875 + wm14 + 0.65*wm5;

@@ -21,10 +21,9 @@ static void scara_dtau_kernel(const double *restrict q, const double *restrict d
         const double wt0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
         const double wt9 = -0.325*wt0;
         const double wt10 = 0.325*ddq[0 * SYMDYN_BLOCK + k];
-        const double t2 = t0[k]*wt10 + t1[k]*wt9;
-        const double wt11 = t2;
-        const double t3 = t1[k]*wt10 - t0[k]*wt9;
-        const double wt12 = t3;
+        const double wt11 = t0[k]*wt10 + t1[k]*wt9;
+        const double t2 = t1[k]*wt10 - t0[k]*wt9;
+        const double wt12 = t2;
         const double wt13 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double wt14 = ddq[0 * SYMDYN_BLOCK + k] + ddq[1 * SYMDYN_BLOCK + k];
         const double wt15 = wt13*wt13;
@@ -50,8 +49,8 @@ static void scara_dtau_kernel(const double *restrict q, const double *restrict d
         const double wd9 = 2*wt13;
         const double wd10 = wd8*wd9;
         const double wd11 = 0.377 + wd6;
-        const double wd12 = -t2;
-        const double wd13 = t3;
+        const double wd12 = -t0[k]*wt10 - t1[k]*wt9;
+        const double wd13 = t2;
         const double wd14 = wd2*wd7 - wd1*wd11;
         const double wd15 = -0.6795*wd1;
         const double wd16 = -0.325*wd14;
@@ -181,11 +180,11 @@ static void scara_dfd_kernel(const double *restrict q, const double *restrict dq
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
         const double wm5 = 0.6795*t0[k];
-        const double t2 = 0.0005*t1[k];
-        const double wm8 = -t2 + 0.1570025*t0[k];
-        const double wm9 = 0.0005*t0[k] - 0.00425*t1[k];
-        const double wm11 = 0.0005*t0[k] + 0.1570025*t1[k];
-        const double wm12 = t2 + 0.00425*t0[k];
+        const double wm8 = 0.1570025*t0[k] - 0.0005*t1[k];
+        const double t2 = 0.0005*t0[k];
+        const double wm9 = t2 - 0.00425*t1[k];
+        const double wm11 = t2 + 0.1570025*t1[k];
+        const double wm12 = 0.0005*t1[k] + 0.00425*t0[k];
         const double wm14 = t0[k]*wm8 - t1[k]*wm9;
         const double wm16 = t0[k]*wm12 + t1[k]*wm11;
         const double wm17 = 0.1161875 + wm14 + 0.65*wm5;

@@ -99,7 +99,8 @@ class OptimisedModule:
                 part = Block(block.assignments, tuple(block.outputs[i] for i in indices))
                 joined = part if joined is None else concatenate(joined, part)
             return joined
-        return optimise(spec.expressions, assignments=spec.assignments)
+        return optimise(spec.expressions, assignments=spec.assignments,
+                        subset_search=spec.subset_search)
 
     def operation_counts(self, files: dict | None = None) -> dict:
         """Arithmetic per call of each function, counted from what is emitted: the module

@@ -92,6 +92,11 @@ class FunctionSpec:
         blocked kernel stores each distinct computed output once per lane, its entry point
         writing the constant and repeated outputs of each state (wide outputs with many
         zeros or a symmetric matrix); what is computed is unchanged.
+    subset_search : bool
+        Whether the common-subexpression search also looks for common subsets of the terms
+        of sums and the factors of products
+        (:func:`symdyn.programs.optimisation.optimise`); the manipulators' straight-line
+        programs go without it (it saves little there and is most of the search's time).
     """
 
     name: str
@@ -112,6 +117,7 @@ class FunctionSpec:
     returns: tuple = ()
     unit: str = "core"
     compact: bool = False
+    subset_search: bool = True
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:
@@ -187,19 +193,19 @@ def manipulator_functions(eom, derivatives: bool = True) -> list[FunctionSpec]:
     specs = [
         FunctionSpec("M", ("q",), (n, n), _entries(mass_matrix),
                      "joint-space inertia matrix M(q), (n, n), kg m^2 / kg",
-                     assignments=tuple(mass_program.assignments)),
+                     assignments=tuple(mass_program.assignments), subset_search=False),
         FunctionSpec("C", ("q", "dq"), (n, n), coriolis_block.outputs,
                      "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)",
                      block=coriolis_block),
         FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)",
-                     assignments=tuple(gravity_steps.assignments)),
+                     assignments=tuple(gravity_steps.assignments), subset_search=False),
         FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),
                      "inverse dynamics tau = M ddq + C dq + g + friction (by the customised "
                      "Newton-Euler recursion), (n,), N m / N",
-                     assignments=tuple(torque_program.assignments)),
+                     assignments=tuple(torque_program.assignments), subset_search=False),
         FunctionSpec("h", ("q", "dq"), (n,), _entries(h),
                      "bias forces h = C dq + g + friction, (n,)",
-                     assignments=tuple(bias_program.assignments)),
+                     assignments=tuple(bias_program.assignments), subset_search=False),
         FunctionSpec("fd", ("q", "dq", "tau"), (n,),
                      lower_triangle(mass_matrix) + _entries(h),
                      "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)",
@@ -255,7 +261,7 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
                      "dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: "
                      + layout_text(dtau_parts),
                      assignments=tuple(steps.assignments), outputs=dtau_parts,
-                     unit="derivatives"),
+                     unit="derivatives", subset_search=False),
         FunctionSpec("dfd", ("q", "dq", "tau"), (n + 3 * n * n,),
                      mass_lower + tuple(bias.expressions),
                      "forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): "

@@ -57,7 +57,7 @@ def coriolis_code(eom, reserved):
     than the first one's code (its common-subexpression search is the slow part for large
     arms)."""
     program, matrix = coriolis_program(eom.robot, eom.q, eom.dq, Program("wc", reserved))
-    composite = optimise(list(matrix), assignments=program.assignments)
+    composite = optimise(list(matrix), assignments=program.assignments, subset_search=False)
     size = composite.operation_counts()["total"]
     if unreduced_size(eom) > UNREDUCED_LIMIT * size:
         return composite

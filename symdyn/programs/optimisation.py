@@ -1,7 +1,10 @@
 """Expression-level optimisation for emitted code, and operation counts.
 
 Common subexpressions are collected with ``sympy.cse`` over all outputs of a function (so
-sin/cos of each joint angle and every shared product are computed once per call), then
+sin/cos of each joint angle and every shared product are computed once per call); for a
+straight-line program, whose right-hand sides are already named once, optionally without
+SymPy's search for common subsets of the terms of sums and the factors of products (which
+finds little there and is most of the search's time); then
 small integer powers are rewritten to products (``x**2`` → ``x*x``) with
 ``sympy.codegen.rewriting.create_expand_pow_optimization`` — expression rewriting, never
 regex on printed text.
@@ -12,6 +15,7 @@ from dataclasses import dataclass
 
 import sympy
 from sympy.codegen.rewriting import create_expand_pow_optimization
+from sympy.simplify.cse_main import tree_cse
 
 from .program import live_assignments
 
@@ -143,13 +147,22 @@ def constants_to_floats_all(expressions) -> list:
     return [expression.xreplace(mapping) for expression in expressions]
 
 
-def optimise(expressions, reserved_symbols=(), assignments=()) -> Block:
+def optimise(expressions, reserved_symbols=(), assignments=(),
+             subset_search: bool = True) -> Block:
     """CSE over ``expressions`` and power expansion; temporaries are named t0, t1, ...
 
     ``assignments`` is an optional straight-line program, ``(symbol, expression)`` pairs
     (:class:`~symdyn.programs.program.Program`), that ``expressions`` refer to: its dead
     assignments are dropped and the CSE runs over its right-hand sides and the outputs
     together, so a product formed in two places is computed once.
+
+    With ``subset_search`` (``sympy.cse``) the search also looks for common subsets of the
+    terms of sums and the factors of products, and takes negations apart (SymPy's
+    ``opt_cse``); without it, only repeated subexpressions are named (SymPy's
+    ``tree_cse``, one pass over the distinct nodes).  On the manipulators' programs the
+    subset search saves 0 - 5 % of the operations and takes 60 - 80 % of the time
+    (Puma 560, Panda); on closed forms (the Christoffel symbols, ``fk``) it saves up to
+    a third.
     """
     expressions = [sympy.sympify(e) for e in expressions]
     live = live_assignments(list(assignments), expressions)
@@ -165,8 +178,11 @@ def optimise(expressions, reserved_symbols=(), assignments=()) -> Block:
         taken |= value.free_symbols | {symbol}
     temporaries = sympy.numbered_symbols("t", real=True, exclude=taken)
     values = [value for _, value in assignments]
-    replacements, reduced = sympy.cse(values + expressions, symbols=temporaries,
-                                      order="none")
+    if subset_search:
+        replacements, reduced = sympy.cse(values + expressions, symbols=temporaries,
+                                          order="none")
+    else:                       # sympy.cse without its opt_cse: the same, less the subsets
+        replacements, reduced = tree_cse(values + expressions, temporaries, {}, order="none")
     program = [(symbol, value) for (symbol, _), value in zip(assignments, reduced)]
     ordered = _dependency_order(replacements, program)
     assignments = tuple((symbol, _EXPAND_POWERS(value)) for symbol, value in ordered)
