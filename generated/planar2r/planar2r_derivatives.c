@@ -7,8 +7,8 @@
 
 void planar2r_dtau(const double *q, const double *dq, const double *ddq, const double *params, double *out)
 {
-    const double t0 = sin(q[0]);
-    const double wt0 = params[2]*t0;
+    const double t0 = params[2]*sin(q[0]);
+    const double wt0 = t0;
     const double t1 = params[2]*cos(q[0]);
     const double wt1 = t1;
     const double wt2 = dq[0]*dq[0];
@@ -19,37 +19,38 @@ void planar2r_dtau(const double *q, const double *dq, const double *ddq, const d
     const double wt15 = dq[0] + dq[1];
     const double wt16 = ddq[0] + ddq[1];
     const double wt17 = wt15*wt15;
-    const double wt18 = -params[6]*params[8]*wt17;
-    const double wt19 = params[6]*params[8]*wt16;
-    const double t2 = cos(q[1]);
-    const double t3 = sin(q[1]);
-    const double wd0 = t2*wt18 - t3*wt19;
-    const double wd1 = t3;
-    const double wd2 = params[6]*params[8];
+    const double t2 = params[6]*params[8];
+    const double wt18 = -t2*wt17;
+    const double wt19 = t2*wt16;
+    const double t3 = cos(q[1]);
+    const double t4 = sin(q[1]);
+    const double wd0 = t3*wt18 - t4*wt19;
+    const double wd1 = t4;
+    const double wd2 = t2;
     const double wd3 = params[3]*wd1;
     const double wd4 = -wd2*wd3;
     const double wd5 = 2*wt15;
     const double wd6 = wd4*wd5;
-    const double wd7 = -t2*wt11 - t3*wt12;
-    const double wd8 = t2;
+    const double wd7 = -t3*wt11 - t4*wt12;
+    const double wd8 = t3;
     const double wd9 = wd2*wd8;
     const double wd10 = -wd1*wd2;
     const double wd11 = params[3]*params[8] + params[5]*params[7];
     const double wd12 = -params[3]*wd10;
     const double wd13 = 2*dq[0];
     const double wd14 = wd11 + wd9;
-    const double wd15 = -params[2]*t0;
+    const double wd15 = -t0;
     const double wd16 = t1;
-    const double t4 = wd10*wd16;
-    const double t5 = wd2*wd7;
-    const double t6 = wd12*wd13;
-    out[0] = t4 + wd14*wd15;
-    out[1] = t5 + params[3]*wd0;
-    out[2] = t4 + wd15*wd9;
-    out[3] = t5;
-    out[4] = t6 + wd6;
+    const double t5 = wd10*wd16;
+    const double t6 = wd2*wd7;
+    const double t7 = wd12*wd13;
+    out[0] = t5 + wd14*wd15;
+    out[1] = t6 + params[3]*wd0;
+    out[2] = t5 + wd15*wd9;
+    out[3] = t6;
+    out[4] = t7 + wd6;
     out[5] = wd6;
-    out[6] = t6;
+    out[6] = t7;
     out[7] = 0;
 }
 

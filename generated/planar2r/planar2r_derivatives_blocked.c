@@ -7,25 +7,26 @@
 
 static void planar2r_dtau_kernel(const double *restrict q, const double *restrict dq, const double *restrict ddq, const double *restrict params, double *restrict out)
 {
-    double t0[SYMDYN_BLOCK];
     double z0[SYMDYN_BLOCK];
-    double t2[SYMDYN_BLOCK];
+    double z1[SYMDYN_BLOCK];
     double t3[SYMDYN_BLOCK];
+    double t4[SYMDYN_BLOCK];
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
-        t0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
-        z0[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
-        t2[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
-        t3[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
+        z0[k] = symdyn_block_sin(q[0 * SYMDYN_BLOCK + k]);
+        z1[k] = symdyn_block_cos(q[0 * SYMDYN_BLOCK + k]);
+        t3[k] = symdyn_block_cos(q[1 * SYMDYN_BLOCK + k]);
+        t4[k] = symdyn_block_sin(q[1 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {    /* beyond the polynomials' range */
-        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
-        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = cos(q[0 * SYMDYN_BLOCK + k]);
-        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t2[k] = cos(q[1 * SYMDYN_BLOCK + k]);
-        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = sin(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z0[k] = sin(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t3[k] = cos(q[1 * SYMDYN_BLOCK + k]);
+        if (!(fabs(q[1 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) t4[k] = sin(q[1 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
-        const double wt0 = params[2]*t0[k];
-        const double t1 = params[2]*z0[k];
+        const double t0 = params[2]*z0[k];
+        const double wt0 = t0;
+        const double t1 = params[2]*z1[k];
         const double wt1 = t1;
         const double wt2 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
         const double wt9 = -params[3]*wt2;
@@ -35,35 +36,36 @@ static void planar2r_dtau_kernel(const double *restrict q, const double *restric
         const double wt15 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double wt16 = ddq[0 * SYMDYN_BLOCK + k] + ddq[1 * SYMDYN_BLOCK + k];
         const double wt17 = wt15*wt15;
-        const double wt18 = -params[6]*params[8]*wt17;
-        const double wt19 = params[6]*params[8]*wt16;
-        const double wd0 = t2[k]*wt18 - t3[k]*wt19;
-        const double wd1 = t3[k];
-        const double wd2 = params[6]*params[8];
+        const double t2 = params[6]*params[8];
+        const double wt18 = -t2*wt17;
+        const double wt19 = t2*wt16;
+        const double wd0 = t3[k]*wt18 - t4[k]*wt19;
+        const double wd1 = t4[k];
+        const double wd2 = t2;
         const double wd3 = params[3]*wd1;
         const double wd4 = -wd2*wd3;
         const double wd5 = 2*wt15;
         const double wd6 = wd4*wd5;
-        const double wd7 = -t2[k]*wt11 - t3[k]*wt12;
-        const double wd8 = t2[k];
+        const double wd7 = -t3[k]*wt11 - t4[k]*wt12;
+        const double wd8 = t3[k];
         const double wd9 = wd2*wd8;
         const double wd10 = -wd1*wd2;
         const double wd11 = params[3]*params[8] + params[5]*params[7];
         const double wd12 = -params[3]*wd10;
         const double wd13 = 2*dq[0 * SYMDYN_BLOCK + k];
         const double wd14 = wd11 + wd9;
-        const double wd15 = -params[2]*t0[k];
+        const double wd15 = -t0;
         const double wd16 = t1;
-        const double t4 = wd10*wd16;
-        const double t5 = wd2*wd7;
-        const double t6 = wd12*wd13;
-        out[0 * SYMDYN_BLOCK + k] = t4 + wd14*wd15;
-        out[1 * SYMDYN_BLOCK + k] = t5 + params[3]*wd0;
-        out[2 * SYMDYN_BLOCK + k] = t4 + wd15*wd9;
-        out[3 * SYMDYN_BLOCK + k] = t5;
-        out[4 * SYMDYN_BLOCK + k] = t6 + wd6;
+        const double t5 = wd10*wd16;
+        const double t6 = wd2*wd7;
+        const double t7 = wd12*wd13;
+        out[0 * SYMDYN_BLOCK + k] = t5 + wd14*wd15;
+        out[1 * SYMDYN_BLOCK + k] = t6 + params[3]*wd0;
+        out[2 * SYMDYN_BLOCK + k] = t5 + wd15*wd9;
+        out[3 * SYMDYN_BLOCK + k] = t6;
+        out[4 * SYMDYN_BLOCK + k] = t7 + wd6;
         out[5 * SYMDYN_BLOCK + k] = wd6;
-        out[6 * SYMDYN_BLOCK + k] = t6;
+        out[6 * SYMDYN_BLOCK + k] = t7;
         out[7 * SYMDYN_BLOCK + k] = 0;
     }
 }

@@ -12,9 +12,10 @@ void scara_dtau(const double *q, const double *dq, const double *ddq, double *ou
     const double wt10 = 0.325*ddq[0];
     const double t0 = sin(q[1]);
     const double t1 = cos(q[1]);
-    const double wt11 = t0*wt10 + t1*wt9;
-    const double t2 = t1*wt10 - t0*wt9;
-    const double wt12 = t2;
+    const double t2 = t0*wt10 + t1*wt9;
+    const double wt11 = t2;
+    const double t3 = t1*wt10 - t0*wt9;
+    const double wt12 = t3;
     const double wt13 = dq[0] + dq[1];
     const double wt14 = ddq[0] + ddq[1];
     const double wt15 = wt13*wt13;
@@ -40,8 +41,8 @@ void scara_dtau(const double *q, const double *dq, const double *ddq, double *ou
     const double wd9 = 2*wt13;
     const double wd10 = wd8*wd9;
     const double wd11 = 0.377 + wd6;
-    const double wd12 = -t0*wt10 - t1*wt9;
-    const double wd13 = t2;
+    const double wd12 = -t2;
+    const double wd13 = t3;
     const double wd14 = wd2*wd7 - wd1*wd11;
     const double wd15 = -0.6795*wd1;
     const double wd16 = -0.325*wd14;

@@ -21,9 +21,10 @@ static void scara_dtau_kernel(const double *restrict q, const double *restrict d
         const double wt0 = dq[0 * SYMDYN_BLOCK + k]*dq[0 * SYMDYN_BLOCK + k];
         const double wt9 = -0.325*wt0;
         const double wt10 = 0.325*ddq[0 * SYMDYN_BLOCK + k];
-        const double wt11 = t0[k]*wt10 + t1[k]*wt9;
-        const double t2 = t1[k]*wt10 - t0[k]*wt9;
-        const double wt12 = t2;
+        const double t2 = t0[k]*wt10 + t1[k]*wt9;
+        const double wt11 = t2;
+        const double t3 = t1[k]*wt10 - t0[k]*wt9;
+        const double wt12 = t3;
         const double wt13 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double wt14 = ddq[0 * SYMDYN_BLOCK + k] + ddq[1 * SYMDYN_BLOCK + k];
         const double wt15 = wt13*wt13;
@@ -49,8 +50,8 @@ static void scara_dtau_kernel(const double *restrict q, const double *restrict d
         const double wd9 = 2*wt13;
         const double wd10 = wd8*wd9;
         const double wd11 = 0.377 + wd6;
-        const double wd12 = -t0[k]*wt10 - t1[k]*wt9;
-        const double wd13 = t2;
+        const double wd12 = -t2;
+        const double wd13 = t3;
         const double wd14 = wd2*wd7 - wd1*wd11;
         const double wd15 = -0.6795*wd1;
         const double wd16 = -0.325*wd14;

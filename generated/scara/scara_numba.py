@@ -439,9 +439,10 @@ def dtau_into(q, dq, ddq, out):
     wt10 = 0.325*ddq[0]
     t0 = math.sin(q[1])
     t1 = math.cos(q[1])
-    wt11 = t0*wt10 + t1*wt9
-    t2 = t1*wt10 - t0*wt9
-    wt12 = t2
+    t2 = t0*wt10 + t1*wt9
+    wt11 = t2
+    t3 = t1*wt10 - t0*wt9
+    wt12 = t3
     wt13 = dq[0] + dq[1]
     wt14 = ddq[0] + ddq[1]
     wt15 = wt13*wt13
@@ -467,8 +468,8 @@ def dtau_into(q, dq, ddq, out):
     wd9 = 2*wt13
     wd10 = wd8*wd9
     wd11 = 0.377 + wd6
-    wd12 = -t0*wt10 - t1*wt9
-    wd13 = t2
+    wd12 = -t2
+    wd13 = t3
     wd14 = wd2*wd7 - wd1*wd11
     wd15 = -0.6795*wd1
     wd16 = -0.325*wd14

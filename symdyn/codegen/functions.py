@@ -96,7 +96,8 @@ class FunctionSpec:
         Whether the common-subexpression search also looks for common subsets of the terms
         of sums and the factors of products
         (:func:`symdyn.programs.optimisation.optimise`); the manipulators' straight-line
-        programs go without it (it saves little there and is most of the search's time).
+        programs of M, g, tau and h go without it (it saves 0 - 3 % of their operations
+        there and is most of the search's time); dtau keeps it (5 % on the Puma 560).
     """
 
     name: str
@@ -261,7 +262,7 @@ def derivative_functions(eom, functions) -> list[FunctionSpec]:
                      "dtau/dv with v = dq (dtau/d(ddq) is M), row-major; out: "
                      + layout_text(dtau_parts),
                      assignments=tuple(steps.assignments), outputs=dtau_parts,
-                     unit="derivatives", subset_search=False),
+                     unit="derivatives"),
         FunctionSpec("dfd", ("q", "dq", "tau"), (n + 3 * n * n,),
                      mass_lower + tuple(bias.expressions),
                      "forward dynamics ddq and its derivatives at ddq = fd(q, dq, tau): "
