@@ -67,6 +67,7 @@ class OptimisedModule:
             functions = registry.slot(eom, "functions", "code generation")(eom)
         self.functions = functions
         self.blocks = {}
+        self._joined = {}                 # reused_entries -> their concatenation, made once
         self.function_seconds = {}
         start = time.perf_counter()
         for spec in self.functions:
@@ -93,11 +94,13 @@ class OptimisedModule:
         if spec.block is not None:
             return spec.block
         if spec.reused_entries and all(name in self.blocks for name, _ in spec.reused_entries):
-            joined = None
-            for name, indices in spec.reused_entries:
-                block = self.blocks[name]
-                part = Block(block.assignments, tuple(block.outputs[i] for i in indices))
-                joined = part if joined is None else concatenate(joined, part)
+            joined = self._joined.get(spec.reused_entries)
+            if joined is None:            # fd and dfd join the same entries of M and h
+                for name, indices in spec.reused_entries:
+                    block = self.blocks[name]
+                    part = Block(block.assignments, tuple(block.outputs[i] for i in indices))
+                    joined = part if joined is None else concatenate(joined, part)
+                self._joined[spec.reused_entries] = joined
             return joined
         return optimise(spec.expressions, assignments=spec.assignments,
                         subset_search=spec.subset_search)

@@ -159,10 +159,10 @@ def optimise(expressions, reserved_symbols=(), assignments=(),
     With ``subset_search`` (``sympy.cse``) the search also looks for common subsets of the
     terms of sums and the factors of products, and takes negations apart (SymPy's
     ``opt_cse``); without it, only repeated subexpressions are named (SymPy's
-    ``tree_cse``, one pass over the distinct nodes).  On the manipulators' programs the
-    subset search saves 0 - 5 % of the operations and takes 60 - 80 % of the time
-    (Puma 560, Panda); on closed forms (the Christoffel symbols, ``fk``) it saves up to
-    a third.
+    ``tree_cse``).  On the programs of M, tau, h and the composite C of the Puma 560 and
+    the Panda the subset search saves 0 - 3 % of the operations (dtau: 2 - 5 %) and is
+    half to four fifths of the search's time; on closed forms it saves more (the Panda's
+    ``fk`` and ``V``: 17 - 18 %).
     """
     expressions = [sympy.sympify(e) for e in expressions]
     live = live_assignments(list(assignments), expressions)
