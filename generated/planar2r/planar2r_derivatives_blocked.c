@@ -178,18 +178,18 @@ static void planar2r_dfd_kernel(const double *restrict q, const double *restrict
         if (!(fabs(q[0 * SYMDYN_BLOCK + k]) <= SYMDYN_TRIG_LIMIT)) z1[k] = cos(q[0 * SYMDYN_BLOCK + k]);
     }
     for (int k = 0; k < SYMDYN_BLOCK; ++k) {
-        const double t1 = params[6]*params[8];
-        const double wm0 = t0[k]*t1;
-        const double t2 = params[1] + params[8]*params[6]*params[6];
+        const double wm0 = params[6]*params[8]*t0[k];
+        const double t1 = params[6]*params[6];
+        const double t2 = params[1] + params[8]*t1;
         const double wm2 = t0[k]*t2;
         const double wm3 = t2*t3[k];
         const double wm4 = t0[k]*wm2;
         const double wm6 = t3[k]*wm3;
-        const double wm7 = -t2;
+        const double wm7 = -params[1] - params[8]*t1;
         const double wm8 = wm4 + 2*params[3]*wm0;
         const double wm10 = params[0] + wm8 + params[7]*params[5]*params[5] + params[8]*params[3]*params[3];
         const double wm13 = wm10 + wm6;
-        const double wm14 = t1;
+        const double wm14 = params[6]*params[8];
         const double wm16 = t0[k]*wm14;
         const double wm17 = params[3]*wm16;
         const double t4 = -wm7;
@@ -203,8 +203,8 @@ static void planar2r_dfd_kernel(const double *restrict q, const double *restrict
         const double t11 = t0[k]*t6 - t10*t3[k];
         const double t12 = dq[0 * SYMDYN_BLOCK + k] + dq[1 * SYMDYN_BLOCK + k];
         const double t13 = t12*t12;
-        const double t14 = -t1*t13;
-        const double t15 = t1*t11;
+        const double t14 = -params[6]*params[8]*t13;
+        const double t15 = params[6]*params[8]*t11;
         const double t16 = t14*t3[k];
         const double t17 = params[3]*t16;
         const double t18 = t15 + t17 + t8;

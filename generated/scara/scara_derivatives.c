@@ -156,11 +156,11 @@ static int scara_dfd_factor(const double *q, const double *dq, const double *tau
     const double t0 = cos(q[1]);
     const double wm5 = 0.6795*t0;
     const double t1 = sin(q[1]);
-    const double t2 = 0.0005*t1;
-    const double wm8 = -t2 + 0.1570025*t0;
-    const double wm9 = 0.0005*t0 - 0.00425*t1;
-    const double wm11 = 0.0005*t0 + 0.1570025*t1;
-    const double wm12 = t2 + 0.00425*t0;
+    const double wm8 = 0.1570025*t0 - 0.0005*t1;
+    const double t2 = 0.0005*t0;
+    const double wm9 = t2 - 0.00425*t1;
+    const double wm11 = t2 + 0.1570025*t1;
+    const double wm12 = 0.0005*t1 + 0.00425*t0;
     const double wm14 = t0*wm8 - t1*wm9;
     const double wm16 = t0*wm12 + t1*wm11;
     const double wm17 = 0.1161875 + wm14 + 0.65*wm5;
