@@ -100,10 +100,27 @@ def paired_calls(calls, printer):
     return sincos, others
 
 
+def constant_runs(size: int, computed) -> list:
+    """``(start, end)`` of each maximal run of the indices in ``range(size)`` that are not
+    ``computed``: the entries of a state's row that the entry point copies from the
+    constants (the computed ones are scattered over them, so each entry is stored once)."""
+    computed = set(computed)
+    runs, start = [], None
+    for index in range(size + 1):
+        constant = index < size and index not in computed
+        if constant and start is None:
+            start = index
+        elif not constant and start is not None:
+            runs.append((start, index))
+            start = None
+    return runs
+
+
 def compact_outputs(outputs: list) -> dict:
     """The outputs of a ``compact`` kernel: ``stored``, each distinct non-constant code
     once; ``scatter``, ``(output index, stored index)`` of every non-constant output;
-    ``constants``, the code of every output (``0.0`` where it is computed)."""
+    ``constants``, the code of every output (``0.0`` where it is computed);
+    ``constant_runs``, :func:`constant_runs` of the constant outputs."""
     stored, where, scatter, constants = [], {}, [], []
     for index, code in enumerate(outputs):
         try:
@@ -115,7 +132,8 @@ def compact_outputs(outputs: list) -> dict:
             where[code] = len(stored)
             stored.append(code)
         scatter.append((index, where[code]))
-    return {"stored": stored, "scatter": scatter, "constants": constants}
+    return {"stored": stored, "scatter": scatter, "constants": constants,
+            "constant_runs": constant_runs(len(outputs), [index for index, _ in scatter])}
 
 
 def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple,

@@ -158,6 +158,26 @@ def _parts(outputs) -> list:
     return parts
 
 
+#: The printed codes of an exact zero output.
+ZERO_CODES = ("0", "0.0")
+#: A function marked ``zero_filled`` (FunctionSpec) whose single-state C clears its output
+#: by one ``memset`` and stores the other entries only (:func:`zero_filled`) has at least
+#: this many exact zeros, and at least half of its entries are.  Measured for issue 22
+#: (gcc 12): TALOS's M (762 zeros among 1444, interleaved with the computed entries, each
+#: written by a scalar store) is 13 % faster so; Solo12's M (324 entries) and the frame
+#: Jacobians (long runs of zeros, which gcc already writes together) are slower so, hence
+#: the mark (M only) and the count.
+ZERO_FILL_LEAST = 512
+
+
+def zero_filled(marked: bool, outputs) -> bool:
+    """Whether a function's single-state C clears its output first: ``marked``
+    (FunctionSpec ``zero_filled``) and its printed ``outputs`` have
+    :data:`ZERO_FILL_LEAST` or more exact zeros, half of them or more."""
+    zeros = sum(code in ZERO_CODES for code in outputs)
+    return marked and zeros >= ZERO_FILL_LEAST and 2 * zeros >= len(outputs)
+
+
 def _function_context(spec, block: Block, backend, eom) -> dict:
     optimised_block = block
     if len(spec.sizes) != len(spec.inputs):
@@ -178,7 +198,7 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
         "outputs": outputs, "batched": bool(spec.inputs), "sizes": list(spec.sizes),
         "epilogue": spec.epilogue, "status": spec.status, "calls": list(spec.calls),
         "has_params": has_params, "compact": spec.compact, "sincos": sincos,
-        "parts": _parts(spec.outputs),
+        "parts": _parts(spec.outputs), "zero_filled": zero_filled(spec.zero_filled, outputs),
     }
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
     context["blocked"] = (blocked_context(optimised_block, backend, eom.input_symbols,

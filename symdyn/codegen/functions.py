@@ -92,6 +92,10 @@ class FunctionSpec:
         blocked kernel stores each distinct computed output once per lane, its entry point
         writing the constant and repeated outputs of each state (wide outputs with many
         zeros or a symmetric matrix); what is computed is unchanged.
+    zero_filled : bool
+        C: the single-state function may clear its output by one ``memset`` and store only
+        the entries that are not exact zeros
+        (:func:`symdyn.codegen.emission.zero_filled` decides by their number).
     """
 
     name: str
@@ -112,6 +116,7 @@ class FunctionSpec:
     returns: tuple = ()
     unit: str = "core"
     compact: bool = False
+    zero_filled: bool = False
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:

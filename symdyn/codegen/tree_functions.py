@@ -159,7 +159,7 @@ def tree_functions(equations) -> list[FunctionSpec]:
         FunctionSpec("M", ("q",), (nv, nv), tuple(mass_matrix),
                      "joint-space inertia matrix M(q) (CRBA; entries of different branches "
                      "are exact zeros), (nv, nv)",
-                     assignments=tuple(mass_program.assignments)),
+                     assignments=tuple(mass_program.assignments), zero_filled=True),
         FunctionSpec("h", ("q", "v"), (nv,), tuple(bias),
                      "bias forces h = C(q, v) v + g(q) + friction, (nv,)",
                      assignments=tuple(bias_program.assignments)),
