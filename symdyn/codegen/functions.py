@@ -98,6 +98,10 @@ class FunctionSpec:
         (:func:`symdyn.programs.optimisation.optimise`); the manipulators' straight-line
         programs of M, g, tau and h go without it (it saves 0 - 3 % of their operations
         there and is most of the search's time); dtau keeps it (5 % on the Puma 560).
+    zero_filled : bool
+        C: the single-state function may clear its output by one ``memset`` and store only
+        the entries that are not exact zeros
+        (:func:`symdyn.codegen.emission.zero_filled` decides by their number).
     """
 
     name: str
@@ -119,6 +123,7 @@ class FunctionSpec:
     unit: str = "core"
     compact: bool = False
     subset_search: bool = True
+    zero_filled: bool = False
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:
