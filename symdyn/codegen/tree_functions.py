@@ -35,6 +35,9 @@ function                inputs     output
 ``dtau``                q, v, a    parts ``dtau_dq``, ``dtau_dv`` (nv, nv) (when asked)
 ``dfd``                 q, v, tau  parts ``ddq`` (nv,), ``ddq_dq``, ``ddq_dv``, ``ddq_dtau``
                                    (nv, nv) (when asked)
+``contact_dynamics_     q, v, tau  parts ``acceleration``, ``forces``, ``ddq_dq``, ``ddq_dv``,
+derivatives_*``                    ``ddq_dtau`` (nv, nv), ``dlambda_dq``, ``dlambda_dv``,
+                                   ``dlambda_dtau`` (m, nv) per set (with ``dtau``)
 ======================  =========  ========================================================
 
 ``dtau`` and ``dfd`` (``derive_tree(robot, derivatives=True)``, ``symdyn emit
@@ -58,6 +61,12 @@ point's) per frame of ``equations.task_frames`` (none by default; manifest
 ``task_frames``): Lambda = (J M^-1 J^T)^-1 and J_bar = M^-1 J^T Lambda of the frame's
 LOCAL Jacobian J (all six rows, or the three linear ones), M^-1 J^T by solves of the
 tree-sparse L^T D L (no explicit inverse).
+
+With the derivatives, each contact set also gets its
+``contact_dynamics_derivatives_<frames>`` (manifest ``contact_derivative_sets``;
+:mod:`symdyn.programs.tree_contact_derivatives`): Pinocchio's
+``computeConstraintDynamicsDerivatives`` (LOCAL contacts, mu = 0, the free flyer in the
+tangent space), in the ``derivatives`` unit.
 
 ``u`` are the rotor speeds omega_i (rad/s), one per rotor (:mod:`symdyn.model.rotor`,
 :mod:`symdyn.programs.tree_rotors`); a tree without rotors emits neither function.
@@ -84,7 +93,9 @@ from ..programs.tree_contacts import (contact_dynamics_program, impulse_dynamics
                                       task_space_inertia_program)
 from ..programs.tree_derivatives import (tree_forward_dynamics_derivatives_program,
                                          tree_torque_derivatives_program)
-from ..runtime.tree_dynamics import (contact_function_name, contact_set, frame_identifier,
+from ..programs.tree_contact_derivatives import contact_dynamics_derivatives_program
+from ..runtime.tree_dynamics import (contact_derivatives_function_name,
+                                     contact_function_name, contact_set, frame_identifier,
                                      impulse_function_name, task_frame,
                                      task_space_function_name)
 from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_inertia_program,
@@ -183,6 +194,7 @@ def tree_functions(equations) -> list[FunctionSpec]:
     if equations.derivatives:
         specs += _derivative_functions(equations, reserved, (mass_program, mass_matrix),
                                        (bias_program, bias))
+        specs += _contact_derivative_functions(equations, reserved)
     if robot.rotors:
         specs += _rotor_functions(equations, reserved, (mass_program, mass_matrix),
                                   (bias_program, bias))
@@ -414,6 +426,36 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
     ]
 
 
+def _contact_derivative_functions(equations, reserved) -> list:
+    """One ``contact_dynamics_derivatives_<set>(q, v, tau)`` per contact set
+    (:mod:`symdyn.programs.tree_contact_derivatives`): parts ``acceleration``, ``forces``
+    and Pinocchio's six blocks; in the ``derivatives`` translation unit."""
+    robot, nv = equations.robot, equations.robot.nv
+    specs = []
+    for text in equations.contact_sets:
+        contacts = _checked_contacts(robot, text, contact_set(text), "contact set")
+        assignments, result = contact_dynamics_derivatives_program(
+            robot, equations.q, equations.v, equations.tau, equations.a, contacts, reserved)
+        size = len(result.forces)
+        layout = (("acceleration", (nv,)), ("forces", (size,)),
+                  *((name, (nv, nv)) for name in CONTACT_DERIVATIVE_PARTS[:3]),
+                  *((name, (size, nv)) for name in CONTACT_DERIVATIVE_PARTS[3:]))
+        specs.append(FunctionSpec(
+            contact_derivatives_function_name(text), ("q", "v", "tau"),
+            (sum(_size(shape) for _, shape in layout),), _flat(result),
+            f"derivatives of the contact dynamics, contacts {text} held (LOCAL rows, mu = "
+            "0: Pinocchio's computeConstraintDynamicsDerivatives), q in the tangent space "
+            "of integrate; out: " + layout_text(layout),
+            assignments=tuple(assignments), outputs=layout,
+            returns=CONTACT_DERIVATIVE_PARTS, unit="derivatives"))
+    return specs
+
+
+#: The parts that ``dyn.contact_dynamics_derivatives`` returns (Pinocchio's names).
+CONTACT_DERIVATIVE_PARTS = ("ddq_dq", "ddq_dv", "ddq_dtau", "dlambda_dq", "dlambda_dv",
+                            "dlambda_dtau")
+
+
 def tree_manifest(equations) -> dict:
     """What a tree's manifest adds: ``nq``, ``nv``, ``base``, the joints (name, type,
     axis, limits), the frames, the Jacobian frames and how ``fd`` factors M."""
@@ -432,6 +474,9 @@ def tree_manifest(equations) -> dict:
                              for text in equations.contact_sets},
             "task_frames": {text: task_space_function_name(text)
                             for text in equations.task_frames},
+            "contact_derivative_sets": {text: contact_derivatives_function_name(text)
+                                        for text in equations.contact_sets
+                                        if equations.derivatives},
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
             "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)",
             **_rotor_manifest(robot)}

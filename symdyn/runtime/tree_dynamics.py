@@ -68,6 +68,12 @@ def impulse_function_name(text: str) -> str:
     return "impulse_dynamics_" + _set_suffix(text)
 
 
+def contact_derivatives_function_name(text: str) -> str:
+    """The generated derivatives of a contact set's dynamics:
+    ``contact_dynamics_derivatives_`` and the suffix of :func:`contact_function_name`."""
+    return "contact_dynamics_derivatives_" + _set_suffix(text)
+
+
 def task_frame(text: str) -> tuple:
     """(frame, kind) of a task frame written ``"FL_FOOT"`` (all six rows, ``'6d'``, the
     default) or ``"FL_FOOT:3d"`` (the linear rows: a point)."""
@@ -309,6 +315,28 @@ class TreeDynamics(Dynamics):
                                f"no impulse dynamics emitted for {contacts!r}",
                                "impulse_dynamics_")
 
+    def contact_dynamics_derivatives(self, contacts: str, q, v, tau, params=None, *,
+                                     threads=None):
+        """Derivatives of :meth:`contact_dynamics` for a contact set emitted with the module
+        and its derivatives (``derive_tree(robot, contacts=..., derivatives=True)``):
+        Pinocchio's ``computeConstraintDynamicsDerivatives`` (LOCAL contacts, mu = 0).
+
+        Returns
+        -------
+        ddq_dq, ddq_dv, ddq_dtau : ndarray (nv, nv) or (N, nv, nv)
+            Of the accelerations, with respect to q in the tangent space of
+            :func:`symdyn.runtime.configuration.integrate` (as :meth:`dtau`), v and tau.
+        dlambda_dq, dlambda_dv, dlambda_dtau : ndarray (m, nv) or (N, m, nv)
+            Of the contact forces (as :meth:`contact_dynamics`'s, in the contact frames).
+            ``parts(...)`` also gives ``acceleration`` and ``forces`` themselves.
+        """
+        return self._two_parts(contact_derivatives_function_name(contacts),
+                               ("ddq_dq", "ddq_dv", "ddq_dtau", "dlambda_dq", "dlambda_dv",
+                                "dlambda_dtau"), (q, v, tau), params, threads,
+                               f"no contact dynamics derivatives emitted for {contacts!r} "
+                               "(emit the set with --derivatives)",
+                               "contact_dynamics_derivatives_")
+
     def task_space_inertia(self, frame: str, q, params=None, *, threads=None):
         """The task-space inertia of a frame emitted with the module (``task_frames``)
         and its dynamically consistent inverse: (Lambda (m, m), J_bar (nv, m)), or
@@ -321,5 +349,5 @@ class TreeDynamics(Dynamics):
                                f"no task-space inertia emitted for {frame!r}",
                                "task_space_inertia_")
 
-__all__ = ["TreeDynamics", "contact_function_name", "contact_set", "impulse_function_name",
-           "task_frame", "task_space_function_name"]
+__all__ = ["TreeDynamics", "contact_derivatives_function_name", "contact_function_name",
+           "contact_set", "impulse_function_name", "task_frame", "task_space_function_name"]
