@@ -54,6 +54,9 @@ COUNTERPARTS = (
     ("centroidal_map", "centroidal_map", "computeCentroidalMap", ("--time", "centroidal_map")),
     ("dtau", "dtau", "computeRNEADerivatives (dtau_dq, dtau_dv)", ("--time", "dtau")),
     ("dfd", "dfd", "computeABADerivatives (ddq_dq, ddq_dv, Minv)", ("--time", "dfd")),
+    ("contact_dynamics_derivatives_*", "*",
+     "constraintDynamics + computeConstraintDynamicsDerivatives (LOCAL, mu = 0)",
+     ("--contact-derivatives",)),
     ("contact_dynamics_*", "*",
      "constraintDynamics (LOCAL, mu = 0; initConstraintDynamics once)", ("--contact",)),
     ("impulse_dynamics_*", "*", "impulseDynamics (LOCAL, restitution 0, mu = 0)",
@@ -107,7 +110,9 @@ def module_rows(manifest) -> tuple:
             else:
                 skipped.append(function)
             continue
-        members = sorted(name for name in functions if name.startswith(function[:-1]))
+        members = sorted(name for name in functions if name.startswith(function[:-1])
+                         and not any(name.startswith(other[:-1]) for other, *_ in COUNTERPARTS
+                                     if len(other) > len(function) and other.endswith("*")))
         if not members:
             skipped.append(function)
         for name in members:
@@ -120,10 +125,11 @@ def module_rows(manifest) -> tuple:
 
 
 def _contact_set_text(manifest: dict, name: str):
-    """The text of the contact set of ``contact_dynamics_<set>`` or
-    ``impulse_dynamics_<set>`` (the manifest's ``contact_sets`` or ``impulse_sets``: text
-    -> function), or None."""
-    suffix = name.split("_dynamics_", 1)[-1]
+    """The text of the contact set of ``contact_dynamics_<set>``,
+    ``impulse_dynamics_<set>`` or ``contact_dynamics_derivatives_<set>`` (the manifest's
+    ``contact_sets``, ``impulse_sets`` or ``contact_derivative_sets``: text -> function),
+    or None."""
+    suffix = name.removeprefix("contact_dynamics_derivatives_").split("_dynamics_", 1)[-1]
     for key in ("contact_sets", "impulse_sets"):
         for text, function in (manifest.get(key) or {}).items():
             if function.split("_dynamics_", 1)[-1] == suffix:
@@ -177,7 +183,8 @@ def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Pat
                            options=()) -> list:
     """The C++ timer's command line on ``model`` (written into ``work``,
     :func:`tree_model_text`) with the named ``frames`` and the timer's ``options``
-    (``--time KEY``, ``--contact NAME SET``, ``--impulse NAME SET``); the timer is built
+    (``--time KEY``, ``--contact NAME SET``, ``--impulse NAME SET``,
+    ``--contact-derivatives NAME SET``); the timer is built
     once and cached."""
     executable = build_timer(TREE_TIMER, TREE_TIMER_LIBRARIES)
     missing = [frame for frame in frames if not model.existFrame(frame)]

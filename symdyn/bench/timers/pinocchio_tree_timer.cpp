@@ -26,6 +26,9 @@
 //   --contact NAME SET    time constraintDynamics (initConstraintDynamics once) on the
 //                         contact set SET ("FRAME,FRAME:6d,...", LOCAL, mu = 0), as NAME
 //   --impulse NAME SET    the same for impulseDynamics (restitution 0)
+//   --contact-derivatives NAME SET
+//                         the same for constraintDynamics followed by
+//                         computeConstraintDynamicsDerivatives
 // Prints one "key ns" line per algorithm, best of 5 runs (the loop of timing.h):
 //   tau  rnea                           M    crba
 //   fd   aba                            h    nonLinearEffects
@@ -43,6 +46,7 @@
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/constrained-dynamics.hpp>
+#include <pinocchio/algorithm/constrained-dynamics-derivatives.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/impulse-dynamics.hpp>
@@ -214,16 +218,19 @@ int main(int argc, char **argv)
     const int first = std::atoi(argv[3]);
     std::vector<pinocchio::FrameIndex> frames;
     std::set<std::string> extra;
-    std::vector<std::pair<std::string, Constraints>> contact_sets, impulse_sets;
+    std::vector<std::pair<std::string, Constraints>> contact_sets, impulse_sets,
+        derivative_sets;
     for (int k = 4; k < argc; ++k) {
         const std::string word = argv[k];
         if (word == "--time" && k + 1 < argc) {
             extra.insert(argv[++k]);
-        } else if ((word == "--contact" || word == "--impulse") && k + 2 < argc) {
+        } else if ((word == "--contact" || word == "--impulse"
+                    || word == "--contact-derivatives") && k + 2 < argc) {
             Constraints contacts;
             if (!contacts_of(model, argv[k + 2], contacts)) return 2;
-            (word == "--contact" ? contact_sets : impulse_sets).emplace_back(argv[k + 1],
-                                                                              contacts);
+            (word == "--contact" ? contact_sets : word == "--impulse" ? impulse_sets
+                                                                      : derivative_sets)
+                .emplace_back(argv[k + 1], contacts);
             k += 2;
         } else {
             pinocchio::FrameIndex frame;
@@ -307,23 +314,30 @@ int main(int argc, char **argv)
             return data.ddq_dq(0, 0) + data.ddq_dv(0, 0) + data.Minv(0, 0); }));
     // each contact set: initConstraintDynamics once, then the timed call per state
     pinocchio::ProximalSettings settings(1e-12, 1e-12, 0.0, 1);   // mu = 0: one solve
-    auto time_sets = [&](std::vector<std::pair<std::string, Constraints>> &sets, bool impulse) {
+    enum Timed { CONTACT, IMPULSE, DERIVATIVES };
+    auto time_sets = [&](std::vector<std::pair<std::string, Constraints>> &sets, Timed timed) {
         for (auto &named : sets) {
             ConstraintDatas datas;
             for (const auto &contact : named.second) datas.push_back(contact.createData());
             pinocchio::initConstraintDynamics(model, data, named.second, datas);
             std::printf("%s %.2f\n", named.first.c_str(), best_ns(iterations, q, first, [&] {
-                if (impulse) {
+                if (timed == IMPULSE) {
                     pinocchio::impulseDynamics(model, data, q, v, named.second, datas, 0.0,
                                                settings);
                     return data.dq_after[0] + data.impulse_c[0];
                 }
                 pinocchio::constraintDynamics(model, data, q, v, tau, named.second, datas,
                                               settings);
+                if (timed == DERIVATIVES) {
+                    pinocchio::computeConstraintDynamicsDerivatives(model, data, named.second,
+                                                                    datas, settings);
+                    return data.ddq_dq(0, 0) + data.dlambda_dq(0, 0) + data.dlambda_dtau(0, 0);
+                }
                 return data.ddq[0] + data.lambda_c[0]; }));
         }
     };
-    time_sets(contact_sets, false);
-    time_sets(impulse_sets, true);
+    time_sets(contact_sets, CONTACT);
+    time_sets(impulse_sets, IMPULSE);
+    time_sets(derivative_sets, DERIVATIVES);
     return 0;
 }
