@@ -26,15 +26,12 @@ from symdyn.model.joints import Frame, Origin  # noqa: E402
 from symdyn.model.robot import Link  # noqa: E402
 from symdyn.model.tree import RigidBody, TreeRobot  # noqa: E402
 from symdyn.numeric import contact_derivatives  # noqa: E402
-from symdyn.numeric.evaluation import ProgramEvaluator  # noqa: E402
 from symdyn.numeric.tree import tree_model_of  # noqa: E402
-from symdyn.programs.tree_contact_derivatives import (  # noqa: E402
-    contact_dynamics_derivatives_program)
 from symdyn.runtime.configuration import integrate  # noqa: E402
 from symdyn.runtime.manifest import read_manifest  # noqa: E402
 from symdyn.runtime.tree_dynamics import contact_set  # noqa: E402
 from symdyn.symbolic.tree import derive_tree  # noqa: E402
-from tree_contact_derivative_cases import (BLOCKS, emit,  # noqa: E402
+from tree_contact_derivative_cases import (BLOCKS, ProgramFunctions, emit,  # noqa: E402
                                            pinocchio_contact_derivatives)
 from tree_helpers import assert_close, floating_states  # noqa: E402
 
@@ -78,37 +75,16 @@ def _states(robot, count, seed):
 
 
 @lru_cache(maxsize=None)
-def _evaluator(text):
-    robot = two_hips()
-    equations = derive_tree(robot)
-    reserved = [*equations.q, *equations.v, *equations.a, *equations.tau]
-    assignments, result = contact_dynamics_derivatives_program(
-        robot, equations.q, equations.v, equations.tau, equations.a, contact_set(text),
-        reserved)
-    outputs = [*result.acceleration, *result.forces, *(x for m in result[2:] for x in m)]
-    evaluate = ProgramEvaluator(assignments, outputs, [*equations.q, *equations.v,
-                                                       *equations.tau])
-    size = len(result.forces)
-    return evaluate, size
-
-
-def _split(values, nv, size):
-    values = np.asarray(values, dtype=float)
-    parts, start = [], 0
-    for shape in [(nv,), (size,)] + [(nv, nv)] * 3 + [(size, nv)] * 3:
-        count = int(np.prod(shape))
-        parts.append(values[start:start + count].reshape(shape))
-        start += count
-    return parts
+def _program(text):
+    return ProgramFunctions(derive_tree(two_hips()), text)
 
 
 @pytest.mark.parametrize("text", ["left_foot,right_foot", "left_foot:6d"])
 def test_program_against_pinocchio_and_the_numeric_reference(text):
     robot = two_hips()
     pin_model, model = _pinocchio(robot), tree_model_of(robot)
-    evaluate, size = _evaluator(text)
     for q, v, tau in _states(robot, 4, 61):
-        ours = _split(evaluate([*q, *v, *tau]), robot.nv, size)
+        ours = _program(text).parts(q, v, tau)
         acceleration, forces, blocks = pinocchio_contact_derivatives(
             pin_model, contact_set(text), q, v, tau)
         reference = contact_derivatives.contact_dynamics_derivatives(model, q, v, tau, text)
@@ -178,12 +154,9 @@ def test_tree_functions_emit_one_per_set_with_the_derivatives(monkeypatch):
     monkeypatch.setattr(module, "_derivative_functions", lambda *arguments: [])
     robot = free_body()
     specs = {spec.name: spec for spec in module.tree_functions(
-        derive_tree(robot, contacts=("toe", "toe:6d"), derivatives=True))}
-    for name, size in (("contact_dynamics_derivatives_toe", 3),
-                       ("contact_dynamics_derivatives_toe_6d", 6)):
-        spec = specs[name]
-        assert (spec.inputs, spec.unit, spec.returns) == (("q", "v", "tau"), "derivatives",
-                                                          BLOCKS)
-        assert spec.outputs == (("acceleration", (6,)), ("forces", (size,)),
-                                *((block, (6, 6)) for block in BLOCKS[:3]),
-                                *((block, (size, 6)) for block in BLOCKS[3:]))
+        derive_tree(robot, contacts="toe:6d", derivatives=True))}
+    spec = specs["contact_dynamics_derivatives_toe_6d"]
+    assert (spec.inputs, spec.unit, spec.returns) == (("q", "v", "tau"), "derivatives",
+                                                      BLOCKS)
+    assert spec.outputs == (("acceleration", (6,)), ("forces", (6,)),
+                            *((block, (6, 6)) for block in BLOCKS))

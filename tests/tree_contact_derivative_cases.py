@@ -13,11 +13,18 @@ equations are the emitted ones).  ``--full`` emits the whole module (``derive_tr
 contacts=SET, derivatives=True)``, as ``symdyn emit --contacts SET --derivatives``, with
 ``dtau`` and ``dfd``, which take most of the time); by default only ``M``,
 ``contact_dynamics_<set>`` and ``contact_dynamics_derivatives_<set>`` are emitted (the same
-functions, the same code).  ``--bench`` then times the module against Pinocchio's C++
-(``symdyn.bench.tree.run_tree_benchmark``, the derivatives row included).
+functions, the same code); ``--program`` emits nothing and evaluates the program the code
+is printed from (:class:`symdyn.numeric.evaluation.ProgramEvaluator`, no common
+subexpressions, no compiler: for a machine too busy to emit TALOS).  ``--bench`` then times the module against Pinocchio's C++
+(``symdyn.bench.tree.run_tree_benchmark``, the derivatives row included); ``--time`` times
+one call from Python (the compiled extension's ``dyn.contact_dynamics_derivatives``
+against ``constraintDynamics`` + ``computeConstraintDynamicsDerivatives`` through
+Pinocchio's bindings, best of repeated ``timeit`` runs in one process), a rougher
+comparison than ``--bench``'s C++ one that needs no second compilation.
 
 Not a test (emission takes minutes): ``python tests/tree_contact_derivative_cases.py
-[--robots solo12,talos_reduced] [--states 100] [--full] [--bench] [--keep FOLDER]``;
+[--robots solo12,talos_reduced] [--states 100] [--full | --program] [--bench] [--time]
+[--keep FOLDER]``;
 tests/test_tree_contact_derivatives.py checks a small floating tree the same way.  Prints
 the worst relative error (``max |ours - Pinocchio| / max |Pinocchio|`` per state) of each
 block.
@@ -99,13 +106,50 @@ def emit(equations, folder: Path, full: bool) -> Path:
     return target
 
 
+class ProgramFunctions:
+    """``contact_dynamics`` and ``contact_dynamics_derivatives`` of one set by evaluating
+    the program (what :func:`emit` would print), with the runtime's signatures."""
+
+    def __init__(self, equations, text):
+        from symdyn.numeric.evaluation import ProgramEvaluator
+        from symdyn.programs.tree_contact_derivatives import \
+            contact_dynamics_derivatives_program
+        from symdyn.runtime.tree_dynamics import contact_set
+        robot = equations.robot
+        reserved = [*equations.q, *equations.v, *equations.a, *equations.tau]
+        assignments, result = contact_dynamics_derivatives_program(
+            robot, equations.q, equations.v, equations.tau, equations.a, contact_set(text),
+            reserved)
+        outputs = [*result.acceleration, *result.forces, *(x for m in result[2:] for x in m)]
+        self._evaluate = ProgramEvaluator(assignments, outputs, [*equations.q, *equations.v,
+                                                                 *equations.tau])
+        self._shapes = [(robot.nv,), (len(result.forces),)] + [(robot.nv, robot.nv)] * 3 \
+            + [(len(result.forces), robot.nv)] * 3
+
+    def parts(self, q, v, tau):
+        """(a, lambda, the six blocks) at one state."""
+        values = np.asarray(self._evaluate([*q, *v, *tau]), dtype=float)
+        parts, start = [], 0
+        for shape in self._shapes:
+            count = int(np.prod(shape))
+            parts.append(values[start:start + count].reshape(shape))
+            start += count
+        return parts
+
+    def contact_dynamics(self, text, q, v, tau):
+        return tuple(self.parts(q, v, tau)[:2])
+
+    def contact_dynamics_derivatives(self, text, q, v, tau):
+        return tuple(self.parts(q, v, tau)[2:])
+
+
 def relative(ours, theirs) -> float:
     scale = float(np.max(np.abs(theirs), initial=0.0))
     return float(np.max(np.abs(ours - theirs), initial=0.0)) / max(scale, 1e-300)
 
 
 def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: int = 5,
-                differences: int = 5) -> dict:
+                differences: int = 5, program: bool = False, timed: bool = False) -> dict:
     """Emit, load and compare one robot of :data:`CASES`; ``{quantity: worst error}`` and
     the stage times."""
     import pinocchio as pin
@@ -122,10 +166,14 @@ def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: 
     contacts = contact_set(text)
     start = time.perf_counter()
     equations = derive_tree(robot, contacts=text, derivatives=True)
-    path = emit(equations, folder, full)
+    if program:
+        dyn, path = ProgramFunctions(equations, text), None
+    else:
+        path = emit(equations, folder, full)
     emitted = time.perf_counter() - start
     start = time.perf_counter()
-    dyn = symdyn.runtime.load(path, backend="c")
+    if not program:
+        dyn = symdyn.runtime.load(path, backend="c")
     neutral = np.zeros(robot.nq)
     neutral[6] = 1.0
     dyn.contact_dynamics_derivatives(text, neutral, np.zeros(robot.nv), np.zeros(robot.nv))
@@ -142,8 +190,46 @@ def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: 
             worst[key] = max(worst[key], relative(mine, theirs))
         if index < differences:
             _differences(dyn, text, q, v, tau, ours, rng, worst, integrate)
+    if timed and not program:
+        worst.update(_python_times(dyn, pin_model, contacts, text, q, v, tau))
     return {"robot": name, "nv": robot.nv, "contacts": text, "states": states,
+            "route": "program" if program else "emitted C",
             "emit_seconds": emitted, "load_seconds": loaded, "path": str(path), **worst}
+
+
+def _python_times(dyn, pin_model, contacts, text, q, v, tau, number: int = 2000,
+                  repeat: int = 15) -> dict:
+    """µs per call from Python, best of ``repeat`` runs of ``number`` calls: ours (the
+    extension) and Pinocchio's two calls on one prepared data (its bindings)."""
+    import timeit
+
+    import pinocchio as pin
+    models = []
+    for name, kind in contacts:
+        frame = pin_model.frames[pin_model.getFrameId(name)]
+        contact = pin.ContactType.CONTACT_3D if kind == "3d" else pin.ContactType.CONTACT_6D
+        models.append(pin.RigidConstraintModel(contact, pin_model, frame.parentJoint,
+                                               frame.placement, 0, pin.SE3.Identity(),
+                                               pin.LOCAL))
+    datas = [model.createData() for model in models]
+    data = pin_model.createData()
+    pin.initConstraintDynamics(pin_model, data, models, datas)
+    settings = pin.ProximalSettings(1e-12, 1e-12, 0.0, 1)
+
+    def theirs():
+        pin.constraintDynamics(pin_model, data, q, v, tau, models, datas, settings)
+        pin.computeConstraintDynamicsDerivatives(pin_model, data, models, datas, settings)
+
+    def ours():
+        dyn.contact_dynamics_derivatives(text, q, v, tau)
+
+    times = {}
+    for _ in range(repeat):                       # in turns: each sees the same machine
+        for key, function in (("python us symdyn", ours), ("python us pinocchio", theirs)):
+            value = timeit.timeit(function, number=number) / number * 1e6
+            times[key] = min(times.get(key, value), value)
+    times["python ratio"] = times["python us pinocchio"] / times["python us symdyn"]
+    return times
 
 
 def _differences(dyn, text, q, v, tau, ours, rng, worst, integrate):
@@ -172,6 +258,10 @@ def main(argv=None):
     parser.add_argument("--states", type=int, default=100)
     parser.add_argument("--full", action="store_true",
                         help="emit the whole module (dtau, dfd too), as symdyn emit does")
+    parser.add_argument("--program", action="store_true",
+                        help="evaluate the program instead of emitting C")
+    parser.add_argument("--time", action="store_true",
+                        help="time one call from Python against Pinocchio's bindings")
     parser.add_argument("--bench", action="store_true",
                         help="time the module against Pinocchio's C++ (symdyn bench's)")
     parser.add_argument("--keep", type=Path, help="emit into this folder and keep it")
@@ -179,10 +269,11 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix="symdyn-contact-derivatives-") as work:
         folder = options.keep or Path(work)
         for name in options.robots.split(","):
-            report = check_robot(name, options.states, folder, options.full)
+            report = check_robot(name, options.states, folder, options.full,
+                                 program=options.program, timed=options.time)
             print(" ".join(f"{key} {value:.3g}" if isinstance(value, float)
                            else f"{key} {value}" for key, value in report.items()), flush=True)
-            if options.bench:
+            if options.bench and not options.program:
                 from symdyn.bench.tree import format_tree_report, run_tree_benchmark
                 from pinocchio_trees import example_robot
                 bench = run_tree_benchmark(example_robot(CASES[name][0]), True,

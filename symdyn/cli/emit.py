@@ -36,7 +36,8 @@ from .common import load_model, main, method_option, output_folder, robot_option
                    "linear rows, 3x3) is emitted; none by default.")
 @click.option("--derivatives", is_flag=True,
               help="A tree's dtau and dfd (Pinocchio's derivatives, the free flyer in its "
-                   "tangent space); a manipulator always has them.")
+                   "tangent space) and, for each --contacts set, "
+                   "contact_dynamics_derivatives_<frames>; a manipulator always has them.")
 def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
