@@ -437,7 +437,7 @@ def test_bench_rows_follow_the_functions_of_the_module():
         ("contact_dynamics_LF_RF_6d", ("--contact", "contact_dynamics_LF_RF_6d", "LF,RF:6d"))]
     assert ("dtau", "dtau", "computeRNEADerivatives (dtau_dq, dtau_dv)",
             ("--time", "dtau")) in rows
-    assert skipped == ["centroidal_map", "dfd",
+    assert skipped == ["centroidal_map", "dfd", "contact_dynamics_derivatives_*",
                        "impulse_dynamics_LF (its contact set is not in the manifest)"]
     assert module_rows(None) == ([(*pair, ()) for pair in PAIRS], [])
     state = (np.zeros(3), np.zeros(2), np.zeros(2), np.zeros(2))
