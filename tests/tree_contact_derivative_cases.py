@@ -50,8 +50,9 @@ BLOCKS = ("ddq_dq", "ddq_dv", "ddq_dtau", "dlambda_dq", "dlambda_dv", "dlambda_d
 STEP = 1e-6
 
 
-def pinocchio_contact_derivatives(pin_model, contacts, q, v, tau):
-    """(a, lambda, the six blocks) of Pinocchio with LOCAL contacts, mu = 0."""
+def pinocchio_contacts(pin_model, contacts) -> tuple:
+    """(models, datas, data, settings) of ((frame, kind), ...): LOCAL
+    RigidConstraintModels on the frames, initConstraintDynamics done, mu = 0."""
     import pinocchio as pin
     models = []
     for name, kind in contacts:
@@ -63,7 +64,13 @@ def pinocchio_contact_derivatives(pin_model, contacts, q, v, tau):
     datas = [model.createData() for model in models]
     data = pin_model.createData()
     pin.initConstraintDynamics(pin_model, data, models, datas)
-    settings = pin.ProximalSettings(1e-12, 1e-12, 0.0, 1)
+    return models, datas, data, pin.ProximalSettings(1e-12, 1e-12, 0.0, 1)
+
+
+def pinocchio_contact_derivatives(pin_model, contacts, q, v, tau):
+    """(a, lambda, the six blocks) of Pinocchio with LOCAL contacts, mu = 0."""
+    import pinocchio as pin
+    models, datas, data, settings = pinocchio_contacts(pin_model, contacts)
     acceleration = pin.constraintDynamics(pin_model, data, q, v, tau, models, datas,
                                           settings).copy()
     forces = data.lambda_c.copy()
@@ -204,17 +211,7 @@ def _python_times(dyn, pin_model, contacts, text, q, v, tau, number: int = 2000,
     import timeit
 
     import pinocchio as pin
-    models = []
-    for name, kind in contacts:
-        frame = pin_model.frames[pin_model.getFrameId(name)]
-        contact = pin.ContactType.CONTACT_3D if kind == "3d" else pin.ContactType.CONTACT_6D
-        models.append(pin.RigidConstraintModel(contact, pin_model, frame.parentJoint,
-                                               frame.placement, 0, pin.SE3.Identity(),
-                                               pin.LOCAL))
-    datas = [model.createData() for model in models]
-    data = pin_model.createData()
-    pin.initConstraintDynamics(pin_model, data, models, datas)
-    settings = pin.ProximalSettings(1e-12, 1e-12, 0.0, 1)
+    models, datas, data, settings = pinocchio_contacts(pin_model, contacts)
 
     def theirs():
         pin.constraintDynamics(pin_model, data, q, v, tau, models, datas, settings)
