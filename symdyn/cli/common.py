@@ -272,12 +272,14 @@ def load_model(name):
                       planar=bool(options.get("planar")), rotors=options.get("rotors"))
 
 
-def emit_and_load(model, folder, backend: str = "c", contacts=(), baumgarte=None) -> tuple:
+def emit_and_load(model, folder, backend: str = "c", contacts=(), baumgarte=None,
+                  derivatives: bool = False) -> tuple:
     """Derive and emit ``model`` (as the command read it, options included) into
     ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
     compile-and-load timed; ``contacts``: a tree's contact sets (``--contacts``), each
     emitted as its ``contact_dynamics`` function, with the Baumgarte gains ``baumgarte``
-    ((Kp, Kd), ``--baumgarte``) where given."""
+    ((Kp, Kd), ``--baumgarte``) where given; ``derivatives``: a tree's ``dtau``, ``dfd``
+    and each set's ``contact_dynamics_derivatives`` (``--derivatives``)."""
     from dataclasses import replace
     from ..codegen.emission import emit
     from ..runtime import load
@@ -289,6 +291,8 @@ def emit_and_load(model, folder, backend: str = "c", contacts=(), baumgarte=None
         equations = replace(equations, contact_sets=tuple(contacts))
     if baumgarte is not None:
         equations = replace(equations, baumgarte=tuple(baumgarte))
+    if derivatives:
+        equations = replace(equations, derivatives=True)
     stages["derive"] = time.perf_counter() - start
     start = time.perf_counter()
     emit(equations, backend, folder)

@@ -37,7 +37,8 @@ from .common import load_model, main, method_option, output_folder, robot_option
                    "linear rows, 3x3) is emitted; none by default.")
 @click.option("--derivatives", is_flag=True,
               help="A tree's dtau and dfd (Pinocchio's derivatives, the free flyer in its "
-                   "tangent space); a manipulator always has them.")
+                   "tangent space) and, for each --contacts set, "
+                   "contact_dynamics_derivatives_<frames>; a manipulator always has them.")
 @click.option("--baumgarte", metavar="KP,KD", default=None,
               help="With --contacts: Baumgarte gains of every contact (Kp 1/s^2, Kd 1/s; "
                    "Pinocchio's m_baumgarte_parameters, LOCAL), added to the drift; Kp > 0 "
