@@ -31,7 +31,7 @@ import logging
 import math
 import re
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from xml.etree import ElementTree
 
 import numpy as np
@@ -307,7 +307,7 @@ def robot_from_urdf(text: str, label: str = "<memory>", base: str | None = None,
                             reader)
     _check_chain_size(base, tip, path, locked, reader)
     chain, bodies, frames, tool = _assemble(base, path, values, tree.children, tree.links,
-                                            reader)
+                                            reader, tree.memory)
     robot = _robot(name or _identifier(urdf_name or "robot"), chain, bodies, frames, tool,
                    label)
     log.debug("read %s from %s: %d joints %s, tip %s", robot.name, label, robot.dof,
@@ -346,6 +346,11 @@ class _Tree:
     parent_joint: dict            # child link name -> the joint above it
     children: dict                # link name -> the joints below it
     root: str
+    #: what :func:`_assemble` works out for one tip and the next tip of this file uses
+    #: again: placements, origins, placed links, merged bodies, verdicts (keys in
+    #: :func:`_placed_after` and :func:`_merged`); one tree per file text, so one file's
+    #: results never serve another
+    memory: dict = field(default_factory=dict, compare=False, repr=False)
 
 
 def _read_tree(root, reader) -> _Tree:
@@ -617,6 +622,10 @@ class _Placement:
     body: int
     matrix: sympy.Matrix
     given: Origin | None = None
+    #: within one file, what determines the placement: where its body starts and the
+    #: joints (with their locked values) walked from there (:func:`_placed_after`); None
+    #: when not known
+    key: tuple | None = field(default=None, compare=False)
 
     def then(self, step: sympy.Matrix, origin: Origin | None) -> "_Placement":
         """This placement followed by ``step`` (the joint ``origin``'s matrix, or that and a
@@ -697,92 +706,137 @@ def _translation(value):
     return value if value.is_Rational else value.evalf(30)
 
 
-def _assemble(base, path, values, children, links, reader):
+def _assemble(base, path, values, children, links, reader, memory=None):
     """The chain's coordinates ``[(joint, origin)]``, the bodies ``[(mass, com, inertia)]``
-    (body 0 the base, its data unused), the named frames and the tool origin."""
-    chain, placements = [], {base: _Placement(0, sympy.eye(4))}
+    (body 0 the base, its data unused), the named frames and the tool origin.  ``memory``
+    (the file's :attr:`_Tree.memory`) keeps the placements, origins and bodies for the
+    file's next tip: the same joints walked with the same locked values from the same
+    body start give the same expressions, so they are worked out once per file."""
+    memory = {} if memory is None else memory
+    chain, placements = [], {base: _Placement(0, sympy.eye(4), key=("base", base))}
     current = placements[base]
     for joint in path:
         if joint.name in values:
-            current = current.then(_matrix(joint.origin) * _motion(joint, values[joint.name]),
-                                   None)
+            current = _placed_after(current, joint, values[joint.name], memory)
         elif joint.type in MOVABLE:
-            chain.append((joint, current.then(_matrix(joint.origin), joint.origin).origin))
-            current = _Placement(len(chain), sympy.eye(4))
+            chain.append((joint, _origin(_placed_after(current, joint, None, memory),
+                                         memory)))
+            current = _Placement(len(chain), sympy.eye(4), key=("after", joint.name,
+                                                                 len(chain)))
         else:
-            current = current.then(_matrix(joint.origin), joint.origin)
+            current = _placed_after(current, joint, None, memory)
         placements[joint.child] = current
-    _place_off_chain(placements, children, values)
-    frames = [Frame(name, placement.body, placement.origin)
+    _place_off_chain(placements, children, values, memory)
+    frames = [Frame(name, placement.body, _origin(placement, memory))
               for name, placement in sorted(placements.items(),
                                             key=lambda item: (item[1].body, item[0]))]
     tip = placements[path[-1].child] if path else placements[base]
-    tool = tip.origin if tip.body == len(chain) else None
-    bodies = merged_bodies(placements, len(chain) + 1, links, reader, judged_only=(0,))
+    tool = _origin(tip, memory) if tip.body == len(chain) else None
+    bodies = merged_bodies(placements, len(chain) + 1, links, reader, judged_only=(0,),
+                           memory=memory)
     return chain, bodies, frames, tool
 
 
-def merged_bodies(placements, count, links, reader, judged_only=()) -> list:
+def _placed_after(placement, joint, value, memory) -> _Placement:
+    """``placement`` followed by ``joint``'s origin and, unless ``value`` is None, its
+    motion locked at ``value``; remembered in ``memory`` by the placement's key, the joint's
+    name and the value's exact key (:func:`_exact_key`: 0 and 0.0 apart), which within one
+    file determine the product."""
+    key = (placement.key, joint.name, None if value is None else _exact_key(value))
+
+    def compute():
+        if value is None:
+            placed = placement.then(_matrix(joint.origin), joint.origin)
+        else:
+            placed = placement.then(_matrix(joint.origin) * _motion(joint, value), None)
+        return replace(placed, key=key)
+    if placement.key is None:
+        return compute()
+    return _remembered(memory, ("placement", key), compute)
+
+
+def _origin(placement, memory) -> Origin:
+    """``placement.origin``, remembered in ``memory`` by the placement's key."""
+    if placement.key is None:
+        return placement.origin
+    return _remembered(memory, ("origin", placement.key), lambda: placement.origin)
+
+
+def merged_bodies(placements, count, links, reader, judged_only=(), memory=None) -> list:
     """``(mass, com, inertia)`` of each of ``count`` bodies, every URDF link with inertial
     data folded into the body it is placed on (``placements``: link name -> _Placement).
     The bodies in ``judged_only`` (whose data the caller does not use: a chain's base)
     are None: their links are judged, the body merged only where a verdict needs its
-    scale."""
+    scale.  ``memory``: the file's (:func:`_assemble`), or None."""
     bodies = [[] for _ in range(count)]
     for link_name, placement in placements.items():
         link = links[link_name]
         if link.has_inertial and link.mass != 0 or link.inertia != sympy.zeros(3, 3):
-            bodies[placement.body].append((link, placement.matrix))
+            bodies[placement.body].append((link, placement))
         elif not link.has_inertial:
             log.info("%s: link %r has no <inertial>: massless", reader.label, link_name)
-    return [_merged(parts, reader, index not in judged_only)
+    return [_merged(parts, reader, index not in judged_only, memory)
             for index, parts in enumerate(bodies)]
 
 
-def _place_off_chain(placements, children, values):
+def _place_off_chain(placements, children, values, memory):
     """Place the links hanging off the chain's links (joints locked at ``values``), walking
-    the tree with a stack (a URDF may be deep)."""
+    the tree with a stack (a URDF may be deep); ``memory`` as for :func:`_placed_after`."""
     stack = list(placements)
     while stack:
         link_name = stack.pop()
         for joint in children.get(link_name, ()):
             if joint.child in placements:
                 continue
-            if joint.type in MOVABLE:
-                step = _matrix(joint.origin) * _motion(joint, values[joint.name])
-                placements[joint.child] = placements[link_name].then(step, None)
-            else:
-                placements[joint.child] = placements[link_name].then(_matrix(joint.origin),
-                                                                     joint.origin)
+            value = values[joint.name] if joint.type in MOVABLE else None
+            placements[joint.child] = _placed_after(placements[link_name], joint, value,
+                                                    memory)
             stack.append(joint.child)
 
 
-def _merged(parts, reader, used: bool = True):
-    """(mass, com, inertia about the com) of rigidly joined links, in the body's frame
-    (:func:`symdyn.model.inertia.combined_body`), each link's tensor judged against the
-    body it is folded into (:func:`symdyn.model.inertia.judge_inertia`); the body and its
-    scale remembered (:func:`_remembered`).  Not ``used``: None, the body merged only if a
-    verdict depends on its scale."""
-    key = _exact_key([(link.mass, link.com, link.inertia, placement)
-                      for link, placement in parts])
+def _merged(parts, reader, used: bool = True, memory=None):
+    """(mass, com, inertia about the com) of rigidly joined links ``[(link, placement)]``,
+    in the body's frame (:func:`symdyn.model.inertia.combined_body`), each link's tensor
+    judged against the body it is folded into (:func:`symdyn.model.inertia.judge_inertia`);
+    the body and its scale remembered (:func:`_remembered`): in the file's ``memory`` by
+    the links' names and placements' keys when all are known, and by the exact numbers.
+    Not ``used``: None, the body merged only if a verdict depends on its scale."""
+    named = memory is not None and all(placement.key is not None for _, placement in parts)
+
+    def placed(link, placement):
+        if not named:
+            return _placed_link(link, placement.matrix)
+        return _remembered(memory, ("placed", link.name, placement.key),
+                           lambda: _placed_link(link, placement.matrix))
+
+    def by_numbers():
+        key = _exact_key([(link.mass, link.com, link.inertia, placement.matrix)
+                          for link, placement in parts])
+        return _remembered(_BODIES, key, lambda: _combined_and_scale(
+            [placed(link, placement) for link, placement in parts]))
 
     def body_and_scale():
-        return _remembered(_BODIES, key, lambda: _combined_and_scale(parts))
+        if not named:
+            return by_numbers()
+        return _remembered(memory, ("body", tuple((link.name, placement.key)
+                                                  for link, placement in parts)), by_numbers)
     for link, _ in parts:
-        _judge(link, lambda: body_and_scale()[1], reader)
+        _judge(link, lambda: body_and_scale()[1], reader, memory if named else None)
     return body_and_scale()[0] if used else None
 
 
-def _combined_and_scale(parts) -> tuple:
-    """(the body of the placed ``parts``, its largest principal moment or 0)."""
-    placed = []
-    for link, placement in parts:
-        rotation = placement[:3, :3]
-        if rotation == sympy.eye(3):
-            placed.append((link.mass, sympy.Matrix(link.com) + placement[:3, 3], link.inertia))
-            continue
-        placed.append((link.mass, rotation * sympy.Matrix(link.com) + placement[:3, 3],
-                       rotation * link.inertia * rotation.T))
+def _placed_link(link, placement) -> tuple:
+    """(mass, com, inertia about the com) of a link at ``placement`` (4x4) in its body's
+    frame: the com moved, the tensor turned as R I R^T."""
+    rotation = placement[:3, :3]
+    if rotation == sympy.eye(3):
+        return link.mass, sympy.Matrix(link.com) + placement[:3, 3], link.inertia
+    return (link.mass, rotation * sympy.Matrix(link.com) + placement[:3, 3],
+            rotation * link.inertia * rotation.T)
+
+
+def _combined_and_scale(placed) -> tuple:
+    """(the body of the ``placed`` links, its largest principal moment or 0)."""
     body = combined_body(placed)
     try:
         scale = inertia_scale(body[2])
@@ -791,30 +845,34 @@ def _combined_and_scale(parts) -> tuple:
     return body, scale
 
 
-def _verdict(tensor, body_scale):
+def _verdict(tensor, body_scale, memory=None, name=None):
     """``judge_inertia(tensor, body_scale())``, with ``body_scale`` called only when the
     verdict depends on it: the scale enters only the verdict on an indefinite tensor,
     whose message states it, so the verdicts at scale 0 and at an infinite scale are the
     same exactly when no scale changes it.  The verdicts are remembered by the tensor's
-    exact numbers (:func:`_remembered`); a tensor that cannot be checked raises as
-    ``judge_inertia`` does."""
-    key = _exact_key(tensor)
-    verdict = _remembered(_VERDICTS, (key, 0.0), lambda: judge_inertia(tensor, 0.0))
-    if verdict == _remembered(_VERDICTS, (key, math.inf),
-                              lambda: judge_inertia(tensor, math.inf)):
+    exact numbers (:func:`_remembered`), and in a file's ``memory`` by its link's ``name``
+    as well; a tensor that cannot be checked raises as ``judge_inertia`` does."""
+    def judged(scale):
+        def by_numbers():
+            return _remembered(_VERDICTS, (_exact_key(tensor), scale),
+                               lambda: judge_inertia(tensor, scale))
+        if memory is None:
+            return by_numbers()
+        return _remembered(memory, ("verdict", name, scale), by_numbers)
+    verdict = judged(0.0)
+    if verdict == judged(math.inf):
         return verdict
-    scale = body_scale()
-    return _remembered(_VERDICTS, (key, scale), lambda: judge_inertia(tensor, scale))
+    return judged(body_scale())
 
 
-def _judge(link, body_scale, reader):
+def _judge(link, body_scale, reader, memory=None):
     """One error or warning about a link's inertia tensor, naming the link
     (``body_scale()``: the largest principal moment of the body it is folded into)."""
     if link.tensor is None:
         return
     where = f"link {link.name!r}, <inertial><inertia>"
     try:
-        problem, message = _verdict(link.tensor, body_scale)
+        problem, message = _verdict(link.tensor, body_scale, memory, link.name)
     except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError):
         problem, message = "the inertia tensor cannot be checked numerically", None
     if problem is not None:
