@@ -528,7 +528,8 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder)
     assert report["cpp_flags"] == list(cpp_flags())
     assert [f for f in flags if f not in native] == list(cpp_flags())[:len(flags) - len(native)]
     assert f"flags: symdyn C {' '.join(flags)}; Pinocchio's C++ timer " in text
-    assert "not timed (not in the module): dtau, dfd, contact_dynamics_*" in text.replace(
+    assert ("not timed (not in the module): dtau, dfd, contact_dynamics_derivatives_*, "
+            "contact_dynamics_*") in text.replace(
         "centroidal_map, ", "")
     with pytest.raises(SymdynError, match="compares with Pinocchio's model of its URDF"):
         bench_tree(tiny_tree(), "tiny", 16, True)
