@@ -18,9 +18,9 @@ from ..runtime.configuration import neutral
 from .common import Count, emit_and_load, load_model, main, parse_numbers, robot_options
 
 
-def bench_manipulator(robot, name, batch, quick, contacts=()) -> tuple:
+def bench_manipulator(robot, name, batch, quick, contacts=(), derivatives=False) -> tuple:
     """``(report, text)``: the full benchmark, or derivation and operation counts only for a
-    robot with free parameters."""
+    robot with free parameters (a manipulator's module always has its derivatives)."""
     if contacts:
         raise SymdynError(f"{robot.name}: --contacts is for kinematic trees")
     if robot.parameters:
@@ -30,16 +30,18 @@ def bench_manipulator(robot, name, batch, quick, contacts=()) -> tuple:
     return report, format_report(report)
 
 
-def bench_tree(tree, name, batch, quick, contacts=()) -> tuple:
+def bench_tree(tree, name, batch, quick, contacts=(), derivatives=False) -> tuple:
     """``(report, text)``: the tree's generated C called from C beside Pinocchio's C++ on
     the same URDF (:mod:`symdyn.bench.tree`), after the stages from robot file to first
     call; each contact set of ``contacts`` emitted and timed against
-    ``constraintDynamics``."""
+    ``constraintDynamics``; with ``derivatives``, ``dtau`` and ``dfd`` emitted and timed
+    against ``computeRNEADerivatives`` and ``computeABADerivatives``."""
     if not str(tree.source).lower().endswith(".urdf"):
         raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
                           f"{tree.name} comes from {tree.source}")
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
-        dynamics, stages = emit_and_load(tree, Path(work), contacts=contacts)
+        dynamics, stages = emit_and_load(tree, Path(work), contacts=contacts,
+                                          derivatives=derivatives)
         start = time.perf_counter()
         dynamics.M(neutral(tree.dof, tree.floating))
         stages["first call"] = time.perf_counter() - start
@@ -70,8 +72,11 @@ registry.register("tree", bench=bench_tree)
 @click.option("--contacts", multiple=True, metavar="FRAME,FRAME,...",
               help="A tree: emit this contact set (NAME:6d for a 6-D contact; repeatable) "
                    "and time it against Pinocchio's constraintDynamics.")
+@click.option("--derivatives", is_flag=True,
+              help="A tree: emit dtau and dfd and time them against Pinocchio's "
+                   "computeRNEADerivatives and computeABADerivatives.")
 @click.option("--json", "as_json", is_flag=True)
-def bench(robot, batch, quick, latency, scaling, contacts, as_json):
+def bench(robot, batch, quick, latency, scaling, contacts, derivatives, as_json):
     """Benchmark derivation and generated code against the numeric RNEA and Pinocchio.
 
     A robot with free parameters (such as benchmarks/puma560_symbolic_inertia.yaml, the
@@ -87,5 +92,6 @@ def bench(robot, batch, quick, latency, scaling, contacts, as_json):
         return
     model = load_model(robot)
     report, text = registry.slot(model, "bench", "'bench'")(model, robot, batch, quick,
-                                                           contacts=contacts)
+                                                           contacts=contacts,
+                                                           derivatives=derivatives)
     click.echo(report_json(report) if as_json else text)

@@ -272,11 +272,13 @@ def load_model(name):
                       planar=bool(options.get("planar")), rotors=options.get("rotors"))
 
 
-def emit_and_load(model, folder, backend: str = "c", contacts=()) -> tuple:
+def emit_and_load(model, folder, backend: str = "c", contacts=(),
+                  derivatives: bool = False) -> tuple:
     """Derive and emit ``model`` (as the command read it, options included) into
     ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
     compile-and-load timed; ``contacts``: a tree's contact sets (``--contacts``), each
-    emitted as its ``contact_dynamics`` function."""
+    emitted as its ``contact_dynamics`` function; ``derivatives``: a tree's ``dtau`` and
+    ``dfd`` (``--derivatives``)."""
     from dataclasses import replace
     from ..codegen.emission import emit
     from ..runtime import load
@@ -286,6 +288,8 @@ def emit_and_load(model, folder, backend: str = "c", contacts=()) -> tuple:
     equations = derive(model)
     if contacts:
         equations = replace(equations, contact_sets=tuple(contacts))
+    if derivatives:
+        equations = replace(equations, derivatives=True)
     stages["derive"] = time.perf_counter() - start
     start = time.perf_counter()
     emit(equations, backend, folder)
