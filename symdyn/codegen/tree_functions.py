@@ -75,7 +75,7 @@ from dataclasses import replace
 import sympy
 
 from ..errors import SymdynError
-from ..programs.program import Program
+from ..programs.program import Program, value_numbered
 from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from ..programs.tree_bodies import tree_bodies
@@ -378,7 +378,10 @@ def _task_space_functions(equations, reserved) -> list:
 def _derivative_functions(equations, reserved, mass, bias) -> list:
     """``dtau(q, v, a)`` and ``dfd(q, v, tau)`` (:mod:`symdyn.programs.tree_derivatives`),
     with the part names of a manipulator's (Pinocchio's): the derivative with respect to q
-    in the tangent space of ``integrate``; in the ``derivatives`` translation unit."""
+    in the tangent space of ``integrate``; in the ``derivatives`` translation unit.  Each
+    function's programs are value-numbered together
+    (:func:`~symdyn.programs.program.value_numbered`: dfd's RNEA at the solution shares h's
+    kinematics)."""
     robot, nv = equations.robot, equations.robot.nv
     q, v = equations.q, equations.v
     (mass_program, mass_matrix), (bias_program, bias_forces) = mass, bias
@@ -390,25 +393,28 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
         tree_forward_dynamics_derivatives_program(
             robot, equations.a, equations.tau, mass_matrix, bias_forces,
             (steps.assignments, dtau_dq, dtau_dv), taken)
+    dtau_steps, dtau_entries = value_numbered(steps.assignments, _flat([dtau_dq, dtau_dv]))
+    dfd_steps, dfd_entries = value_numbered(
+        mass_program.assignments + bias_program.assignments + program.assignments,
+        _flat([acceleration, ddq_dq, ddq_dv, ddq_dtau]))
     square = (nv, nv)
     dtau_parts = (("dtau_dq", square), ("dtau_dv", square))
     dfd_parts = (("ddq", (nv,)), ("ddq_dq", square), ("ddq_dv", square),
                  ("ddq_dtau", square))
     return [
-        FunctionSpec("dtau", ("q", "v", "a"), (2 * nv * nv,), _flat([dtau_dq, dtau_dv]),
+        FunctionSpec("dtau", ("q", "v", "a"), (2 * nv * nv,), tuple(dtau_entries),
                      "derivatives of the inverse dynamics: dtau_dq = dtau/dq along "
                      "integrate(q, e) (Pinocchio's tangent space) and dtau_dv = dtau/dv "
                      "(dtau/da is M), row-major; out: " + layout_text(dtau_parts),
-                     assignments=tuple(steps.assignments), outputs=dtau_parts,
+                     assignments=tuple(dtau_steps), outputs=dtau_parts,
                      unit="derivatives"),
         FunctionSpec("dfd", ("q", "v", "tau"), (nv + 3 * nv * nv,),
-                     _flat([acceleration, ddq_dq, ddq_dv, ddq_dtau]),
+                     tuple(dfd_entries),
                      "forward dynamics ddq = fd(q, v, tau) and its derivatives: ddq_dq = "
                      "-M^-1 dtau_dq (tangent space), ddq_dv = -M^-1 dtau_dv, ddq_dtau = "
                      "M^-1, by the tree-sparse L^T D L factor of M; out: "
                      + layout_text(dfd_parts),
-                     assignments=tuple(mass_program.assignments + bias_program.assignments
-                                       + program.assignments),
+                     assignments=tuple(dfd_steps),
                      outputs=dfd_parts, returns=("ddq_dq", "ddq_dv", "ddq_dtau"),
                      unit="derivatives"),
     ]

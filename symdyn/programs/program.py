@@ -84,3 +84,24 @@ def inline(assignments, outputs) -> list:
     for symbol, expression in assignments:
         values[symbol] = expression.xreplace(values)
     return [sympy.sympify(output).xreplace(values) for output in outputs]
+
+
+def value_numbered(assignments, outputs) -> tuple:
+    """``(assignments, outputs)`` with every assignment whose right-hand side (after the
+    renaming so far) repeats an earlier one, or its negation, or is trivial, replaced by
+    that value: value numbering across programs that were named apart (M's, h's and an
+    RNEA at another acceleration share their kinematics), so that shared work is done
+    once.  The values computed are unchanged."""
+    known, renamed, kept = {}, {}, []
+    for symbol, value in assignments:
+        value = sympy.sympify(value).xreplace(renamed) if renamed else sympy.sympify(value)
+        if is_trivial(value):
+            renamed[symbol] = value
+        elif value in known:
+            renamed[symbol] = known[value]
+        elif -value in known:
+            renamed[symbol] = -known[-value]
+        else:
+            known[value] = symbol
+            kept.append((symbol, value))
+    return kept, [sympy.sympify(output).xreplace(renamed) for output in outputs]

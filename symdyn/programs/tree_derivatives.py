@@ -27,8 +27,15 @@ differentiation), then, from tau(q, v, fd(q, v, tau)) = tau,
 
     ddq_dq = -M^-1 dtau_dq,   ddq_dv = -M^-1 dtau_dv,   ddq_dtau = M^-1,
 
-each column one more solve with the same factor (the program names the factor once;
-repeated factorisation steps are the same assignments).
+each column of the first two one more solve with the same factor (the program names the
+factor once; repeated factorisation steps are the same assignments), and M^-1 from the
+factor's inverse X = L^-1, which has L's tree sparsity (:func:`ltdl_inverse`: its lower
+triangle once, mirrored; about half the operations of nv solves with unit columns).  The
+solves cost fewer operations than a dense product -M^-1 dtau: a solve with L and L^T
+touches L's non-zeros (99 on Solo12, nv = 18) and skips the zero rows of dtau's columns,
+where M^-1 times a column costs nv per non-zero.  The emitted function runs value
+numbering over M's, h's and this program (:func:`symdyn.programs.program.value_numbered`):
+the RNEA at the solution repeats the kinematics of h's.
 
 Friction: ``tau`` and ``h`` of a tree include the URDF's viscous damping and Coulomb
 friction (``tau_k += d_k v_k + f_k sign(v_k)``), so dtau_dv has d_k on its diagonal and
@@ -161,12 +168,51 @@ def tree_forward_dynamics_derivatives_program(robot, a, tau, mass_matrix, bias, 
     # dtau's assignments with a replaced by the solution; named again after them
     moved = [(symbol, value.xreplace(at_solution)) for symbol, value in assignments]
     columns = []
-    for matrix, sign in ((dtau_dq, -1), (dtau_dv, -1), (sympy.eye(nv), 1)):
+    for matrix in (dtau_dq, dtau_dv):
         matrix = matrix.xreplace(at_solution)
         solved = [ltdl_solve_factored(factor, list(matrix[:, j]), program) for j in range(nv)]
-        columns.append(sympy.Matrix(nv, nv, lambda i, j: sign * solved[j][i]))
+        columns.append(sympy.Matrix(nv, nv, lambda i, j: -solved[j][i]))
     program.assignments[first:first] = moved
-    return program, acceleration, *columns
+    return program, acceleration, *columns, ltdl_inverse(factor, program)
 
-__all__ = ["tangent_map", "tree_forward_dynamics_derivatives_program",
+
+def ltdl_inverse(factor, program: Program) -> sympy.Matrix:
+    """M^-1 = X D^-1 X^T from the factor M = L^T D L, X = L^-1, named in ``program``.
+
+    X is unit lower triangular with L's tree sparsity (X_ij non-zero only for j an
+    ancestor of i: row i of L X = I is X_i = e_i - sum over the ancestors k of i of
+    L_ik X_k), so (M^-1)_ik = sum over the common ancestors j of i and k (each included)
+    of X_ij X_kj / D_jj; the lower triangle is formed and mirrored (each entry computed
+    once, where nv solves with unit columns compute both halves).
+    """
+    parents, inverses = factor.parents, factor.inverses
+    n = len(parents)
+    paths = []                                     # i, then its ancestors to the root
+    for i in range(n):
+        path, j = [], i
+        while j >= 0:
+            path.append(j)
+            j = parents[j]
+        paths.append(path)
+    rows = []
+    for i in range(n):
+        row = {i: sympy.Integer(1)}
+        for k in paths[i][1:]:
+            entry = factor.get(i, k)
+            if entry == 0:
+                continue
+            for j, value in rows[k].items():
+                row[j] = row.get(j, sympy.Integer(0)) - entry * value
+        rows.append({j: program.name(value) for j, value in row.items() if value != 0})
+    scaled = [{j: program.name(value * inverses[j]) for j, value in row.items()}
+              for row in rows]
+    inverse = sympy.zeros(n, n)
+    for i in range(n):
+        for k in range(i + 1):
+            terms = [rows[i][j] * scaled[k][j] for j in scaled[k] if j in rows[i]]
+            if terms:
+                inverse[i, k] = inverse[k, i] = program.name(sympy.Add(*terms))
+    return inverse
+
+__all__ = ["ltdl_inverse", "tangent_map", "tree_forward_dynamics_derivatives_program",
            "tree_torque_derivatives", "tree_torque_derivatives_program"]
