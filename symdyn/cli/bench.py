@@ -20,7 +20,7 @@ from .common import Count, emit_and_load, load_model, main, parse_numbers, robot
 
 def bench_manipulator(robot, name, batch, quick, contacts=(), derivatives=False) -> tuple:
     """``(report, text)``: the full benchmark, or derivation and operation counts only for a
-    robot with free parameters."""
+    robot with free parameters (a manipulator's module always has its derivatives)."""
     if contacts:
         raise SymdynError(f"{robot.name}: --contacts is for kinematic trees")
     if robot.parameters:
