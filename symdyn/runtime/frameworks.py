@@ -173,9 +173,26 @@ def c_jax_function(dynamics, function: str):
         ``jax.Array`` of ``dynamics.call(function, ...)``'s shape.
     """
     _require("jax")
-    import jax
     import jax.numpy as jnp
 
+    _check_c_module(dynamics, function)
+    shape = tuple(dynamics._functions[function]["shape"])
+    evaluate = _host_function(dynamics, function)
+
+    def plain(*inputs):
+        inputs = [jnp.asarray(x, dtype=jnp.float64) for x in inputs]
+        flat = evaluate(*inputs)
+        return flat.reshape(flat.shape[:-1] + shape)
+
+    derivative = {"tau": "dtau", "fd": "dfd"}.get(function)
+    if derivative not in dynamics.function_names:
+        return plain
+    return _with_analytic_jvp(dynamics, function, plain, _host_function(dynamics, derivative))
+
+
+def _check_c_module(dynamics, function: str) -> None:
+    """One SymdynError unless ``dynamics`` is a C module with ``function`` and no free
+    parameters (what :func:`c_jax_function` supports)."""
     if dynamics.backend != "c":
         raise SymdynError(f"{dynamics.name}: c_jax_function needs a module loaded with "
                           f"backend='c', not {dynamics.backend!r}")
@@ -185,40 +202,37 @@ def c_jax_function(dynamics, function: str):
         raise SymdynError(f"{dynamics.name} has free parameters: c_jax_function does not "
                           "support them yet (use backend='jax')")
 
-    def host(name):
-        """``name`` of the C module through pure_callback, flat (..., size) output."""
-        spec = dynamics._functions[name]
-        size = int(np.prod(spec["shape"], dtype=int))
 
-        def evaluate(*arrays):
-            arrays = [np.asarray(a, dtype=np.float64) for a in arrays]
-            return np.asarray(dynamics.call(name, *arrays), dtype=np.float64).reshape(
-                arrays[0].shape[:-1] + (size,))
+def _host_function(dynamics, name: str):
+    """``name`` of the C module ``dynamics`` through ``jax.pure_callback``: inputs of
+    shape (..., size_k), a float64 output of shape (..., size), the flat output; under
+    ``jax.vmap`` the whole batch goes to one C call (``vmap_method="broadcast_all"``)."""
+    import jax
+    import jax.numpy as jnp
+    size = int(np.prod(dynamics._functions[name]["shape"], dtype=int))
 
-        def call(*inputs):
-            batch = jnp.broadcast_shapes(*(jnp.shape(x)[:-1] for x in inputs))
-            result = jax.ShapeDtypeStruct(batch + (size,), jnp.float64)
-            return jax.pure_callback(evaluate, result, *inputs, vmap_method="broadcast_all")
-        return call
+    def evaluate(*arrays):
+        arrays = [np.asarray(a, dtype=np.float64) for a in arrays]
+        return np.asarray(dynamics.call(name, *arrays), dtype=np.float64).reshape(
+            arrays[0].shape[:-1] + (size,))
 
-    spec = dynamics._functions[function]
-    shape = tuple(spec["shape"])
-    evaluate = host(function)
+    def call(*inputs):
+        batch = jnp.broadcast_shapes(*(jnp.shape(x)[:-1] for x in inputs))
+        result = jax.ShapeDtypeStruct(batch + (size,), jnp.float64)
+        return jax.pure_callback(evaluate, result, *inputs, vmap_method="broadcast_all")
+    return call
 
-    def plain(*inputs):
-        inputs = [jnp.asarray(x, dtype=jnp.float64) for x in inputs]
-        flat = evaluate(*inputs)
-        return flat.reshape(flat.shape[:-1] + shape)
 
-    if function not in ("tau", "fd"):
-        return plain
-    n = int(spec["sizes"][-1])
+def _with_analytic_jvp(dynamics, function: str, plain, derivatives):
+    """``plain`` (``tau`` or ``fd`` of :func:`c_jax_function`) with a ``jax.custom_jvp``
+    from the emitted first derivatives ``derivatives`` (``dtau``: parts dtau/dq, dtau/ddq,
+    with M for the acceleration; ``dfd``: ddq, then ddq/dq, ddq/ddq, M^-1, each n x n):
+    tangent = A_q q' + A_dq dq' + A_last last'."""
+    import jax
+    import jax.numpy as jnp
+    n = int(dynamics._functions[function]["sizes"][-1])
     matrix_vector = "...ij,...j->...i"
-    derivatives = host("dtau" if function == "tau" else "dfd") if (
-        ("dtau" if function == "tau" else "dfd") in dynamics.function_names) else None
-    if derivatives is None:
-        return plain
-    mass = host("M")
+    mass = _host_function(dynamics, "M") if function == "tau" else None
 
     @jax.custom_jvp
     def differentiable(q, dq, last):
@@ -227,20 +241,19 @@ def c_jax_function(dynamics, function: str):
     @differentiable.defjvp
     def _(primals, tangents):
         q, dq, last = (jnp.asarray(x, dtype=jnp.float64) for x in primals)
-        tq, tdq, tlast = tangents
         flat = derivatives(q, dq, last)
         batch = flat.shape[:-1]
         if function == "tau":
             value = plain(q, dq, last)
             by_q, by_dq = (flat[..., k * n * n:(k + 1) * n * n].reshape(batch + (n, n))
                            for k in range(2))
-            by_last = mass(q).reshape(batch + (n, n))
+            blocks = (by_q, by_dq, mass(q).reshape(batch + (n, n)))
         else:
             value = flat[..., :n]
-            by_q, by_dq, by_last = (flat[..., n + k * n * n:n + (k + 1) * n * n].reshape(
+            blocks = tuple(flat[..., n + k * n * n:n + (k + 1) * n * n].reshape(
                 batch + (n, n)) for k in range(3))
-        tangent = (jnp.einsum(matrix_vector, by_q, tq) + jnp.einsum(matrix_vector, by_dq, tdq)
-                   + jnp.einsum(matrix_vector, by_last, tlast))
+        tangent = sum(jnp.einsum(matrix_vector, block, direction)
+                      for block, direction in zip(blocks, tangents))
         return value, tangent
 
     return differentiable
