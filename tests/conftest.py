@@ -40,11 +40,15 @@ os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 #: core with each file whole on one worker (``-n auto --dist loadfile
 #: --no-loadscope-reorder``), and a long file started last would leave the other workers
 #: idle at the end.
-HEAVY_FIRST = ("test_benchmark.py", "test_urdf.py", "test_backends.py",
-               "test_identification.py", "test_urdf_regression.py", "test_derivations.py",
+#: test_urdf.py (its bench test) and test_tree_runtime.py need the C++ timer that
+#: test_benchmark.py builds first (~220 s on one core): they come after two heavy files that
+#: do not, so that the other worker does not wait on the build's lock (a cold run of
+#: 2026-12-24 had test_urdf.py's bench test wait 150 s).
+HEAVY_FIRST = ("test_benchmark.py", "test_quadruped_contacts.py", "test_backends.py",
+               "test_urdf.py", "test_identification.py", "test_tree_impulse_task_space.py",
+               "test_urdf_regression.py", "test_derivations.py",
                "test_latex.py", "test_simulation.py", "test_fuzz_folders.py",
-               "test_programs.py", "test_quadruped_contacts.py",
-               "test_tree_impulse_task_space.py", "test_tree_emitted_cases.py",
+               "test_programs.py", "test_tree_emitted_cases.py",
                "test_tree_derivatives_emitted.py")
 
 
