@@ -272,27 +272,53 @@ def load_model(name):
                       planar=bool(options.get("planar")), rotors=options.get("rotors"))
 
 
+def with_emit_options(equations, model, contacts=(), task_frames=(),
+                      derivatives: bool = False, baumgarte=None):
+    """``equations`` of ``model`` with the emit options of the command line: a tree's
+    contact sets (``--contacts``, each emitted as its ``contact_dynamics``), the Baumgarte
+    gains ``baumgarte`` ((Kp, Kd) or ``"KP,KD"``, ``--baumgarte``, only with contacts),
+    task frames (``--task-frames``, names or comma-separated lists) and ``derivatives``
+    (``--derivatives``: a tree's ``dtau``, ``dfd`` and each set's
+    ``contact_dynamics_derivatives``; a manipulator always has them).  An option that
+    does not apply to the model's kind is one SymdynError."""
+    from dataclasses import replace
+    from ..symbolic.tree import baumgarte_gains
+    for given, option in ((contacts, "--contacts"), (task_frames, "--task-frames")):
+        if given and model.kind != "tree":
+            raise SymdynError(f"{model.name}: {option} is for kinematic trees (this is a "
+                              f"{model.kind})")
+    if contacts:
+        equations = replace(equations, contact_sets=tuple(contacts))
+    if baumgarte is not None:
+        if not contacts:
+            raise SymdynError("--baumgarte applies to the contact sets of --contacts; give "
+                              "--contacts FRAME,FRAME,...")
+        equations = replace(equations, baumgarte=baumgarte_gains(baumgarte))
+    if task_frames:
+        equations = replace(equations, task_frames=tuple(
+            name.strip() for text in task_frames for name in text.split(",")
+            if name.strip()))
+    if derivatives and model.kind == "tree":
+        equations = replace(equations, derivatives=True)
+    elif derivatives and model.kind != "manipulator":
+        raise SymdynError(f"{model.name}: --derivatives is for kinematic trees and "
+                          f"manipulators (this is a {model.kind})")
+    return equations
+
+
 def emit_and_load(model, folder, backend: str = "c", contacts=(), baumgarte=None,
                   derivatives: bool = False) -> tuple:
     """Derive and emit ``model`` (as the command read it, options included) into
     ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
-    compile-and-load timed; ``contacts``: a tree's contact sets (``--contacts``), each
-    emitted as its ``contact_dynamics`` function, with the Baumgarte gains ``baumgarte``
-    ((Kp, Kd), ``--baumgarte``) where given; ``derivatives``: a tree's ``dtau``, ``dfd``
-    and each set's ``contact_dynamics_derivatives`` (``--derivatives``)."""
-    from dataclasses import replace
+    compile-and-load timed; ``contacts``, ``baumgarte`` and ``derivatives`` as
+    :func:`with_emit_options`."""
     from ..codegen.emission import emit
     from ..runtime import load
     from ..symbolic.derivation import derive
     stages = {}
     start = time.perf_counter()
-    equations = derive(model)
-    if contacts:
-        equations = replace(equations, contact_sets=tuple(contacts))
-    if baumgarte is not None:
-        equations = replace(equations, baumgarte=tuple(baumgarte))
-    if derivatives:
-        equations = replace(equations, derivatives=True)
+    equations = with_emit_options(derive(model), model, contacts=contacts,
+                                  derivatives=derivatives, baumgarte=baumgarte)
     stages["derive"] = time.perf_counter() - start
     start = time.perf_counter()
     emit(equations, backend, folder)

@@ -3,16 +3,13 @@ OUTPUT/<name>/, with operation counts."""
 from __future__ import annotations
 
 import json
-from dataclasses import replace
-
 import click
 
 from ..codegen.backends import BACKENDS
 from ..codegen.emission import emit as emit_code
-from ..errors import SymdynError
 from ..symbolic.derivation import derive as derive_equations
-from ..symbolic.tree import baumgarte_gains
-from .common import load_model, main, method_option, output_folder, robot_options
+from .common import (load_model, main, method_option, output_folder, robot_options,
+                     with_emit_options)
 
 
 @main.command()
@@ -49,27 +46,8 @@ def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivativ
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
-    if contacts:
-        if model.kind != "tree":
-            raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
-                              f"{model.kind})")
-        eom = replace(eom, contact_sets=tuple(contacts))
-    if baumgarte is not None:
-        if not contacts:
-            raise SymdynError("--baumgarte applies to the contact sets of --contacts; give "
-                              "--contacts FRAME,FRAME,...")
-        eom = replace(eom, baumgarte=baumgarte_gains(baumgarte))
-    if task_frames:
-        if model.kind != "tree":
-            raise SymdynError(f"{model.name}: --task-frames is for kinematic trees (this is "
-                              f"a {model.kind})")
-        eom = replace(eom, task_frames=tuple(name.strip() for text in task_frames
-                                             for name in text.split(",") if name.strip()))
-    if derivatives and model.kind == "tree":
-        eom = replace(eom, derivatives=True)
-    elif derivatives and model.kind != "manipulator":
-        raise SymdynError(f"{model.name}: --derivatives is for kinematic trees and "
-                          f"manipulators (this is a {model.kind})")
+    eom = with_emit_options(eom, model, contacts=contacts, task_frames=task_frames,
+                            derivatives=derivatives, baumgarte=baumgarte)
     paths = emit_code(eom, target, out_dir)
     for path in paths:
         click.echo(f"wrote {path}")
