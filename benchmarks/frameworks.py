@@ -23,7 +23,8 @@ Measured, for each robot:
 * JAX, symdyn's functions jitted by ``jax.jit`` (XLA's default options) and by the
   generated module's ``jit`` (``jax.jit`` with its ``COMPILER_OPTIONS``: XLA:CPU's classic
   fusion emitters), side by side: one state (a call from Python, dispatch included) and
-  ``jax.vmap`` over ``--states`` states, per state; beside them symdyn's C blocked batch
+  ``jax.vmap`` over ``--states`` states, per state (and the first batched call's wall time:
+  tracing, XLA's compile and one run); beside them symdyn's C blocked batch
   (``dyn.fd(Q, DQ, TAU)`` of the C module) per state; adam's JAX functions the same way
   (fixed-base as below, fd by ``jnp.linalg.solve``) where they run; and the opt-in
   C-backed functions (``symdyn.runtime.frameworks.c_jax_function``: ``jax.pure_callback``
@@ -273,7 +274,9 @@ def jax_table(folder: Path, states: int, repeat: int) -> dict:
         for label, jit in (("jax", jax.jit), ("module", module_jit)):
             single, batch = jit(pure), jit(jax.vmap(pure))
             jax.block_until_ready(single(*one))
-            jax.block_until_ready(batch(*inputs))
+            begin = time.perf_counter()
+            jax.block_until_ready(batch(*inputs))           # traces, compiles and runs
+            row[f"{label}_vmap_compile_s"] = time.perf_counter() - begin
             calls = 200
             row[f"{label}_single_us"] = best_of(repeat, lambda: [
                 jax.block_until_ready(single(*one)) for _ in range(calls)]) / calls * 1e6
@@ -398,13 +401,16 @@ def report(results: dict) -> str:
         lines.append(f"## {robot}: JAX vs C blocked batch; jax.jit (XLA's defaults) | the "
                      "module's jit (COMPILER_OPTIONS)")
         lines.append(f"{'function':<16s}{'single us':>11s}{'vmap ns/state':>15s}"
-                     f"{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}")
+                     f"{'single us':>11s}{'vmap ns/state':>15s}{'C ns/state':>12s}"
+                     f"{'ratio':>7s}{'compile s':>11s}")
         for name, values in tables["jax"].items():
             lines.append(f"{'symdyn ' + name:<16s}{values['jax_single_us']:>11.2f}"
                          f"{values['jax_vmap_ns_per_state']:>15.1f}"
                          f"{values['module_single_us']:>11.2f}"
                          f"{values['module_vmap_ns_per_state']:>15.1f}"
-                         f"{values['c_blocked_ns_per_state']:>12.1f}")
+                         f"{values['c_blocked_ns_per_state']:>12.1f}"
+                         f"{values['module_vmap_ns_per_state'] / values['c_blocked_ns_per_state']:>7.1f}"
+                         f"{values['module_vmap_compile_s']:>11.1f}")
         lines.append(f"## {robot}: the opt-in C-backed JAX functions (c_jax_function: "
                      "pure_callback into the C blocked batch, custom_jvp from dtau/dfd)")
         lines.append(f"{'function':<16s}{'single us':>11s}{'vmap ns/state':>15s}"
