@@ -170,7 +170,12 @@ def scaling_table(dofs=SCALING_DOFS, seed: int = 1) -> dict:
                                                          for row in rows])
     exponents["lines of C"] = growth_exponent(dofs, [row["lines_of_c"] for row in rows])
     exponents["operations"] = growth_exponent(dofs, [row["operations"] for row in rows])
-    return {"dofs": list(dofs), "seed": seed, "rows": rows, "exponents": exponents}
+    cpu_exponents = {stage: growth_exponent(dofs, [row["cpu_seconds"][stage] for row in rows])
+                     for stage in stages}
+    cpu_exponents["to first call C"] = growth_exponent(
+        dofs, [row["to_first_call_c_cpu"] for row in rows])
+    return {"dofs": list(dofs), "seed": seed, "rows": rows, "exponents": exponents,
+            "cpu_exponents": cpu_exponents}
 
 
 def run_latency_benchmark(source, scaling_dofs=SCALING_DOFS, load=load_robot) -> dict:
@@ -212,4 +217,15 @@ def format_latency_report(report: dict) -> str:
             values = "".join(f"{row[key]:10.3f}" if isinstance(row[key], float)
                              else f"{row[key]:10d}" for row in scaling["rows"])
             lines.append(f"{label:<28s}{values}{scaling['exponents'][label]:8.2f}")
+        if "cpu_exponents" in scaling:
+            lines += ["", "the same stages in CPU seconds (this process and the compilers "
+                      "it waited for), and their exponents", "", header + f"{'p':>8s}"]
+            for stage in stages:
+                values = "".join(f"{row['cpu_seconds'][stage]:10.3f}"
+                                 for row in scaling["rows"])
+                lines.append(f"{short[stage]:<28s}{values}"
+                             f"{scaling['cpu_exponents'][stage]:8.2f}")
+            values = "".join(f"{row['to_first_call_c_cpu']:10.3f}" for row in scaling["rows"])
+            lines.append(f"{'to first call C':<28s}{values}"
+                         f"{scaling['cpu_exponents']['to first call C']:8.2f}")
     return "\n".join(lines)

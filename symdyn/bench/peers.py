@@ -40,9 +40,9 @@ table = [(pi / 2, 0, 0, q), (0, 0.4318, 0, q), (-pi / 2, 0.0203, 0.15005, q),
 definition = sympybotics.RobotDef("Puma 560", table, dh_convention="standard")
 definition.frictionmodel = {"viscous", "Coulomb"}
 definition.driveinertiamodel = "simplified"
-began = time.perf_counter()
+began, cpu = time.perf_counter(), time.process_time()
 robot = sympybotics.RobotDynCode(definition)
-seconds = time.perf_counter() - began
+seconds, cpu_seconds = time.perf_counter() - began, time.process_time() - cpu
 
 
 def flat(outputs):
@@ -57,7 +57,7 @@ counts = {}
 for attribute, name in json.loads(sys.argv[1]).items():
     assignments, outputs = getattr(robot, attribute)
     counts[name] = Block(tuple(assignments), tuple(flat(outputs))).operation_counts()
-print(json.dumps({"seconds": seconds, "parameters": len(definition.dynparms()),
+print(json.dumps({"seconds": seconds, "cpu_seconds": cpu_seconds, "parameters": len(definition.dynparms()),
                   "operation_counts": counts}))
 """
 
@@ -82,7 +82,7 @@ def run_sympybotics(timeout: float = 600.0) -> dict | None:
     Returns
     -------
     dict or None
-        ``{"seconds": s, "parameters": 78, "operation_counts": {name: counts}, "folder":
+        ``{"seconds": s, "cpu_seconds": s, "parameters": 78, "operation_counts": {name: counts}, "folder":
         str}``, or ``{"error": "..."}`` when it is found but fails.
     """
     folder = sympybotics_folder()

@@ -35,10 +35,11 @@ def run_symbolic_benchmark(robot, peers: bool = True) -> dict:
     """Derive and optimise tau, M, C, c, g and the regressor of ``robot``; a JSON-ready
     report of seconds per stage and operation counts (with SymPyBotics' beside them for
     the workload robot, run now where ``peers`` and it is found)."""
-    stages, counts = {}, {}
-    start = time.perf_counter()
+    stages, cpu, counts = {}, {}, {}
+    start, began_cpu = time.perf_counter(), time.process_time()
     eom = derive(robot, "lagrange")
     stages["derive (lagrange: M, C, g, tau)"] = time.perf_counter() - start
+    cpu["derive (lagrange: M, C, g, tau)"] = time.process_time() - began_cpu
     reserved = [*eom.q, *eom.dq, *eom.ddq, *eom.params]
     zeros = [sympy.Integer(0)] * eom.dof
 
@@ -75,7 +76,7 @@ def run_symbolic_benchmark(robot, peers: bool = True) -> dict:
             ("c", coriolis_vector), ("C", coriolis_matrix), ("regressor", regressor)]
     notes = {}
     for name, job in jobs:
-        start = time.perf_counter()
+        start, began_cpu = time.perf_counter(), time.process_time()
         try:
             program, outputs = job()
         except SymdynError as error:
@@ -84,25 +85,32 @@ def run_symbolic_benchmark(robot, peers: bool = True) -> dict:
         block = program if outputs is None else optimise(outputs,
                                                          assignments=program.assignments)
         stages[f"{name}: program and common subexpressions"] = time.perf_counter() - start
+        cpu[f"{name}: program and common subexpressions"] = time.process_time() - began_cpu
         counts[name] = block.operation_counts()
     stages["total"] = sum(stages.values())
+    cpu["total"] = sum(cpu.values())
     report = {"robot": robot.name, "dof": robot.dof, "parameters": len(eom.params),
               "regressor_parameters": [p.name for p in dynamic],
-              "derivation_seconds": stages, "operation_counts": counts, "notes": notes,
+              "derivation_seconds": stages, "derivation_cpu_seconds": cpu,
+              "operation_counts": counts, "notes": notes,
               "ratios": {}}
     if robot.name == WORKLOAD:
-        _add_sympybotics(report, stages["total"], peers)
+        _add_sympybotics(report, stages["total"], cpu["total"], peers)
     return report
 
 
-def _add_sympybotics(report: dict, seconds: float, peers: bool) -> None:
+def _add_sympybotics(report: dict, seconds: float, cpu_seconds: float,
+                     peers: bool) -> None:
     """SymPyBotics measured now (``sympybotics``), or its quoted figures where it does not
-    run here (``sympybotics_quoted``), and the ratio of the times."""
+    run here (``sympybotics_quoted``), and the ratio of the times: wall clock and CPU
+    seconds (each side's own process time, what a loaded machine inflates far less)."""
     measured = run_sympybotics() if peers else None
     if measured and "error" not in measured:
         report["sympybotics"] = measured
         report["ratios"]["SymPyBotics seconds / symdyn seconds (measured in this run)"] = (
             measured["seconds"] / seconds)
+        report["ratios"]["SymPyBotics CPU seconds / symdyn CPU seconds (this run)"] = (
+            measured["cpu_seconds"] / cpu_seconds)
         return
     if measured:
         report["notes"]["SymPyBotics"] = measured["error"]
@@ -115,8 +123,10 @@ def _add_sympybotics(report: dict, seconds: float, peers: bool) -> None:
 def format_symbolic_report(report: dict) -> str:
     lines = [f"symdyn bench {report['robot']} ({report['dof']} DOF, "
              f"{report['parameters']} free parameters): derivation and operation counts", ""]
+    cpu = report.get("derivation_cpu_seconds", {})
+    lines.append(f"  {'stage':<45s} {'wall s':>7s} {'CPU s':>7s}")
     for stage, seconds in report["derivation_seconds"].items():
-        lines.append(f"  {stage:<45s} {seconds:7.2f} s")
+        lines.append(f"  {stage:<45s} {seconds:7.2f} {cpu.get(stage, float('nan')):7.2f}")
     lines.append("")
     if "sympybotics" in report:
         reference = {name: counts["total"] for name, counts
@@ -138,9 +148,13 @@ def format_symbolic_report(report: dict) -> str:
     if "sympybotics" in report:
         peer = report["sympybotics"]
         ratio = report["ratios"]["SymPyBotics seconds / symdyn seconds (measured in this run)"]
+        cpu_ratio = report["ratios"].get(
+            "SymPyBotics CPU seconds / symdyn CPU seconds (this run)", float("nan"))
         lines.append(f"SymPyBotics, run beside it now ({peer['folder']}): RobotDynCode "
-                     f"{peer['seconds']:.2f} s for tau, g, c, C, M and the regressor "
-                     f"({peer['parameters']} parameters); SymPyBotics / symdyn: {ratio:.2f}x")
+                     f"{peer['seconds']:.2f} s wall, {peer.get('cpu_seconds', float('nan')):.2f}"
+                     f" s CPU for tau, g, c, C, M and the regressor "
+                     f"({peer['parameters']} parameters); SymPyBotics / symdyn: {ratio:.2f}x "
+                     f"wall, {cpu_ratio:.2f}x CPU")
     elif report["ratios"]:
         low, high = report["ratios"]["SymPyBotics seconds as quoted (5-8 s) / symdyn seconds"]
         lines.append("SymPyBotics not found (set SYMPYBOTICS_PATH); as quoted in issue 6 "
