@@ -22,6 +22,7 @@ from __future__ import annotations
 import sympy
 
 from ..errors import SymdynError
+from ..model.robot import Robot
 
 
 def _rotation(axis: str, angle) -> sympy.Matrix:
@@ -52,7 +53,7 @@ def _pseudo_inertia(link) -> sympy.Matrix:
 
 
 def _check(robot) -> None:
-    if getattr(robot, "kind", None) != "manipulator":
+    if not isinstance(robot, Robot):
         raise SymdynError(f"{robot.name}: the textbook Lagrangian is for DH manipulators")
     for number, link in enumerate(robot.links, 1):
         if link.is_general or link.mimic is not None:
