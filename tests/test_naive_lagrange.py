@@ -43,11 +43,13 @@ def _values(result, q, dq):
             for key in ("M", "C", "g")}
 
 
-@pytest.mark.parametrize("seed, convention", [(3, "standard"), (4, "modified")])
-def test_textbook_lagrangian_agrees_with_the_numeric_rnea(seed, convention):
+@pytest.mark.parametrize("seed, convention, real", [(3, "standard", True),
+                                                   (3, "standard", False),
+                                                   (4, "modified", True)])
+def test_textbook_lagrangian_agrees_with_the_numeric_rnea(seed, convention, real):
     robot = _with_rotors(random_robot(seed, 3, convention=convention,
                                       prismatic_probability=0.4))
-    result = naive_lagrangian(robot)
+    result = naive_lagrangian(robot, real=real)
     rng = np.random.default_rng(seed)
     zero = np.zeros(robot.dof)
     q, dq = rng.uniform(-1.0, 1.0, (2, robot.dof))
@@ -92,7 +94,8 @@ links:
      inertia: {xx: 0.01, yy: 0.02, zz: 0.02, xy: 0, xz: 0, yz: 0}}
 """)
     report = emission_against_naive(robot, repeats=1, whole_process=False)
-    assert report["symdyn"] > 0 and report["naive"] > 0
+    assert report["symdyn"] > 0 and report["naive"] > 0 and report["naive plain"] > 0
     assert report["ratio"] == pytest.approx(report["naive"] / report["symdyn"])
+    assert report["ratio plain"] == pytest.approx(report["naive plain"] / report["symdyn"])
     assert "symdyn emit process" not in report
     assert "textbook / symdyn" in format_emission_report(report)

@@ -4,7 +4,9 @@ symdyn's side is what ``symdyn emit ROBOT --target all`` does after its imports:
 file, derive (``lagrange``), build and optimise every function's program, print C and numba
 and write the folder (M, C, g, tau, h, fd, fk, friction, V, dtau, dfd, the blocked kernels
 and the manifest).  The baseline is :func:`symdyn.bench.naive_lagrange.naive_lagrangian` of
-the same robot, as the same reader gives it: M, C and g only, as SymPy matrices, no code.
+the same robot, as the same reader gives it: M, C and g only, as SymPy matrices, no code;
+once with real joint symbols (as symdyn's) and once with plain ``sympy.symbols``, which
+give the same expressions about three times slower.
 Each side runs in a fresh interpreter (cold SymPy caches, nothing shared), the two
 alternating, and is timed as that process's CPU seconds from after its imports to the end
 of its work (what a machine that runs nothing else would take, read on a shared one); the
@@ -35,7 +37,7 @@ else:
     from symdyn.bench.naive_lagrange import naive_lagrangian
     robot = load_robot(source)
     began = time.process_time()
-    naive_lagrangian(robot)
+    naive_lagrangian(robot, real=side == "naive")
 print(json.dumps({"cpu_seconds": time.process_time() - began}))
 """
 
@@ -75,24 +77,27 @@ def emission_against_naive(source, repeats: int = 2, timeout: float = 600.0,
     -------
     dict
         ``{"source", "repeats", "symdyn": s, "naive": s, "ratio": naive / symdyn,
-        "symdyn emit process": s, "symdyn_runs": [...], "naive_runs": [...]}``; the
-        first three are the work after the imports, the fourth (with ``whole_process``)
-        the whole ``symdyn emit`` process.
+        "naive plain": s, "ratio plain": ..., "symdyn emit process": s, "symdyn_runs":
+        [...], "naive_runs": [...], "naive_plain_runs": [...]}``: the work after the
+        imports (``naive``: the baseline with real joint symbols, as symdyn's;
+        ``naive plain``: with plain ``sympy.symbols``) and (with ``whole_process``) the
+        whole ``symdyn emit`` process.
     """
-    runs = {"symdyn": [], "naive": [], "process": []}
+    runs = {"symdyn": [], "naive": [], "naive plain": [], "process": []}
     with tempfile.TemporaryDirectory(prefix="symdyn-emission-") as scratch:
         for _ in range(repeats):
-            for side in ("symdyn", "naive"):
+            for side in ("symdyn", "naive", "naive plain"):
                 output, _ = _run(["-c", _CHILD, side, str(source), scratch], timeout)
                 runs[side].append(json.loads(output.strip().splitlines()[-1])["cpu_seconds"])
             if whole_process:
                 _, cpu = _run(["-m", "symdyn.cli", "emit", str(source), "--target", "all",
                                "-o", str(Path(scratch) / "cli")], timeout)
                 runs["process"].append(cpu)
-    symdyn, naive = min(runs["symdyn"]), min(runs["naive"])
+    symdyn, naive, plain = (min(runs[side]) for side in ("symdyn", "naive", "naive plain"))
     report = {"source": str(source), "repeats": repeats, "symdyn": symdyn, "naive": naive,
-              "ratio": naive / symdyn, "symdyn_runs": runs["symdyn"],
-              "naive_runs": runs["naive"]}
+              "ratio": naive / symdyn, "naive plain": plain, "ratio plain": plain / symdyn,
+              "symdyn_runs": runs["symdyn"], "naive_runs": runs["naive"],
+              "naive_plain_runs": runs["naive plain"]}
     if whole_process:
         report["symdyn emit process"] = min(runs["process"])
     return report
@@ -105,9 +110,12 @@ def format_emission_report(report: dict) -> str:
         f"(CPU s, least of {report['repeats']}, alternating, each in a fresh interpreter)",
         f"  symdyn (load, derive, optimise, print C and numba, write: M, C, g, tau, h, fd, "
         f"fk, V, dtau, dfd, blocked kernels) {report['symdyn']:8.2f}",
-        f"  textbook U_ij Lagrangian (M, C, g as SymPy expressions, no code)"
-        f"{report['naive']:27.2f}",
-        f"  ratio textbook / symdyn {report['ratio']:.2f}x"
+        f"  textbook U_ij Lagrangian (M, C, g as SymPy expressions, no code), real joint "
+        f"symbols {report['naive']:8.2f}",
+        f"  the same with plain sympy.symbols (no assumptions; the same expressions) "
+        f"{report['naive plain']:8.2f}",
+        f"  ratio textbook / symdyn {report['ratio']:.2f}x (plain symbols "
+        f"{report['ratio plain']:.2f}x)"
         + (f"; the whole `symdyn emit` process (interpreter and imports too) "
            f"{report['symdyn emit process']:.2f}" if "symdyn emit process" in report
            else "")])

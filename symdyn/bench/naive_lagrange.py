@@ -63,9 +63,14 @@ def _check(robot) -> None:
         raise SymdynError(f"{robot.name}: base/tool transforms are not in the textbook form")
 
 
-def naive_lagrangian(robot) -> dict:
+def naive_lagrangian(robot, real: bool = True) -> dict:
     """M (n x n), C (n x n, Christoffel form) and g (n x 1) of a DH manipulator by the
     textbook U_ij sums above, as SymPy matrices in ``q1..qn``, ``dq1..dqn``.
+
+    ``real``: the joint symbols are declared real, as symdyn's are; plain
+    ``sympy.symbols`` (``real=False``) give the same expressions, entry for entry, about
+    three times slower (SymPy's assumption queries on symbols it knows nothing of, measured
+    on the Puma 560: 8.4 against 2.8 CPU s).
 
     Returns
     -------
@@ -74,8 +79,9 @@ def naive_lagrangian(robot) -> dict:
     """
     _check(robot)
     n = robot.dof
-    q = sympy.symbols(f"q1:{n + 1}", real=True)
-    dq = sympy.symbols(f"dq1:{n + 1}", real=True)
+    assumptions = {"real": True} if real else {}
+    q = sympy.symbols(f"q1:{n + 1}", **assumptions)
+    dq = sympy.symbols(f"dq1:{n + 1}", **assumptions)
     modified = robot.convention == "modified"
     local, before, undo = [], [], []               # A_i, F_i (modified DH) and F_i^-1
     for link, angle in zip(robot.links, q):
