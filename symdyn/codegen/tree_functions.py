@@ -12,7 +12,7 @@ function                inputs     output
 ``h``                   q, v       (nv,) C(q, v) v + g(q) + friction
 ``g``                   q          (nv,) gravity
 ``tau``                 q, v, a    (nv,) RNEA (floating: first six the base wrench)
-``fd``                  q, v, tau  (nv,) M^-1 (tau - h), by the sparse L^T D L factor of M
+``fd``                  q, v, tau  (nv,) M^-1 (tau - h), sparse L^T D L of M or ABA (cheaper)
 ``fk``                  q          4x4 world placement per frame (one part per frame)
 ``jacobian_local``      q          6 x nv per Jacobian frame, in the frame (Pinocchio LOCAL)
 ``jacobian_world``      q          6 x nv per Jacobian frame, LOCAL_WORLD_ALIGNED
@@ -79,7 +79,10 @@ The Jacobian frames are ``equations.jacobian_frames`` (chosen when the tree is d
 by default the frames on leaf bodies (:func:`symdyn.programs.tree_kinematics.leaf_frames`).
 ``fd`` is one straight-line program: M and h, then the tree-sparse L^T D L factorisation
 and solve (:mod:`symdyn.programs.tree_factorisation`), so its cost grows with the sum of
-the squared depths, not nv^3; it does not check that M is positive definite.
+the squared depths, not nv^3; or the articulated-body algorithm
+(:mod:`symdyn.programs.tree_articulated`), linear in the bodies, whichever has fewer
+operations (:mod:`symdyn.codegen.tree_forward_dynamics`; manifest ``fd_method``); neither
+checks that M is positive definite.
 """
 from __future__ import annotations
 
@@ -108,6 +111,7 @@ from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, c
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
 from .functions import FunctionSpec, layout_text
+from .tree_forward_dynamics import fd_manifest, forward_dynamics_spec
 
 
 
@@ -167,10 +171,6 @@ def tree_functions(equations) -> list[FunctionSpec]:
     gravity_steps, gravity = rnea_program(robot, q, zeros, zeros, with_friction=False,
                                           program=Program("wg", reserved))
     torque_program, torque = rnea_program(robot, q, v, a, program=Program("wt", reserved))
-    solve_program = Program("wf", reserved)
-    acceleration = ltdl_solve_program(robot, mass_matrix,
-                                      [t - b for t, b in zip(equations.tau, bias)],
-                                      solve_program)
     specs = [
         FunctionSpec("M", ("q",), (nv, nv), tuple(mass_matrix),
                      "joint-space inertia matrix M(q) (CRBA; entries of different branches "
@@ -185,11 +185,8 @@ def tree_functions(equations) -> list[FunctionSpec]:
                      "inverse dynamics tau = M a + h (RNEA; a floating base's first six "
                      "entries are its wrench in the base frame), (nv,), N / N m",
                      assignments=tuple(torque_program.assignments)),
-        FunctionSpec("fd", ("q", "v", "tau"), (nv,), tuple(acceleration),
-                     "forward dynamics a = M^-1 (tau - h) by the tree-sparse L^T D L factor "
-                     "of M, (nv,)",
-                     assignments=tuple(mass_program.assignments + bias_program.assignments
-                                       + solve_program.assignments)),
+        forward_dynamics_spec(equations, reserved, (mass_program, mass_matrix),
+                              (bias_program, bias)),
     ]
     specs += _kinematic_functions(equations, reserved)
     specs += _centroidal_functions(equations, reserved, mass_program, mass_matrix)
@@ -515,7 +512,7 @@ def tree_manifest(equations) -> dict:
                                         for text in equations.contact_sets
                                         if equations.derivatives},
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
-            "fd_factorisation": "tree-sparse LTDL of M (straight-line, no check)",
+            **fd_manifest(equations),
             **_rotor_manifest(robot)}
 
 

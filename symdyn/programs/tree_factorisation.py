@@ -65,7 +65,14 @@ class LtdlFactor:
 def ltdl_factor_program(robot, matrix, program: Program) -> LtdlFactor:
     """The tree-sparse factor of M (module docstring), named in ``program``, to solve
     with several right-hand sides (:func:`ltdl_solve_factored`)."""
-    parents = velocity_parents(robot)
+    return ltdl_factor_over(velocity_parents(robot), matrix, program)
+
+
+def ltdl_factor_over(parents, matrix, program: Program) -> LtdlFactor:
+    """The factor M = L^T D L of a matrix whose entries are zero off the paths to the root
+    of ``parents`` (lambda(i) < i, -1 at the root; a chain for a dense matrix), named in
+    ``program``."""
+    parents = list(parents)
     n = len(parents)
     entries = {(i, j): matrix[i, j] for i in range(n) for j in range(i + 1)
                if matrix[i, j] != 0}
@@ -112,5 +119,5 @@ def ltdl_solve_factored(factor: LtdlFactor, rhs, program: Program) -> list:
             j = parents[j]
     return values
 
-__all__ = ["LtdlFactor", "ltdl_factor_program", "ltdl_solve_factored", "ltdl_solve_program",
-           "velocity_parents"]
+__all__ = ["LtdlFactor", "ltdl_factor_over", "ltdl_factor_program", "ltdl_solve_factored",
+           "ltdl_solve_program", "velocity_parents"]

@@ -57,6 +57,10 @@ class TreeEquations:
         e_v`` is added to the contacts' drift (:func:`symdyn.programs.tree_contacts.
         baumgarte_program`).  With Kp > 0 the contact functions take a fourth input,
         :attr:`anchor`.
+    fd_method : {"auto", "ltdl", "aba"}
+        How ``fd`` is emitted (:mod:`symdyn.codegen.tree_forward_dynamics`): the
+        tree-sparse L^T D L of M, the articulated-body algorithm, or (``"auto"``, the
+        default) whichever program has fewer operations.
     """
 
     robot: object
@@ -72,6 +76,7 @@ class TreeEquations:
     task_frames: tuple = ()
     derivatives: bool = False
     baumgarte: tuple = (0.0, 0.0)
+    fd_method: str = "auto"
     timings: dict = field(default_factory=dict, compare=False)
 
     @property

@@ -1,0 +1,122 @@
+"""A tree's emitted ``fd(q, v, tau)``: M^-1 (tau - h) by the tree-sparse L^T D L of M
+(after the CRBA of M and the RNEA of h; :mod:`symdyn.programs.tree_factorisation`), or
+by the articulated-body algorithm (:mod:`symdyn.programs.tree_articulated`), whichever
+straight-line program has fewer operations.
+
+``equations.fd_method`` picks it: ``"ltdl"``, ``"aba"`` or ``"auto"`` (the default):
+both programs are built and their live assignments counted (multiplications, additions
+and divisions, :meth:`~symdyn.programs.optimisation.Block.operation_counts`; the sines
+and cosines of the joint angles are left out, both compute each once), the cheaper one is
+emitted, the L^T D L on a tie.  The counts depend on the robot alone, so the choice is
+deterministic; the manifest records it (``fd_method``) and both counts
+(``fd_operation_counts``).  The L^T D L's cost grows with the sum of the squared depths
+(a floating base adds six to every depth), the ABA's linearly with the bodies: a
+quadruped's 12 joints favour the L^T D L by a few per cent, a humanoid's 30 the ABA by
+about a fifth.
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+
+import sympy
+
+from ..errors import SymdynError
+from ..programs.optimisation import Block
+from ..programs.program import Program, live_assignments
+from ..programs.tree_articulated import aba_program
+from ..programs.tree_dynamics import crba_program, rnea_program
+from ..programs.tree_factorisation import ltdl_solve_program
+from .functions import FunctionSpec
+
+#: The values of ``equations.fd_method``.
+FD_METHODS = ("auto", "ltdl", "aba")
+#: What the manifest's ``fd_factorisation`` says of each method.
+DESCRIPTIONS = {"ltdl": "tree-sparse LTDL of M (straight-line, no check)",
+                "aba": "articulated-body algorithm (straight-line, no check)"}
+_CHOSEN: OrderedDict = OrderedDict()         # key -> (method, counts), the latest few
+
+
+def _key(equations) -> tuple:
+    return (equations.robot, tuple(equations.q), tuple(equations.v), tuple(equations.tau),
+            requested_method(equations))
+
+
+def requested_method(equations) -> str:
+    """``equations.fd_method`` (``"auto"`` where the equations have none); one
+    SymdynError for another value."""
+    method = getattr(equations, "fd_method", "auto")
+    if method not in FD_METHODS:
+        raise SymdynError(f"{equations.robot.name}: fd_method {method!r}: expected one of "
+                          + ", ".join(FD_METHODS))
+    return method
+
+
+def arithmetic(assignments, outputs) -> int:
+    """Multiplications, additions and divisions of the live ``assignments`` of
+    ``outputs``."""
+    counts = Block(tuple(live_assignments(list(assignments), outputs)),
+                   tuple(outputs)).operation_counts()
+    return counts["multiplications"] + counts["additions"] + counts["divisions"]
+
+
+def forward_dynamics_spec(equations, reserved, mass, bias) -> FunctionSpec:
+    """The ``fd`` function: ``mass`` = (CRBA program, M), ``bias`` = (RNEA program, h) as
+    the ``M`` and ``h`` functions have them."""
+    robot, nv = equations.robot, equations.robot.nv
+    (mass_program, mass_matrix), (bias_program, bias_forces) = mass, bias
+    method = requested_method(equations)
+    programs, counts = {}, {}
+    if method in ("auto", "ltdl"):
+        solve = Program("wf", reserved)
+        acceleration = ltdl_solve_program(
+            robot, mass_matrix, [t - b for t, b in zip(equations.tau, bias_forces)], solve)
+        steps = mass_program.assignments + bias_program.assignments + solve.assignments
+        programs["ltdl"] = (tuple(steps), tuple(acceleration))
+    if method in ("auto", "aba"):
+        articulated, acceleration = aba_program(robot, equations.q, equations.v,
+                                                equations.tau, Program("wa", reserved))
+        programs["aba"] = (tuple(articulated.assignments), tuple(acceleration))
+    for name, (steps, outputs) in programs.items():
+        counts[name] = arithmetic(steps, outputs)
+    chosen = min(programs, key=lambda name: (counts[name], name != "ltdl"))
+    _remember(_key(equations), (chosen, counts))
+    steps, outputs = programs[chosen]
+    how = ("by the tree-sparse L^T D L factor of M" if chosen == "ltdl"
+           else "by the articulated-body algorithm")
+    return FunctionSpec("fd", ("q", "v", "tau"), (nv,), outputs,
+                        f"forward dynamics a = M^-1 (tau - h) {how}, (nv,)",
+                        assignments=steps)
+
+
+def _remember(key, value) -> None:
+    _CHOSEN[key] = value
+    _CHOSEN.move_to_end(key)
+    while len(_CHOSEN) > 16:
+        _CHOSEN.popitem(last=False)
+
+
+def fd_choice(equations) -> tuple:
+    """(method, {method: operations}) of the ``fd`` that :func:`forward_dynamics_spec`
+    made for ``equations`` (made now, with M and h, where it has not been)."""
+    key = _key(equations)
+    if key not in _CHOSEN:
+        reserved = [*equations.q, *equations.v, *equations.a, *equations.tau,
+                    *equations.params]
+        zeros = [sympy.Integer(0)] * equations.robot.nv
+        mass = crba_program(equations.robot, equations.q, Program("wm", reserved))
+        bias = rnea_program(equations.robot, equations.q, equations.v, zeros,
+                            program=Program("wh", reserved))
+        forward_dynamics_spec(equations, reserved, mass, bias)
+    return _CHOSEN[key]
+
+
+def fd_manifest(equations) -> dict:
+    """What the manifest says of ``fd``: ``fd_method``, ``fd_factorisation`` (in words)
+    and ``fd_operation_counts`` (of each program built)."""
+    method, counts = fd_choice(equations)
+    return {"fd_method": method, "fd_factorisation": DESCRIPTIONS[method],
+            "fd_operation_counts": dict(counts)}
+
+
+__all__ = ["DESCRIPTIONS", "FD_METHODS", "arithmetic", "fd_choice", "fd_manifest",
+           "forward_dynamics_spec", "requested_method"]
