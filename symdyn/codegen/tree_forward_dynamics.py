@@ -1,22 +1,30 @@
 """A tree's emitted ``fd(q, v, tau)``: M^-1 (tau - h) by the tree-sparse L^T D L of M
 (after the CRBA of M and the RNEA of h; :mod:`symdyn.programs.tree_factorisation`), or
 by the articulated-body algorithm (:mod:`symdyn.programs.tree_articulated`), whichever
-straight-line program has fewer operations.
+straight-line program is cheaper: fewer operations, the ABA's weighted by 0.9.
 
 ``equations.fd_method`` picks it: ``"ltdl"``, ``"aba"`` or ``"auto"`` (the default):
 both programs are built and their live assignments counted (multiplications, additions
 and divisions, :meth:`~symdyn.programs.optimisation.Block.operation_counts`; the sines
-and cosines of the joint angles are left out, both compute each once), the cheaper one is
-emitted, the L^T D L on a tie.  The counts depend on the robot alone, so the choice is
-deterministic; the manifest records it (``fd_method``) and both counts
-(``fd_operation_counts``).  The L^T D L's cost grows with the sum of the squared depths
-(a floating base adds six to every depth), the ABA's linearly with the bodies: a
-quadruped's 12 joints favour the L^T D L by a few per cent, a humanoid's 30 the ABA by
-about a fifth.
+and cosines of the joint angles are left out, both compute each once); the ABA is
+emitted where :data:`ABA_WEIGHT` times its count is below the L^T D L's, else the L^T D L.
+The counts depend on the robot alone, so the choice is deterministic; the manifest
+records it (``fd_method``) and the counts (``fd_operation_counts``).
+
+The L^T D L's cost grows with the sum of the squared depths (a floating base adds six to
+every depth), the ABA's linearly with the bodies: TALOS (32 joints) has 10 771 operations
+by the ABA against 13 423, G1 (29) 11 474 against 14 295, ANYmal (12) 4 241 against
+3 964, Solo12 (12) 3 711 against 3 551.  Timed side by side
+(``benchmarks/tree_fd_methods.py``, generated C called from C, least of 3-5 rounds on a
+shared machine), the ABA's code ran faster per operation on every robot: single state
+0.79 against 0.82 us on Solo12, 0.88 against 0.94 us on ANYmal, 2.31 against 3.54 us on
+TALOS (per operation 0.81 - 0.90 of the L^T D L's time; blocked 0.90 - 0.96), hence the
+weight.  A small fixed-base tree keeps the L^T D L (5 joints: 617 against about 1 040).
 """
 from __future__ import annotations
 
 from collections import OrderedDict
+from fractions import Fraction
 
 import sympy
 
@@ -33,6 +41,8 @@ FD_METHODS = ("auto", "ltdl", "aba")
 #: What the manifest's ``fd_factorisation`` says of each method.
 DESCRIPTIONS = {"ltdl": "tree-sparse LTDL of M (straight-line, no check)",
                 "aba": "articulated-body algorithm (straight-line, no check)"}
+#: The ABA's count is weighted by this against the L^T D L's (module docstring).
+ABA_WEIGHT = Fraction(9, 10)
 _CHOSEN: OrderedDict = OrderedDict()         # key -> (method, counts), the latest few
 
 
@@ -59,6 +69,11 @@ def arithmetic(assignments, outputs) -> int:
     return counts["multiplications"] + counts["additions"] + counts["divisions"]
 
 
+def weighted(method: str, count: int) -> Fraction:
+    """What the choice compares: ``count`` times :data:`ABA_WEIGHT` for the ABA."""
+    return count * ABA_WEIGHT if method == "aba" else Fraction(count)
+
+
 def forward_dynamics_spec(equations, reserved, mass, bias) -> FunctionSpec:
     """The ``fd`` function: ``mass`` = (CRBA program, M), ``bias`` = (RNEA program, h) as
     the ``M`` and ``h`` functions have them."""
@@ -78,7 +93,7 @@ def forward_dynamics_spec(equations, reserved, mass, bias) -> FunctionSpec:
         programs["aba"] = (tuple(articulated.assignments), tuple(acceleration))
     for name, (steps, outputs) in programs.items():
         counts[name] = arithmetic(steps, outputs)
-    chosen = min(programs, key=lambda name: (counts[name], name != "ltdl"))
+    chosen = min(programs, key=lambda name: (weighted(name, counts[name]), name != "ltdl"))
     _remember(_key(equations), (chosen, counts))
     steps, outputs = programs[chosen]
     how = ("by the tree-sparse L^T D L factor of M" if chosen == "ltdl"
@@ -118,5 +133,5 @@ def fd_manifest(equations) -> dict:
             "fd_operation_counts": dict(counts)}
 
 
-__all__ = ["DESCRIPTIONS", "FD_METHODS", "arithmetic", "fd_choice", "fd_manifest",
-           "forward_dynamics_spec", "requested_method"]
+__all__ = ["ABA_WEIGHT", "DESCRIPTIONS", "FD_METHODS", "arithmetic", "fd_choice", "fd_manifest",
+           "forward_dynamics_spec", "requested_method", "weighted"]

@@ -142,14 +142,13 @@ def motion_to_child(vectors, bodies, k, motion) -> list:
 
 
 def _bias_force(vectors, mass, first_moment, inertia, velocity) -> list:
-    """v x* (I v) of a rigid body: momentum (m v + w x MS, MS x v + J w), then (w x f,
-    w x n + v x f)."""
+    """v x* (I v) of a rigid body, (w x (m v + w x MS), (v x w) x MS + w x J w): the
+    moment w x (MS x v + J w) + v x (w x MS) with the triple products expanded."""
     linear, angular = velocity[:3], velocity[3:]
     momentum = vectors.add([mass * x for x in linear], vectors.cross(angular, first_moment))
-    spin = vectors.add(vectors.cross(first_moment, linear),
-                       vectors.matrix_vector(inertia, angular))
     return [*vectors.cross(angular, momentum),
-            *vectors.add(vectors.cross(angular, spin), vectors.cross(linear, momentum))]
+            *vectors.add(vectors.cross(vectors.cross(linear, angular), first_moment),
+                         vectors.cross(angular, vectors.matrix_vector(inertia, angular)))]
 
 
 def _joint_index(link) -> int:
