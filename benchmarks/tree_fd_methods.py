@@ -109,22 +109,31 @@ def report(result: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
+def arguments_and_cases(description: str, robots: str, argv=None, options=()) -> tuple:
+    """(parsed arguments: ``--robots``, ``--out`` and ``options`` ((flag, type, default),
+    ...); example-robot-data's robots/ folder; tests/tree_urdf_cases.py's cases by name),
+    the folder None where example-robot-data is not installed."""
     sys.path.insert(0, str(TESTS))
     from tree_urdf_cases import CASES
     from urdf_chains import robots_folder
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robots", default="solo12,talos_reduced")
-    parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--batch", type=int, default=256)
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--robots", default=robots)
+    for flag, kind, default in options:
+        parser.add_argument(flag, type=kind, default=default)
     parser.add_argument("--out", type=Path, default=Path(tempfile.gettempdir())
                         / "symdyn-fd-methods")
-    arguments = parser.parse_args(argv)
     folder = robots_folder()
     if folder is None:
         print("example-robot-data is not installed", file=sys.stderr)
+    return parser.parse_args(argv), folder, {case.name: case for case in CASES}
+
+
+def main(argv=None) -> int:
+    arguments, folder, cases = arguments_and_cases(
+        __doc__.splitlines()[0], "solo12,talos_reduced", argv,
+        (("--rounds", int, 3), ("--batch", int, 256)))
+    if folder is None:
         return 1
-    cases = {case.name: case for case in CASES}
     for name in arguments.robots.split(","):
         result = bench_robot(cases[name], folder, arguments.out, arguments.rounds,
                              arguments.batch)

@@ -16,6 +16,7 @@ import pytest
 import sympy
 from test_tree_programs import _friction, case, random_state
 
+from symdyn.codegen import tree_forward_dynamics
 from symdyn.codegen.tree_forward_dynamics import (ABA_WEIGHT, arithmetic, fd_manifest,
                                                   forward_dynamics_spec)
 from symdyn.errors import SymdynError
@@ -99,6 +100,9 @@ def test_the_cheaper_program_is_chosen_and_recorded():
             "fd_factorisation"]}
     assert fd_manifest(replace(equations, fd_method="aba"))["fd_operation_counts"] == {
         "aba": counts["aba"]}
+    recorded = fd_manifest(equations)
+    tree_forward_dynamics._CHOSEN.clear()           # the manifest without fd made first
+    assert fd_manifest(equations) == recorded
     assert "articulated-body" in specs["aba"].description
     with pytest.raises(SymdynError, match="two_legs: fd_method 'featherstone'"):
         forward_dynamics_spec(replace(equations, fd_method="featherstone"), reserved, mass,

@@ -5,7 +5,8 @@ robot's two modules take minutes to emit).
 For each robot (example-robot-data's URDF on a free flyer) the module of ``fd`` alone of
 each method (``benchmarks/tree_fd_methods.py``'s, kept in ``--out``) is loaded as C and
 called at random states (joints uniform in [-pi, pi], the base position and v, tau
-normal, the quaternion uniform on the sphere).  References: Pinocchio's ``aba``; the
+normal, the quaternion uniform on the sphere).  References: Pinocchio's ``aba`` (at tau
+less the URDF's joint friction, which symdyn's fd includes and Pinocchio leaves out); the
 *exact* fd of symdyn's model at the same double inputs -- the ABA program evaluated in
 40-digit mpmath arithmetic (``symdyn.numeric.evaluation``); and a long-double
 (80-bit) solve of Pinocchio's own double M and tau - h (``crba``, ``nonLinearEffects``),
@@ -16,9 +17,7 @@ worst over the states of max |x - y| / max |y|; ``cond eps`` is cond(M) 2^-53 (m
 """
 from __future__ import annotations
 
-import argparse
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +73,7 @@ def measure(case, folder: Path, out: Path, count: int, seed: int = 22) -> dict:
     import pinocchio as pin
     import symdyn
     from symdyn import runtime
+    from symdyn.checks.tree_references import friction
     from tree_emitted_cases import _long_solve
     from tree_fd_methods import METHODS, emit_fd_module
     path = folder / case.path
@@ -89,11 +89,12 @@ def measure(case, folder: Path, out: Path, count: int, seed: int = 22) -> dict:
     worst = dict.fromkeys(KEYS, 0.0)
     eps = np.finfo(float).eps / 2
     for q, v, tau in random_states(robot, count, seed):
-        theirs = pin.aba(model, data, q, v, tau)
+        rubbing = friction(robot, v)                # the URDF's; Pinocchio has none
+        theirs = pin.aba(model, data, q, v, tau - rubbing)
         truth = exact(q, v, tau)
         mass = pin.crba(model, data, q)
         mass = np.triu(mass) + np.triu(mass, 1).T
-        right = tau - pin.nonLinearEffects(model, data, q, v)
+        right = tau - rubbing - pin.nonLinearEffects(model, data, q, v)
         ours = {method: np.asarray(modules[method].fd(q, v, tau)) for method in METHODS}
         values = {"ltdl vs aba(pin)": relative(ours["ltdl"], theirs),
                   "aba vs aba(pin)": relative(ours["aba"], theirs),
@@ -108,19 +109,11 @@ def measure(case, folder: Path, out: Path, count: int, seed: int = 22) -> dict:
 
 
 def main(argv=None) -> int:
-    from tree_urdf_cases import CASES
-    from urdf_chains import robots_folder
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--robots", default="solo12,talos_reduced,g1")
-    parser.add_argument("--states", type=int, default=100)
-    parser.add_argument("--out", type=Path, default=Path(tempfile.gettempdir())
-                        / "symdyn-fd-methods")
-    arguments = parser.parse_args(argv)
-    folder = robots_folder()
+    from tree_fd_methods import arguments_and_cases
+    arguments, folder, cases = arguments_and_cases(
+        __doc__.splitlines()[0], "solo12,talos_reduced,g1", argv, (("--states", int, 100),))
     if folder is None:
-        print("example-robot-data is not installed", file=sys.stderr)
         return 1
-    cases = {case.name: case for case in CASES}
     print(f"{'robot':<15s}" + "".join(f"{key:>22s}" for key in KEYS))
     failed = False
     for name in arguments.robots.split(","):
