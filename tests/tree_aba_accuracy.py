@@ -12,6 +12,10 @@ less the URDF's joint friction, which symdyn's fd includes and Pinocchio leaves 
 (80-bit) solve of Pinocchio's own double M and tau - h (``crba``, ``nonLinearEffects``),
 which says how much of Pinocchio's difference is its data's rounding.  Each number is the
 worst over the states of max |x - y| / max |y|; ``cond eps`` is cond(M) 2^-53 (max norm).
+Exits 1 where the ABA's fd is more than 1e-12 from the exact one.  On TALOS one state of
+the 100 has Pinocchio's ``aba`` (and the long-double solve of its own M and tau - h, which
+agree with symdyn's to 1.6e-15) 6e-12 from the exact fd, which both of symdyn's methods
+meet to 1.4e-14: Pinocchio's data's rounding times the conditioning of M.
 
     PYTHONPATH=$PWD python tests/tree_aba_accuracy.py --robots solo12,talos_reduced,g1
 """
@@ -119,7 +123,7 @@ def main(argv=None) -> int:
     for name in arguments.robots.split(","):
         worst = measure(cases[name], folder, arguments.out, arguments.states)
         print(f"{name:<15s}" + "".join(f"{worst[key]:22.2e}" for key in KEYS), flush=True)
-        failed |= name in ("solo12", "talos_reduced") and worst["aba vs aba(pin)"] > 1e-12
+        failed |= worst["aba vs exact"] > 1e-12
     return int(failed)
 
 
