@@ -19,7 +19,7 @@ by the ABA against 13 423, G1 (29) 11 474 against 14 295, ANYmal (12) 4 241 agai
 shared machine), the ABA's code ran faster per operation on every robot: single state
 0.79 against 0.82 us on Solo12, 0.88 against 0.94 us on ANYmal, 2.31 against 3.54 us on
 TALOS (per operation 0.81 - 0.90 of the L^T D L's time; blocked 0.90 - 0.96), hence the
-weight.  A small fixed-base tree keeps the L^T D L (5 joints: 617 against about 1 040).
+weight.  A small fixed-base tree keeps the L^T D L (5 joints: 617 against 1 027).
 """
 from __future__ import annotations
 
