@@ -49,7 +49,7 @@ flyer's are its twist in the base frame), dtau/da = M and ddq_dtau = M^-1; frict
 ``tau`` and ``h`` (viscous on dtau_dv's diagonal, Coulomb's sign with derivative zero).
 They go into the ``derivatives`` translation unit, compiled after the core; they are not
 emitted by default because on Solo12 they take several times the emission of every other
-function together (dtau about 8 times tau's operations, dfd about 9 times fd's; the C
+function together (dtau about 7 times tau's operations, dfd about 6 times fd's; the C
 units about 130 s of compiler CPU, numba's first call about 200 s).
 
 One ``contact_dynamics_<frames>`` per contact set of ``equations.contact_sets``
@@ -433,7 +433,7 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
     program, acceleration, ddq_dq, ddq_dv, ddq_dtau = \
         tree_forward_dynamics_derivatives_program(
             robot, equations.a, equations.tau, mass_matrix, bias_forces,
-            (steps.assignments, dtau_dq, dtau_dv), taken)
+            (steps.assignments, dtau_dq, dtau_dv), taken, base=(q, v))
     dtau_steps, dtau_entries = value_numbered(steps.assignments, _flat([dtau_dq, dtau_dv]))
     dfd_steps, dfd_entries = value_numbered(
         mass_program.assignments + bias_program.assignments + program.assignments,

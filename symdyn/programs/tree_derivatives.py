@@ -17,7 +17,9 @@ with T the identity for one-dof joints and, for a free flyer (q = (p, x y z w), 
 d(x y z w)/d(dw) = 1/2 [[w 1 + [u]x], [-u^T]], u = (x, y, z): the quaternion moves along
 its sphere, on which the program's rotation formula is exact, so the derivative is the
 one of the rotation itself.  ``dtau_dv`` is dtau/dv (the base twist in the base frame,
-then the joint rates); dtau/da is M, not formed here.
+then the joint rates); dtau/da is M, not formed here.  (A free flyer's emitted ``dtau``
+takes its base's columns in closed form instead and runs the chain rule in forward
+(tangent) mode, below.)
 
 dfd
 ---
@@ -37,6 +39,26 @@ where M^-1 times a column costs nv per non-zero.  The emitted function runs valu
 numbering over M's, h's and this program (:func:`symdyn.programs.program.value_numbered`):
 the RNEA at the solution repeats the kinematics of h's.
 
+Free flyer
+----------
+A free flyer's configuration and linear velocity enter the RNEA only through its base's
+classical acceleration a_lin + w x v_lin + c, c = R^T (-g) (the base frame's acceleration by
+-g; :func:`~symdyn.programs.tree_dynamics.base_motion`): the dynamics are the same in every
+base placement but for gravity's direction.  Turning the base by e (R exp(e)) turns c into
+exp(-[e]x) c = c + [c]x e, so that, with dtau/da_lin = M[:, 0:3] (one more variable of the
+reverse mode, where the quaternion's four and v_lin's three are no longer differentiated),
+
+    dtau_dq[:, 0:3] = 0,   dtau_dq[:, 3:6] = M[:, 0:3] [c]x,   dtau_dv[:, 0:3] = M[:, 0:3] [w]x,
+
+and -M^-1 M[:, 0:3] picks the linear rows of the identity: ddq_dq[:, 3:6] = -[c]x and
+ddq_dv[:, 0:3] = -[w]x in rows 0:3, zero in the other rows, and ddq_dq[:, 0:3] = 0, with no
+solve (nine of the 2 nv columns).  The remaining variables (the joints' q, w, the joints' v,
+a_lin) are differentiated in forward mode: each joint's q and v move its subtree's
+kinematics and its ancestors' wrenches only, where reverse mode carries every torque's
+adjoint through the base's kinematics.  Solo12's operations (emitted C, counted by
+``symdyn emit --stats``): dtau 12 465 -> 10 801 (reverse mode with the closed columns:
+11 881), dfd 27 693 -> 22 108.
+
 Friction: ``tau`` and ``h`` of a tree include the URDF's viscous damping and Coulomb
 friction (``tau_k += d_k v_k + f_k sign(v_k)``), so dtau_dv has d_k on its diagonal and
 sign(v_k) has derivative zero (the one-sided value away from v_k = 0, as a manipulator's
@@ -48,10 +70,12 @@ from __future__ import annotations
 import sympy
 
 from .derivatives import jacobian_program
+from .body_frames import NamedVectors
 from .program import Program
 from .tree_bodies import tree_bodies
 from .tree_dynamics import rnea_program
-from .tree_factorisation import ltdl_factor_program, ltdl_solve_factored
+from .tree_factorisation import (inverse_factor_rows, ltdl_factor_program,
+                                 ltdl_solve_factored)
 
 
 def tangent_map(robot, q) -> sympy.Matrix:
@@ -125,12 +149,55 @@ def tree_torque_derivatives_program(robot, q, v, a, reserved, prefix: str = "wdt
     """
     steps, torques = rnea_program(robot, q, v, a, program=Program(prefix + "r", reserved))
     taken = [*reserved, *(symbol for symbol, _ in steps.assignments)]
+    if robot.floating:
+        return free_flyer_torque_derivatives(robot, q, v, a, (steps.assignments, torques),
+                                             Program(prefix, taken))
     return tree_torque_derivatives(robot, q, v, (steps.assignments, torques),
                                    Program(prefix, taken))
 
 
+def base_gravity(robot, q, program: Program) -> list:
+    """c = R^T (-g) (3): the world's acceleration by -g in a free flyer's base frame, as the
+    RNEA's base motion names it (:func:`~symdyn.programs.tree_dynamics.base_motion`)."""
+    gravity = [-x for x in robot.gravity]
+    if all(x == 0 for x in gravity):
+        return [sympy.Integer(0)] * 3
+    return NamedVectors(program).matrix_vector(tree_bodies(robot, q).base_rotation.T,
+                                               gravity)
+
+
+def skew(vector) -> sympy.Matrix:
+    """[u]x (3, 3): [u]x w = u x w."""
+    x, y, z = vector
+    return sympy.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+
+
+def _named_product(program, left, right) -> sympy.Matrix:
+    """``left`` times ``right``, each non-zero entry named."""
+    product = left * right
+    return product.applyfunc(lambda entry: program.name(entry) if entry != 0 else entry)
+
+
+def free_flyer_torque_derivatives(robot, q, v, a, torque, program: Program):
+    """dtau_dq (tangent space) and dtau_dv of a tree on a free flyer, its base's columns in
+    closed form (the module docstring's *free flyer*); the arguments and results of
+    :func:`tree_torque_derivatives`, with ``a`` the acceleration symbols."""
+    assignments, torques = torque
+    nv, dof = robot.nv, robot.dof
+    variables = [*q[7:], *v[3:], *a[0:3]]
+    program, jacobian = jacobian_program(assignments, torques, variables, program,
+                                         mode="forward")
+    linear = jacobian[:, dof + nv - 3:]                   # dtau/da_lin = M[:, 0:3]
+    dtau_dq, dtau_dv = sympy.zeros(nv, nv), sympy.zeros(nv, nv)
+    dtau_dq[:, 3:6] = _named_product(program, linear, skew(base_gravity(robot, q, program)))
+    dtau_dq[:, 6:] = jacobian[:, :dof]
+    dtau_dv[:, 0:3] = _named_product(program, linear, skew(v[3:6]))
+    dtau_dv[:, 3:] = jacobian[:, dof:dof + nv - 3]
+    return program, dtau_dq, dtau_dv
+
+
 def tree_forward_dynamics_derivatives_program(robot, a, tau, mass_matrix, bias, dtau,
-                                              reserved, prefix: str = "wdf"):
+                                              reserved, prefix: str = "wdf", base=None):
     """The program of ``dfd(q, v, tau)`` after M's and h's programs (module docstring).
 
     Parameters
@@ -148,6 +215,9 @@ def tree_forward_dynamics_derivatives_program(robot, a, tau, mass_matrix, bias, 
         terms of ``a``: used with ``a`` replaced by fd's solution.
     reserved : sequence of sympy.Symbol
         The names taken (inputs, parameters, M's, h's and dtau's programs).
+    base : (q, v), optional
+        The input symbols of a free flyer: its columns of ``ddq_dq`` and ``ddq_dv`` in
+        closed form (the module docstring's *free flyer*) instead of solves.
 
     Returns
     -------
@@ -167,43 +237,44 @@ def tree_forward_dynamics_derivatives_program(robot, a, tau, mass_matrix, bias, 
     first = len(program.assignments)
     # dtau's assignments with a replaced by the solution; named again after them
     moved = [(symbol, value.xreplace(at_solution)) for symbol, value in assignments]
+    closed = free_flyer_columns(robot, *base, program) if base and robot.floating else None
+    rows = inverse_factor_rows(factor, program)
     columns = []
-    for matrix in (dtau_dq, dtau_dv):
+    for index, matrix in enumerate((dtau_dq, dtau_dv)):
         matrix = matrix.xreplace(at_solution)
-        solved = [ltdl_solve_factored(factor, list(matrix[:, j]), program) for j in range(nv)]
-        columns.append(sympy.Matrix(nv, nv, lambda i, j: -solved[j][i]))
+        known = closed[index] if closed else sympy.zeros(nv, 0)
+        solved = [ltdl_solve_factored(factor, list(matrix[:, j]), program, rows)
+                  for j in range(known.shape[1], nv)]
+        columns.append(known.row_join(sympy.Matrix(nv, len(solved),
+                                                   lambda i, j: -solved[j][i])))
     program.assignments[first:first] = moved
-    return program, acceleration, *columns, ltdl_inverse(factor, program)
+    return program, acceleration, *columns, ltdl_inverse(factor, program, rows)
 
 
-def ltdl_inverse(factor, program: Program) -> sympy.Matrix:
+def free_flyer_columns(robot, q, v, program: Program) -> tuple:
+    """The free flyer's columns of ddq_dq (its six, (nv, 6)) and ddq_dv (the linear
+    velocity's three, (nv, 3)): -[c]x and -[w]x in the rows of the base's linear
+    acceleration, zero elsewhere (the module docstring's *free flyer*)."""
+    nv = robot.nv
+    by_rotation, by_velocity = sympy.zeros(nv, 6), sympy.zeros(nv, 3)
+    by_rotation[0:3, 3:6] = -skew(base_gravity(robot, q, program))
+    by_velocity[0:3, 0:3] = -skew(v[3:6])
+    return by_rotation, by_velocity
+
+
+def ltdl_inverse(factor, program: Program, rows=None) -> sympy.Matrix:
     """M^-1 = X D^-1 X^T from the factor M = L^T D L, X = L^-1, named in ``program``.
 
     X is unit lower triangular with L's tree sparsity (X_ij non-zero only for j an
     ancestor of i: row i of L X = I is X_i = e_i - sum over the ancestors k of i of
-    L_ik X_k), so (M^-1)_ik = sum over the common ancestors j of i and k (each included)
-    of X_ij X_kj / D_jj; the lower triangle is formed and mirrored (each entry computed
-    once, where nv solves with unit columns compute both halves).
+    L_ik X_k; ``rows``: those of :func:`~.tree_factorisation.inverse_factor_rows`, made
+    here when not given), so (M^-1)_ik = sum over the common ancestors j of i and k (each
+    included) of X_ij X_kj / D_jj; the lower triangle is formed and mirrored (each entry
+    computed once, where nv solves with unit columns compute both halves).
     """
-    parents, inverses = factor.parents, factor.inverses
-    n = len(parents)
-    paths = []                                     # i, then its ancestors to the root
-    for i in range(n):
-        path, j = [], i
-        while j >= 0:
-            path.append(j)
-            j = parents[j]
-        paths.append(path)
-    rows = []
-    for i in range(n):
-        row = {i: sympy.Integer(1)}
-        for k in paths[i][1:]:
-            entry = factor.get(i, k)
-            if entry == 0:
-                continue
-            for j, value in rows[k].items():
-                row[j] = row.get(j, sympy.Integer(0)) - entry * value
-        rows.append({j: program.name(value) for j, value in row.items() if value != 0})
+    inverses = factor.inverses
+    n = len(factor.parents)
+    rows = inverse_factor_rows(factor, program) if rows is None else rows
     scaled = [{j: program.name(value * inverses[j]) for j, value in row.items()}
               for row in rows]
     inverse = sympy.zeros(n, n)
@@ -214,5 +285,6 @@ def ltdl_inverse(factor, program: Program) -> sympy.Matrix:
                 inverse[i, k] = inverse[k, i] = program.name(sympy.Add(*terms))
     return inverse
 
-__all__ = ["ltdl_inverse", "tangent_map", "tree_forward_dynamics_derivatives_program",
+__all__ = ["base_gravity", "free_flyer_columns", "free_flyer_torque_derivatives",
+           "ltdl_inverse", "skew", "tangent_map", "tree_forward_dynamics_derivatives_program",
            "tree_torque_derivatives", "tree_torque_derivatives_program"]

@@ -91,9 +91,16 @@ def ltdl_factor_program(robot, matrix, program: Program) -> LtdlFactor:
     return LtdlFactor(parents, entries, inverses)
 
 
-def ltdl_solve_factored(factor: LtdlFactor, rhs, program: Program) -> list:
+def ltdl_solve_factored(factor: LtdlFactor, rhs, program: Program, rows=None) -> list:
     """x = M^-1 rhs with the factor of M: L^T z = rhs, D w = z, L x = w, named in
-    ``program`` (exact zeros of ``rhs`` fold away)."""
+    ``program`` (exact zeros of ``rhs`` fold away).
+
+    With ``rows``, the rows of X = L^-1 (:func:`inverse_factor_rows`), each x_i of the last
+    step is the cheaper of L's recurrence x_i = w_i - sum_j L_ij x_j over i's ancestors and
+    x_i = w_i + sum_j X_ij w_j over the ancestors where w is not zero: where the right-hand
+    side lives on one branch and the root's path, w is zero on the other branches, whose
+    rows then take the root's path only (Solo12: 6 terms instead of 6 to 8).
+    """
     parents, get, inverses = factor.parents, factor.get, factor.inverses
     n = len(parents)
     values = [program.name(x) for x in rhs]
@@ -104,7 +111,16 @@ def ltdl_solve_factored(factor: LtdlFactor, rhs, program: Program) -> list:
                 values[j] = program.name(values[j] - get(i, j) * values[i])
             j = parents[j]
     values = [program.name(value * inverses[i]) for i, value in enumerate(values)]
+    scaled = list(values)
     for i in range(n):                               # L x = w
+        if rows is not None:
+            through_rows = [j for j in rows[i] if j != i and scaled[j] != 0]
+            through_factor = [j for j in _ancestors(parents, i)
+                              if get(i, j) != 0 and values[j] != 0]
+            if len(through_rows) < len(through_factor):
+                values[i] = program.name(sympy.Add(scaled[i], *(rows[i][j] * scaled[j]
+                                                                 for j in through_rows)))
+                continue
         j = parents[i]
         while j >= 0:
             if get(i, j) != 0:
@@ -112,5 +128,31 @@ def ltdl_solve_factored(factor: LtdlFactor, rhs, program: Program) -> list:
             j = parents[j]
     return values
 
-__all__ = ["LtdlFactor", "ltdl_factor_program", "ltdl_solve_factored", "ltdl_solve_program",
-           "velocity_parents"]
+
+def _ancestors(parents, i) -> list:
+    """The ancestors of ``i`` (its parent first)."""
+    found, j = [], parents[i]
+    while j >= 0:
+        found.append(j)
+        j = parents[j]
+    return found
+
+
+def inverse_factor_rows(factor: LtdlFactor, program: Program) -> list:
+    """The rows of X = L^-1 as ``{j: X_ij}`` (j = i or an ancestor of i, the non-zeros),
+    named in ``program``: X is unit lower triangular with L's tree sparsity, and row i of
+    L X = I is X_i = e_i - sum over the ancestors k of i of L_ik X_k."""
+    rows = []
+    for i in range(len(factor.parents)):
+        row = {i: sympy.Integer(1)}
+        for k in _ancestors(factor.parents, i):
+            entry = factor.get(i, k)
+            if entry == 0:
+                continue
+            for j, value in rows[k].items():
+                row[j] = row.get(j, sympy.Integer(0)) - entry * value
+        rows.append({j: program.name(value) for j, value in row.items() if value != 0})
+    return rows
+
+__all__ = ["LtdlFactor", "inverse_factor_rows", "ltdl_factor_program", "ltdl_solve_factored",
+           "ltdl_solve_program", "velocity_parents"]
