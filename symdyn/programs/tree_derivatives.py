@@ -35,7 +35,10 @@ factor's inverse X = L^-1, which has L's tree sparsity (:func:`ltdl_inverse`: it
 triangle once, mirrored; about half the operations of nv solves with unit columns).  The
 solves cost fewer operations than a dense product -M^-1 dtau: a solve with L and L^T
 touches L's non-zeros (99 on Solo12, nv = 18) and skips the zero rows of dtau's columns,
-where M^-1 times a column costs nv per non-zero.  The emitted function runs value
+where M^-1 times a column costs nv per non-zero.  A leg joint's column lives on the base and
+its own leg, and so does w = D^-1 L^-T b: the other legs' entries of x = X w take the
+base's six entries of their rows of X (:func:`~.tree_factorisation.inverse_factor_rows`,
+formed once for M^-1 too) instead of L's recurrence over all their ancestors.  The emitted function runs value
 numbering over M's, h's and this program (:func:`symdyn.programs.program.value_numbered`):
 the RNEA at the solution repeats the kinematics of h's.
 
@@ -57,7 +60,8 @@ a_lin) are differentiated in forward mode: each joint's q and v move its subtree
 kinematics and its ancestors' wrenches only, where reverse mode carries every torque's
 adjoint through the base's kinematics.  Solo12's operations (emitted C, counted by
 ``symdyn emit --stats``): dtau 12 465 -> 10 801 (reverse mode with the closed columns:
-11 881), dfd 27 693 -> 22 108.
+11 881), dfd 27 693 -> 22 108 (24 301 in reverse mode), 21 676 with the solves' last step
+through X's rows (below).
 
 Friction: ``tau`` and ``h`` of a tree include the URDF's viscous damping and Coulomb
 friction (``tau_k += d_k v_k + f_k sign(v_k)``), so dtau_dv has d_k on its diagonal and
