@@ -4,8 +4,8 @@ against the known parameters and on a different trajectory; bad data; the CLI.""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
-import sys
 from functools import lru_cache
 
 import numpy as np
@@ -198,11 +198,8 @@ def test_a_trajectory_that_moves_one_joint_is_rank_deficient(tmp_path):
 
 
 def test_the_cli_excites_identifies_and_the_result_derives(tmp_path):
-    executable = [sys.executable, "-m", "symdyn.cli"]
-
     def run(*arguments):
-        return subprocess.run([*executable, *arguments], capture_output=True, text=True,
-                              cwd=tmp_path, timeout=600)
+        return _run(arguments, tmp_path)
 
     done = run("excite", "scara", "-o", "traj.csv", "--harmonics", "4", "--period", "6",
                "--starts", "1", "--position-limit", "1.2,1.0,0.08", "--velocity-limit",
@@ -287,8 +284,29 @@ def test_identify_without_physical_writes_a_file_that_loads_and_emits(tmp_path):
 
 
 def _run(arguments, folder):
-    return subprocess.run([sys.executable, "-m", "symdyn.cli", *arguments], capture_output=True,
-                          text=True, cwd=folder, timeout=900)
+    """``symdyn ARGUMENTS`` in ``folder`` as the current folder, in this process (click's
+    CliRunner, as the fuzz tests run it; test_packaging runs ``python -m symdyn.cli`` as a
+    process): a new process per call derived scara's regressor again each time, some
+    40 CPU s of this file on a cold cache; here ``base_parameters`` caches it.  What an
+    exiting process shows: the exit code, stdout and stderr (warnings included, one line
+    each through the CLI's own ``showwarning``); an exception that escaped the CLI's
+    handlers is raised, as a process would have printed its traceback; a call that hangs
+    (a FIFO read) fails after 900 s, as the process's timeout did."""
+    from click.testing import CliRunner
+
+    from fuzzing import time_bound
+    from symdyn.cli import main
+    old = os.getcwd()
+    os.chdir(folder)
+    try:
+        with time_bound(900.0):
+            result = CliRunner().invoke(main, [str(argument) for argument in arguments])
+    finally:
+        os.chdir(old)
+    if result.exception is not None and not isinstance(result.exception, SystemExit):
+        raise result.exception
+    return subprocess.CompletedProcess(arguments, result.exit_code, result.stdout,
+                                       result.stderr)
 
 
 def test_identify_keeps_the_users_files(tmp_path):
