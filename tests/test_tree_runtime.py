@@ -469,6 +469,25 @@ def test_pinocchio_tree_timer_on_solo12():
         run_tree_benchmark(urdf, True, frames=("NOSE",), quick=True)
 
 
+def test_the_timer_without_contacts_refuses_a_contact_set(tmp_path):
+    """The build without the contact algorithms (what the benches above use: no contact set
+    timed; the suite's only real build on a cold cache) refuses --contact, --impulse and
+    --contact-derivatives with one line and exit 2."""
+    import subprocess
+    from symdyn.bench import pinocchio_timer
+    if pinocchio_timer.unavailable_reason() is not None:
+        pytest.skip(pinocchio_timer.unavailable_reason())
+    defines = (pinocchio_timer.WITHOUT_CONTACTS,)
+    executable = pinocchio_timer._built(pinocchio_timer._timer_executable(defines), defines)
+    path = tmp_path / "model.txt"
+    path.write_text(pinocchio_timer.model_text(free_flyer_model()))
+    for option in pinocchio_timer.CONTACT_OPTIONS:
+        done = subprocess.run([str(executable), str(path), "10", "7", option, "feet", "base"],
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+        assert done.stderr.startswith(f"{option}: this timer is built without the contact")
+
+
 TINY_URDF = """<?xml version="1.0"?>
 <robot name="tiny">
   <link name="base"><inertial><origin xyz="0 0 0.01"/><mass value="2"/>

@@ -7,10 +7,12 @@ the ``symdyn[bench]`` extra).  One timer serves manipulators and trees (a chain 
 file written here (:func:`model_text`) from a Pinocchio model: the one
 :func:`symdyn.numeric.pinocchio_model.pinocchio_model` builds from the same joint frames as
 the generated code, or the one Pinocchio's URDF parser builds (:mod:`.tree`).  The
-executable is cached by a hash of its source, compiler and flags (one to two minutes of CPU
-to build, nearly all of it the compiler reading Pinocchio's, Boost's and Eigen's headers,
-whatever the optimisation level; the first ``symdyn bench`` pays it once, and one build
-serves both benches).
+executable is cached by a hash of its source, compiler and flags (two to three minutes of
+CPU to build, whatever the optimisation level: the headers alone take 6 to 10 CPU s
+(``-fsyntax-only``), the rest is the front end instantiating the templates the timer calls
+(``-fsyntax-only`` of the whole file: 179 CPU s); the first ``symdyn bench`` pays it once,
+and the full build serves both benches).  Where no contact set is timed, a smaller build
+without the contact algorithms does (:func:`build_timer`).
 """
 from __future__ import annotations
 
@@ -45,6 +47,11 @@ MANIPULATOR_KEYS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 DEFINES = ("-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
            "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
            "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION")
+#: The define that leaves the contact algorithms out of the timer (``build_timer(contacts=
+#: False)``): the build without them is the smaller one (see :func:`build_timer`).
+WITHOUT_CONTACTS = "-DSYMDYN_TIMER_WITHOUT_CONTACTS"
+#: The timer's options that time a contact set (they need the full build).
+CONTACT_OPTIONS = ("--contact", "--impulse", "--contact-derivatives")
 #: The C++ timer's own flags; the flags that decide the machine code are added to them:
 #: :func:`symdyn.bench.timer_build.timer_flags`, the same as the generated code's C timer.
 FLAGS = ("-DNDEBUG", "-std=c++17")
@@ -155,27 +162,60 @@ def checked(timings: dict, model) -> None:
                           f"{theirs!r} and {ours!r}")
 
 
-def build_timer() -> Path:
+def build_timer(contacts: bool = True) -> Path:
     """Compile (or find in the cache) the timer executable of :data:`TIMER`, linked with
-    the wheel's :data:`LIBRARIES`."""
-    source, libraries = TIMER, LIBRARIES
+    the wheel's :data:`LIBRARIES`.
+
+    With ``contacts`` false (no contact set is to be timed: the manipulators' bench, a
+    tree without contact sets), the full build is used where the cache has it, else the
+    timer is built without the contact algorithms (:data:`WITHOUT_CONTACTS`), which
+    instantiates fewer of Pinocchio's templates: some 90 CPU s less than the full build
+    (test_benchmark.py on a cold cache, side by side: 280 and 189 CPU s).
+
+    The cache entry is keyed by the timer's source and ``timing.h``, the compiler, the
+    flags, the defines and the wheel's include and library paths, not by the folder the
+    source lies in, so every checkout (clone, worktree) of the same source finds one
+    build.
+    """
+    full = _timer_executable(())
+    if contacts or full.exists():
+        return _built(full, ())
+    return _built(_timer_executable((WITHOUT_CONTACTS,)), (WITHOUT_CONTACTS,))
+
+
+def _timer_command(defines: tuple) -> tuple:
+    """(compiler, include, link, key): the build's compiler, its ``-I`` and link flags,
+    and the text its cache key hashes besides the sources (no path of the checkout)."""
     prefix = wheel_prefix()
     compiler = shutil.which(os.environ.get("CXX", "c++"))
-    include = [f"-I{TIMERS}", f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}"]
-    link = [f"-L{prefix / 'lib'}", *(f"-l{library}" for library in libraries),
+    wheel = [f"-I{prefix / 'include'}", f"-I{prefix / 'include' / 'eigen3'}"]
+    link = [f"-L{prefix / 'lib'}", *(f"-l{library}" for library in LIBRARIES),
             f"-Wl,-rpath,{prefix / 'lib'}"]
-    digest = hashlib.sha256(source.read_bytes())
+    key = " ".join([*cpp_flags(), *DEFINES, *defines, *wheel, *link])
+    return compiler, [f"-I{TIMERS}", *wheel], link, key
+
+
+def _timer_executable(defines: tuple) -> Path:
+    """Where the cache keeps the timer built with the extra ``defines``."""
+    compiler, _, _, key = _timer_command(defines)
+    digest = hashlib.sha256(TIMER.read_bytes())
     digest.update((TIMERS / "timing.h").read_bytes())
     digest.update(compiler_identity(compiler).encode())
-    digest.update(" ".join([*cpp_flags(), *DEFINES, *include, *link]).encode())
-    folder = cache_root() / "pinocchio" / digest.hexdigest()[:24]
-    executable = folder / source.stem
+    digest.update(key.encode())
+    return cache_root() / "pinocchio" / digest.hexdigest()[:24] / TIMER.stem
+
+
+def _built(executable: Path, defines: tuple) -> Path:
+    """``executable``, compiled with the extra ``defines`` unless it exists; under a lock,
+    so that another process waits for this build instead of making its own."""
     if executable.exists():
         return executable
+    folder = executable.parent
     folder.mkdir(parents=True, exist_ok=True)
     with _locked(folder / ".lock"):            # one build: another process waits, then finds it
         if not executable.exists():
-            _compile(compiler, include, link, folder, executable, source)
+            compiler, include, link, _ = _timer_command(defines)
+            _compile(compiler, [*defines, *include], link, folder, executable, TIMER)
     return executable
 
 
@@ -217,7 +257,7 @@ def time_pinocchio_cpp(model, iterations: int) -> dict:
     aba, computeRNEADerivatives and computeABADerivatives from C++ on a fixed-base
     ``model``, keyed ``tau``, ``M``, ``C``, ``g``, ``fd``, ``dtau``, ``dfd``
     (:data:`MANIPULATOR_KEYS`); best of three processes."""
-    executable = build_timer()
+    executable = build_timer(contacts=False)
     only = [word for key in MANIPULATOR_KEYS for word in ("--only", key)]
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
         path = Path(work) / "model.txt"

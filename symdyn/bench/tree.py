@@ -27,8 +27,8 @@ from ..errors import SymdynError
 from ..runtime.manifest import read_manifest
 from .manipulator import machine_description
 from ..runtime.flags import STRAIGHT_LINE_LEVEL
-from .pinocchio_timer import (build_timer, checked, cpp_flags, model_text, state_pattern,
-                              unavailable_reason)
+from .pinocchio_timer import (CONTACT_OPTIONS, build_timer, checked, cpp_flags, model_text,
+                              state_pattern, unavailable_reason)
 from .timer_build import build_c_timer, timer_flags
 
 #: One row per generated function and the Pinocchio call that computes the same thing:
@@ -131,8 +131,9 @@ def pinocchio_tree_command(model, frames, iterations: int, first: int, work: Pat
     :func:`.pinocchio_timer.model_text`) with the named ``frames`` and the timer's ``options``
     (``--time KEY``, ``--contact NAME SET``, ``--impulse NAME SET``,
     ``--contact-derivatives NAME SET``); the timer is built
-    once and cached."""
-    executable = build_timer()
+    once and cached (without the contact algorithms where no option times a contact
+    set)."""
+    executable = build_timer(contacts=any(word in CONTACT_OPTIONS for word in options))
     missing = [frame for frame in frames if not model.existFrame(frame)]
     if missing:
         raise SymdynError(f"Pinocchio's model has no frame {', '.join(missing)}")

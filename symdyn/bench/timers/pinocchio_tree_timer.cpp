@@ -50,16 +50,26 @@
 //   and the keys the options ask for.  The state: q = integrate(neutral, step) with
 // step_i = 0.1 (i mod 7 + 1), v_i = 0.2 - 0.05 (i mod 9), a_i = tau_i = 0.3 (c_timer.c and
 // symdyn/bench/pinocchio_timer.py `state_pattern` make the same one).
+//
+// Compiled with -DSYMDYN_TIMER_WITHOUT_CONTACTS (symdyn/bench/pinocchio_timer.py
+// `build_timer(contacts=False)`, where no contact set is timed), the contact algorithms
+// (constraintDynamics, impulseDynamics, computeConstraintDynamicsDerivatives) are left
+// out: their templates are much of the build; --contact, --impulse and
+// --contact-derivatives are then refused (exit 2).
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/centroidal.hpp>
+#ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
 #include <pinocchio/algorithm/constrained-dynamics.hpp>
 #include <pinocchio/algorithm/constrained-dynamics-derivatives.hpp>
+#endif
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
+#ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
 #include <pinocchio/algorithm/impulse-dynamics.hpp>
+#endif
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
@@ -78,8 +88,10 @@
 
 #include "timing.h"
 
+#ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
 typedef PINOCCHIO_STD_VECTOR_WITH_EIGEN_ALLOCATOR(pinocchio::RigidConstraintModel) Constraints;
 typedef PINOCCHIO_STD_VECTOR_WITH_EIGEN_ALLOCATOR(pinocchio::RigidConstraintData) ConstraintDatas;
+#endif
 
 template <typename Call>
 static double best_ns(long iterations, Eigen::VectorXd &q, int first, Call call)
@@ -186,6 +198,7 @@ static bool frame_of(const pinocchio::Model &model, const std::string &name,
     return true;
 }
 
+#ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
 // The contacts of "FRAME,FRAME:6d,...": LOCAL, on the frame's parent joint at its placement.
 static bool contacts_of(const pinocchio::Model &model, const std::string &text,
                         Constraints &contacts)
@@ -212,6 +225,7 @@ static bool contacts_of(const pinocchio::Model &model, const std::string &text,
     }
     return true;
 }
+#endif
 
 int main(int argc, char **argv)
 {
@@ -229,20 +243,28 @@ int main(int argc, char **argv)
     const int first = std::atoi(argv[3]);
     std::vector<pinocchio::FrameIndex> frames;
     std::set<std::string> extra, only;
+#ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
     std::vector<std::pair<std::string, Constraints>> contact_sets, impulse_sets,
         derivative_sets;
+#endif
     for (int k = 4; k < argc; ++k) {
         const std::string word = argv[k];
         if ((word == "--time" || word == "--only") && k + 1 < argc) {
             (word == "--time" ? extra : only).insert(argv[++k]);
         } else if ((word == "--contact" || word == "--impulse"
                     || word == "--contact-derivatives") && k + 2 < argc) {
+#ifdef SYMDYN_TIMER_WITHOUT_CONTACTS
+            std::cerr << word << ": this timer is built without the contact algorithms "
+                                 "(SYMDYN_TIMER_WITHOUT_CONTACTS)\n";
+            return 2;
+#else
             Constraints contacts;
             if (!contacts_of(model, argv[k + 2], contacts)) return 2;
             (word == "--contact" ? contact_sets : word == "--impulse" ? impulse_sets
                                                                       : derivative_sets)
                 .emplace_back(argv[k + 1], contacts);
             k += 2;
+#endif
         } else {
             pinocchio::FrameIndex frame;
             if (!frame_of(model, word, frame)) return 2;
@@ -327,6 +349,7 @@ int main(int argc, char **argv)
     timed("dfd", true, [&] {
         pinocchio::computeABADerivatives(model, data, q, v, tau);
         return data.ddq_dq(0, 0) + data.ddq_dv(0, 0) + data.Minv(0, 0); });
+#ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
     // each contact set: initConstraintDynamics once, then the timed call per state
     pinocchio::ProximalSettings settings(1e-12, 1e-12, 0.0, 1);   // mu = 0: one solve
     enum Timed { CONTACT, IMPULSE, DERIVATIVES };
@@ -354,5 +377,6 @@ int main(int argc, char **argv)
     time_sets(contact_sets, CONTACT);
     time_sets(impulse_sets, IMPULSE);
     time_sets(derivative_sets, DERIVATIVES);
+#endif
     return 0;
 }
