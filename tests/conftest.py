@@ -43,7 +43,9 @@ os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 #: test_urdf.py (its bench test) and test_tree_runtime.py need the C++ timer that
 #: test_benchmark.py builds first (~220 s on one core): they come after two heavy files that
 #: do not, so that the other worker does not wait on the build's lock (a cold run of
-#: 2026-12-24 had test_urdf.py's bench test wait 150 s).
+#: 2026-12-24 had test_urdf.py's bench test wait 150 s).  None of the suite's benches times
+#: a contact set, so on a cold cache the timer is built without the contact algorithms
+#: (``build_timer(contacts=False)``: test_benchmark.py 280 -> 189 CPU s side by side).
 HEAVY_FIRST = ("test_benchmark.py", "test_quadruped_contacts.py", "test_backends.py",
                "test_urdf.py", "test_identification.py", "test_tree_impulse_task_space.py",
                "test_urdf_regression.py", "test_derivations.py",
