@@ -471,13 +471,14 @@ def _contact_derivative_functions(equations, reserved) -> list:
         contacts = _checked_contacts(robot, text, contact_set(text), "contact set")
         assignments, result = contact_dynamics_derivatives_program(
             robot, equations.q, equations.v, equations.tau, equations.a, contacts, reserved)
+        assignments, entries = value_numbered(assignments, _flat(result))
         size = len(result.forces)
         layout = (("acceleration", (nv,)), ("forces", (size,)),
                   *((name, (nv, nv)) for name in CONTACT_DERIVATIVE_PARTS[:3]),
                   *((name, (size, nv)) for name in CONTACT_DERIVATIVE_PARTS[3:]))
         specs.append(FunctionSpec(
             contact_derivatives_function_name(text), ("q", "v", "tau"),
-            (sum(_size(shape) for _, shape in layout),), _flat(result),
+            (sum(_size(shape) for _, shape in layout),), tuple(entries),
             f"derivatives of the contact dynamics, contacts {text} held (LOCAL rows, mu = "
             "0: Pinocchio's computeConstraintDynamicsDerivatives), q in the tangent space "
             "of integrate; out: " + layout_text(layout),

@@ -19,17 +19,38 @@ implicit-function theorem, for x = q (tangent), v, tau,
     [ M  -J^T ] [ da/dx      ]   [ dtau/dx - dF1/dx ]
     [ J   0   ] [ dlambda/dx ] = [ -dF2/dx          ],
 
-which the Schur complement of the contact dynamics solves with its own pieces (the
-tree-sparse L^T D L of M, Y = M^-1 J^T, the Cholesky factor of G = J Y), column by column:
+solved with the contact dynamics' own pieces (the tree-sparse L^T D L of M, Y = M^-1 J^T,
+the Cholesky factor of G = J Y) through the blocks of the KKT matrix's inverse
+(:class:`symdyn.programs.tree_contact_kkt.KktInverse`): with r1 = -dF1/dx_j, r2 = -dF2/dx_j,
 
-    dlambda = G^-1 (r2 - Y^T r1),     da = M^-1 (r1 + J^T dlambda),
+    da = K r1 + Z^T r2,   dlambda = -Z r1 + G^-1 r2,
+    K = M^-1 - Y G^-1 Y^T (symmetric),   Z = G^-1 Y^T,
 
-with r1 = -dF1/dx_j (e_j for tau) and r2 = -dF2/dx_j (0 for tau).  dF1 and dF2 are the
-reverse-mode derivatives of their program (:func:`symdyn.programs.derivatives.jacobian_program`)
-at fixed a and lambda, taken in the tangent space of the configuration as ``dtau``'s
+so ``ddq_dtau = K`` (its lower triangle, mirrored) and ``dlambda_dtau = -Z`` directly,
+and each column of the q and v blocks by these products where the column is sparse (a
+leg joint's: its leg's rows and the base's) or by the factored solve dlambda =
+G^-1 (r2 - Y^T r1), da = M^-1 (r1 + J^T dlambda) where it is dense, whichever multiplies
+less.  With point contacts only, a floating base's linear-velocity columns are closed
+forms (:func:`_linear_velocity_column`: v_lin enters only through the base origin's
+classical acceleration, so da/dv_lin is the cross product with w and dlambda/dv_lin = 0).
+
+The residuals' program: F1 is the RNEA with the contact forces as external wrenches on
+their bodies (:func:`~symdyn.programs.tree_dynamics.rnea_program`'s ``external``: its
+backward pass carries J^T lambda), F2 the contact frames' accelerations by the drift's
+forward pass at a (:func:`~symdyn.programs.tree_kinematics.drift_program`'s ``a``; a 6-D
+frame's linear part less w x v of its LOCAL Jacobian's J v), so no Jacobian entry is
+differentiated for point contacts.  dF1 and dF2 are the reverse-mode derivatives of that
+program (:func:`symdyn.programs.derivatives.jacobian_program`) at fixed a and lambda, taken
+in the tangent space of the configuration as ``dtau``'s
 (:func:`symdyn.programs.tree_derivatives.tree_torque_derivatives`); a and lambda are then
 replaced by the contact dynamics' solution (as ``dfd`` does with fd's).  Friction is in
 ``rnea`` as in the emitted ``contact_dynamics`` (Pinocchio's has none).
+
+Operations of Solo12's four feet (nv = 18, m = 12; the emitted function, after common
+subexpressions): 82 147 with column-by-column factored solves and the Jacobian rows
+differentiated, 66 809 with the explicit blocks and value numbering across the programs,
+62 529 with the linear-velocity closed forms, and the external-wrench residuals
+(benchmarks/contact_derivative_speed.py prints them).
 """
 from __future__ import annotations
 
@@ -37,14 +58,16 @@ from typing import NamedTuple
 
 import sympy
 
+from .body_frames import NamedVectors
 from .program import Program
 from .tree_bodies import tree_bodies
-from .tree_contacts import (_cholesky_factor, _cholesky_substitute, _contact_rows, _delassus,
-                            _dot, _jacobian_rows, contact_dynamics_program)
-from .tree_derivatives import tree_torque_derivatives
+from .tree_contact_kkt import KktInverse
+from .tree_contacts import (POINT, _cholesky_factor, _delassus, _dot, _jacobian_rows,
+                            contact_dynamics_program)
+from .tree_derivatives import ltdl_inverse, tree_torque_derivatives
 from .tree_dynamics import rnea_program
-from .tree_factorisation import ltdl_factor_program, ltdl_solve_factored
-from .tree_kinematics import WorldPlacements
+from .tree_factorisation import ltdl_factor_program
+from .tree_kinematics import drift_program, jacobians_program
 
 ZERO = sympy.Integer(0)
 
@@ -64,20 +87,78 @@ class ContactDerivatives(NamedTuple):
     dlambda_dtau: sympy.Matrix
 
 
+def _contact_wrenches(robot, bodies, contacts, forces, vectors) -> dict:
+    """{body: (force, moment)} of the contact forces ``forces`` (3 per point, 6 per 6-D
+    contact, in the contact frames' axes) on their bodies, in the bodies' aligned frames,
+    the moment about the body's origin."""
+    wrenches, start = {}, 0
+    for frame, kind in contacts:
+        index = robot.frame_names.index(frame)
+        body = robot.frames[index].link
+        turn, offset = bodies.frame_rotations[index], bodies.frame_offsets[index]
+        size = 3 if kind == POINT else 6
+        part, start = forces[start:start + size], start + size
+        force = vectors.matrix_vector(turn, part[:3])
+        moment = vectors.cross(offset, force)
+        if kind != POINT:
+            moment = vectors.add(moment, vectors.matrix_vector(turn, part[3:]))
+        if body in wrenches:
+            force, moment = (vectors.add(force, wrenches[body][0]),
+                             vectors.add(moment, wrenches[body][1]))
+        wrenches[body] = (force, moment)
+    return wrenches
+
+
+def _contact_accelerations(robot, q, v, a, contacts, program) -> list:
+    """J a + gamma stacked over the contacts: each frame's classical acceleration at
+    ``a`` in its axes (the drift's forward pass at a), a 6-D frame's linear part less
+    w x v (its spatial acceleration; v, w = J v of its LOCAL Jacobian)."""
+    vectors = NamedVectors(program)
+    names = [frame for frame, _ in contacts]
+    _, accelerations = drift_program(robot, q, v, names, True, program, a=a)
+    six = [frame for frame, kind in contacts if kind != POINT]
+    _, jacobians = jacobians_program(robot, q, six, True, program) if six else (None, [])
+    jacobians = dict(zip(six, jacobians))
+    nv, rows = robot.nv, []
+    for (frame, kind), acceleration in zip(contacts, accelerations):
+        if kind == POINT:
+            rows += acceleration[:3]
+            continue
+        velocity = [program.name(_dot(jacobians[frame][r * nv:(r + 1) * nv], v))
+                    for r in range(6)]
+        turning = vectors.cross(velocity[3:], velocity[:3])
+        rows += [program.name(x - t) for x, t in zip(acceleration[:3], turning)]
+        rows += acceleration[3:]
+    return rows
+
+
 def _residual_derivatives(robot, q, v, a, forces, contacts, reserved, prefix):
     """(program, dF_dq, dF_dv): the residuals (F1, F2) of the module docstring at the
-    symbols ``a`` and ``forces`` (held fixed), differentiated by q (tangent) and v."""
+    symbols ``a`` and ``forces`` (held fixed), differentiated by q (tangent) and v: F1 the
+    RNEA with the contact forces as external wrenches on their bodies (its backward pass
+    gives J^T lambda), F2 the contact frames' accelerations at a."""
     steps = Program(prefix + "r", reserved)
-    _, torques = rnea_program(robot, q, v, a, program=steps)
-    world = WorldPlacements(steps, robot, tree_bodies(robot, q))
-    rows, gamma = _contact_rows(robot, q, v, contacts, steps, world)
-    nv = robot.nv
-    first = [torques[i] - sum((row[i] * force for row, force in zip(rows, forces)
-                               if row[i] != 0), ZERO) for i in range(nv)]
-    second = [_dot(row, a) + drift for row, drift in zip(rows, gamma)]
+    wrenches = _contact_wrenches(robot, tree_bodies(robot, q), contacts, forces,
+                                 NamedVectors(steps))
+    _, first = rnea_program(robot, q, v, a, program=steps, external=wrenches)
+    second = _contact_accelerations(robot, q, v, a, contacts, steps)
     taken = [*reserved, *(symbol for symbol, _ in steps.assignments)]
     return tree_torque_derivatives(robot, q, v, (steps.assignments, first + second),
                                    Program(prefix, taken))
+
+
+def _linear_velocity_column(v, j, nv, size) -> tuple:
+    """(ddq_dv[:, j], dlambda_dv[:, j]) of a floating base's linear velocity v_j (j < 3),
+    in closed form: the programs see v_lin only in the base origin's classical
+    acceleration a_lin + w x v_lin (:func:`~symdyn.programs.tree_dynamics.base_motion`; the
+    links' classical accelerations, the contact points' and the forces follow from it), so
+    the residuals' column is -[M; J] (w x e_j), whose KKT solve is the unit step of the
+    base's acceleration: da = e_j x w in the first three rows, zeros below, dlambda = 0."""
+    unit = [sympy.Integer(int(k == j)) for k in range(3)]
+    omega = list(v[3:6])
+    turned = [unit[1] * omega[2] - unit[2] * omega[1], unit[2] * omega[0] - unit[0] * omega[2],
+              unit[0] * omega[1] - unit[1] * omega[0]]
+    return turned + [ZERO] * (nv - 3), [ZERO] * size
 
 
 def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved,
@@ -121,27 +202,24 @@ def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved
     moved = [(symbol, value.xreplace(at_solution)) for symbol, value in steps.assignments]
     taken += [symbol for symbol, _ in moved]
     solves = Program(prefix + "k", taken)
-
-    def solve(first, second):
-        """(da, dlambda) of the KKT system with right-hand side (first, second)."""
-        first = solves.vector(first)
-        right = [s - _dot([column[i] for i in range(nv)], first)
-                 for s, column in zip(second, columns)]
-        change = _cholesky_substitute(solves, lower, inverses, solves.vector(right))
-        torque = [first[i] + _dot([row[i] for row in rows], change) for i in range(nv)]
-        return ltdl_solve_factored(factor, torque, solves), change
-
+    inverse = KktInverse(factor, ltdl_inverse(factor, solves), rows, columns,
+                         (lower, inverses), solves)
+    points_only = robot.floating and all(kind == POINT for _, kind in contacts)
     blocks = []
-    for matrix in (residual_dq, residual_dv):
+    for by_velocity, matrix in enumerate((residual_dq, residual_dv)):
         matrix = matrix.xreplace(at_solution)
-        blocks.append([solve([-matrix[i, j] for i in range(nv)],
-                             [-matrix[nv + r, j] for r in range(size)]) for j in range(nv)])
-    blocks.append([solve([sympy.Integer(int(i == j)) for i in range(nv)], [ZERO] * size)
-                   for j in range(nv)])
+        blocks.append([inverse.solve([-matrix[i, j] for i in range(nv)],
+                                     [-matrix[nv + r, j] for r in range(size)])
+                       if not (by_velocity and points_only and j < 3)
+                       else _linear_velocity_column(v, j, nv, size)
+                       for j in range(nv)])
     matrices = []
-    for part, rows_count in ((0, nv), (1, size)):
+    for part in range(2):
         for block in blocks:
+            rows_count = nv if part == 0 else size
             matrices.append(sympy.Matrix(rows_count, nv, lambda i, j: block[j][part][i]))
+    matrices.insert(2, inverse.projected)
+    matrices.append(-sympy.Matrix(inverse.coupling))
     assignments = solution.assignments + moved + solves.assignments
     return assignments, ContactDerivatives(acceleration, forces, *matrices)
 

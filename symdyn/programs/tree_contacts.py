@@ -42,6 +42,7 @@ from ..errors import SymdynError
 from .body_frames import NamedVectors
 from .program import Program
 from .tree_bodies import tree_bodies
+from .tree_contact_kkt import back_substitute, forward_substitute
 from .tree_dynamics import crba_program, rnea_program
 from .tree_factorisation import ltdl_solve_program
 from .tree_kinematics import WorldPlacements, drift_program, jacobians_program
@@ -97,16 +98,8 @@ def _cholesky_factor(program, matrix):
 
 def _cholesky_substitute(program, lower, inverses, rhs):
     """x = (L L^T)^-1 rhs by forward and back substitution."""
-    size = len(rhs)
-    forward = []
-    for i in range(size):
-        value = rhs[i] - sum((lower[i][k] * forward[k] for k in range(i)), ZERO)
-        forward.append(program.name(value * inverses[i]))
-    solution = [ZERO] * size
-    for i in reversed(range(size)):
-        value = forward[i] - sum((lower[k][i] * solution[k] for k in range(i + 1, size)), ZERO)
-        solution[i] = program.name(value * inverses[i])
-    return solution
+    return back_substitute(program, lower, inverses,
+                           forward_substitute(program, lower, inverses, rhs))
 
 
 def _delassus(robot, mass_matrix, rows, program):

@@ -123,7 +123,7 @@ def _reserved(q, v, a):
 
 
 def rnea_program(robot, q, v, a, with_gravity=True, with_friction=True,
-                 program: Program | None = None):
+                 program: Program | None = None, external=None):
     """tau(q, v, a) (nv entries) of a tree as a straight-line program.
 
     Parameters
@@ -135,6 +135,11 @@ def rnea_program(robot, q, v, a, with_gravity=True, with_friction=True,
     with_gravity, with_friction : bool
     program : Program, optional
         Extended in place (a fresh one by default).
+    external : dict, optional
+        {body: (force, moment)}: wrenches applied to the robot (body 0 the base body, k
+        link k), in the body's aligned frame, the moment about its origin; they are
+        taken off the bodies' wrenches before the backward pass, so the result is
+        tau - sum_b J_b^T w_b (a fixed base's body 0 is the world: ignored).
 
     Returns
     -------
@@ -154,6 +159,13 @@ def rnea_program(robot, q, v, a, with_gravity=True, with_friction=True,
     base_force, base_moment = (_wrench(vectors, base, bodies.base_mass,
                                        bodies.base_first_moment, bodies.base_inertia)
                                if robot.floating else (None, None))
+    for body, (force, moment) in (external or {}).items():
+        if body > 0:
+            forces[body - 1] = vectors.add(forces[body - 1], [-x for x in force])
+            moments[body - 1] = vectors.add(moments[body - 1], [-x for x in moment])
+        elif robot.floating:
+            base_force = vectors.add(base_force, [-x for x in force])
+            base_moment = vectors.add(base_moment, [-x for x in moment])
     torques = [ZERO] * robot.nv
     for k in reversed(range(robot.dof)):
         link = robot.links[k]

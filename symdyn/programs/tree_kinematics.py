@@ -212,9 +212,11 @@ def jacobians_program(robot, q, frames=None, local: bool = False,
 
 
 def drift_program(robot, q, v, frames=None, local: bool = False,
-                  program: Program | None = None, world: WorldPlacements | None = None):
+                  program: Program | None = None, world: WorldPlacements | None = None,
+                  a=None):
     """The classical acceleration (6 entries: linear, angular) of each frame at a = 0
-    without gravity, in the frame's axes (``local``) or world-aligned axes.
+    (or at the accelerations ``a``, nv entries, where given) without gravity, in the
+    frame's axes (``local``) or world-aligned axes.
 
     Returns
     -------
@@ -225,8 +227,8 @@ def drift_program(robot, q, v, frames=None, local: bool = False,
     program = _program(program, q, v)
     vectors = NamedVectors(program)
     bodies = tree_bodies(robot, q)
-    zeros = [ZERO] * robot.nv
-    base, links = forward_motion(vectors, robot, bodies, v, zeros, with_gravity=False)
+    a = [ZERO] * robot.nv if a is None else a
+    base, links = forward_motion(vectors, robot, bodies, v, a, with_gravity=False)
     world = None if local else _world(program, robot, q, world)
     result = []
     for index in frame_indices(robot, frames):

@@ -143,8 +143,37 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
                           check or (lambda path: ctypes.CDLL(str(path))))
 
 
-def run_compiler(command: list, timeout: float = 600) -> tuple[int, str]:
-    """Run a compiler command: ``(exit status, stdout and stderr)``."""
+#: The environment variable that sets how long one compiler run may take (seconds).
+TIMEOUT_VARIABLE = "SYMDYN_COMPILE_TIMEOUT"
+#: The time limit of one compiler run without :data:`TIMEOUT_VARIABLE` (seconds).
+DEFAULT_TIMEOUT = 600.0
+
+
+def compile_timeout() -> float | None:
+    """The time limit of one compiler run: ``$SYMDYN_COMPILE_TIMEOUT`` seconds (``0``:
+    none), else :data:`DEFAULT_TIMEOUT`; one CompilationError naming the variable for a
+    value that is not a number >= 0."""
+    text = os.environ.get(TIMEOUT_VARIABLE, "").strip()
+    if not text:
+        return DEFAULT_TIMEOUT
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = -1.0
+    if not seconds >= 0 or seconds == float("inf"):
+        raise CompilationError(f"{TIMEOUT_VARIABLE}={text!r} is not a number of seconds "
+                               "(>= 0; 0: no limit)")
+    return seconds or None
+
+
+def run_compiler(command: list, timeout: float | None = None) -> tuple[int, str]:
+    """Run a compiler command: ``(exit status, stdout and stderr)``.
+
+    ``timeout``: seconds it may run (default :func:`compile_timeout`:
+    ``$SYMDYN_COMPILE_TIMEOUT``, else 600); past it the compiler is ended and a
+    CompilationError says how to raise the limit."""
+    if timeout is None:
+        timeout = compile_timeout()
     try:
         process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                    text=True)
@@ -157,7 +186,10 @@ def run_compiler(command: list, timeout: float = 600) -> tuple[int, str]:
     except subprocess.TimeoutExpired:
         process.kill()
         process.communicate()
-        raise CompilationError(f"{' '.join(command)} ran longer than {timeout:.0f} s") from None
+        raise CompilationError(
+            f"{' '.join(command)} ran longer than {timeout:.0f} s and was stopped; a large "
+            f"unit on a busy machine may need more: set {TIMEOUT_VARIABLE}=SECONDS (0: no "
+            "limit)") from None
     finally:
         with _running_lock:
             _running.discard(process)

@@ -1,0 +1,152 @@
+"""The inverse of a contact set's KKT matrix from the pieces of its Schur-complement solve
+(:mod:`symdyn.programs.tree_contacts`), as a straight-line program, and its products with
+the right-hand sides of the contact dynamics' derivatives
+(:mod:`symdyn.programs.tree_contact_derivatives`).
+
+The system [M -J^T; J 0] [x; y] = [r1; r2] (M = L^T D L tree-sparse, Y = M^-1 J^T,
+G = J Y = C C^T Cholesky, m contact rows) has the solution
+
+    y = G^-1 (r2 - Y^T r1),   x = M^-1 (r1 + J^T y)                     (factored)
+
+or, with the inverse's blocks,
+
+    x = K r1 + Z^T r2,        y = -Z r1 + G^-1 r2                       (explicit)
+    W = C^-1 Y^T (m x nv),  Z = G^-1 Y^T = C^-T W,  K = M^-1 - Y G^-1 Y^T = M^-1 - W^T W,
+
+K symmetric (its lower triangle formed, mirrored), G^-1 = C^-T C^-1 likewise, M^-1 from
+the factor's sparse inverse (:func:`symdyn.programs.tree_derivatives.ltdl_inverse`).  K and
+-Z are the derivatives with respect to tau (r1 = e_j, r2 = 0): x = ddq_dtau e_j,
+y = dlambda_dtau e_j.  The explicit product costs (nv + m) multiplications per non-zero of
+(r1, r2); the factored solve m per non-zero of r1 plus a fixed cost (the m x m
+substitutions, J^T y, the L^T D L solve of a dense vector); :meth:`KktInverse.solve`
+takes the cheaper for each right-hand side (on Solo12 with four feet, nv = 18, m = 12: the
+explicit product for a leg joint's columns, 12 non-zeros, the factored solve for the
+dense base-velocity columns).
+"""
+from __future__ import annotations
+
+import sympy
+
+from .program import Program
+from .tree_factorisation import LtdlFactor, ltdl_solve_factored
+
+ZERO = sympy.Integer(0)
+
+
+def _dot(left, right):
+    return sum((x * y for x, y in zip(left, right) if x != 0 and y != 0), ZERO)
+
+
+def forward_substitute(program: Program, lower, inverses, rhs) -> list:
+    """C^-1 rhs, C lower triangular (``lower`` its rows, ``inverses`` 1 / diag C)."""
+    result = []
+    for i in range(len(rhs)):
+        value = rhs[i] - sum((lower[i][k] * result[k] for k in range(i)), ZERO)
+        result.append(program.name(value * inverses[i]))
+    return result
+
+
+def back_substitute(program: Program, lower, inverses, rhs) -> list:
+    """C^-T rhs, C lower triangular (``lower`` its rows, ``inverses`` 1 / diag C)."""
+    size = len(rhs)
+    result = [ZERO] * size
+    for i in reversed(range(size)):
+        value = rhs[i] - sum((lower[k][i] * result[k] for k in range(i + 1, size)), ZERO)
+        result[i] = program.name(value * inverses[i])
+    return result
+
+
+class KktInverse:
+    """The blocks of the inverse of [M -J^T; J 0] (module docstring), named in one program.
+
+    Parameters
+    ----------
+    factor : LtdlFactor
+        M = L^T D L.
+    inverse_mass : sympy.Matrix
+        M^-1 (nv, nv) from the factor.
+    rows : list of m rows of nv entries
+        J.
+    columns : list of m columns of nv entries
+        Y = M^-1 J^T.
+    cholesky : (lower, inverses)
+        G = C C^T: C's rows and 1 / diag C.
+    program : Program
+        Receives every value.
+
+    Attributes
+    ----------
+    projected : sympy.Matrix
+        K = M^-1 - Y G^-1 Y^T (nv, nv), symmetric.
+    coupling : list of m rows of nv entries
+        Z = G^-1 Y^T.
+    delassus_inverse : list of m rows of m entries
+        G^-1, symmetric.
+    """
+
+    def __init__(self, factor: LtdlFactor, inverse_mass, rows, columns, cholesky,
+                 program: Program):
+        self.factor, self.rows, self.columns, self.program = factor, rows, columns, program
+        self.lower, self.inverses = cholesky
+        nv, size = len(factor.parents), len(rows)
+        whitened = [forward_substitute(program, self.lower, self.inverses,
+                                       [column[i] for column in columns]) for i in range(nv)]
+        coupled = [back_substitute(program, self.lower, self.inverses, w) for w in whitened]
+        self.coupling = [[coupled[i][r] for i in range(nv)] for r in range(size)]
+        self.projected = sympy.zeros(nv, nv)
+        for i in range(nv):
+            for k in range(i + 1):
+                value = program.name(inverse_mass[i, k] - _dot(whitened[i], whitened[k]))
+                self.projected[i, k] = self.projected[k, i] = value
+        unit = [forward_substitute(program, self.lower, self.inverses,
+                                   [sympy.Integer(int(r == s)) for r in range(size)])
+                for s in range(size)]                   # unit[s] = column s of C^-1
+        self.delassus_inverse = [[None] * size for _ in range(size)]
+        for r in range(size):
+            for s in range(r + 1):
+                value = program.name(_dot(unit[r], unit[s]))
+                self.delassus_inverse[r][s] = self.delassus_inverse[s][r] = value
+        self._costs = self._fixed_costs()
+
+    def _fixed_costs(self) -> tuple:
+        """Multiplications of the factored solve that do not depend on the right-hand side:
+        the two m x m substitutions, J^T y and the L^T D L solve of a dense vector."""
+        size = len(self.rows)
+        rows = sum(1 for row in self.rows for entry in row if entry != 0)
+        factor = sum(1 for entry in self.factor.entries.values() if entry != 0)
+        nv = len(self.factor.parents)
+        return size * (size + 1) + rows + 2 * (factor - nv) + nv, nv + size
+
+    def solve(self, first, second) -> tuple:
+        """(x, y) of [M -J^T; J 0] [x; y] = [first; second] (nv and m entries), by the
+        explicit blocks or the factored solve, whichever multiplies less."""
+        fixed, outputs = self._costs
+        nonzero_first = sum(1 for entry in first if entry != 0)
+        nonzero_second = sum(1 for entry in second if entry != 0)
+        if outputs * (nonzero_first + nonzero_second) <= fixed + len(second) * nonzero_first:
+            return self._explicit(first, second)
+        return self._factored(first, second)
+
+    def _explicit(self, first, second) -> tuple:
+        program, nv = self.program, len(first)
+        first, second = program.vector(first), program.vector(second)
+        x = [program.name(_dot(self.projected[i, :], first)
+                          + _dot([row[i] for row in self.coupling], second))
+             for i in range(nv)]
+        y = [program.name(_dot(self.delassus_inverse[r], second)
+                          - _dot(self.coupling[r], first)) for r in range(len(second))]
+        return x, y
+
+    def _factored(self, first, second) -> tuple:
+        program, nv = self.program, len(first)
+        first = program.vector(first)
+        right = program.vector([s - _dot([column[i] for i in range(nv)], first)
+                                for s, column in zip(second, self.columns)])
+        change = back_substitute(program, self.lower, self.inverses,
+                                 forward_substitute(program, self.lower, self.inverses,
+                                                    right))
+        torque = [first[i] + _dot([row[i] for row in self.rows], change) for i in range(nv)]
+        return ltdl_solve_factored(self.factor, torque, program), change
+
+
+__all__ = ["KktInverse", "back_substitute", "forward_substitute"]
