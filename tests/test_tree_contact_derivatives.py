@@ -110,6 +110,11 @@ def test_emitted_against_pinocchio_and_differences(free_body_module):
     pin_model = _pinocchio(robot)
     assert manifest["contact_derivative_sets"] == {
         "toe": "contact_dynamics_derivatives_toe"}
+    assert {unit["file"]: unit["vectorised"] for unit in manifest["units"]["c"]
+            if "free_body_contact_dynamics_derivatives_toe" in unit["symbols"]
+            or "free_body_contact_dynamics_derivatives_toe_blocked" in unit["symbols"]} == {
+        "free_body_contact_dynamics_derivatives_toe.c": False,
+        "free_body_contact_dynamics_derivatives_toe_blocked.c": True}
     step = 1e-6
     for q, v, tau in _states(robot, 3, 62):
         ours = dyn.contact_dynamics_derivatives("toe", q, v, tau)
@@ -147,7 +152,7 @@ def test_a_set_emitted_without_derivatives_is_refused_in_one_line(free_body_modu
 
 def test_tree_functions_emit_one_per_set_with_the_derivatives(monkeypatch):
     """``derive_tree(robot, contacts=..., derivatives=True)`` adds the function of each set
-    to the ``derivatives`` unit, with Pinocchio's block names as parts (dtau and dfd,
+    in units of its own, with Pinocchio's block names as parts (dtau and dfd,
     left out here, are test_tree_derivatives_emitted's)."""
     from importlib import import_module
     module = import_module("symdyn.codegen.tree_functions")
@@ -156,7 +161,6 @@ def test_tree_functions_emit_one_per_set_with_the_derivatives(monkeypatch):
     specs = {spec.name: spec for spec in module.tree_functions(
         derive_tree(robot, contacts="toe:6d", derivatives=True))}
     spec = specs["contact_dynamics_derivatives_toe_6d"]
-    assert (spec.inputs, spec.unit, spec.returns) == (("q", "v", "tau"), "derivatives",
-                                                      BLOCKS)
+    assert (spec.inputs, spec.unit, spec.returns) == (("q", "v", "tau"), "own", BLOCKS)
     assert spec.outputs == (("acceleration", (6,)), ("forces", (6,)),
                             *((block, (6, 6)) for block in BLOCKS))

@@ -292,7 +292,8 @@ def manifest_document(eom, optimised: OptimisedModule) -> dict:
         "method": eom.method,
         "parameters": [p.name for p in eom.params],
         "functions": {spec.name: _manifest_entry(spec) for spec in optimised.functions},
-        "targets": {target: backend.file_names(name) for target, backend in BACKENDS.items()},
+        "targets": {target: backend.file_names(name, optimised.functions)
+                    for target, backend in BACKENDS.items()},
     }
     simulation = _simulation(eom)
     units = {target: [unit.manifest_entry() for unit in
@@ -367,8 +368,9 @@ def emit(eom, target: str = "c", out_dir="generated") -> list:
     rendered = [item for item in BACKENDS if item in (*TARGETS, *targets, *present)]
     files = render_all(eom, rendered)
     wanted = {"manifest.json"}
+    listed = json.loads(files["manifest.json"])["targets"]     # units of their own too
     for item in (*targets, *present):
-        wanted.update(BACKENDS[item].file_names(name))
+        wanted.update(listed.get(item) or BACKENDS[item].file_names(name))
     chosen = {file: text for file, text in files.items() if file in wanted}
     replace_folder(folder, chosen, marker="manifest.json")
     log.info("emitted %s into %s", ", ".join(sorted(chosen)), folder)

@@ -35,6 +35,10 @@ STATUSES = (None, "error", "count")
 #: (:mod:`symdyn.codegen.units`): ``core``, what a first call needs, compiled first;
 #: ``derivatives``, compiled after it (in the background, or when first used).
 UNITS = ("core", "derivatives")
+#: The ``unit`` of a function compiled in units of its own (``NAME_<function>.c`` and its
+#: blocked twin, after the core): a function so large that one compiler run on it is
+#: minutes (a contact set's derivatives), so that it compiles beside the others.
+OWN_UNIT = "own"
 
 
 @dataclass(frozen=True)
@@ -83,9 +87,10 @@ class FunctionSpec:
     returns : tuple of str
         The parts, by name and in order, that the runtime's method of the same name returns
         (empty: all of ``outputs``); ``dfd`` returns its derivatives, not ``ddq``.
-    unit : {"core", "derivatives"}
-        The group of translation units it is compiled in (:data:`UNITS`): a function calls
-        only functions of its own group.
+    unit : {"core", "derivatives", "own"}
+        The group of translation units it is compiled in (:data:`UNITS`, or
+        :data:`OWN_UNIT`: units of its own, named after it): a function calls only
+        functions of its own group.
     compact : bool
         Compiled backends: the single-state function takes sin and cos of its inputs by
         the blocked kernels' polynomials (one reduction per angle, no libm call), and the
@@ -129,9 +134,9 @@ class FunctionSpec:
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:
             raise ValueError(f"{self.name}: unknown epilogue {self.epilogue!r} or status "
                              f"{self.status!r}")
-        if self.unit not in UNITS:
+        if self.unit not in (*UNITS, OWN_UNIT):
             raise ValueError(f"{self.name}: unknown unit {self.unit!r}; expected one of "
-                             f"{', '.join(UNITS)}")
+                             f"{', '.join((*UNITS, OWN_UNIT))}")
         if self.outputs and sum(_product(shape) for _, shape in self.outputs) != self.size:
             raise ValueError(f"{self.name}: the parts of its output do not add up to {self.size}")
         if not set(self.returns) <= {name for name, _ in self.outputs}:

@@ -70,7 +70,8 @@ With the derivatives, each contact set also gets its
 ``contact_dynamics_derivatives_<frames>`` (manifest ``contact_derivative_sets``;
 :mod:`symdyn.programs.tree_contact_derivatives`): Pinocchio's
 ``computeConstraintDynamicsDerivatives`` (LOCAL contacts, mu = 0, the free flyer in the
-tangent space), in the ``derivatives`` unit.
+tangent space), in translation units of its own (``NAME_<function>.c`` and its blocked
+twin), compiled after the core beside the ``derivatives`` unit.
 
 ``u`` are the rotor speeds omega_i (rad/s), one per rotor (:mod:`symdyn.model.rotor`,
 :mod:`symdyn.programs.tree_rotors`); a tree without rotors emits neither function.
@@ -107,7 +108,7 @@ from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_ine
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
-from .functions import FunctionSpec, layout_text
+from .functions import OWN_UNIT, FunctionSpec, layout_text
 
 
 
@@ -464,7 +465,8 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
 def _contact_derivative_functions(equations, reserved) -> list:
     """One ``contact_dynamics_derivatives_<set>(q, v, tau)`` per contact set
     (:mod:`symdyn.programs.tree_contact_derivatives`): parts ``acceleration``, ``forces``
-    and Pinocchio's six blocks; in the ``derivatives`` translation unit."""
+    and Pinocchio's six blocks; in translation units of its own (``OWN_UNIT``: Solo12's
+    is 60 000 operations, minutes of one compiler run), compiled beside dtau's and dfd's."""
     robot, nv = equations.robot, equations.robot.nv
     specs = []
     for text in equations.contact_sets:
@@ -483,7 +485,7 @@ def _contact_derivative_functions(equations, reserved) -> list:
             "0: Pinocchio's computeConstraintDynamicsDerivatives), q in the tangent space "
             "of integrate; out: " + layout_text(layout),
             assignments=tuple(assignments), outputs=layout,
-            returns=CONTACT_DERIVATIVE_PARTS, unit="derivatives"))
+            returns=CONTACT_DERIVATIVE_PARTS, unit=OWN_UNIT))
     return specs
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .functions import UNITS
+from .functions import OWN_UNIT, UNITS
 
 
 @dataclass(frozen=True)
@@ -58,12 +58,21 @@ def unit_file(name: str, group: str, vectorised: bool) -> str:
     return f"{name}_{group}{'_blocked' if vectorised else ''}.c"
 
 
-def unit_files(backend, name: str) -> list:
-    """The unit files of ``backend`` for the robot ``name`` (none without a unit template)."""
+def unit_group(spec) -> str:
+    """The group of a function's units: its ``unit``, or its name for
+    :data:`~symdyn.codegen.functions.OWN_UNIT`."""
+    return spec.name if spec.unit == OWN_UNIT else spec.unit
+
+
+def unit_files(backend, name: str, functions=()) -> list:
+    """The unit files of ``backend`` for the robot ``name`` (none without a unit template):
+    those of :data:`~symdyn.codegen.functions.UNITS`, then those of each of ``functions``
+    with units of its own."""
     if not backend.unit_template:
         return []
     forms = (False, True) if backend.blocked else (False,)
-    return [unit_file(name, group, vectorised) for group in UNITS for vectorised in forms]
+    groups = [*UNITS, *(spec.name for spec in functions if spec.unit == OWN_UNIT)]
+    return [unit_file(name, group, vectorised) for group in groups for vectorised in forms]
 
 
 def translation_units(backend, name: str, functions, simulation=None) -> list:
@@ -73,9 +82,9 @@ def translation_units(backend, name: str, functions, simulation=None) -> list:
     if not backend.unit_template:
         return []
     units = []
-    for file in unit_files(backend, name):
+    for file in unit_files(backend, name, functions):
         group, vectorised = _group_of(file, name)
-        members = [spec for spec in functions if spec.unit == group
+        members = [spec for spec in functions if unit_group(spec) == group
                    and (spec.inputs or not vectorised)]
         symbols = []
         for spec in members:

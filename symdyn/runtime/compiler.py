@@ -187,7 +187,7 @@ def run_compiler(command: list, timeout: float | None = None) -> tuple[int, str]
         process.kill()
         process.communicate()
         raise CompilationError(
-            f"{' '.join(command)} ran longer than {timeout:.0f} s and was stopped; a large "
+            f"{' '.join(command)} ran longer than {timeout:g} s and was stopped; a large "
             f"unit on a busy machine may need more: set {TIMEOUT_VARIABLE}=SECONDS (0: no "
             "limit)") from None
     finally:

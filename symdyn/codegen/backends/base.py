@@ -35,11 +35,11 @@ class Backend:
         """The SymPy printer of this language with symbols mapped to ``slots``."""
         raise NotImplementedError
 
-    def file_names(self, robot_name: str) -> list:
+    def file_names(self, robot_name: str, functions=()) -> list:
         """The files this backend writes for ``robot_name``: one per template, then its
-        translation units."""
+        translation units (with those of ``functions`` that have units of their own)."""
         return ([pattern.format(name=robot_name) for _, pattern in self.templates]
-                + unit_files(self, robot_name))
+                + unit_files(self, robot_name, functions))
 
     def call_strings(self, inputs, sizes, size: int, has_params: bool) -> dict:
         """Language-specific strings of one function: ``signature`` (its declaration's
