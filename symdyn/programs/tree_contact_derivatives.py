@@ -49,8 +49,8 @@ replaced by the contact dynamics' solution (as ``dfd`` does with fd's).  Frictio
 Operations of Solo12's four feet (nv = 18, m = 12; the emitted function, after common
 subexpressions): 82 147 with column-by-column factored solves and the Jacobian rows
 differentiated, 66 809 with the explicit blocks and value numbering across the programs,
-62 529 with the linear-velocity closed forms, and the external-wrench residuals
-(benchmarks/contact_derivative_speed.py prints them).
+62 529 with the linear-velocity closed forms, 59 920 with the external-wrench residuals
+(benchmarks/contact_derivative_speed.py prints them; README: the times).
 """
 from __future__ import annotations
 
