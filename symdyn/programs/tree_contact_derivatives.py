@@ -161,6 +161,28 @@ def _linear_velocity_column(v, j, nv, size) -> tuple:
     return turned + [ZERO] * (nv - 3), [ZERO] * size
 
 
+def _orientation_column(inverse, rows, base_gravity, j, program) -> tuple:
+    """(ddq_dq[:, j], dlambda_dq[:, j]) of a floating base's orientation (tangent j, 3 to
+    5), in closed form: the programs see the base's orientation only in the gravity it
+    feels, g_b = R^T g, in the base origin's classical acceleration a_lin + w x v - g_b
+    (the contact rows are LOCAL and pose-free), and turning the base by e_k (k = j - 3)
+    moves g_b by g_b x e_k; so the residuals' column is [M[:, 0:3] c; 0], c = g_b x e_k,
+    whose KKT solve is [c; 0] less that of [0; J[:, 0:3] c]:
+
+        da = (c, 0, ...) - Z^T s,   dlambda = -G^-1 s,   s = J[:, 0:3] c."""
+    k = j - 3
+    unit = [sympy.Integer(int(i == k)) for i in range(3)]
+    g = base_gravity
+    turned = [g[1] * unit[2] - g[2] * unit[1], g[2] * unit[0] - g[0] * unit[2],
+              g[0] * unit[1] - g[1] * unit[0]]
+    moved = program.vector([_dot(row[:3], turned) for row in rows])
+    nv = len(rows[0])
+    x = [program.name((turned[i] if i < 3 else ZERO)
+                      - _dot([row[i] for row in inverse.coupling], moved)) for i in range(nv)]
+    y = [program.name(-_dot(row, moved)) for row in inverse.delassus_inverse]
+    return x, y
+
+
 def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved,
                                          prefix: str = "wqd"):
     """The contact dynamics of ``contacts`` and its derivatives (module docstring).
@@ -205,14 +227,23 @@ def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved
     inverse = KktInverse(factor, ltdl_inverse(factor, solves), rows, columns,
                          (lower, inverses), solves)
     points_only = robot.floating and all(kind == POINT for _, kind in contacts)
+    if robot.floating:
+        rotation = tree_bodies(robot, q).base_rotation
+        base_gravity = solves.vector([sum((rotation[w, i] * robot.gravity[w]
+                                           for w in range(3)), ZERO) for i in range(3)])
+
+    def column(by_velocity, matrix, j):
+        if robot.floating and not by_velocity and 3 <= j < 6:
+            return _orientation_column(inverse, rows, base_gravity, j, solves)
+        if by_velocity and points_only and j < 3:
+            return _linear_velocity_column(v, j, nv, size)
+        return inverse.solve([-matrix[i, j] for i in range(nv)],
+                             [-matrix[nv + r, j] for r in range(size)])
+
     blocks = []
     for by_velocity, matrix in enumerate((residual_dq, residual_dv)):
         matrix = matrix.xreplace(at_solution)
-        blocks.append([inverse.solve([-matrix[i, j] for i in range(nv)],
-                                     [-matrix[nv + r, j] for r in range(size)])
-                       if not (by_velocity and points_only and j < 3)
-                       else _linear_velocity_column(v, j, nv, size)
-                       for j in range(nv)])
+        blocks.append([column(by_velocity, matrix, j) for j in range(nv)])
     matrices = []
     for part in range(2):
         for block in blocks:
