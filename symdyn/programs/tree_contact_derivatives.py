@@ -32,7 +32,9 @@ leg joint's: its leg's rows and the base's) or by the factored solve dlambda =
 G^-1 (r2 - Y^T r1), da = M^-1 (r1 + J^T dlambda) where it is dense, whichever multiplies
 less.  With point contacts only, a floating base's linear-velocity columns are closed
 forms (:func:`_linear_velocity_column`: v_lin enters only through the base origin's
-classical acceleration, so da/dv_lin is the cross product with w and dlambda/dv_lin = 0).
+classical acceleration, so da/dv_lin is the cross product with w and dlambda/dv_lin = 0),
+and with any contacts its orientation columns (:func:`_orientation_column`: the base's
+orientation enters only through the gravity it feels).
 
 The residuals' program: F1 is the RNEA with the contact forces as external wrenches on
 their bodies (:func:`~symdyn.programs.tree_dynamics.rnea_program`'s ``external``: its
@@ -49,8 +51,9 @@ replaced by the contact dynamics' solution (as ``dfd`` does with fd's).  Frictio
 Operations of Solo12's four feet (nv = 18, m = 12; the emitted function, after common
 subexpressions): 82 147 with column-by-column factored solves and the Jacobian rows
 differentiated, 66 809 with the explicit blocks and value numbering across the programs,
-62 529 with the linear-velocity closed forms, 59 920 with the external-wrench residuals
-(benchmarks/contact_derivative_speed.py prints them; README: the times).
+62 529 with the linear-velocity closed forms, 59 920 with the external-wrench residuals,
+58 192 with the base-orientation closed forms (benchmarks/contact_derivative_speed.py
+prints them; README: the times).
 """
 from __future__ import annotations
 
