@@ -70,7 +70,8 @@ With the derivatives, each contact set also gets its
 ``contact_dynamics_derivatives_<frames>`` (manifest ``contact_derivative_sets``;
 :mod:`symdyn.programs.tree_contact_derivatives`): Pinocchio's
 ``computeConstraintDynamicsDerivatives`` (LOCAL contacts, mu = 0, the free flyer in the
-tangent space), in the ``derivatives`` unit.
+tangent space), in translation units of its own (``NAME_<function>.c`` and its blocked
+twin), compiled after the core beside the ``derivatives`` unit.
 
 ``u`` are the rotor speeds omega_i (rad/s), one per rotor (:mod:`symdyn.model.rotor`,
 :mod:`symdyn.programs.tree_rotors`); a tree without rotors emits neither function.
@@ -110,7 +111,7 @@ from ..programs.tree_centroidal import (centroidal_drift_program, centroidal_ine
 from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, com_program,
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
-from .functions import FunctionSpec, layout_text
+from .functions import OWN_UNIT, FunctionSpec, layout_text
 from .tree_forward_dynamics import fd_manifest, forward_dynamics_spec
 
 
@@ -461,25 +462,27 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
 def _contact_derivative_functions(equations, reserved) -> list:
     """One ``contact_dynamics_derivatives_<set>(q, v, tau)`` per contact set
     (:mod:`symdyn.programs.tree_contact_derivatives`): parts ``acceleration``, ``forces``
-    and Pinocchio's six blocks; in the ``derivatives`` translation unit."""
+    and Pinocchio's six blocks; in translation units of its own (``OWN_UNIT``: Solo12's
+    is 60 000 operations, minutes of one compiler run), compiled beside dtau's and dfd's."""
     robot, nv = equations.robot, equations.robot.nv
     specs = []
     for text in equations.contact_sets:
         contacts = _checked_contacts(robot, text, contact_set(text), "contact set")
         assignments, result = contact_dynamics_derivatives_program(
             robot, equations.q, equations.v, equations.tau, equations.a, contacts, reserved)
+        assignments, entries = value_numbered(assignments, _flat(result))
         size = len(result.forces)
         layout = (("acceleration", (nv,)), ("forces", (size,)),
                   *((name, (nv, nv)) for name in CONTACT_DERIVATIVE_PARTS[:3]),
                   *((name, (size, nv)) for name in CONTACT_DERIVATIVE_PARTS[3:]))
         specs.append(FunctionSpec(
             contact_derivatives_function_name(text), ("q", "v", "tau"),
-            (sum(_size(shape) for _, shape in layout),), _flat(result),
+            (sum(_size(shape) for _, shape in layout),), tuple(entries),
             f"derivatives of the contact dynamics, contacts {text} held (LOCAL rows, mu = "
             "0: Pinocchio's computeConstraintDynamicsDerivatives), q in the tangent space "
             "of integrate; out: " + layout_text(layout),
             assignments=tuple(assignments), outputs=layout,
-            returns=CONTACT_DERIVATIVE_PARTS, unit="derivatives"))
+            returns=CONTACT_DERIVATIVE_PARTS, unit=OWN_UNIT))
     return specs
 
 
