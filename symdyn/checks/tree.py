@@ -16,7 +16,10 @@ differences (step 1e-6):
 
 * M symmetric, positive definite;
 * 1/2 v^T M v = T(q, v), the reference's kinetic energy (with armature);
-* tau = M a + h, fd(q, v, tau(q, v, a)) = a, h(q, 0) = g(q);
+* tau = M a + h, fd(q, v, tau(q, v, a)) = a, h(q, 0) = g(q); fd's error relative to |a|
+  is divided by max(1, (|tau| + |h|) / (|M| |a|)) (max norms): fd solves for
+  tau - h, whose rounding is eps (|tau| + |h|), so where h dwarfs M a (the Allegro hand's
+  URDF damping: |h| 26 against |M a| 6e-4) no solver recovers a to 1e-10 relative;
 * g = -m J_com^T g0 (V = -m g0 . com, g0 the world's gravity), and g = dV/dq along the
   tangent directions e_k (differences of V(integrate(q, e e_k)));
 * J_com = d com / dq and the frame Jacobians (world-aligned) = d fk / dq along e_k:
@@ -128,7 +131,10 @@ def identity_checks(route, reference: ReferenceRoute, states, tolerance) -> list
         h, g = np.asarray(route("h", q, v)), np.asarray(route("g", q))
         torque = np.asarray(route("tau", q, v, a))
         worst["tau"] = max(worst["tau"], relative_error(torque, M @ a + h))
-        worst["fd"] = max(worst["fd"], relative_error(route("fd", q, v, torque), a))
+        cancellation = max(1.0, (np.abs(torque).max() + np.abs(h).max())
+                           / max(np.abs(M).max() * np.abs(a).max(), 1e-300))
+        worst["fd"] = max(worst["fd"],
+                          relative_error(route("fd", q, v, torque), a) / cancellation)
         worst["h0"] = max(worst["h0"], relative_error(route("h", q, np.zeros(nv)), g))
         jacobian = np.asarray(route("com_jacobian", q))
         worst["g_com"] = max(worst["g_com"], relative_error(-mass * jacobian.T @ gravity, g))

@@ -232,7 +232,9 @@ class PinocchioRoute:
 class ProgramRoute:
     """The straight-line programs of :func:`symdyn.codegen.tree_functions.tree_functions`
     evaluated numerically (:class:`~symdyn.numeric.evaluation.ProgramEvaluator`), before
-    optimisation and emission; ``parameters``: the value of each free parameter by name."""
+    optimisation and emission; ``parameters``: the value of each free parameter by name.
+    Per-frame parts are keyed by the frames' own names (the spec's ``labels`` where a
+    name is not an identifier, as the loaded module keys them)."""
 
     name = "programs"
 
@@ -254,9 +256,10 @@ class ProgramRoute:
         if not spec.outputs:
             return flat.reshape(spec.shape)
         parts, offset = {}, 0
-        for part, shape in spec.outputs:
+        labels = spec.labels or [part for part, _ in spec.outputs]
+        for label, (_, shape) in zip(labels, spec.outputs):
             size = int(np.prod(shape))
-            parts[part] = flat[offset:offset + size].reshape(shape)
+            parts[label] = flat[offset:offset + size].reshape(shape)
             offset += size
         return parts
 
