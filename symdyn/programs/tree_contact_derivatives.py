@@ -67,7 +67,7 @@ from .tree_bodies import tree_bodies
 from .tree_contact_kkt import KktInverse
 from .tree_contacts import (POINT, _cholesky_factor, _delassus, _dot, _jacobian_rows,
                             contact_dynamics_program)
-from .tree_derivatives import ltdl_inverse, tree_torque_derivatives
+from .tree_derivatives import base_gravity, ltdl_inverse, skew, tree_torque_derivatives
 from .tree_dynamics import rnea_program
 from .tree_factorisation import ltdl_factor_program
 from .tree_kinematics import drift_program, jacobians_program
@@ -157,27 +157,21 @@ def _linear_velocity_column(v, j, nv, size) -> tuple:
     links' classical accelerations, the contact points' and the forces follow from it), so
     the residuals' column is -[M; J] (w x e_j), whose KKT solve is the unit step of the
     base's acceleration: da = e_j x w in the first three rows, zeros below, dlambda = 0."""
-    unit = [sympy.Integer(int(k == j)) for k in range(3)]
-    omega = list(v[3:6])
-    turned = [unit[1] * omega[2] - unit[2] * omega[1], unit[2] * omega[0] - unit[0] * omega[2],
-              unit[0] * omega[1] - unit[1] * omega[0]]
+    turned = list(-skew(v[3:6])[:, j])                    # e_j x w = -(w x e_j)
     return turned + [ZERO] * (nv - 3), [ZERO] * size
 
 
-def _orientation_column(inverse, rows, base_gravity, j, program) -> tuple:
+def _orientation_column(inverse, rows, gravity, j, program) -> tuple:
     """(ddq_dq[:, j], dlambda_dq[:, j]) of a floating base's orientation (tangent j, 3 to
     5), in closed form: the programs see the base's orientation only in the gravity it
     feels, g_b = R^T g, in the base origin's classical acceleration a_lin + w x v - g_b
     (the contact rows are LOCAL and pose-free), and turning the base by e_k (k = j - 3)
     moves g_b by g_b x e_k; so the residuals' column is [M[:, 0:3] c; 0], c = g_b x e_k,
-    whose KKT solve is [c; 0] less that of [0; J[:, 0:3] c]:
+    whose KKT solve is [c; 0] less that of [0; J[:, 0:3] c].  ``gravity`` is
+    :func:`~symdyn.programs.tree_derivatives.base_gravity`'s R^T (-g) = -g_b:
 
         da = (c, 0, ...) - Z^T s,   dlambda = -G^-1 s,   s = J[:, 0:3] c."""
-    k = j - 3
-    unit = [sympy.Integer(int(i == k)) for i in range(3)]
-    g = base_gravity
-    turned = [g[1] * unit[2] - g[2] * unit[1], g[2] * unit[0] - g[0] * unit[2],
-              g[0] * unit[1] - g[1] * unit[0]]
+    turned = list(-skew(gravity)[:, j - 3])               # g_b x e_k = -(-g_b) x e_k
     moved = program.vector([_dot(row[:3], turned) for row in rows])
     nv = len(rows[0])
     x = [program.name((turned[i] if i < 3 else ZERO)
@@ -231,13 +225,11 @@ def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved
                          (lower, inverses), solves)
     points_only = robot.floating and all(kind == POINT for _, kind in contacts)
     if robot.floating:
-        rotation = tree_bodies(robot, q).base_rotation
-        base_gravity = solves.vector([sum((rotation[w, i] * robot.gravity[w]
-                                           for w in range(3)), ZERO) for i in range(3)])
+        gravity = base_gravity(robot, q, solves)
 
     def column(by_velocity, matrix, j):
         if robot.floating and not by_velocity and 3 <= j < 6:
-            return _orientation_column(inverse, rows, base_gravity, j, solves)
+            return _orientation_column(inverse, rows, gravity, j, solves)
         if by_velocity and points_only and j < 3:
             return _linear_velocity_column(v, j, nv, size)
         return inverse.solve([-matrix[i, j] for i in range(nv)],
