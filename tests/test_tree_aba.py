@@ -16,8 +16,7 @@ import pytest
 import sympy
 from test_tree_programs import _friction, case, random_state
 
-from symdyn.codegen import tree_forward_dynamics
-from symdyn.codegen.tree_forward_dynamics import (ABA_WEIGHT, arithmetic, fd_manifest,
+from symdyn.codegen.tree_forward_dynamics import (ABA_WEIGHT, arithmetic,
                                                   forward_dynamics_spec)
 from symdyn.errors import SymdynError
 from symdyn.numeric.evaluation import ProgramEvaluator
@@ -94,15 +93,11 @@ def test_the_cheaper_program_is_chosen_and_recorded():
     chosen = forward_dynamics_spec(equations, reserved, mass, bias)
     expected = "aba" if counts["aba"] * ABA_WEIGHT < counts["ltdl"] else "ltdl"
     assert chosen.expressions == specs[expected].expressions
-    assert fd_manifest(equations) == {
+    assert dict(chosen.manifest_fields) == {
         "fd_method": expected, "fd_operation_counts": counts,
-        "fd_factorisation": fd_manifest(replace(equations, fd_method=expected))[
-            "fd_factorisation"]}
-    assert fd_manifest(replace(equations, fd_method="aba"))["fd_operation_counts"] == {
+        "fd_factorisation": dict(specs[expected].manifest_fields)["fd_factorisation"]}
+    assert dict(specs["aba"].manifest_fields)["fd_operation_counts"] == {
         "aba": counts["aba"]}
-    recorded = fd_manifest(equations)
-    tree_forward_dynamics._CHOSEN.clear()           # the manifest without fd made first
-    assert fd_manifest(equations) == recorded
     assert "articulated-body" in specs["aba"].description
     with pytest.raises(SymdynError, match="two_legs: fd_method 'featherstone'"):
         forward_dynamics_spec(replace(equations, fd_method="featherstone"), reserved, mass,

@@ -280,8 +280,9 @@ def _manifest_entry(spec) -> dict:
 def manifest_document(eom, optimised: OptimisedModule) -> dict:
     """The manifest without ``files`` and ``operation_counts`` (what its digest covers):
     generator version, robot hash, functions (inputs, shapes, what their status means, the
-    parts of a flat output), parameters, and each backend's files (``targets``: the first
-    is the file its loader compiles or imports), whichever backends are rendered."""
+    parts of a flat output), parameters, each backend's files (``targets``: the first
+    is the file its loader compiles or imports), whichever backends are rendered, what
+    the kind adds, and each function's ``manifest_fields``."""
     name = check_name(eom.robot.name)
     document = {
         "generator": f"symdyn {__version__}",
@@ -303,6 +304,12 @@ def manifest_document(eom, optimised: OptimisedModule) -> dict:
         document["units"] = units
     if registry.has_slot(eom, "manifest"):
         document.update(registry.slot(eom, "manifest")(eom))
+    for spec in optimised.functions:
+        clashing = sorted(key for key, _ in spec.manifest_fields if key in document)
+        if clashing:
+            raise ValueError(f"{spec.name}: manifest fields {', '.join(clashing)} are "
+                             "already set")
+        document.update(spec.manifest_fields)
     return document
 
 

@@ -107,6 +107,11 @@ class FunctionSpec:
         C: the single-state function may clear its output by one ``memset`` and store only
         the entries that are not exact zeros
         (:func:`symdyn.codegen.emission.zero_filled` decides by their number).
+    manifest_fields : tuple of (str, object)
+        Top-level manifest fields that say how the function was made where its kind has a
+        choice (a tree's ``fd``: ``fd_method``, ``fd_operation_counts``), as (key,
+        JSON-ready value) pairs; the manifest is written from the emitted functions, so
+        what it says travels with the function (empty: none).
     """
 
     name: str
@@ -129,6 +134,7 @@ class FunctionSpec:
     compact: bool = False
     subset_search: bool = True
     zero_filled: bool = False
+    manifest_fields: tuple = field(default=(), compare=False)
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:

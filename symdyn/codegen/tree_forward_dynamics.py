@@ -8,8 +8,10 @@ both programs are built and their live assignments counted (multiplications, add
 and divisions, :meth:`~symdyn.programs.optimisation.Block.operation_counts`; the sines
 and cosines of the joint angles are left out, both compute each once); the ABA is
 emitted where :data:`ABA_WEIGHT` times its count is below the L^T D L's, else the L^T D L.
-The counts depend on the robot alone, so the choice is deterministic; the manifest
-records it (``fd_method``) and the counts (``fd_operation_counts``).
+The counts depend on the robot alone, so the choice is deterministic; the ``fd``
+FunctionSpec carries it (``fd_method``, in words ``fd_factorisation``) and the counts
+(``fd_operation_counts``) as its ``manifest_fields``, which the manifest is written from:
+the manifest says what was emitted, and nothing is remembered between calls.
 
 The L^T D L's cost grows with the sum of the squared depths (a floating base adds six to
 every depth), the ABA's linearly with the bodies: TALOS (32 joints) has 10 771 operations
@@ -23,16 +25,12 @@ weight.  A small fixed-base tree keeps the L^T D L (5 joints: 617 against 1 027)
 """
 from __future__ import annotations
 
-from collections import OrderedDict
 from fractions import Fraction
-
-import sympy
 
 from ..errors import SymdynError
 from ..programs.optimisation import Block
 from ..programs.program import Program, live_assignments
 from ..programs.tree_articulated import aba_program
-from ..programs.tree_dynamics import crba_program, rnea_program
 from ..programs.tree_factorisation import ltdl_solve_program
 from .functions import FunctionSpec
 
@@ -43,12 +41,6 @@ DESCRIPTIONS = {"ltdl": "tree-sparse LTDL of M (straight-line, no check)",
                 "aba": "articulated-body algorithm (straight-line, no check)"}
 #: The ABA's count is weighted by this against the L^T D L's (module docstring).
 ABA_WEIGHT = Fraction(9, 10)
-_CHOSEN: OrderedDict = OrderedDict()         # key -> (method, counts), the latest few
-
-
-def _key(equations) -> tuple:
-    return (equations.robot, tuple(equations.q), tuple(equations.v), tuple(equations.tau),
-            requested_method(equations))
 
 
 def requested_method(equations) -> str:
@@ -94,44 +86,22 @@ def forward_dynamics_spec(equations, reserved, mass, bias) -> FunctionSpec:
     for name, (steps, outputs) in programs.items():
         counts[name] = arithmetic(steps, outputs)
     chosen = min(programs, key=lambda name: (weighted(name, counts[name]), name != "ltdl"))
-    _remember(_key(equations), (chosen, counts))
     steps, outputs = programs[chosen]
     how = ("by the tree-sparse L^T D L factor of M" if chosen == "ltdl"
            else "by the articulated-body algorithm")
     return FunctionSpec("fd", ("q", "v", "tau"), (nv,), outputs,
                         f"forward dynamics a = M^-1 (tau - h) {how}, (nv,)",
-                        assignments=steps)
+                        assignments=steps,
+                        manifest_fields=tuple(fd_manifest(chosen, counts).items()))
 
 
-def _remember(key, value) -> None:
-    _CHOSEN[key] = value
-    _CHOSEN.move_to_end(key)
-    while len(_CHOSEN) > 16:
-        _CHOSEN.popitem(last=False)
-
-
-def fd_choice(equations) -> tuple:
-    """(method, {method: operations}) of the ``fd`` that :func:`forward_dynamics_spec`
-    made for ``equations`` (made now, with M and h, where it has not been)."""
-    key = _key(equations)
-    if key not in _CHOSEN:
-        reserved = [*equations.q, *equations.v, *equations.a, *equations.tau,
-                    *equations.params]
-        zeros = [sympy.Integer(0)] * equations.robot.nv
-        mass = crba_program(equations.robot, equations.q, Program("wm", reserved))
-        bias = rnea_program(equations.robot, equations.q, equations.v, zeros,
-                            program=Program("wh", reserved))
-        forward_dynamics_spec(equations, reserved, mass, bias)
-    return _CHOSEN[key]
-
-
-def fd_manifest(equations) -> dict:
-    """What the manifest says of ``fd``: ``fd_method``, ``fd_factorisation`` (in words)
-    and ``fd_operation_counts`` (of each program built)."""
-    method, counts = fd_choice(equations)
+def fd_manifest(method: str, counts: dict) -> dict:
+    """What the manifest says of ``fd`` emitted by ``method``: ``fd_method``,
+    ``fd_factorisation`` (in words) and ``fd_operation_counts`` (``counts``: the
+    operations of each program built)."""
     return {"fd_method": method, "fd_factorisation": DESCRIPTIONS[method],
             "fd_operation_counts": dict(counts)}
 
 
-__all__ = ["ABA_WEIGHT", "DESCRIPTIONS", "FD_METHODS", "arithmetic", "fd_choice", "fd_manifest",
+__all__ = ["ABA_WEIGHT", "DESCRIPTIONS", "FD_METHODS", "arithmetic", "fd_manifest",
            "forward_dynamics_spec", "requested_method", "weighted"]

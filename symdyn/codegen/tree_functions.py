@@ -112,7 +112,7 @@ from ..programs.tree_kinematics import (WorldPlacements, com_jacobian_program, c
                                         drift_program, jacobians_program, leaf_frames,
                                         placements_program)
 from .functions import OWN_UNIT, FunctionSpec, layout_text
-from .tree_forward_dynamics import fd_manifest, forward_dynamics_spec
+from .tree_forward_dynamics import forward_dynamics_spec
 
 
 
@@ -493,7 +493,8 @@ CONTACT_DERIVATIVE_PARTS = ("ddq_dq", "ddq_dv", "ddq_dtau", "dlambda_dq", "dlamb
 
 def tree_manifest(equations) -> dict:
     """What a tree's manifest adds: ``nq``, ``nv``, ``base``, the joints (name, type,
-    axis, limits), the frames, the Jacobian frames and how ``fd`` factors M."""
+    axis, limits), the frames and the Jacobian frames (how ``fd`` was made comes with the
+    ``fd`` function itself, its ``manifest_fields``)."""
     robot = equations.robot
     joints = []
     for name, link in zip(robot.joint_names, robot.links):
@@ -515,7 +516,6 @@ def tree_manifest(equations) -> dict:
                                         for text in equations.contact_sets
                                         if equations.derivatives},
             "mass_matrix_nonzeros": mass_matrix_nonzeros(robot),
-            **fd_manifest(equations),
             **_rotor_manifest(robot)}
 
 
