@@ -60,53 +60,67 @@ def unit_file(name: str, group: str, vectorised: bool) -> str:
 
 def unit_group(spec) -> str:
     """The group of a function's units: its ``unit``, or its name for
-    :data:`~symdyn.codegen.functions.OWN_UNIT`."""
+    :data:`~symdyn.codegen.functions.OWN_UNIT` (the one rule of a function's group)."""
     return spec.name if spec.unit == OWN_UNIT else spec.unit
 
 
+def unit_groups(functions) -> list:
+    """The groups of units, in the order the runtime compiles them: those of
+    :data:`~symdyn.codegen.functions.UNITS`, then the other :func:`unit_group` of each of
+    ``functions``, in table order."""
+    groups = list(UNITS)
+    for spec in functions:
+        group = unit_group(spec)
+        if group not in groups:
+            groups.append(group)
+    return groups
+
+
+def _forms(backend) -> tuple:
+    """Whether each unit of a group holds blocked kernels: single-state (and batch) entry
+    points, then, for a backend with blocked kernels, the blocked ones."""
+    return (False, True) if backend.blocked else (False,)
+
+
 def unit_files(backend, name: str, functions=()) -> list:
-    """The unit files of ``backend`` for the robot ``name`` (none without a unit template):
-    those of :data:`~symdyn.codegen.functions.UNITS`, then those of each of ``functions``
-    with units of its own."""
+    """The unit files of ``backend`` for the robot ``name`` (none without a unit template),
+    one per :func:`unit_groups` of ``functions`` and form."""
     if not backend.unit_template:
         return []
-    forms = (False, True) if backend.blocked else (False,)
-    groups = [*UNITS, *(spec.name for spec in functions if spec.unit == OWN_UNIT)]
-    return [unit_file(name, group, vectorised) for group in groups for vectorised in forms]
+    return [unit_file(name, group, vectorised) for group in unit_groups(functions)
+            for vectorised in _forms(backend)]
 
 
 def translation_units(backend, name: str, functions, simulation=None) -> list:
     """The :class:`TranslationUnit` list of ``backend`` for ``functions`` (FunctionSpec
     list, in table order) and the kind's ``SimulationSpec`` (or None), in the order the
-    runtime compiles them (``core`` first)."""
+    runtime compiles them (``core`` first), the files of :func:`unit_files`."""
     if not backend.unit_template:
         return []
     units = []
-    for file in unit_files(backend, name, functions):
-        group, vectorised = _group_of(file, name)
-        members = [spec for spec in functions if unit_group(spec) == group
-                   and (spec.inputs or not vectorised)]
-        symbols = []
-        for spec in members:
-            if vectorised:
-                symbols.append(f"{name}_{spec.name}_blocked")
-            else:
-                symbols.append(f"{name}_{spec.name}")
-                if spec.inputs:
-                    symbols.append(f"{name}_{spec.name}_batch")
-        simulated = vectorised and _holds_simulation(members, simulation)
-        if simulated:
-            symbols.append(f"{name}_simulate")
-        units.append(TranslationUnit(file, group, vectorised,
-                                     tuple(spec.name for spec in members), simulated,
-                                     tuple(symbols)))
+    for group in unit_groups(functions):
+        for vectorised in _forms(backend):
+            members = [spec for spec in functions if unit_group(spec) == group
+                       and (spec.inputs or not vectorised)]
+            units.append(_unit(name, group, vectorised, members, simulation))
     return units
 
 
-def _group_of(file: str, name: str) -> tuple:
-    stem = file[len(name) + 1:-len(".c")]
-    vectorised = stem.endswith("_blocked")
-    return (stem[:-len("_blocked")] if vectorised else stem), vectorised
+def _unit(name: str, group: str, vectorised: bool, members, simulation) -> TranslationUnit:
+    """The unit of ``group`` and form holding ``members``, with its entry points."""
+    symbols = []
+    for spec in members:
+        if vectorised:
+            symbols.append(f"{name}_{spec.name}_blocked")
+        else:
+            symbols.append(f"{name}_{spec.name}")
+            if spec.inputs:
+                symbols.append(f"{name}_{spec.name}_batch")
+    simulated = vectorised and _holds_simulation(members, simulation)
+    if simulated:
+        symbols.append(f"{name}_simulate")
+    return TranslationUnit(unit_file(name, group, vectorised), group, vectorised,
+                           tuple(spec.name for spec in members), simulated, tuple(symbols))
 
 
 def _holds_simulation(members, simulation) -> bool:
