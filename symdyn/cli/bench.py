@@ -15,14 +15,15 @@ from ..bench.latency import SCALING_DOFS, format_latency_report, run_latency_ben
 from ..bench.tree import format_tree_report, run_tree_benchmark
 from ..programs.tree_kinematics import leaf_frames
 from ..runtime.configuration import neutral
-from .common import Count, emit_and_load, load_model, main, parse_numbers, robot_options
+from .common import (Count, emit_and_load, fd_method_option, load_model, main, parse_numbers,
+                     refuse_tree_options, robot_options)
 
 
-def bench_manipulator(robot, name, batch, quick, contacts=(), derivatives=False) -> tuple:
+def bench_manipulator(robot, name, batch, quick, contacts=(), derivatives=False,
+                      fd_method=None) -> tuple:
     """``(report, text)``: the full benchmark, or derivation and operation counts only for a
     robot with free parameters (a manipulator's module always has its derivatives)."""
-    if contacts:
-        raise SymdynError(f"{robot.name}: --contacts is for kinematic trees")
+    refuse_tree_options(robot, contacts=contacts, fd_method=fd_method)
     if robot.parameters:
         report = run_symbolic_benchmark(robot)
         return report, format_symbolic_report(report)
@@ -30,19 +31,21 @@ def bench_manipulator(robot, name, batch, quick, contacts=(), derivatives=False)
     return report, format_report(report)
 
 
-def bench_tree(tree, name, batch, quick, contacts=(), derivatives=False) -> tuple:
+def bench_tree(tree, name, batch, quick, contacts=(), derivatives=False,
+               fd_method=None) -> tuple:
     """``(report, text)``: the tree's generated C called from C beside Pinocchio's C++ on
     the same URDF (:mod:`symdyn.bench.tree`), after the stages from robot file to first
     call; each contact set of ``contacts`` emitted and timed against
     ``constraintDynamics``; ``derivatives``: also dtau, dfd and each set's contact dynamics
     derivatives (against computeRNEADerivatives, computeABADerivatives and
-    computeConstraintDynamicsDerivatives)."""
+    computeConstraintDynamicsDerivatives); ``fd_method``: how fd is emitted
+    (``--fd-method``)."""
     if not str(tree.source).lower().endswith(".urdf"):
         raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
                           f"{tree.name} comes from {tree.source}")
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
         dynamics, stages = emit_and_load(tree, Path(work), contacts=contacts,
-                                         derivatives=derivatives)
+                                         derivatives=derivatives, fd_method=fd_method)
         start = time.perf_counter()
         dynamics.M(neutral(tree.dof, tree.floating))
         stages["first call"] = time.perf_counter() - start
@@ -76,14 +79,18 @@ registry.register("tree", bench=bench_tree)
 @click.option("--derivatives", is_flag=True,
               help="A tree: also emit and time dtau, dfd and each contact set's "
                    "contact_dynamics_derivatives (minutes of emission).")
+@fd_method_option
 @click.option("--json", "as_json", is_flag=True)
-def bench(robot, batch, quick, latency, scaling, contacts, derivatives, as_json):
+def bench(robot, batch, quick, latency, scaling, contacts, derivatives, fd_method, as_json):
     """Benchmark derivation and generated code against the numeric RNEA and Pinocchio.
 
     A robot with free parameters (such as benchmarks/puma560_symbolic_inertia.yaml, the
     SymPyBotics workload) gets derivation times and operation counts only, with
     SymPyBotics run side by side where it is found."""
     if latency:
+        if fd_method is not None:
+            raise SymdynError("--fd-method applies to the benchmark of a tree, not to "
+                              "--latency")
         dofs = [] if not scaling.strip() else parse_numbers(scaling, "--scaling",
                                                              range(1, 9))
         if any(not float(n).is_integer() or not 2 <= n <= 16 for n in dofs):
@@ -94,5 +101,6 @@ def bench(robot, batch, quick, latency, scaling, contacts, derivatives, as_json)
     model = load_model(robot)
     report, text = registry.slot(model, "bench", "'bench'")(model, robot, batch, quick,
                                                            contacts=contacts,
-                                                           derivatives=derivatives)
+                                                           derivatives=derivatives,
+                                                           fd_method=fd_method)
     click.echo(report_json(report) if as_json else text)

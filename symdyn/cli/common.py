@@ -272,21 +272,52 @@ def load_model(name):
                       planar=bool(options.get("planar")), rotors=options.get("rotors"))
 
 
+#: The values of ``--fd-method`` (``symdyn.codegen.tree_forward_dynamics.FD_METHODS``).
+FD_METHOD_CHOICES = ("auto", "aba", "ltdl")
+FD_METHOD_HELP = ("A tree's fd: aba (the articulated-body algorithm), ltdl (the "
+                  "tree-sparse L^T D L of M) or auto (the program with fewer operations, "
+                  "the ABA's weighted by 0.9; the default).  Refused for a chain robot, whose "
+                  "fd is always the Cholesky solve of M.")
+
+
+def fd_method_option(function):
+    """``--fd-method auto|aba|ltdl``: how a tree's ``fd`` is emitted
+    (``TreeEquations.fd_method``); not given: None (``auto``)."""
+    return click.option("--fd-method", "fd_method", type=click.Choice(FD_METHOD_CHOICES),
+                        default=None, help=FD_METHOD_HELP)(function)
+
+
+def refuse_tree_options(model, **given) -> None:
+    """One SymdynError where ``model`` is not a tree and one of ``given`` (``{option's
+    name without dashes, with underscores: value}``) was given: ``--contacts``,
+    ``--task-frames``, ``--fd-method`` are for kinematic trees."""
+    if model.kind == "tree":
+        return
+    for name, value in given.items():
+        if value:
+            option = "--" + name.replace("_", "-")
+            why = (", whose fd is always the Cholesky solve of M" if name == "fd_method"
+                   else "")
+            raise SymdynError(f"{model.name}: {option} is for kinematic trees (this is a "
+                              f"{model.kind}{why})")
+
+
 def with_emit_options(equations, model, contacts=(), task_frames=(),
-                      derivatives: bool = False, baumgarte=None):
+                      derivatives: bool = False, baumgarte=None, fd_method=None):
     """``equations`` of ``model`` with the emit options of the command line: a tree's
     contact sets (``--contacts``, each emitted as its ``contact_dynamics``), the Baumgarte
     gains ``baumgarte`` ((Kp, Kd) or ``"KP,KD"``, ``--baumgarte``, only with contacts),
-    task frames (``--task-frames``, names or comma-separated lists) and ``derivatives``
+    task frames (``--task-frames``, names or comma-separated lists), ``derivatives``
     (``--derivatives``: a tree's ``dtau``, ``dfd`` and each set's
-    ``contact_dynamics_derivatives``; a manipulator always has them).  An option that
-    does not apply to the model's kind is one SymdynError."""
+    ``contact_dynamics_derivatives``; a manipulator always has them) and ``fd_method``
+    (``--fd-method``: a tree's ``TreeEquations.fd_method``; None keeps ``auto``).  An
+    option that does not apply to the model's kind is one SymdynError."""
     from dataclasses import replace
     from ..symbolic.tree import baumgarte_gains
-    for given, option in ((contacts, "--contacts"), (task_frames, "--task-frames")):
-        if given and model.kind != "tree":
-            raise SymdynError(f"{model.name}: {option} is for kinematic trees (this is a "
-                              f"{model.kind})")
+    refuse_tree_options(model, contacts=contacts, task_frames=task_frames,
+                        fd_method=fd_method)
+    if fd_method is not None:
+        equations = replace(equations, fd_method=fd_method)
     if contacts:
         equations = replace(equations, contact_sets=tuple(contacts))
     if baumgarte is not None:
@@ -307,18 +338,19 @@ def with_emit_options(equations, model, contacts=(), task_frames=(),
 
 
 def emit_and_load(model, folder, backend: str = "c", contacts=(), baumgarte=None,
-                  derivatives: bool = False) -> tuple:
+                  derivatives: bool = False, fd_method=None) -> tuple:
     """Derive and emit ``model`` (as the command read it, options included) into
     ``folder`` and load it: ``(dynamics, {stage: seconds})``, the stages derive, emit and
-    compile-and-load timed; ``contacts``, ``baumgarte`` and ``derivatives`` as
-    :func:`with_emit_options`."""
+    compile-and-load timed; ``contacts``, ``baumgarte``, ``derivatives`` and
+    ``fd_method`` as :func:`with_emit_options`."""
     from ..codegen.emission import emit
     from ..runtime import load
     from ..symbolic.derivation import derive
     stages = {}
     start = time.perf_counter()
     equations = with_emit_options(derive(model), model, contacts=contacts,
-                                  derivatives=derivatives, baumgarte=baumgarte)
+                                  derivatives=derivatives, baumgarte=baumgarte,
+                                  fd_method=fd_method)
     stages["derive"] = time.perf_counter() - start
     start = time.perf_counter()
     emit(equations, backend, folder)

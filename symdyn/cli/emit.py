@@ -8,8 +8,8 @@ import click
 from ..codegen.backends import BACKENDS
 from ..codegen.emission import emit as emit_code
 from ..symbolic.derivation import derive as derive_equations
-from .common import (load_model, main, method_option, output_folder, robot_options,
-                     with_emit_options)
+from .common import (fd_method_option, load_model, main, method_option, output_folder,
+                     robot_options, with_emit_options)
 
 
 @main.command()
@@ -41,13 +41,15 @@ from .common import (load_model, main, method_option, output_folder, robot_optio
                    "Pinocchio's m_baumgarte_parameters, LOCAL), added to the drift; Kp > 0 "
                    "makes the contact functions take an anchor (3 world coordinates per "
                    "point contact) and is refused on a 6-D contact.")
+@fd_method_option
 def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives,
-         baumgarte):
+         baumgarte, fd_method):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
     eom = with_emit_options(eom, model, contacts=contacts, task_frames=task_frames,
-                            derivatives=derivatives, baumgarte=baumgarte)
+                            derivatives=derivatives, baumgarte=baumgarte,
+                            fd_method=fd_method)
     paths = emit_code(eom, target, out_dir)
     for path in paths:
         click.echo(f"wrote {path}")

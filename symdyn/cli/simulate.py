@@ -22,9 +22,9 @@ from ..sim.contacts import simulate_contacts
 from ..sim.tree import TREE_METHODS, momentum, simulate_tree
 from ..symbolic.tree import baumgarte_gains
 from ..view import Motion, model_of, scene_of, write_animation
-from .common import (FINITE, POSITIVE, emit_and_load, load_model, main, output_file,
-                     parse_numbers, parse_parameters, parse_vector, robot_options,
-                     robot_options_given)
+from .common import (FINITE, POSITIVE, emit_and_load, fd_method_option, load_model, main,
+                     output_file, parse_numbers, parse_parameters, parse_vector,
+                     refuse_tree_options, robot_options, robot_options_given)
 from .plots import plot_contact_trajectory, plot_flight, plot_trajectory, require_matplotlib
 
 #: Most steps of one ``symdyn simulate`` run (t / dt): a step of the Python loop with the
@@ -128,7 +128,8 @@ def simulate_tree_model(robot, name, options) -> None:
     with tempfile.TemporaryDirectory(prefix="symdyn-simulate-") as work:
         # emitted from the tree as read (--floating and the other options), not by name
         dynamics, _ = emit_and_load(robot, work, options["backend"], contacts,
-                                    options.get("baumgarte"))
+                                    options.get("baumgarte"),
+                                    fd_method=options.get("fd_method"))
         _simulate_tree(dynamics, robot.name, options)
 
 
@@ -149,6 +150,11 @@ def simulate_folder(folder: Path, options) -> None:
                           + ("; ".join(emitted) or "none")
                           + f" (symdyn emit ROBOT --contacts {contacts} adds it)")
     _checked_tree_options(options)
+    fd_method, emitted_method = options.get("fd_method"), manifest.get("fd_method")
+    if fd_method not in (None, "auto", emitted_method):
+        raise SymdynError(f"{folder}: --fd-method {fd_method}: its fd was emitted by "
+                          f"{emitted_method} (symdyn emit ROBOT --fd-method {fd_method} "
+                          "emits it so)")
     gains = options.get("baumgarte")
     emitted_gains = manifest.get("baumgarte", {"Kp": 0.0, "Kd": 0.0})
     if gains is not None and gains != (emitted_gains["Kp"], emitted_gains["Kd"]):
@@ -301,6 +307,7 @@ registry.register("tree", simulate=simulate_tree_model)
               help="Trees, with --contacts: Baumgarte gains (Kp 1/s^2, Kd 1/s) that correct "
                    "the contacts' drift, the anchors their positions at t = 0 (a generated "
                    "folder: its emitted gains).")
+@fd_method_option
 def simulate(robot, plot_path, **options):
     """Simulate ROBOT (a robot name or file, or a tree's generated folder) with its
     generated code: zero/constant torque or computed torque; a quadrotor flies an altitude
@@ -319,8 +326,7 @@ def simulate(robot, plot_path, **options):
         simulate_folder(folder, dict(options, plot_path=plot_path))
         return
     model = load_model(robot)
-    if options.get("contacts") and model.kind != "tree":
-        raise SymdynError(f"{model.name}: --contacts is for kinematic trees (this is a "
-                          f"{model.kind})")
+    refuse_tree_options(model, contacts=options.get("contacts"),
+                        fd_method=options.get("fd_method"))
     registry.slot(model, "simulate", "'simulate'")(model, robot, dict(options,
                                                                      plot_path=plot_path))
