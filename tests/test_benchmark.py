@@ -12,7 +12,7 @@ def quick_scara():
     """``symdyn bench scara --quick --json --batch 20`` run once: the CLI's result and the
     report :func:`run_benchmark` returned (each run derives, emits, compiles and times scara
     again, so the table test formats this run's report instead of making another)."""
-    import symdyn.cli.bench as command
+    import symdyn.bench as command                     # the command runs its run_benchmark
     real, reports = command.run_benchmark, []
 
     def recorded(*arguments, **options):
@@ -58,7 +58,7 @@ def test_bench_quick_json(quick_scara):
 def test_bench_quick_table(quick_scara, monkeypatch):
     """The table of ``symdyn bench scara --quick``: the CLI as it is, with the benchmark
     itself answered by the JSON test's run (the same robot and quick mode)."""
-    import symdyn.cli.bench as command
+    import symdyn.bench as command
     _, reports = quick_scara
     assert len(reports) == 1 and reports[0]["quick"]
     asked = []

@@ -3,7 +3,6 @@
 it as ``TreeEquations.fd_method``; a chain robot refuses it in one line (exit 2), since
 its fd is always the Cholesky solve of M.  Nothing is emitted: ``emit`` is replaced by a
 recorder."""
-import importlib
 from pathlib import Path
 
 import pytest
@@ -28,9 +27,6 @@ def emitted(monkeypatch):
     def record(equations, target="c", out_dir="generated"):
         recorded.append(equations)
         return []
-    emit_command = importlib.import_module("symdyn.cli.emit")
-    if hasattr(emit_command, "emit_code"):
-        monkeypatch.setattr(emit_command, "emit_code", record)
     monkeypatch.setattr("symdyn.codegen.emission.emit", record)
     return recorded
 

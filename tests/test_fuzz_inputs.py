@@ -348,7 +348,7 @@ def test_bad_command_line(case, tmp_path):
 def test_last_resort_handler(monkeypatch, tmp_path):
     """An unexpected exception is one line and exit 1; --debug or SYMDYN_DEBUG=1 shows the
     traceback."""
-    from symdyn.cli import robots
+    from symdyn.io import bundled as robots          # the command lists its names
 
     def broken(*arguments, **options):
         raise ZeroDivisionError("a bug\nover two lines")

@@ -201,7 +201,7 @@ def test_gains_are_read_and_refused():
 def test_the_command_line(tmp_path, monkeypatch):
     from pathlib import Path
     from click.testing import CliRunner
-    from symdyn.cli import emit, main
+    from symdyn.cli import main
     walker = str(Path(__file__).parent / "data" / "walker2.yaml")
     runner = CliRunner()
     result = runner.invoke(main, ["emit", walker, "--baumgarte", "1,2", "-o", str(tmp_path)])
@@ -210,7 +210,7 @@ def test_the_command_line(tmp_path, monkeypatch):
                                   "--baumgarte", "1,0", "-o", str(tmp_path)])
     assert result.exit_code != 0 and "Kp > 0 on the 6-D contact 'left_foot'" in result.output
     given = []
-    monkeypatch.setattr(emit, "emit_code", lambda eom, target, out: given.append(eom) or [])
+    monkeypatch.setattr("symdyn.codegen.emission.emit", lambda eom, target, out: given.append(eom) or [])
     result = runner.invoke(main, ["emit", walker, "--contacts", "left_foot,right_foot",
                                   "--baumgarte", "30,5", "-o", str(tmp_path)])
     assert result.exit_code == 0, result.output

@@ -187,9 +187,9 @@ def test_emit_hands_the_task_frames_to_the_emission(tmp_path, monkeypatch):
     sets and the frames, split at the commas (the emission itself is the fixture's)."""
     from pathlib import Path
     from click.testing import CliRunner
-    from symdyn.cli import emit, main
+    from symdyn.cli import main
     given = []
-    monkeypatch.setattr(emit, "emit_code", lambda eom, target, out: given.append(eom) or [])
+    monkeypatch.setattr("symdyn.codegen.emission.emit", lambda eom, target, out: given.append(eom) or [])
     walker = Path(__file__).parent / "data" / "walker2.yaml"
     result = CliRunner().invoke(main, ["emit", str(walker), "--contacts", "left_foot",
                                        "--task-frames", "torso, right_foot:3d",

@@ -9,20 +9,16 @@ import click
 
 from .. import registry
 from ..errors import SymdynError
-from ..bench import (format_report, format_symbolic_report, report_json, run_benchmark,
-                     run_symbolic_benchmark)
-from ..bench.latency import SCALING_DOFS, format_latency_report, run_latency_benchmark
-from ..bench.tree import format_tree_report, run_tree_benchmark
-from ..programs.tree_kinematics import leaf_frames
-from ..runtime.configuration import neutral
-from .common import (Count, emit_and_load, fd_method_option, load_model, main, parse_numbers,
-                     refuse_tree_options, robot_options)
+from .common import (Count, LateOption, emit_and_load, fd_method_option, load_model, main,
+                     parse_numbers, refuse_tree_options, robot_options)
 
 
 def bench_manipulator(robot, name, batch, quick, contacts=(), derivatives=False,
                       fd_method=None) -> tuple:
     """``(report, text)``: the full benchmark, or derivation and operation counts only for a
     robot with free parameters (a manipulator's module always has its derivatives)."""
+    from ..bench import (format_report, format_symbolic_report, run_benchmark,
+                         run_symbolic_benchmark)
     refuse_tree_options(robot, contacts=contacts, fd_method=fd_method)
     if robot.parameters:
         report = run_symbolic_benchmark(robot)
@@ -40,6 +36,9 @@ def bench_tree(tree, name, batch, quick, contacts=(), derivatives=False,
     derivatives (against computeRNEADerivatives, computeABADerivatives and
     computeConstraintDynamicsDerivatives); ``fd_method``: how fd is emitted
     (``--fd-method``)."""
+    from ..bench.tree import format_tree_report, run_tree_benchmark
+    from ..programs.tree_kinematics import leaf_frames
+    from ..runtime.configuration import neutral
     if not str(tree.source).lower().endswith(".urdf"):
         raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
                           f"{tree.name} comes from {tree.source}")
@@ -62,6 +61,11 @@ registry.register("manipulator", bench=bench_manipulator)
 registry.register("tree", bench=bench_tree)
 
 
+def _scaling_dofs() -> dict:
+    from ..bench.latency import SCALING_DOFS
+    return {"default": ",".join(map(str, SCALING_DOFS))}
+
+
 @main.command()
 @click.argument("robot", default="puma560")
 @robot_options
@@ -71,7 +75,7 @@ registry.register("tree", bench=bench_tree)
 @click.option("--latency", is_flag=True,
               help="Time robot file -> first call stage by stage (cold and warm cache), and "
                    "the growth of each stage over random chains (--scaling).")
-@click.option("--scaling", default=",".join(map(str, SCALING_DOFS)), show_default=True,
+@click.option("--scaling", cls=LateOption, late=_scaling_dofs, show_default=True,
               help="With --latency: joint counts of the random chains ('' for none).")
 @click.option("--contacts", multiple=True, metavar="FRAME,FRAME,...",
               help="A tree: emit this contact set (NAME:6d for a 6-D contact; repeatable) "
@@ -87,6 +91,7 @@ def bench(robot, batch, quick, latency, scaling, contacts, derivatives, fd_metho
     A robot with free parameters (such as benchmarks/puma560_symbolic_inertia.yaml, the
     SymPyBotics workload) gets derivation times and operation counts only, with
     SymPyBotics run side by side where it is found."""
+    from ..bench import report_json
     if latency:
         if fd_method is not None:
             raise SymdynError("--fd-method applies to the benchmark of a tree, not to "
@@ -95,6 +100,7 @@ def bench(robot, batch, quick, latency, scaling, contacts, derivatives, fd_metho
                                                              range(1, 9))
         if any(not float(n).is_integer() or not 2 <= n <= 16 for n in dofs):
             raise SymdynError(f"--scaling: joint counts from 2 to 16, got {scaling}")
+        from ..bench.latency import format_latency_report, run_latency_benchmark
         report = run_latency_benchmark(robot, [int(n) for n in dofs], load=load_model)
         click.echo(report_json(report) if as_json else format_latency_report(report))
         return

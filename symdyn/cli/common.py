@@ -5,6 +5,14 @@ Exit status: 0 on success; 1 when a check fails, output cannot be written (disk 
 permission) or something unexpected went wrong; 2 on bad input (a robot file, an option);
 130 on Ctrl-C.  An error is one line on stderr; ``--debug`` (or ``SYMDYN_DEBUG=1``) adds
 the traceback of an unexpected one.
+
+The command line stays thin at start-up: ``symdyn`` imports every command's module to
+know its options, so a command module imports click and the base modules only, and the
+library (SymPy, numba, numpy, the codegen, the benchmarks) inside the functions that use
+it; an option whose choices, default or help come from the library is a
+:class:`LateOption`, which reads them when the command's help is shown or its options
+parsed.  ``symdyn --help`` and ``symdyn emit`` then import nothing that they do not use
+(``tests/test_cli_imports.py``).
 """
 from __future__ import annotations
 
@@ -20,14 +28,11 @@ import warnings
 from pathlib import Path
 
 import click
-import numpy as np
 
 from .._version import __version__
 from ..errors import (CheckFailed, CompilationError, InertiaWarning, OutputError,
                       SymdynError, bounded_repr)
 from ..files import kind_of, write_atomic
-from ..io.load import load_robot
-from ..symbolic.derivation import METHODS
 
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
 
@@ -70,6 +75,7 @@ class SymdynGroup(click.Group):
             _fail(f"symdyn: error: {one_line(error)}", 1)
 
     def invoke(self, context):
+        import numpy as np
         try:
             # numbers are checked for finiteness where they are produced, so numpy's
             # overflow warnings (two lines each) are not shown; other warnings get one line
@@ -202,9 +208,44 @@ def output_folder(context, parameter, value):
     return value
 
 
+class LateOption(click.Option):
+    """A click option some of whose attributes (``type``, ``default``, ``help``) come from
+    the library and are read only when the command's help is shown or its options are
+    parsed, not when ``symdyn`` starts (the module docstring).
+
+    Parameters
+    ----------
+    late : callable
+        Of no arguments, returning ``{attribute: value}``; called once.
+    """
+
+    def __init__(self, *arguments, late, **options):
+        super().__init__(*arguments, **options)
+        self._late = late
+
+    def _read_late(self) -> None:
+        if self._late is not None:
+            late, self._late = self._late, None
+            for attribute, value in late().items():
+                setattr(self, attribute, value)
+
+    def get_help_record(self, context):
+        self._read_late()
+        return super().get_help_record(context)
+
+    def handle_parse_result(self, context, options, arguments):
+        self._read_late()
+        return super().handle_parse_result(context, options, arguments)
+
+
+def _derivation_methods() -> dict:
+    from ..symbolic.derivation import METHODS
+    return {"type": click.Choice(METHODS), "default": METHODS[0]}
+
+
 def method_option(function):
     """``--method``: one of the derivations (``symdyn.symbolic.METHODS``)."""
-    return click.option("--method", type=click.Choice(METHODS), default=METHODS[0],
+    return click.option("--method", cls=LateOption, late=_derivation_methods,
                         show_default=True)(function)
 
 
@@ -264,6 +305,7 @@ def load_model(name):
     """The model of a bundled name or robot file, read with the command's
     :func:`robot_options` (``--tip``, ``--base``, ``--lock``, ``--floating``, ``--planar``,
     ``--strict``)."""
+    from ..io.load import load_robot
     context = click.get_current_context(silent=True)
     options = context.meta.get(_ROBOT_OPTIONS, {}) if context is not None else {}
     return load_robot(name, strict=bool(options.get("strict")), base=options.get("base"),
@@ -380,6 +422,7 @@ def parse_numbers(text, option: str, counts) -> list:
 
 def parse_vector(text, n, option):
     """``n`` finite numbers from comma- or space-separated ``text`` (zeros when not given)."""
+    import numpy as np
     if text is None:
         return np.zeros(n)
     return np.array(parse_numbers(text, option, (n,)))

@@ -9,15 +9,13 @@ import click
 from .. import registry
 from .._version import __version__
 from ..errors import SymdynError
-from ..io.reader import NAME_PATTERN
-from ..io.robot_writer import robot_to_yaml, tree_to_yaml
-from ..model.general_form import general_form
-from ..view import scene_of, write_view
 from .common import (load_model, main, output_file, robot_options, robot_options_given,
                      write_or_print)
 
 
 def convert_manipulator(robot, general: bool) -> str:
+    from ..io.robot_writer import robot_to_yaml
+    from ..model.general_form import general_form
     """The robot-file text of a manipulator (in general joint frames if ``general``)."""
     if general:
         robot = general_form(robot)
@@ -28,6 +26,7 @@ def convert_manipulator(robot, general: bool) -> str:
 
 
 def convert_tree(robot, general: bool) -> str:
+    from ..io.robot_writer import tree_to_yaml
     """The tree-file text of a kinematic tree (always general joint frames)."""
     comment = (f"{robot.name}: converted by symdyn {__version__} from {robot.source}.\n"
                "A kinematic tree: each link's origin {xyz, rpy} is in its parent's frame "
@@ -52,6 +51,8 @@ registry.register("tree", convert=convert_tree)
               help="Also write the robot's 3-D view (an .html page, as symdyn show).")
 def convert(robot, output, general, name, view_path):
     """Write ROBOT (e.g. arm.urdf --tip tool0) as a YAML robot file."""
+    from ..io.reader import NAME_PATTERN
+    from ..view import scene_of, write_view
     model = load_model(robot)
     if name is not None:
         if not NAME_PATTERN.match(name):

@@ -4,11 +4,9 @@ from __future__ import annotations
 import json
 
 import click
-import sympy
 
 from .. import registry
 from ..errors import SymdynError, bounded_repr
-from ..symbolic.derivation import derive as derive_equations
 from .common import (load_model, main, method_option, output_file, robot_options,
                      write_or_print)
 
@@ -26,6 +24,8 @@ def _items(text):
 
 def report_manipulator(robot, method, what, as_json) -> str:
     """M, C, g, tau (``what``) of a manipulator as text lines or a JSON document."""
+    import sympy
+    from ..symbolic.derivation import derive as derive_equations
     items = _items(what)
     eom = derive_equations(robot, method, show_progress=True)
     entries = {}
@@ -71,6 +71,8 @@ def report_manipulator(robot, method, what, as_json) -> str:
 
 def report_quadrotor(quadrotor, method, what, as_json) -> str:
     """f(x, u), the mixer, hover and A, B of a quadrotor (``method``, ``what`` unused)."""
+    import sympy
+    from ..symbolic.derivation import derive as derive_equations
     model = derive_equations(quadrotor)
 
     def strings(matrix):

@@ -3,20 +3,22 @@ OUTPUT/<name>/, with operation counts."""
 from __future__ import annotations
 
 import json
+
 import click
 
-from ..codegen.backends import BACKENDS
-from ..codegen.emission import emit as emit_code
-from ..symbolic.derivation import derive as derive_equations
-from .common import (fd_method_option, load_model, main, method_option, output_folder,
-                     robot_options, with_emit_options)
+from .common import (LateOption, fd_method_option, load_model, main, method_option,
+                     output_folder, robot_options, with_emit_options)
+
+
+def _targets() -> dict:
+    from ..codegen.backends import BACKENDS
+    return {"type": click.Choice([*BACKENDS, "all"])}
 
 
 @main.command()
 @click.argument("robot")
 @robot_options
-@click.option("--target", type=click.Choice([*BACKENDS, "all"]), default="all",
-              show_default=True,
+@click.option("--target", cls=LateOption, late=_targets, default="all", show_default=True,
               help="all: C and numba; casadi and jax are emitted when named.")
 @click.option("-o", "--output", "out_dir", default="generated", show_default=True,
               type=click.Path(), callback=output_folder,
@@ -45,6 +47,8 @@ from .common import (fd_method_option, load_model, main, method_option, output_f
 def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives,
          baumgarte, fd_method):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
+    from ..codegen.emission import emit as emit_code
+    from ..symbolic.derivation import derive as derive_equations
     model = load_model(robot)
     eom = derive_equations(model, method, show_progress=True)
     eom = with_emit_options(eom, model, contacts=contacts, task_frames=task_frames,

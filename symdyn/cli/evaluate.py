@@ -4,21 +4,15 @@ from __future__ import annotations
 import json
 
 import click
-import numpy as np
 
 from .. import registry
 from ..errors import SymdynError
-from ..numeric.equations import numeric_equations
-from ..numeric import tree as tree_reference
-from ..numeric.rnea import rnea
-from ..numeric.tree import tree_model_of
-from ..runtime.configuration import normalize
-from ..symbolic.derivation import derive as derive_equations
 from .common import (load_model, main, method_option, parse_parameters, parse_vector,
                      robot_options)
 
 
 def _format_matrix(name, value):
+    import numpy as np
     value = np.atleast_2d(value)
     rows = [" ".join(f"{x: .9e}" for x in row) for row in value]
     return f"{name} =\n  " + "\n  ".join(rows)
@@ -26,6 +20,9 @@ def _format_matrix(name, value):
 
 def evaluate_manipulator(robot, method, q, dq, ddq, parameters) -> dict:
     """M, C, g, tau from the derived model and tau from the numeric RNEA at one state."""
+    from ..numeric.equations import numeric_equations
+    from ..numeric.rnea import rnea
+    from ..symbolic.derivation import derive as derive_equations
     eom = derive_equations(robot, method, show_progress=True)
     numeric = numeric_equations(eom, parameters)
     return {"M": numeric.M(q), "C": numeric.C(q, dq), "g": numeric.g(q),
@@ -38,7 +35,9 @@ def evaluate_tree(tree, method, q, v, a, parameters) -> dict:
     algorithm: it gives ``a`` back) and the centre of mass of a tree at one state, from the
     numeric reference (:mod:`symdyn.numeric.tree`; a floating base's quaternion
     normalised first).  ``method`` is not used: a tree's functions are programs."""
-    model = tree_model_of(tree.substitute(parameters) if parameters else tree)
+    from ..numeric import tree as tree_reference
+    from ..runtime.configuration import normalize
+    model = tree_reference.tree_model_of(tree.substitute(parameters) if parameters else tree)
     q = normalize(q, model.floating)
     tau = tree_reference.rnea(model, q, v, a)
     return {"M": tree_reference.crba(model, q), "h": tree_reference.nonlinear_effects(model, q, v),
@@ -64,6 +63,7 @@ def evaluate(robot, q_text, dq_text, ddq_text, params_text, method, as_json):
     """Evaluate M, C, g and tau of ROBOT at one state (and the numeric RNEA's tau); a
     tree's M, h, g, tau, fd and centre of mass (q: nq entries, a floating base's position
     and quaternion x y z w first; dq, ddq: nv)."""
+    import numpy as np
     model = load_model(robot)
     evaluate_model = registry.slot(model, "evaluate", "'eval'")
     nq, nv = getattr(model, "nq", model.dof), getattr(model, "nv", model.dof)   # a tree's

@@ -3,11 +3,10 @@ both ends, within joint limits) written as CSV."""
 from __future__ import annotations
 
 import click
-import numpy as np
 
 from ..errors import SymdynError
-from ..identification import CRITERIA, excite as excite_trajectory, joint_limits
-from .common import POSITIVE, Count, load_model, main, parse_numbers, parse_parameters
+from .common import (POSITIVE, Count, LateOption, load_model, main, parse_numbers,
+                     parse_parameters)
 from .common import output_file, robot_options
 from .regressor import column_options
 
@@ -31,6 +30,11 @@ MAX_HARMONICS = 10
 MAX_STARTS = 10
 
 
+def _criteria() -> dict:
+    from ..identification import CRITERIA
+    return {"type": click.Choice(CRITERIA)}
+
+
 @main.command()
 @click.argument("robot")
 @robot_options
@@ -43,7 +47,8 @@ MAX_STARTS = 10
               help="Seed of the random starts.")
 @click.option("--starts", type=Count(1, MAX_STARTS), default=3, show_default=True,
               help=f"Random starts (1 to {MAX_STARTS}); the best is kept.")
-@click.option("--criterion", type=click.Choice(CRITERIA), default="cond", show_default=True,
+@click.option("--criterion", cls=LateOption, late=_criteria,
+              default="cond", show_default=True,
               help="cond(W) or -log det(W^T W) of the stacked base regressor.")
 @click.option("--rate", type=POSITIVE, default=100.0, show_default=True,
               help="CSV sample rate in Hz.")
@@ -62,6 +67,8 @@ def excite(robot, output, harmonics, period, seed, starts, criterion, rate, peri
            position_limit, lower, upper, velocity_limit, acceleration_limit, coefficients,
            params_text, rotor, friction, offset):
     """Write an excitation trajectory for identifying ROBOT."""
+    import numpy as np
+    from ..identification import excite as excite_trajectory, joint_limits
     model = load_model(robot)
     if getattr(model, "parameters", ()):
         model = model.substitute(parse_parameters(params_text, model))

@@ -5,13 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
-from ..identification import identify as identify_robot
-from ..identification.physical import METHODS
-from .common import (POSITIVE, Number, load_model, main, output_folder, parse_parameters,
+from .common import (POSITIVE, LateOption, Number, load_model, main, output_folder, parse_parameters,
                      robot_options, robot_options_given)
 from .regressor import column_options
+
+
+def _methods() -> dict:
+    from ..identification.physical import METHODS
+    return {"type": click.Choice(METHODS)}
 
 
 @main.command()
@@ -24,7 +26,8 @@ from .regressor import column_options
                    "folder, or one identify wrote: as emit, it replaces no other).")
 @click.option("--physical", is_flag=True,
               help="A physically consistent standard parameter set in robot.yaml.")
-@click.option("--physical-method", type=click.Choice(METHODS), default=None,
+@click.option("--physical-method", cls=LateOption, late=_methods,
+              default=None,
               help="LMI (cvxpy; the default where installed) or log-Cholesky (scipy).")
 @click.option("--weighted", is_flag=True, help="Weighted least squares (per-joint noise).")
 @click.option("--cutoff", type=POSITIVE, default=None,
@@ -38,6 +41,8 @@ from .regressor import column_options
 def identify(robot, data, out_dir, physical, physical_method, weighted, cutoff, min_speed,
              params_text, rotor, friction, offset):
     """Identify ROBOT's base parameters from DATA (t, q1..qn, tau1..taun [, dq, ddq])."""
+    import numpy as np
+    from ..identification import identify as identify_robot
     model = load_model(robot)
     parameters = None
     if getattr(model, "parameters", ()):

@@ -7,11 +7,20 @@ from pathlib import Path
 import click
 
 from ..errors import SymdynError, bounded_repr
-from ..latex import DEFAULT_DIGITS, DEFAULT_ITEMS, ITEMS, compile_pdf, write_latex
-from ..symbolic.derivation import derive as derive_equations
-from ..view import model_of, scene_of, write_picture
-from .common import (NON_NEGATIVE, load_model, main, method_option, output_file,
+from .common import (NON_NEGATIVE, LateOption, load_model, main, method_option, output_file,
                      robot_options)
+
+
+def _items_help() -> dict:
+    from ..latex import DEFAULT_ITEMS
+    return {"help": "Comma-separated: M, C (Coriolis/centrifugal B, C'), g, tau, "
+                    f"christoffel (the matrix C), fk (default {','.join(DEFAULT_ITEMS)}; "
+                    "a tree: M,g)."}
+
+
+def _default_digits() -> dict:
+    from ..latex import DEFAULT_DIGITS
+    return {"default": DEFAULT_DIGITS}
 
 
 @main.command()
@@ -20,11 +29,8 @@ from .common import (NON_NEGATIVE, load_model, main, method_option, output_file,
 @click.option("-o", "--output", required=True, type=click.Path(), callback=output_file,
               help="The .tex file to write.")
 @click.option("--pdf", is_flag=True, help="Also run pdflatex (or latexmk).")
-@click.option("--what", default=None,
-              help="Comma-separated: M, C (Coriolis/centrifugal B, C'), g, tau, "
-                   f"christoffel (the matrix C), fk (default {','.join(DEFAULT_ITEMS)}; "
-                   "a tree: M,g).")
-@click.option("--digits", default=DEFAULT_DIGITS, show_default=True,
+@click.option("--what", cls=LateOption, late=_items_help, default=None)
+@click.option("--digits", cls=LateOption, late=_default_digits, show_default=True,
               type=click.IntRange(1, 17), help="Significant digits of printed numbers.")
 @click.option("--grouped/--expanded", default=True, show_default=True,
               help="Entries in grouped constants, or every coefficient in place.")
@@ -40,6 +46,9 @@ from .common import (NON_NEGATIVE, load_model, main, method_option, output_file,
 def latex(robot, output, pdf, what, digits, grouped, simplify, fragment, budget, method,
           figure):
     """Write ROBOT's equations as a LaTeX document (or fragment)."""
+    from ..latex import ITEMS, compile_pdf, write_latex
+    from ..symbolic.derivation import derive as derive_equations
+    from ..view import model_of, scene_of, write_picture
     items = None if what is None else [w.strip() for w in what.split(",") if w.strip()]
     for item in items or ():
         if item not in ITEMS:

@@ -7,10 +7,7 @@ import json
 
 import click
 
-from ..codegen.backends import ALL_TARGETS
-from ..codegen.base_regressor import base_parameters_document, emit_base_regressor
-from ..programs.base_parameters import RANK_TOLERANCE, base_parameters
-from .common import load_model, main, output_folder, robot_options
+from .common import LateOption, load_model, main, output_folder, robot_options
 
 
 def column_options(function):
@@ -25,17 +22,23 @@ def column_options(function):
     return function
 
 
+def _targets() -> dict:
+    from ..codegen.backends import ALL_TARGETS
+    return {"type": click.Choice([*ALL_TARGETS, "all"])}
+
+
 @main.command()
 @click.argument("robot")
 @robot_options
 @column_options
 @click.option("-o", "--output", "out_dir", type=click.Path(), callback=output_folder,
               help="Emit Y_b (and Y) into OUTPUT/<name>_regressor/.")
-@click.option("--target", type=click.Choice([*ALL_TARGETS, "all"]), default="all",
-              show_default=True)
+@click.option("--target", cls=LateOption, late=_targets, default="all", show_default=True)
 @click.option("--json", "as_json", is_flag=True, help="Print the base parameters as JSON.")
 def regressor(robot, rotor, friction, offset, out_dir, target, as_json):
     """The base parameters of ROBOT; with -o, its base regressor as code."""
+    from ..codegen.base_regressor import base_parameters_document, emit_base_regressor
+    from ..programs.base_parameters import RANK_TOLERANCE, base_parameters
     model = load_model(robot)
     base = base_parameters(model, rotor=rotor, friction=friction, offset=offset)
     document = base_parameters_document(base)

@@ -4,7 +4,6 @@ from __future__ import annotations
 import click
 
 from .. import registry
-from ..io.bundled import bundled_robot_names
 from .common import load_model, main
 
 
@@ -44,6 +43,7 @@ registry.register("quadrotor", describe=describe_quadrotor)
 @click.option("--names", is_flag=True, help="Only the names, one per line.")
 def robots(names):
     """List the bundled robots."""
+    from ..io.bundled import bundled_robot_names
     for name in bundled_robot_names():
         if names:
             click.echo(name)

@@ -5,11 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
 from ..errors import SymdynError, bounded_repr
-from ..view import PICTURE_SUFFIXES, model_of, open_in_browser, scene_of, write_picture
-from ..view import write_view
 from .common import load_model, main, parse_parameters, parse_vector, robot_options
 
 
@@ -30,6 +27,9 @@ from .common import load_model, main, parse_parameters, parse_vector, robot_opti
 def show(robot, q_text, output, mesh_paths, no_meshes, params_text, open_page):
     """Show ROBOT in 3-D: links (URDF meshes where found, else solids), joint axes, frames,
     centres of mass, DH frames, joint sliders; offline, one file."""
+    import numpy as np
+    from ..view import (PICTURE_SUFFIXES, model_of, open_in_browser, scene_of, write_picture,
+                        write_view)
     for folder in mesh_paths:
         if not Path(folder).is_dir():
             raise SymdynError(f"--mesh-path: no such folder {bounded_repr(folder)}")

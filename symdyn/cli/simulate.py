@@ -5,26 +5,18 @@ from __future__ import annotations
 import shutil
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
 
 from .. import registry
 from ..errors import SymdynError, bounded_repr
-from ..runtime import BACKENDS, load
-from ..runtime.manifest import read_manifest
-from ..runtime.tree_dynamics import contact_function_name
-from ..runtime.configuration import neutral
-from ..sim import METHODS, computed_torque, quintic_reference, simulate as run_simulation
-from ..sim import step_scenario
-from ..sim.simulation import step_count
-from ..sim.contacts import simulate_contacts
-from ..sim.tree import TREE_METHODS, momentum, simulate_tree
-from ..symbolic.tree import baumgarte_gains
-from ..view import Motion, model_of, scene_of, write_animation
-from .common import (FINITE, POSITIVE, emit_and_load, fd_method_option, load_model, main,
-                     output_file, parse_numbers, parse_parameters, parse_vector,
-                     refuse_tree_options, robot_options, robot_options_given)
+from .common import (FINITE, POSITIVE, LateOption, emit_and_load, fd_method_option,
+                     load_model, main, output_file, parse_numbers, parse_parameters,
+                     parse_vector, refuse_tree_options, robot_options, robot_options_given)
+
+if TYPE_CHECKING:
+    import numpy as np
 from .plots import plot_contact_trajectory, plot_flight, plot_trajectory, require_matplotlib
 
 #: Most steps of one ``symdyn simulate`` run (t / dt): a step of the Python loop with the
@@ -35,6 +27,7 @@ CLI_MAX_STEPS = 100_000
 
 def _checked_steps(t_end: float, dt: float) -> int:
     """t / dt, checked before anything is compiled or loaded."""
+    from ..sim.simulation import step_count
     steps = step_count(t_end, dt)
     if steps > CLI_MAX_STEPS:
         raise SymdynError(f"--t / --dt = {t_end:g} / {dt:g} is {steps:.3g} steps; the simulate "
@@ -45,11 +38,15 @@ def _checked_steps(t_end: float, dt: float) -> int:
 
 def write_motion(model, t, coordinates, path, parameters=None) -> None:
     """``--animate``: the motion as a page with a timeline or an MP4/GIF (symdyn.view)."""
+    from ..view import Motion, model_of, scene_of, write_animation
     scene = scene_of(model_of(model, parameters or None))
     click.echo(f"wrote {write_animation(scene, Motion(t, coordinates), path)}")
 
 
 def simulate_manipulator(robot, name, options) -> None:
+    import numpy as np
+    from ..runtime import load
+    from ..sim import computed_torque, quintic_reference, simulate as run_simulation
     n = robot.dof
     q0 = parse_vector(options["q0_text"], n, "--q0")
     dq0 = parse_vector(options["dq0_text"], n, "--dq0")
@@ -87,6 +84,8 @@ def simulate_manipulator(robot, name, options) -> None:
 
 
 def simulate_quadrotor(quadrotor, name, options) -> None:
+    from ..runtime import load
+    from ..sim import step_scenario
     parameters = parse_parameters(options["params_text"], quadrotor)
     backend, t_end, dt = options["backend"], options["t_end"], options["dt"]
     climb, yaw = options["climb"], options["yaw"]
@@ -109,6 +108,7 @@ def simulate_quadrotor(quadrotor, name, options) -> None:
 def _tree_torque(text, nq_joints: int, nv: int) -> np.ndarray:
     """``--tau`` of a tree: one value for every joint, the joints' values, or nv values
     (a floating base's wrench in the base frame first); a free base gets no wrench."""
+    import numpy as np
     base = nv - nq_joints
     counts = sorted({1, nq_joints, nv})
     values = parse_numbers(text, "--tau", counts) if text else [0.0]
@@ -136,6 +136,9 @@ def simulate_tree_model(robot, name, options) -> None:
 def simulate_folder(folder: Path, options) -> None:
     """A tree module emitted before (``symdyn emit``: the folder holding its
     ``manifest.json``), loaded as it is and simulated by :func:`_simulate_tree`."""
+    from ..runtime import load
+    from ..runtime.manifest import read_manifest
+    from ..runtime.tree_dynamics import contact_function_name
     if robot_options_given():
         raise SymdynError(f"{folder}: --floating, --tip and the other robot-file options "
                           "apply to robot files, not to a generated folder")
@@ -167,6 +170,7 @@ def simulate_folder(folder: Path, options) -> None:
 
 def _checked_tree_options(options) -> None:
     """What a tree's simulation refuses, said before anything is emitted or compiled."""
+    from ..sim.tree import TREE_METHODS
     if options["animate"]:
         raise SymdynError("--animate is not supported for trees yet")
     if options["method"] not in TREE_METHODS:
@@ -186,6 +190,10 @@ def _simulate_tree(dynamics, name: str, options) -> None:
     ``--tau``, integrated on the quaternion, with ``--contacts`` held where given; prints
     the energy balance, the quaternion's norm, for a free-floating tree the drift of the
     momentum about the centre of mass, and with contacts their forces and drift."""
+    import numpy as np
+    from ..runtime.configuration import neutral
+    from ..sim.contacts import simulate_contacts
+    from ..sim.tree import momentum, simulate_tree
     nq, nv = dynamics.nq, dynamics.nv
     floating = nq == nv + 1
     dof = nv - 6 if floating else nv
@@ -230,6 +238,7 @@ def _echo_contacts(trajectory, dynamics) -> None:
     """Each contact's force in world axes (its range over the run) and the drift of the
     contact frames, which the acceleration-level constraint does not correct without the
     module's Baumgarte gains."""
+    import numpy as np
     normal = trajectory.normal_forces
     world = trajectory.world_forces
     start = 0
@@ -272,6 +281,22 @@ registry.register("quadrotor", simulate=simulate_quadrotor)
 registry.register("tree", simulate=simulate_tree_model)
 
 
+def _methods() -> dict:
+    from ..sim import METHODS
+    return {"type": click.Choice(METHODS)}
+
+
+def _backends() -> dict:
+    from ..runtime import BACKENDS
+    return {"type": click.Choice(BACKENDS)}
+
+
+def _gains(context, parameter, value):
+    """``--baumgarte KP,KD`` as (Kp, Kd) (:func:`symdyn.symbolic.tree.baumgarte_gains`)."""
+    from ..symbolic.tree import baumgarte_gains
+    return None if value is None else baumgarte_gains(value)
+
+
 @main.command()
 @click.argument("robot")
 @robot_options
@@ -282,8 +307,8 @@ registry.register("tree", simulate=simulate_tree_model)
 @click.option("--t", "t_end", type=POSITIVE, default=5.0, show_default=True,
               help="Duration (s); at most 100,000 steps of --dt.")
 @click.option("--dt", type=POSITIVE, default=1e-3, show_default=True, help="Step (s).")
-@click.option("--method", type=click.Choice(METHODS), default="rk4", show_default=True)
-@click.option("--backend", type=click.Choice(BACKENDS), default="c", show_default=True)
+@click.option("--method", cls=LateOption, late=_methods, default="rk4", show_default=True)
+@click.option("--backend", cls=LateOption, late=_backends, default="c", show_default=True)
 @click.option("--controller", type=click.Choice(["none", "ctc"]), default="none",
               show_default=True, help="ctc: computed torque along a quintic to --target.")
 @click.option("--target", "target_text", help="ctc goal positions (reached at t/2).")
@@ -302,8 +327,7 @@ registry.register("tree", simulate=simulate_tree_model)
 @click.option("--contacts", metavar="FRAME,FRAME,...",
               help="Trees: hold this contact set (point contacts; NAME:6d for a 6-D one), "
                    "integrating its contact_dynamics; a generated folder must have it.")
-@click.option("--baumgarte", metavar="KP,KD", callback=lambda context, parameter, value:
-              None if value is None else baumgarte_gains(value),
+@click.option("--baumgarte", metavar="KP,KD", callback=_gains,
               help="Trees, with --contacts: Baumgarte gains (Kp 1/s^2, Kd 1/s) that correct "
                    "the contacts' drift, the anchors their positions at t = 0 (a generated "
                    "folder: its emitted gains).")

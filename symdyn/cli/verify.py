@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import click
 
-from ..checks.suite import verify as verify_model
 from ..errors import CheckFailed
 from .common import POSITIVE, Count, load_model, main, robot_options
 
@@ -21,6 +20,7 @@ def verify(robot, states, seed, tolerance, backends):
     """Cross-check the three derivations, the numeric RNEA, the identities of dynamics and
     the generated C and numba code (a tree: its programs and modules against the numeric
     reference, Pinocchio when installed, and the identities)."""
+    from ..checks.suite import verify as verify_model
     model = load_model(robot)
     checks = verify_model(model, count=states, seed=seed, tolerance=tolerance,
                           backends=backends, show_progress=True)
