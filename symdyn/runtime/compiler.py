@@ -14,6 +14,7 @@ import hashlib
 import logging
 import os
 import shutil
+import signal
 import subprocess
 import threading
 from functools import lru_cache
@@ -26,7 +27,9 @@ from .cache import cached_library
 log = logging.getLogger(__name__)
 
 #: The compiler processes running now (those of background builds are ended when the
-#: interpreter exits, see :func:`end_compilers`).
+#: interpreter exits, see :func:`end_compilers`).  Each is started in a session (and so a
+#: process group) of its own, and ended with its group: the ``cc`` driver's ``cc1`` and
+#: ``as`` with it.
 _running: set = set()
 _running_lock = threading.Lock()
 
@@ -171,12 +174,14 @@ def run_compiler(command: list, timeout: float | None = None) -> tuple[int, str]
 
     ``timeout``: seconds it may run (default :func:`compile_timeout`:
     ``$SYMDYN_COMPILE_TIMEOUT``, else 600); past it the compiler is ended and a
-    CompilationError says how to raise the limit."""
+    CompilationError says how to raise the limit.  The compiler runs in a process group of
+    its own, which is ended whole (:func:`end_compiler`) at the time limit, on an interrupt
+    (Ctrl-C no longer reaches it from the terminal) and at exit."""
     if timeout is None:
         timeout = compile_timeout()
     try:
         process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                   text=True)
+                                   text=True, start_new_session=True)
     except OSError as error:
         raise CompilationError(f"could not run {' '.join(command)}: {error}") from None
     with _running_lock:
@@ -184,27 +189,43 @@ def run_compiler(command: list, timeout: float | None = None) -> tuple[int, str]
     try:
         output, _ = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
-        process.kill()
+        end_compiler(process)
         process.communicate()
         raise CompilationError(
             f"{' '.join(command)} ran longer than {timeout:g} s and was stopped; a large "
             f"unit on a busy machine may need more: set {TIMEOUT_VARIABLE}=SECONDS (0: no "
             "limit)") from None
+    except BaseException:                 # an interrupt: the compiler is not left running
+        end_compiler(process)
+        raise
     finally:
         with _running_lock:
             _running.discard(process)
     return process.returncode, output
 
 
-@atexit.register
-def end_compilers() -> None:
-    """End the compilers still running when the interpreter exits (background builds of
-    units nobody waited for): a killed build leaves no cache entry, only a temporary
-    folder that the next build removes."""
-    with _running_lock:
-        running = list(_running)
-    for process in running:
+def end_compiler(process) -> None:
+    """Kill a compiler started by :func:`run_compiler` with its process group: the driver
+    and what it runs (``cc1``, ``as``, ``collect2``), which would otherwise run on, holding
+    the output pipe open; nothing where the group has already ended."""
+    try:
+        os.killpg(process.pid, signal.SIGKILL)      # its own group: pgid = its pid
+    except (ProcessLookupError, PermissionError):
+        pass                                        # the whole group has ended
+    except (AttributeError, OSError):               # no process groups here
         try:
             process.kill()
         except OSError:
             pass
+
+
+@atexit.register
+def end_compilers() -> None:
+    """End the compilers still running when the interpreter exits (background builds of
+    units nobody waited for), each with its process group (:func:`end_compiler`): a
+    killed build leaves no cache entry, only a temporary folder that the next build
+    removes."""
+    with _running_lock:
+        running = list(_running)
+    for process in running:
+        end_compiler(process)
