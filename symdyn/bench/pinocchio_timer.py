@@ -98,10 +98,21 @@ def unavailable_reason() -> str | None:
     return None
 
 
+def refuse_jointless(model, source) -> None:
+    """One SymdynError naming ``source`` where ``model`` (a ``pinocchio.Model``) has no
+    joints (nq = nv = 0): nothing to time, and the C++ timer would crash on it."""
+    if model.nv == 0:
+        raise SymdynError(f"{source}: Pinocchio's model has no joints (nq = nv = 0): nothing "
+                          "to time (every joint of the URDF is fixed; --floating gives it a "
+                          "free-flying base)")
+
+
 def model_text(model) -> str:
     """The timer's model file of a ``pinocchio.Model`` (its format in the header of
     ``timers/pinocchio_tree_timer.cpp``): each joint's type, parent, placement and
-    inertia, each frame, the armature, gravity."""
+    inertia, each frame, the armature, gravity; a model without joints is refused
+    (:func:`refuse_jointless`)."""
+    refuse_jointless(model, model.name or "the model")
     def numbers(values):
         return " ".join(repr(float(x)) for x in values)
 

@@ -28,7 +28,7 @@ from ..runtime.manifest import read_manifest
 from .manipulator import machine_description
 from ..runtime.flags import STRAIGHT_LINE_LEVEL
 from .pinocchio_timer import (CONTACT_OPTIONS, build_timer, checked, cpp_flags, model_text,
-                              state_pattern, unavailable_reason)
+                              refuse_jointless, state_pattern, unavailable_reason)
 from .timer_build import build_c_timer, timer_flags
 
 #: One row per generated function and the Pinocchio call that computes the same thing:
@@ -265,6 +265,7 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
     if reason is not None:
         raise SymdynError(f"the Pinocchio C++ timer cannot be built: {reason}")
     model = pinocchio_tree_model(urdf, floating)
+    refuse_jointless(model, urdf)
     manifest = read_manifest(Path(folder)) if folder is not None else None
     if frames is None:
         frames = tuple(manifest.get("jacobian_frames", ())) if manifest else ()
