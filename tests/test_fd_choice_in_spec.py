@@ -3,6 +3,7 @@
 made, whatever the equations it is written with request, and the module keeps no state
 between calls.  No compile: the manifest document is written from the specs alone."""
 from dataclasses import replace
+from functools import lru_cache
 from types import SimpleNamespace
 
 import sympy
@@ -25,12 +26,18 @@ def fd_spec(equations):
     return forward_dynamics_spec(equations, reserved, mass, bias)
 
 
+@lru_cache(maxsize=None)
+def automatic():
+    """(equations of the branching tree, its fd spec by "auto": the L^T D L here)."""
+    equations = derive_tree(branching_fixed_tree())
+    return equations, fd_spec(equations)
+
+
 def test_the_manifest_says_what_was_emitted():
-    equations = derive_tree(branching_fixed_tree())       # "auto" keeps the L^T D L here
-    automatic = fd_spec(equations)
+    equations, automatic_spec = automatic()
     forced = fd_spec(replace(equations, fd_method="aba"))
-    assert dict(automatic.manifest_fields)["fd_method"] == "ltdl"
-    for spec, method in ((forced, "aba"), (automatic, "ltdl")):
+    assert dict(automatic_spec.manifest_fields)["fd_method"] == "ltdl"
+    for spec, method in ((forced, "aba"), (automatic_spec, "ltdl")):
         document = manifest_document(equations, SimpleNamespace(functions=[spec]))
         assert document["fd_method"] == method
         assert document["fd_factorisation"] == DESCRIPTIONS[method]
@@ -39,8 +46,7 @@ def test_the_manifest_says_what_was_emitted():
 
 
 def test_a_module_without_fd_says_nothing_of_it():
-    equations = derive_tree(branching_fixed_tree())
-    spec = fd_spec(equations)
+    equations, spec = automatic()
     document = manifest_document(equations, SimpleNamespace(functions=[replace(
         spec, name="other", manifest_fields=())]))
     assert "fd_method" not in document
