@@ -23,6 +23,19 @@ def is_trivial(expression) -> bool:
     return False
 
 
+def sign_free_key(expression):
+    """A key that ``expression`` and ``-expression`` (as SymPy builds it) share: the
+    factors of each term without its numeric coefficient (the set of them for a sum).
+
+    Equal keys are necessary, not sufficient, for two expressions to be negatives of each
+    other, so a table of the keys of the values named so far tells, without building
+    ``-expression`` (for a sum, a new sum of every term negated, the costly part of
+    naming), that no value named so far is its negation."""
+    if expression.is_Add:
+        return frozenset(term.as_coeff_Mul()[1] for term in expression.args)
+    return expression.as_coeff_Mul()[1]
+
+
 class Program:
     """An ordered list of ``(symbol, expression)`` assignments built by :meth:`name`.
 
@@ -39,6 +52,7 @@ class Program:
         self._names = (sympy.Symbol(f"{prefix}{k}", real=True) for k in range(10 ** 9)
                        if f"{prefix}{k}" not in taken)
         self._known = {}
+        self._keys = set()                 # sign_free_key of each value in _known
         self.assignments = []
 
     def name(self, expression):
@@ -47,14 +61,18 @@ class Program:
         expression = sympy.sympify(expression)
         if is_trivial(expression):
             return expression
-        negated = -expression
-        if negated in self._known:
-            return -self._known[negated]
-        if expression not in self._known:
-            symbol = next(self._names)
-            self._known[expression] = symbol
-            self.assignments.append((symbol, expression))
-        return self._known[expression]
+        key = sign_free_key(expression)
+        if key in self._keys:              # else neither it nor -expression is named yet
+            negated = -expression
+            if negated in self._known:
+                return -self._known[negated]
+            if expression in self._known:
+                return self._known[expression]
+        symbol = next(self._names)
+        self._known[expression] = symbol
+        self._keys.add(key)
+        self.assignments.append((symbol, expression))
+        return symbol
 
     def vector(self, entries) -> list:
         """:meth:`name` applied to each entry."""
@@ -92,16 +110,17 @@ def value_numbered(assignments, outputs) -> tuple:
     that value: value numbering across programs that were named apart (M's, h's and an
     RNEA at another acceleration share their kinematics), so that shared work is done
     once.  The values computed are unchanged."""
-    known, renamed, kept = {}, {}, []
+    known, keys, renamed, kept = {}, set(), {}, []
     for symbol, value in assignments:
         value = sympy.sympify(value).xreplace(renamed) if renamed else sympy.sympify(value)
         if is_trivial(value):
             renamed[symbol] = value
         elif value in known:
             renamed[symbol] = known[value]
-        elif -value in known:
+        elif sign_free_key(value) in keys and -value in known:
             renamed[symbol] = -known[-value]
         else:
             known[value] = symbol
+            keys.add(sign_free_key(value))
             kept.append((symbol, value))
     return kept, [sympy.sympify(output).xreplace(renamed) for output in outputs]
