@@ -2,7 +2,10 @@
 
 This is the "SymPyBotics workload" when run on ``benchmarks/puma560_symbolic_inertia.yaml``
 (numeric geometry, every dynamic parameter a symbol): tau, M, C, c = C dq, g and the
-regressor Y (tau = Y beta), each derived and optimised for code, timed per stage.
+regressor Y (tau = Y beta), each derived and optimised for code as ``symdyn emit`` optimises
+it (the programs of tau, M, g and c without the subset search, as the emitted tau, M, g and
+h, :data:`symdyn.codegen.functions.PROGRAM_SUBSET_SEARCH`; C as the emitted C; Y with it,
+as the regressor module's Y), timed per stage.
 SymPyBotics is run on the same workload in the same benchmark where it is found
 (:mod:`.peers`); elsewhere its figures as quoted in the project's issue 6 are shown,
 labelled as quoted.  The generated code's run time is not timed here (it needs numbers for
@@ -14,6 +17,7 @@ import time
 
 import sympy
 
+from ..codegen.functions import PROGRAM_SUBSET_SEARCH
 from ..errors import SymdynError
 from ..programs.christoffel import coriolis_code
 from ..programs.composite import gravity_program, mass_matrix_program
@@ -71,19 +75,22 @@ def run_symbolic_benchmark(robot, peers: bool = True) -> dict:
         program, matrix = regressor_program(robot, eom.q, eom.dq, eom.ddq, dynamic)
         return program, list(matrix)
 
-    jobs = [("tau", tau), ("M", mass),
-            ("g", lambda: gravity_program(robot, eom.q, Program("wg", reserved))),
-            ("c", coriolis_vector), ("C", coriolis_matrix), ("regressor", regressor)]
+    # (name, job, subset search): each optimised as the emitted function is
+    jobs = [("tau", tau, PROGRAM_SUBSET_SEARCH), ("M", mass, PROGRAM_SUBSET_SEARCH),
+            ("g", lambda: gravity_program(robot, eom.q, Program("wg", reserved)),
+             PROGRAM_SUBSET_SEARCH),
+            ("c", coriolis_vector, PROGRAM_SUBSET_SEARCH), ("C", coriolis_matrix, None),
+            ("regressor", regressor, True)]
     notes = {}
-    for name, job in jobs:
+    for name, job, subset_search in jobs:
         start, began_cpu = time.perf_counter(), time.process_time()
         try:
             program, outputs = job()
         except SymdynError as error:
             notes[name] = str(error)
             continue
-        block = program if outputs is None else optimise(outputs,
-                                                         assignments=program.assignments)
+        block = program if outputs is None else optimise(
+            outputs, assignments=program.assignments, subset_search=subset_search)
         stages[f"{name}: program and common subexpressions"] = time.perf_counter() - start
         cpu[f"{name}: program and common subexpressions"] = time.process_time() - began_cpu
         counts[name] = block.operation_counts()

@@ -178,6 +178,12 @@ def lower_triangle_indices(n: int) -> tuple:
     return tuple(i * n + j for i in range(n) for j in range(i + 1))
 
 
+#: The common-subexpression search of the manipulators' straight-line programs of M, g,
+#: tau and h (FunctionSpec ``subset_search``): without SymPy's subset search, which saves
+#: 0 - 3 % of their operations and is most of the search's time.
+PROGRAM_SUBSET_SEARCH = False
+
+
 def manipulator_functions(eom, derivatives: bool = True) -> list[FunctionSpec]:
     """The functions emitted for a manipulator (docs/DESIGN.md, "Generated code").
 
@@ -204,19 +210,19 @@ def manipulator_functions(eom, derivatives: bool = True) -> list[FunctionSpec]:
     specs = [
         FunctionSpec("M", ("q",), (n, n), _entries(mass_matrix),
                      "joint-space inertia matrix M(q), (n, n), kg m^2 / kg",
-                     assignments=tuple(mass_program.assignments), subset_search=False),
+                     assignments=tuple(mass_program.assignments), subset_search=PROGRAM_SUBSET_SEARCH),
         FunctionSpec("C", ("q", "dq"), (n, n), coriolis_block.outputs,
                      "Coriolis/centrifugal matrix C(q, dq) from Christoffel symbols, (n, n)",
                      block=coriolis_block),
         FunctionSpec("g", ("q",), (n,), _entries(gravity), "gravity torques g(q) = dV/dq, (n,)",
-                     assignments=tuple(gravity_steps.assignments), subset_search=False),
+                     assignments=tuple(gravity_steps.assignments), subset_search=PROGRAM_SUBSET_SEARCH),
         FunctionSpec("tau", ("q", "dq", "ddq"), (n,), _entries(tau),
                      "inverse dynamics tau = M ddq + C dq + g + friction (by the customised "
                      "Newton-Euler recursion), (n,), N m / N",
-                     assignments=tuple(torque_program.assignments), subset_search=False),
+                     assignments=tuple(torque_program.assignments), subset_search=PROGRAM_SUBSET_SEARCH),
         FunctionSpec("h", ("q", "dq"), (n,), _entries(h),
                      "bias forces h = C dq + g + friction, (n,)",
-                     assignments=tuple(bias_program.assignments), subset_search=False),
+                     assignments=tuple(bias_program.assignments), subset_search=PROGRAM_SUBSET_SEARCH),
         FunctionSpec("fd", ("q", "dq", "tau"), (n,),
                      lower_triangle(mass_matrix) + _entries(h),
                      "forward dynamics ddq = M^-1 (tau - h) by Cholesky, (n,)",
