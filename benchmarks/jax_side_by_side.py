@@ -1,13 +1,14 @@
-"""Vmapped batches of two emitted JAX modules of one robot (e.g. before and after a
-template change) side by side with the C module's blocked batch, in one process.
+"""Vmapped batches of two or more emitted JAX modules of one robot (e.g. before and after
+a template change) side by side with the C module's blocked batch, in one process.
 
-    python benchmarks/jax_side_by_side.py FOLDER_A FOLDER_B [--functions M tau fd dfd]
-                                          [--states 10000] [--repeat 3]
+    python benchmarks/jax_side_by_side.py FOLDER_A FOLDER_B [FOLDER ...]
+                                          [--functions M tau fd dfd] [--states 10000]
+                                          [--repeat 3]
 
-Each FOLDER holds the robot emitted for jax (and, FOLDER_B, for C: its C module is the
+Each FOLDER holds the robot emitted for jax (and, the last, for C: its C module is the
 reference); ``benchmarks/frameworks.py`` emits the UR5 and the Panda into its ``--work``
 folder.  Per function: CPU ns per state of the module's ``jit(jax.vmap(f))`` over
-``--states`` states for each folder and of the C blocked batch, the three timed in turn
+``--states`` states for each folder and of the C blocked batch, all timed in turn
 (three rounds, least of ``--repeat`` runs each; the least round kept), the first batched
 call's wall time (trace, compile, one run) and the largest difference from the C module
 relative to its largest entry.
@@ -42,14 +43,14 @@ def flat(result, count: int) -> np.ndarray:
 def main(argv=None) -> None:
     import jax
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("folders", nargs=2)
+    parser.add_argument("folders", nargs="+")
     parser.add_argument("--functions", nargs="+", default=["M", "tau", "fd", "dfd"])
     parser.add_argument("--states", type=int, default=10_000)
     parser.add_argument("--repeat", type=int, default=3)
     arguments = parser.parse_args(argv)
     folders = [Path(folder) for folder in arguments.folders]
     modules = [import_module_file(next(folder.glob("*_jax.py"))) for folder in folders]
-    reference = symdyn.runtime.load(folders[1], backend="c")
+    reference = symdyn.runtime.load(folders[-1], backend="c")
     count = arguments.states
     Q, DQ, DDQ = np.random.default_rng(2).uniform(-1, 1, (3, count, reference.n))
     TAU = reference.tau(Q, DQ, DDQ)

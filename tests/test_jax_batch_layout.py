@@ -2,7 +2,7 @@
 separates fd's entries from its Cholesky factor (`_barrier`, a two-step scan): the same
 values as a plain stack, derivatives through both, and the property they exist for — in
 XLA:CPU's compiled vmapped batch every sine and cosine of the program appears once, not
-once per output entry that uses it."""
+once per output entry that uses it (now all of them in one `_sincos`)."""
 import re
 
 import numpy as np
@@ -51,15 +51,19 @@ def _source_count(module, name: str, call: str) -> int:
     source = open(module.__file__).read()
     body = source[source.index(f"def {name}("):]
     body = body[:body.index("\ndef ", 1)]
-    return body.count(f"jnp.{call}(")
+    return body.count(call)
 
 
 def test_a_vmapped_fd_computes_each_sine_once(module):
     """scara's fd (one sine and one cosine in its program): with the entries concatenated
-    and no barrier, XLA:CPU computes the sine twice and the cosine three times."""
+    and no barrier, XLA:CPU computed the sine twice and the cosine three times.  Its sin
+    and cos are one _sincos of its angles (the polynomial; XLA's sine and cosine only in
+    the branch for angles beyond _TRIG_LIMIT): in the compiled vmapped batch one sine and
+    one cosine, each over the batch's angles together."""
+    assert _source_count(module, "fd", "jnp.sin(") == _source_count(module, "fd", "jnp.cos(") == 0
+    assert _source_count(module, "fd", "_sincos(") == 1
     inputs = [np.zeros((64, module.DOF))] * 3
     text = module.jit(jax.vmap(module.fd)).lower(*inputs).compile().as_text()
-    for call, op in (("sin", "sine"), ("cos", "cosine")):
-        in_source = _source_count(module, "fd", call)
-        compiled = len(re.findall(rf"= f64\[[^\]]*\]\S* {op}\(", text))
-        assert 1 <= compiled <= in_source, (op, compiled, in_source)
+    for op in ("sine", "cosine"):
+        compiled = re.findall(rf"= f64\[([^\]]*)\]\S* {op}\(", text)
+        assert len(compiled) == 1 and compiled[0].startswith("64"), (op, compiled)

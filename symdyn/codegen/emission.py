@@ -189,7 +189,7 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
     has_params = bool(eom.params)
     slots = slot_map(eom.input_symbols)
     sincos = []
-    if spec.compact and backend.blocked:      # sin and cos of the inputs by the polynomials, paired
+    if (spec.compact and backend.blocked) or backend.paired_trigonometry:  # sin and cos paired
         calls, block = hoist_calls(block, set(slots))
         trigonometric = [pair for pair in calls if type(pair[1]) in VECTORISED]
         sincos, _ = paired_calls(trigonometric, FastPrinter(backend.printer(slots)))

@@ -30,6 +30,12 @@ class Backend:
     #: Templates whose files are the same for every version of a robot, so their preamble
     #: names no robot hash (what the units include: a robot's change recompiles no more).
     unhashed_templates: tuple = ()
+    #: Whether every function takes sin and cos of its inputs paired (the context's
+    #: ``sincos``: one ``(sine name, cosine name, angle code)`` per angle, the calls hoisted
+    #: out of its program), for templates that compute them together by their own
+    #: polynomial (JAX: XLA:CPU's float64 sin and cos are scalar calls); C pairs them in
+    #: ``compact`` functions only.
+    paired_trigonometry: bool = False
 
     def printer(self, slots: dict):
         """The SymPy printer of this language with symbols mapped to ``slots``."""

@@ -26,6 +26,7 @@ class JaxBackend(PythonFunctionBackend):
 
     name = "jax"
     templates = (("jax/module.py.jinja", "{name}_jax.py"),)
+    paired_trigonometry = True
 
     def printer(self, slots):
         return JaxPrinter(slots)

@@ -1,0 +1,81 @@
+"""The JAX module's sin and cos (`_sincos`: the C blocked kernels' polynomial in
+jax.numpy, jnp.sin/jnp.cos beyond `_TRIG_LIMIT` by a branch over the whole batch): values
+within a few ulp of libm (numpy), libm's own beyond the limit, NaN and infinity as libm,
+derivatives cos and -sin to any order through grad, jacfwd, jacrev and vmap, and the
+branch kept a branch (not a select of both sides) under vmap."""
+import numpy as np
+import pytest
+
+import symdyn
+from helpers import derived
+from symdyn.runtime.numba_module import import_module_file
+
+jax = pytest.importorskip("jax")
+jnp = pytest.importorskip("jax.numpy")
+
+
+@pytest.fixture(scope="module")
+def module(tmp_path_factory):
+    """scara's JAX module (rendering only: no C compile)."""
+    folder = tmp_path_factory.mktemp("jax_trigonometry")
+    symdyn.emit(derived("scara"), ("jax",), folder)
+    return import_module_file(next((folder / "scara").glob("*_jax.py")))
+
+
+def _angles():
+    generator = np.random.default_rng(7)
+    quadrants = np.arange(-40, 41) * (np.pi / 4)          # the reduction's boundaries
+    return np.concatenate([generator.uniform(-4, 4, 400), generator.uniform(-1e5, 1e5, 400),
+                           quadrants, np.nextafter(quadrants, 0.0), [0.0, -0.0, 1e-300]])
+
+
+def test_values_are_libm_to_a_few_ulp(module):
+    angles = _angles()
+    sines, cosines = (np.asarray(x) for x in jax.jit(module._sincos)(angles))
+    for ours, theirs in ((sines, np.sin(angles)), (cosines, np.cos(angles))):
+        assert np.max(np.abs(ours - theirs)) <= 4 * np.finfo(float).eps
+    small = np.abs(angles) < 0.7
+    np.testing.assert_allclose(sines[small], np.sin(angles[small]), rtol=4e-16, atol=0)
+
+
+def test_beyond_the_limit_libm_and_special_values(module):
+    angles = np.array([0.5, 1e5, np.nextafter(1e5, np.inf), -3e7, 1e300, np.nan, np.inf,
+                       -np.inf])
+    sincos = jax.jit(module._sincos)
+    sines, cosines = (np.asarray(x) for x in sincos(angles))
+    beyond = np.abs(angles) > module._TRIG_LIMIT
+    exact = jax.jit(lambda x: (jnp.sin(x), jnp.cos(x)))(angles)
+    np.testing.assert_array_equal(sines[beyond], np.asarray(exact[0])[beyond])
+    np.testing.assert_array_equal(cosines[beyond], np.asarray(exact[1])[beyond])
+    assert np.isnan(sines[5:]).all() and np.isnan(cosines[5:]).all()
+    assert abs(sines[1] - np.sin(1e5)) <= 4 * np.finfo(float).eps
+    # one large angle in a vmapped batch: libm for it, the polynomial for the others
+    batch = jax.jit(jax.vmap(sincos))(angles[:5].reshape(5, 1))
+    np.testing.assert_array_equal(np.asarray(batch[0]).ravel(), sines[:5])
+    alone = np.asarray(jax.jit(jax.vmap(sincos))(angles[:1].reshape(1, 1))[0]).ravel()
+    np.testing.assert_array_equal(alone, sines[:1])
+
+
+def test_derivatives_to_second_order_and_under_vmap(module):
+    angles = _angles()[::97]
+    sine = lambda x: module._sincos(x)[0]               # noqa: E731
+    cosine = lambda x: module._sincos(x)[1]             # noqa: E731
+    scalar_sine = lambda x: sine(jnp.reshape(x, (1,)))[0]  # noqa: E731
+    derivatives = jax.jit(lambda x: (jax.grad(lambda y: jnp.sum(sine(y)))(x),
+                                     jax.jacfwd(cosine)(x), jax.jacrev(sine)(x),
+                                     jax.vmap(jax.grad(jax.grad(scalar_sine)))(x)))
+    first, forward, reverse, second = (np.asarray(x) for x in derivatives(angles))
+    sines, cosines = (np.asarray(x) for x in jax.jit(module._sincos)(angles))
+    np.testing.assert_array_equal(first, cosines)
+    np.testing.assert_array_equal(forward, np.diag(-sines))
+    np.testing.assert_array_equal(reverse, np.diag(cosines))
+    np.testing.assert_array_equal(second, -sines)
+
+
+def test_the_fallback_stays_a_branch_under_vmap(module):
+    """With a batched predicate, vmap turns a cond into a select of both sides (no cond in
+    the jaxpr); _any's batched rule reduces over the batch, so the cond stays."""
+    text = str(jax.make_jaxpr(jax.vmap(module._sincos))(np.zeros((16, 3))))
+    assert "cond[" in text
+    flags = jax.vmap(module._any)(np.array([[False], [True], [False]]))
+    assert np.asarray(flags).tolist() == [True] * 3     # the batch's any, for every state
