@@ -81,3 +81,15 @@ def uniform_states(n: int, count: int, seed: int, bound: float = 1.5) -> list:
     tau), from ``seed``."""
     generator = np.random.default_rng(seed)
     return [generator.uniform(-bound, bound, (count, n)) for _ in range(3)]
+
+
+@lru_cache(maxsize=None)
+def rendered_jax_module(name: str):
+    """``name``'s JAX module, emitted once per session into a temporary folder (rendering
+    only: no C compile) and imported (test_jax_batch_layout, test_jax_trigonometry)."""
+    import tempfile
+
+    from symdyn.runtime.numba_module import import_module_file
+    folder = Path(tempfile.mkdtemp(prefix="symdyn_jax_"))
+    symdyn.emit(derived(name), ("jax",), folder)
+    return import_module_file(next((folder / name).glob("*_jax.py")))

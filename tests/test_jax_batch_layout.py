@@ -8,20 +8,16 @@ import re
 import numpy as np
 import pytest
 
-import symdyn
-from helpers import derived
-from symdyn.runtime.numba_module import import_module_file
+from helpers import rendered_jax_module
 
 jax = pytest.importorskip("jax")
 jnp = pytest.importorskip("jax.numpy")
 
 
 @pytest.fixture(scope="module")
-def module(tmp_path_factory):
-    """scara's JAX module (rendering only: no C compile)."""
-    folder = tmp_path_factory.mktemp("jax_layout")
-    symdyn.emit(derived("scara"), ("jax",), folder)
-    return import_module_file(next((folder / "scara").glob("*_jax.py")))
+def module():
+    """scara's JAX module."""
+    return rendered_jax_module("scara")
 
 
 def test_stack_is_a_plain_stack_of_its_values(module):
