@@ -86,7 +86,7 @@ def uniform_states(n: int, count: int, seed: int, bound: float = 1.5) -> list:
 @lru_cache(maxsize=None)
 def rendered_jax_module(name: str):
     """``name``'s JAX module, emitted once per session into a temporary folder (rendering
-    only: no C compile) and imported (test_jax_batch_layout, test_jax_trigonometry)."""
+    only: no C compile) and imported (test_jax_batch_layout, test_jax_helpers)."""
     import tempfile
 
     from symdyn.runtime.numba_module import import_module_file
