@@ -25,6 +25,7 @@ from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
 from .printers import FastPrinter, print_block, slot_map
+from .store_placement import demand_ordered, interleaved_stores, restricted
 from .templates import code_environment
 from .units import translation_units
 
@@ -183,6 +184,8 @@ def zero_filled(marked: bool, outputs) -> bool:
 
 
 def _function_context(spec, block: Block, backend, eom) -> dict:
+    if spec.early_stores:                   # each value computed where it is first needed
+        block = demand_ordered(block)
     optimised_block = block
     if len(spec.sizes) != len(spec.inputs):
         raise SymdynError(f"{spec.name}: one size per input expected")
@@ -204,10 +207,20 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
         "has_params": has_params, "compact": spec.compact, "sincos": sincos,
         "parts": _parts(spec.outputs), "zero_filled": zero_filled(spec.zero_filled, outputs),
     }
+    if spec.early_stores:
+        kept = [(index, code) for index, code in enumerate(outputs)
+                if not (context["zero_filled"] and code in ZERO_CODES)]
+        context["steps"], context["late_stores"] = interleaved_stores(temporaries, kept)
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
+    if spec.early_stores and "signature" in context:    # C: out overlaps no input
+        context["definition_signature"] = restricted(context["signature"])
     context["blocked"] = (blocked_context(optimised_block, backend, eom.input_symbols,
                                           spec.inputs, spec.compact)
                           if backend.blocked and spec.inputs else None)
+    pieces = context["blocked"]
+    if spec.early_stores and pieces is not None and "stored" in pieces:
+        pieces["steps"], pieces["late_stores"] = interleaved_stores(
+            pieces["temporaries"], list(enumerate(pieces["stored"])))
     return context
 
 

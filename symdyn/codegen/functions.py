@@ -107,6 +107,12 @@ class FunctionSpec:
         C: the single-state function may clear its output by one ``memset`` and store only
         the entries that are not exact zeros
         (:func:`symdyn.codegen.emission.zero_filled` decides by their number).
+    early_stores : bool
+        C: the temporaries in the order the outputs demand them, and each output that is
+        one temporary stored right after it, in the single-state function and in the
+        compact blocked kernel, instead of all at the end
+        (:mod:`symdyn.codegen.store_placement`; ``out`` must not overlap the inputs: the
+        pointers are ``restrict``).
     """
 
     name: str
@@ -129,6 +135,7 @@ class FunctionSpec:
     compact: bool = False
     subset_search: bool = True
     zero_filled: bool = False
+    early_stores: bool = False
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:
