@@ -10,9 +10,11 @@ stores (numbers, sums of temporaries, inputs) stay at the end.  What is computed
 which order, is unchanged; the stores move only, so ``out`` must not overlap the inputs (as
 for a ``zero_filled`` function), and the definition says so to the compiler: its pointer
 parameters are ``restrict`` (:func:`restricted`), so that loads of the inputs need not wait
-for the stores before them.  Measured on Solo12's dfd (gcc 12, -O2, one call):
-see ``benchmarks/tree_dfd_speed.py`` and the docstring of
-:mod:`symdyn.programs.tree_derivatives`.
+for the stores before them.  The temporaries are also put in the order the outputs demand
+them (:func:`demand_ordered`), which shortens the lives of values a derivation made long
+before their use.  Measured on Solo12's dfd (gcc 12, -O2, one call, side by side in one
+run of ``benchmarks/tree_dfd_speed.py``): 5.56 -> 4.99 us, blocked 1.83 -> 1.68 us per
+state; the numbers and what was tried are in :mod:`symdyn.programs.tree_derivatives`.
 """
 from __future__ import annotations
 

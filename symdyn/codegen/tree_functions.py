@@ -446,7 +446,7 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
                      "integrate(q, e) (Pinocchio's tangent space) and dtau_dv = dtau/dv "
                      "(dtau/da is M), row-major; out: " + layout_text(dtau_parts),
                      assignments=tuple(dtau_steps), outputs=dtau_parts,
-                     unit="derivatives", early_stores=True),
+                     unit="derivatives"),
         FunctionSpec("dfd", ("q", "v", "tau"), (nv + 3 * nv * nv,),
                      tuple(dfd_entries),
                      "forward dynamics ddq = fd(q, v, tau) and its derivatives: ddq_dq = "

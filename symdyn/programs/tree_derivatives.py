@@ -63,18 +63,20 @@ adjoint through the base's kinematics.  Solo12's operations (emitted C, counted 
 11 881), dfd 27 693 -> 22 108 (24 301 in reverse mode), 21 676 with the solves' last step
 through X's rows (below).
 
-Emitted C: ``dtau`` and ``dfd`` are marked ``early_stores``
-(:mod:`symdyn.codegen.store_placement`): their temporaries in the order the outputs demand
-them (the forward mode makes all 27 directions' tangents of one step together and the
-solves come last; demand order computes each value right before its first consumer) and
-each output stored right after its value, the pointers ``restrict``, instead of 990 values
-live until the stores at the end.  The arithmetic is unchanged (bit-identical results).
-Solo12, gcc 12 -O2, side by side on a loaded machine (``benchmarks/tree_dfd_speed.py``,
-best of 15 alternating processes): dfd 5.61 -> 5.30 us with the stores moved, 5.06 us
-with the demand order too; blocked 1.87 -> 1.76 us per state; dtau unchanged (2.57 us).
-Operation counts are the same (dfd 21 676, dtau 10 801): the three base angular-velocity
-columns are most of what is left (forward mode about 1 400 operations each, dense solves
-about 400, against 350 and 260 for a leg joint's column).
+Emitted C: ``dfd`` is marked ``early_stores`` (:mod:`symdyn.codegen.store_placement`): its
+temporaries in the order the outputs demand them (the forward mode makes all 27
+directions' tangents of one step together and the solves come last; demand order computes
+each value right before its first consumer) and each output stored right after its value,
+the pointers ``restrict``, instead of 990 values live until the stores at the end.  The
+arithmetic is unchanged (bit-identical results at 50 states, single and batch).  Solo12,
+gcc 12 -O2, side by side on a loaded machine (``benchmarks/tree_dfd_speed.py``, best of 15
+alternating processes, two runs): dfd 5.61 -> 5.30 us with the stores moved, 5.06 us with
+the demand order too; 5.56 -> 4.99 us (blocked 1.83 -> 1.68 us per state) in the second.
+``dtau`` gained nothing measurable (2.57 -> 2.57 us with the stores moved, 2.54 -> 2.69 us
+with the demand order: noise or worse) and is left as it was.  Operation counts are the
+same (dfd 21 676): the three base angular-velocity columns are most of what is left
+(forward mode about 1 400 operations each and a dense solve of about 400, against about
+350 and 260 for a leg joint's column).
 
 Friction: ``tau`` and ``h`` of a tree include the URDF's viscous damping and Coulomb
 friction (``tau_k += d_k v_k + f_k sign(v_k)``), so dtau_dv has d_k on its diagonal and
