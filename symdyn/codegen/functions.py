@@ -112,6 +112,12 @@ class FunctionSpec:
         choice (a tree's ``fd``: ``fd_method``, ``fd_operation_counts``), as (key,
         JSON-ready value) pairs; the manifest is written from the emitted functions, so
         what it says travels with the function (empty: none).
+    early_stores : bool
+        C: the temporaries in the order the outputs demand them, and each output that is
+        one temporary stored right after it, in the single-state function and in the
+        compact blocked kernel, instead of all at the end
+        (:mod:`symdyn.codegen.store_placement`; ``out`` must not overlap the inputs: the
+        pointers are ``restrict``).
     """
 
     name: str
@@ -135,6 +141,7 @@ class FunctionSpec:
     subset_search: bool = True
     zero_filled: bool = False
     manifest_fields: tuple = field(default=(), compare=False)
+    early_stores: bool = False
 
     def __post_init__(self):
         if self.epilogue not in EPILOGUES or self.status not in STATUSES:

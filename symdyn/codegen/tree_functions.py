@@ -455,7 +455,7 @@ def _derivative_functions(equations, reserved, mass, bias) -> list:
                      + layout_text(dfd_parts),
                      assignments=tuple(dfd_steps),
                      outputs=dfd_parts, returns=("ddq_dq", "ddq_dv", "ddq_dtau"),
-                     unit="derivatives"),
+                     unit="derivatives", early_stores=True),
     ]
 
 
