@@ -12,9 +12,17 @@ sys.path.insert(0, str(Path(__file__).parent))
 # machine compiles nothing again.  The cache is keyed by source, compiler, flags and CPU and
 # heals damaged entries, so what an earlier run left there is reused only where it is the
 # same build; tests of the cache itself use folders of their own.  SYMDYN_TEST_FRESH_CACHE=1
-# gives each run an empty one (a cold run, as on a new machine).
+# gives each run an empty one (a cold run, as on a new machine), numba's on-disk cache
+# included: numba keeps it in ``__pycache__`` beside each module (``generated/*/`` and
+# ``symdyn/numeric/`` of the checkout), which an earlier run left warm, so a fresh run
+# points ``NUMBA_CACHE_DIR`` into its empty folder too.  The xdist workers inherit both
+# from the main process (``setdefault``: one folder for the whole run).
+def _fresh() -> bool:
+    return os.environ.get("SYMDYN_TEST_FRESH_CACHE", "").strip() not in ("", "0")
+
+
 def _test_cache() -> str:
-    if os.environ.get("SYMDYN_TEST_FRESH_CACHE", "").strip() not in ("", "0"):
+    if _fresh():
         return tempfile.mkdtemp(prefix="symdyn-test-cache-")
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     folder = base / "symdyn-tests"
@@ -26,6 +34,9 @@ def _test_cache() -> str:
 
 
 os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
+if _fresh():
+    os.environ.setdefault("NUMBA_CACHE_DIR",
+                          str(Path(os.environ["SYMDYN_CACHE_DIR"]) / "numba-modules"))
 
 
 #: The files that take longest on a cold cache, longest first (CPU seconds of a cold run,
@@ -72,13 +83,17 @@ def update_generated(request):
 
 
 @pytest.fixture(scope="session")
-def random_modules(tmp_path_factory):
+def random_modules():
     """A folder with the modules (C and numba) of helpers.EMITTED_RANDOM_ROBOTS, emitted
-    once per session."""
-    from helpers import EMITTED_RANDOM_ROBOTS, derived_random
+    once for every worker of the run (tree_helpers.shared_folder: test_backends and
+    test_derivatives, on two workers, also share numba's on-disk cache of the modules)."""
+    from helpers import EMITTED_RANDOM_ROBOTS, derived_random, random
+    from tree_helpers import shared_folder
 
     import symdyn
-    folder = tmp_path_factory.mktemp("random-modules")
-    for spec in EMITTED_RANDOM_ROBOTS:
-        symdyn.emit(derived_random(*spec), "all", folder)
-    return folder
+
+    def build(folder):
+        for spec in EMITTED_RANDOM_ROBOTS:
+            symdyn.emit(derived_random(*spec), "all", folder)
+    return shared_folder("random-modules", build,
+                         tuple(repr(random(*spec)) for spec in EMITTED_RANDOM_ROBOTS))

@@ -157,6 +157,35 @@ def solo12_contact_module(tmp_path_factory=None):
     return robot, model, solo12_module()
 
 
+#: The contact set and task frame of the small shared floating module
+#: (:func:`two_legs_contact_module`): a 6-D contact on a foot beside a point contact, as
+#: :data:`MIXED` on Solo12, and a foot's linear task-space inertia.
+TWO_LEGS_MIXED = "left_foot:6d,right_foot"
+TWO_LEGS_TASK_FRAME = "right_foot:3d"
+
+
+@lru_cache(maxsize=None)
+def two_legs_contact_module():
+    """(robot, Pinocchio model, emitted folder) of test_tree_programs' floating two-legged
+    tree (ten velocities) emitted with the contact set :data:`TWO_LEGS_MIXED` and the task
+    frame :data:`TWO_LEGS_TASK_FRAME`, once for the run (:func:`shared_module`).
+
+    The numba checks of the contact, impulse and centroidal functions use it: the same
+    programs and template as Solo12's module, whose C functions the same tests check, at a
+    fraction of the compile (each numba function of Solo12's module takes a minute of CPU
+    to compile)."""
+    pytest.importorskip("pinocchio")
+    from symdyn.symbolic.tree import derive_tree
+    from test_tree_programs import case
+    robot, model, _ = case("two_legs")
+    contacts, task_frames = (TWO_LEGS_MIXED,), (TWO_LEGS_TASK_FRAME,)
+    folder = shared_module(robot.name,
+                           lambda: derive_tree(robot, contacts=contacts,
+                                               task_frames=task_frames),
+                           (repr(robot), repr(contacts), repr(task_frames)))
+    return robot, model, folder
+
+
 def code_digest() -> str:
     """sha256 of what an emitted module depends on: every file of the ``symdyn`` package
     (code and templates), the test helpers that build robots, and the versions of SymPy,
@@ -185,37 +214,47 @@ _CODE_DIGEST = []
 def shared_module(name: str, equations, inputs: tuple) -> Path:
     """The folder ``<cache>/test-modules/<key>/<name>`` of a module emitted (C and numba)
     from ``equations()``, made once for every worker of a run and, with the persistent
-    test cache, for later runs of the same code.
+    test cache, for later runs of the same code (:func:`shared_folder`)."""
+    import symdyn
+    return shared_folder(name, lambda folder: symdyn.emit(equations(), "all", folder),
+                         inputs) / name
 
-    The key is the sha256 of :func:`code_digest` and ``inputs`` (strings that fix the
-    robot: its ``repr``, the emission's options).  The first process to need a module
-    emits it into a temporary folder beside its entry and renames it into place whole,
-    under a lock, so that another worker waits for it instead of emitting it again and
-    never sees half a module.  The compile cache (``$SYMDYN_CACHE_DIR``) is keyed by each
-    unit's text, so the workers also compile the module once.
+
+def shared_folder(name: str, build, inputs: tuple) -> Path:
+    """The folder ``<cache>/test-modules/<key>`` that ``build(folder)`` fills (emitted
+    modules), made once for every worker of a run and, with the persistent test cache, for
+    later runs of the same code.
+
+    The key is the sha256 of :func:`code_digest`, ``name`` and ``inputs`` (strings that fix
+    the robots: their ``repr``, the emission's options).  The first process to need the
+    folder builds it in a temporary folder beside its entry and renames it into place
+    whole, under a lock, so that another worker waits for it instead of emitting it again
+    and never sees half of it.  The compile cache (``$SYMDYN_CACHE_DIR``) is keyed by each
+    unit's text, so the workers also compile each C module once; numba's on-disk cache is
+    keyed by the module file's path, so one folder for every worker also lets a worker
+    load the numba functions another one compiled.
     """
     import fcntl
     import hashlib
     import shutil
     import tempfile
 
-    import symdyn
     from symdyn.runtime.compiler import cache_root
     if not _CODE_DIGEST:
         _CODE_DIGEST.append(code_digest())
     key = hashlib.sha256("\0".join((_CODE_DIGEST[0], name, *inputs)).encode()).hexdigest()
     root = cache_root() / "test-modules"
     entry = root / key[:32]
-    if (entry / name / "manifest.json").is_file():
-        return entry / name
+    if entry.is_dir():
+        return entry
     root.mkdir(parents=True, exist_ok=True)
     with open(root / f".{key[:32]}.lock", "a") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)            # released when the file is closed
-        if not (entry / name / "manifest.json").is_file():
+        if not entry.is_dir():
             temporary = Path(tempfile.mkdtemp(dir=root, prefix=f".{key[:32]}-build-"))
             try:
-                symdyn.emit(equations(), "all", temporary)
+                build(temporary)
                 os.rename(temporary, entry)
             finally:
                 shutil.rmtree(temporary, ignore_errors=True)
-    return entry / name
+    return entry
