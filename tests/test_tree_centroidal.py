@@ -3,8 +3,8 @@
 contact dynamics (``contact_dynamics_<set>``; symdyn.programs.tree_contacts) against the
 numeric references (symdyn.numeric.centroidal, symdyn.numeric.contacts) and Pinocchio 4.1
 (``computeCentroidalMap``, ``computeCentroidalMapTimeVariation``, ``ccrba``,
-``constraintDynamics``) at 100 random states of Solo12, through one emitted module (C and
-numba)."""
+``constraintDynamics``) at 100 random states of Solo12 through its emitted C module, and of
+the small floating tree of tree_helpers.two_legs_contact_module through its numba module."""
 import json
 
 import numpy as np
@@ -18,7 +18,8 @@ from symdyn.numeric import centroidal, contacts
 from symdyn.numeric.tree import tree_model_of
 from symdyn.programs.program import Program
 from symdyn.programs.tree_centroidal import centroidal_map_program
-from tree_helpers import FEET, MIXED, assert_close, floating_states, solo12_contact_module
+from tree_helpers import (FEET, MIXED, TWO_LEGS_MIXED, assert_close, floating_states,
+                          solo12_contact_module, two_legs_contact_module)
 
 pin = pytest.importorskip("pinocchio")
 
@@ -47,9 +48,18 @@ def pinocchio_values(model, q, v):
     return momentum_map, rate, data.Ig.matrix().copy()
 
 
+#: Each numba function of Solo12's module takes a minute of CPU to compile: the numba
+#: module checked here is the small floating tree's (tree_helpers.two_legs_contact_module:
+#: the same programs and template; its mixed set has both kinds of contact), the C one
+#: Solo12's.
+def modules(solo12, backend):
+    """(robot, Pinocchio model, folder) of the module checked through ``backend``."""
+    return two_legs_contact_module() if backend == "numba" else solo12
+
+
 @pytest.mark.parametrize("backend", ["c", "numba"])
 def test_emitted_centroidal_functions_against_pinocchio(solo12, backend):
-    robot, model, folder = solo12
+    robot, model, folder = modules(solo12, backend)
     dynamics = loaded(folder, backend)
     numeric = tree_model_of(robot, motor_inertia="leave out")
     for q, v in states(robot):
@@ -114,11 +124,12 @@ def pinocchio_contact_dynamics(model, contact_set, q, v, tau):
     return acceleration.copy(), data.lambda_c.copy()
 
 
-# numba on the mixed set alone: it has both kinds of contact, and each numba function of
-# Solo12's module takes a minute to compile (the C checks both sets)
-@pytest.mark.parametrize("backend, contact_set", [("c", FEET), ("c", MIXED), ("numba", MIXED)])
+# numba on a mixed set alone (both kinds of contact), of the small floating tree (the C
+# checks both of Solo12's sets)
+@pytest.mark.parametrize("backend, contact_set", [("c", FEET), ("c", MIXED),
+                                                  ("numba", TWO_LEGS_MIXED)])
 def test_emitted_contact_dynamics_against_pinocchio(solo12, backend, contact_set):
-    robot, model, folder = solo12
+    robot, model, folder = modules(solo12, backend)
     dynamics = loaded(folder, backend)
     numeric = tree_model_of(robot, motor_inertia="leave out")
     rng = np.random.default_rng(29)

@@ -11,7 +11,7 @@ import pytest
 import sympy
 from helpers import loaded
 from test_tree_numeric import WORST, assert_close, to_pinocchio
-from tree_helpers import solo12, solo12_module
+from tree_helpers import solo12, solo12_module, two_legs_contact_module
 
 import symdyn
 from symdyn.codegen.tree_functions import mass_matrix_nonzeros, tree_functions
@@ -111,14 +111,17 @@ CASES = ("branching", "two_legs", "solo12")
 @pytest.fixture(scope="session")
 def tree_folder(tmp_path_factory):
     """The emitted modules (C and numba) of the cases, emitted once per session; Solo12's
-    is the one shared by the tree test files (tree_helpers.solo12_module: the same
-    functions, and contact dynamics besides)."""
+    and the two-leg tree's are the ones shared by the tree test files
+    (tree_helpers.solo12_module, tree_helpers.two_legs_contact_module: the same
+    functions, and contact functions besides)."""
     folder = tmp_path_factory.mktemp("tree-modules")
     emitted = set()
 
     def module(name):
         if name == "solo12":
             return solo12_module()
+        if name == "two_legs":
+            return two_legs_contact_module()[2]
         if name not in emitted:
             symdyn.emit(equations(name), "all", folder)
             emitted.add(name)
