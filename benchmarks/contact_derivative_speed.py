@@ -77,7 +77,7 @@ def compile_units(path: Path, blocked: bool) -> None:
     (path / "objects").mkdir(exist_ok=True)
     for unit in units:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([compiler, *unit_flags(flags, unit["vectorised"], True), "-std=c99",
+        subprocess.run([compiler, *unit_flags(flags, unit["vectorised"], True, compiler), "-std=c99",
                         "-I", str(path), "-c", str(path / unit["file"]), "-o",
                         str(path / "objects" / unit["file"].replace(".c", ".o"))], check=True)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -27,7 +27,8 @@ Not a test (emission takes minutes): ``python tests/tree_contact_derivative_case
 [--keep FOLDER]``;
 tests/test_tree_contact_derivatives.py checks a small floating tree the same way.  Prints
 the worst relative error (``max |ours - Pinocchio| / max |Pinocchio|`` per state) of each
-block.
+block, and (emitted C) ``blocked vs single``: the batch of all states (the blocked entry
+point, vectorised across states) against the single calls.
 """
 from __future__ import annotations
 
@@ -187,16 +188,24 @@ def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: 
     loaded = time.perf_counter() - start
     worst = {key: 0.0 for key in ("acceleration", "forces", *BLOCKS)}
     rng = np.random.default_rng(seed + 1)
+    inputs, singles = [], []
     for index, (q, v) in enumerate(floating_states(robot, states, seed)):
         tau = rng.normal(size=robot.nv)
         acceleration, forces, blocks = pinocchio_contact_derivatives(pin_model, contacts, q,
                                                                      v, tau)
         ours = dyn.contact_dynamics_derivatives(text, q, v, tau)
+        inputs.append((q, v, tau))
+        singles.append(ours)
         solved = dyn.contact_dynamics(text, q, v, tau)
         for key, mine, theirs in zip(worst, [*solved, *ours], [acceleration, forces, *blocks]):
             worst[key] = max(worst[key], relative(mine, theirs))
         if index < differences:
             _differences(dyn, text, q, v, tau, ours, rng, worst, integrate)
+    if not program:                   # the batch: the blocked entry point against one call
+        batch = dyn.contact_dynamics_derivatives(text, *(np.array(x) for x in zip(*inputs)))
+        worst["blocked vs single"] = max(relative(block[index], single[part])
+                                         for part, block in enumerate(batch)
+                                         for index, single in enumerate(singles))
     if timed and not program:
         worst.update(_python_times(dyn, pin_model, contacts, text, q, v, tau))
     return {"robot": name, "nv": robot.nv, "contacts": text, "states": states,

@@ -57,7 +57,7 @@ def build_c_timer(timer: str, folder: Path, defines, work: Path) -> Path:
     jobs = []
     for index, (source, vectorised) in enumerate(_units(folder, manifest)):
         target = work / f"unit{index}.o"
-        command = [compiler, *unit_flags(flags, vectorised, True), "-std=c99", *include,
+        command = [compiler, *unit_flags(flags, vectorised, True, compiler), "-std=c99", *include,
                    "-c", str(source), "-o", str(target)]
         jobs.append((target, command))
     program = work / Path(timer).stem

@@ -147,7 +147,7 @@ def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
     else:                          # emitted by an older symdyn: one file, its header beside
         units, headers = [(files[0], None, True)], None
     compiled = CompiledUnits(name, units, headers or [],
-                             lambda vectorised: unit_flags(flags, vectorised, default),
+                             lambda vectorised: unit_flags(flags, vectorised, default, compiler),
                              compiler, cache,
                              known={path: manifest["files"][path.name] for path in files})
     if not listed:

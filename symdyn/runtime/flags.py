@@ -27,6 +27,13 @@ VECTOR_FLAGS = ("-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off")
 #: compile time there and no speed (measured for issue 27: the same ns per call within noise,
 #: 7 to 13 % less compile time than -O3).
 STRAIGHT_LINE_LEVEL = "-O2"
+#: gcc analyses a loop for vectorisation only if it has at most
+#: ``loop-max-datarefs-for-datadeps`` memory references (default 1000); a blocked kernel
+#: is one loop over the lanes with a reference per input entry read and per output
+#: stored, so a large function's kernel (Solo12's contact derivatives: 1 323 stores) ran
+#: lane by lane, scalar, slower per state than the single-state call (issue 23).  The
+#: vectorised units get this limit raised (:func:`loop_flags`, where the compiler takes it).
+LOOP_DATAREFS = "--param=loop-max-datarefs-for-datadeps=1000000"
 
 
 @lru_cache(maxsize=1)
@@ -63,6 +70,18 @@ def native_flags(compiler_path: str) -> tuple:
     return ("-march=native", f"-DSYMDYN_CPU={cpu_identity()}")
 
 
+@lru_cache(maxsize=8)
+def loop_flags(compiler_path: str) -> tuple:
+    """``(LOOP_DATAREFS,)`` if the compiler takes it (gcc), else ``()``."""
+    try:
+        result = subprocess.run([compiler_path, "-Werror", LOOP_DATAREFS, "-x", "c", "-c",
+                                 "-o", "/dev/null", "-"], input="", capture_output=True,
+                                text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return ()
+    return (LOOP_DATAREFS,) if result.returncode == 0 else ()
+
+
 def runtime_flags(compiler: str | None = None) -> tuple:
     """The default flags of :func:`symdyn.runtime.load`: ``DEFAULT_FLAGS``, the
     vectorisation flags and, where the compiler takes it, ``-march=native``."""
@@ -92,10 +111,15 @@ def with_cpu_key(flags: tuple) -> tuple:
     return tuple(flags)
 
 
-def unit_flags(flags: tuple, vectorised: bool, default: bool) -> tuple:
-    """The flags of one translation unit: ``flags`` for a vectorised unit or flags the
-    caller chose (``default`` False); the default flags of a straight-line unit have their
-    optimisation level replaced by :data:`STRAIGHT_LINE_LEVEL`."""
-    if vectorised or not default:
+def unit_flags(flags: tuple, vectorised: bool, default: bool,
+               compiler: str | None = None) -> tuple:
+    """The flags of one translation unit: flags the caller chose (``default`` False) as
+    they are; the default flags of a vectorised unit plus :func:`loop_flags` of
+    ``compiler`` (:func:`~symdyn.runtime.compiler.find_compiler`'s), those of a
+    straight-line unit with their optimisation level replaced by
+    :data:`STRAIGHT_LINE_LEVEL`."""
+    if not default:
         return tuple(flags)
+    if vectorised:
+        return tuple(flags) + loop_flags(find_compiler(compiler))
     return tuple(STRAIGHT_LINE_LEVEL if flag.startswith("-O") else flag for flag in flags)
