@@ -10,7 +10,8 @@ the unit of the derivatives (and its blocked twin) with the runtime's flags, pri
 compiler CPU seconds of each, the object kept for ``time``.
 
 ``time FOLDER/solo12 [...]``: the C timer of each module's derivatives function (single
-calls, linked with the object of ``compile``) and
+calls, linked with the object of ``compile``; and per state of a blocked batch of
+``--batch`` states where ``compile --blocked`` left the blocked twin's object) and
 Pinocchio's C++ timer (``--only`` the contact derivatives), the processes in turns (each
 sees the same loaded machine), the least of ``--runs`` processes each; prints µs and the
 ratio Pinocchio / ours of each folder.
@@ -85,28 +86,34 @@ def compile_units(path: Path, blocked: bool) -> None:
         print(f"compile {unit['file']}: {cpu:.1f} CPU s", flush=True)
 
 
-def _timer(path: Path, state, iterations: int, work: Path) -> list:
-    """The C timer of the set's derivatives function alone (single calls), linked with the
-    object :func:`compile_units` made; its command line."""
+def _timer(path: Path, state, iterations: int, work: Path, batch: int) -> list:
+    """The C timer of the set's derivatives function alone (single calls, and blocked
+    batches of ``batch`` states where the blocked twin's object is there), linked with the
+    objects :func:`compile_units` made; its command line."""
     from symdyn.bench.timer_build import TIMERS, c_compiler, timer_flags
     from symdyn.bench.tree import timed_calls
     manifest = json.loads((path / "manifest.json").read_text())
     function = manifest["contact_derivative_sets"][SET]
     text = timed_calls(manifest, state, 7, (function,))
+    obj = path / "objects" / _derivatives_unit(path, manifest)["file"].replace(".c", ".o")
+    objects = [str(obj)]
+    twin = obj.with_name(obj.name.replace(".o", "_blocked.o"))
+    if twin.exists():
+        objects.append(str(twin))
     calls = work / "calls.h"
     calls.write_text("\n".join(line for line in text.splitlines()
-                               if not line.startswith("TIME_BLOCKED")) + "\n")
+                               if twin.exists() or not line.startswith("TIME_BLOCKED"))
+                     + "\n")
     header = f"{manifest['robot']}_dynamics.h"
     program = work / "timer"
-    obj = path / "objects" / _derivatives_unit(path, manifest)["file"].replace(".c", ".o")
     subprocess.run([c_compiler(), *timer_flags(), "-std=c99", f'-DROBOT_HEADER="{header}"',
-                    f'-DTIMED_CALLS="{calls}"', "-DBATCH=8", "-I", str(path), "-I",
-                    str(TIMERS), str(TIMERS / "tree_c_timer.c"), str(obj), "-lm", "-o",
+                    f'-DTIMED_CALLS="{calls}"', f"-DBATCH={batch}", "-I", str(path), "-I",
+                    str(TIMERS), str(TIMERS / "tree_c_timer.c"), *objects, "-lm", "-o",
                     str(program)], check=True)
     return [str(program), str(iterations)]
 
 
-def time_modules(folders, runs: int, iterations: int) -> None:
+def time_modules(folders, runs: int, iterations: int, batch: int = 256) -> None:
     from symdyn.bench.pinocchio_timer import state_pattern
     from symdyn.bench.tree import _best_of_runs, pinocchio_tree_command
     _, model, _ = _robot()
@@ -116,7 +123,7 @@ def time_modules(folders, runs: int, iterations: int) -> None:
         for index, folder in enumerate(folders):
             place = Path(work) / f"m{index}"
             place.mkdir()
-            commands[str(folder)] = _timer(Path(folder), state, iterations, place)
+            commands[str(folder)] = _timer(Path(folder), state, iterations, place, batch)
             key = json.loads((Path(folder) / "manifest.json").read_text())[
                 "contact_derivative_sets"][SET]
         commands["pinocchio"] = pinocchio_tree_command(
@@ -128,6 +135,10 @@ def time_modules(folders, runs: int, iterations: int) -> None:
     for folder in folders:
         ours = best[str(folder)][key]
         print(f"{folder}: {ours * 1e6:.2f} us, ratio {theirs / ours:.2f}")
+        blocked = best[str(folder)].get(key + "_blocked")
+        if blocked:
+            print(f"{folder} blocked ({batch} states): {blocked * 1e6:.2f} us per state, "
+                  f"ratio {theirs / blocked:.2f}, {ours / blocked:.2f} x one call")
 
 
 def main(argv=None):
@@ -142,13 +153,15 @@ def main(argv=None):
     timing.add_argument("folders", nargs="+", type=Path)
     timing.add_argument("--runs", type=int, default=15)
     timing.add_argument("--iterations", type=int, default=400)
+    timing.add_argument("--batch", type=int, default=256,
+                        help="states per blocked call (symdyn bench's)")
     options = parser.parse_args(argv)
     if options.command == "emit":
         emit_module(options.folder)
     elif options.command == "compile":
         compile_units(options.folder, options.blocked)
     else:
-        time_modules(options.folders, options.runs, options.iterations)
+        time_modules(options.folders, options.runs, options.iterations, options.batch)
 
 
 if __name__ == "__main__":
