@@ -21,7 +21,6 @@ emit /tmp/new``.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import resource
 import subprocess
@@ -31,6 +30,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from module_timing_cli import emit_and_time_parser  # noqa: E402
 
 SET = "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"
 URDF = "solo_description/robots/solo12.urdf"
@@ -142,19 +144,10 @@ def time_modules(folders, runs: int, iterations: int, batch: int = 256) -> None:
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    commands = parser.add_subparsers(dest="command", required=True)
-    emitting = commands.add_parser("emit")
-    emitting.add_argument("folder", type=Path)
+    parser, commands = emit_and_time_parser(__doc__)
     compiling = commands.add_parser("compile")
     compiling.add_argument("folder", type=Path, help="the emitted module (its solo12/)")
     compiling.add_argument("--blocked", action="store_true")
-    timing = commands.add_parser("time")
-    timing.add_argument("folders", nargs="+", type=Path)
-    timing.add_argument("--runs", type=int, default=15)
-    timing.add_argument("--iterations", type=int, default=400)
-    timing.add_argument("--batch", type=int, default=256,
-                        help="states per blocked call (symdyn bench's)")
     options = parser.parse_args(argv)
     if options.command == "emit":
         emit_module(options.folder)

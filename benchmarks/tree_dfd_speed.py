@@ -18,7 +18,6 @@ Pinocchio / ours.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import tempfile
@@ -26,6 +25,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from module_timing_cli import emit_and_time_parser  # noqa: E402
 
 URDF = "solo_description/robots/solo12.urdf"
 FUNCTIONS = ("dtau", "dfd")
@@ -89,15 +91,7 @@ def time_modules(folders, runs: int, iterations: int, batch: int) -> None:
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    commands = parser.add_subparsers(dest="command", required=True)
-    emitting = commands.add_parser("emit")
-    emitting.add_argument("folder", type=Path)
-    timing = commands.add_parser("time")
-    timing.add_argument("folders", nargs="+", type=Path)
-    timing.add_argument("--runs", type=int, default=15)
-    timing.add_argument("--iterations", type=int, default=400)
-    timing.add_argument("--batch", type=int, default=256)
+    parser, _ = emit_and_time_parser(__doc__)
     options = parser.parse_args(argv)
     if options.command == "emit":
         emit_module(options.folder)
