@@ -8,9 +8,16 @@ iteration over a set or dict of SymPy objects taken as an order (a set of free s
 subset search (``sympy.cse``'s ``opt_cse``, FunctionSpec ``subset_search``), value
 numbering across programs and dfd's early stores; the robot is the smallest tree on which
 the subset search still changes dtau's block (a two-joint chain, tilted axis), so two
-processes cost about 3 CPU s.  ``tests/test_generated.py`` checks a chain robot
-(``scara``) the same way; Solo12's whole emission was checked by hand (the same bytes
-under seeds 1, 2 and 3, and twice in one process).
+processes cost about 4 CPU s.  ``tests/test_generated.py`` checks a chain robot
+(``scara``) the same way.  Solo12's whole emission (C and numba, derivatives, both contact
+sets' dynamics and derivatives, task frames: 13 files) was checked by hand, the same bytes
+under seeds 1 and 2 and twice in one process under seed 3 (2026-12-24, b08e1a2)::
+
+    URDF=.../example-robot-data/robots/solo_description/robots/solo12.urdf
+    for seed in 1 2; do PYTHONHASHSEED=$seed symdyn emit $URDF --floating --derivatives \
+        --contacts FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT --contacts FL_FOOT:6d,HR_FOOT \
+        --task-frames FL_FOOT --task-frames HR_FOOT:3d -o /tmp/seed$seed; done
+    diff -r /tmp/seed1 /tmp/seed2
 
 Run as a script it prints the sha256 of the rendered C of dtau and dfd.
 """
