@@ -19,7 +19,9 @@ Measured, for each robot:
   of a call) and ``trigonometry`` (sin and cos of every joint angle, which every library's
   M, tau and fd must compute: the floor under them in C, libm's sin and cos).
   symdyn's Jacobian row is CasADi's AD of symdyn's fd; ``dfd`` (symdyn's analytic
-  derivatives) is listed as a row of its own.
+  derivatives) is listed as a row of its own.  symdyn's functions are timed built for
+  both targets (``casadi_function(name, target=...)``): ``symdyn`` rows ``"vm"`` (the
+  default), ``symdyn-c`` rows ``"c"`` (built for generate(): no library calls).
 * JAX, symdyn's functions jitted by ``jax.jit`` (XLA's default options) and by the
   generated module's ``jit`` (``jax.jit`` with its ``COMPILER_OPTIONS``: XLA:CPU's classic
   fusion emitters), side by side: one state (a call from Python, dispatch included) and
@@ -233,7 +235,11 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     symdyn_functions = {name: ours.casadi_function(name) for name in ("M", "tau", "fd")}
     symdyn_functions["J_fd"] = jacobian_of(symdyn_functions["fd"])
     symdyn_functions["dfd"] = ours.casadi_function("dfd")
-    libraries = {"reference": reference_functions(n), "symdyn": symdyn_functions}
+    for_c = {name: ours.casadi_function(name, target="c") for name in ("M", "tau", "fd")}
+    for_c["J_fd"] = jacobian_of(for_c["fd"])
+    for_c["dfd"] = ours.casadi_function("dfd", target="c")
+    libraries = {"reference": reference_functions(n), "symdyn": symdyn_functions,
+                 "symdyn-c": for_c}
     try:
         peer = adam_functions(robot, joint_names(folder))
         peer["J_fd"] = jacobian_of(peer["fd"])

@@ -188,13 +188,22 @@ class Dynamics:
     def function_names(self) -> tuple:
         return tuple(self._functions)
 
-    def casadi_function(self, function: str):
+    def casadi_function(self, function: str, target: str = "vm"):
         """The ``casadi.Function`` of generated ``function`` (a module loaded with
         ``backend="casadi"``), built from SX: named inputs (``q``, ``dq``, ``ddq`` or
         ``tau``, and ``params`` where the robot has free parameters) and outputs (one
         named after the function, or the parts of a flat output, e.g. ``dfd``'s); it
-        accepts SX, MX and DM, so it goes inside an NLP, and ``.generate()`` writes C."""
-        return self._native("casadi", function)
+        accepts SX, MX and DM, so it goes inside an NLP, and ``.generate()`` writes C.
+
+        ``target``: ``"vm"`` (default) for CasADi's virtual machine, where sin and cos are
+        one instruction each, the operations that the manifest counts; ``"c"`` for
+        ``generate()`` and a C compiler: the same values to a few ulp (within 1e-15 of
+        ``"vm"`` for the UR5) with no library call in the written C (sin and cos of the
+        angles by the C blocked kernels' polynomials, exact reduction for
+        |angle| <= 1e5 and NaN beyond, squares as products, ``fd``'s solve by LDLᵀ
+        instead of Cholesky: no square roots), faster compiled, slower in the VM."""
+        self._native("casadi", function)
+        return self._caller.native(function, target)
 
     def jax_function(self, function: str):
         """The pure ``jax.numpy`` function of generated ``function`` (a module loaded

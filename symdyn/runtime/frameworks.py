@@ -60,11 +60,20 @@ class CasadiCaller(Caller):
         self.functions = functions
         self._built: dict = {}
 
-    def native(self, function: str):
-        """The ``casadi.Function`` of ``function``."""
-        if function not in self._built:
-            self._built[function] = self.module.FUNCTIONS[function]()
-        return self._built[function]
+    def native(self, function: str, target: str = "vm"):
+        """The ``casadi.Function`` of ``function`` built for ``target`` (``"vm"``: CasADi's
+        virtual machine; ``"c"``: ``generate()`` and a C compiler, the module's
+        ``TARGETS``)."""
+        targets = getattr(self.module, "TARGETS", ("vm",))
+        if target not in targets:
+            raise SymdynError(f"casadi target {target!r}: expected one of "
+                              f"{', '.join(targets)} (a module emitted before targets "
+                              "has 'vm' only; emit it again)")
+        key = (function, target)
+        if key not in self._built:
+            builder = self.module.FUNCTIONS[function]
+            self._built[key] = builder() if target == "vm" else builder(target=target)
+        return self._built[key]
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
         spec = self.functions[function]
