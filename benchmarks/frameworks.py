@@ -17,7 +17,8 @@ Measured, for each robot:
   timing loop, :data:`TIMING_LOOP`: the generated code alone, no map or Python dispatch);
   ``n_nodes()`` of each.  Two reference rows: ``product`` (one multiplication: the cost
   of a call) and ``trigonometry`` (sin and cos of every joint angle, which every library's
-  M, tau and fd must compute: the floor under them in C, libm's sin and cos).
+  M, tau and fd must compute: the floor under them in C, libm's sin and cos), and
+  ``trigonometry-c``, the same rebuilt for target "c" (the polynomial).
   symdyn's Jacobian row is CasADi's AD of symdyn's fd; ``dfd`` (symdyn's analytic
   derivatives) is listed as a row of its own.  symdyn's functions are timed built for
   both targets (``casadi_function(name, target=...)``): ``symdyn`` rows ``"vm"`` (the
@@ -238,8 +239,10 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     for_c = {name: ours.casadi_function(name, target="c") for name in ("M", "tau", "fd")}
     for_c["J_fd"] = jacobian_of(for_c["fd"])
     for_c["dfd"] = ours.casadi_function("dfd", target="c")
-    libraries = {"reference": reference_functions(n), "symdyn": symdyn_functions,
-                 "symdyn-c": for_c}
+    references = reference_functions(n)
+    rebuild = import_module_file(next(folder.glob("*_casadi.py")))._for_target
+    references["trigonometry-c"] = rebuild(references["trigonometry"], "c")  # the polynomial
+    libraries = {"reference": references, "symdyn": symdyn_functions, "symdyn-c": for_c}
     try:
         peer = adam_functions(robot, joint_names(folder))
         peer["J_fd"] = jacobian_of(peer["fd"])
@@ -250,7 +253,8 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     except Exception as error:                     # a peer that does not run: say why
         agreement = {"error": f"{type(error).__name__}: {error}"}
     inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau],
-              "dfd": [q, dq, tau], "product": [q], "trigonometry": [q]}
+              "dfd": [q, dq, tau], "product": [q], "trigonometry": [q],
+              "trigonometry-c": [q]}
     rows = {}
     for library, functions in libraries.items():
         for name, function in functions.items():
