@@ -188,13 +188,25 @@ class Dynamics:
     def function_names(self) -> tuple:
         return tuple(self._functions)
 
-    def casadi_function(self, function: str):
+    def casadi_function(self, function: str, target: str = "vm"):
         """The ``casadi.Function`` of generated ``function`` (a module loaded with
         ``backend="casadi"``), built from SX: named inputs (``q``, ``dq``, ``ddq`` or
         ``tau``, and ``params`` where the robot has free parameters) and outputs (one
         named after the function, or the parts of a flat output, e.g. ``dfd``'s); it
-        accepts SX, MX and DM, so it goes inside an NLP, and ``.generate()`` writes C."""
-        return self._native("casadi", function)
+        accepts SX, MX and DM, so it goes inside an NLP, and ``.generate()`` writes C.
+
+        ``target``: ``"vm"`` (default) for CasADi's virtual machine, where sin and cos are
+        one instruction each, the operations that the manifest counts; ``"c"`` for
+        ``generate()`` and a C compiler: the same values to a few ulp (the UR5's τ within
+        4e-15 of ``"vm"``) with no library call in the written C (sin and cos of the
+        angles by the C blocked kernels' polynomials, within 2.3e-16 of libm for
+        |angle| <= 1e5 and NaN beyond, squares as products, ``fd``'s solve by LDLᵀ
+        instead of Cholesky: no square roots), faster compiled, slower in the VM.  Its
+        operations are not the manifest's counts, and for a Jacobian of fd in compiled
+        code differentiate the ``"vm"`` Function (or take ``dfd``): CasADi's AD through
+        LDLᵀ's divisions and the polynomials is slower compiled (README)."""
+        self._native("casadi", function)
+        return self._caller.native(function, target)
 
     def jax_function(self, function: str):
         """The pure ``jax.numpy`` function of generated ``function`` (a module loaded
