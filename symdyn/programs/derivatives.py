@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..symbolic.differentiation import sympy_derivative
 from .newton_euler import newton_euler_program
 from .program import Program
 
@@ -36,8 +37,9 @@ MODES = ("reverse", "forward")
 
 
 def _partial(expression, atom):
-    """d expression / d atom, with the derivative of ``sign`` taken as zero."""
-    value = sympy.diff(expression, atom)
+    """d expression / d atom, with the derivative of ``sign`` taken as zero (what
+    ``sympy.diff`` gives, by :func:`~symdyn.symbolic.differentiation.sympy_derivative`)."""
+    value = sympy_derivative(expression, atom)
     if value.has(sympy.DiracDelta):
         value = value.replace(lambda node: isinstance(node, sympy.DiracDelta),
                               lambda node: sympy.Integer(0))
