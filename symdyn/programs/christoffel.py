@@ -34,8 +34,8 @@ def christoffel_program(eom, program):
     def entry(i, k, m):
         return named.get((i, min(k, m), max(k, m)), 0)
 
-    matrix = sympy.Matrix(n, n, lambda i, k: sum(
-        (entry(i, k, m) * eom.dq[m] for m in range(n)), sympy.Integer(0)))
+    matrix = sympy.Matrix(n, n, lambda i, k: sympy.Add(
+        *(entry(i, k, m) * eom.dq[m] for m in range(n))))
     return program, matrix
 
 

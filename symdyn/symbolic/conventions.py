@@ -51,11 +51,10 @@ def christoffel_from_mass_matrix(mass_matrix: sympy.Matrix, q) -> list:
 
 
 def coriolis_from_christoffel(christoffel, dq) -> sympy.Matrix:
-    """C_ij = sum_k c_ijk dq_k."""
+    """C_ij = sum_k c_ijk dq_k (each entry one sum of its terms, not added pairwise)."""
     n = len(dq)
-    return sympy.Matrix(n, n, lambda i, j: sum(
-        (christoffel[i][j][k] * dq[k] for k in range(n) if christoffel[i][j][k] != 0),
-        sympy.Integer(0)))
+    return sympy.Matrix(n, n, lambda i, j: sympy.Add(
+        *(christoffel[i][j][k] * dq[k] for k in range(n) if christoffel[i][j][k] != 0)))
 
 
 def friction_vector(robot, dq) -> sympy.Matrix:

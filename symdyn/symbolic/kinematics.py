@@ -19,6 +19,7 @@ it coincides with frame i up to a translation along and rotation about that axis
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy
 
@@ -85,8 +86,23 @@ def independent_chain(robot: Robot, q) -> tuple:
 def chain_kinematics(robot: Robot, q) -> ChainKinematics:
     """Build all transforms of ``robot`` at joint positions ``q`` (symbols or numbers); a
     robot with mimic joints at its coordinates gives the transforms of every link
-    (:func:`independent_chain`)."""
+    (:func:`independent_chain`).
+
+    The transforms of one robot at one ``q`` are built once (a derivation and the programs
+    of its functions ask for them four times); each call gets its own copies of the
+    matrices, so a caller that changes one changes nothing the next caller sees."""
     robot, q = independent_chain(robot, q)
+    q = tuple(q)
+    try:
+        built = _built_chain(robot, q)
+    except TypeError:                     # an unhashable position: built without the memo
+        built = _built_chain.__wrapped__(robot, q)
+    return ChainKinematics(*([matrix.copy() for matrix in part] for part in built))
+
+
+@lru_cache(maxsize=32)
+def _built_chain(robot: Robot, q: tuple) -> tuple:
+    """The six lists of :class:`ChainKinematics` (shared: copied by the caller)."""
     fixed_before, motion, fixed_after, local = [], [], [], []
     for link, angle in zip(robot.links, q):
         if link.is_revolute:
@@ -114,7 +130,7 @@ def chain_kinematics(robot: Robot, q) -> ChainKinematics:
     for i in range(robot.dof):
         joint_frames.append(link_frames[-1] * fixed_before[i])
         link_frames.append(link_frames[-1] * local[i])
-    return ChainKinematics(local, fixed_before, motion, fixed_after, link_frames, joint_frames)
+    return local, fixed_before, motion, fixed_after, link_frames, joint_frames
 
 
 def forward_kinematics(robot: Robot, q) -> sympy.Matrix:

@@ -47,18 +47,23 @@ def matrix_product(*factors) -> sympy.Matrix:
     SymPy's sparse product gives, without its conversions and without its test of every
     entry for finiteness (an assumption query through each large expression)."""
     left = factors[0]
-    for right in factors[1:]:
-        a, b = left.tolist(), right.tolist()
+    if len(factors) == 1:
+        return left
+    a, shape = left.tolist(), left.shape
+    for right in factors[1:]:                # the partial products as lists, one Matrix
+        b = right.tolist()
         inner, columns = right.shape
-        if left.shape[1] != inner:
-            raise ValueError(f"matrix shapes {left.shape} and {right.shape} do not match")
-        entries = []
+        if shape[1] != inner:
+            raise ValueError(f"matrix shapes {shape} and {right.shape} do not match")
+        product = []
         for row in a:
+            entries = []
             for j in range(columns):
                 terms = [x * b[k][j] for k, x in enumerate(row) if x and b[k][j]]
                 entries.append(sympy.Add(*terms) if terms else sympy.S.Zero)
-        left = sympy.Matrix(len(a), columns, entries)
-    return left
+            product.append(entries)
+        a, shape = product, (shape[0], columns)
+    return sympy.Matrix(shape[0], shape[1], [x for row in a for x in row])
 
 
 def derive_lagrange(robot, q, dq, show_progress=False) -> dict:
