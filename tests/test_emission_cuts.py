@@ -6,6 +6,7 @@ from symdyn.programs.newton_euler import newton_euler_program
 from symdyn.programs.program import Program
 from symdyn.symbolic.conventions import joint_symbols
 from symdyn.symbolic.differentiation import sympy_derivative
+from symdyn.symbolic.kinematics import chain_kinematics
 
 from helpers import robot
 
@@ -40,3 +41,17 @@ def test_derivative_of_every_step_of_a_torque_program():
             assert _same(sympy_derivative(value, atom), sympy.diff(value, atom)), (value, atom)
             checked += 1
     assert checked > 500
+
+
+def test_chain_kinematics_are_built_once_and_copied():
+    """The second call reuses the first one's transforms, and a caller that changes its
+    matrices changes nothing another caller sees."""
+    model = robot("planar2r")
+    q, _, _ = joint_symbols(model.dof)
+    first = chain_kinematics(model, q)
+    expected = [frame.copy() for frame in first.link_frames]
+    first.link_frames[-1][0, 0] = sympy.Integer(7)
+    second = chain_kinematics(model, q)
+    assert second.link_frames == expected
+    assert second.link_frames[-1] is not first.link_frames[-1]
+    assert chain_kinematics(model, [0] * model.dof).link_frames[-1] != expected[-1]
