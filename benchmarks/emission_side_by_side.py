@@ -7,7 +7,8 @@ Each side is :mod:`symdyn.bench.emission_speed`'s child (a fresh interpreter, CP
 from after its imports to the end of the work, cold SymPy caches), the sides alternating
 (old, new, textbook; then new, old, textbook; ...), the least of ``--repeats`` kept.
 ``OLD_ROOT`` and ``NEW_ROOT`` are checkouts put first on ``PYTHONPATH`` (e.g. ``/work/main``
-and this one); the textbook U_ij Lagrangian (plain ``sympy.symbols``) runs from
+and this one; the children run in a scratch folder, since ``python -c`` puts the current
+folder before ``PYTHONPATH``); the textbook U_ij Lagrangian (plain ``sympy.symbols``) runs from
 ``NEW_ROOT``.  The robot defaults to the float-angle Puma 560 of
 ``benchmarks/latency_table.py``.  ``--without-derivatives`` adds a fourth side: the new
 checkout's emission without dtau and dfd (what opt-in derivatives would give).
@@ -40,7 +41,8 @@ registry.register("manipulator", functions=lambda eom: functions.manipulator_fun
 def _cpu_seconds(root: str, code: str, side: str, robot: Path, folder: str) -> float:
     environment = dict(os.environ, PYTHONPATH=root)
     result = subprocess.run([sys.executable, "-c", code, side, str(robot), folder],
-                            capture_output=True, text=True, env=environment, check=False)
+                            capture_output=True, text=True, env=environment, check=False,
+                            cwd=Path(folder).parent)       # `-c` puts the cwd first on sys.path
     if result.returncode != 0:
         raise SystemExit(f"{side} from {root} failed: {result.stderr.strip()[-400:]}")
     return json.loads(result.stdout.strip().splitlines()[-1])["cpu_seconds"]
