@@ -24,7 +24,9 @@ comparison than ``--bench``'s C++ one that needs no second compilation.
 
 Not a test (emission takes minutes): ``python tests/tree_contact_derivative_cases.py
 [--robots solo12,talos_reduced] [--states 100] [--full | --program] [--bench] [--time]
-[--keep FOLDER]``;
+[--keep FOLDER | --emitted FOLDER] [--differences 5]``; TALOS's contact derivatives are
+emitted split into parts (:mod:`symdyn.codegen.splitting`), which the runtime compiles in
+parallel;
 tests/test_tree_contact_derivatives.py checks a small floating tree the same way.  Prints
 the worst relative error (``max |ours - Pinocchio| / max |Pinocchio|`` per state) of each
 block, and (emitted C) ``blocked vs single``: the batch of all states (the blocked entry
@@ -157,9 +159,11 @@ def relative(ours, theirs) -> float:
 
 
 def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: int = 5,
-                differences: int = 5, program: bool = False, timed: bool = False) -> dict:
+                differences: int = 5, program: bool = False, timed: bool = False,
+                emitted: Path | None = None) -> dict:
     """Emit, load and compare one robot of :data:`CASES`; ``{quantity: worst error}`` and
-    the stage times."""
+    the stage times.  ``emitted``: the robot's module emitted before (by ``--keep``), loaded
+    instead of emitting one."""
     import pinocchio as pin
     import symdyn
     from pinocchio_trees import example_robot, tree_from_pinocchio
@@ -173,12 +177,14 @@ def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: 
     robot, _ = tree_from_pinocchio(pin_model, name)
     contacts = contact_set(text)
     start = time.perf_counter()
-    equations = derive_tree(robot, contacts=text, derivatives=True)
-    if program:
-        dyn, path = ProgramFunctions(equations, text), None
+    if emitted is not None:
+        path = emitted
+    elif program:
+        dyn, path = ProgramFunctions(derive_tree(robot, contacts=text, derivatives=True),
+                                     text), None
     else:
-        path = emit(equations, folder, full)
-    emitted = time.perf_counter() - start
+        path = emit(derive_tree(robot, contacts=text, derivatives=True), folder, full)
+    emission_seconds = time.perf_counter() - start
     start = time.perf_counter()
     if not program:
         dyn = symdyn.runtime.load(path, backend="c")
@@ -210,7 +216,8 @@ def check_robot(name: str, states: int, folder: Path, full: bool = False, seed: 
         worst.update(_python_times(dyn, pin_model, contacts, text, q, v, tau))
     return {"robot": name, "nv": robot.nv, "contacts": text, "states": states,
             "route": "program" if program else "emitted C",
-            "emit_seconds": emitted, "load_seconds": loaded, "path": str(path), **worst}
+            "emit_seconds": emission_seconds, "load_seconds": loaded, "path": str(path),
+            **worst}
 
 
 def _python_times(dyn, pin_model, contacts, text, q, v, tau, number: int = 2000,
@@ -271,12 +278,19 @@ def main(argv=None):
     parser.add_argument("--bench", action="store_true",
                         help="time the module against Pinocchio's C++ (symdyn bench's)")
     parser.add_argument("--keep", type=Path, help="emit into this folder and keep it")
+    parser.add_argument("--emitted", type=Path,
+                        help="load the robot's module from this folder (FOLDER/ROBOT, "
+                             "emitted before with --keep FOLDER) instead of emitting it")
+    parser.add_argument("--differences", type=int, default=5,
+                        help="states at which the central differences are checked")
     options = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="symdyn-contact-derivatives-") as work:
         folder = options.keep or Path(work)
         for name in options.robots.split(","):
             report = check_robot(name, options.states, folder, options.full,
-                                 program=options.program, timed=options.time)
+                                 differences=options.differences, program=options.program,
+                                 timed=options.time,
+                                 emitted=options.emitted and options.emitted / name)
             print(" ".join(f"{key} {value:.3g}" if isinstance(value, float)
                            else f"{key} {value}" for key, value in report.items()), flush=True)
             if options.bench and not options.program:

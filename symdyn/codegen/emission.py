@@ -25,6 +25,7 @@ from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
 from .printers import FastPrinter, print_block, slot_map
+from .splitting import part_count, part_files, split_parts
 from .store_placement import demand_ordered, interleaved_stores, restricted
 from .templates import code_environment
 from .units import translation_units
@@ -77,6 +78,12 @@ class OptimisedModule:
             _check_constants(spec.name, self.blocks[spec.name])    # once, not per backend
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
+        #: ``{function: number of parts}`` of the functions a compiled backend splits
+        #: (:mod:`.splitting`); not those another function calls (whose blocked kernels
+        #: call theirs, which a split function has not)
+        called = {name for spec in self.functions for name in spec.calls}
+        self.split = {spec.name: count for spec in self.functions if spec.name not in called
+                      and (count := part_count(spec, self.blocks[spec.name]))}
         units = {spec.name: spec.unit for spec in self.functions}
         for spec in self.functions:
             missing = [name for name in spec.calls if name not in units]
@@ -183,7 +190,7 @@ def zero_filled(marked: bool, outputs) -> bool:
     return marked and zeros >= ZERO_FILL_LEAST and 2 * zeros >= len(outputs)
 
 
-def _function_context(spec, block: Block, backend, eom) -> dict:
+def _function_context(spec, block: Block, backend, eom, parts: int = 0) -> dict:
     if spec.early_stores:                   # each value computed where it is first needed
         block = demand_ordered(block)
     optimised_block = block
@@ -212,16 +219,35 @@ def _function_context(spec, block: Block, backend, eom) -> dict:
                 if not (context["zero_filled"] and code in ZERO_CODES)]
         context["steps"], context["late_stores"] = interleaved_stores(temporaries, kept)
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
+    context["split"] = (_split(parts, block, temporaries, outputs, sincos, context)
+                        if parts and backend.unit_template else None)
     if spec.early_stores and "signature" in context:    # C: out overlaps no input
         context["definition_signature"] = restricted(context["signature"])
     context["blocked"] = (blocked_context(optimised_block, backend, eom.input_symbols,
                                           spec.inputs, spec.compact)
-                          if backend.blocked and spec.inputs else None)
+                          if backend.blocked and spec.inputs and not context["split"] else None)
     pieces = context["blocked"]
     if spec.early_stores and pieces is not None and "stored" in pieces:
         pieces["steps"], pieces["late_stores"] = interleaved_stores(
             pieces["temporaries"], list(enumerate(pieces["stored"])))
     return context
+
+
+def _split(count: int, block: Block, temporaries, outputs, sincos, context) -> dict:
+    """The ``split`` of a function's context (:mod:`.splitting`): its ``parts`` and the
+    size of its ``workspace``; the operands of each statement are the free symbols of its
+    expression in ``block`` (the printed program, after the sin and cos are hoisted)."""
+    expressions = [value for _, value in block.assignments] + list(block.outputs)
+
+    def operands(index):
+        return [str(symbol) for symbol in expressions[index].free_symbols]
+
+    skipped = ([index for index, code in enumerate(outputs) if code in ZERO_CODES]
+               if context["zero_filled"] else ())
+    parts, workspace = split_parts(count, temporaries, outputs, operands,
+                                   [name for sine, cosine, _ in sincos
+                                    for name in (sine, cosine)], skipped)
+    return {"parts": parts, "workspace": workspace}
 
 
 def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> dict:
@@ -237,10 +263,12 @@ def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> 
     optimised = optimised or OptimisedModule(eom)
     digest = manifest_digest(manifest_document(eom, optimised))
     robot_hash = eom.robot.hash()
-    functions = [_function_context(spec, optimised.blocks[spec.name], backend, eom)
+    functions = [_function_context(spec, optimised.blocks[spec.name], backend, eom,
+                                   optimised.split.get(spec.name, 0))
                  for spec in optimised.functions]
     simulation = _simulation(eom)
-    units = translation_units(backend, name, optimised.functions, simulation)
+    units = translation_units(backend, name, optimised.functions, simulation,
+                              optimised.split)
     if units:
         simulation = simulation if any(unit.simulation for unit in units) else None
     common = {"name": name, "prefix": name.upper(), "n": eom.dof,
@@ -263,7 +291,22 @@ def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> 
             functions=[by_name[function] for function in unit.functions],
             vectorised=unit.vectorised, simulation=simulation if unit.simulation else None,
             **common)
+        for function in unit.functions:
+            context = by_name[function]
+            if context.get("split") and not unit.vectorised:
+                files.update(_part_files(name, context, unit, common))
     return files
+
+
+def _part_files(name: str, context: dict, unit, common: dict) -> dict:
+    """The files of the parts of a split function (``c/part.c.jinja``), by name."""
+    template = code_environment().get_template("c/part.c.jinja")
+    split = context["split"]
+    return {file: template.render(preamble=preamble("c/part.c.jinja", None),
+                                  unit=unit.file[len(name) + 1:-2], function=context,
+                                  part=part, **common)
+            for file, part in zip(part_files(name, context["name"], len(split["parts"])),
+                                  split["parts"])}
 
 
 def _simulation(eom):
@@ -306,12 +349,13 @@ def manifest_document(eom, optimised: OptimisedModule) -> dict:
         "method": eom.method,
         "parameters": [p.name for p in eom.params],
         "functions": {spec.name: _manifest_entry(spec) for spec in optimised.functions},
-        "targets": {target: backend.file_names(name, optimised.functions)
+        "targets": {target: backend.file_names(name, optimised.functions, optimised.split)
                     for target, backend in BACKENDS.items()},
     }
     simulation = _simulation(eom)
     units = {target: [unit.manifest_entry() for unit in
-                      translation_units(backend, name, optimised.functions, simulation)]
+                      translation_units(backend, name, optimised.functions, simulation,
+                                        optimised.split)]
              for target, backend in BACKENDS.items() if backend.unit_template}
     if units:
         document["units"] = units

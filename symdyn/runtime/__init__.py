@@ -139,8 +139,8 @@ def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
     listed = (manifest.get("units") or {}).get("c")
     if listed:
         by_name = {path.name: path for path in files}
-        units = [(by_name[unit["file"]], unit["symbols"], unit["vectorised"])
-                 for unit in listed]
+        units = [(by_name[unit["file"]], unit["symbols"], unit["vectorised"],
+                  [by_name[part] for part in unit.get("parts", ())]) for unit in listed]
         headers = [path for path in files if path.suffix == ".h"]
         carried = carried_digest_text(files[0], name)
         where = f"{files[0].name}"

@@ -109,7 +109,8 @@ def library_name(name: str) -> str:
 
 def build_shared_library(source: Path, name: str, compiler: str | None = None,
                          flags=DEFAULT_FLAGS, cache_dir: Path | None = None,
-                         check=None, headers=None, known=None) -> tuple[Path, object]:
+                         check=None, headers=None, known=None,
+                         objects=()) -> tuple[Path, object]:
     """:func:`compile_shared_library`, also returning the loaded library.
 
     Parameters
@@ -123,6 +124,9 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
         beside it, if there is one).
     known : dict, optional
         The sha256 of files already verified (:func:`cache_entry`).
+    objects : list of path, optional
+        Object files linked into the library (:func:`build_object`'s, whose sources the
+        caller puts into ``headers``, so that they join the key).
 
     Returns
     -------
@@ -135,7 +139,7 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
 
     def build(target: Path) -> None:
         command = [compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
-                   str(source), *LINK_FLAGS]
+                   str(source), *(str(path) for path in objects), *LINK_FLAGS]
         log.info("compiling %s", " ".join(command))
         returncode, output = run_compiler(command)
         if returncode != 0:
@@ -144,6 +148,44 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
 
     return cached_library(entry, library_name(name), build,
                           check or (lambda path: ctypes.CDLL(str(path))))
+
+
+#: The flags of a library that an object file does not take.
+LIBRARY_FLAGS = ("-shared",)
+
+
+def object_name(name: str) -> str:
+    """The file name of the object ``name`` in its cache entry: ``<name>.o``."""
+    return f"{name}.o"
+
+
+def build_object(source: Path, compiler: str | None = None, flags=DEFAULT_FLAGS,
+                 cache_dir: Path | None = None, headers=None, known=None) -> Path:
+    """Compile ``source`` into an object file (``cc -c``; ``flags`` without ``-shared``)
+    in the cache, keyed as :func:`cache_entry` keys a library with the flags ``-c`` and
+    ``flags``; the cached object if an intact one is there.  What a library made of several
+    translation units (a split function's parts) links.
+
+    Returns
+    -------
+    pathlib.Path
+        The cached object file.
+    """
+    compiler_path = find_compiler(compiler)
+    source = Path(source)
+    flags = tuple(flag for flag in flags if flag not in LIBRARY_FLAGS) + ("-c",)
+    entry = cache_entry(source, compiler_path, flags, cache_dir, headers, known)
+
+    def build(target: Path) -> None:
+        command = [compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
+                   str(source)]
+        log.info("compiling %s", " ".join(command))
+        returncode, output = run_compiler(command)
+        if returncode != 0:
+            raise CompilationError(
+                f"C compilation failed (exit {returncode}): {' '.join(command)}\n{output}")
+
+    return cached_library(entry, object_name(source.stem), build, lambda path: path)[0]
 
 
 #: The environment variable that sets how long one compiler run may take (seconds).

@@ -15,6 +15,11 @@ when it is first needed: its unit is waited for then (a compiler error is raised
 Compilers still running when the interpreter exits are ended
 (:func:`~symdyn.runtime.compiler.end_compilers`).
 
+A unit that lists ``parts`` (the parts of a split function, :mod:`symdyn.codegen.splitting`)
+is linked from its own file and its parts' object files: each part is compiled on its own
+(in parallel, one compiler per available core) and cached by its own text, and the unit's
+key includes the parts' texts.
+
 A manifest without ``units`` (emitted by an older symdyn) has one unit, the file its
 ``targets`` list first.
 """
@@ -26,10 +31,12 @@ import itertools
 import logging
 import os
 import threading
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..errors import SymdynError
-from .compiler import build_shared_library, cache_entry, find_compiler, library_name
+from .compiler import (build_object, build_shared_library, cache_entry, find_compiler,
+                       library_name)
 
 log = logging.getLogger(__name__)
 
@@ -90,14 +97,17 @@ class Unit:
     symbols : tuple of str or None
         None: every symbol (a module of one unit).
     vectorised : bool
+    parts : tuple of pathlib.Path
+        The files compiled each on its own and linked with it (a split function's parts).
     library : ctypes.CDLL or None
         Set when the unit is built and loaded.
     """
 
-    def __init__(self, file: Path, symbols, vectorised: bool):
+    def __init__(self, file: Path, symbols, vectorised: bool, parts=()):
         self.file = file
         self.symbols = None if symbols is None else tuple(symbols)
         self.vectorised = vectorised
+        self.parts = tuple(parts)
         self.library = None
         self.error = None
         self._done = threading.Event()
@@ -143,9 +153,9 @@ class CompiledUnits:
     ----------
     name : str
         The robot's name (``lib<unit>.so`` in the cache).
-    units : list of (pathlib.Path, symbols or None, bool)
-        Each unit's verified file, its symbols (None: all) and whether it is vectorised,
-        the one to compile first first.
+    units : list of (pathlib.Path, symbols or None, bool[, parts])
+        Each unit's verified file, its symbols (None: all), whether it is vectorised and,
+        optionally, the verified files of its parts, the one to compile first first.
     headers : list of pathlib.Path
         The files the units include (they join each unit's cache key).
     flags : callable
@@ -163,7 +173,7 @@ class CompiledUnits:
                  background: bool = True, known=None):
         self.name = name
         self._known = dict(known or {})
-        self.units = [Unit(file, symbols, vectorised) for file, symbols, vectorised in units]
+        self.units = [Unit(*unit) for unit in units]
         self._headers = list(headers)
         self._flags = flags
         self._compiler = find_compiler(compiler)        # once, not once per unit
@@ -212,7 +222,7 @@ class CompiledUnits:
         needed, which takes a millisecond, not compiled in the background)."""
         try:
             entry = cache_entry(unit.file, self._compiler, self._flags(unit.vectorised),
-                                self._cache_dir, self._headers, self._known)
+                                self._cache_dir, [*self._headers, *unit.parts], self._known)
         except SymdynError:
             return False
         return (entry / library_name(unit.file.stem)).is_file()
@@ -225,18 +235,33 @@ class CompiledUnits:
             return library
 
         flags = self._flags(unit.vectorised)
+        headers = [*self._headers, *unit.parts]
         try:
-            entry = cache_entry(unit.file, self._compiler, flags, self._cache_dir,
-                                self._headers, self._known)
+            entry = cache_entry(unit.file, self._compiler, flags, self._cache_dir, headers,
+                                self._known)
             with _entry_lock(entry):     # another module of this process builds it: wait
+                objects = self._objects(unit, flags) if unit.parts else ()
                 path, library = build_shared_library(
                     unit.file, unit.file.stem, self._compiler, flags, self._cache_dir,
-                    check=check, headers=self._headers, known=self._known)
+                    check=check, headers=headers, known=self._known, objects=objects)
         except (SymdynError, OSError) as error:
             unit.finish(error=error)
             return
         log.info("loaded %s", path)
         unit.finish(library=library)
+
+    def _objects(self, unit: Unit, flags) -> list:
+        """The object files of the unit's parts (from the cache, or compiled there, one
+        compiler per available core at once), in order; the first error is raised."""
+        def build(part):
+            entry = cache_entry(part, self._compiler, flags, self._cache_dir, self._headers,
+                                self._known)
+            with _entry_lock(entry):
+                return build_object(part, self._compiler, flags, self._cache_dir,
+                                    self._headers, self._known)
+
+        with ThreadPoolExecutor(min(background_workers(), len(unit.parts))) as pool:
+            return list(pool.map(build, unit.parts))
 
     @property
     def first(self) -> ctypes.CDLL:

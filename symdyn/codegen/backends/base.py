@@ -41,11 +41,12 @@ class Backend:
         """The SymPy printer of this language with symbols mapped to ``slots``."""
         raise NotImplementedError
 
-    def file_names(self, robot_name: str, functions=()) -> list:
+    def file_names(self, robot_name: str, functions=(), split=None) -> list:
         """The files this backend writes for ``robot_name``: one per template, then its
-        translation units (with those of ``functions`` that have units of their own)."""
+        translation units (with those of ``functions`` that have units of their own, and the
+        parts of the ``split`` ones: ``{function: number of parts}``)."""
         return ([pattern.format(name=robot_name) for _, pattern in self.templates]
-                + unit_files(self, robot_name, functions))
+                + unit_files(self, robot_name, functions, split))
 
     def call_strings(self, inputs, sizes, size: int, has_params: bool) -> dict:
         """Language-specific strings of one function: ``signature`` (its declaration's

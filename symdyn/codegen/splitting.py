@@ -1,0 +1,175 @@
+"""One huge straight-line C function as several parts, each a translation unit of its own.
+
+gcc's time and memory on one straight-line function grow faster than its length: TALOS's
+contact-dynamics derivatives (248 563 operations, a 4.3 MB function) did not compile at -O2
+in 1 017 CPU s and 11.4 GB (issue 23).  A single-state function of the ``plain`` form whose
+program has more than :data:`SPLIT_LEAST` operations is therefore emitted as
+:func:`part_count` parts, ``NAME_FUNC_part<k>(inputs, out, w)``, each in its own file
+(``NAME_FUNC_part<k>.c``, :mod:`symdyn.codegen.units`), which the runtime compiles to
+objects in parallel, each cached by its own text, and links into the function's unit; the
+function itself calls its parts in order.
+
+A part holds a run of the program's temporaries, in program order (the first part also
+the sin and cos of the angles), cut so that the parts have about the same length of code,
+and the stores of the outputs whose last operand it computes.  A value a later part uses is
+passed on through the workspace ``w`` (an array on the function's stack): the part that
+computes it saves it in a slot, each part that uses it loads it from there first, and a
+slot is reused once its value's last user has loaded it (:func:`split_parts`).  The
+arithmetic is the unsplit function's, expression by expression (the flags allow no
+reassociation or contraction), so the results are the same bits.
+
+A split function has no blocked entry point: its batch is the loop over single calls.
+Everything smaller is emitted as before.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+#: A ``plain`` single-state function with more operations than this (its program's
+#: :meth:`~symdyn.programs.optimisation.Block.operation_counts` total) is split.  Measured
+#: for issue 23 (gcc 12, -O2, see the README): the largest function of the bundled robots
+#: has 7 296 operations, Solo12's contact derivatives 58 192 (one unit in 151 CPU s), TALOS's
+#: 248 563 (not done after 1 017 CPU s).
+SPLIT_LEAST = 100_000
+#: The operations of one part, about: the parts of a split function are
+#: ``ceil(operations / PART_OPERATIONS)`` (at least two).
+PART_OPERATIONS = 20_000
+
+
+def splittable(spec) -> bool:
+    """Whether ``spec`` (FunctionSpec) has the form a split is written for: the ``plain``
+    form (no epilogue), inputs, and its stores at the end (not ``early_stores``)."""
+    return spec.epilogue is None and bool(spec.inputs) and not spec.early_stores
+
+
+def part_count(spec, block, least: int | None = None, part: int | None = None) -> int:
+    """The number of parts of the function ``spec`` with program ``block``: 0 (not split)
+    unless it is :func:`splittable` and has more than ``least`` operations (default
+    :data:`SPLIT_LEAST`), else ``ceil(operations / part)`` (default
+    :data:`PART_OPERATIONS`), at least 2."""
+    least = SPLIT_LEAST if least is None else least
+    part = PART_OPERATIONS if part is None else part
+    if not splittable(spec):
+        return 0
+    total = block.operation_counts()["total"]
+    if total <= least:
+        return 0
+    return max(2, math.ceil(total / part))
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part of a split function.
+
+    Attributes
+    ----------
+    index : int
+        Its place, from 0 (the first part also computes the sin and cos of the angles and
+        clears a ``zero_filled`` output).
+    loads : tuple of (str, int)
+        ``(name, slot)``: the values of earlier parts it uses, read from ``w[slot]`` first.
+    temporaries : tuple of (str, str)
+        ``(name, code)``, in program order.
+    stores : tuple of (int, str)
+        ``(output index, code)``.
+    saves : tuple of (str, int)
+        ``(name, slot)``: the values it computes that later parts use, written last.
+    """
+
+    index: int
+    loads: tuple
+    temporaries: tuple
+    stores: tuple
+    saves: tuple
+
+
+def _cuts(temporaries, count: int) -> list:
+    """The index of the first temporary of each part: ``count`` runs of about the same
+    length of code (a part may be empty where one temporary is longer than a share)."""
+    lengths = [len(code) for _, code in temporaries]
+    share = sum(lengths) / count
+    cuts, total = [0], 0
+    for index, length in enumerate(lengths):
+        if total >= share * len(cuts) and len(cuts) < count:
+            cuts.append(index)
+        total += length
+    return cuts + [len(temporaries)] * (count + 1 - len(cuts))
+
+
+def split_parts(count: int, temporaries, outputs, operands, first_names=(),
+                skipped=()) -> tuple[list, int]:
+    """The parts of one function and the size of its workspace.
+
+    Parameters
+    ----------
+    count : int
+        The number of parts (:func:`part_count`).
+    temporaries : list of (str, str)
+        The printed temporaries ``(name, code)``, in program order.
+    outputs : list of str
+        The printed output entries.
+    operands : callable
+        ``operands(i)``: the names the code of temporary ``i`` reads, and for
+        ``i = len(temporaries) + j`` those of output ``j`` (any name; those not computed
+        in the function are ignored).
+    first_names : iterable of str
+        Names the first part computes before its temporaries (sin and cos of the angles).
+    skipped : iterable of int
+        Output indices not stored (the exact zeros of a ``zero_filled`` output).
+
+    Returns
+    -------
+    (list of Part, int)
+        The parts in order and the number of workspace slots.
+    """
+    cuts = _cuts(temporaries, count)
+    part_of = dict.fromkeys(first_names, 0)
+    for index in range(count):
+        for name, _ in temporaries[cuts[index]:cuts[index + 1]]:
+            part_of[name] = index
+    used = [set() for _ in range(count)]          # names of earlier parts each part reads
+    stores = [[] for _ in range(count)]
+    for index, (name, _) in enumerate(temporaries):
+        place = part_of[name]
+        used[place].update(n for n in operands(index) if part_of.get(n, place) < place)
+    skipped = set(skipped)
+    for entry, code in enumerate(outputs):
+        if entry in skipped:
+            continue
+        names = [n for n in operands(len(temporaries) + entry) if n in part_of]
+        place = max((part_of[n] for n in names), default=0)
+        stores[place].append((entry, code))
+        used[place].update(n for n in names if part_of[n] < place)
+    last_use = {}
+    for index, names in enumerate(used):
+        for name in names:
+            last_use[name] = index
+    slot_of, free, slots = {}, [], 0
+    saves = [[] for _ in range(count)]
+    order = {name: position for position, name in enumerate(part_of)}
+    for index in range(count):
+        for name in sorted(used[index], key=order.__getitem__):
+            if last_use[name] == index:           # loaded at the top of this part: free
+                heapq.heappush(free, slot_of[name])
+        for name in sorted((n for n in last_use if part_of[n] == index), key=order.__getitem__):
+            slot = heapq.heappop(free) if free else slots
+            slots = max(slots, slot + 1)
+            slot_of[name] = slot
+            saves[index].append((name, slot))
+    parts = [Part(index, tuple((n, slot_of[n]) for n in sorted(used[index], key=order.__getitem__)),
+                  tuple(temporaries[cuts[index]:cuts[index + 1]]), tuple(stores[index]),
+                  tuple(saves[index]))
+             for index in range(count)]
+    return parts, slots
+
+
+def part_file(name: str, function: str, index: int) -> str:
+    """``talos_reduced_contact_dynamics_derivatives_..._part3.c``."""
+    return f"{name}_{function}_part{index}.c"
+
+
+def part_files(name: str, function: str, count: int) -> list:
+    """The files of the ``count`` parts of ``function`` of the robot ``name``."""
+    return [part_file(name, function, index) for index in range(count)]
