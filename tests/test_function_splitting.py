@@ -135,3 +135,16 @@ def test_the_parts_pass_on_what_later_parts_read():
         for name, slot in part.saves:
             held[slot] = name
     assert slots == 3          # x0 and x3 (read by the last store), and the chain's link
+
+
+def test_a_manifest_whose_unit_lists_a_part_it_lacks_is_refused(modules):
+    import json
+
+    from symdyn.runtime.manifest import ManifestError, validate_manifest
+    folder = modules[4]
+    document = json.loads((folder / "manifest.json").read_text())
+    unit = next(unit for unit in document["units"]["c"] if unit.get("parts"))
+    validate_manifest(json.loads(json.dumps(document)), folder)
+    unit["parts"] = [*unit["parts"], "elsewhere_part0.c"]
+    with pytest.raises(ManifestError, match="parts"):
+        validate_manifest(document, folder)

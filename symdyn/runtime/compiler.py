@@ -138,13 +138,8 @@ def build_shared_library(source: Path, name: str, compiler: str | None = None,
     entry = cache_entry(source, compiler_path, flags, cache_dir, headers, known)
 
     def build(target: Path) -> None:
-        command = [compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
-                   str(source), *(str(path) for path in objects), *LINK_FLAGS]
-        log.info("compiling %s", " ".join(command))
-        returncode, output = run_compiler(command)
-        if returncode != 0:
-            raise CompilationError(
-                f"C compilation failed (exit {returncode}): {' '.join(command)}\n{output}")
+        _compile([compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
+                  str(source), *(str(path) for path in objects), *LINK_FLAGS])
 
     return cached_library(entry, library_name(name), build,
                           check or (lambda path: ctypes.CDLL(str(path))))
@@ -177,15 +172,19 @@ def build_object(source: Path, compiler: str | None = None, flags=DEFAULT_FLAGS,
     entry = cache_entry(source, compiler_path, flags, cache_dir, headers, known)
 
     def build(target: Path) -> None:
-        command = [compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
-                   str(source)]
-        log.info("compiling %s", " ".join(command))
-        returncode, output = run_compiler(command)
-        if returncode != 0:
-            raise CompilationError(
-                f"C compilation failed (exit {returncode}): {' '.join(command)}\n{output}")
+        _compile([compiler_path, *flags, "-I", str(source.parent), "-o", str(target),
+                  str(source)])
 
     return cached_library(entry, object_name(source.stem), build, lambda path: path)[0]
+
+
+def _compile(command: list) -> None:
+    """Run one compiler command; a CompilationError with its output if it fails."""
+    log.info("compiling %s", " ".join(command))
+    returncode, output = run_compiler(command)
+    if returncode != 0:
+        raise CompilationError(
+            f"C compilation failed (exit {returncode}): {' '.join(command)}\n{output}")
 
 
 #: The environment variable that sets how long one compiler run may take (seconds).

@@ -46,6 +46,9 @@ _IDENTIFIER = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,63}\Z")
 _FILE_NAME = re.compile(r"\A[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}\Z")
 _SHA256 = re.compile(r"\A[0-9a-f]{64}\Z")
 _SYMBOL = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,199}\Z")
+#: A function's name: a contact set's functions are named after its frames
+#: (``contact_dynamics_derivatives_left_sole_link_6d_right_sole_link_6d``, 66 characters).
+_FUNCTION = re.compile(r"\A[A-Za-z_][A-Za-z0-9_]{0,159}\Z")
 _REQUIRED = {"robot": str, "dof": int, "functions": dict, "parameters": list, "files": dict,
              "targets": dict}
 #: The keys of the manifest that its digest leaves out: ``files`` holds the digests of the
@@ -194,16 +197,18 @@ def _check_units(folder: Path, document: dict) -> None:
             and type(unit.get("symbols")) is list
             and all(isinstance(symbol, str) and _SYMBOL.fullmatch(symbol)
                     for symbol in unit["symbols"])
-            and type(unit.get("vectorised")) is bool for unit in listed)
+            and type(unit.get("vectorised")) is bool
+            and type(unit.get("parts", [])) is list
+            and all(part in files for part in unit.get("parts", [])) for unit in listed)
         if not valid:
             raise _problem(folder, f"'units' of {bounded_repr(target)} must list units, each "
-                                   "a file of its 'targets', its symbols and whether it is "
-                                   "vectorised")
+                                   "a file of its 'targets', its symbols, whether it is "
+                                   "vectorised and the files of its parts (if any)")
 
 
 def _check_function(folder: Path, function, spec) -> None:
     where = f"function {bounded_repr(function)}"
-    if not isinstance(function, str) or not _IDENTIFIER.fullmatch(function):
+    if not isinstance(function, str) or not _FUNCTION.fullmatch(function):
         raise _problem(folder, f"{where}: not an identifier")
     if not isinstance(spec, dict):
         raise _problem(folder, f"{where}: expected an object, got {bounded_repr(spec)}")
@@ -261,7 +266,7 @@ def _check_function(folder: Path, function, spec) -> None:
                                "'outputs'")
     calls = spec.get("calls")
     if calls is not None and (type(calls) is not list
-                              or not all(isinstance(c, str) and _IDENTIFIER.fullmatch(c)
+                              or not all(isinstance(c, str) and _FUNCTION.fullmatch(c)
                                          for c in calls)):
         raise _problem(folder, f"{where}: 'calls' must be a list of function names")
 
