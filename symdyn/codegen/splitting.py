@@ -2,7 +2,8 @@
 
 gcc's time and memory on one straight-line function grow faster than its length: TALOS's
 contact-dynamics derivatives (248 563 operations, a 4.3 MB function) did not compile at -O2
-in 1 017 CPU s and 11.4 GB (issue 23).  A single-state function of the ``plain`` form whose
+in 1 017 CPU s and 11.4 GB (issue 23).  Its parts compile in 267 CPU s, at most 0.63 GB
+each.  A single-state function of the ``plain`` form whose
 program has more than :data:`SPLIT_LEAST` operations is therefore emitted as
 :func:`part_count` parts, ``NAME_FUNC_part<k>(inputs, out, w)``, each in its own file
 (``NAME_FUNC_part<k>.c``, :mod:`symdyn.codegen.units`), which the runtime compiles to
@@ -15,11 +16,15 @@ and the stores of the outputs whose last operand it computes.  A value a later p
 passed on through the workspace ``w`` (an array on the function's stack): the part that
 computes it saves it in a slot, each part that uses it loads it from there first, and a
 slot is reused once its value's last user has loaded it (:func:`split_parts`).  The
-arithmetic is the unsplit function's, expression by expression (the flags allow no
-reassociation or contraction), so the results are the same bits.
+arithmetic is the unsplit function's, expression by expression, but not always the same
+bits: gcc 12 at -O2 -march=native fuses some pairs ``a*b - c*d, a*b + c*d`` into one
+``vfmaddsub`` despite ``-ffp-contract=off`` (its SLP vectoriser; seen in the unsplit code
+too), which pairs depending on the code around them, so an entry may round differently by
+an ulp (tests/test_function_splitting.py).
 
-A split function has no blocked entry point: its batch is the loop over single calls.
-Everything smaller is emitted as before.
+A split function has no blocked entry point: its batch is the loop over single calls (and a
+function another function calls is not split, for the caller's blocked kernel calls its
+blocked kernel).  Everything smaller is emitted as before.
 """
 from __future__ import annotations
 
@@ -29,12 +34,20 @@ from dataclasses import dataclass
 
 #: A ``plain`` single-state function with more operations than this (its program's
 #: :meth:`~symdyn.programs.optimisation.Block.operation_counts` total) is split.  Measured
-#: for issue 23 (gcc 12, -O2, see the README): the largest function of the bundled robots
-#: has 7 296 operations, Solo12's contact derivatives 58 192 (one unit in 151 CPU s), TALOS's
-#: 248 563 (not done after 1 017 CPU s).
-SPLIT_LEAST = 100_000
+#: for issue 23 (gcc 12.2, the runtime's -O2 flags, 2 loaded cores): Solo12's contact
+#: derivatives, 58 192 operations in one function, compile in 114 CPU s and 1.43 GB; TALOS's,
+#: 248 563, had not compiled after 1 017 CPU s and 11.4 GB.  Memory grows at least as
+#: operations^1.4 between them, so a function of 80 000 needs about 2.3 GB, below the 3 GB
+#: aimed at; the largest function of the bundled robots has 7 296 operations and Solo12's
+#: stay whole (split in three, they compile in 80 CPU s but run 11 to 13 % slower: 21.9 to
+#: 22.4 against 19.7 µs per call).
+SPLIT_LEAST = 80_000
 #: The operations of one part, about: the parts of a split function are
-#: ``ceil(operations / PART_OPERATIONS)`` (at least two).
+#: ``ceil(operations / PART_OPERATIONS)`` (at least two).  TALOS's thirteen parts of about
+#: 19 000 operations compile in 12 to 32 CPU s and at most 0.63 GB each (267 CPU s in all,
+#: two at a time: 488 s of wall clock on the loaded machine, against more than 1 017 CPU s
+#: unsplit).  At -O1 they would take 225 CPU s and 0.36 GB, and run 7 % slower (91.6 against
+#: 85.5 µs per call), so parts keep the -O2 of straight-line units.
 PART_OPERATIONS = 20_000
 
 
