@@ -148,3 +148,12 @@ def test_a_manifest_whose_unit_lists_a_part_it_lacks_is_refused(modules):
     unit["parts"] = [*unit["parts"], "elsewhere_part0.c"]
     with pytest.raises(ManifestError, match="parts"):
         validate_manifest(document, folder)
+
+
+def test_the_bench_timer_compiles_the_parts_too(modules):
+    """symdyn bench links the module's units into its C timer: the parts with them."""
+    from symdyn.bench.timer_build import _units
+    from symdyn.runtime.manifest import read_manifest
+    folder = modules[4]
+    compiled = {path.name for path, _ in _units(folder, read_manifest(folder))}
+    assert {path.name for path in folder.glob("*_part*.c")} <= compiled

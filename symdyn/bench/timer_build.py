@@ -38,11 +38,13 @@ def timer_flags() -> tuple:
 
 def _units(folder: Path, manifest: dict) -> list:
     """``(source, vectorised)`` of each translation unit of the generated C module (one
-    unit, the whole file, for a manifest without ``units``)."""
+    unit, the whole file, for a manifest without ``units``), the parts of a split function
+    (:mod:`symdyn.codegen.splitting`) after their unit."""
     listed = (manifest.get("units") or {}).get("c")
     if not listed:
         return [(folder / f"{manifest['robot']}_dynamics.c", True)]
-    return [(folder / unit["file"], bool(unit["vectorised"])) for unit in listed]
+    return [(folder / file, bool(unit["vectorised"])) for unit in listed
+            for file in (unit["file"], *unit.get("parts", ()))]
 
 
 def build_c_timer(timer: str, folder: Path, defines, work: Path) -> Path:
