@@ -275,3 +275,26 @@ def test_native_builds_carry_the_cpu_in_their_flags_and_so_in_the_cache_key():
     assert with_cpu_key(("-O2", "-mcpu=native")) == ("-O2", "-mcpu=native",
                                                      f"-DSYMDYN_CPU={cpu_identity()}")
     assert with_cpu_key(("-O2", "-fPIC")) == ("-O2", "-fPIC")
+
+
+def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path):
+    """gcc 12 -march=native turns interleaved a*b - c / a*b + c into vfmaddsub despite
+    -ffp-contract=off; the runtime's flags (-mno-fma where the compiler takes it) keep every
+    product rounded on its own."""
+    import platform
+
+    from symdyn.runtime.compiler import find_compiler
+    from symdyn.runtime.flags import runtime_flags
+    flags = runtime_flags()
+    if "-march=native" not in flags or platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("the x86 native build only")
+    source = tmp_path / "pairs.c"
+    source.write_text(
+        "void pairs(const double *restrict a, const double *restrict b,\n"
+        "           const double *restrict c, double *restrict out)\n"
+        "{\n" + "".join(f"    out[{k}] = a[{k}] * b[{k}] {'-+'[k % 2]} c[{k}];\n"
+                        for k in range(4)) + "}\n")
+    kept = [flag for flag in flags if flag not in ("-shared", "-fPIC")]
+    assembly = subprocess.run([find_compiler(None), *kept, "-S", "-o", "-", str(source)],
+                              capture_output=True, text=True, timeout=60, check=True).stdout
+    assert "vfm" not in assembly.lower() and "vmul" in assembly.lower()

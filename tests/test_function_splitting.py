@@ -98,12 +98,10 @@ def test_split_functions_give_the_unsplit_bits(modules):
 
 
 def _equal(ours, theirs):
-    """Equal to 1e-14 of the largest entry: the same expressions, but gcc 12's -O2
-    -march=native contracts some a*b +- c*d pairs into one vfmaddsub despite
-    -ffp-contract=off (its SLP vectoriser), which entries depending on the code around them,
-    so a part and the whole function may round an entry differently (by an ulp)."""
-    scale = float(np.max(np.abs(theirs)))
-    assert float(np.max(np.abs(ours - theirs))) <= 1e-14 * scale
+    """Bit for bit: the same expressions, each product rounded on its own (the runtime's
+    flags keep gcc from fusing a*b +- c pairs, symdyn.runtime.flags.NO_FMA), so a part and
+    the whole function round every entry alike."""
+    assert np.array_equal(ours, theirs)
 
 
 def test_the_parts_pass_on_what_later_parts_read():

@@ -6,7 +6,11 @@ flags (``-DSYMDYN_CPU=<hash>``, a define that changes nothing in the code) and w
 the cache key: a cache shared by different machines holds one library per CPU.  The other
 flags preserve every value: ``-fno-math-errno`` (sqrt need not set errno),
 ``-fno-trapping-math`` (no floating-point traps are relied on) and ``-ffp-contract=off``
-(no fused multiply-adds, so results do not depend on the CPU either).
+(no fused multiply-adds, so results do not depend on the CPU either).  With
+``-march=native`` on x86 also ``-mno-fma``: gcc 12's SLP vectoriser turns interleaved
+``a*b - c`` / ``a*b + c`` pairs into one ``vfmaddsub`` despite ``-ffp-contract=off``, so
+that an entry's rounding depended on the code around it (a function split into parts
+differed from the whole by an ulp); without FMA instructions it cannot.
 """
 from __future__ import annotations
 
@@ -53,21 +57,32 @@ def cpu_identity() -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
+#: The flag that keeps fused multiply-add instructions out of code built for this CPU
+#: (x86 compilers; see the module's docstring), where the compiler takes it.
+NO_FMA = "-mno-fma"
+
+
+def _accepts(compiler_path: str, flags: tuple) -> bool:
+    """Whether the compiler preprocesses an empty C file with ``flags`` without error."""
+    try:
+        result = subprocess.run([compiler_path, *flags, "-x", "c", "-E", "-o", "/dev/null",
+                                 "-"], input="", capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return result.returncode == 0
+
+
 @lru_cache(maxsize=8)
 def native_flags(compiler_path: str) -> tuple:
-    """``("-march=native", "-DSYMDYN_CPU=...")`` if the compiler takes ``-march=native``,
-    else ``()``."""
-    try:
-        result = subprocess.run([compiler_path, "-march=native", "-x", "c", "-E", "-o",
-                                 "/dev/null", "-"], input="", capture_output=True, text=True,
-                                timeout=60)
-    except (OSError, subprocess.SubprocessError):
-        return ()
-    if result.returncode != 0:
+    """``("-march=native", "-mno-fma", "-DSYMDYN_CPU=...")`` if the compiler takes
+    ``-march=native`` (``-mno-fma`` where it takes that too: x86), else ``()``."""
+    if not _accepts(compiler_path, ("-march=native",)):
         log.info("%s does not take -march=native; building for the generic CPU",
                  compiler_path)
         return ()
-    return ("-march=native", f"-DSYMDYN_CPU={cpu_identity()}")
+    no_fma = (NO_FMA,) if _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA)) \
+        else ()
+    return ("-march=native", *no_fma, f"-DSYMDYN_CPU={cpu_identity()}")
 
 
 @lru_cache(maxsize=8)
