@@ -482,7 +482,7 @@ def _contact_derivative_functions(equations, reserved) -> list:
             "0: Pinocchio's computeConstraintDynamicsDerivatives), q in the tangent space "
             "of integrate; out: " + layout_text(layout),
             assignments=tuple(assignments), outputs=layout,
-            returns=CONTACT_DERIVATIVE_PARTS, unit=OWN_UNIT))
+            returns=CONTACT_DERIVATIVE_PARTS, unit=OWN_UNIT, early_stores=True))
     return specs
 
 

@@ -62,6 +62,7 @@ from typing import NamedTuple
 import sympy
 
 from .body_frames import NamedVectors
+from .derivatives import jacobian_program
 from .program import Program
 from .tree_bodies import tree_bodies
 from .tree_contact_kkt import KktInverse
@@ -146,8 +147,35 @@ def _residual_derivatives(robot, q, v, a, forces, contacts, reserved, prefix):
     _, first = rnea_program(robot, q, v, a, program=steps, external=wrenches)
     second = _contact_accelerations(robot, q, v, a, contacts, steps)
     taken = [*reserved, *(symbol for symbol, _ in steps.assignments)]
-    return tree_torque_derivatives(robot, q, v, (steps.assignments, first + second),
-                                   Program(prefix, taken))
+    if not robot.floating:
+        return tree_torque_derivatives(robot, q, v, (steps.assignments, first + second),
+                                       Program(prefix, taken))
+    return _free_flyer_residual_derivatives(robot, q, v, (steps.assignments, first + second),
+                                            contacts, Program(prefix, taken))
+
+
+def _free_flyer_residual_derivatives(robot, q, v, residuals, contacts, program) -> tuple:
+    """(program, dF_dq, dF_dv) of a tree on a free flyer, in forward (tangent) mode over
+    the joints' q, the base's angular velocity, the joints' v and, unless every contact is
+    a point, the base's linear velocity; the base's other columns are left zero: the
+    solves take them in closed form (:func:`_orientation_column`,
+    :func:`_linear_velocity_column`) and the base's position enters no residual (the
+    RNEA and the contact rows are LOCAL; gravity is turned, not moved).  A joint's q and v
+    move only its subtree's kinematics, its ancestors' wrenches and its subtree's
+    contacts, which forward mode follows, where reverse mode carries every residual's
+    adjoint through the base's kinematics (the same choice as
+    :func:`~symdyn.programs.tree_derivatives.free_flyer_torque_derivatives`)."""
+    assignments, outputs = residuals
+    nv, dof = robot.nv, robot.dof
+    linear = not all(kind == POINT for _, kind in contacts)
+    velocities = [*(v[0:3] if linear else ()), *v[3:]]
+    program, jacobian = jacobian_program(assignments, outputs, [*q[7:], *velocities],
+                                         program, mode="forward")
+    rows = len(outputs)
+    dF_dq, dF_dv = sympy.zeros(rows, nv), sympy.zeros(rows, nv)
+    dF_dq[:, 6:] = jacobian[:, :dof]
+    dF_dv[:, nv - len(velocities):] = jacobian[:, dof:]
+    return program, dF_dq, dF_dv
 
 
 def _linear_velocity_column(v, j, nv, size) -> tuple:
