@@ -41,10 +41,14 @@ their bodies (:func:`~symdyn.programs.tree_dynamics.rnea_program`'s ``external``
 backward pass carries J^T lambda), F2 the contact frames' accelerations by the drift's
 forward pass at a (:func:`~symdyn.programs.tree_kinematics.drift_program`'s ``a``; a 6-D
 frame's linear part less w x v of its LOCAL Jacobian's J v), so no Jacobian entry is
-differentiated for point contacts.  dF1 and dF2 are the reverse-mode derivatives of that
-program (:func:`symdyn.programs.derivatives.jacobian_program`) at fixed a and lambda, taken
-in the tangent space of the configuration as ``dtau``'s
-(:func:`symdyn.programs.tree_derivatives.tree_torque_derivatives`); a and lambda are then
+differentiated for point contacts.  dF1 and dF2 are the derivatives of that program
+(:func:`symdyn.programs.derivatives.jacobian_program`) at fixed a and lambda, taken in the
+tangent space of the configuration as ``dtau``'s: on a free flyer in forward (tangent)
+mode over the joints' q, the base's angular velocity and the joints' v only
+(:func:`_free_flyer_residual_derivatives`; the base's other columns are closed forms
+below), as :func:`~symdyn.programs.tree_derivatives.free_flyer_torque_derivatives` does,
+else in reverse mode (:func:`symdyn.programs.tree_derivatives.tree_torque_derivatives`);
+a and lambda are then
 replaced by the contact dynamics' solution (as ``dfd`` does with fd's).  Friction is in
 ``rnea`` as in the emitted ``contact_dynamics`` (Pinocchio's has none).
 
@@ -52,7 +56,8 @@ Operations of Solo12's four feet (nv = 18, m = 12; the emitted function, after c
 subexpressions): 82 147 with column-by-column factored solves and the Jacobian rows
 differentiated, 66 809 with the explicit blocks and value numbering across the programs,
 62 529 with the linear-velocity closed forms, 59 920 with the external-wrench residuals,
-58 192 with the base-orientation closed forms (benchmarks/contact_derivative_speed.py
+58 192 with the base-orientation closed forms, 54 412 with the residuals in forward mode
+(benchmarks/contact_derivative_speed.py
 prints them; README: the times).
 """
 from __future__ import annotations
@@ -260,8 +265,9 @@ def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved
             return _orientation_column(inverse, rows, gravity, j, solves)
         if by_velocity and points_only and j < 3:
             return _linear_velocity_column(v, j, nv, size)
-        return inverse.solve([-matrix[i, j] for i in range(nv)],
-                             [-matrix[nv + r, j] for r in range(size)])
+        return inverse.shifted_solve([-matrix[i, j] for i in range(nv)],
+                                     [-matrix[nv + r, j] for r in range(size)], mass_matrix,
+                                     6 if robot.floating else 0)
 
     blocks = []
     for by_velocity, matrix in enumerate((residual_dq, residual_dv)):

@@ -28,7 +28,7 @@ from __future__ import annotations
 import sympy
 
 from .program import Program
-from .tree_factorisation import LtdlFactor, ltdl_solve_factored
+from .tree_factorisation import LtdlFactor, _ancestors, ltdl_solve_factored
 
 ZERO = sympy.Integer(0)
 
@@ -120,12 +120,84 @@ class KktInverse:
     def solve(self, first, second) -> tuple:
         """(x, y) of [M -J^T; J 0] [x; y] = [first; second] (nv and m entries), by the
         explicit blocks or the factored solve, whichever multiplies less."""
-        fixed, outputs = self._costs
-        nonzero_first = sum(1 for entry in first if entry != 0)
-        nonzero_second = sum(1 for entry in second if entry != 0)
-        if outputs * (nonzero_first + nonzero_second) <= fixed + len(second) * nonzero_first:
+        explicit, factored = self._multiplications(sum(1 for entry in first if entry != 0),
+                                                   sum(1 for entry in second if entry != 0))
+        if explicit <= factored:
             return self._explicit(first, second)
         return self._factored(first, second)
+
+    def _multiplications(self, nonzero_first: int, nonzero_second: int) -> tuple:
+        """(explicit, factored): what the two ways of :meth:`solve` multiply for right-hand
+        sides with these numbers of non-zeros."""
+        fixed, outputs = self._costs
+        return (outputs * (nonzero_first + nonzero_second),
+                fixed + len(self.rows) * nonzero_first)
+
+    def shifted_solve(self, first, second, mass_matrix, root: int) -> tuple:
+        """:meth:`solve` after moving a subtree's part of ``first`` into the solution.
+
+        With T the rows of ``first`` past the ``root`` rows of the root's body (a floating
+        base's six) where it is not zero, if T is closed under descendants (a leg joint's
+        column: its leg's rows), u = M_TT^-1 first_T (:meth:`_block_solve`) gives
+
+            x = u + x',   y = y',   [M -J^T; J 0] [x'; y'] = [first - M u; second - J u],
+
+        whose first part is zero on T (M u lives on T and its ancestors, J u on the contact
+        rows that reach T), so the solve multiplies |T| (nv + m) fewer times; taken where
+        that saves more than u, M u and J u cost (Solo12: a leg joint's column, 9 + 3
+        non-zeros -> 6 + 3).  ``mass_matrix`` is M (the factor's entries are L's)."""
+        nv, parents = len(first), self.factor.parents
+        subtree = [i for i in range(root, nv) if first[i] != 0]
+        chosen = set(subtree)
+        closed = all(i in chosen for i in range(nv) for j in _ancestors(parents, i)
+                     if j in chosen)
+        if not subtree or not closed:
+            return self.solve(first, second)
+        coupled = [i for i in range(nv) if i not in chosen
+                   and any(mass_matrix[i, k] != 0 for k in subtree)]
+        touched = [r for r, row in enumerate(self.rows) if any(row[k] != 0 for k in subtree)]
+        inner = sum(1 for i in subtree for j in _ancestors(parents, i) if j in chosen
+                    and self.factor.get(i, j) != 0)
+        cost = (len(subtree) + 2 * inner + len(coupled) * len(subtree)
+                + len(touched) * len(subtree))
+        after = self._multiplications(
+            sum(1 for i, entry in enumerate(first)
+                if i not in chosen and (entry != 0 or i in coupled)),
+            sum(1 for r, entry in enumerate(second) if entry != 0 or r in touched))
+        before = self._multiplications(sum(1 for entry in first if entry != 0),
+                                       sum(1 for entry in second if entry != 0))
+        if min(after) + cost >= min(before):
+            return self.solve(first, second)
+        program = self.program
+        first, second = program.vector(first), program.vector(second)
+        shift = dict(zip(subtree, self._block_solve(subtree, [first[i] for i in subtree])))
+        values = [shift[k] for k in subtree]
+        reduced = [ZERO if i in chosen else
+                   program.name(first[i] - _dot([mass_matrix[i, k] for k in subtree], values))
+                   for i in range(nv)]
+        remaining = [program.name(s - _dot([row[k] for k in subtree], values))
+                     for s, row in zip(second, self.rows)]
+        x, y = self.solve(reduced, remaining)
+        return [program.name(x[i] + shift[i]) if i in chosen else x[i] for i in range(nv)], y
+
+    def _block_solve(self, subtree, rhs) -> list:
+        """M_TT^-1 rhs for T = ``subtree`` (ascending, closed under descendants): the rows
+        of M = L^T D L in T take L's rows of T and their descendants only, all in T, so
+        M_TT = L_TT^T D_TT L_TT and the solve is the factor's, restricted to T."""
+        parents, get, inverses = self.factor.parents, self.factor.get, self.factor.inverses
+        program, chosen = self.program, set(subtree)
+        values = dict(zip(subtree, rhs))
+        for i in reversed(subtree):                           # L_TT^T z = rhs
+            for j in _ancestors(parents, i):
+                if j in chosen and get(i, j) != 0:
+                    values[j] = program.name(values[j] - get(i, j) * values[i])
+        for i in subtree:                                     # D w = z
+            values[i] = program.name(values[i] * inverses[i])
+        for i in subtree:                                     # L_TT x = w
+            for j in _ancestors(parents, i):
+                if j in chosen and get(i, j) != 0:
+                    values[i] = program.name(values[i] - get(i, j) * values[j])
+        return [values[i] for i in subtree]
 
     def _explicit(self, first, second) -> tuple:
         program, nv = self.program, len(first)
