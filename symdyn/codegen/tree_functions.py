@@ -463,7 +463,10 @@ def _contact_derivative_functions(equations, reserved) -> list:
     """One ``contact_dynamics_derivatives_<set>(q, v, tau)`` per contact set
     (:mod:`symdyn.programs.tree_contact_derivatives`): parts ``acceleration``, ``forces``
     and Pinocchio's six blocks; in translation units of its own (``OWN_UNIT``: Solo12's
-    is 60 000 operations, minutes of one compiler run), compiled beside dtau's and dfd's."""
+    is 52 000 operations, minutes of one compiler run), compiled beside dtau's and dfd's;
+    its stores placed early (``early_stores``, :mod:`symdyn.codegen.store_placement`:
+    Solo12's one call 17.2 -> 13.7 us, blocked 4.67 -> 4.39 us per state, side by side in
+    one run of ``benchmarks/contact_derivative_speed.py``)."""
     robot, nv = equations.robot, equations.robot.nv
     specs = []
     for text in equations.contact_sets:

@@ -30,7 +30,9 @@ so ``ddq_dtau = K`` (its lower triangle, mirrored) and ``dlambda_dtau = -Z`` dir
 and each column of the q and v blocks by these products where the column is sparse (a
 leg joint's: its leg's rows and the base's) or by the factored solve dlambda =
 G^-1 (r2 - Y^T r1), da = M^-1 (r1 + J^T dlambda) where it is dense, whichever multiplies
-less.  With point contacts only, a floating base's linear-velocity columns are closed
+less, after moving the column's rows of a subtree (a leg) into the solution by that
+subtree's block of M's factor where that multiplies less (:meth:`KktInverse.shifted_solve
+<symdyn.programs.tree_contact_kkt.KktInverse.shifted_solve>`).  With point contacts only, a floating base's linear-velocity columns are closed
 forms (:func:`_linear_velocity_column`: v_lin enters only through the base origin's
 classical acceleration, so da/dv_lin is the cross product with w and dlambda/dv_lin = 0),
 and with any contacts its orientation columns (:func:`_orientation_column`: the base's
@@ -56,9 +58,10 @@ Operations of Solo12's four feet (nv = 18, m = 12; the emitted function, after c
 subexpressions): 82 147 with column-by-column factored solves and the Jacobian rows
 differentiated, 66 809 with the explicit blocks and value numbering across the programs,
 62 529 with the linear-velocity closed forms, 59 920 with the external-wrench residuals,
-58 192 with the base-orientation closed forms, 54 412 with the residuals in forward mode
-(benchmarks/contact_derivative_speed.py
-prints them; README: the times).
+58 192 with the base-orientation closed forms, 54 412 with the residuals in forward mode,
+52 212 with a leg joint's columns solved after its leg's block
+(:meth:`~symdyn.programs.tree_contact_kkt.KktInverse.shifted_solve`;
+benchmarks/contact_derivative_speed.py prints them; README: the times).
 """
 from __future__ import annotations
 

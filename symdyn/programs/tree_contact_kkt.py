@@ -21,7 +21,10 @@ y = dlambda_dtau e_j.  The explicit product costs (nv + m) multiplications per n
 substitutions, J^T y, the L^T D L solve of a dense vector); :meth:`KktInverse.solve`
 takes the cheaper for each right-hand side (on Solo12 with four feet, nv = 18, m = 12: the
 explicit product for a leg joint's columns, 12 non-zeros, the factored solve for the
-dense base-velocity columns).
+dense base-velocity columns).  :meth:`KktInverse.shifted_solve` first moves the rows of
+a subtree T (a leg) out of r1 into the solution, u = M_TT^-1 r1_T by T's block of the
+factor, leaving r1 - M u (zero on T) and r2 - J u to solve (on Solo12 a leg joint's column
+keeps 6 + 3 non-zeros instead of 9 + 3; 57 167 -> 54 967 operations of the program).
 """
 from __future__ import annotations
 
