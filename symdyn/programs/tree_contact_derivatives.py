@@ -155,11 +155,22 @@ def _residual_derivatives(robot, q, v, a, forces, contacts, reserved, prefix):
     _, first = rnea_program(robot, q, v, a, program=steps, external=wrenches)
     second = _contact_accelerations(robot, q, v, a, contacts, steps)
     taken = [*reserved, *(symbol for symbol, _ in steps.assignments)]
-    if not robot.floating:
-        return tree_torque_derivatives(robot, q, v, (steps.assignments, first + second),
-                                       Program(prefix, taken))
-    return _free_flyer_residual_derivatives(robot, q, v, (steps.assignments, first + second),
-                                            contacts, Program(prefix, taken))
+    residuals = (steps.assignments, first + second)
+    if robot.floating and len(_forward_variables(q, v, contacts)) <= len(first + second):
+        return _free_flyer_residual_derivatives(robot, q, v, residuals, contacts,
+                                                Program(prefix, taken))
+    return tree_torque_derivatives(robot, q, v, residuals, Program(prefix, taken))
+
+
+def _forward_variables(q, v, contacts) -> list:
+    """The variables of :func:`_free_flyer_residual_derivatives`: the joints' q, the
+    base's linear velocity unless every contact is a point, its angular velocity and the
+    joints' v.  Forward mode is taken where they are no more than the residuals (nv + m;
+    reverse mode carries one adjoint per residual): Solo12's four feet, 27 against 30,
+    58 192 -> 54 412 operations; TALOS's two 6-D soles, 70 against 50: 240 295 operations
+    of the program (before common subexpressions) in reverse mode, 260 918 in forward."""
+    linear = not all(kind == POINT for _, kind in contacts)
+    return [*q[7:], *(v[0:3] if linear else ()), *v[3:]]
 
 
 def _free_flyer_residual_derivatives(robot, q, v, residuals, contacts, program) -> tuple:
@@ -175,10 +186,10 @@ def _free_flyer_residual_derivatives(robot, q, v, residuals, contacts, program) 
     :func:`~symdyn.programs.tree_derivatives.free_flyer_torque_derivatives`)."""
     assignments, outputs = residuals
     nv, dof = robot.nv, robot.dof
-    linear = not all(kind == POINT for _, kind in contacts)
-    velocities = [*(v[0:3] if linear else ()), *v[3:]]
-    program, jacobian = jacobian_program(assignments, outputs, [*q[7:], *velocities],
-                                         program, mode="forward")
+    variables = _forward_variables(q, v, contacts)
+    velocities = variables[dof:]
+    program, jacobian = jacobian_program(assignments, outputs, variables, program,
+                                         mode="forward")
     rows = len(outputs)
     dF_dq, dF_dv = sympy.zeros(rows, nv), sympy.zeros(rows, nv)
     dF_dq[:, 6:] = jacobian[:, :dof]
