@@ -42,10 +42,9 @@ def _right_hand_side(pattern):
     return first, second
 
 
-@lru_cache(maxsize=None)
-def _kkt():
-    """(evaluator, routes): the blocks K, Z, G^-1 and, for each pattern, its solve by
-    solve(), by the explicit blocks and by the factored route, as one program."""
+def small_kkt():
+    """(q symbols, program, M, KktInverse) of the two-hip tree's feet, named in one
+    program."""
     robot = two_hips()
     equations = derive_tree(robot)
     program = Program("wt", [*equations.q])
@@ -54,10 +53,18 @@ def _kkt():
     factor = ltdl_factor_program(robot, mass_matrix, program)
     inverse = KktInverse(factor, ltdl_inverse(factor, program), rows, columns,
                          _cholesky_factor(program, delassus), program)
+    return equations.q, program, mass_matrix, inverse
+
+
+@lru_cache(maxsize=None)
+def _kkt():
+    """(evaluator, routes): the blocks K, Z, G^-1 and, for each pattern, its solve by
+    solve(), by the explicit blocks and by the factored route, as one program."""
+    q, program, _, inverse = small_kkt()
     chosen = {}
     outputs = [*inverse.projected, *(x for row in inverse.coupling for x in row),
                *(x for row in inverse.delassus_inverse for x in row)]
-    symbols = list(equations.q)
+    symbols = list(q)
     for pattern in (DENSE, SPARSE):
         first, second = _right_hand_side(pattern)
         symbols += [x for x in (*first, *second) if x != 0]

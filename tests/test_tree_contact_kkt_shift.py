@@ -15,15 +15,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from symdyn.numeric.evaluation import ProgramEvaluator  # noqa: E402
 from symdyn.numeric.tree import tree_model_of  # noqa: E402
-from symdyn.programs.program import Program  # noqa: E402
-from symdyn.programs.tree_contact_kkt import KktInverse  # noqa: E402
-from symdyn.programs.tree_contacts import (_cholesky_factor, _delassus,  # noqa: E402
-                                           _jacobian_rows)
-from symdyn.programs.tree_derivatives import ltdl_inverse  # noqa: E402
-from symdyn.programs.tree_factorisation import ltdl_factor_program  # noqa: E402
-from symdyn.symbolic.tree import derive_tree  # noqa: E402
 from test_tree_contact_derivatives import two_hips  # noqa: E402
-from test_tree_contact_kkt import CONTACTS, SIZE, _numeric_kkt  # noqa: E402
+from test_tree_contact_kkt import SIZE, _numeric_kkt, small_kkt  # noqa: E402
 from tree_helpers import assert_close, floating_states  # noqa: E402
 
 #: (first's non-zero rows, second's): the base and the left hip with the left foot's rows
@@ -37,15 +30,8 @@ KEPT = ((7,), (0, 3))
 def _shifted():
     """(evaluator, symbols, shifts): each pattern's shifted_solve as one program, and
     whether it took the block solve."""
-    robot = two_hips()
-    equations = derive_tree(robot)
-    program = Program("wt", [*equations.q])
-    mass_matrix, rows = _jacobian_rows(robot, equations.q, CONTACTS, program)
-    columns, delassus = _delassus(robot, mass_matrix, rows, program)
-    factor = ltdl_factor_program(robot, mass_matrix, program)
-    inverse = KktInverse(factor, ltdl_inverse(factor, program), rows, columns,
-                         _cholesky_factor(program, delassus), program)
-    outputs, symbols, shifts = [], list(equations.q), []
+    q, program, mass_matrix, inverse = small_kkt()
+    outputs, symbols, shifts = [], list(q), []
     block_solve = inverse._block_solve
     for index, (nonzero_first, nonzero_second) in enumerate((SHIFTED, KEPT)):
         first = [sympy.Symbol(f"first{index}_{i}") if i in nonzero_first else sympy.Integer(0)
