@@ -30,7 +30,9 @@ so ``ddq_dtau = K`` (its lower triangle, mirrored) and ``dlambda_dtau = -Z`` dir
 and each column of the q and v blocks by these products where the column is sparse (a
 leg joint's: its leg's rows and the base's) or by the factored solve dlambda =
 G^-1 (r2 - Y^T r1), da = M^-1 (r1 + J^T dlambda) where it is dense, whichever multiplies
-less.  With point contacts only, a floating base's linear-velocity columns are closed
+less, after moving the column's rows of a subtree (a leg) into the solution by that
+subtree's block of M's factor where that multiplies less (:meth:`KktInverse.shifted_solve
+<symdyn.programs.tree_contact_kkt.KktInverse.shifted_solve>`).  With point contacts only, a floating base's linear-velocity columns are closed
 forms (:func:`_linear_velocity_column`: v_lin enters only through the base origin's
 classical acceleration, so da/dv_lin is the cross product with w and dlambda/dv_lin = 0),
 and with any contacts its orientation columns (:func:`_orientation_column`: the base's
@@ -41,10 +43,14 @@ their bodies (:func:`~symdyn.programs.tree_dynamics.rnea_program`'s ``external``
 backward pass carries J^T lambda), F2 the contact frames' accelerations by the drift's
 forward pass at a (:func:`~symdyn.programs.tree_kinematics.drift_program`'s ``a``; a 6-D
 frame's linear part less w x v of its LOCAL Jacobian's J v), so no Jacobian entry is
-differentiated for point contacts.  dF1 and dF2 are the reverse-mode derivatives of that
-program (:func:`symdyn.programs.derivatives.jacobian_program`) at fixed a and lambda, taken
-in the tangent space of the configuration as ``dtau``'s
-(:func:`symdyn.programs.tree_derivatives.tree_torque_derivatives`); a and lambda are then
+differentiated for point contacts.  dF1 and dF2 are the derivatives of that program
+(:func:`symdyn.programs.derivatives.jacobian_program`) at fixed a and lambda, taken in the
+tangent space of the configuration as ``dtau``'s: on a free flyer in forward (tangent)
+mode over the joints' q, the base's angular velocity and the joints' v only
+(:func:`_free_flyer_residual_derivatives`; the base's other columns are closed forms
+below), as :func:`~symdyn.programs.tree_derivatives.free_flyer_torque_derivatives` does,
+else in reverse mode (:func:`symdyn.programs.tree_derivatives.tree_torque_derivatives`);
+a and lambda are then
 replaced by the contact dynamics' solution (as ``dfd`` does with fd's).  Friction is in
 ``rnea`` as in the emitted ``contact_dynamics`` (Pinocchio's has none).
 
@@ -52,8 +58,10 @@ Operations of Solo12's four feet (nv = 18, m = 12; the emitted function, after c
 subexpressions): 82 147 with column-by-column factored solves and the Jacobian rows
 differentiated, 66 809 with the explicit blocks and value numbering across the programs,
 62 529 with the linear-velocity closed forms, 59 920 with the external-wrench residuals,
-58 192 with the base-orientation closed forms (benchmarks/contact_derivative_speed.py
-prints them; README: the times).
+58 192 with the base-orientation closed forms, 54 412 with the residuals in forward mode,
+52 212 with a leg joint's columns solved after its leg's block
+(:meth:`~symdyn.programs.tree_contact_kkt.KktInverse.shifted_solve`;
+benchmarks/contact_derivative_speed.py prints them; README: the times).
 """
 from __future__ import annotations
 
@@ -62,6 +70,7 @@ from typing import NamedTuple
 import sympy
 
 from .body_frames import NamedVectors
+from .derivatives import jacobian_program
 from .program import Program
 from .tree_bodies import tree_bodies
 from .tree_contact_kkt import KktInverse
@@ -146,8 +155,46 @@ def _residual_derivatives(robot, q, v, a, forces, contacts, reserved, prefix):
     _, first = rnea_program(robot, q, v, a, program=steps, external=wrenches)
     second = _contact_accelerations(robot, q, v, a, contacts, steps)
     taken = [*reserved, *(symbol for symbol, _ in steps.assignments)]
-    return tree_torque_derivatives(robot, q, v, (steps.assignments, first + second),
-                                   Program(prefix, taken))
+    residuals = (steps.assignments, first + second)
+    if robot.floating and len(_forward_variables(q, v, contacts)) <= len(first + second):
+        return _free_flyer_residual_derivatives(robot, q, v, residuals, contacts,
+                                                Program(prefix, taken))
+    return tree_torque_derivatives(robot, q, v, residuals, Program(prefix, taken))
+
+
+def _forward_variables(q, v, contacts) -> list:
+    """The variables of :func:`_free_flyer_residual_derivatives`: the joints' q, the
+    base's linear velocity unless every contact is a point, its angular velocity and the
+    joints' v.  Forward mode is taken where they are no more than the residuals (nv + m;
+    reverse mode carries one adjoint per residual): Solo12's four feet, 27 against 30,
+    58 192 -> 54 412 operations; TALOS's two 6-D soles, 70 against 50: 240 295 operations
+    of the program (before common subexpressions) in reverse mode, 260 918 in forward."""
+    linear = not all(kind == POINT for _, kind in contacts)
+    return [*q[7:], *(v[0:3] if linear else ()), *v[3:]]
+
+
+def _free_flyer_residual_derivatives(robot, q, v, residuals, contacts, program) -> tuple:
+    """(program, dF_dq, dF_dv) of a tree on a free flyer, in forward (tangent) mode over
+    the joints' q, the base's angular velocity, the joints' v and, unless every contact is
+    a point, the base's linear velocity; the base's other columns are left zero: the
+    solves take them in closed form (:func:`_orientation_column`,
+    :func:`_linear_velocity_column`) and the base's position enters no residual (the
+    RNEA and the contact rows are LOCAL; gravity is turned, not moved).  A joint's q and v
+    move only its subtree's kinematics, its ancestors' wrenches and its subtree's
+    contacts, which forward mode follows, where reverse mode carries every residual's
+    adjoint through the base's kinematics (the same choice as
+    :func:`~symdyn.programs.tree_derivatives.free_flyer_torque_derivatives`)."""
+    assignments, outputs = residuals
+    nv, dof = robot.nv, robot.dof
+    variables = _forward_variables(q, v, contacts)
+    velocities = variables[dof:]
+    program, jacobian = jacobian_program(assignments, outputs, variables, program,
+                                         mode="forward")
+    rows = len(outputs)
+    dF_dq, dF_dv = sympy.zeros(rows, nv), sympy.zeros(rows, nv)
+    dF_dq[:, 6:] = jacobian[:, :dof]
+    dF_dv[:, nv - len(velocities):] = jacobian[:, dof:]
+    return program, dF_dq, dF_dv
 
 
 def _linear_velocity_column(v, j, nv, size) -> tuple:
@@ -232,8 +279,9 @@ def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved
             return _orientation_column(inverse, rows, gravity, j, solves)
         if by_velocity and points_only and j < 3:
             return _linear_velocity_column(v, j, nv, size)
-        return inverse.solve([-matrix[i, j] for i in range(nv)],
-                             [-matrix[nv + r, j] for r in range(size)])
+        return inverse.shifted_solve([-matrix[i, j] for i in range(nv)],
+                                     [-matrix[nv + r, j] for r in range(size)], mass_matrix,
+                                     6 if robot.floating else 0)
 
     blocks = []
     for by_velocity, matrix in enumerate((residual_dq, residual_dv)):
