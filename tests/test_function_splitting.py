@@ -155,3 +155,20 @@ def test_the_bench_timer_compiles_the_parts_too(modules):
     folder = modules[4]
     compiled = {path.name for path, _ in _units(folder, read_manifest(folder))}
     assert {path.name for path in folder.glob("*_part*.c")} <= compiled
+
+
+def test_a_function_too_large_to_compile_whole_gives_up_its_early_stores(modules):
+    """A function marked early_stores above the split threshold is written in parts (its
+    stores at the end); below it keeps the marking (TALOS's contact derivatives against
+    Solo12's)."""
+    from dataclasses import replace
+    _, _, _, parted, _ = modules
+    spec = replace(next(spec for spec in parted.functions if spec.name == "tau"),
+                   early_stores=True)
+    block = parted.blocks["tau"]
+    total = block.operation_counts()["total"]
+    assert splitting.compiled_form(spec, block, least=total - 1).early_stores is False
+    assert splitting.part_count(splitting.compiled_form(spec, block, least=total - 1), block,
+                                least=total - 1) >= 2
+    assert splitting.compiled_form(spec, block, least=total) is spec
+    assert splitting.part_count(spec, block, least=total - 1) == 0

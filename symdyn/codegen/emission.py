@@ -25,7 +25,7 @@ from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
 from .printers import FastPrinter, print_block, slot_map
-from .splitting import part_count, part_files, split_parts
+from .splitting import compiled_form, part_count, part_files, split_parts
 from .store_placement import demand_ordered, interleaved_stores, restricted
 from .templates import code_environment
 from .units import translation_units
@@ -81,6 +81,7 @@ class OptimisedModule:
         #: ``{function: number of parts}`` of the functions a compiled backend splits
         #: (:mod:`.splitting`); not those another function calls (whose blocked kernels
         #: call theirs, which a split function has not)
+        self.functions = [compiled_form(spec, self.blocks[spec.name]) for spec in functions]
         called = {name for spec in self.functions for name in spec.calls}
         self.split = {spec.name: count for spec in self.functions if spec.name not in called
                       and (count := part_count(spec, self.blocks[spec.name]))}

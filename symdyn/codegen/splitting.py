@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 #: A ``plain`` single-state function with more operations than this (its program's
 #: :meth:`~symdyn.programs.optimisation.Block.operation_counts` total) is split.  Measured
@@ -49,6 +49,18 @@ SPLIT_LEAST = 80_000
 #: unsplit).  At -O1 they would take 225 CPU s and 0.36 GB, and run 7 % slower (91.6 against
 #: 85.5 µs per call), so parts keep the -O2 of straight-line units.
 PART_OPERATIONS = 20_000
+
+
+def compiled_form(spec, block, least: int | None = None):
+    """``spec`` (FunctionSpec) as the function with program ``block`` is written: a function
+    marked ``early_stores`` with more than ``least`` operations (default
+    :data:`SPLIT_LEAST`) gives the marking up, so that it can be split.  Early stores only
+    make a function that compiles faster (Solo12's contact derivatives, 52 212 operations);
+    a larger one does not compile whole at all (TALOS's, about 240 000)."""
+    least = SPLIT_LEAST if least is None else least
+    if spec.early_stores and block.operation_counts()["total"] > least:
+        return replace(spec, early_stores=False)
+    return spec
 
 
 def splittable(spec) -> bool:
