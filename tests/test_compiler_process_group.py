@@ -51,6 +51,10 @@ def test_an_interrupted_compile_ends_with_its_children(driver):
     thread = threading.Thread(target=lambda: outcome.append(compiler.run_compiler(command, 60)))
     thread.start()
     child = child_of(pid_file)
+    deadline = time.monotonic() + 10          # registered: on a busy machine the child can
+    while not compiler._running:              # write its pid before run_compiler adds it
+        assert time.monotonic() < deadline, "run_compiler did not register the compiler"
+        time.sleep(0.01)
     compiler.end_compilers()                           # what the interpreter's exit runs
     thread.join(10)
     assert not thread.is_alive(), "the output pipe stayed open: the child runs on"

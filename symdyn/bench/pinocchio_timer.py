@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SymdynError
-from ..runtime.compiler import cache_root, compiler_identity
+from ..runtime.compiler import cache_root, compiler_identity, run_compiler
 from .timer_build import TIMERS, timer_flags
 
 log = logging.getLogger(__name__)
@@ -55,6 +55,10 @@ CONTACT_OPTIONS = ("--contact", "--impulse", "--contact-derivatives")
 #: The C++ timer's own flags; the flags that decide the machine code are added to them:
 #: :func:`symdyn.bench.timer_build.timer_flags`, the same as the generated code's C timer.
 FLAGS = ("-DNDEBUG", "-std=c++17")
+#: Seconds one compiler run of the timer's build may take (minutes of CPU on a busy
+#: machine); past it the compiler is ended with its process group
+#: (:func:`symdyn.runtime.compiler.run_compiler`).
+BUILD_TIMEOUT = 1800.0
 
 
 def cpp_flags() -> tuple:
@@ -256,10 +260,14 @@ def _compile(compiler: str, include: list, link: list, folder: Path, executable:
     command = [compiler, *cpp_flags(), *DEFINES, "-Wno-deprecated-declarations", *include,
                str(source), *link, "-o", temporary]
     log.info("building the Pinocchio C++ timer: %s", " ".join(command))
-    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
-    if result.returncode != 0:
+    try:
+        status, output = run_compiler(command, BUILD_TIMEOUT)
+    except BaseException:
         os.unlink(temporary)
-        raise RuntimeError("building the Pinocchio C++ timer failed:\n" + result.stderr)
+        raise
+    if status != 0:
+        os.unlink(temporary)
+        raise RuntimeError("building the Pinocchio C++ timer failed:\n" + output)
     os.replace(temporary, executable)
 
 

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import os
 import shutil
-import subprocess
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from ..errors import SymdynError
+from ..runtime.compiler import end_compilers, run_compiler
 from ..runtime.flags import code_flags, unit_flags
 from ..runtime.manifest import read_manifest
 
@@ -64,22 +65,36 @@ def build_c_timer(timer: str, folder: Path, defines, work: Path) -> Path:
     main = work / "timer.o"
     jobs.append((main, [compiler, *flags, "-std=c99", *defines, *include, "-c",
                         str(TIMERS / timer), "-o", str(main)]))
-    running = [(command, subprocess.Popen(command, stdout=subprocess.PIPE,
-                                          stderr=subprocess.PIPE, text=True))
-               for _, command in jobs]
-    failures = []
-    for command, process in running:
-        _, error = process.communicate(timeout=1800)
-        if process.returncode != 0:
-            failures.append(f"{' '.join(command[:8])} ...:\n{error[-2000:]}")
+    commands = [command for _, command in jobs]
+    failures = [f"{' '.join(command[:8])} ...:\n{output[-2000:]}"
+                for command, (status, output) in zip(commands, run_compilers(commands))
+                if status != 0]
     if failures:
         raise SymdynError("compiling the C timer failed:\n" + "\n".join(failures))
-    result = subprocess.run([compiler, *flags, *(str(target) for target, _ in jobs), "-lm",
-                             "-o", str(program)], capture_output=True, text=True,
-                            timeout=600)
-    if result.returncode != 0:
-        raise SymdynError("linking the C timer failed:\n" + result.stderr[-2000:])
+    status, output = run_compiler([compiler, *flags, *(str(target) for target, _ in jobs),
+                                   "-lm", "-o", str(program)])
+    if status != 0:
+        raise SymdynError("linking the C timer failed:\n" + output[-2000:])
     return program
 
 
-__all__ = ["build_c_timer", "c_compiler", "timer_flags"]
+def run_compilers(commands, timeout: float | None = None) -> list:
+    """``(exit status, output)`` of each compiler command, all run at once, each through
+    :func:`symdyn.runtime.compiler.run_compiler`: in a process group of its own, ended
+    whole at the time limit (``timeout``, default the runtime's), on an interrupt and at
+    exit, so that no ``cc1`` outlives the build (an interrupt here ends every compiler of
+    this process, :func:`~symdyn.runtime.compiler.end_compilers`)."""
+    commands = list(commands)
+    if not commands:
+        return []
+    pool = ThreadPoolExecutor(max_workers=len(commands))
+    try:
+        return list(pool.map(lambda command: run_compiler(command, timeout), commands))
+    except BaseException:
+        end_compilers()
+        raise
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+__all__ = ["build_c_timer", "c_compiler", "run_compilers", "timer_flags"]
