@@ -12,7 +12,9 @@ CPU to build, whatever the optimisation level: the headers alone take 6 to 10 CP
 (``-fsyntax-only``), the rest is the front end instantiating the templates the timer calls
 (``-fsyntax-only`` of the whole file: 179 CPU s); the first ``symdyn bench`` pays it once,
 and the full build serves both benches).  Where no contact set is timed, a smaller build
-without the contact algorithms does (:func:`build_timer`).
+without the contact algorithms does (:func:`build_timer`).  ``SYMDYN_PINOCCHIO_INSTANTIATIONS
+=wheel`` builds a timer that runs the wheel's compiled instantiations of every algorithm
+(:func:`instantiation_defines`): a build of some 50 CPU s instead of 130 (the test suite's).
 """
 from __future__ import annotations
 
@@ -55,22 +57,56 @@ CONTACT_OPTIONS = ("--contact", "--impulse", "--contact-derivatives")
 #: The C++ timer's own flags; the flags that decide the machine code are added to them:
 #: :func:`symdyn.bench.timer_build.timer_flags`, the same as the generated code's C timer.
 FLAGS = ("-DNDEBUG", "-std=c++17")
+#: The environment variable that chooses whose instantiations of Pinocchio's templates
+#: the timer runs: ``timer`` (the default) or ``wheel`` (:func:`instantiation_defines`).
+INSTANTIATIONS_VARIABLE = "SYMDYN_PINOCCHIO_INSTANTIATIONS"
+#: The define of ``SYMDYN_PINOCCHIO_INSTANTIATIONS=wheel``: the timer calls the algorithms on
+#: ``Eigen::Ref`` views of the state, the argument types of the wheel's explicit
+#: instantiations (the header of ``timers/pinocchio_tree_timer.cpp``).
+WHEEL_INSTANTIATIONS = "-DSYMDYN_TIMER_WHEEL_INSTANTIATIONS"
 #: Seconds one compiler run of the timer's build may take (minutes of CPU on a busy
 #: machine); past it the compiler is ended with its process group
 #: (:func:`symdyn.runtime.compiler.run_compiler`).
 BUILD_TIMEOUT = 1800.0
 
 
+def instantiation_defines() -> tuple:
+    """The defines of ``$SYMDYN_PINOCCHIO_INSTANTIATIONS``: none for ``timer`` (or unset),
+    :data:`WHEEL_INSTANTIATIONS` for ``wheel``; one SymdynError naming the variable for
+    another value.
+
+    With plain ``VectorXd`` arguments (``timer``), the header templates of crba, aba,
+    framesForwardKinematics, computeABADerivatives and some kinematics are instantiated
+    and compiled in the timer (with :func:`cpp_flags`), while rnea, nonLinearEffects,
+    computeGeneralizedGravity, computeCoriolisMatrix, computeRNEADerivatives, the
+    Jacobians, the centre of mass and the centroidal map run the wheel's compiled
+    instantiations whatever the variable (their public functions forward to explicitly
+    instantiated ones).  With ``wheel``, every algorithm the wheel instantiates runs the
+    wheel's code, and the build (without contacts) takes some 52 CPU s instead of 134
+    (measured one at a time, ``-O3``, on 2 shared cores)."""
+    value = os.environ.get(INSTANTIATIONS_VARIABLE, "").strip()
+    if value in ("", "timer"):
+        return ()
+    if value == "wheel":
+        return (WHEEL_INSTANTIATIONS,)
+    raise SymdynError(f"{INSTANTIATIONS_VARIABLE}={value!r}: expected timer (the default: "
+                      "the timer instantiates what its calls need) or wheel (the wheel's "
+                      "compiled instantiations)")
+
+
 def cpp_flags() -> tuple:
     """Every flag the C++ timers are compiled with: the shared
     :func:`~symdyn.bench.timer_build.timer_flags` without those that target this CPU
-    (``-march=native`` and its CPU key), then :data:`FLAGS`.  The algorithms themselves are
-    the wheel's prebuilt ``libpinocchio_default``, built for the generic CPU, and Eigen's
+    (``-march=native`` and its CPU key), then :data:`FLAGS`, then
+    :func:`instantiation_defines` (printed with the flags in the bench's report).  Most of
+    the algorithms are the wheel's prebuilt ``libpinocchio_default`` (all of them with
+    ``wheel``, :func:`instantiation_defines`), built for the generic CPU, and Eigen's
     ABI (its alignment and aligned allocator) follows the vector instructions: a timer built
     with ``-march=native`` crashed freeing a vector the library had allocated
     (``pinocchio::neutral``), so the timer is built for the CPU the library is built for."""
-    return tuple(flag for flag in timer_flags()
-                 if not flag.startswith(("-march=", "-DSYMDYN_CPU="))) + FLAGS
+    return (tuple(flag for flag in timer_flags()
+                  if not flag.startswith(("-march=", "-DSYMDYN_CPU="))) + FLAGS
+            + instantiation_defines())
 
 
 def wheel_prefix() -> Path | None:

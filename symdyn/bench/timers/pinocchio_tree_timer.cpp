@@ -56,6 +56,15 @@
 // (constraintDynamics, impulseDynamics, computeConstraintDynamicsDerivatives) are left
 // out: their templates are much of the build; --contact, --impulse and
 // --contact-derivatives are then refused (exit 2).
+//
+// Compiled with -DSYMDYN_TIMER_WHEEL_INSTANTIATIONS (symdyn/bench/pinocchio_timer.py,
+// SYMDYN_PINOCCHIO_INSTANTIATIONS=wheel), the algorithms are called on Eigen::Ref views of
+// the state (Input below), the argument types of the wheel's explicit instantiations
+// (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION): crba, aba and the others that the plain
+// VectorXd arguments instantiate here then run the wheel's compiled code too, as rnea,
+// nonLinearEffects, computeGeneralizedGravity, computeCoriolisMatrix and
+// computeRNEADerivatives always do; the build instantiates far fewer templates.  Without
+// it, Input is a plain reference: the calls are those of plain VectorXd arguments.
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/aba-derivatives.hpp>
@@ -281,9 +290,15 @@ int main(int argc, char **argv)
         tau[i] = 0.3;
     }
     Eigen::VectorXd q = pinocchio::integrate(model, pinocchio::neutral(model), step);
+#ifdef SYMDYN_TIMER_WHEEL_INSTANTIATIONS
+    typedef Eigen::Ref<const Eigen::VectorXd> Input;     // views: q is nudged in place
+#else
+    typedef const Eigen::VectorXd &Input;
+#endif
+    Input q_in(q), v_in(v), a_in(a), tau_in(tau), zero_in(zero);
     pinocchio::Data::Matrix6x jacobian = pinocchio::Data::Matrix6x::Zero(6, nv);
     auto frame_jacobians = [&](pinocchio::ReferenceFrame reference) {
-        pinocchio::computeJointJacobians(model, data, q);
+        pinocchio::computeJointJacobians(model, data, q_in);
         double total = 0;
         for (auto frame : frames) {
             jacobian.setZero();
@@ -293,31 +308,31 @@ int main(int argc, char **argv)
         return total;
     };
     auto drifts = [&](pinocchio::ReferenceFrame reference) {
-        pinocchio::forwardKinematics(model, data, q, v, zero);
+        pinocchio::forwardKinematics(model, data, q_in, v_in, zero_in);
         double total = 0;
         for (auto frame : frames)
             total += pinocchio::getFrameClassicalAcceleration(model, data, frame,
                                                               reference).linear()[0];
         return total;
     };
-    std::printf("check %.17g\n", pinocchio::rnea(model, data, q, v, a).sum());
+    std::printf("check %.17g\n", pinocchio::rnea(model, data, q_in, v_in, a_in).sum());
     // a key of the base set (optional false) or of --time (true); with --only, its keys
     auto timed = [&](const char *key, bool optional, auto call) {
         const bool wanted = only.empty() ? !optional || extra.count(key) : only.count(key);
         if (wanted) std::printf("%s %.2f\n", key, best_ns(iterations, q, first, call));
     };
     timed("tau", false, [&] {
-        return pinocchio::rnea(model, data, q, v, a)[0]; });
+        return pinocchio::rnea(model, data, q_in, v_in, a_in)[0]; });
     timed("M", false, [&] {
-        return pinocchio::crba(model, data, q)(0, 0); });
+        return pinocchio::crba(model, data, q_in)(0, 0); });
     timed("fd", false, [&] {
-        return pinocchio::aba(model, data, q, v, tau)[0]; });
+        return pinocchio::aba(model, data, q_in, v_in, tau_in)[0]; });
     timed("h", false, [&] {
-        return pinocchio::nonLinearEffects(model, data, q, v)[0]; });
+        return pinocchio::nonLinearEffects(model, data, q_in, v_in)[0]; });
     timed("g", false, [&] {
-        return pinocchio::computeGeneralizedGravity(model, data, q)[0]; });
+        return pinocchio::computeGeneralizedGravity(model, data, q_in)[0]; });
     timed("fk", false, [&] {
-        pinocchio::framesForwardKinematics(model, data, q);
+        pinocchio::framesForwardKinematics(model, data, q_in);
         return data.oMf.back().translation()[0]; });
     timed("jacobian_local", false, [&] {
         return frame_jacobians(pinocchio::LOCAL); });
@@ -327,7 +342,8 @@ int main(int argc, char **argv)
         double total = 0;
         for (auto frame : frames) {
             jacobian.setZero();
-            pinocchio::computeFrameJacobian(model, data, q, frame, pinocchio::LOCAL, jacobian);
+            pinocchio::computeFrameJacobian(model, data, q_in, frame, pinocchio::LOCAL,
+                                            jacobian);
             total += jacobian(0, nv - 1);
         }
         return total; });
@@ -336,18 +352,18 @@ int main(int argc, char **argv)
     timed("drift_world", false, [&] {
         return drifts(pinocchio::LOCAL_WORLD_ALIGNED); });
     timed("com", false, [&] {
-        return pinocchio::centerOfMass(model, data, q)[0]; });
+        return pinocchio::centerOfMass(model, data, q_in)[0]; });
     timed("com_jacobian", false, [&] {
-        return pinocchio::jacobianCenterOfMass(model, data, q)(0, 0); });
+        return pinocchio::jacobianCenterOfMass(model, data, q_in)(0, 0); });
     timed("C", true, [&] {
-        return pinocchio::computeCoriolisMatrix(model, data, q, v)(0, 0); });
+        return pinocchio::computeCoriolisMatrix(model, data, q_in, v_in)(0, 0); });
     timed("centroidal_map", true, [&] {
-        return pinocchio::computeCentroidalMap(model, data, q)(0, nv - 1); });
+        return pinocchio::computeCentroidalMap(model, data, q_in)(0, nv - 1); });
     timed("dtau", true, [&] {
-        pinocchio::computeRNEADerivatives(model, data, q, v, a);
+        pinocchio::computeRNEADerivatives(model, data, q_in, v_in, a_in);
         return data.dtau_dq(0, 0) + data.dtau_dv(0, 0); });
     timed("dfd", true, [&] {
-        pinocchio::computeABADerivatives(model, data, q, v, tau);
+        pinocchio::computeABADerivatives(model, data, q_in, v_in, tau_in);
         return data.ddq_dq(0, 0) + data.ddq_dv(0, 0) + data.Minv(0, 0); });
 #ifndef SYMDYN_TIMER_WITHOUT_CONTACTS
     // each contact set: initConstraintDynamics once, then the timed call per state
@@ -360,12 +376,12 @@ int main(int argc, char **argv)
             pinocchio::initConstraintDynamics(model, data, named.second, datas);
             std::printf("%s %.2f\n", named.first.c_str(), best_ns(iterations, q, first, [&] {
                 if (timed == IMPULSE) {
-                    pinocchio::impulseDynamics(model, data, q, v, named.second, datas, 0.0,
-                                               settings);
+                    pinocchio::impulseDynamics(model, data, q_in, v_in, named.second, datas,
+                                               0.0, settings);
                     return data.dq_after[0] + data.impulse_c[0];
                 }
-                pinocchio::constraintDynamics(model, data, q, v, tau, named.second, datas,
-                                              settings);
+                pinocchio::constraintDynamics(model, data, q_in, v_in, tau_in, named.second,
+                                              datas, settings);
                 if (timed == DERIVATIVES) {
                     pinocchio::computeConstraintDynamicsDerivatives(model, data, named.second,
                                                                     datas, settings);
