@@ -37,6 +37,11 @@ os.environ.setdefault("SYMDYN_CACHE_DIR", _test_cache())
 if _fresh():
     os.environ.setdefault("NUMBA_CACHE_DIR",
                           str(Path(os.environ["SYMDYN_CACHE_DIR"]) / "numba-modules"))
+# The suite's Pinocchio C++ timer runs the wheel's compiled instantiations of every
+# algorithm (SYMDYN_PINOCCHIO_INSTANTIATIONS=wheel: symdyn.bench.pinocchio_timer
+# .instantiation_defines): a real timer of the same source, built in some 50 CPU s instead
+# of 130 on a cold cache; the suite asserts no times.  ``symdyn bench`` keeps the default.
+os.environ.setdefault("SYMDYN_PINOCCHIO_INSTANTIATIONS", "wheel")
 
 
 #: The files that take longest on a cold cache, longest first (CPU seconds of a cold run,
