@@ -75,13 +75,14 @@ def instantiation_defines() -> tuple:
     :data:`WHEEL_INSTANTIATIONS` for ``wheel``; one SymdynError naming the variable for
     another value.
 
-    With plain ``VectorXd`` arguments (``timer``), the header templates of crba, aba,
-    framesForwardKinematics, computeABADerivatives and some kinematics are instantiated
-    and compiled in the timer (with :func:`cpp_flags`), while rnea, nonLinearEffects,
-    computeGeneralizedGravity, computeCoriolisMatrix, computeRNEADerivatives, the
-    Jacobians, the centre of mass and the centroidal map run the wheel's compiled
-    instantiations whatever the variable (their public functions forward to explicitly
-    instantiated ones).  With ``wheel``, every algorithm the wheel instantiates runs the
+    With plain ``VectorXd`` arguments (``timer``), the header templates of crba and aba
+    (and of getFrameClassicalAcceleration, the contact algorithms) are instantiated and
+    compiled in the timer (with :func:`cpp_flags`: ``nm`` of the build has no crba or aba
+    symbol of the wheel), while rnea, nonLinearEffects, computeGeneralizedGravity,
+    computeCoriolisMatrix, computeRNEADerivatives, computeABADerivatives,
+    forwardKinematics, computeJointJacobians, the centre of mass and the centroidal map
+    run the wheel's compiled instantiations whatever the variable (their public functions
+    forward to explicitly instantiated ones of ``Eigen::Ref`` arguments).  With ``wheel``, every algorithm the wheel instantiates runs the
     wheel's code, and the build (without contacts) takes some 52 CPU s instead of 134
     (measured one at a time, ``-O3``, on 2 shared cores)."""
     value = os.environ.get(INSTANTIATIONS_VARIABLE, "").strip()

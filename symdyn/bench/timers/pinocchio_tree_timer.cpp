@@ -60,11 +60,12 @@
 // Compiled with -DSYMDYN_TIMER_WHEEL_INSTANTIATIONS (symdyn/bench/pinocchio_timer.py,
 // SYMDYN_PINOCCHIO_INSTANTIATIONS=wheel), the algorithms are called on Eigen::Ref views of
 // the state (Input below), the argument types of the wheel's explicit instantiations
-// (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION): crba, aba and the others that the plain
-// VectorXd arguments instantiate here then run the wheel's compiled code too, as rnea,
-// nonLinearEffects, computeGeneralizedGravity, computeCoriolisMatrix and
-// computeRNEADerivatives always do; the build instantiates far fewer templates.  Without
-// it, Input is a plain reference: the calls are those of plain VectorXd arguments.
+// (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION): crba, aba and the others that plain VectorXd
+// arguments instantiate here then run the wheel's compiled code too, as rnea,
+// nonLinearEffects, computeGeneralizedGravity, computeCoriolisMatrix, the RNEA and ABA
+// derivatives always do (their public functions forward to instantiated ones on Refs);
+// the build instantiates far fewer templates.  Without it, Input is a plain reference:
+// the calls are those of plain VectorXd arguments.
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/aba-derivatives.hpp>
