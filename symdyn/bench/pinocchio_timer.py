@@ -82,9 +82,12 @@ def instantiation_defines() -> tuple:
     computeCoriolisMatrix, computeRNEADerivatives, computeABADerivatives,
     forwardKinematics, computeJointJacobians, the centre of mass and the centroidal map
     run the wheel's compiled instantiations whatever the variable (their public functions
-    forward to explicitly instantiated ones of ``Eigen::Ref`` arguments).  With ``wheel``, every algorithm the wheel instantiates runs the
-    wheel's code, and the build (without contacts) takes some 52 CPU s instead of 134
-    (measured one at a time, ``-O3``, on 2 shared cores)."""
+    forward to explicitly instantiated ones of ``Eigen::Ref`` arguments).  With ``wheel``,
+    every algorithm the wheel instantiates runs the wheel's code, and the build (without
+    contacts) takes some 52 CPU s instead of 134 (measured one at a time, ``-O3``, on 2
+    shared cores); the wheel's crba timed 6-15 % slower than the timer's own on scara, the
+    Panda and Solo12 (the other algorithms within noise), so ``symdyn bench`` keeps
+    ``timer`` unless told, and the test suite, which asserts no times, takes ``wheel``."""
     value = os.environ.get(INSTANTIATIONS_VARIABLE, "").strip()
     if value in ("", "timer"):
         return ()
