@@ -32,6 +32,7 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..runtime.compiler import cache_root, compiler_identity, run_compiler
+from ..runtime.flags import NO_FMA
 from .timer_build import TIMERS, timer_flags
 
 log = logging.getLogger(__name__)
@@ -101,7 +102,8 @@ def instantiation_defines() -> tuple:
 def cpp_flags() -> tuple:
     """Every flag the C++ timers are compiled with: the shared
     :func:`~symdyn.bench.timer_build.timer_flags` without those that target this CPU
-    (``-march=native`` and its CPU key), then :data:`FLAGS`, then
+    (``-march=native``, its CPU key and the ``-mno-fma`` that goes with it), then
+    :data:`FLAGS`, then
     :func:`instantiation_defines` (printed with the flags in the bench's report).  Most of
     the algorithms are the wheel's prebuilt ``libpinocchio_default`` (all of them with
     ``wheel``, :func:`instantiation_defines`), built for the generic CPU, and Eigen's
@@ -109,7 +111,7 @@ def cpp_flags() -> tuple:
     with ``-march=native`` crashed freeing a vector the library had allocated
     (``pinocchio::neutral``), so the timer is built for the CPU the library is built for."""
     return (tuple(flag for flag in timer_flags()
-                  if not flag.startswith(("-march=", "-DSYMDYN_CPU="))) + FLAGS
+                  if not flag.startswith(("-march=", "-DSYMDYN_CPU=", NO_FMA))) + FLAGS
             + instantiation_defines())
 
 
