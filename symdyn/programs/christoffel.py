@@ -12,8 +12,8 @@ import sympy
 
 from ..symbolic.trigonometry import compact_forms, dag_size
 from .composite import coriolis_program
-from .optimisation import optimise
-from .program import Program
+from .optimisation import distinct_operations, optimise
+from .program import Program, live_assignments
 
 
 def christoffel_program(eom, program):
@@ -47,6 +47,11 @@ def christoffel_program(eom, program):
 UNREDUCED_LIMIT = 2
 
 
+#: Relative distance from the composite program's estimated operation count within which
+#: :func:`coriolis_code` optimises that program to compare with its exact count.
+ESTIMATE_MARGIN = 0.05
+
+
 def coriolis_code(eom, reserved):
     """The optimised block of C: the smaller of the composite world-frame program
     (:func:`symdyn.programs.composite.coriolis_program`) and the model's named,
@@ -55,18 +60,52 @@ def coriolis_code(eom, reserved):
     distinct subexpressions as the first has operations (one cheap walk; the reduction is
     the slow part of building it), and only optimised when its expression graph is smaller
     than the first one's code (its common-subexpression search is the slow part for large
-    arms)."""
+    arms).  The first one's operations are read from its unoptimised program
+    (:func:`~symdyn.programs.optimisation.distinct_operations`, what its
+    repeated-subexpression search leaves), and it is optimised only when it is kept or a
+    comparison falls within :data:`ESTIMATE_MARGIN` of that count."""
     program, matrix = coriolis_program(eom.robot, eom.q, eom.dq, Program("wc", reserved))
-    composite = optimise(list(matrix), assignments=program.assignments, subset_search=False)
-    size = composite.operation_counts()["total"]
-    if unreduced_size(eom) > UNREDUCED_LIMIT * size:
-        return composite
+    outputs = list(matrix)
+    composite = _LazyBlock(outputs, program.assignments)
+    if composite.exceeds(unreduced_size(eom) / UNREDUCED_LIMIT):
+        return composite.block()
     program, matrix = christoffel_program(eom, Program("wk", reserved))
     graph = dag_size(sympy.Tuple(*(v for _, v in program.assignments), *matrix))
-    if graph > size:
-        return composite
+    if composite.exceeds(graph):
+        return composite.block()
     closed = optimise(list(matrix), assignments=program.assignments)
-    return closed if closed.operation_counts()["total"] < size else composite
+    return closed if composite.below(closed.operation_counts()["total"]) else composite.block()
+
+
+class _LazyBlock:
+    """The composite program of C, optimised (without the subset search) only when asked
+    for or when a comparison with its operation count is too close to call on the
+    estimate."""
+
+    def __init__(self, outputs, assignments):
+        self.outputs, self.assignments = outputs, assignments
+        live = live_assignments(list(assignments), outputs)
+        self.estimate = distinct_operations([*(value for _, value in live), *outputs])
+        self._block = None
+
+    def block(self):
+        if self._block is None:
+            self._block = optimise(self.outputs, assignments=self.assignments,
+                                   subset_search=False)
+        return self._block
+
+    def _size_against(self, value) -> int:
+        if abs(value - self.estimate) > ESTIMATE_MARGIN * self.estimate:
+            return self.estimate
+        return self.block().operation_counts()["total"]
+
+    def exceeds(self, value) -> bool:
+        """``value`` > the optimised program's operation count."""
+        return value > self._size_against(value)
+
+    def below(self, value) -> bool:
+        """``value`` < the optimised program's operation count."""
+        return value < self._size_against(value)
 
 
 def unreduced_size(eom) -> int:

@@ -47,38 +47,56 @@ def _count(expression, counts) -> None:
     """Add the arithmetic of one (tree-shaped, post-CSE) expression to ``counts``."""
     stack = [expression]
     while stack:
+        stack.extend(_count_node(stack.pop(), counts))
+
+
+def distinct_operations(expressions) -> int:
+    """:meth:`Block.operation_counts`' total of ``expressions`` with each distinct
+    subexpression counted once: what the repeated-subexpression search (``tree_cse``, no
+    subsets) leaves of them, since it names every repeated node once and changes nothing
+    else (one walk; on the composite C programs of the bundled and random robots it equals
+    the optimised block's count)."""
+    counts = {"multiplications": 0, "additions": 0, "divisions": 0, "functions": 0}
+    seen = set()
+    stack = list(expressions)
+    while stack:
         node = stack.pop()
-        if node.is_Atom:
-            continue
-        if isinstance(node, sympy.UnevaluatedExpr):
-            stack.extend(node.args)
-            continue
-        if node.is_Add:
-            counts["additions"] += len(node.args) - 1
-        elif node.is_Mul:
-            factors = list(node.args)
-            if factors and factors[0] == -1:
-                factors = factors[1:]          # a negation, folded into an add/sub
-            divisions = [f for f in factors if f.is_Pow and f.exp == -1]
-            counts["divisions"] += len(divisions)
-            counts["multiplications"] += max(len(factors) - 1 - len(divisions), 0)
-            for factor in divisions:
-                stack.append(factor.base)
-            stack.extend(f for f in factors if f not in divisions)
-            continue
-        elif node.is_Pow:
-            exponent = node.exp
-            if exponent.is_Integer and exponent > 0:
-                counts["multiplications"] += int(exponent) - 1
-            elif exponent == -1:
-                counts["divisions"] += 1
-            else:
-                counts["functions"] += 1
-            stack.append(node.base)
-            continue
-        elif isinstance(node, sympy.Function):
+        if node not in seen:
+            seen.add(node)
+            stack.extend(_count_node(node, counts))
+    return sum(counts.values())
+
+
+def _count_node(node, counts) -> list:
+    """Add the arithmetic of ``node`` itself (not of its arguments) to ``counts``; returns
+    the subexpressions whose arithmetic is still to be counted."""
+    if node.is_Atom:
+        return []
+    if isinstance(node, sympy.UnevaluatedExpr):
+        return list(node.args)
+    if node.is_Add:
+        counts["additions"] += len(node.args) - 1
+    elif node.is_Mul:
+        factors = list(node.args)
+        if factors and factors[0] == -1:
+            factors = factors[1:]          # a negation, folded into an add/sub
+        divisions = [f for f in factors if f.is_Pow and f.exp == -1]
+        counts["divisions"] += len(divisions)
+        counts["multiplications"] += max(len(factors) - 1 - len(divisions), 0)
+        return [factor.base for factor in divisions] + [f for f in factors
+                                                         if f not in divisions]
+    elif node.is_Pow:
+        exponent = node.exp
+        if exponent.is_Integer and exponent > 0:
+            counts["multiplications"] += int(exponent) - 1
+        elif exponent == -1:
+            counts["divisions"] += 1
+        else:
             counts["functions"] += 1
-        stack.extend(node.args)
+        return [node.base]
+    elif isinstance(node, sympy.Function):
+        counts["functions"] += 1
+    return list(node.args)
 
 
 def constants_to_floats(expression):
