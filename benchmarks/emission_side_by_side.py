@@ -1,7 +1,7 @@
 """Derivation + emission of one robot by two checkouts, and the textbook Lagrangian, in one run.
 
     python benchmarks/emission_side_by_side.py OLD_ROOT NEW_ROOT [--robot FILE] [--repeats 3]
-        [--without-derivatives]
+        [--without-derivatives] [--also ROOT ...]
 
 Each side is :mod:`symdyn.bench.emission_speed`'s child (a fresh interpreter, CPU seconds
 from after its imports to the end of the work, cold SymPy caches), the sides alternating
@@ -11,7 +11,9 @@ and this one; the children run in a scratch folder, since ``python -c`` puts the
 folder before ``PYTHONPATH``); the textbook U_ij Lagrangian (plain ``sympy.symbols``) runs from
 ``NEW_ROOT``.  The robot defaults to the float-angle Puma 560 of
 ``benchmarks/latency_table.py``.  ``--without-derivatives`` adds a fourth side: the new
-checkout's emission without dtau and dfd (what opt-in derivatives would give).
+checkout's emission without dtau and dfd (what opt-in derivatives would give).  ``--also
+ROOT`` (repeatable) adds a side per further checkout (e.g. an intermediate branch), named by
+its path.
 """
 from __future__ import annotations
 
@@ -55,6 +57,7 @@ def main(argv=None) -> None:
     parser.add_argument("--robot", type=Path, default=None)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--without-derivatives", action="store_true")
+    parser.add_argument("--also", action="append", default=[], metavar="ROOT")
     arguments = parser.parse_args(argv)
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="symdyn-side-by-side-") as scratch:
@@ -62,6 +65,8 @@ def main(argv=None) -> None:
         sides = {"old": (arguments.old, _CHILD, "symdyn"),
                  "new": (arguments.new, _CHILD, "symdyn"),
                  "textbook (plain symbols)": (arguments.new, _CHILD, "naive plain")}
+        for root in arguments.also:
+            sides[root] = (root, _CHILD, "symdyn")
         if arguments.without_derivatives:
             sides["new without dtau, dfd"] = (arguments.new, _WITHOUT_DERIVATIVES,
                                                 "symdyn")
