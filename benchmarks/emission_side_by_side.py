@@ -41,7 +41,7 @@ registry.register("manipulator", functions=lambda eom: functions.manipulator_fun
 
 
 def _cpu_seconds(root: str, code: str, side: str, robot: Path, folder: str) -> float:
-    environment = dict(os.environ, PYTHONPATH=root)
+    environment = dict(os.environ, PYTHONPATH=str(Path(root).resolve()))  # the children run elsewhere
     result = subprocess.run([sys.executable, "-c", code, side, str(robot), folder],
                             capture_output=True, text=True, env=environment, check=False,
                             cwd=Path(folder).parent)       # `-c` puts the cwd first on sys.path

@@ -19,7 +19,7 @@ from __future__ import annotations
 import sympy
 
 from ..programs.optimisation import Block
-from .printers import FastPrinter
+from .printers import FastPrinter, symbol_name
 
 #: Functions whose calls stop a loop from vectorising; ``sin`` and ``cos`` have a
 #: vectorisable implementation in the template.
@@ -89,9 +89,9 @@ def paired_calls(calls, printer):
     angles, others = {}, []
     for symbol, call in calls:
         if type(call) in VECTORISED:
-            angles.setdefault(call.args[0], {})[VECTORISED[type(call)]] = str(symbol)
+            angles.setdefault(call.args[0], {})[VECTORISED[type(call)]] = symbol_name(symbol)
         else:
-            others.append((str(symbol), printer.doprint(call)))
+            others.append((symbol_name(symbol), printer.doprint(call)))
     sincos = []
     for argument, names in angles.items():
         stem = names.get("sin") or names.get("cos")
@@ -168,11 +168,11 @@ def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple
             slots[symbol] = backend.block_slot(vector, index, vector in per_state)
     calls, body = hoist_calls(block, inputs)
     for symbol, _ in calls:
-        slots[symbol] = backend.block_slot(str(symbol), None, True)
+        slots[symbol] = backend.block_slot(symbol_name(symbol), None, True)
     printer = FastPrinter(backend.printer(slots))
     if compact:
         sincos, scalar_calls = paired_calls(calls, printer)
-        temporaries = [(str(symbol), printer.doprint(value))
+        temporaries = [(symbol_name(symbol), printer.doprint(value))
                        for symbol, value in body.assignments]
         outputs = [printer.doprint(value) for value in body.outputs]
         return {"vector_calls": [], "sincos": sincos, "scalar_calls": scalar_calls,
@@ -180,11 +180,11 @@ def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple
     vector_calls, scalar_calls = [], []
     for symbol, call in calls:
         if type(call) in VECTORISED:
-            vector_calls.append((str(symbol), VECTORISED[type(call)],
+            vector_calls.append((symbol_name(symbol), VECTORISED[type(call)],
                                  printer.doprint(call.args[0])))
         else:
-            scalar_calls.append((str(symbol), printer.doprint(call)))
-    temporaries = [(str(symbol), printer.doprint(value)) for symbol, value in body.assignments]
+            scalar_calls.append((symbol_name(symbol), printer.doprint(call)))
+    temporaries = [(symbol_name(symbol), printer.doprint(value)) for symbol, value in body.assignments]
     outputs = [printer.doprint(value) for value in body.outputs]
     return {"vector_calls": vector_calls, "scalar_calls": scalar_calls,
             "temporaries": temporaries, "outputs": outputs}

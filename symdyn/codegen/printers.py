@@ -160,9 +160,16 @@ def _negated(term):
     return (sympy.S.One, (-first, *rest))        # a float leads: it stays a factor
 
 
+def symbol_name(symbol) -> str:
+    """``str(symbol)``: a plain Symbol's name read directly (SymPy's ``str`` sets up a
+    printer for each call, a tenth of the printing time of a block's temporaries)."""
+    return symbol.name if type(symbol) is sympy.Symbol else str(symbol)
+
+
 def print_block(printer, block) -> tuple[list, list]:
     """Printed ``(temporaries, outputs)``: ``[(name, code)]`` and ``[code]``."""
     fast = FastPrinter(printer)
-    temporaries = [(str(symbol), fast.doprint(value)) for symbol, value in block.assignments]
+    temporaries = [(symbol_name(symbol), fast.doprint(value))
+                   for symbol, value in block.assignments]
     outputs = [fast.doprint(value) for value in block.outputs]
     return temporaries, outputs

@@ -53,8 +53,8 @@ def pseudo_inertia(link) -> sympy.Matrix:
     origin = inertia_about_origin(link)
     first_moment = link.mass * sympy.Matrix(link.com)
     upper = origin.trace() / 2 * sympy.eye(3) - origin
-    matrix = sympy.Matrix(sympy.BlockMatrix([[upper, first_moment],
-                                             [first_moment.T, sympy.Matrix([[link.mass]])]]))
+    matrix = upper.row_join(first_moment).col_join(first_moment.T.row_join(
+        sympy.Matrix([[link.mass]])))          # SymPy's BlockMatrix: the same, slowly
     return matrix.applyfunc(sympy.expand)
 
 
