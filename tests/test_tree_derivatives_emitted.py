@@ -6,8 +6,10 @@ directions (through ``runtime.configuration.integrate``), on a branching fixed t
 (armature, viscous and Coulomb friction), a floating two-leg tree and Solo12; and the
 manipulator methods a tree module refuses in one line.
 
-Run as a script (``python tests/test_tree_derivatives_emitted.py``) it checks Solo12 at
-``SCRIPT_STATES`` random states and prints the largest relative error of each quantity."""
+Run as a script (``python tests/test_tree_derivatives_emitted.py [--robots
+solo12,anymal,talos_reduced] [--states 100]``) it checks Solo12 (C and numba), ANYmal and
+TALOS (C) at ``SCRIPT_STATES`` random states and prints the largest relative error of each
+quantity."""
 import json
 import sys
 from functools import lru_cache
@@ -73,6 +75,12 @@ def viscous(robot) -> np.ndarray:
 
 def check_against_pinocchio(dynamics, name, count, label):
     robot, model, _ = case(name)
+    check_model_against_pinocchio(dynamics, robot, model, count, label)
+
+
+def check_model_against_pinocchio(dynamics, robot, model, count, label):
+    """dtau and dfd of the loaded module ``dynamics`` of ``robot`` against Pinocchio's
+    ``model`` (the same joints in the same order) at ``count`` random states."""
     data = model.createData()
     damping = viscous(robot)
     for q, v, a, tau in states(robot, count):
@@ -219,14 +227,44 @@ def test_emit_command_asks_for_the_derivatives(tmp_path):
     assert not (tmp_path / "quadrotor" / "crazyflie_x").exists()
 
 
+#: URDF trees of example-robot-data checked by the script (``--robots``), on a free flyer
+URDF_ROBOTS = {"anymal": "anymal_b_simple_description/robots/anymal.urdf",
+               "talos_reduced": "talos_data/robots/talos_reduced.urdf"}
+
+
 def main():
-    """Solo12 at SCRIPT_STATES random states, C and numba."""
+    """The emitted dtau and dfd of Solo12 (C and numba) and of ``--robots`` (C; by default
+    ANYmal and TALOS from example-robot-data) at ``--states`` random states (default
+    SCRIPT_STATES) against Pinocchio; prints the largest relative error of each quantity
+    and the seconds of each robot's emission and loading."""
+    import argparse
     import tempfile
+    import time
+
+    from pinocchio_trees import example_robot, tree_from_pinocchio
+    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser.add_argument("--robots", default="solo12," + ",".join(URDF_ROBOTS))
+    parser.add_argument("--states", type=int, default=SCRIPT_STATES)
+    options = parser.parse_args()
     with tempfile.TemporaryDirectory() as scratch:
-        folder = emitted("solo12", Path(scratch))
-        for backend in ("c", "numba"):
-            check_against_pinocchio(symdyn.runtime.load(folder, backend=backend), "solo12",
-                                    SCRIPT_STATES, f"solo12 {backend}")
+        for name in options.robots.split(","):
+            start = time.perf_counter()
+            if name == "solo12":
+                robot, model, _ = case(name)
+                folder, backends = emitted("solo12", Path(scratch)), ("c", "numba")
+            else:
+                model = pin.buildModelFromUrdf(str(example_robot(URDF_ROBOTS[name])),
+                                               pin.JointModelFreeFlyer())
+                robot, _ = tree_from_pinocchio(model, name)
+                symdyn.emit(derive_tree(robot, derivatives=True), "c", Path(scratch))
+                folder, backends = Path(scratch) / robot.name, ("c",)
+            emitted_at = time.perf_counter()
+            for backend in backends:
+                dynamics = symdyn.runtime.load(folder, backend=backend)
+                print(f"{name}: emitted in {emitted_at - start:.0f} s, {backend} loaded in "
+                      f"{time.perf_counter() - emitted_at:.0f} s", flush=True)
+                check_model_against_pinocchio(dynamics, robot, model, options.states,
+                                              f"{name} {backend}")
     for what, error in sorted(WORST.items()):
         print(f"{what:32s} {error:.2e}")
 

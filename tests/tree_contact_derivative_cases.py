@@ -23,7 +23,7 @@ Pinocchio's bindings, best of repeated ``timeit`` runs in one process), a roughe
 comparison than ``--bench``'s C++ one that needs no second compilation.
 
 Not a test (emission takes minutes): ``python tests/tree_contact_derivative_cases.py
-[--robots solo12,talos_reduced] [--states 100] [--full | --program] [--bench] [--time]
+[--robots solo12,anymal,talos_reduced] [--states 100] [--full | --program] [--bench] [--time]
 [--keep FOLDER | --emitted FOLDER] [--differences 5]``; TALOS's contact derivatives are
 emitted split into parts (:mod:`symdyn.codegen.splitting`), which the runtime compiles in
 parallel;
@@ -47,6 +47,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 #: robot -> (example-robot-data URDF, contact set)
 CASES = {"solo12": ("solo_description/robots/solo12.urdf", "FL_FOOT,FR_FOOT,HL_FOOT,HR_FOOT"),
+         "anymal": ("anymal_b_simple_description/robots/anymal.urdf",
+                    "LF_FOOT,RF_FOOT,LH_FOOT,RH_FOOT"),
          "talos_reduced": ("talos_data/robots/talos_reduced.urdf",
                            "left_sole_link:6d,right_sole_link:6d")}
 BLOCKS = ("ddq_dq", "ddq_dv", "ddq_dtau", "dlambda_dq", "dlambda_dv", "dlambda_dtau")
