@@ -42,6 +42,12 @@ if _fresh():
 # .instantiation_defines): a real timer of the same source, built in some 50 CPU s instead
 # of 130 on a cold cache; the suite asserts no times.  ``symdyn bench`` keeps the default.
 os.environ.setdefault("SYMDYN_PINOCCHIO_INSTANTIATIONS", "wheel")
+# One OpenBLAS thread per process: the suite runs one worker per core (``-n auto``), and
+# OpenBLAS's own threads, spinning while they wait for work, then oversubscribe the cores
+# (test_identification's excitation, eigenvalues of small stacked Gram matrices: 100 -> 29
+# CPU s, 125 -> 30 s of wall, cold, on the 2 loaded cores of 2026-12-24).  Set before
+# NumPy is first imported; the xdist workers inherit it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 #: The files that take longest on a cold cache, longest first (CPU seconds of a cold run,
