@@ -170,7 +170,7 @@ def _import_numba_module(folder: Path, manifest: dict, cache):
     functions = manifest["functions"]
     bridges = NumbaBridges(path, module_alias(path), functions, len(manifest["parameters"]),
                            (cache or cache_root()) / "numba")
-    return NumbaCaller(module, functions), bridges.entry_points
+    return NumbaCaller(module, functions), bridges
 
 
 def _import_framework_module(folder: Path, manifest: dict, backend: str):

@@ -5,7 +5,8 @@ with the C signatures of the generated C (``f(const double *in..., [params,] dou
 and ``f_batch(long count, ...)``).  For the numba backend those are ``numba.cfunc``
 wrappers around the module's ``FUNC_into``, written into a small Python file in the cache
 (named by the module's content hash and numba's version, so numba's own on-disk cache of
-the compiled bridges stays valid) and compiled the first time each function is called.
+the compiled bridges stays valid) and compiled the first time each function is called,
+its batch bridge the first time a batch is (:meth:`NumbaBridges.wait_batch`).
 """
 from __future__ import annotations
 
@@ -86,6 +87,8 @@ class NumbaBridges:
         self.parameter_count = parameter_count
         self._bridge = None
         self._compiled = {}
+        self._batches = {}
+        self._waiting = {}
 
     def _module(self):
         if self._bridge is None:
@@ -105,25 +108,55 @@ class NumbaBridges:
             self._bridge = bridge
         return self._bridge
 
-    def entry_points(self, function: str):
+    def _cfunc(self, function: str, kind: str):
+        """The compiled ``numba.cfunc`` of ``function``'s ``kind`` bridge ("single" or
+        "batch"), loaded from numba's cache where it is there."""
+        import numba
+        from numba import types
+        spec = self.functions[function]
+        pointer = types.CPointer(types.float64)
+        count = len(spec["inputs"]) + (1 if self.parameter_count else 0) + 1
+        result = types.int32 if spec.get("status") else types.void
+        arguments = [pointer] * count if kind == "single" else [types.long_, *[pointer] * count]
+        return numba.cfunc(result(*arguments), cache=True)(
+            getattr(self._module(), f"{function}_{kind}"))
+
+    def __call__(self, function: str):
         """``(single address, batch address or None, keep-alive)`` of ``function``,
-        compiling its cfuncs (or loading them from numba's cache) the first time."""
+        compiling its single-state cfunc (or loading it from numba's cache) the first
+        time.  The batch cfunc, a second compile of the whole function, is compiled only
+        when a batch first needs it (:meth:`wait_batch`); until then it is given as None
+        and :meth:`when_batch_ready` binds it once it is there."""
         with _lock:
             if function not in self._compiled:
-                import numba
-                from numba import types
-                spec = self.functions[function]
-                pointer = types.CPointer(types.float64)
-                count = len(spec["inputs"]) + (1 if self.parameter_count else 0) + 1
-                result = types.int32 if spec.get("status") else types.void
-                bridge = self._module()
-                single = numba.cfunc(result(*[pointer] * count), cache=True)(
-                    getattr(bridge, f"{function}_single"))
-                batch = None
-                if spec["inputs"]:
-                    batch = numba.cfunc(result(types.long_, *[pointer] * count), cache=True)(
-                        getattr(bridge, f"{function}_batch"))
-                self._compiled[function] = (single, batch)
-            single, batch = self._compiled[function]
-            return single.address, (batch.address if batch is not None else None), \
-                (single, batch)
+                self._compiled[function] = self._cfunc(function, "single")
+            batch = self._batches.get(function)
+            return (self._compiled[function].address,
+                    batch.address if batch is not None else None, self)
+
+    entry_points = __call__
+
+    def when_batch_ready(self, function: str, callback) -> None:
+        """``callback(address)`` once the batch cfunc of ``function`` is compiled (at
+        once if it is; nothing for a function without inputs, which has none)."""
+        if not self.functions[function]["inputs"]:
+            return
+        with _lock:
+            batch = self._batches.get(function)
+            if batch is None:
+                self._waiting.setdefault(function, []).append(callback)
+                return
+        callback(batch.address)
+
+    def wait_batch(self, function: str) -> None:
+        """Compile (or load from numba's cache) the batch cfunc of ``function`` if it is
+        not yet, and bind it where :meth:`when_batch_ready` asked for it."""
+        if not self.functions[function]["inputs"]:
+            return
+        with _lock:
+            if function in self._batches:
+                return
+            batch = self._batches[function] = self._cfunc(function, "batch")
+            waiting = self._waiting.pop(function, [])
+        for callback in waiting:
+            callback(batch.address)
