@@ -235,8 +235,8 @@ URDF_ROBOTS = {"anymal": "anymal_b_simple_description/robots/anymal.urdf",
 def main():
     """The emitted dtau and dfd of Solo12 (C and numba) and of ``--robots`` (C; by default
     ANYmal and TALOS from example-robot-data) at ``--states`` random states (default
-    SCRIPT_STATES) against Pinocchio; prints the largest relative error of each quantity
-    and the seconds of each robot's emission and loading."""
+    SCRIPT_STATES) against Pinocchio; prints the seconds of each robot's emission and
+    loading and, robot by robot, the largest relative error of each quantity."""
     import argparse
     import tempfile
     import time
@@ -265,8 +265,9 @@ def main():
                       f"{time.perf_counter() - emitted_at:.0f} s", flush=True)
                 check_model_against_pinocchio(dynamics, robot, model, options.states,
                                               f"{name} {backend}")
-    for what, error in sorted(WORST.items()):
-        print(f"{what:32s} {error:.2e}")
+                for what, error in sorted(WORST.items()):
+                    if what.startswith(f"{name} {backend} "):
+                        print(f"{what:32s} {error:.2e}", flush=True)
 
 
 if __name__ == "__main__":
