@@ -38,7 +38,7 @@ def test_the_manifest_says_what_was_emitted():
     forced = fd_spec(replace(equations, fd_method="aba"))
     assert dict(automatic_spec.manifest_fields)["fd_method"] == "ltdl"
     for spec, method in ((forced, "aba"), (automatic_spec, "ltdl")):
-        document = manifest_document(equations, SimpleNamespace(functions=[spec]))
+        document = manifest_document(equations, SimpleNamespace(functions=[spec], split={}))
         assert document["fd_method"] == method
         assert document["fd_factorisation"] == DESCRIPTIONS[method]
         assert set(document["fd_operation_counts"]) == (
@@ -48,7 +48,7 @@ def test_the_manifest_says_what_was_emitted():
 def test_a_module_without_fd_says_nothing_of_it():
     equations, spec = automatic()
     document = manifest_document(equations, SimpleNamespace(functions=[replace(
-        spec, name="other", manifest_fields=())]))
+        spec, name="other", manifest_fields=())], split={}))
     assert "fd_method" not in document
 
 
