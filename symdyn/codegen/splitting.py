@@ -16,11 +16,10 @@ and the stores of the outputs whose last operand it computes.  A value a later p
 passed on through the workspace ``w`` (an array on the function's stack): the part that
 computes it saves it in a slot, each part that uses it loads it from there first, and a
 slot is reused once its value's last user has loaded it (:func:`split_parts`).  The
-arithmetic is the unsplit function's, expression by expression, but not always the same
-bits: gcc 12 at -O2 -march=native fuses some pairs ``a*b - c*d, a*b + c*d`` into one
-``vfmaddsub`` despite ``-ffp-contract=off`` (its SLP vectoriser; seen in the unsplit code
-too), which pairs depending on the code around them, so an entry may round differently by
-an ulp (tests/test_function_splitting.py).
+arithmetic is the unsplit function's, expression by expression, and so are the bits: the
+runtime's flags keep gcc from fusing ``a*b +- c`` pairs (``symdyn.runtime.flags.NO_FMA``),
+which otherwise rounded an entry differently depending on the code around it
+(tests/test_function_splitting.py compares bit for bit).
 
 A split function has no blocked entry point: its batch is the loop over single calls (and a
 function another function calls is not split, for the caller's blocked kernel calls its
