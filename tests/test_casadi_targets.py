@@ -1,5 +1,6 @@
 """The casadi backend's two targets: ``casadi_function(name, target="c")`` (built for
-generate() and a C compiler: sin and cos by polynomials, squares as products, fd by LDLᵀ)
+generate() and a C compiler: sin and cos by polynomials, squares as products; fd and dfd
+solve by LDLᵀ on both targets)
 checked against the C module, CasADi's AD of it against the analytic dfd and the
 default target's Hessian, its polynomial against libm over the reduction's range, and the C
 that generate() writes for it compiled and run."""
@@ -39,9 +40,7 @@ def test_the_c_target_agrees_with_the_c_module_and_has_no_calls(emitted, name):
         for function in ("M", "g", "tau", "fd", "dfd"):
             built = dynamics.casadi_function(function, target="c")
             operations = {built.instruction_id(k) for k in range(built.n_instructions())}
-            # dfd keeps the Cholesky factor for M^-1: square roots, which gcc inlines
-            assert not operations & (calls - ({casadi.OP_SQRT} if function == "dfd"
-                                              else set())), function
+            assert not operations & calls, function
             inputs = {"M": [q], "g": [q], "tau": [q, dq, a]}.get(function, [q, dq, a])
             ours = np.concatenate([np.array(part).reshape(-1)
                                    for part in built.call([*inputs, *params])])
