@@ -1,15 +1,15 @@
-"""fd in CasADi with the templates' Cholesky solve against an LDL^T solve (no square
-root), the same entries (M's lower triangle and h) from the same emitted module: n_nodes,
+"""fd in CasADi by the CasADi library's LDL^T solve against the other backends' Cholesky
+solve, the same entries (M's lower triangle and h) from the same emitted module: n_nodes,
 the VM's time per evaluation and the generate()d code's in a C loop.
 
     python benchmarks/casadi_ldlt_fd.py [--robots ur5 panda] [--repeat 5]
 
-Issue 24: the CasADi module's target "c" (``casadi_function("fd", target="c")``) solves
-by LDL^T; target "vm" and every other backend keep the Cholesky form (what the manifest
-counts).  The Cholesky form takes n square roots, each column's on the previous one's
-result (a chain of latencies in compiled code); LDL^T takes n divisions instead and
-n (n - 1) / 2 more multiplications.  Rows: Cholesky (target "vm"), LDL^T alone, and
-target "c" (LDL^T with sin/cos by polynomials and squares as products).
+Issue 24: the CasADi module solves fd and dfd by LDL^T on both targets (``_ldlt``); the C,
+numba and JAX backends by the templates' Cholesky (one reciprocal square root per column).
+The Cholesky form takes n square roots, each column's on the previous one's result (a
+chain of latencies in compiled code); LDL^T takes n divisions instead.  Rows: Cholesky
+(built here from the module's entries, sin and cos by libm), LDL^T (the module's fd,
+target "vm"), and target "c" (LDL^T with sin/cos by polynomials and squares as products).
 """
 from __future__ import annotations
 
@@ -23,14 +23,55 @@ import symdyn
 from symdyn.runtime.numba_module import import_module_file
 
 
-def ldlt_function(module, n: int):
-    """fd of the CasADi ``module`` solved by LDL^T (the module's ``_ldlt``, as its
-    target "c" does) but not rebuilt for C: the solve alone differs from target "vm"."""
+def cholesky_solve(lower, right, n: int):
+    """x with M x = right by the templates' Cholesky (the diagonal kept as 1/L_jj), M from
+    its lower triangle row by row: the arithmetic of python/straight_line.jinja's
+    ``_cholesky`` and ``_solve``, with casadi.sqrt."""
+    import casadi
+    m = [[None] * n for _ in range(n)]
+    entries = iter(lower)
+    for i in range(n):
+        for j in range(i + 1):
+            m[i][j] = next(entries)
+    for j in range(n):
+        pivot = m[j][j]
+        for k in range(j):
+            pivot = pivot - m[j][k] * m[j][k]
+        m[j][j] = 1.0 / casadi.sqrt(pivot)
+        for i in range(j + 1, n):
+            value = m[i][j]
+            for k in range(j):
+                value = value - m[i][k] * m[j][k]
+            m[i][j] = value * m[j][j]
+    x = list(right)
+    for i in range(n):
+        for k in range(i):
+            x[i] = x[i] - m[i][k] * x[k]
+        x[i] = x[i] * m[i][i]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            x[i] = x[i] - m[k][i] * x[k]
+        x[i] = x[i] * m[i][i]
+    return x
+
+
+def cholesky_function(module, n: int):
+    """fd of the CasADi ``module`` solved by Cholesky: its entries, taken by running
+    ``fd_expressions`` with the module's ``_ldlt`` and ``_ldlt_solve`` replaced by
+    recorders, solved by :func:`cholesky_solve`."""
     import casadi
     q, dq, tau = (casadi.SX.sym(name, n) for name in ("q", "dq", "tau"))
-    entries = module.fd_expressions(q, dq, tau, target="c")
-    return casadi.Function("fd", [q, dq, tau], [casadi.vertcat(*entries)],
-                           ["q", "dq", "tau"], ["fd"])
+    recorded = {}
+    factor, solve = module._ldlt, module._ldlt_solve
+    module._ldlt = lambda lower, size: recorded.setdefault("lower", lower)
+    module._ldlt_solve = lambda table, right, size: recorded.setdefault("right", right)
+    try:
+        module.fd_expressions(q, dq, tau)
+    finally:
+        module._ldlt, module._ldlt_solve = factor, solve
+    x = cholesky_solve(recorded["lower"], recorded["right"], n)
+    return casadi.Function("fd", [q, dq, tau], [casadi.vertcat(*x)], ["q", "dq", "tau"],
+                           ["fd"])
 
 
 def main(argv=None) -> None:
@@ -49,8 +90,8 @@ def main(argv=None) -> None:
         q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, reference.n))
         tau = reference.tau(q, dq, ddq)
         ours = symdyn.runtime.load(folder, backend="casadi")
-        forms = {"cholesky": ours.casadi_function("fd"),
-                 "ldlt": ldlt_function(import_module_file(path), reference.n),
+        forms = {"cholesky": cholesky_function(import_module_file(path), reference.n),
+                 "ldlt": ours.casadi_function("fd"),
                  "target c": ours.casadi_function("fd", target="c")}
         for label, function in forms.items():
             error = np.abs(np.array(function(q, dq, tau)).reshape(-1)

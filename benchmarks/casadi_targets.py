@@ -3,18 +3,24 @@ timed alternating: each round times every row once, the least over the rounds is
 that a change of the machine's load falls on all rows alike.
 
     python benchmarks/casadi_targets.py [--rounds 7] [--work /tmp/symdyn-frameworks]
+                                        [--baseline /work/main]
 
 The rows and their timing are those of :mod:`frameworks` (the VM: a ``Function.map`` over
 1000 states with ``casadi.DM`` inputs; compiled: ``generate()`` + ``gcc -O3 -march=native``
 timed by its C loop over 1000 states, CPU time); only the order differs: ``frameworks``
 times each row's repeats together, one row after another.  Prints per row the least VM µs
-and C-loop ns and the ratios adam / symdyn for each target.
+and C-loop ns and the ratios adam / symdyn for each target.  ``--baseline CHECKOUT``
+adds the rows of another symdyn checkout (e.g. the old code): its CasADi module for the
+same URDF, emitted by that checkout in a child process run from ``work`` (so that the
+child imports the checkout, not the current folder), timed in the same rounds.
 """
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -36,13 +42,34 @@ def compiled(function, work: Path) -> Path:
     return library
 
 
+def baseline_module(checkout: Path, work: Path):
+    """The UR5's CasADi module emitted by the symdyn of ``checkout`` (a child process with
+    ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
+    only casadi)."""
+    from symdyn.runtime.numba_module import import_module_file
+    checkout = checkout.resolve()
+    folder = work / f"baseline_{hashlib.sha256(str(checkout).encode()).hexdigest()[:12]}"
+    path, tip = frameworks.URDFS["ur5"]
+    script = ("import sys, symdyn; model = symdyn.load_robot(sys.argv[1], tip=sys.argv[2]); "
+              "symdyn.emit(symdyn.derive(model), ('casadi',), sys.argv[3]); "
+              "print(symdyn.__file__)")
+    if not list(folder.glob("*/*_casadi.py")):
+        output = subprocess.run([sys.executable, "-c", script, str(path), tip, str(folder)],
+                                cwd=work, env={**os.environ, "PYTHONPATH": str(checkout)},
+                                check=True, capture_output=True, text=True, timeout=1200)
+        assert output.stdout.strip().startswith(str(checkout)), output.stdout
+    return import_module_file(next(folder.glob("*/*_casadi.py")))
+
+
 def main(argv=None) -> None:
     import casadi
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--work", default="/tmp/symdyn-frameworks")
+    parser.add_argument("--baseline", type=Path, default=None,
+                        help="another symdyn checkout whose rows are timed alongside")
     arguments = parser.parse_args(argv)
-    work = Path(arguments.work)
+    work = Path(arguments.work).resolve()
     work.mkdir(parents=True, exist_ok=True)
     folder = frameworks.symdyn_folder("ur5", work)
     ours = symdyn.runtime.load(folder, backend="casadi")
@@ -53,6 +80,19 @@ def main(argv=None) -> None:
     for target in ("vm", "c"):
         libraries[target] = {name: ours.casadi_function(name, target=target)
                              for name in ("M", "tau", "fd")}
+    if arguments.baseline is not None:
+        old = baseline_module(arguments.baseline, work)
+        for target in ("vm", "c"):
+            libraries[f"old {target}"] = {name: old.FUNCTIONS[name](target=target)
+                                          for name in ("M", "tau", "fd")}
+    for label, functions in libraries.items():
+        for name in ("M", "tau", "fd"):
+            value = np.concatenate([np.asarray(part).ravel() for part in functions[name].call(
+                [q] if name == "M" else [q, dq, ddq if name == "tau" else tau])])
+            expected = np.asarray(reference.call(name, *([q] if name == "M" else [
+                q, dq, ddq if name == "tau" else tau]))).ravel()
+            if label != "adam":
+                assert np.abs(value - expected).max() <= 1e-12 * max(1.0, np.abs(expected).max())
     for functions in libraries.values():
         functions["J_fd"] = frameworks.jacobian_of(functions["fd"])
     inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau]}
@@ -77,14 +117,15 @@ def main(argv=None) -> None:
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"{'function':<8s}{'VM vm':>8s}{'VM c':>8s}{'VM adam':>9s}{'adam/vm':>9s}"
           f"{'gcc vm':>9s}{'gcc c':>9s}{'gcc adam':>10s}{'adam/vm':>9s}{'adam/c':>8s}")
+    prefixes = [""] + (["old "] if arguments.baseline is not None else [])
     for name in FUNCTIONS:
         best = {library: {kind: min(rows[(library, name)][kind]) for kind in ("vm", "c")}
                 for library in libraries}
-        print(f"{name:<8s}{best['vm']['vm']:>8.2f}{best['c']['vm']:>8.2f}"
-              f"{best['adam']['vm']:>9.2f}{best['adam']['vm'] / best['vm']['vm']:>8.1f}x"
-              f"{best['vm']['c']:>9.1f}{best['c']['c']:>9.1f}{best['adam']['c']:>10.1f}"
-              f"{best['adam']['c'] / best['vm']['c']:>8.1f}x"
-              f"{best['adam']['c'] / best['c']['c']:>7.1f}x")
+        for prefix in prefixes:
+            vm, c, adam = best[prefix + "vm"], best[prefix + "c"], best["adam"]
+            print(f"{prefix + name:<8s}{vm['vm']:>8.2f}{c['vm']:>8.2f}{adam['vm']:>9.2f}"
+                  f"{adam['vm'] / vm['vm']:>8.2f}x{vm['c']:>9.1f}{c['c']:>9.1f}{adam['c']:>10.1f}"
+                  f"{adam['c'] / vm['c']:>8.2f}x{adam['c'] / c['c']:>7.2f}x")
 
 
 if __name__ == "__main__":
