@@ -130,3 +130,20 @@ def test_ldlt_gives_nan_where_the_mass_matrix_is_not_positive_definite(emitted, 
     assert np.isnan(parts[0][0, 0]) and np.isnan(parts[-1][0, 0])
     assert np.isfinite(np.array(fd(*state, definite))).all()
     assert all(np.isfinite(np.array(part)).all() for part in dfd.call([*state, definite]))
+
+
+def test_a_square_for_the_c_target_is_a_product_of_twins_and_exact(emitted):
+    """_square: x (an operation on an operation) times its twin, which CasADi does not fold
+    into casadi_sq; (x/2)(2x) for a symbol; both x² to the bit."""
+    module = import_module_file(emitted / "scara" / "scara_casadi.py")
+    a, b, c = (casadi.SX.sym(name) for name in "abc")
+    composite = casadi.sin(a * b) - c
+    for x, twinned in ((composite, True), (a, False)):
+        square = module._square(x)
+        assert square.is_op(casadi.OP_MUL) and not square.is_op(casadi.OP_SQ)
+        assert (square.dep(0).is_op(casadi.OP_SUB) and square.dep(1).is_op(casadi.OP_SUB)
+                and not casadi.is_equal(square.dep(0), square.dep(1), 0)) == twinned
+        evaluate = casadi.Function("f", [a, b, c], [square, casadi.power(x, 2)])
+        values = np.random.default_rng(4).uniform(-3, 3, (3, 1000))
+        ours, exact = (np.array(value).ravel() for value in evaluate.map(1000)(*values))
+        np.testing.assert_array_equal(ours, exact)
