@@ -196,15 +196,16 @@ class Dynamics:
         accepts SX, MX and DM, so it goes inside an NLP, and ``.generate()`` writes C.
 
         ``target``: ``"vm"`` (default) for CasADi's virtual machine, where sin and cos are
-        one instruction each, the operations that the manifest counts; ``"c"`` for
-        ``generate()`` and a C compiler: the same values to a few ulp (the UR5's τ within
-        4e-15 of ``"vm"``) with no library call in the written C (sin and cos of the
-        angles by the C blocked kernels' polynomials, within 2.3e-16 of libm for
-        |angle| <= 1e5 and NaN beyond, squares as products, ``fd``'s solve by LDLᵀ
-        instead of Cholesky: no square roots), faster compiled, slower in the VM.  Its
-        operations are not the manifest's counts, and for a Jacobian of fd in compiled
-        code differentiate the ``"vm"`` Function (or take ``dfd``): CasADi's AD through
-        LDLᵀ's divisions and the polynomials is slower compiled (README)."""
+        one instruction each; ``"c"`` for ``generate()`` and a C compiler: the same
+        values to a few ulp (the UR5's τ within 4e-15 of ``"vm"``) with no library call
+        in the written C (sin and cos of the angles by the C blocked kernels'
+        polynomials, within 2.3e-16 of libm for |angle| <= 1e5 and NaN beyond, squares
+        as products), faster compiled, slower in the VM.  Both solve ``fd`` and ``dfd``
+        by LDLᵀ (the CasADi library's one solve; the other backends' Cholesky gives the
+        same values to round-off, and ddq_0 is NaN where M is not positive definite), so
+        the operations of fd and dfd are not quite the manifest's counts.  For a
+        Jacobian of fd in compiled code differentiate the ``"vm"`` Function (or take
+        ``dfd``): CasADi's AD through the polynomials is slower compiled (README)."""
         self._native("casadi", function)
         return self._caller.native(function, target)
 
