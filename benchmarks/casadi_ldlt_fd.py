@@ -2,14 +2,15 @@
 solve, the same entries (M's lower triangle and h) from the same emitted module: n_nodes,
 the VM's time per evaluation and the generate()d code's in a C loop.
 
-    python benchmarks/casadi_ldlt_fd.py [--robots ur5 panda] [--repeat 5]
+    python benchmarks/casadi_ldlt_fd.py [--robots ur5 panda] [--rounds 7]
 
 Issue 24: the CasADi module solves fd and dfd by LDL^T on both targets (``_ldlt``); the C,
 numba and JAX backends by the templates' Cholesky (one reciprocal square root per column).
 The Cholesky form takes n square roots, each column's on the previous one's result (a
 chain of latencies in compiled code); LDL^T takes n divisions instead.  Rows: Cholesky
 (built here from the module's entries, sin and cos by libm), LDL^T (the module's fd,
-target "vm"), and target "c" (LDL^T with sin/cos by polynomials and squares as products).
+target "vm"), and target "c" (LDL^T with sin/cos by polynomials and squares as products),
+timed alternating (each round times every row once; the least of the rounds is kept).
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ import numpy as np
 
 import frameworks
 import symdyn
+from casadi_targets import compiled
 from symdyn.runtime.numba_module import import_module_file
 
 
@@ -75,14 +77,16 @@ def cholesky_function(module, n: int):
 
 
 def main(argv=None) -> None:
+    import casadi
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robots", nargs="+", default=["ur5", "panda"],
                         choices=list(frameworks.URDFS))
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--work", default="/tmp/symdyn-frameworks")
     arguments = parser.parse_args(argv)
     work = Path(arguments.work)
     work.mkdir(parents=True, exist_ok=True)
+    count = 1000
     for robot in arguments.robots:
         folder = frameworks.symdyn_folder(robot, work)
         path = next(folder.glob("*_casadi.py"))
@@ -93,12 +97,19 @@ def main(argv=None) -> None:
         forms = {"cholesky": cholesky_function(import_module_file(path), reference.n),
                  "ldlt": ours.casadi_function("fd"),
                  "target c": ours.casadi_function("fd", target="c")}
+        columns = [casadi.DM(np.tile(value.reshape(-1, 1), (1, count))) for value in (q, dq, tau)]
+        rows = {label: {"map": function.map(count), "library": compiled(function, work),
+                        "vm": [], "c": []} for label, function in forms.items()}
+        for _ in range(arguments.rounds):                 # alternating, as casadi_targets
+            for label, row in rows.items():
+                row["vm"].append(frameworks.best_of(1, lambda: row["map"].call(columns))
+                                 / count * 1e6)
+                row["c"].append(frameworks.c_loop_ns(row["library"], "fd", work))
         for label, function in forms.items():
             error = np.abs(np.array(function(q, dq, tau)).reshape(-1)
                            - reference.fd(q, dq, tau)).max()
-            times = frameworks.casadi_timings(function, [q, dq, tau], arguments.repeat, work)
-            print(f"{robot} fd {label:<9s} VM {times['vm_us']:6.2f} us  C loop "
-                  f"{times['c_loop_ns']:6.0f} ns  n_nodes {times['n_nodes']:5d}  "
+            print(f"{robot} fd {label:<9s} VM {min(rows[label]['vm']):6.2f} us  C loop "
+                  f"{min(rows[label]['c']):6.1f} ns  n_nodes {function.n_nodes():5d}  "
                   f"max |fd - C| {error:.1e}")
 
 
