@@ -19,6 +19,7 @@ from jinja2.bccache import Bucket, BytecodeCache
 
 from ..errors import SymdynError
 from ..runtime.compiler import cache_root
+from . import trigonometry_kernel
 
 
 @lru_cache(maxsize=1)
@@ -89,8 +90,13 @@ class CompiledTemplates(BytecodeCache):
 @lru_cache(maxsize=1)
 def code_environment() -> jinja2.Environment:
     """The cached jinja2 environment of the code templates, their compiled form kept in
-    ``<cache root>/templates`` (:class:`CompiledTemplates`)."""
-    return jinja2.Environment(
+    ``<cache root>/templates`` (:class:`CompiledTemplates`).  Its one global,
+    ``trigonometry``, holds the literals of the polynomial sin and cos
+    (:data:`symdyn.codegen.trigonometry_kernel.TEMPLATE_VALUES`), which every language's
+    template prints."""
+    environment = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(templates_folder())),
         undefined=jinja2.StrictUndefined,
         bytecode_cache=CompiledTemplates(cache_root() / "templates"), **_OPTIONS)
+    environment.globals["trigonometry"] = trigonometry_kernel.TEMPLATE_VALUES
+    return environment
