@@ -118,12 +118,13 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
         caller = accelerate(caller, functions, len(parameters), entry_points, compiler,
                             cache, extension)
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
-    dynamics = kind(manifest["robot"], manifest["dof"], parameters, functions, backend, caller)
+    origin = {"restore": restore, "state": origin_of(folder, manifest, backend, compiler,
+                                                     flags, cache, extension)}
+    dynamics = kind(manifest["robot"], manifest["dof"], parameters, functions, backend, caller,
+                    origin=origin)
     if "baumgarte" in manifest:           # a tree's contact gains (TreeDynamics.baumgarte)
         dynamics.baumgarte = (float(manifest["baumgarte"]["Kp"]),
                               float(manifest["baumgarte"]["Kd"]))
-    dynamics._origin = {"restore": restore, "state": origin_of(
-        folder, manifest, backend, compiler, flags, cache, extension)}
     return dynamics
 
 

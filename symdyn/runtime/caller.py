@@ -5,7 +5,9 @@ to its caller, one of: the ctypes caller of a C library
 (:class:`~symdyn.runtime.c_library.LibraryCaller`), the caller of a numba module's
 dispatchers (:class:`~symdyn.runtime.numba_module.NumbaCaller`), or the compiled
 extension in front of either (:class:`~symdyn.runtime.extension.NativeCaller`).  Each
-declares the same three things, so nothing is probed with ``getattr``.
+declares the same three things, so nothing is probed with ``getattr``.  The extension finds
+the compiled code through an :class:`EntryPoints` (a C module's units, a numba module's
+cfunc bridges), declared the same way.
 """
 from __future__ import annotations
 
@@ -62,3 +64,24 @@ class Caller:
         """Wait until every part of the module is compiled and loaded (a C module's
         translation units after the first compile in the background); nothing to wait for
         by default."""
+
+
+class EntryPoints:
+    """The addresses of one generated module's compiled entry points, which the compiled
+    extension calls (:class:`~symdyn.runtime.extension.NativeCaller`): a C module's
+    (:class:`~symdyn.runtime.extension.CEntryPoints`) or a numba module's cfunc bridges
+    (:class:`~symdyn.runtime.numba_bridge.NumbaBridges`)."""
+
+    def __call__(self, function: str) -> tuple:
+        """``(single address, batch address or None, keep-alive)`` of ``function``; called
+        when it is first used.  A batch address given as None is not ready yet: batches
+        wait for it (:meth:`wait_batch`) and :meth:`when_batch_ready` binds it."""
+        raise NotImplementedError
+
+    def when_batch_ready(self, function: str, callback: Callable) -> None:
+        """``callback(address)`` once the batch entry point of ``function`` is ready; nothing
+        by default (every batch address is given at once)."""
+
+    def wait_batch(self, function: str) -> None:
+        """Wait for (and build, if not started) the batch entry point of ``function``;
+        nothing to wait for by default."""

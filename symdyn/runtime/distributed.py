@@ -150,7 +150,7 @@ def dask_call(dynamics, function: str, inputs, params, threads: int, return_stat
     shape = spec["shape_tuple"]
     chunks = (reference.chunks[0],) + tuple((extent,) for extent in shape)
     new_axis = list(range(2, 1 + len(shape))) or None
-    origin = getattr(dynamics, "_origin", None)
+    origin = dynamics.origin
     identity = origin["state"]["digest"] if origin else f"{id(dynamics):x}"
     handle = dask.delayed(dynamics, name=f"symdyn-{dynamics.name}-{dynamics.backend}-"
                                          f"{identity[:16]}")

@@ -123,11 +123,17 @@ class Dynamics:
         Order of the ``params=`` vector (empty if the robot has no free parameters).
     backend : str
         ``"c"``, ``"numba"``, ``"casadi"`` or ``"jax"``.
+    origin : dict or None
+        How :func:`symdyn.runtime.load` made it, to load it again elsewhere (pickling, dask
+        blocks: :mod:`symdyn.runtime.distributed`): ``{"restore": function, "state": ...}``;
+        None for one made otherwise, which does not pickle.
     """
 
-    def __init__(self, name, n, param_names, functions: dict, backend: str, caller: Caller):
+    def __init__(self, name, n, param_names, functions: dict, backend: str, caller: Caller,
+                 origin: dict | None = None):
         # n: joints of a manipulator, or the state size of a quadrotor
         self.name = name
+        self.origin = origin
         self.n = n
         self.param_names = tuple(param_names)
         self.backend = backend
@@ -173,7 +179,7 @@ class Dynamics:
 
     def __reduce__(self):
         # load() records how to load the module again (symdyn.runtime.distributed)
-        origin = getattr(self, "_origin", None)
+        origin = self.origin
         if origin is None:
             import pickle
             raise pickle.PicklingError(f"{self!r} was not made by symdyn.runtime.load, so it "

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from ..errors import CompilationError, SymdynError
 from .c_library import check_status, status_message, symbol
-from .caller import Caller
+from .caller import Caller, EntryPoints
 from .compiler import compile_shared_library, find_compiler
 
 log = logging.getLogger(__name__)
@@ -145,7 +145,7 @@ def native_module(compiler: str | None = None, cache_dir: Path | None = None):
     return None
 
 
-class CEntryPoints:
+class CEntryPoints(EntryPoints):
     """``entry_points(function)`` of a generated C module loaded unit by unit
     (:class:`~symdyn.runtime.units.CompiledUnits`): the addresses of ``NAME_FUNC`` and of
     ``NAME_FUNC_blocked`` (else ``NAME_FUNC_batch``).  A blocked entry point whose unit is
@@ -212,16 +212,16 @@ class NativeCaller(Caller):
     functions : dict
         The manifest's functions.
     parameter_count : int
-    entry_points : callable
+    entry_points : EntryPoints
         ``entry_points(function) -> (single address, batch address or None, keep-alive)``;
-        called when a function is first used (numba compiles its bridges then).  Where it
-        has ``when_batch_ready`` and ``wait_batch`` (:class:`CEntryPoints`), a batch entry
-        point given as None is bound when it is ready, and a batch waits for it.
+        called when a function is first used (numba compiles its bridges then); a batch
+        entry point given as None is bound when it is ready
+        (:meth:`~symdyn.runtime.caller.EntryPoints.when_batch_ready`), and a batch waits for
+        it (:meth:`~symdyn.runtime.caller.EntryPoints.wait_batch`).
     """
 
-    def __init__(self, base, native, functions: dict, parameter_count: int, entry_points):
-        self.when_batch_ready = getattr(entry_points, "when_batch_ready", None)
-        self.wait_batch = getattr(entry_points, "wait_batch", None)
+    def __init__(self, base, native, functions: dict, parameter_count: int,
+                 entry_points: EntryPoints):
         self.base = base
         self.integrate = base.integrate
         self.native = native
@@ -238,8 +238,8 @@ class NativeCaller(Caller):
         def binder(native_spec):
             single, batch, owner = self.entry_points(function)
             native_spec.bind(single, batch, owner)
-            if batch is None and self.when_batch_ready is not None:
-                self.when_batch_ready(function, lambda address: native_spec.bind(
+            if batch is None:
+                self.entry_points.when_batch_ready(function, lambda address: native_spec.bind(
                     single, address, owner))
 
         def failure(inputs, status, batched):
@@ -261,8 +261,8 @@ class NativeCaller(Caller):
             with _lock:
                 spec = self._specs.get(function) or self._spec(function, _no_fallback)
                 self._specs[function] = spec
-        if batched and self.wait_batch is not None:
-            self.wait_batch(function)
+        if batched:
+            self.entry_points.wait_batch(function)
         status = spec.run(tuple(arrays), params, out, threads)
         check_status(function, self.functions[function], status,
                      f" at {status} state(s)" if batched else "", arrays)

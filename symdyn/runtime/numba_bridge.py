@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .._version import __version__
 from ..files import read_regular_file, write_atomic
+from .caller import EntryPoints
 
 _lock = threading.Lock()
 
@@ -57,7 +58,7 @@ def bridge_source(alias: str, functions: dict, parameter_count: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-class NumbaBridges:
+class NumbaBridges(EntryPoints):
     """Compiles, on demand, the cfunc entry points of one generated numba module.
 
     Parameters
@@ -133,8 +134,6 @@ class NumbaBridges:
             batch = self._batches.get(function)
             return (self._compiled[function].address,
                     batch.address if batch is not None else None, self)
-
-    entry_points = __call__
 
     def when_batch_ready(self, function: str, callback) -> None:
         """``callback(address)`` once the batch cfunc of ``function`` is compiled (at
