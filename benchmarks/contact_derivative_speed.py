@@ -93,6 +93,7 @@ def _timer(path: Path, state, iterations: int, work: Path, batch: int) -> list:
     batches of ``batch`` states where the blocked twin's object is there), linked with the
     objects :func:`compile_units` made; its command line."""
     from symdyn.bench.timer_build import TIMERS, c_compiler, timer_flags
+    from symdyn.codegen.backends import BACKENDS
     from symdyn.bench.tree import timed_calls
     manifest = json.loads((path / "manifest.json").read_text())
     function = manifest["contact_derivative_sets"][SET]
@@ -106,7 +107,7 @@ def _timer(path: Path, state, iterations: int, work: Path, batch: int) -> list:
     calls.write_text("\n".join(line for line in text.splitlines()
                                if twin.exists() or not line.startswith("TIME_BLOCKED"))
                      + "\n")
-    header = f"{manifest['robot']}_dynamics.h"
+    header = BACKENDS["c"].header_name(manifest["robot"])
     program = work / "timer"
     subprocess.run([c_compiler(), *timer_flags(), "-std=c99", f'-DROBOT_HEADER="{header}"',
                     f'-DTIMED_CALLS="{calls}"', f"-DBATCH={batch}", "-I", str(path), "-I",
@@ -117,7 +118,8 @@ def _timer(path: Path, state, iterations: int, work: Path, batch: int) -> list:
 
 def time_modules(folders, runs: int, iterations: int, batch: int = 256) -> None:
     from symdyn.bench.pinocchio_timer import state_pattern
-    from symdyn.bench.tree import _best_of_runs, pinocchio_tree_command
+    from symdyn.bench.timer_build import best_of_runs
+    from symdyn.bench.tree import pinocchio_tree_command
     _, model, _ = _robot()
     state = state_pattern(model)
     with tempfile.TemporaryDirectory(prefix="symdyn-cds-") as work:
@@ -131,7 +133,7 @@ def time_modules(folders, runs: int, iterations: int, batch: int = 256) -> None:
         commands["pinocchio"] = pinocchio_tree_command(
             model, (), iterations, 7, Path(work),
             ("--only", key, "--contact-derivatives", key, SET))
-        best = _best_of_runs(commands, runs)
+        best = best_of_runs(commands, runs)
     theirs = best["pinocchio"][key]
     print(f"pinocchio {theirs * 1e6:.2f} us")
     for folder in folders:

@@ -67,7 +67,8 @@ def emit_module(folder: Path) -> None:
 
 def time_modules(folders, runs: int, iterations: int, batch: int) -> None:
     from symdyn.bench.pinocchio_timer import state_pattern
-    from symdyn.bench.tree import _best_of_runs, generated_tree_command, pinocchio_tree_command
+    from symdyn.bench.timer_build import best_of_runs
+    from symdyn.bench.tree import generated_tree_command, pinocchio_tree_command
     model, _ = _robot()
     state = state_pattern(model)
     with tempfile.TemporaryDirectory(prefix="symdyn-dfd-") as work:
@@ -80,7 +81,7 @@ def time_modules(folders, runs: int, iterations: int, batch: int) -> None:
         commands["pinocchio"] = pinocchio_tree_command(
             model, (), iterations, 7, Path(work),
             [word for key in FUNCTIONS for word in ("--only", key)])
-        best = _best_of_runs(commands, runs)
+        best = best_of_runs(commands, runs)
     for key in FUNCTIONS:
         theirs = best["pinocchio"][key]
         print(f"{key}: pinocchio {theirs * 1e6:.2f} us")

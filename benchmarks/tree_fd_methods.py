@@ -58,6 +58,7 @@ def emit_fd_module(robot, method: str, target: Path) -> dict:
 def bench_robot(case, folder: Path, out: Path, rounds: int, batch: int) -> dict:
     import symdyn
     from symdyn.bench import tree as bench
+    from symdyn.bench.timer_build import best_of_runs
     from symdyn.bench.pinocchio_timer import checked, state_pattern
     path = folder / case.path
     robot = symdyn.load_robot(path, floating=True)
@@ -83,7 +84,7 @@ def bench_robot(case, folder: Path, out: Path, rounds: int, batch: int) -> dict:
             model, (), iterations, 7, Path(work), ("--only", "fd"))
         for round_ in range(rounds):
             order = dict(reversed(list(commands.items()))) if round_ % 2 else commands
-            timings = bench._best_of_runs(order, bench.RUNS)
+            timings = best_of_runs(order, bench.RUNS)
             for name, values in timings.items():
                 for key, value in values.items():
                     best.setdefault(name, {})[key] = min(best.get(name, {}).get(key, value),

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..codegen.backends import BACKENDS
 from ..codegen.emission import OptimisedModule, emit, render
 from ..codegen.functions import derivative_functions, manipulator_functions
 from ..errors import SymdynError
@@ -32,7 +33,7 @@ from ..runtime import import_numba_module, load
 from ..symbolic.derivation import derive
 from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
 from .scaling import simulation_rates, thread_scaling
-from .timer_build import build_c_timer, timer_flags
+from .timer_build import best_of_runs, build_c_timer, timer_flags
 
 FUNCTIONS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 #: The generated function of each row, its Pinocchio algorithm (for the ratios).
@@ -94,18 +95,13 @@ def _c_from_c(folder: Path, name: str, dof: int, has_params: bool, iterations: i
     """ns per call of the generated C functions called from C (timers/c_timer.c)."""
     if has_params or shutil.which(os.environ.get("CC", "cc")) is None:
         return {}
+    header = BACKENDS["c"].header_name(name)
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
         program = build_c_timer("c_timer.c", folder, [f"-DPREFIX={name}", f"-DDOF={dof}",
-                                                      f'-DROBOT_HEADER="{name}_dynamics.h"'],
+                                                      f'-DROBOT_HEADER="{header}"'],
                                 Path(work))
-        best = {}
-        for _ in range(3):                  # separate processes: the best of three runs
-            output = subprocess.run([str(program), str(iterations)], check=True,
-                                    capture_output=True, text=True, timeout=600).stdout
-            for line in output.splitlines():
-                name, value = line.split()[0], float(line.split()[1])
-                best[name] = min(best.get(name, value), value)
-    return best
+        # separate processes: the best of three runs
+        return best_of_runs({"c": [str(program), str(iterations)]}, 3, scale=1.0)["c"]
 
 
 def _pinocchio_calls(robot, q, dq, ddq) -> dict:

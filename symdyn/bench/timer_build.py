@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -21,6 +22,21 @@ from ..runtime.flags import code_flags, unit_flags
 from ..runtime.manifest import read_manifest
 
 TIMERS = Path(__file__).resolve().parent / "timers"
+
+
+def best_of_runs(commands: dict, runs: int = 3, scale: float = 1e-9) -> dict:
+    """``{name: {key: value}}``: the least of ``runs`` processes of each command (a timer
+    printing "key ns" lines), each value times ``scale`` (1e-9: seconds; 1: ns), the
+    commands run in turns so that each sees the same (shared, noisy) machine."""
+    best = {name: {} for name in commands}
+    for _ in range(runs):
+        for name, command in commands.items():
+            output = subprocess.run(command, check=True, capture_output=True, text=True,
+                                    timeout=1800).stdout
+            for line in output.splitlines():
+                key, value = line.split()[0], float(line.split()[1]) * scale
+                best[name][key] = min(best[name].get(key, value), value)
+    return best
 
 
 def c_compiler() -> str:
@@ -43,7 +59,7 @@ def _units(folder: Path, manifest: dict) -> list:
     (:mod:`symdyn.codegen.splitting`) after their unit."""
     listed = (manifest.get("units") or {}).get("c")
     if not listed:
-        return [(folder / f"{manifest['robot']}_dynamics.c", True)]
+        return [(folder / manifest["targets"]["c"][0], True)]      # the file that includes all
     return [(folder / file, bool(unit["vectorised"])) for unit in listed
             for file in (unit["file"], *unit.get("parts", ()))]
 

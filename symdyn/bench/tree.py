@@ -16,20 +16,20 @@ turns (the machine may be shared); no test asserts them.
 from __future__ import annotations
 
 import json
-import subprocess
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from ..codegen.backends import BACKENDS
 from ..errors import SymdynError
 from ..runtime.manifest import read_manifest
 from .manipulator import machine_description
 from ..runtime.flags import STRAIGHT_LINE_LEVEL
 from .pinocchio_timer import (CONTACT_OPTIONS, build_timer, checked, cpp_flags, model_text,
                               refuse_jointless, state_pattern, unavailable_reason)
-from .timer_build import build_c_timer, timer_flags
+from .timer_build import best_of_runs, build_c_timer, timer_flags
 
 #: One row per generated function and the Pinocchio call that computes the same thing:
 #: (generated function, the C++ timer's key, Pinocchio's call, the timer options it needs).
@@ -117,10 +117,9 @@ def _contact_set_text(manifest: dict, name: str):
     ``impulse_dynamics_<set>`` or ``contact_dynamics_derivatives_<set>`` (the manifest's
     ``contact_sets``, ``impulse_sets`` or ``contact_derivative_sets``: text -> function),
     or None."""
-    suffix = name.removeprefix("contact_dynamics_derivatives_").split("_dynamics_", 1)[-1]
-    for key in ("contact_sets", "impulse_sets"):
+    for key in ("contact_sets", "impulse_sets", "contact_derivative_sets"):
         for text, function in (manifest.get(key) or {}).items():
-            if function.split("_dynamics_", 1)[-1] == suffix:
+            if function == name:
                 return text
     return None
 
@@ -148,24 +147,9 @@ def time_pinocchio_tree(model, frames, iterations: int, first: int, options=()) 
     with tempfile.TemporaryDirectory(prefix="symdyn-pinocchio-") as work:
         command = pinocchio_tree_command(model, frames, iterations, first, Path(work),
                                          options)
-        timings = _best_of_runs({"pinocchio": command})["pinocchio"]
+        timings = best_of_runs({"pinocchio": command})["pinocchio"]
     checked(timings, model)
     return timings
-
-
-def _best_of_runs(commands: dict, runs: int = 3) -> dict:
-    """``{name: {key: seconds}}``: the best of ``runs`` processes of each command (which
-    prints "key ns" lines), the commands run in turns so that each sees the same (shared,
-    noisy) machine."""
-    best = {name: {} for name in commands}
-    for _ in range(runs):
-        for name, command in commands.items():
-            output = subprocess.run(command, check=True, capture_output=True, text=True,
-                                    timeout=1800).stdout
-            for line in output.splitlines():
-                key, value = line.split()[0], float(line.split()[1]) * 1e-9
-                best[name][key] = min(best[name].get(key, value), value)
-    return best
 
 
 def _c_array(name: str, values) -> str:
@@ -215,7 +199,7 @@ def generated_tree_command(folder: Path, state: tuple, first: int, functions,
     return its command line."""
     manifest = read_manifest(folder)
     name = manifest["robot"]
-    header = folder / f"{name}_dynamics.h"
+    header = folder / BACKENDS["c"].header_name(name)
     declared = header.read_text()
     text = timed_calls(manifest, state, first, functions)
     text = "\n".join(line for line in text.splitlines()       # calls without blocked entries
@@ -236,7 +220,7 @@ def time_generated_tree(folder: Path, state: tuple, first: int, functions, itera
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:
         command = generated_tree_command(Path(folder), state, first, functions, iterations,
                                          batch, Path(work))
-        return _best_of_runs({"symdyn": command})["symdyn"]
+        return best_of_runs({"symdyn": command})["symdyn"]
 
 
 def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bool = False,
@@ -295,7 +279,7 @@ def run_tree_benchmark(urdf, floating: bool, folder=None, frames=None, quick: bo
                 Path(work))
         commands["pinocchio_cpp"] = pinocchio_tree_command(model, frames, iterations, first,
                                                            Path(work), options)
-        report.update(_best_of_runs(commands, 3 if quick else RUNS))
+        report.update(best_of_runs(commands, 3 if quick else RUNS))
     checked(report["pinocchio_cpp"], model)
     report["timing_seconds"] = time.perf_counter() - start
     report["rows"] = _rows(report, rows)

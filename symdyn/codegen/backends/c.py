@@ -46,6 +46,11 @@ class CBackend(Backend):
     def printer(self, slots):
         return CPrinter(slots)
 
+    def header_name(self, robot_name: str) -> str:
+        """The header a C program includes to call the module: the file of
+        ``c/dynamics.h.jinja`` (``NAME_dynamics.h``)."""
+        return dict(self.templates)["c/dynamics.h.jinja"].format(name=robot_name)
+
     def call_strings(self, inputs, sizes, size, has_params):
         arguments = [f"const double *{name}" for name in inputs]
         batch = [f"{name} + k * {length}" for name, length in zip(inputs, sizes)]
