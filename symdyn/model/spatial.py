@@ -181,6 +181,15 @@ def rpy_from_rotation(rotation) -> tuple:
             sympy.atan2(r[1, 0], r[0, 0]).evalf(_DIGITS))
 
 
+def quaternion_rotation(x, y, z, w) -> sympy.Matrix:
+    """The rotation of the unit quaternion (x, y, z, w), 3x3 (Pinocchio's and Eigen's
+    coefficient order, scalar last; :func:`numeric_quaternion_rotation` in numpy)."""
+    return sympy.Matrix([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
 def numeric_skew(vector) -> np.ndarray:
     """The 3x3 cross-product matrix ``[w]x`` with ``[w]x u = w x u``."""
     x, y, z = vector
@@ -195,3 +204,19 @@ def numeric_quaternion_rotation(quaternion) -> np.ndarray:
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def numeric_motion_transform(rotation, translation) -> np.ndarray:
+    """The 6x6 motion transform of the placement (R, p) of a frame in its parent, rows and
+    columns (linear, angular): a twist of the frame in its own coordinates, about its own
+    origin, into the parent's, ``[[R, [p]x R], [0, R]]``."""
+    return np.block([[rotation, numeric_skew(translation) @ rotation],
+                     [np.zeros((3, 3)), rotation]])
+
+
+def numeric_inverse_motion_transform(rotation, translation) -> np.ndarray:
+    """The inverse of :func:`numeric_motion_transform` (a twist in the parent's coordinates
+    into the frame's own), ``[[R^T, -R^T [p]x], [0, R^T]]``."""
+    transposed = rotation.T
+    return np.block([[transposed, -transposed @ numeric_skew(translation)],
+                     [np.zeros((3, 3)), transposed]])

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_skew
+from ..model.spatial import numeric_motion_transform, numeric_skew
 from ..model.topology import WORLD
 from . import tree
 from .tree import LOCAL, TreeModel
@@ -58,12 +58,6 @@ def centroidal_momentum(model: TreeModel, q, v) -> np.ndarray:
                                       for body, velocity in zip(model.bodies, velocities)])
 
 
-def _motion_to_world(rotation, translation):
-    """The 6x6 motion transform from a body frame to the world origin (world axes)."""
-    return np.block([[rotation, numeric_skew(translation) @ rotation],
-                     [np.zeros((3, 3)), rotation]])
-
-
 def centroidal_map(model: TreeModel, q) -> np.ndarray:
     """The centroidal momentum matrix ``A_G(q)`` (6, nv), ``h_G = A_G v`` (Pinocchio's
     ``computeCentroidalMap``), from the composite inertias in world coordinates: the
@@ -71,7 +65,7 @@ def centroidal_map(model: TreeModel, q) -> np.ndarray:
     ``X*_G,world I^c_j s_j`` with ``I^c_j`` the world inertia of the subtree of ``j``."""
     world = tree.body_placements(model, q)
     com = tree.center_of_mass(model, q)
-    to_world = [_motion_to_world(*placement) for placement in world]
+    to_world = [numeric_motion_transform(*placement) for placement in world]
     composite = [np.linalg.inv(x).T @ body.spatial_inertia @ np.linalg.inv(x)
                  for x, body in zip(to_world, model.bodies)]
     for index in range(len(model.bodies) - 1, -1, -1):

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_skew
+from ..model.spatial import numeric_inverse_motion_transform, numeric_skew
 from . import contacts as contact_dynamics_module
 from . import tree, tree_derivatives
 from .contacts import POINT, ProximalSettings
@@ -55,9 +55,7 @@ class ContactDerivatives(NamedTuple):
 
 def _frame_transform(frame):
     """The motion transform from the body to the frame fixed on it (6, 6)."""
-    transposed = frame.rotation.T
-    return np.block([[transposed, -transposed @ numeric_skew(frame.translation)],
-                     [np.zeros((3, 3)), transposed]])
+    return numeric_inverse_motion_transform(frame.rotation, frame.translation)
 
 
 def _rotated_derivative(rotation, value, derivative, angular_jacobian):

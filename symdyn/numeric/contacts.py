@@ -61,6 +61,7 @@ from typing import NamedTuple, Union
 import numpy as np
 
 from ..errors import SymdynError
+from ..model.spatial import numeric_skew
 from . import tree
 from .tree import LOCAL, LOCAL_WORLD_ALIGNED, REFERENCE_FRAMES, TreeModel
 
@@ -264,8 +265,7 @@ def se3_log(rotation, translation) -> np.ndarray:
     placement, ``v = V(w)^-1 p``, as Pinocchio's ``log6``."""
     angular = _rotation_log(np.asarray(rotation, dtype=float))
     angle = float(np.linalg.norm(angular))
-    skew = np.array([[0.0, -angular[2], angular[1]], [angular[2], 0.0, -angular[0]],
-                     [-angular[1], angular[0], 0.0]])
+    skew = numeric_skew(angular)
     if angle < 1e-6:
         coefficient = 1.0 / 12.0 + angle ** 2 / 720.0
     else:

@@ -30,7 +30,8 @@ from typing import Union
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_quaternion_rotation, numeric_rotation_about, numeric_skew
+from ..model.spatial import (numeric_inverse_motion_transform, numeric_quaternion_rotation,
+                             numeric_rotation_about, numeric_skew)
 from ..model.topology import WORLD, Topology
 from ..model.tree import FLOATING
 from .joint_frames import numeric_value, origin_matrix
@@ -291,13 +292,6 @@ def _cross_force(velocity, force):
                            _cross(velocity[3:], force[3:]) + _cross(velocity[:3], force[:3])])
 
 
-def _motion_transform_inverse(rotation, translation):
-    """The 6x6 matrix of :func:`_act_inverse`: ``[[R^T, -R^T [p]x], [0, R^T]]``."""
-    transposed = rotation.T
-    return np.block([[transposed, -transposed @ numeric_skew(translation)],
-                     [np.zeros((3, 3)), transposed]])
-
-
 # -- kinematics ------------------------------------------------------------------------
 def _check_vector(vector, size, what):
     array = np.asarray(vector, dtype=float)
@@ -409,7 +403,7 @@ def crba(model: TreeModel, q) -> np.ndarray:
     """The joint-space inertia matrix ``M(q)`` (nv, nv) by the composite-rigid-body
     algorithm: ``I^c_parent += X^T I^c X``, ``M_ij = S_i^T X^T ... I^c_j S_j``."""
     placements = joint_placements(model, q)
-    transforms = [_motion_transform_inverse(*placement) for placement in placements]
+    transforms = [numeric_inverse_motion_transform(*placement) for placement in placements]
     composite = [body.spatial_inertia for body in model.bodies]
     for index in range(len(model.bodies) - 1, -1, -1):
         parent = model.bodies[index].parent
@@ -466,7 +460,7 @@ def aba(model: TreeModel, q, v, tau) -> np.ndarray:
     zero = np.zeros(model.nv)
     placements, velocities, _ = _velocities(model, q, v, zero, gravity=False)
     v = np.asarray(v, dtype=float)
-    transforms = [_motion_transform_inverse(*placement) for placement in placements]
+    transforms = [numeric_inverse_motion_transform(*placement) for placement in placements]
     count = len(model.bodies)
     articulated, bias, biases = [], [], []
     for index, body in enumerate(model.bodies):

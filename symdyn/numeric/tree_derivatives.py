@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_skew
+from ..model.spatial import numeric_inverse_motion_transform, numeric_skew
 from ..model.topology import WORLD
 from . import tree
 from .tree import TreeModel
@@ -77,12 +77,6 @@ def _force_bilinear(force):
     return np.block([[np.zeros((3, 3)), -linear], [-linear, -angular]])
 
 
-def _transform(rotation, translation):
-    transposed = rotation.T
-    return np.block([[transposed, -transposed @ numeric_skew(translation)],
-                     [np.zeros((3, 3)), transposed]])
-
-
 class MotionDerivatives(NamedTuple):
     """Per body (lists, LOCAL frames): the parent-to-body motion ``transforms`` (6, 6),
     ``velocities`` and ``accelerations`` (6,), and their derivatives along the tangent of
@@ -102,7 +96,7 @@ def motion_derivatives(model: TreeModel, q, v, a, with_gravity: bool = True) -> 
     acceleration ``(-gravity, 0)`` if ``with_gravity``) and their tangent-linear
     derivatives (module docstring)."""
     v = np.asarray(v, dtype=float)
-    transforms = [_transform(*placement) for placement in tree.joint_placements(model, q)]
+    transforms = [numeric_inverse_motion_transform(*placement) for placement in tree.joint_placements(model, q)]
     velocities, accelerations = tree.body_motions(model, q, v, a, with_gravity=with_gravity)
     nv = model.nv
     root_acceleration = np.concatenate([-model.gravity, np.zeros(3)]) if with_gravity \

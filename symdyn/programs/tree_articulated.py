@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..model.spatial import skew
 from .body_frames import NamedVectors
 from .composite_inertia import double_angle_rotation
 from .program import Program
@@ -44,7 +45,8 @@ DENSE_SIX = (-1, 0, 1, 2, 3, 4)
 
 
 def _skew(p):
-    return [[ZERO, -p[2], p[1]], [p[2], ZERO, -p[0]], [-p[1], p[0], ZERO]]
+    """[p]x as nested lists (:func:`symdyn.model.spatial.skew`)."""
+    return skew(p).tolist()
 
 
 def rigid_inertia(mass, first_moment, inertia) -> list:

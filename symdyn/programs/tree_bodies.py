@@ -35,6 +35,7 @@ from functools import lru_cache
 import sympy
 
 from ..model.joints import alignment
+from ..model.spatial import quaternion_rotation
 
 
 def tree_bodies(robot, q) -> "TreeBodies":
@@ -54,14 +55,6 @@ def _exact_zero(value):
 
 def _matrix(matrix) -> sympy.Matrix:
     return sympy.Matrix(matrix).applyfunc(_exact_zero)
-
-
-def quaternion_rotation(x, y, z, w) -> sympy.Matrix:
-    """The rotation of the unit quaternion (x, y, z, w), 3x3 (Pinocchio's, Eigen's)."""
-    return sympy.Matrix([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 class TreeBodies:

@@ -88,6 +88,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..model.spatial import skew
 from .derivatives import jacobian_program
 from .body_frames import NamedVectors
 from .program import Program
@@ -183,12 +184,6 @@ def base_gravity(robot, q, program: Program) -> list:
         return [sympy.Integer(0)] * 3
     return NamedVectors(program).matrix_vector(tree_bodies(robot, q).base_rotation.T,
                                                gravity)
-
-
-def skew(vector) -> sympy.Matrix:
-    """[u]x (3, 3): [u]x w = u x w."""
-    x, y, z = vector
-    return sympy.Matrix([[0, -z, y], [z, 0, -x], [-y, x, 0]])
 
 
 def _named_product(program, left, right) -> sympy.Matrix:
