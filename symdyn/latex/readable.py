@@ -162,20 +162,6 @@ class _Renderer:
                                        self.max_terms)
         return self.forms[key]
 
-    def torque_form(self, i):
-        """tau_i from the reading forms of M, C, g (cheaper than expanding tau_i)."""
-        eom = self.eom
-        parts = [self.form(eom.M[i, j]) for j in range(eom.dof)]
-        parts += [self.form(eom.C[i, j]) for j in range(eom.dof)]
-        gravity = self.form(eom.g[i])
-        if any(p is None for p in parts) or gravity is None:
-            return None
-        n = eom.dof
-        total = sympy.Add(*[parts[j] * eom.ddq[j] for j in range(n)],
-                          *[parts[n + j] * eom.dq[j] for j in range(n)], gravity,
-                          eom.friction[i])
-        return readable(total, self.budget, self.collect, False, self.max_terms * 3)
-
     def is_zero(self, expression) -> bool:
         """Zero in its reading form (e.g. C_22 of the 2R arm)."""
         expression = sympy.sympify(expression)
