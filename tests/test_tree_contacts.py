@@ -246,9 +246,9 @@ def test_derivatives_against_pinocchio(robot):
                      1e-12)
         forward = tree_derivatives.aba_derivatives(model, q, v, tau)
         da_dq, da_dv, da_dtau = pin.computeABADerivatives(pin_model, data, q, v, tau)
-        assert_close(forward.da_dq, da_dq, "da/dq", TOLERANCE)
-        assert_close(forward.da_dv, da_dv, "da/dv", TOLERANCE)
-        assert_close(forward.da_dtau, np.triu(da_dtau) + np.triu(da_dtau, 1).T, "da/dtau",
+        assert_close(forward.ddq_dq, da_dq, "da/dq", TOLERANCE)
+        assert_close(forward.ddq_dv, da_dv, "da/dv", TOLERANCE)
+        assert_close(forward.ddq_dtau, np.triu(da_dtau) + np.triu(da_dtau, 1).T, "da/dtau",
                      TOLERANCE)
 
 
@@ -265,9 +265,9 @@ def test_derivatives_against_central_differences(robot):
         cases = (  # (derivative, function of one argument, point, tangent?, name, tolerance)
             (inverse.dtau_dq, lambda x: tree.rnea(model, x, v, a), q, True, "dtau/dq", 1e-7),
             (inverse.dtau_dv, lambda x: tree.rnea(model, q, x, a), v, False, "dtau/dv", 1e-7),
-            (forward.da_dq, lambda x: tree.aba(model, x, v, tau), q, True, "da/dq", 1e-6),
-            (forward.da_dv, lambda x: tree.aba(model, q, x, tau), v, False, "da/dv", 1e-6),
-            (forward.da_dtau, lambda x: tree.aba(model, q, v, x), tau, False, "da/dtau", 1e-6))
+            (forward.ddq_dq, lambda x: tree.aba(model, x, v, tau), q, True, "da/dq", 1e-6),
+            (forward.ddq_dv, lambda x: tree.aba(model, q, x, tau), v, False, "da/dv", 1e-6),
+            (forward.ddq_dtau, lambda x: tree.aba(model, q, v, x), tau, False, "da/dtau", 1e-6))
         for derivative, function, point, tangent, name, tolerance in cases:
             for _ in range(2):
                 direction = rng.normal(size=model.nv)
@@ -337,10 +337,10 @@ def test_contact_dynamics_derivatives_against_central_differences(robot):
 
         for _ in range(3):
             direction = rng.normal(size=model.nv)
-            assert_close(np.concatenate([ours.da_dq, ours.dlambda_dq]) @ direction,
+            assert_close(np.concatenate([ours.ddq_dq, ours.dlambda_dq]) @ direction,
                          _along(lambda x: solved(x, v), q, direction, model),
                          "contact d/dq by differences", 1e-6)
-            assert_close(np.concatenate([ours.da_dv, ours.dlambda_dv]) @ direction,
+            assert_close(np.concatenate([ours.ddq_dv, ours.dlambda_dv]) @ direction,
                          _along(lambda x: solved(q, x), v, direction),
                          "contact d/dv by differences", 1e-6)
 

@@ -36,21 +36,38 @@ from ..errors import SymdynError
 from ..model.spatial import numeric_inverse_motion_transform, numeric_skew
 from . import contacts as contact_dynamics_module
 from . import tree, tree_derivatives
+from .tree_derivatives import deprecated_field
 from .contacts import POINT, ProximalSettings
 from .tree import LOCAL, LOCAL_WORLD_ALIGNED, TreeModel
 
 
 class ContactDerivatives(NamedTuple):
-    """``da_dq``, ``da_dv``, ``da_dtau`` (nv x nv) and ``dlambda_dq``, ``dlambda_dv``,
-    ``dlambda_dtau`` (m x nv), Pinocchio's ``(ddq_dq, ddq_dv, ddq_dtau, dlambda_dq,
-    dlambda_dv, dlambda_dtau)``."""
+    """``ddq_dq``, ``ddq_dv``, ``ddq_dtau`` (nv x nv) and ``dlambda_dq``, ``dlambda_dv``,
+    ``dlambda_dtau`` (m x nv), Pinocchio's names
+    (``computeConstraintDynamicsDerivatives``); ``da_dq``, ``da_dv``, ``da_dtau`` are the
+    first three's deprecated earlier names."""
 
-    da_dq: np.ndarray
-    da_dv: np.ndarray
-    da_dtau: np.ndarray
+    ddq_dq: np.ndarray
+    ddq_dv: np.ndarray
+    ddq_dtau: np.ndarray
     dlambda_dq: np.ndarray
     dlambda_dv: np.ndarray
     dlambda_dtau: np.ndarray
+
+    @property
+    def da_dq(self) -> np.ndarray:
+        """Deprecated name of :attr:`ddq_dq` (kept for one release)."""
+        return deprecated_field(self, "da_dq", "ddq_dq")
+
+    @property
+    def da_dv(self) -> np.ndarray:
+        """Deprecated name of :attr:`ddq_dv` (kept for one release)."""
+        return deprecated_field(self, "da_dv", "ddq_dv")
+
+    @property
+    def da_dtau(self) -> np.ndarray:
+        """Deprecated name of :attr:`ddq_dtau` (kept for one release)."""
+        return deprecated_field(self, "da_dtau", "ddq_dtau")
 
 
 def _frame_transform(frame):

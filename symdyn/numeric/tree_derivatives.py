@@ -33,6 +33,7 @@ dynamics' derivatives follow from ``tau(q, v, a(q, v, tau)) = tau``:
 """
 from __future__ import annotations
 
+import warnings
 from typing import NamedTuple
 
 import numpy as np
@@ -52,12 +53,37 @@ class RneaDerivatives(NamedTuple):
     dtau_da: np.ndarray
 
 
-class AbaDerivatives(NamedTuple):
-    """``da_dq``, ``da_dv``, ``da_dtau`` (each nv x nv; ``da_dtau = M^-1``)."""
+def deprecated_field(derivatives, old: str, new: str) -> np.ndarray:
+    """The field ``new`` of ``derivatives``, read by its earlier name ``old``, with a
+    DeprecationWarning."""
+    warnings.warn(f"{old} is deprecated: use {new} (Pinocchio's name)", DeprecationWarning,
+                  stacklevel=3)
+    return getattr(derivatives, new)
 
-    da_dq: np.ndarray
-    da_dv: np.ndarray
-    da_dtau: np.ndarray
+
+class AbaDerivatives(NamedTuple):
+    """``ddq_dq``, ``ddq_dv``, ``ddq_dtau`` (each nv x nv; ``ddq_dtau = M^-1``), Pinocchio's
+    names (``computeABADerivatives``); ``da_dq``, ``da_dv``, ``da_dtau`` are their
+    deprecated earlier names."""
+
+    ddq_dq: np.ndarray
+    ddq_dv: np.ndarray
+    ddq_dtau: np.ndarray
+
+    @property
+    def da_dq(self) -> np.ndarray:
+        """Deprecated name of :attr:`ddq_dq` (kept for one release)."""
+        return deprecated_field(self, "da_dq", "ddq_dq")
+
+    @property
+    def da_dv(self) -> np.ndarray:
+        """Deprecated name of :attr:`ddq_dv` (kept for one release)."""
+        return deprecated_field(self, "da_dv", "ddq_dv")
+
+    @property
+    def da_dtau(self) -> np.ndarray:
+        """Deprecated name of :attr:`ddq_dtau` (kept for one release)."""
+        return deprecated_field(self, "da_dtau", "ddq_dtau")
 
 
 def _motion_cross(motion):
