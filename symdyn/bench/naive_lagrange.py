@@ -63,6 +63,108 @@ def _check(robot) -> None:
         raise SymdynError(f"{robot.name}: base/tool transforms are not in the textbook form")
 
 
+def _link_transforms(robot, q) -> tuple:
+    """Per link: A_i (^{i-1}T_i), F_i (the fixed part before the joint in modified DH, else
+    I) and F_i^-1."""
+    modified = robot.convention == "modified"
+    local, before, undo = [], [], []
+    for link, angle in zip(robot.links, q):
+        theta = link.theta + (angle if link.is_revolute else 0)
+        d = link.d + (0 if link.is_revolute else angle)
+        motion = _rotation("z", theta) * _translation("z", d)
+        fixed = _translation("x", link.a) * _rotation("x", link.alpha)
+        before.append(fixed if modified else sympy.eye(4))
+        undo.append(_rotation("x", -link.alpha) * _translation("x", -link.a) if modified
+                    else sympy.eye(4))
+        local.append(fixed * motion if modified else motion * fixed)
+    return local, before, undo
+
+
+def _generators(robot) -> list:
+    """Q_j per joint: the derivative of its motion by its variable, as a left factor."""
+    generators = []
+    for link in robot.links:
+        generator = sympy.zeros(4, 4)
+        if link.is_revolute:
+            generator[0, 1], generator[1, 0] = -1, 1
+        else:
+            generator[2, 3] = 1
+        generators.append(generator)
+    return generators
+
+
+def _frame_derivatives(robot, q) -> tuple:
+    """U_ij = d ^0T_i / dq_j and U_ijk = d^2 ^0T_i / dq_j dq_k (dicts keyed by (i, j) and
+    (i, j, k), links 1-based, joints 0-based)."""
+    n = robot.dof
+    local, before, undo = _link_transforms(robot, q)
+    frames = [sympy.eye(4)]                        # ^0T_i
+    for matrix in local:
+        frames.append(frames[-1] * matrix)
+
+    def between(j, i):                             # ^jT_i
+        product = sympy.eye(4)
+        for matrix in local[j:i]:
+            product = product * matrix
+        return product
+
+    generators = _generators(robot)
+    joint = [frames[j] * before[j] for j in range(n)]          # ^0B_{j+1}
+    # joint j (0-based) moves the frames after it: ^0T_i = ^0B_j Z_j P_j ^jT_i
+    # and ^0B_j^-1 ^0T_i = F_j^-1 ^{j-1}T_i (i >= j), so U_ij = ^0B_j Q_j F_j^-1 ^{j-1}T_i
+    rest = [[undo[j] * between(j, i) if i >= j else None for i in range(n + 1)]
+            for j in range(n)]
+    derivative = {(i, j): joint[j] * generators[j] * rest[j][i]
+                  for i in range(1, n + 1) for j in range(i)}
+    second = {}
+    for i in range(1, n + 1):
+        for j in range(i):
+            for k in range(j, i):
+                value = (joint[j] * generators[j] * rest[j][k] * before[k] * generators[k]
+                         * rest[k][i])
+                second[(i, j, k)] = second[(i, k, j)] = value
+    return derivative, second
+
+
+def _mass_matrix(robot, derivative, pseudo) -> sympy.Matrix:
+    """M_ij = sum_k tr(U_kj J_k U_ki^T), plus the motors' reflected inertia."""
+    n = robot.dof
+    mass = sympy.zeros(n, n)
+    for i in range(n):
+        for j in range(i, n):
+            mass[i, j] = mass[j, i] = sum(
+                ((derivative[(k, j)] * pseudo[k - 1] * derivative[(k, i)].T).trace()
+                 for k in range(max(i, j) + 1, n + 1)), sympy.Integer(0))
+        link = robot.links[i]
+        mass[i, i] += link.motor_inertia * link.gear_ratio ** 2
+    return mass
+
+
+def _coriolis_matrix(robot, dq, derivative, second, pseudo) -> sympy.Matrix:
+    """C_ik = sum_m dq_m sum_j tr(U_jkm J_j U_ji^T)."""
+    n = robot.dof
+    coriolis = sympy.zeros(n, n)
+    for i in range(n):
+        for k in range(n):
+            coriolis[i, k] = sum(
+                (dq[m] * (second[(j, k, m)] * pseudo[j - 1] * derivative[(j, i)].T).trace()
+                 for m in range(n) for j in range(max(i, k, m) + 1, n + 1)),
+                sympy.Integer(0))
+    return coriolis
+
+
+def _gravity_vector(robot, derivative) -> sympy.Matrix:
+    """g_i = -sum_j m_j g^T U_ji r_j."""
+    n = robot.dof
+    gravity_vector = sympy.Matrix([*robot.gravity, 0]).T
+    gravity = sympy.zeros(n, 1)
+    for i in range(n):
+        gravity[i] = -sum(((robot.links[j - 1].mass * gravity_vector * derivative[(j, i)]
+                            * sympy.Matrix([*robot.links[j - 1].com, 1]))[0, 0]
+                           for j in range(i + 1, n + 1)), sympy.Integer(0))
+    return gravity
+
+
 def naive_lagrangian(robot, real: bool = True) -> dict:
     """M (n x n), C (n x n, Christoffel form) and g (n x 1) of a DH manipulator by the
     textbook U_ij sums above, as SymPy matrices in ``q1..qn``, ``dq1..dqn``.
@@ -82,69 +184,8 @@ def naive_lagrangian(robot, real: bool = True) -> dict:
     assumptions = {"real": True} if real else {}
     q = sympy.symbols(f"q1:{n + 1}", **assumptions)
     dq = sympy.symbols(f"dq1:{n + 1}", **assumptions)
-    modified = robot.convention == "modified"
-    local, before, undo = [], [], []               # A_i, F_i (modified DH) and F_i^-1
-    for link, angle in zip(robot.links, q):
-        theta = link.theta + (angle if link.is_revolute else 0)
-        d = link.d + (0 if link.is_revolute else angle)
-        motion = _rotation("z", theta) * _translation("z", d)
-        fixed = _translation("x", link.a) * _rotation("x", link.alpha)
-        before.append(fixed if modified else sympy.eye(4))
-        undo.append(_rotation("x", -link.alpha) * _translation("x", -link.a) if modified
-                    else sympy.eye(4))
-        local.append(fixed * motion if modified else motion * fixed)
-    frames = [sympy.eye(4)]                        # ^0T_i
-    for matrix in local:
-        frames.append(frames[-1] * matrix)
-
-    def between(j, i):                             # ^jT_i
-        product = sympy.eye(4)
-        for matrix in local[j:i]:
-            product = product * matrix
-        return product
-
-    generators = []
-    for link in robot.links:
-        generator = sympy.zeros(4, 4)
-        if link.is_revolute:
-            generator[0, 1], generator[1, 0] = -1, 1
-        else:
-            generator[2, 3] = 1
-        generators.append(generator)
-    joint = [frames[j] * before[j] for j in range(n)]          # ^0B_{j+1}
-    # joint j (0-based) moves the frames after it: ^0T_i = ^0B_j Z_j P_j ^jT_i
-    # and ^0B_j^-1 ^0T_i = F_j^-1 ^{j-1}T_i (i >= j), so U_ij = ^0B_j Q_j F_j^-1 ^{j-1}T_i
-    rest = [[undo[j] * between(j, i) if i >= j else None for i in range(n + 1)]
-            for j in range(n)]
-    derivative = {(i, j): joint[j] * generators[j] * rest[j][i]
-                  for i in range(1, n + 1) for j in range(i)}
-    second = {}
-    for i in range(1, n + 1):
-        for j in range(i):
-            for k in range(j, i):
-                value = (joint[j] * generators[j] * rest[j][k] * before[k] * generators[k]
-                         * rest[k][i])
-                second[(i, j, k)] = second[(i, k, j)] = value
+    derivative, second = _frame_derivatives(robot, q)
     pseudo = [_pseudo_inertia(link) for link in robot.links]
-    mass = sympy.zeros(n, n)
-    for i in range(n):
-        for j in range(i, n):
-            mass[i, j] = mass[j, i] = sum(
-                ((derivative[(k, j)] * pseudo[k - 1] * derivative[(k, i)].T).trace()
-                 for k in range(max(i, j) + 1, n + 1)), sympy.Integer(0))
-        link = robot.links[i]
-        mass[i, i] += link.motor_inertia * link.gear_ratio ** 2
-    coriolis = sympy.zeros(n, n)
-    for i in range(n):
-        for k in range(n):
-            coriolis[i, k] = sum(
-                (dq[m] * (second[(j, k, m)] * pseudo[j - 1] * derivative[(j, i)].T).trace()
-                 for m in range(n) for j in range(max(i, k, m) + 1, n + 1)),
-                sympy.Integer(0))
-    gravity_vector = sympy.Matrix([*robot.gravity, 0]).T
-    gravity = sympy.zeros(n, 1)
-    for i in range(n):
-        gravity[i] = -sum(((robot.links[j - 1].mass * gravity_vector * derivative[(j, i)]
-                            * sympy.Matrix([*robot.links[j - 1].com, 1]))[0, 0]
-                           for j in range(i + 1, n + 1)), sympy.Integer(0))
-    return {"q": list(q), "dq": list(dq), "M": mass, "C": coriolis, "g": gravity}
+    return {"q": list(q), "dq": list(dq), "M": _mass_matrix(robot, derivative, pseudo),
+            "C": _coriolis_matrix(robot, dq, derivative, second, pseudo),
+            "g": _gravity_vector(robot, derivative)}
