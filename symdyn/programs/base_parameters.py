@@ -37,7 +37,7 @@ from __future__ import annotations
 import logging
 import math
 import random
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
 
@@ -46,7 +46,6 @@ import sympy
 from sympy.polys.matrices import DomainMatrix
 
 from ..errors import SymdynError
-from ..model.exact import exact_numbers
 from ..model.standard_parameters import (OFFSET_KIND, StandardParameters, parameter_kind,
                                          parameter_link)
 from ..numeric.evaluation import NotExact, ProgramEvaluator, exact_number
@@ -334,21 +333,6 @@ def _greedy_independent(matrix: np.ndarray, order, norms) -> list:
     return chosen
 
 
-def _exact_robot(robot):
-    """The robot with every float taken as the exact decimal it prints as (0.4318 ->
-    2159/5000, :func:`symdyn.model.exact.exact_numbers`)."""
-    exact = exact_numbers
-    links = tuple(replace(link, a=exact(link.a), alpha=exact(link.alpha), d=exact(link.d),
-                          theta=exact(link.theta), mass=exact(link.mass),
-                          com=tuple(exact(c) for c in link.com),
-                          inertia=tuple(exact(c) for c in link.inertia),
-                          viscous=exact(link.viscous), coulomb=exact(link.coulomb),
-                          motor_inertia=exact(link.motor_inertia),
-                          gear_ratio=exact(link.gear_ratio))
-                  for link in robot.links)
-    return replace(robot, gravity=tuple(exact(g) for g in robot.gravity), links=links)
-
-
 def _rational_point(generator) -> tuple:
     """(cos, sin) of an angle with both rational: t = tan(angle / 2) rational."""
     t = Fraction(generator.randint(-12, 12), generator.randint(1, 7))
@@ -432,7 +416,7 @@ class _ExactInputs:
 def _exact_combination(standard, rank, order, seed):
     """(independent, combination) from an exact reduced row echelon form, or None where
     the robot's numbers are not exact."""
-    robot = _exact_robot(standard.robot)
+    robot = standard.robot           # its numbers exact already (Link, Robot: model.exact)
     geometry = list(robot.parameters)
     domain = sympy.QQ.frac_field(*geometry) if geometry else sympy.QQ
     try:

@@ -69,7 +69,7 @@ class BodyFrames:
             _group_parameters(robot, self, pseudo)
         self.masses, self.first_moments, self.inertias = [], [], []
         for matrix in pseudo:
-            matrix = matrix.applyfunc(_exact_zero)
+            matrix = matrix.applyfunc(exact_zero)
             second = matrix[:3, :3]
             self.inertias.append(_inertia_of(second))
             self.first_moments.append(list(matrix[:3, 3]))
@@ -83,10 +83,11 @@ def _inertia_of(second):
     inertia[0, 0] = second[1, 1] + second[2, 2]
     inertia[1, 1] = second[0, 0] + second[2, 2]
     inertia[2, 2] = second[0, 0] + second[1, 1]
-    return inertia.applyfunc(_exact_zero)
+    return inertia.applyfunc(exact_zero)
 
 
-def _exact_zero(value):
+def exact_zero(value):
+    """``value`` expanded, and exactly ``Integer(0)`` where that is zero."""
     value = sympy.expand(value)
     return sympy.Integer(0) if value == 0 else value
 

@@ -34,8 +34,10 @@ from functools import lru_cache
 
 import sympy
 
+from ..model.inertia import parallel_axis
 from ..model.joints import alignment
 from ..model.spatial import quaternion_rotation
+from .body_frames import exact_zero
 
 
 def tree_bodies(robot, q) -> "TreeBodies":
@@ -48,13 +50,8 @@ def _cached_bodies(robot, q):
     return TreeBodies(robot, q)
 
 
-def _exact_zero(value):
-    value = sympy.expand(value)
-    return sympy.Integer(0) if value == 0 else value
-
-
 def _matrix(matrix) -> sympy.Matrix:
-    return sympy.Matrix(matrix).applyfunc(_exact_zero)
+    return sympy.Matrix(matrix).applyfunc(exact_zero)
 
 
 class TreeBodies:
@@ -136,7 +133,7 @@ def _inertial(mass, com, inertia, turn):
     """(m, MS, J) of a body in a frame turned by ``turn`` from its own:
     MS = m A^T c, J = A^T (I_c + m (c^T c 1 - c c^T)) A."""
     com = sympy.Matrix(com)
-    about_origin = inertia + mass * ((com.T * com)[0, 0] * sympy.eye(3) - com * com.T)
+    about_origin = parallel_axis(inertia, mass, com)
     return (sympy.sympify(mass), list(_matrix(turn.T * com * mass)),
             _matrix(turn.T * about_origin * turn))
 
