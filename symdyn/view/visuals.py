@@ -27,6 +27,7 @@ from xml.etree import ElementTree
 import numpy as np
 
 from ..errors import RobotFileError
+from ..model.spatial import numeric_rpy_rotation, numeric_transform
 
 log = logging.getLogger(__name__)
 
@@ -94,15 +95,7 @@ def _numbers(text, count, label, where, default):
 
 def origin_matrix(xyz, rpy) -> np.ndarray:
     """Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll) (URDF's ``<origin>``), 4x4."""
-    roll, pitch, yaw = rpy
-    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
-                              np.cos(yaw), np.sin(yaw))
-    matrix = np.eye(4)
-    matrix[:3, :3] = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]]) @ \
-        np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]]) @ \
-        np.array([[1.0, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    matrix[:3, 3] = xyz
-    return matrix
+    return numeric_transform(numeric_rpy_rotation(*rpy), xyz)
 
 
 def parse_urdf_xml(path) -> ElementTree.Element:
