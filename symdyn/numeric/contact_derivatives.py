@@ -36,11 +36,12 @@ from ..errors import SymdynError
 from ..model.spatial import numeric_inverse_motion_transform, numeric_skew
 from . import contacts as contact_dynamics_module
 from . import tree, tree_derivatives
-from .tree_derivatives import deprecated_field
+from .tree_derivatives import with_deprecated_acceleration_names
 from .contacts import POINT, ProximalSettings
 from .tree import LOCAL, LOCAL_WORLD_ALIGNED, TreeModel
 
 
+@with_deprecated_acceleration_names
 class ContactDerivatives(NamedTuple):
     """``ddq_dq``, ``ddq_dv``, ``ddq_dtau`` (nv x nv) and ``dlambda_dq``, ``dlambda_dv``,
     ``dlambda_dtau`` (m x nv), Pinocchio's names
@@ -53,21 +54,6 @@ class ContactDerivatives(NamedTuple):
     dlambda_dq: np.ndarray
     dlambda_dv: np.ndarray
     dlambda_dtau: np.ndarray
-
-    @property
-    def da_dq(self) -> np.ndarray:
-        """Deprecated name of :attr:`ddq_dq` (kept for one release)."""
-        return deprecated_field(self, "da_dq", "ddq_dq")
-
-    @property
-    def da_dv(self) -> np.ndarray:
-        """Deprecated name of :attr:`ddq_dv` (kept for one release)."""
-        return deprecated_field(self, "da_dv", "ddq_dv")
-
-    @property
-    def da_dtau(self) -> np.ndarray:
-        """Deprecated name of :attr:`ddq_dtau` (kept for one release)."""
-        return deprecated_field(self, "da_dtau", "ddq_dtau")
 
 
 def _frame_transform(frame):

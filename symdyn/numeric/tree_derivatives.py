@@ -53,14 +53,25 @@ class RneaDerivatives(NamedTuple):
     dtau_da: np.ndarray
 
 
-def deprecated_field(derivatives, old: str, new: str) -> np.ndarray:
-    """The field ``new`` of ``derivatives``, read by its earlier name ``old``, with a
-    DeprecationWarning."""
-    warnings.warn(f"{old} is deprecated: use {new} (Pinocchio's name)", DeprecationWarning,
-                  stacklevel=3)
-    return getattr(derivatives, new)
+#: The earlier names of the acceleration's derivatives -> Pinocchio's.
+DEPRECATED_ACCELERATION_NAMES = {"da_dq": "ddq_dq", "da_dv": "ddq_dv", "da_dtau": "ddq_dtau"}
 
 
+def with_deprecated_acceleration_names(cls):
+    """``cls`` (a NamedTuple with ``ddq_dq``, ``ddq_dv``, ``ddq_dtau``) with read-only
+    properties of :data:`DEPRECATED_ACCELERATION_NAMES` that warn (kept for one release)."""
+    def reader(old, new):
+        def read(self):
+            warnings.warn(f"{old} is deprecated: use {new} (Pinocchio's name)",
+                          DeprecationWarning, stacklevel=2)
+            return getattr(self, new)
+        return property(read, doc=f"Deprecated name of ``{new}``.")
+    for old, new in DEPRECATED_ACCELERATION_NAMES.items():
+        setattr(cls, old, reader(old, new))
+    return cls
+
+
+@with_deprecated_acceleration_names
 class AbaDerivatives(NamedTuple):
     """``ddq_dq``, ``ddq_dv``, ``ddq_dtau`` (each nv x nv; ``ddq_dtau = M^-1``), Pinocchio's
     names (``computeABADerivatives``); ``da_dq``, ``da_dv``, ``da_dtau`` are their
@@ -69,21 +80,6 @@ class AbaDerivatives(NamedTuple):
     ddq_dq: np.ndarray
     ddq_dv: np.ndarray
     ddq_dtau: np.ndarray
-
-    @property
-    def da_dq(self) -> np.ndarray:
-        """Deprecated name of :attr:`ddq_dq` (kept for one release)."""
-        return deprecated_field(self, "da_dq", "ddq_dq")
-
-    @property
-    def da_dv(self) -> np.ndarray:
-        """Deprecated name of :attr:`ddq_dv` (kept for one release)."""
-        return deprecated_field(self, "da_dv", "ddq_dv")
-
-    @property
-    def da_dtau(self) -> np.ndarray:
-        """Deprecated name of :attr:`ddq_dtau` (kept for one release)."""
-        return deprecated_field(self, "da_dtau", "ddq_dtau")
 
 
 def _motion_cross(motion):
