@@ -20,10 +20,31 @@ def slot_map(eom_inputs: dict) -> dict:
     return mapping
 
 
+#: The settings of the Python-printing backends' SymPy printers (numba, CasADi, JAX).
+PYTHON_SETTINGS = {"standard": "python3", "fully_qualified_modules": True}
+
+
+class SlotPrinting:
+    """What every backend's SymPy printer shares, mixed in before the SymPy printer
+    (``class CPrinter(SlotPrinting, C99CodePrinter)``): the symbols of the input vectors
+    printed as their array slots (``slots``: symbol -> text, :func:`slot_map`), which
+    :class:`FastPrinter` reads too; any other symbol by name."""
+
+    def __init__(self, slots: dict, settings: dict | None = None):
+        super().__init__(settings)
+        self.slots = slots
+
+    def _print_Symbol(self, expression):
+        slot = self.slots.get(expression)
+        return slot if slot is not None else super()._print_Symbol(expression)
+
+
 _ADD, _MUL, _ATOM = 1, 2, 3
 
 
-def _float_text(value: float) -> str:
+def float_text(value: float) -> str:
+    """A float as C and Python read it back exactly (``repr``, with ``.0`` where it would
+    print as an integer)."""
     text = repr(float(value))
     return text if ("." in text or "e" in text or "n" in text) else text + ".0"
 
@@ -55,7 +76,7 @@ class FastPrinter:
         if node.is_Integer:
             return str(int(node)), (_ATOM if node >= 0 else _ADD)
         if node.is_Rational or node.is_Float:
-            text = _float_text(node)
+            text = float_text(node)
             return text, (_ATOM if not text.startswith("-") else _ADD)
         if node.is_Add:
             return self._add(node), _ADD

@@ -6,29 +6,21 @@ from __future__ import annotations
 
 from sympy.printing.c import C99CodePrinter
 
+from ..printers import SlotPrinting, float_text
 from .base import Backend
 
 
-class CPrinter(C99CodePrinter):
+class CPrinter(SlotPrinting, C99CodePrinter):
     """C99 with symbols mapped to array slots."""
 
     functions = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log",
                  "sqrt": "sqrt", "atan2": "atan2", "Abs": "fabs", "sign": "symdyn_sign"}
 
-    def __init__(self, slots: dict):
-        super().__init__()
-        self.slots = slots
-
-    def _print_Symbol(self, expression):
-        slot = self.slots.get(expression)
-        return slot if slot is not None else super()._print_Symbol(expression)
-
     def _print_sign(self, expression):
         return f"symdyn_sign({self._print(expression.args[0])})"
 
     def _print_Float(self, expression):
-        text = repr(float(expression))
-        return text if ("." in text or "e" in text or "n" in text) else text + ".0"
+        return float_text(expression)
 
 
 class CBackend(Backend):

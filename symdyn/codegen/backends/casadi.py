@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from sympy.printing.pycode import PythonCodePrinter
 
+from ..printers import PYTHON_SETTINGS, SlotPrinting
 from .base import PythonFunctionBackend
 
 
-class CasadiPrinter(PythonCodePrinter):
+class CasadiPrinter(SlotPrinting, PythonCodePrinter):
     """Python over ``casadi.SX`` scalars, symbols mapped to slots (``q[0]``)."""
 
     functions = {"sin": "casadi.sin", "cos": "casadi.cos", "tan": "casadi.tan",
@@ -21,12 +22,7 @@ class CasadiPrinter(PythonCodePrinter):
                  "atan2": "casadi.atan2", "Abs": "casadi.fabs", "sign": "casadi.sign"}
 
     def __init__(self, slots: dict):
-        super().__init__({"standard": "python3", "fully_qualified_modules": True})
-        self.slots = slots
-
-    def _print_Symbol(self, expression):
-        slot = self.slots.get(expression)
-        return slot if slot is not None else super()._print_Symbol(expression)
+        super().__init__(slots, PYTHON_SETTINGS)
 
     def _print_Function(self, expression):
         name = self.functions.get(type(expression).__name__)

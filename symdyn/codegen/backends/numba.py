@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from sympy.printing.pycode import PythonCodePrinter
 
+from ..printers import PYTHON_SETTINGS, SlotPrinting
 from .base import Backend
 
 
-class NumbaPrinter(PythonCodePrinter):
+class NumbaPrinter(SlotPrinting, PythonCodePrinter):
     """Python (for ``numba.njit``) using the ``math`` module, symbols mapped to slots."""
 
     functions = {"sin": "math.sin", "cos": "math.cos", "tan": "math.tan", "exp": "math.exp",
@@ -15,12 +16,7 @@ class NumbaPrinter(PythonCodePrinter):
                  "Abs": "abs", "sign": "_sign"}
 
     def __init__(self, slots: dict):
-        super().__init__({"standard": "python3", "fully_qualified_modules": True})
-        self.slots = slots
-
-    def _print_Symbol(self, expression):
-        slot = self.slots.get(expression)
-        return slot if slot is not None else super()._print_Symbol(expression)
+        super().__init__(slots, PYTHON_SETTINGS)
 
     def _print_sign(self, expression):
         return f"_sign({self._print(expression.args[0])})"
