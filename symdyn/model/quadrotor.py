@@ -12,7 +12,7 @@ from typing import ClassVar
 
 import sympy
 
-from .robot import free_parameters
+from .robot import ParameterisedModel
 
 #: The 12 states: world position, ZYX Euler angles (R = Rz(psi) Ry(theta) Rx(phi)), world
 #: velocity, body angular velocity.
@@ -20,7 +20,7 @@ STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "p", "q",
 
 
 @dataclass(frozen=True)
-class Quadrotor:
+class Quadrotor(ParameterisedModel):
     """A rigid body driven by four rotors.
 
     Attributes
@@ -61,15 +61,6 @@ class Quadrotor:
     def expressions(self) -> tuple:
         return (self.mass, *self.inertia, self.arm_length, self.thrust_coefficient,
                 self.drag_coefficient, self.gravity)
-
-    @property
-    def parameters(self) -> tuple:
-        """The free symbols, sorted by name (the ``params=`` order)."""
-        return free_parameters(self.expressions())
-
-    @property
-    def parameter_names(self) -> tuple:
-        return tuple(s.name for s in self.parameters)
 
     @property
     def dof(self) -> int:

@@ -160,18 +160,23 @@ class Link:
             mimic=None if self.mimic is None else self.mimic.substitute(function))
 
 
-class LinkedModel:
-    """What every model made of :class:`Link` rows has (a chain, a tree): its free
-    parameters from ``expressions()`` and whether any joint has friction."""
+class ParameterisedModel:
+    """What every model has (a chain, a tree, a quadrotor): its free parameters, read
+    from its ``expressions()``."""
 
     @property
     def parameters(self) -> tuple:
-        """The free symbols of the robot, sorted by name (the ``params=`` order)."""
+        """The free symbols of the model, sorted by name (the ``params=`` order)."""
         return free_parameters(self.expressions())
 
     @property
     def parameter_names(self) -> tuple:
         return tuple(s.name for s in self.parameters)
+
+
+class LinkedModel(ParameterisedModel):
+    """What every model made of :class:`Link` rows has (a chain, a tree): its free
+    parameters and whether any joint has friction."""
 
     @property
     def has_friction(self) -> bool:
