@@ -39,24 +39,11 @@ def is_zero(matrix):
 
 
 @pytest.mark.parametrize("method", METHODS)
-def test_mass_matrix(method):
+@pytest.mark.parametrize("part", ["M", "C", "g"])
+def test_mass_coriolis_and_gravity(method, part):
     eom = derived("planar2r", method)
-    M, _, _ = textbook(eom)
-    assert is_zero(eom.M - M)
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_coriolis(method):
-    eom = derived("planar2r", method)
-    _, C, _ = textbook(eom)
-    assert is_zero(eom.C - C)
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_gravity(method):
-    eom = derived("planar2r", method)
-    _, _, G = textbook(eom)
-    assert is_zero(eom.g - G)
+    expected = dict(zip(("M", "C", "g"), textbook(eom)))[part]
+    assert is_zero(getattr(eom, part) - expected)
 
 
 @pytest.mark.parametrize("method", METHODS)
