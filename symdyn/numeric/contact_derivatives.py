@@ -33,21 +33,24 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_skew
+from ..model.spatial import numeric_inverse_motion_transform, numeric_skew
 from . import contacts as contact_dynamics_module
 from . import tree, tree_derivatives
+from .tree_derivatives import with_deprecated_acceleration_names
 from .contacts import POINT, ProximalSettings
 from .tree import LOCAL, LOCAL_WORLD_ALIGNED, TreeModel
 
 
+@with_deprecated_acceleration_names
 class ContactDerivatives(NamedTuple):
-    """``da_dq``, ``da_dv``, ``da_dtau`` (nv x nv) and ``dlambda_dq``, ``dlambda_dv``,
-    ``dlambda_dtau`` (m x nv), Pinocchio's ``(ddq_dq, ddq_dv, ddq_dtau, dlambda_dq,
-    dlambda_dv, dlambda_dtau)``."""
+    """``ddq_dq``, ``ddq_dv``, ``ddq_dtau`` (nv x nv) and ``dlambda_dq``, ``dlambda_dv``,
+    ``dlambda_dtau`` (m x nv), Pinocchio's names
+    (``computeConstraintDynamicsDerivatives``); ``da_dq``, ``da_dv``, ``da_dtau`` are the
+    first three's deprecated earlier names."""
 
-    da_dq: np.ndarray
-    da_dv: np.ndarray
-    da_dtau: np.ndarray
+    ddq_dq: np.ndarray
+    ddq_dv: np.ndarray
+    ddq_dtau: np.ndarray
     dlambda_dq: np.ndarray
     dlambda_dv: np.ndarray
     dlambda_dtau: np.ndarray
@@ -55,9 +58,7 @@ class ContactDerivatives(NamedTuple):
 
 def _frame_transform(frame):
     """The motion transform from the body to the frame fixed on it (6, 6)."""
-    transposed = frame.rotation.T
-    return np.block([[transposed, -transposed @ numeric_skew(frame.translation)],
-                     [np.zeros((3, 3)), transposed]])
+    return numeric_inverse_motion_transform(frame.rotation, frame.translation)
 
 
 def _rotated_derivative(rotation, value, derivative, angular_jacobian):

@@ -33,12 +33,13 @@ dynamics' derivatives follow from ``tau(q, v, a(q, v, tau)) = tau``:
 """
 from __future__ import annotations
 
+import warnings
 from typing import NamedTuple
 
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_skew
+from ..model.spatial import numeric_inverse_motion_transform, numeric_skew
 from ..model.topology import WORLD
 from . import tree
 from .tree import TreeModel
@@ -52,12 +53,33 @@ class RneaDerivatives(NamedTuple):
     dtau_da: np.ndarray
 
 
-class AbaDerivatives(NamedTuple):
-    """``da_dq``, ``da_dv``, ``da_dtau`` (each nv x nv; ``da_dtau = M^-1``)."""
+#: The earlier names of the acceleration's derivatives -> Pinocchio's.
+DEPRECATED_ACCELERATION_NAMES = {"da_dq": "ddq_dq", "da_dv": "ddq_dv", "da_dtau": "ddq_dtau"}
 
-    da_dq: np.ndarray
-    da_dv: np.ndarray
-    da_dtau: np.ndarray
+
+def with_deprecated_acceleration_names(cls):
+    """``cls`` (a NamedTuple with ``ddq_dq``, ``ddq_dv``, ``ddq_dtau``) with read-only
+    properties of :data:`DEPRECATED_ACCELERATION_NAMES` that warn (kept for one release)."""
+    def reader(old, new):
+        def read(self):
+            warnings.warn(f"{old} is deprecated: use {new} (Pinocchio's name)",
+                          DeprecationWarning, stacklevel=2)
+            return getattr(self, new)
+        return property(read, doc=f"Deprecated name of ``{new}``.")
+    for old, new in DEPRECATED_ACCELERATION_NAMES.items():
+        setattr(cls, old, reader(old, new))
+    return cls
+
+
+@with_deprecated_acceleration_names
+class AbaDerivatives(NamedTuple):
+    """``ddq_dq``, ``ddq_dv``, ``ddq_dtau`` (each nv x nv; ``ddq_dtau = M^-1``), Pinocchio's
+    names (``computeABADerivatives``); ``da_dq``, ``da_dv``, ``da_dtau`` are their
+    deprecated earlier names."""
+
+    ddq_dq: np.ndarray
+    ddq_dv: np.ndarray
+    ddq_dtau: np.ndarray
 
 
 def _motion_cross(motion):
@@ -75,12 +97,6 @@ def _force_bilinear(force):
     """``B(h)`` with ``B(h) m = m x* h``: ``[[0, -[h_lin]x], [-[h_lin]x, -[h_ang]x]]``."""
     linear, angular = numeric_skew(force[:3]), numeric_skew(force[3:])
     return np.block([[np.zeros((3, 3)), -linear], [-linear, -angular]])
-
-
-def _transform(rotation, translation):
-    transposed = rotation.T
-    return np.block([[transposed, -transposed @ numeric_skew(translation)],
-                     [np.zeros((3, 3)), transposed]])
 
 
 class MotionDerivatives(NamedTuple):
@@ -102,7 +118,7 @@ def motion_derivatives(model: TreeModel, q, v, a, with_gravity: bool = True) -> 
     acceleration ``(-gravity, 0)`` if ``with_gravity``) and their tangent-linear
     derivatives (module docstring)."""
     v = np.asarray(v, dtype=float)
-    transforms = [_transform(*placement) for placement in tree.joint_placements(model, q)]
+    transforms = [numeric_inverse_motion_transform(*placement) for placement in tree.joint_placements(model, q)]
     velocities, accelerations = tree.body_motions(model, q, v, a, with_gravity=with_gravity)
     nv = model.nv
     root_acceleration = np.concatenate([-model.gravity, np.zeros(3)]) if with_gravity \

@@ -34,7 +34,10 @@ from functools import lru_cache
 
 import sympy
 
+from ..model.inertia import parallel_axis
 from ..model.joints import alignment
+from ..model.spatial import quaternion_rotation
+from .body_frames import exact_zero
 
 
 def tree_bodies(robot, q) -> "TreeBodies":
@@ -47,21 +50,8 @@ def _cached_bodies(robot, q):
     return TreeBodies(robot, q)
 
 
-def _exact_zero(value):
-    value = sympy.expand(value)
-    return sympy.Integer(0) if value == 0 else value
-
-
 def _matrix(matrix) -> sympy.Matrix:
-    return sympy.Matrix(matrix).applyfunc(_exact_zero)
-
-
-def quaternion_rotation(x, y, z, w) -> sympy.Matrix:
-    """The rotation of the unit quaternion (x, y, z, w), 3x3 (Pinocchio's, Eigen's)."""
-    return sympy.Matrix([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return sympy.Matrix(matrix).applyfunc(exact_zero)
 
 
 class TreeBodies:
@@ -143,7 +133,7 @@ def _inertial(mass, com, inertia, turn):
     """(m, MS, J) of a body in a frame turned by ``turn`` from its own:
     MS = m A^T c, J = A^T (I_c + m (c^T c 1 - c c^T)) A."""
     com = sympy.Matrix(com)
-    about_origin = inertia + mass * ((com.T * com)[0, 0] * sympy.eye(3) - com * com.T)
+    about_origin = parallel_axis(inertia, mass, com)
     return (sympy.sympify(mass), list(_matrix(turn.T * com * mass)),
             _matrix(turn.T * about_origin * turn))
 

@@ -6,29 +6,21 @@ from __future__ import annotations
 
 from sympy.printing.c import C99CodePrinter
 
+from ..printers import SlotPrinting, float_text
 from .base import Backend
 
 
-class CPrinter(C99CodePrinter):
+class CPrinter(SlotPrinting, C99CodePrinter):
     """C99 with symbols mapped to array slots."""
 
     functions = {"sin": "sin", "cos": "cos", "tan": "tan", "exp": "exp", "log": "log",
                  "sqrt": "sqrt", "atan2": "atan2", "Abs": "fabs", "sign": "symdyn_sign"}
 
-    def __init__(self, slots: dict):
-        super().__init__()
-        self.slots = slots
-
-    def _print_Symbol(self, expression):
-        slot = self.slots.get(expression)
-        return slot if slot is not None else super()._print_Symbol(expression)
-
     def _print_sign(self, expression):
         return f"symdyn_sign({self._print(expression.args[0])})"
 
     def _print_Float(self, expression):
-        text = repr(float(expression))
-        return text if ("." in text or "e" in text or "n" in text) else text + ".0"
+        return float_text(expression)
 
 
 class CBackend(Backend):
@@ -45,6 +37,11 @@ class CBackend(Backend):
 
     def printer(self, slots):
         return CPrinter(slots)
+
+    def header_name(self, robot_name: str) -> str:
+        """The header a C program includes to call the module: the file of
+        ``c/dynamics.h.jinja`` (``NAME_dynamics.h``)."""
+        return dict(self.templates)["c/dynamics.h.jinja"].format(name=robot_name)
 
     def call_strings(self, inputs, sizes, size, has_params):
         arguments = [f"const double *{name}" for name in inputs]
