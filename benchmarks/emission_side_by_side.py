@@ -14,6 +14,13 @@ folder before ``PYTHONPATH``); the textbook U_ij Lagrangian (plain ``sympy.symbo
 checkout's emission without dtau and dfd (what opt-in derivatives would give).  ``--also
 ROOT`` (repeatable) adds a side per further checkout (e.g. an intermediate branch), named by
 its path.
+
+SymPy's cache size moves the textbook side most (its expression trees are rebuilt from the
+same products again and again: 9.1 s with the default 1000 entries, 3.6 s with
+``SYMPY_CACHE_SIZE=50000`` in one measurement), so every child runs with
+``SYMPY_CACHE_SIZE`` set explicitly, to SymPy's default (1000) unless
+``--sympy-cache-size`` says otherwise, and ``SYMPY_USE_CACHE=yes``, whatever the calling
+shell has: the ratio is then that of SymPy as installed, on both sides alike.
 """
 from __future__ import annotations
 
@@ -28,7 +35,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from latency_table import float_angles_puma  # noqa: E402
+from latency_table import (SYMPY_DEFAULT_CACHE_SIZE, float_angles_puma,  # noqa: E402
+                           sympy_cache_environment)
 from symdyn.bench.emission_speed import _CHILD  # noqa: E402
 
 #: The emission without dtau and dfd: the manipulator table without its derivatives.
@@ -40,8 +48,10 @@ registry.register("manipulator", functions=lambda eom: functions.manipulator_fun
 """ + _CHILD
 
 
-def _cpu_seconds(root: str, code: str, side: str, robot: Path, folder: str) -> float:
-    environment = dict(os.environ, PYTHONPATH=str(Path(root).resolve()))  # the children run elsewhere
+def _cpu_seconds(root: str, code: str, side: str, robot: Path, folder: str,
+                 cache_size: int = SYMPY_DEFAULT_CACHE_SIZE) -> float:
+    environment = dict(os.environ, PYTHONPATH=str(Path(root).resolve()),  # the children run elsewhere
+                       **sympy_cache_environment(cache_size))
     result = subprocess.run([sys.executable, "-c", code, side, str(robot), folder],
                             capture_output=True, text=True, env=environment, check=False,
                             cwd=Path(folder).parent)       # `-c` puts the cwd first on sys.path
@@ -58,6 +68,8 @@ def main(argv=None) -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--without-derivatives", action="store_true")
     parser.add_argument("--also", action="append", default=[], metavar="ROOT")
+    parser.add_argument("--sympy-cache-size", type=int, default=SYMPY_DEFAULT_CACHE_SIZE,
+                        help="SYMPY_CACHE_SIZE of every child (default: SymPy's own, 1000)")
     arguments = parser.parse_args(argv)
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="symdyn-side-by-side-") as scratch:
@@ -77,12 +89,14 @@ def main(argv=None) -> None:
             for name in order:
                 root, code, side = sides[name]
                 folder = str(Path(scratch) / f"out{len(runs[name])}")
-                runs[name].append(_cpu_seconds(root, code, side, robot, folder))
+                runs[name].append(_cpu_seconds(root, code, side, robot, folder,
+                                               arguments.sympy_cache_size))
                 print(f"{name}: {runs[name][-1]:.3f}", flush=True)
     least = {name: min(values) for name, values in runs.items()}
     textbook = least["textbook (plain symbols)"]
     print(f"\nCPU s, least of {arguments.repeats}, load {load_before[0]:.1f} -> "
-          f"{os.getloadavg()[0]:.1f}")
+          f"{os.getloadavg()[0]:.1f}, SYMPY_CACHE_SIZE={arguments.sympy_cache_size} "
+          "in every child")
     for name, value in least.items():
         print(f"  {name:28s} {value:7.3f}  textbook / this {textbook / value:5.2f}x  "
               f"(runs: {', '.join(f'{v:.2f}' for v in runs[name])})")

@@ -12,7 +12,10 @@
    the Puma 560 and the Panda, and the scaling table over random chains (its 12-joint row
    is the 12-joint target) (:mod:`symdyn.bench.latency`, numba left out).
 
-The machine's load (``os.getloadavg``) is printed before and after.  About 3 minutes of
+Every child process runs with SymPy's cache fixed at its default size
+(``SYMPY_CACHE_SIZE=1000``, ``SYMPY_USE_CACHE=yes``, whatever the shell has): the textbook
+side's time depends on it most (``benchmarks/emission_side_by_side.py``).  The machine's
+load (``os.getloadavg``) is printed before and after.  About 3 minutes of
 CPU on a quiet machine.
 """
 from __future__ import annotations
@@ -35,6 +38,15 @@ from symdyn.io import bundled_robot_path
 HERE = Path(__file__).resolve().parent
 TARGETS = {"puma560": 5.0, "panda": 10.0}
 CHAIN_TARGET = 60.0
+
+
+#: SymPy's default cache size (``sympy/core/cache.py``: ``SYMPY_CACHE_SIZE`` unset is 1000).
+SYMPY_DEFAULT_CACHE_SIZE = 1000
+
+
+def sympy_cache_environment(size: int = SYMPY_DEFAULT_CACHE_SIZE) -> dict:
+    """The environment variables that fix SymPy's cache in a child: on, ``size`` entries."""
+    return {"SYMPY_USE_CACHE": "yes", "SYMPY_CACHE_SIZE": str(size)}
 
 
 def float_angles_puma(folder: Path) -> Path:
@@ -98,6 +110,7 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the report as JSON")
     arguments = parser.parse_args()
     dofs = tuple(int(n) for n in arguments.scaling.split(",") if n.strip())
+    os.environ.update(sympy_cache_environment())           # inherited by every child
     report = run(arguments.repeats, dofs)
     print(format_table(report))
     if arguments.json:
