@@ -13,6 +13,7 @@ import sympy
 from .conventions import christoffel_from_mass_matrix, coriolis_from_christoffel
 from .differentiation import Differentiator
 from .kinematics import chain_kinematics, centre_of_mass_jacobians, centre_of_mass_positions
+from .products import matrix_product
 from ..progress import progress
 
 
@@ -20,8 +21,8 @@ def potential_energy(robot, chain) -> sympy.Expr:
     """V(q) = - sum_k m_k g0 . p_ck (J)."""
     gravity = sympy.Matrix(robot.gravity)
     positions = centre_of_mass_positions(robot, chain)
-    return -sum((link.mass * gravity.dot(p) for link, p in zip(robot.links, positions)),
-                sympy.Integer(0))
+    return -sum((link.mass * matrix_product(gravity.T, p)[0, 0]
+                 for link, p in zip(robot.links, positions)), sympy.Integer(0))
 
 
 def derive_jacobian(robot, q, dq, show_progress=False) -> dict:

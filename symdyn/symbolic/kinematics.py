@@ -28,6 +28,7 @@ from ..model.mimic import coupling
 from ..model.robot import MODIFIED, Robot
 from ..model.spatial import rotation_x, rotation_z, transform, translation
 from ..errors import SymdynError
+from .products import matrix_product
 
 
 def _turn_x(angle) -> sympy.Matrix:
@@ -106,30 +107,30 @@ def _built_chain(robot: Robot, q: tuple) -> tuple:
     fixed_before, motion, fixed_after, local = [], [], [], []
     for link, angle in zip(robot.links, q):
         if link.is_revolute:
-            joint_motion = _turn_z(link.theta + angle) * translation(z=link.d)
+            joint_motion = matrix_product(_turn_z(link.theta + angle), translation(z=link.d))
         else:
-            joint_motion = _turn_z(link.theta) * translation(z=link.d + angle)
+            joint_motion = matrix_product(_turn_z(link.theta), translation(z=link.d + angle))
         if link.is_general:
             aligned = transform(alignment(link.axis))
-            before = link.origin.matrix * aligned
+            before = matrix_product(link.origin.matrix, aligned)
             after = aligned.T
         elif robot.convention == MODIFIED:
-            before = _turn_x(link.alpha) * translation(x=link.a)
+            before = matrix_product(_turn_x(link.alpha), translation(x=link.a))
             after = sympy.eye(4)
         else:
             before = sympy.eye(4)
-            after = translation(x=link.a) * _turn_x(link.alpha)
+            after = matrix_product(translation(x=link.a), _turn_x(link.alpha))
         if not fixed_before and robot.base is not None:
-            before = robot.base.matrix * before
+            before = matrix_product(robot.base.matrix, before)
         fixed_before.append(before)
         motion.append(joint_motion)
         fixed_after.append(after)
-        local.append(before * joint_motion * after)
+        local.append(matrix_product(before, joint_motion, after))
     link_frames = [sympy.eye(4)]
     joint_frames = []
     for i in range(robot.dof):
-        joint_frames.append(link_frames[-1] * fixed_before[i])
-        link_frames.append(link_frames[-1] * local[i])
+        joint_frames.append(matrix_product(link_frames[-1], fixed_before[i]))
+        link_frames.append(matrix_product(link_frames[-1], local[i]))
     return local, fixed_before, motion, fixed_after, link_frames, joint_frames
 
 
@@ -163,7 +164,7 @@ def centre_of_mass_positions(robot: Robot, chain: ChainKinematics) -> list:
     """World positions p_ck = ^0T_k rbar_k of each link's COM, each a 3x1 matrix."""
     positions = []
     for k, link in enumerate(robot.links):
-        homogeneous = chain.link_frames[k + 1] * sympy.Matrix([*link.com, 1])
+        homogeneous = matrix_product(chain.link_frames[k + 1], sympy.Matrix([*link.com, 1]))
         positions.append(homogeneous[:3, 0])
     return positions
 

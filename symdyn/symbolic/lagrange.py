@@ -22,6 +22,7 @@ import sympy
 from .conventions import coriolis_from_christoffel
 from ..model.inertia import pseudo_inertia
 from .kinematics import chain_kinematics, joint_generator
+from .products import matrix_product
 from ..progress import progress
 
 
@@ -39,31 +40,6 @@ def trace_of_product(left: sympy.Matrix, right: sympy.Matrix):
                 continue
             total.append(x * y)
     return sympy.Add(*total)
-
-
-def matrix_product(*factors) -> sympy.Matrix:
-    """The product of matrices, left to right, entry by entry: entry (i, j) is
-    ``Add(a_i0 b_0j, a_i1 b_1j, ...)`` over the pairs where neither factor is zero, what
-    SymPy's sparse product gives, without its conversions and without its test of every
-    entry for finiteness (an assumption query through each large expression)."""
-    left = factors[0]
-    if len(factors) == 1:
-        return left
-    a, shape = left.tolist(), left.shape
-    for right in factors[1:]:                # the partial products as lists, one Matrix
-        b = right.tolist()
-        inner, columns = right.shape
-        if shape[1] != inner:
-            raise ValueError(f"matrix shapes {shape} and {right.shape} do not match")
-        product = []
-        for row in a:
-            entries = []
-            for j in range(columns):
-                terms = [x * b[k][j] for k, x in enumerate(row) if x and b[k][j]]
-                entries.append(sympy.Add(*terms) if terms else sympy.S.Zero)
-            product.append(entries)
-        a, shape = product, (shape[0], columns)
-    return sympy.Matrix(shape[0], shape[1], [x for row in a for x in row])
 
 
 def derive_lagrange(robot, q, dq, show_progress=False) -> dict:
