@@ -18,6 +18,7 @@ from sympy.codegen.rewriting import create_expand_pow_optimization
 from sympy.simplify.cse_main import tree_cse
 
 from .program import live_assignments
+from .subset_search import subset_substitutions
 
 _EXPAND_POWERS = create_expand_pow_optimization(4)
 
@@ -196,9 +197,10 @@ def optimise(expressions, reserved_symbols=(), assignments=(),
         taken |= value.free_symbols | {symbol}
     temporaries = sympy.numbered_symbols("t", real=True, exclude=taken)
     values = [value for _, value in assignments]
-    if subset_search:
-        replacements, reduced = sympy.cse(values + expressions, symbols=temporaries,
-                                          order="none")
+    if subset_search:          # sympy.cse: its subset search, then tree_cse
+        searched = values + expressions
+        replacements, reduced = tree_cse(searched, temporaries,
+                                         subset_substitutions(searched), order="none")
     else:                       # sympy.cse without its opt_cse: the same, less the subsets
         replacements, reduced = tree_cse(values + expressions, temporaries, {}, order="none")
     program = [(symbol, value) for (symbol, _), value in zip(assignments, reduced)]
