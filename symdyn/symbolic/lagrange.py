@@ -85,15 +85,19 @@ class _Factors:
                 self.beyond[j][i] = product
             for i in range(j + 1, n + 1):
                 self.after[j][i] = matrix_product(chain.motion[j], self.beyond[j][i])
-        self._first, self._weighted, self._second = {}, {}, {}
+        self._first, self._weighted, self._second, self._lead = {}, {}, {}, {}
 
     def lead(self, a, j):
-        """(^0B_a Z_a)^-1 ^0B_j Q_j Z_j for joint j >= a (just Q_a when j == a)."""
+        """(^0B_a Z_a)^-1 ^0B_j Q_j Z_j for joint j >= a (just Q_a when j == a), formed
+        once per (a, j)."""
         if a == j:
             return self.generators[a]
-        chain = self.chain
-        return matrix_product(self.beyond[a][j], chain.fixed_before[j], self.generators[j],
-                              chain.motion[j])
+        key = (a, j)
+        if key not in self._lead:
+            chain = self.chain
+            self._lead[key] = matrix_product(self.beyond[a][j], chain.fixed_before[j],
+                                             self.generators[j], chain.motion[j])
+        return self._lead[key]
 
     def tail(self, j, link):
         """(^0B_j Z_j)^-1 ^0T_link."""
