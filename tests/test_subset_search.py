@@ -9,7 +9,7 @@ import sympy
 from helpers import derived, derived_random
 from symdyn.codegen.emission import OptimisedModule
 from symdyn.programs import optimisation
-from symdyn.programs.subset_search import subset_substitutions
+from symdyn.programs.subset_search import _leads_with_minus, subset_substitutions
 
 CSE = importlib.import_module("sympy.simplify.cse_main")
 
@@ -55,3 +55,22 @@ def test_the_searches_of_an_emission_as_sympys(model, monkeypatch):
     assert len(searched) >= 3
     for expressions in searched:
         assert_as_sympys(expressions)
+    sums = {node for expressions in searched for expression in expressions
+            for node in sympy.preorder_traversal(expression) if node.is_Add}
+    assert_tie_breaks_as_sympys(sums)
+
+
+def assert_tie_breaks_as_sympys(sums):
+    for total in sums:
+        assert _leads_with_minus(total) == bool(total.sort_key() < (-total).sort_key()), total
+
+
+def test_the_tie_break_of_sums_as_sympys():
+    x, y, z = sympy.symbols("x y z", real=True)
+    c, s = sympy.cos(x), sympy.sin(y)
+    sums = [x - y, y - x, 2.5 * x * y - 1.5 * z, -2.5 * x * y + 1.5 * z, c * s - s ** 2,
+            -c * s + s ** 2 * z, 1 - 2 * x, 2 * x - 1, -1.5 + x, sympy.sqrt(2) * x - x,
+            x * y ** 2 - x ** 2 * y, -x * y ** 2 + x ** 2 * y, c - s, s - c, x ** -1 - y,
+            sympy.pi - x, x - sympy.pi, -0.25 * x * c + 0.75 * y * s + c * s - x * y,
+            sympy.Dummy("d") - x, x * z - y * z + 2 - x * y]
+    assert_tie_breaks_as_sympys(sums)

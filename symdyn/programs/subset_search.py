@@ -12,9 +12,12 @@ SymPy's own ``match_common_args``, except:
   matching; for a product of commutative factors in SymPy's own order and form, that is
   the product itself (:func:`_rebuilds_to_itself` tells it from the factors), so the
   product is handed on as it is (measured on the Puma 560's dtau: a third of the walk).
-- **each node's sign test is made once.**  A sum's test counts its terms whose sign can be
-  taken out (a product's test builds its negation); the terms are nodes of the walk too,
-  so SymPy makes the test of most of them twice.  Here each answer is kept for the walk.
+- **each node's sign test is made once, and a sum's without sort keys where possible.**
+  A sum's test counts its terms whose sign can be taken out (a product's test builds its
+  negation); the terms are nodes of the walk too, so SymPy makes the test of most of them
+  twice.  Here each answer is kept for the walk.  Where the count is even, SymPy compares
+  the sort keys of the sum and of its negation; :func:`_leads_with_minus` reads the same
+  answer off the sum's terms (a third of SymPy's walk on the Puma 560's dtau).
 
 Anything else (a non-commutative factor, a matrix expression, something that is not a
 ``Basic``) is handed to SymPy's ``opt_cse`` whole.  ``tests/test_subset_search.py``
@@ -29,6 +32,8 @@ import importlib
 
 from sympy import Add, Basic, Mul, Pow, S
 from sympy.core.containers import OrderedSet
+from sympy.core.exprtools import decompose_power
+from sympy.core.sorting import default_sort_key
 from sympy.utilities.iterables import topological_sort
 
 #: SymPy's module of the common-subexpression search (``sympy.simplify.cse_main``; the
@@ -80,6 +85,47 @@ def _rebuilds_to_itself(product) -> bool:
     return True
 
 
+def _leads_with_minus(total) -> bool:
+    """``total.sort_key() < (-total).sort_key()``, SymPy's tie-break of a sum with as
+    many terms that carry a minus sign as terms that do not, without building ``-total``
+    or either sort key where it can be read off the terms.
+
+    A sum's sort key is its terms' sort keys in the order of ``as_ordered_terms``: by
+    their monomials in the sum's generators (sorted by ``default_sort_key``), the
+    lexicographically largest first.  ``-total``'s terms are the same terms negated, in
+    the same order when no two monomials are equal, and a term's sort key and its
+    negation's differ only in the numeric coefficient, the last entry.  So the comparison
+    is that of the first term's coefficient c with -c: c < 0.  SymPy's own comparison is
+    made where that reading does not hold: equal monomials, a numeric factor that
+    ``as_terms`` folds into the coefficient (sqrt(2)), a non-commutative factor or a
+    ``Dummy``, and ``as_ordered_terms``' special case of a positive number plus a
+    negative multiple of one factor."""
+    terms = total.args
+    numeric = [term for term in terms if term.is_Number]
+    if any(term.is_NumberSymbol for term in terms) or (len(terms) == 2 and numeric and
+                                                       any(t.is_Mul for t in terms)):
+        return bool(total.sort_key() < (-total).sort_key())
+    rows, generators = [], set()
+    for term in terms:
+        coefficient, rest = term.as_coeff_Mul()
+        powers = {}
+        if rest is not S.One:
+            for factor in Mul.make_args(rest):
+                if factor.is_number or not factor.is_commutative or factor.is_Dummy:
+                    return bool(total.sort_key() < (-total).sort_key())
+                base, exponent = decompose_power(factor)
+                powers[base] = exponent
+                generators.add(base)
+        rows.append((coefficient, powers))
+    generators = sorted(generators, key=default_sort_key)
+    monomials = [tuple(powers.get(generator, 0) for generator in generators)
+                 for _, powers in rows]
+    if len(set(monomials)) != len(monomials):
+        return bool(total.sort_key() < (-total).sort_key())
+    first = max(range(len(rows)), key=monomials.__getitem__)
+    return bool(rows[first][0] < 0)
+
+
 def _substitutions(expressions) -> dict:
     substitutions = {}
     sums, products = OrderedSet(), OrderedSet()
@@ -94,7 +140,7 @@ def _substitutions(expressions) -> dict:
                 negative = sum(1 for term in node.args if extracts_minus(term))
                 positive = len(node.args) - negative
                 known = (negative > positive if negative != positive
-                         else bool(node.sort_key() < (-node).sort_key()))
+                         else _leads_with_minus(node))
             else:
                 known = bool(node.could_extract_minus_sign())
             signs[node] = known
