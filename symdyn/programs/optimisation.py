@@ -175,9 +175,10 @@ def optimise(expressions, reserved_symbols=(), assignments=(),
     assignments are dropped and the CSE runs over its right-hand sides and the outputs
     together, so a product formed in two places is computed once.
 
-    With ``subset_search`` (``sympy.cse``) the search also looks for common subsets of the
-    terms of sums and the factors of products, and takes negations apart (SymPy's
-    ``opt_cse``); without it, only repeated subexpressions are named (SymPy's
+    With ``subset_search`` (what ``sympy.cse`` does) the search also looks for common
+    subsets of the terms of sums and the factors of products, and takes negations apart
+    (SymPy's ``opt_cse``, through :func:`~symdyn.programs.subset_search.subset_substitutions`,
+    which gives its substitutions faster); without it, only repeated subexpressions are named (SymPy's
     ``tree_cse``).  On the programs of M, tau, h and the composite C of the Puma 560 and
     the Panda the subset search saves 0 - 3 % of the operations (dtau: 2 - 5 %) and is
     half to four fifths of the search's time; on closed forms it saves more (the Panda's
