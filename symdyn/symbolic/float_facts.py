@@ -35,7 +35,8 @@ log = logging.getLogger(__name__)
 #: Values whose deduced facts must equal the probe's for :func:`install` to go ahead.
 CHECKED_VALUES = (0.1, 0.75, 2.5e-7, 12345.678, 1.0e-300)
 
-_sympy_new = Float.__dict__["_new"].__func__
+#: SymPy's own ``Float._new`` (None where SymPy has none: then nothing is installed).
+_sympy_new = getattr(Float.__dict__.get("_new"), "__func__", None)
 _tables = {}
 
 
@@ -88,6 +89,9 @@ def install() -> bool:
     """Wrap ``Float._new`` (once); returns whether the table is in use."""
     if installed():
         return True
+    if _sympy_new is None:
+        log.debug("SymPy's Float has no _new; its facts are deduced as usual")
+        return False
     parameters = list(inspect.signature(_sympy_new).parameters)
     if parameters != ["cls", "_mpf_", "_prec", "zero"] or not isinstance(
             Float(0.5)._assumptions, StdFactKB):
