@@ -20,7 +20,7 @@ SymPy's own ``match_common_args``, except:
   answer off the sum's terms (a third of SymPy's walk on the Puma 560's dtau).
 
 Anything else (a non-commutative factor, a matrix expression, something that is not a
-``Basic``) is handed to SymPy's ``opt_cse`` whole.  ``tests/test_subset_search.py``
+``Basic``) is handed to SymPy's ``opt_cse`` whole.  ``tests/test_subset_substitutions.py``
 compares the substitutions with SymPy's on the programs of bundled and random robots.
 
 Adapted from SymPy's ``sympy/simplify/cse_main.py`` (BSD-3-Clause, Copyright (c)
