@@ -25,10 +25,10 @@ from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
 from .printers import FastPrinter, print_block, slot_map
-from .splitting import compiled_form, part_count, part_files, split_parts
+from .splitting import part_files, split_functions, split_parts
 from .store_placement import demand_ordered, interleaved_stores, restricted
 from .templates import code_environment
-from .units import translation_units
+from .units import translation_units, unit_group
 
 log = logging.getLogger(__name__)
 
@@ -79,12 +79,12 @@ class OptimisedModule:
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
         #: ``{function: number of parts}`` of the functions a compiled backend splits
-        #: (:mod:`.splitting`); not those another function calls (whose blocked kernels
-        #: call theirs, which a split function has not)
-        self.functions = [compiled_form(spec, self.blocks[spec.name]) for spec in functions]
-        called = {name for spec in self.functions for name in spec.calls}
-        self.split = {spec.name: count for spec in self.functions if spec.name not in called
-                      and (count := part_count(spec, self.blocks[spec.name]))}
+        #: (:mod:`.splitting`: a huge function, and the largest of a unit over its budget);
+        #: not those another function calls (whose blocked kernels call theirs, which a
+        #: split function has not)
+        called = {name for spec in functions for name in spec.calls}
+        self.functions, self.split = split_functions(functions, self.blocks, unit_group,
+                                                     called)
         units = {spec.name: spec.unit for spec in self.functions}
         for spec in self.functions:
             missing = [name for name in spec.calls if name not in units]

@@ -21,6 +21,13 @@ runtime's flags keep gcc from fusing ``a*b +- c`` pairs (``symdyn.runtime.flags.
 which otherwise rounded an entry differently depending on the code around it
 (tests/test_function_splitting.py compares bit for bit).
 
+gcc's cost is per translation unit, the threshold per function: TALOS's ``derivatives``
+unit held dtau whole (63 186 operations, below the threshold) and the caller of dfd's parts,
+and with dtau's blocked kernel in its twin did not compile within the runtime's 600 s
+(issue 23).  A unit whose whole functions together have more than :data:`UNIT_BUDGET`
+operations therefore has its largest splittable functions split too, in parts of the same
+size, until the rest fits (:func:`split_functions`, the one place both rules are applied).
+
 A split function has no blocked entry point: its batch is the loop over single calls (and a
 function another function calls is not split, for the caller's blocked kernel calls its
 blocked kernel).  Everything smaller is emitted as before.
@@ -48,6 +55,68 @@ SPLIT_LEAST = 80_000
 #: unsplit).  At -O1 they would take 225 CPU s and 0.36 GB, and run 7 % slower (91.6 against
 #: 85.5 µs per call), so parts keep the -O2 of straight-line units.
 PART_OPERATIONS = 20_000
+#: The operations of one translation unit's whole functions at most (see
+#: :func:`split_functions`).
+UNIT_BUDGET = 60_000
+
+
+def split_functions(functions, blocks, group, called=(), least: int | None = None,
+                    part: int | None = None, budget: int | None = None) -> tuple[list, dict]:
+    """The functions as a compiled backend writes them, and which of them it splits.
+
+    Two rules, in order: a function of more than ``least`` operations (default
+    :data:`SPLIT_LEAST`) is split (:func:`compiled_form`, :func:`part_count`); then, in
+    each translation unit (functions of one ``group``) whose whole functions together still
+    have more than ``budget`` operations (default :data:`UNIT_BUDGET`), the largest
+    :func:`splittable` ones (an ``early_stores`` one giving its marking up) are split too,
+    until the rest fits the budget or none is left.  A function of ``called`` (one another
+    function calls) is never split.
+
+    Parameters
+    ----------
+    functions : list of FunctionSpec
+        In table order.
+    blocks : dict
+        ``{function: Block}``, each function's program.
+    group : callable
+        ``group(spec)``: the group of the function's translation units
+        (:func:`symdyn.codegen.units.unit_group`).
+    called : iterable of str
+        The functions another function calls.
+    least, part, budget : int, optional
+        :data:`SPLIT_LEAST`, :data:`PART_OPERATIONS`, :data:`UNIT_BUDGET` by default.
+
+    Returns
+    -------
+    (list of FunctionSpec, dict)
+        The functions (``early_stores`` dropped where they are split) in the same order,
+        and ``{function: number of parts}`` of the split ones.
+    """
+    budget = UNIT_BUDGET if budget is None else budget
+    part = PART_OPERATIONS if part is None else part
+    called = set(called)
+    functions = [compiled_form(spec, blocks[spec.name], least) for spec in functions]
+    split = {spec.name: count for spec in functions if spec.name not in called
+             and (count := part_count(spec, blocks[spec.name], least, part))}
+    operations = {spec.name: blocks[spec.name].operation_counts()["total"]
+                  for spec in functions}
+    members = {}
+    for spec in functions:
+        members.setdefault(group(spec), []).append(spec)
+    written = {spec.name: spec for spec in functions}
+    for specs in members.values():
+        whole = [spec for spec in specs if spec.name not in split]
+        total = sum(operations[spec.name] for spec in whole)
+        candidates = sorted((spec for spec in whole if spec.name not in called
+                             and splittable(replace(spec, early_stores=False))),
+                            key=lambda spec: -operations[spec.name])
+        for spec in candidates:
+            if total <= budget:
+                break
+            written[spec.name] = replace(spec, early_stores=False)
+            split[spec.name] = max(2, math.ceil(operations[spec.name] / part))
+            total -= operations[spec.name]
+    return [written[spec.name] for spec in functions], split
 
 
 def compiled_form(spec, block, least: int | None = None):
