@@ -7,9 +7,9 @@ directions (through ``runtime.configuration.integrate``), on a branching fixed t
 manipulator methods a tree module refuses in one line.
 
 Run as a script (``python tests/test_tree_derivatives_emitted.py [--robots
-solo12,anymal,talos_reduced] [--states 100]``) it checks Solo12 (C and numba), ANYmal and
-TALOS (C) at ``SCRIPT_STATES`` random states and prints the largest relative error of each
-quantity."""
+solo12,anymal,talos_reduced] [--states 100] [--differences 5] [--keep FOLDER | --emitted
+FOLDER]``) it checks Solo12 (C and numba), ANYmal and TALOS (C) at ``SCRIPT_STATES`` random
+states and prints the largest relative error of each quantity."""
 import json
 import sys
 from functools import lru_cache
@@ -42,6 +42,7 @@ DFD_TOLERANCE = 1e-10
 STATES = {"branching": 20, "two_legs": 20, "solo12": 5}
 SCRIPT_STATES = 100
 STEP = 1e-6                            # central differences: error ~ STEP^2 and round-off
+DIFFERENCE_TOLERANCE = 1e-7
 
 
 @lru_cache(maxsize=None)
@@ -128,12 +129,15 @@ def test_solo12_torque_derivatives_program_against_pinocchio():
 
 @pytest.mark.parametrize("name", ["branching", "two_legs"])
 def test_emitted_derivatives_against_central_differences(modules, name):
-    """Along random tangent directions d: dtau_dq d = d/de tau(integrate(q, e d)), the same
-    for fd, and dtau_dv d, ddq_dv d, ddq_dtau d by differences in v and tau."""
-    robot = case(name)[0]
-    dynamics = loaded(modules(name), "c")
+    check_against_differences(loaded(modules(name), "c"), case(name)[0], 5, name)
+
+
+def check_against_differences(dynamics, robot, count, label, tolerance=DIFFERENCE_TOLERANCE):
+    """Along random tangent directions d at ``count`` random states: dtau_dq d = d/de
+    tau(integrate(q, e d)), the same for fd, and dtau_dv d, ddq_dv d, ddq_dtau d by
+    differences in v and tau."""
     rng = np.random.default_rng(5)
-    for q, v, a, tau in states(robot, 5, seed=8):
+    for q, v, a, tau in states(robot, count, seed=8):
         v = v + 0.5 * np.sign(v)              # away from v = 0, where Coulomb jumps
         direction = rng.normal(size=robot.nv)
 
@@ -153,7 +157,7 @@ def test_emitted_derivatives_against_central_differences(modules, name):
                 (ddq_dtau @ direction,
                  along(lambda x: dynamics.fd(q, v, x), lambda e: tau + e * direction),
                  "ddq_dtau")):
-            assert_close(value, difference, f"{name} {what} vs differences", 1e-7)
+            assert_close(value, difference, f"{label} {what} vs differences", tolerance)
 
 
 def test_derivatives_have_the_manipulators_parts_in_their_own_unit(modules):
@@ -235,39 +239,63 @@ URDF_ROBOTS = {"anymal": "anymal_b_simple_description/robots/anymal.urdf",
 def main():
     """The emitted dtau and dfd of Solo12 (C and numba) and of ``--robots`` (C; by default
     ANYmal and TALOS from example-robot-data) at ``--states`` random states (default
-    SCRIPT_STATES) against Pinocchio; prints the seconds of each robot's emission and
-    loading and, robot by robot, the largest relative error of each quantity."""
+    SCRIPT_STATES) against Pinocchio and at ``--differences`` states against central
+    differences; prints the seconds of each robot's emission and loading (every unit
+    compiled), the CPU seconds and peak memory of this process and of its compilers, and,
+    robot by robot, the largest relative error of each quantity.  ``--keep FOLDER`` emits
+    into FOLDER and keeps it; ``--emitted FOLDER`` loads FOLDER/ROBOT, emitted before, instead
+    of emitting it."""
     import argparse
+    import resource
     import tempfile
     import time
 
     from pinocchio_trees import example_robot, tree_from_pinocchio
+
+    def usage(what):
+        own = resource.getrusage(resource.RUSAGE_SELF)
+        children = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return (f"{what}: CPU {own.ru_utime + own.ru_stime:.0f} s here, "
+                f"{children.ru_utime + children.ru_stime:.0f} s in compilers; peak memory "
+                f"{own.ru_maxrss / 1e6:.2f} GB here, {children.ru_maxrss / 1e6:.2f} GB "
+                "in the largest compiler")
+
     parser = argparse.ArgumentParser(description=main.__doc__)
     parser.add_argument("--robots", default="solo12," + ",".join(URDF_ROBOTS))
     parser.add_argument("--states", type=int, default=SCRIPT_STATES)
+    parser.add_argument("--differences", type=int, default=5)
+    parser.add_argument("--keep", type=Path, help="emit into this folder and keep it")
+    parser.add_argument("--emitted", type=Path, help="load FOLDER/ROBOT instead of emitting")
     options = parser.parse_args()
     with tempfile.TemporaryDirectory() as scratch:
+        out = options.keep or Path(scratch)
         for name in options.robots.split(","):
             start = time.perf_counter()
             if name == "solo12":
                 robot, model, _ = case(name)
-                folder, backends = emitted("solo12", Path(scratch)), ("c", "numba")
+                folder, backends = emitted("solo12", out), ("c", "numba")
             else:
                 model = pin.buildModelFromUrdf(str(example_robot(URDF_ROBOTS[name])),
                                                pin.JointModelFreeFlyer())
                 robot, _ = tree_from_pinocchio(model, name)
-                symdyn.emit(derive_tree(robot, derivatives=True), "c", Path(scratch))
-                folder, backends = Path(scratch) / robot.name, ("c",)
+                if options.emitted is None:
+                    symdyn.emit(derive_tree(robot, derivatives=True), "c", out)
+                folder, backends = (options.emitted or out) / robot.name, ("c",)
             emitted_at = time.perf_counter()
+            print(usage(f"{name}: emitted in {emitted_at - start:.0f} s"), flush=True)
             for backend in backends:
+                loading = time.perf_counter()
                 dynamics = symdyn.runtime.load(folder, backend=backend)
-                print(f"{name}: emitted in {emitted_at - start:.0f} s, {backend} loaded in "
-                      f"{time.perf_counter() - emitted_at:.0f} s", flush=True)
+                dynamics.wait_compiled()                 # every unit, timed here
+                print(usage(f"{name}: {backend} loaded in "
+                            f"{time.perf_counter() - loading:.0f} s"), flush=True)
                 check_model_against_pinocchio(dynamics, robot, model, options.states,
                                               f"{name} {backend}")
+                check_against_differences(dynamics, robot, options.differences,
+                                          f"{name} {backend}")
                 for what, error in sorted(WORST.items()):
                     if what.startswith(f"{name} {backend} "):
-                        print(f"{what:32s} {error:.2e}", flush=True)
+                        print(f"{what:40s} {error:.2e}", flush=True)
 
 
 if __name__ == "__main__":
