@@ -69,7 +69,26 @@ def test_the_budget_splits_no_called_function_nor_an_epilogue_and_drops_early_st
     assert split == {"marked": 2} and written[3] is functions[3]
 
 
-def test_the_bundled_budget_is_above_the_per_function_threshold_of_a_part():
-    """A unit of one function at the per-function threshold fits (one huge function is the
-    per-function rule's: the budget only adds splits where a unit holds several)."""
-    assert splitting.UNIT_BUDGET >= splitting.PART_OPERATIONS
+def test_emission_applies_the_budget(monkeypatch):
+    """The module every backend renders splits by the budget (OptimisedModule.split), not by
+    the per-function threshold only."""
+    from symdyn.codegen.emission import OptimisedModule
+    monkeypatch.setattr(splitting, "SPLIT_LEAST", 100)
+    monkeypatch.setattr(splitting, "PART_OPERATIONS", 25)
+    monkeypatch.setattr(splitting, "UNIT_BUDGET", 90)
+    functions = [_function("small", 30), _function("large", 60), _function("middle", 50)]
+    assert OptimisedModule(None, functions).split == {"large": 3}
+    monkeypatch.setattr(splitting, "UNIT_BUDGET", 140)
+    assert OptimisedModule(None, functions).split == {}
+
+
+def test_solo12_stays_whole():
+    """Solo12's largest unit (its core with two contact sets and two task frames, 56 816
+    operations) is within the budget: split, its functions run 11 to 13 % slower (the
+    shared module of the suite, emitted once for every test that uses it)."""
+    import json
+
+    from tree_helpers import solo12_module
+    folder = solo12_module()
+    units = json.loads((folder / "manifest.json").read_text())["units"]["c"]
+    assert units and not any(unit.get("parts") for unit in units)

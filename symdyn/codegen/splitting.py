@@ -55,8 +55,17 @@ SPLIT_LEAST = 80_000
 #: unsplit).  At -O1 they would take 225 CPU s and 0.36 GB, and run 7 % slower (91.6 against
 #: 85.5 µs per call), so parts keep the -O2 of straight-line units.
 PART_OPERATIONS = 20_000
-#: The operations of one translation unit's whole functions at most (see
-#: :func:`split_functions`).
+#: The operations of the whole (unsplit) functions of one translation unit together, at
+#: most (:func:`split_functions`).  Measured for issue 23 (gcc 12.2, the runtime's flags, 2
+#: cores at load 7 to 8): TALOS's ``derivatives`` unit, dtau whole (63 186 operations) and
+#: its blocked twin did not compile within the runtime's 600 s; over the budget, dtau is
+#: written in 4 parts of about 16 000, which compile in 14 to 71 CPU s (63 to 316 s of wall)
+#: and at most 1.32 GB each, and TALOS's whole derivatives module (core, core blocked and
+#: the 11 parts of dtau and dfd) in 484 CPU s.  Within it stay TALOS's core (48 844, 43 CPU
+#: s and 0.27 GB, its blocked twin 47 CPU s and 0.42 GB), Solo12's largest unit (its core
+#: with two contact sets and two task frames, 56 816), its derivatives (32 477) and its
+#: contact derivatives (52 212; split in three they run 11 to 13 % slower, see
+#: :data:`SPLIT_LEAST`), and every bundled robot's (at most 11 761).
 UNIT_BUDGET = 60_000
 
 
