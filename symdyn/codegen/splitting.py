@@ -65,7 +65,9 @@ PART_OPERATIONS = 20_000
 #: s and 0.27 GB, its blocked twin 47 CPU s and 0.42 GB), Solo12's largest unit (its core
 #: with two contact sets and two task frames, 56 816), its derivatives (32 477) and its
 #: contact derivatives (52 212; split in three they run 11 to 13 % slower, see
-#: :data:`SPLIT_LEAST`), and every bundled robot's (at most 11 761).
+#: :data:`SPLIT_LEAST`), ANYmal's (at most 54 444), and every bundled robot's (at most
+#: 11 761).  Above it: TALOS's core with both feet in 6-D contact (96 843), whose contact and
+#: impulse dynamics (27 151 and 20 848) are written in two parts each, without blocked kernels.
 UNIT_BUDGET = 60_000
 
 
