@@ -21,12 +21,13 @@ runtime's flags keep gcc from fusing ``a*b +- c`` pairs (``symdyn.runtime.flags.
 which otherwise rounded an entry differently depending on the code around it
 (tests/test_function_splitting.py compares bit for bit).
 
-gcc's cost is per translation unit, the threshold per function: TALOS's ``derivatives``
-unit held dtau whole (63 186 operations, below the threshold) and the caller of dfd's parts,
-and with dtau's blocked kernel in its twin did not compile within the runtime's 600 s
-(issue 23).  A unit whose whole functions together have more than :data:`UNIT_BUDGET`
-operations therefore has its largest splittable functions split too, in parts of the same
-size, until the rest fits (:func:`split_functions`, the one place both rules are applied).
+gcc's cost depends on a function's size far more than linearly (TALOS's dtau, 63 186
+operations whole, did not compile in 1 043 CPU s while Solo12's 52 212 compile in about
+100), and the runtime's timeout is per translation unit.  So a function above
+:data:`SPLIT_LEAST` is split, and a unit whose whole functions together have more than
+:data:`UNIT_BUDGET` operations has its largest splittable functions split too, in parts of
+the same size, until the rest fits (:func:`split_functions`, the one place both rules are
+applied).
 
 A split function has no blocked entry point: its batch is the loop over single calls (and a
 function another function calls is not split, for the caller's blocked kernel calls its
@@ -40,14 +41,18 @@ from dataclasses import dataclass, replace
 
 #: A ``plain`` single-state function with more operations than this (its program's
 #: :meth:`~symdyn.programs.optimisation.Block.operation_counts` total) is split.  Measured
-#: for issue 23 (gcc 12.2, the runtime's -O2 flags, 2 loaded cores): Solo12's contact
-#: derivatives, 58 192 operations in one function, compile in 114 CPU s and 1.43 GB; TALOS's,
-#: 248 563, had not compiled after 1 017 CPU s and 11.4 GB.  Memory grows at least as
-#: operations^1.4 between them, so a function of 80 000 needs about 2.3 GB, below the 3 GB
-#: aimed at; the largest function of the bundled robots has 7 296 operations and Solo12's
-#: stay whole (split in three, they compile in 80 CPU s but run 11 to 13 % slower: 21.9 to
-#: 22.4 against 19.7 µs per call).
-SPLIT_LEAST = 80_000
+#: for issue 23 (gcc 12.2, the runtime's -O2 flags, 2 loaded cores): gcc's cost grows much
+#: faster than a function's size and depends on its shape.  Solo12's contact derivatives,
+#: 58 192 operations in one function (52 212 today), compiled in 114 CPU s and 1.43 GB;
+#: ANYmal's (54 444) compile whole too; TALOS's dtau, 63 186 operations in one function,
+#: had not compiled after 1 043 CPU s and 1.66 GB (so the runtime's 600 s timeout ended its
+#: unit), and TALOS's contact derivatives, 248 563, not after 1 017 CPU s and 11.4 GB.  The
+#: threshold lies between the largest function known to compile whole and the smallest
+#: known not to (58 000: 6.5 % above ANYmal's, 8 % below TALOS's dtau); the largest
+#: function of the bundled robots has 7 296 operations, and Solo12's and ANYmal's stay
+#: whole (split in three, Solo12's contact derivatives compile in 80 CPU s but run 11 to
+#: 13 % slower: 21.9 to 22.4 against 19.7 µs per call).
+SPLIT_LEAST = 58_000
 #: The operations of one part, about: the parts of a split function are
 #: ``ceil(operations / PART_OPERATIONS)`` (at least two).  TALOS's thirteen parts of about
 #: 19 000 operations compile in 12 to 32 CPU s and at most 0.63 GB each (267 CPU s in all,
@@ -56,19 +61,15 @@ SPLIT_LEAST = 80_000
 #: 85.5 µs per call), so parts keep the -O2 of straight-line units.
 PART_OPERATIONS = 20_000
 #: The operations of the whole (unsplit) functions of one translation unit together, at
-#: most (:func:`split_functions`).  Measured for issue 23 (gcc 12.2, the runtime's flags, 2
-#: cores at load 7 to 8): TALOS's ``derivatives`` unit, dtau whole (63 186 operations) and
-#: its blocked twin did not compile within the runtime's 600 s; over the budget, dtau is
-#: written in 4 parts of about 16 000, which compile in 14 to 71 CPU s (63 to 316 s of wall)
-#: and at most 1.32 GB each, and TALOS's whole derivatives module (core, core blocked and
-#: the 11 parts of dtau and dfd) in 484 CPU s.  Within it stay TALOS's core (48 844, 43 CPU
-#: s and 0.27 GB, its blocked twin 47 CPU s and 0.42 GB), Solo12's largest unit (its core
-#: with two contact sets and two task frames, 56 816), its derivatives (32 477) and its
-#: contact derivatives (52 212; split in three they run 11 to 13 % slower, see
-#: :data:`SPLIT_LEAST`), ANYmal's (at most 54 444), and every bundled robot's (at most
-#: 11 761).  Above it: TALOS's core with both feet in 6-D contact (96 843), whose contact and
-#: impulse dynamics (27 151 and 20 848) are written in two parts each, without blocked kernels.
-UNIT_BUDGET = 60_000
+#: most (:func:`split_functions`): a backstop for the runtime's compile timeout, which is
+#: per compiler run, that is per unit.  Every function below :data:`SPLIT_LEAST` compiles,
+#: but a unit of several large ones adds their times up.  The largest units known to
+#: compile whole within the timeout (gcc 12.2, 2 cores at load 7 to 9): TALOS's core with
+#: both feet in 6-D contact (96 843 operations; its contact and impulse dynamics 27 151 and
+#: 20 848), Solo12's core with two contact sets and two task frames (56 816), TALOS's core
+#: (48 844: 43 CPU s and 0.27 GB, its blocked twin 47 CPU s and 0.42 GB), ANYmal's (at most
+#: 54 444), every bundled robot's (at most 11 761).  None of them is split by the budget.
+UNIT_BUDGET = 120_000
 
 
 def split_functions(functions, blocks, group, called=(), least: int | None = None,
