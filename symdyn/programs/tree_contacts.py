@@ -44,7 +44,7 @@ from .program import Program
 from .tree_bodies import tree_bodies
 from .tree_contact_kkt import back_substitute, forward_substitute
 from .tree_dynamics import crba_program, rnea_program
-from .tree_factorisation import ltdl_solve_program
+from .tree_factorisation import ltdl_factor_program, ltdl_solve_factored
 from .tree_kinematics import WorldPlacements, drift_program, jacobians_program
 
 ZERO = sympy.Integer(0)
@@ -102,10 +102,17 @@ def _cholesky_substitute(program, lower, inverses, rhs):
                            forward_substitute(program, lower, inverses, rhs))
 
 
-def _delassus(robot, mass_matrix, rows, program):
-    """(Y = M^-1 J^T as m columns of nv, the lower triangle of G = J Y): m solves sharing
-    the tree-sparse L^T D L factorisation of M."""
-    solved = [ltdl_solve_program(robot, mass_matrix, row, program) for row in rows]
+def _delassus(robot, mass_matrix, rows, program, factor=None):
+    """(Y = M^-1 J^T as m columns of nv, the lower triangle of G = J Y): m solves with one
+    tree-sparse L^T D L factorisation of M (``factor``, that of ``mass_matrix`` in
+    ``program`` where given, else made here).
+
+    The factor is built once: building it again per solve would name nothing new (every
+    value is already named in ``program``) but repeat all its SymPy arithmetic, 20 of the
+    27 s that Solo12's six contact, impulse and task-space programs spent here."""
+    if factor is None:
+        factor = ltdl_factor_program(robot, mass_matrix, program)
+    solved = [ltdl_solve_factored(factor, row, program) for row in rows]
     delassus = [[program.name(_dot(rows[r], solved[s])) if s <= r else None
                  for s in range(len(rows))] for r in range(len(rows))]
     return solved, delassus
@@ -204,9 +211,9 @@ def contact_dynamics_program(robot, q, v, tau, contacts, program: Program,
         check_baumgarte(contacts, gains, robot.name)
         gamma = [program.name(g + e) for g, e in zip(gamma, baumgarte_program(
             robot, v, contacts, rows, gains, anchor, program, world))]
-    free = ltdl_solve_program(robot, mass_matrix, [t - b for t, b in zip(tau, bias)],
-                              program)
-    solved, delassus = _delassus(robot, mass_matrix, rows, program)
+    factor = ltdl_factor_program(robot, mass_matrix, program)
+    free = ltdl_solve_factored(factor, [t - b for t, b in zip(tau, bias)], program)
+    solved, delassus = _delassus(robot, mass_matrix, rows, program, factor)
     rhs = [program.name(-g - _dot(row, free)) for g, row in zip(gamma, rows)]
     forces = _cholesky_solve(program, delassus, rhs)
     acceleration = [program.name(free[i] + sum((column[i] * force for column, force
