@@ -84,25 +84,38 @@ def pinocchio_reference(model, tip, q, dq, ddq) -> dict:
 
 
 def worst_errors(robot, model, tip, sources, seed=0) -> dict:
-    """Largest relative error of each source's M, g, tau, C dq, fk against Pinocchio."""
+    """Largest relative error of each source's M, g, tau, C dq, fk against Pinocchio, at
+    each of :data:`STATES` random states.  A source marked ``batched`` (its functions
+    take every state at once, as (STATES, n) arrays, and return one entry per state) is
+    called once: the derivation's, whose every call walks the expressions' graph."""
     rng = np.random.default_rng(seed)
+    states = [rng.uniform(-math.pi, math.pi, (3, robot.dof)) for _ in range(STATES)]
+    batches = {source: functions(*np.stack(states, axis=1))
+               for source, functions in sources.items() if getattr(functions, "batched", False)}
     worst = {}
-    for _ in range(STATES):
-        q, dq, ddq = rng.uniform(-math.pi, math.pi, (3, robot.dof))
+    for index, (q, dq, ddq) in enumerate(states):
         reference = pinocchio_reference(model, tip, q, dq, ddq)
         for source, functions in sources.items():
-            for quantity, value in functions(q, dq, ddq).items():
+            values = ({quantity: value[index] for quantity, value in batches[source].items()}
+                      if source in batches else functions(q, dq, ddq))
+            for quantity, value in values.items():
                 key = f"{source} {quantity}"
                 worst[key] = max(worst.get(key, 0.0), relative(value, reference[quantity]))
     return worst
 
 
 def derivation_functions(eom):
+    """The derivation's M, g, tau, C dq (its expressions evaluated for every state of a
+    batch in one walk, :mod:`symdyn.numeric.equations`) and fk (lambdified), batched."""
     equations = numeric_equations(eom)
     pose = sympy.lambdify([eom.q], forward_kinematics(eom.robot, eom.q), "numpy")
-    return lambda q, dq, ddq: {"M": equations.M(q), "g": equations.g(q),
-                               "tau": equations.tau(q, dq, ddq),
-                               "Cdq": equations.C(q, dq) @ dq, "fk": np.array(pose(q))}
+
+    def functions(q, dq, ddq):
+        return {"M": equations.M(q), "g": equations.g(q), "tau": equations.tau(q, dq, ddq),
+                "Cdq": np.einsum("kij,kj->ki", equations.C(q, dq), dq),
+                "fk": np.array([pose(state) for state in q], dtype=float)}
+    functions.batched = True
+    return functions
 
 
 def emitted_functions(dynamics):

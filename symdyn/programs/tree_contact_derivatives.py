@@ -256,8 +256,8 @@ def contact_dynamics_derivatives_program(robot, q, v, tau, a, contacts, reserved
     acceleration, forces = contact_dynamics_program(robot, q, v, tau, contacts, solution)
     # the Schur pieces again, in the same program: the same assignments, named once
     mass_matrix, rows = _jacobian_rows(robot, q, contacts, solution)
-    columns, delassus = _delassus(robot, mass_matrix, rows, solution)
     factor = ltdl_factor_program(robot, mass_matrix, solution)
+    columns, delassus = _delassus(robot, mass_matrix, rows, solution, factor)
     lower, inverses = _cholesky_factor(solution, delassus)
     size = len(rows)
     stand_ins = [sympy.Symbol(f"{prefix}l{k}", real=True) for k in range(size)]
