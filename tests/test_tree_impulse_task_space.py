@@ -3,8 +3,8 @@
 Pinocchio 4.1 (``impulseDynamics``, ``computeDelassusMatrix``, and numpy on its ``crba`` and
 ``getFrameJacobian(LOCAL)``) and the numeric references (symdyn.numeric.contacts,
 symdyn.numeric.centroidal) at 20 random states of Solo12, through the one emitted Solo12
-module of tree_helpers.solo12_contact_module (C and numba), and the impulse dynamics through
-numba on the small floating tree of tree_helpers.two_legs_contact_module.
+module of tree_helpers.solo12_contact_module (C), and both through numba on the small
+floating tree of tree_helpers.two_legs_contact_module.
 
 Run as a script, it checks TALOS with both soles as 6-D contacts the same way and prints
 how long its emission and compile take (too slow for the suite):
@@ -21,8 +21,9 @@ from symdyn.errors import SymdynError
 from symdyn.numeric import centroidal, contacts
 from symdyn.numeric.tree import LOCAL, tree_model_of
 from symdyn.runtime.tree_dynamics import task_frame
-from tree_helpers import (FEET, MIXED, TASK_FRAMES, TWO_LEGS_MIXED, WORST, assert_close,
-                          floating_states, solo12_contact_module, two_legs_contact_module)
+from tree_helpers import (FEET, MIXED, TASK_FRAMES, TWO_LEGS_MIXED, TWO_LEGS_TASK_FRAME,
+                          WORST, assert_close, floating_states, solo12_contact_module,
+                          two_legs_contact_module)
 
 pin = pytest.importorskip("pinocchio")
 
@@ -124,9 +125,10 @@ def check_task_space(dynamics, robot, model, text, count=STATES, what=""):
 
 
 # numba on one set and one frame (both kinds each): a numba function of Solo12's module takes
-# a minute to compile; the C checks all of them.  The impulse dynamics through numba are
-# checked on the small floating tree's mixed set (tree_helpers.two_legs_contact_module: the
-# same program and template), the task-space inertia on Solo12's own module.
+# a minute to compile; the C checks all of them.  The impulse dynamics and the task-space
+# inertia through numba are checked on the small floating tree's mixed set and linear task
+# frame (tree_helpers.two_legs_contact_module: the same programs and template; its numba
+# module is compiled for the contact and centroidal tests anyway): the size is not the point.
 @pytest.mark.parametrize("backend, contact_set", [("c", FEET), ("c", MIXED)])
 def test_emitted_impulse_dynamics_against_pinocchio(solo12, backend, contact_set):
     robot, model, folder = solo12
@@ -138,11 +140,15 @@ def test_numba_impulse_dynamics_against_pinocchio():
     check_impulse(loaded(folder, "numba"), robot, model, TWO_LEGS_MIXED, what="numba ")
 
 
-@pytest.mark.parametrize("backend, text", [("c", TASK_FRAMES[0]), ("c", TASK_FRAMES[1]),
-                                           ("numba", TASK_FRAMES[1])])
+@pytest.mark.parametrize("backend, text", [("c", TASK_FRAMES[0]), ("c", TASK_FRAMES[1])])
 def test_emitted_task_space_inertia_against_pinocchio(solo12, backend, text):
     robot, model, folder = solo12
     check_task_space(loaded(folder, backend), robot, model, text, what=f"{backend} ")
+
+
+def test_numba_task_space_inertia_against_pinocchio():
+    robot, model, folder = two_legs_contact_module()
+    check_task_space(loaded(folder, "numba"), robot, model, TWO_LEGS_TASK_FRAME, what="numba ")
 
 
 def test_batches_and_parts(solo12):
