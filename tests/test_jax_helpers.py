@@ -6,6 +6,8 @@ branch kept a branch (not a select of both sides) under vmap; `_gather` (the out
 more than n entries: each distinct entry into an array of its own through `_barrier`,
 then concatenated) and `_negated_product` (dfd's -M^-1 products by scalar sums): the same
 values as a plain stack and a matmul, repeated entries kept, derivatives, under vmap."""
+import re
+
 import numpy as np
 import pytest
 
@@ -99,3 +101,27 @@ def test_negated_product_is_minus_the_matmul(module):
     left, right = np.random.default_rng(6).uniform(-1, 1, (2, 3, 4, 4))
     product = jax.jit(jax.vmap(module._negated_product))(left, right)
     np.testing.assert_allclose(np.asarray(product), -(left @ right), rtol=1e-14, atol=1e-15)
+
+
+def test_a_tuple_of_angles_gives_tuples_of_the_same_values(module):
+    """The functions pass their angles as a tuple (each angle a batch of its own under
+    vmap): the same sines, cosines and derivatives as one array of them, also with one
+    angle of a vmapped batch beyond the limit."""
+    angles = np.array([[0.3, -2.0, 7.5], [1e6, 0.1, -0.4]])
+    as_tuple = jax.jit(jax.vmap(lambda x: module._sincos((x[0], x[1], x[2]))))(angles)
+    as_array = jax.jit(jax.vmap(module._sincos))(angles)
+    for ours, theirs in zip(as_tuple, as_array):
+        np.testing.assert_array_equal(np.stack(ours, axis=-1), np.asarray(theirs))
+    forward = jax.jacfwd(lambda x: module._sincos((x[0], x[1]))[1])(angles[0, :2])
+    np.testing.assert_array_equal(np.asarray(forward), np.diag(-np.sin(angles[0, :2])))
+
+
+def test_a_vmapped_function_branches_on_one_array_per_angle(module):
+    """In the compiled vmapped M, the fallback's conditional returns one (batch,) array per
+    sine and cosine: no (batch, angles) array, which XLA:CPU laid out angle-major and
+    transposed in the branch."""
+    text = module.jit(jax.vmap(module.M)).lower(np.zeros((64, module.DOF))).compile().as_text()
+    results = re.findall(r"= \(([^)]*)\) conditional\(", text)
+    assert results
+    for result in results:
+        assert set(re.findall(r"f64\[[^\]]*\]", result)) == {"f64[64]"}, result
