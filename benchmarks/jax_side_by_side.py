@@ -3,13 +3,13 @@ a template change) side by side with the C module's blocked batch, in one proces
 
     python benchmarks/jax_side_by_side.py FOLDER_A FOLDER_B [FOLDER ...]
                                           [--functions M tau fd dfd] [--states 10000]
-                                          [--repeat 3]
+                                          [--repeat 3] [--rounds 3]
 
 Each FOLDER holds the robot emitted for jax (and, the last, for C: its C module is the
 reference); ``benchmarks/frameworks.py`` emits the UR5 and the Panda into its ``--work``
 folder.  Per function: CPU ns per state of the module's ``jit(jax.vmap(f))`` over
 ``--states`` states for each folder and of the C blocked batch, all timed in turn
-(three rounds, least of ``--repeat`` runs each; the least round kept), the first batched
+(``--rounds`` rounds, least of ``--repeat`` runs each; the least round kept), the first batched
 call's wall time (trace, compile, one run) and the largest difference from the C module
 relative to its largest entry.
 """
@@ -47,6 +47,8 @@ def main(argv=None) -> None:
     parser.add_argument("--functions", nargs="+", default=["M", "tau", "fd", "dfd"])
     parser.add_argument("--states", type=int, default=10_000)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="rounds of all batches in turn (more: steadier under load)")
     arguments = parser.parse_args(argv)
     folders = [Path(folder) for folder in arguments.folders]
     modules = [import_module_file(next(folder.glob("*_jax.py"))) for folder in folders]
@@ -68,7 +70,7 @@ def main(argv=None) -> None:
             batches.append(batch)
             lines.append((folder, first, error))
         rounds = [[] for _ in range(len(batches) + 1)]
-        for _ in range(3):
+        for _ in range(arguments.rounds):
             rounds[0].append(best_of(arguments.repeat, lambda: reference.call(name, *values)))
             for index, batch in enumerate(batches):
                 rounds[index + 1].append(best_of(
