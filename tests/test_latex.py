@@ -23,9 +23,10 @@ ROOT = Path(__file__).resolve().parent.parent
 OVERFULL_LIMIT = 2
 #: issue 16's size targets at default settings, pages by pdfinfo
 PAGE_LIMITS = {"puma560": 8, "panda": 15}
-#: the random 6-DOF arm with products of inertia checked back against the RNEA (two
-#: prismatic joints, two skew twist angles, inexact cosines)
-RANDOM_ARM = (6, 6)
+#: the random arm with products of inertia checked back against the RNEA (two prismatic
+#: joints, two skew twist angles, inexact cosines): four joints, its size not the point
+#: (puma560, panda and stanford are the six- and seven-joint documents read back)
+RANDOM_ARM = (14, 4)
 #: the one of the size target: the largest document of seeds 1-20 (six revolute joints, two
 #: skew twists; benchmarks/latex.py --seeds 1,...,20 gives 2-19 pages)
 DENSE_ARM = (15, 6)
@@ -65,7 +66,7 @@ def random_arm(seed, dof):
 def model(name):
     if name == "stanford":
         return stanford_arm()
-    if name == "random6":
+    if name == "random4":
         return random_arm(*RANDOM_ARM)
     if name == "dense6":
         return random_arm(*DENSE_ARM)
@@ -169,7 +170,7 @@ def rnea_model(name, parameters):
     return at
 
 
-@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "random6"])
+@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "random4"])
 def test_printed_equations_evaluate_back_to_the_model(name):
     """Every entry's display expression (what is printed, over the printer's symbols),
     with the shorthands, constants and intermediate quantities replaced by what they stand
@@ -254,7 +255,7 @@ def test_numbers_to_the_digits_asked_and_no_round_off_residue():
     text = render_latex(derived("puma560"), digits=3)
     numbers = re.findall(r"(?<![_{\d.])\d+\.\d+", text.split(r"\subsection*{Definitions}")[1])
     assert numbers and all(len(n.replace(".", "").lstrip("0")) <= 3 for n in numbers)
-    for name in ("puma560", "random6"):                     # random6: inexact cos(alpha)
+    for name in ("puma560", "random4"):                     # random4: inexact cos(alpha)
         text = render_report(*report(name, ("M", "C", "g")))
         exponents = [int(e) for e in re.findall(r"10\^\{(-?\d+)\}", text)]
         assert not [e for e in exponents if e < -9], exponents
@@ -384,7 +385,7 @@ def read_back(eom, text):
     return {left: value(left) for left in printed}
 
 
-@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "stanford", "random6"])
+@pytest.mark.parametrize("name", ["planar2r", "puma560", "panda", "stanford", "random4"])
 def test_printed_latex_read_back_equals_the_model(name):
     """The LaTeX text itself (numbers to 17 digits), parsed back, with the shorthands read
     from the document's legend (joint offsets included), equals M, C q̇ and g of the numeric
