@@ -23,10 +23,11 @@ ROOT = Path(__file__).resolve().parent.parent
 OVERFULL_LIMIT = 2
 #: issue 16's size targets at default settings, pages by pdfinfo
 PAGE_LIMITS = {"puma560": 8, "panda": 15}
-#: the random arm with products of inertia checked back against the RNEA (two prismatic
-#: joints, two skew twist angles, inexact cosines): four joints, its size not the point
-#: (puma560, panda and stanford are the six- and seven-joint documents read back)
-RANDOM_ARM = (14, 4)
+#: the random arm with products of inertia checked back against the RNEA (modified DH, two
+#: prismatic joints, two skew twist angles, inexact cosines, offsets of both revolute
+#: joints): four joints, its size not the point (puma560, panda and stanford are the six-
+#: and seven-joint documents read back)
+RANDOM_ARM = (82, 4)
 #: the one of the size target: the largest document of seeds 1-20 (six revolute joints, two
 #: skew twists; benchmarks/latex.py --seeds 1,...,20 gives 2-19 pages)
 DENSE_ARM = (15, 6)
