@@ -300,6 +300,25 @@ def test_mutated_manifests(tmp_path, reference):
 
 # -- the compile cache -------------------------------------------------------------------------
 
+@pytest.fixture(scope="module")
+def built_cache(tmp_path_factory):
+    """A cache holding the C libraries of a copy of scara (every unit, and the shared
+    symdyn_native extension), built once for the tests that damage one: each works on a
+    copy (:func:`copied_cache`), the build being the same for all of them (the cache is
+    keyed by source, compiler, flags and CPU, not by the folder's path)."""
+    where = tmp_path_factory.mktemp("built-cache")
+    cache = where / "cache"
+    symdyn.runtime.load(copy_module(where), backend="c", cache_dir=cache).wait_compiled()
+    return cache
+
+
+def copied_cache(built: Path, tmp_path: Path) -> Path:
+    """A copy of the :func:`built_cache` fixture's cache in ``tmp_path``, for a test to damage."""
+    cache = tmp_path / "cache"
+    shutil.copytree(built, cache)
+    return cache
+
+
 def _library(cache: Path) -> Path:
     """The robot's cached library (the cache also holds the shared symdyn_native extension)."""
     # the core unit's library (the one a first call needs; the other units are built
@@ -330,11 +349,11 @@ def _load_in_a_process(folder, cache):
                           capture_output=True, text=True, timeout=300)
 
 
-def test_a_truncated_cached_library_is_rebuilt(tmp_path, reference):
+def test_a_truncated_cached_library_is_rebuilt(tmp_path, reference, built_cache):
     """A truncated library used to crash every later load with SIGBUS (in a process of
     its own here, so a regression cannot take the test session with it)."""
-    folder, cache = copy_module(tmp_path), tmp_path / "cache"
-    first = _load_in_a_process(folder, cache)
+    folder, cache = copy_module(tmp_path), copied_cache(built_cache, tmp_path)
+    first = _load_in_a_process(folder, cache)             # the copy is a whole cache
     assert first.returncode == 0, first.stderr
     library = _library(cache)
     data = library.read_bytes()
@@ -348,12 +367,11 @@ def test_a_truncated_cached_library_is_rebuilt(tmp_path, reference):
 
 @pytest.mark.parametrize("damage", ["garbage", "foreign library", "empty", "stamp removed",
                                     "missing symbol"])
-def test_a_damaged_cached_library_is_rebuilt(tmp_path, reference, damage):
+def test_a_damaged_cached_library_is_rebuilt(tmp_path, reference, damage, built_cache):
     """A garbage or foreign library used to give OSError on every load.  Loaded in a
     process of its own: within one process the dynamic loader would hand back the library
     it already mapped under that name, whatever the file holds now."""
-    folder, cache = copy_module(tmp_path), tmp_path / "cache"
-    symdyn.runtime.load(folder, backend="c", cache_dir=cache).wait_compiled()
+    folder, cache = copy_module(tmp_path), copied_cache(built_cache, tmp_path)
     library = _library(cache)
     stamp = library.with_name(library.name + ".sha256")
     if damage == "garbage":
@@ -419,13 +437,11 @@ def test_a_compiler_that_writes_a_truncated_library_is_caught_before_it_is_mappe
     assert not [p for p in cache.rglob("*.so")]            # nothing was placed in the cache
 
 
-def test_the_library_check_knows_a_whole_library_from_cut_ones(tmp_path, reference):
+def test_the_library_check_knows_a_whole_library_from_cut_ones(tmp_path, built_cache):
     """Every library the cache holds passes; each cut of one that leaves a loadable segment,
     a header table or the headers short is named."""
     from symdyn.runtime.library_file import incomplete_library
-    cache = tmp_path / "cache"
-    symdyn.runtime.load(copy_module(tmp_path), backend="c", cache_dir=cache)
-    library = _library(cache)
+    library = _library(built_cache)                        # read only: no copy
     assert incomplete_library(library) is None
     data = library.read_bytes()
     for length in (0, 10, 63, 64, 200, len(data) // 2, len(data) - 1):
