@@ -194,8 +194,8 @@ def test_solo12_against_pinocchio():
     assert (model.nq, model.nv, len(model.bodies)) == (19, 18, 13) and model.floating
     assert model.topology.children(0) == (1, 4, 7, 10)
     rng = np.random.default_rng(12)
-    for _ in range(25):          # 25 states (100 took 18 CPU s); the 12 random trees above
-        q, v, a, tau = random_state(rng, model)       # add 120 of the same checks
+    for _ in range(100):
+        q, v, a, tau = random_state(rng, model)
         compare_with_pinocchio(model, pin_model, frame_ids, q, v, a, tau)
         check_properties(model, q, v, a)
 
