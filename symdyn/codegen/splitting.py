@@ -126,7 +126,7 @@ def split_functions(functions, blocks, group, called=(), least: int | None = Non
             if total <= budget:
                 break
             written[spec.name] = replace(spec, early_stores=False)
-            split[spec.name] = max(2, math.ceil(operations[spec.name] / part))
+            split[spec.name] = parts_of(operations[spec.name], part)
             total -= operations[spec.name]
     return [written[spec.name] for spec in functions], split
 
@@ -161,7 +161,13 @@ def part_count(spec, block, least: int | None = None, part: int | None = None) -
     total = block.operation_counts()["total"]
     if total <= least:
         return 0
-    return max(2, math.ceil(total / part))
+    return parts_of(total, part)
+
+
+def parts_of(operations: int, part: int) -> int:
+    """The number of parts a split function of ``operations`` is written in:
+    ``ceil(operations / part)``, at least 2 (both rules of :func:`split_functions`)."""
+    return max(2, math.ceil(operations / part))
 
 
 @dataclass(frozen=True)
