@@ -1,9 +1,9 @@
-"""symdyn's CasADi Functions for both targets ("vm", "c") beside adam-robotics' on the UR5,
-timed alternating: each round times every row once, the least over the rounds is kept, so
+"""symdyn's CasADi Functions for both targets ("vm", "c") beside adam-robotics' on the UR5
+and the Panda, timed alternating: each round times every row once, the least over the rounds is kept, so
 that a change of the machine's load falls on all rows alike.
 
-    python benchmarks/casadi_targets.py [--rounds 7] [--work /tmp/symdyn-frameworks]
-                                        [--baseline /work/main]
+    python benchmarks/casadi_targets.py [--robots ur5 panda] [--rounds 7]
+                                        [--work /tmp/symdyn-frameworks] [--baseline /work/main]
 
 The rows and their timing are those of :mod:`frameworks` (the VM: a ``Function.map`` over
 1000 states with ``casadi.DM`` inputs; compiled: ``generate()`` + ``gcc -O3 -march=native``
@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -42,14 +43,45 @@ def compiled(function, work: Path) -> Path:
     return library
 
 
-def baseline_module(checkout: Path, work: Path):
-    """The UR5's CasADi module emitted by the symdyn of ``checkout`` (a child process with
-    ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
+def adam_robot(robot: str, work: Path) -> str:
+    """The key of ``frameworks.URDFS`` to give adam for ``robot``: the robot itself, or for
+    the Panda a copy of its URDF in ``work`` with the two finger joints fixed (adam 0.5.0's
+    crba fails on the Panda's URDF given the seven arm joints: "Lhs is 6x6 and rhs is
+    12x1"; symdyn's chain to panda_hand holds the fingers fixed at their zero opening, so
+    the two describe the same robot: checked below, M, tau and fd agree to 1e-9)."""
+    if robot != "panda":
+        return robot
+    path, tip = frameworks.URDFS[robot]
+    text = re.sub(r'(<joint name="panda_finger_joint\d" type=)"prismatic"', r'\1"fixed"',
+                  path.read_text())
+    copy = work / "panda_fingers_fixed.urdf"
+    copy.write_text(re.sub(r"\s*<mimic[^>]*/>", "", text))
+    frameworks.URDFS["panda, fingers fixed"] = (copy, tip)
+    return "panda, fingers fixed"
+
+
+def with_friction(functions: dict, friction) -> dict:
+    """adam's tau and fd with symdyn's joint friction F(dq) (the URDF's damping, which adam
+    0.5.0 leaves out: the Panda's is 0.003 dq, the UR5's none) added to h: tau + F(dq) and
+    fd(q, dq, tau - F(dq)), so that both libraries compute the same functions."""
+    import casadi
+    n = functions["fd"].size1_in(0)
+    q, dq, a = (casadi.SX.sym(name, n) for name in ("q", "dq", "a"))
+    force = friction(dq)
+    return {"M": functions["M"],
+            "tau": casadi.Function("tau", [q, dq, a], [functions["tau"](q, dq, a) + force]),
+            "fd": casadi.Function("fd", [q, dq, a], [functions["fd"](q, dq, a - force)])}
+
+
+def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
+    """``robot``'s CasADi module emitted by the symdyn of ``checkout`` (a child process
+    with ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
     only casadi)."""
     from symdyn.runtime.numba_module import import_module_file
     checkout = checkout.resolve()
-    folder = work / f"baseline_{hashlib.sha256(str(checkout).encode()).hexdigest()[:12]}"
-    path, tip = frameworks.URDFS["ur5"]
+    folder = work / (f"baseline_{hashlib.sha256(str(checkout).encode()).hexdigest()[:12]}"
+                     f"_{robot}")
+    path, tip = frameworks.URDFS[robot]
     script = ("import sys, symdyn; model = symdyn.load_robot(sys.argv[1], tip=sys.argv[2]); "
               "symdyn.emit(symdyn.derive(model), ('casadi',), sys.argv[3]); "
               "print(symdyn.__file__)")
@@ -62,26 +94,35 @@ def baseline_module(checkout: Path, work: Path):
 
 
 def main(argv=None) -> None:
-    import casadi
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--work", default="/tmp/symdyn-frameworks")
     parser.add_argument("--baseline", type=Path, default=None,
                         help="another symdyn checkout whose rows are timed alongside")
+    parser.add_argument("--robots", nargs="+", default=["ur5"], choices=list(frameworks.URDFS))
     arguments = parser.parse_args(argv)
     work = Path(arguments.work).resolve()
     work.mkdir(parents=True, exist_ok=True)
-    folder = frameworks.symdyn_folder("ur5", work)
+    for robot in arguments.robots:
+        robot_table(robot, arguments, work)
+
+
+def robot_table(robot: str, arguments, work: Path) -> None:
+    """Times and prints one robot's rows (see the module's docstring)."""
+    import casadi
+    folder = frameworks.symdyn_folder(robot, work)
     ours = symdyn.runtime.load(folder, backend="casadi")
     reference = symdyn.runtime.load(folder, backend="c")
     q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, ours.n))
     tau = reference.tau(q, dq, ddq)
-    libraries = {"adam": frameworks.adam_functions("ur5", frameworks.joint_names(folder))}
+    libraries = {"adam": with_friction(frameworks.adam_functions(
+        adam_robot(robot, work), frameworks.joint_names(folder)), ours.casadi_function(
+            "friction"))}
     for target in ("vm", "c"):
         libraries[target] = {name: ours.casadi_function(name, target=target)
                              for name in ("M", "tau", "fd")}
     if arguments.baseline is not None:
-        old = baseline_module(arguments.baseline, work)
+        old = baseline_module(arguments.baseline, work, robot)
         for target in ("vm", "c"):
             libraries[f"old {target}"] = {name: old.FUNCTIONS[name](target=target)
                                           for name in ("M", "tau", "fd")}
@@ -91,8 +132,8 @@ def main(argv=None) -> None:
                 [q] if name == "M" else [q, dq, ddq if name == "tau" else tau])])
             expected = np.asarray(reference.call(name, *([q] if name == "M" else [
                 q, dq, ddq if name == "tau" else tau]))).ravel()
-            if label != "adam":
-                assert np.abs(value - expected).max() <= 1e-12 * max(1.0, np.abs(expected).max())
+            tolerance = 1e-9 if label == "adam" else 1e-12
+            assert np.abs(value - expected).max() <= tolerance * max(1.0, np.abs(expected).max())
     for functions in libraries.values():
         functions["J_fd"] = frameworks.jacobian_of(functions["fd"])
     inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau]}
@@ -112,20 +153,24 @@ def main(argv=None) -> None:
                 row["columns"])) / count * 1e6)
             row["c"].append(frameworks.c_loop_ns(row["library"],
                                                  libraries[library][name].name(), work))
-    print(f"UR5, least of {arguments.rounds} alternating rounds; load average at the start "
+    print(f"{robot}, least of {arguments.rounds} alternating rounds; load average at the start "
           f"{', '.join(f'{x:.1f}' for x in load)}, at the end "
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"{'function':<8s}{'VM vm':>8s}{'VM c':>8s}{'VM adam':>9s}{'adam/vm':>9s}"
-          f"{'gcc vm':>9s}{'gcc c':>9s}{'gcc adam':>10s}{'adam/vm':>9s}{'adam/c':>8s}")
+          f"{'gcc vm':>9s}{'gcc c':>9s}{'gcc adam':>10s}{'adam/vm':>9s}{'adam/c':>8s}"
+          f"{'instructions vm/c/adam':>24s}")
     prefixes = [""] + (["old "] if arguments.baseline is not None else [])
     for name in FUNCTIONS:
         best = {library: {kind: min(rows[(library, name)][kind]) for kind in ("vm", "c")}
                 for library in libraries}
         for prefix in prefixes:
             vm, c, adam = best[prefix + "vm"], best[prefix + "c"], best["adam"]
+            counts = "/".join(str(libraries[label][name].n_instructions())
+                              for label in (prefix + "vm", prefix + "c", "adam"))
             print(f"{prefix + name:<8s}{vm['vm']:>8.2f}{c['vm']:>8.2f}{adam['vm']:>9.2f}"
                   f"{adam['vm'] / vm['vm']:>8.2f}x{vm['c']:>9.1f}{c['c']:>9.1f}{adam['c']:>10.1f}"
-                  f"{adam['c'] / vm['c']:>8.2f}x{adam['c'] / c['c']:>7.2f}x")
+                  f"{adam['c'] / vm['c']:>8.2f}x{adam['c'] / c['c']:>7.2f}x"
+                  f"{counts:>24s}")
 
 
 if __name__ == "__main__":
