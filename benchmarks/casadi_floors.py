@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import frameworks
+from casadi_ldlt_fd import fd_entries
 from casadi_targets import adam_robot, compiled, with_friction
 from symdyn.runtime.numba_module import import_module_file
 
@@ -51,20 +52,11 @@ def angles_used(function) -> list:
 
 
 def entries_function(module, n: int):
-    """fd's entries (M's lower triangle, then tau - h) as an SX Function, recorded by
-    running ``fd_expressions`` with the module's ``_ldlt`` and ``_ldlt_solve`` replaced."""
+    """fd's entries (M's lower triangle, then tau - h) as an SX Function."""
     import casadi
-    q, dq, tau = (casadi.SX.sym(name, n) for name in ("q", "dq", "tau"))
-    recorded = {}
-    factor, solve = module._ldlt, module._ldlt_solve
-    module._ldlt = lambda lower, size: recorded.setdefault("lower", lower)
-    module._ldlt_solve = lambda table, right, size: recorded.setdefault("right", right)
-    try:
-        module.fd_expressions(q, dq, tau)
-    finally:
-        module._ldlt, module._ldlt_solve = factor, solve
-    return casadi.Function("entries", [q, dq, tau], [casadi.vertcat(*recorded["lower"]),
-                                                     casadi.vertcat(*recorded["right"])])
+    symbols, lower, right = fd_entries(module, n)
+    return casadi.Function("entries", list(symbols), [casadi.vertcat(*lower),
+                                                      casadi.vertcat(*right)])
 
 
 def native_solve(entries, n: int):

@@ -57,10 +57,10 @@ def cholesky_solve(lower, right, n: int):
     return x
 
 
-def cholesky_function(module, n: int):
-    """fd of the CasADi ``module`` solved by Cholesky: its entries, taken by running
-    ``fd_expressions`` with the module's ``_ldlt`` and ``_ldlt_solve`` replaced by
-    recorders, solved by :func:`cholesky_solve`."""
+def fd_entries(module, n: int):
+    """SX symbols q, dq, tau and fd's entries from them, M's lower triangle (row by row)
+    and tau - h, taken by running the CasADi ``module``'s ``fd_expressions`` with its
+    ``_ldlt`` and ``_ldlt_solve`` replaced by recorders."""
     import casadi
     q, dq, tau = (casadi.SX.sym(name, n) for name in ("q", "dq", "tau"))
     recorded = {}
@@ -71,8 +71,16 @@ def cholesky_function(module, n: int):
         module.fd_expressions(q, dq, tau)
     finally:
         module._ldlt, module._ldlt_solve = factor, solve
-    x = cholesky_solve(recorded["lower"], recorded["right"], n)
-    return casadi.Function("fd", [q, dq, tau], [casadi.vertcat(*x)], ["q", "dq", "tau"],
+    return (q, dq, tau), recorded["lower"], recorded["right"]
+
+
+def cholesky_function(module, n: int):
+    """fd of the CasADi ``module`` solved by Cholesky: its entries (:func:`fd_entries`),
+    solved by :func:`cholesky_solve`."""
+    import casadi
+    symbols, lower, right = fd_entries(module, n)
+    x = cholesky_solve(lower, right, n)
+    return casadi.Function("fd", list(symbols), [casadi.vertcat(*x)], ["q", "dq", "tau"],
                            ["fd"])
 
 
