@@ -8,9 +8,53 @@ import sympy
 from symdyn.symbolic import float_facts
 
 
-def test_installed_with_symdyn_symbolic():
-    assert float_facts.installed()
-    assert float_facts.install()                    # a second call changes nothing
+SYMPYS_OWN = sympy.Float.__dict__["_new"]
+
+
+def test_sympy_unpatched_after_import_and_patched_inside_derivations():
+    import symdyn  # noqa: F401
+    import symdyn.codegen.emission  # noqa: F401
+    assert float_facts.usable()
+    assert sympy.Float.__dict__["_new"] is SYMPYS_OWN and not float_facts.installed()
+    seen = []
+    with float_facts.active():
+        seen.append(float_facts.installed())
+        with float_facts.active():                  # nested: restored at the outermost only
+            seen.append(float_facts.installed())
+        seen.append(float_facts.installed())
+    assert seen == [True, True, True]
+    assert sympy.Float.__dict__["_new"] is SYMPYS_OWN
+
+
+def test_restored_after_an_exception_and_on_inside_symdyns_entry_points(monkeypatch):
+    from symdyn.codegen import emission
+    from symdyn.programs.optimisation import optimise
+    from symdyn.symbolic import derivation
+
+    @float_facts.scoped
+    def failing():
+        assert float_facts.installed()
+        raise ValueError("inside")
+
+    try:
+        failing()
+    except ValueError:
+        pass
+    assert sympy.Float.__dict__["_new"] is SYMPYS_OWN
+    seen = []
+    monkeypatch.setattr(derivation.registry, "slot",
+                        lambda *_: lambda *_: seen.append(float_facts.installed()))
+    derivation.derive(object())
+    monkeypatch.setattr(emission.registry, "slot",
+                        lambda *_: lambda *_: seen.append(float_facts.installed()) or [])
+    monkeypatch.setattr(emission, "split_functions", lambda functions, *_: (functions, {}))
+    emission.OptimisedModule(object())
+    assert seen == [True, True]
+    assert sympy.Float.__dict__["_new"] is SYMPYS_OWN
+    x = sympy.Symbol("x", real=True)
+    expressions = [sympy.sin(x) * sympy.Float(0.3) + sympy.sin(x) ** 2 * sympy.Float(-1.7)]
+    unpatched = optimise.__wrapped__(expressions)       # SymPy's own facts throughout
+    assert optimise(expressions) == unpatched and sympy.Float.__dict__["_new"] is SYMPYS_OWN
 
 
 def test_table_facts_equal_sympys_own_over_many_values():
@@ -18,6 +62,14 @@ def test_table_facts_equal_sympys_own_over_many_values():
     values = [generator.uniform(-1.0, 1.0) * 10.0 ** generator.randint(-300, 300)
               for _ in range(300)]
     values += [0.5, -0.5, 1.5, -2.25, 1.0e-320, -4.9e-324, 9.81, -0.001]
+    with float_facts.active():
+        _compare(values, checked_least=150)
+    for value in values[:20]:                       # outside: SymPy's own, facts unfilled
+        number = sympy.Float(value)
+        assert number._assumptions is Float_default()
+
+
+def _compare(values, checked_least):
     checked = 0
     for value in values:
         number = sympy.Float(value)
@@ -29,7 +81,7 @@ def test_table_facts_equal_sympys_own_over_many_values():
         own = float_facts.sympy_facts(mpf)
         assert dict(number._assumptions) == own, value
         assert float_facts.facts_of(number) == own, value
-    assert checked > 150
+    assert checked > checked_least
 
 
 def Float_default():
@@ -37,6 +89,12 @@ def Float_default():
 
 
 def test_arithmetic_results_and_answers_unchanged():
+    with float_facts.active():
+        _arithmetic()
+    _arithmetic()
+
+
+def _arithmetic():
     a, b = sympy.Float(0.3), sympy.Float(-2.1)
     product, total = a * b, a + b
     assert isinstance(product, sympy.Float) and product.is_negative and not product.is_zero

@@ -21,6 +21,7 @@ from ..errors import SymdynError
 from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from ..runtime.manifest import manifest_digest
+from ..symbolic.float_facts import scoped
 from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
@@ -63,6 +64,7 @@ class OptimisedModule:
         every backend).
     """
 
+    @scoped
     def __init__(self, eom, functions=None):
         self.eom = eom
         if functions is None:
@@ -251,6 +253,7 @@ def _split(count: int, block: Block, temporaries, outputs, sincos, context) -> d
     return {"parts": parts, "workspace": workspace}
 
 
+@scoped
 def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> dict:
     """Render the files of one backend: ``{file name: text}`` (nothing is written).
 

@@ -17,6 +17,7 @@ import sympy
 from sympy.codegen.rewriting import create_expand_pow_optimization
 from sympy.simplify.cse_main import tree_cse
 
+from ..symbolic.float_facts import scoped
 from .program import live_assignments
 from .subset_search import subset_substitutions
 
@@ -166,6 +167,7 @@ def constants_to_floats_all(expressions) -> list:
     return [expression.xreplace(mapping) for expression in expressions]
 
 
+@scoped
 def optimise(expressions, reserved_symbols=(), assignments=(),
              subset_search: bool = True) -> Block:
     """CSE over ``expressions`` and power expansion; temporaries are named t0, t1, ...

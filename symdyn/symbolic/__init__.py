@@ -3,10 +3,10 @@
 model, exact trigonometric rewriting and fast differentiation of expression DAGs.
 Imports ``symdyn.model``.
 
-Importing it installs :mod:`.float_facts` (a new SymPy ``Float`` gets its facts from a
-table instead of deducing them; nothing computed changes)."""
+While symdyn derives, optimises and emits, :mod:`.float_facts` is in place (a new SymPy
+``Float`` gets its facts from a table instead of deducing them; nothing computed changes);
+importing it patches nothing."""
 from .. import registry
-from . import float_facts
 from .derivation import METHODS, derive, derive_manipulator
 from .equations import EquationsOfMotion
 from .quadrotor import QuadrotorModel, derive_quadrotor
@@ -18,7 +18,6 @@ def _derive_quadrotor(model, method="lagrange", show_progress=False):
     return derive_quadrotor(model)
 
 
-float_facts.install()
 registry.register("manipulator", derive=derive_manipulator)
 registry.register("quadrotor", derive=_derive_quadrotor)
 registry.register("tree", derive=derive_tree)

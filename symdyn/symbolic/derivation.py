@@ -9,6 +9,7 @@ import sympy
 from .conventions import (assemble_torque, coriolis_from_christoffel, friction_vector,
                           joint_symbols)
 from .equations import EquationsOfMotion
+from .float_facts import scoped
 from .. import registry
 from ..errors import SymdynError
 from ..model.mimic import coupling
@@ -21,6 +22,7 @@ log = logging.getLogger(__name__)
 METHODS = ("lagrange", "jacobian", "newton-euler")
 
 
+@scoped
 def derive(robot, method: str = "lagrange", show_progress: bool = False):
     """Derive the closed-form equations of motion of ``robot``.
 

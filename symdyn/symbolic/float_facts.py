@@ -12,32 +12,50 @@ For a ``Float`` that is neither zero nor integer-valued (a normalised mpf ``(sig
 exp, bc)`` with ``man`` odd is an integer exactly when ``exp >= 0``), every fact SymPy
 knows depends only on the sign: it is real, finite, non-zero, not an integer, positive or
 negative, and undecided on rationality (SymPy's ``Float`` says nothing there).
-:func:`install` wraps ``Float._new`` so that such a ``Float`` starts with the complete
+The wrapper of ``Float._new`` so that such a ``Float`` starts with the complete
 facts of its sign, as SymPy deduced them once for a probe (±1.5); zero and
 integer-valued ``Float``\\ s, and every other number, are left to SymPy.  The facts are
 the same dictionary SymPy would build (``tests/test_float_facts.py`` compares them over
 many values), so no answer and no expression changes, only the time.
 
-:func:`install` checks first that SymPy's ``Float`` is as this expects (``_new`` with
-``(_mpf_, _prec, zero)``, facts in a ``StdFactKB``) and that the table's facts equal those
-SymPy deduces for further values of each sign; otherwise it installs nothing.
+The wrapper is in place only while symdyn works: :func:`active` (a context manager) and
+:func:`scoped` (a decorator of the same) install it on entry and put SymPy's own
+``Float._new`` back on leaving, normal or by an exception, so that a user's own SymPy code
+before, after or beside symdyn's sees SymPy as installed.  symdyn's entry points carry it:
+:func:`symdyn.symbolic.derivation.derive`, :func:`symdyn.programs.optimisation.optimise`
+and, in ``codegen/emission``, the building of the optimised module and each backend's
+rendering.  Entries nest (a depth count under a lock): only the outermost one installs
+and restores.  While any thread is inside one, the whole process sees the wrapper (it is
+a class attribute); the facts are the same, so that changes no answer there either.
+
+:func:`usable` checks first (once) that SymPy's ``Float`` is as this expects (``_new``
+with ``(_mpf_, _prec, zero)``, facts in a ``StdFactKB``) and that the table's facts equal
+those SymPy deduces for further values of each sign; otherwise nothing is ever installed
+and :func:`active` does nothing.
 """
 from __future__ import annotations
 
+import contextlib
+import functools
 import inspect
 import logging
+import threading
 
 from sympy.core.assumptions import StdFactKB, _assume_defined
 from sympy.core.numbers import Float
 
 log = logging.getLogger(__name__)
 
-#: Values whose deduced facts must equal the probe's for :func:`install` to go ahead.
+#: Values whose deduced facts must equal the probe's for :func:`usable` to say yes.
 CHECKED_VALUES = (0.1, 0.75, 2.5e-7, 12345.678, 1.0e-300)
 
 #: SymPy's own ``Float._new`` (None where SymPy has none: then nothing is installed).
 _sympy_new = getattr(Float.__dict__.get("_new"), "__func__", None)
 _tables = {}
+_usable = []                   # [bool] once :func:`usable` has checked
+_lock = threading.Lock()
+_depth = 0                     # how many :func:`active` scopes are open
+_restored = None               # the ``Float._new`` the outermost scope puts back
 
 
 def sympy_facts(mpf, precision: int = 53) -> dict:
@@ -76,19 +94,24 @@ def _new(cls, _mpf_, _prec, zero=True):
 
 
 def facts_of(number) -> dict:
-    """The facts :func:`install`'s table gives the ``Float`` ``number`` (for the tests)."""
+    """The facts the table gives the ``Float`` ``number`` (for the tests)."""
     return dict(_table(number._mpf_[0]))
 
 
 def installed() -> bool:
-    """Whether ``Float._new`` is this module's."""
+    """Whether ``Float._new`` is this module's now."""
     return getattr(Float._new, "__func__", None) is _new
 
 
-def install() -> bool:
-    """Wrap ``Float._new`` (once); returns whether the table is in use."""
-    if installed():
-        return True
+def usable() -> bool:
+    """Whether SymPy's ``Float`` is as this module expects and the table's facts are
+    SymPy's own for :data:`CHECKED_VALUES` (checked once); if not, nothing is installed."""
+    if not _usable:
+        _usable.append(_check())
+    return _usable[0]
+
+
+def _check() -> bool:
     if _sympy_new is None:
         log.debug("SymPy's Float has no _new; its facts are deduced as usual")
         return False
@@ -103,5 +126,37 @@ def install() -> bool:
             if not _has_table(mpf) or sympy_facts(mpf) != dict(_table(mpf[0])):
                 log.debug("SymPy deduces other facts for %r; not installed", signed)
                 return False
-    Float._new = classmethod(_new)
     return True
+
+
+@contextlib.contextmanager
+def active():
+    """Within the block a new ``Float`` gets its facts from the table (if :func:`usable`);
+    on leaving it, normal or by an exception, the ``Float._new`` found on entry is put
+    back.  Nested blocks install and restore once, at the outermost."""
+    global _depth, _restored
+    if not usable():
+        yield
+        return
+    with _lock:
+        if _depth == 0:
+            _restored = Float.__dict__["_new"]
+            Float._new = classmethod(_new)
+        _depth += 1
+    try:
+        yield
+    finally:
+        with _lock:
+            _depth -= 1
+            if _depth == 0:
+                Float._new = _restored
+                _restored = None
+
+
+def scoped(function):
+    """``function`` run inside :func:`active` (a decorator of symdyn's entry points)."""
+    @functools.wraps(function)
+    def wrapper(*arguments, **keywords):
+        with active():
+            return function(*arguments, **keywords)
+    return wrapper
