@@ -1,19 +1,23 @@
 """Derivation + emission of one robot by two checkouts, and the textbook Lagrangian, in one run.
 
     python benchmarks/emission_side_by_side.py OLD_ROOT NEW_ROOT [--robot FILE] [--repeats 3]
-        [--without-derivatives] [--also ROOT ...]
+        [--without-derivatives] [--without-float-facts] [--also ROOT ...]
 
 Each side is :mod:`symdyn.bench.emission_speed`'s child (a fresh interpreter, CPU seconds
 from after its imports to the end of the work, cold SymPy caches), the sides alternating
 (old, new, textbook; then new, old, textbook; ...), the least of ``--repeats`` kept.
 ``OLD_ROOT`` and ``NEW_ROOT`` are checkouts put first on ``PYTHONPATH`` (e.g. ``/work/main``
 and this one; the children run in a scratch folder, since ``python -c`` puts the current
-folder before ``PYTHONPATH``); the textbook U_ij Lagrangian (plain ``sympy.symbols``) runs from
-``NEW_ROOT``.  The robot defaults to the float-angle Puma 560 of
+folder before ``PYTHONPATH``); the textbook U_ij Lagrangian runs from ``NEW_ROOT``, with plain
+``sympy.symbols`` and with real joint symbols (as symdyn's), and each side's CPU seconds are
+compared with both.  The robot defaults to the float-angle Puma 560 of
 ``benchmarks/latency_table.py``.  ``--without-derivatives`` adds a fourth side: the new
 checkout's emission without dtau and dfd (what opt-in derivatives would give).  ``--also
 ROOT`` (repeatable) adds a side per further checkout (e.g. an intermediate branch), named by
-its path.
+its path.  ``--without-float-facts`` adds the new checkout's emission with
+:mod:`symdyn.symbolic.float_facts` switched off (SymPy deduces every ``Float``'s facts), to
+measure what that table saves.  Each child also times a fixed pure-Python loop before its
+work (``calibration``, :mod:`symdyn.bench.emission_speed`): its spread is the machine's.
 
 SymPy's cache size moves the textbook side most (its expression trees are rebuilt from the
 same products again and again: 9.1 s with the default 1000 entries, 3.6 s with
@@ -27,6 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -34,6 +39,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+sys.path.insert(1, str(HERE.parent))     # the children's code (_CHILD) from this checkout
 
 from latency_table import (SYMPY_DEFAULT_CACHE_SIZE, float_angles_puma,  # noqa: E402
                            sympy_cache_environment)
@@ -47,9 +53,16 @@ registry.register("manipulator", functions=lambda eom: functions.manipulator_fun
     eom, derivatives=False))
 """ + _CHILD
 
+#: The emission with SymPy's own ``Float._new`` throughout (``float_facts`` never installs).
+_WITHOUT_FLOAT_FACTS = r"""
+from symdyn.symbolic import float_facts
+float_facts._usable[:] = [False]
+""" + _CHILD
+
 
 def _cpu_seconds(root: str, code: str, side: str, robot: Path, folder: str,
-                 cache_size: int = SYMPY_DEFAULT_CACHE_SIZE) -> float:
+                 cache_size: int = SYMPY_DEFAULT_CACHE_SIZE) -> tuple:
+    """(CPU seconds of the work, CPU seconds of the child's calibration loop)."""
     environment = dict(os.environ, PYTHONPATH=str(Path(root).resolve()),  # the children run elsewhere
                        **sympy_cache_environment(cache_size))
     result = subprocess.run([sys.executable, "-c", code, side, str(robot), folder],
@@ -57,7 +70,8 @@ def _cpu_seconds(root: str, code: str, side: str, robot: Path, folder: str,
                             cwd=Path(folder).parent)       # `-c` puts the cwd first on sys.path
     if result.returncode != 0:
         raise SystemExit(f"{side} from {root} failed: {result.stderr.strip()[-400:]}")
-    return json.loads(result.stdout.strip().splitlines()[-1])["cpu_seconds"]
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    return report["cpu_seconds"], report.get("calibration", float("nan"))
 
 
 def main(argv=None) -> None:
@@ -67,6 +81,7 @@ def main(argv=None) -> None:
     parser.add_argument("--robot", type=Path, default=None)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--without-derivatives", action="store_true")
+    parser.add_argument("--without-float-facts", action="store_true")
     parser.add_argument("--also", action="append", default=[], metavar="ROOT")
     parser.add_argument("--sympy-cache-size", type=int, default=SYMPY_DEFAULT_CACHE_SIZE,
                         help="SYMPY_CACHE_SIZE of every child (default: SymPy's own, 1000)")
@@ -76,31 +91,45 @@ def main(argv=None) -> None:
         robot = arguments.robot or float_angles_puma(Path(scratch))
         sides = {"old": (arguments.old, _CHILD, "symdyn"),
                  "new": (arguments.new, _CHILD, "symdyn"),
-                 "textbook (plain symbols)": (arguments.new, _CHILD, "naive plain")}
+                 "textbook (plain symbols)": (arguments.new, _CHILD, "naive plain"),
+                 "textbook (real symbols)": (arguments.new, _CHILD, "naive")}
         for root in arguments.also:
             sides[root] = (root, _CHILD, "symdyn")
         if arguments.without_derivatives:
             sides["new without dtau, dfd"] = (arguments.new, _WITHOUT_DERIVATIVES,
                                                 "symdyn")
+        if arguments.without_float_facts:
+            sides["new without float_facts"] = (arguments.new, _WITHOUT_FLOAT_FACTS,
+                                                 "symdyn")
         runs = {name: [] for name in sides}
+        calibrations = {name: [] for name in sides}
         for repeat in range(arguments.repeats):
             order = list(sides) if repeat % 2 == 0 else [list(sides)[1], list(sides)[0],
                                                           *list(sides)[2:]]
             for name in order:
                 root, code, side = sides[name]
                 folder = str(Path(scratch) / f"out{len(runs[name])}")
-                runs[name].append(_cpu_seconds(root, code, side, robot, folder,
-                                               arguments.sympy_cache_size))
-                print(f"{name}: {runs[name][-1]:.3f}", flush=True)
-    least = {name: min(values) for name, values in runs.items()}
-    textbook = least["textbook (plain symbols)"]
-    print(f"\nCPU s, least of {arguments.repeats}, load {load_before[0]:.1f} -> "
+                seconds, calibration = _cpu_seconds(root, code, side, robot, folder,
+                                                    arguments.sympy_cache_size)
+                runs[name].append(seconds)
+                calibrations[name].append(calibration)
+                print(f"{name}: {seconds:.3f} (calibration {calibration:.3f})", flush=True)
+    print(f"\nCPU s, least and median of {arguments.repeats}, load {load_before[0]:.1f} -> "
           f"{os.getloadavg()[0]:.1f}, SYMPY_CACHE_SIZE={arguments.sympy_cache_size} "
           "in every child")
-    for name, value in least.items():
-        print(f"  {name:28s} {value:7.3f}  textbook / this {textbook / value:5.2f}x  "
-              f"(runs: {', '.join(f'{v:.2f}' for v in runs[name])})")
-    print(f"  old / new {least['old'] / least['new']:.2f}x")
+    for statistic, reduce in (("least", min), ("median", statistics.median)):
+        value = {name: reduce(values) for name, values in runs.items()}
+        plain, real = value["textbook (plain symbols)"], value["textbook (real symbols)"]
+        print(f" {statistic}:")
+        for name, seconds in value.items():
+            print(f"  {name:28s} {seconds:7.3f}  textbook / this: plain {plain / seconds:5.2f}x, "
+                  f"real {real / seconds:5.2f}x")
+        print(f"  old / new {value['old'] / value['new']:.2f}x")
+    print(" runs (CPU s / calibration s):")
+    for name in runs:
+        print(f"  {name:28s} " + ", ".join(
+            f"{seconds:.2f}/{calibration:.2f}"
+            for seconds, calibration in zip(runs[name], calibrations[name])))
 
 
 if __name__ == "__main__":

@@ -27,6 +27,11 @@ from pathlib import Path
 _CHILD = r"""
 import json, sys, time
 side, source, folder = sys.argv[1:4]
+began = time.process_time()
+total = 0
+for index in range(1_000_000):     # the machine's speed now: a fixed loop, untimed below
+    total += index * index % 7
+calibration = time.process_time() - began
 from symdyn.io.load import load_robot
 if side == "symdyn":
     from symdyn.codegen.emission import emit
@@ -38,8 +43,18 @@ else:
     robot = load_robot(source)
     began = time.process_time()
     naive_lagrangian(robot, real=side == "naive")
-print(json.dumps({"cpu_seconds": time.process_time() - began}))
+print(json.dumps({"cpu_seconds": time.process_time() - began, "calibration": calibration}))
 """
+
+# _CHILD's ``calibration``: a fixed pure-Python loop (a million turns) before the work, in
+# the same process.  On the shared 2-core machine the same emission's CPU seconds vary by
+# up to 2x from run to run, and the loop's vary with them (measured for issue 27, 3
+# million turns: 0.37 - 0.82 s in the children of one run, the emission 1.44 - 3.0 s), so
+# the spread is the machine's (other sessions on the sibling hardware threads, clock
+# changes), not the code's: the garbage collector took 0.07 - 0.10 s in every run (two
+# full collections), with the hash seed fixed or not.  A side's CPU seconds over its
+# calibration is the steadier figure; the ratios of sides measured alternately in one run
+# are what the benchmarks report.
 
 
 def _environment() -> dict:
