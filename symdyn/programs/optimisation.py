@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import sympy
 from sympy.codegen.rewriting import create_expand_pow_optimization
-from sympy.simplify.cse_main import tree_cse
 
 from ..symbolic.float_facts import scoped
 from .program import live_assignments
+from .repeated_search import repeated_substitutions
 from .subset_search import subset_substitutions
 
 _EXPAND_POWERS = create_expand_pow_optimization(4)
@@ -181,7 +181,8 @@ def optimise(expressions, reserved_symbols=(), assignments=(),
     subsets of the terms of sums and the factors of products, and takes negations apart
     (SymPy's ``opt_cse``, through :func:`~symdyn.programs.subset_search.subset_substitutions`,
     which gives its substitutions faster); without it, only repeated subexpressions are named (SymPy's
-    ``tree_cse``).  On the programs of M, tau, h and the composite C of the Puma 560 and
+    ``tree_cse``, through :func:`~symdyn.programs.repeated_search.repeated_substitutions`,
+    which gives its result without rebuilding unchanged products).  On the programs of M, tau, h and the composite C of the Puma 560 and
     the Panda the subset search saves 0 - 3 % of the operations (dtau: 2 - 5 %) and is
     half to four fifths of the search's time; on closed forms it saves more (the Panda's
     ``fk`` and ``V``: 17 - 18 %).
@@ -202,10 +203,10 @@ def optimise(expressions, reserved_symbols=(), assignments=(),
     values = [value for _, value in assignments]
     if subset_search:          # sympy.cse: its subset search, then tree_cse
         searched = values + expressions
-        replacements, reduced = tree_cse(searched, temporaries,
-                                         subset_substitutions(searched), order="none")
+        replacements, reduced = repeated_substitutions(searched, temporaries,
+                                                       subset_substitutions(searched))
     else:                       # sympy.cse without its opt_cse: the same, less the subsets
-        replacements, reduced = tree_cse(values + expressions, temporaries, {}, order="none")
+        replacements, reduced = repeated_substitutions(values + expressions, temporaries)
     program = [(symbol, value) for (symbol, _), value in zip(assignments, reduced)]
     ordered = _dependency_order(replacements, program)
     assignments = tuple((symbol, _EXPAND_POWERS(value)) for symbol, value in ordered)

@@ -10,7 +10,7 @@ SymPy's own ``match_common_args``, except:
 - **a product is not rebuilt from its commutative factors.**  SymPy builds
   ``Mul(*c)`` of each product's commutative factors ``c`` (``args_cnc``) to hand it to the
   matching; for a product of commutative factors in SymPy's own order and form, that is
-  the product itself (:func:`_rebuilds_to_itself` tells it from the factors), so the
+  the product itself (:func:`rebuilds_to_itself` tells it from the factors), so the
   product is handed on as it is (measured on the Puma 560's dtau: a third of the walk).
 - **each node's sign test is made once, and a sum's without sort keys where possible.**
   A sum's test counts its terms whose sign can be taken out (a product's test builds its
@@ -59,7 +59,7 @@ def subset_substitutions(expressions) -> dict:
         return _CSE.opt_cse(expressions, "none")
 
 
-def _rebuilds_to_itself(product) -> bool:
+def rebuilds_to_itself(product) -> bool:
     """Whether ``Mul(*factors)`` of the commutative ``product``'s factors is ``product``
     itself, told from its factors, as SymPy orders and merges them: at most one number, the
     first; no product among them; distinct bases; ascending in SymPy's order of a
@@ -180,7 +180,7 @@ def _substitutions(expressions) -> dict:
     for node in reversed(topological_sort((collapsible, edges))):
         substitutions[node] = substitutions.get(node.args[0], node.args[0])
     commutative_products = OrderedSet(
-        product if _rebuilds_to_itself(product) else Mul(*product.args_cnc(cset=False)[0])
+        product if rebuilds_to_itself(product) else Mul(*product.args_cnc(cset=False)[0])
         for product in products)
     _CSE.match_common_args(Add, sums, substitutions)
     _CSE.match_common_args(Mul, commutative_products, substitutions)
