@@ -74,10 +74,11 @@ class OptimisedModule:
         self._joined = {}                 # reused_entries -> their concatenation, made once
         self.function_seconds = {}
         start = time.perf_counter()
+        checked = set()                   # nodes checked so far (the blocks share many)
         for spec in self.functions:
             begin = time.perf_counter()
             self.blocks[spec.name] = self._block(spec)
-            _check_constants(spec.name, self.blocks[spec.name])    # once, not per backend
+            _check_constants(spec.name, self.blocks[spec.name], checked)  # not per backend
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
         #: ``{function: number of parts}`` of the functions a compiled backend splits
@@ -144,11 +145,12 @@ class OptimisedModule:
 _NON_FINITE = frozenset({sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I})
 
 
-def _check_constants(function: str, block: Block) -> None:
+def _check_constants(function: str, block: Block, seen: set | None = None) -> None:
     """Refuse a block with a constant that is not a finite double (it would print as
     ``inf`` or ``nan``: C that does not compile, or numbers that are wrong); one walk over
-    the distinct nodes of the block."""
-    seen = set()
+    the distinct nodes of the block, not into those in ``seen`` (checked already, for an
+    earlier block: fd and dfd repeat M's and h's, dtau tau's), which it adds to."""
+    seen = set() if seen is None else seen
     stack = [*(e for _, e in block.assignments), *block.outputs]
     while stack:
         node = stack.pop()
