@@ -12,6 +12,7 @@ from symdyn.codegen.emission import OptimisedModule
 from symdyn.programs import optimisation
 from symdyn.programs.repeated_search import repeated_substitutions
 from symdyn.programs.subset_search import subset_substitutions
+from test_subset_substitutions import unevaluated_and_other_nodes
 
 CSE = importlib.import_module("sympy.simplify.cse_main")
 
@@ -27,12 +28,8 @@ def assert_as_sympys(expressions, opt_subs):
 
 def test_unevaluated_products_and_other_nodes_as_sympy():
     x, y, z = sympy.symbols("x y z", real=True)
-    product = sympy.Mul(2, x + y, evaluate=False)         # as model/mimic.py builds them
-    expressions = [product * z + x * y, sympy.Mul(y, x, evaluate=False) + x * y * z,
-                   sympy.Mul(x, x, evaluate=False) - 3 * x * z, sympy.Mul(1, x, z, evaluate=False),
-                   -x * y + sympy.cos(x) * y - sympy.cos(x) * z, 1 / (x + y) ** 2 + x * y * z,
-                   sympy.sign(y) * (-2.5 * x * z) + 2.5 * x * z * y, sympy.Tuple(x * y, x * y * z),
-                   sympy.cos(x * y) * sympy.sin(x * y) + x * y]
+    expressions = unevaluated_and_other_nodes() + [
+        sympy.Tuple(x * y, x * y * z), sympy.cos(x * y) * sympy.sin(x * y) + x * y]
     for opt_subs in ({}, subset_substitutions(expressions)):
         assert_as_sympys(expressions, opt_subs)
     a, b = sympy.symbols("a b", commutative=False)

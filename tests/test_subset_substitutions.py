@@ -27,14 +27,19 @@ def assert_as_sympys(expressions):
     assert all(_form(ours[key]) == _form(theirs[key]) for key in theirs)
 
 
+def unevaluated_and_other_nodes() -> list:
+    """Unevaluated products (as model/mimic.py builds them), functions, powers, a sign."""
+    x, y, z = sympy.symbols("x y z", real=True)
+    product = sympy.Mul(2, x + y, evaluate=False)
+    return [product * z + x * y, sympy.Mul(y, x, evaluate=False) + x * y * z,
+            sympy.Mul(x, x, evaluate=False) - 3 * x * z, sympy.Mul(1, x, z, evaluate=False),
+            -x * y + sympy.cos(x) * y - sympy.cos(x) * z, 1 / (x + y) ** 2 + x * y * z,
+            sympy.sign(y) * (-2.5 * x * z) + 2.5 * x * z * y]
+
+
 def test_unevaluated_products_and_other_nodes_as_sympy():
     x, y, z = sympy.symbols("x y z", real=True)
-    product = sympy.Mul(2, x + y, evaluate=False)         # as model/mimic.py builds them
-    expressions = [product * z + x * y, sympy.Mul(y, x, evaluate=False) + x * y * z,
-                   sympy.Mul(x, x, evaluate=False) - 3 * x * z, sympy.Mul(1, x, z, evaluate=False),
-                   -x * y + sympy.cos(x) * y - sympy.cos(x) * z, 1 / (x + y) ** 2 + x * y * z,
-                   sympy.sign(y) * (-2.5 * x * z) + 2.5 * x * z * y]
-    assert_as_sympys(expressions)
+    assert_as_sympys(unevaluated_and_other_nodes())
     a, b = sympy.symbols("a b", commutative=False)
     assert_as_sympys([a * b * x + x * y, b * a * x - x * y * z])        # SymPy's own, whole
 
