@@ -47,14 +47,15 @@ print(json.dumps({"cpu_seconds": time.process_time() - began, "calibration": cal
 """
 
 # _CHILD's ``calibration``: a fixed pure-Python loop (a million turns) before the work, in
-# the same process.  On the shared 2-core machine the same emission's CPU seconds vary by
-# up to 2x from run to run, and the loop's vary with them (measured for issue 27, 3
-# million turns: 0.37 - 0.82 s in the children of one run, the emission 1.44 - 3.0 s), so
-# the spread is the machine's (other sessions on the sibling hardware threads, clock
-# changes), not the code's: the garbage collector took 0.07 - 0.10 s in every run (two
-# full collections), with the hash seed fixed or not.  A side's CPU seconds over its
-# calibration is the steadier figure; the ratios of sides measured alternately in one run
-# are what the benchmarks report.
+# the same process: how fast the machine ran pure Python just before the child's work.
+# Measured for issue 27 on the shared 2-core machine: the same emission took 1.44 - 1.59
+# CPU s in six fresh interpreters at load 2 (hash seeds 0 and 1 alike; the garbage
+# collector 0.07 - 0.09 s of it, two full collections, in every run) and 1.5 - 3.0 s once
+# other sessions loaded the machine, when a 3-million-turn loop took 0.37 - 0.82 s.  The
+# spread is the machine's (other sessions on the sibling hardware threads, clock changes),
+# not the code's.  It changes within one child's run, so the calibration shows a loaded
+# moment but does not correct a time; the ratios of sides measured alternately in one run,
+# least and median of several, are what the benchmarks report.
 
 
 def _environment() -> dict:
