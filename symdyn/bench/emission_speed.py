@@ -27,6 +27,11 @@ from pathlib import Path
 _CHILD = r"""
 import json, sys, time
 side, source, folder = sys.argv[1:4]
+began = time.process_time()
+total = 0
+for index in range(1_000_000):     # the machine's speed now: a fixed loop, untimed below
+    total += index * index % 7
+calibration = time.process_time() - began
 from symdyn.io.load import load_robot
 if side == "symdyn":
     from symdyn.codegen.emission import emit
@@ -38,8 +43,19 @@ else:
     robot = load_robot(source)
     began = time.process_time()
     naive_lagrangian(robot, real=side == "naive")
-print(json.dumps({"cpu_seconds": time.process_time() - began}))
+print(json.dumps({"cpu_seconds": time.process_time() - began, "calibration": calibration}))
 """
+
+# _CHILD's ``calibration``: a fixed pure-Python loop (a million turns) before the work, in
+# the same process: how fast the machine ran pure Python just before the child's work.
+# Measured for issue 27 on the shared 2-core machine: the same emission took 1.44 - 1.59
+# CPU s in six fresh interpreters at load 2 (hash seeds 0 and 1 alike; the garbage
+# collector 0.07 - 0.09 s of it, two full collections, in every run) and 1.5 - 3.0 s once
+# other sessions loaded the machine, when a 3-million-turn loop took 0.37 - 0.82 s.  The
+# spread is the machine's (other sessions on the sibling hardware threads, clock changes),
+# not the code's.  It changes within one child's run, so the calibration shows a loaded
+# moment but does not correct a time; the ratios of sides measured alternately in one run,
+# least and median of several, are what the benchmarks report.
 
 
 def _environment() -> dict:

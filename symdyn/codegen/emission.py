@@ -21,6 +21,7 @@ from ..errors import SymdynError
 from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from ..runtime.manifest import manifest_digest
+from ..symbolic.float_facts import scoped
 from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
@@ -63,6 +64,7 @@ class OptimisedModule:
         every backend).
     """
 
+    @scoped
     def __init__(self, eom, functions=None):
         self.eom = eom
         if functions is None:
@@ -72,10 +74,11 @@ class OptimisedModule:
         self._joined = {}                 # reused_entries -> their concatenation, made once
         self.function_seconds = {}
         start = time.perf_counter()
+        checked = set()                   # nodes checked so far (the blocks share many)
         for spec in self.functions:
             begin = time.perf_counter()
             self.blocks[spec.name] = self._block(spec)
-            _check_constants(spec.name, self.blocks[spec.name])    # once, not per backend
+            _check_constants(spec.name, self.blocks[spec.name], checked)  # not per backend
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
         #: ``{function: number of parts}`` of the functions a compiled backend splits
@@ -142,11 +145,12 @@ class OptimisedModule:
 _NON_FINITE = frozenset({sympy.zoo, sympy.nan, sympy.oo, -sympy.oo, sympy.I})
 
 
-def _check_constants(function: str, block: Block) -> None:
+def _check_constants(function: str, block: Block, seen: set | None = None) -> None:
     """Refuse a block with a constant that is not a finite double (it would print as
     ``inf`` or ``nan``: C that does not compile, or numbers that are wrong); one walk over
-    the distinct nodes of the block."""
-    seen = set()
+    the distinct nodes of the block, not into those in ``seen`` (checked already, for an
+    earlier block: fd and dfd repeat M's and h's, dtau tau's), which it adds to."""
+    seen = set() if seen is None else seen
     stack = [*(e for _, e in block.assignments), *block.outputs]
     while stack:
         node = stack.pop()
@@ -251,6 +255,7 @@ def _split(count: int, block: Block, temporaries, outputs, sincos, context) -> d
     return {"parts": parts, "workspace": workspace}
 
 
+@scoped
 def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> dict:
     """Render the files of one backend: ``{file name: text}`` (nothing is written).
 
