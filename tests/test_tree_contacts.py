@@ -391,14 +391,30 @@ def test_contact_sets_from_strings_and_bad_input():
 
 
 def test_se3_log_against_pinocchio():
+    """The one log6 (the runtime's, of the rotation's quaternion) against ``pin.log6`` on
+    random placements, and at angles near 0 and near pi (where a matrix logarithm loses
+    digits) against the rotation vector it was made from; the exp6 round trip of each."""
     rng = np.random.default_rng(34)
-    rotations = [numeric_quaternion_rotation(random_quaternion(rng)) for _ in range(20)]
-    rotations += [np.eye(3), pin.exp3(np.array([1e-8, -2e-8, 3e-9])),
-                  pin.exp3(np.array([0.0, np.pi - 1e-9, 0.0])), pin.exp3(np.array([np.pi, 0, 0]))]
-    for rotation in rotations:
+    cases = [(numeric_quaternion_rotation(random_quaternion(rng)), None) for _ in range(40)]
+    for angle in (0.0, 1e-12, 1e-8, 1e-5, 1e-3, 1.0, np.pi - 1e-3, np.pi - 1e-6, np.pi - 1e-9):
+        for _ in range(4):
+            axis = rng.normal(size=3)
+            vector = angle * axis / np.linalg.norm(axis)
+            cases.append((pin.exp3(vector), vector))
+    for rotation, vector in cases:
         translation = rng.normal(size=3)
-        assert_close(contacts.se3_log(rotation, translation),
-                     pin.log6(pin.SE3(rotation, translation)).vector, "log6", 1e-9)
+        ours = contacts.se3_log(rotation, translation)
+        theirs = pin.log6(pin.SE3(rotation, translation)).vector
+        # within 0.15 rad of pi pin.log6 itself is off by up to 2e-11 (its exp6 round trip)
+        assert_close(ours, theirs, "log6", 1e-12 if np.linalg.norm(ours[3:]) < 3.0 else 1e-10)
+        if vector is not None:
+            assert_close(ours[3:], vector, "log3", 1e-12)
+        placement = pin.exp6(pin.Motion(ours))
+        assert_close(placement.rotation, rotation, "exp6(log6) rotation", 1e-14)
+        assert_close(placement.translation, translation, "exp6(log6) translation", 1e-14)
+    half_turn = contacts.se3_log(pin.exp3(np.array([np.pi, 0.0, 0.0])), np.zeros(3))
+    assert_close(np.abs(half_turn), [0.0, 0.0, 0.0, np.pi, 0.0, 0.0], "log6 at pi", 1e-15)
+
 
 
 if __name__ == "__main__":

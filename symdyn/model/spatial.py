@@ -206,6 +206,29 @@ def numeric_quaternion_rotation(quaternion) -> np.ndarray:
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
+def numeric_rotation_quaternion(rotation) -> np.ndarray:
+    """The unit quaternion ``(x, y, z, w)`` with ``w >= 0`` of rotations (..., 3, 3), the
+    inverse of :func:`numeric_quaternion_rotation`: (..., 4).
+
+    ``4 q q^T`` is a linear function of ``R`` (its diagonal ``1 + 2 R_ii - tr R`` and
+    ``1 + tr R``, its off-diagonal entries ``R_ij + R_ji`` and ``R_kj - R_jk``); the row of
+    its largest diagonal entry, divided by twice that entry's square root, is ``q``
+    (Shepperd's method: no division by a small number at any angle).
+    """
+    r = np.asarray(rotation, dtype=float)
+    trace = r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2]
+    xy, xz, yz = r[..., 0, 1] + r[..., 1, 0], r[..., 0, 2] + r[..., 2, 0], r[..., 1, 2] + r[..., 2, 1]
+    wx, wy, wz = r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]
+    xx, yy, zz = (1.0 + 2.0 * r[..., i, i] - trace for i in range(3))
+    outer = np.stack([np.stack(row, axis=-1) for row in (
+        (xx, xy, xz, wx), (xy, yy, yz, wy), (xz, yz, zz, wz), (wx, wy, wz, 1.0 + trace))],
+        axis=-2)                                                             # 4 q q^T
+    pivot = np.argmax(np.stack([xx, yy, zz, 1.0 + trace], axis=-1), axis=-1)[..., None, None]
+    row = np.take_along_axis(outer, pivot, axis=-2)[..., 0, :]
+    quaternion = row / (2.0 * np.sqrt(np.take_along_axis(row, pivot[..., 0], axis=-1)))
+    return np.where(quaternion[..., 3:] < 0, -quaternion, quaternion)
+
+
 def numeric_motion_transform(rotation, translation) -> np.ndarray:
     """The 6x6 motion transform of the placement (R, p) of a frame in its parent, rows and
     columns (linear, angular): a twist of the frame in its own coordinates, about its own

@@ -61,7 +61,8 @@ from typing import NamedTuple, Union
 import numpy as np
 
 from ..errors import SymdynError
-from ..model.spatial import numeric_skew
+from ..model.spatial import numeric_rotation_quaternion
+from ..runtime import configuration
 from . import tree
 from .tree import LOCAL, LOCAL_WORLD_ALIGNED, REFERENCE_FRAMES, TreeModel
 
@@ -242,37 +243,12 @@ def contact_drift(model: TreeModel, q, v, contacts) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def _rotation_log(rotation):
-    """The rotation vector (3,) of a rotation matrix, angle in [0, pi]."""
-    cosine = np.clip(0.5 * (np.trace(rotation) - 1.0), -1.0, 1.0)
-    angle = float(np.arccos(cosine))
-    vee = 0.5 * np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                          rotation[1, 0] - rotation[0, 1]])
-    if angle < 1e-6:
-        return vee * (1.0 + angle ** 2 / 6.0)
-    if np.pi - angle < 1e-6:                           # axis from the symmetric part
-        symmetric = 0.5 * (rotation + np.eye(3))
-        column = int(np.argmax(np.diag(symmetric)))
-        axis = symmetric[:, column] / np.sqrt(symmetric[column, column])
-        if axis @ vee < 0:
-            axis = -axis
-        return angle * axis
-    return vee * angle / np.sin(angle)
-
-
 def se3_log(rotation, translation) -> np.ndarray:
-    """``log6`` of a placement: the twist (linear, angular) (6,) with ``exp6`` of it the
-    placement, ``v = V(w)^-1 p``, as Pinocchio's ``log6``."""
-    angular = _rotation_log(np.asarray(rotation, dtype=float))
-    angle = float(np.linalg.norm(angular))
-    skew = numeric_skew(angular)
-    if angle < 1e-6:
-        coefficient = 1.0 / 12.0 + angle ** 2 / 720.0
-    else:
-        coefficient = (1.0 - angle * np.sin(angle) / (2.0 * (1.0 - np.cos(angle)))) / angle ** 2
-    translation = np.asarray(translation, dtype=float)
-    linear = translation - 0.5 * (skew @ translation) + coefficient * (skew @ skew @ translation)
-    return np.concatenate([linear, angular])
+    """``log6`` of a placement (R (3, 3), p (3,)): the twist (linear, angular) (6,) with
+    ``exp6`` of it the placement, as Pinocchio's ``log6``; the one log6 is the runtime's
+    :func:`~symdyn.runtime.configuration.se3_log` of R's quaternion."""
+    return configuration.se3_log(numeric_rotation_quaternion(rotation),
+                                 np.asarray(translation, dtype=float))
 
 
 def baumgarte_terms(model: TreeModel, q, v, contacts) -> np.ndarray:
