@@ -10,6 +10,7 @@ do the checks of the fast case in C and hand anything else back to the methods h
 from __future__ import annotations
 
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
@@ -66,16 +67,25 @@ def as_state_array(value, n: int, name: str) -> np.ndarray:
     return array
 
 
+class OutputPart(NamedTuple):
+    """One part of a function's flat output (the manifest's ``outputs``): its name, its
+    offset and size within one state's flat output, and its shape."""
+    name: str
+    offset: int
+    size: int
+    shape: tuple
+
+
 def _layouts(functions: dict) -> dict:
-    """``{function: [(part, offset, size, shape)]}`` for the functions whose flat output
-    holds several arrays (the manifest's ``outputs``)."""
+    """``{function: [OutputPart, ...]}`` for the functions whose flat output holds several
+    arrays (the manifest's ``outputs``)."""
     layouts = {}
     for function, spec in functions.items():
         parts, offset = [], 0
         for part in spec.get("outputs") or ():
             shape = tuple(part["shape"])
             size = int(np.prod(shape, dtype=int))
-            parts.append((part["name"], offset, size, shape))
+            parts.append(OutputPart(part["name"], offset, size, shape))
             offset += size
         if parts:
             layouts[function] = parts
@@ -194,6 +204,22 @@ class Dynamics:
     def function_names(self) -> tuple:
         return tuple(self._functions)
 
+    def _spec(self, function: str) -> dict:
+        spec = self._functions.get(function)
+        if spec is None:
+            raise SymdynError(f"{self.name} has no generated function {function!r}")
+        return spec
+
+    def output_shape(self, function: str) -> tuple:
+        """The shape of one state's output of ``function`` (the manifest's ``shape``)."""
+        return self._spec(function)["shape_tuple"]
+
+    def output_parts(self, function: str) -> tuple:
+        """The parts of ``function``'s flat output in order, each an :class:`OutputPart`
+        (the manifest's ``outputs``); empty for a function that returns one array."""
+        self._spec(function)
+        return tuple(self._layouts.get(function, ()))
+
     def casadi_function(self, function: str, target: str = "vm"):
         """The ``casadi.Function`` of generated ``function`` (a module loaded with
         ``backend="casadi"``), built from SX: named inputs (``q``, ``dq``, ``ddq`` or
@@ -259,9 +285,7 @@ class Dynamics:
         With ``return_status`` the result is ``(out, status)``, status being what the C
         function returned (clamped rotor count for ``rotor_speeds``).  ``out``: an array
         of the result's shape to write into (returned); ``threads``: threads for a batch."""
-        spec = self._functions.get(function)
-        if spec is None:
-            raise SymdynError(f"{self.name} has no generated function {function!r}")
+        spec = self._spec(function)
         names = spec["inputs"]
         if len(inputs) != len(names):
             raise InputShapeError(f"{function} takes {', '.join(names)}; got {len(inputs)} "

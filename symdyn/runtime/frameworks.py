@@ -185,7 +185,7 @@ def c_jax_function(dynamics, function: str):
     import jax.numpy as jnp
 
     _check_c_module(dynamics, function)
-    shape = tuple(dynamics._functions[function]["shape"])
+    shape = dynamics.output_shape(function)
     evaluate = _host_function(dynamics, function)
 
     def plain(*inputs):
@@ -196,7 +196,7 @@ def c_jax_function(dynamics, function: str):
     derivative = {"tau": "dtau", "fd": "dfd"}.get(function)
     if derivative not in dynamics.function_names:
         return plain
-    return _with_analytic_jvp(dynamics, function, plain, _host_function(dynamics, derivative))
+    return _with_analytic_jvp(dynamics, function, plain, derivative)
 
 
 def _check_c_module(dynamics, function: str) -> None:
@@ -218,7 +218,7 @@ def _host_function(dynamics, name: str):
     ``jax.vmap`` the whole batch goes to one C call (``vmap_method="broadcast_all"``)."""
     import jax
     import jax.numpy as jnp
-    size = int(np.prod(dynamics._functions[name]["shape"], dtype=int))
+    size = int(np.prod(dynamics.output_shape(name), dtype=int))
 
     def evaluate(*arrays):
         arrays = [np.asarray(a, dtype=np.float64) for a in arrays]
@@ -232,16 +232,24 @@ def _host_function(dynamics, name: str):
     return call
 
 
-def _with_analytic_jvp(dynamics, function: str, plain, derivatives):
+def _with_analytic_jvp(dynamics, function: str, plain, derivative: str):
     """``plain`` (``tau`` or ``fd`` of :func:`c_jax_function`) with a ``jax.custom_jvp``
-    from the emitted first derivatives ``derivatives`` (``dtau``: parts dtau/dq, dtau/ddq,
-    with M for the acceleration; ``dfd``: ddq, then ddq/dq, ddq/ddq, M^-1, each n x n):
-    tangent = A_q q' + A_dq dq' + A_last last'."""
+    from the emitted first derivatives ``derivative``, read by the manifest's output parts
+    (``dtau``: dtau/dq, dtau/dv, with M for the acceleration; ``dfd``: ddq, then ddq/dq,
+    ddq/dv, M^-1): tangent = A_q q' + A_dq dq' + A_last last'."""
     import jax
     import jax.numpy as jnp
-    n = int(dynamics._functions[function]["sizes"][-1])
-    matrix_vector = "...ij,...j->...i"
+    derivatives = _host_function(dynamics, derivative)
+    parts = dynamics.output_parts(derivative)
     mass = _host_function(dynamics, "M") if function == "tau" else None
+    mass_shape = dynamics.output_shape("M") if function == "tau" else None
+
+    def part(flat, offset, size, shape):
+        return flat[..., offset:offset + size].reshape(flat.shape[:-1] + shape)
+
+    def mass_matrix(q):
+        flat = mass(q)
+        return flat.reshape(flat.shape[:-1] + mass_shape)
 
     @jax.custom_jvp
     def differentiable(q, dq, last):
@@ -251,17 +259,13 @@ def _with_analytic_jvp(dynamics, function: str, plain, derivatives):
     def _(primals, tangents):
         q, dq, last = (jnp.asarray(x, dtype=jnp.float64) for x in primals)
         flat = derivatives(q, dq, last)
-        batch = flat.shape[:-1]
-        if function == "tau":
+        blocks = [part(flat, layout.offset, layout.size, layout.shape) for layout in parts]
+        if function == "tau":                                    # dtau/dq, dtau/dv; M
             value = plain(q, dq, last)
-            by_q, by_dq = (flat[..., k * n * n:(k + 1) * n * n].reshape(batch + (n, n))
-                           for k in range(2))
-            blocks = (by_q, by_dq, mass(q).reshape(batch + (n, n)))
-        else:
-            value = flat[..., :n]
-            blocks = tuple(flat[..., n + k * n * n:n + (k + 1) * n * n].reshape(
-                batch + (n, n)) for k in range(3))
-        tangent = sum(jnp.einsum(matrix_vector, block, direction)
+            blocks.append(mass_matrix(q))
+        else:                                                    # ddq; ddq/dq, /dv, /dtau
+            value = blocks.pop(0)
+        tangent = sum(jnp.einsum("...ij,...j->...i", block, direction)
                       for block, direction in zip(blocks, tangents))
         return value, tangent
 
