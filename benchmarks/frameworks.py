@@ -59,6 +59,7 @@ import numpy as np
 
 import symdyn
 from symdyn.runtime.frameworks import c_jax_function
+from symdyn.runtime.manifest import read_manifest, target_files
 from symdyn.runtime.numba_module import import_module_file
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -123,6 +124,12 @@ def symdyn_folder(robot: str, work: Path) -> Path:
     if not (folder / f"{model.name}_casadi.py").is_file():
         symdyn.emit(symdyn.derive(model), ("c", "casadi", "jax"), work)
     return folder
+
+
+def generated_module(folder: Path, backend: str):
+    """The generated Python module of ``backend`` (``"casadi"``, ``"jax"``) in ``folder``,
+    imported from the file the manifest's ``targets`` name for it."""
+    return import_module_file(target_files(folder, read_manifest(folder), backend)[0])
 
 
 def joint_names(folder: Path) -> list:
@@ -240,7 +247,7 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     for_c["J_fd"] = jacobian_of(for_c["fd"])
     for_c["dfd"] = ours.casadi_function("dfd", target="c")
     references = reference_functions(n)
-    rebuild = import_module_file(next(folder.glob("*_casadi.py")))._for_target
+    rebuild = generated_module(folder, "casadi").for_target
     references["trigonometry-c"] = rebuild(references["trigonometry"], "c")  # the polynomial
     libraries = {"reference": references, "symdyn": symdyn_functions, "symdyn-c": for_c}
     try:
@@ -268,7 +275,7 @@ def jax_table(folder: Path, states: int, repeat: int) -> dict:
     the C module's blocked batch."""
     import jax
     ours = symdyn.runtime.load(folder, backend="jax")
-    module_jit = import_module_file(next(folder.glob("*_jax.py"))).jit
+    module_jit = generated_module(folder, "jax").jit
     c_module = symdyn.runtime.load(folder, backend="c")
     n = ours.n
     generator = np.random.default_rng(2)
