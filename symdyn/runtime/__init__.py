@@ -120,12 +120,8 @@ def load(path_or_name, backend: str = "c", compiler: str | None = None,
     kind = registry.slot(registry.kind_of(manifest), "dynamics", "loading generated code")
     origin = {"restore": restore, "state": origin_of(folder, manifest, backend, compiler,
                                                      flags, cache, extension)}
-    dynamics = kind(manifest["robot"], manifest["dof"], parameters, functions, backend, caller,
-                    origin=origin)
-    if "baumgarte" in manifest:           # a tree's contact gains (TreeDynamics.baumgarte)
-        dynamics.baumgarte = (float(manifest["baumgarte"]["Kp"]),
-                              float(manifest["baumgarte"]["Kd"]))
-    return dynamics
+    return kind(manifest["robot"], manifest["dof"], parameters, functions, backend, caller,
+                origin=origin, **kind.manifest_options(manifest))
 
 
 def _load_library(folder: Path, manifest: dict, compiler, flags, cache):

@@ -200,6 +200,12 @@ class Dynamics:
         return (f"Dynamics({self.name!r}, n={self.n}, backend={self.backend!r}, "
                 f"functions={sorted(self._functions)})")
 
+    @classmethod
+    def manifest_options(cls, manifest: dict) -> dict:
+        """The keyword arguments the kind's constructor takes from the manifest besides
+        its functions (:func:`symdyn.runtime.load` passes them): none here."""
+        return {}
+
     @property
     def function_names(self) -> tuple:
         return tuple(self._functions)

@@ -128,11 +128,24 @@ class TreeDynamics(Dynamics):
         Velocity size (joints, plus 6 for a floating base).
     nq : int
         Configuration size (joints, plus 7 for a floating base).
+    baumgarte : (float, float)
+        The contacts' Baumgarte gains (Kp, Kd), read-only (a constructor argument).
     """
 
     DIRECT = ("M", "g", "tau", "h", "fd", "com", "com_jacobian", "centroidal_map",
               "centroidal_drift", "centroidal_inertia", "rotor_forces", "fd_rotors")
     RETURNING_PARTS = ("dtau", "dfd")
+
+    def __init__(self, *args, baumgarte=(0.0, 0.0), **keywords):
+        self._baumgarte = (float(baumgarte[0]), float(baumgarte[1]))
+        super().__init__(*args, **keywords)
+
+    @classmethod
+    def manifest_options(cls, manifest: dict) -> dict:
+        """The manifest's Baumgarte gains (``baumgarte``: ``Kp``, ``Kd``), where it has
+        them, for the constructor."""
+        gains = manifest.get("baumgarte")
+        return {} if gains is None else {"baumgarte": (gains["Kp"], gains["Kd"])}
 
     @property
     def nv(self) -> int:
@@ -268,9 +281,11 @@ class TreeDynamics(Dynamics):
     discretize = _not_emitted("discretize", "use dfd(q, v, tau) and symdyn.sim for a step "
                               "on the configuration space")
 
-    #: (Kp, Kd), the Baumgarte gains of every contact of the module's contact sets (the
-    #: manifest's ``baumgarte``, set by :func:`symdyn.runtime.load`; (0, 0) without)
-    baumgarte = (0.0, 0.0)
+    @property
+    def baumgarte(self) -> tuple:
+        """(Kp, Kd), the Baumgarte gains of every contact of the module's contact sets (the
+        manifest's ``baumgarte``, given by :func:`symdyn.runtime.load`; (0, 0) without)."""
+        return self._baumgarte
 
     def contact_dynamics(self, contacts: str, q, v, tau, params=None, *, anchor=None,
                          threads=None):
