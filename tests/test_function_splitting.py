@@ -165,10 +165,9 @@ def test_a_function_too_large_to_compile_whole_gives_up_its_early_stores(modules
     _, _, _, parted, _ = modules
     spec = replace(next(spec for spec in parted.functions if spec.name == "tau"),
                    early_stores=True)
-    block = parted.blocks["tau"]
-    total = block.operation_counts()["total"]
-    assert splitting.compiled_form(spec, block, least=total - 1).early_stores is False
-    assert splitting.part_count(splitting.compiled_form(spec, block, least=total - 1), block,
+    total = parted.blocks["tau"].operation_counts()["total"]
+    assert splitting.compiled_form(spec, total, least=total - 1).early_stores is False
+    assert splitting.part_count(splitting.compiled_form(spec, total, least=total - 1), total,
                                 least=total - 1) >= 2
-    assert splitting.compiled_form(spec, block, least=total) is spec
-    assert splitting.part_count(spec, block, least=total - 1) == 0
+    assert splitting.compiled_form(spec, total, least=total) is spec
+    assert splitting.part_count(spec, total, least=total - 1) == 0

@@ -107,11 +107,11 @@ def split_functions(functions, blocks, group, called=(), least: int | None = Non
     budget = UNIT_BUDGET if budget is None else budget
     part = PART_OPERATIONS if part is None else part
     called = set(called)
-    functions = [compiled_form(spec, blocks[spec.name], least) for spec in functions]
-    split = {spec.name: count for spec in functions if spec.name not in called
-             and (count := part_count(spec, blocks[spec.name], least, part))}
     operations = {spec.name: blocks[spec.name].operation_counts()["total"]
-                  for spec in functions}
+                  for spec in functions}                     # counted once per function
+    functions = [compiled_form(spec, operations[spec.name], least) for spec in functions]
+    split = {spec.name: count for spec in functions if spec.name not in called
+             and (count := part_count(spec, operations[spec.name], least, part))}
     members = {}
     for spec in functions:
         members.setdefault(group(spec), []).append(spec)
@@ -131,14 +131,15 @@ def split_functions(functions, blocks, group, called=(), least: int | None = Non
     return [written[spec.name] for spec in functions], split
 
 
-def compiled_form(spec, block, least: int | None = None):
-    """``spec`` (FunctionSpec) as the function with program ``block`` is written: a function
-    marked ``early_stores`` with more than ``least`` operations (default
-    :data:`SPLIT_LEAST`) gives the marking up, so that it can be split.  Early stores only
-    make a function that compiles faster (Solo12's contact derivatives, 52 212 operations);
-    a larger one does not compile whole at all (TALOS's, about 240 000)."""
+def compiled_form(spec, operations: int, least: int | None = None):
+    """``spec`` (FunctionSpec) as the function of ``operations`` operations (its program's
+    ``operation_counts()["total"]``) is written: a function marked ``early_stores`` with
+    more than ``least`` operations (default :data:`SPLIT_LEAST`) gives the marking up, so
+    that it can be split.  Early stores only make a function that compiles faster
+    (Solo12's contact derivatives, 52 212 operations); a larger one does not compile whole
+    at all (TALOS's, about 240 000)."""
     least = SPLIT_LEAST if least is None else least
-    if spec.early_stores and block.operation_counts()["total"] > least:
+    if spec.early_stores and operations > least:
         return replace(spec, early_stores=False)
     return spec
 
@@ -149,19 +150,18 @@ def splittable(spec) -> bool:
     return spec.epilogue is None and bool(spec.inputs) and not spec.early_stores
 
 
-def part_count(spec, block, least: int | None = None, part: int | None = None) -> int:
-    """The number of parts of the function ``spec`` with program ``block``: 0 (not split)
-    unless it is :func:`splittable` and has more than ``least`` operations (default
+def part_count(spec, operations: int, least: int | None = None,
+               part: int | None = None) -> int:
+    """The number of parts of the function ``spec`` of ``operations`` operations (its
+    program's ``operation_counts()["total"]``): 0 (not split) unless it is
+    :func:`splittable` and has more than ``least`` operations (default
     :data:`SPLIT_LEAST`), else ``ceil(operations / part)`` (default
     :data:`PART_OPERATIONS`), at least 2."""
     least = SPLIT_LEAST if least is None else least
     part = PART_OPERATIONS if part is None else part
-    if not splittable(spec):
+    if not splittable(spec) or operations <= least:
         return 0
-    total = block.operation_counts()["total"]
-    if total <= least:
-        return 0
-    return parts_of(total, part)
+    return parts_of(operations, part)
 
 
 def parts_of(operations: int, part: int) -> int:
