@@ -1,13 +1,13 @@
-"""A huge single-state C function split into parts, each a translation unit of its own
+"""A huge single-state C function split into pieces, each a translation unit of its own
 (symdyn/codegen/splitting.py, issue 23).
 
 The split is forced on a small floating tree (test_tree_programs' two legs, ten
 velocities) by low thresholds: its M (CRBA) and tau (RNEA, with sin and cos of the angles
-in the first part) in parts must give the unsplit module's results at random states (to
+in the first piece) in pieces must give the unsplit module's results at random states (to
 1e-14: the same expressions, rounded alike but where gcc fuses a pair, see
 :func:`_equal`), and their batch (the loop over single calls: a split function has no blocked entry
-point) the single calls'.  What the parts pass on is checked on the plan itself: each part
-loads only values of earlier parts, from the slot they were saved in, not overwritten in
+point) the single calls'.  What the pieces pass on is checked on the plan itself: each piece
+loads only values of earlier pieces, from the slot they were saved in, not overwritten in
 between, and every operand is defined before it is read.  TALOS, the case the split is for,
 is checked by hand (``python tests/tree_contact_derivative_cases.py --robots talos_reduced``).
 """
@@ -60,14 +60,14 @@ def modules(tmp_path_factory):
     equations = derive_tree(robot)
     whole = emission.OptimisedModule(equations, _specs(equations))
     assert whole.split == {}                      # small: not split by default
-    least, part = splitting.SPLIT_LEAST, splitting.PART_OPERATIONS
+    least, piece = splitting.SPLIT_LEAST, splitting.PIECE_OPERATIONS
     try:
-        splitting.SPLIT_LEAST, splitting.PART_OPERATIONS = 100, 80
+        splitting.SPLIT_LEAST, splitting.PIECE_OPERATIONS = 100, 80
         parted = emission.OptimisedModule(        # the same blocks, not optimised again
             equations, [replace(spec, block=whole.blocks[spec.name])
                         for spec in whole.functions])
     finally:
-        splitting.SPLIT_LEAST, splitting.PART_OPERATIONS = least, part
+        splitting.SPLIT_LEAST, splitting.PIECE_OPERATIONS = least, piece
     assert set(parted.split) == {"M", "tau"} and min(parted.split.values()) >= 3
     folder = tmp_path_factory.mktemp("split")
     unsplit = _write(equations, whole, folder / "whole" / robot.name)
@@ -79,9 +79,9 @@ def modules(tmp_path_factory):
 def test_split_functions_give_the_unsplit_bits(modules):
     from tree_helpers import floating_states
     robot, unsplit, split, _, folder = modules
-    parts = sorted(path.name for path in folder.glob("*_part*.c"))
-    assert any("_M_part" in name for name in parts) and any("_tau_part" in name
-                                                             for name in parts)
+    pieces = sorted(path.name for path in folder.glob("*_part*.c"))
+    assert any("_M_part" in name for name in pieces) and any("_tau_part" in name
+                                                             for name in pieces)
     rng = np.random.default_rng(3)
     states = list(floating_states(robot, STATES, 7))
     for q, v in states:
@@ -99,14 +99,14 @@ def test_split_functions_give_the_unsplit_bits(modules):
 
 def _equal(ours, theirs):
     """Bit for bit: the same expressions, each product rounded on its own (the runtime's
-    flags keep gcc from fusing a*b +- c pairs, symdyn.runtime.flags.NO_FMA), so a part and
+    flags keep gcc from fusing a*b +- c pairs, symdyn.runtime.flags.NO_FMA), so a piece and
     the whole function round every entry alike."""
     assert np.array_equal(ours, theirs)
 
 
 def test_the_parts_pass_on_what_later_parts_read():
-    """A chain of temporaries in which each reads the one before and the first: every part
-    loads what it reads from earlier parts, from the slot it was saved in, and a slot is
+    """A chain of temporaries in which each reads the one before and the first: every piece
+    loads what it reads from earlier pieces, from the slot it was saved in, and a slot is
     taken again only after its last reader has loaded it."""
     count = 30
     temporaries = [(f"x{i}", "q[0]" if i == 0 else f"x{i - 1} + x0") for i in range(count)]
@@ -116,26 +116,26 @@ def test_the_parts_pass_on_what_later_parts_read():
         code = temporaries[index][1] if index < count else outputs[index - count]
         return [token for token in code.replace("*", " ").replace("+", " ").split()]
 
-    parts, slots = splitting.split_parts(4, temporaries, outputs, operands, (), (2,))
-    assert len(parts) == 4 and all(part.temporaries for part in parts)
-    assert [name for part in parts for name, _ in part.temporaries] == \
+    pieces, slots = splitting.split_pieces(4, temporaries, outputs, operands, (), (2,))
+    assert len(pieces) == 4 and all(piece.temporaries for piece in pieces)
+    assert [name for piece in pieces for name, _ in piece.temporaries] == \
         [name for name, _ in temporaries]
-    assert sorted(index for part in parts for index, _ in part.stores) == [0, 1]
+    assert sorted(index for piece in pieces for index, _ in piece.stores) == [0, 1]
     held = {}                                       # slot -> the name it holds now
-    for part in parts:
-        defined = {name for name, _ in part.temporaries} | {name for name, _ in part.loads}
-        for name, slot in part.loads:
+    for piece in pieces:
+        defined = {name for name, _ in piece.temporaries} | {name for name, _ in piece.loads}
+        for name, slot in piece.loads:
             assert held[slot] == name
         reads = {n for i, (name, _) in enumerate(temporaries)
-                 if name in {t for t, _ in part.temporaries} for n in operands(i)}
-        reads |= {n for index, code in part.stores for n in operands(count + index)}
+                 if name in {t for t, _ in piece.temporaries} for n in operands(i)}
+        reads |= {n for index, code in piece.stores for n in operands(count + index)}
         assert {n for n in reads if n.startswith("x")} <= defined
-        for name, slot in part.saves:
+        for name, slot in piece.saves:
             held[slot] = name
     assert slots == 3          # x0 and x3 (read by the last store), and the chain's link
 
 
-def test_a_manifest_whose_unit_lists_a_part_it_lacks_is_refused(modules):
+def test_a_manifest_whose_unit_lists_a_piece_it_lacks_is_refused(modules):
     import json
 
     from symdyn.runtime.manifest import ManifestError, validate_manifest
@@ -149,7 +149,7 @@ def test_a_manifest_whose_unit_lists_a_part_it_lacks_is_refused(modules):
 
 
 def test_the_bench_timer_compiles_the_parts_too(modules):
-    """symdyn bench links the module's units into its C timer: the parts with them."""
+    """symdyn bench links the module's units into its C timer: the pieces with them."""
     from symdyn.bench.timer_build import _units
     from symdyn.runtime.manifest import read_manifest
     folder = modules[4]
@@ -158,7 +158,7 @@ def test_the_bench_timer_compiles_the_parts_too(modules):
 
 
 def test_a_function_too_large_to_compile_whole_gives_up_its_early_stores(modules):
-    """A function marked early_stores above the split threshold is written in parts (its
+    """A function marked early_stores above the split threshold is written in pieces (its
     stores at the end); below it keeps the marking (TALOS's contact derivatives against
     Solo12's)."""
     from dataclasses import replace
@@ -167,7 +167,7 @@ def test_a_function_too_large_to_compile_whole_gives_up_its_early_stores(modules
                    early_stores=True)
     total = parted.blocks["tau"].operation_counts()["total"]
     assert splitting.compiled_form(spec, total, least=total - 1).early_stores is False
-    assert splitting.part_count(splitting.compiled_form(spec, total, least=total - 1), total,
+    assert splitting.piece_count(splitting.compiled_form(spec, total, least=total - 1), total,
                                 least=total - 1) >= 2
     assert splitting.compiled_form(spec, total, least=total) is spec
-    assert splitting.part_count(spec, total, least=total - 1) == 0
+    assert splitting.piece_count(spec, total, least=total - 1) == 0

@@ -3,7 +3,7 @@ memory are per translation unit, the split threshold is per function, so a unit 
 functions together exceed ``UNIT_BUDGET`` has its largest splittable functions split until
 the rest fits (TALOS's ``derivatives`` unit: dtau whole, below the per-function threshold).
 On synthetic programs of known size (a chain of additions), with small thresholds; the
-split itself (parts give the whole function's bits) is tests/test_function_splitting.py's.
+split itself (pieces give the whole function's bits) is tests/test_function_splitting.py's.
 """
 from __future__ import annotations
 
@@ -38,21 +38,21 @@ def _split(functions, **thresholds):
 def test_a_unit_over_its_budget_has_its_largest_functions_split():
     """Three functions below the per-function threshold (100) in one unit of 140
     operations against a budget of 90: the largest (60) is split, in ceil(60 / 25) = 3
-    parts, and the rest (80) fits; the other unit (70) is untouched."""
+    pieces, and the rest (80) fits; the other unit (70) is untouched."""
     functions = [_function("small", 30), _function("large", 60), _function("middle", 50),
                  _function("elsewhere", 70, unit="derivatives")]
-    written, split = _split(functions, least=100, part=25, budget=90)
+    written, split = _split(functions, least=100, piece=25, budget=90)
     assert split == {"large": 3}
     assert [spec.name for spec in written] == [spec.name for spec in functions]
-    written, split = _split(functions, least=100, part=25, budget=50)
+    written, split = _split(functions, least=100, piece=25, budget=50)
     assert split == {"large": 3, "middle": 2, "elsewhere": 3}
 
 
 def test_a_unit_within_its_budget_is_written_as_before():
     functions = [_function("small", 30), _function("large", 60)]
-    written, split = _split(functions, least=100, part=25, budget=90)
+    written, split = _split(functions, least=100, piece=25, budget=90)
     assert split == {} and written == functions
-    assert _split(functions, least=50, part=25, budget=1000)[1] == {"large": 3}
+    assert _split(functions, least=50, piece=25, budget=1000)[1] == {"large": 3}
 
 
 def test_the_budget_splits_no_called_function_nor_an_epilogue_and_drops_early_stores():
@@ -62,10 +62,10 @@ def test_the_budget_splits_no_called_function_nor_an_epilogue_and_drops_early_st
     functions = [_function("callee", 80), _function("solver", 70, epilogue="cholesky_solve",
                                                     calls=("callee",)),
                  _function("marked", 20, early_stores=True), _function("plain", 10)]
-    written, split = _split(functions, least=1000, part=25, budget=100)
+    written, split = _split(functions, least=1000, piece=25, budget=100)
     assert split == {"marked": 2, "plain": 2}
     assert not any(spec.early_stores for spec in written)
-    written, split = _split(functions, least=1000, part=25, budget=160)
+    written, split = _split(functions, least=1000, piece=25, budget=160)
     assert split == {"marked": 2} and written[3] is functions[3]
 
 
@@ -74,7 +74,7 @@ def test_emission_applies_the_budget(monkeypatch):
     the per-function threshold only."""
     from symdyn.codegen.emission import OptimisedModule
     monkeypatch.setattr(splitting, "SPLIT_LEAST", 100)
-    monkeypatch.setattr(splitting, "PART_OPERATIONS", 25)
+    monkeypatch.setattr(splitting, "PIECE_OPERATIONS", 25)
     monkeypatch.setattr(splitting, "UNIT_BUDGET", 90)
     functions = [_function("small", 30), _function("large", 60), _function("middle", 50)]
     assert OptimisedModule(None, functions).split == {"large": 3}

@@ -55,8 +55,8 @@ def timer_flags() -> tuple:
 
 def _units(folder: Path, manifest: dict) -> list:
     """``(source, vectorised)`` of each translation unit of the generated C module (one
-    unit, the whole file, for a manifest without ``units``), the parts of a split function
-    (:mod:`symdyn.codegen.splitting`) after their unit."""
+    unit, the whole file, for a manifest without ``units``), the pieces of a split function
+    (the unit's ``parts``, :mod:`symdyn.codegen.splitting`) after their unit."""
     listed = (manifest.get("units") or {}).get("c")
     if not listed:
         return [(folder / manifest["targets"]["c"][0], True)]      # the file that includes all

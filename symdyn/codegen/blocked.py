@@ -138,7 +138,7 @@ def compact_outputs(outputs: list) -> dict:
 
 def blocked_context(block: Block, backend, input_symbols: dict, per_state: tuple,
                     compact: bool = False) -> dict:
-    """Printed pieces of the blocked kernel of one function.
+    """The printed blocked kernel of one function (the templates' ``kernel``).
 
     Parameters
     ----------

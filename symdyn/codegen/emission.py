@@ -25,7 +25,7 @@ from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations
 from .printers import FastPrinter, print_block, slot_map
-from .splitting import part_files, split_functions, split_parts
+from .splitting import piece_files, split_functions, split_pieces
 from .store_placement import demand_ordered, interleaved_stores, restricted
 from .templates import code_environment
 from .units import translation_units, unit_group
@@ -78,7 +78,7 @@ class OptimisedModule:
             _check_constants(spec.name, self.blocks[spec.name])    # once, not per backend
             self.function_seconds[spec.name] = time.perf_counter() - begin
         self.seconds = time.perf_counter() - start
-        #: ``{function: number of parts}`` of the functions a compiled backend splits
+        #: ``{function: number of pieces}`` of the functions a compiled backend splits
         #: (:mod:`.splitting`: a huge function, and the largest of a unit over its budget);
         #: not those another function calls (whose blocked kernels call theirs, which a
         #: split function has not)
@@ -107,8 +107,8 @@ class OptimisedModule:
             if joined is None:            # fd and dfd join the same entries of M and h
                 for name, indices in spec.reused_entries:
                     block = self.blocks[name]
-                    part = Block(block.assignments, tuple(block.outputs[i] for i in indices))
-                    joined = part if joined is None else concatenate(joined, part)
+                    chosen = Block(block.assignments, tuple(block.outputs[i] for i in indices))
+                    joined = chosen if joined is None else concatenate(joined, chosen)
                 self._joined[spec.reused_entries] = joined
             return joined
         return optimise(spec.expressions, assignments=spec.assignments,
@@ -191,7 +191,7 @@ def zero_filled(marked: bool, outputs) -> bool:
     return marked and zeros >= ZERO_FILL_LEAST and 2 * zeros >= len(outputs)
 
 
-def _function_context(spec, block: Block, backend, eom, parts: int = 0) -> dict:
+def _function_context(spec, block: Block, backend, eom, pieces: int = 0) -> dict:
     if spec.early_stores:                   # each value computed where it is first needed
         block = demand_ordered(block)
     optimised_block = block
@@ -220,22 +220,22 @@ def _function_context(spec, block: Block, backend, eom, parts: int = 0) -> dict:
                 if not (context["zero_filled"] and code in ZERO_CODES)]
         context["steps"], context["late_stores"] = interleaved_stores(temporaries, kept)
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
-    context["split"] = (_split(parts, block, temporaries, outputs, sincos, context)
-                        if parts and backend.unit_template else None)
+    context["split"] = (_split(pieces, block, temporaries, outputs, sincos, context)
+                        if pieces and backend.unit_template else None)
     if spec.early_stores and "signature" in context:    # C: out overlaps no input
         context["definition_signature"] = restricted(context["signature"])
     context["blocked"] = (blocked_context(optimised_block, backend, eom.input_symbols,
                                           spec.inputs, spec.compact)
                           if backend.blocked and spec.inputs and not context["split"] else None)
-    pieces = context["blocked"]
-    if spec.early_stores and pieces is not None and "stored" in pieces:
-        pieces["steps"], pieces["late_stores"] = interleaved_stores(
-            pieces["temporaries"], list(enumerate(pieces["stored"])))
+    kernel = context["blocked"]
+    if spec.early_stores and kernel is not None and "stored" in kernel:
+        kernel["steps"], kernel["late_stores"] = interleaved_stores(
+            kernel["temporaries"], list(enumerate(kernel["stored"])))
     return context
 
 
 def _split(count: int, block: Block, temporaries, outputs, sincos, context) -> dict:
-    """The ``split`` of a function's context (:mod:`.splitting`): its ``parts`` and the
+    """The ``split`` of a function's context (:mod:`.splitting`): its ``pieces`` and the
     size of its ``workspace``; the operands of each statement are the free symbols of its
     expression in ``block`` (the printed program, after the sin and cos are hoisted)."""
     expressions = [value for _, value in block.assignments] + list(block.outputs)
@@ -245,10 +245,10 @@ def _split(count: int, block: Block, temporaries, outputs, sincos, context) -> d
 
     skipped = ([index for index, code in enumerate(outputs) if code in ZERO_CODES]
                if context["zero_filled"] else ())
-    parts, workspace = split_parts(count, temporaries, outputs, operands,
-                                   [name for sine, cosine, _ in sincos
-                                    for name in (sine, cosine)], skipped)
-    return {"parts": parts, "workspace": workspace}
+    pieces, workspace = split_pieces(count, temporaries, outputs, operands,
+                                     [name for sine, cosine, _ in sincos
+                                      for name in (sine, cosine)], skipped)
+    return {"pieces": pieces, "workspace": workspace}
 
 
 def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> dict:
@@ -295,19 +295,19 @@ def render(eom, target: str = "c", optimised: OptimisedModule | None = None) -> 
         for function in unit.functions:
             context = by_name[function]
             if context.get("split") and not unit.vectorised:
-                files.update(_part_files(name, context, unit, common))
+                files.update(_piece_files(name, context, unit, common))
     return files
 
 
-def _part_files(name: str, context: dict, unit, common: dict) -> dict:
-    """The files of the parts of a split function (``c/part.c.jinja``), by name."""
+def _piece_files(name: str, context: dict, unit, common: dict) -> dict:
+    """The files of the pieces of a split function (``c/part.c.jinja``), by name."""
     template = code_environment().get_template("c/part.c.jinja")
     split = context["split"]
     return {file: template.render(preamble=preamble("c/part.c.jinja", None),
                                   unit=unit.file[len(name) + 1:-2], function=context,
-                                  part=part, **common)
-            for file, part in zip(part_files(name, context["name"], len(split["parts"])),
-                                  split["parts"])}
+                                  piece=piece, **common)
+            for file, piece in zip(piece_files(name, context["name"], len(split["pieces"])),
+                                   split["pieces"])}
 
 
 def _simulation(eom):

@@ -1,21 +1,24 @@
-"""One huge straight-line C function as several parts, each a translation unit of its own.
+"""One huge straight-line C function as several pieces, each a translation unit of its own.
 
 gcc's time and memory on one straight-line function grow faster than its length: TALOS's
 contact-dynamics derivatives (248 563 operations, a 4.3 MB function) did not compile at -O2
-in 1 017 CPU s and 11.4 GB (issue 23).  Its parts compile in 267 CPU s, at most 0.63 GB
+in 1 017 CPU s and 11.4 GB (issue 23).  Its pieces compile in 267 CPU s, at most 0.63 GB
 each.  A single-state function of the ``plain`` form whose
 program has more than :data:`SPLIT_LEAST` operations is therefore emitted as
-:func:`part_count` parts, ``NAME_FUNC_part<k>(inputs, out, w)``, each in its own file
+:func:`piece_count` pieces, ``NAME_FUNC_part<k>(inputs, out, w)``, each in its own file
 (``NAME_FUNC_part<k>.c``, :mod:`symdyn.codegen.units`), which the runtime compiles to
 objects in parallel, each cached by its own text, and links into the function's unit; the
-function itself calls its parts in order.
+function itself calls its pieces in order.  (The emitted names keep the older word:
+files ``NAME_FUNC_part<k>.c``, functions ``NAME_FUNC_part<k>``, the manifest's unit key
+``parts``, so that generated folders and the compile cache are unchanged; in the code
+"parts" are the parts of a flat output, the manifest's ``outputs``.)
 
-A part holds a run of the program's temporaries, in program order (the first part also
-the sin and cos of the angles), cut so that the parts have about the same length of code,
-and the stores of the outputs whose last operand it computes.  A value a later part uses is
-passed on through the workspace ``w`` (an array on the function's stack): the part that
-computes it saves it in a slot, each part that uses it loads it from there first, and a
-slot is reused once its value's last user has loaded it (:func:`split_parts`).  The
+A piece holds a run of the program's temporaries, in program order (the first piece also
+the sin and cos of the angles), cut so that the pieces have about the same length of code,
+and the stores of the outputs whose last operand it computes.  A value a later piece uses is
+passed on through the workspace ``w`` (an array on the function's stack): the piece that
+computes it saves it in a slot, each piece that uses it loads it from there first, and a
+slot is reused once its value's last user has loaded it (:func:`split_pieces`).  The
 arithmetic is the unsplit function's, expression by expression, and so are the bits: the
 runtime's flags keep gcc from fusing ``a*b +- c`` pairs (``symdyn.runtime.flags.NO_FMA``),
 which otherwise rounded an entry differently depending on the code around it
@@ -25,7 +28,7 @@ gcc's cost depends on a function's size far more than linearly (TALOS's dtau, 63
 operations whole, did not compile in 1 043 CPU s while Solo12's 52 212 compile in about
 100), and the runtime's timeout is per translation unit.  So a function above
 :data:`SPLIT_LEAST` is split, and a unit whose whole functions together have more than
-:data:`UNIT_BUDGET` operations has its largest splittable functions split too, in parts of
+:data:`UNIT_BUDGET` operations has its largest splittable functions split too, in pieces of
 the same size, until the rest fits (:func:`split_functions`, the one place both rules are
 applied).
 
@@ -53,13 +56,13 @@ from dataclasses import dataclass, replace
 #: whole (split in three, Solo12's contact derivatives compile in 80 CPU s but run 11 to
 #: 13 % slower: 21.9 to 22.4 against 19.7 µs per call).
 SPLIT_LEAST = 58_000
-#: The operations of one part, about: the parts of a split function are
-#: ``ceil(operations / PART_OPERATIONS)`` (at least two).  TALOS's thirteen parts of about
+#: The operations of one piece, about: the pieces of a split function are
+#: ``ceil(operations / PIECE_OPERATIONS)`` (at least two).  TALOS's thirteen pieces of about
 #: 19 000 operations compile in 12 to 32 CPU s and at most 0.63 GB each (267 CPU s in all,
 #: two at a time: 488 s of wall clock on the loaded machine, against more than 1 017 CPU s
 #: unsplit).  At -O1 they would take 225 CPU s and 0.36 GB, and run 7 % slower (91.6 against
-#: 85.5 µs per call), so parts keep the -O2 of straight-line units.
-PART_OPERATIONS = 20_000
+#: 85.5 µs per call), so pieces keep the -O2 of straight-line units.
+PIECE_OPERATIONS = 20_000
 #: The operations of the whole (unsplit) functions of one translation unit together, at
 #: most (:func:`split_functions`): a backstop for the runtime's compile timeout, which is
 #: per compiler run, that is per unit.  Every function below :data:`SPLIT_LEAST` compiles,
@@ -73,11 +76,11 @@ UNIT_BUDGET = 120_000
 
 
 def split_functions(functions, blocks, group, called=(), least: int | None = None,
-                    part: int | None = None, budget: int | None = None) -> tuple[list, dict]:
+                    piece: int | None = None, budget: int | None = None) -> tuple[list, dict]:
     """The functions as a compiled backend writes them, and which of them it splits.
 
     Two rules, in order: a function of more than ``least`` operations (default
-    :data:`SPLIT_LEAST`) is split (:func:`compiled_form`, :func:`part_count`); then, in
+    :data:`SPLIT_LEAST`) is split (:func:`compiled_form`, :func:`piece_count`); then, in
     each translation unit (functions of one ``group``) whose whole functions together still
     have more than ``budget`` operations (default :data:`UNIT_BUDGET`), the largest
     :func:`splittable` ones (an ``early_stores`` one giving its marking up) are split too,
@@ -95,23 +98,23 @@ def split_functions(functions, blocks, group, called=(), least: int | None = Non
         (:func:`symdyn.codegen.units.unit_group`).
     called : iterable of str
         The functions another function calls.
-    least, part, budget : int, optional
-        :data:`SPLIT_LEAST`, :data:`PART_OPERATIONS`, :data:`UNIT_BUDGET` by default.
+    least, piece, budget : int, optional
+        :data:`SPLIT_LEAST`, :data:`PIECE_OPERATIONS`, :data:`UNIT_BUDGET` by default.
 
     Returns
     -------
     (list of FunctionSpec, dict)
         The functions (``early_stores`` dropped where they are split) in the same order,
-        and ``{function: number of parts}`` of the split ones.
+        and ``{function: number of pieces}`` of the split ones.
     """
     budget = UNIT_BUDGET if budget is None else budget
-    part = PART_OPERATIONS if part is None else part
+    piece = PIECE_OPERATIONS if piece is None else piece
     called = set(called)
     operations = {spec.name: blocks[spec.name].operation_counts()["total"]
                   for spec in functions}                     # counted once per function
     functions = [compiled_form(spec, operations[spec.name], least) for spec in functions]
     split = {spec.name: count for spec in functions if spec.name not in called
-             and (count := part_count(spec, operations[spec.name], least, part))}
+             and (count := piece_count(spec, operations[spec.name], least, piece))}
     members = {}
     for spec in functions:
         members.setdefault(group(spec), []).append(spec)
@@ -126,7 +129,7 @@ def split_functions(functions, blocks, group, called=(), least: int | None = Non
             if total <= budget:
                 break
             written[spec.name] = replace(spec, early_stores=False)
-            split[spec.name] = parts_of(operations[spec.name], part)
+            split[spec.name] = pieces_of(operations[spec.name], piece)
             total -= operations[spec.name]
     return [written[spec.name] for spec in functions], split
 
@@ -150,43 +153,43 @@ def splittable(spec) -> bool:
     return spec.epilogue is None and bool(spec.inputs) and not spec.early_stores
 
 
-def part_count(spec, operations: int, least: int | None = None,
-               part: int | None = None) -> int:
-    """The number of parts of the function ``spec`` of ``operations`` operations (its
+def piece_count(spec, operations: int, least: int | None = None,
+                piece: int | None = None) -> int:
+    """The number of pieces of the function ``spec`` of ``operations`` operations (its
     program's ``operation_counts()["total"]``): 0 (not split) unless it is
     :func:`splittable` and has more than ``least`` operations (default
-    :data:`SPLIT_LEAST`), else ``ceil(operations / part)`` (default
-    :data:`PART_OPERATIONS`), at least 2."""
+    :data:`SPLIT_LEAST`), else ``ceil(operations / piece)`` (default
+    :data:`PIECE_OPERATIONS`), at least 2."""
     least = SPLIT_LEAST if least is None else least
-    part = PART_OPERATIONS if part is None else part
+    piece = PIECE_OPERATIONS if piece is None else piece
     if not splittable(spec) or operations <= least:
         return 0
-    return parts_of(operations, part)
+    return pieces_of(operations, piece)
 
 
-def parts_of(operations: int, part: int) -> int:
-    """The number of parts a split function of ``operations`` is written in:
-    ``ceil(operations / part)``, at least 2 (both rules of :func:`split_functions`)."""
-    return max(2, math.ceil(operations / part))
+def pieces_of(operations: int, piece: int) -> int:
+    """The number of pieces a split function of ``operations`` is written in:
+    ``ceil(operations / piece)``, at least 2 (both rules of :func:`split_functions`)."""
+    return max(2, math.ceil(operations / piece))
 
 
 @dataclass(frozen=True)
-class Part:
-    """One part of a split function.
+class Piece:
+    """One piece of a split function.
 
     Attributes
     ----------
     index : int
-        Its place, from 0 (the first part also computes the sin and cos of the angles and
+        Its place, from 0 (the first piece also computes the sin and cos of the angles and
         clears a ``zero_filled`` output).
     loads : tuple of (str, int)
-        ``(name, slot)``: the values of earlier parts it uses, read from ``w[slot]`` first.
+        ``(name, slot)``: the values of earlier pieces it uses, read from ``w[slot]`` first.
     temporaries : tuple of (str, str)
         ``(name, code)``, in program order.
     stores : tuple of (int, str)
         ``(output index, code)``.
     saves : tuple of (str, int)
-        ``(name, slot)``: the values it computes that later parts use, written last.
+        ``(name, slot)``: the values it computes that later pieces use, written last.
     """
 
     index: int
@@ -197,8 +200,8 @@ class Part:
 
 
 def _cuts(temporaries, count: int) -> list:
-    """The index of the first temporary of each part: ``count`` runs of about the same
-    length of code (a part may be empty where one temporary is longer than a share)."""
+    """The index of the first temporary of each piece: ``count`` runs of about the same
+    length of code (a piece may be empty where one temporary is longer than a share)."""
     lengths = [len(code) for _, code in temporaries]
     share = sum(lengths) / count
     cuts, total = [0], 0
@@ -209,14 +212,14 @@ def _cuts(temporaries, count: int) -> list:
     return cuts + [len(temporaries)] * (count + 1 - len(cuts))
 
 
-def split_parts(count: int, temporaries, outputs, operands, first_names=(),
-                skipped=()) -> tuple[list, int]:
-    """The parts of one function and the size of its workspace.
+def split_pieces(count: int, temporaries, outputs, operands, first_names=(),
+                 skipped=()) -> tuple[list, int]:
+    """The pieces of one function and the size of its workspace.
 
     Parameters
     ----------
     count : int
-        The number of parts (:func:`part_count`).
+        The number of pieces (:func:`piece_count`).
     temporaries : list of (str, str)
         The printed temporaries ``(name, code)``, in program order.
     outputs : list of str
@@ -226,61 +229,62 @@ def split_parts(count: int, temporaries, outputs, operands, first_names=(),
         ``i = len(temporaries) + j`` those of output ``j`` (any name; those not computed
         in the function are ignored).
     first_names : iterable of str
-        Names the first part computes before its temporaries (sin and cos of the angles).
+        Names the first piece computes before its temporaries (sin and cos of the angles).
     skipped : iterable of int
         Output indices not stored (the exact zeros of a ``zero_filled`` output).
 
     Returns
     -------
-    (list of Part, int)
-        The parts in order and the number of workspace slots.
+    (list of Piece, int)
+        The pieces in order and the number of workspace slots.
     """
     cuts = _cuts(temporaries, count)
-    part_of = dict.fromkeys(first_names, 0)
+    piece_of = dict.fromkeys(first_names, 0)
     for index in range(count):
         for name, _ in temporaries[cuts[index]:cuts[index + 1]]:
-            part_of[name] = index
-    used = [set() for _ in range(count)]          # names of earlier parts each part reads
+            piece_of[name] = index
+    used = [set() for _ in range(count)]          # names of earlier pieces each piece reads
     stores = [[] for _ in range(count)]
     for index, (name, _) in enumerate(temporaries):
-        place = part_of[name]
-        used[place].update(n for n in operands(index) if part_of.get(n, place) < place)
+        place = piece_of[name]
+        used[place].update(n for n in operands(index) if piece_of.get(n, place) < place)
     skipped = set(skipped)
     for entry, code in enumerate(outputs):
         if entry in skipped:
             continue
-        names = [n for n in operands(len(temporaries) + entry) if n in part_of]
-        place = max((part_of[n] for n in names), default=0)
+        names = [n for n in operands(len(temporaries) + entry) if n in piece_of]
+        place = max((piece_of[n] for n in names), default=0)
         stores[place].append((entry, code))
-        used[place].update(n for n in names if part_of[n] < place)
+        used[place].update(n for n in names if piece_of[n] < place)
     last_use = {}
     for index, names in enumerate(used):
         for name in names:
             last_use[name] = index
     slot_of, free, slots = {}, [], 0
     saves = [[] for _ in range(count)]
-    order = {name: position for position, name in enumerate(part_of)}
+    order = {name: position for position, name in enumerate(piece_of)}
     for index in range(count):
         for name in sorted(used[index], key=order.__getitem__):
-            if last_use[name] == index:           # loaded at the top of this part: free
+            if last_use[name] == index:           # loaded at the top of this piece: free
                 heapq.heappush(free, slot_of[name])
-        for name in sorted((n for n in last_use if part_of[n] == index), key=order.__getitem__):
+        for name in sorted((n for n in last_use if piece_of[n] == index), key=order.__getitem__):
             slot = heapq.heappop(free) if free else slots
             slots = max(slots, slot + 1)
             slot_of[name] = slot
             saves[index].append((name, slot))
-    parts = [Part(index, tuple((n, slot_of[n]) for n in sorted(used[index], key=order.__getitem__)),
-                  tuple(temporaries[cuts[index]:cuts[index + 1]]), tuple(stores[index]),
-                  tuple(saves[index]))
-             for index in range(count)]
-    return parts, slots
+    pieces = [Piece(index, tuple((n, slot_of[n])
+                                 for n in sorted(used[index], key=order.__getitem__)),
+                    tuple(temporaries[cuts[index]:cuts[index + 1]]), tuple(stores[index]),
+                    tuple(saves[index]))
+              for index in range(count)]
+    return pieces, slots
 
 
-def part_file(name: str, function: str, index: int) -> str:
+def piece_file(name: str, function: str, index: int) -> str:
     """``talos_reduced_contact_dynamics_derivatives_..._part3.c``."""
     return f"{name}_{function}_part{index}.c"
 
 
-def part_files(name: str, function: str, count: int) -> list:
-    """The files of the ``count`` parts of ``function`` of the robot ``name``."""
-    return [part_file(name, function, index) for index in range(count)]
+def piece_files(name: str, function: str, count: int) -> list:
+    """The files of the ``count`` pieces of ``function`` of the robot ``name``."""
+    return [piece_file(name, function, index) for index in range(count)]

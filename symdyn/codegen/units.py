@@ -14,17 +14,17 @@ library of its own, keyed by its own text, the ``core`` unit first
 Units carry no robot hash and no manifest digest (those are in ``NAME_dynamics.c``), so a
 change of one function recompiles only the units that hold it.
 
-A function split into parts (:mod:`symdyn.codegen.splitting`; ``split``: ``{function: number
-of parts}``) has its parts' files listed with its single-state unit (``parts``), which the
-runtime compiles each on its own and links into that unit's library, and no blocked entry
-point.
+A function split into pieces (:mod:`symdyn.codegen.splitting`; ``split``: ``{function:
+number of pieces}``) has its pieces' files listed with its single-state unit (the manifest's
+``parts``), which the runtime compiles each on its own and links into that unit's library,
+and no blocked entry point.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from .functions import OWN_UNIT, UNITS
-from .splitting import part_files
+from .splitting import piece_files
 
 
 @dataclass(frozen=True)
@@ -45,8 +45,8 @@ class TranslationUnit:
         It holds the batched simulation ``NAME_simulate``.
     symbols : tuple of str
         The entry points it defines (``puma560_M``, ``puma560_M_batch``, ...).
-    parts : tuple of str
-        The files of the parts of its split functions, compiled each on its own and linked
+    pieces : tuple of str
+        The files of the pieces of its split functions, compiled each on its own and linked
         with it (none for a unit without split functions).
     """
 
@@ -56,13 +56,13 @@ class TranslationUnit:
     functions: tuple
     simulation: bool
     symbols: tuple
-    parts: tuple = ()
+    pieces: tuple = ()
 
     def manifest_entry(self) -> dict:
         entry = {"file": self.file, "symbols": list(self.symbols),
                  "vectorised": self.vectorised}
-        if self.parts:
-            entry["parts"] = list(self.parts)
+        if self.pieces:
+            entry["parts"] = list(self.pieces)         # the manifest's key, as before
         return entry
 
 
@@ -98,16 +98,16 @@ def _forms(backend) -> tuple:
 def unit_files(backend, name: str, functions=(), split=None) -> list:
     """The unit files of ``backend`` for the robot ``name`` (none without a unit template),
     one per :func:`unit_groups` of ``functions`` and form, each followed by the files of
-    its parts (``split``: ``{function: number of parts}``)."""
+    its pieces (``split``: ``{function: number of pieces}``)."""
     return [file for unit in translation_units(backend, name, functions, split=split)
-            for file in (unit.file, *unit.parts)]
+            for file in (unit.file, *unit.pieces)]
 
 
 def translation_units(backend, name: str, functions, simulation=None, split=None) -> list:
     """The :class:`TranslationUnit` list of ``backend`` for ``functions`` (FunctionSpec
     list, in table order) and the kind's ``SimulationSpec`` (or None), in the order the
     runtime compiles them (``core`` first), the files of :func:`unit_files`; ``split``:
-    ``{function: number of parts}`` of the split functions (none by default)."""
+    ``{function: number of pieces}`` of the split functions (none by default)."""
     if not backend.unit_template:
         return []
     split = split or {}
@@ -117,15 +117,15 @@ def translation_units(backend, name: str, functions, simulation=None, split=None
             members = [spec for spec in functions if unit_group(spec) == group
                        and (spec.inputs or not vectorised)
                        and not (vectorised and split.get(spec.name))]
-            parts = () if vectorised else tuple(
+            pieces = () if vectorised else tuple(
                 file for spec in members
-                for file in part_files(name, spec.name, split.get(spec.name, 0)))
-            units.append(_unit(name, group, vectorised, members, simulation, parts))
+                for file in piece_files(name, spec.name, split.get(spec.name, 0)))
+            units.append(_unit(name, group, vectorised, members, simulation, pieces))
     return units
 
 
 def _unit(name: str, group: str, vectorised: bool, members, simulation,
-          parts=()) -> TranslationUnit:
+          pieces=()) -> TranslationUnit:
     """The unit of ``group`` and form holding ``members``, with its entry points."""
     symbols = []
     for spec in members:
@@ -140,7 +140,7 @@ def _unit(name: str, group: str, vectorised: bool, members, simulation,
         symbols.append(f"{name}_simulate")
     return TranslationUnit(unit_file(name, group, vectorised), group, vectorised,
                            tuple(spec.name for spec in members), simulated, tuple(symbols),
-                           tuple(parts))
+                           tuple(pieces))
 
 
 def _holds_simulation(members, simulation) -> bool:

@@ -137,7 +137,8 @@ def _load_library(folder: Path, manifest: dict, compiler, flags, cache):
     if listed:
         by_name = {path.name: path for path in files}
         units = [(by_name[unit["file"]], unit["symbols"], unit["vectorised"],
-                  [by_name[part] for part in unit.get("parts", ())]) for unit in listed]
+                  [by_name[piece] for piece in unit.get("parts", ())])    # the pieces
+                 for unit in listed]
         headers = [path for path in files if path.suffix == ".h"]
         carried = carried_digest_text(files[0], name)
         where = f"{files[0].name}"

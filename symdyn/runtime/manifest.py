@@ -199,11 +199,11 @@ def _check_units(folder: Path, document: dict) -> None:
                     for symbol in unit["symbols"])
             and type(unit.get("vectorised")) is bool
             and type(unit.get("parts", [])) is list
-            and all(part in files for part in unit.get("parts", [])) for unit in listed)
+            and all(piece in files for piece in unit.get("parts", [])) for unit in listed)
         if not valid:
             raise _problem(folder, f"'units' of {bounded_repr(target)} must list units, each "
                                    "a file of its 'targets', its symbols, whether it is "
-                                   "vectorised and the files of its parts (if any)")
+                                   "vectorised and the files of its pieces ('parts', if any)")
 
 
 def _check_function(folder: Path, function, spec) -> None:

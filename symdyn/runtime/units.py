@@ -15,10 +15,10 @@ when it is first needed: its unit is waited for then (a compiler error is raised
 Compilers still running when the interpreter exits are ended
 (:func:`~symdyn.runtime.compiler.end_compilers`).
 
-A unit that lists ``parts`` (the parts of a split function, :mod:`symdyn.codegen.splitting`)
-is linked from its own file and its parts' object files: each part is compiled on its own
-(in parallel, one compiler per available core) and cached by its own text, and the unit's
-key includes the parts' texts.
+A unit whose manifest entry lists ``parts`` (the pieces of a split function,
+:mod:`symdyn.codegen.splitting`) is linked from its own file and its pieces' object files:
+each piece is compiled on its own (in parallel, one compiler per available core) and cached
+by its own text, and the unit's key includes the pieces' texts.
 
 A manifest without ``units`` (emitted by an older symdyn) has one unit, the file its
 ``targets`` list first.
@@ -97,17 +97,18 @@ class Unit:
     symbols : tuple of str or None
         None: every symbol (a module of one unit).
     vectorised : bool
-    parts : tuple of pathlib.Path
-        The files compiled each on its own and linked with it (a split function's parts).
+    pieces : tuple of pathlib.Path
+        The files compiled each on its own and linked with it (a split function's pieces,
+        the manifest's ``parts``).
     library : ctypes.CDLL or None
         Set when the unit is built and loaded.
     """
 
-    def __init__(self, file: Path, symbols, vectorised: bool, parts=()):
+    def __init__(self, file: Path, symbols, vectorised: bool, pieces=()):
         self.file = file
         self.symbols = None if symbols is None else tuple(symbols)
         self.vectorised = vectorised
-        self.parts = tuple(parts)
+        self.pieces = tuple(pieces)
         self.library = None
         self.error = None
         self._done = threading.Event()
@@ -153,9 +154,9 @@ class CompiledUnits:
     ----------
     name : str
         The robot's name (``lib<unit>.so`` in the cache).
-    units : list of (pathlib.Path, symbols or None, bool[, parts])
+    units : list of (pathlib.Path, symbols or None, bool[, pieces])
         Each unit's verified file, its symbols (None: all), whether it is vectorised and,
-        optionally, the verified files of its parts, the one to compile first first.
+        optionally, the verified files of its pieces, the one to compile first first.
     headers : list of pathlib.Path
         The files the units include (they join each unit's cache key).
     flags : callable
@@ -222,7 +223,7 @@ class CompiledUnits:
         needed, which takes a millisecond, not compiled in the background)."""
         try:
             entry = cache_entry(unit.file, self._compiler, self._flags(unit.vectorised),
-                                self._cache_dir, [*self._headers, *unit.parts], self._known)
+                                self._cache_dir, [*self._headers, *unit.pieces], self._known)
         except SymdynError:
             return False
         return (entry / library_name(unit.file.stem)).is_file()
@@ -235,12 +236,12 @@ class CompiledUnits:
             return library
 
         flags = self._flags(unit.vectorised)
-        headers = [*self._headers, *unit.parts]
+        headers = [*self._headers, *unit.pieces]
         try:
             entry = cache_entry(unit.file, self._compiler, flags, self._cache_dir, headers,
                                 self._known)
             with _entry_lock(entry):     # another module of this process builds it: wait
-                objects = self._objects(unit, flags) if unit.parts else ()
+                objects = self._objects(unit, flags) if unit.pieces else ()
                 path, library = build_shared_library(
                     unit.file, unit.file.stem, self._compiler, flags, self._cache_dir,
                     check=check, headers=headers, known=self._known, objects=objects)
@@ -251,17 +252,17 @@ class CompiledUnits:
         unit.finish(library=library)
 
     def _objects(self, unit: Unit, flags) -> list:
-        """The object files of the unit's parts (from the cache, or compiled there, one
+        """The object files of the unit's pieces (from the cache, or compiled there, one
         compiler per available core at once), in order; the first error is raised."""
-        def build(part):
-            entry = cache_entry(part, self._compiler, flags, self._cache_dir, self._headers,
+        def build(piece):
+            entry = cache_entry(piece, self._compiler, flags, self._cache_dir, self._headers,
                                 self._known)
             with _entry_lock(entry):
-                return build_object(part, self._compiler, flags, self._cache_dir,
+                return build_object(piece, self._compiler, flags, self._cache_dir,
                                     self._headers, self._known)
 
-        with ThreadPoolExecutor(min(background_workers(), len(unit.parts))) as pool:
-            return list(pool.map(build, unit.parts))
+        with ThreadPoolExecutor(min(background_workers(), len(unit.pieces))) as pool:
+            return list(pool.map(build, unit.pieces))
 
     @property
     def first(self) -> ctypes.CDLL:
