@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..runtime.c_library import symbol
 from .functions import OWN_UNIT, UNITS
 from .splitting import piece_files
 
@@ -130,14 +131,14 @@ def _unit(name: str, group: str, vectorised: bool, members, simulation,
     symbols = []
     for spec in members:
         if vectorised:
-            symbols.append(f"{name}_{spec.name}_blocked")
+            symbols.append(symbol(name, spec.name, "_blocked"))
         else:
-            symbols.append(f"{name}_{spec.name}")
+            symbols.append(symbol(name, spec.name))
             if spec.inputs:
-                symbols.append(f"{name}_{spec.name}_batch")
+                symbols.append(symbol(name, spec.name, "_batch"))
     simulated = vectorised and _holds_simulation(members, simulation)
     if simulated:
-        symbols.append(f"{name}_simulate")
+        symbols.append(symbol(name, "simulate"))
     return TranslationUnit(unit_file(name, group, vectorised), group, vectorised,
                            tuple(spec.name for spec in members), simulated, tuple(symbols),
                            tuple(pieces))

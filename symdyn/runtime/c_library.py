@@ -116,7 +116,7 @@ class LibraryCaller(Caller):
         self.units = units
         self.library = units.first
         self.name = name
-        self.integrate = c_integrator(units, name, has_params)
+        self.integrate = c_integrator(units, symbol(name, "simulate"), has_params)
         self._functions = functions
         self._has_params = has_params
         self._single = {}

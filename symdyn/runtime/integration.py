@@ -18,11 +18,10 @@ METHODS = {"rk4": 0, "semi-implicit": 1}
 FAILURES = {1: "non-finite state", 2: "energy drift", 3: "singular mass matrix"}
 
 
-def c_integrator(units, name: str, has_params: bool):
-    """``integrate(...)`` over ``NAME_simulate`` of the module's units
-    (:class:`~symdyn.runtime.units.CompiledUnits`; its unit is waited for at the first
-    call), or None if it has none."""
-    symbol = f"{name}_simulate"
+def c_integrator(units, symbol: str, has_params: bool):
+    """``integrate(...)`` over the entry point ``symbol`` (``NAME_simulate``) of the
+    module's units (:class:`~symdyn.runtime.units.CompiledUnits`; its unit is waited for at
+    the first call), or None if it has none."""
     if not units.has(symbol):
         return None
     found = []
