@@ -35,6 +35,7 @@ import logging
 
 import numpy as np
 
+from ..model.spatial import numeric_vee
 from ..runtime import configuration
 from .common import BATCH_TOLERANCE, Check, random_parameter_values, relative_error
 from .tree_references import (FRAME_FUNCTIONS, PinocchioRoute, ReferenceRoute, friction)
@@ -108,11 +109,6 @@ def _along(function, q, direction, floating):
     return (np.asarray(plus) - np.asarray(minus)) / (2 * STEP)
 
 
-def _skew_vector(matrix):
-    return np.array([matrix[2, 1] - matrix[1, 2], matrix[0, 2] - matrix[2, 0],
-                     matrix[1, 0] - matrix[0, 1]]) / 2
-
-
 def identity_checks(route, reference: ReferenceRoute, states, tolerance) -> list[Check]:
     """The identities of the module docstring for ``route`` (``reference`` gives the
     kinetic energy, the total mass and the world's gravity)."""
@@ -151,7 +147,7 @@ def identity_checks(route, reference: ReferenceRoute, states, tolerance) -> list
         for name, frame_jacobian in frames.items():
             rotation = poses[name][:3, :3]
             columns = [np.concatenate([motion[name][:3, 3],
-                                       _skew_vector(motion[name][:3, :3] @ rotation.T)])
+                                       numeric_vee(motion[name][:3, :3] @ rotation.T)])
                        for motion in motions]
             worst["jacobian"] = max(worst["jacobian"],
                                     relative_error(np.array(columns).T, frame_jacobian))

@@ -196,6 +196,15 @@ def numeric_skew(vector) -> np.ndarray:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
+def numeric_vee(matrix) -> np.ndarray:
+    """The vector of the skew part of matrices (..., 3, 3): ``w`` with ``[w]x = (A - A^T)/2``
+    (the inverse of :func:`numeric_skew` on skew matrices; ``sin(angle) axis`` of a
+    rotation), (..., 3)."""
+    a = np.asarray(matrix, dtype=float)
+    return 0.5 * np.stack([a[..., 2, 1] - a[..., 1, 2], a[..., 0, 2] - a[..., 2, 0],
+                           a[..., 1, 0] - a[..., 0, 1]], axis=-1)
+
+
 def numeric_quaternion_rotation(quaternion) -> np.ndarray:
     """The 3x3 rotation of the unit quaternion ``(x, y, z, w)`` (Pinocchio's and Eigen's
     coefficient order, scalar last)."""

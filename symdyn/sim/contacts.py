@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..files import write_atomic
+from ..model.spatial import numeric_vee
 from ..runtime.tree_dynamics import contact_set
 from .trajectory import Trajectory
 from .tree import TreeSystem, checked_start, integrate_system
@@ -89,9 +90,7 @@ class ContactTrajectory(Trajectory):
         rotations = self.placements[:, :, :3, :3]
         relative = np.einsum("kji,tkjl->tkil", rotations[0], rotations)
         cosine = (np.trace(relative, axis1=2, axis2=3) - 1.0) / 2.0
-        sine = 0.5 * np.linalg.norm(np.stack([
-            relative[..., 2, 1] - relative[..., 1, 2], relative[..., 0, 2] - relative[..., 2, 0],
-            relative[..., 1, 0] - relative[..., 0, 1]], axis=-1), axis=-1)
+        sine = np.linalg.norm(numeric_vee(relative), axis=-1)
         return np.arctan2(sine, cosine)          # accurate near 0, where arccos is not
 
     def to_csv(self, path) -> None:
