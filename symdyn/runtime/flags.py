@@ -9,7 +9,7 @@ flags preserve every value: ``-fno-math-errno`` (sqrt need not set errno),
 (no fused multiply-adds, so results do not depend on the CPU either).  With
 ``-march=native`` on x86 also ``-mno-fma``: gcc 12's SLP vectoriser turns interleaved
 ``a*b - c`` / ``a*b + c`` pairs into one ``vfmaddsub`` despite ``-ffp-contract=off``, so
-that an entry's rounding depended on the code around it (a function split into parts
+that an entry's rounding depended on the code around it (a function split into pieces
 differed from the whole by an ulp); without FMA instructions it cannot.
 """
 from __future__ import annotations
