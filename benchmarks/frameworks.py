@@ -121,7 +121,11 @@ def symdyn_folder(robot: str, work: Path) -> Path:
     path, tip = URDFS[robot]
     model = symdyn.load_robot(path, tip=tip)
     folder = work / model.name
-    if not (folder / f"{model.name}_casadi.py").is_file():
+    try:                                          # each backend's files, as listed
+        manifest = read_manifest(folder)
+        for backend in ("c", "casadi", "jax"):
+            target_files(folder, manifest, backend)
+    except symdyn.SymdynError:                    # not emitted yet, or not for all three
         symdyn.emit(symdyn.derive(model), ("c", "casadi", "jax"), work)
     return folder
 

@@ -171,8 +171,8 @@ def test_derivatives_have_the_manipulators_parts_in_their_own_unit(modules):
     manipulator = symdyn.runtime.load(Path(__file__).parents[1] / "generated" / "planar2r",
                                       backend="numba")
     for function in ("dtau", "dfd"):
-        assert [part[0] for part in dynamics._layouts[function]] == \
-            [part[0] for part in manipulator._layouts[function]]
+        assert [part.name for part in dynamics.output_parts(function)] == \
+            [part.name for part in manipulator.output_parts(function)]
         assert dynamics.returned_parts(function) == manipulator.returned_parts(function)
         assert units[f"two_legs_{function}"] == "two_legs_derivatives.c"
     nv = case("two_legs")[0].nv
