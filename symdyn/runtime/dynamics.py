@@ -169,7 +169,13 @@ class Dynamics:
         """The names of the parts the method ``function`` returns, in order (the
         manifest's ``returns``, else every part of its ``outputs``)."""
         spec = self._functions[function]
-        return tuple(spec.get("returns") or (part[0] for part in self._layouts[function]))
+        return tuple(spec.get("returns") or (part.name for part in self._layouts[function]))
+
+    def _part_places(self, function: str, names) -> list:
+        """``[(offset, shape)]`` of the parts ``names`` of ``function``'s flat output, in
+        that order (what :meth:`Caller.direct` takes to return them as a tuple)."""
+        by_name = {part.name: part for part in self._layouts[function]}
+        return [(by_name[name].offset, by_name[name].shape) for name in names]
 
     def _install_direct(self) -> None:
         for method in self.DIRECT:
@@ -179,9 +185,7 @@ class Dynamics:
                     setattr(self, method, function)
         for method in self.RETURNING_PARTS:
             if method in self._functions and method in self._layouts:
-                layout = {part[0]: part for part in self._layouts[method]}
-                parts = [(layout[name][1], layout[name][3])
-                         for name in self.returned_parts(method)]
+                parts = self._part_places(method, self.returned_parts(method))
                 function = self._caller.direct(method,
                                                getattr(type(self), method).__get__(self), parts)
                 if function is not None:

@@ -347,9 +347,7 @@ class TreeDynamics(Dynamics):
             parts = self.parts(function, *inputs, params=params, threads=threads)
             return tuple(parts[name] for name in names)
 
-        layout = {part[0]: part for part in self._layouts[function]}
-        compiled = self._caller.direct(function, fallback,
-                                       [(layout[name][1], layout[name][3]) for name in names])
+        compiled = self._caller.direct(function, fallback, self._part_places(function, names))
         solver = compiled if compiled is not None else fallback
         self._contact_solvers()[function] = solver
         return solver
