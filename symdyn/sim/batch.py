@@ -16,14 +16,14 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..runtime.time_stepping import SECOND_ORDER_STEPS, EnergyWatch
-from .trajectory import SimulationError, Trajectory
+from .trajectory import Samples, SimulationError, Trajectory
 
 FAILURES = {1: "the state is no longer finite", 2: "the energy balance drifted past the "
             "tolerance", 3: "the mass matrix is not positive definite"}
 
 
 @dataclass(frozen=True)
-class Trajectories:
+class Trajectories(Samples):
     """N simulated trajectories; arrays over N initial states and K time samples.
 
     Attributes
@@ -34,14 +34,6 @@ class Trajectories:
     kinetic, potential, work : (N, K) J
     """
 
-    t: np.ndarray
-    q: np.ndarray
-    dq: np.ndarray
-    tau: np.ndarray
-    kinetic: np.ndarray
-    potential: np.ndarray
-    work: np.ndarray
-
     def __len__(self) -> int:
         return self.q.shape[0]
 
@@ -49,16 +41,6 @@ class Trajectories:
         """Trajectory ``index`` as a :class:`Trajectory`."""
         return Trajectory(self.t, self.q[index], self.dq[index], self.tau[index],
                           self.kinetic[index], self.potential[index], self.work[index])
-
-    @property
-    def energy(self) -> np.ndarray:
-        """Total mechanical energy E = T + V, (N, K)."""
-        return self.kinetic + self.potential
-
-    @property
-    def energy_residual(self) -> np.ndarray:
-        """E(t) - E(0) - W(t) of each trajectory, (N, K)."""
-        return self.energy - self.energy[:, :1] - self.work
 
 
 def _constant_torques(torque, count: int, n: int):

@@ -15,18 +15,10 @@ class SimulationError(SymdynError):
 
 
 @dataclass(frozen=True)
-class Trajectory:
-    """A simulated trajectory; arrays over K time samples.
-
-    Attributes
-    ----------
-    t : (K,) s
-    q, dq : (K, nq), (K, nv) positions and velocities (nq = nv = n but on a floating
-        base: :mod:`symdyn.runtime.configuration`)
-    tau : (K, nv) applied joint torques (and base wrench)
-    kinetic, potential : (K,) J
-    work : (K,) J, work of the applied torques minus friction losses since t = 0
-    """
+class Samples:
+    """The arrays a simulation records at K time samples, with its energy balance: the
+    fields of :class:`Trajectory` (one initial state) and of
+    :class:`~symdyn.sim.batch.Trajectories` (a leading axis of N initial states)."""
 
     t: np.ndarray
     q: np.ndarray
@@ -38,13 +30,28 @@ class Trajectory:
 
     @property
     def energy(self) -> np.ndarray:
-        """Total mechanical energy E = T + V, (K,)."""
+        """Total mechanical energy E = T + V, (K,) or (N, K)."""
         return self.kinetic + self.potential
 
     @property
     def energy_residual(self) -> np.ndarray:
-        """E(t) - E(0) - W(t): zero for an exact integration, (K,)."""
-        return self.energy - self.energy[0] - self.work
+        """E(t) - E(0) - W(t): zero for an exact integration, (K,) or (N, K)."""
+        return self.energy - self.energy[..., :1] - self.work
+
+
+@dataclass(frozen=True)
+class Trajectory(Samples):
+    """A simulated trajectory; arrays over K time samples.
+
+    Attributes
+    ----------
+    t : (K,) s
+    q, dq : (K, nq), (K, nv) positions and velocities (nq = nv = n but on a floating
+        base: :mod:`symdyn.runtime.configuration`)
+    tau : (K, nv) applied joint torques (and base wrench)
+    kinetic, potential : (K,) J
+    work : (K,) J, work of the applied torques minus friction losses since t = 0
+    """
 
     def to_csv(self, path) -> None:
         """Write t, q_i, dq_i, tau_i, kinetic, potential columns (atomically)."""
