@@ -11,7 +11,6 @@ its batch bridge the first time a batch is (:meth:`NumbaBridges.wait_batch`).
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import sys
 import threading
 from pathlib import Path
@@ -19,6 +18,7 @@ from pathlib import Path
 from .._version import __version__
 from ..files import read_regular_file, write_atomic
 from .caller import EntryPoints
+from .numba_module import executed_module
 
 _lock = threading.Lock()
 
@@ -98,14 +98,7 @@ class NumbaBridges(EntryPoints):
             if bridge is None:
                 if not self.path.exists():
                     write_atomic(self.path, self.source)
-                specification = importlib.util.spec_from_file_location(name, self.path)
-                bridge = importlib.util.module_from_spec(specification)
-                sys.modules[name] = bridge
-                try:
-                    specification.loader.exec_module(bridge)
-                except BaseException:
-                    del sys.modules[name]
-                    raise
+                bridge = executed_module(name, self.path)
             self._bridge = bridge
         return self._bridge
 

@@ -36,15 +36,23 @@ def import_module_file(path: Path):
     existing = sys.modules.get(path.stem)
     stem_free = existing is None
     module_name = path.stem if stem_free else alias
-    specification = importlib.util.spec_from_file_location(module_name, path)
+    module = executed_module(module_name, path)
+    sys.modules[alias] = module
+    return module
+
+
+def executed_module(name: str, path: Path):
+    """The module of the file ``path`` imported under ``name``: registered in
+    ``sys.modules`` first (numba's cache and the module's own imports find it there) and
+    removed again if running it fails."""
+    specification = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(specification)
-    sys.modules[module_name] = module
+    sys.modules[name] = module
     try:
         specification.loader.exec_module(module)
     except BaseException:
-        del sys.modules[module_name]
+        del sys.modules[name]
         raise
-    sys.modules[alias] = module
     return module
 
 
