@@ -42,6 +42,18 @@ def random_parameter_values(robot, seed: int = 0) -> dict:
     return {name: float(rng.uniform(0.5, 2.0)) for name in robot.parameter_names}
 
 
+def symbol_values(params, parameters: dict, *given) -> dict:
+    """The values of a model's symbols for a DAG evaluator: each free parameter of
+    ``params`` (symbols) from ``parameters`` by name, and for each ``(symbols, values)`` of
+    ``given`` whose values are not None, the symbols' entries along the values' last axis
+    ((n,) or (count, n) arrays)."""
+    values = {symbol: parameters[symbol.name] for symbol in params}
+    for symbols, array in given:
+        if array is not None:
+            values.update(zip(symbols, np.moveaxis(np.asarray(array), -1, 0)))
+    return values
+
+
 def random_states(n: int, count: int, seed: int = 0):
     """``count`` states (q, dq, ddq), each (count, n), uniform in [-2, 2]."""
     rng = np.random.default_rng(seed)

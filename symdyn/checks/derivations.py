@@ -20,18 +20,13 @@ from ..symbolic.differentiation import Differentiator
 from ..symbolic.jacobian import potential_energy
 from ..symbolic.kinematics import chain_kinematics
 from .common import (DEFAULT_TOLERANCE, Check, random_parameter_values, random_states,
-                     relative_error)
+                     relative_error, symbol_values)
 
 log = logging.getLogger(__name__)
 
 
 def _values(eom, parameters, q=None, dq=None):
-    values = {s: parameters[s.name] for s in eom.params}
-    if q is not None:
-        values.update(zip(eom.q, np.moveaxis(np.asarray(q), -1, 0)))
-    if dq is not None:
-        values.update(zip(eom.dq, np.moveaxis(np.asarray(dq), -1, 0)))
-    return values
+    return symbol_values(eom.params, parameters, (eom.q, q), (eom.dq, dq))
 
 
 def mass_matrix_derivative(eom) -> sympy.Matrix:

@@ -6,17 +6,12 @@ import sympy
 
 from ..numeric.evaluation import DagEvaluator
 from ..symbolic.differentiation import Differentiator
-from .common import Check, random_parameter_values, relative_error
+from .common import Check, random_parameter_values, relative_error, symbol_values
 from .derivatives import central_differences
 
 
 def _values(model, parameters, x=None, u=None):
-    values = {s: parameters[s.name] for s in model.params}
-    if x is not None:
-        values.update(zip(model.x, np.moveaxis(np.asarray(x), -1, 0)))
-    if u is not None:
-        values.update(zip(model.u, np.moveaxis(np.asarray(u), -1, 0)))
-    return values
+    return symbol_values(model.params, parameters, (model.x, x), (model.u, u))
 
 
 def quadrotor_checks(model, dynamics, count: int = 5, seed: int = 0) -> list[Check]:
