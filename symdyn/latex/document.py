@@ -43,6 +43,15 @@ def latex_environment() -> jinja2.Environment:
         trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True, autoescape=False)
 
 
+def render_document(template: str, robot, fragment: bool, figure, **fields) -> str:
+    """The LaTeX ``template`` rendered for ``robot`` with what every document has (the
+    preamble, ``fragment``, the robot's name, ``figure`` and its caption) and ``fields``."""
+    return latex_environment().get_template(template).render(
+        preamble=preamble(template, robot.hash()), fragment=fragment,
+        name_tex=robot.name.replace("_", r"\_"), figure=figure, figure_caption=FIGURE_CAPTION,
+        **fields)
+
+
 @dataclass
 class Section:
     """A titled list of entries (``Entry`` objects of the report), and of ``equations``
@@ -272,11 +281,8 @@ def render_report(report, sections, fragment: bool = False, figure: str | None =
     environment, columns, lines, note = constant_lines(report, bool(eom.params))
     small = LINE * SMALL_FONT                # the reference blocks are set \small
     node_lines = packed_lines(report.node_equations(small), small)
-    template = latex_environment().get_template("latex/document.tex.jinja")
-    return template.render(
-        preamble=preamble("latex/document.tex.jinja", robot.hash()),
-        fragment=fragment, name_tex=robot.name.replace("_", r"\_"),
-        figure=figure, figure_caption=FIGURE_CAPTION,
+    return render_document(
+        "latex/document.tex.jinja", robot, fragment, figure,
         robot_kind="Serial manipulator", dof=n, convention_text=convention_text,
         transform=transform,
         gravity="(" + ", ".join(_tex(printer, notation, g) for g in robot.gravity) + ")",

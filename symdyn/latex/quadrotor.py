@@ -3,9 +3,8 @@ from __future__ import annotations
 
 import sympy
 
-from ..codegen.templates import preamble
 from ..programs.optimisation import constants_to_floats
-from .document import FIGURE_CAPTION, latex_environment
+from .document import render_document
 from .notation import Notation, RobotLatexPrinter
 from .readable import Budget, _Renderer
 
@@ -58,11 +57,8 @@ def render_quadrotor_latex(model, what=(), fragment=False, simplify=True,
     def tex(value):
         return printer.doprint(show(value))
 
-    template = latex_environment().get_template("latex/quadrotor.tex.jinja")
-    return template.render(
-        preamble=preamble("latex/quadrotor.tex.jinja", robot.hash()),
-        fragment=fragment, name_tex=robot.name.replace("_", r"\_"),
-        figure=figure, figure_caption=FIGURE_CAPTION,
+    return render_document(
+        "latex/quadrotor.tex.jinja", robot, fragment, figure,
         configuration=robot.configuration,
         directions=", ".join(str(d) for d in robot.rotor_directions),
         mass=tex(robot.mass), arm=tex(robot.arm_length), kf=tex(robot.thrust_coefficient),

@@ -24,13 +24,11 @@ from dataclasses import dataclass
 
 import sympy
 
-from ..codegen.templates import preamble
 from ..errors import SymdynError
 from ..programs.program import Program, inline
 from ..programs.tree_dynamics import crba_program, rnea_program
 from ..symbolic.trigonometry import dag_size
-from .document import (FIGURE_CAPTION, _tex, gravity_section, inertia_section,
-                       latex_environment)
+from .document import _tex, gravity_section, inertia_section, render_document
 from .forms import LINE
 from .layout import SMALL_FONT, constant_lines, packed_lines
 from .notation import Notation, RobotLatexPrinter
@@ -190,11 +188,8 @@ def _render(report, sections, fragment, figure) -> str:
                 for s in sections]
     environment, columns, lines, note = constant_lines(report, bool(form.params))
     small = LINE * SMALL_FONT
-    template = latex_environment().get_template("latex/tree.tex.jinja")
-    return template.render(
-        preamble=preamble("latex/tree.tex.jinja", robot.hash()),
-        fragment=fragment, name_tex=robot.name.replace("_", r"\_"), figure=figure,
-        figure_caption=FIGURE_CAPTION, dof=robot.dof, base=robot.base,
+    return render_document(
+        "latex/tree.tex.jinja", robot, fragment, figure, dof=robot.dof, base=robot.base,
         base_name=robot.base_name.replace("_", r"\_"), coordinates=_coordinates(robot),
         gravity=", ".join(_tex(printer, notation, g) for g in robot.gravity),
         parameters=", ".join(printer.doprint(p) for p in form.params),
