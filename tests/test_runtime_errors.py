@@ -234,35 +234,32 @@ def restore(folder: Path):
     folder.chmod(0o755)
 
 
-def test_read_only_output_folder(tmp_path):
+@pytest.fixture
+def read_only_folder(tmp_path):
+    """An empty folder this user cannot write to (skipped where the file system cannot
+    make one), made writable again afterwards."""
     folder = tmp_path / "readonly"
     folder.mkdir()
     if not make_unwritable(folder):
         restore(folder)
         pytest.skip("this file system cannot make a folder read-only for this user")
-    try:
-        with pytest.raises(SymdynError, match="cannot write"):
-            symdyn.emit(derived("scara", "lagrange"), "all", folder)
-        assert list(folder.iterdir()) == []
-    finally:
-        restore(folder)
+    yield folder
+    restore(folder)
 
 
-def test_read_only_output_from_the_cli(tmp_path):
+def test_read_only_output_folder(read_only_folder):
+    with pytest.raises(SymdynError, match="cannot write"):
+        symdyn.emit(derived("scara", "lagrange"), "all", read_only_folder)
+    assert list(read_only_folder.iterdir()) == []
+
+
+def test_read_only_output_from_the_cli(read_only_folder):
     from click.testing import CliRunner
     from symdyn.cli import main
-    folder = tmp_path / "readonly"
-    folder.mkdir()
-    if not make_unwritable(folder):
-        restore(folder)
-        pytest.skip("this file system cannot make a folder read-only for this user")
-    try:
-        result = CliRunner().invoke(main, ["emit", "scara", "-o", str(folder)])
-        assert result.exit_code == 1                  # output that cannot be written: 1
-        assert "cannot write" in result.stderr and len(result.stderr.splitlines()) == 1
-        assert list(folder.iterdir()) == []
-    finally:
-        restore(folder)
+    result = CliRunner().invoke(main, ["emit", "scara", "-o", str(read_only_folder)])
+    assert result.exit_code == 1                  # output that cannot be written: 1
+    assert "cannot write" in result.stderr and len(result.stderr.splitlines()) == 1
+    assert list(read_only_folder.iterdir()) == []
 
 
 def test_failed_emission_keeps_the_old_folder(tmp_path, monkeypatch):
