@@ -10,6 +10,7 @@ do the checks of the fast case in C and hand anything else back to the methods h
 from __future__ import annotations
 
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
@@ -66,16 +67,25 @@ def as_state_array(value, n: int, name: str) -> np.ndarray:
     return array
 
 
+class OutputPart(NamedTuple):
+    """One part of a function's flat output (the manifest's ``outputs``): its name, its
+    offset and size within one state's flat output, and its shape."""
+    name: str
+    offset: int
+    size: int
+    shape: tuple
+
+
 def _layouts(functions: dict) -> dict:
-    """``{function: [(part, offset, size, shape)]}`` for the functions whose flat output
-    holds several arrays (the manifest's ``outputs``)."""
+    """``{function: [OutputPart, ...]}`` for the functions whose flat output holds several
+    arrays (the manifest's ``outputs``)."""
     layouts = {}
     for function, spec in functions.items():
         parts, offset = [], 0
         for part in spec.get("outputs") or ():
             shape = tuple(part["shape"])
             size = int(np.prod(shape, dtype=int))
-            parts.append((part["name"], offset, size, shape))
+            parts.append(OutputPart(part["name"], offset, size, shape))
             offset += size
         if parts:
             layouts[function] = parts
@@ -159,7 +169,13 @@ class Dynamics:
         """The names of the parts the method ``function`` returns, in order (the
         manifest's ``returns``, else every part of its ``outputs``)."""
         spec = self._functions[function]
-        return tuple(spec.get("returns") or (part[0] for part in self._layouts[function]))
+        return tuple(spec.get("returns") or (part.name for part in self._layouts[function]))
+
+    def _part_places(self, function: str, names) -> list:
+        """``[(offset, shape)]`` of the parts ``names`` of ``function``'s flat output, in
+        that order (what :meth:`Caller.direct` takes to return them as a tuple)."""
+        by_name = {part.name: part for part in self._layouts[function]}
+        return [(by_name[name].offset, by_name[name].shape) for name in names]
 
     def _install_direct(self) -> None:
         for method in self.DIRECT:
@@ -169,9 +185,7 @@ class Dynamics:
                     setattr(self, method, function)
         for method in self.RETURNING_PARTS:
             if method in self._functions and method in self._layouts:
-                layout = {part[0]: part for part in self._layouts[method]}
-                parts = [(layout[name][1], layout[name][3])
-                         for name in self.returned_parts(method)]
+                parts = self._part_places(method, self.returned_parts(method))
                 function = self._caller.direct(method,
                                                getattr(type(self), method).__get__(self), parts)
                 if function is not None:
@@ -190,9 +204,31 @@ class Dynamics:
         return (f"Dynamics({self.name!r}, n={self.n}, backend={self.backend!r}, "
                 f"functions={sorted(self._functions)})")
 
+    @classmethod
+    def manifest_options(cls, manifest: dict) -> dict:
+        """The keyword arguments the kind's constructor takes from the manifest besides
+        its functions (:func:`symdyn.runtime.load` passes them): none here."""
+        return {}
+
     @property
     def function_names(self) -> tuple:
         return tuple(self._functions)
+
+    def _spec(self, function: str) -> dict:
+        spec = self._functions.get(function)
+        if spec is None:
+            raise SymdynError(f"{self.name} has no generated function {function!r}")
+        return spec
+
+    def output_shape(self, function: str) -> tuple:
+        """The shape of one state's output of ``function`` (the manifest's ``shape``)."""
+        return self._spec(function)["shape_tuple"]
+
+    def output_parts(self, function: str) -> tuple:
+        """The parts of ``function``'s flat output in order, each an :class:`OutputPart`
+        (the manifest's ``outputs``); empty for a function that returns one array."""
+        self._spec(function)
+        return tuple(self._layouts.get(function, ()))
 
     def casadi_function(self, function: str, target: str = "vm"):
         """The ``casadi.Function`` of generated ``function`` (a module loaded with
@@ -259,9 +295,7 @@ class Dynamics:
         With ``return_status`` the result is ``(out, status)``, status being what the C
         function returned (clamped rotor count for ``rotor_speeds``).  ``out``: an array
         of the result's shape to write into (returned); ``threads``: threads for a batch."""
-        spec = self._functions.get(function)
-        if spec is None:
-            raise SymdynError(f"{self.name} has no generated function {function!r}")
+        spec = self._spec(function)
         names = spec["inputs"]
         if len(inputs) != len(names):
             raise InputShapeError(f"{function} takes {', '.join(names)}; got {len(inputs)} "
