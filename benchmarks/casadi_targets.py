@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import os
-import re
 import subprocess
 import sys
 from pathlib import Path
@@ -41,36 +40,6 @@ def compiled(function, work: Path) -> Path:
         subprocess.run(["gcc", "-O3", "-march=native", "-fPIC", "-shared", str(source), "-o",
                         str(library), "-lm"], check=True, capture_output=True, timeout=1200)
     return library
-
-
-def adam_robot(robot: str, work: Path) -> str:
-    """The key of ``frameworks.URDFS`` to give adam for ``robot``: the robot itself, or for
-    the Panda a copy of its URDF in ``work`` with the two finger joints fixed (adam 0.5.0's
-    crba fails on the Panda's URDF given the seven arm joints: "Lhs is 6x6 and rhs is
-    12x1"; symdyn's chain to panda_hand holds the fingers fixed at their zero opening, so
-    the two describe the same robot: checked below, M, tau and fd agree to 1e-9)."""
-    if robot != "panda":
-        return robot
-    path, tip = frameworks.URDFS[robot]
-    text = re.sub(r'(<joint name="panda_finger_joint\d" type=)"prismatic"', r'\1"fixed"',
-                  path.read_text())
-    copy = work / "panda_fingers_fixed.urdf"
-    copy.write_text(re.sub(r"\s*<mimic[^>]*/>", "", text))
-    frameworks.URDFS["panda, fingers fixed"] = (copy, tip)
-    return "panda, fingers fixed"
-
-
-def with_friction(functions: dict, friction) -> dict:
-    """adam's tau and fd with symdyn's joint friction F(dq) (the URDF's damping, which adam
-    0.5.0 leaves out: the Panda's is 0.003 dq, the UR5's none) added to h: tau + F(dq) and
-    fd(q, dq, tau - F(dq)), so that both libraries compute the same functions."""
-    import casadi
-    n = functions["fd"].size1_in(0)
-    q, dq, a = (casadi.SX.sym(name, n) for name in ("q", "dq", "a"))
-    force = friction(dq)
-    return {"M": functions["M"],
-            "tau": casadi.Function("tau", [q, dq, a], [functions["tau"](q, dq, a) + force]),
-            "fd": casadi.Function("fd", [q, dq, a], [functions["fd"](q, dq, a - force)])}
 
 
 def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
@@ -115,8 +84,8 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     reference = symdyn.runtime.load(folder, backend="c")
     q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, ours.n))
     tau = reference.tau(q, dq, ddq)
-    libraries = {"adam": with_friction(frameworks.adam_functions(
-        adam_robot(robot, work), frameworks.joint_names(folder)), ours.casadi_function(
+    libraries = {"adam": frameworks.with_friction(frameworks.adam_functions(
+        frameworks.adam_robot(robot, work), frameworks.joint_names(folder)), ours.casadi_function(
             "friction"))}
     for target in ("vm", "c"):
         libraries[target] = {name: ours.casadi_function(name, target=target)

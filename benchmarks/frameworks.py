@@ -49,6 +49,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -159,6 +160,36 @@ def adam_functions(robot: str, joints: list):
             "fd": casadi.Function("fd", [q, dq, a], [casadi.solve(M, a - h)])}
 
 
+def adam_robot(robot: str, work: Path) -> str:
+    """The key of ``URDFS`` to give adam for ``robot``: the robot itself, or for
+    the Panda a copy of its URDF in ``work`` with the two finger joints fixed (adam 0.5.0's
+    crba fails on the Panda's URDF given the seven arm joints: "Lhs is 6x6 and rhs is
+    12x1"; symdyn's chain to panda_hand holds the fingers fixed at their zero opening, so
+    the two describe the same robot: checked below, M, tau and fd agree to 1e-9)."""
+    if robot != "panda":
+        return robot
+    path, tip = URDFS[robot]
+    text = re.sub(r'(<joint name="panda_finger_joint\d" type=)"prismatic"', r'\1"fixed"',
+                  path.read_text())
+    copy = work / "panda_fingers_fixed.urdf"
+    copy.write_text(re.sub(r"\s*<mimic[^>]*/>", "", text))
+    URDFS["panda, fingers fixed"] = (copy, tip)
+    return "panda, fingers fixed"
+
+
+def with_friction(functions: dict, friction) -> dict:
+    """adam's tau and fd with symdyn's joint friction F(dq) (the URDF's damping, which adam
+    0.5.0 leaves out: the Panda's is 0.003 dq, the UR5's none) added to h: tau + F(dq) and
+    fd(q, dq, tau - F(dq)), so that both libraries compute the same functions."""
+    import casadi
+    n = functions["fd"].size1_in(0)
+    q, dq, a = (casadi.SX.sym(name, n) for name in ("q", "dq", "a"))
+    force = friction(dq)
+    return {"M": functions["M"],
+            "tau": casadi.Function("tau", [q, dq, a], [functions["tau"](q, dq, a) + force]),
+            "fd": casadi.Function("fd", [q, dq, a], [functions["fd"](q, dq, a - force)])}
+
+
 def jacobian_of(fd):
     """CasADi's AD of fd(q, dq, tau) with respect to all three, one (n, 3n) output."""
     import casadi
@@ -255,7 +286,8 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     references["trigonometry-c"] = rebuild(references["trigonometry"], "c")  # the polynomial
     libraries = {"reference": references, "symdyn": symdyn_functions, "symdyn-c": for_c}
     try:
-        peer = adam_functions(robot, joint_names(folder))
+        peer = with_friction(adam_functions(adam_robot(robot, work), joint_names(folder)),
+                             ours.casadi_function("friction"))
         peer["J_fd"] = jacobian_of(peer["fd"])
         libraries["adam"] = peer
         agreement = {name: float(np.abs(np.array(peer[name].call(args)[0]).reshape(-1)
