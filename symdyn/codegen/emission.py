@@ -220,6 +220,7 @@ def _function_context(spec, block: Block, backend, eom, parts: int = 0) -> dict:
                 if not (context["zero_filled"] and code in ZERO_CODES)]
         context["steps"], context["late_stores"] = interleaved_stores(temporaries, kept)
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
+    context.update(backend.refine_program(context))
     context["split"] = (_split(parts, block, temporaries, outputs, sincos, context)
                         if parts and backend.unit_template else None)
     if spec.early_stores and "signature" in context:    # C: out overlaps no input

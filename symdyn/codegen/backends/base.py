@@ -41,6 +41,12 @@ class Backend:
         """The SymPy printer of this language with symbols mapped to ``slots``."""
         raise NotImplementedError
 
+    def refine_program(self, context: dict) -> dict:
+        """Entries of a function's template ``context`` that this backend replaces (for
+        example its ``temporaries``, to steer how a compiler fuses them); none by
+        default."""
+        return {}
+
     def file_names(self, robot_name: str, functions=(), split=None) -> list:
         """The files this backend writes for ``robot_name``: one per template, then its
         translation units (with those of ``functions`` that have units of their own, and the

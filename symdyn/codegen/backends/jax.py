@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from .casadi import CasadiPrinter
 from .base import PythonFunctionBackend
+from .jax_materialisation import materialised, with_barriers
 
 
 class JaxPrinter(CasadiPrinter):
@@ -30,3 +31,14 @@ class JaxBackend(PythonFunctionBackend):
 
     def printer(self, slots):
         return JaxPrinter(slots)
+
+    def refine_program(self, context: dict) -> dict:
+        """A function whose entries are gathered into one array (a matrix, or several
+        parts: M, dtau; not the vectors, which `_stack` computes in one loop, nor the
+        forms with an epilogue) gets its shared temporaries computed once, into arrays
+        of their own (:mod:`.jax_materialisation`)."""
+        gathered = context["parts"] or context["size"] > max(context["sizes"], default=0)
+        if context["epilogue"] or not gathered:
+            return {}
+        chosen = materialised(context["temporaries"], context["outputs"])
+        return {"temporaries": with_barriers(context["temporaries"], chosen)}
