@@ -216,6 +216,7 @@ def _function_context(spec, block: Block, backend, eom, pieces: int = 0) -> dict
                 if not (context["zero_filled"] and code in ZERO_CODES)]
         context["steps"], context["late_stores"] = interleaved_stores(temporaries, kept)
     context.update(backend.call_strings(spec.inputs, spec.sizes, spec.size, has_params))
+    context.update(backend.refine_program(context))
     context["split"] = (_split(pieces, block, temporaries, outputs, sincos, context)
                         if pieces and backend.unit_template else None)
     if spec.early_stores and "signature" in context:    # C: out overlaps no input
