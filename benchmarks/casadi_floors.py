@@ -27,8 +27,8 @@ import numpy as np
 
 import frameworks
 from casadi_ldlt_fd import fd_entries
-from casadi_targets import adam_robot, compiled, with_friction
-from symdyn.runtime.numba_module import import_module_file
+from casadi_targets import compiled
+from frameworks import adam_robot, with_friction
 
 
 def placeholder(x):
@@ -85,7 +85,7 @@ def main(argv=None) -> None:
     work = Path(arguments.work).resolve()
     work.mkdir(parents=True, exist_ok=True)
     folder = frameworks.symdyn_folder(arguments.robot, work)
-    module = import_module_file(next(folder.glob("*_casadi.py")))
+    module = frameworks.generated_module(folder, "casadi")
     n = module.DOF
     import symdyn
     ours = symdyn.runtime.load(folder, backend="casadi")

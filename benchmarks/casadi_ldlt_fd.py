@@ -22,7 +22,6 @@ import numpy as np
 import frameworks
 import symdyn
 from casadi_targets import compiled
-from symdyn.runtime.numba_module import import_module_file
 
 
 def cholesky_solve(lower, right, n: int):
@@ -97,12 +96,11 @@ def main(argv=None) -> None:
     count = 1000
     for robot in arguments.robots:
         folder = frameworks.symdyn_folder(robot, work)
-        path = next(folder.glob("*_casadi.py"))
         reference = symdyn.runtime.load(folder, backend="c")
         q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, reference.n))
         tau = reference.tau(q, dq, ddq)
         ours = symdyn.runtime.load(folder, backend="casadi")
-        forms = {"cholesky": cholesky_function(import_module_file(path), reference.n),
+        forms = {"cholesky": cholesky_function(frameworks.generated_module(folder, "casadi"), reference.n),
                  "ldlt": ours.casadi_function("fd"),
                  "target c": ours.casadi_function("fd", target="c")}
         columns = [casadi.DM(np.tile(value.reshape(-1, 1), (1, count))) for value in (q, dq, tau)]

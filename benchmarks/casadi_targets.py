@@ -46,7 +46,6 @@ def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
     """``robot``'s CasADi module emitted by the symdyn of ``checkout`` (a child process
     with ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
     only casadi)."""
-    from symdyn.runtime.numba_module import import_module_file
     checkout = checkout.resolve()
     folder = work / (f"baseline_{hashlib.sha256(str(checkout).encode()).hexdigest()[:12]}"
                      f"_{robot}")
@@ -54,12 +53,12 @@ def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
     script = ("import sys, symdyn; model = symdyn.load_robot(sys.argv[1], tip=sys.argv[2]); "
               "symdyn.emit(symdyn.derive(model), ('casadi',), sys.argv[3]); "
               "print(symdyn.__file__)")
-    if not list(folder.glob("*/*_casadi.py")):
+    if not list(folder.glob("*/manifest.json")):
         output = subprocess.run([sys.executable, "-c", script, str(path), tip, str(folder)],
                                 cwd=work, env={**os.environ, "PYTHONPATH": str(checkout)},
                                 check=True, capture_output=True, text=True, timeout=1200)
         assert output.stdout.strip().startswith(str(checkout)), output.stdout
-    return import_module_file(next(folder.glob("*/*_casadi.py")))
+    return frameworks.generated_module(next(folder.glob("*/manifest.json")).parent, "casadi")
 
 
 def main(argv=None) -> None:

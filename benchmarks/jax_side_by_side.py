@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 import symdyn
-from symdyn.runtime.numba_module import import_module_file
+from frameworks import generated_module
+
 
 
 def best_of(repeat: int, run) -> float:
@@ -51,7 +52,7 @@ def main(argv=None) -> None:
                         help="rounds of all batches in turn (more: steadier under load)")
     arguments = parser.parse_args(argv)
     folders = [Path(folder) for folder in arguments.folders]
-    modules = [import_module_file(next(folder.glob("*_jax.py"))) for folder in folders]
+    modules = [generated_module(folder, "jax") for folder in folders]
     reference = symdyn.runtime.load(folders[-1], backend="c")
     count = arguments.states
     Q, DQ, DDQ = np.random.default_rng(2).uniform(-1, 1, (3, count, reference.n))
