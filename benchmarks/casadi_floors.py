@@ -105,7 +105,7 @@ def main(argv=None) -> None:
         *[casadi.sin(q[i]) for _, i in angles], *[casadi.cos(q[i]) for _, i in angles])])
     compiled_rows = {"M, target c": mass, "M without its sin/cos": body,
                      f"sin, cos of M's {len(angles)} angles, polynomial":
-                         module._for_target(trigonometry, "c"),
+                         module.for_target(trigonometry, "c"),
                      f"sin, cos of M's {len(angles)} angles, libm": trigonometry,
                      "adam M": adam["M"]}
     libraries = {label: compiled(function, work) for label, function in compiled_rows.items()}

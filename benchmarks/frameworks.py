@@ -47,6 +47,7 @@ is ``casadi.solve(M, tau - h)`` on those (SX, symbolic QR) and its tau is ``M dd
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import re
@@ -117,10 +118,22 @@ int main(int argc, char** argv) {
 """
 
 
+def code_digest() -> str:
+    """The first 12 hex digits of the sha256 of symdyn's code that emits a module (the
+    package's Python files and the templates), so that a folder another version emitted
+    is not reused."""
+    digest = hashlib.sha256()
+    for path in sorted([*(ROOT / "symdyn").rglob("*.py"), *(ROOT / "templates").rglob("*.jinja")]):
+        digest.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
 def symdyn_folder(robot: str, work: Path) -> Path:
-    """The robot's URDF emitted for C, casadi and jax (kept in ``work`` between runs)."""
+    """The robot's URDF emitted for C, casadi and jax by this checkout's code (kept in
+    ``work`` between runs, under the code's :func:`code_digest`)."""
     path, tip = URDFS[robot]
     model = symdyn.load_robot(path, tip=tip)
+    work = work / f"emitted_by_{code_digest()}"
     folder = work / model.name
     try:                                          # each backend's files, as listed
         manifest = read_manifest(folder)

@@ -19,3 +19,17 @@ def test_the_gains_come_from_the_manifest_and_are_read_only():
     assert made({}).baumgarte == (0.0, 0.0)
     with pytest.raises(AttributeError):
         dynamics.baumgarte = (1.0, 2.0)
+
+
+@pytest.mark.parametrize("gains", [{"Kp": 30}, [30, 5], {"Kp": "30", "Kd": 5},
+                                   {"Kp": float("nan"), "Kd": 5}, {"Kp": True, "Kd": 5}])
+def test_malformed_gains_are_refused_by_the_manifest_check_naming_the_key(gains):
+    import json
+    from pathlib import Path
+
+    from symdyn.runtime.manifest import ManifestError, validate_manifest
+    folder = Path(__file__).resolve().parents[1] / "generated" / "planar2r"
+    document = json.loads((folder / "manifest.json").read_text())
+    assert validate_manifest(dict(document, baumgarte={"Kp": 30, "Kd": 5.5}), folder)
+    with pytest.raises(ManifestError, match="'baumgarte' must be"):
+        validate_manifest(dict(document, baumgarte=gains), folder)

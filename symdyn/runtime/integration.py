@@ -22,6 +22,8 @@ def c_integrator(units, symbol: str, has_params: bool):
     """``integrate(...)`` over the entry point ``symbol`` (``NAME_simulate``) of the
     module's units (:class:`~symdyn.runtime.units.CompiledUnits`; its unit is waited for at
     the first call), or None if it has none."""
+    if not symbol.endswith("_simulate"):           # the entry point's name, not the robot's
+        raise ValueError(f"c_integrator needs the NAME_simulate symbol, not {symbol!r}")
     if not units.has(symbol):
         return None
     found = []

@@ -178,7 +178,20 @@ def validate_manifest(document, folder) -> dict:
                                    f"it loads; got {bounded_repr(target)}: "
                                    f"{bounded_repr(names)}")
     _check_units(folder, document)
+    _check_baumgarte(folder, document)
     return document
+
+
+def _check_baumgarte(folder: Path, document: dict) -> None:
+    """``baumgarte`` (optional, a tree with contacts): the contacts' gains ``Kp`` and
+    ``Kd``, finite numbers."""
+    if "baumgarte" not in document:
+        return
+    gains = document["baumgarte"]
+    values = (gains.get("Kp"), gains.get("Kd")) if isinstance(gains, dict) else (None,)
+    if not all(type(value) in (int, float) and math.isfinite(value) for value in values):
+        raise _problem(folder, "'baumgarte' must be {'Kp': number, 'Kd': number}, finite; "
+                               f"got {bounded_repr(gains)}")
 
 
 def _check_units(folder: Path, document: dict) -> None:

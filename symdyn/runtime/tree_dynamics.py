@@ -144,7 +144,7 @@ class TreeDynamics(Dynamics):
     def manifest_options(cls, manifest: dict) -> dict:
         """The manifest's Baumgarte gains (``baumgarte``: ``Kp``, ``Kd``), where it has
         them, for the constructor."""
-        gains = manifest.get("baumgarte")
+        gains = manifest.get("baumgarte")     # checked by manifest.validate_manifest
         return {} if gains is None else {"baumgarte": (gains["Kp"], gains["Kd"])}
 
     @property
