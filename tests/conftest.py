@@ -42,6 +42,13 @@ if _fresh():
 # .instantiation_defines): a real timer of the same source, built in some 50 CPU s instead
 # of 130 on a cold cache; the suite asserts no times.  ``symdyn bench`` keeps the default.
 os.environ.setdefault("SYMDYN_PINOCCHIO_INSTANTIATIONS", "wheel")
+# The generated C of the suite is compiled at -O0 (SYMDYN_UNIT_LEVEL, symdyn.runtime.flags
+# .unit_flags): the same values bit for bit as the users' -O2/-O3 (the flags allow no
+# reassociation or contraction; test_unit_level.py compares a module built both ways and
+# checks it with the users' flags), at a fraction of the compile: Solo12's module 49 -> 5
+# CPU s, two_legs' 14 -> 2.  The level is in the compile cache's key.  The suite calls each
+# module on a few hundred states, where the slower code costs nothing that shows.
+os.environ.setdefault("SYMDYN_UNIT_LEVEL", "-O0")
 # One OpenBLAS thread per process: the suite runs one worker per core (``-n auto``), and
 # OpenBLAS's own threads, spinning while they wait for work, then oversubscribe the cores
 # (test_identification's excitation, eigenvalues of small stacked Gram matrices: 100 -> 29

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from symdyn.runtime.compiler import find_compiler
-from symdyn.runtime.flags import LOOP_DATAREFS, code_flags, unit_flags
+from symdyn.runtime.flags import LEVEL_VARIABLE, LOOP_DATAREFS, code_flags, unit_flags
 
 STORES = 1010
 
@@ -38,7 +38,8 @@ def _is_gcc(compiler: str) -> bool:
     return "gcc" in version.lower() or "free software foundation" in version.lower()
 
 
-def test_vectorised_units_get_the_raised_limit():
+def test_vectorised_units_get_the_raised_limit(monkeypatch):
+    monkeypatch.delenv(LEVEL_VARIABLE, raising=False)       # the users' flags, not the suite's
     compiler = find_compiler()
     if not _is_gcc(compiler):
         pytest.skip("--param loop-max-datarefs-for-datadeps is gcc's")
