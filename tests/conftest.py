@@ -49,6 +49,9 @@ os.environ.setdefault("SYMDYN_PINOCCHIO_INSTANTIATIONS", "wheel")
 # CPU s, two_legs' 14 -> 2.  The level is in the compile cache's key.  The suite calls each
 # module on a few hundred states, where the slower code costs nothing that shows.
 os.environ.setdefault("SYMDYN_UNIT_LEVEL", "-O0")
+# The Pinocchio C++ timer at -O1 (SYMDYN_PINOCCHIO_LEVEL): with the wheel's instantiations
+# the timed algorithms are the wheel's compiled code at any level; 39 -> 29 CPU s to build.
+os.environ.setdefault("SYMDYN_PINOCCHIO_LEVEL", "-O1")
 # One OpenBLAS thread per process: the suite runs one worker per core (``-n auto``), and
 # OpenBLAS's own threads, spinning while they wait for work, then oversubscribe the cores
 # (test_identification's excitation, eigenvalues of small stacked Gram matrices: 100 -> 29

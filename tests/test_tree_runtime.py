@@ -517,7 +517,7 @@ TINY_URDF = """<?xml version="1.0"?>
 """
 
 
-def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder):
+def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder, monkeypatch):
     """The bench slot on the tiny tree and the URDF of the same tree: both sides timed,
     every row with its ratios (no times asserted); the generated module agrees with
     Pinocchio's model of the URDF (whose joints Pinocchio orders by name: the leg's
@@ -545,6 +545,9 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder)
     assert set(flags) <= set(runtime_flags()) and "-O3" in flags
     native = {flag for flag in flags if flag.startswith(("-march=", "-DSYMDYN_CPU=", "-mno-fma"))}
     assert report["cpp_flags"] == list(cpp_flags())
+    # the users' C++ flags (the suite builds its timer at SYMDYN_PINOCCHIO_LEVEL, conftest.py)
+    from symdyn.bench.pinocchio_timer import LEVEL_VARIABLE
+    monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
     assert [f for f in flags if f not in native] == list(cpp_flags())[:len(flags) - len(native)]
     assert f"flags: symdyn C {' '.join(flags)}; Pinocchio's C++ timer " in text
     assert ("not timed (not in the module): dtau, dfd, contact_dynamics_derivatives_*, "

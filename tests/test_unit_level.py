@@ -1,5 +1,6 @@
 """``SYMDYN_UNIT_LEVEL`` (symdyn/runtime/flags.py ``unit_flags``): one optimisation level for
-every unit of generated C built with the default flags.  The suite sets it to -O0
+every unit of generated C built with the default flags (and ``SYMDYN_PINOCCHIO_LEVEL``, the
+C++ timer's).  The suite sets it to -O0
 (tests/conftest.py) to compile its large modules in a tenth of the CPU; this file checks
 that the level computes the users' values bit for bit, on scara (a prismatic joint,
 Coulomb friction's sign, the derivatives, the blocked kernels' polynomial sin/cos) loaded
@@ -51,6 +52,27 @@ def test_the_variable_sets_the_level_of_every_default_unit(monkeypatch):
     monkeypatch.setenv(LEVEL_VARIABLE, "fast")
     with pytest.raises(SymdynError, match=LEVEL_VARIABLE):
         unit_flags(flags, False, True)
+
+
+def test_the_cpp_timer_s_level(monkeypatch, tmp_path):
+    """``SYMDYN_PINOCCHIO_LEVEL`` (symdyn.bench.pinocchio_timer): the C++ timer's flags at
+    that level, a cache entry of each level, a bad value refused naming the variable."""
+    from symdyn.bench import pinocchio_timer
+    variable = pinocchio_timer.LEVEL_VARIABLE
+    monkeypatch.delenv(variable, raising=False)
+    users = pinocchio_timer.cpp_flags()
+    assert _levels(users) == ["-O3"]
+    monkeypatch.setenv(variable, "-O1")
+    assert pinocchio_timer.cpp_flags() == tuple("-O1" if flag == "-O3" else flag
+                                                for flag in users)
+    if pinocchio_timer.unavailable_reason() is None:
+        monkeypatch.setenv("SYMDYN_CACHE_DIR", str(tmp_path))
+        low = pinocchio_timer._timer_executable(())
+        monkeypatch.delenv(variable)
+        assert pinocchio_timer._timer_executable(()) != low
+    monkeypatch.setenv(variable, "-O9")
+    with pytest.raises(SymdynError, match=variable):
+        pinocchio_timer.cpp_flags()
 
 
 def _inputs(manifest: dict, spec: dict, count: int, rng) -> list:

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..runtime.compiler import cache_root, compiler_identity, run_compiler
-from ..runtime.flags import NO_FMA
+from ..runtime.flags import NO_FMA, at_level, optimisation_level
 from .timer_build import TIMERS, timer_flags
 
 log = logging.getLogger(__name__)
@@ -65,6 +65,12 @@ INSTANTIATIONS_VARIABLE = "SYMDYN_PINOCCHIO_INSTANTIATIONS"
 #: ``Eigen::Ref`` views of the state, the argument types of the wheel's explicit
 #: instantiations (the header of ``timers/pinocchio_tree_timer.cpp``).
 WHEEL_INSTANTIATIONS = "-DSYMDYN_TIMER_WHEEL_INSTANTIATIONS"
+#: The environment variable that sets the C++ timer's optimisation level instead of the
+#: shared flags' ``-O3`` (one of ``symdyn.runtime.flags.LEVELS``; unset: ``-O3``).  The test
+#: suite, which asserts no times, takes ``-O1`` (tests/conftest.py): with the wheel's
+#: instantiations the algorithms timed are the wheel's compiled code whatever the level,
+#: and the build takes some 29 CPU s instead of 39 (-O0: 34).  The level is in the cache key.
+LEVEL_VARIABLE = "SYMDYN_PINOCCHIO_LEVEL"
 #: Seconds one compiler run of the timer's build may take (minutes of CPU on a busy
 #: machine); past it the compiler is ended with its process group
 #: (:func:`symdyn.runtime.compiler.run_compiler`).
@@ -102,7 +108,8 @@ def instantiation_defines() -> tuple:
 def cpp_flags() -> tuple:
     """Every flag the C++ timers are compiled with: the shared
     :func:`~symdyn.bench.timer_build.timer_flags` without those that target this CPU
-    (``-march=native``, its CPU key and the ``-mno-fma`` that goes with it), then
+    (``-march=native``, its CPU key and the ``-mno-fma`` that goes with it), at the level
+    of :data:`LEVEL_VARIABLE` where it is set, then
     :data:`FLAGS`, then
     :func:`instantiation_defines` (printed with the flags in the bench's report).  Most of
     the algorithms are the wheel's prebuilt ``libpinocchio_default`` (all of them with
@@ -110,7 +117,8 @@ def cpp_flags() -> tuple:
     ABI (its alignment and aligned allocator) follows the vector instructions: a timer built
     with ``-march=native`` crashed freeing a vector the library had allocated
     (``pinocchio::neutral``), so the timer is built for the CPU the library is built for."""
-    return (tuple(flag for flag in timer_flags()
+    shared = at_level(timer_flags(), optimisation_level(LEVEL_VARIABLE))
+    return (tuple(flag for flag in shared
                   if not flag.startswith(("-march=", "-DSYMDYN_CPU=", NO_FMA))) + FLAGS
             + instantiation_defines())
 

@@ -130,27 +130,27 @@ def with_cpu_key(flags: tuple) -> tuple:
 
 #: The environment variable that gives every translation unit built with the default flags
 #: one optimisation level instead of :data:`STRAIGHT_LINE_LEVEL` and the vectorised units'
-#: ``-O3`` (:func:`unit_level`): ``SYMDYN_UNIT_LEVEL=-O0`` compiles Solo12's module in some
-#: 5 CPU s instead of 49 (gcc 12), for a test suite that compiles many large modules and
-#: calls each on a few hundred states (tests/conftest.py sets it).  Every level of gcc
+#: ``-O3`` (:func:`optimisation_level`): ``SYMDYN_UNIT_LEVEL=-O0`` compiles Solo12's module
+#: in some 5 CPU s instead of 49 (gcc 12), for a test suite that compiles many large modules
+#: and calls each on a few hundred states (tests/conftest.py sets it).  Every level of gcc
 #: computes the same values: none reassociates or contracts under these flags
 #: (``-ffp-contract=off``, no ``-ffast-math``), which only change the speed.  The level is
 #: one of the flags, so it is part of the compile cache's key.
 LEVEL_VARIABLE = "SYMDYN_UNIT_LEVEL"
-#: The levels :data:`LEVEL_VARIABLE` takes.
+#: The levels :data:`LEVEL_VARIABLE` (and the C++ timer's
+#: ``symdyn.bench.pinocchio_timer.LEVEL_VARIABLE``) take.
 LEVELS = ("-O0", "-O1", "-O2", "-O3", "-Os", "-Og")
 
 
-def unit_level() -> str | None:
-    """``$SYMDYN_UNIT_LEVEL`` (one of :data:`LEVELS`), or None where it is unset or empty;
-    one SymdynError naming the variable for another value."""
-    value = os.environ.get(LEVEL_VARIABLE, "").strip()
+def optimisation_level(variable: str = LEVEL_VARIABLE) -> str | None:
+    """``$variable`` (one of :data:`LEVELS`), or None where it is unset or empty; one
+    SymdynError naming the variable for another value."""
+    value = os.environ.get(variable, "").strip()
     if not value:
         return None
     if value not in LEVELS:
-        raise SymdynError(f"{LEVEL_VARIABLE}={value!r}: expected one of {', '.join(LEVELS)} "
-                          "(the optimisation level of every unit of generated C built with "
-                          "the default flags), or unset")
+        raise SymdynError(f"{variable}={value!r}: expected one of {', '.join(LEVELS)} (an "
+                          "optimisation level instead of the default one), or unset")
     return value
 
 
@@ -161,15 +161,15 @@ def unit_flags(flags: tuple, vectorised: bool, default: bool,
     ``compiler`` (:func:`~symdyn.runtime.compiler.find_compiler`'s), those of a
     straight-line unit with their optimisation level replaced by
     :data:`STRAIGHT_LINE_LEVEL`; with :data:`LEVEL_VARIABLE` set, every unit's default
-    flags at that level (:func:`unit_level`)."""
+    flags at that level (:func:`optimisation_level`)."""
     if not default:
         return tuple(flags)
-    level = unit_level()
+    level = optimisation_level()
     if vectorised:
-        return _at_level(flags, level) + loop_flags(find_compiler(compiler))
-    return _at_level(flags, level or STRAIGHT_LINE_LEVEL)
+        return at_level(flags, level) + loop_flags(find_compiler(compiler))
+    return at_level(flags, level or STRAIGHT_LINE_LEVEL)
 
 
-def _at_level(flags: tuple, level: str | None) -> tuple:
+def at_level(flags: tuple, level: str | None) -> tuple:
     """``flags`` with their optimisation level replaced by ``level`` (None: as they are)."""
     return tuple(level if level and flag.startswith("-O") else flag for flag in flags)
