@@ -6,9 +6,10 @@ that the level computes the users' values bit for bit, on scara (a prismatic joi
 Coulomb friction's sign, the derivatives, the blocked kernels' polynomial sin/cos) loaded
 both ways, and checks the module built with the users' default flags (the variable unset).
 
-``python tests/test_unit_level.py FOLDER...`` compares other emitted folders the same way
-(done for Solo12's shared contact module, two_legs', puma560, the Panda and crazyflie_x:
-every value of every function identical, single calls and blocked batches)."""
+``python tests/test_unit_level.py FOLDER...`` compares other emitted folders (without free
+parameters) the same way (done for Solo12's shared contact module, two_legs', puma560, the
+Panda, the UR5 and crazyflie_x: every value of every function identical, single calls and
+blocked batches)."""
 from __future__ import annotations
 
 import json
