@@ -13,7 +13,7 @@ import pytest
 
 import symdyn
 from symdyn.runtime.compiler import find_compiler
-from symdyn.runtime.flags import runtime_flags
+from symdyn.runtime.flags import LEVEL_VARIABLE, runtime_flags
 
 ROOT = Path(__file__).resolve().parent.parent
 PUMA = ROOT / "generated" / "puma560"
@@ -148,10 +148,12 @@ def test_block_sin_and_cos_are_within_three_ulp_of_libm(tmp_path):
     assert worst <= 3.0
 
 
-def test_the_kernels_are_vectorised():
+def test_the_kernels_are_vectorised(monkeypatch):
     """With the runtime's flags gcc vectorises the main loop and the sin/cos pass of every
     blocked kernel (read from -fopt-info-vec, unit by unit as the runtime compiles them);
-    a template change that breaks this fails."""
+    a template change that breaks this fails.  The module is loaded with the users' flags
+    (not the suite's -O0 of conftest.py)."""
+    monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
     compiler = find_compiler()
     version = subprocess.run([compiler, "--version"], capture_output=True, text=True).stdout
     if "gcc" not in version.lower() and "free software foundation" not in version.lower():
