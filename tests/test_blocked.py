@@ -185,6 +185,9 @@ def test_the_kernels_are_vectorised(monkeypatch):
     assert not any(missing.values()), missing
     if shutil.which("objdump"):
         # the kernel is inlined into its entry point: count packed double arithmetic there
+        # (a fresh build maps its library from the build folder, gone once it is cached:
+        # the second load maps the cached file, which objdump can read)
+        symdyn.runtime.load(PUMA, backend="c", extension=False).wait_compiled()
         caller = symdyn.runtime.load(PUMA, backend="c", extension=False)._caller
         library = caller.library_of("tau", "_blocked")._name
         disassembly = subprocess.run(["objdump", "-d", "--no-show-raw-insn", library],
