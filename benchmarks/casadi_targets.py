@@ -84,7 +84,7 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, ours.n))
     tau = reference.tau(q, dq, ddq)
     libraries = {"adam": frameworks.with_friction(frameworks.adam_functions(
-        frameworks.adam_robot(robot, work), frameworks.joint_names(folder)), ours.casadi_function(
+        frameworks.adam_robot(robot, work)[0], frameworks.joint_names(folder)), ours.casadi_function(
             "friction"))}
     for target in ("vm", "c"):
         libraries[target] = {name: ours.casadi_function(name, target=target)

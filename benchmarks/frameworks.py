@@ -154,13 +154,13 @@ def joint_names(folder: Path) -> list:
     return [joint["name"] for joint in json.loads((folder / "manifest.json").read_text())["joints"]]
 
 
-def adam_functions(robot: str, joints: list):
-    """adam's M(q), tau(q, dq, ddq), fd(q, dq, tau) as fixed-base SX Functions."""
+def adam_functions(urdf: Path, joints: list):
+    """adam's M(q), tau(q, dq, ddq), fd(q, dq, tau) as fixed-base SX Functions of the
+    URDF file ``urdf`` (:func:`adam_robot` gives the one for a robot)."""
     import casadi
     from adam.casadi import KinDynComputations
 
-    path, _ = URDFS[robot]
-    computations = KinDynComputations(str(path), joints,
+    computations = KinDynComputations(str(urdf), joints,
                                       gravity=np.array([0, 0, -GRAVITY, 0, 0, 0]))
     n = len(joints)
     mass, bias = computations.mass_matrix_fun(), computations.bias_force_fun()
@@ -173,21 +173,21 @@ def adam_functions(robot: str, joints: list):
             "fd": casadi.Function("fd", [q, dq, a], [casadi.solve(M, a - h)])}
 
 
-def adam_robot(robot: str, work: Path) -> str:
-    """The key of ``URDFS`` to give adam for ``robot``: the robot itself, or for
+def adam_robot(robot: str, work: Path) -> tuple:
+    """(URDF path, tip) to give adam for ``robot``: the robot's own (``URDFS``), or for
     the Panda a copy of its URDF in ``work`` with the two finger joints fixed (adam 0.5.0's
     crba fails on the Panda's URDF given the seven arm joints: "Lhs is 6x6 and rhs is
     12x1"; symdyn's chain to panda_hand holds the fingers fixed at their zero opening, so
-    the two describe the same robot: checked below, M, tau and fd agree to 1e-9)."""
-    if robot != "panda":
-        return robot
+    the two describe the same robot: checked below, M, tau and fd agree to 1e-9).
+    ``URDFS`` is left as it is."""
     path, tip = URDFS[robot]
+    if robot != "panda":
+        return path, tip
     text = re.sub(r'(<joint name="panda_finger_joint\d" type=)"prismatic"', r'\1"fixed"',
                   path.read_text())
     copy = work / "panda_fingers_fixed.urdf"
     copy.write_text(re.sub(r"\s*<mimic[^>]*/>", "", text))
-    URDFS["panda, fingers fixed"] = (copy, tip)
-    return "panda, fingers fixed"
+    return copy, tip
 
 
 def with_friction(functions: dict, friction) -> dict:
@@ -299,7 +299,7 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     references["trigonometry-c"] = rebuild(references["trigonometry"], "c")  # the polynomial
     libraries = {"reference": references, "symdyn": symdyn_functions, "symdyn-c": for_c}
     try:
-        peer = with_friction(adam_functions(adam_robot(robot, work), joint_names(folder)),
+        peer = with_friction(adam_functions(adam_robot(robot, work)[0], joint_names(folder)),
                              ours.casadi_function("friction"))
         peer["J_fd"] = jacobian_of(peer["fd"])
         libraries["adam"] = peer
@@ -433,7 +433,7 @@ def trajopt_times(intervals: int, work: Path) -> dict:
     import trajopt_arm
     results = {"symdyn": trajopt_arm.solve("ur5_urdf", intervals=intervals)}
     try:
-        peer = adam_functions("ur5", joint_names(symdyn_folder("ur5", work)))["fd"]
+        peer = adam_functions(URDFS["ur5"][0], joint_names(symdyn_folder("ur5", work)))["fd"]
         results["adam"] = trajopt_arm.solve("ur5_urdf", intervals=intervals, backend_fd=peer)
     except Exception as error:
         results["adam"] = {"error": f"{type(error).__name__}: {error}"}
