@@ -18,8 +18,9 @@ casadi = pytest.importorskip("casadi")
 
 emitted = framework_modules("casadi")
 
-#: The libm calls, and CasADi's helper of a square, that C written for target "c" has none of.
-CALLS = ("sin(", "cos(", "sqrt(", "casadi_sq(", "pow(")
+#: The libm calls, and CasADi's helpers of a square and a minimum, that C written for target "c"
+#: has none of.
+CALLS = ("sin(", "cos(", "sqrt(", "casadi_sq(", "pow(", "fmin(")
 
 
 def load(emitted, name, backend="casadi"):
