@@ -7,8 +7,8 @@ inputs), alternating: each round times every row once, the least of the rounds i
 Rows: a trivial Function (what a state costs besides its instructions: the map's call of
 the function, its inputs and outputs), then Functions of ``--instructions`` operations of
 one kind on six lanes (lane k = lane k op lane k+1: no lane waits on the one before it),
-each operation's ns beside the trivial Function's; the same operations with a new
-constant each (a product by a constant adds an OP_CONST); one lane (every operation on
+each operation's ns beside the trivial Function's; a product less a new constant
+beside a product less a lane (the difference: an OP_CONST each); one lane (every operation on
 the one before: latency); and a random mix of products, sums and differences beside the
 same operations sorted by kind (the same instructions, a different order: what the VM's
 dispatch of each instruction costs when the next kind cannot be predicted).
@@ -24,19 +24,22 @@ import numpy as np
 COUNT = 1000
 
 
-def lanes_function(kinds, lanes: int = 6, constants: bool = False):
+def lanes_function(kinds, lanes: int = 6):
     """An SX Function of 6 inputs: operation kinds[i] ("mul", "add", "sub", "div",
-    "sin") applied in turn to lane i % lanes and the next lane (or a new constant)."""
+    "sin"; "mul, less a constant": the product less a new constant, "mul, less a lane":
+    the product less the lane) applied in turn to lane i % lanes and the next lane."""
     import casadi
     x = casadi.SX.sym("x", 6)
     values = [x[i] for i in range(6)]
     for index, kind in enumerate(kinds):
         k = index % lanes
-        other = casadi.SX(1.0 + 1e-6 * (index + 1)) if constants else values[(k + 1) % 6]
-        a = values[k]
+        a, other = values[k], values[(k + 1) % 6]
+        constant = casadi.SX(1.0 + 1e-6 * (index + 1))
         values[k] = {"mul": lambda: a * other, "add": lambda: a + other,
                      "sub": lambda: a - other, "div": lambda: a / other,
-                     "sin": lambda: casadi.sin(a)}[kind]()
+                     "sin": lambda: casadi.sin(a),
+                     "mul, less a constant": lambda: a * other - constant,
+                     "mul, less a lane": lambda: a * other - a}[kind]()
     return casadi.Function("f", [x], [casadi.vertcat(*values)])
 
 
@@ -58,12 +61,14 @@ def main(argv=None) -> None:
     parser.add_argument("--instructions", type=int, default=600)
     arguments = parser.parse_args(argv)
     n = arguments.instructions
-    mixed = [random.Random(1).choice(["mul", "mul", "add", "sub"]) for _ in range(n)]
+    generator = random.Random(1)
+    mixed = [generator.choice(["mul", "mul", "add", "sub"]) for _ in range(n)]
     x = casadi.SX.sym("x", 6)
     rows = {"trivial": casadi.Function("f", [x], [x])}
     for kind in ("mul", "add", "sub", "div", "sin"):
         rows[kind] = lanes_function([kind] * n)
-    rows["mul by constants"] = lanes_function(["mul"] * n, constants=True)
+    for kind in ("mul, less a constant", "mul, less a lane"):    # the difference: OP_CONST
+        rows[kind] = lanes_function([kind] * (n // 3))
     rows["mul, one lane"] = lanes_function(["mul"] * n, lanes=1)
     rows["mixed"] = lanes_function(mixed)
     rows["mixed, sorted"] = lanes_function(sorted(mixed))
@@ -78,7 +83,7 @@ def main(argv=None) -> None:
         least = min(times[label])
         instructions = function.n_instructions() - rows["trivial"].n_instructions()
         each = (least - trivial) / instructions if instructions else float("nan")
-        print(f"{label:<18s}{function.n_instructions():>6d} instructions {least:>8.0f} ns"
+        print(f"{label:<22s}{function.n_instructions():>6d} instructions {least:>8.0f} ns"
               f"{each:>8.2f} ns each")
 
 
