@@ -8,7 +8,7 @@ import sympy
 
 from .conventions import (assemble_torque, coriolis_from_christoffel, friction_vector,
                           joint_symbols)
-from .equations import EquationsOfMotion
+from .equations import Deferred, EquationsOfMotion
 from .float_facts import scoped
 from .. import registry
 from ..errors import SymdynError
@@ -63,18 +63,45 @@ def derive_manipulator(robot, method: str = "lagrange",
     else:
         parts = derive_newton_euler(robot, q, dq, ddq, show_progress)
     friction = friction_vector(robot, dq)
-    if "rigid_torque" in parts:
-        tau = parts["rigid_torque"] + friction
-    else:
-        tau = assemble_torque(parts["M"], parts["C"], parts["g"], friction, dq, ddq)
+    timings = {}
+    closed = _ClosedForms(parts, friction, dq, ddq, timings)
     elapsed = time.perf_counter() - start
-    log.info("derived %s by %s in %.2f s", robot.name, method, elapsed)
+    timings["derive"] = elapsed
+    log.info("derived %s by %s in %.2f s (M, C, g, tau when first read)", robot.name,
+             method, elapsed)
     return EquationsOfMotion(
         robot=robot, method=method, q=q, dq=dq, ddq=ddq, params=robot.parameters,
-        M=sympy.ImmutableMatrix(parts["M"]), C=sympy.ImmutableMatrix(parts["C"]),
-        christoffel=parts["christoffel"], g=sympy.ImmutableMatrix(parts["g"]),
-        friction=sympy.ImmutableMatrix(friction), tau=sympy.ImmutableMatrix(tau),
-        timings={"derive": elapsed})
+        M=closed.mass_matrix, C=closed.coriolis, christoffel=parts["christoffel"],
+        g=closed.gravity, friction=sympy.ImmutableMatrix(friction), tau=closed.torque,
+        timings=timings)
+
+
+class _ClosedForms:
+    """M, C, g and tau of one derivation as :class:`~symdyn.symbolic.equations.Deferred`
+    matrices, each formed when first read: M and g from a derivation's ``parts`` (a
+    matrix, or a function of no arguments that forms it), C from the Christoffel symbols,
+    tau from the derivation's ``rigid_torque`` (plus friction) where it has one, else
+    M ddq + C dq + g + friction."""
+
+    def __init__(self, parts, friction, dq, ddq, timings):
+        def formed(part):
+            return part if callable(part) else lambda: part
+
+        self.mass_matrix = _deferred(formed(parts["M"]), timings)
+        self.gravity = _deferred(formed(parts["g"]), timings)
+        self.coriolis = _deferred(lambda: coriolis_from_christoffel(parts["christoffel"], dq),
+                                  timings)
+        if "rigid_torque" in parts:
+            self.torque = _deferred(lambda: parts["rigid_torque"] + friction, timings)
+        else:
+            self.torque = _deferred(lambda: assemble_torque(
+                self.mass_matrix.value(), self.coriolis.value(), self.gravity.value(),
+                friction, dq, ddq), timings)
+
+
+def _deferred(function, timings) -> Deferred:
+    """``function()``'s matrix, immutable, formed when first read."""
+    return Deferred(lambda: sympy.ImmutableMatrix(function()), timings)
 
 
 def _reduced(robot, coupled, full) -> EquationsOfMotion:
@@ -96,12 +123,13 @@ def _reduced(robot, coupled, full) -> EquationsOfMotion:
     christoffel = coupled.reduce_christoffel(
         [[[entry.xreplace(values) for entry in row] for row in plane]
          for plane in full.christoffel])
-    mass = coupled.reduce_matrix(at(full.M))
     timings = dict(full.timings, reduce=time.perf_counter() - start)
+
     return EquationsOfMotion(
         robot=robot, method=full.method, q=q, dq=dq, ddq=ddq, params=robot.parameters,
-        M=sympy.ImmutableMatrix(mass),
-        C=sympy.ImmutableMatrix(coriolis_from_christoffel(christoffel, dq)),
-        christoffel=christoffel, g=sympy.ImmutableMatrix(coupled.reduce_vector(at(full.g))),
+        M=_deferred(lambda: coupled.reduce_matrix(at(full.M)), timings),
+        C=_deferred(lambda: coriolis_from_christoffel(christoffel, dq), timings),
+        christoffel=christoffel, g=_deferred(lambda: coupled.reduce_vector(at(full.g)), timings),
         friction=sympy.ImmutableMatrix(coupled.reduce_vector(at(full.friction))),
-        tau=sympy.ImmutableMatrix(coupled.reduce_vector(at(full.tau))), timings=timings)
+        tau=_deferred(lambda: coupled.reduce_vector(at(full.tau)), timings),
+        timings=timings)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sympy
 
-from .conventions import christoffel_from_mass_matrix, coriolis_from_christoffel
+from .conventions import christoffel_from_mass_matrix
 from .differentiation import Differentiator
 from .kinematics import chain_kinematics, centre_of_mass_jacobians, centre_of_mass_positions
 from .products import matrix_product
@@ -26,7 +26,8 @@ def potential_energy(robot, chain) -> sympy.Expr:
 
 
 def derive_jacobian(robot, q, dq, show_progress=False) -> dict:
-    """M, Christoffel symbols, C and g by the Jacobian form; see the module docstring."""
+    """M, the Christoffel symbols and g by the Jacobian form (C is formed from the symbols
+    by :func:`~symdyn.symbolic.derivation.derive`); see the module docstring."""
     n = robot.dof
     chain = chain_kinematics(robot, q)
     jacobians = centre_of_mass_jacobians(robot, chain)
@@ -40,7 +41,6 @@ def derive_jacobian(robot, q, dq, show_progress=False) -> dict:
     for i, link in enumerate(robot.links):
         mass_matrix[i, i] += link.reflected_motor_inertia
     christoffel = christoffel_from_mass_matrix(mass_matrix, q)
-    coriolis = coriolis_from_christoffel(christoffel, dq)
     potential = potential_energy(robot, chain)
     gravity = sympy.Matrix([Differentiator(qi)(potential) for qi in q])
-    return {"M": mass_matrix, "christoffel": christoffel, "C": coriolis, "g": gravity}
+    return {"M": mass_matrix, "christoffel": christoffel, "g": gravity}

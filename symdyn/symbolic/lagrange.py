@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import sympy
 
-from .conventions import coriolis_from_christoffel
 from ..model.inertia import pseudo_inertia
 from .kinematics import chain_kinematics, joint_generator
 from .products import matrix_product
@@ -43,7 +42,8 @@ def trace_of_product(left: sympy.Matrix, right: sympy.Matrix):
 
 
 def derive_lagrange(robot, q, dq, show_progress=False) -> dict:
-    """M, Christoffel symbols, C and g by the matrix Euler–Lagrange form.
+    """The Christoffel symbols by the matrix Euler–Lagrange form, and how to form M and g
+    by it.
 
     Every U in one trace shares the left factor ^0B_a Z_a(q_a) of the lowest joint a
     involved (Q_a commutes with Z_a), and U = ^0B_a Z_a W with W's last row zero, so
@@ -54,14 +54,16 @@ def derive_lagrange(robot, q, dq, show_progress=False) -> dict:
     Returns
     -------
     dict
-        ``M`` (n x n), ``christoffel`` (n x n x n lists), ``C`` (n x n), ``g`` (n x 1).
+        ``christoffel`` (n x n x n lists); ``M`` and ``g``: functions of no arguments that
+        give M (n x n) and g (n x 1), from the same factors as the Christoffel symbols
+        (:func:`~symdyn.symbolic.derivation.derive` forms them when first read: the
+        emitted code needs only the Christoffel symbols).
     """
     factors = _Factors(robot, q)
-    mass_matrix = _mass_matrix(factors, robot, show_progress)
     christoffel = _christoffel(factors, show_progress)
-    coriolis = coriolis_from_christoffel(christoffel, dq)
-    gravity = _gravity(factors, robot)
-    return {"M": mass_matrix, "christoffel": christoffel, "C": coriolis, "g": gravity}
+    return {"christoffel": christoffel,
+            "M": lambda: _mass_matrix(factors, robot, show_progress),
+            "g": lambda: _gravity(factors, robot)}
 
 
 class _Factors:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import sympy
 
-from .conventions import christoffel_from_mass_matrix, coriolis_from_christoffel
+from .conventions import christoffel_from_mass_matrix
 from .kinematics import chain_kinematics, centre_of_mass_positions
 from ..progress import progress
 
@@ -68,7 +68,8 @@ def newton_euler_torques(robot, chain, dq, ddq, with_gravity=True) -> sympy.Matr
 
 
 def derive_newton_euler(robot, q, dq, ddq, show_progress=False) -> dict:
-    """tau by the symbolic RNEA; M, g by zeroing inputs; C from the Christoffel symbols of M."""
+    """tau by the symbolic RNEA; M, g by zeroing inputs; the Christoffel symbols of M (C is
+    formed from them by :func:`~symdyn.symbolic.derivation.derive`)."""
     n = robot.dof
     chain = chain_kinematics(robot, q)
     zeros = [sympy.Integer(0)] * n
@@ -82,6 +83,5 @@ def derive_newton_euler(robot, q, dq, ddq, show_progress=False) -> dict:
     rigid_torque = newton_euler_torques(robot, chain, dq, ddq, with_gravity=True)
     motor = sympy.Matrix([link.reflected_motor_inertia * a for link, a in zip(robot.links, ddq)])
     christoffel = christoffel_from_mass_matrix(mass_matrix, q)
-    coriolis = coriolis_from_christoffel(christoffel, dq)
-    return {"M": mass_matrix, "christoffel": christoffel, "C": coriolis, "g": gravity,
+    return {"M": mass_matrix, "christoffel": christoffel, "g": gravity,
             "rigid_torque": rigid_torque + motor}
