@@ -1,7 +1,8 @@
 """Derivation + emission of one robot by two checkouts, and the textbook Lagrangian, in one run.
 
     python benchmarks/emission_side_by_side.py OLD_ROOT NEW_ROOT [--robot FILE] [--repeats 3]
-        [--without-derivatives] [--without-float-facts] [--also ROOT ...]
+        [--without-derivatives] [--without-float-facts] [--without-gc-threshold]
+        [--textbook-relaxed-gc] [--also ROOT ...]
 
 Each side is :mod:`symdyn.bench.emission_speed`'s child (a fresh interpreter, CPU seconds
 from after its imports to the end of the work, cold SymPy caches), the sides alternating
@@ -16,7 +17,11 @@ checkout's emission without dtau and dfd (what opt-in derivatives would give).  
 ROOT`` (repeatable) adds a side per further checkout (e.g. an intermediate branch), named by
 its path.  ``--without-float-facts`` adds the new checkout's emission with
 :mod:`symdyn.symbolic.float_facts` switched off (SymPy deduces every ``Float``'s facts), to
-measure what that table saves.  Each child also times a fixed pure-Python loop before its
+measure what that table saves; ``--without-gc-threshold`` the new checkout's emission with
+the garbage collector's thresholds left as they are (:mod:`symdyn.symbolic.collection`
+switched off), and ``--textbook-relaxed-gc`` both textbooks again with the youngest
+generation's threshold the emission works under (what the same setting gives the
+baseline).  Each child also times a fixed pure-Python loop before its
 work (``calibration``, :mod:`symdyn.bench.emission_speed`): its spread is the machine's.
 
 SymPy's cache size moves the textbook side most (its expression trees are rebuilt from the
@@ -53,10 +58,26 @@ registry.register("manipulator", functions=lambda eom: functions.manipulator_fun
     eom, derivatives=False))
 """ + _CHILD
 
-#: The emission with SymPy's own ``Float._new`` throughout (``float_facts`` never installs).
+#: The emission with SymPy's own ``Float._new`` throughout (``float_facts`` switched off by
+#: its environment variable, so it never installs).
 _WITHOUT_FLOAT_FACTS = r"""
-from symdyn.symbolic import float_facts
-float_facts._usable[:] = [False]
+import os
+os.environ["SYMDYN_FLOAT_FACTS"] = "off"
+""" + _CHILD
+
+#: The emission with the garbage collector's thresholds as found
+#: (:mod:`symdyn.symbolic.collection` switched off by its environment variable).
+_WITHOUT_GC_THRESHOLD = r"""
+import os
+os.environ["SYMDYN_GC_THRESHOLD"] = "off"
+""" + _CHILD
+
+#: The textbook with the youngest generation's threshold the emission works under
+#: (:data:`symdyn.symbolic.collection.YOUNG_THRESHOLD`), set for the whole child.
+_RELAXED_GC = r"""
+import gc
+from symdyn.symbolic.collection import YOUNG_THRESHOLD
+gc.set_threshold(YOUNG_THRESHOLD, *gc.get_threshold()[1:])
 """ + _CHILD
 
 
@@ -82,6 +103,8 @@ def main(argv=None) -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--without-derivatives", action="store_true")
     parser.add_argument("--without-float-facts", action="store_true")
+    parser.add_argument("--without-gc-threshold", action="store_true")
+    parser.add_argument("--textbook-relaxed-gc", action="store_true")
     parser.add_argument("--also", action="append", default=[], metavar="ROOT")
     parser.add_argument("--sympy-cache-size", type=int, default=SYMPY_DEFAULT_CACHE_SIZE,
                         help="SYMPY_CACHE_SIZE of every child (default: SymPy's own, 1000)")
@@ -101,6 +124,12 @@ def main(argv=None) -> None:
         if arguments.without_float_facts:
             sides["new without float_facts"] = (arguments.new, _WITHOUT_FLOAT_FACTS,
                                                  "symdyn")
+        if arguments.without_gc_threshold:
+            sides["new without gc threshold"] = (arguments.new, _WITHOUT_GC_THRESHOLD,
+                                                 "symdyn")
+        if arguments.textbook_relaxed_gc:
+            sides["textbook (plain), gc relaxed"] = (arguments.new, _RELAXED_GC, "naive plain")
+            sides["textbook (real), gc relaxed"] = (arguments.new, _RELAXED_GC, "naive")
         runs = {name: [] for name in sides}
         calibrations = {name: [] for name in sides}
         for repeat in range(arguments.repeats):

@@ -25,7 +25,7 @@ from ..programs.newton_euler import newton_euler_program
 from ..programs.optimisation import optimise
 from ..programs.program import Program
 from ..programs.regressor import regressor_program
-from ..symbolic import float_facts
+from ..symbolic.scope import working
 from ..symbolic.derivation import derive
 from .peers import run_sympybotics
 
@@ -86,7 +86,7 @@ def run_symbolic_benchmark(robot, peers: bool = True) -> dict:
     for name, job, subset_search in jobs:
         start, began_cpu = time.perf_counter(), time.process_time()
         try:
-            with float_facts.active():       # as while the emission builds its programs
+            with working():                  # as while the emission builds its programs
                 program, outputs = job()
         except SymdynError as error:
             notes[name] = str(error)

@@ -21,7 +21,7 @@ from ..errors import SymdynError
 from ..files import check_name, replace_folder
 from ..programs.optimisation import Block, concatenate, optimise
 from ..runtime.manifest import manifest_digest
-from ..symbolic.float_facts import scoped
+from ..symbolic.scope import scoped
 from .backends import ALL_TARGETS, BACKENDS
 from .blocked import VECTORISED, blocked_context, hoist_calls, paired_calls
 from .counting import count_operations

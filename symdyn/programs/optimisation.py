@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import sympy
 from sympy.codegen.rewriting import create_expand_pow_optimization
 
-from ..symbolic.float_facts import scoped
+from ..symbolic.scope import scoped
 from .program import live_assignments
 from .repeated_search import repeated_substitutions
 from .subset_search import subset_substitutions

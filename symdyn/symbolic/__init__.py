@@ -3,9 +3,10 @@
 model, exact trigonometric rewriting and fast differentiation of expression DAGs.
 Imports ``symdyn.model``.
 
-While symdyn derives, optimises and emits, :mod:`.float_facts` is in place (a new SymPy
-``Float`` gets its facts from a table instead of deducing them; nothing computed changes);
-importing it patches nothing."""
+While symdyn derives, optimises and emits, :mod:`.scope` holds :mod:`.float_facts` in
+place (a new SymPy ``Float`` gets its facts from a table instead of deducing them) and
+:mod:`.collection`'s thresholds (the garbage collector's youngest generation examined less
+often); nothing computed changes, and importing them changes nothing."""
 from .. import registry
 from .derivation import METHODS, derive, derive_manipulator
 from .equations import EquationsOfMotion

@@ -9,7 +9,7 @@ import sympy
 from .conventions import (assemble_torque, coriolis_from_christoffel, friction_vector,
                           joint_symbols)
 from .equations import Deferred, EquationsOfMotion
-from .float_facts import scoped
+from .scope import scoped
 from .. import registry
 from ..errors import SymdynError
 from ..model.mimic import coupling

@@ -8,12 +8,12 @@ from dataclasses import dataclass, field
 
 import sympy
 
-from .float_facts import active
+from .scope import working
 
 
 class Deferred:
     """A value computed on first use: ``Deferred(function)`` calls ``function()`` (no
-    arguments) once, inside :func:`symdyn.symbolic.float_facts.active`, the first time
+    arguments) once, inside :func:`symdyn.symbolic.scope.working`, the first time
     :meth:`value` is asked, and keeps the result.  Where a ``timings`` dict is given, the
     seconds of the computation are added to its ``"derive"`` entry (once: a deferred value
     computed while another one is, a part of it, adds nothing of its own).  Thread-safe:
@@ -32,7 +32,7 @@ class Deferred:
                 _computing.depth = getattr(_computing, "depth", 0) + 1
                 start = time.perf_counter()
                 try:
-                    with active():
+                    with working():
                         self._value = self._function()
                 finally:
                     _computing.depth -= 1

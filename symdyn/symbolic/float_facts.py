@@ -21,7 +21,9 @@ many values), so no answer and no expression changes, only the time.
 The wrapper is in place only while symdyn works: :func:`active` (a context manager) and
 :func:`scoped` (a decorator of the same) install it on entry and put SymPy's own
 ``Float._new`` back on leaving, normal or by an exception, so that a user's own SymPy code
-before, after or beside symdyn's sees SymPy as installed.  symdyn's entry points carry it:
+before, after or beside symdyn's sees SymPy as installed.  symdyn's entry points carry it
+(through :func:`symdyn.symbolic.scope.scoped`, which also enters
+:func:`symdyn.symbolic.collection.relaxed`):
 :func:`symdyn.symbolic.derivation.derive`, :func:`symdyn.programs.optimisation.optimise`
 and, in ``codegen/emission``, the building of the optimised module and each backend's
 rendering.  Entries nest (a depth count under a lock): only the outermost one installs
@@ -32,6 +34,11 @@ a class attribute); the facts are the same, so that changes no answer there eith
 with ``(_mpf_, _prec, zero)``, facts in a ``StdFactKB``) and that the table's facts equal
 those SymPy deduces for further values of each sign; otherwise nothing is ever installed
 and :func:`active` does nothing.
+
+To keep SymPy's own ``Float._new`` throughout (to measure what the table saves, or to rule
+it out), set the environment variable ``SYMDYN_FLOAT_FACTS=off`` (also ``0``, ``no``,
+``false``; :data:`SWITCH`): :func:`usable` then says no and nothing is installed.  It is
+read at each scope's entry, so setting it in ``os.environ`` takes effect at the next one.
 """
 from __future__ import annotations
 
@@ -39,6 +46,7 @@ import contextlib
 import functools
 import inspect
 import logging
+import os
 import threading
 
 from sympy.core.assumptions import StdFactKB, _assume_defined
@@ -103,9 +111,21 @@ def installed() -> bool:
     return getattr(Float._new, "__func__", None) is _new
 
 
+#: The environment variable that switches the table off (see the module's docstring).
+SWITCH = "SYMDYN_FLOAT_FACTS"
+
+
+def switched_off() -> bool:
+    """Whether :data:`SWITCH` says ``off`` (``0``, ``no``, ``false``, any case)."""
+    return os.environ.get(SWITCH, "").strip().lower() in ("off", "0", "no", "false")
+
+
 def usable() -> bool:
-    """Whether SymPy's ``Float`` is as this module expects and the table's facts are
-    SymPy's own for :data:`CHECKED_VALUES` (checked once); if not, nothing is installed."""
+    """Whether the table may be installed: not :func:`switched_off`, SymPy's ``Float`` as
+    this module expects and the table's facts SymPy's own for :data:`CHECKED_VALUES`
+    (checked once); if not, nothing is installed."""
+    if switched_off():
+        return False
     if not _usable:
         _usable.append(_check())
     return _usable[0]

@@ -1,0 +1,67 @@
+"""Python's cyclic garbage collector run less often while symdyn derives, optimises and
+emits.
+
+symdyn's symbolic work makes SymPy expression trees by the hundred thousand, most of which
+live until the emission ends.  CPython's collector (``gc``) examines its youngest generation
+every 700 net new container objects and the older ones every tenth time, so it walks the
+same long-lived trees again and again and finds little to free: measured on the float-angle
+Puma 560's derivation + emission (issue 27), 142 young, 13 middle and 1 full collection,
+0.10 - 0.14 of its 1.4 - 1.6 CPU s; with a young threshold of 10,000, 9 young collections
+and 0.02 s.  (The textbook Lagrangian of ``symdyn.bench.naive_lagrange`` spends 0.04 s of
+2.6 s and 0.16 s of 8 s there: 2 %.)
+
+:func:`relaxed` (a context manager) raises the youngest generation's threshold to
+:data:`YOUNG_THRESHOLD` on entry (never lowers it; the older generations' thresholds are
+kept) and puts back the thresholds it found on leaving, normal or by an exception.  Entries
+nest (a depth count under a lock): only the outermost one sets and restores.  The collector
+stays enabled, so cyclic garbage is still freed, in larger batches; a collector the caller
+disabled stays disabled.  The thresholds are the process's, so while any thread is inside
+a scope the whole process collects so.  ``SYMDYN_GC_THRESHOLD=off`` (also ``0``, ``no``,
+``false``; :data:`SWITCH`) leaves the collector's thresholds alone, read at each outermost
+entry.
+"""
+from __future__ import annotations
+
+import contextlib
+import gc
+import os
+import threading
+
+#: The youngest generation's threshold inside :func:`relaxed` (CPython's default: 700).
+YOUNG_THRESHOLD = 10_000
+#: The environment variable that leaves the collector alone (see the module's docstring).
+SWITCH = "SYMDYN_GC_THRESHOLD"
+
+_lock = threading.Lock()
+_depth = 0                     # how many :func:`relaxed` scopes are open
+_restored = None               # the thresholds the outermost scope puts back
+
+
+def switched_off() -> bool:
+    """Whether :data:`SWITCH` says ``off`` (``0``, ``no``, ``false``, any case)."""
+    return os.environ.get(SWITCH, "").strip().lower() in ("off", "0", "no", "false")
+
+
+@contextlib.contextmanager
+def relaxed():
+    """Within the block the youngest generation is collected every :data:`YOUNG_THRESHOLD`
+    net new objects at most often (unless :func:`switched_off`); on leaving the outermost
+    block the thresholds found on entering it are put back."""
+    global _depth, _restored
+    with _lock:
+        if _depth == 0:
+            if switched_off():
+                _restored = None
+            else:
+                _restored = gc.get_threshold()
+                young, *older = _restored
+                gc.set_threshold(max(young, YOUNG_THRESHOLD), *older)
+        _depth += 1
+    try:
+        yield
+    finally:
+        with _lock:
+            _depth -= 1
+            if _depth == 0 and _restored is not None:
+                gc.set_threshold(*_restored)
+                _restored = None
