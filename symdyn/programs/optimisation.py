@@ -164,7 +164,47 @@ def constants_to_floats_all(expressions) -> list:
         stack.extend(node.args)
     if not mapping:
         return list(expressions)
-    return [expression.xreplace(mapping) for expression in expressions]
+    done = dict(mapping)                         # node -> what it becomes, each once
+    return [_replaced(expression, done) for expression in expressions]
+
+
+def _replaced(expression, done: dict):
+    """``expression.xreplace(mapping)`` for :func:`constants_to_floats_all`'s ``mapping``
+    (constants to their doubles; ``done`` holds it and what each node visited so far
+    became, so that a subtree shared by several expressions is visited once), where each
+    rebuilt node is SymPy's ``node.func(*args)``
+    except a product whose only changed argument is its leading rational coefficient and
+    whose other factors are no numbers and not one sum: that one is the new coefficient
+    and the same factors, as SymPy's ``Mul`` would give it (no factor to merge with a
+    number, none to distribute over), made without ``Mul``'s flattening (most of the
+    rebuilt nodes: the robot's exact constants are such coefficients;
+    ``tests/test_constant_coefficients.py`` compares both on whole emissions)."""
+    known = done.get(expression)
+    if known is not None:
+        return known
+    arguments = getattr(expression, "args", ())
+    if not arguments:
+        return expression
+    changed = [_replaced(argument, done) for argument in arguments]
+    if all(new is old for new, old in zip(changed, arguments)):
+        result = expression
+    elif coefficient_only(expression, changed):
+        result = sympy.Mul._from_args(changed, expression.is_commutative)
+    else:
+        result = expression.func(*changed)
+    done[expression] = result
+    return result
+
+
+def coefficient_only(product, changed) -> bool:
+    """Whether ``changed`` (the new arguments of ``product``) differs from its arguments
+    only in a leading rational coefficient made a ``Float``, the other factors being no
+    numbers and, for a product of two, not a sum (:func:`_replaced`'s shortcut)."""
+    arguments = product.args
+    return (product.is_Mul and arguments[0].is_Rational and changed[0].is_Float
+            and all(new is old for new, old in zip(changed[1:], arguments[1:]))
+            and not any(factor.is_number for factor in arguments[1:])
+            and not (len(arguments) == 2 and arguments[1].is_Add))
 
 
 @scoped
