@@ -61,3 +61,38 @@ def test_the_environment_switches_each_off(thresholds, monkeypatch):
         assert gc.get_threshold()[0] == collection.YOUNG_THRESHOLD
         assert float_facts.installed() == float_facts.usable()
     assert gc.get_threshold() == thresholds
+
+
+def test_an_outermost_scope_enters_and_leaves_once_across_threads():
+    import random
+    import threading
+
+    from symdyn.symbolic.nesting import OutermostScope
+    events, open_now = [], []
+    scope = OutermostScope(lambda: events.append("enter") or len(events),
+                           lambda token: events.append(("leave", token)))
+    start = threading.Barrier(6)
+
+    def work(seed):
+        rng = random.Random(seed)
+        start.wait()
+        for _ in range(200):
+            try:
+                with scope():
+                    open_now.append(scope.depth >= 1)
+                    with scope():
+                        if rng.random() < 0.3:
+                            raise KeyError("inside")
+            except KeyError:
+                pass
+
+    threads = [threading.Thread(target=work, args=(seed,)) for seed in range(6)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert scope.depth == 0 and all(open_now) and len(open_now) == 1200
+    enters = [index for index, event in enumerate(events) if event == "enter"]
+    # strictly alternating, each leave given the token of its own enter
+    assert events[0::2] == ["enter"] * len(enters)
+    assert events[1::2] == [("leave", index + 1) for index in enters]

@@ -22,46 +22,43 @@ entry.
 """
 from __future__ import annotations
 
-import contextlib
 import gc
-import os
-import threading
+
+from .nesting import OutermostScope, said_off
 
 #: The youngest generation's threshold inside :func:`relaxed` (CPython's default: 700).
 YOUNG_THRESHOLD = 10_000
 #: The environment variable that leaves the collector alone (see the module's docstring).
 SWITCH = "SYMDYN_GC_THRESHOLD"
 
-_lock = threading.Lock()
-_depth = 0                     # how many :func:`relaxed` scopes are open
-_restored = None               # the thresholds the outermost scope puts back
-
 
 def switched_off() -> bool:
     """Whether :data:`SWITCH` says ``off`` (``0``, ``no``, ``false``, any case)."""
-    return os.environ.get(SWITCH, "").strip().lower() in ("off", "0", "no", "false")
+    return said_off(SWITCH)
 
 
-@contextlib.contextmanager
+def _raise():
+    """The thresholds found, the youngest raised (None: switched off, nothing changed)."""
+    if switched_off():
+        return None
+    found = gc.get_threshold()
+    young, *older = found
+    gc.set_threshold(max(young, YOUNG_THRESHOLD), *older)
+    return found
+
+
+def _put_back(found) -> None:
+    if found is not None:
+        gc.set_threshold(*found)
+
+
+#: The raised threshold, held while any :func:`relaxed` block is open.
+_raised = OutermostScope(_raise, _put_back)
+
+
 def relaxed():
-    """Within the block the youngest generation is collected every :data:`YOUNG_THRESHOLD`
-    net new objects at most often (unless :func:`switched_off`); on leaving the outermost
-    block the thresholds found on entering it are put back."""
-    global _depth, _restored
-    with _lock:
-        if _depth == 0:
-            if switched_off():
-                _restored = None
-            else:
-                _restored = gc.get_threshold()
-                young, *older = _restored
-                gc.set_threshold(max(young, YOUNG_THRESHOLD), *older)
-        _depth += 1
-    try:
-        yield
-    finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0 and _restored is not None:
-                gc.set_threshold(*_restored)
-                _restored = None
+    """``with relaxed():``: within the block the youngest generation is collected every
+    :data:`YOUNG_THRESHOLD` net new objects at most often (unless :func:`switched_off` when
+    the outermost block opens); on leaving the outermost block the thresholds found on
+    entering it are put back."""
+    return _raised()

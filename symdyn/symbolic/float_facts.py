@@ -46,11 +46,11 @@ import contextlib
 import functools
 import inspect
 import logging
-import os
-import threading
 
 from sympy.core.assumptions import StdFactKB, _assume_defined
 from sympy.core.numbers import Float
+
+from .nesting import OutermostScope, said_off
 
 log = logging.getLogger(__name__)
 
@@ -61,9 +61,6 @@ CHECKED_VALUES = (0.1, 0.75, 2.5e-7, 12345.678, 1.0e-300)
 _sympy_new = getattr(Float.__dict__.get("_new"), "__func__", None)
 _tables = {}
 _usable = []                   # [bool] once :func:`usable` has checked
-_lock = threading.Lock()
-_depth = 0                     # how many :func:`active` scopes are open
-_restored = None               # the ``Float._new`` the outermost scope puts back
 
 
 def sympy_facts(mpf, precision: int = 53) -> dict:
@@ -117,7 +114,7 @@ SWITCH = "SYMDYN_FLOAT_FACTS"
 
 def switched_off() -> bool:
     """Whether :data:`SWITCH` says ``off`` (``0``, ``no``, ``false``, any case)."""
-    return os.environ.get(SWITCH, "").strip().lower() in ("off", "0", "no", "false")
+    return said_off(SWITCH)
 
 
 def usable() -> bool:
@@ -149,28 +146,30 @@ def _check() -> bool:
     return True
 
 
+def _install():
+    found = Float.__dict__["_new"]
+    Float._new = classmethod(_new)
+    return found
+
+
+def _put_back(found) -> None:
+    Float._new = found
+
+
+#: The installation, held while any :func:`active` block is open.
+_installation = OutermostScope(_install, _put_back)
+
+
 @contextlib.contextmanager
 def active():
     """Within the block a new ``Float`` gets its facts from the table (if :func:`usable`);
     on leaving it, normal or by an exception, the ``Float._new`` found on entry is put
     back.  Nested blocks install and restore once, at the outermost."""
-    global _depth, _restored
     if not usable():
         yield
         return
-    with _lock:
-        if _depth == 0:
-            _restored = Float.__dict__["_new"]
-            Float._new = classmethod(_new)
-        _depth += 1
-    try:
+    with _installation():
         yield
-    finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0:
-                Float._new = _restored
-                _restored = None
 
 
 def scoped(function):
