@@ -21,7 +21,9 @@ many values), so no answer and no expression changes, only the time.
 The wrapper is in place only while symdyn works: :func:`active` (a context manager) and
 :func:`scoped` (a decorator of the same) install it on entry and put SymPy's own
 ``Float._new`` back on leaving, normal or by an exception, so that a user's own SymPy code
-before, after or beside symdyn's sees SymPy as installed.  symdyn's entry points carry it:
+before, after or beside symdyn's sees SymPy as installed.  symdyn's entry points carry it
+(through :func:`symdyn.symbolic.scope.scoped`, which also enters
+:func:`symdyn.symbolic.collection.relaxed`):
 :func:`symdyn.symbolic.derivation.derive`, :func:`symdyn.programs.optimisation.optimise`
 and, in ``codegen/emission``, the building of the optimised module and each backend's
 rendering.  Entries nest (a depth count under a lock): only the outermost one installs
@@ -32,6 +34,11 @@ a class attribute); the facts are the same, so that changes no answer there eith
 with ``(_mpf_, _prec, zero)``, facts in a ``StdFactKB``) and that the table's facts equal
 those SymPy deduces for further values of each sign; otherwise nothing is ever installed
 and :func:`active` does nothing.
+
+To keep SymPy's own ``Float._new`` throughout (to measure what the table saves, or to rule
+it out), set the environment variable ``SYMDYN_FLOAT_FACTS=off`` (also ``0``, ``no``,
+``false``; :data:`SWITCH`): :func:`usable` then says no and nothing is installed.  It is
+read at each scope's entry, so setting it in ``os.environ`` takes effect at the next one.
 """
 from __future__ import annotations
 
@@ -39,10 +46,11 @@ import contextlib
 import functools
 import inspect
 import logging
-import threading
 
 from sympy.core.assumptions import StdFactKB, _assume_defined
 from sympy.core.numbers import Float
+
+from .nesting import OutermostScope, said_off
 
 log = logging.getLogger(__name__)
 
@@ -53,9 +61,6 @@ CHECKED_VALUES = (0.1, 0.75, 2.5e-7, 12345.678, 1.0e-300)
 _sympy_new = getattr(Float.__dict__.get("_new"), "__func__", None)
 _tables = {}
 _usable = []                   # [bool] once :func:`usable` has checked
-_lock = threading.Lock()
-_depth = 0                     # how many :func:`active` scopes are open
-_restored = None               # the ``Float._new`` the outermost scope puts back
 
 
 def sympy_facts(mpf, precision: int = 53) -> dict:
@@ -103,9 +108,21 @@ def installed() -> bool:
     return getattr(Float._new, "__func__", None) is _new
 
 
+#: The environment variable that switches the table off (see the module's docstring).
+SWITCH = "SYMDYN_FLOAT_FACTS"
+
+
+def switched_off() -> bool:
+    """Whether :data:`SWITCH` says ``off`` (``0``, ``no``, ``false``, any case)."""
+    return said_off(SWITCH)
+
+
 def usable() -> bool:
-    """Whether SymPy's ``Float`` is as this module expects and the table's facts are
-    SymPy's own for :data:`CHECKED_VALUES` (checked once); if not, nothing is installed."""
+    """Whether the table may be installed: not :func:`switched_off`, SymPy's ``Float`` as
+    this module expects and the table's facts SymPy's own for :data:`CHECKED_VALUES`
+    (checked once); if not, nothing is installed."""
+    if switched_off():
+        return False
     if not _usable:
         _usable.append(_check())
     return _usable[0]
@@ -129,28 +146,30 @@ def _check() -> bool:
     return True
 
 
+def _install():
+    found = Float.__dict__["_new"]
+    Float._new = classmethod(_new)
+    return found
+
+
+def _put_back(found) -> None:
+    Float._new = found
+
+
+#: The installation, held while any :func:`active` block is open.
+_installation = OutermostScope(_install, _put_back)
+
+
 @contextlib.contextmanager
 def active():
     """Within the block a new ``Float`` gets its facts from the table (if :func:`usable`);
     on leaving it, normal or by an exception, the ``Float._new`` found on entry is put
     back.  Nested blocks install and restore once, at the outermost."""
-    global _depth, _restored
     if not usable():
         yield
         return
-    with _lock:
-        if _depth == 0:
-            _restored = Float.__dict__["_new"]
-            Float._new = classmethod(_new)
-        _depth += 1
-    try:
+    with _installation():
         yield
-    finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0:
-                Float._new = _restored
-                _restored = None
 
 
 def scoped(function):
