@@ -39,7 +39,8 @@ def bench_tree(tree, name, batch, quick, contacts=(), derivatives=False,
     from ..bench.tree import format_tree_report, run_tree_benchmark
     from ..programs.tree_kinematics import leaf_frames
     from ..runtime.configuration import neutral
-    if not str(tree.source).lower().endswith(".urdf"):
+    from ..io.load import is_urdf_file
+    if not is_urdf_file(tree.source):
         raise SymdynError(f"bench of a tree compares with Pinocchio's model of its URDF; "
                           f"{tree.name} comes from {tree.source}")
     with tempfile.TemporaryDirectory(prefix="symdyn-bench-") as work:

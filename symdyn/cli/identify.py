@@ -43,13 +43,14 @@ def identify(robot, data, out_dir, physical, physical_method, weighted, cutoff, 
     """Identify ROBOT's base parameters from DATA (t, q1..qn, tau1..taun [, dq, ddq])."""
     import numpy as np
     from ..identification import identify as identify_robot
+    from ..io.load import is_urdf_file
     model = load_model(robot)
     parameters = None
     if getattr(model, "parameters", ()):
         parameters = parse_parameters(params_text, model)
     # a YAML file by name keeps its own keys in OUT/robot.yaml; a robot read with options
     # (a URDF chain, locked joints) is written in the robot-file form
-    source = model if robot_options_given() or Path(robot).suffix == ".urdf" else robot
+    source = model if robot_options_given() or is_urdf_file(robot) else robot
     result = identify_robot(source, data, out_dir=None, physical=physical, weighted=weighted,
                             cutoff=cutoff, rotor=rotor, friction=friction, offset=offset,
                             parameters=parameters, physical_method=physical_method,

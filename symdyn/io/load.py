@@ -10,7 +10,7 @@ import yaml
 
 from .. import registry
 from ..errors import RobotFileError, bounded_repr
-from ..files import NotRegularFile, open_regular_file
+from ..files import NotRegularFile, open_regular_file, read_regular_file
 from .bundled import bundled_robot_names, bundled_robot_path
 from .rotor_file import with_rotor_file
 from .urdf_tree import read_urdf
@@ -89,6 +89,12 @@ def load_document(name_or_path) -> tuple[str, dict]:
     The loader refuses alias bombs, deep nesting, duplicate keys and huge integers
     (:mod:`symdyn.io.yaml_loader`); every YAML error becomes one line naming the file."""
     label, text = resolve_robot_source(name_or_path)
+    return label, parse_document(label, text)
+
+
+def parse_document(label: str, text: str) -> dict:
+    """The YAML mapping of a robot file's ``text`` (:func:`load_document`; ``label`` names
+    the file in errors)."""
     try:
         document = load_yaml(text)
     except YamlLimitError as error:
@@ -101,7 +107,27 @@ def load_document(name_or_path) -> tuple[str, dict]:
     if not isinstance(document, dict):
         raise RobotFileError("expected a mapping with keys name, convention, gravity, links",
                              path=label)
-    return label, document
+    return document
+
+
+def is_xml(text: str) -> bool:
+    """Whether a robot file's ``text`` is XML (its first character, after a byte-order mark
+    and white space, is ``<``): a URDF whatever the file's name (``arm.URDF``, ``arm.xml``,
+    ROS's ``robot_description`` saved without a suffix); a YAML robot file starts with
+    a key or a comment."""
+    return text.lstrip("\ufeff \t\r\n").startswith("<")
+
+
+def is_urdf_file(name_or_path) -> bool:
+    """Whether ``name_or_path`` is a URDF file as :func:`load_robot` reads it: named
+    ``.urdf`` (in any case), or a regular file whose text is XML (:func:`is_xml`)."""
+    if Path(str(name_or_path)).suffix.lower() in URDF_SUFFIXES:
+        return True
+    try:
+        head = read_regular_file(Path(str(name_or_path)), 4096)
+    except (OSError, ValueError):
+        return False
+    return is_xml(head.decode("utf-8", errors="replace"))
 
 
 def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
@@ -144,12 +170,12 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
     RobotFileError
         Naming the file, the link and the key of the first problem found.
     """
-    suffix = Path(str(name_or_path)).suffix
+    suffix = Path(str(name_or_path)).suffix.lower()
     if suffix in XACRO_SUFFIXES:
         raise RobotFileError("this is a xacro file: expand it first (`xacro arm.urdf.xacro > "
                              "arm.urdf`) and load the URDF", path=str(name_or_path))
-    if suffix in URDF_SUFFIXES:
-        label, text = resolve_robot_source(name_or_path)
+    label, text = resolve_robot_source(name_or_path)
+    if suffix in URDF_SUFFIXES or is_xml(text):
         robot = read_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
                           floating=floating, planar=planar)
         return robot if rotors is None else with_rotor_file(robot, rotors)
@@ -157,8 +183,8 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
         raise RobotFileError("base, tip, locked, floating, planar and rotors (--base, --tip, "
                              "--lock, --floating, --planar, --rotors) apply to URDF files "
                              "only (a YAML file says base: floating and lists its rotors)",
-                             path=str(name_or_path))
-    label, document = load_document(name_or_path)
+                             path=label)
+    document = parse_document(label, text)
     kind = document.get("kind", "manipulator")
     if not isinstance(kind, str) or not registry.has_slot(kind, "read"):
         known = [k for k in registry.kinds() if registry.has_slot(k, "read")]

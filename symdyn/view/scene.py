@@ -29,6 +29,7 @@ from ..errors import SymdynError
 from ..model.spatial import numeric_rotation_about, numeric_translation
 from ..numeric.joint_frames import joint_frames, origin_matrix
 from ..model.mimic import refuse_mimic
+from ..io.load import is_urdf_file
 from .visuals import read_visuals
 
 #: colours of the bodies' simple solids, in turn (RGB in [0, 1])
@@ -197,7 +198,7 @@ def _limits(link, prismatic, scale) -> tuple:
 
 def _urdf_source(robot) -> Path | None:
     source = Path(str(robot.source))
-    return source if source.suffix.lower() == ".urdf" and source.is_file() else None
+    return source if is_urdf_file(source) and source.is_file() else None
 
 
 def manipulator_scene(robot, mesh_paths=(), meshes: bool = True) -> Scene:
