@@ -19,7 +19,9 @@ tree's tracked files, uncommitted changes included, through ``git stash create``
   same URDF, its joints off the chain locked at their neutral value, friction from the
   URDF's ``<dynamics>`` added), the C backend the same way, and the CasADi ``fd`` in a
   small Opti NLP (multiple shooting, RK4, IPOPT), its optimal inputs re-simulated with the
-  C module;
+  C module on the NLP's grid (must end at the goal: the CasADi fd inside the NLP is the C
+  fd) and on a grid eight times finer (reported: an open-loop arm held against gravity is
+  unstable, so this measures the NLP's discretisation, growing as exp(growth t));
 * ``jax``: ``pip install 'DIR[jax]'`` -- ``--target jax``, then ``jax.jit(jax.vmap(fd))``
   over a batch (against single calls) and ``jax.grad`` of a scalar loss (against the
   chain rule through the emitted analytic ``dfd``).
@@ -59,8 +61,8 @@ ROBOTS = {
     "tiago_arm": ("tiago_no_hand.urdf", "arm_tool_link"),
 }
 #: the Opti NLP's shooting intervals and duration (s) per robot: the Kinova's wrist
-#: (inertia 8.8e-5 kg m^2 about its axis) needs a finer grid for RK4 to follow it
-NLP = {"kinova": ("40", "2.0")}
+#: (smallest eigenvalue of M 8.8e-5 kg m^2) makes its problem stiff on a coarse grid
+NLP = {"kinova": ("20", "1.0")}
 NLP_DEFAULT = ("8", "1.0")
 TOLERANCE = 1e-9
 STATES = 5
@@ -115,20 +117,24 @@ solution = opti.solve()
 solve_s = time.perf_counter() - start
 inputs = np.atleast_2d(solution.value(U)).reshape(n, intervals)
 c_dyn = symdyn.runtime.load(folder, backend="c")
-x = np.concatenate([q_start, np.zeros(n)])
 g = lambda x, u: np.concatenate([x[n:], c_dyn.fd(x[:n], x[n:], u)])
-fine = 8
-for k in range(intervals):
-    for _ in range(fine):
-        h = step / fine
-        k1 = g(x, inputs[:, k]); k2 = g(x + h / 2 * k1, inputs[:, k])
-        k3 = g(x + h / 2 * k2, inputs[:, k]); k4 = g(x + h * k3, inputs[:, k])
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+def simulate(substeps):
+    """The optimal inputs integrated with the C module's fd, RK4, substeps per interval."""
+    x, h = np.concatenate([q_start, np.zeros(n)]), step / substeps
+    for k in range(intervals):
+        for _ in range(substeps):
+            k1 = g(x, inputs[:, k]); k2 = g(x + h / 2 * k1, inputs[:, k])
+            k3 = g(x + h / 2 * k2, inputs[:, k]); k4 = g(x + h * k3, inputs[:, k])
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not np.isfinite(x).all():
+            return np.inf
+    return float(np.abs(x[:n] - q_goal).max())
+A, _ = c_dyn.linearize(q_goal, np.zeros(n), c_dyn.g(q_goal))
 stats = solution.stats()
 print(json.dumps({"status": stats["return_status"], "iterations": stats["iter_count"],
                   "solve_s": solve_s, "cost": float(solution.value(opti.f)),
-                  "endpoint_error": float(np.abs(x[:n] - q_goal).max()),
-                  "final_speed": float(np.abs(x[n:]).max())}))
+                  "same_grid_error": simulate(1), "fine_error": simulate(8),
+                  "growth": float(np.linalg.eigvals(A).real.max())}))
 '''
 
 JAX = r'''
@@ -387,14 +393,15 @@ def robot_flow(name, bins, run_folder, env, folder: Path) -> int:
             else:
                 result = json.loads(stdout)
                 good = (result["status"] == "Solve_Succeeded"
-                        and result["endpoint_error"] < 1e-3)
+                        and result["same_grid_error"] < 1e-6)
                 failed += not good
                 print(f"  {'ok  ' if good else 'FAIL'} Opti NLP ({grid[0]} RK4 intervals "
-                      f"over {grid[1]} s, IPOPT): "
-                      f"{result['status']}, {result['iterations']} iterations, "
-                      f"{result['solve_s']:.2f} s, cost {result['cost']:.4g}; C re-simulation "
-                      f"endpoint {result['endpoint_error']:.1e} rad, speed "
-                      f"{result['final_speed']:.1e} ({wall:.1f} s in all)")
+                      f"over {grid[1]} s, IPOPT): {result['status']}, "
+                      f"{result['iterations']} iterations, {result['solve_s']:.2f} s, cost "
+                      f"{result['cost']:.4g}; its inputs through the C module's fd: end "
+                      f"{result['same_grid_error']:.1e} rad from the goal on the NLP's grid, "
+                      f"{result['fine_error']:.1e} rad with 8 substeps (open loop, the hold's "
+                      f"fastest growth {result['growth']:.1f} 1/s) ({wall:.1f} s in all)")
         if venv == "jax":
             code, stdout, err, wall = run([str(bins["jax"] / "python"), "-c", JAX,
                                            str(module)], run_folder, env)

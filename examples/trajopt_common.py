@@ -86,7 +86,13 @@ def command_line(description: str, robot: str, intervals: int, duration: float,
     parser.add_argument("--substeps", type=int, default=2)
     parser.add_argument("--plot", default=None, help="PNG file of the solution")
     parser.add_argument("--verbose", action="store_true", help="IPOPT's iteration log")
-    return parser.parse_args(argv)
+    arguments = parser.parse_args(argv)
+    if arguments.plot:
+        try:                            # said before the solve, not after it
+            import matplotlib  # noqa: F401
+        except ImportError:
+            parser.error("--plot needs matplotlib: pip install 'symdyn[plot]'")
+    return arguments
 
 
 def run(solve, plot, summary, description: str, robot: str, intervals: int,
