@@ -18,10 +18,13 @@ tree's tracked files, uncommitted changes included, through ``git stash create``
   M, tau and fd at random states (compared here with Pinocchio's crba, rnea and aba on the
   same URDF, its joints off the chain locked at their neutral value, friction from the
   URDF's ``<dynamics>`` added), the C backend the same way, and the CasADi ``fd`` in a
-  small Opti NLP (multiple shooting, RK4, IPOPT), its optimal inputs re-simulated with the
-  C module on the NLP's grid (must end at the goal: the CasADi fd inside the NLP is the C
-  fd) and on a grid eight times finer (reported: an open-loop arm held against gravity is
-  unstable, so this measures the NLP's discretisation, growing as exp(growth t));
+  small Opti NLP (multiple shooting, IPOPT; RK4, or implicit Euler where the arm's fastest
+  mode makes RK4 unstable on the grid: the xArm7's URDF damping on its light wrist gives
+  about -1.5e4 1/s), its constraints evaluated at the optimum with the C module's fd (the
+  check: the CasADi fd inside the NLP is the C fd; a URDF with Coulomb friction gets a
+  module emitted with ``--no-coulomb`` for it, since sign(dq) stops IPOPT) and its inputs integrated by RK4 at a
+  stable step (reported: an open-loop arm held against gravity is unstable, so this
+  measures the NLP's discretisation, growing as exp(growth t));
 * ``jax``: ``pip install 'DIR[jax]'`` -- ``--target jax``, then ``jax.jit(jax.vmap(fd))``
   over a batch (against single calls) and ``jax.grad`` of a scalar loss (against the
   chain rule through the emitted analytic ``dfd``).
@@ -92,18 +95,26 @@ import json, sys, time
 import numpy as np, casadi, symdyn.runtime
 folder = sys.argv[1]
 dyn = symdyn.runtime.load(folder, backend="casadi")
+c_dyn = symdyn.runtime.load(folder, backend="c")
 fd = dyn.casadi_function("fd")
 n, intervals, duration = dyn.n, int(sys.argv[2]), float(sys.argv[3])
 step = duration / intervals
 q_start, q_goal = np.full(n, 0.2), np.full(n, 0.6)
+# the fastest mode of the arm held at the goal: explicit RK4 is stable for |lambda| h < 2.7
+A, _ = c_dyn.linearize(q_goal, np.zeros(n), c_dyn.g(q_goal))
+modes = np.linalg.eigvals(A)
+scheme = "rk4" if np.abs(modes).max() * step < 2.5 else "implicit Euler"
 opti = casadi.Opti()
 X, U = opti.variable(2 * n, intervals + 1), opti.variable(n, intervals)
 f = lambda x, u: casadi.vertcat(x[n:], fd(x[:n], x[n:], u))
+def rk4(f, x, u, h):
+    k1 = f(x, u); k2 = f(x + h / 2 * k1, u); k3 = f(x + h / 2 * k2, u)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + f(x + h * k3, u))
 for k in range(intervals):
-    x, u = X[:, k], U[:, k]
-    k1 = f(x, u); k2 = f(x + step / 2 * k1, u); k3 = f(x + step / 2 * k2, u)
-    k4 = f(x + step * k3, u)
-    opti.subject_to(X[:, k + 1] == x + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+    if scheme == "rk4":
+        opti.subject_to(X[:, k + 1] == rk4(f, X[:, k], U[:, k], step))
+    else:
+        opti.subject_to(X[:, k + 1] == X[:, k] + step * f(X[:, k + 1], U[:, k]))
 opti.subject_to(X[:, 0] == np.concatenate([q_start, np.zeros(n)]))
 opti.subject_to(X[:, intervals] == np.concatenate([q_goal, np.zeros(n)]))
 opti.minimize(casadi.sumsqr(U))
@@ -113,28 +124,34 @@ for k in range(intervals + 1):
         opti.set_initial(U[:, k], dyn.g(q_start + (q_goal - q_start) * k / intervals))
 opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes"})
 start = time.perf_counter()
-solution = opti.solve()
+try:
+    solution = opti.solve()
+except RuntimeError:
+    stats = opti.stats()
+    print(json.dumps({"status": stats["return_status"], "iterations": stats["iter_count"],
+                      "solve_s": time.perf_counter() - start, "scheme": scheme}))
+    sys.exit(0)
 solve_s = time.perf_counter() - start
 inputs = np.atleast_2d(solution.value(U)).reshape(n, intervals)
-c_dyn = symdyn.runtime.load(folder, backend="c")
+states = np.atleast_2d(solution.value(X)).reshape(2 * n, intervals + 1)
 g = lambda x, u: np.concatenate([x[n:], c_dyn.fd(x[:n], x[n:], u)])
-def simulate(substeps):
-    """The optimal inputs integrated with the C module's fd, RK4, substeps per interval."""
-    x, h = np.concatenate([q_start, np.zeros(n)]), step / substeps
-    for k in range(intervals):
-        for _ in range(substeps):
-            k1 = g(x, inputs[:, k]); k2 = g(x + h / 2 * k1, inputs[:, k])
-            k3 = g(x + h / 2 * k2, inputs[:, k]); k4 = g(x + h * k3, inputs[:, k])
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        if not np.isfinite(x).all():
-            return np.inf
-    return float(np.abs(x[:n] - q_goal).max())
-A, _ = c_dyn.linearize(q_goal, np.zeros(n), c_dyn.g(q_goal))
+# the NLP's own constraints evaluated with the C module's fd at the optimum
+residual = max(float(np.abs(states[:, k + 1] - (rk4(g, states[:, k], inputs[:, k], step)
+                                                if scheme == "rk4" else states[:, k]
+                                                + step * g(states[:, k + 1], inputs[:, k]))
+                            ).max()) for k in range(intervals))
+# the inputs integrated by RK4 at a stable step (the continuous-time motion they give)
+substeps = max(8, int(np.ceil(np.abs(modes).max() * step / 2.0)))
+x, h = np.concatenate([q_start, np.zeros(n)]), step / substeps
+for k in range(intervals):
+    for _ in range(substeps):
+        x = rk4(g, x, inputs[:, k], h)
 stats = solution.stats()
 print(json.dumps({"status": stats["return_status"], "iterations": stats["iter_count"],
-                  "solve_s": solve_s, "cost": float(solution.value(opti.f)),
-                  "same_grid_error": simulate(1), "fine_error": simulate(8),
-                  "growth": float(np.linalg.eigvals(A).real.max())}))
+                  "solve_s": solve_s, "cost": float(solution.value(opti.f)), "scheme": scheme,
+                  "residual": residual, "substeps": substeps,
+                  "fine_error": float(np.abs(x[:n] - q_goal).max()),
+                  "growth": float(modes.real.max()), "fastest": float(np.abs(modes).max())}))
 '''
 
 JAX = r'''
@@ -251,19 +268,26 @@ def friction(path: Path, joints) -> tuple:
 
 
 def pinocchio_values(case, states) -> dict:
-    """Pinocchio's M, tau (+ the URDF's friction) and fd (aba of tau less friction)."""
+    """Pinocchio's M, tau (+ the URDF's friction) and fd: ``aba`` of tau less friction on
+    the reduced model, or where Pinocchio cannot reduce the file ("Several frames match"),
+    the chain's block of the full model's ``crba`` and ``rnea`` (``urdf_chains._SubModel``)
+    solved for the accelerations."""
     import pinocchio
-    model = urdf_chains._pinocchio_model(pinocchio, case)
-    data = model.createData()
+    reference = urdf_chains._reference(pinocchio, case)
     viscous, coulomb = friction(case.path, case.joints)
     values = {"M": [], "tau": [], "fd": []}
     for q, dq, ddq, tau in zip(states["q"], states["dq"], states["ddq"], states["tau"]):
-        configuration = urdf_chains._configuration(model, q)
-        mass = pinocchio.crba(model, data, configuration)
-        values["M"].append(np.triu(mass) + np.triu(mass, 1).T)
         losses = viscous * dq + coulomb * np.sign(dq)
-        values["tau"].append(pinocchio.rnea(model, data, configuration, dq, ddq) + losses)
-        values["fd"].append(pinocchio.aba(model, data, configuration, dq, tau - losses))
+        mass, torque = reference.mass_and_torque(q, dq, ddq)
+        values["M"].append(mass)
+        values["tau"].append(torque + losses)
+        if isinstance(reference, urdf_chains._Reduced):
+            configuration = urdf_chains._configuration(reference.model, q)
+            values["fd"].append(pinocchio.aba(reference.model, reference.data, configuration,
+                                              dq, tau - losses))
+        else:
+            _, bias = reference.mass_and_torque(q, dq, np.zeros_like(q))
+            values["fd"].append(np.linalg.solve(mass, tau - losses - bias))
     return values
 
 
@@ -385,23 +409,41 @@ def robot_flow(name, bins, run_folder, env, folder: Path) -> int:
                   f"Pinocchio " + ", ".join(f"{k} {v:.1e}" for k, v in gaps.items()))
         if venv == "casadi" and target == "all":
             grid = NLP.get(name, NLP_DEFAULT)
+            nlp_module = module
+            if friction(case.path, case.joints)[1].any():     # sign(dq): not for IPOPT
+                smooth = run_folder / "out_no_coulomb"
+                run([str(bins["casadi"] / "symdyn"), "emit", str(case.path), "--tip", tip,
+                     "--target", "c", "--no-coulomb", "-o", str(smooth)], run_folder, env)
+                run([str(bins["casadi"] / "symdyn"), "emit", str(case.path), "--tip", tip,
+                     "--target", "casadi", "--no-coulomb", "-o", str(smooth)], run_folder,
+                    env)
+                nlp_module = smooth / module.name
+                print("  (the URDF has Coulomb friction: the NLP uses the module emitted "
+                      "with --no-coulomb)")
             code, stdout, err, wall = run([str(bins["casadi"] / "python"), "-c", OPTI,
-                                           str(module), *grid], run_folder, env)
+                                           str(nlp_module), *grid], run_folder, env)
             if code:
                 print(f"  FAIL Opti NLP: {err.strip()[-600:]}")
                 failed += 1
             else:
                 result = json.loads(stdout)
-                good = (result["status"] == "Solve_Succeeded"
-                        and result["same_grid_error"] < 1e-6)
+                if "cost" not in result:
+                    print(f"  FAIL Opti NLP ({grid[0]} {result['scheme']} intervals over "
+                          f"{grid[1]} s, IPOPT): "
+                          f"{result['status']} after {result['iterations']} iterations, "
+                          f"{result['solve_s']:.1f} s")
+                    failed += 1
+                    continue
+                good = result["status"] == "Solve_Succeeded" and result["residual"] < 1e-8
                 failed += not good
-                print(f"  {'ok  ' if good else 'FAIL'} Opti NLP ({grid[0]} RK4 intervals "
-                      f"over {grid[1]} s, IPOPT): {result['status']}, "
+                print(f"  {'ok  ' if good else 'FAIL'} Opti NLP ({grid[0]} {result['scheme']} "
+                      f"intervals over {grid[1]} s, IPOPT): {result['status']}, "
                       f"{result['iterations']} iterations, {result['solve_s']:.2f} s, cost "
-                      f"{result['cost']:.4g}; its inputs through the C module's fd: end "
-                      f"{result['same_grid_error']:.1e} rad from the goal on the NLP's grid, "
-                      f"{result['fine_error']:.1e} rad with 8 substeps (open loop, the hold's "
-                      f"fastest growth {result['growth']:.1f} 1/s) ({wall:.1f} s in all)")
+                      f"{result['cost']:.4g}; its constraints with the C module's fd at the "
+                      f"optimum {result['residual']:.1e}; its inputs by RK4 with "
+                      f"{result['substeps']} substeps end {result['fine_error']:.1e} rad from "
+                      f"the goal (open loop: the hold's modes grow at {result['growth']:.1f} "
+                      f"1/s, the fastest is {result['fastest']:.3g} 1/s) ({wall:.1f} s in all)")
         if venv == "jax":
             code, stdout, err, wall = run([str(bins["jax"] / "python"), "-c", JAX,
                                            str(module)], run_folder, env)

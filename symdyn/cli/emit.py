@@ -6,8 +6,21 @@ import json
 
 import click
 
+from ..errors import SymdynError
 from .common import (LateOption, fd_method_option, load_model, main, method_option,
                      output_folder, robot_options, with_emit_options)
+
+
+def without_coulomb(model):
+    """``model`` without Coulomb friction (``--no-coulomb``); one SymdynError for a model
+    with no joints (a quadrotor)."""
+    if not hasattr(model, "without_coulomb"):
+        raise SymdynError(f"--no-coulomb: {model.name} is a {model.kind}, which has no "
+                          f"joint friction")
+    if not model.has_coulomb_friction:
+        click.echo(f"symdyn: warning: --no-coulomb: {model.name} has no Coulomb friction",
+                   err=True)
+    return model.without_coulomb()
 
 
 def _targets() -> dict:
@@ -44,12 +57,19 @@ def _targets() -> dict:
                    "makes the contact functions take an anchor (3 world coordinates per "
                    "point contact) and is refused on a 6-D contact.")
 @fd_method_option
+@click.option("--no-coulomb", "no_coulomb", is_flag=True,
+              help="Leave out the joints' Coulomb friction Fc sign(dq) (a URDF's <dynamics "
+                   "friction>), keeping the viscous Fv dq: sign(dq) has no derivative at "
+                   "dq = 0, which gradient-based solvers (IPOPT through CasADi, jax.grad) "
+                   "cannot cross.")
 def emit(robot, target, out_dir, method, stats, contacts, task_frames, derivatives,
-         baumgarte, fd_method):
+         baumgarte, fd_method, no_coulomb):
     """Emit C and numba (or CasADi, JAX) code for ROBOT into OUTPUT/<name>/."""
     from ..codegen.emission import emit as emit_code
     from ..symbolic.derivation import derive as derive_equations
     model = load_model(robot)
+    if no_coulomb:
+        model = without_coulomb(model)
     eom = derive_equations(model, method, show_progress=True)
     eom = with_emit_options(eom, model, contacts=contacts, task_frames=task_frames,
                             derivatives=derivatives, baumgarte=baumgarte,

@@ -182,6 +182,18 @@ class LinkedModel(ParameterisedModel):
     def has_friction(self) -> bool:
         return any(link.viscous != 0 or link.coulomb != 0 for link in self.links)
 
+    @property
+    def has_coulomb_friction(self) -> bool:
+        return any(link.coulomb != 0 for link in self.links)
+
+    def without_coulomb(self):
+        """The same model with every joint's Coulomb friction F_c sign(dq) (``coulomb``, a
+        URDF's ``<dynamics friction>``) set to zero, the viscous F_v dq kept: tau_f = F_v dq.
+        sign(dq) has no derivative at dq = 0, where trajectories start and stop, so a
+        gradient-based solver (IPOPT through CasADi) or ``jax.grad`` needs it gone."""
+        return replace(self, links=tuple(replace(link, coulomb=sympy.Integer(0))
+                                         for link in self.links))
+
 
 @dataclass(frozen=True)
 class Robot(LinkedModel):
