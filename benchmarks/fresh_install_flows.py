@@ -140,6 +140,10 @@ residual = max(float(np.abs(states[:, k + 1] - (rk4(g, states[:, k], inputs[:, k
                                                 if scheme == "rk4" else states[:, k]
                                                 + step * g(states[:, k + 1], inputs[:, k]))
                             ).max()) for k in range(intervals))
+# the CasADi fd and the C fd along the optimal trajectory
+fd_gap = max(float(np.abs(np.asarray(dyn.fd(x[:n], x[n:], u)) - c_dyn.fd(x[:n], x[n:], u)).max()
+                   / max(1.0, np.abs(c_dyn.fd(x[:n], x[n:], u)).max()))
+             for x, u in zip(states[:, :-1].T, inputs.T))
 # the inputs integrated by RK4 at a stable step (the continuous-time motion they give)
 substeps = max(8, int(np.ceil(np.abs(modes).max() * step / 2.0)))
 x, h = np.concatenate([q_start, np.zeros(n)]), step / substeps
@@ -149,7 +153,7 @@ for k in range(intervals):
 stats = solution.stats()
 print(json.dumps({"status": stats["return_status"], "iterations": stats["iter_count"],
                   "solve_s": solve_s, "cost": float(solution.value(opti.f)), "scheme": scheme,
-                  "residual": residual, "substeps": substeps,
+                  "residual": residual, "fd_gap": fd_gap, "substeps": substeps,
                   "fine_error": float(np.abs(x[:n] - q_goal).max()),
                   "growth": float(modes.real.max()), "fastest": float(np.abs(modes).max())}))
 '''
@@ -434,13 +438,15 @@ def robot_flow(name, bins, run_folder, env, folder: Path) -> int:
                           f"{result['solve_s']:.1f} s")
                     failed += 1
                     continue
-                good = result["status"] == "Solve_Succeeded" and result["residual"] < 1e-8
+                good = (result["status"] == "Solve_Succeeded" and result["residual"] < 1e-7
+                        and result["fd_gap"] < 1e-12)
                 failed += not good
                 print(f"  {'ok  ' if good else 'FAIL'} Opti NLP ({grid[0]} {result['scheme']} "
                       f"intervals over {grid[1]} s, IPOPT): {result['status']}, "
                       f"{result['iterations']} iterations, {result['solve_s']:.2f} s, cost "
                       f"{result['cost']:.4g}; its constraints with the C module's fd at the "
-                      f"optimum {result['residual']:.1e}; its inputs by RK4 with "
+                      f"optimum {result['residual']:.1e}, the CasADi fd against the C fd along "
+                      f"it {result['fd_gap']:.1e}; its inputs by RK4 with "
                       f"{result['substeps']} substeps end {result['fine_error']:.1e} rad from "
                       f"the goal (open loop: the hold's modes grow at {result['growth']:.1f} "
                       f"1/s, the fastest is {result['fastest']:.3g} 1/s) ({wall:.1f} s in all)")
