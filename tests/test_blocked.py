@@ -185,11 +185,10 @@ def test_the_kernels_are_vectorised(monkeypatch):
     assert not any(missing.values()), missing
     if shutil.which("objdump"):
         # the kernel is inlined into its entry point: count packed double arithmetic there
-        # (a fresh build maps its library from the build folder, gone once it is cached:
-        # the second load maps the cached file, which objdump can read)
-        symdyn.runtime.load(PUMA, backend="c", extension=False).wait_compiled()
-        caller = symdyn.runtime.load(PUMA, backend="c", extension=False)._caller
-        library = caller.library_of("tau", "_blocked")._name
+        # (in the cached library: a fresh build is mapped from its build folder, gone once
+        # it is cached)
+        dynamics = symdyn.runtime.load(PUMA, backend="c", extension=False)
+        library = dynamics.library_path("tau", batched=True)
         disassembly = subprocess.run(["objdump", "-d", "--no-show-raw-insn", library],
                                      capture_output=True, text=True, timeout=300).stdout
         body = disassembly.split("<puma560_tau_blocked>:")[1].split("\n\n")[0]

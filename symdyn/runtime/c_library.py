@@ -144,9 +144,10 @@ class LibraryCaller(Caller):
     def wait_compiled(self) -> None:
         self.units.wait_all()
 
-    def library_of(self, function: str, form: str = "") -> ctypes.CDLL:
-        """The library that defines ``function``'s entry point ``form``."""
-        return self.units.library_of(symbol(self.name, function, form))
+    def library_path(self, function: str, batched: bool = False):
+        entry = (batch_symbol(self.units, self.name, function) if batched
+                 else symbol(self.name, function))
+        return self.units.path_of(entry)
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
         spec = self._functions[function]
@@ -171,10 +172,14 @@ class LibraryCaller(Caller):
         return result
 
 
-def batch_entry(units, name: str, function: str):
-    """The blocked entry point of ``function`` if a unit has one (waiting for its unit),
-    else its batch."""
+def batch_symbol(units, name: str, function: str) -> str:
+    """The symbol a batch of ``function`` runs: its blocked entry point if a unit has
+    one, else its batch."""
     blocked = symbol(name, function, "_blocked")
-    if units.has(blocked):
-        return units.function(blocked)
-    return units.function(symbol(name, function, "_batch"))
+    return blocked if units.has(blocked) else symbol(name, function, "_batch")
+
+
+def batch_entry(units, name: str, function: str):
+    """The entry point a batch of ``function`` runs (:func:`batch_symbol`), waiting for
+    its unit."""
+    return units.function(batch_symbol(units, name, function))

@@ -11,6 +11,7 @@ cfunc bridges), declared the same way.
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Callable, Optional
 
 
@@ -58,6 +59,12 @@ class Caller:
 
         ``parts``: ``[(offset, shape), ...]`` within one state's flat output, to return a
         tuple of those parts instead of the output."""
+        return None
+
+    def library_path(self, function: str, batched: bool = False) -> Optional[Path]:
+        """The file in the compile cache of the compiled library that runs ``function``
+        (its batches where ``batched``), waiting for its build; None where the module has
+        no library of its own (the default: numba, CasADi, JAX)."""
         return None
 
     def wait_compiled(self) -> None:

@@ -345,6 +345,32 @@ class Dynamics:
         the batched simulation) in the background, each waited for when first used."""
         self._caller.wait_compiled()
 
+    def library_path(self, function: str, batched: bool = False):
+        """The compiled library of a C module that runs ``function`` (its batches, the
+        blocked kernel where it has one, with ``batched``): the file in the compile cache
+        (``$SYMDYN_CACHE_DIR``), waiting for its translation unit's build.
+
+        It is the cached copy, which stays: a library built just now was mapped from its
+        build folder, removed once it is cached, so the name the loaded library carries
+        (a ``ctypes.CDLL``'s) may no longer exist.  For tools that read the compiled code
+        (``objdump``, ``nm``).
+
+        Returns
+        -------
+        pathlib.Path or None
+            None for a module without a library of its own (numba, CasADi, JAX).
+
+        Raises
+        ------
+        SymdynError
+            If the module has no function ``function``, or ``batched`` is asked of one
+            without inputs (which has no batch).
+        """
+        spec = self._spec(function)
+        if batched and not spec["inputs"]:
+            raise SymdynError(f"{function} of {self.name} takes no inputs, so it has no batch")
+        return self._caller.library_path(function, batched)
+
     @property
     def can_integrate(self) -> bool:
         """Whether the module has the generated C's batched simulation (``integrate``)."""

@@ -271,6 +271,9 @@ class NativeCaller(Caller):
     def wait_compiled(self) -> None:
         self.base.wait_compiled()
 
+    def library_path(self, function: str, batched: bool = False):
+        return self.base.library_path(function, batched)
+
     def direct(self, function: str, fallback, parts=None):
         """The compiled function itself (a builtin) for ``function``, handing whatever it
         does not take on the fast path to ``fallback`` (the Python method).  ``parts``:

@@ -102,6 +102,10 @@ class Unit:
         the manifest's ``parts``).
     library : ctypes.CDLL or None
         Set when the unit is built and loaded.
+    path : pathlib.Path or None
+        The library's file in the compile cache, set with ``library``.  A library just
+        built was mapped from its build folder, which is gone once the library is cached:
+        this is the cached copy, which stays.
     """
 
     def __init__(self, file: Path, symbols, vectorised: bool, pieces=()):
@@ -110,6 +114,7 @@ class Unit:
         self.vectorised = vectorised
         self.pieces = tuple(pieces)
         self.library = None
+        self.path = None
         self.error = None
         self._done = threading.Event()
         self._callbacks = []
@@ -119,10 +124,11 @@ class Unit:
     def ready(self) -> bool:
         return self._done.is_set()
 
-    def finish(self, library=None, error=None) -> None:
-        """Record the built library (or the error), run the callbacks, then wake waiters."""
+    def finish(self, library=None, error=None, path=None) -> None:
+        """Record the built library and its cached file (or the error), run the
+        callbacks, then wake waiters."""
         with self._lock:
-            self.library, self.error = library, error
+            self.library, self.error, self.path = library, error, path
             callbacks, self._callbacks = self._callbacks, []
         if library is not None:
             for callback in callbacks:
@@ -249,7 +255,7 @@ class CompiledUnits:
             unit.finish(error=error)
             return
         log.info("loaded %s", path)
-        unit.finish(library=library)
+        unit.finish(library=library, path=path)
 
     def _objects(self, unit: Unit, flags) -> list:
         """The object files of the unit's pieces (from the cache, or compiled there, one
@@ -317,10 +323,11 @@ class CompiledUnits:
             unit.when_ready(lambda library: callback(
                 ctypes.cast(getattr(library, symbol), ctypes.c_void_p).value))
 
-    def library_of(self, symbol: str) -> ctypes.CDLL:
-        """The library that defines ``symbol`` (waiting for it)."""
+    def path_of(self, symbol: str) -> Path:
+        """The file in the compile cache of the library that defines ``symbol`` (waiting
+        for, and starting, its unit; :attr:`Unit.path`)."""
         self.function(symbol)
-        return self.unit_of(symbol).library
+        return self.unit_of(symbol).path
 
     def wait_all(self) -> None:
         """Wait for every unit (starting any not started); raises the first build error."""
