@@ -28,7 +28,7 @@ def loaded(name: str, backend: str, extension: bool = True):
 
 def inputs_of(dynamics, function, rng, count=None):
     shape = (dynamics.n,) if count is None else (count, dynamics.n)
-    names = dynamics._functions[function]["inputs"]
+    names = [name for name, _ in dynamics.inputs(function)]
     arrays = [rng.uniform(-1, 1, shape) for _ in names]
     if function == "fd":                              # a torque that keeps M q'' sensible
         arrays[2] = dynamics.tau(*arrays)
@@ -42,8 +42,8 @@ def test_plain_functions_are_compiled_and_keep_their_signatures(backend):
         method = getattr(dynamics, function)
         assert type(method).__name__ == "builtin_function_or_method", function
         parameters = list(inspect.signature(method).parameters)
-        assert parameters == [*dynamics._functions[function]["inputs"], "params", "out",
-                              "threads"]
+        assert parameters == [*(name for name, _ in dynamics.inputs(function)), "params",
+                              "out", "threads"]
     assert type(dynamics.V).__name__ == "method"          # V returns a float: Python
 
 
@@ -70,7 +70,7 @@ def test_derivatives_are_compiled_and_return_views_of_one_output(backend):
         method = getattr(fast, function)
         assert type(method).__name__ == "builtin_function_or_method", function
         assert list(inspect.signature(method).parameters) == [
-            *fast._functions[function]["inputs"], "params", "threads"]
+            *(name for name, _ in fast.inputs(function)), "params", "threads"]
         for count in (None, 1, 13):
             arrays = inputs_of(plain, "fd" if function == "dfd" else function, rng, count)
             expected = getattr(plain, function)(*arrays)

@@ -287,8 +287,7 @@ def test_mutated_manifests(tmp_path, reference):
             continue
         outcomes["loaded"] += 1
         for function in dynamics.function_names:        # every function still callable
-            spec = dynamics._functions[function]
-            arrays = [np.full(size, 0.1) for size in spec["sizes"]]
+            arrays = [np.full(size, 0.1) for _, size in dynamics.inputs(function)]
             if function == "M":
                 np.testing.assert_array_equal(dynamics.M(STATE), reference[0])
             elif function == "tau":

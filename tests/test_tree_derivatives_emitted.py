@@ -175,9 +175,9 @@ def test_derivatives_have_the_manipulators_parts_in_their_own_unit(modules):
             [part.name for part in manipulator.output_parts(function)]
         assert dynamics.returned_parts(function) == manipulator.returned_parts(function)
         assert units[f"two_legs_{function}"] == "two_legs_derivatives.c"
-    nv = case("two_legs")[0].nv
-    assert dynamics._functions["dtau"]["inputs"] == ["q", "v", "a"]
-    assert dynamics._functions["dfd"]["inputs"] == ["q", "v", "tau"]
+    nq, nv = case("two_legs")[0].nq, case("two_legs")[0].nv
+    assert dynamics.inputs("dtau") == (("q", nq), ("v", nv), ("a", nv))
+    assert dynamics.inputs("dfd") == (("q", nq), ("v", nv), ("tau", nv))
     q, v, a, tau = next(states(case("two_legs")[0], 1))
     batch = dynamics.dtau(np.stack([q, q]), np.stack([v, v]), np.stack([a, a]))
     assert batch[0].shape == (2, nv, nv)

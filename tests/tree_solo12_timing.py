@@ -74,7 +74,7 @@ def main():
                  ("J", lambda: dynamics.call("jacobian_world", q, out=out_jacobians),
                   lambda: feet_jacobians(q)),
                  ("J{}", lambda: dynamics.jacobian_world(q), lambda: feet_jacobians(q))]
-        out_jacobians = np.empty(dynamics._functions["jacobian_world"]["shape_tuple"])
+        out_jacobians = np.empty(dynamics.output_shape("jacobian_world"))
         frames = [model.getFrameId(name) for name in dynamics.jacobian_world(q)]
 
         def feet_jacobians(q):

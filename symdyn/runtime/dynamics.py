@@ -76,6 +76,14 @@ class OutputPart(NamedTuple):
     shape: tuple
 
 
+class FunctionInput(NamedTuple):
+    """One input of a generated function (the manifest's ``inputs`` and ``sizes``): its
+    name and its size, the length of one state's vector ((size,), or (N, size) for a
+    batch)."""
+    name: str
+    size: int
+
+
 def _layouts(functions: dict) -> dict:
     """``{function: [OutputPart, ...]}`` for the functions whose flat output holds several
     arrays (the manifest's ``outputs``)."""
@@ -229,6 +237,15 @@ class Dynamics:
         (the manifest's ``outputs``); empty for a function that returns one array."""
         self._spec(function)
         return tuple(self._layouts.get(function, ()))
+
+    def inputs(self, function: str) -> tuple:
+        """The inputs of ``function`` in the order it takes them, each a
+        :class:`FunctionInput` (name and size; the manifest's ``inputs`` and ``sizes``);
+        empty for a function without inputs.  The ``params=`` vector is not one of them
+        (:attr:`param_names`)."""
+        spec = self._spec(function)
+        return tuple(FunctionInput(name, size)
+                     for name, size in zip(spec["inputs"], spec["sizes_tuple"]))
 
     def casadi_function(self, function: str, target: str = "vm"):
         """The ``casadi.Function`` of generated ``function`` (a module loaded with
