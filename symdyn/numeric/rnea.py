@@ -30,8 +30,8 @@ import numpy as np
 from ..errors import InputShapeError
 from ..model.mimic import coupling
 from .joint_frames import JointFrames, joint_frames, numeric_value
-from .rnea_general import (carried_motion, cross_into, inertial_wrench, rnea_general_batch,
-                           rnea_general_single, rotate, workspace)
+from .rnea_general import (backward_vectors, carried_motion, cross_into, inertial_wrench,
+                           rnea_general_batch, rnea_general_single, rotate, workspace)
 
 
 @dataclass(frozen=True)
@@ -202,10 +202,7 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
         # the link's inertial force and moment (frame i)
         inertial_wrench(mass[i], com[i], inertia[i], omega, domega, acceleration, forces[i],
                         moments[i], t1, t2, t3)
-    force = np.zeros(3)
-    moment = np.zeros(3)
-    transmitted = np.empty(3)
-    rotated = np.empty(3)
+    force, moment, transmitted, rotated = backward_vectors()
     rotations[n] = np.eye(3)
     for i in range(n - 1, -1, -1):
         rotation_next = rotations[i + 1]

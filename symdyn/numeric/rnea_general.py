@@ -53,6 +53,14 @@ def workspace(n, gravity):
 
 
 @numba.njit(cache=True, inline="always")
+def backward_vectors():
+    """The vectors of the backward (force) pass, each (3,): the force and moment that link
+    i + 1 exerts on link i, in link i + 1's frame (zero beyond the last link), and scratch
+    for the two rotated into link i's frame (``transmitted``, ``rotated``)."""
+    return np.zeros(3), np.zeros(3), np.empty(3), np.empty(3)
+
+
+@numba.njit(cache=True, inline="always")
 def carried_motion(rotation, origin, omega, domega, acceleration, w, dw, t1, t2, t3):
     """The previous frame's motion carried into the next one, (R, p) the next frame in the
     previous: w = R^T w_prev, dw = R^T dw_prev (into ``w``, ``dw``) and, in place,
@@ -140,10 +148,7 @@ def rnea_general_single(constant, axis, prismatic, mass, com, inertia, viscous, 
             domega[r] = dw[r]
         inertial_wrench(mass[i], com[i], inertia[i], omega, domega, acceleration, forces[i],
                         moments[i], t1, t2, t3)
-    force = np.zeros(3)
-    moment = np.zeros(3)
-    transmitted = np.empty(3)
-    rotated = np.empty(3)
+    force, moment, transmitted, rotated = backward_vectors()
     for i in range(n - 1, -1, -1):
         if i + 1 < n:
             rotate(rotations[i + 1], force, transmitted, False)
