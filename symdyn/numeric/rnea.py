@@ -203,7 +203,9 @@ def _rnea_single(modified, prismatic, a, alpha, d, theta, mass, com, inertia, vi
         inertial_wrench(mass[i], com[i], inertia[i], omega, domega, acceleration, forces[i],
                         moments[i], t1, t2, t3)
     force, moment, transmitted, rotated = backward_vectors()
-    rotations[n] = np.eye(3)
+    for r in range(3):          # no link beyond the last: the identity (a loop of scalar
+        for c in range(3):      # stores; numba compiles an array assigned whole in ~6 CPU s)
+            rotations[n, r, c] = 1.0 if r == c else 0.0
     for i in range(n - 1, -1, -1):
         rotation_next = rotations[i + 1]
         rotate(rotation_next, force, transmitted, False)
