@@ -10,6 +10,7 @@ do the checks of the fast case in C and hand anything else back to the methods h
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -362,10 +363,11 @@ class Dynamics:
         the batched simulation) in the background, each waited for when first used."""
         self._caller.wait_compiled()
 
-    def library_path(self, function: str, batched: bool = False):
+    def library_path(self, function: str, batched: bool = False) -> Path | None:
         """The compiled library of a C module that runs ``function`` (its batches, the
         blocked kernel where it has one, with ``batched``): the file in the compile cache
-        (``$SYMDYN_CACHE_DIR``), waiting for its translation unit's build.
+        (``load``'s ``cache_dir``, by default :func:`~symdyn.runtime.cache_root`), waiting
+        for its translation unit's build.
 
         It is the cached copy, which stays: a library built just now was mapped from its
         build folder, removed once it is cached, so the name the loaded library carries
