@@ -246,9 +246,12 @@ def _time_functions(modules: _Modules, single: dict, many: dict, pinocchio_calls
     repeats, number, batch = settings.repeats, settings.number, settings.batch
     module = modules.numba_module
     for function in FUNCTIONS:
-        getattr(module, function)(*single[function])              # compile before timing
+        # compile before timing what is timed: FUNC_into (through the dispatchers), the
+        # batch and the cfunc bridges; not the module's allocating FUNC, which no row times
+        # (1.6 of scara's 7 CPU s of numba)
+        getattr(modules.dispatcher, function)(*single[function])
         getattr(module, f"{function}_batch")(*many[function])
-        getattr(modules.numba, function)(*single[function])      # and the cfunc bridges
+        getattr(modules.numba, function)(*single[function])
     results = {}
     for function in FUNCTIONS:
         one, all_states = single[function], many[function]
