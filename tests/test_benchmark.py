@@ -50,6 +50,8 @@ def test_bench_quick_json(quick_scara):
         for function in ("tau", "M", "C", "g", "fd", "dtau", "dfd"):
             assert report["seconds"][function]["pinocchio_cpp"] > 0
         assert "tau: Pinocchio C++ rnea / C from C" in report["ratios"]
+        from symdyn.bench.pinocchio_timer import cpp_flags
+        assert " ".join(cpp_flags()) in report["pinocchio_cpp"]          # the build's flags
         assert ("dfd: Pinocchio C++ computeABADerivatives / C batch per state (1 thread)"
                 in report["ratios"])
     assert report["derivation_seconds"]["derivatives: programs and common subexpressions"] > 0

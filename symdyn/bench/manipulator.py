@@ -31,9 +31,9 @@ from ..numeric.pinocchio_model import pinocchio_model
 from ..numeric.rnea import rnea, rnea_numpy
 from ..runtime import import_numba_module, load
 from ..symbolic.derivation import derive
-from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
+from .pinocchio_timer import cpp_flags, time_pinocchio_cpp, unavailable_reason
 from .scaling import simulation_rates, thread_scaling
-from .timer_build import best_of_runs, build_c_timer, timer_flags
+from .timer_build import best_of_runs, build_c_timer
 
 FUNCTIONS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 #: The generated function of each row, its Pinocchio algorithm (for the ratios).
@@ -138,9 +138,10 @@ def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
     for function, seconds in timings.items():
         results[function]["pinocchio_cpp"] = seconds
     return {"pinocchio_cpp": "C++ timer built against the wheel's headers "
-                             "(symdyn/bench/timers/pinocchio_tree_timer.cpp; the "
+                             "(symdyn/bench/timers/pinocchio_tree_timer.cpp; most of the "
                              "algorithms are the wheel's prebuilt library), flags "
-                             + " ".join(timer_flags()) + " as the C timer"}
+                             + " ".join(cpp_flags()) + " (the C timer's without those "
+                             "that target this CPU, as the wheel's library)"}
 
 
 def _restricted(optimised, names):
