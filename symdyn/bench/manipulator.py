@@ -31,9 +31,9 @@ from ..numeric.pinocchio_model import pinocchio_model
 from ..numeric.rnea import rnea, rnea_numpy
 from ..runtime import import_numba_module, load
 from ..symbolic.derivation import derive
-from .pinocchio_timer import time_pinocchio_cpp, unavailable_reason
+from .pinocchio_timer import cpp_flags, time_pinocchio_cpp, unavailable_reason
 from .scaling import simulation_rates, thread_scaling
-from .timer_build import best_of_runs, build_c_timer, timer_flags
+from .timer_build import best_of_runs, build_c_timer
 
 FUNCTIONS = ("tau", "M", "C", "g", "fd", "dtau", "dfd")
 #: The generated function of each row, its Pinocchio algorithm (for the ratios).
@@ -138,9 +138,10 @@ def _pinocchio_cpp(model, results: dict, iterations: int) -> dict:
     for function, seconds in timings.items():
         results[function]["pinocchio_cpp"] = seconds
     return {"pinocchio_cpp": "C++ timer built against the wheel's headers "
-                             "(symdyn/bench/timers/pinocchio_tree_timer.cpp; the "
+                             "(symdyn/bench/timers/pinocchio_tree_timer.cpp; most of the "
                              "algorithms are the wheel's prebuilt library), flags "
-                             + " ".join(timer_flags()) + " as the C timer"}
+                             + " ".join(cpp_flags()) + " (the C timer's without those "
+                             "that target this CPU, as the wheel's library)"}
 
 
 def _restricted(optimised, names):
@@ -246,9 +247,12 @@ def _time_functions(modules: _Modules, single: dict, many: dict, pinocchio_calls
     repeats, number, batch = settings.repeats, settings.number, settings.batch
     module = modules.numba_module
     for function in FUNCTIONS:
-        getattr(module, function)(*single[function])              # compile before timing
+        # compile before timing what is timed: FUNC_into (through the dispatchers), the
+        # batch and the cfunc bridges; not the module's allocating FUNC, which no row times
+        # (1.6 of scara's 7 CPU s of numba)
+        getattr(modules.dispatcher, function)(*single[function])
         getattr(module, f"{function}_batch")(*many[function])
-        getattr(modules.numba, function)(*single[function])      # and the cfunc bridges
+        getattr(modules.numba, function)(*single[function])
     results = {}
     for function in FUNCTIONS:
         one, all_states = single[function], many[function]

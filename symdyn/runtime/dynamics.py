@@ -10,6 +10,7 @@ do the checks of the fast case in C and hand anything else back to the methods h
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -74,6 +75,14 @@ class OutputPart(NamedTuple):
     offset: int
     size: int
     shape: tuple
+
+
+class FunctionInput(NamedTuple):
+    """One input of a generated function (the manifest's ``inputs`` and ``sizes``): its
+    name and its size, the length of one state's vector ((size,), or (N, size) for a
+    batch)."""
+    name: str
+    size: int
 
 
 def _layouts(functions: dict) -> dict:
@@ -230,6 +239,15 @@ class Dynamics:
         self._spec(function)
         return tuple(self._layouts.get(function, ()))
 
+    def inputs(self, function: str) -> tuple:
+        """The inputs of ``function`` in the order it takes them, each a
+        :class:`FunctionInput` (name and size; the manifest's ``inputs`` and ``sizes``);
+        empty for a function without inputs.  The ``params=`` vector is not one of them
+        (:attr:`param_names`)."""
+        spec = self._spec(function)
+        return tuple(FunctionInput(name, size)
+                     for name, size in zip(spec["inputs"], spec["sizes_tuple"]))
+
     def casadi_function(self, function: str, target: str = "vm"):
         """The ``casadi.Function`` of generated ``function`` (a module loaded with
         ``backend="casadi"``), built from SX: named inputs (``q``, ``dq``, ``ddq`` or
@@ -344,6 +362,33 @@ class Dynamics:
         once its single-state core is, and compiles the rest (batch kernels, derivatives,
         the batched simulation) in the background, each waited for when first used."""
         self._caller.wait_compiled()
+
+    def library_path(self, function: str, batched: bool = False) -> Path | None:
+        """The compiled library of a C module that runs ``function`` (its batches, the
+        blocked kernel where it has one, with ``batched``): the file in the compile cache
+        (``load``'s ``cache_dir``, by default :func:`~symdyn.runtime.cache_root`), waiting
+        for its translation unit's build.
+
+        It is the cached copy, which stays: a library built just now was mapped from its
+        build folder, removed once it is cached, so the name the loaded library carries
+        (a ``ctypes.CDLL``'s) may no longer exist.  For tools that read the compiled code
+        (``objdump``, ``nm``).
+
+        Returns
+        -------
+        pathlib.Path or None
+            None for a module without a library of its own (numba, CasADi, JAX).
+
+        Raises
+        ------
+        SymdynError
+            If the module has no function ``function``, or ``batched`` is asked of one
+            without inputs (which has no batch).
+        """
+        spec = self._spec(function)
+        if batched and not spec["inputs"]:
+            raise SymdynError(f"{function} of {self.name} takes no inputs, so it has no batch")
+        return self._caller.library_path(function, batched)
 
     @property
     def can_integrate(self) -> bool:
