@@ -400,10 +400,12 @@ def emit(eom, target: str = "c", out_dir="generated") -> list:
     the old folder or the new one, never a mix or a half-written file.  Files of the other
     backend already in the folder are rewritten from the same model, so that the folder
     never holds two robots (the manifest's sha256 of each file would refuse them anyway);
-    other files and subfolders are kept.  The manifest lists the files of C and numba
-    (written or not, as before the framework backends existed) and of every backend
-    written.  An existing ``out_dir/<name>`` that is not a
-    folder symdyn wrote (no ``manifest.json``) is refused, not replaced.
+    other files and subfolders are kept.  The manifest's ``files`` (each file's sha256)
+    covers the files of C and numba (written or not, as before the framework backends
+    existed) and of every backend written; its ``targets`` names every backend's files,
+    written or not, so a loader asked for a backend that was not emitted says which file
+    is missing.  An existing ``out_dir/<name>`` that is not a folder symdyn wrote (no
+    ``manifest.json``) is refused, not replaced.
 
     Returns
     -------
