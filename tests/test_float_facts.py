@@ -6,6 +6,7 @@ import random
 import sympy
 
 from symdyn.symbolic import float_facts
+from symdyn.symbolic.scope import scoped
 
 
 SYMPYS_OWN = sympy.Float.__dict__["_new"]
@@ -31,7 +32,7 @@ def test_restored_after_an_exception_and_on_inside_symdyns_entry_points(monkeypa
     from symdyn.programs.optimisation import optimise
     from symdyn.symbolic import derivation
 
-    @float_facts.scoped
+    @scoped
     def failing():
         assert float_facts.installed()
         raise ValueError("inside")

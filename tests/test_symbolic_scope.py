@@ -96,3 +96,14 @@ def test_an_outermost_scope_enters_and_leaves_once_across_threads():
     # strictly alternating, each leave given the token of its own enter
     assert events[0::2] == ["enter"] * len(enters)
     assert events[1::2] == [("leave", index + 1) for index in enters]
+
+
+def test_thresholds_set_meanwhile_are_kept(thresholds):
+    """An application (or another thread) that sets its own thresholds while symdyn works
+    keeps them: symdyn puts back what it found only where its own setting still holds."""
+    with collection.relaxed():
+        gc.set_threshold(5000, 20, 20)
+    assert gc.get_threshold() == (5000, 20, 20)
+    with collection.relaxed():
+        assert gc.get_threshold() == (collection.YOUNG_THRESHOLD, 20, 20)
+    assert gc.get_threshold() == (5000, 20, 20)

@@ -12,7 +12,8 @@ and 0.02 s.  (The textbook Lagrangian of ``symdyn.bench.naive_lagrange`` spends 
 
 :func:`relaxed` (a context manager) raises the youngest generation's threshold to
 :data:`YOUNG_THRESHOLD` on entry (never lowers it; the older generations' thresholds are
-kept) and puts back the thresholds it found on leaving, normal or by an exception.  Entries
+kept) and puts back the thresholds it found on leaving, normal or by an exception, unless
+the thresholds were set to others meanwhile (those are kept).  Entries
 nest (a depth count under a lock): only the outermost one sets and restores.  The collector
 stays enabled, so cyclic garbage is still freed, in larger batches; a collector the caller
 disabled stays disabled.  The thresholds are the process's, so while any thread is inside
@@ -38,17 +39,23 @@ def switched_off() -> bool:
 
 
 def _raise():
-    """The thresholds found, the youngest raised (None: switched off, nothing changed)."""
+    """(the thresholds found, the thresholds set), the youngest raised (None: switched
+    off, nothing changed)."""
     if switched_off():
         return None
     found = gc.get_threshold()
     young, *older = found
     gc.set_threshold(max(young, YOUNG_THRESHOLD), *older)
-    return found
+    return found, gc.get_threshold()
 
 
-def _put_back(found) -> None:
-    if found is not None:
+def _put_back(token) -> None:
+    """The thresholds found put back, unless someone (the application, another thread)
+    set others meanwhile: theirs are kept."""
+    if token is None:
+        return
+    found, set_here = token
+    if gc.get_threshold() == set_here:
         gc.set_threshold(*found)
 
 

@@ -18,9 +18,8 @@ integer-valued ``Float``\\ s, and every other number, are left to SymPy.  The fa
 the same dictionary SymPy would build (``tests/test_float_facts.py`` compares them over
 many values), so no answer and no expression changes, only the time.
 
-The wrapper is in place only while symdyn works: :func:`active` (a context manager) and
-:func:`scoped` (a decorator of the same) install it on entry and put SymPy's own
-``Float._new`` back on leaving, normal or by an exception, so that a user's own SymPy code
+The wrapper is in place only while symdyn works: :func:`active` (a context manager)
+installs it on entry and puts SymPy's own ``Float._new`` back on leaving, normal or by an exception, so that a user's own SymPy code
 before, after or beside symdyn's sees SymPy as installed.  symdyn's entry points carry it
 (through :func:`symdyn.symbolic.scope.scoped`, which also enters
 :func:`symdyn.symbolic.collection.relaxed`):
@@ -43,7 +42,6 @@ read at each scope's entry, so setting it in ``os.environ`` takes effect at the 
 from __future__ import annotations
 
 import contextlib
-import functools
 import inspect
 import logging
 
@@ -170,12 +168,3 @@ def active():
         return
     with _installation():
         yield
-
-
-def scoped(function):
-    """``function`` run inside :func:`active` (a decorator of symdyn's entry points)."""
-    @functools.wraps(function)
-    def wrapper(*arguments, **keywords):
-        with active():
-            return function(*arguments, **keywords)
-    return wrapper
