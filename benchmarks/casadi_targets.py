@@ -9,7 +9,9 @@ The rows and their timing are those of :mod:`frameworks` (the VM: a ``Function.m
 1000 states with ``casadi.DM`` inputs; compiled: ``generate()`` + ``gcc -O3 -march=native``
 timed by its C loop over 1000 states, CPU time); only the order differs: ``frameworks``
 times each row's repeats together, one row after another.  Prints per row the least VM µs
-and C-loop ns and the ratios adam / symdyn for each target.  ``--baseline CHECKOUT``
+and C-loop ns and the ratios adam / symdyn for each target (adam's Functions built with
+CasADi's ``cse``, ``frameworks.ADAM_OPTIONS``; its instruction counts without are printed
+too).  ``--baseline CHECKOUT``
 adds the rows of another symdyn checkout (e.g. the old code): its CasADi module for the
 same URDF, emitted by that checkout in a child process run from ``work`` (so that the
 child imports the checkout, not the current folder), timed in the same rounds.
@@ -83,9 +85,12 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     reference = symdyn.runtime.load(folder, backend="c")
     q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, ours.n))
     tau = reference.tau(q, dq, ddq)
+    adam_urdf, joints = frameworks.adam_robot(robot, work)[0], frameworks.joint_names(folder)
     libraries = {"adam": frameworks.with_friction(frameworks.adam_functions(
-        frameworks.adam_robot(robot, work)[0], frameworks.joint_names(folder)), ours.casadi_function(
-            "friction"))}
+        adam_urdf, joints), ours.casadi_function("friction"))}
+    without_cse = frameworks.with_friction(frameworks.adam_functions(adam_urdf, joints, {}),
+                                           ours.casadi_function("friction"), {})
+    without_cse["J_fd"] = frameworks.jacobian_of(without_cse["fd"])
     for target in ("vm", "c"):
         libraries[target] = {name: ours.casadi_function(name, target=target)
                              for name in ("M", "tau", "fd")}
@@ -127,6 +132,9 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     print(f"{'function':<8s}{'VM vm':>8s}{'VM c':>8s}{'VM adam':>9s}{'adam/vm':>9s}"
           f"{'gcc vm':>9s}{'gcc c':>9s}{'gcc adam':>10s}{'adam/vm':>9s}{'adam/c':>8s}"
           f"{'instructions vm/c/adam':>24s}")
+    print("adam's instructions (M/tau/fd/J_fd) with CasADi's cse "
+          f"{'/'.join(str(libraries['adam'][name].n_instructions()) for name in FUNCTIONS)}, "
+          f"without {'/'.join(str(without_cse[name].n_instructions()) for name in FUNCTIONS)}")
     prefixes = [""] + (["old "] if arguments.baseline is not None else [])
     for name in FUNCTIONS:
         best = {library: {kind: min(rows[(library, name)][kind]) for kind in ("vm", "c")}

@@ -154,9 +154,17 @@ def joint_names(folder: Path) -> list:
     return [joint["name"] for joint in json.loads((folder / "manifest.json").read_text())["joints"]]
 
 
-def adam_functions(urdf: Path, joints: list):
+#: The options of adam's Functions (:func:`adam_functions`, :func:`with_friction`):
+#: CasADi's common subexpression elimination, as symdyn's "vm" Functions have their
+#: common subexpressions once (the casadi template's for_target), so that both sides have
+#: them merged.
+ADAM_OPTIONS = {"cse": True}
+
+
+def adam_functions(urdf: Path, joints: list, options=None):
     """adam's M(q), tau(q, dq, ddq), fd(q, dq, tau) as fixed-base SX Functions of the
-    URDF file ``urdf`` (:func:`adam_robot` gives the one for a robot)."""
+    URDF file ``urdf`` (:func:`adam_robot` gives the one for a robot), built with
+    ``options`` (default :data:`ADAM_OPTIONS`)."""
     import casadi
     from adam.casadi import KinDynComputations
 
@@ -168,9 +176,10 @@ def adam_functions(urdf: Path, joints: list):
     identity, still = casadi.SX.eye(4), casadi.SX.zeros(6)
     M = mass(identity, q)[6:, 6:]
     h = bias(identity, q, still, dq)[6:]
-    return {"M": casadi.Function("M", [q], [M]),
-            "tau": casadi.Function("tau", [q, dq, a], [casadi.mtimes(M, a) + h]),
-            "fd": casadi.Function("fd", [q, dq, a], [casadi.solve(M, a - h)])}
+    options = ADAM_OPTIONS if options is None else options
+    return {"M": casadi.Function("M", [q], [M], options),
+            "tau": casadi.Function("tau", [q, dq, a], [casadi.mtimes(M, a) + h], options),
+            "fd": casadi.Function("fd", [q, dq, a], [casadi.solve(M, a - h)], options)}
 
 
 def adam_robot(robot: str, work: Path) -> tuple:
@@ -190,17 +199,21 @@ def adam_robot(robot: str, work: Path) -> tuple:
     return copy, tip
 
 
-def with_friction(functions: dict, friction) -> dict:
+def with_friction(functions: dict, friction, options=None) -> dict:
     """adam's tau and fd with symdyn's joint friction F(dq) (the URDF's damping, which adam
     0.5.0 leaves out: the Panda's is 0.003 dq, the UR5's none) added to h: tau + F(dq) and
-    fd(q, dq, tau - F(dq)), so that both libraries compute the same functions."""
+    fd(q, dq, tau - F(dq)), so that both libraries compute the same functions; built with
+    ``options`` (default :data:`ADAM_OPTIONS`)."""
     import casadi
+    options = ADAM_OPTIONS if options is None else options
     n = functions["fd"].size1_in(0)
     q, dq, a = (casadi.SX.sym(name, n) for name in ("q", "dq", "a"))
     force = friction(dq)
     return {"M": functions["M"],
-            "tau": casadi.Function("tau", [q, dq, a], [functions["tau"](q, dq, a) + force]),
-            "fd": casadi.Function("fd", [q, dq, a], [functions["fd"](q, dq, a - force)])}
+            "tau": casadi.Function("tau", [q, dq, a], [functions["tau"](q, dq, a) + force],
+                                   options),
+            "fd": casadi.Function("fd", [q, dq, a], [functions["fd"](q, dq, a - force)],
+                                  options)}
 
 
 def jacobian_of(fd):

@@ -148,3 +148,99 @@ def test_a_square_for_the_c_target_is_a_product_of_twins_and_exact(emitted):
         values = np.random.default_rng(4).uniform(-3, 3, (3, 1000))
         ours, exact = (np.array(value).ravel() for value in evaluate.map(1000)(*values))
         np.testing.assert_array_equal(ours, exact)
+
+
+#: Values where floating point and real numbers part (CasADi's build-time rules hold in
+#: the latter: x - x = 0, x / x = 1).
+SPECIALS = (np.inf, -np.inf, np.nan, 0.0, -0.0, 1e300, -1e300)
+
+
+def same_bits_but_zero_sign(ours, theirs):
+    """Whether two float arrays agree entry by entry, NaN with NaN, zeros of either sign
+    with zeros."""
+    ours, theirs = np.asarray(ours, float).ravel(), np.asarray(theirs, float).ravel()
+    return bool(np.all((ours == theirs) | (np.isnan(ours) & np.isnan(theirs))))
+
+
+def values(function, arguments):
+    return np.concatenate([np.array(part).ravel() for part in function.call(arguments)])
+
+
+@pytest.mark.parametrize("name", ["scara", "planar2r"])
+def test_the_vm_rebuild_is_the_function_to_the_bit_at_inf_nan_and_zeros(emitted, name,
+                                                                      monkeypatch):
+    """for_target(f, "vm") (signs carried, one node per structure) against f as the
+    program builds it (for_target the identity), for every function of the module: each
+    input entry set in turn to each of SPECIALS, the rest uniform; only the sign of a zero
+    may differ."""
+    module = import_module_file(emitted / name / f"{name}_casadi.py")
+    rebuild = module.for_target
+    generator = np.random.default_rng(8)
+    for function_name, builder in module.FUNCTIONS.items():
+        rebuilt = builder()
+        monkeypatch.setattr(module, "for_target", lambda function, target: function)
+        original = builder()
+        monkeypatch.setattr(module, "for_target", rebuild)
+        sizes = [original.nnz_in(i) for i in range(original.n_in())]
+        for index in range(sum(sizes)):
+            for special in SPECIALS:
+                flat = generator.uniform(-2.0, 2.0, sum(sizes))
+                flat[index] = special
+                arguments = np.split(flat, np.cumsum(sizes)[:-1])
+                assert same_bits_but_zero_sign(values(rebuilt, arguments),
+                                               values(original, arguments)), (
+                    function_name, index, special)
+
+
+@pytest.mark.parametrize("target", ["vm", "c"])
+def test_a_rebuild_does_not_fold_what_carried_signs_make_equal(emitted, target):
+    """0.3 y + (-0.3) y, (-0.3 y) / (0.3 y) and 0.3 e^y - (-0.3)(-e^y) (two nodes e^y):
+    carried, the signs make the two operands one product, which CasADi would fold to 0
+    and -1; the rebuild keeps the Function's NaN at y = inf, NaN (and 0 for the
+    quotient)."""
+    module = import_module_file(emitted / "scara" / "scara_casadi.py")
+    y = casadi.SX.sym("y")
+    for expression in (0.3 * y + (-0.3) * y, ((-0.3) * y) / (0.3 * y),
+                       casadi.exp(y) * 0.3 - (-0.3) * (-casadi.exp(y))):
+        original = casadi.Function("f", [y], [expression])
+        rebuilt = module.for_target(original, target)
+        for value in (*SPECIALS, 1.5):
+            assert same_bits_but_zero_sign(rebuilt(value), original(value)), (expression, value)
+
+
+def test_a_function_that_calls_a_function_is_kept_for_vm_and_refused_for_c(emitted):
+    module = import_module_file(emitted / "scara" / "scara_casadi.py")
+    x, y = casadi.SX.sym("x", 2), casadi.SX.sym("y", 2)
+    inner = casadi.Function("inner", [x], [casadi.sin(x[0]) * x[1], x[0] - 3.0],
+                            {"never_inline": True})
+    first, second = inner(y)
+    caller = casadi.Function("caller", [y], [first + 2 * second])
+    assert casadi.OP_CALL in {caller.instruction_id(k) for k in range(caller.n_instructions())}
+    assert module.for_target(caller, "vm") is caller
+    with pytest.raises(ValueError, match=r"caller: instruction \d+ calls a Function"):
+        module.for_target(caller, "c")
+
+
+@pytest.mark.parametrize("target", ["vm", "c"])
+def test_the_ldlt_guard_survives_a_nan_pivot_after_a_non_positive_one(emitted, target):
+    """M = [[a,0,0],[0,b,c],[0,c,d]] (and with a fourth joint of constant pivot 1, which
+    the guard leaves out) at a = b = 1, c = d = 0: the reversed factor's first pivot d is
+    0, the next b - c²/d NaN (0 · inf), and ddq_0 must be NaN (the runtime's check), as
+    fmin(0, NaN) = 0 keeps the guard; at a definite M the solve is numpy's.  And fmin as
+    target "c" writes it: fmin's value where an operand is NaN."""
+    module = import_module_file(emitted / "scara" / "scara_casadi.py")
+    a, b, c, d, t = (casadi.SX.sym(name) for name in "abcdt")
+    zero = casadi.SX(0)
+    for lower, n in (([a, zero, b, zero, c, d], 3),
+                     ([a, zero, b, zero, c, d, zero, zero, zero, casadi.SX(1.0)], 4)):
+        solve = module.for_target(casadi.Function("fd", [a, b, c, d, t], [casadi.vertcat(
+            *module._ldlt_solve(module._ldlt(lower, n), [t] * n, n))]), target)
+        assert np.isnan(np.array(solve(1.0, 1.0, 0.0, 0.0, 1.0)).ravel()[0])
+        mass = np.eye(n)
+        mass[:3, :3] = [[2.0, 0.0, 0.0], [0.0, 1.0, 0.5], [0.0, 0.5, 1.0]]
+        np.testing.assert_allclose(np.array(solve(2.0, 1.0, 0.5, 1.0, 1.0)).ravel(),
+                                   np.linalg.solve(mass, np.ones(n)), rtol=1e-14, atol=1e-14)
+    x, y = casadi.SX.sym("x"), casadi.SX.sym("y")
+    least = module.for_target(casadi.Function("least", [x, y], [casadi.fmin(x, y)]), target)
+    for pair in ((np.nan, 1.0), (1.0, np.nan), (-1.0, 2.0), (2.0, -1.0), (np.nan, np.nan)):
+        assert same_bits_but_zero_sign(least(*pair), np.fmin(*pair)), pair
