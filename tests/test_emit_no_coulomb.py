@@ -16,30 +16,33 @@ from fuzzing import assert_refused, run_cli
 
 casadi = pytest.importorskip("casadi")
 
+
+def _joint_and_link(joint, parent, child, height, effort, damping, friction, com, mass,
+                    inertia):
+    """A revolute joint about y with its viscous (damping) and Coulomb (friction) terms,
+    and the link it carries (inertia: ixx = iyy, izz)."""
+    side, axial = inertia
+    return f"""
+  <joint name="{joint}" type="revolute">
+    <parent link="{parent}"/><child link="{child}"/><origin xyz="0 0 {height}"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="{effort}" velocity="3"/>
+    <dynamics damping="{damping}" friction="{friction}"/>
+  </joint>
+  <link name="{child}">
+    <inertial><origin xyz="0 0 {com}"/><mass value="{mass}"/>
+      <inertia ixx="{side}" iyy="{side}" izz="{axial}" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>"""
+
+
 #: two revolute joints with viscous (damping) and Coulomb (friction) terms
-URDF = """<?xml version="1.0"?>
+URDF = ("""<?xml version="1.0"?>
 <robot name="rubbing_arm">
-  <link name="base"/>
-  <joint name="shoulder" type="revolute">
-    <parent link="base"/><child link="upper"/><origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="20" velocity="3"/>
-    <dynamics damping="0.5" friction="0.25"/>
-  </joint>
-  <link name="upper">
-    <inertial><origin xyz="0 0 0.2"/><mass value="1.5"/>
-      <inertia ixx="0.02" iyy="0.02" izz="0.003" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="elbow" type="revolute">
-    <parent link="upper"/><child link="fore"/><origin xyz="0 0 0.4"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="10" velocity="3"/>
-    <dynamics damping="0.2" friction="0.125"/>
-  </joint>
-  <link name="fore">
-    <inertial><origin xyz="0 0 0.15"/><mass value="0.8"/>
-      <inertia ixx="0.01" iyy="0.01" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-</robot>
-"""
+  <link name="base"/>"""
+        + _joint_and_link("shoulder", "base", "upper", 0.1, 20, 0.5, 0.25, 0.2, 1.5,
+                          (0.02, 0.003))
+        + _joint_and_link("elbow", "upper", "fore", 0.4, 10, 0.2, 0.125, 0.15, 0.8,
+                          (0.01, 0.002))
+        + "\n</robot>\n")
 VISCOUS, COULOMB = np.array([0.5, 0.2]), np.array([0.25, 0.125])
 
 
