@@ -1,6 +1,7 @@
 """symdyn's CasADi Functions for both targets ("vm", "c") beside adam-robotics' on the UR5
-and the Panda, timed alternating: each round times every row once, the least over the rounds is kept, so
-that a change of the machine's load falls on all rows alike.
+and the Panda, timed alternating: each round times every row once (the VM: the least of 3
+calls of its map), the least over the rounds is kept, so that a change of the machine's
+load falls on all rows alike.
 
     python benchmarks/casadi_targets.py [--robots ur5 panda] [--rounds 7]
                                         [--work /tmp/symdyn-frameworks] [--baseline /work/main]
@@ -11,10 +12,14 @@ timed by its C loop over 1000 states, CPU time); only the order differs: ``frame
 times each row's repeats together, one row after another.  Prints per row the least VM µs
 and C-loop ns and the ratios adam / symdyn for each target (adam's Functions built with
 CasADi's ``cse``, ``frameworks.ADAM_OPTIONS``; its instruction counts without are printed
-too).  ``--baseline CHECKOUT``
-adds the rows of another symdyn checkout (e.g. the old code): its CasADi module for the
-same URDF, emitted by that checkout in a child process run from ``work`` (so that the
-child imports the checkout, not the current folder), timed in the same rounds.
+too).  The Jacobian of fd has two rows: ``J_fd``, CasADi's AD of each library's fd (what
+an NLP built on the Function gets by default), and ``dfd``, symdyn's analytic derivative
+Function (``casadi_function("dfd")``: its outputs ddq and the three blocks of J_fd, the
+same values, checked here to 1e-9) beside adam's J_fd, the only Jacobian adam has.
+``--baseline CHECKOUT`` adds the rows of another symdyn checkout (e.g. the old code): its
+CasADi module for the same URDF, emitted by that checkout in a child process run from
+``work`` (so that the child imports the checkout, not the current folder), timed in the
+same rounds.
 """
 from __future__ import annotations
 
@@ -30,7 +35,7 @@ import numpy as np
 import frameworks
 import symdyn
 
-FUNCTIONS = ("M", "tau", "fd", "J_fd")
+FUNCTIONS = ("M", "tau", "fd", "J_fd", "dfd")
 
 
 def compiled(function, work: Path) -> Path:
@@ -109,7 +114,18 @@ def robot_table(robot: str, arguments, work: Path) -> None:
             assert np.abs(value - expected).max() <= tolerance * max(1.0, np.abs(expected).max())
     for functions in libraries.values():
         functions["J_fd"] = frameworks.jacobian_of(functions["fd"])
-    inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau]}
+    for label, functions in libraries.items():
+        if label == "adam":
+            functions["dfd"] = functions["J_fd"]                   # adam's only Jacobian
+            continue
+        target = label.split()[-1]                                 # "vm", "old vm", ...
+        functions["dfd"] = (ours.casadi_function("dfd", target=target) if label == target
+                            else old.FUNCTIONS["dfd"](target=target))
+        jacobian = np.asarray(functions["J_fd"](q, dq, tau))
+        analytic = np.hstack([np.asarray(part) for part in functions["dfd"](q, dq, tau)[1:]])
+        assert np.abs(analytic - jacobian).max() <= 1e-9 * max(1.0, np.abs(jacobian).max())
+    inputs = {"M": [q], "tau": [q, dq, ddq], "fd": [q, dq, tau], "J_fd": [q, dq, tau],
+              "dfd": [q, dq, tau]}
     count = 1000
     rows = {}
     for library, functions in libraries.items():
@@ -122,7 +138,7 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     load = os.getloadavg()
     for _ in range(arguments.rounds):
         for (library, name), row in rows.items():
-            row["vm"].append(frameworks.best_of(1, lambda: row["function"].call(
+            row["vm"].append(frameworks.best_of(3, lambda: row["function"].call(
                 row["columns"])) / count * 1e6)
             row["c"].append(frameworks.c_loop_ns(row["library"],
                                                  libraries[library][name].name(), work))
@@ -133,8 +149,9 @@ def robot_table(robot: str, arguments, work: Path) -> None:
           f"{'gcc vm':>9s}{'gcc c':>9s}{'gcc adam':>10s}{'adam/vm':>9s}{'adam/c':>8s}"
           f"{'instructions vm/c/adam':>24s}")
     print("adam's instructions (M/tau/fd/J_fd) with CasADi's cse "
-          f"{'/'.join(str(libraries['adam'][name].n_instructions()) for name in FUNCTIONS)}, "
-          f"without {'/'.join(str(without_cse[name].n_instructions()) for name in FUNCTIONS)}")
+          f"{'/'.join(str(libraries['adam'][name].n_instructions()) for name in FUNCTIONS[:4])}, "
+          f"without {'/'.join(str(without_cse[name].n_instructions()) for name in FUNCTIONS[:4])}"
+          "; its dfd row is its J_fd")
     prefixes = [""] + (["old "] if arguments.baseline is not None else [])
     for name in FUNCTIONS:
         best = {library: {kind: min(rows[(library, name)][kind]) for kind in ("vm", "c")}
