@@ -277,10 +277,13 @@ def test_native_builds_carry_the_cpu_in_their_flags_and_so_in_the_cache_key():
     assert with_cpu_key(("-O2", "-fPIC")) == ("-O2", "-fPIC")
 
 
-def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path):
+@pytest.mark.parametrize("pairs", [4, 16])
+def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path, pairs):
     """gcc 12 -march=native turns interleaved a*b - c / a*b + c into vfmaddsub despite
-    -ffp-contract=off; the runtime's flags (-mno-fma where the compiler takes it) keep every
-    product rounded on its own."""
+    -ffp-contract=off; the runtime's flags (-mno-fma where the compiler takes it, and with
+    AVX-512F, whose FMA instructions -mno-fma leaves on, -fno-tree-slp-vectorize) keep every
+    product rounded on its own: 4 pairs (a ymm vfmaddsub with AVX-512VL) and 16 (a zmm one
+    with AVX-512F alone)."""
     import platform
 
     from symdyn.runtime.compiler import find_compiler
@@ -293,7 +296,7 @@ def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path):
         "void pairs(const double *restrict a, const double *restrict b,\n"
         "           const double *restrict c, double *restrict out)\n"
         "{\n" + "".join(f"    out[{k}] = a[{k}] * b[{k}] {'-+'[k % 2]} c[{k}];\n"
-                        for k in range(4)) + "}\n")
+                        for k in range(pairs)) + "}\n")
     kept = [flag for flag in flags if flag not in ("-shared", "-fPIC")]
     assembly = subprocess.run([find_compiler(None), *kept, "-S", "-o", "-", str(source)],
                               capture_output=True, text=True, timeout=60, check=True).stdout

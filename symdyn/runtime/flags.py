@@ -10,7 +10,15 @@ flags preserve every value: ``-fno-math-errno`` (sqrt need not set errno),
 ``-march=native`` on x86 also ``-mno-fma``: gcc 12's SLP vectoriser turns interleaved
 ``a*b - c`` / ``a*b + c`` pairs into one ``vfmaddsub`` despite ``-ffp-contract=off``, so
 that an entry's rounding depended on the code around it (a function split into pieces
-differed from the whole by an ulp); without FMA instructions it cannot.
+differed from the whole by an ulp); without FMA instructions it cannot.  On a CPU with
+AVX-512 the FMA instructions are part of AVX-512F itself, which ``-mno-fma`` leaves on
+(the URDF UR5's derivatives unit had one ``vfmaddsub132pd``), and leaving AVX-512 out
+costs the blocked kernels up to 1.6x (the UR5's fd batch 28.7 -> 45.1 ns per state); there
+the flags add ``-fno-tree-slp-vectorize`` instead, which keeps the basic-block vectoriser,
+the one that forms those pairs in straight-line code, from running (the UR5's and the
+Panda's single calls and batches within noise of the flags without it).  The blocked
+kernels' loops are still vectorised: they store each entry's lanes contiguously, so a
+vector never mixes a difference and a sum.
 """
 from __future__ import annotations
 
@@ -62,6 +70,9 @@ def cpu_identity() -> str:
 #: The flag that keeps fused multiply-add instructions out of code built for this CPU
 #: (x86 compilers; see the module's docstring), where the compiler takes it.
 NO_FMA = "-mno-fma"
+#: With AVX-512F (whose FMA instructions ``-mno-fma`` leaves on), the flag that keeps
+#: gcc's basic-block vectoriser from pairing products and sums into them.
+NO_BASIC_BLOCK_VECTORS = "-fno-tree-slp-vectorize"
 
 
 def _accepts(compiler_path: str, flags: tuple) -> bool:
@@ -74,16 +85,31 @@ def _accepts(compiler_path: str, flags: tuple) -> bool:
     return result.returncode == 0
 
 
+def _defines(compiler_path: str, flags: tuple) -> str:
+    """The compiler's predefined macros under ``flags`` (``-dM -E``), "" where it fails."""
+    try:
+        result = subprocess.run([compiler_path, *flags, "-dM", "-E", "-x", "c", "-o", "-",
+                                 "-"], input="", capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return result.stdout if result.returncode == 0 else ""
+
+
 @lru_cache(maxsize=8)
 def native_flags(compiler_path: str) -> tuple:
     """``("-march=native", "-mno-fma", "-DSYMDYN_CPU=...")`` if the compiler takes
-    ``-march=native`` (``-mno-fma`` where it takes that too: x86), else ``()``."""
+    ``-march=native`` (``-mno-fma`` where it takes that too: x86; and
+    ``-fno-tree-slp-vectorize`` where ``-march=native`` turns on AVX-512F, whose FMA
+    instructions ``-mno-fma`` leaves on), else ``()``."""
     if not _accepts(compiler_path, ("-march=native",)):
         log.info("%s does not take -march=native; building for the generic CPU",
                  compiler_path)
         return ()
     no_fma = (NO_FMA,) if _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA)) \
         else ()
+    if no_fma and "__AVX512F__" in _defines(compiler_path, ("-march=native", NO_FMA)) \
+            and _accepts(compiler_path, ("-Werror", NO_BASIC_BLOCK_VECTORS)):
+        no_fma += (NO_BASIC_BLOCK_VECTORS,)
     return ("-march=native", *no_fma, f"-DSYMDYN_CPU={cpu_identity()}")
 
 
