@@ -1,8 +1,10 @@
 """The JAX backend's choice of temporaries computed into arrays of their own
 (`codegen/backends/jax_materialisation`): the one-pass rule c (u - 1) >= least, the
 `_barrier` statements placed before a member's first use, the values unchanged (the
-rewritten program under jax.vmap equals the plain one bit for bit), and the backend
-rewriting only the gathered functions without an epilogue."""
+rewritten program under jax.vmap equals the plain one to 1e-13: not bit for bit, since the
+barriers move XLA's fusion boundaries and with them its rounding; on an AVX-512 host the
+two differed by up to 2.2e-15 relative in 18 of 256 entries), and the backend rewriting
+only the gathered functions without an epilogue."""
 import numpy as np
 import pytest
 
@@ -46,8 +48,9 @@ def test_values_are_unchanged_under_vmap():
     q = np.random.default_rng(3).uniform(-2, 2, (64, 5))
     plain = jax.vmap(lambda x: module.jnp.stack(_run(PROGRAM, OUTPUTS, module._barrier, x)))
     barriers = jax.vmap(lambda x: module.jnp.stack(_run(rewritten, OUTPUTS, module._barrier, x)))
-    np.testing.assert_array_equal(np.asarray(module.jit(barriers)(q)),
-                                  np.asarray(module.jit(plain)(q)))
+    expected = np.asarray(module.jit(plain)(q))
+    np.testing.assert_allclose(np.asarray(module.jit(barriers)(q)), expected, rtol=1e-13,
+                               atol=1e-13 * np.abs(expected).max())
 
 
 #: h: 1 + 41 operations (g inlined), used by four outputs and k: a saving of 42 * 4
