@@ -543,8 +543,7 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder,
     flags = timer_flags()          # one flag set: the runtime's, on both sides, printed
     assert report["flags"] == list(flags) == list(code_flags())
     assert set(flags) <= set(runtime_flags()) and "-O3" in flags
-    native = {flag for flag in flags if flag.startswith(("-march=", "-DSYMDYN_CPU=", "-mno-fma",
-                                                         "-fno-tree-slp-vectorize"))}
+    native = {flag for flag in flags if flag.startswith(("-march=", "-DSYMDYN_CPU=", "-mno-fma"))}
     assert report["cpp_flags"] == list(cpp_flags())
     # the users' C++ flags (the suite builds its timer at SYMDYN_PINOCCHIO_LEVEL, conftest.py)
     from symdyn.bench.pinocchio_timer import LEVEL_VARIABLE
