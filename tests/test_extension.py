@@ -277,18 +277,22 @@ def test_native_builds_carry_the_cpu_in_their_flags_and_so_in_the_cache_key():
     assert with_cpu_key(("-O2", "-fPIC")) == ("-O2", "-fPIC")
 
 
+@pytest.mark.parametrize("level", ["-O2", "-O3"])
 @pytest.mark.parametrize("pairs", [4, 16])
-def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path, pairs):
+def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path, monkeypatch, pairs, level):
     """gcc 12 -march=native turns interleaved a*b - c / a*b + c into vfmaddsub despite
-    -ffp-contract=off; the runtime's flags (-mno-fma where the compiler takes it, and with
-    AVX-512F, whose FMA instructions -mno-fma leaves on, -fno-tree-slp-vectorize) keep every
-    product rounded on its own: 4 pairs (a ymm vfmaddsub with AVX-512VL) and 16 (a zmm one
-    with AVX-512F alone)."""
+    -ffp-contract=off; the flags of a straight-line unit (-mno-fma where the compiler takes
+    it, and with AVX-512F, whose FMA instructions -mno-fma leaves on, -mno-avx512vl
+    -mprefer-vector-width=256) keep every product rounded on its own: 4 pairs (a ymm
+    vfmaddsub with AVX-512VL) and 16 (a zmm one with AVX-512F alone); at the straight-line
+    units' level and at -O3 (not at the suite's SYMDYN_UNIT_LEVEL, where -O0 vectorises
+    nothing)."""
     import platform
 
     from symdyn.runtime.compiler import find_compiler
-    from symdyn.runtime.flags import runtime_flags
-    flags = runtime_flags()
+    from symdyn.runtime.flags import LEVEL_VARIABLE, at_level, runtime_flags, unit_flags
+    monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
+    flags = at_level(unit_flags(runtime_flags(), vectorised=False, default=True), level)
     if "-march=native" not in flags or platform.machine() not in ("x86_64", "AMD64"):
         pytest.skip("the x86 native build only")
     source = tmp_path / "pairs.c"

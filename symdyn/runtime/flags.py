@@ -10,15 +10,20 @@ flags preserve every value: ``-fno-math-errno`` (sqrt need not set errno),
 ``-march=native`` on x86 also ``-mno-fma``: gcc 12's SLP vectoriser turns interleaved
 ``a*b - c`` / ``a*b + c`` pairs into one ``vfmaddsub`` despite ``-ffp-contract=off``, so
 that an entry's rounding depended on the code around it (a function split into pieces
-differed from the whole by an ulp); without FMA instructions it cannot.  On a CPU with
-AVX-512 the FMA instructions are part of AVX-512F itself, which ``-mno-fma`` leaves on
-(the URDF UR5's derivatives unit had one ``vfmaddsub132pd``), and leaving AVX-512 out
-costs the blocked kernels up to 1.6x (the UR5's fd batch 28.7 -> 45.1 ns per state); there
-the flags add ``-fno-tree-slp-vectorize`` instead, which keeps the basic-block vectoriser,
-the one that forms those pairs in straight-line code, from running (the UR5's and the
-Panda's single calls and batches within noise of the flags without it).  The blocked
-kernels' loops are still vectorised: they store each entry's lanes contiguously, so a
-vector never mixes a difference and a sum.
+differed from the whole by an ulp); without FMA instructions it cannot.
+
+On a CPU with AVX-512 the FMA instructions are also part of AVX-512F, which ``-mno-fma``
+leaves on (the URDF UR5's derivatives unit had one ``vfmaddsub132pd``), and leaving
+AVX-512 out costs the blocked kernels, which run on 512-bit vectors, up to 1.6x (the UR5's
+fd batch 26.5 -> 42.8 ns per state).  So there each unit built with the default flags gets
+what keeps the pairs out of its kind of code (:func:`unit_flags`,
+:func:`avx512_unit_flags`): a straight-line unit ``-mno-avx512vl
+-mprefer-vector-width=256`` (its basic-block vectoriser then packs 256-bit AVX2 vectors,
+which have no FMA once ``-mno-fma`` removes FMA3; scalar code keeps AVX-512's 32
+registers; turning that vectoriser off instead cost Solo12's dtau 1.76 -> 2.0-2.8 us), a
+vectorised unit ``-fno-tree-slp-vectorize`` (no basic-block vectoriser; its loops are still
+vectorised on 512-bit vectors, and since they store each entry's lanes contiguously a
+vector never mixes a difference and a sum).  Flags the caller gives are used as they are.
 """
 from __future__ import annotations
 
@@ -70,9 +75,11 @@ def cpu_identity() -> str:
 #: The flag that keeps fused multiply-add instructions out of code built for this CPU
 #: (x86 compilers; see the module's docstring), where the compiler takes it.
 NO_FMA = "-mno-fma"
-#: With AVX-512F (whose FMA instructions ``-mno-fma`` leaves on), the flag that keeps
-#: gcc's basic-block vectoriser from pairing products and sums into them.
-NO_BASIC_BLOCK_VECTORS = "-fno-tree-slp-vectorize"
+#: With AVX-512F on (whose FMA instructions ``-mno-fma`` leaves on), what keeps gcc's
+#: vectorisers from pairing products and sums into them, by the kind of unit (vectorised
+#: or not; the module's docstring).
+AVX512_UNIT_FLAGS = {False: ("-mno-avx512vl", "-mprefer-vector-width=256"),
+                     True: ("-fno-tree-slp-vectorize",)}
 
 
 def _accepts(compiler_path: str, flags: tuple) -> bool:
@@ -98,19 +105,26 @@ def _defines(compiler_path: str, flags: tuple) -> str:
 @lru_cache(maxsize=8)
 def native_flags(compiler_path: str) -> tuple:
     """``("-march=native", "-mno-fma", "-DSYMDYN_CPU=...")`` if the compiler takes
-    ``-march=native`` (``-mno-fma`` where it takes that too: x86; and
-    ``-fno-tree-slp-vectorize`` where ``-march=native`` turns on AVX-512F, whose FMA
-    instructions ``-mno-fma`` leaves on), else ``()``."""
+    ``-march=native`` (``-mno-fma`` where it takes that too: x86), else ``()``."""
     if not _accepts(compiler_path, ("-march=native",)):
         log.info("%s does not take -march=native; building for the generic CPU",
                  compiler_path)
         return ()
     no_fma = (NO_FMA,) if _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA)) \
         else ()
-    if no_fma and "__AVX512F__" in _defines(compiler_path, ("-march=native", NO_FMA)) \
-            and _accepts(compiler_path, ("-Werror", NO_BASIC_BLOCK_VECTORS)):
-        no_fma += (NO_BASIC_BLOCK_VECTORS,)
     return ("-march=native", *no_fma, f"-DSYMDYN_CPU={cpu_identity()}")
+
+
+@lru_cache(maxsize=16)
+def avx512_unit_flags(compiler_path: str, vectorised: bool) -> tuple:
+    """:data:`AVX512_UNIT_FLAGS` of a unit of this kind where ``-march=native -mno-fma``
+    leaves AVX-512F on (``__AVX512F__`` defined) and the compiler takes them, else ``()``."""
+    extra = AVX512_UNIT_FLAGS[vectorised]
+    native = ("-march=native", NO_FMA)
+    if "__AVX512F__" not in _defines(compiler_path, native) \
+            or not _accepts(compiler_path, (*native, "-Werror", *extra)):
+        return ()
+    return extra
 
 
 @lru_cache(maxsize=8)
@@ -187,13 +201,17 @@ def unit_flags(flags: tuple, vectorised: bool, default: bool,
     ``compiler`` (:func:`~symdyn.runtime.compiler.find_compiler`'s), those of a
     straight-line unit with their optimisation level replaced by
     :data:`STRAIGHT_LINE_LEVEL`; with :data:`LEVEL_VARIABLE` set, every unit's default
-    flags at that level (:func:`optimisation_level`)."""
+    flags at that level (:func:`optimisation_level`); built for an AVX-512 CPU, either
+    kind plus its :func:`avx512_unit_flags`."""
     if not default:
         return tuple(flags)
     level = optimisation_level()
+    compiler_path = find_compiler(compiler)
+    extra = avx512_unit_flags(compiler_path, vectorised) \
+        if "-march=native" in flags and NO_FMA in flags else ()
     if vectorised:
-        return at_level(flags, level) + loop_flags(find_compiler(compiler))
-    return at_level(flags, level or STRAIGHT_LINE_LEVEL)
+        return at_level(flags, level) + loop_flags(compiler_path) + extra
+    return at_level(flags, level or STRAIGHT_LINE_LEVEL) + extra
 
 
 def at_level(flags: tuple, level: str | None) -> tuple:
