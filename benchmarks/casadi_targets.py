@@ -52,10 +52,13 @@ def compiled(function, work: Path) -> Path:
 def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
     """``robot``'s CasADi module emitted by the symdyn of ``checkout`` (a child process
     with ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
-    only casadi)."""
+    only casadi); the folder is named after the checkout's path and its commit (``git
+    rev-parse HEAD``, where it is a git checkout), so that a changed checkout emits anew."""
     checkout = checkout.resolve()
-    folder = work / (f"baseline_{hashlib.sha256(str(checkout).encode()).hexdigest()[:12]}"
-                     f"_{robot}")
+    commit = subprocess.run(["git", "-C", str(checkout), "rev-parse", "HEAD"],
+                            capture_output=True, text=True).stdout.strip()
+    key = hashlib.sha256(f"{checkout}\0{commit}".encode()).hexdigest()[:12]
+    folder = work / f"baseline_{key}_{robot}"
     path, tip = frameworks.URDFS[robot]
     script = ("import sys, symdyn; model = symdyn.load_robot(sys.argv[1], tip=sys.argv[2]); "
               "symdyn.emit(symdyn.derive(model), ('casadi',), sys.argv[3]); "
@@ -119,6 +122,9 @@ def robot_table(robot: str, arguments, work: Path) -> None:
             functions["dfd"] = functions["J_fd"]                   # adam's only Jacobian
             continue
         target = label.split()[-1]                                 # "vm", "old vm", ...
+        if label != target and "dfd" not in old.FUNCTIONS:         # a checkout before dfd
+            functions["dfd"] = functions["J_fd"]
+            continue
         functions["dfd"] = (ours.casadi_function("dfd", target=target) if label == target
                             else old.FUNCTIONS["dfd"](target=target))
         jacobian = np.asarray(functions["J_fd"](q, dq, tau))

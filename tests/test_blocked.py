@@ -13,7 +13,7 @@ import pytest
 
 import symdyn
 from symdyn.runtime.compiler import find_compiler
-from symdyn.runtime.flags import LEVEL_VARIABLE, runtime_flags
+from symdyn.runtime.flags import LEVEL_VARIABLE, runtime_flags, unit_flags
 
 ROOT = Path(__file__).resolve().parent.parent
 PUMA = ROOT / "generated" / "puma560"
@@ -160,7 +160,8 @@ def test_the_kernels_are_vectorised(monkeypatch):
         pytest.skip("the vectorisation report is read from gcc's -fopt-info-vec")
     manifest = json.loads((PUMA / "manifest.json").read_text())
     units = [unit["file"] for unit in manifest["units"]["c"] if unit["vectorised"]]
-    flags = [f for f in runtime_flags() if f != "-shared"]
+    flags = [f for f in unit_flags(runtime_flags(), vectorised=True, default=True)
+             if f != "-shared"]
     loops, vectorised = {}, {}
     for unit in units:
         source = PUMA / unit

@@ -305,3 +305,29 @@ def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path, monkeypatch, pai
     assembly = subprocess.run([find_compiler(None), *kept, "-S", "-o", "-", str(source)],
                               capture_output=True, text=True, timeout=60, check=True).stdout
     assert "vfm" not in assembly.lower() and "vmul" in assembly.lower()
+
+
+def test_generated_units_for_this_cpu_have_no_fused_multiply_adds(monkeypatch):
+    """Every C unit of the bundled URDF UR5 compiled as the runtime compiles it (the users'
+    levels, each unit's kind: unit_flags) has no FMA instruction: on an AVX-512 host its
+    derivatives unit had a vfmaddsub132pd under -march=native -mno-fma alone."""
+    import json
+    import platform
+    import re
+
+    from symdyn.runtime.compiler import find_compiler
+    from symdyn.runtime.flags import LEVEL_VARIABLE, runtime_flags, unit_flags
+    monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
+    if "-march=native" not in runtime_flags() or platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("the x86 native build only")
+    folder = Path(__file__).resolve().parents[1] / "generated" / "ur5_urdf"
+    units = json.loads((folder / "manifest.json").read_text())["units"]["c"]
+    fused = {}
+    for unit in units:
+        flags = [flag for flag in unit_flags(runtime_flags(), unit["vectorised"], True)
+                 if flag not in ("-shared", "-fPIC")]
+        assembly = subprocess.run([find_compiler(None), *flags, "-I", str(folder), "-S", "-o",
+                                   "-", str(folder / unit["file"])], capture_output=True,
+                                  text=True, timeout=600, check=True).stdout
+        fused[unit["file"]] = len(re.findall(r"^\s+v(?:fn?m(?:add|sub))", assembly, re.M))
+    assert len(fused) >= 4 and not any(fused.values()), fused

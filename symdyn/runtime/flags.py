@@ -22,8 +22,11 @@ what keeps the pairs out of its kind of code (:func:`unit_flags`,
 which have no FMA once ``-mno-fma`` removes FMA3; scalar code keeps AVX-512's 32
 registers; turning that vectoriser off instead cost Solo12's dtau 1.76 -> 2.0-2.8 us), a
 vectorised unit ``-fno-tree-slp-vectorize`` (no basic-block vectoriser; its loops are still
-vectorised on 512-bit vectors, and since they store each entry's lanes contiguously a
-vector never mixes a difference and a sum).  Flags the caller gives are used as they are.
+vectorised on 512-bit vectors, and the vectoriser's SLP inside them could still pair a
+difference and a sum of adjacent stores, which the blocked kernels do not have: they store
+each entry's lanes contiguously, so a vector never mixes the two; tests/test_extension.py
+compiles generated units of both kinds and finds no FMA).  Flags the caller gives are used
+as they are.
 """
 from __future__ import annotations
 
@@ -75,6 +78,9 @@ def cpu_identity() -> str:
 #: The flag that keeps fused multiply-add instructions out of code built for this CPU
 #: (x86 compilers; see the module's docstring), where the compiler takes it.
 NO_FMA = "-mno-fma"
+#: The same for AMD's four-operand FMA4, which ``-march=native`` turns on on the CPUs
+#: that have it and ``-mno-fma`` leaves on (added where ``__FMA4__`` is defined).
+NO_FMA4 = "-mno-fma4"
 #: With AVX-512F on (whose FMA instructions ``-mno-fma`` leaves on), what keeps gcc's
 #: vectorisers from pairing products and sums into them, by the kind of unit (vectorised
 #: or not; the module's docstring).
@@ -112,6 +118,9 @@ def native_flags(compiler_path: str) -> tuple:
         return ()
     no_fma = (NO_FMA,) if _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA)) \
         else ()
+    if no_fma and "__FMA4__" in _defines(compiler_path, ("-march=native",)) \
+            and _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA4)):
+        no_fma += (NO_FMA4,)                       # AMD's FMA4 (Bulldozer to Excavator)
     return ("-march=native", *no_fma, f"-DSYMDYN_CPU={cpu_identity()}")
 
 
@@ -121,8 +130,11 @@ def avx512_unit_flags(compiler_path: str, vectorised: bool) -> tuple:
     leaves AVX-512F on (``__AVX512F__`` defined) and the compiler takes them, else ``()``."""
     extra = AVX512_UNIT_FLAGS[vectorised]
     native = ("-march=native", NO_FMA)
-    if "__AVX512F__" not in _defines(compiler_path, native) \
-            or not _accepts(compiler_path, (*native, "-Werror", *extra)):
+    if "__AVX512F__" not in _defines(compiler_path, native):
+        return ()
+    if not _accepts(compiler_path, (*native, "-Werror", *extra)):
+        log.warning("%s does not take %s: code built for this AVX-512 CPU may contain fused "
+                    "multiply-adds", compiler_path, " ".join(extra))
         return ()
     return extra
 
