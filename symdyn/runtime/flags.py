@@ -14,8 +14,9 @@ differed from the whole by an ulp); without FMA instructions it cannot.
 
 On a CPU with AVX-512 the FMA instructions are also part of AVX-512F, which ``-mno-fma``
 leaves on (the URDF UR5's derivatives unit had one ``vfmaddsub132pd``), and leaving
-AVX-512 out costs the blocked kernels, which run on 512-bit vectors, up to 1.6x (the UR5's
-fd batch 26.5 -> 42.8 ns per state).  So there each unit built with the default flags gets
+AVX-512 out (``-mno-avx512f``) costs the blocked kernels, which run on 512-bit vectors, up
+to 1.6x (the UR5's fd batch 28.7 -> 45.1 ns per state; 256-bit vectors alone cost as much,
+26.5 -> 42.8).  So there each unit built with the default flags gets
 what keeps the pairs out of its kind of code (:func:`unit_flags`,
 :func:`avx512_unit_flags`): a straight-line unit ``-mno-avx512vl
 -mprefer-vector-width=256`` (its basic-block vectoriser then packs 256-bit AVX2 vectors,
