@@ -115,6 +115,19 @@ def test_the_module_jit_agrees_with_jax_jit_and_keeps_other_options(emitted):
     assert float(static(3.0, 2)) == 9.0
 
 
+def test_the_module_jit_keeps_the_options_this_jaxlib_knows(emitted, monkeypatch):
+    """An XLA option this jaxlib does not know is left out of the module's jit, and the
+    ones it knows are kept (before, one unknown option dropped them all)."""
+    from symdyn.runtime.numba_module import import_module_file
+    module = import_module_file(emitted / "scara" / "scara_jax.py")
+    monkeypatch.setattr(module, "COMPILER_OPTIONS",
+                        {**module.COMPILER_OPTIONS, "xla_no_such_option_of_symdyn": 1})
+    monkeypatch.setattr(module, "_ACCEPTED_OPTIONS", [])
+    assert float(module.jit(lambda x: 2.0 * x)(3.0)) == 6.0
+    assert module._ACCEPTED_OPTIONS == [{"xla_cpu_use_fusion_emitters": False,
+                                         "xla_cpu_prefer_vector_width": 512}]
+
+
 def test_the_c_backed_jax_functions_agree_and_differentiate(emitted):
     """c_jax_function (opt-in: pure_callback into the C module, custom_jvp from the emitted
     dtau/dfd): jit and vmap give the C module's values; jacfwd, jacrev and a vmapped grad

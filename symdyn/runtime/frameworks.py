@@ -104,7 +104,7 @@ class JaxCaller(Caller):
     """A caller over the JAX functions of the module at ``path``: each is jitted (and, for
     batches, ``jax.vmap``-ed over the states, the parameters shared) on first use, by the
     module's own ``jit`` (``jax.jit`` with the module's ``COMPILER_OPTIONS``: XLA:CPU's
-    classic fusion emitters) where it has one."""
+    classic fusion emitters, 512-bit vectors where the CPU has them) where it has one."""
 
     def __init__(self, path, functions: dict):
         _require("jax")
