@@ -13,6 +13,7 @@ import os
 import random
 import shutil
 import signal
+import stat
 import subprocess
 import sys
 import textwrap
@@ -402,10 +403,13 @@ def test_a_damaged_cached_library_is_rebuilt(tmp_path, reference, damage, built_
 _TRUNCATING_COMPILER = textwrap.dedent("""\
     #!/bin/sh
     # the system compiler, then the library it wrote cut to 4000 bytes, and success
+    # (only a library: the runtime's probes are left alone, whatever they write)
     cc "$@" || exit $?
     out=""
     while [ $# -gt 0 ]; do [ "$1" = "-o" ] && out="$2"; shift; done
-    if [ -n "$out" ]; then head -c 4000 "$out" > "$out.cut" && mv "$out.cut" "$out"; fi
+    case "$out" in
+      *.so) head -c 4000 "$out" > "$out.cut" && mv "$out.cut" "$out" ;;
+    esac
     exit 0
 """)
 
@@ -413,8 +417,13 @@ _TRUNCATING_COMPILER = textwrap.dedent("""\
 def test_a_compiler_that_writes_a_truncated_library_is_caught_before_it_is_mapped(tmp_path):
     """A $CC that wrote a truncated .so and exited 0 used to kill runtime.load with SIGBUS
     (a fresh build was mapped before any check; cached entries were stamped, fresh ones
-    were not).  In a process of its own, so a regression cannot take the session."""
+    were not).  In a process of its own, so a regression cannot take the session; run in
+    an empty folder, which stays empty (the compiler probes once wrote "-.cut" there: this
+    compiler took a probe's ``-o -`` for a file), and /dev/null stays a device (as root, the
+    probes' ``-o /dev/null`` once had this compiler replace it with a file)."""
     folder, cache = copy_module(tmp_path), tmp_path / "cache"
+    work = tmp_path / "work"
+    work.mkdir()
     compiler = tmp_path / "truncating-cc"
     compiler.write_text(_TRUNCATING_COMPILER)
     compiler.chmod(0o755)
@@ -429,8 +438,11 @@ def test_a_compiler_that_writes_a_truncated_library_is_caught_before_it_is_mappe
             sys.exit(3)
     """)
     result = subprocess.run([sys.executable, "-c", script, str(folder), str(compiler),
-                             str(cache)], capture_output=True, text=True, timeout=300)
+                             str(cache)], capture_output=True, text=True, timeout=300,
+                            cwd=work)
     assert result.returncode == 3, (result.returncode, result.stderr)
+    assert not list(work.iterdir())
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
     assert "did not write a whole library" in result.stdout
     assert "truncated" in result.stdout
     assert not [p for p in cache.rglob("*.so")]            # nothing was placed in the cache

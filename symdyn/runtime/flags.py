@@ -36,6 +36,7 @@ import logging
 import os
 import platform
 import subprocess
+import tempfile
 from functools import lru_cache
 from pathlib import Path
 
@@ -90,20 +91,23 @@ AVX512_UNIT_FLAGS = {False: ("-mno-avx512vl", "-mprefer-vector-width=256"),
 
 
 def _accepts(compiler_path: str, flags: tuple) -> bool:
-    """Whether the compiler preprocesses an empty C file with ``flags`` without error."""
+    """Whether the compiler preprocesses an empty C file with ``flags`` without error (to
+    its standard output, which is read and dropped: no ``-o /dev/null``, which a compiler
+    wrapper that rewrites its output file would replace)."""
     try:
-        result = subprocess.run([compiler_path, *flags, "-x", "c", "-E", "-o", "/dev/null",
-                                 "-"], input="", capture_output=True, text=True, timeout=60)
+        result = subprocess.run([compiler_path, *flags, "-x", "c", "-E", "-"], input="",
+                                capture_output=True, text=True, timeout=60)
     except (OSError, subprocess.SubprocessError):
         return False
     return result.returncode == 0
 
 
 def _defines(compiler_path: str, flags: tuple) -> str:
-    """The compiler's predefined macros under ``flags`` (``-dM -E``), "" where it fails."""
+    """The compiler's predefined macros under ``flags`` (``-dM -E``, read from its standard
+    output: no ``-o``, which a compiler wrapper may take for a file), "" where it fails."""
     try:
-        result = subprocess.run([compiler_path, *flags, "-dM", "-E", "-x", "c", "-o", "-",
-                                 "-"], input="", capture_output=True, text=True, timeout=60)
+        result = subprocess.run([compiler_path, *flags, "-dM", "-E", "-x", "c", "-"],
+                                input="", capture_output=True, text=True, timeout=60)
     except (OSError, subprocess.SubprocessError):
         return ""
     return result.stdout if result.returncode == 0 else ""
@@ -142,11 +146,14 @@ def avx512_unit_flags(compiler_path: str, vectorised: bool) -> tuple:
 
 @lru_cache(maxsize=8)
 def loop_flags(compiler_path: str) -> tuple:
-    """``(LOOP_DATAREFS,)`` if the compiler takes it (gcc), else ``()``."""
+    """``(LOOP_DATAREFS,)`` if the compiler takes it (gcc), else ``()``; the probe's object
+    goes to a temporary folder (not ``/dev/null``, which a compiler wrapper that rewrites
+    its output file would replace)."""
     try:
-        result = subprocess.run([compiler_path, "-Werror", LOOP_DATAREFS, "-x", "c", "-c",
-                                 "-o", "/dev/null", "-"], input="", capture_output=True,
-                                text=True, timeout=60)
+        with tempfile.TemporaryDirectory(prefix="symdyn-probe-") as folder:
+            result = subprocess.run([compiler_path, "-Werror", LOOP_DATAREFS, "-x", "c", "-c",
+                                     "-o", os.path.join(folder, "probe.o"), "-"], input="",
+                                    capture_output=True, text=True, timeout=60)
     except (OSError, subprocess.SubprocessError):
         return ()
     return (LOOP_DATAREFS,) if result.returncode == 0 else ()
