@@ -287,23 +287,17 @@ def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path, monkeypatch, pai
     vfmaddsub with AVX-512VL) and 16 (a zmm one with AVX-512F alone); at the straight-line
     units' level and at -O3 (not at the suite's SYMDYN_UNIT_LEVEL, where -O0 vectorises
     nothing)."""
-    import platform
-
-    from symdyn.runtime.compiler import find_compiler
     from symdyn.runtime.flags import LEVEL_VARIABLE, at_level, runtime_flags, unit_flags
     monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
+    _x86_native_only()
     flags = at_level(unit_flags(runtime_flags(), vectorised=False, default=True), level)
-    if "-march=native" not in flags or platform.machine() not in ("x86_64", "AMD64"):
-        pytest.skip("the x86 native build only")
     source = tmp_path / "pairs.c"
     source.write_text(
         "void pairs(const double *restrict a, const double *restrict b,\n"
         "           const double *restrict c, double *restrict out)\n"
         "{\n" + "".join(f"    out[{k}] = a[{k}] * b[{k}] {'-+'[k % 2]} c[{k}];\n"
                         for k in range(pairs)) + "}\n")
-    kept = [flag for flag in flags if flag not in ("-shared", "-fPIC")]
-    assembly = subprocess.run([find_compiler(None), *kept, "-S", "-o", "-", str(source)],
-                              capture_output=True, text=True, timeout=60, check=True).stdout
+    assembly = _assembly(source, flags)
     assert "vfm" not in assembly.lower() and "vmul" in assembly.lower()
 
 
@@ -312,22 +306,35 @@ def test_generated_units_for_this_cpu_have_no_fused_multiply_adds(monkeypatch):
     levels, each unit's kind: unit_flags) has no FMA instruction: on an AVX-512 host its
     derivatives unit had a vfmaddsub132pd under -march=native -mno-fma alone."""
     import json
-    import platform
     import re
 
-    from symdyn.runtime.compiler import find_compiler
     from symdyn.runtime.flags import LEVEL_VARIABLE, runtime_flags, unit_flags
     monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
-    if "-march=native" not in runtime_flags() or platform.machine() not in ("x86_64", "AMD64"):
-        pytest.skip("the x86 native build only")
+    _x86_native_only()
     folder = Path(__file__).resolve().parents[1] / "generated" / "ur5_urdf"
     units = json.loads((folder / "manifest.json").read_text())["units"]["c"]
     fused = {}
     for unit in units:
-        flags = [flag for flag in unit_flags(runtime_flags(), unit["vectorised"], True)
-                 if flag not in ("-shared", "-fPIC")]
-        assembly = subprocess.run([find_compiler(None), *flags, "-I", str(folder), "-S", "-o",
-                                   "-", str(folder / unit["file"])], capture_output=True,
-                                  text=True, timeout=600, check=True).stdout
+        assembly = _assembly(folder / unit["file"],
+                             unit_flags(runtime_flags(), unit["vectorised"], True), folder)
         fused[unit["file"]] = len(re.findall(r"^\s+v(?:fn?m(?:add|sub))", assembly, re.M))
     assert len(fused) >= 4 and not any(fused.values()), fused
+
+
+def _x86_native_only():
+    """Skip unless the runtime builds for this x86 CPU (-march=native)."""
+    import platform
+
+    from symdyn.runtime.flags import runtime_flags
+    if "-march=native" not in runtime_flags() or platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("the x86 native build only")
+
+
+def _assembly(source, flags, include=None) -> str:
+    """The assembly the runtime's compiler writes for ``source`` with ``flags`` (those of
+    the library form dropped)."""
+    from symdyn.runtime.compiler import find_compiler
+    kept = [flag for flag in flags if flag not in ("-shared", "-fPIC")]
+    extra = ["-I", str(include)] if include is not None else []
+    return subprocess.run([find_compiler(None), *kept, *extra, "-S", "-o", "-", str(source)],
+                          capture_output=True, text=True, timeout=600, check=True).stdout
