@@ -90,27 +90,27 @@ AVX512_UNIT_FLAGS = {False: ("-mno-avx512vl", "-mprefer-vector-width=256"),
                      True: ("-fno-tree-slp-vectorize",)}
 
 
-def _accepts(compiler_path: str, flags: tuple) -> bool:
-    """Whether the compiler preprocesses an empty C file with ``flags`` without error (to
-    its standard output, which is read and dropped: no ``-o /dev/null``, which a compiler
-    wrapper that rewrites its output file would replace)."""
+def _probe(compiler_path: str, arguments: tuple) -> str | None:
+    """The standard output of the compiler run with ``arguments`` on an empty C file read
+    from its standard input, None where it fails.  The probes write no file but a temporary
+    one (:func:`loop_flags`): no ``-o /dev/null`` or ``-o -``, which a compiler wrapper that
+    rewrites its output file would replace or create."""
     try:
-        result = subprocess.run([compiler_path, *flags, "-x", "c", "-E", "-"], input="",
+        result = subprocess.run([compiler_path, *arguments, "-x", "c", "-"], input="",
                                 capture_output=True, text=True, timeout=60)
     except (OSError, subprocess.SubprocessError):
-        return False
-    return result.returncode == 0
+        return None
+    return result.stdout if result.returncode == 0 else None
+
+
+def _accepts(compiler_path: str, flags: tuple) -> bool:
+    """Whether the compiler preprocesses an empty C file with ``flags`` without error."""
+    return _probe(compiler_path, (*flags, "-E")) is not None
 
 
 def _defines(compiler_path: str, flags: tuple) -> str:
-    """The compiler's predefined macros under ``flags`` (``-dM -E``, read from its standard
-    output: no ``-o``, which a compiler wrapper may take for a file), "" where it fails."""
-    try:
-        result = subprocess.run([compiler_path, *flags, "-dM", "-E", "-x", "c", "-"],
-                                input="", capture_output=True, text=True, timeout=60)
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    return result.stdout if result.returncode == 0 else ""
+    """The compiler's predefined macros under ``flags`` (``-dM -E``), "" where it fails."""
+    return _probe(compiler_path, (*flags, "-dM", "-E")) or ""
 
 
 @lru_cache(maxsize=8)
@@ -146,17 +146,12 @@ def avx512_unit_flags(compiler_path: str, vectorised: bool) -> tuple:
 
 @lru_cache(maxsize=8)
 def loop_flags(compiler_path: str) -> tuple:
-    """``(LOOP_DATAREFS,)`` if the compiler takes it (gcc), else ``()``; the probe's object
-    goes to a temporary folder (not ``/dev/null``, which a compiler wrapper that rewrites
-    its output file would replace)."""
-    try:
-        with tempfile.TemporaryDirectory(prefix="symdyn-probe-") as folder:
-            result = subprocess.run([compiler_path, "-Werror", LOOP_DATAREFS, "-x", "c", "-c",
-                                     "-o", os.path.join(folder, "probe.o"), "-"], input="",
-                                    capture_output=True, text=True, timeout=60)
-    except (OSError, subprocess.SubprocessError):
-        return ()
-    return (LOOP_DATAREFS,) if result.returncode == 0 else ()
+    """``(LOOP_DATAREFS,)`` if the compiler takes it (gcc), else ``()`` (compiled, the
+    object in a temporary folder: :func:`_probe`)."""
+    with tempfile.TemporaryDirectory(prefix="symdyn-probe-") as folder:
+        output = _probe(compiler_path, ("-Werror", LOOP_DATAREFS, "-c", "-o",
+                                        os.path.join(folder, "probe.o")))
+    return (LOOP_DATAREFS,) if output is not None else ()
 
 
 def runtime_flags(compiler: str | None = None) -> tuple:
