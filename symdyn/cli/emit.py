@@ -20,6 +20,7 @@ def without_coulomb(model):
     if not model.has_coulomb_friction:
         click.echo(f"symdyn: warning: --no-coulomb: {model.name} has no Coulomb friction",
                    err=True)
+        return model
     return model.without_coulomb()
 
 

@@ -114,6 +114,14 @@ def _defines(compiler_path: str, flags: tuple) -> str:
 
 
 @lru_cache(maxsize=8)
+def _native_defines(compiler_path: str) -> str:
+    """The predefined macros of ``-march=native -mno-fma`` (``-mno-fma`` leaves both
+    ``__FMA4__`` and ``__AVX512F__`` defined where the CPU has them), "" where the
+    compiler refuses those flags."""
+    return _defines(compiler_path, ("-march=native", NO_FMA))
+
+
+@lru_cache(maxsize=8)
 def native_flags(compiler_path: str) -> tuple:
     """``("-march=native", "-mno-fma", "-DSYMDYN_CPU=...")`` if the compiler takes
     ``-march=native`` (``-mno-fma`` where it takes that too: x86), else ``()``."""
@@ -123,7 +131,7 @@ def native_flags(compiler_path: str) -> tuple:
         return ()
     no_fma = (NO_FMA,) if _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA)) \
         else ()
-    if no_fma and "__FMA4__" in _defines(compiler_path, ("-march=native",)) \
+    if no_fma and "__FMA4__" in _native_defines(compiler_path) \
             and _accepts(compiler_path, ("-march=native", "-Werror", NO_FMA4)):
         no_fma += (NO_FMA4,)                       # AMD's FMA4 (Bulldozer to Excavator)
     return ("-march=native", *no_fma, f"-DSYMDYN_CPU={cpu_identity()}")
@@ -134,10 +142,9 @@ def avx512_unit_flags(compiler_path: str, vectorised: bool) -> tuple:
     """:data:`AVX512_UNIT_FLAGS` of a unit of this kind where ``-march=native -mno-fma``
     leaves AVX-512F on (``__AVX512F__`` defined) and the compiler takes them, else ``()``."""
     extra = AVX512_UNIT_FLAGS[vectorised]
-    native = ("-march=native", NO_FMA)
-    if "__AVX512F__" not in _defines(compiler_path, native):
+    if "__AVX512F__" not in _native_defines(compiler_path):
         return ()
-    if not _accepts(compiler_path, (*native, "-Werror", *extra)):
+    if not _accepts(compiler_path, ("-march=native", NO_FMA, "-Werror", *extra)):
         log.warning("%s does not take %s: code built for this AVX-512 CPU may contain fused "
                     "multiply-adds", compiler_path, " ".join(extra))
         return ()
