@@ -42,6 +42,8 @@ CORNER_CASES = [
     SHARED + SHARED * z + sympy.cos(SHARED),         # a subtree shared, visited once
     -THIRD * x + HALF * y * z - 3 * x * y,
     sympy.UnevaluatedExpr(THIRD * x) * y,
+    sympy.Mul(THIRD, x, x, evaluate=False),          # unevaluated: bases merged
+    sympy.Mul(THIRD, sympy.Mul(x, y, evaluate=False), z, evaluate=False),  # flattened
 ]
 
 

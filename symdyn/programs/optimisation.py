@@ -19,7 +19,7 @@ from sympy.codegen.rewriting import create_expand_pow_optimization
 from ..symbolic.scope import scoped
 from .program import live_assignments
 from .repeated_search import repeated_substitutions
-from .subset_search import subset_substitutions
+from .subset_search import rebuilds_to_itself, subset_substitutions
 
 _EXPAND_POWERS = create_expand_pow_optimization(4)
 
@@ -164,7 +164,7 @@ def constants_to_floats_all(expressions) -> list:
         stack.extend(node.args)
     if not mapping:
         return list(expressions)
-    done = dict(mapping)                         # node -> what it becomes, each once
+    done = mapping                               # node -> what it becomes, each once
     return [_replaced(expression, done) for expression in expressions]
 
 
@@ -174,9 +174,9 @@ def _replaced(expression, done: dict):
     became, so that a subtree shared by several expressions is visited once), where each
     rebuilt node is SymPy's ``node.func(*args)``
     except a product whose only changed argument is its leading rational coefficient and
-    whose other factors are no numbers and not one sum: that one is the new coefficient
-    and the same factors, as SymPy's ``Mul`` would give it (no factor to merge with a
-    number, none to distribute over), made without ``Mul``'s flattening (most of the
+    which ``Mul`` would give back as it is (:func:`coefficient_only`): that one is the new
+    coefficient and the same factors, as SymPy's ``Mul`` would give it (no factor to merge
+    with a number, none to distribute over), made without ``Mul``'s flattening (most of the
     rebuilt nodes: the robot's exact constants are such coefficients;
     ``tests/test_constant_coefficients.py`` compares both on whole emissions)."""
     known = done.get(expression)
@@ -198,13 +198,16 @@ def _replaced(expression, done: dict):
 
 def coefficient_only(product, changed) -> bool:
     """Whether ``changed`` (the new arguments of ``product``) differs from its arguments
-    only in a leading rational coefficient made a ``Float``, the other factors being no
-    numbers and, for a product of two, not a sum (:func:`_replaced`'s shortcut)."""
+    only in a leading rational coefficient made a ``Float``, in a product that SymPy's
+    ``Mul`` would give back as it is (:func:`~.subset_search.rebuilds_to_itself`: no other
+    number, no nested product, distinct bases in order, not a number times a sum), so
+    that the new product can be built without ``Mul``'s flattening (:func:`_replaced`'s
+    shortcut)."""
     arguments = product.args
-    return (product.is_Mul and arguments[0].is_Rational and changed[0].is_Float
+    return (product.is_Mul and product.is_commutative and arguments[0].is_Rational
+            and changed[0].is_Float
             and all(new is old for new, old in zip(changed[1:], arguments[1:]))
-            and not any(factor.is_number for factor in arguments[1:])
-            and not (len(arguments) == 2 and arguments[1].is_Add))
+            and rebuilds_to_itself(product))
 
 
 @scoped
