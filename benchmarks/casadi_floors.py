@@ -89,7 +89,7 @@ def main(argv=None) -> None:
     n = module.DOF
     import symdyn
     ours = symdyn.runtime.load(folder, backend="casadi")
-    adam = with_friction(frameworks.adam_functions(adam_robot(arguments.robot, work)[0],
+    adam = with_friction(frameworks.adam_functions(adam_robot(arguments.robot, work),
                                                    frameworks.joint_names(folder)),
                          ours.casadi_function("friction"))
     mass = module.M_function(target="c")

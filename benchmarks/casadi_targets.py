@@ -52,12 +52,14 @@ def compiled(function, work: Path) -> Path:
 def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
     """``robot``'s CasADi module emitted by the symdyn of ``checkout`` (a child process
     with ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
-    only casadi); the folder is named after the checkout's path and its commit (``git
-    rev-parse HEAD``, where it is a git checkout), so that a changed checkout emits anew."""
+    only casadi); the folder is named after the checkout's path, its commit and its
+    uncommitted changes (``git rev-parse HEAD``, ``git diff HEAD``, where it is a git
+    checkout), so that a changed checkout emits anew."""
     checkout = checkout.resolve()
-    commit = subprocess.run(["git", "-C", str(checkout), "rev-parse", "HEAD"],
-                            capture_output=True, text=True).stdout.strip()
-    key = hashlib.sha256(f"{checkout}\0{commit}".encode()).hexdigest()[:12]
+    state = [subprocess.run(["git", "-C", str(checkout), *command], capture_output=True,
+                            text=True).stdout for command in (["rev-parse", "HEAD"],
+                                                              ["diff", "HEAD"])]
+    key = hashlib.sha256("\0".join([str(checkout), *state]).encode()).hexdigest()[:12]
     folder = work / f"baseline_{key}_{robot}"
     path, tip = frameworks.URDFS[robot]
     script = ("import sys, symdyn; model = symdyn.load_robot(sys.argv[1], tip=sys.argv[2]); "
@@ -93,7 +95,7 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     reference = symdyn.runtime.load(folder, backend="c")
     q, dq, ddq = np.random.default_rng(1).uniform(-1, 1, (3, ours.n))
     tau = reference.tau(q, dq, ddq)
-    adam_urdf, joints = frameworks.adam_robot(robot, work)[0], frameworks.joint_names(folder)
+    adam_urdf, joints = frameworks.adam_robot(robot, work), frameworks.joint_names(folder)
     libraries = {"adam": frameworks.with_friction(frameworks.adam_functions(
         adam_urdf, joints), ours.casadi_function("friction"))}
     without_cse = frameworks.with_friction(frameworks.adam_functions(adam_urdf, joints, {}),
@@ -101,12 +103,13 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     without_cse["J_fd"] = frameworks.jacobian_of(without_cse["fd"])
     for target in ("vm", "c"):
         libraries[target] = {name: ours.casadi_function(name, target=target)
-                             for name in ("M", "tau", "fd")}
+                             for name in ("M", "tau", "fd", "dfd")}
     if arguments.baseline is not None:
         old = baseline_module(arguments.baseline, work, robot)
-        for target in ("vm", "c"):
+        for target in ("vm", "c"):            # (a checkout from before dfd has none)
             libraries[f"old {target}"] = {name: old.FUNCTIONS[name](target=target)
-                                          for name in ("M", "tau", "fd")}
+                                          for name in ("M", "tau", "fd", "dfd")
+                                          if name in old.FUNCTIONS}
     for label, functions in libraries.items():
         for name in ("M", "tau", "fd"):
             value = np.concatenate([np.asarray(part).ravel() for part in functions[name].call(
@@ -117,16 +120,9 @@ def robot_table(robot: str, arguments, work: Path) -> None:
             assert np.abs(value - expected).max() <= tolerance * max(1.0, np.abs(expected).max())
     for functions in libraries.values():
         functions["J_fd"] = frameworks.jacobian_of(functions["fd"])
-    for label, functions in libraries.items():
-        if label == "adam":
-            functions["dfd"] = functions["J_fd"]                   # adam's only Jacobian
-            continue
-        target = label.split()[-1]                                 # "vm", "old vm", ...
-        if label != target and "dfd" not in old.FUNCTIONS:         # a checkout before dfd
+        if "dfd" not in functions:             # adam's (or an old checkout's) only Jacobian
             functions["dfd"] = functions["J_fd"]
             continue
-        functions["dfd"] = (ours.casadi_function("dfd", target=target) if label == target
-                            else old.FUNCTIONS["dfd"](target=target))
         jacobian = np.asarray(functions["J_fd"](q, dq, tau))
         analytic = np.hstack([np.asarray(part) for part in functions["dfd"](q, dq, tau)[1:]])
         assert np.abs(analytic - jacobian).max() <= 1e-9 * max(1.0, np.abs(jacobian).max())
@@ -136,27 +132,32 @@ def robot_table(robot: str, arguments, work: Path) -> None:
     rows = {}
     for library, functions in libraries.items():
         for name in FUNCTIONS:
+            if functions[name] is functions["J_fd"] and name != "J_fd":
+                rows[(library, name)] = rows[(library, "J_fd")]    # one Function, timed once
+                continue
             columns = [casadi.DM(np.tile(np.asarray(a).reshape(-1, 1), (1, count)))
                        for a in inputs[name]]
             rows[(library, name)] = {"function": functions[name].map(count),
                                      "columns": columns, "library": compiled(
-                                         functions[name], work), "vm": [], "c": []}
+                                         functions[name], work),
+                                     "symbol": functions[name].name(), "vm": [], "c": []}
     load = os.getloadavg()
+    timed = {id(row): row for row in rows.values()}.values()       # each row once
     for _ in range(arguments.rounds):
-        for (library, name), row in rows.items():
+        for row in timed:
             row["vm"].append(frameworks.best_of(3, lambda: row["function"].call(
                 row["columns"])) / count * 1e6)
-            row["c"].append(frameworks.c_loop_ns(row["library"],
-                                                 libraries[library][name].name(), work))
+            row["c"].append(frameworks.c_loop_ns(row["library"], row["symbol"], work))
     print(f"{robot}, least of {arguments.rounds} alternating rounds; load average at the start "
           f"{', '.join(f'{x:.1f}' for x in load)}, at the end "
           f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     print(f"{'function':<8s}{'VM vm':>8s}{'VM c':>8s}{'VM adam':>9s}{'adam/vm':>9s}"
           f"{'gcc vm':>9s}{'gcc c':>9s}{'gcc adam':>10s}{'adam/vm':>9s}{'adam/c':>8s}"
           f"{'instructions vm/c/adam':>24s}")
+    own = ("M", "tau", "fd", "J_fd")
     print("adam's instructions (M/tau/fd/J_fd) with CasADi's cse "
-          f"{'/'.join(str(libraries['adam'][name].n_instructions()) for name in FUNCTIONS[:4])}, "
-          f"without {'/'.join(str(without_cse[name].n_instructions()) for name in FUNCTIONS[:4])}"
+          f"{'/'.join(str(libraries['adam'][name].n_instructions()) for name in own)}, "
+          f"without {'/'.join(str(without_cse[name].n_instructions()) for name in own)}"
           "; its dfd row is its J_fd")
     prefixes = [""] + (["old "] if arguments.baseline is not None else [])
     for name in FUNCTIONS:

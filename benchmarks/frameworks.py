@@ -182,21 +182,21 @@ def adam_functions(urdf: Path, joints: list, options=None):
             "fd": casadi.Function("fd", [q, dq, a], [casadi.solve(M, a - h)], options)}
 
 
-def adam_robot(robot: str, work: Path) -> tuple:
-    """(URDF path, tip) to give adam for ``robot``: the robot's own (``URDFS``), or for
+def adam_robot(robot: str, work: Path) -> Path:
+    """The URDF file to give adam for ``robot``: the robot's own (``URDFS``), or for
     the Panda a copy of its URDF in ``work`` with the two finger joints fixed (adam 0.5.0's
     crba fails on the Panda's URDF given the seven arm joints: "Lhs is 6x6 and rhs is
     12x1"; symdyn's chain to panda_hand holds the fingers fixed at their zero opening, so
     the two describe the same robot: checked below, M, tau and fd agree to 1e-9).
     ``URDFS`` is left as it is."""
-    path, tip = URDFS[robot]
+    path, _ = URDFS[robot]
     if robot != "panda":
-        return path, tip
+        return path
     text = re.sub(r'(<joint name="panda_finger_joint\d" type=)"prismatic"', r'\1"fixed"',
                   path.read_text())
     copy = work / "panda_fingers_fixed.urdf"
     copy.write_text(re.sub(r"\s*<mimic[^>]*/>", "", text))
-    return copy, tip
+    return copy
 
 
 def with_friction(functions: dict, friction, options=None) -> dict:
@@ -312,7 +312,7 @@ def casadi_table(robot: str, folder: Path, repeat: int, work: Path) -> dict:
     references["trigonometry-c"] = rebuild(references["trigonometry"], "c")  # the polynomial
     libraries = {"reference": references, "symdyn": symdyn_functions, "symdyn-c": for_c}
     try:
-        peer = with_friction(adam_functions(adam_robot(robot, work)[0], joint_names(folder)),
+        peer = with_friction(adam_functions(adam_robot(robot, work), joint_names(folder)),
                              ours.casadi_function("friction"))
         peer["J_fd"] = jacobian_of(peer["fd"])
         libraries["adam"] = peer

@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import io
@@ -416,11 +417,15 @@ def robot_flow(name, bins, run_folder, env, folder: Path) -> int:
             nlp_module = module
             if friction(case.path, case.joints)[1].any():     # sign(dq): not for IPOPT
                 smooth = run_folder / "out_no_coulomb"
-                run([str(bins["casadi"] / "symdyn"), "emit", str(case.path), "--tip", tip,
-                     "--target", "c", "--no-coulomb", "-o", str(smooth)], run_folder, env)
-                run([str(bins["casadi"] / "symdyn"), "emit", str(case.path), "--tip", tip,
-                     "--target", "casadi", "--no-coulomb", "-o", str(smooth)], run_folder,
-                    env)
+                for smooth_target in ("c", "casadi"):
+                    code, _, err, _ = run([str(bins["casadi"] / "symdyn"), "emit",
+                                           str(case.path), "--tip", tip, "--target",
+                                           smooth_target, "--no-coulomb", "-o", str(smooth)],
+                                          run_folder, env)
+                    if code:
+                        print(f"  FAIL emit --target {smooth_target} --no-coulomb: "
+                              f"{err.strip()[-600:]}")
+                        failed += 1
                 nlp_module = smooth / module.name
                 print("  (the URDF has Coulomb friction: the NLP uses the module emitted "
                       "with --no-coulomb)")
@@ -486,7 +491,7 @@ def main() -> int:
         return 2
     source = work / "src"
     if source.exists():
-        subprocess.run(["rm", "-rf", str(source)], check=True)
+        shutil.rmtree(source)
     commit = archive(CHECKOUT, source)
     print(f"archived {commit[:12]} of {CHECKOUT} into {source}; load {os.getloadavg()}")
     bins = make_venvs(work, source, arguments.reuse_venvs)
