@@ -25,8 +25,8 @@ Measured, for each robot:
   default), ``symdyn-c`` rows ``"c"`` (built for generate(): no library calls).
 * JAX, symdyn's functions jitted by ``jax.jit`` (XLA's default options) and by the
   generated module's ``jit`` (``jax.jit`` with its ``COMPILER_OPTIONS``: XLA:CPU's classic
-  fusion emitters, 512-bit vectors where the CPU has them), side by side: one state (a call from Python, dispatch included) and
-  ``jax.vmap`` over ``--states`` states, per state (and the first batched call's wall time:
+  fusion emitters, 512-bit vectors where the CPU has them), side by side: one state (a call
+  from Python, dispatch included) and ``jax.vmap`` over ``--states`` states, per state (and the first batched call's wall time:
   tracing, XLA's compile and one run); beside them symdyn's C blocked batch
   (``dyn.fd(Q, DQ, TAU)`` of the C module) per state; adam's JAX functions the same way
   (fixed-base as below, fd by ``jnp.linalg.solve``) where they run; and the opt-in
