@@ -26,8 +26,8 @@ Measured, for each robot:
 * JAX, symdyn's functions jitted by ``jax.jit`` (XLA's default options) and by the
   generated module's ``jit`` (``jax.jit`` with its ``COMPILER_OPTIONS``: XLA:CPU's classic
   fusion emitters, 512-bit vectors where the CPU has them), side by side: one state (a call
-  from Python, dispatch included) and ``jax.vmap`` over ``--states`` states, per state (and the first batched call's wall time:
-  tracing, XLA's compile and one run); beside them symdyn's C blocked batch
+  from Python, dispatch included) and ``jax.vmap`` over ``--states`` states, per state
+  (and the first batched call's wall time: tracing, XLA's compile and one run); beside them symdyn's C blocked batch
   (``dyn.fd(Q, DQ, TAU)`` of the C module) per state; adam's JAX functions the same way
   (fixed-base as below, fd by ``jnp.linalg.solve``) where they run; and the opt-in
   C-backed functions (``symdyn.runtime.frameworks.c_jax_function``: ``jax.pure_callback``
