@@ -66,6 +66,14 @@ def test_a_missing_yaml_file_with_tip_says_missing(tmp_path):
     assert_refused(outcome, codes=(2,), words=("arm.yaml", "no such robot file"))
 
 
+@pytest.mark.parametrize("name", ["arm.URDF", "arm.YAML", "arm.Yml"])
+def test_a_missing_file_with_a_suffix_in_capitals_says_missing(tmp_path, name):
+    """A robot file's suffix counts in any case: a missing ``arm.URDF`` is a missing file,
+    not an unknown bundled robot."""
+    outcome = run_cli(["derive", name, "--what", "g"], tmp_path)
+    assert_refused(outcome, codes=(2,), words=(name, "no such robot file"))
+
+
 def test_options_on_a_yaml_robot_are_still_refused():
     with pytest.raises(RobotFileError, match="apply to URDF files only"):
         symdyn.load_robot("puma560", tip="link6")

@@ -51,7 +51,7 @@ def _resolve_robot_source(name_or_path) -> tuple[str, str]:
         # does not hide the bundled robot
         resource = bundled_robot_path(text_path)
         return f"{text_path} ({resource})", resource.read_text(encoding="utf-8")
-    if (candidate.suffix in (".yaml", ".yml", *URDF_SUFFIXES, *XACRO_SUFFIXES)
+    if (candidate.suffix.lower() in (".yaml", ".yml", *URDF_SUFFIXES, *XACRO_SUFFIXES)
             or candidate.exists() or candidate.is_symlink() or "/" in text_path):
         return text_path, _read_file(candidate, text_path)
     raise RobotFileError(
