@@ -403,10 +403,12 @@ def test_a_damaged_cached_library_is_rebuilt(tmp_path, reference, damage, built_
 _TRUNCATING_COMPILER = textwrap.dedent("""\
     #!/bin/sh
     # the system compiler, then the library it wrote cut to 4000 bytes, and success
-    # (only a library: the runtime's probes are left alone, whatever they write)
+    # (only a library: the runtime's probes are left alone, whatever they write); each
+    # output named by -o is logged to outputs.log beside this script
     cc "$@" || exit $?
     out=""
     while [ $# -gt 0 ]; do [ "$1" = "-o" ] && out="$2"; shift; done
+    [ -n "$out" ] && printf '%s\\n' "$out" >> "$(dirname "$0")/outputs.log"
     case "$out" in
       *.so) head -c 4000 "$out" > "$out.cut" && mv "$out.cut" "$out" ;;
     esac
@@ -420,7 +422,9 @@ def test_a_compiler_that_writes_a_truncated_library_is_caught_before_it_is_mappe
     were not).  In a process of its own, so a regression cannot take the session; run in
     an empty folder, which stays empty (the compiler probes once wrote "-.cut" there: this
     compiler took a probe's ``-o -`` for a file), and /dev/null stays a device (as root, the
-    probes' ``-o /dev/null`` once had this compiler replace it with a file)."""
+    probes' ``-o /dev/null`` once had this compiler replace it with a file); the outputs it
+    was given are logged, and none is ``-`` or /dev/null (the compiler now cuts only a
+    ``.so``, so the log is what would catch a probe that went back to those)."""
     folder, cache = copy_module(tmp_path), tmp_path / "cache"
     work = tmp_path / "work"
     work.mkdir()
@@ -443,6 +447,9 @@ def test_a_compiler_that_writes_a_truncated_library_is_caught_before_it_is_mappe
     assert result.returncode == 3, (result.returncode, result.stderr)
     assert not list(work.iterdir())
     assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
+    outputs = (tmp_path / "outputs.log").read_text().split()
+    assert any(output.endswith(".so") for output in outputs), outputs
+    assert not {"-", os.devnull} & set(outputs), outputs    # no probe writes to those
     assert "did not write a whole library" in result.stdout
     assert "truncated" in result.stdout
     assert not [p for p in cache.rglob("*.so")]            # nothing was placed in the cache
