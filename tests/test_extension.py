@@ -298,7 +298,7 @@ def test_code_for_this_cpu_has_no_fused_multiply_adds(tmp_path, monkeypatch, pai
         "{\n" + "".join(f"    out[{k}] = a[{k}] * b[{k}] {'-+'[k % 2]} c[{k}];\n"
                         for k in range(pairs)) + "}\n")
     assembly = _assembly(source, flags)
-    assert "vfm" not in assembly.lower() and "vmul" in assembly.lower()
+    assert _fused(assembly) == 0 and "vmul" in assembly.lower()
 
 
 def test_generated_units_for_this_cpu_have_no_fused_multiply_adds(monkeypatch):
@@ -306,7 +306,6 @@ def test_generated_units_for_this_cpu_have_no_fused_multiply_adds(monkeypatch):
     levels, each unit's kind: unit_flags) has no FMA instruction: on an AVX-512 host its
     derivatives unit had a vfmaddsub132pd under -march=native -mno-fma alone."""
     import json
-    import re
 
     from symdyn.runtime.flags import LEVEL_VARIABLE, runtime_flags, unit_flags
     monkeypatch.delenv(LEVEL_VARIABLE, raising=False)
@@ -317,8 +316,15 @@ def test_generated_units_for_this_cpu_have_no_fused_multiply_adds(monkeypatch):
     for unit in units:
         assembly = _assembly(folder / unit["file"],
                              unit_flags(runtime_flags(), unit["vectorised"], True), folder)
-        fused[unit["file"]] = len(re.findall(r"^\s+v(?:fn?m(?:add|sub))", assembly, re.M))
+        fused[unit["file"]] = _fused(assembly)
     assert len(fused) >= 4 and not any(fused.values()), fused
+
+
+def _fused(assembly: str) -> int:
+    """The fused multiply-add instructions in ``assembly`` (vfmadd, vfmsub, vfnmadd,
+    vfnmsub and their addsub/subadd forms, FMA4's included)."""
+    import re
+    return len(re.findall(r"^\s+v(?:fn?m(?:add|sub))", assembly, re.M))
 
 
 def _x86_native_only():

@@ -539,11 +539,11 @@ def test_bench_slot_of_a_tree_side_by_side_with_pinocchio(tmp_path, tiny_folder,
     assert "computeJointJacobians + getFrameJacobian (LOCAL)" in text
     from symdyn.bench.pinocchio_timer import cpp_flags
     from symdyn.bench.timer_build import timer_flags
-    from symdyn.runtime.flags import code_flags, runtime_flags
+    from symdyn.runtime.flags import code_flags, runtime_flags, targets_this_cpu
     flags = timer_flags()          # one flag set: the runtime's, on both sides, printed
     assert report["flags"] == list(flags) == list(code_flags())
     assert set(flags) <= set(runtime_flags()) and "-O3" in flags
-    native = {flag for flag in flags if flag.startswith(("-march=", "-DSYMDYN_CPU=", "-mno-fma"))}
+    native = {flag for flag in flags if targets_this_cpu(flag)}
     assert report["cpp_flags"] == list(cpp_flags())
     # the users' C++ flags (the suite builds its timer at SYMDYN_PINOCCHIO_LEVEL, conftest.py)
     from symdyn.bench.pinocchio_timer import LEVEL_VARIABLE

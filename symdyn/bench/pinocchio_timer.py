@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import SymdynError
 from ..runtime.compiler import cache_root, compiler_identity, run_compiler
-from ..runtime.flags import NO_FMA, at_level, optimisation_level
+from ..runtime.flags import at_level, optimisation_level, targets_this_cpu
 from .timer_build import TIMERS, timer_flags
 
 log = logging.getLogger(__name__)
@@ -108,7 +108,8 @@ def instantiation_defines() -> tuple:
 def cpp_flags() -> tuple:
     """Every flag the C++ timers are compiled with: the shared
     :func:`~symdyn.bench.timer_build.timer_flags` without those that target this CPU
-    (``-march=native``, its CPU key and the ``-mno-fma`` that goes with it), at the level
+    (:func:`~symdyn.runtime.flags.targets_this_cpu`: ``-march=native``, its CPU key and the
+    ``-mno-fma`` and ``-mno-fma4`` that go with it), at the level
     of :data:`LEVEL_VARIABLE` where it is set, then
     :data:`FLAGS`, then
     :func:`instantiation_defines` (printed with the flags in the bench's report).  Most of
@@ -118,8 +119,7 @@ def cpp_flags() -> tuple:
     with ``-march=native`` crashed freeing a vector the library had allocated
     (``pinocchio::neutral``), so the timer is built for the CPU the library is built for."""
     shared = at_level(timer_flags(), optimisation_level(LEVEL_VARIABLE))
-    return (tuple(flag for flag in shared
-                  if not flag.startswith(("-march=", "-DSYMDYN_CPU=", NO_FMA))) + FLAGS
+    return (tuple(flag for flag in shared if not targets_this_cpu(flag)) + FLAGS
             + instantiation_defines())
 
 

@@ -137,6 +137,13 @@ def native_flags(compiler_path: str) -> tuple:
     return ("-march=native", *no_fma, f"-DSYMDYN_CPU={cpu_identity()}")
 
 
+def targets_this_cpu(flag: str) -> bool:
+    """Whether ``flag`` is one of those that build for this CPU (:func:`native_flags`):
+    ``-march=``, the CPU key ``-DSYMDYN_CPU=`` and the :data:`NO_FMA` and :data:`NO_FMA4`
+    that go with ``-march=native``."""
+    return flag.startswith(("-march=", "-DSYMDYN_CPU=")) or flag in (NO_FMA, NO_FMA4)
+
+
 @lru_cache(maxsize=16)
 def avx512_unit_flags(compiler_path: str, vectorised: bool) -> tuple:
     """:data:`AVX512_UNIT_FLAGS` of a unit of this kind where ``-march=native -mno-fma``
