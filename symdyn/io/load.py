@@ -1,7 +1,8 @@
 """``load_robot``: find a robot file (a bundled name or a path), parse it with the bounded
 safe YAML loader (:mod:`symdyn.io.yaml_loader`) and hand it to the reader of its kind
 (``kind:``, default ``manipulator``; the readers are registered in :mod:`symdyn.registry`);
-a URDF file (``.urdf``) goes to :mod:`symdyn.io.urdf`."""
+a URDF file (named ``.urdf`` in any case, or whose text is XML: :func:`is_urdf_source`)
+goes to :mod:`symdyn.io.urdf_tree`."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -118,16 +119,21 @@ def is_xml(text: str) -> bool:
     return text.lstrip("\ufeff \t\r\n").startswith("<")
 
 
+def is_urdf_source(name_or_path, text: str) -> bool:
+    """The rule of what :func:`load_robot` reads as a URDF: a file named ``.urdf`` (in any
+    case), or one whose ``text`` (its start is enough) is XML (:func:`is_xml`)."""
+    return Path(str(name_or_path)).suffix.lower() in URDF_SUFFIXES or is_xml(text)
+
+
 def is_urdf_file(name_or_path) -> bool:
-    """Whether ``name_or_path`` is a URDF file as :func:`load_robot` reads it: named
-    ``.urdf`` (in any case), or a regular file whose text is XML (:func:`is_xml`)."""
-    if Path(str(name_or_path)).suffix.lower() in URDF_SUFFIXES:
-        return True
+    """Whether ``name_or_path`` is a URDF file as :func:`load_robot` reads it
+    (:func:`is_urdf_source` on the file's first 4096 bytes; a file that cannot be read is
+    a URDF only by its name)."""
     try:
         head = read_regular_file(Path(str(name_or_path)), 4096)
     except (OSError, ValueError):
-        return False
-    return is_xml(head.decode("utf-8", errors="replace"))
+        head = b""
+    return is_urdf_source(name_or_path, head.decode("utf-8", errors="replace"))
 
 
 def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
@@ -175,7 +181,7 @@ def load_robot(name_or_path, *, strict: bool = False, base: str | None = None,
         raise RobotFileError("this is a xacro file: expand it first (`xacro arm.urdf.xacro > "
                              "arm.urdf`) and load the URDF", path=str(name_or_path))
     label, text = resolve_robot_source(name_or_path)
-    if suffix in URDF_SUFFIXES or is_xml(text):
+    if is_urdf_source(name_or_path, text):
         robot = read_urdf(text, label, base=base, tip=tip, locked=locked, strict=strict,
                           floating=floating, planar=planar)
         return robot if rotors is None else with_rotor_file(robot, rotors)
