@@ -155,11 +155,11 @@ def test_a_square_for_the_c_target_is_a_product_of_twins_and_exact(emitted):
 SPECIALS = (np.inf, -np.inf, np.nan, 0.0, -0.0, 1e300, -1e300)
 
 
-def same_bits_but_zero_sign(ours, theirs):
+def same_values_but_zero_sign(ours, theirs):
     """Whether two float arrays agree entry by entry, NaN with NaN, zeros of either sign
     with zeros."""
-    ours, theirs = np.asarray(ours, float).ravel(), np.asarray(theirs, float).ravel()
-    return bool(np.all((ours == theirs) | (np.isnan(ours) & np.isnan(theirs))))
+    return np.array_equal(np.asarray(ours, float).ravel(), np.asarray(theirs, float).ravel(),
+                          equal_nan=True)
 
 
 def values(function, arguments):
@@ -187,7 +187,7 @@ def test_the_vm_rebuild_is_the_function_to_the_bit_at_inf_nan_and_zeros(emitted,
                 flat = generator.uniform(-2.0, 2.0, sum(sizes))
                 flat[index] = special
                 arguments = np.split(flat, np.cumsum(sizes)[:-1])
-                assert same_bits_but_zero_sign(values(rebuilt, arguments),
+                assert same_values_but_zero_sign(values(rebuilt, arguments),
                                                values(original, arguments)), (
                     function_name, index, special)
 
@@ -205,7 +205,7 @@ def test_a_rebuild_does_not_fold_what_carried_signs_make_equal(emitted, target):
         original = casadi.Function("f", [y], [expression])
         rebuilt = module.for_target(original, target)
         for value in (*SPECIALS, 1.5):
-            assert same_bits_but_zero_sign(rebuilt(value), original(value)), (expression, value)
+            assert same_values_but_zero_sign(rebuilt(value), original(value)), (expression, value)
 
 
 def test_a_function_that_calls_a_function_is_kept_for_vm_and_refused_for_c(emitted):
@@ -243,4 +243,4 @@ def test_the_ldlt_guard_survives_a_nan_pivot_after_a_non_positive_one(emitted, t
     x, y = casadi.SX.sym("x"), casadi.SX.sym("y")
     least = module.for_target(casadi.Function("least", [x, y], [casadi.fmin(x, y)]), target)
     for pair in ((np.nan, 1.0), (1.0, np.nan), (-1.0, 2.0), (2.0, -1.0), (np.nan, np.nan)):
-        assert same_bits_but_zero_sign(least(*pair), np.fmin(*pair)), pair
+        assert same_values_but_zero_sign(least(*pair), np.fmin(*pair)), pair

@@ -120,12 +120,16 @@ def test_the_module_jit_keeps_the_options_this_jaxlib_knows(emitted, monkeypatch
     ones it knows are kept (before, one unknown option dropped them all)."""
     from symdyn.runtime.numba_module import import_module_file
     module = import_module_file(emitted / "scara" / "scara_jax.py")
+    known = dict(module.COMPILER_OPTIONS)
     monkeypatch.setattr(module, "COMPILER_OPTIONS",
-                        {**module.COMPILER_OPTIONS, "xla_no_such_option_of_symdyn": 1})
+                        {**known, "xla_no_such_option_of_symdyn": 1})
     monkeypatch.setattr(module, "_ACCEPTED_OPTIONS", [])
     assert float(module.jit(lambda x: 2.0 * x)(3.0)) == 6.0
-    assert module._ACCEPTED_OPTIONS == [{"xla_cpu_use_fusion_emitters": False,
-                                         "xla_cpu_prefer_vector_width": 512}]
+    accepted, = module._ACCEPTED_OPTIONS
+    assert "xla_no_such_option_of_symdyn" not in accepted
+    assert accepted.items() <= known.items()
+    # every jaxlib this project supports knows the classic-emitter option
+    assert accepted["xla_cpu_use_fusion_emitters"] is False
 
 
 def test_the_c_backed_jax_functions_agree_and_differentiate(emitted):

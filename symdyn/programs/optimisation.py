@@ -164,8 +164,7 @@ def constants_to_floats_all(expressions) -> list:
         stack.extend(node.args)
     if not mapping:
         return list(expressions)
-    done = mapping                               # node -> what it becomes, each once
-    return [_replaced(expression, done) for expression in expressions]
+    return [_replaced(expression, mapping) for expression in expressions]
 
 
 def _replaced(expression, done: dict):
