@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import argparse
 import random
-import time
 
 import numpy as np
+
+from frameworks import best_of
 
 COUNT = 1000
 
@@ -43,15 +44,13 @@ def lanes_function(kinds, lanes: int = 6):
     return casadi.Function("f", [x], [casadi.vertcat(*values)])
 
 
-def per_state_ns(function) -> float:
-    """CPU ns per state of one call of ``function.map(COUNT)`` on DM inputs."""
+def mapped_call(function):
+    """A call of ``function.map(COUNT)`` on DM inputs, built once."""
     import casadi
     columns = [casadi.DM(np.random.default_rng(0).uniform(0.1, 0.9, (function.nnz_in(i), COUNT)))
                for i in range(function.n_in())]
     mapped = function.map(COUNT)
-    begin = time.process_time()
-    mapped.call(columns)
-    return (time.process_time() - begin) / COUNT * 1e9
+    return lambda: mapped.call(columns)
 
 
 def main(argv=None) -> None:
@@ -72,10 +71,11 @@ def main(argv=None) -> None:
     rows["mul, one lane"] = lanes_function(["mul"] * n, lanes=1)
     rows["mixed"] = lanes_function(mixed)
     rows["mixed, sorted"] = lanes_function(sorted(mixed))
+    calls = {label: mapped_call(function) for label, function in rows.items()}
     times = {label: [] for label in rows}
     for _ in range(arguments.rounds):
-        for label, function in rows.items():
-            times[label].append(min(per_state_ns(function) for _ in range(3)))
+        for label, call in calls.items():
+            times[label].append(best_of(3, call) / COUNT * 1e9)
     trivial = min(times["trivial"])
     print(f"least of {arguments.rounds} alternating rounds; ns per state, and per instruction "
           f"beside the trivial Function's {trivial:.0f} ns")
