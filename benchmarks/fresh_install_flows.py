@@ -235,14 +235,15 @@ def make_venvs(work: Path, source: Path, reuse: bool) -> dict:
     bins = {}
     for name, extra in EXTRAS.items():
         venv = work / f"venv_{name}"
-        if not (reuse and (venv / "bin" / "python").exists()):
+        fresh = not (reuse and (venv / "bin" / "python").exists())
+        if fresh:
             subprocess.run(["python3", "-m", "venv", str(venv)], check=True)
             command = [str(venv / "bin" / "pip"), "install", "-q", f"{source}{extra}"]
         else:
             command = [str(venv / "bin" / "pip"), "install", "-q", "--no-deps",
                        "--force-reinstall", str(source)]
         code, _, err, wall = run(command, work, dict(os.environ))
-        print(f"install {name:7s} ({'symdyn only' if reuse else 'fresh'}): rc {code}, "
+        print(f"install {name:7s} ({'fresh' if fresh else 'symdyn only'}): rc {code}, "
               f"{wall:.1f} s")
         if code:
             print(err[-2000:])
@@ -416,7 +417,7 @@ def robot_flow(name, bins, run_folder, env, folder: Path) -> int:
             grid = NLP.get(name, NLP_DEFAULT)
             nlp_module = module
             if friction(case.path, case.joints)[1].any():     # sign(dq): not for IPOPT
-                smooth = run_folder / "out_no_coulomb"
+                smooth, smooth_failed = run_folder / "out_no_coulomb", False
                 for smooth_target in ("c", "casadi"):
                     code, _, err, _ = run([str(bins["casadi"] / "symdyn"), "emit",
                                            str(case.path), "--tip", tip, "--target",
@@ -426,6 +427,10 @@ def robot_flow(name, bins, run_folder, env, folder: Path) -> int:
                         print(f"  FAIL emit --target {smooth_target} --no-coulomb: "
                               f"{err.strip()[-600:]}")
                         failed += 1
+                        smooth_failed = True
+                if smooth_failed:
+                    print("  (the Opti NLP is not run: its module was not emitted)")
+                    continue
                 nlp_module = smooth / module.name
                 print("  (the URDF has Coulomb friction: the NLP uses the module emitted "
                       "with --no-coulomb)")
