@@ -49,6 +49,15 @@ def compiled(function, work: Path) -> Path:
     return library
 
 
+def _git_output(checkout: Path, command: list) -> str:
+    """What ``git -C checkout command`` prints; "" where it fails or git is not installed."""
+    try:
+        return subprocess.run(["git", "-C", str(checkout), *command], capture_output=True,
+                              text=True).stdout
+    except OSError:
+        return ""
+
+
 def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
     """``robot``'s CasADi module emitted by the symdyn of ``checkout`` (a child process
     with ``PYTHONPATH=checkout``, started in ``work``), imported from its file (it imports
@@ -56,9 +65,8 @@ def baseline_module(checkout: Path, work: Path, robot: str = "ur5"):
     uncommitted changes (``git rev-parse HEAD``, ``git diff HEAD``, where it is a git
     checkout), so that a changed checkout emits anew."""
     checkout = checkout.resolve()
-    state = [subprocess.run(["git", "-C", str(checkout), *command], capture_output=True,
-                            text=True).stdout for command in (["rev-parse", "HEAD"],
-                                                              ["diff", "HEAD"])]
+    state = [_git_output(checkout, command) for command in (["rev-parse", "HEAD"],
+                                                             ["diff", "HEAD"])]
     key = hashlib.sha256("\0".join([str(checkout), *state]).encode()).hexdigest()[:12]
     folder = work / f"baseline_{key}_{robot}"
     path, tip = frameworks.URDFS[robot]
@@ -159,6 +167,8 @@ def robot_table(robot: str, arguments, work: Path) -> None:
           f"{'/'.join(str(libraries['adam'][name].n_instructions()) for name in own)}, "
           f"without {'/'.join(str(without_cse[name].n_instructions()) for name in own)}"
           "; its dfd row is its J_fd")
+    if arguments.baseline is not None and "dfd" not in old.FUNCTIONS:
+        print("the baseline has no dfd: its 'old dfd' row is its J_fd")
     prefixes = [""] + (["old "] if arguments.baseline is not None else [])
     for name in FUNCTIONS:
         best = {library: {kind: min(rows[(library, name)][kind]) for kind in ("vm", "c")}
