@@ -20,6 +20,16 @@ EMITTED_RANDOM_ROBOTS = [(38, 3, "standard"), (32, 3, "modified"), (33, 4, "modi
 GENERATED = Path(__file__).resolve().parent.parent / "generated"
 
 
+def over_a_caller_never_called(kind, name: str, n: int):
+    """The ``kind`` (a Dynamics class) of bundled ``generated/<name>``'s manifest over a
+    caller that is never called (no compile)."""
+    import json
+
+    from symdyn.runtime.caller import Caller
+    manifest = json.loads((GENERATED / name / "manifest.json").read_text())
+    return kind(name, n, manifest["parameters"], manifest["functions"], "c", Caller())
+
+
 @lru_cache(maxsize=None)
 def robot(name: str):
     return symdyn.load_robot(name)

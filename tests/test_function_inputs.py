@@ -1,21 +1,10 @@
 """Dynamics.inputs: the names and sizes of a generated function's inputs, read from the
 manifest (its ``inputs`` and ``sizes``), the public reading of them."""
-import json
-from pathlib import Path
-
 import pytest
 
 import symdyn
-from symdyn.runtime.caller import Caller
+from helpers import over_a_caller_never_called
 from symdyn.runtime.dynamics import Dynamics, FunctionInput, QuadrotorDynamics
-
-GENERATED = Path(__file__).resolve().parents[1] / "generated"
-
-
-def over_a_caller_never_called(kind, name: str, n: int):
-    """The bundled module's manifest over a caller that is never called (no compile)."""
-    manifest = json.loads((GENERATED / name / "manifest.json").read_text())
-    return kind(name, n, manifest["parameters"], manifest["functions"], "c", Caller())
 
 
 def test_inputs_follow_the_manifest():

@@ -2,15 +2,13 @@
 function, which exists after a cold build (whose library was mapped from a build folder
 removed once it is cached) and after a cached load."""
 import ctypes
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import symdyn
-from helpers import GENERATED
-from symdyn.runtime.caller import Caller
+from helpers import GENERATED, over_a_caller_never_called
 from symdyn.runtime.dynamics import QuadrotorDynamics
 
 PLANAR = GENERATED / "planar2r"
@@ -43,9 +41,7 @@ def test_the_library_path_with_the_extension_and_for_other_backends():
 
 
 def test_a_function_without_inputs_has_no_batch_library():
-    manifest = json.loads((GENERATED / "crazyflie_x" / "manifest.json").read_text())
-    dynamics = QuadrotorDynamics("crazyflie_x", 12, manifest["parameters"],
-                                 manifest["functions"], "c", Caller())
+    dynamics = over_a_caller_never_called(QuadrotorDynamics, "crazyflie_x", 12)
     with pytest.raises(symdyn.SymdynError, match="hover of crazyflie_x takes no inputs"):
         dynamics.library_path("hover", batched=True)
     assert dynamics.library_path("hover") is None          # a caller without a library

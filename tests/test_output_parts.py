@@ -1,21 +1,15 @@
 """Dynamics.output_parts and output_shape: the manifest's parts of a flat output and its
 shape, the public reading of them (runtime/frameworks and the benchmarks use it)."""
-import json
-from pathlib import Path
-
 import pytest
 
 import symdyn
-from symdyn.runtime.caller import Caller
+from helpers import over_a_caller_never_called
 from symdyn.runtime.dynamics import Dynamics, OutputPart
-
-SCARA = Path(__file__).resolve().parents[1] / "generated" / "scara"
 
 
 def scara() -> Dynamics:
     """The bundled scara's manifest over a caller that is never called (no compile)."""
-    manifest = json.loads((SCARA / "manifest.json").read_text())
-    return Dynamics("scara", 3, manifest["parameters"], manifest["functions"], "c", Caller())
+    return over_a_caller_never_called(Dynamics, "scara", 3)
 
 
 def test_output_parts_follow_the_manifest():
