@@ -131,12 +131,8 @@ class LibraryCaller(Caller):
         if entry is None:
             spec = self._functions[function]
             count = self._argument_count(spec)
-            if batched:
-                entry = batch_entry(self.units, self.name, function)
-                entry.argtypes = [ctypes.c_long] + [ctypes.c_void_p] * count
-            else:
-                entry = self.units.function(symbol(self.name, function))
-                entry.argtypes = [ctypes.c_void_p] * count
+            entry = self.units.function(self._symbol(function, batched))
+            entry.argtypes = ([ctypes.c_long] if batched else []) + [ctypes.c_void_p] * count
             entry.restype = ctypes.c_int if spec.get("status") else None
             entries[function] = entry
         return entry
@@ -145,9 +141,12 @@ class LibraryCaller(Caller):
         self.units.wait_all()
 
     def library_path(self, function: str, batched: bool = False):
-        entry = (batch_symbol(self.units, self.name, function) if batched
-                 else symbol(self.name, function))
-        return self.units.path_of(entry)
+        return self.units.path_of(self._symbol(function, batched))
+
+    def _symbol(self, function: str, batched: bool) -> str:
+        """The symbol a call of ``function`` runs (a batch: :func:`batch_symbol`)."""
+        return (batch_symbol(self.units, self.name, function) if batched
+                else symbol(self.name, function))
 
     def __call__(self, function, arrays, params, out, batched, threads=1):
         spec = self._functions[function]
@@ -177,9 +176,3 @@ def batch_symbol(units, name: str, function: str) -> str:
     one, else its batch."""
     blocked = symbol(name, function, "_blocked")
     return blocked if units.has(blocked) else symbol(name, function, "_batch")
-
-
-def batch_entry(units, name: str, function: str):
-    """The entry point a batch of ``function`` runs (:func:`batch_symbol`), waiting for
-    its unit."""
-    return units.function(batch_symbol(units, name, function))
